@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(arcmas VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Deterministic co-simulation of selector-chain control with agent plugins")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Results must not depend on the build machine: no fused multiply-add
+# contraction, no fast-math, no -march=native.
+add_compile_options(-ffp-contract=off -fno-fast-math)
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wall> $<$<COMPILE_LANGUAGE:CXX>:-Wextra>)
+
+option(ARCMAS_BUILD_TESTS "Build the test suite" ON)
+option(ARCMAS_BUILD_BENCH "Build the benchmarks" ON)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(ArcmasPlugin)
+
+find_package(SUNDIALS REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(valijson REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(CURL REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+# Where built plugins land in the build tree; the engine searches here first.
+set(ARCMAS_BUILD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/plugins")
+set(ARCMAS_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/arcmas/plugins")
+
+if(ARCMAS_BUILD_TESTS)
+  enable_testing()
+  find_package(Catch2 2 REQUIRED)
+  include(Catch)
+  add_library(arcmas_catch_main STATIC tests/catch_main.cpp)
+  target_link_libraries(arcmas_catch_main PUBLIC Catch2::Catch2)
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(plugins)
+add_subdirectory(tools)
+
+if(ARCMAS_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+
+install(DIRECTORY schemas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/schemas)
+install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/scenarios)

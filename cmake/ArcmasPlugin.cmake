@@ -1,0 +1,44 @@
+# arcmas_add_plugin(<name> KIND <kind> SOURCES <files...> [SCHEMA <file.json>]
+#                   [LIBRARIES <libs...>] [OUTPUT_DIRECTORY <dir>])
+#
+# Builds the shared object "<name>.so" as a MODULE library with hidden
+# visibility and a version script, so `arcmas_plugin_entry` is its only export.
+# SCHEMA, when given, is embedded as the string constant `<name>_param_schema`
+# in the generated header "<name>_schema.hpp".
+include_guard(GLOBAL)
+
+set(_ARCMAS_PLUGIN_CMAKE_DIR "${CMAKE_CURRENT_LIST_DIR}")
+
+function(arcmas_add_plugin name)
+  cmake_parse_arguments(ARG "" "KIND;SCHEMA;OUTPUT_DIRECTORY" "SOURCES;LIBRARIES" ${ARGN})
+  add_library(${name} MODULE ${ARG_SOURCES})
+  set_target_properties(${name} PROPERTIES
+    PREFIX ""
+    OUTPUT_NAME "${name}"
+    C_VISIBILITY_PRESET hidden
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON)
+  if(ARG_OUTPUT_DIRECTORY)
+    set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${ARG_OUTPUT_DIRECTORY}")
+  endif()
+  target_link_options(${name} PRIVATE
+    "LINKER:--version-script=${_ARCMAS_PLUGIN_CMAKE_DIR}/plugin.map" "LINKER:--no-undefined")
+  if(TARGET arcmas::sdk)
+    target_link_libraries(${name} PRIVATE arcmas::sdk)
+  elseif(TARGET arcmas_sdk)
+    target_link_libraries(${name} PRIVATE arcmas_sdk)
+  endif()
+  if(ARG_LIBRARIES)
+    target_link_libraries(${name} PRIVATE ${ARG_LIBRARIES})
+  endif()
+  if(ARG_SCHEMA)
+    get_filename_component(_schema "${ARG_SCHEMA}" ABSOLUTE)
+    file(READ "${_schema}" _text)
+    set(_gen "${CMAKE_CURRENT_BINARY_DIR}/${name}_generated/${name}_schema.hpp")
+    set(ARCMAS_SCHEMA_NAME "${name}")
+    set(ARCMAS_SCHEMA_TEXT "${_text}")
+    configure_file("${_ARCMAS_PLUGIN_CMAKE_DIR}/plugin_schema.hpp.in" "${_gen}" @ONLY)
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_schema}")
+    target_include_directories(${name} PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/${name}_generated")
+  endif()
+endfunction()

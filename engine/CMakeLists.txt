@@ -1,0 +1,42 @@
+# The public SDK: headers only (the C ABI, time, units and the C++ plugin SDK).
+add_library(arcmas_sdk INTERFACE)
+add_library(arcmas::sdk ALIAS arcmas_sdk)
+target_include_directories(arcmas_sdk INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(arcmas_sdk INTERFACE nlohmann_json::nlohmann_json)
+target_compile_features(arcmas_sdk INTERFACE cxx_std_20)
+
+# The engine: configuration, loader, scheduler, integrators, recorder, metrics.
+file(GLOB_RECURSE ARCMAS_ENGINE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(arcmas_engine STATIC ${ARCMAS_ENGINE_SOURCES})
+target_include_directories(arcmas_engine PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
+target_link_libraries(arcmas_engine
+  PUBLIC arcmas_sdk
+  PRIVATE yaml-cpp valijson fmt::fmt spdlog::spdlog Eigen3::Eigen
+          SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial
+          SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
+          ${CMAKE_DL_LIBS} Threads::Threads)
+target_compile_definitions(arcmas_engine PRIVATE
+  ARCMAS_VERSION="${PROJECT_VERSION}"
+  ARCMAS_BUILD_PLUGIN_DIR="${ARCMAS_BUILD_PLUGIN_DIR}"
+  ARCMAS_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${ARCMAS_INSTALL_PLUGIN_DIR}"
+  ARCMAS_SOURCE_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas"
+  ARCMAS_INSTALL_SCHEMA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas/schemas")
+
+# Install the SDK as a CMake package: find_package(arcmas) + arcmas_add_plugin().
+install(DIRECTORY include/arcmas DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS arcmas_sdk EXPORT arcmasTargets)
+install(EXPORT arcmasTargets NAMESPACE arcmas:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/arcmas)
+include(CMakePackageConfigHelpers)
+configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/arcmasConfig.cmake.in"
+  "${CMAKE_CURRENT_BINARY_DIR}/arcmasConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/arcmas)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/arcmasConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/arcmasConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/arcmasConfigVersion.cmake"
+              "${PROJECT_SOURCE_DIR}/cmake/ArcmasPlugin.cmake"
+              "${PROJECT_SOURCE_DIR}/cmake/plugin.map"
+              "${PROJECT_SOURCE_DIR}/cmake/plugin_schema.hpp.in"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/arcmas)

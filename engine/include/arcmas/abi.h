@@ -1,0 +1,205 @@
+/**
+ * @file abi.h
+ * @brief The C boundary between the arcmas host and its plugins.
+ *
+ * This is the narrow waist of the hourglass: every plugin shared object
+ * exports one function, ::arcmas_plugin_entry, which returns a pointer to a
+ * static ::arcmas_plugin_descriptor. Only C types, numbers and UTF-8 strings
+ * (JSON where structure is needed) cross this boundary; no function may let
+ * an exception escape. The host checks @c abi_version, @c struct_size,
+ * @c kind and @c vtable_size before it touches anything else.
+ *
+ * Plugin authors normally do not write against this header directly: the
+ * header-only C++ SDK in <arcmas/sdk/plugin.hpp> builds the descriptor from
+ * an ordinary class. A plugin may also be written in plain C against it.
+ */
+#ifndef ARCMAS_ABI_H
+#define ARCMAS_ABI_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Bumped on any incompatible change of a struct or function below. */
+#define ARCMAS_ABI_VERSION 1u
+/** The name of the single symbol each plugin exports. */
+#define ARCMAS_ENTRY_SYMBOL "arcmas_plugin_entry"
+
+#if defined(__GNUC__)
+#define ARCMAS_EXPORT __attribute__((visibility("default")))
+#else
+#define ARCMAS_EXPORT
+#endif
+
+/** What a plugin is; the host refuses a plugin of the wrong kind. */
+typedef enum arcmas_kind {
+  ARCMAS_KIND_PLANT = 1,
+  ARCMAS_KIND_OPERATOR = 2,
+  ARCMAS_KIND_ORCHESTRATOR = 3,
+  ARCMAS_KIND_SUPERVISOR = 4,
+  ARCMAS_KIND_CONTROLLER = 5,
+  ARCMAS_KIND_LLM = 6
+} arcmas_kind;
+
+/** Outcome of every call that can fail. */
+typedef enum arcmas_status {
+  ARCMAS_OK = 0,
+  ARCMAS_ERROR = 1,     /**< run-time failure; see last_error */
+  ARCMAS_BAD_PARAM = 2  /**< bad configuration, already reported via param_error */
+} arcmas_status;
+
+typedef enum arcmas_log_level {
+  ARCMAS_LOG_DEBUG = 0,
+  ARCMAS_LOG_INFO = 1,
+  ARCMAS_LOG_WARN = 2,
+  ARCMAS_LOG_ERROR = 3
+} arcmas_log_level;
+
+/** Opaque plugin instance. */
+typedef void* arcmas_instance;
+
+/** A reply from an LLM backend, filled by the host for an operator. */
+typedef struct arcmas_llm_reply {
+  int32_t status;        /**< ARCMAS_OK, or ARCMAS_ERROR (transport, timeout) */
+  const char* text;      /**< raw response text; valid until the next call */
+  const char* error;     /**< reason when status != ARCMAS_OK */
+  double latency_s;      /**< simulated latency the backend reports (0 if none) */
+} arcmas_llm_reply;
+
+/** Services the host offers a plugin; passed to create(). */
+typedef struct arcmas_host {
+  uint32_t struct_size;  /**< sizeof(arcmas_host) as compiled by the host */
+  void* ctx;
+  /** Log a preformatted UTF-8 message. */
+  void (*log)(void* ctx, int32_t level, const char* message);
+  /** Report a bad parameter: @p key is a dotted path inside the plugin's
+   *  params (e.g. "stages.2.agents"); the host maps it to file:line:col. */
+  void (*param_error)(void* ctx, const char* key, const char* message);
+  /** Ask the LLM backend named @p backend to answer @p request_json. */
+  int32_t (*call_llm)(void* ctx, const char* backend, const char* request_json,
+                      arcmas_llm_reply* reply);
+} arcmas_host;
+
+/* ---- plant ------------------------------------------------------------ */
+
+typedef struct arcmas_plant_vtable {
+  /** JSON: {"states":[{"name","unit"}], "inputs":[{"name","unit"}],
+   *  "disturbances":[{"name","unit","nominal"}]}. Owned by the instance. */
+  const char* (*describe)(arcmas_instance);
+  /** dx/dt at time t [s] for states x, applied inputs u, disturbances d. */
+  int32_t (*derivatives)(arcmas_instance, double t, const double* x, const double* u,
+                         const double* d, double* dxdt);
+  /** Optional (may be NULL): d(dx/dt)/dx, row-major n_states x n_states. */
+  int32_t (*jacobian)(arcmas_instance, double t, const double* x, const double* u,
+                      const double* d, double* jac_row_major);
+} arcmas_plant_vtable;
+
+/* ---- operator --------------------------------------------------------- */
+
+/** What an operator sees at a poll. Indices follow context "signals". */
+typedef struct arcmas_observation {
+  int64_t t_us;
+  const double* signals;  /**< measured CVs, disturbances and schedule values */
+  size_t n_signals;
+} arcmas_observation;
+
+/** An operator's answer. The string belongs to the instance and stays valid
+ *  until its next call. */
+typedef struct arcmas_proposal {
+  double u;               /**< requested MV value [%] */
+  int32_t mode;           /**< agent-defined mode code, or -1 if none */
+  const char* mode_name;  /**< e.g. "IDLE"; may be NULL */
+} arcmas_proposal;
+
+typedef struct arcmas_operator_vtable {
+  /** JSON: {"log":"every_poll"|"on_change"}; may be "{}". */
+  const char* (*describe)(arcmas_instance);
+  int32_t (*propose)(arcmas_instance, const arcmas_observation*, arcmas_proposal*);
+  /** The value actually applied to this agent's MV after selection and clip,
+   *  before the actuator lag (for back-calculation / tracking). */
+  int32_t (*applied)(arcmas_instance, int64_t t_us, double u_applied);
+  /** Extra fields (a JSON object) describing the last proposal. Called only
+   *  when the host writes a log line, so it may be costly. May be NULL. */
+  const char* (*record)(arcmas_instance);
+} arcmas_operator_vtable;
+
+/* ---- orchestrator and controller ---------------------------------------- */
+
+typedef struct arcmas_arbitration_input {
+  int64_t t_us;
+  const double* proposals;  /**< one per agent, in declaration order (held values) */
+  size_t n_proposals;
+  const double* signals;    /**< as in arcmas_observation */
+  size_t n_signals;
+} arcmas_arbitration_input;
+
+typedef struct arcmas_arbitration_output {
+  double* mv;          /**< one per MV, in the order of the plant's inputs */
+  int32_t* winner;     /**< per MV: index into describe()'s "elements" */
+  size_t n_mv;
+} arcmas_arbitration_output;
+
+typedef struct arcmas_orchestrator_vtable {
+  /** JSON: {"elements":[names...]} naming what may win an MV. */
+  const char* (*describe)(arcmas_instance);
+  int32_t (*arbitrate)(arcmas_instance, const arcmas_arbitration_input*,
+                       arcmas_arbitration_output*);
+  /** Extra log fields for the last arbitration (JSON object), or NULL. */
+  const char* (*record)(arcmas_instance);
+} arcmas_orchestrator_vtable;
+
+/** A monolith: reads signals, sets every MV itself (n_proposals is 0). */
+typedef struct arcmas_controller_vtable {
+  const char* (*describe)(arcmas_instance);
+  int32_t (*step)(arcmas_instance, const arcmas_arbitration_input*,
+                  arcmas_arbitration_output*);
+  /** Extra log fields for the last step (JSON object), or NULL. */
+  const char* (*record)(arcmas_instance);
+} arcmas_controller_vtable;
+
+/* ---- supervisor ------------------------------------------------------- */
+
+typedef struct arcmas_supervisor_vtable {
+  /** Given a JSON snapshot, return JSON parameters for the orchestrator. */
+  int32_t (*tick)(arcmas_instance, int64_t t_us, const char* snapshot_json,
+                  const char** parameters_json);
+} arcmas_supervisor_vtable;
+
+/* ---- llm backend -------------------------------------------------------- */
+
+typedef struct arcmas_llm_vtable {
+  /** Answer one canonical request (JSON with "messages", "schema", ...). */
+  int32_t (*complete)(arcmas_instance, const char* request_json, arcmas_llm_reply*);
+} arcmas_llm_vtable;
+
+/* ---- descriptor --------------------------------------------------------- */
+
+typedef struct arcmas_plugin_descriptor {
+  uint32_t abi_version;  /**< ARCMAS_ABI_VERSION */
+  uint32_t struct_size;  /**< sizeof(arcmas_plugin_descriptor) */
+  uint32_t kind;         /**< an arcmas_kind */
+  const char* name;      /**< the name YAML uses, e.g. "pi" */
+  const char* version;   /**< the plugin's own version */
+  const char* param_schema;  /**< JSON Schema of "params", or NULL for none */
+  /** Build an instance from its params (JSON) and the host's context (JSON:
+   *  name, signals, periods, seed). Returns NULL on failure after reporting
+   *  through host->param_error or host->log. */
+  arcmas_instance (*create)(const arcmas_host* host, const char* params_json,
+                            const char* context_json);
+  void (*destroy)(arcmas_instance);
+  /** Message of the last failed call on this instance. */
+  const char* (*last_error)(arcmas_instance);
+  const void* vtable;    /**< the kind's vtable */
+  uint32_t vtable_size;  /**< sizeof that vtable */
+} arcmas_plugin_descriptor;
+
+typedef const arcmas_plugin_descriptor* (*arcmas_entry_fn)(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* ARCMAS_ABI_H */

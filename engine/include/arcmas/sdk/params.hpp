@@ -1,0 +1,159 @@
+/**
+ * @file params.hpp
+ * @brief Typed, checked access to a plugin's parameter document.
+ *
+ * The host has already validated the document against the plugin's JSON
+ * Schema; these accessors add the checks a schema cannot express and turn a
+ * violation into a ParamError whose key the host maps back to file:line:col.
+ */
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arcmas/time.hpp"
+#include "arcmas/units.hpp"
+
+namespace arcmas::sdk {
+
+/** A bad parameter: @c key is a dotted path inside the plugin's params. */
+class ParamError : public std::runtime_error {
+ public:
+  ParamError(std::string key, const std::string& message)
+      : std::runtime_error(message), key_(std::move(key)) {}
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string key_;
+};
+
+/** A view of one object in the parameter document. */
+class Params {
+ public:
+  explicit Params(nlohmann::json doc, std::string prefix = "")
+      : doc_(std::move(doc)), prefix_(std::move(prefix)) {
+    if (doc_.is_null()) doc_ = nlohmann::json::object();
+  }
+
+  bool has(const std::string& key) const { return doc_.is_object() && doc_.contains(key); }
+  const nlohmann::json& raw() const { return doc_; }
+  std::string path(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+
+  double number(const std::string& key) const { return as_number(key, require(key)); }
+  double number(const std::string& key, double fallback) const {
+    return has(key) ? as_number(key, doc_.at(key)) : fallback;
+  }
+  /** A number that must be strictly positive. */
+  double positive(const std::string& key, double fallback) const {
+    double v = number(key, fallback);
+    if (!(v > 0)) throw ParamError(path(key), "must be > 0, got " + nlohmann::json(v).dump());
+    return v;
+  }
+
+  std::string string(const std::string& key) const { return as_string(key, require(key)); }
+  std::string string(const std::string& key, const std::string& fallback) const {
+    return has(key) ? as_string(key, doc_.at(key)) : fallback;
+  }
+
+  bool boolean(const std::string& key, bool fallback) const {
+    if (!has(key)) return fallback;
+    const auto& v = doc_.at(key);
+    if (!v.is_boolean()) throw ParamError(path(key), "expected true or false");
+    return v.get<bool>();
+  }
+
+  /** A duration: a number of seconds or a string such as "30 min". */
+  SimTime duration(const std::string& key) const { return as_duration(key, require(key)); }
+  SimTime duration(const std::string& key, SimTime fallback) const {
+    return has(key) ? as_duration(key, doc_.at(key)) : fallback;
+  }
+  double duration_s(const std::string& key, double fallback_s) const {
+    return has(key) ? to_seconds(as_duration(key, doc_.at(key))) : fallback_s;
+  }
+
+  Params child(const std::string& key) const {
+    return Params(has(key) ? doc_.at(key) : nlohmann::json::object(), path(key));
+  }
+  /** The elements of an array parameter, each as a Params with its index in the path. */
+  std::vector<Params> list(const std::string& key) const {
+    std::vector<Params> out;
+    const auto& arr = require(key);
+    if (!arr.is_array()) throw ParamError(path(key), "expected a list");
+    for (std::size_t i = 0; i < arr.size(); ++i)
+      out.emplace_back(arr[i], path(key) + "." + std::to_string(i));
+    return out;
+  }
+  std::vector<std::string> strings(const std::string& key) const {
+    std::vector<std::string> out;
+    const auto& arr = require(key);
+    if (!arr.is_array()) throw ParamError(path(key), "expected a list of names");
+    for (std::size_t i = 0; i < arr.size(); ++i)
+      out.push_back(as_string(key + "." + std::to_string(i), arr[i]));
+    return out;
+  }
+
+ private:
+  const nlohmann::json& require(const std::string& key) const {
+    if (!has(key)) throw ParamError(path(key), "missing required parameter");
+    return doc_.at(key);
+  }
+  double as_number(const std::string& key, const nlohmann::json& v) const {
+    if (!v.is_number()) throw ParamError(path(key), "expected a number, got " + v.dump());
+    return v.get<double>();
+  }
+  std::string as_string(const std::string& key, const nlohmann::json& v) const {
+    if (!v.is_string()) throw ParamError(path(key), "expected a string, got " + v.dump());
+    return v.get<std::string>();
+  }
+  SimTime as_duration(const std::string& key, const nlohmann::json& v) const {
+    if (v.is_number()) return seconds_to_simtime(v.get<double>());
+    if (v.is_string()) {
+      if (auto d = parse_duration(v.get<std::string>())) return *d;
+    }
+    throw ParamError(path(key), "expected a duration such as 60, \"2 min\" or \"1.5 h\", got " +
+                                    v.dump());
+  }
+
+  nlohmann::json doc_;
+  std::string prefix_;
+};
+
+/** What the host tells a plugin about its place in the run. */
+class Context {
+ public:
+  explicit Context(nlohmann::json doc) : doc_(std::move(doc)) {
+    if (doc_.contains("signals"))
+      for (const auto& s : doc_.at("signals")) signals_.push_back(s.get<std::string>());
+  }
+  /** The instance name from YAML (an agent's name, or the plugin name). */
+  std::string name() const { return doc_.value("name", std::string{}); }
+  /** Names of the signals an observation carries, in order. */
+  const std::vector<std::string>& signals() const { return signals_; }
+  /** Index of a signal, or ParamError on @p key if there is none. */
+  std::size_t signal_index(const std::string& signal, const std::string& key) const {
+    for (std::size_t i = 0; i < signals_.size(); ++i)
+      if (signals_[i] == signal) return i;
+    std::string known;
+    for (const auto& s : signals_) known += (known.empty() ? "" : ", ") + s;
+    throw ParamError(key, "unknown signal '" + signal + "'; expected one of " + known);
+  }
+  /** The agent's poll period [s] (0 if the plugin is not polled). */
+  double period_s() const { return doc_.value("period_s", 0.0); }
+  double sample_period_s() const { return doc_.value("sample_period_s", 0.0); }
+  std::uint64_t seed() const { return doc_.value("seed", std::uint64_t{0}); }
+  const nlohmann::json& raw() const { return doc_; }
+
+ private:
+  nlohmann::json doc_;
+  std::vector<std::string> signals_;
+};
+
+}  // namespace arcmas::sdk

@@ -1,0 +1,369 @@
+/**
+ * @file plugin.hpp
+ * @brief Header-only C++ SDK: write a plain class, add one macro.
+ *
+ * @code
+ *   class MyOperator : public arcmas::sdk::Operator {
+ *    public:
+ *     MyOperator(const arcmas::sdk::Params& p, const arcmas::sdk::Context& c, arcmas::sdk::Host& h);
+ *     arcmas::sdk::Proposal propose(const arcmas::sdk::Observation& obs) override;
+ *   };
+ *   ARCMAS_PLUGIN(MyOperator, "my_operator", "1.0.0", my_schema_json)
+ * @endcode
+ *
+ * The macro defines the one exported entry point. The trampolines below turn
+ * every exception into a status (nothing throws across C), a ParamError
+ * into a host->param_error call, and keep the strings the ABI hands back
+ * alive until the next call on the same instance.
+ */
+#pragma once
+
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arcmas/abi.h"
+#include "arcmas/sdk/params.hpp"
+#include "arcmas/time.hpp"
+
+namespace arcmas::sdk {
+
+/** The host's services, as a plugin sees them. */
+class Host {
+ public:
+  explicit Host(const arcmas_host* host) : host_(host) {}
+  void log(arcmas_log_level level, const std::string& message) const {
+    if (host_ && host_->log) host_->log(host_->ctx, level, message.c_str());
+  }
+  void info(const std::string& m) const { log(ARCMAS_LOG_INFO, m); }
+  void warn(const std::string& m) const { log(ARCMAS_LOG_WARN, m); }
+  /** Call the LLM backend @p backend; the reply's strings live until the next call. */
+  arcmas_llm_reply call_llm(const std::string& backend, const std::string& request_json) const {
+    arcmas_llm_reply reply{ARCMAS_ERROR, nullptr, "host offers no LLM backends", 0.0};
+    if (host_ && host_->call_llm)
+      host_->call_llm(host_->ctx, backend.c_str(), request_json.c_str(), &reply);
+    return reply;
+  }
+  const arcmas_host* raw() const { return host_; }
+
+ private:
+  const arcmas_host* host_;
+};
+
+/* ---- interfaces a plugin class implements -------------------------------- */
+
+class Plant {
+ public:
+  static constexpr arcmas_kind kKind = ARCMAS_KIND_PLANT;
+  virtual ~Plant() = default;
+  /** {"states":[{"name","unit"}], "inputs":[...], "disturbances":[{"name","unit","nominal"}]} */
+  virtual nlohmann::json describe() const = 0;
+  virtual void derivatives(double t, const double* x, const double* u, const double* d,
+                           double* dxdt) = 0;
+  /** Override and return true to supply an analytic Jacobian (row-major). */
+  virtual bool jacobian(double /*t*/, const double* /*x*/, const double* /*u*/,
+                        const double* /*d*/, double* /*jac*/) {
+    return false;
+  }
+  /** Whether jacobian() is implemented; decides the descriptor's pointer. */
+  virtual bool has_jacobian() const { return false; }
+};
+
+struct Observation {
+  SimTime t_us;
+  const double* signals;
+  std::size_t n_signals;
+  double operator[](std::size_t i) const { return signals[i]; }
+  double t_s() const { return to_seconds(t_us); }
+};
+
+struct Proposal {
+  double u{0.0};
+  int mode{-1};
+  const char* mode_name{nullptr};  ///< must point at static storage
+};
+
+class Operator {
+ public:
+  static constexpr arcmas_kind kKind = ARCMAS_KIND_OPERATOR;
+  virtual ~Operator() = default;
+  virtual nlohmann::json describe() const { return nlohmann::json::object(); }
+  virtual Proposal propose(const Observation& obs) = 0;
+  /** The MV value applied after selection and clip (before the lag). */
+  virtual void applied(SimTime /*t_us*/, double /*u_applied*/) {}
+  /** Extra fields for the agent's log line. */
+  virtual nlohmann::json record() const { return nlohmann::json::object(); }
+};
+
+struct ArbitrationInput {
+  SimTime t_us;
+  const double* proposals;
+  std::size_t n_proposals;
+  const double* signals;
+  std::size_t n_signals;
+};
+
+struct ArbitrationOutput {
+  double* mv;
+  int32_t* winner;
+  std::size_t n_mv;
+};
+
+class Orchestrator {
+ public:
+  static constexpr arcmas_kind kKind = ARCMAS_KIND_ORCHESTRATOR;
+  virtual ~Orchestrator() = default;
+  /** {"elements":[names]}: everything that may win an MV. */
+  virtual nlohmann::json describe() const = 0;
+  virtual void arbitrate(const ArbitrationInput& in, ArbitrationOutput& out) = 0;
+  virtual nlohmann::json record() const { return nlohmann::json::object(); }
+};
+
+class Controller {
+ public:
+  static constexpr arcmas_kind kKind = ARCMAS_KIND_CONTROLLER;
+  virtual ~Controller() = default;
+  virtual nlohmann::json describe() const = 0;
+  virtual void step(const ArbitrationInput& in, ArbitrationOutput& out) = 0;
+  virtual nlohmann::json record() const { return nlohmann::json::object(); }
+};
+
+class LlmBackend {
+ public:
+  static constexpr arcmas_kind kKind = ARCMAS_KIND_LLM;
+  virtual ~LlmBackend() = default;
+  struct Reply {
+    bool ok{false};
+    std::string text;
+    std::string error;
+    double latency_s{0.0};
+  };
+  virtual Reply complete(const std::string& request_json) = 0;
+};
+
+/* ---- the trampolines -------------------------------------------------- */
+
+namespace detail {
+
+template <class T>
+struct Instance {
+  std::unique_ptr<T> object;
+  std::string last_error;
+  std::string describe_buf;
+  std::string record_buf;
+  std::string reply_text;
+  std::string reply_error;
+};
+
+template <class T>
+Instance<T>* as(arcmas_instance h) {
+  return static_cast<Instance<T>*>(h);
+}
+
+template <class T, class F>
+int32_t guarded(arcmas_instance h, F&& f) noexcept {
+  auto* inst = as<T>(h);
+  try {
+    f(*inst);
+    return ARCMAS_OK;
+  } catch (const std::exception& e) {
+    inst->last_error = e.what();
+  } catch (...) {
+    inst->last_error = "unknown exception";
+  }
+  return ARCMAS_ERROR;
+}
+
+template <class T>
+const char* describe_into(arcmas_instance h) noexcept {
+  auto* inst = as<T>(h);
+  try {
+    inst->describe_buf = inst->object->describe().dump();
+  } catch (const std::exception& e) {
+    inst->last_error = e.what();
+    inst->describe_buf = "{}";
+  }
+  return inst->describe_buf.c_str();
+}
+
+template <class T>
+const char* record_into(arcmas_instance h) noexcept {
+  auto* inst = as<T>(h);
+  try {
+    inst->record_buf = inst->object->record().dump();
+  } catch (const std::exception& e) {
+    inst->last_error = e.what();
+    inst->record_buf = "{}";
+  }
+  return inst->record_buf.c_str();
+}
+
+template <class T>
+arcmas_instance create(const arcmas_host* host, const char* params_json,
+                       const char* context_json) noexcept {
+  Host h(host);
+  try {
+    auto params = nlohmann::json::parse(params_json ? params_json : "{}");
+    auto context = nlohmann::json::parse(context_json ? context_json : "{}");
+    auto inst = std::make_unique<Instance<T>>();
+    inst->object = std::make_unique<T>(Params(std::move(params)), Context(std::move(context)), h);
+    return inst.release();
+  } catch (const ParamError& e) {
+    if (host && host->param_error) host->param_error(host->ctx, e.key().c_str(), e.what());
+  } catch (const std::exception& e) {
+    h.log(ARCMAS_LOG_ERROR, e.what());
+  } catch (...) {
+    h.log(ARCMAS_LOG_ERROR, "unknown exception while creating the plugin");
+  }
+  return nullptr;
+}
+
+template <class T>
+void destroy(arcmas_instance h) noexcept {
+  delete as<T>(h);
+}
+
+template <class T>
+const char* last_error(arcmas_instance h) noexcept {
+  return h ? as<T>(h)->last_error.c_str() : "no instance";
+}
+
+template <class T>
+struct VTable;
+
+template <class T>
+  requires std::is_base_of_v<Plant, T>
+struct VTable<T> {
+  static int32_t derivatives(arcmas_instance h, double t, const double* x, const double* u,
+                             const double* d, double* dx) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) { i.object->derivatives(t, x, u, d, dx); });
+  }
+  static int32_t jacobian(arcmas_instance h, double t, const double* x, const double* u,
+                          const double* d, double* jac) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) {
+      if (!i.object->jacobian(t, x, u, d, jac)) throw std::runtime_error("no analytic Jacobian");
+    });
+  }
+  // describe() gains a "jacobian" flag; the Jacobian pointer is NULL unless
+  // the class says it has one.
+  static const char* describe(arcmas_instance h) noexcept {
+    auto* inst = as<T>(h);
+    try {
+      auto d = inst->object->describe();
+      d["jacobian"] = inst->object->has_jacobian();
+      inst->describe_buf = d.dump();
+    } catch (const std::exception& e) {
+      inst->last_error = e.what();
+      inst->describe_buf = "{}";
+    }
+    return inst->describe_buf.c_str();
+  }
+  static inline const arcmas_plant_vtable table{&describe, &derivatives, &jacobian};
+};
+
+template <class T>
+  requires std::is_base_of_v<Operator, T>
+struct VTable<T> {
+  static int32_t propose(arcmas_instance h, const arcmas_observation* obs,
+                         arcmas_proposal* out) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) {
+      Proposal p = i.object->propose(Observation{obs->t_us, obs->signals, obs->n_signals});
+      out->u = p.u;
+      out->mode = p.mode;
+      out->mode_name = p.mode_name;
+    });
+  }
+  static int32_t applied(arcmas_instance h, int64_t t_us, double u) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) { i.object->applied(t_us, u); });
+  }
+  static inline const arcmas_operator_vtable table{&describe_into<T>, &propose, &applied,
+                                                   &record_into<T>};
+};
+
+inline ArbitrationInput to_cpp(const arcmas_arbitration_input* in) {
+  return {in->t_us, in->proposals, in->n_proposals, in->signals, in->n_signals};
+}
+
+template <class T>
+  requires std::is_base_of_v<Orchestrator, T>
+struct VTable<T> {
+  static int32_t arbitrate(arcmas_instance h, const arcmas_arbitration_input* in,
+                           arcmas_arbitration_output* out) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) {
+      ArbitrationOutput o{out->mv, out->winner, out->n_mv};
+      i.object->arbitrate(to_cpp(in), o);
+    });
+  }
+  static inline const arcmas_orchestrator_vtable table{&describe_into<T>, &arbitrate,
+                                                       &record_into<T>};
+};
+
+template <class T>
+  requires std::is_base_of_v<Controller, T>
+struct VTable<T> {
+  static int32_t step(arcmas_instance h, const arcmas_arbitration_input* in,
+                      arcmas_arbitration_output* out) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) {
+      ArbitrationOutput o{out->mv, out->winner, out->n_mv};
+      i.object->step(to_cpp(in), o);
+    });
+  }
+  static inline const arcmas_controller_vtable table{&describe_into<T>, &step, &record_into<T>};
+};
+
+template <class T>
+  requires std::is_base_of_v<LlmBackend, T>
+struct VTable<T> {
+  static int32_t complete(arcmas_instance h, const char* request, arcmas_llm_reply* out) noexcept {
+    auto* inst = as<T>(h);
+    int32_t rc = guarded<T>(h, [&](Instance<T>& i) {
+      auto r = i.object->complete(request ? request : "");
+      i.reply_text = std::move(r.text);
+      i.reply_error = std::move(r.error);
+      out->status = r.ok ? ARCMAS_OK : ARCMAS_ERROR;
+      out->latency_s = r.latency_s;
+    });
+    if (rc != ARCMAS_OK) {
+      inst->reply_text.clear();
+      inst->reply_error = inst->last_error;
+      out->status = ARCMAS_ERROR;
+      out->latency_s = 0.0;
+    }
+    out->text = inst->reply_text.c_str();
+    out->error = inst->reply_error.c_str();
+    return out->status;
+  }
+  static inline const arcmas_llm_vtable table{&complete};
+};
+
+template <class T>
+arcmas_plugin_descriptor make_descriptor(const char* name, const char* version,
+                                         const char* schema) {
+  return arcmas_plugin_descriptor{ARCMAS_ABI_VERSION,
+                                  static_cast<uint32_t>(sizeof(arcmas_plugin_descriptor)),
+                                  static_cast<uint32_t>(T::kKind),
+                                  name,
+                                  version,
+                                  schema,
+                                  &create<T>,
+                                  &destroy<T>,
+                                  &last_error<T>,
+                                  &VTable<T>::table,
+                                  static_cast<uint32_t>(sizeof(VTable<T>::table))};
+}
+
+}  // namespace detail
+}  // namespace arcmas::sdk
+
+/** Export @p Class as the plugin @p name. @p schema is the JSON Schema of its
+ *  params (a string literal or a constant; nullptr for none). */
+#define ARCMAS_PLUGIN(Class, name, version, schema)                                       \
+  extern "C" ARCMAS_EXPORT const arcmas_plugin_descriptor* arcmas_plugin_entry(void) {    \
+    static const arcmas_plugin_descriptor descriptor =                                    \
+        ::arcmas::sdk::detail::make_descriptor<Class>(name, version, schema);             \
+    return &descriptor;                                                                   \
+  }

@@ -1,0 +1,53 @@
+// Finds plugin shared objects by name, loads them with RTLD_NOW|RTLD_LOCAL,
+// and checks the handshake (ABI version, struct size, kind, vtable size)
+// before anything else of the plugin is touched. Libraries stay loaded for
+// the life of the loader: nothing is unloaded mid-run.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arcmas/abi.h"
+
+namespace arcmas {
+
+struct LoadedPlugin {
+  std::filesystem::path path;
+  const arcmas_plugin_descriptor* descriptor{nullptr};
+};
+
+class PluginLoader {
+ public:
+  /** The default search path: the build tree's plugin folder, the install
+   *  tree's, then every folder of ARCMAS_PLUGIN_PATH (colon-separated). */
+  PluginLoader();
+  ~PluginLoader();
+  PluginLoader(const PluginLoader&) = delete;
+  PluginLoader& operator=(const PluginLoader&) = delete;
+
+  /** Folders given in YAML (`plugin_path`) are searched after the others. */
+  void add_search_dir(const std::filesystem::path& dir);
+  const std::vector<std::filesystem::path>& search_dirs() const { return dirs_; }
+
+  /** Load "<name>.so" from the first folder that has it (or the path itself
+   *  if @p name contains a '/') and check that it is of @p kind. Throws
+   *  std::runtime_error with one line naming the file, what was expected
+   *  and what was found. Loading the same name twice returns the same. */
+  const LoadedPlugin& load(const std::string& name, arcmas_kind kind);
+
+  /** Names of the plugins found on the search path (for error messages). */
+  std::vector<std::string> available() const;
+
+ private:
+  std::vector<std::filesystem::path> dirs_;
+  std::map<std::string, LoadedPlugin> loaded_;
+  std::vector<void*> handles_;
+};
+
+/** "plant", "operator", ... */
+const char* kind_name(uint32_t kind);
+
+}  // namespace arcmas

@@ -1,0 +1,36 @@
+# arcmas_builtin_plugin(<name> SOURCES <files> [SCHEMA <json>] [LIBRARIES <libs>]
+#                       [TESTS <files>])
+# A plugin shipped with arcmas: built into the build tree's plugin folder,
+# installed with the engine, and (with TESTS) given its own Catch2 test
+# executable that compiles the plugin's sources together with its tests.
+function(arcmas_builtin_plugin name)
+  cmake_parse_arguments(ARG "" "SCHEMA" "SOURCES;LIBRARIES;TESTS;INCLUDES" ${ARGN})
+  set(_schema_args)
+  if(ARG_SCHEMA)
+    set(_schema_args SCHEMA ${ARG_SCHEMA})
+  endif()
+  arcmas_add_plugin(${name} SOURCES ${ARG_SOURCES} ${_schema_args}
+                    LIBRARIES ${ARG_LIBRARIES} OUTPUT_DIRECTORY "${ARCMAS_BUILD_PLUGIN_DIR}")
+  target_include_directories(${name} PRIVATE ${ARG_INCLUDES})
+  install(TARGETS ${name} LIBRARY DESTINATION ${ARCMAS_INSTALL_PLUGIN_DIR})
+  if(ARCMAS_BUILD_TESTS AND ARG_TESTS)
+    add_executable(test_plugin_${name} ${ARG_SOURCES} ${ARG_TESTS})
+    target_link_libraries(test_plugin_${name} PRIVATE arcmas_sdk arcmas_catch_main ${ARG_LIBRARIES})
+    target_include_directories(test_plugin_${name} PRIVATE
+      "${CMAKE_CURRENT_BINARY_DIR}/${name}_generated" "${CMAKE_CURRENT_SOURCE_DIR}" ${ARG_INCLUDES})
+    catch_discover_tests(test_plugin_${name} TEST_PREFIX "${name}: ")
+  endif()
+endfunction()
+
+# Every folder plugins/<kind>/<name>/ with a CMakeLists.txt is one plugin.
+file(GLOB _kinds LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+foreach(_kind ${_kinds})
+  if(IS_DIRECTORY "${_kind}")
+    file(GLOB _plugins LIST_DIRECTORIES true "${_kind}/*")
+    foreach(_plugin ${_plugins})
+      if(EXISTS "${_plugin}/CMakeLists.txt")
+        add_subdirectory("${_plugin}")
+      endif()
+    endforeach()
+  endif()
+endforeach()

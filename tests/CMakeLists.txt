@@ -1,0 +1,20 @@
+# Engine and end-to-end tests: one Catch2 executable per tests/test_*.cpp.
+# End-to-end tests run the real CLI (ARCMAS_CLI) on the YAML under scenarios/.
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/fixtures/CMakeLists.txt")
+  add_subdirectory(fixtures)
+endif()
+
+file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+foreach(_src ${_tests})
+  get_filename_component(_name "${_src}" NAME_WE)
+  add_executable(${_name} "${_src}" support/test_support.cpp)
+  target_link_libraries(${_name} PRIVATE arcmas_engine arcmas_catch_main fmt::fmt)
+  target_include_directories(${_name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
+  target_compile_definitions(${_name} PRIVATE
+    ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ARCMAS_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    ARCMAS_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures"
+    ARCMAS_CLI="$<TARGET_FILE:arcmas>")
+  add_dependencies(${_name} arcmas)
+  catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900)
+endforeach()
