@@ -1,6 +1,8 @@
 # The public SDK: headers only (the C ABI, time, units and the C++ plugin SDK).
 add_library(arcmas_sdk INTERFACE)
 add_library(arcmas::sdk ALIAS arcmas_sdk)
+# Exported as arcmas::sdk too, so plugins use one name in and out of tree.
+set_target_properties(arcmas_sdk PROPERTIES EXPORT_NAME sdk)
 target_include_directories(arcmas_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -25,9 +27,14 @@ target_compile_definitions(arcmas_engine PRIVATE
   ARCMAS_INSTALL_SCHEMA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas/schemas")
 
 # Install the SDK as a CMake package: find_package(arcmas) + arcmas_add_plugin().
-install(DIRECTORY include/arcmas DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(TARGETS arcmas_sdk EXPORT arcmasTargets)
-install(EXPORT arcmasTargets NAMESPACE arcmas:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/arcmas)
+# It is the component "sdk", so that plugin authors (and the out-of-tree test)
+# can install just the headers and CMake files with
+#   cmake --install <build> --component sdk
+# without building anything else first.
+install(DIRECTORY include/arcmas DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk)
+install(TARGETS arcmas_sdk EXPORT arcmasTargets COMPONENT sdk)
+install(EXPORT arcmasTargets NAMESPACE arcmas:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/arcmas
+        COMPONENT sdk)
 include(CMakePackageConfigHelpers)
 configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/arcmasConfig.cmake.in"
   "${CMAKE_CURRENT_BINARY_DIR}/arcmasConfig.cmake"
@@ -39,4 +46,4 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/arcmasConfig.cmake"
               "${PROJECT_SOURCE_DIR}/cmake/ArcmasPlugin.cmake"
               "${PROJECT_SOURCE_DIR}/cmake/plugin.map"
               "${PROJECT_SOURCE_DIR}/cmake/plugin_schema.hpp.in"
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/arcmas)
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/arcmas COMPONENT sdk)

@@ -35,7 +35,11 @@ class PluginLoader {
   /** Load "<name>.so" from the first folder that has it (or the path itself
    *  if @p name contains a '/') and check that it is of @p kind. Throws
    *  std::runtime_error with one line naming the file, what was expected
-   *  and what was found. Loading the same name twice returns the same. */
+   *  and what was found. Loading the same name twice returns the same
+   *  (asking for it again as another kind is still an error). The checks, in
+   *  order: entry symbol, non-null descriptor, ABI version, descriptor size,
+   *  kind, vtable and its size, create/destroy/last_error, and, when loaded
+   *  by name, that the descriptor's name is that name. */
   const LoadedPlugin& load(const std::string& name, arcmas_kind kind);
 
   /** Names of the plugins found on the search path (for error messages). */
@@ -47,7 +51,7 @@ class PluginLoader {
   std::vector<void*> handles_;
 };
 
-/** "plant", "operator", ... */
+/** "plant", "operator", ...; "unknown" for a number outside arcmas_kind. */
 const char* kind_name(uint32_t kind);
 
 }  // namespace arcmas

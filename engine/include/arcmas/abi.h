@@ -92,7 +92,8 @@ typedef struct arcmas_plant_vtable {
   /** dx/dt at time t [s] for states x, applied inputs u, disturbances d. */
   int32_t (*derivatives)(arcmas_instance, double t, const double* x, const double* u,
                          const double* d, double* dxdt);
-  /** Optional (may be NULL): d(dx/dt)/dx, row-major n_states x n_states. */
+  /** Optional (may be NULL): the Jacobian of dx/dt with respect to the
+   *  states and then the inputs, row-major n_states x (n_states + n_inputs). */
   int32_t (*jacobian)(arcmas_instance, double t, const double* x, const double* u,
                       const double* d, double* jac_row_major);
 } arcmas_plant_vtable;

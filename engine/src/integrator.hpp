@@ -1,0 +1,53 @@
+// Advances a continuous system between events with SUNDIALS. The solver is
+// chosen in YAML: CVODE BDF with a dense direct linear solver (stiff plants;
+// uses the analytic Jacobian when there is one) or ARKODE's explicit
+// Runge-Kutta (plants that are not stiff at the sample period).
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+namespace arcmas {
+
+/** dx/dt = f(t, x), with an optional analytic Jacobian. */
+class OdeSystem {
+ public:
+  virtual ~OdeSystem() = default;
+  virtual std::size_t size() const = 0;
+  virtual void rhs(double t, const double* x, double* dxdt) = 0;
+  virtual bool has_jacobian() const { return false; }
+  /** Row-major size() x size(). */
+  virtual void jacobian(double /*t*/, const double* /*x*/, double* /*jac*/) {}
+};
+
+struct SolverConfig {
+  std::string method{"arkode_erk"};  // or "cvode_bdf"
+  double rtol{1e-7};
+  double atol{1e-10};
+  double max_step_s{0.0};      // 0: no limit; the engine sets one control period
+  double initial_step_s{0.0};  // 0: let the solver estimate it
+};
+
+struct SolverStats {
+  long rhs_evals{0};
+  long jac_evals{0};
+  long steps{0};
+};
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  /** Restart from state @p x at time @p t (after a discontinuity). */
+  virtual void reinit(double t, const double* x) = 0;
+  /** Integrate to exactly @p t_out (a stop time) and write the state to @p x. */
+  virtual void advance(double t_out, double* x) = 0;
+  /** Counters summed over the whole run, across re-inits. */
+  virtual SolverStats stats() const = 0;
+
+  /** Build the solver named by @p config.method for @p system, starting at (t0, x0). */
+  static std::unique_ptr<Integrator> create(const SolverConfig& config, OdeSystem& system,
+                                            double t0, const double* x0);
+};
+
+}  // namespace arcmas

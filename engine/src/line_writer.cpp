@@ -1,0 +1,56 @@
+#include "line_writer.hpp"
+
+#include <fmt/format.h>
+
+#include "config_error.hpp"
+
+namespace arcmas {
+
+namespace {
+constexpr std::size_t kFlushBytes = 1 << 16;
+constexpr auto kFlushInterval = std::chrono::milliseconds(100);
+}  // namespace
+
+LineWriter::LineWriter(const std::filesystem::path& path) : path_(path) {
+  std::filesystem::create_directories(path.parent_path());
+  file_ = std::fopen(path.c_str(), "wb");
+  if (!file_) throw RunError(fmt::format("{}: cannot open for writing", path.string()));
+  buffer_.reserve(kFlushBytes * 2);
+  last_flush_ = std::chrono::steady_clock::now();
+}
+
+LineWriter::~LineWriter() { close(); }
+
+void LineWriter::line(std::string_view text) {
+  buffer_.append(text);
+  buffer_.push_back('\n');
+  if (buffer_.size() >= kFlushBytes) {
+    flush();
+    return;
+  }
+  flush_if_due();
+}
+
+void LineWriter::flush_if_due() {
+  if (!buffer_.empty() && std::chrono::steady_clock::now() - last_flush_ >= kFlushInterval) flush();
+}
+
+void LineWriter::flush() {
+  if (!file_) return;
+  if (!buffer_.empty()) {
+    if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
+      throw RunError(fmt::format("{}: write failed", path_.string()));
+    buffer_.clear();
+  }
+  std::fflush(file_);
+  last_flush_ = std::chrono::steady_clock::now();
+}
+
+void LineWriter::close() {
+  if (!file_) return;
+  flush();
+  std::fclose(file_);
+  file_ = nullptr;
+}
+
+}  // namespace arcmas

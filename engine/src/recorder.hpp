@@ -1,0 +1,29 @@
+// Where a run's records go. The simulation calls these; the run directory
+// implementation writes trajectory.csv, agents/<name>.jsonl and
+// orchestrator.jsonl. A run without outputs (benchmarks) passes none.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace arcmas {
+
+class Recorder {
+ public:
+  virtual ~Recorder() = default;
+  /** Called once: the CSV header columns. */
+  virtual void begin_trajectory(const std::vector<std::string>& columns) = 0;
+  /** One complete CSV row (without the newline). */
+  virtual void trajectory_row(std::string_view row) = 0;
+  /** One JSON line for agent @p index (declared before the run with begin_agents). */
+  virtual void agent_record(std::size_t index, std::string_view json_line) = 0;
+  virtual void begin_agents(const std::vector<std::string>& names) = 0;
+  virtual void orchestrator_record(std::string_view json_line) = 0;
+  /** Let buffered writers flush if their interval has passed. */
+  virtual void tick() = 0;
+  /** Flush everything (end of run, or before reporting a failure). */
+  virtual void flush() = 0;
+};
+
+}  // namespace arcmas

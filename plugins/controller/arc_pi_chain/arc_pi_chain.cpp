@@ -1,0 +1,132 @@
+#include "arc_pi_chain.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <vector>
+
+#include "arc_pi_chain_schema.hpp"
+
+namespace arcmas::plugins {
+
+namespace {
+
+struct LoopDefaults {
+  const char* cv;
+  double Kc;  // [% per ppm] or [% per K]
+  double Ti;  // [s]
+};
+
+// The paper's SIMC tuning.
+constexpr std::array<LoopDefaults, ArcPiChain::kLoops> kDefaults{{
+    {"T", -14.02, 334.0},  // tc_5
+    {"C", -0.173, 387.0},  // cc_1000
+    {"T", -14.02, 334.0},  // tc_20
+    {"T", -14.02, 334.0},  // tc_0
+    {"C", -0.173, 387.0},  // cc_3000
+    {"T", 18.08, 334.0},   // tc_heater
+}};
+
+const char* kElements[] = {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater",
+                           "clip"};
+
+}  // namespace
+
+ArcPiChain::ArcPiChain(const sdk::Params& params, const sdk::Context& context, sdk::Host& host) {
+  const double dt = context.period_s();
+  if (!(dt > 0)) throw std::invalid_argument("arc_pi_chain needs a period (context period_s > 0)");
+
+  // Where u1 (fan) and u2 (heater) go in the output arrays.
+  std::vector<std::string> mvs{"u1", "u2"};
+  if (context.raw().contains("mvs")) mvs = context.raw().at("mvs").get<std::vector<std::string>>();
+  auto position = [&](const std::string& mv) {
+    auto it = std::find(mvs.begin(), mvs.end(), mv);
+    if (it == mvs.end()) throw std::invalid_argument("arc_pi_chain needs a plant input " + mv);
+    return static_cast<std::size_t>(it - mvs.begin());
+  };
+  fan_mv_ = position("u1");
+  heater_mv_ = position("u2");
+  n_mv_ = mvs.size();
+
+  // The integrators start at the initial applied MVs (back-calculation equilibrium).
+  double I_fan = 0.0, I_heater = 0.0;
+  if (context.raw().contains("initial_mv")) {
+    const auto& init = context.raw().at("initial_mv");
+    I_fan = init.value("u1", 0.0);
+    I_heater = init.value("u2", 0.0);
+  } else {
+    host.warn("arc_pi_chain: no initial_mv in the context; integrators start at 0");
+  }
+
+  for (int k = 0; k < kLoops; ++k) {
+    const std::string name = kLoopNames[k];
+    const auto p = params.child(name);
+    cv_[k] = context.signal_index(p.string("cv", kDefaults[k].cv), p.path("cv"));
+    sp_[k] = PiSetpoint(p, "sp", "sp_" + name, context);
+    const double Kc = p.number("Kc", kDefaults[k].Kc);
+    const double Ti = pi_time_constant_s(p, "Ti", kDefaults[k].Ti);
+    const double Tt = pi_time_constant_s(p, "Tt", Ti);
+    pi_[k] = PiBlock(Kc, Ti, Tt, dt, k == kTcHeater ? I_heater : I_fan);
+  }
+  u0_ = context.signal_index(params.string("u0", "u0"), params.path("u0"));
+  u_min_ = params.number("u_min", 0.0);
+  u_max_ = params.number("u_max", 100.0);
+  if (!(u_min_ <= u_max_)) throw sdk::ParamError(params.path("u_max"), "must not be below u_min");
+}
+
+nlohmann::json ArcPiChain::describe() const {
+  return {{"elements", std::vector<std::string>(std::begin(kElements), std::end(kElements))}};
+}
+
+void ArcPiChain::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) {
+  if (out.n_mv != n_mv_)
+    throw std::runtime_error("arc_pi_chain: expected " + std::to_string(n_mv_) + " MVs, got " +
+                             std::to_string(out.n_mv));
+  const double* s = in.signals;
+  std::array<double, kLoops> r{};
+  for (int k = 0; k < kLoops; ++k) r[k] = pi_[k].propose(sp_[k].value(s), s[cv_[k]]);
+
+  // Element index of loop k is k + 1.
+  double u = s[u0_];
+  int w = kU0;
+  if (r[kTc5] < u) u = r[kTc5], w = kTc5 + 1;
+  if (r[kCc1000] > u) u = r[kCc1000], w = kCc1000 + 1;
+  if (r[kTc20] > u) u = r[kTc20], w = kTc20 + 1;
+  if (r[kTc0] < u) u = r[kTc0], w = kTc0 + 1;
+  if (r[kCc3000] > u) u = r[kCc3000], w = kCc3000 + 1;
+  if (u < u_min_) {
+    u = u_min_, w = kClip;
+  } else if (u > u_max_) {
+    u = u_max_, w = kClip;
+  }
+  const double u1 = u;
+  winner_fan_ = w;
+
+  u = r[kTcHeater];
+  w = kTcHeater + 1;
+  if (u < u_min_) {
+    u = u_min_, w = kClip;
+  } else if (u > u_max_) {
+    u = u_max_, w = kClip;
+  }
+  const double u2 = u;
+  winner_heater_ = w;
+
+  out.mv[fan_mv_] = u1;
+  out.winner[fan_mv_] = winner_fan_;
+  out.mv[heater_mv_] = u2;
+  out.winner[heater_mv_] = winner_heater_;
+
+  // Back-calculation with the applied values.
+  for (int k = 0; k < kLoops; ++k) pi_[k].applied(k == kTcHeater ? u2 : u1);
+}
+
+nlohmann::json ArcPiChain::record() const {
+  nlohmann::json u_raw = nlohmann::json::object();
+  for (int k = 0; k < kLoops; ++k) u_raw[kLoopNames[k]] = pi_[k].u_raw();
+  return {{"u_raw", u_raw},
+          {"winner", {{"u1", kElements[winner_fan_]}, {"u2", kElements[winner_heater_]}}}};
+}
+
+}  // namespace arcmas::plugins
+
+ARCMAS_PLUGIN(arcmas::plugins::ArcPiChain, "arc_pi_chain", "0.1.0", arc_pi_chain_param_schema)

@@ -1,0 +1,180 @@
+#include "selector_chain.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "selector_chain_schema.hpp"
+
+namespace arcmas::plugins {
+
+namespace {
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+}  // namespace
+
+SelectorChain::SelectorChain(const sdk::Params& params, const sdk::Context& context,
+                             sdk::Host& host) {
+  const auto& ctx = context.raw();
+  if (ctx.contains("agents"))
+    for (const auto& a : ctx.at("agents")) {
+      agents_.push_back(a.at("name").get<std::string>());
+      agent_mvs_.push_back(a.value("mv", std::string{}));
+    }
+  std::vector<std::string> mvs;
+  if (ctx.contains("mvs"))
+    for (const auto& m : ctx.at("mvs")) mvs.push_back(m.get<std::string>());
+
+  if (!params.has("mvs")) throw sdk::ParamError("mvs", "missing required parameter");
+  const auto net = params.child("mvs");
+  for (const auto& [mv, _] : net.raw().items())
+    if (std::find(mvs.begin(), mvs.end(), mv) == mvs.end())
+      throw sdk::ParamError(net.path(mv),
+                            "unknown MV '" + mv + "'; the plant's inputs are " + join(mvs));
+
+  // Networks in the plant's input order, so elements are numbered in the
+  // order they first appear; "clip" always comes last.
+  for (const auto& mv : mvs) {
+    if (!net.has(mv)) throw sdk::ParamError("mvs", "no network for MV '" + mv + "'");
+    Network n{mv, {}, {}};
+    const auto stages = net.list(mv);
+    if (stages.empty()) throw sdk::ParamError(net.path(mv), "a network needs at least one stage");
+    for (std::size_t i = 0; i < stages.size(); ++i)
+      n.stages.push_back(
+          parse_stage(stages[i], net.path(mv) + "." + std::to_string(i), mv, context, i == 0));
+    n.winners.assign(n.stages.size(), -1);
+    networks_.push_back(std::move(n));
+  }
+  if (uses_clip_) clip_element_ = element("clip");
+  for (const auto& a : agents_)
+    if (std::find(elements_.begin(), elements_.end(), a) == elements_.end())
+      host.warn("selector_chain: agent '" + a + "' appears in no network; its proposals are unused");
+}
+
+int SelectorChain::element(const std::string& name) {
+  auto it = std::find(elements_.begin(), elements_.end(), name);
+  if (it != elements_.end()) return static_cast<int>(it - elements_.begin());
+  elements_.push_back(name);
+  return static_cast<int>(elements_.size()) - 1;
+}
+
+SelectorChain::Stage SelectorChain::parse_stage(const sdk::Params& p, const std::string& key,
+                                                const std::string& mv, const sdk::Context& ctx,
+                                                bool first) {
+  if (!p.raw().is_object() || p.raw().size() != 1)
+    throw sdk::ParamError(key, "a stage is an object with one key: init, direct, min, max or clip");
+  const std::string kind = p.raw().begin().key();
+
+  auto agent = [&](const std::string& name, const std::string& where) -> Candidate {
+    auto it = std::find(agents_.begin(), agents_.end(), name);
+    if (it == agents_.end())
+      throw sdk::ParamError(where, "unknown agent '" + name + "'; expected one of " + join(agents_));
+    const auto idx = static_cast<std::size_t>(it - agents_.begin());
+    if (agent_mvs_[idx] != mv)
+      throw sdk::ParamError(where, "agent '" + name + "' drives " + agent_mvs_[idx] + ", not " + mv);
+    return {idx, element(name)};
+  };
+
+  const bool starts = kind == "init" || kind == "direct";
+  if (starts != first)
+    throw sdk::ParamError(p.path(kind), first ? "a network must start with init or direct"
+                                              : "init and direct may only be the first stage");
+  Stage s{};
+  if (kind == "init") {
+    s.kind = Kind::Init;
+    const auto& v = p.raw().at("init");
+    if (v.is_number()) {
+      s.constant = v.get<double>();
+      s.constant_init = true;
+      s.candidates = {{0, element("init")}};
+    } else {
+      const std::string sig = p.string("init");
+      s.candidates = {{ctx.signal_index(sig, p.path("init")), element(sig)}};
+    }
+  } else if (kind == "direct") {
+    s.kind = Kind::Direct;
+    s.candidates = {agent(p.string("direct"), p.path("direct"))};
+  } else if (kind == "min" || kind == "max") {
+    s.kind = kind == "min" ? Kind::Min : Kind::Max;
+    const auto names = p.strings(kind);
+    if (names.empty()) throw sdk::ParamError(p.path(kind), "needs at least one agent");
+    for (std::size_t i = 0; i < names.size(); ++i)
+      s.candidates.push_back(agent(names[i], p.path(kind) + "." + std::to_string(i)));
+  } else if (kind == "clip") {
+    s.kind = Kind::Clip;
+    const auto& v = p.raw().at("clip");
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+      throw sdk::ParamError(p.path("clip"), "expected [lo, hi]");
+    s.lo = v[0].get<double>();
+    s.hi = v[1].get<double>();
+    if (!(s.lo <= s.hi)) throw sdk::ParamError(p.path("clip"), "lo must not exceed hi");
+    uses_clip_ = true;  // "clip" is numbered after every other element
+  } else {
+    throw sdk::ParamError(p.path(kind), "unknown stage '" + kind +
+                                            "'; expected init, direct, min, max or clip");
+  }
+  return s;
+}
+
+nlohmann::json SelectorChain::describe() const { return {{"elements", elements_}}; }
+
+void SelectorChain::arbitrate(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) {
+  if (in.n_proposals != agents_.size())
+    throw std::runtime_error("selector_chain: expected " + std::to_string(agents_.size()) +
+                             " proposals, got " + std::to_string(in.n_proposals));
+  if (out.n_mv != networks_.size())
+    throw std::runtime_error("selector_chain: expected " + std::to_string(networks_.size()) +
+                             " MVs, got " + std::to_string(out.n_mv));
+  for (std::size_t m = 0; m < networks_.size(); ++m) {
+    auto& n = networks_[m];
+    double u = 0.0;
+    int w = -1;
+    for (std::size_t k = 0; k < n.stages.size(); ++k) {
+      const Stage& s = n.stages[k];
+      switch (s.kind) {
+        case Kind::Init:
+          u = s.constant_init ? s.constant : in.signals[s.candidates[0].source];
+          w = s.candidates[0].element;
+          break;
+        case Kind::Direct:
+          u = in.proposals[s.candidates[0].source];
+          w = s.candidates[0].element;
+          break;
+        case Kind::Min:
+          for (const auto& c : s.candidates)
+            if (in.proposals[c.source] < u) u = in.proposals[c.source], w = c.element;
+          break;
+        case Kind::Max:
+          for (const auto& c : s.candidates)
+            if (in.proposals[c.source] > u) u = in.proposals[c.source], w = c.element;
+          break;
+        case Kind::Clip:
+          if (u < s.lo) {
+            u = s.lo, w = clip_element_;
+          } else if (u > s.hi) {
+            u = s.hi, w = clip_element_;
+          }
+          break;
+      }
+      n.winners[k] = w;
+    }
+    out.mv[m] = u;
+    out.winner[m] = w;
+  }
+}
+
+nlohmann::json SelectorChain::record() const {
+  nlohmann::json r = nlohmann::json::object();
+  for (const auto& n : networks_) {
+    auto& names = r[n.mv] = nlohmann::json::array();
+    for (int w : n.winners) names.push_back(w >= 0 ? nlohmann::json(elements_[w]) : nlohmann::json());
+  }
+  return r;
+}
+
+}  // namespace arcmas::plugins
+
+ARCMAS_PLUGIN(arcmas::plugins::SelectorChain, "selector_chain", "0.1.0",
+              selector_chain_param_schema)

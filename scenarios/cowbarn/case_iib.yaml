@@ -1,0 +1,72 @@
+# Case IIB of the source ARC study, as the paper reproduces it for its
+# validation table: fan 0.1-15 m3/s, a 50 kW heater, UA = 2000 W/K, nominal
+# outdoor temperature 0 degC, 80 cows, u0 = 50 %, fixed setpoints, no CO2
+# bursts and no door event. Run it with an architecture file, e.g.
+#   arcmas run scenarios/cowbarn/case_iib.yaml scenarios/cowbarn/arc.yaml
+scenario: case_iib
+description: >
+  Case IIB: T_out steps every 4000 s from 0 degC down to -40 degC and back up
+  to +15 degC, then returns to 0 degC (74 000 s = 20.5 h in all).
+duration: 74000 s
+sample_period: 2 s        # measurement, noise and recording grid
+operator_period: 60 s     # the cadence 'period: operator' agents poll at
+seed: 11
+
+solver:
+  method: arkode_erk      # the barn is not stiff at 2 s; cvode_bdf also works
+  rtol: 1.0e-7
+  atol: 1.0e-10
+
+plant:
+  plugin: cowbarn
+  params:
+    Q_min: 0.1            # m3/s
+    Q_max: 15             # m3/s
+    P_h: 50000            # W
+    UA: 2000              # W/K
+    T_out: 0              # nominal outdoor temperature, degC
+    n_cows: 80
+
+actuators:                # first-order lags, 20 s, on both MVs
+  u1: {lag: 20 s, initial: u0}
+  u2: {lag: 20 s, initial: 0}
+
+noise:                    # Gaussian, counter-based per (seed, signal, time)
+  C: {sigma: 15}          # ppm
+  T: {sigma: 0.1}         # K
+
+disturbances:
+  # The paper gives the staircase only as "0 -> -40 -> +15 degC in 4000 s
+  # steps over 74 000 s". This level list is our reconstruction: it puts the
+  # -40 degC level at 24 000-28 000 s, consistent with the paper's monolith
+  # prompt at t = 25 200 s (T_out = -40 degC). The last level lasts 2000 s.
+  T_out:
+    staircase:
+      step: 4000 s
+      levels: [0, 0, -5, -10, -20, -30, -40, -30, -20, -10, -5, 0, 5, 10, 15, 0, 0, 0, 0]
+  n_cows: 80
+  q_co2_extra: 0
+  UA_extra: 0
+
+schedules:                # operator-set signals the agents read
+  u0: 50                  # operator default fan [%]
+  sp_tc_5: 5
+  sp_cc_1000: 1000
+  sp_tc_20: 20
+  sp_tc_0: 0
+  sp_cc_3000: 3000
+  sp_tc_heater: 4         # 5 - Delta with Delta = 1 K (split-parallel)
+
+metrics:                  # on the true states unless `on: measured`
+  T_min: {kind: min, signal: T}
+  hours_T_below_0: {kind: time_below, signal: T, threshold: 0}
+  hours_T_below_3p5: {kind: time_below, signal: T, threshold: 3.5}
+  hours_T_above_20: {kind: time_above, signal: T, threshold: 20}
+  hours_C_above_1000: {kind: time_above, signal: C, threshold: 1000}
+  hours_C_above_1050: {kind: time_above, signal: C, threshold: 1050}
+  hours_C_above_3000: {kind: time_above, signal: C, threshold: 3000}
+  C_max: {kind: max, signal: C}
+  iae_C: {kind: iae, signal: C, ref: 1000}            # ppm*s
+  heater_kWh: {kind: energy, signal: u2_act, power: /plant/params/P_h}
+  fan_hours: {kind: mv_hours, signal: u1_act}
+  selector_switches: {kind: switches}

@@ -1,0 +1,243 @@
+// The installed SDK works for someone outside this tree: install it into a
+// fresh prefix, build examples/out_of_tree_operator against that prefix only,
+// and load the result through the engine's loader like any other plugin.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "plugin_loader.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using arcmas::PluginLoader;
+using arcmas::test::run_command;
+using Catch::Matchers::Contains;
+
+#ifndef ARCMAS_CMAKE_COMMAND
+#define ARCMAS_CMAKE_COMMAND "cmake"
+#endif
+
+namespace {
+
+std::string sh(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
+  }
+  return out + "'";
+}
+
+std::string cmake() { return sh(ARCMAS_CMAKE_COMMAND); }
+
+/** Runs @p cmd and requires it to succeed, showing its output if not. */
+void run_ok(const std::string& cmd) {
+  const auto r = run_command(cmd);
+  INFO("$ " << cmd << "\n" << r.output);
+  REQUIRE(r.exit_code == 0);
+}
+
+struct RecordingHost {
+  std::vector<std::pair<std::string, std::string>> param_errors;
+  arcmas_host host{};
+  RecordingHost() {
+    host.struct_size = sizeof(arcmas_host);
+    host.ctx = this;
+    host.log = [](void*, int32_t, const char*) {};
+    host.param_error = [](void* ctx, const char* key, const char* m) {
+      static_cast<RecordingHost*>(ctx)->param_errors.emplace_back(key, m);
+    };
+  }
+};
+
+class ScopedPluginPath {
+ public:
+  explicit ScopedPluginPath(const std::string& value) {
+    if (const char* old = std::getenv("ARCMAS_PLUGIN_PATH")) old_ = old;
+    ::setenv("ARCMAS_PLUGIN_PATH", value.c_str(), 1);
+  }
+  ~ScopedPluginPath() {
+    if (old_)
+      ::setenv("ARCMAS_PLUGIN_PATH", old_->c_str(), 1);
+    else
+      ::unsetenv("ARCMAS_PLUGIN_PATH");
+  }
+
+ private:
+  std::optional<std::string> old_;
+};
+
+/** Drives the deadband operator through its C vtable. */
+struct Deadband {
+  const arcmas_plugin_descriptor* d;
+  const arcmas_operator_vtable* vt;
+  arcmas_instance inst;
+  Deadband(const arcmas_plugin_descriptor* desc, RecordingHost& host, const nlohmann::json& params)
+      : d(desc), vt(static_cast<const arcmas_operator_vtable*>(desc->vtable)) {
+    const nlohmann::json context = {
+        {"name", "heater"}, {"signals", {"L", "T"}}, {"period_s", 60.0}, {"seed", 1}};
+    inst = d->create(&host.host, params.dump().c_str(), context.dump().c_str());
+  }
+  ~Deadband() {
+    if (inst) d->destroy(inst);
+  }
+  arcmas_proposal poll(double temperature) {
+    const double signals[2] = {0.5, temperature};
+    arcmas_observation obs{t_us, signals, 2};
+    t_us += 60'000'000;
+    arcmas_proposal p{-1.0, -1, nullptr};
+    REQUIRE(vt->propose(inst, &obs, &p) == ARCMAS_OK);
+    return p;
+  }
+  int64_t t_us{0};
+};
+
+/** The example, installed SDK and build: made once per process, since Catch
+ *  runs the test case again from the top for each of its sections. */
+struct BuiltExample {
+  std::unique_ptr<arcmas::test::TempDir> tmp;
+  fs::path prefix, build, so;
+};
+
+const BuiltExample& built_example() {
+  static std::optional<BuiltExample> built;
+  if (built) return *built;
+
+  BuiltExample b;
+  const fs::path example = arcmas::test::source_dir() / "examples" / "out_of_tree_operator";
+  b.tmp = std::make_unique<arcmas::test::TempDir>("out-of-tree");
+  b.prefix = b.tmp->path() / "prefix";
+  b.build = b.tmp->path() / "build";
+
+  // Only the "sdk" component (headers, the arcmas::sdk target, the CMake
+  // package and ArcmasPlugin.cmake): it is all a plugin author needs, and it
+  // does not require every other target of this tree to be built first.
+  run_ok(cmake() + " --install " + sh(arcmas::test::binary_dir().string()) + " --prefix " +
+         sh(b.prefix.string()) + " --component sdk");
+  REQUIRE(fs::exists(b.prefix / "include" / "arcmas" / "sdk" / "plugin.hpp"));
+
+  std::string configure = cmake() + " -S " + sh(example.string()) + " -B " +
+                          sh(b.build.string()) + " -DCMAKE_PREFIX_PATH=" + sh(b.prefix.string()) +
+                          " -DCMAKE_BUILD_TYPE=Release";
+#ifdef ARCMAS_CMAKE_GENERATOR
+  configure += " -G " + sh(ARCMAS_CMAKE_GENERATOR);
+#endif
+#ifdef ARCMAS_CXX_COMPILER
+  configure += " -DCMAKE_CXX_COMPILER=" + sh(ARCMAS_CXX_COMPILER);
+#endif
+  run_ok(configure);
+  // The package came from the temporary prefix, not from this source tree.
+  CHECK_THAT(arcmas::test::read_file(b.build / "CMakeCache.txt"),
+             Contains("arcmas_DIR:PATH=" + (b.prefix / "lib" / "cmake" / "arcmas").string()));
+  run_ok(cmake() + " --build " + sh(b.build.string()));
+
+  b.so = b.build / "deadband.so";
+  REQUIRE(fs::exists(b.so));
+  built = std::move(b);
+  return *built;
+}
+
+}  // namespace
+
+TEST_CASE("an operator built out of tree against the installed SDK loads and runs",
+          "[sdk][install]") {
+  const BuiltExample& ex = built_example();
+  const fs::path& so = ex.so;
+  {
+    // Its only export is the entry point, as for the built-in plugins.
+    const auto nm = run_command("nm -D --defined-only " + sh(so.string()));
+    INFO(nm.output);
+    CHECK_THAT(nm.output, Contains(" T arcmas_plugin_entry"));
+  }
+
+  PluginLoader loader;
+  const auto& plugin = loader.load(so.string(), ARCMAS_KIND_OPERATOR);
+  const arcmas_plugin_descriptor* d = plugin.descriptor;
+  CHECK(std::string(d->name) == "deadband");
+  CHECK(std::string(d->version) == "1.0.0");
+  REQUIRE(d->param_schema != nullptr);
+  const auto schema = nlohmann::json::parse(d->param_schema);
+  CHECK(schema["required"] == nlohmann::json::array({"cv", "sp", "u_low", "u_high"}));
+  CHECK(schema["properties"].contains("band"));
+
+  RecordingHost host;
+  const nlohmann::json params = {
+      {"cv", "T"}, {"sp", 20.0}, {"u_low", 5.0}, {"u_high", 80.0}, {"band", 2.0}};
+
+  SECTION("on below the band, off above it, hold inside it") {
+    Deadband op(d, host, params);
+    REQUIRE(op.inst != nullptr);
+    CHECK(nlohmann::json::parse(op.vt->describe(op.inst)) ==
+          nlohmann::json{{"log", "on_change"}});
+    auto p = op.poll(20.0);  // inside the band, never switched: off
+    CHECK(p.u == 5.0);
+    CHECK(std::string(p.mode_name) == "LOW");
+    p = op.poll(18.9);  // below 19: on
+    CHECK(p.u == 80.0);
+    CHECK(p.mode == 1);
+    CHECK(std::string(p.mode_name) == "HIGH");
+    CHECK(op.poll(20.9).u == 80.0);  // back inside: still on
+    CHECK(op.poll(21.1).u == 5.0);   // above 21: off
+    CHECK(op.poll(19.5).u == 5.0);   // inside: still off
+    CHECK(op.vt->applied(op.inst, op.t_us, 5.0) == ARCMAS_OK);
+    const auto rec = nlohmann::json::parse(op.vt->record(op.inst));
+    CHECK(rec["cv"] == 19.5);
+    CHECK(rec["on"] == false);
+  }
+
+  SECTION("reverse swaps the sides") {
+    auto reversed = params;
+    reversed["reverse"] = true;
+    Deadband op(d, host, reversed);
+    REQUIRE(op.inst != nullptr);
+    CHECK(op.poll(22.0).u == 80.0);
+    CHECK(op.poll(18.0).u == 5.0);
+  }
+
+  SECTION("a bad parameter comes back through param_error with its key") {
+    auto bad = params;
+    bad["cv"] = "P";
+    Deadband op(d, host, bad);
+    CHECK(op.inst == nullptr);
+    REQUIRE(host.param_errors.size() == 1);
+    CHECK(host.param_errors[0].first == "cv");
+    CHECK_THAT(host.param_errors[0].second, Contains("unknown signal 'P'"));
+
+    host.param_errors.clear();
+    bad = params;
+    bad["band"] = 0.0;
+    Deadband op2(d, host, bad);
+    CHECK(op2.inst == nullptr);
+    REQUIRE(host.param_errors.size() == 1);
+    CHECK(host.param_errors[0].first == "band");
+  }
+
+  SECTION("installed next to the engine's plugins, it is found by name") {
+    const fs::path plugin_prefix = ex.tmp->path() / "plugin-prefix";
+    run_ok(cmake() + " --install " + sh(ex.build.string()) + " --prefix " +
+           sh(plugin_prefix.string()));
+    const fs::path dir = plugin_prefix / "lib" / "arcmas" / "plugins";
+    REQUIRE(fs::exists(dir / "deadband.so"));
+    ScopedPluginPath env(dir.string());
+    PluginLoader by_name;
+    const auto& found = by_name.load("deadband", ARCMAS_KIND_OPERATOR);
+    CHECK(found.path == dir / "deadband.so");
+    Deadband op(found.descriptor, host, params);
+    REQUIRE(op.inst != nullptr);
+    CHECK(op.poll(10.0).u == 80.0);
+  }
+
+  // TODO(cli): run the plugin in a scenario through the CLI: a YAML whose
+  // agent uses `plugin: deadband`, run as `ARCMAS_PLUGIN_PATH=<build> arcmas
+  // run <yaml>` (arcmas::test::cli_path()), and check that its log shows the
+  // HIGH/LOW switching. Goes here, once the CLI can run scenarios.
+}

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages arcmas needs to build, test and plot.
+# Run as root (or through sudo). Nothing else is downloaded.
+set -euo pipefail
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends \
+  build-essential cmake pkg-config binutils \
+  libsundials-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev \
+  nlohmann-json3-dev libvalijson-dev libcli11-dev libcurl4-openssl-dev \
+  libcpp-httplib-dev catch2 libbenchmark-dev python3 python3-matplotlib
