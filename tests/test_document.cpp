@@ -2,6 +2,7 @@
 // --set overrides, and schema validation with located, readable messages.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -621,7 +622,7 @@ TEST_CASE("a full scenario and a full architecture pass their schemas", "[docume
       "  too_cold: {kind: time_below, signal: T_air, threshold: 16}\n"
       "  heat: {kind: energy, mv: Q_heater, power: /plant/params/P_h}\n"
       "  flips: {kind: mode_flips, agent: supervisor, on: measured, period: 1 h}\n"
-      "  on_time: {kind: switches, mv: Q_heater, on: true, power: 3000, scale: 1, ref: 0}\n"
+      "  on_time: {kind: switches, mv: Q_heater, on: truth, power: 3000, scale: 1, ref: 0}\n"
       "plugin_path: [./plugins]\n",
       "full.yaml");
   CHECK_NOTHROW(arcmas::validate_against(scenario, schema_file("scenario.schema.json")));

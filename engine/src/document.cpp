@@ -258,7 +258,9 @@ class YamlConverter {
     const std::string& tag = node.Tag();
     // "!" marks a quoted or block scalar; an explicit !!str keeps it a string too.
     if (tag == "!" || tag == "tag:yaml.org,2002:str") return node.Scalar();
-    return resolve_plain_scalar(node.Scalar());
+    json value = resolve_plain_scalar(node.Scalar());
+    if (tag == "tag:yaml.org,2002:float" && value.is_number_integer()) return value.get<double>();
+    return value;
   }
 
   std::string file_;

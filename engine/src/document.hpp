@@ -12,8 +12,10 @@
 
 namespace arcmas {
 
+/** Where a value was written. For a map entry this is the position of its
+ *  key, for a list item the position of the item. */
 struct SourceLocation {
-  std::string file;  // as given by the user, or "--set" for a command-line override
+  std::string file;  // as given by the user, or "--set key=value" for a command-line override
   int line{0};       // 1-based; 0 when unknown
   int column{0};     // 1-based; 0 when unknown
 };
@@ -37,38 +39,59 @@ struct Document {
   SourceMap map;
 };
 
-/** Read a YAML file. Plain scalars become numbers, booleans or null where
- *  they read as such; quoted scalars stay strings. Malformed YAML or a
- *  duplicate key throws ConfigError naming file:line:col. */
+/** Read a YAML file. Plain scalars are typed as in the YAML 1.2 core
+ *  schema: true/True/TRUE/false/... are booleans, null/~/nothing is null,
+ *  integers (also 0x.., 0o..) are integers and decimals (1e-7, .5, .inf) are
+ *  doubles; anything else, and every quoted or block scalar, is a string.
+ *  An empty file is an empty map. Throws ConfigError naming file:line:col for
+ *  malformed YAML, a duplicate key, a key that is not a scalar, a second
+ *  document in the file or an alias cycle; "path: cannot open file" when the
+ *  file cannot be read. */
 Document load_yaml_file(const std::filesystem::path& path);
 /** The same for text already in memory; @p name is used in messages. */
 Document load_yaml_text(const std::string& text, const std::string& name);
 
 /** Deep-merge @p overlay into @p base: objects merge key by key, anything
- *  else (arrays included) is replaced by the overlay's value. */
+ *  else (arrays included) is replaced by the overlay's value. The source map
+ *  follows: replaced subtrees lose their old entries and take the overlay's. */
 void merge_into(Document& base, const Document& overlay);
 
 /** Apply "a.b.c=value" (list elements by index: "agents.2.params.Kc=1").
- *  The value is read as a YAML scalar or flow collection. Intermediate
- *  objects are created as needed. Throws ConfigError on a malformed
- *  assignment or an index past the end of a list. */
+ *  The value is read as a YAML scalar or flow collection, so "n=6000" sets
+ *  an integer, "n=\"6000\"" a string and "l=[1,2]" a list. Intermediate
+ *  objects are created as needed (also in place of null). The new values are
+ *  located at file "--set <assignment>", line 0. Throws ConfigError
+ *  ("--set <assignment>: ...") on a missing '=' or empty key, an index past
+ *  the end of a list, a path through a scalar or a value that does not
+ *  parse; the document is then left unchanged. */
 void apply_override(Document& doc, const std::string& assignment);
 
-/** "/agents/3/plugin" -> "agents[3].plugin" */
+/** "/agents/3/plugin" -> "agents[3].plugin"; "" -> "(document)". */
 std::string pointer_to_key(const std::string& pointer);
 
 /** "file:line:col: key: message" (or "file: key: message" when the line is
- *  unknown) for a problem at @p pointer. */
+ *  unknown, "key: message" when nothing is known) for a problem at
+ *  @p pointer; a pointer without an entry, such as a missing key, is placed
+ *  at its nearest ancestor's location. */
 std::string locate(const SourceMap& map, const std::string& pointer, const std::string& message);
 
 /** Validate @p doc.json (or the value at @p pointer inside it) against a JSON
  *  Schema (draft 7, as valijson supports it); on failure throw ConfigError
- *  for the first, most specific problem, located with the source map. An
- *  unexpected key is reported as "unknown key 'x'; expected one of a, b". */
+ *  for the most specific problem (the deepest path, then the earliest in the
+ *  file), located with the source map. Messages read, for example:
+ *    unknown key 'x'; expected one of a, b      (at the key itself)
+ *    missing required key 'x'                   (at the enclosing map)
+ *    expected number, got "abc"
+ *    'pii' is not one of pi, rule, llm
+ *    -1 is less than the minimum 0
+ *  A failed anyOf/oneOf is described by the owning schema's "description"
+ *  or by its branches; a failed "pattern" by the description of the schema
+ *  that holds it. */
 void validate_against(const Document& doc, const nlohmann::json& schema,
                       const std::string& pointer = "");
 
-/** Load a JSON Schema file; ConfigError if it does not parse. */
+/** Load a JSON Schema file; ConfigError "path: schema does not parse: ..."
+ *  if it does not parse, "path: cannot open file" if it cannot be read. */
 nlohmann::json load_schema_file(const std::filesystem::path& path);
 
 }  // namespace arcmas

@@ -166,7 +166,7 @@ nlohmann::json ArbiterInstance::record() const {
 }
 
 arcmas_llm_reply LlmInstance::complete(const std::string& request) const {
-  arcmas_llm_reply reply{ARCMAS_ERROR, "", "", 0.0};
+  arcmas_llm_reply reply{ARCMAS_ERROR, "", "", 0.0, 0, nullptr};
   const auto& vt = vtable<arcmas_llm_vtable>();
   vt.complete(handle_, request.c_str(), &reply);
   if (!reply.text) reply.text = "";

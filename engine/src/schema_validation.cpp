@@ -16,6 +16,11 @@
 #include <tuple>
 #include <vector>
 
+// GCC 12 reports a spurious -Wrestrict inside valijson's JSON pointer code
+// (std::string::replace inlined at -O2 and up); it is not a real overlap.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
 #include <valijson/adapters/nlohmann_json_adapter.hpp>
 #include <valijson/schema.hpp>
 #include <valijson/schema_parser.hpp>
@@ -664,7 +669,12 @@ void validate_against(const Document& doc, const json& schema, const std::string
   valijson::Validator validator(valijson::Validator::kStrongTypes);
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter target_adapter(target);
-  if (validator.validate(compiled, target_adapter, &results)) return;
+  try {
+    if (validator.validate(compiled, target_adapter, &results)) return;
+  } catch (const std::exception& e) {
+    // e.g. a "pattern" that is not a valid regular expression
+    throw ConfigError(locate(doc.map, pointer, std::string("invalid JSON Schema: ") + e.what()));
+  }
 
   MessageWriter writer(schema, target);
   std::vector<Failure> failures;

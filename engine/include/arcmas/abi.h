@@ -48,7 +48,8 @@ typedef enum arcmas_kind {
 typedef enum arcmas_status {
   ARCMAS_OK = 0,
   ARCMAS_ERROR = 1,     /**< run-time failure; see last_error */
-  ARCMAS_BAD_PARAM = 2  /**< bad configuration, already reported via param_error */
+  ARCMAS_BAD_PARAM = 2,  /**< bad configuration, already reported via param_error */
+  ARCMAS_FATAL = 3       /**< the run cannot go on (e.g. a replay cassette has no answer) */
 } arcmas_status;
 
 typedef enum arcmas_log_level {
@@ -63,10 +64,14 @@ typedef void* arcmas_instance;
 
 /** A reply from an LLM backend, filled by the host for an operator. */
 typedef struct arcmas_llm_reply {
-  int32_t status;        /**< ARCMAS_OK, or ARCMAS_ERROR (transport, timeout) */
+  int32_t status;        /**< ARCMAS_OK; ARCMAS_ERROR (transport, timeout: the
+                              caller falls through); ARCMAS_FATAL (stop the run) */
   const char* text;      /**< raw response text; valid until the next call */
   const char* error;     /**< reason when status != ARCMAS_OK */
-  double latency_s;      /**< simulated latency the backend reports (0 if none) */
+  double latency_s;      /**< latency the backend reports [s]: wall-clock for a
+                              live server, modelled for a stand-in */
+  uint32_t attempts;     /**< requests sent, retries included */
+  const char* request_hash;  /**< set by the host: SHA-256 (hex) of the canonical request */
 } arcmas_llm_reply;
 
 /** Services the host offers a plugin; passed to create(). */
@@ -116,7 +121,10 @@ typedef struct arcmas_proposal {
 } arcmas_proposal;
 
 typedef struct arcmas_operator_vtable {
-  /** JSON: {"log":"every_poll"|"on_change"}; may be "{}". */
+  /** JSON: {"log":"every_poll"|"on_change", "concurrent": true|false};
+   *  may be "{}". Agents marked concurrent that are due at the same instant
+   *  are polled in parallel threads (their results are still applied in
+   *  declaration order); such an agent must not share mutable state. */
   const char* (*describe)(arcmas_instance);
   int32_t (*propose)(arcmas_instance, const arcmas_observation*, arcmas_proposal*);
   /** The value actually applied to this agent's MV after selection and clip,
@@ -125,6 +133,9 @@ typedef struct arcmas_operator_vtable {
   /** Extra fields (a JSON object) describing the last proposal. Called only
    *  when the host writes a log line, so it may be costly. May be NULL. */
   const char* (*record)(arcmas_instance);
+  /** Run totals as a flat JSON object {name: number} (e.g. fall-throughs);
+   *  the host sums them over agents into metrics.json. May be NULL. */
+  const char* (*counters)(arcmas_instance);
 } arcmas_operator_vtable;
 
 /* ---- orchestrator and controller ---------------------------------------- */

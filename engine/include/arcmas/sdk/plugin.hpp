@@ -43,7 +43,7 @@ class Host {
   void warn(const std::string& m) const { log(ARCMAS_LOG_WARN, m); }
   /** Call the LLM backend @p backend; the reply's strings live until the next call. */
   arcmas_llm_reply call_llm(const std::string& backend, const std::string& request_json) const {
-    arcmas_llm_reply reply{ARCMAS_ERROR, nullptr, "host offers no LLM backends", 0.0};
+    arcmas_llm_reply reply{ARCMAS_ERROR, nullptr, "host offers no LLM backends", 0.0, 0, nullptr};
     if (host_ && host_->call_llm)
       host_->call_llm(host_->ctx, backend.c_str(), request_json.c_str(), &reply);
     return reply;
@@ -97,6 +97,8 @@ class Operator {
   virtual void applied(SimTime /*t_us*/, double /*u_applied*/) {}
   /** Extra fields for the agent's log line. */
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
+  /** Run totals {name: number}; the host sums them over agents into the metrics. */
+  virtual nlohmann::json counters() const { return nlohmann::json::object(); }
 };
 
 struct ArbitrationInput {
@@ -138,10 +140,13 @@ class LlmBackend {
   virtual ~LlmBackend() = default;
   struct Reply {
     bool ok{false};
+    bool fatal{false};  ///< stop the run (e.g. a replay miss), not a fall-through
     std::string text;
     std::string error;
     double latency_s{0.0};
+    unsigned attempts{1};
   };
+  /** Must be safe to call from several threads at once. */
   virtual Reply complete(const std::string& request_json) = 0;
 };
 
@@ -188,6 +193,18 @@ const char* describe_into(arcmas_instance h) noexcept {
     inst->describe_buf = "{}";
   }
   return inst->describe_buf.c_str();
+}
+
+template <class T>
+const char* counters_into(arcmas_instance h) noexcept {
+  auto* inst = as<T>(h);
+  try {
+    inst->record_buf = inst->object->counters().dump();
+  } catch (const std::exception& e) {
+    inst->last_error = e.what();
+    inst->record_buf = "{}";
+  }
+  return inst->record_buf.c_str();
 }
 
 template <class T>
@@ -281,7 +298,7 @@ struct VTable<T> {
     return guarded<T>(h, [&](Instance<T>& i) { i.object->applied(t_us, u); });
   }
   static inline const arcmas_operator_vtable table{&describe_into<T>, &propose, &applied,
-                                                   &record_into<T>};
+                                                   &record_into<T>, &counters_into<T>};
 };
 
 inline ArbitrationInput to_cpp(const arcmas_arbitration_input* in) {
@@ -324,14 +341,16 @@ struct VTable<T> {
       auto r = i.object->complete(request ? request : "");
       i.reply_text = std::move(r.text);
       i.reply_error = std::move(r.error);
-      out->status = r.ok ? ARCMAS_OK : ARCMAS_ERROR;
+      out->status = r.ok ? ARCMAS_OK : (r.fatal ? ARCMAS_FATAL : ARCMAS_ERROR);
       out->latency_s = r.latency_s;
+      out->attempts = r.attempts;
     });
     if (rc != ARCMAS_OK) {
       inst->reply_text.clear();
       inst->reply_error = inst->last_error;
       out->status = ARCMAS_ERROR;
       out->latency_s = 0.0;
+      out->attempts = 0;
     }
     out->text = inst->reply_text.c_str();
     out->error = inst->reply_error.c_str();
