@@ -23,12 +23,15 @@ function(arcmas_builtin_plugin name)
 endfunction()
 
 # Every folder plugins/<kind>/<name>/ with a CMakeLists.txt is one plugin.
+# ARCMAS_SKIP_PLUGINS (a list of names) leaves some out of a development build.
+set(ARCMAS_SKIP_PLUGINS "" CACHE STRING "Built-in plugins not to build (development only)")
 file(GLOB _kinds LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(_kind ${_kinds})
   if(IS_DIRECTORY "${_kind}")
     file(GLOB _plugins LIST_DIRECTORIES true "${_kind}/*")
     foreach(_plugin ${_plugins})
-      if(EXISTS "${_plugin}/CMakeLists.txt")
+      get_filename_component(_plugin_name "${_plugin}" NAME)
+      if(EXISTS "${_plugin}/CMakeLists.txt" AND NOT _plugin_name IN_LIST ARCMAS_SKIP_PLUGINS)
         add_subdirectory("${_plugin}")
       endif()
     endforeach()

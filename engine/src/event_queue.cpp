@@ -1,11 +1,12 @@
 #include "event_queue.hpp"
 
+#include <limits>
+
 namespace arcmas {
 
-void EventQueue::insert(Event e) {
-  e.seq = next_seq_++;
-  heap_.push(e);
-}
+namespace {
+constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+}  // namespace
 
 void EventQueue::push(SimTime t, Phase phase, int order, int kind, int target) {
   Event e;
@@ -14,7 +15,8 @@ void EventQueue::push(SimTime t, Phase phase, int order, int kind, int target) {
   e.order = order;
   e.kind = kind;
   e.target = target;
-  insert(e);
+  e.seq = next_seq_++;
+  heap_.push(e);
 }
 
 void EventQueue::push_periodic(SimTime origin, SimTime period, Phase phase, int order, int kind,
@@ -28,18 +30,38 @@ void EventQueue::push_periodic(SimTime origin, SimTime period, Phase phase, int 
   e.period = period;
   e.origin = origin;
   e.k = 0;
-  insert(e);
+  e.seq = next_seq_++;
+  periodic_.push_back(e);
+}
+
+std::size_t EventQueue::first_periodic() const {
+  std::size_t best = kNone;
+  for (std::size_t i = 0; i < periodic_.size(); ++i)
+    if (best == kNone || periodic_[i].key() < periodic_[best].key()) best = i;
+  return best;
+}
+
+SimTime EventQueue::next_time() const {
+  const std::size_t p = first_periodic();
+  if (p == kNone) return heap_.top().t_us;
+  if (heap_.empty()) return periodic_[p].t_us;
+  return std::min(heap_.top().t_us, periodic_[p].t_us);
 }
 
 Event EventQueue::pop() {
-  Event e = heap_.top();
-  heap_.pop();
-  if (e.period > 0) {
-    Event next = e;
-    next.k = e.k + 1;
-    next.t_us = e.origin + next.k * e.period;
-    insert(next);
+  const std::size_t p = first_periodic();
+  if (p == kNone || (!heap_.empty() && heap_.top().key() < periodic_[p].key())) {
+    Event e = heap_.top();
+    heap_.pop();
+    return e;
   }
+  Event e = periodic_[p];
+  // Re-arm at the next exact multiple; a new sequence number keeps the
+  // insertion order meaningful among events armed at the same key.
+  Event& next = periodic_[p];
+  next.k = e.k + 1;
+  next.t_us = e.origin + next.k * e.period;
+  next.seq = next_seq_++;
   return e;
 }
 

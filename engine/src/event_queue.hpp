@@ -38,14 +38,17 @@ struct Event {
   auto key() const { return std::tuple{t_us, static_cast<int>(phase), order, seq}; }
 };
 
+// Periodic sources are few (one per agent, plus the sample, arbitration and
+// record ticks) and fire every instant, so they live in a small vector that
+// is scanned; one-off events (profile breakpoints) live in a heap.
 class EventQueue {
  public:
   /** Schedule a one-off event. */
   void push(SimTime t, Phase phase, int order, int kind, int target);
   /** Schedule origin, origin + period, ... (each re-armed when popped). */
   void push_periodic(SimTime origin, SimTime period, Phase phase, int order, int kind, int target);
-  bool empty() const { return heap_.empty(); }
-  SimTime next_time() const { return heap_.top().t_us; }
+  bool empty() const { return heap_.empty() && periodic_.empty(); }
+  SimTime next_time() const;
   /** Remove and return the first event; a periodic one is re-armed. */
   Event pop();
 
@@ -53,8 +56,10 @@ class EventQueue {
   struct Later {
     bool operator()(const Event& a, const Event& b) const { return a.key() > b.key(); }
   };
-  void insert(Event e);
+  /** Index of the first periodic source, or npos. */
+  std::size_t first_periodic() const;
   std::priority_queue<Event, std::vector<Event>, Later> heap_;
+  std::vector<Event> periodic_;
   std::uint64_t next_seq_{0};
 };
 

@@ -37,6 +37,18 @@ nlohmann::json parse_described(const char* text, const std::string& plugin) {
   }
 }
 
+// A plugin's record text goes into the log as it is; it must at least look
+// like one JSON object.
+std::string_view checked_object(const char* text, const std::string& plugin) {
+  if (!text) return "{}";
+  std::string_view v(text);
+  while (!v.empty() && (v.front() == ' ' || v.front() == '\n')) v.remove_prefix(1);
+  while (!v.empty() && (v.back() == ' ' || v.back() == '\n')) v.remove_suffix(1);
+  if (v.size() < 2 || v.front() != '{' || v.back() != '}' || v.find('\n') != std::string_view::npos)
+    throw RunError(fmt::format("plugin '{}': record() must return one JSON object on one line", plugin));
+  return v;
+}
+
 }  // namespace
 
 PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
@@ -133,10 +145,9 @@ nlohmann::json OperatorInstance::describe() const {
   return vt.describe ? parse_described(vt.describe(handle_), plugin_name()) : nlohmann::json::object();
 }
 
-nlohmann::json OperatorInstance::record() const {
+std::string_view OperatorInstance::record() const {
   const auto& vt = vtable<arcmas_operator_vtable>();
-  if (!vt.record) return nlohmann::json::object();
-  return parse_described(vt.record(handle_), plugin_name());
+  return checked_object(vt.record ? vt.record(handle_) : nullptr, plugin_name());
 }
 
 ArbiterInstance::ArbiterInstance(const LoadedPlugin& plugin, const Document& doc,
@@ -158,11 +169,10 @@ void ArbiterInstance::arbitrate(const arcmas_arbitration_input& in,
     check(vtable<arcmas_orchestrator_vtable>().arbitrate(handle_, &in, &out), "arbitrate");
 }
 
-nlohmann::json ArbiterInstance::record() const {
+std::string_view ArbiterInstance::record() const {
   auto fn = controller_ ? vtable<arcmas_controller_vtable>().record
                         : vtable<arcmas_orchestrator_vtable>().record;
-  if (!fn) return nlohmann::json::object();
-  return parse_described(fn(handle_), plugin_name());
+  return checked_object(fn ? fn(handle_) : nullptr, plugin_name());
 }
 
 arcmas_llm_reply LlmInstance::complete(const std::string& request) const {

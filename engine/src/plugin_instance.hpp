@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -84,8 +85,8 @@ class OperatorInstance final : public PluginInstance {
   void applied(SimTime t, double u) const {
     check(vtable<arcmas_operator_vtable>().applied(handle_, t, u), "applied");
   }
-  /** The plugin's extra log fields (an object; empty if it has none). */
-  nlohmann::json record() const;
+  /** The plugin's extra log fields as JSON object text ("{}" if none). */
+  std::string_view record() const;
 };
 
 /** An orchestrator or a controller: both set the MVs. */
@@ -95,7 +96,8 @@ class ArbiterInstance final : public PluginInstance {
                   const nlohmann::json& context);
   nlohmann::json describe() const;
   void arbitrate(const arcmas_arbitration_input& in, arcmas_arbitration_output& out) const;
-  nlohmann::json record() const;
+  /** As OperatorInstance::record(). */
+  std::string_view record() const;
   bool is_controller() const { return controller_; }
 
  private:

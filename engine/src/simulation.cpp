@@ -1,13 +1,16 @@
 #include "simulation.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
 #include "config_error.hpp"
+#include "json_line.hpp"
 #include "noise.hpp"
 #include "sha256.hpp"
 
@@ -167,6 +170,7 @@ void Simulation::build_signals(Document& doc) {
   col_sched_ = columns_.size();
   columns_.insert(columns_.end(), schedule_names_.begin(), schedule_names_.end());
   column_values_.assign(columns_.size(), 0.0);
+  cells_.assign(columns_.size(), CachedCell{});
 
   // Initial state: given, or the steady state under the t = 0 inputs.
   x_ = steady_state();
@@ -345,11 +349,12 @@ void Simulation::log_agent(SimTime t, std::size_t i, bool won, Recorder* rec) {
   const bool due = a.log_every_poll || a.last_log < 0 || t - a.last_log >= a.config.log_period ||
                    a.mode != a.logged_mode || won != a.logged_won;
   if (!due || t < 0) return;
-  nlohmann::json line = {{"t", to_seconds(t)}, {"u", proposals_[i]}, {"won", won}};
-  if (a.mode >= 0 || a.mode_name) line["mode"] = a.mode_name ? nlohmann::json(a.mode_name) : nlohmann::json(a.mode);
-  const nlohmann::json extra = a.instance->record();
-  for (const auto& [k, v] : extra.items()) line[k] = v;
-  rec->agent_record(i, line.dump());
+  JsonLine line;
+  line.number("t", to_seconds(t)).number("u", proposals_[i]).boolean("won", won);
+  if (a.mode_name) line.string("mode", a.mode_name);
+  else if (a.mode >= 0) line.number("mode", a.mode);
+  line.raw("detail", a.instance->record());
+  rec->agent_record(i, line.str());
   a.last_log = t;
   a.logged_mode = a.mode;
   a.logged_won = won;
@@ -385,25 +390,25 @@ void Simulation::on_arbitrate(SimTime t, Recorder* rec) {
     const bool due = winners_ != logged_winners_ || orchestrator_last_log_ < 0 ||
                      t - orchestrator_last_log_ >= config_.arbiter.log_period;
     if (due) {
-      nlohmann::json line = {{"t", to_seconds(t)}};
-      nlohmann::json mv = nlohmann::json::object(), win = nlohmann::json::object();
-      for (std::size_t i = 0; i < input_names_.size(); ++i) {
-        mv[input_names_[i]] = mv_out_[i];
-        const int32_t w = winners_[i];
-        win[input_names_[i]] = (w >= 0 && static_cast<std::size_t>(w) < elements_.size())
-                                   ? nlohmann::json(elements_[static_cast<std::size_t>(w)])
-                                   : nlohmann::json(nullptr);
-      }
+      JsonLine line;
+      line.number("t", to_seconds(t));
       if (!agents_.empty()) {
-        nlohmann::json props = nlohmann::json::object();
-        for (std::size_t i = 0; i < agents_.size(); ++i) props[agents_[i].config.name] = proposals_[i];
-        line["proposals"] = props;
+        line.begin_object("proposals");
+        for (std::size_t i = 0; i < agents_.size(); ++i) line.number(agents_[i].config.name, proposals_[i]);
+        line.end_object();
       }
-      line["mv"] = mv;
-      line["winners"] = win;
-      const nlohmann::json extra = arbiter_->record();
-      for (const auto& [k, v] : extra.items()) line[k] = v;
-      rec->orchestrator_record(line.dump());
+      line.begin_object("mv");
+      for (std::size_t i = 0; i < input_names_.size(); ++i) line.number(input_names_[i], mv_out_[i]);
+      line.end_object().begin_object("winners");
+      for (std::size_t i = 0; i < input_names_.size(); ++i) {
+        const int32_t w = winners_[i];
+        if (w >= 0 && static_cast<std::size_t>(w) < elements_.size())
+          line.string(input_names_[i], elements_[static_cast<std::size_t>(w)]);
+        else
+          line.null(input_names_[i]);
+      }
+      line.end_object().raw("detail", arbiter_->record());
+      rec->orchestrator_record(line.str());
       logged_winners_ = winners_;
       orchestrator_last_log_ = t;
     }
@@ -435,12 +440,23 @@ void Simulation::on_metrics(SimTime t) {
 }
 
 void Simulation::on_record(SimTime t, Recorder* rec) {
-  // on_metrics ran at this instant already (same grid, earlier order).
+  // on_metrics ran at this instant already (same grid, earlier order). Many
+  // columns (schedules, step disturbances, held MVs) repeat from row to
+  // row, so each keeps the text of its last value.
+  (void)t;
   row_buffer_.clear();
-  auto out = std::back_inserter(row_buffer_);
   for (std::size_t c = 0; c < column_values_.size(); ++c) {
     if (c) row_buffer_.push_back(',');
-    fmt::format_to(out, "{}", column_values_[c]);
+    CachedCell& cell = cells_[c];
+    const double v = column_values_[c];
+    if (!cell.valid || std::memcmp(&cell.value, &v, sizeof v) != 0) {
+      // Shortest text that reads back to the same double.
+      auto r = std::to_chars(cell.text, cell.text + sizeof cell.text, v);
+      cell.length = static_cast<std::size_t>(r.ptr - cell.text);
+      cell.value = v;
+      cell.valid = true;
+    }
+    row_buffer_.append(cell.text, cell.length);
   }
   for (std::size_t i = 0; i < winners_.size(); ++i) {
     row_buffer_.push_back(',');

@@ -117,6 +117,13 @@ class Simulation {
 
   std::vector<std::string> columns_;
   std::vector<double> column_values_;
+  struct CachedCell {
+    double value{0};
+    bool valid{false};
+    std::size_t length{0};
+    char text[32];  // fmt's shortest round-trip form of a double fits in 24
+  };
+  std::vector<CachedCell> cells_;
   std::size_t col_states_{0}, col_meas_{0}, col_cmd_{0}, col_act_{0}, col_dist_{0}, col_sched_{0};
   std::vector<std::size_t> act_inputs_;  // inputs that have a lag column
   std::unique_ptr<MetricSet> metrics_;

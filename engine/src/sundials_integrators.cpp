@@ -97,7 +97,7 @@ class SundialsBase : public Integrator {
   SUNContext ctx_{nullptr};
   N_Vector y_{nullptr};
   Callbacks cb_;
-  SolverStats base_;  // counters of earlier solver instances (not used by re-init)
+  SolverStats base_;  // counters summed over the segments before the last re-init
 };
 
 class CvodeIntegrator final : public SundialsBase {
@@ -114,7 +114,8 @@ class CvodeIntegrator final : public SundialsBase {
     check(CVodeSetLinearSolver(mem_, ls_, A_), "CVodeSetLinearSolver", t0);
     if (system.has_jacobian()) check(CVodeSetJacFn(mem_, jac_cb), "CVodeSetJacFn", t0);
     if (c.max_step_s > 0) check(CVodeSetMaxStep(mem_, c.max_step_s), "CVodeSetMaxStep", t0);
-    if (c.initial_step_s > 0) check(CVodeSetInitStep(mem_, c.initial_step_s), "CVodeSetInitStep", t0);
+    fixed_initial_step_ = c.initial_step_s > 0;
+    if (fixed_initial_step_) check(CVodeSetInitStep(mem_, c.initial_step_s), "CVodeSetInitStep", t0);
     check(CVodeSetMaxNumSteps(mem_, 100000), "CVodeSetMaxNumSteps", t0);
   }
   ~CvodeIntegrator() override {
@@ -123,6 +124,13 @@ class CvodeIntegrator final : public SundialsBase {
     if (A_) SUNMatDestroy(A_);
   }
   void reinit(double t, const double* x) override {
+    // CVodeReInit resets the counters; keep the run totals. Restart with the
+    // last step size unless the user fixed an initial step: the solution is
+    // smooth across an input jump, only its derivative is not.
+    base_ = stats();
+    sunrealtype h_last = 0;
+    if (!fixed_initial_step_ && CVodeGetCurrentStep(mem_, &h_last) == CV_SUCCESS && h_last > 0)
+      check(CVodeSetInitStep(mem_, h_last), "CVodeSetInitStep", t);
     copy_in(x);
     check(CVodeReInit(mem_, t, y_), "CVodeReInit", t);
   }
@@ -137,10 +145,11 @@ class CvodeIntegrator final : public SundialsBase {
     CVodeGetNumRhsEvals(mem_, &nf);
     CVodeGetNumJacEvals(mem_, &nj);
     CVodeGetNumSteps(mem_, &ns);
-    return {nf, nj, ns};
+    return {base_.rhs_evals + nf, base_.jac_evals + nj, base_.steps + ns};
   }
 
  private:
+  bool fixed_initial_step_{false};
   void* mem_{nullptr};
   SUNMatrix A_{nullptr};
   SUNLinearSolver ls_{nullptr};
@@ -154,17 +163,20 @@ class ArkodeErkIntegrator final : public SundialsBase {
     check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
     check(ERKStepSStolerances(mem_, c.rtol, c.atol), "ERKStepSStolerances", t0);
     if (c.max_step_s > 0) check(ERKStepSetMaxStep(mem_, c.max_step_s), "ERKStepSetMaxStep", t0);
-    if (c.initial_step_s > 0) check(ERKStepSetInitStep(mem_, c.initial_step_s), "ERKStepSetInitStep", t0);
+    fixed_initial_step_ = c.initial_step_s > 0;
+    if (fixed_initial_step_) check(ERKStepSetInitStep(mem_, c.initial_step_s), "ERKStepSetInitStep", t0);
     check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
   }
   ~ArkodeErkIntegrator() override {
     if (mem_) ERKStepFree(&mem_);
   }
   void reinit(double t, const double* x) override {
-    // ERKStepReInit resets the counters; keep the run totals.
-    auto s = stats();
-    base_.rhs_evals = s.rhs_evals;
-    base_.steps = s.steps;
+    // ERKStepReInit resets the counters; keep the run totals. Warm-start
+    // with the last step size, as for CVODE.
+    base_ = stats();
+    sunrealtype h_last = 0;
+    if (!fixed_initial_step_ && ERKStepGetCurrentStep(mem_, &h_last) == ARK_SUCCESS && h_last > 0)
+      check(ERKStepSetInitStep(mem_, h_last), "ERKStepSetInitStep", t);
     copy_in(x);
     check(ERKStepReInit(mem_, rhs_cb, t, y_), "ERKStepReInit", t);
   }
@@ -182,6 +194,7 @@ class ArkodeErkIntegrator final : public SundialsBase {
   }
 
  private:
+  bool fixed_initial_step_{false};
   void* mem_{nullptr};
 };
 

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 namespace arcmas::test {
 
 std::filesystem::path source_dir() { return ARCMAS_SOURCE_DIR; }
@@ -40,6 +42,34 @@ TempDir::TempDir(const std::string& tag) {
 TempDir::~TempDir() {
   std::error_code ec;
   std::filesystem::remove_all(path_, ec);
+}
+
+CommandResult run_cli(const std::string& args) { return run_command(cli_path().string() + " " + args); }
+
+std::filesystem::path scenario(const std::string& name) {
+  return source_dir() / "scenarios" / "cowbarn" / (name + ".yaml");
+}
+
+std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir) {
+  std::map<std::string, double> out;
+  auto j = nlohmann::json::parse(read_file(run_dir / "metrics.json"));
+  for (const auto& [k, v] : j.items()) out[k] = v.get<double>();
+  return out;
+}
+
+std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_file(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::istringstream ls(line);
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    rows.push_back(std::move(cells));
+  }
+  return rows;
 }
 
 std::string read_file(const std::filesystem::path& p) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,18 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/** `arcmas <args>` with the built CLI; args are passed to the shell as written. */
+CommandResult run_cli(const std::string& args);
+
+/** A scenario file of the repository, e.g. scenario("case_iib"). */
+std::filesystem::path scenario(const std::string& name);
+
+/** metrics.json of a run directory as {name: value}. */
+std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir);
+
+/** The rows of a CSV file: header first. */
+std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p);
 
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);

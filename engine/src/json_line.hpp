@@ -1,0 +1,107 @@
+// Builds one JSON object as text, field by field, without a DOM: the run's
+// log lines are written on the hot path. Numbers are written in the
+// shortest form that reads back to the same double (non-finite ones as
+// null, which JSON lacks a spelling for).
+#pragma once
+
+#include <charconv>
+#include <cmath>
+#include <string>
+#include <string_view>
+
+namespace arcmas {
+
+class JsonLine {
+ public:
+  JsonLine& number(std::string_view key, double v) {
+    this->key(key);
+    append_number(v);
+    return *this;
+  }
+  JsonLine& boolean(std::string_view key, bool v) {
+    this->key(key);
+    text_ += v ? "true" : "false";
+    return *this;
+  }
+  JsonLine& string(std::string_view key, std::string_view v) {
+    this->key(key);
+    append_string(v);
+    return *this;
+  }
+  JsonLine& null(std::string_view key) {
+    this->key(key);
+    text_ += "null";
+    return *this;
+  }
+  /** A value that is already JSON text (e.g. a plugin's record object). */
+  JsonLine& raw(std::string_view key, std::string_view json) {
+    this->key(key);
+    text_ += json;
+    return *this;
+  }
+  /** Open a nested object under @p key; close it with end_object(). */
+  JsonLine& begin_object(std::string_view key) {
+    this->key(key);
+    text_ += '{';
+    first_ = true;
+    return *this;
+  }
+  JsonLine& end_object() {
+    text_ += '}';
+    first_ = false;
+    return *this;
+  }
+  /** The finished line. */
+  const std::string& str() {
+    if (!closed_) {
+      text_ += '}';
+      closed_ = true;
+    }
+    return text_;
+  }
+
+ private:
+  void key(std::string_view k) {
+    if (!first_) text_ += ',';
+    first_ = false;
+    append_string(k);
+    text_ += ':';
+  }
+  void append_number(double v) {
+    if (!std::isfinite(v)) {
+      text_ += "null";
+      return;
+    }
+    char buf[32];
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    text_.append(buf, static_cast<std::size_t>(r.ptr - buf));
+  }
+  void append_string(std::string_view s) {
+    text_ += '"';
+    for (char c : s) {
+      switch (c) {
+        case '"': text_ += "\\\""; break;
+        case '\\': text_ += "\\\\"; break;
+        case '\n': text_ += "\\n"; break;
+        case '\r': text_ += "\\r"; break;
+        case '\t': text_ += "\\t"; break;
+        default:
+          if (static_cast<unsigned char>(c) < 0x20) {
+            static const char* hex = "0123456789abcdef";
+            text_ += "\\u00";
+            text_ += hex[(c >> 4) & 0xF];
+            text_ += hex[c & 0xF];
+          } else {
+            text_ += c;
+          }
+      }
+    }
+    text_ += '"';
+  }
+
+  std::string text_{"{"};
+  bool first_{true};
+  bool closed_{false};
+};
+
+}  // namespace arcmas

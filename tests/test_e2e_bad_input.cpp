@@ -1,0 +1,182 @@
+// Bad input: one error line naming file, line, column and key; exit code 2;
+// and no run directory that looks complete.
+#include <catch2/catch.hpp>
+
+#include <fmt/format.h>
+
+#include "test_support.hpp"
+
+using namespace arcmas::test;
+
+namespace {
+
+struct Outcome {
+  CommandResult result;
+  std::filesystem::path out;
+};
+
+// Writes `text` as a scenario (or architecture) file next to the repository's
+// other one, runs it, and returns what happened.
+Outcome run_with(const TempDir& tmp, const std::string& scenario_text, const std::string& arch_text,
+                 const std::string& extra = "") {
+  const auto s = tmp.path() / "scenario.yaml", a = tmp.path() / "arch.yaml";
+  write_file(s, scenario_text);
+  write_file(a, arch_text);
+  Outcome o{{}, tmp.path() / "run"};
+  o.result = run_cli(fmt::format("run {} {} --out {} -q {}", s.string(), a.string(), o.out.string(), extra));
+  return o;
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+void require_bad_input(const Outcome& o, const std::string& where, const std::string& what) {
+  INFO(o.result.output);
+  CHECK(o.result.exit_code == 2);
+  CHECK_THAT(o.result.output, Catch::Contains(where));
+  CHECK_THAT(o.result.output, Catch::Contains(what));
+  // Exactly one line of error.
+  CHECK(std::count(o.result.output.begin(), o.result.output.end(), '\n') == 1);
+  CHECK_FALSE(std::filesystem::exists(o.out / "metrics.json"));
+  CHECK_FALSE(std::filesystem::exists(o.out));
+}
+
+const std::string& base_scenario() {
+  static const std::string text = read_file(scenario("case_iib"));
+  return text;
+}
+const std::string& base_arch() {
+  static const std::string text = read_file(scenario("arc_mas"));
+  return text;
+}
+
+}  // namespace
+
+TEST_CASE("malformed YAML") {
+  TempDir tmp("bad-yaml");
+  auto o = run_with(tmp, replace(base_scenario(), "duration: 74000 s", "duration: [74000 s"), base_arch());
+  require_bad_input(o, "scenario.yaml:11:14:", "end of sequence flow not found");
+}
+
+TEST_CASE("an unknown key") {
+  TempDir tmp("bad-key");
+  auto o = run_with(tmp, replace(base_scenario(), "  rtol: 1.0e-7", "  rtoll: 1.0e-7"), base_arch());
+  require_bad_input(o, "scenario.yaml:17:3: solver.rtoll", "unknown key 'rtoll'; expected one of atol");
+}
+
+TEST_CASE("an unknown key inside a plugin's params") {
+  TempDir tmp("bad-param-key");
+  auto o = run_with(tmp, replace(base_scenario(), "    UA: 2000", "    UAA: 2000"), base_arch());
+  require_bad_input(o, "scenario.yaml:", "plant.params.UAA: unknown key 'UAA'");
+}
+
+TEST_CASE("a missing required parameter") {
+  TempDir tmp("bad-missing");
+  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "params: {cv: T, sp: sp_tc_5,      Kc: -14.02, Ti: 334 s}",
+                                                                "params: {cv: T, sp: sp_tc_5,      Kc: -14.02}"));
+  require_bad_input(o, "arch.yaml:7:59: agents[0].params", "missing required key 'Ti'");
+}
+
+TEST_CASE("a wrong type") {
+  TempDir tmp("bad-type");
+  auto o = run_with(tmp, replace(base_scenario(), "seed: 11", "seed: eleven"), base_arch());
+  require_bad_input(o, "scenario.yaml:13:1: seed", "expected integer, got \"eleven\"");
+}
+
+TEST_CASE("a negative period") {
+  TempDir tmp("bad-period");
+  auto o = run_with(tmp, replace(base_scenario(), "sample_period: 2 s ", "sample_period: -2 s"), base_arch());
+  require_bad_input(o, "scenario.yaml:11:1: sample_period", "must be > 0");
+}
+
+TEST_CASE("an unknown plugin") {
+  TempDir tmp("bad-plugin");
+  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "plugin: pi, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,",
+                                                                "plugin: pii, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,"));
+  require_bad_input(o, "arch.yaml:7:23: agents[0].plugin", "unknown plugin 'pii'");
+  CHECK_THAT(o.result.output, Catch::Contains("available: arc_pi_chain"));
+}
+
+TEST_CASE("an unknown agent in the chain") {
+  TempDir tmp("bad-chain-agent");
+  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "- min: [tc_0]", "- min: [tc_7]"));
+  require_bad_input(o, "arch.yaml:", "unknown agent 'tc_7'");
+  CHECK_THAT(o.result.output, Catch::Contains("orchestrator.params.mvs.u1"));
+}
+
+TEST_CASE("an unknown signal in the chain") {
+  TempDir tmp("bad-chain-signal");
+  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "- init: u0 ", "- init: u00"));
+  require_bad_input(o, "arch.yaml:", "unknown signal 'u00'");
+}
+
+TEST_CASE("an unknown signal for an agent's CV") {
+  TempDir tmp("bad-cv");
+  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "params: {cv: T, sp: sp_tc_5,", "params: {cv: Temp, sp: sp_tc_5,"));
+  require_bad_input(o, "arch.yaml:7:68: agents[0].params.cv", "unknown signal 'Temp'");
+}
+
+TEST_CASE("an override of a key the schema does not allow") {
+  TempDir tmp("bad-override");
+  auto o = run_with(tmp, base_scenario(), base_arch(), "--set solver.rtoll=1e-9");
+  require_bad_input(o, "--set solver.rtoll=1e-9", "unknown key 'rtoll'");
+}
+
+TEST_CASE("an override of a plugin parameter goes through that plugin's schema") {
+  TempDir tmp("bad-override-plugin");
+  auto o = run_with(tmp, base_scenario(), base_arch(), "--set plant.params.Vol=3000");
+  require_bad_input(o, "--set plant.params.Vol=3000", "unknown key 'Vol'");
+}
+
+TEST_CASE("an existing run directory is refused unless --force") {
+  TempDir tmp("exists");
+  const auto out = tmp.path() / "run";
+  std::filesystem::create_directories(out);
+  const std::string args = fmt::format("run {} {} --out {} -q --set duration=60", scenario("case_iib").string(),
+                                       scenario("arc").string(), out.string());
+  auto r = run_cli(args);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("exists"));
+  auto forced = run_cli(args + " --force");
+  INFO(forced.output);
+  CHECK(forced.exit_code == 0);
+  CHECK(std::filesystem::exists(out / "metrics.json"));
+}
+
+TEST_CASE("overrides reach the run: --set duration and --seed") {
+  TempDir tmp("override");
+  const auto out = tmp.path() / "run";
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=6000 --seed 5", scenario("case_iib").string(),
+                               scenario("arc").string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto rows = read_csv(out / "trajectory.csv");
+  CHECK(rows.size() == 1 + 3000);
+  CHECK_THAT(read_file(out / "manifest.json"), Catch::Contains("\"seed\": 5"));
+}
+
+TEST_CASE("help on every command") {
+  for (const char* cmd : {"--help", "run --help", "validate --help"}) {
+    auto r = run_cli(cmd);
+    INFO(cmd << "\n" << r.output);
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.output, Catch::Contains("Usage"));
+  }
+}
+
+TEST_CASE("validate checks files without running") {
+  auto good = run_cli(fmt::format("validate {} {} {}", scenario("case_iib").string(), scenario("arc").string(),
+                                  scenario("arc_mas").string()));
+  INFO(good.output);
+  CHECK(good.exit_code == 0);
+  TempDir tmp("validate");
+  write_file(tmp.path() / "bad.yaml", replace(base_arch(), "Kc: -0.173, Ti: 387 s}}\n  - {name: tc_20",
+                                                           "Kc: -0.173, Ti: 387 s, Kd: 1}}\n  - {name: tc_20"));
+  auto bad = run_cli("validate " + (tmp.path() / "bad.yaml").string());
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Catch::Contains("bad.yaml:8:116: agents[1].params.Kd"));
+  CHECK_THAT(bad.output, Catch::Contains("unknown key 'Kd'"));
+}

@@ -1,0 +1,76 @@
+// Same inputs and binary, same outputs: every file of the run directory is
+// byte-identical between two runs, the manifest apart from its wall-clock
+// section.
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <fmt/format.h>
+
+#include "test_support.hpp"
+
+using namespace arcmas::test;
+
+namespace {
+
+std::map<std::string, std::string> tree(const std::filesystem::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files[std::filesystem::relative(e.path(), root).string()] = read_file(e.path());
+  return files;
+}
+
+}  // namespace
+
+TEST_CASE("two runs of the same inputs give byte-identical run directories") {
+  TempDir tmp("e2e-determinism");
+  for (const char* arch : {"arc", "arc_mas"}) {
+    INFO("architecture " << arch);
+    std::vector<std::map<std::string, std::string>> runs;
+    for (int i = 0; i < 2; ++i) {
+      const auto out = tmp.path() / fmt::format("{}-{}", arch, i);
+      auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=8h", scenario("case_iib").string(),
+                                   scenario(arch).string(), out.string()));
+      INFO(r.output);
+      REQUIRE(r.exit_code == 0);
+      runs.push_back(tree(out));
+    }
+    REQUIRE(runs[0].size() == runs[1].size());
+    for (const auto& [name, text] : runs[0]) {
+      INFO("file " << name);
+      REQUIRE(runs[1].count(name) == 1);
+      if (name == "manifest.json") {
+        auto a = nlohmann::json::parse(text), b = nlohmann::json::parse(runs[1].at(name));
+        CHECK(a.at("status") == "complete");
+        CHECK(a.contains("wall"));
+        a.erase("wall");
+        b.erase("wall");
+        CHECK(a == b);
+      } else {
+        CHECK(text == runs[1].at(name));
+      }
+    }
+    CHECK(runs[0].count("trajectory.csv") == 1);
+    CHECK(runs[0].count("metrics.json") == 1);
+  }
+}
+
+TEST_CASE("a different seed changes the noise and only the noise") {
+  TempDir tmp("e2e-seed");
+  const auto a = tmp.path() / "s11", b = tmp.path() / "s12";
+  for (const auto& [dir, seed] : {std::pair{a, 11}, std::pair{b, 12}}) {
+    auto r = run_cli(fmt::format("run {} {} --out {} -q --seed {} --set duration=600", scenario("case_iib").string(),
+                                 scenario("arc").string(), dir.string(), seed));
+    REQUIRE(r.exit_code == 0);
+  }
+  auto ra = read_csv(a / "trajectory.csv"), rb = read_csv(b / "trajectory.csv");
+  REQUIRE(ra.size() == rb.size());
+  const auto& h = ra[0];
+  const auto col = [&](const char* name) { return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin()); };
+  // t = 0: the same true state, different measurements.
+  CHECK(ra[1][col("C")] == rb[1][col("C")]);
+  CHECK(ra[1][col("C_meas")] != rb[1][col("C_meas")]);
+  auto ma = nlohmann::json::parse(read_file(a / "manifest.json"));
+  CHECK(ma.at("seed") == 11);
+  CHECK(nlohmann::json::parse(read_file(b / "manifest.json")).at("seed") == 12);
+}

@@ -1,0 +1,126 @@
+// arcmas_bench: speed of a whole run against its integrator alone.
+//
+//   arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N]
+//
+// For each solver, runs the scenario N times (default 5) with every output
+// on (trajectory, agent and orchestrator logs, written to a temporary run
+// directory) and N times as an integrator-only loop over the same inputs:
+// the same sample grid, disturbance breakpoints and recorded MV commands,
+// with no agents, noise, metrics or files. Prints medians, microseconds per
+// sample, RHS and Jacobian evaluations per sample, and their ratio.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "experiment.hpp"
+#include "plugin_loader.hpp"
+#include "run_config.hpp"
+#include "run_directory.hpp"
+#include "simulation.hpp"
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+struct Figures {
+  double run_s{0}, quiet_s{0}, integrator_s{0};
+  long samples{0};
+  arcmas::SolverStats run_stats, integrator_stats;
+};
+
+Figures measure(const std::string& scenario, const std::string& architecture, const std::string& solver,
+                int repeats) {
+  using clock = std::chrono::steady_clock;
+  Figures f;
+  std::vector<double> runs, quiet, integ;
+  const auto out = std::filesystem::temp_directory_path() / "arcmas-bench-run";
+  for (int i = 0; i < repeats; ++i) {
+    arcmas::Document doc = arcmas::build_run_document(scenario, architecture, {"solver.method=" + solver}, {});
+    arcmas::RunConfig config = arcmas::read_run_config(doc);
+    arcmas::PluginLoader loader;
+    arcmas::Simulation sim(doc, config, loader);
+    sim.keep_command_history(true);
+    arcmas::RunDirectory dir(out, true);
+    const auto t0 = clock::now();
+    auto stats = sim.run(&dir);
+    runs.push_back(std::chrono::duration<double>(clock::now() - t0).count());
+    f.samples = stats.samples;
+    f.run_stats = stats.solver;
+    const auto t1 = clock::now();
+    f.integrator_stats = sim.replay_integrator_only();
+    integ.push_back(std::chrono::duration<double>(clock::now() - t1).count());
+
+    // The same run with every output off (metrics still computed).
+    arcmas::Document doc2 = arcmas::build_run_document(scenario, architecture, {"solver.method=" + solver}, {});
+    arcmas::RunConfig config2 = arcmas::read_run_config(doc2);
+    arcmas::PluginLoader loader2;
+    arcmas::Simulation sim2(doc2, config2, loader2);
+    const auto t2 = clock::now();
+    sim2.run(nullptr);
+    quiet.push_back(std::chrono::duration<double>(clock::now() - t2).count());
+  }
+  std::filesystem::remove_all(out);
+  f.run_s = median(runs);
+  f.integrator_s = median(integ);
+  f.quiet_s = median(quiet);
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/mixed_4day.yaml";
+  std::string architecture = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/arc.yaml";
+  int repeats = 5;
+  std::vector<std::string> positional;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N]\n"
+                 "Times a whole run (outputs on) against an integrator-only loop over the same\n"
+                 "inputs, for each solver, and prints medians of N repeats (default 5).\n");
+      return 0;
+    }
+    if (a == "--repeats" && i + 1 < argc) {
+      repeats = std::max(1, std::stoi(argv[++i]));
+      continue;
+    }
+    positional.push_back(a);
+  }
+  if (positional.size() == 2) {
+    scenario = positional[0];
+    architecture = positional[1];
+  } else if (!positional.empty()) {
+    fmt::print(stderr, "usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N]\n");
+    return 2;
+  }
+  try {
+    fmt::print("scenario {}\narchitecture {}\nmedian of {} runs each\n\n", scenario, architecture, repeats);
+    fmt::print("{:<11} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}\n", "solver", "samples",
+               "run [s]", "us/sample", "no-out [s]", "integ [s]", "RHS/smp", "Jac/smp", "run/int",
+               "noout/int");
+    for (const std::string solver : {"arkode_erk", "cvode_bdf"}) {
+      Figures f = measure(scenario, architecture, solver, repeats);
+      const double n = static_cast<double>(f.samples);
+      fmt::print("{:<11} {:>8} {:>8.4f} {:>9.3f} {:>9.4f} {:>9.4f} {:>8.2f} {:>8.3f} {:>8.2f} {:>8.2f}\n", solver,
+                 f.samples, f.run_s, 1e6 * f.run_s / n, f.quiet_s, f.integrator_s,
+                 static_cast<double>(f.run_stats.rhs_evals) / n, static_cast<double>(f.run_stats.jac_evals) / n,
+                 f.run_s / f.integrator_s, f.quiet_s / f.integrator_s);
+    }
+    fmt::print("\nus/sample: whole run with outputs on; run/int: its ratio to the integrator-only loop;\n"
+               "no-out: the same run with every output off.\n"
+               "For scale (measured elsewhere, not here): a Python solve_ivp loop is about 80 us/sample.\n");
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}
