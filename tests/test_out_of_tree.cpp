@@ -236,8 +236,36 @@ TEST_CASE("an operator built out of tree against the installed SDK loads and run
     CHECK(op.poll(10.0).u == 80.0);
   }
 
-  // TODO(cli): run the plugin in a scenario through the CLI: a YAML whose
-  // agent uses `plugin: deadband`, run as `ARCMAS_PLUGIN_PATH=<build> arcmas
-  // run <yaml>` (arcmas::test::cli_path()), and check that its log shows the
-  // HIGH/LOW switching. Goes here, once the CLI can run scenarios.
+  SECTION("it runs in a scenario through the CLI, found via ARCMAS_PLUGIN_PATH") {
+    const fs::path plugin_prefix = ex.tmp->path() / "cli-prefix";
+    run_ok(cmake() + " --install " + sh(ex.build.string()) + " --prefix " + sh(plugin_prefix.string()));
+    const fs::path dir = plugin_prefix / "lib" / "arcmas" / "plugins";
+    // The validation-swap architecture with the heater PI replaced by the
+    // out-of-tree on/off operator.
+    std::string arch = arcmas::test::read_file(arcmas::test::scenario("arc_mas"));
+    const std::string from =
+        "{name: tc_heater, plugin: pi, mv: u2, period: sample, params: {cv: T, sp: sp_tc_heater, Kc: 18.08,  Ti: 334 s}}";
+    const auto at = arch.find(from);
+    REQUIRE(at != std::string::npos);
+    arch.replace(at, from.size(),
+                 "{name: tc_heater, plugin: deadband, mv: u2, period: sample, "
+                 "params: {cv: T, sp: 4, u_low: 0, u_high: 100, band: 1}}");
+    const fs::path arch_file = ex.tmp->path() / "arc_deadband.yaml";
+    arcmas::test::write_file(arch_file, arch);
+    const fs::path out = ex.tmp->path() / "cli-run";
+    const auto r = run_command("ARCMAS_PLUGIN_PATH=" + sh(dir.string()) + " " +
+                               sh(arcmas::test::cli_path().string()) + " run " +
+                               sh(arcmas::test::scenario("case_iib").string()) + " " + sh(arch_file.string()) +
+                               " --out " + sh(out.string()) + " -q --set duration=10h");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    // The heater agent's log shows it switching both ways as T_out falls.
+    const std::string log = arcmas::test::read_file(out / "agents" / "tc_heater.jsonl");
+    CHECK_THAT(log, Contains("\"mode\":\"HIGH\""));
+    CHECK_THAT(log, Contains("\"mode\":\"LOW\""));
+    const auto manifest = nlohmann::json::parse(arcmas::test::read_file(out / "manifest.json"));
+    bool listed = false;
+    for (const auto& p : manifest.at("plugins")) listed = listed || p.at("plugin") == "deadband";
+    CHECK(listed);
+  }
 }
