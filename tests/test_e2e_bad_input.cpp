@@ -97,7 +97,8 @@ TEST_CASE("an unknown plugin") {
   auto o = run_with(tmp, base_scenario(), replace(base_arch(), "plugin: pi, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,",
                                                                 "plugin: pii, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,"));
   require_bad_input(o, "arch.yaml:7:23: agents[0].plugin", "unknown plugin 'pii'");
-  CHECK_THAT(o.result.output, Catch::Contains("available: arc_pi_chain"));
+  CHECK_THAT(o.result.output, Catch::Contains("available: "));
+  CHECK_THAT(o.result.output, Catch::Contains(", pi, "));
 }
 
 TEST_CASE("an unknown agent in the chain") {

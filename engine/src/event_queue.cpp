@@ -48,6 +48,12 @@ SimTime EventQueue::next_time() const {
   return std::min(heap_.top().t_us, periodic_[p].t_us);
 }
 
+const Event& EventQueue::peek() const {
+  const std::size_t p = first_periodic();
+  if (p == kNone || (!heap_.empty() && heap_.top().key() < periodic_[p].key())) return heap_.top();
+  return periodic_[p];
+}
+
 Event EventQueue::pop() {
   const std::size_t p = first_periodic();
   if (p == kNone || (!heap_.empty() && heap_.top().key() < periodic_[p].key())) {

@@ -49,6 +49,8 @@ class EventQueue {
   void push_periodic(SimTime origin, SimTime period, Phase phase, int order, int kind, int target);
   bool empty() const { return heap_.empty() && periodic_.empty(); }
   SimTime next_time() const;
+  /** The first event, without removing it. */
+  const Event& peek() const;
   /** Remove and return the first event; a periodic one is re-armed. */
   Event pop();
 

@@ -150,6 +150,12 @@ std::string_view OperatorInstance::record() const {
   return checked_object(vt.record ? vt.record(handle_) : nullptr, plugin_name());
 }
 
+nlohmann::json OperatorInstance::counters() const {
+  const auto& vt = vtable<arcmas_operator_vtable>();
+  if (!vt.counters) return nlohmann::json::object();
+  return parse_described(vt.counters(handle_), plugin_name());
+}
+
 ArbiterInstance::ArbiterInstance(const LoadedPlugin& plugin, const Document& doc,
                                  const std::string& params_pointer, const nlohmann::json& context)
     : PluginInstance(plugin, doc, params_pointer, context),

@@ -87,6 +87,8 @@ class OperatorInstance final : public PluginInstance {
   }
   /** The plugin's extra log fields as JSON object text ("{}" if none). */
   std::string_view record() const;
+  /** The plugin's run totals {name: number} (empty if it keeps none). */
+  nlohmann::json counters() const;
 };
 
 /** An orchestrator or a controller: both set the MVs. */

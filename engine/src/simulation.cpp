@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
+#include "arcmas/units.hpp"
 #include "config_error.hpp"
 #include "json_line.hpp"
 #include "noise.hpp"
@@ -65,6 +66,10 @@ Simulation::Simulation(Document& doc, const RunConfig& config, PluginLoader& loa
   if (state_names_.empty()) throw RunError("plant '" + config.plant_plugin + "' declares no states");
 
   build_signals(doc);
+  router_ = std::make_unique<LlmRouter>(doc, loader, config.seed, config.agents.size());
+  if (const auto* d = doc.json.contains("llm_deadline") ? &doc.json.at("llm_deadline") : nullptr)
+    router_->set_deadline_s(d->is_number() ? d->get<double>()
+                                           : to_seconds(parse_duration(d->get<std::string>()).value_or(0)));
   build_agents(doc, loader);
   build_arbiter(doc, loader);
   build_metrics(doc);
@@ -233,12 +238,21 @@ void Simulation::build_agents(Document& doc, PluginLoader& loader) {
                               {"sample_period_s", to_seconds(config_.sample_period)},
                               {"initial_u", initial_commands_[a.mv]},
                               {"seed", config_.seed}};
-    a.instance = std::make_unique<OperatorInstance>(plugin, doc, c.pointer + "/params", context);
-    a.log_every_poll = a.instance->describe().value("log", std::string{}) == "every_poll";
+    LlmCallFn llm = [this, i, name = c.name](const std::string& backend, const std::string& request,
+                                             arcmas_llm_reply* reply) {
+      return router_->call(i, name, backend, request, reply);
+    };
+    a.instance = std::make_unique<OperatorInstance>(plugin, doc, c.pointer + "/params", context, llm);
+    const auto described = a.instance->describe();
+    a.log_every_poll = described.value("log", std::string{}) == "every_poll";
+    a.concurrent = described.value("concurrent", false);
     agents_.push_back(std::move(a));
   }
   proposals_.assign(agents_.size(), 0.0);
   modes_.assign(agents_.size(), -1);
+  std::size_t concurrent = 0;
+  for (const auto& a : agents_) concurrent += a.concurrent ? 1 : 0;
+  if (concurrent > 1) pool_ = std::make_unique<WorkerPool>(concurrent);
 }
 
 void Simulation::build_arbiter(Document& doc, PluginLoader& loader) {
@@ -342,6 +356,39 @@ void Simulation::on_poll(SimTime t, std::size_t i) {
   a.mode_name = p.mode_name;
   modes_[i] = p.mode;
   a.polled = true;
+}
+
+void Simulation::on_polls(SimTime t, const std::vector<std::size_t>& agents) {
+  router_->begin_poll(t);
+  if (agents.size() == 1 || !pool_) {
+    for (std::size_t i : agents) on_poll(t, i);
+  } else {
+    std::vector<std::function<void()>> jobs;
+    for (std::size_t i : agents) jobs.emplace_back([this, t, i] { on_poll(t, i); });
+    auto errors = pool_->run(jobs);
+    for (auto& e : errors)
+      if (e) {
+        router_->end_poll();
+        std::rethrow_exception(e);
+      }
+  }
+  router_->end_poll();
+}
+
+void Simulation::record_llm_calls(const std::filesystem::path& path) {
+  if (!router_->empty()) router_->record_to(path);
+}
+
+nlohmann::json Simulation::metrics() const {
+  nlohmann::json out = metrics_->values();
+  // Counters the agents keep (fall-throughs, ...), summed by name.
+  for (const auto& a : agents_) {
+    auto vt = a.instance->counters();
+    for (const auto& [k, v] : vt.items())
+      if (v.is_number()) out[k] = out.value(k, 0.0) + v.get<double>();
+  }
+  if (!router_->empty()) out["llm_calls"] = static_cast<double>(router_->calls_sent());
+  return out;
 }
 
 void Simulation::log_agent(SimTime t, std::size_t i, bool won, Recorder* rec) {
@@ -523,7 +570,16 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
       switch (e.kind) {
         case kBreakpoint: on_breakpoint(t); break;
         case kSample: on_sample(t); ++stats.samples; break;
-        case kPoll: on_poll(t, static_cast<std::size_t>(e.target)); break;
+        case kPoll: {
+          // Concurrent agents due now are polled together; they come out of
+          // the queue one after another (same time and phase).
+          std::vector<std::size_t> batch{static_cast<std::size_t>(e.target)};
+          while (agents_[batch.front()].concurrent && !q.empty() && q.next_time() == t &&
+                 q.peek().kind == kPoll && agents_[static_cast<std::size_t>(q.peek().target)].concurrent)
+            batch.push_back(static_cast<std::size_t>(q.pop().target));
+          on_polls(t, batch);
+          break;
+        }
         case kArbitrate: on_arbitrate(t, rec); break;
         case kMetrics: on_metrics(t); break;
         case kRecord: on_record(t, rec); break;
@@ -548,6 +604,7 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
     }
   }
   if (rec) rec->flush();
+  router_->flush();
   stats.solver = integrator_->stats();
   stats.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return stats;

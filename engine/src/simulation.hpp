@@ -15,6 +15,8 @@
 #include "document.hpp"
 #include "event_queue.hpp"
 #include "integrator.hpp"
+#include "llm_router.hpp"
+#include "worker_pool.hpp"
 #include "metrics.hpp"
 #include "plant_system.hpp"
 #include "plugin_instance.hpp"
@@ -45,7 +47,12 @@ class Simulation {
   RunStats run(Recorder* recorder, const std::atomic<bool>* stop = nullptr,
                const ProgressFn& progress = {});
 
-  nlohmann::json metrics() const { return metrics_->values(); }
+  /** The scenario's metrics plus the agents' summed counters (and, with
+   *  LLM backends, llm_calls). */
+  nlohmann::json metrics() const;
+  /** Write every LLM call to @p path (the run directory's llm/calls.jsonl). */
+  void record_llm_calls(const std::filesystem::path& path);
+  bool uses_llm() const { return !router_->empty(); }
   /** name, version, path of every plugin in use, for the manifest. */
   nlohmann::json plugin_list() const;
   const std::vector<std::string>& columns() const { return columns_; }
@@ -70,6 +77,8 @@ class Simulation {
   void on_breakpoint(SimTime t);
   void on_sample(SimTime t);
   void on_poll(SimTime t, std::size_t agent);
+  /** Poll several concurrent agents due at @p t at once. */
+  void on_polls(SimTime t, const std::vector<std::size_t>& agents);
   void on_arbitrate(SimTime t, Recorder* rec);
   void on_metrics(SimTime t);
   void on_record(SimTime t, Recorder* rec);
@@ -98,6 +107,7 @@ class Simulation {
     std::size_t mv{0};
     std::unique_ptr<OperatorInstance> instance;
     bool log_every_poll{false};
+    bool concurrent{false};
     bool polled{false};  // since the last arbitration
     int32_t mode{-1};
     int32_t logged_mode{-2};
@@ -109,6 +119,8 @@ class Simulation {
   std::vector<double> proposals_;
   std::vector<int32_t> modes_;
 
+  std::unique_ptr<LlmRouter> router_;
+  std::unique_ptr<WorkerPool> pool_;
   std::unique_ptr<ArbiterInstance> arbiter_;
   std::vector<std::string> elements_;
   std::vector<double> mv_out_;

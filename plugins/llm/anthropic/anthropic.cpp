@@ -1,0 +1,106 @@
+#include "anthropic.hpp"
+
+#include <cmath>
+
+#include "anthropic_schema.hpp"
+
+namespace arcmas::plugins {
+
+namespace {
+
+constexpr std::int64_t kDefaultMaxTokens = 1024;  // the API requires a value
+
+}  // namespace
+
+AnthropicBackend::AnthropicBackend(const sdk::Params& params, const sdk::Context&, sdk::Host&) {
+  url_ = llm::checked_base_url(params, "base_url", "https://api.anthropic.com/v1") + "/messages";
+  model_ = params.string("model");
+  if (model_.empty()) throw sdk::ParamError(params.path("model"), "must not be empty");
+  temperature_ = params.number("temperature", 0.0);
+  if (temperature_ < 0 || temperature_ > 1)
+    throw sdk::ParamError(params.path("temperature"), "must lie in [0, 1]");
+  if (params.has("max_tokens")) {
+    const double v = params.number("max_tokens");
+    if (v < 1 || v != std::floor(v) || v > 1e9)
+      throw sdk::ParamError(params.path("max_tokens"), "expected a whole number >= 1");
+    max_tokens_ = static_cast<std::int64_t>(v);
+  }
+  const std::string version = params.string("anthropic_version", "2023-06-01");
+  if (version.empty())
+    throw sdk::ParamError(params.path("anthropic_version"), "must not be empty");
+  headers_.push_back("x-api-key: " +
+                     llm::api_key_from_env(params, "api_key_env", "ANTHROPIC_API_KEY"));
+  headers_.push_back("anthropic-version: " + version);
+  policy_ = llm::read_http_policy(params);
+}
+
+nlohmann::json AnthropicBackend::build_body(const nlohmann::json& request) const {
+  // System messages become system text blocks; the prompt-cache breakpoint
+  // goes on the last one, so the whole (stable) system prompt is cached.
+  nlohmann::json system = nlohmann::json::array();
+  nlohmann::json messages = nlohmann::json::array();
+  for (const auto& m : request.at("messages")) {
+    const std::string role = m.value("role", std::string{});
+    if (role == "system") {
+      system.push_back({{"type", "text"}, {"text", m.value("content", std::string{})}});
+    } else {
+      messages.push_back({{"role", role}, {"content", m.at("content")}});
+    }
+  }
+  if (!system.empty()) system.back()["cache_control"] = {{"type", "ephemeral"}};
+
+  std::int64_t max_tokens = kDefaultMaxTokens;
+  if (max_tokens_)
+    max_tokens = *max_tokens_;
+  else if (request.contains("max_tokens") && request.at("max_tokens").is_number_integer())
+    max_tokens = request.at("max_tokens").get<std::int64_t>();
+
+  const std::string tool = request.value("schema_name", std::string("operator_output"));
+  nlohmann::json input_schema =
+      request.contains("schema") ? request.at("schema") : nlohmann::json{{"type", "object"}};
+
+  nlohmann::json body = {{"model", model_},
+                         {"max_tokens", max_tokens},
+                         {"temperature", temperature_},
+                         {"messages", messages},
+                         {"tools",
+                          {{{"name", tool},
+                            {"description", "Return the operator decision."},
+                            {"input_schema", input_schema}}}},
+                         {"tool_choice", {{"type", "tool"}, {"name", tool}}}};
+  if (!system.empty()) body["system"] = system;
+  return body;
+}
+
+sdk::LlmBackend::Reply AnthropicBackend::complete(const std::string& request_json) {
+  const auto request = llm::parse_request(request_json);
+  const auto outcome = llm::post_json(url_, headers_, build_body(request).dump(), policy_,
+                                      llm::request_deadline(request));
+  Reply r;
+  r.attempts = outcome.attempts;
+  r.latency_s = 0.0;  // the host measures the wall time itself
+  if (!outcome.ok) {
+    r.error = outcome.error;
+    return r;
+  }
+  const auto j = nlohmann::json::parse(outcome.body, nullptr, false);
+  if (j.is_object() && j.contains("content") && j["content"].is_array()) {
+    for (const auto& block : j["content"]) {
+      if (!block.is_object() || block.value("type", std::string{}) != "tool_use") continue;
+      if (!block.contains("input")) break;
+      const auto& input = block["input"];
+      r.ok = true;
+      // The tool input is the model's answer. A string (sent by some
+      // gateways) is passed on verbatim; anything else as compact JSON.
+      r.text = input.is_string() ? input.get<std::string>() : input.dump();
+      return r;
+    }
+  }
+  r.error = "unexpected response (no tool_use block with an input): " +
+            llm::shorten(outcome.body, 300);
+  return r;
+}
+
+}  // namespace arcmas::plugins
+
+ARCMAS_PLUGIN(arcmas::plugins::AnthropicBackend, "anthropic", "0.1.0", anthropic_param_schema)

@@ -1,0 +1,257 @@
+#include "llm_http.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include <curl/curl.h>
+
+namespace arcmas::plugins::llm {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void global_init_once() {
+  static std::once_flag once;
+  std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
+}
+
+std::size_t append_body(char* data, std::size_t size, std::size_t n, void* user) {
+  static_cast<std::string*>(user)->append(data, size * n);
+  return size * n;
+}
+
+long to_ms(double seconds) {
+  const double ms = std::ceil(seconds * 1000.0);
+  return ms < 1.0 ? 1L : static_cast<long>(std::min(ms, 1e9));
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g s", s);
+  return buf;
+}
+
+/** One request on its own easy handle. */
+struct Attempt {
+  enum class Result { answer, http_retry, http_fail, transport_retry, transport_fail };
+  Result result{Result::transport_fail};
+  long status{0};
+  std::string body;
+  std::string error;
+};
+
+Attempt attempt_once(const std::string& url, const std::vector<std::string>& headers,
+                     const std::string& body, double connect_s, double total_s,
+                     bool capped_by_deadline) {
+  Attempt a;
+  CURL* curl = curl_easy_init();
+  if (!curl) {
+    a.error = "cannot create a curl handle";
+    return a;
+  }
+  curl_slist* list = nullptr;
+  list = curl_slist_append(list, "Content-Type: application/json");
+  list = curl_slist_append(list, "Accept: application/json");
+  list = curl_slist_append(list, "Expect:");  // no 100-continue round trip
+  for (const auto& h : headers) list = curl_slist_append(list, h.c_str());
+
+  char errbuf[CURL_ERROR_SIZE] = {0};
+  curl_easy_setopt(curl, CURLOPT_URL, url.c_str());
+  curl_easy_setopt(curl, CURLOPT_HTTPHEADER, list);
+  curl_easy_setopt(curl, CURLOPT_POST, 1L);
+  curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.data());
+  curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
+  curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, &append_body);
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &a.body);
+  curl_easy_setopt(curl, CURLOPT_ERRORBUFFER, errbuf);
+  curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);  // required with several threads
+  curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, to_ms(std::min(connect_s, total_s)));
+  curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, to_ms(total_s));
+  // A local server is always reached directly, whatever proxy the
+  // environment configures for the outside world.
+  curl_easy_setopt(curl, CURLOPT_NOPROXY, "127.0.0.1,localhost,::1");
+  curl_easy_setopt(curl, CURLOPT_FOLLOWLOCATION, 0L);
+
+  const CURLcode rc = curl_easy_perform(curl);
+  curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &a.status);
+  curl_off_t connect_us = 0;
+  curl_easy_getinfo(curl, CURLINFO_CONNECT_TIME_T, &connect_us);
+  curl_slist_free_all(list);
+  curl_easy_cleanup(curl);
+
+  const std::string why = errbuf[0] ? std::string(errbuf) : curl_easy_strerror(rc);
+  if (rc == CURLE_OK) {
+    if (a.status >= 200 && a.status < 300) {
+      a.result = Attempt::Result::answer;
+      return a;
+    }
+    a.error = "HTTP " + std::to_string(a.status) + " from " + url + ": " + server_message(a.body);
+    a.result = (a.status == 429 || a.status >= 500) ? Attempt::Result::http_retry
+                                                    : Attempt::Result::http_fail;
+    return a;
+  }
+  switch (rc) {
+    case CURLE_COULDNT_CONNECT:
+      a.error = "cannot connect to " + url + ": " + why;
+      a.result = Attempt::Result::transport_retry;
+      break;
+    case CURLE_OPERATION_TIMEDOUT:
+      if (connect_us == 0) {
+        a.error = "connect timeout: no connection to " + url + " within " +
+                  seconds_text(std::min(connect_s, total_s));
+        a.result = Attempt::Result::transport_retry;
+      } else {
+        a.error = "timeout: no answer from " + url + " within " + seconds_text(total_s) +
+                  (capped_by_deadline ? " (the request deadline)" : " (read_timeout_s)");
+        a.result = Attempt::Result::transport_fail;
+      }
+      break;
+    case CURLE_GOT_NOTHING:
+    case CURLE_SEND_ERROR:
+    case CURLE_RECV_ERROR:
+    case CURLE_PARTIAL_FILE:
+      a.error = "connection to " + url + " dropped: " + why;
+      a.result = Attempt::Result::transport_retry;
+      break;
+    default:
+      a.error = "request to " + url + " failed: " + why;
+      a.result = Attempt::Result::transport_fail;
+      break;
+  }
+  return a;
+}
+
+double seconds_until(Clock::time_point t) {
+  return std::chrono::duration<double>(t - Clock::now()).count();
+}
+
+}  // namespace
+
+HttpPolicy read_http_policy(const sdk::Params& params) {
+  HttpPolicy p;
+  p.connect_timeout_s = params.positive("connect_timeout_s", p.connect_timeout_s);
+  p.read_timeout_s = params.positive("read_timeout_s", p.read_timeout_s);
+  const double retries = params.number("retries", p.retries);
+  if (retries < 0 || retries > 100 || retries != std::floor(retries))
+    throw sdk::ParamError(params.path("retries"), "expected a whole number between 0 and 100");
+  p.retries = static_cast<unsigned>(retries);
+  p.backoff_s = params.number("backoff_s", p.backoff_s);
+  if (!(p.backoff_s >= 0)) throw sdk::ParamError(params.path("backoff_s"), "must be >= 0");
+  return p;
+}
+
+HttpOutcome post_json(const std::string& url, const std::vector<std::string>& headers,
+                      const std::string& body, const HttpPolicy& policy,
+                      std::optional<Clock::time_point> deadline) {
+  global_init_once();
+  HttpOutcome out;
+  double backoff = policy.backoff_s;
+  const unsigned max_attempts = policy.retries + 1;
+  for (unsigned n = 1; n <= max_attempts; ++n) {
+    double budget = policy.read_timeout_s;
+    bool capped = false;
+    if (deadline) {
+      const double left = seconds_until(*deadline);
+      if (left < 0.001) {
+        if (out.attempts == 0) out.error = "timeout: the request deadline had already passed";
+        return out;
+      }
+      if (left < budget) budget = left, capped = true;
+    }
+    Attempt a = attempt_once(url, headers, body, policy.connect_timeout_s, budget, capped);
+    out.attempts = n;
+    out.status = a.status;
+    out.body = std::move(a.body);
+    out.error = std::move(a.error);
+    if (a.result == Attempt::Result::answer) {
+      out.ok = true;
+      out.error.clear();
+      return out;
+    }
+    if (a.result == Attempt::Result::http_fail || a.result == Attempt::Result::transport_fail)
+      return out;
+    if (n == max_attempts) break;
+    // Retry after a back-off, unless that would overrun the deadline.
+    if (deadline && seconds_until(*deadline) <= backoff + 0.001) {
+      out.error += " (gave up after " + std::to_string(n) +
+                   (n == 1 ? " attempt" : " attempts") +
+                   ": no time left before the request deadline)";
+      return out;
+    }
+    if (backoff > 0) std::this_thread::sleep_for(std::chrono::duration<double>(backoff));
+    // Doubling, but a single wait never grows beyond a minute (or the
+    // configured first wait, if that is longer).
+    backoff = std::min(backoff * 2, std::max(policy.backoff_s, 60.0));
+  }
+  out.error += " (after " + std::to_string(out.attempts) +
+               (out.attempts == 1 ? " attempt)" : " attempts)");
+  return out;
+}
+
+std::optional<Clock::time_point> request_deadline(const nlohmann::json& request) {
+  if (!request.is_object() || !request.contains("timeout_s")) return std::nullopt;
+  const auto& t = request.at("timeout_s");
+  if (!t.is_number()) return std::nullopt;
+  const double s = std::max(0.0, t.get<double>());
+  return Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                            std::chrono::duration<double>(std::min(s, 1e7)));
+}
+
+std::string shorten(const std::string& text, std::size_t n) {
+  if (text.size() <= n) return text;
+  return text.substr(0, n) + "...";
+}
+
+std::string server_message(const std::string& body) {
+  auto j = nlohmann::json::parse(body, nullptr, false);
+  if (j.is_object() && j.contains("error")) {
+    const auto& e = j.at("error");
+    if (e.is_string()) return shorten(e.get<std::string>(), 500);
+    if (e.is_object() && e.contains("message") && e.at("message").is_string()) {
+      std::string m = e.at("message").get<std::string>();
+      if (e.contains("type") && e.at("type").is_string())
+        m = e.at("type").get<std::string>() + ": " + m;
+      return shorten(m, 500);
+    }
+  }
+  if (j.is_object() && j.contains("message") && j.at("message").is_string())
+    return shorten(j.at("message").get<std::string>(), 500);
+  return body.empty() ? "(empty body)" : shorten(body, 500);
+}
+
+std::string checked_base_url(const sdk::Params& params, const std::string& key,
+                             const std::string& fallback) {
+  std::string url = params.string(key, fallback);
+  if (url.rfind("http://", 0) != 0 && url.rfind("https://", 0) != 0)
+    throw sdk::ParamError(params.path(key), "expected an http:// or https:// URL, got '" + url + "'");
+  while (!url.empty() && url.back() == '/') url.pop_back();
+  return url;
+}
+
+std::string api_key_from_env(const sdk::Params& params, const std::string& key,
+                             const std::string& fallback_name) {
+  const std::string name = params.string(key, fallback_name);
+  if (name.empty()) throw sdk::ParamError(params.path(key), "expected the name of an environment variable");
+  const char* value = std::getenv(name.c_str());
+  if (!value || !*value)
+    throw sdk::ParamError(params.path(key), "environment variable " + name +
+                                                " (holding the API key) is unset or empty");
+  return value;
+}
+
+nlohmann::json parse_request(const std::string& request_json) {
+  auto j = nlohmann::json::parse(request_json, nullptr, false);
+  if (j.is_discarded() || !j.is_object())
+    throw std::invalid_argument("the LLM request is not a JSON object");
+  if (!j.contains("messages") || !j.at("messages").is_array())
+    throw std::invalid_argument("the LLM request has no \"messages\" list");
+  return j;
+}
+
+}  // namespace arcmas::plugins::llm

@@ -1,0 +1,78 @@
+/**
+ * @file llm_http.hpp
+ * @brief What the HTTP backends (openai_compat, anthropic) share: one JSON
+ *        POST with bounded timeouts and retries on transport failures only.
+ *
+ * Every call uses its own curl easy handle, so any number of threads may
+ * post at once. Nothing here keeps mutable state apart from the one-time
+ * curl_global_init.
+ */
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arcmas/sdk/params.hpp"
+
+namespace arcmas::plugins::llm {
+
+/** Timeouts and retry policy of one backend instance. */
+struct HttpPolicy {
+  double connect_timeout_s{2.0};  ///< bound on establishing the connection
+  double read_timeout_s{30.0};    ///< bound on one whole attempt (connect, send, wait, read)
+  unsigned retries{2};            ///< extra attempts after a transport failure
+  double backoff_s{0.2};          ///< wait before the first retry, doubled for each further one
+};
+
+/** Read connect_timeout_s, read_timeout_s, retries and backoff_s from @p params. */
+HttpPolicy read_http_policy(const sdk::Params& params);
+
+/** The outcome of post_json(). */
+struct HttpOutcome {
+  bool ok{false};        ///< a 2xx answer arrived; its body is in @c body
+  long status{0};        ///< last HTTP status received (0 if none)
+  std::string body;      ///< last response body received
+  std::string error;     ///< why it failed, when !ok
+  unsigned attempts{0};  ///< requests sent, retries included
+};
+
+/**
+ * POST @p body (JSON) to @p url with the extra @p headers ("Name: value").
+ * Retries (with back-off) connection failures, connect timeouts, dropped
+ * connections, HTTP 429 and HTTP 5xx, but never past @p deadline. Any other
+ * HTTP status, and a timeout while waiting for the answer, fail at once.
+ */
+HttpOutcome post_json(const std::string& url, const std::vector<std::string>& headers,
+                      const std::string& body, const HttpPolicy& policy,
+                      std::optional<std::chrono::steady_clock::time_point> deadline);
+
+/** The deadline a request's optional "timeout_s" sets, counted from now. */
+std::optional<std::chrono::steady_clock::time_point> request_deadline(
+    const nlohmann::json& request);
+
+/** The human-readable message inside an error body (OpenAI, Anthropic or
+ *  Ollama style), else the body itself, shortened. */
+std::string server_message(const std::string& body);
+
+/** @p text cut to at most @p n bytes, with "..." when cut. */
+std::string shorten(const std::string& text, std::size_t n);
+
+/** A base URL without trailing slashes; ParamError on @p key unless it
+ *  starts with http:// or https://. */
+std::string checked_base_url(const sdk::Params& params, const std::string& key,
+                             const std::string& fallback);
+
+/** The value of the environment variable named by the param @p key (or
+ *  @p fallback_name); ParamError on @p key when it is unset or empty. */
+std::string api_key_from_env(const sdk::Params& params, const std::string& key,
+                             const std::string& fallback_name);
+
+/** Parse the request document the host passes; throws on malformed JSON
+ *  or when "messages" is missing. */
+nlohmann::json parse_request(const std::string& request_json);
+
+}  // namespace arcmas::plugins::llm

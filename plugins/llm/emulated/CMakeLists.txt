@@ -1,0 +1,4 @@
+arcmas_builtin_plugin(emulated
+  SOURCES emulated.cpp
+  SCHEMA emulated.schema.json
+  TESTS tests/test_emulated.cpp)

@@ -1,0 +1,203 @@
+#include "emulated.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+#include "emulated_schema.hpp"
+#include "arcmas/sdk/request_hash.hpp"
+
+namespace arcmas::plugins {
+
+namespace {
+
+constexpr const char* kTag = "[emulated] ";
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+
+std::string ltrim(const std::string& s) {
+  std::size_t b = 0;
+  while (b < s.size() && (s[b] == ' ' || s[b] == '\t')) ++b;
+  return s.substr(b);
+}
+
+std::string trim(const std::string& s) {
+  std::string t = ltrim(s);
+  while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r')) t.pop_back();
+  return t;
+}
+
+bool starts_with(const std::string& s, const std::string& prefix) {
+  return s.compare(0, prefix.size(), prefix) == 0;
+}
+
+bool known_mode(const std::string& m) { return m == "IDLE" || m == "ACTIVE" || m == "SATURATED"; }
+
+const char* sentence_for(const std::string& mode) {
+  if (mode == "IDLE") return "CV below the band; stay idle.";
+  if (mode == "SATURATED") return "CV above the band; push at full action.";
+  return "CV inside the band; bind proportionally.";
+}
+
+std::string opposite_mode(const std::string& mode) {
+  return mode == "SATURATED" ? "IDLE" : "SATURATED";  // IDLE and ACTIVE both flip to SATURATED
+}
+
+double rate(const sdk::Params& p, const std::string& key) {
+  const double r = p.number(key, 0.0);
+  if (!(r >= 0.0 && r <= 1.0))
+    throw sdk::ParamError(p.path(key), "expected a rate between 0 and 1");
+  return r;
+}
+
+nlohmann::ordered_json answer(const std::string& mode, double intensity, const std::string& why) {
+  nlohmann::ordered_json a;
+  a["mode"] = mode;
+  a["intensity"] = intensity;
+  a["rationale"] = std::string(kTag) + why;
+  return a;
+}
+
+/** The fault-free answer as a JSON object. */
+nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
+  if (r.oscillating && *r.oscillating)
+    return answer("ACTIVE", 0.5, "oscillating; hold a moderate action.");
+  std::string missing;
+  auto note = [&](const char* what) { missing += (missing.empty() ? "" : ", ") + std::string(what); };
+  if (!r.mode) note("recommended mode");
+  if (!r.alpha) note("linear alpha");
+  if (!r.oscillating) note("oscillating flag");
+  if (!missing.empty())
+    return answer("IDLE", 0.0, "request lacks the " + missing + " line; answering IDLE.");
+  const double a = std::min(1.0, std::max(0.0, *r.alpha));
+  return answer(*r.mode, std::round(a * 1e4) / 1e4, sentence_for(*r.mode));
+}
+
+}  // namespace
+
+EmulatedBackend::EmulatedBackend(const sdk::Params& params, const sdk::Context& context,
+                                 sdk::Host&) {
+  seed_ = context.seed();
+  timeout_ = rate(params, "fault_timeout");
+  malformed_ = rate(params, "fault_malformed");
+  schema_ = rate(params, "fault_schema");
+  wrong_mode_ = rate(params, "fault_wrong_mode");
+  if (timeout_ + malformed_ + schema_ + wrong_mode_ > 1.0 + 1e-12)
+    throw sdk::ParamError(params.path("fault_wrong_mode"),
+                          "the four fault rates add up to more than 1");
+  latency_s_ = params.number("latency_s", 0.0);
+  if (!(latency_s_ >= 0.0)) throw sdk::ParamError(params.path("latency_s"), "must be >= 0");
+}
+
+EmulatedBackend::Reading EmulatedBackend::read_state(const std::string& text) {
+  Reading r;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::string t = ltrim(line);
+    if (!r.mode && starts_with(t, "recommended mode (from rule)")) {
+      const auto colon = t.find(':');
+      if (colon != std::string::npos) {
+        const std::string m = trim(t.substr(colon + 1));
+        if (known_mode(m)) r.mode = m;
+      }
+    } else if (!r.alpha && starts_with(t, "zone")) {
+      const std::string anchor = "(linear alpha =";
+      const auto at = t.find(anchor);
+      if (at != std::string::npos) {
+        const char* begin = t.c_str() + at + anchor.size();
+        char* end = nullptr;
+        const double a = std::strtod(begin, &end);
+        if (end != begin && std::isfinite(a)) r.alpha = a;
+      }
+    } else if (!r.oscillating && starts_with(t, "oscillating:")) {
+      const std::string v = trim(t.substr(std::string("oscillating:").size()));
+      if (v == "true") r.oscillating = true;
+      if (v == "false") r.oscillating = false;
+    }
+  }
+  return r;
+}
+
+std::string EmulatedBackend::last_user_message(const nlohmann::json& request) {
+  if (!request.is_object() || !request.contains("messages") || !request["messages"].is_array())
+    return {};
+  const auto& msgs = request["messages"];
+  for (auto it = msgs.rbegin(); it != msgs.rend(); ++it)
+    if (it->is_object() && it->value("role", std::string{}) == "user" &&
+        it->contains("content") && (*it)["content"].is_string())
+      return (*it)["content"].get<std::string>();
+  return {};
+}
+
+std::string EmulatedBackend::answer_text(const Reading& reading) {
+  return clean_answer(reading).dump();
+}
+
+double EmulatedBackend::draw(const std::string& hash_hex) const {
+  // The first 64 bits of the request's SHA-256, mixed with the run's seed.
+  const std::uint64_t h = std::strtoull(hash_hex.substr(0, 16).c_str(), nullptr, 16);
+  const std::uint64_t x = splitmix64(seed_ ^ splitmix64(h));
+  return static_cast<double>(x >> 11) * 0x1.0p-53;
+}
+
+EmulatedBackend::Fault EmulatedBackend::fault_for(const std::string& hash_hex) const {
+  const double u = draw(hash_hex);
+  double edge = timeout_;
+  if (u < edge) return Fault::timeout;
+  if (u < (edge += malformed_)) return Fault::malformed;
+  if (u < (edge += schema_)) return Fault::schema;
+  if (u < (edge += wrong_mode_)) return Fault::wrong_mode;
+  return Fault::none;
+}
+
+sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json) {
+  const auto request = nlohmann::json::parse(request_json);
+  // Hash the canonical request, so the host's timeout_s does not change the draw.
+  const std::string hash = llm_request::request_hash_of(request);
+  const Reading reading = read_state(last_user_message(request));
+  auto a = clean_answer(reading);
+
+  Reply r;
+  r.ok = true;
+  r.attempts = 1;
+  r.latency_s = latency_s_;
+  switch (fault_for(hash)) {
+    case Fault::none:
+      r.text = a.dump();
+      break;
+    case Fault::timeout:
+      r.ok = false;
+      r.error = "timeout (emulated)";
+      break;
+    case Fault::malformed:
+      // Cut off inside the mode string, as a truncated generation would be.
+      r.text = "{\"mode\": \"" + a["mode"].get<std::string>().substr(0, 3);
+      break;
+    case Fault::schema: {
+      nlohmann::ordered_json bad;
+      bad["mode"] = "HIGH";
+      bad["intensity"] = 3;
+      bad["rationale"] = std::string(kTag) + "fault injected: schema violation.";
+      r.text = bad.dump();
+      break;
+    }
+    case Fault::wrong_mode: {
+      const std::string rule = a["mode"].get<std::string>();
+      a["mode"] = opposite_mode(rule);
+      a["rationale"] = std::string(kTag) + "fault injected: wrong mode (the rule says " + rule + ").";
+      r.text = a.dump();
+      break;
+    }
+  }
+  return r;
+}
+
+}  // namespace arcmas::plugins
+
+ARCMAS_PLUGIN(arcmas::plugins::EmulatedBackend, "emulated", "0.1.0", emulated_param_schema)

@@ -1,0 +1,51 @@
+/**
+ * @file emulated.hpp
+ * @brief The "emulated" LLM backend: an offline, deterministic STAND-IN for
+ *        a local model. It runs no model; it reads the rule's recommendation
+ *        out of the rendered prompt and answers with it, and can inject
+ *        reproducible faults. Every rationale it writes starts "[emulated] ".
+ */
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "arcmas/sdk/plugin.hpp"
+
+namespace arcmas::plugins {
+
+class EmulatedBackend : public sdk::LlmBackend {
+ public:
+  /** What the stand-in read from the last user message. */
+  struct Reading {
+    std::optional<std::string> mode;  ///< "recommended mode (from rule)  : <mode>"
+    std::optional<double> alpha;      ///< "(linear alpha = <x>)" on the "zone" line
+    std::optional<bool> oscillating;  ///< "oscillating: true|false"
+  };
+  enum class Fault { none, timeout, malformed, schema, wrong_mode };
+
+  EmulatedBackend(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
+
+  /** Thread-safe: a pure function of the request and the configuration. */
+  Reply complete(const std::string& request_json) override;
+
+  /** Read the anchor lines out of a rendered state message. */
+  static Reading read_state(const std::string& text);
+  /** The content of the last message with role "user" ("" if none). */
+  static std::string last_user_message(const nlohmann::json& request);
+  /** The fault-free answer for @p reading (a JSON object as text). */
+  static std::string answer_text(const Reading& reading);
+
+  /** The uniform [0, 1) draw for a request with canonical hash @p hash_hex. */
+  double draw(const std::string& hash_hex) const;
+  /** Which fault, if any, the request with canonical hash @p hash_hex gets. */
+  Fault fault_for(const std::string& hash_hex) const;
+
+ private:
+  std::uint64_t seed_{0};
+  double timeout_{0}, malformed_{0}, schema_{0}, wrong_mode_{0};
+  double latency_s_{0};
+};
+
+}  // namespace arcmas::plugins

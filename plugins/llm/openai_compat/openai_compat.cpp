@@ -1,0 +1,92 @@
+#include "openai_compat.hpp"
+
+#include <cmath>
+
+#include "openai_compat_schema.hpp"
+
+namespace arcmas::plugins {
+
+namespace {
+
+std::int64_t whole_number(const sdk::Params& p, const std::string& key, double min) {
+  const double v = p.number(key);
+  if (v != std::floor(v) || v < min || std::fabs(v) > 9e15)
+    throw sdk::ParamError(p.path(key), "expected a whole number >= " +
+                                           std::to_string(static_cast<long long>(min)));
+  return static_cast<std::int64_t>(v);
+}
+
+}  // namespace
+
+OpenAiCompatBackend::OpenAiCompatBackend(const sdk::Params& params, const sdk::Context& context,
+                                         sdk::Host&) {
+  url_ = llm::checked_base_url(params, "base_url", "http://127.0.0.1:8080/v1") +
+         "/chat/completions";
+  model_ = params.string("model");
+  if (model_.empty()) throw sdk::ParamError(params.path("model"), "must not be empty");
+  temperature_ = params.number("temperature", 0.0);
+  if (temperature_ < 0) throw sdk::ParamError(params.path("temperature"), "must be >= 0");
+  seed_ = params.has("seed") ? whole_number(params, "seed", -9e15)
+                             : static_cast<std::int64_t>(context.seed() & 0x7fffffffu);
+  if (params.has("max_tokens")) max_tokens_ = whole_number(params, "max_tokens", 1);
+  cache_prompt_ = params.boolean("cache_prompt", true);
+  if (params.has("api_key_env"))
+    headers_.push_back("Authorization: Bearer " +
+                       llm::api_key_from_env(params, "api_key_env", ""));
+  policy_ = llm::read_http_policy(params);
+}
+
+nlohmann::json OpenAiCompatBackend::build_body(const nlohmann::json& request) const {
+  nlohmann::json body = {{"model", model_},
+                         {"messages", request.at("messages")},
+                         {"temperature", temperature_}};
+  if (seed_) body["seed"] = *seed_;
+  if (max_tokens_)
+    body["max_tokens"] = *max_tokens_;
+  else if (request.contains("max_tokens"))
+    body["max_tokens"] = request.at("max_tokens");
+  if (request.contains("schema")) {
+    body["response_format"] = {
+        {"type", "json_schema"},
+        {"json_schema",
+         {{"name", request.value("schema_name", std::string("answer"))},
+          {"schema", request.at("schema")},
+          {"strict", true}}}};
+  }
+  if (cache_prompt_) body["cache_prompt"] = true;
+  return body;
+}
+
+sdk::LlmBackend::Reply OpenAiCompatBackend::complete(const std::string& request_json) {
+  const auto request = llm::parse_request(request_json);
+  const auto outcome = llm::post_json(url_, headers_, build_body(request).dump(), policy_,
+                                      llm::request_deadline(request));
+  Reply r;
+  r.attempts = outcome.attempts;
+  r.latency_s = 0.0;  // the host measures the wall time itself
+  if (!outcome.ok) {
+    r.error = outcome.error;
+    return r;
+  }
+  // The answer arrived: whatever the model wrote is passed on untouched.
+  const auto j = nlohmann::json::parse(outcome.body, nullptr, false);
+  const nlohmann::json* content = nullptr;
+  if (j.is_object() && j.contains("choices") && j["choices"].is_array() && !j["choices"].empty()) {
+    const auto& c0 = j["choices"][0];
+    if (c0.is_object() && c0.contains("message") && c0["message"].is_object() &&
+        c0["message"].contains("content") && c0["message"]["content"].is_string())
+      content = &c0["message"]["content"];
+  }
+  if (!content) {
+    r.error = "unexpected response: " + llm::shorten(outcome.body, 300);
+    return r;
+  }
+  r.ok = true;
+  r.text = content->get<std::string>();
+  return r;
+}
+
+}  // namespace arcmas::plugins
+
+ARCMAS_PLUGIN(arcmas::plugins::OpenAiCompatBackend, "openai_compat", "0.1.0",
+              openai_compat_param_schema)

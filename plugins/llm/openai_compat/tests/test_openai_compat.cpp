@@ -1,0 +1,315 @@
+// openai_compat against the loopback test stand-in server.
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <thread>
+#include <vector>
+
+#include "llm_test_server.hpp"
+#include "openai_compat.hpp"
+#include "openai_compat_schema.hpp"
+
+using arcmas::plugins::OpenAiCompatBackend;
+using arcmas::test::LlmBehaviour;
+using arcmas::test::LlmTestServer;
+using arcmas::test::RefusedPort;
+using nlohmann::json;
+using namespace std::chrono_literals;
+namespace sdk = arcmas::sdk;
+
+extern "C" const arcmas_plugin_descriptor* arcmas_plugin_entry(void);
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+json operator_request(double timeout_s = -1) {
+  json schema = {{"type", "object"},
+                 {"properties",
+                  {{"mode", {{"enum", {"IDLE", "ACTIVE", "SATURATED"}}}},
+                   {"intensity", {{"type", "number"}, {"minimum", 0}, {"maximum", 1}}},
+                   {"rationale", {{"type", "string"}}}}},
+                 {"required", {"mode", "intensity", "rationale"}},
+                 {"additionalProperties", false}};
+  json r = {{"messages",
+             {{{"role", "system"}, {"content", "You operate a fan stage."}},
+              {{"role", "user"}, {"content", "Rules: ..."}},
+              {{"role", "assistant"}, {"content", "Understood."}},
+              {{"role", "user"}, {"content", "  recommended mode (from rule)  : ACTIVE\n"}}}},
+            {"schema", schema},
+            {"schema_name", "operator_output"},
+            {"max_tokens", 200}};
+  if (timeout_s >= 0) r["timeout_s"] = timeout_s;
+  return r;
+}
+
+sdk::Context context() { return sdk::Context(json{{"name", "local"}, {"seed", 42}}); }
+
+OpenAiCompatBackend make(const json& params) {
+  sdk::Host host(nullptr);
+  return OpenAiCompatBackend(sdk::Params(params), context(), host);
+}
+
+json params_for(const LlmTestServer& s, json extra = json::object()) {
+  json p = {{"base_url", s.base_url()}, {"model", "test-model"}, {"backoff_s", 0.01}};
+  for (auto& [k, v] : extra.items()) p[k] = v;
+  return p;
+}
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+TEST_CASE("a valid answer is returned as the model's text") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::valid(R"({"mode":"ACTIVE","intensity":0.25,"rationale":"ok"})"));
+  auto backend = make(params_for(server));
+  auto r = backend.complete(operator_request().dump());
+  CHECK(r.ok);
+  CHECK_FALSE(r.fatal);
+  CHECK(r.text == R"({"mode":"ACTIVE","intensity":0.25,"rationale":"ok"})");
+  CHECK(r.attempts == 1);
+  CHECK(r.latency_s == 0.0);
+  CHECK(server.request_count() == 1);
+  CHECK(server.last_request().path == "/v1/chat/completions");
+}
+
+TEST_CASE("a malformed answer is returned as-is and not retried") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::malformed());
+  auto r = make(params_for(server)).complete(operator_request().dump());
+  CHECK(r.ok);
+  CHECK(r.text == R"({"mode": "ACT)");
+  CHECK(r.attempts == 1);
+  CHECK(server.request_count() == 1);
+}
+
+TEST_CASE("a schema-violating answer is returned as-is and not retried") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::schema_violation());
+  auto r = make(params_for(server)).complete(operator_request().dump());
+  CHECK(r.ok);
+  CHECK(r.text == R"({"mode":"HIGH","intensity":3})");
+  CHECK(server.request_count() == 1);
+}
+
+TEST_CASE("HTTP 500 then a valid answer is retried") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::http_500());
+  server.push(LlmBehaviour::valid());
+  auto r = make(params_for(server)).complete(operator_request().dump());
+  CHECK(r.ok);
+  CHECK(r.text == LlmBehaviour::kDefaultAnswer);
+  CHECK(r.attempts == 2);
+  CHECK(server.request_count() == 2);
+}
+
+TEST_CASE("HTTP 429 is retried") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::http_429());
+  server.push(LlmBehaviour::http_429());
+  auto r = make(params_for(server)).complete(operator_request().dump());
+  CHECK(r.ok);
+  CHECK(r.attempts == 3);
+}
+
+TEST_CASE("persistent HTTP 5xx fails after the retries with the server's message") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::http_error(503, "model is loading"));
+  auto r = make(params_for(server, {{"retries", 2}})).complete(operator_request().dump());
+  CHECK_FALSE(r.ok);
+  CHECK_FALSE(r.fatal);
+  CHECK(r.attempts == 3);
+  CHECK(server.request_count() == 3);
+  CHECK_THAT(r.error, Catch::Contains("HTTP 503") && Catch::Contains("model is loading") &&
+                          Catch::Contains("3 attempts"));
+}
+
+TEST_CASE("HTTP 404 (wrong model) is not retried and carries the server's message") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::not_found("model 'no-such-model' not found"));
+  auto r = make(params_for(server)).complete(operator_request().dump());
+  CHECK_FALSE(r.ok);
+  CHECK(r.attempts == 1);
+  CHECK(server.request_count() == 1);
+  CHECK_THAT(r.error, Catch::Contains("404") && Catch::Contains("model 'no-such-model' not found"));
+}
+
+TEST_CASE("an answer slower than read_timeout_s is a timeout") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::sleep(1500ms));
+  auto backend = make(params_for(server, {{"read_timeout_s", 0.3}}));
+  const auto t0 = Clock::now();
+  auto r = backend.complete(operator_request().dump());
+  const double elapsed = seconds_since(t0);
+  CHECK_FALSE(r.ok);
+  CHECK_THAT(r.error, Catch::Contains("timeout"));
+  CHECK(r.attempts == 1);
+  CHECK(elapsed < 1.2);
+}
+
+TEST_CASE("the request's timeout_s bounds the wait") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::sleep(1500ms));
+  auto backend = make(params_for(server, {{"read_timeout_s", 30}}));
+  const auto t0 = Clock::now();
+  auto r = backend.complete(operator_request(0.3).dump());
+  CHECK_FALSE(r.ok);
+  CHECK_THAT(r.error, Catch::Contains("timeout"));
+  CHECK(seconds_since(t0) < 1.2);
+}
+
+TEST_CASE("retries stop at the request's deadline") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::http_500());
+  auto backend = make(params_for(server, {{"retries", 20}, {"backoff_s", 0.1}}));
+  const auto t0 = Clock::now();
+  auto r = backend.complete(operator_request(0.35).dump());
+  CHECK_FALSE(r.ok);
+  CHECK(r.attempts >= 2);
+  CHECK(r.attempts <= 3);  // 0.1 + 0.2 of back-off fit, the next 0.4 does not
+  CHECK(seconds_since(t0) < 0.8);
+  CHECK_THAT(r.error, Catch::Contains("deadline"));
+}
+
+TEST_CASE("a refused connection fails after the retries") {
+  RefusedPort closed;
+  auto backend = make({{"base_url", closed.base_url()}, {"model", "m"}, {"retries", 2},
+                       {"backoff_s", 0.01}});
+  auto r = backend.complete(operator_request().dump());
+  CHECK_FALSE(r.ok);
+  CHECK_FALSE(r.fatal);
+  CHECK(r.attempts == 3);
+  CHECK_THAT(r.error, Catch::Contains("connect") && Catch::Contains("3 attempts"));
+}
+
+TEST_CASE("a 200 answer without choices[0].message.content is an unexpected response") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::raw(200, R"({"object":"chat.completion","choices":[]})"));
+  auto r = make(params_for(server)).complete(operator_request().dump());
+  CHECK_FALSE(r.ok);
+  CHECK(r.attempts == 1);
+  CHECK_THAT(r.error, Catch::StartsWith("unexpected response: "));
+}
+
+TEST_CASE("the body carries the model, messages and a json_schema response format") {
+  LlmTestServer server;
+  auto req = operator_request(5.0);
+  auto r = make(params_for(server)).complete(req.dump());
+  REQUIRE(r.ok);
+  const json body = server.last_request().json();
+  CHECK(body["model"] == "test-model");
+  CHECK(body["messages"] == req["messages"]);
+  CHECK(body["temperature"] == 0.0);
+  CHECK(body["seed"] == 42);
+  CHECK(body["max_tokens"] == 200);
+  CHECK(body["cache_prompt"] == true);
+  CHECK(body["response_format"]["type"] == "json_schema");
+  CHECK(body["response_format"]["json_schema"]["name"] == "operator_output");
+  CHECK(body["response_format"]["json_schema"]["schema"] == req["schema"]);
+  CHECK(body["response_format"]["json_schema"]["strict"] == true);
+  CHECK_FALSE(body.contains("timeout_s"));
+  CHECK(server.last_request().header("Content-Type") == "application/json");
+  CHECK(server.last_request().header("Authorization").empty());
+}
+
+TEST_CASE("params override temperature, seed and max_tokens, and drop cache_prompt") {
+  LlmTestServer server;
+  auto backend = make(params_for(server, {{"temperature", 0.7}, {"seed", 7}, {"max_tokens", 64},
+                                          {"cache_prompt", false}}));
+  REQUIRE(backend.complete(operator_request().dump()).ok);
+  const json body = server.last_request().json();
+  CHECK(body["temperature"] == 0.7);
+  CHECK(body["seed"] == 7);
+  CHECK(body["max_tokens"] == 64);
+  CHECK_FALSE(body.contains("cache_prompt"));
+}
+
+TEST_CASE("the Authorization header comes from the named environment variable") {
+  LlmTestServer server;
+  ::setenv("ARCMAS_TEST_OPENAI_KEY", "sk-test-123", 1);
+  auto backend = make(params_for(server, {{"api_key_env", "ARCMAS_TEST_OPENAI_KEY"}}));
+  ::unsetenv("ARCMAS_TEST_OPENAI_KEY");  // read once, at construction
+  REQUIRE(backend.complete(operator_request().dump()).ok);
+  CHECK(server.last_request().header("authorization") == "Bearer sk-test-123");
+}
+
+TEST_CASE("an unset api_key_env variable is a ParamError naming it") {
+  ::unsetenv("ARCMAS_TEST_OPENAI_MISSING");
+  try {
+    make({{"model", "m"}, {"api_key_env", "ARCMAS_TEST_OPENAI_MISSING"}});
+    FAIL("no ParamError");
+  } catch (const sdk::ParamError& e) {
+    CHECK(e.key() == "api_key_env");
+    CHECK_THAT(std::string(e.what()), Catch::Contains("ARCMAS_TEST_OPENAI_MISSING"));
+  }
+}
+
+TEST_CASE("bad params are ParamErrors on their key") {
+  auto key_of = [](const json& p) {
+    try {
+      make(p);
+    } catch (const sdk::ParamError& e) {
+      return e.key();
+    }
+    return std::string("<none>");
+  };
+  CHECK(key_of(json::object()) == "model");
+  CHECK(key_of({{"model", "m"}, {"base_url", "ftp://x"}}) == "base_url");
+  CHECK(key_of({{"model", "m"}, {"read_timeout_s", 0}}) == "read_timeout_s");
+  CHECK(key_of({{"model", "m"}, {"retries", 1.5}}) == "retries");
+}
+
+TEST_CASE("six concurrent calls overlap on one instance") {
+  LlmTestServer server;
+  server.set_latency(300ms);
+  auto backend = make(params_for(server));
+  const std::string req = operator_request().dump();
+
+  auto t0 = Clock::now();
+  REQUIRE(backend.complete(req).ok);
+  const double single = seconds_since(t0);
+
+  std::vector<sdk::LlmBackend::Reply> replies(6);
+  std::vector<std::thread> threads;
+  t0 = Clock::now();
+  for (int i = 0; i < 6; ++i)
+    threads.emplace_back([&, i] { replies[static_cast<std::size_t>(i)] = backend.complete(req); });
+  for (auto& t : threads) t.join();
+  const double six = seconds_since(t0);
+
+  std::cout << "openai_compat concurrency: single " << single << " s, six in parallel " << six
+            << " s, ratio " << six / single << "\n";
+  for (const auto& r : replies) CHECK(r.ok);
+  CHECK(server.request_count() == 7);
+  CHECK(six < 3.0 * single);
+}
+
+TEST_CASE("the plugin works through its C descriptor") {
+  LlmTestServer server;
+  const auto* d = arcmas_plugin_entry();
+  REQUIRE(d->kind == ARCMAS_KIND_LLM);
+  CHECK(std::string(d->name) == "openai_compat");
+  const std::string params = params_for(server).dump();
+  void* inst = d->create(nullptr, params.c_str(), R"({"name":"local","seed":3})");
+  REQUIRE(inst);
+  const auto* vt = static_cast<const arcmas_llm_vtable*>(d->vtable);
+  arcmas_llm_reply reply{};
+  const std::string req = operator_request().dump();
+  CHECK(vt->complete(inst, req.c_str(), &reply) == ARCMAS_OK);
+  CHECK(std::string(reply.text) == LlmBehaviour::kDefaultAnswer);
+  CHECK(reply.attempts == 1);
+  CHECK(server.last_request().json()["seed"] == 3);
+  d->destroy(inst);
+}
+
+TEST_CASE("the parameter schema is a strict draft-07 object with described keys") {
+  const json s = json::parse(openai_compat_param_schema);
+  CHECK(s["$schema"] == "http://json-schema.org/draft-07/schema#");
+  CHECK(s["additionalProperties"] == false);
+  for (const auto& [k, v] : s["properties"].items()) CHECK(v.contains("description"));
+}

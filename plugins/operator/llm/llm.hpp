@@ -1,0 +1,122 @@
+/**
+ * @file llm.hpp
+ * @brief The "llm" operator: an agent that asks an LLM for its regime and
+ *        intensity at every poll, on top of the rule law it shares with the
+ *        "rule" operator.
+ *
+ * Per poll:
+ *  - the rule quantities (v, recommended mode, alpha, Lever-B integral) are
+ *    computed by rule_law.hpp, exactly as the rule operator does;
+ *  - a prompt (shared SYSTEM text, the agent's IDENTITY, the CURRENT STATE
+ *    with MEMORY and RECENT HISTORY blocks) goes to the named backend;
+ *  - a valid answer {"mode","intensity","rationale"} is mapped to a request
+ *    (Lever A), the Lever-B term is added, then clip, slew, clip;
+ *  - anything else (transport error, timeout, unparsable or schema-violating
+ *    text) falls through to the rule proposal, counted and logged;
+ *  - a safety-override agent with its guard on proposes the rule value
+ *    whatever the answer was.
+ */
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "arcmas/sdk/plugin.hpp"
+#include "rule_law.hpp"
+
+namespace valijson {
+class Schema;
+}
+
+namespace arcmas::plugins {
+
+class LlmOperator : public sdk::Operator {
+ public:
+  LlmOperator(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
+  ~LlmOperator() override;
+  LlmOperator(LlmOperator&&) noexcept;
+  LlmOperator& operator=(LlmOperator&&) noexcept;
+
+  nlohmann::json describe() const override;
+  sdk::Proposal propose(const sdk::Observation& obs) override;
+  void applied(SimTime t_us, double u_applied) override;
+  nlohmann::json record() const override;
+  nlohmann::json counters() const override;
+
+  /** The system message, the same bytes for every agent. */
+  static const std::string& system_prompt();
+  /** The answer schema (schemas/operator_output.schema.json). */
+  static const nlohmann::json& output_schema();
+
+  /** The request of the last poll (JSON text), for tests and debugging. */
+  const std::string& last_request() const { return last_request_; }
+  const rule::Law& law() const { return law_; }
+  const rule::Identity& identity() const { return id_; }
+
+ private:
+  struct HistoryEntry {
+    int recommended{rule::kIdle};
+    int answered{-1};  // -1: no valid answer (yet)
+    double y{0.0};
+  };
+  struct Answer {
+    int mode{-1};
+    double intensity{0.0};
+    std::string rationale;
+  };
+  /** What the last poll did, for record(). */
+  struct Last {
+    double t{0.0};
+    rule::Step step;
+    std::optional<Answer> answer;
+    double u_request{0.0};
+    bool fallback{false};
+    std::optional<std::string> fallback_reason;
+    std::string error;  // the backend's error text, or what was wrong with the answer
+    bool guard_applied{false};
+    double latency_s{0.0};
+    std::uint32_t attempts{0};
+    std::optional<std::string> request_hash;
+    int flips{0};
+    bool oscillating{false};
+  };
+
+  std::string identity_text(double sp) const;
+  std::string state_text(SimTime t_us, const rule::Step& s, double trend, double binding_s,
+                         int flips, bool oscillating) const;
+  /** Parse and validate an answer; on failure set @p reason ("malformed" or
+   *  "schema") and @p detail (what exactly was wrong) and return nothing. */
+  std::optional<Answer> parse_answer(const std::string& text, std::string& reason,
+                                     std::string& detail) const;
+  double lever_a(const Answer& a) const;
+
+  rule::Identity id_;
+  rule::Law law_;
+  sdk::Host host_;
+  std::string backend_;
+  std::size_t history_n_{12};
+  int oscillation_flips_{5};
+  std::int64_t max_tokens_{200};
+  bool safety_override_{false};
+  bool guard_{true};
+  std::unique_ptr<valijson::Schema> schema_;
+
+  std::deque<HistoryEntry> history_;
+  bool have_prev_y_{false};
+  double prev_y_{0.0};
+  double prev_request_{0.0};
+  std::optional<SimTime> unsafe_since_;  // start of the current run of v > 0
+  std::string last_request_;
+  Last last_;
+
+  std::uint64_t llm_polls_{0};
+  std::uint64_t fallthroughs_{0};
+  std::uint64_t schema_failures_{0};
+  std::uint64_t guard_overrides_{0};
+};
+
+}  // namespace arcmas::plugins

@@ -1,0 +1,573 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <deque>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "llm.hpp"
+
+using arcmas::plugins::LlmOperator;
+using nlohmann::json;
+namespace sdk = arcmas::sdk;
+namespace rule = arcmas::plugins::rule;
+
+namespace {
+
+/* ---- a host whose LLM answers from a script ----------------------------- */
+
+struct Scripted {
+  int32_t status{ARCMAS_OK};
+  std::string text;
+  std::string error;
+  double latency_s{0.25};
+};
+
+Scripted ok(const std::string& text) { return {ARCMAS_OK, text, "", 0.25}; }
+Scripted answer(const std::string& mode, double intensity, const std::string& why = "test") {
+  return ok(json{{"mode", mode}, {"intensity", intensity}, {"rationale", why}}.dump());
+}
+Scripted failure(const std::string& error, int32_t status = ARCMAS_ERROR) {
+  return {status, "", error, 0.0};
+}
+
+struct FakeHost {
+  std::deque<Scripted> script;
+  Scripted otherwise = answer("ACTIVE", 0.5, "default");
+  std::vector<std::string> requests;
+  std::vector<std::string> backends;
+  std::vector<std::pair<int, std::string>> logs;
+  // The strings of the last reply, alive until the next call.
+  std::string text, error, hash;
+  arcmas_host raw{};
+
+  FakeHost() {
+    raw.struct_size = sizeof(arcmas_host);
+    raw.ctx = this;
+    raw.log = [](void* ctx, int32_t level, const char* message) {
+      static_cast<FakeHost*>(ctx)->logs.emplace_back(level, message);
+    };
+    raw.param_error = nullptr;
+    raw.call_llm = [](void* ctx, const char* backend, const char* request,
+                      arcmas_llm_reply* reply) -> int32_t {
+      auto& self = *static_cast<FakeHost*>(ctx);
+      self.backends.emplace_back(backend);
+      self.requests.emplace_back(request);
+      Scripted s = self.otherwise;
+      if (!self.script.empty()) {
+        s = self.script.front();
+        self.script.pop_front();
+      }
+      self.text = s.text;
+      self.error = s.error;
+      self.hash = "hash-" + std::to_string(self.requests.size());
+      reply->status = s.status;
+      reply->text = self.text.c_str();
+      reply->error = self.error.c_str();
+      reply->latency_s = s.latency_s;
+      reply->attempts = 1;
+      reply->request_hash = self.hash.c_str();
+      return s.status;
+    };
+  }
+  json last_request() const { return json::parse(requests.back()); }
+  std::string last_state() const { return last_request()["messages"][3]["content"]; }
+  std::size_t warnings() const {
+    std::size_t n = 0;
+    for (const auto& l : logs) n += l.first == ARCMAS_LOG_WARN;
+    return n;
+  }
+};
+
+// Signal order: C, T, sp_tc_5, sp_cc_1000, sp_tc_0, u0
+sdk::Context context(const std::string& name, double period_s, double initial_u) {
+  return sdk::Context(json{{"name", name},
+                           {"mv", "u1"},
+                           {"signals", {"C", "T", "sp_tc_5", "sp_cc_1000", "sp_tc_0", "u0"}},
+                           {"period_s", period_s},
+                           {"sample_period_s", 2.0},
+                           {"initial_u", initial_u},
+                           {"seed", 1}});
+}
+
+LlmOperator make(FakeHost& fake, const json& params, const std::string& name = "tc_5",
+                 double period_s = 60.0, double initial_u = 50.0) {
+  sdk::Host host(&fake.raw);
+  return LlmOperator(sdk::Params(params), context(name, period_s, initial_u), host);
+}
+
+std::string error_key(const json& params) {
+  FakeHost fake;
+  try {
+    make(fake, params);
+  } catch (const sdk::ParamError& e) {
+    return e.key();
+  }
+  return "<no error>";
+}
+
+// tc_5: T >= 5, fan, MIN stage. cc_1000: C <= 1000, fan, MAX stage.
+json tc5(bool lever_b = false, double rate_max = 1e6) {
+  json p = {{"cv", "T"},       {"sp", 5.0},          {"constraint", "lower"},
+            {"u_idle", 100.0}, {"u_saturate", 0.0},  {"pb", 2.0},
+            {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "degC"},
+            {"mv_label", "fan u1"}};
+  if (lever_b) p["Ti"] = 100;
+  return p;
+}
+json cc1000(bool lever_b = false, double rate_max = 1e6) {
+  json p = {{"cv", "C"},       {"sp", "sp_cc_1000"},   {"constraint", "upper"},
+            {"u_idle", 0.0},   {"u_saturate", 100.0},  {"pb", 100.0},
+            {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "ppm"},
+            {"mv_label", "fan u1"}};
+  if (lever_b) p["Ti"] = "10 min";
+  return p;
+}
+json tc0(bool guard = true) {
+  return {{"cv", "T"},       {"sp", "sp_tc_0"},     {"constraint", "lower"},
+          {"u_idle", 100.0}, {"u_saturate", 0.0},   {"pb", 2.0},
+          {"rate_max", 1e6}, {"lever_b", false},    {"unit", "degC"},
+          {"safety_override", true}, {"guard", guard}};
+}
+
+struct Poll {
+  double u;
+  std::string mode;
+  json rec;
+};
+
+Poll poll(LlmOperator& op, double t_s, double C, double T) {
+  std::vector<double> s{C, T, 5.0, 1000.0, 0.0, 50.0};
+  auto p = op.propose(
+      sdk::Observation{static_cast<arcmas::SimTime>(std::llround(t_s * 1e6)), s.data(), s.size()});
+  REQUIRE(p.mode_name != nullptr);
+  CHECK(rule::mode_code(p.mode_name) == p.mode);
+  return {p.u, p.mode_name, op.record()};
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+bool has_line(const std::string& text, const std::string& line) {
+  for (const auto& l : lines(text))
+    if (l == line) return true;
+  return false;
+}
+
+/** How many lines match @p pattern in full. */
+int count_matching(const std::string& text, const std::string& pattern) {
+  const std::regex re(pattern);
+  int n = 0;
+  for (const auto& l : lines(text)) n += std::regex_match(l, re);
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("llm: Lever A on a MAX agent (cc_1000)") {
+  FakeHost fake;
+  auto op = make(fake, cc1000(), "cc_1000");
+  // C = 1000: v = 0, ACTIVE, alpha 0.5; the rule alone would propose 50.
+  fake.script = {answer("IDLE", 0.9), answer("SATURATED", 0.0, "CO2 is fine, keep the fan low"),
+                 answer("ACTIVE", 0.25), ok(R"({"mode":"ACTIVE","intensity":1,"rationale":"max"})")};
+  auto p = poll(op, 60, 1000.0, 10.0);
+  CHECK(p.u == 0.0);
+  CHECK(p.mode == "IDLE");
+  CHECK(p.rec["mode"] == "IDLE");
+  CHECK(p.rec["recommended_mode"] == "ACTIVE");
+  CHECK(p.rec["fallback"] == false);
+  CHECK(p.rec["fallback_reason"].is_null());
+  // SATURATED means u_saturate, whatever the rationale says.
+  p = poll(op, 120, 1000.0, 10.0);
+  CHECK(p.u == 100.0);
+  CHECK(p.mode == "SATURATED");
+  CHECK(p.rec["rationale"] == "CO2 is fine, keep the fan low");
+  p = poll(op, 180, 1000.0, 10.0);
+  CHECK(p.u == 25.0);
+  CHECK(p.rec["intensity"] == 0.25);
+  CHECK(p.rec["u_request"] == 25.0);
+  p = poll(op, 240, 1000.0, 10.0);  // an integer intensity is a number too
+  CHECK(p.u == 100.0);
+  CHECK(p.rec["latency_s"] == 0.25);
+  CHECK(p.rec["request_hash"] == "hash-4");
+  CHECK(op.counters() == json{{"llm_polls", 4}, {"fallthroughs", 0}, {"schema_failures", 0},
+                              {"guard_overrides", 0}});
+}
+
+TEST_CASE("llm: Lever A on a MIN agent (tc_5), a fenced answer, and the Lever-B term") {
+  FakeHost fake;
+  auto op = make(fake, tc5());
+  fake.script = {answer("SATURATED", 0.1), answer("IDLE", 0.1), answer("ACTIVE", 0.25),
+                 ok("  ```json\n{\"mode\": \"ACTIVE\", \"intensity\": 0.5, \"rationale\": \"x\"}\n```\n")};
+  CHECK(poll(op, 60, 0, 5.0).u == 0.0);  // SATURATED on a MIN agent: 0
+  CHECK(poll(op, 120, 0, 5.0).u == 100.0);
+  CHECK(poll(op, 180, 0, 5.0).u == 75.0);
+  auto p = poll(op, 240, 0, 5.0);
+  CHECK(p.rec["fallback"] == false);
+  CHECK(p.u == 50.0);
+
+  // Lever B: dt = 10 s, Ti = 100 s, K_i = -0.5; T = 4.5: v = 0.5, e_int = 5,
+  // u_extra = -2.5, so ACTIVE 0.5 gives 50 - 2.5.
+  FakeHost fb;
+  auto withb = make(fb, tc5(true), "tc_5", 10.0);
+  fb.script = {answer("ACTIVE", 0.5)};
+  p = poll(withb, 10, 0, 4.5);
+  CHECK(p.rec["e_int"] == 5.0);
+  CHECK(p.rec["u_extra"] == -2.5);
+  CHECK(p.u == 47.5);
+}
+
+TEST_CASE("llm: every kind of failure falls through to the rule proposal and is counted") {
+  FakeHost fake;
+  // Lever B on and a 10 %/min slew at a 60 s poll: the fall-through value
+  // must carry both, exactly as the rule law computes them.
+  auto op = make(fake, tc5(true, 10.0));
+  rule::Law ref(op.identity().law, 50.0);
+  fake.script = {ok("{mode: ACTIVE"),
+                 ok(R"({"mode":"HIGH","intensity":3,"rationale":"x"})"),
+                 ok(R"({"mode":"ACTIVE","intensity":0.5,"rationale":"x","u":30})"),
+                 ok(R"({"mode":"ACTIVE","rationale":"no intensity"})"),
+                 ok("[1, 2]"),
+                 failure("connection refused by 127.0.0.1:8080"),
+                 failure("timeout: no answer within 30 s (read_timeout_s)"),
+                 ok("")};
+  const std::vector<std::string> reasons = {"malformed", "schema", "schema", "schema", "schema",
+                                            "connection refused by 127.0.0.1:8080", "timeout",
+                                            "malformed"};
+  const std::vector<double> T = {4.5, 4.0, 3.0, 5.5, 6.5, 4.8, 4.2, 5.0};
+  for (std::size_t i = 0; i < reasons.size(); ++i) {
+    INFO("poll " << i);
+    ref.poll(T[i], 5.0);
+    const double expected = ref.rule_proposal();
+    auto p = poll(op, 60.0 * static_cast<double>(i + 1), 0, T[i]);
+    CHECK(p.u == expected);
+    CHECK(p.mode == std::string(rule::mode_name(ref.last().mode)));
+    CHECK(p.rec["fallback"] == true);
+    CHECK(p.rec["fallback_reason"] == reasons[i]);
+    CHECK(p.rec["mode"].is_null());
+    CHECK(p.rec["u_extra"] == ref.last().u_extra);
+    CHECK_FALSE(p.rec.value("error", std::string{}).empty());  // what was wrong, in words
+    if (i == 0) CHECK(p.u == 40.0);  // 25 - 15 = 10 wanted, slewed from 50 to 40
+    op.applied(0, p.u);
+    ref.track(p.u);
+  }
+  CHECK(op.counters() == json{{"llm_polls", 8}, {"fallthroughs", 8}, {"schema_failures", 4},
+                              {"guard_overrides", 0}});
+  CHECK(fake.warnings() == 8);  // never silent
+  for (std::size_t i = 0; i < fake.logs.size(); ++i) UNSCOPED_INFO(fake.logs[i].second);
+  CHECK(fake.logs[1].second.find("schema") != std::string::npos);
+  CHECK(fake.logs[6].second.find("(timeout: no answer within 30 s") != std::string::npos);
+  // A fatal backend failure stops the run.
+  fake.script = {failure("replay cassette has no answer for this request", ARCMAS_FATAL)};
+  CHECK_THROWS_AS(poll(op, 600, 0, 5.0), std::runtime_error);
+}
+
+TEST_CASE("llm: the guard of a safety override (tc_0)") {
+  FakeHost fake;
+  auto op = make(fake, tc0(true), "tc_0");
+  // T = -1.5: v = 1.5, SATURATED: the rule proposes 0 (fan to minimum).
+  fake.script = {answer("IDLE", 0.0, "barn looks fine"), answer("SATURATED", 1.0, "freezing"),
+                 failure("connection reset")};
+  auto p = poll(op, 60, 0, -1.5);
+  CHECK(p.u == 0.0);
+  CHECK(p.mode == "SATURATED");
+  CHECK(p.rec["guard_applied"] == true);
+  CHECK(p.rec["mode"] == "IDLE");  // the answer is still logged
+  CHECK(p.rec["rationale"] == "barn looks fine");
+  CHECK(op.counters()["guard_overrides"] == 1);
+  p = poll(op, 120, 0, -1.5);  // the answer agrees with the rule: nothing to override
+  CHECK(p.u == 0.0);
+  CHECK(p.rec["guard_applied"] == false);
+  p = poll(op, 180, 0, -1.5);  // a fall-through is the rule value anyway
+  CHECK(p.rec["fallback"] == true);
+  CHECK(p.rec["guard_applied"] == false);
+  CHECK(op.counters() == json{{"llm_polls", 3}, {"fallthroughs", 1}, {"schema_failures", 0},
+                              {"guard_overrides", 1}});
+
+  FakeHost open;
+  auto unguarded = make(open, tc0(false), "tc_0");
+  open.script = {answer("IDLE", 0.0, "barn looks fine")};
+  p = poll(unguarded, 60, 0, -1.5);
+  CHECK(p.u == 100.0);
+  CHECK(p.mode == "IDLE");
+  CHECK(p.rec["guard_applied"] == false);
+  CHECK(unguarded.counters()["guard_overrides"] == 0);
+}
+
+TEST_CASE("llm: Lever D flags oscillation from the recommended modes") {
+  // cc_1000, PB = 100: C = 900 is IDLE, C = 1000 is ACTIVE.
+  SECTION("5 flips in 12 polls") {
+    FakeHost fake;
+    auto op = make(fake, cc1000(), "cc_1000");
+    const std::vector<double> C = {900, 1000, 900, 1000, 900, 1000,
+                                   1000, 1000, 1000, 1000, 1000, 1000};
+    for (std::size_t i = 0; i < C.size(); ++i) poll(op, 60.0 * (i + 1), C[i], 10.0);
+    const std::string state = fake.last_state();
+    CHECK(has_line(state, "RECENT HISTORY  (last 12 polls)"));
+    CHECK(has_line(state, "  recommended modes : IAIAIAAAAAAA"));
+    CHECK(has_line(state, "  answered modes    : AAAAAAAAAAA?"));
+    CHECK(has_line(state, "  peak-to-peak: 100.000 ppm     mode flips: 5"));
+    CHECK(has_line(state, "  oscillating: true"));
+    CHECK_FALSE(has_line(state, "  oscillating: false"));
+    CHECK(op.record()["oscillating"] == true);
+    // One poll later the first flip has left the window: 4 flips.
+    poll(op, 780, 1000, 10.0);
+    CHECK(has_line(fake.last_state(), "  oscillating: false"));
+    CHECK(has_line(fake.last_state(), "  peak-to-peak: 100.000 ppm     mode flips: 4"));
+  }
+  SECTION("4 flips in 12 polls") {
+    FakeHost fake;
+    auto op = make(fake, cc1000(), "cc_1000");
+    const std::vector<double> C = {900, 1000, 900, 1000, 900, 900,
+                                   900, 900, 900, 900, 900, 900};
+    for (std::size_t i = 0; i < C.size(); ++i) poll(op, 60.0 * (i + 1), C[i], 10.0);
+    CHECK(has_line(fake.last_state(), "  oscillating: false"));
+    CHECK(has_line(fake.last_state(), "  recommended modes : IAIAIIIIIIII"));
+  }
+  SECTION("the answers do not count") {
+    FakeHost fake;
+    auto op = make(fake, cc1000(), "cc_1000");
+    for (int i = 0; i < 12; ++i) {
+      fake.script.push_back(answer(i % 2 ? "SATURATED" : "IDLE", 0.0));
+      poll(op, 60.0 * (i + 1), 1000.0, 10.0);
+    }
+    CHECK(has_line(fake.last_state(), "  answered modes    : ISISISISISI?"));
+    CHECK(has_line(fake.last_state(), "  oscillating: false"));
+  }
+}
+
+TEST_CASE("llm: the STATE message carries each machine-readable line") {
+  FakeHost fake;
+  json params = tc5(true, 10.0);
+  params["Ti"] = "30 min";
+  auto op = make(fake, params);
+  // t = 540 s: T = 4.75, v = 0.25, alpha 0.625; e_int = 15.
+  fake.script = {answer("ACTIVE", 0.6)};
+  auto p = poll(op, 540, 0, 4.75);
+  CHECK(p.u == 40.0);  // 40 - 15/36, slewed from 50 to 40
+  std::string state = fake.last_state();
+  CHECK(has_line(state, "  v           = +0.250 degC (positive = unsafe side), trend = +0.000 degC/min"));
+  CHECK(has_line(state, "  binding duration  : 0 s continuous on the unsafe side"));
+  op.applied(0, 40.0);
+  // t = 600 s: T = 4.5: v = 0.5, alpha 0.75, trend -0.25 degC/min;
+  // e_int = 15 + 30 = 45, u_extra = -45/36 = -1.25.
+  p = poll(op, 600, 0, 4.5);
+  state = fake.last_state();
+  for (const char* line :
+       {"CURRENT STATE  (t = 600 s)",
+        "  measurement = 4.50 degC",
+        "  setpoint    = 5.00 degC",
+        "  v           = +0.500 degC (positive = unsafe side), trend = -0.250 degC/min",
+        "  zone        : |v| = 0.500 vs PB/2 = 1.000, inside band (linear alpha = 0.7500)",
+        "  recommended mode (from rule)  : ACTIVE",
+        "  previous u_request  = 40.00 %",
+        "MEMORY",
+        "  binding duration  : 60 s continuous on the unsafe side",
+        "  integrated drift  : e_int = 45.000 degC*s",
+        "  u_extra applied  : -1.25 %  (already added; Ti = 1800 s)",
+        "RECENT HISTORY  (last 2 polls)",
+        "  recommended modes : AA",
+        "  answered modes    : A?",
+        "  measurements      : 4.75 4.50",
+        "  peak-to-peak: 0.250 degC     mode flips: 0",
+        "  oscillating: false"}) {
+    INFO(line);
+    CHECK(has_line(state, line));
+  }
+  // The same lines by pattern, each exactly once.
+  const std::string num = R"([-+]?[0-9]+\.)";
+  for (const std::string& re : std::vector<std::string>{
+           std::string(R"(CURRENT STATE  \(t = [0-9]+ s\))"),
+        "  measurement = " + num + "[0-9]{2} degC",
+        "  setpoint    = " + num + "[0-9]{2} degC",
+        "  v           = [-+][0-9]+\\.[0-9]{3} degC \\(positive = unsafe side\\), trend = "
+        "[-+][0-9]+\\.[0-9]{3} degC/min",
+        "  zone        : \\|v\\| = [0-9]+\\.[0-9]{3} vs PB/2 = [0-9]+\\.[0-9]{3}, "
+        "(below band|inside band|above band) \\(linear alpha = [0-9]\\.[0-9]{4}\\)",
+        std::string("  recommended mode \\(from rule\\)  : (IDLE|ACTIVE|SATURATED)"),
+        "  previous u_request  = " + num + "[0-9]{2} %",
+        std::string("MEMORY"),
+        "  u_extra applied  : [-+][0-9]+\\.[0-9]{2} %  \\(already added; Ti = [0-9.]+ s\\)",
+        std::string(R"(RECENT HISTORY  \(last [0-9]+ polls\))"),
+        "  peak-to-peak: [0-9]+\\.[0-9]{3} degC     mode flips: [0-9]+",
+        std::string("  oscillating: (true|false)")}) {
+    INFO(re);
+    CHECK(count_matching(state, re) == 1);
+  }
+  CHECK(lines(state).back().find("one JSON object") != std::string::npos);
+  CHECK(lines(state).back().find("recommends ACTIVE") != std::string::npos);
+  // The two other zones.
+  op.applied(0, 40.0);
+  poll(op, 660, 0, 7.0);
+  CHECK(count_matching(fake.last_state(), ".*, below band \\(linear alpha = 0\\.0000\\)") == 1);
+  CHECK(has_line(fake.last_state(), "  recommended mode (from rule)  : IDLE"));
+  CHECK(has_line(fake.last_state(), "  binding duration  : 0 s continuous on the unsafe side"));
+  poll(op, 720, 0, 2.5);
+  CHECK(count_matching(fake.last_state(), ".*, above band \\(linear alpha = 1\\.0000\\)") == 1);
+  CHECK(has_line(fake.last_state(), "  recommended mode (from rule)  : SATURATED"));
+}
+
+TEST_CASE("llm: the request, and a SYSTEM message byte-identical for two agents") {
+  FakeHost fake;
+  auto a = make(fake, tc5());
+  json b_params = cc1000();
+  b_params["backend"] = "fast";
+  b_params["max_tokens"] = 64;
+  auto b = make(fake, b_params, "cc_1000");
+  poll(a, 60, 900, 6.0);
+  const json ra = fake.last_request();
+  poll(b, 60, 1100, 6.0);
+  const json rb = fake.last_request();
+  CHECK(fake.backends == std::vector<std::string>{"operator", "fast"});
+
+  for (const json* r : {&ra, &rb}) {
+    REQUIRE((*r)["messages"].size() == 4);
+    CHECK((*r)["messages"][0]["role"] == "system");
+    CHECK((*r)["messages"][1]["role"] == "user");
+    CHECK((*r)["messages"][2] == json{{"role", "assistant"}, {"content", "Understood."}});
+    CHECK((*r)["messages"][3]["role"] == "user");
+    CHECK((*r)["schema"] == LlmOperator::output_schema());
+    CHECK((*r)["schema_name"] == "operator_output");
+  }
+  CHECK(ra["max_tokens"] == 200);
+  CHECK(rb["max_tokens"] == 64);
+  const std::string sa = ra["messages"][0]["content"], sb = rb["messages"][0]["content"];
+  CHECK(sa == sb);
+  CHECK(sa == LlmOperator::system_prompt());
+  for (const char* id : {"tc_5", "cc_1000", "sp_", "fan u1"}) CHECK(sa.find(id) == std::string::npos);
+  for (const char* topic : {"IDLE (v < -PB/2)", "SATURATED (v > PB/2)", "MEMORY", "RECENT HISTORY",
+                            "oscillating: true", "about 0.5", "u_idle", "u_saturate",
+                            "\"rationale\"", "80 characters", "orchestrator"})
+    CHECK(sa.find(topic) != std::string::npos);
+
+  const std::string ia = ra["messages"][1]["content"], ib = rb["messages"][1]["content"];
+  CHECK(ia.find("tc_5") != std::string::npos);
+  CHECK(ia.find("T >= 5 degC") != std::string::npos);
+  CHECK(ia.find("push MV DOWN when violated") != std::string::npos);
+  CHECK(ia.find("fan u1") != std::string::npos);
+  CHECK(ib.find("C <= 1000 ppm") != std::string::npos);
+  CHECK(ib.find("push MV UP when violated") != std::string::npos);
+
+  // The answer schema as the plugin embeds it.
+  const json& s = LlmOperator::output_schema();
+  CHECK(s["additionalProperties"] == false);
+  CHECK(s["required"] == json{"mode", "intensity", "rationale"});
+  CHECK(s["properties"]["mode"]["enum"] == json{"IDLE", "ACTIVE", "SATURATED"});
+  CHECK(s["properties"]["intensity"]["maximum"] == 1);
+  CHECK(s["properties"]["rationale"]["maxLength"] == 200);
+}
+
+TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replies") {
+  std::mt19937_64 rng(20240601);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const bool min_agent : {true, false}) {
+    FakeHost fake;
+    json params = min_agent ? tc5(true, 10.0) : cc1000(true, 10.0);
+    auto op = make(fake, params, min_agent ? "tc_5" : "cc_1000");
+    rule::Law ref(op.identity().law, 50.0);
+    const double step = 10.0 * 60.0 / 60.0;
+    double applied = 50.0;
+    std::uint64_t bad = 0;
+    for (int i = 0; i < 3000; ++i) {
+      const double r = unit(rng);
+      const char* modes[] = {"IDLE", "ACTIVE", "SATURATED"};
+      bool valid = false;
+      if (r < 0.6) {
+        fake.script.push_back(answer(modes[static_cast<int>(unit(rng) * 3) % 3], unit(rng)));
+        valid = true;
+      } else if (r < 0.7) {
+        fake.script.push_back(ok("{\"mode\": \"ACT"));
+      } else if (r < 0.8) {
+        fake.script.push_back(answer("ACTIVE", 1.0 + unit(rng)));
+      } else if (r < 0.9) {
+        fake.script.push_back(failure("timeout"));
+      } else {
+        fake.script.push_back(failure("connection refused"));
+      }
+      bad += !valid;
+      const double T = 5.0 + 6.0 * (unit(rng) - 0.5);
+      const double C = 1000.0 + 300.0 * (unit(rng) - 0.5);
+      ref.poll(min_agent ? T : C, min_agent ? 5.0 : 1000.0);
+      auto p = poll(op, 60.0 * (i + 1), C, T);
+      INFO("poll " << i);
+      REQUIRE(p.u >= 0.0);
+      REQUIRE(p.u <= 100.0);
+      REQUIRE(std::abs(p.u - applied) <= step + 1e-9);
+      REQUIRE(p.rec["u_extra"] == ref.last().u_extra);
+      REQUIRE(p.rec["e_int"] == ref.last().e_int);
+      if (!valid) REQUIRE(p.u == ref.rule_proposal());
+      // Mostly this agent wins; sometimes another one sets the MV.
+      applied = unit(rng) < 0.7 ? p.u : 100.0 * unit(rng);
+      op.applied(0, applied);
+      ref.track(applied);
+    }
+    CHECK(op.counters()["llm_polls"] == 3000);
+    CHECK(op.counters()["fallthroughs"] == bad);
+  }
+}
+
+TEST_CASE("llm: parameters") {
+  const json ok_params = tc5(true);
+  CHECK(error_key(ok_params) == "<no error>");
+  auto with = [&](const std::string& k, const json& v) {
+    json p = ok_params;
+    p[k] = v;
+    return p;
+  };
+  json no_ti = tc5(true);
+  no_ti.erase("Ti");
+  no_ti.erase("lever_b");  // Lever B is on by default for this operator
+  CHECK(error_key(no_ti) == "Ti");
+  no_ti["lever_b"] = false;
+  CHECK(error_key(no_ti) == "<no error>");
+  CHECK(error_key(with("history", 1)) == "history");
+  CHECK(error_key(with("history", 2.5)) == "history");
+  CHECK(error_key(with("oscillation_flips", 0)) == "oscillation_flips");
+  CHECK(error_key(with("max_tokens", 0)) == "max_tokens");
+  CHECK(error_key(with("backend", "")) == "backend");
+  CHECK(error_key(with("guard", 1)) == "guard");
+  CHECK(error_key(with("constraint", "both")) == "constraint");
+}
+
+// Defined by ARCMAS_PLUGIN in llm.cpp, which this test compiles in.
+extern "C" const arcmas_plugin_descriptor* arcmas_plugin_entry(void);
+
+TEST_CASE("llm: through the C ABI") {
+  const arcmas_plugin_descriptor* d = arcmas_plugin_entry();
+  REQUIRE(d->kind == ARCMAS_KIND_OPERATOR);
+  CHECK(std::string(d->name) == "llm");
+  const json schema = json::parse(d->param_schema);
+  CHECK(schema["additionalProperties"] == false);
+  for (const char* k : {"cv", "sp", "constraint", "u_idle", "u_saturate", "pb", "rate_max",
+                        "lever_b", "Ti", "unit", "mv_label", "backend", "history",
+                        "oscillation_flips", "max_tokens", "safety_override", "guard"})
+    CHECK(schema["properties"].contains(k));
+  FakeHost fake;
+  const std::string ctx = context("cc_1000", 60.0, 0.0).raw().dump();
+  arcmas_instance h = d->create(&fake.raw, cc1000().dump().c_str(), ctx.c_str());
+  REQUIRE(h != nullptr);
+  auto* vt = static_cast<const arcmas_operator_vtable*>(d->vtable);
+  CHECK(json::parse(vt->describe(h)) == json{{"log", "every_poll"}, {"concurrent", true}});
+  CHECK(vt->applied(h, 0, 0.0) == ARCMAS_OK);
+  fake.script = {answer("ACTIVE", 0.25)};
+  double s[] = {1000.0, 10.0, 5.0, 1000.0, 0.0, 50.0};
+  arcmas_observation o{60'000'000, s, 6};
+  arcmas_proposal p{};
+  CHECK(vt->propose(h, &o, &p) == ARCMAS_OK);
+  CHECK(p.u == 25.0);
+  CHECK(std::string(p.mode_name) == "ACTIVE");
+  CHECK(json::parse(vt->record(h))["t"] == 60.0);
+  CHECK(json::parse(vt->counters(h))["llm_polls"] == 1);
+  // A fatal reply becomes a failed call with the reason, not a crash.
+  fake.script = {failure("no recorded answer", ARCMAS_FATAL)};
+  CHECK(vt->propose(h, &o, &p) == ARCMAS_ERROR);
+  CHECK(std::string(d->last_error(h)).find("no recorded answer") != std::string::npos);
+  d->destroy(h);
+}

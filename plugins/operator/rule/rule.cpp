@@ -1,0 +1,40 @@
+#include "rule.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "rule_schema.hpp"
+
+namespace arcmas::plugins {
+
+RuleOperator::RuleOperator(const sdk::Params& params, const sdk::Context& context, sdk::Host&)
+    : id_(rule::Identity::read(params, context, /*lever_b_default=*/false)),
+      law_(id_.law, id_.initial_u) {}
+
+nlohmann::json RuleOperator::describe() const {
+  // No state is shared between instances, so agents may be polled in parallel.
+  return {{"log", "every_poll"}, {"concurrent", true}};
+}
+
+sdk::Proposal RuleOperator::propose(const sdk::Observation& obs) {
+  const double y = obs[id_.cv_index];
+  const double sp = id_.sp.value(obs.signals);
+  if (!std::isfinite(y) || !std::isfinite(sp))
+    throw std::runtime_error("rule '" + id_.name + "': measurement or setpoint is not finite");
+  const rule::Step s = law_.poll(y, sp);
+  u_rule_ = law_.finish(s.u_A);
+  return sdk::Proposal{u_rule_, s.mode, rule::mode_name(s.mode)};
+}
+
+void RuleOperator::applied(SimTime, double u_applied) { law_.track(u_applied); }
+
+nlohmann::json RuleOperator::record() const {
+  const rule::Step& s = law_.last();
+  return {{"y", s.y},         {"sp", s.sp},       {"v", s.v},
+          {"mode", rule::mode_name(s.mode)},      {"alpha", s.alpha},
+          {"u_rule", u_rule_}, {"e_int", s.e_int}, {"u_extra", s.u_extra}};
+}
+
+}  // namespace arcmas::plugins
+
+ARCMAS_PLUGIN(arcmas::plugins::RuleOperator, "rule", "0.1.0", rule_param_schema)

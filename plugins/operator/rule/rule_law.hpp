@@ -1,0 +1,291 @@
+/**
+ * @file rule_law.hpp
+ * @brief The banded rule law of a constraint-defending operator agent, with
+ *        the optional integral memory ("Lever B") and the slew limit.
+ *
+ * Both the "rule" operator and the "llm" operator compile this header, so
+ * the rule proposal, the recommended mode and the integral term that the
+ * LLM agent falls back to or adds are the very same floating-point
+ * operations in both plugins. Keep the order of the expressions when you
+ * edit them, or the two plugins stop agreeing bit for bit.
+ *
+ * Per poll, with dt the poll period:
+ *   v     = y - SP (upper constraint)  or  SP - y (lower)   positive = unsafe
+ *   mode  = IDLE if v < -PB/2, SATURATED if v > PB/2, ACTIVE otherwise
+ *   alpha = clip((v + PB/2)/PB, 0, 1),  u_A = u_idle + alpha*(u_saturate - u_idle)
+ *   Lever B: e_int is held while v > 0 and the applied MV already sits at
+ *            u_saturate; otherwise e_int = max(0, e_int + dt*v). The term is
+ *            u_extra = clip(K_i*e_int, -100, 100), K_i = (u_sat - u_idle)/(PB*Ti).
+ *   u     = clip(u_target + u_extra, 0, 100), slewed to within
+ *           rate_max*dt/60 of the applied MV, clipped to [0, 100] again.
+ */
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "arcmas/sdk/params.hpp"
+#include "arcmas/time.hpp"
+
+namespace arcmas::plugins::rule {
+
+/** Which side of the setpoint is safe. */
+enum class Constraint {
+  lower,  ///< CV >= SP is safe (e.g. tc_5)
+  upper   ///< CV <= SP is safe (e.g. cc_1000)
+};
+
+/** Mode codes as they appear in a proposal. */
+inline constexpr int kIdle = 0;
+inline constexpr int kActive = 1;
+inline constexpr int kSaturated = 2;
+
+/** "IDLE", "ACTIVE", "SATURATED" (static storage), or nullptr for anything else. */
+inline const char* mode_name(int mode) {
+  switch (mode) {
+    case kIdle:
+      return "IDLE";
+    case kActive:
+      return "ACTIVE";
+    case kSaturated:
+      return "SATURATED";
+    default:
+      return nullptr;
+  }
+}
+
+/** One letter per mode for the history strings: I, A, S; '-' for none. */
+inline char mode_letter(int mode) {
+  switch (mode) {
+    case kIdle:
+      return 'I';
+    case kActive:
+      return 'A';
+    case kSaturated:
+      return 'S';
+    default:
+      return '-';
+  }
+}
+
+/** The code of a mode name, or -1 if it is not one. */
+inline int mode_code(std::string_view name) {
+  if (name == "IDLE") return kIdle;
+  if (name == "ACTIVE") return kActive;
+  if (name == "SATURATED") return kSaturated;
+  return -1;
+}
+
+inline double clip(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
+
+/** Signed violation: positive on the unsafe side of the setpoint. */
+inline double violation(Constraint c, double y, double sp) {
+  return c == Constraint::upper ? y - sp : sp - y;
+}
+
+/** The regime for violation @p v and proportional band @p pb; the band
+ *  edges themselves (|v| == PB/2) belong to ACTIVE. */
+inline int mode_of(double v, double pb) {
+  const double half = pb / 2.0;
+  if (v < -half) return kIdle;
+  if (v > half) return kSaturated;
+  return kActive;
+}
+
+/** Position of @p v across the band: 0 at -PB/2, 1 at +PB/2. */
+inline double alpha_of(double v, double pb) { return clip((v + pb / 2.0) / pb, 0.0, 1.0); }
+
+/** The numbers that define the law for one agent. */
+struct Settings {
+  Constraint constraint{Constraint::lower};
+  double u_idle{0.0};      ///< request when the constraint is met with margin [%]
+  double u_saturate{100.0};  ///< strongest request [%]
+  double pb{1.0};          ///< proportional band [CV units], > 0
+  double rate_max{10.0};   ///< slew limit [% per minute], > 0
+  bool lever_b{false};     ///< integral memory on
+  double Ti{0.0};          ///< Lever-B integral time [s], > 0 when lever_b
+  double dt{0.0};          ///< poll period [s], > 0
+};
+
+/** What one poll computed before the MV-side shaping. */
+struct Step {
+  double y{0.0};
+  double sp{0.0};
+  double v{0.0};
+  int mode{kIdle};
+  double alpha{0.0};
+  double u_A{0.0};      ///< the banded request, before u_extra and the slew
+  double e_int{0.0};    ///< Lever-B integral after this poll [CV units * s]
+  double u_extra{0.0};  ///< Lever-B term added to every request [%]
+};
+
+/** The law's state: the integral and the last applied MV. */
+class Law {
+ public:
+  Law() = default;
+  Law(const Settings& s, double u_applied0) : s_(s), u_prev_(u_applied0) {}
+
+  /** Evaluate the band and advance the Lever-B integral; call once per poll. */
+  Step poll(double y, double sp) {
+    Step r;
+    r.y = y;
+    r.sp = sp;
+    r.v = violation(s_.constraint, y, sp);
+    r.mode = mode_of(r.v, s_.pb);
+    r.alpha = alpha_of(r.v, s_.pb);
+    r.u_A = s_.u_idle + r.alpha * (s_.u_saturate - s_.u_idle);
+    if (s_.lever_b) {
+      const bool at_saturation = std::abs(u_prev_ - s_.u_saturate) < 1e-9;
+      // Anti-windup: while unsafe and already pushing as hard as allowed,
+      // more integral cannot help. Otherwise integrate, but never below
+      // zero, so the memory only ever adds effort in the binding direction
+      // and bleeds off on the safe side until it locks at zero.
+      if (!(r.v > 0.0 && at_saturation)) e_int_ = std::max(0.0, e_int_ + s_.dt * r.v);
+      const double Ki = (s_.u_saturate - s_.u_idle) / (s_.pb * s_.Ti);
+      u_extra_ = clip(Ki * e_int_, -100.0, 100.0);
+    }
+    r.e_int = e_int_;
+    r.u_extra = u_extra_;
+    last_ = r;
+    return r;
+  }
+
+  /** Shape a target request: add u_extra of the last poll, clip, slew
+   *  against the applied MV, clip again. */
+  double finish(double u_target) const {
+    double u = clip(u_target + u_extra_, 0.0, 100.0);
+    const double step = s_.rate_max * s_.dt / 60.0;
+    u = clip(u, u_prev_ - step, u_prev_ + step);
+    return clip(u, 0.0, 100.0);
+  }
+
+  /** The rule proposal of the last poll. */
+  double rule_proposal() const { return finish(last_.u_A); }
+
+  /** The MV value applied after selection and clip (tracking). */
+  void track(double u_applied) { u_prev_ = u_applied; }
+
+  const Settings& settings() const { return s_; }
+  const Step& last() const { return last_; }
+  double u_prev() const { return u_prev_; }
+  double e_int() const { return e_int_; }
+  double u_extra() const { return u_extra_; }
+  /** Largest change of the request per poll [%]. */
+  double max_step() const { return s_.rate_max * s_.dt / 60.0; }
+
+ private:
+  Settings s_;
+  double u_prev_{0.0};
+  double e_int_{0.0};
+  double u_extra_{0.0};
+  Step last_;
+};
+
+/* ---- parameters shared by the rule and llm operators ------------------- */
+
+/** A setpoint: a constant, or the name of an observation signal. */
+class Setpoint {
+ public:
+  Setpoint() = default;
+  Setpoint(const sdk::Params& p, const std::string& key, const std::string& fallback_signal,
+           const sdk::Context& ctx) {
+    const nlohmann::json v = p.has(key) ? p.raw().at(key) : nlohmann::json(fallback_signal);
+    if (v.is_number()) {
+      value_ = v.get<double>();
+    } else if (v.is_string()) {
+      signal_ = v.get<std::string>();
+      index_ = ctx.signal_index(signal_, p.path(key));
+      from_signal_ = true;
+    } else {
+      throw sdk::ParamError(p.path(key), "expected a number or a signal name, got " + v.dump());
+    }
+  }
+  double value(const double* signals) const { return from_signal_ ? signals[index_] : value_; }
+  bool from_signal() const { return from_signal_; }
+  const std::string& signal() const { return signal_; }
+
+ private:
+  bool from_signal_{false};
+  double value_{0.0};
+  std::string signal_;
+  std::size_t index_{0};
+};
+
+/** The identity parameters both operators read. */
+struct Identity {
+  std::string name;      ///< agent name (context)
+  std::string cv;        ///< measured signal
+  std::size_t cv_index{0};
+  Setpoint sp;
+  std::string unit;      ///< CV unit, for prompts only
+  std::string mv_label;  ///< MV label, for prompts only
+  double initial_u{0.0};  ///< applied MV at the start (context "initial_u")
+  Settings law;
+
+  /** Read and check the identity params. @p lever_b_default differs between
+   *  the rule operator (off) and the llm operator (on). */
+  static Identity read(const sdk::Params& p, const sdk::Context& ctx, bool lever_b_default) {
+    Identity id;
+    id.name = ctx.name();
+    id.cv = p.string("cv");
+    id.cv_index = ctx.signal_index(id.cv, p.path("cv"));
+    id.sp = Setpoint(p, "sp", "sp_" + id.name, ctx);
+
+    const std::string c = p.string("constraint");
+    if (c == "lower") {
+      id.law.constraint = Constraint::lower;
+    } else if (c == "upper") {
+      id.law.constraint = Constraint::upper;
+    } else {
+      throw sdk::ParamError(p.path("constraint"),
+                            "expected 'lower' or 'upper', got '" + c + "'");
+    }
+    id.law.u_idle = percent(p, "u_idle");
+    id.law.u_saturate = percent(p, "u_saturate");
+    if (id.law.u_saturate == id.law.u_idle)
+      throw sdk::ParamError(p.path("u_saturate"), "must differ from u_idle");
+    if (!p.has("pb")) throw sdk::ParamError(p.path("pb"), "missing required parameter");
+    id.law.pb = p.positive("pb", 1.0);
+    id.law.rate_max = p.positive("rate_max", 10.0);
+    id.law.lever_b = p.boolean("lever_b", lever_b_default);
+    if (p.has("Ti")) id.law.Ti = seconds(p, "Ti");
+    if (id.law.lever_b && !p.has("Ti"))
+      throw sdk::ParamError(p.path("Ti"), "missing required parameter (Lever B is on)");
+    id.unit = p.string("unit", "");
+    id.mv_label = p.string("mv_label", ctx.raw().value("mv", std::string{}));
+
+    id.law.dt = ctx.period_s();
+    if (!(id.law.dt > 0))
+      throw std::invalid_argument("operator '" + id.name +
+                                  "' needs a poll period (context period_s > 0)");
+    const auto& raw = ctx.raw();
+    id.initial_u = raw.contains("initial_u") && raw.at("initial_u").is_number()
+                       ? raw.at("initial_u").get<double>()
+                       : 0.0;
+    return id;
+  }
+
+ private:
+  static double percent(const sdk::Params& p, const std::string& key) {
+    const double v = p.number(key);
+    if (!(v >= 0.0 && v <= 100.0))
+      throw sdk::ParamError(p.path(key), "must be within 0..100 %, got " + nlohmann::json(v).dump());
+    return v;
+  }
+  /** A plain number is seconds as is; a string is parsed as a duration. */
+  static double seconds(const sdk::Params& p, const std::string& key) {
+    const auto& v = p.raw().at(key);
+    // Microseconds divided by 1e6 (correctly rounded), so 1800 and "30 min" agree.
+    const double s = v.is_number() ? v.get<double>() : static_cast<double>(p.duration(key)) / 1e6;
+    if (!(s > 0)) throw sdk::ParamError(p.path(key), "must be > 0 s, got " + v.dump());
+    return s;
+  }
+};
+
+}  // namespace arcmas::plugins::rule

@@ -1,0 +1,358 @@
+#include <catch2/catch.hpp>
+
+#include <string>
+#include <vector>
+
+#include "rule.hpp"
+
+using arcmas::plugins::RuleOperator;
+using nlohmann::json;
+namespace sdk = arcmas::sdk;
+namespace rule = arcmas::plugins::rule;
+
+namespace {
+
+// Signal order: C, T, sp_tc_5, sp_cc_1000, u0
+sdk::Context context(const std::string& name = "tc_5", double period_s = 60.0,
+                     double initial_u = 50.0) {
+  return sdk::Context(json{{"name", name},
+                           {"mv", "u1"},
+                           {"signals", {"C", "T", "sp_tc_5", "sp_cc_1000", "u0"}},
+                           {"period_s", period_s},
+                           {"sample_period_s", 2.0},
+                           {"initial_u", initial_u},
+                           {"seed", 1}});
+}
+
+RuleOperator make(const json& params, const std::string& name = "tc_5", double period_s = 60.0,
+                  double initial_u = 50.0) {
+  sdk::Host host(nullptr);
+  return RuleOperator(sdk::Params(params), context(name, period_s, initial_u), host);
+}
+
+std::string error_key(const json& params, double period_s = 60.0) {
+  try {
+    make(params, "tc_5", period_s);
+  } catch (const sdk::ParamError& e) {
+    return e.key();
+  }
+  return "<no error>";
+}
+
+// A MIN-stage temperature agent (tc_5) and a MAX-stage CO2 agent (cc_1000),
+// with a slew limit too wide to matter unless a test sets it.
+json tc5(double rate_max = 1e6) {
+  return {{"cv", "T"},        {"sp", 5.0},         {"constraint", "lower"},
+          {"u_idle", 100.0},  {"u_saturate", 0.0}, {"pb", 2.0},
+          {"rate_max", rate_max}};
+}
+json cc1000() {
+  return {{"cv", "C"},       {"sp", 1000.0},        {"constraint", "upper"},
+          {"u_idle", 0.0},   {"u_saturate", 100.0}, {"pb", 100.0},
+          {"rate_max", 1e6}};
+}
+// A heater-like agent (T >= 4, MV up when violated) with Lever B.
+json heater(double Ti = 100.0) {
+  return {{"cv", "T"},        {"sp", 4.0},           {"constraint", "lower"},
+          {"u_idle", 0.0},    {"u_saturate", 100.0}, {"pb", 2.0},
+          {"rate_max", 1e6},  {"lever_b", true},     {"Ti", Ti}};
+}
+
+struct Poll {
+  double u;
+  std::string mode;
+  json rec;
+};
+
+Poll poll(RuleOperator& op, double C, double T) {
+  std::vector<double> s{C, T, 5.0, 1000.0, 50.0};
+  auto p = op.propose(sdk::Observation{0, s.data(), s.size()});
+  REQUIRE(p.mode_name != nullptr);
+  CHECK(rule::mode_code(p.mode_name) == p.mode);
+  return {p.u, p.mode_name, op.record()};
+}
+
+}  // namespace
+
+TEST_CASE("rule law: violation, mode and alpha at and around the band edges") {
+  using rule::Constraint;
+  CHECK(rule::violation(Constraint::lower, 4.0, 5.0) == 1.0);
+  CHECK(rule::violation(Constraint::upper, 1100.0, 1000.0) == 100.0);
+  // PB = 2: the edges v = -1 and v = +1 are ACTIVE, beyond them not.
+  CHECK(rule::mode_of(-1.5, 2.0) == rule::kIdle);
+  CHECK(rule::mode_of(-1.0, 2.0) == rule::kActive);
+  CHECK(rule::mode_of(0.0, 2.0) == rule::kActive);
+  CHECK(rule::mode_of(1.0, 2.0) == rule::kActive);
+  CHECK(rule::mode_of(1.0000001, 2.0) == rule::kSaturated);
+  CHECK(rule::mode_of(-1.0000001, 2.0) == rule::kIdle);
+  CHECK(rule::alpha_of(-3.0, 2.0) == 0.0);
+  CHECK(rule::alpha_of(-1.0, 2.0) == 0.0);
+  CHECK(rule::alpha_of(-0.5, 2.0) == 0.25);
+  CHECK(rule::alpha_of(0.0, 2.0) == 0.5);
+  CHECK(rule::alpha_of(1.0, 2.0) == 1.0);
+  CHECK(rule::alpha_of(7.0, 2.0) == 1.0);
+  CHECK(std::string(rule::mode_name(rule::kSaturated)) == "SATURATED");
+  CHECK(rule::mode_name(3) == nullptr);
+  CHECK(rule::mode_code("HIGH") == -1);
+}
+
+TEST_CASE("rule: lower constraint (tc_5, a MIN-stage fan agent) across the band") {
+  auto op = make(tc5());
+  // v = 5 - T, PB/2 = 1; u = 100 - 100*alpha.
+  auto p = poll(op, 0, 6.5);  // v = -1.5
+  CHECK(p.mode == "IDLE");
+  CHECK(p.rec["alpha"] == 0.0);
+  CHECK(p.u == 100.0);
+  p = poll(op, 0, 6.0);  // v = -1: the lower edge is ACTIVE
+  CHECK(p.mode == "ACTIVE");
+  CHECK(p.rec["alpha"] == 0.0);
+  CHECK(p.u == 100.0);
+  p = poll(op, 0, 5.5);  // v = -0.5
+  CHECK(p.mode == "ACTIVE");
+  CHECK(p.rec["alpha"] == 0.25);
+  CHECK(p.u == 75.0);
+  p = poll(op, 0, 5.0);  // v = 0
+  CHECK(p.rec["alpha"] == 0.5);
+  CHECK(p.u == 50.0);
+  p = poll(op, 0, 4.0);  // v = +1: the upper edge is ACTIVE
+  CHECK(p.mode == "ACTIVE");
+  CHECK(p.rec["alpha"] == 1.0);
+  CHECK(p.u == 0.0);
+  p = poll(op, 0, 3.75);  // v = 1.25
+  CHECK(p.mode == "SATURATED");
+  CHECK(p.u == 0.0);
+  CHECK(p.rec["v"] == 1.25);
+  CHECK(p.rec["y"] == 3.75);
+  CHECK(p.rec["sp"] == 5.0);
+}
+
+TEST_CASE("rule: upper constraint (cc_1000, a MAX-stage fan agent) across the band") {
+  auto op = make(cc1000(), "cc_1000");
+  // v = C - 1000, PB/2 = 50; u = 100*alpha.
+  auto p = poll(op, 949.0, 0);
+  CHECK(p.mode == "IDLE");
+  CHECK(p.u == 0.0);
+  p = poll(op, 950.0, 0);
+  CHECK(p.mode == "ACTIVE");
+  CHECK(p.u == 0.0);
+  p = poll(op, 1000.0, 0);
+  CHECK(p.u == 50.0);
+  p = poll(op, 1025.0, 0);
+  CHECK(p.rec["alpha"] == 0.75);
+  CHECK(p.u == 75.0);
+  p = poll(op, 1050.0, 0);
+  CHECK(p.mode == "ACTIVE");
+  CHECK(p.u == 100.0);
+  p = poll(op, 1051.0, 0);
+  CHECK(p.mode == "SATURATED");
+  CHECK(p.u == 100.0);
+  CHECK(p.rec["mode"] == "SATURATED");
+}
+
+TEST_CASE("rule: the slew clamp around the applied MV") {
+  // 10 %/min at a 60 s poll: at most 10 % per poll. Initial MV 50 %.
+  auto op = make(tc5(10.0));
+  CHECK(poll(op, 0, 3.0).u == 40.0);  // wants 0
+  CHECK(poll(op, 0, 3.0).u == 40.0);  // nothing applied yet: still from 50
+  op.applied(0, 40.0);
+  CHECK(poll(op, 0, 3.0).u == 30.0);
+  op.applied(0, 70.0);  // another agent won and the fan went up
+  CHECK(poll(op, 0, 3.0).u == 60.0);
+  op.applied(0, 95.0);
+  CHECK(poll(op, 0, 7.0).u == 100.0);  // wants 100; 105 clipped
+  // 6 %/min at a 30 s poll: 3 % per poll.
+  auto slow = make(tc5(6.0), "tc_5", 30.0);
+  CHECK(poll(slow, 0, 3.0).u == 47.0);
+  CHECK(slow.law().max_step() == 3.0);
+}
+
+TEST_CASE("rule: tracking of applied(): the initial MV, and reports before the first poll") {
+  auto op = make(tc5(10.0));
+  CHECK(op.law().u_prev() == 50.0);  // context initial_u
+  auto early = make(tc5(10.0));
+  early.applied(0, 20.0);  // the host's report before the first poll
+  CHECK(poll(early, 0, 3.0).u == 10.0);
+  early.applied(0, 5.0);
+  CHECK(poll(early, 0, 3.0).u == 0.0);
+  early.applied(0, 0.0);
+  CHECK(poll(early, 0, 7.0).u == 10.0);
+}
+
+TEST_CASE("rule: Lever B integrates, holds at saturation, bleeds to zero and locks there") {
+  // dt = 10 s, PB = 2, Ti = 100 s: K_i = 100/(2*100) = 0.5 % per degC*s.
+  auto op = make(heater(), "tc_heater", 10.0, 0.0);
+  auto p = poll(op, 0, 3.5);  // v = 0.5, alpha 0.75; e_int = 5, u_extra = 2.5
+  CHECK(p.rec["e_int"] == 5.0);
+  CHECK(p.rec["u_extra"] == 2.5);
+  CHECK(p.u == 77.5);
+  op.applied(0, 77.5);
+  p = poll(op, 0, 3.5);  // e_int = 10, u_extra = 5
+  CHECK(p.rec["e_int"] == 10.0);
+  CHECK(p.u == 80.0);
+  op.applied(0, 80.0);
+  p = poll(op, 0, 2.0);  // v = 2, not yet at saturation: e_int = 30, u_extra = 15
+  CHECK(p.mode == "SATURATED");
+  CHECK(p.rec["e_int"] == 30.0);
+  CHECK(p.rec["u_extra"] == 15.0);
+  CHECK(p.u == 100.0);
+  op.applied(0, 100.0);
+  p = poll(op, 0, 2.0);  // unsafe and at u_saturate: held
+  CHECK(p.rec["e_int"] == 30.0);
+  op.applied(0, 100.0);
+  p = poll(op, 0, 3.5);  // still unsafe (v = 0.5) and at u_saturate: held
+  CHECK(p.rec["e_int"] == 30.0);
+  CHECK(p.u == 90.0);  // 75 + 15
+  op.applied(0, 100.0);
+  p = poll(op, 0, 5.0);  // v = -1: bleeds even though the MV is at u_saturate
+  CHECK(p.rec["e_int"] == 20.0);
+  CHECK(p.rec["u_extra"] == 10.0);
+  CHECK(p.u == 10.0);  // alpha 0
+  op.applied(0, 10.0);
+  CHECK(poll(op, 0, 5.0).rec["e_int"] == 10.0);
+  op.applied(0, 5.0);
+  p = poll(op, 0, 5.0);
+  CHECK(p.rec["e_int"] == 0.0);
+  CHECK(p.u == 0.0);
+  op.applied(0, 0.0);
+  p = poll(op, 0, 5.0);  // would be -10: locked at zero
+  CHECK(p.rec["e_int"] == 0.0);
+  CHECK(p.rec["u_extra"] == 0.0);
+  p = poll(op, 0, 6.0);  // far on the safe side: still zero, never negative
+  CHECK(p.rec["e_int"] == 0.0);
+  p = poll(op, 0, 3.5);  // unsafe again: integrates from zero
+  CHECK(p.rec["e_int"] == 5.0);
+}
+
+TEST_CASE("rule: Lever B on a MIN agent holds at u_saturate = 0 and its term is negative") {
+  json params = tc5();
+  params["lever_b"] = true;
+  params["Ti"] = "100 s";
+  auto op = make(params, "tc_5", 10.0, 50.0);
+  // K_i = (0 - 100)/(2*100) = -0.5; T = 4: v = 1, e_int = 10, u_extra = -5.
+  auto p = poll(op, 0, 4.0);
+  CHECK(p.rec["e_int"] == 10.0);
+  CHECK(p.rec["u_extra"] == -5.0);
+  CHECK(p.u == 0.0);
+  op.applied(0, 0.0);
+  p = poll(op, 0, 3.0);  // v = 2, applied at u_saturate: held
+  CHECK(p.rec["e_int"] == 10.0);
+  op.applied(0, 1.0);
+  p = poll(op, 0, 3.0);  // no longer at u_saturate: integrates
+  CHECK(p.rec["e_int"] == 30.0);
+  CHECK(p.rec["u_extra"] == -15.0);
+}
+
+TEST_CASE("rule: the Lever-B term is clipped to +-100 %") {
+  // Ti = 1 s: K_i = +-50, and one poll of v = 1 over 10 s gives +-500.
+  auto up = make(heater(1.0), "tc_heater", 10.0, 0.0);
+  auto p = poll(up, 0, 3.0);
+  CHECK(p.rec["e_int"] == 10.0);
+  CHECK(p.rec["u_extra"] == 100.0);
+  CHECK(p.u == 100.0);
+  json params = tc5();
+  params["lever_b"] = true;
+  params["Ti"] = 1;
+  auto down = make(params, "tc_5", 10.0, 50.0);
+  p = poll(down, 0, 4.0);
+  CHECK(p.rec["u_extra"] == -100.0);
+  CHECK(p.u == 0.0);
+  // Without Lever B there is no term at all.
+  auto off = make(tc5(), "tc_5", 10.0);
+  p = poll(off, 0, 4.0);
+  CHECK(p.rec["e_int"] == 0.0);
+  CHECK(p.rec["u_extra"] == 0.0);
+}
+
+TEST_CASE("rule: record() carries every field, and the setpoint may come from a signal") {
+  json params = tc5();
+  params.erase("sp");  // default: the signal sp_tc_5 (5.0 in poll())
+  auto op = make(params);
+  auto p = poll(op, 0, 4.5);
+  for (const char* k : {"y", "sp", "v", "mode", "alpha", "u_rule", "e_int", "u_extra"})
+    CHECK(p.rec.contains(k));
+  CHECK(p.rec.size() == 8);
+  CHECK(p.rec["sp"] == 5.0);
+  CHECK(p.rec["u_rule"] == p.u);
+  CHECK(p.u == 25.0);  // alpha 0.75
+  json from_signal = cc1000();
+  from_signal["sp"] = "sp_cc_1000";
+  auto cc = make(from_signal, "cc_1000");
+  CHECK(poll(cc, 1025.0, 0).u == 75.0);
+  CHECK(op.describe() == json{{"log", "every_poll"}, {"concurrent", true}});
+}
+
+TEST_CASE("rule: parameter errors") {
+  const json ok = tc5();
+  CHECK(error_key(ok) == "<no error>");
+  auto with = [&](const std::string& k, const json& v) {
+    json p = ok;
+    p[k] = v;
+    return p;
+  };
+  auto without = [&](const std::string& k) {
+    json p = ok;
+    p.erase(k);
+    return p;
+  };
+  CHECK(error_key(with("cv", "T_in")) == "cv");
+  CHECK(error_key(with("sp", "sp_missing")) == "sp");
+  CHECK(error_key(with("constraint", "above")) == "constraint");
+  CHECK(error_key(without("constraint")) == "constraint");
+  CHECK(error_key(with("u_idle", 120)) == "u_idle");
+  CHECK(error_key(with("u_saturate", -1)) == "u_saturate");
+  CHECK(error_key(with("u_saturate", 100)) == "u_saturate");  // equal to u_idle
+  CHECK(error_key(with("pb", 0)) == "pb");
+  CHECK(error_key(without("pb")) == "pb");
+  CHECK(error_key(with("rate_max", 0)) == "rate_max");
+  CHECK(error_key(with("lever_b", true)) == "Ti");  // Ti is required then
+  CHECK(error_key(with("lever_b", "yes")) == "lever_b");
+  json b = with("lever_b", true);
+  b["Ti"] = "0 s";
+  CHECK(error_key(b) == "Ti");
+  b["Ti"] = "30 min";
+  CHECK(error_key(b) == "<no error>");
+  CHECK_THROWS_AS(make(ok, "tc_5", 0.0), std::invalid_argument);
+}
+
+// Defined by ARCMAS_PLUGIN in rule.cpp, which this test compiles in.
+extern "C" const arcmas_plugin_descriptor* arcmas_plugin_entry(void);
+
+namespace {
+struct Reported {
+  std::string key, message;
+};
+void on_param_error(void* ctx, const char* key, const char* message) {
+  *static_cast<Reported*>(ctx) = {key, message};
+}
+}  // namespace
+
+TEST_CASE("rule: through the C ABI") {
+  const arcmas_plugin_descriptor* d = arcmas_plugin_entry();
+  REQUIRE(d->kind == ARCMAS_KIND_OPERATOR);
+  CHECK(std::string(d->name) == "rule");
+  const json schema = json::parse(d->param_schema);
+  CHECK(schema["additionalProperties"] == false);
+  CHECK(schema["properties"].contains("lever_b"));
+  Reported r;
+  arcmas_host host{sizeof(arcmas_host), &r, nullptr, &on_param_error, nullptr};
+  const std::string ctx = context().raw().dump();
+  CHECK(d->create(&host, R"({"cv":"T","constraint":"lower","u_idle":100,"u_saturate":0,"pb":-2})",
+                  ctx.c_str()) == nullptr);
+  CHECK(r.key == "pb");
+  arcmas_instance h = d->create(
+      &host, R"({"cv":"T","sp":5,"constraint":"lower","u_idle":100,"u_saturate":0,"pb":2})",
+      ctx.c_str());
+  REQUIRE(h != nullptr);
+  auto* vt = static_cast<const arcmas_operator_vtable*>(d->vtable);
+  CHECK(json::parse(vt->describe(h))["concurrent"] == true);
+  CHECK(vt->applied(h, 0, 50.0) == ARCMAS_OK);
+  double s[] = {0.0, 5.0, 5.0, 1000.0, 50.0};
+  arcmas_observation o{0, s, 5};
+  arcmas_proposal p{};
+  CHECK(vt->propose(h, &o, &p) == ARCMAS_OK);
+  CHECK(p.u == 50.0);
+  CHECK(p.mode == rule::kActive);
+  CHECK(std::string(p.mode_name) == "ACTIVE");
+  CHECK(json::parse(vt->record(h))["u_rule"] == 50.0);
+  d->destroy(h);
+}
