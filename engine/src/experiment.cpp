@@ -90,6 +90,7 @@ RunOutcome run_experiment(const RunRequest& req) {
     for (const auto& f : {req.scenario, req.architecture})
       inputs.push_back({{"file", f.filename().string()}, {"sha256", sha256_file(f)}});
     nlohmann::json plugins = sim.plugin_list();
+    if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
     manifest = {{"status", "running"},
                 {"scenario", config.scenario},
                 {"architecture", config.architecture},

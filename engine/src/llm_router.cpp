@@ -5,6 +5,7 @@
 #include "arcmas/sdk/request_hash.hpp"
 #include "config_error.hpp"
 #include "json_line.hpp"
+#include "sha256.hpp"
 
 namespace arcmas {
 
@@ -147,7 +148,8 @@ nlohmann::json LlmRouter::plugin_list() const {
     out.push_back({{"role", "llm:" + name},
                    {"plugin", b.instance->plugin_name()},
                    {"version", b.instance->plugin_version()},
-                   {"file", b.instance->path().filename().string()}});
+                   {"file", b.instance->path().filename().string()},
+                   {"sha256", sha256_file(b.instance->path())}});
   return out;
 }
 

@@ -79,20 +79,36 @@ class Switches final : public Metric {
   long count_{0};
 };
 
+// The classification of the rule operators: IDLE (0) below the band,
+// ACTIVE (1) inside, SATURATED (2) above, on the signed violation.
+struct ModeRule {
+  bool enabled{false};
+  std::size_t col{0};
+  double sp{0}, pb{1};
+  bool upper{false};
+  int32_t mode(const double* values) const {
+    const double v = upper ? values[col] - sp : sp - values[col];
+    return v < -pb / 2 ? 0 : (v > pb / 2 ? 2 : 1);
+  }
+};
+
 class ModeFlips final : public Metric {
  public:
-  ModeFlips(std::size_t agent, SimTime period) : agent_(agent), period_(period) {}
+  ModeFlips(std::size_t agent, ModeRule rule, SimTime period) : agent_(agent), rule_(rule), period_(period) {}
   void sample(const SampleView& s) override {
     if (s.t_us % period_ != 0) return;
-    const int32_t m = s.modes[agent_];
+    int32_t m = agent_ != kNoAgent ? s.modes[agent_] : -1;
+    if (m < 0 && rule_.enabled) m = rule_.mode(s.values);
     if (started_ && m != last_) ++count_;
     last_ = m;
     started_ = true;
   }
   double value() const override { return static_cast<double>(count_); }
+  static constexpr std::size_t kNoAgent = static_cast<std::size_t>(-1);
 
  private:
   std::size_t agent_;
+  ModeRule rule_;
   SimTime period_;
   int32_t last_{-1};
   bool started_{false};
@@ -127,7 +143,17 @@ MetricSet::MetricSet(const std::vector<MetricConfig>& configs, const MetricResol
       m = std::make_unique<Switches>(c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv"), n_mv);
     else if (c.kind == "mode_flips") {
       if (c.period <= 0) throw KeyError(c.pointer + "/period", "must be > 0");
-      m = std::make_unique<ModeFlips>(resolve.agent(c.agent, c.pointer + "/agent"), c.period);
+      ModeRule rule;
+      if (!c.signal.empty()) {
+        if (!(c.pb > 0)) throw KeyError(c.pointer + "/pb", "classifying a signal needs pb > 0");
+        if (c.constraint != "lower" && c.constraint != "upper")
+          throw KeyError(c.pointer + "/constraint", "classifying a signal needs constraint: lower or upper");
+        rule = ModeRule{true, col(), c.ref, c.pb, c.constraint == "upper"};
+      }
+      const std::size_t agent = c.agent.empty() ? ModeFlips::kNoAgent : resolve.agent(c.agent);
+      if (agent == ModeFlips::kNoAgent && !rule.enabled)
+        throw KeyError(c.pointer, "mode_flips needs an agent of the architecture or a signal to classify");
+      m = std::make_unique<ModeFlips>(agent, rule, c.period);
     } else
       throw KeyError(c.pointer + "/kind", "unknown metric kind '" + c.kind + "'");
     names_.push_back(c.name);

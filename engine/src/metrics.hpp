@@ -9,6 +9,9 @@
 //   energy                   integral of power * x / 100 dt  [kWh], power in W
 //   switches                 changes of the winning element of one MV (or all)
 //   mode_flips               changes of one agent's mode, sampled every `period`
+//                            (default the operator period); when the agent is
+//                            absent or reports no mode, the mode of a rule
+//                            operator with band pb at ref on `signal`
 #pragma once
 
 #include <functional>
@@ -36,7 +39,8 @@ struct SampleView {
 struct MetricResolver {
   std::function<std::size_t(const std::string& signal, bool measured, const std::string& pointer)> signal;
   std::function<int(const std::string& mv, const std::string& pointer)> mv;        // -1 = all
-  std::function<std::size_t(const std::string& agent, const std::string& pointer)> agent;
+  /** The agent's index, or npos if the architecture has no such agent. */
+  std::function<std::size_t(const std::string& agent)> agent;
 };
 
 class Metric {

@@ -196,6 +196,8 @@ RunConfig read_run_config(Document& doc) {
       m.power = r.number_or_reference(at + "/power", 0);
       m.mv = r.string(at + "/mv", "");
       m.agent = r.string(at + "/agent", "");
+      m.pb = r.number(at + "/pb", 0);
+      m.constraint = r.string(at + "/constraint", "");
       m.period = r.duration(at + "/period", c.operator_period > 0 ? c.operator_period : c.sample_period);
       if (const auto* on = r.find(at + "/on")) m.measured = on->is_string() && on->get<std::string>() == "measured";
       c.metrics.push_back(m);

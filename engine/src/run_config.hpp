@@ -41,6 +41,8 @@ struct MetricConfig {
   double power{0};
   std::string mv;
   std::string agent;
+  double pb{0};
+  std::string constraint;
   SimTime period{0};
   bool measured{false};
   std::string pointer;

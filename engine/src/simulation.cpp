@@ -295,12 +295,10 @@ void Simulation::build_metrics(Document& doc) {
       throw KeyError(at, fmt::format("unknown MV '{}'; expected one of {}", mv, join(input_names_)));
     return static_cast<int>(i);
   };
-  r.agent = [this](const std::string& name, const std::string& at) -> std::size_t {
+  r.agent = [this](const std::string& name) -> std::size_t {
     for (std::size_t i = 0; i < agents_.size(); ++i)
       if (agents_[i].config.name == name) return i;
-    std::vector<std::string> names;
-    for (const auto& a : agents_) names.push_back(a.config.name);
-    throw KeyError(at, fmt::format("unknown agent '{}'; expected one of {}", name, join(names)));
+    return static_cast<std::size_t>(-1);
   };
   try {
     metrics_ = std::make_unique<MetricSet>(config_.metrics, r, input_names_.size());
@@ -321,6 +319,7 @@ nlohmann::json Simulation::plugin_list() const {
   add("plant", *plant_);
   for (const auto& a : agents_) add("agent:" + a.config.name, *a.instance);
   add(config_.arbiter_is_controller ? "controller" : "orchestrator", *arbiter_);
+  for (auto& b : router_->plugin_list()) out.push_back(b);
   return out;
 }
 

@@ -63,3 +63,6 @@ metrics:
   heater_kWh: {kind: energy, signal: u2_act, power: /plant/params/P_h}
   fan_hours: {kind: mv_hours, signal: u1_act}
   selector_switches: {kind: switches}
+  # tc_5's mode every operator_period; for an agent without modes (a PI),
+  # the mode a rule operator with a 1 K band would report on the measured T.
+  mode_flips: {kind: mode_flips, agent: tc_5, signal: T, on: measured, ref: 5, pb: 1, constraint: lower}

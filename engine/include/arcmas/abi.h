@@ -66,7 +66,8 @@ typedef void* arcmas_instance;
 typedef struct arcmas_llm_reply {
   int32_t status;        /**< ARCMAS_OK; ARCMAS_ERROR (transport, timeout: the
                               caller falls through); ARCMAS_FATAL (stop the run) */
-  const char* text;      /**< raw response text; valid until the next call */
+  const char* text;      /**< raw response text; valid until the next call
+                              made from the same thread */
   const char* error;     /**< reason when status != ARCMAS_OK */
   double latency_s;      /**< latency the backend reports [s]: wall-clock for a
                               live server, modelled for a stand-in */
@@ -183,7 +184,8 @@ typedef struct arcmas_supervisor_vtable {
 /* ---- llm backend -------------------------------------------------------- */
 
 typedef struct arcmas_llm_vtable {
-  /** Answer one canonical request (JSON with "messages", "schema", ...). */
+  /** Answer one canonical request (JSON with "messages", "schema", ...).
+   *  Called from several threads at once: must be thread-safe. */
   int32_t (*complete)(arcmas_instance, const char* request_json, arcmas_llm_reply*);
 } arcmas_llm_vtable;
 

@@ -388,8 +388,11 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
 
   // g) The guard of a safety override: the rule value (with the memory
   // term) whatever the answer said; the answer is still logged.
+  // A difference under 0.01 % is the rounding of a faithful answer (the
+  // prompt shows alpha to four decimals), not an override.
+  constexpr double kGuardTolerance = 0.01;
   if (safety_override_ && guard_) {
-    if (std::abs(u_rule - u) > 1e-9) {
+    if (std::abs(u_rule - u) > kGuardTolerance) {
       L.guard_applied = true;
       ++guard_overrides_;
       host_.info(fmt::format("{}: t = {} s: guard replaced the answered {:.2f} % ({}) by the "

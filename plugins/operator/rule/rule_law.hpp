@@ -13,8 +13,12 @@
  *   v     = y - SP (upper constraint)  or  SP - y (lower)   positive = unsafe
  *   mode  = IDLE if v < -PB/2, SATURATED if v > PB/2, ACTIVE otherwise
  *   alpha = clip((v + PB/2)/PB, 0, 1),  u_A = u_idle + alpha*(u_saturate - u_idle)
- *   Lever B: e_int is held while v > 0 and the applied MV already sits at
- *            u_saturate; otherwise e_int = max(0, e_int + dt*v). The term is
+ *   Lever B: e_int is held while v > 0 and the previous poll's request
+ *            clip(u_A + u_extra, 0, 100), before the slew, already sat at
+ *            u_saturate (conditional integration on the agent's own output:
+ *            an agent that asks for all it may ask for, and loses the
+ *            selection, does not wind up); otherwise
+ *            e_int = max(0, e_int + dt*v). The term is
  *            u_extra = clip(K_i*e_int, -100, 100), K_i = (u_sat - u_idle)/(PB*Ti).
  *   u     = clip(u_target + u_extra, 0, 100), slewed to within
  *           rate_max*dt/60 of the applied MV, clipped to [0, 100] again.
@@ -141,7 +145,7 @@ class Law {
     r.alpha = alpha_of(r.v, s_.pb);
     r.u_A = s_.u_idle + r.alpha * (s_.u_saturate - s_.u_idle);
     if (s_.lever_b) {
-      const bool at_saturation = std::abs(u_prev_ - s_.u_saturate) < 1e-9;
+      const bool at_saturation = std::abs(request_prev_ - s_.u_saturate) < 1e-9;
       // Anti-windup: while unsafe and already pushing as hard as allowed,
       // more integral cannot help. Otherwise integrate, but never below
       // zero, so the memory only ever adds effort in the binding direction
@@ -149,6 +153,7 @@ class Law {
       if (!(r.v > 0.0 && at_saturation)) e_int_ = std::max(0.0, e_int_ + s_.dt * r.v);
       const double Ki = (s_.u_saturate - s_.u_idle) / (s_.pb * s_.Ti);
       u_extra_ = clip(Ki * e_int_, -100.0, 100.0);
+      request_prev_ = clip(r.u_A + u_extra_, 0.0, 100.0);
     }
     r.e_int = e_int_;
     r.u_extra = u_extra_;
@@ -182,6 +187,7 @@ class Law {
  private:
   Settings s_;
   double u_prev_{0.0};
+  double request_prev_{-1.0};  // the last poll's request before the slew; none yet
   double e_int_{0.0};
   double u_extra_{0.0};
   Step last_;

@@ -38,7 +38,9 @@ SelectorChain::SelectorChain(const sdk::Params& params, const sdk::Context& cont
   // order they first appear; "clip" always comes last.
   for (const auto& mv : mvs) {
     if (!net.has(mv)) throw sdk::ParamError("mvs", "no network for MV '" + mv + "'");
-    Network n{mv, {}, {}};
+    Network n{mv, {}, {}, 0.0};
+    if (ctx.contains("initial_mv") && ctx.at("initial_mv").contains(mv))
+      n.last = ctx.at("initial_mv").at(mv).get<double>();
     const auto stages = net.list(mv);
     if (stages.empty()) throw sdk::ParamError(net.path(mv), "a network needs at least one stage");
     for (std::size_t i = 0; i < stages.size(); ++i)
@@ -48,6 +50,7 @@ SelectorChain::SelectorChain(const sdk::Params& params, const sdk::Context& cont
     networks_.push_back(std::move(n));
   }
   if (uses_clip_) clip_element_ = element("clip");
+  if (uses_rate_limit_) rate_limit_element_ = element("rate_limit");
   for (const auto& a : agents_)
     if (std::find(elements_.begin(), elements_.end(), a) == elements_.end())
       host.warn("selector_chain: agent '" + a + "' appears in no network; its proposals are unused");
@@ -64,7 +67,7 @@ SelectorChain::Stage SelectorChain::parse_stage(const sdk::Params& p, const std:
                                                 const std::string& mv, const sdk::Context& ctx,
                                                 bool first) {
   if (!p.raw().is_object() || p.raw().size() != 1)
-    throw sdk::ParamError(key, "a stage is an object with one key: init, direct, min, max or clip");
+    throw sdk::ParamError(key, "a stage is an object with one key: init, direct, min, max, clip or rate_limit");
   const std::string kind = p.raw().begin().key();
 
   auto agent = [&](const std::string& name, const std::string& where) -> Candidate {
@@ -111,9 +114,19 @@ SelectorChain::Stage SelectorChain::parse_stage(const sdk::Params& p, const std:
     s.hi = v[1].get<double>();
     if (!(s.lo <= s.hi)) throw sdk::ParamError(p.path("clip"), "lo must not exceed hi");
     uses_clip_ = true;  // "clip" is numbered after every other element
+  } else if (kind == "rate_limit") {
+    // Move suppression: the MV may change by at most rate [%/min] times the
+    // arbitration period from the value set at the last arbitration.
+    s.kind = Kind::RateLimit;
+    const double rate = p.number("rate_limit");
+    if (!(rate > 0)) throw sdk::ParamError(p.path("rate_limit"), "rate must be > 0 [%/min]");
+    const double dt = ctx.period_s();
+    if (!(dt > 0)) throw sdk::ParamError(p.path("rate_limit"), "needs the orchestrator's period");
+    s.max_move = rate * dt / 60.0;
+    uses_rate_limit_ = true;
   } else {
     throw sdk::ParamError(p.path(kind), "unknown stage '" + kind +
-                                            "'; expected init, direct, min, max or clip");
+                                            "'; expected init, direct, min, max, clip or rate_limit");
   }
   return s;
 }
@@ -157,9 +170,17 @@ void SelectorChain::arbitrate(const sdk::ArbitrationInput& in, sdk::ArbitrationO
             u = s.hi, w = clip_element_;
           }
           break;
+        case Kind::RateLimit:
+          if (u < n.last - s.max_move) {
+            u = n.last - s.max_move, w = rate_limit_element_;
+          } else if (u > n.last + s.max_move) {
+            u = n.last + s.max_move, w = rate_limit_element_;
+          }
+          break;
       }
       n.winners[k] = w;
     }
+    n.last = u;
     out.mv[m] = u;
     out.winner[m] = w;
   }

@@ -29,7 +29,7 @@ class SelectorChain : public sdk::Orchestrator {
   const std::vector<std::string>& elements() const { return elements_; }
 
  private:
-  enum class Kind { Init, Direct, Min, Max, Clip };
+  enum class Kind { Init, Direct, Min, Max, Clip, RateLimit };
   struct Candidate {
     std::size_t source;  // signal index (Init) or agent/proposal index
     int element;         // index into elements_
@@ -40,11 +40,13 @@ class SelectorChain : public sdk::Orchestrator {
     bool constant_init{false};          // Init from a constant rather than a signal
     double constant{0.0};
     double lo{0.0}, hi{0.0};            // Clip
+    double max_move{0.0};               // RateLimit: largest change per arbitration [%]
   };
   struct Network {
     std::string mv;
     std::vector<Stage> stages;
     std::vector<int> winners;  // after each stage, of the last arbitration
+    double last{0.0};          // the MV set at the last arbitration (for rate_limit)
   };
 
   int element(const std::string& name);
@@ -57,6 +59,8 @@ class SelectorChain : public sdk::Orchestrator {
   std::vector<Network> networks_;       // in the plant's MV order
   bool uses_clip_{false};
   int clip_element_{-1};
+  bool uses_rate_limit_{false};
+  int rate_limit_element_{-1};
 };
 
 }  // namespace arcmas::plugins

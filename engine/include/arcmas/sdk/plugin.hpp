@@ -160,8 +160,6 @@ struct Instance {
   std::string last_error;
   std::string describe_buf;
   std::string record_buf;
-  std::string reply_text;
-  std::string reply_error;
 };
 
 template <class T>
@@ -336,24 +334,32 @@ template <class T>
   requires std::is_base_of_v<LlmBackend, T>
 struct VTable<T> {
   static int32_t complete(arcmas_instance h, const char* request, arcmas_llm_reply* out) noexcept {
+    // One backend instance serves several agent threads at once, so the
+    // reply's strings live in storage of the calling thread.
+    thread_local std::string text, error;
     auto* inst = as<T>(h);
-    int32_t rc = guarded<T>(h, [&](Instance<T>& i) {
-      auto r = i.object->complete(request ? request : "");
-      i.reply_text = std::move(r.text);
-      i.reply_error = std::move(r.error);
+    try {
+      auto r = inst->object->complete(request ? request : "");
+      text = std::move(r.text);
+      error = std::move(r.error);
       out->status = r.ok ? ARCMAS_OK : (r.fatal ? ARCMAS_FATAL : ARCMAS_ERROR);
       out->latency_s = r.latency_s;
       out->attempts = r.attempts;
-    });
-    if (rc != ARCMAS_OK) {
-      inst->reply_text.clear();
-      inst->reply_error = inst->last_error;
+    } catch (const std::exception& e) {
+      text.clear();
+      error = e.what();
+      out->status = ARCMAS_ERROR;
+      out->latency_s = 0.0;
+      out->attempts = 0;
+    } catch (...) {
+      text.clear();
+      error = "unknown exception in the backend";
       out->status = ARCMAS_ERROR;
       out->latency_s = 0.0;
       out->attempts = 0;
     }
-    out->text = inst->reply_text.c_str();
-    out->error = inst->reply_error.c_str();
+    out->text = text.c_str();
+    out->error = error.c_str();
     return out->status;
   }
   static inline const arcmas_llm_vtable table{&complete};

@@ -234,12 +234,16 @@ TEST_CASE("rule: Lever B on a MIN agent holds at u_saturate = 0 and its term is 
   CHECK(p.rec["u_extra"] == -5.0);
   CHECK(p.u == 0.0);
   op.applied(0, 0.0);
-  p = poll(op, 0, 3.0);  // v = 2, applied at u_saturate: held
+  p = poll(op, 0, 3.0);  // v = 2, and the last request sat at u_saturate: held
   CHECK(p.rec["e_int"] == 10.0);
-  op.applied(0, 1.0);
-  p = poll(op, 0, 3.0);  // no longer at u_saturate: integrates
-  CHECK(p.rec["e_int"] == 30.0);
-  CHECK(p.rec["u_extra"] == -15.0);
+  op.applied(0, 40.0);   // it lost the selection: the applied MV does not matter
+  p = poll(op, 0, 3.0);  // its own request is still at u_saturate: held
+  CHECK(p.rec["e_int"] == 10.0);
+  p = poll(op, 0, 4.5);  // v = 0.5, alpha 0.75: request 25 - 5 = 20; held once more
+  CHECK(p.rec["e_int"] == 10.0);
+  p = poll(op, 0, 4.5);  // the last request (20) is off u_saturate: integrates
+  CHECK(p.rec["e_int"] == 15.0);
+  CHECK(p.rec["u_extra"] == -7.5);
 }
 
 TEST_CASE("rule: the Lever-B term is clipped to +-100 %") {

@@ -160,6 +160,30 @@ TEST_CASE("selector_chain: a constant init") {
   CHECK((r.u1 == 42.0 && r.w1 == "init"));
 }
 
+TEST_CASE("selector_chain: rate_limit suppresses moves and wins only when it acts") {
+  json p = paper_chain();
+  // 30 %/min at the fixture's 10 s period: at most 5 % per arbitration.
+  p["mvs"]["u1"].push_back({{"rate_limit", 30}});
+  auto sc = make(p);
+  CHECK(sc.elements().back() == "rate_limit");
+  // The last output starts at 0 (the context gives no initial MV): 50 is
+  // reached in steps of 5.
+  auto r = run(sc, 50.0, idle());
+  CHECK((r.u1 == 5.0 && r.w1 == "rate_limit"));
+  r = run(sc, 50.0, idle());
+  CHECK(r.u1 == 10.0);
+  for (int i = 0; i < 7; ++i) r = run(sc, 50.0, idle());
+  CHECK((r.u1 == 45.0 && r.w1 == "rate_limit"));
+  r = run(sc, 50.0, idle());
+  CHECK((r.u1 == 50.0 && r.w1 == "u0"));  // a move of exactly 5: not suppressed
+  r = run(sc, 50.0, with(idle(), {{"tc_0", 47.0}}));
+  CHECK((r.u1 == 47.0 && r.w1 == "tc_0"));  // a 3 % move passes
+  r = run(sc, 50.0, with(idle(), {{"tc_0", 10.0}}));
+  CHECK((r.u1 == 42.0 && r.w1 == "rate_limit"));
+  // u2 has no rate_limit stage.
+  CHECK(r.u2 == 30.0);
+}
+
 TEST_CASE("selector_chain: parameter errors") {
   CHECK(error_of(paper_chain()).first == "<no error>");
   auto edit = [](auto f) {
@@ -204,8 +228,9 @@ TEST_CASE("selector_chain: parameter errors") {
   e = edit([](json& m) { m["u1"][1]["max"] = {"tc_5"}; });
   CHECK(e.first == "mvs.u1.1");  // two kinds in one stage
 
-  e = edit([](json& m) { m["u1"][4] = {{"rate_limit", 5}}; });
+  e = edit([](json& m) { m["u1"][4] = {{"rate_limit", -5}}; });
   CHECK(e.first == "mvs.u1.4.rate_limit");
+  CHECK(e.second == "rate must be > 0 [%/min]");
 
   e = edit([](json& m) { m["u1"][2]["max"] = json::array(); });
   CHECK(e.first == "mvs.u1.2.max");

@@ -1,0 +1,44 @@
+# Rule-MAS: the six roles of the ARC chain as rule-based operator agents (a
+# proportional band with a slew limit, no integrator: lever_b is off, the
+# paper's bare-proportional variant) under the rule-based selector_chain
+# orchestrator (every 2 s, proposals held between polls).
+# Cadence: the agents poll at the scenario's operator_period (60 s on
+# case_iib, 5 min on mixed_4day and harsh_day), the cadence at which the
+# paper reports Rule-MAS on the 4-day scenario. rule_mas_2s.yaml is the same
+# team polled every 2 s; with tracking of the applied MV it comes close to
+# ARC, and on mixed_4day it no longer shows the paper's cold-comfort gap.
+#   alpha = clip((v + PB/2) / PB, 0, 1),  u = u_idle + alpha (u_saturate - u_idle)
+#   v: the signed violation, positive on the unsafe side.
+# Bands: the paper gives only cc_1000's (100 ppm). cc_3000 uses 300 ppm (a
+# narrower band limit-cycles), the temperature agents 1 K.
+# rate_max: not given by the paper; 10 %/min here (the plugin default).
+architecture: rule_mas
+description: Rule-based operator agents and the rule-based selector chain.
+agents:
+  - {name: tc_5,      plugin: rule, mv: u1, period: operator,
+     params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+  - {name: cc_1000,   plugin: rule, mv: u1, period: operator,
+     params: {cv: C, sp: sp_cc_1000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 100, rate_max: 10, unit: ppm, mv_label: fan}}
+  - {name: tc_20,     plugin: rule, mv: u1, period: operator,
+     params: {cv: T, sp: sp_tc_20,     constraint: upper, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+  - {name: tc_0,      plugin: rule, mv: u1, period: operator,
+     params: {cv: T, sp: sp_tc_0,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+  - {name: cc_3000,   plugin: rule, mv: u1, period: operator,
+     params: {cv: C, sp: sp_cc_3000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 300, rate_max: 10, unit: ppm, mv_label: fan}}
+  - {name: tc_heater, plugin: rule, mv: u2, period: operator,
+     params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: heater}}
+orchestrator:
+  plugin: selector_chain
+  period: sample
+  params:
+    mvs:
+      u1:
+        - init: u0
+        - min: [tc_5]
+        - max: [cc_1000, tc_20]
+        - min: [tc_0]
+        - max: [cc_3000]
+        - clip: [0, 100]
+      u2:
+        - direct: tc_heater
+        - clip: [0, 100]
