@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sstream>
+
 #include <fmt/format.h>
 
 #include "test_support.hpp"
@@ -24,7 +26,7 @@ std::map<std::string, std::string> tree(const std::filesystem::path& root) {
 
 TEST_CASE("two runs of the same inputs give byte-identical run directories") {
   TempDir tmp("e2e-determinism");
-  for (const char* arch : {"arc", "arc_mas"}) {
+  for (const char* arch : {"arc", "arc_mas", "rule_mas", "llm_mas_b"}) {
     INFO("architecture " << arch);
     std::vector<std::map<std::string, std::string>> runs;
     for (int i = 0; i < 2; ++i) {
@@ -39,7 +41,21 @@ TEST_CASE("two runs of the same inputs give byte-identical run directories") {
     for (const auto& [name, text] : runs[0]) {
       INFO("file " << name);
       REQUIRE(runs[1].count(name) == 1);
-      if (name == "manifest.json") {
+      if (name == "llm/calls.jsonl") {
+        // The cassette carries wall-clock latencies; everything else in it
+        // must repeat.
+        std::istringstream a(text), b(runs[1].at(name));
+        std::string la, lb;
+        std::size_t lines = 0;
+        while (std::getline(a, la) && std::getline(b, lb)) {
+          auto ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
+          ja.erase("latency_s");
+          jb.erase("latency_s");
+          CHECK(ja == jb);
+          ++lines;
+        }
+        CHECK(lines > 100);
+      } else if (name == "manifest.json") {
         auto a = nlohmann::json::parse(text), b = nlohmann::json::parse(runs[1].at(name));
         CHECK(a.at("status") == "complete");
         CHECK(a.contains("wall"));

@@ -115,6 +115,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, cons
       .string("status", status == ARCMAS_OK ? "ok" : (status == ARCMAS_FATAL ? "fatal" : "error"))
       .string("error", slot.error)
       .number("latency_s", wall_s)
+      .number("model_latency_s", reply->latency_s)
       .number("attempts", attempts);
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -68,16 +68,20 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
       if (!j.contains("response") || !j["response"].is_string())
         throw bad("status \"ok\" needs the raw answer text in \"response\" (a string)");
       r.text = j["response"].get<std::string>();
-    } else if (status == "error") {
+    } else if (status == "error" || status == "fatal") {
       r.ok = false;
+      r.fatal = status == "fatal";
       r.error = j.contains("error") && j["error"].is_string() && !j["error"].get<std::string>().empty()
                     ? j["error"].get<std::string>()
                     : "recorded error";
     } else {
-      throw bad("\"status\" must be \"ok\" or \"error\", got \"" + status + "\"");
+      throw bad("\"status\" must be \"ok\", \"error\" or \"fatal\", got \"" + status + "\"");
     }
-    if (j.contains("latency_s") && j["latency_s"].is_number())
-      r.latency_s = j["latency_s"].get<double>();
+    // The latency the backend itself reported (a modelled one; 0 for a live
+    // server). The host's wall-clock "latency_s" is not played back: agents
+    // never see wall time.
+    if (j.contains("model_latency_s") && j["model_latency_s"].is_number())
+      r.latency_s = j["model_latency_s"].get<double>();
     if (j.contains("attempts") && j["attempts"].is_number_unsigned())
       r.attempts = j["attempts"].get<unsigned>();
 
@@ -129,6 +133,7 @@ sdk::LlmBackend::Reply ReplayBackend::complete(const std::string& request_json) 
     return r;
   }
   r.ok = found->ok;
+  r.fatal = found->fatal;
   r.text = found->text;
   r.error = found->error;
   r.latency_s = found->latency_s;

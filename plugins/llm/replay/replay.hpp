@@ -31,6 +31,7 @@ class ReplayBackend : public sdk::LlmBackend {
  private:
   struct Recorded {
     bool ok{true};
+    bool fatal{false};
     std::string text;
     std::string error;
     double latency_s{0.0};

@@ -14,6 +14,9 @@
 #pragma GCC diagnostic ignored "-Wrestrict"
 #endif
 #include <valijson/adapters/nlohmann_json_adapter.hpp>
+#include <fstream>
+#include <sstream>
+
 #include <valijson/schema.hpp>
 #include <valijson/schema_parser.hpp>
 #include <valijson/validation_results.hpp>
@@ -155,12 +158,32 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   guard_ = params.boolean("guard", true);
   prev_request_ = id_.initial_u;
 
+  // The answer's schema: the one built in (schemas/operator_output.schema.json
+  // at build time), or a file named by output_schema.
+  schema_json_ = output_schema();
+  if (params.has("output_schema")) {
+    const std::string path = params.string("output_schema");
+    std::ifstream in(path);
+    if (!in) throw sdk::ParamError(params.path("output_schema"), "cannot read '" + path + "'");
+    std::stringstream text;
+    text << in.rdbuf();
+    try {
+      schema_json_ = nlohmann::json::parse(text.str());
+    } catch (const std::exception& e) {
+      throw sdk::ParamError(params.path("output_schema"),
+                            "'" + path + "' does not parse as JSON: " + e.what());
+    }
+  }
   // Each instance compiles its own copy, so agents polled in parallel share
   // nothing mutable.
   schema_ = std::make_unique<valijson::Schema>();
   valijson::SchemaParser parser(valijson::SchemaParser::kDraft7);
-  valijson::adapters::NlohmannJsonAdapter adapter(output_schema());
-  parser.populateSchema(adapter, *schema_);
+  valijson::adapters::NlohmannJsonAdapter adapter(schema_json_);
+  try {
+    parser.populateSchema(adapter, *schema_);
+  } catch (const std::exception& e) {
+    throw sdk::ParamError(params.path("output_schema"), std::string("not a usable JSON Schema: ") + e.what());
+  }
 }
 
 LlmOperator::~LlmOperator() = default;
@@ -332,7 +355,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
             {{"role", "assistant"}, {"content", "Understood."}},
             {{"role", "user"},
              {"content", state_text(obs.t_us, s, trend, binding_s, flips, oscillating)}}})},
-      {"schema", output_schema()},
+      {"schema", schema_json_},
       {"schema_name", "operator_output"},
       {"max_tokens", max_tokens_}};
   last_request_ = request.dump();

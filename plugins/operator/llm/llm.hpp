@@ -103,6 +103,7 @@ class LlmOperator : public sdk::Operator {
   std::int64_t max_tokens_{200};
   bool safety_override_{false};
   bool guard_{true};
+  nlohmann::json schema_json_;
   std::unique_ptr<valijson::Schema> schema_;
 
   std::deque<HistoryEntry> history_;

@@ -1,0 +1,26 @@
+// What a faithful model would answer, computed from the rendered prompt the
+// way the emulated backend does it: the recommended mode with alpha as the
+// intensity. Used by the loopback test server (a stand-in) in the tests.
+#pragma once
+
+#include <regex>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace arcmas::test {
+
+inline std::string faithful_answer(const nlohmann::json& request) {
+  std::string state;
+  for (const auto& m : request.at("messages"))
+    if (m.value("role", "") == "user") state = m.value("content", "");
+  std::smatch mode, alpha;
+  std::regex_search(state, mode, std::regex(R"(recommended mode \(from rule\)\s*:\s*(IDLE|ACTIVE|SATURATED))"));
+  std::regex_search(state, alpha, std::regex(R"(linear alpha = ([0-9.]+))"));
+  nlohmann::json a = {{"mode", mode.size() > 1 ? mode[1].str() : "IDLE"},
+                      {"intensity", alpha.size() > 1 ? std::stod(alpha[1].str()) : 0.0},
+                      {"rationale", "test stand-in: following the recommended mode"}};
+  return a.dump();
+}
+
+}  // namespace arcmas::test

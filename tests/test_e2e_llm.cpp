@@ -1,0 +1,342 @@
+// End-to-end: Architecture B (llm operators under the rule-based chain) and
+// Rule-MAS through the real CLI. The `emulated` backend is an offline
+// stand-in for a local model; LlmTestServer is a loopback stand-in for an
+// OpenAI-compatible or Anthropic server (no model behind either).
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "llm_answers.hpp"
+#include "llm_test_server.hpp"
+#include "test_support.hpp"
+
+using namespace arcmas::test;
+using nlohmann::json;
+
+namespace {
+
+std::filesystem::path run_ok(const std::filesystem::path& out, const std::string& scenario_name,
+                             const std::string& arch, const std::string& extra = "") {
+  auto r = run_cli(fmt::format("run {} {} --out {} -q {}", scenario(scenario_name).string(), scenario(arch).string(),
+                               out.string(), extra));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::vector<json> jsonl(const std::filesystem::path& p) {
+  std::vector<json> out;
+  std::istringstream in(read_file(p));
+  std::string line;
+  while (std::getline(in, line)) out.push_back(json::parse(line));
+  return out;
+}
+
+// The backend as a --set: the whole llm_backends.operator entry.
+std::string backend(const std::string& flow_map) { return "--set 'llm_backends.operator=" + flow_map + "'"; }
+
+}  // namespace
+
+TEST_CASE("B on Case IIB with the emulated stand-in: eight-seed medians in the paper's bands") {
+  TempDir tmp("e2e-b-seeds");
+  const std::vector<std::string> keys = {"T_min", "hours_T_below_0", "hours_C_above_1000", "hours_C_above_3000",
+                                         "heater_kWh", "fan_hours"};
+  std::map<std::string, std::vector<double>> values;
+  std::string table = fmt::format("{:>4} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "seed", "T_min", "T<0 h",
+                                  "C>1000 h", "C>3000 h", "heat kWh", "fan h");
+  for (int seed = 1; seed <= 8; ++seed) {
+    auto m = read_metrics(run_ok(tmp.path() / fmt::format("s{}", seed), "case_iib", "llm_mas_b",
+                                 fmt::format("--seed {}", seed)));
+    for (const auto& k : keys) values[k].push_back(m.at(k));
+    CHECK(m.at("fallthroughs") == 0);
+    CHECK(m.at("schema_failures") == 0);
+    CHECK(m.at("llm_polls") == 6 * 1234);
+    CHECK(m.at("llm_calls") == 6 * 1234);
+    table += fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", seed, m.at("T_min"),
+                         m.at("hours_T_below_0"), m.at("hours_C_above_1000"), m.at("hours_C_above_3000"),
+                         m.at("heater_kWh"), m.at("fan_hours"));
+  }
+  table += fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", "med",
+                       median(values["T_min"]), median(values["hours_T_below_0"]),
+                       median(values["hours_C_above_1000"]), median(values["hours_C_above_3000"]),
+                       median(values["heater_kWh"]), median(values["fan_hours"]));
+  WARN("B (llm_mas_b, emulated backend) on Case IIB:\n" << table);
+  // The paper's B row: T_min -8.3 degC, T<0 3.38 h, C>1000 7.52 h,
+  // C>3000 0.00 h, heater 435 kWh.
+  CHECK(std::fabs(median(values["T_min"]) - -8.3) <= 1.0);
+  CHECK(std::fabs(median(values["hours_T_below_0"]) - 3.38) <= 0.15 * 3.38);
+  CHECK(std::fabs(median(values["hours_C_above_1000"]) - 7.52) <= 0.15 * 7.52);
+  CHECK(median(values["hours_C_above_3000"]) < 0.01);
+  CHECK(std::fabs(median(values["heater_kWh"]) - 435) <= 0.05 * 435);
+}
+
+TEST_CASE("Rule-MAS shows the paper's ordering against A") {
+  TempDir tmp("e2e-rule-mas");
+  auto m = [&](const char* s, const char* a) { return read_metrics(run_ok(tmp.path() / (std::string(s) + a), s, a)); };
+  const auto iib_a = m("case_iib", "arc"), iib_r = m("case_iib", "rule_mas");
+  CHECK(iib_r.at("hours_T_below_0") > iib_a.at("hours_T_below_0"));
+  const auto harsh_a = m("harsh_day", "arc"), harsh_r = m("harsh_day", "rule_mas");
+  CHECK(harsh_r.at("hours_T_below_0") > harsh_a.at("hours_T_below_0"));
+  const auto mixed_a = m("mixed_4day", "arc"), mixed_r = m("mixed_4day", "rule_mas");
+  CHECK(mixed_r.at("heater_kWh") > mixed_a.at("heater_kWh"));
+  CHECK(mixed_r.at("hours_T_below_3p5") > mixed_a.at("hours_T_below_3p5"));
+  // The chatter of the rule-based reformulation (the paper: 132 flips against 22).
+  CHECK(mixed_r.at("mode_flips") > mixed_a.at("mode_flips"));
+  CHECK(mixed_r.count("fallthroughs") == 0);  // no LLM, no LLM counters
+}
+
+TEST_CASE("openai_compat against the loopback stand-in: every injected failure falls through") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::computed(faithful_answer));
+  // 13 failures, answered to the first requests of the run; with retries
+  // off, each costs its poll exactly one fall-through.
+  server.push(4, LlmBehaviour::malformed());
+  server.push(3, LlmBehaviour::schema_violation());
+  server.push(3, LlmBehaviour::http_500());
+  server.push(3, LlmBehaviour::sleep(std::chrono::milliseconds(1500)));
+  TempDir tmp("e2e-openai");
+  const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
+                          "--set duration=1h " +
+                              backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: test-stand-in, "
+                                                  "retries: 0, read_timeout_s: 0.5}}",
+                                                  server.base_url())));
+  auto m = read_metrics(out);
+  CHECK(m.at("fallthroughs") == 13);
+  CHECK(m.at("schema_failures") == 3);
+  CHECK(m.at("llm_polls") == 6 * 60);
+  CHECK(m.at("llm_calls") == 6 * 60);
+  CHECK(server.request_count() == 6 * 60);
+  // The request carries the schema as a structured-output format.
+  const json sent = server.last_request().json();
+  CHECK(sent.at("response_format").at("type") == "json_schema");
+  CHECK(sent.at("model") == "test-stand-in");
+
+  // Every proposal in [0, 100] and within the slew limit of the MV applied
+  // at the agent's previous poll (10 %/min over 60 s).
+  auto rows = read_csv(out / "trajectory.csv");
+  const auto& h = rows[0];
+  auto col = [&](const char* c) { return static_cast<std::size_t>(std::find(h.begin(), h.end(), c) - h.begin()); };
+  std::size_t falls = 0;
+  for (const char* agent : {"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"}) {
+    const auto mv_col = col(std::string(agent) == "tc_heater" ? "u2" : "u1");
+    double applied = 50.0 * (std::string(agent) != "tc_heater");
+    for (const auto& rec : jsonl(out / "agents" / (std::string(agent) + ".jsonl"))) {
+      const double u = rec.at("u").get<double>();
+      CHECK(u >= 0.0);
+      CHECK(u <= 100.0);
+      CHECK(std::fabs(u - applied) <= 10.0 + 1e-9);
+      falls += rec.at("detail").at("fallback").get<bool>();
+      const auto row = static_cast<std::size_t>(rec.at("t").get<double>() / 2) + 1;
+      applied = std::stod(rows.at(row)[mv_col]);
+    }
+  }
+  CHECK(falls == 13);
+}
+
+TEST_CASE("anthropic against the loopback stand-in: tool output, cache_control, fall-throughs") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::computed(faithful_answer));
+  server.push(2, LlmBehaviour::malformed());
+  server.push(2, LlmBehaviour::schema_violation());
+  server.push(2, LlmBehaviour::http_500());
+  TempDir tmp("e2e-anthropic");
+  ::setenv("ARCMAS_TEST_ANTHROPIC_KEY", "test-key-not-secret", 1);
+  const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
+                          "--set duration=30min " +
+                              backend(fmt::format("{{plugin: anthropic, base_url: '{}', model: test-stand-in, "
+                                                  "retries: 0, api_key_env: ARCMAS_TEST_ANTHROPIC_KEY}}",
+                                                  server.base_url())));
+  auto m = read_metrics(out);
+  CHECK(m.at("fallthroughs") == 6);
+  CHECK(m.at("llm_polls") == 6 * 30);
+  const auto last = server.last_request();
+  CHECK(last.header("x-api-key") == "test-key-not-secret");
+  const json sent = last.json();
+  CHECK(sent.at("tool_choice").at("type") == "tool");
+  CHECK(sent.at("system").at(0).at("cache_control").at("type") == "ephemeral");
+}
+
+TEST_CASE("one poll of six agents takes about one latency, not six") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::computed(faithful_answer));
+  const auto latency = std::chrono::milliseconds(400);
+  server.set_latency(latency);
+  TempDir tmp("e2e-concurrency");
+  // Four polls (t = 0, 60, 120, 180 s) of six agents each.
+  const auto t0 = std::chrono::steady_clock::now();
+  run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
+         "--set duration=240 " +
+             backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: m}}", server.base_url())));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double per_poll = wall / 4.0, L = std::chrono::duration<double>(latency).count();
+  WARN(fmt::format("4 polls of 6 agents at {:.0f} ms latency: {:.3f} s per poll = {:.2f} x L (sequential would be 6 x L)",
+                   L * 1000, per_poll, per_poll / L));
+  CHECK(server.request_count() == 24);
+  CHECK(per_poll < 3 * L);
+}
+
+TEST_CASE("a run recorded against the stand-in replays byte for byte") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::computed(faithful_answer));
+  server.push(2, LlmBehaviour::malformed());
+  server.push(1, LlmBehaviour::http_500());
+  TempDir tmp("e2e-replay");
+  const auto live = run_ok(tmp.path() / "live", "case_iib", "llm_mas_b",
+                           "--set duration=1h " +
+                               backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: m, retries: 0}}",
+                                                   server.base_url())));
+  const auto cassette = live / "llm" / "calls.jsonl";
+  REQUIRE(std::filesystem::exists(cassette));
+  const std::size_t served = server.request_count();
+  const auto replayed =
+      run_ok(tmp.path() / "replayed", "case_iib", "llm_mas_b",
+             "--set duration=1h " + backend(fmt::format("{{plugin: replay, cassette: '{}'}}", cassette.string())));
+  CHECK(server.request_count() == served);  // nothing asked of the server
+  CHECK(read_file(live / "trajectory.csv") == read_file(replayed / "trajectory.csv"));
+  CHECK(read_file(live / "agents" / "tc_5.jsonl") == read_file(replayed / "agents" / "tc_5.jsonl"));
+  CHECK(read_metrics(live).at("fallthroughs") == 3);
+  CHECK(read_metrics(replayed).at("fallthroughs") == 3);
+
+  // A different run asks for answers the cassette does not have: it stops,
+  // naming the request.
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=1h --seed 99 {}", scenario("case_iib").string(),
+                               scenario("llm_mas_b").string(), (tmp.path() / "miss").string(),
+                               backend(fmt::format("{{plugin: replay, cassette: '{}'}}", cassette.string()))));
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("replay: no recorded answer for request"));
+  auto manifest = json::parse(read_file(tmp.path() / "miss" / "manifest.json"));
+  CHECK(manifest.at("status") == "failed");
+}
+
+TEST_CASE("the chain's priority holds whatever the backend says") {
+  TempDir tmp("e2e-adversary");
+  // The chain without the move suppression, so that every sample's u1 is the
+  // selectors' output itself.
+  const std::string chain =
+      "--set 'orchestrator.params.mvs.u1=[{init: u0}, {min: [tc_5]}, {max: [cc_1000, tc_20]}, {min: [tc_0]}, "
+      "{max: [cc_3000]}, {clip: [0, 100]}]'";
+  const auto run = [&](const std::string& name, const std::string& faults, const std::string& guard) {
+    std::string sets = chain + " " + backend("{plugin: emulated, " + faults + "}");
+    if (!guard.empty())
+      for (int i : {3, 4}) sets += fmt::format(" --set agents.{}.params.guard={}", i, guard);
+    return run_ok(tmp.path() / name, "case_iib", "llm_mas_b", sets);
+  };
+  for (const std::string faults : {"fault_wrong_mode: 1.0", "fault_malformed: 1.0"}) {
+    INFO(faults);
+    const auto dir = run(faults.substr(6, 5), faults, "");
+    // The held proposals of the two overrides at every sample.
+    auto held = [&](const char* agent) {
+      std::vector<std::pair<double, double>> polls;
+      for (const auto& rec : jsonl(dir / "agents" / (std::string(agent) + ".jsonl")))
+        polls.emplace_back(rec.at("t").get<double>(), rec.at("u").get<double>());
+      return polls;
+    };
+    const auto tc0 = held("tc_0"), cc3000 = held("cc_3000");
+    auto rows = read_csv(dir / "trajectory.csv");
+    const auto& h = rows[0];
+    auto col = [&](const char* c) { return static_cast<std::size_t>(std::find(h.begin(), h.end(), c) - h.begin()); };
+    std::size_t binding = 0, kept = 0, won = 0, k = 0;
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      const double t = std::stod(rows[i][col("t")]);
+      while (k + 1 < tc0.size() && tc0[k + 1].first <= t) ++k;
+      const double T = std::stod(rows[i][col("T_meas")]), C = std::stod(rows[i][col("C_meas")]);
+      const double u1 = std::stod(rows[i][col("u1")]);
+      const std::string& w = rows[i][col("u1_winner")];
+      // Structure, whatever the answers: never below the sick-cow request,
+      // never above the freeze request unless the sick-cow one lifts it.
+      CHECK(u1 >= std::min(100.0, cc3000[k].second) - 1e-9);
+      if (w != "cc_3000") CHECK(u1 <= std::max(0.0, tc0[k].second) + 1e-9);
+      if (C > 3150 || T < -0.5) {
+        ++binding;
+        // Held: the sick-cow request is met; the freeze request is met unless
+        // the sick-cow override outranks it.
+        const bool ok = C > 3150 ? u1 >= cc3000[k].second - 1e-9
+                                 : (u1 <= tc0[k].second + 1e-9 || w == "cc_3000");
+        kept += ok;
+        won += w == "cc_3000" || w == "tc_0";
+      }
+    }
+    INFO(binding << " binding samples, " << won << " won by an override");
+    CHECK(binding > 100);
+    CHECK(kept == binding);
+    CHECK(won > binding / 2);
+    if (faults == "fault_wrong_mode: 1.0") CHECK(read_metrics(dir).at("guard_overrides") > 0);
+    else CHECK(read_metrics(dir).at("fallthroughs") == 6 * 1234);
+  }
+  // Without the guard, wrong answers from the overrides cost freeze or
+  // sick-cow hours.
+  const auto on = read_metrics(tmp.path() / "wrong");
+  const auto off = read_metrics(run("wrong-unguarded", "fault_wrong_mode: 1.0", "false"));
+  WARN("wrong-mode backend: guard on: T<0 " << on.at("hours_T_below_0") << " h, C>3000 "
+                                           << on.at("hours_C_above_3000") << " h; guard off: "
+                                           << off.at("hours_T_below_0") << " h, " << off.at("hours_C_above_3000")
+                                           << " h");
+  CHECK(off.at("hours_T_below_0") + off.at("hours_C_above_3000") >
+        on.at("hours_T_below_0") + on.at("hours_C_above_3000"));
+}
+
+TEST_CASE("LLM configuration problems are caught at start-up; run-time ones fall through") {
+  TempDir tmp("e2e-llm-bad");
+  SECTION("a missing API key variable") {
+    ::unsetenv("ARCMAS_TEST_MISSING_KEY");
+    auto r = run_cli(fmt::format("run {} {} --out {} -q {}", scenario("case_iib").string(),
+                                 scenario("llm_mas_b").string(), (tmp.path() / "run").string(),
+                                 backend("{plugin: openai_compat, model: m, api_key_env: ARCMAS_TEST_MISSING_KEY}")));
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains("ARCMAS_TEST_MISSING_KEY"));
+    CHECK_THAT(r.output, Catch::Contains("llm_backends.operator"));
+    CHECK_FALSE(std::filesystem::exists(tmp.path() / "run"));
+  }
+  SECTION("an unknown key for the named backend plugin") {
+    auto r = run_cli(fmt::format("run {} {} --out {} -q {}", scenario("case_iib").string(),
+                                 scenario("llm_mas_b").string(), (tmp.path() / "run").string(),
+                                 backend("{plugin: openai_compat, model: m, fault_malformed: 0.1}")));
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains("unknown key 'fault_malformed'"));
+  }
+  SECTION("an output schema file that does not parse") {
+    write_file(tmp.path() / "broken.schema.json", "{\"type\": \"object\", ");
+    auto r = run_cli(fmt::format("run {} {} --out {} -q --set agents.0.params.output_schema={}",
+                                 scenario("case_iib").string(), scenario("llm_mas_b").string(),
+                                 (tmp.path() / "run").string(), (tmp.path() / "broken.schema.json").string()));
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains("agents[0].params.output_schema"));
+    CHECK_THAT(r.output, Catch::Contains("does not parse"));
+  }
+  SECTION("an unreachable server: every poll falls through, the run completes") {
+    RefusedPort closed;
+    const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
+                            "--set duration=10min " +
+                                backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: m, retries: 1, "
+                                                    "backoff_s: 0.01}}",
+                                                    closed.base_url())));
+    auto m = read_metrics(out);
+    CHECK(m.at("fallthroughs") == 6 * 10);
+    CHECK(m.at("llm_calls") == 2 * 6 * 10);  // one retry each
+    const auto recs = jsonl(out / "agents" / "tc_5.jsonl");
+    REQUIRE(recs.size() == 10);
+    CHECK(recs[0].at("detail").at("fallback") == true);
+    CHECK_THAT(recs[0].at("detail").dump(), Catch::Contains("fallback_reason"));
+  }
+  SECTION("a wrong model name: the server's refusal is the logged reason") {
+    LlmTestServer server;
+    server.set_default(LlmBehaviour::not_found("model 'qwen-typo' not found (test stand-in)"));
+    const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
+                            "--set duration=5min " +
+                                backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: qwen-typo}}",
+                                                    server.base_url())));
+    CHECK(read_metrics(out).at("fallthroughs") == 6 * 5);
+    CHECK_THAT(read_file(out / "agents" / "cc_1000.jsonl"), Catch::Contains("qwen-typo"));
+  }
+}
