@@ -4,17 +4,21 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/fixtures/CMakeLists.txt")
   add_subdirectory(fixtures)
 endif()
 
+# Helpers shared by every test, compiled once.
+add_library(arcmas_test_support STATIC support/test_support.cpp)
+target_include_directories(arcmas_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/support")
+target_link_libraries(arcmas_test_support PUBLIC arcmas_engine arcmas_catch_main fmt::fmt)
+target_compile_definitions(arcmas_test_support PUBLIC
+  ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ARCMAS_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  ARCMAS_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures"
+  ARCMAS_CLI="$<TARGET_FILE:arcmas>")
+
 file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
 foreach(_src ${_tests})
   get_filename_component(_name "${_src}" NAME_WE)
-  add_executable(${_name} "${_src}" support/test_support.cpp)
-  target_link_libraries(${_name} PRIVATE arcmas_engine arcmas_catch_main fmt::fmt)
-  target_include_directories(${_name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
-  target_compile_definitions(${_name} PRIVATE
-    ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    ARCMAS_BINARY_DIR="${PROJECT_BINARY_DIR}"
-    ARCMAS_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures"
-    ARCMAS_CLI="$<TARGET_FILE:arcmas>")
+  add_executable(${_name} "${_src}")
+  target_link_libraries(${_name} PRIVATE arcmas_test_support)
   add_dependencies(${_name} arcmas)
   # Tests of LLM architectures against the loopback test server (a stand-in).
   if(_name MATCHES "_llm")

@@ -141,6 +141,9 @@ RunOutcome run_experiment(const RunRequest& req) {
   } catch (const std::exception& e) {
     outcome.exit_code = 1;
     outcome.error = e.what();
+  } catch (...) {
+    outcome.exit_code = 1;
+    outcome.error = "unknown failure";
   }
   if (outcome.exit_code != 0 && dir) {
     try {

@@ -76,9 +76,30 @@ class JsonLine {
     auto r = std::to_chars(buf, buf + sizeof buf, v);
     text_.append(buf, static_cast<std::size_t>(r.ptr - buf));
   }
+  // Invalid UTF-8 (a backend may answer anything) becomes U+FFFD, so every
+  // line stays valid JSON.
+  static std::size_t utf8_length(std::string_view s, std::size_t i) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    std::size_t n = b < 0x80 ? 1 : (b >> 5) == 0x6 ? 2 : (b >> 4) == 0xE ? 3 : (b >> 3) == 0x1E ? 4 : 0;
+    if (n == 0 || i + n > s.size()) return 0;
+    for (std::size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) >> 6) != 0x2) return 0;
+    return n;
+  }
   void append_string(std::string_view s) {
     text_ += '"';
-    for (char c : s) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const char c = s[i];
+      if (static_cast<unsigned char>(c) >= 0x80) {
+        const std::size_t n = utf8_length(s, i);
+        if (n == 0) {
+          text_ += "\xEF\xBF\xBD";
+        } else {
+          text_.append(s.substr(i, n));
+          i += n - 1;
+        }
+        continue;
+      }
       switch (c) {
         case '"': text_ += "\\\""; break;
         case '\\': text_ += "\\\\"; break;

@@ -19,7 +19,13 @@ LineWriter::LineWriter(const std::filesystem::path& path) : path_(path) {
   last_flush_ = std::chrono::steady_clock::now();
 }
 
-LineWriter::~LineWriter() { close(); }
+LineWriter::~LineWriter() {
+  try {
+    close();
+  } catch (...) {
+    // A destructor cannot report; whoever wanted to know called close().
+  }
+}
 
 void LineWriter::line(std::string_view text) {
   buffer_.append(text);
@@ -29,6 +35,11 @@ void LineWriter::line(std::string_view text) {
     return;
   }
   flush_if_due();
+}
+
+void LineWriter::lines(std::string_view text) {
+  buffer_.append(text);
+  if (buffer_.size() >= kFlushBytes) flush();
 }
 
 void LineWriter::flush_if_due() {
@@ -48,8 +59,15 @@ void LineWriter::flush() {
 
 void LineWriter::close() {
   if (!file_) return;
-  flush();
-  std::fclose(file_);
+  std::FILE* f = file_;
+  try {
+    flush();
+  } catch (...) {
+    std::fclose(f);
+    file_ = nullptr;
+    throw;
+  }
+  std::fclose(f);
   file_ = nullptr;
 }
 

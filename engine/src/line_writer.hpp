@@ -20,6 +20,8 @@ class LineWriter {
 
   /** Append @p line and a newline. */
   void line(std::string_view line);
+  /** Append text that is already whole lines, each ending in a newline. */
+  void lines(std::string_view text);
   /** Flush if 100 ms of wall time have passed since the last flush. */
   void flush_if_due();
   /** Write out everything buffered. */

@@ -120,7 +120,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, cons
   {
     std::lock_guard<std::mutex> lock(mutex_);
     calls_sent_ += attempts;
-    slot.cassette_line = line.str();
+    slot.cassette_lines.push_back(line.str());
   }
   return finish(status);
 }
@@ -128,9 +128,9 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, cons
 void LlmRouter::end_poll() {
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& s : slots_) {
-    if (s.cassette_line.empty()) continue;
-    if (cassette_) cassette_->line(s.cassette_line);
-    s.cassette_line.clear();
+    if (cassette_)
+      for (const auto& l : s.cassette_lines) cassette_->line(l);
+    s.cassette_lines.clear();
   }
 }
 

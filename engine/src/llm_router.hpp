@@ -56,14 +56,14 @@ class LlmRouter {
   };
   struct Slot {
     std::string text, error, hash;
-    std::string cassette_line;  // pending until end_poll
+    std::vector<std::string> cassette_lines;  // this poll's calls, pending until end_poll
   };
 
   std::map<std::string, Backend> backends_;
   std::vector<Slot> slots_;
   double deadline_s_{30.0};
   SimTime poll_t_{0};
-  std::chrono::steady_clock::time_point poll_start_;
+  std::chrono::steady_clock::time_point poll_start_{std::chrono::steady_clock::now()};
   mutable std::mutex mutex_;
   long calls_sent_{0};
   std::unique_ptr<LineWriter> cassette_;

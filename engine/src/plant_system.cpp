@@ -29,6 +29,7 @@ PlantSystem::PlantSystem(const PlantInstance& plant, std::size_t n_states, std::
 
 void PlantSystem::refresh_disturbances(SimTime t_us) {
   for (std::size_t j = 0; j < profiles_.size(); ++j) d_[j] = profiles_[j]->value(t_us);
+  d_scratch_ = d_;
 }
 
 void PlantSystem::disturbances_at(double t_s, std::vector<double>& out) const {
@@ -43,11 +44,13 @@ void PlantSystem::plant_inputs(const double* x, double* u) const {
 
 void PlantSystem::rhs(double t, const double* x, double* dxdt) {
   plant_inputs(x, u_scratch_.data());
-  const double* d = d_.data();
+  // d_scratch_ holds the step values since the last refresh; only the
+  // continuous disturbances change inside a segment.
   if (!continuous_.empty()) {
-    disturbances_at(t, d_scratch_);
-    d = d_scratch_.data();
+    const SimTime t_us = seconds_to_simtime(t);
+    for (std::size_t j : continuous_) d_scratch_[j] = profiles_[j]->value(t_us);
   }
+  const double* d = d_scratch_.data();
   plant_.derivatives(t, x, u_scratch_.data(), d, dxdt);
   for (std::size_t k = 0; k < lagged_.size(); ++k) {
     const std::size_t i = lagged_[k];
@@ -61,11 +64,11 @@ void PlantSystem::jacobian(double t, const double* x, double* jac) {
   // and the chain rule through u = lag state are ours.
   const std::size_t n = n_states_, m = commands_.size(), N = size();
   plant_inputs(x, u_scratch_.data());
-  const double* d = d_.data();
   if (!continuous_.empty()) {
-    disturbances_at(t, d_scratch_);
-    d = d_scratch_.data();
+    const SimTime t_us = seconds_to_simtime(t);
+    for (std::size_t j : continuous_) d_scratch_[j] = profiles_[j]->value(t_us);
   }
+  const double* d = d_scratch_.data();
   jac_scratch_.assign(n * (n + m), 0.0);
   plant_.jacobian(t, x, u_scratch_.data(), d, jac_scratch_.data());
   for (std::size_t i = 0; i < N * N; ++i) jac[i] = 0.0;

@@ -103,21 +103,31 @@ void PluginInstance::check(int32_t status, const char* call) const {
   throw RunError(fmt::format("plugin '{}' {}() failed: {}", name_, call, why ? why : "no reason given"));
 }
 
-void PluginInstance::host_log(void* ctx, int32_t level, const char* message) {
-  auto* self = static_cast<PluginInstance*>(ctx);
-  const std::string text = message ? message : "";
-  if (level >= ARCMAS_LOG_ERROR) self->create_log_.push_back(text);
-  if (level >= ARCMAS_LOG_WARN)
-    fmt::print(stderr, "[{}] {}: {}\n", level >= ARCMAS_LOG_ERROR ? "error" : "warning", self->name_, text);
+// The host callbacks run inside plugin (C) frames: nothing may escape them.
+void PluginInstance::host_log(void* ctx, int32_t level, const char* message) noexcept {
+  try {
+    auto* self = static_cast<PluginInstance*>(ctx);
+    const std::string text = message ? message : "";
+    if (level >= ARCMAS_LOG_ERROR) {
+      std::lock_guard<std::mutex> lock(self->log_mutex_);
+      self->create_log_.push_back(text);
+    }
+    if (level >= ARCMAS_LOG_WARN)
+      fmt::print(stderr, "[{}] {}: {}\n", level >= ARCMAS_LOG_ERROR ? "error" : "warning", self->name_, text);
+  } catch (...) {
+  }
 }
 
-void PluginInstance::host_param_error(void* ctx, const char* key, const char* message) {
-  auto* self = static_cast<PluginInstance*>(ctx);
-  self->param_errors_.emplace_back(key ? key : "", message ? message : "bad parameter");
+void PluginInstance::host_param_error(void* ctx, const char* key, const char* message) noexcept {
+  try {
+    auto* self = static_cast<PluginInstance*>(ctx);
+    self->param_errors_.emplace_back(key ? key : "", message ? message : "bad parameter");
+  } catch (...) {
+  }
 }
 
 int32_t PluginInstance::host_call_llm(void* ctx, const char* backend, const char* request,
-                                      arcmas_llm_reply* reply) {
+                                      arcmas_llm_reply* reply) noexcept {
   auto* self = static_cast<PluginInstance*>(ctx);
   try {
     if (!self->llm_) {

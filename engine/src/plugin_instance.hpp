@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,10 +48,10 @@ class PluginInstance {
   arcmas_instance handle_{nullptr};
 
  private:
-  static void host_log(void* ctx, int32_t level, const char* message);
-  static void host_param_error(void* ctx, const char* key, const char* message);
+  static void host_log(void* ctx, int32_t level, const char* message) noexcept;
+  static void host_param_error(void* ctx, const char* key, const char* message) noexcept;
   static int32_t host_call_llm(void* ctx, const char* backend, const char* request,
-                               arcmas_llm_reply* reply);
+                               arcmas_llm_reply* reply) noexcept;
 
   const arcmas_plugin_descriptor* descriptor_;
   std::string name_, version_;
@@ -59,6 +60,7 @@ class PluginInstance {
   LlmCallFn llm_;
   std::vector<std::pair<std::string, std::string>> param_errors_;
   std::vector<std::string> create_log_;
+  std::mutex log_mutex_;  // agents polled in parallel may log at once
 };
 
 class PlantInstance final : public PluginInstance {

@@ -59,14 +59,22 @@ class StepsProfile final : public Profile {
 class KnotsProfile final : public Profile {
  public:
   KnotsProfile(std::vector<SimTime> t, std::vector<double> v) : t_(std::move(t)), v_(std::move(v)) {}
+  mutable std::size_t hint_{0};
   bool piecewise_constant() const override { return t_.size() == 1; }
+  // Evaluated from the simulation thread only.
 
  protected:
   double do_value(SimTime t) const override {
     if (t <= t_.front()) return v_.front();
     if (t >= t_.back()) return v_.back();
-    auto it = std::upper_bound(t_.begin(), t_.end(), t);
-    std::size_t i = static_cast<std::size_t>(it - t_.begin());
+    // The integrator asks for nearby times again and again: try the last
+    // interval before searching.
+    std::size_t i = hint_;
+    if (!(i > 0 && i < t_.size() && t_[i - 1] <= t && t < t_[i])) {
+      auto it = std::upper_bound(t_.begin(), t_.end(), t);
+      i = static_cast<std::size_t>(it - t_.begin());
+      hint_ = i;
+    }
     const double t0 = static_cast<double>(t_[i - 1]), t1 = static_cast<double>(t_[i]);
     const double w = (static_cast<double>(t) - t0) / (t1 - t0);
     return v_[i - 1] + w * (v_[i] - v_[i - 1]);

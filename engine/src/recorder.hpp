@@ -3,6 +3,7 @@
 // orchestrator.jsonl. A run without outputs (benchmarks) passes none.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,10 +13,12 @@ namespace arcmas {
 class Recorder {
  public:
   virtual ~Recorder() = default;
-  /** Called once: the CSV header columns. */
-  virtual void begin_trajectory(const std::vector<std::string>& columns) = 0;
-  /** One complete CSV row (without the newline). */
-  virtual void trajectory_row(std::string_view row) = 0;
+  /** Called once: the CSV columns (numbers, then one winner column per MV)
+   *  and the names the winner indices refer to. */
+  virtual void begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
+                                const std::vector<std::string>& elements) = 0;
+  /** One row: the numeric columns and the winner indices (-1: none). */
+  virtual void trajectory_row(const double* values, const int32_t* winners) = 0;
   /** One JSON line for agent @p index (declared before the run with begin_agents). */
   virtual void agent_record(std::size_t index, std::string_view json_line) = 0;
   virtual void begin_agents(const std::vector<std::string>& names) = 0;

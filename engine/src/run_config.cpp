@@ -181,6 +181,16 @@ RunConfig read_run_config(Document& doc) {
   c.arbiter = read_element(r, has_ctrl ? "/controller" : "/orchestrator", c, false);
   if (has_ctrl && !c.agents.empty())
     r.fail("/agents", "a controller sets the MVs itself; it takes no agents");
+  if (r.find("/supervisor"))
+    r.fail("/supervisor", "supervisors are not supported by this version of arcmas yet");
+  c.llm_deadline_s = to_seconds(r.duration("/llm_deadline", 30 * kMicrosPerSecond));
+  // Every periodic element starts at -warmup and must land on t = 0.
+  for (const auto& e : c.agents)
+    if (c.warmup % e.period != 0)
+      r.fail("/warmup", fmt::format("must be a multiple of agent {}'s period ({} s)", e.name, to_seconds(e.period)));
+  if (c.warmup % c.arbiter.period != 0)
+    r.fail("/warmup", fmt::format("must be a multiple of the {}'s period ({} s)", c.arbiter.plugin,
+                                  to_seconds(c.arbiter.period)));
 
   if (const auto* metrics = r.find("/metrics")) {
     for (const auto& [name, spec] : metrics->items()) {

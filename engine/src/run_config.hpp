@@ -68,6 +68,7 @@ struct RunConfig {
   ElementConfig arbiter;
   bool arbiter_is_controller{false};
   std::vector<MetricConfig> metrics;
+  double llm_deadline_s{30.0};  // wall-clock budget of one poll's LLM calls
 };
 
 /** Read @p doc (already validated against schemas/run.schema.json). Throws

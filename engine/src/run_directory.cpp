@@ -42,14 +42,14 @@ void RunDirectory::write_metrics(const nlohmann::json& metrics) const {
   write_atomically("metrics.json", metrics.dump(2) + "\n");
 }
 
-void RunDirectory::begin_trajectory(const std::vector<std::string>& columns) {
-  trajectory_ = std::make_unique<LineWriter>(dir_ / "trajectory.csv");
-  std::string header;
-  for (const auto& c : columns) header += (header.empty() ? "" : ",") + c;
-  trajectory_->line(header);
+void RunDirectory::begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
+                                    const std::vector<std::string>& elements) {
+  trajectory_ = std::make_unique<TrajectoryWriter>(dir_ / "trajectory.csv", columns, n_winners, elements);
 }
 
-void RunDirectory::trajectory_row(std::string_view row) { trajectory_->line(row); }
+void RunDirectory::trajectory_row(const double* values, const int32_t* winners) {
+  trajectory_->row(values, winners);
+}
 
 void RunDirectory::begin_agents(const std::vector<std::string>& names) {
   for (const auto& n : names) agents_.push_back(std::make_unique<LineWriter>(dir_ / "agents" / (n + ".jsonl")));
@@ -63,7 +63,10 @@ void RunDirectory::agent_record(std::size_t index, std::string_view json_line) {
 void RunDirectory::orchestrator_record(std::string_view json_line) { orchestrator_->line(json_line); }
 
 void RunDirectory::tick() {
-  if (trajectory_) trajectory_->flush_if_due();
+  if (trajectory_) {
+    trajectory_->tick();
+    trajectory_->check();
+  }
   if (orchestrator_) orchestrator_->flush_if_due();
   for (auto& a : agents_) a->flush_if_due();
 }

@@ -13,6 +13,7 @@
 
 #include "line_writer.hpp"
 #include "recorder.hpp"
+#include "trajectory_writer.hpp"
 
 namespace arcmas {
 
@@ -28,8 +29,9 @@ class RunDirectory final : public Recorder {
   void write_manifest(const nlohmann::json& manifest) const;
   void write_metrics(const nlohmann::json& metrics) const;
 
-  void begin_trajectory(const std::vector<std::string>& columns) override;
-  void trajectory_row(std::string_view row) override;
+  void begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
+                        const std::vector<std::string>& elements) override;
+  void trajectory_row(const double* values, const int32_t* winners) override;
   void begin_agents(const std::vector<std::string>& names) override;
   void agent_record(std::size_t index, std::string_view json_line) override;
   void orchestrator_record(std::string_view json_line) override;
@@ -39,7 +41,7 @@ class RunDirectory final : public Recorder {
  private:
   void write_atomically(const std::string& name, const std::string& text) const;
   std::filesystem::path dir_;
-  std::unique_ptr<LineWriter> trajectory_;
+  std::unique_ptr<TrajectoryWriter> trajectory_;
   std::unique_ptr<LineWriter> orchestrator_;
   std::vector<std::unique_ptr<LineWriter>> agents_;
 };

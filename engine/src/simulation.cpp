@@ -1,10 +1,8 @@
 #include "simulation.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
@@ -67,9 +65,7 @@ Simulation::Simulation(Document& doc, const RunConfig& config, PluginLoader& loa
 
   build_signals(doc);
   router_ = std::make_unique<LlmRouter>(doc, loader, config.seed, config.agents.size());
-  if (const auto* d = doc.json.contains("llm_deadline") ? &doc.json.at("llm_deadline") : nullptr)
-    router_->set_deadline_s(d->is_number() ? d->get<double>()
-                                           : to_seconds(parse_duration(d->get<std::string>()).value_or(0)));
+  router_->set_deadline_s(config.llm_deadline_s);
   build_agents(doc, loader);
   build_arbiter(doc, loader);
   build_metrics(doc);
@@ -175,7 +171,6 @@ void Simulation::build_signals(Document& doc) {
   col_sched_ = columns_.size();
   columns_.insert(columns_.end(), schedule_names_.begin(), schedule_names_.end());
   column_values_.assign(columns_.size(), 0.0);
-  cells_.assign(columns_.size(), CachedCell{});
 
   // Initial state: given, or the steady state under the t = 0 inputs.
   x_ = steady_state();
@@ -198,11 +193,16 @@ std::vector<double> Simulation::steady_state() const {
   const auto& states = plant_description_.value("states", nlohmann::json::array());
   for (std::size_t i = 0; i < n; ++i) x[i] = states[i].value("guess", 0.0);
   std::vector<double> f(N), fp(N), fm(N);
-  for (int iter = 0; iter < 50; ++iter) {
+  bool converged = false;
+  for (int iter = 0; iter < 50 && !converged; ++iter) {
     system_->rhs(0.0, x.data(), f.data());
     double norm = 0;
     for (std::size_t i = 0; i < n; ++i) norm = std::max(norm, std::fabs(f[i]));
-    if (norm < 1e-13) break;
+    if (norm < 1e-13 * std::max(1.0, *std::max_element(x.begin(), x.begin() + static_cast<long>(n),
+                                                        [](double a, double b) { return std::fabs(a) < std::fabs(b); }))) {
+      converged = true;
+      break;
+    }
     Eigen::MatrixXd J(n, n);
     for (std::size_t j = 0; j < n; ++j) {
       const double h = 1e-6 * std::max(1.0, std::fabs(x[j]));
@@ -218,6 +218,12 @@ std::vector<double> Simulation::steady_state() const {
     Eigen::VectorXd dx = J.fullPivLu().solve(rhs);
     for (std::size_t i = 0; i < n; ++i) x[i] += dx(static_cast<Eigen::Index>(i));
   }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) converged = false;
+  if (!converged)
+    throw RunError(fmt::format("no steady state found for plant '{}' under the t = 0 inputs; give one under "
+                               "plant.initial",
+                               config_.plant_plugin));
   return x;
 }
 
@@ -352,26 +358,27 @@ void Simulation::on_poll(SimTime t, std::size_t i) {
                                to_seconds(t)));
   proposals_[i] = p.u;
   a.mode = p.mode;
-  a.mode_name = p.mode_name;
+  a.mode_name = p.mode_name ? p.mode_name : "";  // copied: valid only until the next call
   modes_[i] = p.mode;
   a.polled = true;
 }
 
 void Simulation::on_polls(SimTime t, const std::vector<std::size_t>& agents) {
-  router_->begin_poll(t);
+  // The cassette gets this poll's calls even if an agent throws.
+  struct PollScope {
+    LlmRouter& router;
+    PollScope(LlmRouter& r, SimTime t) : router(r) { router.begin_poll(t); }
+    ~PollScope() { router.end_poll(); }
+  } scope(*router_, t);
   if (agents.size() == 1 || !pool_) {
     for (std::size_t i : agents) on_poll(t, i);
-  } else {
-    std::vector<std::function<void()>> jobs;
-    for (std::size_t i : agents) jobs.emplace_back([this, t, i] { on_poll(t, i); });
-    auto errors = pool_->run(jobs);
-    for (auto& e : errors)
-      if (e) {
-        router_->end_poll();
-        std::rethrow_exception(e);
-      }
+    return;
   }
-  router_->end_poll();
+  std::vector<std::function<void()>> jobs;
+  for (std::size_t i : agents) jobs.emplace_back([this, t, i] { on_poll(t, i); });
+  auto errors = pool_->run(jobs);
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
 }
 
 void Simulation::record_llm_calls(const std::filesystem::path& path) {
@@ -381,10 +388,15 @@ void Simulation::record_llm_calls(const std::filesystem::path& path) {
 nlohmann::json Simulation::metrics() const {
   nlohmann::json out = metrics_->values();
   // Counters the agents keep (fall-throughs, ...), summed by name.
+  // A counter never replaces a metric the scenario declared.
+  const nlohmann::json declared = out;
   for (const auto& a : agents_) {
     auto vt = a.instance->counters();
-    for (const auto& [k, v] : vt.items())
-      if (v.is_number()) out[k] = out.value(k, 0.0) + v.get<double>();
+    for (const auto& [k, v] : vt.items()) {
+      if (!v.is_number()) continue;
+      const std::string name = declared.contains(k) ? "agents_" + k : k;
+      out[name] = out.value(name, 0.0) + v.get<double>();
+    }
   }
   if (!router_->empty()) out["llm_calls"] = static_cast<double>(router_->calls_sent());
   return out;
@@ -397,7 +409,7 @@ void Simulation::log_agent(SimTime t, std::size_t i, bool won, Recorder* rec) {
   if (!due || t < 0) return;
   JsonLine line;
   line.number("t", to_seconds(t)).number("u", proposals_[i]).boolean("won", won);
-  if (a.mode_name) line.string("mode", a.mode_name);
+  if (!a.mode_name.empty()) line.string("mode", a.mode_name);
   else if (a.mode >= 0) line.number("mode", a.mode);
   line.raw("detail", a.instance->record());
   rec->agent_record(i, line.str());
@@ -485,44 +497,15 @@ void Simulation::on_metrics(SimTime t) {
   metrics_->sample(s);
 }
 
-void Simulation::on_record(SimTime t, Recorder* rec) {
-  // on_metrics ran at this instant already (same grid, earlier order). Many
-  // columns (schedules, step disturbances, held MVs) repeat from row to
-  // row, so each keeps the text of its last value.
-  (void)t;
-  row_buffer_.clear();
-  for (std::size_t c = 0; c < column_values_.size(); ++c) {
-    if (c) row_buffer_.push_back(',');
-    CachedCell& cell = cells_[c];
-    const double v = column_values_[c];
-    if (!cell.valid || std::memcmp(&cell.value, &v, sizeof v) != 0) {
-      // Shortest text that reads back to the same double.
-      auto r = std::to_chars(cell.text, cell.text + sizeof cell.text, v);
-      cell.length = static_cast<std::size_t>(r.ptr - cell.text);
-      cell.value = v;
-      cell.valid = true;
-    }
-    row_buffer_.append(cell.text, cell.length);
-  }
-  for (std::size_t i = 0; i < winners_.size(); ++i) {
-    row_buffer_.push_back(',');
-    const int32_t w = winners_[i];
-    if (w >= 0 && static_cast<std::size_t>(w) < elements_.size())
-      row_buffer_.append(elements_[static_cast<std::size_t>(w)]);
-  }
-  rec->trajectory_row(row_buffer_);
+void Simulation::on_record(SimTime, Recorder* rec) {
+  // on_metrics ran at this instant already (same grid, earlier order).
+  rec->trajectory_row(column_values_.data(), winners_.data());
 }
 
 RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const ProgressFn& progress) {
   const auto wall_start = std::chrono::steady_clock::now();
   const SimTime start = -config_.warmup;
   const SimTime end = config_.duration;
-  auto check_origin = [&](SimTime period, const std::string& what) {
-    if (config_.warmup % period != 0)
-      throw ConfigError(fmt::format("warmup ({} s) must be a multiple of the {} period ({} s)",
-                                    to_seconds(config_.warmup), what, to_seconds(period)));
-  };
-
   EventQueue q;
   std::vector<SimTime> breaks;
   for (const auto& p : disturbance_profiles_)
@@ -534,11 +517,9 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   for (SimTime b : breaks) q.push(b, Phase::kDisturbance, 0, kBreakpoint, 0);
   q.push_periodic(start, config_.sample_period, Phase::kMeasurement, 0, kSample, 0);
   for (std::size_t i = 0; i < agents_.size(); ++i) {
-    check_origin(agents_[i].config.period, "agent " + agents_[i].config.name);
     q.push_periodic(start, agents_[i].config.period, Phase::kOperator, static_cast<int>(i), kPoll,
                     static_cast<int>(i));
   }
-  check_origin(config_.arbiter.period, config_.arbiter.plugin);
   q.push_periodic(start, config_.arbiter.period, Phase::kOrchestrator, 0, kArbitrate, 0);
   q.push_periodic(0, config_.sample_period, Phase::kRecord, 0, kMetrics, 0);
   if (rec) q.push_periodic(0, config_.record_period, Phase::kRecord, 1, kRecord, 0);
@@ -546,7 +527,7 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   if (rec) {
     std::vector<std::string> header = columns_;
     for (const auto& mv : input_names_) header.push_back(mv + "_winner");
-    rec->begin_trajectory(header);
+    rec->begin_trajectory(header, input_names_.size(), elements_);
     std::vector<std::string> names;
     for (const auto& a : agents_) names.push_back(a.config.name);
     rec->begin_agents(names);
@@ -561,6 +542,7 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   RunStats stats;
   SimTime t = start;
   long since_check = 0;
+  bool polled_now = false;
   auto last_progress = wall_start;
   while (!q.empty() && q.next_time() < end) {
     t = q.next_time();
@@ -570,6 +552,7 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
         case kBreakpoint: on_breakpoint(t); break;
         case kSample: on_sample(t); ++stats.samples; break;
         case kPoll: {
+          polled_now = true;
           // Concurrent agents due now are polled together; they come out of
           // the queue one after another (same time and phase).
           std::vector<std::size_t> batch{static_cast<std::size_t>(e.target)};
@@ -591,8 +574,11 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
       reinit_ = false;
     }
     integrator_->advance(to_seconds(next), x_.data());
-    if (++since_check >= 512) {
+    // Look at the stop flag and the writers' clocks every few hundred steps,
+    // and after every poll (an LLM poll can take seconds of wall time).
+    if (++since_check >= 256 || polled_now) {
       since_check = 0;
+      polled_now = false;
       if (stop && stop->load()) throw RunError(fmt::format("interrupted at t = {} s", to_seconds(next)));
       if (rec) rec->tick();
       const auto now = std::chrono::steady_clock::now();

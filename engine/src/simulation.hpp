@@ -113,7 +113,7 @@ class Simulation {
     int32_t logged_mode{-2};
     bool logged_won{false};
     SimTime last_log{-1};
-    const char* mode_name{nullptr};
+    std::string mode_name;
   };
   std::vector<Agent> agents_;
   std::vector<double> proposals_;
@@ -129,13 +129,6 @@ class Simulation {
 
   std::vector<std::string> columns_;
   std::vector<double> column_values_;
-  struct CachedCell {
-    double value{0};
-    bool valid{false};
-    std::size_t length{0};
-    char text[32];  // fmt's shortest round-trip form of a double fits in 24
-  };
-  std::vector<CachedCell> cells_;
   std::size_t col_states_{0}, col_meas_{0}, col_cmd_{0}, col_act_{0}, col_dist_{0}, col_sched_{0};
   std::vector<std::size_t> act_inputs_;  // inputs that have a lag column
   std::unique_ptr<MetricSet> metrics_;
@@ -143,7 +136,6 @@ class Simulation {
   bool reinit_{true};
   bool keep_history_{false};
   std::vector<std::pair<SimTime, std::vector<double>>> history_;
-  std::string row_buffer_;
   std::vector<double> d_scratch_;
 };
 

@@ -104,6 +104,17 @@ class CvodeIntegrator final : public SundialsBase {
  public:
   CvodeIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0)
       : SundialsBase(system, x0) {
+    try {
+      setup(c, system, t0);
+    } catch (...) {
+      release();  // the destructor does not run for a half-built object
+      throw;
+    }
+  }
+  ~CvodeIntegrator() override { release(); }
+
+ private:
+  void setup(const SolverConfig& c, OdeSystem& system, double t0) {
     mem_ = check_ptr(CVodeCreate(CV_BDF, ctx_), "CVodeCreate");
     check(CVodeInit(mem_, rhs_cb, t0, y_), "CVodeInit", t0);
     check(CVodeSetUserData(mem_, &cb_), "CVodeSetUserData", t0);
@@ -118,11 +129,16 @@ class CvodeIntegrator final : public SundialsBase {
     if (fixed_initial_step_) check(CVodeSetInitStep(mem_, c.initial_step_s), "CVodeSetInitStep", t0);
     check(CVodeSetMaxNumSteps(mem_, 100000), "CVodeSetMaxNumSteps", t0);
   }
-  ~CvodeIntegrator() override {
+  void release() noexcept {
     if (mem_) CVodeFree(&mem_);
     if (ls_) SUNLinSolFree(ls_);
     if (A_) SUNMatDestroy(A_);
+    mem_ = nullptr;
+    ls_ = nullptr;
+    A_ = nullptr;
   }
+
+ public:
   void reinit(double t, const double* x) override {
     // CVodeReInit resets the counters; keep the run totals. Restart with the
     // last step size unless the user fixed an initial step: the solution is
@@ -159,6 +175,19 @@ class ArkodeErkIntegrator final : public SundialsBase {
  public:
   ArkodeErkIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0)
       : SundialsBase(system, x0) {
+    try {
+      setup(c, t0);
+    } catch (...) {
+      if (mem_) ERKStepFree(&mem_);
+      throw;
+    }
+  }
+  ~ArkodeErkIntegrator() override {
+    if (mem_) ERKStepFree(&mem_);
+  }
+
+ private:
+  void setup(const SolverConfig& c, double t0) {
     mem_ = check_ptr(ERKStepCreate(rhs_cb, t0, y_, ctx_), "ERKStepCreate");
     check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
     check(ERKStepSStolerances(mem_, c.rtol, c.atol), "ERKStepSStolerances", t0);
@@ -167,9 +196,8 @@ class ArkodeErkIntegrator final : public SundialsBase {
     if (fixed_initial_step_) check(ERKStepSetInitStep(mem_, c.initial_step_s), "ERKStepSetInitStep", t0);
     check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
   }
-  ~ArkodeErkIntegrator() override {
-    if (mem_) ERKStepFree(&mem_);
-  }
+
+ public:
   void reinit(double t, const double* x) override {
     // ERKStepReInit resets the counters; keep the run totals. Warm-start
     // with the last step size, as for CVODE.

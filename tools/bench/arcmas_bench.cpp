@@ -1,6 +1,6 @@
 // arcmas_bench: speed of a whole run against its integrator alone.
 //
-//   arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N]
+//   arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver NAME]
 //
 // For each solver, runs the scenario N times (default 5) with every output
 // on (trajectory, agent and orchestrator logs, written to a temporary run
@@ -80,17 +80,22 @@ int main(int argc, char** argv) {
   std::string scenario = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/mixed_4day.yaml";
   std::string architecture = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/arc.yaml";
   int repeats = 5;
+  std::vector<std::string> solvers = {"arkode_erk", "cvode_bdf"};
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N]\n"
+      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver arkode_erk|cvode_bdf]\n"
                  "Times a whole run (outputs on) against an integrator-only loop over the same\n"
                  "inputs, for each solver, and prints medians of N repeats (default 5).\n");
       return 0;
     }
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::stoi(argv[++i]));
+      continue;
+    }
+    if (a == "--solver" && i + 1 < argc) {
+      solvers = {argv[++i]};
       continue;
     }
     positional.push_back(a);
@@ -107,7 +112,7 @@ int main(int argc, char** argv) {
     fmt::print("{:<11} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}\n", "solver", "samples",
                "run [s]", "us/sample", "no-out [s]", "integ [s]", "RHS/smp", "Jac/smp", "run/int",
                "noout/int");
-    for (const std::string solver : {"arkode_erk", "cvode_bdf"}) {
+    for (const std::string& solver : solvers) {
       Figures f = measure(scenario, architecture, solver, repeats);
       const double n = static_cast<double>(f.samples);
       fmt::print("{:<11} {:>8} {:>8.4f} {:>9.3f} {:>9.4f} {:>9.4f} {:>8.2f} {:>8.3f} {:>8.2f} {:>8.2f}\n", solver,

@@ -1,5 +1,7 @@
 #include "arc_pi_chain.hpp"
 
+#include "arcmas/sdk/json_text.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 #include <vector>
@@ -120,11 +122,16 @@ void ArcPiChain::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& o
   for (int k = 0; k < kLoops; ++k) pi_[k].applied(k == kTcHeater ? u2 : u1);
 }
 
-nlohmann::json ArcPiChain::record() const {
-  nlohmann::json u_raw = nlohmann::json::object();
-  for (int k = 0; k < kLoops; ++k) u_raw[kLoopNames[k]] = pi_[k].u_raw();
-  return {{"u_raw", u_raw},
-          {"winner", {{"u1", kElements[winner_fan_]}, {"u2", kElements[winner_heater_]}}}};
+nlohmann::json ArcPiChain::record() const { return nlohmann::json::parse(record_text()); }
+
+// Written directly: the host asks for it at every change of a winner.
+std::string ArcPiChain::record_text() const {
+  std::string out = "{\"u_raw\":{";
+  for (int k = 0; k < kLoops; ++k)
+    out += (k ? ",\"" : "\"") + std::string(kLoopNames[k]) + "\":" + sdk::json_number(pi_[k].u_raw());
+  out += std::string("},\"winner\":{\"u1\":\"") + kElements[winner_fan_] + "\",\"u2\":\"" +
+         kElements[winner_heater_] + "\"}}";
+  return out;
 }
 
 }  // namespace arcmas::plugins

@@ -41,6 +41,7 @@ class ArcPiChain : public sdk::Controller {
   nlohmann::json describe() const override;
   void step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) override;
   nlohmann::json record() const override;
+  std::string record_text() const override;
 
   const PiBlock& loop(Loop k) const { return pi_[k]; }
 

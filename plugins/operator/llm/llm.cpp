@@ -298,10 +298,21 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
     }
     return std::nullopt;
   }
+  // What the agent needs of an answer, whatever schema it was validated
+  // against: a known mode, an intensity in [0, 1] (only ACTIVE uses it), an
+  // optional rationale.
   Answer a;
-  a.mode = rule::mode_code(doc.at("mode").get<std::string>());
-  a.intensity = doc.at("intensity").get<double>();
-  a.rationale = doc.at("rationale").get<std::string>();
+  a.mode = doc.is_object() && doc.contains("mode") && doc.at("mode").is_string()
+               ? rule::mode_code(doc.at("mode").get<std::string>())
+               : -1;
+  const bool has_intensity = doc.is_object() && doc.contains("intensity") && doc.at("intensity").is_number();
+  a.intensity = has_intensity ? doc.at("intensity").get<double>() : 0.0;
+  if (a.mode < 0 || !(a.intensity >= 0.0 && a.intensity <= 1.0) || (a.mode == rule::kActive && !has_intensity)) {
+    reason = "schema";
+    detail = "the answer needs mode IDLE, ACTIVE or SATURATED and an intensity in [0, 1]";
+    return std::nullopt;
+  }
+  if (doc.contains("rationale") && doc.at("rationale").is_string()) a.rationale = doc.at("rationale").get<std::string>();
   return a;
 }
 
@@ -394,6 +405,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   int mode = s.mode;
   if (L.answer) {
     u = law_.finish(lever_a(*L.answer));
+    law_.note_request(lever_a(*L.answer));
     mode = L.answer->mode;
     history_.back().answered = L.answer->mode;
   } else {
@@ -425,6 +437,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     }
     u = u_rule;
     mode = s.mode;
+    law_.note_request(s.u_A);  // the guarded request is the rule's own
   }
 
   L.u_request = u;

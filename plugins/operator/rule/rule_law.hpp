@@ -145,7 +145,10 @@ class Law {
     r.alpha = alpha_of(r.v, s_.pb);
     r.u_A = s_.u_idle + r.alpha * (s_.u_saturate - s_.u_idle);
     if (s_.lever_b) {
-      const bool at_saturation = std::abs(request_prev_ - s_.u_saturate) < 1e-9;
+      // One-sided: "at u_saturate" means at it or beyond, in the binding direction.
+      const bool at_saturation =
+          has_request_ && (s_.u_saturate > s_.u_idle ? request_prev_ >= s_.u_saturate - 1e-9
+                                                     : request_prev_ <= s_.u_saturate + 1e-9);
       // Anti-windup: while unsafe and already pushing as hard as allowed,
       // more integral cannot help. Otherwise integrate, but never below
       // zero, so the memory only ever adds effort in the binding direction
@@ -154,6 +157,7 @@ class Law {
       const double Ki = (s_.u_saturate - s_.u_idle) / (s_.pb * s_.Ti);
       u_extra_ = clip(Ki * e_int_, -100.0, 100.0);
       request_prev_ = clip(r.u_A + u_extra_, 0.0, 100.0);
+      has_request_ = true;
     }
     r.e_int = e_int_;
     r.u_extra = u_extra_;
@@ -168,6 +172,14 @@ class Law {
     const double step = s_.rate_max * s_.dt / 60.0;
     u = clip(u, u_prev_ - step, u_prev_ + step);
     return clip(u, 0.0, 100.0);
+  }
+
+  /** Tell the law which target the agent finally asked for this poll (an
+   *  LLM agent's Lever-A value instead of the rule's band value), so the
+   *  next poll's anti-windup looks at the agent's own request. */
+  void note_request(double u_target) {
+    request_prev_ = clip(u_target + u_extra_, 0.0, 100.0);
+    has_request_ = true;
   }
 
   /** The rule proposal of the last poll. */
@@ -187,7 +199,8 @@ class Law {
  private:
   Settings s_;
   double u_prev_{0.0};
-  double request_prev_{-1.0};  // the last poll's request before the slew; none yet
+  double request_prev_{0.0};  // the last poll's request before the slew
+  bool has_request_{false};
   double e_int_{0.0};
   double u_extra_{0.0};
   Step last_;

@@ -84,7 +84,7 @@ struct Observation {
 struct Proposal {
   double u{0.0};
   int mode{-1};
-  const char* mode_name{nullptr};  ///< must point at static storage
+  const char* mode_name{nullptr};  ///< static storage, or valid until the next call
 };
 
 class Operator {
@@ -97,6 +97,9 @@ class Operator {
   virtual void applied(SimTime /*t_us*/, double /*u_applied*/) {}
   /** Extra fields for the agent's log line. */
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
+  /** record() as one line of JSON text. Override to write it directly when
+   *  records are frequent: building a JSON document costs microseconds. */
+  virtual std::string record_text() const { return record().dump(); }
   /** Run totals {name: number}; the host sums them over agents into the metrics. */
   virtual nlohmann::json counters() const { return nlohmann::json::object(); }
 };
@@ -123,6 +126,8 @@ class Orchestrator {
   virtual nlohmann::json describe() const = 0;
   virtual void arbitrate(const ArbitrationInput& in, ArbitrationOutput& out) = 0;
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
+  /** As Operator::record_text(). */
+  virtual std::string record_text() const { return record().dump(); }
 };
 
 class Controller {
@@ -132,6 +137,8 @@ class Controller {
   virtual nlohmann::json describe() const = 0;
   virtual void step(const ArbitrationInput& in, ArbitrationOutput& out) = 0;
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
+  /** As Operator::record_text(). */
+  virtual std::string record_text() const { return record().dump(); }
 };
 
 class LlmBackend {
@@ -156,6 +163,8 @@ namespace detail {
 
 template <class T>
 struct Instance {
+  explicit Instance(const arcmas_host* h) : host(h) {}
+  Host host;  // outlives the object, so a plugin may keep a reference to it
   std::unique_ptr<T> object;
   std::string last_error;
   std::string describe_buf;
@@ -181,37 +190,42 @@ int32_t guarded(arcmas_instance h, F&& f) noexcept {
   return ARCMAS_ERROR;
 }
 
-template <class T>
-const char* describe_into(arcmas_instance h) noexcept {
+// The text of a JSON-producing member, "{}" (and last_error set) if it throws.
+template <class T, class F>
+const char* json_into(arcmas_instance h, std::string& buffer, F&& f) noexcept {
   auto* inst = as<T>(h);
   try {
-    inst->describe_buf = inst->object->describe().dump();
+    buffer = f(*inst->object).dump();
   } catch (const std::exception& e) {
     inst->last_error = e.what();
-    inst->describe_buf = "{}";
+    buffer = "{}";
+  } catch (...) {
+    inst->last_error = "unknown exception";
+    buffer = "{}";
   }
-  return inst->describe_buf.c_str();
+  return buffer.c_str();
+}
+
+template <class T>
+const char* describe_into(arcmas_instance h) noexcept {
+  return json_into<T>(h, as<T>(h)->describe_buf, [](T& o) { return o.describe(); });
 }
 
 template <class T>
 const char* counters_into(arcmas_instance h) noexcept {
-  auto* inst = as<T>(h);
-  try {
-    inst->record_buf = inst->object->counters().dump();
-  } catch (const std::exception& e) {
-    inst->last_error = e.what();
-    inst->record_buf = "{}";
-  }
-  return inst->record_buf.c_str();
+  return json_into<T>(h, as<T>(h)->record_buf, [](T& o) { return o.counters(); });
 }
 
 template <class T>
 const char* record_into(arcmas_instance h) noexcept {
   auto* inst = as<T>(h);
   try {
-    inst->record_buf = inst->object->record().dump();
+    inst->record_buf = inst->object->record_text();
   } catch (const std::exception& e) {
     inst->last_error = e.what();
+    inst->record_buf = "{}";
+  } catch (...) {
+    inst->last_error = "unknown exception";
     inst->record_buf = "{}";
   }
   return inst->record_buf.c_str();
@@ -224,8 +238,8 @@ arcmas_instance create(const arcmas_host* host, const char* params_json,
   try {
     auto params = nlohmann::json::parse(params_json ? params_json : "{}");
     auto context = nlohmann::json::parse(context_json ? context_json : "{}");
-    auto inst = std::make_unique<Instance<T>>();
-    inst->object = std::make_unique<T>(Params(std::move(params)), Context(std::move(context)), h);
+    auto inst = std::make_unique<Instance<T>>(host);
+    inst->object = std::make_unique<T>(Params(std::move(params)), Context(std::move(context)), inst->host);
     return inst.release();
   } catch (const ParamError& e) {
     if (host && host->param_error) host->param_error(host->ctx, e.key().c_str(), e.what());
@@ -266,16 +280,11 @@ struct VTable<T> {
   // describe() gains a "jacobian" flag; the Jacobian pointer is NULL unless
   // the class says it has one.
   static const char* describe(arcmas_instance h) noexcept {
-    auto* inst = as<T>(h);
-    try {
-      auto d = inst->object->describe();
-      d["jacobian"] = inst->object->has_jacobian();
-      inst->describe_buf = d.dump();
-    } catch (const std::exception& e) {
-      inst->last_error = e.what();
-      inst->describe_buf = "{}";
-    }
-    return inst->describe_buf.c_str();
+    return json_into<T>(h, as<T>(h)->describe_buf, [](T& o) {
+      auto d = o.describe();
+      d["jacobian"] = o.has_jacobian();
+      return d;
+    });
   }
   static inline const arcmas_plant_vtable table{&describe, &derivatives, &jacobian};
 };

@@ -479,8 +479,12 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
       const double r = unit(rng);
       const char* modes[] = {"IDLE", "ACTIVE", "SATURATED"};
       bool valid = false;
+      int mode = 0;
+      double intensity = 0.0;
       if (r < 0.6) {
-        fake.script.push_back(answer(modes[static_cast<int>(unit(rng) * 3) % 3], unit(rng)));
+        mode = static_cast<int>(unit(rng) * 3) % 3;
+        intensity = unit(rng);
+        fake.script.push_back(answer(modes[mode], intensity));
         valid = true;
       } else if (r < 0.7) {
         fake.script.push_back(ok("{\"mode\": \"ACT"));
@@ -503,6 +507,14 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
       REQUIRE(p.rec["u_extra"] == ref.last().u_extra);
       REQUIRE(p.rec["e_int"] == ref.last().e_int);
       if (!valid) REQUIRE(p.u == ref.rule_proposal());
+      // The agent's own request (Lever A) is what the next anti-windup looks at.
+      if (valid) {
+        const auto& law = op.identity().law;
+        const double target = mode == 0   ? law.u_idle
+                              : mode == 2 ? law.u_saturate
+                                          : law.u_idle + intensity * (law.u_saturate - law.u_idle);
+        ref.note_request(target);
+      }
       // Mostly this agent wins; sometimes another one sets the MV.
       applied = unit(rng) < 0.7 ? p.u : 100.0 * unit(rng);
       op.applied(0, applied);
