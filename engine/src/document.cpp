@@ -18,6 +18,17 @@
 
 namespace arcmas {
 
+std::string escape_pointer_segment(const std::string& segment) {
+  std::string out;
+  out.reserve(segment.size());
+  for (char c : segment) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
 using nlohmann::json;
 
 // ---------------------------------------------------------------------------
@@ -59,21 +70,6 @@ void SourceMap::erase_below(const std::string& pointer) {
 // Helpers
 
 namespace {
-
-std::string escape_segment(const std::string& segment) {
-  std::string out;
-  out.reserve(segment.size());
-  for (char c : segment) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
 
 std::string unescape_segment(const std::string& segment) {
   std::string out;
@@ -235,7 +231,7 @@ class YamlConverter {
             fail(key.Mark(), pointer, "mapping keys must be plain scalars, not a sequence, map or null");
           }
           const std::string name = key.Scalar();
-          const std::string child = pointer + "/" + escape_segment(name);
+          const std::string child = pointer + "/" + escape_pointer_segment(name);
           if (auto [it, inserted] = seen.emplace(name, key.Mark()); !inserted) {
             std::string message = "duplicate key '" + name + "'";
             const auto first = location_of(file_, it->second, positions_known_);
@@ -289,6 +285,7 @@ YAML::Node parse_single_document(const std::string& text, const std::string& nam
 
 }  // namespace
 
+
 // ---------------------------------------------------------------------------
 // Loading
 
@@ -325,7 +322,7 @@ namespace {
 void merge_value(json& base, SourceMap& base_map, const json& overlay, const std::string& pointer) {
   if (base.is_object() && overlay.is_object()) {
     for (const auto& [key, value] : overlay.items()) {
-      const std::string child = pointer + "/" + escape_segment(key);
+      const std::string child = pointer + "/" + escape_pointer_segment(key);
       if (auto it = base.find(key); it != base.end()) {
         merge_value(*it, base_map, value, child);
       } else {
@@ -410,7 +407,7 @@ void apply_override(Document& doc, const std::string& assignment) {
       current = &(*current)[index];
     } else if (current->is_object()) {
       pointer += '/';
-      pointer += escape_segment(segment);
+      pointer += escape_pointer_segment(segment);
       if (!current->contains(segment)) {
         (*current)[segment] = last ? json(nullptr) : json::object();
         work.map.set(pointer, here);

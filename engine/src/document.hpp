@@ -66,6 +66,9 @@ void merge_into(Document& base, const Document& overlay);
  *  parse; the document is then left unchanged. */
 void apply_override(Document& doc, const std::string& assignment);
 
+/** One JSON pointer segment, escaped (RFC 6901: "~" -> "~0", "/" -> "~1"). */
+std::string escape_pointer_segment(const std::string& segment);
+
 /** "/agents/3/plugin" -> "agents[3].plugin"; "" -> "(document)". */
 std::string pointer_to_key(const std::string& pointer);
 

@@ -13,12 +13,7 @@ std::string dotted_to_pointer(const std::string& key) {
   std::string out;
   std::string part;
   auto flush = [&] {
-    out += '/';
-    for (char c : part) {
-      if (c == '~') out += "~0";
-      else if (c == '/') out += "~1";
-      else out += c;
-    }
+    out += '/' + escape_pointer_segment(part);
     part.clear();
   };
   for (char c : key) {

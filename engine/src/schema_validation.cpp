@@ -39,20 +39,6 @@ namespace {
 // ---------------------------------------------------------------------------
 // Small helpers
 
-std::string escape_segment(const std::string& segment) {
-  std::string out;
-  for (char c : segment) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 bool all_digits(const std::string& s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
@@ -340,7 +326,7 @@ std::string context_to_pointer(const json& target, const std::vector<std::string
       segment = segment.substr(1, segment.size() - 2);
     }
     pointer += '/';
-    pointer += escape_segment(segment);
+    pointer += escape_pointer_segment(segment);
     if (value->is_array() && all_digits(segment) && std::stoul(segment) < value->size()) {
       value = &(*value)[std::stoul(segment)];
     } else if (value->is_object() && value->contains(segment)) {
@@ -702,7 +688,7 @@ void validate_against(const Document& doc, const json& schema, const std::string
       const std::string parent = f.pointer;
       for (const auto& key : keys) {
         f.key = key;
-        f.pointer = parent + "/" + escape_segment(key);
+        f.pointer = parent + "/" + escape_pointer_segment(key);
         f.order = order++;
         failures.push_back(f);
       }

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arcmas/sdk/params.hpp"
+#include "arcmas/sdk/signal_value.hpp"
 #include "arcmas/units.hpp"
 
 namespace arcmas::plugins {
@@ -76,33 +77,7 @@ inline double pi_time_constant_s(const sdk::Params& p, const std::string& key,
   return p.has(key) ? pi_time_constant_s(p, key) : fallback_s;
 }
 
-/** A setpoint given as a constant or as the name of an observation signal. */
-class PiSetpoint {
- public:
-  PiSetpoint() = default;
-  /** Read @p key of @p p (number or signal name), or @p fallback_signal if absent. */
-  PiSetpoint(const sdk::Params& p, const std::string& key, const std::string& fallback_signal,
-             const sdk::Context& ctx) {
-    nlohmann::json v = p.has(key) ? p.raw().at(key) : nlohmann::json(fallback_signal);
-    if (v.is_number()) {
-      value_ = v.get<double>();
-    } else if (v.is_string()) {
-      signal_ = v.get<std::string>();
-      index_ = ctx.signal_index(signal_, p.path(key));
-      from_signal_ = true;
-    } else {
-      throw sdk::ParamError(p.path(key), "expected a number or a signal name, got " + v.dump());
-    }
-  }
-  double value(const double* signals) const { return from_signal_ ? signals[index_] : value_; }
-  bool from_signal() const { return from_signal_; }
-  const std::string& signal() const { return signal_; }
-
- private:
-  bool from_signal_{false};
-  double value_{0.0};
-  std::string signal_;
-  std::size_t index_{0};
-};
+/** A PI setpoint: a constant or a scheduled signal. */
+using PiSetpoint = sdk::SignalValue;
 
 }  // namespace arcmas::plugins

@@ -35,6 +35,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arcmas/sdk/params.hpp"
+#include "arcmas/sdk/signal_value.hpp"
 #include "arcmas/time.hpp"
 
 namespace arcmas::plugins::rule {
@@ -209,32 +210,7 @@ class Law {
 /* ---- parameters shared by the rule and llm operators ------------------- */
 
 /** A setpoint: a constant, or the name of an observation signal. */
-class Setpoint {
- public:
-  Setpoint() = default;
-  Setpoint(const sdk::Params& p, const std::string& key, const std::string& fallback_signal,
-           const sdk::Context& ctx) {
-    const nlohmann::json v = p.has(key) ? p.raw().at(key) : nlohmann::json(fallback_signal);
-    if (v.is_number()) {
-      value_ = v.get<double>();
-    } else if (v.is_string()) {
-      signal_ = v.get<std::string>();
-      index_ = ctx.signal_index(signal_, p.path(key));
-      from_signal_ = true;
-    } else {
-      throw sdk::ParamError(p.path(key), "expected a number or a signal name, got " + v.dump());
-    }
-  }
-  double value(const double* signals) const { return from_signal_ ? signals[index_] : value_; }
-  bool from_signal() const { return from_signal_; }
-  const std::string& signal() const { return signal_; }
-
- private:
-  bool from_signal_{false};
-  double value_{0.0};
-  std::string signal_;
-  std::size_t index_{0};
-};
+using Setpoint = sdk::SignalValue;
 
 /** The identity parameters both operators read. */
 struct Identity {
