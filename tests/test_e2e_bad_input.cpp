@@ -180,4 +180,12 @@ TEST_CASE("validate checks files without running") {
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.output, Catch::Contains("bad.yaml:8:116: agents[1].params.Kd"));
   CHECK_THAT(bad.output, Catch::Contains("unknown key 'Kd'"));
+  // An LLM backend's keys are checked against the backend plugin's schema.
+  const std::string llm = read_file(scenario("llm_mas_b"));
+  CHECK(run_cli("validate " + scenario("llm_mas_b").string()).exit_code == 0);
+  write_file(tmp.path() / "llm.yaml", replace(llm, "operator: {plugin: emulated}",
+                                                   "operator: {plugin: emulated, fault_malformd: 0.1}"));
+  auto llm_bad = run_cli("validate " + (tmp.path() / "llm.yaml").string());
+  CHECK(llm_bad.exit_code == 2);
+  CHECK_THAT(llm_bad.output, Catch::Contains("llm_backends.operator.fault_malformd: unknown key 'fault_malformd'"));
 }

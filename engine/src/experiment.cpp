@@ -195,6 +195,24 @@ void validate_file(const std::filesystem::path& file) {
       check("/agents/" + std::to_string(i), ARCMAS_KIND_OPERATOR);
   check("/orchestrator", ARCMAS_KIND_ORCHESTRATOR);
   check("/controller", ARCMAS_KIND_CONTROLLER);
+  // LLM backends: the entry without its `plugin` key is the plugin's params.
+  if (doc.json.contains("llm_backends"))
+    for (const auto& [name, spec] : doc.json.at("llm_backends").items()) {
+      const std::string at = "/llm_backends/" + name;
+      if (!spec.is_object() || !spec.contains("plugin")) continue;  // the schema reported it
+      const LoadedPlugin* plugin = nullptr;
+      try {
+        plugin = &loader.load(spec.at("plugin").get<std::string>(), ARCMAS_KIND_LLM);
+      } catch (const std::exception& e) {
+        throw ConfigError(locate(doc.map, at + "/plugin", e.what()));
+      }
+      if (!plugin->descriptor->param_schema) continue;
+      Document view;
+      view.map = doc.map;
+      view.json["llm_backends"][name] = spec;
+      view.json["llm_backends"][name].erase("plugin");
+      validate_against(view, nlohmann::json::parse(plugin->descriptor->param_schema), at);
+    }
 }
 
 }  // namespace arcmas
