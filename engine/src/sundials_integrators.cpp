@@ -36,6 +36,16 @@ struct Callbacks {
   std::string error;  // the message of an exception caught in a callback
 };
 
+// SUNDIALS' own messages go into our error instead of to stderr.
+void error_cb(int, const char* module, const char* function, char* message, void* user) noexcept {
+  auto* cb = static_cast<Callbacks*>(user);
+  try {
+    if (cb->error.empty())
+      cb->error = fmt::format("{} {}: {}", module ? module : "", function ? function : "", message ? message : "");
+  } catch (...) {
+  }
+}
+
 int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void* user) noexcept {
   auto* cb = static_cast<Callbacks*>(user);
   try {
@@ -118,6 +128,7 @@ class CvodeIntegrator final : public SundialsBase {
     mem_ = check_ptr(CVodeCreate(CV_BDF, ctx_), "CVodeCreate");
     check(CVodeInit(mem_, rhs_cb, t0, y_), "CVodeInit", t0);
     check(CVodeSetUserData(mem_, &cb_), "CVodeSetUserData", t0);
+    check(CVodeSetErrHandlerFn(mem_, error_cb, &cb_), "CVodeSetErrHandlerFn", t0);
     check(CVodeSStolerances(mem_, c.rtol, c.atol), "CVodeSStolerances", t0);
     const auto n = static_cast<sunindextype>(system.size());
     A_ = check_ptr(SUNDenseMatrix(n, n, ctx_), "SUNDenseMatrix");
@@ -151,6 +162,7 @@ class CvodeIntegrator final : public SundialsBase {
     check(CVodeReInit(mem_, t, y_), "CVodeReInit", t);
   }
   void advance(double t_out, double* x) override {
+    cb_.error.clear();  // a warning of an earlier call is not this call's reason
     check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", t_out);
     sunrealtype t_ret = 0;
     check(CVode(mem_, t_out, y_, &t_ret, CV_NORMAL), "CVode", t_out);
@@ -158,9 +170,9 @@ class CvodeIntegrator final : public SundialsBase {
   }
   SolverStats stats() const override {
     long nf = 0, nj = 0, ns = 0;
-    CVodeGetNumRhsEvals(mem_, &nf);
-    CVodeGetNumJacEvals(mem_, &nj);
-    CVodeGetNumSteps(mem_, &ns);
+    check_flag(CVodeGetNumRhsEvals(mem_, &nf), "CVodeGetNumRhsEvals", 0.0);
+    check_flag(CVodeGetNumJacEvals(mem_, &nj), "CVodeGetNumJacEvals", 0.0);
+    check_flag(CVodeGetNumSteps(mem_, &ns), "CVodeGetNumSteps", 0.0);
     return {base_.rhs_evals + nf, base_.jac_evals + nj, base_.steps + ns};
   }
 
@@ -190,6 +202,7 @@ class ArkodeErkIntegrator final : public SundialsBase {
   void setup(const SolverConfig& c, double t0) {
     mem_ = check_ptr(ERKStepCreate(rhs_cb, t0, y_, ctx_), "ERKStepCreate");
     check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
+    check(ERKStepSetErrHandlerFn(mem_, error_cb, &cb_), "ERKStepSetErrHandlerFn", t0);
     check(ERKStepSStolerances(mem_, c.rtol, c.atol), "ERKStepSStolerances", t0);
     if (c.max_step_s > 0) check(ERKStepSetMaxStep(mem_, c.max_step_s), "ERKStepSetMaxStep", t0);
     fixed_initial_step_ = c.initial_step_s > 0;
@@ -209,6 +222,7 @@ class ArkodeErkIntegrator final : public SundialsBase {
     check(ERKStepReInit(mem_, rhs_cb, t, y_), "ERKStepReInit", t);
   }
   void advance(double t_out, double* x) override {
+    cb_.error.clear();  // a warning of an earlier call is not this call's reason
     check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
     sunrealtype t_ret = 0;
     check(ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL), "ERKStepEvolve", t_out);
@@ -216,8 +230,8 @@ class ArkodeErkIntegrator final : public SundialsBase {
   }
   SolverStats stats() const override {
     long nf = 0, ns = 0;
-    ERKStepGetNumRhsEvals(mem_, &nf);
-    ERKStepGetNumSteps(mem_, &ns);
+    check_flag(ERKStepGetNumRhsEvals(mem_, &nf), "ERKStepGetNumRhsEvals", 0.0);
+    check_flag(ERKStepGetNumSteps(mem_, &ns), "ERKStepGetNumSteps", 0.0);
     return {base_.rhs_evals + nf, 0, base_.steps + ns};
   }
 

@@ -1,0 +1,74 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "config_error.hpp"
+#include "integrator.hpp"
+
+using namespace arcmas;
+
+namespace {
+
+// dx/dt = -x / tau, exact solution x0 * exp(-t / tau); the Jacobian -1/tau.
+class Decay final : public OdeSystem {
+ public:
+  explicit Decay(double tau) : tau_(tau) {}
+  std::size_t size() const override { return 1; }
+  void rhs(double, const double* x, double* dx) override { dx[0] = -x[0] / tau_; }
+  bool has_jacobian() const override { return true; }
+  void jacobian(double, const double*, double* j) override { j[0] = -1.0 / tau_; }
+
+ private:
+  double tau_;
+};
+
+class Throws final : public OdeSystem {
+ public:
+  std::size_t size() const override { return 1; }
+  void rhs(double t, const double*, double* dx) override {
+    if (t > 1.0) throw std::runtime_error("the plant broke");
+    dx[0] = 1.0;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("both solvers integrate to the stop time with the asked accuracy") {
+  for (const char* method : {"arkode_erk", "cvode_bdf"}) {
+    INFO(method);
+    Decay sys(300.0);
+    SolverConfig c;
+    c.method = method;
+    c.max_step_s = 2.0;
+    double x[1] = {1000.0};
+    auto integ = Integrator::create(c, sys, 0.0, x);
+    for (int k = 1; k <= 500; ++k) {
+      integ->advance(2.0 * k, x);
+      if (k % 50 == 0) integ->reinit(2.0 * k, x);  // a discontinuity that changes nothing
+    }
+    CHECK(x[0] == Approx(1000.0 * std::exp(-1000.0 / 300.0)).epsilon(1e-5));
+    const auto s = integ->stats();
+    CHECK(s.rhs_evals > 0);
+    CHECK(s.steps >= 500);  // at most 2 s per step, counted across re-inits
+    if (std::string(method) == "cvode_bdf") CHECK(s.jac_evals > 0);
+  }
+}
+
+TEST_CASE("a failure names the SUNDIALS call, the time and the cause") {
+  Throws sys;
+  SolverConfig c;
+  c.max_step_s = 0.5;
+  double x[1] = {0.0};
+  auto integ = Integrator::create(c, sys, 0.0, x);
+  integ->advance(1.0, x);
+  REQUIRE_THROWS_WITH(integ->advance(3.0, x), Catch::Contains("ERKStepEvolve") && Catch::Contains("t = 3") &&
+                                                  Catch::Contains("the plant broke"));
+}
+
+TEST_CASE("an unknown method is refused") {
+  Decay sys(1.0);
+  SolverConfig c;
+  c.method = "euler";
+  double x[1] = {1.0};
+  REQUIRE_THROWS_AS(Integrator::create(c, sys, 0.0, x), ConfigError);
+}
