@@ -81,7 +81,10 @@ nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
 }  // namespace
 
 EmulatedBackend::EmulatedBackend(const sdk::Params& params, const sdk::Context& context,
-                                 sdk::Host&) {
+                                 sdk::Host& host) {
+  // Said once per run, where the user sees it: these are not a model's answers.
+  host.warn("backend '" + context.name() +
+            "' is the emulated stand-in: answers come from an offline rule-follower, not from a language model");
   seed_ = context.seed();
   timeout_ = rate(params, "fault_timeout");
   malformed_ = rate(params, "fault_malformed");
