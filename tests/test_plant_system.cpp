@@ -1,0 +1,54 @@
+// The augmented system the integrator sees: plant states plus actuator lags,
+// with the analytic Jacobian extended through the lags by the chain rule.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "document.hpp"
+#include "plant_system.hpp"
+#include "plugin_loader.hpp"
+
+using namespace arcmas;
+
+TEST_CASE("the augmented Jacobian matches central differences of the right-hand side") {
+  PluginLoader loader;
+  const auto& plugin = loader.load("cowbarn", ARCMAS_KIND_PLANT);
+  Document doc = load_yaml_text("plant:\n  params: {P_h: 50000, UA: 2000, Q_min: 0.1}\n", "test.yaml");
+  PlantInstance plant(plugin, doc, "/plant/params", nlohmann::json::object());
+  auto t_out = Profile::parse(nlohmann::json::parse(R"({"knots": [[0, 0], [1000, -10]]})"), "/T_out");
+  auto cows = Profile::parse(80, "/n_cows");
+  auto q = Profile::parse(0.001, "/q");
+  auto ua = Profile::parse(300, "/ua");
+  // u1 lagged (20 s), u2 without a lag.
+  PlantSystem sys(plant, 2, {20.0, 0.0}, {t_out.get(), cows.get(), q.get(), ua.get()}, true);
+  sys.set_commands({70.0, 35.0});
+  REQUIRE(sys.size() == 3);
+  REQUIRE(sys.lag_index(0) == 2);
+  REQUIRE(sys.lag_index(1) == -1);
+
+  const double t = 400.0;
+  std::vector<double> x = {1500.0, 3.0, 40.0};
+  std::vector<double> jac(9);
+  sys.jacobian(t, x.data(), jac.data());
+  for (std::size_t j = 0; j < 3; ++j) {
+    const double h = 1e-5 * std::max(1.0, std::fabs(x[j]));
+    auto xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    std::vector<double> fp(3), fm(3);
+    sys.rhs(t, xp.data(), fp.data());
+    sys.rhs(t, xm.data(), fm.data());
+    for (std::size_t i = 0; i < 3; ++i) {
+      INFO("d f" << i << " / d x" << j);
+      CHECK(jac[i * 3 + j] == Approx((fp[i] - fm[i]) / (2 * h)).margin(1e-10));
+    }
+  }
+  // The lag row: d(u1_act)/dt = (u1 - u1_act) / 20.
+  std::vector<double> f(3);
+  sys.rhs(t, x.data(), f.data());
+  CHECK(f[2] == Approx((70.0 - 40.0) / 20.0));
+  // The continuous disturbance is evaluated at t (T_out = -4 at 400 s).
+  std::vector<double> d;
+  sys.disturbances_at(t, d);
+  CHECK(d[0] == Approx(-4.0));
+}
