@@ -74,31 +74,20 @@ nlohmann::json AnthropicBackend::build_body(const nlohmann::json& request) const
 
 sdk::LlmBackend::Reply AnthropicBackend::complete(const std::string& request_json) {
   const auto request = llm::parse_request(request_json);
-  const auto outcome = llm::post_json(url_, headers_, build_body(request).dump(), policy_,
-                                      llm::request_deadline(request));
-  Reply r;
-  r.attempts = outcome.attempts;
-  r.latency_s = 0.0;  // the host measures the wall time itself
-  if (!outcome.ok) {
-    r.error = outcome.error;
-    return r;
-  }
-  const auto j = nlohmann::json::parse(outcome.body, nullptr, false);
-  if (j.is_object() && j.contains("content") && j["content"].is_array()) {
+  // The answer is the input of the first tool_use block: a string (sent by
+  // some gateways) verbatim, anything else as compact JSON.
+  auto read = [](const nlohmann::json& j) -> std::optional<std::string> {
+    if (!j.is_object() || !j.contains("content") || !j["content"].is_array()) return std::nullopt;
     for (const auto& block : j["content"]) {
       if (!block.is_object() || block.value("type", std::string{}) != "tool_use") continue;
-      if (!block.contains("input")) break;
+      if (!block.contains("input")) return std::nullopt;
       const auto& input = block["input"];
-      r.ok = true;
-      // The tool input is the model's answer. A string (sent by some
-      // gateways) is passed on verbatim; anything else as compact JSON.
-      r.text = input.is_string() ? input.get<std::string>() : input.dump();
-      return r;
+      return input.is_string() ? input.get<std::string>() : input.dump();
     }
-  }
-  r.error = "unexpected response (no tool_use block with an input): " +
-            llm::shorten(outcome.body, 300);
-  return r;
+    return std::nullopt;
+  };
+  return llm::exchange(url_, headers_, build_body(request), policy_, request, read,
+                       "no tool_use block with an input");
 }
 
 }  // namespace arcmas::plugins

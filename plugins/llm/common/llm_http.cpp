@@ -254,4 +254,27 @@ nlohmann::json parse_request(const std::string& request_json) {
   return j;
 }
 
+sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::string>& headers,
+                                const nlohmann::json& body, const HttpPolicy& policy,
+                                const nlohmann::json& request, const AnswerReader& read,
+                                const std::string& expected) {
+  const auto outcome = post_json(url, headers, body.dump(), policy, request_deadline(request));
+  sdk::LlmBackend::Reply r;
+  r.attempts = outcome.attempts;
+  r.latency_s = 0.0;
+  if (!outcome.ok) {
+    r.error = outcome.error;
+    return r;
+  }
+  // The answer arrived: whatever the model wrote is passed on untouched.
+  const auto j = nlohmann::json::parse(outcome.body, nullptr, false);
+  if (auto text = read(j)) {
+    r.ok = true;
+    r.text = std::move(*text);
+    return r;
+  }
+  r.error = "unexpected response (" + expected + "): " + shorten(outcome.body, 300);
+  return r;
+}
+
 }  // namespace arcmas::plugins::llm

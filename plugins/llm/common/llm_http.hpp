@@ -10,6 +10,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arcmas/sdk/params.hpp"
+#include "arcmas/sdk/plugin.hpp"
 
 namespace arcmas::plugins::llm {
 
@@ -74,5 +76,20 @@ std::string api_key_from_env(const sdk::Params& params, const std::string& key,
 /** Parse the request document the host passes; throws on malformed JSON
  *  or when "messages" is missing. */
 nlohmann::json parse_request(const std::string& request_json);
+
+/** What a wire format reads from a 2xx answer: the model's raw text, or
+ *  nullopt when the answer is not shaped as that format promises. */
+using AnswerReader = std::function<std::optional<std::string>(const nlohmann::json& response)>;
+
+/** One exchange of an HTTP backend: post @p body (built from the host's
+ *  @p request, whose timeout_s bounds everything) and read the answer.
+ *  Transport failures (after the policy's retries) and answers @p read
+ *  cannot use become errors; an answer that arrived is never retried. The
+ *  reply's latency is 0: the host measures wall time itself.
+ *  @p expected says, in an error, what the answer lacked. */
+sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::string>& headers,
+                                const nlohmann::json& body, const HttpPolicy& policy,
+                                const nlohmann::json& request, const AnswerReader& read,
+                                const std::string& expected);
 
 }  // namespace arcmas::plugins::llm

@@ -59,31 +59,18 @@ nlohmann::json OpenAiCompatBackend::build_body(const nlohmann::json& request) co
 
 sdk::LlmBackend::Reply OpenAiCompatBackend::complete(const std::string& request_json) {
   const auto request = llm::parse_request(request_json);
-  const auto outcome = llm::post_json(url_, headers_, build_body(request).dump(), policy_,
-                                      llm::request_deadline(request));
-  Reply r;
-  r.attempts = outcome.attempts;
-  r.latency_s = 0.0;  // the host measures the wall time itself
-  if (!outcome.ok) {
-    r.error = outcome.error;
-    return r;
-  }
-  // The answer arrived: whatever the model wrote is passed on untouched.
-  const auto j = nlohmann::json::parse(outcome.body, nullptr, false);
-  const nlohmann::json* content = nullptr;
-  if (j.is_object() && j.contains("choices") && j["choices"].is_array() && !j["choices"].empty()) {
+  // The answer is choices[0].message.content.
+  auto read = [](const nlohmann::json& j) -> std::optional<std::string> {
+    if (!j.is_object() || !j.contains("choices") || !j["choices"].is_array() || j["choices"].empty())
+      return std::nullopt;
     const auto& c0 = j["choices"][0];
     if (c0.is_object() && c0.contains("message") && c0["message"].is_object() &&
         c0["message"].contains("content") && c0["message"]["content"].is_string())
-      content = &c0["message"]["content"];
-  }
-  if (!content) {
-    r.error = "unexpected response: " + llm::shorten(outcome.body, 300);
-    return r;
-  }
-  r.ok = true;
-  r.text = content->get<std::string>();
-  return r;
+      return c0["message"]["content"].get<std::string>();
+    return std::nullopt;
+  };
+  return llm::exchange(url_, headers_, build_body(request), policy_, request, read,
+                       "no choices[0].message.content");
 }
 
 }  // namespace arcmas::plugins

@@ -193,7 +193,7 @@ TEST_CASE("a 200 answer without choices[0].message.content is an unexpected resp
   auto r = make(params_for(server)).complete(operator_request().dump());
   CHECK_FALSE(r.ok);
   CHECK(r.attempts == 1);
-  CHECK_THAT(r.error, Catch::StartsWith("unexpected response: "));
+  CHECK_THAT(r.error, Catch::StartsWith("unexpected response (no choices[0].message.content): "));
 }
 
 TEST_CASE("the body carries the model, messages and a json_schema response format") {
