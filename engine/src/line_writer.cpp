@@ -15,6 +15,9 @@ LineWriter::LineWriter(const std::filesystem::path& path) : path_(path) {
   std::filesystem::create_directories(path.parent_path());
   file_ = std::fopen(path.c_str(), "wb");
   if (!file_) throw RunError(fmt::format("{}: cannot open for writing", path.string()));
+  // No stdio buffer of its own: each flush of ours is one write(2) of whole
+  // lines, so a process killed between two writes leaves no partial line.
+  std::setvbuf(file_, nullptr, _IONBF, 0);
   buffer_.reserve(kFlushBytes * 2);
   last_flush_ = std::chrono::steady_clock::now();
 }
