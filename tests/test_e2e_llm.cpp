@@ -186,6 +186,23 @@ TEST_CASE("one poll of six agents takes about one latency, not six") {
   CHECK(per_poll < 3 * L);
 }
 
+TEST_CASE("the poll deadline turns late answers into fall-throughs") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::computed(faithful_answer));
+  server.set_latency(std::chrono::milliseconds(900));
+  TempDir tmp("e2e-deadline");
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
+                          "--set duration=120 --set llm_deadline=0.3 " +
+                              backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: m, retries: 0, "
+                                                  "read_timeout_s: 10}}",
+                                                  server.base_url())));
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(read_metrics(out).at("fallthroughs") == 12);
+  CHECK(wall < 2 * 0.9);  // two polls, each cut at the 0.3 s deadline
+  for (const auto& rec : jsonl(out / "agents" / "tc_0.jsonl")) CHECK(rec.at("detail").at("fallback_reason") == "timeout");
+}
+
 TEST_CASE("a run recorded against the stand-in replays byte for byte") {
   LlmTestServer server;
   server.set_default(LlmBehaviour::computed(faithful_answer));
