@@ -34,10 +34,25 @@ class ConstantProfile final : public Profile {
   double v_;
 };
 
-// Piecewise constant: value v[i] from t[i] until t[i+1]; v[0] before t[0].
-class StepsProfile final : public Profile {
+// A profile given by a table of (time, value) rows; each row's time is a
+// breakpoint.
+class TabulatedProfile : public Profile {
  public:
-  StepsProfile(std::vector<SimTime> t, std::vector<double> v) : t_(std::move(t)), v_(std::move(v)) {}
+  TabulatedProfile(std::vector<SimTime> t, std::vector<double> v) : t_(std::move(t)), v_(std::move(v)) {}
+
+ protected:
+  void collect_breakpoints(SimTime horizon, std::vector<SimTime>& out) const override {
+    for (SimTime t : t_)
+      if (t > 0 && t < horizon) out.push_back(t);
+  }
+  std::vector<SimTime> t_;
+  std::vector<double> v_;
+};
+
+// Piecewise constant: value v[i] from t[i] until t[i+1]; v[0] before t[0].
+class StepsProfile final : public TabulatedProfile {
+ public:
+  using TabulatedProfile::TabulatedProfile;
   bool piecewise_constant() const override { return true; }
 
  protected:
@@ -46,29 +61,20 @@ class StepsProfile final : public Profile {
     if (it == t_.begin()) return v_.front();
     return v_[static_cast<std::size_t>(it - t_.begin()) - 1];
   }
-  void collect_breakpoints(SimTime horizon, std::vector<SimTime>& out) const override {
-    for (SimTime t : t_)
-      if (t > 0 && t < horizon) out.push_back(t);
-  }
-
- private:
-  std::vector<SimTime> t_;
-  std::vector<double> v_;
 };
 
-class KnotsProfile final : public Profile {
+// Piecewise linear between the rows, the end values held outside them.
+class KnotsProfile final : public TabulatedProfile {
  public:
-  KnotsProfile(std::vector<SimTime> t, std::vector<double> v) : t_(std::move(t)), v_(std::move(v)) {}
-  mutable std::size_t hint_{0};
+  using TabulatedProfile::TabulatedProfile;
   bool piecewise_constant() const override { return t_.size() == 1; }
-  // Evaluated from the simulation thread only.
 
  protected:
   double do_value(SimTime t) const override {
     if (t <= t_.front()) return v_.front();
     if (t >= t_.back()) return v_.back();
     // The integrator asks for nearby times again and again: try the last
-    // interval before searching.
+    // interval before searching. (Evaluated from the simulation thread only.)
     std::size_t i = hint_;
     if (!(i > 0 && i < t_.size() && t_[i - 1] <= t && t < t_[i])) {
       auto it = std::upper_bound(t_.begin(), t_.end(), t);
@@ -79,14 +85,9 @@ class KnotsProfile final : public Profile {
     const double w = (static_cast<double>(t) - t0) / (t1 - t0);
     return v_[i - 1] + w * (v_[i] - v_[i - 1]);
   }
-  void collect_breakpoints(SimTime horizon, std::vector<SimTime>& out) const override {
-    for (SimTime t : t_)
-      if (t > 0 && t < horizon) out.push_back(t);
-  }
 
  private:
-  std::vector<SimTime> t_;
-  std::vector<double> v_;
+  mutable std::size_t hint_{0};
 };
 
 class PulseProfile final : public Profile {
