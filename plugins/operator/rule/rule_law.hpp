@@ -156,7 +156,7 @@ class Law {
       // and bleeds off on the safe side until it locks at zero.
       if (!(r.v > 0.0 && at_saturation)) e_int_ = std::max(0.0, e_int_ + s_.dt * r.v);
       const double Ki = (s_.u_saturate - s_.u_idle) / (s_.pb * s_.Ti);
-      u_extra_ = clip(Ki * e_int_, -100.0, 100.0);
+      u_extra_ = clip(Ki * e_int_, -100.0, 100.0) + 0.0;  // + 0.0: no "-0" in logs and prompts
       request_prev_ = clip(r.u_A + u_extra_, 0.0, 100.0);
       has_request_ = true;
     }
