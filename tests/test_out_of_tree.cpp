@@ -17,6 +17,8 @@
 
 namespace fs = std::filesystem;
 using arcmas::PluginLoader;
+using arcmas::test::RecordingHost;
+using arcmas::test::ScopedPluginPath;
 using arcmas::test::run_command;
 using Catch::Matchers::Contains;
 
@@ -45,36 +47,6 @@ void run_ok(const std::string& cmd) {
   INFO("$ " << cmd << "\n" << r.output);
   REQUIRE(r.exit_code == 0);
 }
-
-struct RecordingHost {
-  std::vector<std::pair<std::string, std::string>> param_errors;
-  arcmas_host host{};
-  RecordingHost() {
-    host.struct_size = sizeof(arcmas_host);
-    host.ctx = this;
-    host.log = [](void*, int32_t, const char*) {};
-    host.param_error = [](void* ctx, const char* key, const char* m) {
-      static_cast<RecordingHost*>(ctx)->param_errors.emplace_back(key, m);
-    };
-  }
-};
-
-class ScopedPluginPath {
- public:
-  explicit ScopedPluginPath(const std::string& value) {
-    if (const char* old = std::getenv("ARCMAS_PLUGIN_PATH")) old_ = old;
-    ::setenv("ARCMAS_PLUGIN_PATH", value.c_str(), 1);
-  }
-  ~ScopedPluginPath() {
-    if (old_)
-      ::setenv("ARCMAS_PLUGIN_PATH", old_->c_str(), 1);
-    else
-      ::unsetenv("ARCMAS_PLUGIN_PATH");
-  }
-
- private:
-  std::optional<std::string> old_;
-};
 
 /** Drives the deadband operator through its C vtable. */
 struct Deadband {

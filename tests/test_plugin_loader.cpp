@@ -18,6 +18,8 @@
 
 namespace fs = std::filesystem;
 using arcmas::PluginLoader;
+using arcmas::test::RecordingHost;
+using arcmas::test::ScopedPluginPath;
 using Catch::Matchers::Contains;
 using Catch::Matchers::Equals;
 
@@ -26,24 +28,6 @@ namespace {
 const fs::path kFixtures = ARCMAS_TEST_PLUGIN_DIR;
 
 fs::path fixture(const std::string& name) { return kFixtures / (name + ".so"); }
-
-/** Sets ARCMAS_PLUGIN_PATH for one scope and restores the previous value. */
-class ScopedPluginPath {
- public:
-  explicit ScopedPluginPath(const std::string& value) {
-    if (const char* old = std::getenv("ARCMAS_PLUGIN_PATH")) old_ = old;
-    ::setenv("ARCMAS_PLUGIN_PATH", value.c_str(), 1);
-  }
-  ~ScopedPluginPath() {
-    if (old_)
-      ::setenv("ARCMAS_PLUGIN_PATH", old_->c_str(), 1);
-    else
-      ::unsetenv("ARCMAS_PLUGIN_PATH");
-  }
-
- private:
-  std::optional<std::string> old_;
-};
 
 /** The message of the exception load() throws (fails the test if none). */
 std::string load_error(PluginLoader& loader, const std::string& name, arcmas_kind kind) {
@@ -62,25 +46,6 @@ std::string by_path_error(const std::string& fixture_name, arcmas_kind kind) {
   PluginLoader loader;
   return load_error(loader, fixture(fixture_name).string(), kind);
 }
-
-/** A host that records param_error and log calls. */
-struct RecordingHost {
-  std::vector<std::pair<std::string, std::string>> param_errors;
-  std::vector<std::string> logs;
-  arcmas_host host{};
-
-  RecordingHost() {
-    host.struct_size = sizeof(arcmas_host);
-    host.ctx = this;
-    host.log = [](void* ctx, int32_t, const char* m) {
-      static_cast<RecordingHost*>(ctx)->logs.emplace_back(m);
-    };
-    host.param_error = [](void* ctx, const char* key, const char* m) {
-      static_cast<RecordingHost*>(ctx)->param_errors.emplace_back(key, m);
-    };
-    host.call_llm = nullptr;
-  }
-};
 
 }  // namespace
 

@@ -302,7 +302,7 @@ Document load_yaml_text(const std::string& text, const std::string& name) {
   return doc;
 }
 
-Document load_yaml_file(const std::filesystem::path& path) {
+std::string read_text_file(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw ConfigError(name + ": cannot open file (it is a directory)");
@@ -311,7 +311,11 @@ Document load_yaml_file(const std::filesystem::path& path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw ConfigError(name + ": cannot read file");
-  return load_yaml_text(text.str(), name);
+  return text.str();
+}
+
+Document load_yaml_file(const std::filesystem::path& path) {
+  return load_yaml_text(read_text_file(path), path.string());
 }
 
 // ---------------------------------------------------------------------------

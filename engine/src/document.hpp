@@ -39,6 +39,10 @@ struct Document {
   SourceMap map;
 };
 
+/** The whole content of a file; ConfigError "path: cannot open file" (or
+ *  "cannot read file") if it cannot be had. */
+std::string read_text_file(const std::filesystem::path& path);
+
 /** Read a YAML file. Plain scalars are typed as in the YAML 1.2 core
  *  schema: true/True/TRUE/false/... are booleans, null/~/nothing is null,
  *  integers (also 0x.., 0o..) are integers and decimals (1e-7, .5, .inf) are

@@ -31,7 +31,6 @@ class PlantSystem final : public OdeSystem {
   const std::vector<double>& commands() const { return commands_; }
   /** Re-read the piecewise-constant disturbances at @p t_us (after a breakpoint). */
   void refresh_disturbances(SimTime t_us);
-  const std::vector<double>& disturbances() const { return d_; }
   /** Disturbance values at time @p t_s (continuous ones interpolated). */
   void disturbances_at(double t_s, std::vector<double>& out) const;
 
@@ -39,8 +38,6 @@ class PlantSystem final : public OdeSystem {
   void plant_inputs(const double* x, double* u) const;
   /** Index of MV @p i's lag state in the full state vector, or -1. */
   int lag_index(std::size_t i) const { return lag_state_[i]; }
-  std::size_t n_plant_states() const { return n_states_; }
-  std::size_t n_inputs() const { return commands_.size(); }
 
  private:
   const PlantInstance& plant_;
@@ -52,7 +49,7 @@ class PlantSystem final : public OdeSystem {
   std::vector<std::size_t> continuous_;  // disturbances evaluated at every call
   std::vector<double> commands_;
   std::vector<double> d_;
-  std::vector<double> u_scratch_, d_scratch_, jac_scratch_, fd_scratch_;
+  std::vector<double> u_scratch_, d_scratch_, jac_scratch_;
   bool analytic_;
 };
 

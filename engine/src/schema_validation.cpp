@@ -758,14 +758,9 @@ void validate_against(const Document& doc, const json& schema, const std::string
 
 json load_schema_file(const std::filesystem::path& path) {
   const std::string name = path.string();
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw ConfigError(name + ": cannot open file (it is a directory)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(name + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = read_text_file(path);
   try {
-    return json::parse(text.str());
+    return json::parse(text);
   } catch (const json::exception& e) {
     throw ConfigError(name + ": schema does not parse: " + e.what());
   }

@@ -56,11 +56,8 @@ class Simulation {
   /** name, version, path of every plugin in use, for the manifest. */
   nlohmann::json plugin_list() const;
   const std::vector<std::string>& columns() const { return columns_; }
-  /** The MV commands applied at each arbitration (for an integrator-only replay). */
+  /** Keep the MV commands of every arbitration for replay_integrator_only(). */
   void keep_command_history(bool on) { keep_history_ = on; }
-  const std::vector<std::pair<SimTime, std::vector<double>>>& command_history() const {
-    return history_;
-  }
   /** Integrate the plant alone over the recorded command history, with the
    *  same events and re-inits; returns the solver stats. For benchmarks. */
   SolverStats replay_integrator_only();

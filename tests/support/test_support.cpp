@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cstdlib>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
@@ -84,6 +85,28 @@ void write_file(const std::filesystem::path& p, const std::string& text) {
   std::filesystem::create_directories(p.parent_path());
   std::ofstream out(p, std::ios::binary);
   out << text;
+}
+
+RecordingHost::RecordingHost() {
+  host.struct_size = sizeof(arcmas_host);
+  host.ctx = this;
+  host.log = [](void* ctx, int32_t, const char* m) { static_cast<RecordingHost*>(ctx)->logs.emplace_back(m ? m : ""); };
+  host.param_error = [](void* ctx, const char* key, const char* m) {
+    static_cast<RecordingHost*>(ctx)->param_errors.emplace_back(key ? key : "", m ? m : "");
+  };
+  host.call_llm = nullptr;
+}
+
+ScopedPluginPath::ScopedPluginPath(const std::string& value) {
+  if (const char* old = std::getenv("ARCMAS_PLUGIN_PATH")) old_ = old;
+  ::setenv("ARCMAS_PLUGIN_PATH", value.c_str(), 1);
+}
+
+ScopedPluginPath::~ScopedPluginPath() {
+  if (old_)
+    ::setenv("ARCMAS_PLUGIN_PATH", old_->c_str(), 1);
+  else
+    ::unsetenv("ARCMAS_PLUGIN_PATH");
 }
 
 }  // namespace arcmas::test

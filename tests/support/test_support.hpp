@@ -1,8 +1,12 @@
 // Helpers shared by the engine and end-to-end tests.
 #pragma once
 
+#include "arcmas/abi.h"
+
 #include <filesystem>
 #include <map>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -49,5 +53,28 @@ std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p);
 
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);
+
+/** A host for driving a plugin through its C ABI that records what the
+ *  plugin reports (param_error calls and log lines). */
+struct RecordingHost {
+  std::vector<std::pair<std::string, std::string>> param_errors;
+  std::vector<std::string> logs;
+  arcmas_host host{};
+  RecordingHost();
+  RecordingHost(const RecordingHost&) = delete;
+  RecordingHost& operator=(const RecordingHost&) = delete;
+};
+
+/** Sets ARCMAS_PLUGIN_PATH for one scope and restores the previous value. */
+class ScopedPluginPath {
+ public:
+  explicit ScopedPluginPath(const std::string& value);
+  ~ScopedPluginPath();
+  ScopedPluginPath(const ScopedPluginPath&) = delete;
+  ScopedPluginPath& operator=(const ScopedPluginPath&) = delete;
+
+ private:
+  std::optional<std::string> old_;
+};
 
 }  // namespace arcmas::test
