@@ -6,8 +6,8 @@
 #include <cmath>
 #include <string>
 
-#include "config_error.hpp"
-#include "document.hpp"
+#include "config/config_error.hpp"
+#include "config/document.hpp"
 #include "test_support.hpp"
 
 using arcmas::ConfigError;

@@ -2,7 +2,7 @@
 
 #include <vector>
 
-#include "event_queue.hpp"
+#include "sim/event_queue.hpp"
 
 using namespace arcmas;
 

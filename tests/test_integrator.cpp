@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "config_error.hpp"
-#include "integrator.hpp"
+#include "config/config_error.hpp"
+#include "plant/integrator.hpp"
 
 using namespace arcmas;
 

@@ -5,7 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "json_line.hpp"
+#include "output/json_line.hpp"
 
 using arcmas::JsonLine;
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <vector>
 
-#include "noise.hpp"
+#include "plant/noise.hpp"
 
 using namespace arcmas;
 

@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "document.hpp"
-#include "plant_system.hpp"
-#include "plugin_loader.hpp"
+#include "config/document.hpp"
+#include "plant/plant_system.hpp"
+#include "plugin/plugin_loader.hpp"
 
 using namespace arcmas;
 

@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "plugin_loader.hpp"
+#include "plugin/plugin_loader.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

@@ -1,8 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include "arcmas/units.hpp"
-#include "config_error.hpp"
-#include "profile.hpp"
+#include "config/config_error.hpp"
+#include "plant/profile.hpp"
 
 using namespace arcmas;
 using nlohmann::json;

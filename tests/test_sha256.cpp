@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "sha256.hpp"
+#include "output/sha256.hpp"
 
 TEST_CASE("sha256 matches the FIPS 180-4 examples") {
   using arcmas::sha256_hex;

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "test_support.hpp"
-#include "trajectory_writer.hpp"
+#include "output/trajectory_writer.hpp"
 
 using namespace arcmas;
 

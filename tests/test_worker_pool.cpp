@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "worker_pool.hpp"
+#include "sim/worker_pool.hpp"
 
 using arcmas::WorkerPool;
 

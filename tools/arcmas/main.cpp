@@ -11,8 +11,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "config_error.hpp"
-#include "experiment.hpp"
+#include "config/config_error.hpp"
+#include "run/experiment.hpp"
 
 namespace {
 

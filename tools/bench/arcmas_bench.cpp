@@ -17,11 +17,11 @@
 
 #include <fmt/format.h>
 
-#include "experiment.hpp"
-#include "plugin_loader.hpp"
-#include "run_config.hpp"
-#include "run_directory.hpp"
-#include "simulation.hpp"
+#include "run/experiment.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "config/run_config.hpp"
+#include "output/run_directory.hpp"
+#include "sim/simulation.hpp"
 
 namespace {
 

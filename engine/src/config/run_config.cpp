@@ -1,0 +1,219 @@
+#include "config/run_config.hpp"
+
+#include <fmt/format.h>
+
+#include "arcmas/units.hpp"
+#include "config/config_error.hpp"
+
+namespace arcmas {
+
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(Document& doc) : doc_(doc) {}
+
+  [[noreturn]] void fail(const std::string& pointer, const std::string& message) const {
+    throw ConfigError(locate(doc_.map, pointer, message));
+  }
+  const nlohmann::json* find(const std::string& pointer) const {
+    nlohmann::json::json_pointer p(pointer);
+    return doc_.json.contains(p) ? &doc_.json.at(p) : nullptr;
+  }
+  SimTime duration(const std::string& pointer, SimTime fallback, bool positive = true) const {
+    const auto* v = find(pointer);
+    if (!v) return fallback;
+    SimTime t = 0;
+    if (v->is_number()) {
+      t = seconds_to_simtime(v->get<double>());
+    } else if (v->is_string()) {
+      auto d = parse_duration(v->get<std::string>());
+      if (!d) fail(pointer, "expected a duration such as 60, \"2 min\" or \"1.5 h\", got " + v->dump());
+      t = *d;
+    } else {
+      fail(pointer, "expected a duration, got " + v->dump());
+    }
+    if (positive && t <= 0) fail(pointer, "must be > 0, got " + v->dump());
+    if (!positive && t < 0) fail(pointer, "must not be negative, got " + v->dump());
+    return t;
+  }
+  double number(const std::string& pointer, double fallback) const {
+    const auto* v = find(pointer);
+    if (!v) return fallback;
+    if (!v->is_number()) fail(pointer, "expected a number, got " + v->dump());
+    return v->get<double>();
+  }
+  std::string string(const std::string& pointer, const std::string& fallback) const {
+    const auto* v = find(pointer);
+    if (!v) return fallback;
+    if (!v->is_string()) fail(pointer, "expected a string, got " + v->dump());
+    return v->get<std::string>();
+  }
+  /** A number, or a string holding a JSON pointer to a number elsewhere. */
+  double number_or_reference(const std::string& pointer, double fallback) const {
+    const auto* v = find(pointer);
+    if (!v) return fallback;
+    if (v->is_number()) return v->get<double>();
+    if (v->is_string()) {
+      const std::string target = v->get<std::string>();
+      if (target.empty() || target[0] != '/')
+        fail(pointer, "expected a number or a reference such as \"/plant/params/P_h\"");
+      const auto* ref = find(target);
+      if (!ref || !ref->is_number())
+        fail(pointer, "'" + target + "' does not name a number in the run document");
+      return ref->get<double>();
+    }
+    fail(pointer, "expected a number or a reference, got " + v->dump());
+  }
+  /** A period: a duration, or "sample" / "operator". */
+  SimTime period(const std::string& pointer, SimTime sample, SimTime op, SimTime fallback) const {
+    const auto* v = find(pointer);
+    if (!v) return fallback;
+    if (v->is_string() && v->get<std::string>() == "sample") return sample;
+    if (v->is_string() && v->get<std::string>() == "operator") {
+      if (op <= 0) fail(pointer, "'operator' needs the scenario to declare operator_period");
+      return op;
+    }
+    return duration(pointer, fallback);
+  }
+  void ensure_object(const std::string& pointer, const std::string& parent) {
+    nlohmann::json::json_pointer p(pointer);
+    if (!doc_.json.contains(p)) {
+      doc_.json[p] = nlohmann::json::object();
+      if (auto where = doc_.map.find(parent)) doc_.map.set(pointer, *where);
+    }
+  }
+
+ private:
+  Document& doc_;
+};
+
+ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c, bool agent) {
+  ElementConfig e;
+  e.pointer = at;
+  e.plugin = r.string(at + "/plugin", "");
+  e.name = agent ? r.string(at + "/name", "") : e.plugin;
+  e.mv = agent ? r.string(at + "/mv", "") : "";
+  e.period = r.period(at + "/period", c.sample_period, c.operator_period, c.sample_period);
+  if (e.period % c.sample_period != 0)
+    r.fail(at + "/period", fmt::format("must be a multiple of the sample period ({} s)",
+                                       to_seconds(c.sample_period)));
+  e.log_period = r.duration(at + "/log_period", c.log_period, false);
+  r.ensure_object(at + "/params", at);
+  return e;
+}
+
+}  // namespace
+
+RunConfig read_run_config(Document& doc) {
+  Reader r(doc);
+  RunConfig c;
+  c.scenario = r.string("/scenario", "scenario");
+  c.architecture = r.string("/architecture", "architecture");
+  c.duration = r.duration("/duration", 0);
+  c.sample_period = r.duration("/sample_period", 0);
+  if (c.duration <= 0) r.fail("/duration", "missing required key 'duration'");
+  if (c.sample_period <= 0) r.fail("/sample_period", "missing required key 'sample_period'");
+  c.operator_period = r.duration("/operator_period", 0);
+  if (c.operator_period > 0 && c.operator_period % c.sample_period != 0)
+    r.fail("/operator_period", "must be a multiple of the sample period");
+  c.record_period = r.duration("/record_period", c.sample_period);
+  if (c.record_period % c.sample_period != 0)
+    r.fail("/record_period", "must be a multiple of the sample period");
+  c.log_period = r.duration("/log_period", 60 * kMicrosPerSecond, false);
+  c.warmup = r.duration("/warmup", 0, false);
+  if (c.warmup % c.sample_period != 0) r.fail("/warmup", "must be a multiple of the sample period");
+  {
+    const auto* s = r.find("/seed");
+    if (s) {
+      if (!s->is_number_integer() || s->get<long long>() < 0)
+        r.fail("/seed", "expected a non-negative integer, got " + s->dump());
+      c.seed = s->get<std::uint64_t>();
+    }
+  }
+  c.solver.method = r.string("/solver/method", "arkode_erk");
+  c.solver.rtol = r.number("/solver/rtol", 1e-7);
+  c.solver.atol = r.number("/solver/atol", 1e-10);
+  if (c.solver.rtol <= 0) r.fail("/solver/rtol", "must be > 0");
+  if (c.solver.atol <= 0) r.fail("/solver/atol", "must be > 0");
+  c.solver.max_step_s = to_seconds(r.duration("/solver/max_step", c.sample_period));
+  c.solver.initial_step_s = to_seconds(r.duration("/solver/initial_step", 0, false));
+
+  c.plant_plugin = r.string("/plant/plugin", "");
+  r.ensure_object("/plant/params", "/plant");
+  if (const auto* init = r.find("/plant/initial"))
+    for (const auto& [k, v] : init->items()) c.initial_state[k] = r.number("/plant/initial/" + k, 0);
+  if (const auto* acts = r.find("/actuators"))
+    for (const auto& [mv, spec] : acts->items()) {
+      ActuatorConfig a;
+      const std::string at = "/actuators/" + mv;
+      a.lag = r.duration(at + "/lag", 0, false);
+      if (const auto* init = r.find(at + "/initial")) {
+        if (init->is_string()) a.initial = init->get<std::string>();
+        else a.initial_value = r.number(at + "/initial", 0);
+      }
+      c.actuators[mv] = a;
+    }
+  if (const auto* noise = r.find("/noise"))
+    for (const auto& [sig, spec] : noise->items()) {
+      double sigma = r.number("/noise/" + sig + "/sigma", 0);
+      if (sigma < 0) r.fail("/noise/" + sig + "/sigma", "must not be negative");
+      c.noise_sigma[sig] = sigma;
+    }
+  if (const auto* pp = r.find("/plugin_path"))
+    for (const auto& p : *pp) c.plugin_path.push_back(p.get<std::string>());
+
+  if (const auto* agents = r.find("/agents")) {
+    for (std::size_t i = 0; i < agents->size(); ++i) {
+      const std::string at = "/agents/" + std::to_string(i);
+      ElementConfig e = read_element(r, at, c, true);
+      for (const auto& other : c.agents)
+        if (other.name == e.name) r.fail(at + "/name", "duplicate agent name '" + e.name + "'");
+      c.agents.push_back(e);
+    }
+  }
+  const bool has_orch = r.find("/orchestrator") != nullptr;
+  const bool has_ctrl = r.find("/controller") != nullptr;
+  if (has_orch == has_ctrl)
+    r.fail("", has_orch ? "give either 'orchestrator' or 'controller', not both"
+                        : "missing required key 'orchestrator' (or 'controller')");
+  c.arbiter_is_controller = has_ctrl;
+  c.arbiter = read_element(r, has_ctrl ? "/controller" : "/orchestrator", c, false);
+  if (has_ctrl && !c.agents.empty())
+    r.fail("/agents", "a controller sets the MVs itself; it takes no agents");
+  if (r.find("/supervisor"))
+    r.fail("/supervisor", "supervisors are not supported by this version of arcmas yet");
+  c.llm_deadline_s = to_seconds(r.duration("/llm_deadline", 30 * kMicrosPerSecond));
+  // Every periodic element starts at -warmup and must land on t = 0.
+  for (const auto& e : c.agents)
+    if (c.warmup % e.period != 0)
+      r.fail("/warmup", fmt::format("must be a multiple of agent {}'s period ({} s)", e.name, to_seconds(e.period)));
+  if (c.warmup % c.arbiter.period != 0)
+    r.fail("/warmup", fmt::format("must be a multiple of the {}'s period ({} s)", c.arbiter.plugin,
+                                  to_seconds(c.arbiter.period)));
+
+  if (const auto* metrics = r.find("/metrics")) {
+    for (const auto& [name, spec] : metrics->items()) {
+      MetricConfig m;
+      const std::string at = "/metrics/" + name;
+      m.name = name;
+      m.pointer = at;
+      m.kind = r.string(at + "/kind", "");
+      m.signal = r.string(at + "/signal", "");
+      m.threshold = r.number(at + "/threshold", 0);
+      m.ref = r.number(at + "/ref", 0);
+      m.scale = r.number(at + "/scale", 1);
+      m.power = r.number_or_reference(at + "/power", 0);
+      m.mv = r.string(at + "/mv", "");
+      m.agent = r.string(at + "/agent", "");
+      m.pb = r.number(at + "/pb", 0);
+      m.constraint = r.string(at + "/constraint", "");
+      m.period = r.duration(at + "/period", c.operator_period > 0 ? c.operator_period : c.sample_period);
+      if (const auto* on = r.find(at + "/on")) m.measured = on->is_string() && on->get<std::string>() == "measured";
+      c.metrics.push_back(m);
+    }
+  }
+  return c;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,79 @@
+// The merged run document (scenario + architecture + overrides), read into
+// plain structs after schema validation. Every value keeps the JSON pointer
+// it came from so later errors can still point at the YAML.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arcmas/time.hpp"
+#include "config/document.hpp"
+#include "plant/integrator.hpp"
+
+namespace arcmas {
+
+struct ElementConfig {
+  std::string name;    // agent name, or the plugin name for an orchestrator/controller
+  std::string plugin;
+  std::string mv;      // agents only
+  SimTime period{0};
+  SimTime log_period{0};
+  std::string pointer;  // e.g. "/agents/3"
+};
+
+struct ActuatorConfig {
+  SimTime lag{0};          // first-order lag time constant; 0 = none
+  std::string initial;     // a schedule signal giving the initial command, or empty
+  double initial_value{0};  // used when `initial` is empty
+};
+
+struct MetricConfig {
+  std::string name;
+  std::string kind;
+  std::string signal;
+  double threshold{0};
+  double ref{0};
+  double scale{1};
+  double power{0};
+  std::string mv;
+  std::string agent;
+  double pb{0};
+  std::string constraint;
+  SimTime period{0};
+  bool measured{false};
+  std::string pointer;
+};
+
+struct RunConfig {
+  std::string scenario;
+  std::string architecture;
+  SimTime duration{0};
+  SimTime sample_period{0};
+  SimTime operator_period{0};
+  SimTime record_period{0};
+  SimTime log_period{0};
+  SimTime warmup{0};
+  std::uint64_t seed{0};
+  SolverConfig solver;
+  std::string plant_plugin;
+  std::map<std::string, double> initial_state;
+  std::map<std::string, ActuatorConfig> actuators;
+  std::map<std::string, double> noise_sigma;
+  std::vector<std::string> plugin_path;
+  std::vector<ElementConfig> agents;
+  ElementConfig arbiter;
+  bool arbiter_is_controller{false};
+  std::vector<MetricConfig> metrics;
+  double llm_deadline_s{30.0};  // wall-clock budget of one poll's LLM calls
+};
+
+/** Read @p doc (already validated against schemas/run.schema.json). Throws
+ *  ConfigError, located in the YAML, on values a schema cannot check
+ *  (periods that are not multiples of the sample period, and so on). */
+RunConfig read_run_config(Document& doc);
+
+}  // namespace arcmas

@@ -1,0 +1,157 @@
+#include "llm/llm_router.hpp"
+
+#include <fmt/format.h>
+
+#include "arcmas/sdk/request_hash.hpp"
+#include "config/config_error.hpp"
+#include "output/json_line.hpp"
+#include "output/sha256.hpp"
+
+namespace arcmas {
+
+LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed, std::size_t n_callers)
+    : slots_(n_callers) {
+  if (!doc.json.contains("llm_backends")) return;
+  for (const auto& [name, spec] : doc.json.at("llm_backends").items()) {
+    const std::string at = "/llm_backends/" + name;
+    if (!spec.is_object() || !spec.contains("plugin") || !spec.at("plugin").is_string())
+      throw ConfigError(locate(doc.map, at, "a backend needs 'plugin', the name of an llm plugin"));
+    const LoadedPlugin* plugin = nullptr;
+    try {
+      plugin = &loader.load(spec.at("plugin").get<std::string>(), ARCMAS_KIND_LLM);
+    } catch (const std::exception& e) {
+      throw ConfigError(locate(doc.map, at + "/plugin", e.what()));
+    }
+    // The backend's parameters are its entry without the `plugin` key.
+    Document view;
+    view.map = doc.map;
+    view.json = nlohmann::json::object();
+    view.json["llm_backends"][name] = spec;
+    view.json["llm_backends"][name].erase("plugin");
+    nlohmann::json context = {{"name", name}, {"seed", seed}};
+    Backend b;
+    b.name = name;
+    b.instance = std::make_unique<LlmInstance>(*plugin, view, at, context);
+    backends_.emplace(name, std::move(b));
+  }
+}
+
+LlmRouter::~LlmRouter() = default;
+
+void LlmRouter::record_to(const std::filesystem::path& path) { cassette_ = std::make_unique<LineWriter>(path); }
+
+void LlmRouter::begin_poll(SimTime t) {
+  poll_t_ = t;
+  poll_start_ = std::chrono::steady_clock::now();
+}
+
+int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, const std::string& backend,
+                        const std::string& request, arcmas_llm_reply* reply) {
+  Slot& slot = slots_.at(caller);
+  slot.text.clear();
+  slot.error.clear();
+  slot.hash.clear();
+  auto finish = [&](int32_t status) {
+    reply->status = status;
+    reply->text = slot.text.c_str();
+    reply->error = slot.error.c_str();
+    reply->request_hash = slot.hash.c_str();
+    return status;
+  };
+  reply->latency_s = 0;
+  reply->attempts = 0;
+
+  auto it = backends_.find(backend);
+  if (it == backends_.end()) {
+    std::string known;
+    for (const auto& [n, _] : backends_) known += (known.empty() ? "" : ", ") + n;
+    slot.error = fmt::format("no LLM backend named '{}' (configured: {})", backend, known.empty() ? "none" : known);
+    return finish(ARCMAS_ERROR);
+  }
+  nlohmann::json parsed;
+  try {
+    parsed = nlohmann::json::parse(request);
+  } catch (const std::exception& e) {
+    slot.error = std::string("the request is not JSON: ") + e.what();
+    return finish(ARCMAS_ERROR);
+  }
+  parsed.erase("timeout_s");
+  slot.hash = llm_request::request_hash_of(parsed);
+
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - poll_start_).count();
+  const double remaining = deadline_s_ - elapsed;
+  int32_t status = ARCMAS_ERROR;
+  double wall_s = 0;
+  unsigned attempts = 0;
+  if (remaining <= 0) {
+    slot.error = "poll deadline exceeded before the request was sent";
+  } else {
+    nlohmann::json sent = parsed;
+    sent["timeout_s"] = remaining;
+    const auto t0 = std::chrono::steady_clock::now();
+    arcmas_llm_reply r = it->second.instance->complete(sent.dump());
+    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    attempts = r.attempts;
+    slot.text = r.text ? r.text : "";
+    slot.error = r.error ? r.error : "";
+    status = r.status;
+    reply->latency_s = r.latency_s;
+    if (status == ARCMAS_OK && elapsed + wall_s > deadline_s_) {
+      status = ARCMAS_ERROR;
+      slot.error = fmt::format("timeout: the answer came after the poll deadline ({} s)", deadline_s_);
+    }
+  }
+  reply->attempts = attempts;
+
+  JsonLine line;
+  line.number("t", to_seconds(poll_t_))
+      .string("agent", caller_name)
+      .string("backend", backend)
+      .string("plugin", it->second.instance->plugin_name())
+      .string("request_hash", slot.hash)
+      .raw("request", parsed.dump())
+      .string("response", slot.text)
+      .string("status", status == ARCMAS_OK ? "ok" : (status == ARCMAS_FATAL ? "fatal" : "error"))
+      .string("error", slot.error)
+      .number("latency_s", wall_s)
+      .number("model_latency_s", reply->latency_s)
+      .number("attempts", attempts);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    calls_sent_ += attempts;
+    slot.cassette_lines.push_back(line.str());
+  }
+  return finish(status);
+}
+
+void LlmRouter::end_poll() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& s : slots_) {
+    if (cassette_)
+      for (const auto& l : s.cassette_lines) cassette_->line(l);
+    s.cassette_lines.clear();
+  }
+}
+
+long LlmRouter::calls_sent() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return calls_sent_;
+}
+
+void LlmRouter::flush() {
+  if (cassette_) cassette_->flush();
+}
+
+nlohmann::json LlmRouter::plugin_list() const {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& [name, b] : backends_)
+    out.push_back({{"role", "llm:" + name},
+                   {"plugin", b.instance->plugin_name()},
+                   {"version", b.instance->plugin_version()},
+                   {"file", b.instance->path().filename().string()},
+                   {"sha256", sha256_file(b.instance->path())}});
+  return out;
+}
+
+}  // namespace arcmas

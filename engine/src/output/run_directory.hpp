@@ -1,0 +1,49 @@
+// The run directory and its life: manifest.json says "running" from the
+// start and is atomically replaced by "complete" or "failed" at the end;
+// metrics.json exists only for a complete run. The recorder side writes
+// trajectory.csv, agents/<name>.jsonl and orchestrator.jsonl.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "output/line_writer.hpp"
+#include "output/recorder.hpp"
+#include "output/trajectory_writer.hpp"
+
+namespace arcmas {
+
+class RunDirectory final : public Recorder {
+ public:
+  /** Create @p dir; an existing path is a ConfigError unless @p force, in
+   *  which case it is emptied first. */
+  RunDirectory(const std::filesystem::path& dir, bool force);
+
+  const std::filesystem::path& path() const { return dir_; }
+
+  /** Write manifest.json atomically (a temporary file, then rename). */
+  void write_manifest(const nlohmann::json& manifest) const;
+  void write_metrics(const nlohmann::json& metrics) const;
+
+  void begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
+                        const std::vector<std::string>& elements) override;
+  void trajectory_row(const double* values, const int32_t* winners) override;
+  void begin_agents(const std::vector<std::string>& names) override;
+  void agent_record(std::size_t index, std::string_view json_line) override;
+  void orchestrator_record(std::string_view json_line) override;
+  void tick() override;
+  void flush() override;
+
+ private:
+  void write_atomically(const std::string& name, const std::string& text) const;
+  std::filesystem::path dir_;
+  std::unique_ptr<TrajectoryWriter> trajectory_;
+  std::unique_ptr<LineWriter> orchestrator_;
+  std::vector<std::unique_ptr<LineWriter>> agents_;
+};
+
+}  // namespace arcmas

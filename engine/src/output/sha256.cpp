@@ -1,0 +1,22 @@
+// File and text hashes for the manifest (the SDK holds the SHA-256 itself).
+#include "output/sha256.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include "arcmas/sdk/request_hash.hpp"
+#include "config/config_error.hpp"
+
+namespace arcmas {
+
+std::string sha256_hex(std::string_view data) { return llm_request::sha256_hex(data); }
+
+std::string sha256_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunError(path.string() + ": cannot read");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return sha256_hex(ss.str());
+}
+
+}  // namespace arcmas

@@ -1,0 +1,198 @@
+#include "plugin/plugin_instance.hpp"
+
+#include <fmt/format.h>
+
+#include "config/config_error.hpp"
+
+namespace arcmas {
+
+namespace {
+
+// "stages.2.agents" -> "/stages/2/agents"
+std::string dotted_to_pointer(const std::string& key) {
+  std::string out;
+  std::string part;
+  auto flush = [&] {
+    out += '/' + escape_pointer_segment(part);
+    part.clear();
+  };
+  for (char c : key) {
+    if (c == '.') flush();
+    else part += c;
+  }
+  if (!part.empty() || !key.empty()) flush();
+  return out;
+}
+
+nlohmann::json parse_described(const char* text, const std::string& plugin) {
+  try {
+    return nlohmann::json::parse(text ? text : "{}");
+  } catch (const std::exception& e) {
+    throw RunError(fmt::format("plugin '{}': describe() is not valid JSON: {}", plugin, e.what()));
+  }
+}
+
+// A plugin's record text goes into the log as it is; it must at least look
+// like one JSON object.
+std::string_view checked_object(const char* text, const std::string& plugin) {
+  if (!text) return "{}";
+  std::string_view v(text);
+  while (!v.empty() && (v.front() == ' ' || v.front() == '\n')) v.remove_prefix(1);
+  while (!v.empty() && (v.back() == ' ' || v.back() == '\n')) v.remove_suffix(1);
+  if (v.size() < 2 || v.front() != '{' || v.back() != '}' || v.find('\n') != std::string_view::npos)
+    throw RunError(fmt::format("plugin '{}': record() must return one JSON object on one line", plugin));
+  return v;
+}
+
+}  // namespace
+
+PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
+                               const std::string& params_pointer, const nlohmann::json& context,
+                               LlmCallFn llm)
+    : descriptor_(plugin.descriptor),
+      name_(plugin.descriptor->name ? plugin.descriptor->name : ""),
+      version_(plugin.descriptor->version ? plugin.descriptor->version : ""),
+      path_(plugin.path),
+      llm_(std::move(llm)) {
+  const nlohmann::json::json_pointer ptr(params_pointer);
+  const nlohmann::json params = doc.json.contains(ptr) ? doc.json.at(ptr) : nlohmann::json::object();
+  if (descriptor_->param_schema) {
+    nlohmann::json schema;
+    try {
+      schema = nlohmann::json::parse(descriptor_->param_schema);
+    } catch (const std::exception& e) {
+      throw ConfigError(fmt::format("{}: the plugin's parameter schema does not parse: {}",
+                                    path_.string(), e.what()));
+    }
+    // The assembler makes sure every instance has a params object.
+    validate_against(doc, schema, params_pointer);
+  }
+  host_.struct_size = sizeof(arcmas_host);
+  host_.ctx = this;
+  host_.log = &host_log;
+  host_.param_error = &host_param_error;
+  host_.call_llm = &host_call_llm;
+  const std::string params_text = params.dump();
+  const std::string context_text = context.dump();
+  handle_ = descriptor_->create(&host_, params_text.c_str(), context_text.c_str());
+  if (!param_errors_.empty()) {
+    if (handle_) descriptor_->destroy(handle_);
+    handle_ = nullptr;
+    const auto& [key, message] = param_errors_.front();
+    throw ConfigError(locate(doc.map, params_pointer + dotted_to_pointer(key), message));
+  }
+  if (!handle_) {
+    std::string why = create_log_.empty() ? "no reason given" : create_log_.back();
+    throw ConfigError(locate(doc.map, params_pointer,
+                             fmt::format("plugin '{}' could not be created: {}", name_, why)));
+  }
+}
+
+PluginInstance::~PluginInstance() {
+  if (handle_) descriptor_->destroy(handle_);
+}
+
+void PluginInstance::check(int32_t status, const char* call) const {
+  if (status == ARCMAS_OK) return;
+  const char* why = descriptor_->last_error ? descriptor_->last_error(handle_) : nullptr;
+  throw RunError(fmt::format("plugin '{}' {}() failed: {}", name_, call, why ? why : "no reason given"));
+}
+
+// The host callbacks run inside plugin (C) frames: nothing may escape them.
+void PluginInstance::host_log(void* ctx, int32_t level, const char* message) noexcept {
+  try {
+    auto* self = static_cast<PluginInstance*>(ctx);
+    const std::string text = message ? message : "";
+    if (level >= ARCMAS_LOG_ERROR) {
+      std::lock_guard<std::mutex> lock(self->log_mutex_);
+      self->create_log_.push_back(text);
+    }
+    if (level >= ARCMAS_LOG_WARN)
+      fmt::print(stderr, "[{}] {}: {}\n", level >= ARCMAS_LOG_ERROR ? "error" : "warning", self->name_, text);
+  } catch (...) {
+  }
+}
+
+void PluginInstance::host_param_error(void* ctx, const char* key, const char* message) noexcept {
+  try {
+    auto* self = static_cast<PluginInstance*>(ctx);
+    self->param_errors_.emplace_back(key ? key : "", message ? message : "bad parameter");
+  } catch (...) {
+  }
+}
+
+int32_t PluginInstance::host_call_llm(void* ctx, const char* backend, const char* request,
+                                      arcmas_llm_reply* reply) noexcept {
+  auto* self = static_cast<PluginInstance*>(ctx);
+  try {
+    if (!self->llm_) {
+      reply->status = ARCMAS_ERROR;
+      reply->text = "";
+      reply->error = "no LLM backends are configured";
+      reply->latency_s = 0;
+      return ARCMAS_ERROR;
+    }
+    return self->llm_(backend ? backend : "", request ? request : "", reply);
+  } catch (...) {
+    reply->status = ARCMAS_ERROR;
+    reply->text = "";
+    reply->error = "the host failed to call the backend";
+    return ARCMAS_ERROR;
+  }
+}
+
+nlohmann::json PlantInstance::describe() const {
+  return parse_described(vtable<arcmas_plant_vtable>().describe(handle_), plugin_name());
+}
+
+nlohmann::json OperatorInstance::describe() const {
+  const auto& vt = vtable<arcmas_operator_vtable>();
+  return vt.describe ? parse_described(vt.describe(handle_), plugin_name()) : nlohmann::json::object();
+}
+
+std::string_view OperatorInstance::record() const {
+  const auto& vt = vtable<arcmas_operator_vtable>();
+  return checked_object(vt.record ? vt.record(handle_) : nullptr, plugin_name());
+}
+
+nlohmann::json OperatorInstance::counters() const {
+  const auto& vt = vtable<arcmas_operator_vtable>();
+  if (!vt.counters) return nlohmann::json::object();
+  return parse_described(vt.counters(handle_), plugin_name());
+}
+
+ArbiterInstance::ArbiterInstance(const LoadedPlugin& plugin, const Document& doc,
+                                 const std::string& params_pointer, const nlohmann::json& context)
+    : PluginInstance(plugin, doc, params_pointer, context),
+      controller_(plugin.descriptor->kind == ARCMAS_KIND_CONTROLLER) {}
+
+nlohmann::json ArbiterInstance::describe() const {
+  const char* text = controller_ ? vtable<arcmas_controller_vtable>().describe(handle_)
+                                 : vtable<arcmas_orchestrator_vtable>().describe(handle_);
+  return parse_described(text, plugin_name());
+}
+
+void ArbiterInstance::arbitrate(const arcmas_arbitration_input& in,
+                                arcmas_arbitration_output& out) const {
+  if (controller_)
+    check(vtable<arcmas_controller_vtable>().step(handle_, &in, &out), "step");
+  else
+    check(vtable<arcmas_orchestrator_vtable>().arbitrate(handle_, &in, &out), "arbitrate");
+}
+
+std::string_view ArbiterInstance::record() const {
+  auto fn = controller_ ? vtable<arcmas_controller_vtable>().record
+                        : vtable<arcmas_orchestrator_vtable>().record;
+  return checked_object(fn ? fn(handle_) : nullptr, plugin_name());
+}
+
+arcmas_llm_reply LlmInstance::complete(const std::string& request) const {
+  arcmas_llm_reply reply{ARCMAS_ERROR, "", "", 0.0, 0, nullptr};
+  const auto& vt = vtable<arcmas_llm_vtable>();
+  vt.complete(handle_, request.c_str(), &reply);
+  if (!reply.text) reply.text = "";
+  if (!reply.error) reply.error = "";
+  return reply;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,246 @@
+// Plugin discovery and the load-time handshake.
+//
+// The checks run in a fixed order and each one only reads fields whose
+// meaning the previous checks have established: first that the library has
+// our entry point at all, then that it speaks our ABI version and descriptor
+// layout, and only then its kind, vtable and name. Every failure is a single
+// line "<file>: <what>: expected <x>, found <y>" so that a configuration error
+// can be shown to the user as is.
+#include "plugin/plugin_loader.hpp"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <set>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+const char* kind_name(uint32_t kind) {
+  switch (kind) {
+    case ARCMAS_KIND_PLANT:
+      return "plant";
+    case ARCMAS_KIND_OPERATOR:
+      return "operator";
+    case ARCMAS_KIND_ORCHESTRATOR:
+      return "orchestrator";
+    case ARCMAS_KIND_SUPERVISOR:
+      return "supervisor";
+    case ARCMAS_KIND_CONTROLLER:
+      return "controller";
+    case ARCMAS_KIND_LLM:
+      return "llm";
+    default:
+      return "unknown";
+  }
+}
+
+namespace {
+
+constexpr const char* kPluginSuffix = ".so";
+
+/** The size the host expects for the vtable of @p kind (0 for an unknown kind). */
+std::size_t vtable_size_for(uint32_t kind) {
+  switch (kind) {
+    case ARCMAS_KIND_PLANT:
+      return sizeof(arcmas_plant_vtable);
+    case ARCMAS_KIND_OPERATOR:
+      return sizeof(arcmas_operator_vtable);
+    case ARCMAS_KIND_ORCHESTRATOR:
+      return sizeof(arcmas_orchestrator_vtable);
+    case ARCMAS_KIND_SUPERVISOR:
+      return sizeof(arcmas_supervisor_vtable);
+    case ARCMAS_KIND_CONTROLLER:
+      return sizeof(arcmas_controller_vtable);
+    case ARCMAS_KIND_LLM:
+      return sizeof(arcmas_llm_vtable);
+    default:
+      return 0;
+  }
+}
+
+/** A kind for messages: its name, or the raw number when we do not know it. */
+std::string describe_kind(uint32_t kind) {
+  std::string name = kind_name(kind);
+  if (name == "unknown") return "unknown kind " + std::to_string(kind);
+  return name;
+}
+
+std::string quoted(const char* s) {
+  if (s == nullptr) return "null";
+  std::string out(1, '\'');
+  out.append(s).push_back('\'');
+  return out;
+}
+
+[[noreturn]] void fail(const fs::path& file, const std::string& what) {
+  throw std::runtime_error(file.string() + ": " + what);
+}
+
+template <class A, class B>
+[[noreturn]] void mismatch(const fs::path& file, const std::string& what, const A& expected,
+                           const B& found) {
+  using std::to_string;
+  auto str = [](const auto& v) {
+    if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>)
+      return to_string(v);
+    else
+      return std::string(v);
+  };
+  fail(file, what + ": expected " + str(expected) + ", found " + str(found));
+}
+
+bool is_plugin_file(const fs::directory_entry& entry) {
+  std::error_code ec;
+  if (!entry.is_regular_file(ec)) return false;  // follows symlinks
+  const std::string name = entry.path().filename().string();
+  const std::string_view suffix = kPluginSuffix;
+  return name.size() > suffix.size() &&
+         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+/** Checks the descriptor of @p file. @p name is empty when loaded by path. */
+void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d, arcmas_kind kind,
+                      const std::string& name) {
+  if (d == nullptr)
+    fail(file, std::string(ARCMAS_ENTRY_SYMBOL) +
+                   " returned no descriptor: expected a descriptor, found null");
+  if (d->abi_version != ARCMAS_ABI_VERSION)
+    mismatch(file, "ABI version mismatch", ARCMAS_ABI_VERSION, d->abi_version);
+  if (d->struct_size != sizeof(arcmas_plugin_descriptor))
+    mismatch(file, "descriptor size mismatch", sizeof(arcmas_plugin_descriptor), d->struct_size);
+  if (d->kind != static_cast<uint32_t>(kind))
+    mismatch(file, "wrong kind", describe_kind(kind), describe_kind(d->kind));
+  const std::size_t want_vtable = vtable_size_for(kind);
+  if (d->vtable == nullptr)
+    mismatch(file, std::string("missing ") + kind_name(kind) + " vtable",
+             "a vtable of " + std::to_string(want_vtable) + " bytes", "null");
+  if (d->vtable_size != want_vtable)
+    mismatch(file, std::string(kind_name(kind)) + " vtable size mismatch", want_vtable,
+             d->vtable_size);
+  if (d->create == nullptr || d->destroy == nullptr || d->last_error == nullptr) {
+    const char* which = d->create == nullptr    ? "create"
+                        : d->destroy == nullptr ? "destroy"
+                                                : "last_error";
+    mismatch(file, std::string("descriptor incomplete"), std::string("a ") + which + " function",
+             "null");
+  }
+  if (d->name == nullptr)
+    mismatch(file, "plugin name missing", name.empty() ? "a name" : quoted(name.c_str()), "null");
+  if (!name.empty() && name != d->name)
+    mismatch(file, "name mismatch", quoted(name.c_str()), quoted(d->name));
+}
+
+}  // namespace
+
+PluginLoader::PluginLoader() {
+#ifdef ARCMAS_BUILD_PLUGIN_DIR
+  dirs_.emplace_back(ARCMAS_BUILD_PLUGIN_DIR);
+#endif
+#ifdef ARCMAS_INSTALL_PLUGIN_DIR
+  dirs_.emplace_back(ARCMAS_INSTALL_PLUGIN_DIR);
+#endif
+  if (const char* env = std::getenv("ARCMAS_PLUGIN_PATH")) {
+    std::string_view rest = env;
+    while (true) {
+      const auto colon = rest.find(':');
+      const std::string_view dir = rest.substr(0, colon);
+      if (!dir.empty()) dirs_.emplace_back(std::string(dir));
+      if (colon == std::string_view::npos) break;
+      rest.remove_prefix(colon + 1);
+    }
+  }
+}
+
+PluginLoader::~PluginLoader() {
+  // Reverse order of loading, in case one plugin's library depends on another's.
+  for (auto it = handles_.rbegin(); it != handles_.rend(); ++it) dlclose(*it);
+}
+
+void PluginLoader::add_search_dir(const fs::path& dir) {
+  if (!dir.empty()) dirs_.push_back(dir);
+}
+
+const LoadedPlugin& PluginLoader::load(const std::string& name, arcmas_kind kind) {
+  if (auto it = loaded_.find(name); it != loaded_.end()) {
+    // Already loaded and checked; only the kind can differ on a second request.
+    const auto* d = it->second.descriptor;
+    if (d->kind != static_cast<uint32_t>(kind))
+      mismatch(it->second.path, "wrong kind", describe_kind(kind), describe_kind(d->kind));
+    return it->second;
+  }
+
+  const bool by_path = name.find('/') != std::string::npos;
+  fs::path file;
+  if (by_path) {
+    file = name;
+    std::error_code ec;
+    if (!fs::exists(file, ec)) fail(file, "plugin file not found");
+  } else {
+    if (name.empty()) throw std::runtime_error("empty plugin name");
+    for (const auto& dir : dirs_) {
+      fs::path candidate = dir / (name + kPluginSuffix);
+      std::error_code ec;
+      if (fs::is_regular_file(candidate, ec)) {
+        file = candidate;
+        break;
+      }
+    }
+    if (file.empty()) {
+      std::string searched;
+      for (const auto& dir : dirs_) searched += (searched.empty() ? "" : ", ") + dir.string();
+      std::string avail;
+      for (const auto& n : available()) avail += (avail.empty() ? "" : ", ") + n;
+      throw std::runtime_error("unknown plugin '" + name + "' (searched: " +
+                               (searched.empty() ? "no folders" : searched) +
+                               "); available: " + (avail.empty() ? "none" : avail));
+    }
+  }
+
+  // dlopen treats a name without '/' as a library to look up on the system
+  // path; an absolute path makes sure we open exactly the file we found.
+  std::error_code ec;
+  fs::path absolute = fs::absolute(file, ec);
+  if (ec) absolute = file;
+  dlerror();
+  void* handle = dlopen(absolute.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) {
+    const char* why = dlerror();
+    fail(file, std::string("dlopen failed: ") + (why ? why : "unknown error"));
+  }
+  // Kept until the loader goes away, even when the handshake fails below: the
+  // library's initialisers have run and something may already refer to it.
+  handles_.push_back(handle);
+
+  dlerror();
+  void* sym = dlsym(handle, ARCMAS_ENTRY_SYMBOL);
+  if (sym == nullptr) fail(file, std::string("missing entry symbol '") + ARCMAS_ENTRY_SYMBOL + "'");
+  auto entry = reinterpret_cast<arcmas_entry_fn>(sym);
+  const arcmas_plugin_descriptor* descriptor = entry();
+  check_descriptor(file, descriptor, kind, by_path ? std::string{} : name);
+
+  auto [it, inserted] = loaded_.emplace(name, LoadedPlugin{file, descriptor});
+  (void)inserted;
+  return it->second;
+}
+
+std::vector<std::string> PluginLoader::available() const {
+  std::set<std::string> names;
+  for (const auto& dir : dirs_) {
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      if (!is_plugin_file(*it)) continue;
+      std::string file = it->path().filename().string();
+      names.insert(file.substr(0, file.size() - std::strlen(kPluginSuffix)));
+    }
+  }
+  return {names.begin(), names.end()};
+}
+
+}  // namespace arcmas

@@ -1,0 +1,218 @@
+#include "run/experiment.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <ctime>
+
+#include <fmt/format.h>
+
+#include "config/config_error.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "config/run_config.hpp"
+#include "output/run_directory.hpp"
+#include "output/sha256.hpp"
+#include "sim/simulation.hpp"
+
+namespace arcmas {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+std::string utc_now() {
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+nlohmann::json load_named_schema(const std::string& file) {
+  return load_schema_file(schema_dir() / file);
+}
+
+}  // namespace
+
+std::filesystem::path schema_dir() {
+  if (const char* env = std::getenv("ARCMAS_SCHEMA_DIR"); env && *env) return env;
+  std::filesystem::path source = ARCMAS_SOURCE_SCHEMA_DIR;
+  if (std::filesystem::exists(source / "run.schema.json")) return source;
+  return ARCMAS_INSTALL_SCHEMA_DIR;
+}
+
+Document build_run_document(const std::filesystem::path& scenario,
+                            const std::filesystem::path& architecture,
+                            const std::vector<std::string>& overrides,
+                            std::optional<std::uint64_t> seed) {
+  Document doc = load_yaml_file(scenario);
+  validate_against(doc, load_named_schema("scenario.schema.json"));
+  Document arch = load_yaml_file(architecture);
+  validate_against(arch, load_named_schema("architecture.schema.json"));
+  merge_into(doc, arch);
+  for (const auto& o : overrides) apply_override(doc, o);
+  if (seed) apply_override(doc, fmt::format("seed={}", *seed));
+  validate_against(doc, load_named_schema("run.schema.json"));
+  return doc;
+}
+
+RunOutcome run_experiment(const RunRequest& req) {
+  RunOutcome outcome;
+  std::unique_ptr<RunDirectory> dir;
+  nlohmann::json manifest;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::string started = utc_now();
+  try {
+    Document doc = build_run_document(req.scenario, req.architecture, req.overrides, req.seed);
+    RunConfig config = read_run_config(doc);
+    PluginLoader loader;
+    Simulation sim(doc, config, loader);
+
+    const auto out = req.out ? *req.out
+                             : std::filesystem::path("runs") /
+                                   fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
+    dir = std::make_unique<RunDirectory>(out, req.force);
+    outcome.dir = out;
+
+    nlohmann::json inputs = nlohmann::json::array();
+    for (const auto& f : {req.scenario, req.architecture})
+      inputs.push_back({{"file", f.filename().string()}, {"sha256", sha256_file(f)}});
+    nlohmann::json plugins = sim.plugin_list();
+    if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
+    manifest = {{"status", "running"},
+                {"scenario", config.scenario},
+                {"architecture", config.architecture},
+                {"seed", config.seed},
+                {"engine", {{"name", "arcmas"}, {"version", ARCMAS_VERSION}}},
+                {"plugins", plugins},
+                {"inputs", inputs},
+                {"overrides", req.overrides},
+                {"config", doc.json},
+                {"wall", {{"started_utc", started}, {"host", host_name()}}}};
+    dir->write_manifest(manifest);
+
+    g_stop.store(false);
+    auto old_int = std::signal(SIGINT, on_signal);
+    auto old_term = std::signal(SIGTERM, on_signal);
+    ProgressFn progress;
+    if (req.progress)
+      progress = [](SimTime t, SimTime end) {
+        fmt::print(stderr, "[arcmas] simulated {:.2f} h of {:.2f} h ({:.0f} %)\n", to_seconds(t) / 3600,
+                   to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
+      };
+    RunStats stats;
+    try {
+      stats = sim.run(dir.get(), &g_stop, progress);
+    } catch (...) {
+      std::signal(SIGINT, old_int);
+      std::signal(SIGTERM, old_term);
+      throw;
+    }
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+
+    outcome.metrics = sim.metrics();
+    dir->write_metrics(outcome.metrics);
+    manifest["status"] = "complete";
+    manifest["stats"] = {{"samples", stats.samples},
+                         {"rhs_evals", stats.solver.rhs_evals},
+                         {"jac_evals", stats.solver.jac_evals},
+                         {"steps", stats.solver.steps}};
+    manifest["wall"]["finished_utc"] = utc_now();
+    manifest["wall"]["elapsed_s"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    dir->write_manifest(manifest);
+    outcome.exit_code = 0;
+  } catch (const ConfigError& e) {
+    outcome.exit_code = 2;
+    outcome.error = e.what();
+  } catch (const std::exception& e) {
+    outcome.exit_code = 1;
+    outcome.error = e.what();
+  } catch (...) {
+    outcome.exit_code = 1;
+    outcome.error = "unknown failure";
+  }
+  if (outcome.exit_code != 0 && dir) {
+    try {
+      dir->flush();
+      if (manifest.is_null()) manifest = nlohmann::json::object();
+      manifest["status"] = "failed";
+      manifest["error"] = outcome.error;
+      manifest["wall"]["finished_utc"] = utc_now();
+      dir->write_manifest(manifest);
+    } catch (...) {
+      // The original error is the one to report.
+    }
+  }
+  return outcome;
+}
+
+void validate_file(const std::filesystem::path& file) {
+  Document doc = load_yaml_file(file);
+  const bool scenario = doc.json.contains("scenario");
+  const bool architecture = doc.json.contains("architecture");
+  const char* schema = scenario && architecture ? "run.schema.json"
+                       : scenario               ? "scenario.schema.json"
+                       : architecture           ? "architecture.schema.json"
+                                                : nullptr;
+  if (!schema)
+    throw ConfigError(locate(doc.map, "", "not a scenario or an architecture: expected a top-level 'scenario' or 'architecture' key"));
+  validate_against(doc, load_named_schema(schema));
+  // Plugin parameters against each named plugin's own schema.
+  PluginLoader loader;
+  if (doc.json.contains("plugin_path"))
+    for (const auto& p : doc.json.at("plugin_path")) loader.add_search_dir(p.get<std::string>());
+  auto check = [&](const std::string& at, arcmas_kind kind) {
+    nlohmann::json::json_pointer ptr(at);
+    if (!doc.json.contains(ptr)) return;
+    const auto& element = doc.json.at(ptr);
+    if (!element.contains("plugin")) return;
+    const LoadedPlugin* plugin = nullptr;
+    try {
+      plugin = &loader.load(element.at("plugin").get<std::string>(), kind);
+    } catch (const std::exception& e) {
+      throw ConfigError(locate(doc.map, at + "/plugin", e.what()));
+    }
+    if (plugin->descriptor->param_schema && element.contains("params"))
+      validate_against(doc, nlohmann::json::parse(plugin->descriptor->param_schema), at + "/params");
+  };
+  check("/plant", ARCMAS_KIND_PLANT);
+  if (doc.json.contains("agents"))
+    for (std::size_t i = 0; i < doc.json.at("agents").size(); ++i)
+      check("/agents/" + std::to_string(i), ARCMAS_KIND_OPERATOR);
+  check("/orchestrator", ARCMAS_KIND_ORCHESTRATOR);
+  check("/controller", ARCMAS_KIND_CONTROLLER);
+  // LLM backends: the entry without its `plugin` key is the plugin's params.
+  if (doc.json.contains("llm_backends"))
+    for (const auto& [name, spec] : doc.json.at("llm_backends").items()) {
+      const std::string at = "/llm_backends/" + name;
+      if (!spec.is_object() || !spec.contains("plugin")) continue;  // the schema reported it
+      const LoadedPlugin* plugin = nullptr;
+      try {
+        plugin = &loader.load(spec.at("plugin").get<std::string>(), ARCMAS_KIND_LLM);
+      } catch (const std::exception& e) {
+        throw ConfigError(locate(doc.map, at + "/plugin", e.what()));
+      }
+      if (!plugin->descriptor->param_schema) continue;
+      Document view;
+      view.map = doc.map;
+      view.json["llm_backends"][name] = spec;
+      view.json["llm_backends"][name].erase("plugin");
+      validate_against(view, nlohmann::json::parse(plugin->descriptor->param_schema), at);
+    }
+}
+
+}  // namespace arcmas

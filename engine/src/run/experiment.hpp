@@ -1,0 +1,56 @@
+// What `arcmas run` and `arcmas validate` do, as functions the CLI and the
+// tests share: build the run document from a scenario, an architecture and
+// overrides; validate it; run it into a run directory.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config/document.hpp"
+
+namespace arcmas {
+
+/** The folder with the JSON Schemas: $ARCMAS_SCHEMA_DIR, the source tree's
+ *  schemas/, or the installed one. */
+std::filesystem::path schema_dir();
+
+/** scenario + architecture (+ --set overrides, + --seed), merged and
+ *  validated against run.schema.json. ConfigError on any problem. */
+Document build_run_document(const std::filesystem::path& scenario,
+                            const std::filesystem::path& architecture,
+                            const std::vector<std::string>& overrides,
+                            std::optional<std::uint64_t> seed);
+
+struct RunRequest {
+  std::filesystem::path scenario;
+  std::filesystem::path architecture;
+  std::vector<std::string> overrides;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::filesystem::path> out;  // default runs/<scenario>-<architecture>-<seed>
+  bool force{false};
+  bool progress{false};  // print a progress line on stderr during long runs
+};
+
+struct RunOutcome {
+  int exit_code{0};  // 0 complete, 1 run-time failure, 2 bad input
+  std::filesystem::path dir;
+  nlohmann::json metrics;
+  std::string error;
+};
+
+/** Run one experiment. Never throws for bad input or a failed run: the
+ *  outcome says what happened. */
+RunOutcome run_experiment(const RunRequest& request);
+
+/** Check one YAML file (scenario, architecture or merged run document)
+ *  against its schema and, where it names plugins, their parameter schemas.
+ *  ConfigError on the first problem. */
+void validate_file(const std::filesystem::path& file);
+
+}  // namespace arcmas
