@@ -6,7 +6,8 @@ install(TARGETS arcmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(ARCMAS_BUILD_BENCH)
   # Benchmark, not a test: prints figures (see tools/bench/arcmas_bench.cpp).
-  add_executable(arcmas_bench bench/arcmas_bench.cpp)
+  add_executable(arcmas_bench bench/arcmas_bench.cpp bench/integrator_replay.cpp)
+  target_include_directories(arcmas_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(arcmas_bench PRIVATE arcmas_engine fmt::fmt)
   target_compile_definitions(arcmas_bench PRIVATE ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(arcmas_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")

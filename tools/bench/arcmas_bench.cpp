@@ -21,6 +21,7 @@
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
 #include "output/run_directory.hpp"
+#include "bench/integrator_replay.hpp"
 #include "sim/simulation.hpp"
 
 namespace {
@@ -55,7 +56,7 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
     f.samples = stats.samples;
     f.run_stats = stats.solver;
     const auto t1 = clock::now();
-    f.integrator_stats = sim.replay_integrator_only();
+    f.integrator_stats = arcmas::bench::replay_integrator_only(sim);
     integ.push_back(std::chrono::duration<double>(clock::now() - t1).count());
 
     // The same run with every output off (metrics still computed).

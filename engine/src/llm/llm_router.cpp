@@ -9,8 +9,21 @@
 
 namespace arcmas {
 
-LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed, std::size_t n_callers)
-    : slots_(n_callers) {
+namespace {
+
+/** The cassette's key for the caller: agents keep the original "agent". */
+const char* caller_key(LlmCallerKind kind) {
+  switch (kind) {
+    case LlmCallerKind::agent: return "agent";
+    case LlmCallerKind::controller: return "controller";
+    case LlmCallerKind::supervisor: return "supervisor";
+  }
+  return "caller";
+}
+
+}  // namespace
+
+LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed) {
   if (!doc.json.contains("llm_backends")) return;
   for (const auto& [name, spec] : doc.json.at("llm_backends").items()) {
     const std::string at = "/llm_backends/" + name;
@@ -40,13 +53,21 @@ LlmRouter::~LlmRouter() = default;
 
 void LlmRouter::record_to(const std::filesystem::path& path) { cassette_ = std::make_unique<LineWriter>(path); }
 
-void LlmRouter::begin_poll(SimTime t) {
-  poll_t_ = t;
-  poll_start_ = std::chrono::steady_clock::now();
+std::size_t LlmRouter::add_caller(LlmCallerKind kind, const std::string& name) {
+  Slot s;
+  s.kind = kind;
+  s.name = name;
+  slots_.push_back(std::move(s));
+  return slots_.size() - 1;
 }
 
-int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, const std::string& backend,
-                        const std::string& request, arcmas_llm_reply* reply) {
+void LlmRouter::begin_window(SimTime t) {
+  window_t_ = t;
+  window_start_ = std::chrono::steady_clock::now();
+}
+
+int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const std::string& request,
+                        arcmas_llm_reply* reply) {
   Slot& slot = slots_.at(caller);
   slot.text.clear();
   slot.error.clear();
@@ -79,7 +100,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, cons
   slot.hash = llm_request::request_hash_of(parsed);
 
   const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - poll_start_).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start_).count();
   const double remaining = deadline_s_ - elapsed;
   int32_t status = ARCMAS_ERROR;
   double wall_s = 0;
@@ -105,8 +126,8 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, cons
   reply->attempts = attempts;
 
   JsonLine line;
-  line.number("t", to_seconds(poll_t_))
-      .string("agent", caller_name)
+  line.number("t", to_seconds(window_t_))
+      .string(caller_key(slot.kind), slot.name)
       .string("backend", backend)
       .string("plugin", it->second.instance->plugin_name())
       .string("request_hash", slot.hash)
@@ -125,7 +146,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& caller_name, cons
   return finish(status);
 }
 
-void LlmRouter::end_poll() {
+void LlmRouter::end_window() {
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& s : slots_) {
     if (cassette_)

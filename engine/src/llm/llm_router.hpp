@@ -1,7 +1,10 @@
 // The host side of LLM calls: the backends named in `llm_backends`, each a
-// plugin instance; the poll deadline; and the cassette llm/calls.jsonl,
-// which records every call (request, raw response, wall-clock latency) so a
-// run can be replayed. Calls may arrive from several agent threads at once.
+// plugin instance; the deadline of a window of calls; and the cassette
+// llm/calls.jsonl, which records every call (request, raw response,
+// wall-clock latency) so a run can be replayed. Any plugin may be a caller
+// (an agent, a controller, a supervisor): each registers once and gets its
+// own reply storage, so the calls of one window may come from several
+// threads at once.
 #pragma once
 
 #include <chrono>
@@ -22,12 +25,18 @@
 
 namespace arcmas {
 
+/** Who asks; recorded in the cassette with the caller's name. */
+enum class LlmCallerKind { agent, controller, supervisor };
+
 class LlmRouter {
  public:
-  /** Create every backend of `/llm_backends` in @p doc. @p n_callers is the
-   *  number of agents that may call (each gets its own reply storage). */
-  LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed, std::size_t n_callers);
+  /** Create every backend of `/llm_backends` in @p doc. */
+  LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed);
   ~LlmRouter();
+
+  /** Register a caller before the run; returns its id for call(). Callers
+   *  are written to the cassette in the order they registered. */
+  std::size_t add_caller(LlmCallerKind kind, const std::string& name);
 
   bool empty() const { return backends_.empty(); }
   /** Wall-clock budget of one poll [s]; a later answer becomes an error. */
@@ -35,14 +44,25 @@ class LlmRouter {
   /** Start writing calls to @p path (llm/calls.jsonl of the run directory). */
   void record_to(const std::filesystem::path& path);
 
-  /** The simulated time of the poll in progress (stamped into the cassette). */
-  void begin_poll(SimTime t);
+  /** The calls made at one simulated instant by one tier (the agents' poll,
+   *  a controller's step): they share one deadline, and their cassette
+   *  lines are written in caller order when the window closes, even if a
+   *  caller throws. */
+  class Window {
+   public:
+    Window(LlmRouter& router, SimTime t) : router_(router) { router_.begin_window(t); }
+    ~Window() { router_.end_window(); }
+    Window(const Window&) = delete;
+    Window& operator=(const Window&) = delete;
+
+   private:
+    LlmRouter& router_;
+  };
+
   /** Answer @p caller's request through @p backend. Thread-safe across
    *  callers. The reply's strings stay valid until the caller's next call. */
-  int32_t call(std::size_t caller, const std::string& caller_name, const std::string& backend,
-               const std::string& request, arcmas_llm_reply* reply);
-  /** Write out the cassette lines of the last poll, in caller order. */
-  void end_poll();
+  int32_t call(std::size_t caller, const std::string& backend, const std::string& request,
+               arcmas_llm_reply* reply);
 
   /** Requests sent to servers, retries included. */
   long calls_sent() const;
@@ -54,7 +74,12 @@ class LlmRouter {
     std::string name;
     std::unique_ptr<LlmInstance> instance;
   };
+  void begin_window(SimTime t);
+  void end_window();
+
   struct Slot {
+    LlmCallerKind kind{LlmCallerKind::agent};
+    std::string name;
     std::string text, error, hash;
     std::vector<std::string> cassette_lines;  // this poll's calls, pending until end_poll
   };
@@ -62,8 +87,8 @@ class LlmRouter {
   std::map<std::string, Backend> backends_;
   std::vector<Slot> slots_;
   double deadline_s_{30.0};
-  SimTime poll_t_{0};
-  std::chrono::steady_clock::time_point poll_start_{std::chrono::steady_clock::now()};
+  SimTime window_t_{0};
+  std::chrono::steady_clock::time_point window_start_{std::chrono::steady_clock::now()};
   mutable std::mutex mutex_;
   long calls_sent_{0};
   std::unique_ptr<LineWriter> cassette_;

@@ -162,8 +162,9 @@ nlohmann::json OperatorInstance::counters() const {
 }
 
 ArbiterInstance::ArbiterInstance(const LoadedPlugin& plugin, const Document& doc,
-                                 const std::string& params_pointer, const nlohmann::json& context)
-    : PluginInstance(plugin, doc, params_pointer, context),
+                                 const std::string& params_pointer, const nlohmann::json& context,
+                                 LlmCallFn llm)
+    : PluginInstance(plugin, doc, params_pointer, context, std::move(llm)),
       controller_(plugin.descriptor->kind == ARCMAS_KIND_CONTROLLER) {}
 
 nlohmann::json ArbiterInstance::describe() const {

@@ -97,7 +97,7 @@ class OperatorInstance final : public PluginInstance {
 class ArbiterInstance final : public PluginInstance {
  public:
   ArbiterInstance(const LoadedPlugin& plugin, const Document& doc, const std::string& params_pointer,
-                  const nlohmann::json& context);
+                  const nlohmann::json& context, LlmCallFn llm = {});
   nlohmann::json describe() const;
   void arbitrate(const arcmas_arbitration_input& in, arcmas_arbitration_output& out) const;
   /** As OperatorInstance::record(). */

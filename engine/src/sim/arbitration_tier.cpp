@@ -1,0 +1,55 @@
+#include "sim/arbitration_tier.hpp"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "config/config_error.hpp"
+
+namespace arcmas {
+
+void ArbitrationTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
+  queue.push_periodic(start, a_.config.arbiter.period, Phase::kOrchestrator, 0, kind, 0);
+}
+
+void ArbitrationTier::arbitrate(SimTime t) {
+  arcmas_arbitration_input in{t, s_.proposals.data(), s_.proposals.size(), s_.signals.data(), s_.signals.size()};
+  arcmas_arbitration_output out{s_.mv.data(), s_.winners.data(), s_.mv.size()};
+  if (a_.arbiter->is_controller() && !a_.router->empty()) {
+    // A controller may ask an LLM; its calls get a window of their own.
+    LlmRouter::Window window(*a_.router, t);
+    a_.arbiter->arbitrate(in, out);
+  } else {
+    a_.arbiter->arbitrate(in, out);
+  }
+}
+
+void ArbitrationTier::handle(const Event& event, EventQueue&) {
+  const SimTime t = event.t_us;
+  arbitrate(t);
+  for (std::size_t i = 0; i < s_.mv.size(); ++i)
+    if (!std::isfinite(s_.mv[i]))
+      throw RunError(fmt::format("{} set {} to a non-finite value at t = {} s", a_.config.arbiter.plugin,
+                                 a_.input_names[i], to_seconds(t)));
+  if (s_.mv != a_.system->commands()) {
+    a_.system->set_commands(s_.mv);
+    s_.reinit = true;
+  }
+  if (history_) history_->emplace_back(t, s_.mv);
+
+  for (std::size_t i = 0; i < a_.agents.size(); ++i) {
+    if (!s_.polled[i]) continue;
+    const AgentSlot& a = a_.agents[i];
+    a.instance->applied(t, s_.mv[a.mv]);
+    s_.polled[i] = 0;
+    if (log_) {
+      const int32_t w = s_.winners[a.mv];
+      const bool won = w >= 0 && static_cast<std::size_t>(w) < a_.elements.size() &&
+                       a_.elements[static_cast<std::size_t>(w)] == a.config.name;
+      log_->agent(t, i, won);
+    }
+  }
+  if (log_) log_->orchestrator(t);
+}
+
+}  // namespace arcmas

@@ -1,0 +1,37 @@
+// Arbitration: the orchestrator combines the held proposals into the MVs
+// (or a controller sets them itself); the MVs go to the actuators, and
+// each agent polled since the last arbitration learns the value applied to
+// its MV (for back-calculation).
+#pragma once
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "sim/assembly.hpp"
+#include "sim/run_log.hpp"
+#include "sim/run_state.hpp"
+#include "sim/tier.hpp"
+
+namespace arcmas {
+
+/** The MVs of every arbitration, for replaying the plant alone. */
+using CommandHistory = std::vector<std::pair<SimTime, std::vector<double>>>;
+
+class ArbitrationTier final : public Tier {
+ public:
+  /** @p log and @p history may be null. */
+  ArbitrationTier(Assembly& assembly, RunState& state, RunLog* log, CommandHistory* history)
+      : a_(assembly), s_(state), log_(log), history_(history) {}
+  void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
+  void handle(const Event& event, EventQueue& queue) override;
+
+ private:
+  void arbitrate(SimTime t);
+  Assembly& a_;
+  RunState& s_;
+  RunLog* log_;
+  CommandHistory* history_;
+};
+
+}  // namespace arcmas

@@ -1,0 +1,349 @@
+// Assembly of a run: the plant and its signals, the agents, the
+// orchestrator or controller, the metrics and the initial state.
+#include "sim/assembly.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include "arcmas/units.hpp"
+#include "config/config_error.hpp"
+#include "plant/noise.hpp"
+#include "output/sha256.hpp"
+
+namespace arcmas {
+
+namespace {
+
+std::vector<std::string> names_of(const nlohmann::json& list) {
+  std::vector<std::string> out;
+  if (list.is_array())
+    for (const auto& e : list) out.push_back(e.at("name").get<std::string>());
+  return out;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+std::size_t index_of(const std::vector<std::string>& v, const std::string& name) {
+  return static_cast<std::size_t>(std::find(v.begin(), v.end(), name) - v.begin());
+}
+
+[[noreturn]] void fail(const Document& doc, const std::string& pointer, const std::string& message) {
+  throw ConfigError(locate(doc.map, pointer, message));
+}
+
+const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const std::string& pointer,
+                                const std::string& name, arcmas_kind kind) {
+  try {
+    return loader.load(name, kind);
+  } catch (const std::exception& e) {
+    fail(doc, pointer, e.what());
+  }
+}
+
+}  // namespace
+
+Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader)
+    : config(config) {
+  for (const auto& dir : config.plugin_path) loader.add_search_dir(dir);
+  const auto& plant_plugin = load_plugin(loader, doc, "/plant/plugin", config.plant_plugin, ARCMAS_KIND_PLANT);
+  nlohmann::json context = {{"name", config.plant_plugin},
+                            {"sample_period_s", to_seconds(config.sample_period)},
+                            {"seed", config.seed}};
+  plant = std::make_unique<PlantInstance>(plant_plugin, doc, "/plant/params", context);
+  plant_description = plant->describe();
+  state_names = names_of(plant_description.value("states", nlohmann::json::array()));
+  input_names = names_of(plant_description.value("inputs", nlohmann::json::array()));
+  disturbance_names = names_of(plant_description.value("disturbances", nlohmann::json::array()));
+  if (state_names.empty()) throw RunError("plant '" + config.plant_plugin + "' declares no states");
+
+  build_signals(doc);
+  router = std::make_unique<LlmRouter>(doc, loader, config.seed);
+  router->set_deadline_s(config.llm_deadline_s);
+  build_agents(doc, loader);
+  build_arbiter(doc, loader);
+  build_columns();
+  build_metrics(doc);
+}
+
+Assembly::~Assembly() = default;
+
+void Assembly::build_signals(Document& doc) {
+  // Disturbances: the plant's nominal values unless the scenario gives a profile.
+  const auto& declared = plant_description.value("disturbances", nlohmann::json::array());
+  if (doc.json.contains("disturbances"))
+    for (const auto& [name, _] : doc.json.at("disturbances").items())
+      if (index_of(disturbance_names, name) == disturbance_names.size())
+        fail(doc, "/disturbances/" + name,
+             fmt::format("unknown disturbance '{}'; plant '{}' has {}", name, config.plant_plugin,
+                         join(disturbance_names)));
+  for (std::size_t j = 0; j < disturbance_names.size(); ++j) {
+    const std::string at = "/disturbances/" + disturbance_names[j];
+    nlohmann::json::json_pointer ptr(at);
+    try {
+      if (doc.json.contains(ptr))
+        disturbance_profiles.push_back(Profile::parse(doc.json.at(ptr), at));
+      else
+        disturbance_profiles.push_back(Profile::parse(declared[j].value("nominal", 0.0), at));
+    } catch (const KeyError& e) {
+      fail(doc, e.pointer(), e.what());
+    }
+  }
+  if (doc.json.contains("schedules"))
+    for (const auto& [name, spec] : doc.json.at("schedules").items()) {
+      const std::string at = "/schedules/" + name;
+      if (index_of(state_names, name) < state_names.size() ||
+          index_of(disturbance_names, name) < disturbance_names.size())
+        fail(doc, at, "schedule '" + name + "' has the name of a plant signal");
+      schedule_names.push_back(name);
+      try {
+        schedule_profiles.push_back(Profile::parse(spec, at));
+      } catch (const KeyError& e) {
+        fail(doc, e.pointer(), e.what());
+      }
+    }
+
+  signal_names = state_names;
+  first_disturbance_signal = signal_names.size();
+  signal_names.insert(signal_names.end(), disturbance_names.begin(), disturbance_names.end());
+  first_schedule_signal = signal_names.size();
+  signal_names.insert(signal_names.end(), schedule_names.begin(), schedule_names.end());
+
+  // Noise per measured state.
+  noise_sigma.assign(state_names.size(), 0.0);
+  noise_key.resize(state_names.size());
+  for (std::size_t i = 0; i < state_names.size(); ++i) noise_key[i] = signal_key(state_names[i]);
+  for (const auto& [name, sigma] : config.noise_sigma) {
+    std::size_t i = index_of(state_names, name);
+    if (i == state_names.size())
+      fail(doc, "/noise/" + name,
+           fmt::format("unknown measured signal '{}'; expected one of {}", name, join(state_names)));
+    noise_sigma[i] = sigma;
+  }
+
+  // Actuators: a lag and an initial command per plant input.
+  std::vector<double> lags(input_names.size(), 0.0);
+  initial_commands.assign(input_names.size(), 0.0);
+  for (const auto& [mv, a] : config.actuators) {
+    std::size_t i = index_of(input_names, mv);
+    if (i == input_names.size())
+      fail(doc, "/actuators/" + mv,
+           fmt::format("unknown MV '{}'; plant '{}' has {}", mv, config.plant_plugin, join(input_names)));
+    lags[i] = to_seconds(a.lag);
+    if (!a.initial.empty()) {
+      std::size_t s = index_of(schedule_names, a.initial);
+      if (s == schedule_names.size())
+        fail(doc, "/actuators/" + mv + "/initial",
+             fmt::format("unknown schedule '{}'; expected a number or one of {}", a.initial,
+                         join(schedule_names)));
+      initial_commands[i] = schedule_profiles[s]->value(0);
+    } else {
+      initial_commands[i] = a.initial_value;
+    }
+  }
+  for (std::size_t i = 0; i < lags.size(); ++i)
+    if (lags[i] > 0) columns.lagged_inputs.push_back(i);
+
+  std::vector<const Profile*> dist;
+  for (const auto& p : disturbance_profiles) dist.push_back(p.get());
+  system = std::make_unique<PlantSystem>(*plant, state_names.size(), lags, dist,
+                                          plant_description.value("jacobian", false));
+  system->set_commands(initial_commands);
+
+  // Initial state: given, or the steady state under the t = 0 inputs.
+  initial_state = steady_state();
+  for (const auto& [name, value] : config.initial_state) {
+    std::size_t i = index_of(state_names, name);
+    if (i == state_names.size())
+      fail(doc, "/plant/initial/" + name,
+           fmt::format("unknown state '{}'; expected one of {}", name, join(state_names)));
+    initial_state[i] = value;
+  }
+}
+
+void Assembly::build_columns() {
+  // Columns of the trajectory and of the metrics' view.
+  auto& c = columns;
+  auto& names = c.names;
+  names = {"t"};
+  c.states = names.size();
+  names.insert(names.end(), state_names.begin(), state_names.end());
+  c.measured = names.size();
+  for (const auto& s : state_names) names.push_back(s + "_meas");
+  c.commands = names.size();
+  names.insert(names.end(), input_names.begin(), input_names.end());
+  c.lagged = names.size();
+  for (std::size_t i : c.lagged_inputs) names.push_back(input_names[i] + "_act");
+  c.disturbances = names.size();
+  names.insert(names.end(), disturbance_names.begin(), disturbance_names.end());
+  c.schedules = names.size();
+  names.insert(names.end(), schedule_names.begin(), schedule_names.end());
+}
+
+std::vector<double> Assembly::steady_state() const {
+  // Newton on f(x) = 0 with the lag states at their commands; the Jacobian
+  // by central differences so every plant gets the same treatment.
+  const std::size_t n = state_names.size(), N = system->size();
+  std::vector<double> x(N, 0.0);
+  for (std::size_t i = 0; i < input_names.size(); ++i)
+    if (system->lag_index(i) >= 0) x[static_cast<std::size_t>(system->lag_index(i))] = initial_commands[i];
+  const auto& states = plant_description.value("states", nlohmann::json::array());
+  for (std::size_t i = 0; i < n; ++i) x[i] = states[i].value("guess", 0.0);
+  std::vector<double> f(N), fp(N), fm(N);
+  bool converged = false;
+  for (int iter = 0; iter < 50 && !converged; ++iter) {
+    system->rhs(0.0, x.data(), f.data());
+    double norm = 0;
+    for (std::size_t i = 0; i < n; ++i) norm = std::max(norm, std::fabs(f[i]));
+    if (norm < 1e-13 * std::max(1.0, *std::max_element(x.begin(), x.begin() + static_cast<long>(n),
+                                                        [](double a, double b) { return std::fabs(a) < std::fabs(b); }))) {
+      converged = true;
+      break;
+    }
+    Eigen::MatrixXd J(n, n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::fabs(x[j]));
+      auto xp = x, xm = x;
+      xp[j] += h;
+      xm[j] -= h;
+      system->rhs(0.0, xp.data(), fp.data());
+      system->rhs(0.0, xm.data(), fm.data());
+      for (std::size_t i = 0; i < n; ++i) J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = (fp[i] - fm[i]) / (2 * h);
+    }
+    Eigen::VectorXd rhs(n);
+    for (std::size_t i = 0; i < n; ++i) rhs(static_cast<Eigen::Index>(i)) = -f[i];
+    Eigen::VectorXd dx = J.fullPivLu().solve(rhs);
+    for (std::size_t i = 0; i < n; ++i) x[i] += dx(static_cast<Eigen::Index>(i));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) converged = false;
+  if (!converged)
+    throw RunError(fmt::format("no steady state found for plant '{}' under the t = 0 inputs; give one under "
+                               "plant.initial",
+                               config.plant_plugin));
+  return x;
+}
+
+void Assembly::build_agents(Document& doc, PluginLoader& loader) {
+  for (std::size_t i = 0; i < config.agents.size(); ++i) {
+    const auto& c = config.agents[i];
+    AgentSlot a;
+    a.config = c;
+    a.mv = index_of(input_names, c.mv);
+    if (a.mv == input_names.size())
+      fail(doc, c.pointer + "/mv",
+           fmt::format("unknown MV '{}'; plant '{}' has {}", c.mv, config.plant_plugin, join(input_names)));
+    const auto& plugin = load_plugin(loader, doc, c.pointer + "/plugin", c.plugin, ARCMAS_KIND_OPERATOR);
+    nlohmann::json context = {{"name", c.name},
+                              {"mv", c.mv},
+                              {"signals", signal_names},
+                              {"period_s", to_seconds(c.period)},
+                              {"sample_period_s", to_seconds(config.sample_period)},
+                              {"initial_u", initial_commands[a.mv]},
+                              {"seed", config.seed}};
+    a.instance = std::make_unique<OperatorInstance>(plugin, doc, c.pointer + "/params", context,
+                                                    llm_caller(LlmCallerKind::agent, c.name));
+    const auto described = a.instance->describe();
+    a.log_every_poll = described.value("log", std::string{}) == "every_poll";
+    a.concurrent = described.value("concurrent", false);
+    agents.push_back(std::move(a));
+  }
+  std::size_t concurrent = 0;
+  for (const auto& a : agents) concurrent += a.concurrent ? 1 : 0;
+  if (concurrent > 1) pool = std::make_unique<WorkerPool>(concurrent);
+}
+
+void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
+  const auto& c = config.arbiter;
+  const auto kind = config.arbiter_is_controller ? ARCMAS_KIND_CONTROLLER : ARCMAS_KIND_ORCHESTRATOR;
+  const auto& plugin = load_plugin(loader, doc, c.pointer + "/plugin", c.plugin, kind);
+  nlohmann::json agent_list = nlohmann::json::array();
+  for (const auto& a : agents) agent_list.push_back({{"name", a.config.name}, {"mv", a.config.mv}});
+  nlohmann::json initial_mv = nlohmann::json::object();
+  for (std::size_t i = 0; i < input_names.size(); ++i) initial_mv[input_names[i]] = initial_commands[i];
+  nlohmann::json context = {{"name", c.plugin},
+                            {"agents", agent_list},
+                            {"mvs", input_names},
+                            {"signals", signal_names},
+                            {"initial_mv", initial_mv},
+                            {"period_s", to_seconds(c.period)},
+                            {"sample_period_s", to_seconds(config.sample_period)},
+                            {"seed", config.seed}};
+  // A controller may ask an LLM itself; an orchestrator only combines proposals.
+  LlmCallFn llm = config.arbiter_is_controller ? llm_caller(LlmCallerKind::controller, c.plugin) : LlmCallFn{};
+  arbiter = std::make_unique<ArbiterInstance>(plugin, doc, c.pointer + "/params", context, llm);
+  for (const auto& e : arbiter->describe().value("elements", nlohmann::json::array()))
+    elements.push_back(e.get<std::string>());
+}
+
+void Assembly::build_metrics(Document& doc) {
+  MetricResolver r;
+  r.signal = [this](const std::string& s, bool measured, const std::string& at) -> std::size_t {
+    const std::string name = measured ? s + "_meas" : s;
+    const auto& names = columns.names;
+    std::size_t i = index_of(names, name);
+    if (i == names.size() || name == "t")
+      throw KeyError(at, fmt::format("unknown signal '{}'; expected one of {}", name,
+                                     join(std::vector<std::string>(names.begin() + 1, names.end()))));
+    return i;
+  };
+  r.mv = [this](const std::string& mv, const std::string& at) -> int {
+    std::size_t i = index_of(input_names, mv);
+    if (i == input_names.size())
+      throw KeyError(at, fmt::format("unknown MV '{}'; expected one of {}", mv, join(input_names)));
+    return static_cast<int>(i);
+  };
+  r.agent = [this](const std::string& name) { return index_of_agent(name); };
+  try {
+    metrics = std::make_unique<MetricSet>(config.metrics, r, input_names.size());
+  } catch (const KeyError& e) {
+    fail(doc, e.pointer(), e.what());
+  }
+}
+
+LlmCallFn Assembly::llm_caller(LlmCallerKind kind, const std::string& name) {
+  const std::size_t caller = router->add_caller(kind, name);
+  return [this, caller](const std::string& backend, const std::string& request, arcmas_llm_reply* reply) {
+    return router->call(caller, backend, request, reply);
+  };
+}
+
+std::size_t Assembly::index_of_agent(const std::string& name) const {
+  for (std::size_t i = 0; i < agents.size(); ++i)
+    if (agents[i].config.name == name) return i;
+  return static_cast<std::size_t>(-1);
+}
+
+std::vector<SimTime> Assembly::breakpoints(SimTime end) const {
+  std::vector<SimTime> breaks;
+  for (const auto* group : {&disturbance_profiles, &schedule_profiles})
+    for (const auto& p : *group)
+      for (SimTime b : p->breakpoints(end)) breaks.push_back(b);
+  std::sort(breaks.begin(), breaks.end());
+  breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+  return breaks;
+}
+
+nlohmann::json Assembly::plugin_list() const {
+  nlohmann::json out = nlohmann::json::array();
+  auto add = [&](const std::string& role, const PluginInstance& p) {
+    out.push_back({{"role", role},
+                   {"plugin", p.plugin_name()},
+                   {"version", p.plugin_version()},
+                   {"file", p.path().filename().string()},
+                   {"sha256", sha256_file(p.path())}});
+  };
+  add("plant", *plant);
+  for (const auto& a : agents) add("agent:" + a.config.name, *a.instance);
+  add(config.arbiter_is_controller ? "controller" : "orchestrator", *arbiter);
+  for (auto& b : router->plugin_list()) out.push_back(b);
+  return out;
+}
+
+}  // namespace arcmas

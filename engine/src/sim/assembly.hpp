@@ -1,0 +1,97 @@
+// What a run is made of, built once from a RunConfig: the plant and its
+// actuators, disturbance and schedule profiles, measurement noise, the
+// agents, the orchestrator or controller, the LLM router, the metrics and
+// the trajectory's columns. It holds no time-varying state of the run
+// (that is RunState) and advances nothing (that is Simulation).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "config/document.hpp"
+#include "config/run_config.hpp"
+#include "llm/llm_router.hpp"
+#include "plant/plant_system.hpp"
+#include "plant/profile.hpp"
+#include "plugin/plugin_instance.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "sim/metrics.hpp"
+#include "sim/worker_pool.hpp"
+
+namespace arcmas {
+
+/** One operator agent as the run sees it. */
+struct AgentSlot {
+  ElementConfig config;
+  std::size_t mv{0};  // index of its MV among the plant's inputs
+  std::unique_ptr<OperatorInstance> instance;
+  bool log_every_poll{false};
+  bool concurrent{false};
+};
+
+/** Where each group of values sits in a trajectory row (and in the
+ *  metrics' view of one sample). */
+struct ColumnLayout {
+  std::vector<std::string> names;  // "t" first
+  std::size_t states{0}, measured{0}, commands{0}, lagged{0}, disturbances{0}, schedules{0};
+  std::vector<std::size_t> lagged_inputs;  // inputs that have a lag column
+};
+
+class Assembly {
+ public:
+  /** Load and create every plugin; ConfigError (located) on bad input. */
+  Assembly(Document& doc, const RunConfig& config, PluginLoader& loader);
+  ~Assembly();
+  Assembly(const Assembly&) = delete;
+  Assembly& operator=(const Assembly&) = delete;
+
+  /** The steady state under the t = 0 inputs (lag states at their
+   *  commands), with the plant's guesses as the starting point. RunError
+   *  if Newton does not converge. */
+  std::vector<double> steady_state() const;
+  /** Every breakpoint of the disturbance and schedule profiles in
+   *  [-, end), sorted, without duplicates. */
+  std::vector<SimTime> breakpoints(SimTime end) const;
+  /** name, version, path and hash of every plugin in use, for the manifest. */
+  nlohmann::json plugin_list() const;
+  std::size_t index_of_agent(const std::string& name) const;
+
+  const RunConfig& config;
+
+  std::unique_ptr<PlantInstance> plant;
+  nlohmann::json plant_description;
+  std::vector<std::string> state_names, input_names, disturbance_names, schedule_names;
+  std::vector<std::unique_ptr<Profile>> disturbance_profiles, schedule_profiles;
+  std::unique_ptr<PlantSystem> system;
+  std::vector<double> initial_commands;  // per MV, at t = 0
+  std::vector<double> initial_state;     // plant states then lag states
+
+  // What agents observe: measured states, then disturbances, then schedules.
+  std::vector<std::string> signal_names;
+  std::size_t first_disturbance_signal{0}, first_schedule_signal{0};
+  std::vector<double> noise_sigma;  // per state
+  std::vector<std::uint64_t> noise_key;
+
+  std::unique_ptr<LlmRouter> router;
+  std::vector<AgentSlot> agents;
+  std::unique_ptr<WorkerPool> pool;  // only when several agents may be polled at once
+  std::unique_ptr<ArbiterInstance> arbiter;
+  std::vector<std::string> elements;  // what may win an MV, as the arbiter names them
+
+  ColumnLayout columns;
+  std::unique_ptr<MetricSet> metrics;
+
+ private:
+  void build_signals(Document& doc);
+  void build_agents(Document& doc, PluginLoader& loader);
+  void build_arbiter(Document& doc, PluginLoader& loader);
+  void build_columns();
+  void build_metrics(Document& doc);
+  /** A caller's way into the router: its own reply slot and cassette name. */
+  LlmCallFn llm_caller(LlmCallerKind kind, const std::string& name);
+};
+
+}  // namespace arcmas

@@ -1,0 +1,55 @@
+#include "sim/operator_tier.hpp"
+
+#include <cmath>
+#include <functional>
+
+#include <fmt/format.h>
+
+#include "config/config_error.hpp"
+
+namespace arcmas {
+
+void OperatorTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
+  kind_ = kind;
+  for (std::size_t i = 0; i < a_.agents.size(); ++i)
+    queue.push_periodic(start, a_.agents[i].config.period, Phase::kOperator, static_cast<int>(i), kind,
+                        static_cast<int>(i));
+}
+
+void OperatorTier::poll(SimTime t, std::size_t i) {
+  const AgentSlot& a = a_.agents[i];
+  arcmas_observation obs{t, s_.signals.data(), s_.signals.size()};
+  arcmas_proposal p = a.instance->propose(obs);
+  if (!std::isfinite(p.u))
+    throw RunError(fmt::format("agent '{}' proposed a non-finite value at t = {} s", a.config.name,
+                               to_seconds(t)));
+  s_.proposals[i] = p.u;
+  s_.modes[i] = p.mode;
+  s_.mode_names[i] = p.mode_name ? p.mode_name : "";  // copied: valid only until the next call
+  s_.polled[i] = 1;
+}
+
+void OperatorTier::handle(const Event& event, EventQueue& queue) {
+  const SimTime t = event.t_us;
+  // Concurrent agents due now come out of the queue one after another
+  // (same time and phase); take them together.
+  std::vector<std::size_t> batch{static_cast<std::size_t>(event.target)};
+  const auto concurrent = [&](int agent) { return a_.agents[static_cast<std::size_t>(agent)].concurrent; };
+  while (concurrent(event.target) && !queue.empty() && queue.next_time() == t && queue.peek().kind == kind_ &&
+         concurrent(queue.peek().target))
+    batch.push_back(static_cast<std::size_t>(queue.pop().target));
+
+  // The cassette gets this poll's calls even if an agent throws.
+  LlmRouter::Window window(*a_.router, t);
+  if (batch.size() == 1 || !a_.pool) {
+    for (std::size_t i : batch) poll(t, i);
+    return;
+  }
+  std::vector<std::function<void()>> jobs;
+  for (std::size_t i : batch) jobs.emplace_back([this, t, i] { poll(t, i); });
+  auto errors = a_.pool->run(jobs);
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+}  // namespace arcmas
