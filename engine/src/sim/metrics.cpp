@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "arcmas/sdk/band_mode.hpp"
 #include "config/config_error.hpp"
 
 namespace arcmas {
@@ -79,22 +80,21 @@ class Switches final : public Metric {
   long count_{0};
 };
 
-// The classification of the rule operators: IDLE (0) below the band,
-// ACTIVE (1) inside, SATURATED (2) above, on the signed violation.
-struct ModeRule {
+// A signal classified as a banded constraint defender would classify it
+// (arcmas/sdk/band_mode.hpp): for architectures whose agents report no mode.
+struct SignalBand {
   bool enabled{false};
   std::size_t col{0};
   double sp{0}, pb{1};
-  bool upper{false};
+  sdk::band::Constraint constraint{sdk::band::Constraint::lower};
   int32_t mode(const double* values) const {
-    const double v = upper ? values[col] - sp : sp - values[col];
-    return v < -pb / 2 ? 0 : (v > pb / 2 ? 2 : 1);
+    return sdk::band::mode_of(sdk::band::violation(constraint, values[col], sp), pb);
   }
 };
 
 class ModeFlips final : public Metric {
  public:
-  ModeFlips(std::size_t agent, ModeRule rule, SimTime period) : agent_(agent), rule_(rule), period_(period) {}
+  ModeFlips(std::size_t agent, SignalBand rule, SimTime period) : agent_(agent), rule_(rule), period_(period) {}
   void sample(const SampleView& s) override {
     if (s.t_us % period_ != 0) return;
     int32_t m = agent_ != kNoAgent ? s.modes[agent_] : -1;
@@ -108,7 +108,7 @@ class ModeFlips final : public Metric {
 
  private:
   std::size_t agent_;
-  ModeRule rule_;
+  SignalBand rule_;
   SimTime period_;
   int32_t last_{-1};
   bool started_{false};
@@ -143,12 +143,13 @@ MetricSet::MetricSet(const std::vector<MetricConfig>& configs, const MetricResol
       m = std::make_unique<Switches>(c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv"), n_mv);
     else if (c.kind == "mode_flips") {
       if (c.period <= 0) throw KeyError(c.pointer + "/period", "must be > 0");
-      ModeRule rule;
+      SignalBand rule;
       if (!c.signal.empty()) {
         if (!(c.pb > 0)) throw KeyError(c.pointer + "/pb", "classifying a signal needs pb > 0");
         if (c.constraint != "lower" && c.constraint != "upper")
           throw KeyError(c.pointer + "/constraint", "classifying a signal needs constraint: lower or upper");
-        rule = ModeRule{true, col(), c.ref, c.pb, c.constraint == "upper"};
+        rule = SignalBand{true, col(), c.ref, c.pb,
+                          c.constraint == "upper" ? sdk::band::Constraint::upper : sdk::band::Constraint::lower};
       }
       const std::size_t agent = c.agent.empty() ? ModeFlips::kNoAgent : resolve.agent(c.agent);
       if (agent == ModeFlips::kNoAgent && !rule.enabled)

@@ -34,74 +34,26 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcmas/sdk/band_mode.hpp"
 #include "arcmas/sdk/params.hpp"
 #include "arcmas/sdk/signal_value.hpp"
 #include "arcmas/time.hpp"
 
 namespace arcmas::plugins::rule {
 
-/** Which side of the setpoint is safe. */
-enum class Constraint {
-  lower,  ///< CV >= SP is safe (e.g. tc_5)
-  upper   ///< CV <= SP is safe (e.g. cc_1000)
-};
-
-/** Mode codes as they appear in a proposal. */
-inline constexpr int kIdle = 0;
-inline constexpr int kActive = 1;
-inline constexpr int kSaturated = 2;
-
-/** "IDLE", "ACTIVE", "SATURATED" (static storage), or nullptr for anything else. */
-inline const char* mode_name(int mode) {
-  switch (mode) {
-    case kIdle:
-      return "IDLE";
-    case kActive:
-      return "ACTIVE";
-    case kSaturated:
-      return "SATURATED";
-    default:
-      return nullptr;
-  }
-}
-
-/** One letter per mode for the history strings: I, A, S; '-' for none. */
-inline char mode_letter(int mode) {
-  switch (mode) {
-    case kIdle:
-      return 'I';
-    case kActive:
-      return 'A';
-    case kSaturated:
-      return 'S';
-    default:
-      return '-';
-  }
-}
-
-/** The code of a mode name, or -1 if it is not one. */
-inline int mode_code(std::string_view name) {
-  if (name == "IDLE") return kIdle;
-  if (name == "ACTIVE") return kActive;
-  if (name == "SATURATED") return kSaturated;
-  return -1;
-}
+// The regimes and the violation are the SDK's (arcmas/sdk/band_mode.hpp),
+// shared with the engine's mode_flips metric.
+using sdk::band::Constraint;
+using sdk::band::kActive;
+using sdk::band::kIdle;
+using sdk::band::kSaturated;
+using sdk::band::mode_code;
+using sdk::band::mode_letter;
+using sdk::band::mode_name;
+using sdk::band::mode_of;
+using sdk::band::violation;
 
 inline double clip(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
-
-/** Signed violation: positive on the unsafe side of the setpoint. */
-inline double violation(Constraint c, double y, double sp) {
-  return c == Constraint::upper ? y - sp : sp - y;
-}
-
-/** The regime for violation @p v and proportional band @p pb; the band
- *  edges themselves (|v| == PB/2) belong to ACTIVE. */
-inline int mode_of(double v, double pb) {
-  const double half = pb / 2.0;
-  if (v < -half) return kIdle;
-  if (v > half) return kSaturated;
-  return kActive;
-}
 
 /** Position of @p v across the band: 0 at -PB/2, 1 at +PB/2. */
 inline double alpha_of(double v, double pb) { return clip((v + pb / 2.0) / pb, 0.0, 1.0); }
