@@ -29,5 +29,7 @@ foreach(_src ${_tests})
     target_sources(${_name} PRIVATE support/llm_test_server.cpp)
     target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
   endif()
-  catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900)
+  # Every context the host builds is checked against schemas/context.schema.json.
+  catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900
+                       ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
 endforeach()

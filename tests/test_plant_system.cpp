@@ -14,7 +14,8 @@ TEST_CASE("the augmented Jacobian matches central differences of the right-hand 
   PluginLoader loader;
   const auto& plugin = loader.load("cowbarn", ARCMAS_KIND_PLANT);
   Document doc = load_yaml_text("plant:\n  params: {P_h: 50000, UA: 2000, Q_min: 0.1}\n", "test.yaml");
-  PlantInstance plant(plugin, doc, "/plant/params", nlohmann::json::object());
+  const nlohmann::json context = {{"name", "cowbarn"}, {"seed", 1}, {"sample_period_s", 2.0}};
+  PlantInstance plant(plugin, doc, "/plant/params", context);
   auto t_out = Profile::parse(nlohmann::json::parse(R"({"knots": [[0, 0], [1000, -10]]})"), "/T_out");
   auto cows = Profile::parse(80, "/n_cows");
   auto q = Profile::parse(0.001, "/q");

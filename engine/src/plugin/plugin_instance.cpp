@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "config/config_error.hpp"
+#include "plugin/context_check.hpp"
 
 namespace arcmas {
 
@@ -54,6 +55,8 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
       version_(plugin.descriptor->version ? plugin.descriptor->version : ""),
       path_(plugin.path),
       llm_(std::move(llm)) {
+  if (context_checks_enabled())
+    check_host_context(static_cast<arcmas_kind>(descriptor_->kind), context, name_);
   const nlohmann::json::json_pointer ptr(params_pointer);
   const nlohmann::json params = doc.json.contains(ptr) ? doc.json.at(ptr) : nlohmann::json::object();
   if (descriptor_->param_schema) {

@@ -46,13 +46,6 @@ nlohmann::json load_named_schema(const std::string& file) {
 
 }  // namespace
 
-std::filesystem::path schema_dir() {
-  if (const char* env = std::getenv("ARCMAS_SCHEMA_DIR"); env && *env) return env;
-  std::filesystem::path source = ARCMAS_SOURCE_SCHEMA_DIR;
-  if (std::filesystem::exists(source / "run.schema.json")) return source;
-  return ARCMAS_INSTALL_SCHEMA_DIR;
-}
-
 Document build_run_document(const std::filesystem::path& scenario,
                             const std::filesystem::path& architecture,
                             const std::vector<std::string>& overrides,

@@ -13,12 +13,10 @@
 #include <nlohmann/json.hpp>
 
 #include "config/document.hpp"
+#include "config/schema_dir.hpp"
 
 namespace arcmas {
 
-/** The folder with the JSON Schemas: $ARCMAS_SCHEMA_DIR, the source tree's
- *  schemas/, or the installed one. */
-std::filesystem::path schema_dir();
 
 /** scenario + architecture (+ --set overrides, + --seed), merged and
  *  validated against run.schema.json. ConfigError on any problem. */

@@ -33,13 +33,12 @@ const char* kElements[] = {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", 
 
 }  // namespace
 
-ArcPiChain::ArcPiChain(const sdk::Params& params, const sdk::Context& context, sdk::Host& host) {
+ArcPiChain::ArcPiChain(const sdk::Params& params, const sdk::Context& context, sdk::Host&) {
   const double dt = context.period_s();
   if (!(dt > 0)) throw std::invalid_argument("arc_pi_chain needs a period (context period_s > 0)");
 
   // Where u1 (fan) and u2 (heater) go in the output arrays.
-  std::vector<std::string> mvs{"u1", "u2"};
-  if (context.raw().contains("mvs")) mvs = context.raw().at("mvs").get<std::vector<std::string>>();
+  const std::vector<std::string> mvs = context.mvs();
   auto position = [&](const std::string& mv) {
     auto it = std::find(mvs.begin(), mvs.end(), mv);
     if (it == mvs.end()) throw std::invalid_argument("arc_pi_chain needs a plant input " + mv);
@@ -50,14 +49,7 @@ ArcPiChain::ArcPiChain(const sdk::Params& params, const sdk::Context& context, s
   n_mv_ = mvs.size();
 
   // The integrators start at the initial applied MVs (back-calculation equilibrium).
-  double I_fan = 0.0, I_heater = 0.0;
-  if (context.raw().contains("initial_mv")) {
-    const auto& init = context.raw().at("initial_mv");
-    I_fan = init.value("u1", 0.0);
-    I_heater = init.value("u2", 0.0);
-  } else {
-    host.warn("arc_pi_chain: no initial_mv in the context; integrators start at 0");
-  }
+  const double I_fan = context.initial_mv("u1"), I_heater = context.initial_mv("u2");
 
   for (int k = 0; k < kLoops; ++k) {
     const std::string name = kLoopNames[k];

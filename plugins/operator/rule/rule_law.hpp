@@ -35,6 +35,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arcmas/sdk/band_mode.hpp"
+#include "arcmas/sdk/context.hpp"
 #include "arcmas/sdk/params.hpp"
 #include "arcmas/sdk/signal_value.hpp"
 #include "arcmas/time.hpp"
@@ -205,16 +206,13 @@ struct Identity {
     if (id.law.lever_b && !p.has("Ti"))
       throw sdk::ParamError(p.path("Ti"), "missing required parameter (Lever B is on)");
     id.unit = p.string("unit", "");
-    id.mv_label = p.string("mv_label", ctx.raw().value("mv", std::string{}));
+    id.mv_label = p.string("mv_label", ctx.mv());
 
     id.law.dt = ctx.period_s();
     if (!(id.law.dt > 0))
       throw std::invalid_argument("operator '" + id.name +
                                   "' needs a poll period (context period_s > 0)");
-    const auto& raw = ctx.raw();
-    id.initial_u = raw.contains("initial_u") && raw.at("initial_u").is_number()
-                       ? raw.at("initial_u").get<double>()
-                       : 0.0;
+    id.initial_u = ctx.initial_u();
     return id;
   }
 

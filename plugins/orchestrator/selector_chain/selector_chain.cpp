@@ -17,15 +17,11 @@ std::string join(const std::vector<std::string>& names) {
 
 SelectorChain::SelectorChain(const sdk::Params& params, const sdk::Context& context,
                              sdk::Host& host) {
-  const auto& ctx = context.raw();
-  if (ctx.contains("agents"))
-    for (const auto& a : ctx.at("agents")) {
-      agents_.push_back(a.at("name").get<std::string>());
-      agent_mvs_.push_back(a.value("mv", std::string{}));
-    }
-  std::vector<std::string> mvs;
-  if (ctx.contains("mvs"))
-    for (const auto& m : ctx.at("mvs")) mvs.push_back(m.get<std::string>());
+  for (const auto& a : context.agents()) {
+    agents_.push_back(a.name);
+    agent_mvs_.push_back(a.mv);
+  }
+  const std::vector<std::string> mvs = context.mvs();
 
   if (!params.has("mvs")) throw sdk::ParamError("mvs", "missing required parameter");
   const auto net = params.child("mvs");
@@ -39,8 +35,7 @@ SelectorChain::SelectorChain(const sdk::Params& params, const sdk::Context& cont
   for (const auto& mv : mvs) {
     if (!net.has(mv)) throw sdk::ParamError("mvs", "no network for MV '" + mv + "'");
     Network n{mv, {}, {}, 0.0};
-    if (ctx.contains("initial_mv") && ctx.at("initial_mv").contains(mv))
-      n.last = ctx.at("initial_mv").at(mv).get<double>();
+    n.last = context.initial_mv(mv);
     const auto stages = net.list(mv);
     if (stages.empty()) throw sdk::ParamError(net.path(mv), "a network needs at least one stage");
     for (std::size_t i = 0; i < stages.size(); ++i)

@@ -126,34 +126,4 @@ class Params {
   std::string prefix_;
 };
 
-/** What the host tells a plugin about its place in the run. */
-class Context {
- public:
-  explicit Context(nlohmann::json doc) : doc_(std::move(doc)) {
-    if (doc_.contains("signals"))
-      for (const auto& s : doc_.at("signals")) signals_.push_back(s.get<std::string>());
-  }
-  /** The instance name from YAML (an agent's name, or the plugin name). */
-  std::string name() const { return doc_.value("name", std::string{}); }
-  /** Names of the signals an observation carries, in order. */
-  const std::vector<std::string>& signals() const { return signals_; }
-  /** Index of a signal, or ParamError on @p key if there is none. */
-  std::size_t signal_index(const std::string& signal, const std::string& key) const {
-    for (std::size_t i = 0; i < signals_.size(); ++i)
-      if (signals_[i] == signal) return i;
-    std::string known;
-    for (const auto& s : signals_) known += (known.empty() ? "" : ", ") + s;
-    throw ParamError(key, "unknown signal '" + signal + "'; expected one of " + known);
-  }
-  /** The agent's poll period [s] (0 if the plugin is not polled). */
-  double period_s() const { return doc_.value("period_s", 0.0); }
-  double sample_period_s() const { return doc_.value("sample_period_s", 0.0); }
-  std::uint64_t seed() const { return doc_.value("seed", std::uint64_t{0}); }
-  const nlohmann::json& raw() const { return doc_; }
-
- private:
-  nlohmann::json doc_;
-  std::vector<std::string> signals_;
-};
-
 }  // namespace arcmas::sdk

@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arcmas/abi.h"
+#include "arcmas/sdk/context.hpp"
 #include "arcmas/sdk/params.hpp"
 #include "arcmas/time.hpp"
 

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcmas/sdk/context.hpp"
 #include "arcmas/sdk/params.hpp"
 
 namespace arcmas::sdk {

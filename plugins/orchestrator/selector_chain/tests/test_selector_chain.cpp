@@ -26,7 +26,8 @@ json context_json() {
           {"signals", {"C", "T", "u0"}},
           {"period_s", 10.0},
           {"agents", agents},
-          {"mvs", {"u1", "u2"}}};
+          {"mvs", {"u1", "u2"}},
+          {"initial_mv", {{"u1", 0.0}, {"u2", 0.0}}}};
 }
 
 json paper_chain() {
@@ -166,7 +167,7 @@ TEST_CASE("selector_chain: rate_limit suppresses moves and wins only when it act
   p["mvs"]["u1"].push_back({{"rate_limit", 30}});
   auto sc = make(p);
   CHECK(sc.elements().back() == "rate_limit");
-  // The last output starts at 0 (the context gives no initial MV): 50 is
+  // The last output starts at the context's initial MV, 0: 50 is
   // reached in steps of 5.
   auto r = run(sc, 50.0, idle());
   CHECK((r.u1 == 5.0 && r.w1 == "rate_limit"));

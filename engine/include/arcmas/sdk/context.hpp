@@ -1,0 +1,112 @@
+/**
+ * @file context.hpp
+ * @brief Typed access to what the host tells a plugin about its place in
+ *        the run (the context JSON handed to create()).
+ *
+ * The keys each kind receives are specified in schemas/context.schema.json.
+ * Every accessor reads a key the host must have sent: a missing or
+ * mistyped key is an error (std::runtime_error naming the key), never a
+ * silent default. Which accessors a kind may use:
+ *   every kind:                     name(), seed()
+ *   plant, operator, orchestrator,
+ *   controller:                     sample_period_s()
+ *   operator:                       signals(), signal_index(), period_s(), mv(), initial_u()
+ *   orchestrator, controller:       signals(), signal_index(), period_s(), agents(), mvs(),
+ *                                   initial_mv()
+ */
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "arcmas/sdk/params.hpp"
+
+namespace arcmas::sdk {
+
+class Context {
+ public:
+  /** An agent as an orchestrator or controller sees it. */
+  struct Agent {
+    std::string name;
+    std::string mv;
+  };
+
+  explicit Context(nlohmann::json doc) : doc_(std::move(doc)) {
+    if (doc_.is_object() && doc_.contains("signals")) signals_ = get<std::vector<std::string>>("signals");
+  }
+
+  /** The instance name from YAML (an agent's name, a backend's name, or the plugin name). */
+  std::string name() const { return get<std::string>("name"); }
+  /** The run's seed. */
+  std::uint64_t seed() const { return get<std::uint64_t>("seed"); }
+  /** The regulatory sample period [s]. */
+  double sample_period_s() const { return get<double>("sample_period_s"); }
+  /** How often the plugin is called [s]: an agent's poll period, an arbiter's period. */
+  double period_s() const { return get<double>("period_s"); }
+
+  /** Names of the signals an observation carries, in order. */
+  const std::vector<std::string>& signals() const {
+    require("signals");
+    return signals_;
+  }
+  /** Index of a signal, or ParamError on @p key if there is none. */
+  std::size_t signal_index(const std::string& signal, const std::string& key) const {
+    const auto& names = signals();
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (names[i] == signal) return i;
+    std::string known;
+    for (const auto& s : names) known += (known.empty() ? "" : ", ") + s;
+    throw ParamError(key, "unknown signal '" + signal + "'; expected one of " + known);
+  }
+
+  /** An operator's MV (a plant input name). */
+  std::string mv() const { return get<std::string>("mv"); }
+  /** The value applied to an operator's MV at the start. */
+  double initial_u() const { return get<double>("initial_u"); }
+
+  /** The agents of the architecture, in declaration order. */
+  std::vector<Agent> agents() const {
+    std::vector<Agent> out;
+    for (const auto& a : require("agents"))
+      out.push_back(Agent{a.at("name").get<std::string>(), a.at("mv").get<std::string>()});
+    return out;
+  }
+  /** The plant's inputs, in the order of the arbitration output. */
+  std::vector<std::string> mvs() const { return get<std::vector<std::string>>("mvs"); }
+  /** The value applied to MV @p mv at the start. */
+  double initial_mv(const std::string& mv) const {
+    const auto& init = require("initial_mv");
+    if (!init.is_object() || !init.contains(mv) || !init.at(mv).is_number())
+      throw std::runtime_error("the host's context has no number initial_mv." + mv);
+    return init.at(mv).get<double>();
+  }
+
+  bool has(const std::string& key) const { return doc_.is_object() && doc_.contains(key); }
+  const nlohmann::json& raw() const { return doc_; }
+
+ private:
+  const nlohmann::json& require(const std::string& key) const {
+    if (!has(key))
+      throw std::runtime_error("the host's context has no '" + key + "' (see schemas/context.schema.json)");
+    return doc_.at(key);
+  }
+  template <class T>
+  T get(const std::string& key) const {
+    const auto& v = require(key);
+    try {
+      return v.get<T>();
+    } catch (const nlohmann::json::exception&) {
+      throw std::runtime_error("the host's context has a malformed '" + key + "': " + v.dump());
+    }
+  }
+
+  nlohmann::json doc_;
+  std::vector<std::string> signals_;
+};
+
+}  // namespace arcmas::sdk

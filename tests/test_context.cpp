@@ -1,0 +1,78 @@
+// The host context: the SDK's typed accessors refuse a missing key, and the
+// host's check refuses a context that does not follow its kind's schema.
+#include <catch2/catch.hpp>
+
+#include <stdexcept>
+
+#include "arcmas/sdk/context.hpp"
+#include "plugin/context_check.hpp"
+
+using arcmas::sdk::Context;
+using Catch::Matchers::Contains;
+
+namespace {
+
+nlohmann::json operator_context() {
+  return {{"name", "tc_5"},   {"seed", 11},          {"sample_period_s", 2.0}, {"period_s", 60.0},
+          {"mv", "u1"},       {"initial_u", 12.5},   {"signals", {"T", "C", "sp_tc_5"}}};
+}
+
+nlohmann::json arbiter_context() {
+  return {{"name", "selector_chain"},
+          {"seed", 11},
+          {"sample_period_s", 2.0},
+          {"period_s", 2.0},
+          {"signals", {"T", "C"}},
+          {"agents", {{{"name", "tc_5"}, {"mv", "u1"}}}},
+          {"mvs", {"u1", "u2"}},
+          {"initial_mv", {{"u1", 40.0}, {"u2", 0.0}}}};
+}
+
+}  // namespace
+
+TEST_CASE("typed accessors read what the host sent") {
+  const Context op(operator_context());
+  CHECK(op.name() == "tc_5");
+  CHECK(op.seed() == 11u);
+  CHECK(op.period_s() == 60.0);
+  CHECK(op.sample_period_s() == 2.0);
+  CHECK(op.mv() == "u1");
+  CHECK(op.initial_u() == 12.5);
+  CHECK(op.signal_index("sp_tc_5", "sp") == 2);
+
+  const Context arb(arbiter_context());
+  REQUIRE(arb.agents().size() == 1);
+  CHECK(arb.agents()[0].name == "tc_5");
+  CHECK(arb.agents()[0].mv == "u1");
+  CHECK(arb.mvs() == std::vector<std::string>{"u1", "u2"});
+  CHECK(arb.initial_mv("u1") == 40.0);
+}
+
+TEST_CASE("a missing or mistyped context key is an error, not a default") {
+  auto ctx = operator_context();
+  ctx.erase("initial_u");
+  CHECK_THROWS_WITH(Context(ctx).initial_u(), Contains("no 'initial_u'"));
+  CHECK_THROWS_WITH(Context(operator_context()).mvs(), Contains("no 'mvs'"));
+  CHECK_THROWS_WITH(Context(arbiter_context()).initial_mv("u3"), Contains("initial_mv.u3"));
+  ctx = operator_context();
+  ctx["period_s"] = "a minute";
+  CHECK_THROWS_WITH(Context(ctx).period_s(), Contains("malformed 'period_s'"));
+  CHECK_THROWS_WITH(Context(nlohmann::json::object()).signals(), Contains("no 'signals'"));
+}
+
+TEST_CASE("the host's contexts are checked against their kind's schema") {
+  CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, operator_context(), "rule"));
+  CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_ORCHESTRATOR, arbiter_context(), "selector_chain"));
+  CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_CONTROLLER, arbiter_context(), "arc_pi_chain"));
+  CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_LLM, {{"name", "operator"}, {"seed", 1}}, "emulated"));
+
+  auto missing = operator_context();
+  missing.erase("mv");
+  CHECK_THROWS_WITH(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, missing, "rule"),
+                    Contains("plugin 'rule'") && Contains("definitions/operator") && Contains("'mv'"));
+  auto extra = arbiter_context();
+  extra["surprise"] = 1;
+  CHECK_THROWS_WITH(arcmas::check_host_context(ARCMAS_KIND_ORCHESTRATOR, extra, "selector_chain"),
+                    Contains("surprise"));
+  CHECK_THROWS_AS(arcmas::check_host_context(ARCMAS_KIND_PLANT, operator_context(), "cowbarn"), std::logic_error);
+}
