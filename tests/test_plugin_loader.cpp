@@ -1,8 +1,10 @@
-// The plugin loader: search path, the handshake and its error messages, a
-// plugin written in plain C, and that every plugin exports only its entry.
+// The plugin loader: search path, the handshake and its error messages, the
+// ABI's growth rule (older, shorter and newer, longer layouts), a plugin
+// written in plain C, and that every plugin exports only its entry.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
@@ -13,10 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config/document.hpp"
+#include "plugin/plugin_instance.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
+using arcmas::OperatorInstance;
 using arcmas::PluginLoader;
 using arcmas::test::RecordingHost;
 using arcmas::test::ScopedPluginPath;
@@ -90,12 +95,13 @@ TEST_CASE("a broken plugin of another ABI version", "[loader][handshake]") {
              Equals(fixture("bad_abi").string() + ": ABI version mismatch: expected 1, found 99"));
 }
 
-TEST_CASE("a broken plugin with another descriptor size", "[loader][handshake]") {
-  const auto expected = sizeof(arcmas_plugin_descriptor);
+TEST_CASE("a broken plugin with a descriptor shorter than the oldest layout",
+          "[loader][handshake]") {
+  const auto minimum = ARCMAS_DESCRIPTOR_MIN_SIZE;
   CHECK_THAT(by_path_error("bad_struct_size", ARCMAS_KIND_OPERATOR),
              Equals(fixture("bad_struct_size").string() +
-                    ": descriptor size mismatch: expected " + std::to_string(expected) +
-                    ", found " + std::to_string(expected + sizeof(void*))));
+                    ": descriptor size mismatch: expected at least " + std::to_string(minimum) +
+                    ", found " + std::to_string(minimum - sizeof(void*))));
 }
 
 TEST_CASE("a broken plugin declaring a kind number nobody knows", "[loader][handshake]") {
@@ -125,16 +131,71 @@ TEST_CASE("a working plugin asked for as another kind", "[loader][handshake]") {
 TEST_CASE("a broken plugin without a vtable", "[loader][handshake]") {
   CHECK_THAT(by_path_error("null_vtable", ARCMAS_KIND_OPERATOR),
              Equals(fixture("null_vtable").string() +
-                    ": missing operator vtable: expected a vtable of " +
-                    std::to_string(sizeof(arcmas_operator_vtable)) + " bytes, found null"));
+                    ": missing operator vtable: expected a vtable of at least " +
+                    std::to_string(ARCMAS_OPERATOR_VTABLE_MIN_SIZE) + " bytes, found null"));
 }
 
-TEST_CASE("a broken plugin with an older, shorter vtable", "[loader][handshake]") {
-  const auto expected = sizeof(arcmas_operator_vtable);
+TEST_CASE("a broken plugin with a vtable shorter than the oldest layout", "[loader][handshake]") {
+  const auto minimum = ARCMAS_OPERATOR_VTABLE_MIN_SIZE;
   CHECK_THAT(by_path_error("bad_vtable_size", ARCMAS_KIND_OPERATOR),
              Equals(fixture("bad_vtable_size").string() +
-                    ": operator vtable size mismatch: expected " + std::to_string(expected) +
-                    ", found " + std::to_string(expected - sizeof(void*))));
+                    ": operator vtable size mismatch: expected at least " +
+                    std::to_string(minimum) + ", found " +
+                    std::to_string(minimum - sizeof(void*))));
+}
+
+namespace {
+
+/** An instance of the operator fixture @p so through the host's own wrapper. */
+struct HostedOperator {
+  PluginLoader loader;
+  const arcmas::LoadedPlugin& plugin;
+  arcmas::Document doc;
+  OperatorInstance op;
+  explicit HostedOperator(const std::string& so)
+      : plugin(loader.load(fixture(so).string(), ARCMAS_KIND_OPERATOR)),
+        doc(arcmas::load_yaml_text("agent:\n  params: {u: 7.5}\n", "agent.yaml")),
+        op(plugin, doc, "/agent/params",
+           nlohmann::json{{"name", "agent"}, {"signals", nlohmann::json::array()},
+                          {"period_s", 60}, {"seed", 1}}) {}
+  /** One poll and the applied value, as a run does them. */
+  double poll() {
+    const arcmas_observation obs{0, nullptr, 0};
+    const double u = op.propose(obs).u;
+    op.applied(0, u);
+    return u;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("an operator built before an optional function was appended still loads and runs",
+          "[loader][growth]") {
+  HostedOperator h("c_operator_older");
+  const arcmas_plugin_descriptor* d = h.plugin.descriptor;
+  REQUIRE(d->vtable_size == offsetof(arcmas_operator_vtable, counters));
+  // What lies past the reported size is not the plugin's to offer: the
+  // fixture keeps a counters function there that the host must not call.
+  REQUIRE(static_cast<const arcmas_operator_vtable*>(d->vtable)->counters != nullptr);
+
+  CHECK(h.poll() == 7.5);
+  CHECK(h.op.record() == R"({"polls":1,"applied":1})");
+  CHECK(h.op.counters() == nlohmann::json::object());
+}
+
+TEST_CASE("a plugin built against a newer header loads, and what the host does not know "
+          "is ignored",
+          "[loader][growth]") {
+  HostedOperator h("c_operator_newer");
+  const arcmas_plugin_descriptor* d = h.plugin.descriptor;
+  CHECK(d->struct_size == sizeof(arcmas_plugin_descriptor) + sizeof(void*));
+  CHECK(d->vtable_size == sizeof(arcmas_operator_vtable) + sizeof(void*));
+  CHECK(std::string(d->name) == "c_operator_newer");
+
+  CHECK(h.poll() == 7.5);
+  CHECK(h.op.describe() == nlohmann::json{{"log", "on_change"}});
+  CHECK(h.op.record() == R"({"polls":1,"applied":1})");
+  CHECK(h.op.counters() == nlohmann::json::object());  // NULL in the part the host knows
 }
 
 TEST_CASE("a plugin whose descriptor name is not its file name", "[loader][handshake]") {
@@ -328,8 +389,9 @@ TEST_CASE("plugins export nothing but their entry point", "[loader][exports]") {
     if (it->path().extension() == ".so") plugins.push_back(it->path());
   if (plugins.empty()) WARN("no built-in plugins in " << builtin_dir << " yet; fixtures only");
   const std::size_t n_builtin = plugins.size();
-  for (const char* f : {"c_operator", "bad_abi", "bad_struct_size", "bad_vtable_size",
-                        "name_mismatch", "null_descriptor", "null_vtable", "unknown_kind"})
+  for (const char* f : {"c_operator", "c_operator_older", "c_operator_newer", "bad_abi",
+                        "bad_struct_size", "bad_vtable_size", "name_mismatch",
+                        "null_descriptor", "null_vtable", "unknown_kind"})
     plugins.push_back(fixture(f));
   std::sort(plugins.begin(), plugins.begin() + static_cast<std::ptrdiff_t>(n_builtin));
 

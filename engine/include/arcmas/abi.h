@@ -12,6 +12,38 @@
  * Plugin authors normally do not write against this header directly: the
  * header-only C++ SDK in <arcmas/sdk/plugin.hpp> builds the descriptor from
  * an ordinary class. A plugin may also be written in plain C against it.
+ *
+ * How the ABI grows without breaking plugins already built
+ *
+ * There is one major version, ::ARCMAS_ABI_VERSION. It changes only when a
+ * plugin built against the previous header could no longer work; anything
+ * else grows in place:
+ *
+ *  - Fields of ::arcmas_plugin_descriptor and functions of a vtable are only
+ *    ever appended: never removed, reordered or retyped.
+ *  - A plugin reports the sizes it was compiled with (@c struct_size,
+ *    @c vtable_size). The host accepts any size at least the minimum for that
+ *    struct (ARCMAS_DESCRIPTOR_MIN_SIZE, ARCMAS_<KIND>_VTABLE_MIN_SIZE): the
+ *    oldest layout it supports, which reaches to the last required function.
+ *    A smaller size is refused at load time.
+ *  - A function that does not lie wholly within the plugin's @c vtable_size
+ *    is absent, exactly as if it were NULL (a vtable holds function pointers
+ *    only, so its size is a whole number of them). Hence every function past
+ *    the minimum is optional, and so is every function appended later; adding
+ *    a required one takes a new major version. Each vtable below says which
+ *    of its functions are required (never NULL) and which are optional.
+ *  - A size larger than the host's own layout is accepted: the plugin was
+ *    built against a newer header, and the host ignores what it does not know.
+ *  - ::arcmas_host grows by the same rule in the other direction: a plugin
+ *    may use a member appended after the first layout only if the host's
+ *    @c struct_size covers it. All of its members today are of the first
+ *    layout.
+ *  - The structs handed over during calls (observation, proposal,
+ *    arbitration input and output, LLM reply) carry no size: they are fixed
+ *    for a major version.
+ *
+ * Every function below that returns int32_t returns an ::arcmas_status. The
+ * type is int32_t rather than the enum because C does not fix an enum's size.
  */
 #ifndef ARCMAS_ABI_H
 #define ARCMAS_ABI_H
@@ -44,7 +76,7 @@ typedef enum arcmas_kind {
   ARCMAS_KIND_LLM = 6
 } arcmas_kind;
 
-/** Outcome of every call that can fail. */
+/** Outcome of every call that can fail: the int32_t those calls return. */
 typedef enum arcmas_status {
   ARCMAS_OK = 0,
   ARCMAS_ERROR = 1,     /**< run-time failure; see last_error */
@@ -92,17 +124,21 @@ typedef struct arcmas_host {
 /* ---- plant ------------------------------------------------------------ */
 
 typedef struct arcmas_plant_vtable {
-  /** JSON: {"states":[{"name","unit"}], "inputs":[{"name","unit"}],
+  /** Required. JSON: {"states":[{"name","unit"}], "inputs":[{"name","unit"}],
    *  "disturbances":[{"name","unit","nominal"}]}. Owned by the instance. */
   const char* (*describe)(arcmas_instance);
-  /** dx/dt at time t [s] for states x, applied inputs u, disturbances d. */
+  /** Required. dx/dt at time t [s] for states x, applied inputs u,
+   *  disturbances d. */
   int32_t (*derivatives)(arcmas_instance, double t, const double* x, const double* u,
                          const double* d, double* dxdt);
-  /** Optional (may be NULL): the Jacobian of dx/dt with respect to the
-   *  states and then the inputs, row-major n_states x (n_states + n_inputs). */
+  /** Optional: the Jacobian of dx/dt with respect to the states and then the
+   *  inputs, row-major n_states x (n_states + n_inputs). */
   int32_t (*jacobian)(arcmas_instance, double t, const double* x, const double* u,
                       const double* d, double* jac_row_major);
 } arcmas_plant_vtable;
+
+/** The oldest plant vtable the host accepts: describe and derivatives. */
+#define ARCMAS_PLANT_VTABLE_MIN_SIZE offsetof(arcmas_plant_vtable, jacobian)
 
 /* ---- operator --------------------------------------------------------- */
 
@@ -122,22 +158,26 @@ typedef struct arcmas_proposal {
 } arcmas_proposal;
 
 typedef struct arcmas_operator_vtable {
-  /** JSON: {"log":"every_poll"|"on_change", "concurrent": true|false};
+  /** Required. JSON: {"log":"every_poll"|"on_change", "concurrent": true|false};
    *  may be "{}". Agents marked concurrent that are due at the same instant
    *  are polled in parallel threads (their results are still applied in
    *  declaration order); such an agent must not share mutable state. */
   const char* (*describe)(arcmas_instance);
+  /** Required. */
   int32_t (*propose)(arcmas_instance, const arcmas_observation*, arcmas_proposal*);
-  /** The value actually applied to this agent's MV after selection and clip,
-   *  before the actuator lag (for back-calculation / tracking). */
+  /** Required. The value actually applied to this agent's MV after selection
+   *  and clip, before the actuator lag (for back-calculation / tracking). */
   int32_t (*applied)(arcmas_instance, int64_t t_us, double u_applied);
-  /** Extra fields (a JSON object) describing the last proposal. Called only
-   *  when the host writes a log line, so it may be costly. May be NULL. */
+  /** Optional. Extra fields (a JSON object) describing the last proposal.
+   *  Called only when the host writes a log line, so it may be costly. */
   const char* (*record)(arcmas_instance);
-  /** Run totals as a flat JSON object {name: number} (e.g. fall-throughs);
-   *  the host sums them over agents into metrics.json. May be NULL. */
+  /** Optional. Run totals as a flat JSON object {name: number} (e.g.
+   *  fall-throughs); the host sums them over agents into metrics.json. */
   const char* (*counters)(arcmas_instance);
 } arcmas_operator_vtable;
+
+/** The oldest operator vtable the host accepts: describe, propose, applied. */
+#define ARCMAS_OPERATOR_VTABLE_MIN_SIZE offsetof(arcmas_operator_vtable, record)
 
 /* ---- orchestrator and controller ---------------------------------------- */
 
@@ -156,44 +196,61 @@ typedef struct arcmas_arbitration_output {
 } arcmas_arbitration_output;
 
 typedef struct arcmas_orchestrator_vtable {
-  /** JSON: {"elements":[names...]} naming what may win an MV. */
+  /** Required. JSON: {"elements":[names...]} naming what may win an MV. */
   const char* (*describe)(arcmas_instance);
+  /** Required. */
   int32_t (*arbitrate)(arcmas_instance, const arcmas_arbitration_input*,
                        arcmas_arbitration_output*);
-  /** Extra log fields for the last arbitration (JSON object), or NULL. */
+  /** Optional. Extra log fields for the last arbitration (JSON object). */
   const char* (*record)(arcmas_instance);
 } arcmas_orchestrator_vtable;
 
+/** The oldest orchestrator vtable the host accepts: describe, arbitrate. */
+#define ARCMAS_ORCHESTRATOR_VTABLE_MIN_SIZE offsetof(arcmas_orchestrator_vtable, record)
+
 /** A monolith: reads signals, sets every MV itself (n_proposals is 0). */
 typedef struct arcmas_controller_vtable {
+  /** Required. As the orchestrator's. */
   const char* (*describe)(arcmas_instance);
+  /** Required. */
   int32_t (*step)(arcmas_instance, const arcmas_arbitration_input*,
                   arcmas_arbitration_output*);
-  /** Extra log fields for the last step (JSON object), or NULL. */
+  /** Optional. Extra log fields for the last step (JSON object). */
   const char* (*record)(arcmas_instance);
 } arcmas_controller_vtable;
+
+/** The oldest controller vtable the host accepts: describe, step. */
+#define ARCMAS_CONTROLLER_VTABLE_MIN_SIZE offsetof(arcmas_controller_vtable, record)
 
 /* ---- supervisor ------------------------------------------------------- */
 
 typedef struct arcmas_supervisor_vtable {
-  /** Given a JSON snapshot, return JSON parameters for the orchestrator. */
+  /** Required. Given a JSON snapshot, return JSON parameters for the
+   *  orchestrator. */
   int32_t (*tick)(arcmas_instance, int64_t t_us, const char* snapshot_json,
                   const char** parameters_json);
 } arcmas_supervisor_vtable;
 
+/** The oldest supervisor vtable the host accepts: tick. */
+#define ARCMAS_SUPERVISOR_VTABLE_MIN_SIZE sizeof(arcmas_supervisor_vtable)
+
 /* ---- llm backend -------------------------------------------------------- */
 
 typedef struct arcmas_llm_vtable {
-  /** Answer one canonical request (JSON with "messages", "schema", ...).
-   *  Called from several threads at once: must be thread-safe. */
+  /** Required. Answer one canonical request (JSON with "messages", "schema",
+   *  ...). Called from several threads at once: must be thread-safe. */
   int32_t (*complete)(arcmas_instance, const char* request_json, arcmas_llm_reply*);
 } arcmas_llm_vtable;
 
+/** The oldest LLM vtable the host accepts: complete. */
+#define ARCMAS_LLM_VTABLE_MIN_SIZE sizeof(arcmas_llm_vtable)
+
 /* ---- descriptor --------------------------------------------------------- */
 
+/** name, create, destroy, last_error and vtable are required (never NULL). */
 typedef struct arcmas_plugin_descriptor {
   uint32_t abi_version;  /**< ARCMAS_ABI_VERSION */
-  uint32_t struct_size;  /**< sizeof(arcmas_plugin_descriptor) */
+  uint32_t struct_size;  /**< sizeof(arcmas_plugin_descriptor) as compiled */
   uint32_t kind;         /**< an arcmas_kind */
   const char* name;      /**< the name YAML uses, e.g. "pi" */
   const char* version;   /**< the plugin's own version */
@@ -207,8 +264,16 @@ typedef struct arcmas_plugin_descriptor {
   /** Message of the last failed call on this instance. */
   const char* (*last_error)(arcmas_instance);
   const void* vtable;    /**< the kind's vtable */
-  uint32_t vtable_size;  /**< sizeof that vtable */
+  uint32_t vtable_size;  /**< sizeof that vtable as compiled */
 } arcmas_plugin_descriptor;
+
+/** The oldest descriptor the host accepts: the first layout, whole, as
+ *  nothing has been appended to it yet. Once a field is, this stays at the
+ *  first layout's size and the host reads the new field only when struct_size
+ *  covers it. A new field starts at or after that size, never in the first
+ *  layout's tail padding, which an older plugin counts in struct_size but
+ *  does not set. */
+#define ARCMAS_DESCRIPTOR_MIN_SIZE sizeof(arcmas_plugin_descriptor)
 
 typedef const arcmas_plugin_descriptor* (*arcmas_entry_fn)(void);
 

@@ -142,54 +142,62 @@ int32_t PluginInstance::host_call_llm(void* ctx, const char* backend, const char
 }
 
 nlohmann::json PlantInstance::describe() const {
-  return parse_described(vtable<arcmas_plant_vtable>().describe(handle_), plugin_name());
+  return parse_described(vt_.describe(handle_), plugin_name());
+}
+
+void PlantInstance::jacobian(double t, const double* x, const double* u, const double* d,
+                             double* jac) const {
+  if (!vt_.jacobian)
+    throw RunError(fmt::format("plugin '{}' has no analytic Jacobian", plugin_name()));
+  check(vt_.jacobian(handle_, t, x, u, d, jac), "jacobian");
 }
 
 nlohmann::json OperatorInstance::describe() const {
-  const auto& vt = vtable<arcmas_operator_vtable>();
-  return vt.describe ? parse_described(vt.describe(handle_), plugin_name()) : nlohmann::json::object();
+  return vt_.describe ? parse_described(vt_.describe(handle_), plugin_name())
+                      : nlohmann::json::object();
 }
 
 std::string_view OperatorInstance::record() const {
-  const auto& vt = vtable<arcmas_operator_vtable>();
-  return checked_object(vt.record ? vt.record(handle_) : nullptr, plugin_name());
+  return checked_object(vt_.record ? vt_.record(handle_) : nullptr, plugin_name());
 }
 
 nlohmann::json OperatorInstance::counters() const {
-  const auto& vt = vtable<arcmas_operator_vtable>();
-  if (!vt.counters) return nlohmann::json::object();
-  return parse_described(vt.counters(handle_), plugin_name());
+  if (!vt_.counters) return nlohmann::json::object();
+  return parse_described(vt_.counters(handle_), plugin_name());
 }
 
 ArbiterInstance::ArbiterInstance(const LoadedPlugin& plugin, const Document& doc,
                                  const std::string& params_pointer, const nlohmann::json& context)
     : PluginInstance(plugin, doc, params_pointer, context),
-      controller_(plugin.descriptor->kind == ARCMAS_KIND_CONTROLLER) {}
+      controller_(plugin.descriptor->kind == ARCMAS_KIND_CONTROLLER) {
+  if (controller_)
+    controller_vt_ = copied_vtable<arcmas_controller_vtable>();
+  else
+    orchestrator_vt_ = copied_vtable<arcmas_orchestrator_vtable>();
+}
 
 nlohmann::json ArbiterInstance::describe() const {
-  const char* text = controller_ ? vtable<arcmas_controller_vtable>().describe(handle_)
-                                 : vtable<arcmas_orchestrator_vtable>().describe(handle_);
+  const char* text =
+      controller_ ? controller_vt_.describe(handle_) : orchestrator_vt_.describe(handle_);
   return parse_described(text, plugin_name());
 }
 
 void ArbiterInstance::arbitrate(const arcmas_arbitration_input& in,
                                 arcmas_arbitration_output& out) const {
   if (controller_)
-    check(vtable<arcmas_controller_vtable>().step(handle_, &in, &out), "step");
+    check(controller_vt_.step(handle_, &in, &out), "step");
   else
-    check(vtable<arcmas_orchestrator_vtable>().arbitrate(handle_, &in, &out), "arbitrate");
+    check(orchestrator_vt_.arbitrate(handle_, &in, &out), "arbitrate");
 }
 
 std::string_view ArbiterInstance::record() const {
-  auto fn = controller_ ? vtable<arcmas_controller_vtable>().record
-                        : vtable<arcmas_orchestrator_vtable>().record;
+  auto fn = controller_ ? controller_vt_.record : orchestrator_vt_.record;
   return checked_object(fn ? fn(handle_) : nullptr, plugin_name());
 }
 
 arcmas_llm_reply LlmInstance::complete(const std::string& request) const {
   arcmas_llm_reply reply{ARCMAS_ERROR, "", "", 0.0, 0, nullptr};
-  const auto& vt = vtable<arcmas_llm_vtable>();
-  vt.complete(handle_, request.c_str(), &reply);
+  vt_.complete(handle_, request.c_str(), &reply);
   if (!reply.text) reply.text = "";
   if (!reply.error) reply.error = "";
   return reply;

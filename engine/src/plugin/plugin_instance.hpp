@@ -1,13 +1,19 @@
 // Host-side handles on plugin instances. Each wraps one create()d instance,
 // translates its C calls into C++ (a failed call throws RunError with the
 // plugin's last_error), and maps parameter errors reported by the plugin
-// back to the YAML that set them.
+// back to the YAML that set them. Each keeps its own copy of the plugin's
+// vtable in the host's layout, so that a function the plugin's (older,
+// shorter) layout does not reach reads as NULL; optional functions are
+// checked before every call.
 #pragma once
 
+#include <algorithm>
+#include <cstring>
 #include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -39,9 +45,18 @@ class PluginInstance {
   const std::filesystem::path& path() const { return path_; }
 
  protected:
+  /** The plugin's vtable as a @p VTable of the host's layout: the first
+   *  min(vtable_size, sizeof(VTable)) bytes of it, whole function pointers
+   *  only, and NULL for every function past them. */
   template <class VTable>
-  const VTable& vtable() const {
-    return *static_cast<const VTable*>(descriptor_->vtable);
+  VTable copied_vtable() const {
+    static_assert(std::is_trivially_copyable_v<VTable>);
+    VTable vt{};
+    constexpr std::size_t kFn = sizeof(void (*)());
+    static_assert(sizeof(VTable) % kFn == 0, "a vtable holds function pointers only");
+    const std::size_t n = std::min<std::size_t>(descriptor_->vtable_size, sizeof vt) / kFn * kFn;
+    std::memcpy(&vt, descriptor_->vtable, n);
+    return vt;
   }
   /** Throw RunError if @p status is not OK, naming @p call and the plugin's error. */
   void check(int32_t status, const char* call) const;
@@ -68,11 +83,13 @@ class PlantInstance final : public PluginInstance {
   using PluginInstance::PluginInstance;
   nlohmann::json describe() const;
   void derivatives(double t, const double* x, const double* u, const double* d, double* dx) const {
-    check(vtable<arcmas_plant_vtable>().derivatives(handle_, t, x, u, d, dx), "derivatives");
+    check(vt_.derivatives(handle_, t, x, u, d, dx), "derivatives");
   }
-  void jacobian(double t, const double* x, const double* u, const double* d, double* jac) const {
-    check(vtable<arcmas_plant_vtable>().jacobian(handle_, t, x, u, d, jac), "jacobian");
-  }
+  /** RunError if the plant has none. */
+  void jacobian(double t, const double* x, const double* u, const double* d, double* jac) const;
+
+ private:
+  arcmas_plant_vtable vt_ = copied_vtable<arcmas_plant_vtable>();
 };
 
 class OperatorInstance final : public PluginInstance {
@@ -81,16 +98,17 @@ class OperatorInstance final : public PluginInstance {
   nlohmann::json describe() const;
   arcmas_proposal propose(const arcmas_observation& obs) const {
     arcmas_proposal p{0.0, -1, nullptr};
-    check(vtable<arcmas_operator_vtable>().propose(handle_, &obs, &p), "propose");
+    check(vt_.propose(handle_, &obs, &p), "propose");
     return p;
   }
-  void applied(SimTime t, double u) const {
-    check(vtable<arcmas_operator_vtable>().applied(handle_, t, u), "applied");
-  }
+  void applied(SimTime t, double u) const { check(vt_.applied(handle_, t, u), "applied"); }
   /** The plugin's extra log fields as JSON object text ("{}" if none). */
   std::string_view record() const;
   /** The plugin's run totals {name: number} (empty if it keeps none). */
   nlohmann::json counters() const;
+
+ private:
+  arcmas_operator_vtable vt_ = copied_vtable<arcmas_operator_vtable>();
 };
 
 /** An orchestrator or a controller: both set the MVs. */
@@ -106,6 +124,9 @@ class ArbiterInstance final : public PluginInstance {
 
  private:
   bool controller_;
+  // Only the one of the plugin's kind is filled; the other stays all NULL.
+  arcmas_orchestrator_vtable orchestrator_vt_{};
+  arcmas_controller_vtable controller_vt_{};
 };
 
 /** The same for an LLM backend. */
@@ -114,6 +135,9 @@ class LlmInstance final : public PluginInstance {
   using PluginInstance::PluginInstance;
   /** Never throws: a failed call comes back as a reply with an error. */
   arcmas_llm_reply complete(const std::string& request) const;
+
+ private:
+  arcmas_llm_vtable vt_ = copied_vtable<arcmas_llm_vtable>();
 };
 
 }  // namespace arcmas

@@ -45,21 +45,22 @@ namespace {
 
 constexpr const char* kPluginSuffix = ".so";
 
-/** The size the host expects for the vtable of @p kind (0 for an unknown kind). */
-std::size_t vtable_size_for(uint32_t kind) {
+/** The smallest vtable the host accepts for @p kind, its oldest layout (see
+ *  abi.h); 0 for an unknown kind. Anything larger is accepted too. */
+std::size_t min_vtable_size(uint32_t kind) {
   switch (kind) {
     case ARCMAS_KIND_PLANT:
-      return sizeof(arcmas_plant_vtable);
+      return ARCMAS_PLANT_VTABLE_MIN_SIZE;
     case ARCMAS_KIND_OPERATOR:
-      return sizeof(arcmas_operator_vtable);
+      return ARCMAS_OPERATOR_VTABLE_MIN_SIZE;
     case ARCMAS_KIND_ORCHESTRATOR:
-      return sizeof(arcmas_orchestrator_vtable);
+      return ARCMAS_ORCHESTRATOR_VTABLE_MIN_SIZE;
     case ARCMAS_KIND_SUPERVISOR:
-      return sizeof(arcmas_supervisor_vtable);
+      return ARCMAS_SUPERVISOR_VTABLE_MIN_SIZE;
     case ARCMAS_KIND_CONTROLLER:
-      return sizeof(arcmas_controller_vtable);
+      return ARCMAS_CONTROLLER_VTABLE_MIN_SIZE;
     case ARCMAS_KIND_LLM:
-      return sizeof(arcmas_llm_vtable);
+      return ARCMAS_LLM_VTABLE_MIN_SIZE;
     default:
       return 0;
   }
@@ -113,17 +114,20 @@ void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d, a
                    " returned no descriptor: expected a descriptor, found null");
   if (d->abi_version != ARCMAS_ABI_VERSION)
     mismatch(file, "ABI version mismatch", ARCMAS_ABI_VERSION, d->abi_version);
-  if (d->struct_size != sizeof(arcmas_plugin_descriptor))
-    mismatch(file, "descriptor size mismatch", sizeof(arcmas_plugin_descriptor), d->struct_size);
+  // Larger sizes come from plugins built against a newer header: the host
+  // reads only the layout it knows (see abi.h).
+  if (d->struct_size < ARCMAS_DESCRIPTOR_MIN_SIZE)
+    mismatch(file, "descriptor size mismatch",
+             "at least " + std::to_string(ARCMAS_DESCRIPTOR_MIN_SIZE), d->struct_size);
   if (d->kind != static_cast<uint32_t>(kind))
     mismatch(file, "wrong kind", describe_kind(kind), describe_kind(d->kind));
-  const std::size_t want_vtable = vtable_size_for(kind);
+  const std::size_t min_vtable = min_vtable_size(kind);
   if (d->vtable == nullptr)
     mismatch(file, std::string("missing ") + kind_name(kind) + " vtable",
-             "a vtable of " + std::to_string(want_vtable) + " bytes", "null");
-  if (d->vtable_size != want_vtable)
-    mismatch(file, std::string(kind_name(kind)) + " vtable size mismatch", want_vtable,
-             d->vtable_size);
+             "a vtable of at least " + std::to_string(min_vtable) + " bytes", "null");
+  if (d->vtable_size < min_vtable)
+    mismatch(file, std::string(kind_name(kind)) + " vtable size mismatch",
+             "at least " + std::to_string(min_vtable), d->vtable_size);
   if (d->create == nullptr || d->destroy == nullptr || d->last_error == nullptr) {
     const char* which = d->create == nullptr    ? "create"
                         : d->destroy == nullptr ? "destroy"

@@ -1,7 +1,8 @@
 // Finds plugin shared objects by name, loads them with RTLD_NOW|RTLD_LOCAL,
 // and checks the handshake (ABI version, struct size, kind, vtable size)
-// before anything else of the plugin is touched. Libraries stay loaded for
-// the life of the loader: nothing is unloaded mid-run.
+// before anything else of the plugin is touched. Sizes larger than the
+// host's own layouts are accepted (see the growth rule in abi.h). Libraries
+// stay loaded for the life of the loader: nothing is unloaded mid-run.
 #pragma once
 
 #include <filesystem>
@@ -37,9 +38,10 @@ class PluginLoader {
    *  std::runtime_error with one line naming the file, what was expected
    *  and what was found. Loading the same name twice returns the same
    *  (asking for it again as another kind is still an error). The checks, in
-   *  order: entry symbol, non-null descriptor, ABI version, descriptor size,
-   *  kind, vtable and its size, create/destroy/last_error, and, when loaded
-   *  by name, that the descriptor's name is that name. */
+   *  order: entry symbol, non-null descriptor, ABI version, descriptor size
+   *  (at least the oldest layout), kind, vtable and its size (likewise),
+   *  create/destroy/last_error, and, when loaded by name, that the
+   *  descriptor's name is that name. */
   const LoadedPlugin& load(const std::string& name, arcmas_kind kind);
 
   /** Names of the plugins found on the search path (for error messages). */
