@@ -1,14 +1,40 @@
 // The augmented system the integrator sees: plant states plus actuator lags,
-// with the analytic Jacobian extended through the lags by the chain rule.
+// with the analytic Jacobian extended through the lags by the chain rule,
+// and the solver using that Jacobian only when the plant's vtable has one.
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <string>
 
+#include "config/config_error.hpp"
 #include "config/document.hpp"
+#include "plant/integrator.hpp"
 #include "plant/plant_system.hpp"
 #include "plugin/plugin_loader.hpp"
 
 using namespace arcmas;
+
+namespace {
+
+// Passes everything through and counts the Jacobians the solver asks for.
+class CountingSystem final : public OdeSystem {
+ public:
+  explicit CountingSystem(PlantSystem& system) : system_(system) {}
+  std::size_t size() const override { return system_.size(); }
+  void rhs(double t, const double* x, double* dxdt) override { system_.rhs(t, x, dxdt); }
+  bool has_jacobian() const override { return system_.has_jacobian(); }
+  void jacobian(double t, const double* x, double* jac) override {
+    ++jacobians;
+    system_.jacobian(t, x, jac);
+  }
+  long jacobians{0};
+
+ private:
+  PlantSystem& system_;
+};
+
+}  // namespace
 
 TEST_CASE("the augmented Jacobian matches central differences of the right-hand side") {
   PluginLoader loader;
@@ -51,4 +77,40 @@ TEST_CASE("the augmented Jacobian matches central differences of the right-hand 
   std::vector<double> d;
   sys.disturbances_at(t, d);
   CHECK(d[0] == Approx(-4.0));
+}
+
+TEST_CASE("cvode_bdf uses the plant's Jacobian if its vtable has one, finite differences if not") {
+  for (const std::string name : {"lag_plant", "lag_plant_fd"}) {
+    INFO(name);
+    const bool analytic = name == "lag_plant";
+    PluginLoader loader;
+    const auto so = std::filesystem::path(ARCMAS_TEST_PLUGIN_DIR) / (name + ".so");
+    const auto& plugin = loader.load(so.string(), ARCMAS_KIND_PLANT);
+    Document doc = load_yaml_text("plant:\n  params: {}\n", "test.yaml");
+    PlantInstance plant(plugin, doc, "/plant/params", nlohmann::json::object());
+    REQUIRE(plant.has_jacobian() == analytic);
+    CHECK(plant.describe().contains("jacobian") == false);
+
+    PlantSystem sys(plant, 1, {0.0}, {}, plant.has_jacobian());
+    sys.set_commands({50.0});
+    CountingSystem counted(sys);
+    SolverConfig config;
+    config.method = "cvode_bdf";
+    config.max_step_s = 10.0;
+    double x[1] = {0.0};
+    auto solver = Integrator::create(config, counted, 0.0, x);
+    solver->advance(300.0, x);
+    // x = 50 (1 - exp(-t / 100)) either way.
+    CHECK(x[0] == Approx(50.0 * (1.0 - std::exp(-3.0))).epsilon(1e-5));
+    if (analytic) {
+      CHECK(counted.jacobians > 0);
+    } else {
+      CHECK(counted.jacobians == 0);
+      const double u = 50.0;
+      double jac[2];
+      CHECK_THROWS_AS(plant.jacobian(0.0, x, &u, nullptr, jac), RunError);
+      CHECK_THROWS_WITH(plant.jacobian(0.0, x, &u, nullptr, jac),
+                        "plugin 'lag_plant_fd' has no analytic Jacobian");
+    }
+  }
 }

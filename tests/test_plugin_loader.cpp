@@ -389,9 +389,9 @@ TEST_CASE("plugins export nothing but their entry point", "[loader][exports]") {
     if (it->path().extension() == ".so") plugins.push_back(it->path());
   if (plugins.empty()) WARN("no built-in plugins in " << builtin_dir << " yet; fixtures only");
   const std::size_t n_builtin = plugins.size();
-  for (const char* f : {"c_operator", "c_operator_older", "c_operator_newer", "bad_abi",
-                        "bad_struct_size", "bad_vtable_size", "name_mismatch",
-                        "null_descriptor", "null_vtable", "unknown_kind"})
+  for (const char* f : {"c_operator", "c_operator_older", "c_operator_newer", "lag_plant",
+                        "lag_plant_fd", "bad_abi", "bad_struct_size", "bad_vtable_size",
+                        "name_mismatch", "null_descriptor", "null_vtable", "unknown_kind"})
     plugins.push_back(fixture(f));
   std::sort(plugins.begin(), plugins.begin() + static_cast<std::ptrdiff_t>(n_builtin));
 

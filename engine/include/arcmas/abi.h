@@ -132,7 +132,9 @@ typedef struct arcmas_plant_vtable {
   int32_t (*derivatives)(arcmas_instance, double t, const double* x, const double* u,
                          const double* d, double* dxdt);
   /** Optional: the Jacobian of dx/dt with respect to the states and then the
-   *  inputs, row-major n_states x (n_states + n_inputs). */
+   *  inputs, row-major n_states x (n_states + n_inputs). This pointer alone
+   *  says whether the plant has an analytic Jacobian; when it is NULL (or
+   *  absent) a solver that needs one uses finite differences. */
   int32_t (*jacobian)(arcmas_instance, double t, const double* x, const double* u,
                       const double* d, double* jac_row_major);
 } arcmas_plant_vtable;

@@ -17,7 +17,9 @@ namespace arcmas {
 class PlantSystem final : public OdeSystem {
  public:
   /** @p lags_s: one time constant per plant input (0 = no lag). Profiles
-   *  are owned by the caller and must outlive this object. */
+   *  are owned by the caller and must outlive this object. Pass
+   *  @p analytic_jacobian = plant.has_jacobian() to give the solver the
+   *  plant's Jacobian; false leaves it to finite differences. */
   PlantSystem(const PlantInstance& plant, std::size_t n_states, std::vector<double> lags_s,
               std::vector<const Profile*> disturbances, bool analytic_jacobian);
 

@@ -85,7 +85,9 @@ class PlantInstance final : public PluginInstance {
   void derivatives(double t, const double* x, const double* u, const double* d, double* dx) const {
     check(vt_.derivatives(handle_, t, x, u, d, dx), "derivatives");
   }
-  /** RunError if the plant has none. */
+  /** Whether the plant has an analytic Jacobian: its vtable has the pointer. */
+  bool has_jacobian() const { return vt_.jacobian != nullptr; }
+  /** RunError if the plant has none (see has_jacobian()). */
   void jacobian(double t, const double* x, const double* u, const double* d, double* jac) const;
 
  private:

@@ -153,7 +153,7 @@ void Simulation::build_signals(Document& doc) {
   std::vector<const Profile*> dist;
   for (const auto& p : disturbance_profiles_) dist.push_back(p.get());
   system_ = std::make_unique<PlantSystem>(*plant_, state_names_.size(), lags, dist,
-                                          plant_description_.value("jacobian", false));
+                                          plant_->has_jacobian());
   system_->set_commands(initial_commands_);
 
   // Columns of the trajectory and of the metrics' view.

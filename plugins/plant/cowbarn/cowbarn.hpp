@@ -26,7 +26,6 @@ class CowBarn : public sdk::Plant {
                    double* dxdt) override;
   bool jacobian(double t, const double* x, const double* u, const double* d,
                 double* jac) override;
-  bool has_jacobian() const override { return true; }
 
  private:
   double air_flow(double u1) const { return Q_min_ + (Q_max_ - Q_min_) * u1 / 100.0; }

@@ -21,7 +21,9 @@
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -64,14 +66,24 @@ class Plant {
   virtual nlohmann::json describe() const = 0;
   virtual void derivatives(double t, const double* x, const double* u, const double* d,
                            double* dxdt) = 0;
-  /** Override and return true to supply an analytic Jacobian (row-major). */
+  /** Override to supply an analytic Jacobian, laid out as in abi.h. The
+   *  override itself is the signal: only then does the vtable get a Jacobian
+   *  pointer (see has_analytic_jacobian). Return false if it cannot be had
+   *  at this point; the call then fails. */
   virtual bool jacobian(double /*t*/, const double* /*x*/, const double* /*u*/,
                         const double* /*d*/, double* /*jac*/) {
     return false;
   }
-  /** Whether jacobian() is implemented; decides the descriptor's pointer. */
-  virtual bool has_jacobian() const { return false; }
 };
+
+/** Whether plant class @p T supplies an analytic Jacobian, i.e. declares (or
+ *  inherits from a class between it and Plant) an override of
+ *  Plant::jacobian: a member function inherited from Plant itself has the
+ *  type "pointer to member of Plant". Decided at compile time because the
+ *  vtable is one static table per class. */
+template <class T>
+inline constexpr bool has_analytic_jacobian =
+    !std::is_same_v<decltype(&T::jacobian), decltype(&Plant::jacobian)>;
 
 struct Observation {
   SimTime t_us;
@@ -277,16 +289,8 @@ struct VTable<T> {
       if (!i.object->jacobian(t, x, u, d, jac)) throw std::runtime_error("no analytic Jacobian");
     });
   }
-  // describe() gains a "jacobian" flag; the Jacobian pointer is NULL unless
-  // the class says it has one.
-  static const char* describe(arcmas_instance h) noexcept {
-    return json_into<T>(h, as<T>(h)->describe_buf, [](T& o) {
-      auto d = o.describe();
-      d["jacobian"] = o.has_jacobian();
-      return d;
-    });
-  }
-  static inline const arcmas_plant_vtable table{&describe, &derivatives, &jacobian};
+  static inline const arcmas_plant_vtable table{
+      &describe_into<T>, &derivatives, has_analytic_jacobian<T> ? &jacobian : nullptr};
 };
 
 template <class T>

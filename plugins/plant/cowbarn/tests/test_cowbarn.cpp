@@ -33,7 +33,7 @@ TEST_CASE("cowbarn: describe") {
   CHECK(d["disturbances"][1]["nominal"] == 80.0);
   CHECK(d["disturbances"][2]["name"] == "q_co2_extra");
   CHECK(d["disturbances"][3]["name"] == "UA_extra");
-  CHECK(barn.has_jacobian());
+  STATIC_REQUIRE(sdk::has_analytic_jacobian<CowBarn>);
 }
 
 TEST_CASE("cowbarn: derivatives at hand-computed points") {
@@ -134,7 +134,9 @@ TEST_CASE("cowbarn: through the C ABI") {
   arcmas_instance h = desc->create(&host, "{}", R"({"name":"barn"})");
   REQUIRE(h != nullptr);
   auto* vt = static_cast<const arcmas_plant_vtable*>(desc->vtable);
-  CHECK(json::parse(vt->describe(h))["jacobian"] == true);
+  // The pointer alone says there is an analytic Jacobian; describe() does not.
+  REQUIRE(vt->jacobian != nullptr);
+  CHECK_FALSE(json::parse(vt->describe(h)).contains("jacobian"));
   const double x[] = {1000.0, 15.0}, u[] = {50.0, 20.0}, d[] = {5.0, 80.0, 0.0, 0.0};
   double jac[8];
   CHECK(vt->jacobian(h, 0.0, x, u, d, jac) == ARCMAS_OK);
