@@ -153,7 +153,7 @@ void Assembly::build_signals(Document& doc) {
   std::vector<const Profile*> dist;
   for (const auto& p : disturbance_profiles) dist.push_back(p.get());
   system = std::make_unique<PlantSystem>(*plant, state_names.size(), lags, dist,
-                                          plant_description.value("jacobian", false));
+                                          plant->has_jacobian());
   system->set_commands(initial_commands);
 
   // Initial state: given, or the steady state under the t = 0 inputs.
