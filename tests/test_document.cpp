@@ -702,7 +702,7 @@ TEST_CASE("the architecture schema rejects unknown keys and bad values readably"
   const json schema = schema_file("architecture.schema.json");
   REQUIRE_THROWS_WITH(arcmas::validate_against(architecture_with("agent: []\n"), schema),
                       Contains("arch.yaml:4:1: agent: unknown key 'agent'; expected one of agents, architecture, "
-                               "controller, description, llm_backends, llm_deadline, orchestrator, plugin_path, supervisor"));
+                               "controller, description, llm_backends, llm_deadline, orchestrator, plugin_path, prompts, supervisor"));
   REQUIRE_THROWS_WITH(
       arcmas::validate_against(architecture_with("agents:\n  - {name: a, plugin: pi, mv: Q}\n  - name: 2b\n"
                                                  "    plugin: pi\n    mv: Q\n"),

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "config/config_error.hpp"
+#include "config/prompt_files.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
 #include "output/run_directory.hpp"
@@ -98,6 +99,7 @@ RunOutcome run_experiment(const RunRequest& req) {
                 {"engine", {{"name", "arcmas"}, {"version", ARCMAS_VERSION}}},
                 {"plugins", plugins},
                 {"inputs", inputs},
+                {"prompts", sim.prompt_list()},
                 {"overrides", req.overrides},
                 {"config", doc.json},
                 {"wall", {{"started_utc", started}, {"host", host_name()}}}};
@@ -213,6 +215,8 @@ void validate_file(const std::filesystem::path& file) {
       view.json["llm_backends"][name].erase("plugin");
       validate_against(view, nlohmann::json::parse(plugin->descriptor->param_schema), at);
     }
+  // The prompt templates it declares can be read.
+  (void)PromptFiles::load(doc);
 }
 
 }  // namespace arcmas

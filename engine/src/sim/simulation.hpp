@@ -13,6 +13,7 @@
 
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
+#include "config/prompt_files.hpp"
 #include "sim/event_queue.hpp"
 #include "plant/integrator.hpp"
 #include "llm/llm_router.hpp"
@@ -55,6 +56,8 @@ class Simulation {
   bool uses_llm() const { return !router_->empty(); }
   /** name, version, path of every plugin in use, for the manifest. */
   nlohmann::json plugin_list() const;
+  /** name, file, hash of every prompt template the architecture declares, for the manifest. */
+  nlohmann::json prompt_list() const { return prompts_.manifest(); }
   const std::vector<std::string>& columns() const { return columns_; }
   /** Keep the MV commands of every arbitration for replay_integrator_only(). */
   void keep_command_history(bool on) { keep_history_ = on; }
@@ -83,6 +86,7 @@ class Simulation {
   void log_agent(SimTime t, std::size_t i, bool won, Recorder* rec);
 
   const RunConfig& config_;
+  PromptFiles prompts_;  // read once; every agent and the arbiter get them in their context
   std::unique_ptr<PlantInstance> plant_;
   nlohmann::json plant_description_;
   std::vector<std::string> state_names_, input_names_, disturbance_names_, schedule_names_;

@@ -52,6 +52,7 @@ const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const
 Simulation::Simulation(Document& doc, const RunConfig& config, PluginLoader& loader)
     : config_(config) {
   for (const auto& dir : config.plugin_path) loader.add_search_dir(dir);
+  prompts_ = PromptFiles::load(doc);
   const auto& plant = load_plugin(loader, doc, "/plant/plugin", config.plant_plugin, ARCMAS_KIND_PLANT);
   nlohmann::json context = {{"name", config.plant_plugin},
                             {"sample_period_s", to_seconds(config.sample_period)},
@@ -243,7 +244,8 @@ void Simulation::build_agents(Document& doc, PluginLoader& loader) {
                               {"period_s", to_seconds(c.period)},
                               {"sample_period_s", to_seconds(config_.sample_period)},
                               {"initial_u", initial_commands_[a.mv]},
-                              {"seed", config_.seed}};
+                              {"seed", config_.seed},
+                              {"prompts", prompts_.context()}};
     LlmCallFn llm = [this, i, name = c.name](const std::string& backend, const std::string& request,
                                              arcmas_llm_reply* reply) {
       return router_->call(i, name, backend, request, reply);
@@ -276,7 +278,8 @@ void Simulation::build_arbiter(Document& doc, PluginLoader& loader) {
                             {"initial_mv", initial_mv},
                             {"period_s", to_seconds(c.period)},
                             {"sample_period_s", to_seconds(config_.sample_period)},
-                            {"seed", config_.seed}};
+                            {"seed", config_.seed},
+                            {"prompts", prompts_.context()}};
   arbiter_ = std::make_unique<ArbiterInstance>(plugin, doc, c.pointer + "/params", context);
   for (const auto& e : arbiter_->describe().value("elements", nlohmann::json::array()))
     elements_.push_back(e.get<std::string>());
