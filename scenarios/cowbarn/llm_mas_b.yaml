@@ -18,21 +18,33 @@ description: LLM operator agents (emulated stand-in by default) and the rule-bas
 llm_backends:
   operator: {plugin: emulated}
 llm_deadline: 30 s
+# The three-layer prompt, as template files beside this one (see the README
+# for the placeholders). The system message has none, so every agent sends
+# the same bytes; identity and state are filled in from each agent's
+# parameters and from every poll. Each agent names them in its params.
+prompts:
+  operator_system: prompts/operator_system.txt
+  operator_identity: prompts/operator_identity.txt
+  operator_state: prompts/operator_state.txt
 agents:
   - {name: tc_5,      plugin: llm, mv: u1, period: operator,
-     params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: fan}}
+     params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: fan,
+              prompts: &operator_prompts {system: operator_system, identity: operator_identity, state: operator_state}}}
   - {name: cc_1000,   plugin: llm, mv: u1, period: operator,
-     params: {cv: C, sp: sp_cc_1000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 100, Ti: 10 min, rate_max: 10, unit: ppm, mv_label: fan}}
+     params: {cv: C, sp: sp_cc_1000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 100, Ti: 10 min, rate_max: 10, unit: ppm, mv_label: fan,
+              prompts: *operator_prompts}}
   - {name: tc_20,     plugin: llm, mv: u1, period: operator,
-     params: {cv: T, sp: sp_tc_20,     constraint: upper, u_idle: 0,   u_saturate: 100, pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: fan}}
+     params: {cv: T, sp: sp_tc_20,     constraint: upper, u_idle: 0,   u_saturate: 100, pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: fan,
+              prompts: *operator_prompts}}
   - {name: tc_0,      plugin: llm, mv: u1, period: operator,
      params: {cv: T, sp: sp_tc_0,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   Ti: 15 min, rate_max: 10, unit: degC, mv_label: fan,
-              safety_override: true}}
+              safety_override: true, prompts: *operator_prompts}}
   - {name: cc_3000,   plugin: llm, mv: u1, period: operator,
      params: {cv: C, sp: sp_cc_3000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 300, Ti: 10 min, rate_max: 10, unit: ppm, mv_label: fan,
-              safety_override: true}}
+              safety_override: true, prompts: *operator_prompts}}
   - {name: tc_heater, plugin: llm, mv: u2, period: operator,
-     params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: heater}}
+     params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: heater,
+              prompts: *operator_prompts}}
 orchestrator:
   plugin: selector_chain
   period: sample

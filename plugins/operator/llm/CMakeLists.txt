@@ -14,3 +14,9 @@ arcmas_builtin_plugin(llm
   LIBRARIES fmt::fmt valijson
   INCLUDES "${CMAKE_CURRENT_SOURCE_DIR}/../rule"
   TESTS tests/test_llm.cpp)
+
+# The tests render the shipped scenario's own templates.
+if(TARGET test_plugin_llm)
+  target_compile_definitions(test_plugin_llm PRIVATE
+    ARCMAS_TEST_PROMPTS_DIR="${PROJECT_SOURCE_DIR}/scenarios/cowbarn/prompts")
+endif()

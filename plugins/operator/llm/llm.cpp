@@ -8,6 +8,8 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/sdk/prompt_template.hpp"
+
 // GCC 12 reports a spurious -Wrestrict inside valijson's JSON pointer code
 // (std::string::replace inlined at -O2 and up); it is not a real overlap.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -29,62 +31,72 @@ namespace arcmas::plugins {
 
 namespace {
 
-// The shared system message. It carries no identity: every agent sends the
-// same bytes, so a backend can cache this prefix across agents.
-const std::string kSystem =
-    "You are one of several operator agents that together keep the climate of a dairy cow "
-    "barn within safe limits.\n"
-    "\n"
-    "PLANT\n"
-    "Two quantities are measured: C, the CO2 concentration in ppm, and T, the air "
-    "temperature in degC. Two actuators are set in percent, 0 to 100: the ventilation fan "
-    "and the heater. More fan replaces barn air with outdoor air, which lowers both C and "
-    "T. More heater raises T and leaves C alone.\n"
-    "\n"
-    "YOUR ROLE\n"
-    "Each agent guards exactly one constraint on one measurement (for example a lower "
-    "limit on T, or an upper limit on C) and requests a value for exactly one actuator. "
-    "You do not set the actuator. A separate orchestrator combines the requests of all "
-    "agents through a fixed priority chain of MIN and MAX selectors, so your request only "
-    "takes effect while your constraint is the one that binds.\n"
-    "\n"
-    "BINDING DIRECTION\n"
-    "Your identity message gives u_idle, the request that leaves the actuator to the other "
-    "agents, and u_saturate, your strongest request. If u_saturate is above u_idle, your "
-    "constraint is satisfied by a large MV: push the MV up when it is violated. If "
-    "u_saturate is below u_idle, it is satisfied by a small MV: push the MV down when it "
-    "is violated.\n"
-    "\n"
-    "REGIMES\n"
-    "v is the signed distance from your setpoint, positive on the unsafe side; PB is your "
-    "proportional band.\n"
-    "- IDLE (v < -PB/2): the constraint holds with margin; the request is u_idle.\n"
-    "- ACTIVE (-PB/2 <= v <= PB/2): close to the limit; the request is "
-    "u_idle + intensity * (u_saturate - u_idle).\n"
-    "- SATURATED (v > PB/2): clearly violated; the request is u_saturate.\n"
-    "You choose only the mode and, for ACTIVE, an intensity between 0 and 1 (it is ignored "
-    "in the other two modes). The agent's code turns the mode into the numeric request, "
-    "adds its memory term, limits how fast the request may change and clips it to 0..100; "
-    "never try to compute an actuator value yourself. At each poll a simple rule works out "
-    "a recommended mode and a linear intensity alpha from v; they are good defaults.\n"
-    "\n"
-    "MEMORY\n"
-    "The code integrates the violation over time (e_int) and adds the resulting term "
-    "u_extra to every request; it is already included, so do not compensate for a "
-    "lasting offset yourself. When |u_extra| is large, pick a moderate intensity so that "
-    "your choice and the memory do not add up to an overreaction.\n"
-    "\n"
-    "RECENT HISTORY\n"
-    "The state message lists the last polls, oldest first: the recommended modes and the "
-    "modes you answered as letters (I = IDLE, A = ACTIVE, S = SATURATED, '-' = no valid "
-    "answer, '?' = the current poll), the measurements, their peak-to-peak spread and how "
-    "often the recommended mode changed. oscillating: true means the loop keeps switching "
-    "regimes; then prefer ACTIVE with an intensity of about 0.5 to let it settle.\n"
-    "\n"
-    "ANSWER FORMAT\n"
-    "Reply with a single JSON object and nothing else:\n"
-    "{\"mode\": \"IDLE\" | \"ACTIVE\" | \"SATURATED\", \"intensity\": <number from 0 to 1>, "
-    "\"rationale\": \"<one sentence, at most 80 characters>\"}";
+// The placeholders the prompt templates may use, in slot order
+// (prompt_fields() below gives their names and kinds in the same order).
+// The words around them are the scenario's; only generic ones (mode names,
+// the zone, the direction of the constraint) are made here.
+enum Slot : std::size_t {
+  // the agent's identity (sp is read at every poll, it may be a signal)
+  kName, kCv, kUnit, kMvLabel, kSp, kConstraint, kRelation, kPushUp, kPush, kSatisfiedBy, kPb,
+  kUIdle, kUSaturate, kSafetyOverride,
+  // this poll
+  kT, kY, kV, kTrend, kAbsV, kHalfPb, kZone, kAlpha, kRecommendedMode, kPrevRequest, kAppliedMv,
+  // the memory (Lever B)
+  kBindingS, kEInt, kUExtra, kLeverB, kTi,
+  // the recent history (Lever D)
+  kHistorySize, kRecommendedModes, kAnsweredModes, kMeasurements, kPeakToPeak, kFlips, kOscillating,
+  kSlotCount
+};
+
+using Kind = sdk::PromptFields::Kind;
+
+}  // namespace
+
+const sdk::PromptFields& LlmOperator::prompt_fields() {
+  static const sdk::PromptFields fields = {
+      {"name", Kind::text},              // the agent's name
+      {"cv", Kind::text},                // the measured signal
+      {"unit", Kind::text},              // its unit ("" when none is given)
+      {"mv_label", Kind::text},          // the MV's label
+      {"sp", Kind::number},              // the setpoint at this poll
+      {"constraint", Kind::text},        // "lower" or "upper"
+      {"relation", Kind::text},          // ">=" (lower) or "<=" (upper): the safe side
+      {"push_up", Kind::flag},           // u_saturate > u_idle
+      {"push", Kind::text},              // "UP" or "DOWN"
+      {"satisfied_by", Kind::text},      // "large" or "small": the MV that satisfies the constraint
+      {"pb", Kind::number},              // the proportional band
+      {"u_idle", Kind::number},
+      {"u_saturate", Kind::number},
+      {"safety_override", Kind::flag},
+      {"t", Kind::integer},              // simulated time [whole s]
+      {"y", Kind::number},               // the measurement
+      {"v", Kind::number},               // signed distance from sp, positive on the unsafe side
+      {"trend", Kind::number},           // change of y per minute since the last poll
+      {"abs_v", Kind::number},           // |v|
+      {"half_pb", Kind::number},         // pb / 2
+      {"zone", Kind::text},              // "below band", "inside band" or "above band"
+      {"alpha", Kind::number},           // the rule's linear intensity, 0..1
+      {"recommended_mode", Kind::text},  // IDLE, ACTIVE or SATURATED
+      {"prev_request", Kind::number},    // the request proposed at the previous poll [%]
+      {"applied_mv", Kind::number},      // the MV applied since [%]
+      {"binding_s", Kind::number},       // how long v has been > 0 without a break [s]
+      {"e_int", Kind::number},           // the integrated violation
+      {"u_extra", Kind::number},         // the memory term added to every request [%]
+      {"lever_b", Kind::flag},           // whether the memory is on
+      {"Ti", Kind::number},              // its integral time [s]; 0 when it is off
+      {"history_size", Kind::integer},   // polls in the history window
+      {"recommended_modes", Kind::text}, // one letter per poll, oldest first (I, A, S)
+      {"answered_modes", Kind::text},    // the same for the answers ('-' none, '?' this poll)
+      {"measurements", Kind::text},      // y at each poll, two decimals, space-separated
+      {"peak_to_peak", Kind::number},    // max - min of those
+      {"flips", Kind::integer},          // changes of the recommended mode in the window
+      {"oscillating", Kind::flag},       // flips >= oscillation_flips
+  };
+  if (fields.size() != kSlotCount) throw std::logic_error("llm: the prompt fields and their slots disagree");
+  return fields;
+}
+
+namespace {
 
 std::int64_t whole_number(const sdk::Params& p, const std::string& key, std::int64_t fallback,
                           std::int64_t min) {
@@ -131,13 +143,7 @@ std::string valid_utf8(const std::string& s) {
   return nlohmann::json::parse(quoted).get<std::string>();
 }
 
-std::string history_letters(const std::deque<char>& letters) {
-  return std::string(letters.begin(), letters.end());
-}
-
 }  // namespace
-
-const std::string& LlmOperator::system_prompt() { return kSystem; }
 
 const nlohmann::json& LlmOperator::output_schema() {
   static const nlohmann::json schema = nlohmann::json::parse(operator_output_schema_text);
@@ -157,6 +163,15 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   safety_override_ = params.boolean("safety_override", false);
   guard_ = params.boolean("guard", true);
   prev_request_ = id_.initial_u;
+
+  // The prompt: three templates the architecture declares, named here.
+  const sdk::Params prompts = params.child("prompts");
+  if (!params.has("prompts"))
+    throw sdk::ParamError(params.path("prompts"),
+                          "missing required parameter: the names of the system, identity and state templates");
+  system_ = sdk::prompt_template(prompts, "system", context, prompt_fields());
+  identity_ = sdk::prompt_template(prompts, "identity", context, prompt_fields());
+  state_ = sdk::prompt_template(prompts, "state", context, prompt_fields());
 
   // The answer's schema: the one built in (schemas/operator_output.schema.json
   // at build time), or a file named by output_schema.
@@ -194,84 +209,64 @@ nlohmann::json LlmOperator::describe() const {
   return {{"log", "every_poll"}, {"concurrent", true}};
 }
 
-std::string LlmOperator::identity_text(double sp) const {
-  const auto& s = id_.law;
-  const bool up = s.u_saturate > s.u_idle;
-  const char* relation = s.constraint == rule::Constraint::lower ? ">=" : "<=";
-  std::string out;
-  out += "AGENT IDENTITY\n";
-  out += fmt::format("  name              : {}\n", id_.name);
-  out += id_.unit.empty() ? fmt::format("  controlled CV     : {}\n", id_.cv)
-                          : fmt::format("  controlled CV     : {} [{}]\n", id_.cv, id_.unit);
-  out += fmt::format("  manipulated MV    : {}\n", id_.mv_label);
-  out += fmt::format("  setpoint          : {} {}\n", sp, id_.unit);
-  out += fmt::format("  constraint        : {} {} {} {}  (safe side; satisfied by a {} MV)\n",
-                     id_.cv, relation, sp, id_.unit, up ? "large" : "small");
-  out += fmt::format("  binding direction : push MV {} when violated\n", up ? "UP" : "DOWN");
-  out += fmt::format("  PB                : {} {}\n", s.pb, id_.unit);
-  out += fmt::format("  u_idle            : {} %\n", s.u_idle);
-  out += fmt::format("  u_saturate        : {} %\n", s.u_saturate);
-  out += "Answer every state message that follows with one JSON object as specified.";
-  return out;
-}
-
-std::string LlmOperator::state_text(SimTime t_us, const rule::Step& s, double trend,
-                                    double binding_s, int flips, bool oscillating) const {
+void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double trend, double binding_s,
+                                     int flips, bool oscillating) {
   const auto& law = id_.law;
-  const std::string& unit = id_.unit;
-  const double half = law.pb / 2.0;
-  const char* zone = s.mode == rule::kIdle        ? "below band"
-                     : s.mode == rule::kSaturated ? "above band"
-                                                  : "inside band";
-  std::string out;
-  // These lines are read by machines too (the offline "emulated" backend
-  // parses them): keep the labels, the indent and the spacing as they are.
-  out += fmt::format("CURRENT STATE  (t = {} s)\n", t_us / kMicrosPerSecond);
-  out += fmt::format("  measurement = {:.2f} {}\n", s.y, unit);
-  out += fmt::format("  setpoint    = {:.2f} {}\n", s.sp, unit);
-  out += fmt::format(
-      "  v           = {:+.3f} {} (positive = unsafe side), trend = {:+.3f} {}/min\n", s.v,
-      unit, trend, unit);
-  out += fmt::format(
-      "  zone        : |v| = {:.3f} vs PB/2 = {:.3f}, {} (linear alpha = {:.4f})\n",
-      std::abs(s.v), half, zone, s.alpha);
-  out += fmt::format("  recommended mode (from rule)  : {}\n", rule::mode_name(s.mode));
-  out += fmt::format("  previous u_request  = {:.2f} %\n", prev_request_);
-  out += fmt::format("  applied MV          = {:.2f} %\n", law_.u_prev());
-  out += "\n";
-  out += "MEMORY\n";
-  out += fmt::format("  binding duration  : {:.0f} s continuous on the unsafe side\n",
-                     binding_s);
-  out += fmt::format("  integrated drift  : e_int = {:.3f} {}*s\n", s.e_int, unit);
-  out += fmt::format("  u_extra applied  : {:+.2f} %  (already added; Ti = {} s)\n", s.u_extra,
-                     law.lever_b ? law.Ti : 0.0);
-  if (!law.lever_b) out += "  (the integral memory is switched off for this agent)\n";
-  out += "\n";
+  auto& p = values_;
+  const bool up = law.u_saturate > law.u_idle;
+  const bool lower = law.constraint == rule::Constraint::lower;
+  p.text(kName, id_.name);
+  p.text(kCv, id_.cv);
+  p.text(kUnit, id_.unit);
+  p.text(kMvLabel, id_.mv_label);
+  p.number(kSp, s.sp);
+  p.text(kConstraint, lower ? "lower" : "upper");
+  p.text(kRelation, lower ? ">=" : "<=");
+  p.flag(kPushUp, up);
+  p.text(kPush, up ? "UP" : "DOWN");
+  p.text(kSatisfiedBy, up ? "large" : "small");
+  p.number(kPb, law.pb);
+  p.number(kUIdle, law.u_idle);
+  p.number(kUSaturate, law.u_saturate);
+  p.flag(kSafetyOverride, safety_override_);
 
-  std::deque<char> rec, ans;
-  std::string values;
+  p.integer(kT, static_cast<std::int64_t>(t_us / kMicrosPerSecond));
+  p.number(kY, s.y);
+  p.number(kV, s.v);
+  p.number(kTrend, trend);
+  p.number(kAbsV, std::abs(s.v));
+  p.number(kHalfPb, law.pb / 2.0);
+  p.text(kZone, s.mode == rule::kIdle        ? "below band"
+                : s.mode == rule::kSaturated ? "above band"
+                                             : "inside band");
+  p.number(kAlpha, s.alpha);
+  p.text(kRecommendedMode, rule::mode_name(s.mode));
+  p.number(kPrevRequest, prev_request_);
+  p.number(kAppliedMv, law_.u_prev());
+
+  p.number(kBindingS, binding_s);
+  p.number(kEInt, s.e_int);
+  p.number(kUExtra, s.u_extra);
+  p.flag(kLeverB, law.lever_b);
+  p.number(kTi, law.lever_b ? law.Ti : 0.0);
+
+  std::string rec, ans, values;
   double lo = history_.front().y, hi = lo;
   for (std::size_t i = 0; i < history_.size(); ++i) {
     const auto& h = history_[i];
-    rec.push_back(rule::mode_letter(h.recommended));
-    ans.push_back(i + 1 == history_.size() ? '?' : rule::mode_letter(h.answered));
+    rec += rule::mode_letter(h.recommended);
+    ans += i + 1 == history_.size() ? '?' : rule::mode_letter(h.answered);
     values += fmt::format("{}{:.2f}", values.empty() ? "" : " ", h.y);
     lo = std::min(lo, h.y);
     hi = std::max(hi, h.y);
   }
-  out += fmt::format("RECENT HISTORY  (last {} polls)\n", history_.size());
-  out += fmt::format("  recommended modes : {}\n", history_letters(rec));
-  out += fmt::format("  answered modes    : {}\n", history_letters(ans));
-  out += fmt::format("  measurements      : {}\n", values);
-  out += fmt::format("  peak-to-peak: {:.3f} {}     mode flips: {}\n", hi - lo, unit, flips);
-  out += oscillating ? "  oscillating: true\n" : "  oscillating: false\n";
-  out += "\n";
-  out += fmt::format(
-      "Reply with one JSON object {{\"mode\", \"intensity\", \"rationale\"}} and nothing else. "
-      "The rule recommends {} (alpha = {:.4f}); keep to it unless the memory or the history "
-      "gives you a clear reason not to.",
-      rule::mode_name(s.mode), s.alpha);
-  return out;
+  p.integer(kHistorySize, static_cast<std::int64_t>(history_.size()));
+  p.text(kRecommendedModes, std::move(rec));
+  p.text(kAnsweredModes, std::move(ans));
+  p.text(kMeasurements, std::move(values));
+  p.number(kPeakToPeak, hi - lo);
+  p.integer(kFlips, flips);
+  p.flag(kOscillating, oscillating);
 }
 
 std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& text,
@@ -357,18 +352,20 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     if (history_[i].recommended != history_[i - 1].recommended) ++flips;
   const bool oscillating = flips >= oscillation_flips_;
 
-  // c) The request.
+  // c) The request: the three templates rendered, and the values behind
+  // their placeholders as data ("context"), which a backend that must not
+  // depend on the wording (the emulated stand-in) reads instead.
+  fill_prompt_values(obs.t_us, s, trend, binding_s, flips, oscillating);
   const nlohmann::json request = {
       {"messages",
-       nlohmann::json::array(
-           {{{"role", "system"}, {"content", kSystem}},
-            {{"role", "user"}, {"content", identity_text(sp)}},
-            {{"role", "assistant"}, {"content", "Understood."}},
-            {{"role", "user"},
-             {"content", state_text(obs.t_us, s, trend, binding_s, flips, oscillating)}}})},
+       nlohmann::json::array({{{"role", "system"}, {"content", system_.render(values_)}},
+                              {{"role", "user"}, {"content", identity_.render(values_)}},
+                              {{"role", "assistant"}, {"content", "Understood."}},
+                              {{"role", "user"}, {"content", state_.render(values_)}}})},
       {"schema", schema_json_},
       {"schema_name", "operator_output"},
-      {"max_tokens", max_tokens_}};
+      {"max_tokens", max_tokens_},
+      {"context", values_.to_json()}};
   last_request_ = request.dump();
   ++llm_polls_;
   const arcmas_llm_reply reply = host_.call_llm(backend_, last_request_);
@@ -424,7 +421,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   // g) The guard of a safety override: the rule value (with the memory
   // term) whatever the answer said; the answer is still logged.
   // A difference under 0.01 % is the rounding of a faithful answer (the
-  // prompt shows alpha to four decimals), not an override.
+  // shipped state template shows alpha to four decimals), not an override.
   constexpr double kGuardTolerance = 0.01;
   if (safety_override_ && guard_) {
     if (std::abs(u_rule - u) > kGuardTolerance) {

@@ -7,8 +7,10 @@
  * Per poll:
  *  - the rule quantities (v, recommended mode, alpha, Lever-B integral) are
  *    computed by rule_law.hpp, exactly as the rule operator does;
- *  - a prompt (shared SYSTEM text, the agent's IDENTITY, the CURRENT STATE
- *    with MEMORY and RECENT HISTORY blocks) goes to the named backend;
+ *  - a prompt goes to the named backend: three templates the architecture
+ *    declares (a system message, the agent's identity, its state at this
+ *    poll), rendered with the values listed in prompt_fields(), which also
+ *    travel as data in the request's "context";
  *  - a valid answer {"mode","intensity","rationale"} is mapped to a request
  *    (Lever A), the Lever-B term is added, then clip, slew, clip;
  *  - anything else (transport error, timeout, unparsable or schema-violating
@@ -26,6 +28,7 @@
 #include <string>
 
 #include "arcmas/sdk/plugin.hpp"
+#include "arcmas/sdk/prompt_template.hpp"
 #include "rule_law.hpp"
 
 namespace valijson {
@@ -47,8 +50,8 @@ class LlmOperator : public sdk::Operator {
   nlohmann::json record() const override;
   nlohmann::json counters() const override;
 
-  /** The system message, the same bytes for every agent. */
-  static const std::string& system_prompt();
+  /** The placeholders the prompt templates may use. */
+  static const sdk::PromptFields& prompt_fields();
   /** The answer schema (schemas/operator_output.schema.json). */
   static const nlohmann::json& output_schema();
 
@@ -85,9 +88,9 @@ class LlmOperator : public sdk::Operator {
     bool oscillating{false};
   };
 
-  std::string identity_text(double sp) const;
-  std::string state_text(SimTime t_us, const rule::Step& s, double trend, double binding_s,
-                         int flips, bool oscillating) const;
+  /** Set every placeholder value for this poll (history_ already holds it). */
+  void fill_prompt_values(SimTime t_us, const rule::Step& s, double trend, double binding_s,
+                          int flips, bool oscillating);
   /** Parse and validate an answer; on failure set @p reason ("malformed" or
    *  "schema") and @p detail (what exactly was wrong) and return nothing. */
   std::optional<Answer> parse_answer(const std::string& text, std::string& reason,
@@ -105,6 +108,8 @@ class LlmOperator : public sdk::Operator {
   bool guard_{true};
   nlohmann::json schema_json_;
   std::unique_ptr<valijson::Schema> schema_;
+  sdk::PromptTemplate system_, identity_, state_;
+  sdk::PromptValues values_{prompt_fields()};
 
   std::deque<HistoryEntry> history_;
   bool have_prev_y_{false};

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <deque>
+#include <fstream>
 #include <random>
 #include <regex>
 #include <sstream>
@@ -82,29 +83,74 @@ struct FakeHost {
   }
 };
 
+/* ---- the scenario's templates, as the host passes them ----------------- */
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  REQUIRE(in);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string prompt_path(const std::string& file) { return std::string(ARCMAS_TEST_PROMPTS_DIR) + "/" + file; }
+
+/** The "prompts" entry of a create() context: the shipped templates, and
+ *  @p extra ones ({name: text}). */
+json prompts_context(const json& extra = json::object()) {
+  json out = json::object();
+  for (const char* n : {"operator_system", "operator_identity", "operator_state"})
+    out[n] = {{"file", prompt_path(std::string(n) + ".txt")}, {"text", read_text(prompt_path(std::string(n) + ".txt"))}};
+  for (const auto& [name, text] : extra.items()) out[name] = {{"file", name + ".txt"}, {"text", text}};
+  return out;
+}
+
+/** A shipped template's text as it renders when it has no placeholders:
+ *  without the file's final newline. */
+std::string template_text(const std::string& name) {
+  std::string t = read_text(prompt_path(name + ".txt"));
+  if (!t.empty() && t.back() == '\n') t.pop_back();
+  return t;
+}
+
+const json kPrompts = {{"system", "operator_system"}, {"identity", "operator_identity"}, {"state", "operator_state"}};
+
 // Signal order: C, T, sp_tc_5, sp_cc_1000, sp_tc_0, u0
-sdk::Context context(const std::string& name, double period_s, double initial_u) {
+sdk::Context context(const std::string& name, double period_s, double initial_u,
+                     const json& extra_prompts = json::object()) {
   return sdk::Context(json{{"name", name},
                            {"mv", "u1"},
                            {"signals", {"C", "T", "sp_tc_5", "sp_cc_1000", "sp_tc_0", "u0"}},
                            {"period_s", period_s},
                            {"sample_period_s", 2.0},
                            {"initial_u", initial_u},
-                           {"seed", 1}});
+                           {"seed", 1},
+                           {"prompts", prompts_context(extra_prompts)}});
 }
 
 LlmOperator make(FakeHost& fake, const json& params, const std::string& name = "tc_5",
-                 double period_s = 60.0, double initial_u = 50.0) {
+                 double period_s = 60.0, double initial_u = 50.0,
+                 const json& extra_prompts = json::object()) {
   sdk::Host host(&fake.raw);
-  return LlmOperator(sdk::Params(params), context(name, period_s, initial_u), host);
+  return LlmOperator(sdk::Params(params), context(name, period_s, initial_u, extra_prompts), host);
 }
 
-std::string error_key(const json& params) {
+std::string error_key(const json& params, const json& extra_prompts = json::object()) {
   FakeHost fake;
   try {
-    make(fake, params);
+    make(fake, params, "tc_5", 60.0, 50.0, extra_prompts);
   } catch (const sdk::ParamError& e) {
     return e.key();
+  }
+  return "<no error>";
+}
+
+std::string error_message(const json& params, const json& extra_prompts = json::object()) {
+  FakeHost fake;
+  try {
+    make(fake, params, "tc_5", 60.0, 50.0, extra_prompts);
+  } catch (const sdk::ParamError& e) {
+    return e.what();
   }
   return "<no error>";
 }
@@ -114,7 +160,7 @@ json tc5(bool lever_b = false, double rate_max = 1e6) {
   json p = {{"cv", "T"},       {"sp", 5.0},          {"constraint", "lower"},
             {"u_idle", 100.0}, {"u_saturate", 0.0},  {"pb", 2.0},
             {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "degC"},
-            {"mv_label", "fan u1"}};
+            {"mv_label", "fan u1"}, {"prompts", kPrompts}};
   if (lever_b) p["Ti"] = 100;
   return p;
 }
@@ -122,7 +168,7 @@ json cc1000(bool lever_b = false, double rate_max = 1e6) {
   json p = {{"cv", "C"},       {"sp", "sp_cc_1000"},   {"constraint", "upper"},
             {"u_idle", 0.0},   {"u_saturate", 100.0},  {"pb", 100.0},
             {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "ppm"},
-            {"mv_label", "fan u1"}};
+            {"mv_label", "fan u1"}, {"prompts", kPrompts}};
   if (lever_b) p["Ti"] = "10 min";
   return p;
 }
@@ -130,7 +176,7 @@ json tc0(bool guard = true) {
   return {{"cv", "T"},       {"sp", "sp_tc_0"},     {"constraint", "lower"},
           {"u_idle", 100.0}, {"u_saturate", 0.0},   {"pb", 2.0},
           {"rate_max", 1e6}, {"lever_b", false},    {"unit", "degC"},
-          {"safety_override", true}, {"guard", guard}};
+          {"safety_override", true}, {"guard", guard}, {"prompts", kPrompts}};
 }
 
 struct Poll {
@@ -440,7 +486,7 @@ TEST_CASE("llm: the request, and a SYSTEM message byte-identical for two agents"
   CHECK(rb["max_tokens"] == 64);
   const std::string sa = ra["messages"][0]["content"], sb = rb["messages"][0]["content"];
   CHECK(sa == sb);
-  CHECK(sa == LlmOperator::system_prompt());
+  CHECK(sa == template_text("operator_system"));
   for (const char* id : {"tc_5", "cc_1000", "sp_", "fan u1"}) CHECK(sa.find(id) == std::string::npos);
   for (const char* topic : {"IDLE (v < -PB/2)", "SATURATED (v > PB/2)", "MEMORY", "RECENT HISTORY",
                             "oscillating: true", "about 0.5", "u_idle", "u_saturate",
@@ -548,6 +594,95 @@ TEST_CASE("llm: parameters") {
   CHECK(error_key(with("constraint", "both")) == "constraint");
 }
 
+TEST_CASE("llm: the templates are named in the params and checked at create time") {
+  CHECK(error_key(tc5()) == "<no error>");
+  json none = tc5();
+  none.erase("prompts");
+  CHECK(error_key(none) == "prompts");
+  json missing_state = tc5();
+  missing_state["prompts"].erase("state");
+  CHECK(error_key(missing_state) == "prompts.state");
+
+  json undeclared = tc5();
+  undeclared["prompts"]["state"] = "nope";
+  CHECK(error_key(undeclared) == "prompts.state");
+  CHECK_THAT(error_message(undeclared),
+             Catch::Contains("no prompt template named 'nope'") && Catch::Contains("operator_identity"));
+
+  json own = tc5();
+  own["prompts"]["state"] = "mine";
+  const json bad = {{"mine", "mode = {{recommended_mode}}\n  v = {{vv:+.3f}}\n"}};
+  CHECK(error_key(own, bad) == "prompts.state");
+  CHECK_THAT(error_message(own, bad),
+             Catch::StartsWith("mine.txt:2:7: unknown placeholder 'vv'; expected one of ") &&
+                 Catch::Contains("abs_v, alpha, answered_modes"));
+  CHECK_THAT(error_message(own, {{"mine", "{{alpha:d}}"}}),
+             Catch::StartsWith("mine.txt:1:1: format ':d' does not suit the number 'alpha'"));
+  CHECK_THAT(error_message(own, {{"mine", "{{#alpha}}x{{/alpha}}"}}),
+             Catch::StartsWith("mine.txt:1:1: 'alpha' is a number; a section needs a flag or a text"));
+  CHECK(error_key(own, {{"mine", "{{#oscillating}}x{{/oscillating}} {\"mode\": 1}"}}) == "<no error>");
+}
+
+TEST_CASE("llm: a template of one's own renders the same values, and the request carries them as data") {
+  FakeHost fake;
+  json params = cc1000();
+  params["prompts"]["state"] = "mine";
+  const std::string mine =
+      "{{name}} sees {{cv}} = {{y:.1f}} {{unit}}; the rule says {{recommended_mode}} at {{alpha:.2f}}"
+      "{{#oscillating}}, oscillating{{/oscillating}}.\n";
+  auto op = make(fake, params, "cc_1000", 60.0, 50.0, {{"mine", mine}});
+  poll(op, 60, 1025.0, 10.0);  // v = 25 of PB 100: ACTIVE, alpha 0.75
+  CHECK(fake.last_state() == "cc_1000 sees C = 1025.0 ppm; the rule says ACTIVE at 0.75.");
+  const json ctx = fake.last_request().at("context");
+  CHECK(ctx.at("recommended_mode") == "ACTIVE");
+  CHECK(ctx.at("alpha") == 0.75);
+  CHECK(ctx.at("oscillating") == false);
+  CHECK(ctx.at("v") == 25.0);
+  CHECK(ctx.at("y") == 1025.0);
+  CHECK(ctx.at("sp") == 1000.0);
+  CHECK(ctx.at("pb") == 100.0);
+  CHECK(ctx.at("t") == 60);
+  CHECK(ctx.at("flips") == 0);
+  CHECK(ctx.at("history_size") == 1);
+  CHECK(ctx.at("recommended_modes") == "A");
+  CHECK(ctx.at("relation") == "<=");
+  CHECK(ctx.at("push_up") == true);
+  // Every placeholder the plugin offers, each with a value.
+  const auto& fields = LlmOperator::prompt_fields();
+  CHECK(ctx.size() == fields.size());
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    INFO(fields[i].name);
+    REQUIRE(ctx.contains(fields[i].name));
+    CHECK_FALSE(ctx.at(fields[i].name).is_null());
+  }
+  // The shipped identity template still renders beside it.
+  CHECK(fake.last_request()["messages"][1]["content"].get<std::string>().find("C <= 1000 ppm") != std::string::npos);
+}
+
+TEST_CASE("llm: the memory line and the unit follow the agent's settings") {
+  FakeHost fake;
+  json params = tc0();  // lever_b off
+  params["unit"] = "";
+  auto op = make(fake, params, "tc_0");
+  poll(op, 60, 0, -0.5);
+  const std::string state = fake.last_state();
+  CHECK(has_line(state, "  u_extra applied  : +0.00 %  (already added; Ti = 0 s)"));
+  CHECK(has_line(state, "  (the integral memory is switched off for this agent)"));
+  CHECK(has_line(state, "  measurement = -0.50 "));
+  const std::string identity = fake.last_request()["messages"][1]["content"];
+  CHECK(has_line(identity, "  controlled CV     : T"));
+  CHECK(has_line(identity, "  constraint        : T >= 0   (safe side; satisfied by a small MV)"));
+
+  FakeHost other;
+  auto with_memory = make(other, tc5(true));
+  poll(with_memory, 60, 0, 4.5);
+  CHECK_FALSE(has_line(other.last_state(), "  (the integral memory is switched off for this agent)"));
+  CHECK(has_line(other.last_request()["messages"][1]["content"], "  controlled CV     : T [degC]"));
+  // The blank line between the MEMORY and RECENT HISTORY blocks either way.
+  CHECK(state.find("this agent)\n\nRECENT HISTORY") != std::string::npos);
+  CHECK(other.last_state().find("Ti = 100 s)\n\nRECENT HISTORY") != std::string::npos);
+}
+
 // Defined by ARCMAS_PLUGIN in llm.cpp, which this test compiles in.
 extern "C" const arcmas_plugin_descriptor* arcmas_plugin_entry(void);
 
@@ -559,7 +694,7 @@ TEST_CASE("llm: through the C ABI") {
   CHECK(schema["additionalProperties"] == false);
   for (const char* k : {"cv", "sp", "constraint", "u_idle", "u_saturate", "pb", "rate_max",
                         "lever_b", "Ti", "unit", "mv_label", "backend", "history",
-                        "oscillation_flips", "max_tokens", "safety_override", "guard"})
+                        "oscillation_flips", "max_tokens", "safety_override", "guard", "prompts"})
     CHECK(schema["properties"].contains(k));
   FakeHost fake;
   const std::string ctx = context("cc_1000", 60.0, 0.0).raw().dump();
