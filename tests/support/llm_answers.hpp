@@ -1,6 +1,7 @@
-// What a faithful model would answer, computed from the rendered prompt the
-// way the emulated backend does it: the recommended mode with alpha as the
-// intensity. Used by the loopback test server (a stand-in) in the tests.
+// What a faithful model would answer, read out of the rendered prompt as the
+// scenario's state template words it: the recommended mode with alpha as the
+// intensity. Used by the loopback test server (a stand-in) in the tests; like
+// a real server it sees only what the HTTP backends send, the text.
 #pragma once
 
 #include <regex>

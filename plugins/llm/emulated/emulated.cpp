@@ -1,8 +1,8 @@
 #include "emulated.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
-#include <sstream>
 
 #include "emulated_schema.hpp"
 #include "arcmas/sdk/request_hash.hpp"
@@ -18,22 +18,6 @@ std::uint64_t splitmix64(std::uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
   return x ^ (x >> 31);
-}
-
-std::string ltrim(const std::string& s) {
-  std::size_t b = 0;
-  while (b < s.size() && (s[b] == ' ' || s[b] == '\t')) ++b;
-  return s.substr(b);
-}
-
-std::string trim(const std::string& s) {
-  std::string t = ltrim(s);
-  while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r')) t.pop_back();
-  return t;
-}
-
-bool starts_with(const std::string& s, const std::string& prefix) {
-  return s.compare(0, prefix.size(), prefix) == 0;
 }
 
 bool known_mode(const std::string& m) { return m == "IDLE" || m == "ACTIVE" || m == "SATURATED"; }
@@ -63,6 +47,16 @@ nlohmann::ordered_json answer(const std::string& mode, double intensity, const s
   return a;
 }
 
+/** @p x rounded to four decimals the way printf's "%.4f" rounds it (to
+ *  nearest, ties to even, on the exact binary value): the precision at
+ *  which the shipped state template shows alpha, so the stand-in answers
+ *  what a faithful reader of that prompt would. */
+double four_decimals(double x) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4f", x);
+  return std::strtod(buf, nullptr);
+}
+
 /** The fault-free answer as a JSON object. */
 nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
   if (r.oscillating && *r.oscillating)
@@ -73,8 +67,8 @@ nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
   if (!r.alpha) note("linear alpha");
   if (!r.oscillating) note("oscillating flag");
   if (!missing.empty())
-    return answer("IDLE", 0.0, "request lacks the " + missing + " line; answering IDLE.");
-  const double a = std::min(1.0, std::max(0.0, *r.alpha));
+    return answer("IDLE", 0.0, "request lacks the " + missing + " in its context; answering IDLE.");
+  const double a = std::min(1.0, std::max(0.0, four_decimals(*r.alpha)));
   return answer(*r.mode, std::round(a * 1e4) / 1e4, sentence_for(*r.mode));
 }
 
@@ -97,45 +91,20 @@ EmulatedBackend::EmulatedBackend(const sdk::Params& params, const sdk::Context& 
   if (!(latency_s_ >= 0.0)) throw sdk::ParamError(params.path("latency_s"), "must be >= 0");
 }
 
-EmulatedBackend::Reading EmulatedBackend::read_state(const std::string& text) {
+EmulatedBackend::Reading EmulatedBackend::read_context(const nlohmann::json& request) {
   Reading r;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    const std::string t = ltrim(line);
-    if (!r.mode && starts_with(t, "recommended mode (from rule)")) {
-      const auto colon = t.find(':');
-      if (colon != std::string::npos) {
-        const std::string m = trim(t.substr(colon + 1));
-        if (known_mode(m)) r.mode = m;
-      }
-    } else if (!r.alpha && starts_with(t, "zone")) {
-      const std::string anchor = "(linear alpha =";
-      const auto at = t.find(anchor);
-      if (at != std::string::npos) {
-        const char* begin = t.c_str() + at + anchor.size();
-        char* end = nullptr;
-        const double a = std::strtod(begin, &end);
-        if (end != begin && std::isfinite(a)) r.alpha = a;
-      }
-    } else if (!r.oscillating && starts_with(t, "oscillating:")) {
-      const std::string v = trim(t.substr(std::string("oscillating:").size()));
-      if (v == "true") r.oscillating = true;
-      if (v == "false") r.oscillating = false;
-    }
+  if (!request.is_object() || !request.contains("context") || !request.at("context").is_object()) return r;
+  const auto& c = request.at("context");
+  if (c.contains("recommended_mode") && c.at("recommended_mode").is_string()) {
+    const std::string m = c.at("recommended_mode").get<std::string>();
+    if (known_mode(m)) r.mode = m;
   }
+  if (c.contains("alpha") && c.at("alpha").is_number()) {
+    const double a = c.at("alpha").get<double>();
+    if (std::isfinite(a)) r.alpha = a;
+  }
+  if (c.contains("oscillating") && c.at("oscillating").is_boolean()) r.oscillating = c.at("oscillating").get<bool>();
   return r;
-}
-
-std::string EmulatedBackend::last_user_message(const nlohmann::json& request) {
-  if (!request.is_object() || !request.contains("messages") || !request["messages"].is_array())
-    return {};
-  const auto& msgs = request["messages"];
-  for (auto it = msgs.rbegin(); it != msgs.rend(); ++it)
-    if (it->is_object() && it->value("role", std::string{}) == "user" &&
-        it->contains("content") && (*it)["content"].is_string())
-      return (*it)["content"].get<std::string>();
-  return {};
 }
 
 std::string EmulatedBackend::answer_text(const Reading& reading) {
@@ -163,7 +132,7 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
   const auto request = nlohmann::json::parse(request_json);
   // Hash the canonical request, so the host's timeout_s does not change the draw.
   const std::string hash = llm_request::request_hash_of(request);
-  const Reading reading = read_state(last_user_message(request));
+  const Reading reading = read_context(request);
   auto a = clean_answer(reading);
 
   Reply r;

@@ -2,8 +2,10 @@
  * @file emulated.hpp
  * @brief The "emulated" LLM backend: an offline, deterministic STAND-IN for
  *        a local model. It runs no model; it reads the rule's recommendation
- *        out of the rendered prompt and answers with it, and can inject
- *        reproducible faults. Every rationale it writes starts "[emulated] ".
+ *        from the request's structured "context" (never from the rendered
+ *        prompt text, so the wording of a template cannot change what it
+ *        answers) and answers with it, and can inject reproducible faults.
+ *        Every rationale it writes starts "[emulated] ".
  */
 #pragma once
 
@@ -17,11 +19,11 @@ namespace arcmas::plugins {
 
 class EmulatedBackend : public sdk::LlmBackend {
  public:
-  /** What the stand-in read from the last user message. */
+  /** What the stand-in read from the request's "context" object. */
   struct Reading {
-    std::optional<std::string> mode;  ///< "recommended mode (from rule)  : <mode>"
-    std::optional<double> alpha;      ///< "(linear alpha = <x>)" on the "zone" line
-    std::optional<bool> oscillating;  ///< "oscillating: true|false"
+    std::optional<std::string> mode;  ///< "recommended_mode": IDLE, ACTIVE or SATURATED
+    std::optional<double> alpha;      ///< "alpha": the rule's linear intensity
+    std::optional<bool> oscillating;  ///< "oscillating": true or false
   };
   enum class Fault { none, timeout, malformed, schema, wrong_mode };
 
@@ -30,10 +32,9 @@ class EmulatedBackend : public sdk::LlmBackend {
   /** Thread-safe: a pure function of the request and the configuration. */
   Reply complete(const std::string& request_json) override;
 
-  /** Read the anchor lines out of a rendered state message. */
-  static Reading read_state(const std::string& text);
-  /** The content of the last message with role "user" ("" if none). */
-  static std::string last_user_message(const nlohmann::json& request);
+  /** Read the three values out of a request's "context"; a value that is
+   *  missing or of the wrong type stays empty. */
+  static Reading read_context(const nlohmann::json& request);
   /** The fault-free answer for @p reading (a JSON object as text). */
   static std::string answer_text(const Reading& reading);
 

@@ -16,39 +16,35 @@ extern "C" const arcmas_plugin_descriptor* arcmas_plugin_entry(void);
 
 namespace {
 
-/** A state message laid out as the llm operator renders it. */
-std::string state(const std::string& mode, double alpha, bool oscillating,
-                  const std::string& drop = "") {
-  char zone[160];
-  std::snprintf(zone, sizeof zone,
-                "  zone        : |v| = 0.210 vs PB/2 = 0.500, inside band (linear alpha = %.4f)\n",
-                alpha);
-  std::string s = "CURRENT STATE  (t = 600 s)\n"
-                  "  measurement = 25.21 degC\n"
-                  "  setpoint    = 25.00 degC\n"
-                  "  v           = +0.210 degC (positive = unsafe side), trend = +0.010 degC/min\n";
-  if (drop != "zone") s += zone;
-  if (drop != "mode") s += "  recommended mode (from rule)  : " + mode + "\n";
-  s += "  previous u_request  = 40.00 %\n"
-       "\n"
-       "RECENT HISTORY  (last 4 polls)\n"
-       "  recommended modes : I A A ?\n"
-       "  answered modes    : I A A ?\n"
-       "  peak-to-peak: 0.300 degC     mode flips: 1\n";
-  if (drop != "osc") s += oscillating ? "  oscillating: true\n" : "  oscillating: false\n";
-  s += "\nReply with one JSON object {\"mode\", \"intensity\", \"rationale\"} and nothing else.";
-  return s;
+/** A request's "context" as the llm operator fills it: the three values
+ *  the stand-in reads (one of them left out with @p drop = "mode", "alpha"
+ *  or "osc") among some it does not. */
+json context(const std::string& mode, double alpha, bool oscillating, const std::string& drop = "") {
+  json c = {{"t", 600},          {"y", 25.21},           {"sp", 25.0},
+            {"v", 0.21},         {"unit", "degC"},       {"zone", "inside band"},
+            {"flips", 1},        {"history_size", 4},    {"recommended_modes", "IAA?"}};
+  if (drop != "mode") c["recommended_mode"] = mode;
+  if (drop != "alpha") c["alpha"] = alpha;
+  if (drop != "osc") c["oscillating"] = oscillating;
+  return c;
 }
 
-json request(const std::string& last_user, double timeout_s = -1) {
+/** Rendered text that says the opposite of any context: the stand-in must not read it. */
+const char* const kMisleadingText =
+    "  zone        : |v| = 9.000 vs PB/2 = 0.500, above band (linear alpha = 1.0000)\n"
+    "  recommended mode (from rule)  : SATURATED\n"
+    "  oscillating: true\n";
+
+json request(const json& ctx, double timeout_s = -1) {
   json r = {{"messages",
              {{{"role", "system"}, {"content", "system prompt"}},
-              {{"role", "user"}, {"content", state("SATURATED", 0.9, false)}},
+              {{"role", "user"}, {"content", "identity"}},
               {{"role", "assistant"}, {"content", "Understood."}},
-              {{"role", "user"}, {"content", last_user}}}},
+              {{"role", "user"}, {"content", kMisleadingText}}}},
             {"schema", {{"type", "object"}}},
             {"schema_name", "operator_output"},
             {"max_tokens", 200}};
+  if (!ctx.is_null()) r["context"] = ctx;
   if (timeout_s >= 0) r["timeout_s"] = timeout_s;
   return r;
 }
@@ -59,8 +55,8 @@ EmulatedBackend make(const json& params = json::object(), std::uint64_t seed = 1
                          host);
 }
 
-json answer(EmulatedBackend& b, const std::string& last_user) {
-  auto r = b.complete(request(last_user).dump());
+json answer(EmulatedBackend& b, const json& ctx) {
+  auto r = b.complete(request(ctx).dump());
   REQUIRE(r.ok);
   return json::parse(r.text);
 }
@@ -76,64 +72,79 @@ bool schema_valid(const json& a) {
 
 }  // namespace
 
-TEST_CASE("each anchor line is read") {
-  auto r = EmulatedBackend::read_state(state("ACTIVE", 0.4213, false));
+TEST_CASE("each context value is read") {
+  auto r = EmulatedBackend::read_context(request(context("ACTIVE", 0.4213, false)));
   CHECK(r.mode == std::optional<std::string>("ACTIVE"));
   REQUIRE(r.alpha);
   CHECK(*r.alpha == Approx(0.4213));
   CHECK(r.oscillating == std::optional<bool>(false));
-  CHECK(EmulatedBackend::read_state(state("IDLE", 0, true)).oscillating == std::optional<bool>(true));
-  CHECK_FALSE(EmulatedBackend::read_state(state("ACTIVE", 0.5, false, "mode")).mode);
-  CHECK_FALSE(EmulatedBackend::read_state(state("ACTIVE", 0.5, false, "zone")).alpha);
-  CHECK_FALSE(EmulatedBackend::read_state(state("ACTIVE", 0.5, false, "osc")).oscillating);
-  // "recommended modes : ..." in the history is not the rule's line.
-  CHECK_FALSE(EmulatedBackend::read_state("  recommended modes : I A S ?\n").mode);
-  CHECK_FALSE(EmulatedBackend::read_state("  recommended mode (from rule)  : HIGH\n").mode);
+  CHECK(EmulatedBackend::read_context(request(context("IDLE", 0, true))).oscillating == std::optional<bool>(true));
+  CHECK_FALSE(EmulatedBackend::read_context(request(context("ACTIVE", 0.5, false, "mode"))).mode);
+  CHECK_FALSE(EmulatedBackend::read_context(request(context("ACTIVE", 0.5, false, "alpha"))).alpha);
+  CHECK_FALSE(EmulatedBackend::read_context(request(context("ACTIVE", 0.5, false, "osc"))).oscillating);
+  // Values of the wrong kind are not read.
+  CHECK_FALSE(EmulatedBackend::read_context(request(json{{"recommended_mode", "HIGH"}})).mode);
+  CHECK_FALSE(EmulatedBackend::read_context(request(json{{"alpha", "0.5"}})).alpha);
+  CHECK_FALSE(EmulatedBackend::read_context(request(json{{"oscillating", 1}})).oscillating);
+  CHECK_FALSE(EmulatedBackend::read_context(request(json::array())).mode);
+}
+
+TEST_CASE("the rendered text is never read") {
+  auto b = make();
+  // Every message says SATURATED and oscillating; the context says IDLE.
+  CHECK(answer(b, context("IDLE", 0.0, false))["mode"] == "IDLE");
+  // Without a context the text alone gets nothing out of the stand-in.
+  auto a = answer(b, json());
+  CHECK(a["mode"] == "IDLE");
+  CHECK_THAT(a["rationale"].get<std::string>(), Catch::StartsWith("[emulated] request lacks the"));
+}
+
+TEST_CASE("alpha is answered at the four decimals the shipped template shows") {
+  auto b = make();
+  // Ties go to even, as the prompt prints them: 0.03125 shows as 0.0312, 0.09375 as 0.0938.
+  CHECK(answer(b, context("ACTIVE", 0.03125, false))["intensity"].get<double>() == 0.0312);
+  CHECK(answer(b, context("ACTIVE", 0.09375, false))["intensity"].get<double>() == 0.0938);
+  CHECK(answer(b, context("ACTIVE", 1.2, false))["intensity"].get<double>() == 1.0);
+  CHECK(answer(b, context("ACTIVE", -0.3, false))["intensity"].get<double>() == 0.0);
 }
 
 TEST_CASE("the answer follows the rule's mode with alpha rounded to 4 decimals") {
   auto b = make();
-  auto a = answer(b, state("ACTIVE", 0.123456, false));
+  auto a = answer(b, context("ACTIVE", 0.123456, false));
   CHECK(a["mode"] == "ACTIVE");
   CHECK(a["intensity"].get<double>() == 0.1235);
   CHECK(a["rationale"] == "[emulated] CV inside the band; bind proportionally.");
   CHECK(schema_valid(a));
   for (const char* m : {"IDLE", "SATURATED"}) {
-    auto x = answer(b, state(m, 1.0, false));
+    auto x = answer(b, context(m, 1.0, false));
     CHECK(x["mode"] == m);
     CHECK_THAT(x["rationale"].get<std::string>(), Catch::StartsWith("[emulated] "));
     CHECK(schema_valid(x));
   }
   // Field order as a model would write it.
-  CHECK_THAT(b.complete(request(state("IDLE", 0, false)).dump()).text,
+  CHECK_THAT(b.complete(request(context("IDLE", 0, false)).dump()).text,
              Catch::StartsWith("{\"mode\":\"IDLE\",\"intensity\":0.0"));
-}
-
-TEST_CASE("only the last user message is read") {
-  auto b = make();
-  // The earlier user message says SATURATED; the last one says IDLE.
-  CHECK(answer(b, state("IDLE", 0.0, false))["mode"] == "IDLE");
 }
 
 TEST_CASE("an oscillating loop gets a moderate ACTIVE answer") {
   auto b = make();
-  auto a = answer(b, state("SATURATED", 1.0, true));
+  auto a = answer(b, context("SATURATED", 1.0, true));
   CHECK(a == json{{"mode", "ACTIVE"},
                   {"intensity", 0.5},
                   {"rationale", "[emulated] oscillating; hold a moderate action."}});
 }
 
-TEST_CASE("a missing anchor line gives a schema-valid IDLE that says so") {
+TEST_CASE("a missing context value gives a schema-valid IDLE that says so") {
   auto b = make();
-  for (const char* drop : {"mode", "zone", "osc"}) {
-    auto a = answer(b, state("ACTIVE", 0.7, false, drop));
+  for (const char* drop : {"mode", "alpha", "osc"}) {
+    auto a = answer(b, context("ACTIVE", 0.7, false, drop));
     CHECK(a["mode"] == "IDLE");
     CHECK(a["intensity"] == 0);
     CHECK_THAT(a["rationale"].get<std::string>(),
                Catch::StartsWith("[emulated] request lacks the"));
     CHECK(schema_valid(a));
   }
-  auto a = answer(b, "no state at all");
+  auto a = answer(b, json());  // no context at all
   CHECK_THAT(a["rationale"].get<std::string>(),
              Catch::Contains("recommended mode") && Catch::Contains("linear alpha") &&
                  Catch::Contains("oscillating"));
@@ -142,7 +153,7 @@ TEST_CASE("a missing anchor line gives a schema-valid IDLE that says so") {
 
 TEST_CASE("the reply carries one attempt and the configured latency") {
   auto b = make({{"latency_s", 1.25}});
-  auto r = b.complete(request(state("ACTIVE", 0.5, false)).dump());
+  auto r = b.complete(request(context("ACTIVE", 0.5, false)).dump());
   CHECK(r.ok);
   CHECK(r.attempts == 1);
   CHECK(r.latency_s == 1.25);
@@ -152,7 +163,7 @@ TEST_CASE("the same request and seed give the same answer, whatever timeout_s") 
   const json params = {{"fault_malformed", 0.25}, {"fault_schema", 0.25}, {"fault_wrong_mode", 0.25}};
   auto b1 = make(params, 5), b2 = make(params, 5);
   for (int i = 0; i < 50; ++i) {
-    const std::string s = state("ACTIVE", i / 50.0, false);
+    const json s = context("ACTIVE", i / 50.0, false);
     auto x = b1.complete(request(s).dump());
     auto y = b2.complete(request(s, 1.0 + i).dump());
     CHECK(x.ok == y.ok);
@@ -165,7 +176,7 @@ TEST_CASE("fault rates of 0.3 give about 30 % faults, the same ones twice") {
     auto b = make(params, seed);
     std::vector<std::string> out;
     for (int i = 0; i < 1000; ++i) {
-      auto r = b.complete(request(state("ACTIVE", i / 1000.0, false)).dump());
+      auto r = b.complete(request(context("ACTIVE", i / 1000.0, false)).dump());
       out.push_back(r.ok ? r.text : "ERROR " + r.error);
     }
     return out;
@@ -215,7 +226,7 @@ TEST_CASE("fault rates of 0.3 give about 30 % faults, the same ones twice") {
 }
 
 TEST_CASE("the fault kinds have the documented shapes") {
-  const std::string s = state("IDLE", 0.2, false);
+  const json s = context("IDLE", 0.2, false);
   SECTION("malformed") {
     auto r = make({{"fault_malformed", 1.0}}).complete(request(s).dump());
     CHECK(r.ok);
@@ -229,9 +240,9 @@ TEST_CASE("the fault kinds have the documented shapes") {
   SECTION("wrong mode") {
     auto b = make({{"fault_wrong_mode", 1.0}});
     CHECK(json::parse(b.complete(request(s).dump()).text)["mode"] == "SATURATED");
-    CHECK(json::parse(b.complete(request(state("SATURATED", 1, false)).dump()).text)["mode"] ==
+    CHECK(json::parse(b.complete(request(context("SATURATED", 1, false)).dump()).text)["mode"] ==
           "IDLE");
-    auto a = json::parse(b.complete(request(state("ACTIVE", 0.4, false)).dump()).text);
+    auto a = json::parse(b.complete(request(context("ACTIVE", 0.4, false)).dump()).text);
     CHECK(a["mode"] == "SATURATED");
     CHECK(schema_valid(a));
     CHECK_THAT(a["rationale"].get<std::string>(), Catch::StartsWith("[emulated] "));
@@ -264,7 +275,7 @@ TEST_CASE("concurrent calls give the same answers as sequential ones") {
   auto b = make({{"fault_malformed", 0.3}, {"fault_wrong_mode", 0.3}}, 11);
   std::vector<std::string> reqs, seq;
   for (int i = 0; i < 60; ++i) {
-    reqs.push_back(request(state("ACTIVE", i / 60.0, false)).dump());
+    reqs.push_back(request(context("ACTIVE", i / 60.0, false)).dump());
     seq.push_back(b.complete(reqs.back()).text);
   }
   std::vector<std::string> par(reqs.size());
@@ -286,7 +297,7 @@ TEST_CASE("the plugin works through its C descriptor") {
   REQUIRE(inst);
   const auto* vt = static_cast<const arcmas_llm_vtable*>(d->vtable);
   arcmas_llm_reply reply{};
-  const std::string req = request(state("SATURATED", 1.0, false)).dump();
+  const std::string req = request(context("SATURATED", 1.0, false)).dump();
   CHECK(vt->complete(inst, req.c_str(), &reply) == ARCMAS_OK);
   CHECK(json::parse(reply.text)["mode"] == "SATURATED");
   CHECK(reply.attempts == 1);
