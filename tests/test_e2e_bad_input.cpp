@@ -2,6 +2,8 @@
 // and no run directory that looks complete.
 #include <catch2/catch.hpp>
 
+#include <sstream>
+
 #include <fmt/format.h>
 
 #include "test_support.hpp"
@@ -188,4 +190,94 @@ TEST_CASE("validate checks files without running") {
   auto llm_bad = run_cli("validate " + (tmp.path() / "llm.yaml").string());
   CHECK(llm_bad.exit_code == 2);
   CHECK_THAT(llm_bad.output, Catch::Contains("llm_backends.operator.fault_malformd: unknown key 'fault_malformd'"));
+}
+
+namespace {
+
+const std::string& llm_arch() {
+  static const std::string text = read_file(scenario("llm_mas_b"));
+  return text;
+}
+
+/** The 1-based line of the first line of @p text that starts with @p prefix. */
+int line_of(const std::string& text, const std::string& prefix) {
+  std::istringstream in(text);
+  int n = 0;
+  for (std::string l; std::getline(in, l);) {
+    ++n;
+    if (l.rfind(prefix, 0) == 0) return n;
+  }
+  FAIL("no line starts with " << prefix);
+  return 0;
+}
+
+/** As require_bad_input, for errors found while the plugins are created:
+ *  the emulated backend's warning, said when it is created, may come first. */
+void require_bad_llm_input(const Outcome& o, const std::string& where, const std::string& what) {
+  INFO(o.result.output);
+  CHECK(o.result.exit_code == 2);
+  std::istringstream in(o.result.output);
+  std::vector<std::string> errors;
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("[warning] emulated: ", 0) == 0) continue;
+    errors.push_back(l);
+  }
+  REQUIRE(errors.size() == 1);
+  CHECK_THAT(errors[0], Catch::Contains(where) && Catch::Contains(what));
+  CHECK_FALSE(std::filesystem::exists(o.out));
+}
+
+/** The shipped templates copied to @p dir/prompts, the state one replaced by @p state. */
+void copy_prompts(const std::filesystem::path& dir, const std::string& state) {
+  const auto from = scenario("llm_mas_b").parent_path() / "prompts";
+  std::filesystem::create_directories(dir / "prompts");
+  for (const char* n : {"operator_system.txt", "operator_identity.txt"})
+    write_file(dir / "prompts" / n, read_file(from / n));
+  write_file(dir / "prompts" / "operator_state.txt", state);
+}
+
+}  // namespace
+
+TEST_CASE("a prompt template that cannot be read is located at its declaration") {
+  TempDir tmp("bad-prompt-file");
+  // The architecture's paths are relative to the architecture file: there is
+  // no prompts/ folder beside this copy.
+  auto o = run_with(tmp, base_scenario(), llm_arch());
+  const int line = line_of(llm_arch(), "  operator_identity:");
+  require_bad_input(o, fmt::format("arch.yaml:{}:3: prompts.operator_identity: prompt template ", line),
+                    (tmp.path() / "prompts" / "operator_identity.txt").string() + ": cannot open file");
+  // Given with --set, a path is relative to the current directory.
+  copy_prompts(tmp.path(), "{{t}}");
+  auto set = run_with(tmp, base_scenario(), llm_arch(), "--set prompts.operator_state=no/such/file.txt");
+  require_bad_input(set, "--set prompts.operator_state=no/such/file.txt: prompts.operator_state: prompt template ",
+                    "no/such/file.txt: cannot open file");
+  // The names of the map are identifiers.
+  auto name = run_with(tmp, base_scenario(), replace(llm_arch(), "  operator_state: prompts", "  operator-state: prompts"));
+  require_bad_input(name, "arch.yaml:", "prompts.operator-state: unknown key 'operator-state'");
+}
+
+TEST_CASE("an unknown placeholder in a prompt template is located in the template") {
+  TempDir tmp("bad-prompt-placeholder");
+  copy_prompts(tmp.path(), "CURRENT STATE  (t = {{t}} s)\n"
+                           "  measurement = {{y:.2f}} {{unit}}\n"
+                           "  mood        = {{foo}}\n");
+  auto o = run_with(tmp, base_scenario(), llm_arch());
+  const auto state_file = (tmp.path() / "prompts" / "operator_state.txt").string();
+  require_bad_llm_input(o, "arch.yaml:", state_file + ":3:17: unknown placeholder 'foo'; expected one of Ti, abs_v, alpha, ");
+  // The agent whose parameters name the template, where they name it.
+  CHECK_THAT(o.result.output, Catch::Contains("agents[0].params.prompts.state: "));
+  // A format that does not suit the value is caught the same way.
+  copy_prompts(tmp.path(), "alpha = {{alpha:d}}\n");
+  auto spec = run_with(tmp, base_scenario(), llm_arch());
+  require_bad_llm_input(spec, state_file + ":1:9: ", "format ':d' does not suit the number 'alpha'");
+  // And a template name the architecture does not declare.
+  copy_prompts(tmp.path(), "{{t}}\n");
+  auto undeclared = run_with(tmp, base_scenario(), llm_arch(), "--set agents.2.params.prompts.state=operator_mood");
+  require_bad_llm_input(undeclared, "agents[2].params.prompts.state", "no prompt template named 'operator_mood'");
+  // With the templates beside it, the same architecture runs.
+  copy_prompts(tmp.path(), read_file(scenario("llm_mas_b").parent_path() / "prompts" / "operator_state.txt"));
+  auto good = run_with(tmp, base_scenario(), llm_arch(), "--set duration=10min");
+  INFO(good.result.output);
+  CHECK(good.result.exit_code == 0);
+  CHECK(run_cli("validate " + (tmp.path() / "arch.yaml").string()).exit_code == 0);
 }

@@ -13,6 +13,7 @@
 
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
+#include "output/sha256.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;
@@ -356,4 +357,59 @@ TEST_CASE("LLM configuration problems are caught at start-up; run-time ones fall
     CHECK(read_metrics(out).at("fallthroughs") == 6 * 5);
     CHECK_THAT(read_file(out / "agents" / "cc_1000.jsonl"), Catch::Contains("qwen-typo"));
   }
+}
+
+TEST_CASE("a state template of one's own changes the prompt, not what the emulated stand-in answers") {
+  TempDir tmp("e2e-own-template");
+  // Other words, other order, other precision, and no "recommended mode"
+  // line for a text reader to find.
+  const auto mine = tmp.path() / "terse_state.txt";
+  write_file(mine,
+             "t={{t}}s {{cv}}={{y:.1f}}{{unit}} (sp {{sp}}), off by {{v:+.1f}}.\n"
+             "{{#oscillating}}\n"
+             "It keeps switching; settle it.\n"
+             "{{/oscillating}}\n"
+             "Suggested: {{recommended_mode}} / {{alpha:.2f}}. Answer in JSON.\n");
+  const auto shipped = run_ok(tmp.path() / "shipped", "case_iib", "llm_mas_b", "--set duration=4h");
+  const auto own = run_ok(tmp.path() / "own", "case_iib", "llm_mas_b",
+                          "--set duration=4h --set prompts.operator_state=" + mine.string());
+  // The same run...
+  CHECK(read_file(shipped / "trajectory.csv") == read_file(own / "trajectory.csv"));
+  CHECK(read_file(shipped / "metrics.json") == read_file(own / "metrics.json"));
+  CHECK(read_file(shipped / "orchestrator.jsonl") == read_file(own / "orchestrator.jsonl"));
+  for (const char* agent : {"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"}) {
+    INFO(agent);
+    auto a = jsonl(shipped / "agents" / (std::string(agent) + ".jsonl"));
+    auto b = jsonl(own / "agents" / (std::string(agent) + ".jsonl"));
+    REQUIRE(a.size() == b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      // The request differs, so does its hash; nothing else may.
+      CHECK(a[i]["detail"]["request_hash"] != b[i]["detail"]["request_hash"]);
+      a[i]["detail"].erase("request_hash");
+      b[i]["detail"].erase("request_hash");
+      CHECK(a[i] == b[i]);
+    }
+  }
+  // ...from other words: the cassette holds the new wording and the same data.
+  const auto calls_a = jsonl(shipped / "llm" / "calls.jsonl"), calls_b = jsonl(own / "llm" / "calls.jsonl");
+  REQUIRE(calls_a.size() == calls_b.size());
+  REQUIRE(calls_b.size() == 6 * 240);
+  for (std::size_t i = 0; i < calls_b.size(); ++i) {
+    const auto& ra = calls_a[i].at("request");
+    const auto& rb = calls_b[i].at("request");
+    CHECK(ra.at("context") == rb.at("context"));
+    CHECK(ra.at("messages").at(1) == rb.at("messages").at(1));
+    const std::string state = rb.at("messages").at(3).at("content");
+    CHECK_THAT(state, Catch::StartsWith("t=") && Catch::Contains("Suggested: "));
+    CHECK(state.find("recommended mode") == std::string::npos);
+    CHECK(calls_a[i].at("response") == calls_b[i].at("response"));
+  }
+  // The manifest names each template and its hash.
+  const auto manifest = json::parse(read_file(own / "manifest.json"));
+  std::map<std::string, json> prompts;
+  for (const auto& p : manifest.at("prompts")) prompts[p.at("name")] = p;
+  REQUIRE(prompts.size() == 3);
+  CHECK(prompts.at("operator_state").at("file") == mine.string());
+  CHECK(prompts.at("operator_state").at("sha256") == arcmas::sha256_hex(read_file(mine)));
+  CHECK(prompts.at("operator_system").at("file") == "prompts/operator_system.txt");
 }
