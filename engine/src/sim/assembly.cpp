@@ -52,6 +52,7 @@ const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const
 Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader)
     : config(config) {
   for (const auto& dir : config.plugin_path) loader.add_search_dir(dir);
+  prompts = PromptFiles::load(doc);
   const auto& plant_plugin = load_plugin(loader, doc, "/plant/plugin", config.plant_plugin, ARCMAS_KIND_PLANT);
   nlohmann::json context = {{"name", config.plant_plugin},
                             {"sample_period_s", to_seconds(config.sample_period)},
@@ -246,7 +247,8 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
                               {"period_s", to_seconds(c.period)},
                               {"sample_period_s", to_seconds(config.sample_period)},
                               {"initial_u", initial_commands[a.mv]},
-                              {"seed", config.seed}};
+                              {"seed", config.seed},
+                              {"prompts", prompts.context()}};
     a.instance = std::make_unique<OperatorInstance>(plugin, doc, c.pointer + "/params", context,
                                                     llm_caller(LlmCallerKind::agent, c.name));
     const auto described = a.instance->describe();
@@ -274,7 +276,8 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
                             {"initial_mv", initial_mv},
                             {"period_s", to_seconds(c.period)},
                             {"sample_period_s", to_seconds(config.sample_period)},
-                            {"seed", config.seed}};
+                            {"seed", config.seed},
+                            {"prompts", prompts.context()}};
   // A controller may ask an LLM itself; an orchestrator only combines proposals.
   LlmCallFn llm = config.arbiter_is_controller ? llm_caller(LlmCallerKind::controller, c.plugin) : LlmCallFn{};
   arbiter = std::make_unique<ArbiterInstance>(plugin, doc, c.pointer + "/params", context, llm);

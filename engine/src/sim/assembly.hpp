@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/document.hpp"
+#include "config/prompt_files.hpp"
 #include "config/run_config.hpp"
 #include "llm/llm_router.hpp"
 #include "plant/plant_system.hpp"
@@ -60,6 +61,7 @@ class Assembly {
   std::size_t index_of_agent(const std::string& name) const;
 
   const RunConfig& config;
+  PromptFiles prompts;  // read once; every agent and the arbiter get them in their context
 
   std::unique_ptr<PlantInstance> plant;
   nlohmann::json plant_description;

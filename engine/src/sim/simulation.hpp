@@ -52,6 +52,8 @@ class Simulation {
   bool uses_llm() const { return !parts_->router->empty(); }
   /** name, version, path of every plugin in use, for the manifest. */
   nlohmann::json plugin_list() const { return parts_->plugin_list(); }
+  /** name, file, hash of every prompt template the architecture declares, for the manifest. */
+  nlohmann::json prompt_list() const { return parts_->prompts.manifest(); }
 
   /** Keep the MVs of every arbitration (command_history()), for replaying
    *  the plant alone in benchmarks. */
