@@ -222,7 +222,7 @@ TEST_CASE("duplicate keys are an error at the second occurrence", "[document][ya
                       Contains("flow.yaml:2:12: l[0].p: duplicate key 'p'"));
 }
 
-TEST_CASE("keys must be scalars; one document per file; no cyclic aliases", "[document][yaml]") {
+TEST_CASE("keys must be scalars, one document per file and no cyclic aliases", "[document][yaml]") {
   REQUIRE_THROWS_WITH(arcmas::load_yaml_text("ok: 1\nsub:\n  [1, 2]: x\n", "k.yaml"),
                       Contains("k.yaml:3:3: sub: mapping keys must be plain scalars"));
   REQUIRE_THROWS_WITH(arcmas::load_yaml_text("a: 1\n---\nb: 2\n", "two.yaml"),

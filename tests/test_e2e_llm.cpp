@@ -304,7 +304,7 @@ TEST_CASE("the chain's priority holds whatever the backend says") {
         on.at("hours_T_below_0") + on.at("hours_C_above_3000"));
 }
 
-TEST_CASE("LLM configuration problems are caught at start-up; run-time ones fall through") {
+TEST_CASE("LLM configuration problems are caught at start-up and run-time ones fall through") {
   TempDir tmp("e2e-llm-bad");
   SECTION("a missing API key variable") {
     ::unsetenv("ARCMAS_TEST_MISSING_KEY");
