@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/units.hpp"
+#include "arcmas/sdk/duration.hpp"
 #include "config/config_error.hpp"
 
 namespace arcmas {
@@ -23,16 +23,9 @@ class Reader {
   SimTime duration(const std::string& pointer, SimTime fallback, bool positive = true) const {
     const auto* v = find(pointer);
     if (!v) return fallback;
-    SimTime t = 0;
-    if (v->is_number()) {
-      t = seconds_to_simtime(v->get<double>());
-    } else if (v->is_string()) {
-      auto d = parse_duration(v->get<std::string>());
-      if (!d) fail(pointer, "expected a duration such as 60, \"2 min\" or \"1.5 h\", got " + v->dump());
-      t = *d;
-    } else {
-      fail(pointer, "expected a duration, got " + v->dump());
-    }
+    const auto d = sdk::duration_value(*v);
+    if (!d) fail(pointer, v->is_string() ? sdk::not_a_duration(*v) : "expected a duration, got " + v->dump());
+    const SimTime t = *d;
     if (positive && t <= 0) fail(pointer, "must be > 0, got " + v->dump());
     if (!positive && t < 0) fail(pointer, "must not be negative, got " + v->dump());
     return t;

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "arcmas/units.hpp"
+#include "arcmas/sdk/duration.hpp"
 #include "config/config_error.hpp"
 
 namespace arcmas {
@@ -15,10 +15,9 @@ double number_at(const nlohmann::json& v, const std::string& pointer) {
 }
 
 SimTime duration_at(const nlohmann::json& v, const std::string& pointer) {
-  if (v.is_number()) return seconds_to_simtime(v.get<double>());
-  if (v.is_string())
-    if (auto d = parse_duration(v.get<std::string>())) return *d;
-  throw KeyError(pointer, "expected a duration such as 3600, \"2 min\" or \"6 h\", got " + v.dump());
+  if (auto d = sdk::duration_value(v)) return *d;
+  // Profiles span hours: the examples say so.
+  throw KeyError(pointer, sdk::not_a_duration(v, "3600, \"2 min\" or \"6 h\""));
 }
 
 class ConstantProfile final : public Profile {

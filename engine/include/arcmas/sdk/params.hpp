@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcmas/sdk/duration.hpp"
 #include "arcmas/time.hpp"
 #include "arcmas/units.hpp"
 
@@ -114,12 +115,8 @@ class Params {
     return v.get<std::string>();
   }
   SimTime as_duration(const std::string& key, const nlohmann::json& v) const {
-    if (v.is_number()) return seconds_to_simtime(v.get<double>());
-    if (v.is_string()) {
-      if (auto d = parse_duration(v.get<std::string>())) return *d;
-    }
-    throw ParamError(path(key), "expected a duration such as 60, \"2 min\" or \"1.5 h\", got " +
-                                    v.dump());
+    if (auto d = duration_value(v)) return *d;
+    throw ParamError(path(key), not_a_duration(v));
   }
 
   nlohmann::json doc_;
