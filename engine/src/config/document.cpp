@@ -2,6 +2,7 @@
 // configuration documents. Schema validation lives in schema_validation.cpp.
 #include "config/document.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -18,18 +19,36 @@
 
 namespace arcmas {
 
+using nlohmann::json;
+
 std::string escape_pointer_segment(const std::string& segment) {
-  std::string out;
-  out.reserve(segment.size());
-  for (char c : segment) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
+  return (json::json_pointer() / segment).to_string().substr(1);
 }
 
-using nlohmann::json;
+std::string child_pointer(const std::string& parent, const std::string& segment) {
+  return parent + (json::json_pointer() / segment).to_string();
+}
+
+std::vector<std::string> pointer_segments(const std::string& pointer) {
+  std::vector<std::string> out;
+  try {
+    json::json_pointer p(pointer);
+    for (; !p.empty(); p.pop_back()) out.push_back(p.back());
+    std::reverse(out.begin(), out.end());
+    return out;
+  } catch (const json::parse_error&) {
+    // Some callers join unescaped names into pointers; their errors must
+    // still be reportable.
+  }
+  out.clear();
+  std::size_t start = !pointer.empty() && pointer[0] == '/' ? 1 : 0;
+  for (;;) {
+    const auto slash = pointer.find('/', start);
+    out.push_back(pointer.substr(start, slash == std::string::npos ? std::string::npos : slash - start));
+    if (slash == std::string::npos) return out;
+    start = slash + 1;
+  }
+}
 
 // ---------------------------------------------------------------------------
 // SourceMap
@@ -70,20 +89,6 @@ void SourceMap::erase_below(const std::string& pointer) {
 // Helpers
 
 namespace {
-
-std::string unescape_segment(const std::string& segment) {
-  std::string out;
-  out.reserve(segment.size());
-  for (std::size_t i = 0; i < segment.size(); ++i) {
-    if (segment[i] == '~' && i + 1 < segment.size() && (segment[i + 1] == '0' || segment[i + 1] == '1')) {
-      out += segment[i + 1] == '0' ? '~' : '/';
-      ++i;
-    } else {
-      out += segment[i];
-    }
-  }
-  return out;
-}
 
 bool all_digits(const std::string& s) {
   if (s.empty()) return false;
@@ -216,7 +221,7 @@ class YamlConverter {
         json out = json::array();
         std::size_t index = 0;
         for (const auto& item : node) {
-          const std::string child = pointer + "/" + std::to_string(index++);
+          const std::string child = child_pointer(pointer, std::to_string(index++));
           map_.set(child, location_of(file_, item.Mark(), positions_known_));
           out.push_back(convert(item, child));
         }
@@ -231,7 +236,7 @@ class YamlConverter {
             fail(key.Mark(), pointer, "mapping keys must be plain scalars, not a sequence, map or null");
           }
           const std::string name = key.Scalar();
-          const std::string child = pointer + "/" + escape_pointer_segment(name);
+          const std::string child = child_pointer(pointer, name);
           if (auto [it, inserted] = seen.emplace(name, key.Mark()); !inserted) {
             std::string message = "duplicate key '" + name + "'";
             const auto first = location_of(file_, it->second, positions_known_);
@@ -326,7 +331,7 @@ namespace {
 void merge_value(json& base, SourceMap& base_map, const json& overlay, const std::string& pointer) {
   if (base.is_object() && overlay.is_object()) {
     for (const auto& [key, value] : overlay.items()) {
-      const std::string child = pointer + "/" + escape_pointer_segment(key);
+      const std::string child = child_pointer(pointer, key);
       if (auto it = base.find(key); it != base.end()) {
         merge_value(*it, base_map, value, child);
       } else {
@@ -406,12 +411,10 @@ void apply_override(Document& doc, const std::string& assignment) {
         throw ConfigError(origin + ": index " + segment + " is past the end of '" + parent_shown + "' (" +
                           std::to_string(current->size()) + " items)");
       }
-      pointer += '/';
-      pointer += std::to_string(index);
+      pointer = child_pointer(pointer, std::to_string(index));
       current = &(*current)[index];
     } else if (current->is_object()) {
-      pointer += '/';
-      pointer += escape_pointer_segment(segment);
+      pointer = child_pointer(pointer, segment);
       if (!current->contains(segment)) {
         (*current)[segment] = last ? json(nullptr) : json::object();
         work.map.set(pointer, here);
@@ -438,19 +441,13 @@ void apply_override(Document& doc, const std::string& assignment) {
 std::string pointer_to_key(const std::string& pointer) {
   if (pointer.empty()) return "(document)";
   std::string out;
-  std::size_t start = pointer[0] == '/' ? 1 : 0;
-  for (;;) {
-    const auto slash = pointer.find('/', start);
-    const std::string raw = pointer.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
-    const std::string segment = unescape_segment(raw);
+  for (const auto& segment : pointer_segments(pointer)) {
     if (all_digits(segment)) {
       out += "[" + segment + "]";
     } else {
       if (!out.empty()) out += ".";
       out += segment;
     }
-    if (slash == std::string::npos) break;
-    start = slash + 1;
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -72,6 +73,14 @@ void apply_override(Document& doc, const std::string& assignment);
 
 /** One JSON pointer segment, escaped (RFC 6901: "~" -> "~0", "/" -> "~1"). */
 std::string escape_pointer_segment(const std::string& segment);
+
+/** @p parent extended by the key or list index @p segment, escaped. */
+std::string child_pointer(const std::string& parent, const std::string& segment);
+
+/** The unescaped segments of @p pointer ("" has none). A malformed pointer
+ *  (a stray "~", no leading "/") is split at each "/" as written, so that a
+ *  message about it can still be shown. */
+std::vector<std::string> pointer_segments(const std::string& pointer);
 
 /** "/agents/3/plugin" -> "agents[3].plugin"; "" -> "(document)". */
 std::string pointer_to_key(const std::string& pointer);

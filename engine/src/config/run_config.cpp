@@ -135,11 +135,11 @@ RunConfig read_run_config(Document& doc) {
   c.plant_plugin = r.string("/plant/plugin", "");
   r.ensure_object("/plant/params", "/plant");
   if (const auto* init = r.find("/plant/initial"))
-    for (const auto& [k, v] : init->items()) c.initial_state[k] = r.number("/plant/initial/" + k, 0);
+    for (const auto& [k, v] : init->items()) c.initial_state[k] = r.number(child_pointer("/plant/initial", k), 0);
   if (const auto* acts = r.find("/actuators"))
     for (const auto& [mv, spec] : acts->items()) {
       ActuatorConfig a;
-      const std::string at = "/actuators/" + mv;
+      const std::string at = child_pointer("/actuators", mv);
       a.lag = r.duration(at + "/lag", 0, false);
       if (const auto* init = r.find(at + "/initial")) {
         if (init->is_string()) a.initial = init->get<std::string>();
@@ -149,8 +149,9 @@ RunConfig read_run_config(Document& doc) {
     }
   if (const auto* noise = r.find("/noise"))
     for (const auto& [sig, spec] : noise->items()) {
-      double sigma = r.number("/noise/" + sig + "/sigma", 0);
-      if (sigma < 0) r.fail("/noise/" + sig + "/sigma", "must not be negative");
+      const std::string at = child_pointer("/noise", sig) + "/sigma";
+      double sigma = r.number(at, 0);
+      if (sigma < 0) r.fail(at, "must not be negative");
       c.noise_sigma[sig] = sigma;
     }
   if (const auto* pp = r.find("/plugin_path"))
@@ -188,7 +189,7 @@ RunConfig read_run_config(Document& doc) {
   if (const auto* metrics = r.find("/metrics")) {
     for (const auto& [name, spec] : metrics->items()) {
       MetricConfig m;
-      const std::string at = "/metrics/" + name;
+      const std::string at = child_pointer("/metrics", name);
       m.name = name;
       m.pointer = at;
       m.kind = r.string(at + "/kind", "");

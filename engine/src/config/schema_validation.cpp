@@ -97,28 +97,6 @@ const json& value_at(const json& root, const std::string& pointer) {
   }
 }
 
-std::vector<std::string> split_pointer(const std::string& pointer) {
-  std::vector<std::string> out;
-  if (pointer.empty()) return out;
-  std::size_t start = 1;
-  for (;;) {
-    const auto slash = pointer.find('/', start);
-    const std::string raw = pointer.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
-    std::string segment;
-    for (std::size_t i = 0; i < raw.size(); ++i) {
-      if (raw[i] == '~' && i + 1 < raw.size() && (raw[i + 1] == '0' || raw[i + 1] == '1')) {
-        segment += raw[++i] == '0' ? '~' : '/';
-      } else {
-        segment += raw[i];
-      }
-    }
-    out.push_back(segment);
-    if (slash == std::string::npos) break;
-    start = slash + 1;
-  }
-  return out;
-}
-
 // ---------------------------------------------------------------------------
 // Finding the parts of a schema that apply at a given place in a document
 
@@ -138,7 +116,7 @@ class SchemaWalker {
     std::vector<Candidate> level;
     expand(root_, level, 0, false);
     const json* value = &target;
-    for (const auto& segment : split_pointer(pointer)) {
+    for (const auto& segment : pointer_segments(pointer)) {
       std::vector<Candidate> next;
       for (const auto& c : level) {
         for (const json* child : children(*c.schema, *value, segment)) expand(*child, next, 0, c.conditional);
@@ -325,8 +303,7 @@ std::string context_to_pointer(const json& target, const std::vector<std::string
     if (segment.size() >= 2 && segment.front() == '[' && segment.back() == ']') {
       segment = segment.substr(1, segment.size() - 2);
     }
-    pointer += '/';
-    pointer += escape_pointer_segment(segment);
+    pointer = child_pointer(pointer, segment);
     if (value->is_array() && all_digits(segment) && std::stoul(segment) < value->size()) {
       value = &(*value)[std::stoul(segment)];
     } else if (value->is_object() && value->contains(segment)) {
@@ -688,7 +665,7 @@ void validate_against(const Document& doc, const json& schema, const std::string
       const std::string parent = f.pointer;
       for (const auto& key : keys) {
         f.key = key;
-        f.pointer = parent + "/" + escape_pointer_segment(key);
+        f.pointer = child_pointer(parent, key);
         f.order = order++;
         failures.push_back(f);
       }
