@@ -1,20 +1,14 @@
 #include "openai_compat.hpp"
 
-#include <cmath>
-
 #include "openai_compat_schema.hpp"
 
 namespace arcmas::plugins {
 
 namespace {
 
-std::int64_t whole_number(const sdk::Params& p, const std::string& key, double min) {
-  const double v = p.number(key);
-  if (v != std::floor(v) || v < min || std::fabs(v) > 9e15)
-    throw sdk::ParamError(p.path(key), "expected a whole number >= " +
-                                           std::to_string(static_cast<long long>(min)));
-  return static_cast<std::int64_t>(v);
-}
+// Servers commonly read JSON numbers as doubles; beyond this a seed or a
+// token count would not arrive as written.
+constexpr std::int64_t kLargestExact = 9'000'000'000'000'000;
 
 }  // namespace
 
@@ -26,9 +20,9 @@ OpenAiCompatBackend::OpenAiCompatBackend(const sdk::Params& params, const sdk::C
   if (model_.empty()) throw sdk::ParamError(params.path("model"), "must not be empty");
   temperature_ = params.number("temperature", 0.0);
   if (temperature_ < 0) throw sdk::ParamError(params.path("temperature"), "must be >= 0");
-  seed_ = params.has("seed") ? whole_number(params, "seed", -9e15)
-                             : static_cast<std::int64_t>(context.seed() & 0x7fffffffu);
-  if (params.has("max_tokens")) max_tokens_ = whole_number(params, "max_tokens", 1);
+  seed_ = params.integer("seed", static_cast<std::int64_t>(context.seed() & 0x7fffffffu),
+                         -kLargestExact, kLargestExact);
+  if (params.has("max_tokens")) max_tokens_ = params.integer("max_tokens", 0, 1, kLargestExact);
   cache_prompt_ = params.boolean("cache_prompt", true);
   if (params.has("api_key_env"))
     headers_.push_back("Authorization: Bearer " +

@@ -8,7 +8,9 @@
  */
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -57,6 +59,41 @@ class Params {
     double v = number(key, fallback);
     if (!(v > 0)) throw ParamError(path(key), "must be > 0, got " + nlohmann::json(v).dump());
     return v;
+  }
+
+  /** A whole number in [min, max]: a JSON integer, or a number without a
+   *  fraction (YAML and JSON writers may give 3 as 3.0). */
+  std::int64_t integer(const std::string& key, std::int64_t fallback,
+                       std::int64_t min = std::numeric_limits<std::int64_t>::min(),
+                       std::int64_t max = std::numeric_limits<std::int64_t>::max()) const {
+    if (!has(key)) return fallback;
+    const auto& v = doc_.at(key);
+    if (!v.is_number()) throw ParamError(path(key), "expected a number, got " + v.dump());
+    std::optional<std::int64_t> n;
+    if (v.is_number_unsigned()) {
+      if (v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+        n = static_cast<std::int64_t>(v.get<std::uint64_t>());
+    } else if (v.is_number_integer()) {
+      n = v.get<std::int64_t>();
+    } else {
+      // 2^63 is the first double past the int64 range; casting it is undefined.
+      constexpr double kLimit = 9223372036854775808.0;
+      const double d = v.get<double>();
+      if (d == std::floor(d) && d >= -kLimit && d < kLimit) n = static_cast<std::int64_t>(d);
+    }
+    if (!n || *n < min || *n > max) {
+      constexpr auto lowest = std::numeric_limits<std::int64_t>::min();
+      constexpr auto highest = std::numeric_limits<std::int64_t>::max();
+      std::string expected = "expected a whole number";
+      if (min != lowest && max != highest)
+        expected += " between " + std::to_string(min) + " and " + std::to_string(max);
+      else if (min != lowest)
+        expected += " >= " + std::to_string(min);
+      else if (max != highest)
+        expected += " <= " + std::to_string(max);
+      throw ParamError(path(key), expected + ", got " + v.dump());
+    }
+    return *n;
   }
 
   std::string string(const std::string& key) const { return as_string(key, require(key)); }
