@@ -39,6 +39,8 @@ TEST_CASE("both solvers integrate to the stop time with the asked accuracy") {
     Decay sys(300.0);
     SolverConfig c;
     c.method = method;
+    c.rtol = 1e-7;
+    c.atol = 1e-10;
     c.max_step_s = 2.0;
     double x[1] = {1000.0};
     auto integ = Integrator::create(c, sys, 0.0, x);
@@ -57,6 +59,9 @@ TEST_CASE("both solvers integrate to the stop time with the asked accuracy") {
 TEST_CASE("a failure names the SUNDIALS call, the time and the cause") {
   Throws sys;
   SolverConfig c;
+  c.method = "arkode_erk";
+  c.rtol = 1e-7;
+  c.atol = 1e-10;
   c.max_step_s = 0.5;
   double x[1] = {0.0};
   auto integ = Integrator::create(c, sys, 0.0, x);

@@ -2,9 +2,11 @@
 // hold "/" or "~" survive the round trip into messages.
 #include <catch2/catch.hpp>
 
+#include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
 #include "config/document.hpp"
 #include "config/run_config.hpp"
+#include "run/experiment.hpp"
 
 using nlohmann::json;
 
@@ -37,5 +39,6 @@ TEST_CASE("a key holding '/' is read and located through its escaped pointer", "
       "noise:\n"
       "  a/b: {sigma: -1}\n",
       "p.yaml");
+  arcmas::sdk::fill_defaults(doc.json, arcmas::load_schema_file(arcmas::schema_dir() / "run.schema.json"));
   REQUIRE_THROWS_WITH(arcmas::read_run_config(doc), "p.yaml:5:9: noise.a/b.sigma: must not be negative");
 }

@@ -9,6 +9,13 @@ namespace arcmas {
 
 namespace {
 
+enum class Sign { positive, non_negative };
+
+// Keys the run schema gives a default are present once fill_defaults() has
+// run (build_run_document does that), so they are read without a fallback
+// here: a default is written in the schema only. Keys whose absence means
+// something else (no operator period, a value taken from another key) keep
+// their fallback.
 class Reader {
  public:
   explicit Reader(Document& doc) : doc_(doc) {}
@@ -20,27 +27,27 @@ class Reader {
     nlohmann::json::json_pointer p(pointer);
     return doc_.json.contains(p) ? &doc_.json.at(p) : nullptr;
   }
-  SimTime duration(const std::string& pointer, SimTime fallback, bool positive = true) const {
-    const auto* v = find(pointer);
-    if (!v) return fallback;
-    const auto d = sdk::duration_value(*v);
-    if (!d) fail(pointer, v->is_string() ? sdk::not_a_duration(*v) : "expected a duration, got " + v->dump());
-    const SimTime t = *d;
-    if (positive && t <= 0) fail(pointer, "must be > 0, got " + v->dump());
-    if (!positive && t < 0) fail(pointer, "must not be negative, got " + v->dump());
-    return t;
+  const nlohmann::json& require(const std::string& pointer) const {
+    if (const auto* v = find(pointer)) return *v;
+    const auto segments = pointer_segments(pointer);
+    fail(pointer, "missing required key '" + (segments.empty() ? std::string() : segments.back()) + "'");
   }
+  SimTime duration(const std::string& pointer, Sign sign = Sign::positive) const {
+    return as_duration(pointer, require(pointer), sign);
+  }
+  SimTime duration(const std::string& pointer, SimTime fallback, Sign sign = Sign::positive) const {
+    const auto* v = find(pointer);
+    return v ? as_duration(pointer, *v, sign) : fallback;
+  }
+  double number(const std::string& pointer) const { return as_number(pointer, require(pointer)); }
   double number(const std::string& pointer, double fallback) const {
     const auto* v = find(pointer);
-    if (!v) return fallback;
-    if (!v->is_number()) fail(pointer, "expected a number, got " + v->dump());
-    return v->get<double>();
+    return v ? as_number(pointer, *v) : fallback;
   }
+  std::string string(const std::string& pointer) const { return as_string(pointer, require(pointer)); }
   std::string string(const std::string& pointer, const std::string& fallback) const {
     const auto* v = find(pointer);
-    if (!v) return fallback;
-    if (!v->is_string()) fail(pointer, "expected a string, got " + v->dump());
-    return v->get<std::string>();
+    return v ? as_string(pointer, *v) : fallback;
   }
   /** A number, or a string holding a JSON pointer to a number elsewhere. */
   double number_or_reference(const std::string& pointer, double fallback) const {
@@ -78,6 +85,23 @@ class Reader {
   }
 
  private:
+  SimTime as_duration(const std::string& pointer, const nlohmann::json& v, Sign sign) const {
+    const auto d = sdk::duration_value(v);
+    if (!d) fail(pointer, v.is_string() ? sdk::not_a_duration(v) : "expected a duration, got " + v.dump());
+    const SimTime t = *d;
+    if (sign == Sign::positive && t <= 0) fail(pointer, "must be > 0, got " + v.dump());
+    if (sign == Sign::non_negative && t < 0) fail(pointer, "must not be negative, got " + v.dump());
+    return t;
+  }
+  double as_number(const std::string& pointer, const nlohmann::json& v) const {
+    if (!v.is_number()) fail(pointer, "expected a number, got " + v.dump());
+    return v.get<double>();
+  }
+  std::string as_string(const std::string& pointer, const nlohmann::json& v) const {
+    if (!v.is_string()) fail(pointer, "expected a string, got " + v.dump());
+    return v.get<std::string>();
+  }
+
   Document& doc_;
 };
 
@@ -91,7 +115,7 @@ ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c,
   if (e.period % c.sample_period != 0)
     r.fail(at + "/period", fmt::format("must be a multiple of the sample period ({} s)",
                                        to_seconds(c.sample_period)));
-  e.log_period = r.duration(at + "/log_period", c.log_period, false);
+  e.log_period = r.duration(at + "/log_period", c.log_period, Sign::non_negative);
   r.ensure_object(at + "/params", at);
   return e;
 }
@@ -103,54 +127,50 @@ RunConfig read_run_config(Document& doc) {
   RunConfig c;
   c.scenario = r.string("/scenario", "scenario");
   c.architecture = r.string("/architecture", "architecture");
-  c.duration = r.duration("/duration", 0);
-  c.sample_period = r.duration("/sample_period", 0);
-  if (c.duration <= 0) r.fail("/duration", "missing required key 'duration'");
-  if (c.sample_period <= 0) r.fail("/sample_period", "missing required key 'sample_period'");
+  c.duration = r.duration("/duration");
+  c.sample_period = r.duration("/sample_period");
   c.operator_period = r.duration("/operator_period", 0);
   if (c.operator_period > 0 && c.operator_period % c.sample_period != 0)
     r.fail("/operator_period", "must be a multiple of the sample period");
   c.record_period = r.duration("/record_period", c.sample_period);
   if (c.record_period % c.sample_period != 0)
     r.fail("/record_period", "must be a multiple of the sample period");
-  c.log_period = r.duration("/log_period", 60 * kMicrosPerSecond, false);
-  c.warmup = r.duration("/warmup", 0, false);
+  c.log_period = r.duration("/log_period", Sign::non_negative);
+  c.warmup = r.duration("/warmup", Sign::non_negative);
   if (c.warmup % c.sample_period != 0) r.fail("/warmup", "must be a multiple of the sample period");
   {
-    const auto* s = r.find("/seed");
-    if (s) {
-      if (!s->is_number_integer() || s->get<long long>() < 0)
-        r.fail("/seed", "expected a non-negative integer, got " + s->dump());
-      c.seed = s->get<std::uint64_t>();
-    }
+    const auto& s = r.require("/seed");
+    if (!s.is_number_integer() || s.get<long long>() < 0)
+      r.fail("/seed", "expected a non-negative integer, got " + s.dump());
+    c.seed = s.get<std::uint64_t>();
   }
-  c.solver.method = r.string("/solver/method", "arkode_erk");
-  c.solver.rtol = r.number("/solver/rtol", 1e-7);
-  c.solver.atol = r.number("/solver/atol", 1e-10);
+  c.solver.method = r.string("/solver/method");
+  c.solver.rtol = r.number("/solver/rtol");
+  c.solver.atol = r.number("/solver/atol");
   if (c.solver.rtol <= 0) r.fail("/solver/rtol", "must be > 0");
   if (c.solver.atol <= 0) r.fail("/solver/atol", "must be > 0");
   c.solver.max_step_s = to_seconds(r.duration("/solver/max_step", c.sample_period));
-  c.solver.initial_step_s = to_seconds(r.duration("/solver/initial_step", 0, false));
+  c.solver.initial_step_s = to_seconds(r.duration("/solver/initial_step", Sign::non_negative));
 
   c.plant_plugin = r.string("/plant/plugin", "");
   r.ensure_object("/plant/params", "/plant");
   if (const auto* init = r.find("/plant/initial"))
-    for (const auto& [k, v] : init->items()) c.initial_state[k] = r.number(child_pointer("/plant/initial", k), 0);
+    for (const auto& [k, v] : init->items()) c.initial_state[k] = r.number(child_pointer("/plant/initial", k));
   if (const auto* acts = r.find("/actuators"))
     for (const auto& [mv, spec] : acts->items()) {
       ActuatorConfig a;
       const std::string at = child_pointer("/actuators", mv);
-      a.lag = r.duration(at + "/lag", 0, false);
-      if (const auto* init = r.find(at + "/initial")) {
-        if (init->is_string()) a.initial = init->get<std::string>();
-        else a.initial_value = r.number(at + "/initial", 0);
-      }
+      a.lag = r.duration(at + "/lag", Sign::non_negative);
+      if (const auto& init = r.require(at + "/initial"); init.is_string())
+        a.initial = init.get<std::string>();
+      else
+        a.initial_value = r.number(at + "/initial");
       c.actuators[mv] = a;
     }
   if (const auto* noise = r.find("/noise"))
     for (const auto& [sig, spec] : noise->items()) {
       const std::string at = child_pointer("/noise", sig) + "/sigma";
-      double sigma = r.number(at, 0);
+      double sigma = r.number(at);
       if (sigma < 0) r.fail(at, "must not be negative");
       c.noise_sigma[sig] = sigma;
     }
@@ -177,7 +197,7 @@ RunConfig read_run_config(Document& doc) {
     r.fail("/agents", "a controller sets the MVs itself; it takes no agents");
   if (r.find("/supervisor"))
     r.fail("/supervisor", "supervisors are not supported by this version of arcmas yet");
-  c.llm_deadline_s = to_seconds(r.duration("/llm_deadline", 30 * kMicrosPerSecond));
+  c.llm_deadline_s = to_seconds(r.duration("/llm_deadline"));
   // Every periodic element starts at -warmup and must land on t = 0.
   for (const auto& e : c.agents)
     if (c.warmup % e.period != 0)
@@ -194,16 +214,16 @@ RunConfig read_run_config(Document& doc) {
       m.pointer = at;
       m.kind = r.string(at + "/kind", "");
       m.signal = r.string(at + "/signal", "");
-      m.threshold = r.number(at + "/threshold", 0);
-      m.ref = r.number(at + "/ref", 0);
-      m.scale = r.number(at + "/scale", 1);
+      m.threshold = r.number(at + "/threshold");
+      m.ref = r.number(at + "/ref");
+      m.scale = r.number(at + "/scale");
       m.power = r.number_or_reference(at + "/power", 0);
       m.mv = r.string(at + "/mv", "");
       m.agent = r.string(at + "/agent", "");
       m.pb = r.number(at + "/pb", 0);
       m.constraint = r.string(at + "/constraint", "");
       m.period = r.duration(at + "/period", c.operator_period > 0 ? c.operator_period : c.sample_period);
-      if (const auto* on = r.find(at + "/on")) m.measured = on->is_string() && on->get<std::string>() == "measured";
+      m.measured = r.string(at + "/on") == "measured";
       c.metrics.push_back(m);
     }
   }

@@ -37,7 +37,7 @@ struct MetricConfig {
   std::string signal;
   double threshold{0};
   double ref{0};
-  double scale{1};
+  double scale{0};
   double power{0};
   std::string mv;
   std::string agent;
@@ -68,10 +68,11 @@ struct RunConfig {
   ElementConfig arbiter;
   bool arbiter_is_controller{false};
   std::vector<MetricConfig> metrics;
-  double llm_deadline_s{30.0};  // wall-clock budget of one poll's LLM calls
+  double llm_deadline_s{0};  // wall-clock budget of one poll's LLM calls
 };
 
-/** Read @p doc (already validated against schemas/run.schema.json). Throws
+/** Read @p doc (already validated against schemas/run.schema.json, with the
+ *  schema's defaults filled in: build_run_document does both). Throws
  *  ConfigError, located in the YAML, on values a schema cannot check
  *  (periods that are not multiples of the sample period, and so on). */
 RunConfig read_run_config(Document& doc);

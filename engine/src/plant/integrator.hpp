@@ -21,10 +21,12 @@ class OdeSystem {
   virtual void jacobian(double /*t*/, const double* /*x*/, double* /*jac*/) {}
 };
 
+// read_run_config fills this from the run document; the defaults are the
+// run schema's ("solver" in schemas/scenario.schema.json), written nowhere else.
 struct SolverConfig {
-  std::string method{"arkode_erk"};  // or "cvode_bdf"
-  double rtol{1e-7};
-  double atol{1e-10};
+  std::string method;  // "arkode_erk" or "cvode_bdf"
+  double rtol{0};
+  double atol{0};
   double max_step_s{0.0};      // 0: no limit; the engine sets one control period
   double initial_step_s{0.0};  // 0: let the solver estimate it
 };

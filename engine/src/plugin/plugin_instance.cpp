@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
 
 namespace arcmas {
@@ -55,7 +56,7 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
       path_(plugin.path),
       llm_(std::move(llm)) {
   const nlohmann::json::json_pointer ptr(params_pointer);
-  const nlohmann::json params = doc.json.contains(ptr) ? doc.json.at(ptr) : nlohmann::json::object();
+  nlohmann::json params = doc.json.contains(ptr) ? doc.json.at(ptr) : nlohmann::json::object();
   if (descriptor_->param_schema) {
     nlohmann::json schema;
     try {
@@ -66,6 +67,9 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
     }
     // The assembler makes sure every instance has a params object.
     validate_against(doc, schema, params_pointer);
+    // A plugin finds its schema's defaults in its params and need not
+    // repeat them in code.
+    sdk::fill_defaults(params, schema);
   }
   host_.struct_size = sizeof(arcmas_host);
   host_.ctx = this;

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
@@ -64,7 +65,12 @@ Document build_run_document(const std::filesystem::path& scenario,
   merge_into(doc, arch);
   for (const auto& o : overrides) apply_override(doc, o);
   if (seed) apply_override(doc, fmt::format("seed={}", *seed));
-  validate_against(doc, load_named_schema("run.schema.json"));
+  const nlohmann::json run_schema = load_named_schema("run.schema.json");
+  validate_against(doc, run_schema);
+  // After validation, so that every message is about what the user wrote;
+  // the filled keys have no source location and are reported at their
+  // nearest written ancestor.
+  sdk::fill_defaults(doc.json, run_schema);
   return doc;
 }
 

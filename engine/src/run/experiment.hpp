@@ -20,8 +20,9 @@ namespace arcmas {
  *  schemas/, or the installed one. */
 std::filesystem::path schema_dir();
 
-/** scenario + architecture (+ --set overrides, + --seed), merged and
- *  validated against run.schema.json. ConfigError on any problem. */
+/** scenario + architecture (+ --set overrides, + --seed), merged,
+ *  validated against run.schema.json and completed with that schema's
+ *  defaults. ConfigError on any problem. */
 Document build_run_document(const std::filesystem::path& scenario,
                             const std::filesystem::path& architecture,
                             const std::vector<std::string>& overrides,

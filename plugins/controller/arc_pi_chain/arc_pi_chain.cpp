@@ -33,7 +33,12 @@ const char* kElements[] = {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", 
 
 }  // namespace
 
-ArcPiChain::ArcPiChain(const sdk::Params& params, const sdk::Context& context, sdk::Host& host) {
+ArcPiChain::ArcPiChain(const sdk::Params& given, const sdk::Context& context, sdk::Host& host) {
+  // u0, u_min and u_max take their defaults from the schema. The loops'
+  // tunings differ per loop while their schema is shared, so they stay in
+  // kDefaults.
+  static const nlohmann::json schema = nlohmann::json::parse(arc_pi_chain_param_schema);
+  const sdk::Params params = given.with_defaults(schema);
   const double dt = context.period_s();
   if (!(dt > 0)) throw std::invalid_argument("arc_pi_chain needs a period (context period_s > 0)");
 
@@ -69,9 +74,9 @@ ArcPiChain::ArcPiChain(const sdk::Params& params, const sdk::Context& context, s
     const double Tt = pi_time_constant_s(p, "Tt", Ti);
     pi_[k] = PiBlock(Kc, Ti, Tt, dt, k == kTcHeater ? I_heater : I_fan);
   }
-  u0_ = context.signal_index(params.string("u0", "u0"), params.path("u0"));
-  u_min_ = params.number("u_min", 0.0);
-  u_max_ = params.number("u_max", 100.0);
+  u0_ = context.signal_index(params.string("u0"), params.path("u0"));
+  u_min_ = params.number("u_min");
+  u_max_ = params.number("u_max");
   if (!(u_min_ <= u_max_)) throw sdk::ParamError(params.path("u_max"), "must not be below u_min");
 }
 

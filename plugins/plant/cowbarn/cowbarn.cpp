@@ -7,29 +7,46 @@
 namespace arcmas::plugins {
 
 namespace {
-double non_negative(const sdk::Params& p, const std::string& key, double fallback) {
-  double v = p.number(key, fallback);
+
+const nlohmann::json& param_schema() {
+  static const nlohmann::json schema = nlohmann::json::parse(cowbarn_param_schema);
+  return schema;
+}
+
+double non_negative(const sdk::Params& p, const std::string& key) {
+  double v = p.number(key);
   if (!(v >= 0)) throw sdk::ParamError(p.path(key), "must be >= 0, got " + nlohmann::json(v).dump());
   return v;
 }
+
 }  // namespace
 
-CowBarn::CowBarn(const sdk::Params& p, const sdk::Context&, sdk::Host&)
-    : V_(p.positive("V", 3000.0)),
-      n_cows_(non_negative(p, "n_cows", 80.0)),
-      q_co2_(non_negative(p, "q_co2", 5e-5)),
-      Q_cow_(non_negative(p, "Q_cow", 1000.0)),
-      Q_max_(p.positive("Q_max", 15.0)),
-      Q_min_(p.positive("Q_min", 0.5)),
-      P_h_(non_negative(p, "P_h", 100000.0)),
-      UA_(non_negative(p, "UA", 1500.0)),
-      C_out_(non_negative(p, "C_out", 420.0)),
-      T_out_(p.number("T_out", 5.0)),
-      rho_(p.positive("rho", 1.2)),
-      cp_(p.positive("cp", 1005.0)) {
-  if (!(Q_max_ >= Q_min_))
-    throw sdk::ParamError(p.path(p.has("Q_max") ? "Q_max" : "Q_min"),
-                          "Q_max must not be below Q_min");
+// Every parameter has a default in the schema; the host fills them in, and
+// with_defaults() does the same when the plant is made without the host.
+CowBarn::CowBarn(const sdk::Params& params, const sdk::Context&, sdk::Host&)
+    : CowBarn(params.with_defaults(param_schema())) {}
+
+CowBarn::CowBarn(const sdk::Params& p)
+    : V_(p.positive("V")),
+      n_cows_(non_negative(p, "n_cows")),
+      q_co2_(non_negative(p, "q_co2")),
+      Q_cow_(non_negative(p, "Q_cow")),
+      Q_max_(p.positive("Q_max")),
+      Q_min_(p.positive("Q_min")),
+      P_h_(non_negative(p, "P_h")),
+      UA_(non_negative(p, "UA")),
+      C_out_(non_negative(p, "C_out")),
+      T_out_(p.number("T_out")),
+      rho_(p.positive("rho")),
+      cp_(p.positive("cp")) {
+  if (!(Q_max_ >= Q_min_)) {
+    // Both keys are present (defaults are filled in), so presence cannot
+    // tell which one the user wrote. A Q_max still at its default was not
+    // the one moved: point at Q_min then.
+    const bool q_max_default =
+        Q_max_ == param_schema().at("properties").at("Q_max").at("default").get<double>();
+    throw sdk::ParamError(p.path(q_max_default ? "Q_min" : "Q_max"), "Q_max must not be below Q_min");
+  }
 }
 
 nlohmann::json CowBarn::describe() const {

@@ -29,6 +29,7 @@ class CowBarn : public sdk::Plant {
   bool has_jacobian() const override { return true; }
 
  private:
+  explicit CowBarn(const sdk::Params& filled);  // params with the schema's defaults
   double air_flow(double u1) const { return Q_min_ + (Q_max_ - Q_min_) * u1 / 100.0; }
 
   double V_, n_cows_, q_co2_, Q_cow_, Q_max_, Q_min_, P_h_, UA_, C_out_, T_out_, rho_, cp_;

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arcmas/sdk/duration.hpp"
+#include "arcmas/sdk/schema_defaults.hpp"
 #include "arcmas/time.hpp"
 #include "arcmas/units.hpp"
 
@@ -55,10 +56,9 @@ class Params {
     return has(key) ? as_number(key, doc_.at(key)) : fallback;
   }
   /** A number that must be strictly positive. */
+  double positive(const std::string& key) const { return checked_positive(key, number(key)); }
   double positive(const std::string& key, double fallback) const {
-    double v = number(key, fallback);
-    if (!(v > 0)) throw ParamError(path(key), "must be > 0, got " + nlohmann::json(v).dump());
-    return v;
+    return checked_positive(key, number(key, fallback));
   }
 
   /** A whole number in [min, max]: a JSON integer, or a number without a
@@ -117,6 +117,13 @@ class Params {
     return has(key) ? to_seconds(as_duration(key, doc_.at(key))) : fallback_s;
   }
 
+  /** This view with the keys it lacks filled from @p schema's defaults
+   *  (see schema_defaults.hpp): a plugin created without the host, as in
+   *  its unit tests, sees what the host would have given it. */
+  Params with_defaults(const nlohmann::json& schema) const {
+    return Params(sdk::with_defaults(doc_, schema), prefix_);
+  }
+
   Params child(const std::string& key) const {
     return Params(has(key) ? doc_.at(key) : nlohmann::json::object(), path(key));
   }
@@ -142,6 +149,10 @@ class Params {
   const nlohmann::json& require(const std::string& key) const {
     if (!has(key)) throw ParamError(path(key), "missing required parameter");
     return doc_.at(key);
+  }
+  double checked_positive(const std::string& key, double v) const {
+    if (!(v > 0)) throw ParamError(path(key), "must be > 0, got " + nlohmann::json(v).dump());
+    return v;
   }
   double as_number(const std::string& key, const nlohmann::json& v) const {
     if (!v.is_number()) throw ParamError(path(key), "expected a number, got " + v.dump());

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cowbarn.hpp"
+#include "cowbarn_schema.hpp"
 
 using arcmas::plugins::CowBarn;
 using nlohmann::json;
@@ -123,6 +124,26 @@ TEST_CASE("cowbarn: parameter errors") {
   CHECK(key_of({{"Q_max", 0.2}}) == "Q_max");  // below the default Q_min
   CHECK(key_of({{"T_out", -20}}) == "<no error>");
   CHECK(key_of({{"V", "big"}}) == "V");
+}
+
+TEST_CASE("cowbarn: the defaults are the schema's, and Q_max below Q_min names the key that moved") {
+  const json schema = json::parse(cowbarn_param_schema);
+  auto barn = make();
+  const auto d = barn.describe();
+  CHECK(d["states"][0]["guess"] == schema["properties"]["C_out"]["default"]);
+  CHECK(d["disturbances"][0]["nominal"] == schema["properties"]["T_out"]["default"]);
+  CHECK(d["disturbances"][1]["nominal"] == schema["properties"]["n_cows"]["default"]);
+  auto key_of = [](const json& p) -> std::string {
+    try {
+      make(p);
+    } catch (const sdk::ParamError& e) {
+      return e.key();
+    }
+    return "<no error>";
+  };
+  CHECK(key_of({{"Q_min", 20}}) == "Q_min");                  // above the default Q_max
+  CHECK(key_of({{"Q_min", 20}, {"Q_max", 15}}) == "Q_min");   // Q_max as it is by default
+  CHECK(key_of({{"Q_min", 2}, {"Q_max", 1}}) == "Q_max");
 }
 
 TEST_CASE("cowbarn: through the C ABI") {
