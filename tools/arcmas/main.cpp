@@ -1,6 +1,6 @@
 // arcmas: run and check co-simulation experiments defined in YAML.
-//   arcmas run SCENARIO.yaml ARCHITECTURE.yaml [--out DIR] [--set k=v]... [--seed N] [--force]
-//   arcmas validate FILE...
+//   arcmas [-q|-v] run SCENARIO.yaml ARCHITECTURE.yaml [--out DIR] [--set k=v]... [--seed N] [--force]
+//   arcmas [-q|-v] validate FILE...
 // Exit codes: 0 complete, 1 run-time failure, 2 bad input.
 #include <unistd.h>
 
@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "config/config_error.hpp"
+#include "output/log.hpp"
 #include "run/experiment.hpp"
 
 namespace {
@@ -32,12 +33,19 @@ void print_metrics(const nlohmann::json& metrics) {
 int main(int argc, char** argv) {
   CLI::App app{"arcmas: deterministic co-simulation of selector-chain control with agent plugins"};
   app.require_subcommand(1);
+  // Subcommands hand the options they do not know to the app, so -q and -v
+  // may come before or after the subcommand.
+  app.fallthrough();
   app.set_version_flag("--version", std::string("arcmas ") + ARCMAS_CLI_VERSION);
+  bool quiet = false;
+  bool verbose = false;
+  auto* quiet_flag =
+      app.add_flag("-q,--quiet", quiet, "Print warnings and errors only (no progress or information lines)");
+  app.add_flag("-v,--verbose", verbose, "Print debug messages too")->excludes(quiet_flag);
 
   arcmas::RunRequest req;
   std::string out;
   std::uint64_t seed = 0;
-  bool quiet = false;
   auto* run = app.add_subcommand("run", "Run a scenario with an architecture into a run directory");
   run->add_option("scenario", req.scenario, "Scenario YAML (plant, disturbances, metrics)")
       ->required()
@@ -54,7 +62,6 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   auto* seed_opt = run->add_option("--seed", seed, "Noise seed (overrides the scenario's)");
   run->add_flag("--force", req.force, "Replace an existing run directory");
-  run->add_flag("--quiet,-q", quiet, "Print no progress lines");
 
   std::vector<std::string> files;
   auto* validate = app.add_subcommand("validate", "Check YAML files against the schemas without running");
@@ -66,11 +73,14 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  arcmas::set_log_level(quiet     ? arcmas::LogLevel::warning
+                        : verbose ? arcmas::LogLevel::debug
+                                  : arcmas::LogLevel::info);
 
   if (*run) {
     if (!out.empty()) req.out = out;
     if (*seed_opt) req.seed = seed;
-    req.progress = !quiet;
+    req.progress = true;  // shown or not by the log level
     arcmas::RunOutcome r = arcmas::run_experiment(req);
     if (r.exit_code != 0) {
       fmt::print(stderr, "error: {}\n", r.error);

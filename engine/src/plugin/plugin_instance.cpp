@@ -1,9 +1,11 @@
 #include "plugin/plugin_instance.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
 #include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
+#include "output/log.hpp"
 
 namespace arcmas {
 
@@ -111,8 +113,11 @@ void PluginInstance::host_log(void* ctx, int32_t level, const char* message) noe
       std::lock_guard<std::mutex> lock(self->log_mutex_);
       self->create_log_.push_back(text);
     }
-    if (level >= ARCMAS_LOG_WARN)
-      fmt::print(stderr, "[{}] {}: {}\n", level >= ARCMAS_LOG_ERROR ? "error" : "warning", self->name_, text);
+    const auto severity = level >= ARCMAS_LOG_ERROR  ? spdlog::level::err
+                          : level == ARCMAS_LOG_WARN ? spdlog::level::warn
+                          : level == ARCMAS_LOG_INFO ? spdlog::level::info
+                                                     : spdlog::level::debug;
+    host_logger().log(severity, "{}: {}", self->name_, text);
   } catch (...) {
   }
 }

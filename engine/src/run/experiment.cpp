@@ -9,11 +9,13 @@
 #include <ctime>
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
 #include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
+#include "output/log.hpp"
 #include "output/run_directory.hpp"
 #include "output/sha256.hpp"
 #include "sim/simulation.hpp"
@@ -83,6 +85,8 @@ RunOutcome run_experiment(const RunRequest& req) {
   try {
     Document doc = build_run_document(req.scenario, req.architecture, req.overrides, req.seed);
     RunConfig config = read_run_config(doc);
+    host_logger().debug("run of scenario '{}' with architecture '{}', seed {}, {} override(s)",
+                        config.scenario, config.architecture, config.seed, req.overrides.size());
     PluginLoader loader;
     Simulation sim(doc, config, loader);
 
@@ -96,6 +100,10 @@ RunOutcome run_experiment(const RunRequest& req) {
     for (const auto& f : {req.scenario, req.architecture})
       inputs.push_back({{"file", f.filename().string()}, {"sha256", sha256_file(f)}});
     nlohmann::json plugins = sim.plugin_list();
+    for (const auto& p : plugins)
+      host_logger().debug("{}: plugin '{}' {} from {}", p.value("role", std::string()),
+                          p.value("plugin", std::string()), p.value("version", std::string()),
+                          p.value("file", std::string()));
     if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
     manifest = {{"status", "running"},
                 {"scenario", config.scenario},
@@ -113,10 +121,10 @@ RunOutcome run_experiment(const RunRequest& req) {
     auto old_int = std::signal(SIGINT, on_signal);
     auto old_term = std::signal(SIGTERM, on_signal);
     ProgressFn progress;
-    if (req.progress)
+    if (req.progress && host_logger().should_log(spdlog::level::info))
       progress = [](SimTime t, SimTime end) {
-        fmt::print(stderr, "[arcmas] simulated {:.2f} h of {:.2f} h ({:.0f} %)\n", to_seconds(t) / 3600,
-                   to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
+        host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t) / 3600,
+                           to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
       };
     RunStats stats;
     try {

@@ -35,7 +35,7 @@ struct RunRequest {
   std::optional<std::uint64_t> seed;
   std::optional<std::filesystem::path> out;  // default runs/<scenario>-<architecture>-<seed>
   bool force{false};
-  bool progress{false};  // print a progress line on stderr during long runs
+  bool progress{false};  // log progress during long runs (at info level, see output/log.hpp)
 };
 
 struct RunOutcome {
