@@ -148,18 +148,18 @@ RunOutcome run_experiment(const RunRequest& req) {
     manifest["wall"]["elapsed_s"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     dir->write_manifest(manifest);
-    outcome.exit_code = 0;
+    outcome.status = RunStatus::complete;
   } catch (const ConfigError& e) {
-    outcome.exit_code = 2;
+    outcome.status = RunStatus::bad_input;
     outcome.error = e.what();
   } catch (const std::exception& e) {
-    outcome.exit_code = 1;
+    outcome.status = RunStatus::failed;
     outcome.error = e.what();
   } catch (...) {
-    outcome.exit_code = 1;
+    outcome.status = RunStatus::failed;
     outcome.error = "unknown failure";
   }
-  if (outcome.exit_code != 0 && dir) {
+  if (outcome.status != RunStatus::complete && dir) {
     try {
       dir->flush();
       if (manifest.is_null()) manifest = nlohmann::json::object();

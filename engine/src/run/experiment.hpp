@@ -38,8 +38,15 @@ struct RunRequest {
   bool progress{false};  // log progress during long runs (at info level, see output/log.hpp)
 };
 
+/** How a run ended; the CLI turns this into its exit code. */
+enum class RunStatus {
+  complete,
+  failed,     // it started and failed (a plugin, the solver, SIGINT/SIGTERM)
+  bad_input,  // a ConfigError: the files, the overrides or the plugins' params
+};
+
 struct RunOutcome {
-  int exit_code{0};  // 0 complete, 1 run-time failure, 2 bad input
+  RunStatus status{RunStatus::complete};
   std::filesystem::path dir;
   nlohmann::json metrics;
   std::string error;

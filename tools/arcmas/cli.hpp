@@ -1,0 +1,42 @@
+// What the arcmas subcommands share: the exit codes, and how a subcommand
+// is declared (its options on the app) and then run.
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+#include "run/experiment.hpp"
+
+namespace arcmas::cli {
+
+/** The exit code of every command; scripts and the tests rely on them. */
+enum ExitCode : int {
+  kComplete = 0,   // the run completed, or every file checked is valid
+  kRunFailed = 1,  // the run started and failed
+  kBadInput = 2,   // a file, a key or a command-line option is wrong
+};
+
+inline ExitCode exit_code(RunStatus status) {
+  switch (status) {
+    case RunStatus::complete:
+      return kComplete;
+    case RunStatus::failed:
+      return kRunFailed;
+    case RunStatus::bad_input:
+      return kBadInput;
+  }
+  return kRunFailed;
+}
+
+/** A subcommand: add_*_command() declares it and its options on the app;
+ *  main() calls run() when the command line chose it. */
+struct Command {
+  CLI::App* app{nullptr};
+  std::function<ExitCode()> run;
+};
+
+Command add_run_command(CLI::App& app);
+Command add_validate_command(CLI::App& app);
+
+}  // namespace arcmas::cli

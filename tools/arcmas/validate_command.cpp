@@ -1,0 +1,45 @@
+// arcmas validate FILE...: check scenario, architecture or run files against
+// the schemas (and the parameter schemas of the plugins they name) without
+// running anything.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "config/config_error.hpp"
+
+namespace arcmas::cli {
+
+namespace {
+
+ExitCode validate(const std::vector<std::string>& files) {
+  int bad = 0;
+  for (const auto& f : files) {
+    try {
+      validate_file(f);
+      fmt::print("{}: ok\n", f);
+    } catch (const ConfigError& e) {
+      fmt::print(stderr, "{}\n", e.what());  // already says which file
+      ++bad;
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "{}: {}\n", f, e.what());
+      ++bad;
+    }
+  }
+  return bad ? kBadInput : kComplete;
+}
+
+}  // namespace
+
+Command add_validate_command(CLI::App& app) {
+  auto files = std::make_shared<std::vector<std::string>>();
+  auto* cmd = app.add_subcommand("validate", "Check YAML files against the schemas without running");
+  cmd->add_option("files", *files, "Scenario, architecture or merged run files")
+      ->required()
+      ->check(CLI::ExistingFile);
+  return Command{cmd, [files] { return validate(*files); }};
+}
+
+}  // namespace arcmas::cli
