@@ -98,6 +98,8 @@ TEST_CASE("cvode_bdf uses the plant's Jacobian if its vtable has one, finite dif
     CountingSystem counted(sys);
     SolverConfig config;
     config.method = "cvode_bdf";
+    config.rtol = 1e-7;
+    config.atol = 1e-10;
     config.max_step_s = 10.0;
     double x[1] = {0.0};
     auto solver = Integrator::create(config, counted, 0.0, x);

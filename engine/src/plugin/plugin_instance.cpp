@@ -1,9 +1,12 @@
 #include "plugin/plugin_instance.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
+#include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
 #include "plugin/context_check.hpp"
+#include "output/log.hpp"
 
 namespace arcmas {
 
@@ -58,7 +61,7 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
   if (context_checks_enabled())
     check_host_context(static_cast<arcmas_kind>(descriptor_->kind), context, name_);
   const nlohmann::json::json_pointer ptr(params_pointer);
-  const nlohmann::json params = doc.json.contains(ptr) ? doc.json.at(ptr) : nlohmann::json::object();
+  nlohmann::json params = doc.json.contains(ptr) ? doc.json.at(ptr) : nlohmann::json::object();
   if (descriptor_->param_schema) {
     nlohmann::json schema;
     try {
@@ -69,6 +72,9 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
     }
     // The assembler makes sure every instance has a params object.
     validate_against(doc, schema, params_pointer);
+    // A plugin finds its schema's defaults in its params and need not
+    // repeat them in code.
+    sdk::fill_defaults(params, schema);
   }
   host_.struct_size = sizeof(arcmas_host);
   host_.ctx = this;
@@ -110,8 +116,11 @@ void PluginInstance::host_log(void* ctx, int32_t level, const char* message) noe
       std::lock_guard<std::mutex> lock(self->log_mutex_);
       self->create_log_.push_back(text);
     }
-    if (level >= ARCMAS_LOG_WARN)
-      fmt::print(stderr, "[{}] {}: {}\n", level >= ARCMAS_LOG_ERROR ? "error" : "warning", self->name_, text);
+    const auto severity = level >= ARCMAS_LOG_ERROR  ? spdlog::level::err
+                          : level == ARCMAS_LOG_WARN ? spdlog::level::warn
+                          : level == ARCMAS_LOG_INFO ? spdlog::level::info
+                                                     : spdlog::level::debug;
+    host_logger().log(severity, "{}: {}", self->name_, text);
   } catch (...) {
   }
 }

@@ -9,11 +9,14 @@
 #include <ctime>
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
+#include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
 #include "config/prompt_files.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
+#include "output/log.hpp"
 #include "output/run_directory.hpp"
 #include "output/sha256.hpp"
 #include "sim/simulation.hpp"
@@ -58,7 +61,12 @@ Document build_run_document(const std::filesystem::path& scenario,
   merge_into(doc, arch);
   for (const auto& o : overrides) apply_override(doc, o);
   if (seed) apply_override(doc, fmt::format("seed={}", *seed));
-  validate_against(doc, load_named_schema("run.schema.json"));
+  const nlohmann::json run_schema = load_named_schema("run.schema.json");
+  validate_against(doc, run_schema);
+  // After validation, so that every message is about what the user wrote;
+  // the filled keys have no source location and are reported at their
+  // nearest written ancestor.
+  sdk::fill_defaults(doc.json, run_schema);
   return doc;
 }
 
@@ -71,6 +79,8 @@ RunOutcome run_experiment(const RunRequest& req) {
   try {
     Document doc = build_run_document(req.scenario, req.architecture, req.overrides, req.seed);
     RunConfig config = read_run_config(doc);
+    host_logger().debug("run of scenario '{}' with architecture '{}', seed {}, {} override(s)",
+                        config.scenario, config.architecture, config.seed, req.overrides.size());
     PluginLoader loader;
     Simulation sim(doc, config, loader);
 
@@ -84,6 +94,10 @@ RunOutcome run_experiment(const RunRequest& req) {
     for (const auto& f : {req.scenario, req.architecture})
       inputs.push_back({{"file", f.filename().string()}, {"sha256", sha256_file(f)}});
     nlohmann::json plugins = sim.plugin_list();
+    for (const auto& p : plugins)
+      host_logger().debug("{}: plugin '{}' {} from {}", p.value("role", std::string()),
+                          p.value("plugin", std::string()), p.value("version", std::string()),
+                          p.value("file", std::string()));
     if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
     manifest = {{"status", "running"},
                 {"scenario", config.scenario},
@@ -102,10 +116,10 @@ RunOutcome run_experiment(const RunRequest& req) {
     auto old_int = std::signal(SIGINT, on_signal);
     auto old_term = std::signal(SIGTERM, on_signal);
     ProgressFn progress;
-    if (req.progress)
+    if (req.progress && host_logger().should_log(spdlog::level::info))
       progress = [](SimTime t, SimTime end) {
-        fmt::print(stderr, "[arcmas] simulated {:.2f} h of {:.2f} h ({:.0f} %)\n", to_seconds(t) / 3600,
-                   to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
+        host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t) / 3600,
+                           to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
       };
     RunStats stats;
     try {
@@ -129,18 +143,18 @@ RunOutcome run_experiment(const RunRequest& req) {
     manifest["wall"]["elapsed_s"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     dir->write_manifest(manifest);
-    outcome.exit_code = 0;
+    outcome.status = RunStatus::complete;
   } catch (const ConfigError& e) {
-    outcome.exit_code = 2;
+    outcome.status = RunStatus::bad_input;
     outcome.error = e.what();
   } catch (const std::exception& e) {
-    outcome.exit_code = 1;
+    outcome.status = RunStatus::failed;
     outcome.error = e.what();
   } catch (...) {
-    outcome.exit_code = 1;
+    outcome.status = RunStatus::failed;
     outcome.error = "unknown failure";
   }
-  if (outcome.exit_code != 0 && dir) {
+  if (outcome.status != RunStatus::complete && dir) {
     try {
       dir->flush();
       if (manifest.is_null()) manifest = nlohmann::json::object();

@@ -18,8 +18,9 @@
 namespace arcmas {
 
 
-/** scenario + architecture (+ --set overrides, + --seed), merged and
- *  validated against run.schema.json. ConfigError on any problem. */
+/** scenario + architecture (+ --set overrides, + --seed), merged,
+ *  validated against run.schema.json and completed with that schema's
+ *  defaults. ConfigError on any problem. */
 Document build_run_document(const std::filesystem::path& scenario,
                             const std::filesystem::path& architecture,
                             const std::vector<std::string>& overrides,
@@ -32,11 +33,18 @@ struct RunRequest {
   std::optional<std::uint64_t> seed;
   std::optional<std::filesystem::path> out;  // default runs/<scenario>-<architecture>-<seed>
   bool force{false};
-  bool progress{false};  // print a progress line on stderr during long runs
+  bool progress{false};  // log progress during long runs (at info level, see output/log.hpp)
+};
+
+/** How a run ended; the CLI turns this into its exit code. */
+enum class RunStatus {
+  complete,
+  failed,     // it started and failed (a plugin, the solver, SIGINT/SIGTERM)
+  bad_input,  // a ConfigError: the files, the overrides or the plugins' params
 };
 
 struct RunOutcome {
-  int exit_code{0};  // 0 complete, 1 run-time failure, 2 bad input
+  RunStatus status{RunStatus::complete};
   std::filesystem::path dir;
   nlohmann::json metrics;
   std::string error;

@@ -98,15 +98,8 @@ const sdk::PromptFields& LlmOperator::prompt_fields() {
 
 namespace {
 
-std::int64_t whole_number(const sdk::Params& p, const std::string& key, std::int64_t fallback,
-                          std::int64_t min) {
-  if (!p.has(key)) return fallback;
-  const double v = p.number(key);
-  if (v != std::floor(v) || v < static_cast<double>(min) || v > 1e9)
-    throw sdk::ParamError(p.path(key), "expected a whole number >= " + std::to_string(min) +
-                                           ", got " + p.raw().at(key).dump());
-  return static_cast<std::int64_t>(v);
-}
+// Counts above this are typing errors, and they must fit an int.
+constexpr std::int64_t kMaxCount = 1'000'000'000;
 
 std::string trim(const std::string& s) {
   std::size_t b = 0, e = s.size();
@@ -157,9 +150,9 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
       host_(host) {
   backend_ = params.string("backend", "operator");
   if (backend_.empty()) throw sdk::ParamError(params.path("backend"), "must not be empty");
-  history_n_ = static_cast<std::size_t>(whole_number(params, "history", 12, 2));
-  oscillation_flips_ = static_cast<int>(whole_number(params, "oscillation_flips", 5, 1));
-  max_tokens_ = whole_number(params, "max_tokens", 200, 1);
+  history_n_ = static_cast<std::size_t>(params.integer("history", 12, 2, kMaxCount));
+  oscillation_flips_ = static_cast<int>(params.integer("oscillation_flips", 5, 1, kMaxCount));
+  max_tokens_ = params.integer("max_tokens", 200, 1, kMaxCount);
   safety_override_ = params.boolean("safety_override", false);
   guard_ = params.boolean("guard", true);
   prev_request_ = id_.initial_u;

@@ -8,7 +8,9 @@
  */
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -17,6 +19,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcmas/sdk/duration.hpp"
+#include "arcmas/sdk/schema_defaults.hpp"
 #include "arcmas/time.hpp"
 #include "arcmas/units.hpp"
 
@@ -52,10 +56,44 @@ class Params {
     return has(key) ? as_number(key, doc_.at(key)) : fallback;
   }
   /** A number that must be strictly positive. */
+  double positive(const std::string& key) const { return checked_positive(key, number(key)); }
   double positive(const std::string& key, double fallback) const {
-    double v = number(key, fallback);
-    if (!(v > 0)) throw ParamError(path(key), "must be > 0, got " + nlohmann::json(v).dump());
-    return v;
+    return checked_positive(key, number(key, fallback));
+  }
+
+  /** A whole number in [min, max]: a JSON integer, or a number without a
+   *  fraction (YAML and JSON writers may give 3 as 3.0). */
+  std::int64_t integer(const std::string& key, std::int64_t fallback,
+                       std::int64_t min = std::numeric_limits<std::int64_t>::min(),
+                       std::int64_t max = std::numeric_limits<std::int64_t>::max()) const {
+    if (!has(key)) return fallback;
+    const auto& v = doc_.at(key);
+    if (!v.is_number()) throw ParamError(path(key), "expected a number, got " + v.dump());
+    std::optional<std::int64_t> n;
+    if (v.is_number_unsigned()) {
+      if (v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+        n = static_cast<std::int64_t>(v.get<std::uint64_t>());
+    } else if (v.is_number_integer()) {
+      n = v.get<std::int64_t>();
+    } else {
+      // 2^63 is the first double past the int64 range; casting it is undefined.
+      constexpr double kLimit = 9223372036854775808.0;
+      const double d = v.get<double>();
+      if (d == std::floor(d) && d >= -kLimit && d < kLimit) n = static_cast<std::int64_t>(d);
+    }
+    if (!n || *n < min || *n > max) {
+      constexpr auto lowest = std::numeric_limits<std::int64_t>::min();
+      constexpr auto highest = std::numeric_limits<std::int64_t>::max();
+      std::string expected = "expected a whole number";
+      if (min != lowest && max != highest)
+        expected += " between " + std::to_string(min) + " and " + std::to_string(max);
+      else if (min != lowest)
+        expected += " >= " + std::to_string(min);
+      else if (max != highest)
+        expected += " <= " + std::to_string(max);
+      throw ParamError(path(key), expected + ", got " + v.dump());
+    }
+    return *n;
   }
 
   std::string string(const std::string& key) const { return as_string(key, require(key)); }
@@ -77,6 +115,13 @@ class Params {
   }
   double duration_s(const std::string& key, double fallback_s) const {
     return has(key) ? to_seconds(as_duration(key, doc_.at(key))) : fallback_s;
+  }
+
+  /** This view with the keys it lacks filled from @p schema's defaults
+   *  (see schema_defaults.hpp): a plugin created without the host, as in
+   *  its unit tests, sees what the host would have given it. */
+  Params with_defaults(const nlohmann::json& schema) const {
+    return Params(sdk::with_defaults(doc_, schema), prefix_);
   }
 
   Params child(const std::string& key) const {
@@ -105,6 +150,10 @@ class Params {
     if (!has(key)) throw ParamError(path(key), "missing required parameter");
     return doc_.at(key);
   }
+  double checked_positive(const std::string& key, double v) const {
+    if (!(v > 0)) throw ParamError(path(key), "must be > 0, got " + nlohmann::json(v).dump());
+    return v;
+  }
   double as_number(const std::string& key, const nlohmann::json& v) const {
     if (!v.is_number()) throw ParamError(path(key), "expected a number, got " + v.dump());
     return v.get<double>();
@@ -114,12 +163,8 @@ class Params {
     return v.get<std::string>();
   }
   SimTime as_duration(const std::string& key, const nlohmann::json& v) const {
-    if (v.is_number()) return seconds_to_simtime(v.get<double>());
-    if (v.is_string()) {
-      if (auto d = parse_duration(v.get<std::string>())) return *d;
-    }
-    throw ParamError(path(key), "expected a duration such as 60, \"2 min\" or \"1.5 h\", got " +
-                                    v.dump());
+    if (auto d = duration_value(v)) return *d;
+    throw ParamError(path(key), not_a_duration(v));
   }
 
   nlohmann::json doc_;
