@@ -5,7 +5,7 @@
 //   iae                      integral of |x - ref| dt  [unit of x * s]
 //   iae_above                integral of max(0, x - ref) dt
 //   integral                 integral of scale * x dt  [unit of x * s]
-//   mv_hours                 integral of x / 100 dt  [h] (e.g. fan-hours)
+//   mv_hours                 integral of x / 100 dt  [h] (e.g. hours at full actuation)
 //   energy                   integral of power * x / 100 dt  [kWh], power in W
 //   switches                 changes of the winning element of one MV (or all)
 //   mode_flips               changes of one agent's mode, sampled every `period`
