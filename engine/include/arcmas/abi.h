@@ -257,9 +257,11 @@ typedef struct arcmas_plugin_descriptor {
   const char* name;      /**< the name YAML uses, e.g. "pi" */
   const char* version;   /**< the plugin's own version */
   const char* param_schema;  /**< JSON Schema of "params", or NULL for none */
-  /** Build an instance from its params (JSON) and the host's context (JSON:
-   *  name, signals, periods, seed). Returns NULL on failure after reporting
-   *  through host->param_error or host->log. */
+  /** Build an instance from its params (JSON, with the defaults of
+   *  param_schema filled in) and the host's context (JSON; what each kind
+   *  receives is specified in schemas/context.schema.json and read by
+   *  sdk::Context). Returns NULL on failure after reporting through
+   *  host->param_error or host->log. */
   arcmas_instance (*create)(const arcmas_host* host, const char* params_json,
                             const char* context_json);
   void (*destroy)(arcmas_instance);
