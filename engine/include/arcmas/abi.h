@@ -134,7 +134,9 @@ typedef struct arcmas_plant_vtable {
   /** Optional: the Jacobian of dx/dt with respect to the states and then the
    *  inputs, row-major n_states x (n_states + n_inputs). This pointer alone
    *  says whether the plant has an analytic Jacobian; when it is NULL (or
-   *  absent) a solver that needs one uses finite differences. */
+   *  absent) a solver that needs one uses finite differences. (For plugins
+   *  built with the first SDK, which always set it, the host still honours
+   *  a describe() that says "jacobian": false.) */
   int32_t (*jacobian)(arcmas_instance, double t, const double* x, const double* u,
                       const double* d, double* jac_row_major);
 } arcmas_plant_vtable;

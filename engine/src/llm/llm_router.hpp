@@ -81,7 +81,7 @@ class LlmRouter {
     LlmCallerKind kind{LlmCallerKind::agent};
     std::string name;
     std::string text, error, hash;
-    std::vector<std::string> cassette_lines;  // this poll's calls, pending until end_poll
+    std::vector<std::string> cassette_lines;  // this window's calls, pending until end_window
   };
 
   std::map<std::string, Backend> backends_;

@@ -116,9 +116,10 @@ void PluginInstance::host_log(void* ctx, int32_t level, const char* message) noe
       std::lock_guard<std::mutex> lock(self->log_mutex_);
       self->create_log_.push_back(text);
     }
+    // A plugin's information lines (a guard override, say) can come at every
+    // poll: they are shown with -v, its warnings and errors always.
     const auto severity = level >= ARCMAS_LOG_ERROR  ? spdlog::level::err
                           : level == ARCMAS_LOG_WARN ? spdlog::level::warn
-                          : level == ARCMAS_LOG_INFO ? spdlog::level::info
                                                      : spdlog::level::debug;
     host_logger().log(severity, "{}: {}", self->name_, text);
   } catch (...) {
@@ -153,6 +154,14 @@ int32_t PluginInstance::host_call_llm(void* ctx, const char* backend, const char
   }
 }
 
+PlantInstance::PlantInstance(const LoadedPlugin& plugin, const Document& doc, const std::string& params_pointer,
+                             const nlohmann::json& context)
+    : PluginInstance(plugin, doc, params_pointer, context) {
+  // The first SDK always set the pointer and said in describe() whether it
+  // worked; a plugin built with it keeps its finite differences.
+  legacy_no_jacobian_ = describe().value("jacobian", true) == false;
+}
+
 nlohmann::json PlantInstance::describe() const {
   return parse_described(vt_.describe(handle_), plugin_name());
 }
@@ -165,8 +174,7 @@ void PlantInstance::jacobian(double t, const double* x, const double* u, const d
 }
 
 nlohmann::json OperatorInstance::describe() const {
-  return vt_.describe ? parse_described(vt_.describe(handle_), plugin_name())
-                      : nlohmann::json::object();
+  return parse_described(vt_.describe(handle_), plugin_name());
 }
 
 std::string_view OperatorInstance::record() const {

@@ -80,18 +80,22 @@ class PluginInstance {
 
 class PlantInstance final : public PluginInstance {
  public:
-  using PluginInstance::PluginInstance;
+  PlantInstance(const LoadedPlugin& plugin, const Document& doc, const std::string& params_pointer,
+                const nlohmann::json& context);
   nlohmann::json describe() const;
   void derivatives(double t, const double* x, const double* u, const double* d, double* dx) const {
     check(vt_.derivatives(handle_, t, x, u, d, dx), "derivatives");
   }
-  /** Whether the plant has an analytic Jacobian: its vtable has the pointer. */
-  bool has_jacobian() const { return vt_.jacobian != nullptr; }
+  /** Whether the plant has an analytic Jacobian: its vtable has the pointer
+   *  (and, for plugins built before the pointer was the one signal, their
+   *  describe() does not say "jacobian": false). */
+  bool has_jacobian() const { return vt_.jacobian != nullptr && !legacy_no_jacobian_; }
   /** RunError if the plant has none (see has_jacobian()). */
   void jacobian(double t, const double* x, const double* u, const double* d, double* jac) const;
 
  private:
   arcmas_plant_vtable vt_ = copied_vtable<arcmas_plant_vtable>();
+  bool legacy_no_jacobian_{false};
 };
 
 class OperatorInstance final : public PluginInstance {

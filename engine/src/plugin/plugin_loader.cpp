@@ -128,6 +128,14 @@ void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d, a
   if (d->vtable_size < min_vtable)
     mismatch(file, std::string(kind_name(kind)) + " vtable size mismatch",
              "at least " + std::to_string(min_vtable), d->vtable_size);
+  // Every function inside a kind's minimum layout is required (abi.h).
+  const auto* functions = static_cast<void (*const*)()>(d->vtable);
+  for (std::size_t i = 0; i < min_vtable / sizeof(void (*)()); ++i)
+    if (functions[i] == nullptr)
+      mismatch(file, std::string(kind_name(kind)) + " vtable incomplete",
+               "required function " + std::to_string(i + 1) + " of " +
+                   std::to_string(min_vtable / sizeof(void (*)())),
+               "null");
   if (d->create == nullptr || d->destroy == nullptr || d->last_error == nullptr) {
     const char* which = d->create == nullptr    ? "create"
                         : d->destroy == nullptr ? "destroy"

@@ -1,6 +1,7 @@
 #include "sim/arbitration_tier.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -12,16 +13,15 @@ void ArbitrationTier::schedule(EventQueue& queue, int kind, SimTime start, SimTi
   queue.push_periodic(start, a_.config.arbiter.period, Phase::kOrchestrator, 0, kind, 0);
 }
 
+bool ArbitrationTier::may_block() const { return a_.arbiter->is_controller() && !a_.router->empty(); }
+
 void ArbitrationTier::arbitrate(SimTime t) {
   arcmas_arbitration_input in{t, s_.proposals.data(), s_.proposals.size(), s_.signals.data(), s_.signals.size()};
   arcmas_arbitration_output out{s_.mv.data(), s_.winners.data(), s_.mv.size()};
-  if (a_.arbiter->is_controller() && !a_.router->empty()) {
-    // A controller may ask an LLM; its calls get a window of their own.
-    LlmRouter::Window window(*a_.router, t);
-    a_.arbiter->arbitrate(in, out);
-  } else {
-    a_.arbiter->arbitrate(in, out);
-  }
+  // A controller may ask an LLM; its calls get a window of their own.
+  std::optional<LlmRouter::Window> window;
+  if (may_block()) window.emplace(*a_.router, t);
+  a_.arbiter->arbitrate(in, out);
 }
 
 void ArbitrationTier::handle(const Event& event, EventQueue&) {

@@ -25,6 +25,7 @@ class ArbitrationTier final : public Tier {
       : a_(assembly), s_(state), log_(log), history_(history) {}
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
+  bool may_block() const override;
 
  private:
   void arbitrate(SimTime t);

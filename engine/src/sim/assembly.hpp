@@ -60,7 +60,7 @@ class Assembly {
   nlohmann::json plugin_list() const;
   std::size_t index_of_agent(const std::string& name) const;
 
-  const RunConfig& config;
+  const RunConfig config;  // a copy: the parts must not outlive what they were built from
   PromptFiles prompts;  // read once; every agent and the arbiter get them in their context
 
   std::unique_ptr<PlantInstance> plant;

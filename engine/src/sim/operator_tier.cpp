@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <functional>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -40,7 +41,8 @@ void OperatorTier::handle(const Event& event, EventQueue& queue) {
     batch.push_back(static_cast<std::size_t>(queue.pop().target));
 
   // The cassette gets this poll's calls even if an agent throws.
-  LlmRouter::Window window(*a_.router, t);
+  std::optional<LlmRouter::Window> window;
+  if (may_block()) window.emplace(*a_.router, t);
   if (batch.size() == 1 || !a_.pool) {
     for (std::size_t i : batch) poll(t, i);
     return;

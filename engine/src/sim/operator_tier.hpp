@@ -15,7 +15,8 @@ class OperatorTier final : public Tier {
   OperatorTier(Assembly& assembly, RunState& state) : a_(assembly), s_(state) {}
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
-  bool may_block() const override { return true; }
+  /** Only agents that can reach an LLM take noticeable wall time. */
+  bool may_block() const override { return !a_.router->empty(); }
 
  private:
   void poll(SimTime t, std::size_t agent);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -57,6 +58,8 @@ nlohmann::json Simulation::metrics() const {
 }
 
 RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const ProgressFn& progress) {
+  if (ran_) throw std::logic_error("a Simulation runs once");
+  ran_ = true;
   const auto wall_start = std::chrono::steady_clock::now();
   Assembly& a = *parts_;
   const SimTime start = -a.config.warmup;

@@ -39,8 +39,9 @@ class Simulation {
   Simulation(Document& doc, const RunConfig& config, PluginLoader& loader);
   ~Simulation();
 
-  /** Run to the end. @p recorder may be null (no outputs). @p stop, when
-   *  set, ends the run early with a RunError. */
+  /** Run to the end, once (plugins keep their state: a second call is a
+   *  logic_error). @p recorder may be null (no outputs). @p stop, when set,
+   *  ends the run early with a RunError. */
   RunStats run(Recorder* recorder, const std::atomic<bool>* stop = nullptr,
                const ProgressFn& progress = {});
 
@@ -64,6 +65,7 @@ class Simulation {
 
  private:
   void reset_state();
+  bool ran_{false};
 
   std::unique_ptr<Assembly> parts_;
   RunState state_;

@@ -130,8 +130,10 @@ EmulatedBackend::Fault EmulatedBackend::fault_for(const std::string& hash_hex) c
 
 sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json) {
   const auto request = nlohmann::json::parse(request_json);
-  // Hash the canonical request, so the host's timeout_s does not change the draw.
-  const std::string hash = llm_request::request_hash_of(request);
+  // The fault draw, like the answer, comes from the request's context only:
+  // neither the wording of a template nor the host's timeout_s moves it.
+  const bool has_context = request.is_object() && request.contains("context");
+  const std::string hash = llm_request::request_hash_of(has_context ? request.at("context") : request);
   const Reading reading = read_context(request);
   auto a = clean_answer(reading);
 

@@ -38,9 +38,9 @@ class EmulatedBackend : public sdk::LlmBackend {
   /** The fault-free answer for @p reading (a JSON object as text). */
   static std::string answer_text(const Reading& reading);
 
-  /** The uniform [0, 1) draw for a request with canonical hash @p hash_hex. */
+  /** The uniform [0, 1) draw for the canonical hash @p hash_hex of a request's context. */
   double draw(const std::string& hash_hex) const;
-  /** Which fault, if any, the request with canonical hash @p hash_hex gets. */
+  /** Which fault, if any, the request whose context hashes to @p hash_hex gets. */
   Fault fault_for(const std::string& hash_hex) const;
 
  private:
