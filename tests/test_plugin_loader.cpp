@@ -144,6 +144,12 @@ TEST_CASE("a broken plugin with a vtable shorter than the oldest layout", "[load
                     std::to_string(minimum - sizeof(void*))));
 }
 
+TEST_CASE("a NULL function inside a kind's minimum layout is refused", "[loader][abi]") {
+  CHECK_THAT(by_path_error("null_propose", ARCMAS_KIND_OPERATOR),
+             Equals(fixture("null_propose").string() +
+                    ": operator vtable incomplete: expected required function 2 of 3, found null"));
+}
+
 namespace {
 
 /** An instance of the operator fixture @p so through the host's own wrapper. */
