@@ -14,12 +14,18 @@ target_compile_definitions(arcmas_test_support PUBLIC
   ARCMAS_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures"
   ARCMAS_CLI="$<TARGET_FILE:arcmas>")
 
+# A full disk for the fault tests where no small tmpfs can be mounted.
+add_library(arcmas_enospc_shim MODULE support/enospc_shim.c)
+target_link_libraries(arcmas_enospc_shim PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(arcmas_test_support PUBLIC
+  ARCMAS_ENOSPC_SHIM="$<TARGET_FILE:arcmas_enospc_shim>")
+
 file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
 foreach(_src ${_tests})
   get_filename_component(_name "${_src}" NAME_WE)
   add_executable(${_name} "${_src}")
   target_link_libraries(${_name} PRIVATE arcmas_test_support)
-  add_dependencies(${_name} arcmas)
+  add_dependencies(${_name} arcmas arcmas_enospc_shim)
   # Tests of LLM architectures against the loopback test server (a stand-in).
   if(_name MATCHES "_llm")
     if(NOT TARGET PkgConfig::ARCMAS_HTTPLIB)

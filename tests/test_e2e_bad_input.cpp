@@ -137,9 +137,11 @@ TEST_CASE("an override of a plugin parameter goes through that plugin's schema")
 TEST_CASE("an existing run directory is refused unless --force") {
   TempDir tmp("exists");
   const auto out = tmp.path() / "run";
-  std::filesystem::create_directories(out);
   const std::string args = fmt::format("run {} {} --out {} -q --set duration=60", scenario("case_iib").string(),
                                        scenario("arc").string(), out.string());
+  // An empty directory (what a kill at start-up used to leave) is reused.
+  std::filesystem::create_directories(out);
+  REQUIRE(run_cli(args).exit_code == 0);
   auto r = run_cli(args);
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("exists"));

@@ -49,7 +49,7 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
     arcmas::PluginLoader loader;
     arcmas::Simulation sim(doc, config, loader);
     sim.keep_command_history(true);
-    arcmas::RunDirectory dir(out, true);
+    arcmas::RunDirectory dir(out, true, {{"status", "running"}, {"engine", {{"name", "arcmas"}}}});
     const auto t0 = clock::now();
     auto stats = sim.run(&dir);
     runs.push_back(std::chrono::duration<double>(clock::now() - t0).count());

@@ -147,6 +147,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
 }
 
 void LlmRouter::end_window() {
+  rethrow_deferred();
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& s : slots_) {
     if (cassette_)
@@ -155,12 +156,27 @@ void LlmRouter::end_window() {
   }
 }
 
+void LlmRouter::end_window_deferred() noexcept {
+  try {
+    end_window();
+  } catch (const std::exception& e) {
+    if (deferred_error_.empty()) deferred_error_ = e.what();
+  } catch (...) {
+    if (deferred_error_.empty()) deferred_error_ = "the cassette could not be written";
+  }
+}
+
+void LlmRouter::rethrow_deferred() {
+  if (!deferred_error_.empty()) throw RunError(deferred_error_);
+}
+
 long LlmRouter::calls_sent() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return calls_sent_;
 }
 
 void LlmRouter::flush() {
+  rethrow_deferred();
   if (cassette_) cassette_->flush();
 }
 

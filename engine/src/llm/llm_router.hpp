@@ -47,16 +47,26 @@ class LlmRouter {
   /** The calls made at one simulated instant by one tier (the agents' poll,
    *  a controller's step): they share one deadline, and their cassette
    *  lines are written in caller order when the window closes, even if a
-   *  caller throws. */
+   *  caller throws. close() reports a failed cassette write; closed by the
+   *  destructor while a caller's exception unwinds, the window keeps that
+   *  error for the next close() or flush(), since a destructor must not
+   *  throw. */
   class Window {
    public:
     Window(LlmRouter& router, SimTime t) : router_(router) { router_.begin_window(t); }
-    ~Window() { router_.end_window(); }
+    ~Window() {
+      if (!closed_) router_.end_window_deferred();
+    }
+    void close() {
+      closed_ = true;
+      router_.end_window();
+    }
     Window(const Window&) = delete;
     Window& operator=(const Window&) = delete;
 
    private:
     LlmRouter& router_;
+    bool closed_{false};
   };
 
   /** Answer @p caller's request through @p backend. Thread-safe across
@@ -76,6 +86,8 @@ class LlmRouter {
   };
   void begin_window(SimTime t);
   void end_window();
+  void end_window_deferred() noexcept;
+  void rethrow_deferred();
 
   struct Slot {
     LlmCallerKind kind{LlmCallerKind::agent};
@@ -92,6 +104,7 @@ class LlmRouter {
   mutable std::mutex mutex_;
   long calls_sent_{0};
   std::unique_ptr<LineWriter> cassette_;
+  std::string deferred_error_;
 };
 
 }  // namespace arcmas

@@ -1,5 +1,11 @@
 #include "output/line_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <fmt/format.h>
 
 #include "config/config_error.hpp"
@@ -9,15 +15,20 @@ namespace arcmas {
 namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
 constexpr auto kFlushInterval = std::chrono::milliseconds(100);
+
+std::uint64_t page_size() {
+  static const std::uint64_t size = [] {
+    const long p = sysconf(_SC_PAGESIZE);
+    return p > 0 ? static_cast<std::uint64_t>(p) : 4096u;
+  }();
+  return size;
+}
 }  // namespace
 
 LineWriter::LineWriter(const std::filesystem::path& path) : path_(path) {
   std::filesystem::create_directories(path.parent_path());
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) throw RunError(fmt::format("{}: cannot open for writing", path.string()));
-  // No stdio buffer of its own: each flush of ours is one write(2) of whole
-  // lines, so a process killed between two writes leaves no partial line.
-  std::setvbuf(file_, nullptr, _IONBF, 0);
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd_ < 0) throw RunError(fmt::format("{}: cannot open for writing: {}", path.string(), std::strerror(errno)));
   buffer_.reserve(kFlushBytes * 2);
   last_flush_ = std::chrono::steady_clock::now();
 }
@@ -31,6 +42,7 @@ LineWriter::~LineWriter() {
 }
 
 void LineWriter::line(std::string_view text) {
+  if (!error_.empty()) throw RunError(error_);
   buffer_.append(text);
   buffer_.push_back('\n');
   if (buffer_.size() >= kFlushBytes) {
@@ -41,6 +53,7 @@ void LineWriter::line(std::string_view text) {
 }
 
 void LineWriter::lines(std::string_view text) {
+  if (!error_.empty()) throw RunError(error_);
   buffer_.append(text);
   if (buffer_.size() >= kFlushBytes) flush();
 }
@@ -49,29 +62,72 @@ void LineWriter::flush_if_due() {
   if (!buffer_.empty() && std::chrono::steady_clock::now() - last_flush_ >= kFlushInterval) flush();
 }
 
+// The kernel checks for a fatal signal between the pages of one write(2),
+// so SIGKILL can cut a multi-page write short at a page boundary. Writing
+// up to the last line end before each page boundary, and a line that
+// crosses one on its own, leaves a torn line only if the kill lands inside
+// the copy of that single line.
+void LineWriter::write_whole(const char* data, std::size_t n) {
+  std::size_t pos = 0;
+  while (pos < n) {
+    const std::uint64_t at = offset_;
+    const std::uint64_t to_boundary = page_size() - at % page_size();
+    std::size_t chunk = n - pos;
+    if (chunk > to_boundary) {
+      const std::string_view rest(data + pos, n - pos);
+      const std::size_t before = rest.rfind('\n', static_cast<std::size_t>(to_boundary) - 1);
+      if (before != std::string_view::npos) {
+        chunk = before + 1;
+      } else {
+        const std::size_t after = rest.find('\n', static_cast<std::size_t>(to_boundary));
+        chunk = after == std::string_view::npos ? rest.size() : after + 1;
+      }
+    }
+    std::size_t done = 0;
+    while (done < chunk) {
+      const ssize_t w = ::write(fd_, data + pos + done, chunk - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        const int err = w < 0 ? errno : ENOSPC;
+        // Cut back to the last whole line: a line is on disk whole or not at all.
+        if (::ftruncate(fd_, static_cast<off_t>(at)) == 0) ::lseek(fd_, static_cast<off_t>(at), SEEK_SET);
+        throw RunError(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err)));
+      }
+      done += static_cast<std::size_t>(w);
+    }
+    offset_ += chunk;
+    pos += chunk;
+  }
+}
+
 void LineWriter::flush() {
-  if (!file_) return;
+  if (fd_ < 0) return;
+  if (!error_.empty()) throw RunError(error_);
   if (!buffer_.empty()) {
-    if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
-      throw RunError(fmt::format("{}: write failed", path_.string()));
+    try {
+      write_whole(buffer_.data(), buffer_.size());
+    } catch (const std::exception& e) {
+      error_ = e.what();
+      buffer_.clear();
+      throw;
+    }
     buffer_.clear();
   }
-  std::fflush(file_);
   last_flush_ = std::chrono::steady_clock::now();
 }
 
 void LineWriter::close() {
-  if (!file_) return;
-  std::FILE* f = file_;
+  if (fd_ < 0) return;
+  const int fd = fd_;
   try {
     flush();
   } catch (...) {
-    std::fclose(f);
-    file_ = nullptr;
+    ::close(fd);
+    fd_ = -1;
     throw;
   }
-  std::fclose(f);
-  file_ = nullptr;
+  ::close(fd);
+  fd_ = -1;
 }
 
 }  // namespace arcmas

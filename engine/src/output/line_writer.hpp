@@ -1,10 +1,11 @@
 // An append-only text file written in whole lines. Lines are buffered and
 // written at least every 100 ms of wall time, when the buffer grows large,
-// and at close, so a killed run leaves only complete lines behind.
+// and at close, so a killed run leaves only complete lines behind, and a
+// full disk leaves the file cut back to its last whole line.
 #pragma once
 
 #include <chrono>
-#include <cstdio>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -24,15 +25,19 @@ class LineWriter {
   void lines(std::string_view text);
   /** Flush if 100 ms of wall time have passed since the last flush. */
   void flush_if_due();
-  /** Write out everything buffered. */
+  /** Write out everything buffered; after a failed write every later call
+   *  throws the same error, so the file never gets a gap. */
   void flush();
   void close();
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  void write_whole(const char* data, std::size_t n);
   std::filesystem::path path_;
-  std::FILE* file_{nullptr};
+  int fd_{-1};
+  std::uint64_t offset_{0};  // bytes on disk, always at a line end
   std::string buffer_;
+  std::string error_;
   std::chrono::steady_clock::time_point last_flush_;
 };
 

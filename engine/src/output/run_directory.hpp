@@ -1,6 +1,8 @@
-// The run directory and its life: manifest.json says "running" from the
-// start and is atomically replaced by "complete" or "failed" at the end;
-// metrics.json exists only for a complete run. The recorder side writes
+// The run directory and its life: it is built in a hidden sibling and
+// renamed into place with manifest.json already in it, so no reader (and
+// no rerun) ever sees it without a manifest. The manifest says "running"
+// from the start and is atomically replaced by "complete" or "failed" at
+// the end; metrics.json exists only for a complete run. The recorder side writes
 // trajectory.csv, agents/<name>.jsonl and orchestrator.jsonl.
 #pragma once
 
@@ -19,13 +21,18 @@ namespace arcmas {
 
 class RunDirectory final : public Recorder {
  public:
-  /** Create @p dir; an existing path is a ConfigError unless @p force, in
-   *  which case it is emptied first. */
-  RunDirectory(const std::filesystem::path& dir, bool force);
+  /** Create @p dir holding @p manifest. An existing empty directory is
+   *  reused; any other existing path is a ConfigError unless @p force and it
+   *  is an arcmas run directory (its manifest names the engine) containing
+   *  none of @p inputs, in which case it is replaced. */
+  RunDirectory(const std::filesystem::path& dir, bool force, const nlohmann::json& manifest,
+               const std::vector<std::filesystem::path>& inputs = {});
 
   const std::filesystem::path& path() const { return dir_; }
 
-  /** Write manifest.json atomically (a temporary file, then rename). */
+  /** Write manifest.json atomically (a temporary file, then rename). Room
+   *  for a slightly larger manifest stays reserved, so a "failed" manifest
+   *  can still be written, in place, when the disk has filled up. */
   void write_manifest(const nlohmann::json& manifest) const;
   void write_metrics(const nlohmann::json& metrics) const;
 
@@ -39,7 +46,7 @@ class RunDirectory final : public Recorder {
   void flush() override;
 
  private:
-  void write_atomically(const std::string& name, const std::string& text) const;
+  void write_atomically(const std::string& name, const std::string& text, bool reserve) const;
   std::filesystem::path dir_;
   std::unique_ptr<TrajectoryWriter> trajectory_;
   std::unique_ptr<LineWriter> orchestrator_;

@@ -87,9 +87,6 @@ RunOutcome run_experiment(const RunRequest& req) {
     const auto out = req.out ? *req.out
                              : std::filesystem::path("runs") /
                                    fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
-    dir = std::make_unique<RunDirectory>(out, req.force);
-    outcome.dir = out;
-
     nlohmann::json inputs = nlohmann::json::array();
     for (const auto& f : {req.scenario, req.architecture})
       inputs.push_back({{"file", f.filename().string()}, {"sha256", sha256_file(f)}});
@@ -98,7 +95,6 @@ RunOutcome run_experiment(const RunRequest& req) {
       host_logger().debug("{}: plugin '{}' {} from {}", p.value("role", std::string()),
                           p.value("plugin", std::string()), p.value("version", std::string()),
                           p.value("file", std::string()));
-    if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
     manifest = {{"status", "running"},
                 {"scenario", config.scenario},
                 {"architecture", config.architecture},
@@ -110,7 +106,10 @@ RunOutcome run_experiment(const RunRequest& req) {
                 {"overrides", req.overrides},
                 {"config", doc.json},
                 {"wall", {{"started_utc", started}, {"host", host_name()}}}};
-    dir->write_manifest(manifest);
+    dir = std::make_unique<RunDirectory>(out, req.force, manifest,
+                                         std::vector<std::filesystem::path>{req.scenario, req.architecture});
+    outcome.dir = out;
+    if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
 
     g_stop.store(false);
     auto old_int = std::signal(SIGINT, on_signal);
@@ -157,6 +156,10 @@ RunOutcome run_experiment(const RunRequest& req) {
   if (outcome.status != RunStatus::complete && dir) {
     try {
       dir->flush();
+    } catch (...) {
+      // A full disk fails here again; the manifest below still says why.
+    }
+    try {
       if (manifest.is_null()) manifest = nlohmann::json::object();
       manifest["status"] = "failed";
       manifest["error"] = outcome.error;

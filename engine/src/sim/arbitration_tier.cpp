@@ -19,6 +19,7 @@ void ArbitrationTier::arbitrate(SimTime t) {
     // A controller may ask an LLM; its calls get a window of their own.
     LlmRouter::Window window(*a_.router, t);
     a_.arbiter->arbitrate(in, out);
+    window.close();
   } else {
     a_.arbiter->arbitrate(in, out);
   }

@@ -43,6 +43,7 @@ void OperatorTier::handle(const Event& event, EventQueue& queue) {
   LlmRouter::Window window(*a_.router, t);
   if (batch.size() == 1 || !a_.pool) {
     for (std::size_t i : batch) poll(t, i);
+    window.close();
     return;
   }
   std::vector<std::function<void()>> jobs;
@@ -50,6 +51,7 @@ void OperatorTier::handle(const Event& event, EventQueue& queue) {
   auto errors = a_.pool->run(jobs);
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
+  window.close();
 }
 
 }  // namespace arcmas
