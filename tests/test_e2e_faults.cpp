@@ -231,3 +231,19 @@ TEST_CASE("the run directory appears with its manifest already in it") {
   ::waitpid(pid, &status, 0);
   CHECK(seen);
 }
+
+TEST_CASE("an API key variable holding CR LF is refused at start-up, named, its value never printed") {
+  TempDir tmp("fault-header");
+  const fs::path out = tmp.path() / "run";
+  auto r = run_command(fmt::format(
+      "ARCMAS_TEST_BAD_KEY=\"$(printf 'sk-secret\\r\\nX-Injected: 1')\" {} {}", cli_path().string(),
+      fmt::format("run {} {} --out {} -q --set llm_backends.operator.plugin=openai_compat "
+                  "--set llm_backends.operator.base_url=http://127.0.0.1:9/v1 --set llm_backends.operator.model=m "
+                  "--set llm_backends.operator.api_key_env=ARCMAS_TEST_BAD_KEY",
+                  scenario("case_iib").string(), scenario("llm_mas_b").string(), out.string())));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("ARCMAS_TEST_BAD_KEY") && Catch::Contains("control character"));
+  CHECK_THAT(r.output, !Catch::Contains("sk-secret") && !Catch::Contains("X-Injected"));
+  CHECK_FALSE(fs::exists(out));
+}

@@ -28,6 +28,8 @@ AnthropicBackend::AnthropicBackend(const sdk::Params& params, const sdk::Context
   const std::string version = params.string("anthropic_version", "2023-06-01");
   if (version.empty())
     throw sdk::ParamError(params.path("anthropic_version"), "must not be empty");
+  if (llm::has_control_character(version))
+    throw sdk::ParamError(params.path("anthropic_version"), "contains a control character");
   headers_.push_back("x-api-key: " +
                      llm::api_key_from_env(params, "api_key_env", "ANTHROPIC_API_KEY"));
   headers_.push_back("anthropic-version: " + version);

@@ -242,7 +242,19 @@ std::string api_key_from_env(const sdk::Params& params, const std::string& key,
   if (!value || !*value)
     throw sdk::ParamError(params.path(key), "environment variable " + name +
                                                 " (holding the API key) is unset or empty");
+  // A key goes into a header line as written: a CR or LF in it would add
+  // headers of its own. The value is a secret and is never echoed.
+  if (has_control_character(value))
+    throw sdk::ParamError(params.path(key), "environment variable " + name +
+                                                " (holding the API key) contains a control character");
   return value;
+}
+
+bool has_control_character(std::string_view text) {
+  return std::any_of(text.begin(), text.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 || u == 0x7f;
+  });
 }
 
 nlohmann::json parse_request(const std::string& request_json) {

@@ -13,6 +13,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -69,9 +70,15 @@ std::string checked_base_url(const sdk::Params& params, const std::string& key,
                              const std::string& fallback);
 
 /** The value of the environment variable named by the param @p key (or
- *  @p fallback_name); ParamError on @p key when it is unset or empty. */
+ *  @p fallback_name); ParamError on @p key when it is unset or empty, or
+ *  holds a control character (the message names the variable, never its
+ *  value). */
 std::string api_key_from_env(const sdk::Params& params, const std::string& key,
                              const std::string& fallback_name);
+
+/** True if @p text holds a byte that may not appear in an HTTP header
+ *  value (C0 controls, CR and LF among them, and DEL). */
+bool has_control_character(std::string_view text);
 
 /** Parse the request document the host passes; throws on malformed JSON
  *  or when "messages" is missing. */

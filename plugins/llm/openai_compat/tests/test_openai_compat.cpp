@@ -249,6 +249,22 @@ TEST_CASE("an unset api_key_env variable is a ParamError naming it") {
   }
 }
 
+TEST_CASE("an API key with a control character is a ParamError that names the variable, not the key") {
+  for (const char* value : {"sk-1\r\nX-Injected: yes", "sk-1\n", "sk\t1", "sk\x7f"}) {
+    ::setenv("ARCMAS_TEST_OPENAI_BAD", value, 1);
+    try {
+      make({{"model", "m"}, {"api_key_env", "ARCMAS_TEST_OPENAI_BAD"}});
+      FAIL("no ParamError");
+    } catch (const sdk::ParamError& e) {
+      CHECK(e.key() == "api_key_env");
+      CHECK_THAT(std::string(e.what()), Catch::Contains("ARCMAS_TEST_OPENAI_BAD"));
+      CHECK_THAT(std::string(e.what()), Catch::Contains("control character"));
+      CHECK_THAT(std::string(e.what()), !Catch::Contains("sk"));
+    }
+  }
+  ::unsetenv("ARCMAS_TEST_OPENAI_BAD");
+}
+
 TEST_CASE("bad params are ParamErrors on their key") {
   auto key_of = [](const json& p) {
     try {
