@@ -180,7 +180,7 @@ TEST_CASE("an output folder that cannot be written is one error line and no run 
     fs::permissions(parent, fs::perms::owner_all);
 }
 
-TEST_CASE("--force replaces only an arcmas run directory") {
+TEST_CASE("only an arcmas run directory is replaced by --force") {
   TempDir tmp("fault-force");
   const fs::path notes = tmp.path() / "mine";
   fs::create_directories(notes);
@@ -201,7 +201,7 @@ TEST_CASE("--force replaces only an arcmas run directory") {
   CHECK(read_file(copy) == read_file(scenario("case_iib")));
 }
 
-TEST_CASE("--force never replaces a run directory that holds an input of the run") {
+TEST_CASE("a run directory that holds an input of the run is never replaced by --force") {
   TempDir tmp("fault-force-input");
   const fs::path out = tmp.path() / "run";
   REQUIRE(run_cli(run_args("arc", out, "--set duration=60")).exit_code == 0);
