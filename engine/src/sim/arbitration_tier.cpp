@@ -22,6 +22,7 @@ void ArbitrationTier::arbitrate(SimTime t) {
   std::optional<LlmRouter::Window> window;
   if (may_block()) window.emplace(*a_.router, t);
   a_.arbiter->arbitrate(in, out);
+  if (window) window->close();
 }
 
 void ArbitrationTier::handle(const Event& event, EventQueue&) {

@@ -45,6 +45,7 @@ void OperatorTier::handle(const Event& event, EventQueue& queue) {
   if (may_block()) window.emplace(*a_.router, t);
   if (batch.size() == 1 || !a_.pool) {
     for (std::size_t i : batch) poll(t, i);
+    if (window) window->close();
     return;
   }
   std::vector<std::function<void()>> jobs;
@@ -52,6 +53,7 @@ void OperatorTier::handle(const Event& event, EventQueue& queue) {
   auto errors = a_.pool->run(jobs);
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
+  if (window) window->close();
 }
 
 }  // namespace arcmas
