@@ -7,12 +7,14 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <regex>
+#include <string_view>
 #include <set>
 #include <sstream>
 #include <system_error>
 #include <vector>
 
+#include <fmt/format.h>
+#include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/yaml.h>
 
 #include "config/config_error.hpp"
@@ -120,23 +122,104 @@ std::string prefix_of(const SourceLocation& where) {
   return out;
 }
 
+// The core schema's forms, matched by hand: std::regex recurses once per
+// character and overflows the stack on a scalar of some 30 000 digits.
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_hex_digit(char c) { return is_digit(c) || (c >= 'a' && c <= 'f') || (c >= 'A' && c <= 'F'); }
+
+/** [-+]?[0-9]+ */
+bool matches_decimal_int(std::string_view s) {
+  if (!s.empty() && (s[0] == '-' || s[0] == '+')) s.remove_prefix(1);
+  return !s.empty() && std::all_of(s.begin(), s.end(), is_digit);
+}
+
+/** 0x[0-9a-fA-F]+ or 0o[0-7]+ */
+bool matches_prefixed_int(std::string_view s) {
+  if (s.size() < 3 || s[0] != '0' || (s[1] != 'x' && s[1] != 'o')) return false;
+  const bool hex = s[1] == 'x';
+  return std::all_of(s.begin() + 2, s.end(), [hex](char c) { return hex ? is_hex_digit(c) : (c >= '0' && c <= '7'); });
+}
+
+/** [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)? */
+bool matches_decimal_float(std::string_view s) {
+  std::size_t i = 0;
+  const auto digits = [&] {
+    const std::size_t from = i;
+    while (i < s.size() && is_digit(s[i])) ++i;
+    return i - from;
+  };
+  if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    if (digits() == 0) return false;
+  } else {
+    if (digits() == 0) return false;
+    if (i < s.size() && s[i] == '.') {
+      ++i;
+      digits();
+    }
+  }
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == s.size();
+}
+
+bool matches_one_of(std::string_view s, std::initializer_list<std::string_view> forms) {
+  return std::find(forms.begin(), forms.end(), s) != forms.end();
+}
+
+/** The offset of the first byte that is not part of well-formed UTF-8, or
+ *  npos. Every name ends up in JSON output, which must be UTF-8. */
+std::size_t invalid_utf8_at(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t extra = 0;
+    unsigned char low = 0x80, high = 0xBF;  // the allowed range of the second byte
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      extra = 1;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      extra = 2;
+      if (c == 0xE0) low = 0xA0;   // no overlong forms
+      if (c == 0xED) high = 0x9F;  // no surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      extra = 3;
+      if (c == 0xF0) low = 0x90;
+      if (c == 0xF4) high = 0x8F;  // nothing above U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + extra >= s.size()) return i;
+    for (std::size_t k = 1; k <= extra; ++k) {
+      const auto b = static_cast<unsigned char>(s[i + k]);
+      if (k == 1 ? (b < low || b > high) : (b < 0x80 || b > 0xBF)) return i;
+    }
+    i += extra + 1;
+  }
+  return std::string_view::npos;
+}
+
+std::string invalid_utf8_message(std::string_view s, std::size_t at, const char* what) {
+  return fmt::format("{} is not valid UTF-8 (byte 0x{:02X} at offset {}); expected UTF-8 text", what,
+                     static_cast<unsigned char>(s[at]), at);
+}
+
 /** Read a plain (unquoted) scalar the way the YAML 1.2 core schema does. */
 json resolve_plain_scalar(const std::string& text) {
   if (text.empty() || text == "~" || text == "null" || text == "Null" || text == "NULL") return nullptr;
   if (text == "true" || text == "True" || text == "TRUE") return true;
   if (text == "false" || text == "False" || text == "FALSE") return false;
 
-  static const std::regex decimal_int("[-+]?[0-9]+");
-  static const std::regex hex_int("0x[0-9a-fA-F]+");
-  static const std::regex octal_int("0o[0-7]+");
-  static const std::regex decimal_float("[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?");
-  static const std::regex infinity("[-+]?\\.(inf|Inf|INF)");
-  static const std::regex not_a_number("\\.(nan|NaN|NAN)");
-
   const char* first = text.data();
   const char* last = text.data() + text.size();
 
-  if (std::regex_match(text, decimal_int)) {
+  if (matches_decimal_int(text)) {
     const bool negative = text[0] == '-';
     const char* digits = (text[0] == '+' || text[0] == '-') ? first + 1 : first;
     std::uint64_t magnitude = 0;
@@ -154,7 +237,7 @@ json resolve_plain_scalar(const std::string& text) {
     }
     // Too large for 64 bits: fall through and read it as a double.
   }
-  if (std::regex_match(text, hex_int) || std::regex_match(text, octal_int)) {
+  if (matches_prefixed_int(text)) {
     std::uint64_t value = 0;
     const int base = text[1] == 'x' ? 16 : 8;
     auto [end, ec] = std::from_chars(first + 2, last, value, base);
@@ -166,7 +249,7 @@ json resolve_plain_scalar(const std::string& text) {
     }
     return text;
   }
-  if (std::regex_match(text, decimal_float)) {
+  if (matches_decimal_float(text)) {
     const char* start = text[0] == '+' ? first + 1 : first;
     double value = 0.0;
     auto [end, ec] = std::from_chars(start, last, value);
@@ -175,10 +258,10 @@ json resolve_plain_scalar(const std::string& text) {
     if (ec == std::errc() && end == last) return value;
     return text;
   }
-  if (std::regex_match(text, infinity)) {
+  if (matches_one_of(text, {".inf", ".Inf", ".INF", "+.inf", "+.Inf", "+.INF", "-.inf", "-.Inf", "-.INF"})) {
     return text[0] == '-' ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
   }
-  if (std::regex_match(text, not_a_number)) return std::numeric_limits<double>::quiet_NaN();
+  if (matches_one_of(text, {".nan", ".NaN", ".NAN"})) return std::numeric_limits<double>::quiet_NaN();
   return text;
 }
 
@@ -195,7 +278,15 @@ class YamlConverter {
     for (const auto& open : open_) {
       if (open.is(node)) fail(node.Mark(), pointer, "an alias refers to a node that contains it");
     }
-    if (open_.size() > kMaxDepth) fail(node.Mark(), pointer, "nesting is too deep");
+    if (open_.size() > kMaxDepth)
+      fail(node.Mark(), pointer, fmt::format("nesting is deeper than {} levels; expected a flatter document", kMaxDepth));
+    // Aliases are shared in yaml-cpp's tree but copied here, so a few
+    // hundred bytes of nested aliases could expand to gigabytes.
+    if (++nodes_ > kMaxNodes)
+      fail(node.Mark(), pointer,
+           fmt::format("the document expands to more than {} values (aliases are copied where they are used); "
+                       "expected a smaller document",
+                       kMaxNodes));
     open_.push_back(node);
     json out = convert_node(node, pointer);
     open_.pop_back();
@@ -209,14 +300,30 @@ class YamlConverter {
 
  private:
   static constexpr std::size_t kMaxDepth = 256;
+  static constexpr std::size_t kMaxNodes = 250'000;
+  static constexpr std::size_t kMaxBytes = 16U << 20;
+
+  void count_bytes(const YAML::Mark& mark, const std::string& pointer, std::size_t n) {
+    bytes_ += n;
+    if (bytes_ > kMaxBytes)
+      fail(mark, pointer,
+           fmt::format("the document expands to more than {} MiB of text (aliases are copied where they are used); "
+                       "expected a smaller document",
+                       kMaxBytes >> 20));
+  }
 
   json convert_node(const YAML::Node& node, const std::string& pointer) {
     switch (node.Type()) {
       case YAML::NodeType::Undefined:
       case YAML::NodeType::Null:
         return nullptr;
-      case YAML::NodeType::Scalar:
+      case YAML::NodeType::Scalar: {
+        const std::string& text = node.Scalar();
+        count_bytes(node.Mark(), pointer, text.size());
+        if (const auto at = invalid_utf8_at(text); at != std::string_view::npos)
+          fail(node.Mark(), pointer, invalid_utf8_message(text, at, "the value"));
         return scalar(node);
+      }
       case YAML::NodeType::Sequence: {
         json out = json::array();
         std::size_t index = 0;
@@ -236,6 +343,10 @@ class YamlConverter {
             fail(key.Mark(), pointer, "mapping keys must be plain scalars, not a sequence, map or null");
           }
           const std::string name = key.Scalar();
+          count_bytes(key.Mark(), pointer, name.size());
+          // Reported at the map that holds it: the key itself cannot be shown.
+          if (const auto at = invalid_utf8_at(name); at != std::string_view::npos)
+            fail(key.Mark(), pointer, invalid_utf8_message(name, at, "a key"));
           const std::string child = child_pointer(pointer, name);
           if (auto [it, inserted] = seen.emplace(name, key.Mark()); !inserted) {
             std::string message = "duplicate key '" + name + "'";
@@ -268,6 +379,8 @@ class YamlConverter {
   SourceMap& map_;
   bool positions_known_;
   std::vector<YAML::Node> open_;  // the nodes being converted, outermost first
+  std::size_t nodes_{0};
+  std::size_t bytes_{0};
 };
 
 /** Parse @p text as one YAML document (an empty text gives a null node). */
@@ -275,6 +388,10 @@ YAML::Node parse_single_document(const std::string& text, const std::string& nam
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's own words for this are "bad file".
+    throw ConfigError(prefix_of(location_of(name, e.mark, true)) +
+                      ": nesting is too deep for the YAML parser; expected a flatter document");
   } catch (const YAML::Exception& e) {
     std::string where = name;
     if (!e.mark.is_null()) where = prefix_of(location_of(name, e.mark, true));
@@ -359,7 +476,12 @@ void merge_into(Document& base, const Document& overlay) {
 // Command-line overrides
 
 void apply_override(Document& doc, const std::string& assignment) {
-  const std::string origin = "--set " + assignment;
+  // A long value is shortened where it names the origin of a message; the
+  // message shows what is wrong with it.
+  const std::string origin =
+      "--set " + (assignment.size() > 80 ? assignment.substr(0, 60) + "... (" + std::to_string(assignment.size()) +
+                                               " characters)"
+                                         : assignment);
   const auto equals = assignment.find('=');
   if (equals == std::string::npos || equals == 0) throw ConfigError(origin + ": expected key=value");
   const std::string key = assignment.substr(0, equals);
@@ -377,11 +499,18 @@ void apply_override(Document& doc, const std::string& assignment) {
   }
   for (const auto& segment : segments) {
     if (segment.empty()) throw ConfigError(origin + ": empty name in key '" + key + "'; expected key=value");
+    // The assignment itself is not shown: the terminal would get the bad bytes.
+    if (const auto at = invalid_utf8_at(segment); at != std::string_view::npos)
+      throw ConfigError("--set: " + invalid_utf8_message(segment, at, "the key"));
   }
+  if (const auto at = invalid_utf8_at(value_text); at != std::string_view::npos)
+    throw ConfigError("--set " + key + ": " + invalid_utf8_message(value_text, at, "the value"));
 
   YAML::Node parsed;
   try {
     parsed = YAML::Load(value_text);
+  } catch (const YAML::DeepRecursion&) {
+    throw ConfigError(origin + ": nesting is too deep for the YAML parser; expected a flatter value");
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin + ": value does not parse: " + e.msg);
   }

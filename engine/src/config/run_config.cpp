@@ -87,7 +87,7 @@ class Reader {
  private:
   SimTime as_duration(const std::string& pointer, const nlohmann::json& v, Sign sign) const {
     const auto d = sdk::duration_value(v);
-    if (!d) fail(pointer, v.is_string() ? sdk::not_a_duration(v) : "expected a duration, got " + v.dump());
+    if (!d) fail(pointer, v.is_string() || v.is_number() ? sdk::not_a_duration(v) : "expected a duration, got " + v.dump());
     const SimTime t = *d;
     if (sign == Sign::positive && t <= 0) fail(pointer, "must be > 0, got " + v.dump());
     if (sign == Sign::non_negative && t < 0) fail(pointer, "must not be negative, got " + v.dump());

@@ -7,6 +7,7 @@
 // the common kinds of failure using the parts of the schema that apply at
 // that path, so a message can list the allowed keys, types or values.
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -65,7 +66,14 @@ std::string join_or(const std::vector<std::string>& items) {
 std::string describe_value(const json& value) {
   constexpr std::size_t kMaxShown = 60;
   std::string text = value.dump();
-  if (text.size() <= kMaxShown || !(value.is_object() || value.is_array())) return text;
+  if (text.size() <= kMaxShown) return text;
+  if (value.is_string()) {
+    std::size_t cut = kMaxShown - 10;
+    while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;  // not inside a character
+    return text.substr(0, cut) + "...\" (" + std::to_string(value.get<std::string>().size()) +
+           " characters)";
+  }
+  if (!(value.is_object() || value.is_array())) return text;
   if (value.is_array()) return "a list of " + std::to_string(value.size()) + " items";
   std::vector<std::string> keys;
   for (const auto& [key, unused] : value.items()) keys.push_back(key);
@@ -617,8 +625,37 @@ class MessageWriter {
 
 // ---------------------------------------------------------------------------
 
+namespace {
+
+std::string non_finite_text(double x) {
+  if (std::isnan(x)) return ".nan";
+  return x < 0 ? "-.inf" : ".inf";
+}
+
+// A JSON Schema "number" admits NaN and infinity, which would switch noise
+// off or reach the integrator; a key that means to accept them says so with
+// "x-arcmas-non-finite": true.
+void refuse_non_finite(const Document& doc, const SchemaWalker& walker, const json& target,
+                       const std::string& base, const json& value, const std::string& at) {
+  if (value.is_object()) {
+    for (const auto& [key, child] : value.items()) refuse_non_finite(doc, walker, target, base, child, child_pointer(at, key));
+  } else if (value.is_array()) {
+    for (std::size_t i = 0; i < value.size(); ++i)
+      refuse_non_finite(doc, walker, target, base, value[i], child_pointer(at, std::to_string(i)));
+  } else if (value.is_number_float() && !std::isfinite(value.get<double>())) {
+    for (const auto& c : walker.candidates(target, at)) {
+      if (auto it = c.schema->find("x-arcmas-non-finite"); it != c.schema->end() && *it == true) return;
+    }
+    throw ConfigError(locate(doc.map, base + at,
+                             "got " + non_finite_text(value.get<double>()) + "; expected a finite number"));
+  }
+}
+
+}  // namespace
+
 void validate_against(const Document& doc, const json& schema, const std::string& pointer) {
   const json& target = value_at(doc.json, pointer);
+  refuse_non_finite(doc, SchemaWalker(schema), target, pointer, target, "");
 
   valijson::Schema compiled;
   try {

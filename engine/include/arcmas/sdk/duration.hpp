@@ -32,8 +32,13 @@ inline std::optional<double> seconds_per_unit(std::string_view unit) {
   return std::nullopt;
 }
 
-/** Parse "20.5 h" and the like; nullopt if the text is not a duration. */
-inline std::optional<SimTime> parse_duration(std::string_view text) {
+/** The longest duration the microsecond time base holds [s] (about 292 000
+ *  years); a longer one would wrap around to a negative time. */
+inline constexpr double kMaxDurationSeconds = 9.2e12;
+
+/** The seconds "20.5 h" and the like stand for, before rounding to the time
+ *  base; nullopt if the text is not a duration. */
+inline std::optional<double> duration_text_seconds(std::string_view text) {
   // strtod needs a terminated string; a string_view need not be one.
   std::string s(text);
   const char* begin = s.c_str();
@@ -45,13 +50,24 @@ inline std::optional<SimTime> parse_duration(std::string_view text) {
   while (!rest.empty() && rest.back() == ' ') rest.remove_suffix(1);
   auto factor = seconds_per_unit(rest);
   if (!factor) return std::nullopt;
-  return static_cast<SimTime>(std::llround(value * *factor * 1e6));
+  return value * *factor;
+}
+
+/** Parse "20.5 h" and the like; nullopt if the text is not a duration. */
+inline std::optional<SimTime> parse_duration(std::string_view text) {
+  const auto seconds = duration_text_seconds(text);
+  if (!seconds || std::fabs(*seconds) > kMaxDurationSeconds) return std::nullopt;
+  return static_cast<SimTime>(std::llround(*seconds * 1e6));
 }
 
 /** A duration value: a number (seconds) or a string parse_duration()
  *  accepts; nullopt for anything else. Signs are the caller's to check. */
 inline std::optional<SimTime> duration_value(const nlohmann::json& value) {
-  if (value.is_number()) return seconds_to_simtime(value.get<double>());
+  if (value.is_number()) {
+    const double seconds = value.get<double>();
+    if (!std::isfinite(seconds) || std::fabs(seconds) > kMaxDurationSeconds) return std::nullopt;
+    return seconds_to_simtime(seconds);
+  }
   if (value.is_string()) return parse_duration(value.get<std::string>());
   return std::nullopt;
 }
@@ -60,6 +76,12 @@ inline std::optional<SimTime> duration_value(const nlohmann::json& value) {
  *  @p examples are the forms shown, chosen to suit the key's scale. */
 inline std::string not_a_duration(const nlohmann::json& value,
                                   std::string_view examples = "60, \"2 min\" or \"1.5 h\"") {
+  std::optional<double> seconds;
+  if (value.is_number()) seconds = value.get<double>();
+  if (value.is_string()) seconds = duration_text_seconds(value.get<std::string>());
+  if (seconds && std::isfinite(*seconds) && std::fabs(*seconds) > kMaxDurationSeconds)
+    return value.dump() + " is beyond the microsecond time base; expected at most " +
+           std::to_string(static_cast<long long>(kMaxDurationSeconds)) + " s (about 290 000 years)";
   return "expected a duration such as " + std::string(examples) + ", got " + value.dump();
 }
 
