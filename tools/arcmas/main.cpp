@@ -1,6 +1,6 @@
 // arcmas: run and check co-simulation experiments defined in YAML.
 //   arcmas [-q|-v] run SCENARIO.yaml ARCHITECTURE.yaml [--out DIR] [--set k=v]... [--seed N] [--force]
-//   arcmas [-q|-v] validate FILE...
+//   arcmas [-q|-v] validate FILE...   (or SCENARIO ARCHITECTURE, checked together)
 // One file per subcommand (run_command.cpp, validate_command.cpp); the exit
 // codes are in cli.hpp.
 #include <string>
@@ -34,7 +34,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     // --help and --version end here too, successfully.
-    return app.exit(e) == 0 ? kComplete : kBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e) == 0 ? kComplete : kBadInput;
+    // One line, as every other error; CLI11's own format takes two.
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kBadInput;
   }
   arcmas::set_log_level(quiet     ? arcmas::LogLevel::warning
                         : verbose ? arcmas::LogLevel::debug

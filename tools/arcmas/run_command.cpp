@@ -1,6 +1,9 @@
 // arcmas run SCENARIO ARCHITECTURE: one experiment into a run directory,
 // then its metrics as a table on stdout.
 #include <algorithm>
+#include <charconv>
+#include <limits>
+#include <optional>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -16,9 +19,28 @@ namespace {
 struct RunOptions {
   RunRequest request;
   std::string out;
-  std::uint64_t seed{0};
+  std::string seed;
   CLI::Option* seed_option{nullptr};
 };
+
+// Read by hand, not by CLI11: its conversion wraps -1 to 2^64 - 1 and
+// reports every bad seed as that number.
+std::optional<std::string> seed_problem(const std::string& text, std::uint64_t& seed) {
+  constexpr auto kLargest = std::numeric_limits<std::uint64_t>::max();
+  const std::string expected = fmt::format("; expected an integer from 0 to {}", kLargest);
+  if (text.empty()) return "the seed is empty" + expected;
+  const auto shown = text.size() > 40 ? text.substr(0, 40) + "..." : text;
+  if (text[0] == '-' && text.size() > 1 &&
+      std::all_of(text.begin() + 1, text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return "the seed " + shown + " is negative" + expected;
+  if (!std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return "'" + shown + "' is not a whole number" + expected;
+  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
+  if (ec == std::errc::result_out_of_range || end != text.data() + text.size())
+    return "the seed " + shown + " (" + std::to_string(text.size()) + " digits) is larger than " +
+           std::to_string(kLargest) + expected;
+  return std::nullopt;
+}
 
 void print_metrics(const nlohmann::json& metrics) {
   std::size_t width = 6;
@@ -34,7 +56,14 @@ void print_metrics(const nlohmann::json& metrics) {
 ExitCode run(RunOptions& o) {
   RunRequest req = o.request;
   if (!o.out.empty()) req.out = o.out;
-  if (*o.seed_option) req.seed = o.seed;
+  if (*o.seed_option) {
+    std::uint64_t seed = 0;
+    if (auto problem = seed_problem(o.seed, seed)) {
+      fmt::print(stderr, "error: --seed: {}\n", *problem);
+      return kBadInput;
+    }
+    req.seed = seed;
+  }
   // Shown or not by the log level (-q hides it).
   req.progress = true;
   const RunOutcome r = run_experiment(req);

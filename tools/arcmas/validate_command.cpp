@@ -14,7 +14,31 @@ namespace arcmas::cli {
 
 namespace {
 
+// Which top-level key a file has decides whether a pair of files is a
+// scenario and an architecture to be checked together.
+bool has_top_key(const std::string& file, const char* key) {
+  try {
+    const Document doc = load_yaml_file(file);
+    return doc.json.is_object() && doc.json.contains(key);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 ExitCode validate(const std::vector<std::string>& files) {
+  if (files.size() == 2 && has_top_key(files[0], "scenario") && !has_top_key(files[0], "architecture") &&
+      has_top_key(files[1], "architecture") && !has_top_key(files[1], "scenario")) {
+    try {
+      validate_run(files[0], files[1]);
+      fmt::print("{} + {}: ok\n", files[0], files[1]);
+      return kComplete;
+    } catch (const ConfigError& e) {
+      fmt::print(stderr, "{}\n", e.what());
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "{} + {}: {}\n", files[0], files[1], e.what());
+    }
+    return kBadInput;
+  }
   int bad = 0;
   for (const auto& f : files) {
     try {

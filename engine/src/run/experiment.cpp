@@ -169,6 +169,15 @@ RunOutcome run_experiment(const RunRequest& req) {
   return outcome;
 }
 
+void validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture) {
+  Document doc = build_run_document(scenario, architecture, {}, std::nullopt);
+  const RunConfig config = read_run_config(doc);
+  // Assembling creates every plugin, so their own checks of their
+  // parameters and of each other run here as they would in `run`.
+  PluginLoader loader;
+  Simulation sim(doc, config, loader);
+}
+
 void validate_file(const std::filesystem::path& file) {
   Document doc = load_yaml_file(file);
   const bool scenario = doc.json.contains("scenario");
@@ -224,6 +233,13 @@ void validate_file(const std::filesystem::path& file) {
     }
   // The prompt templates it declares can be read.
   (void)PromptFiles::load(doc);
+  if (scenario && architecture) {
+    // A merged run document: every check `run` makes before the first sample.
+    const nlohmann::json run_schema = load_named_schema("run.schema.json");
+    sdk::fill_defaults(doc.json, run_schema);
+    const RunConfig config = read_run_config(doc);
+    Simulation sim(doc, config, loader);
+  }
 }
 
 }  // namespace arcmas

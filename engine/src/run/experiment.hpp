@@ -59,4 +59,9 @@ RunOutcome run_experiment(const RunRequest& request);
  *  ConfigError on the first problem. */
 void validate_file(const std::filesystem::path& file);
 
+/** Every check `run` makes before the first sample of @p scenario with
+ *  @p architecture: the merged document, the plugins' parameter schemas,
+ *  their create(), cross-references. ConfigError on the first problem. */
+void validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture);
+
 }  // namespace arcmas
