@@ -39,6 +39,12 @@ class LlmRouter {
   std::size_t add_caller(LlmCallerKind kind, const std::string& name);
 
   bool empty() const { return backends_.empty(); }
+  bool has_backend(const std::string& name) const { return backends_.count(name) != 0; }
+  std::vector<std::string> backend_names() const {
+    std::vector<std::string> out;
+    for (const auto& [name, unused] : backends_) out.push_back(name);
+    return out;
+  }
   /** Wall-clock budget of one poll [s]; a later answer becomes an error. */
   void set_deadline_s(double s) { deadline_s_ = s; }
   /** Start writing calls to @p path (llm/calls.jsonl of the run directory). */

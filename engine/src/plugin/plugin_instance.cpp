@@ -75,6 +75,11 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
     // A plugin finds its schema's defaults in its params and need not
     // repeat them in code.
     sdk::fill_defaults(params, schema);
+    if (auto props = schema.find("properties"); props != schema.end() && props->is_object())
+      for (const auto& [key, sub] : props->items())
+        if (sub.is_object() && sub.value("x-arcmas-llm-backend", false) && params.contains(key) &&
+            params.at(key).is_string())
+          backend_refs_.emplace_back(child_pointer(params_pointer, key), params.at(key).get<std::string>());
   }
   host_.struct_size = sizeof(arcmas_host);
   host_.ctx = this;

@@ -40,6 +40,10 @@ class PluginInstance {
   PluginInstance(const PluginInstance&) = delete;
   PluginInstance& operator=(const PluginInstance&) = delete;
 
+  /** The LLM backends its params name (pointer of the key, backend name):
+   *  the keys its schema marks with "x-arcmas-llm-backend": true, defaults
+   *  included, so the assembler can check them before the first call. */
+  const std::vector<std::pair<std::string, std::string>>& backend_references() const { return backend_refs_; }
   const std::string& plugin_name() const { return name_; }
   const std::string& plugin_version() const { return version_; }
   const std::filesystem::path& path() const { return path_; }
@@ -69,6 +73,7 @@ class PluginInstance {
                                arcmas_llm_reply* reply) noexcept;
 
   const arcmas_plugin_descriptor* descriptor_;
+  std::vector<std::pair<std::string, std::string>> backend_refs_;
   std::string name_, version_;
   std::filesystem::path path_;
   arcmas_host host_{};

@@ -38,6 +38,18 @@ std::size_t index_of(const std::vector<std::string>& v, const std::string& name)
   throw ConfigError(locate(doc.map, pointer, message));
 }
 
+// A name no llm_backends entry defines would make every call fall through
+// for the whole run; it is a mistake in the input, found before the first sample.
+void check_backend_references(const Document& doc, const PluginInstance& instance, const LlmRouter& router) {
+  for (const auto& [pointer, name] : instance.backend_references()) {
+    if (router.has_backend(name)) continue;
+    const auto names = router.backend_names();
+    fail(doc, pointer,
+         names.empty() ? fmt::format("no LLM backend named '{}'; expected a key of llm_backends, which is empty", name)
+                       : fmt::format("no LLM backend named '{}'; expected one of {}", name, join(names)));
+  }
+}
+
 const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const std::string& pointer,
                                 const std::string& name, arcmas_kind kind) {
   try {
@@ -251,6 +263,7 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
                               {"prompts", prompts.context()}};
     a.instance = std::make_unique<OperatorInstance>(plugin, doc, c.pointer + "/params", context,
                                                     llm_caller(LlmCallerKind::agent, c.name));
+    check_backend_references(doc, *a.instance, *router);
     const auto described = a.instance->describe();
     a.log_every_poll = described.value("log", std::string{}) == "every_poll";
     a.concurrent = described.value("concurrent", false);
@@ -281,6 +294,7 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
   // A controller may ask an LLM itself; an orchestrator only combines proposals.
   LlmCallFn llm = config.arbiter_is_controller ? llm_caller(LlmCallerKind::controller, c.plugin) : LlmCallFn{};
   arbiter = std::make_unique<ArbiterInstance>(plugin, doc, c.pointer + "/params", context, llm);
+  check_backend_references(doc, *arbiter, *router);
   for (const auto& e : arbiter->describe().value("elements", nlohmann::json::array()))
     elements.push_back(e.get<std::string>());
 }

@@ -1,0 +1,168 @@
+// Input a hostile or careless user may give: every case ends with exit 2,
+// one located line, and no run directory, instead of a crash, an
+// unlocated error or a silently wrong run.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "config/config_error.hpp"
+#include "config/document.hpp"
+#include "test_support.hpp"
+
+using namespace arcmas::test;
+
+namespace {
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+std::size_t lines(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
+
+/** Runs case_iib with @p arch (a repository architecture) and @p extra
+ *  arguments, the scenario replaced by @p scenario_text when it is given. */
+CommandResult run_case(const TempDir& tmp, const std::string& extra, const std::string& scenario_text = "",
+                       const std::string& arch = "arc") {
+  auto s = scenario("case_iib");
+  if (!scenario_text.empty()) {
+    s = tmp.path() / "scenario.yaml";
+    write_file(s, scenario_text);
+  }
+  return run_cli(fmt::format("run {} {} --out {} -q {}", s.string(), scenario(arch).string(),
+                             (tmp.path() / "run").string(), extra));
+}
+
+void require_bad(const TempDir& tmp, const CommandResult& r, const std::string& what) {
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains(what));
+  CHECK(lines(r.output) == 1);
+  CHECK_FALSE(std::filesystem::exists(tmp.path() / "run"));
+}
+
+const std::string& base_scenario() {
+  static const std::string text = read_file(scenario("case_iib"));
+  return text;
+}
+
+}  // namespace
+
+TEST_CASE("a plain scalar of 50 000 digits is read without a stack overflow") {
+  const std::string digits(50000, '9');
+  const auto doc = arcmas::load_yaml_text("a: " + digits + "\nb: 1." + digits + "e5\n", "f.yaml");
+  CHECK(doc.json["a"].is_string());  // beyond a double: kept as written, for the schema to refuse
+  CHECK(doc.json["b"].is_number());
+  TempDir tmp("long-number");
+  require_bad(tmp, run_case(tmp, "--set plant.params.UA=" + digits), "plant.params.UA: expected number");
+  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "seed: 11", "seed: " + digits)),
+              "scenario.yaml:13:1: seed: expected integer");
+}
+
+TEST_CASE("nested aliases that expand without bound are refused") {
+  std::string text = "a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
+  for (int i = 1; i < 10; ++i) {
+    text += fmt::format("a{}: &a{} [", i, i);
+    for (int k = 0; k < 9; ++k) text += fmt::format("{}*a{}", k ? ", " : "", i - 1);
+    text += "]\n";
+  }
+  REQUIRE_THROWS_WITH(arcmas::load_yaml_text(text, "bomb.yaml"),
+                      Catch::StartsWith("bomb.yaml:") && Catch::Contains("expands to more than 250000 values"));
+  // Long strings repeated through aliases are bounded by their bytes.
+  std::string wide = "s: &s " + std::string(100000, 'x') + "\nl: [";
+  for (int k = 0; k < 200; ++k) wide += std::string(k ? ", " : "") + "*s";
+  wide += "]\n";
+  REQUIRE_THROWS_WITH(arcmas::load_yaml_text(wide, "wide.yaml"), Catch::Contains("more than 16 MiB of text"));
+  TempDir tmp("alias-bomb");
+  require_bad(tmp, run_case(tmp, "", base_scenario() + text), "expands to more than 250000 values");
+}
+
+TEST_CASE("non-finite numbers are refused where a number is expected") {
+  TempDir tmp("non-finite");
+  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "T: {sigma: 0.1}", "T: {sigma: .nan}")),
+              "scenario.yaml:36:7: noise.T.sigma: got .nan; expected a finite number");
+  require_bad(tmp, run_case(tmp, "--set plant.params.UA=.inf"), "plant.params.UA: got .inf; expected a finite number");
+  require_bad(tmp, run_case(tmp, "--set plant.initial.T=-.inf"), "plant.initial.T: got -.inf");
+  require_bad(tmp, run_case(tmp, "--set schedules.u0=.nan"), "schedules.u0: got .nan");
+  require_bad(tmp, run_case(tmp, "--set metrics.hours_T_below_0.threshold=.nan"),
+              "metrics.hours_T_below_0.threshold: got .nan");
+}
+
+TEST_CASE("a backend name that no llm_backends entry defines is refused at start-up") {
+  TempDir tmp("unknown-backend");
+  const auto r = run_case(tmp, "--set agents.0.params.backend=operatr", "", "llm_mas_b");
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("agents[0].params.backend: no LLM backend named 'operatr'; expected one of operator"));
+  CHECK_FALSE(std::filesystem::exists(tmp.path() / "run"));
+  // The default name, when the map has no entry of that name.
+  const auto r2 = run_case(tmp, "--set 'llm_backends={other: {plugin: emulated}}'", "", "llm_mas_b");
+  INFO(r2.output);
+  CHECK(r2.exit_code == 2);
+  CHECK_THAT(r2.output, Catch::Contains("agents[0].params.backend: no LLM backend named 'operator'; expected one of other"));
+}
+
+TEST_CASE("a bad --seed says what is wrong with what was typed") {
+  TempDir tmp("bad-seed");
+  require_bad(tmp, run_case(tmp, "--seed \"\""), "error: --seed: the seed is empty");
+  require_bad(tmp, run_case(tmp, "--seed -1"), "the seed -1 is negative");
+  require_bad(tmp, run_case(tmp, "--seed 18446744073709551616"), "the seed 18446744073709551616 (20 digits) is larger than");
+  require_bad(tmp, run_case(tmp, "--seed " + std::string(400, '7')), "(400 digits) is larger than");
+  require_bad(tmp, run_case(tmp, "--seed 1.5"), "'1.5' is not a whole number");
+}
+
+TEST_CASE("invalid UTF-8 in a name or a key is located") {
+  TempDir tmp("bad-utf8");
+  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "scenario: case_iib", "scenario: case\xff_iib")),
+              "scenario.yaml:6:11: scenario: the value is not valid UTF-8 (byte 0xFF at offset 4)");
+  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "  C: {sigma: 15}", "  C\xc3: {sigma: 15}")),
+              "scenario.yaml:35:3: noise: a key is not valid UTF-8 (byte 0xC3 at offset 1)");
+  CHECK_THROWS_AS(arcmas::load_yaml_text("a: \xed\xa0\x80\n", "f.yaml"), arcmas::ConfigError);  // a surrogate
+  CHECK(arcmas::load_yaml_text("a: \xc3\xa9t\xc3\xa9 \xf0\x9f\x90\x84\n", "f.yaml").json["a"] == "\xc3\xa9t\xc3\xa9 \xf0\x9f\x90\x84");
+}
+
+TEST_CASE("validate SCENARIO ARCHITECTURE makes the checks run makes") {
+  TempDir tmp("validate-pair");
+  // Each file alone is valid; together the agent names a backend the map lacks.
+  const auto arch = tmp.path() / "arch.yaml";
+  write_file(arch, replace(read_file(scenario("llm_mas_b")), "llm_backends:\n  operator: {plugin: emulated}",
+                           "llm_backends:\n  other: {plugin: emulated}"));
+  std::filesystem::copy(scenario("llm_mas_b").parent_path() / "prompts", tmp.path() / "prompts");
+  CHECK(run_cli("validate " + arch.string()).exit_code == 0);
+  const auto pair = run_cli(fmt::format("validate {} {}", scenario("case_iib").string(), arch.string()));
+  INFO(pair.output);
+  CHECK(pair.exit_code == 2);
+  CHECK_THAT(pair.output, Catch::Contains("arch.yaml:") && Catch::Contains("no LLM backend named 'operator'"));
+  // Read-time checks of the merged document (not in any schema).
+  const auto s = tmp.path() / "scenario.yaml";
+  write_file(s, replace(base_scenario(), "sample_period: 2 s ", "sample_period: 7 s "));
+  const auto period = run_cli(fmt::format("validate {} {}", s.string(), scenario("arc_mas").string()));
+  INFO(period.output);
+  CHECK(period.exit_code == 2);
+  CHECK_THAT(period.output, Catch::Contains("must be a multiple of the sample period"));
+  CHECK(lines(period.output) == 1);
+}
+
+TEST_CASE("messages say what is wrong") {
+  TempDir tmp("messages");
+  require_bad(tmp, run_case(tmp, "--set \"duration=1e15 s\""),
+              "duration: \"1e15 s\" is beyond the microsecond time base; expected at most 9200000000000 s");
+  require_bad(tmp, run_case(tmp, "--set \"duration=1e13 h\""), "is beyond the microsecond time base");
+  // 100 000 levels of nesting: yaml-cpp's own message is "bad file".
+  std::string deep = base_scenario() + "x: " + std::string(100000, '[') + std::string(100000, ']') + "\n";
+  require_bad(tmp, run_case(tmp, "", deep), "nesting is too deep for the YAML parser; expected a flatter document");
+  // CLI11's own errors, as one line with the prefix every error has.
+  const auto missing = run_cli("run no/such/scenario.yaml " + scenario("arc").string());
+  INFO(missing.output);
+  CHECK(missing.exit_code == 2);
+  CHECK(lines(missing.output) == 1);
+  CHECK_THAT(missing.output, Catch::StartsWith("error: ") && Catch::Contains("no/such/scenario.yaml"));
+  const auto dir = run_cli("validate " + tmp.path().string());
+  CHECK(dir.exit_code == 2);
+  CHECK(lines(dir.output) == 1);
+  CHECK_THAT(dir.output, Catch::StartsWith("error: "));
+}
