@@ -113,6 +113,10 @@ TEST_CASE("a bad --seed says what is wrong with what was typed") {
   require_bad(tmp, run_case(tmp, "--seed 18446744073709551616"), "the seed 18446744073709551616 (20 digits) is larger than");
   require_bad(tmp, run_case(tmp, "--seed " + std::string(400, '7')), "(400 digits) is larger than");
   require_bad(tmp, run_case(tmp, "--seed 1.5"), "'1.5' is not a whole number");
+  // The schema's integers are signed 64-bit; 2^64 - 1 was checked as -1.
+  require_bad(tmp, run_case(tmp, "--seed 18446744073709551615"), "is larger than 9223372036854775807");
+  require_bad(tmp, run_case(tmp, "--set seed=18446744073709551615"),
+              "seed: 18446744073709551615 is too large; expected an integer of at most 9223372036854775807");
 }
 
 TEST_CASE("invalid UTF-8 in a name or a key is located") {

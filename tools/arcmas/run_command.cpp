@@ -26,7 +26,8 @@ struct RunOptions {
 // Read by hand, not by CLI11: its conversion wraps -1 to 2^64 - 1 and
 // reports every bad seed as that number.
 std::optional<std::string> seed_problem(const std::string& text, std::uint64_t& seed) {
-  constexpr auto kLargest = std::numeric_limits<std::uint64_t>::max();
+  // The schema's integers are signed 64-bit.
+  constexpr auto kLargest = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
   const std::string expected = fmt::format("; expected an integer from 0 to {}", kLargest);
   if (text.empty()) return "the seed is empty" + expected;
   const auto shown = text.size() > 40 ? text.substr(0, 40) + "..." : text;
@@ -36,7 +37,7 @@ std::optional<std::string> seed_problem(const std::string& text, std::uint64_t& 
   if (!std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return "'" + shown + "' is not a whole number" + expected;
   auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), seed);
-  if (ec == std::errc::result_out_of_range || end != text.data() + text.size())
+  if (ec == std::errc::result_out_of_range || end != text.data() + text.size() || seed > kLargest)
     return "the seed " + shown + " (" + std::to_string(text.size()) + " digits) is larger than " +
            std::to_string(kLargest) + expected;
   return std::nullopt;

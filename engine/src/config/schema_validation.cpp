@@ -8,6 +8,8 @@
 // that path, so a message can list the allowed keys, types or values.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -642,6 +644,13 @@ void refuse_non_finite(const Document& doc, const SchemaWalker& walker, const js
   } else if (value.is_array()) {
     for (std::size_t i = 0; i < value.size(); ++i)
       refuse_non_finite(doc, walker, target, base, value[i], child_pointer(at, std::to_string(i)));
+  } else if (value.is_number_unsigned() &&
+             value.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    // valijson reads integers as signed 64-bit: this one would be checked
+    // as a negative number.
+    throw ConfigError(locate(doc.map, base + at,
+                             value.dump() + " is too large; expected an integer of at most " +
+                                 std::to_string(std::numeric_limits<std::int64_t>::max())));
   } else if (value.is_number_float() && !std::isfinite(value.get<double>())) {
     for (const auto& c : walker.candidates(target, at)) {
       if (auto it = c.schema->find("x-arcmas-non-finite"); it != c.schema->end() && *it == true) return;
