@@ -33,3 +33,14 @@ foreach(_src ${_tests})
   catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900
                        ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
 endforeach()
+
+# Bad input by class through the real CLI (tests/fuzz/fuzz_inputs.py): exit 2
+# and one located line, or exit 0 where the input is legal; no signal, hang
+# or stray run directory.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME "fuzz: bad input by class"
+           COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_inputs.py"
+                   "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/fuzz-work")
+  set_tests_properties("fuzz: bad input by class" PROPERTIES TIMEOUT 300)
+endif()
