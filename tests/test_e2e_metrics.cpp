@@ -3,6 +3,11 @@
 // hand.
 #include <catch2/catch.hpp>
 
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
 #include <fmt/format.h>
 
 #include "test_support.hpp"
@@ -50,22 +55,98 @@ TEST_CASE("a metric declared in YAML is computed as its kind says") {
   CHECK(m.at("u0_hours") == Approx(1.3).epsilon(1e-12));
 }
 
-TEST_CASE("selector_switches counts the winner changes the trajectory shows") {
+namespace {
+
+// Per MV of a trajectory: the changes of its winner column and the rows its
+// conditioning column names each stage in.
+struct Columns {
+  long changes{0};
+  std::map<std::string, long> conditioned;
+  std::set<std::string> winners;
+};
+
+Columns count_columns(const std::vector<std::vector<std::string>>& rows, const std::string& mv) {
+  const auto& h = rows[0];
+  const auto w = static_cast<std::size_t>(std::find(h.begin(), h.end(), mv + "_winner") - h.begin());
+  const auto c = static_cast<std::size_t>(std::find(h.begin(), h.end(), mv + "_conditioned") - h.begin());
+  REQUIRE(w < h.size());
+  REQUIRE(c < h.size());
+  Columns out;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (i >= 2) out.changes += rows[i][w] != rows[i - 1][w];
+    out.winners.insert(rows[i][w]);
+    if (!rows[i][c].empty()) ++out.conditioned[rows[i][c]];
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("selector_switches counts, per MV, the agent changes the trajectory shows; clips apart") {
   TempDir tmp("e2e-switches");
   const auto out = tmp.path() / "run";
   auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=8h", scenario("case_iib").string(),
                                scenario("arc").string(), out.string()));
   REQUIRE(r.exit_code == 0);
   auto rows = read_csv(out / "trajectory.csv");
-  const auto& h = rows[0];
-  const auto w1 = static_cast<std::size_t>(std::find(h.begin(), h.end(), "u1_winner") - h.begin());
-  const auto w2 = static_cast<std::size_t>(std::find(h.begin(), h.end(), "u2_winner") - h.begin());
-  long changes = 0;
-  for (std::size_t i = 2; i < rows.size(); ++i)
-    changes += (rows[i][w1] != rows[i - 1][w1]) + (rows[i][w2] != rows[i - 1][w2]);
+  Columns u1 = count_columns(rows, "u1"), u2 = count_columns(rows, "u2");
   auto m = read_metrics(out);
-  CHECK(changes > 10);
-  CHECK(m.at("selector_switches") == static_cast<double>(changes));
+  CHECK(u1.changes > 10);
+  CHECK(m.at("selector_switches_u1") == static_cast<double>(u1.changes));
+  CHECK(m.at("selector_switches_u2") == static_cast<double>(u2.changes));
+  // The unsuffixed count is u1's, the paper's.
+  CHECK(m.at("selector_switches") == m.at("selector_switches_u1"));
+  // The clip is a conditioning stage: never a winner, counted on its own.
+  CHECK(u1.winners.count("clip") == 0);
+  CHECK(u2.winners.count("clip") == 0);
+  const long clipped = u1.conditioned["clip"] + u2.conditioned["clip"];
+  CHECK(clipped > 0);  // the heater sits at 100 % in the deep cold
+  CHECK(m.at("samples_clipped") == static_cast<double>(clipped));
+  CHECK(m.at("samples_rate_limited") == 0);  // arc_pi_chain has no rate limit
+}
+
+TEST_CASE("B's rate limit conditions the MV without winning it") {
+  TempDir tmp("e2e-switches-b");
+  const auto out = tmp.path() / "run";
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=8h", scenario("case_iib").string(),
+                               scenario("llm_mas_b").string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto rows = read_csv(out / "trajectory.csv");
+  Columns u1 = count_columns(rows, "u1"), u2 = count_columns(rows, "u2");
+  auto m = read_metrics(out);
+  for (const char* stage : {"clip", "rate_limit"}) {
+    CHECK(u1.winners.count(stage) == 0);
+    CHECK(u2.winners.count(stage) == 0);
+  }
+  CHECK(u1.conditioned["rate_limit"] > 100);
+  CHECK(m.at("samples_rate_limited") ==
+        static_cast<double>(u1.conditioned["rate_limit"] + u2.conditioned["rate_limit"]));
+  CHECK(m.at("samples_clipped") == static_cast<double>(u1.conditioned["clip"] + u2.conditioned["clip"]));
+  CHECK(m.at("selector_switches_u1") == static_cast<double>(u1.changes));
+  CHECK(m.at("selector_switches_u2") == static_cast<double>(u2.changes));
+  // Every winner is one of the chain's agents or the init.
+  for (const auto& w : u1.winners)
+    CHECK((w == "u0" || w == "tc_5" || w == "cc_1000" || w == "tc_20" || w == "tc_0" || w == "cc_3000"));
+  for (const auto& w : u2.winners) CHECK(w == "tc_heater");
+}
+
+TEST_CASE("a conditioned metric on a stage the arbiter lacks counts nothing") {
+  TempDir tmp("e2e-conditioned");
+  const auto out = tmp.path() / "run";
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=1h "
+                               "--set 'metrics.x={{kind: conditioned, stage: deadband}}' "
+                               "--set 'metrics.any={{kind: conditioned}}' "
+                               "--set 'metrics.u2_clip={{kind: conditioned, stage: clip, mv: u2}}'",
+                               scenario("case_iib").string(), scenario("arc").string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto m = read_metrics(out);
+  CHECK(m.at("x") == 0);
+  auto rows = read_csv(out / "trajectory.csv");
+  Columns u1 = count_columns(rows, "u1"), u2 = count_columns(rows, "u2");
+  CHECK(m.at("u2_clip") == static_cast<double>(u2.conditioned["clip"]));
+  CHECK(m.at("any") == static_cast<double>(u1.conditioned["clip"] + u2.conditioned["clip"]));
 }
 
 TEST_CASE("a metric on an unknown signal is bad input") {

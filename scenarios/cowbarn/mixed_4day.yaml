@@ -97,7 +97,15 @@ metrics:
   iae_C: {kind: iae, signal: C, ref: 1000}
   heater_kWh: {kind: energy, signal: u2_act, power: /plant/params/P_h}
   fan_hours: {kind: mv_hours, signal: u1_act}
-  selector_switches: {kind: switches}
+  # Changes of the element whose request reaches the MV (an agent, a loop
+  # or the init); the conditioning stages (clip, rate_limit) are not
+  # winners and are counted apart. The unsuffixed count is u1's, the
+  # paper's (its chain is on u1).
+  selector_switches: {kind: switches, mv: u1}
+  selector_switches_u1: {kind: switches, mv: u1}
+  selector_switches_u2: {kind: switches, mv: u2}
+  samples_clipped: {kind: conditioned, stage: clip}            # samples x MVs
+  samples_rate_limited: {kind: conditioned, stage: rate_limit}
   # tc_5's mode every operator_period; for an agent without modes (a PI),
   # the mode a rule operator with a 1 K band would report on the measured T.
   mode_flips: {kind: mode_flips, agent: tc_5, signal: T, on: measured, ref: 5, pb: 1, constraint: lower}

@@ -193,18 +193,38 @@ typedef struct arcmas_arbitration_input {
 
 typedef struct arcmas_arbitration_output {
   double* mv;          /**< one per MV, in the order of the plant's inputs */
-  int32_t* winner;     /**< per MV: index into describe()'s "elements" */
+  int32_t* winner;     /**< per MV: index into describe()'s "elements" of the
+                            element whose request reaches the MV (an agent, a
+                            loop, an init), never a conditioning stage */
   size_t n_mv;
 } arcmas_arbitration_output;
 
+/*
+ * Conditioning stages. An arbiter may shape the winner's request after the
+ * selection (a clip to the MV's range, a rate limit): such a stage changes
+ * the value but requests nothing of its own, so it is not a winner. The
+ * arbiter names these stages in describe() as {"elements": [...],
+ * "conditioning": [names...]}, each name also one of "elements", and reports
+ * per MV which of them changed the value through the optional `conditioned`
+ * function. The host counts a winner that is a conditioning stage (a plugin
+ * written before this rule) as no change of winner.
+ */
+
 typedef struct arcmas_orchestrator_vtable {
-  /** Required. JSON: {"elements":[names...]} naming what may win an MV. */
+  /** Required. JSON: {"elements":[names...], "conditioning":[names...]}
+   *  naming what may win an MV and, optionally, which of those elements are
+   *  conditioning stages. */
   const char* (*describe)(arcmas_instance);
   /** Required. */
   int32_t (*arbitrate)(arcmas_instance, const arcmas_arbitration_input*,
                        arcmas_arbitration_output*);
   /** Optional. Extra log fields for the last arbitration (JSON object). */
   const char* (*record)(arcmas_instance);
+  /** Optional. For the last arbitration, per MV (n_mv of them): the index
+   *  into describe()'s "elements" of the conditioning stage that changed the
+   *  value (the last one if several did), or -1 if none did. Absent: the
+   *  host records -1 for every MV. */
+  int32_t (*conditioned)(arcmas_instance, int32_t* stage, size_t n_mv);
 } arcmas_orchestrator_vtable;
 
 /** The oldest orchestrator vtable the host accepts: describe, arbitrate. */
@@ -219,6 +239,8 @@ typedef struct arcmas_controller_vtable {
                   arcmas_arbitration_output*);
   /** Optional. Extra log fields for the last step (JSON object). */
   const char* (*record)(arcmas_instance);
+  /** Optional. As the orchestrator's, for the last step. */
+  int32_t (*conditioned)(arcmas_instance, int32_t* stage, size_t n_mv);
 } arcmas_controller_vtable;
 
 /** The oldest controller vtable the host accepts: describe, step. */

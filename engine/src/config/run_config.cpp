@@ -205,6 +205,7 @@ RunConfig read_run_config(Document& doc) {
       m.scale = r.number(at + "/scale", 1);
       m.power = r.number_or_reference(at + "/power", 0);
       m.mv = r.string(at + "/mv", "");
+      m.stage = r.string(at + "/stage", "");
       m.agent = r.string(at + "/agent", "");
       m.pb = r.number(at + "/pb", 0);
       m.constraint = r.string(at + "/constraint", "");

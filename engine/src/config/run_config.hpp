@@ -40,6 +40,7 @@ struct MetricConfig {
   double scale{1};
   double power{0};
   std::string mv;
+  std::string stage;  // conditioned: the arbiter's conditioning stage, e.g. "clip"
   std::string agent;
   double pb{0};
   std::string constraint;

@@ -194,6 +194,12 @@ void ArbiterInstance::arbitrate(const arcmas_arbitration_input& in,
     check(orchestrator_vt_.arbitrate(handle_, &in, &out), "arbitrate");
 }
 
+void ArbiterInstance::conditioned(int32_t* stage, std::size_t n_mv) const {
+  auto fn = controller_ ? controller_vt_.conditioned : orchestrator_vt_.conditioned;
+  std::fill(stage, stage + n_mv, -1);
+  if (fn) check(fn(handle_, stage, n_mv), "conditioned");
+}
+
 std::string_view ArbiterInstance::record() const {
   auto fn = controller_ ? controller_vt_.record : orchestrator_vt_.record;
   return checked_object(fn ? fn(handle_) : nullptr, plugin_name());

@@ -120,6 +120,10 @@ class ArbiterInstance final : public PluginInstance {
                   const nlohmann::json& context, LlmCallFn llm = {});
   nlohmann::json describe() const;
   void arbitrate(const arcmas_arbitration_input& in, arcmas_arbitration_output& out) const;
+  /** Per MV, the conditioning stage of the last arbitration that changed the
+   *  value (index into the elements), -1 for none; all -1 when the plugin
+   *  has no `conditioned` function. */
+  void conditioned(int32_t* stage, std::size_t n_mv) const;
   /** As OperatorInstance::record(). */
   std::string_view record() const;
   bool is_controller() const { return controller_; }

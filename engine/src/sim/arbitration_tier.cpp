@@ -22,6 +22,7 @@ void ArbitrationTier::arbitrate(SimTime t) {
   } else {
     a_.arbiter->arbitrate(in, out);
   }
+  a_.arbiter->conditioned(s_.conditioned.data(), s_.conditioned.size());
 }
 
 void ArbitrationTier::handle(const Event& event, EventQueue&) {

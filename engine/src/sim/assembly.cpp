@@ -281,8 +281,18 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
   // A controller may ask an LLM itself; an orchestrator only combines proposals.
   LlmCallFn llm = config.arbiter_is_controller ? llm_caller(LlmCallerKind::controller, c.plugin) : LlmCallFn{};
   arbiter = std::make_unique<ArbiterInstance>(plugin, doc, c.pointer + "/params", context, llm);
-  for (const auto& e : arbiter->describe().value("elements", nlohmann::json::array()))
+  const nlohmann::json described = arbiter->describe();
+  for (const auto& e : described.value("elements", nlohmann::json::array()))
     elements.push_back(e.get<std::string>());
+  conditioning.assign(elements.size(), 0);
+  for (const auto& e : described.value("conditioning", nlohmann::json::array())) {
+    const std::string name = e.is_string() ? e.get<std::string>() : e.dump();
+    const std::size_t i = index_of(elements, name);
+    if (i == elements.size())
+      throw RunError(fmt::format("{} names '{}' as a conditioning stage, but it is none of its elements ({})",
+                                 c.plugin, name, join(elements)));
+    conditioning[i] = 1;
+  }
 }
 
 void Assembly::build_metrics(Document& doc) {
@@ -303,6 +313,11 @@ void Assembly::build_metrics(Document& doc) {
     return static_cast<int>(i);
   };
   r.agent = [this](const std::string& name) { return index_of_agent(name); };
+  r.element = [this](const std::string& name) {
+    const std::size_t i = index_of(elements, name);
+    return i == elements.size() ? -1 : static_cast<int>(i);
+  };
+  r.conditioning = conditioning;
   try {
     metrics = std::make_unique<MetricSet>(config.metrics, r, input_names.size());
   } catch (const KeyError& e) {

@@ -82,6 +82,7 @@ class Assembly {
   std::unique_ptr<WorkerPool> pool;  // only when several agents may be polled at once
   std::unique_ptr<ArbiterInstance> arbiter;
   std::vector<std::string> elements;  // what may win an MV, as the arbiter names them
+  std::vector<char> conditioning;     // per element: 1 for a conditioning stage (clip, ...)
 
   ColumnLayout columns;
   std::unique_ptr<MetricSet> metrics;

@@ -62,21 +62,48 @@ class Integral final : public Metric {
 
 class Switches final : public Metric {
  public:
-  Switches(int mv, std::size_t n_mv) : mv_(mv), last_(n_mv, -1) {}
+  Switches(int mv, std::size_t n_mv, std::vector<char> conditioning)
+      : mv_(mv), last_(n_mv, -1), started_(n_mv, 0), conditioning_(std::move(conditioning)) {}
   void sample(const SampleView& s) override {
     for (std::size_t i = 0; i < last_.size(); ++i) {
       if (mv_ >= 0 && static_cast<std::size_t>(mv_) != i) continue;
-      if (started_ && s.winners[i] != last_[i]) ++count_;
-      last_[i] = s.winners[i];
+      const int32_t w = s.winners[i];
+      // A conditioning stage reported as the winner (an arbiter written
+      // before conditioning stages were told apart) is no change of winner.
+      if (w >= 0 && static_cast<std::size_t>(w) < conditioning_.size() && conditioning_[w]) continue;
+      if (started_[i] && w != last_[i]) ++count_;
+      last_[i] = w;
+      started_[i] = 1;
     }
-    started_ = true;
   }
   double value() const override { return static_cast<double>(count_); }
 
  private:
   int mv_;
   std::vector<int32_t> last_;
-  bool started_{false};
+  std::vector<char> started_;
+  std::vector<char> conditioning_;
+  long count_{0};
+};
+
+class Conditioned final : public Metric {
+ public:
+  /** @p stage: the element counted, -1 any conditioning stage, -2 one the arbiter lacks. */
+  Conditioned(int mv, std::size_t n_mv, int stage) : mv_(mv), n_mv_(n_mv), stage_(stage) {}
+  void sample(const SampleView& s) override {
+    if (stage_ == -2) return;
+    for (std::size_t i = 0; i < n_mv_; ++i) {
+      if (mv_ >= 0 && static_cast<std::size_t>(mv_) != i) continue;
+      const int32_t c = s.conditioned[i];
+      if (c >= 0 && (stage_ < 0 || c == stage_)) ++count_;
+    }
+  }
+  double value() const override { return static_cast<double>(count_); }
+
+ private:
+  int mv_;
+  std::size_t n_mv_;
+  int stage_;
   long count_{0};
 };
 
@@ -140,7 +167,20 @@ MetricSet::MetricSet(const std::vector<MetricConfig>& configs, const MetricResol
       m = std::make_unique<Integral>(col(), [power](double x) { return power * x / 100.0; },
                                      1.0 / 3.6e6);
     } else if (c.kind == "switches")
-      m = std::make_unique<Switches>(c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv"), n_mv);
+      m = std::make_unique<Switches>(c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv"), n_mv,
+                                     resolve.conditioning);
+    else if (c.kind == "conditioned") {
+      // A stage this arbiter does not have counts nothing: one scenario
+      // serves architectures with and without, say, a rate limit.
+      int stage = -1;
+      if (!c.stage.empty()) {
+        stage = resolve.element ? resolve.element(c.stage) : -1;
+        if (stage < 0 || static_cast<std::size_t>(stage) >= resolve.conditioning.size() ||
+            !resolve.conditioning[static_cast<std::size_t>(stage)])
+          stage = -2;
+      }
+      m = std::make_unique<Conditioned>(c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv"), n_mv, stage);
+    }
     else if (c.kind == "mode_flips") {
       if (c.period <= 0) throw KeyError(c.pointer + "/period", "must be > 0");
       SignalBand rule;

@@ -7,7 +7,15 @@
 //   integral                 integral of scale * x dt  [unit of x * s]
 //   mv_hours                 integral of x / 100 dt  [h] (e.g. fan-hours)
 //   energy                   integral of power * x / 100 dt  [kWh], power in W
-//   switches                 changes of the winning element of one MV (or all)
+//   switches                 changes of the winning element of one MV (or of
+//                            every MV, summed): the element whose request
+//                            reaches the MV, never a conditioning stage (a
+//                            winner that is one counts as no change)
+//   conditioned              samples in which a conditioning stage of the
+//                            arbiter (`stage`, e.g. clip or rate_limit; any
+//                            when omitted) changed one MV's value (or any
+//                            MV's, counted per MV); 0 for an arbiter without
+//                            that stage
 //   mode_flips               changes of one agent's mode, sampled every `period`
 //                            (default the operator period); when the agent is
 //                            absent or reports no mode, the mode of a rule
@@ -32,6 +40,7 @@ struct SampleView {
   double dt_s;                  // the sample period
   const double* values;         // the signal columns
   const int32_t* winners;       // per MV
+  const int32_t* conditioned;   // per MV: the conditioning stage that changed it, -1 none
   const int32_t* modes;         // per agent (-1 when it has none)
 };
 
@@ -41,6 +50,10 @@ struct MetricResolver {
   std::function<int(const std::string& mv, const std::string& pointer)> mv;        // -1 = all
   /** The agent's index, or npos if the architecture has no such agent. */
   std::function<std::size_t(const std::string& agent)> agent;
+  /** The arbiter's element of that name, or -1 if it has none. */
+  std::function<int(const std::string& element)> element;
+  /** Per element of the arbiter: 1 if it is a conditioning stage. */
+  std::vector<char> conditioning;
 };
 
 class Metric {

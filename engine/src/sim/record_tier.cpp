@@ -1,9 +1,15 @@
 #include "sim/record_tier.hpp"
 
+#include <algorithm>
+
 namespace arcmas {
 
 RecordTier::RecordTier(Assembly& assembly, RunState& state, Recorder* recorder)
-    : a_(assembly), s_(state), rec_(recorder), values_(assembly.columns.names.size(), 0.0) {}
+    : a_(assembly),
+      s_(state),
+      rec_(recorder),
+      values_(assembly.columns.names.size(), 0.0),
+      labels_(2 * assembly.input_names.size(), -1) {}
 
 void RecordTier::schedule(EventQueue& queue, int kind, SimTime, SimTime) {
   queue.push_periodic(0, a_.config.sample_period, Phase::kRecord, 0, kind, kMetrics);
@@ -33,12 +39,15 @@ void RecordTier::handle(const Event& event, EventQueue&) {
   if (event.target == kMetrics) {
     update_columns(event.t_us);
     SampleView view{event.t_us, to_seconds(a_.config.sample_period), values_.data(), s_.winners.data(),
-                    s_.modes.data()};
+                    s_.conditioned.data(), s_.modes.data()};
     a_.metrics->sample(view);
     return;
   }
   // The metrics event ran at this instant already (same grid, earlier order).
-  rec_->trajectory_row(values_.data(), s_.winners.data());
+  // The winner columns, then the conditioning-stage columns.
+  std::copy(s_.winners.begin(), s_.winners.end(), labels_.begin());
+  std::copy(s_.conditioned.begin(), s_.conditioned.end(), labels_.begin() + static_cast<std::ptrdiff_t>(s_.winners.size()));
+  rec_->trajectory_row(values_.data(), labels_.data());
 }
 
 }  // namespace arcmas

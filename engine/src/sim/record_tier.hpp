@@ -26,6 +26,7 @@ class RecordTier final : public Tier {
   RunState& s_;
   Recorder* rec_;
   std::vector<double> values_;
+  std::vector<int32_t> labels_;  // per row: the winners, then the conditioning stages
 };
 
 }  // namespace arcmas

@@ -20,6 +20,7 @@ struct RunState {
   std::vector<char> polled;        // per agent: polled since the last arbitration
   std::vector<double> mv;          // per MV: the arbiter's last output
   std::vector<int32_t> winners;    // per MV: index into the arbiter's elements, -1 none
+  std::vector<int32_t> conditioned;  // per MV: the conditioning stage that changed it, -1 none
   /** The inputs of the plant changed at the current instant: the
    *  integrator must restart there. */
   bool reinit{false};

@@ -32,6 +32,7 @@ void Simulation::reset_state() {
   state_.polled.assign(a.agents.size(), 0);
   state_.mv = a.initial_commands;
   state_.winners.assign(a.input_names.size(), -1);
+  state_.conditioned.assign(a.input_names.size(), -1);
 }
 
 void Simulation::record_llm_calls(const std::filesystem::path& path) {
@@ -67,8 +68,11 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   std::unique_ptr<RunLog> log;
   if (rec) {
     std::vector<std::string> header = a.columns.names;
+    // Per MV: the element whose request reached it, then the conditioning
+    // stage (clip, rate limit, ...) that changed the value, empty for none.
     for (const auto& mv : a.input_names) header.push_back(mv + "_winner");
-    rec->begin_trajectory(header, a.input_names.size(), a.elements);
+    for (const auto& mv : a.input_names) header.push_back(mv + "_conditioned");
+    rec->begin_trajectory(header, 2 * a.input_names.size(), a.elements);
     std::vector<std::string> names;
     for (const auto& agent : a.agents) names.push_back(agent.config.name);
     rec->begin_agents(names);

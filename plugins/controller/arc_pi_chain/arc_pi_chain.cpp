@@ -68,7 +68,8 @@ ArcPiChain::ArcPiChain(const sdk::Params& params, const sdk::Context& context, s
 }
 
 nlohmann::json ArcPiChain::describe() const {
-  return {{"elements", std::vector<std::string>(std::begin(kElements), std::end(kElements))}};
+  return {{"elements", std::vector<std::string>(std::begin(kElements), std::end(kElements))},
+          {"conditioning", {"clip"}}};
 }
 
 void ArcPiChain::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) {
@@ -87,28 +88,38 @@ void ArcPiChain::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& o
   if (r[kTc20] > u) u = r[kTc20], w = kTc20 + 1;
   if (r[kTc0] < u) u = r[kTc0], w = kTc0 + 1;
   if (r[kCc3000] > u) u = r[kCc3000], w = kCc3000 + 1;
+  // The clip is a conditioning stage: the winner stays the loop whose
+  // request reached the MV, and the clip is reported beside it.
+  int clipped = -1;
   if (u < u_min_) {
-    u = u_min_, w = kClip;
+    u = u_min_, clipped = kClip;
   } else if (u > u_max_) {
-    u = u_max_, w = kClip;
+    u = u_max_, clipped = kClip;
   }
   const double u1 = u;
   winner_fan_ = w;
+  clipped_fan_ = clipped;
 
   u = r[kTcHeater];
   w = kTcHeater + 1;
+  clipped = -1;
   if (u < u_min_) {
-    u = u_min_, w = kClip;
+    u = u_min_, clipped = kClip;
   } else if (u > u_max_) {
-    u = u_max_, w = kClip;
+    u = u_max_, clipped = kClip;
   }
   const double u2 = u;
   winner_heater_ = w;
+  clipped_heater_ = clipped;
 
   out.mv[fan_mv_] = u1;
   out.winner[fan_mv_] = winner_fan_;
   out.mv[heater_mv_] = u2;
   out.winner[heater_mv_] = winner_heater_;
+  if (out.conditioned) {
+    out.conditioned[fan_mv_] = clipped_fan_;
+    out.conditioned[heater_mv_] = clipped_heater_;
+  }
 
   // Back-calculation with the applied values.
   for (int k = 0; k < kLoops; ++k) pi_[k].applied(k == kTcHeater ? u2 : u1);

@@ -12,7 +12,8 @@
  *   u2 = clip(tc_heater, u_min, u_max)  (heater)
  *
  * A MIN/MAX stage takes a candidate only if it is strictly smaller/larger,
- * and clip wins only when it changes the value; this is exactly the rule of
+ * and the clip is a conditioning stage, reported beside the winning loop
+ * when it changes the value; this is exactly the rule of
  * the selector_chain orchestrator, and the PI blocks are the ones the "pi"
  * operator runs, so both architectures give byte-identical trajectories.
  */
@@ -54,6 +55,7 @@ class ArcPiChain : public sdk::Controller {
   std::size_t fan_mv_{0}, heater_mv_{1};  // positions of u1 and u2 in the output
   std::size_t n_mv_{2};
   int winner_fan_{kU0}, winner_heater_{kTcHeater + 1};
+  int clipped_fan_{-1}, clipped_heater_{-1};  // kClip when the clip changed the value
 };
 
 }  // namespace arcmas::plugins

@@ -126,7 +126,14 @@ SelectorChain::Stage SelectorChain::parse_stage(const sdk::Params& p, const std:
   return s;
 }
 
-nlohmann::json SelectorChain::describe() const { return {{"elements", elements_}}; }
+nlohmann::json SelectorChain::describe() const {
+  // clip and rate_limit shape the value the selection passed on; they are
+  // conditioning stages, not winners.
+  nlohmann::json conditioning = nlohmann::json::array();
+  if (uses_clip_) conditioning.push_back("clip");
+  if (uses_rate_limit_) conditioning.push_back("rate_limit");
+  return {{"elements", elements_}, {"conditioning", conditioning}};
+}
 
 void SelectorChain::arbitrate(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) {
   if (in.n_proposals != agents_.size())
@@ -138,7 +145,9 @@ void SelectorChain::arbitrate(const sdk::ArbitrationInput& in, sdk::ArbitrationO
   for (std::size_t m = 0; m < networks_.size(); ++m) {
     auto& n = networks_[m];
     double u = 0.0;
-    int w = -1;
+    int w = -1;        // the element that last changed the value (for record())
+    int agent = -1;    // the element whose request reaches the MV
+    int stage = -1;    // the conditioning stage that last changed the value
     for (std::size_t k = 0; k < n.stages.size(); ++k) {
       const Stage& s = n.stages[k];
       switch (s.kind) {
@@ -160,24 +169,26 @@ void SelectorChain::arbitrate(const sdk::ArbitrationInput& in, sdk::ArbitrationO
           break;
         case Kind::Clip:
           if (u < s.lo) {
-            u = s.lo, w = clip_element_;
+            u = s.lo, w = stage = clip_element_;
           } else if (u > s.hi) {
-            u = s.hi, w = clip_element_;
+            u = s.hi, w = stage = clip_element_;
           }
           break;
         case Kind::RateLimit:
           if (u < n.last - s.max_move) {
-            u = n.last - s.max_move, w = rate_limit_element_;
+            u = n.last - s.max_move, w = stage = rate_limit_element_;
           } else if (u > n.last + s.max_move) {
-            u = n.last + s.max_move, w = rate_limit_element_;
+            u = n.last + s.max_move, w = stage = rate_limit_element_;
           }
           break;
       }
+      if (s.kind != Kind::Clip && s.kind != Kind::RateLimit) agent = w;
       n.winners[k] = w;
     }
     n.last = u;
     out.mv[m] = u;
-    out.winner[m] = w;
+    out.winner[m] = agent;
+    if (out.conditioned) out.conditioned[m] = stage;
   }
 }
 

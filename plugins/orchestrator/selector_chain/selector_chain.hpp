@@ -6,8 +6,11 @@
  * Each MV's running value starts at an "init" (a signal or a constant) or at
  * one agent's proposal ("direct"); "min"/"max" stages replace it with a
  * candidate proposal only when that one is strictly smaller/larger (so on a
- * tie the earlier element keeps it); "clip" wins only when it changes the
- * value.
+ * tie the earlier element keeps it). "clip" and "rate_limit" are
+ * conditioning stages: the winner of an MV is the element whose request
+ * reaches it (an agent or the init), and a conditioning stage that changes
+ * the value is reported beside it (ArbitrationOutput::conditioned).
+ * record() keeps, per stage, the element that last changed the value.
  */
 #pragma once
 

@@ -127,15 +127,20 @@ struct ArbitrationInput {
 
 struct ArbitrationOutput {
   double* mv;
-  int32_t* winner;
+  int32_t* winner;  ///< per MV: the element whose request reaches the MV
   std::size_t n_mv;
+  /** Per MV: the conditioning stage (an element named in describe()'s
+   *  "conditioning") that changed the value, -1 for none; all -1 on entry.
+   *  May be null (then there is nothing to report). */
+  int32_t* conditioned{nullptr};
 };
 
 class Orchestrator {
  public:
   static constexpr arcmas_kind kKind = ARCMAS_KIND_ORCHESTRATOR;
   virtual ~Orchestrator() = default;
-  /** {"elements":[names]}: everything that may win an MV. */
+  /** {"elements":[names]}: everything that may win an MV; optionally
+   *  "conditioning":[names], those elements that only shape a value. */
   virtual nlohmann::json describe() const = 0;
   virtual void arbitrate(const ArbitrationInput& in, ArbitrationOutput& out) = 0;
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
@@ -182,6 +187,7 @@ struct Instance {
   std::string last_error;
   std::string describe_buf;
   std::string record_buf;
+  std::vector<int32_t> conditioned_buf;  // orchestrators and controllers
 };
 
 template <class T>
@@ -313,6 +319,14 @@ struct VTable<T> {
                                                    &record_into<T>, &counters_into<T>};
 };
 
+/** The conditioning stages of the last arbitration or step, per MV. */
+template <class T>
+int32_t conditioned_into(arcmas_instance h, int32_t* stage, size_t n_mv) noexcept {
+  const auto& buf = as<T>(h)->conditioned_buf;
+  for (size_t m = 0; m < n_mv; ++m) stage[m] = m < buf.size() ? buf[m] : -1;
+  return ARCMAS_OK;
+}
+
 inline ArbitrationInput to_cpp(const arcmas_arbitration_input* in) {
   return {in->t_us, in->proposals, in->n_proposals, in->signals, in->n_signals};
 }
@@ -323,12 +337,13 @@ struct VTable<T> {
   static int32_t arbitrate(arcmas_instance h, const arcmas_arbitration_input* in,
                            arcmas_arbitration_output* out) noexcept {
     return guarded<T>(h, [&](Instance<T>& i) {
-      ArbitrationOutput o{out->mv, out->winner, out->n_mv};
+      i.conditioned_buf.assign(out->n_mv, -1);
+      ArbitrationOutput o{out->mv, out->winner, out->n_mv, i.conditioned_buf.data()};
       i.object->arbitrate(to_cpp(in), o);
     });
   }
   static inline const arcmas_orchestrator_vtable table{&describe_into<T>, &arbitrate,
-                                                       &record_into<T>};
+                                                       &record_into<T>, &conditioned_into<T>};
 };
 
 template <class T>
@@ -337,11 +352,13 @@ struct VTable<T> {
   static int32_t step(arcmas_instance h, const arcmas_arbitration_input* in,
                       arcmas_arbitration_output* out) noexcept {
     return guarded<T>(h, [&](Instance<T>& i) {
-      ArbitrationOutput o{out->mv, out->winner, out->n_mv};
+      i.conditioned_buf.assign(out->n_mv, -1);
+      ArbitrationOutput o{out->mv, out->winner, out->n_mv, i.conditioned_buf.data()};
       i.object->step(to_cpp(in), o);
     });
   }
-  static inline const arcmas_controller_vtable table{&describe_into<T>, &step, &record_into<T>};
+  static inline const arcmas_controller_vtable table{&describe_into<T>, &step, &record_into<T>,
+                                                     &conditioned_into<T>};
 };
 
 template <class T>

@@ -43,12 +43,14 @@ ArcPiChain make(const json& params = json::object(), const json& ctx = controlle
 struct Out {
   double mv[2];
   int32_t winner[2];
+  int32_t conditioned[2];  // kClip (7) when the clip changed the value, else -1
 };
 
 Out step(ArcPiChain& c, const std::array<double, N_SIGNALS>& s) {
   Out o{};
+  o.conditioned[0] = o.conditioned[1] = -1;
   sdk::ArbitrationInput in{0, nullptr, 0, s.data(), s.size()};
-  sdk::ArbitrationOutput out{o.mv, o.winner, 2};
+  sdk::ArbitrationOutput out{o.mv, o.winner, 2, o.conditioned};
   c.step(in, out);
   return o;
 }
@@ -83,7 +85,8 @@ class Inputs {
 
 TEST_CASE("arc_pi_chain: describe") {
   CHECK(make().describe() ==
-        json{{"elements", {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater", "clip"}}});
+        json{{"elements", {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater", "clip"}},
+             {"conditioning", {"clip"}}});
 }
 
 TEST_CASE("arc_pi_chain: defaults are the paper's SIMC table") {
@@ -110,8 +113,10 @@ TEST_CASE("arc_pi_chain: three steps by hand") {
   auto o = step(c, s);
   CHECK(o.mv[0] == 50.0);
   CHECK(o.winner[0] == 0);
+  CHECK(o.conditioned[0] == -1);
   CHECK(o.mv[1] == 0.0);
-  CHECK(o.winner[1] == 7);
+  CHECK(o.winner[1] == 6);  // the clip conditions tc_heater's value; it does not win
+  CHECK(o.conditioned[1] == 7);
   CHECK(c.loop(ArcPiChain::kTc5).u_raw() == Approx(148.14));
   CHECK(c.loop(ArcPiChain::kTcHeater).u_raw() == Approx(-36.16));
   // Applied = I for every loop: the integrators stay put.
@@ -124,7 +129,8 @@ TEST_CASE("arc_pi_chain: three steps by hand") {
   o = step(c, s);
   CHECK(o.mv[0] == Approx(78.04));
   CHECK(o.winner[0] == 3);
-  CHECK(o.winner[1] == 7);
+  CHECK(o.winner[1] == 6);
+  CHECK(o.conditioned[1] == 7);
   // tc_20 won, so only the proportional part integrates.
   const double I_tc20 = 50.0 + dt * (Kt / Tit * -2.0);
   CHECK(c.loop(ArcPiChain::kTc20).integrator() == Approx(I_tc20));
@@ -145,6 +151,7 @@ TEST_CASE("arc_pi_chain: three steps by hand") {
   CHECK(o.winner[0] == 1);
   CHECK(o.mv[1] == Approx(Kh * 2.0 + I_heater));
   CHECK(o.winner[1] == 6);
+  CHECK((o.conditioned[0] == -1 && o.conditioned[1] == -1));
 
   auto rec = c.record();
   CHECK(rec["winner"] == json{{"u1", "tc_5"}, {"u2", "tc_heater"}});
@@ -160,7 +167,8 @@ TEST_CASE("arc_pi_chain: parameters override the defaults") {
   std::array<double, N_SIGNALS> s{800.0, 30.0, 50.0, 5.0, 1000.0, 0.0, 0.0, 3000.0, 10.0};
   auto o = step(c, s);  // tc_20 asks 50 + 90 = 140 (its own sp 21, not the signal)
   CHECK(o.mv[0] == 80.0);
-  CHECK(o.winner[0] == 7);
+  CHECK(o.winner[0] == 3);
+  CHECK(o.conditioned[0] == 7);
 }
 
 TEST_CASE("arc_pi_chain: parameter errors") {
@@ -195,6 +203,7 @@ TEST_CASE("arc_pi_chain: bit-for-bit equal to PiBlocks + the chain written out")
 
   Inputs inputs(20240601);
   std::set<int> fan_winners, heater_winners;
+  long clips = 0;
   for (int n = 0; n < 20000; ++n) {
     const auto s = inputs.next();
     double r[6];
@@ -209,12 +218,13 @@ TEST_CASE("arc_pi_chain: bit-for-bit equal to PiBlocks + the chain written out")
         w = j + 1;
       }
     }
-    if (u < 0.0) u = 0.0, w = 7;
-    else if (u > 100.0) u = 100.0, w = 7;
+    int c1 = -1, c2 = -1;
+    if (u < 0.0) u = 0.0, c1 = 7;
+    else if (u > 100.0) u = 100.0, c1 = 7;
     double u2 = r[5];
-    int w2 = 6;
-    if (u2 < 0.0) u2 = 0.0, w2 = 7;
-    else if (u2 > 100.0) u2 = 100.0, w2 = 7;
+    const int w2 = 6;
+    if (u2 < 0.0) u2 = 0.0, c2 = 7;
+    else if (u2 > 100.0) u2 = 100.0, c2 = 7;
     for (int k = 0; k < 6; ++k) pi[k].applied(k == 5 ? u2 : u);
 
     const auto o = step(c, s);
@@ -223,14 +233,18 @@ TEST_CASE("arc_pi_chain: bit-for-bit equal to PiBlocks + the chain written out")
     REQUIRE(same_bits(o.mv[1], u2));
     REQUIRE(o.winner[0] == w);
     REQUIRE(o.winner[1] == w2);
+    REQUIRE(o.conditioned[0] == c1);
+    REQUIRE(o.conditioned[1] == c2);
     for (int k = 0; k < 6; ++k)
       REQUIRE(same_bits(c.loop(ArcPiChain::Loop(k)).integrator(), pi[k].integrator()));
     fan_winners.insert(w);
     heater_winners.insert(w2);
+    clips += (c1 == 7) + (c2 == 7);
   }
-  // The inputs exercised the whole chain.
-  CHECK(fan_winners == std::set<int>{0, 1, 2, 3, 4, 5, 7});
-  CHECK(heater_winners == std::set<int>{6, 7});
+  // The inputs exercised the whole chain, and the clip on both MVs.
+  CHECK(fan_winners == std::set<int>{0, 1, 2, 3, 4, 5});
+  CHECK(heater_winners == std::set<int>{6});
+  CHECK(clips > 0);
 }
 
 #ifdef ARCMAS_PLUGIN_BUILD_DIR
@@ -334,6 +348,10 @@ TEST_CASE("arc_pi_chain: byte-identical to the pi agents + selector_chain (Archi
     REQUIRE(same_bits(o.mv[1], mv[1]));
     REQUIRE(o.winner[0] == winner[0]);
     REQUIRE(o.winner[1] == winner[1]);
+    int32_t stage[2] = {-2, -2};
+    REQUIRE(sc_vt->conditioned(sc, stage, 2) == ARCMAS_OK);
+    REQUIRE(o.conditioned[0] == stage[0]);
+    REQUIRE(o.conditioned[1] == stage[1]);
   }
   for (auto& a : agents) pi_so.d->destroy(a.h);
   sc_so.d->destroy(sc);

@@ -50,6 +50,7 @@ SelectorChain make(const json& params = paper_chain()) {
 struct Result {
   double u1, u2;
   std::string w1, w2;
+  std::string c1, c2;  // the conditioning stage that changed the value, "" for none
 };
 
 // Proposals by agent name; any agent not given proposes a neutral value that
@@ -60,10 +61,13 @@ Result run(SelectorChain& sc, double u0, std::map<std::string, double> p) {
   std::vector<double> signals{800.0, 12.0, u0};
   double mv[2];
   int32_t winner[2];
+  int32_t conditioned[2] = {-1, -1};
   sdk::ArbitrationInput in{0, proposals.data(), proposals.size(), signals.data(), signals.size()};
-  sdk::ArbitrationOutput out{mv, winner, 2};
+  sdk::ArbitrationOutput out{mv, winner, 2, conditioned};
   sc.arbitrate(in, out);
-  return {mv[0], mv[1], sc.elements().at(winner[0]), sc.elements().at(winner[1])};
+  auto name = [&](int32_t c) { return c < 0 ? std::string() : sc.elements().at(static_cast<std::size_t>(c)); };
+  return {mv[0], mv[1], sc.elements().at(winner[0]), sc.elements().at(winner[1]), name(conditioned[0]),
+          name(conditioned[1])};
 }
 
 // A baseline where u0 (50) wins u1 and the heater wins u2.
@@ -89,10 +93,14 @@ std::pair<std::string, std::string> error_of(const json& params) {
 
 }  // namespace
 
-TEST_CASE("selector_chain: elements in order of appearance, clip last") {
+TEST_CASE("selector_chain: elements in order of appearance, clip last and a conditioning stage") {
   auto sc = make();
   CHECK(sc.describe() ==
-        json{{"elements", {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater", "clip"}}});
+        json{{"elements", {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater", "clip"}},
+             {"conditioning", {"clip"}}});
+  json p = paper_chain();
+  p["mvs"]["u1"].push_back({{"rate_limit", 30}});
+  CHECK(make(p).describe()["conditioning"] == json{"clip", "rate_limit"});
 }
 
 TEST_CASE("selector_chain: each stage of the paper's chain can win") {
@@ -133,23 +141,25 @@ TEST_CASE("selector_chain: on a tie the earlier element keeps the MV") {
   CHECK((r.u1 == 70.0 && r.w1 == "tc_20"));
 }
 
-TEST_CASE("selector_chain: clip wins only when it changes the value") {
+TEST_CASE("selector_chain: clip conditions the winner's value and is reported only when it changes it") {
   auto sc = make();
   auto r = run(sc, 50.0, with(idle(), {{"cc_3000", 120.0}}));
-  CHECK((r.u1 == 100.0 && r.w1 == "clip"));
+  CHECK((r.u1 == 100.0 && r.w1 == "cc_3000" && r.c1 == "clip"));
   r = run(sc, 50.0, with(idle(), {{"cc_3000", 100.0}}));
-  CHECK((r.u1 == 100.0 && r.w1 == "cc_3000"));
+  CHECK((r.u1 == 100.0 && r.w1 == "cc_3000" && r.c1.empty()));
   const auto low = with(idle(), {{"cc_1000", -20.0}, {"tc_20", -20.0}, {"cc_3000", -10.0}});
   r = run(sc, -5.0, low);
-  CHECK((r.u1 == 0.0 && r.w1 == "clip"));
+  CHECK((r.u1 == 0.0 && r.w1 == "u0" && r.c1 == "clip"));
   r = run(sc, 0.0, low);
-  CHECK((r.u1 == 0.0 && r.w1 == "u0"));
+  CHECK((r.u1 == 0.0 && r.w1 == "u0" && r.c1.empty()));
   r = run(sc, 50.0, with(idle(), {{"tc_heater", -10.0}}));
-  CHECK((r.u2 == 0.0 && r.w2 == "clip"));
+  CHECK((r.u2 == 0.0 && r.w2 == "tc_heater" && r.c2 == "clip"));
   r = run(sc, 50.0, with(idle(), {{"tc_heater", 0.0}}));
-  CHECK((r.u2 == 0.0 && r.w2 == "tc_heater"));
+  CHECK((r.u2 == 0.0 && r.w2 == "tc_heater" && r.c2.empty()));
   r = run(sc, 50.0, with(idle(), {{"tc_heater", 140.0}}));
-  CHECK((r.u2 == 100.0 && r.w2 == "clip"));
+  CHECK((r.u2 == 100.0 && r.w2 == "tc_heater" && r.c2 == "clip"));
+  // record() still shows, stage by stage, what last changed the value.
+  CHECK(sc.record()["u2"] == json{"tc_heater", "clip"});
 }
 
 TEST_CASE("selector_chain: a constant init") {
@@ -161,7 +171,7 @@ TEST_CASE("selector_chain: a constant init") {
   CHECK((r.u1 == 42.0 && r.w1 == "init"));
 }
 
-TEST_CASE("selector_chain: rate_limit suppresses moves and wins only when it acts") {
+TEST_CASE("selector_chain: rate_limit suppresses moves and is reported only when it acts") {
   json p = paper_chain();
   // 30 %/min at the fixture's 10 s period: at most 5 % per arbitration.
   p["mvs"]["u1"].push_back({{"rate_limit", 30}});
@@ -170,19 +180,24 @@ TEST_CASE("selector_chain: rate_limit suppresses moves and wins only when it act
   // The last output starts at the context's initial MV, 0: 50 is
   // reached in steps of 5.
   auto r = run(sc, 50.0, idle());
-  CHECK((r.u1 == 5.0 && r.w1 == "rate_limit"));
+  CHECK((r.u1 == 5.0 && r.w1 == "u0" && r.c1 == "rate_limit"));
   r = run(sc, 50.0, idle());
   CHECK(r.u1 == 10.0);
   for (int i = 0; i < 7; ++i) r = run(sc, 50.0, idle());
-  CHECK((r.u1 == 45.0 && r.w1 == "rate_limit"));
+  CHECK((r.u1 == 45.0 && r.w1 == "u0" && r.c1 == "rate_limit"));
   r = run(sc, 50.0, idle());
-  CHECK((r.u1 == 50.0 && r.w1 == "u0"));  // a move of exactly 5: not suppressed
+  CHECK((r.u1 == 50.0 && r.w1 == "u0" && r.c1.empty()));  // a move of exactly 5: not suppressed
   r = run(sc, 50.0, with(idle(), {{"tc_0", 47.0}}));
-  CHECK((r.u1 == 47.0 && r.w1 == "tc_0"));  // a 3 % move passes
+  CHECK((r.u1 == 47.0 && r.w1 == "tc_0" && r.c1.empty()));  // a 3 % move passes
   r = run(sc, 50.0, with(idle(), {{"tc_0", 10.0}}));
-  CHECK((r.u1 == 42.0 && r.w1 == "rate_limit"));
+  CHECK((r.u1 == 42.0 && r.w1 == "tc_0" && r.c1 == "rate_limit"));
+  // Both conditioning stages act: the last one that changed the value is reported.
+  r = run(sc, 50.0, with(idle(), {{"cc_3000", 150.0}}));
+  CHECK((r.u1 == 47.0 && r.w1 == "cc_3000" && r.c1 == "rate_limit"));
+  CHECK(sc.record()["u1"].back() == "rate_limit");
   // u2 has no rate_limit stage.
   CHECK(r.u2 == 30.0);
+  CHECK(r.c2.empty());
 }
 
 TEST_CASE("selector_chain: parameter errors") {
@@ -256,6 +271,17 @@ TEST_CASE("selector_chain: through the C ABI") {
   arcmas_arbitration_output out{mv, winner, 2};
   CHECK(vt->arbitrate(h, &in, &out) == ARCMAS_OK);
   CHECK((mv[0] == 50.0 && winner[0] == 0 && mv[1] == 30.0 && winner[1] == 6));
+  // The optional conditioned() reports the stages of that arbitration.
+  REQUIRE(d->vtable_size >= offsetof(arcmas_orchestrator_vtable, conditioned) + sizeof vt->conditioned);
+  REQUIRE(vt->conditioned != nullptr);
+  int32_t stage[2] = {7, 7};
+  CHECK(vt->conditioned(h, stage, 2) == ARCMAS_OK);
+  CHECK((stage[0] == -1 && stage[1] == -1));
+  proposals[0] = 130.0;  // the heater asks for more than 100 %
+  CHECK(vt->arbitrate(h, &in, &out) == ARCMAS_OK);
+  CHECK(vt->conditioned(h, stage, 2) == ARCMAS_OK);
+  CHECK((mv[1] == 100.0 && winner[1] == 6 && stage[0] == -1 && stage[1] == 7));
+  proposals[0] = 30.0;
   in.n_proposals = 5;
   CHECK(vt->arbitrate(h, &in, &out) == ARCMAS_ERROR);
   CHECK(std::string(d->last_error(h)).find("expected 6 proposals") != std::string::npos);
