@@ -82,7 +82,7 @@ Columns count_columns(const std::vector<std::vector<std::string>>& rows, const s
 
 }  // namespace
 
-TEST_CASE("selector_switches counts, per MV, the agent changes the trajectory shows; clips apart") {
+TEST_CASE("selector_switches counts, per MV, the agent changes the trajectory shows, and clips apart") {
   TempDir tmp("e2e-switches");
   const auto out = tmp.path() / "run";
   auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=8h", scenario("case_iib").string(),
@@ -155,4 +155,54 @@ TEST_CASE("a metric on an unknown signal is bad input") {
                                scenario("case_iib").string(), scenario("arc").string(), (tmp.path() / "run").string()));
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("metrics.x.signal: unknown signal 'Tx'"));
+}
+
+TEST_CASE("the cow-barn scenarios report the threshold metrics on the measurement as well") {
+  TempDir tmp("e2e-meas");
+  const auto out = tmp.path() / "run";
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=8h", scenario("case_iib").string(),
+                               scenario("arc").string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto rows = read_csv(out / "trajectory.csv");
+  const auto& h = rows[0];
+  auto col = [&](const std::string& name) {
+    const auto i = static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+    REQUIRE(i < h.size());
+    return i;
+  };
+  const std::size_t T = col("T"), T_meas = col("T_meas"), C = col("C"), C_meas = col("C_meas");
+  // Recorded every 2 s, the sample period: each row is 2 s.
+  double below0 = 0, below0_meas = 0, above1000 = 0, above1000_meas = 0, tmin_meas = 1e300;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const double t = std::stod(rows[i][T]), tm = std::stod(rows[i][T_meas]);
+    const double c = std::stod(rows[i][C]), cm = std::stod(rows[i][C_meas]);
+    below0 += t < 0 ? 2.0 : 0.0;
+    below0_meas += tm < 0 ? 2.0 : 0.0;
+    above1000 += c > 1000 ? 2.0 : 0.0;
+    above1000_meas += cm > 1000 ? 2.0 : 0.0;
+    tmin_meas = std::min(tmin_meas, tm);
+  }
+  auto m = read_metrics(out);
+  CHECK(m.at("hours_T_below_0") == Approx(below0 / 3600.0).epsilon(1e-12));
+  CHECK(m.at("hours_T_below_0_meas") == Approx(below0_meas / 3600.0).epsilon(1e-12));
+  CHECK(m.at("hours_C_above_1000") == Approx(above1000 / 3600.0).epsilon(1e-12));
+  CHECK(m.at("hours_C_above_1000_meas") == Approx(above1000_meas / 3600.0).epsilon(1e-12));
+  CHECK(m.at("T_min_meas") == tmin_meas);
+  // The noise makes them differ: the measured CO2 crosses 1000 ppm more often.
+  CHECK(m.at("hours_C_above_1000_meas") != m.at("hours_C_above_1000"));
+  for (const char* k : {"hours_T_below_3p5_meas", "hours_T_above_20_meas", "hours_C_above_1050_meas",
+                        "hours_C_above_3000_meas", "C_max_meas"})
+    CHECK(m.count(k) == 1);
+  // The other two cow-barn scenarios declare them too.
+  for (const char* s : {"mixed_4day", "harsh_day"}) {
+    const auto o = tmp.path() / s;
+    auto rs = run_cli(fmt::format("run {} {} --out {} -q --set duration=1h", scenario(s).string(),
+                                  scenario("arc").string(), o.string()));
+    REQUIRE(rs.exit_code == 0);
+    auto ms = read_metrics(o);
+    for (const char* k : {"T_min_meas", "hours_T_below_0_meas", "hours_T_below_3p5_meas", "hours_T_above_20_meas",
+                          "hours_C_above_1000_meas", "hours_C_above_1050_meas", "hours_C_above_3000_meas"})
+      CHECK(ms.count(k) == 1);
+  }
 }

@@ -94,6 +94,17 @@ metrics:
   hours_C_above_1050: {kind: time_above, signal: C, threshold: 1050}
   hours_C_above_3000: {kind: time_above, signal: C, threshold: 3000}
   C_max: {kind: max, signal: C}
+  # The same on the measurements (T_meas, C_meas: the true state plus the
+  # sensor noise), which some of the paper's figures sit closer to; see
+  # README, "Metrics on the true state and on the measurement".
+  T_min_meas: {kind: min, signal: T, on: measured}
+  hours_T_below_0_meas: {kind: time_below, signal: T, threshold: 0, on: measured}
+  hours_T_below_3p5_meas: {kind: time_below, signal: T, threshold: 3.5, on: measured}
+  hours_T_above_20_meas: {kind: time_above, signal: T, threshold: 20, on: measured}
+  hours_C_above_1000_meas: {kind: time_above, signal: C, threshold: 1000, on: measured}
+  hours_C_above_1050_meas: {kind: time_above, signal: C, threshold: 1050, on: measured}
+  hours_C_above_3000_meas: {kind: time_above, signal: C, threshold: 3000, on: measured}
+  C_max_meas: {kind: max, signal: C, on: measured}
   iae_C: {kind: iae, signal: C, ref: 1000}
   heater_kWh: {kind: energy, signal: u2_act, power: /plant/params/P_h}
   fan_hours: {kind: mv_hours, signal: u1_act}
