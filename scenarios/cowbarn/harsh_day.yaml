@@ -59,10 +59,29 @@ metrics:
   hours_C_above_1050: {kind: time_above, signal: C, threshold: 1050}
   hours_C_above_3000: {kind: time_above, signal: C, threshold: 3000}
   C_max: {kind: max, signal: C}
+  # The same on the measurements (T_meas, C_meas: the true state plus the
+  # sensor noise), which some of the paper's figures sit closer to; see
+  # README, "Metrics on the true state and on the measurement".
+  T_min_meas: {kind: min, signal: T, on: measured}
+  hours_T_below_0_meas: {kind: time_below, signal: T, threshold: 0, on: measured}
+  hours_T_below_3p5_meas: {kind: time_below, signal: T, threshold: 3.5, on: measured}
+  hours_T_above_20_meas: {kind: time_above, signal: T, threshold: 20, on: measured}
+  hours_C_above_1000_meas: {kind: time_above, signal: C, threshold: 1000, on: measured}
+  hours_C_above_1050_meas: {kind: time_above, signal: C, threshold: 1050, on: measured}
+  hours_C_above_3000_meas: {kind: time_above, signal: C, threshold: 3000, on: measured}
+  C_max_meas: {kind: max, signal: C, on: measured}
   iae_C: {kind: iae, signal: C, ref: 1000}
   heater_kWh: {kind: energy, signal: u2_act, power: /plant/params/P_h}
   fan_hours: {kind: mv_hours, signal: u1_act}
-  selector_switches: {kind: switches}
+  # Changes of the element whose request reaches the MV (an agent, a loop
+  # or the init); the conditioning stages (clip, rate_limit) are not
+  # winners and are counted apart. The unsuffixed count is u1's, the
+  # paper's (its chain is on u1).
+  selector_switches: {kind: switches, mv: u1}
+  selector_switches_u1: {kind: switches, mv: u1}
+  selector_switches_u2: {kind: switches, mv: u2}
+  samples_clipped: {kind: conditioned, stage: clip}            # samples x MVs
+  samples_rate_limited: {kind: conditioned, stage: rate_limit}
   # tc_5's mode every operator_period; for an agent without modes (a PI),
   # the mode a rule operator with a 1 K band would report on the measured T.
   mode_flips: {kind: mode_flips, agent: tc_5, signal: T, on: measured, ref: 5, pb: 1, constraint: lower}

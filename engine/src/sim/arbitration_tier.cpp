@@ -23,6 +23,7 @@ void ArbitrationTier::arbitrate(SimTime t) {
   if (may_block()) window.emplace(*a_.router, t);
   a_.arbiter->arbitrate(in, out);
   if (window) window->close();
+  a_.arbiter->conditioned(s_.conditioned.data(), s_.conditioned.size());
 }
 
 void ArbitrationTier::handle(const Event& event, EventQueue&) {
