@@ -92,6 +92,12 @@ TEST_CASE("non-finite numbers are refused where a number is expected") {
               "metrics.hours_T_below_0.threshold: got .nan");
 }
 
+TEST_CASE("a plant parameter beyond what the model can hold is refused before the first sample") {
+  TempDir tmp("plant-bounds");
+  require_bad(tmp, run_case(tmp, "--set plant.params.n_cows=1e308", "", "arc_mas"),
+              "plant.params.n_cows: 1e+308 is greater than the maximum 100000");
+}
+
 TEST_CASE("a backend name that no llm_backends entry defines is refused at start-up") {
   TempDir tmp("unknown-backend");
   const auto r = run_case(tmp, "--set agents.0.params.backend=operatr", "", "llm_mas_b");
