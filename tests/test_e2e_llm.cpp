@@ -237,6 +237,54 @@ TEST_CASE("a run recorded against the stand-in replays byte for byte") {
   CHECK(manifest.at("status") == "failed");
 }
 
+TEST_CASE("an over-size answer falls through as too_large, is recorded cut, and replays the same") {
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::computed(faithful_answer));
+  // Two answers of 200 kB against a cap of 16 kB.
+  server.push(2, LlmBehaviour::valid(std::string(200000, 'x')));
+  TempDir tmp("e2e-too-large");
+  const auto live = run_ok(tmp.path() / "live", "case_iib", "llm_mas_b",
+                           "--set duration=30min " +
+                               backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: m, retries: 2, "
+                                                   "max_response_bytes: 16384}}",
+                                                   server.base_url())));
+  auto m = read_metrics(live);
+  CHECK(m.at("fallthroughs") == 2);
+  CHECK(m.at("too_large") == 2);
+  CHECK(server.request_count() == 6 * 30);  // not retried
+
+  std::size_t cut = 0;
+  for (const auto& line : jsonl(live / "llm" / "calls.jsonl")) {
+    if (!line.contains("reason")) continue;
+    ++cut;
+    CHECK(line.at("reason") == "too_large");
+    CHECK(line.at("status") == "error");
+    CHECK(line.at("error").get<std::string>().rfind("too_large", 0) == 0);
+    const auto response = line.at("response").get<std::string>();
+    CHECK(response.size() == 4096);  // the first 4 KB of what was read
+    CHECK(response.rfind("{\"", 0) == 0);
+  }
+  CHECK(cut == 2);
+  std::size_t reasons = 0;
+  for (const char* agent : {"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"})
+    for (const auto& rec : jsonl(live / "agents" / (std::string(agent) + ".jsonl")))
+      reasons += rec.at("detail").value("fallback_reason", json()) == "too_large";
+  CHECK(reasons == 2);
+
+  const std::size_t served = server.request_count();
+  const auto replayed = run_ok(tmp.path() / "replayed", "case_iib", "llm_mas_b",
+                               "--set duration=30min " +
+                                   backend(fmt::format("{{plugin: replay, cassette: '{}'}}",
+                                                       (live / "llm" / "calls.jsonl").string())));
+  CHECK(server.request_count() == served);
+  CHECK(read_file(live / "trajectory.csv") == read_file(replayed / "trajectory.csv"));
+  for (const char* agent : {"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"})
+    CHECK(read_file(live / "agents" / (std::string(agent) + ".jsonl")) ==
+          read_file(replayed / "agents" / (std::string(agent) + ".jsonl")));
+  CHECK(read_metrics(replayed).at("too_large") == 2);
+  CHECK(read_metrics(replayed).at("fallthroughs") == 2);
+}
+
 TEST_CASE("the chain's priority holds whatever the backend says") {
   TempDir tmp("e2e-adversary");
   // The chain without the move suppression, so that every sample's u1 is the

@@ -148,6 +148,7 @@ struct LlmTestServer::Impl {
                       "application/json");
       return;
     }
+    for (const auto& [name, value] : b.headers) res.set_header(name, value);
     const auto request = nlohmann::json::parse(req.body, nullptr, false);
     switch (b.kind) {
       case LlmBehaviour::Kind::raw:

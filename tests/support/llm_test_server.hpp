@@ -33,6 +33,8 @@ struct LlmBehaviour {
   std::function<std::string(const nlohmann::json& request)> compute;
   /** Sleep this long before answering. */
   std::chrono::milliseconds delay{0};
+  /** Extra response headers ("Retry-After", ...). */
+  std::vector<std::pair<std::string, std::string>> headers;
 
   static constexpr const char* kDefaultAnswer =
       R"({"mode":"ACTIVE","intensity":0.5,"rationale":"test stand-in answer"})";
@@ -54,6 +56,13 @@ struct LlmBehaviour {
   static LlmBehaviour raw(int status, std::string body);
   /** Sleep @p d, then behave as @p then. */
   static LlmBehaviour sleep(std::chrono::milliseconds d, LlmBehaviour then = valid());
+
+  /** This behaviour, with the extra response header @p name: @p value. */
+  LlmBehaviour with_header(std::string name, std::string value) const {
+    LlmBehaviour b = *this;
+    b.headers.emplace_back(std::move(name), std::move(value));
+    return b;
+  }
 
   /** This behaviour, answering only after @p d. */
   LlmBehaviour after(std::chrono::milliseconds d) const {

@@ -21,6 +21,16 @@ const char* caller_key(LlmCallerKind kind) {
   return "caller";
 }
 
+/** How much of an over-size answer the cassette keeps. */
+constexpr std::size_t kTooLargeKeptBytes = 4096;
+
+/** At most @p n bytes of @p s, not cutting a UTF-8 sequence in two. */
+std::string utf8_prefix(const std::string& s, std::size_t n) {
+  if (s.size() <= n) return s;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n);
+}
+
 }  // namespace
 
 LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed) {
@@ -125,6 +135,11 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   }
   reply->attempts = attempts;
 
+  // An over-size answer (the backend's max_response_bytes) is an error
+  // with reason too_large; the cassette keeps only its first few KB.
+  const bool too_large = status != ARCMAS_OK && slot.error.rfind("too_large", 0) == 0;
+  if (too_large) slot.text = utf8_prefix(slot.text, kTooLargeKeptBytes);
+
   JsonLine line;
   line.number("t", to_seconds(window_t_))
       .string(caller_key(slot.kind), slot.name)
@@ -134,8 +149,9 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
       .raw("request", parsed.dump())
       .string("response", slot.text)
       .string("status", status == ARCMAS_OK ? "ok" : (status == ARCMAS_FATAL ? "fatal" : "error"))
-      .string("error", slot.error)
-      .number("latency_s", wall_s)
+      .string("error", slot.error);
+  if (too_large) line.string("reason", "too_large");
+  line.number("latency_s", wall_s)
       .number("model_latency_s", reply->latency_s)
       .number("attempts", attempts);
   {

@@ -1,6 +1,7 @@
 #include "llm_http.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,9 +22,49 @@ void global_init_once() {
   std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
 }
 
+/** Where the write callback puts the body, and how much it may hold. */
+struct BodySink {
+  std::string* body;
+  std::size_t cap;
+  bool over{false};
+};
+
 std::size_t append_body(char* data, std::size_t size, std::size_t n, void* user) {
-  static_cast<std::string*>(user)->append(data, size * n);
-  return size * n;
+  auto* sink = static_cast<BodySink*>(user);
+  const std::size_t len = size * n;
+  const std::size_t room = sink->cap - std::min(sink->cap, sink->body->size());
+  if (len > room) {
+    // Keep what fits, then stop: a short count aborts the transfer.
+    sink->body->append(data, room);
+    sink->over = true;
+    return 0;
+  }
+  sink->body->append(data, len);
+  return len;
+}
+
+/** The value of a "Retry-After: <seconds>" header line, if it is one. */
+std::size_t read_header(char* data, std::size_t size, std::size_t n, void* user) {
+  const std::size_t len = size * n;
+  std::string_view line(data, len);
+  constexpr std::string_view name = "retry-after:";
+  if (line.size() > name.size()) {
+    bool match = true;
+    for (std::size_t i = 0; i < name.size() && match; ++i)
+      match = std::tolower(static_cast<unsigned char>(line[i])) == name[i];
+    if (match) {
+      std::string value(line.substr(name.size()));
+      while (!value.empty() && std::isspace(static_cast<unsigned char>(value.back()))) value.pop_back();
+      std::size_t b = 0;
+      while (b < value.size() && std::isspace(static_cast<unsigned char>(value[b]))) ++b;
+      value = value.substr(b);
+      // Only the delay-seconds form; an HTTP-date is ignored.
+      if (!value.empty() && value.size() <= 9 &&
+          std::all_of(value.begin(), value.end(), [](char c) { return c >= '0' && c <= '9'; }))
+        *static_cast<std::optional<double>*>(user) = std::stod(value);
+    }
+  }
+  return len;
 }
 
 long to_ms(double seconds) {
@@ -44,11 +85,13 @@ struct Attempt {
   long status{0};
   std::string body;
   std::string error;
+  bool too_large{false};
+  std::optional<double> retry_after_s;  ///< a Retry-After header, in seconds
 };
 
 Attempt attempt_once(const std::string& url, const std::vector<std::string>& headers,
                      const std::string& body, double connect_s, double total_s,
-                     bool capped_by_deadline) {
+                     bool capped_by_deadline, std::size_t max_bytes) {
   Attempt a;
   CURL* curl = curl_easy_init();
   if (!curl) {
@@ -68,7 +111,10 @@ Attempt attempt_once(const std::string& url, const std::vector<std::string>& hea
   curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.data());
   curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
   curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, &append_body);
-  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &a.body);
+  BodySink sink{&a.body, max_bytes};
+  curl_easy_setopt(curl, CURLOPT_WRITEDATA, &sink);
+  curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, &read_header);
+  curl_easy_setopt(curl, CURLOPT_HEADERDATA, &a.retry_after_s);
   curl_easy_setopt(curl, CURLOPT_ERRORBUFFER, errbuf);
   curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);  // required with several threads
   curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, to_ms(std::min(connect_s, total_s)));
@@ -86,6 +132,15 @@ Attempt attempt_once(const std::string& url, const std::vector<std::string>& hea
   curl_easy_cleanup(curl);
 
   const std::string why = errbuf[0] ? std::string(errbuf) : curl_easy_strerror(rc);
+  if (sink.over) {
+    // Not retried: the same question would bring the same flood.
+    a.too_large = true;
+    a.error = "too_large: the answer from " + url + " (HTTP " + std::to_string(a.status) +
+              ") exceeds max_response_bytes (" + std::to_string(max_bytes) +
+              " bytes); reading stopped there";
+    a.result = Attempt::Result::transport_fail;
+    return a;
+  }
   if (rc == CURLE_OK) {
     if (a.status >= 200 && a.status < 300) {
       a.result = Attempt::Result::answer;
@@ -143,6 +198,12 @@ HttpPolicy read_http_policy(const sdk::Params& params) {
   p.retries = static_cast<unsigned>(retries);
   p.backoff_s = params.number("backoff_s", p.backoff_s);
   if (!(p.backoff_s >= 0)) throw sdk::ParamError(params.path("backoff_s"), "must be >= 0");
+  const double max_bytes =
+      params.number("max_response_bytes", static_cast<double>(p.max_response_bytes));
+  if (!(max_bytes >= 1) || max_bytes > 1e12 || max_bytes != std::floor(max_bytes))
+    throw sdk::ParamError(params.path("max_response_bytes"),
+                          "expected a whole number of bytes between 1 and 1e12");
+  p.max_response_bytes = static_cast<std::size_t>(max_bytes);
   return p;
 }
 
@@ -164,11 +225,13 @@ HttpOutcome post_json(const std::string& url, const std::vector<std::string>& he
       }
       if (left < budget) budget = left, capped = true;
     }
-    Attempt a = attempt_once(url, headers, body, policy.connect_timeout_s, budget, capped);
+    Attempt a = attempt_once(url, headers, body, policy.connect_timeout_s, budget, capped,
+                             policy.max_response_bytes);
     out.attempts = n;
     out.status = a.status;
     out.body = std::move(a.body);
     out.error = std::move(a.error);
+    out.too_large = a.too_large;
     if (a.result == Attempt::Result::answer) {
       out.ok = true;
       out.error.clear();
@@ -177,14 +240,21 @@ HttpOutcome post_json(const std::string& url, const std::vector<std::string>& he
     if (a.result == Attempt::Result::http_fail || a.result == Attempt::Result::transport_fail)
       return out;
     if (n == max_attempts) break;
-    // Retry after a back-off, unless that would overrun the deadline.
-    if (deadline && seconds_until(*deadline) <= backoff + 0.001) {
+    // The server's own Retry-After (seconds) on 429 and 503 replaces the
+    // back-off; a single wait never exceeds ten minutes.
+    double wait = backoff;
+    const bool told = a.retry_after_s && (a.status == 429 || a.status == 503);
+    if (told) wait = std::min(*a.retry_after_s, 600.0);
+    // Retry after the wait, unless that would overrun the deadline.
+    if (deadline && seconds_until(*deadline) <= wait + 0.001) {
       out.error += " (gave up after " + std::to_string(n) +
                    (n == 1 ? " attempt" : " attempts") +
-                   ": no time left before the request deadline)";
+                   (told ? ": the server's Retry-After of " + seconds_text(wait) +
+                               " ends past the request deadline)"
+                         : std::string(": no time left before the request deadline)"));
       return out;
     }
-    if (backoff > 0) std::this_thread::sleep_for(std::chrono::duration<double>(backoff));
+    if (wait > 0) std::this_thread::sleep_for(std::chrono::duration<double>(wait));
     // Doubling, but a single wait never grows beyond a minute (or the
     // configured first wait, if that is longer).
     backoff = std::min(backoff * 2, std::max(policy.backoff_s, 60.0));
@@ -276,6 +346,8 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
   r.latency_s = 0.0;
   if (!outcome.ok) {
     r.error = outcome.error;
+    // What was read of an over-size answer goes to the host's cassette.
+    if (outcome.too_large) r.text = outcome.body;
     return r;
   }
   // The answer arrived: whatever the model wrote is passed on untouched.

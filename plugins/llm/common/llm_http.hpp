@@ -10,6 +10,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstddef>
 #include <functional>
 #include <optional>
 #include <string>
@@ -23,23 +24,29 @@
 
 namespace arcmas::plugins::llm {
 
-/** Timeouts and retry policy of one backend instance. */
+/** Default of max_response_bytes: 1 MiB. */
+inline constexpr std::size_t kDefaultMaxResponseBytes = std::size_t{1} << 20;
+
+/** Timeouts, retry policy and answer size cap of one backend instance. */
 struct HttpPolicy {
   double connect_timeout_s{2.0};  ///< bound on establishing the connection
   double read_timeout_s{30.0};    ///< bound on one whole attempt (connect, send, wait, read)
   unsigned retries{2};            ///< extra attempts after a transport failure
   double backoff_s{0.2};          ///< wait before the first retry, doubled for each further one
+  std::size_t max_response_bytes{kDefaultMaxResponseBytes};  ///< a longer body is cut off and fails as too_large
 };
 
-/** Read connect_timeout_s, read_timeout_s, retries and backoff_s from @p params. */
+/** Read connect_timeout_s, read_timeout_s, retries, backoff_s and
+ *  max_response_bytes from @p params. */
 HttpPolicy read_http_policy(const sdk::Params& params);
 
 /** The outcome of post_json(). */
 struct HttpOutcome {
   bool ok{false};        ///< a 2xx answer arrived; its body is in @c body
   long status{0};        ///< last HTTP status received (0 if none)
-  std::string body;      ///< last response body received
+  std::string body;      ///< last response body received (at most max_response_bytes)
   std::string error;     ///< why it failed, when !ok
+  bool too_large{false}; ///< the body outgrew max_response_bytes; @c error starts with "too_large"
   unsigned attempts{0};  ///< requests sent, retries included
 };
 
@@ -92,7 +99,9 @@ using AnswerReader = std::function<std::optional<std::string>(const nlohmann::js
  *  @p request, whose timeout_s bounds everything) and read the answer.
  *  Transport failures (after the policy's retries) and answers @p read
  *  cannot use become errors; an answer that arrived is never retried. The
- *  reply's latency is 0: the host measures wall time itself.
+ *  reply's latency is 0: the host measures wall time itself. A too_large
+ *  answer is an error whose text starts with "too_large", and the reply's
+ *  text then holds the part of the body that was read.
  *  @p expected says, in an error, what the answer lacked. */
 sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::string>& headers,
                                 const nlohmann::json& body, const HttpPolicy& policy,

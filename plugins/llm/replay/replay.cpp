@@ -74,6 +74,10 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
       r.error = j.contains("error") && j["error"].is_string() && !j["error"].get<std::string>().empty()
                     ? j["error"].get<std::string>()
                     : "recorded error";
+      // An over-size answer plays back as the same too_large error, so the
+      // operator falls through for the same reason.
+      if (j.contains("reason") && j["reason"] == "too_large" && r.error.rfind("too_large", 0) != 0)
+        r.error = "too_large: " + r.error;
     } else {
       throw bad("\"status\" must be \"ok\", \"error\" or \"fatal\", got \"" + status + "\"");
     }

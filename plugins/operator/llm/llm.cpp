@@ -382,7 +382,12 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
                                          id_.name, backend_, error.empty() ? "no reason given" : error));
   if (reply.status != ARCMAS_OK) {
     L.error = valid_utf8(error);
-    reason = mentions_timeout(L.error) ? "timeout" : (L.error.empty() ? "backend error" : L.error);
+    if (L.error.rfind("too_large", 0) == 0) {
+      reason = "too_large";  // the answer outgrew the backend's max_response_bytes
+      ++too_large_;
+    } else {
+      reason = mentions_timeout(L.error) ? "timeout" : (L.error.empty() ? "backend error" : L.error);
+    }
   } else {
     std::string detail;
     L.answer = parse_answer(text, reason, detail);
@@ -474,10 +479,14 @@ nlohmann::json LlmOperator::record() const {
 }
 
 nlohmann::json LlmOperator::counters() const {
-  return {{"llm_polls", llm_polls_},
-          {"fallthroughs", fallthroughs_},
-          {"schema_failures", schema_failures_},
-          {"guard_overrides", guard_overrides_}};
+  nlohmann::json c = {{"llm_polls", llm_polls_},
+                      {"fallthroughs", fallthroughs_},
+                      {"schema_failures", schema_failures_},
+                      {"guard_overrides", guard_overrides_}};
+  // Only when it happened, so that the metrics of runs without one stay as
+  // they were.
+  if (too_large_ > 0) c["too_large"] = too_large_;
+  return c;
 }
 
 }  // namespace arcmas::plugins

@@ -122,6 +122,7 @@ class LlmOperator : public sdk::Operator {
   std::uint64_t llm_polls_{0};
   std::uint64_t fallthroughs_{0};
   std::uint64_t schema_failures_{0};
+  std::uint64_t too_large_{0};  ///< fall-throughs on an over-size answer
   std::uint64_t guard_overrides_{0};
 };
 

@@ -329,3 +329,76 @@ TEST_CASE("the parameter schema is a strict draft-07 object with described keys"
   CHECK(s["additionalProperties"] == false);
   for (const auto& [k, v] : s["properties"].items()) CHECK(v.contains("description"));
 }
+
+TEST_CASE("an answer over max_response_bytes is a too_large error, cut at the cap and not retried") {
+  LlmTestServer server;
+  const std::string flood(200000, 'x');
+  server.set_default(LlmBehaviour::valid(flood));
+  auto r = make(params_for(server, {{"max_response_bytes", 4096}, {"retries", 2}}))
+               .complete(operator_request().dump());
+  CHECK_FALSE(r.ok);
+  CHECK_FALSE(r.fatal);
+  CHECK(r.error.rfind("too_large", 0) == 0);
+  CHECK_THAT(r.error, Catch::Contains("max_response_bytes (4096 bytes)"));
+  CHECK(r.attempts == 1);
+  CHECK(server.request_count() == 1);
+  CHECK(r.text.size() == 4096);  // what was read, for the cassette
+  CHECK(r.text.rfind("{\"", 0) == 0);
+
+  // The default cap (1 MiB) lets an ordinary answer through and stops a 2 MB one.
+  LlmTestServer big;
+  big.push(LlmBehaviour::valid());
+  big.push(LlmBehaviour::valid(std::string(2000000, 'y')));
+  auto backend = make(params_for(big));
+  CHECK(backend.complete(operator_request().dump()).ok);
+  auto r2 = backend.complete(operator_request().dump());
+  CHECK_FALSE(r2.ok);
+  CHECK(r2.error.rfind("too_large", 0) == 0);
+  CHECK(r2.text.size() == 1u << 20);
+}
+
+TEST_CASE("HTTP 429 with Retry-After: 1 is retried after about a second") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::http_429().with_header("Retry-After", "1"));
+  server.push(LlmBehaviour::valid());
+  auto backend = make(params_for(server, {{"retries", 2}, {"backoff_s", 0.01}}));
+  const auto t0 = Clock::now();
+  auto r = backend.complete(operator_request(5.0).dump());
+  const double elapsed = seconds_since(t0);
+  CHECK(r.ok);
+  CHECK(r.attempts == 2);
+  CHECK(elapsed >= 0.95);
+  CHECK(elapsed < 2.5);
+}
+
+TEST_CASE("a Retry-After past the request's deadline is not waited for") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::http_error(503, "busy").with_header("Retry-After", "30"));
+  server.push(LlmBehaviour::valid());
+  auto backend = make(params_for(server, {{"retries", 2}, {"backoff_s", 0.01}}));
+  const auto t0 = Clock::now();
+  auto r = backend.complete(operator_request(2.0).dump());
+  CHECK_FALSE(r.ok);
+  CHECK(r.attempts == 1);
+  CHECK(server.request_count() == 1);
+  CHECK(seconds_since(t0) < 0.5);
+  CHECK_THAT(r.error, Catch::Contains("HTTP 503") && Catch::Contains("Retry-After") &&
+                          Catch::Contains("deadline"));
+}
+
+TEST_CASE("an HTTP-date Retry-After is ignored in favour of the back-off") {
+  LlmTestServer server;
+  server.push(LlmBehaviour::http_429().with_header("Retry-After", "Wed, 21 Oct 2015 07:28:00 GMT"));
+  server.push(LlmBehaviour::valid());
+  const auto t0 = Clock::now();
+  auto r = make(params_for(server)).complete(operator_request(5.0).dump());
+  CHECK(r.ok);
+  CHECK(r.attempts == 2);
+  CHECK(seconds_since(t0) < 0.5);
+}
+
+TEST_CASE("max_response_bytes must be a positive whole number") {
+  LlmTestServer server;
+  CHECK_THROWS_AS(make(params_for(server, {{"max_response_bytes", 0}})), sdk::ParamError);
+  CHECK_THROWS_AS(make(params_for(server, {{"max_response_bytes", 1.5}})), sdk::ParamError);
+}

@@ -236,3 +236,24 @@ TEST_CASE("the parameter schema is a strict draft-07 object with described keys"
   CHECK(s["additionalProperties"] == false);
   for (const auto& [k, v] : s["properties"].items()) CHECK(v.contains("description"));
 }
+
+TEST_CASE("a recorded too_large answer is replayed as the same too_large error") {
+  const auto r1 = request("s1"), r2 = request("s2");
+  auto as_too_large = [](const json& req, const std::string& error) {
+    auto j = json::parse(line(req, "{\"id\":\"cut", "error", error));
+    j["reason"] = "too_large";
+    return j.dump() + "\n";
+  };
+  Cassette c(as_too_large(r1, "too_large: the answer exceeds max_response_bytes (16 bytes)") +
+             as_too_large(r2, "answer cut"));
+  auto backend = make(c.path());
+  auto a = backend.complete(r1.dump());
+  CHECK_FALSE(a.ok);
+  CHECK_FALSE(a.fatal);
+  CHECK(a.error == "too_large: the answer exceeds max_response_bytes (16 bytes)");
+  CHECK(a.text.empty());  // the cut answer is never passed on
+  // A line whose error does not say so still comes back as too_large.
+  auto b = backend.complete(r2.dump());
+  CHECK_FALSE(b.ok);
+  CHECK(b.error == "too_large: answer cut");
+}
