@@ -13,14 +13,12 @@ void ArbitrationTier::schedule(EventQueue& queue, int kind, SimTime start, SimTi
   queue.push_periodic(start, a_.config.arbiter.period, Phase::kOrchestrator, 0, kind, 0);
 }
 
-bool ArbitrationTier::may_block() const { return a_.arbiter->is_controller() && !a_.router->empty(); }
-
 void ArbitrationTier::arbitrate(SimTime t) {
   arcmas_arbitration_input in{t, s_.proposals.data(), s_.proposals.size(), s_.signals.data(), s_.signals.size()};
   arcmas_arbitration_output out{s_.mv.data(), s_.winners.data(), s_.mv.size()};
   // A controller may ask an LLM; its calls get a window of their own.
   std::optional<LlmRouter::Window> window;
-  if (may_block()) window.emplace(*a_.router, t);
+  if (calls_llm_) window.emplace(*a_.router, t);
   a_.arbiter->arbitrate(in, out);
   if (window) window->close();
   a_.arbiter->conditioned(s_.conditioned.data(), s_.conditioned.size());

@@ -22,10 +22,15 @@ class ArbitrationTier final : public Tier {
  public:
   /** @p log and @p history may be null. */
   ArbitrationTier(Assembly& assembly, RunState& state, RunLog* log, CommandHistory* history)
-      : a_(assembly), s_(state), log_(log), history_(history) {}
+      : a_(assembly),
+        s_(state),
+        log_(log),
+        history_(history),
+        calls_llm_(assembly.arbiter->is_controller() && !assembly.router->empty()) {}
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
-  bool may_block() const override;
+  /** Only a controller of a run with LLM backends may wait on one. */
+  bool may_block() const override { return calls_llm_; }
 
  private:
   void arbitrate(SimTime t);
@@ -33,6 +38,7 @@ class ArbitrationTier final : public Tier {
   RunState& s_;
   RunLog* log_;
   CommandHistory* history_;
+  const bool calls_llm_;  // fixed by the assembly: read once, not at every arbitration
 };
 
 }  // namespace arcmas

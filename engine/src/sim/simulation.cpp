@@ -66,7 +66,6 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   const SimTime start = -a.config.warmup;
   const SimTime end = a.config.duration;
   reset_state();
-  history_.clear();
 
   std::unique_ptr<RunLog> log;
   if (rec) {
