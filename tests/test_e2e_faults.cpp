@@ -55,8 +55,11 @@ std::string run_args(const std::string& architecture, const fs::path& out, const
                      out.string(), extra);
 }
 
-/** Everything a stopped, killed or failed run leaves must be whole. */
-void require_whole(const fs::path& parent, const fs::path& out, const std::vector<std::string>& statuses) {
+/** Everything a stopped, killed or failed run leaves must be whole. After
+ *  SIGKILL (@p killed) a line file's last line may be torn at a page
+ *  boundary (see drop_torn_tail); every line before it must be whole. */
+void require_whole(const fs::path& parent, const fs::path& out, const std::vector<std::string>& statuses,
+                   bool killed = false) {
   for (const auto& e : fs::directory_iterator(parent)) {
     INFO(e.path().string());
     CHECK(e.path().filename().string().rfind("." + out.filename().string() + ".arcmas-", 0) != 0);
@@ -72,7 +75,8 @@ void require_whole(const fs::path& parent, const fs::path& out, const std::vecto
     const auto& p = e.path();
     INFO(p.string());
     CHECK(p.extension() != ".tmp");
-    const std::string text = read_file(p);
+    const bool lines = p.extension() != ".json";
+    const std::string text = killed && lines ? drop_torn_tail(read_file(p)) : read_file(p);
     if (text.empty()) continue;
     CHECK(text.back() == '\n');
     if (p.extension() == ".jsonl") {
@@ -80,7 +84,7 @@ void require_whole(const fs::path& parent, const fs::path& out, const std::vecto
       std::string line;
       while (std::getline(in, line)) CHECK_NOTHROW(nlohmann::json::parse(line));
     } else if (p.extension() == ".csv") {
-      const auto rows = read_csv(p);
+      const auto rows = parse_csv(text);
       for (const auto& row : rows) REQUIRE(row.size() == rows[0].size());
     } else if (p.extension() == ".json") {
       CHECK_NOTHROW(nlohmann::json::parse(text));
@@ -130,7 +134,7 @@ TEST_CASE("a run killed at any moment, start-up included, leaves a whole run dir
       // A hidden sibling may outlive a kill; the rerun removes it.
       std::vector<std::string> statuses{"running", "failed"};
       if (WIFEXITED(status) && WEXITSTATUS(status) == 1) statuses = {"failed"};
-      if (fs::exists(out)) require_whole(parent / "..", out, statuses);
+      if (fs::exists(out)) require_whole(parent / "..", out, statuses, c.sig == SIGKILL);
       // The rerun is never refused because of what the kill left.
       auto rerun = run_cli(run_args(c.architecture, out, "--force --set duration=600"));
       INFO(rerun.output);

@@ -58,9 +58,16 @@ std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir)
   return out;
 }
 
-std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p) {
+std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p) { return parse_csv(read_file(p)); }
+
+std::string drop_torn_tail(const std::string& text) {
+  const std::size_t end = text.rfind('\n');
+  return end == std::string::npos ? std::string() : text.substr(0, end + 1);
+}
+
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read_file(p));
+  std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) {
     std::vector<std::string> cells;

@@ -50,6 +50,14 @@ std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir)
 
 /** The rows of a CSV file: header first. */
 std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p);
+/** The rows of CSV text: header first. */
+std::vector<std::vector<std::string>> parse_csv(const std::string& text);
+
+/** @p text up to and including its last newline. SIGKILL cannot be caught:
+ *  when it lands while the kernel copies a line across a page boundary of
+ *  the file, write(2) stops at that boundary and the last line is left
+ *  unterminated. Readers of a killed run drop that tail; this is the same. */
+std::string drop_torn_tail(const std::string& text);
 
 std::string read_file(const std::filesystem::path& p);
 void write_file(const std::filesystem::path& p, const std::string& text);

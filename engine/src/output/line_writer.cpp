@@ -62,11 +62,13 @@ void LineWriter::flush_if_due() {
   if (!buffer_.empty() && std::chrono::steady_clock::now() - last_flush_ >= kFlushInterval) flush();
 }
 
-// The kernel checks for a fatal signal between the pages of one write(2),
-// so SIGKILL can cut a multi-page write short at a page boundary. Writing
-// up to the last line end before each page boundary, and a line that
-// crosses one on its own, leaves a torn line only if the kill lands inside
-// the copy of that single line.
+// The kernel checks for a fatal signal between the pages of one write(2)
+// (and may sleep there, throttling dirty pages), so SIGKILL can cut a
+// multi-page write short at a page boundary. Writing up to the last line
+// end before each page boundary, and a line that crosses one on its own,
+// confines a torn line to the one line that crosses a boundary, and only to
+// the last line of the file: no write follows a kill. Nothing in user space
+// can close that window; readers of a killed run drop an unterminated tail.
 void LineWriter::write_whole(const char* data, std::size_t n) {
   std::size_t pos = 0;
   while (pos < n) {

@@ -1,7 +1,8 @@
 // An append-only text file written in whole lines. Lines are buffered and
 // written at least every 100 ms of wall time, when the buffer grows large,
-// and at close, so a killed run leaves only complete lines behind, and a
-// full disk leaves the file cut back to its last whole line.
+// and at close, so a stopped run leaves only complete lines behind, a full
+// disk leaves the file cut back to its last whole line, and SIGKILL can at
+// worst leave the last line unterminated (see write_whole).
 #pragma once
 
 #include <chrono>
