@@ -227,6 +227,20 @@ typedef struct arcmas_orchestrator_vtable {
    *  value (the last one if several did), or -1 if none did. Absent: the
    *  host records -1 for every MV. */
   int32_t (*conditioned)(arcmas_instance, int32_t* stage, size_t n_mv);
+  /** Optional. The parameters a supervisor may change, as JSON:
+   *  {"tunables":[{"name","unit","min","max","value","description"}]}, where
+   *  [min, max] bounds every update and "value" is the one in force (the
+   *  YAML starting value may lie outside [min, max], e.g. 0 for off). Owned
+   *  by the instance, valid until its next call. Absent or NULL: nothing is
+   *  tunable. */
+  const char* (*tunables)(arcmas_instance);
+  /** Optional (present whenever tunables is). Apply an update, a JSON object
+   *  {name: number} naming some of the tunables. All or nothing: an unknown
+   *  name, a value that is not a finite number or lies outside [min, max]
+   *  rejects the whole update, returns ARCMAS_BAD_PARAM with the reason in
+   *  last_error, and leaves every parameter as it was. Called only between
+   *  arbitrations. No tunable may change the priority order of the network. */
+  int32_t (*set_tunables)(arcmas_instance, const char* update_json);
 } arcmas_orchestrator_vtable;
 
 /** The oldest orchestrator vtable the host accepts: describe, arbitrate. */
@@ -250,15 +264,32 @@ typedef struct arcmas_controller_vtable {
 
 /* ---- supervisor ------------------------------------------------------- */
 
+/*
+ * A supervisor ticks every supervisory_period. It is given a snapshot the
+ * host builds (schemas/supervisor_snapshot.schema.json: time, measured CVs
+ * and their rates, the binding stage per MV, the orchestrator's tunables in
+ * force, the regime it reported last, and a table of the agents; never an
+ * operator's rationale) and answers with parameters for the orchestrator.
+ * It has no path to an MV: the host passes its parameters to the
+ * orchestrator's set_tunables, which bounds them.
+ */
 typedef struct arcmas_supervisor_vtable {
-  /** Required. Given a JSON snapshot, return JSON parameters for the
-   *  orchestrator. */
+  /** Required. Answer one tick with JSON
+   *  {"regime": string, "parameters": {name: number}, "rationale": string}
+   *  to propose an update, or {"keep": true, "reason": string} to keep the
+   *  parameters in force (e.g. the LLM answer failed, was late or invalid;
+   *  the host counts it as a fall-through). The string belongs to the
+   *  instance and stays valid until its next call. */
   int32_t (*tick)(arcmas_instance, int64_t t_us, const char* snapshot_json,
-                  const char** parameters_json);
+                  const char** answer_json);
+  /** Optional. Extra log fields for the last tick (JSON object). */
+  const char* (*record)(arcmas_instance);
+  /** Optional. Run totals as a flat JSON object {name: number}. */
+  const char* (*counters)(arcmas_instance);
 } arcmas_supervisor_vtable;
 
 /** The oldest supervisor vtable the host accepts: tick. */
-#define ARCMAS_SUPERVISOR_VTABLE_MIN_SIZE sizeof(arcmas_supervisor_vtable)
+#define ARCMAS_SUPERVISOR_VTABLE_MIN_SIZE offsetof(arcmas_supervisor_vtable, record)
 
 /* ---- llm backend -------------------------------------------------------- */
 

@@ -342,8 +342,9 @@ struct VTable<T> {
       i.object->arbitrate(to_cpp(in), o);
     });
   }
-  static inline const arcmas_orchestrator_vtable table{&describe_into<T>, &arbitrate,
-                                                       &record_into<T>, &conditioned_into<T>};
+  // tunables and set_tunables: the SDK gains them with the smart orchestrator.
+  static inline const arcmas_orchestrator_vtable table{&describe_into<T>, &arbitrate, &record_into<T>,
+                                                       &conditioned_into<T>, nullptr, nullptr};
 };
 
 template <class T>
