@@ -146,7 +146,29 @@ class Orchestrator {
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
   /** As Operator::record_text(). */
   virtual std::string record_text() const { return record().dump(); }
+  /** Override, together with set_tunables(), to let a supervisor change
+   *  parameters: {"tunables":[{"name","unit","min","max","value",
+   *  "description"}]} as in abi.h. The override itself is the signal: only
+   *  then does the vtable get the two pointers (see has_tunables). */
+  virtual nlohmann::json tunables() const { return {{"tunables", nlohmann::json::array()}}; }
+  /** Apply @p update ({name: number}) all or nothing. Reject it by throwing
+   *  TunableError, leaving every parameter as it was; the trampoline turns
+   *  that into ARCMAS_BAD_PARAM with the reason in last_error. Called only
+   *  between arbitrations. */
+  virtual void set_tunables(const nlohmann::json& /*update*/) {}
 };
+
+/** A supervisor's update that set_tunables() refuses; what() is the reason. */
+class TunableError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/** Whether orchestrator class @p T declares tunables, i.e. overrides
+ *  Orchestrator::tunables (as has_analytic_jacobian for plants). */
+template <class T>
+inline constexpr bool has_tunables =
+    !std::is_same_v<decltype(&T::tunables), decltype(&Orchestrator::tunables)>;
 
 class Controller {
  public:
@@ -188,6 +210,7 @@ struct Instance {
   std::string describe_buf;
   std::string record_buf;
   std::vector<int32_t> conditioned_buf;  // orchestrators and controllers
+  std::string tunables_buf;              // orchestrators
 };
 
 template <class T>
@@ -342,9 +365,36 @@ struct VTable<T> {
       i.object->arbitrate(to_cpp(in), o);
     });
   }
-  // tunables and set_tunables: the SDK gains them with the smart orchestrator.
-  static inline const arcmas_orchestrator_vtable table{&describe_into<T>, &arbitrate, &record_into<T>,
-                                                       &conditioned_into<T>, nullptr, nullptr};
+  static const char* tunables(arcmas_instance h) noexcept {
+    return json_into<T>(h, as<T>(h)->tunables_buf, [](T& o) { return o.tunables(); });
+  }
+  static int32_t set_tunables(arcmas_instance h, const char* update_json) noexcept {
+    auto* inst = as<T>(h);
+    try {
+      nlohmann::json update;
+      try {
+        update = nlohmann::json::parse(update_json ? update_json : "");
+      } catch (const nlohmann::json::exception& e) {
+        throw TunableError(std::string("the update is not valid JSON: ") + e.what());
+      }
+      inst->object->set_tunables(update);
+      return ARCMAS_OK;
+    } catch (const TunableError& e) {
+      inst->last_error = e.what();
+      return ARCMAS_BAD_PARAM;
+    } catch (const std::exception& e) {
+      inst->last_error = e.what();
+    } catch (...) {
+      inst->last_error = "unknown exception";
+    }
+    return ARCMAS_ERROR;
+  }
+  static_assert(has_tunables<T> ==
+                    !std::is_same_v<decltype(&T::set_tunables), decltype(&Orchestrator::set_tunables)>,
+                "an orchestrator overrides tunables() and set_tunables() together");
+  static inline const arcmas_orchestrator_vtable table{
+      &describe_into<T>, &arbitrate, &record_into<T>, &conditioned_into<T>,
+      has_tunables<T> ? &tunables : nullptr, has_tunables<T> ? &set_tunables : nullptr};
 };
 
 template <class T>

@@ -95,12 +95,31 @@ std::pair<std::string, std::string> error_of(const json& params) {
 
 TEST_CASE("selector_chain: elements in order of appearance, clip last and a conditioning stage") {
   auto sc = make();
-  CHECK(sc.describe() ==
-        json{{"elements", {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater", "clip"}},
-             {"conditioning", {"clip"}}});
+  const json d = sc.describe();
+  CHECK(d["elements"] == json{"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater", "clip"});
+  CHECK(d["conditioning"] == json{"clip"});
   json p = paper_chain();
   p["mvs"]["u1"].push_back({{"rate_limit", 30}});
   CHECK(make(p).describe()["conditioning"] == json{"clip", "rate_limit"});
+}
+
+TEST_CASE("selector_chain: describe() gives each stage's selector and members by priority") {
+  const json net = make().describe()["network"];
+  CHECK(net["u1"] == json::parse(R"([
+    {"stage": 0, "selector": "init", "members": ["u0"]},
+    {"stage": 1, "selector": "min", "members": ["tc_5"]},
+    {"stage": 2, "selector": "max", "members": ["cc_1000", "tc_20"]},
+    {"stage": 3, "selector": "min", "members": ["tc_0"]},
+    {"stage": 4, "selector": "max", "members": ["cc_3000"]},
+    {"stage": 5, "selector": "clip", "members": []}])"));
+  json p = paper_chain();
+  p["mvs"]["u2"].push_back({{"rate_limit", 30}});
+  CHECK(make(p).describe()["network"]["u2"] == json::parse(R"([
+    {"stage": 0, "selector": "direct", "members": ["tc_heater"]},
+    {"stage": 1, "selector": "clip", "members": []},
+    {"stage": 2, "selector": "rate_limit", "members": []}])"));
+  p["mvs"]["u1"][0] = {{"init", 42.0}};
+  CHECK(make(p).describe()["network"]["u1"][0]["members"] == json{"init"});
 }
 
 TEST_CASE("selector_chain: each stage of the paper's chain can win") {
@@ -274,6 +293,10 @@ TEST_CASE("selector_chain: through the C ABI") {
   // The optional conditioned() reports the stages of that arbitration.
   REQUIRE(d->vtable_size >= offsetof(arcmas_orchestrator_vtable, conditioned) + sizeof vt->conditioned);
   REQUIRE(vt->conditioned != nullptr);
+  // Nothing is tunable: the SDK leaves both optional slots NULL.
+  REQUIRE(d->vtable_size >= offsetof(arcmas_orchestrator_vtable, set_tunables) + sizeof vt->set_tunables);
+  CHECK(vt->tunables == nullptr);
+  CHECK(vt->set_tunables == nullptr);
   int32_t stage[2] = {7, 7};
   CHECK(vt->conditioned(h, stage, 2) == ARCMAS_OK);
   CHECK((stage[0] == -1 && stage[1] == -1));
