@@ -50,7 +50,7 @@ std::string smart_overrides() {
   const auto doc = arcmas::load_yaml_file(scenario("smart_mas_rule"));
   const json& p = doc.json.at("orchestrator").at("params");
   std::string out = "--set orchestrator.plugin=smart_chain";
-  for (const char* key : {"dwell", "takeover_margin", "trend", "guards"}) {
+  for (const char* key : {"dwell", "takeover_margin", "hold_band", "trend", "guards"}) {
     const std::string v = p.at(key).dump();
     REQUIRE(v.find('\'') == std::string::npos);
     out += fmt::format(" --set 'orchestrator.params.{}={}'", key, v);

@@ -22,7 +22,12 @@
 #     gain k [s] pushes a proposal by what the agent's own band would give
 #     for the CV change predicted k seconds ahead;
 #   max_bias 20 % of the fan; takeover margin 10 % (a raw winner more than
-#     10 % beyond the held proposal takes the stage at once).
+#     10 % beyond the held proposal takes the stage at once); hold band 5 %
+#     (when no member of a stage binds, the holder keeps it while its
+#     proposal is less than 5 % on the wrong side of the stage's input; the
+#     rule agents' proposals carry about 10 % of noise from 0.1 K on a 1 K
+#     band). Without a band, dwell would act only where two agents share a
+#     stage (max: [cc_1000, tc_20]).
 architecture: smart_mas_rule
 description: Rule-based operator agents and the smart orchestrator (knobs off, no supervisor).
 agents:
@@ -55,6 +60,7 @@ orchestrator:
         - clip: [0, 100]
     dwell: 0                    # [s]; 0 = off
     takeover_margin: 10         # [% of the MV]; our own reading, see the README
+    hold_band: 5                # [% of the MV]; our own reading, see the README
     trend:
       window: 5 min
       full_scale: 100           # [%] the MV change one band of CV maps to

@@ -2,7 +2,8 @@
 
 namespace arcmas::plugins {
 
-DwellRule::DwellRule(const SelectorNetwork& network, std::optional<double> margin) : margin_(margin) {
+DwellRule::DwellRule(const SelectorNetwork& network, std::optional<double> margin, double band)
+    : margin_(margin), band_(band) {
   for (std::size_t m = 0; m < network.n_mv(); ++m) state_.emplace_back(network.stages(m).size());
 }
 
@@ -16,9 +17,12 @@ SelectorNetwork::Selection DwellRule::select(std::size_t mv, std::size_t stage,
   if (st.holder >= 0 && raw.element != st.holder && t_us_ - st.won_at < dwell_us_) {
     const double held = proposals[st.source];
     const double dir = s.kind == Kind::Min ? -1.0 : 1.0;  // the stage's binding direction
+    // Beyond the input; or, when no member binds, at most the hold band
+    // short of it.
     const bool binds = (held - in.u) * dir > 0.0;
+    const bool within_band = !raw_binds && band_ > 0.0 && (in.u - held) * dir < band_;
     const bool takeover = raw_binds && margin_ && (raw.u - held) * dir > *margin_;
-    if (binds && !takeover) {
+    if ((binds || within_band) && !takeover) {
       holds_.push_back({mv, stage, st.holder, raw.element, held, raw.u});
       return {held, st.holder};
     }

@@ -10,13 +10,16 @@
  *   the holder h keeps the stage, the stage passing h's proposal p_h, when
  *     t - t_b < dwell, r is not h, and p_h is beyond x in the stage's
  *     direction (p_h < x for min, p_h > x for max);
+ *     or, when no member binds (r passes x) and a hold band is set (our
+ *     reading), p_h is less than the band short of x;
  *   except (our reading, not the paper's) when a takeover margin is set and
  *     r is a member whose proposal lies more than the margin beyond p_h.
  *   Otherwise the stage passes the plain selection, and a member that wins
  *   it becomes the holder with t_b = t.
- * So the stage's output is always the input or a member's proposal beyond
- * it; the hold decides only which binding member wins, never whether the
- * stage binds. With dwell = 0 this is the plain selection.
+ * So the stage's output is always the input or a member's proposal; when a
+ * member binds, a binding member wins; a hold on the wrong side of the
+ * input is at most the band from it. With dwell = 0 this is the plain
+ * selection.
  */
 #pragma once
 
@@ -41,8 +44,9 @@ class DwellRule : public SelectorNetwork::StageRule {
     double u_raw;   ///< the plain selection's value
   };
 
-  /** @p margin: the takeover margin [MV units], none if empty. */
-  DwellRule(const SelectorNetwork& network, std::optional<double> margin);
+  /** @p margin: the takeover margin [MV units], none if empty; @p band:
+   *  the hold band [MV units], 0 for none. */
+  DwellRule(const SelectorNetwork& network, std::optional<double> margin, double band);
 
   void set_dwell(SimTime dwell_us) { dwell_us_ = dwell_us; }
   /** Start an evaluation at @p t_us. */
@@ -63,6 +67,7 @@ class DwellRule : public SelectorNetwork::StageRule {
   };
   std::vector<std::vector<State>> state_;  // per MV, per stage
   std::optional<double> margin_;
+  double band_;
   SimTime dwell_us_{0};
   SimTime t_us_{0};
   std::vector<Hold> holds_;

@@ -15,6 +15,13 @@ std::optional<double> margin_of(const sdk::Params& p) {
 }
 
 // A bound or a value as a reader writes it: 600, not 600.0.
+double band_of(const sdk::Params& p) {
+  if (!p.has("hold_band")) return 0.0;
+  const double band = p.number("hold_band");
+  if (!(band >= 0.0 && std::isfinite(band))) throw sdk::ParamError("hold_band", "must be >= 0 [MV units]");
+  return band;
+}
+
 std::string number_text(double v) {
   if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15)
     return std::to_string(static_cast<long long>(v));
@@ -26,7 +33,7 @@ std::string number_text(double v) {
 SmartChain::SmartChain(const sdk::Params& params, const sdk::Context& context, sdk::Host& host)
     : network_(params, context, host, "smart_chain"),
       trend_(params, context, network_),
-      dwell_(network_, margin_of(params)) {
+      dwell_(network_, margin_of(params), band_of(params)) {
   dwell_s_ = params.duration_s("dwell", 0.0);
   if (!(dwell_s_ >= 0.0 && dwell_s_ <= kMaxDwell))
     throw sdk::ParamError("dwell", "must lie in [0, 600] s (0: off), got " + number_text(dwell_s_));

@@ -323,7 +323,11 @@ TEST_CASE("arc_pi_chain: byte-identical to the pi agents + selector_chain (Archi
   arcmas_instance sc = sc_so.create(network, sc_ctx);
 
   auto mono = make();
-  REQUIRE(json::parse(sc_vt->describe(sc)) == mono.describe());
+  // The same elements and conditioning stages (selector_chain also
+  // describes its network, which the monolith has no need to).
+  const json described = json::parse(sc_vt->describe(sc));
+  REQUIRE(described.at("elements") == mono.describe().at("elements"));
+  REQUIRE(described.at("conditioning") == mono.describe().at("conditioning"));
 
   Inputs inputs(77);
   for (int n = 0; n < 20000; ++n) {

@@ -45,10 +45,12 @@ inline json paper_network() {
           {"u2", {{{"direct", "tc_heater"}}, {{"clip", {0, 100}}}}}};
 }
 
-// Window 60 s (30 intervals of 2 s), full scale 100, bias at most 25.
-inline json smart_params(double dwell = 0.0, double k_T = 0.0, double k_C = 0.0) {
+// Window 60 s (30 intervals of 2 s), full scale 100, bias at most 25,
+// takeover margin 10.
+inline json smart_params(double dwell = 0.0, double k_T = 0.0, double k_C = 0.0, double hold_band = 0.0) {
   return {{"mvs", paper_network()},
           {"dwell", dwell},
+          {"hold_band", hold_band},
           {"takeover_margin", 10},
           {"trend",
            {{"window", "60 s"},

@@ -181,6 +181,31 @@ TEST_CASE("smart_chain: dwell keeps the last winner of a stage while its proposa
   CHECK((r.u1 == 55.0 && r.w1 == "tc_20"));
 }
 
+TEST_CASE("smart_chain: a hold band (our reading) keeps a holder a little short of the input") {
+  auto sc = make(smart_params(30, 0, 0, 3));  // dwell 30 s, band 3
+  const auto sig = signals(800, 12);
+  auto r = step(sc, 0, with(idle(), {{"tc_5", 45.0}}), sig);
+  CHECK((r.u1 == 45.0 && r.w1 == "tc_5"));
+  // tc_5 stops binding (51 > u0's 50) but is within the band: it keeps the stage.
+  r = step(sc, 2, with(idle(), {{"tc_5", 51.0}}), sig);
+  CHECK((r.u1 == 51.0 && r.w1 == "tc_5"));
+  r = step(sc, 4, with(idle(), {{"tc_5", 53.0}}), sig);  // 3 short: outside the band
+  CHECK((r.u1 == 50.0 && r.w1 == "u0"));
+  r = step(sc, 6, with(idle(), {{"tc_5", 52.9}}), sig);  // back inside, still within dwell
+  CHECK((r.u1 == 52.9 && r.w1 == "tc_5"));
+  r = step(sc, 30, with(idle(), {{"tc_5", 51.0}}), sig);  // dwell over
+  CHECK((r.u1 == 50.0 && r.w1 == "u0"));
+  // When another member binds, the band gives the holder nothing.
+  step(sc, 32, with(idle(), {{"cc_1000", 60.0}}), sig);
+  r = step(sc, 34, with(idle(), {{"cc_1000", 49.0}, {"tc_20", 55.0}}), sig);
+  CHECK((r.u1 == 55.0 && r.w1 == "tc_20"));
+  // Without a band, no hold short of the input.
+  auto strict = make(smart_params(30));
+  step(strict, 0, with(idle(), {{"tc_5", 45.0}}), sig);
+  r = step(strict, 2, with(idle(), {{"tc_5", 51.0}}), sig);
+  CHECK((r.u1 == 50.0 && r.w1 == "u0"));
+}
+
 TEST_CASE("smart_chain: tunables declare the paper's bounds and the values in force") {
   auto sc = make(smart_params(0, 0, 120));
   const json t = sc.tunables()["tunables"];
@@ -264,6 +289,8 @@ TEST_CASE("smart_chain: parameter errors") {
   CHECK(e.first == "dwell");
   e = edit([](json& p) { p["takeover_margin"] = 0; });
   CHECK(e.first == "takeover_margin");
+  e = edit([](json& p) { p["hold_band"] = -1; });
+  CHECK(e.first == "hold_band");
   e = edit([](json& p) { p["trend"]["agents"]["tc_heater"] = p["trend"]["agents"]["tc_5"]; });
   CHECK(e.first == "trend.agents.tc_heater");
   CHECK(e.second == "agent 'tc_heater' starts its chain (direct): a direct stage has no binding direction");

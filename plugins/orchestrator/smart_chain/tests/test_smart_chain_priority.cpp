@@ -20,7 +20,7 @@ constexpr std::size_t kIntervals = 30;  // 60 s window
 
 // The rules of README.md, written out for the fixture's network.
 struct Model {
-  double dwell{0}, k_T{0}, k_C{0};
+  double dwell{0}, k_T{0}, k_C{0}, band{0};
   std::vector<double> T_hist, C_hist;
   struct Hold {
     std::string holder;
@@ -88,8 +88,9 @@ struct Model {
     if (it != holds.end() && raw.second != it->second.holder && t - it->second.won_at < dwell) {
       const double held = p.at(it->second.holder);
       const bool binds = (held - x) * dir > 0;
+      const bool in_band = !raw_binds && (x - held) * dir < band;
       const bool takeover = raw_binds && (raw.first - held) * dir > kMargin;
-      if (binds && !takeover) return {held, it->second.holder};
+      if ((binds || in_band) && !takeover) return {held, it->second.holder};
     }
     if (raw_binds) holds[k] = {raw.second, t};
     return raw;
@@ -110,7 +111,8 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
     model.dwell = unit(rng) < 0.3 ? 0.0 : std::round(uniform(0, 600));
     model.k_T = unit(rng) < 0.3 ? 0.0 : uniform(0, 500);
     model.k_C = unit(rng) < 0.3 ? 0.0 : uniform(0, 500);
-    auto sc = make(smart_params(model.dwell, model.k_T, model.k_C));
+    model.band = unit(rng) < 0.5 ? 0.0 : uniform(0, 8);
+    auto sc = make(smart_params(model.dwell, model.k_T, model.k_C, model.band));
     const json described = sc.describe();
 
     double T = uniform(-4, 24), C = uniform(600, 3400);
@@ -196,18 +198,20 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
       for (const auto& s : stages) {
         const double in = values[s.k - 1], out = values[s.k];
         const std::string w = el[winners[s.k]];
-        // The output is the input or a member's adjusted proposal on the
-        // stage's side of it.
+        // The output is the input or a member's adjusted proposal, on the
+        // stage's side of the input or at most the hold band short of it.
         bool is_member = false;
         for (const auto& m : s.members) is_member |= (w == m && out == adj[m]);
         REQUIRE((out == in || is_member));
-        if (s.is_min) REQUIRE(out <= in);
-        else REQUIRE(out >= in);
-        // If any member binds, the stage binds: a later stage always
+        const double dir = s.is_min ? -1.0 : 1.0;
+        REQUIRE((out - in) * dir > -std::max(model.band, 0.0) - 1e-12);
+        if (model.band == 0.0) REQUIRE((out - in) * dir >= 0.0);
+        // If any member binds, a binding member wins: a later stage always
         // overrides what the earlier ones passed on.
         bool any_binds = false;
-        for (const auto& m : s.members) any_binds |= s.is_min ? adj[m] < in : adj[m] > in;
-        REQUIRE(any_binds == (out != in));
+        for (const auto& m : s.members) any_binds |= (adj[m] - in) * dir > 0;
+        if (any_binds) REQUIRE((out - in) * dir > 0);
+        if (!any_binds && out != in) REQUIRE(model.band > 0.0);
         // The winner is what the documented rules imply.
         const auto expected = model.stage(s.k, s.is_min, s.members, adj, x, x_el, t);
         REQUIRE(out == Approx(expected.first).margin(1e-9));
