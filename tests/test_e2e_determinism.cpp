@@ -13,17 +13,6 @@
 
 using namespace arcmas::test;
 
-namespace {
-
-std::map<std::string, std::string> tree(const std::filesystem::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
-    if (e.is_regular_file()) files[std::filesystem::relative(e.path(), root).string()] = read_file(e.path());
-  return files;
-}
-
-}  // namespace
-
 TEST_CASE("two runs of the same inputs give byte-identical run directories") {
   TempDir tmp("e2e-determinism");
   for (const char* arch : {"arc", "arc_mas", "rule_mas", "llm_mas_b"}) {
@@ -35,7 +24,7 @@ TEST_CASE("two runs of the same inputs give byte-identical run directories") {
                                    scenario(arch).string(), out.string()));
       INFO(r.output);
       REQUIRE(r.exit_code == 0);
-      runs.push_back(tree(out));
+      runs.push_back(read_tree(out));
     }
     REQUIRE(runs[0].size() == runs[1].size());
     for (const auto& [name, text] : runs[0]) {

@@ -19,13 +19,6 @@ using nlohmann::json;
 
 namespace {
 
-std::map<std::string, std::string> tree(const std::filesystem::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
-    if (e.is_regular_file()) files[std::filesystem::relative(e.path(), root).string()] = read_file(e.path());
-  return files;
-}
-
 std::vector<json> lines_of(const std::string& text) {
   std::vector<json> out;
   std::istringstream in(text);
@@ -62,7 +55,7 @@ std::string smart_overrides() {
 // (the manifest), the wall-clock latencies of LLM calls, and the smart key
 // of the orchestrator log, which must record no adjustment at all.
 void require_same_run(const std::filesystem::path& a, const std::filesystem::path& b) {
-  const auto ta = tree(a), tb = tree(b);
+  const auto ta = read_tree(a), tb = read_tree(b);
   REQUIRE(ta.size() == tb.size());
   REQUIRE(ta.count("trajectory.csv") == 1);
   REQUIRE(ta.count("orchestrator.jsonl") == 1);

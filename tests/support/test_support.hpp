@@ -60,6 +60,8 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text);
 std::string drop_torn_tail(const std::string& text);
 
 std::string read_file(const std::filesystem::path& p);
+/** Every regular file below @p root, by its path relative to @p root. */
+std::map<std::string, std::string> read_tree(const std::filesystem::path& root);
 void write_file(const std::filesystem::path& p, const std::string& text);
 
 /** A host for driving a plugin through its C ABI that records what the

@@ -5,13 +5,11 @@
 
 namespace arcmas::plugins {
 
-namespace {
-std::string join(const std::vector<std::string>& names) {
+std::string SelectorNetwork::join(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
   return out;
 }
-}  // namespace
 
 SelectorNetwork::SelectorNetwork(const sdk::Params& params, const sdk::Context& context,
                                  sdk::Host& host, const std::string& plugin)

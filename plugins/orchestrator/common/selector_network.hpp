@@ -85,6 +85,8 @@ class SelectorNetwork {
   /** The running value after each stage, of the last evaluation. */
   const std::vector<double>& values(std::size_t m) const { return networks_[m].values; }
   static const char* kind_name(Kind k);
+  /** "a, b, c": names as error messages list them. */
+  static std::string join(const std::vector<std::string>& names);
 
  private:
   struct Network {

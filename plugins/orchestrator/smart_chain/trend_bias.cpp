@@ -8,6 +8,7 @@ namespace arcmas::plugins {
 namespace {
 
 using Kind = SelectorNetwork::Kind;
+constexpr auto join = &SelectorNetwork::join;
 
 // The stage kind an agent is a member of: Min or Max, the same in every
 // stage it appears in.
@@ -17,8 +18,7 @@ Kind binding_kind(const SelectorNetwork& net, std::size_t agent, const std::stri
   for (std::size_t m = 0; m < net.n_mv(); ++m)
     for (const auto& s : net.stages(m))
       for (const auto& c : s.candidates)
-        if ((s.kind == Kind::Min || s.kind == Kind::Max || s.kind == Kind::Direct) &&
-            net.elements()[c.element] == name && c.source == agent)
+        if ((s.kind == Kind::Min || s.kind == Kind::Max || s.kind == Kind::Direct) && c.source == agent)
           kinds.push_back(s.kind);
   if (kinds.empty())
     throw sdk::ParamError(key, "agent '" + name + "' is in no min or max stage; a trend bias needs one");
@@ -33,12 +33,6 @@ Kind binding_kind(const SelectorNetwork& net, std::size_t agent, const std::stri
 
 std::size_t index_in(const std::vector<std::string>& names, const std::string& name) {
   return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
-}
-
-std::string join(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
 }
 
 }  // namespace
