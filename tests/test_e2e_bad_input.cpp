@@ -283,3 +283,16 @@ TEST_CASE("an unknown placeholder in a prompt template is located in the templat
   CHECK(good.result.exit_code == 0);
   CHECK(run_cli("validate " + (tmp.path() / "arch.yaml").string()).exit_code == 0);
 }
+
+TEST_CASE("smart_chain's knobs are checked before the first sample, located") {
+  TempDir tmp("e2e-bad-smart");
+  const std::string arch = read_file(scenario("smart_mas_rule"));
+  auto o = run_with(tmp, base_scenario(), replace(arch, "dwell: 0 ", "dwell: 700 "));
+  require_bad_input(o, "arch.yaml:", "orchestrator.params.dwell: must lie in [0, 600] s (0: off), got 700");
+  TempDir tmp2("e2e-bad-smart-2");
+  o = run_with(tmp2, base_scenario(), replace(arch, "window: 5 min", "window: 61 s"));
+  require_bad_input(o, "arch.yaml:", "orchestrator.params.trend.window: must be a whole number");
+  TempDir tmp3("e2e-bad-smart-3");
+  o = run_with(tmp3, base_scenario(), replace(arch, "below: 3, mv: u1", "below: 3, mv: u7"));
+  require_bad_input(o, "arch.yaml:", "unknown MV 'u7'; expected one of u1, u2");
+}

@@ -53,11 +53,14 @@ TrendBias::TrendBias(const sdk::Params& params, const sdk::Context& context,
   if (params.has("trend")) {
     const auto trend = params.child("trend");
     const double period_s = context.period_s();
-    const double window_s = to_seconds(trend.duration("window"));
-    const double intervals = std::round(window_s / period_s);
-    if (!(intervals >= 1.0) || intervals > 1e6)
-      throw sdk::ParamError(trend.path("window"), "must span at least one period of the orchestrator (" +
-                                                      nlohmann::json(period_s).dump() + " s) and at most 10^6");
+    const SimTime period_us = seconds_to_simtime(period_s);
+    const SimTime window_us = trend.duration("window");
+    if (period_us <= 0 || window_us < period_us || window_us % period_us != 0 || window_us / period_us > 1'000'000)
+      throw sdk::ParamError(trend.path("window"),
+                            "must be a whole number (1 to 10^6) of the orchestrator's periods of " +
+                                nlohmann::json(period_s).dump() + " s, got " +
+                                nlohmann::json(to_seconds(window_us)).dump() + " s");
+    const auto intervals = static_cast<double>(window_us / period_us);
     full_scale_ = trend.positive("full_scale");
     max_bias_ = trend.positive("max_bias");
 

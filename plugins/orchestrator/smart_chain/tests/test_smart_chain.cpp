@@ -308,6 +308,9 @@ TEST_CASE("smart_chain: parameter errors") {
   CHECK(e.first == "trend.agents.tc_5.band");
   e = edit([](json& p) { p["trend"]["window"] = "0.5 s"; });
   CHECK(e.first == "trend.window");
+  e = edit([](json& p) { p["trend"]["window"] = 61; });
+  CHECK(e == std::pair<std::string, std::string>{
+                 "trend.window", "must be a whole number (1 to 10^6) of the orchestrator's periods of 2.0 s, got 61.0 s"});
   e = edit([](json& p) { p["trend"]["max_bias"] = -1; });
   CHECK(e.first == "trend.max_bias");
   e = edit([](json& p) { p["trend"]["gains"]["T"]["value"] = 600; });
