@@ -16,8 +16,10 @@
 #
 # Our choices, not the paper's (fixed before any run of Architecture C):
 #   trend window 5 min: the least-squares rate of a 0.1 K / 15 ppm noisy
-#     measurement over 151 samples has a noise of about 0.006 K/min and
-#     0.8 ppm/min;
+#     measurement over 151 samples has a noise (one sigma) of about
+#     0.006 K/min and 0.8 ppm/min; the rate deadbands, 0.02 K/min and
+#     3 ppm/min, are about 3.5 of those sigmas, so noise alone rarely
+#     pushes;
 #   bands = each agent's proportional band (1 K, 100 ppm, 300 ppm), so a
 #     gain k [s] pushes a proposal by what the agent's own band would give
 #     for the CV change predicted k seconds ahead;
@@ -66,8 +68,8 @@ orchestrator:
       full_scale: 100           # [%] the MV change one band of CV maps to
       max_bias: 20              # [%]
       gains:                    # look-ahead times [s], tunable; the paper's names
-        T: {name: k_trend_T, value: 0}
-        C: {name: k_trend_C, value: 0}
+        T: {name: k_trend_T, value: 0, deadband_per_min: 0.02}   # [K/min]
+        C: {name: k_trend_C, value: 0, deadband_per_min: 3}      # [ppm/min]
       agents:                   # the MIN/MAX agents and the constraint each defends
         tc_5:    {cv: T, side: lower, setpoint: sp_tc_5,    band: 1}
         cc_1000: {cv: C, side: upper, setpoint: sp_cc_1000, band: 100}

@@ -77,7 +77,10 @@ TrendBias::TrendBias(const sdk::Params& params, const sdk::Context& context,
       const double value = g.number("value");
       if (!(value >= 0.0 && value <= kMaxGain))
         throw sdk::ParamError(g.path("value"), "must lie in [0, 500] s, got " + nlohmann::json(value).dump());
-      gains_.push_back({cv, name, value});
+      const double deadband_per_min = g.number("deadband_per_min", 0.0);
+      if (!(deadband_per_min >= 0.0 && std::isfinite(deadband_per_min)))
+        throw sdk::ParamError(g.path("deadband_per_min"), "must be >= 0 [unit/min]");
+      gains_.push_back({cv, name, value, deadband_per_min / 60.0});
       gain_signals_.push_back(signal);
       rates_.emplace_back(static_cast<std::size_t>(intervals), period_s);
     }
@@ -146,7 +149,8 @@ void TrendBias::update(const double* signals) {
       const double sp = a.sp_constant ? a.sp : signals[a.sp_signal];
       const bool near = a.lower ? y <= sp + a.band : y >= sp - a.band;
       const bool toward = a.lower ? r < 0.0 : r > 0.0;
-      if (near && toward) b = a.sign * std::min(k * std::fabs(r) * full_scale_ / a.band, max_bias_);
+      const double excess = std::fabs(r) - gains_[a.gain].deadband;
+      if (near && toward && excess > 0.0) b = a.sign * std::min(k * excess * full_scale_ / a.band, max_bias_);
     }
     char guarded = 0;
     for (const Guard& g : guards_) {

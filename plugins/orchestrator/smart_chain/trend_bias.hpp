@@ -9,8 +9,9 @@
  *   r    = least-squares slope of the measured CV over trend.window [unit/s]
  *   near = (side lower: y <= sp + band) or (side upper: y >= sp - band)
  *   toward = (side lower: r < 0) or (side upper: r > 0)
- *   bias = near and toward ? min(k * |r| * full_scale / band, max_bias) : 0
- * with k the gain of the agent's CV (a look-ahead time in seconds), added
+ *   bias = near and toward ? min(k * max(|r| - d, 0) * full_scale / band, max_bias) : 0
+ * with k the gain of the agent's CV (a look-ahead time in seconds) and d
+ * its rate deadband (0 unless declared), added
  * to a MAX-stage agent's proposal and subtracted from a MIN-stage agent's.
  * A guard then zeroes any bias that moves its MV in the forbidden direction
  * while its signal is past its threshold; no gain or tunable reaches it.
@@ -33,6 +34,7 @@ class TrendBias {
     std::string cv;    ///< the signal the gain is keyed by
     std::string name;  ///< the tunable's name
     double value;      ///< look-ahead time [s]
+    double deadband;   ///< rates up to this [unit/s] count as none
   };
 
   /** Parse @p params' optional "trend" and "guards" for @p network. */

@@ -112,6 +112,18 @@ TEST_CASE("smart_chain: the trend bias, its window, units and clip") {
   CHECK(r.u1 == Approx(75.0).epsilon(1e-9));
   CHECK(r.w1 == "cc_1000");
 
+  // A rate deadband of 0.02 K/min: of the 0.06 K/min fall, 0.04 counts,
+  // 2/3 of the bias without it.
+  json with_deadband = smart_params(0, 100, 0);
+  with_deadband["trend"]["gains"]["T"]["deadband_per_min"] = 0.02;
+  auto db = make(with_deadband);
+  ramp(db, 31, 5.5, -0.001, 800, 0, p);
+  CHECK(db.trend().bias()[agent_index("tc_5")] == Approx(-10.0 * 2.0 / 3.0).epsilon(1e-9));
+  with_deadband["trend"]["gains"]["T"]["deadband_per_min"] = 0.07;  // above the rate: none
+  auto db2 = make(with_deadband);
+  ramp(db2, 31, 5.5, -0.001, 800, 0, p);
+  CHECK(db2.trend().bias()[agent_index("tc_5")] == 0.0);
+
   // Far from the constraint: no bias.
   auto far = make(smart_params(0, 500, 0));
   ramp(far, 40, 10.0, -0.001, 800, 0, p);
@@ -319,6 +331,8 @@ TEST_CASE("smart_chain: parameter errors") {
   CHECK(e.first == "trend.gains.T.name");  // keys in sorted order: C first, then T repeats it
   e = edit([](json& p) { p["trend"]["gains"]["T"]["name"] = "dwell"; });
   CHECK(e.first == "trend.gains.T.name");
+  e = edit([](json& p) { p["trend"]["gains"]["T"]["deadband_per_min"] = -0.1; });
+  CHECK(e.first == "trend.gains.T.deadband_per_min");
   e = edit([](json& p) { p["trend"]["gains"]["Q"] = {{"name", "k_trend_Q"}, {"value", 0}}; });
   CHECK(e.first == "trend.gains.Q");
   e = edit([](json& p) { p["guards"][0]["above"] = 30; });

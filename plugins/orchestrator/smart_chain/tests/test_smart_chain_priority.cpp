@@ -20,7 +20,7 @@ constexpr std::size_t kIntervals = 30;  // 60 s window
 
 // The rules of README.md, written out for the fixture's network.
 struct Model {
-  double dwell{0}, k_T{0}, k_C{0}, band{0};
+  double dwell{0}, k_T{0}, k_C{0}, band{0}, d_T{0}, d_C{0};  // deadbands [unit/s]
   std::vector<double> T_hist, C_hist;
   struct Hold {
     std::string holder;
@@ -64,11 +64,12 @@ struct Model {
     std::map<std::string, double> b;
     for (const auto& a : trend) {
       const double k = a.on_T ? k_T : k_C, r = a.on_T ? rT : rC, y = a.on_T ? sig[kT] : sig[kC];
+      const double excess = std::fabs(r) - (a.on_T ? d_T : d_C);
       const double sp = a.sp_signal < 0 ? 3000.0 : sig[a.sp_signal];
       const bool near = a.lower ? y <= sp + a.band : y >= sp - a.band;
       const bool toward = a.lower ? r < 0 : r > 0;
       double x = 0;
-      if (k > 0 && near && toward) x = a.sign * std::min(k * std::fabs(r) * kFullScale / a.band, kMaxBias);
+      if (k > 0 && near && toward && excess > 0) x = a.sign * std::min(k * excess * kFullScale / a.band, kMaxBias);
       if (sig[kT] < 3.0 && x > 0) x = 0;  // the guard: every trend agent drives u1
       b[a.name] = x;
     }
@@ -112,7 +113,14 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
     model.k_T = unit(rng) < 0.3 ? 0.0 : uniform(0, 500);
     model.k_C = unit(rng) < 0.3 ? 0.0 : uniform(0, 500);
     model.band = unit(rng) < 0.5 ? 0.0 : uniform(0, 8);
-    auto sc = make(smart_params(model.dwell, model.k_T, model.k_C, model.band));
+    json params = smart_params(model.dwell, model.k_T, model.k_C, model.band);
+    if (unit(rng) < 0.5) {
+      const double dT = uniform(0, 0.05), dC = uniform(0, 5);  // [unit/min]
+      params["trend"]["gains"]["T"]["deadband_per_min"] = dT;
+      params["trend"]["gains"]["C"]["deadband_per_min"] = dC;
+      model.d_T = dT / 60.0, model.d_C = dC / 60.0;
+    }
+    auto sc = make(params);
     const json described = sc.describe();
 
     double T = uniform(-4, 24), C = uniform(600, 3400);
