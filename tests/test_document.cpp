@@ -635,7 +635,7 @@ TEST_CASE("a full scenario and a full architecture pass their schemas", "[docume
       "  - {name: heat_pi, plugin: pi, mv: Q_heater, period: sample, params: {Kc: 1}}\n"
       "  - {name: _llm2, plugin: llm, mv: Q_heater, period: 15 min, log_period: 1 h}\n"
       "orchestrator: {plugin: selector_chain, period: operator, params: {}}\n"
-      "supervisor: {plugin: watchdog, period: 60}\n"
+      "supervisor: {plugin: watchdog, rate_window: 60, params: {}}\n"
       "llm_backends:\n"
       "  local: {plugin: ollama, url: 'http://localhost', model: small, temperature: 0}\n",
       "full-arch.yaml");

@@ -195,8 +195,22 @@ RunConfig read_run_config(Document& doc) {
   c.arbiter = read_element(r, has_ctrl ? "/controller" : "/orchestrator", c, false);
   if (has_ctrl && !c.agents.empty())
     r.fail("/agents", "a controller sets the MVs itself; it takes no agents");
-  if (r.find("/supervisor"))
-    r.fail("/supervisor", "supervisors are not supported by this version of arcmas yet");
+  if (r.find("/supervisor")) {
+    SupervisorConfig s;
+    s.pointer = "/supervisor";
+    s.plugin = r.string("/supervisor/plugin");
+    s.period = r.duration("/supervisory_period");
+    if (s.period % c.sample_period != 0)
+      r.fail("/supervisory_period", fmt::format("must be a multiple of the sample period ({} s)",
+                                                to_seconds(c.sample_period)));
+    s.rate_window = r.duration("/supervisor/rate_window");
+    if (s.rate_window % c.sample_period != 0)
+      r.fail("/supervisor/rate_window", fmt::format("must be a multiple of the sample period ({} s)",
+                                                    to_seconds(c.sample_period)));
+    if (has_ctrl) r.fail("/supervisor", "a supervisor tunes an orchestrator; a controller has none to tune");
+    r.ensure_object("/supervisor/params", "/supervisor");
+    c.supervisor = s;
+  }
   c.llm_deadline_s = to_seconds(r.duration("/llm_deadline"));
   // Every periodic element starts at -warmup and must land on t = 0.
   for (const auto& e : c.agents)

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,16 @@ struct ElementConfig {
   SimTime period{0};
   SimTime log_period{0};
   std::string pointer;  // e.g. "/agents/3"
+};
+
+/** The supervisor: it ticks at t = 0, period, 2 period, ... (the
+ *  scenario's supervisory_period) and proposes parameters to the
+ *  orchestrator's tunables. */
+struct SupervisorConfig {
+  std::string plugin;
+  SimTime period{0};       // supervisory_period
+  SimTime rate_window{0};  // the window of the CV rates in its snapshot
+  std::string pointer;     // "/supervisor"
 };
 
 struct ActuatorConfig {
@@ -68,6 +79,7 @@ struct RunConfig {
   std::vector<ElementConfig> agents;
   ElementConfig arbiter;
   bool arbiter_is_controller{false};
+  std::optional<SupervisorConfig> supervisor;
   std::vector<MetricConfig> metrics;
   double llm_deadline_s{0};  // wall-clock budget of one poll's LLM calls
 };

@@ -1,6 +1,6 @@
 // Where a run's records go. The simulation calls these; the run directory
-// implementation writes trajectory.csv, agents/<name>.jsonl and
-// orchestrator.jsonl. A run without outputs (benchmarks) passes none.
+// implementation writes trajectory.csv, agents/<name>.jsonl, orchestrator.jsonl
+// and (with a supervisor) supervisor.jsonl. A run without outputs (benchmarks) passes none.
 #pragma once
 
 #include <cstdint>
@@ -23,6 +23,10 @@ class Recorder {
   virtual void agent_record(std::size_t index, std::string_view json_line) = 0;
   virtual void begin_agents(const std::vector<std::string>& names) = 0;
   virtual void orchestrator_record(std::string_view json_line) = 0;
+  /** Called once, before the first supervisor_record, when the run has a supervisor. */
+  virtual void begin_supervisor() = 0;
+  /** One JSON line per supervisory tick (supervisor.jsonl). */
+  virtual void supervisor_record(std::string_view json_line) = 0;
   /** Let buffered writers flush if their interval has passed. */
   virtual void tick() = 0;
   /** Flush everything (end of run, or before reporting a failure). */

@@ -201,18 +201,24 @@ void RunDirectory::agent_record(std::size_t index, std::string_view json_line) {
 
 void RunDirectory::orchestrator_record(std::string_view json_line) { orchestrator_->line(json_line); }
 
+void RunDirectory::begin_supervisor() { supervisor_ = std::make_unique<LineWriter>(dir_ / "supervisor.jsonl"); }
+
+void RunDirectory::supervisor_record(std::string_view json_line) { supervisor_->line(json_line); }
+
 void RunDirectory::tick() {
   if (trajectory_) {
     trajectory_->tick();
     trajectory_->check();
   }
   if (orchestrator_) orchestrator_->flush_if_due();
+  if (supervisor_) supervisor_->flush_if_due();
   for (auto& a : agents_) a->flush_if_due();
 }
 
 void RunDirectory::flush() {
   if (trajectory_) trajectory_->flush();
   if (orchestrator_) orchestrator_->flush();
+  if (supervisor_) supervisor_->flush();
   for (auto& a : agents_) a->flush();
 }
 

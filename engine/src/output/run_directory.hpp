@@ -3,7 +3,8 @@
 // no rerun) ever sees it without a manifest. The manifest says "running"
 // from the start and is atomically replaced by "complete" or "failed" at
 // the end; metrics.json exists only for a complete run. The recorder side writes
-// trajectory.csv, agents/<name>.jsonl and orchestrator.jsonl.
+// trajectory.csv, agents/<name>.jsonl, orchestrator.jsonl and, with a
+// supervisor, supervisor.jsonl.
 #pragma once
 
 #include <filesystem>
@@ -42,6 +43,8 @@ class RunDirectory final : public Recorder {
   void begin_agents(const std::vector<std::string>& names) override;
   void agent_record(std::size_t index, std::string_view json_line) override;
   void orchestrator_record(std::string_view json_line) override;
+  void begin_supervisor() override;
+  void supervisor_record(std::string_view json_line) override;
   void tick() override;
   void flush() override;
 
@@ -50,6 +53,7 @@ class RunDirectory final : public Recorder {
   std::filesystem::path dir_;
   std::unique_ptr<TrajectoryWriter> trajectory_;
   std::unique_ptr<LineWriter> orchestrator_;
+  std::unique_ptr<LineWriter> supervisor_;
   std::vector<std::unique_ptr<LineWriter>> agents_;
 };
 

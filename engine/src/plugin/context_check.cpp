@@ -17,6 +17,7 @@ const char* definition_for(arcmas_kind kind) {
     case ARCMAS_KIND_OPERATOR: return "operator";
     case ARCMAS_KIND_ORCHESTRATOR:
     case ARCMAS_KIND_CONTROLLER: return "arbiter";
+    case ARCMAS_KIND_SUPERVISOR: return "supervisor";
     case ARCMAS_KIND_LLM: return "llm";
     default: return nullptr;
   }
@@ -49,6 +50,18 @@ void check_host_context(arcmas_kind kind, const nlohmann::json& context, const s
   } catch (const ConfigError& e) {
     throw std::logic_error("the host's context for plugin '" + plugin + "' does not follow " +
                            "context.schema.json#/definitions/" + definition + ": " + e.what());
+  }
+}
+
+void check_supervisor_snapshot(const nlohmann::json& snapshot) {
+  static const nlohmann::json schema = load_schema_file(schema_dir() / "supervisor_snapshot.schema.json");
+  Document doc;
+  doc.json = snapshot;
+  try {
+    validate_against(doc, schema);
+  } catch (const ConfigError& e) {
+    throw std::logic_error(std::string("the host's supervisor snapshot does not follow supervisor_snapshot.schema.json: ") +
+                           e.what());
   }
 }
 

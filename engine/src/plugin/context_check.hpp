@@ -19,4 +19,7 @@ bool context_checks_enabled();
  *  does not follow the schema of @p kind. */
 void check_host_context(arcmas_kind kind, const nlohmann::json& context, const std::string& plugin);
 
+/** The same for a supervisor's snapshot (schemas/supervisor_snapshot.schema.json). */
+void check_supervisor_snapshot(const nlohmann::json& snapshot);
+
 }  // namespace arcmas

@@ -106,6 +106,10 @@ PluginInstance::~PluginInstance() {
   if (handle_) descriptor_->destroy(handle_);
 }
 
+const char* PluginInstance::last_error() const {
+  return descriptor_->last_error ? descriptor_->last_error(handle_) : nullptr;
+}
+
 void PluginInstance::check(int32_t status, const char* call) const {
   if (status == ARCMAS_OK) return;
   const char* why = descriptor_->last_error ? descriptor_->last_error(handle_) : nullptr;
@@ -225,6 +229,45 @@ void ArbiterInstance::conditioned(int32_t* stage, std::size_t n_mv) const {
 std::string_view ArbiterInstance::record() const {
   auto fn = controller_ ? controller_vt_.record : orchestrator_vt_.record;
   return checked_object(fn ? fn(handle_) : nullptr, plugin_name());
+}
+
+nlohmann::json ArbiterInstance::tunables() const {
+  if (!has_tunables()) throw RunError(fmt::format("plugin '{}' declares no tunables", plugin_name()));
+  const nlohmann::json t = parse_described(orchestrator_vt_.tunables(handle_), plugin_name());
+  if (!t.is_object() || !t.contains("tunables") || !t.at("tunables").is_array())
+    throw RunError(fmt::format("plugin '{}': tunables() must return {{\"tunables\": [...]}}", plugin_name()));
+  for (const auto& e : t.at("tunables"))
+    if (!e.is_object() || !e.contains("name") || !e.at("name").is_string() || !e.contains("min") ||
+        !e.at("min").is_number() || !e.contains("max") || !e.at("max").is_number() || !e.contains("value") ||
+        !e.at("value").is_number())
+      throw RunError(fmt::format("plugin '{}': each tunable needs a name and numbers min, max and value; got {}",
+                                 plugin_name(), e.dump()));
+  return t;
+}
+
+std::string ArbiterInstance::set_tunables(const std::string& update) const {
+  if (!has_tunables()) throw RunError(fmt::format("plugin '{}' declares no tunables", plugin_name()));
+  const int32_t status = orchestrator_vt_.set_tunables(handle_, update.c_str());
+  if (status == ARCMAS_OK) return {};
+  if (status == ARCMAS_FATAL) check(status, "set_tunables");
+  const char* why = last_error();
+  return why && *why ? why : "rejected, no reason given";
+}
+
+std::string SupervisorInstance::tick(SimTime t, const std::string& snapshot) const {
+  const char* answer = nullptr;
+  check(vt_.tick(handle_, t, snapshot.c_str(), &answer), "tick");
+  if (!answer) throw RunError(fmt::format("plugin '{}' tick() gave no answer", plugin_name()));
+  return answer;
+}
+
+std::string_view SupervisorInstance::record() const {
+  return checked_object(vt_.record ? vt_.record(handle_) : nullptr, plugin_name());
+}
+
+nlohmann::json SupervisorInstance::counters() const {
+  if (!vt_.counters) return nlohmann::json::object();
+  return parse_described(vt_.counters(handle_), plugin_name());
 }
 
 arcmas_llm_reply LlmInstance::complete(const std::string& request) const {

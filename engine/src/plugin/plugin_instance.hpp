@@ -62,6 +62,8 @@ class PluginInstance {
     std::memcpy(&vt, descriptor_->vtable, n);
     return vt;
   }
+  /** The plugin's last_error text (may be null). */
+  const char* last_error() const;
   /** Throw RunError if @p status is not OK, naming @p call and the plugin's error. */
   void check(int32_t status, const char* call) const;
   arcmas_instance handle_{nullptr};
@@ -136,12 +138,36 @@ class ArbiterInstance final : public PluginInstance {
   /** As OperatorInstance::record(). */
   std::string_view record() const;
   bool is_controller() const { return controller_; }
+  /** Whether the orchestrator declares tunables (both optional functions
+   *  present); a controller never does. */
+  bool has_tunables() const { return !controller_ && orchestrator_vt_.tunables && orchestrator_vt_.set_tunables; }
+  /** Its tunables {"tunables":[{"name","unit","min","max","value","description"}]};
+   *  RunError if it has none or the text is not that. */
+  nlohmann::json tunables() const;
+  /** Apply @p update ({name: number}); empty on success, else the
+   *  orchestrator's reason (every parameter then stays as it was). */
+  std::string set_tunables(const std::string& update) const;
 
  private:
   bool controller_;
   // Only the one of the plugin's kind is filled; the other stays all NULL.
   arcmas_orchestrator_vtable orchestrator_vt_{};
   arcmas_controller_vtable controller_vt_{};
+};
+
+/** A supervisor: one answer per tick (JSON text, see abi.h). */
+class SupervisorInstance final : public PluginInstance {
+ public:
+  using PluginInstance::PluginInstance;
+  /** The answer to @p snapshot at @p t; RunError if the call fails. */
+  std::string tick(SimTime t, const std::string& snapshot) const;
+  /** As OperatorInstance::record(). */
+  std::string_view record() const;
+  /** As OperatorInstance::counters(). */
+  nlohmann::json counters() const;
+
+ private:
+  arcmas_supervisor_vtable vt_ = copied_vtable<arcmas_supervisor_vtable>();
 };
 
 /** The same for an LLM backend. */

@@ -81,6 +81,8 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader)
   router->set_deadline_s(config.llm_deadline_s);
   build_agents(doc, loader);
   build_arbiter(doc, loader);
+  read_network();
+  if (config.supervisor) build_supervisor(doc, loader);
   build_columns();
   build_metrics(doc);
 }
@@ -267,6 +269,7 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
     const auto described = a.instance->describe();
     a.log_every_poll = described.value("log", std::string{}) == "every_poll";
     a.concurrent = described.value("concurrent", false);
+    if (described.contains("cv") && described.at("cv").is_string()) a.cv = described.at("cv").get<std::string>();
     agents.push_back(std::move(a));
   }
   std::size_t concurrent = 0;
@@ -307,6 +310,68 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
                                  c.plugin, name, join(elements)));
     conditioning[i] = 1;
   }
+}
+
+void Assembly::read_network() {
+  places.assign(input_names.size(), std::vector<StagePlace>(elements.size()));
+  if (config.arbiter_is_controller) return;
+  const nlohmann::json described = arbiter->describe();
+  if (!described.contains("network") || !described.at("network").is_object()) return;
+  network = described.at("network");
+  // {"<mv>": [{"stage": k, "selector": kind, "members": [names]}]}; an
+  // element in several stages of one MV is placed at the last of them.
+  for (std::size_t m = 0; m < input_names.size(); ++m) {
+    const auto it = network.find(input_names[m]);
+    if (it == network.end() || !it->is_array()) continue;
+    for (const auto& st : *it) {
+      if (!st.is_object() || !st.contains("stage") || !st.at("stage").is_number_integer()) continue;
+      const int k = st.at("stage").get<int>();
+      const std::string kind = st.value("selector", std::string{});
+      for (const auto& member : st.value("members", nlohmann::json::array())) {
+        if (!member.is_string()) continue;
+        const std::size_t e = index_of(elements, member.get<std::string>());
+        if (e < elements.size()) places[m][e] = StagePlace{k, kind};
+        for (auto& agent : agents)
+          if (agent.mv == m && agent.config.name == member.get<std::string>()) {
+            agent.priority = k;
+            agent.selector = kind;
+          }
+      }
+    }
+  }
+}
+
+void Assembly::build_supervisor(Document& doc, PluginLoader& loader) {
+  const auto& c = *config.supervisor;
+  if (!arbiter->has_tunables())
+    fail(doc, c.pointer + "/plugin",
+         fmt::format("a supervisor needs an orchestrator with tunables; '{}' declares none", config.arbiter.plugin));
+  const auto& plugin = load_plugin(loader, doc, c.pointer + "/plugin", c.plugin, ARCMAS_KIND_SUPERVISOR);
+  nlohmann::json agent_list = nlohmann::json::array();
+  for (const auto& a : agents) {
+    auto opt = [](const std::string& v) { return v.empty() ? nlohmann::json() : nlohmann::json(v); };
+    agent_list.push_back({{"name", a.config.name},
+                          {"mv", a.config.mv},
+                          {"cv", opt(a.cv)},
+                          {"selector", opt(a.selector)},
+                          {"priority", a.priority >= 0 ? nlohmann::json(a.priority) : nlohmann::json()}});
+  }
+  nlohmann::json context = {{"name", c.plugin},
+                            {"seed", config.seed},
+                            {"sample_period_s", to_seconds(config.sample_period)},
+                            {"period_s", to_seconds(c.period)},
+                            {"rate_window_s", to_seconds(c.rate_window)},
+                            {"signals", signal_names},
+                            {"cvs", state_names},
+                            {"mvs", input_names},
+                            {"agents", agent_list},
+                            {"tunables", arbiter->tunables().at("tunables")},
+                            {"network", network},
+                            {"llm_backends", router->backend_names()},
+                            {"prompts", prompts.context()}};
+  supervisor = std::make_unique<SupervisorInstance>(plugin, doc, c.pointer + "/params", context,
+                                                    llm_caller(LlmCallerKind::supervisor, c.plugin));
+  check_backend_references(doc, *supervisor, *router);
 }
 
 void Assembly::build_metrics(Document& doc) {
@@ -374,6 +439,7 @@ nlohmann::json Assembly::plugin_list() const {
   add("plant", *plant);
   for (const auto& a : agents) add("agent:" + a.config.name, *a.instance);
   add(config.arbiter_is_controller ? "controller" : "orchestrator", *arbiter);
+  if (supervisor) add("supervisor", *supervisor);
   for (auto& b : router->plugin_list()) out.push_back(b);
   return out;
 }

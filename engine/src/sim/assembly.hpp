@@ -31,6 +31,15 @@ struct AgentSlot {
   std::unique_ptr<OperatorInstance> instance;
   bool log_every_poll{false};
   bool concurrent{false};
+  std::string cv;        // the signal it controls, when its describe() says ("" otherwise)
+  std::string selector;  // its stage's kind in the orchestrator's network ("" when unknown)
+  int priority{-1};      // that stage's index in its MV's network (-1 when unknown)
+};
+
+/** Where an element (agent, init, loop) sits in one MV's network. */
+struct StagePlace {
+  int stage{-1};
+  std::string selector;
 };
 
 /** Where each group of values sits in a trajectory row (and in the
@@ -83,6 +92,10 @@ class Assembly {
   std::unique_ptr<ArbiterInstance> arbiter;
   std::vector<std::string> elements;  // what may win an MV, as the arbiter names them
   std::vector<char> conditioning;     // per element: 1 for a conditioning stage (clip, ...)
+  nlohmann::json network = nlohmann::json::object();  // the orchestrator's network, {} if it gives none
+  std::vector<std::vector<StagePlace>> places;          // [mv][element]: its stage in that MV's network
+
+  std::unique_ptr<SupervisorInstance> supervisor;  // only when the architecture has one
 
   ColumnLayout columns;
   std::unique_ptr<MetricSet> metrics;
@@ -91,6 +104,8 @@ class Assembly {
   void build_signals(Document& doc);
   void build_agents(Document& doc, PluginLoader& loader);
   void build_arbiter(Document& doc, PluginLoader& loader);
+  void read_network();
+  void build_supervisor(Document& doc, PluginLoader& loader);
   void build_columns();
   void build_metrics(Document& doc);
   /** A caller's way into the router: its own reply slot and cassette name. */

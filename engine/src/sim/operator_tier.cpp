@@ -28,6 +28,7 @@ void OperatorTier::poll(SimTime t, std::size_t i) {
   s_.modes[i] = p.mode;
   s_.mode_names[i] = p.mode_name ? p.mode_name : "";  // copied: valid only until the next call
   s_.polled[i] = 1;
+  s_.proposed[i] = 1;
 }
 
 void OperatorTier::handle(const Event& event, EventQueue& queue) {

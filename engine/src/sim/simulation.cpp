@@ -14,6 +14,7 @@
 #include "sim/record_tier.hpp"
 #include "sim/run_log.hpp"
 #include "sim/sample_tier.hpp"
+#include "sim/supervisor_tier.hpp"
 
 namespace arcmas {
 
@@ -31,6 +32,7 @@ void Simulation::reset_state() {
   state_.modes.assign(a.agents.size(), -1);
   state_.mode_names.assign(a.agents.size(), std::string{});
   state_.polled.assign(a.agents.size(), 0);
+  state_.proposed.assign(a.agents.size(), 0);
   state_.mv = a.initial_commands;
   state_.winners.assign(a.input_names.size(), -1);
   state_.conditioned.assign(a.input_names.size(), -1);
@@ -55,6 +57,20 @@ nlohmann::json Simulation::metrics() const {
     }
   }
   if (!a.router->empty()) out["llm_calls"] = static_cast<double>(a.router->calls_sent());
+  if (a.supervisor) {
+    // The tier's own counts, then the plugin's totals (a name of the
+    // scenario's metrics is prefixed, as for the agents').
+    out["supervisor_ticks"] = static_cast<double>(supervisor_counts_.ticks);
+    out["supervisor_accepted"] = static_cast<double>(supervisor_counts_.accepted);
+    out["supervisor_rejected"] = static_cast<double>(supervisor_counts_.rejected);
+    out["supervisor_fallthroughs"] = static_cast<double>(supervisor_counts_.fallthroughs);
+    const nlohmann::json counted = a.supervisor->counters();
+    for (const auto& [k, v] : counted.items()) {
+      if (!v.is_number()) continue;
+      const std::string name = declared.contains(k) || out.contains(k) ? "supervisor_plugin_" + k : k;
+      out[name] = out.value(name, 0.0) + v.get<double>();
+    }
+  }
   return out;
 }
 
@@ -79,6 +95,7 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
     for (const auto& agent : a.agents) names.push_back(agent.config.name);
     rec->begin_agents(names);
     log = std::make_unique<RunLog>(a, state_, *rec);
+    if (a.supervisor) rec->begin_supervisor();
   }
 
   // The tiers in the order they were written; the queue orders their
@@ -86,6 +103,7 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   std::vector<std::unique_ptr<Tier>> tiers;
   tiers.push_back(std::make_unique<DisturbanceTier>(a, state_));
   tiers.push_back(std::make_unique<SampleTier>(a, state_));
+  if (a.supervisor) tiers.push_back(std::make_unique<SupervisorTier>(a, state_, rec, supervisor_counts_));
   tiers.push_back(std::make_unique<OperatorTier>(a, state_));
   tiers.push_back(std::make_unique<ArbitrationTier>(a, state_, log.get(), keep_history_ ? &history_ : nullptr));
   tiers.push_back(std::make_unique<RecordTier>(a, state_, rec));

@@ -21,6 +21,7 @@
 #include "sim/arbitration_tier.hpp"
 #include "sim/assembly.hpp"
 #include "sim/run_state.hpp"
+#include "sim/supervisor_tier.hpp"
 
 namespace arcmas {
 
@@ -69,6 +70,7 @@ class Simulation {
 
   std::unique_ptr<Assembly> parts_;
   RunState state_;
+  SupervisorCounts supervisor_counts_;
   bool keep_history_{false};
   CommandHistory history_;
 };

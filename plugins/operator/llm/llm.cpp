@@ -199,7 +199,8 @@ LlmOperator::LlmOperator(LlmOperator&&) noexcept = default;
 LlmOperator& LlmOperator::operator=(LlmOperator&&) noexcept = default;
 
 nlohmann::json LlmOperator::describe() const {
-  return {{"log", "every_poll"}, {"concurrent", true}};
+  // "cv": the signal it controls, for a supervisor's view of the agents.
+  return {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
 }
 
 void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double trend, double binding_s,

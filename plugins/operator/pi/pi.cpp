@@ -8,7 +8,8 @@
 namespace arcmas::plugins {
 
 PiOperator::PiOperator(const sdk::Params& params, const sdk::Context& context, sdk::Host&) {
-  cv_index_ = context.signal_index(params.string("cv"), params.path("cv"));
+  cv_ = params.string("cv");
+  cv_index_ = context.signal_index(cv_, params.path("cv"));
   sp_ = PiSetpoint(params, "sp", "sp_" + context.name(), context);
   const double Kc = params.number("Kc");
   if (!params.has("Ti")) throw sdk::ParamError(params.path("Ti"), "missing required parameter");

@@ -16,6 +16,8 @@ class PiOperator : public sdk::Operator {
  public:
   PiOperator(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
 
+  /** {"cv": the signal it controls}, for a supervisor's view of the agents. */
+  nlohmann::json describe() const override { return {{"cv", cv_}}; }
   sdk::Proposal propose(const sdk::Observation& obs) override;
   void applied(SimTime t_us, double u_applied) override;
   nlohmann::json record() const override;
@@ -24,6 +26,7 @@ class PiOperator : public sdk::Operator {
 
  private:
   PiBlock pi_;
+  std::string cv_;
   std::size_t cv_index_{0};
   PiSetpoint sp_;
   std::optional<double> pb_;  // proportional band for the mode, in CV units

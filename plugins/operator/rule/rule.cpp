@@ -13,7 +13,8 @@ RuleOperator::RuleOperator(const sdk::Params& params, const sdk::Context& contex
 
 nlohmann::json RuleOperator::describe() const {
   // No state is shared between instances, so agents may be polled in parallel.
-  return {{"log", "every_poll"}, {"concurrent", true}};
+  // "cv": the signal it controls, for a supervisor's view of the agents.
+  return {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
 }
 
 sdk::Proposal RuleOperator::propose(const sdk::Observation& obs) {

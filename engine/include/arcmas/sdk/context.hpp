@@ -13,6 +13,8 @@
  *   operator:                       signals(), signal_index(), period_s(), mv(), initial_u()
  *   orchestrator, controller:       signals(), signal_index(), period_s(), agents(), mvs(),
  *                                   initial_mv()
+ *   supervisor:                     signals(), cvs(), period_s(), agents(), roles(), mvs(), tunables(),
+ *                                   network(), rate_window_s(), llm_backends()
  */
 #pragma once
 
@@ -34,6 +36,19 @@ class Context {
   struct Agent {
     std::string name;
     std::string mv;
+  };
+
+  /** A parameter of the orchestrator a supervisor may change. */
+  struct Tunable {
+    std::string name, unit, description;
+    double min{0}, max{0}, value{0};  ///< updates lie in [min, max]; value is the one in force
+  };
+  /** An agent as a supervisor sees it: its identity and its place in the
+   *  orchestrator's network (empty when the agent or the orchestrator does
+   *  not say). */
+  struct Role {
+    std::string name, mv, cv, selector;  ///< cv, selector: "" when unknown
+    int priority{-1};                    ///< the stage index in its MV's network; -1 when unknown
   };
 
   explicit Context(nlohmann::json doc) : doc_(std::move(doc)) {
@@ -85,6 +100,45 @@ class Context {
       throw std::runtime_error("the host's context has no number initial_mv." + mv);
     return init.at(mv).get<double>();
   }
+
+  /** A supervisor's view of the agents, in declaration order. */
+  std::vector<Role> roles() const {
+    std::vector<Role> out;
+    for (const auto& a : require("agents")) {
+      Role r;
+      r.name = a.at("name").get<std::string>();
+      r.mv = a.at("mv").get<std::string>();
+      if (a.contains("cv") && a.at("cv").is_string()) r.cv = a.at("cv").get<std::string>();
+      if (a.contains("selector") && a.at("selector").is_string()) r.selector = a.at("selector").get<std::string>();
+      if (a.contains("priority") && a.at("priority").is_number_integer()) r.priority = a.at("priority").get<int>();
+      out.push_back(std::move(r));
+    }
+    return out;
+  }
+  /** The orchestrator's tunables, with the values in force at the start. */
+  std::vector<Tunable> tunables() const {
+    std::vector<Tunable> out;
+    for (const auto& t : require("tunables")) {
+      Tunable x;
+      x.name = t.at("name").get<std::string>();
+      x.unit = t.value("unit", std::string{});
+      x.description = t.value("description", std::string{});
+      x.min = t.at("min").get<double>();
+      x.max = t.at("max").get<double>();
+      x.value = t.at("value").get<double>();
+      out.push_back(std::move(x));
+    }
+    return out;
+  }
+  /** The orchestrator's network as its describe() gives it
+   *  ({"<mv>": [{"stage","selector","members"}]}); {} when it gives none. */
+  const nlohmann::json& network() const { return require("network"); }
+  /** The measured plant states: the CVs of a supervisor's snapshot. */
+  std::vector<std::string> cvs() const { return get<std::vector<std::string>>("cvs"); }
+  /** The window of the CV rates in a supervisor's snapshot [s]. */
+  double rate_window_s() const { return get<double>("rate_window_s"); }
+  /** The names of the LLM backends the architecture declares. */
+  std::vector<std::string> llm_backends() const { return get<std::vector<std::string>>("llm_backends"); }
 
   bool has(const std::string& key) const { return doc_.is_object() && doc_.contains(key); }
   const nlohmann::json& raw() const { return doc_; }

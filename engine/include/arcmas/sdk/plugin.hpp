@@ -159,6 +159,33 @@ class Controller {
   virtual std::string record_text() const { return record().dump(); }
 };
 
+/**
+ * A supervisor: at every tick it reads the host's snapshot
+ * (schemas/supervisor_snapshot.schema.json) and answers with parameters for
+ * the orchestrator's tunables, or keeps those in force. It has no path to an
+ * MV; the orchestrator bounds what it is given.
+ */
+class Supervisor {
+ public:
+  static constexpr arcmas_kind kKind = ARCMAS_KIND_SUPERVISOR;
+  virtual ~Supervisor() = default;
+  /** The answer to one tick: propose() or keep() below. */
+  virtual nlohmann::json tick(SimTime t_us, const nlohmann::json& snapshot) = 0;
+  /** Extra fields for the tick's line in supervisor.jsonl. */
+  virtual nlohmann::json record() const { return nlohmann::json::object(); }
+  /** As Operator::record_text(). */
+  virtual std::string record_text() const { return record().dump(); }
+  /** Run totals {name: number}; they reach metrics.json. */
+  virtual nlohmann::json counters() const { return nlohmann::json::object(); }
+
+  /** An answer proposing @p parameters ({name: number}) for regime @p regime. */
+  static nlohmann::json propose(const std::string& regime, nlohmann::json parameters, const std::string& rationale) {
+    return {{"regime", regime}, {"parameters", std::move(parameters)}, {"rationale", rationale}};
+  }
+  /** An answer keeping the parameters in force (a fall-through). */
+  static nlohmann::json keep(const std::string& reason) { return {{"keep", true}, {"reason", reason}}; }
+};
+
 class LlmBackend {
  public:
   static constexpr arcmas_kind kKind = ARCMAS_KIND_LLM;
@@ -188,6 +215,7 @@ struct Instance {
   std::string describe_buf;
   std::string record_buf;
   std::vector<int32_t> conditioned_buf;  // orchestrators and controllers
+  std::string answer_buf;                // supervisors
 };
 
 template <class T>
@@ -360,6 +388,21 @@ struct VTable<T> {
   }
   static inline const arcmas_controller_vtable table{&describe_into<T>, &step, &record_into<T>,
                                                      &conditioned_into<T>};
+};
+
+template <class T>
+  requires std::is_base_of_v<Supervisor, T>
+struct VTable<T> {
+  static int32_t tick(arcmas_instance h, int64_t t_us, const char* snapshot, const char** answer) noexcept {
+    *answer = nullptr;
+    const int32_t status = guarded<T>(h, [&](Instance<T>& i) {
+      const auto snap = nlohmann::json::parse(snapshot ? snapshot : "{}");
+      i.answer_buf = i.object->tick(t_us, snap).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    });
+    if (status == ARCMAS_OK) *answer = as<T>(h)->answer_buf.c_str();
+    return status;
+  }
+  static inline const arcmas_supervisor_vtable table{&tick, &record_into<T>, &counters_into<T>};
 };
 
 template <class T>

@@ -282,7 +282,7 @@ TEST_CASE("rule: record() carries every field, and the setpoint may come from a 
   from_signal["sp"] = "sp_cc_1000";
   auto cc = make(from_signal, "cc_1000");
   CHECK(poll(cc, 1025.0, 0).u == 75.0);
-  CHECK(op.describe() == json{{"log", "every_poll"}, {"concurrent", true}});
+  CHECK(op.describe() == json{{"log", "every_poll"}, {"concurrent", true}, {"cv", "T"}});
 }
 
 TEST_CASE("rule: parameter errors") {

@@ -1,0 +1,77 @@
+// The supervisory tier: at t = 0, period, 2 period, ... (the scenario's
+// supervisory_period) the engine builds a snapshot of what it holds, gives
+// it to the supervisor, and passes the parameters it answers to the
+// orchestrator's set_tunables, which bounds them. Between ticks it keeps the
+// measured CVs and the winners of the last rate_window, sample by sample,
+// for the rates and the winner switches of the snapshot.
+//
+// The snapshot (schemas/supervisor_snapshot.schema.json) holds the time; per
+// measured CV its value and its rate (the least-squares slope of the
+// measured samples of the last rate_window, per minute; 0 with fewer than
+// two samples); per MV its last command, the element whose request reached
+// it, that element's stage and selector in the orchestrator's network, and
+// the winner switches within the window; the tunables in force; the regime
+// of the last accepted answer; and the agents' table (name, CV, MV, held
+// proposal, mode, selector, priority). It never holds an operator's
+// rationale. Each tick is one line of supervisor.jsonl.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "output/recorder.hpp"
+#include "sim/assembly.hpp"
+#include "sim/run_state.hpp"
+#include "sim/tier.hpp"
+
+namespace arcmas {
+
+/** What the tier counted over a run; the names reach metrics.json. */
+struct SupervisorCounts {
+  long ticks{0};
+  long accepted{0};      // parameters the orchestrator took
+  long rejected{0};      // malformed answers, or updates the orchestrator refused
+  long fallthroughs{0};  // answers that kept the parameters in force ("keep")
+};
+
+class SupervisorTier final : public Tier {
+ public:
+  /** @p recorder may be null. */
+  SupervisorTier(Assembly& assembly, RunState& state, Recorder* recorder, SupervisorCounts& counts);
+  void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
+  void handle(const Event& event, EventQueue& queue) override;
+  /** A supervisor of a run with LLM backends may wait on one. */
+  bool may_block() const override { return calls_llm_; }
+
+  /** The snapshot at @p t from what the tier and the state hold. */
+  nlohmann::json snapshot(SimTime t) const;
+
+ private:
+  struct Sample {
+    SimTime t;
+    std::vector<double> cvs;       // measured states
+    std::vector<int32_t> winners;  // per MV
+  };
+  void keep_sample(SimTime t);
+  void tick(SimTime t);
+  /** Apply @p answer_text; sets outcome and reason. */
+  void apply(const std::string& answer_text, nlohmann::json& answer, std::string& outcome, std::string& reason);
+  double rate_per_min(std::size_t cv) const;
+  long winner_switches(std::size_t mv) const;
+
+  Assembly& a_;
+  RunState& s_;
+  Recorder* rec_;
+  SupervisorCounts& counts_;
+  const bool calls_llm_;
+  std::deque<Sample> window_;
+  nlohmann::json tunables_ = nlohmann::json::object();  // {name: value} in force
+  std::optional<std::string> regime_;                   // of the last accepted answer
+};
+
+}  // namespace arcmas
