@@ -67,7 +67,7 @@ nlohmann::json AnthropicBackend::build_body(const nlohmann::json& request) const
                          {"messages", messages},
                          {"tools",
                           {{{"name", tool},
-                            {"description", "Return the operator decision."},
+                            {"description", request.value("tool_description", std::string("Return the operator decision."))},
                             {"input_schema", input_schema}}}},
                          {"tool_choice", {{"type", "tool"}, {"name", tool}}}};
   if (!system.empty()) body["system"] = system;

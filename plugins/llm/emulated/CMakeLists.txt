@@ -1,4 +1,4 @@
 arcmas_builtin_plugin(emulated
-  SOURCES emulated.cpp
+  SOURCES emulated.cpp supervisor_answer.cpp
   SCHEMA emulated.schema.json
   TESTS tests/test_emulated.cpp)

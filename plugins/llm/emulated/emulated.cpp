@@ -6,6 +6,7 @@
 
 #include "emulated_schema.hpp"
 #include "arcmas/sdk/request_hash.hpp"
+#include "supervisor_answer.hpp"
 
 namespace arcmas::plugins {
 
@@ -130,6 +131,17 @@ EmulatedBackend::Fault EmulatedBackend::fault_for(const std::string& hash_hex) c
 
 sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json) {
   const auto request = nlohmann::json::parse(request_json);
+  // A supervisor's request is answered by its own rules (supervisor_answer.hpp).
+  if (emulated::is_supervisor_request(request)) {
+    Reply r;
+    r.attempts = 1;
+    r.latency_s = latency_s_;
+    if (auto text = emulated::supervisor_answer(request, r.error)) {
+      r.ok = true;
+      r.text = *text;
+    }
+    return r;
+  }
   // The fault draw, like the answer, comes from the request's context only:
   // neither the wording of a template nor the host's timeout_s moves it.
   const bool has_context = request.is_object() && request.contains("context");

@@ -4,16 +4,8 @@
 
 namespace arcmas::plugins {
 
-sdk::RegimeRules ScheduledSupervisor::read_rules(const sdk::Params& params, const sdk::Context& context) {
-  std::vector<sdk::RegimeRules::Bound> bounds;
-  for (const auto& t : context.tunables()) bounds.push_back({t.name, t.min, t.max});
-  if (!params.has("classification")) throw sdk::ParamError(params.path("classification"), "missing required parameter");
-  return sdk::RegimeRules::parse(params.raw().at("classification"), params.path("classification"), context.cvs(),
-                                 context.mvs(), bounds);
-}
-
 ScheduledSupervisor::ScheduledSupervisor(const sdk::Params& params, const sdk::Context& context, sdk::Host&)
-    : rules_(read_rules(params, context)) {}
+    : rules_(sdk::read_regime_rules(params, context)) {}
 
 nlohmann::json ScheduledSupervisor::tick(SimTime, const nlohmann::json& snapshot) {
   last_ = rules_.classify(snapshot);

@@ -21,10 +21,6 @@ class ScheduledSupervisor : public sdk::Supervisor {
   nlohmann::json tick(SimTime t_us, const nlohmann::json& snapshot) override;
   nlohmann::json record() const override;
 
-  /** The rules and table read from "classification", checked against the
-   *  context's CVs, MVs and tunables (ParamError keyed in the params). */
-  static sdk::RegimeRules read_rules(const sdk::Params& params, const sdk::Context& context);
-
  private:
   sdk::RegimeRules rules_;
   sdk::RegimeRules::Result last_;

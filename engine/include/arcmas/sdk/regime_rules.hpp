@@ -43,6 +43,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcmas/sdk/context.hpp"
 #include "arcmas/sdk/params.hpp"
 
 namespace arcmas::sdk {
@@ -229,8 +230,9 @@ class RegimeRules {
           if (w.empty()) why = "a condition does not hold";
           return true;
         }
-        case Kind::agent:
-          for (const auto& a : s.value("agents", nlohmann::json::array())) {
+        case Kind::agent: {
+          const nlohmann::json agents = s.value("agents", nlohmann::json::array());
+          for (const auto& a : agents) {
             bool ok = true;
             for (const auto& [k, v] : match_) {
               const auto it = a.find(k);
@@ -244,9 +246,10 @@ class RegimeRules {
             }
           }
           return false;
+        }
         case Kind::cv:
         case Kind::mv: {
-          const auto& group = s.value(kind_ == Kind::cv ? "cvs" : "mvs", nlohmann::json::object());
+          const nlohmann::json group = s.value(kind_ == Kind::cv ? "cvs" : "mvs", nlohmann::json::object());
           if (!group.contains(name_)) return false;
           const auto& e = group.at(name_);
           std::string facts;
@@ -342,5 +345,16 @@ class RegimeRules {
   std::string otherwise_;
   nlohmann::json table_;
 };
+
+/** A supervisor's rules and table from its params' "classification",
+ *  checked against its context's CVs, MVs and tunables (ParamError keyed in
+ *  the params). */
+inline RegimeRules read_regime_rules(const Params& params, const Context& context) {
+  std::vector<RegimeRules::Bound> bounds;
+  for (const auto& t : context.tunables()) bounds.push_back({t.name, t.min, t.max});
+  if (!params.has("classification")) throw ParamError(params.path("classification"), "missing required parameter");
+  return RegimeRules::parse(params.raw().at("classification"), params.path("classification"), context.cvs(),
+                            context.mvs(), bounds);
+}
 
 }  // namespace arcmas::sdk
