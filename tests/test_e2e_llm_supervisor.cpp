@@ -85,10 +85,13 @@ TEST_CASE("Case IIB: the supervisor ticks 124 times, at t = 0, 600, ..., 73 800 
 }
 
 TEST_CASE("the emulated supervisor equals the scheduled one on the same rules and table") {
-  // The two architecture files carry the same classification.
+  // The architecture files of C carry the same classification.
   const auto c = arcmas::load_yaml_file(scenario("llm_mas_c"));
   const auto s = arcmas::load_yaml_file(scenario("smart_mas_scheduled"));
+  const auto r = arcmas::load_yaml_file(scenario("smart_mas_rule"));
   CHECK(c.json.at("supervisor").at("params").at("classification") ==
+        s.json.at("supervisor").at("params").at("classification"));
+  CHECK(r.json.at("supervisor").at("params").at("classification") ==
         s.json.at("supervisor").at("params").at("classification"));
   TempDir tmp("e2e-sup-equal");
   const auto llm = run_ok(tmp.path() / "c", "llm_mas_c", "--set duration=8h");

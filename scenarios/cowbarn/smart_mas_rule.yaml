@@ -1,0 +1,96 @@
+# Rule-MAS under the smart orchestrator with the scheduled supervisor: the
+# six rule operator agents of rule_mas.yaml (same network, no rate limit),
+# smart_chain in place of selector_chain, and scheduled_supervisor on the
+# slow tier with the same rules and table as smart_mas_scheduled.yaml. It
+# isolates what the orchestrator tier adds to Rule-MAS. No language model
+# and no LLM backend.
+architecture: smart_mas_rule
+description: Rule-based operator agents, the smart orchestrator and a scheduled (rule-table) supervisor.
+agents:
+  - {name: tc_5,      plugin: rule, mv: u1, period: operator,
+     params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+  - {name: cc_1000,   plugin: rule, mv: u1, period: operator,
+     params: {cv: C, sp: sp_cc_1000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 100, rate_max: 10, unit: ppm, mv_label: fan}}
+  - {name: tc_20,     plugin: rule, mv: u1, period: operator,
+     params: {cv: T, sp: sp_tc_20,     constraint: upper, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+  - {name: tc_0,      plugin: rule, mv: u1, period: operator,
+     params: {cv: T, sp: sp_tc_0,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+  - {name: cc_3000,   plugin: rule, mv: u1, period: operator,
+     params: {cv: C, sp: sp_cc_3000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 300, rate_max: 10, unit: ppm, mv_label: fan}}
+  - {name: tc_heater, plugin: rule, mv: u2, period: operator,
+     params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: heater}}
+orchestrator:
+  # The smart orchestrator: the same network as selector_chain (evaluated
+  # by the same code), plus dwell, trend anticipation and the freeze guard.
+  # The starting values below are in force until the supervisor's first
+  # accepted answer (at t = 0); the supervisor may set dwell_s in
+  # [10, 600] s and each trend gain in [0, 500].
+  plugin: smart_chain
+  period: sample
+  params:
+    mvs:
+      u1:
+        - init: u0
+        - min: [tc_5]
+        - max: [cc_1000, tc_20]
+        - min: [tc_0]
+        - max: [cc_3000]
+        - clip: [0, 100]
+      u2:
+        - direct: tc_heater
+        - clip: [0, 100]
+    dwell: 60 s
+    k_trend: {T: 100, C: 100}
+    # Always on, not tunable: while the measured T is below 3 degC no trend
+    # push may raise the fan.
+    freeze_guard: {signal: T, below: 3, mv: u1, forbid: raise}
+supervisor:
+  plugin: scheduled_supervisor
+  rate_window: 600 s
+  params:
+    # The regime rules and the parameter table. They are the same in
+    # llm_mas_c.yaml and smart_mas_scheduled.yaml (a test checks it), and
+    # were written down before any run of Architecture C was measured; they
+    # are not to be retuned to the paper's C row. The rules are tried in
+    # order and the first that holds wins, so the safety regimes come first.
+    # Rates are per minute, the least-squares slope of the measured samples
+    # of the last rate_window (600 s): with the scenarios' sensor noise
+    # (15 ppm, 0.1 K) the slope of a flat signal scatters by about
+    # 0.3 ppm/min and 0.002 K/min, well inside the thresholds below.
+    classification:
+      regimes: [nominal, cold, hot-saturation, noise-chatter, sick-risk, transient]
+      rules:
+        # sick-risk: C above 1500 ppm and climbing.
+        - regime: sick-risk
+          when: {cv: C, above: 1500, rate_above: 1}
+        # cold: the heater saturated, with T falling or below 5 degC.
+        - regime: cold
+          when: {all: [{mv: u2, above: 95},
+                       {any: [{cv: T, below: 5}, {cv: T, rate_below: -0.01}]}]}
+        # hot-saturation: T rising near 20 degC (above 19) with the fan at
+        # or near 100 %.
+        - regime: hot-saturation
+          when: {all: [{cv: T, above: 19, rate_above: 0.01}, {mv: u1, above: 95}]}
+        # noise-chatter: an agent on each CV inside its band (mode ACTIVE,
+        # i.e. near its selector boundary) and the fan's winner flipping at
+        # least 4 times within the window.
+        - regime: noise-chatter
+          when: {all: [{some_agent: {cv: T, mode: ACTIVE}},
+                       {some_agent: {cv: C, mode: ACTIVE}},
+                       {mv: u1, switches_at_least: 4}]}
+        # transient: a fast change of either CV (3 K/h, 1200 ppm/h).
+        - regime: transient
+          when: {any: [{cv: T, abs_rate_above: 0.05}, {cv: C, abs_rate_above: 20}]}
+      otherwise: nominal
+      # Per regime, a value for every tunable of the orchestrator, within
+      # the supervisor's bounds (dwell_s in [10, 600] s, each gain in
+      # [0, 500]). The paper names a fourth knob, "memory", in its
+      # architecture descriptions, but its supervisor prompt and answer
+      # schema carry only these three; we follow the prompt and the schema.
+      table:
+        nominal:        {dwell_s: 60,  k_trend_T: 100, k_trend_C: 100}
+        cold:           {dwell_s: 30,  k_trend_T: 300, k_trend_C: 0}
+        hot-saturation: {dwell_s: 30,  k_trend_T: 200, k_trend_C: 100}
+        noise-chatter:  {dwell_s: 300, k_trend_T: 0,   k_trend_C: 0}
+        sick-risk:      {dwell_s: 30,  k_trend_T: 50,  k_trend_C: 400}
+        transient:      {dwell_s: 120, k_trend_T: 150, k_trend_C: 150}
