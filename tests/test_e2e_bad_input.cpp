@@ -287,7 +287,7 @@ TEST_CASE("an unknown placeholder in a prompt template is located in the templat
 TEST_CASE("smart_chain's knobs are checked before the first sample, located") {
   TempDir tmp("e2e-bad-smart");
   const std::string arch = read_file(scenario("smart_mas_rule"));
-  auto o = run_with(tmp, base_scenario(), replace(arch, "dwell: 0 ", "dwell: 700 "));
+  auto o = run_with(tmp, base_scenario(), replace(arch, "dwell: 60 s ", "dwell: 700 s "));
   require_bad_input(o, "arch.yaml:", "orchestrator.params.dwell: must lie in [0, 600] s (0: off), got 700");
   TempDir tmp2("e2e-bad-smart-2");
   o = run_with(tmp2, base_scenario(), replace(arch, "window: 5 min", "window: 61 s"));

@@ -1,8 +1,8 @@
 // End-to-end: smart_chain through the real CLI on the cow-barn YAML.
 // The zero-knob swap: with dwell 0, every trend gain 0 and no supervisor,
 // smart_chain gives the same run directory as selector_chain on the three
-// scenarios, for rule_mas (smart_mas_rule.yaml) and llm_mas_b (switched by
-// --set, with smart_mas_rule.yaml's trend and guards). Then the knobs on.
+// scenarios, for rule_mas and llm_mas_b, both switched by --set to
+// smart_mas_rule.yaml's orchestrator with the knobs at 0. Then the knobs on.
 #include <catch2/catch.hpp>
 
 #include <nlohmann/json.hpp>
@@ -37,11 +37,15 @@ std::filesystem::path run_ok(const TempDir& tmp, const std::string& name, const 
   return out;
 }
 
-// smart_mas_rule.yaml's smart_chain knobs, as --set overrides onto another
-// architecture's orchestrator.
-std::string smart_overrides() {
+// smart_mas_rule.yaml's smart_chain (its network is rule_mas.yaml's), as
+// --set overrides onto another architecture's orchestrator, with dwell
+// @p dwell_s and every trend gain @p gain. The supervisor is not taken.
+std::string smart_overrides(double dwell_s = 0.0, double gain = 0.0) {
   const auto doc = arcmas::load_yaml_file(scenario("smart_mas_rule"));
-  const json& p = doc.json.at("orchestrator").at("params");
+  json p = doc.json.at("orchestrator").at("params");
+  REQUIRE(p.at("mvs") == arcmas::load_yaml_file(scenario("rule_mas")).json.at("orchestrator").at("params").at("mvs"));
+  p["dwell"] = dwell_s;
+  for (auto& [cv, g] : p.at("trend").at("gains").items()) g["value"] = gain;
   std::string out = "--set orchestrator.plugin=smart_chain";
   for (const char* key : {"dwell", "takeover_margin", "hold_band", "trend", "guards"}) {
     const std::string v = p.at(key).dump();
@@ -85,7 +89,7 @@ void require_same_run(const std::filesystem::path& a, const std::filesystem::pat
         REQUIRE(smart["trend"].empty());
         REQUIRE(smart["held"].empty());
         REQUIRE(smart["guarded"].empty());
-        REQUIRE(smart["in_force"] == json{{"dwell", 0.0}, {"k_trend_C", 0.0}, {"k_trend_T", 0.0}});
+        REQUIRE(smart["in_force"] == json{{"dwell_s", 0.0}, {"k_trend_C", 0.0}, {"k_trend_T", 0.0}});
         lb[i]["detail"].erase("smart");
         REQUIRE(la[i] == lb[i]);
       }
@@ -104,9 +108,9 @@ TEST_CASE("zero-knob swap: smart_chain with its knobs off runs as selector_chain
   for (const char* s : {"case_iib", "mixed_4day", "harsh_day"}) {
     INFO("scenario " << s);
     {
-      INFO("rule_mas vs smart_mas_rule");
+      INFO("rule_mas vs rule_mas under smart_chain");
       require_same_run(run_ok(tmp, std::string(s) + "-rule", s, "rule_mas"),
-                       run_ok(tmp, std::string(s) + "-smart-rule", s, "smart_mas_rule"));
+                       run_ok(tmp, std::string(s) + "-smart-rule", s, "rule_mas", overrides));
     }
     {
       INFO("llm_mas_b vs llm_mas_b under smart_chain");
@@ -118,10 +122,8 @@ TEST_CASE("zero-knob swap: smart_chain with its knobs off runs as selector_chain
 
 TEST_CASE("smart_chain with its knobs on: logged adjustments, and the freeze guard on the run") {
   TempDir tmp("e2e-smart-on");
-  const auto off = run_ok(tmp, "off", "case_iib", "smart_mas_rule");
-  const auto on = run_ok(tmp, "on", "case_iib", "smart_mas_rule",
-                         "--set orchestrator.params.dwell=120 --set orchestrator.params.trend.gains.T.value=300 "
-                         "--set orchestrator.params.trend.gains.C.value=300");
+  const auto off = run_ok(tmp, "off", "case_iib", "rule_mas");
+  const auto on = run_ok(tmp, "on", "case_iib", "rule_mas", smart_overrides(120, 300));
   CHECK(read_file(off / "trajectory.csv") != read_file(on / "trajectory.csv"));
 
   // T measured at each arbitration (the orchestrator runs on the sample grid).
@@ -135,7 +137,7 @@ TEST_CASE("smart_chain with its knobs on: logged adjustments, and the freeze gua
   std::size_t biased = 0, held = 0, guarded = 0, cold = 0;
   for (const auto& line : lines_of(read_file(on / "orchestrator.jsonl"))) {
     const json& smart = line["detail"]["smart"];
-    REQUIRE(smart["in_force"] == json{{"dwell", 120.0}, {"k_trend_C", 300.0}, {"k_trend_T", 300.0}});
+    REQUIRE(smart["in_force"] == json{{"dwell_s", 120.0}, {"k_trend_C", 300.0}, {"k_trend_T", 300.0}});
     biased += smart["trend"].size();
     held += smart["held"].size();
     guarded += smart["guarded"].size();

@@ -1,37 +1,11 @@
-# Rule-MAS under the smart orchestrator: rule_mas.yaml's six rule-based
-# operator agents, unchanged, with smart_chain in place of selector_chain.
-# smart_chain evaluates the same network through the same code and adds
-# dwell, trend anticipation and the freeze guard (see
-# plugins/orchestrator/smart_chain/README.md for the rules and units).
-#
-# Knobs: dwell and both trend gains start at 0 (off). With no supervisor, as
-# here, they stay there and this architecture runs byte for byte as
-# rule_mas.yaml (the zero-knob swap, tests/test_e2e_smart_chain.cpp). The
-# supervisory tier that retunes them every supervisory period is declared
-# under a `supervisor` key, which this file does not have yet.
-# A supervisor's updates are bounded to dwell in [10, 600] s and each gain
-# in [0, 500] s. The paper's architecture descriptions also name a "memory"
-# parameter; its supervisor prompt and output schema carry only the dwell
-# and the two trend gains, and smart_chain follows those.
-#
-# Our choices, not the paper's (fixed before any run of Architecture C):
-#   trend window 5 min: the least-squares rate of a 0.1 K / 15 ppm noisy
-#     measurement over 151 samples has a noise (one sigma) of about
-#     0.006 K/min and 0.8 ppm/min; the rate deadbands, 0.02 K/min and
-#     3 ppm/min, are about 3.5 of those sigmas, so noise alone rarely
-#     pushes;
-#   bands = each agent's proportional band (1 K, 100 ppm, 300 ppm), so a
-#     gain k [s] pushes a proposal by what the agent's own band would give
-#     for the CV change predicted k seconds ahead;
-#   max_bias 20 % of the fan; takeover margin 10 % (a raw winner more than
-#     10 % beyond the held proposal takes the stage at once); hold band 5 %
-#     (when no member of a stage binds, the holder keeps it while its
-#     proposal is less than 5 % on the wrong side of the stage's input; the
-#     rule agents' proposals carry about 10 % of noise from 0.1 K on a 1 K
-#     band). Without a band, dwell would act only where two agents share a
-#     stage (max: [cc_1000, tc_20]).
+# Rule-MAS under the smart orchestrator with the scheduled supervisor: the
+# six rule operator agents of rule_mas.yaml (same network, no rate limit),
+# smart_chain in place of selector_chain, and scheduled_supervisor on the
+# slow tier with the same rules and table as smart_mas_scheduled.yaml. It
+# isolates what the orchestrator tier adds to Rule-MAS. No language model
+# and no LLM backend.
 architecture: smart_mas_rule
-description: Rule-based operator agents and the smart orchestrator (knobs off, no supervisor).
+description: Rule-based operator agents, the smart orchestrator and a scheduled (rule-table) supervisor.
 agents:
   - {name: tc_5,      plugin: rule, mv: u1, period: operator,
      params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
@@ -46,6 +20,11 @@ agents:
   - {name: tc_heater, plugin: rule, mv: u2, period: operator,
      params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: heater}}
 orchestrator:
+  # The smart orchestrator: the same network as selector_chain (evaluated
+  # by the same code), plus dwell, trend anticipation and the freeze guard.
+  # The starting values below are in force until the supervisor's first
+  # accepted answer (at t = 0); the supervisor may set dwell_s in
+  # [10, 600] s and each trend gain in [0, 500].
   plugin: smart_chain
   period: sample
   params:
@@ -60,16 +39,27 @@ orchestrator:
       u2:
         - direct: tc_heater
         - clip: [0, 100]
-    dwell: 0                    # [s]; 0 = off
-    takeover_margin: 10         # [% of the MV]; our own reading, see the README
-    hold_band: 5                # [% of the MV]; our own reading, see the README
+    # Rules and units: plugins/orchestrator/smart_chain/README.md. Our
+    # choices, not the paper's, fixed before any run of Architecture C:
+    # the trend window 5 min (the least-squares rate of the 0.1 K / 15 ppm
+    # noisy measurement over 151 samples scatters by about 0.006 K/min and
+    # 0.8 ppm/min, one sigma); rate deadbands of about 3.5 of those sigmas
+    # (0.02 K/min, 3 ppm/min); bands = each agent's proportional band, so a
+    # gain k [s] pushes a proposal by what the agent's own band gives for
+    # the CV change predicted k seconds ahead; max_bias 20 % of the fan;
+    # takeover margin 10 %; hold band 5 % (the rule agents' proposals carry
+    # about 10 % of noise from 0.1 K on a 1 K band; without a band, dwell
+    # would act only where two agents share a stage, max: [cc_1000, tc_20]).
+    dwell: 60 s                 # tunable dwell_s; 0 = off
+    takeover_margin: 10         # [% of the MV]; our own reading
+    hold_band: 5                # [% of the MV]; our own reading
     trend:
       window: 5 min
       full_scale: 100           # [%] the MV change one band of CV maps to
       max_bias: 20              # [%]
-      gains:                    # look-ahead times [s], tunable; the paper's names
-        T: {name: k_trend_T, value: 0, deadband_per_min: 0.02}   # [K/min]
-        C: {name: k_trend_C, value: 0, deadband_per_min: 3}      # [ppm/min]
+      gains:                    # look-ahead times [s], tunable under the paper's names
+        T: {name: k_trend_T, value: 100, deadband_per_min: 0.02}   # [K/min]
+        C: {name: k_trend_C, value: 100, deadband_per_min: 3}      # [ppm/min]
       agents:                   # the MIN/MAX agents and the constraint each defends
         tc_5:    {cv: T, side: lower, setpoint: sp_tc_5,    band: 1}
         cc_1000: {cv: C, side: upper, setpoint: sp_cc_1000, band: 100}
@@ -77,6 +67,56 @@ orchestrator:
         tc_0:    {cv: T, side: lower, setpoint: sp_tc_0,    band: 1}
         cc_3000: {cv: C, side: upper, setpoint: sp_cc_3000, band: 300}
     guards:
-      # Freeze guard, always on: below 3 degC measured, no trend push may
-      # raise the fan. No tunable reaches it.
+      # The freeze guard, always on and not tunable: while the measured T
+      # is below 3 degC no trend push may raise the fan.
       - {signal: T, below: 3, mv: u1, forbid: raise}
+supervisor:
+  plugin: scheduled_supervisor
+  rate_window: 600 s
+  params:
+    # The regime rules and the parameter table. They are the same in
+    # llm_mas_c.yaml and smart_mas_scheduled.yaml (a test checks it), and
+    # were written down before any run of Architecture C was measured; they
+    # are not to be retuned to the paper's C row. The rules are tried in
+    # order and the first that holds wins, so the safety regimes come first.
+    # Rates are per minute, the least-squares slope of the measured samples
+    # of the last rate_window (600 s): with the scenarios' sensor noise
+    # (15 ppm, 0.1 K) the slope of a flat signal scatters by about
+    # 0.3 ppm/min and 0.002 K/min, well inside the thresholds below.
+    classification:
+      regimes: [nominal, cold, hot-saturation, noise-chatter, sick-risk, transient]
+      rules:
+        # sick-risk: C above 1500 ppm and climbing.
+        - regime: sick-risk
+          when: {cv: C, above: 1500, rate_above: 1}
+        # cold: the heater saturated, with T falling or below 5 degC.
+        - regime: cold
+          when: {all: [{mv: u2, above: 95},
+                       {any: [{cv: T, below: 5}, {cv: T, rate_below: -0.01}]}]}
+        # hot-saturation: T rising near 20 degC (above 19) with the fan at
+        # or near 100 %.
+        - regime: hot-saturation
+          when: {all: [{cv: T, above: 19, rate_above: 0.01}, {mv: u1, above: 95}]}
+        # noise-chatter: an agent on each CV inside its band (mode ACTIVE,
+        # i.e. near its selector boundary) and the fan's winner flipping at
+        # least 4 times within the window.
+        - regime: noise-chatter
+          when: {all: [{some_agent: {cv: T, mode: ACTIVE}},
+                       {some_agent: {cv: C, mode: ACTIVE}},
+                       {mv: u1, switches_at_least: 4}]}
+        # transient: a fast change of either CV (3 K/h, 1200 ppm/h).
+        - regime: transient
+          when: {any: [{cv: T, abs_rate_above: 0.05}, {cv: C, abs_rate_above: 20}]}
+      otherwise: nominal
+      # Per regime, a value for every tunable of the orchestrator, within
+      # the supervisor's bounds (dwell_s in [10, 600] s, each gain in
+      # [0, 500]). The paper names a fourth knob, "memory", in its
+      # architecture descriptions, but its supervisor prompt and answer
+      # schema carry only these three; we follow the prompt and the schema.
+      table:
+        nominal:        {dwell_s: 60,  k_trend_T: 100, k_trend_C: 100}
+        cold:           {dwell_s: 30,  k_trend_T: 300, k_trend_C: 0}
+        hot-saturation: {dwell_s: 30,  k_trend_T: 200, k_trend_C: 100}
+        noise-chatter:  {dwell_s: 300, k_trend_T: 0,   k_trend_C: 0}
+        sick-risk:      {dwell_s: 30,  k_trend_T: 50,  k_trend_C: 400}
+        transient:      {dwell_s: 120, k_trend_T: 150, k_trend_C: 150}

@@ -39,7 +39,8 @@ SmartChain::SmartChain(const sdk::Params& params, const sdk::Context& context, s
     throw sdk::ParamError("dwell", "must lie in [0, 600] s (0: off), got " + number_text(dwell_s_));
   dwell_.set_dwell(seconds_to_simtime(dwell_s_));
   for (const auto& g : trend_.gains())
-    if (g.name == "dwell") throw sdk::ParamError("trend.gains." + g.cv + ".name", "'dwell' is the dwell's tunable");
+    if (g.name == kDwellName)
+      throw sdk::ParamError("trend.gains." + g.cv + ".name", std::string("'") + kDwellName + "' is the dwell's tunable");
   adjusted_.assign(network_.agents().size(), 0.0);
 }
 
@@ -62,7 +63,7 @@ nlohmann::json SmartChain::record() const {
   const auto& names = network_.agents();
   const auto& elements = network_.elements();
   nlohmann::json trend = nlohmann::json::object(), guarded = nlohmann::json::array(),
-                 held = nlohmann::json::array(), in_force = {{"dwell", dwell_s_}};
+                 held = nlohmann::json::array(), in_force = {{kDwellName, dwell_s_}};
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (trend_.bias()[i] != 0.0) trend[names[i]] = trend_.bias()[i];
     if (trend_.guarded()[i]) guarded.push_back(names[i]);
@@ -81,7 +82,7 @@ nlohmann::json SmartChain::record() const {
 
 nlohmann::json SmartChain::tunables() const {
   nlohmann::json list = nlohmann::json::array();
-  list.push_back({{"name", "dwell"},
+  list.push_back({{"name", kDwellName},
                   {"unit", "s"},
                   {"min", kMinDwell},
                   {"max", kMaxDwell},
@@ -107,14 +108,14 @@ void SmartChain::set_tunables(const nlohmann::json& update) {
   for (const auto& [name, v] : update.items()) {
     double lo = 0.0, hi = 0.0;
     std::optional<double>* slot = nullptr;
-    if (name == "dwell") {
+    if (name == kDwellName) {
       lo = kMinDwell, hi = kMaxDwell, slot = &dwell;
     } else {
       for (std::size_t i = 0; i < gains.size(); ++i)
         if (trend_.gains()[i].name == name) lo = 0.0, hi = TrendBias::kMaxGain, slot = &gains[i];
     }
     if (!slot) {
-      std::string known = "dwell";
+      std::string known = kDwellName;
       for (const auto& g : trend_.gains()) known += ", " + g.name;
       throw sdk::TunableError("unknown tunable '" + name + "'; expected one of " + known);
     }

@@ -21,6 +21,8 @@ namespace arcmas::plugins {
 
 class SmartChain : public sdk::Orchestrator {
  public:
+  /** The dwell's tunable (the paper's name; the YAML key is `dwell`). */
+  static constexpr const char* kDwellName = "dwell_s";
   /** The bounds of a supervisor's dwell [s]. */
   static constexpr double kMinDwell = 10.0;
   static constexpr double kMaxDwell = 600.0;

@@ -148,7 +148,7 @@ TEST_CASE("smart_chain: the guard zeroes pushes that raise the MV while its sign
   ramp(low, 31, 0.5, -0.001, 800, 0, with(idle(), {{"tc_0", 40.0}}));
   CHECK(low.trend().bias()[agent_index("tc_0")] == -25.0);
   // No update of the gains reaches the guard.
-  sc.set_tunables({{"k_trend_C", 500}, {"k_trend_T", 500}, {"dwell", 600}});
+  sc.set_tunables({{"k_trend_C", 500}, {"k_trend_T", 500}, {"dwell_s", 600}});
   step(sc, 62, with(idle(), {{"cc_3000", 60.0}}), signals(2962, 2.9));
   CHECK(sc.trend().bias()[agent_index("cc_3000")] == 0.0);
 }
@@ -222,7 +222,7 @@ TEST_CASE("smart_chain: tunables declare the paper's bounds and the values in fo
   auto sc = make(smart_params(0, 0, 120));
   const json t = sc.tunables()["tunables"];
   REQUIRE(t.size() == 3);
-  CHECK(t[0]["name"] == "dwell");
+  CHECK(t[0]["name"] == "dwell_s");
   CHECK((t[0]["min"] == 10.0 && t[0]["max"] == 600.0 && t[0]["value"] == 0.0 && t[0]["unit"] == "s"));
   CHECK(t[1]["name"] == "k_trend_C");  // the gains in the order of YAML's keys (sorted)
   CHECK((t[1]["min"] == 0.0 && t[1]["max"] == 500.0 && t[1]["value"] == 120.0));
@@ -232,7 +232,7 @@ TEST_CASE("smart_chain: tunables declare the paper's bounds and the values in fo
 
 TEST_CASE("smart_chain: set_tunables applies a valid update whole and rejects a bad one whole") {
   auto sc = make(smart_params(0, 0, 0));
-  sc.set_tunables({{"dwell", 120}, {"k_trend_T", 250.5}});
+  sc.set_tunables({{"dwell_s", 120}, {"k_trend_T", 250.5}});
   CHECK(sc.dwell_s() == 120.0);
   const json before = sc.tunables();
   CHECK(before["tunables"][2]["value"] == 250.5);
@@ -240,22 +240,22 @@ TEST_CASE("smart_chain: set_tunables applies a valid update whole and rejects a 
 
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  CHECK(rejection(sc, {{"dwell", 60}, {"memory", 3}}) ==
-        "unknown tunable 'memory'; expected one of dwell, k_trend_C, k_trend_T");
-  CHECK(rejection(sc, {{"dwell", 5}}) == "dwell: 5 is outside [10, 600]");
-  CHECK(rejection(sc, {{"dwell", 600.5}}) == "dwell: 600.5 is outside [10, 600]");
-  CHECK(rejection(sc, {{"dwell", 0}}) == "dwell: 0 is outside [10, 600]");
+  CHECK(rejection(sc, {{"dwell_s", 60}, {"memory", 3}}) ==
+        "unknown tunable 'memory'; expected one of dwell_s, k_trend_C, k_trend_T");
+  CHECK(rejection(sc, {{"dwell_s", 5}}) == "dwell_s: 5 is outside [10, 600]");
+  CHECK(rejection(sc, {{"dwell_s", 600.5}}) == "dwell_s: 600.5 is outside [10, 600]");
+  CHECK(rejection(sc, {{"dwell_s", 0}}) == "dwell_s: 0 is outside [10, 600]");
   CHECK(rejection(sc, {{"k_trend_C", -1}}) == "k_trend_C: -1 is outside [0, 500]");
-  CHECK(rejection(sc, {{"dwell", 60}, {"k_trend_T", 501}}) == "k_trend_T: 501 is outside [0, 500]");
+  CHECK(rejection(sc, {{"dwell_s", 60}, {"k_trend_T", 501}}) == "k_trend_T: 501 is outside [0, 500]");
   CHECK(rejection(sc, {{"k_trend_T", inf}}) == "k_trend_T: expected a finite number, got null");
   CHECK(rejection(sc, {{"k_trend_T", nan}}) == "k_trend_T: expected a finite number, got null");
-  CHECK(rejection(sc, {{"dwell", "60 s"}}) == "dwell: expected a finite number, got \"60 s\"");
-  CHECK(rejection(sc, {{"dwell", nullptr}}) == "dwell: expected a finite number, got null");
+  CHECK(rejection(sc, {{"dwell_s", "60 s"}}) == "dwell_s: expected a finite number, got \"60 s\"");
+  CHECK(rejection(sc, {{"dwell_s", nullptr}}) == "dwell_s: expected a finite number, got null");
   CHECK(rejection(sc, json::array({1, 2})) == "expected a JSON object {name: number}, got [1,2]");
   CHECK(sc.tunables() == before);
   CHECK(sc.dwell_s() == 120.0);
   // The boundaries themselves are accepted; an empty update changes nothing.
-  CHECK(rejection(sc, {{"dwell", 10}, {"k_trend_T", 0}, {"k_trend_C", 500}}) == "<accepted>");
+  CHECK(rejection(sc, {{"dwell_s", 10}, {"k_trend_T", 0}, {"k_trend_C", 500}}) == "<accepted>");
   CHECK(rejection(sc, json::object()) == "<accepted>");
   CHECK(sc.dwell_s() == 10.0);
 }
@@ -277,11 +277,11 @@ TEST_CASE("smart_chain: through the C ABI, tunables and set_tunables are filled"
   REQUIRE(vt->tunables != nullptr);
   REQUIRE(vt->set_tunables != nullptr);
   CHECK(json::parse(vt->tunables(h))["tunables"].size() == 3);
-  CHECK(vt->set_tunables(h, R"({"dwell": 90})") == ARCMAS_OK);
-  CHECK(vt->set_tunables(h, R"({"dwell": 900})") == ARCMAS_BAD_PARAM);
-  CHECK(std::string(d->last_error(h)) == "dwell: 900 is outside [10, 600]");
-  CHECK(vt->set_tunables(h, R"({"dwell": 1e999})") == ARCMAS_BAD_PARAM);
-  CHECK(vt->set_tunables(h, R"({"dwell": )") == ARCMAS_BAD_PARAM);
+  CHECK(vt->set_tunables(h, R"({"dwell_s": 90})") == ARCMAS_OK);
+  CHECK(vt->set_tunables(h, R"({"dwell_s": 900})") == ARCMAS_BAD_PARAM);
+  CHECK(std::string(d->last_error(h)) == "dwell_s: 900 is outside [10, 600]");
+  CHECK(vt->set_tunables(h, R"({"dwell_s": 1e999})") == ARCMAS_BAD_PARAM);
+  CHECK(vt->set_tunables(h, R"({"dwell_s": )") == ARCMAS_BAD_PARAM);
   CHECK(std::string(d->last_error(h)).rfind("the update is not valid JSON", 0) == 0);
   CHECK(vt->set_tunables(h, nullptr) == ARCMAS_BAD_PARAM);
   CHECK(json::parse(vt->tunables(h))["tunables"][0]["value"] == 90.0);
@@ -329,7 +329,7 @@ TEST_CASE("smart_chain: parameter errors") {
   CHECK(e.first == "trend.gains.T.value");
   e = edit([](json& p) { p["trend"]["gains"]["C"]["name"] = "k_trend_T"; });
   CHECK(e.first == "trend.gains.T.name");  // keys in sorted order: C first, then T repeats it
-  e = edit([](json& p) { p["trend"]["gains"]["T"]["name"] = "dwell"; });
+  e = edit([](json& p) { p["trend"]["gains"]["T"]["name"] = "dwell_s"; });
   CHECK(e.first == "trend.gains.T.name");
   e = edit([](json& p) { p["trend"]["gains"]["T"]["deadband_per_min"] = -0.1; });
   CHECK(e.first == "trend.gains.T.deadband_per_min");

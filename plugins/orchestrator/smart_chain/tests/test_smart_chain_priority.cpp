@@ -133,12 +133,12 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
         json update = json::object();
         bool bad = false;
         const double r = unit(rng);
-        if (r < 0.15) update["dwell"] = uniform(-100, 9.99), bad = true;
+        if (r < 0.15) update["dwell_s"] = uniform(-100, 9.99), bad = true;
         else if (r < 0.25) update["k_trend_T"] = uniform(500.01, 2000), bad = true;
         else if (r < 0.3) update["memory"] = 1, bad = true;
         else if (r < 0.35) update["k_trend_C"] = "high", bad = true;
-        else if (r < 0.4) update["dwell"] = std::numeric_limits<double>::infinity(), bad = true;
-        if (unit(rng) < 0.7) update["dwell"] = bad && update.contains("dwell") ? update["dwell"] : json(uniform(10, 600));
+        else if (r < 0.4) update["dwell_s"] = std::numeric_limits<double>::infinity(), bad = true;
+        if (unit(rng) < 0.7) update["dwell_s"] = bad && update.contains("dwell_s") ? update["dwell_s"] : json(uniform(10, 600));
         if (unit(rng) < 0.7) update["k_trend_T"] = bad && update.contains("k_trend_T") ? update["k_trend_T"] : json(uniform(0, 500));
         if (unit(rng) < 0.7) update["k_trend_C"] = bad && update.contains("k_trend_C") ? update["k_trend_C"] : json(uniform(0, 500));
         const json before = sc.tunables();
@@ -154,7 +154,7 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
           REQUIRE(sc.tunables() == before);
         } else {
           ++accepted;
-          if (update.contains("dwell")) model.dwell = update["dwell"].get<double>();
+          if (update.contains("dwell_s")) model.dwell = update["dwell_s"].get<double>();
           if (update.contains("k_trend_T")) model.k_T = update["k_trend_T"].get<double>();
           if (update.contains("k_trend_C")) model.k_C = update["k_trend_C"].get<double>();
         }
