@@ -15,7 +15,7 @@ using namespace arcmas::test;
 
 TEST_CASE("two runs of the same inputs give byte-identical run directories") {
   TempDir tmp("e2e-determinism");
-  for (const char* arch : {"arc", "arc_mas", "rule_mas", "llm_mas_b"}) {
+  for (const char* arch : {"arc", "arc_mas", "rule_mas", "llm_mas_b", "smart_mas_rule"}) {
     INFO("architecture " << arch);
     std::vector<std::map<std::string, std::string>> runs;
     for (int i = 0; i < 2; ++i) {

@@ -1,6 +1,5 @@
-// End-to-end: the supervisory tier through the real CLI, with the test
-// orchestrator tunable_chain (tests/fixtures: selector_chain's code plus
-// tunables that change nothing) standing in for the smart orchestrator.
+// End-to-end: the supervisory tier through the real CLI, on the
+// architecture files as they are (the smart orchestrator smart_chain).
 // LlmTestServer is a loopback stand-in for an Anthropic or OpenAI-compatible
 // server (no model behind it); `emulated` is the offline stand-in backend.
 #include <catch2/catch.hpp>
@@ -30,15 +29,9 @@ std::vector<json> jsonl(const std::filesystem::path& p) {
   return out;
 }
 
-// The architecture with the test orchestrator in place of smart_chain.
-std::string with_test_chain() {
-  return fmt::format("--set orchestrator.plugin=tunable_chain --set 'plugin_path=[{}]'",
-                     std::string(ARCMAS_TEST_PLUGIN_DIR));
-}
-
 CommandResult run(const std::filesystem::path& out, const std::string& arch, const std::string& extra) {
-  return run_cli(fmt::format("run {} {} --out {} -q {} {}", scenario("case_iib").string(), scenario(arch).string(),
-                             out.string(), with_test_chain(), extra));
+  return run_cli(fmt::format("run {} {} --out {} -q {}", scenario("case_iib").string(), scenario(arch).string(),
+                             out.string(), extra));
 }
 
 std::filesystem::path run_ok(const std::filesystem::path& out, const std::string& arch, const std::string& extra = "") {
