@@ -123,23 +123,18 @@ TEST_CASE("openai_compat against the loopback stand-in: every injected failure f
   CHECK(sent.at("response_format").at("type") == "json_schema");
   CHECK(sent.at("model") == "test-stand-in");
 
-  // Every proposal in [0, 100] and within the slew limit of the MV applied
-  // at the agent's previous poll (10 %/min over 60 s).
-  auto rows = read_csv(out / "trajectory.csv");
-  const auto& h = rows[0];
-  auto col = [&](const char* c) { return static_cast<std::size_t>(std::find(h.begin(), h.end(), c) - h.begin()); };
+  // Every proposal in [0, 100] and within the slew limit (10 %/min over
+  // 60 s) of the agent's own previous proposal, the first of the initial MV.
   std::size_t falls = 0;
   for (const char* agent : {"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"}) {
-    const auto mv_col = col(std::string(agent) == "tc_heater" ? "u2" : "u1");
-    double applied = 50.0 * (std::string(agent) != "tc_heater");
+    double prev = 50.0 * (std::string(agent) != "tc_heater");
     for (const auto& rec : jsonl(out / "agents" / (std::string(agent) + ".jsonl"))) {
       const double u = rec.at("u").get<double>();
       CHECK(u >= 0.0);
       CHECK(u <= 100.0);
-      CHECK(std::fabs(u - applied) <= 10.0 + 1e-9);
+      CHECK(std::fabs(u - prev) <= 10.0 + 1e-9);
       falls += rec.at("detail").at("fallback").get<bool>();
-      const auto row = static_cast<std::size_t>(rec.at("t").get<double>() / 2) + 1;
-      applied = std::stod(rows.at(row)[mv_col]);
+      prev = u;
     }
   }
   CHECK(falls == 13);

@@ -5,7 +5,7 @@
 # Cadence: the agents poll at the scenario's operator_period (60 s on
 # case_iib, 5 min on mixed_4day and harsh_day), the cadence at which the
 # paper reports Rule-MAS on the 4-day scenario. rule_mas_2s.yaml is the same
-# team polled every 2 s; with tracking of the applied MV it comes close to
+# team polled every 2 s; it comes close to
 # ARC, and on mixed_4day it no longer shows the paper's cold-comfort gap.
 #   alpha = clip((v + PB/2) / PB, 0, 1),  u = u_idle + alpha (u_saturate - u_idle)
 #   v: the signed violation, positive on the unsafe side.

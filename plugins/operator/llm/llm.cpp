@@ -235,7 +235,7 @@ void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double t
   p.number(kAlpha, s.alpha);
   p.text(kRecommendedMode, rule::mode_name(s.mode));
   p.number(kPrevRequest, prev_request_);
-  p.number(kAppliedMv, law_.u_prev());
+  p.number(kAppliedMv, law_.u_applied());
 
   p.number(kBindingS, binding_s);
   p.number(kEInt, s.e_int);
@@ -400,7 +400,6 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   int mode = s.mode;
   if (L.answer) {
     u = law_.finish(lever_a(*L.answer));
-    law_.note_request(lever_a(*L.answer));
     mode = L.answer->mode;
     history_.back().answered = L.answer->mode;
   } else {
@@ -432,10 +431,10 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     }
     u = u_rule;
     mode = s.mode;
-    law_.note_request(s.u_A);  // the guarded request is the rule's own
   }
 
   L.u_request = u;
+  law_.note_sent(u);  // Lever B's next hold looks at what was sent
   last_ = std::move(L);
   prev_request_ = u;
   prev_y_ = y;

@@ -23,6 +23,7 @@ sdk::Proposal RuleOperator::propose(const sdk::Observation& obs) {
     throw std::runtime_error("rule '" + id_.name + "': measurement or setpoint is not finite");
   const rule::Step s = law_.poll(y, sp);
   u_rule_ = law_.finish(s.u_A);
+  law_.note_sent(u_rule_);
   return sdk::Proposal{u_rule_, s.mode, rule::mode_name(s.mode)};
 }
 

@@ -13,15 +13,22 @@
  *   v     = y - SP (upper constraint)  or  SP - y (lower)   positive = unsafe
  *   mode  = IDLE if v < -PB/2, SATURATED if v > PB/2, ACTIVE otherwise
  *   alpha = clip((v + PB/2)/PB, 0, 1),  u_A = u_idle + alpha*(u_saturate - u_idle)
- *   Lever B: e_int is held while v > 0 and the previous poll's request
- *            clip(u_A + u_extra, 0, 100), before the slew, already sat at
- *            u_saturate (conditional integration on the agent's own output:
- *            an agent that asks for all it may ask for, and loses the
- *            selection, does not wind up); otherwise
+ *   u_prev = the proposal the agent sent at its previous poll, after the
+ *            guard, the slew clamp and the clip (note_sent); before the
+ *            first poll, the MV applied at the start. The paper writes the
+ *            same u_prev in the slew clamp and in the hold, so both use it.
+ *   Lever B: e_int is held while v > 0 and u_prev is at u_saturate
+ *            (conditional integration: an agent already sending all it
+ *            may send gains nothing from more integral); otherwise
  *            e_int = max(0, e_int + dt*v). The term is
  *            u_extra = clip(K_i*e_int, -100, 100), K_i = (u_sat - u_idle)/(PB*Ti).
  *   u     = clip(u_target + u_extra, 0, 100), slewed to within
- *           rate_max*dt/60 of the applied MV, clipped to [0, 100] again.
+ *           rate_max*dt/60 of u_prev, clipped to [0, 100] again.
+ * The slew and the hold look at the agent's own last proposal, not at the
+ * MV the selection applied: an agent that loses the selection walks its
+ * proposal to u_saturate at the slew rate and is then held there, instead
+ * of trailing the applied MV one step away and integrating for as long as
+ * it loses (which winds the term up to its +-100 % clip).
  */
 #pragma once
 
@@ -83,11 +90,12 @@ struct Step {
   double u_extra{0.0};  ///< Lever-B term added to every request [%]
 };
 
-/** The law's state: the integral and the last applied MV. */
+/** The law's state: the integral, the last proposal sent, the last
+ *  applied MV. */
 class Law {
  public:
   Law() = default;
-  Law(const Settings& s, double u_applied0) : s_(s), u_prev_(u_applied0) {}
+  Law(const Settings& s, double u_applied0) : s_(s), u_prev_(u_applied0), u_applied_(u_applied0) {}
 
   /** Evaluate the band and advance the Lever-B integral; call once per poll. */
   Step poll(double y, double sp) {
@@ -100,9 +108,8 @@ class Law {
     r.u_A = s_.u_idle + r.alpha * (s_.u_saturate - s_.u_idle);
     if (s_.lever_b) {
       // One-sided: "at u_saturate" means at it or beyond, in the binding direction.
-      const bool at_saturation =
-          has_request_ && (s_.u_saturate > s_.u_idle ? request_prev_ >= s_.u_saturate - 1e-9
-                                                     : request_prev_ <= s_.u_saturate + 1e-9);
+      const bool at_saturation = s_.u_saturate > s_.u_idle ? u_prev_ >= s_.u_saturate - 1e-9
+                                                           : u_prev_ <= s_.u_saturate + 1e-9;
       // Anti-windup: while unsafe and already pushing as hard as allowed,
       // more integral cannot help. Otherwise integrate, but never below
       // zero, so the memory only ever adds effort in the binding direction
@@ -110,8 +117,6 @@ class Law {
       if (!(r.v > 0.0 && at_saturation)) e_int_ = std::max(0.0, e_int_ + s_.dt * r.v);
       const double Ki = (s_.u_saturate - s_.u_idle) / (s_.pb * s_.Ti);
       u_extra_ = clip(Ki * e_int_, -100.0, 100.0) + 0.0;  // + 0.0: no "-0" in logs and prompts
-      request_prev_ = clip(r.u_A + u_extra_, 0.0, 100.0);
-      has_request_ = true;
     }
     r.e_int = e_int_;
     r.u_extra = u_extra_;
@@ -120,7 +125,7 @@ class Law {
   }
 
   /** Shape a target request: add u_extra of the last poll, clip, slew
-   *  against the applied MV, clip again. */
+   *  against u_prev (the last proposal sent), clip again. */
   double finish(double u_target) const {
     double u = clip(u_target + u_extra_, 0.0, 100.0);
     const double step = s_.rate_max * s_.dt / 60.0;
@@ -128,23 +133,22 @@ class Law {
     return clip(u, 0.0, 100.0);
   }
 
-  /** Tell the law which target the agent finally asked for this poll (an
-   *  LLM agent's Lever-A value instead of the rule's band value), so the
-   *  next poll's anti-windup looks at the agent's own request. */
-  void note_request(double u_target) {
-    request_prev_ = clip(u_target + u_extra_, 0.0, 100.0);
-    has_request_ = true;
-  }
+  /** Tell the law the proposal the agent sent this poll, after every stage
+   *  (guard, slew, clip): the next poll's anti-windup looks at it. */
+  void note_sent(double u_sent) { u_prev_ = u_sent; }
 
   /** The rule proposal of the last poll. */
   double rule_proposal() const { return finish(last_.u_A); }
 
-  /** The MV value applied after selection and clip (tracking). */
-  void track(double u_applied) { u_prev_ = u_applied; }
+  /** The MV value applied after selection and clip; shown to an LLM
+   *  agent, not used by the law. */
+  void track(double u_applied) { u_applied_ = u_applied; }
 
   const Settings& settings() const { return s_; }
   const Step& last() const { return last_; }
+  /** The proposal sent at the last poll (the slew's and the hold's u_prev). */
   double u_prev() const { return u_prev_; }
+  double u_applied() const { return u_applied_; }
   double e_int() const { return e_int_; }
   double u_extra() const { return u_extra_; }
   /** Largest change of the request per poll [%]. */
@@ -152,9 +156,8 @@ class Law {
 
  private:
   Settings s_;
-  double u_prev_{0.0};
-  double request_prev_{0.0};  // the last poll's request before the slew
-  bool has_request_{false};
+  double u_prev_{0.0};     // the proposal sent at the last poll
+  double u_applied_{0.0};  // the MV applied, as last tracked
   double e_int_{0.0};
   double u_extra_{0.0};
   Step last_;

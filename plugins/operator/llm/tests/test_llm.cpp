@@ -302,7 +302,7 @@ TEST_CASE("llm: every kind of failure falls through to the rule proposal and is 
     CHECK_FALSE(p.rec.value("error", std::string{}).empty());  // what was wrong, in words
     if (i == 0) CHECK(p.u == 40.0);  // 25 - 15 = 10 wanted, slewed from 50 to 40
     op.applied(0, p.u);
-    ref.track(p.u);
+    ref.note_sent(p.u);
   }
   CHECK(op.counters() == json{{"llm_polls", 8}, {"fallthroughs", 8}, {"schema_failures", 4},
                               {"guard_overrides", 0}});
@@ -519,7 +519,7 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
     auto op = make(fake, params, min_agent ? "tc_5" : "cc_1000");
     rule::Law ref(op.identity().law, 50.0);
     const double step = 10.0 * 60.0 / 60.0;
-    double applied = 50.0;
+    double sent = 50.0;  // the initial MV, then the agent's own last proposal
     std::uint64_t bad = 0;
     for (int i = 0; i < 3000; ++i) {
       const double r = unit(rng);
@@ -549,20 +549,16 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
       INFO("poll " << i);
       REQUIRE(p.u >= 0.0);
       REQUIRE(p.u <= 100.0);
-      REQUIRE(std::abs(p.u - applied) <= step + 1e-9);
+      REQUIRE(std::abs(p.u - sent) <= step + 1e-9);
+      sent = p.u;
       REQUIRE(p.rec["u_extra"] == ref.last().u_extra);
       REQUIRE(p.rec["e_int"] == ref.last().e_int);
       if (!valid) REQUIRE(p.u == ref.rule_proposal());
-      // The agent's own request (Lever A) is what the next anti-windup looks at.
-      if (valid) {
-        const auto& law = op.identity().law;
-        const double target = mode == 0   ? law.u_idle
-                              : mode == 2 ? law.u_saturate
-                                          : law.u_idle + intensity * (law.u_saturate - law.u_idle);
-        ref.note_request(target);
-      }
-      // Mostly this agent wins; sometimes another one sets the MV.
-      applied = unit(rng) < 0.7 ? p.u : 100.0 * unit(rng);
+      // What the agent sent is what the next anti-windup looks at.
+      ref.note_sent(p.u);
+      // Mostly this agent wins; sometimes another one sets the MV (which
+      // neither the slew nor the hold looks at).
+      const double applied = unit(rng) < 0.7 ? p.u : 100.0 * unit(rng);
       op.applied(0, applied);
       ref.track(applied);
     }

@@ -149,33 +149,33 @@ TEST_CASE("rule: upper constraint (cc_1000, a MAX-stage fan agent) across the ba
   CHECK(p.rec["mode"] == "SATURATED");
 }
 
-TEST_CASE("rule: the slew clamp around the applied MV") {
+TEST_CASE("rule: the slew clamp around the agent's own last proposal") {
   // 10 %/min at a 60 s poll: at most 10 % per poll. Initial MV 50 %.
   auto op = make(tc5(10.0));
   CHECK(poll(op, 0, 3.0).u == 40.0);  // wants 0
-  CHECK(poll(op, 0, 3.0).u == 40.0);  // nothing applied yet: still from 50
-  op.applied(0, 40.0);
-  CHECK(poll(op, 0, 3.0).u == 30.0);
+  CHECK(poll(op, 0, 3.0).u == 30.0);  // from its own 40, whatever was applied
   op.applied(0, 70.0);  // another agent won and the fan went up
-  CHECK(poll(op, 0, 3.0).u == 60.0);
-  op.applied(0, 95.0);
-  CHECK(poll(op, 0, 7.0).u == 100.0);  // wants 100; 105 clipped
+  CHECK(poll(op, 0, 3.0).u == 20.0);  // the applied MV does not move the reference
+  CHECK(op.law().u_applied() == 70.0);  // it is only tracked (an LLM agent shows it)
+  CHECK(poll(op, 0, 7.0).u == 30.0);  // wants 100: one step up from 20
+  for (int i = 0; i < 6; ++i) poll(op, 0, 7.0);
+  CHECK(poll(op, 0, 7.0).u == 100.0);  // 90 + 10, never past 100
+  CHECK(poll(op, 0, 7.0).u == 100.0);
   // 6 %/min at a 30 s poll: 3 % per poll.
   auto slow = make(tc5(6.0), "tc_5", 30.0);
   CHECK(poll(slow, 0, 3.0).u == 47.0);
   CHECK(slow.law().max_step() == 3.0);
 }
 
-TEST_CASE("rule: tracking of applied(): the initial MV, and reports before the first poll") {
+TEST_CASE("rule: u_prev starts at the initial MV and follows what the agent sent") {
   auto op = make(tc5(10.0));
   CHECK(op.law().u_prev() == 50.0);  // context initial_u
   auto early = make(tc5(10.0));
-  early.applied(0, 20.0);  // the host's report before the first poll
-  CHECK(poll(early, 0, 3.0).u == 10.0);
-  early.applied(0, 5.0);
-  CHECK(poll(early, 0, 3.0).u == 0.0);
-  early.applied(0, 0.0);
-  CHECK(poll(early, 0, 7.0).u == 10.0);
+  early.applied(0, 20.0);  // a host report before the first poll changes nothing
+  CHECK(poll(early, 0, 3.0).u == 40.0);
+  CHECK(early.law().u_prev() == 40.0);
+  CHECK(poll(early, 0, 7.0).u == 50.0);
+  CHECK(early.law().u_prev() == 50.0);
 }
 
 TEST_CASE("rule: Lever B integrates, holds at saturation, bleeds to zero and locks there") {
@@ -223,6 +223,45 @@ TEST_CASE("rule: Lever B integrates, holds at saturation, bleeds to zero and loc
   CHECK(p.rec["e_int"] == 5.0);
 }
 
+TEST_CASE("rule: Lever B holds only while v > 0 and the proposal sent last poll is at u_saturate") {
+  // A heater agent, 10 %/min at a 60 s poll (10 % per poll), from 0 %.
+  // Ti = 1e6 s keeps u_extra under 0.2 %, so the slew decides what is sent.
+  json params = heater(1e6);
+  params["rate_max"] = 10.0;
+  auto op = make(params, "tc_heater", 60.0, 0.0);
+  // v = 2: SATURATED, the band asks for 100 % at once, but what is sent
+  // walks up 10 % per poll; until it has reached 100 % the integral runs
+  // (the band's own request sat at u_saturate all along: that is not it).
+  double e = 0.0;
+  for (int i = 1; i <= 10; ++i) {
+    auto p = poll(op, 0, 2.0);
+    e += 60.0 * 2.0;
+    INFO("poll " << i);
+    CHECK(p.mode == "SATURATED");
+    CHECK(p.rec["e_int"] == e);
+    CHECK(p.u == 10.0 * i);
+    op.applied(0, 0.0);  // it loses the selection throughout: no matter
+  }
+  CHECK(op.law().u_prev() == 100.0);
+  // Sent at u_saturate and still unsafe: held, at any depth of violation.
+  CHECK(poll(op, 0, 2.0).rec["e_int"] == e);
+  auto p = poll(op, 0, 3.9);  // v = 0.1 (ACTIVE, alpha 0.55): held; sends 90, one step down
+  CHECK(p.rec["e_int"] == e);
+  CHECK(p.u == 90.0);
+  // The last proposal (90) is off u_saturate: it integrates again.
+  p = poll(op, 0, 2.0);
+  CHECK(p.rec["e_int"] == e + 120.0);
+  e += 120.0;
+  CHECK(p.u == 100.0);
+  // Sent at u_saturate but safe (v = -0.5): it bleeds, never held.
+  p = poll(op, 0, 4.5);
+  CHECK(p.rec["e_int"] == e - 30.0);
+  e -= 30.0;
+  CHECK(p.u == 90.0);
+  // v = 0 exactly, sent 90: integrates, adding nothing.
+  CHECK(poll(op, 0, 4.0).rec["e_int"] == e);
+}
+
 TEST_CASE("rule: Lever B on a MIN agent holds at u_saturate = 0 and its term is negative") {
   json params = tc5();
   params["lever_b"] = true;
@@ -234,14 +273,14 @@ TEST_CASE("rule: Lever B on a MIN agent holds at u_saturate = 0 and its term is 
   CHECK(p.rec["u_extra"] == -5.0);
   CHECK(p.u == 0.0);
   op.applied(0, 0.0);
-  p = poll(op, 0, 3.0);  // v = 2, and the last request sat at u_saturate: held
+  p = poll(op, 0, 3.0);  // v = 2, and the last proposal sat at u_saturate: held
   CHECK(p.rec["e_int"] == 10.0);
   op.applied(0, 40.0);   // it lost the selection: the applied MV does not matter
-  p = poll(op, 0, 3.0);  // its own request is still at u_saturate: held
+  p = poll(op, 0, 3.0);  // its own proposal is still at u_saturate: held
   CHECK(p.rec["e_int"] == 10.0);
-  p = poll(op, 0, 4.5);  // v = 0.5, alpha 0.75: request 25 - 5 = 20; held once more
+  p = poll(op, 0, 4.5);  // v = 0.5, alpha 0.75: proposal 25 - 5 = 20; held once more
   CHECK(p.rec["e_int"] == 10.0);
-  p = poll(op, 0, 4.5);  // the last request (20) is off u_saturate: integrates
+  p = poll(op, 0, 4.5);  // the last proposal (20) is off u_saturate: integrates
   CHECK(p.rec["e_int"] == 15.0);
   CHECK(p.rec["u_extra"] == -7.5);
 }
