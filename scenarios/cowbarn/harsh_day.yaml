@@ -1,15 +1,31 @@
-# The paper's harsh-day stress test (24 h), reconstructed: the nominal day's
-# events (the first day of mixed_4day.yaml) with a deep cold snap and half
-# the heater. Choices (the paper gives only "ramps to -25 degC and holds 8 h
-# across the CO2 burst, heater 50 kW"):
-#  - T_out: -5 degC at midnight, a ramp to -25 degC by 03:00, held until
-#    11:00 (8 h, across the 06:00-08:00 burst), back to -5 degC by 15:00.
-#  - The door event (+5000 W/K for 10 min) at 14:00, the milking herd
-#    (100 cows, 15:00-19:00), the CO2 burst (2.0e-3 m3/s, 06:00-08:00), the
-#    u0 schedule and cc_1000's setpoint change as on the nominal day.
+# The paper's harsh-day stress test (24 h), reconstructed and fitted. The
+# paper says only: T_out ramps to -25 degC and is held for 8 h straddling the
+# unmeasured CO2 burst, the heater is 50 kW, everything else (noise seed,
+# actuator lag, operator schedule, door event) as on the nominal day.
+# Fixed from the paper: the -25 degC hold of 8 h covering the 06:00-08:00
+# burst, P_h = 50 kW, the milking herd (100 cows 15:00-19:00), the u0
+# schedule and cc_1000's setpoint change of the nominal day, a 1 h warm-up.
+# Free, bounded, and fitted by tools/fit_reconstruction.py harsh_day so that
+# Architecture A (arc.yaml) gives the paper's A row (229 runs; bounds in the
+# script):
+#   T_out before the ramp   0.0 degC     [-15, 0]   (at its bound)
+#   hold start              02:54        [0, 6 h]   (ramp down 2.41 h, from 00:30)
+#   hold end                10:54        (start + 8 h)
+#   ramp back up            5.97 h       [1, 8 h]   (to 16:52)
+#   T_out after the ramp   -6.64 degC    [-15, 0]
+#   CO2 burst, 06:00-08:00  1.84e-3 m3/s [0, 4e-3]
+#   door event at 14:00     0 W/K        [0, 1e4]   (at its bound: no door)
+# Residuals (fitted - paper; band): IAE_C 3.3502e7 (+1.3e4; 1.67e6),
+# C>1050 15.57 h (-0.32; 1.59), C>3000 0 h (0; 0.1), T<3.5 15.14 h (-0.59;
+# 1.57), T<0 5.22 h (+0.06; 0.52), heater 875.4 kWh (+1.7; 43.7), fan
+# 7.76 h (-0.38; 0.81), switches 368 (-1; 92). Every figure in its band.
+# Strained: the door event of the nominal day fits best at zero size, and
+# the burst (1.84e-3) and the levels differ from the fitted 4-day scenario's,
+# where the paper says both days share them.
 scenario: harsh_day
 description: 24 h cold snap to -25 degC for 8 h across the CO2 burst, 50 kW heater.
 duration: 24 h
+warmup: 1 h               # the run starts from a closed-loop hour, not the open-loop steady state
 sample_period: 2 s
 operator_period: 5 min
 seed: 11
@@ -31,13 +47,13 @@ noise:
 
 disturbances:
   T_out:
-    knots: [[0 h, -5], [3 h, -25], [11 h, -25], [15 h, -5], [24 h, -5]]
+    knots: [[0 min, 0], [30 min, 0], [174 min, -25], [654 min, -25], [1012 min, -6.64062], [1440 min, -6.64062]]
   n_cows:
     steps: [[0 h, 80], [15 h, 100], [19 h, 80]]
   q_co2_extra:
-    pulse: {start: 6 h, duration: 2 h, amplitude: 2.0e-3}
+    pulse: {start: 6 h, duration: 2 h, amplitude: 0.00184375}
   UA_extra:
-    pulse: {start: 14 h, duration: 10 min, amplitude: 5000}
+    pulse: {start: 14 h, duration: 10 min, amplitude: 0}
 
 schedules:
   u0:

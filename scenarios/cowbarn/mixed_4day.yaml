@@ -1,20 +1,33 @@
-# The paper's 4-day mixed-season scenario (96 h), reconstructed. The paper
-# describes the outdoor profile three ways (lows of -5, -10 and -15 degC) and
-# gives no sizes for the CO2 burst or the door event, so every choice below
-# is ours; each is a plain YAML value, so change it here or with --set.
-# Choices:
-#  - Plant: the paper's parameter table (the cowbarn defaults: 100 kW heater,
-#    UA 1500 W/K, fan 0.5-15 m3/s, V 3000 m3).
-#  - T_out: the bounded version of the results table: a -5 degC floor on
-#    day 1 (winter), a transition on day 2, a +20 degC ceiling on day 3
-#    (summer), a cool-down on day 4. Piecewise linear through the knots.
-#  - Cows: 80, raised to 100 from 15:00 to 19:00 every day (milking).
-#  - CO2 burst (unmeasured): 2 h, 06:00-08:00, on day 1 (cold regime) and on
-#    day 3 (hot regime), 2.0e-3 m3/s of CO2 each: half of what 80 cows
-#    exhale (80 x 5e-5 m3/s).
-#  - Door open (unmeasured UA spike): +5000 W/K for 10 min at 14:00 on day 4.
-#  - u0 every day: 50 %, 40 % at 03:00, 55 % at 08:00, 65 % at 10:00, 50 %
-#    at 21:00. cc_1000's setpoint: 1000 ppm, 1200 ppm at 16:00, back at 19:00.
+# The paper's 4-day mixed-season scenario (96 h), reconstructed and fitted.
+# The paper describes the outdoor profile three ways (lows of -5, -10 and
+# -15 degC) and gives no sizes for the CO2 bursts or the door event.
+# Fixed: the plant of the paper's parameter table (100 kW heater, the rating
+# its 4-day table names), 80 cows raised to 100 from 15:00 to 19:00 daily,
+# the u0 schedule and cc_1000's setpoint change of its 24 h event table,
+# bursts 06:00-08:00 on day 1 (cold regime) and day 3 (hot regime), a 10 min
+# door event at 14:00 on day 4.
+# T_out: piecewise linear, a low at 05:00 and a high at 15:00 each day, the
+# run starting and ending half way between the first (last) day's two.
+# Free, bounded, and fitted by tools/fit_reconstruction.py mixed_4day so that
+# Architecture A (arc.yaml) gives the paper's A row (455 runs; bounds and the
+# starting point in the script):
+#   day 1 low / high   -5.00 / -3.00 degC   lo in [-15, -5] (at -5), hi in [-5, 10]
+#   day 2 low / high   -5.00 /  0.00 degC   lo in [-15, 10], hi in [0, 20] (at 0)
+#   day 3 low / high   11.94 / 16.56 degC   lo in [0, 20], hi in [15, 20]
+#   day 4 low / high   10.56 / 20.00 degC   lo in [0, 20], hi in [5, 20] (at 20)
+#   burst day 1        9.375e-4 m3/s        [0, 4e-3]
+#   burst day 3        4.0e-3 m3/s          [0, 4e-3] (at its bound)
+#   door event         5000 W/K             [0, 1e4]
+# Residuals (fitted - paper; band): IAE_C 3.630e7 (+1.80e6; 1.73e6, out),
+# C>1050 0.21 h (-0.12; 0.1, out), T<3.5 0.01 h (-0.16; 0.1, out), T<0 0 h
+# (0; 0.1), T>20 27.41 h (-5.02; 3.24, out), heater 102.5 kWh (-0.5; 5.15),
+# mode flips 24 (+2; 5.5). No point the search found meets every band.
+# Strained: 32 h above 20 degC needs outdoor temperatures above about 16 degC
+# for that long (full fan keeps T about 4 K above T_out), and each such hour
+# at full fan adds about 300 ppm of |C - 1000| to IAE_C; the fit trades the
+# two and ends with both short of the paper. Day 3's high is 16.6 degC and
+# day 4 carries the +20 degC ceiling (the paper puts it on day 3); day 2 is
+# as cold as day 1 (the paper calls it a transition).
 scenario: mixed_4day
 description: 96 h mixed season (winter, transition, summer, cool-down with a door event).
 duration: 96 h
@@ -48,27 +61,15 @@ noise:
 
 disturbances:
   T_out:
-    knots:
-      - [0 h, -2]
-      - [5 h, -5]         # day 1 night low: the -5 degC floor
-      - [14 h, 0]
-      - [24 h, -3]
-      - [30 h, 2]         # day 2: transition
-      - [38 h, 10]
-      - [48 h, 8]
-      - [54 h, 12]        # day 3: summer
-      - [63 h, 20]        # the +20 degC ceiling
-      - [72 h, 14]
-      - [78 h, 10]        # day 4: cool-down
-      - [86 h, 15]
-      - [96 h, 6]
+    knots: [[0 h, -4], [5 h, -5], [15 h, -3], [29 h, -5], [39 h, 0], [53 h, 11.9375], [63 h, 16.5625],
+            [77 h, 10.5625], [87 h, 20], [96 h, 15.2812]]
   n_cows:
     steps: [[0 h, 80], [15 h, 100], [19 h, 80]]
     repeat: 1 d
   q_co2_extra:
     sum:
-      - pulse: {start: 6 h, duration: 2 h, amplitude: 2.0e-3}
-      - pulse: {start: 54 h, duration: 2 h, amplitude: 2.0e-3}
+      - pulse: {start: 6 h, duration: 2 h, amplitude: 0.0009375}
+      - pulse: {start: 54 h, duration: 2 h, amplitude: 0.004}
   UA_extra:
     pulse: {start: 86 h, duration: 10 min, amplitude: 5000}
 
