@@ -44,6 +44,17 @@ std::vector<json> jsonl(const std::filesystem::path& p) {
   return out;
 }
 
+// The fall-through reasons, each counted as fallthroughs_<reason>.
+const std::vector<std::string> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
+                                           "schema",    "out_of_range", "too_large"};
+
+/** The per-reason counters of @p m, every reason present. */
+std::map<std::string, double> by_reason(const std::map<std::string, double>& m) {
+  std::map<std::string, double> out;
+  for (const auto& r : kReasons) out[r] = m.at("fallthroughs_" + r);
+  return out;
+}
+
 // The backend as a --set: the whole llm_backends.operator entry.
 std::string backend(const std::string& flow_map) { return "--set 'llm_backends.operator=" + flow_map + "'"; }
 
@@ -61,7 +72,7 @@ TEST_CASE("B on Case IIB with the emulated stand-in: eight-seed medians in the p
                                  fmt::format("--seed {}", seed)));
     for (const auto& k : keys) values[k].push_back(m.at(k));
     CHECK(m.at("fallthroughs") == 0);
-    CHECK(m.at("schema_failures") == 0);
+    for (const auto& [reason, n] : by_reason(m)) CHECK(n == 0);
     CHECK(m.at("llm_polls") == 6 * 1234);
     CHECK(m.at("llm_calls") == 6 * 1234);
     table += fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", seed, m.at("T_min"),
@@ -97,24 +108,39 @@ TEST_CASE("Rule-MAS shows the paper's ordering against A") {
   CHECK(mixed_r.count("fallthroughs") == 0);  // no LLM, no LLM counters
 }
 
-TEST_CASE("openai_compat against the loopback stand-in: every injected failure falls through") {
+TEST_CASE("openai_compat against the loopback stand-in: every injected failure falls through under its reason") {
   LlmTestServer server;
   server.set_default(LlmBehaviour::computed(faithful_answer));
-  // 13 failures, answered to the first requests of the run; with retries
+  // 22 failures, answered to the first requests of the run; with retries
   // off, each costs its poll exactly one fall-through.
   server.push(4, LlmBehaviour::malformed());
   server.push(3, LlmBehaviour::schema_violation());
   server.push(3, LlmBehaviour::http_500());
   server.push(3, LlmBehaviour::sleep(std::chrono::milliseconds(1500)));
+  server.push(2, LlmBehaviour::hang_up());
+  // What llama.cpp's server wrote for a number whose bounds its grammar
+  // dropped, and an integer past the bound.
+  server.push(2, LlmBehaviour::valid(R"({"mode":"ACTIVE","intensity":123E1231231231231231,"rationale":"x"})"));
+  server.push(1, LlmBehaviour::valid(R"({"mode":"ACTIVE","intensity":150,"rationale":"x"})"));
+  server.push(4, LlmBehaviour::valid(R"({"mode":"ACTIVE","intensity":50,"rationale":")" + std::string(40000, 'x') + "\"}"));
   TempDir tmp("e2e-openai");
   const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
                           "--set duration=1h " +
                               backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: test-stand-in, "
-                                                  "retries: 0, read_timeout_s: 0.5}}",
+                                                  "retries: 0, read_timeout_s: 0.5, max_response_bytes: 32768}}",
                                                   server.base_url())));
   auto m = read_metrics(out);
-  CHECK(m.at("fallthroughs") == 13);
-  CHECK(m.at("schema_failures") == 3);
+  CHECK(m.at("fallthroughs") == 22);
+  const std::map<std::string, double> expected = {{"transport", 2},   {"timeout", 3},      {"http_status", 3},
+                                                  {"malformed_json", 4}, {"schema", 3},     {"out_of_range", 3},
+                                                  {"too_large", 4}};
+  CHECK(by_reason(m) == expected);
+  // The agents' logs name the same reasons, as many times.
+  std::map<std::string, double> logged;
+  for (const char* agent : {"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"})
+    for (const auto& rec : jsonl(out / "agents" / (std::string(agent) + ".jsonl")))
+      if (rec.at("detail").at("fallback") == true) logged[rec.at("detail").at("fallback_reason")] += 1;
+  CHECK(logged == expected);
   CHECK(m.at("llm_polls") == 6 * 60);
   CHECK(m.at("llm_calls") == 6 * 60);
   CHECK(server.request_count() == 6 * 60);
@@ -142,7 +168,7 @@ TEST_CASE("openai_compat against the loopback stand-in: every injected failure f
       applied = std::stod(rows.at(row)[mv_col]);
     }
   }
-  CHECK(falls == 13);
+  CHECK(falls == 22);
 }
 
 TEST_CASE("anthropic against the loopback stand-in: tool output, cache_control, fall-throughs") {
@@ -200,6 +226,7 @@ TEST_CASE("the poll deadline turns late answers into fall-throughs") {
                                                   server.base_url())));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CHECK(read_metrics(out).at("fallthroughs") == 12);
+  CHECK(read_metrics(out).at("fallthroughs_timeout") == 12);
   CHECK(wall < 2 * 0.9);  // two polls, each cut at the 0.3 s deadline
   for (const auto& rec : jsonl(out / "agents" / "tc_0.jsonl")) CHECK(rec.at("detail").at("fallback_reason") == "timeout");
 }
@@ -225,6 +252,14 @@ TEST_CASE("a run recorded against the stand-in replays byte for byte") {
   CHECK(read_file(live / "agents" / "tc_5.jsonl") == read_file(replayed / "agents" / "tc_5.jsonl"));
   CHECK(read_metrics(live).at("fallthroughs") == 3);
   CHECK(read_metrics(replayed).at("fallthroughs") == 3);
+  CHECK(by_reason(read_metrics(replayed)) == by_reason(read_metrics(live)));
+  CHECK(read_metrics(replayed).at("fallthroughs_malformed_json") == 2);
+  CHECK(read_metrics(replayed).at("fallthroughs_http_status") == 1);
+  // The HTTP backend reports the exchange's wall time; the replay logs the
+  // same number (the agents' logs above are byte-identical).
+  double latency = 0;
+  for (const auto& rec : jsonl(live / "agents" / "tc_5.jsonl")) latency += rec.at("detail").at("latency_s").get<double>();
+  CHECK(latency > 0.0);
 
   // A different run asks for answers the cassette does not have: it stops,
   // naming the request.
@@ -250,7 +285,7 @@ TEST_CASE("an over-size answer falls through as too_large, is recorded cut, and 
                                                    server.base_url())));
   auto m = read_metrics(live);
   CHECK(m.at("fallthroughs") == 2);
-  CHECK(m.at("too_large") == 2);
+  CHECK(m.at("fallthroughs_too_large") == 2);
   CHECK(server.request_count() == 6 * 30);  // not retried
 
   std::size_t cut = 0;
@@ -281,7 +316,7 @@ TEST_CASE("an over-size answer falls through as too_large, is recorded cut, and 
   for (const char* agent : {"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"})
     CHECK(read_file(live / "agents" / (std::string(agent) + ".jsonl")) ==
           read_file(replayed / "agents" / (std::string(agent) + ".jsonl")));
-  CHECK(read_metrics(replayed).at("too_large") == 2);
+  CHECK(read_metrics(replayed).at("fallthroughs_too_large") == 2);
   CHECK(read_metrics(replayed).at("fallthroughs") == 2);
 }
 
@@ -389,6 +424,7 @@ TEST_CASE("LLM configuration problems are caught at start-up and run-time ones f
                                                     closed.base_url())));
     auto m = read_metrics(out);
     CHECK(m.at("fallthroughs") == 6 * 10);
+    CHECK(m.at("fallthroughs_transport") == 6 * 10);
     CHECK(m.at("llm_calls") == 2 * 6 * 10);  // one retry each
     const auto recs = jsonl(out / "agents" / "tc_5.jsonl");
     REQUIRE(recs.size() == 10);
@@ -403,6 +439,7 @@ TEST_CASE("LLM configuration problems are caught at start-up and run-time ones f
                                 backend(fmt::format("{{plugin: openai_compat, base_url: '{}', model: qwen-typo}}",
                                                     server.base_url())));
     CHECK(read_metrics(out).at("fallthroughs") == 6 * 5);
+    CHECK(read_metrics(out).at("fallthroughs_http_status") == 6 * 5);
     CHECK_THAT(read_file(out / "agents" / "cc_1000.jsonl"), Catch::Contains("qwen-typo"));
   }
 }

@@ -86,6 +86,11 @@ LlmBehaviour LlmBehaviour::raw(int status, std::string body) {
   b.text = std::move(body);
   return b;
 }
+LlmBehaviour LlmBehaviour::hang_up() {
+  LlmBehaviour b;
+  b.kind = Kind::hang_up;
+  return b;
+}
 LlmBehaviour LlmBehaviour::sleep(std::chrono::milliseconds d, LlmBehaviour then) {
   then.delay = d;
   return then;
@@ -167,6 +172,17 @@ struct LlmTestServer::Impl {
         res.set_content(body.dump(), "application/json");
         return;
       }
+      case LlmBehaviour::Kind::hang_up:
+        // A body of 1000 bytes is announced; after the first few the
+        // provider gives up and the server drops the connection.
+        res.status = 200;
+        res.set_content_provider(1000, "application/json",
+                                 [](std::size_t offset, std::size_t, httplib::DataSink& sink) {
+                                   if (offset > 0) return false;
+                                   sink.write("{\"id\":", 6);
+                                   return true;
+                                 });
+        return;
       case LlmBehaviour::Kind::answer:
         break;
     }

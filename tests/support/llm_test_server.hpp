@@ -24,7 +24,8 @@ struct LlmBehaviour {
   enum class Kind {
     answer,      ///< HTTP 200 carrying @c text (or compute(request)) as the model's output
     http_error,  ///< HTTP @c status with @c text as the error message, in the protocol's format
-    raw          ///< HTTP @c status with @c text as the whole body, verbatim
+    raw,         ///< HTTP @c status with @c text as the whole body, verbatim
+    hang_up      ///< HTTP 200 promising a body, then closing the connection after a few bytes
   };
   Kind kind{Kind::answer};
   int status{200};
@@ -37,7 +38,7 @@ struct LlmBehaviour {
   std::vector<std::pair<std::string, std::string>> headers;
 
   static constexpr const char* kDefaultAnswer =
-      R"({"mode":"ACTIVE","intensity":0.5,"rationale":"test stand-in answer"})";
+      R"({"mode":"ACTIVE","intensity":50,"rationale":"test stand-in answer"})";
 
   /** A well-formed answer echoing @p json_text. */
   static LlmBehaviour valid(std::string json_text = kDefaultAnswer);
@@ -54,6 +55,8 @@ struct LlmBehaviour {
   static LlmBehaviour not_found(std::string message);
   /** A verbatim body with any status. */
   static LlmBehaviour raw(int status, std::string body);
+  /** The connection closes in the middle of the answer (a transport failure). */
+  static LlmBehaviour hang_up();
   /** Sleep @p d, then behave as @p then. */
   static LlmBehaviour sleep(std::chrono::milliseconds d, LlmBehaviour then = valid());
 

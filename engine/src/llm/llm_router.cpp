@@ -116,7 +116,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   double wall_s = 0;
   unsigned attempts = 0;
   if (remaining <= 0) {
-    slot.error = "poll deadline exceeded before the request was sent";
+    slot.error = "timeout: the poll deadline had passed before the request was sent";
   } else {
     nlohmann::json sent = parsed;
     sent["timeout_s"] = remaining;

@@ -146,19 +146,19 @@ Attempt attempt_once(const std::string& url, const std::vector<std::string>& hea
       a.result = Attempt::Result::answer;
       return a;
     }
-    a.error = "HTTP " + std::to_string(a.status) + " from " + url + ": " + server_message(a.body);
+    a.error = "http_status: HTTP " + std::to_string(a.status) + " from " + url + ": " + server_message(a.body);
     a.result = (a.status == 429 || a.status >= 500) ? Attempt::Result::http_retry
                                                     : Attempt::Result::http_fail;
     return a;
   }
   switch (rc) {
     case CURLE_COULDNT_CONNECT:
-      a.error = "cannot connect to " + url + ": " + why;
+      a.error = "transport: cannot connect to " + url + ": " + why;
       a.result = Attempt::Result::transport_retry;
       break;
     case CURLE_OPERATION_TIMEDOUT:
       if (connect_us == 0) {
-        a.error = "connect timeout: no connection to " + url + " within " +
+        a.error = "timeout: no connection to " + url + " within " +
                   seconds_text(std::min(connect_s, total_s));
         a.result = Attempt::Result::transport_retry;
       } else {
@@ -171,11 +171,11 @@ Attempt attempt_once(const std::string& url, const std::vector<std::string>& hea
     case CURLE_SEND_ERROR:
     case CURLE_RECV_ERROR:
     case CURLE_PARTIAL_FILE:
-      a.error = "connection to " + url + " dropped: " + why;
+      a.error = "transport: connection to " + url + " dropped: " + why;
       a.result = Attempt::Result::transport_retry;
       break;
     default:
-      a.error = "request to " + url + " failed: " + why;
+      a.error = "transport: request to " + url + " failed: " + why;
       a.result = Attempt::Result::transport_fail;
       break;
   }
@@ -340,10 +340,15 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
                                 const nlohmann::json& body, const HttpPolicy& policy,
                                 const nlohmann::json& request, const AnswerReader& read,
                                 const std::string& expected) {
+  // The latency a live server reports is the wall time of the whole
+  // exchange, retries and their waits included. The host records it in the
+  // cassette (model_latency_s) and the replay backend plays it back, so a
+  // replay still logs what the recorded run logged.
+  const auto t0 = Clock::now();
   const auto outcome = post_json(url, headers, body.dump(), policy, request_deadline(request));
   sdk::LlmBackend::Reply r;
   r.attempts = outcome.attempts;
-  r.latency_s = 0.0;
+  r.latency_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!outcome.ok) {
     r.error = outcome.error;
     // What was read of an over-size answer goes to the host's cassette.
@@ -357,7 +362,7 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
     r.text = std::move(*text);
     return r;
   }
-  r.error = "unexpected response (" + expected + "): " + shorten(outcome.body, 300);
+  r.error = "malformed_json: unexpected response (" + expected + "): " + shorten(outcome.body, 300);
   return r;
 }
 

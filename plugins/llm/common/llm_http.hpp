@@ -98,10 +98,12 @@ using AnswerReader = std::function<std::optional<std::string>(const nlohmann::js
 /** One exchange of an HTTP backend: post @p body (built from the host's
  *  @p request, whose timeout_s bounds everything) and read the answer.
  *  Transport failures (after the policy's retries) and answers @p read
- *  cannot use become errors; an answer that arrived is never retried. The
- *  reply's latency is 0: the host measures wall time itself. A too_large
- *  answer is an error whose text starts with "too_large", and the reply's
- *  text then holds the part of the body that was read.
+ *  cannot use become errors; an answer that arrived is never retried. Each
+ *  error begins with its fall-through reason (transport, timeout,
+ *  http_status, malformed_json for a 2xx answer @p read cannot use, or
+ *  too_large) and a colon. The reply's latency is the exchange's wall time.
+ *  A too_large answer's reply text holds the part of the body that was
+ *  read.
  *  @p expected says, in an error, what the answer lacked. */
 sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::string>& headers,
                                 const nlohmann::json& body, const HttpPolicy& policy,

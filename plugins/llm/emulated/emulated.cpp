@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "arcmas/sdk/band_mode.hpp"
 #include "emulated_schema.hpp"
 #include "arcmas/sdk/request_hash.hpp"
 
@@ -39,7 +40,7 @@ double rate(const sdk::Params& p, const std::string& key) {
   return r;
 }
 
-nlohmann::ordered_json answer(const std::string& mode, double intensity, const std::string& why) {
+nlohmann::ordered_json answer(const std::string& mode, int intensity, const std::string& why) {
   nlohmann::ordered_json a;
   a["mode"] = mode;
   a["intensity"] = intensity;
@@ -47,29 +48,21 @@ nlohmann::ordered_json answer(const std::string& mode, double intensity, const s
   return a;
 }
 
-/** @p x rounded to four decimals the way printf's "%.4f" rounds it (to
- *  nearest, ties to even, on the exact binary value): the precision at
- *  which the shipped state template shows alpha, so the stand-in answers
- *  what a faithful reader of that prompt would. */
-double four_decimals(double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.4f", x);
-  return std::strtod(buf, nullptr);
-}
-
 /** The fault-free answer as a JSON object. */
 nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
   if (r.oscillating && *r.oscillating)
-    return answer("ACTIVE", 0.5, "oscillating; hold a moderate action.");
+    return answer("ACTIVE", 50, "oscillating; hold a moderate action.");
   std::string missing;
   auto note = [&](const char* what) { missing += (missing.empty() ? "" : ", ") + std::string(what); };
   if (!r.mode) note("recommended mode");
   if (!r.alpha) note("linear alpha");
   if (!r.oscillating) note("oscillating flag");
   if (!missing.empty())
-    return answer("IDLE", 0.0, "request lacks the " + missing + " in its context; answering IDLE.");
-  const double a = std::min(1.0, std::max(0.0, four_decimals(*r.alpha)));
-  return answer(*r.mode, std::round(a * 1e4) / 1e4, sentence_for(*r.mode));
+    return answer("IDLE", 0, "request lacks the " + missing + " in its context; answering IDLE.");
+  // The answer's intensity is a whole percent: alpha rounded as the
+  // operator rounds it for the prompt (alpha_pct), which is what a faithful
+  // reader of that prompt answers.
+  return answer(*r.mode, sdk::band::intensity_percent(*r.alpha), sentence_for(*r.mode));
 }
 
 }  // namespace
@@ -147,7 +140,7 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
       break;
     case Fault::timeout:
       r.ok = false;
-      r.error = "timeout (emulated)";
+      r.error = "timeout: emulated fault";
       break;
     case Fault::malformed:
       // Cut off inside the mode string, as a truncated generation would be.

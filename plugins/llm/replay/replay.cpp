@@ -81,9 +81,10 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
     } else {
       throw bad("\"status\" must be \"ok\", \"error\" or \"fatal\", got \"" + status + "\"");
     }
-    // The latency the backend itself reported (a modelled one; 0 for a live
-    // server). The host's wall-clock "latency_s" is not played back: agents
-    // never see wall time.
+    // The latency the backend itself reported (modelled for a stand-in, the
+    // exchange's wall time for a live server), played back as recorded so
+    // that the agents log what they logged then. The host's own wall-clock
+    // "latency_s" of the call is not played back.
     if (j.contains("model_latency_s") && j["model_latency_s"].is_number())
       r.latency_s = j["model_latency_s"].get<double>();
     if (j.contains("attempts") && j["attempts"].is_number_unsigned())

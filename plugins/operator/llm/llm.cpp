@@ -1,6 +1,7 @@
 #include "llm.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <stdexcept>
@@ -31,6 +32,10 @@ namespace arcmas::plugins {
 
 namespace {
 
+// The guard's tolerance as a fraction of the agent's span: one step of the
+// answer's whole-percent intensity (see propose(), g).
+constexpr double kGuardTolerance = 0.01;
+
 // The placeholders the prompt templates may use, in slot order
 // (prompt_fields() below gives their names and kinds in the same order).
 // The words around them are the scenario's; only generic ones (mode names,
@@ -40,7 +45,7 @@ enum Slot : std::size_t {
   kName, kCv, kUnit, kMvLabel, kSp, kConstraint, kRelation, kPushUp, kPush, kSatisfiedBy, kPb,
   kUIdle, kUSaturate, kSafetyOverride,
   // this poll
-  kT, kY, kV, kTrend, kAbsV, kHalfPb, kZone, kAlpha, kRecommendedMode, kPrevRequest, kAppliedMv,
+  kT, kY, kV, kTrend, kAbsV, kHalfPb, kZone, kAlpha, kAlphaPct, kRecommendedMode, kPrevRequest, kAppliedMv,
   // the memory (Lever B)
   kBindingS, kEInt, kUExtra, kLeverB, kTi,
   // the recent history (Lever D)
@@ -76,6 +81,7 @@ const sdk::PromptFields& LlmOperator::prompt_fields() {
       {"half_pb", Kind::number},         // pb / 2
       {"zone", Kind::text},              // "below band", "inside band" or "above band"
       {"alpha", Kind::number},           // the rule's linear intensity, 0..1
+      {"alpha_pct", Kind::integer},      // the same as the whole percent an answer gives
       {"recommended_mode", Kind::text},  // IDLE, ACTIVE or SATURATED
       {"prev_request", Kind::number},    // the request proposed at the previous poll [%]
       {"applied_mv", Kind::number},      // the MV applied since [%]
@@ -121,12 +127,33 @@ std::string unfence(const std::string& text) {
   return trim(s);
 }
 
+/** The reasons an answer falls through, each counted on its own. */
+constexpr std::array<const char*, 7> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
+                                                 "schema",    "out_of_range", "too_large"};
+enum Reason : std::size_t { kTransport, kTimeout, kHttpStatus, kMalformedJson, kSchema, kOutOfRange, kTooLarge };
+static_assert(kTooLarge + 1 == kReasons.size());
+
 bool mentions_timeout(const std::string& error) {
   std::string lower(error);
   std::transform(lower.begin(), lower.end(), lower.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return lower.find("timeout") != std::string::npos ||
          lower.find("timed out") != std::string::npos;
+}
+
+/** The reason of a backend's error. The backends of this project begin it
+ *  with the reason's name ("timeout: no answer from ..."); the text of any
+ *  other backend is read as well as it can be, and a failure that names
+ *  none of them is a transport failure. */
+Reason classify_error(const std::string& error) {
+  for (std::size_t i = 0; i < kReasons.size(); ++i) {
+    const std::string prefix = std::string(kReasons[i]) + ":";
+    if (error.rfind(prefix, 0) == 0) return static_cast<Reason>(i);
+  }
+  if (error.rfind("too_large", 0) == 0) return kTooLarge;
+  if (error.rfind("HTTP ", 0) == 0) return kHttpStatus;
+  if (mentions_timeout(error)) return kTimeout;
+  return kTransport;
 }
 
 /** @p s with any invalid UTF-8 replaced, so that it can go into a JSON log line. */
@@ -233,6 +260,7 @@ void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double t
                 : s.mode == rule::kSaturated ? "above band"
                                              : "inside band");
   p.number(kAlpha, s.alpha);
+  p.integer(kAlphaPct, sdk::band::intensity_percent(s.alpha));
   p.text(kRecommendedMode, rule::mode_name(s.mode));
   p.number(kPrevRequest, prev_request_);
   p.number(kAppliedMv, law_.u_prev());
@@ -263,21 +291,42 @@ void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double t
 }
 
 std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& text,
-                                                            std::string& reason,
+                                                            std::size_t& reason,
                                                             std::string& detail) const {
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(unfence(text));
-  } catch (const nlohmann::json::exception& e) {
-    reason = "malformed";
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number too large for a double (e.g. an intensity of 123E1231231231)
+    // is a value out of range, not broken JSON.
+    reason = kOutOfRange;
     detail = e.what();
     return std::nullopt;
+  } catch (const nlohmann::json::exception& e) {
+    reason = kMalformedJson;
+    detail = e.what();
+    return std::nullopt;
+  }
+  // The intensity is a whole percent. An integral number written with a
+  // fraction (35.0) is one (JSON Schema says so too); a number outside
+  // 0..100 is out of range, whatever else the answer gets wrong.
+  if (doc.is_object() && doc.contains("intensity") && doc.at("intensity").is_number_float()) {
+    const double x = doc.at("intensity").get<double>();
+    if (x >= -1e15 && x <= 1e15 && x == std::floor(x)) doc["intensity"] = static_cast<std::int64_t>(x);
+  }
+  if (doc.is_object() && doc.contains("intensity") && doc.at("intensity").is_number()) {
+    const double x = doc.at("intensity").get<double>();
+    if (!(x >= 0.0 && x <= 100.0)) {
+      reason = kOutOfRange;
+      detail = "intensity " + doc.at("intensity").dump() + " is outside 0..100";
+      return std::nullopt;
+    }
   }
   valijson::Validator validator(valijson::Validator::kStrongTypes);
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter target(doc);
   if (!validator.validate(*schema_, target, &results)) {
-    reason = "schema";
+    reason = kSchema;
     valijson::ValidationResults::Error first;
     if (results.popError(first)) {
       std::string where;
@@ -287,17 +336,18 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
     return std::nullopt;
   }
   // What the agent needs of an answer, whatever schema it was validated
-  // against: a known mode, an intensity in [0, 1] (only ACTIVE uses it), an
-  // optional rationale.
+  // against: a known mode, a whole-percent intensity (only ACTIVE uses it),
+  // an optional rationale.
   Answer a;
   a.mode = doc.is_object() && doc.contains("mode") && doc.at("mode").is_string()
                ? rule::mode_code(doc.at("mode").get<std::string>())
                : -1;
-  const bool has_intensity = doc.is_object() && doc.contains("intensity") && doc.at("intensity").is_number();
-  a.intensity = has_intensity ? doc.at("intensity").get<double>() : 0.0;
-  if (a.mode < 0 || !(a.intensity >= 0.0 && a.intensity <= 1.0) || (a.mode == rule::kActive && !has_intensity)) {
-    reason = "schema";
-    detail = "the answer needs mode IDLE, ACTIVE or SATURATED and an intensity in [0, 1]";
+  const bool has_intensity =
+      doc.is_object() && doc.contains("intensity") && doc.at("intensity").is_number_integer();
+  a.intensity_pct = has_intensity ? doc.at("intensity").get<int>() : 0;
+  if (a.mode < 0 || (a.mode == rule::kActive && !has_intensity)) {
+    reason = kSchema;
+    detail = "the answer needs mode IDLE, ACTIVE or SATURATED and a whole-percent intensity";
     return std::nullopt;
   }
   if (doc.contains("rationale") && doc.at("rationale").is_string()) a.rationale = doc.at("rationale").get<std::string>();
@@ -312,7 +362,7 @@ double LlmOperator::lever_a(const Answer& a) const {
     case rule::kSaturated:
       return s.u_saturate;
     default:
-      return s.u_idle + a.intensity * (s.u_saturate - s.u_idle);
+      return s.u_idle + a.intensity_pct / 100.0 * (s.u_saturate - s.u_idle);
   }
 }
 
@@ -376,23 +426,17 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   L.oscillating = oscillating;
 
   // d) The answer.
-  std::string reason;
+  std::size_t reason = kTransport;
   if (reply.status == ARCMAS_FATAL)
     throw std::runtime_error(fmt::format("llm '{}': backend '{}' failed and the run cannot go on: {}",
                                          id_.name, backend_, error.empty() ? "no reason given" : error));
   if (reply.status != ARCMAS_OK) {
     L.error = valid_utf8(error);
-    if (L.error.rfind("too_large", 0) == 0) {
-      reason = "too_large";  // the answer outgrew the backend's max_response_bytes
-      ++too_large_;
-    } else {
-      reason = mentions_timeout(L.error) ? "timeout" : (L.error.empty() ? "backend error" : L.error);
-    }
+    reason = classify_error(L.error);
   } else {
     std::string detail;
     L.answer = parse_answer(text, reason, detail);
     L.error = valid_utf8(detail);
-    if (!L.answer && reason == "schema") ++schema_failures_;
   }
 
   // e) Lever A, or f) the fall-through to the rule proposal.
@@ -404,13 +448,15 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     mode = L.answer->mode;
     history_.back().answered = L.answer->mode;
   } else {
+    const std::string name = kReasons[reason];
     L.fallback = true;
-    L.fallback_reason = reason;
+    L.fallback_reason = name;
     ++fallthroughs_;
+    ++by_reason_[reason];
     // The reason, and the backend's or the parser's own words when they add to it.
-    std::string why = reason;
-    if (!L.error.empty() && L.error != reason)
-      why = L.error.rfind(reason, 0) == 0 ? L.error : reason + ": " + L.error;
+    std::string why = name;
+    if (!L.error.empty() && L.error != name)
+      why = L.error.rfind(name + ":", 0) == 0 ? L.error : name + ": " + L.error;
     host_.warn(fmt::format("{}: t = {} s: no usable answer from backend '{}' ({}); "
                            "proposing the rule value {:.2f} %",
                            id_.name, obs.t_us / kMicrosPerSecond, backend_, why, u_rule));
@@ -418,11 +464,15 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
 
   // g) The guard of a safety override: the rule value (with the memory
   // term) whatever the answer said; the answer is still logged.
-  // A difference under 0.01 % is the rounding of a faithful answer (the
-  // shipped state template shows alpha to four decimals), not an override.
-  constexpr double kGuardTolerance = 0.01;
+  // An answer gives its intensity in whole percent, so a faithful ACTIVE
+  // answer lands up to half a step from the rule's exact alpha, and one
+  // that rounds the other way (or truncates) a step at most. Within one
+  // step, 1 % of the agent's span |u_saturate - u_idle|, the answer agrees
+  // with the rule and is not counted as an override; the proposal is the
+  // rule value all the same.
+  const double guard_tolerance = kGuardTolerance * std::abs(id_.law.u_saturate - id_.law.u_idle) + 1e-9;
   if (safety_override_ && guard_) {
-    if (std::abs(u_rule - u) > kGuardTolerance) {
+    if (std::abs(u_rule - u) > guard_tolerance) {
       L.guard_applied = true;
       ++guard_overrides_;
       host_.info(fmt::format("{}: t = {} s: guard replaced the answered {:.2f} % ({}) by the "
@@ -469,7 +519,7 @@ nlohmann::json LlmOperator::record() const {
                       {"oscillating", L.oscillating}};
   if (L.answer) {
     r["mode"] = rule::mode_name(L.answer->mode);
-    r["intensity"] = L.answer->intensity;
+    r["intensity"] = L.answer->intensity_pct;
     r["rationale"] = L.answer->rationale;
   }
   if (L.fallback_reason) r["fallback_reason"] = *L.fallback_reason;
@@ -481,11 +531,11 @@ nlohmann::json LlmOperator::record() const {
 nlohmann::json LlmOperator::counters() const {
   nlohmann::json c = {{"llm_polls", llm_polls_},
                       {"fallthroughs", fallthroughs_},
-                      {"schema_failures", schema_failures_},
                       {"guard_overrides", guard_overrides_}};
-  // Only when it happened, so that the metrics of runs without one stay as
-  // they were.
-  if (too_large_ > 0) c["too_large"] = too_large_;
+  // Every reason, zero included: the set of keys is the same in every run,
+  // and the reasons add up to fallthroughs.
+  for (std::size_t i = 0; i < kReasons.size(); ++i)
+    c[std::string("fallthroughs_") + kReasons[i]] = by_reason_[i];
   return c;
 }
 

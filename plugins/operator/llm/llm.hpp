@@ -13,13 +13,15 @@
  *    travel as data in the request's "context";
  *  - a valid answer {"mode","intensity","rationale"} is mapped to a request
  *    (Lever A), the Lever-B term is added, then clip, slew, clip;
- *  - anything else (transport error, timeout, unparsable or schema-violating
- *    text) falls through to the rule proposal, counted and logged;
+ *  - anything else falls through to the rule proposal, counted under its
+ *    reason (transport, timeout, http_status, malformed_json, schema,
+ *    out_of_range, too_large) and logged;
  *  - a safety-override agent with its guard on proposes the rule value
  *    whatever the answer was.
  */
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <deque>
@@ -68,7 +70,7 @@ class LlmOperator : public sdk::Operator {
   };
   struct Answer {
     int mode{-1};
-    double intensity{0.0};
+    int intensity_pct{0};  ///< whole percent of the way from u_idle to u_saturate
     std::string rationale;
   };
   /** What the last poll did, for record(). */
@@ -91,9 +93,10 @@ class LlmOperator : public sdk::Operator {
   /** Set every placeholder value for this poll (history_ already holds it). */
   void fill_prompt_values(SimTime t_us, const rule::Step& s, double trend, double binding_s,
                           int flips, bool oscillating);
-  /** Parse and validate an answer; on failure set @p reason ("malformed" or
-   *  "schema") and @p detail (what exactly was wrong) and return nothing. */
-  std::optional<Answer> parse_answer(const std::string& text, std::string& reason,
+  /** Parse and validate an answer; on failure set @p reason (the index of
+   *  malformed_json, schema or out_of_range among the fall-through reasons)
+   *  and @p detail (what exactly was wrong) and return nothing. */
+  std::optional<Answer> parse_answer(const std::string& text, std::size_t& reason,
                                      std::string& detail) const;
   double lever_a(const Answer& a) const;
 
@@ -121,8 +124,9 @@ class LlmOperator : public sdk::Operator {
 
   std::uint64_t llm_polls_{0};
   std::uint64_t fallthroughs_{0};
-  std::uint64_t schema_failures_{0};
-  std::uint64_t too_large_{0};  ///< fall-throughs on an over-size answer
+  /** Fall-throughs per reason: transport, timeout, http_status,
+   *  malformed_json, schema, out_of_range, too_large (that order). */
+  std::array<std::uint64_t, 7> by_reason_{};
   std::uint64_t guard_overrides_{0};
 };
 

@@ -14,6 +14,7 @@
  */
 #pragma once
 
+#include <cmath>
 #include <string_view>
 
 namespace arcmas::sdk::band {
@@ -76,6 +77,17 @@ inline int mode_code(std::string_view name) {
   if (name == "ACTIVE") return kActive;
   if (name == "SATURATED") return kSaturated;
   return -1;
+}
+
+/** An ACTIVE intensity in [0, 1] (how far from u_idle towards u_saturate)
+ *  as the whole percent an answer carries: to nearest, halves away from
+ *  zero, clipped to 0..100. A prompt that shows the rule's alpha as a
+ *  percent and a stand-in that answers with it must round alike, so the
+ *  rounding lives here. */
+inline int intensity_percent(double intensity) {
+  if (!(intensity > 0.0)) return 0;  // NaN too
+  if (intensity >= 1.0) return 100;
+  return static_cast<int>(std::lround(intensity * 100.0));
 }
 
 }  // namespace arcmas::sdk::band

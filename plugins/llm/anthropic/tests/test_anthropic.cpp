@@ -167,7 +167,7 @@ TEST_CASE("an answer without a tool_use block is an error") {
   auto r = make(params_for(server)).complete(operator_request().dump());
   CHECK_FALSE(r.ok);
   CHECK(r.attempts == 1);
-  CHECK_THAT(r.error, Catch::StartsWith("unexpected response"));
+  CHECK_THAT(r.error, Catch::StartsWith("malformed_json: unexpected response"));
 }
 
 TEST_CASE("the body forces the tool and caches the system prompt") {

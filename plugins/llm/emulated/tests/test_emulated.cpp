@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "emulated.hpp"
+#include "arcmas/sdk/band_mode.hpp"
 #include "emulated_schema.hpp"
 
 using arcmas::plugins::EmulatedBackend;
@@ -65,8 +66,8 @@ json answer(EmulatedBackend& b, const json& ctx) {
 bool schema_valid(const json& a) {
   return a.is_object() && a.size() == 3 && a.contains("mode") && a["mode"].is_string() &&
          (a["mode"] == "IDLE" || a["mode"] == "ACTIVE" || a["mode"] == "SATURATED") &&
-         a.contains("intensity") && a["intensity"].is_number() && a["intensity"] >= 0 &&
-         a["intensity"] <= 1 && a.contains("rationale") && a["rationale"].is_string() &&
+         a.contains("intensity") && a["intensity"].is_number_integer() && a["intensity"] >= 0 &&
+         a["intensity"] <= 100 && a.contains("rationale") && a["rationale"].is_string() &&
          a["rationale"].get<std::string>().size() <= 200;
 }
 
@@ -99,20 +100,28 @@ TEST_CASE("the rendered text is never read") {
   CHECK_THAT(a["rationale"].get<std::string>(), Catch::StartsWith("[emulated] request lacks the"));
 }
 
-TEST_CASE("alpha is answered at the four decimals the shipped template shows") {
+TEST_CASE("alpha is answered as the whole percent the shipped template shows") {
   auto b = make();
-  // Ties go to even, as the prompt prints them: 0.03125 shows as 0.0312, 0.09375 as 0.0938.
-  CHECK(answer(b, context("ACTIVE", 0.03125, false))["intensity"].get<double>() == 0.0312);
-  CHECK(answer(b, context("ACTIVE", 0.09375, false))["intensity"].get<double>() == 0.0938);
-  CHECK(answer(b, context("ACTIVE", 1.2, false))["intensity"].get<double>() == 1.0);
-  CHECK(answer(b, context("ACTIVE", -0.3, false))["intensity"].get<double>() == 0.0);
+  // To nearest, halves away from zero (0.125 is exact in binary), clipped to 0..100.
+  CHECK(answer(b, context("ACTIVE", 0.125, false))["intensity"] == 13);
+  CHECK(answer(b, context("ACTIVE", 0.1249, false))["intensity"] == 12);
+  CHECK(answer(b, context("ACTIVE", 0.995, false))["intensity"] == 100);
+  CHECK(answer(b, context("ACTIVE", 0.004, false))["intensity"] == 0);
+  CHECK(answer(b, context("ACTIVE", 1.2, false))["intensity"] == 100);
+  CHECK(answer(b, context("ACTIVE", -0.3, false))["intensity"] == 0);
+  // The same rounding as the operator's alpha_pct, for every alpha.
+  for (int i = 0; i <= 10000; ++i) {
+    const double alpha = i / 10000.0;
+    CHECK(answer(b, context("ACTIVE", alpha, false))["intensity"] == arcmas::sdk::band::intensity_percent(alpha));
+  }
 }
 
-TEST_CASE("the answer follows the rule's mode with alpha rounded to 4 decimals") {
+TEST_CASE("the answer follows the rule's mode with alpha as a whole percent") {
   auto b = make();
   auto a = answer(b, context("ACTIVE", 0.123456, false));
   CHECK(a["mode"] == "ACTIVE");
-  CHECK(a["intensity"].get<double>() == 0.1235);
+  CHECK(a["intensity"].is_number_integer());
+  CHECK(a["intensity"] == 12);
   CHECK(a["rationale"] == "[emulated] CV inside the band; bind proportionally.");
   CHECK(schema_valid(a));
   for (const char* m : {"IDLE", "SATURATED"}) {
@@ -123,14 +132,14 @@ TEST_CASE("the answer follows the rule's mode with alpha rounded to 4 decimals")
   }
   // Field order as a model would write it.
   CHECK_THAT(b.complete(request(context("IDLE", 0, false)).dump()).text,
-             Catch::StartsWith("{\"mode\":\"IDLE\",\"intensity\":0.0"));
+             Catch::StartsWith("{\"mode\":\"IDLE\",\"intensity\":0,"));
 }
 
 TEST_CASE("an oscillating loop gets a moderate ACTIVE answer") {
   auto b = make();
   auto a = answer(b, context("SATURATED", 1.0, true));
   CHECK(a == json{{"mode", "ACTIVE"},
-                  {"intensity", 0.5},
+                  {"intensity", 50},
                   {"rationale", "[emulated] oscillating; hold a moderate action."}});
 }
 
@@ -188,7 +197,7 @@ TEST_CASE("fault rates of 0.3 give about 30 % faults, the same ones twice") {
   };
   const std::vector<Case> cases = {
       {"fault_timeout", [](const std::string& g, const std::string&) {
-         return g == "ERROR timeout (emulated)";
+         return g == "ERROR timeout: emulated fault";
        }},
       {"fault_malformed", [](const std::string& g, const std::string&) {
          return json::parse(g, nullptr, false).is_discarded();
@@ -251,7 +260,7 @@ TEST_CASE("the fault kinds have the documented shapes") {
     auto r = make({{"fault_timeout", 1.0}}).complete(request(s).dump());
     CHECK_FALSE(r.ok);
     CHECK_FALSE(r.fatal);
-    CHECK(r.error == "timeout (emulated)");
+    CHECK(r.error == "timeout: emulated fault");
   }
 }
 

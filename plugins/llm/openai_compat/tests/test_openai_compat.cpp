@@ -73,7 +73,9 @@ TEST_CASE("a valid answer is returned as the model's text") {
   CHECK_FALSE(r.fatal);
   CHECK(r.text == R"({"mode":"ACTIVE","intensity":0.25,"rationale":"ok"})");
   CHECK(r.attempts == 1);
-  CHECK(r.latency_s == 0.0);
+  // The exchange's wall time: a loopback answer takes well under a second.
+  CHECK(r.latency_s > 0.0);
+  CHECK(r.latency_s < 5.0);
   CHECK(server.request_count() == 1);
   CHECK(server.last_request().path == "/v1/chat/completions");
 }
@@ -125,7 +127,7 @@ TEST_CASE("persistent HTTP 5xx fails after the retries with the server's message
   CHECK_FALSE(r.fatal);
   CHECK(r.attempts == 3);
   CHECK(server.request_count() == 3);
-  CHECK_THAT(r.error, Catch::Contains("HTTP 503") && Catch::Contains("model is loading") &&
+  CHECK_THAT(r.error, Catch::StartsWith("http_status: HTTP 503") && Catch::Contains("model is loading") &&
                           Catch::Contains("3 attempts"));
 }
 
@@ -136,7 +138,8 @@ TEST_CASE("HTTP 404 (wrong model) is not retried and carries the server's messag
   CHECK_FALSE(r.ok);
   CHECK(r.attempts == 1);
   CHECK(server.request_count() == 1);
-  CHECK_THAT(r.error, Catch::Contains("404") && Catch::Contains("model 'no-such-model' not found"));
+  CHECK_THAT(r.error, Catch::StartsWith("http_status: HTTP 404") &&
+                          Catch::Contains("model 'no-such-model' not found"));
 }
 
 TEST_CASE("an answer slower than read_timeout_s is a timeout") {
@@ -147,9 +150,12 @@ TEST_CASE("an answer slower than read_timeout_s is a timeout") {
   auto r = backend.complete(operator_request().dump());
   const double elapsed = seconds_since(t0);
   CHECK_FALSE(r.ok);
-  CHECK_THAT(r.error, Catch::Contains("timeout"));
+  CHECK_THAT(r.error, Catch::StartsWith("timeout: "));
   CHECK(r.attempts == 1);
   CHECK(elapsed < 1.2);
+  // The latency is the wait, read_timeout_s at least.
+  CHECK(r.latency_s >= 0.3);
+  CHECK(r.latency_s <= elapsed);
 }
 
 TEST_CASE("the request's timeout_s bounds the wait") {
@@ -159,7 +165,7 @@ TEST_CASE("the request's timeout_s bounds the wait") {
   const auto t0 = Clock::now();
   auto r = backend.complete(operator_request(0.3).dump());
   CHECK_FALSE(r.ok);
-  CHECK_THAT(r.error, Catch::Contains("timeout"));
+  CHECK_THAT(r.error, Catch::StartsWith("timeout: "));
   CHECK(seconds_since(t0) < 1.2);
 }
 
@@ -184,7 +190,7 @@ TEST_CASE("a refused connection fails after the retries") {
   CHECK_FALSE(r.ok);
   CHECK_FALSE(r.fatal);
   CHECK(r.attempts == 3);
-  CHECK_THAT(r.error, Catch::Contains("connect") && Catch::Contains("3 attempts"));
+  CHECK_THAT(r.error, Catch::StartsWith("transport: cannot connect") && Catch::Contains("3 attempts"));
 }
 
 TEST_CASE("a 200 answer without choices[0].message.content is an unexpected response") {
@@ -193,7 +199,7 @@ TEST_CASE("a 200 answer without choices[0].message.content is an unexpected resp
   auto r = make(params_for(server)).complete(operator_request().dump());
   CHECK_FALSE(r.ok);
   CHECK(r.attempts == 1);
-  CHECK_THAT(r.error, Catch::StartsWith("unexpected response (no choices[0].message.content): "));
+  CHECK_THAT(r.error, Catch::StartsWith("malformed_json: unexpected response (no choices[0].message.content): "));
 }
 
 TEST_CASE("the body carries the model, messages and a json_schema response format") {

@@ -28,7 +28,7 @@ struct Scripted {
 };
 
 Scripted ok(const std::string& text) { return {ARCMAS_OK, text, "", 0.25}; }
-Scripted answer(const std::string& mode, double intensity, const std::string& why = "test") {
+Scripted answer(const std::string& mode, int intensity, const std::string& why = "test") {
   return ok(json{{"mode", mode}, {"intensity", intensity}, {"rationale", why}}.dump());
 }
 Scripted failure(const std::string& error, int32_t status = ARCMAS_ERROR) {
@@ -37,7 +37,7 @@ Scripted failure(const std::string& error, int32_t status = ARCMAS_ERROR) {
 
 struct FakeHost {
   std::deque<Scripted> script;
-  Scripted otherwise = answer("ACTIVE", 0.5, "default");
+  Scripted otherwise = answer("ACTIVE", 50, "default");
   std::vector<std::string> requests;
   std::vector<std::string> backends;
   std::vector<std::pair<int, std::string>> logs;
@@ -221,8 +221,8 @@ TEST_CASE("llm: Lever A on a MAX agent (cc_1000)") {
   FakeHost fake;
   auto op = make(fake, cc1000(), "cc_1000");
   // C = 1000: v = 0, ACTIVE, alpha 0.5; the rule alone would propose 50.
-  fake.script = {answer("IDLE", 0.9), answer("SATURATED", 0.0, "CO2 is fine, keep the fan low"),
-                 answer("ACTIVE", 0.25), ok(R"({"mode":"ACTIVE","intensity":1,"rationale":"max"})")};
+  fake.script = {answer("IDLE", 90), answer("SATURATED", 0, "CO2 is fine, keep the fan low"),
+                 answer("ACTIVE", 25), ok(R"({"mode":"ACTIVE","intensity":100.0,"rationale":"max"})")};
   auto p = poll(op, 60, 1000.0, 10.0);
   CHECK(p.u == 0.0);
   CHECK(p.mode == "IDLE");
@@ -237,21 +237,30 @@ TEST_CASE("llm: Lever A on a MAX agent (cc_1000)") {
   CHECK(p.rec["rationale"] == "CO2 is fine, keep the fan low");
   p = poll(op, 180, 1000.0, 10.0);
   CHECK(p.u == 25.0);
-  CHECK(p.rec["intensity"] == 0.25);
+  CHECK(p.rec["intensity"] == 25);
   CHECK(p.rec["u_request"] == 25.0);
-  p = poll(op, 240, 1000.0, 10.0);  // an integer intensity is a number too
+  p = poll(op, 240, 1000.0, 10.0);  // an integral number with a fraction is a whole percent
   CHECK(p.u == 100.0);
   CHECK(p.rec["latency_s"] == 0.25);
   CHECK(p.rec["request_hash"] == "hash-4");
-  CHECK(op.counters() == json{{"llm_polls", 4}, {"fallthroughs", 0}, {"schema_failures", 0},
-                              {"guard_overrides", 0}});
+  CHECK(p.rec["intensity"] == 100);
+  CHECK(op.counters() == json{{"llm_polls", 4},
+                              {"fallthroughs", 0},
+                              {"guard_overrides", 0},
+                              {"fallthroughs_transport", 0},
+                              {"fallthroughs_timeout", 0},
+                              {"fallthroughs_http_status", 0},
+                              {"fallthroughs_malformed_json", 0},
+                              {"fallthroughs_schema", 0},
+                              {"fallthroughs_out_of_range", 0},
+                              {"fallthroughs_too_large", 0}});
 }
 
 TEST_CASE("llm: Lever A on a MIN agent (tc_5), a fenced answer, and the Lever-B term") {
   FakeHost fake;
   auto op = make(fake, tc5());
-  fake.script = {answer("SATURATED", 0.1), answer("IDLE", 0.1), answer("ACTIVE", 0.25),
-                 ok("  ```json\n{\"mode\": \"ACTIVE\", \"intensity\": 0.5, \"rationale\": \"x\"}\n```\n")};
+  fake.script = {answer("SATURATED", 10), answer("IDLE", 10), answer("ACTIVE", 25),
+                 ok("  ```json\n{\"mode\": \"ACTIVE\", \"intensity\": 50, \"rationale\": \"x\"}\n```\n")};
   CHECK(poll(op, 60, 0, 5.0).u == 0.0);  // SATURATED on a MIN agent: 0
   CHECK(poll(op, 120, 0, 5.0).u == 100.0);
   CHECK(poll(op, 180, 0, 5.0).u == 75.0);
@@ -263,7 +272,7 @@ TEST_CASE("llm: Lever A on a MIN agent (tc_5), a fenced answer, and the Lever-B 
   // u_extra = -2.5, so ACTIVE 0.5 gives 50 - 2.5.
   FakeHost fb;
   auto withb = make(fb, tc5(true), "tc_5", 10.0);
-  fb.script = {answer("ACTIVE", 0.5)};
+  fb.script = {answer("ACTIVE", 50)};
   p = poll(withb, 10, 0, 4.5);
   CHECK(p.rec["e_int"] == 5.0);
   CHECK(p.rec["u_extra"] == -2.5);
@@ -278,16 +287,29 @@ TEST_CASE("llm: every kind of failure falls through to the rule proposal and is 
   rule::Law ref(op.identity().law, 50.0);
   fake.script = {ok("{mode: ACTIVE"),
                  ok(R"({"mode":"HIGH","intensity":3,"rationale":"x"})"),
-                 ok(R"({"mode":"ACTIVE","intensity":0.5,"rationale":"x","u":30})"),
+                 ok(R"({"mode":"ACTIVE","intensity":50,"rationale":"x","u":30})"),
                  ok(R"({"mode":"ACTIVE","rationale":"no intensity"})"),
                  ok("[1, 2]"),
                  failure("connection refused by 127.0.0.1:8080"),
                  failure("timeout: no answer within 30 s (read_timeout_s)"),
-                 ok("")};
-  const std::vector<std::string> reasons = {"malformed", "schema", "schema", "schema", "schema",
-                                            "connection refused by 127.0.0.1:8080", "timeout",
-                                            "malformed"};
-  const std::vector<double> T = {4.5, 4.0, 3.0, 5.5, 6.5, 4.8, 4.2, 5.0};
+                 ok(""),
+                 ok(R"({"mode":"ACTIVE","intensity":0.5,"rationale":"a fraction, as the paper wrote it"})"),
+                 ok(R"({"mode":"ACTIVE","intensity":101,"rationale":"x"})"),
+                 ok(R"({"mode":"ACTIVE","intensity":-1,"rationale":"x"})"),
+                 ok(R"({"mode":"ACTIVE","intensity":123E1231231231231231,"rationale":"x"})"),
+                 failure("http_status: HTTP 404 from http://127.0.0.1:8080/v1/chat/completions: no such model"),
+                 failure("HTTP 503 from a backend that names no reason"),
+                 failure("too_large: the answer exceeds max_response_bytes"),
+                 failure("transport: connection to http://127.0.0.1:8080 dropped"),
+                 failure("malformed_json: unexpected response (no choices[0].message.content): {}"),
+                 failure("")};
+  const std::vector<std::string> reasons = {
+      "malformed_json", "schema",         "schema",      "schema",       "schema",       "transport",
+      "timeout",        "malformed_json", "schema",      "out_of_range", "out_of_range", "out_of_range",
+      "http_status",    "http_status",    "too_large",   "transport",    "malformed_json", "transport"};
+  REQUIRE(reasons.size() == fake.script.size());
+  const std::vector<double> T = {4.5, 4.0, 3.0, 5.5, 6.5, 4.8, 4.2, 5.0, 4.6,
+                                 4.4, 5.2, 4.9, 4.1, 3.9, 5.1, 4.7, 4.3, 5.3};
   for (std::size_t i = 0; i < reasons.size(); ++i) {
     INFO("poll " << i);
     ref.poll(T[i], 5.0);
@@ -299,14 +321,24 @@ TEST_CASE("llm: every kind of failure falls through to the rule proposal and is 
     CHECK(p.rec["fallback_reason"] == reasons[i]);
     CHECK(p.rec["mode"].is_null());
     CHECK(p.rec["u_extra"] == ref.last().u_extra);
-    CHECK_FALSE(p.rec.value("error", std::string{}).empty());  // what was wrong, in words
+    // What was wrong, in words (the last backend gave none).
+    if (i + 1 < reasons.size()) CHECK_FALSE(p.rec.value("error", std::string{}).empty());
     if (i == 0) CHECK(p.u == 40.0);  // 25 - 15 = 10 wanted, slewed from 50 to 40
     op.applied(0, p.u);
     ref.track(p.u);
   }
-  CHECK(op.counters() == json{{"llm_polls", 8}, {"fallthroughs", 8}, {"schema_failures", 4},
-                              {"guard_overrides", 0}});
-  CHECK(fake.warnings() == 8);  // never silent
+  // Each reason under its own name; together they are the fall-throughs.
+  CHECK(op.counters() == json{{"llm_polls", 18},
+                              {"fallthroughs", 18},
+                              {"guard_overrides", 0},
+                              {"fallthroughs_transport", 3},
+                              {"fallthroughs_timeout", 1},
+                              {"fallthroughs_http_status", 2},
+                              {"fallthroughs_malformed_json", 3},
+                              {"fallthroughs_schema", 5},
+                              {"fallthroughs_out_of_range", 3},
+                              {"fallthroughs_too_large", 1}});
+  CHECK(fake.warnings() == 18);  // never silent
   for (std::size_t i = 0; i < fake.logs.size(); ++i) UNSCOPED_INFO(fake.logs[i].second);
   CHECK(fake.logs[1].second.find("schema") != std::string::npos);
   CHECK(fake.logs[6].second.find("(timeout: no answer within 30 s") != std::string::npos);
@@ -319,7 +351,7 @@ TEST_CASE("llm: the guard of a safety override (tc_0)") {
   FakeHost fake;
   auto op = make(fake, tc0(true), "tc_0");
   // T = -1.5: v = 1.5, SATURATED: the rule proposes 0 (fan to minimum).
-  fake.script = {answer("IDLE", 0.0, "barn looks fine"), answer("SATURATED", 1.0, "freezing"),
+  fake.script = {answer("IDLE", 0, "barn looks fine"), answer("SATURATED", 100, "freezing"),
                  failure("connection reset")};
   auto p = poll(op, 60, 0, -1.5);
   CHECK(p.u == 0.0);
@@ -334,12 +366,27 @@ TEST_CASE("llm: the guard of a safety override (tc_0)") {
   p = poll(op, 180, 0, -1.5);  // a fall-through is the rule value anyway
   CHECK(p.rec["fallback"] == true);
   CHECK(p.rec["guard_applied"] == false);
-  CHECK(op.counters() == json{{"llm_polls", 3}, {"fallthroughs", 1}, {"schema_failures", 0},
-                              {"guard_overrides", 1}});
+  CHECK(op.counters()["llm_polls"] == 3);
+  CHECK(op.counters()["fallthroughs"] == 1);
+  CHECK(op.counters()["fallthroughs_transport"] == 1);
+  CHECK(op.counters()["guard_overrides"] == 1);
+
+  // T = -0.234: v = 0.234, ACTIVE, alpha 0.617, the rule proposes 38.3 %.
+  // The whole-percent answers 62 (the faithful one) and 61 are within one
+  // step of the span (1 %) and agree with the rule; 60 does not.
+  fake.script = {answer("ACTIVE", 62), answer("ACTIVE", 61), answer("ACTIVE", 60)};
+  double t = 180;
+  for (const bool overridden : {false, false, true}) {
+    p = poll(op, t += 60, 0, -0.234);
+    CHECK(p.rec["recommended_mode"] == "ACTIVE");
+    CHECK(p.u == Approx(38.3).margin(1e-9));
+    CHECK(p.rec["guard_applied"] == overridden);
+  }
+  CHECK(op.counters()["guard_overrides"] == 2);
 
   FakeHost open;
   auto unguarded = make(open, tc0(false), "tc_0");
-  open.script = {answer("IDLE", 0.0, "barn looks fine")};
+  open.script = {answer("IDLE", 0, "barn looks fine")};
   p = poll(unguarded, 60, 0, -1.5);
   CHECK(p.u == 100.0);
   CHECK(p.mode == "IDLE");
@@ -381,7 +428,7 @@ TEST_CASE("llm: Lever D flags oscillation from the recommended modes") {
     FakeHost fake;
     auto op = make(fake, cc1000(), "cc_1000");
     for (int i = 0; i < 12; ++i) {
-      fake.script.push_back(answer(i % 2 ? "SATURATED" : "IDLE", 0.0));
+      fake.script.push_back(answer(i % 2 ? "SATURATED" : "IDLE", 0));
       poll(op, 60.0 * (i + 1), 1000.0, 10.0);
     }
     CHECK(has_line(fake.last_state(), "  answered modes    : ISISISISISI?"));
@@ -395,7 +442,7 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
   params["Ti"] = "30 min";
   auto op = make(fake, params);
   // t = 540 s: T = 4.75, v = 0.25, alpha 0.625; e_int = 15.
-  fake.script = {answer("ACTIVE", 0.6)};
+  fake.script = {answer("ACTIVE", 60)};
   auto p = poll(op, 540, 0, 4.75);
   CHECK(p.u == 40.0);  // 40 - 15/36, slewed from 50 to 40
   std::string state = fake.last_state();
@@ -411,7 +458,7 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
         "  measurement = 4.50 degC",
         "  setpoint    = 5.00 degC",
         "  v           = +0.500 degC (positive = unsafe side), trend = -0.250 degC/min",
-        "  zone        : |v| = 0.500 vs PB/2 = 1.000, inside band (linear alpha = 0.7500)",
+        "  zone        : |v| = 0.500 vs PB/2 = 1.000, inside band (linear alpha = 0.7500, intensity 75)",
         "  recommended mode (from rule)  : ACTIVE",
         "  previous u_request  = 40.00 %",
         "MEMORY",
@@ -436,7 +483,7 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
         "  v           = [-+][0-9]+\\.[0-9]{3} degC \\(positive = unsafe side\\), trend = "
         "[-+][0-9]+\\.[0-9]{3} degC/min",
         "  zone        : \\|v\\| = [0-9]+\\.[0-9]{3} vs PB/2 = [0-9]+\\.[0-9]{3}, "
-        "(below band|inside band|above band) \\(linear alpha = [0-9]\\.[0-9]{4}\\)",
+        "(below band|inside band|above band) \\(linear alpha = [0-9]\\.[0-9]{4}, intensity [0-9]{1,3}\\)",
         std::string("  recommended mode \\(from rule\\)  : (IDLE|ACTIVE|SATURATED)"),
         "  previous u_request  = " + num + "[0-9]{2} %",
         std::string("MEMORY"),
@@ -452,11 +499,11 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
   // The two other zones.
   op.applied(0, 40.0);
   poll(op, 660, 0, 7.0);
-  CHECK(count_matching(fake.last_state(), ".*, below band \\(linear alpha = 0\\.0000\\)") == 1);
+  CHECK(count_matching(fake.last_state(), ".*, below band \\(linear alpha = 0\\.0000, intensity 0\\)") == 1);
   CHECK(has_line(fake.last_state(), "  recommended mode (from rule)  : IDLE"));
   CHECK(has_line(fake.last_state(), "  binding duration  : 0 s continuous on the unsafe side"));
   poll(op, 720, 0, 2.5);
-  CHECK(count_matching(fake.last_state(), ".*, above band \\(linear alpha = 1\\.0000\\)") == 1);
+  CHECK(count_matching(fake.last_state(), ".*, above band \\(linear alpha = 1\\.0000, intensity 100\\)") == 1);
   CHECK(has_line(fake.last_state(), "  recommended mode (from rule)  : SATURATED"));
 }
 
@@ -489,7 +536,7 @@ TEST_CASE("llm: the request, and a SYSTEM message byte-identical for two agents"
   CHECK(sa == template_text("operator_system"));
   for (const char* id : {"tc_5", "cc_1000", "sp_", "fan u1"}) CHECK(sa.find(id) == std::string::npos);
   for (const char* topic : {"IDLE (v < -PB/2)", "SATURATED (v > PB/2)", "MEMORY", "RECENT HISTORY",
-                            "oscillating: true", "about 0.5", "u_idle", "u_saturate",
+                            "oscillating: true", "about 50", "whole number from 0 to 100", "u_idle", "u_saturate",
                             "\"rationale\"", "80 characters", "orchestrator"})
     CHECK(sa.find(topic) != std::string::npos);
 
@@ -506,7 +553,10 @@ TEST_CASE("llm: the request, and a SYSTEM message byte-identical for two agents"
   CHECK(s["additionalProperties"] == false);
   CHECK(s["required"] == json{"mode", "intensity", "rationale"});
   CHECK(s["properties"]["mode"]["enum"] == json{"IDLE", "ACTIVE", "SATURATED"});
-  CHECK(s["properties"]["intensity"]["maximum"] == 1);
+  // Only constraints a grammar-constrained server enforces: integer bounds.
+  CHECK(s["properties"]["intensity"]["type"] == "integer");
+  CHECK(s["properties"]["intensity"]["minimum"] == 0);
+  CHECK(s["properties"]["intensity"]["maximum"] == 100);
   CHECK(s["properties"]["rationale"]["maxLength"] == 200);
 }
 
@@ -526,16 +576,16 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
       const char* modes[] = {"IDLE", "ACTIVE", "SATURATED"};
       bool valid = false;
       int mode = 0;
-      double intensity = 0.0;
+      int intensity = 0;
       if (r < 0.6) {
         mode = static_cast<int>(unit(rng) * 3) % 3;
-        intensity = unit(rng);
+        intensity = static_cast<int>(unit(rng) * 101) % 101;
         fake.script.push_back(answer(modes[mode], intensity));
         valid = true;
       } else if (r < 0.7) {
         fake.script.push_back(ok("{\"mode\": \"ACT"));
       } else if (r < 0.8) {
-        fake.script.push_back(answer("ACTIVE", 1.0 + unit(rng)));
+        fake.script.push_back(answer("ACTIVE", 101 + static_cast<int>(100 * unit(rng))));
       } else if (r < 0.9) {
         fake.script.push_back(failure("timeout"));
       } else {
@@ -558,7 +608,7 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
         const auto& law = op.identity().law;
         const double target = mode == 0   ? law.u_idle
                               : mode == 2 ? law.u_saturate
-                                          : law.u_idle + intensity * (law.u_saturate - law.u_idle);
+                                          : law.u_idle + intensity / 100.0 * (law.u_saturate - law.u_idle);
         ref.note_request(target);
       }
       // Mostly this agent wins; sometimes another one sets the MV.
@@ -615,7 +665,7 @@ TEST_CASE("llm: the templates are named in the params and checked at create time
   CHECK(error_key(own, bad) == "prompts.state");
   CHECK_THAT(error_message(own, bad),
              Catch::StartsWith("mine.txt:2:7: unknown placeholder 'vv'; expected one of ") &&
-                 Catch::Contains("abs_v, alpha, answered_modes"));
+                 Catch::Contains("abs_v, alpha, alpha_pct, answered_modes"));
   CHECK_THAT(error_message(own, {{"mine", "{{alpha:d}}"}}),
              Catch::StartsWith("mine.txt:1:1: format ':d' does not suit the number 'alpha'"));
   CHECK_THAT(error_message(own, {{"mine", "{{#alpha}}x{{/alpha}}"}}),
@@ -703,7 +753,7 @@ TEST_CASE("llm: through the C ABI") {
   auto* vt = static_cast<const arcmas_operator_vtable*>(d->vtable);
   CHECK(json::parse(vt->describe(h)) == json{{"log", "every_poll"}, {"concurrent", true}});
   CHECK(vt->applied(h, 0, 0.0) == ARCMAS_OK);
-  fake.script = {answer("ACTIVE", 0.25)};
+  fake.script = {answer("ACTIVE", 25)};
   double s[] = {1000.0, 10.0, 5.0, 1000.0, 0.0, 50.0};
   arcmas_observation o{60'000'000, s, 6};
   arcmas_proposal p{};
