@@ -157,6 +157,43 @@ TEST_CASE("validate SCENARIO ARCHITECTURE makes the checks run makes") {
   CHECK(lines(period.output) == 1);
 }
 
+TEST_CASE("validate FILE alone makes every check that needs only that file") {
+  TempDir tmp("validate-alone");
+  struct Case {
+    std::string file, from, to, what;
+  };
+  const std::vector<Case> cases = {
+      {"scenario.yaml", "sample_period: 2 s ", "sample_period: 0 s ", "sample_period: must be > 0, got \"0 s\""},
+      {"scenario.yaml", "duration: 74000 s", "duration: -2000 s", "duration: must be > 0, got \"-2000 s\""},
+      {"scenario.yaml", "operator_period: 60 s", "operator_period: 7 s", "must be a multiple of the sample period"},
+      {"scenario.yaml", "  T: {sigma: 0.1}", "  Tx: {sigma: 0.1}", "unknown measured signal 'Tx'"},
+      {"arch.yaml", "{name: tc_20, ", "{name: tc_5,  ", "duplicate agent name 'tc_5'"},
+      {"arch.yaml", "period: sample, params: {cv: T, sp: sp_tc_5,", "period: -60 s,  params: {cv: T, sp: sp_tc_5,",
+       "agents[0].period: must be > 0"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.what);
+    const bool is_scenario = c.file == "scenario.yaml";
+    const auto bad = tmp.path() / c.file;
+    const auto good = is_scenario ? scenario("arc_mas") : scenario("case_iib");
+    write_file(bad, replace(read_file(is_scenario ? scenario("case_iib") : scenario("arc_mas")), c.from, c.to));
+    const auto alone = run_cli("validate " + bad.string());
+    const auto run = run_cli(fmt::format("run {} {} --out {} -q", (is_scenario ? bad : good).string(),
+                                         (is_scenario ? good : bad).string(), (tmp.path() / "run").string()));
+    INFO(alone.output);
+    INFO(run.output);
+    CHECK(alone.exit_code == 2);
+    CHECK(run.exit_code == 2);
+    CHECK(lines(alone.output) == 1);
+    CHECK_THAT(alone.output, Catch::StartsWith("error: " + bad.string() + ":") && Catch::Contains(c.what));
+    CHECK(alone.output == run.output);  // the same located line
+    CHECK_FALSE(std::filesystem::exists(tmp.path() / "run"));
+  }
+  // The shipped files alone are still fine.
+  for (const char* f : {"case_iib", "harsh_day", "mixed_4day", "arc", "arc_mas", "rule_mas", "llm_mas_b"})
+    CHECK(run_cli(std::string("validate ") + scenario(f).string()).exit_code == 0);
+}
+
 TEST_CASE("messages say what is wrong") {
   TempDir tmp("messages");
   require_bad(tmp, run_case(tmp, "--set \"duration=1e15 s\""),

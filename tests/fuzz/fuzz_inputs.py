@@ -3,7 +3,9 @@
 
 Every case must end with exit 2 and one located error line (or exit 0 where
 the input is legal): no signal, no hang, no run directory left behind for a
-refused input, and peak RSS under a bound. Usage:
+refused input, and peak RSS under a bound. A bad file that `run` refuses
+with an error located in that file, for a reason that needs no other file,
+must be refused by `validate FILE` alone with the same line. Usage:
   fuzz_inputs.py ARCMAS_CLI SOURCE_DIR WORK_DIR
 """
 import os
@@ -86,6 +88,18 @@ for v in ["2 parsecs", "2 ss", "-2 s", "0 s", "1e13 h", "1e15 s", "s", "2s2", "-
     add("units", f"sample_period: {v}", args=["--set", f"sample_period={v}"])
 add("units", "duration 1e15 s", scenario=s(b"duration: 74000 s", b"duration: 1e15 s"), short=False)
 add("units", "duration 20 min", expect="ok", scenario=s(b"duration: 74000 s", b"duration: 20 min"), short=False)
+# the same faults written in the file, where `validate FILE` alone must see them
+for v in [b"0 s", b"-2 s", b"2 parsecs", b"1e15 s"]:
+    add("units", "sample_period in the file: " + v.decode(), scenario=s(b"sample_period: 2 s", b"sample_period: " + v))
+add("units", "duration -2000 s in the file", scenario=s(b"duration: 74000 s", b"duration: -2000 s"), short=False)
+add("units", "operator_period 7 s in the file", scenario=s(b"operator_period: 60 s", b"operator_period: 7 s"))
+add("numbers", "UA .nan in the file", scenario=s(b"    UA: 2000 ", b"    UA: .nan "))
+add("numbers", "negative sigma in the file", scenario=s(b"  T: {sigma: 0.1}", b"  T: {sigma: -0.1}"))
+add("names", "unknown noise signal in the file", scenario=s(b"  T: {sigma: 0.1}", b"  Tx: {sigma: 0.1}"))
+add("names", "duplicate agent names in the file", arch=sub(ARCH, b"{name: tc_20, ", b"{name: tc_5,  "))
+add("names", "controller and orchestrator in the file", arch=ARCH + b"controller: {plugin: arc_pi_chain}\n")
+add("units", "agent period -60 s in the file", arch=sub(ARCH, b"mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,",
+                                                        b"mv: u1, period: -60 s,  params: {cv: T, sp: sp_tc_5,"))
 # names and references
 add("names", "unknown plant plugin", args=["--set", "plant.plugin=nosuch"])
 add("names", "plugin name with a slash", args=["--set", "plant.plugin=../../etc/passwd"])
@@ -143,6 +157,40 @@ def located(line):
     return bool(re.search(r"(\.yaml:\d+(:\d+)?: |^error: --set |^error: --seed|^error: )", line))
 
 
+def run_cli(argv, cwd):
+    """(problem, exit code, stderr lines without the stand-in's warning)."""
+    argv = [a.encode("latin-1") if isinstance(a, str) else a for a in argv]
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+
+    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=cwd, preexec_fn=limit)
+    try:
+        _, stderr = p.communicate(timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.communicate()
+        return "hang (more than %d s)" % TIMEOUT_S, None, []
+    if p.returncode < 0:
+        return "killed by signal %d" % -p.returncode, None, []
+    err = stderr.decode("utf-8", "replace")
+    return None, p.returncode, [l for l in err.splitlines() if not l.startswith("[warning] emulated: ")]
+
+
+def validate_alone(d, path, run_line):
+    """A problem if `validate path` does not give the line `run` gave."""
+    problem, rc, lines = run_cli([cli, "validate", path], d)
+    if problem:
+        return "validate alone: " + problem
+    # Alone, a file that is neither (an empty or a garbled one) is refused as
+    # such: `run` knew its role from its place on the command line.
+    if rc == 2 and len(lines) == 1 and located(lines[0]) and "not a scenario or an architecture" in lines[0]:
+        return None
+    if rc != 2 or lines != [run_line]:
+        return "validate alone gave exit %s, %s; run gave %s" % (rc, lines[:2], run_line[:200])
+    return None
+
+
 def run_case(i, case):
     cls, name, expect, scenario, arch, args, cmd, short = case
     d = os.path.join(work, "case%03d" % i)
@@ -169,27 +217,18 @@ def run_case(i, case):
         argv = [cli, "validate", d]
     else:
         argv = [cli] + ([cmd] if cmd else [])
-    argv = [a.encode("latin-1") if isinstance(a, str) else a for a in argv]
-
-    def limit():
-        resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
-
-    t0 = time.monotonic()
-    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=d, preexec_fn=limit)
-    try:
-        stdout, stderr = p.communicate(timeout=TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        p.communicate()
-        return "hang (more than %d s)" % TIMEOUT_S
-    rc = p.returncode
-    if rc < 0:
-        return "killed by signal %d" % -rc
-    err = stderr.decode("utf-8", "replace")
-    lines = [l for l in err.splitlines() if not l.startswith("[warning] emulated: ")]
+    problem, rc, lines = run_cli(argv, d)
+    if problem:
+        return problem
+    err = "\n".join(lines)
     if expect == "ok":
         if rc != 0:
             return "exit %d, expected 0: %s" % (rc, err.strip()[:300])
+        if cmd == "run" and not args:
+            for path in [p for p in (sp, ap) if p.startswith(d)]:
+                problem, rc, lines = run_cli([cli, "validate", path], d)
+                if problem or rc != 0:
+                    return "validate alone of a legal file: %s exit %s %s" % (problem, rc, lines[:2])
         return None
     if rc != 2:
         return "exit %d, expected 2: %s" % (rc, err.strip()[:300])
@@ -199,6 +238,11 @@ def run_case(i, case):
         return "unlocated: " + lines[0][:300]
     if os.path.exists(out):
         return "a run directory was left for a refused input"
+    # A mutated file refused by `run` for what it holds is refused alone.
+    if cmd == "run" and not args:
+        for path, name in ((sp, "scenario.yaml"), (ap, "arch.yaml")):
+            if path.startswith(d) and lines[0].startswith("error: " + path + ":"):
+                return validate_alone(d, path, lines[0])
     return None
 
 

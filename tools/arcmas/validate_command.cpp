@@ -1,6 +1,7 @@
-// arcmas validate FILE...: check scenario, architecture or run files against
-// the schemas (and the parameter schemas of the plugins they name) without
-// running anything.
+// arcmas validate FILE...: check scenario, architecture or run files without
+// running anything: a scenario and an architecture together get every
+// check `run` makes before the first sample, a file alone every check that
+// needs only that file. An error is the line `run` prints for it.
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,9 +34,9 @@ ExitCode validate(const std::vector<std::string>& files) {
       fmt::print("{} + {}: ok\n", files[0], files[1]);
       return kComplete;
     } catch (const ConfigError& e) {
-      fmt::print(stderr, "{}\n", e.what());
+      fmt::print(stderr, "error: {}\n", e.what());
     } catch (const std::exception& e) {
-      fmt::print(stderr, "{} + {}: {}\n", files[0], files[1], e.what());
+      fmt::print(stderr, "error: {} + {}: {}\n", files[0], files[1], e.what());
     }
     return kBadInput;
   }
@@ -45,10 +46,11 @@ ExitCode validate(const std::vector<std::string>& files) {
       validate_file(f);
       fmt::print("{}: ok\n", f);
     } catch (const ConfigError& e) {
-      fmt::print(stderr, "{}\n", e.what());  // already says which file
+      // The line `run` prints for the same error (it already names the file).
+      fmt::print(stderr, "error: {}\n", e.what());
       ++bad;
     } catch (const std::exception& e) {
-      fmt::print(stderr, "{}: {}\n", f, e.what());
+      fmt::print(stderr, "error: {}: {}\n", f, e.what());
       ++bad;
     }
   }

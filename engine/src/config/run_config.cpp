@@ -105,12 +105,21 @@ class Reader {
   Document& doc_;
 };
 
+// The scenario's periods are known (sample_period > 0) unless an
+// architecture is read alone; then only what it says by itself is checked.
 ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c, bool agent) {
+  const bool scenario_known = c.sample_period > 0;
   ElementConfig e;
   e.pointer = at;
   e.plugin = r.string(at + "/plugin", "");
   e.name = agent ? r.string(at + "/name", "") : e.plugin;
   e.mv = agent ? r.string(at + "/mv", "") : "";
+  if (!scenario_known) {
+    if (const auto* v = r.find(at + "/period"); v && !(v->is_string() && (*v == "sample" || *v == "operator")))
+      r.duration(at + "/period");
+    e.log_period = r.duration(at + "/log_period", 0, Sign::non_negative);
+    return e;
+  }
   e.period = r.period(at + "/period", c.sample_period, c.operator_period, c.sample_period);
   if (e.period % c.sample_period != 0)
     r.fail(at + "/period", fmt::format("must be a multiple of the sample period ({} s)",
@@ -120,13 +129,34 @@ ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c,
   return e;
 }
 
-}  // namespace
+void read_metrics(Reader& r, RunConfig& c) {
+  if (const auto* metrics = r.find("/metrics")) {
+    for (const auto& [name, spec] : metrics->items()) {
+      MetricConfig m;
+      const std::string at = child_pointer("/metrics", name);
+      m.name = name;
+      m.pointer = at;
+      m.kind = r.string(at + "/kind", "");
+      m.signal = r.string(at + "/signal", "");
+      m.threshold = r.number(at + "/threshold");
+      m.ref = r.number(at + "/ref");
+      m.scale = r.number(at + "/scale");
+      m.power = r.number_or_reference(at + "/power", 0);
+      m.mv = r.string(at + "/mv", "");
+      m.stage = r.string(at + "/stage", "");
+      m.agent = r.string(at + "/agent", "");
+      m.pb = r.number(at + "/pb", 0);
+      m.constraint = r.string(at + "/constraint", "");
+      m.period = r.duration(at + "/period", c.operator_period > 0 ? c.operator_period : c.sample_period);
+      m.measured = r.string(at + "/on") == "measured";
+      c.metrics.push_back(m);
+    }
+  }
+}
 
-RunConfig read_run_config(Document& doc) {
-  Reader r(doc);
-  RunConfig c;
+/** The keys a scenario holds. */
+void read_scenario_part(Reader& r, RunConfig& c) {
   c.scenario = r.string("/scenario", "scenario");
-  c.architecture = r.string("/architecture", "architecture");
   c.duration = r.duration("/duration");
   c.sample_period = r.duration("/sample_period");
   c.operator_period = r.duration("/operator_period", 0);
@@ -176,7 +206,16 @@ RunConfig read_run_config(Document& doc) {
     }
   if (const auto* pp = r.find("/plugin_path"))
     for (const auto& p : *pp) c.plugin_path.push_back(p.get<std::string>());
+  read_metrics(r, c);
+}
 
+/** The keys an architecture holds; with @p whole, also how they fit the
+ *  scenario's (c already holds the scenario part). */
+void read_architecture_part(Reader& r, RunConfig& c, bool whole) {
+  c.architecture = r.string("/architecture", "architecture");
+  if (!whole)
+    if (const auto* pp = r.find("/plugin_path"))
+      for (const auto& p : *pp) c.plugin_path.push_back(p.get<std::string>());
   if (const auto* agents = r.find("/agents")) {
     for (std::size_t i = 0; i < agents->size(); ++i) {
       const std::string at = "/agents/" + std::to_string(i);
@@ -198,6 +237,7 @@ RunConfig read_run_config(Document& doc) {
   if (r.find("/supervisor"))
     r.fail("/supervisor", "supervisors are not supported by this version of arcmas yet");
   c.llm_deadline_s = to_seconds(r.duration("/llm_deadline"));
+  if (!whole) return;
   // Every periodic element starts at -warmup and must land on t = 0.
   for (const auto& e : c.agents)
     if (c.warmup % e.period != 0)
@@ -205,29 +245,15 @@ RunConfig read_run_config(Document& doc) {
   if (c.warmup % c.arbiter.period != 0)
     r.fail("/warmup", fmt::format("must be a multiple of the {}'s period ({} s)", c.arbiter.plugin,
                                   to_seconds(c.arbiter.period)));
+}
 
-  if (const auto* metrics = r.find("/metrics")) {
-    for (const auto& [name, spec] : metrics->items()) {
-      MetricConfig m;
-      const std::string at = child_pointer("/metrics", name);
-      m.name = name;
-      m.pointer = at;
-      m.kind = r.string(at + "/kind", "");
-      m.signal = r.string(at + "/signal", "");
-      m.threshold = r.number(at + "/threshold");
-      m.ref = r.number(at + "/ref");
-      m.scale = r.number(at + "/scale");
-      m.power = r.number_or_reference(at + "/power", 0);
-      m.mv = r.string(at + "/mv", "");
-      m.stage = r.string(at + "/stage", "");
-      m.agent = r.string(at + "/agent", "");
-      m.pb = r.number(at + "/pb", 0);
-      m.constraint = r.string(at + "/constraint", "");
-      m.period = r.duration(at + "/period", c.operator_period > 0 ? c.operator_period : c.sample_period);
-      m.measured = r.string(at + "/on") == "measured";
-      c.metrics.push_back(m);
-    }
-  }
+}  // namespace
+
+RunConfig read_run_config(Document& doc, ConfigPart part) {
+  Reader r(doc);
+  RunConfig c;
+  if (part != ConfigPart::architecture) read_scenario_part(r, c);
+  if (part != ConfigPart::scenario) read_architecture_part(r, c, part == ConfigPart::run);
   return c;
 }
 

@@ -72,10 +72,15 @@ struct RunConfig {
   double llm_deadline_s{0};  // wall-clock budget of one poll's LLM calls
 };
 
+/** Which document read_run_config() reads: a merged run document, or a
+ *  scenario or an architecture alone (`validate FILE`), whose checks are
+ *  those that need only that file. */
+enum class ConfigPart { run, scenario, architecture };
+
 /** Read @p doc (already validated against schemas/run.schema.json, with the
  *  schema's defaults filled in: build_run_document does both). Throws
  *  ConfigError, located in the YAML, on values a schema cannot check
  *  (periods that are not multiples of the sample period, and so on). */
-RunConfig read_run_config(Document& doc);
+RunConfig read_run_config(Document& doc, ConfigPart part = ConfigPart::run);
 
 }  // namespace arcmas

@@ -19,6 +19,7 @@
 #include "output/log.hpp"
 #include "output/run_directory.hpp"
 #include "output/sha256.hpp"
+#include "sim/assembly.hpp"
 #include "sim/simulation.hpp"
 
 namespace arcmas {
@@ -236,12 +237,18 @@ void validate_file(const std::filesystem::path& file) {
     }
   // The prompt templates it declares can be read.
   (void)PromptFiles::load(doc);
+  // Every further check `run` makes before the first sample that needs
+  // only this file: the values read from it, and for a scenario its plant
+  // (created), signals, profiles, initial state and metrics.
+  sdk::fill_defaults(doc.json, load_named_schema(schema));
   if (scenario && architecture) {
-    // A merged run document: every check `run` makes before the first sample.
-    const nlohmann::json run_schema = load_named_schema("run.schema.json");
-    sdk::fill_defaults(doc.json, run_schema);
     const RunConfig config = read_run_config(doc);
     Simulation sim(doc, config, loader);
+  } else if (scenario) {
+    const RunConfig config = read_run_config(doc, ConfigPart::scenario);
+    Assembly parts(doc, config, loader, ConfigPart::scenario);
+  } else {
+    (void)read_run_config(doc, ConfigPart::architecture);
   }
 }
 

@@ -61,10 +61,13 @@ const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const
 
 }  // namespace
 
-Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader)
+Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part)
     : config(config) {
   for (const auto& dir : config.plugin_path) loader.add_search_dir(dir);
-  prompts = PromptFiles::load(doc);
+  if (part == ConfigPart::architecture)
+    throw std::logic_error("an architecture alone makes no assembly");
+  const bool scenario_only = part == ConfigPart::scenario;
+  if (!scenario_only) prompts = PromptFiles::load(doc);
   const auto& plant_plugin = load_plugin(loader, doc, "/plant/plugin", config.plant_plugin, ARCMAS_KIND_PLANT);
   nlohmann::json context = {{"name", config.plant_plugin},
                             {"sample_period_s", to_seconds(config.sample_period)},
@@ -77,12 +80,17 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader)
   if (state_names.empty()) throw RunError("plant '" + config.plant_plugin + "' declares no states");
 
   build_signals(doc);
+  if (scenario_only) {
+    build_columns();
+    build_metrics(doc, true);
+    return;
+  }
   router = std::make_unique<LlmRouter>(doc, loader, config.seed);
   router->set_deadline_s(config.llm_deadline_s);
   build_agents(doc, loader);
   build_arbiter(doc, loader);
   build_columns();
-  build_metrics(doc);
+  build_metrics(doc, false);
 }
 
 Assembly::~Assembly() = default;
@@ -309,7 +317,7 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
   }
 }
 
-void Assembly::build_metrics(Document& doc) {
+void Assembly::build_metrics(Document& doc, bool scenario_only) {
   MetricResolver r;
   r.signal = [this](const std::string& s, bool measured, const std::string& at) -> std::size_t {
     const std::string name = measured ? s + "_meas" : s;
@@ -326,12 +334,20 @@ void Assembly::build_metrics(Document& doc) {
       throw KeyError(at, fmt::format("unknown MV '{}'; expected one of {}", mv, join(input_names)));
     return static_cast<int>(i);
   };
-  r.agent = [this](const std::string& name) { return index_of_agent(name); };
-  r.element = [this](const std::string& name) {
-    const std::size_t i = index_of(elements, name);
-    return i == elements.size() ? -1 : static_cast<int>(i);
-  };
-  r.conditioning = conditioning;
+  if (scenario_only) {
+    // The architecture is not known: any agent or stage it may name is
+    // taken to exist (the first, a conditioning stage).
+    r.agent = [](const std::string&) { return std::size_t{0}; };
+    r.element = [](const std::string&) { return 0; };
+    r.conditioning = {1};
+  } else {
+    r.agent = [this](const std::string& name) { return index_of_agent(name); };
+    r.element = [this](const std::string& name) {
+      const std::size_t i = index_of(elements, name);
+      return i == elements.size() ? -1 : static_cast<int>(i);
+    };
+    r.conditioning = conditioning;
+  }
   try {
     metrics = std::make_unique<MetricSet>(config.metrics, r, input_names.size());
   } catch (const KeyError& e) {

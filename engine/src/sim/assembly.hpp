@@ -43,8 +43,11 @@ struct ColumnLayout {
 
 class Assembly {
  public:
-  /** Load and create every plugin; ConfigError (located) on bad input. */
-  Assembly(Document& doc, const RunConfig& config, PluginLoader& loader);
+  /** Load and create every plugin; ConfigError (located) on bad input.
+   *  With ConfigPart::scenario, @p doc is a scenario alone: only the plant,
+   *  its signals and the metrics are built (the agents and the arbiter
+   *  the metrics may name are taken to exist), for `validate FILE`. */
+  Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part = ConfigPart::run);
   ~Assembly();
   Assembly(const Assembly&) = delete;
   Assembly& operator=(const Assembly&) = delete;
@@ -92,7 +95,7 @@ class Assembly {
   void build_agents(Document& doc, PluginLoader& loader);
   void build_arbiter(Document& doc, PluginLoader& loader);
   void build_columns();
-  void build_metrics(Document& doc);
+  void build_metrics(Document& doc, bool scenario_only);
   /** A caller's way into the router: its own reply slot and cassette name. */
   LlmCallFn llm_caller(LlmCallerKind kind, const std::string& name);
 };
