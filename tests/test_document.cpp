@@ -515,6 +515,42 @@ TEST_CASE("validate_against can check one subtree, located in the whole document
                       Contains("sub.yaml:9:5: agents[2].params: missing required key 'Kc'"));
 }
 
+TEST_CASE("a oneOf told apart by keys reports what is wrong in the form the keys choose", "[document][schema]") {
+  // Stages as a keyed oneOf: each form is an object with one key of its own.
+  const json schema = json::parse(R"({
+    "type": "object",
+    "properties": {"stages": {"type": "array", "items": {"$ref": "#/definitions/stage"}}},
+    "definitions": {
+      "stage": {"oneOf": [
+        {"type": "object", "required": ["clip"], "additionalProperties": false,
+         "properties": {"clip": {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}}},
+        {"type": "object", "required": ["limit"], "additionalProperties": false,
+         "properties": {"limit": {"type": "number", "exclusiveMinimum": 0}}},
+        {"type": "object", "required": ["init"], "additionalProperties": false,
+         "properties": {"init": {"type": "string"}}}
+      ]}
+    }
+  })");
+  auto error_of = [&](const std::string& stages) {
+    const Document doc = arcmas::load_yaml_text("stages: " + stages + "\n", "k.yaml");
+    try {
+      arcmas::validate_against(doc, schema);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("<valid>");
+  };
+  CHECK(error_of("[{init: u0}, {limit: 10}, {clip: [0, 100]}]") == "<valid>");
+  // Not "unknown key 'limit'", which the other two forms would say.
+  CHECK(error_of("[{init: u0}, {limit: -10}]") == "k.yaml:1:23: stages[1].limit: -10 must be greater than 0 (exclusive minimum)");
+  CHECK_THAT(error_of("[{limit: ten}]"), Contains("stages[0].limit: expected number, got \"ten\""));
+  CHECK_THAT(error_of("[{clip: [0]}]"), Contains("stages[0].clip: ") && Contains("at least 2 items"));
+  // A key of the chosen form's own is still unknown there.
+  CHECK_THAT(error_of("[{limit: 10, extra: 1}]"), Contains("stages[0].extra: unknown key 'extra'"));
+  // No form's keys: the forms are listed, as before.
+  CHECK_THAT(error_of("[{lmit: 10}]"), Contains("stages[0].lmit: unknown key 'lmit'; expected one of clip, init, limit"));
+}
+
 TEST_CASE("a schema that does not parse is a ConfigError naming the file", "[document][schema]") {
   arcmas::test::TempDir dir("schema");
   arcmas::test::write_file(dir.path() / "bad.json", "{\"type\": \"object\",,}");

@@ -202,6 +202,10 @@ TEST_CASE("messages say what is wrong") {
   // 100 000 levels of nesting: yaml-cpp's own message is "bad file".
   std::string deep = base_scenario() + "x: " + std::string(100000, '[') + std::string(100000, ']') + "\n";
   require_bad(tmp, run_case(tmp, "", deep), "nesting is too deep for the YAML parser; expected a flatter document");
+  // A stage of the selector chain is a oneOf told apart by its key: the
+  // error is that of the form its key chooses, not "unknown key".
+  require_bad(tmp, run_case(tmp, "--set 'orchestrator.params.mvs.u1.5={rate_limit: -10}'", "", "arc_mas"),
+              "orchestrator.params.mvs.u1[5].rate_limit: -10 must be greater than 0 (exclusive minimum)");
   // CLI11's own errors, as one line with the prefix every error has.
   const auto missing = run_cli("run no/such/scenario.yaml " + scenario("arc").string());
   INFO(missing.output);

@@ -626,6 +626,95 @@ class MessageWriter {
 }  // namespace
 
 // ---------------------------------------------------------------------------
+// A oneOf/anyOf whose branches are told apart by their keys
+
+namespace {
+
+/** The object branch of @p branches (each resolved through $ref) whose
+ *  required keys @p value has, if exactly one has them all: the form the
+ *  value means to take. */
+const json* keyed_branch(const SchemaWalker& walker, const json& branches, const json& value) {
+  if (!value.is_object() || !branches.is_array()) return nullptr;
+  const json* chosen = nullptr;
+  for (const auto& b : branches) {
+    const json* branch = &b;
+    for (int hops = 0; hops < 8 && branch->is_object() && branch->contains("$ref") && branch->at("$ref").is_string(); ++hops) {
+      const json* target = walker.resolve(branch->at("$ref").get<std::string>());
+      if (target == nullptr) break;
+      branch = target;
+    }
+    if (!branch->is_object()) continue;
+    const auto it = branch->find("required");
+    if (it == branch->end() || !it->is_array() || it->empty()) continue;
+    const bool all_present = std::all_of(it->begin(), it->end(), [&](const json& k) {
+      return k.is_string() && value.contains(k.get<std::string>());
+    });
+    if (!all_present) continue;
+    if (chosen != nullptr) return nullptr;  // two forms fit: nothing to choose
+    chosen = branch;
+  }
+  return chosen;
+}
+
+/** Whether @p branch names @p key (in "required" or "properties"). */
+bool branch_names(const json& branch, const std::string& key) {
+  if (auto r = branch.find("required"); r != branch.end() && r->is_array())
+    if (std::find(r->begin(), r->end(), key) != r->end()) return true;
+  if (auto p = branch.find("properties"); p != branch.end() && p->is_object()) return p->contains(key);
+  return false;
+}
+
+/** Drop the failures that only say a value is not some other form than the
+ *  one its keys choose: where a oneOf/anyOf failed on an object that has
+ *  exactly one branch's required keys, the unknown-key complaints about
+ *  that branch's keys and the missing-key complaints about the other
+ *  branches' keys come from the other branches. What remains is what is
+ *  wrong with the value in its own form (e.g. rate_limit: -10 is below its
+ *  minimum, not an unknown key). */
+void keep_the_chosen_form(const SchemaWalker& walker, const json& target, std::vector<Failure>& failures) {
+  std::vector<Failure> kept;
+  std::set<std::string> done;
+  for (const auto& f : failures) {
+    if (f.kind != Kind::combinator || !done.insert(f.pointer).second) continue;
+    const json& value = value_at(target, f.pointer);
+    for (const auto& c : walker.candidates(target, f.pointer)) {
+      for (const char* key : {"oneOf", "anyOf"}) {
+        const auto it = c.schema->find(key);
+        if (it == c.schema->end()) continue;
+        const json* form = keyed_branch(walker, *it, value);
+        if (form == nullptr) continue;
+        // Only if the chosen form has complaints of its own to report.
+        std::vector<Failure> filtered;
+        for (const auto& g : failures) {
+          const bool other_form =
+              (g.kind == Kind::required && g.pointer == f.pointer && !branch_names(*form, g.key)) ||
+              (g.kind == Kind::additional && g.pointer == child_pointer(f.pointer, g.key) &&
+               branch_names(*form, g.key));
+          if (!other_form) filtered.push_back(g);
+        }
+        const bool own = std::any_of(filtered.begin(), filtered.end(), [&](const Failure& g) {
+          return g.kind != Kind::wrapper && g.kind != Kind::combinator && g.kind != Kind::ambiguous &&
+                 starts_with(g.pointer, f.pointer) && g.pointer.size() > f.pointer.size();
+        });
+        if (!own) continue;
+        // The combinator at this place no longer speaks for the value.
+        filtered.erase(std::remove_if(filtered.begin(), filtered.end(),
+                                      [&](const Failure& g) {
+                                        return g.pointer == f.pointer &&
+                                               (g.kind == Kind::combinator || g.kind == Kind::ambiguous);
+                                      }),
+                       filtered.end());
+        failures = std::move(filtered);
+        keep_the_chosen_form(walker, target, failures);  // nested keyed forms
+        return;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
 
 namespace {
 
@@ -720,6 +809,8 @@ void validate_against(const Document& doc, const json& schema, const std::string
     if (f.kind == Kind::required) f.key = text_between(f.text, "property '", "'.");
     failures.push_back(f);
   }
+
+  keep_the_chosen_form(SchemaWalker(schema), target, failures);
 
   // The most specific failure: deepest, then earliest in the file.
   const auto where = [&](const Failure& f) {
