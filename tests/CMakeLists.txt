@@ -50,3 +50,52 @@ if(Python3_Interpreter_FOUND)
                    "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/fuzz-work")
   set_tests_properties("fuzz: bad input by class" PROPERTIES TIMEOUT 300)
 endif()
+
+# A libFuzzer harness for the YAML reader and the --set parser
+# (tests/fuzz/libfuzzer), run for a bounded time. libFuzzer comes with
+# clang (Debian 12: clang and libclang-rt-14-dev), not with GCC, so the
+# harness is an external project built with clang, whatever compiler builds
+# the rest; without a clang that links -fsanitize=fuzzer it is left out.
+option(ARCMAS_LIBFUZZER "Build and run the libFuzzer harness of the YAML and --set parser (needs clang with libFuzzer)" ON)
+set(ARCMAS_LIBFUZZER_SECONDS 60 CACHE STRING "How long the libFuzzer test runs [s]")
+if(ARCMAS_LIBFUZZER)
+  find_program(ARCMAS_CLANGXX NAMES clang++ clang++-16 clang++-15 clang++-14)
+  set(_fuzz_ok FALSE)
+  if(ARCMAS_CLANGXX)
+    set(_probe "${CMAKE_CURRENT_BINARY_DIR}/libfuzzer-probe")
+    file(WRITE "${_probe}.cpp"
+         "#include <cstddef>\n#include <cstdint>\nextern \"C\" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }\n")
+    execute_process(COMMAND "${ARCMAS_CLANGXX}" -fsanitize=fuzzer,address,undefined "${_probe}.cpp" -o "${_probe}"
+                    RESULT_VARIABLE _fuzz_rc OUTPUT_QUIET ERROR_QUIET)
+    if(_fuzz_rc EQUAL 0)
+      set(_fuzz_ok TRUE)
+    endif()
+  endif()
+  if(_fuzz_ok)
+    include(ExternalProject)
+    set(_fuzz_build "${CMAKE_CURRENT_BINARY_DIR}/libfuzzer")
+    ExternalProject_Add(arcmas_libfuzzer
+      SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/libfuzzer"
+      BINARY_DIR "${_fuzz_build}"
+      CMAKE_ARGS -DCMAKE_CXX_COMPILER=${ARCMAS_CLANGXX} -DCMAKE_BUILD_TYPE=Release
+                 -DARCMAS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+      BUILD_ALWAYS ON
+      INSTALL_COMMAND "")
+    set(_fuzz_work "${CMAKE_CURRENT_BINARY_DIR}/libfuzzer-work")
+    file(MAKE_DIRECTORY "${_fuzz_work}/corpus" "${_fuzz_work}/findings")
+    # The seed corpus: the shipped scenarios and architectures, and a few
+    # --set assignments; new inputs go to the work corpus, findings beside.
+    add_test(NAME "libfuzzer: YAML and --set parser"
+             COMMAND "${_fuzz_build}/fuzz_yaml" -seed=1 -max_total_time=${ARCMAS_LIBFUZZER_SECONDS}
+                     -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1
+                     "-artifact_prefix=${_fuzz_work}/findings/"
+                     "${_fuzz_work}/corpus" "${PROJECT_SOURCE_DIR}/scenarios/cowbarn"
+                     "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/libfuzzer/seeds")
+    math(EXPR _fuzz_timeout "${ARCMAS_LIBFUZZER_SECONDS} + 120")
+    set_tests_properties("libfuzzer: YAML and --set parser" PROPERTIES TIMEOUT ${_fuzz_timeout})
+  else()
+    message(STATUS "libFuzzer harness left out: no clang++ that links -fsanitize=fuzzer "
+                   "(Debian 12: apt-get install clang libclang-rt-14-dev)")
+  endif()
+endif()

@@ -233,6 +233,16 @@ TEST_CASE("keys must be scalars, one document per file and no cyclic aliases", "
   CHECK(doc.json["copy"]["k"] == 1);
 }
 
+TEST_CASE("input on which the YAML parser makes no progress ends, located", "[document][yaml]") {
+  // yaml-cpp 0.7 reads a leading ',' as empty documents without end (found
+  // by the libFuzzer harness, tests/fuzz/libfuzzer).
+  REQUIRE_THROWS_WITH(arcmas::load_yaml_text(",", "c.yaml"),
+                      "c.yaml:1:1: the YAML parser makes no progress from here; expected valid YAML");
+  REQUIRE_THROWS_WITH(arcmas::load_yaml_text("# a comment\n,  Ti: 334 s}\n", "c.yaml"), Contains("c.yaml:2:1: "));
+  REQUIRE_THROWS_WITH(arcmas::load_yaml_text("a: 1\n---\n,\n", "c.yaml"),
+                      Contains("c.yaml:3:1: expected a single YAML document"));
+}
+
 TEST_CASE("empty documents are empty maps", "[document][yaml]") {
   CHECK(arcmas::load_yaml_text("", "e.yaml").json == json::object());
   CHECK(arcmas::load_yaml_text("# only a comment\n", "e.yaml").json == json::object());

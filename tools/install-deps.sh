@@ -8,4 +8,5 @@ apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config binutils \
   libsundials-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev \
   nlohmann-json3-dev libvalijson-dev libcli11-dev libcurl4-openssl-dev \
-  libcpp-httplib-dev catch2 libbenchmark-dev python3 python3-matplotlib
+  libcpp-httplib-dev catch2 libbenchmark-dev python3 python3-matplotlib \
+  clang libclang-rt-14-dev

@@ -53,6 +53,7 @@ add("syntax", "two documents", scenario=SCENARIO + b"---\na: 1\n")
 add("syntax", "stray colon", scenario=s(b"seed: 11", b"seed: : 11"))
 add("syntax", "unknown alias", scenario=s(b"seed: 11", b"seed: *nothing"))
 add("syntax", "garbage", scenario=bytes(range(1, 32)) * 4)
+add("syntax", "a leading comma", scenario=b"," + SCENARIO)  # yaml-cpp alone never ends on it
 # structure
 add("structure", "empty file", scenario=b"")
 add("structure", "top-level list", scenario=b"- a\n- b\n")

@@ -15,6 +15,8 @@
 
 #include <fmt/format.h>
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
 #include "config/config_error.hpp"
@@ -383,8 +385,75 @@ class YamlConverter {
   std::size_t bytes_{0};
 };
 
+/** Watches the parser's events before any node is built. yaml-cpp 0.7
+ *  does not always terminate on malformed input: a text that starts with
+ *  ',' gives empty documents without end, each one allocated, until memory
+ *  runs out. A second document is an error here anyway, so the watch
+ *  stops at its start; and no text gives more events than a few per
+ *  byte. */
+class ParserWatch : public YAML::EventHandler {
+ public:
+  ParserWatch(std::string name, std::size_t max_events) : name_(std::move(name)), max_events_(max_events) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (documents_++ == 0) {
+      first_ = mark;
+      return;
+    }
+    if (mark.pos == first_.pos) stuck(mark);
+    second_ = mark;  // reported at its first node, where the old reading put it
+  }
+  void OnDocumentEnd() override {
+    if (second_) another(*second_);
+  }
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+    count(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    count(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    count(mark);
+  }
+  void OnMapEnd() override {}
+
+ private:
+  void count(const YAML::Mark& mark) {
+    if (second_) another(mark);
+    if (++events_ > max_events_) stuck(mark);
+  }
+  [[noreturn]] void stuck(const YAML::Mark& mark) const {
+    throw ConfigError(prefix_of(location_of(name_, mark, true)) +
+                      ": the YAML parser makes no progress from here; expected valid YAML");
+  }
+  [[noreturn]] void another(const YAML::Mark& mark) const {
+    throw ConfigError(prefix_of(location_of(name_, mark, true)) +
+                      ": expected a single YAML document, found another one here");
+  }
+
+  std::string name_;
+  std::size_t max_events_;
+  std::size_t events_{0};
+  std::size_t documents_{0};
+  YAML::Mark first_;
+  std::optional<YAML::Mark> second_;
+};
+
 /** Parse @p text as one YAML document (an empty text gives a null node). */
 YAML::Node parse_single_document(const std::string& text, const std::string& name) {
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    ParserWatch watch(name, 4 * text.size() + 64);
+    while (parser.HandleNextDocument(watch)) {
+    }
+  } catch (const YAML::Exception&) {
+    // Reported below, by the parse that builds the nodes.
+  }
   std::vector<YAML::Node> documents;
   try {
     documents = YAML::LoadAll(text);
