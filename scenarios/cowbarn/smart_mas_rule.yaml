@@ -39,11 +39,37 @@ orchestrator:
       u2:
         - direct: tc_heater
         - clip: [0, 100]
-    dwell: 60 s
-    k_trend: {T: 100, C: 100}
-    # Always on, not tunable: while the measured T is below 3 degC no trend
-    # push may raise the fan.
-    freeze_guard: {signal: T, below: 3, mv: u1, forbid: raise}
+    # Rules and units: plugins/orchestrator/smart_chain/README.md. Our
+    # choices, not the paper's, fixed before any run of Architecture C:
+    # the trend window 5 min (the least-squares rate of the 0.1 K / 15 ppm
+    # noisy measurement over 151 samples scatters by about 0.006 K/min and
+    # 0.8 ppm/min, one sigma); rate deadbands of about 3.5 of those sigmas
+    # (0.02 K/min, 3 ppm/min); bands = each agent's proportional band, so a
+    # gain k [s] pushes a proposal by what the agent's own band gives for
+    # the CV change predicted k seconds ahead; max_bias 20 % of the fan;
+    # takeover margin 10 %; hold band 5 % (the rule agents' proposals carry
+    # about 10 % of noise from 0.1 K on a 1 K band; without a band, dwell
+    # would act only where two agents share a stage, max: [cc_1000, tc_20]).
+    dwell: 60 s                 # tunable dwell_s; 0 = off
+    takeover_margin: 10         # [% of the MV]; our own reading
+    hold_band: 5                # [% of the MV]; our own reading
+    trend:
+      window: 5 min
+      full_scale: 100           # [%] the MV change one band of CV maps to
+      max_bias: 20              # [%]
+      gains:                    # look-ahead times [s], tunable under the paper's names
+        T: {name: k_trend_T, value: 100, deadband_per_min: 0.02}   # [K/min]
+        C: {name: k_trend_C, value: 100, deadband_per_min: 3}      # [ppm/min]
+      agents:                   # the MIN/MAX agents and the constraint each defends
+        tc_5:    {cv: T, side: lower, setpoint: sp_tc_5,    band: 1}
+        cc_1000: {cv: C, side: upper, setpoint: sp_cc_1000, band: 100}
+        tc_20:   {cv: T, side: upper, setpoint: sp_tc_20,   band: 1}
+        tc_0:    {cv: T, side: lower, setpoint: sp_tc_0,    band: 1}
+        cc_3000: {cv: C, side: upper, setpoint: sp_cc_3000, band: 300}
+    guards:
+      # The freeze guard, always on and not tunable: while the measured T
+      # is below 3 degC no trend push may raise the fan.
+      - {signal: T, below: 3, mv: u1, forbid: raise}
 supervisor:
   plugin: scheduled_supervisor
   rate_window: 600 s
