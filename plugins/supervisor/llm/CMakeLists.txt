@@ -3,4 +3,5 @@
 arcmas_builtin_plugin(llm_supervisor
   SOURCES llm_supervisor.cpp
   SCHEMA llm_supervisor.schema.json
+  TESTS tests/test_llm_supervisor.cpp
   LIBRARIES fmt::fmt)
