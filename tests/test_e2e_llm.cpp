@@ -211,7 +211,11 @@ TEST_CASE("one poll of six agents takes about one latency, not six") {
 TEST_CASE("the poll deadline turns late answers into fall-throughs") {
   LlmTestServer server;
   server.set_default(LlmBehaviour::computed(faithful_answer));
-  server.set_latency(std::chrono::milliseconds(900));
+  // Answers take 3 s; the poll's deadline is 0.3 s. Without the deadline
+  // the two polls alone would take 6 s; with it the whole run, start-up
+  // included, takes well under that, however loaded the machine is.
+  constexpr double kLatency = 3.0;
+  server.set_latency(std::chrono::milliseconds(static_cast<int>(kLatency * 1000)));
   TempDir tmp("e2e-deadline");
   const auto t0 = std::chrono::steady_clock::now();
   const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
@@ -222,7 +226,7 @@ TEST_CASE("the poll deadline turns late answers into fall-throughs") {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   CHECK(read_metrics(out).at("fallthroughs") == 12);
   CHECK(read_metrics(out).at("fallthroughs_timeout") == 12);
-  CHECK(wall < 2 * 0.9);  // two polls, each cut at the 0.3 s deadline
+  CHECK(wall < 2 * kLatency);  // two polls, each cut at the 0.3 s deadline
   for (const auto& rec : jsonl(out / "agents" / "tc_0.jsonl")) CHECK(rec.at("detail").at("fallback_reason") == "timeout");
 }
 
