@@ -5,8 +5,6 @@
 // measured and are not tuned to these figures.
 #include <catch2/catch.hpp>
 
-#include <algorithm>
-
 #include <fmt/format.h>
 
 #include "test_support.hpp"
@@ -24,56 +22,32 @@ std::filesystem::path run_ok(const std::filesystem::path& out, const std::string
   return out;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 }  // namespace
 
 TEST_CASE("C on Case IIB with the emulated stand-in: eight-seed medians against the paper's C row") {
   TempDir tmp("e2e-c-seeds");
-  const std::vector<std::string> keys = {"T_min", "hours_T_below_0", "hours_C_above_1000", "hours_C_above_3000",
-                                         "heater_kWh", "fan_hours"};
-  std::map<std::string, std::vector<double>> values;
-  std::string table = fmt::format("{:>4} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "seed", "T_min", "T<0 h",
-                                  "C>1000 h", "C>3000 h", "heat kWh", "fan h");
-  for (int seed = 1; seed <= 8; ++seed) {
-    auto m = read_metrics(run_ok(tmp.path() / fmt::format("s{}", seed), "case_iib", "llm_mas_c",
-                                 fmt::format("--seed {}", seed)));
-    for (const auto& k : keys) values[k].push_back(m.at(k));
+  const auto runs = run_seeds(tmp.path() / "c", "case_iib", "llm_mas_c", 8);
+  for (const auto& m : runs) {
     CHECK(m.at("supervisor_ticks") == 124);
     CHECK(m.at("supervisor_fallthroughs") == 0);
     CHECK(m.at("supervisor_rejected") == 0);
-    table += fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", seed, m.at("T_min"),
-                         m.at("hours_T_below_0"), m.at("hours_C_above_1000"), m.at("hours_C_above_3000"),
-                         m.at("heater_kWh"), m.at("fan_hours"));
   }
-  table += fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", "med",
-                       median(values["T_min"]), median(values["hours_T_below_0"]),
-                       median(values["hours_C_above_1000"]), median(values["hours_C_above_3000"]),
-                       median(values["heater_kWh"]), median(values["fan_hours"]));
-  WARN("C (llm_mas_c, emulated backend for operators and supervisor) on Case IIB:\n" << table);
+  WARN("C (llm_mas_c, emulated backend for operators and supervisor) on Case IIB:\n" << case_iib_table(runs));
   // The paper's C row: T_min -7.3 degC, T<0 3.40 h, C>1000 7.62 h,
   // C>3000 0.00 h, heater 437 kWh, fan 8.51 h.
-  CHECK(std::fabs(median(values["hours_T_below_0"]) - 3.40) <= 0.15 * 3.40);
-  CHECK(std::fabs(median(values["hours_C_above_1000"]) - 7.62) <= 0.15 * 7.62);
-  CHECK(median(values["hours_C_above_3000"]) < 0.05);
-  CHECK(std::fabs(median(values["heater_kWh"]) - 437) <= 0.05 * 437);
-  CHECK(std::fabs(median(values["fan_hours"]) - 8.51) <= 0.03 * 8.51);
+  CHECK(std::fabs(median(runs, "hours_T_below_0") - 3.40) <= 0.15 * 3.40);
+  CHECK(std::fabs(median(runs, "hours_C_above_1000") - 7.62) <= 0.15 * 7.62);
+  CHECK(median(runs, "hours_C_above_3000") < 0.05);
+  CHECK(std::fabs(median(runs, "heater_kWh") - 437) <= 0.05 * 437);
+  CHECK(std::fabs(median(runs, "fan_hours") - 8.51) <= 0.03 * 8.51);
   // T_min misses the paper's band (-7.3 +- 1.0): the stand-in operators run
   // the cold step about 0.9 K colder than the paper's real model already in
   // B, and the orchestrator tier warms the minimum by less than the paper's
   // 1 K. Not asserted against the band; C's minimum must not be colder than
   // B's on the same seeds, the direction the paper reports.
-  std::vector<double> b_min;
-  for (int seed = 1; seed <= 8; ++seed)
-    b_min.push_back(read_metrics(run_ok(tmp.path() / fmt::format("b{}", seed), "case_iib", "llm_mas_b",
-                                        fmt::format("--seed {}", seed)))
-                        .at("T_min"));
-  INFO("T_min medians: C " << median(values["T_min"]) << ", B " << median(b_min));
-  CHECK(median(values["T_min"]) >= median(b_min));
+  const auto b = run_seeds(tmp.path() / "b", "case_iib", "llm_mas_b", 8);
+  INFO("T_min medians: C " << median(runs, "T_min") << ", B " << median(b, "T_min"));
+  CHECK(median(runs, "T_min") >= median(b, "T_min"));
 }
 
 TEST_CASE("C on mixed_4day: fewer tc_5 mode flips than Rule-MAS") {

@@ -30,12 +30,6 @@ std::filesystem::path run_ok(const std::filesystem::path& out, const std::string
   return out;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 std::vector<json> jsonl(const std::filesystem::path& p) {
   std::vector<json> out;
   std::istringstream in(read_file(p));
@@ -62,35 +56,21 @@ std::string backend(const std::string& flow_map) { return "--set 'llm_backends.o
 
 TEST_CASE("B on Case IIB with the emulated stand-in: eight-seed medians in the paper's bands") {
   TempDir tmp("e2e-b-seeds");
-  const std::vector<std::string> keys = {"T_min", "hours_T_below_0", "hours_C_above_1000", "hours_C_above_3000",
-                                         "heater_kWh", "fan_hours"};
-  std::map<std::string, std::vector<double>> values;
-  std::string table = fmt::format("{:>4} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "seed", "T_min", "T<0 h",
-                                  "C>1000 h", "C>3000 h", "heat kWh", "fan h");
-  for (int seed = 1; seed <= 8; ++seed) {
-    auto m = read_metrics(run_ok(tmp.path() / fmt::format("s{}", seed), "case_iib", "llm_mas_b",
-                                 fmt::format("--seed {}", seed)));
-    for (const auto& k : keys) values[k].push_back(m.at(k));
+  const auto runs = run_seeds(tmp.path(), "case_iib", "llm_mas_b", 8);
+  for (const auto& m : runs) {
     CHECK(m.at("fallthroughs") == 0);
     for (const auto& [reason, n] : by_reason(m)) CHECK(n == 0);
     CHECK(m.at("llm_polls") == 6 * 1234);
     CHECK(m.at("llm_calls") == 6 * 1234);
-    table += fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", seed, m.at("T_min"),
-                         m.at("hours_T_below_0"), m.at("hours_C_above_1000"), m.at("hours_C_above_3000"),
-                         m.at("heater_kWh"), m.at("fan_hours"));
   }
-  table += fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", "med",
-                       median(values["T_min"]), median(values["hours_T_below_0"]),
-                       median(values["hours_C_above_1000"]), median(values["hours_C_above_3000"]),
-                       median(values["heater_kWh"]), median(values["fan_hours"]));
-  WARN("B (llm_mas_b, emulated backend) on Case IIB:\n" << table);
+  WARN("B (llm_mas_b, emulated backend) on Case IIB:\n" << case_iib_table(runs));
   // The paper's B row: T_min -8.3 degC, T<0 3.38 h, C>1000 7.52 h,
   // C>3000 0.00 h, heater 435 kWh.
-  CHECK(std::fabs(median(values["T_min"]) - -8.3) <= 1.0);
-  CHECK(std::fabs(median(values["hours_T_below_0"]) - 3.38) <= 0.15 * 3.38);
-  CHECK(std::fabs(median(values["hours_C_above_1000"]) - 7.52) <= 0.15 * 7.52);
-  CHECK(median(values["hours_C_above_3000"]) < 0.01);
-  CHECK(std::fabs(median(values["heater_kWh"]) - 435) <= 0.05 * 435);
+  CHECK(std::fabs(median(runs, "T_min") - -8.3) <= 1.0);
+  CHECK(std::fabs(median(runs, "hours_T_below_0") - 3.38) <= 0.15 * 3.38);
+  CHECK(std::fabs(median(runs, "hours_C_above_1000") - 7.52) <= 0.15 * 7.52);
+  CHECK(median(runs, "hours_C_above_3000") < 0.01);
+  CHECK(std::fabs(median(runs, "heater_kWh") - 435) <= 0.05 * 435);
 }
 
 TEST_CASE("Rule-MAS shows the paper's ordering against A") {

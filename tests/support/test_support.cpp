@@ -1,7 +1,11 @@
 #include "test_support.hpp"
 
+#include <catch2/catch.hpp>
+#include <fmt/format.h>
+
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <atomic>
@@ -59,6 +63,43 @@ std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir)
 }
 
 std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p) { return parse_csv(read_file(p)); }
+
+std::vector<Metrics> run_seeds(const std::filesystem::path& dir, const std::string& scenario_name,
+                               const std::string& arch, int n) {
+  std::vector<Metrics> runs;
+  for (int seed = 1; seed <= n; ++seed) {
+    const auto out = dir / fmt::format("s{}", seed);
+    auto r = run_cli(fmt::format("run {} {} --out {} -q --seed {}", scenario(scenario_name).string(),
+                                 scenario(arch).string(), out.string(), seed));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    runs.push_back(read_metrics(out));
+  }
+  return runs;
+}
+
+double median(const std::vector<Metrics>& runs, const std::string& key) {
+  std::vector<double> v;
+  for (const auto& m : runs) v.push_back(m.at(key));
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  if (n == 0) throw std::runtime_error("median of no runs");
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string case_iib_table(const std::vector<Metrics>& runs) {
+  const auto row = [](const std::string& label, auto value) {
+    return fmt::format("{:>4} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.3f} {:>8.1f} {:>8.2f}\n", label, value("T_min"),
+                       value("hours_T_below_0"), value("hours_C_above_1000"), value("hours_C_above_3000"),
+                       value("heater_kWh"), value("fan_hours"));
+  };
+  std::string table = fmt::format("{:>4} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8}\n", "seed", "T_min", "T<0 h",
+                                  "C>1000 h", "C>3000 h", "heat kWh", "fan h");
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    table += row(std::to_string(i + 1), [&](const char* k) { return runs[i].at(k); });
+  table += row("med", [&](const char* k) { return median(runs, k); });
+  return table;
+}
 
 std::string drop_torn_tail(const std::string& text) {
   const std::size_t end = text.rfind('\n');

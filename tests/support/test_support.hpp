@@ -48,6 +48,17 @@ std::filesystem::path scenario(const std::string& name);
 /** metrics.json of a run directory as {name: value}. */
 std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir);
 
+using Metrics = std::map<std::string, double>;
+/** Runs @p arch on @p scenario_name with seeds 1..n, each into dir/s<seed>
+ *  (REQUIRE exit 0), and returns every run's metrics, seed 1 first. */
+std::vector<Metrics> run_seeds(const std::filesystem::path& dir, const std::string& scenario_name,
+                               const std::string& arch, int n);
+/** The median of @p key over @p runs. */
+double median(const std::vector<Metrics>& runs, const std::string& key);
+/** The paper's Case IIB columns (T_min, T<0, C>1000, C>3000, heater, fan),
+ *  one row per seed and the medians, as text for a WARN. */
+std::string case_iib_table(const std::vector<Metrics>& runs);
+
 /** The rows of a CSV file: header first. */
 std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& p);
 /** The rows of CSV text: header first. */
