@@ -1,5 +1,5 @@
 // End-to-end: the two reconstructed scenarios, fitted to the paper's A rows
-// by tools/fit_reconstruction.py (the fitted values and residuals are in the
+// by scenarios/cowbarn/tools/fit_reconstruction.py (the fitted values and residuals are in the
 // scenario files). Architecture A must stay in the fit's bands; Rule-MAS and
 // B are predictions, checked only for the paper's qualitative facts.
 #include <catch2/catch.hpp>

@@ -5,7 +5,7 @@
 # Fixed from the paper: the -25 degC hold of 8 h covering the 06:00-08:00
 # burst, P_h = 50 kW, the milking herd (100 cows 15:00-19:00), the u0
 # schedule and cc_1000's setpoint change of the nominal day, a 1 h warm-up.
-# Free, bounded, and fitted by tools/fit_reconstruction.py harsh_day so that
+# Free, bounded, and fitted by scenarios/cowbarn/tools/fit_reconstruction.py harsh_day so that
 # Architecture A (arc.yaml) gives the paper's A row (229 runs; bounds in the
 # script):
 #   T_out before the ramp   0.0 degC     [-15, 0]   (at its bound)

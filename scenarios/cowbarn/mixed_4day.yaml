@@ -8,7 +8,7 @@
 # door event at 14:00 on day 4.
 # T_out: piecewise linear, a low at 05:00 and a high at 15:00 each day, the
 # run starting and ending half way between the first (last) day's two.
-# Free, bounded, and fitted by tools/fit_reconstruction.py mixed_4day so that
+# Free, bounded, and fitted by scenarios/cowbarn/tools/fit_reconstruction.py mixed_4day so that
 # Architecture A (arc.yaml) gives the paper's A row (455 runs; bounds and the
 # starting point in the script):
 #   day 1 low / high   -5.00 / -3.00 degC   lo in [-15, -5] (at -5), hi in [-5, 10]

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Fit the free parameters of a reconstructed scenario to the paper's A row.
 
-    tools/fit_reconstruction.py mixed_4day|harsh_day [--evals N] [--jobs 2]
+    scenarios/cowbarn/tools/fit_reconstruction.py mixed_4day|harsh_day [--evals N] [--jobs 2]
                                 [--start current|center] [--cli PATH]
-    tools/fit_reconstruction.py mixed_4day|harsh_day --check
+    scenarios/cowbarn/tools/fit_reconstruction.py mixed_4day|harsh_day --check
 
 The paper does not give the outdoor profile, the CO2-burst size or the
 door-event size of its 4-day and harsh-day scenarios. Each is a parameter
@@ -29,8 +29,10 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-SCEN = ROOT / "scenarios" / "cowbarn"
+# This file lives in scenarios/cowbarn/tools/: the fit is about the barn's
+# scenarios, so it stays beside them.
+SCEN = pathlib.Path(__file__).resolve().parent.parent
+ROOT = SCEN.parent.parent
 
 
 def band_hours(paper):
