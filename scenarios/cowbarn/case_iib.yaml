@@ -92,3 +92,11 @@ metrics:                  # on the true states unless `on: measured`
   # tc_5's mode every operator_period; for an agent without modes (a PI),
   # the mode a rule operator with a 1 K band would report on the measured T.
   mode_flips: {kind: mode_flips, agent: tc_5, signal: T, on: measured, ref: 5, pb: 1, constraint: lower}
+
+report:                   # the columns of `arcmas compare`, as the paper's Case IIB table
+  - {metric: T_min,              header: "T_min [degC]",  format: .1f}
+  - {metric: hours_T_below_0,    header: "t(T<0) [h]",    format: .2f}
+  - {metric: hours_C_above_1000, header: "t(C>1000) [h]", format: .2f}
+  - {metric: hours_C_above_3000, header: "t(C>3000) [h]", format: .2f}
+  - {metric: heater_kWh,         header: "Heater [kWh]",  format: .0f}
+  - {metric: fan_hours,          header: "Fan [h]",       format: .2f}

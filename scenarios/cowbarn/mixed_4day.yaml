@@ -121,3 +121,12 @@ metrics:
   # tc_5's mode every operator_period; for an agent without modes (a PI),
   # the mode a rule operator with a 1 K band would report on the measured T.
   mode_flips: {kind: mode_flips, agent: tc_5, signal: T, on: measured, ref: 5, pb: 1, constraint: lower}
+
+report:                   # the columns of `arcmas compare`, as the paper's 4-day table
+  - {metric: iae_C,              header: "IAE_C",         format: .3e}
+  - {metric: hours_C_above_1050, header: "C>1050 [h]",    format: .2f}
+  - {metric: hours_T_below_3p5,  header: "T<3.5 [h]",     format: .2f}
+  - {metric: hours_T_below_0,    header: "T<0 [h]",       format: .2f}
+  - {metric: hours_T_above_20,   header: "T>20 [h]",      format: .2f}
+  - {metric: heater_kWh,         header: "Heat [kWh]",    format: .0f}
+  - {metric: mode_flips,         header: "Mode flips",    format: .0f}

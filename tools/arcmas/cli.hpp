@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -29,6 +30,9 @@ inline ExitCode exit_code(RunStatus status) {
   return kRunFailed;
 }
 
+/** The command line as it was given (set by main; shown in compare's report). */
+std::string& invoked_command_line();
+
 /** A subcommand: add_*_command() declares it and its options on the app;
  *  main() calls run() when the command line chose it. */
 struct Command {
@@ -37,6 +41,7 @@ struct Command {
 };
 
 Command add_run_command(CLI::App& app);
+Command add_compare_command(CLI::App& app);
 Command add_validate_command(CLI::App& app);
 
 }  // namespace arcmas::cli

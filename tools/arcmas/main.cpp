@@ -1,7 +1,8 @@
 // arcmas: run and check co-simulation experiments defined in YAML.
 //   arcmas [-q|-v] run SCENARIO.yaml ARCHITECTURE.yaml [--out DIR] [--set k=v]... [--seed N] [--force]
 //   arcmas [-q|-v] validate FILE...   (or SCENARIO ARCHITECTURE, checked together)
-// One file per subcommand (run_command.cpp, validate_command.cpp); the exit
+//   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]...
+// One file per subcommand (run_command.cpp, ...); the exit
 // codes are in cli.hpp.
 #include <string>
 #include <vector>
@@ -11,6 +12,34 @@
 
 #include "cli.hpp"
 #include "output/log.hpp"
+
+namespace arcmas::cli {
+
+std::string& invoked_command_line() {
+  static std::string line;
+  return line;
+}
+
+}  // namespace arcmas::cli
+
+namespace {
+
+// argv as a shell would read it back: words with anything but plain
+// characters in single quotes.
+std::string shell_words(int argc, char** argv) {
+  std::string out;
+  for (int i = 0; i < argc; ++i) {
+    const std::string w = argv[i];
+    const bool plain = !w.empty() && w.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789-_./=:,+@%") == std::string::npos;
+    std::string quoted = "'";
+    for (char c : w) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    out += (i ? " " : "") + (plain ? w : quoted + "'");
+  }
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace arcmas::cli;
@@ -28,7 +57,9 @@ int main(int argc, char** argv) {
       app.add_flag("-q,--quiet", quiet, "Print warnings and errors only (no progress or information lines)");
   app.add_flag("-v,--verbose", verbose, "Print debug messages too")->excludes(quiet_flag);
 
-  const std::vector<Command> commands = {add_run_command(app), add_validate_command(app)};
+  const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
+                                         add_compare_command(app)};
+  invoked_command_line() = shell_words(argc, argv);
 
   try {
     app.parse(argc, argv);

@@ -30,7 +30,7 @@ ExitCode validate(const std::vector<std::string>& files) {
   if (files.size() == 2 && has_top_key(files[0], "scenario") && !has_top_key(files[0], "architecture") &&
       has_top_key(files[1], "architecture") && !has_top_key(files[1], "scenario")) {
     try {
-      validate_run(files[0], files[1]);
+      (void)validate_run(files[0], files[1]);
       fmt::print("{} + {}: ok\n", files[0], files[1]);
       return kComplete;
     } catch (const ConfigError& e) {

@@ -1,6 +1,9 @@
 #include "config/run_config.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "arcmas/sdk/duration.hpp"
 #include "config/config_error.hpp"
@@ -154,6 +157,27 @@ void read_metrics(Reader& r, RunConfig& c) {
   }
 }
 
+// The compare table's columns; each must name one of the scenario's metrics,
+// so a typo is found before anything runs, not as an empty column after.
+void read_report(Reader& r, RunConfig& c) {
+  const auto* report = r.find("/report");
+  if (!report) return;
+  std::vector<std::string> names;
+  for (const auto& m : c.metrics) names.push_back(m.name);
+  for (std::size_t i = 0; i < report->size(); ++i) {
+    const std::string at = "/report/" + std::to_string(i);
+    ReportColumn col;
+    col.pointer = at;
+    col.metric = r.string(at + "/metric");
+    col.header = r.string(at + "/header", col.metric);
+    col.format = r.string(at + "/format", col.format);
+    if (std::find(names.begin(), names.end(), col.metric) == names.end())
+      r.fail(at + "/metric", names.empty() ? fmt::format("unknown metric '{}'; the scenario declares no metrics", col.metric)
+                                           : fmt::format("unknown metric '{}'; expected one of {}", col.metric, fmt::join(names, ", ")));
+    c.report.push_back(col);
+  }
+}
+
 /** The keys a scenario holds. */
 void read_scenario_part(Reader& r, RunConfig& c) {
   c.scenario = r.string("/scenario", "scenario");
@@ -207,6 +231,7 @@ void read_scenario_part(Reader& r, RunConfig& c) {
   if (const auto* pp = r.find("/plugin_path"))
     for (const auto& p : *pp) c.plugin_path.push_back(p.get<std::string>());
   read_metrics(r, c);
+  read_report(r, c);
 }
 
 /** The keys an architecture holds; with @p whole, also how they fit the

@@ -60,6 +60,14 @@ struct MetricConfig {
   std::string pointer;
 };
 
+/** One column of `arcmas compare`'s table (the scenario's `report:` key). */
+struct ReportColumn {
+  std::string metric;          // a key of the scenario's metrics
+  std::string header;          // as the table prints it
+  std::string format{".4g"};   // fmt precision and type for table.md
+  std::string pointer;
+};
+
 struct RunConfig {
   std::string scenario;
   std::string architecture;
@@ -81,6 +89,7 @@ struct RunConfig {
   bool arbiter_is_controller{false};
   std::optional<SupervisorConfig> supervisor;
   std::vector<MetricConfig> metrics;
+  std::vector<ReportColumn> report;  // empty: every metric, by name
   double llm_deadline_s{0};  // wall-clock budget of one poll's LLM calls
 };
 

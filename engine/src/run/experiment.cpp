@@ -173,13 +173,15 @@ RunOutcome run_experiment(const RunRequest& req) {
   return outcome;
 }
 
-void validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture) {
-  Document doc = build_run_document(scenario, architecture, {}, std::nullopt);
+nlohmann::json validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture,
+                            const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) {
+  Document doc = build_run_document(scenario, architecture, overrides, seed);
   const RunConfig config = read_run_config(doc);
   // Assembling creates every plugin, so their own checks of their
   // parameters and of each other run here as they would in `run`.
   PluginLoader loader;
   Simulation sim(doc, config, loader);
+  return {{"config", doc.json}, {"plugins", sim.plugin_list()}};
 }
 
 void validate_file(const std::filesystem::path& file) {

@@ -60,8 +60,12 @@ RunOutcome run_experiment(const RunRequest& request);
 void validate_file(const std::filesystem::path& file);
 
 /** Every check `run` makes before the first sample of @p scenario with
- *  @p architecture: the merged document, the plugins' parameter schemas,
- *  their create(), cross-references. ConfigError on the first problem. */
-void validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture);
+ *  @p architecture (with @p overrides and @p seed): the merged document, the
+ *  plugins' parameter schemas, their create(), cross-references. ConfigError
+ *  on the first problem. Returns what the run's manifest would say of it:
+ *  {"config": the merged document, "plugins": the plugin list}. */
+nlohmann::json validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture,
+                            const std::vector<std::string>& overrides = {},
+                            std::optional<std::uint64_t> seed = std::nullopt);
 
 }  // namespace arcmas

@@ -451,6 +451,11 @@ nlohmann::json Assembly::plugin_list() const {
                    {"version", p.plugin_version()},
                    {"file", p.path().filename().string()},
                    {"sha256", sha256_file(p.path())}});
+    // Which llm_backends entries it asks, so a reader of the manifest can
+    // tell which model answered which role.
+    nlohmann::json backends = nlohmann::json::array();
+    for (const auto& [pointer, name] : p.backend_references()) backends.push_back(name);
+    if (!backends.empty()) out.back()["backends"] = backends;
   };
   add("plant", *plant);
   for (const auto& a : agents) add("agent:" + a.config.name, *a.instance);

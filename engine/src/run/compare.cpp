@@ -1,0 +1,298 @@
+#include "run/compare.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "config/config_error.hpp"
+#include "config/run_config.hpp"
+#include "run/compare_table.hpp"
+#include "run/report_html.hpp"
+#include "run/runner.hpp"
+#include "run/seed_list.hpp"
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// What compare writes into its directory; --force replaces exactly these.
+const std::vector<std::string> kOwnEntries = {"runs", "figures", "table.md", "table.csv", "report.html"};
+
+// One architecture file as compare plans it.
+struct Planned {
+  fs::path file;
+  std::string stem;       // run directories are <stem>-seed<N>
+  nlohmann::json described;  // {"config", "plugins"} from validation
+};
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  if (!in) return nullptr;
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const std::exception&) {
+    return nullptr;
+  }
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  out.flush();
+  if (!out) throw RunError(fmt::format("{}: cannot write", p.string()));
+}
+
+// Which model answers each role of one run, from its config.llm_backends and
+// the backends each plugin asks (the manifest's plugins[].backends).
+struct BackendText {
+  std::string text;
+  std::vector<std::string> stand_in_roles;
+};
+
+BackendText describe_backends(const nlohmann::json& described) {
+  const nlohmann::json& config = described.at("config");
+  const nlohmann::json backends = config.value("llm_backends", nlohmann::json::object());
+  std::vector<std::string> groups;  // in first-seen order: operators, controller, supervisor, ...
+  std::map<std::string, std::vector<std::string>> used;
+  for (const auto& p : described.value("plugins", nlohmann::json::array())) {
+    const std::string role = p.value("role", std::string());
+    if (!p.contains("backends") || role.rfind("llm:", 0) == 0) continue;
+    const std::string group = role.rfind("agent:", 0) == 0 ? "operators" : role;
+    if (!used.count(group)) groups.push_back(group);
+    auto& names = used[group];
+    for (const auto& b : p.at("backends"))
+      if (std::find(names.begin(), names.end(), b.get<std::string>()) == names.end())
+        names.push_back(b.get<std::string>());
+  }
+  BackendText out;
+  std::vector<std::string> parts;
+  for (const auto& g : groups) {
+    std::vector<std::string> models;
+    bool stand_in = false;
+    for (const auto& name : used[g]) {
+      const nlohmann::json spec = backends.value(name, nlohmann::json::object());
+      const std::string plugin = spec.value("plugin", std::string("?"));
+      if (plugin == "emulated") {
+        stand_in = true;
+        models.push_back("emulated (stand-in)");
+      } else if (spec.contains("model") && spec.at("model").is_string()) {
+        models.push_back(fmt::format("{} {}", plugin, spec.at("model").get<std::string>()));
+      } else {
+        models.push_back(plugin);
+      }
+    }
+    parts.push_back(fmt::format("{}: {}", g, fmt::join(models, ", ")));
+    if (stand_in) out.stand_in_roles.push_back(g);
+  }
+  out.text = parts.empty() ? "none (no LLM)" : fmt::format("{}", fmt::join(parts, "; "));
+  return out;
+}
+
+// The columns: the scenario's report: key, or else every metric it declares.
+std::vector<ReportColumn> columns_of(const RunConfig& config) {
+  if (!config.report.empty()) return config.report;
+  std::vector<ReportColumn> cols;
+  for (const auto& m : config.metrics) cols.push_back({m.name, m.name, ".4g", m.pointer});
+  return cols;
+}
+
+void prepare_directory(const fs::path& dir, bool force) {
+  std::vector<std::string> present;
+  for (const auto& e : kOwnEntries)
+    if (fs::exists(dir / e)) present.push_back(e);
+  if (!present.empty() && !force)
+    throw ConfigError(fmt::format("{}: holds an earlier compare's output ({}); use --force to replace it",
+                                  dir.string(), fmt::join(present, ", ")));
+  for (const auto& e : present) fs::remove_all(dir / e);
+  fs::create_directories(dir / "runs");
+}
+
+struct Figures {
+  std::vector<ReportFigure> figures;
+  std::string note;
+};
+
+// `arcmas plot` on the first completed run of each architecture. Its
+// absence or failure leaves the table and the report standing: the report
+// says why there are no figures.
+Figures plot(const fs::path& exe, const fs::path& dir, const std::vector<std::pair<std::string, fs::path>>& runs) {
+  Figures f;
+  if (runs.empty()) {
+    f.note = "Figures unavailable: no run completed.";
+    return f;
+  }
+  std::vector<std::string> args = {exe.string(), "-q", "plot"};
+  for (const auto& [label, run] : runs) args.push_back(run.string());
+  args.insert(args.end(), {"-o", (dir / "figures").string()});
+  for (const auto& [label, run] : runs) args.insert(args.end(), {"--label", label});
+  const JobResult r = run_process(args, dir / "figures.stderr");
+  if (!r.ok()) {
+    f.note = fmt::format("Figures unavailable: `arcmas plot` {}: {}",
+                         r.signal ? fmt::format("was killed by signal {}", r.signal)
+                                  : fmt::format("exited with code {}", r.exit_code),
+                         r.error);
+    return f;
+  }
+  const nlohmann::json index = read_json(dir / "figures" / "figures.json");
+  if (!index.is_object() || !index.contains("figures") || !index.at("figures").is_array()) {
+    f.note = "Figures unavailable: `arcmas plot` wrote no readable figures/figures.json.";
+    return f;
+  }
+  fs::remove(dir / "figures.stderr");
+  for (const auto& fig : index.at("figures")) {
+    if (!fig.is_object() || !fig.contains("file") || !fig.at("file").is_string()) continue;
+    fs::path png = fig.at("file").get<std::string>();
+    if (png.is_relative()) png = dir / "figures" / png;
+    f.figures.push_back({fig.value("title", png.filename().string()), png});
+  }
+  std::vector<std::string> missing;
+  for (const auto& m : index.value("missing", nlohmann::json::array()))
+    missing.push_back(m.is_string() ? m.get<std::string>() : m.dump());
+  if (!missing.empty()) f.note = fmt::format("Not drawn: {}.", fmt::join(missing, "; "));
+  return f;
+}
+
+}  // namespace
+
+CompareOutcome run_compare(const CompareRequest& req) {
+  CompareOutcome outcome;
+  std::vector<Planned> planned;
+  RunConfig config;
+  std::vector<std::uint64_t> seeds;
+  // Everything that can be checked is checked before the first run starts.
+  try {
+    if (req.architectures.empty()) throw ConfigError("compare: no architecture files given");
+    if (!req.seeds.empty()) seeds = parse_seed_list(req.seeds);
+    Document doc = build_run_document(req.scenario, req.architectures.front(), req.overrides, std::nullopt);
+    config = read_run_config(doc);
+    if (seeds.empty()) seeds.push_back(config.seed);
+    std::set<std::string> stems;
+    for (const auto& a : req.architectures) {
+      Planned p{a, a.stem().string(), validate_run(req.scenario, a, req.overrides, seeds.front())};
+      if (!stems.insert(p.stem).second)
+        throw ConfigError(fmt::format("{}: a second architecture file named '{}'; run directories are named "
+                                      "after the file, so each must have its own name",
+                                      a.string(), a.filename().string()));
+      planned.push_back(std::move(p));
+    }
+    outcome.dir = req.out ? *req.out : fs::path("runs") / fmt::format("compare-{}", config.scenario);
+    prepare_directory(outcome.dir, req.force);
+  } catch (const ConfigError& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = e.what();
+    return outcome;
+  } catch (const std::exception& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = fmt::format("{}: {}", req.scenario.string(), e.what());
+    return outcome;
+  }
+
+  try {
+    const fs::path& dir = outcome.dir;
+    std::vector<RunJob> jobs;
+    for (const auto& p : planned)
+      for (auto seed : seeds) {
+        RunJob j;
+        j.name = fmt::format("{}-seed{}", p.stem, seed);
+        j.scenario = req.scenario;
+        j.architecture = p.file;
+        j.overrides = req.overrides;
+        j.seed = seed;
+        j.out = dir / "runs" / j.name;
+        j.stderr_file = dir / "runs" / (j.name + ".stderr");
+        jobs.push_back(std::move(j));
+      }
+    RunnerOptions options;
+    options.executable = req.executable;
+    options.jobs = req.jobs;
+    options.progress = req.progress;
+    options.label = "compare";
+    const std::vector<JobResult> results = run_jobs(jobs, options);
+    outcome.runs = jobs.size();
+
+    CompareTable table;
+    table.scenario = config.scenario;
+    table.seeds = seeds;
+    table.columns = columns_of(config);
+    ReportPage page;
+    std::set<std::pair<std::string, std::string>> inputs;
+    std::vector<std::pair<std::string, fs::path>> plotted;
+    std::size_t k = 0;
+    for (const auto& p : planned) {
+      TableRow row;
+      row.file = p.file.filename().string();
+      row.values.resize(table.columns.size());
+      nlohmann::json described = p.described;
+      bool described_by_manifest = false;
+      for (auto seed : seeds) {
+        const RunJob& job = jobs[k];
+        const JobResult& res = results[k++];
+        const nlohmann::json manifest = read_json(job.out / "manifest.json");
+        if (manifest.is_object())
+          for (const auto& in : manifest.value("inputs", nlohmann::json::array()))
+            inputs.insert({in.value("file", std::string()), in.value("sha256", std::string())});
+        const nlohmann::json metrics = read_json(job.out / "metrics.json");
+        if (!res.ok() || !metrics.is_object()) {
+          ++outcome.failed;
+          row.failures.push_back(fmt::format("seed {}: {}", seed, res.error.empty() ? "no metrics.json" : res.error));
+          continue;
+        }
+        std::string absent;
+        for (const auto& c : table.columns)
+          if (!metrics.contains(c.metric) || !metrics.at(c.metric).is_number()) absent = c.metric;
+        if (!absent.empty()) {
+          ++outcome.failed;
+          row.failures.push_back(fmt::format("seed {}: metrics.json has no number '{}'", seed, absent));
+          continue;
+        }
+        for (std::size_t c = 0; c < table.columns.size(); ++c)
+          row.values[c].push_back(metrics.at(table.columns[c].metric).get<double>());
+        if (row.completed++ == 0) plotted.push_back({p.described.at("config").value("architecture", p.stem), job.out});
+        if (!described_by_manifest && manifest.is_object() && manifest.contains("config")) {
+          described = manifest;
+          described_by_manifest = true;
+        }
+      }
+      row.architecture = described.at("config").value("architecture", p.stem);
+      const BackendText b = describe_backends(described);
+      row.backends = b.text;
+      row.stand_in = !b.stand_in_roles.empty();
+      for (const auto& role : b.stand_in_roles) page.stand_in_roles.push_back(row.architecture + ": " + role);
+      table.rows.push_back(std::move(row));
+    }
+    write_text(dir / "table.md", table_markdown(table));
+    write_text(dir / "table.csv", table_csv(table));
+
+    Figures figures = plot(req.executable.empty() ? self_executable() : req.executable, dir, plotted);
+    outcome.figures_note = figures.note;
+    page.table = table;
+    page.command_line = req.command_line;
+    page.engine_version = ARCMAS_VERSION;
+    for (const auto& [file, sha] : inputs) page.inputs.push_back({file, sha});
+    page.figures = std::move(figures.figures);
+    page.figures_note = figures.note;
+    write_text(dir / "report.html", report_html(page));
+
+    if (runner_interrupted()) {
+      outcome.status = RunStatus::failed;
+      outcome.error = fmt::format("interrupted: {} of {} runs did not complete", outcome.failed, outcome.runs);
+    } else if (outcome.failed > 0) {
+      outcome.status = RunStatus::failed;
+      outcome.error = fmt::format("{} of {} runs failed; see the Notes column of {}", outcome.failed, outcome.runs,
+                                  (dir / "table.md").string());
+    }
+  } catch (const std::exception& e) {
+    outcome.status = RunStatus::failed;
+    outcome.error = e.what();
+  }
+  return outcome;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,42 @@
+// report.html: one self-contained page for a compare directory: the table,
+// the figures (PNG embedded as data URIs), the exact command, the engine
+// version and the input hashes. No external CSS, scripts or fonts, so it
+// reads the same offline.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "run/compare_table.hpp"
+
+namespace arcmas {
+
+struct ReportFigure {
+  std::string title;
+  std::filesystem::path png;  // read and embedded when the page is written
+};
+
+struct ReportInput {
+  std::string file;
+  std::string sha256;
+};
+
+struct ReportPage {
+  CompareTable table;
+  std::string command_line;
+  std::string engine_version;
+  std::vector<ReportInput> inputs;
+  std::vector<std::string> stand_in_roles;  // "arch: role", for the notice; empty = none
+  std::vector<ReportFigure> figures;
+  std::string figures_note;  // why there are no (or fewer) figures; empty if none missing
+};
+
+/** The page as HTML text. A figure whose PNG cannot be read is named in the
+ *  page as missing. */
+std::string report_html(const ReportPage& page);
+
+/** RFC 4648 base64 of @p bytes. */
+std::string base64(const std::string& bytes);
+
+}  // namespace arcmas
