@@ -7,7 +7,10 @@
 
 #include <fmt/format.h>
 
+#include <spdlog/logger.h>
+
 #include "cli.hpp"
+#include "output/log.hpp"
 #include "run/compare.hpp"
 
 namespace arcmas::cli {
@@ -27,6 +30,8 @@ ExitCode compare(CompareOptions& o) {
   for (const auto& a : o.architectures) req.architectures.emplace_back(a);
   if (!o.out.empty()) req.out = o.out;
   req.command_line = invoked_command_line();
+  // -q hides the progress line as it hides run's progress.
+  if (!host_logger().should_log(spdlog::level::info)) req.progress = nullptr;
   const CompareOutcome r = run_compare(req);
   if (r.status == RunStatus::bad_input) {
     fmt::print(stderr, "error: {}\n", r.error);
