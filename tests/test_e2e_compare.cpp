@@ -331,7 +331,7 @@ TEST_CASE("compare: report.html renders in headless Chromium to a page that is n
                                    (out / "report.html").string()));
   INFO(c.output);
   REQUIRE(fs::exists(shot));
-  auto p = run_command(fmt::format("python3 {} {}", (source_dir() / "tests" / "support" / "png_colours.py").string(),
+  auto p = run_command(fmt::format("python3 {} {}", (source_dir() / "tests" / "support" / "png_colour_count.py").string(),
                                    shot.string()));
   INFO(p.output);
   REQUIRE(p.exit_code == 0);

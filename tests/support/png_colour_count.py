@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Print the width, height and number of distinct colours of a PNG file.
 
-    png_colours.py FILE      ->  "<width> <height> <colours>"
+    png_colour_count.py FILE      ->  "<width> <height> <colours>"
 
 The standard library only (zlib), so the tests need nothing installed to
 tell a blank screenshot from a rendered page. Reads 8-bit greyscale, RGB,
@@ -14,7 +14,7 @@ import zlib
 
 
 def fail(message):
-    print(f"png_colours.py: {message}", file=sys.stderr)
+    print(f"png_colour_count.py: {message}", file=sys.stderr)
     sys.exit(2)
 
 
@@ -28,7 +28,7 @@ def paeth(a, b, c):
 
 def main():
     if len(sys.argv) != 2:
-        fail("usage: png_colours.py FILE")
+        fail("usage: png_colour_count.py FILE")
     data = open(sys.argv[1], "rb").read()
     if data[:8] != b"\x89PNG\r\n\x1a\n":
         fail("not a PNG file")
