@@ -116,7 +116,8 @@ void prepare_directory(const fs::path& dir, bool force) {
 
 struct Figures {
   std::vector<ReportFigure> figures;
-  std::string note;
+  std::string unavailable;  // why there are none
+  std::string not_drawn;    // what the plot left out, and why (e.g. no supervisor in a run)
 };
 
 // `arcmas plot` on the first completed run of each architecture. Its
@@ -125,7 +126,7 @@ struct Figures {
 Figures plot(const fs::path& exe, const fs::path& dir, const std::vector<std::pair<std::string, fs::path>>& runs) {
   Figures f;
   if (runs.empty()) {
-    f.note = "Figures unavailable: no run completed.";
+    f.unavailable = "Figures unavailable: no run completed.";
     return f;
   }
   std::vector<std::string> args = {exe.string(), "-q", "plot"};
@@ -134,7 +135,7 @@ Figures plot(const fs::path& exe, const fs::path& dir, const std::vector<std::pa
   for (const auto& [label, run] : runs) args.insert(args.end(), {"--label", label});
   const JobResult r = run_process(args, dir / "figures.stderr");
   if (!r.ok()) {
-    f.note = fmt::format("Figures unavailable: `arcmas plot` {}: {}",
+    f.unavailable = fmt::format("Figures unavailable: `arcmas plot` {}: {}",
                          r.signal ? fmt::format("was killed by signal {}", r.signal)
                                   : fmt::format("exited with code {}", r.exit_code),
                          r.error);
@@ -142,7 +143,7 @@ Figures plot(const fs::path& exe, const fs::path& dir, const std::vector<std::pa
   }
   const nlohmann::json index = read_json(dir / "figures" / "figures.json");
   if (!index.is_object() || !index.contains("figures") || !index.at("figures").is_array()) {
-    f.note = "Figures unavailable: `arcmas plot` wrote no readable figures/figures.json.";
+    f.unavailable = "Figures unavailable: `arcmas plot` wrote no readable figures/figures.json.";
     return f;
   }
   fs::remove(dir / "figures.stderr");
@@ -155,7 +156,7 @@ Figures plot(const fs::path& exe, const fs::path& dir, const std::vector<std::pa
   std::vector<std::string> missing;
   for (const auto& m : index.value("missing", nlohmann::json::array()))
     missing.push_back(m.is_string() ? m.get<std::string>() : m.dump());
-  if (!missing.empty()) f.note = fmt::format("Not drawn: {}.", fmt::join(missing, "; "));
+  if (!missing.empty()) f.not_drawn = fmt::format("Not drawn: {}.", fmt::join(missing, "; "));
   return f;
 }
 
@@ -271,13 +272,14 @@ CompareOutcome run_compare(const CompareRequest& req) {
     write_text(dir / "table.csv", table_csv(table));
 
     Figures figures = plot(req.executable.empty() ? self_executable() : req.executable, dir, plotted);
-    outcome.figures_note = figures.note;
+    outcome.figures_note = figures.unavailable;
     page.table = table;
     page.command_line = req.command_line;
     page.engine_version = ARCMAS_VERSION;
     for (const auto& [file, sha] : inputs) page.inputs.push_back({file, sha});
     page.figures = std::move(figures.figures);
-    page.figures_note = figures.note;
+    page.figures_note = figures.unavailable;
+    page.not_drawn = figures.not_drawn;
     write_text(dir / "report.html", report_html(page));
 
     if (runner_interrupted()) {

@@ -33,7 +33,7 @@ struct CompareOutcome {
   std::size_t runs{0};
   std::size_t failed{0};
   std::string error;         // bad input: the located line; failed: a summary
-  std::string figures_note;  // empty when the figures were made
+  std::string figures_note;  // why there are no figures; empty when they were made
 };
 
 /** Validate every (scenario, architecture) pair first: bad input ends here

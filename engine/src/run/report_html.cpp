@@ -39,6 +39,7 @@ tr:nth-child(even) td{background:#f6f6f6}
 .notice{background:#fff4d6;border:1px solid #d9a400;padding:8px 12px;margin:1em 0}
 .failed{color:#a00000}
 pre{background:#f2f2f2;padding:8px;white-space:pre-wrap;word-break:break-all}
+.aside{color:#555;font-size:0.85em}
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}
 code{font-size:0.95em})";
 
@@ -103,6 +104,7 @@ std::string report_html(const ReportPage& page) {
 
   h += "<h2>Figures</h2>\n";
   if (!page.figures_note.empty()) h += fmt::format("<p class=\"notice\">{}</p>\n", escape(page.figures_note));
+  if (!page.not_drawn.empty()) h += fmt::format("<p class=\"aside\">{}</p>\n", escape(page.not_drawn));
   for (const auto& f : page.figures) {
     std::string png;
     if (!read_bytes(f.png, png)) {

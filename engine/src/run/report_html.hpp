@@ -29,7 +29,8 @@ struct ReportPage {
   std::vector<ReportInput> inputs;
   std::vector<std::string> stand_in_roles;  // "arch: role", for the notice; empty = none
   std::vector<ReportFigure> figures;
-  std::string figures_note;  // why there are no (or fewer) figures; empty if none missing
+  std::string figures_note;  // why there are no figures; empty when they were made
+  std::string not_drawn;     // what the plot left out and why; shown small
 };
 
 /** The page as HTML text. A figure whose PNG cannot be read is named in the
