@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // What compare writes into its directory; --force replaces exactly these.
-const std::vector<std::string> kOwnEntries = {"runs", "figures", "table.md", "table.csv", "report.html"};
+const std::vector<std::string> kOwnEntries = {"runs", "figures", "figures.stderr", "table.md", "table.csv",
+                                              "report.html"};
 
 // One architecture file as compare plans it.
 struct Planned {

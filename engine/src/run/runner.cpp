@@ -101,6 +101,18 @@ std::string last_error_line(const std::filesystem::path& file) {
   return last_error.empty() ? last : last_error;
 }
 
+// How a worker ended, from its wait status; a failure's reason is the last
+// error line it printed, or else its exit code or signal.
+void record_status(JobResult& res, int status, const std::filesystem::path& stderr_file) {
+  if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) res.signal = WTERMSIG(status);
+  if (res.ok()) return;
+  res.error = last_error_line(stderr_file);
+  if (res.error.empty())
+    res.error = res.signal ? fmt::format("killed by signal {}", res.signal)
+                           : fmt::format("exited with code {}", res.exit_code);
+}
+
 std::string clock_text(double s) {
   const auto t = static_cast<long long>(s + 0.5);
   return t >= 3600 ? fmt::format("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
@@ -183,14 +195,7 @@ JobResult run_process(const std::vector<std::string>& args, const std::filesyste
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   res.elapsed_s = std::chrono::duration<double>(Clock::now() - start).count();
-  if (WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) res.signal = WTERMSIG(status);
-  if (!res.ok()) {
-    res.error = last_error_line(stderr_file);
-    if (res.error.empty())
-      res.error = res.signal ? fmt::format("killed by signal {}", res.signal)
-                             : fmt::format("exited with code {}", res.exit_code);
-  }
+  record_status(res, status, stderr_file);
   return res;
 }
 
@@ -228,13 +233,9 @@ std::vector<JobResult> run_jobs(const std::vector<RunJob>& jobs, const RunnerOpt
       }
       JobResult& res = results[it->job];
       res.elapsed_s = std::chrono::duration<double>(Clock::now() - it->started).count();
-      if (r > 0 && WIFEXITED(status)) res.exit_code = WEXITSTATUS(status);
-      if (r > 0 && WIFSIGNALED(status)) res.signal = WTERMSIG(status);
+      if (r > 0) record_status(res, status, jobs[it->job].stderr_file);
       if (!res.ok()) {
-        res.error = last_error_line(jobs[it->job].stderr_file);
-        if (res.error.empty())
-          res.error = res.signal ? fmt::format("killed by signal {}", res.signal)
-                                 : fmt::format("exited with code {}", res.exit_code);
+        if (res.error.empty()) res.error = "lost track of the worker";
         ++failed;
       }
       ++finished;
