@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <fstream>
-#include <map>
 #include <set>
 #include <sstream>
 
@@ -11,6 +10,7 @@
 
 #include "config/config_error.hpp"
 #include "config/run_config.hpp"
+#include "run/backend_summary.hpp"
 #include "run/compare_table.hpp"
 #include "run/report_html.hpp"
 #include "run/runner.hpp"
@@ -48,52 +48,6 @@ void write_text(const fs::path& p, const std::string& text) {
   out << text;
   out.flush();
   if (!out) throw RunError(fmt::format("{}: cannot write", p.string()));
-}
-
-// Which model answers each role of one run, from its config.llm_backends and
-// the backends each plugin asks (the manifest's plugins[].backends).
-struct BackendText {
-  std::string text;
-  std::vector<std::string> stand_in_roles;
-};
-
-BackendText describe_backends(const nlohmann::json& described) {
-  const nlohmann::json& config = described.at("config");
-  const nlohmann::json backends = config.value("llm_backends", nlohmann::json::object());
-  std::vector<std::string> groups;  // in first-seen order: operators, controller, supervisor, ...
-  std::map<std::string, std::vector<std::string>> used;
-  for (const auto& p : described.value("plugins", nlohmann::json::array())) {
-    const std::string role = p.value("role", std::string());
-    if (!p.contains("backends") || role.rfind("llm:", 0) == 0) continue;
-    const std::string group = role.rfind("agent:", 0) == 0 ? "operators" : role;
-    if (!used.count(group)) groups.push_back(group);
-    auto& names = used[group];
-    for (const auto& b : p.at("backends"))
-      if (std::find(names.begin(), names.end(), b.get<std::string>()) == names.end())
-        names.push_back(b.get<std::string>());
-  }
-  BackendText out;
-  std::vector<std::string> parts;
-  for (const auto& g : groups) {
-    std::vector<std::string> models;
-    bool stand_in = false;
-    for (const auto& name : used[g]) {
-      const nlohmann::json spec = backends.value(name, nlohmann::json::object());
-      const std::string plugin = spec.value("plugin", std::string("?"));
-      if (plugin == "emulated") {
-        stand_in = true;
-        models.push_back("emulated (stand-in)");
-      } else if (spec.contains("model") && spec.at("model").is_string()) {
-        models.push_back(fmt::format("{} {}", plugin, spec.at("model").get<std::string>()));
-      } else {
-        models.push_back(plugin);
-      }
-    }
-    parts.push_back(fmt::format("{}: {}", g, fmt::join(models, ", ")));
-    if (stand_in) out.stand_in_roles.push_back(g);
-  }
-  out.text = parts.empty() ? "none (no LLM)" : fmt::format("{}", fmt::join(parts, "; "));
-  return out;
 }
 
 // The columns: the scenario's report: key, or else every metric it declares.
@@ -263,7 +217,7 @@ CompareOutcome run_compare(const CompareRequest& req) {
         }
       }
       row.architecture = described.at("config").value("architecture", p.stem);
-      const BackendText b = describe_backends(described);
+      const BackendSummary b = summarize_backends(described);
       row.backends = b.text;
       row.stand_in = !b.stand_in_roles.empty();
       for (const auto& role : b.stand_in_roles) page.stand_in_roles.push_back(row.architecture + ": " + role);
