@@ -16,13 +16,20 @@ std::string exact(double v) { return fmt::format("{}", v); }
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
 }
 
 std::string md_cell(const std::string& s) {
   std::string out;
-  for (char c : s) out += c == '|' ? std::string("\\|") : c == '\n' ? std::string(" ") : std::string(1, c);
+  for (char c : s) {
+    if (c == '|') out += '\\';
+    out += c == '\n' ? ' ' : c;
+  }
   return out;
 }
 
@@ -95,7 +102,7 @@ std::string table_markdown(const CompareTable& t) {
   std::string out = fmt::format("{}\n\n", table_caption(t));
   for (std::size_t i = 0; i < cells.size(); ++i) {
     out += "|";
-    for (const auto& c : cells[i]) out += " " + md_cell(c) + " |";
+    for (const auto& c : cells[i]) out += fmt::format(" {} |", md_cell(c));
     out += "\n";
     if (i == 0) {
       out += "|";
