@@ -86,6 +86,10 @@ TEST_CASE("markdown: the caption, the header rule, and a | in a cell escaped") {
   CHECK_THAT(md, Catch::Contains("| Architecture | X [h] | y | Seeds |"));
   CHECK_THAT(md, Catch::Contains("| --- | ---: | ---: | --- |"));
   CHECK_THAT(md, Catch::Contains("a\\|b"));
+  CHECK_THAT(md, Catch::EndsWith("emulated (stand-in): answered by the emulated LLM backend, a deterministic offline "
+                                 "stand-in, not by a language model.\n"));
+  t.rows[1].stand_in = false;
+  CHECK_THAT(table_markdown(t), !Catch::Contains("offline stand-in"));
 }
 
 TEST_CASE("report page: base64 as RFC 4648 gives it, HTML escaped, a missing figure named") {

@@ -112,6 +112,9 @@ std::string table_markdown(const CompareTable& t) {
       out += "\n";
     }
   }
+  if (std::any_of(t.rows.begin(), t.rows.end(), [](const TableRow& r) { return r.stand_in; }))
+    out += "\nemulated (stand-in): answered by the emulated LLM backend, a deterministic offline stand-in, "
+           "not by a language model.\n";
   return out;
 }
 
