@@ -23,6 +23,7 @@ nlohmann::json arbiter_context() {
           {"sample_period_s", 2.0},
           {"period_s", 2.0},
           {"signals", {"T", "C"}},
+          {"cvs", {"T", "C"}},
           {"agents", {{{"name", "tc_5"}, {"mv", "u1"}}}},
           {"mvs", {"u1", "u2"}},
           {"initial_mv", {{"u1", 40.0}, {"u2", 0.0}}}};

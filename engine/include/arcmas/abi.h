@@ -257,6 +257,14 @@ typedef struct arcmas_controller_vtable {
   const char* (*record)(arcmas_instance);
   /** Optional. As the orchestrator's, for the last step. */
   int32_t (*conditioned)(arcmas_instance, int32_t* stage, size_t n_mv);
+  /** Optional. Run totals as a flat JSON object {name: number} (e.g.
+   *  fall-throughs); they reach metrics.json. */
+  const char* (*counters)(arcmas_instance);
+  /** Optional. 1 when the last step is worth a line of its own in the run's
+   *  controller.jsonl (e.g. it asked an LLM), else 0. The host writes that
+   *  line, with the MVs applied after its conditioning and record(), only
+   *  for a controller that has this function. */
+  int32_t (*log_step)(arcmas_instance);
 } arcmas_controller_vtable;
 
 /** The oldest controller vtable the host accepts: describe, step. */

@@ -234,6 +234,19 @@ void read_architecture_part(Reader& r, RunConfig& c, bool whole) {
   c.arbiter = read_element(r, has_ctrl ? "/controller" : "/orchestrator", c, false);
   if (has_ctrl && !c.agents.empty())
     r.fail("/agents", "a controller sets the MVs itself; it takes no agents");
+  if (const auto* cond = has_ctrl ? r.find("/controller/conditioning") : nullptr)
+    for (const auto& [mv, spec] : cond->items()) {
+      MvConditioning m;
+      m.mv = mv;
+      m.pointer = child_pointer("/controller/conditioning", mv);
+      if (spec.contains("clip")) {
+        const double lo = r.number(m.pointer + "/clip/0"), hi = r.number(m.pointer + "/clip/1");
+        if (!(lo <= hi)) r.fail(m.pointer + "/clip", fmt::format("lo ({}) must not exceed hi ({})", lo, hi));
+        m.clip = std::make_pair(lo, hi);
+      }
+      if (spec.contains("rate_limit")) m.rate_limit = r.number(m.pointer + "/rate_limit");
+      c.conditioning.push_back(std::move(m));
+    }
   if (r.find("/supervisor")) {
     SupervisorConfig s;
     s.pointer = "/supervisor";

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -60,6 +61,15 @@ struct MetricConfig {
   std::string pointer;
 };
 
+/** What the host does to a controller's command for one MV, at every
+ *  step and in this order: clip it, then limit its move. */
+struct MvConditioning {
+  std::string mv;
+  std::optional<std::pair<double, double>> clip;  // [lo, hi]
+  std::optional<double> rate_limit;               // the MV's units per minute
+  std::string pointer;                            // "/controller/conditioning/<mv>"
+};
+
 struct RunConfig {
   std::string scenario;
   std::string architecture;
@@ -79,6 +89,7 @@ struct RunConfig {
   std::vector<ElementConfig> agents;
   ElementConfig arbiter;
   bool arbiter_is_controller{false};
+  std::vector<MvConditioning> conditioning;  // a controller's, in the order written
   std::optional<SupervisorConfig> supervisor;
   std::vector<MetricConfig> metrics;
   double llm_deadline_s{0};  // wall-clock budget of one poll's LLM calls

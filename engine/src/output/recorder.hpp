@@ -1,6 +1,7 @@
 // Where a run's records go. The simulation calls these; the run directory
-// implementation writes trajectory.csv, agents/<name>.jsonl, orchestrator.jsonl
-// and (with a supervisor) supervisor.jsonl. A run without outputs (benchmarks) passes none.
+// implementation writes trajectory.csv, agents/<name>.jsonl, orchestrator.jsonl,
+// (with a supervisor) supervisor.jsonl and (with a controller that logs its
+// steps) controller.jsonl. A run without outputs (benchmarks) passes none.
 #pragma once
 
 #include <cstdint>
@@ -27,6 +28,11 @@ class Recorder {
   virtual void begin_supervisor() = 0;
   /** One JSON line per supervisory tick (supervisor.jsonl). */
   virtual void supervisor_record(std::string_view json_line) = 0;
+  /** Called once, before the first controller_record, when the run's
+   *  controller logs its steps. */
+  virtual void begin_controller() = 0;
+  /** One JSON line per logged controller step (controller.jsonl). */
+  virtual void controller_record(std::string_view json_line) = 0;
   /** Let buffered writers flush if their interval has passed. */
   virtual void tick() = 0;
   /** Flush everything (end of run, or before reporting a failure). */

@@ -205,6 +205,10 @@ void RunDirectory::begin_supervisor() { supervisor_ = std::make_unique<LineWrite
 
 void RunDirectory::supervisor_record(std::string_view json_line) { supervisor_->line(json_line); }
 
+void RunDirectory::begin_controller() { controller_ = std::make_unique<LineWriter>(dir_ / "controller.jsonl"); }
+
+void RunDirectory::controller_record(std::string_view json_line) { controller_->line(json_line); }
+
 void RunDirectory::tick() {
   if (trajectory_) {
     trajectory_->tick();
@@ -212,6 +216,7 @@ void RunDirectory::tick() {
   }
   if (orchestrator_) orchestrator_->flush_if_due();
   if (supervisor_) supervisor_->flush_if_due();
+  if (controller_) controller_->flush_if_due();
   for (auto& a : agents_) a->flush_if_due();
 }
 
@@ -219,6 +224,7 @@ void RunDirectory::flush() {
   if (trajectory_) trajectory_->flush();
   if (orchestrator_) orchestrator_->flush();
   if (supervisor_) supervisor_->flush();
+  if (controller_) controller_->flush();
   for (auto& a : agents_) a->flush();
 }
 

@@ -4,7 +4,8 @@
 // from the start and is atomically replaced by "complete" or "failed" at
 // the end; metrics.json exists only for a complete run. The recorder side writes
 // trajectory.csv, agents/<name>.jsonl, orchestrator.jsonl and, with a
-// supervisor, supervisor.jsonl.
+// supervisor, supervisor.jsonl; with a controller that logs its steps,
+// controller.jsonl.
 #pragma once
 
 #include <filesystem>
@@ -45,6 +46,8 @@ class RunDirectory final : public Recorder {
   void orchestrator_record(std::string_view json_line) override;
   void begin_supervisor() override;
   void supervisor_record(std::string_view json_line) override;
+  void begin_controller() override;
+  void controller_record(std::string_view json_line) override;
   void tick() override;
   void flush() override;
 
@@ -54,6 +57,7 @@ class RunDirectory final : public Recorder {
   std::unique_ptr<TrajectoryWriter> trajectory_;
   std::unique_ptr<LineWriter> orchestrator_;
   std::unique_ptr<LineWriter> supervisor_;
+  std::unique_ptr<LineWriter> controller_;
   std::vector<std::unique_ptr<LineWriter>> agents_;
 };
 

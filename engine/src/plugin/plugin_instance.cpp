@@ -231,6 +231,11 @@ std::string_view ArbiterInstance::record() const {
   return checked_object(fn ? fn(handle_) : nullptr, plugin_name());
 }
 
+nlohmann::json ArbiterInstance::counters() const {
+  if (!controller_ || !controller_vt_.counters) return nlohmann::json::object();
+  return parse_described(controller_vt_.counters(handle_), plugin_name());
+}
+
 nlohmann::json ArbiterInstance::tunables() const {
   if (!has_tunables()) throw RunError(fmt::format("plugin '{}' declares no tunables", plugin_name()));
   const nlohmann::json t = parse_described(orchestrator_vt_.tunables(handle_), plugin_name());

@@ -138,6 +138,13 @@ class ArbiterInstance final : public PluginInstance {
   /** As OperatorInstance::record(). */
   std::string_view record() const;
   bool is_controller() const { return controller_; }
+  /** A controller's run totals {name: number} (empty if it keeps none; an
+   *  orchestrator keeps none). */
+  nlohmann::json counters() const;
+  /** Whether the controller writes controller.jsonl (it has log_step). */
+  bool logs_steps() const { return controller_ && controller_vt_.log_step; }
+  /** Whether its last step gets a line in controller.jsonl. */
+  bool log_step() const { return logs_steps() && controller_vt_.log_step(handle_) != 0; }
   /** Whether the orchestrator declares tunables (both optional functions
    *  present); a controller never does. */
   bool has_tunables() const { return !controller_ && orchestrator_vt_.tunables && orchestrator_vt_.set_tunables; }

@@ -31,6 +31,7 @@ void ArbitrationTier::handle(const Event& event, EventQueue&) {
     if (!std::isfinite(s_.mv[i]))
       throw RunError(fmt::format("{} set {} to a non-finite value at t = {} s", a_.config.arbiter.plugin,
                                  a_.input_names[i], to_seconds(t)));
+  if (!conditioning_.empty()) conditioning_.apply(s_.mv.data(), s_.conditioned.data());
   if (s_.mv != a_.system->commands()) {
     a_.system->set_commands(s_.mv);
     s_.reinit = true;
@@ -49,7 +50,10 @@ void ArbitrationTier::handle(const Event& event, EventQueue&) {
       log_->agent(t, i, won);
     }
   }
-  if (log_) log_->orchestrator(t);
+  if (log_) {
+    log_->orchestrator(t);
+    if (a_.arbiter->log_step()) log_->controller(t);
+  }
 }
 
 }  // namespace arcmas

@@ -1,5 +1,6 @@
 // Arbitration: the orchestrator combines the held proposals into the MVs
-// (or a controller sets them itself); the MVs go to the actuators, and
+// (or a controller sets them itself, and the host conditions them as the
+// architecture says); the MVs go to the actuators, and
 // each agent polled since the last arbitration learns the value applied to
 // its MV (for back-calculation).
 #pragma once
@@ -26,6 +27,7 @@ class ArbitrationTier final : public Tier {
         s_(state),
         log_(log),
         history_(history),
+        conditioning_(assembly.command_conditioning),
         calls_llm_(assembly.arbiter->is_controller() && !assembly.router->empty()) {}
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
@@ -38,6 +40,7 @@ class ArbitrationTier final : public Tier {
   RunState& s_;
   RunLog* log_;
   CommandHistory* history_;
+  CommandConditioning conditioning_;  // a controller's, with its own last values
   const bool calls_llm_;  // fixed by the assembly: read once, not at every arbitration
 };
 

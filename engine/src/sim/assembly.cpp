@@ -297,6 +297,7 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
                             {"agents", agent_list},
                             {"mvs", input_names},
                             {"signals", signal_names},
+                            {"cvs", state_names},
                             {"initial_mv", initial_mv},
                             {"period_s", to_seconds(c.period)},
                             {"sample_period_s", to_seconds(config.sample_period)},
@@ -317,6 +318,26 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
       throw RunError(fmt::format("{} names '{}' as a conditioning stage, but it is none of its elements ({})",
                                  c.plugin, name, join(elements)));
     conditioning[i] = 1;
+  }
+  if (config.arbiter_is_controller && !config.conditioning.empty()) {
+    // The host's own stages, named after the controller's elements.
+    bool clip = false, rate = false;
+    for (const auto& m : config.conditioning) {
+      clip = clip || m.clip.has_value();
+      rate = rate || m.rate_limit.has_value();
+    }
+    auto add_stage = [&](const char* name) -> int32_t {
+      if (index_of(elements, name) < elements.size())
+        fail(doc, c.pointer + "/conditioning",
+             fmt::format("{} already names an element '{}'; it cannot also be the host's conditioning", c.plugin, name));
+      elements.push_back(name);
+      conditioning.push_back(1);
+      return static_cast<int32_t>(elements.size() - 1);
+    };
+    const int32_t clip_element = clip ? add_stage("clip") : -1;
+    const int32_t rate_element = rate ? add_stage("rate_limit") : -1;
+    command_conditioning = CommandConditioning(doc, config.conditioning, input_names, initial_commands,
+                                               to_seconds(c.period), clip_element, rate_element);
   }
 }
 

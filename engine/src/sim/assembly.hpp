@@ -19,6 +19,7 @@
 #include "plant/profile.hpp"
 #include "plugin/plugin_instance.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "sim/command_conditioning.hpp"
 #include "sim/metrics.hpp"
 #include "sim/worker_pool.hpp"
 
@@ -97,6 +98,9 @@ class Assembly {
   std::vector<char> conditioning;     // per element: 1 for a conditioning stage (clip, ...)
   nlohmann::json network = nlohmann::json::object();  // the orchestrator's network, {} if it gives none
   std::vector<std::vector<StagePlace>> places;          // [mv][element]: its stage in that MV's network
+  /** A controller's conditioning as declared, at its t = 0 state; the
+   *  arbitration tier runs a copy. Empty for an orchestrator. */
+  CommandConditioning command_conditioning;
 
   std::unique_ptr<SupervisorInstance> supervisor;  // only when the architecture has one
 

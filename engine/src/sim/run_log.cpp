@@ -58,4 +58,13 @@ void RunLog::orchestrator(SimTime t) {
   orchestrator_last_ = t;
 }
 
+void RunLog::controller(SimTime t) {
+  if (t < 0) return;
+  JsonLine line;
+  line.number("t", to_seconds(t)).begin_object("mv");
+  for (std::size_t i = 0; i < a_.input_names.size(); ++i) line.number(a_.input_names[i], s_.mv[i]);
+  line.end_object().raw("detail", a_.arbiter->record());
+  rec_.controller_record(line.str());
+}
+
 }  // namespace arcmas

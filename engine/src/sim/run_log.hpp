@@ -1,6 +1,7 @@
 // The JSON-line logs of agents and of the orchestrator: what is written and
 // when (on a change of mode, of winning, of a winner, and at least every
-// log_period). Only called when the run has a recorder.
+// log_period); and a controller's own lines, at the steps it asks for.
+// Only called when the run has a recorder.
 #pragma once
 
 #include <vector>
@@ -19,6 +20,8 @@ class RunLog {
   void agent(SimTime t, std::size_t i, bool won);
   /** The arbiter ran at @p t. */
   void orchestrator(SimTime t);
+  /** The controller stepped at @p t and asks for a line (controller.jsonl). */
+  void controller(SimTime t);
 
  private:
   struct AgentLog {

@@ -56,6 +56,13 @@ nlohmann::json Simulation::metrics() const {
       out[name] = out.value(name, 0.0) + v.get<double>();
     }
   }
+  // A controller's totals, as the agents' (its own fall-throughs, ...).
+  const nlohmann::json controller_counts = a.arbiter->counters();  // items() of a temporary would dangle
+  for (const auto& [k, v] : controller_counts.items()) {
+    if (!v.is_number()) continue;
+    const std::string name = declared.contains(k) ? "controller_" + k : k;
+    out[name] = out.value(name, 0.0) + v.get<double>();
+  }
   if (!a.router->empty()) out["llm_calls"] = static_cast<double>(a.router->calls_sent());
   if (a.supervisor) {
     // The tier's own counts, then the plugin's totals (a name of the
@@ -96,6 +103,7 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
     rec->begin_agents(names);
     log = std::make_unique<RunLog>(a, state_, *rec);
     if (a.supervisor) rec->begin_supervisor();
+    if (a.arbiter->logs_steps()) rec->begin_controller();
   }
 
   // The tiers in the order they were written; the queue orders their

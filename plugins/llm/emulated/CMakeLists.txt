@@ -1,4 +1,5 @@
 arcmas_builtin_plugin(emulated
-  SOURCES emulated.cpp supervisor_answer.cpp
+  SOURCES emulated.cpp supervisor_answer.cpp monolith_answer.cpp
   SCHEMA emulated.schema.json
-  TESTS tests/test_emulated.cpp)
+  TESTS tests/test_emulated.cpp
+  LIBRARIES fmt::fmt)

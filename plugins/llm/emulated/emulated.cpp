@@ -7,6 +7,7 @@
 #include "arcmas/sdk/band_mode.hpp"
 #include "emulated_schema.hpp"
 #include "arcmas/sdk/request_hash.hpp"
+#include "monolith_answer.hpp"
 #include "supervisor_answer.hpp"
 
 namespace arcmas::plugins {
@@ -130,6 +131,17 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
     r.attempts = 1;
     r.latency_s = latency_s_;
     if (auto text = emulated::supervisor_answer(request, r.error)) {
+      r.ok = true;
+      r.text = *text;
+    }
+    return r;
+  }
+  // So is a monolithic controller's (monolith_answer.hpp).
+  if (emulated::is_monolith_request(request)) {
+    Reply r;
+    r.attempts = 1;
+    r.latency_s = latency_s_;
+    if (auto text = emulated::monolith_answer(request, r.error)) {
       r.ok = true;
       r.text = *text;
     }

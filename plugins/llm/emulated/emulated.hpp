@@ -5,6 +5,8 @@
  *        from the request's structured "context" (never from the rendered
  *        prompt text, so the wording of a template cannot change what it
  *        answers) and answers with it, and can inject reproducible faults.
+ *        A supervisor's request (supervisor_answer.hpp) and a monolithic
+ *        controller's (monolith_answer.hpp) get answers of their own rules.
  *        Every rationale it writes starts "[emulated] ".
  */
 #pragma once

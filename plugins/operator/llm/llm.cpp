@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/sdk/llm_failure.hpp"
 #include "arcmas/sdk/prompt_template.hpp"
 
 // GCC 12 reports a spurious -Wrestrict inside valijson's JSON pointer code
@@ -107,61 +108,11 @@ namespace {
 // Counts above this are typing errors, and they must fit an int.
 constexpr std::int64_t kMaxCount = 1'000'000'000;
 
-std::string trim(const std::string& s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
-
-/** The answer text without surrounding blanks and without a Markdown code
- *  fence (```json ... ``` or ``` ... ```) around it. */
-std::string unfence(const std::string& text) {
-  std::string s = trim(text);
-  if (s.rfind("```", 0) != 0) return s;
-  const auto eol = s.find('\n');
-  if (eol == std::string::npos) return s;  // a single line: leave it to the parser
-  s = s.substr(eol + 1);
-  const auto close = s.rfind("```");
-  if (close != std::string::npos) s = s.substr(0, close);
-  return trim(s);
-}
-
-/** The reasons an answer falls through, each counted on its own. */
-constexpr std::array<const char*, 7> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
-                                                 "schema",    "out_of_range", "too_large"};
-enum Reason : std::size_t { kTransport, kTimeout, kHttpStatus, kMalformedJson, kSchema, kOutOfRange, kTooLarge };
-static_assert(kTooLarge + 1 == kReasons.size());
-
-bool mentions_timeout(const std::string& error) {
-  std::string lower(error);
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return lower.find("timeout") != std::string::npos ||
-         lower.find("timed out") != std::string::npos;
-}
-
-/** The reason of a backend's error. The backends of this project begin it
- *  with the reason's name ("timeout: no answer from ..."); the text of any
- *  other backend is read as well as it can be, and a failure that names
- *  none of them is a transport failure. */
-Reason classify_error(const std::string& error) {
-  for (std::size_t i = 0; i < kReasons.size(); ++i) {
-    const std::string prefix = std::string(kReasons[i]) + ":";
-    if (error.rfind(prefix, 0) == 0) return static_cast<Reason>(i);
-  }
-  if (error.rfind("too_large", 0) == 0) return kTooLarge;
-  if (error.rfind("HTTP ", 0) == 0) return kHttpStatus;
-  if (mentions_timeout(error)) return kTimeout;
-  return kTransport;
-}
-
-/** @p s with any invalid UTF-8 replaced, so that it can go into a JSON log line. */
-std::string valid_utf8(const std::string& s) {
-  const std::string quoted =
-      nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  return nlohmann::json::parse(quoted).get<std::string>();
-}
+using sdk::llm::classify_error;
+using sdk::llm::kReasons;
+using sdk::llm::unfence;
+using sdk::llm::valid_utf8;
+using namespace sdk::llm;  // the Reason values
 
 }  // namespace
 

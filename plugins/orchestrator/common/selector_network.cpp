@@ -128,7 +128,7 @@ SelectorNetwork::Stage SelectorNetwork::parse_stage(const sdk::Params& p, const 
     if (!(rate > 0)) throw sdk::ParamError(p.path("rate_limit"), "rate must be > 0 [%/min]");
     const double dt = ctx.period_s();
     if (!(dt > 0)) throw sdk::ParamError(p.path("rate_limit"), "needs the orchestrator's period");
-    s.max_move = rate * dt / 60.0;
+    s.move_limit = sdk::MoveLimit(rate, dt);
     uses_rate_limit_ = true;
   } else {
     throw sdk::ParamError(p.path(kind), "unknown stage '" + kind +
@@ -203,11 +203,7 @@ void SelectorNetwork::evaluate(const sdk::ArbitrationInput& in, const double* pr
           }
           break;
         case Kind::RateLimit:
-          if (v.u < n.last - s.max_move) {
-            v = {n.last - s.max_move, stage = rate_limit_element_};
-          } else if (v.u > n.last + s.max_move) {
-            v = {n.last + s.max_move, stage = rate_limit_element_};
-          }
+          if (s.move_limit.apply(n.last, v.u)) v.element = stage = rate_limit_element_;
           break;
       }
       if (s.kind != Kind::Clip && s.kind != Kind::RateLimit) agent = v.element;

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "arcmas/sdk/move_limit.hpp"
 #include "arcmas/sdk/plugin.hpp"
 
 namespace arcmas::plugins {
@@ -38,7 +39,7 @@ class SelectorNetwork {
     bool constant_init{false};          ///< Init from a constant rather than a signal
     double constant{0.0};
     double lo{0.0}, hi{0.0};            ///< Clip
-    double max_move{0.0};               ///< RateLimit: largest change per arbitration [%]
+    sdk::MoveLimit move_limit;          ///< RateLimit
   };
   /** The value passed on by a stage and the element that set it. */
   struct Selection {

@@ -11,7 +11,7 @@
  *   plant, operator, orchestrator,
  *   controller:                     sample_period_s()
  *   operator:                       signals(), signal_index(), period_s(), mv(), initial_u()
- *   orchestrator, controller:       signals(), signal_index(), period_s(), agents(), mvs(),
+ *   orchestrator, controller:       signals(), cvs(), signal_index(), period_s(), agents(), mvs(),
  *                                   initial_mv()
  *   supervisor:                     signals(), cvs(), period_s(), agents(), roles(), mvs(), tunables(),
  *                                   network(), rate_window_s(), llm_backends()

@@ -179,6 +179,11 @@ class Controller {
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
   /** As Operator::record_text(). */
   virtual std::string record_text() const { return record().dump(); }
+  /** Run totals {name: number}; they reach metrics.json. */
+  virtual nlohmann::json counters() const { return nlohmann::json::object(); }
+  /** Whether the last step gets a line of its own in controller.jsonl.
+   *  The host writes that file only for a controller that overrides this. */
+  virtual bool log_step() const { return false; }
 };
 
 /**
@@ -436,8 +441,17 @@ struct VTable<T> {
       i.object->step(to_cpp(in), o);
     });
   }
+  static int32_t log_step(arcmas_instance h) noexcept {
+    try {
+      return as<T>(h)->object->log_step() ? 1 : 0;
+    } catch (...) {
+      return 0;
+    }
+  }
+  static constexpr bool kLogs = !std::is_same_v<decltype(&T::log_step), decltype(&Controller::log_step)>;
   static inline const arcmas_controller_vtable table{&describe_into<T>, &step, &record_into<T>,
-                                                     &conditioned_into<T>};
+                                                     &conditioned_into<T>, &counters_into<T>,
+                                                     kLogs ? &log_step : nullptr};
 };
 
 template <class T>

@@ -1,0 +1,81 @@
+/**
+ * @file llm_failure.hpp
+ * @brief What every plugin that asks an LLM needs to read an answer and to
+ *        name why one failed: the fall-through reasons (each counted on its
+ *        own), the reason of a backend's error text, the answer text without
+ *        a Markdown fence, and text made safe for a JSON log line.
+ */
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cstddef>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace arcmas::sdk::llm {
+
+/** Why an answer fell through, in the order the counters are reported. */
+enum Reason : std::size_t { kTransport, kTimeout, kHttpStatus, kMalformedJson, kSchema, kOutOfRange, kTooLarge };
+inline constexpr std::array<const char*, 7> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
+                                                        "schema",    "out_of_range", "too_large"};
+static_assert(kTooLarge + 1 == kReasons.size());
+
+inline std::string trim(const std::string& s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+  return s.substr(b, e - b);
+}
+
+/** The answer text without surrounding blanks and without a Markdown code
+ *  fence (```json ... ``` or ``` ... ```) around it. */
+inline std::string unfence(const std::string& text) {
+  std::string s = trim(text);
+  if (s.rfind("```", 0) != 0) return s;
+  const auto eol = s.find('\n');
+  if (eol == std::string::npos) return s;  // a single line: leave it to the parser
+  s = s.substr(eol + 1);
+  const auto close = s.rfind("```");
+  if (close != std::string::npos) s = s.substr(0, close);
+  return trim(s);
+}
+
+inline bool mentions_timeout(const std::string& error) {
+  std::string lower(error);
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return lower.find("timeout") != std::string::npos || lower.find("timed out") != std::string::npos;
+}
+
+/** The reason of a backend's error. The backends of this project begin it
+ *  with the reason's name ("timeout: no answer from ..."); the text of any
+ *  other backend is read as well as it can be, and a failure that names
+ *  none of them is a transport failure. */
+inline Reason classify_error(const std::string& error) {
+  for (std::size_t i = 0; i < kReasons.size(); ++i) {
+    const std::string prefix = std::string(kReasons[i]) + ":";
+    if (error.rfind(prefix, 0) == 0) return static_cast<Reason>(i);
+  }
+  if (error.rfind("too_large", 0) == 0) return kTooLarge;
+  if (error.rfind("HTTP ", 0) == 0) return kHttpStatus;
+  if (mentions_timeout(error)) return kTimeout;
+  return kTransport;
+}
+
+/** @p s with any invalid UTF-8 replaced, so that it can go into a JSON log line. */
+inline std::string valid_utf8(const std::string& s) {
+  const std::string quoted = nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return nlohmann::json::parse(quoted).get<std::string>();
+}
+
+/** The length of @p s in UTF-8 characters. */
+inline std::size_t utf8_length(const std::string& s) {
+  std::size_t n = 0;
+  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
+}  // namespace arcmas::sdk::llm
