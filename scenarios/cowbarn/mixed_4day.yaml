@@ -121,3 +121,21 @@ metrics:
   # tc_5's mode every operator_period; for an agent without modes (a PI),
   # the mode a rule operator with a 1 K band would report on the measured T.
   mode_flips: {kind: mode_flips, agent: tc_5, signal: T, on: measured, ref: 5, pb: 1, constraint: lower}
+
+figures:                  # what `arcmas plot` and `arcmas compare` draw
+  overlay:                # the paper's four-panel overlay, one line per run
+    panels:
+      - title: CO2
+        signals: [C]
+        ylabel: C [ppm]
+        lines: [{value: 1000, label: comfort 1000 ppm}, {value: 3000, label: sick limit 3000 ppm}]
+      - title: barn temperature
+        signals: [T]
+        ylabel: T [degC]
+        regions: [{below: 0, label: freeze region (T < 0 degC)}]
+      - title: fan
+        signals: [u1]
+        ylabel: u1 [%]
+      - title: outdoor temperature
+        signals: [T_out]
+        ylabel: T_out [degC]

@@ -12,6 +12,7 @@
 #include "config/config_error.hpp"
 #include "plant/noise.hpp"
 #include "output/sha256.hpp"
+#include "sim/figure_spec.hpp"
 
 namespace arcmas {
 
@@ -415,6 +416,8 @@ void Assembly::build_metrics(Document& doc, bool scenario_only) {
   }
   try {
     metrics = std::make_unique<MetricSet>(config.metrics, r, input_names.size());
+    // The figures' panels name trajectory columns as the metrics do.
+    check_figure_spec(doc.json, [&r](const std::string& name, const std::string& at) { r.signal(name, false, at); });
   } catch (const KeyError& e) {
     fail(doc, e.pointer(), e.what());
   }
