@@ -1,0 +1,399 @@
+#!/usr/bin/env python3
+"""Figures of arcmas run directories (what `arcmas plot` runs).
+
+    arcmas_plot.py RUN_DIR... -o DIR [--label NAME]...
+
+Writes PNG files and DIR/figures.json:
+  overlay.png           the panels of the scenario's `figures: overlay`, one
+                        line per run in each panel, with the declared
+                        reference lines and shaded bands;
+  modes_<run>.png       for each run with agents/*.jsonl: one row per agent,
+                        coloured by the mode it reported (a record holds
+                        until the next one);
+  winners.png           for each MV with a <mv>_winner column: one row per
+                        run, coloured by the element whose request won;
+  supervisor_<run>.png  for each run with supervisor.jsonl: the regime it
+                        named and each parameter it set, over time.
+
+Nothing here knows a plant: panels, signals, units and bands come from the
+scenario's `figures:` section, taken from the first run's manifest.
+
+Exit codes: 0 written, 1 matplotlib missing or a figure failed, 2 bad input.
+The output is deterministic: fixed size and resolution, no dates in the PNG
+metadata, colours assigned in sorted order of names.
+"""
+import argparse
+import csv
+import json
+import pathlib
+import re
+import sys
+
+DPI = 100
+WIDTH_IN = 11.0
+# Colours by position; names (modes, elements, regimes) take them in sorted order.
+PALETTE = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+           "#bcbd22", "#17becf", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94"]
+NONE_COLOUR = "#dddddd"  # a record without a mode, a sample without a winner
+
+
+class BadInput(Exception):
+    """A run directory that cannot be read; the message names it."""
+
+
+def read_jsonl(path):
+    records = []
+    with open(path, encoding="utf-8") as f:
+        for number, line in enumerate(f, 1):
+            if line.strip():
+                try:
+                    records.append(json.loads(line))
+                except json.JSONDecodeError as e:
+                    raise BadInput(f"{path}:{number}:{e.colno}: not a JSON line: {e.msg}") from None
+    return records
+
+
+def read_run(path):
+    """Everything the figures read from one run directory, in one place (a
+    compressed run directory is to be read here and nowhere else)."""
+    path = pathlib.Path(path)
+    if not path.is_dir():
+        raise BadInput(f"{path}: not a directory")
+    manifest_path = path / "manifest.json"
+    if not manifest_path.is_file():
+        raise BadInput(f"{path}: not a run directory (no manifest.json)")
+    try:
+        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as e:
+        raise BadInput(f"{manifest_path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("config"), dict):
+        raise BadInput(f"{manifest_path}: not a run manifest (no 'config' object)")
+    trajectory_path = path / "trajectory.csv"
+    if not trajectory_path.is_file():
+        raise BadInput(f"{path}: run directory without trajectory.csv")
+    with open(trajectory_path, newline="", encoding="utf-8") as f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        if not header or header[0] != "t":
+            raise BadInput(f"{trajectory_path}:1:1: not a trajectory (the first column is not 't')")
+        rows = list(reader)
+    columns = {name: [row[i] if i < len(row) else "" for row in rows] for i, name in enumerate(header)}
+    agents = {}
+    agent_dir = path / "agents"
+    if agent_dir.is_dir():
+        for file in sorted(agent_dir.glob("*.jsonl")):
+            agents[file.stem] = read_jsonl(file)
+    supervisor_path = path / "supervisor.jsonl"
+    supervisor = read_jsonl(supervisor_path) if supervisor_path.is_file() else None
+    return {"dir": path, "manifest": manifest, "header": header, "columns": columns,
+            "agents": agents, "supervisor": supervisor}
+
+
+def numbers(run, name):
+    """A numeric column as floats, or None when the run lacks it."""
+    column = run["columns"].get(name)
+    if column is None:
+        return None
+    try:
+        return [float(x) for x in column]
+    except ValueError:
+        return None
+
+
+def hours(run):
+    return [float(t) / 3600.0 for t in run["columns"]["t"]]
+
+
+def uses_stand_in(manifest):
+    return any(p.get("plugin") == "emulated" and str(p.get("role", "")).startswith("llm:")
+               for p in manifest.get("plugins", []))
+
+
+def run_labels(runs, given):
+    if given:
+        labels = list(given)
+    else:
+        labels = [str(r["manifest"].get("architecture") or r["dir"].name) for r in runs]
+        if len(set(labels)) < len(labels):
+            labels = [f"{label} seed {r['manifest'].get('seed', '?')}" for label, r in zip(labels, runs)]
+    seen = {}
+    unique = []
+    for label in labels:
+        seen[label] = seen.get(label, 0) + 1
+        unique.append(label if seen[label] == 1 else f"{label} ({seen[label]})")
+    return unique
+
+
+def file_part(label):
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", label).strip("_") or "run"
+
+
+def sorted_colours(names):
+    return {name: PALETTE[i % len(PALETTE)] for i, name in enumerate(sorted(names))}
+
+
+def segments(times, values, end):
+    """[(start, width, value)] of a piecewise-constant signal: each value
+    holds from its time until the next one (the last until @p end)."""
+    out = []
+    for i, (t, v) in enumerate(zip(times, values)):
+        t_next = times[i + 1] if i + 1 < len(times) else end
+        if out and out[-1][2] == v:
+            start, _, _ = out[-1]
+            out[-1] = (start, t_next - start, v)
+        elif t_next > t:
+            out.append((t, t_next - t, v))
+    return out
+
+
+class Figures:
+    def __init__(self, plt, out_dir, runs, labels):
+        self.plt = plt
+        self.out = out_dir
+        self.runs = runs
+        self.labels = labels
+        self.written = []
+        self.missing = []
+        stand_ins = [label for label, run in zip(labels, runs) if uses_stand_in(run["manifest"])]
+        self.note = ("emulated LLM stand-in (deterministic rules, not a language model) in: " +
+                     ", ".join(stand_ins)) if stand_ins else ""
+        self.end_h = max((hours(r)[-1] for r in runs if r["columns"]["t"]), default=0.0)
+
+    def legend_label(self, i):
+        return self.labels[i] + (" [emulated]" if uses_stand_in(self.runs[i]["manifest"]) else "")
+
+    def save(self, fig, name, kind, title, runs, panels):
+        if self.note:
+            fig.text(0.01, 0.005, self.note, fontsize=7, ha="left", va="bottom", style="italic")
+        fig.savefig(self.out / name, dpi=DPI, metadata={"Software": None})
+        self.plt.close(fig)
+        self.written.append({"file": name, "kind": kind, "title": title, "runs": runs, "panels": panels})
+
+    def overlay(self, spec):
+        panels_spec = (spec or {}).get("overlay", {}).get("panels")
+        if not panels_spec:
+            self.missing.append("overlay: the scenario declares no figures: overlay: panels")
+            return
+        scenario = self.runs[0]["manifest"].get("scenario", "")
+        title = spec["overlay"].get("title") or f"{scenario}: overlay"
+        fig, axes = self.plt.subplots(len(panels_spec), 1, figsize=(WIDTH_IN, 2.3 * len(panels_spec) + 0.8),
+                                      sharex=True, squeeze=False)
+        axes = [a[0] for a in axes]
+        panels = []
+        styles = ["-", "--", ":", "-."]
+        for ax, panel in zip(axes, panels_spec):
+            series = []
+            signals = panel["signals"]
+            for i, run in enumerate(self.runs):
+                t = hours(run)
+                for k, signal in enumerate(signals):
+                    y = numbers(run, signal)
+                    if y is None:
+                        self.missing.append(f"overlay: run {self.labels[i]} has no column '{signal}'")
+                        continue
+                    label = self.legend_label(i) + (f": {signal}" if len(signals) > 1 else "")
+                    ax.plot(t, y, color=PALETTE[i % len(PALETTE)], linestyle=styles[k % len(styles)],
+                            linewidth=0.9, label=label)
+                    series.append({"label": label, "points": len(y)})
+            for line in panel.get("lines", []):
+                label = line.get("label")
+                if "value" in line:
+                    ax.axhline(line["value"], color="#555555", linewidth=0.8, linestyle="--", label=label)
+                else:
+                    y = numbers(self.runs[0], line["signal"])
+                    if y is None:
+                        self.missing.append(f"overlay: reference line '{line['signal']}' is no column of "
+                                            f"run {self.labels[0]}")
+                        continue
+                    ax.step(hours(self.runs[0]), y, where="post", color="#555555", linewidth=0.8,
+                            linestyle="--", label=label or line["signal"])
+            self.shade(ax, panel.get("regions", []))
+            ax.set_title(panel["title"], fontsize=9, loc="left")
+            if panel.get("ylabel"):
+                ax.set_ylabel(panel["ylabel"], fontsize=8)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7, loc="upper right")
+            panels.append({"title": panel["title"], "series": series})
+        axes[-1].set_xlabel("time [h]")
+        fig.suptitle(title, fontsize=10)
+        fig.tight_layout(rect=(0, 0.02, 1, 1))
+        self.save(fig, "overlay.png", "overlay", title, list(self.labels), panels)
+
+    @staticmethod
+    def shade(ax, regions):
+        if not regions:
+            return
+        low, high = ax.get_ylim()
+        # Keep every band's edge in view, so a band the data never reaches still shows.
+        for region in regions:
+            for edge in (region.get("above"), region.get("below")):
+                if edge is not None:
+                    low, high = min(low, edge), max(high, edge)
+        margin = 0.08 * (high - low or 1.0)
+        low, high = low - margin, high + margin
+        for region in regions:
+            ax.axhspan(region.get("above", low), region.get("below", high), color="#d62728", alpha=0.15,
+                       linewidth=0, label=region.get("label"))
+        ax.set_ylim(low, high)
+
+    def raster(self, ax, rows, colours):
+        """rows: [(row label, times [h], values)]; draws one bar row each."""
+        series = []
+        for r, (label, times, values) in enumerate(rows):
+            for start, width, value in segments(times, values, self.end_h):
+                ax.broken_barh([(start, width)], (r - 0.4, 0.8), facecolors=colours.get(value, NONE_COLOUR),
+                               linewidth=0)
+            series.append({"label": label, "points": len(values)})
+        ax.set_yticks(range(len(rows)))
+        ax.set_yticklabels([row[0] for row in rows], fontsize=8)
+        ax.set_ylim(len(rows) - 0.5, -0.5)
+        ax.set_xlim(0, self.end_h)
+        shown = [name for name in colours if any(name in values for _, _, values in rows)]
+        handles = [self.plt.Rectangle((0, 0), 1, 1, color=colours[name]) for name in shown]
+        ax.legend(handles, shown, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        return series
+
+    def modes(self):
+        for i, run in enumerate(self.runs):
+            if not run["agents"]:
+                self.missing.append(f"modes: run {self.labels[i]} has no agents/*.jsonl")
+                continue
+            order = [a.get("name") for a in run["manifest"]["config"].get("agents", []) if isinstance(a, dict)]
+            names = [n for n in order if n in run["agents"]] + sorted(n for n in run["agents"] if n not in order)
+            rows = []
+            for name in names:
+                records = run["agents"][name]
+                rows.append((name, [float(r.get("t", 0)) / 3600.0 for r in records],
+                             [r.get("mode") or "(none)" for r in records]))
+            colours = sorted_colours({v for _, _, values in rows for v in values if v != "(none)"})
+            if any("(none)" in values for _, _, values in rows):
+                colours["(none)"] = NONE_COLOUR
+            title = f"{self.legend_label(i)}: agent modes"
+            fig, ax = self.plt.subplots(figsize=(WIDTH_IN, 0.45 * len(rows) + 1.6))
+            series = self.raster(ax, rows, colours)
+            ax.set_xlabel("time [h]")
+            ax.set_title(title, fontsize=10)
+            fig.tight_layout(rect=(0, 0.03, 1, 1))
+            self.save(fig, f"modes_{file_part(self.labels[i])}.png", "modes", title, [self.labels[i]],
+                      [{"title": "modes", "series": series}])
+
+    def winners(self):
+        mvs = [name[:-len("_winner")] for name in self.runs[0]["header"] if name.endswith("_winner")]
+        if not mvs:
+            self.missing.append("winners: no <mv>_winner column in the trajectory")
+            return
+        elements = {v for run in self.runs for mv in mvs for v in run["columns"].get(mv + "_winner", []) if v}
+        colours = sorted_colours(elements)
+        if any("" in run["columns"].get(mv + "_winner", []) for run in self.runs for mv in mvs):
+            colours["(none)"] = NONE_COLOUR
+        fig, axes = self.plt.subplots(len(mvs), 1, figsize=(WIDTH_IN, (0.45 * len(self.runs) + 1.0) * len(mvs) + 0.8),
+                                      sharex=True, squeeze=False)
+        panels = []
+        for ax, mv in zip((a[0] for a in axes), mvs):
+            rows = []
+            for i, run in enumerate(self.runs):
+                column = run["columns"].get(mv + "_winner")
+                if column is None:
+                    self.missing.append(f"winners: run {self.labels[i]} has no column '{mv}_winner'")
+                    continue
+                rows.append((self.legend_label(i), hours(run), [v or "(none)" for v in column]))
+            series = self.raster(ax, rows, colours)
+            ax.set_title(f"{mv}: winning element", fontsize=9, loc="left")
+            panels.append({"title": mv, "series": series})
+        axes[-1][0].set_xlabel("time [h]")
+        title = "selector winners per MV"
+        fig.suptitle(title, fontsize=10)
+        fig.tight_layout(rect=(0, 0.02, 1, 1))
+        self.save(fig, "winners.png", "winners", title, list(self.labels), panels)
+
+    def supervisor(self):
+        for i, run in enumerate(self.runs):
+            records = run["supervisor"]
+            if records is None:
+                self.missing.append(f"supervisor: run {self.labels[i]} has no supervisor.jsonl")
+                continue
+            times = [float(r.get("t", 0)) / 3600.0 for r in records]
+            regimes = [str(r.get("regime") or "(none)") for r in records]
+            parameters = sorted({k for r in records for k in (r.get("parameters") or {})})
+            fig, axes = self.plt.subplots(1 + len(parameters), 1, sharex=True, squeeze=False,
+                                          figsize=(WIDTH_IN, 1.4 + 1.6 * len(parameters) + 0.8))
+            axes = [a[0] for a in axes]
+            colours = sorted_colours({v for v in regimes if v != "(none)"})
+            if "(none)" in regimes:
+                colours["(none)"] = NONE_COLOUR
+            series = self.raster(axes[0], [("regime", times, regimes)], colours)
+            axes[0].set_title("regime", fontsize=9, loc="left")
+            panels = [{"title": "regime", "series": series}]
+            for ax, name in zip(axes[1:], parameters):
+                points = [(t, float(r["parameters"][name])) for t, r in zip(times, records)
+                          if isinstance(r.get("parameters"), dict) and name in r["parameters"]]
+                xs = [p[0] for p in points] + ([self.end_h] if points else [])
+                ys = [p[1] for p in points] + ([points[-1][1]] if points else [])
+                ax.step(xs, ys, where="post", color=PALETTE[0], linewidth=1.0, label=name)
+                ax.set_title(name, fontsize=9, loc="left")
+                ax.grid(alpha=0.3)
+                panels.append({"title": name, "series": [{"label": name, "points": len(points)}]})
+            axes[-1].set_xlabel("time [h]")
+            title = f"{self.legend_label(i)}: supervisor"
+            fig.suptitle(title, fontsize=10)
+            fig.tight_layout(rect=(0, 0.02, 1, 1))
+            self.save(fig, f"supervisor_{file_part(self.labels[i])}.png", "supervisor", title,
+                      [self.labels[i]], panels)
+
+
+def figure_spec(runs, labels):
+    spec = runs[0]["manifest"]["config"].get("figures")
+    for label, run in zip(labels[1:], runs[1:]):
+        if run["manifest"]["config"].get("figures") != spec:
+            print(f"warning: run {label} declares other figures than run {labels[0]}; "
+                  f"drawing those of {labels[0]}", file=sys.stderr)
+    return spec
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(prog="arcmas plot", description=__doc__.splitlines()[0])
+    parser.add_argument("runs", nargs="+", help="run directories written by arcmas run")
+    parser.add_argument("-o", "--out", required=True, help="directory to write the figures into")
+    parser.add_argument("--label", action="append", default=[], help="a run's name in the figures, one per run")
+    args = parser.parse_args(argv)
+    if args.label and len(args.label) != len(args.runs):
+        print(f"error: --label: {len(args.label)} labels for {len(args.runs)} run directories; "
+              "give one per run or none", file=sys.stderr)
+        return 2
+    try:
+        runs = [read_run(r) for r in args.runs]
+    except BadInput as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except (OSError, UnicodeDecodeError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        print(f"error: matplotlib is missing for {sys.executable} ({e}); "
+              "install it with: apt-get install python3-matplotlib", file=sys.stderr)
+        return 1
+    matplotlib.rcdefaults()
+    matplotlib.rcParams.update({"font.family": "DejaVu Sans", "path.simplify": True})
+    labels = run_labels(runs, args.label)
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = Figures(plt, out, runs, labels)
+    figures.overlay(figure_spec(runs, labels))
+    figures.modes()
+    figures.winners()
+    figures.supervisor()
+    index = {"figures": figures.written, "missing": figures.missing}
+    if figures.note:
+        index["note"] = figures.note
+    (out / "figures.json").write_text(json.dumps(index, indent=2) + "\n", encoding="utf-8")
+    for entry in figures.written:
+        print(out / entry["file"])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
