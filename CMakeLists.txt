@@ -36,6 +36,9 @@ find_package(Threads REQUIRED)
 # Where built plugins land in the build tree; the engine searches here first.
 set(ARCMAS_BUILD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/plugins")
 set(ARCMAS_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/arcmas/plugins")
+# The data directory (share/) as seen from the executable's (bin/): the same
+# in the build tree, where tools/ copies the plot script, and once installed.
+file(RELATIVE_PATH ARCMAS_DATA_DIR_FROM_BIN "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}")
 
 if(ARCMAS_BUILD_TESTS)
   enable_testing()

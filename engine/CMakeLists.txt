@@ -24,7 +24,10 @@ target_compile_definitions(arcmas_engine PRIVATE
   ARCMAS_BUILD_PLUGIN_DIR="${ARCMAS_BUILD_PLUGIN_DIR}"
   ARCMAS_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${ARCMAS_INSTALL_PLUGIN_DIR}"
   ARCMAS_SOURCE_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas"
-  ARCMAS_INSTALL_SCHEMA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas/schemas")
+  ARCMAS_INSTALL_SCHEMA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas/schemas"
+  ARCMAS_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/tools"
+  ARCMAS_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas"
+  ARCMAS_DATA_DIR_FROM_BIN="${ARCMAS_DATA_DIR_FROM_BIN}")
 
 # Install the SDK as a CMake package: find_package(arcmas) + arcmas_add_plugin().
 # It is the component "sdk", so that plugin authors (and the out-of-tree test)

@@ -1,6 +1,7 @@
 # One file per subcommand; main.cpp declares the program's options and
 # dispatches, cli.hpp holds the exit codes.
-add_executable(arcmas arcmas/main.cpp arcmas/run_command.cpp arcmas/validate_command.cpp)
+add_executable(arcmas arcmas/main.cpp arcmas/run_command.cpp arcmas/validate_command.cpp
+               arcmas/plot_command.cpp)
 target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
@@ -14,3 +15,8 @@ if(ARCMAS_BUILD_BENCH)
   target_compile_definitions(arcmas_bench PRIVATE ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(arcmas_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 endif()
+
+# The plot script `arcmas plot` runs: copied where the build tree's arcmas
+# finds it (bin/../share/arcmas/plot), and installed at the same place.
+configure_file(plot/arcmas_plot.py "${CMAKE_BINARY_DIR}/bin/${ARCMAS_DATA_DIR_FROM_BIN}/arcmas/plot/arcmas_plot.py" COPYONLY)
+install(PROGRAMS plot/arcmas_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/plot)

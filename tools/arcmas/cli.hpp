@@ -38,5 +38,6 @@ struct Command {
 
 Command add_run_command(CLI::App& app);
 Command add_validate_command(CLI::App& app);
+Command add_plot_command(CLI::App& app);
 
 }  // namespace arcmas::cli

@@ -1,8 +1,9 @@
 // arcmas: run and check co-simulation experiments defined in YAML.
 //   arcmas [-q|-v] run SCENARIO.yaml ARCHITECTURE.yaml [--out DIR] [--set k=v]... [--seed N] [--force]
 //   arcmas [-q|-v] validate FILE...   (or SCENARIO ARCHITECTURE, checked together)
-// One file per subcommand (run_command.cpp, validate_command.cpp); the exit
-// codes are in cli.hpp.
+//   arcmas [-q|-v] plot RUN_DIR... [-o DIR] [--label NAME]...
+// One file per subcommand (run_command.cpp, validate_command.cpp,
+// plot_command.cpp); the exit codes are in cli.hpp.
 #include <string>
 #include <vector>
 
@@ -28,7 +29,8 @@ int main(int argc, char** argv) {
       app.add_flag("-q,--quiet", quiet, "Print warnings and errors only (no progress or information lines)");
   app.add_flag("-v,--verbose", verbose, "Print debug messages too")->excludes(quiet_flag);
 
-  const std::vector<Command> commands = {add_run_command(app), add_validate_command(app)};
+  const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
+                                         add_plot_command(app)};
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,151 @@
+#include "run/figures.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <sstream>
+
+#include <fmt/format.h>
+
+extern char** environ;
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kInstallHint = "install it with: apt-get install python3-matplotlib";
+
+/** A child's exit code; 127 if it could not be started, 128 + n if signal n ended it. */
+int run_process(const std::vector<std::string>& argv, bool quiet) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (quiet) {
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  }
+  pid_t pid = 0;
+  const int started = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (started != 0) return 127;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return 127;
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : 1;
+}
+
+std::vector<std::string> split_words(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
+
+std::string shown(const std::vector<std::string>& command) {
+  std::string s;
+  for (const auto& w : command) s += (s.empty() ? "" : " ") + w;
+  return s;
+}
+
+/** A Python command that imports matplotlib, or the one line saying what is missing. */
+struct PythonFound {
+  std::vector<std::string> command;
+  std::string problem;
+};
+
+PythonFound find_python() {
+  std::vector<std::vector<std::string>> candidates;
+  const char* env = std::getenv("ARCMAS_PYTHON");
+  const bool chosen = env && *env;
+  if (chosen)
+    candidates.push_back(split_words(env));
+  else
+    // Debian's python3-matplotlib serves /usr/bin/python3; a python3 earlier
+    // on PATH (a virtual environment, pyenv) may not have it.
+    candidates = {{"python3"}, {"/usr/bin/python3"}};
+  std::vector<std::string> without, absent;
+  for (const auto& candidate : candidates) {
+    if (candidate.empty()) continue;
+    auto probe = candidate;
+    probe.insert(probe.end(), {"-c", "import sys; assert sys.version_info[0] == 3; import matplotlib"});
+    const int code = run_process(probe, true);
+    if (code == 0) return {candidate, ""};
+    (code == 127 ? absent : without).push_back(shown(candidate));
+  }
+  const std::string how = chosen ? " (ARCMAS_PYTHON)" : "";
+  if (without.empty())
+    return {{}, fmt::format("plot: Python 3 is missing: no {}{} could be run; install it with: "
+                            "apt-get install python3 python3-matplotlib",
+                            chosen ? shown(split_words(env)) : "python3 on PATH nor /usr/bin/python3", how)};
+  std::string tried;
+  for (const auto& w : without) tried += (tried.empty() ? "" : ", ") + w;
+  return {{}, fmt::format("plot: matplotlib is missing: {}{} cannot import it; {}", tried, how, kInstallHint)};
+}
+
+}  // namespace
+
+std::optional<fs::path> plot_script() {
+  const fs::path relative = fs::path("plot") / "arcmas_plot.py";
+  std::vector<fs::path> dirs;
+  if (const char* env = std::getenv("ARCMAS_DATA_DIR"); env && *env) dirs.emplace_back(env);
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(exe.parent_path() / ARCMAS_DATA_DIR_FROM_BIN / "arcmas");
+  dirs.emplace_back(ARCMAS_SOURCE_DATA_DIR);
+  dirs.emplace_back(ARCMAS_INSTALL_DATA_DIR);
+  for (const auto& dir : dirs)
+    if (fs::is_regular_file(dir / relative, ec)) return (dir / relative).lexically_normal();
+  return std::nullopt;
+}
+
+std::optional<std::string> run_directory_problem(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return fmt::format("{}: no such directory", dir.string());
+  if (!fs::is_directory(dir, ec)) return fmt::format("{}: not a directory", dir.string());
+  if (!fs::is_regular_file(dir / "manifest.json", ec))
+    return fmt::format("{}: not a run directory (no manifest.json)", dir.string());
+  if (!fs::is_regular_file(dir / "trajectory.csv", ec))
+    return fmt::format("{}: run directory without trajectory.csv", dir.string());
+  return std::nullopt;
+}
+
+PlotOutcome plot_runs(const PlotRequest& request) {
+  if (request.runs.empty()) return {RunStatus::bad_input, "plot: no run directory given"};
+  if (!request.labels.empty() && request.labels.size() != request.runs.size())
+    return {RunStatus::bad_input,
+            fmt::format("--label: {} labels for {} run directories; give one per run or none",
+                        request.labels.size(), request.runs.size())};
+  for (const auto& dir : request.runs)
+    if (auto problem = run_directory_problem(dir)) return {RunStatus::bad_input, *problem};
+  const auto script = plot_script();
+  if (!script)
+    return {RunStatus::failed,
+            "plot: the plot script plot/arcmas_plot.py is not installed beside arcmas; set ARCMAS_DATA_DIR to "
+            "the directory that holds plot/ (tools/ in the source tree)"};
+  const PythonFound python = find_python();
+  if (python.command.empty()) return {RunStatus::failed, python.problem};
+  std::vector<std::string> argv = python.command;
+  argv.push_back(script->string());
+  for (const auto& dir : request.runs) argv.push_back(dir.string());
+  argv.insert(argv.end(), {"-o", request.out.string()});
+  for (const auto& label : request.labels) argv.insert(argv.end(), {"--label", label});
+  // The script prints its own error line; only its exit code is mapped.
+  switch (run_process(argv, false)) {
+    case 0:
+      return {RunStatus::complete, ""};
+    case 2:
+      return {RunStatus::bad_input, ""};
+    default:
+      return {RunStatus::failed, ""};
+  }
+}
+
+}  // namespace arcmas
