@@ -162,9 +162,17 @@ class Figures:
     def legend_label(self, i):
         return self.labels[i] + (" [emulated]" if uses_stand_in(self.runs[i]["manifest"]) else "")
 
-    def save(self, fig, name, kind, title, runs, panels):
+    def save(self, fig, name, kind, title, runs, panels, axes):
+        """Write @p fig; each panel gets its axes' box in the PNG's pixels
+        ([left, top, right, bottom], from the top left corner)."""
         if self.note:
             fig.text(0.01, 0.005, self.note, fontsize=7, ha="left", va="bottom", style="italic")
+        fig.set_dpi(DPI)
+        fig.canvas.draw()
+        height = fig.canvas.get_width_height()[1]
+        for panel, ax in zip(panels, axes):
+            box = ax.get_window_extent()
+            panel["box"] = [round(box.x0), round(height - box.y1), round(box.x1), round(height - box.y0)]
         fig.savefig(self.out / name, dpi=DPI, metadata={"Software": None})
         self.plt.close(fig)
         self.written.append({"file": name, "kind": kind, "title": title, "runs": runs, "panels": panels})
@@ -217,7 +225,7 @@ class Figures:
         axes[-1].set_xlabel("time [h]")
         fig.suptitle(title, fontsize=10)
         fig.tight_layout(rect=(0, 0.02, 1, 1))
-        self.save(fig, "overlay.png", "overlay", title, list(self.labels), panels)
+        self.save(fig, "overlay.png", "overlay", title, list(self.labels), panels, axes)
 
     @staticmethod
     def shade(ax, regions):
@@ -275,7 +283,7 @@ class Figures:
             ax.set_title(title, fontsize=10)
             fig.tight_layout(rect=(0, 0.03, 1, 1))
             self.save(fig, f"modes_{file_part(self.labels[i])}.png", "modes", title, [self.labels[i]],
-                      [{"title": "modes", "series": series}])
+                      [{"title": "modes", "series": series}], [ax])
 
     def winners(self):
         mvs = [name[:-len("_winner")] for name in self.runs[0]["header"] if name.endswith("_winner")]
@@ -304,7 +312,7 @@ class Figures:
         title = "selector winners per MV"
         fig.suptitle(title, fontsize=10)
         fig.tight_layout(rect=(0, 0.02, 1, 1))
-        self.save(fig, "winners.png", "winners", title, list(self.labels), panels)
+        self.save(fig, "winners.png", "winners", title, list(self.labels), panels, [a[0] for a in axes])
 
     def supervisor(self):
         for i, run in enumerate(self.runs):
@@ -338,7 +346,7 @@ class Figures:
             fig.suptitle(title, fontsize=10)
             fig.tight_layout(rect=(0, 0.02, 1, 1))
             self.save(fig, f"supervisor_{file_part(self.labels[i])}.png", "supervisor", title,
-                      [self.labels[i]], panels)
+                      [self.labels[i]], panels, axes)
 
 
 def figure_spec(runs, labels):

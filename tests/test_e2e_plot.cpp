@@ -1,0 +1,207 @@
+// arcmas plot on real runs: short Case IIB runs of A (arc, no agents) and C
+// (llm_mas_c: six agents and a supervisor, the emulated stand-in), drawn
+// together; the figures are read back from the PNGs and figures.json.
+#include <catch2/catch.hpp>
+
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using namespace arcmas::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The interpreter the CLI would find (it tries python3, then Debian's).
+std::string python_with_matplotlib() {
+  for (const char* python : {"python3", "/usr/bin/python3"})
+    if (run_command(fmt::format("{} -c 'import matplotlib' 2>/dev/null", python)).exit_code == 0) return python;
+  return "";
+}
+
+// 20 000 s of Case IIB reach T_out = -20 degC: every panel moves, C's
+// selectors change winners and C's supervisor changes regime.
+void run_short(const std::string& arch, const fs::path& out) {
+  auto r = run_cli(fmt::format("-q run {} {} --out {} --set duration=20000", scenario("case_iib").string(),
+                               scenario(arch).string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+}
+
+std::size_t trajectory_rows(const fs::path& run) { return read_csv(run / "trajectory.csv").size() - 1; }
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) out.push_back(line);
+  return out;
+}
+
+// `arcmas <args>` with @p env (VAR=value words) in its environment.
+CommandResult run_cli_with(const std::string& env, const std::string& args) {
+  return run_command(env + " " + cli_path().string() + " " + args);
+}
+
+const nlohmann::json* figure(const nlohmann::json& index, const std::string& file) {
+  for (const auto& f : index.at("figures"))
+    if (f.at("file") == file) return &f;
+  return nullptr;
+}
+
+}  // namespace
+
+TEST_CASE("plot draws the scenario's overlay, the mode, winner and supervisor figures of A and C") {
+  const std::string python = python_with_matplotlib();
+  if (python.empty()) {
+    WARN("python3-matplotlib is not installed (tools/install-deps.sh installs it); the figures are not checked");
+    return;
+  }
+  TempDir tmp("e2e-plot");
+  const auto a = tmp.path() / "arc", c = tmp.path() / "llm_mas_c", figs = tmp.path() / "figs";
+  run_short("arc", a);
+  run_short("llm_mas_c", c);
+  auto r = run_cli(fmt::format("plot {} {} -o {}", a.string(), c.string(), figs.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto index = nlohmann::json::parse(read_file(figs / "figures.json"));
+  INFO(index.dump(1));
+
+  // The overlay: the four panels case_iib.yaml declares, one series per run
+  // in each, every trajectory row drawn; C's label says it used the stand-in.
+  const auto* overlay = figure(index, "overlay.png");
+  REQUIRE(overlay != nullptr);
+  CHECK(overlay->at("kind") == "overlay");
+  CHECK(overlay->at("runs") == nlohmann::json({"arc", "llm_mas_c"}));
+  const auto& panels = overlay->at("panels");
+  REQUIRE(panels.size() == 4);
+  const std::vector<std::string> titles = {"CO2", "barn temperature", "fan", "outdoor temperature"};
+  for (std::size_t p = 0; p < panels.size(); ++p) {
+    CHECK(panels[p].at("title") == titles[p]);
+    const auto& series = panels[p].at("series");
+    REQUIRE(series.size() == 2);
+    CHECK(series[0].at("label") == "arc");
+    CHECK(series[1].at("label") == "llm_mas_c [emulated]");
+    CHECK(series[0].at("points") == trajectory_rows(a));
+    CHECK(series[1].at("points") == trajectory_rows(c));
+  }
+  CHECK(index.at("note").get<std::string>().find("emulated") != std::string::npos);
+
+  // A mode raster for the multi-agent run only: one row per agent, each
+  // with every record its agent wrote.
+  CHECK(figure(index, "modes_arc.png") == nullptr);
+  const auto* modes = figure(index, "modes_llm_mas_c.png");
+  REQUIRE(modes != nullptr);
+  const auto& rows = modes->at("panels").at(0).at("series");
+  REQUIRE(rows.size() == 6);
+  for (const auto& row : rows) {
+    const auto log = c / "agents" / (row.at("label").get<std::string>() + ".jsonl");
+    REQUIRE(fs::exists(log));
+    CHECK(row.at("points") == lines_of(read_file(log)).size());
+  }
+
+  // The winner raster: a panel per MV, a row per run.
+  const auto* winners = figure(index, "winners.png");
+  REQUIRE(winners != nullptr);
+  REQUIRE(winners->at("panels").size() == 2);
+  for (const auto& panel : winners->at("panels")) CHECK(panel.at("series").size() == 2);
+
+  // The supervisor only for C: its regime, then each parameter it sets.
+  CHECK(figure(index, "supervisor_arc.png") == nullptr);
+  const auto* supervisor = figure(index, "supervisor_llm_mas_c.png");
+  REQUIRE(supervisor != nullptr);
+  CHECK(supervisor->at("panels").at(0).at("title") == "regime");
+  CHECK(supervisor->at("panels").at(0).at("series").at(0).at("points") ==
+        lines_of(read_file(c / "supervisor.jsonl")).size());
+  CHECK(supervisor->at("panels").size() > 1);
+  CHECK(index.at("figures").size() == 4);
+
+  // Every PNG is a real picture: tens of kilobytes, and inside each panel's
+  // box more than one colour (background and what is drawn), read back with
+  // matplotlib's image reader.
+  for (const auto& f : index.at("figures")) CHECK(fs::file_size(figs / f.at("file").get<std::string>()) > 10000);
+  auto colours = run_command(fmt::format("{} {} {}", python,
+                                         (source_dir() / "tests/support/png_colours.py").string(), figs.string()));
+  INFO(colours.output);
+  REQUIRE(colours.exit_code == 0);
+  std::size_t panels_read = 0;
+  for (const auto& line : lines_of(colours.output)) {
+    INFO(line);
+    CHECK(std::stoi(line.substr(line.rfind('\t') + 1)) >= 2);
+    ++panels_read;
+  }
+  std::size_t panels_listed = 0;
+  for (const auto& f : index.at("figures")) panels_listed += f.at("panels").size();
+  CHECK(panels_read == panels_listed);
+
+  // The same runs give the same bytes.
+  const auto again = tmp.path() / "again";
+  REQUIRE(run_cli(fmt::format("plot {} {} -o {}", a.string(), c.string(), again.string())).exit_code == 0);
+  CHECK(read_tree(again) == read_tree(figs));
+}
+
+TEST_CASE("plot refuses what is not a run directory with one line and exit 2") {
+  TempDir tmp("e2e-plot-bad");
+  auto r = run_cli(fmt::format("plot {} -o {}", tmp.path().string(), (tmp.path() / "figs").string()));
+  CHECK(r.exit_code == 2);
+  CHECK(lines_of(r.output) ==
+        std::vector<std::string>{fmt::format("error: {}: not a run directory (no manifest.json)", tmp.path().string())});
+  // A run directory whose trajectory is gone.
+  const auto run = tmp.path() / "run";
+  run_short("arc", run);
+  fs::remove(run / "trajectory.csv");
+  r = run_cli(fmt::format("plot {} -o {}", run.string(), (tmp.path() / "figs").string()));
+  CHECK(r.exit_code == 2);
+  CHECK(lines_of(r.output) ==
+        std::vector<std::string>{fmt::format("error: {}: run directory without trajectory.csv", run.string())});
+  CHECK_FALSE(fs::exists(tmp.path() / "figs"));
+}
+
+TEST_CASE("plot without matplotlib says what is missing in one line and exits 1") {
+  TempDir tmp("e2e-plot-nompl");
+  const auto run = tmp.path() / "run";
+  run_short("arc", run);
+  // An interpreter that runs but cannot import matplotlib: Debian's python3
+  // without its site directories where there is one, else a stand-in script.
+  std::string python = "/usr/bin/python3 -S";
+  if (!fs::exists("/usr/bin/python3")) {
+    write_file(tmp.path() / "python", "#!/bin/sh\necho 'No module named matplotlib' >&2\nexit 1\n");
+    fs::permissions(tmp.path() / "python", fs::perms::owner_all);
+    python = (tmp.path() / "python").string();
+  }
+  auto r = run_cli_with(fmt::format("ARCMAS_PYTHON='{}'", python),
+                        fmt::format("plot {} -o {}", run.string(), (tmp.path() / "figs").string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  const auto lines = lines_of(r.output);
+  REQUIRE(lines.size() == 1);
+  CHECK(lines[0] == fmt::format("error: plot: matplotlib is missing: {} (ARCMAS_PYTHON) cannot import it; "
+                                "install it with: apt-get install python3-matplotlib",
+                                python));
+  CHECK_FALSE(fs::exists(tmp.path() / "figs"));
+  // No interpreter at all.
+  r = run_cli_with("ARCMAS_PYTHON=/nonexistent/python3",
+                   fmt::format("plot {} -o {}", run.string(), (tmp.path() / "figs").string()));
+  CHECK(r.exit_code == 1);
+  CHECK(lines_of(r.output) ==
+        std::vector<std::string>{"error: plot: Python 3 is missing: no /nonexistent/python3 (ARCMAS_PYTHON) could be "
+                                 "run; install it with: apt-get install python3 python3-matplotlib"});
+}
+
+TEST_CASE("a figures: signal that is no trajectory column is refused before the first sample") {
+  TempDir tmp("e2e-plot-spec");
+  const auto out = tmp.path() / "run";
+  auto r = run_cli(fmt::format("run {} {} --out {} --set 'figures.overlay.panels=[{{title: x, signals: [T, nope]}}]'",
+                               scenario("case_iib").string(), scenario("arc").string(), out.string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("figures.overlay.panels[0].signals[1]: unknown signal 'nope'; expected one of C, T,") !=
+        std::string::npos);
+  CHECK_FALSE(fs::exists(out));
+}
