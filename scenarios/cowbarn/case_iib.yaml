@@ -100,3 +100,21 @@ report:                   # the columns of `arcmas compare`, as the paper's Case
   - {metric: hours_C_above_3000, header: "t(C>3000) [h]", format: .2f}
   - {metric: heater_kWh,         header: "Heater [kWh]",  format: .0f}
   - {metric: fan_hours,          header: "Fan [h]",       format: .2f}
+
+figures:                  # what `arcmas plot` and `arcmas compare` draw
+  overlay:                # the paper's four-panel overlay, one line per run
+    panels:
+      - title: CO2
+        signals: [C]
+        ylabel: C [ppm]
+        lines: [{value: 1000, label: comfort 1000 ppm}, {value: 3000, label: sick limit 3000 ppm}]
+      - title: barn temperature
+        signals: [T]
+        ylabel: T [degC]
+        regions: [{below: 0, label: freeze region (T < 0 degC)}]
+      - title: fan
+        signals: [u1]
+        ylabel: u1 [%]
+      - title: outdoor temperature
+        signals: [T_out]
+        ylabel: T_out [degC]

@@ -111,3 +111,21 @@ report:                   # the columns of `arcmas compare`, as the paper's hars
   - {metric: heater_kWh,         header: "Heat [kWh]",    format: .1f}
   - {metric: fan_hours,          header: "Fan-h",         format: .2f}
   - {metric: selector_switches,  header: "Switches",      format: .0f}
+
+figures:                  # what `arcmas plot` and `arcmas compare` draw
+  overlay:                # the paper's four-panel overlay, one line per run
+    panels:
+      - title: CO2
+        signals: [C]
+        ylabel: C [ppm]
+        lines: [{value: 1000, label: comfort 1000 ppm}, {value: 3000, label: sick limit 3000 ppm}]
+      - title: barn temperature
+        signals: [T]
+        ylabel: T [degC]
+        regions: [{below: 0, label: freeze region (T < 0 degC)}]
+      - title: fan
+        signals: [u1]
+        ylabel: u1 [%]
+      - title: outdoor temperature
+        signals: [T_out]
+        ylabel: T_out [degC]

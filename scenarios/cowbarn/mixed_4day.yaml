@@ -130,3 +130,21 @@ report:                   # the columns of `arcmas compare`, as the paper's 4-da
   - {metric: hours_T_above_20,   header: "T>20 [h]",      format: .2f}
   - {metric: heater_kWh,         header: "Heat [kWh]",    format: .0f}
   - {metric: mode_flips,         header: "Mode flips",    format: .0f}
+
+figures:                  # what `arcmas plot` and `arcmas compare` draw
+  overlay:                # the paper's four-panel overlay, one line per run
+    panels:
+      - title: CO2
+        signals: [C]
+        ylabel: C [ppm]
+        lines: [{value: 1000, label: comfort 1000 ppm}, {value: 3000, label: sick limit 3000 ppm}]
+      - title: barn temperature
+        signals: [T]
+        ylabel: T [degC]
+        regions: [{below: 0, label: freeze region (T < 0 degC)}]
+      - title: fan
+        signals: [u1]
+        ylabel: u1 [%]
+      - title: outdoor temperature
+        signals: [T_out]
+        ylabel: T_out [degC]

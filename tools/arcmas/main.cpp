@@ -1,9 +1,10 @@
 // arcmas: run and check co-simulation experiments defined in YAML.
 //   arcmas [-q|-v] run SCENARIO.yaml ARCHITECTURE.yaml [--out DIR] [--set k=v]... [--seed N] [--force]
 //   arcmas [-q|-v] validate FILE...   (or SCENARIO ARCHITECTURE, checked together)
+//   arcmas [-q|-v] plot RUN_DIR... [-o DIR] [--label NAME]...
 //   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]...
-// One file per subcommand (run_command.cpp, ...); the exit
-// codes are in cli.hpp.
+// One file per subcommand (run_command.cpp, validate_command.cpp,
+// plot_command.cpp, compare_command.cpp); the exit codes are in cli.hpp.
 #include <string>
 #include <vector>
 
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "Print debug messages too")->excludes(quiet_flag);
 
   const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
-                                         add_compare_command(app)};
+                                         add_plot_command(app), add_compare_command(app)};
   invoked_command_line() = shell_words(argc, argv);
 
   try {

@@ -7,6 +7,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -68,6 +69,15 @@ struct ReportColumn {
   std::string pointer;
 };
 
+/** What the host does to a controller's command for one MV, at every
+ *  step and in this order: clip it, then limit its move. */
+struct MvConditioning {
+  std::string mv;
+  std::optional<std::pair<double, double>> clip;  // [lo, hi]
+  std::optional<double> rate_limit;               // the MV's units per minute
+  std::string pointer;                            // "/controller/conditioning/<mv>"
+};
+
 struct RunConfig {
   std::string scenario;
   std::string architecture;
@@ -87,6 +97,7 @@ struct RunConfig {
   std::vector<ElementConfig> agents;
   ElementConfig arbiter;
   bool arbiter_is_controller{false};
+  std::vector<MvConditioning> conditioning;  // a controller's, in the order written
   std::optional<SupervisorConfig> supervisor;
   std::vector<MetricConfig> metrics;
   std::vector<ReportColumn> report;  // empty: every metric, by name
