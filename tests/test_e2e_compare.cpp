@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "output/sha256.hpp"
+#include "run/report_html.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;
@@ -141,6 +142,52 @@ TEST_CASE("compare on Case IIB: one row per architecture, the A row equal to a d
   CHECK_THAT(html, Catch::Contains("<td>418</td>"));  // the A row's heater kWh as table.md has it
   for (const char* external : {"<script", "<link", "src=\"http", "href=\"http", "url("})
     CHECK_THAT(html, !Catch::Contains(external));
+
+  // The figures `arcmas plot` drew from the runs: the overlay has one series
+  // per architecture in every panel, each PNG is non-trivial, with more than
+  // one colour in every panel, and is embedded in the report byte for byte.
+  const std::string python = python_with_matplotlib();
+  if (python.empty()) {
+    CHECK_THAT(html, Catch::Contains("Figures unavailable"));
+    WARN("python3-matplotlib is not installed (tools/install-deps.sh installs it); the figures are not checked");
+    return;
+  }
+  const auto figs = out / "figures";
+  const auto index = nlohmann::json::parse(read_file(figs / "figures.json"));
+  std::size_t overlays = 0;
+  for (const auto& f : index.at("figures")) {
+    const auto png = figs / f.at("file").get<std::string>();
+    INFO(png);
+    REQUIRE(fs::exists(png));
+    CHECK(fs::file_size(png) > 10000);
+    CHECK_THAT(html, Catch::Contains(arcmas::base64(read_file(png))));
+    if (f.at("kind") != "overlay") continue;
+    ++overlays;
+    CHECK(f.at("runs").size() == archs.size());
+    CHECK(f.at("panels").size() == 4);
+    for (const auto& panel : f.at("panels")) {
+      INFO(panel.at("title"));
+      REQUIRE(panel.at("series").size() == archs.size());
+      for (std::size_t i = 0; i < archs.size(); ++i) {
+        CHECK_THAT(panel.at("series")[i].at("label").get<std::string>(), Catch::StartsWith(archs[i]));
+        CHECK(panel.at("series")[i].at("points").get<int>() > 1000);
+      }
+    }
+  }
+  CHECK(overlays == 1);
+  auto colours = run_command(fmt::format("{} {} {}", python, (source_dir() / "tests/support/png_colours.py").string(),
+                                         figs.string()));
+  INFO(colours.output);
+  REQUIRE(colours.exit_code == 0);
+  std::istringstream lines(colours.output);
+  std::string line;
+  int panels = 0;
+  while (std::getline(lines, line)) {
+    ++panels;
+    INFO(line);
+    CHECK(std::stoi(line.substr(line.rfind('\t') + 1)) > 1);
+  }
+  CHECK(panels >= 4);
 }
 
 TEST_CASE("compare with --seeds 1-3: each cell is the median of three direct runs, with min and max") {

@@ -18,13 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The interpreter the CLI would find (it tries python3, then Debian's).
-std::string python_with_matplotlib() {
-  for (const char* python : {"python3", "/usr/bin/python3"})
-    if (run_command(fmt::format("{} -c 'import matplotlib' 2>/dev/null", python)).exit_code == 0) return python;
-  return "";
-}
-
 // 20 000 s of Case IIB reach T_out = -20 degC: every panel moves, C's
 // selectors change winners and C's supervisor changes regime.
 void run_short(const std::string& arch, const fs::path& out) {

@@ -51,6 +51,12 @@ TempDir::~TempDir() {
 
 CommandResult run_cli(const std::string& args) { return run_command(cli_path().string() + " " + args); }
 
+std::string python_with_matplotlib() {
+  for (const char* python : {"python3", "/usr/bin/python3"})
+    if (run_command(fmt::format("{} -c 'import matplotlib' 2>/dev/null", python)).exit_code == 0) return python;
+  return "";
+}
+
 std::filesystem::path scenario(const std::string& name) {
   return source_dir() / "scenarios" / "cowbarn" / (name + ".yaml");
 }

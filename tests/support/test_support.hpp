@@ -42,6 +42,10 @@ class TempDir {
 /** `arcmas <args>` with the built CLI; args are passed to the shell as written. */
 CommandResult run_cli(const std::string& args);
 
+/** The Python interpreter with matplotlib that `arcmas plot` would find
+ *  (python3, then Debian's /usr/bin/python3), or "" if there is none. */
+std::string python_with_matplotlib();
+
 /** A scenario file of the repository, e.g. scenario("case_iib"). */
 std::filesystem::path scenario(const std::string& name);
 
