@@ -77,9 +77,9 @@ double number(const std::string& s) { return std::stod(s); }
 
 }  // namespace
 
-TEST_CASE("compare on Case IIB: one row per architecture, the A row equal to a direct run") {
+TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equal to a direct run, the figures") {
   TempDir tmp("e2e-compare-iib");
-  const std::vector<std::string> archs = {"arc", "rule_mas", "llm_mas_b", "llm_mas_c"};
+  const std::vector<std::string> archs = {"arc", "rule_mas", "llm_mas_b", "llm_mas_c", "monolith_d"};
   const auto out = tmp.path() / "cmp";
   auto r = run_cli(fmt::format("compare {}{} --out {} -j 2", scenario("case_iib").string(), arch_files(archs),
                                out.string()));
@@ -105,6 +105,8 @@ TEST_CASE("compare on Case IIB: one row per architecture, the A row equal to a d
   CHECK(t.cell(2, "backends") == "operators: emulated (stand-in)");
   CHECK(t.cell(2, "stand_in") == "true");
   CHECK(t.cell(3, "backends") == "operators: emulated (stand-in); supervisor: emulated (stand-in)");
+  CHECK(t.cell(4, "backends") == "controller: emulated (stand-in)");
+  CHECK(t.cell(4, "stand_in") == "true");
 
   // The A row against `arcmas run` of A on the same inputs: every digit in
   // table.csv, and table.md's cells as the report: key formats them.
