@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/sdk/llm_failure.hpp"
 #include "llm_supervisor_schema.hpp"
 
 namespace arcmas::plugins {
@@ -51,18 +52,8 @@ std::string str(const nlohmann::json& v, const std::string& none = "n/a") {
   return v.is_string() ? v.get<std::string>() : v.is_number_integer() ? v.dump() : none;
 }
 
-std::size_t utf8_length(const std::string& s) {
-  std::size_t n = 0;
-  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
-  return n;
-}
-
-std::string trim(const std::string& s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
+using sdk::llm::trim;
+using sdk::llm::utf8_length;
 
 }  // namespace
 
@@ -273,8 +264,7 @@ nlohmann::json LlmSupervisor::tick(SimTime t_us, const nlohmann::json& snap) {
   if (reply.status != ARCMAS_OK) {
     ++failed_;
     last_.fallback_reason = "backend";
-    last_.error = nlohmann::json(error).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    last_.error = nlohmann::json::parse(last_.error).get<std::string>();
+    last_.error = sdk::llm::valid_utf8(error);
     return keep("no answer from backend '" + backend_ + "': " + (last_.error.empty() ? "no reason given" : last_.error));
   }
   std::string why;
