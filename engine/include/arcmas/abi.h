@@ -125,7 +125,14 @@ typedef struct arcmas_host {
 
 typedef struct arcmas_plant_vtable {
   /** Required. JSON: {"states":[{"name","unit"}], "inputs":[{"name","unit"}],
-   *  "disturbances":[{"name","unit","nominal"}]}. Owned by the instance. */
+   *  "disturbances":[{"name","unit","nominal"}]}. Owned by the instance.
+   *  A state may also give "guess" (where the host's steady-state solve
+   *  starts; default 0), "scale" (its typical size, against which that
+   *  solve's convergence is judged; default max(1, |guess|)), and "min" and
+   *  "max" (a solved steady state outside them is refused); any other key
+   *  is an error. "steady_state": false at the top level says the plant has
+   *  none to solve for (e.g. a pure integrator): the scenario must then give
+   *  every state under plant.initial. */
   const char* (*describe)(arcmas_instance);
   /** Required. dx/dt at time t [s] for states x, applied inputs u,
    *  disturbances d. */

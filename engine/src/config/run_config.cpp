@@ -208,8 +208,10 @@ void read_scenario_part(Reader& r, RunConfig& c) {
 
   c.plant_plugin = r.string("/plant/plugin", "");
   r.ensure_object("/plant/params", "/plant");
-  if (const auto* init = r.find("/plant/initial"))
-    for (const auto& [k, v] : init->items()) c.initial_state[k] = r.number(child_pointer("/plant/initial", k));
+  // "steady_state" (all solved), or per state a number or "steady_state".
+  if (const auto* init = r.find("/plant/initial"); init && init->is_object())
+    for (const auto& [k, v] : init->items())
+      if (v.is_number()) c.initial_state[k] = r.number(child_pointer("/plant/initial", k));
   if (const auto* acts = r.find("/actuators"))
     for (const auto& [mv, spec] : acts->items()) {
       ActuatorConfig a;

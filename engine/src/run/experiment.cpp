@@ -49,6 +49,13 @@ nlohmann::json load_named_schema(const std::string& file) {
   return load_schema_file(schema_dir() / file);
 }
 
+/** The plant states the run starts from, given or solved, by name. */
+nlohmann::json initial_state_of(const Assembly& a) {
+  nlohmann::json out = nlohmann::json::object();
+  for (std::size_t i = 0; i < a.state_names.size(); ++i) out[a.state_names[i]] = a.initial_state[i];
+  return out;
+}
+
 }  // namespace
 
 Document build_run_document(const std::filesystem::path& scenario,
@@ -104,6 +111,7 @@ RunOutcome run_experiment(const RunRequest& req) {
                 {"plugins", plugins},
                 {"inputs", inputs},
                 {"prompts", sim.prompt_list()},
+                {"initial_state", initial_state_of(sim.assembly())},
                 {"overrides", req.overrides},
                 {"config", doc.json},
                 {"wall", {{"started_utc", started}, {"host", host_name()}}}};

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Dense>
 #include <fmt/format.h>
 
 #include "arcmas/units.hpp"
@@ -13,6 +12,7 @@
 #include "plant/noise.hpp"
 #include "output/sha256.hpp"
 #include "sim/figure_spec.hpp"
+#include "sim/initial_state.hpp"
 
 namespace arcmas {
 
@@ -180,14 +180,27 @@ void Assembly::build_signals(Document& doc) {
                                           plant->has_jacobian());
   system->set_commands(initial_commands);
 
-  // Initial state: given, or the steady state under the t = 0 inputs.
-  initial_state = steady_state();
+  // Initial state: each state given, or solved for the steady state under
+  // the t = 0 inputs with the given ones held (initial_state.hpp).
+  std::vector<std::optional<double>> given(state_names.size());
   for (const auto& [name, value] : config.initial_state) {
     std::size_t i = index_of(state_names, name);
     if (i == state_names.size())
       fail(doc, "/plant/initial/" + name,
            fmt::format("unknown state '{}'; expected one of {}", name, join(state_names)));
-    initial_state[i] = value;
+    given[i] = value;
+  }
+  std::vector<StateDescription> states;
+  try {
+    states = read_state_descriptions(plant_description, config.plant_plugin);
+  } catch (const std::exception& e) {
+    throw RunError(e.what());
+  }
+  try {
+    initial_state = arcmas::initial_state(*system, states, given, initial_commands,
+                                          plant_has_steady_state(plant_description), config.plant_plugin);
+  } catch (const InitialStateError& e) {
+    fail(doc, doc.json.at("plant").contains("initial") ? "/plant/initial" : "/plant", e.what());
   }
 }
 
@@ -208,50 +221,6 @@ void Assembly::build_columns() {
   names.insert(names.end(), disturbance_names.begin(), disturbance_names.end());
   c.schedules = names.size();
   names.insert(names.end(), schedule_names.begin(), schedule_names.end());
-}
-
-std::vector<double> Assembly::steady_state() const {
-  // Newton on f(x) = 0 with the lag states at their commands; the Jacobian
-  // by central differences so every plant gets the same treatment.
-  const std::size_t n = state_names.size(), N = system->size();
-  std::vector<double> x(N, 0.0);
-  for (std::size_t i = 0; i < input_names.size(); ++i)
-    if (system->lag_index(i) >= 0) x[static_cast<std::size_t>(system->lag_index(i))] = initial_commands[i];
-  const auto& states = plant_description.value("states", nlohmann::json::array());
-  for (std::size_t i = 0; i < n; ++i) x[i] = states[i].value("guess", 0.0);
-  std::vector<double> f(N), fp(N), fm(N);
-  bool converged = false;
-  for (int iter = 0; iter < 50 && !converged; ++iter) {
-    system->rhs(0.0, x.data(), f.data());
-    double norm = 0;
-    for (std::size_t i = 0; i < n; ++i) norm = std::max(norm, std::fabs(f[i]));
-    if (norm < 1e-13 * std::max(1.0, *std::max_element(x.begin(), x.begin() + static_cast<long>(n),
-                                                        [](double a, double b) { return std::fabs(a) < std::fabs(b); }))) {
-      converged = true;
-      break;
-    }
-    Eigen::MatrixXd J(n, n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const double h = 1e-6 * std::max(1.0, std::fabs(x[j]));
-      auto xp = x, xm = x;
-      xp[j] += h;
-      xm[j] -= h;
-      system->rhs(0.0, xp.data(), fp.data());
-      system->rhs(0.0, xm.data(), fm.data());
-      for (std::size_t i = 0; i < n; ++i) J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = (fp[i] - fm[i]) / (2 * h);
-    }
-    Eigen::VectorXd rhs(n);
-    for (std::size_t i = 0; i < n; ++i) rhs(static_cast<Eigen::Index>(i)) = -f[i];
-    Eigen::VectorXd dx = J.fullPivLu().solve(rhs);
-    for (std::size_t i = 0; i < n; ++i) x[i] += dx(static_cast<Eigen::Index>(i));
-  }
-  for (std::size_t i = 0; i < n; ++i)
-    if (!std::isfinite(x[i])) converged = false;
-  if (!converged)
-    throw RunError(fmt::format("no steady state found for plant '{}' under the t = 0 inputs; give one under "
-                               "plant.initial",
-                               config.plant_plugin));
-  return x;
 }
 
 void Assembly::build_agents(Document& doc, PluginLoader& loader) {

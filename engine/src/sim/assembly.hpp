@@ -62,10 +62,6 @@ class Assembly {
   Assembly(const Assembly&) = delete;
   Assembly& operator=(const Assembly&) = delete;
 
-  /** The steady state under the t = 0 inputs (lag states at their
-   *  commands), with the plant's guesses as the starting point. RunError
-   *  if Newton does not converge. */
-  std::vector<double> steady_state() const;
   /** Every breakpoint of the disturbance and schedule profiles in
    *  [-, end), sorted, without duplicates. */
   std::vector<SimTime> breakpoints(SimTime end) const;
