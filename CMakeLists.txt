@@ -39,6 +39,8 @@ set(ARCMAS_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/arcmas/plugins")
 # The data directory (share/) as seen from the executable's (bin/): the same
 # in the build tree, where tools/ copies the plot script, and once installed.
 file(RELATIVE_PATH ARCMAS_DATA_DIR_FROM_BIN "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_DATADIR}")
+# An installed arcmas finds its plugins from its own executable, wherever the prefix was moved.
+file(RELATIVE_PATH ARCMAS_PLUGIN_DIR_FROM_BIN "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_PREFIX}/${ARCMAS_INSTALL_PLUGIN_DIR}")
 
 if(ARCMAS_BUILD_TESTS)
   enable_testing()

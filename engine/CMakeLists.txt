@@ -27,7 +27,8 @@ target_compile_definitions(arcmas_engine PRIVATE
   ARCMAS_INSTALL_SCHEMA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas/schemas"
   ARCMAS_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/tools"
   ARCMAS_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas"
-  ARCMAS_DATA_DIR_FROM_BIN="${ARCMAS_DATA_DIR_FROM_BIN}")
+  ARCMAS_DATA_DIR_FROM_BIN="${ARCMAS_DATA_DIR_FROM_BIN}"
+  ARCMAS_PLUGIN_DIR_FROM_BIN="${ARCMAS_PLUGIN_DIR_FROM_BIN}")
 
 # Install the SDK as a CMake package: find_package(arcmas) + arcmas_add_plugin().
 # It is the component "sdk", so that plugin authors (and the out-of-tree test)

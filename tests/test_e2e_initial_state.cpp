@@ -60,7 +60,8 @@ TEST_CASE("a warm-up runs the loop noise-free before t = 0") {
 namespace {
 
 // A one-tank plant (tests/fixtures/tank_plant.cpp) fed a constant inflow q
-// by a selector chain with nothing but an init stage.
+// by a selector chain with nothing but an init stage. Its plugin_path is
+// relative to the scenario file, not to the tests' working directory.
 std::filesystem::path write_tank_run(const TempDir& tmp, const std::string& plant_params, const std::string& initial,
                                      double q) {
   write_file(tmp.path() / "tank.yaml", fmt::format(R"(scenario: tank
@@ -75,7 +76,7 @@ actuators:
   q: {{initial: {}}}
 metrics:
   h_max_seen: {{kind: max, signal: h}}
-)", ARCMAS_TEST_PLUGIN_DIR, plant_params, initial, q));
+)", std::filesystem::relative(ARCMAS_TEST_PLUGIN_DIR, tmp.path()).string(), plant_params, initial, q));
   write_file(tmp.path() / "feed.yaml", fmt::format(R"(architecture: feed
 orchestrator:
   plugin: selector_chain

@@ -650,6 +650,15 @@ std::string pointer_to_key(const std::string& pointer) {
   return out;
 }
 
+std::filesystem::path resolve_relative(const Document& doc, const std::string& pointer, const std::string& path) {
+  const std::filesystem::path p(path);
+  if (p.is_absolute()) return p;
+  std::filesystem::path base;
+  if (const auto where = doc.map.find(pointer); where && where->file.rfind("--set ", 0) != 0)
+    base = std::filesystem::path(where->file).parent_path();
+  return (base / p).lexically_normal();
+}
+
 std::string locate(const SourceMap& map, const std::string& pointer, const std::string& message) {
   const std::string key = pointer_to_key(pointer);
   if (const auto where = map.find(pointer)) return prefix_of(*where) + ": " + key + ": " + message;

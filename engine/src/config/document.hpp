@@ -91,6 +91,11 @@ std::string pointer_to_key(const std::string& pointer);
  *  at its nearest ancestor's location. */
 std::string locate(const SourceMap& map, const std::string& pointer, const std::string& message);
 
+/** @p path as the YAML file that wrote the value at @p pointer means it: a
+ *  relative path is relative to that file's folder; one given by --set, or
+ *  at a key of no known file, is relative to the current directory. */
+std::filesystem::path resolve_relative(const Document& doc, const std::string& pointer, const std::string& path);
+
 /** Validate @p doc.json (or the value at @p pointer inside it) against a JSON
  *  Schema (draft 7, as valijson supports it); on failure throw ConfigError
  *  for the most specific problem (the deepest path, then the earliest in the

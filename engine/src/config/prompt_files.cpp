@@ -58,12 +58,7 @@ PromptFiles PromptFiles::load(const Document& doc) {
     PromptFile f;
     f.name = name;
     f.declared = value.get<std::string>();
-    // Relative to the YAML file that declares it; a --set is relative to the
-    // current directory.
-    std::filesystem::path base;
-    if (const auto where = doc.map.find(at); where && where->file.rfind("--set ", 0) != 0)
-      base = std::filesystem::path(where->file).parent_path();
-    f.path = (base / f.declared).lexically_normal();
+    f.path = resolve_relative(doc, at, f.declared);
     try {
       f.text = read_text_file(f.path);
     } catch (const ConfigError& e) {

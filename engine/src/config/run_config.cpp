@@ -22,6 +22,7 @@ enum class Sign { positive, non_negative };
 class Reader {
  public:
   explicit Reader(Document& doc) : doc_(doc) {}
+  const Document& doc() const { return doc_; }
 
   [[noreturn]] void fail(const std::string& pointer, const std::string& message) const {
     throw ConfigError(locate(doc_.map, pointer, message));
@@ -178,6 +179,14 @@ void read_report(Reader& r, RunConfig& c) {
   }
 }
 
+/** Extra plugin folders, each relative to the YAML file that names it. */
+void read_plugin_path(const Reader& r, RunConfig& c) {
+  if (const auto* pp = r.find("/plugin_path"))
+    for (std::size_t i = 0; i < pp->size(); ++i)
+      c.plugin_path.push_back(
+          resolve_relative(r.doc(), "/plugin_path/" + std::to_string(i), pp->at(i).get<std::string>()).string());
+}
+
 /** The keys a scenario holds. */
 void read_scenario_part(Reader& r, RunConfig& c) {
   c.scenario = r.string("/scenario", "scenario");
@@ -230,8 +239,7 @@ void read_scenario_part(Reader& r, RunConfig& c) {
       if (sigma < 0) r.fail(at, "must not be negative");
       c.noise_sigma[sig] = sigma;
     }
-  if (const auto* pp = r.find("/plugin_path"))
-    for (const auto& p : *pp) c.plugin_path.push_back(p.get<std::string>());
+  read_plugin_path(r, c);
   read_metrics(r, c);
   read_report(r, c);
 }
@@ -241,8 +249,7 @@ void read_scenario_part(Reader& r, RunConfig& c) {
 void read_architecture_part(Reader& r, RunConfig& c, bool whole) {
   c.architecture = r.string("/architecture", "architecture");
   if (!whole)
-    if (const auto* pp = r.find("/plugin_path"))
-      for (const auto& p : *pp) c.plugin_path.push_back(p.get<std::string>());
+    read_plugin_path(r, c);
   if (const auto* agents = r.find("/agents")) {
     for (std::size_t i = 0; i < agents->size(); ++i) {
       const std::string at = "/agents/" + std::to_string(i);

@@ -155,6 +155,13 @@ PluginLoader::PluginLoader() {
 #ifdef ARCMAS_BUILD_PLUGIN_DIR
   dirs_.emplace_back(ARCMAS_BUILD_PLUGIN_DIR);
 #endif
+#ifdef ARCMAS_PLUGIN_DIR_FROM_BIN
+  // Beside the executable as installed (bin/../lib/arcmas/plugins), so a
+  // moved prefix still finds its plugins; a missing folder is skipped.
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs_.push_back((exe.parent_path() / ARCMAS_PLUGIN_DIR_FROM_BIN).lexically_normal());
+#endif
 #ifdef ARCMAS_INSTALL_PLUGIN_DIR
   dirs_.emplace_back(ARCMAS_INSTALL_PLUGIN_DIR);
 #endif

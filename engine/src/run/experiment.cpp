@@ -206,7 +206,10 @@ void validate_file(const std::filesystem::path& file) {
   // Plugin parameters against each named plugin's own schema.
   PluginLoader loader;
   if (doc.json.contains("plugin_path"))
-    for (const auto& p : doc.json.at("plugin_path")) loader.add_search_dir(p.get<std::string>());
+    for (std::size_t i = 0; i < doc.json.at("plugin_path").size(); ++i)
+      loader.add_search_dir(
+          resolve_relative(doc, "/plugin_path/" + std::to_string(i), doc.json.at("plugin_path").at(i).get<std::string>())
+              .string());
   auto check = [&](const std::string& at, arcmas_kind kind) {
     nlohmann::json::json_pointer ptr(at);
     if (!doc.json.contains(ptr)) return;
