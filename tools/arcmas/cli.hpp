@@ -44,5 +44,7 @@ Command add_run_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_validate_command(CLI::App& app);
 Command add_plot_command(CLI::App& app);
+Command add_sweep_command(CLI::App& app);
+Command add_collect_command(CLI::App& app);
 
 }  // namespace arcmas::cli

@@ -3,8 +3,11 @@
 //   arcmas [-q|-v] validate FILE...   (or SCENARIO ARCHITECTURE, checked together)
 //   arcmas [-q|-v] plot RUN_DIR... [-o DIR] [--label NAME]...
 //   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]...
+//   arcmas [-q|-v] sweep CAMPAIGN.yaml --out DIR [--jobs N] [--shard K/N] [--emit-slurm ...]
+//   arcmas [-q|-v] collect DIR [--by KEYS]
 // One file per subcommand (run_command.cpp, validate_command.cpp,
-// plot_command.cpp, compare_command.cpp); the exit codes are in cli.hpp.
+// plot_command.cpp, compare_command.cpp, sweep_command.cpp,
+// collect_command.cpp); the exit codes are in cli.hpp.
 #include <string>
 #include <vector>
 
@@ -59,7 +62,8 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "Print debug messages too")->excludes(quiet_flag);
 
   const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
-                                         add_plot_command(app), add_compare_command(app)};
+                                         add_plot_command(app), add_compare_command(app),
+                                         add_sweep_command(app), add_collect_command(app)};
   invoked_command_line() = shell_words(argc, argv);
 
   try {

@@ -12,6 +12,7 @@
 #include "config/run_config.hpp"
 #include "run/backend_summary.hpp"
 #include "run/compare_table.hpp"
+#include "run/json_files.hpp"
 #include "run/report_html.hpp"
 #include "run/runner.hpp"
 #include "run/seed_list.hpp"
@@ -32,23 +33,6 @@ struct Planned {
   std::string stem;       // run directories are <stem>-seed<N>
   nlohmann::json described;  // {"config", "plugins"} from validation
 };
-
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) return nullptr;
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const std::exception&) {
-    return nullptr;
-  }
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-  out.flush();
-  if (!out) throw RunError(fmt::format("{}: cannot write", p.string()));
-}
 
 // The columns: the scenario's report: key, or else every metric it declares.
 std::vector<ReportColumn> columns_of(const RunConfig& config) {
@@ -96,7 +80,7 @@ Figures plot(const fs::path& exe, const fs::path& dir, const std::vector<std::pa
                          r.error);
     return f;
   }
-  const nlohmann::json index = read_json(dir / "figures" / "figures.json");
+  const nlohmann::json index = read_json_or_null(dir / "figures" / "figures.json");
   if (!index.is_object() || !index.contains("figures") || !index.at("figures").is_array()) {
     f.unavailable = "Figures unavailable: `arcmas plot` wrote no readable figures/figures.json.";
     return f;
@@ -190,11 +174,11 @@ CompareOutcome run_compare(const CompareRequest& req) {
       for (auto seed : seeds) {
         const RunJob& job = jobs[k];
         const JobResult& res = results[k++];
-        const nlohmann::json manifest = read_json(job.out / "manifest.json");
+        const nlohmann::json manifest = read_json_or_null(job.out / "manifest.json");
         if (manifest.is_object())
           for (const auto& in : manifest.value("inputs", nlohmann::json::array()))
             inputs.insert({in.value("file", std::string()), in.value("sha256", std::string())});
-        const nlohmann::json metrics = read_json(job.out / "metrics.json");
+        const nlohmann::json metrics = read_json_or_null(job.out / "metrics.json");
         if (!res.ok() || !metrics.is_object()) {
           ++outcome.failed;
           row.failures.push_back(fmt::format("seed {}: {}", seed, res.error.empty() ? "no metrics.json" : res.error));

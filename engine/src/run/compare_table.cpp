@@ -13,6 +13,20 @@ namespace {
 // Every digit that tells two doubles apart, and nothing more.
 std::string exact(double v) { return fmt::format("{}", v); }
 
+
+std::string seed_text(const std::vector<std::uint64_t>& seeds) {
+  std::vector<std::string> s;
+  for (auto x : seeds) s.push_back(std::to_string(x));
+  return fmt::format("{}", fmt::join(s, ", "));
+}
+
+std::string notes(const TableRow& r) {
+  if (r.failures.empty()) return "";
+  return fmt::format("failed: {}", fmt::join(r.failures, "; "));
+}
+
+}  // namespace
+
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;
   std::string out = "\"";
@@ -32,19 +46,6 @@ std::string md_cell(const std::string& s) {
   }
   return out;
 }
-
-std::string seed_text(const std::vector<std::uint64_t>& seeds) {
-  std::vector<std::string> s;
-  for (auto x : seeds) s.push_back(std::to_string(x));
-  return fmt::format("{}", fmt::join(s, ", "));
-}
-
-std::string notes(const TableRow& r) {
-  if (r.failures.empty()) return "";
-  return fmt::format("failed: {}", fmt::join(r.failures, "; "));
-}
-
-}  // namespace
 
 Summary summarize(std::vector<double> v) {
   if (v.empty()) throw std::logic_error("summarize: no values");

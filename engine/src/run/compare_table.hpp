@@ -50,6 +50,11 @@ std::vector<std::vector<std::string>> display_cells(const CompareTable& t);
 std::string table_markdown(const CompareTable& t);
 std::string table_csv(const CompareTable& t);
 
+/** @p s as one CSV field (RFC 4180 quoting where needed). */
+std::string csv_field(const std::string& s);
+/** @p s as one Markdown table cell (| escaped, no line breaks). */
+std::string md_cell(const std::string& s);
+
 /** @p v in a column's format (".2f", ".4g", ...). */
 std::string format_value(double v, const std::string& format);
 

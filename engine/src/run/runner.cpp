@@ -138,8 +138,12 @@ class Progress {
       eta = "ETA " + clock_text(elapsed / static_cast<double>(finished) * static_cast<double>(total_ - finished));
     else if (finished == total_)
       eta = "done in " + clock_text(elapsed);
-    const std::string line = fmt::format("{}: {}/{} finished, {} failed, {} running, {}", label_, finished, total_,
-                                         failed, running, eta);
+    // The rate after the ETA, so that the line starts as it always has.
+    const std::string rate =
+        finished > 0 && elapsed > 0 ? fmt::format(", {:.1f} runs/min", 60.0 * static_cast<double>(finished) / elapsed)
+                                    : std::string();
+    const std::string line = fmt::format("{}: {}/{} finished, {} failed, {} running, {}{}", label_, finished, total_,
+                                         failed, running, eta, rate);
     if (tty_)
       fmt::print(out_, "\r{}\033[K", line);
     else

@@ -1,0 +1,203 @@
+#include "run/collect.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "config/config_error.hpp"
+#include "run/backend_summary.hpp"
+#include "run/compare_table.hpp"
+#include "run/json_files.hpp"
+#include "run/statistics.hpp"
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunRow {
+  std::string id;
+  std::map<std::string, std::string> keys;  // scenario, architecture, seed, grid axes
+  std::string status;                       // complete, failed, running, not run
+  std::string error;
+  std::map<std::string, double> metrics;
+  std::string backends;
+  bool stand_in{false};
+};
+
+std::string exact(double v) { return fmt::format("{}", v); }
+
+std::string stat_text(double v) { return std::isnan(v) ? std::string() : exact(v); }
+
+std::string md_number(double v) { return std::isnan(v) ? std::string("–") : fmt::format("{:.4g}", v); }
+
+RunRow read_run(const fs::path& dir, const nlohmann::json& planned) {
+  RunRow r;
+  r.id = planned.at("id").get<std::string>();
+  r.keys["scenario"] = fs::path(planned.at("scenario").get<std::string>()).stem().string();
+  r.keys["architecture"] = fs::path(planned.at("architecture").get<std::string>()).stem().string();
+  r.keys["seed"] = std::to_string(planned.at("seed").get<std::uint64_t>());
+  for (const auto& [axis, label] : planned.at("grid").items()) r.keys[axis] = label.get<std::string>();
+  const fs::path run = dir / planned.value("dir", "runs/" + r.id);
+  const nlohmann::json manifest = read_json_or_null(run / "manifest.json");
+  const nlohmann::json result = read_json_or_null(dir / "runs" / (r.id + ".result.json"));
+  r.status = manifest.is_object() ? manifest.value("status", std::string("unknown")) : std::string("not run");
+  if (manifest.is_object()) {
+    const BackendSummary b = summarize_backends(manifest);
+    r.backends = b.text;
+    r.stand_in = !b.stand_in_roles.empty();
+  }
+  const nlohmann::json metrics = read_json_or_null(run / "metrics.json");
+  if (r.status == "complete" && !metrics.is_object()) r.status = "incomplete";
+  if (r.status == "complete") {
+    for (const auto& [k, v] : metrics.items())
+      if (v.is_number()) r.metrics[k] = v.get<double>();
+  } else {
+    r.error = manifest.is_object() ? manifest.value("error", std::string()) : std::string();
+    if (r.error.empty() && result.is_object()) r.error = result.value("error", std::string());
+    std::replace(r.error.begin(), r.error.end(), '\n', ' ');  // one line, for the CSV and the table
+    if (r.error.empty() && r.status == "running") r.error = "interrupted (its manifest still says running)";
+  }
+  return r;
+}
+
+}  // namespace
+
+CollectOutcome collect(const CollectRequest& req) {
+  const fs::path plan_file = req.dir / "campaign.json";
+  const nlohmann::json plan = read_json_or_null(plan_file);
+  if (!plan.is_object() || !plan.contains("runs") || !plan.at("runs").is_array())
+    throw ConfigError(fmt::format("{}: no readable campaign plan; is {} a sweep directory?", plan_file.string(),
+                                  req.dir.string()));
+  std::vector<std::string> axes;
+  for (const auto& a : plan.value("grid", nlohmann::json::array())) axes.push_back(a.at("name").get<std::string>());
+  std::vector<std::string> by = req.by;
+  if (by.empty()) {
+    by = {"scenario", "architecture"};
+    by.insert(by.end(), axes.begin(), axes.end());
+  }
+  for (const auto& k : by)
+    if (k != "scenario" && k != "architecture" && k != "seed" && std::find(axes.begin(), axes.end(), k) == axes.end())
+      throw ConfigError(fmt::format("--by '{}': not a key of this campaign; expected scenario, architecture, seed{}{}",
+                                    k, axes.empty() ? "" : " or one of ", fmt::join(axes, ", ")));
+
+  std::vector<RunRow> rows;
+  for (const auto& p : plan.at("runs")) rows.push_back(read_run(req.dir, p));
+
+  // The metrics: the campaign's report list, else every metric any run has.
+  std::vector<std::string> metrics;
+  for (const auto& m : plan.value("report", nlohmann::json::array())) metrics.push_back(m.get<std::string>());
+  if (metrics.empty()) {
+    std::set<std::string> all;
+    for (const auto& r : rows)
+      for (const auto& [k, v] : r.metrics) all.insert(k);
+    metrics.assign(all.begin(), all.end());
+  }
+
+  CollectOutcome out;
+  out.runs = rows.size();
+
+  // runs.csv
+  std::vector<std::string> head = {"id", "scenario", "architecture", "seed"};
+  head.insert(head.end(), axes.begin(), axes.end());
+  head.insert(head.end(), {"status", "error"});
+  head.insert(head.end(), metrics.begin(), metrics.end());
+  std::string csv = fmt::format("{}\n", fmt::join(head, ","));
+  for (const auto& r : rows) {
+    std::vector<std::string> cells = {r.id, csv_field(r.keys.at("scenario")), csv_field(r.keys.at("architecture")),
+                                      r.keys.at("seed")};
+    for (const auto& a : axes) cells.push_back(csv_field(r.keys.at(a)));
+    cells.push_back(r.status);
+    cells.push_back(csv_field(r.error));
+    for (const auto& m : metrics) {
+      const auto it = r.metrics.find(m);
+      cells.push_back(it == r.metrics.end() ? std::string() : exact(it->second));
+    }
+    csv += fmt::format("{}\n", fmt::join(cells, ","));
+    if (r.status == "complete") ++out.complete;
+  }
+  write_text(req.dir / "runs.csv", csv);
+
+  // Groups in plan order of their first run.
+  std::vector<std::vector<std::string>> group_keys;
+  std::map<std::vector<std::string>, std::vector<const RunRow*>> groups;
+  for (const auto& r : rows) {
+    std::vector<std::string> key;
+    for (const auto& k : by) key.push_back(r.keys.at(k));
+    if (!groups.count(key)) group_keys.push_back(key);
+    groups[key].push_back(&r);
+  }
+  out.groups = group_keys.size();
+
+  std::vector<std::string> shead = by;
+  shead.insert(shead.end(), {"metric", "n", "mean", "sd", "min", "median", "max", "ci95_low", "ci95_high"});
+  std::string scsv = fmt::format("{}\n", fmt::join(shead, ","));
+  std::string md = fmt::format("# Campaign {}: summary\n\n", plan.value("campaign", std::string()));
+  md += fmt::format(
+      "{} planned runs, {} complete. Per group ({}): n completed runs, mean, sample standard deviation, min, "
+      "median, max, and the 95 % confidence interval of the mean (Student t, n - 1 degrees of freedom).\n\n",
+      rows.size(), out.complete, fmt::join(by, ", "));
+  std::set<std::string> stand_ins;
+  for (const auto& r : rows)
+    if (r.stand_in) stand_ins.insert(r.keys.at("architecture") + " (" + r.backends + ")");
+  if (!stand_ins.empty())
+    md += fmt::format(
+        "**Stand-in:** runs of {} used the `emulated` LLM backend, a deterministic stand-in, not a real "
+        "model.\n\n",
+        fmt::join(stand_ins, ", "));
+
+  for (const auto& m : metrics) {
+    md += fmt::format("## {}\n\n| {} | n | mean | sd | min | median | max | 95 % CI |\n|", md_cell(m),
+                      fmt::join(by, " | "));
+    for (std::size_t i = 0; i < by.size() + 7; ++i) md += " --- |";
+    md += "\n";
+    for (const auto& key : group_keys) {
+      std::vector<double> values;
+      for (const RunRow* r : groups.at(key)) {
+        const auto it = r->metrics.find(m);
+        if (it != r->metrics.end()) values.push_back(it->second);
+      }
+      std::vector<std::string> kc;
+      for (const auto& k : key) kc.push_back(csv_field(k));
+      std::vector<std::string> mk;
+      for (const auto& k : key) mk.push_back(md_cell(k));
+      if (values.empty()) {
+        scsv += fmt::format("{},{},0,,,,,,,\n", fmt::join(kc, ","), csv_field(m));
+        md += fmt::format("| {} | 0 | – | – | – | – | – | – |\n", fmt::join(mk, " | "));
+        continue;
+      }
+      const SampleStats s = sample_stats(values);
+      scsv += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", fmt::join(kc, ","), csv_field(m), s.n, exact(s.mean),
+                          stat_text(s.sd), exact(s.min), exact(s.median), exact(s.max), stat_text(s.ci_low),
+                          stat_text(s.ci_high));
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", fmt::join(mk, " | "), s.n, md_number(s.mean),
+                        md_number(s.sd), md_number(s.min), md_number(s.median), md_number(s.max),
+                        s.n < 2 ? std::string("–")
+                                : fmt::format("[{}, {}]", md_number(s.ci_low), md_number(s.ci_high)));
+    }
+    md += "\n";
+  }
+  std::vector<const RunRow*> left_out;
+  for (const auto& r : rows)
+    if (r.status != "complete") left_out.push_back(&r);
+  md += "## Not averaged\n\n";
+  if (left_out.empty()) {
+    md += "Every planned run completed.\n";
+  } else {
+    md += "| id | scenario | architecture | seed | status | error |\n| --- | --- | --- | --- | --- | --- |\n";
+    for (const RunRow* r : left_out)
+      md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", r->id, md_cell(r->keys.at("scenario")),
+                        md_cell(r->keys.at("architecture")), r->keys.at("seed"), r->status, md_cell(r->error));
+  }
+  write_text(req.dir / "summary.csv", scsv);
+  write_text(req.dir / "summary.md", md);
+  out.written = {req.dir / "runs.csv", req.dir / "summary.csv", req.dir / "summary.md"};
+  return out;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,156 @@
+#include "run/sweep.hpp"
+
+#include <set>
+
+#include <fmt/format.h>
+
+#include "config/config_error.hpp"
+#include "run/json_files.hpp"
+#include "run/runner.hpp"
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// What to do with a planned run found in the directory.
+enum class Found { absent, complete, interrupted, failed };
+
+Found look_at(const fs::path& run_dir) {
+  const nlohmann::json m = read_json_or_null(run_dir / "manifest.json");
+  if (!m.is_object()) return Found::absent;
+  const std::string status = m.value("status", std::string());
+  if (status == "complete" && fs::exists(run_dir / "metrics.json")) return Found::complete;
+  if (status == "running") return Found::interrupted;
+  return Found::failed;
+}
+
+// The one place a run found interrupted (its manifest still says running:
+// the sweep was killed) is handled. For now it is rerun from scratch; when
+// `arcmas resume` exists, this is where it takes over such a run.
+bool rerun_interrupted(const PlannedRun&, const fs::path&) { return true; }
+
+std::string short_run(const nlohmann::json& r) {
+  if (!r.is_object()) return "no run";
+  return fmt::format("{} ({} with {}, seed {})", r.value("id", std::string("?")), r.value("scenario", std::string()),
+                     r.value("architecture", std::string()), r.value("seed", std::uint64_t{0}));
+}
+
+void compare_with_recorded(const nlohmann::json& recorded, const nlohmann::json& plan, const fs::path& file) {
+  const nlohmann::json old_runs = recorded.is_object() ? recorded.value("runs", nlohmann::json::array())
+                                                       : nlohmann::json::array();
+  const nlohmann::json& new_runs = plan.at("runs");
+  const std::size_t n = std::max(old_runs.size(), new_runs.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    const nlohmann::json o = i < old_runs.size() ? old_runs[i] : nlohmann::json();
+    const nlohmann::json w = i < new_runs.size() ? new_runs[i] : nlohmann::json();
+    if (o.is_object() && w.is_object() && o.value("id", std::string()) == w.value("id", std::string())) continue;
+    throw ConfigError(fmt::format(
+        "{}: the campaign's plan differs from the one recorded here, first at run {}: recorded {}, now {}; the "
+        "campaign file or an input file changed; sweep into a new directory",
+        file.string(), i + 1, short_run(o), short_run(w)));
+  }
+}
+
+}  // namespace
+
+Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
+  Campaign c = load_campaign(campaign_file);
+  // Bad input stops here, before any run: every combination is checked once.
+  std::set<std::size_t> checked;
+  for (const auto& r : c.runs)
+    if (checked.insert(r.point).second) validate_run(r.scenario_file, r.architecture_file, r.overrides, r.seed);
+  const nlohmann::json plan = plan_json(c);
+  const fs::path file = out / "campaign.json";
+  std::error_code ec;
+  fs::create_directories(out / "runs", ec);
+  if (ec) throw ConfigError(fmt::format("{}: cannot create the directory: {}", out.string(), ec.message()));
+  if (fs::exists(file)) {
+    const nlohmann::json recorded = read_json_or_null(file);
+    if (!recorded.is_object()) throw ConfigError(fmt::format("{}: is not a campaign plan", file.string()));
+    compare_with_recorded(recorded, plan, file);
+  } else {
+    write_text_atomically(file, plan.dump(2) + "\n");
+  }
+  return c;
+}
+
+SweepOutcome run_sweep(const SweepRequest& req) {
+  SweepOutcome outcome;
+  Campaign c;
+  try {
+    c = prepare_campaign(req.campaign, req.out);
+  } catch (const ConfigError& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = e.what();
+    return outcome;
+  } catch (const std::exception& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = fmt::format("{}: {}", req.campaign.string(), e.what());
+    return outcome;
+  }
+  outcome.planned = c.runs.size();
+  try {
+    const std::vector<PlannedRun> slice = req.shard ? shard(c.runs, req.shard->first, req.shard->second) : c.runs;
+    outcome.selected = slice.size();
+    std::vector<RunJob> jobs;
+    std::vector<const PlannedRun*> planned;
+    for (const auto& r : slice) {
+      const fs::path dir = req.out / "runs" / r.id;
+      const Found found = look_at(dir);
+      if (found == Found::complete) {
+        ++outcome.skipped;
+        continue;
+      }
+      if (found == Found::interrupted && !rerun_interrupted(r, dir)) continue;
+      RunJob j;
+      j.name = r.id;
+      j.scenario = r.scenario_file;
+      j.architecture = r.architecture_file;
+      j.overrides = r.overrides;
+      j.seed = r.seed;
+      j.out = dir;
+      j.stderr_file = req.out / "runs" / (r.id + ".stderr");
+      jobs.push_back(std::move(j));
+      planned.push_back(&r);
+    }
+    if (outcome.skipped > 0 && req.progress)
+      fmt::print(req.progress, "sweep: {} of {} runs already complete, skipped\n", outcome.skipped, slice.size());
+    RunnerOptions options;
+    options.executable = req.executable;
+    options.jobs = req.jobs;
+    options.progress = req.progress;
+    options.label = "sweep";
+    const std::vector<JobResult> results = jobs.empty() ? std::vector<JobResult>{} : run_jobs(jobs, options);
+    for (std::size_t i = 0; i < jobs.size(); ++i) {
+      const JobResult& res = results[i];
+      if (res.started) ++outcome.ran;
+      const bool ok = res.ok() && look_at(jobs[i].out) == Found::complete;
+      // How the worker ended, beside its run directory, for collect.
+      const nlohmann::json result = {{"id", planned[i]->id},
+                                     {"started", res.started},
+                                     {"exit_code", res.exit_code},
+                                     {"signal", res.signal},
+                                     {"error", ok ? std::string() : (res.error.empty() ? "no complete manifest" : res.error)}};
+      write_text_atomically(req.out / "runs" / (planned[i]->id + ".result.json"), result.dump(2) + "\n");
+      if (!ok) ++outcome.failed;
+      else fs::remove(jobs[i].stderr_file);
+    }
+    if (runner_interrupted()) {
+      outcome.status = RunStatus::failed;
+      outcome.error = fmt::format("interrupted: {} of {} runs did not complete; rerun the same command to finish",
+                                  outcome.failed, outcome.selected);
+    } else if (outcome.failed > 0) {
+      outcome.status = RunStatus::failed;
+      outcome.error = fmt::format("{} of {} runs failed; `arcmas collect {}` lists them", outcome.failed,
+                                  outcome.selected, req.out.string());
+    }
+  } catch (const std::exception& e) {
+    outcome.status = RunStatus::failed;
+    outcome.error = e.what();
+  }
+  return outcome;
+}
+
+}  // namespace arcmas

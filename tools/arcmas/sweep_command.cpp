@@ -1,0 +1,120 @@
+// arcmas sweep CAMPAIGN.yaml --out DIR: every run of a campaign's plan as
+// parallel runs into DIR/runs/<id>, the plan in DIR/campaign.json; or, with
+// --emit-slurm, the Slurm array job and GNU parallel line that run it in
+// slices.
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
+#include <spdlog/logger.h>
+
+#include "cli.hpp"
+#include "config/config_error.hpp"
+#include "output/log.hpp"
+#include "run/json_files.hpp"
+#include "run/runner.hpp"
+#include "run/slurm_script.hpp"
+#include "run/sweep.hpp"
+
+namespace arcmas::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SweepOptions {
+  std::string campaign;
+  std::string out;
+  unsigned jobs{0};
+  std::string shard;
+  bool emit_slurm{false};
+  std::string partition;
+  std::string time;
+  std::size_t array_max{0};
+  std::size_t tasks{0};
+};
+
+ExitCode emit_slurm(const SweepOptions& o) {
+  SlurmOptions s;
+  try {
+    const Campaign c = prepare_campaign(o.campaign, o.out);
+    s.executable = self_executable();
+    s.campaign = fs::absolute(o.campaign).lexically_normal();
+    s.out = fs::absolute(o.out).lexically_normal();
+    s.tasks = o.tasks > 0 ? std::min(o.tasks, c.runs.size()) : c.runs.size();
+    s.jobs_per_task = o.jobs > 0 ? o.jobs : 1;
+    s.partition = o.partition;
+    s.time = o.time;
+    s.array_max = o.array_max;
+    s.name = c.name;
+  } catch (const ConfigError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kBadInput;
+  }
+  const fs::path dir = s.out / "slurm";
+  fs::create_directories(dir);
+  write_text(dir / "sweep.sbatch", slurm_script(s));
+  write_text(dir / "parallel.sh", "#!/bin/sh\n# The same slices on one machine with GNU parallel.\n" +
+                                      parallel_line(s));
+  fmt::print("{}\n{}\n", (dir / "sweep.sbatch").string(), (dir / "parallel.sh").string());
+  fmt::print("submit: sbatch {}\n", shell_quote((dir / "sweep.sbatch").string()));
+  return kComplete;
+}
+
+ExitCode sweep(const SweepOptions& o) {
+  if (o.emit_slurm) return emit_slurm(o);
+  SweepRequest req;
+  req.campaign = o.campaign;
+  req.out = o.out;
+  req.jobs = o.jobs;
+  try {
+    if (!o.shard.empty()) req.shard = parse_shard(o.shard);
+  } catch (const ConfigError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kBadInput;
+  }
+  if (!host_logger().should_log(spdlog::level::info)) req.progress = nullptr;
+  const SweepOutcome r = run_sweep(req);
+  if (r.status == RunStatus::bad_input) {
+    fmt::print(stderr, "error: {}\n", r.error);
+    return kBadInput;
+  }
+  if (r.status != RunStatus::complete) fmt::print(stderr, "error: {}\n", r.error);
+  fmt::print("{} runs planned, {} in this slice: {} already complete, {} run, {} failed\n", r.planned, r.selected,
+             r.skipped, r.ran, r.failed);
+  fmt::print("{}\n", (fs::path(o.out) / "campaign.json").string());
+  return exit_code(r.status);
+}
+
+}  // namespace
+
+Command add_sweep_command(CLI::App& app) {
+  auto o = std::make_shared<SweepOptions>();
+  auto* cmd = app.add_subcommand("sweep", "Run every run of a campaign (scenarios x architectures x grid x seeds)");
+  cmd->footer(
+      "A rerun of the same command skips the runs that are complete and finishes the rest. If the campaign "
+      "or an input file changed since DIR/campaign.json was written, nothing runs. With a live LLM server, "
+      "--jobs N means up to N concurrent requests: keep N at or below the server's parallel slots.");
+  cmd->add_option("campaign", o->campaign, "Campaign YAML (schemas/campaign.schema.json)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out,-o", o->out, "Sweep directory: campaign.json, runs/<id>/")->required();
+  cmd->add_option("--jobs,-j", o->jobs, "Runs at a time (default: the number of cores; 1 per task with --emit-slurm)")
+      ->check(CLI::Range(1u, 1024u));
+  cmd->add_option("--shard", o->shard, "Run only slice K of N (K from 1): runs whose plan index mod N is K-1");
+  auto* emit = cmd->add_flag("--emit-slurm", o->emit_slurm,
+                             "Write DIR/slurm/sweep.sbatch (a Slurm array, task K runs --shard K/N) and "
+                             "DIR/slurm/parallel.sh instead of running");
+  cmd->add_option("--partition", o->partition, "Slurm partition (with --emit-slurm)")->needs(emit);
+  cmd->add_option("--time", o->time, "Slurm time limit per task, e.g. 01:00:00 (with --emit-slurm)")->needs(emit);
+  cmd->add_option("--array-max", o->array_max, "At most this many array tasks at once (with --emit-slurm)")
+      ->needs(emit)
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
+  cmd->add_option("--tasks", o->tasks, "Array tasks N (with --emit-slurm; default: one per run)")
+      ->needs(emit)
+      ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
+  return Command{cmd, [o] { return sweep(*o); }};
+}
+
+}  // namespace arcmas::cli
