@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages arcmas needs to build, test and plot
-# (chromium: the test that renders compare's report.html headless).
+# (chromium: the test that renders compare's report.html headless; slurm-wlm
+# and munge: the test that runs a sweep as a Slurm array on a one-node cluster).
 # Run as root (or through sudo). Nothing else is downloaded.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive
@@ -10,4 +11,4 @@ apt-get install -y -qq --no-install-recommends \
   libsundials-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev \
   nlohmann-json3-dev libvalijson-dev libcli11-dev libcurl4-openssl-dev \
   libcpp-httplib-dev catch2 libbenchmark-dev python3 python3-matplotlib \
-  clang libclang-rt-14-dev chromium
+  clang libclang-rt-14-dev chromium slurm-wlm munge
