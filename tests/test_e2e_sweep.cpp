@@ -6,6 +6,7 @@
 // statistics on a fixture checked by hand.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <set>
 
 #include <fmt/format.h>
@@ -344,6 +345,18 @@ TEST_CASE("collect: statistics on a fixture, by hand") {
   CHECK_THAT(md, Catch::Contains("| s | a | 3 | 3 | 2.646 | 1 | 2 | 6 | [-3.572, 9.572] |"));
   CHECK_THAT(md, Catch::Contains("| r4 | s | a | 4 | failed | plugin 'p' failed, on purpose |"));
   CHECK_THAT(md, Catch::Contains("| r6 | s | b | 2 | not run |  |"));
+  // report.html: one box plot per metric, a box per group with a run, the failed runs listed.
+  const std::string html = read_file(dir / "report.html");
+  CHECK(std::count(html.begin(), html.end(), '\n') > 10);
+  std::size_t svgs = 0, rects = 0, dots = 0;
+  for (std::size_t at = 0; (at = html.find("<svg ", at)) != std::string::npos; ++at) ++svgs;
+  for (std::size_t at = 0; (at = html.find("<rect ", at)) != std::string::npos; ++at) ++rects;
+  for (std::size_t at = 0; (at = html.find("<circle ", at)) != std::string::npos; ++at) ++dots;
+  CHECK(svgs == 2);
+  CHECK(rects == 4);
+  CHECK(dots == 8);  // 3 + 1 runs, two metrics
+  CHECK_THAT(html, Catch::Contains("<li>r4 (s with a, seed 4): failed plugin &#39;p&#39;") ||
+                       Catch::Contains("<li>r4 (s with a, seed 4): failed plugin 'p' failed, on purpose</li>"));
   auto none = run_cli(fmt::format("collect {}", (dir / "runs").string()));
   CHECK(none.exit_code == 2);
   CHECK_THAT(none.output, Catch::Contains("no readable campaign plan"));

@@ -10,8 +10,10 @@
 
 #include "config/config_error.hpp"
 #include "run/backend_summary.hpp"
+#include "run/box_plot.hpp"
 #include "run/compare_table.hpp"
 #include "run/json_files.hpp"
+#include "run/report_html.hpp"
 #include "run/statistics.hpp"
 
 namespace arcmas {
@@ -151,7 +153,22 @@ CollectOutcome collect(const CollectRequest& req) {
         "model.\n\n",
         fmt::join(stand_ins, ", "));
 
+  std::vector<std::string> figure_metrics;
+  for (const auto& m : plan.value("figures", nlohmann::json::array())) figure_metrics.push_back(m.get<std::string>());
+  if (figure_metrics.empty()) figure_metrics = metrics;
+  std::string html = fmt::format(
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Campaign {0}</title>\n<style>body{{font-family:"
+      "sans-serif;margin:2em}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;"
+      "text-align:right}}</style></head><body>\n<h1>Campaign {0}</h1>\n<p>{1} planned runs, {2} complete; grouped "
+      "by {3}. Boxes: quartiles and median; whiskers: min and max; dots: the runs.</p>\n",
+      html_escape(plan.value("campaign", std::string())), rows.size(), out.complete,
+      html_escape(fmt::format("{}", fmt::join(by, ", "))));
+  if (!stand_ins.empty())
+    html += fmt::format("<p><strong>Stand-in:</strong> runs of {} used the <code>emulated</code> LLM backend, a "
+                        "deterministic stand-in, not a real model.</p>\n",
+                        html_escape(fmt::format("{}", fmt::join(stand_ins, ", "))));
   for (const auto& m : metrics) {
+    std::vector<BoxGroup> boxes;
     md += fmt::format("## {}\n\n| {} | n | mean | sd | min | median | max | 95 % CI |\n|", md_cell(m),
                       fmt::join(by, " | "));
     for (std::size_t i = 0; i < by.size() + 7; ++i) md += " --- |";
@@ -162,6 +179,7 @@ CollectOutcome collect(const CollectRequest& req) {
         const auto it = r->metrics.find(m);
         if (it != r->metrics.end()) values.push_back(it->second);
       }
+      boxes.push_back({fmt::format("{}", fmt::join(key, " / ")), values});
       std::vector<std::string> kc;
       for (const auto& k : key) kc.push_back(csv_field(k));
       std::vector<std::string> mk;
@@ -181,6 +199,8 @@ CollectOutcome collect(const CollectRequest& req) {
                                 : fmt::format("[{}, {}]", md_number(s.ci_low), md_number(s.ci_high)));
     }
     md += "\n";
+    if (std::find(figure_metrics.begin(), figure_metrics.end(), m) != figure_metrics.end())
+      html += box_plot_svg(m, boxes);
   }
   std::vector<const RunRow*> left_out;
   for (const auto& r : rows)
@@ -194,9 +214,15 @@ CollectOutcome collect(const CollectRequest& req) {
       md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", r->id, md_cell(r->keys.at("scenario")),
                         md_cell(r->keys.at("architecture")), r->keys.at("seed"), r->status, md_cell(r->error));
   }
+  html += fmt::format("<h2>Not averaged</h2>\n<p>{} runs did not complete:</p>\n<ul>\n", left_out.size());
+  for (const RunRow* r : left_out)
+    html += fmt::format("<li>{} ({} with {}, seed {}): {} {}</li>\n", r->id, html_escape(r->keys.at("scenario")),
+                        html_escape(r->keys.at("architecture")), r->keys.at("seed"), r->status, html_escape(r->error));
+  html += "</ul>\n<p>Numbers: summary.csv and summary.md beside this page; every run: runs.csv.</p>\n</body></html>\n";
   write_text(req.dir / "summary.csv", scsv);
   write_text(req.dir / "summary.md", md);
-  out.written = {req.dir / "runs.csv", req.dir / "summary.csv", req.dir / "summary.md"};
+  write_text(req.dir / "report.html", html);
+  out.written = {req.dir / "runs.csv", req.dir / "summary.csv", req.dir / "summary.md", req.dir / "report.html"};
   return out;
 }
 

@@ -9,17 +9,6 @@ namespace arcmas {
 
 namespace {
 
-std::string escape(const std::string& s) {
-  std::string out;
-  for (char c : s) switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  return out;
-}
 
 bool read_bytes(const std::filesystem::path& p, std::string& out) {
   std::ifstream in(p, std::ios::binary);
@@ -44,6 +33,18 @@ figure{margin:1em 0}figure img{max-width:100%;border:1px solid #ddd}
 code{font-size:0.95em})";
 
 }  // namespace
+
+std::string html_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  return out;
+}
 
 std::string base64(const std::string& bytes) {
   static const char* abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -73,19 +74,19 @@ std::string report_html(const ReportPage& page) {
   const CompareTable& t = page.table;
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   h += fmt::format("<title>arcmas compare: {}</title>\n<style>\n{}\n</style>\n</head>\n<body>\n",
-                   escape(t.scenario), kStyle);
-  h += fmt::format("<h1>arcmas compare: scenario {}</h1>\n", escape(t.scenario));
+                   html_escape(t.scenario), kStyle);
+  h += fmt::format("<h1>arcmas compare: scenario {}</h1>\n", html_escape(t.scenario));
   if (!page.stand_in_roles.empty()) {
     h += "<div class=\"notice\"><strong>Stand-in notice.</strong> Some roles were answered by the "
          "<code>emulated</code> LLM backend, a deterministic offline stand-in, not a language model; "
          "their rows show what the stand-in does, not what a real model would. Roles: ";
     std::string roles;
-    for (const auto& r : page.stand_in_roles) roles += (roles.empty() ? "" : ", ") + escape(r);
+    for (const auto& r : page.stand_in_roles) roles += (roles.empty() ? "" : ", ") + html_escape(r);
     h += roles + ".</div>\n";
   }
   h += "<h2>Table</h2>\n<table>\n";
   h += fmt::format("<caption style=\"caption-side:top;text-align:left;padding-bottom:6px\">{}</caption>\n",
-                   escape(table_caption(t)));
+                   html_escape(table_caption(t)));
   const auto cells = display_cells(t);
   for (std::size_t i = 0; i < cells.size(); ++i) {
     h += "<tr>";
@@ -95,35 +96,35 @@ std::string report_html(const ReportPage& page) {
       std::string cls = text ? "text" : "";
       if (failed) cls += cls.empty() ? "failed" : " failed";
       const char* tag = i == 0 ? "th" : "td";
-      h += cls.empty() ? fmt::format("<{}>{}</{}>", tag, escape(cells[i][c]), tag)
-                       : fmt::format("<{} class=\"{}\">{}</{}>", tag, cls, escape(cells[i][c]), tag);
+      h += cls.empty() ? fmt::format("<{}>{}</{}>", tag, html_escape(cells[i][c]), tag)
+                       : fmt::format("<{} class=\"{}\">{}</{}>", tag, cls, html_escape(cells[i][c]), tag);
     }
     h += "</tr>\n";
   }
   h += "</table>\n";
 
   h += "<h2>Figures</h2>\n";
-  if (!page.figures_note.empty()) h += fmt::format("<p class=\"notice\">{}</p>\n", escape(page.figures_note));
-  if (!page.not_drawn.empty()) h += fmt::format("<p class=\"aside\">{}</p>\n", escape(page.not_drawn));
+  if (!page.figures_note.empty()) h += fmt::format("<p class=\"notice\">{}</p>\n", html_escape(page.figures_note));
+  if (!page.not_drawn.empty()) h += fmt::format("<p class=\"aside\">{}</p>\n", html_escape(page.not_drawn));
   for (const auto& f : page.figures) {
     std::string png;
     if (!read_bytes(f.png, png)) {
-      h += fmt::format("<p class=\"failed\">Figure '{}' is missing: {} cannot be read.</p>\n", escape(f.title),
-                       escape(f.png.filename().string()));
+      h += fmt::format("<p class=\"failed\">Figure '{}' is missing: {} cannot be read.</p>\n", html_escape(f.title),
+                       html_escape(f.png.filename().string()));
       continue;
     }
     h += fmt::format("<figure><img alt=\"{}\" src=\"data:image/png;base64,{}\"><figcaption>{}</figcaption></figure>\n",
-                     escape(f.title), base64(png), escape(f.title));
+                     html_escape(f.title), base64(png), html_escape(f.title));
   }
 
   h += "<h2>How this was made</h2>\n";
-  h += fmt::format("<p>Command:</p>\n<pre>{}</pre>\n", escape(page.command_line));
-  h += fmt::format("<p>Engine: arcmas {}</p>\n", escape(page.engine_version));
+  h += fmt::format("<p>Command:</p>\n<pre>{}</pre>\n", html_escape(page.command_line));
+  h += fmt::format("<p>Engine: arcmas {}</p>\n", html_escape(page.engine_version));
   h += "<p>Inputs (SHA-256, from the run manifests):</p>\n<table>\n<tr><th class=\"text\">file</th>"
        "<th class=\"text\">sha256</th></tr>\n";
   for (const auto& in : page.inputs)
-    h += fmt::format("<tr><td class=\"text\">{}</td><td class=\"text\"><code>{}</code></td></tr>\n", escape(in.file),
-                     escape(in.sha256));
+    h += fmt::format("<tr><td class=\"text\">{}</td><td class=\"text\"><code>{}</code></td></tr>\n", html_escape(in.file),
+                     html_escape(in.sha256));
   h += "</table>\n</body>\n</html>\n";
   return h;
 }

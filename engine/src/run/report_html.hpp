@@ -37,6 +37,9 @@ struct ReportPage {
  *  page as missing. */
 std::string report_html(const ReportPage& page);
 
+/** @p s with &, <, > and " escaped for HTML text and attributes. */
+std::string html_escape(const std::string& s);
+
 /** RFC 4648 base64 of @p bytes. */
 std::string base64(const std::string& bytes);
 
