@@ -1,7 +1,9 @@
 # One file per subcommand; main.cpp declares the program's options and
 # dispatches, cli.hpp holds the exit codes.
 add_executable(arcmas arcmas/main.cpp arcmas/run_command.cpp arcmas/validate_command.cpp
-               arcmas/plot_command.cpp arcmas/compare_command.cpp)
+               arcmas/plot_command.cpp arcmas/compare_command.cpp
+               arcmas/replay_command.cpp arcmas/diff_command.cpp
+               arcmas/resume_command.cpp)
 target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")

@@ -44,5 +44,8 @@ Command add_run_command(CLI::App& app);
 Command add_compare_command(CLI::App& app);
 Command add_validate_command(CLI::App& app);
 Command add_plot_command(CLI::App& app);
+Command add_replay_command(CLI::App& app);
+Command add_diff_command(CLI::App& app);
+Command add_resume_command(CLI::App& app);
 
 }  // namespace arcmas::cli

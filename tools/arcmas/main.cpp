@@ -3,6 +3,9 @@
 //   arcmas [-q|-v] validate FILE...   (or SCENARIO ARCHITECTURE, checked together)
 //   arcmas [-q|-v] plot RUN_DIR... [-o DIR] [--label NAME]...
 //   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]...
+//   arcmas [-q|-v] replay RUN_DIR [--out DIR] [--strict]
+//   arcmas [-q|-v] resume RUN_DIR
+//   arcmas [-q|-v] diff RUN_A RUN_B [--signals LIST] [--tol X] [--json]
 // One file per subcommand (run_command.cpp, validate_command.cpp,
 // plot_command.cpp, compare_command.cpp); the exit codes are in cli.hpp.
 #include <string>
@@ -59,7 +62,9 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "Print debug messages too")->excludes(quiet_flag);
 
   const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
-                                         add_plot_command(app), add_compare_command(app)};
+                                         add_plot_command(app), add_compare_command(app),
+                                         add_replay_command(app), add_diff_command(app),
+                                         add_resume_command(app)};
   invoked_command_line() = shell_words(argc, argv);
 
   try {

@@ -81,7 +81,7 @@ PromptFiles PromptFiles::load(const Document& doc) {
 
 nlohmann::json PromptFiles::manifest() const {
   nlohmann::json out = nlohmann::json::array();
-  for (const auto& f : files_) out.push_back({{"name", f.name}, {"file", f.declared}, {"sha256", f.sha256}});
+  for (const auto& f : files_) out.push_back({{"name", f.name}, {"file", f.declared}, {"sha256", f.sha256}, {"text", f.text}});
   return out;
 }
 

@@ -37,7 +37,8 @@ class PromptFiles {
   /** {name: {"file": <path read>, "text": <contents>}}: the `prompts` entry
    *  of a plugin's create() context. */
   const nlohmann::json& context() const { return context_; }
-  /** [{"name", "file" (as declared), "sha256"}] for the manifest. */
+  /** [{"name", "file" (as declared), "sha256", "text"}] for the manifest:
+   *  the text makes the run directory enough to replay the run. */
   nlohmann::json manifest() const;
 
  private:

@@ -61,7 +61,34 @@ LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed) {
 
 LlmRouter::~LlmRouter() = default;
 
-void LlmRouter::record_to(const std::filesystem::path& path) { cassette_ = std::make_unique<LineWriter>(path); }
+void LlmRouter::record_to(const std::filesystem::path& path, ResumeGate* resume) {
+  cassette_ = std::make_unique<LineWriter>(path, resume);
+}
+
+void LlmRouter::serve_recorded(const std::string& cassette_text) {
+  std::size_t pos = 0;
+  while (pos < cassette_text.size()) {
+    const auto end = cassette_text.find('\n', pos);
+    if (end == std::string::npos) break;  // a torn last line is not a record
+    const std::string line = cassette_text.substr(pos, end - pos);
+    pos = end + 1;
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_object() || !j.contains("t") || !j["t"].is_number()) continue;
+    std::string caller;
+    for (const char* k : {"agent", "controller", "supervisor"})
+      if (j.contains(k) && j[k].is_string()) caller = j[k].get<std::string>();
+    Recorded r;
+    r.hash = j.value("request_hash", "");
+    r.line = line;
+    r.text = j.value("response", "");
+    r.error = j.value("error", "");
+    const std::string status = j.value("status", "error");
+    r.status = status == "ok" ? ARCMAS_OK : status == "fatal" ? ARCMAS_FATAL : ARCMAS_ERROR;
+    r.model_latency_s = j.value("model_latency_s", 0.0);
+    r.attempts = j.value("attempts", 0u);
+    recorded_[{j["t"].get<double>(), caller}].push_back(std::move(r));
+  }
+}
 
 std::size_t LlmRouter::add_caller(LlmCallerKind kind, const std::string& name) {
   Slot s;
@@ -108,6 +135,33 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   }
   parsed.erase("timeout_s");
   slot.hash = llm_request::request_hash_of(parsed);
+
+  // Resuming: a call the killed run recorded is answered from its record,
+  // and its cassette line is the recorded one.
+  if (!recorded_.empty()) {
+    const std::pair<double, std::string> key{to_seconds(window_t_), slot.name};
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto rec = recorded_.find(key);
+    if (rec != recorded_.end()) {
+      std::size_t& used = recorded_used_[key];
+      if (used < rec->second.size()) {
+        const Recorded& r = rec->second[used++];
+        if (r.hash != slot.hash) {
+          slot.error = fmt::format("resume refused: at t = {} s the request of {} has hash {}, the run recorded {} "
+                                   "(the binary, a plugin or a prompt changed?)",
+                                   key.first, slot.name, slot.hash, r.hash);
+          return finish(ARCMAS_FATAL);
+        }
+        slot.text = r.text;
+        slot.error = r.error;
+        reply->latency_s = r.model_latency_s;
+        reply->attempts = r.attempts;
+        calls_sent_ += r.attempts;
+        slot.cassette_lines.push_back(r.line);
+        return finish(r.status);
+      }
+    }
+  }
 
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start_).count();
@@ -170,6 +224,7 @@ void LlmRouter::end_window() {
       for (const auto& l : s.cassette_lines) cassette_->line(l);
     s.cassette_lines.clear();
   }
+  if (cassette_) cassette_->flush();
 }
 
 void LlmRouter::end_window_deferred() noexcept {

@@ -25,6 +25,8 @@
 
 namespace arcmas {
 
+class ResumeGate;
+
 /** Who asks; recorded in the cassette with the caller's name. */
 enum class LlmCallerKind { agent, controller, supervisor };
 
@@ -47,8 +49,17 @@ class LlmRouter {
   }
   /** Wall-clock budget of one poll [s]; a later answer becomes an error. */
   void set_deadline_s(double s) { deadline_s_ = s; }
-  /** Start writing calls to @p path (llm/calls.jsonl of the run directory). */
-  void record_to(const std::filesystem::path& path);
+  /** Start writing calls to @p path (llm/calls.jsonl of the run directory);
+   *  resuming, through @p resume. Each window's lines are on disk before
+   *  the window's callers go on, so no record of an answer is written
+   *  before the answer's own cassette line. */
+  void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr);
+  /** Resuming: answer the calls @p cassette_text recorded (complete lines)
+   *  from it instead of the backends, matched by time, caller and request
+   *  hash; every later call goes to the backends. A call whose request
+   *  differs from the recorded one at the same time and caller stops the
+   *  run (FATAL) with both hashes. */
+  void serve_recorded(const std::string& cassette_text);
 
   /** The calls made at one simulated instant by one tier (the agents' poll,
    *  a controller's step): they share one deadline, and their cassette
@@ -110,6 +121,14 @@ class LlmRouter {
   mutable std::mutex mutex_;
   long calls_sent_{0};
   std::unique_ptr<LineWriter> cassette_;
+  struct Recorded {
+    std::string hash, line, text, error;
+    int32_t status{ARCMAS_OK};
+    double model_latency_s{0};
+    unsigned attempts{0};
+  };
+  std::map<std::pair<double, std::string>, std::vector<Recorded>> recorded_;  // (t, caller) -> calls in order
+  std::map<std::pair<double, std::string>, std::size_t> recorded_used_;
   std::string deferred_error_;
 };
 

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "config/config_error.hpp"
+#include "output/resume_gate.hpp"
 
 namespace arcmas {
 
@@ -25,9 +26,13 @@ std::uint64_t page_size() {
 }
 }  // namespace
 
-LineWriter::LineWriter(const std::filesystem::path& path) : path_(path) {
+LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume) : path_(path), resume_(resume) {
   std::filesystem::create_directories(path.parent_path());
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (resume_) {
+    kept_ = resume_->open_file(path).text.size();
+    caught_up_ = false;
+  }
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | (resume_ ? 0 : O_TRUNC) | O_CLOEXEC, 0666);
   if (fd_ < 0) throw RunError(fmt::format("{}: cannot open for writing: {}", path.string(), std::strerror(errno)));
   buffer_.reserve(kFlushBytes * 2);
   last_flush_ = std::chrono::steady_clock::now();
@@ -70,6 +75,28 @@ void LineWriter::flush_if_due() {
 // the last line of the file: no write follows a kill. Nothing in user space
 // can close that window; readers of a killed run drop an unterminated tail.
 void LineWriter::write_whole(const char* data, std::size_t n) {
+  if (caught_up_) {
+    write_to_disk(data, n);
+    return;
+  }
+  const std::size_t covered = resume_->verify(path_, produced_, data, n);
+  produced_ += n;
+  held_.append(data + covered, n - covered);
+  catch_up();
+}
+
+void LineWriter::catch_up() {
+  if (caught_up_ || !resume_->is_open()) return;
+  if (::ftruncate(fd_, static_cast<off_t>(kept_)) != 0 || ::lseek(fd_, static_cast<off_t>(kept_), SEEK_SET) < 0)
+    throw RunError(fmt::format("{}: cannot cut back to its last whole line: {}", path_.string(), std::strerror(errno)));
+  offset_ = kept_;
+  caught_up_ = true;
+  const std::string held = std::move(held_);
+  held_.clear();
+  write_to_disk(held.data(), held.size());
+}
+
+void LineWriter::write_to_disk(const char* data, std::size_t n) {
   std::size_t pos = 0;
   while (pos < n) {
     const std::uint64_t at = offset_;
@@ -115,6 +142,7 @@ void LineWriter::flush() {
     }
     buffer_.clear();
   }
+  if (!caught_up_) catch_up();
   last_flush_ = std::chrono::steady_clock::now();
 }
 

@@ -13,9 +13,14 @@
 
 namespace arcmas {
 
+class ResumeGate;
+
 class LineWriter {
  public:
-  explicit LineWriter(const std::filesystem::path& path);
+  /** With @p resume, the file is the killed run's: its content is kept and
+   *  what this writer produces is checked against it through the gate (see
+   *  resume_gate.hpp) before anything is appended. */
+  explicit LineWriter(const std::filesystem::path& path, ResumeGate* resume = nullptr);
   ~LineWriter();
   LineWriter(const LineWriter&) = delete;
   LineWriter& operator=(const LineWriter&) = delete;
@@ -34,6 +39,13 @@ class LineWriter {
 
  private:
   void write_whole(const char* data, std::size_t n);
+  void write_to_disk(const char* data, std::size_t n);
+  void catch_up();  // resuming and the gate open: cut the torn tail, write what was held
+  ResumeGate* resume_{nullptr};
+  std::uint64_t produced_{0};  // resuming: bytes this writer has produced
+  std::uint64_t kept_{0};      // resuming: bytes of the killed run's file that are kept
+  std::string held_;           // resuming: new bytes produced while the gate was shut
+  bool caught_up_{true};
   std::filesystem::path path_;
   int fd_{-1};
   std::uint64_t offset_{0};  // bytes on disk, always at a line end

@@ -136,6 +136,8 @@ RunDirectory::RunDirectory(const fs::path& dir, bool force, const nlohmann::json
   if (replace) fs::remove_all(old, ec);
 }
 
+RunDirectory::RunDirectory(const fs::path& dir, ResumeGate* resume) : dir_(dir), resume_(resume) {}
+
 void RunDirectory::write_atomically(const std::string& name, const std::string& text, bool reserve) const {
   const auto final_path = dir_ / name;
   const auto tmp = dir_ / (name + ".tmp");
@@ -183,7 +185,7 @@ void RunDirectory::write_metrics(const nlohmann::json& metrics) const {
 }
 void RunDirectory::begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
                                     const std::vector<std::string>& elements) {
-  trajectory_ = std::make_unique<TrajectoryWriter>(dir_ / "trajectory.csv", columns, n_winners, elements);
+  trajectory_ = std::make_unique<TrajectoryWriter>(dir_ / "trajectory.csv", columns, n_winners, elements, resume_);
 }
 
 void RunDirectory::trajectory_row(const double* values, const int32_t* winners) {
@@ -191,8 +193,8 @@ void RunDirectory::trajectory_row(const double* values, const int32_t* winners) 
 }
 
 void RunDirectory::begin_agents(const std::vector<std::string>& names) {
-  for (const auto& n : names) agents_.push_back(std::make_unique<LineWriter>(dir_ / "agents" / (n + ".jsonl")));
-  orchestrator_ = std::make_unique<LineWriter>(dir_ / "orchestrator.jsonl");
+  for (const auto& n : names) agents_.push_back(std::make_unique<LineWriter>(dir_ / "agents" / (n + ".jsonl"), resume_));
+  orchestrator_ = std::make_unique<LineWriter>(dir_ / "orchestrator.jsonl", resume_);
 }
 
 void RunDirectory::agent_record(std::size_t index, std::string_view json_line) {
@@ -201,11 +203,11 @@ void RunDirectory::agent_record(std::size_t index, std::string_view json_line) {
 
 void RunDirectory::orchestrator_record(std::string_view json_line) { orchestrator_->line(json_line); }
 
-void RunDirectory::begin_supervisor() { supervisor_ = std::make_unique<LineWriter>(dir_ / "supervisor.jsonl"); }
+void RunDirectory::begin_supervisor() { supervisor_ = std::make_unique<LineWriter>(dir_ / "supervisor.jsonl", resume_); }
 
 void RunDirectory::supervisor_record(std::string_view json_line) { supervisor_->line(json_line); }
 
-void RunDirectory::begin_controller() { controller_ = std::make_unique<LineWriter>(dir_ / "controller.jsonl"); }
+void RunDirectory::begin_controller() { controller_ = std::make_unique<LineWriter>(dir_ / "controller.jsonl", resume_); }
 
 void RunDirectory::controller_record(std::string_view json_line) { controller_->line(json_line); }
 

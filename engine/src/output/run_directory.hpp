@@ -21,6 +21,8 @@
 
 namespace arcmas {
 
+class ResumeGate;
+
 class RunDirectory final : public Recorder {
  public:
   /** Create @p dir holding @p manifest. An existing empty directory is
@@ -29,6 +31,10 @@ class RunDirectory final : public Recorder {
    *  none of @p inputs, in which case it is replaced. */
   RunDirectory(const std::filesystem::path& dir, bool force, const nlohmann::json& manifest,
                const std::vector<std::filesystem::path>& inputs = {});
+
+  /** Reopen the killed run @p dir for resume: nothing is created or
+   *  replaced, and every writer goes through @p resume. */
+  RunDirectory(const std::filesystem::path& dir, ResumeGate* resume);
 
   const std::filesystem::path& path() const { return dir_; }
 
@@ -54,6 +60,7 @@ class RunDirectory final : public Recorder {
  private:
   void write_atomically(const std::string& name, const std::string& text, bool reserve) const;
   std::filesystem::path dir_;
+  ResumeGate* resume_{nullptr};
   std::unique_ptr<TrajectoryWriter> trajectory_;
   std::unique_ptr<LineWriter> orchestrator_;
   std::unique_ptr<LineWriter> supervisor_;

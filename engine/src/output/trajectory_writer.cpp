@@ -13,11 +13,11 @@ constexpr auto kHandoverInterval = std::chrono::milliseconds(50);
 }  // namespace
 
 TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const std::vector<std::string>& columns,
-                                   std::size_t n_winners, std::vector<std::string> elements)
+                                   std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume)
     : n_values_(columns.size() - n_winners),
       n_winners_(n_winners),
       elements_(std::move(elements)),
-      file_(path),
+      file_(path, resume),
       last_handover_(std::chrono::steady_clock::now()),
       cells_(columns.size() - n_winners) {
   std::string header;

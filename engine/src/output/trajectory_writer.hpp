@@ -21,13 +21,15 @@
 
 namespace arcmas {
 
+class ResumeGate;
+
 class TrajectoryWriter {
  public:
   /** @p columns: the numeric columns then one "<mv>_winner" per MV;
    *  @p n_winners: how many trailing columns are winners; @p elements: the
    *  names winner indices refer to. */
   TrajectoryWriter(const std::filesystem::path& path, const std::vector<std::string>& columns,
-                   std::size_t n_winners, std::vector<std::string> elements);
+                   std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume = nullptr);
   ~TrajectoryWriter();
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;

@@ -17,6 +17,7 @@
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
 #include "output/log.hpp"
+#include "output/resume_gate.hpp"
 #include "output/run_directory.hpp"
 #include "output/sha256.hpp"
 #include "sim/assembly.hpp"
@@ -72,51 +73,82 @@ Document build_run_document(const std::filesystem::path& scenario,
 }
 
 RunOutcome run_experiment(const RunRequest& req) {
+  Document doc;
+  try {
+    doc = build_run_document(req.scenario, req.architecture, req.overrides, req.seed);
+  } catch (const ConfigError& e) {
+    RunOutcome outcome;
+    outcome.status = RunStatus::bad_input;
+    outcome.error = e.what();
+    return outcome;
+  }
+  DocumentRun spec;
+  spec.out = req.out;
+  spec.force = req.force;
+  spec.progress = req.progress;
+  spec.overrides = req.overrides;
+  spec.input_files = {req.scenario, req.architecture};
+  return run_document(std::move(doc), spec);
+}
+
+RunOutcome run_document(Document doc, const DocumentRun& spec) {
   RunOutcome outcome;
   std::unique_ptr<RunDirectory> dir;
   nlohmann::json manifest;
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string started = utc_now();
   try {
-    Document doc = build_run_document(req.scenario, req.architecture, req.overrides, req.seed);
+    const nlohmann::json resolved = doc.json;
     RunConfig config = read_run_config(doc);
     host_logger().debug("run of scenario '{}' with architecture '{}', seed {}, {} override(s)",
-                        config.scenario, config.architecture, config.seed, req.overrides.size());
+                        config.scenario, config.architecture, config.seed, spec.overrides.size());
     PluginLoader loader;
     Simulation sim(doc, config, loader);
 
-    const auto out = req.out ? *req.out
-                             : std::filesystem::path("runs") /
-                                   fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
+    const auto out = spec.out ? *spec.out
+                              : std::filesystem::path("runs") /
+                                    fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
     nlohmann::json inputs = nlohmann::json::array();
-    for (const auto& f : {req.scenario, req.architecture})
+    for (const auto& f : spec.input_files)
       inputs.push_back({{"file", f.filename().string()}, {"sha256", sha256_file(f)}});
     nlohmann::json plugins = sim.plugin_list();
     for (const auto& p : plugins)
       host_logger().debug("{}: plugin '{}' {} from {}", p.value("role", std::string()),
                           p.value("plugin", std::string()), p.value("version", std::string()),
                           p.value("file", std::string()));
-    manifest = {{"status", "running"},
-                {"scenario", config.scenario},
-                {"architecture", config.architecture},
-                {"seed", config.seed},
-                {"engine", {{"name", "arcmas"}, {"version", ARCMAS_VERSION}}},
-                {"plugins", plugins},
-                {"inputs", inputs},
-                {"prompts", sim.prompt_list()},
-                {"overrides", req.overrides},
-                {"config", doc.json},
-                {"wall", {{"started_utc", started}, {"host", host_name()}}}};
-    dir = std::make_unique<RunDirectory>(out, req.force, manifest,
-                                         std::vector<std::filesystem::path>{req.scenario, req.architecture});
-    outcome.dir = out;
-    if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
+    if (spec.check_plugins) spec.check_plugins(plugins);
+    if (spec.resume) {
+      manifest = spec.resume_manifest;
+      manifest["status"] = "running";
+      for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
+      dir = std::make_unique<RunDirectory>(out, spec.resume);
+      dir->write_manifest(manifest);
+      outcome.dir = out;
+      const auto cassette = out / "llm" / "calls.jsonl";
+      if (sim.uses_llm()) sim.record_llm_calls(cassette, spec.resume, spec.resume->open_file(cassette).text);
+    } else {
+      manifest = {{"status", "running"},
+                  {"scenario", config.scenario},
+                  {"architecture", config.architecture},
+                  {"seed", config.seed},
+                  {"engine", {{"name", "arcmas"}, {"version", ARCMAS_VERSION}}},
+                  {"plugins", plugins},
+                  {"inputs", inputs},
+                  {"prompts", sim.prompt_list()},
+                  {"overrides", spec.overrides},
+                  {"config", spec.manifest_config.is_null() ? resolved : spec.manifest_config},
+                  {"wall", {{"started_utc", started}, {"host", host_name()}}}};
+      for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
+      dir = std::make_unique<RunDirectory>(out, spec.force, manifest, spec.input_files);
+      outcome.dir = out;
+      if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
+    }
 
     g_stop.store(false);
     auto old_int = std::signal(SIGINT, on_signal);
     auto old_term = std::signal(SIGTERM, on_signal);
     ProgressFn progress;
-    if (req.progress && host_logger().should_log(spdlog::level::info))
+    if (spec.progress && host_logger().should_log(spdlog::level::info))
       progress = [](SimTime t, SimTime end) {
         host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t) / 3600,
                            to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
@@ -131,6 +163,12 @@ RunOutcome run_experiment(const RunRequest& req) {
     }
     std::signal(SIGINT, old_int);
     std::signal(SIGTERM, old_term);
+    if (spec.resume) {
+      dir->flush();  // writers held back while the gate was shut write now
+      if (!spec.resume->is_open())
+        throw ResumeMismatch("resume refused: the re-execution ended before reproducing what the run wrote: " +
+                             spec.resume->behind());
+    }
 
     outcome.metrics = sim.metrics();
     dir->write_metrics(outcome.metrics);
@@ -153,6 +191,16 @@ RunOutcome run_experiment(const RunRequest& req) {
   } catch (...) {
     outcome.status = RunStatus::failed;
     outcome.error = "unknown failure";
+  }
+  if (outcome.status != RunStatus::complete && dir && spec.resume && !spec.resume->is_open()) {
+    // Refused before anything on disk changed: the run stays resumable.
+    try {
+      manifest["status"] = "running";
+      manifest["resumes"].back()["refused"] = outcome.error;
+      dir->write_manifest(manifest);
+    } catch (...) {
+    }
+    return outcome;
   }
   if (outcome.status != RunStatus::complete && dir) {
     try {

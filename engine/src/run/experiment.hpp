@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -16,6 +17,8 @@
 #include "config/schema_dir.hpp"
 
 namespace arcmas {
+
+class ResumeGate;
 
 
 /** scenario + architecture (+ --set overrides, + --seed), merged,
@@ -53,6 +56,30 @@ struct RunOutcome {
 /** Run one experiment. Never throws for bad input or a failed run: the
  *  outcome says what happened. */
 RunOutcome run_experiment(const RunRequest& request);
+
+/** How run_document() runs an already merged and validated document: where
+ *  to, and what its manifest says beyond what the run itself knows. */
+struct DocumentRun {
+  std::optional<std::filesystem::path> out;  // default runs/<scenario>-<architecture>-<seed>
+  bool force{false};
+  bool progress{false};
+  std::vector<std::string> overrides;               // recorded in the manifest
+  std::vector<std::filesystem::path> input_files;   // hashed into the manifest; --force never removes them
+  nlohmann::json manifest_config;                   // "config" of the manifest; null: the document run
+  nlohmann::json manifest_extra = nlohmann::json::object();  // further top-level manifest keys
+  /** Called with the plugin list before the run directory is created; a
+   *  ConfigError thrown here ends the run as bad input. */
+  std::function<void(const nlohmann::json& plugins)> check_plugins;
+  /** Resuming the killed run in `out` (see resume.hpp): its directory is
+   *  reopened through this gate, and its manifest (resume_manifest, with
+   *  manifest_extra) is kept, not replaced. */
+  ResumeGate* resume{nullptr};
+  nlohmann::json resume_manifest;
+};
+
+/** Run @p doc (the output of build_run_document, or a manifest's "config")
+ *  into a run directory; run_experiment() is this after merging the files. */
+RunOutcome run_document(Document doc, const DocumentRun& spec);
 
 /** Check one YAML file (scenario, architecture or merged run document)
  *  against its schema and, where it names plugins, their parameter schemas.

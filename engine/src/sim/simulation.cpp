@@ -38,8 +38,11 @@ void Simulation::reset_state() {
   state_.conditioned.assign(a.input_names.size(), -1);
 }
 
-void Simulation::record_llm_calls(const std::filesystem::path& path) {
-  if (!parts_->router->empty()) parts_->router->record_to(path);
+void Simulation::record_llm_calls(const std::filesystem::path& path, ResumeGate* resume,
+                                  const std::string& recorded) {
+  if (parts_->router->empty()) return;
+  parts_->router->record_to(path, resume);
+  if (resume) parts_->router->serve_recorded(recorded);
 }
 
 nlohmann::json Simulation::metrics() const {

@@ -25,6 +25,8 @@
 
 namespace arcmas {
 
+class ResumeGate;
+
 struct RunStats {
   long samples{0};
   SolverStats solver;
@@ -49,8 +51,11 @@ class Simulation {
   /** The scenario's metrics plus the agents' summed counters (and, with
    *  LLM backends, llm_calls). */
   nlohmann::json metrics() const;
-  /** Write every LLM call to @p path (the run directory's llm/calls.jsonl). */
-  void record_llm_calls(const std::filesystem::path& path);
+  /** Write every LLM call to @p path (the run directory's llm/calls.jsonl).
+   *  Resuming (@p resume set), through the gate, and the calls of
+   *  @p recorded (the killed run's cassette) are answered from it. */
+  void record_llm_calls(const std::filesystem::path& path, ResumeGate* resume = nullptr,
+                        const std::string& recorded = {});
   bool uses_llm() const { return !parts_->router->empty(); }
   /** name, version, path of every plugin in use, for the manifest. */
   nlohmann::json plugin_list() const { return parts_->plugin_list(); }

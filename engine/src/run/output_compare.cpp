@@ -1,0 +1,155 @@
+#include "run/output_compare.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "config/document.hpp"
+
+namespace arcmas {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* const kCassette = "llm/calls.jsonl";
+const char* const kEndsEarly = "the replay ends early";
+
+bool compared(const std::string& rel) {
+  if (rel == "manifest.json") return false;
+  if (rel.size() > 4 && rel.compare(rel.size() - 4, 4, ".tmp") == 0) return false;
+  return true;
+}
+
+std::map<std::string, fs::path> output_files(const fs::path& root) {
+  std::map<std::string, fs::path> out;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!it->is_regular_file()) continue;
+    const std::string rel = fs::relative(it->path(), root).generic_string();
+    if (compared(rel)) out.emplace(rel, it->path());
+  }
+  return out;
+}
+
+/** The line @p n (1-based) of @p text starting at @p at, without its newline. */
+std::string line_at(const std::string& text, std::size_t at) {
+  const auto end = text.find('\n', at);
+  return text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+}
+
+/** A cassette line with the fields that are not part of the result removed. */
+nlohmann::json comparable_call(const std::string& line) {
+  auto j = nlohmann::json::parse(line, nullptr, false);
+  if (j.is_object()) {
+    j.erase("latency_s");
+    j.erase("plugin");
+  }
+  return j;
+}
+
+std::optional<OutputDifference> compare_cassettes(const std::string& a, const std::string& b) {
+  std::size_t pa = 0, pb = 0, line = 1;
+  while (pa < a.size() || pb < b.size()) {
+    if (pa >= a.size() || pb >= b.size()) {
+      const bool shorter = pa >= a.size();
+      const std::string l = shorter ? line_at(b, pb) : line_at(a, pa);
+      return OutputDifference{kCassette, line, 1, record_time(kCassette, l),
+                              shorter ? "the replay made a call the run did not record" : kEndsEarly};
+    }
+    const std::string la = line_at(a, pa), lb = line_at(b, pb);
+    const auto ja = comparable_call(la), jb = comparable_call(lb);
+    if (ja != jb) {
+      std::string key;
+      if (ja.is_object() && jb.is_object()) {
+        for (const auto& [k, v] : ja.items())
+          if (!jb.contains(k) || jb[k] != v) {
+            key = k;
+            break;
+          }
+        if (key.empty())
+          for (const auto& [k, v] : jb.items())
+            if (!ja.contains(k)) {
+              key = k;
+              break;
+            }
+      }
+      const auto col = key.empty() ? std::string::npos : la.find("\"" + key + "\":");
+      return OutputDifference{kCassette, line, col == std::string::npos ? 1 : col + 1, record_time(kCassette, la),
+                              key.empty() ? "the call differs" : fmt::format("the call's \"{}\" differs", key)};
+    }
+    pa += la.size() + 1;
+    pb += lb.size() + 1;
+    ++line;
+  }
+  return std::nullopt;
+}
+
+std::optional<OutputDifference> compare_bytes(const std::string& rel, const std::string& a, const std::string& b) {
+  const std::size_t n = std::min(a.size(), b.size());
+  std::size_t i = 0;
+  while (i < n && a[i] == b[i]) ++i;
+  if (i == n && a.size() == b.size()) return std::nullopt;
+  const std::size_t line_start = i == 0 ? 0 : a.rfind('\n', i - 1) == std::string::npos ? 0 : a.rfind('\n', i - 1) + 1;
+  std::size_t line = 1;
+  for (std::size_t k = 0; k < line_start; ++k) line += a[k] == '\n';
+  std::string what;
+  if (i == a.size()) what = "the replay has more lines than the run";
+  else if (i == b.size()) what = kEndsEarly;
+  else what = "the bytes differ";
+  const std::string expected_line = line_at(a, line_start);
+  return OutputDifference{rel, line, i - line_start + 1, record_time(rel, expected_line), what};
+}
+
+}  // namespace
+
+std::string record_time(const std::string& file, const std::string& line) {
+  if (line.empty()) return "";
+  if (file.size() > 4 && file.compare(file.size() - 4, 4, ".csv") == 0) {
+    const std::string cell = line.substr(0, line.find(','));
+    return !cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-') ? cell : "";
+  }
+  const auto j = nlohmann::json::parse(line, nullptr, false);
+  if (j.is_object() && j.contains("t") && j["t"].is_number()) return j["t"].dump();
+  return "";
+}
+
+std::optional<OutputDifference> first_output_difference(const fs::path& expected, const fs::path& actual,
+                                                         bool partial) {
+  const auto a = output_files(expected), b = output_files(actual);
+  std::optional<OutputDifference> first;
+  double first_t = 0;
+  auto consider = [&](OutputDifference d) {
+    const double t = d.time.empty() ? HUGE_VAL : std::strtod(d.time.c_str(), nullptr);
+    if (!first || t < first_t) {
+      first = std::move(d);
+      first_t = t;
+    }
+  };
+  for (const auto& [rel, path] : a) {
+    const auto other = b.find(rel);
+    if (other == b.end()) {
+      if (!partial) consider(OutputDifference{rel, 0, 0, "", "missing from the replay"});
+      continue;
+    }
+    const std::string ta = read_text_file(path), tb = read_text_file(other->second);
+    auto d = rel == kCassette ? compare_cassettes(ta, tb) : compare_bytes(rel, ta, tb);
+    if (d && partial && d->what == kEndsEarly) continue;
+    if (d) consider(std::move(*d));
+  }
+  for (const auto& [rel, path] : b)
+    if (!a.count(rel)) consider(OutputDifference{rel, 0, 0, "", "written by the replay, not by the run"});
+  return first;
+}
+
+std::string describe(const OutputDifference& d) {
+  std::string where = d.file;
+  if (d.line > 0) where += fmt::format(":{}:{}", d.line, d.column);
+  if (!d.time.empty()) where += fmt::format(" (t = {} s)", d.time);
+  return where + ": " + d.what;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,39 @@
+// Where two run directories' outputs first part, file by file and byte by
+// byte: what `replay` and `resume` report when a run is not reproduced.
+// manifest.json is not compared (it holds wall-clock times and host names);
+// in llm/calls.jsonl the host's wall-clock "latency_s" of each call and the
+// backend "plugin" that answered it (the replay backend in a replay) are
+// left out, every other field of every call is compared.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace arcmas {
+
+struct OutputDifference {
+  std::string file;    // relative to the run directory
+  std::size_t line{0};     // 1-based; 0 when the whole file is missing
+  std::size_t column{0};   // 1-based byte column in the expected line
+  std::string time;    // the record's simulated time ("t"), when it has one
+  std::string what;    // one sentence: what differs
+};
+
+/** The first difference of @p actual from @p expected (the reference run):
+ *  of the first differences of every file, the one earliest in simulated
+ *  time (then in path order); nullopt when every output file is the same.
+ *  With @p partial (@p actual stopped early), a file of @p actual that is a
+ *  prefix of its counterpart is no difference. */
+std::optional<OutputDifference> first_output_difference(const std::filesystem::path& expected,
+                                                         const std::filesystem::path& actual,
+                                                         bool partial = false);
+
+/** "file:line:column (t = ...): what", for a message. */
+std::string describe(const OutputDifference& d);
+
+/** The simulated time a record line carries: the first CSV cell of a
+ *  trajectory row, the "t" member of a JSON line; "" if it has none. */
+std::string record_time(const std::string& file, const std::string& line);
+
+}  // namespace arcmas

@@ -1,0 +1,141 @@
+#include "run/recorded_run.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "arcmas/sdk/schema_defaults.hpp"
+#include "config/config_error.hpp"
+#include "config/schema_dir.hpp"
+#include "output/sha256.hpp"
+
+namespace arcmas {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/** "line:col" of byte @p offset (1-based) of @p text. */
+std::string line_col(const std::string& text, std::size_t offset) {
+  std::size_t line = 1, col = 1;
+  for (std::size_t i = 0; i + 1 < offset && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return fmt::format("{}:{}", line, col);
+}
+
+}  // namespace
+
+RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_dir) {
+  RecordedRun r;
+  r.dir = run_dir;
+  const fs::path file = run_dir / "manifest.json";
+  const std::string name = file.string();
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) throw ConfigError(fmt::format("{}: not a run directory", run_dir.string()));
+  const std::string text = read_text_file(file);
+  try {
+    r.manifest = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}: not JSON: {}", name, line_col(text, e.byte), e.what()));
+  }
+  auto bad = [&](const std::string& key, const std::string& why) {
+    return ConfigError(fmt::format("{}:1:1: {}: {}", name, key, why));
+  };
+  if (!r.manifest.is_object() || !r.manifest.contains("engine") || !r.manifest["engine"].is_object() ||
+      r.manifest["engine"].value("name", "") != "arcmas")
+    throw bad("engine", "not a manifest written by arcmas");
+  if (!r.manifest.contains("config") || !r.manifest["config"].is_object())
+    throw bad("config", "missing: the manifest holds no resolved document");
+  r.config = r.manifest["config"];
+  if (r.manifest.contains("overrides") && r.manifest["overrides"].is_array())
+    for (const auto& o : r.manifest["overrides"])
+      if (o.is_string()) r.overrides.push_back(o.get<std::string>());
+
+  r.doc.json = r.config;
+  // The prompt templates come from the manifest, not from the files the
+  // run once read.
+  if (r.doc.json.contains("prompts") && r.doc.json["prompts"].is_object()) {
+    const nlohmann::json recorded = r.manifest.value("prompts", nlohmann::json::array());
+    for (auto& [pname, value] : r.doc.json["prompts"].items()) {
+      const nlohmann::json* entry = nullptr;
+      if (recorded.is_array())
+        for (const auto& p : recorded)
+          if (p.is_object() && p.value("name", "") == pname) entry = &p;
+      if (!entry || !entry->contains("text") || !(*entry)["text"].is_string())
+        throw bad("prompts", fmt::format("the template '{}' has no embedded text (a run recorded before "
+                                         "manifests carried their prompts cannot be re-run from its directory)",
+                                         pname));
+      const std::string body = (*entry)["text"].get<std::string>();
+      if (entry->contains("sha256") && (*entry)["sha256"] != sha256_hex(body))
+        throw bad("prompts", fmt::format("the text of template '{}' does not match its recorded sha256", pname));
+      fs::create_directories(prompt_dir);
+      const fs::path out = prompt_dir / (pname + ".txt");
+      std::ofstream f(out, std::ios::binary);
+      f << body;
+      if (!f) throw RunError(fmt::format("{}: cannot write", out.string()));
+      value = fs::absolute(out).string();
+    }
+  }
+  try {
+    const nlohmann::json schema = load_schema_file(schema_dir() / "run.schema.json");
+    validate_against(r.doc, schema);
+    sdk::fill_defaults(r.doc.json, schema);
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: config: {}", name, e.what()));
+  }
+  return r;
+}
+
+std::size_t switch_backends_to_replay(Document& doc, const fs::path& cassette) {
+  if (!doc.json.contains("llm_backends") || !doc.json["llm_backends"].is_object()) return 0;
+  std::size_t n = 0;
+  for (auto& [name, spec] : doc.json["llm_backends"].items()) {
+    spec = {{"plugin", "replay"}, {"cassette", fs::absolute(cassette).string()}};
+    ++n;
+  }
+  return n;
+}
+
+std::vector<std::string> changed_plugins(const nlohmann::json& recorded, const nlohmann::json& now, bool skip_llm) {
+  std::vector<std::string> out;
+  if (!recorded.is_array() || !now.is_array()) return out;
+  for (const auto& p : now) {
+    const std::string role = p.value("role", "");
+    if (skip_llm && role.rfind("llm:", 0) == 0) continue;
+    for (const auto& q : recorded) {
+      if (!q.is_object() || q.value("role", "") != role) continue;
+      if (q.value("sha256", "") != p.value("sha256", ""))
+        out.push_back(fmt::format("plugin '{}' ({}): its file {} has sha256 {}, the manifest recorded {}",
+                                  p.value("plugin", ""), role, p.value("file", ""), p.value("sha256", ""),
+                                  q.value("sha256", "")));
+      else if (q.value("plugin", "") != p.value("plugin", ""))
+        out.push_back(fmt::format("{}: plugin '{}', the manifest recorded '{}'", role, p.value("plugin", ""),
+                                  q.value("plugin", "")));
+    }
+  }
+  return out;
+}
+
+ScratchDir::ScratchDir(const std::string& tag) {
+  static int counter = 0;
+  path_ = fs::temp_directory_path() / fmt::format("arcmas-{}-{}-{}", tag, getpid(), ++counter);
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+  fs::create_directories(path_);
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+}  // namespace arcmas

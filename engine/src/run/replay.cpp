@@ -1,0 +1,63 @@
+#include "run/replay.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/logger.h>
+
+#include "config/config_error.hpp"
+#include "output/log.hpp"
+#include "run/recorded_run.hpp"
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+ReplayOutcome replay_run(const ReplayRequest& req) {
+  ReplayOutcome outcome;
+  ScratchDir prompts("replay-prompts");
+  RecordedRun rec;
+  try {
+    rec = read_recorded_run(req.run_dir, prompts.path());
+  } catch (const std::exception& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = e.what();
+    return outcome;
+  }
+  const fs::path cassette = req.run_dir / "llm" / "calls.jsonl";
+  if (switch_backends_to_replay(rec.doc, cassette) > 0 && !fs::exists(cassette)) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = fmt::format("{}: cannot open file: the run declares LLM backends but recorded no calls",
+                                cassette.string());
+    return outcome;
+  }
+
+  DocumentRun spec;
+  std::string base = req.run_dir.filename().string();
+  if (base.empty() || base == ".") base = fs::absolute(req.run_dir).lexically_normal().parent_path().filename().string();
+  spec.out = req.out ? *req.out : req.run_dir.parent_path() / (base + "-replay");
+  spec.force = !req.out;  // the default folder is the replay's own
+  spec.overrides = rec.overrides;
+  spec.manifest_config = rec.config;
+  spec.manifest_extra = {{"replay_of", fs::absolute(req.run_dir).lexically_normal().string()}};
+  spec.check_plugins = [&](const nlohmann::json& plugins) {
+    outcome.warnings = changed_plugins(rec.manifest.value("plugins", nlohmann::json::array()), plugins, true);
+    if (req.strict && !outcome.warnings.empty())
+      throw ConfigError(fmt::format("{}: plugins: {} (--strict)", (req.run_dir / "manifest.json").string(),
+                                    outcome.warnings.front()));
+    for (const auto& w : outcome.warnings) host_logger().warn("{}", w);
+  };
+  const RunOutcome run = run_document(std::move(rec.doc), spec);
+  outcome.status = run.status;
+  outcome.dir = run.dir;
+  outcome.error = run.error;
+  if (run.status != RunStatus::bad_input && !run.dir.empty()) {
+    try {
+      outcome.difference = first_output_difference(req.run_dir, run.dir, run.status != RunStatus::complete);
+    } catch (const std::exception& e) {
+      outcome.status = RunStatus::failed;
+      outcome.error = e.what();
+    }
+  }
+  return outcome;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,74 @@
+#include "run/resume.hpp"
+
+#include <ctime>
+
+#include <fmt/format.h>
+#include <spdlog/logger.h>
+
+#include "output/log.hpp"
+#include "output/resume_gate.hpp"
+#include "run/recorded_run.hpp"
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string utc_now() {
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
+  ResumeOutcome outcome;
+  outcome.dir = run_dir;
+  ScratchDir prompts("resume-prompts");
+  RecordedRun rec;
+  try {
+    rec = read_recorded_run(run_dir, prompts.path());
+  } catch (const std::exception& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = e.what();
+    return outcome;
+  }
+  const std::string status = rec.manifest.value("status", "");
+  if (status != "running") {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = fmt::format("{}:1:1: status: the run is '{}'; only a run that was killed ('running') is resumed",
+                                (run_dir / "manifest.json").string(), status);
+    return outcome;
+  }
+
+  ResumeGate gate(run_dir);
+  nlohmann::json cut = nlohmann::json::object();
+  for (const auto& [file, bytes] : gate.cuts()) cut[file] = bytes;
+  nlohmann::json resumes = rec.manifest.value("resumes", nlohmann::json::array());
+  resumes.push_back({{"started_utc", utc_now()}, {"torn_bytes_cut", cut}});
+
+  DocumentRun spec;
+  spec.out = run_dir;
+  spec.progress = progress;
+  spec.overrides = rec.overrides;
+  spec.resume = &gate;
+  spec.resume_manifest = rec.manifest;
+  spec.manifest_extra = {{"resumes", resumes}};
+  spec.check_plugins = [&](const nlohmann::json& plugins) {
+    outcome.warnings = changed_plugins(rec.manifest.value("plugins", nlohmann::json::array()), plugins, false);
+    for (const auto& w : outcome.warnings) host_logger().warn("{}", w);
+  };
+  const RunOutcome run = run_document(std::move(rec.doc), spec);
+  outcome.status = run.status;
+  outcome.metrics = run.metrics;
+  outcome.error = run.error;
+  outcome.refused = run.status != RunStatus::complete && !gate.is_open();
+  return outcome;
+}
+
+}  // namespace arcmas
