@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -147,6 +150,50 @@ std::string read_file(const std::filesystem::path& p) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+int spawn_cli(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (null >= 0) {
+    dup2(null, 1);
+    dup2(null, 2);
+  }
+  const std::string cli = cli_path().string();
+  std::vector<char*> argv{const_cast<char*>(cli.c_str())};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  execv(cli.c_str(), argv.data());
+  _exit(127);
+}
+
+bool kill_after(int pid, std::chrono::microseconds after) {
+  std::this_thread::sleep_for(after);
+  int status = 0;
+  if (waitpid(pid, &status, WNOHANG) == pid) return false;
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return WIFSIGNALED(status);
+}
+
+std::map<std::string, std::string> run_outputs(const std::filesystem::path& run_dir, bool replayed) {
+  auto files = read_tree(run_dir);
+  files.erase("manifest.json");
+  const auto calls = files.find("llm/calls.jsonl");
+  if (calls != files.end()) {
+    std::string out;
+    std::istringstream in(calls->second);
+    std::string line;
+    while (std::getline(in, line)) {
+      auto j = nlohmann::json::parse(line);
+      j.erase("latency_s");
+      if (replayed) j.erase("plugin");
+      out += j.dump() + "\n";
+    }
+    calls->second = out;
+  }
+  return files;
 }
 
 std::map<std::string, std::string> read_tree(const std::filesystem::path& root) {

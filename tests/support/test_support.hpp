@@ -3,6 +3,7 @@
 
 #include "arcmas/abi.h"
 
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -73,6 +74,20 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text);
  *  the file, write(2) stops at that boundary and the last line is left
  *  unterminated. Readers of a killed run drop that tail; this is the same. */
 std::string drop_torn_tail(const std::string& text);
+
+/** Start `arcmas <args>` (each word one argument) as a child process with
+ *  its output sent to /dev/null; returns its pid. */
+int spawn_cli(const std::vector<std::string>& args);
+/** SIGKILL @p pid after @p after (wall time) and reap it; true if it was
+ *  still running (killed), false if it had already exited. */
+bool kill_after(int pid, std::chrono::microseconds after);
+
+/** The output files of a run directory (all but manifest.json), with the
+ *  host's wall-clock "latency_s" taken out of llm/calls.jsonl: what two runs
+ *  of the same inputs and answers have byte for byte in common. With
+ *  @p replayed, the cassette's "plugin" (the replay backend in a replay) is
+ *  taken out too. */
+std::map<std::string, std::string> run_outputs(const std::filesystem::path& run_dir, bool replayed = false);
 
 std::string read_file(const std::filesystem::path& p);
 /** Every regular file below @p root, by its path relative to @p root. */
