@@ -1,5 +1,6 @@
 #include "output/resume_gate.hpp"
 
+#include <cstring>
 #include <fstream>
 #include <iterator>
 
@@ -14,7 +15,8 @@ namespace fs = std::filesystem;
 namespace {
 
 std::string relative_name(const fs::path& dir, const fs::path& file) {
-  return fs::relative(file, dir).generic_string();
+  // Lexical: the writers name their files under the same directory path.
+  return file.lexically_normal().lexically_relative(dir.lexically_normal()).generic_string();
 }
 
 }  // namespace
@@ -35,9 +37,14 @@ const ResumeGate::Prefix& ResumeGate::open_file(const fs::path& file) {
   const std::string key = relative_name(dir_, file);
   auto [it, fresh] = files_.try_emplace(key);
   if (!fresh) return it->second.prefix;
-  std::ifstream in(file, std::ios::binary);
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
   std::string text;
-  if (in) text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (in) {
+    text.resize(static_cast<std::size_t>(in.tellg()));
+    in.seekg(0);
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
   const auto last = text.rfind('\n');
   const std::size_t keep = last == std::string::npos ? 0 : last + 1;
   it->second.prefix.torn_bytes = text.size() - keep;
@@ -55,7 +62,8 @@ std::size_t ResumeGate::verify(const fs::path& file, std::uint64_t offset, const
   const std::string& text = e.prefix.text;
   if (offset >= text.size()) return 0;
   const std::size_t m = static_cast<std::size_t>(std::min<std::uint64_t>(n, text.size() - offset));
-  for (std::size_t i = 0; i < m; ++i) {
+  const bool same = std::memcmp(text.data() + offset, data, m) == 0;
+  for (std::size_t i = 0; !same && i < m; ++i) {
     if (text[offset + i] == data[i]) continue;
     const std::size_t at = static_cast<std::size_t>(offset) + i;
     const std::size_t start = at == 0 ? 0 : (text.rfind('\n', at - 1) == std::string::npos ? 0 : text.rfind('\n', at - 1) + 1);

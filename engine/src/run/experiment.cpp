@@ -31,7 +31,9 @@ std::atomic<bool> g_stop{false};
 
 extern "C" void on_signal(int) { g_stop.store(true); }
 
-std::string utc_now() {
+}  // namespace
+
+std::string utc_timestamp() {
   std::time_t now = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&now, &tm);
@@ -39,6 +41,8 @@ std::string utc_now() {
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
 }
+
+namespace {
 
 std::string host_name() {
   char buf[256] = {};
@@ -96,7 +100,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
   std::unique_ptr<RunDirectory> dir;
   nlohmann::json manifest;
   const auto wall_start = std::chrono::steady_clock::now();
-  const std::string started = utc_now();
+  const std::string started = utc_timestamp();
   try {
     const nlohmann::json resolved = doc.json;
     RunConfig config = read_run_config(doc);
@@ -177,7 +181,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                          {"rhs_evals", stats.solver.rhs_evals},
                          {"jac_evals", stats.solver.jac_evals},
                          {"steps", stats.solver.steps}};
-    manifest["wall"]["finished_utc"] = utc_now();
+    manifest["wall"]["finished_utc"] = utc_timestamp();
     manifest["wall"]["elapsed_s"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     dir->write_manifest(manifest);
@@ -212,7 +216,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
       if (manifest.is_null()) manifest = nlohmann::json::object();
       manifest["status"] = "failed";
       manifest["error"] = outcome.error;
-      manifest["wall"]["finished_utc"] = utc_now();
+      manifest["wall"]["finished_utc"] = utc_timestamp();
       dir->write_manifest(manifest);
     } catch (...) {
       // The original error is the one to report.

@@ -81,6 +81,9 @@ struct DocumentRun {
  *  into a run directory; run_experiment() is this after merging the files. */
 RunOutcome run_document(Document doc, const DocumentRun& spec);
 
+/** The current time as the manifest writes it, "YYYY-MM-DDTHH:MM:SSZ". */
+std::string utc_timestamp();
+
 /** Check one YAML file (scenario, architecture or merged run document)
  *  against its schema and, where it names plugins, their parameter schemas.
  *  ConfigError on the first problem. */

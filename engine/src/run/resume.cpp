@@ -1,7 +1,5 @@
 #include "run/resume.hpp"
 
-#include <ctime>
-
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
@@ -12,19 +10,6 @@
 namespace arcmas {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-std::string utc_now() {
-  std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
-}  // namespace
 
 ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
   ResumeOutcome outcome;
@@ -50,7 +35,7 @@ ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
   nlohmann::json cut = nlohmann::json::object();
   for (const auto& [file, bytes] : gate.cuts()) cut[file] = bytes;
   nlohmann::json resumes = rec.manifest.value("resumes", nlohmann::json::array());
-  resumes.push_back({{"started_utc", utc_now()}, {"torn_bytes_cut", cut}});
+  resumes.push_back({{"started_utc", utc_timestamp()}, {"torn_bytes_cut", cut}});
 
   DocumentRun spec;
   spec.out = run_dir;
