@@ -93,7 +93,7 @@ TEST_CASE("replay after editing one cassette answer names the first divergence")
   CHECK_THAT(r.output, Catch::Contains("no recorded answer"));
 }
 
-TEST_CASE("replay: a changed plugin is a warning, and an error with --strict; bad input exits 2") {
+TEST_CASE("replay: a changed plugin is a warning, and an error with --strict, and bad input exits 2") {
   TempDir tmp("replay-strict");
   const auto run = run_ok(tmp.path() / "run", "case_iib", "arc", "--set duration=600");
   auto m = nlohmann::json::parse(read_file(run / "manifest.json"));
