@@ -46,5 +46,8 @@ Command add_validate_command(CLI::App& app);
 Command add_plot_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
 Command add_collect_command(CLI::App& app);
+Command add_replay_command(CLI::App& app);
+Command add_diff_command(CLI::App& app);
+Command add_resume_command(CLI::App& app);
 
 }  // namespace arcmas::cli

@@ -5,6 +5,9 @@
 //   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]...
 //   arcmas [-q|-v] sweep CAMPAIGN.yaml --out DIR [--jobs N] [--shard K/N] [--emit-slurm ...]
 //   arcmas [-q|-v] collect DIR [--by KEYS]
+//   arcmas [-q|-v] replay RUN_DIR [--out DIR] [--strict]
+//   arcmas [-q|-v] resume RUN_DIR
+//   arcmas [-q|-v] diff RUN_A RUN_B [--signals LIST] [--tol X] [--json]
 // One file per subcommand (run_command.cpp, validate_command.cpp,
 // plot_command.cpp, compare_command.cpp, sweep_command.cpp,
 // collect_command.cpp); the exit codes are in cli.hpp.
@@ -63,7 +66,9 @@ int main(int argc, char** argv) {
 
   const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
                                          add_plot_command(app), add_compare_command(app),
-                                         add_sweep_command(app), add_collect_command(app)};
+                                         add_sweep_command(app), add_collect_command(app),
+                                         add_replay_command(app), add_diff_command(app),
+                                         add_resume_command(app)};
   invoked_command_line() = shell_words(argc, argv);
 
   try {

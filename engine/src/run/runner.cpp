@@ -53,6 +53,7 @@ class SignalGuard {
 };
 
 std::vector<std::string> worker_arguments(const std::filesystem::path& exe, const RunJob& job) {
+  if (job.resume) return {exe.string(), "-q", "resume", job.out.string()};
   std::vector<std::string> args = {exe.string(), "-q", "run", job.scenario.string(), job.architecture.string(),
                                    "--out", job.out.string(), "--force"};
   if (job.seed) {

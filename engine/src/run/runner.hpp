@@ -22,6 +22,7 @@ struct RunJob {
   std::optional<std::uint64_t> seed;
   std::filesystem::path out;     // the run directory (replaced if it exists)
   std::filesystem::path stderr_file;  // the worker's stderr, kept beside its run directory
+  bool resume{false};  // `arcmas resume` the run already in `out` (killed) instead of running it
 };
 
 /** How one job ended. */

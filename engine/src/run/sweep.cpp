@@ -26,11 +26,6 @@ Found look_at(const fs::path& run_dir) {
   return Found::failed;
 }
 
-// The one place a run found interrupted (its manifest still says running:
-// the sweep was killed) is handled. For now it is rerun from scratch; when
-// `arcmas resume` exists, this is where it takes over such a run.
-bool rerun_interrupted(const PlannedRun&, const fs::path&) { return true; }
-
 std::string short_run(const nlohmann::json& r) {
   if (!r.is_object()) return "no run";
   return fmt::format("{} ({} with {}, seed {})", r.value("id", std::string("?")), r.value("scenario", std::string()),
@@ -103,8 +98,11 @@ SweepOutcome run_sweep(const SweepRequest& req) {
         ++outcome.skipped;
         continue;
       }
-      if (found == Found::interrupted && !rerun_interrupted(r, dir)) continue;
       RunJob j;
+      // A run killed with the sweep (its manifest still says running) is
+      // finished by `arcmas resume`, which re-executes it and checks what is
+      // on disk (run/resume.hpp); a refused resume is a failed run with its reason.
+      j.resume = found == Found::interrupted;
       j.name = r.id;
       j.scenario = r.scenario_file;
       j.architecture = r.architecture_file;
