@@ -26,7 +26,7 @@ std::uint64_t page_size() {
 }
 }  // namespace
 
-LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume) : path_(path), resume_(resume) {
+LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume) : resume_(resume), path_(path) {
   std::filesystem::create_directories(path.parent_path());
   if (resume_) {
     kept_ = resume_->open_file(path).text.size();
