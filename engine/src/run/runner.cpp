@@ -1,6 +1,7 @@
 #include "run/runner.hpp"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -27,6 +28,55 @@ std::atomic<int> g_signal{0};
 bool g_interrupted = false;
 
 extern "C" void on_runner_signal(int sig) { g_signal.store(sig); }
+
+// A worker's end wakes the runner at once (a self-pipe written by the
+// SIGCHLD handler), rather than at the next tick of a polling loop.
+int g_child_pipe[2] = {-1, -1};
+
+extern "C" void on_child_exit(int) {
+  const int saved = errno;
+  if (g_child_pipe[1] >= 0) {
+    const char byte = 1;
+    [[maybe_unused]] const ssize_t n = ::write(g_child_pipe[1], &byte, 1);
+  }
+  errno = saved;
+}
+
+class ChildWakeup {
+ public:
+  ChildWakeup() {
+    if (::pipe2(g_child_pipe, O_CLOEXEC | O_NONBLOCK) != 0) g_child_pipe[0] = g_child_pipe[1] = -1;
+    struct sigaction sa {};
+    sa.sa_handler = on_child_exit;
+    sa.sa_flags = SA_NOCLDSTOP;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGCHLD, &sa, &old_);
+  }
+  ~ChildWakeup() {
+    sigaction(SIGCHLD, &old_, nullptr);
+    for (int& fd : g_child_pipe) {
+      if (fd >= 0) ::close(fd);
+      fd = -1;
+    }
+  }
+  ChildWakeup(const ChildWakeup&) = delete;
+  ChildWakeup& operator=(const ChildWakeup&) = delete;
+  /** Until a worker ends, a signal arrives or @p timeout_ms pass. */
+  void wait(int timeout_ms) const {
+    if (g_child_pipe[0] < 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      return;
+    }
+    pollfd p{g_child_pipe[0], POLLIN, 0};
+    ::poll(&p, 1, timeout_ms);
+    char drain[64];
+    while (::read(g_child_pipe[0], drain, sizeof drain) > 0) {
+    }
+  }
+
+ private:
+  struct sigaction old_ {};
+};
 
 // Installs the forwarding handlers for one run_jobs() call and puts the old
 // ones back after it. No SA_RESTART: a pending signal ends the poll sleep.
@@ -218,6 +268,7 @@ std::vector<JobResult> run_jobs(const std::vector<RunJob>& jobs, const RunnerOpt
   int forwarded = 0;
   g_interrupted = false;
   SignalGuard guard;
+  ChildWakeup wakeup;
   Progress progress(options.progress, options.label, jobs.size());
   progress.update(0, 0, 0, true);
 
@@ -263,7 +314,9 @@ std::vector<JobResult> run_jobs(const std::vector<RunJob>& jobs, const RunnerOpt
     }
     if (running.empty() && (next >= jobs.size() || forwarded != 0)) break;
     progress.update(finished, failed, running.size(), changed);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    // A worker that ended since the waitpid pass above has already written
+    // to the pipe, so this returns at once; the timeout refreshes the progress line.
+    wakeup.wait(200);
   }
   for (std::size_t j = next; j < jobs.size(); ++j)
     results[j].error = fmt::format("not started: interrupted by signal {}", forwarded);
