@@ -6,16 +6,11 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/sdk/llm_failure.hpp"
+
 namespace arcmas::plugins::emulated {
 
 namespace {
-
-std::string first_chars(const std::string& s, std::size_t n) {
-  std::size_t chars = 0;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if ((static_cast<unsigned char>(s[i]) & 0xC0) != 0x80 && chars++ == n) return s.substr(0, i);
-  return s;
-}
 
 double number(const nlohmann::json& o, const char* key) {
   if (!o.is_object() || !o.contains(key) || !o.at(key).is_number())
@@ -75,7 +70,7 @@ std::optional<std::string> monolith_answer(const nlohmann::json& request, std::s
     const auto max = c.value("rationale_max", static_cast<std::int64_t>(240));
     const std::string why = top.empty() ? "nothing presses; every actuator at its default."
                                         : "a weighted compromise of the pressing limits, led by " + top + ".";
-    a["rationale"] = first_chars("[emulated] " + why, static_cast<std::size_t>(std::max<std::int64_t>(max, 0)));
+    a["rationale"] = sdk::llm::first_chars("[emulated] " + why, static_cast<std::size_t>(std::max<std::int64_t>(max, 0)));
     return a.dump();
   } catch (const std::exception& e) {
     error = std::string("the monolith request's context is unusable: ") + e.what();

@@ -1,20 +1,9 @@
 #include "supervisor_answer.hpp"
 
+#include "arcmas/sdk/llm_failure.hpp"
 #include "arcmas/sdk/regime_rules.hpp"
 
 namespace arcmas::plugins::emulated {
-
-namespace {
-
-/** At most @p n UTF-8 characters of @p s. */
-std::string first_chars(const std::string& s, std::size_t n) {
-  std::size_t chars = 0;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if ((static_cast<unsigned char>(s[i]) & 0xC0) != 0x80 && chars++ == n) return s.substr(0, i);
-  return s;
-}
-
-}  // namespace
 
 bool is_supervisor_request(const nlohmann::json& request) {
   return request.is_object() && request.contains("context") && request.at("context").is_object() &&
@@ -43,7 +32,7 @@ std::optional<std::string> supervisor_answer(const nlohmann::json& request, std:
       a[name] = row.at(name);
     }
     const auto max = c.value("rationale_max", static_cast<std::int64_t>(240));
-    a["rationale"] = first_chars("[emulated] " + result.why, static_cast<std::size_t>(std::max<std::int64_t>(max, 0)));
+    a["rationale"] = sdk::llm::first_chars("[emulated] " + result.why, static_cast<std::size_t>(std::max<std::int64_t>(max, 0)));
     return a.dump();
   } catch (const std::exception& e) {
     error = std::string("the supervisor request's classification is unusable: ") + e.what();

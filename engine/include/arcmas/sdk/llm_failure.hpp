@@ -78,4 +78,12 @@ inline std::size_t utf8_length(const std::string& s) {
   return n;
 }
 
+/** At most @p n UTF-8 characters of @p s (a rationale cut to its limit). */
+inline std::string first_chars(const std::string& s, std::size_t n) {
+  std::size_t chars = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if ((static_cast<unsigned char>(s[i]) & 0xC0) != 0x80 && chars++ == n) return s.substr(0, i);
+  return s;
+}
+
 }  // namespace arcmas::sdk::llm
