@@ -64,7 +64,7 @@ TEST_CASE("a missing or mistyped context key is an error, not a default") {
 TEST_CASE("the host's contexts are checked against their kind's schema") {
   CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, operator_context(), "rule"));
   CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_ORCHESTRATOR, arbiter_context(), "selector_chain"));
-  CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_CONTROLLER, arbiter_context(), "arc_pi_chain"));
+  CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_CONTROLLER, arbiter_context(), "cowbarn_arc"));
   CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_LLM, {{"name", "operator"}, {"seed", 1}}, "emulated"));
 
   auto missing = operator_context();

@@ -1,5 +1,5 @@
 // End-to-end: the real CLI on the repository's cow-barn YAML, Architecture A
-// (monolithic arc_pi_chain) and its validation swap (six pi agents and the
+// (monolithic cowbarn_arc) and its validation swap (six pi agents and the
 // selector_chain orchestrator).
 #include <catch2/catch.hpp>
 

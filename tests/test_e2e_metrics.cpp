@@ -102,7 +102,7 @@ TEST_CASE("selector_switches counts, per MV, the agent changes the trajectory sh
   const long clipped = u1.conditioned["clip"] + u2.conditioned["clip"];
   CHECK(clipped > 0);  // the heater sits at 100 % in the deep cold
   CHECK(m.at("samples_clipped") == static_cast<double>(clipped));
-  CHECK(m.at("samples_rate_limited") == 0);  // arc_pi_chain has no rate limit
+  CHECK(m.at("samples_rate_limited") == 0);  // cowbarn_arc has no rate limit
 }
 
 TEST_CASE("B's rate limit conditions the MV without winning it") {

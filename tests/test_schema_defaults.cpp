@@ -204,11 +204,11 @@ TEST_CASE("a plugin gets its schema's defaults; errors at filled keys are placed
                         "p.yaml:2:12: plant.params.Q_min: Q_max must not be below Q_min");
   }
   SECTION("a key filled from its default is located at the params it belongs to") {
-    const auto& arbiter = loader.load("arc_pi_chain", ARCMAS_KIND_CONTROLLER);
+    const auto& arbiter = loader.load("cowbarn_arc", ARCMAS_KIND_CONTROLLER);
     const arcmas::Document doc =
-        arcmas::load_yaml_text("controller:\n  plugin: arc_pi_chain\n  params:\n    u_min: 200\n", "c.yaml");
+        arcmas::load_yaml_text("controller:\n  plugin: cowbarn_arc\n  params:\n    u_min: 200\n", "c.yaml");
     const json context = {
-        {"name", "arc_pi_chain"}, {"mvs", {"u1", "u2"}}, {"initial_mv", {{"u1", 0}, {"u2", 0}}},
+        {"name", "cowbarn_arc"}, {"mvs", {"u1", "u2"}}, {"initial_mv", {{"u1", 0}, {"u2", 0}}},
         {"period_s", 2.0},
         {"signals", {"C", "T", "u0", "sp_tc_5", "sp_cc_1000", "sp_tc_20", "sp_tc_0", "sp_cc_3000", "sp_tc_heater"}}};
     REQUIRE_THROWS_WITH(arcmas::ArbiterInstance(arbiter, doc, "/controller/params", context),

@@ -98,7 +98,7 @@ add("numbers", "UA .nan in the file", scenario=s(b"    UA: 2000 ", b"    UA: .na
 add("numbers", "negative sigma in the file", scenario=s(b"  T: {sigma: 0.1}", b"  T: {sigma: -0.1}"))
 add("names", "unknown noise signal in the file", scenario=s(b"  T: {sigma: 0.1}", b"  Tx: {sigma: 0.1}"))
 add("names", "duplicate agent names in the file", arch=sub(ARCH, b"{name: tc_20, ", b"{name: tc_5,  "))
-add("names", "controller and orchestrator in the file", arch=ARCH + b"controller: {plugin: arc_pi_chain}\n")
+add("names", "controller and orchestrator in the file", arch=ARCH + b"controller: {plugin: cowbarn_arc}\n")
 add("units", "agent period -60 s in the file", arch=sub(ARCH, b"mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,",
                                                         b"mv: u1, period: -60 s,  params: {cv: T, sp: sp_tc_5,"))
 # names and references

@@ -1,4 +1,4 @@
-#include "arc_pi_chain.hpp"
+#include "cowbarn_arc.hpp"
 
 #include "arcmas/sdk/json_text.hpp"
 
@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "arc_pi_chain_schema.hpp"
+#include "cowbarn_arc_schema.hpp"
 
 namespace arcmas::plugins {
 
@@ -19,7 +19,7 @@ struct LoopDefaults {
 };
 
 // The paper's SIMC tuning.
-constexpr std::array<LoopDefaults, ArcPiChain::kLoops> kDefaults{{
+constexpr std::array<LoopDefaults, CowbarnArc::kLoops> kDefaults{{
     {"T", -14.02, 334.0},  // tc_5
     {"C", -0.173, 387.0},  // cc_1000
     {"T", -14.02, 334.0},  // tc_20
@@ -33,20 +33,20 @@ const char* kElements[] = {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", 
 
 }  // namespace
 
-ArcPiChain::ArcPiChain(const sdk::Params& given, const sdk::Context& context, sdk::Host&) {
+CowbarnArc::CowbarnArc(const sdk::Params& given, const sdk::Context& context, sdk::Host&) {
   // u0, u_min and u_max take their defaults from the schema. The loops'
   // tunings differ per loop while their schema is shared, so they stay in
   // kDefaults.
-  static const nlohmann::json schema = nlohmann::json::parse(arc_pi_chain_param_schema);
+  static const nlohmann::json schema = nlohmann::json::parse(cowbarn_arc_param_schema);
   const sdk::Params params = given.with_defaults(schema);
   const double dt = context.period_s();
-  if (!(dt > 0)) throw std::invalid_argument("arc_pi_chain needs a period (context period_s > 0)");
+  if (!(dt > 0)) throw std::invalid_argument("cowbarn_arc needs a period (context period_s > 0)");
 
   // Where u1 (fan) and u2 (heater) go in the output arrays.
   const std::vector<std::string> mvs = context.mvs();
   auto position = [&](const std::string& mv) {
     auto it = std::find(mvs.begin(), mvs.end(), mv);
-    if (it == mvs.end()) throw std::invalid_argument("arc_pi_chain needs a plant input " + mv);
+    if (it == mvs.end()) throw std::invalid_argument("cowbarn_arc needs a plant input " + mv);
     return static_cast<std::size_t>(it - mvs.begin());
   };
   fan_mv_ = position("u1");
@@ -72,14 +72,14 @@ ArcPiChain::ArcPiChain(const sdk::Params& given, const sdk::Context& context, sd
   if (!(u_min_ <= u_max_)) throw sdk::ParamError(params.path("u_max"), "must not be below u_min");
 }
 
-nlohmann::json ArcPiChain::describe() const {
+nlohmann::json CowbarnArc::describe() const {
   return {{"elements", std::vector<std::string>(std::begin(kElements), std::end(kElements))},
           {"conditioning", {"clip"}}};
 }
 
-void ArcPiChain::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) {
+void CowbarnArc::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) {
   if (out.n_mv != n_mv_)
-    throw std::runtime_error("arc_pi_chain: expected " + std::to_string(n_mv_) + " MVs, got " +
+    throw std::runtime_error("cowbarn_arc: expected " + std::to_string(n_mv_) + " MVs, got " +
                              std::to_string(out.n_mv));
   const double* s = in.signals;
   std::array<double, kLoops> r{};
@@ -130,10 +130,10 @@ void ArcPiChain::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& o
   for (int k = 0; k < kLoops; ++k) pi_[k].applied(k == kTcHeater ? u2 : u1);
 }
 
-nlohmann::json ArcPiChain::record() const { return nlohmann::json::parse(record_text()); }
+nlohmann::json CowbarnArc::record() const { return nlohmann::json::parse(record_text()); }
 
 // Written directly: the host asks for it at every change of a winner.
-std::string ArcPiChain::record_text() const {
+std::string CowbarnArc::record_text() const {
   std::string out = "{\"u_raw\":{";
   for (int k = 0; k < kLoops; ++k)
     out += (k ? ",\"" : "\"") + std::string(kLoopNames[k]) + "\":" + sdk::json_number(pi_[k].u_raw());
@@ -144,4 +144,4 @@ std::string ArcPiChain::record_text() const {
 
 }  // namespace arcmas::plugins
 
-ARCMAS_PLUGIN(arcmas::plugins::ArcPiChain, "arc_pi_chain", "0.1.0", arc_pi_chain_param_schema)
+ARCMAS_PLUGIN(arcmas::plugins::CowbarnArc, "cowbarn_arc", "0.1.0", cowbarn_arc_param_schema)

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "arc_pi_chain.hpp"
+#include "cowbarn_arc.hpp"
 
-using arcmas::plugins::ArcPiChain;
+using arcmas::plugins::CowbarnArc;
 using arcmas::plugins::PiBlock;
 using nlohmann::json;
 namespace sdk = arcmas::sdk;
@@ -25,7 +25,7 @@ const std::vector<std::string> kSignals{"C",         "T",       "u0",        "sp
 enum { C, T, U0, SP_TC5, SP_CC1000, SP_TC20, SP_TC0, SP_CC3000, SP_HEATER, N_SIGNALS };
 
 json controller_context(double period_s = 10.0) {
-  return {{"name", "arc_pi_chain"},
+  return {{"name", "cowbarn_arc"},
           {"signals", kSignals},
           {"period_s", period_s},
           {"sample_period_s", 1.0},
@@ -35,9 +35,9 @@ json controller_context(double period_s = 10.0) {
           {"initial_mv", {{"u1", 50.0}, {"u2", 0.0}}}};
 }
 
-ArcPiChain make(const json& params = json::object(), const json& ctx = controller_context()) {
+CowbarnArc make(const json& params = json::object(), const json& ctx = controller_context()) {
   sdk::Host host(nullptr);
-  return ArcPiChain(sdk::Params(params), sdk::Context(ctx), host);
+  return CowbarnArc(sdk::Params(params), sdk::Context(ctx), host);
 }
 
 struct Out {
@@ -46,7 +46,7 @@ struct Out {
   int32_t conditioned[2];  // kClip (7) when the clip changed the value, else -1
 };
 
-Out step(ArcPiChain& c, const std::array<double, N_SIGNALS>& s) {
+Out step(CowbarnArc& c, const std::array<double, N_SIGNALS>& s) {
   Out o{};
   o.conditioned[0] = o.conditioned[1] = -1;
   sdk::ArbitrationInput in{0, nullptr, 0, s.data(), s.size()};
@@ -83,26 +83,26 @@ class Inputs {
 
 }  // namespace
 
-TEST_CASE("arc_pi_chain: describe") {
+TEST_CASE("cowbarn_arc: describe") {
   CHECK(make().describe() ==
         json{{"elements", {"u0", "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater", "clip"}},
              {"conditioning", {"clip"}}});
 }
 
-TEST_CASE("arc_pi_chain: defaults are the paper's SIMC table") {
+TEST_CASE("cowbarn_arc: defaults are the paper's SIMC table") {
   auto c = make();
-  CHECK(c.loop(ArcPiChain::kTc5).Kc() == -14.02);
-  CHECK(c.loop(ArcPiChain::kTc5).Ti() == 334.0);
-  CHECK(c.loop(ArcPiChain::kCc1000).Kc() == -0.173);
-  CHECK(c.loop(ArcPiChain::kCc3000).Ti() == 387.0);
-  CHECK(c.loop(ArcPiChain::kTcHeater).Kc() == 18.08);
-  CHECK(c.loop(ArcPiChain::kTcHeater).Tt() == 334.0);
-  CHECK(c.loop(ArcPiChain::kTc0).dt() == 10.0);
-  CHECK(c.loop(ArcPiChain::kTc20).integrator() == 50.0);
-  CHECK(c.loop(ArcPiChain::kTcHeater).integrator() == 0.0);
+  CHECK(c.loop(CowbarnArc::kTc5).Kc() == -14.02);
+  CHECK(c.loop(CowbarnArc::kTc5).Ti() == 334.0);
+  CHECK(c.loop(CowbarnArc::kCc1000).Kc() == -0.173);
+  CHECK(c.loop(CowbarnArc::kCc3000).Ti() == 387.0);
+  CHECK(c.loop(CowbarnArc::kTcHeater).Kc() == 18.08);
+  CHECK(c.loop(CowbarnArc::kTcHeater).Tt() == 334.0);
+  CHECK(c.loop(CowbarnArc::kTc0).dt() == 10.0);
+  CHECK(c.loop(CowbarnArc::kTc20).integrator() == 50.0);
+  CHECK(c.loop(CowbarnArc::kTcHeater).integrator() == 0.0);
 }
 
-TEST_CASE("arc_pi_chain: three steps by hand") {
+TEST_CASE("cowbarn_arc: three steps by hand") {
   auto c = make();
   const double dt = 10.0, Kt = -14.02, Kcc = -0.173, Kh = 18.08, Tit = 334.0, Tic = 387.0;
   std::array<double, N_SIGNALS> s{800.0, 12.0, 50.0, 5.0, 1000.0, 20.0, 0.0, 3000.0, 10.0};
@@ -117,12 +117,12 @@ TEST_CASE("arc_pi_chain: three steps by hand") {
   CHECK(o.mv[1] == 0.0);
   CHECK(o.winner[1] == 6);  // the clip conditions tc_heater's value; it does not win
   CHECK(o.conditioned[1] == 7);
-  CHECK(c.loop(ArcPiChain::kTc5).u_raw() == Approx(148.14));
-  CHECK(c.loop(ArcPiChain::kTcHeater).u_raw() == Approx(-36.16));
+  CHECK(c.loop(CowbarnArc::kTc5).u_raw() == Approx(148.14));
+  CHECK(c.loop(CowbarnArc::kTcHeater).u_raw() == Approx(-36.16));
   // Applied = I for every loop: the integrators stay put.
-  for (int k = 0; k < ArcPiChain::kLoops; ++k)
-    CHECK(c.loop(ArcPiChain::Loop(k)).integrator() ==
-          Approx(k == ArcPiChain::kTcHeater ? 0.0 : 50.0).margin(1e-9));
+  for (int k = 0; k < CowbarnArc::kLoops; ++k)
+    CHECK(c.loop(CowbarnArc::Loop(k)).integrator() ==
+          Approx(k == CowbarnArc::kTcHeater ? 0.0 : 50.0).margin(1e-9));
 
   // Step 2: too warm; tc_20 asks for 50 + 14.02*2 = 78.04 and wins the MAX.
   s[T] = 22.0;
@@ -133,14 +133,14 @@ TEST_CASE("arc_pi_chain: three steps by hand") {
   CHECK(o.conditioned[1] == 7);
   // tc_20 won, so only the proportional part integrates.
   const double I_tc20 = 50.0 + dt * (Kt / Tit * -2.0);
-  CHECK(c.loop(ArcPiChain::kTc20).integrator() == Approx(I_tc20));
+  CHECK(c.loop(CowbarnArc::kTc20).integrator() == Approx(I_tc20));
   // tc_5 (u_raw = 50 + 14.02*17 = 288.34) is pulled back toward the applied 78.04.
   const double I_tc5 = 50.0 + dt * (Kt / Tit * -17.0 + (78.04 - 288.34) / Tit);
-  CHECK(c.loop(ArcPiChain::kTc5).integrator() == Approx(I_tc5));
+  CHECK(c.loop(CowbarnArc::kTc5).integrator() == Approx(I_tc5));
   const double I_cc1000 = 50.0 + dt * (Kcc / Tic * 200.0 + (78.04 - 15.4) / Tic);
-  CHECK(c.loop(ArcPiChain::kCc1000).integrator() == Approx(I_cc1000));
+  CHECK(c.loop(CowbarnArc::kCc1000).integrator() == Approx(I_cc1000));
   const double I_heater = 0.0 + dt * (Kh / Tit * -12.0 + (0.0 - -216.96) / Tit);
-  CHECK(c.loop(ArcPiChain::kTcHeater).integrator() == Approx(I_heater).margin(1e-9));
+  CHECK(c.loop(CowbarnArc::kTcHeater).integrator() == Approx(I_heater).margin(1e-9));
 
   // Step 3: cold, u0 = 95: tc_5 (-14.02*-3 + I_tc5 = 91.40) wins the MIN and
   // nothing later overrides it; the heater asks for 18.08*2 + I_heater.
@@ -159,11 +159,11 @@ TEST_CASE("arc_pi_chain: three steps by hand") {
   CHECK(rec["u_raw"].size() == 6);
 }
 
-TEST_CASE("arc_pi_chain: parameters override the defaults") {
+TEST_CASE("cowbarn_arc: parameters override the defaults") {
   auto c = make({{"tc_20", {{"sp", 21.0}, {"Kc", -10.0}, {"Ti", "5 min"}, {"Tt", 100}}},
                  {"u_max", 80.0}});
-  CHECK(c.loop(ArcPiChain::kTc20).Ti() == 300.0);
-  CHECK(c.loop(ArcPiChain::kTc20).Tt() == 100.0);
+  CHECK(c.loop(CowbarnArc::kTc20).Ti() == 300.0);
+  CHECK(c.loop(CowbarnArc::kTc20).Tt() == 100.0);
   std::array<double, N_SIGNALS> s{800.0, 30.0, 50.0, 5.0, 1000.0, 0.0, 0.0, 3000.0, 10.0};
   auto o = step(c, s);  // tc_20 asks 50 + 90 = 140 (its own sp 21, not the signal)
   CHECK(o.mv[0] == 80.0);
@@ -171,7 +171,7 @@ TEST_CASE("arc_pi_chain: parameters override the defaults") {
   CHECK(o.conditioned[0] == 7);
 }
 
-TEST_CASE("arc_pi_chain: parameter errors") {
+TEST_CASE("cowbarn_arc: parameter errors") {
   auto key_of = [](const json& p) -> std::string {
     try {
       make(p);
@@ -188,7 +188,7 @@ TEST_CASE("arc_pi_chain: parameter errors") {
   CHECK(key_of({{"u_min", 60}, {"u_max", 40}}) == "u_max");
 }
 
-TEST_CASE("arc_pi_chain: bit-for-bit equal to PiBlocks + the chain written out") {
+TEST_CASE("cowbarn_arc: bit-for-bit equal to PiBlocks + the chain written out") {
   auto c = make();
   const double dt = 10.0;
   // The reference: same blocks, chain spelled out independently.
@@ -236,7 +236,7 @@ TEST_CASE("arc_pi_chain: bit-for-bit equal to PiBlocks + the chain written out")
     REQUIRE(o.conditioned[0] == c1);
     REQUIRE(o.conditioned[1] == c2);
     for (int k = 0; k < 6; ++k)
-      REQUIRE(same_bits(c.loop(ArcPiChain::Loop(k)).integrator(), pi[k].integrator()));
+      REQUIRE(same_bits(c.loop(CowbarnArc::Loop(k)).integrator(), pi[k].integrator()));
     fan_winners.insert(w);
     heater_winners.insert(w2);
     clips += (c1 == 7) + (c2 == 7);
@@ -281,7 +281,7 @@ class Loaded {
 
 }  // namespace
 
-TEST_CASE("arc_pi_chain: byte-identical to the pi agents + selector_chain (Architecture B)") {
+TEST_CASE("cowbarn_arc: byte-identical to the pi agents + selector_chain (Architecture B)") {
   Loaded pi_so("pi"), sc_so("selector_chain");
   auto* pi_vt = static_cast<const arcmas_operator_vtable*>(pi_so.d->vtable);
   auto* sc_vt = static_cast<const arcmas_orchestrator_vtable*>(sc_so.d->vtable);

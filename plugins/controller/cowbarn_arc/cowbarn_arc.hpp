@@ -1,5 +1,5 @@
 /**
- * @file arc_pi_chain.hpp
+ * @file cowbarn_arc.hpp
  * @brief Architecture A: the paper's six PI loops and their selector chain
  *        in one monolithic controller.
  *
@@ -28,7 +28,7 @@
 
 namespace arcmas::plugins {
 
-class ArcPiChain : public sdk::Controller {
+class CowbarnArc : public sdk::Controller {
  public:
   /** The loops, in the order of describe()'s elements 1..6. */
   enum Loop { kTc5, kCc1000, kTc20, kTc0, kCc3000, kTcHeater, kLoops };
@@ -37,7 +37,7 @@ class ArcPiChain : public sdk::Controller {
   static constexpr std::array<const char*, kLoops> kLoopNames{
       "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"};
 
-  ArcPiChain(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
+  CowbarnArc(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
 
   nlohmann::json describe() const override;
   void step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) override;
