@@ -12,9 +12,21 @@ using Catch::Matchers::Contains;
 
 namespace {
 
+nlohmann::json signal_info() {
+  return {{"T", {{"unit", "degC"}, {"format", ".2f"}}},
+          {"C", {{"unit", "ppm"}, {"format", ".1f"}}},
+          {"sp_tc_5", {{"unit", ""}, {"format", ".4g"}}}};
+}
+
+nlohmann::json mv_info() {
+  return {{"u1", {{"unit", "%"}, {"format", ".1f"}, {"min", 0.0}, {"max", 100.0}}},
+          {"u2", {{"unit", "kW"}, {"format", ".3g"}, {"min", -5.0}, {"max", 5.0}}}};
+}
+
 nlohmann::json operator_context() {
   return {{"name", "tc_5"},   {"seed", 11},          {"sample_period_s", 2.0}, {"period_s", 60.0},
-          {"mv", "u1"},       {"initial_u", 12.5},   {"signals", {"T", "C", "sp_tc_5"}}};
+          {"mv", "u1"},       {"initial_u", 12.5},   {"signals", {"T", "C", "sp_tc_5"}},
+          {"signal_info", signal_info()}, {"mv_info", mv_info()}};
 }
 
 nlohmann::json arbiter_context() {
@@ -23,6 +35,8 @@ nlohmann::json arbiter_context() {
           {"sample_period_s", 2.0},
           {"period_s", 2.0},
           {"signals", {"T", "C"}},
+          {"signal_info", signal_info()},
+          {"mv_info", mv_info()},
           {"cvs", {"T", "C"}},
           {"agents", {{{"name", "tc_5"}, {"mv", "u1"}}}},
           {"mvs", {"u1", "u2"}},
@@ -47,6 +61,12 @@ TEST_CASE("typed accessors read what the host sent") {
   CHECK(arb.agents()[0].mv == "u1");
   CHECK(arb.mvs() == std::vector<std::string>{"u1", "u2"});
   CHECK(arb.initial_mv("u1") == 40.0);
+  CHECK(arb.signal_info("C").unit == "ppm");
+  CHECK(arb.signal_info("T").format == ".2f");
+  const auto u2 = op.mv_info("u2");
+  CHECK(u2.unit == "kW");
+  CHECK(u2.min == -5.0);
+  CHECK(u2.span() == 10.0);
 }
 
 TEST_CASE("a missing or mistyped context key is an error, not a default") {
@@ -59,6 +79,9 @@ TEST_CASE("a missing or mistyped context key is an error, not a default") {
   ctx["period_s"] = "a minute";
   CHECK_THROWS_WITH(Context(ctx).period_s(), Contains("malformed 'period_s'"));
   CHECK_THROWS_WITH(Context(nlohmann::json::object()).signals(), Contains("no 'signals'"));
+  CHECK_THROWS_WITH(Context(operator_context()).mv_info("u3"), Contains("mv_info.u3"));
+  CHECK_THROWS_WITH(Context(operator_context()).signal_info("x"), Contains("signal_info.x"));
+  CHECK_THROWS_WITH(Context(nlohmann::json::object()).mv_info("u1"), Contains("no 'mv_info'"));
 }
 
 TEST_CASE("the host's contexts are checked against their kind's schema") {

@@ -28,8 +28,8 @@ TEST_CASE("a metric declared in YAML is computed as its kind says") {
       "--set 'metrics.T_out_min={kind: min, signal: T_out}' "
       "--set 'metrics.T_out_iae={kind: iae, signal: T_out, ref: -4}' "
       "--set 'metrics.T_out_above={kind: iae_above, signal: T_out, ref: -4}' "
-      "--set 'metrics.u0_energy={kind: energy, signal: u0, power: 36000}' "
-      "--set 'metrics.u0_hours={kind: mv_hours, signal: u0}'";
+      "--set 'metrics.u2_energy={kind: energy, signal: u2_act, power: 36000}' "
+      "--set 'metrics.u1_hours={kind: mv_hours, signal: u1}'";
   auto r = run_cli(fmt::format("run {} {} --out {} -q {}", scenario("case_iib").string(), scenario("arc").string(),
                                out.string(), sets));
   INFO(r.output);
@@ -49,10 +49,29 @@ TEST_CASE("a metric declared in YAML is computed as its kind says") {
   }
   CHECK(m.at("T_out_iae") == Approx(iae).epsilon(1e-9));
   CHECK(m.at("T_out_above") == Approx(above).epsilon(1e-9));
-  // energy: 36 kW * u0/100 over time: (0.5 * 1 h + 0.4 * 2 h) * 36 kW = 46.8 kWh
-  CHECK(m.at("u0_energy") == Approx(46.8).epsilon(1e-12));
-  // mv_hours: 0.5 * 1 h + 0.4 * 2 h = 1.3 h
-  CHECK(m.at("u0_hours") == Approx(1.3).epsilon(1e-12));
+  // energy: 36 kW times the heater's position in its 0..100 % range, over
+  // time; mv_hours: the fan's position, in hours. Both from the trajectory.
+  const auto rows = read_csv(out / "trajectory.csv");
+  const auto& h = rows[0];
+  const auto u1 = static_cast<std::size_t>(std::find(h.begin(), h.end(), "u1") - h.begin());
+  const auto u2 = static_cast<std::size_t>(std::find(h.begin(), h.end(), "u2_act") - h.begin());
+  double kwh = 0, hours = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    kwh += 36000 * std::stod(rows[i][u2]) / 100 * 2 / 3.6e6;
+    hours += std::stod(rows[i][u1]) / 100 * 2 / 3600;
+  }
+  CHECK(m.at("u2_energy") == Approx(kwh).epsilon(1e-9));
+  CHECK(m.at("u2_energy") > 1.0);
+  CHECK(m.at("u1_hours") == Approx(hours).epsilon(1e-9));
+  CHECK(m.at("u1_hours") > 0.1);
+}
+
+TEST_CASE("mv_hours and energy refuse a column that is not an MV") {
+  TempDir tmp("e2e-metric-mv");
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set 'metrics.e={{kind: energy, signal: u0, power: 1}}'",
+                               scenario("case_iib").string(), scenario("arc").string(), (tmp.path() / "run").string()));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("metrics.e.signal: 'u0' is not an MV column"));
 }
 
 namespace {

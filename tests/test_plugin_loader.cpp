@@ -168,7 +168,9 @@ struct HostedOperator {
         doc(arcmas::load_yaml_text("agent:\n  params: {u: 7.5}\n", "agent.yaml")),
         op(plugin, doc, "/agent/params",
            nlohmann::json{{"name", "agent"}, {"signals", nlohmann::json::array()}, {"period_s", 60},
-                          {"sample_period_s", 2}, {"mv", "u1"}, {"initial_u", 0}, {"seed", 1}}) {}
+                          {"sample_period_s", 2}, {"mv", "u1"}, {"initial_u", 0}, {"seed", 1},
+                          {"signal_info", nlohmann::json::object()},
+                          {"mv_info", {{"u1", {{"unit", "%"}, {"format", ".1f"}, {"min", 0}, {"max", 100}}}}}}) {}
   /** One poll and the applied value, as a run does them. */
   double poll() {
     const arcmas_observation obs{0, nullptr, 0};

@@ -49,8 +49,12 @@ void print_metrics(const nlohmann::json& metrics) {
   fmt::print("{:<{}}  {:>14}\n", "metric", width, "value");
   fmt::print("{:-<{}}  {:->14}\n", "", width, "");
   for (const auto& [k, v] : metrics.items()) {
-    const double x = v.get<double>();
-    fmt::print("{:<{}}  {:>14.6g}\n", k, width, x);
+    // A metric the run could not define (an overshoot without a step, a
+    // response that never settled) is null in metrics.json.
+    if (v.is_number())
+      fmt::print("{:<{}}  {:>14.6g}\n", k, width, v.get<double>());
+    else
+      fmt::print("{:<{}}  {:>14}\n", k, width, "undefined");
   }
 }
 

@@ -124,13 +124,20 @@ typedef struct arcmas_host {
 /* ---- plant ------------------------------------------------------------ */
 
 typedef struct arcmas_plant_vtable {
-  /** Required. JSON: {"states":[{"name","unit"}], "inputs":[{"name","unit"}],
-   *  "disturbances":[{"name","unit","nominal"}]}. Owned by the instance.
+  /** Required. JSON: {"states":[{"name","unit"}], "inputs":[{"name","unit",
+   *  "min","max"}], "disturbances":[{"name","unit","nominal"}]}. Owned by
+   *  the instance.
+   *  An input's "min" and "max" are the range it moves over, in its unit
+   *  (e.g. 0 and 100 for a %, 0 and 10 for a pump voltage): the agents'
+   *  clips and slew limits and the mv_hours and energy metrics use it.
+   *  Give both or neither; without them the host warns and assumes 0 to 100.
+   *  Any entry may give "format", the {fmt} spec (without braces, e.g.
+   *  ".1f", ".3g") prompts print its value with; default ".4g".
    *  A state may also give "guess" (where the host's steady-state solve
    *  starts; default 0), "scale" (its typical size, against which that
    *  solve's convergence is judged; default max(1, |guess|)), and "min" and
-   *  "max" (a solved steady state outside them is refused); any other key
-   *  is an error. "steady_state": false at the top level says the plant has
+   *  "max" (a solved steady state outside them is refused). Any other key
+   *  of a state, input or disturbance is an error. "steady_state": false at the top level says the plant has
    *  none to solve for (e.g. a pure integrator): the scenario must then give
    *  every state under plant.initial. */
   const char* (*describe)(arcmas_instance);

@@ -143,7 +143,19 @@ void read_metrics(Reader& r, RunConfig& c) {
       m.kind = r.string(at + "/kind", "");
       m.signal = r.string(at + "/signal", "");
       m.threshold = r.number(at + "/threshold");
-      m.ref = r.number(at + "/ref");
+      if (const auto* ref = r.find(at + "/ref"); ref && ref->is_string())
+        m.ref_signal = r.string(at + "/ref");
+      else
+        m.ref = r.number(at + "/ref");
+      m.from = r.duration(at + "/from", 0, Sign::non_negative);
+      if (r.find(at + "/to")) {
+        m.to = r.duration(at + "/to", 0, Sign::non_negative);
+        if (m.to <= m.from) r.fail(at + "/to", "must be after 'from'");
+      }
+      m.band = r.number(at + "/band", 0.02);
+      if (!(m.band > 0 && m.band < 1)) r.fail(at + "/band", "must be a fraction of the step, between 0 and 1");
+      m.tolerance = r.number(at + "/tolerance", 0);
+      if (r.find(at + "/tolerance") && !(m.tolerance > 0)) r.fail(at + "/tolerance", "must be > 0");
       m.scale = r.number(at + "/scale");
       m.power = r.number_or_reference(at + "/power", 0);
       m.mv = r.string(at + "/mv", "");

@@ -49,6 +49,11 @@ struct MetricConfig {
   std::string signal;
   double threshold{0};
   double ref{0};
+  std::string ref_signal;  // iae, ise, iae_above, overshoot, settling_time: a signal as the reference
+  SimTime from{0};          // overshoot, settling_time: the window [from, to) of the response
+  SimTime to{-1};           // -1: the end of the run
+  double band{0.02};        // settling_time: the band, a fraction of the step
+  double tolerance{0};      // settling_time: an absolute band in the signal's unit (> 0 replaces band)
   double scale{0};
   double power{0};
   std::string mv;

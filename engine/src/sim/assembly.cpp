@@ -6,9 +6,11 @@
 #include <cmath>
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
 #include "arcmas/units.hpp"
 #include "config/config_error.hpp"
+#include "output/log.hpp"
 #include "plant/noise.hpp"
 #include "output/sha256.hpp"
 #include "sim/figure_spec.hpp"
@@ -79,6 +81,18 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
   input_names = names_of(plant_description.value("inputs", nlohmann::json::array()));
   disturbance_names = names_of(plant_description.value("disturbances", nlohmann::json::array()));
   if (state_names.empty()) throw RunError("plant '" + config.plant_plugin + "' declares no states");
+  try {
+    inputs = read_input_infos(plant_description, config.plant_plugin);
+  } catch (const std::exception& e) {
+    // A describe() the host cannot use: the plant chosen cannot run.
+    fail(doc, "/plant/plugin", e.what());
+  }
+  for (const auto& in : inputs)
+    if (!in.range_given)
+      host_logger().warn("plant '{}' gives input '{}' no range (describe() min and max); the agents and metrics "
+                         "assume {} to {}",
+                         config.plant_plugin, in.signal.name, in.min, in.max);
+  mv_info = mv_info_json(inputs);
 
   build_signals(doc);
   if (scenario_only) {
@@ -133,6 +147,19 @@ void Assembly::build_signals(Document& doc) {
       }
     }
 
+  // Units and prompt formats of what agents observe.
+  std::vector<SignalInfo> observed;
+  try {
+    for (const auto& d : read_state_descriptions(plant_description, config.plant_plugin))
+      observed.push_back(SignalInfo{d.name, d.unit, d.format});
+    for (auto& d : read_disturbance_infos(plant_description, config.plant_plugin)) observed.push_back(std::move(d));
+  } catch (const std::exception& e) {
+    // A describe() the host cannot use: the plant chosen cannot run.
+    fail(doc, "/plant/plugin", e.what());
+  }
+  for (const auto& name : schedule_names) observed.push_back(SignalInfo{name, "", kDefaultSignalFormat});
+  signal_info = signal_info_json(observed);
+
   signal_names = state_names;
   first_disturbance_signal = signal_names.size();
   signal_names.insert(signal_names.end(), disturbance_names.begin(), disturbance_names.end());
@@ -173,6 +200,17 @@ void Assembly::build_signals(Document& doc) {
   }
   for (std::size_t i = 0; i < lags.size(); ++i)
     if (lags[i] > 0) columns.lagged_inputs.push_back(i);
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const auto& in = inputs[i];
+    if (in.range_given && !(initial_commands[i] >= in.min && initial_commands[i] <= in.max)) {
+      const std::string mv = in.signal.name;
+      const bool declared = config.actuators.count(mv) > 0;
+      fail(doc, declared ? "/actuators/" + mv + "/initial" : "/actuators",
+           fmt::format("the initial value of '{}' is {}, outside its range {} to {} {}{}", mv, initial_commands[i],
+                       in.min, in.max, in.signal.unit,
+                       declared ? "" : " (no actuators entry gives one, so it starts at 0)"));
+    }
+  }
 
   std::vector<const Profile*> dist;
   for (const auto& p : disturbance_profiles) dist.push_back(p.get());
@@ -194,7 +232,8 @@ void Assembly::build_signals(Document& doc) {
   try {
     states = read_state_descriptions(plant_description, config.plant_plugin);
   } catch (const std::exception& e) {
-    throw RunError(e.what());
+    // A describe() the host cannot use: the plant chosen cannot run.
+    fail(doc, "/plant/plugin", e.what());
   }
   try {
     initial_state = arcmas::initial_state(*system, states, given, initial_commands,
@@ -236,6 +275,8 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
     nlohmann::json context = {{"name", c.name},
                               {"mv", c.mv},
                               {"signals", signal_names},
+                              {"signal_info", signal_info},
+                              {"mv_info", mv_info},
                               {"period_s", to_seconds(c.period)},
                               {"sample_period_s", to_seconds(config.sample_period)},
                               {"initial_u", initial_commands[a.mv]},
@@ -247,6 +288,7 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
     const auto described = a.instance->describe();
     a.log_every_poll = described.value("log", std::string{}) == "every_poll";
     a.concurrent = described.value("concurrent", false);
+    a.reports_mode = described.value("reports_mode", true);
     if (described.contains("cv") && described.at("cv").is_string()) a.cv = described.at("cv").get<std::string>();
     agents.push_back(std::move(a));
   }
@@ -267,6 +309,8 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
                             {"agents", agent_list},
                             {"mvs", input_names},
                             {"signals", signal_names},
+                            {"signal_info", signal_info},
+                            {"mv_info", mv_info},
                             {"cvs", state_names},
                             {"initial_mv", initial_mv},
                             {"period_s", to_seconds(c.period)},
@@ -361,6 +405,8 @@ void Assembly::build_supervisor(Document& doc, PluginLoader& loader) {
                             {"period_s", to_seconds(c.period)},
                             {"rate_window_s", to_seconds(c.rate_window)},
                             {"signals", signal_names},
+                            {"signal_info", signal_info},
+                            {"mv_info", mv_info},
                             {"cvs", state_names},
                             {"mvs", input_names},
                             {"agents", agent_list},
@@ -403,7 +449,16 @@ void Assembly::build_metrics(Document& doc, bool scenario_only) {
       return i == elements.size() ? -1 : static_cast<int>(i);
     };
     r.conditioning = conditioning;
+    r.reports_mode = [this](std::size_t agent) { return agents.at(agent).reports_mode; };
   }
+  r.mv_range = [this](std::size_t column) -> std::optional<std::pair<double, double>> {
+    const auto& names = columns.names;
+    if (column >= names.size()) return std::nullopt;
+    for (const auto& in : inputs)
+      if (names[column] == in.signal.name || names[column] == in.signal.name + "_act")
+        return std::make_pair(in.min, in.max - in.min);
+    return std::nullopt;
+  };
   try {
     metrics = std::make_unique<MetricSet>(config.metrics, r, input_names.size());
     // The figures' panels name trajectory columns as the metrics do.

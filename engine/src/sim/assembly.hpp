@@ -21,6 +21,7 @@
 #include "plugin/plugin_loader.hpp"
 #include "sim/command_conditioning.hpp"
 #include "sim/metrics.hpp"
+#include "sim/signal_info.hpp"
 #include "sim/worker_pool.hpp"
 
 namespace arcmas {
@@ -32,6 +33,7 @@ struct AgentSlot {
   std::unique_ptr<OperatorInstance> instance;
   bool log_every_poll{false};
   bool concurrent{false};
+  bool reports_mode{true};  // false when its describe() says "reports_mode": false
   std::string cv;        // the signal it controls, when its describe() says ("" otherwise)
   std::string selector;  // its stage's kind in the orchestrator's network ("" when unknown)
   int priority{-1};      // that stage's index in its MV's network (-1 when unknown)
@@ -75,6 +77,9 @@ class Assembly {
   std::unique_ptr<PlantInstance> plant;
   nlohmann::json plant_description;
   std::vector<std::string> state_names, input_names, disturbance_names, schedule_names;
+  std::vector<InputInfo> inputs;  // per MV: unit, format, range (signal_info.hpp)
+  nlohmann::json signal_info;     // {"<signal>": {unit, format}} for every observed signal
+  nlohmann::json mv_info;         // {"<mv>": {unit, format, min, max}}
   std::vector<std::unique_ptr<Profile>> disturbance_profiles, schedule_profiles;
   std::unique_ptr<PlantSystem> system;
   std::vector<double> initial_commands;  // per MV, at t = 0

@@ -1,5 +1,7 @@
 #include "sim/initial_state.hpp"
 
+#include "sim/signal_info.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -31,13 +33,15 @@ std::vector<StateDescription> read_state_descriptions(const nlohmann::json& desc
     const std::string name = s.value("name", std::string{});
     const std::string where = fmt::format("plant '{}' state '{}'", plugin, name);
     for (const auto& [key, unused] : s.items())
-      if (key != "name" && key != "unit" && key != "guess" && key != "scale" && key != "min" && key != "max")
+      if (key != "name" && key != "unit" && key != "guess" && key != "scale" && key != "min" && key != "max" &&
+          key != "format")
         throw std::runtime_error(fmt::format("{}: unknown key '{}' in describe(); expected name, unit, guess, scale, "
-                                             "min or max (the initial state is the scenario's plant.initial)",
+                                             "min, max or format (the initial state is the scenario's plant.initial)",
                                              where, key));
     StateDescription d;
     d.name = name;
     d.unit = s.value("unit", std::string{});
+    d.format = read_signal_format(s, where);
     d.guess = optional_number(s, "guess", where).value_or(0.0);
     d.scale = optional_number(s, "scale", where).value_or(std::max(1.0, std::fabs(d.guess)));
     if (!(d.scale > 0)) throw std::runtime_error(where + ": 'scale' must be above zero");

@@ -18,9 +18,10 @@
 namespace arcmas {
 
 /** A plant state as describe() gives it: {"name", "unit", "guess",
- *  "scale", "min", "max"}, all but the name optional. */
+ *  "scale", "min", "max", "format"}, all but the name optional. */
 struct StateDescription {
   std::string name, unit;
+  std::string format;  // how prompts print it (signal_info.hpp)
   double guess{0.0};   // where the steady-state solve starts
   double scale{1.0};   // its typical size: convergence is judged against it
   std::optional<double> min, max;

@@ -1,29 +1,17 @@
 // Scenario-declared metrics, accumulated on the sample grid over [0, duration).
-// The engine knows only generic kinds; the scenario names signals:
-//   time_above / time_below  hours with signal > / < threshold
-//   min / max                extreme value
-//   iae                      integral of |x - ref| dt  [unit of x * s]
-//   iae_above                integral of max(0, x - ref) dt
-//   integral                 integral of scale * x dt  [unit of x * s]
-//   mv_hours                 integral of x / 100 dt  [h] (e.g. hours at full actuation)
-//   energy                   integral of power * x / 100 dt  [kWh], power in W
-//   switches                 changes of the winning element of one MV (or of
-//                            every MV, summed): the element whose request
-//                            reaches the MV, never a conditioning stage (a
-//                            winner that is one counts as no change)
-//   conditioned              samples in which a conditioning stage of the
-//                            arbiter (`stage`, e.g. clip or rate_limit; any
-//                            when omitted) changed one MV's value (or any
-//                            MV's, counted per MV); 0 for an arbiter without
-//                            that stage
-//   mode_flips               changes of one agent's mode, sampled every `period`
-//                            (default the operator period); when the agent is
-//                            absent or reports no mode, the mode of a rule
-//                            operator with band pb at ref on `signal`
+// The engine knows only generic kinds; the scenario names signals. Each
+// kind's formula, unit and keys are in the README's metrics table:
+//   time_above, time_below, min, max, iae, ise, iae_above, integral,
+//   overshoot, settling_time, mv_hours, energy, switches, conditioned,
+//   mode_flips.
+// A metric the run leaves undefined (an overshoot without a step, a
+// response that never settles) is null in metrics.json, with a warning.
 #pragma once
 
 #include <functional>
 #include <memory>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -54,6 +42,10 @@ struct MetricResolver {
   std::function<int(const std::string& element)> element;
   /** Per element of the arbiter: 1 if it is a conditioning stage. */
   std::vector<char> conditioning;
+  /** For a column that is an MV (or its actuator), {min, max - min} of its range. */
+  std::function<std::optional<std::pair<double, double>>(std::size_t column)> mv_range;
+  /** Whether agent @p agent reports a mode with its proposals. */
+  std::function<bool(std::size_t agent)> reports_mode;
 };
 
 class Metric {
@@ -61,6 +53,8 @@ class Metric {
   virtual ~Metric() = default;
   virtual void sample(const SampleView& s) = 0;
   virtual double value() const = 0;
+  /** Why value() is NaN (the metric is undefined for this run). */
+  virtual std::string undefined_reason() const { return "undefined"; }
 };
 
 class MetricSet {
@@ -70,8 +64,11 @@ class MetricSet {
   void sample(const SampleView& s) {
     for (auto& m : metrics_) m->sample(s);
   }
-  /** {name: number}, in the order the names sort. */
+  /** {name: number}, in the order the names sort; null for a metric the
+   *  run left undefined (see undefined()). */
   nlohmann::json values() const;
+  /** {name, why} of each metric whose value is undefined for this run. */
+  std::vector<std::pair<std::string, std::string>> undefined() const;
 
  private:
   std::vector<std::string> names_;

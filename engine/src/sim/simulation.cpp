@@ -2,11 +2,14 @@
 // between instants, the stop flag and the writers' clocks looked at often.
 #include "sim/simulation.hpp"
 
+#include "output/log.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
 #include "config/config_error.hpp"
 #include "sim/disturbance_tier.hpp"
@@ -48,6 +51,8 @@ void Simulation::record_llm_calls(const std::filesystem::path& path, ResumeGate*
 nlohmann::json Simulation::metrics() const {
   const Assembly& a = *parts_;
   nlohmann::json out = a.metrics->values();
+  for (const auto& [name, why] : a.metrics->undefined())
+    host_logger().warn("metric '{}' is undefined for this run ({}); metrics.json holds null", name, why);
   // Counters the agents keep (fall-throughs, ...), summed by name.
   // A counter never replaces a metric the scenario declared.
   const nlohmann::json declared = out;

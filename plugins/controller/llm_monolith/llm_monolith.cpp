@@ -101,12 +101,22 @@ LlmMonolith::LlmMonolith(const sdk::Params& params, const sdk::Context& context,
     Mv m;
     m.name = name;
     m.label = p.string("label", "");
-    m.unit = p.string("unit", "");
+    // The range and unit the plant gives the MV, unless the architecture
+    // narrows the range (never widens it: the plant's range is physical).
+    const sdk::Context::MvInfo plant_mv = context.mv_info(name);
+    m.unit = p.string("unit", plant_mv.unit);
     m.effect = p.string("effect", "");
-    m.lo = p.raw().at("range").at(0).get<double>();
-    m.hi = p.raw().at("range").at(1).get<double>();
-    if (!(m.lo < m.hi) || !std::isfinite(m.lo) || !std::isfinite(m.hi))
-      throw sdk::ParamError(p.path("range"), fmt::format("expected [lo, hi] with lo < hi, got [{}, {}]", m.lo, m.hi));
+    m.lo = plant_mv.min;
+    m.hi = plant_mv.max;
+    if (p.has("range")) {
+      m.lo = p.raw().at("range").at(0).get<double>();
+      m.hi = p.raw().at("range").at(1).get<double>();
+      if (!(m.lo < m.hi) || !std::isfinite(m.lo) || !std::isfinite(m.hi))
+        throw sdk::ParamError(p.path("range"), fmt::format("expected [lo, hi] with lo < hi, got [{}, {}]", m.lo, m.hi));
+      if (m.lo < plant_mv.min || m.hi > plant_mv.max)
+        throw sdk::ParamError(p.path("range"), fmt::format("[{}, {}] reaches outside the plant's range of '{}', [{}, {}]",
+                                                           m.lo, m.hi, name, plant_mv.min, plant_mv.max));
+    }
     m.default_value = sdk::SignalValue(p, "default", "", context);
     mvs_.push_back(std::move(m));
     command_.push_back(context.initial_mv(name));
@@ -123,11 +133,15 @@ LlmMonolith::LlmMonolith(const sdk::Params& params, const sdk::Context& context,
     Cv c;
     c.name = name;
     c.signal = context.signal_index(name, params.path("cvs"));
+    // Unit and format as the plant gives them, unless the params say.
+    const sdk::Context::SignalInfo info = context.signal_info(name);
+    c.unit = info.unit;
+    c.format = "{:" + info.format + "}";
     if (cv_params.has(name)) {
       const sdk::Params p = cv_params.child(name);
       c.label = p.string("label", "");
-      c.unit = p.string("unit", "");
-      c.decimals = static_cast<int>(p.integer("decimals", 2, 0, 12));
+      c.unit = p.string("unit", c.unit);
+      if (p.has("decimals")) c.format = fmt::format("{{:.{}f}}", p.integer("decimals", 2, 0, 12));
     }
     cvs_.push_back(std::move(c));
   }
@@ -215,7 +229,7 @@ LlmMonolith::LlmMonolith(const sdk::Params& params, const sdk::Context& context,
 nlohmann::json LlmMonolith::describe() const { return {{"elements", {"init", name_}}}; }
 
 std::string LlmMonolith::format_cv(const Cv& cv, double v) const {
-  return fmt::format("{:.{}f}{}", v, cv.decimals, cv.unit.empty() ? "" : " " + cv.unit);
+  return fmt::format(fmt::runtime(cv.format), v) + (cv.unit.empty() ? "" : " " + cv.unit);
 }
 
 std::string LlmMonolith::bound_text(const Constraint& c, const double* signals) const {

@@ -51,7 +51,7 @@ class LlmMonolith : public sdk::Controller {
   /** A measured CV as it is shown. */
   struct Cv {
     std::string name, label, unit;
-    int decimals{2};
+    std::string format{"{:.4g}"};  // "{:SPEC}": the plant's format, or ".Nf" from decimals
     std::size_t signal{0};
   };
   struct Constraint {

@@ -4,6 +4,7 @@
 #include <array>
 #include <cctype>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -84,17 +85,17 @@ const sdk::PromptFields& LlmOperator::prompt_fields() {
       {"alpha", Kind::number},           // the rule's linear intensity, 0..1
       {"alpha_pct", Kind::integer},      // the same as the whole percent an answer gives
       {"recommended_mode", Kind::text},  // IDLE, ACTIVE or SATURATED
-      {"prev_request", Kind::number},    // the request proposed at the previous poll [%]
-      {"applied_mv", Kind::number},      // the MV applied since [%]
+      {"prev_request", Kind::number},    // the request proposed at the previous poll [MV unit]
+      {"applied_mv", Kind::number},      // the MV applied since [MV unit]
       {"binding_s", Kind::number},       // how long v has been > 0 without a break [s]
       {"e_int", Kind::number},           // the integrated violation
-      {"u_extra", Kind::number},         // the memory term added to every request [%]
+      {"u_extra", Kind::number},         // the memory term added to every request [MV unit]
       {"lever_b", Kind::flag},           // whether the memory is on
       {"Ti", Kind::number},              // its integral time [s]; 0 when it is off
       {"history_size", Kind::integer},   // polls in the history window
       {"recommended_modes", Kind::text}, // one letter per poll, oldest first (I, A, S)
       {"answered_modes", Kind::text},    // the same for the answers ('-' none, '?' this poll)
-      {"measurements", Kind::text},      // y at each poll, two decimals, space-separated
+      {"measurements", Kind::text},      // y at each poll in the CV's format, space-separated
       {"peak_to_peak", Kind::number},    // max - min of those
       {"flips", Kind::integer},          // changes of the recommended mode in the window
       {"oscillating", Kind::flag},       // flips >= oscillation_flips
@@ -125,7 +126,9 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
                          sdk::Host& host)
     : id_(rule::Identity::read(params, context, /*lever_b_default=*/true)),
       law_(id_.law, id_.initial_u),
-      host_(host) {
+      host_(host),
+      cv_spec_("{:" + id_.cv_format + "}"),
+      mv_spec_("{:" + id_.mv_format + "}") {
   backend_ = params.string("backend", "operator");
   if (backend_.empty()) throw sdk::ParamError(params.path("backend"), "must not be empty");
   history_n_ = static_cast<std::size_t>(params.integer("history", 12, 2, kMaxCount));
@@ -134,6 +137,14 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   safety_override_ = params.boolean("safety_override", false);
   guard_ = params.boolean("guard", true);
   prev_request_ = id_.initial_u;
+  // A placeholder without a spec prints a value as the plant formats its
+  // signal: the CV's format for CV-valued slots, the MV's for MV-valued ones.
+  try {
+    for (std::size_t slot : {kSp, kPb, kY, kV, kTrend, kAbsV, kHalfPb, kPeakToPeak}) values_.format(slot, id_.cv_format);
+    for (std::size_t slot : {kUIdle, kUSaturate, kPrevRequest, kAppliedMv, kUExtra}) values_.format(slot, id_.mv_format);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("llm: the plant's signal format: ") + e.what());
+  }
 
   // The prompt: three templates the architecture declares, named here.
   const sdk::Params prompts = params.child("prompts");
@@ -170,6 +181,12 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   } catch (const std::exception& e) {
     throw sdk::ParamError(params.path("output_schema"), std::string("not a usable JSON Schema: ") + e.what());
   }
+}
+
+std::string LlmOperator::mv_text(double u) const {
+  std::string out = fmt::format(fmt::runtime(mv_spec_), u);
+  if (!id_.mv_unit.empty()) out += " " + id_.mv_unit;
+  return out;
 }
 
 LlmOperator::~LlmOperator() = default;
@@ -229,7 +246,8 @@ void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double t
     const auto& h = history_[i];
     rec += rule::mode_letter(h.recommended);
     ans += i + 1 == history_.size() ? '?' : rule::mode_letter(h.answered);
-    values += fmt::format("{}{:.2f}", values.empty() ? "" : " ", h.y);
+    if (!values.empty()) values += ' ';
+    fmt::format_to(std::back_inserter(values), fmt::runtime(cv_spec_), h.y);
     lo = std::min(lo, h.y);
     hi = std::max(hi, h.y);
   }
@@ -409,8 +427,8 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     if (!L.error.empty() && L.error != name)
       why = L.error.rfind(name + ":", 0) == 0 ? L.error : name + ": " + L.error;
     host_.warn(fmt::format("{}: t = {} s: no usable answer from backend '{}' ({}); "
-                           "proposing the rule value {:.2f} %",
-                           id_.name, obs.t_us / kMicrosPerSecond, backend_, why, u_rule));
+                           "proposing the rule value {}",
+                           id_.name, obs.t_us / kMicrosPerSecond, backend_, why, mv_text(u_rule)));
   }
 
   // g) The guard of a safety override: the rule value (with the memory
@@ -426,10 +444,10 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     if (std::abs(u_rule - u) > guard_tolerance) {
       L.guard_applied = true;
       ++guard_overrides_;
-      host_.info(fmt::format("{}: t = {} s: guard replaced the answered {:.2f} % ({}) by the "
-                             "rule value {:.2f} %",
-                             id_.name, obs.t_us / kMicrosPerSecond, u,
-                             rule::mode_name(mode), u_rule));
+      host_.info(fmt::format("{}: t = {} s: guard replaced the answered {} ({}) by the "
+                             "rule value {}",
+                             id_.name, obs.t_us / kMicrosPerSecond, mv_text(u),
+                             rule::mode_name(mode), mv_text(u_rule)));
     }
     u = u_rule;
     mode = s.mode;

@@ -99,10 +99,13 @@ class LlmOperator : public sdk::Operator {
   std::optional<Answer> parse_answer(const std::string& text, std::size_t& reason,
                                      std::string& detail) const;
   double lever_a(const Answer& a) const;
+  /** An MV value in the MV's format and unit, for log lines. */
+  std::string mv_text(double u) const;
 
   rule::Identity id_;
   rule::Law law_;
   sdk::Host host_;
+  std::string cv_spec_, mv_spec_;  // "{:SPEC}" of the CV's and the MV's format
   std::string backend_;
   std::size_t history_n_{12};
   int oscillation_flips_{5};

@@ -17,7 +17,8 @@ class PiOperator : public sdk::Operator {
   PiOperator(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
 
   /** {"cv": the signal it controls}, for a supervisor's view of the agents. */
-  nlohmann::json describe() const override { return {{"cv", cv_}}; }
+  // Without pb it classifies nothing: "reports_mode": false tells the host.
+  nlohmann::json describe() const override { return {{"cv", cv_}, {"reports_mode", pb_.has_value()}}; }
   sdk::Proposal propose(const sdk::Observation& obs) override;
   void applied(SimTime t_us, double u_applied) override;
   nlohmann::json record() const override;

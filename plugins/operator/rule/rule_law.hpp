@@ -21,20 +21,25 @@
  *            (conditional integration: an agent already sending all it
  *            may send gains nothing from more integral); otherwise
  *            e_int = max(0, e_int + dt*v). The term is
- *            u_extra = clip(K_i*e_int, -100, 100), K_i = (u_sat - u_idle)/(PB*Ti).
- *   u     = clip(u_target + u_extra, 0, 100), slewed to within
- *           rate_max*dt/60 of u_prev, clipped to [0, 100] again.
+ *            u_extra = clip(K_i*e_int, -span, span), K_i = (u_sat - u_idle)/(PB*Ti).
+ *   u     = clip(u_target + u_extra, u_min, u_max), slewed to within
+ *           rate_max/100*span*dt/60 of u_prev, clipped to [u_min, u_max] again.
+ * [u_min, u_max] is the MV's range as the plant's describe() gives it
+ * (0..100 % for the barn's actuators) and span = u_max - u_min; u_idle,
+ * u_saturate and u_extra are in the MV's unit, rate_max in % of the span
+ * per minute.
  * The slew and the hold look at the agent's own last proposal, not at the
  * MV the selection applied: an agent that loses the selection walks its
  * proposal to u_saturate at the slew rate and is then held there, instead
  * of trailing the applied MV one step away and integrating for as long as
- * it loses (which winds the term up to its +-100 % clip).
+ * it loses (which winds the term up to its +-span clip).
  */
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -69,10 +74,12 @@ inline double alpha_of(double v, double pb) { return clip((v + pb / 2.0) / pb, 0
 /** The numbers that define the law for one agent. */
 struct Settings {
   Constraint constraint{Constraint::lower};
-  double u_idle{0.0};      ///< request when the constraint is met with margin [%]
-  double u_saturate{100.0};  ///< strongest request [%]
+  double u_min{0.0};       ///< the MV's range [MV unit], from the plant
+  double u_max{100.0};
+  double u_idle{0.0};      ///< request when the constraint is met with margin [MV unit]
+  double u_saturate{100.0};  ///< strongest request [MV unit]
   double pb{1.0};          ///< proportional band [CV units], > 0
-  double rate_max{10.0};   ///< slew limit [% per minute], > 0
+  double rate_max{10.0};   ///< slew limit [% of the MV's span per minute], > 0
   bool lever_b{false};     ///< integral memory on
   double Ti{0.0};          ///< Lever-B integral time [s], > 0 when lever_b
   double dt{0.0};          ///< poll period [s], > 0
@@ -87,7 +94,7 @@ struct Step {
   double alpha{0.0};
   double u_A{0.0};      ///< the banded request, before u_extra and the slew
   double e_int{0.0};    ///< Lever-B integral after this poll [CV units * s]
-  double u_extra{0.0};  ///< Lever-B term added to every request [%]
+  double u_extra{0.0};  ///< Lever-B term added to every request [MV unit]
 };
 
 /** The law's state: the integral, the last proposal sent, the last
@@ -116,7 +123,7 @@ class Law {
       // and bleeds off on the safe side until it locks at zero.
       if (!(r.v > 0.0 && at_saturation)) e_int_ = std::max(0.0, e_int_ + s_.dt * r.v);
       const double Ki = (s_.u_saturate - s_.u_idle) / (s_.pb * s_.Ti);
-      u_extra_ = clip(Ki * e_int_, -100.0, 100.0) + 0.0;  // + 0.0: no "-0" in logs and prompts
+      u_extra_ = clip(Ki * e_int_, -span(), span()) + 0.0;  // + 0.0: no "-0" in logs and prompts
     }
     r.e_int = e_int_;
     r.u_extra = u_extra_;
@@ -127,10 +134,10 @@ class Law {
   /** Shape a target request: add u_extra of the last poll, clip, slew
    *  against u_prev (the last proposal sent), clip again. */
   double finish(double u_target) const {
-    double u = clip(u_target + u_extra_, 0.0, 100.0);
-    const double step = s_.rate_max * s_.dt / 60.0;
+    double u = clip(u_target + u_extra_, s_.u_min, s_.u_max);
+    const double step = max_step();
     u = clip(u, u_prev_ - step, u_prev_ + step);
-    return clip(u, 0.0, 100.0);
+    return clip(u, s_.u_min, s_.u_max);
   }
 
   /** Tell the law the proposal the agent sent this poll, after every stage
@@ -151,8 +158,11 @@ class Law {
   double u_applied() const { return u_applied_; }
   double e_int() const { return e_int_; }
   double u_extra() const { return u_extra_; }
-  /** Largest change of the request per poll [%]. */
-  double max_step() const { return s_.rate_max * s_.dt / 60.0; }
+  /** Largest change of the request per poll [MV unit]. (span / 100 is
+   *  exactly 1 for a 0..100 % MV, so the barn's steps are unchanged.) */
+  double max_step() const { return s_.rate_max * s_.dt / 60.0 * (span() / 100.0); }
+  /** The width of the MV's range. */
+  double span() const { return s_.u_max - s_.u_min; }
 
  private:
   Settings s_;
@@ -174,8 +184,11 @@ struct Identity {
   std::string cv;        ///< measured signal
   std::size_t cv_index{0};
   Setpoint sp;
-  std::string unit;      ///< CV unit, for prompts only
+  std::string unit;      ///< CV unit, for prompts only (default: the plant's)
   std::string mv_label;  ///< MV label, for prompts only
+  std::string mv_unit;   ///< the MV's unit, from the plant
+  std::string cv_format; ///< {fmt} specs prompts print the CV and the MV with
+  std::string mv_format;
   double initial_u{0.0};  ///< applied MV at the start (context "initial_u")
   Settings law;
 
@@ -197,8 +210,15 @@ struct Identity {
       throw sdk::ParamError(p.path("constraint"),
                             "expected 'lower' or 'upper', got '" + c + "'");
     }
-    id.law.u_idle = percent(p, "u_idle");
-    id.law.u_saturate = percent(p, "u_saturate");
+    const sdk::Context::MvInfo mv = ctx.mv_info(ctx.mv());
+    id.law.u_min = mv.min;
+    id.law.u_max = mv.max;
+    id.mv_unit = mv.unit;
+    id.mv_format = mv.format;
+    const sdk::Context::SignalInfo cv = ctx.signal_info(id.cv);
+    id.cv_format = cv.format;
+    id.law.u_idle = within_range(p, "u_idle", mv);
+    id.law.u_saturate = within_range(p, "u_saturate", mv);
     if (id.law.u_saturate == id.law.u_idle)
       throw sdk::ParamError(p.path("u_saturate"), "must differ from u_idle");
     if (!p.has("pb")) throw sdk::ParamError(p.path("pb"), "missing required parameter");
@@ -208,7 +228,7 @@ struct Identity {
     if (p.has("Ti")) id.law.Ti = seconds(p, "Ti");
     if (id.law.lever_b && !p.has("Ti"))
       throw sdk::ParamError(p.path("Ti"), "missing required parameter (Lever B is on)");
-    id.unit = p.string("unit", "");
+    id.unit = p.string("unit", cv.unit);
     id.mv_label = p.string("mv_label", ctx.mv());
 
     id.law.dt = ctx.period_s();
@@ -220,11 +240,18 @@ struct Identity {
   }
 
  private:
-  static double percent(const sdk::Params& p, const std::string& key) {
+  static double within_range(const sdk::Params& p, const std::string& key, const sdk::Context::MvInfo& mv) {
     const double v = p.number(key);
-    if (!(v >= 0.0 && v <= 100.0))
-      throw sdk::ParamError(p.path(key), "must be within 0..100 %, got " + nlohmann::json(v).dump());
+    if (!(v >= mv.min && v <= mv.max))
+      throw sdk::ParamError(p.path(key), "must be within the MV's range " + text(mv.min) + ".." + text(mv.max) +
+                                             (mv.unit.empty() ? "" : " " + mv.unit) + ", got " + text(v));
     return v;
+  }
+  /** A number as a reader writes it (0, 0.05, 100), for messages. */
+  static std::string text(double v) {
+    std::ostringstream out;
+    out << v;
+    return out.str();
   }
   /** A plain number is seconds as is; a string is parsed as a duration. */
   static double seconds(const sdk::Params& p, const std::string& key) {

@@ -10,6 +10,8 @@
  *   every kind:                     name(), seed()
  *   plant, operator, orchestrator,
  *   controller:                     sample_period_s()
+ *   operator, orchestrator,
+ *   controller, supervisor:         signal_info(), mv_info()
  *   operator:                       signals(), signal_index(), period_s(), mv(), initial_u()
  *   orchestrator, controller:       signals(), cvs(), signal_index(), period_s(), agents(), mvs(),
  *                                   initial_mv()
@@ -51,6 +53,19 @@ class Context {
     int priority{-1};                    ///< the stage index in its MV's network; -1 when unknown
   };
 
+  /** A signal as the plant describes it. */
+  struct SignalInfo {
+    std::string unit;    ///< "" when the plant gives none
+    std::string format;  ///< the {fmt} spec prompts print it with, e.g. ".1f" (default ".4g")
+  };
+  /** A plant input (an MV) as the plant describes it. */
+  struct MvInfo {
+    std::string unit;
+    std::string format;
+    double min{0.0}, max{100.0};  ///< the range it moves over, in its unit; min < max
+    double span() const { return max - min; }
+  };
+
   explicit Context(nlohmann::json doc) : doc_(std::move(doc)) {
     if (doc_.is_object() && doc_.contains("signals")) signals_ = get<std::vector<std::string>>("signals");
   }
@@ -77,6 +92,28 @@ class Context {
     std::string known;
     for (const auto& s : names) known += (known.empty() ? "" : ", ") + s;
     throw ParamError(key, "unknown signal '" + signal + "'; expected one of " + known);
+  }
+
+  /** Unit and prompt format of an observed signal (a name of signals()). */
+  SignalInfo signal_info(const std::string& signal) const {
+    const auto& all = require("signal_info");
+    const auto it = all.find(signal);
+    if (it == all.end() || !it->is_object())
+      throw std::runtime_error("the host's context has no signal_info." + signal);
+    return SignalInfo{it->value("unit", std::string{}), it->value("format", std::string{".4g"})};
+  }
+  /** Unit, prompt format and range of a plant input. */
+  MvInfo mv_info(const std::string& mv) const {
+    const auto& all = require("mv_info");
+    const auto it = all.find(mv);
+    if (it == all.end() || !it->is_object() || !it->contains("min") || !it->contains("max"))
+      throw std::runtime_error("the host's context has no mv_info." + mv + " with min and max");
+    MvInfo m;
+    m.unit = it->value("unit", std::string{});
+    m.format = it->value("format", std::string{".4g"});
+    m.min = it->at("min").get<double>();
+    m.max = it->at("max").get<double>();
+    return m;
   }
 
   /** An operator's MV (a plant input name). */

@@ -11,7 +11,9 @@
  * fields, and renders them with a PromptValues at every call.
  *
  * Template syntax:
- *  - `{{name}}` the value, formatted as {fmt}'s `{}` would format it;
+ *  - `{{name}}` the value in its own format: the spec the plugin gave its
+ *    slot with PromptValues::format() (e.g. the plant's format for a
+ *    signal, ".1f"), else as {fmt}'s `{}` would format it;
  *  - `{{name:SPEC}}` the value formatted with the {fmt} format spec SPEC,
  *    e.g. `{{v:+.3f}}`, `{{name:>8}}`;
  *  - `{{#name}}...{{/name}}` the enclosed text only when the flag is true
@@ -150,6 +152,26 @@ class PromptValues {
   void integer(std::size_t slot, std::int64_t v) { at(slot, PromptFields::Kind::integer).integer = v; }
   void text(std::size_t slot, std::string v) { at(slot, PromptFields::Kind::text).text = std::move(v); }
   void flag(std::size_t slot, bool v) { at(slot, PromptFields::Kind::flag).flag = v; }
+  /** The {fmt} spec (without braces, e.g. ".1f") a `{{name}}` without one
+   *  prints the value in @p slot with; a template's own spec wins. A spec
+   *  that does not suit the slot's kind is std::invalid_argument. */
+  void format(std::size_t slot, const std::string& spec) {
+    const std::string f = "{:" + spec + "}";
+    auto& v = values_.at(slot);
+    try {
+      switch ((*fields_)[slot].kind) {
+        case PromptFields::Kind::number: (void)fmt::format(fmt::runtime(f), 0.0); break;
+        case PromptFields::Kind::integer: (void)fmt::format(fmt::runtime(f), std::int64_t{0}); break;
+        case PromptFields::Kind::text: (void)fmt::format(fmt::runtime(f), std::string()); break;
+        case PromptFields::Kind::flag: (void)fmt::format(fmt::runtime(f), false); break;
+      }
+    } catch (const fmt::format_error& e) {
+      throw std::invalid_argument("format '" + spec + "' does not suit the " +
+                                  PromptFields::kind_name((*fields_)[slot].kind) + " '" + (*fields_)[slot].name +
+                                  "': " + e.what());
+    }
+    v.format = f;
+  }
 
   const PromptFields& fields() const { return *fields_; }
   bool is_set(std::size_t slot) const { return values_.at(slot).set; }
@@ -175,10 +197,12 @@ class PromptValues {
     return out;
   }
 
-  /** Append the value in @p slot formatted with @p format ("{}" or "{:SPEC}"). */
-  void format_into(std::string& out, std::size_t slot, const std::string& format) const {
+  /** Append the value in @p slot formatted with @p given ("{:SPEC}"), or
+   *  with the slot's own format when @p given is empty. */
+  void format_into(std::string& out, std::size_t slot, const std::string& given) const {
     const auto& v = values_.at(slot);
     if (!v.set) return;
+    const std::string& format = !given.empty() ? given : !v.format.empty() ? v.format : kPlain;
     auto it = std::back_inserter(out);
     switch ((*fields_)[slot].kind) {
       case PromptFields::Kind::number: fmt::format_to(it, fmt::runtime(format), v.number); break;
@@ -201,7 +225,9 @@ class PromptValues {
     std::int64_t integer{0};
     std::string text;
     bool flag{false};
+    std::string format;  // "{:SPEC}" for a placeholder without a spec; "" = "{}"
   };
+  inline static const std::string kPlain = "{}";
   Value& at(std::size_t slot, PromptFields::Kind kind) {
     if ((*fields_)[slot].kind != kind)
       throw std::logic_error("prompt field '" + (*fields_)[slot].name + "' is a " +
@@ -262,7 +288,7 @@ class PromptTemplate {
   struct Node {
     enum Op { literal, value, section, inverted, close } op{literal};
     std::size_t slot{0};
-    std::string text;     // literal: the text; value: the {fmt} format string
+    std::string text;     // literal: the text; value: the {fmt} format string ("" = the value's own)
     std::size_t end{0};   // section, inverted: index of the closing node
   };
 
@@ -353,7 +379,7 @@ class PromptTemplate {
         } else {
           std::string format = has_spec ? "{:" + std::string(spec) + "}" : "{}";
           check_format(tag, std::string(name), kind, format, std::string(spec));
-          t_.nodes_.push_back({Node::value, *slot, std::move(format), 0});
+          t_.nodes_.push_back({Node::value, *slot, has_spec ? std::move(format) : std::string(), 0});
         }
         pos = next;
       }

@@ -49,6 +49,16 @@ json context() {
           {"seed", 1},
           {"agents", json::array()},
           {"mvs", {"pump", "valve"}},
+          // The plant's own ranges: the params narrow the pump's to 0..10 V.
+          {"mv_info",
+           {{"pump", {{"unit", "V"}, {"format", ".2f"}, {"min", 0.0}, {"max", 12.0}}},
+            {"valve", {{"unit", "%"}, {"format", ".1f"}, {"min", 0.0}, {"max", 100.0}}}}},
+          {"signal_info",
+           {{"h", {{"unit", "m"}, {"format", ".3f"}}},
+            {"q", {{"unit", "degC"}, {"format", ".2f"}}},
+            {"d_in", {{"unit", ""}, {"format", ".4g"}}},
+            {"h_max", {{"unit", ""}, {"format", ".4g"}}},
+            {"v_def", {{"unit", ""}, {"format", ".4g"}}}}},
           {"initial_mv", {{"pump", 3.0}, {"valve", 50.0}}},
           {"prompts",
            {{"sys", {{"file", "sys.txt"}, {"text", "MVS\n{{actuators}}\nLIMITS\n{{constraints}}\nANSWER {{answer_example}}"}}},
@@ -149,20 +159,20 @@ TEST_CASE("llm_monolith: the request shows every CV, the bounds and defaults now
   CHECK(system.find("1. overflow: h <= a bound given at each step (h_max); helps: lower pump (pump)") != std::string::npos);
   CHECK(system.find("- pump (pump): from 0 to 10 V; answer a whole percent of that range (0 = 0 V, 100 = 10 V)") !=
         std::string::npos);
-  CHECK(system.find("2. cool: q <= 40.00; helps: raise valve") != std::string::npos);
+  CHECK(system.find("2. cool: q <= 40.00 degC; helps: raise valve") != std::string::npos);
   CHECK(system.find("\"pump\": <0-100>") != std::string::npos);
   // The variable part: t, every CV (never the disturbance), the scheduled
   // bound and default at this call, the previous command, two history rows.
   CHECK(user.find("t=30 s (0.01 h)") != std::string::npos);
   CHECK(user.find("h (level) = 1.300 m") != std::string::npos);
-  CHECK(user.find("q = 30.00") != std::string::npos);
+  CHECK(user.find("q = 30.00 degC") != std::string::npos);  // the plant's unit and format
   CHECK(user.find("99") == std::string::npos);
   CHECK(user.find("1. overflow: h <= 4.200 m (now 1.300 m: met)") != std::string::npos);
   CHECK(user.find("pump (pump) default now 30.0 % (3)") != std::string::npos);
   CHECK(user.find("prev: pump = 60.0 % (6 V), valve = 65.0 %") != std::string::npos);
   CHECK(user.find("t = 0 s") == std::string::npos);  // only the last two calls
-  CHECK(user.find("t = 10 s: h = 1.100 m, q = 30.00 -> pump = 50.0 % (5 V), valve = 70.0 %") != std::string::npos);
-  CHECK(user.find("t = 20 s: h = 1.200 m, q = 30.00 -> pump = 60.0 % (6 V), valve = 65.0 %") != std::string::npos);
+  CHECK(user.find("t = 10 s: h = 1.100 m, q = 30.00 degC -> pump = 50.0 % (5 V), valve = 70.0 %") != std::string::npos);
+  CHECK(user.find("t = 20 s: h = 1.200 m, q = 30.00 degC -> pump = 60.0 % (6 V), valve = 65.0 %") != std::string::npos);
   const json& ctx = r.at("context");
   CHECK(ctx.at("kind") == "monolith");
   CHECK(ctx.at("constraints")[0].at("bound") == Approx(4.2));
@@ -235,4 +245,21 @@ TEST_CASE("llm_monolith: bad parameters name their key") {
   p = params();
   p["mvs"]["pump"]["range"] = {5, 5};
   expect(p, "mvs.pump.range");
+  p = params();
+  p["mvs"]["pump"]["range"] = {0, 15};  // wider than the plant's 0..12 V
+  expect(p, "mvs.pump.range");
+}
+
+TEST_CASE("llm_monolith: without a range or unit in the params, the plant's are used") {
+  Harness h;
+  json p = params();
+  p["mvs"]["pump"].erase("range");
+  p["mvs"]["pump"].erase("unit");
+  auto m = h.make(p);
+  h.script.replies = {{ARCMAS_OK, R"({"pump": 50, "valve": 50, "rationale": "half"})"}};
+  Step s = step(m, 0, {1.0, 30, 5, 1.2, 6});
+  REQUIRE(h.script.requests.size() == 1);
+  CHECK(s.mv[0] == Approx(6.0));
+  // The prompt names the plant's unit.
+  CHECK_THAT(h.script.requests[0].dump(), Catch::Contains("from 0 to 12 V"));
 }

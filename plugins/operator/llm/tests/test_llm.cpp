@@ -118,9 +118,14 @@ const json kPrompts = {{"system", "operator_system"}, {"identity", "operator_ide
 // Signal order: C, T, sp_tc_5, sp_cc_1000, sp_tc_0, u0
 sdk::Context context(const std::string& name, double period_s, double initial_u,
                      const json& extra_prompts = json::object()) {
+  json signal_info = json::object();
+  for (const char* s : {"C", "T", "sp_tc_5", "sp_cc_1000", "sp_tc_0", "u0"})
+    signal_info[s] = {{"unit", ""}, {"format", ".4g"}};
   return sdk::Context(json{{"name", name},
                            {"mv", "u1"},
                            {"signals", {"C", "T", "sp_tc_5", "sp_cc_1000", "sp_tc_0", "u0"}},
+                           {"signal_info", signal_info},
+                           {"mv_info", {{"u1", {{"unit", "%"}, {"format", ".2f"}, {"min", 0.0}, {"max", 100.0}}}}},
                            {"period_s", period_s},
                            {"sample_period_s", 2.0},
                            {"initial_u", initial_u},
@@ -468,7 +473,7 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
         "RECENT HISTORY  (last 2 polls)",
         "  recommended modes : AA",
         "  answered modes    : A?",
-        "  measurements      : 4.75 4.50",
+        "  measurements      : 4.75 4.5",  // in the CV's format (".4g" here)
         "  peak-to-peak: 0.250 degC     mode flips: 0",
         "  oscillating: false"}) {
     INFO(line);

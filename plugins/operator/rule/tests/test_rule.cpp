@@ -13,11 +13,17 @@ namespace rule = arcmas::plugins::rule;
 namespace {
 
 // Signal order: C, T, sp_tc_5, sp_cc_1000, u0
+// u1 runs over 0..100 % unless a test gives another range.
 sdk::Context context(const std::string& name = "tc_5", double period_s = 60.0,
-                     double initial_u = 50.0) {
+                     double initial_u = 50.0, double u_min = 0.0, double u_max = 100.0) {
+  json signal_info = json::object();
+  for (const char* s : {"C", "T", "sp_tc_5", "sp_cc_1000", "u0"}) signal_info[s] = {{"unit", ""}, {"format", ".2f"}};
   return sdk::Context(json{{"name", name},
                            {"mv", "u1"},
                            {"signals", {"C", "T", "sp_tc_5", "sp_cc_1000", "u0"}},
+                           {"signal_info", signal_info},
+                           {"mv_info", {{"u1", {{"unit", u_max == 100.0 ? "%" : "kW"}, {"format", ".1f"},
+                                                {"min", u_min}, {"max", u_max}}}}},
                            {"period_s", period_s},
                            {"sample_period_s", 2.0},
                            {"initial_u", initial_u},
@@ -165,6 +171,45 @@ TEST_CASE("rule: the slew clamp around the agent's own last proposal") {
   auto slow = make(tc5(6.0), "tc_5", 30.0);
   CHECK(poll(slow, 0, 3.0).u == 47.0);
   CHECK(slow.law().max_step() == 3.0);
+}
+
+TEST_CASE("rule: an MV over -5..5 kW: requests, clip, slew and Lever B in the MV's own range") {
+  // A heat pump that cools at -5 kW and heats at +5 kW; tc_5 idles at
+  // +5 and saturates at -5. 10 % of the 10 kW span per minute, 60 s poll:
+  // 1 kW per poll. Initial MV 0 kW.
+  json p = tc5(10.0);
+  p["u_idle"] = 5.0;
+  p["u_saturate"] = -5.0;
+  sdk::Host host(nullptr);
+  RuleOperator op(sdk::Params(p), context("tc_5", 60.0, 0.0, -5.0, 5.0), host);
+  CHECK(op.law().max_step() == Approx(1.0));
+  CHECK(poll(op, 0, 3.0).u == Approx(-1.0));  // wants -5, one step down
+  for (int i = 0; i < 10; ++i) poll(op, 0, 3.0);
+  CHECK(poll(op, 0, 3.0).u == Approx(-5.0));  // never below the range
+  // Inside the band, T = 5: alpha 0.5, halfway from +5 to -5.
+  for (int i = 0; i < 10; ++i) poll(op, 0, 5.0);
+  CHECK(poll(op, 0, 5.0).u == Approx(0.0).margin(1e-12));
+  // A request outside the range is refused with the range and unit.
+  p["u_idle"] = 6.0;
+  try {
+    RuleOperator bad(sdk::Params(p), context("tc_5", 60.0, 0.0, -5.0, 5.0), host);
+    FAIL("accepted");
+  } catch (const sdk::ParamError& e) {
+    CHECK(e.key() == "u_idle");
+    CHECK_THAT(e.what(), Catch::Contains("within the MV's range -5..5 kW, got 6"));
+  }
+}
+
+TEST_CASE("rule: the Lever-B term is clipped to the width of the MV's range") {
+  // dt = 60 s, PB = 2, Ti = 1 s on 0..10: K_i = 10/(2*1) = 5 per degC*s; a
+  // violation of 1 degC for one poll asks for 300, clipped to +10.
+  json p = heater(1.0);
+  p["u_saturate"] = 10.0;
+  sdk::Host host(nullptr);
+  RuleOperator op(sdk::Params(p), context("tc_heater", 60.0, 0.0, 0.0, 10.0), host);
+  const auto r = poll(op, 0, 3.0);
+  CHECK(r.rec.at("u_extra").get<double>() == 10.0);
+  CHECK(r.u == 10.0);
 }
 
 TEST_CASE("rule: u_prev starts at the initial MV and follows what the agent sent") {

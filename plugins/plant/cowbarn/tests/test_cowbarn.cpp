@@ -30,7 +30,9 @@ TEST_CASE("cowbarn: describe") {
   CHECK(d["inputs"][0]["name"] == "u1");
   CHECK(d["inputs"][1]["name"] == "u2");
   REQUIRE(d["disturbances"].size() == 4);
-  CHECK(d["disturbances"][0] == json{{"name", "T_out"}, {"unit", "degC"}, {"nominal", -3.0}});
+  CHECK(d["inputs"][0]["min"] == 0.0);
+  CHECK(d["inputs"][1]["max"] == 100.0);
+  CHECK(d["disturbances"][0] == json{{"name", "T_out"}, {"unit", "degC"}, {"nominal", -3.0}, {"format", ".1f"}});
   CHECK(d["disturbances"][1]["nominal"] == 80.0);
   CHECK(d["disturbances"][2]["name"] == "q_co2_extra");
   CHECK(d["disturbances"][3]["name"] == "UA_extra");
