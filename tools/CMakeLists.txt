@@ -4,7 +4,8 @@ add_executable(arcmas arcmas/main.cpp arcmas/run_command.cpp arcmas/validate_com
                arcmas/plot_command.cpp arcmas/compare_command.cpp
                arcmas/sweep_command.cpp arcmas/collect_command.cpp
                arcmas/replay_command.cpp arcmas/diff_command.cpp
-               arcmas/resume_command.cpp)
+               arcmas/resume_command.cpp
+               arcmas/plugins_command.cpp arcmas/describe_command.cpp)
 target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")

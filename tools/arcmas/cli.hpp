@@ -49,5 +49,7 @@ Command add_collect_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
 Command add_diff_command(CLI::App& app);
 Command add_resume_command(CLI::App& app);
+Command add_plugins_command(CLI::App& app);
+Command add_describe_command(CLI::App& app);
 
 }  // namespace arcmas::cli

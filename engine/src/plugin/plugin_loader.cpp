@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string_view>
@@ -106,9 +107,10 @@ bool is_plugin_file(const fs::directory_entry& entry) {
          name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-/** Checks the descriptor of @p file. @p name is empty when loaded by path. */
-void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d, arcmas_kind kind,
-                      const std::string& name) {
+/** Checks the descriptor of @p file. @p name is empty when loaded by path;
+ *  without @p expected, any kind the host knows is accepted. */
+void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d,
+                      std::optional<arcmas_kind> expected, const std::string& name) {
   if (d == nullptr)
     fail(file, std::string(ARCMAS_ENTRY_SYMBOL) +
                    " returned no descriptor: expected a descriptor, found null");
@@ -119,6 +121,10 @@ void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d, a
   if (d->struct_size < ARCMAS_DESCRIPTOR_MIN_SIZE)
     mismatch(file, "descriptor size mismatch",
              "at least " + std::to_string(ARCMAS_DESCRIPTOR_MIN_SIZE), d->struct_size);
+  if (!expected && min_vtable_size(d->kind) == 0)
+    mismatch(file, "unknown kind", "one of plant, operator, orchestrator, supervisor, controller, llm",
+             describe_kind(d->kind));
+  const arcmas_kind kind = expected.value_or(static_cast<arcmas_kind>(d->kind));
   if (d->kind != static_cast<uint32_t>(kind))
     mismatch(file, "wrong kind", describe_kind(kind), describe_kind(d->kind));
   const std::size_t min_vtable = min_vtable_size(kind);
@@ -187,11 +193,17 @@ void PluginLoader::add_search_dir(const fs::path& dir) {
 }
 
 const LoadedPlugin& PluginLoader::load(const std::string& name, arcmas_kind kind) {
+  return load_checked(name, kind);
+}
+
+const LoadedPlugin& PluginLoader::load_any(const std::string& name) { return load_checked(name, std::nullopt); }
+
+const LoadedPlugin& PluginLoader::load_checked(const std::string& name, std::optional<arcmas_kind> kind) {
   if (auto it = loaded_.find(name); it != loaded_.end()) {
     // Already loaded and checked; only the kind can differ on a second request.
     const auto* d = it->second.descriptor;
-    if (d->kind != static_cast<uint32_t>(kind))
-      mismatch(it->second.path, "wrong kind", describe_kind(kind), describe_kind(d->kind));
+    if (kind && d->kind != static_cast<uint32_t>(*kind))
+      mismatch(it->second.path, "wrong kind", describe_kind(*kind), describe_kind(d->kind));
     return it->second;
   }
 
@@ -251,15 +263,30 @@ const LoadedPlugin& PluginLoader::load(const std::string& name, arcmas_kind kind
 
 std::vector<std::string> PluginLoader::available() const {
   std::set<std::string> names;
+  for (const auto& f : files()) names.insert(f.name);
+  return {names.begin(), names.end()};
+}
+
+std::vector<PluginFile> PluginLoader::files() const {
+  std::vector<PluginFile> out;
+  std::map<std::string, std::size_t> first;  // name -> index in out of the file that wins
+  std::set<fs::path> seen_dirs;
   for (const auto& dir : dirs_) {
+    // A folder named twice on the path adds nothing the second time.
+    if (!seen_dirs.insert(dir.lexically_normal()).second) continue;
+    std::vector<fs::path> here;
     std::error_code ec;
-    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
-      if (!is_plugin_file(*it)) continue;
-      std::string file = it->path().filename().string();
-      names.insert(file.substr(0, file.size() - std::strlen(kPluginSuffix)));
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+      if (is_plugin_file(*it)) here.push_back(it->path());
+    std::sort(here.begin(), here.end());  // directory order is the file system's, not ours
+    for (const auto& path : here) {
+      const std::string file = path.filename().string();
+      PluginFile f{file.substr(0, file.size() - std::strlen(kPluginSuffix)), path, dir, {}};
+      if (auto [at, fresh] = first.emplace(f.name, out.size()); !fresh) f.shadowed_by = out[at->second].path;
+      out.push_back(std::move(f));
     }
   }
-  return {names.begin(), names.end()};
+  return out;
 }
 
 }  // namespace arcmas

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,16 @@ namespace arcmas {
 struct LoadedPlugin {
   std::filesystem::path path;
   const arcmas_plugin_descriptor* descriptor{nullptr};
+};
+
+/** A plugin file found on the search path, before anything of it is loaded. */
+struct PluginFile {
+  std::string name;              ///< the file name without ".so": the name YAML uses
+  std::filesystem::path path;    ///< the file
+  std::filesystem::path folder;  ///< the search folder it was found in
+  /** The file of the same name in an earlier folder, which `load` picks
+   *  instead of this one; empty when this one is the first. */
+  std::filesystem::path shadowed_by;
 };
 
 class PluginLoader {
@@ -44,10 +55,21 @@ class PluginLoader {
    *  descriptor's name is that name. */
   const LoadedPlugin& load(const std::string& name, arcmas_kind kind);
 
+  /** As load(), but any kind the host knows is accepted: for commands that
+   *  inspect plugins rather than run them. */
+  const LoadedPlugin& load_any(const std::string& name);
+
   /** Names of the plugins found on the search path (for error messages). */
   std::vector<std::string> available() const;
 
+  /** Every plugin file on the search path, folder by folder in search order
+   *  and by file name within a folder; a name found again in a later folder
+   *  is listed too, with the file that wins over it. */
+  std::vector<PluginFile> files() const;
+
  private:
+  const LoadedPlugin& load_checked(const std::string& name, std::optional<arcmas_kind> kind);
+
   std::vector<std::filesystem::path> dirs_;
   std::map<std::string, LoadedPlugin> loaded_;
   std::vector<void*> handles_;

@@ -1,0 +1,93 @@
+// arcmas describe PLUGIN...: a plugin's parameters as a Markdown table read
+// from the JSON Schema the plugin embeds: name (nested keys flattened as
+// a.b, a[] and a.<key>), type, unit ("x-unit"), default, bounds and
+// description. docs/plugins.md is this command's output for every shipped
+// plugin (tests/test_plugin_docs.cpp keeps it up to date).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "plugin/param_rows.hpp"
+#include "plugin/plugin_loader.hpp"
+
+namespace arcmas::cli {
+
+namespace {
+
+struct DescribeOptions {
+  std::vector<std::string> plugins;
+  std::vector<std::string> plugin_path;
+};
+
+/** A table cell: one line, with the column separator escaped. */
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    if (c == '|')
+      out += "\\|";
+    else if (c == '\n' || c == '\r')
+      out += ' ';
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string code(const std::string& text) { return text.empty() ? "" : "`" + cell(text) + "`"; }
+
+std::string section(const arcmas_plugin_descriptor& d) {
+  std::string out = fmt::format("## {}\n\n{} plugin, version {}.\n", d.name, kind_name(d.kind),
+                                d.version ? d.version : "unstated");
+  if (d.param_schema == nullptr) return out + "\nIt takes no parameters.\n";
+  const auto schema = nlohmann::ordered_json::parse(d.param_schema);
+  if (const auto text = schema.value("description", ""); !text.empty()) out += "\n" + text + "\n";
+  const auto rows = param_rows(schema);
+  if (rows.empty()) return out + "\nIt takes no parameters.\n";
+  out += "\n| parameter | type | unit | default | bounds | description |\n|---|---|---|---|---|---|\n";
+  for (const auto& r : rows)
+    out += fmt::format("| {}{} | {} | {} | {} | {} | {} |\n", code(r.path), r.required ? " (required)" : "",
+                       cell(r.type), cell(r.unit), code(r.default_value), cell(r.bounds), cell(r.description));
+  return out;
+}
+
+ExitCode describe(const DescribeOptions& o) {
+  PluginLoader loader;
+  for (const auto& dir : o.plugin_path) loader.add_search_dir(dir);
+  std::string out;
+  for (const auto& name : o.plugins) {
+    try {
+      const LoadedPlugin& p = loader.load_any(name);
+      out += (out.empty() ? "" : "\n") + section(*p.descriptor);
+    } catch (const nlohmann::json::exception& e) {
+      fmt::print(stderr, "error: describe: {}: its parameter schema is not JSON: {}\n", name, e.what());
+      return kBadInput;
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "error: describe: {}: {}\n", name, e.what());
+      return kBadInput;
+    }
+  }
+  fmt::print("{}", out);
+  return kComplete;
+}
+
+}  // namespace
+
+Command add_describe_command(CLI::App& app) {
+  auto o = std::make_shared<DescribeOptions>();
+  auto* cmd = app.add_subcommand(
+      "describe",
+      "Print a plugin's parameters as a Markdown table (name, type, unit, default, bounds, "
+      "description) from the JSON Schema it embeds; nested keys are written a.b, a[] (list "
+      "elements) and a.<key> (a map's values)");
+  cmd->add_option("plugins", o->plugins,
+                  "Plugin names (searched as `arcmas plugins` lists) or paths to .so files")
+      ->required();
+  cmd->add_option("--plugin-path", o->plugin_path, "Search this folder too, after the others; repeatable");
+  return Command{cmd, [o] { return describe(*o); }};
+}
+
+}  // namespace arcmas::cli
