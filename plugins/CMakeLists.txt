@@ -3,13 +3,16 @@
 # A plugin shipped with arcmas: built into the build tree's plugin folder,
 # installed with the engine, and (with TESTS) given its own Catch2 test
 # executable that compiles the plugin's sources together with its tests.
+# Its kind is the name of the folder above its own (plugins/<kind>/<name>/).
 function(arcmas_builtin_plugin name)
   cmake_parse_arguments(ARG "" "SCHEMA" "SOURCES;LIBRARIES;TESTS;INCLUDES" ${ARGN})
+  get_filename_component(_kind_dir "${CMAKE_CURRENT_SOURCE_DIR}" DIRECTORY)
+  get_filename_component(_kind "${_kind_dir}" NAME)
   set(_schema_args)
   if(ARG_SCHEMA)
     set(_schema_args SCHEMA ${ARG_SCHEMA})
   endif()
-  arcmas_add_plugin(${name} SOURCES ${ARG_SOURCES} ${_schema_args}
+  arcmas_add_plugin(${name} KIND ${_kind} SOURCES ${ARG_SOURCES} ${_schema_args}
                     LIBRARIES ${ARG_LIBRARIES} OUTPUT_DIRECTORY "${ARCMAS_BUILD_PLUGIN_DIR}")
   target_include_directories(${name} PRIVATE ${ARG_INCLUDES})
   install(TARGETS ${name} LIBRARY DESTINATION ${ARCMAS_INSTALL_PLUGIN_DIR})
