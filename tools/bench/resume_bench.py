@@ -34,7 +34,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--at", type=float, default=0.9, help="kill when the trajectory has this fraction of its rows")
     a = ap.parse_args()
-    scen = os.path.join(ROOT, "scenarios", "cowbarn")
+    scen = os.path.join(ROOT, "scenarios/cowbarn")
     args = [os.path.join(scen, "mixed_4day.yaml"), os.path.join(scen, "arc.yaml"), "-q"]
     work = tempfile.mkdtemp(prefix="arcmas-resume-bench-")
     try:
