@@ -60,3 +60,5 @@ endif()
 
 install(DIRECTORY schemas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/schemas)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/scenarios)
+# The shipped plugins' reference (made by `arcmas describe`; see docs/plugins.md).
+install(FILES docs/plugins.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -48,12 +48,12 @@ TEST_CASE("arcmas plugins lists kind, name, version, file and folder", "[cli][pl
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const fs::path dir = binary_dir() / "plugins";
-  CHECK_THAT(r.output, Contains("  1  " + dir.string() + "\n"));
-  const std::regex pi_row("operator +pi +0\\.1\\.0 +1 +" + (dir / "pi.so").string() + "\n");
+  CHECK_THAT(r.output, Contains("  2  " + dir.string() + "\n"));
+  const std::regex pi_row("operator +pi +0\\.1\\.0 +2 +" + (dir / "pi.so").string() + "\n");
   CHECK(std::regex_search(r.output, pi_row));
-  const std::regex plant_row("plant +cowbarn +0\\.1\\.0 +1 +");
+  const std::regex plant_row("plant +cowbarn +0\\.1\\.0 +2 +");
   CHECK(std::regex_search(r.output, plant_row));
-  CHECK(std::regex_search(r.output, std::regex("llm +emulated +0\\.1\\.0 +1 +")));
+  CHECK(std::regex_search(r.output, std::regex("llm +emulated +0\\.1\\.0 +2 +")));
 }
 
 TEST_CASE("arcmas plugins: a name found twice is taken from the first folder", "[cli][plugins]") {

@@ -64,19 +64,20 @@ TEST_CASE("kind_name names every kind", "[loader]") {
   CHECK(std::string(arcmas::kind_name(42)) == "unknown");
 }
 
-TEST_CASE("default search path: build tree, beside the executable, install tree, then ARCMAS_PLUGIN_PATH, then YAML",
+TEST_CASE("default search path: beside the executable, build tree, install tree, then ARCMAS_PLUGIN_PATH, then YAML",
           "[loader]") {
   ScopedPluginPath env("/first/env:/second/env::");
   PluginLoader loader;
   loader.add_search_dir("/from/yaml");
   const auto& dirs = loader.search_dirs();
   REQUIRE(dirs.size() == 6);  // empty entries of the variable are skipped
-  CHECK(dirs[0] == fs::path(ARCMAS_BINARY_DIR) / "plugins");
-  // The installed layout relative to this process's executable (a moved prefix).
+  // The installed layout relative to this process's executable (a moved
+  // prefix) comes first, so an installed arcmas never loads the build tree's.
   const auto exe_dir = fs::read_symlink("/proc/self/exe").parent_path();
-  CHECK(dirs[1].filename() == "plugins");
-  CHECK(dirs[1].parent_path().filename() == "arcmas");
-  CHECK(dirs[1].string().rfind(exe_dir.parent_path().string() + "/", 0) == 0);
+  CHECK(dirs[0].filename() == "plugins");
+  CHECK(dirs[0].parent_path().filename() == "arcmas");
+  CHECK(dirs[0].string().rfind(exe_dir.parent_path().string() + "/", 0) == 0);
+  CHECK(dirs[1] == fs::path(ARCMAS_BINARY_DIR) / "plugins");
   CHECK(dirs[3] == fs::path("/first/env"));
   CHECK(dirs[4] == fs::path("/second/env"));
   CHECK(dirs[5] == fs::path("/from/yaml"));

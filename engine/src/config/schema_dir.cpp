@@ -1,13 +1,24 @@
 #include "config/schema_dir.hpp"
 
 #include <cstdlib>
+#include <system_error>
 
 namespace arcmas {
 
 std::filesystem::path schema_dir() {
+  namespace fs = std::filesystem;
   if (const char* env = std::getenv("ARCMAS_SCHEMA_DIR"); env && *env) return env;
-  std::filesystem::path source = ARCMAS_SOURCE_SCHEMA_DIR;
-  if (std::filesystem::exists(source / "run.schema.json")) return source;
+  // An installed arcmas reads the schemas installed with it (share/arcmas/
+  // schemas beside bin/), wherever its prefix was moved; the build tree has
+  // none there and reads the source tree's.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path beside = (exe.parent_path() / ARCMAS_DATA_DIR_FROM_BIN / "arcmas" / "schemas").lexically_normal();
+    if (fs::exists(beside / "run.schema.json", ec)) return beside;
+  }
+  fs::path source = ARCMAS_SOURCE_SCHEMA_DIR;
+  if (fs::exists(source / "run.schema.json", ec)) return source;
   return ARCMAS_INSTALL_SCHEMA_DIR;
 }
 

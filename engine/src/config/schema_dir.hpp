@@ -1,5 +1,6 @@
-// Where the JSON Schemas are: $ARCMAS_SCHEMA_DIR, the source tree's
-// schemas/, or the installed copy.
+// Where the JSON Schemas are: $ARCMAS_SCHEMA_DIR, the copy installed beside
+// the executable (share/arcmas/schemas), the source tree's
+// schemas/, or the install prefix's copy.
 #pragma once
 
 #include <filesystem>

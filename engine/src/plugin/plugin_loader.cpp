@@ -158,15 +158,17 @@ void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d,
 }  // namespace
 
 PluginLoader::PluginLoader() {
-#ifdef ARCMAS_BUILD_PLUGIN_DIR
-  dirs_.emplace_back(ARCMAS_BUILD_PLUGIN_DIR);
-#endif
 #ifdef ARCMAS_PLUGIN_DIR_FROM_BIN
   // Beside the executable as installed (bin/../lib/arcmas/plugins), so a
-  // moved prefix still finds its plugins; a missing folder is skipped.
+  // moved prefix finds its own plugins, and before the build tree's, which
+  // an installed arcmas must not pick up. The build tree has no such folder
+  // (a missing folder is skipped).
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) dirs_.push_back((exe.parent_path() / ARCMAS_PLUGIN_DIR_FROM_BIN).lexically_normal());
+#endif
+#ifdef ARCMAS_BUILD_PLUGIN_DIR
+  dirs_.emplace_back(ARCMAS_BUILD_PLUGIN_DIR);
 #endif
 #ifdef ARCMAS_INSTALL_PLUGIN_DIR
   dirs_.emplace_back(ARCMAS_INSTALL_PLUGIN_DIR);

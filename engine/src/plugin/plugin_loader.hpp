@@ -33,8 +33,10 @@ struct PluginFile {
 
 class PluginLoader {
  public:
-  /** The default search path: the build tree's plugin folder, the install
-   *  tree's, then every folder of ARCMAS_PLUGIN_PATH (colon-separated). */
+  /** The default search path: lib/arcmas/plugins beside the executable's
+   *  folder (an installed prefix, wherever it was moved), the build tree's
+   *  plugin folder, the configured install prefix's, then every folder of
+   *  ARCMAS_PLUGIN_PATH (colon-separated). */
   PluginLoader();
   ~PluginLoader();
   PluginLoader(const PluginLoader&) = delete;
