@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "run/slurm_script.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -30,11 +31,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-std::string sh(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
+std::string sh(const std::string& s) { return arcmas::shell_quote(s); }
 
 void run_ok(const std::string& cmd) {
   const auto r = run_command(cmd);
