@@ -100,14 +100,17 @@ TEST_CASE("arcmas describe prints a shipped plugin's parameters as a table", "[c
   const auto rule = run_cli("describe rule");
   REQUIRE(rule.exit_code == 0);
   CHECK(row_of(rule.output, "rate_max") ==
-        std::vector<std::string>{"`rate_max`", "number", "%/min", "`10`", "> 0",
+        std::vector<std::string>{"`rate_max`", "number", "% of the MV's range per minute", "`10`", "> 0",
                                  "Slew limit of the request relative to the agent's own previous proposal (the "
-                                 "initial MV at the first poll). The paper states no value; 10 is this "
+                                 "initial MV at the first poll), in percent of the width of the MV's range (max - "
+                                 "min, from the plant) per minute. The paper states no value; 10 is this "
                                  "implementation's choice."});
   const auto constraint = row_of(rule.output, "constraint");
   REQUIRE(constraint.size() == 6);
   CHECK(constraint[4] == "one of: lower, upper");
-  CHECK(row_of(rule.output, "unit")[3] == "`\"\"`");
+  // No default in the schema: the code falls back to the plant's unit for the CV.
+  CHECK(row_of(rule.output, "unit")[3] == "");
+  CHECK_THAT(row_of(rule.output, "unit")[5], Contains("Default: the unit the plant gives the CV"));
 }
 
 TEST_CASE("arcmas describe flattens nested keys, lists and maps", "[cli][describe]") {
