@@ -1,5 +1,7 @@
-// Both solvers, and a tight-tolerance reference, on Case IIB with
-// Architecture A: every trajectory point within 0.05 ppm and 0.005 K.
+// Every solver method, and a tight-tolerance reference, on Case IIB with
+// Architecture A: every trajectory point within 0.05 ppm and 0.005 K. The
+// fixed-step methods control no error, so this is what shows the barn's
+// step is small enough.
 #include <catch2/catch.hpp>
 
 #include <fmt/format.h>
@@ -34,11 +36,12 @@ Trajectory run_solver(const TempDir& tmp, const std::string& name, const std::st
 
 }  // namespace
 
-TEST_CASE("ARKODE and CVODE agree with a tight-tolerance run on Case IIB") {
+TEST_CASE("Every solver method agrees with a tight-tolerance run on Case IIB") {
   TempDir tmp("e2e-solvers");
-  const auto tight = run_solver(tmp, "tight", "--set solver.rtol=1e-10 --set solver.atol=1e-12");
+  const auto tight =
+      run_solver(tmp, "tight", "--set solver.method=arkode_erk --set solver.rtol=1e-10 --set solver.atol=1e-12");
   REQUIRE(tight.t.size() == 37000);
-  for (const char* solver : {"arkode_erk", "cvode_bdf"}) {
+  for (const char* solver : {"arkode_erk", "cvode_bdf", "rk4", "arkode_erk_fixed"}) {
     INFO("solver " << solver);
     const auto tr = run_solver(tmp, solver, fmt::format("--set solver.method={}", solver));
     REQUIRE(tr.t == tight.t);

@@ -4,7 +4,7 @@ add_executable(arcmas arcmas/main.cpp arcmas/run_command.cpp arcmas/validate_com
                arcmas/plot_command.cpp arcmas/compare_command.cpp
                arcmas/sweep_command.cpp arcmas/collect_command.cpp
                arcmas/replay_command.cpp arcmas/diff_command.cpp
-               arcmas/resume_command.cpp)
+               arcmas/resume_command.cpp arcmas/check_solver_command.cpp)
 target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
@@ -12,7 +12,7 @@ install(TARGETS arcmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(ARCMAS_BUILD_BENCH)
   # Benchmark, not a test: prints figures (see tools/bench/arcmas_bench.cpp).
-  add_executable(arcmas_bench bench/arcmas_bench.cpp bench/integrator_replay.cpp)
+  add_executable(arcmas_bench bench/arcmas_bench.cpp)
   target_include_directories(arcmas_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_link_libraries(arcmas_bench PRIVATE arcmas_engine fmt::fmt)
   target_compile_definitions(arcmas_bench PRIVATE ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

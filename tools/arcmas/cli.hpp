@@ -49,5 +49,6 @@ Command add_collect_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
 Command add_diff_command(CLI::App& app);
 Command add_resume_command(CLI::App& app);
+Command add_check_solver_command(CLI::App& app);
 
 }  // namespace arcmas::cli

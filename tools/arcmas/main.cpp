@@ -8,6 +8,7 @@
 //   arcmas [-q|-v] replay RUN_DIR [--out DIR] [--strict]
 //   arcmas [-q|-v] resume RUN_DIR
 //   arcmas [-q|-v] diff RUN_A RUN_B [--signals LIST] [--tol X] [--json]
+//   arcmas [-q|-v] check-solver SCENARIO.yaml ARCHITECTURE.yaml [--set k=v]... [--reference-rtol X]
 // One file per subcommand (run_command.cpp, validate_command.cpp,
 // plot_command.cpp, compare_command.cpp, sweep_command.cpp,
 // collect_command.cpp); the exit codes are in cli.hpp.
@@ -68,7 +69,7 @@ int main(int argc, char** argv) {
                                          add_plot_command(app), add_compare_command(app),
                                          add_sweep_command(app), add_collect_command(app),
                                          add_replay_command(app), add_diff_command(app),
-                                         add_resume_command(app)};
+                                         add_resume_command(app), add_check_solver_command(app)};
   invoked_command_line() = shell_words(argc, argv);
 
   try {

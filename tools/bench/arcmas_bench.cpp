@@ -1,8 +1,8 @@
 // arcmas_bench: speed of a whole run against its integrator alone.
 //
-//   arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver NAME]
+//   arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver NAME]...
 //
-// For each solver, runs the scenario N times (default 5) with every output
+// For the scenario's own solver, or each --solver given, runs the scenario N times (default 5) with every output
 // on (trajectory, agent and orchestrator logs, written to a temporary run
 // directory) and N times as an integrator-only loop over the same inputs:
 // the same sample grid, disturbance breakpoints and recorded MV commands,
@@ -21,7 +21,7 @@
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
 #include "output/run_directory.hpp"
-#include "bench/integrator_replay.hpp"
+#include "sim/plant_replay.hpp"
 #include "sim/simulation.hpp"
 
 namespace {
@@ -34,8 +34,22 @@ double median(std::vector<double> v) {
 struct Figures {
   double run_s{0}, quiet_s{0}, integrator_s{0};
   long samples{0};
+  std::string method;
   arcmas::SolverStats run_stats, integrator_stats;
 };
+
+// The run document with @p method (empty: the scenario's own solver); the
+// fixed-step keys are dropped when switching to an adaptive method.
+arcmas::Document document(const std::string& scenario, const std::string& architecture, const std::string& method) {
+  arcmas::Document doc = arcmas::build_run_document(scenario, architecture, {}, {});
+  if (method.empty()) return doc;
+  nlohmann::json& solver = doc.json["solver"];
+  solver["method"] = method;
+  if (!arcmas::is_fixed_step_method(method))
+    for (const char* key : {"step", "substeps"}) solver.erase(key);
+  if (method != "arkode_erk_fixed") solver.erase("tableau");
+  return doc;
+}
 
 Figures measure(const std::string& scenario, const std::string& architecture, const std::string& solver,
                 int repeats) {
@@ -44,7 +58,7 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
   std::vector<double> runs, quiet, integ;
   const auto out = std::filesystem::temp_directory_path() / "arcmas-bench-run";
   for (int i = 0; i < repeats; ++i) {
-    arcmas::Document doc = arcmas::build_run_document(scenario, architecture, {"solver.method=" + solver}, {});
+    arcmas::Document doc = document(scenario, architecture, solver);
     arcmas::RunConfig config = arcmas::read_run_config(doc);
     arcmas::PluginLoader loader;
     arcmas::Simulation sim(doc, config, loader);
@@ -56,11 +70,12 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
     f.samples = stats.samples;
     f.run_stats = stats.solver;
     const auto t1 = clock::now();
-    f.integrator_stats = arcmas::bench::replay_integrator_only(sim);
+    f.integrator_stats = arcmas::replay_plant(sim, config.solver);
+    f.method = config.solver.method;
     integ.push_back(std::chrono::duration<double>(clock::now() - t1).count());
 
     // The same run with every output off (metrics still computed).
-    arcmas::Document doc2 = arcmas::build_run_document(scenario, architecture, {"solver.method=" + solver}, {});
+    arcmas::Document doc2 = document(scenario, architecture, solver);
     arcmas::RunConfig config2 = arcmas::read_run_config(doc2);
     arcmas::PluginLoader loader2;
     arcmas::Simulation sim2(doc2, config2, loader2);
@@ -81,14 +96,15 @@ int main(int argc, char** argv) {
   std::string scenario = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/mixed_4day.yaml";
   std::string architecture = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/arc.yaml";
   int repeats = 5;
-  std::vector<std::string> solvers = {"arkode_erk", "cvode_bdf"};
+  std::vector<std::string> solvers;  // empty: the scenario's own
   std::vector<std::string> positional;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver arkode_erk|cvode_bdf]\n"
+      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver METHOD]...\n"
                  "Times a whole run (outputs on) against an integrator-only loop over the same\n"
-                 "inputs, for each solver, and prints medians of N repeats (default 5).\n");
+                 "inputs, with the scenario's solver or each METHOD given (arkode_erk,\n"
+                 "arkode_erk_fixed, cvode_bdf, rk4), and prints medians of N repeats (default 5).\n");
       return 0;
     }
     if (a == "--repeats" && i + 1 < argc) {
@@ -96,7 +112,7 @@ int main(int argc, char** argv) {
       continue;
     }
     if (a == "--solver" && i + 1 < argc) {
-      solvers = {argv[++i]};
+      solvers.push_back(argv[++i]);
       continue;
     }
     positional.push_back(a);
@@ -110,13 +126,14 @@ int main(int argc, char** argv) {
   }
   try {
     fmt::print("scenario {}\narchitecture {}\nmedian of {} runs each\n\n", scenario, architecture, repeats);
-    fmt::print("{:<11} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}\n", "solver", "samples",
+    fmt::print("{:<16} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}\n", "solver", "samples",
                "run [s]", "us/sample", "no-out [s]", "integ [s]", "RHS/smp", "Jac/smp", "run/int",
                "noout/int");
+    if (solvers.empty()) solvers.push_back("");
     for (const std::string& solver : solvers) {
       Figures f = measure(scenario, architecture, solver, repeats);
       const double n = static_cast<double>(f.samples);
-      fmt::print("{:<11} {:>8} {:>8.4f} {:>9.3f} {:>9.4f} {:>9.4f} {:>8.2f} {:>8.3f} {:>8.2f} {:>8.2f}\n", solver,
+      fmt::print("{:<16} {:>8} {:>8.4f} {:>9.3f} {:>9.4f} {:>9.4f} {:>8.2f} {:>8.3f} {:>8.2f} {:>8.2f}\n", f.method,
                  f.samples, f.run_s, 1e6 * f.run_s / n, f.quiet_s, f.integrator_s,
                  static_cast<double>(f.run_stats.rhs_evals) / n, static_cast<double>(f.run_stats.jac_evals) / n,
                  f.run_s / f.integrator_s, f.quiet_s / f.integrator_s);

@@ -187,6 +187,50 @@ void read_plugin_path(const Reader& r, RunConfig& c) {
           resolve_relative(r.doc(), "/plugin_path/" + std::to_string(i), pp->at(i).get<std::string>()).string());
 }
 
+/** solver.step, solver.substeps and solver.tableau: the fixed-step methods'
+ *  keys. Absent, the step is the sample period over substeps (1). */
+void read_fixed_step(Reader& r, RunConfig& c) {
+  const bool fixed = is_fixed_step_method(c.solver.method);
+  const auto* step = r.find("/solver/step");
+  const auto* substeps = r.find("/solver/substeps");
+  const auto* tableau = r.find("/solver/tableau");
+  if (!fixed) {
+    for (const char* key : {"step", "substeps"})
+      if (r.find(std::string("/solver/") + key))
+        r.fail(std::string("/solver/") + key, "only the fixed-step methods (rk4, arkode_erk_fixed) take a step");
+  }
+  if (tableau && c.solver.method != "arkode_erk_fixed")
+    r.fail("/solver/tableau", "only arkode_erk_fixed takes a Butcher table");
+  if (!fixed) return;
+  SimTime h = c.sample_period;
+  if (substeps) {
+    if (!substeps->is_number_integer() || substeps->get<long long>() < 1)
+      r.fail("/solver/substeps", "expected an integer >= 1, got " + substeps->dump());
+    const long long n = substeps->get<long long>();
+    if (c.sample_period % n != 0)
+      r.fail("/solver/substeps", fmt::format("{} steps do not divide the sample period ({} s) into whole microseconds",
+                                             n, to_seconds(c.sample_period)));
+    h = c.sample_period / n;
+  }
+  if (step) {
+    const SimTime given = r.duration("/solver/step");
+    if (c.sample_period % given != 0)
+      r.fail("/solver/step", fmt::format("{} s does not divide the sample period ({} s)", to_seconds(given),
+                                         to_seconds(c.sample_period)));
+    if (substeps && given != h)
+      r.fail("/solver/step", fmt::format("{} s disagrees with substeps ({} steps of {} s a sample); give one of them",
+                                         to_seconds(given), substeps->get<long long>(), to_seconds(h)));
+    h = given;
+  }
+  c.solver.step_s = to_seconds(h);
+  if (tableau) {
+    c.solver.tableau = r.string("/solver/tableau");
+    if (!erk_table_exists(c.solver.tableau))
+      r.fail("/solver/tableau", "unknown ARKODE explicit table '" + c.solver.tableau +
+                                    "' (for example ARKODE_ZONNEVELD_5_3_4 or ARKODE_DORMAND_PRINCE_7_4_5)");
+  }
+}
+
 /** The keys a scenario holds. */
 void read_scenario_part(Reader& r, RunConfig& c) {
   c.scenario = r.string("/scenario", "scenario");
@@ -214,6 +258,7 @@ void read_scenario_part(Reader& r, RunConfig& c) {
   if (c.solver.atol <= 0) r.fail("/solver/atol", "must be > 0");
   c.solver.max_step_s = to_seconds(r.duration("/solver/max_step", c.sample_period));
   c.solver.initial_step_s = to_seconds(r.duration("/solver/initial_step", Sign::non_negative));
+  read_fixed_step(r, c);
 
   c.plant_plugin = r.string("/plant/plugin", "");
   r.ensure_object("/plant/params", "/plant");

@@ -13,6 +13,14 @@ namespace arcmas {
 
 class JsonLine {
  public:
+  /** Start a new line, keeping the memory of the last (a writer that logs
+   *  often reuses one JsonLine and allocates only while lines grow). */
+  JsonLine& reset() {
+    text_.assign(1, '{');
+    first_ = true;
+    closed_ = false;
+    return *this;
+  }
   JsonLine& number(std::string_view key, double v) {
     this->key(key);
     append_number(v);

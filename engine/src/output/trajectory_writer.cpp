@@ -1,7 +1,9 @@
 #include "output/trajectory_writer.hpp"
 
-#include <charconv>
 #include <cstring>
+
+#include <fmt/compile.h>
+#include <fmt/format.h>
 
 #include "config/config_error.hpp"
 
@@ -9,6 +11,7 @@ namespace arcmas {
 
 namespace {
 constexpr std::size_t kBlockRows = 2048;
+constexpr std::size_t kBlocks = 4;  // the one being filled and those queued or being formatted
 constexpr auto kHandoverInterval = std::chrono::milliseconds(50);
 }  // namespace
 
@@ -24,8 +27,14 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const std:
   for (const auto& c : columns) header += (header.empty() ? "" : ",") + c;
   file_.line(header);
   file_.flush();
-  current_.values.reserve(kBlockRows * n_values_);
-  current_.winners.reserve(kBlockRows * n_winners_);
+  queue_.reserve(kBlocks);
+  spare_.reserve(kBlocks);
+  for (std::size_t k = 0; k < kBlocks; ++k) {
+    Block b;
+    b.values.reserve(kBlockRows * n_values_);
+    b.winners.reserve(kBlockRows * n_winners_);
+    (k == 0 ? current_ : spare_.emplace_back()) = std::move(b);
+  }
   thread_ = std::thread([this] { work(); });
 }
 
@@ -56,15 +65,12 @@ void TrajectoryWriter::tick() {
 void TrajectoryWriter::hand_over() {
   last_handover_ = std::chrono::steady_clock::now();
   if (current_.rows == 0) return;
-  Block next;
-  next.values.reserve(kBlockRows * n_values_);
-  next.winners.reserve(kBlockRows * n_winners_);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    queue_.push_back(std::move(current_));
-  }
-  current_ = std::move(next);
+  std::unique_lock<std::mutex> lock(mutex_);
+  queue_.push_back(std::move(current_));
   wake_.notify_one();
+  returned_.wait(lock, [&] { return !spare_.empty(); });
+  current_ = std::move(spare_.back());
+  spare_.pop_back();
 }
 
 void TrajectoryWriter::flush() {
@@ -90,8 +96,8 @@ void TrajectoryWriter::format(const Block& b, std::string& out) {
       if (c) out.push_back(',');
       Cell& cell = cells_[c];
       if (!cell.valid || std::memcmp(&cell.value, &v[c], sizeof(double)) != 0) {
-        auto res = std::to_chars(cell.text, cell.text + sizeof cell.text, v[c]);
-        cell.length = static_cast<std::size_t>(res.ptr - cell.text);
+        // fmt's shortest round-trip form, compiled: no locale, no stream.
+        cell.length = static_cast<std::size_t>(fmt::format_to(cell.text, FMT_COMPILE("{}"), v[c]) - cell.text);
         cell.value = v[c];
         cell.valid = true;
       }
@@ -113,7 +119,7 @@ void TrajectoryWriter::work() {
     wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
     if (queue_.empty() && stop_) break;
     Block b = std::move(queue_.front());
-    queue_.pop_front();
+    queue_.erase(queue_.begin());
     busy_ = true;
     lock.unlock();
     try {
@@ -125,7 +131,12 @@ void TrajectoryWriter::work() {
       std::lock_guard<std::mutex> err(mutex_);
       if (error_.empty()) error_ = e.what();
     }
+    b.values.clear();
+    b.winners.clear();
+    b.rows = 0;
     lock.lock();
+    spare_.push_back(std::move(b));
+    returned_.notify_one();
     busy_ = false;
     if (queue_.empty()) {
       lock.unlock();

@@ -4,13 +4,15 @@
 // integration. The file is the same as if it had been written inline: one
 // writer, rows in order. Blocks are handed over at least every 50 ms of
 // wall time and lines flushed at least every 100 ms, so a killed run leaves
-// only complete lines.
+// only complete lines. A writer owns a fixed set of blocks, made up front:
+// formatted blocks go back to the simulation for reuse, and when every
+// block waits to be formatted the simulation waits for one. Queuing rows
+// allocates nothing.
 #pragma once
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -68,8 +70,9 @@ class TrajectoryWriter {
 
   // Shared with the writer thread.
   mutable std::mutex mutex_;
-  std::condition_variable wake_, idle_;
-  std::deque<Block> queue_;
+  std::condition_variable wake_, idle_, returned_;
+  std::vector<Block> queue_;  // oldest first
+  std::vector<Block> spare_;  // formatted and emptied, for hand_over to reuse
   bool busy_{false};
   bool stop_{false};
   std::string error_;

@@ -1,7 +1,13 @@
-// Advances a continuous system between events with SUNDIALS. The solver is
-// chosen in YAML: CVODE BDF with a dense direct linear solver (stiff plants;
-// uses the analytic Jacobian when there is one) or ARKODE's explicit
-// Runge-Kutta (plants that are not stiff at the sample period).
+// Advances a continuous system between events. The solver is chosen in YAML:
+//   cvode_bdf         CVODE BDF with a dense direct linear solver (stiff
+//                     plants; uses the analytic Jacobian when there is one)
+//   arkode_erk        ARKODE's adaptive explicit Runge-Kutta (plants that are
+//                     not stiff at the sample period)
+//   arkode_erk_fixed  ARKODE's explicit Runge-Kutta with a fixed step and a
+//                     named Butcher table
+//   rk4               the classical fixed-step Runge-Kutta of order 4, ours
+// The fixed-step methods control no error: they are as good as the step is
+// small for the plant, which `arcmas check-solver` measures.
 #pragma once
 
 #include <cstddef>
@@ -24,12 +30,22 @@ class OdeSystem {
 // read_run_config fills this from the run document; the defaults are the
 // run schema's ("solver" in schemas/scenario.schema.json), written nowhere else.
 struct SolverConfig {
-  std::string method;  // "arkode_erk" or "cvode_bdf"
-  double rtol{0};
+  std::string method;  // one of the names above
+  double rtol{0};      // the adaptive methods only
   double atol{0};
   double max_step_s{0.0};      // 0: no limit; the engine sets one control period
   double initial_step_s{0.0};  // 0: let the solver estimate it
+  // The fixed-step methods only: the step, which divides the sample period.
+  // A segment between two events shorter than a step (an off-grid
+  // breakpoint) is crossed in equal steps no longer than this one.
+  double step_s{0.0};
+  std::string tableau;  // arkode_erk_fixed: an ARKODE ERK table name, "" for its order-4 default
 };
+
+/** Whether @p method integrates with a fixed step (takes solver.step / substeps). */
+bool is_fixed_step_method(const std::string& method);
+/** Whether ARKODE knows the explicit Butcher table @p name (e.g. ARKODE_ZONNEVELD_5_3_4). */
+bool erk_table_exists(const std::string& name);
 
 struct SolverStats {
   long rhs_evals{0};
@@ -40,7 +56,8 @@ struct SolverStats {
 class Integrator {
  public:
   virtual ~Integrator() = default;
-  /** Restart from state @p x at time @p t (after a discontinuity). */
+  /** Restart from state @p x at time @p t (after a discontinuity): every
+   *  method forgets what it kept of the old inputs (a stage, a step size). */
   virtual void reinit(double t, const double* x) = 0;
   /** Integrate to exactly @p t_out (a stop time) and write the state to @p x. */
   virtual void advance(double t_out, double* x) = 0;

@@ -10,12 +10,13 @@
 
 #include <fmt/format.h>
 
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "config/config_error.hpp"
-#include "plant/integrator.hpp"
+#include "plant/sundials_integrators.hpp"
 
 namespace arcmas {
 
@@ -78,12 +79,15 @@ int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vecto
   return -1;
 }
 
-// RAII for the SUNDIALS objects shared by both solvers.
+// RAII for the SUNDIALS objects shared by the solvers. With @p fused, the
+// state vector (and every vector a solver clones from it) uses the fused
+// vector operations: one pass over the data for a linear combination.
 class SundialsBase : public Integrator {
  protected:
-  SundialsBase(OdeSystem& system, const double* x0) : cb_{&system, {}} {
+  SundialsBase(OdeSystem& system, const double* x0, bool fused = false) : cb_{&system, {}} {
     check_flag(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create", 0.0);
     y_ = check_ptr(N_VNew_Serial(static_cast<sunindextype>(system.size()), ctx_), "N_VNew_Serial");
+    if (fused) check_flag(N_VEnableFusedOps_Serial(y_, SUNTRUE), "N_VEnableFusedOps_Serial", 0.0);
     copy_in(x0);
   }
   ~SundialsBase() override {
@@ -240,14 +244,90 @@ class ArkodeErkIntegrator final : public SundialsBase {
   void* mem_{nullptr};
 };
 
+// ERKStep with a fixed step: no error control, no step-size history. The
+// stepper keeps the right-hand side at the end of its last step for the
+// next one; after an input change that value is stale, so reinit resets it.
+class ArkodeErkFixedIntegrator final : public SundialsBase {
+ public:
+  ArkodeErkFixedIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0)
+      : SundialsBase(system, x0, true) {
+    try {
+      setup(c, t0);
+    } catch (...) {
+      if (mem_) ERKStepFree(&mem_);
+      throw;
+    }
+  }
+  ~ArkodeErkFixedIntegrator() override {
+    if (mem_) ERKStepFree(&mem_);
+  }
+
+ private:
+  void setup(const SolverConfig& c, double t0) {
+    if (!(c.step_s > 0)) throw RunError(fmt::format("arkode_erk_fixed: the step must be > 0, got {} s", c.step_s));
+    mem_ = check_ptr(ERKStepCreate(rhs_cb, t0, y_, ctx_), "ERKStepCreate");
+    check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
+    check(ERKStepSetErrHandlerFn(mem_, error_cb, &cb_), "ERKStepSetErrHandlerFn", t0);
+    if (c.tableau.empty())
+      check(ERKStepSetOrder(mem_, 4), "ERKStepSetOrder", t0);
+    else
+      check(ERKStepSetTableName(mem_, c.tableau.c_str()), "ERKStepSetTableName", t0);
+    check(ERKStepSetFixedStep(mem_, c.step_s), "ERKStepSetFixedStep", t0);
+    check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
+  }
+
+ public:
+  void reinit(double t, const double* x) override {
+    copy_in(x);
+    check(ERKStepReset(mem_, t, y_), "ERKStepReset", t);
+  }
+  void advance(double t_out, double* x) override {
+    cb_.error.clear();
+    check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
+    sunrealtype t_ret = 0;
+    check(ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL), "ERKStepEvolve", t_out);
+    copy_out(x);
+  }
+  SolverStats stats() const override {
+    long nf = 0, ns = 0;
+    check_flag(ERKStepGetNumRhsEvals(mem_, &nf), "ERKStepGetNumRhsEvals", 0.0);
+    check_flag(ERKStepGetNumSteps(mem_, &ns), "ERKStepGetNumSteps", 0.0);
+    return {nf, 0, ns};
+  }
+
+ private:
+  void* mem_{nullptr};
+};
+
 }  // namespace
 
-std::unique_ptr<Integrator> Integrator::create(const SolverConfig& config, OdeSystem& system,
-                                               double t0, const double* x0) {
-  if (config.method == "cvode_bdf") return std::make_unique<CvodeIntegrator>(config, system, t0, x0);
-  if (config.method == "arkode_erk")
-    return std::make_unique<ArkodeErkIntegrator>(config, system, t0, x0);
-  throw ConfigError("solver.method: unknown '" + config.method + "'; expected arkode_erk or cvode_bdf");
+bool erk_table_exists(const std::string& name) {
+  // ARKODE's explicit tables, in the order of ARKODE_ERKTableID (looking an
+  // unknown name up in ARKODE itself prints to stderr).
+  static constexpr const char* kTables[] = {
+      "ARKODE_HEUN_EULER_2_1_2",     "ARKODE_BOGACKI_SHAMPINE_4_2_3", "ARKODE_ARK324L2SA_ERK_4_2_3",
+      "ARKODE_ZONNEVELD_5_3_4",      "ARKODE_ARK436L2SA_ERK_6_3_4",   "ARKODE_SAYFY_ABURUB_6_3_4",
+      "ARKODE_CASH_KARP_6_4_5",      "ARKODE_FEHLBERG_6_4_5",         "ARKODE_DORMAND_PRINCE_7_4_5",
+      "ARKODE_ARK548L2SA_ERK_8_4_5", "ARKODE_VERNER_8_5_6",           "ARKODE_FEHLBERG_13_7_8",
+      "ARKODE_KNOTH_WOLKE_3_3",      "ARKODE_ARK437L2SA_ERK_7_3_4",   "ARKODE_ARK548L2SAb_ERK_8_4_5"};
+  static_assert(std::size(kTables) == ARKODE_MAX_ERK_NUM - ARKODE_MIN_ERK_NUM + 1,
+                "the table list follows the installed ARKODE's");
+  for (const char* known : kTables)
+    if (name == known) return true;
+  return false;
+}
+
+std::unique_ptr<Integrator> make_cvode_bdf(const SolverConfig& c, OdeSystem& system, double t0, const double* x0) {
+  return std::make_unique<CvodeIntegrator>(c, system, t0, x0);
+}
+
+std::unique_ptr<Integrator> make_arkode_erk(const SolverConfig& c, OdeSystem& system, double t0, const double* x0) {
+  return std::make_unique<ArkodeErkIntegrator>(c, system, t0, x0);
+}
+
+std::unique_ptr<Integrator> make_arkode_erk_fixed(const SolverConfig& c, OdeSystem& system, double t0,
+                                                  const double* x0) {
+  return std::make_unique<ArkodeErkFixedIntegrator>(c, system, t0, x0);
 }
 
 }  // namespace arcmas

@@ -36,7 +36,7 @@ void ArbitrationTier::handle(const Event& event, EventQueue&) {
     a_.system->set_commands(s_.mv);
     s_.reinit = true;
   }
-  if (history_) history_->emplace_back(t, s_.mv);
+  if (history_) history_->add(t, s_.mv.data());
 
   for (std::size_t i = 0; i < a_.agents.size(); ++i) {
     if (!s_.polled[i]) continue;

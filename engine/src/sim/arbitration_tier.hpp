@@ -10,14 +10,12 @@
 #include <vector>
 
 #include "sim/assembly.hpp"
+#include "sim/command_history.hpp"
 #include "sim/run_log.hpp"
 #include "sim/run_state.hpp"
 #include "sim/tier.hpp"
 
 namespace arcmas {
-
-/** The MVs of every arbitration, for replaying the plant alone. */
-using CommandHistory = std::vector<std::pair<SimTime, std::vector<double>>>;
 
 class ArbitrationTier final : public Tier {
  public:

@@ -18,7 +18,7 @@ void RunLog::agent(SimTime t, std::size_t i, bool won) {
   const bool due = a.log_every_poll || l.last < 0 || t - l.last >= a.config.log_period || mode != l.mode ||
                    won != l.won;
   if (!due || t < 0) return;
-  JsonLine line;
+  JsonLine& line = line_.reset();
   line.number("t", to_seconds(t)).number("u", s_.proposals[i]).boolean("won", won);
   if (!s_.mode_names[i].empty()) line.string("mode", s_.mode_names[i]);
   else if (mode >= 0) line.number("mode", mode);
@@ -35,7 +35,7 @@ void RunLog::orchestrator(SimTime t) {
                    t - orchestrator_last_ >= a_.config.arbiter.log_period;
   if (!due) return;
   const auto& mvs = a_.input_names;
-  JsonLine line;
+  JsonLine& line = line_.reset();
   line.number("t", to_seconds(t));
   if (!a_.agents.empty()) {
     line.begin_object("proposals");
@@ -60,7 +60,7 @@ void RunLog::orchestrator(SimTime t) {
 
 void RunLog::controller(SimTime t) {
   if (t < 0) return;
-  JsonLine line;
+  JsonLine& line = line_.reset();
   line.number("t", to_seconds(t)).begin_object("mv");
   for (std::size_t i = 0; i < a_.input_names.size(); ++i) line.number(a_.input_names[i], s_.mv[i]);
   line.end_object().raw("detail", a_.arbiter->record());

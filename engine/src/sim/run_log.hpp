@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "output/recorder.hpp"
+#include "output/json_line.hpp"
 #include "sim/assembly.hpp"
 #include "sim/run_state.hpp"
 
@@ -35,6 +36,7 @@ class RunLog {
   std::vector<AgentLog> agents_;
   std::vector<int32_t> logged_winners_;
   SimTime orchestrator_last_{-1};
+  JsonLine line_;  // reused for every line
 };
 
 }  // namespace arcmas

@@ -109,6 +109,9 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
     if (a.arbiter->logs_steps()) rec->begin_controller();
   }
 
+  if (keep_history_)
+    history_.reserve(a.input_names.size(), static_cast<std::size_t>((end - start) / a.config.arbiter.period + 1));
+
   // The tiers in the order they were written; the queue orders their
   // events by (time, phase, declaration order), not by this list.
   std::vector<std::unique_ptr<Tier>> tiers;
