@@ -59,6 +59,18 @@ void LineWriter::line(std::string_view text) {
 
 void LineWriter::lines(std::string_view text) {
   if (!error_.empty()) throw RunError(error_);
+  if (buffer_.empty() && text.size() >= kFlushBytes && fd_ >= 0) {
+    // A large batch of whole lines goes to disk as it is, not through a copy.
+    try {
+      write_whole(text.data(), text.size());
+    } catch (const std::exception& e) {
+      error_ = e.what();
+      throw;
+    }
+    if (!caught_up_) catch_up();
+    last_flush_ = std::chrono::steady_clock::now();
+    return;
+  }
   buffer_.append(text);
   if (buffer_.size() >= kFlushBytes) flush();
 }
