@@ -24,6 +24,7 @@ PlantSystem::PlantSystem(const PlantInstance& plant, std::size_t n_states, std::
   commands_.assign(lags_s_.size(), 0.0);
   d_.assign(profiles_.size(), 0.0);
   u_scratch_.assign(lags_s_.size(), 0.0);
+  jac_scratch_.assign(n_states_ * (n_states_ + lags_s_.size()), 0.0);  // sized here: no allocation mid-run
   refresh_disturbances(0);
 }
 

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iterator>
 #include <stdexcept>
 #include <string>
@@ -35,6 +36,7 @@ T* check_ptr(T* p, const char* call) {
 struct Callbacks {
   OdeSystem* system;
   std::string error;  // the message of an exception caught in a callback
+  std::vector<double> jacobian;  // row-major size() x size(), sized before the run
 };
 
 // SUNDIALS' own messages go into our error instead of to stderr.
@@ -65,8 +67,8 @@ int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vecto
   auto* cb = static_cast<Callbacks*>(user);
   try {
     const auto n = static_cast<sunindextype>(cb->system->size());
-    thread_local std::vector<double> row_major;
-    row_major.assign(static_cast<std::size_t>(n * n), 0.0);
+    std::vector<double>& row_major = cb->jacobian;
+    std::fill(row_major.begin(), row_major.end(), 0.0);
     cb->system->jacobian(t, N_VGetArrayPointer(y), row_major.data());
     for (sunindextype i = 0; i < n; ++i)
       for (sunindextype j = 0; j < n; ++j) SM_ELEMENT_D(J, i, j) = row_major[static_cast<std::size_t>(i * n + j)];
@@ -84,7 +86,8 @@ int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vecto
 // vector operations: one pass over the data for a linear combination.
 class SundialsBase : public Integrator {
  protected:
-  SundialsBase(OdeSystem& system, const double* x0, bool fused = false) : cb_{&system, {}} {
+  SundialsBase(OdeSystem& system, const double* x0, bool fused = false)
+      : cb_{&system, {}, std::vector<double>(system.size() * system.size(), 0.0)} {
     check_flag(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create", 0.0);
     y_ = check_ptr(N_VNew_Serial(static_cast<sunindextype>(system.size()), ctx_), "N_VNew_Serial");
     if (fused) check_flag(N_VEnableFusedOps_Serial(y_, SUNTRUE), "N_VEnableFusedOps_Serial", 0.0);

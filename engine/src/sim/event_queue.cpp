@@ -32,13 +32,14 @@ void EventQueue::push_periodic(SimTime origin, SimTime period, Phase phase, int 
   e.k = 0;
   e.seq = next_seq_++;
   periodic_.push_back(e);
+  find_first_periodic();
 }
 
-std::size_t EventQueue::first_periodic() const {
+void EventQueue::find_first_periodic() {
   std::size_t best = kNone;
   for (std::size_t i = 0; i < periodic_.size(); ++i)
     if (best == kNone || periodic_[i].key() < periodic_[best].key()) best = i;
-  return best;
+  first_ = best;
 }
 
 SimTime EventQueue::next_time() const {
@@ -68,6 +69,7 @@ Event EventQueue::pop() {
   next.k = e.k + 1;
   next.t_us = e.origin + next.k * e.period;
   next.seq = next_seq_++;
+  find_first_periodic();
   return e;
 }
 

@@ -58,11 +58,14 @@ class EventQueue {
   struct Later {
     bool operator()(const Event& a, const Event& b) const { return a.key() > b.key(); }
   };
-  /** Index of the first periodic source, or npos. */
-  std::size_t first_periodic() const;
+  /** Index of the first periodic source, or npos (kept in first_, found
+   *  again only when a periodic source is added or re-armed). */
+  std::size_t first_periodic() const { return first_; }
+  void find_first_periodic();
   std::priority_queue<Event, std::vector<Event>, Later> heap_;
   std::vector<Event> periodic_;
   std::uint64_t next_seq_{0};
+  std::size_t first_{static_cast<std::size_t>(-1)};
 };
 
 }  // namespace arcmas

@@ -132,14 +132,27 @@ void CowbarnArc::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& o
 
 nlohmann::json CowbarnArc::record() const { return nlohmann::json::parse(record_text()); }
 
-// Written directly: the host asks for it at every change of a winner.
 std::string CowbarnArc::record_text() const {
-  std::string out = "{\"u_raw\":{";
-  for (int k = 0; k < kLoops; ++k)
-    out += (k ? ",\"" : "\"") + std::string(kLoopNames[k]) + "\":" + sdk::json_number(pi_[k].u_raw());
-  out += std::string("},\"winner\":{\"u1\":\"") + kElements[winner_fan_] + "\",\"u2\":\"" +
-         kElements[winner_heater_] + "\"}}";
+  std::string out;
+  write_record(out);
   return out;
+}
+
+// Written directly into the host's buffer: the host asks for it at every
+// change of a winner.
+void CowbarnArc::write_record(std::string& out) const {
+  out += "{\"u_raw\":{";
+  for (int k = 0; k < kLoops; ++k) {
+    out += k ? ",\"" : "\"";
+    out += kLoopNames[k];
+    out += "\":";
+    sdk::append_json_number(out, pi_[k].u_raw());
+  }
+  out += "},\"winner\":{\"u1\":\"";
+  out += kElements[winner_fan_];
+  out += "\",\"u2\":\"";
+  out += kElements[winner_heater_];
+  out += "\"}}";
 }
 
 }  // namespace arcmas::plugins

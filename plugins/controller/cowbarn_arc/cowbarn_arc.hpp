@@ -43,6 +43,7 @@ class CowbarnArc : public sdk::Controller {
   void step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& out) override;
   nlohmann::json record() const override;
   std::string record_text() const override;
+  void write_record(std::string& out) const override;
 
   const PiBlock& loop(Loop k) const { return pi_[k]; }
 

@@ -19,4 +19,15 @@ inline std::string json_number(double v) {
   return std::string(buf, r.ptr);
 }
 
+/** json_number(@p v) appended to @p out, without a string of its own. */
+inline void append_json_number(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, r.ptr);
+}
+
 }  // namespace arcmas::sdk

@@ -115,6 +115,10 @@ class Operator {
   /** record() as one line of JSON text. Override to write it directly when
    *  records are frequent: building a JSON document costs microseconds. */
   virtual std::string record_text() const { return record().dump(); }
+  /** record_text() written into @p out (empty, its memory kept from the
+   *  last record). Override to append to it, and a record allocates
+   *  nothing once @p out has grown to its size. */
+  virtual void write_record(std::string& out) const { out = record_text(); }
   /** Run totals {name: number}; the host sums them over agents into the metrics. */
   virtual nlohmann::json counters() const { return nlohmann::json::object(); }
 };
@@ -148,6 +152,8 @@ class Orchestrator {
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
   /** As Operator::record_text(). */
   virtual std::string record_text() const { return record().dump(); }
+  /** As Operator::write_record(). */
+  virtual void write_record(std::string& out) const { out = record_text(); }
   /** Override, together with set_tunables(), to let a supervisor change
    *  parameters: {"tunables":[{"name","unit","min","max","value",
    *  "description"}]} as in abi.h. The override itself is the signal: only
@@ -181,6 +187,8 @@ class Controller {
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
   /** As Operator::record_text(). */
   virtual std::string record_text() const { return record().dump(); }
+  /** As Operator::write_record(). */
+  virtual void write_record(std::string& out) const { out = record_text(); }
   /** Run totals {name: number}; they reach metrics.json. */
   virtual nlohmann::json counters() const { return nlohmann::json::object(); }
   /** Whether the last step gets a line of its own in controller.jsonl.
@@ -204,6 +212,8 @@ class Supervisor {
   virtual nlohmann::json record() const { return nlohmann::json::object(); }
   /** As Operator::record_text(). */
   virtual std::string record_text() const { return record().dump(); }
+  /** As Operator::write_record(). */
+  virtual void write_record(std::string& out) const { out = record_text(); }
   /** Run totals {name: number}; they reach metrics.json. */
   virtual nlohmann::json counters() const { return nlohmann::json::object(); }
 
@@ -297,7 +307,8 @@ template <class T>
 const char* record_into(arcmas_instance h) noexcept {
   auto* inst = as<T>(h);
   try {
-    inst->record_buf = inst->object->record_text();
+    inst->record_buf.clear();
+    inst->object->write_record(inst->record_buf);
   } catch (const std::exception& e) {
     inst->last_error = e.what();
     inst->record_buf = "{}";
