@@ -31,7 +31,53 @@ class Throws final : public OdeSystem {
   }
 };
 
+// dx/dt = u, u held by the caller: any Runge-Kutta method is exact for it
+// while u is constant, so an error can only come from an old u kept.
+class Ramp final : public OdeSystem {
+ public:
+  std::size_t size() const override { return 1; }
+  void rhs(double, const double*, double* dx) override { dx[0] = u; }
+  double u{1.0};
+};
+
 }  // namespace
+
+TEST_CASE("the fixed-step methods take the configured step and cross short segments in equal steps") {
+  for (const char* method : {"rk4", "arkode_erk_fixed"}) {
+    INFO(method);
+    Decay sys(300.0);
+    SolverConfig c;
+    c.method = method;
+    c.step_s = 0.5;
+    double x[1] = {1000.0};
+    auto integ = Integrator::create(c, sys, 0.0, x);
+    for (int k = 1; k <= 500; ++k) integ->advance(2.0 * k, x);
+    // Order 4 at h/tau = 1/600: the error is far below 1e-9 relative.
+    CHECK(x[0] == Approx(1000.0 * std::exp(-1000.0 / 300.0)).epsilon(1e-9));
+    CHECK(integ->stats().steps == 2000);
+    integ->advance(1000.3, x);  // 0.3 s: one shorter step
+    CHECK(integ->stats().steps == 2001);
+    if (std::string(method) == "rk4") CHECK(integ->stats().rhs_evals == 4 * 2001);
+  }
+}
+
+TEST_CASE("a fixed-step method restarted at an input change uses the new input only") {
+  for (const char* method : {"rk4", "arkode_erk_fixed"}) {
+    INFO(method);
+    Ramp sys;
+    SolverConfig c;
+    c.method = method;
+    c.step_s = 2.0;
+    double x[1] = {0.0};
+    auto integ = Integrator::create(c, sys, 0.0, x);
+    for (int k = 1; k <= 5; ++k) integ->advance(2.0 * k, x);
+    CHECK(x[0] == Approx(10.0).margin(1e-12));
+    sys.u = -3.0;
+    integ->reinit(10.0, x);
+    for (int k = 6; k <= 10; ++k) integ->advance(2.0 * k, x);
+    CHECK(x[0] == Approx(10.0 - 30.0).margin(1e-12));
+  }
+}
 
 TEST_CASE("both solvers integrate to the stop time with the asked accuracy") {
   for (const char* method : {"arkode_erk", "cvode_bdf"}) {

@@ -190,10 +190,15 @@ class CvodeIntegrator final : public SundialsBase {
   SUNLinearSolver ls_{nullptr};
 };
 
+// ERKStep: adaptive, or with @p fixed a fixed step c.step_s with the table
+// c.tableau and fused vector operations (no error control, no step-size
+// history). A fixed-step stepper keeps the right-hand side at the end of its
+// last step for the next one; after an input change that value is stale,
+// so reinit resets it.
 class ArkodeErkIntegrator final : public SundialsBase {
  public:
-  ArkodeErkIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0)
-      : SundialsBase(system, x0) {
+  ArkodeErkIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0, bool fixed)
+      : SundialsBase(system, x0, fixed), fixed_(fixed) {
     try {
       setup(c, t0);
     } catch (...) {
@@ -207,25 +212,39 @@ class ArkodeErkIntegrator final : public SundialsBase {
 
  private:
   void setup(const SolverConfig& c, double t0) {
+    if (fixed_ && !(c.step_s > 0))
+      throw RunError(fmt::format("arkode_erk_fixed: the step must be > 0, got {} s", c.step_s));
     mem_ = check_ptr(ERKStepCreate(rhs_cb, t0, y_, ctx_), "ERKStepCreate");
     check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
     check(ERKStepSetErrHandlerFn(mem_, error_cb, &cb_), "ERKStepSetErrHandlerFn", t0);
+    check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
+    if (fixed_) {
+      if (c.tableau.empty())
+        check(ERKStepSetOrder(mem_, 4), "ERKStepSetOrder", t0);
+      else
+        check(ERKStepSetTableName(mem_, c.tableau.c_str()), "ERKStepSetTableName", t0);
+      check(ERKStepSetFixedStep(mem_, c.step_s), "ERKStepSetFixedStep", t0);
+      return;
+    }
     check(ERKStepSStolerances(mem_, c.rtol, c.atol), "ERKStepSStolerances", t0);
     if (c.max_step_s > 0) check(ERKStepSetMaxStep(mem_, c.max_step_s), "ERKStepSetMaxStep", t0);
     fixed_initial_step_ = c.initial_step_s > 0;
     if (fixed_initial_step_) check(ERKStepSetInitStep(mem_, c.initial_step_s), "ERKStepSetInitStep", t0);
-    check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
   }
 
  public:
   void reinit(double t, const double* x) override {
+    copy_in(x);
+    if (fixed_) {
+      check(ERKStepReset(mem_, t, y_), "ERKStepReset", t);  // keeps the counters
+      return;
+    }
     // ERKStepReInit resets the counters; keep the run totals. Warm-start
     // with the last step size, as for CVODE.
     base_ = stats();
     sunrealtype h_last = 0;
     if (!fixed_initial_step_ && ERKStepGetCurrentStep(mem_, &h_last) == ARK_SUCCESS && h_last > 0)
       check(ERKStepSetInitStep(mem_, h_last), "ERKStepSetInitStep", t);
-    copy_in(x);
     check(ERKStepReInit(mem_, rhs_cb, t, y_), "ERKStepReInit", t);
   }
   void advance(double t_out, double* x) override {
@@ -243,62 +262,8 @@ class ArkodeErkIntegrator final : public SundialsBase {
   }
 
  private:
+  const bool fixed_;
   bool fixed_initial_step_{false};
-  void* mem_{nullptr};
-};
-
-// ERKStep with a fixed step: no error control, no step-size history. The
-// stepper keeps the right-hand side at the end of its last step for the
-// next one; after an input change that value is stale, so reinit resets it.
-class ArkodeErkFixedIntegrator final : public SundialsBase {
- public:
-  ArkodeErkFixedIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0)
-      : SundialsBase(system, x0, true) {
-    try {
-      setup(c, t0);
-    } catch (...) {
-      if (mem_) ERKStepFree(&mem_);
-      throw;
-    }
-  }
-  ~ArkodeErkFixedIntegrator() override {
-    if (mem_) ERKStepFree(&mem_);
-  }
-
- private:
-  void setup(const SolverConfig& c, double t0) {
-    if (!(c.step_s > 0)) throw RunError(fmt::format("arkode_erk_fixed: the step must be > 0, got {} s", c.step_s));
-    mem_ = check_ptr(ERKStepCreate(rhs_cb, t0, y_, ctx_), "ERKStepCreate");
-    check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
-    check(ERKStepSetErrHandlerFn(mem_, error_cb, &cb_), "ERKStepSetErrHandlerFn", t0);
-    if (c.tableau.empty())
-      check(ERKStepSetOrder(mem_, 4), "ERKStepSetOrder", t0);
-    else
-      check(ERKStepSetTableName(mem_, c.tableau.c_str()), "ERKStepSetTableName", t0);
-    check(ERKStepSetFixedStep(mem_, c.step_s), "ERKStepSetFixedStep", t0);
-    check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
-  }
-
- public:
-  void reinit(double t, const double* x) override {
-    copy_in(x);
-    check(ERKStepReset(mem_, t, y_), "ERKStepReset", t);
-  }
-  void advance(double t_out, double* x) override {
-    cb_.error.clear();
-    check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
-    sunrealtype t_ret = 0;
-    check(ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL), "ERKStepEvolve", t_out);
-    copy_out(x);
-  }
-  SolverStats stats() const override {
-    long nf = 0, ns = 0;
-    check_flag(ERKStepGetNumRhsEvals(mem_, &nf), "ERKStepGetNumRhsEvals", 0.0);
-    check_flag(ERKStepGetNumSteps(mem_, &ns), "ERKStepGetNumSteps", 0.0);
-    return {nf, 0, ns};
-  }
-
- private:
   void* mem_{nullptr};
 };
 
@@ -325,12 +290,12 @@ std::unique_ptr<Integrator> make_cvode_bdf(const SolverConfig& c, OdeSystem& sys
 }
 
 std::unique_ptr<Integrator> make_arkode_erk(const SolverConfig& c, OdeSystem& system, double t0, const double* x0) {
-  return std::make_unique<ArkodeErkIntegrator>(c, system, t0, x0);
+  return std::make_unique<ArkodeErkIntegrator>(c, system, t0, x0, false);
 }
 
 std::unique_ptr<Integrator> make_arkode_erk_fixed(const SolverConfig& c, OdeSystem& system, double t0,
                                                   const double* x0) {
-  return std::make_unique<ArkodeErkFixedIntegrator>(c, system, t0, x0);
+  return std::make_unique<ArkodeErkIntegrator>(c, system, t0, x0, true);
 }
 
 }  // namespace arcmas
