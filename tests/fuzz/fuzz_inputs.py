@@ -89,6 +89,15 @@ for v in ["2 parsecs", "2 ss", "-2 s", "0 s", "1e13 h", "1e15 s", "s", "2s2", "-
     add("units", f"sample_period: {v}", args=["--set", f"sample_period={v}"])
 add("units", "duration 1e15 s", scenario=s(b"duration: 74000 s", b"duration: 1e15 s"), short=False)
 add("units", "duration 20 min", expect="ok", scenario=s(b"duration: 74000 s", b"duration: 20 min"), short=False)
+# fixed-step solver keys
+for v in ["0", "-1", "1.5", "3", "two"]:
+    add("numbers", f"solver.substeps={v}", args=["--set", f"solver.substeps={v}"])
+for v in ["3 s", "0 s", "-1 s", "7 ms"]:
+    add("units", f"solver.step={v}", args=["--set", f"solver.step={v}"])
+add("units", "solver.step=1 s", expect="ok", args=["--set", "solver.step=1 s"])
+add("names", "unknown tableau", args=["--set", "solver.method=arkode_erk_fixed", "--set", "solver.tableau=RK99"])
+add("names", "tableau with rk4", args=["--set", "solver.tableau=ARKODE_ZONNEVELD_5_3_4"])
+add("names", "substeps with cvode_bdf", args=["--set", "solver.method=cvode_bdf", "--set", "solver.substeps=2"])
 # the same faults written in the file, where `validate FILE` alone must see them
 for v in [b"0 s", b"-2 s", b"2 parsecs", b"1e15 s"]:
     add("units", "sample_period in the file: " + v.decode(), scenario=s(b"sample_period: 2 s", b"sample_period: " + v))
