@@ -12,15 +12,10 @@ sample_period: 2 s        # measurement, noise and recording grid
 operator_period: 60 s     # the cadence 'period: operator' agents poll at
 seed: 11
 
-# The barn is small and not stiff at 2 s: the classical fixed-step RK4, one
-# 2 s step a sample. `arcmas check-solver case_iib.yaml arc.yaml` puts it
-# 5.6e-6 ppm (C) and 1.4e-7 K (T) from the adaptive ERK at rtol 1e-11, both
-# driven by the same MVs; the bound is 0.05 ppm / 0.005 K. rtol and atol
-# apply when an adaptive method is chosen (arkode_erk, cvode_bdf).
-solver:
-  method: rk4             # substeps: 1 (one step a sample) when absent
-  rtol: 1.0e-7
-  atol: 1.0e-10
+solver:                   # rk4, one 2 s step a sample (substeps: 1 when absent): the barn is small, not
+  method: rk4             # stiff at 2 s. `arcmas check-solver case_iib.yaml arc.yaml`: 5.6e-6 ppm (C),
+  rtol: 1.0e-7            # 1.4e-7 K (T) from the adaptive ERK at rtol 1e-11 with the same MVs (bound 0.05
+  atol: 1.0e-10           # ppm / 0.005 K); rtol and atol apply to arkode_erk and cvode_bdf.
 
 plant:
   plugin: cowbarn

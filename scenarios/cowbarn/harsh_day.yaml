@@ -30,14 +30,7 @@ sample_period: 2 s
 operator_period: 5 min
 seed: 11
 
-# The barn is small (2 states, 2 actuator lags) and not stiff at 2 s, so it
-# is integrated by the classical fixed-step RK4, one 2 s step a sample (4
-# right-hand sides). A fixed step controls no error; `arcmas check-solver
-# harsh_day.yaml arc.yaml` measures it against the adaptive ERK at rtol 1e-11,
-# both driven by the same MVs: largest deviation 9.4e-6 ppm in C and 1.3e-7 K in T (Architecture A), four orders of
-# magnitude inside the bound of 0.05 ppm / 0.005 K. rtol and atol apply
-# when another method is chosen (--set solver.method=arkode_erk).
-solver: {method: rk4, rtol: 1.0e-7, atol: 1.0e-10}   # substeps: 1 (one step a sample) when absent
+solver: {method: rk4, rtol: 1.0e-7, atol: 1.0e-10}   # see "Solver" at the end
 
 plant:
   plugin: cowbarn
@@ -136,3 +129,12 @@ figures:                  # what `arcmas plot` and `arcmas compare` draw
       - title: outdoor temperature
         signals: [T_out]
         ylabel: T_out [degC]
+
+# Solver. The barn is small (2 states, 2 actuator lags) and not stiff at 2 s,
+# so it is integrated by the classical fixed-step RK4, one 2 s step a sample
+# (4 right-hand sides). A fixed step controls no error; `arcmas check-solver
+# harsh_day.yaml arc.yaml` measures it against the adaptive ERK at rtol 1e-11,
+# both driven by the same MVs: largest deviation 9.4e-6 ppm in C and 1.3e-7 K
+# in T (Architecture A), four orders of magnitude inside the bound of 0.05 ppm
+# / 0.005 K. rtol and atol apply when another method is chosen (--set
+# solver.method=arkode_erk).

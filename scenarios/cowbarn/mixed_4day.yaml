@@ -35,14 +35,7 @@ sample_period: 2 s
 operator_period: 5 min
 seed: 11
 
-# The barn is small (2 states, 2 actuator lags) and not stiff at 2 s, so it
-# is integrated by the classical fixed-step RK4, one 2 s step a sample (4
-# right-hand sides). A fixed step controls no error; `arcmas check-solver
-# mixed_4day.yaml arc.yaml` measures it against the adaptive ERK at rtol 1e-11,
-# both driven by the same MVs: largest deviation 2.6e-6 ppm in C and 5.2e-8 K in T (Architecture A; 1.8e-5 ppm / 4.3e-7 K with rule_mas.yaml), four orders of
-# magnitude inside the bound of 0.05 ppm / 0.005 K. rtol and atol apply
-# when another method is chosen (--set solver.method=arkode_erk).
-solver: {method: rk4, rtol: 1.0e-7, atol: 1.0e-10}   # substeps: 1 (one step a sample) when absent
+solver: {method: rk4, rtol: 1.0e-7, atol: 1.0e-10}   # see "Solver" at the end
 
 plant:
   plugin: cowbarn
@@ -155,3 +148,12 @@ figures:                  # what `arcmas plot` and `arcmas compare` draw
       - title: outdoor temperature
         signals: [T_out]
         ylabel: T_out [degC]
+
+# Solver. The barn is small (2 states, 2 actuator lags) and not stiff at 2 s,
+# so it is integrated by the classical fixed-step RK4, one 2 s step a sample
+# (4 right-hand sides). A fixed step controls no error; `arcmas check-solver
+# mixed_4day.yaml arc.yaml` measures it against the adaptive ERK at rtol
+# 1e-11, both driven by the same MVs: largest deviation 2.6e-6 ppm in C and
+# 5.2e-8 K in T (Architecture A; 1.8e-5 ppm / 4.3e-7 K with rule_mas.yaml),
+# four orders of magnitude inside the bound of 0.05 ppm / 0.005 K. rtol and
+# atol apply when another method is chosen (--set solver.method=arkode_erk).

@@ -97,6 +97,7 @@ for v in ["3 s", "0 s", "-1 s", "7 ms"]:
 add("units", "solver.step=1 s", expect="ok", args=["--set", "solver.step=1 s"])
 add("names", "unknown tableau", args=["--set", "solver.method=arkode_erk_fixed", "--set", "solver.tableau=RK99"])
 add("names", "tableau with rk4", args=["--set", "solver.tableau=ARKODE_ZONNEVELD_5_3_4"])
+add("names", "max_step with rk4", args=["--set", "solver.max_step=1 s"])
 add("names", "substeps with cvode_bdf", args=["--set", "solver.method=cvode_bdf", "--set", "solver.substeps=2"])
 # the same faults written in the file, where `validate FILE` alone must see them
 for v in [b"0 s", b"-2 s", b"2 parsecs", b"1e15 s"]:

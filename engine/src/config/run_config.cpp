@@ -202,6 +202,7 @@ void read_fixed_step(Reader& r, RunConfig& c) {
   if (tableau && c.solver.method != "arkode_erk_fixed")
     r.fail("/solver/tableau", "only arkode_erk_fixed takes a Butcher table");
   if (!fixed) return;
+  if (r.find("/solver/max_step")) r.fail("/solver/max_step", "a fixed-step method takes step or substeps, not max_step");
   SimTime h = c.sample_period;
   if (substeps) {
     if (!substeps->is_number_integer() || substeps->get<long long>() < 1)
