@@ -17,7 +17,7 @@ namespace {
 
 // mixed_4day cut to two days to keep the test short; arc writes a row every
 // 2 s, so a kill still lands among tens of thousands of lines.
-const std::string kDuration = "duration=2d";
+const std::string kDuration = "duration=4d";  // the whole scenario: with rk4 a shorter run is over before most kills
 
 std::vector<std::string> run_args(const std::filesystem::path& out) {
   return {"run", scenario("mixed_4day").string(), scenario("arc").string(), "--out", out.string(), "-q",
