@@ -12,10 +12,10 @@ sample_period: 2 s        # measurement, noise and recording grid
 operator_period: 60 s     # the cadence 'period: operator' agents poll at
 seed: 11
 
-solver:
-  method: arkode_erk      # the barn is not stiff at 2 s; cvode_bdf also works
-  rtol: 1.0e-7
-  atol: 1.0e-10
+solver:                   # rk4, one 2 s step a sample (substeps: 1 when absent): the barn is small, not
+  method: rk4             # stiff at 2 s. `arcmas check-solver case_iib.yaml arc.yaml`: 5.6e-6 ppm (C),
+  rtol: 1.0e-7            # 1.4e-7 K (T) from the adaptive ERK at rtol 1e-11 with the same MVs (bound 0.05
+  atol: 1.0e-10           # ppm / 0.005 K); rtol and atol apply to arkode_erk and cvode_bdf.
 
 plant:
   plugin: cowbarn

@@ -51,5 +51,6 @@ Command add_diff_command(CLI::App& app);
 Command add_resume_command(CLI::App& app);
 Command add_plugins_command(CLI::App& app);
 Command add_describe_command(CLI::App& app);
+Command add_check_solver_command(CLI::App& app);
 
 }  // namespace arcmas::cli

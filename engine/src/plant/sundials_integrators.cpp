@@ -10,12 +10,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "config/config_error.hpp"
-#include "plant/integrator.hpp"
+#include "plant/sundials_integrators.hpp"
 
 namespace arcmas {
 
@@ -34,6 +36,7 @@ T* check_ptr(T* p, const char* call) {
 struct Callbacks {
   OdeSystem* system;
   std::string error;  // the message of an exception caught in a callback
+  std::vector<double> jacobian;  // row-major size() x size(), sized before the run
 };
 
 // SUNDIALS' own messages go into our error instead of to stderr.
@@ -64,8 +67,8 @@ int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vecto
   auto* cb = static_cast<Callbacks*>(user);
   try {
     const auto n = static_cast<sunindextype>(cb->system->size());
-    thread_local std::vector<double> row_major;
-    row_major.assign(static_cast<std::size_t>(n * n), 0.0);
+    std::vector<double>& row_major = cb->jacobian;
+    std::fill(row_major.begin(), row_major.end(), 0.0);
     cb->system->jacobian(t, N_VGetArrayPointer(y), row_major.data());
     for (sunindextype i = 0; i < n; ++i)
       for (sunindextype j = 0; j < n; ++j) SM_ELEMENT_D(J, i, j) = row_major[static_cast<std::size_t>(i * n + j)];
@@ -78,12 +81,16 @@ int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vecto
   return -1;
 }
 
-// RAII for the SUNDIALS objects shared by both solvers.
+// RAII for the SUNDIALS objects shared by the solvers. With @p fused, the
+// state vector (and every vector a solver clones from it) uses the fused
+// vector operations: one pass over the data for a linear combination.
 class SundialsBase : public Integrator {
  protected:
-  SundialsBase(OdeSystem& system, const double* x0) : cb_{&system, {}} {
+  SundialsBase(OdeSystem& system, const double* x0, bool fused = false)
+      : cb_{&system, {}, std::vector<double>(system.size() * system.size(), 0.0)} {
     check_flag(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create", 0.0);
     y_ = check_ptr(N_VNew_Serial(static_cast<sunindextype>(system.size()), ctx_), "N_VNew_Serial");
+    if (fused) check_flag(N_VEnableFusedOps_Serial(y_, SUNTRUE), "N_VEnableFusedOps_Serial", 0.0);
     copy_in(x0);
   }
   ~SundialsBase() override {
@@ -183,10 +190,15 @@ class CvodeIntegrator final : public SundialsBase {
   SUNLinearSolver ls_{nullptr};
 };
 
+// ERKStep: adaptive, or with @p fixed a fixed step c.step_s with the table
+// c.tableau and fused vector operations (no error control, no step-size
+// history). A fixed-step stepper keeps the right-hand side at the end of its
+// last step for the next one; after an input change that value is stale,
+// so reinit resets it.
 class ArkodeErkIntegrator final : public SundialsBase {
  public:
-  ArkodeErkIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0)
-      : SundialsBase(system, x0) {
+  ArkodeErkIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0, bool fixed)
+      : SundialsBase(system, x0, fixed), fixed_(fixed) {
     try {
       setup(c, t0);
     } catch (...) {
@@ -200,25 +212,39 @@ class ArkodeErkIntegrator final : public SundialsBase {
 
  private:
   void setup(const SolverConfig& c, double t0) {
+    if (fixed_ && !(c.step_s > 0))
+      throw RunError(fmt::format("arkode_erk_fixed: the step must be > 0, got {} s", c.step_s));
     mem_ = check_ptr(ERKStepCreate(rhs_cb, t0, y_, ctx_), "ERKStepCreate");
     check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
     check(ERKStepSetErrHandlerFn(mem_, error_cb, &cb_), "ERKStepSetErrHandlerFn", t0);
+    check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
+    if (fixed_) {
+      if (c.tableau.empty())
+        check(ERKStepSetOrder(mem_, 4), "ERKStepSetOrder", t0);
+      else
+        check(ERKStepSetTableName(mem_, c.tableau.c_str()), "ERKStepSetTableName", t0);
+      check(ERKStepSetFixedStep(mem_, c.step_s), "ERKStepSetFixedStep", t0);
+      return;
+    }
     check(ERKStepSStolerances(mem_, c.rtol, c.atol), "ERKStepSStolerances", t0);
     if (c.max_step_s > 0) check(ERKStepSetMaxStep(mem_, c.max_step_s), "ERKStepSetMaxStep", t0);
     fixed_initial_step_ = c.initial_step_s > 0;
     if (fixed_initial_step_) check(ERKStepSetInitStep(mem_, c.initial_step_s), "ERKStepSetInitStep", t0);
-    check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
   }
 
  public:
   void reinit(double t, const double* x) override {
+    copy_in(x);
+    if (fixed_) {
+      check(ERKStepReset(mem_, t, y_), "ERKStepReset", t);  // keeps the counters
+      return;
+    }
     // ERKStepReInit resets the counters; keep the run totals. Warm-start
     // with the last step size, as for CVODE.
     base_ = stats();
     sunrealtype h_last = 0;
     if (!fixed_initial_step_ && ERKStepGetCurrentStep(mem_, &h_last) == ARK_SUCCESS && h_last > 0)
       check(ERKStepSetInitStep(mem_, h_last), "ERKStepSetInitStep", t);
-    copy_in(x);
     check(ERKStepReInit(mem_, rhs_cb, t, y_), "ERKStepReInit", t);
   }
   void advance(double t_out, double* x) override {
@@ -236,18 +262,40 @@ class ArkodeErkIntegrator final : public SundialsBase {
   }
 
  private:
+  const bool fixed_;
   bool fixed_initial_step_{false};
   void* mem_{nullptr};
 };
 
 }  // namespace
 
-std::unique_ptr<Integrator> Integrator::create(const SolverConfig& config, OdeSystem& system,
-                                               double t0, const double* x0) {
-  if (config.method == "cvode_bdf") return std::make_unique<CvodeIntegrator>(config, system, t0, x0);
-  if (config.method == "arkode_erk")
-    return std::make_unique<ArkodeErkIntegrator>(config, system, t0, x0);
-  throw ConfigError("solver.method: unknown '" + config.method + "'; expected arkode_erk or cvode_bdf");
+bool erk_table_exists(const std::string& name) {
+  // ARKODE's explicit tables, in the order of ARKODE_ERKTableID (looking an
+  // unknown name up in ARKODE itself prints to stderr).
+  static constexpr const char* kTables[] = {
+      "ARKODE_HEUN_EULER_2_1_2",     "ARKODE_BOGACKI_SHAMPINE_4_2_3", "ARKODE_ARK324L2SA_ERK_4_2_3",
+      "ARKODE_ZONNEVELD_5_3_4",      "ARKODE_ARK436L2SA_ERK_6_3_4",   "ARKODE_SAYFY_ABURUB_6_3_4",
+      "ARKODE_CASH_KARP_6_4_5",      "ARKODE_FEHLBERG_6_4_5",         "ARKODE_DORMAND_PRINCE_7_4_5",
+      "ARKODE_ARK548L2SA_ERK_8_4_5", "ARKODE_VERNER_8_5_6",           "ARKODE_FEHLBERG_13_7_8",
+      "ARKODE_KNOTH_WOLKE_3_3",      "ARKODE_ARK437L2SA_ERK_7_3_4",   "ARKODE_ARK548L2SAb_ERK_8_4_5"};
+  static_assert(std::size(kTables) == ARKODE_MAX_ERK_NUM - ARKODE_MIN_ERK_NUM + 1,
+                "the table list follows the installed ARKODE's");
+  for (const char* known : kTables)
+    if (name == known) return true;
+  return false;
+}
+
+std::unique_ptr<Integrator> make_cvode_bdf(const SolverConfig& c, OdeSystem& system, double t0, const double* x0) {
+  return std::make_unique<CvodeIntegrator>(c, system, t0, x0);
+}
+
+std::unique_ptr<Integrator> make_arkode_erk(const SolverConfig& c, OdeSystem& system, double t0, const double* x0) {
+  return std::make_unique<ArkodeErkIntegrator>(c, system, t0, x0, false);
+}
+
+std::unique_ptr<Integrator> make_arkode_erk_fixed(const SolverConfig& c, OdeSystem& system, double t0,
+                                                  const double* x0) {
+  return std::make_unique<ArkodeErkIntegrator>(c, system, t0, x0, true);
 }
 
 }  // namespace arcmas
