@@ -9,6 +9,8 @@
 // assume at the time of writing.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -108,7 +110,8 @@ TEST_CASE("an installed, moved prefix lists and describes its plugins, the out-o
   INFO(d.output);
   REQUIRE(d.exit_code == 0);
   CHECK_THAT(d.output, Contains("## mixing_tank\n\nplant plugin, version 1.0.0.\n"));
-  CHECK_THAT(d.output, Contains("| `p_max` | number | W | `2000000` | > 0 | Power of the element at 100 %. |"));
+  CHECK_THAT(d.output, Contains("| `p_max` | number | W | `2000000` | > 0 | Power of the element at full output; its MV, "
+                                "power, runs over 0..p_max/1000 kW. |"));
 }
 
 TEST_CASE("the out-of-tree plant runs with the shipped pi, rule and llm agents from the moved prefix",
@@ -147,7 +150,16 @@ TEST_CASE("the out-of-tree plant runs with the shipped pi, rule and llm agents f
     CHECK(at(t, "T") < 26.0);
     CHECK(row_at(rows, t).at("power_winner") == "warm");
   }
-  CHECK(at(4 * 3600.0 - 2, "power_act") > at(2 * 3600.0 - 2, "power_act") + 10);
+  // The power is in kW over the plant's 0..2000: 10 % of that range more.
+  CHECK(at(4 * 3600.0 - 2, "power_act") > at(2 * 3600.0 - 2, "power_act") + 200);
+  const auto power = static_cast<std::size_t>(std::find(rows[0].begin(), rows[0].end(), "power_act") - rows[0].begin());
+  REQUIRE(power < rows[0].size());
+  double most = 0;
+  // strtod, not stod: the lagged power decays into subnormal numbers, which
+  // stod refuses as out of range.
+  for (std::size_t i = 1; i < rows.size(); ++i) most = std::max(most, std::strtod(rows[i][power].c_str(), nullptr));
+  CHECK(most <= 2000.0);
+  CHECK(most > 100.0);  // a percentage would never get here
   // With a 35 degC feed the upper limit (30 degC) cannot be held: the LLM
   // agent has taken the power to 0 and T sits at the feed's temperature.
   CHECK(at(6 * 3600.0 - 2, "power_act") < 0.01);
@@ -169,4 +181,7 @@ TEST_CASE("the out-of-tree plant runs with the shipped pi, rule and llm agents f
   CHECK_THAT(hot, Contains("\"mode\":\"SATURATED\""));
   const std::string calls = read_file(out / "llm" / "calls.jsonl");
   CHECK_THAT(calls, Contains("You supervise one limit of an open mixing tank"));
+  // The MV's unit and range and the plant's formats reach the prompt.
+  CHECK_THAT(calls, Contains("Idle request 2000 kW, strongest request 0 kW."));
+  CHECK_THAT(calls, Contains("Proportional band: 2.00 degC"));
 }

@@ -2,7 +2,8 @@
 // cross-section A fed through a valve and drained by gravity, its contents
 // warmed by an immersed element.
 //   dh/dt = (q_in - k_out sqrt(h)) / A,             q_in = q_max * valve / 100
-//   dT/dt = (q_in (T_feed - T) + P / rho_cp) / (A h), P = p_max * power / 100
+//   dT/dt = (q_in (T_feed - T) + P / rho_cp) / (A h), P = 1000 * power [W],
+// the element's power given in kW over 0..p_max/1000
 // Inputs are in % of their range (0 to 100); the inflow temperature T_feed is
 // a disturbance.
 #include <algorithm>
@@ -21,13 +22,14 @@ class MixingTank : public arcmas::sdk::Plant {
 
   nlohmann::json describe() const override {
     // guess/scale/min/max steer and check the steady-state solve; an input's
-    // min/max is its range in its unit.
+    // min/max is its range in its unit (the valve in %, the power in kW);
+    // format is how agents print the value in prompts.
     return {{"states",
-             {{{"name", "h"}, {"unit", "m"}, {"guess", 1.0}, {"scale", 1.0}, {"min", 0.01}, {"max", 5.0}},
-              {{"name", "T"}, {"unit", "degC"}, {"guess", 20.0}, {"scale", 10.0}, {"min", 0.0}, {"max", 100.0}}}},
+             {{{"name", "h"}, {"unit", "m"}, {"guess", 1.0}, {"scale", 1.0}, {"min", 0.01}, {"max", 5.0}, {"format", ".3f"}},
+              {{"name", "T"}, {"unit", "degC"}, {"guess", 20.0}, {"scale", 10.0}, {"min", 0.0}, {"max", 100.0}, {"format", ".2f"}}}},
             {"inputs",
              {{{"name", "valve"}, {"unit", "%"}, {"min", 0.0}, {"max", 100.0}},
-              {{"name", "power"}, {"unit", "%"}, {"min", 0.0}, {"max", 100.0}}}},
+              {{"name", "power"}, {"unit", "kW"}, {"min", 0.0}, {"max", p_max_ / 1000.0}, {"format", ".0f"}}}},
             {"disturbances", {{{"name", "T_feed"}, {"unit", "degC"}, {"nominal", t_feed_}}}}};
   }
 
@@ -35,7 +37,7 @@ class MixingTank : public arcmas::sdk::Plant {
     const double h = std::max(x[0], 1e-6);
     const double q_in = q_max_ * u[0] / 100.0;
     dxdt[0] = (q_in - k_out_ * std::sqrt(h)) / area_;
-    dxdt[1] = (q_in * (d[0] - x[1]) + p_max_ * u[1] / 100.0 / rho_cp_) / (area_ * h);
+    dxdt[1] = (q_in * (d[0] - x[1]) + 1000.0 * u[1] / rho_cp_) / (area_ * h);
   }
 
  private:

@@ -14,11 +14,11 @@ agents:
   - {name: level, plugin: pi, mv: valve, period: sample,
      params: {cv: h, sp: sp_level, Kc: 40, Ti: 120 s}}          # Kc in % per m; more valve raises h
   - {name: warm, plugin: rule, mv: power, period: operator,
-     params: {cv: T, sp: sp_warm, constraint: lower, u_idle: 0, u_saturate: 100, pb: 2,
-              lever_b: true, Ti: 10 min, rate_max: 20, unit: degC, mv_label: power}}
+     params: {cv: T, sp: sp_warm, constraint: lower, u_idle: 0, u_saturate: 2000, pb: 2,   # power in kW
+              lever_b: true, Ti: 10 min, rate_max: 20, mv_label: power}}
   - {name: hot, plugin: llm, mv: power, period: operator,
-     params: {cv: T, sp: sp_hot, constraint: upper, u_idle: 100, u_saturate: 0, pb: 2,
-              Ti: 10 min, rate_max: 20, unit: degC, mv_label: power,
+     params: {cv: T, sp: sp_hot, constraint: upper, u_idle: 2000, u_saturate: 0, pb: 2,
+              Ti: 10 min, rate_max: 20, mv_label: power,
               prompts: {system: tank_system, identity: tank_identity, state: tank_state}}}
 orchestrator:
   plugin: selector_chain
@@ -32,4 +32,4 @@ orchestrator:
         - init: 0
         - max: [warm]
         - min: [hot]
-        - clip: [0, 100]
+        - clip: [0, 2000]       # kW: the plant's range (p_max = 2 MW)

@@ -44,7 +44,7 @@ constexpr double kGuardTolerance = 0.01;
 // the zone, the direction of the constraint) are made here.
 enum Slot : std::size_t {
   // the agent's identity (sp is read at every poll, it may be a signal)
-  kName, kCv, kUnit, kMvLabel, kSp, kConstraint, kRelation, kPushUp, kPush, kSatisfiedBy, kPb,
+  kName, kCv, kUnit, kMvLabel, kMvUnit, kSp, kConstraint, kRelation, kPushUp, kPush, kSatisfiedBy, kPb,
   kUIdle, kUSaturate, kSafetyOverride,
   // this poll
   kT, kY, kV, kTrend, kAbsV, kHalfPb, kZone, kAlpha, kAlphaPct, kRecommendedMode, kPrevRequest, kAppliedMv,
@@ -65,6 +65,7 @@ const sdk::PromptFields& LlmOperator::prompt_fields() {
       {"cv", Kind::text},                // the measured signal
       {"unit", Kind::text},              // its unit ("" when none is given)
       {"mv_label", Kind::text},          // the MV's label
+      {"mv_unit", Kind::text},           // the MV's unit, from the plant ("" when none)
       {"sp", Kind::number},              // the setpoint at this poll
       {"constraint", Kind::text},        // "lower" or "upper"
       {"relation", Kind::text},          // ">=" (lower) or "<=" (upper): the safe side
@@ -208,6 +209,7 @@ void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double t
   p.text(kCv, id_.cv);
   p.text(kUnit, id_.unit);
   p.text(kMvLabel, id_.mv_label);
+  p.text(kMvUnit, id_.mv_unit);
   p.number(kSp, s.sp);
   p.text(kConstraint, lower ? "lower" : "upper");
   p.text(kRelation, lower ? ">=" : "<=");
