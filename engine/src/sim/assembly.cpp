@@ -150,8 +150,8 @@ void Assembly::build_signals(Document& doc) {
   // Units and prompt formats of what agents observe.
   std::vector<SignalInfo> observed;
   try {
-    for (const auto& d : read_state_descriptions(plant_description, config.plant_plugin))
-      observed.push_back(SignalInfo{d.name, d.unit, d.format});
+    state_descriptions = read_state_descriptions(plant_description, config.plant_plugin);
+    for (const auto& d : state_descriptions) observed.push_back(SignalInfo{d.name, d.unit, d.format});
     for (auto& d : read_disturbance_infos(plant_description, config.plant_plugin)) observed.push_back(std::move(d));
   } catch (const std::exception& e) {
     // A describe() the host cannot use: the plant chosen cannot run.
@@ -228,15 +228,8 @@ void Assembly::build_signals(Document& doc) {
            fmt::format("unknown state '{}'; expected one of {}", name, join(state_names)));
     given[i] = value;
   }
-  std::vector<StateDescription> states;
   try {
-    states = read_state_descriptions(plant_description, config.plant_plugin);
-  } catch (const std::exception& e) {
-    // A describe() the host cannot use: the plant chosen cannot run.
-    fail(doc, "/plant/plugin", e.what());
-  }
-  try {
-    initial_state = arcmas::initial_state(*system, states, given, initial_commands,
+    initial_state = arcmas::initial_state(*system, state_descriptions, given, initial_commands,
                                           plant_has_steady_state(plant_description), config.plant_plugin);
   } catch (const InitialStateError& e) {
     fail(doc, doc.json.at("plant").contains("initial") ? "/plant/initial" : "/plant", e.what());

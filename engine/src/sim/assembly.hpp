@@ -20,6 +20,7 @@
 #include "plugin/plugin_instance.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "sim/command_conditioning.hpp"
+#include "sim/initial_state.hpp"
 #include "sim/metrics.hpp"
 #include "sim/signal_info.hpp"
 #include "sim/worker_pool.hpp"
@@ -77,6 +78,7 @@ class Assembly {
   std::unique_ptr<PlantInstance> plant;
   nlohmann::json plant_description;
   std::vector<std::string> state_names, input_names, disturbance_names, schedule_names;
+  std::vector<StateDescription> state_descriptions;  // per state, as describe() gives it
   std::vector<InputInfo> inputs;  // per MV: unit, format, range (signal_info.hpp)
   nlohmann::json signal_info;     // {"<signal>": {unit, format}} for every observed signal
   nlohmann::json mv_info;         // {"<mv>": {unit, format, min, max}}
