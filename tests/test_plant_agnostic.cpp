@@ -1,8 +1,8 @@
 // No plant in the generic parts: the shipped operator, orchestrator,
 // supervisor, controller and LLM backend plugins, the engine and the tools
-// name no barn quantity or device. Plant plugins are exempt, and so is a
+// name no barn quantity or device, nor the quadruple tank's. Plant plugins are exempt, and so is a
 // controller named for its plant ("<plant>_..."), such as cowbarn_arc, the
-// barn's hard-coded ARC block. Comments, Markdown documentation, a plugin's
+// barn's hard-coded ARC block, or quadtank_pi. Comments, Markdown documentation, a plugin's
 // tests/ folder and paths into scenarios/<plant>/ (data the tests and
 // benchmarks read) are not code and are not checked.
 #include <catch2/catch.hpp>
@@ -23,7 +23,7 @@ namespace {
 
 // Word-ish: a match may not be part of a longer word, but '_' and digits
 // around it separate (n_cows, q_co2, fan2 all count).
-const std::regex kBarnWords(R"((^|[^A-Za-z])(cows?|barns?|cowbarn|co2|ppm|fans?|heaters?)([^A-Za-z]|$))",
+const std::regex kBarnWords(R"((^|[^A-Za-z])(cows?|barns?|cowbarn|co2|ppm|fans?|heaters?|quadtank|quadruple|tanks?|pumps?)([^A-Za-z]|$))",
                             std::regex::icase);
 
 enum class CommentStyle { c, hash, none };
@@ -115,12 +115,15 @@ TEST_CASE("the comment stripper keeps code and strings, blanks comments", "[agno
   CHECK(std::regex_search("n_cows", kBarnWords));
   CHECK(std::regex_search("\"CO2 [ppm]\"", kBarnWords));
   CHECK(std::regex_search("Fan2", kBarnWords));
+  CHECK(std::regex_search("\"pump v1\"", kBarnWords));
+  CHECK(std::regex_search("quadtank_pi", kBarnWords));
   CHECK_FALSE(std::regex_search("fanout, fancy, cowl, barnacle", kBarnWords));
 }
 
-TEST_CASE("no barn words in the generic plugins, the engine or the tools", "[agnostic]") {
+TEST_CASE("no barn or tank words in the generic plugins, the engine or the tools", "[agnostic]") {
   const auto plants = plant_names();
   REQUIRE(plants.count("cowbarn") == 1);
+  REQUIRE(plants.count("quadtank") == 1);
   std::vector<fs::path> roots = {source_dir() / "engine", source_dir() / "tools"};
   for (const char* kind : {"operator", "orchestrator", "supervisor", "controller", "llm"}) {
     for (const auto& e : fs::directory_iterator(source_dir() / "plugins" / kind)) {
@@ -140,8 +143,12 @@ TEST_CASE("no barn words in the generic plugins, the engine or the tools", "[agn
   // The check reaches what it should: the generic operators are among the roots.
   CHECK(std::find(roots.begin(), roots.end(), source_dir() / "plugins" / "operator" / "llm") != roots.end());
   CHECK(std::find(roots.begin(), roots.end(), source_dir() / "plugins" / "controller" / "cowbarn_arc") == roots.end());
+  CHECK(std::find(roots.begin(), roots.end(), source_dir() / "plugins" / "controller" / "quadtank_pi") == roots.end());
   // And it finds what is there: the plant's own code is full of them.
   std::vector<std::string> plant_hits;
   scan(source_dir() / "plugins" / "plant" / "cowbarn", plant_hits);
+  CHECK(plant_hits.size() > 5);
+  plant_hits.clear();
+  scan(source_dir() / "plugins" / "plant" / "quadtank", plant_hits);
   CHECK(plant_hits.size() > 5);
 }

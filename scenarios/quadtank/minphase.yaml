@@ -16,8 +16,8 @@ operator_period: 5 s
 seed: 1
 
 solver:                   # rk4, one 1 s step a sample. `arcmas check-solver minphase.yaml
-  method: rk4             # minphase_override.yaml`: at most 2.0e-7 cm on any level against the
-                          # adaptive ERK at rtol 1e-11 with the same pump voltages.
+  method: rk4             # minphase_override.yaml`: at most 1.7e-8 cm (h1) on any level against
+                          # the adaptive ERK at rtol 1e-11 with the same pump voltages.
 
 plant:
   plugin: quadtank

@@ -17,8 +17,8 @@ operator_period: 5 s
 seed: 1
 
 solver:                   # rk4, one 1 s step a sample. `arcmas check-solver nonminphase.yaml
-  method: rk4             # nonminphase_override.yaml`: at most 2.0e-7 cm on any level against the
-                          # adaptive ERK at rtol 1e-11 with the same pump voltages.
+  method: rk4             # nonminphase_override.yaml`: at most 9.2e-9 cm (h1) on any level against
+                          # the adaptive ERK at rtol 1e-11 with the same pump voltages.
 
 plant:
   plugin: quadtank

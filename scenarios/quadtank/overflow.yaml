@@ -17,9 +17,15 @@ sample_period: 1 s
 operator_period: 5 s
 seed: 1
 
-solver:                   # rk4, one 1 s step a sample; see nonminphase.yaml. `arcmas check-solver
-  method: rk4             # overflow.yaml nonminphase_pi.yaml`, where tank 3 spills at the rim:
-                          # at most 2.0e-7 cm against the adaptive ERK at rtol 1e-11.
+# The adaptive ERK: the rim is a kink in the model that a fixed step
+# straddles. `arcmas check-solver overflow.yaml nonminphase_pi.yaml` (tank
+# 3 spills): rk4 at 1 s is off by 1.5e-2 cm (h3) at the rim, rk4 with
+# substeps 10 by 2.2e-4 cm, arkode_erk at these tolerances by 1.5e-6 cm
+# (h1), against the ERK at rtol 1e-11 with the same pump voltages.
+solver:
+  method: arkode_erk
+  rtol: 1.0e-7
+  atol: 1.0e-10
 
 plant:
   plugin: quadtank
