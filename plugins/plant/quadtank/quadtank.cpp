@@ -42,6 +42,7 @@ QuadTank::QuadTank(const sdk::Params& given, const sdk::Context&, sdk::Host&) {
   for (int j = 0; j < 2; ++j)
     if (!(c_.gamma[j] >= 0.0 && c_.gamma[j] <= 1.0))
       throw sdk::ParamError(p.path("gamma" + std::to_string(j + 1)), "must be within 0..1");
+  v_guess_ = op.v0;
   c_.g = p.positive("g");
   c_.h_max = p.positive("h_max");
   c_.v_max = p.positive("v_max");
@@ -61,9 +62,8 @@ std::array<double, 4> QuadTank::steady_state(double v1, double v2) const {
 
 nlohmann::json QuadTank::describe() const {
   // The steady-state solve starts from the closed form at the paper's pump
-  // voltages for the point in use (3 V when gamma was set by hand).
-  const double v0 = c_.gamma[0] == kNonminimumPhase.gamma1 ? kNonminimumPhase.v0 : kMinimumPhase.v0;
-  const auto guess = steady_state(v0, v0);
+  // voltages for the operating point chosen.
+  const auto guess = steady_state(v_guess_, v_guess_);
   nlohmann::json states = nlohmann::json::array(), inflows = nlohmann::json::array();
   for (int i = 0; i < 4; ++i) {
     states.push_back({{"name", kLevels[i]}, {"unit", "cm"}, {"guess", guess[i]}, {"scale", 10.0},

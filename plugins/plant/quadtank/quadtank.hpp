@@ -72,6 +72,7 @@ class QuadTank : public sdk::Plant {
   bool held(double h, double r) const;
 
   QuadTankConstants c_;
+  double v_guess_{3.0};  ///< pump voltages the steady-state guess is taken at [V]
 };
 
 }  // namespace arcmas::plugins
