@@ -32,6 +32,9 @@ find_package(CLI11 REQUIRED)
 find_package(CURL REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 # Where built plugins land in the build tree; the engine searches here first.
 set(ARCMAS_BUILD_PLUGIN_DIR "${CMAKE_BINARY_DIR}/plugins")

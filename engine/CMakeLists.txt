@@ -11,10 +11,21 @@ target_compile_features(arcmas_sdk INTERFACE cxx_std_20)
 
 # The engine: configuration, loader, scheduler, integrators, recorder, metrics.
 file(GLOB_RECURSE ARCMAS_ENGINE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+list(FILTER ARCMAS_ENGINE_SOURCES EXCLUDE REGEX "/src/codec/")
+
+# Plain and compressed output files, written and read: the engine and the
+# built-in plugins that read run outputs (replay) link it.
+file(GLOB ARCMAS_CODEC_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/codec/*.cpp")
+add_library(arcmas_codec STATIC ${ARCMAS_CODEC_SOURCES})
+set_target_properties(arcmas_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(arcmas_codec PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
+target_link_libraries(arcmas_codec PUBLIC ZLIB::ZLIB PkgConfig::ZSTD)
+target_compile_features(arcmas_codec PUBLIC cxx_std_20)
+
 add_library(arcmas_engine STATIC ${ARCMAS_ENGINE_SOURCES})
 target_include_directories(arcmas_engine PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(arcmas_engine
-  PUBLIC arcmas_sdk
+  PUBLIC arcmas_sdk arcmas_codec
   PRIVATE yaml-cpp valijson fmt::fmt spdlog::spdlog Eigen3::Eigen
           SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial
           SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense

@@ -76,6 +76,7 @@ long allocations_after_first_row(const std::string& scenario, const std::string&
   arcmas::Simulation sim(doc, config, loader);
   sim.keep_command_history(true);  // as the bench runs it
   arcmas::RunDirectory dir(tmp.path() / "run", false, {{"status", "running"}, {"engine", {{"name", "arcmas"}}}});
+  dir.set_outputs(config.outputs);
   CountingRecorder counting(dir, rows);
   const auto stats = sim.run(&counting);
   INFO(scenario << " + " << architecture << ": " << stats.samples << " samples");
@@ -94,6 +95,16 @@ TEST_CASE("Every solver method allocates nothing per sample") {
   for (const char* method : {"rk4", "arkode_erk_fixed", "arkode_erk", "cvode_bdf"}) {
     INFO("solver " << method);
     CHECK(allocations_after_first_row("case_iib", "arc", {std::string("solver.method=") + method, "duration=2 h"},
+                                      3600) == 0);
+  }
+}
+
+TEST_CASE("Compressed outputs allocate nothing per sample either") {
+  // The compressors' state is made once (zlib and zstd take it from
+  // malloc, at the writer's first member) and reused for every member.
+  for (const char* codec : {"gzip", "zstd"}) {
+    INFO("compression " << codec);
+    CHECK(allocations_after_first_row("case_iib", "arc", {std::string("outputs.compression=") + codec, "duration=2 h"},
                                       3600) == 0);
   }
 }

@@ -11,4 +11,5 @@ apt-get install -y -qq --no-install-recommends \
   libsundials-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev \
   nlohmann-json3-dev libvalijson-dev libcli11-dev libcurl4-openssl-dev \
   libcpp-httplib-dev catch2 libbenchmark-dev python3 python3-matplotlib \
+  zlib1g-dev libzstd-dev python3-pandas python3-zstandard \
   clang libclang-rt-14-dev chromium slurm-wlm munge

@@ -1,5 +1,7 @@
 #include "test_support.hpp"
 
+#include "codec/output_file.hpp"
+
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
 
@@ -178,7 +180,12 @@ bool kill_after(int pid, std::chrono::microseconds after) {
 }
 
 std::map<std::string, std::string> run_outputs(const std::filesystem::path& run_dir, bool replayed) {
-  auto files = read_tree(run_dir);
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(run_dir))
+    if (e.is_regular_file())
+      files[arcmas::output_name(std::filesystem::relative(e.path(), run_dir).string())] =
+          arcmas::compression_of(e.path()) == arcmas::Compression::none ? read_file(e.path())
+                                                                       : arcmas::read_output_text(e.path());
   files.erase("manifest.json");
   const auto calls = files.find("llm/calls.jsonl");
   if (calls != files.end()) {

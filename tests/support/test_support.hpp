@@ -86,7 +86,8 @@ bool kill_after(int pid, std::chrono::microseconds after);
  *  host's wall-clock "latency_s" taken out of llm/calls.jsonl: what two runs
  *  of the same inputs and answers have byte for byte in common. With
  *  @p replayed, the cassette's "plugin" (the replay backend in a replay) is
- *  taken out too. */
+ *  taken out too. A compressed file is decoded and named without its
+ *  suffix, so a compressed run compares with a plain one. */
 std::map<std::string, std::string> run_outputs(const std::filesystem::path& run_dir, bool replayed = false);
 
 std::string read_file(const std::filesystem::path& p);

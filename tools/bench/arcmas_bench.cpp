@@ -40,8 +40,9 @@ struct Figures {
 
 // The run document with @p method (empty: the scenario's own solver); the
 // fixed-step keys are dropped when switching to an adaptive method.
-arcmas::Document document(const std::string& scenario, const std::string& architecture, const std::string& method) {
-  arcmas::Document doc = arcmas::build_run_document(scenario, architecture, {}, {});
+arcmas::Document document(const std::string& scenario, const std::string& architecture, const std::string& method,
+                          const std::vector<std::string>& overrides) {
+  arcmas::Document doc = arcmas::build_run_document(scenario, architecture, overrides, {});
   if (method.empty()) return doc;
   nlohmann::json& solver = doc.json["solver"];
   solver["method"] = method;
@@ -52,18 +53,19 @@ arcmas::Document document(const std::string& scenario, const std::string& archit
 }
 
 Figures measure(const std::string& scenario, const std::string& architecture, const std::string& solver,
-                int repeats) {
+                const std::vector<std::string>& overrides, int repeats) {
   using clock = std::chrono::steady_clock;
   Figures f;
   std::vector<double> runs, quiet, integ;
   const auto out = std::filesystem::temp_directory_path() / "arcmas-bench-run";
   for (int i = 0; i < repeats; ++i) {
-    arcmas::Document doc = document(scenario, architecture, solver);
+    arcmas::Document doc = document(scenario, architecture, solver, overrides);
     arcmas::RunConfig config = arcmas::read_run_config(doc);
     arcmas::PluginLoader loader;
     arcmas::Simulation sim(doc, config, loader);
     sim.keep_command_history(true);
     arcmas::RunDirectory dir(out, true, {{"status", "running"}, {"engine", {{"name", "arcmas"}}}});
+    dir.set_outputs(config.outputs);
     const auto t0 = clock::now();
     auto stats = sim.run(&dir);
     runs.push_back(std::chrono::duration<double>(clock::now() - t0).count());
@@ -75,7 +77,7 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
     integ.push_back(std::chrono::duration<double>(clock::now() - t1).count());
 
     // The same run with every output off (metrics still computed).
-    arcmas::Document doc2 = document(scenario, architecture, solver);
+    arcmas::Document doc2 = document(scenario, architecture, solver, overrides);
     arcmas::RunConfig config2 = arcmas::read_run_config(doc2);
     arcmas::PluginLoader loader2;
     arcmas::Simulation sim2(doc2, config2, loader2);
@@ -98,17 +100,23 @@ int main(int argc, char** argv) {
   int repeats = 5;
   std::vector<std::string> solvers;  // empty: the scenario's own
   std::vector<std::string> positional;
+  std::vector<std::string> overrides;  // --set key=value, e.g. outputs.compression=gzip
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver METHOD]...\n"
+      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver METHOD]... [--set KEY=VALUE]...\n"
                  "Times a whole run (outputs on) against an integrator-only loop over the same\n"
                  "inputs, with the scenario's solver or each METHOD given (arkode_erk,\n"
-                 "arkode_erk_fixed, cvode_bdf, rk4), and prints medians of N repeats (default 5).\n");
+                 "arkode_erk_fixed, cvode_bdf, rk4), and prints medians of N repeats (default 5).\n"
+                 "--set applies a run override, e.g. outputs.compression=gzip.\n");
       return 0;
     }
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::stoi(argv[++i]));
+      continue;
+    }
+    if (a == "--set" && i + 1 < argc) {
+      overrides.push_back(argv[++i]);
       continue;
     }
     if (a == "--solver" && i + 1 < argc) {
@@ -131,7 +139,7 @@ int main(int argc, char** argv) {
                "noout/int");
     if (solvers.empty()) solvers.push_back("");
     for (const std::string& solver : solvers) {
-      Figures f = measure(scenario, architecture, solver, repeats);
+      Figures f = measure(scenario, architecture, solver, overrides, repeats);
       const double n = static_cast<double>(f.samples);
       fmt::print("{:<16} {:>8} {:>8.4f} {:>9.3f} {:>9.4f} {:>9.4f} {:>8.2f} {:>8.3f} {:>8.2f} {:>8.2f}\n", f.method,
                  f.samples, f.run_s, 1e6 * f.run_s / n, f.quiet_s, f.integrator_s,

@@ -24,6 +24,8 @@ metadata, colours assigned in sorted order of names.
 """
 import argparse
 import csv
+import gzip
+import io
 import json
 import pathlib
 import re
@@ -41,9 +43,34 @@ class BadInput(Exception):
     """A run directory that cannot be read; the message names it."""
 
 
+def output_file(path, name):
+    """The file holding output `name` of a run directory: plain, gzip
+    (.gz) or zstd (.zst); None if there is none."""
+    for suffix in ("", ".gz", ".zst"):
+        candidate = path / (name + suffix)
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def open_text(path, newline=None):
+    """A run output opened as text, decompressed by its suffix."""
+    if path.suffix == ".gz":
+        return gzip.open(path, "rt", encoding="utf-8", newline=newline)
+    if path.suffix == ".zst":
+        try:
+            import zstandard
+        except ImportError:
+            raise BadInput(f"{path}: reading zstd needs the Python module zstandard "
+                           "(Debian: python3-zstandard)") from None
+        return io.TextIOWrapper(zstandard.ZstdDecompressor().stream_reader(
+            open(path, "rb"), read_across_frames=True), encoding="utf-8", newline=newline)
+    return open(path, encoding="utf-8", newline=newline)
+
+
 def read_jsonl(path):
     records = []
-    with open(path, encoding="utf-8") as f:
+    with open_text(path) as f:
         for number, line in enumerate(f, 1):
             if line.strip():
                 try:
@@ -68,10 +95,10 @@ def read_run(path):
         raise BadInput(f"{manifest_path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
     if not isinstance(manifest, dict) or not isinstance(manifest.get("config"), dict):
         raise BadInput(f"{manifest_path}: not a run manifest (no 'config' object)")
-    trajectory_path = path / "trajectory.csv"
-    if not trajectory_path.is_file():
+    trajectory_path = output_file(path, "trajectory.csv")
+    if trajectory_path is None:
         raise BadInput(f"{path}: run directory without trajectory.csv")
-    with open(trajectory_path, newline="", encoding="utf-8") as f:
+    with open_text(trajectory_path, newline="") as f:
         reader = csv.reader(f)
         header = next(reader, None)
         if not header or header[0] != "t":
@@ -81,10 +108,12 @@ def read_run(path):
     agents = {}
     agent_dir = path / "agents"
     if agent_dir.is_dir():
-        for file in sorted(agent_dir.glob("*.jsonl")):
-            agents[file.stem] = read_jsonl(file)
-    supervisor_path = path / "supervisor.jsonl"
-    supervisor = read_jsonl(supervisor_path) if supervisor_path.is_file() else None
+        for file in sorted(agent_dir.glob("*.jsonl*")):
+            name = file.name.split(".jsonl")[0]
+            if file.name in (name + ".jsonl", name + ".jsonl.gz", name + ".jsonl.zst"):
+                agents[name] = read_jsonl(file)
+    supervisor_path = output_file(path, "supervisor.jsonl")
+    supervisor = read_jsonl(supervisor_path) if supervisor_path is not None else None
     return {"dir": path, "manifest": manifest, "header": header, "columns": columns,
             "agents": agents, "supervisor": supervisor}
 

@@ -109,6 +109,21 @@ class Reader {
   Document& doc_;
 };
 
+void read_outputs(const Reader& r, RunConfig& c) {
+  const std::string level = r.string("/outputs/level", "full");
+  c.outputs.level = level == "metrics"     ? OutputConfig::Level::metrics
+                    : level == "decimated" ? OutputConfig::Level::decimated
+                                           : OutputConfig::Level::full;
+  if (c.outputs.level == OutputConfig::Level::decimated && c.record_period <= c.sample_period)
+    r.fail(r.find("/record_period") ? "/record_period" : "/outputs/level",
+           fmt::format("outputs.level decimated needs a record_period longer than the sample period ({} s)",
+                       to_seconds(c.sample_period)));
+  const auto compression = parse_compression(r.string("/outputs/compression", "none"));
+  if (!compression) r.fail("/outputs/compression", "expected one of none, gzip, zstd");
+  c.outputs.compression = *compression;
+  c.outputs.dedup_cassette = r.string("/outputs/cassette", "verbatim") == "deduplicated";
+}
+
 // The scenario's periods are known (sample_period > 0) unless an
 // architecture is read alone; then only what it says by itself is checked.
 ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c, bool agent) {
@@ -255,6 +270,7 @@ void read_scenario_part(Reader& r, RunConfig& c) {
   c.record_period = r.duration("/record_period", c.sample_period);
   if (c.record_period % c.sample_period != 0)
     r.fail("/record_period", "must be a multiple of the sample period");
+  read_outputs(r, c);
   c.log_period = r.duration("/log_period", Sign::non_negative);
   c.warmup = r.duration("/warmup", Sign::non_negative);
   if (c.warmup % c.sample_period != 0) r.fail("/warmup", "must be a multiple of the sample period");

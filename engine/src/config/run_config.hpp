@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "output/output_config.hpp"
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
 #include "plant/integrator.hpp"
@@ -107,6 +108,7 @@ struct RunConfig {
   std::vector<MetricConfig> metrics;
   std::vector<ReportColumn> report;  // empty: every metric, by name
   double llm_deadline_s{0};  // wall-clock budget of one poll's LLM calls
+  OutputConfig outputs;
 };
 
 /** Which document read_run_config() reads: a merged run document, or a

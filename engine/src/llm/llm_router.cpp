@@ -61,8 +61,10 @@ LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed) {
 
 LlmRouter::~LlmRouter() = default;
 
-void LlmRouter::record_to(const std::filesystem::path& path, ResumeGate* resume) {
+void LlmRouter::record_to(const std::filesystem::path& path, ResumeGate* resume, bool deduplicate) {
   cassette_ = std::make_unique<LineWriter>(path, resume);
+  deduplicate_ = deduplicate;
+  if (deduplicate_) cassette_->line(cassette::header_line());
 }
 
 void LlmRouter::serve_recorded(const std::string& cassette_text) {
@@ -157,7 +159,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
         reply->latency_s = r.model_latency_s;
         reply->attempts = r.attempts;
         calls_sent_ += r.attempts;
-        slot.cassette_lines.push_back(r.line);
+        slot.cassette_lines.push_back(PendingLine{r.line, std::move(parsed), 0, 0, true});
         return finish(r.status);
       }
     }
@@ -194,13 +196,14 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   const bool too_large = status != ARCMAS_OK && slot.error.rfind("too_large", 0) == 0;
   if (too_large) slot.text = utf8_prefix(slot.text, kTooLargeKeptBytes);
 
+  std::string request_text = parsed.dump();
   JsonLine line;
   line.number("t", to_seconds(window_t_))
       .string(caller_key(slot.kind), slot.name)
       .string("backend", backend)
       .string("plugin", it->second.instance->plugin_name())
       .string("request_hash", slot.hash)
-      .raw("request", parsed.dump())
+      .raw("request", request_text)
       .string("response", slot.text)
       .string("status", status == ARCMAS_OK ? "ok" : (status == ARCMAS_FATAL ? "fatal" : "error"))
       .string("error", slot.error);
@@ -211,7 +214,9 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   {
     std::lock_guard<std::mutex> lock(mutex_);
     calls_sent_ += attempts;
-    slot.cassette_lines.push_back(line.str());
+    PendingLine pending{line.str(), std::move(parsed), 0, request_text.size(), false};
+    pending.request_at = pending.line.find(",\"request\":") + 11;
+    slot.cassette_lines.push_back(std::move(pending));
   }
   return finish(status);
 }
@@ -221,10 +226,20 @@ void LlmRouter::end_window() {
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& s : slots_) {
     if (cassette_)
-      for (const auto& l : s.cassette_lines) cassette_->line(l);
+      for (auto& l : s.cassette_lines) write_line(l);
     s.cassette_lines.clear();
   }
   if (cassette_) cassette_->flush();
+}
+
+void LlmRouter::write_line(PendingLine& p) {
+  if (deduplicate_) {
+    // Compacted in the order the lines are written, recorded or not, so
+    // the table is the one a reader of the file builds.
+    const nlohmann::json compacted = messages_.compact(p.request);
+    if (!p.recorded) p.line.replace(p.request_at, p.request_size, compacted.dump());
+  }
+  cassette_->line(p.line);
 }
 
 void LlmRouter::end_window_deferred() noexcept {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "arcmas/abi.h"
+#include "arcmas/sdk/cassette_format.hpp"
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
 #include "output/line_writer.hpp"
@@ -52,8 +53,9 @@ class LlmRouter {
   /** Start writing calls to @p path (llm/calls.jsonl of the run directory);
    *  resuming, through @p resume. Each window's lines are on disk before
    *  the window's callers go on, so no record of an answer is written
-   *  before the answer's own cassette line. */
-  void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr);
+   *  before the answer's own cassette line. With @p deduplicate, the
+   *  cassette is format 2 (see arcmas/sdk/cassette_format.hpp). */
+  void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr, bool deduplicate = false);
   /** Resuming: answer the calls @p cassette_text recorded (complete lines)
    *  from it instead of the backends, matched by time, caller and request
    *  hash; every later call goes to the backends. A call whose request
@@ -106,11 +108,22 @@ class LlmRouter {
   void end_window_deferred() noexcept;
   void rethrow_deferred();
 
+  /** A call's cassette line, pending until end_window writes the window's
+   *  lines in caller order; a deduplicated cassette compacts its request
+   *  then, in that order. */
+  struct PendingLine {
+    std::string line;
+    nlohmann::json request;
+    std::size_t request_at{0}, request_size{0};  // where the request's text is in line
+    bool recorded{false};                        // resuming: the killed run's line, already compacted
+  };
+  void write_line(PendingLine& p);
+
   struct Slot {
     LlmCallerKind kind{LlmCallerKind::agent};
     std::string name;
     std::string text, error, hash;
-    std::vector<std::string> cassette_lines;  // this window's calls, pending until end_window
+    std::vector<PendingLine> cassette_lines;  // this window's calls
   };
 
   std::map<std::string, Backend> backends_;
@@ -121,6 +134,8 @@ class LlmRouter {
   mutable std::mutex mutex_;
   long calls_sent_{0};
   std::unique_ptr<LineWriter> cassette_;
+  bool deduplicate_{false};
+  cassette::MessageTable messages_;  // deduplicating: the contents already written
   struct Recorded {
     std::string hash, line, text, error;
     int32_t status{ARCMAS_OK};

@@ -29,12 +29,16 @@ std::uint64_t page_size() {
 LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume) : resume_(resume), path_(path) {
   std::filesystem::create_directories(path.parent_path());
   if (resume_) {
-    kept_ = resume_->open_file(path).text.size();
+    kept_ = resume_->open_file(path).kept_bytes;
     caught_up_ = false;
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | (resume_ ? 0 : O_TRUNC) | O_CLOEXEC, 0666);
   if (fd_ < 0) throw RunError(fmt::format("{}: cannot open for writing: {}", path.string(), std::strerror(errno)));
   buffer_.reserve(kFlushBytes * 2);
+  if (compression_of(path) != Compression::none) {
+    encoder_ = std::make_unique<MemberEncoder>(compression_of(path));
+    member_.reserve(kFlushBytes * 2);
+  }
   last_flush_ = std::chrono::steady_clock::now();
 }
 
@@ -109,6 +113,35 @@ void LineWriter::catch_up() {
 }
 
 void LineWriter::write_to_disk(const char* data, std::size_t n) {
+  if (n == 0) return;
+  if (encoder_) write_member_to_disk(data, n);
+  else write_lines_to_disk(data, n);
+}
+
+// A member is whole or torn whatever the page boundaries: readers drop a
+// torn one, so it is written in one piece.
+void LineWriter::write_member_to_disk(const char* data, std::size_t n) {
+  try {
+    encoder_->encode(data, n, member_);
+  } catch (const std::exception& e) {
+    throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
+  }
+  const std::uint64_t at = offset_;
+  std::size_t done = 0;
+  while (done < member_.size()) {
+    const ssize_t w = ::write(fd_, member_.data() + done, member_.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int err = w < 0 ? errno : ENOSPC;
+      if (::ftruncate(fd_, static_cast<off_t>(at)) == 0) ::lseek(fd_, static_cast<off_t>(at), SEEK_SET);
+      throw RunError(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err)));
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  offset_ += member_.size();
+}
+
+void LineWriter::write_lines_to_disk(const char* data, std::size_t n) {
   std::size_t pos = 0;
   while (pos < n) {
     const std::uint64_t at = offset_;

@@ -2,14 +2,20 @@
 // written at least every 100 ms of wall time, when the buffer grows large,
 // and at close, so a stopped run leaves only complete lines behind, a full
 // disk leaves the file cut back to its last whole line, and SIGKILL can at
-// worst leave the last line unterminated (see write_whole).
+// worst leave the last line unterminated (see write_whole). A file named
+// *.gz or *.zst is written compressed, each flush one member of whole lines
+// (see codec/compression.hpp): SIGKILL can then at worst leave the last
+// member torn, and readers drop it.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
+
+#include "codec/compression.hpp"
 
 namespace arcmas {
 
@@ -40,6 +46,8 @@ class LineWriter {
  private:
   void write_whole(const char* data, std::size_t n);
   void write_to_disk(const char* data, std::size_t n);
+  void write_lines_to_disk(const char* data, std::size_t n);
+  void write_member_to_disk(const char* data, std::size_t n);
   void catch_up();  // resuming and the gate open: cut the torn tail, write what was held
   ResumeGate* resume_{nullptr};
   std::uint64_t produced_{0};  // resuming: bytes this writer has produced
@@ -50,6 +58,8 @@ class LineWriter {
   int fd_{-1};
   std::uint64_t offset_{0};  // bytes on disk, always at a line end
   std::string buffer_;
+  std::unique_ptr<MemberEncoder> encoder_;  // a compressed file's, else null
+  std::string member_;                      // the member being written, reused
   std::string error_;
   std::chrono::steady_clock::time_point last_flush_;
 };

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "codec/output_file.hpp"
 #include "run/output_compare.hpp"
 
 namespace arcmas {
@@ -37,19 +38,13 @@ const ResumeGate::Prefix& ResumeGate::open_file(const fs::path& file) {
   const std::string key = relative_name(dir_, file);
   auto [it, fresh] = files_.try_emplace(key);
   if (!fresh) return it->second.prefix;
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  std::string text;
-  if (in) {
-    text.resize(static_cast<std::size_t>(in.tellg()));
-    in.seekg(0);
-    in.read(text.data(), static_cast<std::streamsize>(text.size()));
-    text.resize(static_cast<std::size_t>(in.gcount()));
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec)) {
+    DecodedText d = read_output(file);
+    it->second.prefix.kept_bytes = d.kept_bytes;
+    it->second.prefix.torn_bytes = d.torn_bytes;
+    it->second.prefix.text = std::move(d.text);
   }
-  const auto last = text.rfind('\n');
-  const std::size_t keep = last == std::string::npos ? 0 : last + 1;
-  it->second.prefix.torn_bytes = text.size() - keep;
-  text.resize(keep);
-  it->second.prefix.text = std::move(text);
   if (!it->second.prefix.text.empty()) ++pending_;
   return it->second.prefix;
 }
@@ -72,7 +67,7 @@ std::size_t ResumeGate::verify(const fs::path& file, std::uint64_t offset, const
     const auto end = text.find('\n', start);
     const std::string recorded = text.substr(start, end - start);
     const std::string name = relative_name(dir_, file);
-    const std::string t = record_time(name, recorded);
+    const std::string t = record_time(output_name(name), recorded);
     throw ResumeMismatch(fmt::format(
         "resume refused: {}:{}:{}{}: the re-execution does not reproduce what the run wrote (the binary, a "
         "plugin or an answer changed?)",

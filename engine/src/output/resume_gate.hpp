@@ -31,10 +31,13 @@ class ResumeGate {
    *  before each of them has been reproduced. */
   explicit ResumeGate(std::filesystem::path run_dir);
 
-  /** What @p file held up to its last newline, and how many bytes of a
-   *  torn last line follow it (empty for a file the run had not written). */
+  /** What @p file held up to its last newline (decoded, for a compressed
+   *  file), how many of the file's bytes hold that, and how many bytes of
+   *  a torn last line or member follow (empty for a file the run had not
+   *  written). */
   struct Prefix {
     std::string text;
+    std::uint64_t kept_bytes{0};
     std::uint64_t torn_bytes{0};
   };
   const Prefix& open_file(const std::filesystem::path& file);

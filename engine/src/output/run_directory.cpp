@@ -183,33 +183,50 @@ void RunDirectory::write_manifest(const nlohmann::json& manifest) const {
 void RunDirectory::write_metrics(const nlohmann::json& metrics) const {
   write_atomically("metrics.json", metrics.dump(2) + "\n", false);
 }
+std::unique_ptr<LineWriter> RunDirectory::log_writer(const std::string& name) const {
+  return std::make_unique<LineWriter>(dir_ / output_file_name(outputs_, name), resume_);
+}
+
 void RunDirectory::begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
                                     const std::vector<std::string>& elements) {
-  trajectory_ = std::make_unique<TrajectoryWriter>(dir_ / "trajectory.csv", columns, n_winners, elements, resume_);
+  if (!records()) return;
+  trajectory_ = std::make_unique<TrajectoryWriter>(dir_ / output_file_name(outputs_, "trajectory.csv"), columns,
+                                                   n_winners, elements, resume_);
 }
 
 void RunDirectory::trajectory_row(const double* values, const int32_t* winners) {
-  trajectory_->row(values, winners);
+  if (trajectory_) trajectory_->row(values, winners);
 }
 
 void RunDirectory::begin_agents(const std::vector<std::string>& names) {
-  for (const auto& n : names) agents_.push_back(std::make_unique<LineWriter>(dir_ / "agents" / (n + ".jsonl"), resume_));
-  orchestrator_ = std::make_unique<LineWriter>(dir_ / "orchestrator.jsonl", resume_);
+  if (!records()) return;
+  for (const auto& n : names) agents_.push_back(log_writer("agents/" + n + ".jsonl"));
+  orchestrator_ = log_writer("orchestrator.jsonl");
 }
 
 void RunDirectory::agent_record(std::size_t index, std::string_view json_line) {
-  agents_.at(index)->line(json_line);
+  if (records()) agents_.at(index)->line(json_line);
 }
 
-void RunDirectory::orchestrator_record(std::string_view json_line) { orchestrator_->line(json_line); }
+void RunDirectory::orchestrator_record(std::string_view json_line) {
+  if (orchestrator_) orchestrator_->line(json_line);
+}
 
-void RunDirectory::begin_supervisor() { supervisor_ = std::make_unique<LineWriter>(dir_ / "supervisor.jsonl", resume_); }
+void RunDirectory::begin_supervisor() {
+  if (records()) supervisor_ = log_writer("supervisor.jsonl");
+}
 
-void RunDirectory::supervisor_record(std::string_view json_line) { supervisor_->line(json_line); }
+void RunDirectory::supervisor_record(std::string_view json_line) {
+  if (supervisor_) supervisor_->line(json_line);
+}
 
-void RunDirectory::begin_controller() { controller_ = std::make_unique<LineWriter>(dir_ / "controller.jsonl", resume_); }
+void RunDirectory::begin_controller() {
+  if (records()) controller_ = log_writer("controller.jsonl");
+}
 
-void RunDirectory::controller_record(std::string_view json_line) { controller_->line(json_line); }
+void RunDirectory::controller_record(std::string_view json_line) {
+  if (controller_) controller_->line(json_line);
+}
 
 void RunDirectory::tick() {
   if (trajectory_) {

@@ -5,7 +5,9 @@
 // the end; metrics.json exists only for a complete run. The recorder side writes
 // trajectory.csv, agents/<name>.jsonl, orchestrator.jsonl and, with a
 // supervisor, supervisor.jsonl; with a controller that logs its steps,
-// controller.jsonl.
+// controller.jsonl. What of it is written, and compressed or not, the run's
+// `outputs` say (set_outputs; by default everything, plain): at level
+// metrics the recorder side writes nothing.
 #pragma once
 
 #include <filesystem>
@@ -16,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "output/line_writer.hpp"
+#include "output/output_config.hpp"
 #include "output/recorder.hpp"
 #include "output/trajectory_writer.hpp"
 
@@ -38,6 +41,9 @@ class RunDirectory final : public Recorder {
 
   const std::filesystem::path& path() const { return dir_; }
 
+  /** Choose what the recorder side writes; before begin_trajectory. */
+  void set_outputs(const OutputConfig& outputs) { outputs_ = outputs; }
+
   /** Write manifest.json atomically (a temporary file, then rename). Room
    *  for a slightly larger manifest stays reserved, so a "failed" manifest
    *  can still be written, in place, when the disk has filled up. */
@@ -59,6 +65,9 @@ class RunDirectory final : public Recorder {
 
  private:
   void write_atomically(const std::string& name, const std::string& text, bool reserve) const;
+  bool records() const { return outputs_.level != OutputConfig::Level::metrics; }
+  std::unique_ptr<LineWriter> log_writer(const std::string& name) const;
+  OutputConfig outputs_;
   std::filesystem::path dir_;
   ResumeGate* resume_{nullptr};
   std::unique_ptr<TrajectoryWriter> trajectory_;

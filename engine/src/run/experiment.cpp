@@ -133,9 +133,10 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
       manifest["status"] = "running";
       for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
       dir = std::make_unique<RunDirectory>(out, spec.resume);
+      dir->set_outputs(config.outputs);
       dir->write_manifest(manifest);
       outcome.dir = out;
-      const auto cassette = out / "llm" / "calls.jsonl";
+      const auto cassette = out / "llm" / output_file_name(config.outputs, "calls.jsonl");
       if (sim.uses_llm()) sim.record_llm_calls(cassette, spec.resume, spec.resume->open_file(cassette).text);
     } else {
       manifest = {{"status", "running"},
@@ -152,8 +153,9 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                   {"wall", {{"started_utc", started}, {"host", host_name()}}}};
       for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
       dir = std::make_unique<RunDirectory>(out, spec.force, manifest, spec.input_files);
+      dir->set_outputs(config.outputs);
       outcome.dir = out;
-      if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / "calls.jsonl");
+      if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / output_file_name(config.outputs, "calls.jsonl"));
     }
 
     g_stop.store(false);

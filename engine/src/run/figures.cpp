@@ -1,3 +1,4 @@
+#include "codec/output_file.hpp"
 #include "run/figures.hpp"
 
 #include <fcntl.h>
@@ -112,7 +113,7 @@ std::optional<std::string> run_directory_problem(const fs::path& dir) {
   if (!fs::is_directory(dir, ec)) return fmt::format("{}: not a directory", dir.string());
   if (!fs::is_regular_file(dir / "manifest.json", ec))
     return fmt::format("{}: not a run directory (no manifest.json)", dir.string());
-  if (!fs::is_regular_file(dir / "trajectory.csv", ec))
+  if (find_output(dir, "trajectory.csv").empty())
     return fmt::format("{}: run directory without trajectory.csv", dir.string());
   return std::nullopt;
 }

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "codec/output_file.hpp"
 #include "config/document.hpp"
 
 namespace arcmas {
@@ -29,8 +30,9 @@ std::map<std::string, fs::path> output_files(const fs::path& root) {
   std::error_code ec;
   for (fs::recursive_directory_iterator it(root, ec), end; !ec && it != end; it.increment(ec)) {
     if (!it->is_regular_file()) continue;
+    // Keyed by the output's name: a compressed file compares with a plain one.
     const std::string rel = fs::relative(it->path(), root).generic_string();
-    if (compared(rel)) out.emplace(rel, it->path());
+    if (compared(rel)) out.emplace(output_name(rel), it->path());
   }
   return out;
 }
@@ -135,7 +137,7 @@ std::optional<OutputDifference> first_output_difference(const fs::path& expected
       if (!partial) consider(OutputDifference{rel, 0, 0, "", "missing from the replay"});
       continue;
     }
-    const std::string ta = read_text_file(path), tb = read_text_file(other->second);
+    const std::string ta = read_output_text(path), tb = read_output_text(other->second);
     auto d = rel == kCassette ? compare_cassettes(ta, tb) : compare_bytes(rel, ta, tb);
     if (d && partial && d->what == kEndsEarly) continue;
     if (d) consider(std::move(*d));

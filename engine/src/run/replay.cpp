@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
+#include "codec/output_file.hpp"
 #include "config/config_error.hpp"
 #include "output/log.hpp"
 #include "run/recorded_run.hpp"
@@ -22,7 +23,8 @@ ReplayOutcome replay_run(const ReplayRequest& req) {
     outcome.error = e.what();
     return outcome;
   }
-  const fs::path cassette = req.run_dir / "llm" / "calls.jsonl";
+  const fs::path found = find_output(req.run_dir / "llm", "calls.jsonl");
+  const fs::path cassette = found.empty() ? req.run_dir / "llm" / "calls.jsonl" : found;
   if (switch_backends_to_replay(rec.doc, cassette) > 0 && !fs::exists(cassette)) {
     outcome.status = RunStatus::bad_input;
     outcome.error = fmt::format("{}: cannot open file: the run declares LLM backends but recorded no calls",

@@ -9,6 +9,7 @@
 
 #include "config/config_error.hpp"
 #include "config/document.hpp"
+#include "codec/output_file.hpp"
 
 namespace arcmas {
 
@@ -39,11 +40,13 @@ std::vector<std::string> split(const std::string& line) {
 
 Csv read_csv(const fs::path& file) {
   Csv c;
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("{}: cannot open file", file.string()));
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  // A killed run's torn last line is not a row.
-  text = text.substr(0, text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1);
+  // Plain or compressed; a killed run's torn last line (or member) is not a row.
+  std::string text;
+  try {
+    text = read_output(file).text;
+  } catch (const std::exception& e) {
+    throw ConfigError(e.what());
+  }
   std::istringstream lines(text);
   std::string line;
   if (!std::getline(lines, line)) throw ConfigError(fmt::format("{}:1:1: empty trajectory", file.string()));
@@ -62,7 +65,8 @@ std::optional<double> number(const std::string& s) {
 
 std::vector<nlohmann::json> read_records(const fs::path& file) {
   std::vector<nlohmann::json> out;
-  std::ifstream in(file, std::ios::binary);
+  if (file.empty()) return out;
+  std::istringstream in(read_output(file).text);  // plain or compressed
   std::string line;
   while (std::getline(in, line)) {
     auto j = nlohmann::json::parse(line, nullptr, false);
@@ -100,7 +104,8 @@ RunDiff diff_runs(const RunDiffRequest& req) {
   d.config_patch = nlohmann::json::diff(ma.value("config", nlohmann::json::object()),
                                         mb.value("config", nlohmann::json::object()));
 
-  const Csv ta = read_csv(req.a / "trajectory.csv"), tb = read_csv(req.b / "trajectory.csv");
+  const fs::path ca = find_output(req.a, "trajectory.csv"), cb = find_output(req.b, "trajectory.csv");
+  const Csv ta = read_csv(ca.empty() ? req.a / "trajectory.csv" : ca), tb = read_csv(cb.empty() ? req.b / "trajectory.csv" : cb);
   std::vector<std::string> signals = req.signals;
   if (signals.empty())
     for (const auto& h : ta.header)
@@ -137,8 +142,10 @@ RunDiff diff_runs(const RunDiffRequest& req) {
   std::error_code ec;
   if (fs::is_directory(req.a / "agents", ec))
     for (const auto& e : fs::directory_iterator(req.a / "agents")) {
-      const std::string agent = e.path().stem().string();
-      const auto ra = read_records(e.path()), rb = read_records(req.b / "agents" / e.path().filename());
+      // Either run's logs may be plain or compressed.
+      const std::string name = output_name(e.path().filename().string());
+      const std::string agent = fs::path(name).stem().string();
+      const auto ra = read_records(e.path()), rb = read_records(find_output(req.b / "agents", name));
       const std::size_t m = std::min(ra.size(), rb.size());
       for (std::size_t i = 0; i < m; ++i) {
         AgentDivergence ad;

@@ -51,7 +51,8 @@ class Simulation {
   /** The scenario's metrics plus the agents' summed counters (and, with
    *  LLM backends, llm_calls). */
   nlohmann::json metrics() const;
-  /** Write every LLM call to @p path (the run directory's llm/calls.jsonl).
+  /** Write every LLM call to @p path (the run directory's llm/calls.jsonl),
+   *  in the cassette format the run's `outputs` choose.
    *  Resuming (@p resume set), through the gate, and the calls of
    *  @p recorded (the killed run's cassette) are answered from it. */
   void record_llm_calls(const std::filesystem::path& path, ResumeGate* resume = nullptr,

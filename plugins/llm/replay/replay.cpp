@@ -1,10 +1,12 @@
 #include "replay.hpp"
 
 #include <cmath>
-#include <fstream>
+#include <sstream>
 
 #include "replay_schema.hpp"
+#include "arcmas/sdk/cassette_format.hpp"
 #include "arcmas/sdk/request_hash.hpp"
+#include "codec/output_file.hpp"
 
 namespace arcmas::plugins {
 
@@ -42,11 +44,21 @@ std::string last_user_message(const nlohmann::json& request) {
 ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk::Host& host) {
   const std::string key = params.path("cassette");
   const std::string path = params.string("cassette");
-  std::ifstream in(path);
-  if (!in) throw sdk::ParamError(key, "cannot read the cassette " + path);
+  // Plain, gzip (.gz) or zstd (.zst); format 1 or 2 (see
+  // arcmas/sdk/cassette_format.hpp). A torn last line of a killed run is
+  // not a record.
+  std::string text;
+  try {
+    text = read_output(path).text;
+  } catch (const std::exception&) {
+    throw sdk::ParamError(key, "cannot read the cassette " + path);
+  }
+  std::istringstream in(text);
 
   std::string line;
   std::size_t line_no = 0, mismatched = 0;
+  int format = 1;
+  cassette::MessageTable messages;
   while (std::getline(in, line)) {
     ++line_no;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
@@ -56,6 +68,13 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
     auto j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded()) throw bad("not a JSON object (unparsable line)");
     if (!j.is_object()) throw bad("expected a JSON object");
+    if (const int f = cassette::header_format(j)) {
+      if (line_no != 1) throw bad("a cassette header is only allowed on the first line");
+      if (f != cassette::kDeduplicatedFormat)
+        throw bad("cassette format " + std::to_string(f) + " is not known to this replay backend (it reads 1 and 2)");
+      format = f;
+      continue;
+    }
     if (!j.contains("request_hash") || !j["request_hash"].is_string() ||
         !is_hex64(j["request_hash"].get<std::string>()))
       throw bad("\"request_hash\" must be 64 lower-case hex digits");
@@ -92,7 +111,12 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
 
     // The recorded hash is the key; the recorded request only cross-checks it.
     const std::string hash = j["request_hash"].get<std::string>();
-    const auto& req = j["request"];
+    auto& req = j["request"];
+    if (format == cassette::kDeduplicatedFormat) {
+      std::string missing;
+      if (!messages.expand(req, missing))
+        throw bad("\"content_sha256\" " + missing + " names no message an earlier line holds");
+    }
     std::string again;
     if (req.is_object()) {
       again = llm_request::request_hash_of(req);

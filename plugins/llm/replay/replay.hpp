@@ -1,6 +1,7 @@
 /**
  * @file replay.hpp
- * @brief The "replay" LLM backend: answers from a recorded calls.jsonl.
+ * @brief The "replay" LLM backend: answers from a recorded calls.jsonl
+ *        (plain or compressed, cassette format 1 or 2).
  *
  * Each request is looked up by the SHA-256 of its canonical text (see
  * arcmas/sdk/request_hash.hpp); a request recorded several times gets its answers in

@@ -11,7 +11,9 @@
 
 #include "replay.hpp"
 #include "replay_schema.hpp"
+#include "arcmas/sdk/cassette_format.hpp"
 #include "arcmas/sdk/request_hash.hpp"
+#include "codec/compression.hpp"
 
 using arcmas::plugins::ReplayBackend;
 using nlohmann::json;
@@ -256,4 +258,40 @@ TEST_CASE("a recorded too_large answer is replayed as the same too_large error")
   auto b = backend.complete(r2.dump());
   CHECK_FALSE(b.ok);
   CHECK(b.error == "too_large: answer cut");
+}
+
+TEST_CASE("a format-2 cassette, plain or gzip, answers as the verbatim one; an unknown reference is refused") {
+  const std::string system(400, 's');
+  auto req = [&](const std::string& state) {
+    return json{{"messages", {{{"role", "system"}, {"content", system}}, {{"role", "user"}, {"content", state}}}}};
+  };
+  arcmas::cassette::MessageTable writer;
+  std::string text = arcmas::cassette::header_line() + "\n";
+  for (const char* state : {"state 1", "state 2"}) {
+    json j = json::parse(line(req(state), std::string("answer to ") + state));
+    j["request"] = writer.compact(j["request"]);
+    text += j.dump() + "\n";
+  }
+  CHECK(text.find("content_sha256") != std::string::npos);
+  Cassette c(text);
+  auto backend = make(c.path());
+  CHECK(backend.size() == 2);
+  CHECK(backend.complete(req("state 2").dump()).text == "answer to state 2");
+  CHECK(backend.complete(req("state 1").dump()).text == "answer to state 1");
+
+  // The same file gzip-compressed, as a run with outputs.compression=gzip writes it.
+  std::string member;
+  arcmas::MemberEncoder(arcmas::Compression::gzip).encode(text.data(), text.size(), member);
+  Cassette packed("");
+  const std::string gz = packed.path() + ".gz";
+  std::ofstream(gz, std::ios::binary) << member;
+  auto from_gz = make(gz);
+  CHECK(from_gz.complete(req("state 1").dump()).text == "answer to state 1");
+
+  // Without the line that holds the system prompt, its reference is unknown.
+  const auto first = text.find('\n') + 1, second = text.find('\n', first) + 1;
+  Cassette broken(text.substr(0, first) + text.substr(second));
+  CHECK_THAT(param_error(broken.path()), Catch::Contains("names no message an earlier line holds"));
+  Cassette late(line(req("x"), "y") + arcmas::cassette::header_line() + "\n");
+  CHECK_THAT(param_error(late.path()), Catch::Contains("only allowed on the first line"));
 }

@@ -1,0 +1,41 @@
+#include "codec/output_file.hpp"
+
+#include <fstream>
+#include <stdexcept>
+
+namespace arcmas {
+
+namespace fs = std::filesystem;
+
+fs::path find_output(const fs::path& dir, const std::string& name) {
+  std::error_code ec;
+  for (Compression c : {Compression::none, Compression::gzip, Compression::zstd}) {
+    fs::path p = dir / (name + compression_suffix(c));
+    if (fs::is_regular_file(p, ec)) return p;
+  }
+  return {};
+}
+
+std::string output_name(const std::string& rel) {
+  const Compression c = compression_of(rel);
+  const std::string suffix = compression_suffix(c);
+  return rel.substr(0, rel.size() - suffix.size());
+}
+
+DecodedText read_output(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) throw std::runtime_error(file.string() + ": cannot open file");
+  std::string raw(static_cast<std::size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  in.read(raw.data(), static_cast<std::streamsize>(raw.size()));
+  raw.resize(static_cast<std::size_t>(in.gcount()));
+  return decode_text(raw, compression_of(file));
+}
+
+std::string read_output_text(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return "";
+  return read_output(file).text;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,28 @@
+// Finding and reading a run directory's output files whether they were
+// written plain or compressed: "trajectory.csv" may be on disk as
+// trajectory.csv, trajectory.csv.gz or trajectory.csv.zst. Every tool that
+// reads a run directory goes through here.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "codec/compression.hpp"
+
+namespace arcmas {
+
+/** The file that holds output @p name (e.g. "trajectory.csv") of @p dir,
+ *  plain or compressed; empty when there is none. */
+std::filesystem::path find_output(const std::filesystem::path& dir, const std::string& name);
+
+/** @p rel without a compression suffix: "llm/calls.jsonl.gz" -> "llm/calls.jsonl". */
+std::string output_name(const std::string& rel);
+
+/** The whole lines of @p file, decoded by its suffix (see decode_text).
+ *  RunError when the file cannot be read. */
+DecodedText read_output(const std::filesystem::path& file);
+
+/** read_output's text; "" for a file that does not exist. */
+std::string read_output_text(const std::filesystem::path& file);
+
+}  // namespace arcmas

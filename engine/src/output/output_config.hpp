@@ -1,0 +1,27 @@
+// What a run writes: the `outputs` key of the run document.
+#pragma once
+
+#include <string>
+
+#include "codec/compression.hpp"
+
+namespace arcmas {
+
+/** What a run writes (the `outputs` key). */
+struct OutputConfig {
+  /** full: the trajectory every record_period and every event log;
+   *  decimated: the same with record_period longer than the sample period;
+   *  metrics: neither (the manifest, metrics.json and any LLM cassette). */
+  enum class Level { full, decimated, metrics };
+  Level level{Level::full};
+  Compression compression{Compression::none};
+  bool dedup_cassette{false};  // cassette: deduplicated
+};
+
+/** @p name ("trajectory.csv") as this run writes it: with the suffix of
+ *  its compression. */
+inline std::string output_file_name(const OutputConfig& o, const std::string& name) {
+  return name + compression_suffix(o.compression);
+}
+
+}  // namespace arcmas
