@@ -57,7 +57,8 @@ TEST_CASE("a LineWriter of a .gz or .zst file writes one member per flush; the f
       }
       CHECK(arcmas::compression_of(path) == arcmas::compression_of(name));
       CHECK(arcmas::read_output_text(path) == expected);
-      CHECK(arcmas::find_output(tmp.path(), "log.jsonl").filename() == "log.jsonl.gz");
+      CHECK(arcmas::find_output(tmp.path(), "log.jsonl").filename() == name);
+      CHECK(arcmas::find_output(tmp.path(), "other.jsonl").empty());
       CHECK(arcmas::output_name("agents/a.jsonl.zst") == "agents/a.jsonl");
       if (arcmas::compression_of(path) != Compression::none)
         CHECK(std::filesystem::file_size(path) * 5 < expected.size());

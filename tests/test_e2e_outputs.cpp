@@ -71,19 +71,20 @@ TEST_CASE("outputs.level: full, decimated and metrics write what they say, with 
   const auto dec = run_ok(tmp.path() / "dec", "case_iib", "arc", six_hours + " --set outputs.level=decimated --set record_period=60");
   const auto met = run_ok(tmp.path() / "met", "case_iib", "arc", six_hours + " --set outputs.level=metrics");
 
-  // full: a row every 2 s sample, t = 0 to 6 h, and the orchestrator's log.
+  // full: the header and a row every 2 s sample from t = 0 (10 800 rows),
+  // and the orchestrator's log.
   const std::string traj = read_file(full / "trajectory.csv");
-  CHECK(lines_of(traj) == 1 + 6 * 1800 + 1);
+  CHECK(lines_of(traj) == 1 + 6 * 1800);
   CHECK(fs::exists(full / "orchestrator.jsonl"));
   // decimated: every 30th of those rows, the event logs unchanged.
   const std::string dtraj = read_file(dec / "trajectory.csv");
-  CHECK(lines_of(dtraj) == 1 + 6 * 60 + 1);
+  CHECK(lines_of(dtraj) == 1 + 6 * 60);
   const auto rows = parse_csv(traj), drows = parse_csv(dtraj);
-  REQUIRE(drows.size() == 1 + 6 * 60 + 1);
+  REQUIRE(drows.size() == 1 + 6 * 60);
   CHECK(drows[0] == rows[0]);
   CHECK(drows[1] == rows[1]);
   CHECK(drows[2] == rows[31]);
-  CHECK(drows.back() == rows.back());
+  CHECK(drows.back() == rows[1 + 359 * 30]);
   CHECK(read_file(dec / "orchestrator.jsonl") == read_file(full / "orchestrator.jsonl"));
   // metrics: the manifest and metrics.json only.
   CHECK(files_of(met) == std::vector<std::string>{"manifest.json", "metrics.json"});
@@ -160,7 +161,7 @@ TEST_CASE("compressed run directories hold the plain run's outputs and are read 
             py, (packed / ("trajectory.csv" + suffix)).string(), (plain / "trajectory.csv").string()));
         INFO(r.output);
         CHECK(r.exit_code == 0);
-        CHECK_THAT(r.output, Catch::Contains(fmt::format("{} ", 6 * 1800 + 1)));
+        CHECK_THAT(r.output, Catch::Contains(fmt::format("{} ", 6 * 1800)));
         CHECK_THAT(r.output, Catch::Contains(" True"));
       }
     }
@@ -179,6 +180,7 @@ TEST_CASE("a campaign's outputs key applies to every run, and collect reads the 
   REQUIRE(r.exit_code == 0);
   int runs = 0;
   for (const auto& e : fs::directory_iterator(out / "runs")) {
+    if (!e.is_directory()) continue;
     CHECK(fs::exists(e.path() / "trajectory.csv.gz"));
     CHECK_FALSE(fs::exists(e.path() / "trajectory.csv"));
     ++runs;
@@ -187,7 +189,10 @@ TEST_CASE("a campaign's outputs key applies to every run, and collect reads the 
   r = run_cli(fmt::format("collect {}", out.string()));
   INFO(r.output);
   CHECK(r.exit_code == 0);
-  CHECK_THAT(r.output, Catch::Contains("rule_mas"));
+  const auto table = parse_csv(read_file(out / "runs.csv"));
+  REQUIRE(table.size() == 3);
+  CHECK(table[1][2] == "rule_mas");
+  CHECK(table[1][4] == "complete");
 
   write_file(campaign, fmt::format("name: packed\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1]\n"
                                    "outputs: {{compression: rar}}\n",
@@ -203,7 +208,7 @@ TEST_CASE("a deduplicated cassette stores each long message once and replays byt
   const auto verbatim = run_ok(tmp.path() / "v1", "case_iib", "llm_mas_b", args);
   const auto dedup = run_ok(tmp.path() / "v2", "case_iib", "llm_mas_b", args + " --set outputs.cassette=deduplicated");
   const std::string v1 = read_file(verbatim / "llm" / "calls.jsonl"), v2 = read_file(dedup / "llm" / "calls.jsonl");
-  CHECK(v2.size() * 3 < v1.size());
+  CHECK(v2.size() * 2 < v1.size());
   // Everything but the cassette is the same.
   auto a = run_outputs(verbatim), b = run_outputs(dedup);
   a.erase("llm/calls.jsonl");

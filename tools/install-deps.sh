@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages arcmas needs to build, test and plot
 # (chromium: the test that renders compare's report.html headless; slurm-wlm
-# and munge: the test that runs a sweep as a Slurm array on a one-node cluster).
+# and munge: the test that runs a sweep as a Slurm array on a one-node cluster;
+# zlib1g-dev and libzstd-dev: compressed outputs; python3-pandas and
+# python3-zstandard: the test that reads a compressed trajectory with pandas).
 # Run as root (or through sudo). Nothing else is downloaded.
 set -euo pipefail
 export DEBIAN_FRONTEND=noninteractive

@@ -115,7 +115,7 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
     if (format == cassette::kDeduplicatedFormat) {
       std::string missing;
       if (!messages.expand(req, missing))
-        throw bad("\"content_sha256\" " + missing + " names no message an earlier line holds");
+        throw bad("\"content_sha256\" or \"shared_sha256\" " + missing + " names nothing an earlier line holds");
     }
     std::string again;
     if (req.is_object()) {

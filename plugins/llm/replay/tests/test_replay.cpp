@@ -291,7 +291,7 @@ TEST_CASE("a format-2 cassette, plain or gzip, answers as the verbatim one; an u
   // Without the line that holds the system prompt, its reference is unknown.
   const auto first = text.find('\n') + 1, second = text.find('\n', first) + 1;
   Cassette broken(text.substr(0, first) + text.substr(second));
-  CHECK_THAT(param_error(broken.path()), Catch::Contains("names no message an earlier line holds"));
+  CHECK_THAT(param_error(broken.path()), Catch::Contains("names nothing an earlier line holds"));
   Cassette late(line(req("x"), "y") + arcmas::cassette::header_line() + "\n");
   CHECK_THAT(param_error(late.path()), Catch::Contains("only allowed on the first line"));
 }
