@@ -8,8 +8,10 @@
 namespace arcmas {
 
 namespace {
-constexpr int kGzipLevel = 6;
-constexpr int kZstdLevel = 3;
+// The fastest levels: at gzip level 6 the benchmark run (see the README) was
+// about 6 times slower per sample, for trajectory files only 10 % smaller.
+constexpr int kGzipLevel = 1;
+constexpr int kZstdLevel = 1;
 constexpr int kGzipWindowBits = 15 + 16;        // a gzip wrapper, not zlib's
 constexpr int kAutoDetectWindowBits = 15 + 32;  // inflate: gzip or zlib
 }  // namespace

@@ -126,26 +126,13 @@ void LineWriter::write_member_to_disk(const char* data, std::size_t n) {
   } catch (const std::exception& e) {
     throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
   }
-  const std::uint64_t at = offset_;
-  std::size_t done = 0;
-  while (done < member_.size()) {
-    const ssize_t w = ::write(fd_, member_.data() + done, member_.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      const int err = w < 0 ? errno : ENOSPC;
-      if (::ftruncate(fd_, static_cast<off_t>(at)) == 0) ::lseek(fd_, static_cast<off_t>(at), SEEK_SET);
-      throw RunError(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err)));
-    }
-    done += static_cast<std::size_t>(w);
-  }
-  offset_ += member_.size();
+  write_piece(member_.data(), member_.size());
 }
 
 void LineWriter::write_lines_to_disk(const char* data, std::size_t n) {
   std::size_t pos = 0;
   while (pos < n) {
-    const std::uint64_t at = offset_;
-    const std::uint64_t to_boundary = page_size() - at % page_size();
+    const std::uint64_t to_boundary = page_size() - offset_ % page_size();
     std::size_t chunk = n - pos;
     if (chunk > to_boundary) {
       const std::string_view rest(data + pos, n - pos);
@@ -157,21 +144,26 @@ void LineWriter::write_lines_to_disk(const char* data, std::size_t n) {
         chunk = after == std::string_view::npos ? rest.size() : after + 1;
       }
     }
-    std::size_t done = 0;
-    while (done < chunk) {
-      const ssize_t w = ::write(fd_, data + pos + done, chunk - done);
-      if (w < 0 && errno == EINTR) continue;
-      if (w <= 0) {
-        const int err = w < 0 ? errno : ENOSPC;
-        // Cut back to the last whole line: a line is on disk whole or not at all.
-        if (::ftruncate(fd_, static_cast<off_t>(at)) == 0) ::lseek(fd_, static_cast<off_t>(at), SEEK_SET);
-        throw RunError(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err)));
-      }
-      done += static_cast<std::size_t>(w);
-    }
-    offset_ += chunk;
+    write_piece(data + pos, chunk);
     pos += chunk;
   }
+}
+
+void LineWriter::write_piece(const char* data, std::size_t n) {
+  const std::uint64_t at = offset_;
+  std::size_t done = 0;
+  while (done < n) {
+    const ssize_t w = ::write(fd_, data + done, n - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int err = w < 0 ? errno : ENOSPC;
+      // Cut back to the last whole line (or member): it is on disk whole or not at all.
+      if (::ftruncate(fd_, static_cast<off_t>(at)) == 0) ::lseek(fd_, static_cast<off_t>(at), SEEK_SET);
+      throw RunError(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err)));
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  offset_ += n;
 }
 
 void LineWriter::flush() {

@@ -48,6 +48,7 @@ class LineWriter {
   void write_to_disk(const char* data, std::size_t n);
   void write_lines_to_disk(const char* data, std::size_t n);
   void write_member_to_disk(const char* data, std::size_t n);
+  void write_piece(const char* data, std::size_t n);  // all of it, or cut back to where it began
   void catch_up();  // resuming and the gate open: cut the torn tail, write what was held
   ResumeGate* resume_{nullptr};
   std::uint64_t produced_{0};  // resuming: bytes this writer has produced
