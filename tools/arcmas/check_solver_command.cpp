@@ -24,7 +24,7 @@ std::string describe(const SolverConfig& s) {
 }
 
 ExitCode check(const SolverCheckRequest& request) {
-  try {
+  return run_reporting_errors([&] {
     const SolverCheck c = check_solver(request);
     const double n = c.samples > 0 ? static_cast<double>(c.samples) : 1.0;
     fmt::print("{} + {}: {} samples\n", request.scenario.string(), request.architecture.string(), c.samples);
@@ -38,13 +38,7 @@ ExitCode check(const SolverCheckRequest& request) {
     fmt::print("{:<{}}  {:>16}  {:>12}\n", "state", width, "largest |dev|", "at t [s]");
     for (const auto& s : c.states) fmt::print("{:<{}}  {:>16.3e}  {:>12}\n", s.name, width, s.largest, s.at_s);
     return kComplete;
-  } catch (const ConfigError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return kBadInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return kRunFailed;
-  }
+  });
 }
 
 }  // namespace

@@ -6,6 +6,9 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "config/config_error.hpp"
 
 #include "run/experiment.hpp"
 
@@ -28,6 +31,22 @@ inline ExitCode exit_code(RunStatus status) {
       return kBadInput;
   }
   return kRunFailed;
+}
+
+/** Run @p body and turn what it throws into an exit code, with one
+ *  "error: ..." line: a ConfigError (located bad input) is kBadInput,
+ *  anything else kRunFailed. */
+template <class Body>
+ExitCode run_reporting_errors(Body&& body) {
+  try {
+    return body();
+  } catch (const ConfigError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kRunFailed;
+  }
 }
 
 /** The command line as it was given (set by main; shown in compare's report). */

@@ -25,18 +25,12 @@ ExitCode collect_dir(const CollectOptions& o) {
   std::stringstream keys(o.by);
   for (std::string k; std::getline(keys, k, ',');)
     if (!k.empty()) req.by.push_back(k);
-  try {
+  return run_reporting_errors([&] {
     const CollectOutcome r = collect(req);
     fmt::print("{} runs, {} complete, {} groups\n", r.runs, r.complete, r.groups);
     for (const auto& f : r.written) fmt::print("{}\n", f.string());
     return kComplete;
-  } catch (const ConfigError& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return kBadInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return kRunFailed;
-  }
+  });
 }
 
 }  // namespace
