@@ -26,14 +26,26 @@ foreach(_src ${_tests})
   add_executable(${_name} "${_src}")
   target_link_libraries(${_name} PRIVATE arcmas_test_support)
   add_dependencies(${_name} arcmas arcmas_enospc_shim)
-  # Tests of LLM architectures against the loopback test server (a stand-in).
-  if(_name MATCHES "_llm")
+  # Tests of LLM architectures against the loopback test server (a stand-in)
+  # and against a real llama.cpp server both speak HTTP through cpp-httplib.
+  if(_name MATCHES "_llm|_live_server")
     if(NOT TARGET PkgConfig::ARCMAS_HTTPLIB)
       find_package(PkgConfig REQUIRED)
       pkg_check_modules(ARCMAS_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
     endif()
+  endif()
+  if(_name MATCHES "_llm")
     target_sources(${_name} PRIVATE support/llm_test_server.cpp)
     target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
+  endif()
+  if(_name STREQUAL "test_live_server")
+    # Against a real llama.cpp server (tools/llama-peer.sh): alone, so that
+    # the wall times it reports are the server's and no deadline is missed
+    # for want of a core.
+    target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
+    catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900 LABELS live_server
+                         RUN_SERIAL TRUE ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
+    continue()
   endif()
   # Every context the host builds is checked against schemas/context.schema.json.
   catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900

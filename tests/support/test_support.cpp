@@ -154,21 +154,23 @@ std::string read_file(const std::filesystem::path& p) {
   return ss.str();
 }
 
-int spawn_cli(const std::vector<std::string>& args) {
+int spawn_process(const std::string& program, const std::vector<std::string>& args,
+                  const std::filesystem::path& output) {
   const pid_t pid = fork();
   if (pid != 0) return pid;
-  const int null = ::open("/dev/null", O_WRONLY);
-  if (null >= 0) {
-    dup2(null, 1);
-    dup2(null, 2);
+  const int out = ::open(output.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (out >= 0) {
+    dup2(out, 1);
+    dup2(out, 2);
   }
-  const std::string cli = cli_path().string();
-  std::vector<char*> argv{const_cast<char*>(cli.c_str())};
+  std::vector<char*> argv{const_cast<char*>(program.c_str())};
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  execv(cli.c_str(), argv.data());
+  execv(program.c_str(), argv.data());
   _exit(127);
 }
+
+int spawn_cli(const std::vector<std::string>& args) { return spawn_process(cli_path().string(), args, "/dev/null"); }
 
 bool kill_after(int pid, std::chrono::microseconds after) {
   std::this_thread::sleep_for(after);

@@ -75,8 +75,12 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text);
  *  unterminated. Readers of a killed run drop that tail; this is the same. */
 std::string drop_torn_tail(const std::string& text);
 
-/** Start `arcmas <args>` (each word one argument) as a child process with
- *  its output sent to /dev/null; returns its pid. */
+/** Start @p program with @p args (each word one argument) as a child
+ *  process, its stdout and stderr appended to @p output; returns its pid. */
+int spawn_process(const std::string& program, const std::vector<std::string>& args,
+                  const std::filesystem::path& output);
+/** Start `arcmas <args>` as a child process with its output sent to
+ *  /dev/null; returns its pid. */
 int spawn_cli(const std::vector<std::string>& args);
 /** SIGKILL @p pid after @p after (wall time) and reap it; true if it was
  *  still running (killed), false if it had already exited. */

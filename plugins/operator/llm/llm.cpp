@@ -416,6 +416,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   int mode = s.mode;
   if (L.answer) {
     u = law_.finish(lever_a(*L.answer));
+    L.u_answered = u;
     mode = L.answer->mode;
     history_.back().answered = L.answer->mode;
   } else {
@@ -477,6 +478,7 @@ nlohmann::json LlmOperator::record() const {
                       {"mode", nullptr},
                       {"intensity", nullptr},
                       {"u_request", L.u_request},
+                      {"u_answered", nullptr},
                       {"u_extra", s.u_extra},
                       {"e_int", s.e_int},
                       {"rationale", nullptr},
@@ -493,6 +495,7 @@ nlohmann::json LlmOperator::record() const {
     r["intensity"] = L.answer->intensity_pct;
     r["rationale"] = L.answer->rationale;
   }
+  if (L.u_answered) r["u_answered"] = *L.u_answered;
   if (L.fallback_reason) r["fallback_reason"] = *L.fallback_reason;
   if (!L.error.empty()) r["error"] = L.error;
   if (L.request_hash) r["request_hash"] = *L.request_hash;

@@ -79,6 +79,9 @@ class LlmOperator : public sdk::Operator {
     rule::Step step;
     std::optional<Answer> answer;
     double u_request{0.0};
+    // The request the answer asked for (Lever A, u_extra, slew, clip),
+    // before the guard; none when the poll fell through.
+    std::optional<double> u_answered;
     bool fallback{false};
     std::optional<std::string> fallback_reason;
     std::string error;  // the backend's error text, or what was wrong with the answer

@@ -364,12 +364,16 @@ TEST_CASE("llm: the guard of a safety override (tc_0)") {
   CHECK(p.rec["guard_applied"] == true);
   CHECK(p.rec["mode"] == "IDLE");  // the answer is still logged
   CHECK(p.rec["rationale"] == "barn looks fine");
+  CHECK(p.rec["u_answered"].get<double>() > p.u + 1.0);  // and what it asked for
+  CHECK(p.rec["u_request"] == p.u);
   CHECK(op.counters()["guard_overrides"] == 1);
   p = poll(op, 120, 0, -1.5);  // the answer agrees with the rule: nothing to override
   CHECK(p.u == 0.0);
   CHECK(p.rec["guard_applied"] == false);
+  CHECK(p.rec["u_answered"] == 0.0);
   p = poll(op, 180, 0, -1.5);  // a fall-through is the rule value anyway
   CHECK(p.rec["fallback"] == true);
+  CHECK(p.rec["u_answered"].is_null());
   CHECK(p.rec["guard_applied"] == false);
   CHECK(op.counters()["llm_polls"] == 3);
   CHECK(op.counters()["fallthroughs"] == 1);
@@ -381,10 +385,13 @@ TEST_CASE("llm: the guard of a safety override (tc_0)") {
   // step of the span (1 %) and agree with the rule; 60 does not.
   fake.script = {answer("ACTIVE", 62), answer("ACTIVE", 61), answer("ACTIVE", 60)};
   double t = 180;
+  double asked = 38.0;  // 100 + 0.62 (0 - 100), then 39 and 40
   for (const bool overridden : {false, false, true}) {
     p = poll(op, t += 60, 0, -0.234);
     CHECK(p.rec["recommended_mode"] == "ACTIVE");
     CHECK(p.u == Approx(38.3).margin(1e-9));
+    CHECK(p.rec["u_answered"].get<double>() == Approx(asked).margin(1e-9));
+    asked += 1.0;
     CHECK(p.rec["guard_applied"] == overridden);
   }
   CHECK(op.counters()["guard_overrides"] == 2);

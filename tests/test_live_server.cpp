@@ -1,0 +1,391 @@
+// End-to-end against a real llama.cpp `llama-server` (label live_server).
+//
+// The server is built by tools/llama-peer.sh and serves a tiny qwen2 model
+// whose weights are random (tools/llama-peer/tiny_model.py). What this
+// proves is the wiring, not control quality: the openai_compat backend's
+// requests are accepted by the server our users run, a poll's six calls
+// are served together, the answers are constrained by the server's grammar
+// for the output schema, everything the agents could not use falls through
+// under its reason, the guard holds the safety overrides, and the run
+// replays byte for byte with the server gone. The model's answers are noise
+// inside the grammar; no figure here says anything about a real model.
+//
+// Without a prepared server (`tools/llama-peer.sh prepare`) the test warns
+// and stops; in CI (CI set) that is a failure.
+#include <catch2/catch.hpp>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using namespace arcmas::test;
+using nlohmann::json;
+
+namespace {
+
+struct Peer {
+  std::string server;
+  std::string model;
+};
+
+/** The server and model tools/llama-peer.sh prepared, if it did. */
+std::optional<Peer> prepared_peer() {
+  const auto r = run_command("bash '" + (source_dir() / "tools" / "llama-peer.sh").string() + "' paths 2>&1");
+  if (r.exit_code != 0) return std::nullopt;
+  Peer p;
+  std::istringstream in(r.output);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("server=", 0) == 0) p.server = line.substr(7);
+    if (line.rfind("model=", 0) == 0) p.model = line.substr(6);
+  }
+  if (p.server.empty() || p.model.empty()) return std::nullopt;
+  return p;
+}
+
+/** A TCP port on 127.0.0.1 that nothing listens on right now. */
+int free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  REQUIRE(fd >= 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  REQUIRE(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0);
+  socklen_t len = sizeof a;
+  REQUIRE(::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) == 0);
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
+/** llama-server as a child process: started, waited for until /health
+ *  answers 200, and stopped (SIGTERM, then SIGKILL) on stop() or at the
+ *  end of the scope. */
+class LlamaServer {
+ public:
+  LlamaServer(const Peer& peer, std::vector<std::string> args, const std::filesystem::path& log)
+      : port_(free_port()), log_(log) {
+    std::vector<std::string> all = {"-m", peer.model, "--host", "127.0.0.1", "--port", std::to_string(port_)};
+    all.insert(all.end(), args.begin(), args.end());
+    const auto t0 = std::chrono::steady_clock::now();
+    pid_ = spawn_process(peer.server, all, log);
+    REQUIRE(pid_ > 0);
+    httplib::Client client("127.0.0.1", port_);
+    client.set_connection_timeout(1);
+    while (true) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        FAIL("llama-server exited before it was ready:\n" << tail());
+      }
+      if (auto res = client.Get("/health"); res && res->status == 200) break;
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(120)) FAIL("llama-server not ready in 120 s:\n" << tail());
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    startup_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  ~LlamaServer() { stop(); }
+  LlamaServer(const LlamaServer&) = delete;
+  LlamaServer& operator=(const LlamaServer&) = delete;
+
+  void stop() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    for (int i = 0; i < 100 && waitpid(pid_, &status, WNOHANG) != pid_; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (waitpid(pid_, &status, WNOHANG) == 0) {
+      ::kill(pid_, SIGKILL);
+      waitpid(pid_, &status, 0);
+    }
+    pid_ = -1;
+  }
+  std::string base_url() const { return fmt::format("http://127.0.0.1:{}/v1", port_); }
+  double startup_s() const { return startup_s_; }
+  std::string tail() const {
+    const std::string text = read_file(log_);
+    return text.size() > 3000 ? text.substr(text.size() - 3000) : text;
+  }
+
+ private:
+  int port_;
+  std::filesystem::path log_;
+  int pid_{-1};
+  double startup_s_{0.0};
+};
+
+std::vector<json> jsonl(const std::filesystem::path& p) {
+  std::vector<json> out;
+  std::istringstream in(read_file(p));
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) out.push_back(json::parse(line));
+  return out;
+}
+
+std::size_t code_points(const std::string& s) {
+  return static_cast<std::size_t>(std::count_if(s.begin(), s.end(), [](char c) { return (c & 0xC0) != 0x80; }));
+}
+
+/** The fall-through reason an answer text earns, worked out here from the
+ *  operator output schema (schemas/operator_output.schema.json), without the
+ *  plugin's parser: "" when the answer is usable. */
+std::string reason_of(const std::string& text) {
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception&) {
+    return "malformed_json";
+  }
+  if (!doc.is_object()) return "schema";
+  if (doc.contains("intensity") && doc["intensity"].is_number()) {
+    const double x = doc["intensity"].get<double>();
+    if (!(x >= 0.0 && x <= 100.0)) return "out_of_range";
+  }
+  const std::set<std::string> keys = {"mode", "intensity", "rationale"};
+  for (const auto& [k, v] : doc.items())
+    if (!keys.count(k)) return "schema";
+  for (const auto& k : keys)
+    if (!doc.contains(k)) return "schema";
+  if (!doc["mode"].is_string()) return "schema";
+  const auto mode = doc["mode"].get<std::string>();
+  if (mode != "IDLE" && mode != "ACTIVE" && mode != "SATURATED") return "schema";
+  if (!doc["intensity"].is_number_integer() &&
+      !(doc["intensity"].is_number_float() && doc["intensity"].get<double>() == std::floor(doc["intensity"].get<double>())))
+    return "schema";
+  if (!doc["rationale"].is_string() || code_points(doc["rationale"].get<std::string>()) > 200) return "schema";
+  return "";
+}
+
+const std::vector<std::string> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
+                                           "schema",    "out_of_range", "too_large"};
+
+std::string backend_set(const std::string& base_url, const std::string& extra = "") {
+  return fmt::format("--set 'llm_backends.operator={{plugin: openai_compat, base_url: \"{}\", model: tiny{}}}'",
+                     base_url, extra);
+}
+
+double wall_seconds(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: wiring, grammar, guard, replay") {
+  const auto peer = prepared_peer();
+  if (!peer) {
+    if (std::getenv("CI")) FAIL("llama-server is not prepared; .ci/run runs 'tools/llama-peer.sh prepare'");
+    WARN("llama-server is not prepared (run 'tools/llama-peer.sh prepare'); the live-server test is not run");
+    return;
+  }
+  WARN("model: " << peer->model << " (random weights: a wiring test, not a model)");
+  TempDir tmp("live-server");
+  const auto run_dir = tmp.path() / "live";
+  double run_wall = 0;
+  {
+    LlamaServer server(*peer, {"-c", "16384", "-np", "6"}, tmp.path() / "server.log");
+    WARN("server ready in " << fmt::format("{:.1f}", server.startup_s()) << " s");
+    CommandResult r;
+    run_wall = wall_seconds([&] {
+      r = run_cli(fmt::format("run {} {} --out {} -q --set duration=1800 {}", scenario("case_iib").string(),
+                              scenario("llm_mas_b").string(), run_dir.string(), backend_set(server.base_url())));
+    });
+    INFO(r.output);
+    INFO(server.tail());
+    REQUIRE(r.exit_code == 0);
+  }  // the server stops here
+
+  const auto manifest = json::parse(read_file(run_dir / "manifest.json"));
+  CHECK(manifest.at("status") == "complete");
+  const auto m = read_metrics(run_dir);
+
+  // Every call was answered: 30 polls of 6 agents, each an HTTP 200.
+  const auto calls = jsonl(run_dir / "llm" / "calls.jsonl");
+  CHECK(calls.size() == 180);
+  CHECK(m.at("llm_calls") == 180);
+  CHECK(m.at("llm_polls") == 180);
+  std::map<std::pair<std::string, double>, std::string> reason_by_call;
+  std::map<std::string, int> expected_reasons;
+  std::map<double, std::vector<double>> latency_by_poll;
+  for (const auto& c : calls) {
+    INFO(c.dump());
+    CHECK(c.at("status") == "ok");
+    CHECK(c.at("plugin") == "openai_compat");
+    const std::string reason = reason_of(c.at("response").get<std::string>());
+    reason_by_call[{c.at("agent").get<std::string>(), c.at("t").get<double>()}] = reason;
+    if (!reason.empty()) ++expected_reasons[reason];
+    latency_by_poll[c.at("t").get<double>()].push_back(c.at("latency_s").get<double>());
+  }
+  CHECK(m.at("fallthroughs_transport") == 0);
+  CHECK(m.at("fallthroughs_timeout") == 0);
+  CHECK(m.at("fallthroughs_http_status") == 0);
+  CHECK(m.at("fallthroughs_too_large") == 0);
+
+  // The fall-through counters match the call log reason by reason, and each
+  // agent's line names the reason its call earned.
+  for (const auto& reason : kReasons) {
+    INFO(reason);
+    CHECK(m.at("fallthroughs_" + reason) == expected_reasons[reason]);
+  }
+  // Each agent's parameters as the run resolved them; the safety overrides
+  // are the agents with safety_override set (tc_0 and cc_3000).
+  std::map<std::string, json> params;
+  for (const auto& a : manifest.at("config").at("agents")) params[a.at("name")] = a.at("params");
+  std::map<std::string, int> answered_modes;
+  int guard_recount = 0;
+  int polls = 0;
+  for (const auto& e : std::filesystem::directory_iterator(run_dir / "agents")) {
+    const std::string agent = e.path().stem().string();
+    const bool override_agent = params.at(agent).value("safety_override", false);
+    double u_prev = std::nan("");
+    for (const auto& line : jsonl(e.path())) {
+      const auto& d = line.at("detail");
+      INFO(agent << ": " << d.dump());
+      ++polls;
+      const auto it = reason_by_call.find({agent, d.at("t").get<double>()});
+      REQUIRE(it != reason_by_call.end());
+      CHECK(d.at("fallback") == !it->second.empty());
+      if (!it->second.empty()) CHECK(d.at("fallback_reason") == it->second);
+      const double u = d.at("u_request").get<double>();
+      CHECK(u >= 0.0);
+      CHECK(u <= 100.0);
+      if (d.at("mode").is_string()) {
+        ++answered_modes[d.at("mode").get<std::string>()];
+        // What the answer asked for, worked out here from its mode and
+        // intensity (Lever A on 0..100 with the agent's u_idle and
+        // u_saturate), u_extra, the 10 %/min slew over the 60 s poll and the
+        // clip. The first poll slews from the initial MV: there the log's
+        // own u_answered is taken.
+        double asked = d.at("u_answered").get<double>();
+        if (!std::isnan(u_prev)) {
+          const auto& p = params.at(agent);
+          const double u_idle = p.at("u_idle").get<double>();
+          const double u_sat = p.at("u_saturate").get<double>();
+          const double step = p.at("rate_max").get<double>() / 100.0 * 100.0;  // % of the span per minute, 60 s
+          const std::string mode = d.at("mode").get<std::string>();
+          const double target = mode == "IDLE"        ? u_idle
+                                : mode == "SATURATED" ? u_sat
+                                                      : u_idle + d.at("intensity").get<int>() / 100.0 * (u_sat - u_idle);
+          asked = std::clamp(target + d.at("u_extra").get<double>(), 0.0, 100.0);
+          asked = std::clamp(std::clamp(asked, u_prev - step, u_prev + step), 0.0, 100.0);
+          CHECK(d.at("u_answered").get<double>() == Approx(asked).margin(1e-9));
+        }
+        if (override_agent) {
+          const bool differs = std::abs(asked - u) > 1.0 + 1e-9;
+          CHECK(d.at("guard_applied") == differs);
+          if (differs) ++guard_recount;
+        } else {
+          CHECK(u == asked);  // no guard: what was asked is what was sent
+        }
+      } else {
+        CHECK(d.at("u_answered").is_null());
+        CHECK(d.at("guard_applied") == false);
+      }
+      u_prev = u;
+    }
+  }
+  CHECK(polls == 180);
+  CHECK(m.at("guard_overrides") == guard_recount);
+
+  // u stays within [0, 100] in every sample.
+  const auto rows = read_csv(run_dir / "trajectory.csv");
+  REQUIRE(rows.size() > 1);
+  for (const char* col : {"u1", "u2"}) {
+    const auto c = std::find(rows[0].begin(), rows[0].end(), col) - rows[0].begin();
+    REQUIRE(c < static_cast<long>(rows[0].size()));
+    for (std::size_t i = 1; i < rows.size(); ++i) {
+      const double u = std::stod(rows[i][c]);
+      CHECK(u >= 0.0);
+      CHECK(u <= 100.0);
+    }
+  }
+
+  // The figures the closing note asks for: wall times and the answer mix.
+  std::vector<double> all_latencies, poll_sums, poll_max;
+  for (const auto& [t, ls] : latency_by_poll) {
+    all_latencies.insert(all_latencies.end(), ls.begin(), ls.end());
+    double sum = 0;
+    for (double l : ls) sum += l;
+    poll_sums.push_back(sum);
+    poll_max.push_back(*std::max_element(ls.begin(), ls.end()));
+  }
+  std::sort(all_latencies.begin(), all_latencies.end());
+  std::sort(poll_sums.begin(), poll_sums.end());
+  std::sort(poll_max.begin(), poll_max.end());
+  const auto med = [](const std::vector<double>& v) { return v[v.size() / 2]; };
+  std::string mix;
+  for (const auto& [mode, n] : answered_modes) mix += fmt::format("{} {}, ", mode, n);
+  for (const auto& [reason, n] : expected_reasons) mix += fmt::format("fell through as {} {}, ", reason, n);
+  WARN(fmt::format("run of 30 polls x 6 calls: {:.1f} s wall, {:.2f} s per poll; a call's latency: median {:.2f} s; "
+                   "a poll's slowest call: median {:.2f} s; the sum of a poll's six latencies: median {:.2f} s",
+                   run_wall, run_wall / 30.0, med(all_latencies), med(poll_max), med(poll_sums)));
+  WARN("answers: " << mix << "guard overrides " << guard_recount);
+  // At least some answers were usable: the grammar, not luck, shapes them.
+  CHECK(answered_modes.size() >= 1);
+
+  // Replay with the server stopped: byte for byte.
+  const auto replayed = tmp.path() / "replayed";
+  const auto rr = run_cli(fmt::format("replay {} --out {}", run_dir.string(), replayed.string()));
+  INFO(rr.output);
+  CHECK(rr.exit_code == 0);
+  CHECK_THAT(rr.output, Catch::Contains("reproduced byte for byte"));
+  CHECK(read_file(replayed / "trajectory.csv") == read_file(run_dir / "trajectory.csv"));
+  CHECK(read_file(replayed / "metrics.json") == read_file(run_dir / "metrics.json"));
+}
+
+TEST_CASE("llama-server with one slot and no prompt cache answers the same requests the same way") {
+  const auto peer = prepared_peer();
+  if (!peer) {
+    if (std::getenv("CI")) FAIL("llama-server is not prepared; .ci/run runs 'tools/llama-peer.sh prepare'");
+    WARN("llama-server is not prepared (run 'tools/llama-peer.sh prepare'); the live-server test is not run");
+    return;
+  }
+  TempDir tmp("live-server-determinism");
+  LlamaServer server(*peer, {"-c", "4096", "-np", "1", "--no-cache-prompt"}, tmp.path() / "server.log");
+  // Two runs of the same inputs at temperature 0 (the backend's default),
+  // five polls each, the prompt cache off on the client side too.
+  std::vector<std::filesystem::path> runs;
+  for (const char* name : {"first", "second"}) {
+    const auto dir = tmp.path() / name;
+    const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=300 {}", scenario("case_iib").string(),
+                                       scenario("llm_mas_b").string(), dir.string(),
+                                       backend_set(server.base_url(), ", cache_prompt: false")));
+    INFO(r.output);
+    INFO(server.tail());
+    REQUIRE(r.exit_code == 0);
+    runs.push_back(dir);
+  }
+  const auto a = jsonl(runs[0] / "llm" / "calls.jsonl");
+  const auto b = jsonl(runs[1] / "llm" / "calls.jsonl");
+  REQUIRE(a.size() == 30);
+  REQUIRE(b.size() == a.size());
+  // The calls of one poll are made together and logged in the order they
+  // finish, so compare them by request.
+  std::map<std::string, std::string> answer_a, answer_b;
+  for (const auto& c : a) answer_a[c.at("request_hash")] = c.at("response");
+  for (const auto& c : b) answer_b[c.at("request_hash")] = c.at("response");
+  CHECK(answer_a.size() == 30);
+  CHECK(answer_a == answer_b);
+  CHECK(read_file(runs[0] / "trajectory.csv") == read_file(runs[1] / "trajectory.csv"));
+  CHECK(read_file(runs[0] / "metrics.json") == read_file(runs[1] / "metrics.json"));
+}

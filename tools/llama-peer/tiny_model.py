@@ -1,0 +1,162 @@
+#!/usr/bin/env python3
+"""Write a tiny qwen2-architecture GGUF model with random weights.
+
+The model exists to test wiring against a real llama.cpp server: HTTP,
+concurrent slots, grammar-constrained JSON answers, the guard, record and
+replay. It knows nothing; its answers are noise shaped by the grammar.
+
+The tokenizer (vocabulary, merges, ChatML chat template) is copied from the
+vocab-only file llama.cpp ships, models/ggml-vocab-qwen2.gguf. The weights
+are drawn from a seeded generator, so the same arguments always give the
+same file. Nothing is downloaded.
+
+A model with purely random weights rarely ends a string or a number, so its
+answers run into the token limit. --bias TOKEN=LOGIT raises (or lowers) the
+output logit of one vocabulary token at every position. It works through a
+constant channel: dimension 0 of every token embedding is 1, no layer writes
+to it, the final norm scales it back to about 1, and the output row of each
+biased token carries its bias in that column. The defaults favour the quote
+(which closes a string) and the digit 0 (after which a JSON integer must end).
+"""
+import argparse
+import sys
+
+import numpy as np
+
+try:
+    import gguf
+except ImportError:
+    sys.exit("tiny_model.py: the gguf package (gguf-py from the llama.cpp tree) is not on PYTHONPATH")
+
+N_LAYER = 2
+N_EMBD = 128
+N_HEAD = 4
+N_FF = 256
+CONTEXT = 32768
+
+
+def read_vocab(path):
+    reader = gguf.GGUFReader(path)
+    fields = reader.fields
+
+    def value(key):
+        if key not in fields:
+            return None
+        return fields[key].contents()
+
+    return {
+        "model": value("tokenizer.ggml.model"),
+        "pre": value("tokenizer.ggml.pre"),
+        "tokens": value("tokenizer.ggml.tokens"),
+        "token_type": value("tokenizer.ggml.token_type"),
+        "merges": value("tokenizer.ggml.merges"),
+        "bos": value("tokenizer.ggml.bos_token_id"),
+        "eos": value("tokenizer.ggml.eos_token_id"),
+        "pad": value("tokenizer.ggml.padding_token_id"),
+        "chat_template": value("tokenizer.chat_template"),
+    }
+
+
+def parse_bias(text, index_of):
+    token, sep, logit = text.rpartition("=")
+    if not sep or token not in index_of:
+        raise SystemExit(f"tiny_model.py: --bias {text!r}: expected TOKEN=LOGIT with a token of the vocabulary")
+    try:
+        return index_of[token], float(logit)
+    except ValueError:
+        raise SystemExit(f"tiny_model.py: --bias {text!r}: the logit is not a number")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--vocab", required=True, help="models/ggml-vocab-qwen2.gguf of the llama.cpp tree")
+    ap.add_argument("--out", required=True, help="the GGUF file to write")
+    ap.add_argument("--seed", type=int, default=20260101)
+    ap.add_argument("--bias", action="append", default=None,
+                    help='TOKEN=LOGIT, repeatable (default: \'"=6\' and \'0=4\')')
+    args = ap.parse_args()
+
+    vocab = read_vocab(args.vocab)
+    tokens = vocab["tokens"]
+    if not tokens:
+        sys.exit(f"tiny_model.py: {args.vocab}: no tokenizer.ggml.tokens")
+    n_vocab = len(tokens)
+    index_of = {t: i for i, t in enumerate(tokens)}
+    biases = [parse_bias(b, index_of) for b in (args.bias if args.bias is not None else ['"=6', "0=4"])]
+
+    rng = np.random.default_rng(args.seed)
+
+    def normal(shape, std):
+        return (rng.standard_normal(shape) * std).astype(np.float32)
+
+    head_dim = N_EMBD // N_HEAD
+    tensors = {}
+    embd = normal((n_vocab, N_EMBD), 0.05)
+    embd[:, 0] = 1.0  # the constant channel the biases ride on
+    tensors["token_embd.weight"] = embd
+    for i in range(N_LAYER):
+        p = f"blk.{i}."
+        tensors[p + "attn_norm.weight"] = np.ones(N_EMBD, dtype=np.float32)
+        # Large query and key weights make attention peaked, so what an answer
+        # says depends on particular tokens of the prompt, not on its average.
+        tensors[p + "attn_q.weight"] = normal((N_EMBD, N_EMBD), 2.0 / np.sqrt(N_EMBD))
+        tensors[p + "attn_q.bias"] = np.zeros(N_EMBD, dtype=np.float32)
+        tensors[p + "attn_k.weight"] = normal((N_EMBD, N_EMBD), 2.0 / np.sqrt(N_EMBD))
+        tensors[p + "attn_k.bias"] = np.zeros(N_EMBD, dtype=np.float32)
+        tensors[p + "attn_v.weight"] = normal((N_EMBD, N_EMBD), 1.0 / np.sqrt(N_EMBD))
+        tensors[p + "attn_v.bias"] = np.zeros(N_EMBD, dtype=np.float32)
+        out = normal((N_EMBD, N_EMBD), 0.5 / np.sqrt(N_EMBD))
+        out[0, :] = 0.0  # no layer writes to the constant channel
+        tensors[p + "attn_output.weight"] = out
+        tensors[p + "ffn_norm.weight"] = np.ones(N_EMBD, dtype=np.float32)
+        tensors[p + "ffn_gate.weight"] = normal((N_FF, N_EMBD), 1.0 / np.sqrt(N_EMBD))
+        tensors[p + "ffn_up.weight"] = normal((N_FF, N_EMBD), 1.0 / np.sqrt(N_EMBD))
+        down = normal((N_EMBD, N_FF), 0.5 / np.sqrt(N_FF))
+        down[0, :] = 0.0
+        tensors[p + "ffn_down.weight"] = down
+    norm = np.ones(N_EMBD, dtype=np.float32)
+    norm[0] = 1.0 / np.sqrt(N_EMBD)  # the channel comes out of the final norm at about 1
+    tensors["output_norm.weight"] = norm
+    output = normal((n_vocab, N_EMBD), 0.3)
+    output[:, 0] = 0.0
+    for token, logit in biases:
+        output[token, 0] = logit
+    tensors["output.weight"] = output
+
+    w = gguf.GGUFWriter(args.out, "qwen2")
+    w.add_name("tiny random-weight qwen2 (a wiring test, not a model)")
+    w.add_block_count(N_LAYER)
+    w.add_context_length(CONTEXT)
+    w.add_embedding_length(N_EMBD)
+    w.add_feed_forward_length(N_FF)
+    w.add_head_count(N_HEAD)
+    w.add_head_count_kv(N_HEAD)
+    w.add_rope_freq_base(1000000.0)
+    w.add_layer_norm_rms_eps(1e-6)
+    w.add_file_type(0)  # all F32
+    w.add_tokenizer_model(vocab["model"])
+    if vocab["pre"]:
+        w.add_tokenizer_pre(vocab["pre"])
+    w.add_token_list(tokens)
+    w.add_token_types(vocab["token_type"])
+    if vocab["merges"]:
+        w.add_token_merges(vocab["merges"])
+    for key, add in (("bos", w.add_bos_token_id), ("eos", w.add_eos_token_id), ("pad", w.add_pad_token_id)):
+        if vocab[key] is not None:
+            add(int(vocab[key]))
+    if vocab["chat_template"]:
+        w.add_chat_template(vocab["chat_template"])
+    for name, data in tensors.items():
+        w.add_tensor(name, data)
+    w.write_header_to_file()
+    w.write_kv_data_to_file()
+    w.write_tensors_to_file()
+    w.close()
+    size = sum(t.nbytes for t in tensors.values())
+    print(f"tiny_model.py: {args.out}: {N_LAYER} layers, n_embd {N_EMBD}, {N_HEAD} heads, n_ff {N_FF}, "
+          f"{n_vocab} tokens, {size / 1e6:.1f} MB of F32 weights, biases "
+          + ", ".join(f"{tokens[t]!r}={b:g}" for t, b in biases))
+
+
+if __name__ == "__main__":
+    main()
