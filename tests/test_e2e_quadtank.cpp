@@ -18,9 +18,7 @@ using namespace arcmas::test;
 
 namespace {
 
-std::filesystem::path quadtank(const std::string& name) {
-  return source_dir() / "scenarios" / "quadtank" / (name + ".yaml");
-}
+std::filesystem::path quadtank(const std::string& name) { return scenario(name, "quadtank"); }
 
 std::filesystem::path run_ok(const TempDir& tmp, const std::string& scenario_name, const std::string& arch,
                              const std::string& extra = "") {

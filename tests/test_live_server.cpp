@@ -47,7 +47,7 @@ struct Peer {
 };
 
 /** The server and model tools/llama-peer.sh prepared, if it did. */
-std::optional<Peer> prepared_peer() {
+std::optional<Peer> peer_from_script() {
   const auto r = run_command("bash '" + (source_dir() / "tools" / "llama-peer.sh").string() + "' paths 2>&1");
   if (r.exit_code != 0) return std::nullopt;
   Peer p;
@@ -59,6 +59,14 @@ std::optional<Peer> prepared_peer() {
   }
   if (p.server.empty() || p.model.empty()) return std::nullopt;
   return p;
+}
+
+/** The prepared peer, or nothing after a warning (a failure under CI). */
+std::optional<Peer> prepared_peer() {
+  if (auto p = peer_from_script()) return p;
+  if (std::getenv("CI")) FAIL("llama-server is not prepared; .ci/run runs 'tools/llama-peer.sh prepare'");
+  WARN("llama-server is not prepared (run 'tools/llama-peer.sh prepare'); the live-server test is not run");
+  return std::nullopt;
 }
 
 /** A TCP port on 127.0.0.1 that nothing listens on right now. */
@@ -193,11 +201,7 @@ double wall_seconds(const std::function<void()>& f) {
 
 TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: wiring, grammar, guard, replay") {
   const auto peer = prepared_peer();
-  if (!peer) {
-    if (std::getenv("CI")) FAIL("llama-server is not prepared; .ci/run runs 'tools/llama-peer.sh prepare'");
-    WARN("llama-server is not prepared (run 'tools/llama-peer.sh prepare'); the live-server test is not run");
-    return;
-  }
+  if (!peer) return;
   WARN("model: " << peer->model << " (random weights: a wiring test, not a model)");
   TempDir tmp("live-server");
   const auto run_dir = tmp.path() / "live";
@@ -355,11 +359,7 @@ TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: w
 
 TEST_CASE("llama-server with one slot and no prompt cache answers the same requests the same way") {
   const auto peer = prepared_peer();
-  if (!peer) {
-    if (std::getenv("CI")) FAIL("llama-server is not prepared; .ci/run runs 'tools/llama-peer.sh prepare'");
-    WARN("llama-server is not prepared (run 'tools/llama-peer.sh prepare'); the live-server test is not run");
-    return;
-  }
+  if (!peer) return;
   TempDir tmp("live-server-determinism");
   LlamaServer server(*peer, {"-c", "4096", "-np", "1", "--no-cache-prompt"}, tmp.path() / "server.log");
   // Two runs of the same inputs at temperature 0 (the backend's default),

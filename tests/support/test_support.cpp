@@ -62,8 +62,8 @@ std::string python_with_matplotlib() {
   return "";
 }
 
-std::filesystem::path scenario(const std::string& name) {
-  return source_dir() / "scenarios" / "cowbarn" / (name + ".yaml");
+std::filesystem::path scenario(const std::string& name, const std::string& plant) {
+  return source_dir() / "scenarios" / plant / (name + ".yaml");
 }
 
 std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir) {

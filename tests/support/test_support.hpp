@@ -47,8 +47,9 @@ CommandResult run_cli(const std::string& args);
  *  (python3, then Debian's /usr/bin/python3), or "" if there is none. */
 std::string python_with_matplotlib();
 
-/** A scenario file of the repository, e.g. scenario("case_iib"). */
-std::filesystem::path scenario(const std::string& name);
+/** A scenario or architecture file of the repository: scenario("case_iib")
+ *  in scenarios/cowbarn/, scenario("minphase", "quadtank") in scenarios/quadtank/. */
+std::filesystem::path scenario(const std::string& name, const std::string& plant = "cowbarn");
 
 /** metrics.json of a run directory as {name: value}. */
 std::map<std::string, double> read_metrics(const std::filesystem::path& run_dir);

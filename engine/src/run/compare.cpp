@@ -14,6 +14,7 @@
 #include "run/compare_table.hpp"
 #include "run/json_files.hpp"
 #include "run/report_html.hpp"
+#include "run/experiment.hpp"
 #include "run/runner.hpp"
 #include "run/seed_list.hpp"
 
@@ -107,7 +108,7 @@ CompareOutcome run_compare(const CompareRequest& req) {
   RunConfig config;
   std::vector<std::uint64_t> seeds;
   // Everything that can be checked is checked before the first run starts.
-  try {
+  auto bad = bad_input_of(req.scenario, [&] {
     if (req.architectures.empty()) throw ConfigError("compare: no architecture files given");
     if (!req.seeds.empty()) seeds = parse_seed_list(req.seeds);
     Document doc = build_run_document(req.scenario, req.architectures.front(), req.overrides, std::nullopt);
@@ -124,13 +125,10 @@ CompareOutcome run_compare(const CompareRequest& req) {
     }
     outcome.dir = req.out ? *req.out : fs::path("runs") / fmt::format("compare-{}", config.scenario);
     prepare_directory(outcome.dir, req.force);
-  } catch (const ConfigError& e) {
+  });
+  if (bad) {
     outcome.status = RunStatus::bad_input;
-    outcome.error = e.what();
-    return outcome;
-  } catch (const std::exception& e) {
-    outcome.status = RunStatus::bad_input;
-    outcome.error = fmt::format("{}: {}", req.scenario.string(), e.what());
+    outcome.error = std::move(*bad);
     return outcome;
   }
 

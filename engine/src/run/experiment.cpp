@@ -83,6 +83,17 @@ Document build_run_document(const std::filesystem::path& scenario,
   return doc;
 }
 
+std::optional<std::string> bad_input_of(const std::filesystem::path& source, const std::function<void()>& prepare) {
+  try {
+    prepare();
+  } catch (const ConfigError& e) {
+    return std::string(e.what());
+  } catch (const std::exception& e) {
+    return fmt::format("{}: {}", source.string(), e.what());
+  }
+  return std::nullopt;
+}
+
 RunOutcome run_experiment(const RunRequest& req) {
   Document doc;
   try {

@@ -57,6 +57,11 @@ struct RunOutcome {
  *  outcome says what happened. */
 RunOutcome run_experiment(const RunRequest& request);
 
+/** Run @p prepare, the checks a command makes before its first run. What
+ *  it throws is returned as the bad-input line: a ConfigError as it is
+ *  (already located), anything else prefixed with @p source. */
+std::optional<std::string> bad_input_of(const std::filesystem::path& source, const std::function<void()>& prepare);
+
 /** How run_document() runs an already merged and validated document: where
  *  to, and what its manifest says beyond what the run itself knows. */
 struct DocumentRun {

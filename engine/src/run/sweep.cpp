@@ -6,6 +6,7 @@
 
 #include "config/config_error.hpp"
 #include "run/json_files.hpp"
+#include "run/experiment.hpp"
 #include "run/runner.hpp"
 
 namespace arcmas {
@@ -74,15 +75,9 @@ Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
 SweepOutcome run_sweep(const SweepRequest& req) {
   SweepOutcome outcome;
   Campaign c;
-  try {
-    c = prepare_campaign(req.campaign, req.out);
-  } catch (const ConfigError& e) {
+  if (auto bad = bad_input_of(req.campaign, [&] { c = prepare_campaign(req.campaign, req.out); })) {
     outcome.status = RunStatus::bad_input;
-    outcome.error = e.what();
-    return outcome;
-  } catch (const std::exception& e) {
-    outcome.status = RunStatus::bad_input;
-    outcome.error = fmt::format("{}: {}", req.campaign.string(), e.what());
+    outcome.error = std::move(*bad);
     return outcome;
   }
   outcome.planned = c.runs.size();
