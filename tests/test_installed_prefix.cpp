@@ -20,26 +20,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "run/slurm_script.hpp"
+#include "cmake_driver.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
 using namespace arcmas::test;
 using Catch::Matchers::Contains;
 
-#ifndef ARCMAS_CMAKE_COMMAND
-#define ARCMAS_CMAKE_COMMAND "cmake"
-#endif
-
 namespace {
-
-std::string sh(const std::string& s) { return arcmas::shell_quote(s); }
-
-void run_ok(const std::string& cmd) {
-  const auto r = run_command(cmd);
-  INFO("$ " << cmd << "\n" << r.output);
-  REQUIRE(r.exit_code == 0);
-}
 
 struct Installed {
   std::unique_ptr<TempDir> tmp;
@@ -53,26 +41,16 @@ const Installed& installed() {
   in.tmp = std::make_unique<TempDir>("installed-prefix");
   const fs::path first = in.tmp->path() / "first";
   const fs::path build = in.tmp->path() / "plant-build";
-  const std::string cmake = sh(ARCMAS_CMAKE_COMMAND);
   // Everything: the engine, the shipped plugins and their schemas, the SDK.
-  run_ok(cmake + " --install " + sh(binary_dir().string()) + " --prefix " + sh(first.string()));
+  run_ok(cmake() + " --install " + sh(binary_dir().string()) + " --prefix " + sh(first.string()));
   REQUIRE(fs::exists(first / "bin" / "arcmas"));
   REQUIRE(fs::exists(first / "lib" / "arcmas" / "plugins" / "llm.so"));
   REQUIRE(fs::exists(first / "share" / "arcmas" / "schemas" / "run.schema.json"));
   REQUIRE(fs::exists(first / "lib" / "cmake" / "arcmas" / "arcmasConfig.cmake"));
 
-  std::string configure = cmake + " -S " + sh((source_dir() / "examples" / "out_of_tree_plant").string()) +
-                          " -B " + sh(build.string()) + " -DCMAKE_PREFIX_PATH=" + sh(first.string()) +
-                          " -DCMAKE_BUILD_TYPE=Release";
-#ifdef ARCMAS_CMAKE_GENERATOR
-  configure += " -G " + sh(ARCMAS_CMAKE_GENERATOR);
-#endif
-#ifdef ARCMAS_CXX_COMPILER
-  configure += " -DCMAKE_CXX_COMPILER=" + sh(ARCMAS_CXX_COMPILER);
-#endif
-  run_ok(configure);
-  run_ok(cmake + " --build " + sh(build.string()));
-  run_ok(cmake + " --install " + sh(build.string()) + " --prefix " + sh(first.string()));
+  run_ok(configure_against(source_dir() / "examples" / "out_of_tree_plant", build, first));
+  run_ok(cmake() + " --build " + sh(build.string()));
+  run_ok(cmake() + " --install " + sh(build.string()) + " --prefix " + sh(first.string()));
   REQUIRE(fs::exists(first / "lib" / "arcmas" / "plugins" / "mixing_tank.so"));
 
   // Relocated: nothing may depend on the prefix it was installed into.

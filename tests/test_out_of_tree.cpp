@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "plugin/plugin_loader.hpp"
+#include "cmake_driver.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -20,33 +21,13 @@ using arcmas::PluginLoader;
 using arcmas::test::RecordingHost;
 using arcmas::test::ScopedPluginPath;
 using arcmas::test::run_command;
+using arcmas::test::run_ok;
+using arcmas::test::sh;
+using arcmas::test::cmake;
+using arcmas::test::configure_against;
 using Catch::Matchers::Contains;
 
-#ifndef ARCMAS_CMAKE_COMMAND
-#define ARCMAS_CMAKE_COMMAND "cmake"
-#endif
-
 namespace {
-
-std::string sh(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-std::string cmake() { return sh(ARCMAS_CMAKE_COMMAND); }
-
-/** Runs @p cmd and requires it to succeed, showing its output if not. */
-void run_ok(const std::string& cmd) {
-  const auto r = run_command(cmd);
-  INFO("$ " << cmd << "\n" << r.output);
-  REQUIRE(r.exit_code == 0);
-}
 
 /** Drives the deadband operator through its C vtable. */
 struct Deadband {
@@ -97,16 +78,7 @@ const BuiltExample& built_example() {
          sh(b.prefix.string()) + " --component sdk");
   REQUIRE(fs::exists(b.prefix / "include" / "arcmas" / "sdk" / "plugin.hpp"));
 
-  std::string configure = cmake() + " -S " + sh(example.string()) + " -B " +
-                          sh(b.build.string()) + " -DCMAKE_PREFIX_PATH=" + sh(b.prefix.string()) +
-                          " -DCMAKE_BUILD_TYPE=Release";
-#ifdef ARCMAS_CMAKE_GENERATOR
-  configure += " -G " + sh(ARCMAS_CMAKE_GENERATOR);
-#endif
-#ifdef ARCMAS_CXX_COMPILER
-  configure += " -DCMAKE_CXX_COMPILER=" + sh(ARCMAS_CXX_COMPILER);
-#endif
-  run_ok(configure);
+  run_ok(configure_against(example, b.build, b.prefix));
   // The package came from the temporary prefix, not from this source tree.
   CHECK_THAT(arcmas::test::read_file(b.build / "CMakeCache.txt"),
              Contains("arcmas_DIR:PATH=" + (b.prefix / "lib" / "cmake" / "arcmas").string()));
