@@ -5,6 +5,8 @@
 // the only place this reads a unit from.
 #include "plugin/param_rows.hpp"
 
+#include "arcmas/sdk/schema_defaults.hpp"
+
 #include <algorithm>
 #include <set>
 
@@ -16,23 +18,7 @@ using json = nlohmann::ordered_json;
 
 constexpr int kMaxDepth = 32;
 
-/** @p node with its "$ref" chain followed (nullptr if it leads nowhere or in
- *  a circle); only references into the same document are followed. */
-const json* resolve_ref(const json& root, const json* node) {
-  for (int hops = 0; node && node->is_object() && hops < kMaxDepth; ++hops) {
-    const auto ref = node->find("$ref");
-    if (ref == node->end() || !ref->is_string()) return node;
-    const std::string target = ref->get<std::string>();
-    if (target.empty() || target[0] != '#') return nullptr;
-    try {
-      const json::json_pointer pointer(target.substr(1));
-      node = root.contains(pointer) ? &root.at(pointer) : nullptr;
-    } catch (const json::exception&) {
-      return nullptr;
-    }
-  }
-  return node && node->is_object() && !node->contains("$ref") ? node : nullptr;
-}
+using arcmas::sdk::detail::resolve_ref;
 
 /** A number as JSON writes it. */
 std::string number_text(const json& v) { return v.dump(); }

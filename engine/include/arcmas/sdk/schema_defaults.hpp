@@ -34,15 +34,18 @@ namespace detail {
 // creating objects without end.
 inline constexpr int kMaxDefaultsDepth = 64;
 
-/** @p schema with its "$ref" chain followed (nullptr if it leads nowhere). */
-inline const nlohmann::json* resolve_ref(const nlohmann::json& root, const nlohmann::json* schema) {
+/** @p schema with its "$ref" chain followed (nullptr if it leads nowhere or
+ *  in a circle); only references into the same document are followed. For
+ *  nlohmann::json and nlohmann::ordered_json alike. */
+template <class Json>
+inline const Json* resolve_ref(const Json& root, const Json* schema) {
   for (int hops = 0; schema && schema->is_object() && hops < kMaxDefaultsDepth; ++hops) {
     const auto ref = schema->find("$ref");
     if (ref == schema->end() || !ref->is_string()) return schema;
-    const std::string target = ref->get<std::string>();
+    const std::string target = ref->template get<std::string>();
     if (target.empty() || target[0] != '#') return nullptr;
     try {
-      const nlohmann::json::json_pointer pointer(target.substr(1));
+      const typename Json::json_pointer pointer(target.substr(1));
       schema = root.contains(pointer) ? &root.at(pointer) : nullptr;
     } catch (const nlohmann::json::exception&) {
       return nullptr;
