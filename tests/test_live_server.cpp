@@ -339,7 +339,8 @@ TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: w
   const auto med = [](const std::vector<double>& v) { return v[v.size() / 2]; };
   std::string mix;
   for (const auto& [mode, n] : answered_modes) mix += fmt::format("{} {}, ", mode, n);
-  for (const auto& [reason, n] : expected_reasons) mix += fmt::format("fell through as {} {}, ", reason, n);
+  for (const auto& [reason, n] : expected_reasons)
+    if (n > 0) mix += fmt::format("fell through as {} {}, ", reason, n);
   WARN(fmt::format("run of 30 polls x 6 calls: {:.1f} s wall, {:.2f} s per poll; a call's latency: median {:.2f} s; "
                    "a poll's slowest call: median {:.2f} s; the sum of a poll's six latencies: median {:.2f} s",
                    run_wall, run_wall / 30.0, med(all_latencies), med(poll_max), med(poll_sums)));
@@ -363,16 +364,19 @@ TEST_CASE("llama-server with one slot and no prompt cache answers the same reque
   TempDir tmp("live-server-determinism");
   LlamaServer server(*peer, {"-c", "4096", "-np", "1", "--no-cache-prompt"}, tmp.path() / "server.log");
   // Two runs of the same inputs at temperature 0 (the backend's default),
-  // five polls each, the prompt cache off on the client side too.
+  // five polls each, the prompt cache off on the client side too. One slot
+  // serves the six calls of a poll one after another: the deadlines are
+  // wide, so that what is compared is answers, not fall-throughs.
   std::vector<std::filesystem::path> runs;
   for (const char* name : {"first", "second"}) {
     const auto dir = tmp.path() / name;
-    const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=300 {}", scenario("case_iib").string(),
-                                       scenario("llm_mas_b").string(), dir.string(),
-                                       backend_set(server.base_url(), ", cache_prompt: false")));
+    const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=300 --set llm_deadline=600 {}",
+                                       scenario("case_iib").string(), scenario("llm_mas_b").string(), dir.string(),
+                                       backend_set(server.base_url(), ", cache_prompt: false, read_timeout_s: 600")));
     INFO(r.output);
     INFO(server.tail());
     REQUIRE(r.exit_code == 0);
+    CHECK(read_metrics(dir).at("fallthroughs") == 0);
     runs.push_back(dir);
   }
   const auto a = jsonl(runs[0] / "llm" / "calls.jsonl");
@@ -385,7 +389,10 @@ TEST_CASE("llama-server with one slot and no prompt cache answers the same reque
   for (const auto& c : a) answer_a[c.at("request_hash")] = c.at("response");
   for (const auto& c : b) answer_b[c.at("request_hash")] = c.at("response");
   CHECK(answer_a.size() == 30);
-  CHECK(answer_a == answer_b);
+  for (const auto& [hash, answer] : answer_a) {
+    INFO("request " << hash);
+    CHECK(answer_b[hash] == answer);
+  }
   CHECK(read_file(runs[0] / "trajectory.csv") == read_file(runs[1] / "trajectory.csv"));
   CHECK(read_file(runs[0] / "metrics.json") == read_file(runs[1] / "metrics.json"));
 }

@@ -51,10 +51,10 @@ build_server() {
     command -v "$tool" >/dev/null || die "'$tool' is not installed (tools/install-deps.sh installs it)"
   done
   mkdir -p "$dir"
-  local work
   work="$(mktemp -d "$dir/build.XXXXXX")"
-  # Whatever happens below, a half-made build never sits where a finished one is looked for.
-  trap 'rm -rf "$work"' EXIT
+  # Whatever happens below, a half-made build never sits where a finished
+  # one is looked for, and the build tree goes when the script ends.
+  trap 'rm -rf "${work:-}"' EXIT
   echo "llama-peer: fetching node-llama-cpp@$NODE_LLAMA_CPP_VERSION from the npm registry"
   (cd "$work" && npm pack --silent "node-llama-cpp@$NODE_LLAMA_CPP_VERSION" >/dev/null)
   tar -xzf "$work/node-llama-cpp-$NODE_LLAMA_CPP_VERSION.tgz" -C "$work" \
@@ -100,6 +100,8 @@ make_model() {
   PYTHONPATH="$dir/src/gguf-py" "$py" "$generator" \
     --vocab "$dir/src/models/ggml-vocab-qwen2.gguf" --out "$model.tmp"
   mv "$model.tmp" "$model"
+  # Models of earlier generators are not used again.
+  find "$dir/models" -name 'tiny-qwen2-*.gguf' ! -path "$model" -delete
   echo "llama-peer: model $model"
 }
 

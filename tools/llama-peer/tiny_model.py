@@ -13,10 +13,13 @@ same file. Nothing is downloaded.
 A model with purely random weights rarely ends a string or a number, so its
 answers run into the token limit. --bias TOKEN=LOGIT raises (or lowers) the
 output logit of one vocabulary token at every position. It works through a
-constant channel: dimension 0 of every token embedding is 1, no layer writes
-to it, the final norm scales it back to about 1, and the output row of each
-biased token carries its bias in that column. The defaults favour the quote
-(which closes a string) and the digit 0 (after which a JSON integer must end).
+constant channel: dimension 0 of every token embedding is a large constant,
+no layer reads or writes it, the final norm scales it to about 1 at every
+position, and the output row of each biased token carries its bias in that
+column. The defaults favour the quote
+(which closes a string) and the digit 0 (after which a JSON integer must end),
+and disfavour tokens of whitespace only, which the JSON grammar allows
+between any two tokens and a random model would otherwise pile up.
 """
 import argparse
 import sys
@@ -33,6 +36,13 @@ N_EMBD = 128
 N_HEAD = 4
 N_FF = 256
 CONTEXT = 32768
+# The constant channel's value: large enough that it sets the RMS of every
+# position, so the norms scale it back to the same value everywhere and the
+# biases keep their size; the norms' weights on the other dimensions undo
+# that dilution, so the layers still see inputs of about unit size.
+CONSTANT = 30.0
+SCALE = 0.5  # the size of a token embedding's other dimensions
+NORM_GAIN = CONSTANT / (np.sqrt(N_EMBD) * SCALE)
 
 
 def read_vocab(path):
@@ -73,7 +83,9 @@ def main():
     ap.add_argument("--out", required=True, help="the GGUF file to write")
     ap.add_argument("--seed", type=int, default=20260101)
     ap.add_argument("--bias", action="append", default=None,
-                    help='TOKEN=LOGIT, repeatable (default: \'"=6\' and \'0=4\')')
+                    help='TOKEN=LOGIT, repeatable; TOKEN as the vocabulary spells it (default: \'"=8\' and \'0=4\')')
+    ap.add_argument("--whitespace-bias", type=float, default=-10.0,
+                    help="added to the logit of every token made of whitespace only (default -10)")
     args = ap.parse_args()
 
     vocab = read_vocab(args.vocab)
@@ -82,7 +94,12 @@ def main():
         sys.exit(f"tiny_model.py: {args.vocab}: no tokenizer.ggml.tokens")
     n_vocab = len(tokens)
     index_of = {t: i for i, t in enumerate(tokens)}
-    biases = [parse_bias(b, index_of) for b in (args.bias if args.bias is not None else ['"=6', "0=4"])]
+    biases = [parse_bias(b, index_of) for b in (args.bias if args.bias is not None else ['"=8', "0=4"])]
+    # Byte-level BPE spells a space, a newline and a tab as these three.
+    blank = [i for i, t in enumerate(tokens) if t and all(ch in "\u0120\u010a\u0109" for ch in t)]
+    if args.whitespace_bias:
+        taken = {t for t, _ in biases}
+        biases += [(i, args.whitespace_bias) for i in blank if i not in taken]
 
     rng = np.random.default_rng(args.seed)
 
@@ -91,33 +108,41 @@ def main():
 
     head_dim = N_EMBD // N_HEAD
     tensors = {}
-    embd = normal((n_vocab, N_EMBD), 0.05)
-    embd[:, 0] = 1.0  # the constant channel the biases ride on
+    embd = normal((n_vocab, N_EMBD), SCALE)
+    embd[:, 0] = CONSTANT  # the constant channel the biases ride on
     tensors["token_embd.weight"] = embd
+    def reading(shape, std):
+        # An input projection: it does not read the constant channel either,
+        # or every position would see the same large input and the model
+        # would give one answer whatever the prompt.
+        w = normal(shape, std)
+        w[:, 0] = 0.0
+        return w
+
     for i in range(N_LAYER):
         p = f"blk.{i}."
-        tensors[p + "attn_norm.weight"] = np.ones(N_EMBD, dtype=np.float32)
+        tensors[p + "attn_norm.weight"] = np.full(N_EMBD, NORM_GAIN, dtype=np.float32)
         # Large query and key weights make attention peaked, so what an answer
         # says depends on particular tokens of the prompt, not on its average.
-        tensors[p + "attn_q.weight"] = normal((N_EMBD, N_EMBD), 2.0 / np.sqrt(N_EMBD))
+        tensors[p + "attn_q.weight"] = reading((N_EMBD, N_EMBD), 2.0 / np.sqrt(N_EMBD))
         tensors[p + "attn_q.bias"] = np.zeros(N_EMBD, dtype=np.float32)
-        tensors[p + "attn_k.weight"] = normal((N_EMBD, N_EMBD), 2.0 / np.sqrt(N_EMBD))
+        tensors[p + "attn_k.weight"] = reading((N_EMBD, N_EMBD), 2.0 / np.sqrt(N_EMBD))
         tensors[p + "attn_k.bias"] = np.zeros(N_EMBD, dtype=np.float32)
-        tensors[p + "attn_v.weight"] = normal((N_EMBD, N_EMBD), 1.0 / np.sqrt(N_EMBD))
+        tensors[p + "attn_v.weight"] = reading((N_EMBD, N_EMBD), 1.0 / np.sqrt(N_EMBD))
         tensors[p + "attn_v.bias"] = np.zeros(N_EMBD, dtype=np.float32)
         out = normal((N_EMBD, N_EMBD), 0.5 / np.sqrt(N_EMBD))
         out[0, :] = 0.0  # no layer writes to the constant channel
         tensors[p + "attn_output.weight"] = out
-        tensors[p + "ffn_norm.weight"] = np.ones(N_EMBD, dtype=np.float32)
-        tensors[p + "ffn_gate.weight"] = normal((N_FF, N_EMBD), 1.0 / np.sqrt(N_EMBD))
-        tensors[p + "ffn_up.weight"] = normal((N_FF, N_EMBD), 1.0 / np.sqrt(N_EMBD))
+        tensors[p + "ffn_norm.weight"] = np.full(N_EMBD, NORM_GAIN, dtype=np.float32)
+        tensors[p + "ffn_gate.weight"] = reading((N_FF, N_EMBD), 1.0 / np.sqrt(N_EMBD))
+        tensors[p + "ffn_up.weight"] = reading((N_FF, N_EMBD), 1.0 / np.sqrt(N_EMBD))
         down = normal((N_EMBD, N_FF), 0.5 / np.sqrt(N_FF))
         down[0, :] = 0.0
         tensors[p + "ffn_down.weight"] = down
-    norm = np.ones(N_EMBD, dtype=np.float32)
+    norm = np.full(N_EMBD, NORM_GAIN, dtype=np.float32)
     norm[0] = 1.0 / np.sqrt(N_EMBD)  # the channel comes out of the final norm at about 1
     tensors["output_norm.weight"] = norm
-    output = normal((n_vocab, N_EMBD), 0.3)
+    output = normal((n_vocab, N_EMBD), 0.1)
     output[:, 0] = 0.0
     for token, logit in biases:
         output[token, 0] = logit
@@ -155,7 +180,8 @@ def main():
     size = sum(t.nbytes for t in tensors.values())
     print(f"tiny_model.py: {args.out}: {N_LAYER} layers, n_embd {N_EMBD}, {N_HEAD} heads, n_ff {N_FF}, "
           f"{n_vocab} tokens, {size / 1e6:.1f} MB of F32 weights, biases "
-          + ", ".join(f"{tokens[t]!r}={b:g}" for t, b in biases))
+          + ", ".join(f"{tokens[t]!r}={b:g}" for t, b in biases if t not in blank)
+          + (f", {len(blank)} whitespace tokens={args.whitespace_bias:g}" if args.whitespace_bias else ""))
 
 
 if __name__ == "__main__":
