@@ -1,6 +1,6 @@
-// Compressed output files: members of whole lines that decode back to the
-// text, a torn last member or line dropped with the bytes that held it, and
-// the LineWriter writing one member per flush.
+// Compressed output files: one stream flushed at whole lines that decodes
+// back to the text, a torn tail dropped with the bytes that held it, files
+// of the earlier one-member-per-flush format, and the LineWriter.
 #include <catch2/catch.hpp>
 
 #include "codec/output_file.hpp"
@@ -9,11 +9,11 @@
 
 using arcmas::Compression;
 
-TEST_CASE("members of whole lines decode to the text; a torn last member is dropped whole") {
+TEST_CASE("a stream flushed at whole lines decodes to the text; a torn block after the last flush is dropped") {
   for (Compression c : {Compression::gzip, Compression::zstd}) {
     DYNAMIC_SECTION(arcmas::compression_name(c)) {
-      arcmas::MemberEncoder enc(c);
-      const std::string a = "t,x\n0,1.5\n", b = "2,1.25\n4,1\n", torn = "6,0.5\n";
+      arcmas::StreamEncoder enc(c);
+      const std::string a = "t,x\n0,1.5\n", b = "2,1.25\n4,1\n", torn = "6,0.5\n8,0.25\n";
       std::string m, file;
       enc.encode(a.data(), a.size(), m);
       file += m;
@@ -25,13 +25,24 @@ TEST_CASE("members of whole lines decode to the text; a torn last member is drop
       CHECK(d.kept_bytes == whole);
       CHECK(d.torn_bytes == 0);
       enc.encode(torn.data(), torn.size(), m);
-      file += m.substr(0, m.size() - 3);
-      d = arcmas::decode_text(file, c);
+      const std::string cut = file + m.substr(0, m.size() - 3);
+      d = arcmas::decode_text(cut, c);
       CHECK(d.text == a + b);
       CHECK(d.kept_bytes == whole);
       CHECK(d.torn_bytes == m.size() - 3);
+      // Ended, the stream holds everything; cut inside its end, the last flush still reads.
+      file += m;
+      enc.finish(m);
+      file += m;
+      CHECK(arcmas::decode_text(file, c).text == a + b + torn);
+      CHECK(arcmas::decode_text(file.substr(0, file.size() - 2), c).text == a + b + torn);
       CHECK(arcmas::decode_text(std::string(), c).text.empty());
       CHECK(arcmas::decode_text("not compressed\n", c).text.empty());
+      // The earlier format, one stream per flush, reads the same.
+      const std::string members = arcmas::compress_text(a, c) + arcmas::compress_text(b, c);
+      d = arcmas::decode_text(members, c);
+      CHECK(d.text == a + b);
+      CHECK(d.kept_bytes == members.size());
     }
   }
   const auto plain = arcmas::decode_text("a\nb\nc", Compression::none);
@@ -40,7 +51,23 @@ TEST_CASE("members of whole lines decode to the text; a torn last member is drop
   CHECK(plain.torn_bytes == 1);
 }
 
-TEST_CASE("a LineWriter of a .gz or .zst file writes one member per flush; the file reads back whole") {
+TEST_CASE("compression levels: each codec's range, and the level is applied") {
+  CHECK(arcmas::max_compression_level(Compression::gzip) == 9);
+  CHECK(arcmas::max_compression_level(Compression::zstd) == 19);
+  CHECK(arcmas::min_compression_level(Compression::zstd) == 1);
+  CHECK_THROWS(arcmas::StreamEncoder(Compression::gzip, 10));
+  CHECK_THROWS(arcmas::StreamEncoder(Compression::zstd, 20));
+  std::string text;
+  for (int i = 0; i < 20000; ++i) text += "{\"t\":" + std::to_string(i * 2) + ",\"mode\":\"hold\",\"u\":" + std::to_string(i % 97) + "}\n";
+  for (Compression c : {Compression::gzip, Compression::zstd}) {
+    const std::string fast = arcmas::compress_text(text, c, 1);
+    const std::string slow = arcmas::compress_text(text, c, arcmas::max_compression_level(c));
+    CHECK(arcmas::decode_text(slow, c).text == text);
+    CHECK(slow != fast);
+  }
+}
+
+TEST_CASE("a LineWriter of a .gz or .zst file writes one stream flushed at each flush; the file reads back whole") {
   arcmas::test::TempDir tmp("compression-writer");
   for (const char* name : {"log.jsonl.gz", "log.jsonl.zst", "log.jsonl"}) {
     DYNAMIC_SECTION(name) {
@@ -60,8 +87,13 @@ TEST_CASE("a LineWriter of a .gz or .zst file writes one member per flush; the f
       CHECK(arcmas::find_output(tmp.path(), "log.jsonl").filename() == name);
       CHECK(arcmas::find_output(tmp.path(), "other.jsonl").empty());
       CHECK(arcmas::output_name("agents/a.jsonl.zst") == "agents/a.jsonl");
-      if (arcmas::compression_of(path) != Compression::none)
+      if (arcmas::compression_of(path) != Compression::none) {
         CHECK(std::filesystem::file_size(path) * 5 < expected.size());
+        // One stream: no larger than the whole text compressed at once and a
+        // flush's few bytes per flush.
+        const auto once = arcmas::compress_text(expected, arcmas::compression_of(path)).size();
+        CHECK(std::filesystem::file_size(path) <= once + 5 * 64);
+      }
     }
   }
 }

@@ -1,8 +1,12 @@
-// Compressed output files. A compressed file is a sequence of independent
-// members (gzip members, or zstd frames), each holding whole lines; a file
-// of concatenated members is an ordinary .gz or .zst file to gzip, zstd and
-// pandas. Each flush of a writer is one member, so a killed run leaves at
-// most one torn member at the end, which readers drop along with its lines.
+// Compressed output files. A writer keeps one compressed stream per file (a
+// gzip member, or a zstd frame) and flushes it at each of its flushes, so
+// the compressor keeps its history from block to block and everything up
+// to a flush decodes whole, ending at a line end. A completed file is an
+// ordinary .gz or .zst file to gzip, zstd and pandas. A killed run's file
+// ends inside its stream, after the last flushed block and perhaps part of
+// one more: readers keep the lines up to the last flush and drop the rest.
+// Files of the earlier format, one member or frame per flush, are a
+// sequence of streams and read the same way.
 #pragma once
 
 #include <cstdint>
@@ -25,25 +29,40 @@ const char* compression_suffix(Compression c);
 /** What a file name's suffix says it holds. */
 Compression compression_of(const std::filesystem::path& file);
 
-/** Turns blocks of whole lines into members, one member per call. The
- *  compressor's state is made once and reset between members, and @p out
- *  keeps its capacity, so a writer that reuses both allocates only when a
- *  block is larger than every one before it. */
-class MemberEncoder {
- public:
-  explicit MemberEncoder(Compression c);
-  ~MemberEncoder();
-  MemberEncoder(const MemberEncoder&) = delete;
-  MemberEncoder& operator=(const MemberEncoder&) = delete;
+/** The compression level a file is written at when none is chosen: the
+ *  fastest of each codec (see the README's benchmark section). */
+constexpr int kDefaultCompressionLevel = 1;
+/** The levels a codec accepts: gzip 1-9, zstd 1-19; none: only 0. */
+int min_compression_level(Compression c);
+int max_compression_level(Compression c);
 
-  /** Replace @p out with one member holding @p n bytes of @p data. */
+/** One compressed stream, fed blocks of whole lines. Each block comes out
+ *  flushed: the stream's bytes so far decode to every block given, and
+ *  finish() ends the stream. The compressor is made once and @p out keeps
+ *  its capacity, so a writer that reuses both allocates only when a block
+ *  is larger than every one before it. */
+class StreamEncoder {
+ public:
+  /** @p level 0: kDefaultCompressionLevel. */
+  explicit StreamEncoder(Compression c, int level = 0);
+  ~StreamEncoder();
+  StreamEncoder(const StreamEncoder&) = delete;
+  StreamEncoder& operator=(const StreamEncoder&) = delete;
+
+  /** Replace @p out with the stream's next bytes: @p n bytes of @p data, flushed. */
   void encode(const char* data, std::size_t n, std::string& out);
+  /** Replace @p out with the stream's last bytes; encode() after it starts a new stream. */
+  void finish(std::string& out);
 
  private:
+  void run(const char* data, std::size_t n, bool end, std::string& out);
   struct State;
   Compression kind_;
   std::unique_ptr<State> state_;
 };
+
+/** @p text as one whole compressed stream (for tools and tests). */
+std::string compress_text(const std::string& text, Compression c, int level = 0);
 
 /** The readable part of a file's bytes: the whole lines it holds. */
 struct DecodedText {
@@ -53,8 +72,10 @@ struct DecodedText {
 };
 
 /** Decode @p raw, the bytes of a file compressed as @p c (none: plain
- *  text). A member that ends early or does not decode ends the readable
- *  part, as does a last line without its newline. */
+ *  text). The readable part ends at the last point where the stream was
+ *  flushed (or ended) with a line end: a stream cut short or that stops
+ *  decoding keeps what precedes it, as a plain file keeps the lines before
+ *  a last line without its newline. */
 DecodedText decode_text(const std::string& raw, Compression c);
 
 }  // namespace arcmas

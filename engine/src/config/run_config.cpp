@@ -121,6 +121,15 @@ void read_outputs(const Reader& r, RunConfig& c) {
   const auto compression = parse_compression(r.string("/outputs/compression", "none"));
   if (!compression) r.fail("/outputs/compression", "expected one of none, gzip, zstd");
   c.outputs.compression = *compression;
+  if (const auto* level = r.find("/outputs/compression_level")) {
+    const int lo = min_compression_level(c.outputs.compression), hi = max_compression_level(c.outputs.compression);
+    if (c.outputs.compression == Compression::none)
+      r.fail("/outputs/compression_level", "a compression level needs outputs.compression gzip or zstd");
+    if (!level->is_number_integer() || level->get<long long>() < lo || level->get<long long>() > hi)
+      r.fail("/outputs/compression_level", fmt::format("expected an integer from {} to {} for {}, got {}", lo, hi,
+                                                       compression_name(c.outputs.compression), level->dump()));
+    c.outputs.compression_level = level->get<int>();
+  }
   c.outputs.dedup_cassette = r.string("/outputs/cassette", "verbatim") == "deduplicated";
 }
 

@@ -61,8 +61,9 @@ LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed) {
 
 LlmRouter::~LlmRouter() = default;
 
-void LlmRouter::record_to(const std::filesystem::path& path, ResumeGate* resume, bool deduplicate) {
-  cassette_ = std::make_unique<LineWriter>(path, resume);
+void LlmRouter::record_to(const std::filesystem::path& path, ResumeGate* resume, bool deduplicate,
+                          int compression_level) {
+  cassette_ = std::make_unique<LineWriter>(path, resume, compression_level);
   deduplicate_ = deduplicate;
   if (deduplicate_) cassette_->line(cassette::header_line());
 }

@@ -55,7 +55,8 @@ class LlmRouter {
    *  the window's callers go on, so no record of an answer is written
    *  before the answer's own cassette line. With @p deduplicate, the
    *  cassette is format 2 (see arcmas/sdk/cassette_format.hpp). */
-  void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr, bool deduplicate = false);
+  void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr, bool deduplicate = false,
+                 int compression_level = 0);
   /** Resuming: answer the calls @p cassette_text recorded (complete lines)
    *  from it instead of the backends, matched by time, caller and request
    *  hash; every later call goes to the backends. A call whose request

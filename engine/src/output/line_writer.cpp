@@ -26,17 +26,20 @@ std::uint64_t page_size() {
 }
 }  // namespace
 
-LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume) : resume_(resume), path_(path) {
+LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume, int level)
+    : resume_(resume), path_(path) {
   std::filesystem::create_directories(path.parent_path());
   if (resume_) {
-    kept_ = resume_->open_file(path).kept_bytes;
+    const ResumeGate::Prefix& prefix = resume_->open_file(path);
+    kept_ = prefix.kept_bytes;
+    kept_text_ = &prefix.text;
     caught_up_ = false;
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | (resume_ ? 0 : O_TRUNC) | O_CLOEXEC, 0666);
   if (fd_ < 0) throw RunError(fmt::format("{}: cannot open for writing: {}", path.string(), std::strerror(errno)));
   buffer_.reserve(kFlushBytes * 2);
   if (compression_of(path) != Compression::none) {
-    encoder_ = std::make_unique<MemberEncoder>(compression_of(path));
+    encoder_ = std::make_unique<StreamEncoder>(compression_of(path), level);
     member_.reserve(kFlushBytes * 2);
   }
   last_flush_ = std::chrono::steady_clock::now();
@@ -103,6 +106,10 @@ void LineWriter::write_whole(const char* data, std::size_t n) {
 
 void LineWriter::catch_up() {
   if (caught_up_ || !resume_->is_open()) return;
+  if (encoder_) {
+    restart_stream();
+    return;
+  }
   if (::ftruncate(fd_, static_cast<off_t>(kept_)) != 0 || ::lseek(fd_, static_cast<off_t>(kept_), SEEK_SET) < 0)
     throw RunError(fmt::format("{}: cannot cut back to its last whole line: {}", path_.string(), std::strerror(errno)));
   offset_ = kept_;
@@ -112,14 +119,35 @@ void LineWriter::catch_up() {
   write_to_disk(held.data(), held.size());
 }
 
+// The killed run's stream cannot be continued (the compressor's state is
+// gone), so the file is made again: the lines it kept, then what was held,
+// as a new stream written beside it and renamed over it, so that a kill
+// now leaves either file whole.
+void LineWriter::restart_stream() {
+  const std::filesystem::path fresh = path_.string() + ".tmp";
+  const int fd = ::open(fresh.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw RunError(fmt::format("{}: cannot open for writing: {}", fresh.string(), std::strerror(errno)));
+  ::close(fd_);
+  fd_ = fd;
+  offset_ = 0;
+  caught_up_ = true;
+  const std::string held = std::move(held_);
+  held_.clear();
+  write_to_disk(kept_text_->data(), kept_text_->size());
+  write_to_disk(held.data(), held.size());
+  std::error_code ec;
+  std::filesystem::rename(fresh, path_, ec);
+  if (ec) throw RunError(fmt::format("{}: cannot replace it with its rewritten stream: {}", path_.string(), ec.message()));
+}
+
 void LineWriter::write_to_disk(const char* data, std::size_t n) {
   if (n == 0) return;
   if (encoder_) write_member_to_disk(data, n);
   else write_lines_to_disk(data, n);
 }
 
-// A member is whole or torn whatever the page boundaries: readers drop a
-// torn one, so it is written in one piece.
+// A flushed block is whole or torn whatever the page boundaries: readers
+// drop a torn one, so it is written in one piece.
 void LineWriter::write_member_to_disk(const char* data, std::size_t n) {
   try {
     encoder_->encode(data, n, member_);
@@ -185,15 +213,23 @@ void LineWriter::flush() {
 
 void LineWriter::close() {
   if (fd_ < 0) return;
-  const int fd = fd_;
   try {
     flush();
+    // The compressed stream's end, once it holds all the file should.
+    if (encoder_ && caught_up_) {
+      try {
+        encoder_->finish(member_);
+      } catch (const std::exception& e) {
+        throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
+      }
+      write_piece(member_.data(), member_.size());
+    }
   } catch (...) {
-    ::close(fd);
+    ::close(fd_);  // flush may have moved to a rewritten file: close the one open now
     fd_ = -1;
     throw;
   }
-  ::close(fd);
+  ::close(fd_);
   fd_ = -1;
 }
 

@@ -3,9 +3,9 @@
 // and at close, so a stopped run leaves only complete lines behind, a full
 // disk leaves the file cut back to its last whole line, and SIGKILL can at
 // worst leave the last line unterminated (see write_whole). A file named
-// *.gz or *.zst is written compressed, each flush one member of whole lines
-// (see codec/compression.hpp): SIGKILL can then at worst leave the last
-// member torn, and readers drop it.
+// *.gz or *.zst is written as one compressed stream, flushed at each flush
+// and ended at close (see codec/compression.hpp): SIGKILL can then at worst
+// leave a torn block after the last flush, and readers drop it.
 #pragma once
 
 #include <chrono>
@@ -25,8 +25,11 @@ class LineWriter {
  public:
   /** With @p resume, the file is the killed run's: its content is kept and
    *  what this writer produces is checked against it through the gate (see
-   *  resume_gate.hpp) before anything is appended. */
-  explicit LineWriter(const std::filesystem::path& path, ResumeGate* resume = nullptr);
+   *  resume_gate.hpp) before anything is appended; a compressed file is
+   *  then written anew as one stream holding the kept lines, so that it
+   *  goes on as a single stream. @p level: the compression level (0: the
+   *  codec's default), for a compressed file. */
+  explicit LineWriter(const std::filesystem::path& path, ResumeGate* resume = nullptr, int level = 0);
   ~LineWriter();
   LineWriter(const LineWriter&) = delete;
   LineWriter& operator=(const LineWriter&) = delete;
@@ -50,17 +53,19 @@ class LineWriter {
   void write_member_to_disk(const char* data, std::size_t n);
   void write_piece(const char* data, std::size_t n);  // all of it, or cut back to where it began
   void catch_up();  // resuming and the gate open: cut the torn tail, write what was held
+  void restart_stream();  // catch_up of a compressed file: the kept lines as a new stream
   ResumeGate* resume_{nullptr};
   std::uint64_t produced_{0};  // resuming: bytes this writer has produced
   std::uint64_t kept_{0};      // resuming: bytes of the killed run's file that are kept
+  const std::string* kept_text_{nullptr};  // resuming: the lines they hold (the gate's)
   std::string held_;           // resuming: new bytes produced while the gate was shut
   bool caught_up_{true};
   std::filesystem::path path_;
   int fd_{-1};
   std::uint64_t offset_{0};  // bytes on disk, always at a line end
   std::string buffer_;
-  std::unique_ptr<MemberEncoder> encoder_;  // a compressed file's, else null
-  std::string member_;                      // the member being written, reused
+  std::unique_ptr<StreamEncoder> encoder_;  // a compressed file's, else null
+  std::string member_;                      // the compressed bytes being written, reused
   std::string error_;
   std::chrono::steady_clock::time_point last_flush_;
 };

@@ -15,6 +15,7 @@ struct OutputConfig {
   enum class Level { full, decimated, metrics };
   Level level{Level::full};
   Compression compression{Compression::none};
+  int compression_level{0};    // 0: the codec's default (kDefaultCompressionLevel)
   bool dedup_cassette{false};  // cassette: deduplicated
 };
 

@@ -184,14 +184,14 @@ void RunDirectory::write_metrics(const nlohmann::json& metrics) const {
   write_atomically("metrics.json", metrics.dump(2) + "\n", false);
 }
 std::unique_ptr<LineWriter> RunDirectory::log_writer(const std::string& name) const {
-  return std::make_unique<LineWriter>(dir_ / output_file_name(outputs_, name), resume_);
+  return std::make_unique<LineWriter>(dir_ / output_file_name(outputs_, name), resume_, outputs_.compression_level);
 }
 
 void RunDirectory::begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
                                     const std::vector<std::string>& elements) {
   if (!records()) return;
   trajectory_ = std::make_unique<TrajectoryWriter>(dir_ / output_file_name(outputs_, "trajectory.csv"), columns,
-                                                   n_winners, elements, resume_);
+                                                   n_winners, elements, resume_, outputs_.compression_level);
 }
 
 void RunDirectory::trajectory_row(const double* values, const int32_t* winners) {

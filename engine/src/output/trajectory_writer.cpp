@@ -1,11 +1,10 @@
 #include "output/trajectory_writer.hpp"
 
+#include <algorithm>
 #include <cstring>
 
-#include <fmt/compile.h>
-#include <fmt/format.h>
-
 #include "config/config_error.hpp"
+#include "output/shortest_double.hpp"
 
 namespace arcmas {
 
@@ -13,16 +12,25 @@ namespace {
 constexpr std::size_t kBlockRows = 2048;
 constexpr std::size_t kBlocks = 4;  // the one being filled and those queued or being formatted
 constexpr auto kHandoverInterval = std::chrono::milliseconds(50);
+constexpr std::size_t kCellCopy = 32;  // at least the longest text of a number
+static_assert(kCellCopy >= arcmas::kShortestDoubleMax);
 }  // namespace
 
 TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const std::vector<std::string>& columns,
-                                   std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume)
+                                   std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume,
+                                   int compression_level)
     : n_values_(columns.size() - n_winners),
       n_winners_(n_winners),
       elements_(std::move(elements)),
-      file_(path, resume),
+      file_(path, resume, compression_level),
       last_handover_(std::chrono::steady_clock::now()),
       cells_(columns.size() - n_winners) {
+  std::size_t longest_element = 0;
+  for (const auto& e : elements_) longest_element = std::max(longest_element, e.size());
+  // A row is at most every number's longest text, the commas, the longest
+  // winner names and the newline; a cell's text is copied whole (see format).
+  text_.resize(kBlockRows * (n_values_ * (kShortestDoubleMax + 1) + n_winners_ * (longest_element + 1) + 1) +
+               kCellCopy);
   std::string header;
   for (const auto& c : columns) header += (header.empty() ? "" : ",") + c;
   file_.line(header);
@@ -86,31 +94,40 @@ void TrajectoryWriter::check() const {
   if (!error_.empty()) throw RunError(error_);
 }
 
-void TrajectoryWriter::format(const Block& b, std::string& out) {
+std::size_t TrajectoryWriter::format(const Block& b) {
   // Repeating values (schedules, step disturbances, held MVs) keep the text
   // of their last occurrence; the rest get the shortest text that reads
-  // back to the same double.
+  // back to the same double. The text is written through a pointer into
+  // room made for a full block up front.
+  char* const begin = text_.data();
+  char* p = begin;
   for (std::size_t r = 0; r < b.rows; ++r) {
     const double* v = b.values.data() + r * n_values_;
     for (std::size_t c = 0; c < n_values_; ++c) {
-      if (c) out.push_back(',');
       Cell& cell = cells_[c];
       if (!cell.valid || std::memcmp(&cell.value, &v[c], sizeof(double)) != 0) {
-        // fmt's shortest round-trip form, compiled: no locale, no stream.
-        cell.length = static_cast<std::size_t>(fmt::format_to(cell.text, FMT_COMPILE("{}"), v[c]) - cell.text);
+        cell.length = static_cast<std::size_t>(write_shortest(v[c], cell.text) - cell.text);
         cell.value = v[c];
         cell.valid = true;
       }
-      out.append(cell.text, cell.length);
+      // A fixed size copies without a call; the bytes past the text are overwritten.
+      std::memcpy(p, cell.text, kCellCopy);
+      p += cell.length;
+      *p++ = ',';
     }
+    if (n_winners_ == 0 && n_values_ > 0) --p;  // no comma after the last number
     const int32_t* w = b.winners.data() + r * n_winners_;
     for (std::size_t i = 0; i < n_winners_; ++i) {
-      out.push_back(',');
-      if (w[i] >= 0 && static_cast<std::size_t>(w[i]) < elements_.size())
-        out.append(elements_[static_cast<std::size_t>(w[i])]);
+      if (w[i] >= 0 && static_cast<std::size_t>(w[i]) < elements_.size()) {
+        const std::string& name = elements_[static_cast<std::size_t>(w[i])];
+        std::memcpy(p, name.data(), name.size());
+        p += name.size();
+      }
+      if (i + 1 < n_winners_) *p++ = ',';
     }
-    out.push_back('\n');
+    *p++ = '\n';
   }
+  return static_cast<std::size_t>(p - begin);
 }
 
 void TrajectoryWriter::work() {
@@ -123,9 +140,7 @@ void TrajectoryWriter::work() {
     busy_ = true;
     lock.unlock();
     try {
-      text_.clear();
-      format(b, text_);
-      file_.lines(text_);
+      file_.lines(std::string_view(text_.data(), format(b)));
       file_.flush_if_due();
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> err(mutex_);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "output/line_writer.hpp"
+#include "output/shortest_double.hpp"
 
 namespace arcmas {
 
@@ -29,9 +30,11 @@ class TrajectoryWriter {
  public:
   /** @p columns: the numeric columns then one "<mv>_winner" per MV;
    *  @p n_winners: how many trailing columns are winners; @p elements: the
-   *  names winner indices refer to. */
+   *  names winner indices refer to; @p resume and @p compression_level as
+   *  for LineWriter. */
   TrajectoryWriter(const std::filesystem::path& path, const std::vector<std::string>& columns,
-                   std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume = nullptr);
+                   std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume = nullptr,
+                   int compression_level = 0);
   ~TrajectoryWriter();
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
@@ -55,12 +58,13 @@ class TrajectoryWriter {
     double value{0};
     bool valid{false};
     std::size_t length{0};
-    char text[32];
+    char text[kShortestDoubleRoom];
   };
 
   void hand_over();
   void work();
-  void format(const Block& b, std::string& out);
+  /** Write block @p b's lines into text_; returns their length. */
+  std::size_t format(const Block& b);
 
   std::size_t n_values_, n_winners_;
   std::vector<std::string> elements_;
@@ -79,7 +83,7 @@ class TrajectoryWriter {
 
   // Writer thread only.
   std::vector<Cell> cells_;
-  std::string text_;
+  std::vector<char> text_;  // room for a full block's lines, made up front
   std::thread thread_;
 };
 

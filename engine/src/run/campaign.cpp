@@ -132,9 +132,11 @@ Campaign load_campaign(const fs::path& file) {
   c.common_overrides = strings(j, "set");
   // outputs: is shorthand for the overrides that set the runs' outputs key.
   if (j.contains("outputs") && j["outputs"].is_object())
-    for (const char* key : {"level", "compression", "cassette"})
-      if (j["outputs"].contains(key) && j["outputs"][key].is_string())
-        c.common_overrides.push_back(fmt::format("outputs.{}={}", key, j["outputs"][key].get<std::string>()));
+    for (const char* key : {"level", "compression", "compression_level", "cassette"})
+      if (j["outputs"].contains(key) && (j["outputs"][key].is_string() || j["outputs"][key].is_number_integer()))
+        c.common_overrides.push_back(fmt::format("outputs.{}={}", key,
+                                                 j["outputs"][key].is_string() ? j["outputs"][key].get<std::string>()
+                                                                               : j["outputs"][key].dump()));
   c.report = strings(j, "report");
   c.figures = strings(j, "figures");
   const nlohmann::json& seeds = j.at("seeds");

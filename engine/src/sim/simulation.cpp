@@ -44,7 +44,8 @@ void Simulation::reset_state() {
 void Simulation::record_llm_calls(const std::filesystem::path& path, ResumeGate* resume,
                                   const std::string& recorded) {
   if (parts_->router->empty()) return;
-  parts_->router->record_to(path, resume, parts_->config.outputs.dedup_cassette);
+  parts_->router->record_to(path, resume, parts_->config.outputs.dedup_cassette,
+                            parts_->config.outputs.compression_level);
   if (resume) parts_->router->serve_recorded(recorded);
 }
 

@@ -280,8 +280,7 @@ TEST_CASE("a format-2 cassette, plain or gzip, answers as the verbatim one; an u
   CHECK(backend.complete(req("state 1").dump()).text == "answer to state 1");
 
   // The same file gzip-compressed, as a run with outputs.compression=gzip writes it.
-  std::string member;
-  arcmas::MemberEncoder(arcmas::Compression::gzip).encode(text.data(), text.size(), member);
+  const std::string member = arcmas::compress_text(text, arcmas::Compression::gzip);
   Cassette packed("");
   const std::string gz = packed.path() + ".gz";
   std::ofstream(gz, std::ios::binary) << member;

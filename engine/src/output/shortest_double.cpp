@@ -1,0 +1,117 @@
+#include "output/shortest_double.hpp"
+
+#include <cstdint>
+#include <cstring>
+
+#include <fmt/format.h>
+
+namespace arcmas {
+
+namespace {
+
+constexpr char kPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+void write_pair(char* p, unsigned pair) { std::memcpy(p, kPairs + 2 * pair, 2); }
+
+// The eight decimal digits of @p n < 10^8, zero-padded, at [p, p + 8).
+void write_eight(char* p, std::uint32_t n) {
+  const std::uint32_t hi = n / 10000, lo = n % 10000;
+  write_pair(p, hi / 100);
+  write_pair(p + 2, hi % 100);
+  write_pair(p + 4, lo / 100);
+  write_pair(p + 6, lo % 100);
+}
+
+// The decimal digits of @p n, right-aligned to end at @p end; returns their
+// count. Eight digits at a time in 32-bit arithmetic, then pairs.
+int write_digits_backwards(std::uint64_t n, char* end) {
+  char* p = end;
+  while (n >= 100000000) {
+    p -= 8;
+    write_eight(p, static_cast<std::uint32_t>(n % 100000000));
+    n /= 100000000;
+  }
+  auto m = static_cast<std::uint32_t>(n);
+  while (m >= 100) {
+    p -= 2;
+    write_pair(p, m % 100);
+    m /= 100;
+  }
+  if (m >= 10) {
+    p -= 2;
+    write_pair(p, m);
+  } else {
+    *--p = static_cast<char>('0' + m);
+  }
+  return static_cast<int>(end - p);
+}
+
+}  // namespace
+
+char* write_shortest(double v, char* out) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  if (bits >> 63) *out++ = '-';
+  bits &= ~(std::uint64_t{1} << 63);
+  constexpr std::uint64_t kExponentMask = std::uint64_t{0x7ff} << 52;
+  if ((bits & kExponentMask) == kExponentMask) {
+    std::memcpy(out, (bits & ~kExponentMask) ? "nan" : "inf", 3);
+    return out + 3;
+  }
+  double magnitude;
+  std::memcpy(&magnitude, &bits, sizeof bits);
+  const auto dec = fmt::detail::dragonbox::to_decimal(magnitude);
+
+  // Digits end half way through, so that a fixed-size copy of kCopy bytes
+  // from any digit stays inside: fixed sizes copy without a call.
+  constexpr std::size_t kCopy = 24;
+  char digits[2 * kCopy];
+  char* const digits_end = digits + kCopy;
+  const int size = write_digits_backwards(dec.significand, digits_end);
+  const char* d = digits_end - size;
+  const int output_exp = dec.exponent + size - 1;
+
+  if (output_exp < -4 || output_exp >= 16) {  // d[.ddd]e±XX
+    *out++ = d[0];
+    if (size > 1) {
+      *out++ = '.';
+      std::memcpy(out, d + 1, kCopy);
+      out += size - 1;
+    }
+    *out++ = 'e';
+    int e = output_exp;
+    *out++ = e < 0 ? '-' : '+';
+    if (e < 0) e = -e;
+    if (e >= 100) {
+      *out++ = static_cast<char>('0' + e / 100);
+      e %= 100;
+    }
+    std::memcpy(out, kPairs + 2 * e, 2);
+    return out + 2;
+  }
+  if (dec.exponent >= 0) {  // ddd000
+    std::memcpy(out, d, kCopy);
+    out += size;
+    std::memset(out, '0', static_cast<std::size_t>(dec.exponent));
+    return out + dec.exponent;
+  }
+  const int integral = size + dec.exponent;
+  if (integral > 0) {  // dd.dd
+    std::memcpy(out, d, kCopy);
+    out += integral;
+    *out++ = '.';
+    std::memcpy(out, d + integral, kCopy);
+    return out + (size - integral);
+  }
+  *out++ = '0';  // 0.000ddd
+  *out++ = '.';
+  std::memset(out, '0', static_cast<std::size_t>(-integral));
+  out += -integral;
+  std::memcpy(out, d, kCopy);
+  return out + size;
+}
+
+}  // namespace arcmas
