@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <zlib.h>
+#include <zstd.h>
 
 #include "arcmas/sdk/cassette_format.hpp"
 #include "codec/output_file.hpp"
@@ -45,6 +47,39 @@ std::string python_with(const std::string& modules) {
   for (const char* python : {"python3", "/usr/bin/python3"})
     if (run_command(fmt::format("{} -c 'import {}' 2>/dev/null", python, modules)).exit_code == 0) return python;
   return "";
+}
+
+// How many gzip members or zstd frames @p file holds end to end; 0 if it
+// does not decode whole.
+int streams_in(const fs::path& file) {
+  const std::string raw = read_file(file);
+  int n = 0;
+  std::size_t pos = 0;
+  while (pos < raw.size()) {
+    if (arcmas::compression_of(file) == arcmas::Compression::zstd) {
+      const std::size_t size = ZSTD_findFrameCompressedSize(raw.data() + pos, raw.size() - pos);
+      if (ZSTD_isError(size)) return 0;
+      pos += size;
+    } else {
+      z_stream z{};
+      inflateInit2(&z, 15 + 16);
+      z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(raw.data() + pos));
+      z.avail_in = static_cast<uInt>(raw.size() - pos);
+      std::string sink(1 << 16, '\0');
+      int rc = Z_OK;
+      while (rc == Z_OK) {
+        z.next_out = reinterpret_cast<Bytef*>(sink.data());
+        z.avail_out = static_cast<uInt>(sink.size());
+        rc = inflate(&z, Z_NO_FLUSH);
+      }
+      const bool ended = rc == Z_STREAM_END;
+      pos = raw.size() - z.avail_in;
+      inflateEnd(&z);
+      if (!ended) return 0;
+    }
+    ++n;
+  }
+  return n;
 }
 
 // A killed run made from a complete one: the manifest back to "running",
@@ -122,6 +157,18 @@ TEST_CASE("compressed run directories hold the plain run's outputs and are read 
       CHECK(fs::file_size(packed / ("trajectory.csv" + suffix)) * 3 < fs::file_size(plain / "trajectory.csv"));
       // The same outputs, decoded.
       CHECK(run_outputs(packed) == run_outputs(plain));
+      // Each file one stream, which the codec's own command decodes too.
+      for (const auto& f : files_of(packed)) {
+        if (arcmas::compression_of(f) == arcmas::Compression::none) continue;
+        INFO(f);
+        CHECK(streams_in(packed / f) == 1);
+      }
+      if (run_command(codec + " --version >/dev/null 2>&1").exit_code == 0) {
+        const auto r = run_command(fmt::format("{} -dc {} | cmp - {}", codec, (packed / ("trajectory.csv" + suffix)).string(),
+                                               (plain / "trajectory.csv").string()));
+        INFO(r.output);
+        CHECK(r.exit_code == 0);
+      }
 
       auto r = run_cli(fmt::format("replay {} --out {}", packed.string(), (tmp.path() / (codec + "-again")).string()));
       INFO(r.output);
@@ -273,6 +320,7 @@ TEST_CASE("resume with compression on: a torn member is cut, and SIGKILLed runs 
   CHECK(run_outputs(torn) == run_outputs(ref));
   const auto m = nlohmann::json::parse(read_file(torn / "manifest.json"));
   CHECK(m.at("resumes").at(0).at("torn_bytes_cut").at("trajectory.csv.gz").get<long>() > 0);
+  CHECK(streams_in(torn / "trajectory.csv.gz") == 1);
 
   // Real kills of arc on mixed_4day with zstd.
   const std::vector<std::string> args = {"run", scenario("mixed_4day").string(), scenario("arc").string(), "-q",
@@ -303,9 +351,70 @@ TEST_CASE("resume with compression on: a torn member is cut, and SIGKILLed runs 
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
     CHECK(run_outputs(out) == expected);
+    CHECK(streams_in(out / "trajectory.csv.zst") == 1);  // rewritten as one stream, then continued
     ++resumed;
     fs::remove_all(out);
   }
   WARN(resumed << " of 6 kills landed in a running run and were resumed");
   CHECK(resumed >= 4);
+}
+
+TEST_CASE("outputs.compression_level and outputs.significant_digits: validated, applied and labelled") {
+  TempDir tmp("outputs-level-digits");
+  const std::string args = "--set duration=6h";
+  const auto plain = run_ok(tmp.path() / "plain", "case_iib", "arc", args);
+  const auto fast = run_ok(tmp.path() / "z1", "case_iib", "arc", args + " --set outputs.compression=zstd");
+  const auto slow = run_ok(tmp.path() / "z9", "case_iib", "arc",
+                           args + " --set outputs.compression=zstd --set outputs.compression_level=9");
+  CHECK(run_outputs(slow) == run_outputs(plain));
+  CHECK(read_file(slow / "trajectory.csv.zst") != read_file(fast / "trajectory.csv.zst"));
+
+  // Lossy, on request only: t exact, every other number within half a unit
+  // of its 6th significant digit, the metrics those of the exact run, and
+  // the manifest saying so.
+  const auto lossy = run_ok(tmp.path() / "d6", "case_iib", "arc", args + " --set outputs.significant_digits=6");
+  CHECK_FALSE(nlohmann::json::parse(read_file(plain / "manifest.json")).contains("lossy"));
+  CHECK(nlohmann::json::parse(read_file(lossy / "manifest.json")).at("lossy").contains("trajectory.csv"));
+  CHECK(read_file(lossy / "metrics.json") == read_file(plain / "metrics.json"));
+  const auto exact = parse_csv(read_file(plain / "trajectory.csv")), rounded = parse_csv(read_file(lossy / "trajectory.csv"));
+  REQUIRE(exact.size() == rounded.size());
+  CHECK(rounded[0] == exact[0]);
+  int numbers = 0, worse = 0;
+  for (std::size_t r = 1; r < exact.size(); ++r) {
+    CHECK(rounded[r][0] == exact[r][0]);
+    for (std::size_t c = 1; c < exact[r].size(); ++c) {
+      const std::string& cell = exact[r][c];
+      char* end = nullptr;
+      const double x = cell.empty() ? 0.0 : std::strtod(cell.c_str(), &end);
+      if (cell.empty() || end != cell.c_str() + cell.size()) {  // a winner's name, or empty
+        CHECK(rounded[r][c] == cell);
+        continue;
+      }
+      const double y = std::stod(rounded[r][c]);
+      ++numbers;
+      if (std::abs(x - y) > 5e-6 * std::abs(x) * (1 + 1e-9)) ++worse;
+    }
+  }
+  CHECK(numbers > 10000);
+  CHECK(worse == 0);
+  CHECK(fs::file_size(lossy / "trajectory.csv") < fs::file_size(plain / "trajectory.csv"));
+
+  // Bad values end before the first sample with a located line.
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"--set outputs.compression_level=3", "a compression level needs outputs.compression gzip or zstd"},
+      {"--set outputs.compression=gzip --set outputs.compression_level=12", "expected an integer from 1 to 9 for gzip"},
+      {"--set outputs.compression=zstd --set outputs.compression_level=0", "compression_level"},
+      {"--set outputs.significant_digits=0", "significant_digits"},
+      {"--set outputs.significant_digits=2.5", "significant_digits"}};
+  int k = 0;
+  for (const auto& [flags, message] : bad) {
+    const auto out = tmp.path() / fmt::format("bad{}", k++);
+    const auto r = run_cli(fmt::format("run {} {} --out {} -q {}", scenario("case_iib").string(), scenario("arc").string(),
+                                       out.string(), flags));
+    INFO(flags << "\n" << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains(message));
+    CHECK_THAT(r.output, Catch::Contains("outputs"));
+    CHECK_FALSE(fs::exists(out));
+  }
 }

@@ -84,3 +84,48 @@ TEST_CASE("write_shortest gives fmt's text for random doubles of every kind") {
   for (std::int64_t k = -100000; k <= 100000 && bad < 20; k += 7) bad += mismatches(static_cast<double>(k) * 2.0);
   CHECK(bad == 0);
 }
+
+namespace {
+std::string rounded(double v, int digits) {
+  char buf[kShortestDoubleRoom];
+  return std::string(buf, write_rounded(v, digits, buf));
+}
+}  // namespace
+
+TEST_CASE("write_rounded keeps at most N significant digits, halves away from zero, fmt's layout") {
+  CHECK(rounded(936.1290322580645, 6) == "936.129");
+  CHECK(rounded(3.3756511314, 6) == "3.37565");
+  CHECK(rounded(999.9996, 6) == "1000");
+  CHECK(rounded(-2.5, 1) == "-3");
+  CHECK(rounded(0.000123456789, 3) == "0.000123");
+  CHECK(rounded(1.23456789e-5, 4) == "1.235e-05");
+  CHECK(rounded(123456789.0, 3) == "123000000");
+  CHECK(rounded(2.0, 6) == "2");
+  CHECK(rounded(0.0, 6) == "0");
+  CHECK(rounded(1e300, 6) == "1e+300");
+  CHECK(rounded(0.1, 0) == "0.1");  // 0: not rounded
+  CHECK(rounded(std::numeric_limits<double>::infinity(), 6) == "inf");
+  // Any value: the text reads back within half a unit of its last digit,
+  // and never has more digits than asked.
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exp10(-8, 18), digits(1, 16);
+  int bad = 0;
+  for (int i = 0; i < 200000 && bad < 20; ++i) {
+    const double v = unit(rng) * std::pow(10.0, exp10(rng));
+    const int n = digits(rng);
+    const std::string text = rounded(v, n);
+    const double back = std::stod(text);
+    // Significant: from the first non-zero digit to the last (trailing
+    // zeros of an integer only place the point).
+    std::string mantissa;
+    for (char ch : text.substr(0, text.find('e')))
+      if (ch >= '0' && ch <= '9') mantissa += ch;
+    const auto first = mantissa.find_first_not_of('0'), last = mantissa.find_last_not_of('0');
+    const int significant = first == std::string::npos ? 0 : static_cast<int>(last - first + 1);
+    const bool ok = std::abs(back - v) <= 0.5 * std::pow(10.0, 1 - n) * std::abs(v) * (1 + 1e-9) && significant <= n;
+    if (!ok) UNSCOPED_INFO(fmt::format("{} to {} digits: '{}'", v, n, text));
+    bad += !ok;
+  }
+  CHECK(bad == 0);
+}

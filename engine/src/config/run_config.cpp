@@ -130,6 +130,11 @@ void read_outputs(const Reader& r, RunConfig& c) {
                                                        compression_name(c.outputs.compression), level->dump()));
     c.outputs.compression_level = level->get<int>();
   }
+  if (const auto* digits = r.find("/outputs/significant_digits")) {
+    if (!digits->is_number_integer() || digits->get<long long>() < 1 || digits->get<long long>() > 16)
+      r.fail("/outputs/significant_digits", "expected an integer from 1 to 16, got " + digits->dump());
+    c.outputs.significant_digits = digits->get<int>();
+  }
   c.outputs.dedup_cassette = r.string("/outputs/cassette", "verbatim") == "deduplicated";
 }
 

@@ -16,6 +16,7 @@ struct OutputConfig {
   Level level{Level::full};
   Compression compression{Compression::none};
   int compression_level{0};    // 0: the codec's default (kDefaultCompressionLevel)
+  int significant_digits{0};   // > 0: trajectory numbers but t rounded to this many (lossy)
   bool dedup_cassette{false};  // cassette: deduplicated
 };
 

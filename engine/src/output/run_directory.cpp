@@ -191,7 +191,8 @@ void RunDirectory::begin_trajectory(const std::vector<std::string>& columns, std
                                     const std::vector<std::string>& elements) {
   if (!records()) return;
   trajectory_ = std::make_unique<TrajectoryWriter>(dir_ / output_file_name(outputs_, "trajectory.csv"), columns,
-                                                   n_winners, elements, resume_, outputs_.compression_level);
+                                                   n_winners, elements, resume_, outputs_.compression_level,
+                                                   outputs_.significant_digits);
 }
 
 void RunDirectory::trajectory_row(const double* values, const int32_t* winners) {

@@ -51,7 +51,16 @@ int write_digits_backwards(std::uint64_t n, char* end) {
 
 }  // namespace
 
-char* write_shortest(double v, char* out) {
+namespace {
+
+constexpr std::uint64_t kPow10[] = {1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull, 1000000ull, 10000000ull,
+                                    100000000ull, 1000000000ull, 10000000000ull, 100000000000ull,
+                                    1000000000000ull, 10000000000000ull, 100000000000000ull,
+                                    1000000000000000ull, 10000000000000000ull, 100000000000000000ull};
+
+// The sign and the special values; false when @p v is finite (then @p
+// magnitude is |v|).
+bool write_sign_or_special(double v, char*& out, double& magnitude) {
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
   if (bits >> 63) *out++ = '-';
@@ -59,20 +68,23 @@ char* write_shortest(double v, char* out) {
   constexpr std::uint64_t kExponentMask = std::uint64_t{0x7ff} << 52;
   if ((bits & kExponentMask) == kExponentMask) {
     std::memcpy(out, (bits & ~kExponentMask) ? "nan" : "inf", 3);
-    return out + 3;
+    out += 3;
+    return true;
   }
-  double magnitude;
   std::memcpy(&magnitude, &bits, sizeof bits);
-  const auto dec = fmt::detail::dragonbox::to_decimal(magnitude);
+  return false;
+}
 
+// significand x 10^exponent, laid out as fmt's "{}" lays out a double.
+char* write_decimal(std::uint64_t significand, int exponent, char* out) {
   // Digits end half way through, so that a fixed-size copy of kCopy bytes
   // from any digit stays inside: fixed sizes copy without a call.
   constexpr std::size_t kCopy = 24;
   char digits[2 * kCopy];
   char* const digits_end = digits + kCopy;
-  const int size = write_digits_backwards(dec.significand, digits_end);
+  const int size = write_digits_backwards(significand, digits_end);
   const char* d = digits_end - size;
-  const int output_exp = dec.exponent + size - 1;
+  const int output_exp = exponent + size - 1;
 
   if (output_exp < -4 || output_exp >= 16) {  // d[.ddd]e±XX
     *out++ = d[0];
@@ -92,13 +104,13 @@ char* write_shortest(double v, char* out) {
     std::memcpy(out, kPairs + 2 * e, 2);
     return out + 2;
   }
-  if (dec.exponent >= 0) {  // ddd000
+  if (exponent >= 0) {  // ddd000
     std::memcpy(out, d, kCopy);
     out += size;
-    std::memset(out, '0', static_cast<std::size_t>(dec.exponent));
-    return out + dec.exponent;
+    std::memset(out, '0', static_cast<std::size_t>(exponent));
+    return out + exponent;
   }
-  const int integral = size + dec.exponent;
+  const int integral = size + exponent;
   if (integral > 0) {  // dd.dd
     std::memcpy(out, d, kCopy);
     out += integral;
@@ -112,6 +124,46 @@ char* write_shortest(double v, char* out) {
   out += -integral;
   std::memcpy(out, d, kCopy);
   return out + size;
+}
+
+int digit_count(std::uint64_t n) {
+  int k = 1;
+  while (k < 18 && n >= kPow10[k]) ++k;
+  return k;
+}
+
+}  // namespace
+
+char* write_shortest(double v, char* out) {
+  double magnitude;
+  if (write_sign_or_special(v, out, magnitude)) return out;
+  const auto dec = fmt::detail::dragonbox::to_decimal(magnitude);
+  return write_decimal(dec.significand, dec.exponent, out);
+}
+
+char* write_rounded(double v, int digits, char* out) {
+  double magnitude;
+  if (write_sign_or_special(v, out, magnitude)) return out;
+  const auto dec = fmt::detail::dragonbox::to_decimal(magnitude);
+  std::uint64_t significand = dec.significand;
+  int exponent = dec.exponent;
+  const int size = digit_count(significand);
+  if (digits > 0 && size > digits) {
+    const std::uint64_t unit = kPow10[size - digits];
+    const std::uint64_t rest = significand % unit;
+    significand /= unit;
+    exponent += size - digits;
+    if (rest >= unit - rest) ++significand;  // halves round away from zero
+    if (significand == kPow10[digits]) {
+      significand /= 10;
+      ++exponent;
+    }
+    while (significand != 0 && significand % 10 == 0) {
+      significand /= 10;
+      ++exponent;
+    }
+  }
+  return write_decimal(significand, exponent, out);
 }
 
 }  // namespace arcmas

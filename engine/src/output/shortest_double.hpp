@@ -17,4 +17,10 @@ constexpr int kShortestDoubleRoom = 48;
 /** Write @p v at @p out (room for kShortestDoubleRoom chars); returns the end. */
 char* write_shortest(double v, char* out);
 
+/** write_shortest's text with its digits rounded to at most @p digits
+ *  significant ones (halves away from zero, trailing zeros dropped), laid
+ *  out by the same rules; @p digits <= 0: write_shortest. Lossy on purpose:
+ *  the text no longer reads back to @p v. */
+char* write_rounded(double v, int digits, char* out);
+
 }  // namespace arcmas

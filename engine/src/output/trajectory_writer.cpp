@@ -18,13 +18,16 @@ static_assert(kCellCopy >= arcmas::kShortestDoubleMax);
 
 TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const std::vector<std::string>& columns,
                                    std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume,
-                                   int compression_level)
+                                   int compression_level, int significant_digits)
     : n_values_(columns.size() - n_winners),
       n_winners_(n_winners),
       elements_(std::move(elements)),
       file_(path, resume, compression_level),
       last_handover_(std::chrono::steady_clock::now()),
       cells_(columns.size() - n_winners) {
+  if (significant_digits > 0)
+    for (std::size_t c = 0; c < n_values_; ++c)
+      if (columns[c] != "t") cells_[c].digits = significant_digits;
   std::size_t longest_element = 0;
   for (const auto& e : elements_) longest_element = std::max(longest_element, e.size());
   // A row is at most every number's longest text, the commas, the longest
@@ -106,7 +109,8 @@ std::size_t TrajectoryWriter::format(const Block& b) {
     for (std::size_t c = 0; c < n_values_; ++c) {
       Cell& cell = cells_[c];
       if (!cell.valid || std::memcmp(&cell.value, &v[c], sizeof(double)) != 0) {
-        cell.length = static_cast<std::size_t>(write_shortest(v[c], cell.text) - cell.text);
+        const char* end = cell.digits > 0 ? write_rounded(v[c], cell.digits, cell.text) : write_shortest(v[c], cell.text);
+        cell.length = static_cast<std::size_t>(end - cell.text);
         cell.value = v[c];
         cell.valid = true;
       }

@@ -31,10 +31,12 @@ class TrajectoryWriter {
   /** @p columns: the numeric columns then one "<mv>_winner" per MV;
    *  @p n_winners: how many trailing columns are winners; @p elements: the
    *  names winner indices refer to; @p resume and @p compression_level as
-   *  for LineWriter. */
+   *  for LineWriter. @p significant_digits > 0: every number but the time
+   *  column "t" is written rounded to that many significant digits (see
+   *  write_rounded), else each is the shortest text that reads back. */
   TrajectoryWriter(const std::filesystem::path& path, const std::vector<std::string>& columns,
                    std::size_t n_winners, std::vector<std::string> elements, ResumeGate* resume = nullptr,
-                   int compression_level = 0);
+                   int compression_level = 0, int significant_digits = 0);
   ~TrajectoryWriter();
   TrajectoryWriter(const TrajectoryWriter&) = delete;
   TrajectoryWriter& operator=(const TrajectoryWriter&) = delete;
@@ -59,6 +61,7 @@ class TrajectoryWriter {
     bool valid{false};
     std::size_t length{0};
     char text[kShortestDoubleRoom];
+    int digits{0};  // > 0: rounded to this many significant digits
   };
 
   void hand_over();

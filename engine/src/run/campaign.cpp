@@ -132,7 +132,7 @@ Campaign load_campaign(const fs::path& file) {
   c.common_overrides = strings(j, "set");
   // outputs: is shorthand for the overrides that set the runs' outputs key.
   if (j.contains("outputs") && j["outputs"].is_object())
-    for (const char* key : {"level", "compression", "compression_level", "cassette"})
+    for (const char* key : {"level", "compression", "compression_level", "significant_digits", "cassette"})
       if (j["outputs"].contains(key) && (j["outputs"][key].is_string() || j["outputs"][key].is_number_integer()))
         c.common_overrides.push_back(fmt::format("outputs.{}={}", key,
                                                  j["outputs"][key].is_string() ? j["outputs"][key].get<std::string>()

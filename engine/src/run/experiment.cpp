@@ -151,6 +151,9 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                   {"overrides", spec.overrides},
                   {"config", spec.manifest_config.is_null() ? resolved : spec.manifest_config},
                   {"wall", {{"started_utc", started}, {"host", host_name()}}}};
+      if (config.outputs.significant_digits > 0)
+        manifest["lossy"] = {{"trajectory.csv", fmt::format("every number but t rounded to {} significant digits",
+                                                            config.outputs.significant_digits)}};
       for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
       dir = std::make_unique<RunDirectory>(out, spec.force, manifest, spec.input_files);
       dir->set_outputs(config.outputs);
