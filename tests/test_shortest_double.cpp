@@ -123,7 +123,10 @@ TEST_CASE("write_rounded keeps at most N significant digits, halves away from ze
       if (ch >= '0' && ch <= '9') mantissa += ch;
     const auto first = mantissa.find_first_not_of('0'), last = mantissa.find_last_not_of('0');
     const int significant = first == std::string::npos ? 0 : static_cast<int>(last - first + 1);
-    const bool ok = std::abs(back - v) <= 0.5 * std::pow(10.0, 1 - n) * std::abs(v) * (1 + 1e-9) && significant <= n;
+    // Half a unit of the last digit kept, and at 15-16 digits the few ulps
+    // of the decimal text and its reading back.
+    const double bound = (0.5 * std::pow(10.0, 1 - n) + 4e-16) * std::abs(v);
+    const bool ok = std::abs(back - v) <= bound && significant <= n;
     if (!ok) UNSCOPED_INFO(fmt::format("{} to {} digits: '{}'", v, n, text));
     bad += !ok;
   }
