@@ -83,7 +83,7 @@ int streams_in(const fs::path& file) {
 }
 
 // A killed run made from a complete one: the manifest back to "running",
-// metrics.json gone, and every compressed file cut inside its last member.
+// metrics.json gone, and every compressed file cut inside the end of its stream.
 void make_killed(const fs::path& ref, const fs::path& out) {
   fs::copy(ref, out, fs::copy_options::recursive);
   fs::remove(out / "metrics.json");
@@ -307,9 +307,9 @@ TEST_CASE("a deduplicated cassette stores each long message once and replays byt
   CHECK(a == b);
 }
 
-TEST_CASE("resume with compression on: a torn member is cut, and SIGKILLed runs finish byte for byte") {
+TEST_CASE("resume with compression on: a torn stream end is cut, the file rewritten as one stream, and SIGKILLed runs finish byte for byte") {
   TempDir tmp("outputs-resume");
-  // A killed compressed run made by hand: every file ends in a torn member.
+  // A killed compressed run made by hand: every file ends inside its stream.
   const auto ref = run_ok(tmp.path() / "ref", "case_iib", "llm_mas_b",
                           "--set duration=2h --set outputs.compression=gzip --set outputs.cassette=deduplicated");
   const auto torn = tmp.path() / "torn";

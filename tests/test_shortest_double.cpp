@@ -44,7 +44,8 @@ TEST_CASE("write_shortest gives fmt's text for the values that need care") {
   const double lim_min = std::numeric_limits<double>::min();
   const double denorm = std::numeric_limits<double>::denorm_min();
   const double special[] = {0.0, -0.0, 1.0, -1.0, 0.1, 0.5, 2.0, 10.0, 100.0, 1e15, 1e16, 1e17, 9999999999999998.0,
-                            1234567890123456.0, 12345678901234567.0, 1e-4, 1e-5, 0.00012345, 0.000099999, 1e-300,
+                            1234567890123456.0, 12345678901234567.0, 4503599627370497.0, 9007199254740991.0,
+                            9007199254740992.0, 9007199254740994.0, 999999999999999.0, 123456.0, -345598.0, 1e-4, 1e-5, 0.00012345, 0.000099999, 1e-300,
                             1e300, 1e100, 1e-100, 1e-10, 5e-324, lim_max, -lim_max, lim_min, denorm, 936.1290322580645,
                             std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
                             std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::quiet_NaN()};

@@ -40,7 +40,7 @@ LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume, in
   buffer_.reserve(kFlushBytes * 2);
   if (compression_of(path) != Compression::none) {
     encoder_ = std::make_unique<StreamEncoder>(compression_of(path), level);
-    member_.reserve(kFlushBytes * 2);
+    block_.reserve(kFlushBytes * 2);
   }
   last_flush_ = std::chrono::steady_clock::now();
 }
@@ -142,19 +142,19 @@ void LineWriter::restart_stream() {
 
 void LineWriter::write_to_disk(const char* data, std::size_t n) {
   if (n == 0) return;
-  if (encoder_) write_member_to_disk(data, n);
+  if (encoder_) write_block_to_disk(data, n);
   else write_lines_to_disk(data, n);
 }
 
 // A flushed block is whole or torn whatever the page boundaries: readers
 // drop a torn one, so it is written in one piece.
-void LineWriter::write_member_to_disk(const char* data, std::size_t n) {
+void LineWriter::write_block_to_disk(const char* data, std::size_t n) {
   try {
-    encoder_->encode(data, n, member_);
+    encoder_->encode(data, n, block_);
   } catch (const std::exception& e) {
     throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
   }
-  write_piece(member_.data(), member_.size());
+  write_piece(block_.data(), block_.size());
 }
 
 void LineWriter::write_lines_to_disk(const char* data, std::size_t n) {
@@ -185,7 +185,7 @@ void LineWriter::write_piece(const char* data, std::size_t n) {
     if (w < 0 && errno == EINTR) continue;
     if (w <= 0) {
       const int err = w < 0 ? errno : ENOSPC;
-      // Cut back to the last whole line (or member): it is on disk whole or not at all.
+      // Cut back to the last whole line (or flushed block): it is on disk whole or not at all.
       if (::ftruncate(fd_, static_cast<off_t>(at)) == 0) ::lseek(fd_, static_cast<off_t>(at), SEEK_SET);
       throw RunError(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err)));
     }
@@ -218,11 +218,11 @@ void LineWriter::close() {
     // The compressed stream's end, once it holds all the file should.
     if (encoder_ && caught_up_) {
       try {
-        encoder_->finish(member_);
+        encoder_->finish(block_);
       } catch (const std::exception& e) {
         throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
       }
-      write_piece(member_.data(), member_.size());
+      write_piece(block_.data(), block_.size());
     }
   } catch (...) {
     ::close(fd_);  // flush may have moved to a rewritten file: close the one open now

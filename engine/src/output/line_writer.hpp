@@ -50,7 +50,7 @@ class LineWriter {
   void write_whole(const char* data, std::size_t n);
   void write_to_disk(const char* data, std::size_t n);
   void write_lines_to_disk(const char* data, std::size_t n);
-  void write_member_to_disk(const char* data, std::size_t n);
+  void write_block_to_disk(const char* data, std::size_t n);
   void write_piece(const char* data, std::size_t n);  // all of it, or cut back to where it began
   void catch_up();  // resuming and the gate open: cut the torn tail, write what was held
   void restart_stream();  // catch_up of a compressed file: the kept lines as a new stream
@@ -65,7 +65,7 @@ class LineWriter {
   std::uint64_t offset_{0};  // bytes on disk, always at a line end
   std::string buffer_;
   std::unique_ptr<StreamEncoder> encoder_;  // a compressed file's, else null
-  std::string member_;                      // the compressed bytes being written, reused
+  std::string block_;                      // the compressed bytes being written, reused
   std::string error_;
   std::chrono::steady_clock::time_point last_flush_;
 };

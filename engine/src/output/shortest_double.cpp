@@ -137,6 +137,13 @@ int digit_count(std::uint64_t n) {
 char* write_shortest(double v, char* out) {
   double magnitude;
   if (write_sign_or_special(v, out, magnitude)) return out;
+  // Below 2^53 doubles hold every integer, so an integer's shortest digits
+  // are its own (times, counts, held commands): no digit search needed.
+  constexpr double kExactIntegers = 9007199254740992.0;  // 2^53
+  if (magnitude < kExactIntegers) {
+    const auto n = static_cast<std::uint64_t>(magnitude);
+    if (static_cast<double>(n) == magnitude) return write_decimal(n, 0, out);
+  }
   const auto dec = fmt::detail::dragonbox::to_decimal(magnitude);
   return write_decimal(dec.significand, dec.exponent, out);
 }

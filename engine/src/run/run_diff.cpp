@@ -40,7 +40,7 @@ std::vector<std::string> split(const std::string& line) {
 
 Csv read_csv(const fs::path& file) {
   Csv c;
-  // Plain or compressed; a killed run's torn last line (or member) is not a row.
+  // Plain or compressed; a killed run's torn last line (or block) is not a row.
   std::string text;
   try {
     text = read_output(file).text;
