@@ -16,14 +16,6 @@ namespace arcmas {
 namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
 constexpr auto kFlushInterval = std::chrono::milliseconds(100);
-
-std::uint64_t page_size() {
-  static const std::uint64_t size = [] {
-    const long p = sysconf(_SC_PAGESIZE);
-    return p > 0 ? static_cast<std::uint64_t>(p) : 4096u;
-  }();
-  return size;
-}
 }  // namespace
 
 LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume, int level)
@@ -88,11 +80,11 @@ void LineWriter::flush_if_due() {
 
 // The kernel checks for a fatal signal between the pages of one write(2)
 // (and may sleep there, throttling dirty pages), so SIGKILL can cut a
-// multi-page write short at a page boundary. Writing up to the last line
-// end before each page boundary, and a line that crosses one on its own,
-// confines a torn line to the one line that crosses a boundary, and only to
-// the last line of the file: no write follows a kill. Nothing in user space
-// can close that window; readers of a killed run drop an unterminated tail.
+// write short at a page boundary, inside a line. No write follows a kill,
+// so only the file's last line can be torn, and readers of a killed run
+// drop an unterminated tail (resume cuts it). Nothing in user space can
+// close that window; writing a whole flush in one call, rather than one
+// call per page, makes it no wider (the torn line is still only the last).
 void LineWriter::write_whole(const char* data, std::size_t n) {
   if (caught_up_) {
     write_to_disk(data, n);
@@ -143,11 +135,10 @@ void LineWriter::restart_stream() {
 void LineWriter::write_to_disk(const char* data, std::size_t n) {
   if (n == 0) return;
   if (encoder_) write_block_to_disk(data, n);
-  else write_lines_to_disk(data, n);
+  else write_piece(data, n);
 }
 
-// A flushed block is whole or torn whatever the page boundaries: readers
-// drop a torn one, so it is written in one piece.
+// A compressed block is written in one piece too: readers drop a torn one.
 void LineWriter::write_block_to_disk(const char* data, std::size_t n) {
   try {
     encoder_->encode(data, n, block_);
@@ -155,26 +146,6 @@ void LineWriter::write_block_to_disk(const char* data, std::size_t n) {
     throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
   }
   write_piece(block_.data(), block_.size());
-}
-
-void LineWriter::write_lines_to_disk(const char* data, std::size_t n) {
-  std::size_t pos = 0;
-  while (pos < n) {
-    const std::uint64_t to_boundary = page_size() - offset_ % page_size();
-    std::size_t chunk = n - pos;
-    if (chunk > to_boundary) {
-      const std::string_view rest(data + pos, n - pos);
-      const std::size_t before = rest.rfind('\n', static_cast<std::size_t>(to_boundary) - 1);
-      if (before != std::string_view::npos) {
-        chunk = before + 1;
-      } else {
-        const std::size_t after = rest.find('\n', static_cast<std::size_t>(to_boundary));
-        chunk = after == std::string_view::npos ? rest.size() : after + 1;
-      }
-    }
-    write_piece(data + pos, chunk);
-    pos += chunk;
-  }
 }
 
 void LineWriter::write_piece(const char* data, std::size_t n) {

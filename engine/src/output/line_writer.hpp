@@ -49,7 +49,6 @@ class LineWriter {
  private:
   void write_whole(const char* data, std::size_t n);
   void write_to_disk(const char* data, std::size_t n);
-  void write_lines_to_disk(const char* data, std::size_t n);
   void write_block_to_disk(const char* data, std::size_t n);
   void write_piece(const char* data, std::size_t n);  // all of it, or cut back to where it began
   void catch_up();  // resuming and the gate open: cut the torn tail, write what was held
