@@ -418,3 +418,33 @@ TEST_CASE("outputs.compression_level and outputs.significant_digits: validated, 
     CHECK_FALSE(fs::exists(out));
   }
 }
+
+TEST_CASE("outputs.cassette none: a metrics-level LLM run without its cassette, refused by replay and resume") {
+  TempDir tmp("outputs-no-cassette");
+  const std::string args = "--set duration=1h --set outputs.level=metrics";
+  const auto kept = run_ok(tmp.path() / "kept", "case_iib", "llm_mas_b", args);
+  const auto bare = run_ok(tmp.path() / "bare", "case_iib", "llm_mas_b", args + " --set outputs.cassette=none");
+  CHECK(files_of(kept) == std::vector<std::string>{"llm/calls.jsonl", "manifest.json", "metrics.json"});
+  CHECK(files_of(bare) == std::vector<std::string>{"manifest.json", "metrics.json"});
+  CHECK(read_file(bare / "metrics.json") == read_file(kept / "metrics.json"));
+
+  auto r = run_cli(fmt::format("replay {} --out {}", bare.string(), (tmp.path() / "again").string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("recorded no calls"));
+
+  const auto killed = tmp.path() / "killed";
+  make_killed(bare, killed);
+  r = run_cli("resume " + killed.string());
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("outputs.cassette: the run kept no cassette"));
+  CHECK_FALSE(fs::exists(killed / "metrics.json"));
+
+  // Only at the metrics level: the others keep what replay and resume read.
+  r = run_cli(fmt::format("run {} {} --out {} -q --set outputs.cassette=none", scenario("case_iib").string(),
+                          scenario("llm_mas_b").string(), (tmp.path() / "bad").string()));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("cassette none is only for outputs.level metrics"));
+  CHECK_FALSE(fs::exists(tmp.path() / "bad"));
+}

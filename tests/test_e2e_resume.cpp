@@ -39,8 +39,9 @@ TEST_CASE("arc on mixed_4day, SIGKILLed at 20 moments, resumes to the uninterrup
   std::mt19937 rng(12);
   // Over the part of the run that is more than start-up and the last flush
   // (timed from the first row, so start-up, a good part of a fast run,
-  // is not in it).
-  std::uniform_int_distribution<long> at(0, whole.count() / 2);
+  // is not in it). The whole run's time includes start-up, so a third of
+  // it stays inside the rows even when writing them is the fast part.
+  std::uniform_int_distribution<long> at(0, whole.count() / 3);
   int resumed = 0;
   for (int i = 0; i < 20; ++i) {
     // Three in the first 100 ms (start-up, the directory appearing, the first rows).

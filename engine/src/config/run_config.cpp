@@ -135,7 +135,12 @@ void read_outputs(const Reader& r, RunConfig& c) {
       r.fail("/outputs/significant_digits", "expected an integer from 1 to 16, got " + digits->dump());
     c.outputs.significant_digits = digits->get<int>();
   }
-  c.outputs.dedup_cassette = r.string("/outputs/cassette", "verbatim") == "deduplicated";
+  const std::string cassette = r.string("/outputs/cassette", "verbatim");
+  c.outputs.dedup_cassette = cassette == "deduplicated";
+  c.outputs.keep_cassette = cassette != "none";
+  if (!c.outputs.keep_cassette && c.outputs.level != OutputConfig::Level::metrics)
+    r.fail("/outputs/cassette", "cassette none is only for outputs.level metrics (the other levels keep what replay "
+                                "and resume need)");
 }
 
 // The scenario's periods are known (sample_period > 0) unless an

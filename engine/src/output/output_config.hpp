@@ -18,6 +18,7 @@ struct OutputConfig {
   int compression_level{0};    // 0: the codec's default (kDefaultCompressionLevel)
   int significant_digits{0};   // > 0: trajectory numbers but t rounded to this many (lossy)
   bool dedup_cassette{false};  // cassette: deduplicated
+  bool keep_cassette{true};    // cassette: none (level metrics only) clears it
 };
 
 /** @p name ("trajectory.csv") as this run writes it: with the suffix of

@@ -158,7 +158,8 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
       dir = std::make_unique<RunDirectory>(out, spec.force, manifest, spec.input_files);
       dir->set_outputs(config.outputs);
       outcome.dir = out;
-      if (sim.uses_llm()) sim.record_llm_calls(out / "llm" / output_file_name(config.outputs, "calls.jsonl"));
+      if (sim.uses_llm() && config.outputs.keep_cassette)
+        sim.record_llm_calls(out / "llm" / output_file_name(config.outputs, "calls.jsonl"));
     }
 
     g_stop.store(false);

@@ -31,6 +31,19 @@ ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
     return outcome;
   }
 
+  // Without its cassette a killed LLM run's answers cannot be given again,
+  // and at the metrics level no output would show that they differ.
+  const nlohmann::json& doc = rec.doc.json;
+  const bool llm = doc.contains("llm_backends") && doc["llm_backends"].is_object() && !doc["llm_backends"].empty();
+  if (llm && doc.contains("outputs") && doc["outputs"].value("cassette", "") == "none") {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = fmt::format(
+        "{}:1:1: outputs.cassette: the run kept no cassette (none), so its LLM answers cannot be reproduced; run it "
+        "again instead",
+        (run_dir / "manifest.json").string());
+    return outcome;
+  }
+
   ResumeGate gate(run_dir);
   nlohmann::json cut = nlohmann::json::object();
   for (const auto& [file, bytes] : gate.cuts()) cut[file] = bytes;
