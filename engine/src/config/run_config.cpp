@@ -121,7 +121,26 @@ void read_outputs(const Reader& r, RunConfig& c) {
   const auto compression = parse_compression(r.string("/outputs/compression", "none"));
   if (!compression) r.fail("/outputs/compression", "expected one of none, gzip, zstd");
   c.outputs.compression = *compression;
-  c.outputs.dedup_cassette = r.string("/outputs/cassette", "verbatim") == "deduplicated";
+  if (const auto* level = r.find("/outputs/compression_level")) {
+    const int lo = min_compression_level(c.outputs.compression), hi = max_compression_level(c.outputs.compression);
+    if (c.outputs.compression == Compression::none)
+      r.fail("/outputs/compression_level", "a compression level needs outputs.compression gzip or zstd");
+    if (!level->is_number_integer() || level->get<long long>() < lo || level->get<long long>() > hi)
+      r.fail("/outputs/compression_level", fmt::format("expected an integer from {} to {} for {}, got {}", lo, hi,
+                                                       compression_name(c.outputs.compression), level->dump()));
+    c.outputs.compression_level = level->get<int>();
+  }
+  if (const auto* digits = r.find("/outputs/significant_digits")) {
+    if (!digits->is_number_integer() || digits->get<long long>() < 1 || digits->get<long long>() > 16)
+      r.fail("/outputs/significant_digits", "expected an integer from 1 to 16, got " + digits->dump());
+    c.outputs.significant_digits = digits->get<int>();
+  }
+  const std::string cassette = r.string("/outputs/cassette", "verbatim");
+  c.outputs.dedup_cassette = cassette == "deduplicated";
+  c.outputs.keep_cassette = cassette != "none";
+  if (!c.outputs.keep_cassette && c.outputs.level != OutputConfig::Level::metrics)
+    r.fail("/outputs/cassette", "cassette none is only for outputs.level metrics (the other levels keep what replay "
+                                "and resume need)");
 }
 
 // The scenario's periods are known (sample_period > 0) unless an

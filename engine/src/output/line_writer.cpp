@@ -16,28 +16,23 @@ namespace arcmas {
 namespace {
 constexpr std::size_t kFlushBytes = 1 << 16;
 constexpr auto kFlushInterval = std::chrono::milliseconds(100);
-
-std::uint64_t page_size() {
-  static const std::uint64_t size = [] {
-    const long p = sysconf(_SC_PAGESIZE);
-    return p > 0 ? static_cast<std::uint64_t>(p) : 4096u;
-  }();
-  return size;
-}
 }  // namespace
 
-LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume) : resume_(resume), path_(path) {
+LineWriter::LineWriter(const std::filesystem::path& path, ResumeGate* resume, int level)
+    : resume_(resume), path_(path) {
   std::filesystem::create_directories(path.parent_path());
   if (resume_) {
-    kept_ = resume_->open_file(path).kept_bytes;
+    const ResumeGate::Prefix& prefix = resume_->open_file(path);
+    kept_ = prefix.kept_bytes;
+    kept_text_ = &prefix.text;
     caught_up_ = false;
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | (resume_ ? 0 : O_TRUNC) | O_CLOEXEC, 0666);
   if (fd_ < 0) throw RunError(fmt::format("{}: cannot open for writing: {}", path.string(), std::strerror(errno)));
   buffer_.reserve(kFlushBytes * 2);
   if (compression_of(path) != Compression::none) {
-    encoder_ = std::make_unique<MemberEncoder>(compression_of(path));
-    member_.reserve(kFlushBytes * 2);
+    encoder_ = std::make_unique<StreamEncoder>(compression_of(path), level);
+    block_.reserve(kFlushBytes * 2);
   }
   last_flush_ = std::chrono::steady_clock::now();
 }
@@ -85,11 +80,11 @@ void LineWriter::flush_if_due() {
 
 // The kernel checks for a fatal signal between the pages of one write(2)
 // (and may sleep there, throttling dirty pages), so SIGKILL can cut a
-// multi-page write short at a page boundary. Writing up to the last line
-// end before each page boundary, and a line that crosses one on its own,
-// confines a torn line to the one line that crosses a boundary, and only to
-// the last line of the file: no write follows a kill. Nothing in user space
-// can close that window; readers of a killed run drop an unterminated tail.
+// write short at a page boundary, inside a line. No write follows a kill,
+// so only the file's last line can be torn, and readers of a killed run
+// drop an unterminated tail (resume cuts it). Nothing in user space can
+// close that window; writing a whole flush in one call, rather than one
+// call per page, makes it no wider (the torn line is still only the last).
 void LineWriter::write_whole(const char* data, std::size_t n) {
   if (caught_up_) {
     write_to_disk(data, n);
@@ -103,6 +98,10 @@ void LineWriter::write_whole(const char* data, std::size_t n) {
 
 void LineWriter::catch_up() {
   if (caught_up_ || !resume_->is_open()) return;
+  if (encoder_) {
+    restart_stream();
+    return;
+  }
   if (::ftruncate(fd_, static_cast<off_t>(kept_)) != 0 || ::lseek(fd_, static_cast<off_t>(kept_), SEEK_SET) < 0)
     throw RunError(fmt::format("{}: cannot cut back to its last whole line: {}", path_.string(), std::strerror(errno)));
   offset_ = kept_;
@@ -112,41 +111,41 @@ void LineWriter::catch_up() {
   write_to_disk(held.data(), held.size());
 }
 
-void LineWriter::write_to_disk(const char* data, std::size_t n) {
-  if (n == 0) return;
-  if (encoder_) write_member_to_disk(data, n);
-  else write_lines_to_disk(data, n);
+// The killed run's stream cannot be continued (the compressor's state is
+// gone), so the file is made again: the lines it kept, then what was held,
+// as a new stream written beside it and renamed over it, so that a kill
+// now leaves either file whole.
+void LineWriter::restart_stream() {
+  const std::filesystem::path fresh = path_.string() + ".tmp";
+  const int fd = ::open(fresh.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw RunError(fmt::format("{}: cannot open for writing: {}", fresh.string(), std::strerror(errno)));
+  ::close(fd_);
+  fd_ = fd;
+  offset_ = 0;
+  caught_up_ = true;
+  const std::string held = std::move(held_);
+  held_.clear();
+  write_to_disk(kept_text_->data(), kept_text_->size());
+  write_to_disk(held.data(), held.size());
+  std::error_code ec;
+  std::filesystem::rename(fresh, path_, ec);
+  if (ec) throw RunError(fmt::format("{}: cannot replace it with its rewritten stream: {}", path_.string(), ec.message()));
 }
 
-// A member is whole or torn whatever the page boundaries: readers drop a
-// torn one, so it is written in one piece.
-void LineWriter::write_member_to_disk(const char* data, std::size_t n) {
+void LineWriter::write_to_disk(const char* data, std::size_t n) {
+  if (n == 0) return;
+  if (encoder_) write_block_to_disk(data, n);
+  else write_piece(data, n);
+}
+
+// A compressed block is written in one piece too: readers drop a torn one.
+void LineWriter::write_block_to_disk(const char* data, std::size_t n) {
   try {
-    encoder_->encode(data, n, member_);
+    encoder_->encode(data, n, block_);
   } catch (const std::exception& e) {
     throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
   }
-  write_piece(member_.data(), member_.size());
-}
-
-void LineWriter::write_lines_to_disk(const char* data, std::size_t n) {
-  std::size_t pos = 0;
-  while (pos < n) {
-    const std::uint64_t to_boundary = page_size() - offset_ % page_size();
-    std::size_t chunk = n - pos;
-    if (chunk > to_boundary) {
-      const std::string_view rest(data + pos, n - pos);
-      const std::size_t before = rest.rfind('\n', static_cast<std::size_t>(to_boundary) - 1);
-      if (before != std::string_view::npos) {
-        chunk = before + 1;
-      } else {
-        const std::size_t after = rest.find('\n', static_cast<std::size_t>(to_boundary));
-        chunk = after == std::string_view::npos ? rest.size() : after + 1;
-      }
-    }
-    write_piece(data + pos, chunk);
-    pos += chunk;
-  }
+  write_piece(block_.data(), block_.size());
 }
 
 void LineWriter::write_piece(const char* data, std::size_t n) {
@@ -157,7 +156,7 @@ void LineWriter::write_piece(const char* data, std::size_t n) {
     if (w < 0 && errno == EINTR) continue;
     if (w <= 0) {
       const int err = w < 0 ? errno : ENOSPC;
-      // Cut back to the last whole line (or member): it is on disk whole or not at all.
+      // Cut back to the last whole line (or flushed block): it is on disk whole or not at all.
       if (::ftruncate(fd_, static_cast<off_t>(at)) == 0) ::lseek(fd_, static_cast<off_t>(at), SEEK_SET);
       throw RunError(fmt::format("{}: write failed: {}", path_.string(), std::strerror(err)));
     }
@@ -185,15 +184,23 @@ void LineWriter::flush() {
 
 void LineWriter::close() {
   if (fd_ < 0) return;
-  const int fd = fd_;
   try {
     flush();
+    // The compressed stream's end, once it holds all the file should.
+    if (encoder_ && caught_up_) {
+      try {
+        encoder_->finish(block_);
+      } catch (const std::exception& e) {
+        throw RunError(fmt::format("{}: {}", path_.string(), e.what()));
+      }
+      write_piece(block_.data(), block_.size());
+    }
   } catch (...) {
-    ::close(fd);
+    ::close(fd_);  // flush may have moved to a rewritten file: close the one open now
     fd_ = -1;
     throw;
   }
-  ::close(fd);
+  ::close(fd_);
   fd_ = -1;
 }
 
