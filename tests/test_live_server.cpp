@@ -366,17 +366,26 @@ TEST_CASE("llama-server with one slot and no prompt cache answers the same reque
   // Two runs of the same inputs at temperature 0 (the backend's default),
   // five polls each, the prompt cache off on the client side too. One slot
   // serves the six calls of a poll one after another: the deadlines are
-  // wide, so that what is compared is answers, not fall-throughs.
+  // wide, so that no answer is late. The answers are cut at 40 tokens,
+  // where some of them are still open: the server's own truncation must
+  // fall through as malformed_json, the same way in both runs.
   std::vector<std::filesystem::path> runs;
   for (const char* name : {"first", "second"}) {
     const auto dir = tmp.path() / name;
     const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=300 --set llm_deadline=600 {}",
                                        scenario("case_iib").string(), scenario("llm_mas_b").string(), dir.string(),
-                                       backend_set(server.base_url(), ", cache_prompt: false, read_timeout_s: 600")));
+                                       backend_set(server.base_url(),
+                                                   ", cache_prompt: false, read_timeout_s: 600, max_tokens: 40")));
     INFO(r.output);
     INFO(server.tail());
     REQUIRE(r.exit_code == 0);
-    CHECK(read_metrics(dir).at("fallthroughs") == 0);
+    const auto m = read_metrics(dir);
+    int cut = 0;
+    for (const auto& c : jsonl(dir / "llm" / "calls.jsonl"))
+      if (reason_of(c.at("response").get<std::string>()) == "malformed_json") ++cut;
+    CHECK(m.at("fallthroughs_malformed_json") == cut);
+    CHECK(m.at("fallthroughs") == cut);
+    WARN(name << " run: " << cut << " of 30 answers cut at 40 tokens fell through as malformed_json");
     runs.push_back(dir);
   }
   const auto a = jsonl(runs[0] / "llm" / "calls.jsonl");
