@@ -219,6 +219,27 @@ TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: w
     REQUIRE(r.exit_code == 0);
   }  // the server stops here
 
+  // The server took every field of every request without a warning or an
+  // error: its log has no line at level W or E once it listens.
+  {
+    std::istringstream log(read_file(tmp.path() / "server.log"));
+    std::string line;
+    bool listening = false;
+    int complaints = 0;
+    while (std::getline(log, line)) {
+      if (line.find("listening on") != std::string::npos) listening = true;
+      std::istringstream words(line);
+      std::string stamp, level;
+      words >> stamp >> level;
+      if (listening && (level == "W" || level == "E")) {
+        ++complaints;
+        UNSCOPED_INFO(line);
+      }
+    }
+    CHECK(listening);
+    CHECK(complaints == 0);
+  }
+
   const auto manifest = json::parse(read_file(run_dir / "manifest.json"));
   CHECK(manifest.at("status") == "complete");
   const auto m = read_metrics(run_dir);

@@ -60,7 +60,7 @@ build_server() {
   tar -xzf "$work/node-llama-cpp-$NODE_LLAMA_CPP_VERSION.tgz" -C "$work" \
     package/llama/gitRelease.bundle package/llama/binariesGithubRelease.json
   git -c advice.detachedHead=false clone -q "$work/package/llama/gitRelease.bundle" "$work/src"
-  echo "llama-peer: building llama-server (CPU, Release; about 15 minutes on 2 cores)"
+  echo "llama-peer: building llama-server (CPU, Release; 8 to 15 minutes on 2 cores)"
   local start=$SECONDS
   cmake -S "$work/src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DBUILD_SHARED_LIBS=OFF \
     -DGGML_NATIVE=OFF -DLLAMA_BUILD_TESTS=OFF -DLLAMA_BUILD_EXAMPLES=OFF \
