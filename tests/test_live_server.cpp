@@ -301,11 +301,11 @@ TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: w
         // u_saturate), u_extra, the 10 %/min slew over the 60 s poll and the
         // clip. The first poll slews from the initial MV: there the log's
         // own u_answered is taken.
+        const auto& p = params.at(agent);
+        const double u_idle = p.at("u_idle").get<double>();
+        const double u_sat = p.at("u_saturate").get<double>();
         double asked = d.at("u_answered").get<double>();
         if (!std::isnan(u_prev)) {
-          const auto& p = params.at(agent);
-          const double u_idle = p.at("u_idle").get<double>();
-          const double u_sat = p.at("u_saturate").get<double>();
           const double step = p.at("rate_max").get<double>() / 100.0 * 100.0;  // % of the span per minute, 60 s
           const std::string mode = d.at("mode").get<std::string>();
           const double target = mode == "IDLE"        ? u_idle
@@ -316,7 +316,8 @@ TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: w
           CHECK(d.at("u_answered").get<double>() == Approx(asked).margin(1e-9));
         }
         if (override_agent) {
-          const bool differs = std::abs(asked - u) > 1.0 + 1e-9;
+          // The guard's tolerance: one whole-percent step of the span.
+          const bool differs = std::abs(asked - u) > 0.01 * std::abs(u_sat - u_idle) + 1e-9;
           CHECK(d.at("guard_applied") == differs);
           if (differs) ++guard_recount;
         } else {
