@@ -32,3 +32,76 @@ TEST_CASE("periodic events land on exact multiples of their period") {
   for (int i = 0; i < 1'000'000; ++i) last = q.pop().t_us;
   REQUIRE(last == -6'000'000 + 999'999LL * 2'000'000);
 }
+
+namespace {
+
+// The queue's order worked out the plain way: scan every periodic source
+// and the one-off events for the least (time, phase, order, sequence).
+class ScanQueue {
+ public:
+  void push(SimTime t, Phase phase, int order, int kind, int target) {
+    events_.push_back({t, phase, order, seq_++, kind, target, 0, 0, 0});
+  }
+  void push_periodic(SimTime origin, SimTime period, Phase phase, int order, int kind, int target) {
+    events_.push_back({origin, phase, order, seq_++, kind, target, period, origin, 0});
+  }
+  Event pop() {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < events_.size(); ++i)
+      if (events_[i].key() < events_[best].key()) best = i;
+    Event e = events_[best];
+    if (e.period > 0) {
+      Event& next = events_[best];
+      next.k = e.k + 1;
+      next.t_us = e.origin + next.k * e.period;
+      next.seq = seq_++;
+    } else {
+      events_.erase(events_.begin() + static_cast<std::ptrdiff_t>(best));
+    }
+    return e;
+  }
+
+ private:
+  std::vector<Event> events_;
+  std::uint64_t seq_{0};
+};
+
+}  // namespace
+
+TEST_CASE("many periodic sources and one-off events pop in the order a full scan gives") {
+  EventQueue q;
+  ScanQueue ref;
+  // Sources like a run's: sample, arbitration and record ticks on one grid,
+  // agents on slower grids with their own origins, some in the same phase.
+  struct Source {
+    SimTime origin, period;
+    Phase phase;
+    int order;
+  };
+  const std::vector<Source> sources{
+      {-6, 2, Phase::kMeasurement, 0}, {-6, 2, Phase::kOrchestrator, 0}, {0, 2, Phase::kRecord, 0},
+      {0, 10, Phase::kRecord, 1},      {-6, 300, Phase::kOperator, 0},   {-6, 300, Phase::kOperator, 1},
+      {-4, 60, Phase::kOperator, 2},   {0, 600, Phase::kSupervisor, 0},  {-6, 7, Phase::kOperator, 3},
+      {3, 3, Phase::kMeasurement, 1},  {-6, 300, Phase::kOperator, 0}};
+  for (std::size_t k = 0; k < sources.size(); ++k) {
+    const Source& s = sources[k];
+    q.push_periodic(s.origin, s.period, s.phase, s.order, static_cast<int>(k), 0);
+    ref.push_periodic(s.origin, s.period, s.phase, s.order, static_cast<int>(k), 0);
+  }
+  int compared = 0;
+  for (int i = 0; i < 20000; ++i) {
+    if (i % 97 == 0) {  // a profile breakpoint, sometimes at an instant the sources share
+      const SimTime t = static_cast<SimTime>(i / 3 + (i % 2));
+      q.push(t, Phase::kDisturbance, 0, 100, i);
+      ref.push(t, Phase::kDisturbance, 0, 100, i);
+    }
+    const Event a = q.pop(), b = ref.pop();
+    INFO("pop " << i);
+    REQUIRE(a.t_us == b.t_us);
+    REQUIRE(a.kind == b.kind);
+    REQUIRE(a.target == b.target);
+    REQUIRE(a.k == b.k);
+    ++compared;
+  }
+  CHECK(compared == 20000);
+}

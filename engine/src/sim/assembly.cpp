@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <fmt/format.h>
 #include <spdlog/logger.h>
@@ -486,12 +487,19 @@ std::vector<SimTime> Assembly::breakpoints(SimTime end) const {
 
 nlohmann::json Assembly::plugin_list() const {
   nlohmann::json out = nlohmann::json::array();
+  // Six agents of one plugin share its file: hash each file once.
+  std::map<std::filesystem::path, std::string> hashes;
+  auto hash = [&](const std::filesystem::path& file) -> const std::string& {
+    auto it = hashes.find(file);
+    if (it == hashes.end()) it = hashes.emplace(file, sha256_file(file)).first;
+    return it->second;
+  };
   auto add = [&](const std::string& role, const PluginInstance& p) {
     out.push_back({{"role", role},
                    {"plugin", p.plugin_name()},
                    {"version", p.plugin_version()},
                    {"file", p.path().filename().string()},
-                   {"sha256", sha256_file(p.path())}});
+                   {"sha256", hash(p.path())}});
     // Which llm_backends entries it asks, so a reader of the manifest can
     // tell which model answered which role.
     nlohmann::json backends = nlohmann::json::array();

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "arcmas/sdk/json_text.hpp"
 #include "pi_schema.hpp"
 
 namespace arcmas::plugins {
@@ -60,6 +61,24 @@ void PiOperator::applied(SimTime, double u_applied) {
 nlohmann::json PiOperator::record() const {
   return {{"e", pi_.error()}, {"u_raw", pi_.u_raw()}, {"I", pi_.integrator()},
           {"sp", last_sp_},   {"y", last_y_}};
+}
+
+// The keys in dump()'s sorted order ("I" sorts before the lower-case keys),
+// so the text is record().dump(); the tests compare the two. A PI team logs
+// up to six agents at the sample rate, and a built document cost about as
+// much as the rest of a sample.
+void PiOperator::write_record(std::string& out) const {
+  out += "{\"I\":";
+  sdk::append_dumped_number(out, pi_.integrator());
+  out += ",\"e\":";
+  sdk::append_dumped_number(out, pi_.error());
+  out += ",\"sp\":";
+  sdk::append_dumped_number(out, last_sp_);
+  out += ",\"u_raw\":";
+  sdk::append_dumped_number(out, pi_.u_raw());
+  out += ",\"y\":";
+  sdk::append_dumped_number(out, last_y_);
+  out += '}';
 }
 
 }  // namespace arcmas::plugins

@@ -22,6 +22,8 @@ class PiOperator : public sdk::Operator {
   sdk::Proposal propose(const sdk::Observation& obs) override;
   void applied(SimTime t_us, double u_applied) override;
   nlohmann::json record() const override;
+  /** record().dump(), written without building the document. */
+  void write_record(std::string& out) const override;
 
   const PiBlock& block() const { return pi_; }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "arcmas/sdk/json_text.hpp"
 #include "rule_schema.hpp"
 
 namespace arcmas::plugins {
@@ -35,6 +36,33 @@ nlohmann::json RuleOperator::record() const {
   return {{"y", s.y},         {"sp", s.sp},       {"v", s.v},
           {"mode", rule::mode_name(s.mode)},      {"alpha", s.alpha},
           {"u_rule", u_rule_}, {"e_int", s.e_int}, {"u_extra", s.u_extra}};
+}
+
+// The keys in the order dump() sorts them, so the text is record().dump()
+// (the plugin's tests compare the two): a Rule-MAS run logs every poll of
+// six agents, and building each record as a document cost more than the poll.
+void RuleOperator::write_record(std::string& out) const {
+  const rule::Step& s = law_.last();
+  const auto field = [&out](const char* key_and_colon, double v) {
+    out += key_and_colon;
+    sdk::append_dumped_number(out, v);
+  };
+  field("{\"alpha\":", s.alpha);
+  field(",\"e_int\":", s.e_int);
+  out += ",\"mode\":";
+  if (const char* mode = rule::mode_name(s.mode)) {
+    out += '"';
+    out += mode;
+    out += '"';
+  } else {
+    out += "null";
+  }
+  field(",\"sp\":", s.sp);
+  field(",\"u_extra\":", s.u_extra);
+  field(",\"u_rule\":", u_rule_);
+  field(",\"v\":", s.v);
+  field(",\"y\":", s.y);
+  out += '}';
 }
 
 }  // namespace arcmas::plugins

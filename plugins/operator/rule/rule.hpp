@@ -18,6 +18,8 @@ class RuleOperator : public sdk::Operator {
   sdk::Proposal propose(const sdk::Observation& obs) override;
   void applied(SimTime t_us, double u_applied) override;
   nlohmann::json record() const override;
+  /** record().dump(), written without building the document. */
+  void write_record(std::string& out) const override;
 
   const rule::Law& law() const { return law_; }
   const rule::Identity& identity() const { return id_; }

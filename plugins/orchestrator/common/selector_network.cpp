@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "arcmas/sdk/json_text.hpp"
+
 namespace arcmas::plugins {
 
 std::string SelectorNetwork::join(const std::vector<std::string>& names) {
@@ -47,6 +49,14 @@ SelectorNetwork::SelectorNetwork(const sdk::Params& params, const sdk::Context& 
   for (const auto& a : agents_)
     if (std::find(elements_.begin(), elements_.end(), a) == elements_.end())
       host.warn(plugin_ + ": agent '" + a + "' appears in no network; its proposals are unused");
+
+  for (std::size_t m = 0; m < networks_.size(); ++m) {
+    record_order_.push_back(m);
+    quoted_mvs_.push_back(sdk::quoted_json(networks_[m].mv));
+  }
+  std::sort(record_order_.begin(), record_order_.end(),
+            [&](std::size_t a, std::size_t b) { return networks_[a].mv < networks_[b].mv; });
+  for (const auto& e : elements_) quoted_elements_.push_back(sdk::quoted_json(e));
 }
 
 int SelectorNetwork::element(const std::string& name) {
@@ -215,6 +225,23 @@ void SelectorNetwork::evaluate(const sdk::ArbitrationInput& in, const double* pr
     out.winner[m] = agent;
     if (out.conditioned) out.conditioned[m] = stage;
   }
+}
+
+void SelectorNetwork::write_record(std::string& out) const {
+  out += '{';
+  for (std::size_t k = 0; k < record_order_.size(); ++k) {
+    const Network& n = networks_[record_order_[k]];
+    if (k) out += ',';
+    out += quoted_mvs_[record_order_[k]];
+    out += ":[";
+    for (std::size_t i = 0; i < n.winners.size(); ++i) {
+      if (i) out += ',';
+      const int w = n.winners[i];
+      out += w >= 0 ? quoted_elements_[static_cast<std::size_t>(w)] : std::string_view("null");
+    }
+    out += ']';
+  }
+  out += '}';
 }
 
 nlohmann::json SelectorNetwork::record() const {

@@ -74,6 +74,8 @@ class SelectorNetwork {
   /** Per MV, the element that last changed the value after each stage, of
    *  the last evaluation. */
   nlohmann::json record() const;
+  /** record().dump(), appended to @p out without building the document. */
+  void write_record(std::string& out) const;
 
   const std::vector<std::string>& elements() const { return elements_; }
   const std::vector<std::string>& agents() const { return agents_; }
@@ -107,6 +109,10 @@ class SelectorNetwork {
   std::vector<std::string> agent_mvs_;  // the MV each agent drives
   std::vector<std::string> elements_;
   std::vector<Network> networks_;       // in the plant's MV order
+  // For write_record: the networks in dump()'s key order, and every MV and
+  // element name quoted once as JSON text.
+  std::vector<std::size_t> record_order_;
+  std::vector<std::string> quoted_mvs_, quoted_elements_;
   bool uses_clip_{false};
   int clip_element_{-1};
   bool uses_rate_limit_{false};

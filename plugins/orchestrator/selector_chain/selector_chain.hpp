@@ -27,6 +27,9 @@ class SelectorChain : public sdk::Orchestrator {
     network_.evaluate(in, in.proposals, out);
   }
   nlohmann::json record() const override { return network_.record(); }
+  /** record().dump(), written directly: the host asks for it at every
+   *  change of a winner and every log period. */
+  void write_record(std::string& out) const override { network_.write_record(out); }
 
   const std::vector<std::string>& elements() const { return network_.elements(); }
 

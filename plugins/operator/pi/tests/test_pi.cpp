@@ -88,6 +88,23 @@ TEST_CASE("pi: the first applied() before any poll sets the integrator") {
   CHECK(rec["u_raw"] == p.u);
 }
 
+TEST_CASE("pi: the hand-written record is record().dump() byte for byte") {
+  auto op = make({{"cv", "T"}, {"sp", "sp_tc_5"}, {"Kc", -14.02}, {"Ti", "334 s"}, {"u_init", 0.0}});
+  std::string text;
+  op.write_record(text);
+  CHECK(text == op.record().dump());  // before the first poll
+  const std::vector<double> temperatures{6.0, 5.0, -3.25, 1e-9, 4.999999999999, 1e6, 0.0, -0.0, 12.5};
+  for (std::size_t k = 0; k < 60; ++k) {
+    std::vector<double> s{1000.0, temperatures[k % temperatures.size()], k % 2 ? 5.0 : 1e-7 * k, 0.0};
+    const auto p = op.propose(obs(s));
+    op.applied(0, k % 4 ? p.u : 0.0);
+    text.clear();
+    op.write_record(text);
+    INFO("poll " << k << ": " << text);
+    CHECK(text == op.record().dump());
+  }
+}
+
 TEST_CASE("pi: u_init wins over the initial applied MV, and each proposal integrates once") {
   auto op = make({{"cv", "T"}, {"sp", 5.0}, {"Kc", 2.0}, {"Ti", 4}, {"Tt", 8}, {"u_init", 10.0}},
                  1.0);

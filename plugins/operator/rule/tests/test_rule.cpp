@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
+#include "arcmas/sdk/json_text.hpp"
 #include "rule.hpp"
 
 using arcmas::plugins::RuleOperator;
@@ -367,6 +369,44 @@ TEST_CASE("rule: record() carries every field, and the setpoint may come from a 
   auto cc = make(from_signal, "cc_1000");
   CHECK(poll(cc, 1025.0, 0).u == 75.0);
   CHECK(op.describe() == json{{"log", "every_poll"}, {"concurrent", true}, {"cv", "T"}});
+}
+
+TEST_CASE("rule: the hand-written record is record().dump() byte for byte") {
+  // Whole, fractional, tiny, huge and negative values, every mode, Lever B
+  // on and off: the log must not change because no document is built.
+  auto heat = make(heater(37.0), "tc_heater", 10.0, 0.0);
+  auto fan = make(tc5(3.0));
+  auto co2 = make(cc1000(), "cc_1000");
+  const std::vector<double> temperatures{3.5, 4.0, 2.0, -7.25, 1e-9, 4.000000000001, 5.5, 1e7, 0.0, -0.0};
+  const std::vector<double> co2s{1000.0, 1049.999, 1e-300, 950.0, 1125.5, 0.1, 3e5};
+  std::string text;
+  int compared = 0;
+  for (std::size_t k = 0; k < 40; ++k) {
+    const double T = temperatures[k % temperatures.size()] + 0.001 * static_cast<double>(k);
+    const double C = co2s[k % co2s.size()];
+    for (RuleOperator* op : {&heat, &fan, &co2}) {
+      const Poll p = poll(*op, C, T);
+      text.clear();
+      op->write_record(text);
+      INFO("poll " << k << ": " << text);
+      CHECK(text == p.rec.dump());
+      CHECK(json::parse(text) == p.rec);
+      op->applied(0, k % 3 ? p.u : 100.0);
+      ++compared;
+    }
+  }
+  CHECK(compared == 120);
+  // The SDK's number writer against dump() on values chosen to hit every
+  // layout dump() uses (fixed, exponent, whole numbers with ".0").
+  for (double v : {0.0, -0.0, 1.0, -1.0, 0.1, 1e-5, 1.5e-7, 123456789012345.0, 1e15, 1e16, 1e17, 2.5e300,
+                   5e-324, 0.30000000000000004, 1.0 / 3.0, -2.0 / 7.0}) {
+    text.clear();
+    sdk::append_dumped_number(text, v);
+    CHECK(text == json(v).dump());
+  }
+  text.clear();
+  sdk::append_dumped_number(text, std::nan(""));
+  CHECK(text == "null");
 }
 
 TEST_CASE("rule: parameter errors") {

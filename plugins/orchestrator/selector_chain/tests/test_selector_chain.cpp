@@ -148,6 +148,37 @@ TEST_CASE("selector_chain: each stage of the paper's chain can win") {
                             {"u2", {"tc_heater", "tc_heater"}}});
 }
 
+TEST_CASE("selector_chain: the hand-written record is record().dump() byte for byte") {
+  auto sc = make();
+  std::string text;
+  sc.write_record(text);
+  CHECK(text == sc.record().dump());  // before the first arbitration: nulls
+  CHECK_THAT(text, Catch::Contains("null"));
+  const std::vector<std::map<std::string, double>> cases{
+      idle(), with(idle(), {{"tc_5", 30.0}}), with(idle(), {{"cc_1000", 60.0}, {"tc_20", 70.0}, {"tc_0", 20.0}}),
+      with(idle(), {{"cc_3000", 120.0}, {"tc_heater", -10.0}})};
+  for (const auto& c : cases) {
+    run(sc, 50.0, c);
+    text.clear();
+    sc.write_record(text);
+    CHECK(text == sc.record().dump());
+  }
+  // MVs whose plant order is not dump()'s sorted key order.
+  json ctx = context_json();
+  ctx["mvs"] = {"u2", "u1"};
+  sdk::Host host(nullptr);
+  SelectorChain reversed(sdk::Params(paper_chain()), sdk::Context(ctx), host);
+  std::vector<double> proposals(kAgents.size(), 50.0), signals{0.0, 0.0, 40.0}, mv(2);
+  std::vector<int32_t> winners(2), conditioned(2, -1);
+  sdk::ArbitrationInput in{0, proposals.data(), proposals.size(), signals.data(), signals.size()};
+  sdk::ArbitrationOutput out{mv.data(), winners.data(), mv.size(), conditioned.data()};
+  reversed.arbitrate(in, out);
+  text.clear();
+  reversed.write_record(text);
+  CHECK(text == reversed.record().dump());
+  CHECK(text.rfind("{\"u1\":", 0) == 0);
+}
+
 TEST_CASE("selector_chain: on a tie the earlier element keeps the MV") {
   auto sc = make();
   auto r = run(sc, 50.0, with(idle(), {{"tc_5", 50.0}}));
