@@ -9,14 +9,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <limits>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <string>
 #include <system_error>
 #include <tuple>
+#include <unordered_map>
 #include <vector>
 
 // GCC 12 reports a spurious -Wrestrict inside valijson's JSON pointer code
@@ -230,11 +232,20 @@ class SchemaWalker {
 
  public:
   static bool pattern_matches(const std::string& pattern, const std::string& text) {
-    try {
-      return std::regex_search(text, std::regex(pattern));
-    } catch (const std::regex_error&) {
-      return false;
+    // Compiling a std::regex with a bracket expression costs about a
+    // millisecond, and the same few patterns come back for every key of
+    // every document: compile each once per thread (none for a bad one).
+    thread_local std::unordered_map<std::string, std::optional<std::regex>> compiled;
+    auto it = compiled.find(pattern);
+    if (it == compiled.end()) {
+      std::optional<std::regex> re;
+      try {
+        re.emplace(pattern);
+      } catch (const std::regex_error&) {
+      }
+      it = compiled.emplace(pattern, std::move(re)).first;
     }
+    return it->second && std::regex_search(text, *it->second);
   }
 
  private:
@@ -764,7 +775,9 @@ void validate_against(const Document& doc, const json& schema, const std::string
     throw ConfigError(locate(doc.map, pointer, std::string("invalid JSON Schema: ") + e.what()));
   }
 
-  valijson::Validator validator(valijson::Validator::kStrongTypes);
+  // One validator per thread: it keeps the regular expressions of the
+  // schemas' "pattern" keys compiled from one document to the next.
+  thread_local valijson::Validator validator(valijson::Validator::kStrongTypes);
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter target_adapter(target);
   try {
