@@ -4,6 +4,7 @@
 
 #include "arcmas/sdk/request_hash.hpp"
 #include "config/config_error.hpp"
+#include "llm/request_text.hpp"
 #include "output/json_line.hpp"
 #include "output/sha256.hpp"
 
@@ -137,7 +138,10 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     return finish(ARCMAS_ERROR);
   }
   parsed.erase("timeout_s");
-  slot.hash = llm_request::request_hash_of(parsed);
+  // The canonical text is hashed, recorded and, with the timeout added,
+  // sent: one serialisation of the request serves all three.
+  RequestText text(parsed);
+  slot.hash = llm_request::sha256_hex(text.canonical());
 
   // Resuming: a call the killed run recorded is answered from its record,
   // and its cassette line is the recorded one.
@@ -175,10 +179,9 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   if (remaining <= 0) {
     slot.error = "timeout: the poll deadline had passed before the request was sent";
   } else {
-    nlohmann::json sent = parsed;
-    sent["timeout_s"] = remaining;
+    const std::string sent = text.with_timeout(remaining);
     const auto t0 = std::chrono::steady_clock::now();
-    arcmas_llm_reply r = it->second.instance->complete(sent.dump());
+    arcmas_llm_reply r = it->second.instance->complete(sent);
     wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     attempts = r.attempts;
     slot.text = r.text ? r.text : "";
@@ -197,7 +200,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   const bool too_large = status != ARCMAS_OK && slot.error.rfind("too_large", 0) == 0;
   if (too_large) slot.text = utf8_prefix(slot.text, kTooLargeKeptBytes);
 
-  std::string request_text = parsed.dump();
+  const std::string request_text = text.take_canonical();
   JsonLine line;
   line.number("t", to_seconds(window_t_))
       .string(caller_key(slot.kind), slot.name)

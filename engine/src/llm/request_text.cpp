@@ -1,0 +1,54 @@
+#include "llm/request_text.hpp"
+
+#include <stdexcept>
+
+#include "arcmas/sdk/json_text.hpp"
+
+namespace arcmas {
+
+namespace {
+constexpr const char* kTimeoutKey = "timeout_s";
+}  // namespace
+
+RequestText::RequestText(const nlohmann::json& request) {
+  if (!request.is_object()) throw std::invalid_argument("an LLM request must be a JSON object");
+  // dump() writes an object as {"key":value,...} in the map's (sorted) key
+  // order: the same pieces, written one member at a time, mark where
+  // "timeout_s" would fall.
+  text_ = "{";
+  bool placed = false;
+  for (auto it = request.begin(); it != request.end(); ++it) {
+    if (it.key() == kTimeoutKey) throw std::invalid_argument("the canonical request has no timeout_s");
+    if (it != request.begin()) text_ += ',';
+    if (!placed && it.key() > std::string(kTimeoutKey)) {
+      insert_at_ = text_.size();
+      before_member_ = true;
+      placed = true;
+    }
+    text_ += sdk::quoted_json(it.key());
+    text_ += ':';
+    text_ += it.value().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  }
+  if (!placed) insert_at_ = text_.size();
+  text_ += '}';
+}
+
+std::string RequestText::with_timeout(double timeout_s) const {
+  std::string member = "\"timeout_s\":";
+  sdk::append_dumped_number(member, timeout_s);
+  std::string out;
+  out.reserve(text_.size() + member.size() + 1);
+  out.append(text_, 0, insert_at_);
+  const bool first = insert_at_ == 1;
+  if (before_member_) {
+    out += member;
+    out += ',';
+  } else {
+    if (!first) out += ',';
+    out += member;
+  }
+  out.append(text_, insert_at_, std::string::npos);
+  return out;
+}
+
+}  // namespace arcmas

@@ -1,0 +1,33 @@
+// An LLM request's two texts from one serialisation: the canonical text
+// (what is hashed and recorded in the cassette) and the text sent to the
+// backend, which is the same with the host's "timeout_s" in its sorted
+// place. A prompt of several kilobytes made each extra dump() a large share
+// of a call's host-side cost; the texts are byte for byte what
+// llm_request::canonical_request() and nlohmann's dump() write.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace arcmas {
+
+class RequestText {
+ public:
+  /** @p request: a JSON object with no top-level "timeout_s". */
+  explicit RequestText(const nlohmann::json& request);
+
+  /** The canonical text: compact, keys sorted. */
+  const std::string& canonical() const { return text_; }
+  std::string take_canonical() { return std::move(text_); }
+  /** The canonical text with "timeout_s": @p timeout_s added. */
+  std::string with_timeout(double timeout_s) const;
+
+ private:
+  std::string text_;
+  std::size_t insert_at_{1};  // where the "timeout_s" member goes
+  bool before_member_{false};  // a member follows it (else it is the last)
+};
+
+}  // namespace arcmas
