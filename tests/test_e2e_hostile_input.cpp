@@ -4,9 +4,13 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <functional>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "config/config_error.hpp"
 #include "config/document.hpp"
@@ -216,4 +220,97 @@ TEST_CASE("messages say what is wrong") {
   CHECK(dir.exit_code == 2);
   CHECK(lines(dir.output) == 1);
   CHECK_THAT(dir.output, Catch::StartsWith("error: "));
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/** A short complete run of @p arch on case_iib in @p dir. */
+fs::path recorded_run(const fs::path& dir, const std::string& arch) {
+  const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=120", scenario("case_iib").string(),
+                                     scenario(arch).string(), dir.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return dir;
+}
+
+/** The JSON in @p file, edited by @p edit and written back. */
+template <class Edit>
+void edit_json(const fs::path& file, Edit&& edit) {
+  nlohmann::json j = nlohmann::json::parse(read_file(file));
+  edit(j);
+  write_file(file, j.dump(2));
+}
+
+/** One error line naming @p what; an emulated backend's warning may come first. */
+void require_one_error(const CommandResult& r, const std::string& what) {
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  std::vector<std::string> errors;
+  std::istringstream in(r.output);
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("[warning] emulated: ", 0) != 0) errors.push_back(l);
+  REQUIRE(errors.size() == 1);
+  CHECK_THAT(errors[0], Catch::StartsWith("error: ") && Catch::Contains(what));
+}
+
+}  // namespace
+
+TEST_CASE("a prompt name in a hand-edited manifest cannot write outside the replay's scratch folder") {
+  TempDir tmp("manifest-prompt-path");
+  const auto run = recorded_run(tmp.path() / "llm", "llm_mas_b");
+  // A name that climbs out of the scratch folder under the system's temporary
+  // directory to tmp/evil(.txt): the schema refuses it as a prompt name, and
+  // it must be refused before anything is written under it.
+  std::string name;
+  for (int i = 0; i < 40; ++i) name += "../";
+  name += (tmp.path() / "evil").relative_path().string();
+  edit_json(run / "manifest.json", [&](nlohmann::json& m) {
+    m["config"]["prompts"][name] = "x.txt";
+    m["prompts"].push_back({{"name", name}, {"file", "x.txt"}, {"text", "not a template\n"}});
+  });
+  for (const char* cmd : {"replay", "resume"}) {
+    INFO(cmd);
+    const auto r = run_cli(fmt::format("{} {} -q", cmd, run.string()));
+    require_one_error(r, (run / "manifest.json").string() + ": config: prompts.");
+    CHECK_THAT(r.output, Catch::Contains("unknown key"));
+    CHECK_FALSE(fs::exists(tmp.path() / "evil.txt"));
+  }
+  CHECK_FALSE(fs::exists(tmp.path() / "llm-replay"));
+}
+
+TEST_CASE("a manifest member of the wrong type is located, for replay and resume alike") {
+  TempDir tmp("manifest-types");
+  const auto good = recorded_run(tmp.path() / "good", "arc");
+  struct Case {
+    std::string name, what;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      // resume aborted (an uncaught type_error); replay read past it
+      {"status", "status: expected a string, got 3", [](nlohmann::json& m) { m["status"] = 3; }},
+      // replay ended with exit 1 and the library's message
+      {"sha", "plugins[0].sha256: expected a string, got 5", [](nlohmann::json& m) { m["plugins"][0]["sha256"] = 5; }},
+      {"engine", "engine.name: expected a string, got 7", [](nlohmann::json& m) { m["engine"]["name"] = 7; }},
+      // were silently dropped
+      {"overrides", "overrides[0]: expected a string, got 5", [](nlohmann::json& m) { m["overrides"] = {5}; }},
+      {"resumes", "resumes: expected a list, got \"x\"", [](nlohmann::json& m) { m["resumes"] = "x"; }},
+  };
+  for (const auto& c : cases) {
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    edit_json(dir / "manifest.json", [&](nlohmann::json& m) {
+      c.edit(m);
+      m["status"] = m["status"].is_string() ? nlohmann::json("running") : m["status"];
+    });
+    const std::string before = read_file(dir / "manifest.json");
+    for (const char* cmd : {"replay", "resume"}) {
+      INFO(c.name << " " << cmd);
+      const auto r = run_cli(fmt::format("{} {} -q", cmd, dir.string()));
+      require_one_error(r, (dir / "manifest.json").string() + ": " + c.what);
+      CHECK(read_file(dir / "manifest.json") == before);
+      CHECK_FALSE(fs::exists(tmp.path() / (c.name + "-replay")));
+    }
+  }
 }

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "config/config_error.hpp"
+#include "config/document.hpp"
 
 namespace arcmas {
 
@@ -18,6 +19,25 @@ nlohmann::json read_json_or_null(const std::filesystem::path& p) {
   } catch (const std::exception&) {
     return nullptr;
   }
+}
+
+const nlohmann::json* checked_member(const nlohmann::json& j, const std::string& pointer, const std::string& key,
+                                     bool (nlohmann::json::*is)() const noexcept, const char* expected,
+                                     const std::filesystem::path& file) {
+  if (!j.is_object()) return nullptr;
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return nullptr;
+  if (((*it).*is)()) return &*it;
+  std::string got = it->dump();
+  if (got.size() > 60) got = got.substr(0, 57) + "...";
+  throw ConfigError(fmt::format("{}: {}: expected {}, got {}", file.string(),
+                                pointer_to_key(child_pointer(pointer, key)), expected, got));
+}
+
+std::string string_member(const nlohmann::json& j, const std::string& pointer, const std::string& key,
+                          const std::filesystem::path& file, const std::string& fallback) {
+  const nlohmann::json* v = checked_member(j, pointer, key, &nlohmann::json::is_string, "a string", file);
+  return v ? v->get<std::string>() : fallback;
 }
 
 void write_text(const std::filesystem::path& p, const std::string& text) {

@@ -11,6 +11,21 @@ namespace arcmas {
 /** The JSON in @p p, or null if it cannot be read or does not parse. */
 nlohmann::json read_json_or_null(const std::filesystem::path& p);
 
+/** The member @p key of the object @p j, read back from a file arcmas wrote
+ *  (a manifest, a campaign plan) that may have been edited by hand: nullptr
+ *  when there is no such member (or it is null), else the member, which
+ *  @p is (e.g. &nlohmann::json::is_string) must accept. Otherwise a
+ *  ConfigError "FILE: KEY: expected EXPECTED, got VALUE", where the
+ *  library's own type_error would name neither the file nor the key.
+ *  @p pointer is where @p j sits in the file ("" for the top). */
+const nlohmann::json* checked_member(const nlohmann::json& j, const std::string& pointer, const std::string& key,
+                                     bool (nlohmann::json::*is)() const noexcept, const char* expected,
+                                     const std::filesystem::path& file);
+
+/** checked_member() of a string: its text, or @p fallback when absent. */
+std::string string_member(const nlohmann::json& j, const std::string& pointer, const std::string& key,
+                          const std::filesystem::path& file, const std::string& fallback = "");
+
 /** Write @p text to @p p (replacing it); RunError if that fails. */
 void write_text(const std::filesystem::path& p, const std::string& text);
 

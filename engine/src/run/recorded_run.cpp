@@ -11,6 +11,7 @@
 #include "config/config_error.hpp"
 #include "config/schema_dir.hpp"
 #include "output/sha256.hpp"
+#include "run/json_files.hpp"
 
 namespace arcmas {
 
@@ -32,6 +33,26 @@ std::string line_col(const std::string& text, std::size_t offset) {
   return fmt::format("{}:{}", line, col);
 }
 
+/** The members of a manifest that replay and resume read besides "config",
+ *  of the types arcmas writes them with: a hand-edited manifest gets a
+ *  located line here instead of a type error from deep inside the run. */
+void check_manifest_types(const nlohmann::json& m, const fs::path& file) {
+  string_member(m, "", "status", file);
+  checked_member(m, "", "resumes", &nlohmann::json::is_array, "a list", file);
+  for (const char* list : {"plugins", "prompts"}) {
+    const nlohmann::json* entries = checked_member(m, "", list, &nlohmann::json::is_array, "a list", file);
+    if (!entries) continue;
+    for (std::size_t i = 0; i < entries->size(); ++i) {
+      const std::string at = fmt::format("/{}/{}", list, i);
+      if (!(*entries)[i].is_object())
+        throw ConfigError(fmt::format("{}: {}: expected an object, got {}", file.string(), pointer_to_key(at),
+                                      (*entries)[i].dump()));
+      for (const char* key : {"name", "file", "text", "sha256", "role", "plugin"})
+        string_member((*entries)[i], at, key, file);
+    }
+  }
+}
+
 }  // namespace
 
 RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_dir) {
@@ -50,26 +71,40 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
   auto bad = [&](const std::string& key, const std::string& why) {
     return ConfigError(fmt::format("{}:1:1: {}: {}", name, key, why));
   };
-  if (!r.manifest.is_object() || !r.manifest.contains("engine") || !r.manifest["engine"].is_object() ||
-      r.manifest["engine"].value("name", "") != "arcmas")
+  const nlohmann::json* engine =
+      checked_member(r.manifest, "", "engine", &nlohmann::json::is_object, "an object", file);
+  if (!r.manifest.is_object() || !engine || string_member(*engine, "/engine", "name", file) != "arcmas")
     throw bad("engine", "not a manifest written by arcmas");
   if (!r.manifest.contains("config") || !r.manifest["config"].is_object())
     throw bad("config", "missing: the manifest holds no resolved document");
+  check_manifest_types(r.manifest, file);
   r.config = r.manifest["config"];
-  if (r.manifest.contains("overrides") && r.manifest["overrides"].is_array())
-    for (const auto& o : r.manifest["overrides"])
-      if (o.is_string()) r.overrides.push_back(o.get<std::string>());
+  if (const auto* overrides = checked_member(r.manifest, "", "overrides", &nlohmann::json::is_array, "a list", file))
+    for (std::size_t i = 0; i < overrides->size(); ++i) {
+      if (!(*overrides)[i].is_string())
+        throw ConfigError(fmt::format("{}: overrides[{}]: expected a string, got {}", name, i, (*overrides)[i].dump()));
+      r.overrides.push_back((*overrides)[i].get<std::string>());
+    }
 
+  // The document is validated before anything is written from it: a prompt
+  // name is a key of its "prompts" map, and only the schema keeps a name
+  // such as "../x" from becoming a file outside prompt_dir.
   r.doc.json = r.config;
+  try {
+    const nlohmann::json schema = load_schema_file(schema_dir() / "run.schema.json");
+    validate_against(r.doc, schema);
+    sdk::fill_defaults(r.doc.json, schema);
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: config: {}", name, e.what()));
+  }
   // The prompt templates come from the manifest, not from the files the
   // run once read.
   if (r.doc.json.contains("prompts") && r.doc.json["prompts"].is_object()) {
     const nlohmann::json recorded = r.manifest.value("prompts", nlohmann::json::array());
     for (auto& [pname, value] : r.doc.json["prompts"].items()) {
       const nlohmann::json* entry = nullptr;
-      if (recorded.is_array())
-        for (const auto& p : recorded)
-          if (p.is_object() && p.value("name", "") == pname) entry = &p;
+      for (const auto& p : recorded)  // an array of objects (check_manifest_types)
+        if (p.value("name", std::string()) == pname) entry = &p;
       if (!entry || !entry->contains("text") || !(*entry)["text"].is_string())
         throw bad("prompts", fmt::format("the template '{}' has no embedded text (a run recorded before "
                                          "manifests carried their prompts cannot be re-run from its directory)",
@@ -84,13 +119,6 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
       if (!f) throw RunError(fmt::format("{}: cannot write", out.string()));
       value = fs::absolute(out).string();
     }
-  }
-  try {
-    const nlohmann::json schema = load_schema_file(schema_dir() / "run.schema.json");
-    validate_against(r.doc, schema);
-    sdk::fill_defaults(r.doc.json, schema);
-  } catch (const ConfigError& e) {
-    throw ConfigError(fmt::format("{}: config: {}", name, e.what()));
   }
   return r;
 }
