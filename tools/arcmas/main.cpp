@@ -14,6 +14,7 @@
 // One file per subcommand (run_command.cpp, validate_command.cpp,
 // plot_command.cpp, compare_command.cpp, sweep_command.cpp,
 // collect_command.cpp, plugins_command.cpp, describe_command.cpp, ...); the exit codes are in cli.hpp.
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -87,7 +88,15 @@ int main(int argc, char** argv) {
   arcmas::set_log_level(quiet     ? arcmas::LogLevel::warning
                         : verbose ? arcmas::LogLevel::debug
                                   : arcmas::LogLevel::info);
-  for (const auto& command : commands)
-    if (*command.app) return command.run();
+  // The commands report their own errors; what escapes one anyway (a bug, or
+  // input no check foresaw) still ends as one line and an exit code, not as
+  // std::terminate's abort.
+  try {
+    for (const auto& command : commands)
+      if (*command.app) return command.run();
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return kRunFailed;
+  }
   return kComplete;
 }
