@@ -314,3 +314,49 @@ TEST_CASE("a manifest member of the wrong type is located, for replay and resume
     }
   }
 }
+
+namespace {
+
+/** A finished sweep of two short runs in @p out. */
+void small_sweep(const fs::path& dir, const fs::path& out) {
+  write_file(dir / "campaign.yaml", fmt::format("name: small\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1, 2]\n"
+                                                "set: [duration=60]\n",
+                                                scenario("case_iib").string(), scenario("arc").string()));
+  const auto r = run_cli(fmt::format("sweep {} --out {} -q -j 1", (dir / "campaign.yaml").string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+}
+
+}  // namespace
+
+TEST_CASE("collect locates a hand-edited value of the wrong type in the plan or a run's files") {
+  TempDir tmp("collect-types");
+  const auto good = tmp.path() / "good";
+  small_sweep(tmp.path(), good);
+  const std::string id = nlohmann::json::parse(read_file(good / "campaign.json"))["runs"][0]["id"];
+  struct Case {
+    std::string name, file, what;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  // Each ended with exit 1 and the library's unlocated type_error.
+  const std::vector<Case> cases = {
+      {"seed", "campaign.json", "runs[0].seed: expected a seed", [](nlohmann::json& p) { p["runs"][0]["seed"] = "x"; }},
+      {"entry", "campaign.json", "runs[1]: expected an object, got 5", [](nlohmann::json& p) { p["runs"][1] = 5; }},
+      {"arch", "campaign.json", "runs[0].architecture: expected a string", [](nlohmann::json& p) {
+         p["runs"][0]["architecture"] = 5;
+       }},
+      {"report", "campaign.json", "report[0]: expected a string, got 5", [](nlohmann::json& p) { p["report"] = {5}; }},
+      {"grid", "campaign.json", "grid: expected a list, got 5", [](nlohmann::json& p) { p["grid"] = 5; }},
+      {"status", "runs/" + id + "/manifest.json", "status: expected a string, got 3",
+       [](nlohmann::json& m) { m["status"] = 3; }},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    edit_json(dir / c.file, c.edit);
+    const auto r = run_cli("collect -q " + dir.string());
+    require_one_error(r, (dir / c.file).string() + ": " + c.what);
+    CHECK_FALSE(fs::exists(dir / "runs.csv"));
+  }
+}

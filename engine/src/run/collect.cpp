@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <set>
 
@@ -9,6 +10,7 @@
 #include <fmt/ranges.h>
 
 #include "config/config_error.hpp"
+#include "config/document.hpp"
 #include "run/backend_summary.hpp"
 #include "run/box_plot.hpp"
 #include "run/compare_table.hpp"
@@ -38,21 +40,61 @@ std::string stat_text(double v) { return std::isnan(v) ? std::string() : exact(v
 
 std::string md_number(double v) { return std::isnan(v) ? std::string("–") : fmt::format("{:.4g}", v); }
 
-RunRow read_run(const fs::path& dir, const nlohmann::json& planned) {
+[[noreturn]] void bad_plan(const fs::path& file, const std::string& pointer, const std::string& why) {
+  throw ConfigError(fmt::format("{}: {}: {}", file.string(), pointer_to_key(pointer), why));
+}
+
+/** The list of strings at @p key of the plan, empty when absent. */
+std::vector<std::string> string_list(const nlohmann::json& plan, const char* key, const fs::path& file) {
+  std::vector<std::string> out;
+  if (const nlohmann::json* list = checked_member(plan, "", key, &nlohmann::json::is_array, "a list", file))
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      if (!(*list)[i].is_string())
+        bad_plan(file, fmt::format("/{}/{}", key, i), fmt::format("expected a string, got {}", (*list)[i].dump()));
+      out.push_back((*list)[i].get<std::string>());
+    }
+  return out;
+}
+
+/** Run @p index of the plan in @p plan_file. The plan and the files of the
+ *  run directory are read back as arcmas wrote them; a hand-edited value of
+ *  another type is bad input named by file and key. */
+RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t index, const fs::path& plan_file,
+                const std::vector<std::string>& axes) {
+  const std::string at = fmt::format("/runs/{}", index);
+  if (!planned.is_object()) bad_plan(plan_file, at, fmt::format("expected an object, got {}", planned.dump()));
+  auto required = [&](const char* key) {
+    std::string v = string_member(planned, at, key, plan_file);
+    if (v.empty()) bad_plan(plan_file, child_pointer(at, key), "missing: not a plan written by arcmas sweep");
+    return v;
+  };
   RunRow r;
-  r.id = planned.at("id").get<std::string>();
-  r.keys["scenario"] = fs::path(planned.at("scenario").get<std::string>()).stem().string();
-  r.keys["architecture"] = fs::path(planned.at("architecture").get<std::string>()).stem().string();
-  r.keys["seed"] = std::to_string(planned.at("seed").get<std::uint64_t>());
-  for (const auto& [axis, label] : planned.at("grid").items()) r.keys[axis] = label.get<std::string>();
-  const fs::path run = dir / planned.value("dir", "runs/" + r.id);
-  const nlohmann::json manifest = read_json_or_null(run / "manifest.json");
-  const nlohmann::json result = read_json_or_null(dir / "runs" / (r.id + ".result.json"));
-  r.status = manifest.is_object() ? manifest.value("status", std::string("unknown")) : std::string("not run");
+  r.id = required("id");
+  r.keys["scenario"] = fs::path(required("scenario")).stem().string();
+  r.keys["architecture"] = fs::path(required("architecture")).stem().string();
+  const nlohmann::json* seed =
+      checked_member(planned, at, "seed", &nlohmann::json::is_number_unsigned, "a seed (a whole number >= 0)", plan_file);
+  if (!seed) bad_plan(plan_file, at + "/seed", "missing: not a plan written by arcmas sweep");
+  r.keys["seed"] = std::to_string(seed->get<std::uint64_t>());
+  if (const nlohmann::json* grid = checked_member(planned, at, "grid", &nlohmann::json::is_object, "an object", plan_file))
+    for (const auto& [axis, label] : grid->items()) r.keys[axis] = string_member(*grid, at + "/grid", axis, plan_file);
+  for (const auto& a : axes)
+    if (!r.keys.count(a)) bad_plan(plan_file, at + "/grid", fmt::format("no point of the grid axis '{}'", a));
+  const fs::path run = dir / string_member(planned, at, "dir", plan_file, "runs/" + r.id);
+  const fs::path manifest_file = run / "manifest.json";
+  const fs::path result_file = dir / "runs" / (r.id + ".result.json");
+  const nlohmann::json manifest = read_json_or_null(manifest_file);
+  const nlohmann::json result = read_json_or_null(result_file);
+  r.status = manifest.is_object() ? string_member(manifest, "", "status", manifest_file, "unknown") : "not run";
   if (manifest.is_object()) {
-    const BackendSummary b = summarize_backends(manifest);
-    r.backends = b.text;
-    r.stand_in = !b.stand_in_roles.empty();
+    try {
+      const BackendSummary b = summarize_backends(manifest);
+      r.backends = b.text;
+      r.stand_in = !b.stand_in_roles.empty();
+    } catch (const nlohmann::json::exception& e) {
+      throw ConfigError(fmt::format("{}: plugins: not as arcmas writes a manifest ({})", manifest_file.string(),
+                                    e.what()));
+    }
   }
   const nlohmann::json metrics = read_json_or_null(run / "metrics.json");
   if (r.status == "complete" && !metrics.is_object()) r.status = "incomplete";
@@ -60,8 +102,8 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned) {
     for (const auto& [k, v] : metrics.items())
       if (v.is_number()) r.metrics[k] = v.get<double>();
   } else {
-    r.error = manifest.is_object() ? manifest.value("error", std::string()) : std::string();
-    if (r.error.empty() && result.is_object()) r.error = result.value("error", std::string());
+    r.error = manifest.is_object() ? string_member(manifest, "", "error", manifest_file) : std::string();
+    if (r.error.empty() && result.is_object()) r.error = string_member(result, "", "error", result_file);
     std::replace(r.error.begin(), r.error.end(), '\n', ' ');  // one line, for the CSV and the table
     if (r.error.empty() && r.status == "running") r.error = "interrupted (its manifest still says running)";
   }
@@ -77,7 +119,14 @@ CollectOutcome collect(const CollectRequest& req) {
     throw ConfigError(fmt::format("{}: no readable campaign plan; is {} a sweep directory?", plan_file.string(),
                                   req.dir.string()));
   std::vector<std::string> axes;
-  for (const auto& a : plan.value("grid", nlohmann::json::array())) axes.push_back(a.at("name").get<std::string>());
+  if (const nlohmann::json* grid = checked_member(plan, "", "grid", &nlohmann::json::is_array, "a list", plan_file))
+    for (std::size_t i = 0; i < grid->size(); ++i) {
+      const std::string at = fmt::format("/grid/{}", i);
+      if (!(*grid)[i].is_object()) bad_plan(plan_file, at, fmt::format("expected an object, got {}", (*grid)[i].dump()));
+      axes.push_back(string_member((*grid)[i], at, "name", plan_file));
+      if (axes.back().empty()) bad_plan(plan_file, at + "/name", "missing: not a plan written by arcmas sweep");
+    }
+  const std::string campaign_name = string_member(plan, "", "campaign", plan_file);
   std::vector<std::string> by = req.by;
   if (by.empty()) {
     by = {"scenario", "architecture"};
@@ -89,11 +138,12 @@ CollectOutcome collect(const CollectRequest& req) {
                                     k, axes.empty() ? "" : " or one of ", fmt::join(axes, ", ")));
 
   std::vector<RunRow> rows;
-  for (const auto& p : plan.at("runs")) rows.push_back(read_run(req.dir, p));
+  for (std::size_t i = 0; i < plan.at("runs").size(); ++i)
+    rows.push_back(read_run(req.dir, plan.at("runs")[i], i, plan_file, axes));
 
   // The metrics: the campaign's report list, else every metric any run has.
-  std::vector<std::string> metrics;
-  for (const auto& m : plan.value("report", nlohmann::json::array())) metrics.push_back(m.get<std::string>());
+  std::vector<std::string> metrics = string_list(plan, "report", plan_file);
+  std::vector<std::string> figure_metrics = string_list(plan, "figures", plan_file);
   if (metrics.empty()) {
     std::set<std::string> all;
     for (const auto& r : rows)
@@ -139,7 +189,7 @@ CollectOutcome collect(const CollectRequest& req) {
   std::vector<std::string> shead = by;
   shead.insert(shead.end(), {"metric", "n", "mean", "sd", "min", "median", "max", "ci95_low", "ci95_high"});
   std::string scsv = fmt::format("{}\n", fmt::join(shead, ","));
-  std::string md = fmt::format("# Campaign {}: summary\n\n", plan.value("campaign", std::string()));
+  std::string md = fmt::format("# Campaign {}: summary\n\n", campaign_name);
   md += fmt::format(
       "{} planned runs, {} complete. Per group ({}): n completed runs, mean, sample standard deviation, min, "
       "median, max, and the 95 % confidence interval of the mean (Student t, n - 1 degrees of freedom).\n\n",
@@ -153,15 +203,13 @@ CollectOutcome collect(const CollectRequest& req) {
         "model.\n\n",
         fmt::join(stand_ins, ", "));
 
-  std::vector<std::string> figure_metrics;
-  for (const auto& m : plan.value("figures", nlohmann::json::array())) figure_metrics.push_back(m.get<std::string>());
   if (figure_metrics.empty()) figure_metrics = metrics;
   std::string html = fmt::format(
       "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Campaign {0}</title>\n<style>body{{font-family:"
       "sans-serif;margin:2em}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:2px 6px;"
       "text-align:right}}</style></head><body>\n<h1>Campaign {0}</h1>\n<p>{1} planned runs, {2} complete; grouped "
       "by {3}. Boxes: quartiles and median; whiskers: min and max; dots: the runs.</p>\n",
-      html_escape(plan.value("campaign", std::string())), rows.size(), out.complete,
+      html_escape(campaign_name), rows.size(), out.complete,
       html_escape(fmt::format("{}", fmt::join(by, ", "))));
   if (!stand_ins.empty())
     html += fmt::format("<p><strong>Stand-in:</strong> runs of {} used the <code>emulated</code> LLM backend, a "
