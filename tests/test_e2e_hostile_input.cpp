@@ -360,3 +360,22 @@ TEST_CASE("collect locates a hand-edited value of the wrong type in the plan or 
     CHECK_FALSE(fs::exists(dir / "runs.csv"));
   }
 }
+
+TEST_CASE("a campaign whose plan is too large to hold is refused before it is expanded") {
+  TempDir tmp("campaign-size");
+  // 10^8 grid points x 1000 seeds: expanding the plan ran out of memory.
+  std::string grid = "grid:\n";
+  for (char axis = 'a'; axis < 'i'; ++axis) {
+    grid += fmt::format("  {}: [", axis);
+    for (int k = 0; k < 10; ++k) grid += fmt::format("{}noise.T.sigma={}", k ? ", " : "", k + 1);
+    grid += "]\n";
+  }
+  const auto campaign = tmp.path() / "campaign.yaml";
+  write_file(campaign, fmt::format("name: big\nscenarios: [{}]\narchitectures: [{}]\nseeds: {{count: 1000, "
+                                   "campaign_seed: 1}}\n{}",
+                                   scenario("case_iib").string(), scenario("arc").string(), grid));
+  const auto r = run_cli(fmt::format("sweep {} --out {} -q", campaign.string(), (tmp.path() / "out").string()));
+  require_one_error(r, campaign.string() + ":5:1: grid: the plan has 100000000000 runs (1 scenarios x 1 architectures "
+                                           "x 100000000 grid points x 1000 seeds); a campaign plans at most 100000");
+  CHECK_FALSE(fs::exists(tmp.path() / "out"));
+}

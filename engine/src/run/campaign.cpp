@@ -1,6 +1,7 @@
 #include "run/campaign.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <set>
 
 #include <fmt/format.h>
@@ -101,6 +102,15 @@ std::vector<std::vector<std::size_t>> grid_points(const std::vector<Dimension>& 
   }
 }
 
+// The most runs one campaign plans, exclusions not counted (as many as
+// seeds.count allows for one scenario and architecture).
+constexpr std::uint64_t kMaxPlannedRuns = 100000;
+
+std::uint64_t saturating_product(std::uint64_t a, std::uint64_t b) {
+  if (a != 0 && b > UINT64_MAX / a) return UINT64_MAX;
+  return a * b;
+}
+
 std::string exclude_text(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
 std::vector<std::string> strings(const nlohmann::json& j, const char* key) {
@@ -184,6 +194,19 @@ Campaign load_campaign(const fs::path& file) {
   const auto arch = resolve("architectures", c.architectures);
 
   const std::vector<Dimension> dims = dimensions(doc, c);
+  // The plan is built in memory before anything runs (about 5 KB a run):
+  // its size is checked first, so that a grid of many axes is refused
+  // instead of exhausting memory while it is expanded.
+  std::uint64_t n_points = 1;
+  for (const auto& d : dims) n_points = saturating_product(n_points, d.length);
+  const std::uint64_t planned = saturating_product(
+      saturating_product(saturating_product(c.scenarios.size(), c.architectures.size()), n_points), c.seeds.size());
+  if (planned > kMaxPlannedRuns)
+    fail(doc, j.contains("grid") ? "/grid" : "/seeds",
+         fmt::format("the plan has {}{} runs ({} scenarios x {} architectures x {}{} grid points x {} seeds); a campaign plans "
+                     "at most {}: split it",
+                     planned == UINT64_MAX ? "more than " : "", planned, c.scenarios.size(), c.architectures.size(),
+                     n_points == UINT64_MAX ? "more than " : "", n_points, c.seeds.size(), kMaxPlannedRuns));
   const auto points = grid_points(dims, c.axes.size());
 
   // Each exclude entry: key -> value; a run matching all of them is left out.
