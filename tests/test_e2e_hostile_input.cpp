@@ -379,3 +379,23 @@ TEST_CASE("a campaign whose plan is too large to hold is refused before it is ex
                                            "x 100000000 grid points x 1000 seeds); a campaign plans at most 100000");
   CHECK_FALSE(fs::exists(tmp.path() / "out"));
 }
+
+TEST_CASE("a Slurm option cannot add a line to the batch script") {
+  TempDir tmp("slurm-line");
+  small_sweep(tmp.path(), tmp.path() / "done");
+  const auto campaign = (tmp.path() / "campaign.yaml").string();
+  const auto out = tmp.path() / "out";
+  const auto time = run_cli(fmt::format("sweep {} --out {} --emit-slurm --time '01:00:00\ntouch {}'", campaign,
+                                        out.string(), (tmp.path() / "ran").string()));
+  require_one_error(time, "--time: '01:00:00\\x0atouch ");
+  const auto partition = run_cli(fmt::format("sweep {} --out {} --emit-slurm --partition 'gpu;reboot'", campaign,
+                                             out.string()));
+  require_one_error(partition, "--partition: 'gpu;reboot' is not a partition name");
+  CHECK_FALSE(fs::exists(out));
+  // Legal values still go through.
+  const auto ok = run_cli(fmt::format("sweep {} --out {} --emit-slurm --time 2-00:00:00 --partition short,long",
+                                      campaign, out.string()));
+  INFO(ok.output);
+  CHECK(ok.exit_code == 0);
+  CHECK_THAT(read_file(out / "slurm" / "sweep.sbatch"), Catch::Contains("#SBATCH --time=2-00:00:00\n"));
+}

@@ -4,6 +4,7 @@
 // slices.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -87,6 +88,23 @@ ExitCode sweep(const SweepOptions& o) {
   return exit_code(r.status);
 }
 
+// A value written into a #SBATCH line of the script: only the characters
+// Slurm reads there, so that no value can end the line and add a command
+// that the batch shell would run.
+CLI::Validator sbatch_value(std::string allowed, std::vector<std::string> words, std::string what) {
+  return CLI::Validator(
+      [allowed, words, what](std::string& v) -> std::string {
+        if (!v.empty() && v.find_first_not_of(allowed) == std::string::npos) return "";
+        for (const auto& w : words)
+          if (v == w) return "";
+        std::string shown;  // on one line
+        for (unsigned char c : v)
+          shown += c < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", c) : std::string(1, static_cast<char>(c));
+        return fmt::format("'{}' is not {}", shown, what);
+      },
+      "", "");
+}
+
 }  // namespace
 
 Command add_sweep_command(CLI::App& app) {
@@ -106,8 +124,14 @@ Command add_sweep_command(CLI::App& app) {
   auto* emit = cmd->add_flag("--emit-slurm", o->emit_slurm,
                              "Write DIR/slurm/sweep.sbatch (a Slurm array, task K runs --shard K/N) and "
                              "DIR/slurm/parallel.sh instead of running");
-  cmd->add_option("--partition", o->partition, "Slurm partition (with --emit-slurm)")->needs(emit);
-  cmd->add_option("--time", o->time, "Slurm time limit per task, e.g. 01:00:00 (with --emit-slurm)")->needs(emit);
+  cmd->add_option("--partition", o->partition, "Slurm partition (with --emit-slurm)")
+      ->needs(emit)
+      ->check(sbatch_value("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,", {},
+                           "a partition name (letters, digits, _ - . and commas between names)"));
+  cmd->add_option("--time", o->time, "Slurm time limit per task, e.g. 01:00:00 (with --emit-slurm)")
+      ->needs(emit)
+      ->check(sbatch_value("0123456789:-", {"UNLIMITED", "INFINITE", "unlimited", "infinite"},
+                           "a Slurm time limit (digits with : and -, e.g. 01:00:00 or 2-00:00:00)"));
   cmd->add_option("--array-max", o->array_max, "At most this many array tasks at once (with --emit-slurm)")
       ->needs(emit)
       ->check(CLI::Range(std::size_t{1}, std::size_t{100000}));
