@@ -399,3 +399,24 @@ TEST_CASE("a Slurm option cannot add a line to the batch script") {
   CHECK(ok.exit_code == 0);
   CHECK_THAT(read_file(out / "slurm" / "sweep.sbatch"), Catch::Contains("#SBATCH --time=2-00:00:00\n"));
 }
+
+TEST_CASE("diff locates a hand-edited record or metrics file of the wrong shape") {
+  TempDir tmp("diff-shapes");
+  const auto good = recorded_run(tmp.path() / "good", "arc_mas");
+  // Each ended with exit 2 and the library's unlocated type_error.
+  struct Case {
+    std::string name, file, text, what;
+  };
+  const std::vector<Case> cases = {
+      {"metrics", "metrics.json", "[1, 2]", "metrics.json:1:1: expected a JSON object, got array"},
+      {"record", "agents/tc_5.jsonl", "[1]\n", "agents/tc_5.jsonl:1: expected a JSON object, got array"},
+      {"time", "agents/tc_5.jsonl", "{\"t\": \"x\", \"mode\": 5}\n", "agents/tc_5.jsonl:1: t: expected a number, got \"x\""},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    write_file(dir / c.file, c.text);
+    require_one_error(run_cli(fmt::format("diff {} {}", dir.string(), good.string())), dir.string() + "/" + c.what);
+  }
+}

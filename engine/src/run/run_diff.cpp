@@ -17,10 +17,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/** The JSON object in @p file (a manifest, metrics.json). */
 nlohmann::json read_json(const fs::path& file) {
   const std::string text = read_text_file(file);
   auto j = nlohmann::json::parse(text, nullptr, false);
   if (j.is_discarded()) throw ConfigError(fmt::format("{}:1:1: not JSON", file.string()));
+  if (!j.is_object())
+    throw ConfigError(fmt::format("{}:1:1: expected a JSON object, got {}", file.string(), j.type_name()));
   return j;
 }
 
@@ -68,9 +71,14 @@ std::vector<nlohmann::json> read_records(const fs::path& file) {
   if (file.empty()) return out;
   std::istringstream in(read_output(file).text);  // plain or compressed
   std::string line;
-  while (std::getline(in, line)) {
+  for (std::size_t n = 1; std::getline(in, line); ++n) {
     auto j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded()) break;  // a torn last line
+    // A record is an object with its time in "t", as the run wrote it.
+    if (!j.is_object())
+      throw ConfigError(fmt::format("{}:{}: expected a JSON object, got {}", file.string(), n, j.type_name()));
+    if (j.contains("t") && !j["t"].is_number())
+      throw ConfigError(fmt::format("{}:{}: t: expected a number, got {}", file.string(), n, j["t"].dump()));
     out.push_back(std::move(j));
   }
   return out;
