@@ -420,3 +420,12 @@ TEST_CASE("diff locates a hand-edited record or metrics file of the wrong shape"
     require_one_error(run_cli(fmt::format("diff {} {}", dir.string(), good.string())), dir.string() + "/" + c.what);
   }
 }
+
+TEST_CASE("a device that never ends is refused as an input file, not read until memory runs out") {
+  TempDir tmp("endless-file");
+  // validate and run read /dev/zero until memory ran out.
+  require_one_error(run_cli("validate /dev/zero"), "/dev/zero: more than 64 MiB; expected a text file");
+  const auto r = run_cli(fmt::format("run /dev/zero {} --out {} -q", scenario("arc").string(),
+                                     (tmp.path() / "run").string()));
+  require_bad(tmp, r, "error: /dev/zero: more than 64 MiB");
+}

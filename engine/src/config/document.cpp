@@ -499,10 +499,20 @@ std::string read_text_file(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) throw ConfigError(name + ": cannot open file (it is a directory)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(name + ": cannot open file");
-  std::ostringstream text;
-  text << in.rdbuf();
+  // Read in pieces up to a bound, so that a device that never ends (such
+  // as /dev/zero) or a huge file given by mistake is refused instead of
+  // being read until memory runs out.
+  std::string text;
+  std::vector<char> piece(1 << 16);
+  while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0) {
+    text.append(piece.data(), static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxTextFileBytes)
+      throw ConfigError(fmt::format("{}: more than {} MiB; expected a text file such as a scenario, an architecture "
+                                    "or a manifest",
+                                    name, kMaxTextFileBytes >> 20));
+  }
   if (in.bad()) throw ConfigError(name + ": cannot read file");
-  return text.str();
+  return text;
 }
 
 Document load_yaml_file(const std::filesystem::path& path) {

@@ -3,6 +3,7 @@
 // error about a key can say where that key is.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -40,8 +41,12 @@ struct Document {
   SourceMap map;
 };
 
+/** The most read_text_file() reads: every input it reads is far smaller. */
+constexpr std::size_t kMaxTextFileBytes = std::size_t{64} << 20;
+
 /** The whole content of a file; ConfigError "path: cannot open file" (or
- *  "cannot read file") if it cannot be had. */
+ *  "cannot read file") if it cannot be had, and "path: more than 64 MiB"
+ *  past kMaxTextFileBytes. */
 std::string read_text_file(const std::filesystem::path& path);
 
 /** Read a YAML file. Plain scalars are typed as in the YAML 1.2 core
