@@ -429,3 +429,33 @@ TEST_CASE("a device that never ends is refused as an input file, not read until 
                                      (tmp.path() / "run").string()));
   require_bad(tmp, r, "error: /dev/zero: more than 64 MiB");
 }
+
+TEST_CASE("plot names the file of a run directory it cannot decode or whose records are of the wrong type") {
+  if (python_with_matplotlib().empty()) {
+    WARN("python3-matplotlib is not installed; plot's input checks are not exercised");
+    return;
+  }
+  TempDir tmp("plot-input");
+  const auto good = recorded_run(tmp.path() / "good", "arc_mas");
+  struct Case {
+    std::string name, file, text, what;
+  };
+  // Each ended with a Python traceback (exit 1), or a message naming no file.
+  const std::vector<Case> cases = {
+      {"manifest", "manifest.json", "{\"config\": \xff}", "manifest.json: cannot be read: 'utf-8' codec"},
+      {"gzip", "trajectory.csv.gz", "not gzip at all", "trajectory.csv.gz: cannot be read: "},
+      {"time", "agents/tc_5.jsonl", "{\"t\": \"x\"}\n", "agents/tc_5.jsonl:1: t: expected a number, got \"x\""},
+      {"mode", "agents/tc_5.jsonl", "{\"t\": 0, \"mode\": 5}\n", "agents/tc_5.jsonl:1: mode: expected a string, got 5"},
+      {"row", "trajectory.csv", "t,T\n0,1\nx,2\n", "trajectory.csv:3:1: t: expected a number, got \"x\""},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    if (c.name == "gzip") fs::remove(dir / "trajectory.csv");
+    write_file(dir / c.file, c.text);
+    const auto r = run_cli(fmt::format("plot {} --out {}", dir.string(), (tmp.path() / (c.name + "-fig")).string()));
+    require_one_error(r, dir.string() + "/" + c.what);
+    CHECK_FALSE(fs::exists(tmp.path() / (c.name + "-fig")));
+  }
+}

@@ -68,16 +68,43 @@ def open_text(path, newline=None):
     return open(path, encoding="utf-8", newline=newline)
 
 
+def reading(path, read):
+    """read()'s result; a file that cannot be decoded (not UTF-8, a corrupt
+    gzip or zstd stream) is bad input named by its path."""
+    try:
+        return read()
+    except BadInput:
+        raise
+    except (OSError, EOFError, UnicodeDecodeError, csv.Error) as e:
+        raise BadInput(f"{path}: cannot be read: {e}") from None
+    except Exception as e:  # zstandard's ZstdError derives from Exception alone
+        if type(e).__name__ != "ZstdError":
+            raise
+        raise BadInput(f"{path}: cannot be read: {e}") from None
+
+
 def read_jsonl(path):
-    records = []
-    with open_text(path) as f:
-        for number, line in enumerate(f, 1):
-            if line.strip():
-                try:
-                    records.append(json.loads(line))
-                except json.JSONDecodeError as e:
-                    raise BadInput(f"{path}:{number}:{e.colno}: not a JSON line: {e.msg}") from None
-    return records
+    """The records of a log, each an object whose "t", if any, is a number."""
+    def read():
+        records = []
+        with open_text(path) as f:
+            for number, line in enumerate(f, 1):
+                if line.strip():
+                    try:
+                        record = json.loads(line)
+                    except json.JSONDecodeError as e:
+                        raise BadInput(f"{path}:{number}:{e.colno}: not a JSON line: {e.msg}") from None
+                    if not isinstance(record, dict):
+                        raise BadInput(f"{path}:{number}: expected a JSON object, got {type(record).__name__}")
+                    t = record.get("t")
+                    if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float))):
+                        raise BadInput(f"{path}:{number}: t: expected a number, got {json.dumps(t)}")
+                    mode = record.get("mode")
+                    if mode is not None and not isinstance(mode, str):
+                        raise BadInput(f"{path}:{number}: mode: expected a string, got {json.dumps(mode)}")
+                    records.append(record)
+        return records
+    return reading(path, read)
 
 
 def read_run(path):
@@ -90,7 +117,7 @@ def read_run(path):
     if not manifest_path.is_file():
         raise BadInput(f"{path}: not a run directory (no manifest.json)")
     try:
-        manifest = json.loads(manifest_path.read_text(encoding="utf-8"))
+        manifest = json.loads(reading(manifest_path, lambda: manifest_path.read_text(encoding="utf-8")))
     except json.JSONDecodeError as e:
         raise BadInput(f"{manifest_path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
     if not isinstance(manifest, dict) or not isinstance(manifest.get("config"), dict):
@@ -98,12 +125,20 @@ def read_run(path):
     trajectory_path = output_file(path, "trajectory.csv")
     if trajectory_path is None:
         raise BadInput(f"{path}: run directory without trajectory.csv")
-    with open_text(trajectory_path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if not header or header[0] != "t":
-            raise BadInput(f"{trajectory_path}:1:1: not a trajectory (the first column is not 't')")
-        rows = list(reader)
+    def read_trajectory():
+        with open_text(trajectory_path, newline="") as f:
+            reader = csv.reader(f)
+            header = next(reader, None)
+            if not header or header[0] != "t":
+                raise BadInput(f"{trajectory_path}:1:1: not a trajectory (the first column is not 't')")
+            return header, list(reader)
+    header, rows = reading(trajectory_path, read_trajectory)
+    for number, row in enumerate(rows, 2):
+        try:
+            float(row[0])
+        except (IndexError, ValueError):
+            raise BadInput(f"{trajectory_path}:{number}:1: t: expected a number, got "
+                           f"{json.dumps(row[0] if row else '')}") from None
     columns = {name: [row[i] if i < len(row) else "" for row in rows] for i, name in enumerate(header)}
     agents = {}
     agent_dir = path / "agents"
