@@ -459,3 +459,13 @@ TEST_CASE("plot names the file of a run directory it cannot decode or whose reco
     CHECK_FALSE(fs::exists(tmp.path() / (c.name + "-fig")));
   }
 }
+
+TEST_CASE("a --plugin-path folder that does not exist is refused, not searched in silence") {
+  TempDir tmp("plugin-path");
+  const auto missing = (tmp.path() / "nosuch").string();
+  // Both listed the plugins found elsewhere and ended with exit 0.
+  require_one_error(run_cli("plugins --plugin-path " + missing), "--plugin-path: Directory does not exist: " + missing);
+  require_one_error(run_cli("describe cowbarn --plugin-path " + missing),
+                    "--plugin-path: Directory does not exist: " + missing);
+  CHECK(run_cli("plugins --plugin-path " + tmp.path().string()).exit_code == 0);
+}

@@ -86,7 +86,8 @@ Command add_describe_command(CLI::App& app) {
   cmd->add_option("plugins", o->plugins,
                   "Plugin names (searched as `arcmas plugins` lists) or paths to .so files")
       ->required();
-  cmd->add_option("--plugin-path", o->plugin_path, "Search this folder too, after the others; repeatable");
+  cmd->add_option("--plugin-path", o->plugin_path, "Search this folder too, after the others; repeatable")
+      ->check(CLI::ExistingDirectory);  // a mistyped folder is not searched in silence
   return Command{cmd, [o] { return describe(*o); }};
 }
 

@@ -79,7 +79,8 @@ Command add_plugins_command(CLI::App& app) {
       "install prefix's, then ARCMAS_PLUGIN_PATH (colon-separated) and --plugin-path; a name found "
       "twice is taken from the first folder that has it");
   cmd->add_option("--plugin-path", o->plugin_path,
-                  "Search this folder too, after the others (as a scenario's plugin_path does); repeatable");
+                  "Search this folder too, after the others (as a scenario's plugin_path does); repeatable")
+      ->check(CLI::ExistingDirectory);  // a mistyped folder is not searched in silence
   return Command{cmd, [o] { return list_plugins(*o); }};
 }
 
