@@ -469,3 +469,24 @@ TEST_CASE("a --plugin-path folder that does not exist is refused, not searched i
                     "--plugin-path: Directory does not exist: " + missing);
   CHECK(run_cli("plugins --plugin-path " + tmp.path().string()).exit_code == 0);
 }
+
+TEST_CASE("a value of a manifest's document that the run's own checks refuse names the manifest") {
+  TempDir tmp("manifest-read-checks");
+  const auto good = recorded_run(tmp.path() / "good", "arc");
+  // Each was one line naming the key alone: no file.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"sample_period", "config: sample_period: must be > 0, got 0"},
+      {"duration", "config: duration: 1e+300 is beyond the microsecond time base"},
+  };
+  for (const auto& [key, what] : cases) {
+    INFO(key);
+    const auto dir = tmp.path() / key;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    edit_json(dir / "manifest.json", [&](nlohmann::json& m) { m["config"][key] = key == "duration" ? 1e300 : 0.0; });
+    for (const char* cmd : {"replay", "resume"}) {
+      INFO(cmd);
+      require_one_error(run_cli(fmt::format("{} {} -q", cmd, dir.string())), (dir / "manifest.json").string() + ": " + what);
+    }
+    CHECK_FALSE(fs::exists(tmp.path() / (key + "-replay")));
+  }
+}

@@ -9,6 +9,7 @@
 
 #include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
+#include "config/run_config.hpp"
 #include "config/schema_dir.hpp"
 #include "output/sha256.hpp"
 #include "run/json_files.hpp"
@@ -119,6 +120,14 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
       if (!f) throw RunError(fmt::format("{}: cannot write", out.string()));
       value = fs::absolute(out).string();
     }
+  }
+  // The checks the run makes when it reads the document (periods, the time
+  // base), made here too so that a refused value names the manifest.
+  try {
+    Document copy = r.doc;
+    read_run_config(copy);
+  } catch (const ConfigError& e) {
+    throw ConfigError(fmt::format("{}: config: {}", name, e.what()));
   }
   return r;
 }
