@@ -490,3 +490,13 @@ TEST_CASE("a value of a manifest's document that the run's own checks refuse nam
     CHECK_FALSE(fs::exists(tmp.path() / (key + "-replay")));
   }
 }
+
+TEST_CASE("compare --seeds given empty is refused, not taken for the scenario's seed") {
+  TempDir tmp("compare-empty-seeds");
+  const auto out = tmp.path() / "cmp";
+  // It ran the scenario's seed and ended with exit 0.
+  const auto r = run_cli(fmt::format("compare {} {} --seeds '' --set duration=60 --out {} -q", scenario("case_iib").string(),
+                                     scenario("arc").string(), out.string()));
+  require_one_error(r, "--seeds '': an empty list");
+  CHECK_FALSE(fs::exists(out));
+}

@@ -22,6 +22,7 @@ struct CompareOptions {
   std::string scenario;
   std::vector<std::string> architectures;
   std::string out;
+  const CLI::Option* seeds_option{nullptr};
 };
 
 ExitCode compare(CompareOptions& o) {
@@ -29,6 +30,11 @@ ExitCode compare(CompareOptions& o) {
   req.scenario = o.scenario;
   for (const auto& a : o.architectures) req.architectures.emplace_back(a);
   if (!o.out.empty()) req.out = o.out;
+  // An empty --seeds given on purpose is an empty list, not the default.
+  if (o.seeds_option->count() > 0 && req.seeds.empty()) {
+    fmt::print(stderr, "error: --seeds '': an empty list; expected seeds such as 1-3, 1,4,7 or 1-3,7\n");
+    return kBadInput;
+  }
   req.command_line = invoked_command_line();
   // -q hides the progress line as it hides run's progress.
   if (!host_logger().should_log(spdlog::level::info)) req.progress = nullptr;
@@ -54,7 +60,8 @@ Command add_compare_command(CLI::App& app) {
   cmd->add_option("architectures", o->architectures, "Architecture YAML files, one table row each")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--seeds", o->request.seeds, "Seeds, e.g. 1-3, 1,4,7 or 1-3,7 (default: the scenario's seed)");
+  o->seeds_option =
+      cmd->add_option("--seeds", o->request.seeds, "Seeds, e.g. 1-3, 1,4,7 or 1-3,7 (default: the scenario's seed)");
   cmd->add_option("--jobs,-j", o->request.jobs, "Runs at a time (default: the number of cores)")
       ->check(CLI::Range(1u, 1024u));
   cmd->add_option("--out,-o", o->out, "Output directory (default runs/compare-<scenario>)");
