@@ -500,3 +500,28 @@ TEST_CASE("compare --seeds given empty is refused, not taken for the scenario's 
   require_one_error(r, "--seeds '': an empty list");
   CHECK_FALSE(fs::exists(out));
 }
+
+TEST_CASE("a scenario name with a '/' cannot place the default run directory outside runs/") {
+  TempDir tmp("default-out-name");
+  const auto cwd = tmp.path() / "a" / "b";
+  fs::create_directories(cwd);
+  auto in_cwd = [&](const std::string& args) {
+    return run_command(fmt::format("cd {} && {} {}", cwd.string(), cli_path().string(), args));
+  };
+  // runs/../../../escaped-arc-11 was written, three folders up from runs/.
+  const auto run = in_cwd(fmt::format("run {} {} -q --set duration=60 --set scenario=../../../escaped",
+                                      scenario("case_iib").string(), scenario("arc").string()));
+  require_one_error(run, "--set scenario=../../../escaped: scenario: '../../../escaped' holds a '/' and would place "
+                         "the default output directory runs/<scenario>-<architecture>-<seed> outside runs/");
+  const auto compare = in_cwd(fmt::format("compare {} {} -q --set duration=60 --set scenario=../../x",
+                                          scenario("case_iib").string(), scenario("arc").string()));
+  require_one_error(compare, "scenario: '../../x' holds a '/'");
+  CHECK(read_tree(tmp.path()).empty());
+  CHECK_FALSE(fs::exists(cwd / "runs"));
+  // With --out the name is only a name.
+  const auto out = in_cwd(fmt::format("run {} {} -q --set duration=60 --set scenario=a/b --out here",
+                                      scenario("case_iib").string(), scenario("arc").string()));
+  INFO(out.output);
+  CHECK(out.exit_code == 0);
+  CHECK(fs::exists(cwd / "here" / "metrics.json"));
+}

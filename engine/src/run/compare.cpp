@@ -123,6 +123,7 @@ CompareOutcome run_compare(const CompareRequest& req) {
                                       a.string(), a.filename().string()));
       planned.push_back(std::move(p));
     }
+    if (!req.out) check_default_dir_name(doc, "/scenario", config.scenario, "runs/compare-<scenario>");
     outcome.dir = req.out ? *req.out : fs::path("runs") / fmt::format("compare-{}", config.scenario);
     prepare_directory(outcome.dir, req.force);
   });

@@ -33,6 +33,15 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 }  // namespace
 
+void check_default_dir_name(const Document& doc, const std::string& pointer, const std::string& name,
+                            const std::string& form) {
+  if (name.find('/') == std::string::npos) return;
+  throw ConfigError(locate(doc.map, pointer,
+                           fmt::format("'{}' holds a '/' and would place the default output directory {} "
+                                       "outside runs/; give --out, or a name without '/'",
+                                       name, form)));
+}
+
 std::string utc_timestamp() {
   std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -127,6 +136,11 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
     PluginLoader loader;
     Simulation sim(doc, config, loader);
 
+    if (!spec.out) {
+      const std::string form = "runs/<scenario>-<architecture>-<seed>";
+      check_default_dir_name(doc, "/scenario", config.scenario, form);
+      check_default_dir_name(doc, "/architecture", config.architecture, form);
+    }
     const auto out = spec.out ? *spec.out
                               : std::filesystem::path("runs") /
                                     fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);

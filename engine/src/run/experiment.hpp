@@ -86,6 +86,14 @@ struct DocumentRun {
  *  into a run directory; run_experiment() is this after merging the files. */
 RunOutcome run_document(Document doc, const DocumentRun& spec);
 
+/** @p name, the value at @p pointer of @p doc (the scenario's or the
+ *  architecture's name), checked for use in the name of a default output
+ *  directory (@p form, e.g. "runs/<scenario>-<architecture>-<seed>"): a
+ *  ConfigError located at that key when it holds a '/', which would put the
+ *  directory somewhere else than in runs/. */
+void check_default_dir_name(const Document& doc, const std::string& pointer, const std::string& name,
+                            const std::string& form);
+
 /** The current time as the manifest writes it, "YYYY-MM-DDTHH:MM:SSZ". */
 std::string utc_timestamp();
 
