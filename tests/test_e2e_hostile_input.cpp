@@ -525,3 +525,13 @@ TEST_CASE("a scenario name with a '/' cannot place the default run directory out
   CHECK(out.exit_code == 0);
   CHECK(fs::exists(cwd / "here" / "metrics.json"));
 }
+
+TEST_CASE("a window on a metric kind that has none is refused, not ignored") {
+  TempDir tmp("metric-window");
+  // T_min was the whole run's minimum, the window silently ignored.
+  require_bad(tmp, run_case(tmp, "--set metrics.T_min.from=3600"),
+              "--set metrics.T_min.from=3600: metrics.T_min.from: a 'min' metric covers the whole run; only "
+              "overshoot and settling_time take 'from' and 'to'");
+  require_bad(tmp, run_case(tmp, "--set 'metrics.heat={kind: energy, signal: u2, power: 50000, to: 60 s}'"),
+              "metrics.heat.to: a 'energy' metric covers the whole run");
+}

@@ -181,6 +181,14 @@ void read_metrics(Reader& r, RunConfig& c) {
         m.ref_signal = r.string(at + "/ref");
       else
         m.ref = r.number(at + "/ref");
+      // Only a step response has a window; on any other kind the keys would
+      // be ignored and the value taken over the whole run.
+      if (m.kind != "overshoot" && m.kind != "settling_time")
+        for (const char* key : {"/from", "/to"})
+          if (r.find(at + key))
+            r.fail(at + key, fmt::format("a '{}' metric covers the whole run; only overshoot and settling_time "
+                                         "take 'from' and 'to'",
+                                         m.kind));
       m.from = r.duration(at + "/from", 0, Sign::non_negative);
       if (r.find(at + "/to")) {
         m.to = r.duration(at + "/to", 0, Sign::non_negative);
