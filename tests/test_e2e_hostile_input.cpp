@@ -535,3 +535,17 @@ TEST_CASE("a window on a metric kind that has none is refused, not ignored") {
   require_bad(tmp, run_case(tmp, "--set 'metrics.heat={kind: energy, signal: u2, power: 50000, to: 60 s}'"),
               "metrics.heat.to: a 'energy' metric covers the whole run");
 }
+
+TEST_CASE("the progress line counts a long warm-up as such, not as negative hours") {
+  TempDir tmp("warmup-progress");
+  // A warm-up of about eight months of simulated time: a few seconds here.
+  const auto r = run_cli(fmt::format("run {} {} --out {} --set duration=60 --set 'warmup=2e7 s'",
+                                     scenario("case_iib").string(), scenario("arc").string(),
+                                     (tmp.path() / "run").string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  // It printed lines such as "simulated -2225.28 h of 0.02 h (-13351680 %)".
+  CHECK_THAT(r.output, !Catch::Contains("simulated -"));
+  if (r.output.find("warm-up: simulated ") == std::string::npos)
+    WARN("the warm-up took less than a second: no progress line to check");
+}

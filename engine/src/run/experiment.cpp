@@ -192,7 +192,14 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
     auto old_term = std::signal(SIGTERM, on_signal);
     ProgressFn progress;
     if (spec.progress && host_logger().should_log(spdlog::level::info))
-      progress = [](SimTime t, SimTime end) {
+      progress = [warmup = config.warmup](SimTime t, SimTime end) {
+        // The warm-up runs from -warmup to 0: its own count, not a negative time.
+        if (t < 0) {
+          host_logger().info("warm-up: simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t + warmup) / 3600,
+                             to_seconds(warmup) / 3600,
+                             100.0 * static_cast<double>(t + warmup) / static_cast<double>(warmup));
+          return;
+        }
         host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t) / 3600,
                            to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
       };
