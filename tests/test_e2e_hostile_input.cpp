@@ -4,9 +4,13 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <functional>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "config/config_error.hpp"
 #include "config/document.hpp"
@@ -216,4 +220,332 @@ TEST_CASE("messages say what is wrong") {
   CHECK(dir.exit_code == 2);
   CHECK(lines(dir.output) == 1);
   CHECK_THAT(dir.output, Catch::StartsWith("error: "));
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/** A short complete run of @p arch on case_iib in @p dir. */
+fs::path recorded_run(const fs::path& dir, const std::string& arch) {
+  const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=120", scenario("case_iib").string(),
+                                     scenario(arch).string(), dir.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return dir;
+}
+
+/** The JSON in @p file, edited by @p edit and written back. */
+template <class Edit>
+void edit_json(const fs::path& file, Edit&& edit) {
+  nlohmann::json j = nlohmann::json::parse(read_file(file));
+  edit(j);
+  write_file(file, j.dump(2));
+}
+
+/** One error line naming @p what; an emulated backend's warning may come first. */
+void require_one_error(const CommandResult& r, const std::string& what) {
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  std::vector<std::string> errors;
+  std::istringstream in(r.output);
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("[warning] emulated: ", 0) != 0) errors.push_back(l);
+  REQUIRE(errors.size() == 1);
+  CHECK_THAT(errors[0], Catch::StartsWith("error: ") && Catch::Contains(what));
+}
+
+}  // namespace
+
+TEST_CASE("a prompt name in a hand-edited manifest cannot write outside the replay's scratch folder") {
+  TempDir tmp("manifest-prompt-path");
+  const auto run = recorded_run(tmp.path() / "llm", "llm_mas_b");
+  // A name that climbs out of the scratch folder under the system's temporary
+  // directory to tmp/evil(.txt): the schema refuses it as a prompt name, and
+  // it must be refused before anything is written under it.
+  std::string name;
+  for (int i = 0; i < 40; ++i) name += "../";
+  name += (tmp.path() / "evil").relative_path().string();
+  edit_json(run / "manifest.json", [&](nlohmann::json& m) {
+    m["config"]["prompts"][name] = "x.txt";
+    m["prompts"].push_back({{"name", name}, {"file", "x.txt"}, {"text", "not a template\n"}});
+  });
+  for (const char* cmd : {"replay", "resume"}) {
+    INFO(cmd);
+    const auto r = run_cli(fmt::format("{} {} -q", cmd, run.string()));
+    require_one_error(r, (run / "manifest.json").string() + ": config: prompts.");
+    CHECK_THAT(r.output, Catch::Contains("unknown key"));
+    CHECK_FALSE(fs::exists(tmp.path() / "evil.txt"));
+  }
+  CHECK_FALSE(fs::exists(tmp.path() / "llm-replay"));
+}
+
+TEST_CASE("a manifest member of the wrong type is located, for replay and resume alike") {
+  TempDir tmp("manifest-types");
+  const auto good = recorded_run(tmp.path() / "good", "arc");
+  struct Case {
+    std::string name, what;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  const std::vector<Case> cases = {
+      // resume aborted (an uncaught type_error); replay read past it
+      {"status", "status: expected a string, got 3", [](nlohmann::json& m) { m["status"] = 3; }},
+      // replay ended with exit 1 and the library's message
+      {"sha", "plugins[0].sha256: expected a string, got 5", [](nlohmann::json& m) { m["plugins"][0]["sha256"] = 5; }},
+      {"engine", "engine.name: expected a string, got 7", [](nlohmann::json& m) { m["engine"]["name"] = 7; }},
+      // were silently dropped
+      {"overrides", "overrides[0]: expected a string, got 5", [](nlohmann::json& m) { m["overrides"] = {5}; }},
+      {"resumes", "resumes: expected a list, got \"x\"", [](nlohmann::json& m) { m["resumes"] = "x"; }},
+  };
+  for (const auto& c : cases) {
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    edit_json(dir / "manifest.json", [&](nlohmann::json& m) {
+      c.edit(m);
+      m["status"] = m["status"].is_string() ? nlohmann::json("running") : m["status"];
+    });
+    const std::string before = read_file(dir / "manifest.json");
+    for (const char* cmd : {"replay", "resume"}) {
+      INFO(c.name << " " << cmd);
+      const auto r = run_cli(fmt::format("{} {} -q", cmd, dir.string()));
+      require_one_error(r, (dir / "manifest.json").string() + ": " + c.what);
+      CHECK(read_file(dir / "manifest.json") == before);
+      CHECK_FALSE(fs::exists(tmp.path() / (c.name + "-replay")));
+    }
+  }
+}
+
+namespace {
+
+/** A finished sweep of two short runs in @p out. */
+void small_sweep(const fs::path& dir, const fs::path& out) {
+  write_file(dir / "campaign.yaml", fmt::format("name: small\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1, 2]\n"
+                                                "set: [duration=60]\n",
+                                                scenario("case_iib").string(), scenario("arc").string()));
+  const auto r = run_cli(fmt::format("sweep {} --out {} -q -j 1", (dir / "campaign.yaml").string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+}
+
+}  // namespace
+
+TEST_CASE("collect locates a hand-edited value of the wrong type in the plan or a run's files") {
+  TempDir tmp("collect-types");
+  const auto good = tmp.path() / "good";
+  small_sweep(tmp.path(), good);
+  const std::string id = nlohmann::json::parse(read_file(good / "campaign.json"))["runs"][0]["id"];
+  struct Case {
+    std::string name, file, what;
+    std::function<void(nlohmann::json&)> edit;
+  };
+  // Each ended with exit 1 and the library's unlocated type_error.
+  const std::vector<Case> cases = {
+      {"seed", "campaign.json", "runs[0].seed: expected a seed", [](nlohmann::json& p) { p["runs"][0]["seed"] = "x"; }},
+      {"entry", "campaign.json", "runs[1]: expected an object, got 5", [](nlohmann::json& p) { p["runs"][1] = 5; }},
+      {"arch", "campaign.json", "runs[0].architecture: expected a string", [](nlohmann::json& p) {
+         p["runs"][0]["architecture"] = 5;
+       }},
+      {"report", "campaign.json", "report[0]: expected a string, got 5", [](nlohmann::json& p) { p["report"] = {5}; }},
+      {"grid", "campaign.json", "grid: expected a list, got 5", [](nlohmann::json& p) { p["grid"] = 5; }},
+      {"status", "runs/" + id + "/manifest.json", "status: expected a string, got 3",
+       [](nlohmann::json& m) { m["status"] = 3; }},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    edit_json(dir / c.file, c.edit);
+    const auto r = run_cli("collect -q " + dir.string());
+    require_one_error(r, (dir / c.file).string() + ": " + c.what);
+    CHECK_FALSE(fs::exists(dir / "runs.csv"));
+  }
+}
+
+TEST_CASE("a campaign whose plan is too large to hold is refused before it is expanded") {
+  TempDir tmp("campaign-size");
+  // 10^8 grid points x 1000 seeds: expanding the plan ran out of memory.
+  std::string grid = "grid:\n";
+  for (char axis = 'a'; axis < 'i'; ++axis) {
+    grid += fmt::format("  {}: [", axis);
+    for (int k = 0; k < 10; ++k) grid += fmt::format("{}noise.T.sigma={}", k ? ", " : "", k + 1);
+    grid += "]\n";
+  }
+  const auto campaign = tmp.path() / "campaign.yaml";
+  write_file(campaign, fmt::format("name: big\nscenarios: [{}]\narchitectures: [{}]\nseeds: {{count: 1000, "
+                                   "campaign_seed: 1}}\n{}",
+                                   scenario("case_iib").string(), scenario("arc").string(), grid));
+  const auto r = run_cli(fmt::format("sweep {} --out {} -q", campaign.string(), (tmp.path() / "out").string()));
+  require_one_error(r, campaign.string() + ":5:1: grid: the plan has 100000000000 runs (1 scenarios x 1 architectures "
+                                           "x 100000000 grid points x 1000 seeds); a campaign plans at most 100000");
+  CHECK_FALSE(fs::exists(tmp.path() / "out"));
+}
+
+TEST_CASE("a Slurm option cannot add a line to the batch script") {
+  TempDir tmp("slurm-line");
+  small_sweep(tmp.path(), tmp.path() / "done");
+  const auto campaign = (tmp.path() / "campaign.yaml").string();
+  const auto out = tmp.path() / "out";
+  const auto time = run_cli(fmt::format("sweep {} --out {} --emit-slurm --time '01:00:00\ntouch {}'", campaign,
+                                        out.string(), (tmp.path() / "ran").string()));
+  require_one_error(time, "--time: '01:00:00\\x0atouch ");
+  const auto partition = run_cli(fmt::format("sweep {} --out {} --emit-slurm --partition 'gpu;reboot'", campaign,
+                                             out.string()));
+  require_one_error(partition, "--partition: 'gpu;reboot' is not a partition name");
+  CHECK_FALSE(fs::exists(out));
+  // Legal values still go through.
+  const auto ok = run_cli(fmt::format("sweep {} --out {} --emit-slurm --time 2-00:00:00 --partition short,long",
+                                      campaign, out.string()));
+  INFO(ok.output);
+  CHECK(ok.exit_code == 0);
+  CHECK_THAT(read_file(out / "slurm" / "sweep.sbatch"), Catch::Contains("#SBATCH --time=2-00:00:00\n"));
+}
+
+TEST_CASE("diff locates a hand-edited record or metrics file of the wrong shape") {
+  TempDir tmp("diff-shapes");
+  const auto good = recorded_run(tmp.path() / "good", "arc_mas");
+  // Each ended with exit 2 and the library's unlocated type_error.
+  struct Case {
+    std::string name, file, text, what;
+  };
+  const std::vector<Case> cases = {
+      {"metrics", "metrics.json", "[1, 2]", "metrics.json:1:1: expected a JSON object, got array"},
+      {"record", "agents/tc_5.jsonl", "[1]\n", "agents/tc_5.jsonl:1: expected a JSON object, got array"},
+      {"time", "agents/tc_5.jsonl", "{\"t\": \"x\", \"mode\": 5}\n", "agents/tc_5.jsonl:1: t: expected a number, got \"x\""},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    write_file(dir / c.file, c.text);
+    require_one_error(run_cli(fmt::format("diff {} {}", dir.string(), good.string())), dir.string() + "/" + c.what);
+  }
+}
+
+TEST_CASE("a device that never ends is refused as an input file, not read until memory runs out") {
+  TempDir tmp("endless-file");
+  // validate and run read /dev/zero until memory ran out.
+  require_one_error(run_cli("validate /dev/zero"), "/dev/zero: more than 64 MiB; expected a text file");
+  const auto r = run_cli(fmt::format("run /dev/zero {} --out {} -q", scenario("arc").string(),
+                                     (tmp.path() / "run").string()));
+  require_bad(tmp, r, "error: /dev/zero: more than 64 MiB");
+}
+
+TEST_CASE("plot names the file of a run directory it cannot decode or whose records are of the wrong type") {
+  if (python_with_matplotlib().empty()) {
+    WARN("python3-matplotlib is not installed; plot's input checks are not exercised");
+    return;
+  }
+  TempDir tmp("plot-input");
+  const auto good = recorded_run(tmp.path() / "good", "arc_mas");
+  struct Case {
+    std::string name, file, text, what;
+  };
+  // Each ended with a Python traceback (exit 1), or a message naming no file.
+  const std::vector<Case> cases = {
+      {"manifest", "manifest.json", "{\"config\": \xff}", "manifest.json: cannot be read: 'utf-8' codec"},
+      {"gzip", "trajectory.csv.gz", "not gzip at all", "trajectory.csv.gz: cannot be read: "},
+      {"time", "agents/tc_5.jsonl", "{\"t\": \"x\"}\n", "agents/tc_5.jsonl:1: t: expected a number, got \"x\""},
+      {"mode", "agents/tc_5.jsonl", "{\"t\": 0, \"mode\": 5}\n", "agents/tc_5.jsonl:1: mode: expected a string, got 5"},
+      {"row", "trajectory.csv", "t,T\n0,1\nx,2\n", "trajectory.csv:3:1: t: expected a number, got \"x\""},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const auto dir = tmp.path() / c.name;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    if (c.name == "gzip") fs::remove(dir / "trajectory.csv");
+    write_file(dir / c.file, c.text);
+    const auto r = run_cli(fmt::format("plot {} --out {}", dir.string(), (tmp.path() / (c.name + "-fig")).string()));
+    require_one_error(r, dir.string() + "/" + c.what);
+    CHECK_FALSE(fs::exists(tmp.path() / (c.name + "-fig")));
+  }
+}
+
+TEST_CASE("a --plugin-path folder that does not exist is refused, not searched in silence") {
+  TempDir tmp("plugin-path");
+  const auto missing = (tmp.path() / "nosuch").string();
+  // Both listed the plugins found elsewhere and ended with exit 0.
+  require_one_error(run_cli("plugins --plugin-path " + missing), "--plugin-path: Directory does not exist: " + missing);
+  require_one_error(run_cli("describe cowbarn --plugin-path " + missing),
+                    "--plugin-path: Directory does not exist: " + missing);
+  CHECK(run_cli("plugins --plugin-path " + tmp.path().string()).exit_code == 0);
+}
+
+TEST_CASE("a value of a manifest's document that the run's own checks refuse names the manifest") {
+  TempDir tmp("manifest-read-checks");
+  const auto good = recorded_run(tmp.path() / "good", "arc");
+  // Each was one line naming the key alone: no file.
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"sample_period", "config: sample_period: must be > 0, got 0"},
+      {"duration", "config: duration: 1e+300 is beyond the microsecond time base"},
+  };
+  for (const auto& [key, what] : cases) {
+    INFO(key);
+    const auto dir = tmp.path() / key;
+    fs::copy(good, dir, fs::copy_options::recursive);
+    edit_json(dir / "manifest.json", [&](nlohmann::json& m) { m["config"][key] = key == "duration" ? 1e300 : 0.0; });
+    for (const char* cmd : {"replay", "resume"}) {
+      INFO(cmd);
+      require_one_error(run_cli(fmt::format("{} {} -q", cmd, dir.string())), (dir / "manifest.json").string() + ": " + what);
+    }
+    CHECK_FALSE(fs::exists(tmp.path() / (key + "-replay")));
+  }
+}
+
+TEST_CASE("compare --seeds given empty is refused, not taken for the scenario's seed") {
+  TempDir tmp("compare-empty-seeds");
+  const auto out = tmp.path() / "cmp";
+  // It ran the scenario's seed and ended with exit 0.
+  const auto r = run_cli(fmt::format("compare {} {} --seeds '' --set duration=60 --out {} -q", scenario("case_iib").string(),
+                                     scenario("arc").string(), out.string()));
+  require_one_error(r, "--seeds '': an empty list");
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("a scenario name with a '/' cannot place the default run directory outside runs/") {
+  TempDir tmp("default-out-name");
+  const auto cwd = tmp.path() / "a" / "b";
+  fs::create_directories(cwd);
+  auto in_cwd = [&](const std::string& args) {
+    return run_command(fmt::format("cd {} && {} {}", cwd.string(), cli_path().string(), args));
+  };
+  // runs/../../../escaped-arc-11 was written, three folders up from runs/.
+  const auto run = in_cwd(fmt::format("run {} {} -q --set duration=60 --set scenario=../../../escaped",
+                                      scenario("case_iib").string(), scenario("arc").string()));
+  require_one_error(run, "--set scenario=../../../escaped: scenario: '../../../escaped' holds a '/' and would place "
+                         "the default output directory runs/<scenario>-<architecture>-<seed> outside runs/");
+  const auto compare = in_cwd(fmt::format("compare {} {} -q --set duration=60 --set scenario=../../x",
+                                          scenario("case_iib").string(), scenario("arc").string()));
+  require_one_error(compare, "scenario: '../../x' holds a '/'");
+  CHECK(read_tree(tmp.path()).empty());
+  CHECK_FALSE(fs::exists(cwd / "runs"));
+  // With --out the name is only a name.
+  const auto out = in_cwd(fmt::format("run {} {} -q --set duration=60 --set scenario=a/b --out here",
+                                      scenario("case_iib").string(), scenario("arc").string()));
+  INFO(out.output);
+  CHECK(out.exit_code == 0);
+  CHECK(fs::exists(cwd / "here" / "metrics.json"));
+}
+
+TEST_CASE("a window on a metric kind that has none is refused, not ignored") {
+  TempDir tmp("metric-window");
+  // T_min was the whole run's minimum, the window silently ignored.
+  require_bad(tmp, run_case(tmp, "--set metrics.T_min.from=3600"),
+              "--set metrics.T_min.from=3600: metrics.T_min.from: a 'min' metric covers the whole run; only "
+              "overshoot and settling_time take 'from' and 'to'");
+  require_bad(tmp, run_case(tmp, "--set 'metrics.heat={kind: energy, signal: u2, power: 50000, to: 60 s}'"),
+              "metrics.heat.to: a 'energy' metric covers the whole run");
+}
+
+TEST_CASE("the progress line counts a long warm-up as such, not as negative hours") {
+  TempDir tmp("warmup-progress");
+  // A warm-up of about eight months of simulated time: a few seconds here.
+  const auto r = run_cli(fmt::format("run {} {} --out {} --set duration=60 --set 'warmup=2e7 s'",
+                                     scenario("case_iib").string(), scenario("arc").string(),
+                                     (tmp.path() / "run").string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  // It printed lines such as "simulated -2225.28 h of 0.02 h (-13351680 %)".
+  CHECK_THAT(r.output, !Catch::Contains("simulated -"));
+  if (r.output.find("warm-up: simulated ") == std::string::npos)
+    WARN("the warm-up took less than a second: no progress line to check");
 }

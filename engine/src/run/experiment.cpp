@@ -33,6 +33,15 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 }  // namespace
 
+void check_default_dir_name(const Document& doc, const std::string& pointer, const std::string& name,
+                            const std::string& form) {
+  if (name.find('/') == std::string::npos) return;
+  throw ConfigError(locate(doc.map, pointer,
+                           fmt::format("'{}' holds a '/' and would place the default output directory {} "
+                                       "outside runs/; give --out, or a name without '/'",
+                                       name, form)));
+}
+
 std::string utc_timestamp() {
   std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -127,6 +136,11 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
     PluginLoader loader;
     Simulation sim(doc, config, loader);
 
+    if (!spec.out) {
+      const std::string form = "runs/<scenario>-<architecture>-<seed>";
+      check_default_dir_name(doc, "/scenario", config.scenario, form);
+      check_default_dir_name(doc, "/architecture", config.architecture, form);
+    }
     const auto out = spec.out ? *spec.out
                               : std::filesystem::path("runs") /
                                     fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
@@ -178,7 +192,14 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
     auto old_term = std::signal(SIGTERM, on_signal);
     ProgressFn progress;
     if (spec.progress && host_logger().should_log(spdlog::level::info))
-      progress = [](SimTime t, SimTime end) {
+      progress = [warmup = config.warmup](SimTime t, SimTime end) {
+        // The warm-up runs from -warmup to 0: its own count, not a negative time.
+        if (t < 0) {
+          host_logger().info("warm-up: simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t + warmup) / 3600,
+                             to_seconds(warmup) / 3600,
+                             100.0 * static_cast<double>(t + warmup) / static_cast<double>(warmup));
+          return;
+        }
         host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t) / 3600,
                            to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
       };
