@@ -1,6 +1,7 @@
 #include "llm/request_text.hpp"
 
 #include <stdexcept>
+#include <string_view>
 
 #include "arcmas/sdk/json_text.hpp"
 
@@ -15,7 +16,7 @@ RequestText::RequestText(const nlohmann::json& request) {
   // dump() writes an object as {"key":value,...} in the map's (sorted) key
   // order: the same pieces, written one member at a time, mark where
   // "timeout_s" would fall.
-  text_ = "{";
+  text_.assign(1, '{');
   bool placed = false;
   for (auto it = request.begin(); it != request.end(); ++it) {
     if (it.key() == kTimeoutKey) throw std::invalid_argument("the canonical request has no timeout_s");
@@ -34,20 +35,17 @@ RequestText::RequestText(const nlohmann::json& request) {
 }
 
 std::string RequestText::with_timeout(double timeout_s) const {
-  std::string member = "\"timeout_s\":";
-  sdk::append_dumped_number(member, timeout_s);
+  std::string number;
+  sdk::append_dumped_number(number, timeout_s);
+  const std::string_view text(text_);
   std::string out;
-  out.reserve(text_.size() + member.size() + 1);
-  out.append(text_, 0, insert_at_);
-  const bool first = insert_at_ == 1;
-  if (before_member_) {
-    out += member;
-    out += ',';
-  } else {
-    if (!first) out += ',';
-    out += member;
-  }
-  out.append(text_, insert_at_, std::string::npos);
+  out.reserve(text.size() + number.size() + 16);
+  out += text.substr(0, insert_at_);
+  if (!before_member_ && insert_at_ != 1) out += ',';  // after the last member
+  out += "\"timeout_s\":";
+  out += number;
+  if (before_member_) out += ',';
+  out += text.substr(insert_at_);
   return out;
 }
 
