@@ -75,9 +75,9 @@ Command add_plugins_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "plugins",
       "List the plugins found on the search path: kind, name, version, file and search folder. "
-      "The path is the build tree's plugin folder, lib/arcmas/plugins beside the executable, the "
-      "install prefix's, then ARCMAS_PLUGIN_PATH (colon-separated) and --plugin-path; a name found "
-      "twice is taken from the first folder that has it");
+      "The path is lib/arcmas/plugins beside the executable's folder (an installed prefix), the build "
+      "tree's plugin folder, the install prefix's, then ARCMAS_PLUGIN_PATH (colon-separated) and "
+      "--plugin-path; a name found twice is taken from the first folder that has it");
   cmd->add_option("--plugin-path", o->plugin_path,
                   "Search this folder too, after the others (as a scenario's plugin_path does); repeatable")
       ->check(CLI::ExistingDirectory);  // a mistyped folder is not searched in silence

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "arcmas/sdk/json_text.hpp"
+#include "arcmas/sdk/dumped_json.hpp"
 
 namespace arcmas {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "arcmas/sdk/json_text.hpp"
+#include "arcmas/sdk/dumped_json.hpp"
 
 namespace arcmas::plugins {
 
