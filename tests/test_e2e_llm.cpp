@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "arcmas/sdk/request_hash.hpp"
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
 #include "output/sha256.hpp"
@@ -476,4 +477,20 @@ TEST_CASE("a state template of one's own changes the prompt, not what the emulat
   CHECK(prompts.at("operator_state").at("file") == mine.string());
   CHECK(prompts.at("operator_state").at("sha256") == arcmas::sha256_hex(read_file(mine)));
   CHECK(prompts.at("operator_system").at("file") == "prompts/operator_system.txt");
+}
+
+TEST_CASE("every cassette line's request hash is the SHA-256 of its request's canonical text") {
+  // The router writes the canonical text once for the hash and the line;
+  // here both are worked out again from the line alone, the plain way.
+  TempDir tmp("e2e-cassette-hash");
+  const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b", "--set duration=10min");
+  std::size_t checked = 0;
+  for (const auto& line : jsonl(out / "llm" / "calls.jsonl")) {
+    if (!line.contains("request")) continue;  // the format header
+    const json& request = line.at("request");
+    CHECK_FALSE(request.contains("timeout_s"));
+    CHECK(line.at("request_hash") == arcmas::llm_request::request_hash_of(request));
+    ++checked;
+  }
+  CHECK(checked == 6 * 10);
 }

@@ -82,7 +82,7 @@ TEST_CASE("many periodic sources and one-off events pop in the order a full scan
       {-6, 2, Phase::kMeasurement, 0}, {-6, 2, Phase::kOrchestrator, 0}, {0, 2, Phase::kRecord, 0},
       {0, 10, Phase::kRecord, 1},      {-6, 300, Phase::kOperator, 0},   {-6, 300, Phase::kOperator, 1},
       {-4, 60, Phase::kOperator, 2},   {0, 600, Phase::kSupervisor, 0},  {-6, 7, Phase::kOperator, 3},
-      {3, 3, Phase::kMeasurement, 1},  {-6, 300, Phase::kOperator, 0}};
+      {3, 3, Phase::kMeasurement, 1},  {-6, 300, Phase::kOperator, 0},   {0, 4, Phase::kRecord, 0}};
   for (std::size_t k = 0; k < sources.size(); ++k) {
     const Source& s = sources[k];
     q.push_periodic(s.origin, s.period, s.phase, s.order, static_cast<int>(k), 0);
@@ -90,10 +90,15 @@ TEST_CASE("many periodic sources and one-off events pop in the order a full scan
   }
   int compared = 0;
   for (int i = 0; i < 20000; ++i) {
-    if (i % 97 == 0) {  // a profile breakpoint, sometimes at an instant the sources share
-      const SimTime t = static_cast<SimTime>(i / 3 + (i % 2));
-      q.push(t, Phase::kDisturbance, 0, 100, i);
-      ref.push(t, Phase::kDisturbance, 0, 100, i);
+    if (i % 7 == 0) {
+      // A one-off event ahead of the queue's clock, on the sources' even
+      // grid, in a phase and order that periodic sources share: only the
+      // sequence number tells them apart.
+      const SimTime now = q.next_time();
+      const SimTime t = now + (now % 2 != 0 ? 1 : 0) + 2 * (i % 3);
+      const Phase phase = i % 2 ? Phase::kRecord : Phase::kOperator;
+      q.push(t, phase, 0, 100, i);
+      ref.push(t, phase, 0, 100, i);
     }
     const Event a = q.pop(), b = ref.pop();
     INFO("pop " << i);

@@ -3,6 +3,7 @@
 // text with the timeout must be what dump() writes for the same document.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,9 @@ TEST_CASE("request texts equal dump() wherever timeout_s falls among the keys") 
       {{"z", 1}},                                // every key after it
       {{"temperature", 0.0}, {"top_p", 1}},      // around it: "te..." < "timeout_s" < "to..."
       {{"timeout", 3}, {"timeout_t", 4}, {"timeout_r", 5}},  // near misses of the key itself
+      {{"timeout_seconds", 1}, {"timeout_s_", {{"timeout_s", 2}}}, {"Timeout_s", 3}},  // longer, nested, upper case
+      {{"\u00e9t\u00e9", 1}, {"a", 2}},  // a byte >= 0x80 sorts after every ASCII key
+      {{std::string("k\0ey", 4), 1}, {"timeout_s\u0001", 2}},
       {{"max_tokens", 256},
        {"messages",
         {{{"role", "system"}, {"content", "Keep T >= 5 \u00b0C.\nQuote \" and backslash \\ and tab \t."}},
@@ -40,7 +44,7 @@ TEST_CASE("request texts equal dump() wherever timeout_s falls among the keys") 
        {"seed", 7}},
   };
   for (const json& r : requests)
-    for (double timeout : {30.0, 0.25, 1e-7, 12345.678901234567}) check_texts(r, timeout);
+    for (double timeout : {30.0, 0.25, 1e-7, 12345.678901234567, -0.0, std::nan(""), 1e300}) check_texts(r, timeout);
 }
 
 TEST_CASE("request texts refuse what the router never builds them from") {

@@ -245,7 +245,12 @@ class SchemaWalker {
       }
       it = compiled.emplace(pattern, std::move(re)).first;
     }
-    return it->second && std::regex_search(text, *it->second);
+    if (!it->second) return false;
+    try {
+      return std::regex_search(text, *it->second);
+    } catch (const std::regex_error&) {  // e.g. a search too complex for the library
+      return false;
+    }
   }
 
  private:

@@ -137,6 +137,10 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     slot.error = std::string("the request is not JSON: ") + e.what();
     return finish(ARCMAS_ERROR);
   }
+  if (!parsed.is_object()) {
+    slot.error = "the request is not a JSON object";
+    return finish(ARCMAS_ERROR);
+  }
   parsed.erase("timeout_s");
   // The canonical text is hashed, recorded and, with the timeout added,
   // sent: one serialisation of the request serves all three.

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "arcmas/sdk/dumped_json.hpp"
+#include "arcmas/sdk/dumped_json.hpp"  // append_dumped_number
 
 namespace arcmas {
 
@@ -26,7 +26,7 @@ RequestText::RequestText(const nlohmann::json& request) {
       before_member_ = true;
       placed = true;
     }
-    text_ += sdk::quoted_json(it.key());
+    text_ += nlohmann::json(it.key()).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     text_ += ':';
     text_ += it.value().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   }
