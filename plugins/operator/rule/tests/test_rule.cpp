@@ -374,17 +374,17 @@ TEST_CASE("rule: record() carries every field, and the setpoint may come from a 
 TEST_CASE("rule: the hand-written record is record().dump() byte for byte") {
   // Whole, fractional, tiny, huge and negative values, every mode, Lever B
   // on and off: the log must not change because no document is built.
-  auto heat = make(heater(37.0), "tc_heater", 10.0, 0.0);
-  auto fan = make(tc5(3.0));
-  auto co2 = make(cc1000(), "cc_1000");
+  auto with_lever_b = make(heater(37.0), "tc_heater", 10.0, 0.0);
+  auto lower = make(tc5(3.0));
+  auto upper = make(cc1000(), "cc_1000");
   const std::vector<double> temperatures{3.5, 4.0, 2.0, -7.25, 1e-9, 4.000000000001, 5.5, 1e7, 0.0, -0.0};
-  const std::vector<double> co2s{1000.0, 1049.999, 1e-300, 950.0, 1125.5, 0.1, 3e5};
+  const std::vector<double> concentrations{1000.0, 1049.999, 1e-300, 950.0, 1125.5, 0.1, 3e5};
   std::string text;
   int compared = 0;
   for (std::size_t k = 0; k < 40; ++k) {
     const double T = temperatures[k % temperatures.size()] + 0.001 * static_cast<double>(k);
-    const double C = co2s[k % co2s.size()];
-    for (RuleOperator* op : {&heat, &fan, &co2}) {
+    const double C = concentrations[k % concentrations.size()];
+    for (RuleOperator* op : {&with_lever_b, &lower, &upper}) {
       const Poll p = poll(*op, C, T);
       text.clear();
       op->write_record(text);
