@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -546,6 +547,11 @@ TEST_CASE("the progress line counts a long warm-up as such, not as negative hour
   REQUIRE(r.exit_code == 0);
   // It printed lines such as "simulated -2225.28 h of 0.02 h (-13351680 %)".
   CHECK_THAT(r.output, !Catch::Contains("simulated -"));
-  if (r.output.find("warm-up: simulated ") == std::string::npos)
+  if (r.output.find("warm-up: simulated ") == std::string::npos) {
     WARN("the warm-up took less than a second: no progress line to check");
+  } else {
+    // Each line ends with the time left for the whole run, warm-up included.
+    const std::regex line(R"(warm-up: simulated [0-9.]+ h of 5555\.56 h \([0-9]+ %\), ETA ([0-9]+:)?[0-9]+:[0-9]{2})");
+    CHECK(std::regex_search(r.output, line));
+  }
 }

@@ -245,14 +245,18 @@ TEST_CASE("an unknown name lists the folders searched and the plugins available"
   const std::string msg = load_error(loader, "pii", ARCMAS_KIND_OPERATOR);
 
   std::string searched;
-  for (const auto& d : loader.search_dirs()) searched += (searched.empty() ? "" : ", ") + d.string();
+  for (const auto& d : loader.search_dirs()) {
+    std::error_code ec;
+    searched += (searched.empty() ? "" : ", ") + d.string() + (std::filesystem::is_directory(d, ec) ? "" : " (absent)");
+  }
   std::string available;
   for (const auto& n : loader.available()) available += (available.empty() ? "" : ", ") + n;
 
   CHECK_THAT(msg, Equals("unknown plugin 'pii' (searched: " + searched + "); available: " +
                          available));
-  CHECK_THAT(msg, Contains("/no/such/folder"));
-  CHECK_THAT(msg, Contains(kFixtures.string()));
+  // A folder that does not exist is named as such; one that does is not.
+  CHECK_THAT(msg, Contains("/no/such/folder (absent)"));
+  CHECK_THAT(msg, Contains(kFixtures.string() + ",") || Contains(kFixtures.string() + ")"));
   // The fixtures are listed, sorted, without their suffix.
   CHECK_THAT(msg, Contains("bad_abi, bad_struct_size, bad_vtable_size, c_operator"));
   const auto names = loader.available();

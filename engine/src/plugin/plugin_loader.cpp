@@ -227,7 +227,11 @@ const LoadedPlugin& PluginLoader::load_checked(const std::string& name, std::opt
     }
     if (file.empty()) {
       std::string searched;
-      for (const auto& dir : dirs_) searched += (searched.empty() ? "" : ", ") + dir.string();
+      for (const auto& dir : dirs_) {
+        // Marked as `arcmas plugins` marks it: a mistyped folder shows here.
+        std::error_code ec;
+        searched += (searched.empty() ? "" : ", ") + dir.string() + (fs::is_directory(dir, ec) ? "" : " (absent)");
+      }
       std::string avail;
       for (const auto& n : available()) avail += (avail.empty() ? "" : ", ") + n;
       throw std::runtime_error("unknown plugin '" + name + "' (searched: " +

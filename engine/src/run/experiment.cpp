@@ -20,6 +20,7 @@
 #include "output/resume_gate.hpp"
 #include "output/run_directory.hpp"
 #include "output/sha256.hpp"
+#include "run/clock_text.hpp"
 #include "sim/assembly.hpp"
 #include "sim/simulation.hpp"
 
@@ -192,16 +193,20 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
     auto old_term = std::signal(SIGTERM, on_signal);
     ProgressFn progress;
     if (spec.progress && host_logger().should_log(spdlog::level::info))
-      progress = [warmup = config.warmup](SimTime t, SimTime end) {
+      progress = [warmup = config.warmup, started = std::chrono::steady_clock::now()](SimTime t, SimTime end) {
+        // The ETA is for the whole run, warm-up included, at the rate so far.
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        const std::string eta =
+            eta_text(elapsed, static_cast<double>(t + warmup) / static_cast<double>(end + warmup));
         // The warm-up runs from -warmup to 0: its own count, not a negative time.
         if (t < 0) {
-          host_logger().info("warm-up: simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t + warmup) / 3600,
+          host_logger().info("warm-up: simulated {:.2f} h of {:.2f} h ({:.0f} %), {}", to_seconds(t + warmup) / 3600,
                              to_seconds(warmup) / 3600,
-                             100.0 * static_cast<double>(t + warmup) / static_cast<double>(warmup));
+                             100.0 * static_cast<double>(t + warmup) / static_cast<double>(warmup), eta);
           return;
         }
-        host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %)", to_seconds(t) / 3600,
-                           to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end));
+        host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %), {}", to_seconds(t) / 3600,
+                           to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end), eta);
       };
     RunStats stats;
     try {

@@ -1,5 +1,7 @@
 #include "run/runner.hpp"
 
+#include "run/clock_text.hpp"
+
 #include <fcntl.h>
 #include <poll.h>
 #include <spawn.h>
@@ -164,12 +166,6 @@ void record_status(JobResult& res, int status, const std::filesystem::path& stde
                            : fmt::format("exited with code {}", res.exit_code);
 }
 
-std::string clock_text(double s) {
-  const auto t = static_cast<long long>(s + 0.5);
-  return t >= 3600 ? fmt::format("{}:{:02}:{:02}", t / 3600, t / 60 % 60, t % 60)
-                   : fmt::format("{}:{:02}", t / 60, t % 60);
-}
-
 class Progress {
  public:
   Progress(std::FILE* out, std::string label, std::size_t total)
@@ -186,7 +182,7 @@ class Progress {
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     std::string eta = "ETA --:--";
     if (finished > 0 && finished < total_)
-      eta = "ETA " + clock_text(elapsed / static_cast<double>(finished) * static_cast<double>(total_ - finished));
+      eta = eta_text(elapsed, static_cast<double>(finished) / static_cast<double>(total_));
     else if (finished == total_)
       eta = "done in " + clock_text(elapsed);
     // The rate after the ETA, so that the line starts as it always has.
