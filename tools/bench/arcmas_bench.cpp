@@ -8,6 +8,11 @@
 // the same sample grid, disturbance breakpoints and recorded MV commands,
 // with no agents, noise, metrics or files. Prints medians, microseconds per
 // sample, RHS and Jacobian evaluations per sample, and their ratio.
+//
+// It also times the trajectory writer alone: the rows of one run, caught in
+// memory, written again to a file by a TrajectoryWriter with nothing else
+// running. That is the floor the output thread puts under a whole run: with
+// outputs on, a run cannot end before its writer has formatted every row.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -20,7 +25,9 @@
 #include "run/experiment.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
+#include "output/recorder.hpp"
 #include "output/run_directory.hpp"
+#include "output/trajectory_writer.hpp"
 #include "sim/plant_replay.hpp"
 #include "sim/simulation.hpp"
 
@@ -32,10 +39,57 @@ double median(std::vector<double> v) {
 }
 
 struct Figures {
-  double run_s{0}, quiet_s{0}, integrator_s{0};
+  double run_s{0}, quiet_s{0}, integrator_s{0}, writer_s{0};
   long samples{0};
   std::string method;
   arcmas::SolverStats run_stats, integrator_stats;
+};
+
+// The trajectory rows of a run, kept in memory; every other record dropped.
+class RowCapture final : public arcmas::Recorder {
+ public:
+  void begin_trajectory(const std::vector<std::string>& columns, std::size_t n_winners,
+                        const std::vector<std::string>& elements) override {
+    columns_ = columns;
+    n_winners_ = n_winners;
+    elements_ = elements;
+  }
+  void trajectory_row(const double* values, const int32_t* winners) override {
+    values_.insert(values_.end(), values, values + (columns_.size() - n_winners_));
+    winners_.insert(winners_.end(), winners, winners + n_winners_);
+    ++rows_;
+  }
+  void agent_record(std::size_t, std::string_view) override {}
+  void begin_agents(const std::vector<std::string>&) override {}
+  void orchestrator_record(std::string_view) override {}
+  void begin_supervisor() override {}
+  void supervisor_record(std::string_view) override {}
+  void begin_controller() override {}
+  void controller_record(std::string_view) override {}
+  void tick() override {}
+  void flush() override {}
+
+  /** Seconds to write every caught row to a file in @p dir, compressed and
+   *  rounded as @p outputs says. */
+  double write_all(const std::filesystem::path& dir, const arcmas::OutputConfig& outputs) const {
+    if (outputs.level == arcmas::OutputConfig::Level::metrics) return 0;  // no trajectory written
+    const auto file = dir / arcmas::output_file_name(outputs, "writer-alone.csv");
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+      arcmas::TrajectoryWriter w(file, columns_, n_winners_, elements_, nullptr, outputs.compression_level,
+                                 outputs.significant_digits);
+      const std::size_t nv = columns_.size() - n_winners_;
+      for (std::size_t r = 0; r < rows_; ++r) w.row(values_.data() + r * nv, winners_.data() + r * n_winners_);
+      w.flush();
+    }
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+ private:
+  std::vector<std::string> columns_, elements_;
+  std::size_t n_winners_{0}, rows_{0};
+  std::vector<double> values_;
+  std::vector<int32_t> winners_;
 };
 
 // The run document with @p method (empty: the scenario's own solver); the
@@ -56,8 +110,20 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
                 const std::vector<std::string>& overrides, int repeats) {
   using clock = std::chrono::steady_clock;
   Figures f;
-  std::vector<double> runs, quiet, integ;
+  std::vector<double> runs, quiet, integ, writer;
   const auto out = std::filesystem::temp_directory_path() / "arcmas-bench-run";
+  // The rows the writer is timed on: one untimed run's.
+  RowCapture rows;
+  arcmas::OutputConfig outputs;
+  {
+    arcmas::Document doc = document(scenario, architecture, solver, overrides);
+    arcmas::RunConfig config = arcmas::read_run_config(doc);
+    arcmas::PluginLoader loader;
+    arcmas::Simulation sim(doc, config, loader);
+    sim.run(&rows);
+    outputs = config.outputs;
+  }
+  std::filesystem::create_directories(out);
   for (int i = 0; i < repeats; ++i) {
     arcmas::Document doc = document(scenario, architecture, solver, overrides);
     arcmas::RunConfig config = arcmas::read_run_config(doc);
@@ -84,11 +150,14 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
     const auto t2 = clock::now();
     sim2.run(nullptr);
     quiet.push_back(std::chrono::duration<double>(clock::now() - t2).count());
+
+    writer.push_back(rows.write_all(out, outputs));
   }
   std::filesystem::remove_all(out);
   f.run_s = median(runs);
   f.integrator_s = median(integ);
   f.quiet_s = median(quiet);
+  f.writer_s = median(writer);
   return f;
 }
 
@@ -134,20 +203,21 @@ int main(int argc, char** argv) {
   }
   try {
     fmt::print("scenario {}\narchitecture {}\nmedian of {} runs each\n\n", scenario, architecture, repeats);
-    fmt::print("{:<16} {:>8} {:>8} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8}\n", "solver", "samples",
-               "run [s]", "us/sample", "no-out [s]", "integ [s]", "RHS/smp", "Jac/smp", "run/int",
-               "noout/int");
+    fmt::print("{:<16} {:>8} {:>8} {:>9} {:>10} {:>9} {:>10} {:>8} {:>8} {:>8} {:>9} {:>10}\n", "solver", "samples",
+               "run [s]", "us/sample", "no-out [s]", "integ [s]", "writer [s]", "RHS/smp", "Jac/smp", "run/int",
+               "noout/int", "writer/int");
     if (solvers.empty()) solvers.push_back("");
     for (const std::string& solver : solvers) {
       Figures f = measure(scenario, architecture, solver, overrides, repeats);
       const double n = static_cast<double>(f.samples);
-      fmt::print("{:<16} {:>8} {:>8.4f} {:>9.3f} {:>9.4f} {:>9.4f} {:>8.2f} {:>8.3f} {:>8.2f} {:>8.2f}\n", f.method,
-                 f.samples, f.run_s, 1e6 * f.run_s / n, f.quiet_s, f.integrator_s,
+      fmt::print("{:<16} {:>8} {:>8.4f} {:>9.3f} {:>10.4f} {:>9.4f} {:>10.4f} {:>8.2f} {:>8.3f} {:>8.2f} {:>9.2f} {:>10.2f}\n",
+                 f.method, f.samples, f.run_s, 1e6 * f.run_s / n, f.quiet_s, f.integrator_s, f.writer_s,
                  static_cast<double>(f.run_stats.rhs_evals) / n, static_cast<double>(f.run_stats.jac_evals) / n,
-                 f.run_s / f.integrator_s, f.quiet_s / f.integrator_s);
+                 f.run_s / f.integrator_s, f.quiet_s / f.integrator_s, f.writer_s / f.integrator_s);
     }
     fmt::print("\nus/sample: whole run with outputs on; run/int: its ratio to the integrator-only loop;\n"
-               "no-out: the same run with every output off.\n"
+               "no-out: the same run with every output off;\n"
+               "writer: the trajectory writer alone, on the same rows (a floor under run [s]).\n"
                "For scale (measured elsewhere, not here): a Python solve_ivp loop is about 80 us/sample.\n");
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());
