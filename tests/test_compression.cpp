@@ -38,6 +38,7 @@ TEST_CASE("a stream flushed at whole lines decodes to the text; a torn block aft
       CHECK(arcmas::decode_text(file.substr(0, file.size() - 2), c).text == a + b + torn);
       CHECK(arcmas::decode_text(std::string(), c).text.empty());
       CHECK(arcmas::decode_text("not compressed\n", c).text.empty());
+      CHECK_FALSE(arcmas::decode_text("not compressed\n", c).damage.empty());
       // The earlier format, one stream per flush, reads the same.
       const std::string members = arcmas::compress_text(a, c) + arcmas::compress_text(b, c);
       d = arcmas::decode_text(members, c);
@@ -94,6 +95,70 @@ TEST_CASE("a LineWriter of a .gz or .zst file writes one stream flushed at each 
         const auto once = arcmas::compress_text(expected, arcmas::compression_of(path)).size();
         CHECK(std::filesystem::file_size(path) <= once + 5 * 64);
       }
+    }
+  }
+}
+
+namespace {
+
+// A stream of @p lines numbered lines, flushed every 7 lines and ended.
+std::string flushed_stream(Compression c, int lines, std::string& text) {
+  arcmas::StreamEncoder enc(c);
+  std::string file, m, block;
+  for (int i = 0; i < lines; ++i) {
+    block += std::to_string(i * 2) + "," + std::to_string(i % 13) + ".25\n";
+    if (i % 7 == 6 || i + 1 == lines) {
+      enc.encode(block.data(), block.size(), m);
+      file += m;
+      text += block;
+      block.clear();
+    }
+  }
+  enc.finish(m);
+  return file + m;
+}
+
+}  // namespace
+
+TEST_CASE("a stream cut short anywhere is torn, never damaged; changed bytes are damage") {
+  for (Compression c : {Compression::gzip, Compression::zstd}) {
+    DYNAMIC_SECTION(arcmas::compression_name(c)) {
+      std::string text;
+      const std::string file = flushed_stream(c, 60, text);
+      REQUIRE(arcmas::decode_text(file, c).text == text);
+      REQUIRE(arcmas::decode_text(file, c).damage.empty());
+      // What a killed writer leaves: any prefix of what it wrote.
+      for (std::size_t n = 0; n < file.size(); ++n) {
+        const auto d = arcmas::decode_text(file.substr(0, n), c);
+        INFO("cut after " << n << " of " << file.size() << " bytes");
+        CHECK(d.damage.empty());
+        CHECK(text.compare(0, d.text.size(), d.text) == 0);
+        CHECK(d.kept_bytes + d.torn_bytes == n);
+      }
+      // One byte changed, anywhere in a whole stream: the decoder stops or
+      // the stream's checksum disagrees.
+      std::size_t caught = 0, tried = 0;
+      for (std::size_t at = 0; at < file.size(); at += 3) {
+        std::string bad = file;
+        bad[at] = static_cast<char>(bad[at] ^ 0x5a);
+        const auto d = arcmas::decode_text(bad, c);
+        ++tried;
+        if (!d.damage.empty()) {
+          ++caught;
+        } else {
+          // Not caught only where what is read is still true: a header's
+          // time stamp changed, or a block's size made to reach past the
+          // end, so that the file reads as cut short there.
+          INFO("byte " << at << " changed");
+          CHECK(text.compare(0, d.text.size(), d.text) == 0);
+        }
+      }
+      INFO(caught << " of " << tried << " changes caught");
+      CHECK(caught * 10 >= tried * 9);
+      // Bytes after the end of the last stream that are not another stream.
+      const auto trailing = arcmas::decode_text(file + "garbage after the end\n", c);
+      CHECK(trailing.text == text);
+      CHECK_THAT(trailing.damage, Catch::StartsWith("byte "));
     }
   }
 }

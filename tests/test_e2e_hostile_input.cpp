@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "codec/compression.hpp"
 #include "config/config_error.hpp"
 #include "config/document.hpp"
 #include "test_support.hpp"
@@ -101,6 +102,16 @@ TEST_CASE("a plant parameter beyond what the model can hold is refused before th
   TempDir tmp("plant-bounds");
   require_bad(tmp, run_case(tmp, "--set plant.params.n_cows=1e308", "", "arc_mas"),
               "plant.params.n_cows: 1e+308 is greater than the maximum 100000");
+}
+
+TEST_CASE("a noise sigma so large that a draw would overflow is refused before the first sample") {
+  TempDir tmp("noise-bound");
+  // The measurement became inf in about one sample of ten and the run went
+  // on, its C_max_meas null.
+  require_bad(tmp, run_case(tmp, "--set noise.C.sigma=1e308"),
+              "--set noise.C.sigma=1e308: noise.C.sigma: 1e+308 is greater than the maximum 1e+300");
+  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "T: {sigma: 0.1}", "T: {sigma: 1e301}")),
+              "scenario.yaml:36:7: noise.T.sigma: 1e+301 is greater than the maximum 1e+300");
 }
 
 TEST_CASE("a backend name that no llm_backends entry defines is refused at start-up") {
@@ -227,10 +238,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/** A short complete run of @p arch on case_iib in @p dir. */
-fs::path recorded_run(const fs::path& dir, const std::string& arch) {
-  const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=120", scenario("case_iib").string(),
-                                     scenario(arch).string(), dir.string()));
+/** A short complete run of @p arch on case_iib in @p dir, with @p extra arguments. */
+fs::path recorded_run(const fs::path& dir, const std::string& arch, const std::string& extra = "") {
+  const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=120 {}", scenario("case_iib").string(),
+                                     scenario(arch).string(), dir.string(), extra));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   return dir;
@@ -422,6 +433,78 @@ TEST_CASE("diff locates a hand-edited record or metrics file of the wrong shape"
   }
 }
 
+TEST_CASE("a compressed output whose bytes were changed is refused by diff, replay and resume, not read as rows") {
+  TempDir tmp("damaged-compressed");
+  for (const std::string codec : {"gzip", "zstd"}) {
+    INFO(codec);
+    const std::string file = codec == "gzip" ? "trajectory.csv.gz" : "trajectory.csv.zst";
+    const auto good = recorded_run(tmp.path() / ("good-" + codec), "arc",
+                                   "--set duration=3600 --set outputs.compression=" + codec);
+    const auto bad = tmp.path() / ("bad-" + codec);
+    fs::copy(good, bad, fs::copy_options::recursive);
+    std::string bytes = read_file(bad / file);
+    REQUIRE(bytes.size() > 1000);
+    bytes[bytes.size() / 2] = static_cast<char>(bytes[bytes.size() / 2] ^ 0xff);
+    write_file(bad / file, bytes);
+    // diff read the changed bytes as rows and reported a divergence in
+    // them ("B nan"); replay ran to the end and then failed with exit 1.
+    const std::string what = (bad / file).string() + ": byte ";
+    require_one_error(run_cli(fmt::format("diff {} {}", bad.string(), good.string())), what);
+    const auto out = tmp.path() / ("replay-" + codec);
+    const auto r = run_cli(fmt::format("replay {} --out {}", bad.string(), out.string()));
+    require_one_error(r, what);
+    CHECK_THAT(r.output, Catch::Contains("damaged " + codec + " data"));
+    CHECK_FALSE(fs::exists(out));
+    // The intact run still replays.
+    CHECK(run_cli(fmt::format("replay {} --out {}", good.string(), out.string())).exit_code == 0);
+
+    // A killed run, made by hand: the manifest back to "running", the
+    // trajectory's first 1000 rows as one stream flushed every 50 rows and
+    // never ended; then a stretch of bytes overwritten.
+    const auto killed = tmp.path() / ("killed-" + codec);
+    fs::copy(good, killed, fs::copy_options::recursive);
+    fs::remove(killed / "metrics.json");
+    edit_json(killed / "manifest.json", [](nlohmann::json& m) { m["status"] = "running"; });
+    const auto c = codec == "gzip" ? arcmas::Compression::gzip : arcmas::Compression::zstd;
+    std::istringstream rows(arcmas::decode_text(read_file(good / file), c).text);
+    arcmas::StreamEncoder enc(c);
+    std::string stream, block, flushed;
+    std::string line;
+    for (int n = 1; n <= 1001 && std::getline(rows, line); ++n) {
+      block += line + "\n";
+      if (n % 50 == 0) {
+        enc.encode(block.data(), block.size(), flushed);
+        stream += flushed;
+        block.clear();
+      }
+    }
+    stream.replace(stream.size() / 2, 64, std::string(64, '\xff'));
+    write_file(killed / file, stream);
+    const bool stops_decoder = !arcmas::decode_text(stream, c).damage.empty();
+    const auto before = read_tree(killed);
+    const auto r2 = run_cli("resume " + killed.string());
+    if (stops_decoder) {
+      // resume ended with exit 1 and no location.
+      require_one_error(r2, (killed / file).string() + ": byte ");
+      CHECK(read_tree(killed) == before);
+    } else {
+      // zstd decodes these bytes without complaint, to other text, and the
+      // frame's checksum that would catch them is not written yet. Either
+      // the kept lines hold some of that text, and the re-execution differs
+      // from them, or they end before it, and it is cut and written anew.
+      INFO(r2.output);
+      if (r2.exit_code == 0) {
+        CHECK(arcmas::decode_text(read_file(killed / file), c).text ==
+              arcmas::decode_text(read_file(good / file), c).text);
+      } else {
+        CHECK(r2.exit_code == 1);
+        CHECK_THAT(r2.output, Catch::Contains("resume refused: " + file + ":"));
+      }
+    }
+    CHECK((stops_decoder || codec == "zstd"));  // gzip's decoder stops on these bytes
+  }
+}
+
 TEST_CASE("a device that never ends is refused as an input file, not read until memory runs out") {
   TempDir tmp("endless-file");
   // validate and run read /dev/zero until memory ran out.
@@ -444,7 +527,7 @@ TEST_CASE("plot names the file of a run directory it cannot decode or whose reco
   // Each ended with a Python traceback (exit 1), or a message naming no file.
   const std::vector<Case> cases = {
       {"manifest", "manifest.json", "{\"config\": \xff}", "manifest.json: cannot be read: 'utf-8' codec"},
-      {"gzip", "trajectory.csv.gz", "not gzip at all", "trajectory.csv.gz: cannot be read: "},
+      {"gzip", "trajectory.csv.gz", "not gzip at all", "trajectory.csv.gz: damaged gzip data (Error -3 "},
       {"time", "agents/tc_5.jsonl", "{\"t\": \"x\"}\n", "agents/tc_5.jsonl:1: t: expected a number, got \"x\""},
       {"mode", "agents/tc_5.jsonl", "{\"t\": 0, \"mode\": 5}\n", "agents/tc_5.jsonl:1: mode: expected a string, got 5"},
       {"row", "trajectory.csv", "t,T\n0,1\nx,2\n", "trajectory.csv:3:1: t: expected a number, got \"x\""},
@@ -458,6 +541,42 @@ TEST_CASE("plot names the file of a run directory it cannot decode or whose reco
     const auto r = run_cli(fmt::format("plot {} --out {}", dir.string(), (tmp.path() / (c.name + "-fig")).string()));
     require_one_error(r, dir.string() + "/" + c.what);
     CHECK_FALSE(fs::exists(tmp.path() / (c.name + "-fig")));
+  }
+}
+
+TEST_CASE("plot reads a killed run's compressed trajectory as far as it goes, and refuses changed bytes") {
+  if (python_with_matplotlib().empty()) {
+    WARN("python3-matplotlib is not installed; plot's reading of compressed files is not exercised");
+    return;
+  }
+  TempDir tmp("plot-compressed");
+  for (const std::string codec : {"gzip", "zstd"}) {
+    INFO(codec);
+    const std::string file = codec == "gzip" ? "trajectory.csv.gz" : "trajectory.csv.zst";
+    const auto good = recorded_run(tmp.path() / ("good-" + codec), "arc",
+                                   "--set duration=3600 --set outputs.compression=" + codec);
+    const std::string bytes = read_file(good / file);
+    REQUIRE(bytes.size() > 1000);
+    // Cut short, as a kill leaves it: plot failed with "Compressed file
+    // ended before the end-of-stream marker was reached".
+    const auto torn = tmp.path() / ("torn-" + codec);
+    fs::copy(good, torn, fs::copy_options::recursive);
+    write_file(torn / file, bytes.substr(0, bytes.size() * 6 / 10));
+    const auto fig = tmp.path() / ("torn-fig-" + codec);
+    const auto r = run_cli(fmt::format("plot {} --out {}", torn.string(), fig.string()));
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(fs::exists(fig / "overlay.png"));
+    // One byte changed: refused by name, nothing written.
+    const auto bad = tmp.path() / ("bad-" + codec);
+    fs::copy(good, bad, fs::copy_options::recursive);
+    std::string changed = bytes;
+    changed[changed.size() / 2] = static_cast<char>(changed[changed.size() / 2] ^ 0xff);
+    write_file(bad / file, changed);
+    const auto bad_fig = tmp.path() / ("bad-fig-" + codec);
+    require_one_error(run_cli(fmt::format("plot {} --out {}", bad.string(), bad_fig.string())),
+                      (bad / file).string() + ": damaged " + codec + " data");
+    CHECK_FALSE(fs::exists(bad_fig));
   }
 }
 

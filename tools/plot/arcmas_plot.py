@@ -24,7 +24,6 @@ metadata, colours assigned in sorted order of names.
 """
 import argparse
 import csv
-import gzip
 import io
 import json
 import pathlib
@@ -54,18 +53,42 @@ def output_file(path, name):
 
 
 def open_text(path, newline=None):
-    """A run output opened as text, decompressed by its suffix."""
+    """A run output opened as text, decompressed by its suffix, holding its
+    whole lines only, as every arcmas reader keeps them: a killed run's
+    file, whose compressed stream stops short or whose last line is torn,
+    reads as the lines before that. Bytes that do not decode (a changed
+    byte, a checksum that disagrees) are bad input."""
+    data = path.read_bytes()
+    if path.suffix in (".gz", ".zst"):
+        data = decompressed(path, data)
+    return io.StringIO(data[:data.rfind(b"\n") + 1].decode("utf-8"), newline=newline)
+
+
+def decompressed(path, data):
+    """What the gzip members or zstd frames of `data` hold, the last one
+    perhaps cut short."""
     if path.suffix == ".gz":
-        return gzip.open(path, "rt", encoding="utf-8", newline=newline)
-    if path.suffix == ".zst":
+        import zlib
+        start, error, codec = (lambda: zlib.decompressobj(wbits=47)), zlib.error, "gzip"
+    else:
         try:
             import zstandard
         except ImportError:
             raise BadInput(f"{path}: reading zstd needs the Python module zstandard "
                            "(Debian: python3-zstandard)") from None
-        return io.TextIOWrapper(zstandard.ZstdDecompressor().stream_reader(
-            open(path, "rb"), read_across_frames=True), encoding="utf-8", newline=newline)
-    return open(path, encoding="utf-8", newline=newline)
+        start, error, codec = zstandard.ZstdDecompressor().decompressobj, zstandard.ZstdError, "zstd"
+    parts = []
+    while data:
+        stream = start()
+        try:
+            parts.append(stream.decompress(data))
+        except error as e:
+            raise BadInput(f"{path}: damaged {codec} data ({e}): a killed run leaves its files cut short, "
+                           "never with changed bytes") from None
+        if not stream.eof:
+            break  # cut short: what a killed run leaves
+        data = stream.unused_data
+    return b"".join(parts)
 
 
 def reading(path, read):

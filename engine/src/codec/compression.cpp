@@ -3,7 +3,9 @@
 #include <zlib.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace arcmas {
 
@@ -165,7 +167,13 @@ DecodedText decode_gzip(const std::string& raw) {
       if (inflateReset(&z) != Z_OK) break;  // a member may follow
       continue;
     }
-    if (rc != Z_OK) break;  // cut short (Z_BUF_ERROR) or not gzip
+    if (rc != Z_OK) {
+      // Cut short, inflate only runs out of input (Z_BUF_ERROR); anything
+      // else is bytes no writer wrote: not gzip, a bad code, a bad checksum.
+      if (rc != Z_BUF_ERROR)
+        d.damage = "byte " + std::to_string(at) + ": " + (z.msg ? z.msg : "not gzip data");
+      break;
+    }
     const bool block_boundary = (z.data_type & 128) != 0 && (z.data_type & 7) == 0;
     if (block_boundary && at > 0 && ends_a_line(d.text)) clean = {d.text.size(), at};
   }
@@ -202,15 +210,27 @@ class ZstdReader {
     d.text.resize(clean.text);
     d.kept_bytes = clean.bytes;
     d.torn_bytes = raw_.size() - d.kept_bytes;
+    d.damage = std::move(damage_);
     return d;
   }
 
  private:
   static constexpr std::uint32_t kMagic = 0xFD2FB528;
 
+  // False, and damage_ says why, for bytes no writer wrote.
+  bool damaged(std::size_t at, const std::string& why) {
+    damage_ = "byte " + std::to_string(at) + ": " + why;
+    return false;
+  }
+
   // One frame from @p pos; false when it is cut short or does not decode.
   bool frame(std::size_t& pos, std::string& text, CleanPoint& clean) {
-    if (raw_.size() - pos < 6 || little_endian(raw_.data() + pos, 4) != kMagic) return false;
+    // A frame's first bytes, cut short, are a prefix of the magic number.
+    const std::size_t have = std::min<std::size_t>(4, raw_.size() - pos);
+    char magic[4];
+    for (int i = 0; i < 4; ++i) magic[i] = static_cast<char>((kMagic >> (8 * i)) & 0xff);
+    if (raw_.compare(pos, have, magic, have) != 0) return damaged(pos, "not a zstd frame");
+    if (raw_.size() - pos < 6) return false;
     const auto fhd = static_cast<unsigned char>(raw_[pos + 4]);
     const bool single_segment = (fhd >> 5) & 1, checksum = (fhd >> 2) & 1;
     static constexpr int kDictIdSize[] = {0, 1, 2, 4};
@@ -224,7 +244,8 @@ class ZstdReader {
       const bool last = header & 1;
       const unsigned type = (header >> 1) & 3;
       const std::size_t size = type == 1 ? 1 : header >> 3;  // an RLE block holds one byte
-      if (type == 3 || raw_.size() - p - 3 < size) return false;
+      if (type == 3) return damaged(p, "a block of the reserved type");
+      if (raw_.size() - p - 3 < size) return false;
       const std::size_t end = p + 3 + size + (last && checksum ? 4 : 0);
       if (end > raw_.size() || !feed(p, end, text)) return false;
       p = end;
@@ -244,7 +265,7 @@ class ZstdReader {
       ZSTD_outBuffer out{text.data() + at, kChunk, 0};
       const std::size_t rc = ZSTD_decompressStream(ds_, &out, &in);
       text.resize(at + out.pos);
-      if (ZSTD_isError(rc)) return false;
+      if (ZSTD_isError(rc)) return damaged(from + in.pos, ZSTD_getErrorName(rc));
       if (in.pos == in.size && out.pos < kChunk) return true;
     }
   }
@@ -252,6 +273,7 @@ class ZstdReader {
   static constexpr std::size_t kChunk = 1 << 17;
   const std::string& raw_;
   ZSTD_DStream* ds_;
+  std::string damage_;
 };
 
 DecodedText decode_zstd(const std::string& raw) { return ZstdReader(raw).read(); }

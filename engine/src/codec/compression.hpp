@@ -69,13 +69,21 @@ struct DecodedText {
   std::string text;             // whole lines, each ending in a newline
   std::uint64_t kept_bytes{0};  // bytes of the file that hold them
   std::uint64_t torn_bytes{0};  // bytes after them: a torn line or member
+  /** Empty, or why the bytes cannot be what a writer wrote (e.g. "byte
+   *  1021844: invalid distance too far back"): a killed writer leaves its
+   *  stream cut short, which decodes as far as it goes, but bytes that
+   *  fail to decode, or a checksum that does not match, were changed
+   *  afterwards. text then holds what came before the failure, and may
+   *  hold changed lines too: only a stream's checksum, at its end, says. */
+  std::string damage;
 };
 
 /** Decode @p raw, the bytes of a file compressed as @p c (none: plain
  *  text). The readable part ends at the last point where the stream was
- *  flushed (or ended) with a line end: a stream cut short or that stops
- *  decoding keeps what precedes it, as a plain file keeps the lines before
- *  a last line without its newline. */
+ *  flushed (or ended) with a line end: a stream cut short keeps what
+ *  precedes it, as a plain file keeps the lines before a last line without
+ *  its newline. A stream that stops decoding before its bytes run out is
+ *  damaged (see DecodedText::damage). */
 DecodedText decode_text(const std::string& raw, Compression c);
 
 }  // namespace arcmas

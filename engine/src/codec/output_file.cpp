@@ -3,6 +3,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "config/config_error.hpp"
+
 namespace arcmas {
 
 namespace fs = std::filesystem;
@@ -29,7 +31,11 @@ DecodedText read_output(const fs::path& file) {
   in.seekg(0);
   in.read(raw.data(), static_cast<std::streamsize>(raw.size()));
   raw.resize(static_cast<std::size_t>(in.gcount()));
-  return decode_text(raw, compression_of(file));
+  DecodedText d = decode_text(raw, compression_of(file));
+  if (!d.damage.empty())
+    throw ConfigError(file.string() + ": " + d.damage + ": damaged " + compression_name(compression_of(file)) +
+                      " data (a killed run leaves its files cut short, never with changed bytes)");
+  return d;
 }
 
 std::string read_output_text(const fs::path& file) {

@@ -19,7 +19,8 @@ std::filesystem::path find_output(const std::filesystem::path& dir, const std::s
 std::string output_name(const std::string& rel);
 
 /** The whole lines of @p file, decoded by its suffix (see decode_text).
- *  RunError when the file cannot be read. */
+ *  std::runtime_error when the file cannot be read; ConfigError, naming the
+ *  file and the byte, when its compressed data are damaged. */
 DecodedText read_output(const std::filesystem::path& file);
 
 /** read_output's text; "" for a file that does not exist. */

@@ -70,7 +70,7 @@ std::size_t ResumeGate::verify(const fs::path& file, std::uint64_t offset, const
     const std::string t = record_time(output_name(name), recorded);
     throw ResumeMismatch(fmt::format(
         "resume refused: {}:{}:{}{}: the re-execution does not reproduce what the run wrote (the binary, a "
-        "plugin or an answer changed?)",
+        "plugin or an answer changed, or the file was edited?)",
         name, line, at - start + 1, t.empty() ? "" : fmt::format(" (t = {} s)", t)));
   }
   e.verified = offset + m;

@@ -119,6 +119,10 @@ std::string record_time(const std::string& file, const std::string& line) {
   return "";
 }
 
+void check_outputs_readable(const fs::path& dir) {
+  for (const auto& [rel, path] : output_files(dir)) read_output(path);
+}
+
 std::optional<OutputDifference> first_output_difference(const fs::path& expected, const fs::path& actual,
                                                          bool partial) {
   const auto a = output_files(expected), b = output_files(actual);

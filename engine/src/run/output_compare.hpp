@@ -29,6 +29,11 @@ std::optional<OutputDifference> first_output_difference(const std::filesystem::p
                                                          const std::filesystem::path& actual,
                                                          bool partial = false);
 
+/** Read every output file of @p dir that first_output_difference compares,
+ *  so that a damaged one is refused before a replay starts: ConfigError
+ *  naming the file and the byte (see read_output). */
+void check_outputs_readable(const std::filesystem::path& dir);
+
 /** "file:line:column (t = ...): what", for a message. */
 std::string describe(const OutputDifference& d);
 

@@ -6,6 +6,7 @@
 #include "codec/output_file.hpp"
 #include "config/config_error.hpp"
 #include "output/log.hpp"
+#include "run/output_compare.hpp"
 #include "run/recorded_run.hpp"
 
 namespace arcmas {
@@ -18,6 +19,7 @@ ReplayOutcome replay_run(const ReplayRequest& req) {
   RecordedRun rec;
   try {
     rec = read_recorded_run(req.run_dir, prompts.path());
+    check_outputs_readable(req.run_dir);  // a damaged file is refused before the replay runs
   } catch (const std::exception& e) {
     outcome.status = RunStatus::bad_input;
     outcome.error = e.what();

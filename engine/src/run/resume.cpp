@@ -1,8 +1,11 @@
 #include "run/resume.hpp"
 
+#include <memory>
+
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
+#include "config/config_error.hpp"
 #include "output/log.hpp"
 #include "output/resume_gate.hpp"
 #include "run/recorded_run.hpp"
@@ -44,9 +47,18 @@ ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
     return outcome;
   }
 
-  ResumeGate gate(run_dir);
+  // The gate reads every output file: a damaged one is bad input, refused
+  // before anything is run or written.
+  std::unique_ptr<ResumeGate> gate;
+  try {
+    gate = std::make_unique<ResumeGate>(run_dir);
+  } catch (const ConfigError& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = e.what();
+    return outcome;
+  }
   nlohmann::json cut = nlohmann::json::object();
-  for (const auto& [file, bytes] : gate.cuts()) cut[file] = bytes;
+  for (const auto& [file, bytes] : gate->cuts()) cut[file] = bytes;
   nlohmann::json resumes = rec.manifest.value("resumes", nlohmann::json::array());
   resumes.push_back({{"started_utc", utc_timestamp()}, {"torn_bytes_cut", cut}});
 
@@ -54,7 +66,7 @@ ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
   spec.out = run_dir;
   spec.progress = progress;
   spec.overrides = rec.overrides;
-  spec.resume = &gate;
+  spec.resume = gate.get();
   spec.resume_manifest = rec.manifest;
   spec.manifest_extra = {{"resumes", resumes}};
   spec.check_plugins = [&](const nlohmann::json& plugins) {
@@ -65,7 +77,7 @@ ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
   outcome.status = run.status;
   outcome.metrics = run.metrics;
   outcome.error = run.error;
-  outcome.refused = run.status != RunStatus::complete && !gate.is_open();
+  outcome.refused = run.status != RunStatus::complete && !gate->is_open();
   return outcome;
 }
 

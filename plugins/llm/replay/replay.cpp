@@ -50,8 +50,9 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
   std::string text;
   try {
     text = read_output(path).text;
-  } catch (const std::exception&) {
-    throw sdk::ParamError(key, "cannot read the cassette " + path);
+  } catch (const std::exception& e) {
+    // What read_output says names the file and, for damaged data, the byte.
+    throw sdk::ParamError(key, std::string("cannot read the cassette: ") + e.what());
   }
   std::istringstream in(text);
 
