@@ -333,6 +333,23 @@ TEST_CASE("compare: an earlier compare's directory is replaced only with --force
   CHECK(read_file(out / "table.csv") == first);
 }
 
+TEST_CASE("compare: the deprecated tools/seed_sweep.py runs it as its usage line says") {
+  TempDir tmp("e2e-compare-seed-sweep");
+  const auto out = tmp.path() / "sweep";
+  // SCENARIO ARCHITECTURE --seeds LIST [--out DIR] [--jobs N] [-- EXTRA ARGS], options after the files.
+  auto r = run_command(fmt::format("python3 {} {} {} --seeds 1-2 --out {} --jobs 1 -- --set duration=600",
+                                   (source_dir() / "tools" / "seed_sweep.py").string(),
+                                   scenario("case_iib").string(), scenario("arc").string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("seed_sweep.py is deprecated"));
+  const Table t = read_table_csv(out / "table.csv");
+  REQUIRE(t.rows.size() == 1);
+  CHECK(t.cell(0, "seeds") == "2");
+  CHECK(t.cell(0, "completed") == "2");
+  CHECK(read_csv(out / "runs" / "arc-seed2" / "trajectory.csv").size() == 1 + 300);
+}
+
 TEST_CASE("compare: SIGTERM reaches the workers, which are waited for, and the table says what did not run") {
   TempDir tmp("e2e-compare-signal");
   const auto out = tmp.path() / "cmp";

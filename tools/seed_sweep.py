@@ -31,8 +31,12 @@ def main():
     p.add_argument("--out")
     p.add_argument("--jobs", type=int)
     p.add_argument("--metrics", help="ignored: the columns are the scenario's report: key")
-    p.add_argument("extra", nargs=argparse.REMAINDER)
-    a = p.parse_args()
+    # What follows "--" goes to compare as it is, and so does an option this
+    # script does not know; its own options may come before or after the files.
+    argv = sys.argv[1:]
+    extra = argv[argv.index("--") + 1:] if "--" in argv else []
+    a, unknown = p.parse_known_args(argv[:argv.index("--")] if "--" in argv else argv)
+    extra = unknown + extra
     print("seed_sweep.py is deprecated: use a campaign (`arcmas sweep CAMPAIGN.yaml --out DIR`, then "
           "`arcmas collect DIR`) or `arcmas compare`; running `arcmas compare` now", file=sys.stderr)
     cmd = [find_cli(), "compare", a.scenario, a.architecture, "--seeds", a.seeds]
@@ -40,7 +44,6 @@ def main():
         cmd += ["--out", a.out, "--force"]
     if a.jobs:
         cmd += ["--jobs", str(a.jobs)]
-    extra = a.extra[1:] if a.extra[:1] == ["--"] else a.extra
     cmd += extra
     os.execv(cmd[0], cmd)
 
