@@ -164,12 +164,24 @@ TEST_CASE("overrides reach the run: --set duration and --seed") {
 }
 
 TEST_CASE("help on every command") {
-  for (const char* cmd : {"--help", "run --help", "validate --help"}) {
+  for (const char* cmd : {"--help", "run --help", "validate --help", "plot --help", "compare --help", "sweep --help",
+                          "collect --help", "replay --help", "diff --help", "resume --help", "check-solver --help",
+                          "plugins --help", "describe --help"}) {
     auto r = run_cli(cmd);
     INFO(cmd << "\n" << r.output);
     CHECK(r.exit_code == 0);
     CHECK_THAT(r.output, Catch::Contains("Usage"));
   }
+  // What the help says a command writes or takes is what it does.
+  auto collect = run_cli("collect --help");
+  INFO(collect.output);
+  CHECK_THAT(collect.output, Catch::Contains("report.html"));
+  auto check_solver = run_cli("check-solver --help");
+  INFO(check_solver.output);
+  CHECK_THAT(check_solver.output, Catch::Contains("e.g. --set solver.method=rk4 (repeatable)"));
+  auto validate = run_cli("validate --help");
+  INFO(validate.output);
+  CHECK_THAT(validate.output, Catch::Contains("as run would"));
 }
 
 TEST_CASE("validate checks files without running") {

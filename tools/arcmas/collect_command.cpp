@@ -1,5 +1,5 @@
 // arcmas collect DIR: a sweep directory's runs merged into runs.csv and
-// summarized per group in summary.csv and summary.md.
+// summarized per group in summary.csv, summary.md and report.html.
 #include <memory>
 #include <sstream>
 #include <string>
@@ -37,7 +37,8 @@ ExitCode collect_dir(const CollectOptions& o) {
 
 Command add_collect_command(CLI::App& app) {
   auto o = std::make_shared<CollectOptions>();
-  auto* cmd = app.add_subcommand("collect", "Merge a sweep directory's runs into runs.csv, summary.csv and summary.md");
+  auto* cmd = app.add_subcommand("collect", 
+                                 "Merge a sweep directory's runs into runs.csv, summary.csv, summary.md and report.html");
   cmd->add_option("dir", o->dir, "Sweep directory (holds campaign.json)")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--by", o->by,
                   "Group by these keys, comma-separated: scenario, architecture, seed, grid axes "

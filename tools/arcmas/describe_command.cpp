@@ -82,7 +82,7 @@ Command add_describe_command(CLI::App& app) {
       "describe",
       "Print a plugin's parameters as a Markdown table (name, type, unit, default, bounds, "
       "description) from the JSON Schema it embeds; nested keys are written a.b, a[] (list "
-      "elements) and a.<key> (a map's values)");
+      "elements) and a.<key> (a map's values).");
   cmd->add_option("plugins", o->plugins,
                   "Plugin names (searched as `arcmas plugins` lists) or paths to .so files")
       ->required();

@@ -77,7 +77,7 @@ Command add_plugins_command(CLI::App& app) {
       "List the plugins found on the search path: kind, name, version, file and search folder. "
       "The path is lib/arcmas/plugins beside the executable's folder (an installed prefix), the build "
       "tree's plugin folder, the install prefix's, then ARCMAS_PLUGIN_PATH (colon-separated) and "
-      "--plugin-path; a name found twice is taken from the first folder that has it");
+      "--plugin-path; a name found twice is taken from the first folder that has it.");
   cmd->add_option("--plugin-path", o->plugin_path,
                   "Search this folder too, after the others (as a scenario's plugin_path does); repeatable")
       ->check(CLI::ExistingDirectory);  // a mistyped folder is not searched in silence

@@ -61,7 +61,10 @@ ExitCode validate(const std::vector<std::string>& files) {
 
 Command add_validate_command(CLI::App& app) {
   auto files = std::make_shared<std::vector<std::string>>();
-  auto* cmd = app.add_subcommand("validate", "Check YAML files against the schemas without running");
+  auto* cmd = app.add_subcommand(
+      "validate",
+      "Check YAML files as run would, without running: a scenario and an architecture given together as one run, "
+      "any other file alone");
   cmd->add_option("files", *files, "Scenario, architecture or merged run files")
       ->required()
       ->check(CLI::ExistingFile);
