@@ -171,6 +171,7 @@ TEST_CASE("help on every command") {
     INFO(cmd << "\n" << r.output);
     CHECK(r.exit_code == 0);
     CHECK_THAT(r.output, Catch::Contains("Usage"));
+    CHECK_THAT(r.output, Catch::Contains("Exit codes: 0 "));
   }
   // What the help says a command writes or takes is what it does.
   auto collect = run_cli("collect --help");

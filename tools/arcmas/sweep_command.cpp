@@ -113,7 +113,8 @@ Command add_sweep_command(CLI::App& app) {
   cmd->footer(
       "A rerun of the same command skips the runs that are complete and finishes the rest. If the campaign "
       "or an input file changed since DIR/campaign.json was written, nothing runs. With a live LLM server, "
-      "--jobs N means up to N concurrent requests: keep N at or below the server's parallel slots.");
+      "--jobs N means up to N concurrent requests: keep N at or below the server's parallel slots.\n\n"
+      "Exit codes: 0 every run of the slice complete, 1 some run failed, 2 bad input (nothing ran).");
   cmd->add_option("campaign", o->campaign, "Campaign YAML (schemas/campaign.schema.json)")
       ->required()
       ->check(CLI::ExistingFile);
