@@ -2,7 +2,7 @@
 //   arcmas [-q|-v] run SCENARIO.yaml ARCHITECTURE.yaml [--out DIR] [--set k=v]... [--seed N] [--force]
 //   arcmas [-q|-v] validate FILE...   (or SCENARIO ARCHITECTURE, checked together)
 //   arcmas [-q|-v] plot RUN_DIR... [-o DIR] [--label NAME]...
-//   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]...
+//   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]... [--force]
 //   arcmas [-q|-v] sweep CAMPAIGN.yaml --out DIR [--jobs N] [--shard K/N] [--emit-slurm ...]
 //   arcmas [-q|-v] collect DIR [--by KEYS]
 //   arcmas [-q|-v] replay RUN_DIR [--out DIR] [--strict]
@@ -10,7 +10,7 @@
 //   arcmas [-q|-v] diff RUN_A RUN_B [--signals LIST] [--tol X] [--json]
 //   arcmas plugins [--plugin-path DIR]...
 //   arcmas describe PLUGIN... [--plugin-path DIR]...
-//   arcmas [-q|-v] check-solver SCENARIO.yaml ARCHITECTURE.yaml [--set k=v]... [--reference-rtol X]
+//   arcmas [-q|-v] check-solver SCENARIO.yaml ARCHITECTURE.yaml [--set k=v]... [--reference-rtol X] [--reference-atol X]
 // One file per subcommand (run_command.cpp, validate_command.cpp,
 // plot_command.cpp, compare_command.cpp, sweep_command.cpp,
 // collect_command.cpp, plugins_command.cpp, describe_command.cpp, ...); the exit codes are in cli.hpp.
