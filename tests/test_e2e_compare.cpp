@@ -28,7 +28,10 @@ const std::vector<std::pair<std::string, std::string>> kCaseIibColumns = {
 
 std::string arch_files(const std::vector<std::string>& names) {
   std::string s;
-  for (const auto& n : names) s += " " + scenario(n).string();
+  for (const auto& n : names) {
+    s += ' ';
+    s += scenario(n).string();
+  }
   return s;
 }
 
