@@ -101,7 +101,9 @@ Command add_run_command(CLI::App& app) {
       ->allow_extra_args(false)
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  o->seed_option = cmd->add_option("--seed", o->seed, "Noise seed (overrides the scenario's)");
+  o->seed_option = cmd->add_option("--seed", o->seed,
+                                   "Seed of the measurement noise and of every seeded draw of a plugin, such as the "
+                                   "emulated backend's faults (overrides the scenario's)");
   cmd->add_flag("--force", o->request.force, "Replace an existing run directory");
   return Command{cmd, [o] { return run(*o); }};
 }
