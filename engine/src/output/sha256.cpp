@@ -6,10 +6,11 @@
 
 #include "arcmas/sdk/request_hash.hpp"
 #include "config/config_error.hpp"
+#include "output/sha256_blocks.hpp"
 
 namespace arcmas {
 
-std::string sha256_hex(std::string_view data) { return llm_request::sha256_hex(data); }
+std::string sha256_hex(std::string_view data) { return llm_request::sha256_hex_with(data, sha256_compress_blocks); }
 
 std::string sha256_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -57,15 +57,22 @@ inline void compress(std::array<std::uint32_t, 8>& h, const unsigned char* block
   h[0] += a; h[1] += b; h[2] += c; h[3] += d; h[4] += e; h[5] += f; h[6] += g; h[7] += hh;
 }
 
+/** @p blocks consecutive 64-byte blocks from @p data into @p h. */
+inline void compress_blocks(std::array<std::uint32_t, 8>& h, const unsigned char* data, std::size_t blocks) {
+  for (std::size_t i = 0; i < blocks; ++i) compress(h, data + 64 * i);
+}
+
 }  // namespace detail
 
-/** FIPS 180-4 SHA-256 of @p data, as 64 lower-case hex digits. */
-inline std::string sha256_hex(std::string_view data) {
+/** FIPS 180-4 SHA-256 of @p data, as 64 lower-case hex digits, with
+ *  @p compress_blocks (called as detail::compress_blocks is) doing the
+ *  64-byte blocks: a caller may pass a faster one that agrees with it. */
+template <class CompressBlocks>
+std::string sha256_hex_with(std::string_view data, CompressBlocks&& compress_blocks) {
   std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                     0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   const std::size_t full = data.size() / 64;
-  for (std::size_t i = 0; i < full; ++i)
-    detail::compress(h, reinterpret_cast<const unsigned char*>(data.data()) + 64 * i);
+  compress_blocks(h, reinterpret_cast<const unsigned char*>(data.data()), full);
   unsigned char tail[128] = {};
   const std::size_t rest = data.size() - 64 * full;
   for (std::size_t i = 0; i < rest; ++i) tail[i] = static_cast<unsigned char>(data[64 * full + i]);
@@ -74,8 +81,7 @@ inline std::string sha256_hex(std::string_view data) {
   const std::uint64_t bits = static_cast<std::uint64_t>(data.size()) * 8;
   for (int i = 0; i < 8; ++i)
     tail[tail_len - 1 - static_cast<std::size_t>(i)] = static_cast<unsigned char>(bits >> (8 * i));
-  detail::compress(h, tail);
-  if (tail_len == 128) detail::compress(h, tail + 64);
+  compress_blocks(h, tail, tail_len / 64);
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
   out.reserve(64);
@@ -83,6 +89,9 @@ inline std::string sha256_hex(std::string_view data) {
     for (int s = 28; s >= 0; s -= 4) out += kHex[(v >> s) & 0xF];
   return out;
 }
+
+/** FIPS 180-4 SHA-256 of @p data, as 64 lower-case hex digits. */
+inline std::string sha256_hex(std::string_view data) { return sha256_hex_with(data, detail::compress_blocks); }
 
 /** The canonical text of a parsed request (see the file comment). */
 inline std::string canonical_request(nlohmann::json request) {
