@@ -145,7 +145,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   // The canonical text is hashed, recorded and, with the timeout added,
   // sent: one serialisation of the request serves all three.
   RequestText text(parsed);
-  slot.hash = llm_request::sha256_hex(text.canonical());
+  slot.hash = sha256_hex(text.canonical());  // the engine's, with the CPU's SHA instructions
 
   // Resuming: a call the killed run recorded is answered from its record,
   // and its cassette line is the recorded one.
