@@ -205,9 +205,19 @@ TEST_CASE("validate FILE alone makes every check that needs only that file") {
     CHECK(alone.output == run.output);  // the same located line
     CHECK_FALSE(std::filesystem::exists(tmp.path() / "run"));
   }
-  // The shipped files alone are still fine.
-  for (const char* f : {"case_iib", "harsh_day", "mixed_4day", "arc", "arc_mas", "rule_mas", "llm_mas_b"})
-    CHECK(run_cli(std::string("validate ") + scenario(f).string()).exit_code == 0);
+  // The shipped files alone are still fine: every scenario and architecture
+  // of both plants. An architecture with a supervisor was refused for the
+  // scenario's supervisory_period.
+  std::size_t files = 0;
+  for (const char* plant : {"cowbarn", "quadtank"})
+    for (const auto& e : std::filesystem::directory_iterator(source_dir() / "scenarios" / plant)) {
+      if (e.path().extension() != ".yaml") continue;
+      const auto r = run_cli("validate " + e.path().string());
+      INFO(r.output);
+      CHECK(r.exit_code == 0);
+      ++files;
+    }
+  CHECK(files >= 20);
 }
 
 TEST_CASE("messages say what is wrong") {
@@ -654,6 +664,25 @@ TEST_CASE("a window on a metric kind that has none is refused, not ignored") {
               "overshoot and settling_time take 'from' and 'to'");
   require_bad(tmp, run_case(tmp, "--set 'metrics.heat={kind: energy, signal: u2, power: 50000, to: 60 s}'"),
               "metrics.heat.to: a 'energy' metric covers the whole run");
+}
+
+TEST_CASE("a key that a metric's kind does not read is refused, not ignored") {
+  TempDir tmp("metric-keys");
+  // Each ran, the key without effect on the value.
+  require_bad(tmp, run_case(tmp, "--set metrics.C_max.threshold=1000"),
+              "--set metrics.C_max.threshold=1000: metrics.C_max.threshold: a 'max' metric takes no 'threshold'; it "
+              "takes on, signal");
+  require_bad(tmp, run_case(tmp, "--set metrics.iae_C.scale=2"),
+              "metrics.iae_C.scale: a 'iae' metric takes no 'scale'; it takes on, ref, signal");
+  require_bad(tmp, run_case(tmp, "--set 'metrics.n={kind: switches, mv: u1, on: measured}'"),
+              "metrics.n.on: a 'switches' metric takes no 'on'; it takes mv");
+  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "C_max: {kind: max, signal: C}",
+                                             "C_max: {kind: max, signal: C, ref: 1000}")),
+              "scenario.yaml:68:33: metrics.C_max.ref: a 'max' metric takes no 'ref'");
+  // The keys a kind reads, given explicitly, still run.
+  const auto ok = run_case(tmp, "--set duration=60 --set metrics.C_max.on=truth --set metrics.iae_C.ref=900");
+  INFO(ok.output);
+  CHECK(ok.exit_code == 0);
 }
 
 TEST_CASE("the progress line counts a long warm-up as such, not as negative hours") {

@@ -27,6 +27,9 @@ class SourceMap {
   void set(const std::string& pointer, SourceLocation where);
   /** The location of @p pointer, or of its nearest ancestor that has one. */
   std::optional<SourceLocation> find(const std::string& pointer) const;
+  /** Whether @p pointer itself was written in an input (a file or --set),
+   *  not filled in later, e.g. from a schema default. */
+  bool written(const std::string& pointer) const { return entries_.count(pointer) > 0; }
   /** Copy every entry of @p other (overwriting), e.g. after a merge. */
   void merge(const SourceMap& other);
   /** Drop every entry at or below @p pointer (before replacing that value). */

@@ -1,6 +1,9 @@
 #include "config/run_config.hpp"
 
 #include <algorithm>
+#include <map>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -167,6 +170,30 @@ ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c,
   return e;
 }
 
+// The keys each metric kind reads besides its kind; any other is refused
+// rather than ignored (see the README's table of metric kinds).
+const std::vector<std::string>* metric_keys(const std::string& kind) {
+  static const std::map<std::string, std::vector<std::string>> keys = {
+      {"time_above", {"on", "signal", "threshold"}},
+      {"time_below", {"on", "signal", "threshold"}},
+      {"min", {"on", "signal"}},
+      {"max", {"on", "signal"}},
+      {"iae", {"on", "ref", "signal"}},
+      {"ise", {"on", "ref", "signal"}},
+      {"iae_above", {"on", "ref", "signal"}},
+      {"integral", {"on", "scale", "signal"}},
+      {"overshoot", {"from", "on", "ref", "signal", "to"}},
+      {"settling_time", {"band", "from", "on", "ref", "signal", "to", "tolerance"}},
+      {"mv_hours", {"on", "signal"}},
+      {"energy", {"on", "power", "signal"}},
+      {"switches", {"mv"}},
+      {"conditioned", {"mv", "stage"}},
+      {"mode_flips", {"agent", "constraint", "on", "pb", "period", "ref", "signal"}},
+  };
+  const auto it = keys.find(kind);
+  return it == keys.end() ? nullptr : &it->second;
+}
+
 void read_metrics(Reader& r, RunConfig& c) {
   if (const auto* metrics = r.find("/metrics")) {
     for (const auto& [name, spec] : metrics->items()) {
@@ -189,6 +216,14 @@ void read_metrics(Reader& r, RunConfig& c) {
             r.fail(at + key, fmt::format("a '{}' metric covers the whole run; only overshoot and settling_time "
                                          "take 'from' and 'to'",
                                          m.kind));
+      // A key the kind does not read would be ignored: refused, where the
+      // user wrote it (the schema's defaults fill some in for every kind).
+      if (const auto* takes = metric_keys(m.kind); takes && spec.is_object())
+        for (const auto& [key, value] : spec.items())
+          if (key != "kind" && r.doc().map.written(child_pointer(at, key)) &&
+              std::find(takes->begin(), takes->end(), key) == takes->end())
+            r.fail(child_pointer(at, key), fmt::format("a '{}' metric takes no '{}'; it takes {}", m.kind, key,
+                                                       fmt::join(*takes, ", ")));
       m.from = r.duration(at + "/from", 0, Sign::non_negative);
       if (r.find(at + "/to")) {
         m.to = r.duration(at + "/to", 0, Sign::non_negative);
@@ -386,14 +421,18 @@ void read_architecture_part(Reader& r, RunConfig& c, bool whole) {
     SupervisorConfig s;
     s.pointer = "/supervisor";
     s.plugin = r.string("/supervisor/plugin");
-    s.period = r.duration("/supervisory_period");
-    if (s.period % c.sample_period != 0)
-      r.fail("/supervisory_period", fmt::format("must be a multiple of the sample period ({} s)",
-                                                to_seconds(c.sample_period)));
     s.rate_window = r.duration("/supervisor/rate_window");
-    if (s.rate_window % c.sample_period != 0)
-      r.fail("/supervisor/rate_window", fmt::format("must be a multiple of the sample period ({} s)",
-                                                    to_seconds(c.sample_period)));
+    // supervisory_period and the sample period are the scenario's: an
+    // architecture read alone has neither.
+    if (whole) {
+      s.period = r.duration("/supervisory_period");
+      if (s.period % c.sample_period != 0)
+        r.fail("/supervisory_period", fmt::format("must be a multiple of the sample period ({} s)",
+                                                  to_seconds(c.sample_period)));
+      if (s.rate_window % c.sample_period != 0)
+        r.fail("/supervisor/rate_window", fmt::format("must be a multiple of the sample period ({} s)",
+                                                      to_seconds(c.sample_period)));
+    }
     if (has_ctrl) r.fail("/supervisor", "a supervisor tunes an orchestrator; a controller has none to tune");
     r.ensure_object("/supervisor/params", "/supervisor");
     c.supervisor = s;
