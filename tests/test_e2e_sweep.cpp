@@ -275,6 +275,34 @@ TEST_CASE("sweep: bad input ends with one located line and exit 2 before any run
   CHECK((!fs::exists(out / "runs") || fs::is_empty(out / "runs")));
 }
 
+TEST_CASE("validate checks a campaign as sweep does before its first run, and runs nothing") {
+  TempDir tmp("e2e-validate-campaign");
+  // It said "not a scenario or an architecture".
+  const auto good = write_campaign(tmp.path(), small_campaign("{count: 2, campaign_seed: 9}"));
+  auto r = run_cli("validate " + good.string());
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains(good.string() + ": ok (a campaign of 8 runs; its 4 combinations"));
+  // The same located line as sweep, for a grid point the run schema refuses.
+  write_campaign(tmp.path(), fmt::format("name: b\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1]\n"
+                                         "grid:\n  d: [duration=600, duration=-5]\n",
+                                         scenario("case_iib").string(), scenario("arc").string()));
+  const auto out = tmp.path() / "out";
+  const auto v = run_cli("validate " + good.string());
+  const auto s = run_cli(fmt::format("sweep {} --out {}", good.string(), out.string()));
+  INFO(v.output);
+  CHECK(v.exit_code == 2);
+  CHECK(s.exit_code == 2);
+  CHECK_THAT(v.output, Catch::StartsWith("error: --set duration=-5"));
+  CHECK(v.output == s.output);
+  // The shipped campaign is valid.
+  const auto shipped = source_dir() / "scenarios" / "cowbarn" / "campaigns" / "case_iib_seeds.yaml";
+  const auto c = run_cli("validate " + shipped.string());
+  INFO(c.output);
+  CHECK(c.exit_code == 0);
+  CHECK_THAT(c.output, Catch::Contains("a campaign of 144 runs"));
+}
+
 TEST_CASE("sweep --emit-slurm: an array job whose task K runs --shard K/N, and the GNU parallel line") {
   TempDir tmp("e2e-sweep-slurm-script");
   const auto campaign = write_campaign(tmp.path(), small_campaign("[1]"));

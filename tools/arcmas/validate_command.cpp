@@ -1,7 +1,8 @@
-// arcmas validate FILE...: check scenario, architecture or run files without
-// running anything: a scenario and an architecture together get every
-// check `run` makes before the first sample, a file alone every check that
-// needs only that file. An error is the line `run` prints for it.
+// arcmas validate FILE...: check scenario, architecture, run or campaign
+// files without running anything: a scenario and an architecture together
+// get every check `run` makes before the first sample, a campaign every
+// check `sweep` makes before its first run, any other file alone every check
+// that needs only that file. An error is the line `run` (or `sweep`) prints.
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +11,8 @@
 
 #include "cli.hpp"
 #include "config/config_error.hpp"
+#include "run/campaign.hpp"
+#include "run/sweep.hpp"
 
 namespace arcmas::cli {
 
@@ -43,6 +46,15 @@ ExitCode validate(const std::vector<std::string>& files) {
   int bad = 0;
   for (const auto& f : files) {
     try {
+      if (has_top_key(f, "scenarios") && has_top_key(f, "architectures")) {
+        // A campaign: checked as sweep checks it before its first run.
+        std::size_t combinations = 0;
+        const Campaign c = checked_campaign(f, &combinations);
+        fmt::print("{}: ok (a campaign of {} runs; its {} combinations of scenario, architecture and grid point "
+                   "checked as run would)\n",
+                   f, c.runs.size(), combinations);
+        continue;
+      }
       validate_file(f);
       fmt::print("{}: ok\n", f);
     } catch (const ConfigError& e) {
@@ -64,8 +76,8 @@ Command add_validate_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "validate",
       "Check YAML files as run would, without running: a scenario and an architecture given together as one run, "
-      "any other file alone");
-  cmd->add_option("files", *files, "Scenario, architecture or merged run files")
+      "a campaign as sweep would, any other file alone");
+  cmd->add_option("files", *files, "Scenario, architecture, merged run or campaign files")
       ->required()
       ->check(CLI::ExistingFile);
   return Command{cmd, [files] { return validate(*files); }};

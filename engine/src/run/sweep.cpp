@@ -51,12 +51,18 @@ void compare_with_recorded(const nlohmann::json& recorded, const nlohmann::json&
 
 }  // namespace
 
-Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
+Campaign checked_campaign(const fs::path& campaign_file, std::size_t* combinations) {
   Campaign c = load_campaign(campaign_file);
   // Bad input stops here, before any run: every combination is checked once.
   std::set<std::size_t> checked;
   for (const auto& r : c.runs)
     if (checked.insert(r.point).second) validate_run(r.scenario_file, r.architecture_file, r.overrides, r.seed);
+  if (combinations) *combinations = checked.size();
+  return c;
+}
+
+Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
+  Campaign c = checked_campaign(campaign_file);
   const nlohmann::json plan = plan_json(c);
   const fs::path file = out / "campaign.json";
   std::error_code ec;

@@ -34,11 +34,16 @@ struct SweepOutcome {
   std::string error;
 };
 
-/** The plan of @p campaign_file, checked and recorded: loads and expands the
- *  campaign, validates each (scenario, architecture, grid point) as `run`
- *  would (with its first seed), and writes DIR/campaign.json, or, when one
- *  is there, compares the plan with it. ConfigError on bad input or a
- *  differing plan (naming the first run id that differs). */
+/** The plan of @p campaign_file, checked: loads and expands the campaign
+ *  and validates each (scenario, architecture, grid point) as `run` would
+ *  (with its first seed); @p combinations, if given, receives how many.
+ *  ConfigError on bad input. Nothing is written. */
+Campaign checked_campaign(const std::filesystem::path& campaign_file, std::size_t* combinations = nullptr);
+
+/** The plan of @p campaign_file, checked (checked_campaign) and recorded:
+ *  writes DIR/campaign.json, or, when one is there, compares the plan with
+ *  it. ConfigError on bad input or a differing plan (naming the first run
+ *  id that differs). */
 Campaign prepare_campaign(const std::filesystem::path& campaign_file, const std::filesystem::path& out);
 
 /** Run the slice of the plan that is not complete yet. Never throws. */
