@@ -477,6 +477,19 @@ YAML::Node parse_single_document(const std::string& text, const std::string& nam
 }  // namespace
 
 
+std::string utf8_or_replaced(std::string_view text) {
+  std::string out;
+  while (!text.empty()) {
+    const std::size_t at = invalid_utf8_at(text);
+    if (at == std::string_view::npos) break;
+    out.append(text.substr(0, at));
+    out.append("\xEF\xBF\xBD");  // U+FFFD
+    text.remove_prefix(at + 1);
+  }
+  out.append(text);
+  return out;
+}
+
 // ---------------------------------------------------------------------------
 // Loading
 

@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -48,6 +49,11 @@ constexpr std::size_t kMaxTextFileBytes = std::size_t{64} << 20;
  *  "cannot read file") if it cannot be had, and "path: more than 64 MiB"
  *  past kMaxTextFileBytes. */
 std::string read_text_file(const std::filesystem::path& path);
+
+/** @p text as UTF-8 for JSON output: each byte that breaks UTF-8 becomes
+ *  U+FFFD. For names the host did not read from YAML, such as an input
+ *  file's name on a file system whose names are Latin-1. */
+std::string utf8_or_replaced(std::string_view text);
 
 /** Read a YAML file. Plain scalars are typed as in the YAML 1.2 core
  *  schema: true/True/TRUE/false/... are booleans, null/~/nothing is null,

@@ -315,7 +315,7 @@ nlohmann::json plan_json(const Campaign& c) {
   nlohmann::json seeds = c.seed_rule;
   seeds["values"] = c.seeds;
   return {{"campaign", c.name},
-          {"file", c.file.filename().string()},
+          {"file", utf8_or_replaced(c.file.filename().string())},
           {"scenarios", c.scenarios},
           {"architectures", c.architectures},
           {"seeds", seeds},

@@ -13,6 +13,7 @@
 
 #include "arcmas/sdk/schema_defaults.hpp"
 #include "config/config_error.hpp"
+#include "config/document.hpp"
 #include "config/prompt_files.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "config/run_config.hpp"
@@ -57,7 +58,7 @@ namespace {
 std::string host_name() {
   char buf[256] = {};
   if (gethostname(buf, sizeof buf - 1) != 0) return "unknown";
-  return buf;
+  return utf8_or_replaced(buf);
 }
 
 nlohmann::json load_named_schema(const std::string& file) {
@@ -147,7 +148,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                                     fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
     nlohmann::json inputs = nlohmann::json::array();
     for (const auto& f : spec.input_files)
-      inputs.push_back({{"file", f.filename().string()}, {"sha256", sha256_file(f)}});
+      inputs.push_back({{"file", utf8_or_replaced(f.filename().string())}, {"sha256", sha256_file(f)}});
     nlohmann::json plugins = sim.plugin_list();
     for (const auto& p : plugins)
       host_logger().debug("{}: plugin '{}' {} from {}", p.value("role", std::string()),

@@ -1,0 +1,117 @@
+// What the user's environment may and may not change. The locale, the time
+// zone, the umask, the current folder and relative or absolute paths change
+// no output byte (the manifest's wall section apart); a file name that is
+// not UTF-8 still gives a run.
+#include <catch2/catch.hpp>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using namespace arcmas::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+/** @p p in single quotes for the shell (the test paths hold no quote). */
+std::string q(const fs::path& p) { return fmt::format("'{}'", p.string()); }
+
+/** `arcmas <args>` with @p env (VAR=value words) in its environment. */
+nlohmann::json manifest_without_wall(const fs::path& run) {
+  auto m = nlohmann::json::parse(read_file(run / "manifest.json"));
+  m.erase("wall");
+  return m;
+}
+
+void check_same_outputs(const fs::path& a, const fs::path& b) {
+  const auto files_a = run_outputs(a), files_b = run_outputs(b);
+  CHECK(files_a.size() == files_b.size());
+  for (const auto& [name, text] : files_a) {
+    INFO("file " << name);
+    REQUIRE(files_b.count(name) == 1);
+    CHECK(text == files_b.at(name));
+  }
+  CHECK(manifest_without_wall(a) == manifest_without_wall(b));
+}
+
+}  // namespace
+
+TEST_CASE("locale, time zone, umask, current folder and relative paths change no output byte") {
+  TempDir tmp("e2e-environment");
+  const auto plain = tmp.path() / "plain";
+  auto r = run_cli(fmt::format("-q run {} {} --out {} --set duration=3000", q(scenario("case_iib")),
+                               q(scenario("llm_mas_c")), q(plain)));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = run_cli(fmt::format("-q compare {} {} {} --seeds 1-2 --jobs 1 --set duration=2000 --out {}",
+                          q(scenario("case_iib")), q(scenario("arc")), q(scenario("rule_mas")),
+                          q(tmp.path() / "compare-plain")));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+
+  // The same from a folder two levels down, with relative paths, a German
+  // and a French locale (glibc keeps C where the machine has none), a time
+  // zone 13 h 45 min ahead of UTC, umask 077 and two jobs.
+  const fs::path cwd = tmp.path() / "elsewhere" / "deeper";
+  fs::create_directories(cwd);
+  const auto rel = [&](const fs::path& p) { return q(fs::relative(p, cwd)); };
+  const std::string env = "umask 077 && LC_ALL=de_DE.UTF-8 LANG=fr_FR.UTF-8 TZ=Pacific/Chatham";
+  r = run_command(fmt::format("cd {} && {} {} -q run {} {} --out moved --set duration=3000", q(cwd), env,
+                              q(cli_path()), rel(scenario("case_iib")), rel(scenario("llm_mas_c"))));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = run_command(fmt::format("cd {} && {} {} -q compare {} {} {} --seeds 1-2 --jobs 2 --set duration=2000 "
+                              "--out compare-moved",
+                              q(cwd), env, q(cli_path()), rel(scenario("case_iib")), rel(scenario("arc")),
+                              rel(scenario("rule_mas"))));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+
+  check_same_outputs(plain, cwd / "moved");
+  CHECK((fs::status(cwd / "moved" / "trajectory.csv").permissions() & fs::perms::all) ==
+        (fs::perms::owner_read | fs::perms::owner_write));
+  for (const char* table : {"table.md", "table.csv"}) {
+    INFO(table);
+    CHECK(read_file(tmp.path() / "compare-plain" / table) == read_file(cwd / "compare-moved" / table));
+  }
+  for (const char* run : {"arc-seed1", "arc-seed2", "rule_mas-seed1", "rule_mas-seed2"}) {
+    INFO(run);
+    check_same_outputs(tmp.path() / "compare-plain" / "runs" / run, cwd / "compare-moved" / "runs" / run);
+  }
+}
+
+TEST_CASE("an input file whose name is not UTF-8 runs; the manifest names it with U+FFFD") {
+  TempDir tmp("e2e-environment-latin1");
+  // "é" in Latin-1, as a file system of a Latin-1 locale writes it.
+  const fs::path scen = tmp.path() / "case_\xE9.yaml", arch = tmp.path() / "rule_\xE9.yaml";
+  fs::copy_file(scenario("case_iib"), scen);
+  fs::copy_file(scenario("rule_mas"), arch);
+  const auto out = tmp.path() / "run";
+  auto r = run_cli(fmt::format("-q run {} {} --out {} --set duration=600", q(scen), q(arch), q(out)));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const auto inputs = nlohmann::json::parse(read_file(out / "manifest.json")).at("inputs");
+  REQUIRE(inputs.size() == 2);
+  CHECK(inputs[0].at("file") == "case_\xEF\xBF\xBD.yaml");
+  CHECK(inputs[1].at("file") == "rule_\xEF\xBF\xBD.yaml");
+
+  r = run_cli(fmt::format("-q compare {} {} --set duration=600 --out {}", q(scen), q(arch),
+                          q(tmp.path() / "compare")));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+
+  const fs::path campaign = tmp.path() / "seeds_\xE9.yaml";
+  write_file(campaign, fmt::format("name: latin1\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1]\n"
+                                   "set: [duration=600]\n",
+                                   scenario("case_iib").string(), scenario("arc").string()));
+  r = run_cli(fmt::format("-q sweep {} --out {}", q(campaign), q(tmp.path() / "sweep")));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(nlohmann::json::parse(read_file(tmp.path() / "sweep" / "campaign.json")).at("file") ==
+        "seeds_\xEF\xBF\xBD.yaml");
+}
