@@ -1,7 +1,8 @@
 // What the user's environment may and may not change. The locale, the time
 // zone, the umask, the current folder and relative or absolute paths change
 // no output byte (the manifest's wall section apart); a file name that is
-// not UTF-8 still gives a run.
+// not UTF-8 still gives a run; and the environment variables arcmas reads
+// give one line naming them when their value is unusable.
 #include <catch2/catch.hpp>
 
 #include <sstream>
@@ -18,10 +19,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line.rfind("[warning]", 0) != 0) out.push_back(line);
+  return out;
+}
+
 /** @p p in single quotes for the shell (the test paths hold no quote). */
 std::string q(const fs::path& p) { return fmt::format("'{}'", p.string()); }
 
 /** `arcmas <args>` with @p env (VAR=value words) in its environment. */
+CommandResult run_cli_with(const std::string& env, const std::string& args) {
+  return run_command(env + " " + cli_path().string() + " " + args);
+}
+
 nlohmann::json manifest_without_wall(const fs::path& run) {
   auto m = nlohmann::json::parse(read_file(run / "manifest.json"));
   m.erase("wall");
@@ -114,4 +127,53 @@ TEST_CASE("an input file whose name is not UTF-8 runs; the manifest names it wit
   REQUIRE(r.exit_code == 0);
   CHECK(nlohmann::json::parse(read_file(tmp.path() / "sweep" / "campaign.json")).at("file") ==
         "seeds_\xEF\xBF\xBD.yaml");
+}
+
+TEST_CASE("an unusable ARCMAS_SCHEMA_DIR is named in one line, exit 2") {
+  TempDir tmp("e2e-environment-schema");
+  const auto r = run_cli_with("ARCMAS_SCHEMA_DIR=/nonexistent/schemas",
+                              fmt::format("run {} {} --out {}", q(scenario("case_iib")), q(scenario("arc")),
+                                          q(tmp.path() / "run")));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(lines_of(r.output) ==
+        std::vector<std::string>{"error: ARCMAS_SCHEMA_DIR=/nonexistent/schemas: no run.schema.json there; point "
+                                 "it at a schemas/ folder of arcmas, or unset it"});
+  CHECK_FALSE(fs::exists(tmp.path() / "run"));
+  // Empty is unset.
+  CHECK(run_cli_with("ARCMAS_SCHEMA_DIR=", fmt::format("validate {}", q(scenario("case_iib")))).exit_code == 0);
+}
+
+TEST_CASE("replay's scratch folder: an empty TMPDIR is /tmp, an unusable one is named") {
+  TempDir tmp("e2e-environment-tmpdir");
+  const auto run = tmp.path() / "run";
+  auto r = run_cli(fmt::format("-q run {} {} --out {} --set duration=600", q(scenario("case_iib")),
+                               q(scenario("llm_mas_b")), q(run)));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = run_cli_with("TMPDIR=", fmt::format("-q replay {} --out {}", q(run), q(tmp.path() / "replay-1")));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  r = run_cli_with("TMPDIR=/nonexistent/tmp", fmt::format("-q replay {} --out {}", q(run), q(tmp.path() / "replay-2")));
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK(lines_of(r.output) ==
+        std::vector<std::string>{"error: cannot create a scratch folder for the prompt templates in /nonexistent/tmp "
+                                 "(TMPDIR): No such file or directory"});
+}
+
+TEST_CASE("plot_run.py with an ARCMAS that cannot be run says so in one line") {
+  if (!fs::exists("/usr/bin/python3")) {
+    WARN("no /usr/bin/python3; tools/plot_run.py is not checked");
+    return;
+  }
+  TempDir tmp("e2e-environment-plot-run");
+  const auto r = run_command(fmt::format("ARCMAS=/nonexistent/arcmas /usr/bin/python3 {} {} -o {}",
+                                         q(source_dir() / "tools" / "plot_run.py"), q(tmp.path() / "run"),
+                                         q(tmp.path() / "figs")));
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK(lines_of(r.output) ==
+        std::vector<std::string>{"tools/plot_run.py is deprecated; running `arcmas plot` instead",
+                                 "error: cannot run /nonexistent/arcmas (ARCMAS): No such file or directory"});
 }

@@ -187,6 +187,29 @@ TEST_CASE("plot without matplotlib says what is missing in one line and exits 1"
                                  "run; install it with: apt-get install python3 python3-matplotlib"});
 }
 
+TEST_CASE("plot with an interpreter that draws nothing fails in one line instead of pointing at no index") {
+  TempDir tmp("e2e-plot-true");
+  const auto run = tmp.path() / "run", figs = tmp.path() / "figs";
+  run_short("arc", run);
+  // `true` passes the matplotlib probe (it exits 0) and runs no script.
+  auto r = run_cli_with("ARCMAS_PYTHON=true", fmt::format("plot {} -o {}", run.string(), figs.string()));
+  CHECK(r.exit_code == 1);
+  CHECK(lines_of(r.output) == std::vector<std::string>{fmt::format(
+                                  "error: plot: true exited 0 but wrote no {}/figures.json (ARCMAS_PYTHON)",
+                                  figs.string())});
+  // An index an earlier plot left there is not taken for this one's.
+  fs::create_directories(figs);
+  write_file(figs / "figures.json", "{\"figures\": [], \"missing\": []}\n");
+  r = run_cli_with("ARCMAS_PYTHON=true", fmt::format("plot {} -o {}", run.string(), figs.string()));
+  CHECK(r.exit_code == 1);
+  // Blanks name no interpreter.
+  r = run_cli_with("ARCMAS_PYTHON='  '", fmt::format("plot {} -o {}", run.string(), figs.string()));
+  CHECK(r.exit_code == 1);
+  CHECK(lines_of(r.output) ==
+        std::vector<std::string>{"error: plot: ARCMAS_PYTHON holds only blanks; set it to a Python 3 interpreter "
+                                 "with matplotlib, or unset it"});
+}
+
 TEST_CASE("a figures: signal that is no trajectory column is refused before the first sample") {
   TempDir tmp("e2e-plot-spec");
   const auto out = tmp.path() / "run";

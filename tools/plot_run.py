@@ -16,7 +16,12 @@ def main(argv):
     if not arcmas:
         print("error: no arcmas executable: build it, put it on PATH or set ARCMAS", file=sys.stderr)
         return 1
-    os.execv(arcmas, [arcmas, "plot", *argv])
+    try:
+        os.execv(arcmas, [arcmas, "plot", *argv])
+    except OSError as e:
+        how = " (ARCMAS)" if os.environ.get("ARCMAS") else ""
+        print(f"error: cannot run {arcmas}{how}: {e.strerror}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -60,12 +60,16 @@ std::string shown(const std::vector<std::string>& command) {
 struct PythonFound {
   std::vector<std::string> command;
   std::string problem;
+  bool chosen{false};  // named by ARCMAS_PYTHON
 };
 
 PythonFound find_python() {
   std::vector<std::vector<std::string>> candidates;
   const char* env = std::getenv("ARCMAS_PYTHON");
   const bool chosen = env && *env;
+  if (chosen && split_words(env).empty())
+    return {{}, "plot: ARCMAS_PYTHON holds only blanks; set it to a Python 3 interpreter with matplotlib, or "
+                "unset it", true};
   if (chosen)
     candidates.push_back(split_words(env));
   else
@@ -78,7 +82,7 @@ PythonFound find_python() {
     auto probe = candidate;
     probe.insert(probe.end(), {"-c", "import sys; assert sys.version_info[0] == 3; import matplotlib"});
     const int code = run_process(probe, true);
-    if (code == 0) return {candidate, ""};
+    if (code == 0) return {candidate, "", chosen};
     (code == 127 ? absent : without).push_back(shown(candidate));
   }
   const std::string how = chosen ? " (ARCMAS_PYTHON)" : "";
@@ -138,9 +142,20 @@ PlotOutcome plot_runs(const PlotRequest& request) {
   for (const auto& dir : request.runs) argv.push_back(dir.string());
   argv.insert(argv.end(), {"-o", request.out.string()});
   for (const auto& label : request.labels) argv.insert(argv.end(), {"--label", label});
+  // An index left by an earlier plot into the same folder must not pass
+  // for this one's: it has to be written anew.
+  const fs::path index = request.out / "figures.json";
+  std::error_code ec;
+  const auto before = fs::last_write_time(index, ec);
+  const bool was_there = !ec;
   // The script prints its own error line; only its exit code is mapped.
   switch (run_process(argv, false)) {
     case 0:
+      // An interpreter that exits 0 without running the script (ARCMAS_PYTHON
+      // naming /bin/true, say) has drawn nothing.
+      if (const auto after = fs::last_write_time(index, ec); ec || (was_there && after == before))
+        return {RunStatus::failed, fmt::format("plot: {} exited 0 but wrote no {}{}", shown(python.command),
+                                               index.string(), python.chosen ? " (ARCMAS_PYTHON)" : "")};
       return {RunStatus::complete, ""};
     case 2:
       return {RunStatus::bad_input, ""};

@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -163,11 +166,16 @@ std::vector<std::string> changed_plugins(const nlohmann::json& recorded, const n
 }
 
 ScratchDir::ScratchDir(const std::string& tag) {
-  static int counter = 0;
-  path_ = fs::temp_directory_path() / fmt::format("arcmas-{}-{}-{}", tag, getpid(), ++counter);
-  std::error_code ec;
-  fs::remove_all(path_, ec);
-  fs::create_directories(path_);
+  // In $TMPDIR, or /tmp when it is unset or empty (as POSIX has it); mkdtemp
+  // gives a name no one else can have taken and a folder only we can open.
+  const char* env = std::getenv("TMPDIR");
+  const bool from_env = env && *env;
+  const fs::path parent = from_env ? fs::path(env) : fs::path("/tmp");
+  std::string name = (parent / fmt::format("arcmas-{}-XXXXXX", tag)).string();
+  if (!mkdtemp(name.data()))
+    throw std::runtime_error(fmt::format("cannot create a scratch folder for the prompt templates in {}{}: {}",
+                                         parent.string(), from_env ? " (TMPDIR)" : "", std::strerror(errno)));
+  path_ = name;
 }
 
 ScratchDir::~ScratchDir() {
