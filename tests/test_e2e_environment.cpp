@@ -68,12 +68,30 @@ TEST_CASE("locale, time zone, umask, current folder and relative paths change no
   REQUIRE(r.exit_code == 0);
 
   // The same from a folder two levels down, with relative paths, a German
-  // and a French locale (glibc keeps C where the machine has none), a time
-  // zone 13 h 45 min ahead of UTC, umask 077 and two jobs.
+  // and a French locale, a time zone 13 h 45 min ahead of UTC, umask 077 and
+  // two jobs. glibc keeps C where the machine lacks a locale, which would
+  // make that part of the check empty: the two are compiled into a folder of
+  // the test's own (LOCPATH) from Debian's locale sources (package locales).
+  const fs::path locales = tmp.path() / "locales";
+  fs::create_directories(locales);
+  bool have_locales = true;
+  for (const char* name : {"de_DE", "fr_FR"}) {
+    const auto made = run_command(fmt::format("localedef -i {} -f UTF-8 {}", name, q(locales / (std::string(name) + ".UTF-8"))));
+    if (made.exit_code != 0) have_locales = false;
+  }
+  if (!have_locales) {
+    if (std::getenv("CI")) FAIL("localedef cannot build de_DE.UTF-8 and fr_FR.UTF-8 (Debian: locales)");
+    WARN("no locale sources (Debian: locales): the locale part of this check runs in C");
+  }
+  // A locale that took: the shell's own date in German names a German month.
+  if (have_locales)
+    CHECK_THAT(run_command(fmt::format("LOCPATH={} LC_ALL=de_DE.UTF-8 date -d 2026-03-01 +%B", q(locales))).output,
+               Catch::Contains("März"));
   const fs::path cwd = tmp.path() / "elsewhere" / "deeper";
   fs::create_directories(cwd);
   const auto rel = [&](const fs::path& p) { return q(fs::relative(p, cwd)); };
-  const std::string env = "umask 077 && LC_ALL=de_DE.UTF-8 LANG=fr_FR.UTF-8 TZ=Pacific/Chatham";
+  const std::string env = fmt::format("umask 077 && LOCPATH={} LC_ALL=de_DE.UTF-8 LANG=fr_FR.UTF-8 TZ=Pacific/Chatham",
+                                      q(locales));
   r = run_command(fmt::format("cd {} && {} {} -q run {} {} --out moved --set duration=3000", q(cwd), env,
                               q(cli_path()), rel(scenario("case_iib")), rel(scenario("llm_mas_c"))));
   INFO(r.output);

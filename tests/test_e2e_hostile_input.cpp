@@ -232,6 +232,17 @@ TEST_CASE("messages say what is wrong") {
   // error is that of the form its key chooses, not "unknown key".
   require_bad(tmp, run_case(tmp, "--set 'orchestrator.params.mvs.u1.5={rate_limit: -10}'", "", "arc_mas"),
               "orchestrator.params.mvs.u1[5].rate_limit: -10 must be greater than 0 (exclusive minimum)");
+  // A pattern whose description is a plugin's sentence: it read "expected
+  // Name of the environment variable holding the API key, sent as ...".
+  require_bad(tmp,
+              run_case(tmp,
+                       "--set llm_backends.operator.plugin=anthropic --set llm_backends.operator.model=m "
+                       "--set 'llm_backends.operator.api_key_env=A=B'",
+                       "", "llm_mas_b"),
+              "llm_backends.operator.api_key_env: \"A=B\" does not match the pattern \"^[A-Za-z_][A-Za-z0-9_]*$\"");
+  // One written as a phrase still says what is expected.
+  require_bad(tmp, run_case(tmp, "--set 'sample_period=2 fortnights'"),
+              "sample_period: expected a duration: seconds as a number, or a string such as");
   // CLI11's own errors, as one line with the prefix every error has.
   const auto missing = run_cli("run no/such/scenario.yaml " + scenario("arc").string());
   INFO(missing.output);

@@ -443,7 +443,12 @@ class MessageWriter {
       case Kind::pattern: {
         for (const json* s : schemas) {
           if (!s->contains("pattern")) continue;
-          if (auto d = s->find("description"); d != s->end() && d->is_string()) {
+          // A description that names what the pattern allows ("an
+          // identifier: letters, digits and ...") says it best; one written
+          // as sentences (a plugin's, ending in '.') would read oddly after
+          // "expected", so the pattern itself is named instead.
+          if (auto d = s->find("description"); d != s->end() && d->is_string() && !d->get<std::string>().empty() &&
+                                                d->get<std::string>().back() != '.') {
             return "expected " + d->get<std::string>() + ", got " + describe_value(value);
           }
           return describe_value(value) + " does not match the pattern " + (*s)["pattern"].dump();
