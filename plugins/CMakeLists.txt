@@ -21,7 +21,7 @@ function(arcmas_builtin_plugin name)
     target_link_libraries(test_plugin_${name} PRIVATE arcmas_sdk arcmas_catch_main ${ARG_LIBRARIES})
     target_include_directories(test_plugin_${name} PRIVATE
       "${CMAKE_CURRENT_BINARY_DIR}/${name}_generated" "${CMAKE_CURRENT_SOURCE_DIR}" ${ARG_INCLUDES})
-    catch_discover_tests(test_plugin_${name} TEST_PREFIX "${name}: ")
+    catch_discover_tests(test_plugin_${name} TEST_PREFIX "${name}: " EXTRA_ARGS --warn NoTests)
   endif()
 endfunction()
 

@@ -43,12 +43,12 @@ foreach(_src ${_tests})
     # the wall times it reports are the server's and no deadline is missed
     # for want of a core.
     target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
-    catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900 LABELS live_server
+    catch_discover_tests(${_name} TEST_PREFIX "${_name}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 900 LABELS live_server
                          RUN_SERIAL TRUE ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
     continue()
   endif()
   # Every context the host builds is checked against schemas/context.schema.json.
-  catch_discover_tests(${_name} TEST_PREFIX "${_name}: " PROPERTIES TIMEOUT 900
+  catch_discover_tests(${_name} TEST_PREFIX "${_name}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 900
                        ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
 endforeach()
 

@@ -47,7 +47,7 @@ TEST_CASE("summaries: the median of an odd and an even count, min and max") {
   CHECK_THROWS(summarize({}));
 }
 
-TEST_CASE("cells: one seed is the value; several are median [min–max], a run-less row says failed") {
+TEST_CASE("cells: one seed is the value, several are median [min–max], a run-less row says failed") {
   const auto one = display_cells(two_rows({11}));
   CHECK(one[0] == std::vector<std::string>{"Architecture", "X [h]", "y", "Seeds", "LLM backends", "File", "Notes"});
   CHECK(one[1][1] == "0.43");

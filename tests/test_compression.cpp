@@ -9,7 +9,7 @@
 
 using arcmas::Compression;
 
-TEST_CASE("a stream flushed at whole lines decodes to the text; a torn block after the last flush is dropped") {
+TEST_CASE("a stream flushed at whole lines decodes to the text, a torn block after the last flush is dropped") {
   for (Compression c : {Compression::gzip, Compression::zstd}) {
     DYNAMIC_SECTION(arcmas::compression_name(c)) {
       arcmas::StreamEncoder enc(c);
@@ -68,7 +68,7 @@ TEST_CASE("compression levels: each codec's range, and the level is applied") {
   }
 }
 
-TEST_CASE("a LineWriter of a .gz or .zst file writes one stream flushed at each flush; the file reads back whole") {
+TEST_CASE("a LineWriter of a .gz or .zst file writes one stream flushed at each flush, the file reads back whole") {
   arcmas::test::TempDir tmp("compression-writer");
   for (const char* name : {"log.jsonl.gz", "log.jsonl.zst", "log.jsonl"}) {
     DYNAMIC_SECTION(name) {
@@ -120,7 +120,7 @@ std::string flushed_stream(Compression c, int lines, std::string& text) {
 
 }  // namespace
 
-TEST_CASE("a stream cut short anywhere is torn, never damaged; changed bytes are damage") {
+TEST_CASE("a stream cut short anywhere is torn, never damaged, changed bytes are damage") {
   for (Compression c : {Compression::gzip, Compression::zstd}) {
     DYNAMIC_SECTION(arcmas::compression_name(c)) {
       std::string text;

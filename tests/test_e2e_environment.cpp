@@ -116,7 +116,7 @@ TEST_CASE("locale, time zone, umask, current folder and relative paths change no
   }
 }
 
-TEST_CASE("an input file whose name is not UTF-8 runs; the manifest names it with U+FFFD") {
+TEST_CASE("an input file whose name is not UTF-8 runs, the manifest names it with U+FFFD") {
   TempDir tmp("e2e-environment-latin1");
   // "é" in Latin-1, as a file system of a Latin-1 locale writes it.
   const fs::path scen = tmp.path() / "case_\xE9.yaml", arch = tmp.path() / "rule_\xE9.yaml";

@@ -47,7 +47,7 @@ std::string supervisor_backend(const std::string& flow_map) {
 
 }  // namespace
 
-TEST_CASE("Case IIB: the supervisor ticks 124 times, at t = 0, 600, ..., 73 800 s; operators at their own period") {
+TEST_CASE("Case IIB: the supervisor ticks 124 times, at t = 0, 600, ..., 73 800 s, operators at their own period") {
   TempDir tmp("e2e-sup-ticks");
   const auto out = run_ok(tmp.path() / "run", "smart_mas_scheduled");
   const auto ticks = jsonl(out / "supervisor.jsonl");

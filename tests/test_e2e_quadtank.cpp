@@ -126,7 +126,7 @@ TEST_CASE("quadtank: every architecture of scenarios/quadtank runs and holds its
   }
 }
 
-TEST_CASE("quadtank: without overrides tank 3 overflows; with them it stays below its limit") {
+TEST_CASE("quadtank: without overrides tank 3 overflows, with them it stays below its limit") {
   TempDir tmp("e2e-qt-overflow");
   const auto bare = read_metrics(run_ok(tmp, "overflow", "nonminphase_pi"));
   INFO("without overrides: h3_max = " << bare.at("h3_max"));

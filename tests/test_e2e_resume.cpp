@@ -78,7 +78,7 @@ TEST_CASE("arc on mixed_4day, SIGKILLed at 20 moments, resumes to the uninterrup
   CHECK(resumed >= 16);
 }
 
-TEST_CASE("resume cuts a torn last line and records the cut; a prefix that differs is refused, unchanged") {
+TEST_CASE("resume cuts a torn last line and records the cut, a prefix that differs is refused, unchanged") {
   TempDir tmp("resume-torn");
   const auto ref = tmp.path() / "ref";
   REQUIRE(run_cli(fmt::format("run {} {} --out {} -q --set duration=6h", scenario("case_iib").string(),

@@ -52,7 +52,7 @@ std::map<std::string, std::string> all_metrics(const fs::path& out) {
 
 }  // namespace
 
-TEST_CASE("sweep: every planned run, equal to a direct run; a rerun skips them; collect tabulates them") {
+TEST_CASE("sweep: every planned run, equal to a direct run, a rerun skips them, collect tabulates them") {
   TempDir tmp("e2e-sweep");
   const auto campaign = write_campaign(tmp.path(), small_campaign("{count: 2, campaign_seed: 9}"));
   const auto out = tmp.path() / "out";

@@ -56,7 +56,7 @@ RunJob job(const fs::path& dir, const std::string& what, int n) {
 
 }  // namespace
 
-TEST_CASE("runner: one result per job in the order given; a failure is isolated with its last error line") {
+TEST_CASE("runner: one result per job in the order given, a failure is isolated with its last error line") {
   test::TempDir tmp("runner-results");
   RunnerOptions o;
   o.executable = write_worker(tmp.path());

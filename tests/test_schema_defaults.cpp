@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -194,23 +196,38 @@ TEST_CASE("build_run_document fills the defaults after the overrides", "[default
   CHECK(doc.json.at("llm_deadline") == 30);
 }
 
-TEST_CASE("a plugin gets its schema's defaults; errors at filled keys are placed at the written params",
+TEST_CASE("a plugin gets its schema's defaults, errors at filled keys are placed at the written params",
           "[defaults][plugin]") {
   arcmas::PluginLoader loader;
   SECTION("a key the user wrote is located at itself") {
     const auto& plant = loader.load("cowbarn", ARCMAS_KIND_PLANT);
     const arcmas::Document doc = arcmas::load_yaml_text("plant:\n  params: {Q_min: 20}\n", "p.yaml");
-    REQUIRE_THROWS_WITH(arcmas::PlantInstance(plant, doc, "/plant/params", json::object()),
+    const json context = {{"name", "cowbarn"}, {"seed", 11}, {"sample_period_s", 2.0}};
+    REQUIRE_THROWS_WITH(arcmas::PlantInstance(plant, doc, "/plant/params", context),
                         "p.yaml:2:12: plant.params.Q_min: Q_max must not be below Q_min");
   }
   SECTION("a key filled from its default is located at the params it belongs to") {
     const auto& arbiter = loader.load("cowbarn_arc", ARCMAS_KIND_CONTROLLER);
     const arcmas::Document doc =
         arcmas::load_yaml_text("controller:\n  plugin: cowbarn_arc\n  params:\n    u_min: 200\n", "c.yaml");
-    const json context = {
-        {"name", "cowbarn_arc"}, {"mvs", {"u1", "u2"}}, {"initial_mv", {{"u1", 0}, {"u2", 0}}},
-        {"period_s", 2.0},
-        {"signals", {"C", "T", "u0", "sp_tc_5", "sp_cc_1000", "sp_tc_20", "sp_tc_0", "sp_cc_3000", "sp_tc_heater"}}};
+    // A whole arbiter context, as the host builds one (CTest checks every
+    // context against schemas/context.schema.json).
+    const std::vector<std::string> signals = {"C", "T", "u0", "sp_tc_5", "sp_cc_1000", "sp_tc_20",
+                                              "sp_tc_0", "sp_cc_3000", "sp_tc_heater"};
+    json signal_info = json::object();
+    for (const auto& name : signals) signal_info[name] = {{"unit", ""}, {"format", ".4g"}};
+    const json mv = {{"unit", "%"}, {"format", ".4g"}, {"min", 0}, {"max", 100}};
+    const json context = {{"name", "cowbarn_arc"},
+                          {"seed", 11},
+                          {"sample_period_s", 2.0},
+                          {"period_s", 2.0},
+                          {"signals", signals},
+                          {"signal_info", signal_info},
+                          {"mv_info", {{"u1", mv}, {"u2", mv}}},
+                          {"cvs", {"C", "T"}},
+                          {"agents", json::array()},
+                          {"mvs", {"u1", "u2"}},
+                          {"initial_mv", {{"u1", 0}, {"u2", 0}}}};
     REQUIRE_THROWS_WITH(arcmas::ArbiterInstance(arbiter, doc, "/controller/params", context),
                         "c.yaml:3:3: controller.params.u_max: must not be below u_min");
   }

@@ -6,7 +6,7 @@
 
 using namespace arcmas;
 
-TEST_CASE("slurm script: an array of N tasks, task K running slice K of N; paths quoted for the shell") {
+TEST_CASE("slurm script: an array of N tasks, task K running slice K of N, paths quoted for the shell") {
   CHECK(shell_quote("/a/b-c_d.yaml") == "/a/b-c_d.yaml");
   CHECK(shell_quote("/a b/it's") == "'/a b/it'\\''s'");
   CHECK(shell_quote("") == "''");

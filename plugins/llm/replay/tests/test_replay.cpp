@@ -260,7 +260,7 @@ TEST_CASE("a recorded too_large answer is replayed as the same too_large error")
   CHECK(b.error == "too_large: answer cut");
 }
 
-TEST_CASE("a format-2 cassette, plain or gzip, answers as the verbatim one; an unknown reference is refused") {
+TEST_CASE("a format-2 cassette, plain or gzip, answers as the verbatim one, an unknown reference is refused") {
   const std::string system(400, 's');
   auto req = [&](const std::string& state) {
     return json{{"messages", {{{"role", "system"}, {"content", system}}, {{"role", "user"}, {"content", state}}}}};

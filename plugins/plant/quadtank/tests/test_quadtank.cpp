@@ -92,7 +92,7 @@ TEST_CASE("quadtank: derivatives at a hand-computed point") {
   CHECK(r[3] == Approx((-0.057 * s8 + 0.30 * 3.33 * 4 - 0.5) / 32));
 }
 
-TEST_CASE("quadtank: an empty tank has no outflow and no NaN; a full one spills") {
+TEST_CASE("quadtank: an empty tank has no outflow and no NaN, a full one spills") {
   auto p = make(kNonminimumPhase);
   // Empty tanks, pumps off, a draining disturbance: nothing moves below 0.
   auto r = rates(p, {0, 0, 0, 0}, {0, 0}, {-1, -1, -1, -1});
