@@ -30,16 +30,17 @@ target_link_libraries(arcmas_engine
           SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial
           SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense
           ${CMAKE_DL_LIBS} Threads::Threads)
-target_compile_definitions(arcmas_engine PRIVATE
-  ARCMAS_VERSION="${PROJECT_VERSION}"
-  ARCMAS_BUILD_PLUGIN_DIR="${ARCMAS_BUILD_PLUGIN_DIR}"
-  ARCMAS_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${ARCMAS_INSTALL_PLUGIN_DIR}"
-  ARCMAS_SOURCE_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas"
-  ARCMAS_INSTALL_SCHEMA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas/schemas"
-  ARCMAS_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/tools"
-  ARCMAS_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/arcmas"
-  ARCMAS_DATA_DIR_FROM_BIN="${ARCMAS_DATA_DIR_FROM_BIN}"
-  ARCMAS_PLUGIN_DIR_FROM_BIN="${ARCMAS_PLUGIN_DIR_FROM_BIN}")
+# The paths and the version are compiled into base/build_info.cpp alone.
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/src/base/build_info.cpp" PROPERTIES COMPILE_DEFINITIONS
+  "ARCMAS_VERSION=\"${PROJECT_VERSION}\";\
+ARCMAS_BUILD_PLUGIN_DIR=\"${ARCMAS_BUILD_PLUGIN_DIR}\";\
+ARCMAS_INSTALL_PLUGIN_DIR=\"${CMAKE_INSTALL_PREFIX}/${ARCMAS_INSTALL_PLUGIN_DIR}\";\
+ARCMAS_PLUGIN_DIR_FROM_BIN=\"${ARCMAS_PLUGIN_DIR_FROM_BIN}\";\
+ARCMAS_SOURCE_SCHEMA_DIR=\"${PROJECT_SOURCE_DIR}/schemas\";\
+ARCMAS_INSTALL_SCHEMA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/arcmas/schemas\";\
+ARCMAS_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/tools\";\
+ARCMAS_INSTALL_DATA_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/arcmas\";\
+ARCMAS_DATA_DIR_FROM_BIN=\"${ARCMAS_DATA_DIR_FROM_BIN}\"")
 
 # Install the SDK as a CMake package: find_package(arcmas) + arcmas_add_plugin().
 # It is the component "sdk", so that plugin authors (and the out-of-tree test)

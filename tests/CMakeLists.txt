@@ -8,7 +8,9 @@ endif()
 add_library(arcmas_test_support STATIC support/test_support.cpp)
 target_include_directories(arcmas_test_support PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/support")
 target_link_libraries(arcmas_test_support PUBLIC arcmas_engine arcmas_catch_main fmt::fmt)
-target_compile_definitions(arcmas_test_support PUBLIC
+# The paths reach the tests through test_support's functions, so that they
+# are compiled into one file and a build in another folder recompiles only it.
+target_compile_definitions(arcmas_test_support PRIVATE
   ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ARCMAS_BINARY_DIR="${PROJECT_BINARY_DIR}"
   ARCMAS_TEST_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/fixtures"
@@ -17,7 +19,7 @@ target_compile_definitions(arcmas_test_support PUBLIC
 # A full disk for the fault tests where no small tmpfs can be mounted.
 add_library(arcmas_enospc_shim MODULE support/enospc_shim.c)
 target_link_libraries(arcmas_enospc_shim PRIVATE ${CMAKE_DL_LIBS})
-target_compile_definitions(arcmas_test_support PUBLIC
+target_compile_definitions(arcmas_test_support PRIVATE
   ARCMAS_ENOSPC_SHIM="$<TARGET_FILE:arcmas_enospc_shim>")
 
 file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")

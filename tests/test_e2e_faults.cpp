@@ -33,7 +33,7 @@ class SmallDisk {
     fs::create_directories(at_);
     const std::string opts = fmt::format("size={}{}", bytes, options);
     mounted_ = ::mount("tmpfs", at_.c_str(), "tmpfs", 0, opts.c_str()) == 0;
-    if (!mounted_) env_ = fmt::format("LD_PRELOAD={} ARCMAS_ENOSPC_BYTES={} ", ARCMAS_ENOSPC_SHIM, bytes);
+    if (!mounted_) env_ = fmt::format("LD_PRELOAD={} ARCMAS_ENOSPC_BYTES={} ", enospc_shim().string(), bytes);
   }
   ~SmallDisk() {
     if (mounted_) ::umount2(at_.c_str(), MNT_DETACH);

@@ -76,7 +76,7 @@ actuators:
   q: {{initial: {}}}
 metrics:
   h_max_seen: {{kind: max, signal: h}}
-)", std::filesystem::relative(ARCMAS_TEST_PLUGIN_DIR, tmp.path()).string(), plant_params, initial, q));
+)", std::filesystem::relative(test_plugin_dir(), tmp.path()).string(), plant_params, initial, q));
   write_file(tmp.path() / "feed.yaml", fmt::format(R"(architecture: feed
 orchestrator:
   plugin: selector_chain

@@ -36,7 +36,7 @@ schedules:
 metrics:
   h_end_iae: {{kind: iae, signal: h, ref: sp_level}}
   q_hours: {{kind: mv_hours, signal: q}}
-)", ARCMAS_TEST_PLUGIN_DIR, kQMax, extra_plant));
+)", test_plugin_dir().string(), kQMax, extra_plant));
   // The tank's own prompt texts.
   write_file(tmp.path() / "prompts" / "system.txt", "You keep the level of a water tank safe. Answer in JSON.\n");
   write_file(tmp.path() / "prompts" / "identity.txt",

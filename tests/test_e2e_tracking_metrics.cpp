@@ -35,7 +35,7 @@ actuators:
 {}
 metrics:
 {}
-)", name, duration, ARCMAS_TEST_PLUGIN_DIR, u, schedules, metrics));
+)", name, duration, test_plugin_dir().string(), u, schedules, metrics));
   write_file(dir / "hold.yaml", fmt::format(R"(architecture: hold
 orchestrator:
   plugin: selector_chain

@@ -12,6 +12,7 @@
 #include "plant/integrator.hpp"
 #include "plant/plant_system.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "test_support.hpp"
 
 using namespace arcmas;
 
@@ -85,7 +86,7 @@ TEST_CASE("cvode_bdf uses the plant's Jacobian if its vtable has one, finite dif
     INFO(name);
     const bool analytic = name == "lag_plant";
     PluginLoader loader;
-    const auto so = std::filesystem::path(ARCMAS_TEST_PLUGIN_DIR) / (name + ".so");
+    const auto so = arcmas::test::test_plugin_dir() / (name + ".so");
     const auto& plugin = loader.load(so.string(), ARCMAS_KIND_PLANT);
     Document doc = load_yaml_text("plant:\n  params: {}\n", "test.yaml");
     const nlohmann::json context = {{"name", name}, {"seed", 1}, {"sample_period_s", 2.0}};

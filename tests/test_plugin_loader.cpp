@@ -30,7 +30,7 @@ using Catch::Matchers::Equals;
 
 namespace {
 
-const fs::path kFixtures = ARCMAS_TEST_PLUGIN_DIR;
+const fs::path kFixtures = arcmas::test::test_plugin_dir();
 
 fs::path fixture(const std::string& name) { return kFixtures / (name + ".so"); }
 
@@ -77,7 +77,7 @@ TEST_CASE("default search path: beside the executable, build tree, install tree,
   CHECK(dirs[0].filename() == "plugins");
   CHECK(dirs[0].parent_path().filename() == "arcmas");
   CHECK(dirs[0].string().rfind(exe_dir.parent_path().string() + "/", 0) == 0);
-  CHECK(dirs[1] == fs::path(ARCMAS_BINARY_DIR) / "plugins");
+  CHECK(dirs[1] == arcmas::test::binary_dir() / "plugins");
   CHECK(dirs[3] == fs::path("/first/env"));
   CHECK(dirs[4] == fs::path("/second/env"));
   CHECK(dirs[5] == fs::path("/from/yaml"));
@@ -124,7 +124,7 @@ TEST_CASE("a working plugin asked for as another kind", "[loader][handshake]") {
              Equals(fixture("c_operator").string() + ": wrong kind: expected llm, found operator"));
 
   // The real thing, once the built-in plant exists: a plant is not an operator.
-  const fs::path cowbarn = fs::path(ARCMAS_BINARY_DIR) / "plugins" / "cowbarn.so";
+  const fs::path cowbarn = arcmas::test::binary_dir() / "plugins" / "cowbarn.so";
   if (fs::exists(cowbarn)) {
     PluginLoader loader;
     CHECK_THAT(load_error(loader, "cowbarn", ARCMAS_KIND_OPERATOR),
@@ -401,7 +401,7 @@ std::set<std::string> exported_functions(const fs::path& so, std::string& listin
 
 TEST_CASE("plugins export nothing but their entry point", "[loader][exports]") {
   std::vector<fs::path> plugins;
-  const fs::path builtin_dir = fs::path(ARCMAS_BINARY_DIR) / "plugins";
+  const fs::path builtin_dir = arcmas::test::binary_dir() / "plugins";
   std::error_code ec;
   for (fs::directory_iterator it(builtin_dir, ec), end; !ec && it != end; it.increment(ec))
     if (it->path().extension() == ".so") plugins.push_back(it->path());

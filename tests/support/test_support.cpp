@@ -27,6 +27,8 @@ namespace arcmas::test {
 std::filesystem::path source_dir() { return ARCMAS_SOURCE_DIR; }
 std::filesystem::path binary_dir() { return ARCMAS_BINARY_DIR; }
 std::filesystem::path cli_path() { return ARCMAS_CLI; }
+std::filesystem::path test_plugin_dir() { return ARCMAS_TEST_PLUGIN_DIR; }
+std::filesystem::path enospc_shim() { return ARCMAS_ENOSPC_SHIM; }
 
 CommandResult run_command(const std::string& command_line) {
   CommandResult r;

@@ -18,6 +18,10 @@ std::filesystem::path source_dir();
 std::filesystem::path binary_dir();
 /** The arcmas CLI built with this tree. */
 std::filesystem::path cli_path();
+/** The folder of the deliberately broken and the small test plugins. */
+std::filesystem::path test_plugin_dir();
+/** The LD_PRELOAD library that fakes a full disk (tests/support/enospc_shim.c). */
+std::filesystem::path enospc_shim();
 
 struct CommandResult {
   int exit_code{-1};

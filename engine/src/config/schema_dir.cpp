@@ -4,6 +4,7 @@
 #include <string>
 #include <system_error>
 
+#include "base/build_info.hpp"
 #include "config/config_error.hpp"
 
 namespace arcmas {
@@ -24,12 +25,12 @@ std::filesystem::path schema_dir() {
   // none there and reads the source tree's.
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path beside = (exe.parent_path() / ARCMAS_DATA_DIR_FROM_BIN / "arcmas" / "schemas").lexically_normal();
+    const fs::path beside = (exe.parent_path() / build_info::data_dir_from_bin() / "arcmas" / "schemas").lexically_normal();
     if (fs::exists(beside / "run.schema.json", ec)) return beside;
   }
-  fs::path source = ARCMAS_SOURCE_SCHEMA_DIR;
+  fs::path source = build_info::source_schema_dir();
   if (fs::exists(source / "run.schema.json", ec)) return source;
-  return ARCMAS_INSTALL_SCHEMA_DIR;
+  return build_info::install_schema_dir();
 }
 
 }  // namespace arcmas

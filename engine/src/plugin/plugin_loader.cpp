@@ -19,6 +19,8 @@
 #include <string_view>
 #include <system_error>
 
+#include "base/build_info.hpp"
+
 namespace arcmas {
 
 namespace fs = std::filesystem;
@@ -158,21 +160,15 @@ void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d,
 }  // namespace
 
 PluginLoader::PluginLoader() {
-#ifdef ARCMAS_PLUGIN_DIR_FROM_BIN
   // Beside the executable as installed (bin/../lib/arcmas/plugins), so a
   // moved prefix finds its own plugins, and before the build tree's, which
   // an installed arcmas must not pick up. The build tree has no such folder
   // (a missing folder is skipped).
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs_.push_back((exe.parent_path() / ARCMAS_PLUGIN_DIR_FROM_BIN).lexically_normal());
-#endif
-#ifdef ARCMAS_BUILD_PLUGIN_DIR
-  dirs_.emplace_back(ARCMAS_BUILD_PLUGIN_DIR);
-#endif
-#ifdef ARCMAS_INSTALL_PLUGIN_DIR
-  dirs_.emplace_back(ARCMAS_INSTALL_PLUGIN_DIR);
-#endif
+  if (!ec) dirs_.push_back((exe.parent_path() / build_info::plugin_dir_from_bin()).lexically_normal());
+  dirs_.emplace_back(build_info::build_plugin_dir());
+  dirs_.emplace_back(build_info::install_plugin_dir());
   if (const char* env = std::getenv("ARCMAS_PLUGIN_PATH")) {
     std::string_view rest = env;
     while (true) {

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "base/build_info.hpp"
 #include "config/config_error.hpp"
 #include "config/run_config.hpp"
 #include "run/backend_summary.hpp"
@@ -213,7 +214,7 @@ CompareOutcome run_compare(const CompareRequest& req) {
     outcome.figures_note = figures.unavailable;
     page.table = table;
     page.command_line = req.command_line;
-    page.engine_version = ARCMAS_VERSION;
+    page.engine_version = build_info::version();
     for (const auto& [file, sha] : inputs) page.inputs.push_back({file, sha});
     page.figures = std::move(figures.figures);
     page.figures_note = figures.unavailable;

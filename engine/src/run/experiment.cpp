@@ -12,6 +12,7 @@
 #include <spdlog/logger.h>
 
 #include "arcmas/sdk/schema_defaults.hpp"
+#include "base/build_info.hpp"
 #include "config/config_error.hpp"
 #include "config/document.hpp"
 #include "config/prompt_files.hpp"
@@ -170,7 +171,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                   {"scenario", config.scenario},
                   {"architecture", config.architecture},
                   {"seed", config.seed},
-                  {"engine", {{"name", "arcmas"}, {"version", ARCMAS_VERSION}}},
+                  {"engine", {{"name", "arcmas"}, {"version", build_info::version()}}},
                   {"plugins", plugins},
                   {"inputs", inputs},
                   {"prompts", sim.prompt_list()},

@@ -1,5 +1,7 @@
-#include "codec/output_file.hpp"
 #include "run/figures.hpp"
+
+#include "base/build_info.hpp"
+#include "codec/output_file.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -103,9 +105,9 @@ std::optional<fs::path> plot_script() {
   if (const char* env = std::getenv("ARCMAS_DATA_DIR"); env && *env) dirs.emplace_back(env);
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs.push_back(exe.parent_path() / ARCMAS_DATA_DIR_FROM_BIN / "arcmas");
-  dirs.emplace_back(ARCMAS_SOURCE_DATA_DIR);
-  dirs.emplace_back(ARCMAS_INSTALL_DATA_DIR);
+  if (!ec) dirs.push_back(exe.parent_path() / build_info::data_dir_from_bin() / "arcmas");
+  dirs.emplace_back(build_info::source_data_dir());
+  dirs.emplace_back(build_info::install_data_dir());
   for (const auto& dir : dirs)
     if (fs::is_regular_file(dir / relative, ec)) return (dir / relative).lexically_normal();
   return std::nullopt;
