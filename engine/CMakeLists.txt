@@ -23,6 +23,19 @@ target_link_libraries(arcmas_codec PUBLIC ZLIB::ZLIB PkgConfig::ZSTD)
 target_compile_features(arcmas_codec PUBLIC cxx_std_20)
 
 add_library(arcmas_engine STATIC ${ARCMAS_ENGINE_SOURCES})
+# No include climbs the floors (cmake/check_floors.cmake, ARCHITECTURE.md):
+# checked before the engine compiles, again whenever a source changes.
+file(GLOB_RECURSE ARCMAS_FLOOR_INPUTS CONFIGURE_DEPENDS
+     "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp" "${CMAKE_CURRENT_SOURCE_DIR}/src/*.hpp"
+     "${CMAKE_CURRENT_SOURCE_DIR}/include/*.h" "${CMAKE_CURRENT_SOURCE_DIR}/include/*.hpp")
+add_custom_command(OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/floors.stamp"
+  COMMAND "${CMAKE_COMMAND}" "-DARCMAS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+          "-DARCMAS_FLOORS_STAMP=${CMAKE_CURRENT_BINARY_DIR}/floors.stamp"
+          -P "${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake"
+  DEPENDS ${ARCMAS_FLOOR_INPUTS} "${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake"
+  COMMENT "Checking that no include climbs the engine's floors" VERBATIM)
+add_custom_target(arcmas_floors DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/floors.stamp")
+add_dependencies(arcmas_engine arcmas_floors)
 target_include_directories(arcmas_engine PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(arcmas_engine
   PUBLIC arcmas_sdk arcmas_codec

@@ -113,3 +113,13 @@ if(ARCMAS_LIBFUZZER)
                    "(Debian 12: apt-get install clang libclang-rt-14-dev)")
   endif()
 endif()
+
+# The engine's floors (cmake/check_floors.cmake): the tree passes, and a
+# fixture tree whose includes climb is refused line by line.
+add_test(NAME "floors: no include climbs the engine's floors"
+         COMMAND "${CMAKE_COMMAND}" "-DARCMAS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                 -P "${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake")
+add_test(NAME "floors: a climbing include is refused with its file and line"
+         COMMAND "${CMAKE_COMMAND}" "-DFIXTURE=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/floors_climbing"
+                 "-DCHECK=${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/floors/expect_climbing.cmake")

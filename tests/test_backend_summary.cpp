@@ -1,7 +1,7 @@
 // summarize_backends: which model answers which role, stand-ins marked.
 #include <catch2/catch.hpp>
 
-#include "run/backend_summary.hpp"
+#include "report/backend_summary.hpp"
 
 using arcmas::summarize_backends;
 using nlohmann::json;

@@ -6,8 +6,8 @@
 
 #include <set>
 
-#include "config/config_error.hpp"
-#include "run/campaign.hpp"
+#include "base/errors.hpp"
+#include "campaign/campaign.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas;

@@ -4,7 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "arcmas/sdk/move_limit.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "sim/command_conditioning.hpp"
 
 using arcmas::CommandConditioning;

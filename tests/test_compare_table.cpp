@@ -2,8 +2,8 @@
 // numbers and quoting, failed rows.
 #include <catch2/catch.hpp>
 
-#include "run/compare_table.hpp"
-#include "run/report_html.hpp"
+#include "report/compare_table.hpp"
+#include "report/report_html.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas;

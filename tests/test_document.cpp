@@ -6,7 +6,7 @@
 #include <cmath>
 #include <string>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "test_support.hpp"
 

@@ -4,7 +4,7 @@
 
 #include "arcmas/sdk/duration.hpp"
 #include "arcmas/sdk/params.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/run_config.hpp"
 #include "plant/profile.hpp"

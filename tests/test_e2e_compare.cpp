@@ -11,8 +11,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "output/sha256.hpp"
-#include "run/report_html.hpp"
+#include "base/sha256.hpp"
+#include "report/report_html.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;

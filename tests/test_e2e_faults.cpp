@@ -132,8 +132,8 @@ TEST_CASE("a run killed at any moment, start-up included, leaves a whole run dir
       ::waitpid(pid, &status, 0);
       if (WIFEXITED(status)) CHECK(WEXITSTATUS(status) <= 1);
       // A hidden sibling may outlive a kill; the rerun removes it.
-      std::vector<std::string> statuses{"running", "failed"};
-      if (WIFEXITED(status) && WEXITSTATUS(status) == 1) statuses = {"failed"};
+      std::vector<std::string> statuses{"running", "failed", "interrupted"};
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 1) statuses = {"failed", "interrupted"};
       if (fs::exists(out)) require_whole(parent / "..", out, statuses, c.sig == SIGKILL);
       // The rerun is never refused because of what the kill left.
       auto rerun = run_cli(run_args(c.architecture, out, "--force --set duration=600"));

@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "codec/compression.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "test_support.hpp"
 

@@ -1,5 +1,6 @@
-// The run directory's life: running -> complete | failed, nothing partial
-// left behind when a run is stopped or killed.
+// The run directory's life: running -> complete | failed | interrupted,
+// nothing partial left behind when a run is stopped or killed; a run
+// stopped by a signal resumes to the run that was not stopped.
 #include <catch2/catch.hpp>
 
 #include <signal.h>
@@ -19,20 +20,21 @@ using namespace arcmas::test;
 namespace {
 
 // Starts a long run, lets it work for a while, sends `sig`, waits.
-int run_and_signal(const std::filesystem::path& out, int sig) {
+int run_and_signal(const std::filesystem::path& out, int sig, const char* duration = "duration=300d",
+                   int wait_ms = 700) {
   pid_t pid = fork();
   REQUIRE(pid >= 0);
   if (pid == 0) {
     const std::string cli = cli_path().string(), s = scenario("mixed_4day").string(),
                       a = scenario("arc_mas").string(), o = out.string();
-    execl(cli.c_str(), cli.c_str(), "run", s.c_str(), a.c_str(), "--out", o.c_str(), "-q", "--set", "duration=300d",
+    execl(cli.c_str(), cli.c_str(), "run", s.c_str(), a.c_str(), "--out", o.c_str(), "-q", "--set", duration,
           static_cast<char*>(nullptr));
     _exit(127);
   }
   // Wait until the run has written some rows, then a little more.
   for (int i = 0; i < 200 && !std::filesystem::exists(out / "trajectory.csv"); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
   kill(pid, sig);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -70,17 +72,41 @@ TEST_CASE("a complete run says so and has metrics") {
   CHECK_THAT(r.output, Catch::Contains("T_min"));
 }
 
-TEST_CASE("an interrupted run is marked failed and keeps whole lines") {
+TEST_CASE("a run stopped by SIGTERM is marked interrupted and keeps whole lines") {
   TempDir tmp("life-term");
   const auto out = tmp.path() / "run";
   int status = run_and_signal(out, SIGTERM);
   REQUIRE(WIFEXITED(status));
   CHECK(WEXITSTATUS(status) == 1);
   auto m = nlohmann::json::parse(read_file(out / "manifest.json"));
-  CHECK(m.at("status") == "failed");
+  CHECK(m.at("status") == "interrupted");
   CHECK_THAT(m.at("error").get<std::string>(), Catch::Contains("interrupted"));
   CHECK_FALSE(std::filesystem::exists(out / "metrics.json"));
   require_whole_lines(out / "trajectory.csv", 100);
+}
+
+TEST_CASE("a run stopped by SIGTERM resumes to the run that was not stopped, byte for byte") {
+  TempDir tmp("life-term-resume");
+  const auto out = tmp.path() / "run";
+  const auto whole = tmp.path() / "whole";
+  int status = run_and_signal(out, SIGTERM, "duration=30d", 200);
+  REQUIRE(WIFEXITED(status));
+  auto m = nlohmann::json::parse(read_file(out / "manifest.json"));
+  // A run quicker than the signal completes; then there is nothing to resume.
+  if (m.at("status") == "complete") FAIL("the run completed before the signal; give it a longer duration");
+  REQUIRE(m.at("status") == "interrupted");
+  auto resumed = run_cli(fmt::format("resume {} -q", out.string()));
+  INFO(resumed.output);
+  REQUIRE(resumed.exit_code == 0);
+  m = nlohmann::json::parse(read_file(out / "manifest.json"));
+  CHECK(m.at("status") == "complete");
+  CHECK_FALSE(m.contains("error"));
+  CHECK(m.at("resumes").size() == 1);
+  auto clean = run_cli(fmt::format("run {} {} --out {} -q --set duration=30d", scenario("mixed_4day").string(),
+                                   scenario("arc_mas").string(), whole.string()));
+  REQUIRE(clean.exit_code == 0);
+  for (const char* file : {"trajectory.csv", "metrics.json", "orchestrator.jsonl"})
+    CHECK(read_file(out / file) == read_file(whole / file));
 }
 
 TEST_CASE("a killed run leaves a running manifest and only whole lines") {

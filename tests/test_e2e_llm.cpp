@@ -14,7 +14,7 @@
 #include "arcmas/sdk/request_hash.hpp"
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;

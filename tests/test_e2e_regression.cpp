@@ -17,7 +17,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;

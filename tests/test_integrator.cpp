@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "plant/integrator.hpp"
 
 using namespace arcmas;

@@ -3,7 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include "arcmas/sdk/schema_defaults.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/run_config.hpp"
 #include "run/experiment.hpp"

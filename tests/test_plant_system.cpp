@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "plant/integrator.hpp"
 #include "plant/plant_system.hpp"

@@ -1,7 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "arcmas/units.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "plant/profile.hpp"
 
 using namespace arcmas;

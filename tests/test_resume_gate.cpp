@@ -5,7 +5,7 @@
 
 #include "output/line_writer.hpp"
 #include "output/resume_gate.hpp"
-#include "run/output_compare.hpp"
+#include "output/output_compare.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas;

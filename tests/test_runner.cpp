@@ -13,7 +13,7 @@
 
 #include <fmt/format.h>
 
-#include "run/runner.hpp"
+#include "campaign/runner.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas;

@@ -10,7 +10,7 @@
 
 #include "arcmas/sdk/params.hpp"
 #include "arcmas/sdk/schema_defaults.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/run_config.hpp"
 #include "plugin/plugin_instance.hpp"

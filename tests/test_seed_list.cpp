@@ -1,8 +1,8 @@
 // parse_seed_list: the --seeds forms, and the messages for bad ones.
 #include <catch2/catch.hpp>
 
-#include "config/config_error.hpp"
-#include "run/seed_list.hpp"
+#include "base/errors.hpp"
+#include "campaign/seed_list.hpp"
 
 using arcmas::parse_seed_list;
 using Seeds = std::vector<std::uint64_t>;

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "arcmas/sdk/request_hash.hpp"
-#include "output/sha256.hpp"
-#include "output/sha256_blocks.hpp"
+#include "base/sha256.hpp"
+#include "base/sha256_blocks.hpp"
 
 TEST_CASE("sha256 matches the FIPS 180-4 examples") {
   using arcmas::sha256_hex;

@@ -2,7 +2,7 @@
 // writes, and the shell quoting of the paths in them.
 #include <catch2/catch.hpp>
 
-#include "run/slurm_script.hpp"
+#include "campaign/slurm_script.hpp"
 
 using namespace arcmas;
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "run/statistics.hpp"
+#include "report/statistics.hpp"
 
 using namespace arcmas;
 

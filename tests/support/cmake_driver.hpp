@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-#include "run/slurm_script.hpp"
+#include "campaign/slurm_script.hpp"
 #include "test_support.hpp"
 
 #ifndef ARCMAS_CMAKE_COMMAND

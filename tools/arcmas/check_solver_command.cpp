@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "run/solver_check.hpp"
 
 namespace arcmas::cli {

@@ -8,30 +8,12 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
+#include "base/run_status.hpp"
 
 #include "run/experiment.hpp"
 
 namespace arcmas::cli {
-
-/** The exit code of every command; scripts and the tests rely on them. */
-enum ExitCode : int {
-  kComplete = 0,   // the run completed, or every file checked is valid
-  kRunFailed = 1,  // the run started and failed
-  kBadInput = 2,   // a file, a key or a command-line option is wrong
-};
-
-inline ExitCode exit_code(RunStatus status) {
-  switch (status) {
-    case RunStatus::complete:
-      return kComplete;
-    case RunStatus::failed:
-      return kRunFailed;
-    case RunStatus::bad_input:
-      return kBadInput;
-  }
-  return kRunFailed;
-}
 
 /** Run @p body and turn what it throws into an exit code, with one
  *  "error: ..." line: a ConfigError (located bad input) is kBadInput,

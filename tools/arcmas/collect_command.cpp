@@ -7,8 +7,8 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "config/config_error.hpp"
-#include "run/collect.hpp"
+#include "base/errors.hpp"
+#include "report/collect.hpp"
 
 namespace arcmas::cli {
 

@@ -11,7 +11,7 @@
 
 #include "cli.hpp"
 #include "output/log.hpp"
-#include "run/compare.hpp"
+#include "campaign/compare.hpp"
 
 namespace arcmas::cli {
 

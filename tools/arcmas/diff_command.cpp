@@ -1,4 +1,4 @@
-// arcmas diff RUN_A RUN_B: where two runs part (see run/run_diff.hpp).
+// arcmas diff RUN_A RUN_B: where two runs part (see report/run_diff.hpp).
 #include <memory>
 #include <string>
 #include <vector>
@@ -6,7 +6,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "run/run_diff.hpp"
+#include "report/run_diff.hpp"
 
 namespace arcmas::cli {
 

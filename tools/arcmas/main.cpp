@@ -53,6 +53,7 @@ std::string shell_words(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  using namespace arcmas;
   using namespace arcmas::cli;
   CLI::App app{"arcmas: deterministic co-simulation of selector-chain control with agent plugins"};
   app.require_subcommand(1);

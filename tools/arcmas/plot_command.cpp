@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "run/figures.hpp"
+#include "report/figures.hpp"
 
 namespace arcmas::cli {
 

@@ -11,12 +11,12 @@
 #include <spdlog/logger.h>
 
 #include "cli.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "output/log.hpp"
 #include "run/json_files.hpp"
-#include "run/runner.hpp"
-#include "run/slurm_script.hpp"
-#include "run/sweep.hpp"
+#include "campaign/runner.hpp"
+#include "campaign/slurm_script.hpp"
+#include "campaign/sweep.hpp"
 
 namespace arcmas::cli {
 

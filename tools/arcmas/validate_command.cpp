@@ -10,9 +10,9 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
-#include "config/config_error.hpp"
-#include "run/campaign.hpp"
-#include "run/sweep.hpp"
+#include "base/errors.hpp"
+#include "campaign/campaign.hpp"
+#include "campaign/sweep.hpp"
 
 namespace arcmas::cli {
 

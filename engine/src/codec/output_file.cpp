@@ -3,7 +3,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

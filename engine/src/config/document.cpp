@@ -19,7 +19,7 @@
 #include <yaml-cpp/parser.h>
 #include <yaml-cpp/yaml.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

@@ -4,8 +4,8 @@
 
 #include <fmt/format.h>
 
-#include "config/config_error.hpp"
-#include "output/sha256.hpp"
+#include "base/errors.hpp"
+#include "base/sha256.hpp"
 
 namespace arcmas {
 

@@ -9,7 +9,7 @@
 #include <fmt/ranges.h>
 
 #include "arcmas/sdk/duration.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

@@ -12,10 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "output/output_config.hpp"
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
-#include "plant/integrator.hpp"
+#include "config/output_config.hpp"
+#include "config/solver_config.hpp"
 
 namespace arcmas {
 

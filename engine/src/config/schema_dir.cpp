@@ -5,7 +5,7 @@
 #include <system_error>
 
 #include "base/build_info.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

@@ -32,7 +32,7 @@
 #include <valijson/validation_results.hpp>
 #include <valijson/validator.hpp>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 
 namespace arcmas {

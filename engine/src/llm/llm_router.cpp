@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include "arcmas/sdk/request_hash.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "llm/request_text.hpp"
 #include "output/json_line.hpp"
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 
 namespace arcmas {
 

@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "output/resume_gate.hpp"
 
 namespace arcmas {

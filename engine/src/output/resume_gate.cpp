@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 
 #include "codec/output_file.hpp"
-#include "run/output_compare.hpp"
+#include "output/output_compare.hpp"
 
 namespace arcmas {
 

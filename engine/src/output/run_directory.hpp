@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "output/line_writer.hpp"
-#include "output/output_config.hpp"
+#include "config/output_config.hpp"
 #include "output/recorder.hpp"
 #include "output/trajectory_writer.hpp"
 

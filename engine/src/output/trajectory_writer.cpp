@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "output/shortest_double.hpp"
 
 namespace arcmas {

@@ -1,13 +1,11 @@
 // The solver factory: the method named in YAML picks the implementation.
 #include "plant/integrator.hpp"
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "plant/rk4_integrator.hpp"
 #include "plant/sundials_integrators.hpp"
 
 namespace arcmas {
-
-bool is_fixed_step_method(const std::string& method) { return method == "rk4" || method == "arkode_erk_fixed"; }
 
 std::unique_ptr<Integrator> Integrator::create(const SolverConfig& config, OdeSystem& system,
                                                double t0, const double* x0) {

@@ -14,6 +14,8 @@
 #include <memory>
 #include <string>
 
+#include "config/solver_config.hpp"
+
 namespace arcmas {
 
 /** dx/dt = f(t, x), with an optional analytic Jacobian. */
@@ -26,26 +28,6 @@ class OdeSystem {
   /** Row-major size() x size(). */
   virtual void jacobian(double /*t*/, const double* /*x*/, double* /*jac*/) {}
 };
-
-// read_run_config fills this from the run document; the defaults are the
-// run schema's ("solver" in schemas/scenario.schema.json), written nowhere else.
-struct SolverConfig {
-  std::string method;  // one of the names above
-  double rtol{0};      // the adaptive methods only
-  double atol{0};
-  double max_step_s{0.0};      // 0: no limit; the engine sets one control period
-  double initial_step_s{0.0};  // 0: let the solver estimate it
-  // The fixed-step methods only: the step, which divides the sample period.
-  // A segment between two events shorter than a step (an off-grid
-  // breakpoint) is crossed in equal steps no longer than this one.
-  double step_s{0.0};
-  std::string tableau;  // arkode_erk_fixed: an ARKODE ERK table name, "" for its order-4 default
-};
-
-/** Whether @p method integrates with a fixed step (takes solver.step / substeps). */
-bool is_fixed_step_method(const std::string& method);
-/** Whether ARKODE knows the explicit Butcher table @p name (e.g. ARKODE_ZONNEVELD_5_3_4). */
-bool erk_table_exists(const std::string& name);
 
 struct SolverStats {
   long rhs_evals{0};

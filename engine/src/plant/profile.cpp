@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "arcmas/sdk/duration.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

@@ -3,7 +3,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/schema_dir.hpp"
 

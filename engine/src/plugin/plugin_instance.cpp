@@ -4,7 +4,7 @@
 #include <spdlog/logger.h>
 
 #include "arcmas/sdk/schema_defaults.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "plugin/context_check.hpp"
 #include "output/log.hpp"
 

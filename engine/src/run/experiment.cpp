@@ -13,7 +13,7 @@
 
 #include "arcmas/sdk/schema_defaults.hpp"
 #include "base/build_info.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/prompt_files.hpp"
 #include "plugin/plugin_loader.hpp"
@@ -21,20 +21,14 @@
 #include "output/log.hpp"
 #include "output/resume_gate.hpp"
 #include "output/run_directory.hpp"
-#include "output/sha256.hpp"
-#include "run/clock_text.hpp"
+#include "base/sha256.hpp"
+#include "run/run_progress.hpp"
+#include "run/run_record.hpp"
+#include "run/stop_signals.hpp"
 #include "sim/assembly.hpp"
 #include "sim/simulation.hpp"
 
 namespace arcmas {
-
-namespace {
-
-std::atomic<bool> g_stop{false};
-
-extern "C" void on_signal(int) { g_stop.store(true); }
-
-}  // namespace
 
 void check_default_dir_name(const Document& doc, const std::string& pointer, const std::string& name,
                             const std::string& form) {
@@ -43,15 +37,6 @@ void check_default_dir_name(const Document& doc, const std::string& pointer, con
                            fmt::format("'{}' holds a '/' and would place the default output directory {} "
                                        "outside runs/; give --out, or a name without '/'",
                                        name, form)));
-}
-
-std::string utc_timestamp() {
-  std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 namespace {
@@ -125,12 +110,50 @@ RunOutcome run_experiment(const RunRequest& req) {
   return run_document(std::move(doc), spec);
 }
 
+namespace {
+
+/** The manifest of a new run, before it starts: what it runs, with what
+ *  and from where (status and the run's end are RunRecord's). */
+nlohmann::json new_manifest(const Simulation& sim, const RunConfig& config, const DocumentRun& spec,
+                            const nlohmann::json& resolved, const nlohmann::json& plugins, const std::string& started) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const auto& f : spec.input_files)
+    inputs.push_back({{"file", utf8_or_replaced(f.filename().string())}, {"sha256", sha256_file(f)}});
+  nlohmann::json manifest = {{"status", to_string(ManifestStatus::running)},
+                             {"scenario", config.scenario},
+                             {"architecture", config.architecture},
+                             {"seed", config.seed},
+                             {"engine", {{"name", "arcmas"}, {"version", build_info::version()}}},
+                             {"plugins", plugins},
+                             {"inputs", inputs},
+                             {"prompts", sim.prompt_list()},
+                             {"initial_state", initial_state_of(sim.assembly())},
+                             {"overrides", spec.overrides},
+                             {"config", spec.manifest_config.is_null() ? resolved : spec.manifest_config},
+                             {"wall", {{"started_utc", started}, {"host", host_name()}}}};
+  if (config.outputs.significant_digits > 0)
+    manifest["lossy"] = {{"trajectory.csv", fmt::format("every number but t rounded to {} significant digits",
+                                                        config.outputs.significant_digits)}};
+  for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
+  return manifest;
+}
+
+std::filesystem::path output_dir(const Document& doc, const RunConfig& config, const DocumentRun& spec) {
+  if (spec.out) return *spec.out;
+  const std::string form = "runs/<scenario>-<architecture>-<seed>";
+  check_default_dir_name(doc, "/scenario", config.scenario, form);
+  check_default_dir_name(doc, "/architecture", config.architecture, form);
+  return std::filesystem::path("runs") / fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
+}
+
+}  // namespace
+
 RunOutcome run_document(Document doc, const DocumentRun& spec) {
   RunOutcome outcome;
-  std::unique_ptr<RunDirectory> dir;
-  nlohmann::json manifest;
+  std::unique_ptr<RunRecord> record;
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string started = utc_timestamp();
+  bool interrupted = false;
   try {
     const nlohmann::json resolved = doc.json;
     RunConfig config = read_run_config(doc);
@@ -138,106 +161,46 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                         config.scenario, config.architecture, config.seed, spec.overrides.size());
     PluginLoader loader;
     Simulation sim(doc, config, loader);
-
-    if (!spec.out) {
-      const std::string form = "runs/<scenario>-<architecture>-<seed>";
-      check_default_dir_name(doc, "/scenario", config.scenario, form);
-      check_default_dir_name(doc, "/architecture", config.architecture, form);
-    }
-    const auto out = spec.out ? *spec.out
-                              : std::filesystem::path("runs") /
-                                    fmt::format("{}-{}-{}", config.scenario, config.architecture, config.seed);
-    nlohmann::json inputs = nlohmann::json::array();
-    for (const auto& f : spec.input_files)
-      inputs.push_back({{"file", utf8_or_replaced(f.filename().string())}, {"sha256", sha256_file(f)}});
+    const auto out = output_dir(doc, config, spec);
     nlohmann::json plugins = sim.plugin_list();
     for (const auto& p : plugins)
       host_logger().debug("{}: plugin '{}' {} from {}", p.value("role", std::string()),
                           p.value("plugin", std::string()), p.value("version", std::string()),
                           p.value("file", std::string()));
     if (spec.check_plugins) spec.check_plugins(plugins);
+
+    const auto cassette = out / "llm" / output_file_name(config.outputs, "calls.jsonl");
     if (spec.resume) {
-      manifest = spec.resume_manifest;
-      manifest["status"] = "running";
+      nlohmann::json manifest = spec.resume_manifest;
       for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
-      dir = std::make_unique<RunDirectory>(out, spec.resume);
-      dir->set_outputs(config.outputs);
-      dir->write_manifest(manifest);
+      record = RunRecord::reopen(out, spec.resume, std::move(manifest), config.outputs, wall_start);
       outcome.dir = out;
-      const auto cassette = out / "llm" / output_file_name(config.outputs, "calls.jsonl");
       if (sim.uses_llm()) sim.record_llm_calls(cassette, spec.resume, spec.resume->open_file(cassette).text);
     } else {
-      manifest = {{"status", "running"},
-                  {"scenario", config.scenario},
-                  {"architecture", config.architecture},
-                  {"seed", config.seed},
-                  {"engine", {{"name", "arcmas"}, {"version", build_info::version()}}},
-                  {"plugins", plugins},
-                  {"inputs", inputs},
-                  {"prompts", sim.prompt_list()},
-                  {"initial_state", initial_state_of(sim.assembly())},
-                  {"overrides", spec.overrides},
-                  {"config", spec.manifest_config.is_null() ? resolved : spec.manifest_config},
-                  {"wall", {{"started_utc", started}, {"host", host_name()}}}};
-      if (config.outputs.significant_digits > 0)
-        manifest["lossy"] = {{"trajectory.csv", fmt::format("every number but t rounded to {} significant digits",
-                                                            config.outputs.significant_digits)}};
-      for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
-      dir = std::make_unique<RunDirectory>(out, spec.force, manifest, spec.input_files);
-      dir->set_outputs(config.outputs);
+      record = RunRecord::create(out, spec.force, new_manifest(sim, config, spec, resolved, plugins, started),
+                                 spec.input_files, config.outputs, wall_start);
       outcome.dir = out;
-      if (sim.uses_llm() && config.outputs.keep_cassette)
-        sim.record_llm_calls(out / "llm" / output_file_name(config.outputs, "calls.jsonl"));
+      if (sim.uses_llm() && config.outputs.keep_cassette) sim.record_llm_calls(cassette);
     }
 
-    g_stop.store(false);
-    auto old_int = std::signal(SIGINT, on_signal);
-    auto old_term = std::signal(SIGTERM, on_signal);
-    ProgressFn progress;
-    if (spec.progress && host_logger().should_log(spdlog::level::info))
-      progress = [warmup = config.warmup, started = std::chrono::steady_clock::now()](SimTime t, SimTime end) {
-        // The ETA is for the whole run, warm-up included, at the rate so far.
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-        const std::string eta =
-            eta_text(elapsed, static_cast<double>(t + warmup) / static_cast<double>(end + warmup));
-        // The warm-up runs from -warmup to 0: its own count, not a negative time.
-        if (t < 0) {
-          host_logger().info("warm-up: simulated {:.2f} h of {:.2f} h ({:.0f} %), {}", to_seconds(t + warmup) / 3600,
-                             to_seconds(warmup) / 3600,
-                             100.0 * static_cast<double>(t + warmup) / static_cast<double>(warmup), eta);
-          return;
-        }
-        host_logger().info("simulated {:.2f} h of {:.2f} h ({:.0f} %), {}", to_seconds(t) / 3600,
-                           to_seconds(end) / 3600, 100.0 * static_cast<double>(t) / static_cast<double>(end), eta);
-      };
     RunStats stats;
-    try {
-      stats = sim.run(dir.get(), &g_stop, progress);
-    } catch (...) {
-      std::signal(SIGINT, old_int);
-      std::signal(SIGTERM, old_term);
-      throw;
+    {
+      StopSignals signals;
+      try {
+        stats = sim.run(&record->directory(), signals.flag(), spec.progress ? run_progress(config.warmup) : ProgressFn{});
+      } catch (...) {
+        interrupted = signals.stopped();
+        throw;
+      }
     }
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
     if (spec.resume) {
-      dir->flush();  // writers held back while the gate was shut write now
+      record->directory().flush();  // writers held back while the gate was shut write now
       if (!spec.resume->is_open())
         throw ResumeMismatch("resume refused: the re-execution ended before reproducing what the run wrote: " +
                              spec.resume->behind());
     }
-
     outcome.metrics = sim.metrics();
-    dir->write_metrics(outcome.metrics);
-    manifest["status"] = "complete";
-    manifest["stats"] = {{"samples", stats.samples},
-                         {"rhs_evals", stats.solver.rhs_evals},
-                         {"jac_evals", stats.solver.jac_evals},
-                         {"steps", stats.solver.steps}};
-    manifest["wall"]["finished_utc"] = utc_timestamp();
-    manifest["wall"]["elapsed_s"] =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    dir->write_manifest(manifest);
+    record->complete(outcome.metrics, stats);
     outcome.status = RunStatus::complete;
   } catch (const ConfigError& e) {
     outcome.status = RunStatus::bad_input;
@@ -249,32 +212,11 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
     outcome.status = RunStatus::failed;
     outcome.error = "unknown failure";
   }
-  if (outcome.status != RunStatus::complete && dir && spec.resume && !spec.resume->is_open()) {
-    // Refused before anything on disk changed: the run stays resumable.
-    try {
-      manifest["status"] = "running";
-      manifest["resumes"].back()["refused"] = outcome.error;
-      dir->write_manifest(manifest);
-    } catch (...) {
-    }
-    return outcome;
-  }
-  if (outcome.status != RunStatus::complete && dir) {
-    try {
-      dir->flush();
-    } catch (...) {
-      // A full disk fails here again; the manifest below still says why.
-    }
-    try {
-      if (manifest.is_null()) manifest = nlohmann::json::object();
-      manifest["status"] = "failed";
-      manifest["error"] = outcome.error;
-      manifest["wall"]["finished_utc"] = utc_timestamp();
-      dir->write_manifest(manifest);
-    } catch (...) {
-      // The original error is the one to report.
-    }
-  }
+  if (outcome.status == RunStatus::complete || !record) return outcome;
+  if (spec.resume && !spec.resume->is_open())
+    record->refuse_resume(outcome.error);  // refused before anything on disk changed: still resumable
+  else
+    record->end(interrupted ? ManifestStatus::interrupted : ManifestStatus::failed, outcome.error);
   return outcome;
 }
 

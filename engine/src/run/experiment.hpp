@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/run_status.hpp"
 #include "config/document.hpp"
 #include "config/schema_dir.hpp"
 
@@ -37,13 +38,6 @@ struct RunRequest {
   std::optional<std::filesystem::path> out;  // default runs/<scenario>-<architecture>-<seed>
   bool force{false};
   bool progress{false};  // log progress during long runs (at info level, see output/log.hpp)
-};
-
-/** How a run ended; the CLI turns this into its exit code. */
-enum class RunStatus {
-  complete,
-  failed,     // it started and failed (a plugin, the solver, SIGINT/SIGTERM)
-  bad_input,  // a ConfigError: the files, the overrides or the plugins' params
 };
 
 struct RunOutcome {
@@ -93,9 +87,6 @@ RunOutcome run_document(Document doc, const DocumentRun& spec);
  *  directory somewhere else than in runs/. */
 void check_default_dir_name(const Document& doc, const std::string& pointer, const std::string& name,
                             const std::string& form);
-
-/** The current time as the manifest writes it, "YYYY-MM-DDTHH:MM:SSZ". */
-std::string utc_timestamp();
 
 /** Check one YAML file (scenario, architecture or merged run document)
  *  against its schema and, where it names plugins, their parameter schemas.

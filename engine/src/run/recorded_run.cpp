@@ -11,10 +11,10 @@
 #include <fmt/format.h>
 
 #include "arcmas/sdk/schema_defaults.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/run_config.hpp"
 #include "config/schema_dir.hpp"
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 #include "run/json_files.hpp"
 
 namespace arcmas {

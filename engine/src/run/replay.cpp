@@ -4,9 +4,9 @@
 #include <spdlog/logger.h>
 
 #include "codec/output_file.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "output/log.hpp"
-#include "run/output_compare.hpp"
+#include "output/output_compare.hpp"
 #include "run/recorded_run.hpp"
 
 namespace arcmas {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "run/experiment.hpp"
-#include "run/output_compare.hpp"
+#include "output/output_compare.hpp"
 
 namespace arcmas {
 

@@ -5,9 +5,10 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "output/log.hpp"
 #include "output/resume_gate.hpp"
+#include "run/run_record.hpp"
 #include "run/recorded_run.hpp"
 
 namespace arcmas {
@@ -27,10 +28,13 @@ ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
     return outcome;
   }
   const std::string status = rec.manifest.value("status", "");
-  if (status != "running") {
+  const auto known = manifest_status(status);
+  if (known != ManifestStatus::running && known != ManifestStatus::interrupted) {
     outcome.status = RunStatus::bad_input;
-    outcome.error = fmt::format("{}:1:1: status: the run is '{}'; only a run that was killed ('running') is resumed",
-                                (run_dir / "manifest.json").string(), status);
+    outcome.error = fmt::format(
+        "{}:1:1: status: the run is '{}'; only a run that was killed ('running') or stopped by a signal "
+        "('interrupted') is resumed",
+        (run_dir / "manifest.json").string(), status);
     return outcome;
   }
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/run_config.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "run/experiment.hpp"

@@ -10,10 +10,10 @@
 #include <spdlog/logger.h>
 
 #include "arcmas/units.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "output/log.hpp"
 #include "plant/noise.hpp"
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 #include "sim/figure_spec.hpp"
 #include "sim/initial_state.hpp"
 

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "arcmas/sdk/band_mode.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

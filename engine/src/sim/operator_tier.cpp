@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

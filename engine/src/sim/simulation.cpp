@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "sim/disturbance_tier.hpp"
 #include "sim/operator_tier.hpp"
 #include "sim/record_tier.hpp"

@@ -5,10 +5,10 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "output/json_line.hpp"
 #include "output/log.hpp"
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 #include "plugin/context_check.hpp"
 
 namespace arcmas {

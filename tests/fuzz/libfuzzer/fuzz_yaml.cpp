@@ -10,7 +10,7 @@
 #include <exception>
 #include <string>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 
 namespace {

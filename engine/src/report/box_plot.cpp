@@ -1,11 +1,11 @@
-#include "run/box_plot.hpp"
+#include "report/box_plot.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
 
-#include "run/report_html.hpp"
+#include "report/report_html.hpp"
 
 namespace arcmas {
 

@@ -1,12 +1,20 @@
-// Errors in the user's input. Parsers throw KeyError with a JSON pointer into
-// the run document; the caller that holds the SourceMap turns it into a
-// ConfigError whose message already reads "file:line:col: key: message".
+// The errors every floor throws, and the exit class of each. Parsers throw
+// KeyError with a JSON pointer into the run document; the caller that holds
+// the SourceMap turns it into a ConfigError whose message already reads
+// "file:line:col: key: message". A failure while running is a RunError.
 #pragma once
 
 #include <stdexcept>
 #include <string>
 
 namespace arcmas {
+
+/** The exit code of every command; scripts and the tests rely on them. */
+enum ExitCode : int {
+  kComplete = 0,   // the run completed, or every file checked is valid
+  kRunFailed = 1,  // the run started and failed: RunError and anything unforeseen
+  kBadInput = 2,   // a file, a key or a command-line option is wrong: ConfigError
+};
 
 /** A problem with the value at @c pointer (RFC 6901, e.g. "/agents/3/plugin"). */
 class KeyError : public std::runtime_error {

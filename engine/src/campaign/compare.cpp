@@ -1,4 +1,4 @@
-#include "run/compare.hpp"
+#include "campaign/compare.hpp"
 
 #include <algorithm>
 #include <fstream>
@@ -9,15 +9,15 @@
 #include <fmt/ranges.h>
 
 #include "base/build_info.hpp"
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/run_config.hpp"
-#include "run/backend_summary.hpp"
-#include "run/compare_table.hpp"
+#include "report/backend_summary.hpp"
+#include "report/compare_table.hpp"
 #include "run/json_files.hpp"
-#include "run/report_html.hpp"
+#include "report/report_html.hpp"
 #include "run/experiment.hpp"
-#include "run/runner.hpp"
-#include "run/seed_list.hpp"
+#include "campaign/runner.hpp"
+#include "campaign/seed_list.hpp"
 
 namespace arcmas {
 

@@ -1,4 +1,4 @@
-#include "run/statistics.hpp"
+#include "report/statistics.hpp"
 
 #include <algorithm>
 #include <array>

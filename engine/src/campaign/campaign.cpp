@@ -1,4 +1,4 @@
-#include "run/campaign.hpp"
+#include "campaign/campaign.hpp"
 
 #include <algorithm>
 #include <cstdint>
@@ -7,10 +7,10 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/schema_dir.hpp"
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 
 namespace arcmas {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "run/compare_table.hpp"
+#include "report/compare_table.hpp"
 
 namespace arcmas {
 

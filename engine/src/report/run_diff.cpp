@@ -1,4 +1,4 @@
-#include "run/run_diff.hpp"
+#include "report/run_diff.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 #include "codec/output_file.hpp"
 

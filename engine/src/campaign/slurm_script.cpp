@@ -1,4 +1,4 @@
-#include "run/slurm_script.hpp"
+#include "campaign/slurm_script.hpp"
 
 #include <fmt/format.h>
 

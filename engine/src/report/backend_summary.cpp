@@ -1,4 +1,4 @@
-#include "run/backend_summary.hpp"
+#include "report/backend_summary.hpp"
 
 #include <algorithm>
 #include <map>

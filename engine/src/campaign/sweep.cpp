@@ -1,13 +1,13 @@
-#include "run/sweep.hpp"
+#include "campaign/sweep.hpp"
 
 #include <set>
 
 #include <fmt/format.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "run/json_files.hpp"
 #include "run/experiment.hpp"
-#include "run/runner.hpp"
+#include "campaign/runner.hpp"
 
 namespace arcmas {
 
@@ -23,7 +23,7 @@ Found look_at(const fs::path& run_dir) {
   if (!m.is_object()) return Found::absent;
   const std::string status = m.value("status", std::string());
   if (status == "complete" && fs::exists(run_dir / "metrics.json")) return Found::complete;
-  if (status == "running") return Found::interrupted;
+  if (status == "running" || status == "interrupted") return Found::interrupted;
   return Found::failed;
 }
 
@@ -100,7 +100,8 @@ SweepOutcome run_sweep(const SweepRequest& req) {
         continue;
       }
       RunJob j;
-      // A run killed with the sweep (its manifest still says running) is
+      // A run killed with the sweep (its manifest still says running, or
+      // interrupted when a signal stopped it) is
       // finished by `arcmas resume`, which re-executes it and checks what is
       // on disk (run/resume.hpp); a refused resume is a failed run with its reason.
       j.resume = found == Found::interrupted;

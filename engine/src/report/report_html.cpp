@@ -1,4 +1,4 @@
-#include "run/report_html.hpp"
+#include "report/report_html.hpp"
 
 #include <fstream>
 #include <sstream>

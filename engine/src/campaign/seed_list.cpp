@@ -1,4 +1,4 @@
-#include "run/seed_list.hpp"
+#include "campaign/seed_list.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 
 namespace arcmas {
 

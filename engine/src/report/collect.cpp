@@ -1,4 +1,4 @@
-#include "run/collect.hpp"
+#include "report/collect.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,14 +9,14 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
-#include "run/backend_summary.hpp"
-#include "run/box_plot.hpp"
-#include "run/compare_table.hpp"
+#include "report/backend_summary.hpp"
+#include "report/box_plot.hpp"
+#include "report/compare_table.hpp"
 #include "run/json_files.hpp"
-#include "run/report_html.hpp"
-#include "run/statistics.hpp"
+#include "report/report_html.hpp"
+#include "report/statistics.hpp"
 
 namespace arcmas {
 
@@ -105,7 +105,7 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t 
     r.error = manifest.is_object() ? string_member(manifest, "", "error", manifest_file) : std::string();
     if (r.error.empty() && result.is_object()) r.error = string_member(result, "", "error", result_file);
     std::replace(r.error.begin(), r.error.end(), '\n', ' ');  // one line, for the CSV and the table
-    if (r.error.empty() && r.status == "running") r.error = "interrupted (its manifest still says running)";
+    if (r.error.empty() && r.status == "running") r.error = "killed (its manifest still says running)";
   }
   return r;
 }

@@ -1,4 +1,4 @@
-#include "run/compare_table.hpp"
+#include "report/compare_table.hpp"
 
 #include <algorithm>
 #include <stdexcept>

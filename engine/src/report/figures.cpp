@@ -1,4 +1,4 @@
-#include "run/figures.hpp"
+#include "report/figures.hpp"
 
 #include "base/build_info.hpp"
 #include "codec/output_file.hpp"

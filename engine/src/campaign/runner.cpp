@@ -1,4 +1,4 @@
-#include "run/runner.hpp"
+#include "campaign/runner.hpp"
 
 #include "run/clock_text.hpp"
 

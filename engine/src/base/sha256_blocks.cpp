@@ -1,4 +1,4 @@
-#include "output/sha256_blocks.hpp"
+#include "base/sha256_blocks.hpp"
 
 #include "arcmas/sdk/request_hash.hpp"
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <utility>
 
-#include "run/campaign.hpp"
+#include "campaign/campaign.hpp"
 #include "run/experiment.hpp"
 
 namespace arcmas {

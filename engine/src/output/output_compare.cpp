@@ -1,4 +1,4 @@
-#include "run/output_compare.hpp"
+#include "output/output_compare.hpp"
 
 #include <cmath>
 #include <cstdlib>

@@ -1,12 +1,12 @@
 // File and text hashes for the manifest (the SDK holds the SHA-256 itself).
-#include "output/sha256.hpp"
+#include "base/sha256.hpp"
 
 #include <fstream>
 #include <sstream>
 
 #include "arcmas/sdk/request_hash.hpp"
-#include "config/config_error.hpp"
-#include "output/sha256_blocks.hpp"
+#include "base/errors.hpp"
+#include "base/sha256_blocks.hpp"
 
 namespace arcmas {
 
