@@ -371,9 +371,9 @@ TEST_CASE("compare: SIGTERM reaches the workers, which are waited for, and the t
   const Table t = read_table_csv(out / "table.csv");
   REQUIRE(t.rows.size() == 1);
   CHECK_THAT(t.cell(0, "failures"), Catch::Contains("seed 3: not started: interrupted by signal 15"));
-  // The running worker stopped and wrote its manifest as failed; it was not left running.
+  // The running worker stopped and wrote its manifest as interrupted; it was not left running.
   auto manifest = nlohmann::json::parse(read_file(out / "runs" / "arc-seed1" / "manifest.json"));
-  CHECK(manifest.at("status") == "failed");
+  CHECK(manifest.at("status") == "interrupted");
   CHECK_FALSE(fs::exists(out / "runs" / "arc-seed3"));
 }
 
