@@ -18,6 +18,7 @@
 
 namespace arcmas {
 
+/** The formats of codec/codec.hpp's registry, in its order. */
 enum class Compression { none, gzip, zstd };
 
 /** "none", "gzip", "zstd". */
@@ -35,6 +36,8 @@ constexpr int kDefaultCompressionLevel = 1;
 /** The levels a codec accepts: gzip 1-9, zstd 1-19; none: only 0. */
 int min_compression_level(Compression c);
 int max_compression_level(Compression c);
+
+class BlockEncoder;  // codec/codec.hpp
 
 /** One compressed stream, fed blocks of whole lines. Each block comes out
  *  flushed: the stream's bytes so far decode to every block given, and
@@ -55,10 +58,7 @@ class StreamEncoder {
   void finish(std::string& out);
 
  private:
-  void run(const char* data, std::size_t n, bool end, std::string& out);
-  struct State;
-  Compression kind_;
-  std::unique_ptr<State> state_;
+  std::unique_ptr<BlockEncoder> encoder_;
 };
 
 /** @p text as one whole compressed stream (for tools and tests). */

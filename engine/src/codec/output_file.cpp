@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "base/errors.hpp"
+#include "codec/codec.hpp"
 
 namespace arcmas {
 
@@ -11,8 +12,8 @@ namespace fs = std::filesystem;
 
 fs::path find_output(const fs::path& dir, const std::string& name) {
   std::error_code ec;
-  for (Compression c : {Compression::none, Compression::gzip, Compression::zstd}) {
-    fs::path p = dir / (name + compression_suffix(c));
+  for (const Codec* c : codecs()) {
+    fs::path p = dir / (name + c->suffix());
     if (fs::is_regular_file(p, ec)) return p;
   }
   return {};
