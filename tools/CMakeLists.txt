@@ -1,11 +1,8 @@
-# One file per subcommand; main.cpp declares the program's options and
-# dispatches, cli.hpp holds the exit codes.
-add_executable(arcmas arcmas/main.cpp arcmas/run_command.cpp arcmas/validate_command.cpp
-               arcmas/plot_command.cpp arcmas/compare_command.cpp
-               arcmas/sweep_command.cpp arcmas/collect_command.cpp
-               arcmas/replay_command.cpp arcmas/diff_command.cpp
-               arcmas/resume_command.cpp arcmas/check_solver_command.cpp
-               arcmas/plugins_command.cpp arcmas/describe_command.cpp)
+# main.cpp declares the program's options and dispatches; one file per
+# subcommand, each registering itself (cli.hpp): a new command is a new
+# arcmas/<name>_command.cpp.
+file(GLOB ARCMAS_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/arcmas/*.cpp")
+add_executable(arcmas ${ARCMAS_CLI_SOURCES})
 target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog)
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")

@@ -64,4 +64,6 @@ Command add_check_solver_command(CLI::App& app) {
   return Command{cmd, [q] { return check(*q); }};
 }
 
+const CommandRegistration kCheckSolverCommand{100, add_check_solver_command};
+
 }  // namespace arcmas::cli

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -41,17 +42,17 @@ struct Command {
   std::function<ExitCode()> run;
 };
 
-Command add_run_command(CLI::App& app);
-Command add_compare_command(CLI::App& app);
-Command add_validate_command(CLI::App& app);
-Command add_plot_command(CLI::App& app);
-Command add_sweep_command(CLI::App& app);
-Command add_collect_command(CLI::App& app);
-Command add_replay_command(CLI::App& app);
-Command add_diff_command(CLI::App& app);
-Command add_resume_command(CLI::App& app);
-Command add_plugins_command(CLI::App& app);
-Command add_describe_command(CLI::App& app);
-Command add_check_solver_command(CLI::App& app);
+/** Declares a subcommand on the app; one per *_command.cpp. */
+using AddCommand = Command (*)(CLI::App& app);
+
+/** A subcommand's place in the program: each *_command.cpp holds one, at
+ *  namespace scope, so that adding a command is adding its file. @p rank
+ *  orders the commands in `arcmas --help` (lower first). */
+struct CommandRegistration {
+  CommandRegistration(int rank, AddCommand add);
+};
+
+/** Every registered command declared on @p app, in rank order. */
+std::vector<Command> add_registered_commands(CLI::App& app);
 
 }  // namespace arcmas::cli

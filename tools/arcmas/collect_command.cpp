@@ -46,4 +46,6 @@ Command add_collect_command(CLI::App& app) {
   return Command{cmd, [o] { return collect_dir(*o); }};
 }
 
+const CommandRegistration kCollectCommand{60, add_collect_command};
+
 }  // namespace arcmas::cli

@@ -75,4 +75,6 @@ Command add_compare_command(CLI::App& app) {
   return Command{cmd, [o] { return compare(*o); }};
 }
 
+const CommandRegistration kCompareCommand{40, add_compare_command};
+
 }  // namespace arcmas::cli

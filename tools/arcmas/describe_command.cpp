@@ -91,4 +91,6 @@ Command add_describe_command(CLI::App& app) {
   return Command{cmd, [o] { return describe(*o); }};
 }
 
+const CommandRegistration kDescribeCommand{120, add_describe_command};
+
 }  // namespace arcmas::cli

@@ -61,4 +61,6 @@ Command add_diff_command(CLI::App& app) {
   return Command{cmd, [o] { return diff(*o); }};
 }
 
+const CommandRegistration kDiffCommand{80, add_diff_command};
+
 }  // namespace arcmas::cli

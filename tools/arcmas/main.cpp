@@ -11,10 +11,12 @@
 //   arcmas plugins [--plugin-path DIR]...
 //   arcmas describe PLUGIN... [--plugin-path DIR]...
 //   arcmas [-q|-v] check-solver SCENARIO.yaml ARCHITECTURE.yaml [--set k=v]... [--reference-rtol X] [--reference-atol X]
-// One file per subcommand (run_command.cpp, validate_command.cpp,
-// plot_command.cpp, compare_command.cpp, sweep_command.cpp,
-// collect_command.cpp, plugins_command.cpp, describe_command.cpp, ...); the exit codes are in cli.hpp.
+// One file per subcommand (run_command.cpp, validate_command.cpp, ...), each
+// registering itself with a CommandRegistration (cli.hpp); the exit codes
+// are in base/errors.hpp.
+#include <algorithm>
 #include <exception>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,25 @@ namespace arcmas::cli {
 std::string& invoked_command_line() {
   static std::string line;
   return line;
+}
+
+namespace {
+
+std::vector<std::pair<int, AddCommand>>& registry() {
+  static std::vector<std::pair<int, AddCommand>> commands;
+  return commands;
+}
+
+}  // namespace
+
+CommandRegistration::CommandRegistration(int rank, AddCommand add) { registry().emplace_back(rank, add); }
+
+std::vector<Command> add_registered_commands(CLI::App& app) {
+  auto sorted = registry();
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Command> out;
+  for (const auto& [rank, add] : sorted) out.push_back(add(app));
+  return out;
 }
 
 }  // namespace arcmas::cli
@@ -69,12 +90,7 @@ int main(int argc, char** argv) {
       app.add_flag("-q,--quiet", quiet, "Print warnings and errors only (no progress or information lines)");
   app.add_flag("-v,--verbose", verbose, "Print debug messages too")->excludes(quiet_flag);
 
-  const std::vector<Command> commands = {add_run_command(app), add_validate_command(app),
-                                         add_plot_command(app), add_compare_command(app),
-                                         add_sweep_command(app), add_collect_command(app),
-                                         add_replay_command(app), add_diff_command(app),
-                                         add_resume_command(app), add_check_solver_command(app),
-                                         add_plugins_command(app), add_describe_command(app)};
+  const std::vector<Command> commands = add_registered_commands(app);
   invoked_command_line() = shell_words(argc, argv);
 
   try {

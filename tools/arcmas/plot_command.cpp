@@ -54,4 +54,6 @@ Command add_plot_command(CLI::App& app) {
   return Command{cmd, [o] { return plot(*o); }};
 }
 
+const CommandRegistration kPlotCommand{30, add_plot_command};
+
 }  // namespace arcmas::cli

@@ -84,4 +84,6 @@ Command add_plugins_command(CLI::App& app) {
   return Command{cmd, [o] { return list_plugins(*o); }};
 }
 
+const CommandRegistration kPluginsCommand{110, add_plugins_command};
+
 }  // namespace arcmas::cli

@@ -53,4 +53,6 @@ Command add_replay_command(CLI::App& app) {
   return Command{cmd, [o] { return replay(*o); }};
 }
 
+const CommandRegistration kReplayCommand{70, add_replay_command};
+
 }  // namespace arcmas::cli

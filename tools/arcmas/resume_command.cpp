@@ -37,4 +37,6 @@ Command add_resume_command(CLI::App& app) {
   return Command{cmd, [o] { return resume(*o); }};
 }
 
+const CommandRegistration kResumeCommand{90, add_resume_command};
+
 }  // namespace arcmas::cli

@@ -108,4 +108,6 @@ Command add_run_command(CLI::App& app) {
   return Command{cmd, [o] { return run(*o); }};
 }
 
+const CommandRegistration kRunCommand{10, add_run_command};
+
 }  // namespace arcmas::cli

@@ -142,4 +142,6 @@ Command add_sweep_command(CLI::App& app) {
   return Command{cmd, [o] { return sweep(*o); }};
 }
 
+const CommandRegistration kSweepCommand{50, add_sweep_command};
+
 }  // namespace arcmas::cli

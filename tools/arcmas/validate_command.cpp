@@ -83,4 +83,6 @@ Command add_validate_command(CLI::App& app) {
   return Command{cmd, [files] { return validate(*files); }};
 }
 
+const CommandRegistration kValidateCommand{20, add_validate_command};
+
 }  // namespace arcmas::cli
