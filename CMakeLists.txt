@@ -71,5 +71,6 @@ endif()
 
 install(DIRECTORY schemas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/schemas)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/scenarios)
-# The shipped plugins' reference (made by `arcmas describe`; see docs/plugins.md).
-install(FILES docs/plugins.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The shipped plugins' reference (made by `arcmas describe` through
+# tools/docs/gen_reference.py; see docs/reference/plugins.md).
+install(FILES docs/reference/plugins.md DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -123,3 +123,29 @@ add_test(NAME "floors: a climbing include is refused with its file and line"
          COMMAND "${CMAKE_COMMAND}" "-DFIXTURE=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/floors_climbing"
                  "-DCHECK=${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/floors/expect_climbing.cmake")
+
+# The documentation (tools/docs/): the generated reference pages match the
+# CLI, the plugins and the schemas; the site builds with `mkdocs build
+# --strict`; every internal link and #anchor of the built site resolves; and
+# every shell block of README.md and docs/ marked runnable runs as written.
+# A check whose tool is missing (mkdocs) exits 77, reported as skipped,
+# except where CI is set: there it fails.
+if(Python3_Interpreter_FOUND)
+  set(_docs_work "${CMAKE_CURRENT_BINARY_DIR}/docs-work")
+  add_test(NAME "docs: generated reference is up to date"
+           COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/gen_reference.py"
+                   "$<TARGET_FILE:arcmas>" --plugin-dir "${PROJECT_BINARY_DIR}/plugins"
+                   --check --out "${_docs_work}/reference")
+  add_test(NAME "docs: mkdocs build --strict"
+           COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/check_site.py"
+                   build "${PROJECT_SOURCE_DIR}" "${_docs_work}/build")
+  add_test(NAME "docs: links and anchors"
+           COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/check_site.py"
+                   links "${PROJECT_SOURCE_DIR}" "${_docs_work}/links")
+  add_test(NAME "docs: runnable blocks"
+           COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/run_blocks.py"
+                   "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${_docs_work}/blocks")
+  set_tests_properties("docs: generated reference is up to date" "docs: mkdocs build --strict"
+                       "docs: links and anchors" "docs: runnable blocks"
+                       PROPERTIES LABELS e2e SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()

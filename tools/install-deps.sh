@@ -20,6 +20,9 @@ apt-get install -y -qq --no-install-recommends \
   zlib1g-dev libzstd-dev python3-pandas python3-zstandard \
   clang libclang-rt-14-dev chromium slurm-wlm munge \
   git python3-numpy python3-yaml locales
+# mkdocs and mkdocs-material: the documentation site (mkdocs.yml, docs/), which
+# the docs tests build with --strict before they check its links and anchors.
+apt-get install -y -qq --no-install-recommends mkdocs mkdocs-material
 # npm from Debian only where no Node.js is installed: a machine that has
 # Node.js from elsewhere already has its npm, and Debian's would conflict.
 if ! command -v npm >/dev/null; then

@@ -1,8 +1,9 @@
 // arcmas describe PLUGIN...: a plugin's parameters as a Markdown table read
 // from the JSON Schema the plugin embeds: name (nested keys flattened as
 // a.b, a[] and a.<key>), type, unit ("x-unit"), default, bounds and
-// description. docs/plugins.md is this command's output for every shipped
-// plugin (tests/test_plugin_docs.cpp keeps it up to date).
+// description. docs/reference/plugins.md is this command's output for every
+// shipped plugin (tools/docs/gen_reference.py writes it, and the test
+// "docs: generated reference is up to date" keeps it so).
 #include <memory>
 #include <string>
 #include <vector>

@@ -1,0 +1,370 @@
+#!/usr/bin/env python3
+"""Writes the generated reference pages of the documentation site.
+
+    gen_reference.py ARCMAS_CLI [--out DIR] [--check]
+
+From the CLI it writes cli.md (every command's --help) and plugins.md
+(`arcmas describe` of every shipped plugin); from schemas/ it writes
+scenario.md, architecture.md and campaign.md (every key: path, type,
+default, allowed values and description). DIR defaults to docs/reference.
+With --check it writes into DIR (a scratch folder) and compares each page
+with the committed one in docs/reference, naming every page that differs.
+Python 3 standard library only.
+"""
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+REFERENCE = ROOT / "docs" / "reference"
+REGENERATE = "python3 tools/docs/gen_reference.py build/release/bin/arcmas"
+KIND_ORDER = ["plant", "operator", "orchestrator", "supervisor", "controller", "llm"]
+
+
+def banner(source):
+    return (f"<!-- Generated from {source} by tools/docs/gen_reference.py: do not edit.\n"
+            f"     Regenerate with: {REGENERATE} -->\n")
+
+
+# --------------------------------------------------------------------------
+# The CLI
+
+
+def cli_output(cli, args):
+    """The CLI's stdout for args, run as `arcmas` (the help text names its
+    program by argv[0], which must not be a path of this machine)."""
+    env = {k: v for k, v in os.environ.items() if k not in ("ARCMAS_PLUGIN_PATH", "COLUMNS")}
+    r = subprocess.run(["arcmas", *args], executable=cli, capture_output=True, text=True, env=env,
+                       timeout=60)
+    if r.returncode != 0:
+        sys.exit(f"error: arcmas {' '.join(args)} exited {r.returncode}: {r.stderr.strip()}")
+    return r.stdout
+
+
+def commands(top_help):
+    """The subcommand names listed under SUBCOMMANDS in `arcmas --help`."""
+    names, inside = [], False
+    for line in top_help.splitlines():
+        if re.match(r"^(SUBCOMMANDS|Subcommands):\s*$", line):
+            inside = True
+            continue
+        if inside:
+            m = re.match(r"^  (\S+)", line)
+            if m:
+                names.append(m.group(1))
+            elif line.strip() and not line.startswith(" "):
+                inside = False
+    if not names:
+        sys.exit("error: `arcmas --help` lists no subcommands")
+    return names
+
+
+def cli_page(cli):
+    top = cli_output(cli, ["--help"])
+    out = ["# Command-line reference", "", banner("`arcmas --help` and `arcmas COMMAND --help`").rstrip(), "",
+           "What each command prints for `--help`. `-q` (warnings and errors only) and `-v`",
+           "(debug messages too) apply to every command and may come before or after its",
+           "name. Exit codes: 0 complete, 1 run-time failure, 2 bad input.", "",
+           "## arcmas", "", "```text", top.rstrip("\n"), "```", ""]
+    for name in commands(top):
+        out += [f"## arcmas {name}", "", "```text", cli_output(cli, [name, "--help"]).rstrip("\n"), "```", ""]
+    return "\n".join(out)
+
+
+PLUGINS_PREAMBLE = """\
+Each section below is what `arcmas describe NAME` prints for one plugin
+shipped with arcmas, read from the JSON Schema the plugin embeds: its kind
+and version, what it does, and one row per parameter. Nested keys are
+written `a.b` (a key of an object), `a[]` (the elements of a list) and
+`a.<key>` (the values of a map whose keys you choose). `(required)` marks
+a key that must be given; the keys of a list of alternatives (such as a
+selector chain's stages) are never marked, since each element holds only
+one of them.
+
+Units come from the schema keyword `x-unit`, the one place a unit is
+stated. "CV unit" and "MV unit" mean the unit the plant's `describe()`
+gives that signal or input; "%" is a percentage of the MV's range. A
+`duration` is a number of seconds or a string with its own unit (`ms`,
+`s`, `min`, `h`, `d`), such as `90 s` or `2 min`. A default is the value an
+absent key takes; a key with no default and no `(required)` is optional,
+and its description says what its absence means.
+
+`arcmas plugins` lists the plugins an installation can find, shipped or
+not, and `arcmas describe` works on any of them.
+"""
+
+
+def shipped_plugins():
+    """Every plugins/<kind>/<folder>/CMakeLists.txt's arcmas_builtin_plugin()
+    name, plants first, then by kind and name."""
+    call = re.compile(r"arcmas_builtin_plugin\(\s*([A-Za-z0-9_]+)")
+    found = []
+    for k, kind in enumerate(KIND_ORDER):
+        for cml in sorted((ROOT / "plugins" / kind).glob("*/CMakeLists.txt")):
+            m = call.search(cml.read_text())
+            if not m:
+                sys.exit(f"error: {cml.relative_to(ROOT)} declares no arcmas_builtin_plugin()")
+            found.append((k, m.group(1)))
+    return [name for _, name in sorted(found)]
+
+
+def plugins_page(cli, plugin_dir):
+    names = shipped_plugins()
+    args = ["describe"]
+    for name in names:
+        so = plugin_dir / f"{name}.so"
+        if not so.exists():
+            sys.exit(f"error: {so} is not built (build the plugin targets, or is it in ARCMAS_SKIP_PLUGINS?)")
+        args.append(str(so))
+    text = cli_output(cli, args)
+    for name in names:
+        if f"\n## {name}\n" not in "\n" + text:
+            sys.exit(f"error: `arcmas describe` printed no section for the shipped plugin {name}")
+    return "\n".join(["# Shipped plugins", "", banner("the plugins' own schemas (`arcmas describe`)").rstrip(), "",
+                      PLUGINS_PREAMBLE, text])
+
+
+# --------------------------------------------------------------------------
+# The schemas
+
+
+def cell(text):
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def code(value):
+    return "`" + (json.dumps(value) if not isinstance(value, str) else value) + "`"
+
+
+class SchemaPage:
+    """Flattens one JSON Schema into tables: one for the top level, one for
+    each definition with keys of its own (such as a profile or a metric)."""
+
+    INLINE_NAMES = {"duration": "duration", "positive_duration": "duration > 0"}
+
+    def __init__(self, schema):
+        self.schema = schema
+        self.defs = schema.get("definitions", {})
+        self.sections = []  # definition names, in the order first linked
+
+    def ref_name(self, node):
+        ref = node.get("$ref", "")
+        return ref.rsplit("/", 1)[-1] if ref.startswith("#/definitions/") else None
+
+    def is_section(self, name):
+        return "properties" in self.defs.get(name, {})
+
+    def resolve(self, node):
+        """node with scalar-like $refs and allOf merged in; the definition's
+        name (for the type column) comes back too."""
+        node = dict(node)
+        label = None
+        name = self.ref_name(node)
+        if name and not self.is_section(name):
+            target, _ = self.resolve(self.defs[name])
+            node.pop("$ref")
+            label = self.INLINE_NAMES.get(name)
+            merged = dict(target)
+            merged.update(node)
+            if "description" not in node and name in self.INLINE_NAMES:
+                merged.pop("description", None)
+            node = merged
+        for part in node.pop("allOf", []):
+            sub, sub_label = self.resolve(part)
+            label = label or sub_label
+            for k, v in sub.items():
+                node.setdefault(k, v)
+        if label:
+            node["x-label"] = label
+        return node, label
+
+    def type_text(self, node):
+        name = self.ref_name(node)
+        if name and self.is_section(name):
+            if name not in self.sections:
+                self.sections.append(name)
+            return f"[{name}](#{name})"
+        if "x-label" in node:
+            base = node["x-label"]
+        elif "const" in node:
+            base = "constant"
+        elif "enum" in node and "type" not in node:
+            base = "string" if all(isinstance(v, str) for v in node["enum"]) else "value"
+        elif "type" in node:
+            t = node["type"]
+            base = " or ".join(t) if isinstance(t, list) else t
+            if base == "array":
+                items = node.get("items")
+                if isinstance(items, dict):
+                    inner = self.type_text(self.resolve(items)[0])
+                    base = f"list of ({inner})" if " or " in inner else f"list of {inner}"
+                elif isinstance(items, list):
+                    base = "[" + ", ".join(self.type_text(self.resolve(i)[0]) for i in items) + "]"
+        elif "anyOf" in node or "oneOf" in node:
+            alts = [self.resolve(a)[0] for a in node.get("anyOf", node.get("oneOf"))]
+            parts = []
+            for a in alts:
+                t = self.type_text(a)
+                if "enum" in a and "type" not in a and "x-label" not in a:
+                    t = "one of " + ", ".join(code(v) for v in a["enum"])
+                if t not in parts:
+                    parts.append(t)
+            base = " or ".join(parts)
+        else:
+            base = "any"
+        return base
+
+    def allowed_text(self, node):
+        out = []
+        if "enum" in node and "x-label" not in node:
+            out.append(", ".join(code(v) for v in node["enum"]))
+        for key, sign in (("minimum", "≥"), ("exclusiveMinimum", ">"), ("maximum", "≤"), ("exclusiveMaximum", "<")):
+            if key in node and not (key == "exclusiveMinimum" and node.get("x-label") == "duration > 0"):
+                out.append(f"{sign} {node[key]}")
+        for key, what in (("minLength", "at least {} characters"), ("minItems", "at least {} items"),
+                          ("maxItems", "at most {} items"), ("minProperties", "at least {} keys")):
+            if key in node and not (key in ("minLength", "minItems") and node[key] == 1):
+                out.append(what.format(node[key]).replace("1 items", "1 item").replace("1 keys", "1 key"))
+        if node.get("minLength") == 1 or node.get("minItems") == 1:
+            out.append("not empty")
+        if "pattern" in node and node.get("x-label") not in ("duration", "duration > 0"):
+            out.append(f"matches `{node['pattern']}`")
+        if "patternProperties" in node:
+            out.append("names match " + ", ".join(f"`{p}`" for p in node["patternProperties"]))
+        for key in ("anyOf", "oneOf"):
+            for alt in node.get(key, []):
+                sub = self.resolve(alt)[0]
+                if "enum" in sub and "type" in sub:
+                    out.append(", ".join(code(v) for v in sub["enum"]))
+        return "; ".join(out)
+
+    def rows(self, node, path, required, out):
+        """One row for the key at path, then the keys below it."""
+        raw = node
+        node, _ = self.resolve(node)
+        default = code(node["default"]) if "default" in node else ""
+        desc = node.get("description", "")
+        if required:
+            desc = ("(required) " + desc).strip()
+        out.append((path, self.type_text(raw if self.ref_name(raw) and self.is_section(self.ref_name(raw)) else node),
+                    default, self.allowed_text(node), desc))
+        if self.ref_name(raw) and self.is_section(self.ref_name(raw)):
+            return
+        self.children(node, path, out)
+
+    def children(self, node, path, out):
+        prefix = path + "." if path else ""
+        req = set(node.get("required", []))
+        for key, sub in node.get("properties", {}).items():
+            self.rows(sub, prefix + key, key in req, out)
+        extra = node.get("additionalProperties")
+        if isinstance(extra, dict) and extra:
+            self.rows(extra, prefix + "<name>", False, out)
+        for sub in node.get("patternProperties", {}).values():
+            self.rows(sub, prefix + "<name>", False, out)
+        items = node.get("items")
+        if isinstance(items, dict):
+            items_node, _ = self.resolve(items)
+            name = self.ref_name(items)
+            if "properties" in items_node and not (name and self.is_section(name)):
+                self.children(items_node, path + "[]", out)
+            elif name and self.is_section(name):
+                self.type_text(items)  # the section is listed
+        for key in ("oneOf", "anyOf"):
+            for alt in node.get(key, []):
+                alt_node, _ = self.resolve(alt)
+                if "properties" in alt_node:
+                    self.children(alt_node, path, out)
+
+    @staticmethod
+    def table(rows):
+        out = ["| key | type | default | allowed | description |", "| --- | --- | --- | --- | --- |"]
+        for path, typ, default, allowed, desc in rows:
+            out.append(f"| `{cell(path)}` | {cell(typ)} | {cell(default)} | {cell(allowed)} | {cell(desc)} |")
+        return out
+
+    def render(self, title, source, intro):
+        top = []
+        self.children(self.schema, "", top)
+        out = [f"# {title}", "", banner(f"`{source}`").rstrip(), ""]
+        if self.schema.get("description"):
+            out += [self.schema["description"], ""]
+        out += [intro, "", "## Top-level keys", ""] + self.table(top) + [""]
+        done = 0
+        while done < len(self.sections):
+            name = self.sections[done]
+            done += 1
+            d = self.defs[name]
+            rows = []
+            self.children(d, "", rows)
+            out += [f"## {name}", ""]
+            if d.get("description"):
+                out += [d["description"], ""]
+            out += self.table(rows) + [""]
+        return "\n".join(out)
+
+
+SCHEMA_INTRO = ("Every key the schema accepts, with its path (`a.b` a key of an object, `a[]` the elements "
+                "of a list, `a.<name>` the values of a map whose keys you choose), its type, its default, "
+                "what values are allowed and the schema's description. A `duration` is seconds as a "
+                "number, or a string with a unit (`ms`, `s`, `min`, `h`, `d`), such as `90 s`. A plugin's "
+                "`params` are described on [Shipped plugins](plugins.md).")
+
+SCHEMAS = [
+    ("scenario.md", "scenario.schema.json", "Scenario keys"),
+    ("architecture.md", "architecture.schema.json", "Architecture keys"),
+    ("campaign.md", "campaign.schema.json", "Campaign keys"),
+]
+
+
+def schema_pages():
+    pages = {}
+    for page, source, title in SCHEMAS:
+        schema = json.loads((ROOT / "schemas" / source).read_text())
+        pages[page] = SchemaPage(schema).render(title, f"schemas/{source}", SCHEMA_INTRO)
+    return pages
+
+
+# --------------------------------------------------------------------------
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("cli", help="the arcmas executable")
+    ap.add_argument("--out", help="where to write the pages (default docs/reference)")
+    ap.add_argument("--plugin-dir", help="the folder of the built plugins (default: the build tree's, beside the CLI)")
+    ap.add_argument("--check", action="store_true",
+                    help="write into --out and fail when a page differs from the committed one")
+    a = ap.parse_args()
+    cli = str(Path(a.cli).resolve())
+    plugin_dir = Path(a.plugin_dir) if a.plugin_dir else Path(cli).parent.parent / "plugins"
+    out = Path(a.out) if a.out else REFERENCE
+    if a.check and out.resolve() == REFERENCE.resolve():
+        sys.exit("error: --check needs an --out folder other than docs/reference")
+    pages = {"cli.md": cli_page(cli), "plugins.md": plugins_page(cli, plugin_dir)}
+    pages.update(schema_pages())
+    out.mkdir(parents=True, exist_ok=True)
+    for name, text in pages.items():
+        (out / name).write_text(text.rstrip("\n") + "\n")
+    if not a.check:
+        print(f"wrote {len(pages)} pages into {out}")
+        return 0
+    stale = []
+    for name in pages:
+        committed = REFERENCE / name
+        if not committed.exists() or committed.read_text() != (out / name).read_text():
+            stale.append(name)
+    for name in stale:
+        print(f"docs/reference/{name} is out of date (compare it with {out / name}); regenerate with: {REGENERATE}")
+    if stale:
+        return 1
+    print(f"{len(pages)} generated pages match docs/reference")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

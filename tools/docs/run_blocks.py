@@ -1,0 +1,146 @@
+#!/usr/bin/env python3
+"""Runs the shell blocks of the documentation that are marked runnable.
+
+    run_blocks.py ARCMAS_CLI SOURCE_DIR SCRATCH_DIR [PAGE...]
+
+A block is marked by an HTML comment on the line right before its fence,
+which the rendered page does not show:
+
+    <!-- runnable -->
+    ```sh
+    arcmas run scenarios/cowbarn/case_iib.yaml scenarios/cowbarn/arc.yaml
+    ```
+
+`<!-- slow -->` marks a block that runs as written but takes longer than
+this test allows (it is not run here); a usage synopsis is not marked.
+A block marked `<!-- prints -->`, after a runnable block, is what that
+block prints: each of its lines but `...` must appear in the output (stdout
+and stderr together), in order, as part of a line.
+
+The pages are README.md and every docs/**/*.md (or the PAGEs given). Each
+page's blocks run in order, in a scratch folder of their own that holds a
+symbolic link to every top-level entry of the source tree but build/ and
+runs/, with the CLI's folder first on PATH, each block under `bash -e -o
+pipefail` within 60 s. Exit 0 when every block exits 0 and prints what it
+says, 1 otherwise. Python 3 standard library only.
+"""
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+TIMEOUT_S = 60
+MARK = re.compile(r"^<!--\s*(runnable|slow|prints)\s*-->\s*$")
+FENCE = re.compile(r"^(\s*)(```+|~~~+)\s*([A-Za-z0-9_+-]*)")
+
+
+def blocks(path):
+    """(marker, first line number, text) of every marked fenced block."""
+    lines = path.read_text(encoding="utf-8").split("\n")
+    out, i = [], 0
+    while i < len(lines):
+        m = MARK.match(lines[i])
+        f = FENCE.match(lines[i + 1]) if m and i + 1 < len(lines) else None
+        if m and not f:
+            sys.exit(f"error: {path}:{i + 1}: a <!-- {m.group(1)} --> marker must be right before a fenced block")
+        if f:
+            indent, fence = f.group(1), f.group(2)
+            body, j = [], i + 2
+            while j < len(lines) and not lines[j].strip().startswith(fence):
+                body.append(lines[j][len(indent):] if lines[j].startswith(indent) else lines[j])
+                j += 1
+            if j == len(lines):
+                sys.exit(f"error: {path}:{i + 2}: the fenced block is not closed")
+            out.append((m.group(1), i + 2, "\n".join(body) + "\n"))
+            i = j + 1
+            continue
+        i += 1
+    return out
+
+
+def scratch_for(source, scratch, page):
+    folder = scratch / re.sub(r"[^A-Za-z0-9_.-]", "_", str(page))
+    if folder.exists():
+        shutil.rmtree(folder)
+    folder.mkdir(parents=True)
+    for entry in source.iterdir():
+        if entry.name in ("build", "runs") or entry.name.startswith("."):
+            continue
+        (folder / entry.name).symlink_to(entry)
+    return folder
+
+
+def prints_ok(expected, output):
+    """Every expected line but '...' is part of an output line, in order."""
+    got = [line.rstrip() for line in output.splitlines()]
+    at = 0
+    for want in expected.splitlines():
+        want = want.rstrip()
+        if not want or want.strip() == "...":
+            continue
+        while at < len(got) and want not in got[at]:
+            at += 1
+        if at == len(got):
+            return want
+        at += 1
+    return None
+
+
+def main():
+    if len(sys.argv) < 4:
+        sys.exit(__doc__)
+    cli = Path(sys.argv[1]).resolve()
+    source, scratch = Path(sys.argv[2]).resolve(), Path(sys.argv[3]).resolve()
+    pages = [Path(p) for p in sys.argv[4:]] or [Path("README.md")] + sorted(
+        p.relative_to(source) for p in (source / "docs").rglob("*.md"))
+    env = dict(os.environ)
+    env["PATH"] = f"{cli.parent}{os.pathsep}{env.get('PATH', '')}"
+    env.pop("ARCMAS_PLUGIN_PATH", None)
+    failures, ran, slow = [], 0, 0
+    for page in pages:
+        found = blocks(source / page)
+        if not any(kind == "runnable" for kind, _, _ in found):
+            slow += sum(kind == "slow" for kind, _, _ in found)
+            continue
+        folder = scratch_for(source, scratch, page)
+        last = None  # (line, output) of the last runnable block
+        for kind, line, text in found:
+            where = f"{page}:{line}"
+            if kind == "slow":
+                slow += 1
+                continue
+            if kind == "prints":
+                if last is None:
+                    failures.append(f"{where}: a <!-- prints --> block with no runnable block before it")
+                    continue
+                missing = prints_ok(text, last[1])
+                if missing is not None:
+                    failures.append(f"{where}: the block at {page}:{last[0]} did not print: {missing}\n"
+                                    f"--- its output ---\n{last[1][-3000:]}")
+                continue
+            ran += 1
+            try:
+                r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", text], cwd=folder, env=env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                   timeout=TIMEOUT_S)
+            except subprocess.TimeoutExpired as e:
+                out = e.stdout.decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or "")
+                failures.append(f"{where}: took longer than {TIMEOUT_S} s (mark it <!-- slow -->?)\n{text}"
+                                f"--- output ---\n{out[-3000:]}")
+                last = (line, out)
+                continue
+            last = (line, r.stdout)
+            if r.returncode != 0:
+                failures.append(f"{where}: exited {r.returncode}\n{text}--- output ---\n{r.stdout[-3000:]}")
+            else:
+                print(f"ok {where}")
+    for f in failures:
+        print(f"FAILED {f}")
+    print(f"{ran} runnable blocks run, {len(failures)} failed; {slow} marked slow, not run")
+    return 1 if failures or ran == 0 else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
