@@ -29,6 +29,7 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 TIMEOUT_S = 60
@@ -121,6 +122,7 @@ def main():
                                     f"--- its output ---\n{last[1][-3000:]}")
                 continue
             ran += 1
+            started = time.monotonic()
             try:
                 r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", text], cwd=folder, env=env,
                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -135,7 +137,7 @@ def main():
             if r.returncode != 0:
                 failures.append(f"{where}: exited {r.returncode}\n{text}--- output ---\n{r.stdout[-3000:]}")
             else:
-                print(f"ok {where}")
+                print(f"ok {where} ({time.monotonic() - started:.1f} s)")
     for f in failures:
         print(f"FAILED {f}")
     print(f"{ran} runnable blocks run, {len(failures)} failed; {slow} marked slow, not run")
