@@ -20,7 +20,8 @@ and stderr together), in order, as part of a line.
 The pages are README.md and every docs/**/*.md (or the PAGEs given). Each
 page's blocks run in order, in a scratch folder of their own that holds a
 symbolic link to every top-level entry of the source tree but build/ and
-runs/, with the CLI's folder first on PATH, each block under `bash -e -o
+runs/, and build/release linked to the build tree of the CLI (ARCMAS_CLI
+is its bin/arcmas), with the CLI's folder first on PATH, each block under `bash -e -o
 pipefail` within 60 s. Exit 0 when every block exits 0 and prints what it
 says, 1 otherwise. Python 3 standard library only.
 """
@@ -61,7 +62,7 @@ def blocks(path):
     return out
 
 
-def scratch_for(source, scratch, page):
+def scratch_for(source, scratch, page, build_dir):
     folder = scratch / re.sub(r"[^A-Za-z0-9_.-]", "_", str(page))
     if folder.exists():
         shutil.rmtree(folder)
@@ -70,6 +71,10 @@ def scratch_for(source, scratch, page):
         if entry.name in ("build", "runs") or entry.name.startswith("."):
             continue
         (folder / entry.name).symlink_to(entry)
+    # build/release is the build tree the CLI comes from, as in the source
+    # tree (a block may install from it); nothing else of build/ is there.
+    (folder / "build").mkdir()
+    (folder / "build" / "release").symlink_to(build_dir)
     return folder
 
 
@@ -105,7 +110,7 @@ def main():
         if not any(kind == "runnable" for kind, _, _ in found):
             slow += sum(kind == "slow" for kind, _, _ in found)
             continue
-        folder = scratch_for(source, scratch, page)
+        folder = scratch_for(source, scratch, page, cli.parent.parent)
         last = None  # (line, output) of the last runnable block
         for kind, line, text in found:
             where = f"{page}:{line}"
