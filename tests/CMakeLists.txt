@@ -125,9 +125,10 @@ add_test(NAME "floors: a climbing include is refused with its file and line"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/floors/expect_climbing.cmake")
 
 # The documentation (tools/docs/): the generated reference pages match the
-# CLI, the plugins and the schemas; the site builds with `mkdocs build
-# --strict`; every internal link and #anchor of the built site resolves; and
-# every shell block of README.md and docs/ marked runnable runs as written.
+# CLI, the plugins and the schemas; every `arcmas COMMAND --option` the pages
+# show exists; the site builds with `mkdocs build --strict`; every internal
+# link and #anchor of the built site resolves; and every shell block of
+# README.md and docs/ marked runnable runs as written.
 # A check whose tool is missing (mkdocs) exits 77, reported as skipped,
 # except where CI is set: there it fails.
 if(Python3_Interpreter_FOUND)
@@ -136,6 +137,9 @@ if(Python3_Interpreter_FOUND)
            COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/gen_reference.py"
                    "$<TARGET_FILE:arcmas>" --plugin-dir "${PROJECT_BINARY_DIR}/plugins"
                    --check --out "${_docs_work}/reference")
+  add_test(NAME "docs: documented commands and options exist"
+           COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/gen_reference.py"
+                   "$<TARGET_FILE:arcmas>" --check-commands)
   add_test(NAME "docs: mkdocs build --strict"
            COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/check_site.py"
                    build "${PROJECT_SOURCE_DIR}" "${_docs_work}/build")
@@ -145,7 +149,8 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME "docs: runnable blocks"
            COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/run_blocks.py"
                    "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${_docs_work}/blocks")
-  set_tests_properties("docs: generated reference is up to date" "docs: mkdocs build --strict"
+  set_tests_properties("docs: generated reference is up to date"
+                       "docs: documented commands and options exist" "docs: mkdocs build --strict"
                        "docs: links and anchors" "docs: runnable blocks"
                        PROPERTIES LABELS e2e SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()

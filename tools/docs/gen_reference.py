@@ -9,6 +9,9 @@ scenario.md, architecture.md and campaign.md (every key: path, type,
 default, allowed values and description). DIR defaults to docs/reference.
 With --check it writes into DIR (a scratch folder) and compares each page
 with the committed one in docs/reference, naming every page that differs.
+With --check-commands it checks instead that every `arcmas COMMAND
+--option` in the code of README.md and the guides is a command and an
+option that `--help` lists.
 Python 3 standard library only.
 """
 import argparse
@@ -330,6 +333,60 @@ def schema_pages():
 
 
 # --------------------------------------------------------------------------
+# The commands the pages document
+
+
+def help_flags(cli):
+    """{command: set of its options}, '' for the options of every command."""
+    top = cli_output(cli, ["--help"])
+    flag = re.compile(r"(?<![\w-])(--?[A-Za-z][\w-]*)")
+    out = {"": set(flag.findall(top))}
+    for name in commands(top):
+        out[name] = set(flag.findall(cli_output(cli, [name, "--help"])))
+    return out
+
+
+def code_texts(text):
+    """The fenced blocks (continued lines joined) and the inline code spans
+    of a Markdown page, each with its line number."""
+    lines = text.split("\n")
+    out, i = [], 0
+    while i < len(lines):
+        if re.match(r"^\s*```", lines[i]):
+            j = i + 1
+            while j < len(lines) and not re.match(r"^\s*```", lines[j]):
+                j += 1
+            block = "\n".join(lines[i + 1:j]).replace("\\\n", " ")
+            out += [(i + 2 + k, line) for k, line in enumerate(block.split("\n"))]
+            i = j + 1
+            continue
+        out += [(i + 1, span) for span in re.findall(r"`([^`]+)`", lines[i])]
+        i += 1
+    return out
+
+
+def check_commands(cli, pages):
+    """Every `arcmas COMMAND --option` in a page's code names a command and
+    options that `--help` lists."""
+    flags = help_flags(cli)
+    call = re.compile(r"(?:^|[\s;|&(])arcmas((?:\s+-[qv])*)\s+([a-z][a-z-]*)(.*)")
+    problems, calls = [], 0
+    for page in pages:
+        for line, code_text in code_texts(page.read_text(encoding="utf-8")):
+            for part in re.split(r"&&|\|\||;|\|(?!\s*arcmas)", code_text):
+                m = call.search(part)
+                if not m:
+                    continue
+                calls += 1
+                name, rest = m.group(2), m.group(3)
+                where = f"{page.relative_to(ROOT)}:{line}"
+                if name not in flags:
+                    problems.append(f"{where}: `arcmas {name}`: no such command")
+                    continue
+                for opt in re.findall(r"(?:^|\s)(--?[A-Za-z][\w-]*)", rest):
+                    if opt not in flags[name] and opt not in flags[""]:
+                        problems.append(f"{where}: `arcmas {name}` has no option {opt}")
+    return problems, calls
 
 
 def main():
@@ -339,9 +396,22 @@ def main():
     ap.add_argument("--plugin-dir", help="the folder of the built plugins (default: the build tree's, beside the CLI)")
     ap.add_argument("--check", action="store_true",
                     help="write into --out and fail when a page differs from the committed one")
+    ap.add_argument("--check-commands", action="store_true",
+                    help="only check that every arcmas command and option in README.md and docs/ exists")
     a = ap.parse_args()
     cli = str(Path(a.cli).resolve())
     plugin_dir = Path(a.plugin_dir) if a.plugin_dir else Path(cli).parent.parent / "plugins"
+    if a.check_commands:
+        pages = [ROOT / "README.md"] + sorted(p for p in (ROOT / "docs").rglob("*.md")
+                                              if REFERENCE not in p.parents)
+        problems, calls = check_commands(cli, pages)
+        for p in problems:
+            print(p)
+        if problems:
+            print(f"error: {len(problems)} documented commands or options that `arcmas --help` does not list")
+            return 1
+        print(f"the {calls} arcmas commands in the code of {len(pages)} pages name commands and options that exist")
+        return 0
     out = Path(a.out) if a.out else REFERENCE
     if a.check and out.resolve() == REFERENCE.resolve():
         sys.exit("error: --check needs an --out folder other than docs/reference")
