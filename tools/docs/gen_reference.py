@@ -228,12 +228,13 @@ class SchemaPage:
         for key, sign in (("minimum", "≥"), ("exclusiveMinimum", ">"), ("maximum", "≤"), ("exclusiveMaximum", "<")):
             if key in node and not (key == "exclusiveMinimum" and node.get("x-label") == "duration > 0"):
                 out.append(f"{sign} {node[key]}")
-        for key, what in (("minLength", "at least {} characters"), ("minItems", "at least {} items"),
-                          ("maxItems", "at most {} items"), ("minProperties", "at least {} keys")):
-            if key in node and not (key in ("minLength", "minItems") and node[key] == 1):
-                out.append(what.format(node[key]).replace("1 items", "1 item").replace("1 keys", "1 key"))
         if node.get("minLength") == 1 or node.get("minItems") == 1:
             out.append("not empty")
+        for key, what, noun in (("minLength", "at least", "character"), ("minItems", "at least", "item"),
+                                ("maxItems", "at most", "item"), ("minProperties", "at least", "key")):
+            n = node.get(key)
+            if n is not None and not (key in ("minLength", "minItems") and n == 1):
+                out.append(f"{what} {n} {noun}{'' if n == 1 else 's'}")
         if "pattern" in node and node.get("x-label") not in ("duration", "duration > 0"):
             out.append(f"matches `{node['pattern']}`")
         if "patternProperties" in node:
@@ -247,17 +248,17 @@ class SchemaPage:
 
     def rows(self, node, path, required, out):
         """One row for the key at path, then the keys below it."""
-        raw = node
-        node, _ = self.resolve(node)
-        default = code(node["default"]) if "default" in node else ""
-        desc = node.get("description", "")
+        name = self.ref_name(node)
+        section = bool(name) and self.is_section(name)  # documented in a section of its own
+        resolved, _ = self.resolve(node)
+        default = code(resolved["default"]) if "default" in resolved else ""
+        desc = resolved.get("description", "")
         if required:
             desc = ("(required) " + desc).strip()
-        out.append((path, self.type_text(raw if self.ref_name(raw) and self.is_section(self.ref_name(raw)) else node),
-                    default, self.allowed_text(node), desc))
-        if self.ref_name(raw) and self.is_section(self.ref_name(raw)):
-            return
-        self.children(node, path, out)
+        out.append((path, self.type_text(node if section else resolved), default,
+                    self.allowed_text(resolved), desc))
+        if not section:
+            self.children(resolved, path, out)
 
     def children(self, node, path, out):
         prefix = path + "." if path else ""
