@@ -15,7 +15,8 @@ which the rendered page does not show:
 this test allows (it is not run here); a usage synopsis is not marked.
 A block marked `<!-- prints -->`, after a runnable block, is what that
 block prints: each of its lines but `...` must appear in the output (stdout
-and stderr together), in order, as part of a line.
+and stderr together), in order, as part of a line; a `...` within a line
+stands for what is left out there.
 
 The pages are README.md and every docs/**/*.md (or the PAGEs given). Each
 page's blocks run in order, in a scratch folder of their own that holds a
@@ -78,15 +79,27 @@ def scratch_for(source, scratch, page, build_dir):
     return folder
 
 
+def line_has(line, want):
+    """want's parts between '...'s are in line, in order."""
+    at = 0
+    for part in (p.strip() for p in want.split("...")):
+        at = line.find(part, at)
+        if at < 0:
+            return False
+        at += len(part)
+    return True
+
+
 def prints_ok(expected, output):
-    """Every expected line but '...' is part of an output line, in order."""
+    """Every expected line but '...' is part of an output line, in order;
+    '...' inside a line stands for what is left out there."""
     got = [line.rstrip() for line in output.splitlines()]
     at = 0
     for want in expected.splitlines():
         want = want.rstrip()
         if not want or want.strip() == "...":
             continue
-        while at < len(got) and want not in got[at]:
+        while at < len(got) and not line_has(got[at], want):
             at += 1
         if at == len(got):
             return want
