@@ -4,6 +4,9 @@
 // description. docs/reference/plugins.md is this command's output for every
 // shipped plugin (tools/docs/gen_reference.py writes it, and the test
 // "docs: generated reference is up to date" keeps it so).
+// arcmas describe --metric-kinds: the registry of metric kinds as the
+// Markdown page docs/reference/metric-kinds.md (tests/test_metric_registry.cpp
+// keeps that page equal to this output).
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +17,7 @@
 #include "cli.hpp"
 #include "plugin/param_rows.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "sim/metrics.hpp"
 
 namespace arcmas::cli {
 
@@ -22,6 +26,7 @@ namespace {
 struct DescribeOptions {
   std::vector<std::string> plugins;
   std::vector<std::string> plugin_path;
+  bool metric_kinds{false};
 };
 
 /** A table cell: one line, with the column separator escaped. */
@@ -56,6 +61,18 @@ std::string section(const arcmas_plugin_descriptor& d) {
 }
 
 ExitCode describe(const DescribeOptions& o) {
+  if (o.metric_kinds) {
+    if (!o.plugins.empty()) {
+      fmt::print(stderr, "error: describe: --metric-kinds takes no plugin names\n");
+      return kBadInput;
+    }
+    fmt::print("{}", metric_kinds_markdown());
+    return kComplete;
+  }
+  if (o.plugins.empty()) {
+    fmt::print(stderr, "error: describe: name a plugin, or give --metric-kinds\n");
+    return kBadInput;
+  }
   PluginLoader loader;
   for (const auto& dir : o.plugin_path) loader.add_search_dir(dir);
   std::string out;
@@ -83,10 +100,12 @@ Command add_describe_command(CLI::App& app) {
       "describe",
       "Print a plugin's parameters as a Markdown table (name, type, unit, default, bounds, "
       "description) from the JSON Schema it embeds; nested keys are written a.b, a[] (list "
-      "elements) and a.<key> (a map's values).");
+      "elements) and a.<key> (a map's values); or, with --metric-kinds, the metric kinds a scenario may "
+      "declare.");
   cmd->add_option("plugins", o->plugins,
-                  "Plugin names (searched as `arcmas plugins` lists) or paths to .so files")
-      ->required();
+                  "Plugin names (searched as `arcmas plugins` lists) or paths to .so files");
+  cmd->add_flag("--metric-kinds", o->metric_kinds,
+                "Print the metric kinds (their keys and values) as a Markdown page instead");
   cmd->add_option("--plugin-path", o->plugin_path, "Search this folder too, after the others; repeatable")
       ->check(CLI::ExistingDirectory);  // a mistyped folder is not searched in silence
   return Command{cmd, [o] { return describe(*o); }};

@@ -170,30 +170,6 @@ ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c,
   return e;
 }
 
-// The keys each metric kind reads besides its kind; any other is refused
-// rather than ignored (see the README's table of metric kinds).
-const std::vector<std::string>* metric_keys(const std::string& kind) {
-  static const std::map<std::string, std::vector<std::string>> keys = {
-      {"time_above", {"on", "signal", "threshold"}},
-      {"time_below", {"on", "signal", "threshold"}},
-      {"min", {"on", "signal"}},
-      {"max", {"on", "signal"}},
-      {"iae", {"on", "ref", "signal"}},
-      {"ise", {"on", "ref", "signal"}},
-      {"iae_above", {"on", "ref", "signal"}},
-      {"integral", {"on", "scale", "signal"}},
-      {"overshoot", {"from", "on", "ref", "signal", "to"}},
-      {"settling_time", {"band", "from", "on", "ref", "signal", "to", "tolerance"}},
-      {"mv_hours", {"on", "signal"}},
-      {"energy", {"on", "power", "signal"}},
-      {"switches", {"mv"}},
-      {"conditioned", {"mv", "stage"}},
-      {"mode_flips", {"agent", "constraint", "on", "pb", "period", "ref", "signal"}},
-  };
-  const auto it = keys.find(kind);
-  return it == keys.end() ? nullptr : &it->second;
-}
-
 void read_metrics(Reader& r, RunConfig& c) {
   if (const auto* metrics = r.find("/metrics")) {
     for (const auto& [name, spec] : metrics->items()) {
@@ -208,22 +184,14 @@ void read_metrics(Reader& r, RunConfig& c) {
         m.ref_signal = r.string(at + "/ref");
       else
         m.ref = r.number(at + "/ref");
-      // Only a step response has a window; on any other kind the keys would
-      // be ignored and the value taken over the whole run.
-      if (m.kind != "overshoot" && m.kind != "settling_time")
-        for (const char* key : {"/from", "/to"})
-          if (r.find(at + key))
-            r.fail(at + key, fmt::format("a '{}' metric covers the whole run; only overshoot and settling_time "
-                                         "take 'from' and 'to'",
-                                         m.kind));
-      // A key the kind does not read would be ignored: refused, where the
-      // user wrote it (the schema's defaults fill some in for every kind).
-      if (const auto* takes = metric_keys(m.kind); takes && spec.is_object())
-        for (const auto& [key, value] : spec.items())
-          if (key != "kind" && r.doc().map.written(child_pointer(at, key)) &&
-              std::find(takes->begin(), takes->end(), key) == takes->end())
-            r.fail(child_pointer(at, key), fmt::format("a '{}' metric takes no '{}'; it takes {}", m.kind, key,
-                                                       fmt::join(*takes, ", ")));
+      // Which keys the entry holds and which an input wrote: the metric
+      // registry (sim/metrics.cpp) refuses those its kind does not read.
+      if (spec.is_object())
+        for (const auto& [key, value] : spec.items()) {
+          if (key == "kind") continue;
+          m.given.push_back(key);
+          if (r.doc().map.written(child_pointer(at, key))) m.written.push_back(key);
+        }
       m.from = r.duration(at + "/from", 0, Sign::non_negative);
       if (r.find(at + "/to")) {
         m.to = r.duration(at + "/to", 0, Sign::non_negative);

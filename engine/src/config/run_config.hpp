@@ -65,6 +65,10 @@ struct MetricConfig {
   SimTime period{0};
   bool measured{false};
   std::string pointer;
+  /** The keys the metric's entry holds besides `kind`, and those of them an
+   *  input wrote (not a schema's default): the metric registry refuses a
+   *  key its kind does not read. */
+  std::vector<std::string> given, written;
 };
 
 /** One column of `arcmas compare`'s table (the scenario's `report:` key). */

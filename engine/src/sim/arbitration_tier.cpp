@@ -9,6 +9,20 @@
 
 namespace arcmas {
 
+ArbitrationTier::ArbitrationTier(Assembly& assembly, RunState& state, Recorder* recorder, CommandHistory* history)
+    : a_(assembly),
+      s_(state),
+      history_(history),
+      conditioning_(assembly.command_conditioning),
+      calls_llm_(assembly.arbiter->is_controller() && !assembly.router->empty()) {
+  if (!recorder) return;
+  std::vector<std::string> names;
+  for (const auto& agent : a_.agents) names.push_back(agent.config.name);
+  recorder->begin_agents(names);
+  log_ = std::make_unique<RunLog>(a_, s_, *recorder);
+  if (a_.arbiter->logs_steps()) recorder->begin_controller();
+}
+
 void ArbitrationTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
   queue.push_periodic(start, a_.config.arbiter.period, Phase::kOrchestrator, 0, kind, 0);
 }
@@ -54,6 +68,10 @@ void ArbitrationTier::handle(const Event& event, EventQueue&) {
     log_->orchestrator(t);
     if (a_.arbiter->log_step()) log_->controller(t);
   }
+}
+
+std::unique_ptr<Tier> make_arbitration_tier(const TierSetting& s) {
+  return std::make_unique<ArbitrationTier>(s.assembly, s.state, s.recorder, s.history);
 }
 
 }  // namespace arcmas

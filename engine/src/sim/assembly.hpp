@@ -19,6 +19,7 @@
 #include "plant/profile.hpp"
 #include "plugin/plugin_instance.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "sim/column_layout.hpp"
 #include "sim/command_conditioning.hpp"
 #include "sim/initial_state.hpp"
 #include "sim/metrics.hpp"
@@ -44,14 +45,6 @@ struct AgentSlot {
 struct StagePlace {
   int stage{-1};
   std::string selector;
-};
-
-/** Where each group of values sits in a trajectory row (and in the
- *  metrics' view of one sample). */
-struct ColumnLayout {
-  std::vector<std::string> names;  // "t" first
-  std::size_t states{0}, measured{0}, commands{0}, lagged{0}, disturbances{0}, schedules{0};
-  std::vector<std::size_t> lagged_inputs;  // inputs that have a lag column
 };
 
 class Assembly {

@@ -2,21 +2,29 @@
 // value, so the plant's inputs are re-read and the integrator restarts.
 #pragma once
 
-#include "sim/assembly.hpp"
+#include <vector>
+
+#include "plant/plant_system.hpp"
 #include "sim/run_state.hpp"
 #include "sim/tier.hpp"
+#include "sim/tier_list.hpp"
 
 namespace arcmas {
 
 class DisturbanceTier final : public Tier {
  public:
-  DisturbanceTier(Assembly& assembly, RunState& state) : a_(assembly), s_(state) {}
+  /** @p breakpoints: the profiles' breakpoints over the run, sorted, unique. */
+  DisturbanceTier(PlantSystem& system, std::vector<SimTime> breakpoints, RunState& state)
+      : system_(system), breakpoints_(std::move(breakpoints)), s_(state) {}
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
 
  private:
-  Assembly& a_;
+  PlantSystem& system_;
+  std::vector<SimTime> breakpoints_;
   RunState& s_;
 };
+
+std::unique_ptr<Tier> make_disturbance_tier(const TierSetting& setting);
 
 }  // namespace arcmas

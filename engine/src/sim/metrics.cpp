@@ -9,6 +9,7 @@
 
 #include "arcmas/sdk/band_mode.hpp"
 #include "base/errors.hpp"
+#include "config/document.hpp"
 
 namespace arcmas {
 
@@ -252,93 +253,241 @@ class ModeFlips final : public Metric {
   long count_{0};
 };
 
+// The factories: each reads its metric's keys and builds it.
+
+std::size_t column(const MetricConfig& c, const MetricResolver& resolve) {
+  return resolve.signal(c.signal, c.measured, c.pointer + "/signal");
+}
+
+Reference reference(const MetricConfig& c, const MetricResolver& resolve) {
+  Reference r;
+  r.value = c.ref;
+  if (!c.ref_signal.empty()) r.col = resolve.signal(c.ref_signal, false, c.pointer + "/ref");
+  return r;
+}
+
+// mv_hours, energy: the position of an MV column in the MV's range.
+std::pair<double, double> mv_range(const MetricConfig& c, const MetricResolver& resolve, std::size_t col) {
+  const auto range = resolve.mv_range ? resolve.mv_range(col) : std::nullopt;
+  if (!range)
+    throw KeyError(c.pointer + "/signal", "'" + c.signal + "' is not an MV column (an input or its _act); " + c.kind +
+                                              " integrates an MV's position in its range");
+  return *range;
+}
+
+int mv_of(const MetricConfig& c, const MetricResolver& resolve) {
+  return c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv");
+}
+
+template <bool kAbove>
+std::unique_ptr<Metric> make_time_threshold(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  return std::make_unique<TimeThreshold>(column(c, r), c.threshold, kAbove);
+}
+
+template <bool kMax>
+std::unique_ptr<Metric> make_extreme(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  return std::make_unique<Extreme>(column(c, r), kMax);
+}
+
+template <double (*kG)(double)>
+std::unique_ptr<Metric> make_error_integral(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  return std::make_unique<ErrorIntegral>(column(c, r), reference(c, r), kG);
+}
+
+std::unique_ptr<Metric> make_overshoot(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  return std::make_unique<Overshoot>(column(c, r), reference(c, r), c.from, c.to);
+}
+
+std::unique_ptr<Metric> make_settling_time(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  return std::make_unique<SettlingTime>(column(c, r), reference(c, r), c.from, c.to, c.band, c.tolerance);
+}
+
+std::unique_ptr<Metric> make_integral(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  const double scale = c.scale;
+  return std::make_unique<Integral>(column(c, r), [scale](double x) { return scale * x; }, 1.0);
+}
+
+std::unique_ptr<Metric> make_mv_hours(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  const std::size_t col = column(c, r);
+  const auto [lo, span] = mv_range(c, r, col);
+  return std::make_unique<Integral>(col, [lo = lo, span = span](double x) { return (x - lo) / span; }, 1.0 / 3600.0);
+}
+
+std::unique_ptr<Metric> make_energy(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  const double power = c.power;
+  if (!(power > 0)) throw KeyError(c.pointer + "/power", "an energy metric needs power > 0 [W]");
+  const std::size_t col = column(c, r);
+  const auto [lo, span] = mv_range(c, r, col);
+  return std::make_unique<Integral>(
+      col, [power, lo = lo, span = span](double x) { return power * (x - lo) / span; }, 1.0 / 3.6e6);
+}
+
+std::unique_ptr<Metric> make_switches(const MetricConfig& c, const MetricResolver& r, std::size_t n_mv) {
+  return std::make_unique<Switches>(mv_of(c, r), n_mv, r.conditioning);
+}
+
+std::unique_ptr<Metric> make_conditioned(const MetricConfig& c, const MetricResolver& r, std::size_t n_mv) {
+  // A stage this arbiter does not have counts nothing: one scenario
+  // serves architectures with and without, say, a rate limit.
+  int stage = -1;
+  if (!c.stage.empty()) {
+    stage = r.element ? r.element(c.stage) : -1;
+    if (stage < 0 || static_cast<std::size_t>(stage) >= r.conditioning.size() ||
+        !r.conditioning[static_cast<std::size_t>(stage)])
+      stage = -2;
+  }
+  return std::make_unique<Conditioned>(mv_of(c, r), n_mv, stage);
+}
+
+std::unique_ptr<Metric> make_mode_flips(const MetricConfig& c, const MetricResolver& r, std::size_t) {
+  if (c.period <= 0) throw KeyError(c.pointer + "/period", "must be > 0");
+  SignalBand rule;
+  if (!c.signal.empty()) {
+    if (!(c.pb > 0)) throw KeyError(c.pointer + "/pb", "classifying a signal needs pb > 0");
+    if (c.constraint != "lower" && c.constraint != "upper")
+      throw KeyError(c.pointer + "/constraint", "classifying a signal needs constraint: lower or upper");
+    rule = SignalBand{true, column(c, r), c.ref, c.pb,
+                      c.constraint == "upper" ? sdk::band::Constraint::upper : sdk::band::Constraint::lower};
+  }
+  const std::size_t agent = c.agent.empty() ? ModeFlips::kNoAgent : r.agent(c.agent);
+  if (agent == ModeFlips::kNoAgent && !rule.enabled)
+    throw KeyError(c.pointer, "mode_flips needs an agent of the architecture or a signal to classify");
+  // An agent that reports no mode would count nothing: without a signal
+  // to classify instead, that is a mistake, not a count of 0.
+  if (agent != ModeFlips::kNoAgent && !rule.enabled && r.reports_mode && !r.reports_mode(agent))
+    throw KeyError(c.pointer + "/agent", "agent '" + c.agent +
+                                             "' reports no mode; give signal, pb, constraint and ref to classify "
+                                             "its CV instead");
+  return std::make_unique<ModeFlips>(agent, rule, c.period);
+}
+
+bool reads(const MetricKind& kind, const std::string& key) {
+  return std::find(kind.keys.begin(), kind.keys.end(), key) != kind.keys.end();
+}
+
+// A key the kind does not read would be ignored: refused, where the user
+// wrote it (the schema's defaults fill some in for every kind).
+void check_keys(const MetricKind& kind, const MetricConfig& c) {
+  // Only a step response has a window; on any other kind the keys would be
+  // ignored and the value taken over the whole run.
+  if (!reads(kind, "from"))
+    for (const char* key : {"from", "to"})
+      if (std::find(c.given.begin(), c.given.end(), key) != c.given.end()) {
+        std::vector<std::string> windowed;
+        for (const auto& k : metric_kinds())
+          if (reads(k, "from")) windowed.push_back(k.name);
+        throw KeyError(c.pointer + "/" + key,
+                       fmt::format("a '{}' metric covers the whole run; only {} take 'from' and 'to'", c.kind,
+                                   fmt::join(windowed, " and ")));
+      }
+  for (const auto& key : c.written)
+    if (!reads(kind, key))
+      throw KeyError(child_pointer(c.pointer, key),
+                     fmt::format("a '{}' metric takes no '{}'; it takes {}", c.kind, key, fmt::join(kind.keys, ", ")));
+}
+
+/** A table cell: one line, the column separator escaped. */
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char ch : text) out += ch == '|' ? std::string("\\|") : std::string(1, ch);
+  return out;
+}
+
 }  // namespace
 
-MetricSet::MetricSet(const std::vector<MetricConfig>& configs, const MetricResolver& resolve,
-                     std::size_t n_mv) {
-  for (const auto& c : configs) {
-    auto col = [&] { return resolve.signal(c.signal, c.measured, c.pointer + "/signal"); };
-    auto reference = [&] {
-      Reference r;
-      r.value = c.ref;
-      if (!c.ref_signal.empty()) r.col = resolve.signal(c.ref_signal, false, c.pointer + "/ref");
-      return r;
-    };
-    // mv_hours, energy: the position of an MV column in the MV's range.
-    auto position = [&](std::size_t column) {
-      const auto range = resolve.mv_range ? resolve.mv_range(column) : std::nullopt;
-      if (!range)
-        throw KeyError(c.pointer + "/signal", "'" + c.signal + "' is not an MV column (an input or its _act); " +
-                                                  c.kind + " integrates an MV's position in its range");
-      return *range;
-    };
-    const double scale = c.scale, power = c.power;
-    std::unique_ptr<Metric> m;
-    if (c.kind == "time_above" || c.kind == "time_below")
-      m = std::make_unique<TimeThreshold>(col(), c.threshold, c.kind == "time_above");
-    else if (c.kind == "min" || c.kind == "max")
-      m = std::make_unique<Extreme>(col(), c.kind == "max");
-    else if (c.kind == "iae")
-      m = std::make_unique<ErrorIntegral>(col(), reference(), absolute);
-    else if (c.kind == "ise")
-      m = std::make_unique<ErrorIntegral>(col(), reference(), square);
-    else if (c.kind == "iae_above")
-      m = std::make_unique<ErrorIntegral>(col(), reference(), positive_part);
-    else if (c.kind == "overshoot")
-      m = std::make_unique<Overshoot>(col(), reference(), c.from, c.to);
-    else if (c.kind == "settling_time")
-      m = std::make_unique<SettlingTime>(col(), reference(), c.from, c.to, c.band, c.tolerance);
-    else if (c.kind == "integral")
-      m = std::make_unique<Integral>(col(), [scale](double x) { return scale * x; }, 1.0);
-    else if (c.kind == "mv_hours") {
-      const std::size_t column = col();
-      const auto [lo, span] = position(column);
-      m = std::make_unique<Integral>(column, [lo = lo, span = span](double x) { return (x - lo) / span; }, 1.0 / 3600.0);
-    } else if (c.kind == "energy") {
-      if (!(power > 0)) throw KeyError(c.pointer + "/power", "an energy metric needs power > 0 [W]");
-      const std::size_t column = col();
-      const auto [lo, span] = position(column);
-      m = std::make_unique<Integral>(
-          column, [power, lo = lo, span = span](double x) { return power * (x - lo) / span; }, 1.0 / 3.6e6);
-    } else if (c.kind == "switches")
-      m = std::make_unique<Switches>(c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv"), n_mv,
-                                     resolve.conditioning);
-    else if (c.kind == "conditioned") {
-      // A stage this arbiter does not have counts nothing: one scenario
-      // serves architectures with and without, say, a rate limit.
-      int stage = -1;
-      if (!c.stage.empty()) {
-        stage = resolve.element ? resolve.element(c.stage) : -1;
-        if (stage < 0 || static_cast<std::size_t>(stage) >= resolve.conditioning.size() ||
-            !resolve.conditioning[static_cast<std::size_t>(stage)])
-          stage = -2;
-      }
-      m = std::make_unique<Conditioned>(c.mv.empty() ? -1 : resolve.mv(c.mv, c.pointer + "/mv"), n_mv, stage);
+// The registry: one line per kind, in the order the schemas' enum lists
+// them. The keys are those a kind reads besides `kind`, sorted; a key not
+// listed is refused where it was written. Adding a kind is a class above,
+// a line here, and `arcmas describe --metric-kinds > docs/reference/metric-kinds.md`.
+const std::vector<MetricKind>& metric_kinds() {
+  static const std::vector<MetricKind> kinds = {
+      {"time_above", {"on", "signal", "threshold"}, {"signal"}, "time with x > threshold [h]", make_time_threshold<true>},
+      {"time_below", {"on", "signal", "threshold"}, {"signal"}, "time with x < threshold [h]", make_time_threshold<false>},
+      {"min", {"on", "signal"}, {"signal"}, "the smallest sample of x [x's unit]", make_extreme<false>},
+      {"max", {"on", "signal"}, {"signal"}, "the largest sample of x [x's unit]", make_extreme<true>},
+      {"iae", {"on", "ref", "signal"}, {"signal"}, "Σ |x − ref| Δt, ref a number or a signal [x's unit · s]",
+       make_error_integral<absolute>},
+      {"ise", {"on", "ref", "signal"}, {"signal"}, "Σ (x − ref)² Δt, ref a number or a signal [x's unit² · s]",
+       make_error_integral<square>},
+      {"iae_above", {"on", "ref", "signal"}, {"signal"}, "Σ max(0, x − ref) Δt, ref a number or a signal [x's unit · s]",
+       make_error_integral<positive_part>},
+      {"overshoot", {"from", "on", "ref", "signal", "to"}, {"signal"},
+       "over the window [from, to): the step is s = ref − x at its first sample; "
+       "100 · max(0, max sign(s) (x − ref)) / |s| [% of the step]",
+       make_overshoot},
+      {"settling_time", {"band", "from", "on", "ref", "signal", "to", "tolerance"}, {"signal"},
+       "from `from` to the end of the last sample with |x − ref| > w, w = tolerance or band · |s| (band 0.02 "
+       "unless given); 0 if x never leaves the band [s]",
+       make_settling_time},
+      {"integral", {"on", "scale", "signal"}, {"signal"}, "Σ scale · x Δt [x's unit · s]", make_integral},
+      {"mv_hours", {"on", "signal"}, {"signal"},
+       "signal an MV or its `_act`: Σ (u − min)/(max − min) Δt / 3600, [min, max] the MV's range from the plant "
+       "[h at full range]",
+       make_mv_hours},
+      {"energy", {"on", "power", "signal"}, {"power", "signal"},
+       "signal an MV or its `_act`: Σ power · (u − min)/(max − min) Δt / 3.6e6 [kWh, power in W]", make_energy},
+      {"switches", {"mv"}, {},
+       "changes of the element whose request reaches the MV (default: every MV, summed); conditioning stages are "
+       "not winners [count]",
+       make_switches},
+      {"conditioned", {"mv", "stage"}, {},
+       "samples (per MV) in which a conditioning stage (`stage`, default any: `clip`, `rate_limit`) changed the "
+       "value; 0 for an arbiter without it [count]",
+       make_conditioned},
+      {"mode_flips", {"agent", "constraint", "on", "pb", "period", "ref", "signal"}, {},
+       "changes of the agent's reported mode, sampled every `period` (default the operator period); without the "
+       "agent, or for one that reports none, the band mode (IDLE/ACTIVE/SATURATED) of `signal` against `ref` ± "
+       "pb/2 on the side `constraint` says [count]",
+       make_mode_flips},
+  };
+  return kinds;
+}
+
+const MetricKind* find_metric_kind(const std::string& name) {
+  for (const auto& k : metric_kinds())
+    if (k.name == name) return &k;
+  return nullptr;
+}
+
+std::string metric_kinds_markdown() {
+  std::string out =
+      "# Metric kinds\n\n"
+      "<!-- Generated by `arcmas describe --metric-kinds` from the engine's registry of metric kinds; "
+      "a test checks that this page equals its output. -->\n\n"
+      "A scenario's `metrics:` map names each metric and its `kind`. Every metric is accumulated on the sample "
+      "grid (t = 0, Δt, …, up to the end of the run, Δt the sample period) by the rectangle rule, on the true "
+      "state unless `on: measured`. `signal` and a string `ref` name trajectory columns: a state, its `_meas`, "
+      "an MV, its `_act`, a disturbance or a schedule.\n\n"
+      "| kind | keys | value [unit] |\n| --- | --- | --- |\n";
+  for (const auto& k : metric_kinds()) {
+    std::vector<std::string> keys;
+    for (const auto& key : k.keys) {
+      const bool required = std::find(k.required.begin(), k.required.end(), key) != k.required.end();
+      keys.push_back("`" + key + "`" + (required ? " (required)" : ""));
     }
-    else if (c.kind == "mode_flips") {
-      if (c.period <= 0) throw KeyError(c.pointer + "/period", "must be > 0");
-      SignalBand rule;
-      if (!c.signal.empty()) {
-        if (!(c.pb > 0)) throw KeyError(c.pointer + "/pb", "classifying a signal needs pb > 0");
-        if (c.constraint != "lower" && c.constraint != "upper")
-          throw KeyError(c.pointer + "/constraint", "classifying a signal needs constraint: lower or upper");
-        rule = SignalBand{true, col(), c.ref, c.pb,
-                          c.constraint == "upper" ? sdk::band::Constraint::upper : sdk::band::Constraint::lower};
-      }
-      const std::size_t agent = c.agent.empty() ? ModeFlips::kNoAgent : resolve.agent(c.agent);
-      if (agent == ModeFlips::kNoAgent && !rule.enabled)
-        throw KeyError(c.pointer, "mode_flips needs an agent of the architecture or a signal to classify");
-      // An agent that reports no mode would count nothing: without a signal
-      // to classify instead, that is a mistake, not a count of 0.
-      if (agent != ModeFlips::kNoAgent && !rule.enabled && resolve.reports_mode && !resolve.reports_mode(agent))
-        throw KeyError(c.pointer + "/agent", "agent '" + c.agent +
-                                                 "' reports no mode; give signal, pb, constraint and ref to classify "
-                                                 "its CV instead");
-      m = std::make_unique<ModeFlips>(agent, rule, c.period);
-    } else
-      throw KeyError(c.pointer + "/kind", "unknown metric kind '" + c.kind + "'");
+    out += fmt::format("| `{}` | {} | {} |\n", k.name, fmt::join(keys, ", "), cell(k.description));
+  }
+  out +=
+      "\n`overshoot` and `settling_time` describe one step response: give `from` as the time of the step (the "
+      "reference must already hold its new value there) and `to` as the end of the response (default: the end of "
+      "the run); every other kind covers the whole run, and `from` or `to` on one is refused. So is any key that "
+      "a metric's kind does not read (the table's keys): `threshold` on a `max` metric, say, would otherwise be "
+      "ignored without a word.\n\n"
+      "A metric the run leaves undefined is `null` in `metrics.json`, printed as `undefined`, with a warning "
+      "saying why: an overshoot or relative band with no step (x already at ref at `from`), or a signal still "
+      "outside its band at the end of the window. `mode_flips` on an agent that says in its `describe()` that it "
+      "reports no mode, with no signal to classify instead, is refused before the run, as is `mv_hours` or "
+      "`energy` on a column that is not an MV.\n";
+  return out;
+}
+
+MetricSet::MetricSet(const std::vector<MetricConfig>& configs, const MetricResolver& resolve, std::size_t n_mv) {
+  for (const auto& c : configs) {
+    const MetricKind* kind = find_metric_kind(c.kind);
+    if (!kind) throw KeyError(c.pointer + "/kind", "unknown metric kind '" + c.kind + "'");
+    check_keys(*kind, c);
     names_.push_back(c.name);
-    metrics_.push_back(std::move(m));
+    metrics_.push_back(kind->make(c, resolve, n_mv));
   }
 }
 

@@ -1,9 +1,9 @@
 // Scenario-declared metrics, accumulated on the sample grid over [0, duration).
-// The engine knows only generic kinds; the scenario names signals. Each
-// kind's formula, unit and keys are in the README's metrics table:
-//   time_above, time_below, min, max, iae, ise, iae_above, integral,
-//   overshoot, settling_time, mv_hours, energy, switches, conditioned,
-//   mode_flips.
+// The engine knows only generic kinds; the scenario names signals. The kinds
+// are the lines of one registry (metric_kinds()): a kind's name, the keys it
+// reads, a one-line description and its factory. The dispatch, the refusal
+// of a key a kind does not read and the docs' table come from it; a test
+// holds the schemas' enum of kinds to it.
 // A metric the run leaves undefined (an overshoot without a step, a
 // response that never settles) is null in metrics.json, with a warning.
 #pragma once
@@ -57,8 +57,30 @@ class Metric {
   virtual std::string undefined_reason() const { return "undefined"; }
 };
 
+/** Builds one metric of a kind from its configuration; KeyError on bad input. */
+using MetricFactory = std::unique_ptr<Metric> (*)(const MetricConfig& config, const MetricResolver& resolve,
+                                                  std::size_t n_mv);
+
+/** One line of the registry of metric kinds. */
+struct MetricKind {
+  std::string name;
+  std::vector<std::string> keys;      // every key it reads besides `kind`, sorted
+  std::vector<std::string> required;  // those of its keys it cannot do without (documented)
+  std::string description;            // one line: what its value is, and its unit
+  MetricFactory make;
+};
+
+/** Every metric kind, in the order the schemas list them. */
+const std::vector<MetricKind>& metric_kinds();
+/** The kind named @p name, or null. */
+const MetricKind* find_metric_kind(const std::string& name);
+/** The docs' page of metric kinds (docs/reference/metric-kinds.md), in Markdown. */
+std::string metric_kinds_markdown();
+
 class MetricSet {
  public:
+  /** Refuses (KeyError, at the key) a key a metric's kind does not read,
+   *  then builds each metric through its kind's factory. */
   MetricSet(const std::vector<MetricConfig>& configs, const MetricResolver& resolve,
             std::size_t n_mv);
   void sample(const SampleView& s) {

@@ -12,13 +12,13 @@ namespace arcmas {
 
 void OperatorTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
   kind_ = kind;
-  for (std::size_t i = 0; i < a_.agents.size(); ++i)
-    queue.push_periodic(start, a_.agents[i].config.period, Phase::kOperator, static_cast<int>(i), kind,
+  for (std::size_t i = 0; i < agents_.size(); ++i)
+    queue.push_periodic(start, agents_[i].config.period, Phase::kOperator, static_cast<int>(i), kind,
                         static_cast<int>(i));
 }
 
 void OperatorTier::poll(SimTime t, std::size_t i) {
-  const AgentSlot& a = a_.agents[i];
+  const AgentSlot& a = agents_[i];
   arcmas_observation obs{t, s_.signals.data(), s_.signals.size()};
   arcmas_proposal p = a.instance->propose(obs);
   if (!std::isfinite(p.u))
@@ -36,25 +36,30 @@ void OperatorTier::handle(const Event& event, EventQueue& queue) {
   // Concurrent agents due now come out of the queue one after another
   // (same time and phase); take them together.
   std::vector<std::size_t> batch{static_cast<std::size_t>(event.target)};
-  const auto concurrent = [&](int agent) { return a_.agents[static_cast<std::size_t>(agent)].concurrent; };
+  const auto concurrent = [&](int agent) { return agents_[static_cast<std::size_t>(agent)].concurrent; };
   while (concurrent(event.target) && !queue.empty() && queue.next_time() == t && queue.peek().kind == kind_ &&
          concurrent(queue.peek().target))
     batch.push_back(static_cast<std::size_t>(queue.pop().target));
 
   // The cassette gets this poll's calls even if an agent throws.
   std::optional<LlmRouter::Window> window;
-  if (may_block()) window.emplace(*a_.router, t);
-  if (batch.size() == 1 || !a_.pool) {
+  if (may_block()) window.emplace(router_, t);
+  if (batch.size() == 1 || !pool_) {
     for (std::size_t i : batch) poll(t, i);
     if (window) window->close();
     return;
   }
   std::vector<std::function<void()>> jobs;
   for (std::size_t i : batch) jobs.emplace_back([this, t, i] { poll(t, i); });
-  auto errors = a_.pool->run(jobs);
+  auto errors = pool_->run(jobs);
   for (auto& e : errors)
     if (e) std::rethrow_exception(e);
   if (window) window->close();
+}
+
+std::unique_ptr<Tier> make_operator_tier(const TierSetting& s) {
+  Assembly& a = s.assembly;
+  return std::make_unique<OperatorTier>(a.agents, *a.router, a.pool.get(), s.state);
 }
 
 }  // namespace arcmas

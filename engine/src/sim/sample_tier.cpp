@@ -1,29 +1,43 @@
 #include "sim/sample_tier.hpp"
 
 #include "plant/noise.hpp"
+#include "sim/assembly.hpp"
 
 namespace arcmas {
 
-SampleTier::SampleTier(Assembly& assembly, RunState& state) : a_(assembly), s_(state) {}
+SampleTier::SampleTier(SampleSources sources, RunState& state) : in_(std::move(sources)), s_(state) {}
 
 void SampleTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
-  queue.push_periodic(start, a_.config.sample_period, Phase::kMeasurement, 0, kind, 0);
+  queue.push_periodic(start, in_.period, Phase::kMeasurement, 0, kind, 0);
 }
 
 void SampleTier::handle(const Event& event, EventQueue&) {
   const SimTime t = event.t_us;
   const bool noisy = t >= 0;
-  const std::uint64_t seed = a_.config.seed;
-  for (std::size_t i = 0; i < a_.state_names.size(); ++i) {
+  for (std::size_t i = 0; i < in_.noise_sigma.size(); ++i) {
     double y = s_.x[i];
-    if (noisy && a_.noise_sigma[i] > 0) y += a_.noise_sigma[i] * gaussian(seed, a_.noise_key[i], t);
+    if (noisy && in_.noise_sigma[i] > 0) y += in_.noise_sigma[i] * gaussian(in_.seed, in_.noise_key[i], t);
     s_.signals[i] = y;
   }
-  a_.system->disturbances_at(to_seconds(t), d_scratch_);
-  for (std::size_t j = 0; j < d_scratch_.size(); ++j) s_.signals[a_.first_disturbance_signal + j] = d_scratch_[j];
-  for (std::size_t k = 0; k < a_.schedule_profiles.size(); ++k)
-    s_.signals[a_.first_schedule_signal + k] = a_.schedule_profiles[k]->value(t);
+  in_.system->disturbances_at(to_seconds(t), d_scratch_);
+  for (std::size_t j = 0; j < d_scratch_.size(); ++j) s_.signals[in_.first_disturbance + j] = d_scratch_[j];
+  for (std::size_t k = 0; k < in_.schedules.size(); ++k)
+    s_.signals[in_.first_schedule + k] = in_.schedules[k]->value(t);
   ++s_.samples;
+}
+
+std::unique_ptr<Tier> make_sample_tier(const TierSetting& s) {
+  const Assembly& a = s.assembly;
+  SampleSources in;
+  in.period = a.config.sample_period;
+  in.seed = a.config.seed;
+  in.noise_sigma = a.noise_sigma;
+  in.noise_key = a.noise_key;
+  in.system = a.system.get();
+  in.first_disturbance = a.first_disturbance_signal;
+  in.first_schedule = a.first_schedule_signal;
+  for (const auto& p : a.schedule_profiles) in.schedules.push_back(p.get());
+  return std::make_unique<SampleTier>(std::move(in), s.state);
 }
 
 }  // namespace arcmas

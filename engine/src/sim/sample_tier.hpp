@@ -3,22 +3,41 @@
 // schedules become the signals the agents and the arbiter see.
 #pragma once
 
-#include "sim/assembly.hpp"
+#include <cstdint>
+#include <vector>
+
+#include "plant/plant_system.hpp"
+#include "plant/profile.hpp"
 #include "sim/run_state.hpp"
 #include "sim/tier.hpp"
+#include "sim/tier_list.hpp"
 
 namespace arcmas {
 
+/** What the sample tier reads. The signals are laid out as the run's:
+ *  measured states from 0, then the disturbances, then the schedules. */
+struct SampleSources {
+  SimTime period{0};
+  std::uint64_t seed{0};
+  std::vector<double> noise_sigma;       // per measured state
+  std::vector<std::uint64_t> noise_key;  // per measured state
+  const PlantSystem* system{nullptr};    // the disturbances' values
+  std::size_t first_disturbance{0}, first_schedule{0};
+  std::vector<const Profile*> schedules;
+};
+
 class SampleTier final : public Tier {
  public:
-  SampleTier(Assembly& assembly, RunState& state);
+  SampleTier(SampleSources sources, RunState& state);
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
 
  private:
-  Assembly& a_;
+  SampleSources in_;
   RunState& s_;
   std::vector<double> d_scratch_;
 };
+
+std::unique_ptr<Tier> make_sample_tier(const TierSetting& setting);
 
 }  // namespace arcmas

@@ -12,12 +12,7 @@
 #include <spdlog/logger.h>
 
 #include "base/errors.hpp"
-#include "sim/disturbance_tier.hpp"
-#include "sim/operator_tier.hpp"
-#include "sim/record_tier.hpp"
-#include "sim/run_log.hpp"
-#include "sim/sample_tier.hpp"
-#include "sim/supervisor_tier.hpp"
+#include "sim/tier_list.hpp"
 
 namespace arcmas {
 
@@ -73,13 +68,12 @@ nlohmann::json Simulation::metrics() const {
     out[name] = out.value(name, 0.0) + v.get<double>();
   }
   if (!a.router->empty()) out["llm_calls"] = static_cast<double>(a.router->calls_sent());
+  // What the tiers counted, in the tier list's order.
+  for (const auto& tier : tiers_)
+    for (const auto& [name, value] : tier->counters()) out[name] = value;
   if (a.supervisor) {
-    // The tier's own counts, then the plugin's totals (a name of the
-    // scenario's metrics is prefixed, as for the agents').
-    out["supervisor_ticks"] = static_cast<double>(supervisor_counts_.ticks);
-    out["supervisor_accepted"] = static_cast<double>(supervisor_counts_.accepted);
-    out["supervisor_rejected"] = static_cast<double>(supervisor_counts_.rejected);
-    out["supervisor_fallthroughs"] = static_cast<double>(supervisor_counts_.fallthroughs);
+    // The supervisor plugin's totals (a name of the scenario's metrics or
+    // of a counter above is prefixed).
     const nlohmann::json counted = a.supervisor->counters();
     for (const auto& [k, v] : counted.items()) {
       if (!v.is_number()) continue;
@@ -99,34 +93,12 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   const SimTime end = a.config.duration;
   reset_state();
 
-  std::unique_ptr<RunLog> log;
-  if (rec) {
-    std::vector<std::string> header = a.columns.names;
-    // Per MV: the element whose request reached it, then the conditioning
-    // stage (clip, rate limit, ...) that changed the value, empty for none.
-    for (const auto& mv : a.input_names) header.push_back(mv + "_winner");
-    for (const auto& mv : a.input_names) header.push_back(mv + "_conditioned");
-    rec->begin_trajectory(header, 2 * a.input_names.size(), a.elements);
-    std::vector<std::string> names;
-    for (const auto& agent : a.agents) names.push_back(agent.config.name);
-    rec->begin_agents(names);
-    log = std::make_unique<RunLog>(a, state_, *rec);
-    if (a.supervisor) rec->begin_supervisor();
-    if (a.arbiter->logs_steps()) rec->begin_controller();
-  }
-
   if (keep_history_)
     history_.reserve(a.input_names.size(), static_cast<std::size_t>((end - start) / a.config.arbiter.period + 1));
 
-  // The tiers in the order they were written; the queue orders their
-  // events by (time, phase, declaration order), not by this list.
-  std::vector<std::unique_ptr<Tier>> tiers;
-  tiers.push_back(std::make_unique<DisturbanceTier>(a, state_));
-  tiers.push_back(std::make_unique<SampleTier>(a, state_));
-  if (a.supervisor) tiers.push_back(std::make_unique<SupervisorTier>(a, state_, rec, supervisor_counts_));
-  tiers.push_back(std::make_unique<OperatorTier>(a, state_));
-  tiers.push_back(std::make_unique<ArbitrationTier>(a, state_, log.get(), keep_history_ ? &history_ : nullptr));
-  tiers.push_back(std::make_unique<RecordTier>(a, state_, rec));
+  // Each tier declares its own outputs to the recorder as it is made.
+  tiers_ = make_tiers(TierSetting{a, state_, rec, keep_history_ ? &history_ : nullptr});
+  auto& tiers = tiers_;
   EventQueue q;
   for (std::size_t k = 0; k < tiers.size(); ++k) tiers[k]->schedule(q, static_cast<int>(k), start, end);
 

@@ -18,10 +18,10 @@
 #include "output/recorder.hpp"
 #include "plant/integrator.hpp"
 #include "plugin/plugin_loader.hpp"
-#include "sim/arbitration_tier.hpp"
 #include "sim/assembly.hpp"
+#include "sim/command_history.hpp"
 #include "sim/run_state.hpp"
-#include "sim/supervisor_tier.hpp"
+#include "sim/tier.hpp"
 
 namespace arcmas {
 
@@ -48,8 +48,9 @@ class Simulation {
   RunStats run(Recorder* recorder, const std::atomic<bool>* stop = nullptr,
                const ProgressFn& progress = {});
 
-  /** The scenario's metrics plus the agents' summed counters (and, with
-   *  LLM backends, llm_calls). */
+  /** The scenario's metrics plus the plugins' counters (the agents'
+   *  summed), llm_calls with LLM backends, and what each tier of the run
+   *  counted (Tier::counters()). */
   nlohmann::json metrics() const;
   /** Write every LLM call to @p path (the run directory's llm/calls.jsonl),
    *  in the cassette format the run's `outputs` choose.
@@ -76,7 +77,7 @@ class Simulation {
 
   std::unique_ptr<Assembly> parts_;
   RunState state_;
-  SupervisorCounts supervisor_counts_;
+  std::vector<std::unique_ptr<Tier>> tiers_;  // made by run(), kept for their counters
   bool keep_history_{false};
   CommandHistory history_;
 };

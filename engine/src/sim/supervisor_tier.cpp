@@ -25,13 +25,21 @@ nlohmann::json values_of(const nlohmann::json& tunables) {
 
 }  // namespace
 
-SupervisorTier::SupervisorTier(Assembly& assembly, RunState& state, Recorder* recorder, SupervisorCounts& counts)
+SupervisorTier::SupervisorTier(Assembly& assembly, RunState& state, Recorder* recorder)
     : a_(assembly),
       s_(state),
       rec_(recorder),
-      counts_(counts),
       calls_llm_(!assembly.router->empty()),
-      tunables_(values_of(assembly.arbiter->tunables())) {}
+      tunables_(values_of(assembly.arbiter->tunables())) {
+  if (rec_) rec_->begin_supervisor();
+}
+
+std::vector<TierCounter> SupervisorTier::counters() const {
+  return {{"supervisor_ticks", static_cast<double>(counts_.ticks)},
+          {"supervisor_accepted", static_cast<double>(counts_.accepted)},
+          {"supervisor_rejected", static_cast<double>(counts_.rejected)},
+          {"supervisor_fallthroughs", static_cast<double>(counts_.fallthroughs)}};
+}
 
 void SupervisorTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
   // Every sample, after the measurement, to keep the window; the ticks are
@@ -191,6 +199,11 @@ void SupervisorTier::tick(SimTime t) {
   else line.null("regime");
   line.raw("parameters", tunables_.dump()).raw("detail", a_.supervisor->record());
   rec_->supervisor_record(line.str());
+}
+
+std::unique_ptr<Tier> make_supervisor_tier(const TierSetting& s) {
+  if (!s.assembly.supervisor) return nullptr;
+  return std::make_unique<SupervisorTier>(s.assembly, s.state, s.recorder);
 }
 
 }  // namespace arcmas

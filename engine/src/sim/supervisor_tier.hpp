@@ -13,7 +13,9 @@
 // the winner switches within the window; the tunables in force; the regime
 // of the last accepted answer; and the agents' table (name, CV, MV, held
 // proposal, mode, selector, priority). It never holds an operator's
-// rationale. Each tick is one line of supervisor.jsonl.
+// rationale. Each tick is one line of supervisor.jsonl, which the tier
+// declares to the recorder; its counts (supervisor_ticks, ...) reach
+// metrics.json through counters().
 #pragma once
 
 #include <cstdint>
@@ -28,10 +30,11 @@
 #include "sim/assembly.hpp"
 #include "sim/run_state.hpp"
 #include "sim/tier.hpp"
+#include "sim/tier_list.hpp"
 
 namespace arcmas {
 
-/** What the tier counted over a run; the names reach metrics.json. */
+/** What the tier counted over a run. */
 struct SupervisorCounts {
   long ticks{0};
   long accepted{0};      // parameters the orchestrator took
@@ -42,11 +45,14 @@ struct SupervisorCounts {
 class SupervisorTier final : public Tier {
  public:
   /** @p recorder may be null. */
-  SupervisorTier(Assembly& assembly, RunState& state, Recorder* recorder, SupervisorCounts& counts);
+  SupervisorTier(Assembly& assembly, RunState& state, Recorder* recorder);
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
   /** A supervisor of a run with LLM backends may wait on one. */
   bool may_block() const override { return calls_llm_; }
+  /** supervisor_ticks, _accepted, _rejected and _fallthroughs. */
+  std::vector<TierCounter> counters() const override;
+  const SupervisorCounts& counts() const { return counts_; }
 
   /** The snapshot at @p t from what the tier and the state hold. */
   nlohmann::json snapshot(SimTime t) const;
@@ -67,11 +73,14 @@ class SupervisorTier final : public Tier {
   Assembly& a_;
   RunState& s_;
   Recorder* rec_;
-  SupervisorCounts& counts_;
+  SupervisorCounts counts_;
   const bool calls_llm_;
   std::deque<Sample> window_;
   nlohmann::json tunables_ = nlohmann::json::object();  // {name: value} in force
   std::optional<std::string> regime_;                   // of the last accepted answer
 };
+
+/** Null when the architecture has no supervisor. */
+std::unique_ptr<Tier> make_supervisor_tier(const TierSetting& setting);
 
 }  // namespace arcmas
