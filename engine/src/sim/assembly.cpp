@@ -514,4 +514,19 @@ nlohmann::json Assembly::plugin_list() const {
   return out;
 }
 
+RunState initial_run_state(const Assembly& a) {
+  RunState s;
+  s.x = a.initial_state;
+  s.signals.assign(a.signal_names.size(), 0.0);
+  s.proposals.assign(a.agents.size(), 0.0);
+  s.modes.assign(a.agents.size(), -1);
+  s.mode_names.assign(a.agents.size(), std::string{});
+  s.polled.assign(a.agents.size(), 0);
+  s.proposed.assign(a.agents.size(), 0);
+  s.mv = a.initial_commands;
+  s.winners.assign(a.input_names.size(), -1);
+  s.conditioned.assign(a.input_names.size(), -1);
+  return s;
+}
+
 }  // namespace arcmas

@@ -23,6 +23,7 @@
 #include "sim/command_conditioning.hpp"
 #include "sim/initial_state.hpp"
 #include "sim/metrics.hpp"
+#include "sim/run_state.hpp"
 #include "sim/signal_info.hpp"
 #include "sim/worker_pool.hpp"
 
@@ -114,5 +115,9 @@ class Assembly {
   /** A caller's way into the router: its own reply slot and cassette name. */
   LlmCallFn llm_caller(LlmCallerKind kind, const std::string& name);
 };
+
+/** The run's state at its start, sized for @p assembly: the initial plant
+ *  and lag states, the initial MVs, no proposals, no winners. */
+RunState initial_run_state(const Assembly& assembly);
 
 }  // namespace arcmas

@@ -21,20 +21,7 @@ Simulation::Simulation(Document& doc, const RunConfig& config, PluginLoader& loa
 
 Simulation::~Simulation() = default;
 
-void Simulation::reset_state() {
-  const Assembly& a = *parts_;
-  state_ = RunState{};
-  state_.x = a.initial_state;
-  state_.signals.assign(a.signal_names.size(), 0.0);
-  state_.proposals.assign(a.agents.size(), 0.0);
-  state_.modes.assign(a.agents.size(), -1);
-  state_.mode_names.assign(a.agents.size(), std::string{});
-  state_.polled.assign(a.agents.size(), 0);
-  state_.proposed.assign(a.agents.size(), 0);
-  state_.mv = a.initial_commands;
-  state_.winners.assign(a.input_names.size(), -1);
-  state_.conditioned.assign(a.input_names.size(), -1);
-}
+void Simulation::reset_state() { state_ = initial_run_state(*parts_); }
 
 void Simulation::record_llm_calls(const std::filesystem::path& path, ResumeGate* resume,
                                   const std::string& recorded) {

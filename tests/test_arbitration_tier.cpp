@@ -1,0 +1,111 @@
+// The arbitration tier on an assembled run (case_iib, six PI agents and the
+// declared selector chain): the held proposals become the applied MVs and
+// their winners, the plant gets the new commands (and the integrator a
+// restart), and each agent polled since the last arbitration is told the
+// value applied to its MV, which its back-calculation integrates.
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/arbitration_tier.hpp"
+#include "sim/operator_tier.hpp"
+#include "sim/sample_tier.hpp"
+#include "sim/tier_list.hpp"
+#include "tier_fixture.hpp"
+
+using namespace arcmas;
+using namespace arcmas::test;
+
+namespace {
+
+constexpr SimTime s(double seconds) { return static_cast<SimTime>(seconds * 1e6); }
+
+struct Arbitrated {
+  explicit Arbitrated(double cc_1000, Recorder* rec = nullptr) : run("case_iib", "arc_mas") {
+    Assembly& a = *run.assembly;
+    for (auto& agent : a.agents) agent.instance->applied(0, a.initial_commands[agent.mv]);
+    a.system->set_commands(a.initial_commands);
+    history.reserve(a.input_names.size(), 8);
+    const TierSetting setting{a, run.state, rec, &history};
+    sample = make_sample_tier(setting);
+    operators = make_operator_tier(setting);
+    arbitration = make_arbitration_tier(setting);
+    sample->schedule(sq, 0, 0, s(10));
+    operators->schedule(oq, 1, 0, s(10));
+    arbitration->schedule(aq, 2, 0, s(10));
+    handle_instant(sq, *sample);
+    handle_instant(oq, *operators);  // every agent polled at t = 0
+    // The chain on u1: u0 -> MIN(tc_5) -> MAX(cc_1000, tc_20) -> MIN(tc_0)
+    // -> MAX(cc_3000) -> clip. With the lower defenders idle at 100 and the
+    // upper ones at 0, cc_1000's request reaches u1; u2 is tc_heater's.
+    auto& p = run.state.proposals;
+    p[run.agent("tc_5")] = 100;
+    p[run.agent("cc_1000")] = cc_1000;
+    p[run.agent("tc_20")] = 0;
+    p[run.agent("tc_0")] = 100;
+    p[run.agent("cc_3000")] = 0;
+    p[run.agent("tc_heater")] = 25;
+    reinit_before = run.state.reinit;
+    handle_instant(aq, *arbitration);
+  }
+  AssembledRun run;
+  CommandHistory history;
+  std::unique_ptr<Tier> sample, operators, arbitration;
+  EventQueue sq, oq, aq;
+  bool reinit_before{false};
+};
+
+}  // namespace
+
+TEST_CASE("arbitration tier: the chain's MVs are applied, with their winners, and the integrator restarts") {
+  Arbitrated x(80);
+  const RunState& st = x.run.state;
+  CHECK_FALSE(x.reinit_before);
+  CHECK(st.mv == std::vector<double>{80, 25});
+  CHECK(st.winners[0] == x.run.element("cc_1000"));
+  CHECK(st.winners[1] == x.run.element("tc_heater"));
+  CHECK(x.run.assembly->system->commands() == st.mv);
+  CHECK(st.reinit);
+  CHECK(st.polled == std::vector<char>(6, 0));  // told, and cleared for the next poll
+  CHECK(x.aq.next_time() == s(2));              // period: sample
+}
+
+TEST_CASE("arbitration tier: each polled agent integrates the value applied to its MV (back-calculation)") {
+  // The same instant twice, with a different value reaching u1; tc_5 then
+  // proposes again on the same signals. Its integrator moved by
+  // dt (u_applied - u_raw) / Tt (Tt = Ti = 334 s, dt = 2 s) besides its own
+  // error term, so the two proposals differ by dt * 20 / Tt.
+  Arbitrated at80(80), at60(60);
+  for (Arbitrated* x : {&at80, &at60}) {
+    x->run.state.polled.assign(6, 0);
+    CHECK(handle_instant(x->oq, *x->operators) == s(2));
+  }
+  const std::size_t tc_5 = at80.run.agent("tc_5");
+  const double d = at80.run.state.proposals[tc_5] - at60.run.state.proposals[tc_5];
+  CHECK(d == Approx(2.0 * 20.0 / 334.0));
+  // The heater's agent saw 25 % applied in both: no difference.
+  const std::size_t heater = at80.run.agent("tc_heater");
+  CHECK(at80.run.state.proposals[heater] == Approx(at60.run.state.proposals[heater]));
+}
+
+TEST_CASE("arbitration tier: it keeps the MV history when asked and logs the agents and the orchestrator") {
+  KeepingRecorder rec;
+  Arbitrated x(80, &rec);
+  REQUIRE(x.history.size() == 1);
+  CHECK(x.history.time(0) == 0);
+  CHECK(x.history.values(0)[0] == 80.0);
+  CHECK(x.history.values(0)[1] == 25.0);
+  CHECK(rec.agent_names.size() == 6);
+  CHECK(rec.agent_names[0] == "tc_5");
+  // At the first arbitration every agent's line is due; only cc_1000 and tc_heater won.
+  REQUIRE(rec.agent_lines.size() == 6);
+  const auto line = nlohmann::json::parse(rec.agent_lines.at(x.run.agent("cc_1000")).at(0));
+  CHECK(line.at("won") == true);
+  CHECK(line.at("u") == 80.0);
+  CHECK(nlohmann::json::parse(rec.agent_lines.at(x.run.agent("tc_5")).at(0)).at("won") == false);
+  REQUIRE(rec.orchestrator_lines.size() == 1);
+  const auto orch = nlohmann::json::parse(rec.orchestrator_lines[0]);
+  CHECK(orch.at("mv").at("u1") == 80.0);
+  CHECK(orch.at("winners").at("u1") == "cc_1000");
+  CHECK_FALSE(rec.controller_begun);  // an orchestrator writes no controller lines
+}

@@ -1,0 +1,87 @@
+// The operator tier on an assembled run (case_iib with six PI agents): each
+// agent is polled at its own period on the signals of the instant, its
+// proposal (and mode) held in the run's state and marked as polled for the
+// next arbitration; a non-finite proposal ends the run.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "config/config_error.hpp"
+#include "sim/operator_tier.hpp"
+#include "sim/sample_tier.hpp"
+#include "sim/tier_list.hpp"
+#include "tier_fixture.hpp"
+
+using namespace arcmas;
+using namespace arcmas::test;
+using Catch::Matchers::Contains;
+
+namespace {
+
+constexpr SimTime s(double seconds) { return static_cast<SimTime>(seconds * 1e6); }
+
+// The run at its start, as Simulation starts it: the agents told the
+// initial MVs, the signals of t = 0 measured, then T and C set by hand.
+void start(AssembledRun& run, double T, double C) {
+  Assembly& a = *run.assembly;
+  for (auto& agent : a.agents) agent.instance->applied(0, a.initial_commands[agent.mv]);
+  auto sample = make_sample_tier(TierSetting{a, run.state, nullptr, nullptr});
+  EventQueue q;
+  sample->schedule(q, 0, 0, s(2));
+  handle_instant(q, *sample);
+  run.state.signals[run.signal("T")] = T;
+  run.state.signals[run.signal("C")] = C;
+}
+
+}  // namespace
+
+TEST_CASE("operator tier: every agent is polled at its period, in declaration order") {
+  AssembledRun run("case_iib", "arc_mas");
+  auto tier = make_operator_tier(TierSetting{*run.assembly, run.state, nullptr, nullptr});
+  CHECK_FALSE(tier->may_block());  // no LLM backend
+  EventQueue q;
+  tier->schedule(q, 2, 0, s(10));
+  std::vector<int> targets;
+  while (q.next_time() == 0) {
+    CHECK(q.peek().phase == Phase::kOperator);
+    CHECK(q.peek().kind == 2);
+    targets.push_back(q.pop().target);
+  }
+  CHECK(targets == std::vector<int>{0, 1, 2, 3, 4, 5});
+  CHECK(q.next_time() == s(2));  // period: sample
+}
+
+TEST_CASE("operator tier: a poll holds each agent's PI proposal on the instant's signals") {
+  AssembledRun run("case_iib", "arc_mas");
+  start(run, 7.0, 1200.0);
+  auto tier = make_operator_tier(TierSetting{*run.assembly, run.state, nullptr, nullptr});
+  EventQueue q;
+  tier->schedule(q, 0, 0, s(10));
+  CHECK(handle_instant(q, *tier) == 0);
+  const RunState& st = run.state;
+  CHECK(st.polled == std::vector<char>(6, 1));
+  CHECK(st.proposed == std::vector<char>(6, 1));
+  // u = Kc (sp - y) + I, I at the initial MV (u1 = u0 = 50 %, u2 = 0).
+  CHECK(st.proposals[run.agent("tc_5")] == Approx(-14.02 * (5.0 - 7.0) + 50.0));
+  CHECK(st.proposals[run.agent("cc_1000")] == Approx(-0.173 * (1000.0 - 1200.0) + 50.0));
+  const double sp_heater = st.signals[run.signal("sp_tc_heater")];
+  CHECK(st.proposals[run.agent("tc_heater")] == Approx(18.08 * (sp_heater - 7.0)));
+  CHECK(st.modes[run.agent("tc_5")] == -1);  // a PI without pb reports no mode
+
+  // The next poll, at 2 s, sees the new signals.
+  run.state.signals[run.signal("T")] = 6.0;
+  run.state.polled.assign(6, 0);
+  CHECK(handle_instant(q, *tier) == s(2));
+  CHECK(st.polled == std::vector<char>(6, 1));
+  // No arbitration in between: the integrator has not moved.
+  CHECK(st.proposals[run.agent("tc_5")] == Approx(-14.02 * (5.0 - 6.0) + 50.0));
+}
+
+TEST_CASE("operator tier: a non-finite proposal ends the run, naming the agent and the time") {
+  AssembledRun run("case_iib", "arc_mas");
+  start(run, std::nan(""), 1200.0);
+  auto tier = make_operator_tier(TierSetting{*run.assembly, run.state, nullptr, nullptr});
+  EventQueue q;
+  tier->schedule(q, 0, 0, s(10));
+  CHECK_THROWS_WITH(handle_instant(q, *tier), Contains("agent 'tc_5' proposed a non-finite value at t = 0 s"));
+}
