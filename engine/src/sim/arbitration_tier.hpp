@@ -21,10 +21,24 @@
 
 namespace arcmas {
 
+/** What the arbitration tier reads and acts on, as the run holds it. */
+struct ArbitrationParts {
+  SimTime period{0};      // the arbiter's
+  SimTime log_period{0};  // the orchestrator log's longest silence
+  std::string arbiter_name;  // for its errors
+  ArbiterInstance* arbiter{nullptr};
+  LlmRouter* router{nullptr};  // a controller's calls get a window of their own; null: no LLM
+  PlantSystem* system{nullptr};
+  std::vector<AgentSlot>* agents{nullptr};
+  std::vector<std::string> mvs;       // the plant's inputs
+  std::vector<std::string> elements;  // what may win an MV, as the arbiter names them
+  CommandConditioning conditioning;   // a controller's, at its t = 0 state; empty for an orchestrator
+};
+
 class ArbitrationTier final : public Tier {
  public:
   /** @p recorder (no logs without one) and @p history may be null. */
-  ArbitrationTier(Assembly& assembly, RunState& state, Recorder* recorder, CommandHistory* history);
+  ArbitrationTier(ArbitrationParts parts, RunState& state, Recorder* recorder, CommandHistory* history);
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
   /** Only a controller of a run with LLM backends may wait on one. */
@@ -32,11 +46,10 @@ class ArbitrationTier final : public Tier {
 
  private:
   void arbitrate(SimTime t);
-  Assembly& a_;
+  ArbitrationParts in_;
   RunState& s_;
   std::unique_ptr<RunLog> log_;
   CommandHistory* history_;
-  CommandConditioning conditioning_;  // a controller's, with its own last values
   const bool calls_llm_;  // fixed by the assembly: read once, not at every arbitration
 };
 

@@ -4,15 +4,21 @@
 
 namespace arcmas {
 
-RunLog::RunLog(const Assembly& assembly, const RunState& state, Recorder& recorder)
-    : a_(assembly),
+RunLog::RunLog(const std::vector<AgentSlot>& agents, const std::vector<std::string>& mvs,
+               const std::vector<std::string>& elements, const ArbiterInstance& arbiter, SimTime log_period,
+               const RunState& state, Recorder& recorder)
+    : agent_slots_(agents),
+      mvs_(mvs),
+      elements_(elements),
+      arbiter_(arbiter),
+      log_period_(log_period),
       s_(state),
       rec_(recorder),
-      agents_(assembly.agents.size()),
-      logged_winners_(assembly.input_names.size(), -2) {}
+      agents_(agents.size()),
+      logged_winners_(mvs.size(), -2) {}
 
 void RunLog::agent(SimTime t, std::size_t i, bool won) {
-  const AgentSlot& a = a_.agents[i];
+  const AgentSlot& a = agent_slots_[i];
   AgentLog& l = agents_[i];
   const int32_t mode = s_.modes[i];
   const bool due = a.log_every_poll || l.last < 0 || t - l.last >= a.config.log_period || mode != l.mode ||
@@ -32,14 +38,14 @@ void RunLog::agent(SimTime t, std::size_t i, bool won) {
 void RunLog::orchestrator(SimTime t) {
   if (t < 0) return;
   const bool due = s_.winners != logged_winners_ || orchestrator_last_ < 0 ||
-                   t - orchestrator_last_ >= a_.config.arbiter.log_period;
+                   t - orchestrator_last_ >= log_period_;
   if (!due) return;
-  const auto& mvs = a_.input_names;
+  const auto& mvs = mvs_;
   JsonLine& line = line_.reset();
   line.number("t", to_seconds(t));
-  if (!a_.agents.empty()) {
+  if (!agent_slots_.empty()) {
     line.begin_object("proposals");
-    for (std::size_t i = 0; i < a_.agents.size(); ++i) line.number(a_.agents[i].config.name, s_.proposals[i]);
+    for (std::size_t i = 0; i < agent_slots_.size(); ++i) line.number(agent_slots_[i].config.name, s_.proposals[i]);
     line.end_object();
   }
   line.begin_object("mv");
@@ -47,12 +53,12 @@ void RunLog::orchestrator(SimTime t) {
   line.end_object().begin_object("winners");
   for (std::size_t i = 0; i < mvs.size(); ++i) {
     const int32_t w = s_.winners[i];
-    if (w >= 0 && static_cast<std::size_t>(w) < a_.elements.size())
-      line.string(mvs[i], a_.elements[static_cast<std::size_t>(w)]);
+    if (w >= 0 && static_cast<std::size_t>(w) < elements_.size())
+      line.string(mvs[i], elements_[static_cast<std::size_t>(w)]);
     else
       line.null(mvs[i]);
   }
-  line.end_object().raw("detail", a_.arbiter->record());
+  line.end_object().raw("detail", arbiter_.record());
   rec_.orchestrator_record(line.str());
   logged_winners_ = s_.winners;
   orchestrator_last_ = t;
@@ -62,8 +68,8 @@ void RunLog::controller(SimTime t) {
   if (t < 0) return;
   JsonLine& line = line_.reset();
   line.number("t", to_seconds(t)).begin_object("mv");
-  for (std::size_t i = 0; i < a_.input_names.size(); ++i) line.number(a_.input_names[i], s_.mv[i]);
-  line.end_object().raw("detail", a_.arbiter->record());
+  for (std::size_t i = 0; i < mvs_.size(); ++i) line.number(mvs_[i], s_.mv[i]);
+  line.end_object().raw("detail", arbiter_.record());
   rec_.controller_record(line.str());
 }
 

@@ -15,7 +15,12 @@ namespace arcmas {
 
 class RunLog {
  public:
-  RunLog(const Assembly& assembly, const RunState& state, Recorder& recorder);
+  /** @p agents, @p mvs (the plant's inputs), @p elements (what may win
+   *  an MV) and @p arbiter as the run holds them; @p log_period: the
+   *  orchestrator's longest silence. */
+  RunLog(const std::vector<AgentSlot>& agents, const std::vector<std::string>& mvs,
+         const std::vector<std::string>& elements, const ArbiterInstance& arbiter, SimTime log_period,
+         const RunState& state, Recorder& recorder);
   /** Agent @p i was polled and its MV arbitrated at @p t; @p won: its
    *  request is what the arbiter applied. */
   void agent(SimTime t, std::size_t i, bool won);
@@ -30,7 +35,11 @@ class RunLog {
     bool won{false};
     SimTime last{-1};
   };
-  const Assembly& a_;
+  const std::vector<AgentSlot>& agent_slots_;
+  const std::vector<std::string>& mvs_;
+  const std::vector<std::string>& elements_;
+  const ArbiterInstance& arbiter_;
+  SimTime log_period_;
   const RunState& s_;
   Recorder& rec_;
   std::vector<AgentLog> agents_;
