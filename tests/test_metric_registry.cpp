@@ -13,7 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "sim/metrics.hpp"
 #include "test_support.hpp"
 

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "config/config_error.hpp"
+#include "base/errors.hpp"
 #include "sim/operator_tier.hpp"
 #include "sim/sample_tier.hpp"
 #include "sim/tier_list.hpp"
