@@ -15,7 +15,7 @@ namespace {
 constexpr SimTime s(double seconds) { return static_cast<SimTime>(seconds * 1e6); }
 }  // namespace
 
-TEST_CASE("record tier: rows every record_period with the instant's columns; the metrics at every sample") {
+TEST_CASE("record tier: rows every record_period with the instant's columns, the metrics at every sample") {
   AssembledRun run("case_iib", "arc_mas", {"record_period=6 s"});
   Assembly& a = *run.assembly;
   KeepingRecorder rec;

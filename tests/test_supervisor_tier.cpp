@@ -72,6 +72,7 @@ TEST_CASE("supervisor tier: ticks every period from t = 0, one line each, its ou
   CHECK(outcomes["accepted"] >= 1);  // the scheduled supervisor answers its table's parameters
   // What the last line says is in force is what the orchestrator holds.
   nlohmann::json in_force = nlohmann::json::object();
-  for (const auto& p : a.arbiter->tunables().at("tunables")) in_force[p.at("name").get<std::string>()] = p.at("value");
+  const nlohmann::json tunables = a.arbiter->tunables();  // held: a range over a temporary's member dangles
+  for (const auto& p : tunables.at("tunables")) in_force[p.at("name").get<std::string>()] = p.at("value");
   CHECK(nlohmann::json::parse(rec.supervisor_lines[2]).at("parameters") == in_force);
 }
