@@ -36,11 +36,18 @@
  *    built against a newer header, and the host ignores what it does not know.
  *  - ::arcmas_host grows by the same rule in the other direction: a plugin
  *    may use a member appended after the first layout only if the host's
- *    @c struct_size covers it. All of its members today are of the first
- *    layout.
+ *    @c struct_size covers it (ARCMAS_HOST_HAS). The first layout ends at
+ *    @c call_llm (ARCMAS_HOST_FIRST_SIZE); @c call_llm2 was appended after.
  *  - The structs handed over during calls (observation, proposal,
- *    arbitration input and output, LLM reply) carry no size: they are fixed
- *    for a major version.
+ *    arbitration input and output, ::arcmas_llm_reply) carry no size: they
+ *    are fixed for a major version. Where one of them must carry more, a
+ *    second struct that begins with its own @c struct_size takes its place,
+ *    handed over through functions appended for it, while the old struct and
+ *    its functions stay and are still served. ::arcmas_llm_reply2 is the
+ *    first: it adds the failure's reason as a code (::arcmas_llm_reason),
+ *    through arcmas_host::call_llm2 and arcmas_llm_vtable::complete2. Whoever
+ *    allocates a sized struct sets @c struct_size to its own sizeof, and the
+ *    other side writes only the members that size covers.
  *
  * Every function below that returns int32_t returns an ::arcmas_status. The
  * type is int32_t rather than the enum because C does not fix an enum's size.
@@ -107,6 +114,38 @@ typedef struct arcmas_llm_reply {
   const char* request_hash;  /**< set by the host: SHA-256 (hex) of the canonical request */
 } arcmas_llm_reply;
 
+/** Why an LLM call failed, when it did: the fall-through reasons, in the
+ *  order their counters are reported. The text of the reply's @c error says
+ *  more, but the code alone decides the reason. */
+typedef enum arcmas_llm_reason {
+  ARCMAS_LLM_REASON_NONE = 0,        /**< none given: the call succeeded, or a
+                                          failure left it to the error text */
+  ARCMAS_LLM_REASON_TRANSPORT = 1,   /**< no exchange with the server */
+  ARCMAS_LLM_REASON_TIMEOUT = 2,     /**< no answer in time */
+  ARCMAS_LLM_REASON_HTTP_STATUS = 3, /**< the server answered with an HTTP error */
+  ARCMAS_LLM_REASON_MALFORMED_JSON = 4, /**< the answer is not the JSON expected */
+  ARCMAS_LLM_REASON_SCHEMA = 5,      /**< the answer breaks its schema */
+  ARCMAS_LLM_REASON_OUT_OF_RANGE = 6, /**< a value of the answer is out of range */
+  ARCMAS_LLM_REASON_TOO_LARGE = 7    /**< the answer exceeds the size allowed */
+} arcmas_llm_reason;
+
+/** An LLM reply that knows its size and carries the failure's reason as a
+ *  code: the reply of call_llm2 and complete2. The caller allocates it and
+ *  sets @c struct_size to sizeof(arcmas_llm_reply2) as it compiled it; the
+ *  answering side writes only the members that size covers. The other
+ *  members mean what they mean in ::arcmas_llm_reply. */
+typedef struct arcmas_llm_reply2 {
+  uint32_t struct_size;  /**< set by the caller */
+  int32_t status;        /**< as arcmas_llm_reply::status */
+  int32_t reason;        /**< an arcmas_llm_reason; set when status is
+                              ARCMAS_ERROR, else ARCMAS_LLM_REASON_NONE */
+  const char* text;
+  const char* error;
+  double latency_s;
+  uint32_t attempts;
+  const char* request_hash;
+} arcmas_llm_reply2;
+
 /** Services the host offers a plugin; passed to create(). */
 typedef struct arcmas_host {
   uint32_t struct_size;  /**< sizeof(arcmas_host) as compiled by the host */
@@ -119,7 +158,22 @@ typedef struct arcmas_host {
   /** Ask the LLM backend named @p backend to answer @p request_json. */
   int32_t (*call_llm)(void* ctx, const char* backend, const char* request_json,
                       arcmas_llm_reply* reply);
+  /* ---- appended after the first layout: use only if ARCMAS_HOST_HAS ---- */
+  /** As call_llm, with a sized reply that carries the reason as a code. A
+   *  host that has it still serves call_llm, whose error text then begins
+   *  with the reason's name wherever the text alone would be read as
+   *  another reason. */
+  int32_t (*call_llm2)(void* ctx, const char* backend, const char* request_json,
+                       arcmas_llm_reply2* reply);
 } arcmas_host;
+
+/** The size of the first layout of ::arcmas_host (up to and with call_llm). */
+#define ARCMAS_HOST_FIRST_SIZE offsetof(arcmas_host, call_llm2)
+/** Whether the host table @p host (a pointer) reaches to @p member: its
+ *  struct_size covers the member whole, and the member is set. */
+#define ARCMAS_HOST_HAS(host, member)                                              \
+  ((host)->struct_size >= offsetof(arcmas_host, member) + sizeof((host)->member) && \
+   (host)->member != NULL)
 
 /* ---- plant ------------------------------------------------------------ */
 
@@ -319,10 +373,14 @@ typedef struct arcmas_llm_vtable {
   /** Required. Answer one canonical request (JSON with "messages", "schema",
    *  ...). Called from several threads at once: must be thread-safe. */
   int32_t (*complete)(arcmas_instance, const char* request_json, arcmas_llm_reply*);
+  /** Optional. As complete, with a sized reply that carries a failure's
+   *  reason as a code. The host calls it instead of complete when present;
+   *  without it, the host reads the reason from the error text. */
+  int32_t (*complete2)(arcmas_instance, const char* request_json, arcmas_llm_reply2*);
 } arcmas_llm_vtable;
 
 /** The oldest LLM vtable the host accepts: complete. */
-#define ARCMAS_LLM_VTABLE_MIN_SIZE sizeof(arcmas_llm_vtable)
+#define ARCMAS_LLM_VTABLE_MIN_SIZE offsetof(arcmas_llm_vtable, complete2)
 
 /* ---- descriptor --------------------------------------------------------- */
 

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/sdk/llm_reason.hpp"
 #include "arcmas/sdk/request_hash.hpp"
 #include "base/errors.hpp"
 #include "llm/request_text.hpp"
@@ -88,6 +89,13 @@ void LlmRouter::serve_recorded(const std::string& cassette_text) {
     r.error = j.value("error", "");
     const std::string status = j.value("status", "error");
     r.status = status == "ok" ? ARCMAS_OK : status == "fatal" ? ARCMAS_FATAL : ARCMAS_ERROR;
+    if (r.status == ARCMAS_ERROR) {
+      // A line names its reason where the error text would read as another.
+      const auto named = j.contains("reason") && j["reason"].is_string()
+                             ? sdk::llm::reason_named(j["reason"].get<std::string>())
+                             : std::nullopt;
+      r.reason = sdk::llm::code_of(named ? *named : sdk::llm::classify_error(r.error));
+    }
     r.model_latency_s = j.value("model_latency_s", 0.0);
     r.attempts = j.value("attempts", 0u);
     recorded_[{j["t"].get<double>(), caller}].push_back(std::move(r));
@@ -108,13 +116,15 @@ void LlmRouter::begin_window(SimTime t) {
 }
 
 int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const std::string& request,
-                        arcmas_llm_reply* reply) {
+                        arcmas_llm_reply2* reply) {
   Slot& slot = slots_.at(caller);
   slot.text.clear();
   slot.error.clear();
   slot.hash.clear();
+  int32_t reason = ARCMAS_LLM_REASON_NONE;
   auto finish = [&](int32_t status) {
     reply->status = status;
+    reply->reason = status == ARCMAS_ERROR ? reason : ARCMAS_LLM_REASON_NONE;
     reply->text = slot.text.c_str();
     reply->error = slot.error.c_str();
     reply->request_hash = slot.hash.c_str();
@@ -128,6 +138,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     std::string known;
     for (const auto& [n, _] : backends_) known += (known.empty() ? "" : ", ") + n;
     slot.error = fmt::format("no LLM backend named '{}' (configured: {})", backend, known.empty() ? "none" : known);
+    reason = ARCMAS_LLM_REASON_TRANSPORT;
     return finish(ARCMAS_ERROR);
   }
   nlohmann::json parsed;
@@ -135,10 +146,12 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     parsed = nlohmann::json::parse(request);
   } catch (const std::exception& e) {
     slot.error = std::string("the request is not JSON: ") + e.what();
+    reason = ARCMAS_LLM_REASON_TRANSPORT;
     return finish(ARCMAS_ERROR);
   }
   if (!parsed.is_object()) {
     slot.error = "the request is not a JSON object";
+    reason = ARCMAS_LLM_REASON_TRANSPORT;
     return finish(ARCMAS_ERROR);
   }
   parsed.erase("timeout_s");
@@ -165,6 +178,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
         }
         slot.text = r.text;
         slot.error = r.error;
+        reason = r.reason;
         reply->latency_s = r.model_latency_s;
         reply->attempts = r.attempts;
         calls_sent_ += r.attempts;
@@ -182,18 +196,21 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   unsigned attempts = 0;
   if (remaining <= 0) {
     slot.error = "timeout: the poll deadline had passed before the request was sent";
+    reason = ARCMAS_LLM_REASON_TIMEOUT;
   } else {
     const std::string sent = text.with_timeout(remaining);
     const auto t0 = std::chrono::steady_clock::now();
-    arcmas_llm_reply r = it->second.instance->complete(sent);
+    arcmas_llm_reply2 r = it->second.instance->complete(sent);
     wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     attempts = r.attempts;
     slot.text = r.text ? r.text : "";
     slot.error = r.error ? r.error : "";
     status = r.status;
+    reason = r.reason;
     reply->latency_s = r.latency_s;
     if (status == ARCMAS_OK && elapsed + wall_s > deadline_s_) {
       status = ARCMAS_ERROR;
+      reason = ARCMAS_LLM_REASON_TIMEOUT;
       slot.error = fmt::format("timeout: the answer came after the poll deadline ({} s)", deadline_s_);
     }
   }
@@ -201,8 +218,14 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
 
   // An over-size answer (the backend's max_response_bytes) is an error
   // with reason too_large; the cassette keeps only its first few KB.
-  const bool too_large = status != ARCMAS_OK && slot.error.rfind("too_large", 0) == 0;
+  const bool too_large = status == ARCMAS_ERROR && reason == ARCMAS_LLM_REASON_TOO_LARGE;
   if (too_large) slot.text = utf8_prefix(slot.text, kTooLargeKeptBytes);
+  // The line names the reason where its error text would read as another
+  // (never for this project's backends, whose texts begin with it), so that
+  // a replay or a resume serves the reason the backend gave.
+  const auto coded = sdk::llm::reason_of_code(reason);
+  const bool name_reason =
+      status == ARCMAS_ERROR && coded && (too_large || sdk::llm::classify_error(slot.error) != *coded);
 
   const std::string request_text = text.take_canonical();
   JsonLine line;
@@ -215,7 +238,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
       .string("response", slot.text)
       .string("status", status == ARCMAS_OK ? "ok" : (status == ARCMAS_FATAL ? "fatal" : "error"))
       .string("error", slot.error);
-  if (too_large) line.string("reason", "too_large");
+  if (name_reason) line.string("reason", sdk::llm::kReasons[*coded]);
   line.number("latency_s", wall_s)
       .number("model_latency_s", reply->latency_s)
       .number("attempts", attempts);

@@ -90,9 +90,10 @@ class LlmRouter {
   };
 
   /** Answer @p caller's request through @p backend. Thread-safe across
-   *  callers. The reply's strings stay valid until the caller's next call. */
+   *  callers. The reply's strings stay valid until the caller's next call;
+   *  a failed reply carries its reason as a code. */
   int32_t call(std::size_t caller, const std::string& backend, const std::string& request,
-               arcmas_llm_reply* reply);
+               arcmas_llm_reply2* reply);
 
   /** Requests sent to servers, retries included. */
   long calls_sent() const;
@@ -140,6 +141,7 @@ class LlmRouter {
   struct Recorded {
     std::string hash, line, text, error;
     int32_t status{ARCMAS_OK};
+    int32_t reason{ARCMAS_LLM_REASON_NONE};
     double model_latency_s{0};
     unsigned attempts{0};
   };

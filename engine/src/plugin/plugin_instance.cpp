@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
+#include "arcmas/sdk/llm_reason.hpp"
 #include "arcmas/sdk/schema_defaults.hpp"
 #include "base/errors.hpp"
 #include "plugin/context_check.hpp"
@@ -86,6 +87,7 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
   host_.log = &host_log;
   host_.param_error = &host_param_error;
   host_.call_llm = &host_call_llm;
+  host_.call_llm2 = &host_call_llm2;
   const std::string params_text = params.dump();
   const std::string context_text = context.dump();
   handle_ = descriptor_->create(&host_, params_text.c_str(), context_text.c_str());
@@ -143,24 +145,53 @@ void PluginInstance::host_param_error(void* ctx, const char* key, const char* me
   }
 }
 
-int32_t PluginInstance::host_call_llm(void* ctx, const char* backend, const char* request,
-                                      arcmas_llm_reply* reply) noexcept {
+int32_t PluginInstance::host_call_llm2(void* ctx, const char* backend, const char* request,
+                                       arcmas_llm_reply2* reply) noexcept {
   auto* self = static_cast<PluginInstance*>(ctx);
+  if (!reply || reply->struct_size < sizeof(arcmas_llm_reply2)) return ARCMAS_ERROR;
+  reply->latency_s = 0;
+  reply->attempts = 0;
+  reply->request_hash = nullptr;
   try {
     if (!self->llm_) {
       reply->status = ARCMAS_ERROR;
+      reply->reason = ARCMAS_LLM_REASON_TRANSPORT;
       reply->text = "";
       reply->error = "no LLM backends are configured";
-      reply->latency_s = 0;
       return ARCMAS_ERROR;
     }
     return self->llm_(backend ? backend : "", request ? request : "", reply);
   } catch (...) {
     reply->status = ARCMAS_ERROR;
+    reply->reason = ARCMAS_LLM_REASON_TRANSPORT;
     reply->text = "";
     reply->error = "the host failed to call the backend";
     return ARCMAS_ERROR;
   }
+}
+
+// The first layout's call, still served: a caller built before the codes
+// reads the reason from the error text, so the text is made to name it.
+int32_t PluginInstance::host_call_llm(void* ctx, const char* backend, const char* request,
+                                      arcmas_llm_reply* reply) noexcept {
+  thread_local std::string error;  // valid until the calling thread's next call
+  arcmas_llm_reply2 r{};
+  r.struct_size = sizeof r;
+  const int32_t status = host_call_llm2(ctx, backend, request, &r);
+  reply->status = status;
+  reply->text = r.text ? r.text : "";
+  reply->error = r.error ? r.error : "";
+  reply->latency_s = r.latency_s;
+  reply->attempts = r.attempts;
+  reply->request_hash = r.request_hash;
+  if (status == ARCMAS_ERROR) {
+    try {
+      error = sdk::llm::error_text_for(sdk::llm::reason_of(r), reply->error);
+      reply->error = error.c_str();
+    } catch (...) {
+    }
+  }
+  return status;
 }
 
 PlantInstance::PlantInstance(const LoadedPlugin& plugin, const Document& doc, const std::string& params_pointer,
@@ -275,11 +306,27 @@ nlohmann::json SupervisorInstance::counters() const {
   return parse_described(vt_.counters(handle_), plugin_name());
 }
 
-arcmas_llm_reply LlmInstance::complete(const std::string& request) const {
-  arcmas_llm_reply reply{ARCMAS_ERROR, "", "", 0.0, 0, nullptr};
-  vt_.complete(handle_, request.c_str(), &reply);
+arcmas_llm_reply2 LlmInstance::complete(const std::string& request) const {
+  arcmas_llm_reply2 reply{sizeof(arcmas_llm_reply2), ARCMAS_ERROR, ARCMAS_LLM_REASON_NONE, "", "", 0.0, 0, nullptr};
+  if (vt_.complete2) {
+    vt_.complete2(handle_, request.c_str(), &reply);
+  } else {
+    arcmas_llm_reply old{ARCMAS_ERROR, "", "", 0.0, 0, nullptr};
+    vt_.complete(handle_, request.c_str(), &old);
+    reply.status = old.status;
+    reply.text = old.text;
+    reply.error = old.error;
+    reply.latency_s = old.latency_s;
+    reply.attempts = old.attempts;
+  }
   if (!reply.text) reply.text = "";
   if (!reply.error) reply.error = "";
+  // A failure without a code (a plugin built before them, or one that left
+  // it out) has the reason its text names.
+  if (reply.status == ARCMAS_ERROR)
+    reply.reason = sdk::llm::code_of(sdk::llm::reason_of(reply));
+  else
+    reply.reason = ARCMAS_LLM_REASON_NONE;
   return reply;
 }
 

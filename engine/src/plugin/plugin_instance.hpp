@@ -27,7 +27,7 @@ namespace arcmas {
 
 /** Answers a plugin's request to call an LLM backend by name. */
 using LlmCallFn = std::function<int32_t(const std::string& backend, const std::string& request,
-                                        arcmas_llm_reply* reply)>;
+                                        arcmas_llm_reply2* reply)>;
 
 class PluginInstance {
  public:
@@ -73,6 +73,8 @@ class PluginInstance {
   static void host_param_error(void* ctx, const char* key, const char* message) noexcept;
   static int32_t host_call_llm(void* ctx, const char* backend, const char* request,
                                arcmas_llm_reply* reply) noexcept;
+  static int32_t host_call_llm2(void* ctx, const char* backend, const char* request,
+                                arcmas_llm_reply2* reply) noexcept;
 
   const arcmas_plugin_descriptor* descriptor_;
   std::vector<std::pair<std::string, std::string>> backend_refs_;
@@ -181,8 +183,12 @@ class SupervisorInstance final : public PluginInstance {
 class LlmInstance final : public PluginInstance {
  public:
   using PluginInstance::PluginInstance;
-  /** Never throws: a failed call comes back as a reply with an error. */
-  arcmas_llm_reply complete(const std::string& request) const;
+  /** Never throws: a failed call comes back as a reply with an error and
+   *  its reason as a code, the plugin's own (complete2) or, from a plugin
+   *  built before the codes, the reason its error text names. */
+  arcmas_llm_reply2 complete(const std::string& request) const;
+  /** Whether the plugin answers with codes (has complete2). */
+  bool gives_reason_codes() const { return vt_.complete2 != nullptr; }
 
  private:
   arcmas_llm_vtable vt_ = copied_vtable<arcmas_llm_vtable>();

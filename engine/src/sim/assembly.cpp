@@ -464,7 +464,7 @@ void Assembly::build_metrics(Document& doc, bool scenario_only) {
 
 LlmCallFn Assembly::llm_caller(LlmCallerKind kind, const std::string& name) {
   const std::size_t caller = router->add_caller(kind, name);
-  return [this, caller](const std::string& backend, const std::string& request, arcmas_llm_reply* reply) {
+  return [this, caller](const std::string& backend, const std::string& request, arcmas_llm_reply2* reply) {
     return router->call(caller, backend, request, reply);
   };
 }

@@ -309,7 +309,7 @@ void LlmMonolith::call(const sdk::ArbitrationInput& in) {
         {"rationale_max", rationale_max_}}}};
 
   ++calls_;
-  const arcmas_llm_reply reply = host_.call_llm(backend_, request.dump());
+  const arcmas_llm_reply2 reply = host_.call_llm(backend_, request.dump());
   last_ = Last{};
   last_.t = in.t_us;
   last_.state = state_text;
@@ -326,7 +326,7 @@ void LlmMonolith::call(const sdk::ArbitrationInput& in) {
   std::string why;
   if (reply.status != ARCMAS_OK) {
     why = sdk::llm::valid_utf8(error.empty() ? "no reason given" : error);
-    reason = sdk::llm::classify_error(why);
+    reason = sdk::llm::reason_of(reply);  // the code the host passes on
   } else {
     last_.answer = sdk::llm::valid_utf8(text);
     percent = read_answer(text, reason, why, last_.rationale);

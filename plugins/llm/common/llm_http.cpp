@@ -85,6 +85,7 @@ struct Attempt {
   long status{0};
   std::string body;
   std::string error;
+  sdk::llm::Reason reason{sdk::llm::kTransport};
   bool too_large{false};
   std::optional<double> retry_after_s;  ///< a Retry-After header, in seconds
 };
@@ -135,6 +136,7 @@ Attempt attempt_once(const std::string& url, const std::vector<std::string>& hea
   if (sink.over) {
     // Not retried: the same question would bring the same flood.
     a.too_large = true;
+    a.reason = sdk::llm::kTooLarge;
     a.error = "too_large: the answer from " + url + " (HTTP " + std::to_string(a.status) +
               ") exceeds max_response_bytes (" + std::to_string(max_bytes) +
               " bytes); reading stopped there";
@@ -146,6 +148,7 @@ Attempt attempt_once(const std::string& url, const std::vector<std::string>& hea
       a.result = Attempt::Result::answer;
       return a;
     }
+    a.reason = sdk::llm::kHttpStatus;
     a.error = "http_status: HTTP " + std::to_string(a.status) + " from " + url + ": " + server_message(a.body);
     a.result = (a.status == 429 || a.status >= 500) ? Attempt::Result::http_retry
                                                     : Attempt::Result::http_fail;
@@ -157,6 +160,7 @@ Attempt attempt_once(const std::string& url, const std::vector<std::string>& hea
       a.result = Attempt::Result::transport_retry;
       break;
     case CURLE_OPERATION_TIMEDOUT:
+      a.reason = sdk::llm::kTimeout;
       if (connect_us == 0) {
         a.error = "timeout: no connection to " + url + " within " +
                   seconds_text(std::min(connect_s, total_s));
@@ -220,7 +224,10 @@ HttpOutcome post_json(const std::string& url, const std::vector<std::string>& he
     if (deadline) {
       const double left = seconds_until(*deadline);
       if (left < 0.001) {
-        if (out.attempts == 0) out.error = "timeout: the request deadline had already passed";
+        if (out.attempts == 0) {
+          out.error = "timeout: the request deadline had already passed";
+          out.reason = sdk::llm::kTimeout;
+        }
         return out;
       }
       if (left < budget) budget = left, capped = true;
@@ -231,6 +238,7 @@ HttpOutcome post_json(const std::string& url, const std::vector<std::string>& he
     out.status = a.status;
     out.body = std::move(a.body);
     out.error = std::move(a.error);
+    out.reason = a.reason;
     out.too_large = a.too_large;
     if (a.result == Attempt::Result::answer) {
       out.ok = true;
@@ -351,6 +359,7 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
   r.latency_s = std::chrono::duration<double>(Clock::now() - t0).count();
   if (!outcome.ok) {
     r.error = outcome.error;
+    r.reason = outcome.reason;
     // What was read of an over-size answer goes to the host's cassette.
     if (outcome.too_large) r.text = outcome.body;
     return r;
@@ -362,6 +371,7 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
     r.text = std::move(*text);
     return r;
   }
+ r.reason = sdk::llm::kMalformedJson;
   r.error = "malformed_json: unexpected response (" + expected + "): " + shorten(outcome.body, 300);
   return r;
 }

@@ -46,6 +46,7 @@ struct HttpOutcome {
   long status{0};        ///< last HTTP status received (0 if none)
   std::string body;      ///< last response body received (at most max_response_bytes)
   std::string error;     ///< why it failed, when !ok
+  sdk::llm::Reason reason{sdk::llm::kTransport};  ///< the reason of @c error, when !ok
   bool too_large{false}; ///< the body outgrew max_response_bytes; @c error starts with "too_large"
   unsigned attempts{0};  ///< requests sent, retries included
 };

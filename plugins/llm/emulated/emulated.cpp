@@ -133,6 +133,8 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
     if (auto text = emulated::supervisor_answer(request, r.error)) {
       r.ok = true;
       r.text = *text;
+    } else {
+      r.reason = sdk::llm::kTransport;  // no answer could be made: counted as no exchange
     }
     return r;
   }
@@ -144,6 +146,8 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
     if (auto text = emulated::monolith_answer(request, r.error)) {
       r.ok = true;
       r.text = *text;
+    } else {
+      r.reason = sdk::llm::kTransport;  // no answer could be made: counted as no exchange
     }
     return r;
   }
@@ -165,6 +169,7 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
     case Fault::timeout:
       r.ok = false;
       r.error = "timeout: emulated fault";
+      r.reason = sdk::llm::kTimeout;
       break;
     case Fault::malformed:
       // Cut off inside the mode string, as a truncated generation would be.

@@ -94,10 +94,15 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
       r.error = j.contains("error") && j["error"].is_string() && !j["error"].get<std::string>().empty()
                     ? j["error"].get<std::string>()
                     : "recorded error";
-      // An over-size answer plays back as the same too_large error, so the
-      // operator falls through for the same reason.
-      if (j.contains("reason") && j["reason"] == "too_large" && r.error.rfind("too_large", 0) != 0)
-        r.error = "too_large: " + r.error;
+      // An error plays back with the reason it was recorded with: the one
+      // the line names where its text would read as another, else the one
+      // the text names. An over-size answer plays back as the same
+      // too_large error, text included.
+      const std::optional<sdk::llm::Reason> named =
+          j.contains("reason") && j["reason"].is_string() ? sdk::llm::reason_named(j["reason"].get<std::string>())
+                                                          : std::nullopt;
+      if (named == sdk::llm::kTooLarge && r.error.rfind("too_large", 0) != 0) r.error = "too_large: " + r.error;
+      if (!r.fatal) r.reason = named ? *named : sdk::llm::classify_error(r.error);
     } else {
       throw bad("\"status\" must be \"ok\", \"error\" or \"fatal\", got \"" + status + "\"");
     }
@@ -166,6 +171,7 @@ sdk::LlmBackend::Reply ReplayBackend::complete(const std::string& request_json) 
   r.fatal = found->fatal;
   r.text = found->text;
   r.error = found->error;
+  r.reason = found->reason;
   r.latency_s = found->latency_s;
   r.attempts = found->attempts;
   return r;

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -35,6 +36,7 @@ class ReplayBackend : public sdk::LlmBackend {
     bool fatal{false};
     std::string text;
     std::string error;
+    std::optional<sdk::llm::Reason> reason;
     double latency_s{0.0};
     unsigned attempts{1};
   };

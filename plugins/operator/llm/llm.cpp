@@ -110,7 +110,7 @@ namespace {
 // Counts above this are typing errors, and they must fit an int.
 constexpr std::int64_t kMaxCount = 1'000'000'000;
 
-using sdk::llm::classify_error;
+using sdk::llm::reason_of;
 using sdk::llm::kReasons;
 using sdk::llm::unfence;
 using sdk::llm::valid_utf8;
@@ -383,7 +383,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
       {"context", values_.to_json()}};
   last_request_ = request.dump();
   ++llm_polls_;
-  const arcmas_llm_reply reply = host_.call_llm(backend_, last_request_);
+  const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_);
   // The reply's strings live only until the next call: copy them now.
   const std::string text = reply.text ? reply.text : "";
   const std::string error = reply.error ? reply.error : "";
@@ -404,7 +404,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
                                          id_.name, backend_, error.empty() ? "no reason given" : error));
   if (reply.status != ARCMAS_OK) {
     L.error = valid_utf8(error);
-    reason = classify_error(L.error);
+    reason = reason_of(reply);  // the code the host passes on
   } else {
     std::string detail;
     L.answer = parse_answer(text, reason, detail);

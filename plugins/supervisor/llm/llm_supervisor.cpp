@@ -252,7 +252,7 @@ nlohmann::json LlmSupervisor::tick(SimTime t_us, const nlohmann::json& snap) {
         {"tunables", tunable_names},
         {"rationale_max", rationale_max_}}}};
   ++calls_;
-  const arcmas_llm_reply reply = host_.call_llm(backend_, request.dump());
+  const arcmas_llm_reply2 reply = host_.call_llm(backend_, request.dump());
   const std::string text = reply.text ? reply.text : "";
   const std::string error = reply.error ? reply.error : "";
   last_ = Last{};

@@ -2,7 +2,7 @@
  * @file llm_failure.hpp
  * @brief What every plugin that asks an LLM needs to read an answer and to
  *        name why one failed: the fall-through reasons (each counted on its
- *        own), the reason of a backend's error text, the answer text without
+ *        own, in llm_reason.hpp), the answer text without
  *        a Markdown fence, and text made safe for a JSON log line.
  */
 #pragma once
@@ -15,13 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace arcmas::sdk::llm {
+#include "arcmas/sdk/llm_reason.hpp"
 
-/** Why an answer fell through, in the order the counters are reported. */
-enum Reason : std::size_t { kTransport, kTimeout, kHttpStatus, kMalformedJson, kSchema, kOutOfRange, kTooLarge };
-inline constexpr std::array<const char*, 7> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
-                                                        "schema",    "out_of_range", "too_large"};
-static_assert(kTooLarge + 1 == kReasons.size());
+namespace arcmas::sdk::llm {
 
 inline std::string trim(const std::string& s) {
   std::size_t b = 0, e = s.size();
@@ -41,28 +37,6 @@ inline std::string unfence(const std::string& text) {
   const auto close = s.rfind("```");
   if (close != std::string::npos) s = s.substr(0, close);
   return trim(s);
-}
-
-inline bool mentions_timeout(const std::string& error) {
-  std::string lower(error);
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return lower.find("timeout") != std::string::npos || lower.find("timed out") != std::string::npos;
-}
-
-/** The reason of a backend's error. The backends of this project begin it
- *  with the reason's name ("timeout: no answer from ..."); the text of any
- *  other backend is read as well as it can be, and a failure that names
- *  none of them is a transport failure. */
-inline Reason classify_error(const std::string& error) {
-  for (std::size_t i = 0; i < kReasons.size(); ++i) {
-    const std::string prefix = std::string(kReasons[i]) + ":";
-    if (error.rfind(prefix, 0) == 0) return static_cast<Reason>(i);
-  }
-  if (error.rfind("too_large", 0) == 0) return kTooLarge;
-  if (error.rfind("HTTP ", 0) == 0) return kHttpStatus;
-  if (mentions_timeout(error)) return kTimeout;
-  return kTransport;
 }
 
 /** @p s with any invalid UTF-8 replaced, so that it can go into a JSON log line. */

@@ -21,6 +21,7 @@
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -30,6 +31,7 @@
 
 #include "arcmas/abi.h"
 #include "arcmas/sdk/context.hpp"
+#include "arcmas/sdk/llm_reason.hpp"
 #include "arcmas/sdk/params.hpp"
 #include "arcmas/time.hpp"
 
@@ -44,11 +46,37 @@ class Host {
   }
   void info(const std::string& m) const { log(ARCMAS_LOG_INFO, m); }
   void warn(const std::string& m) const { log(ARCMAS_LOG_WARN, m); }
-  /** Call the LLM backend @p backend; the reply's strings live until the next call. */
-  arcmas_llm_reply call_llm(const std::string& backend, const std::string& request_json) const {
-    arcmas_llm_reply reply{ARCMAS_ERROR, nullptr, "host offers no LLM backends", 0.0, 0, nullptr};
-    if (host_ && host_->call_llm)
-      host_->call_llm(host_->ctx, backend.c_str(), request_json.c_str(), &reply);
+  /** Call the LLM backend @p backend; the reply's strings live until the
+   *  next call. A failed reply always carries its reason as a code (see
+   *  llm::reason_of): the host's, or, from a host that predates the codes,
+   *  the reason its error text names. */
+  arcmas_llm_reply2 call_llm(const std::string& backend, const std::string& request_json) const {
+    arcmas_llm_reply2 reply{static_cast<uint32_t>(sizeof(arcmas_llm_reply2)),
+                            ARCMAS_ERROR,
+                            ARCMAS_LLM_REASON_TRANSPORT,
+                            nullptr,
+                            "host offers no LLM backends",
+                            0.0,
+                            0,
+                            nullptr};
+    if (host_ && ARCMAS_HOST_HAS(host_, call_llm2)) {
+      reply.reason = ARCMAS_LLM_REASON_NONE;
+      host_->call_llm2(host_->ctx, backend.c_str(), request_json.c_str(), &reply);
+    } else if (host_ && host_->call_llm) {
+      arcmas_llm_reply old{ARCMAS_ERROR, nullptr, "host offers no LLM backends", 0.0, 0, nullptr};
+      host_->call_llm(host_->ctx, backend.c_str(), request_json.c_str(), &old);
+      reply.status = old.status;
+      reply.reason = ARCMAS_LLM_REASON_NONE;
+      reply.text = old.text;
+      reply.error = old.error;
+      reply.latency_s = old.latency_s;
+      reply.attempts = old.attempts;
+      reply.request_hash = old.request_hash;
+    }
+    if (reply.status == ARCMAS_OK)
+      reply.reason = ARCMAS_LLM_REASON_NONE;
+    else if (reply.status == ARCMAS_ERROR)
+      reply.reason = llm::code_of(llm::reason_of(reply));
     return reply;
   }
   const arcmas_host* raw() const { return host_; }
@@ -234,6 +262,9 @@ class LlmBackend {
     bool fatal{false};  ///< stop the run (e.g. a replay miss), not a fall-through
     std::string text;
     std::string error;
+    /** Why it failed (when !ok and !fatal); crosses the ABI as a code.
+     *  Left empty, the host reads the reason from @c error's text. */
+    std::optional<llm::Reason> reason;
     double latency_s{0.0};
     unsigned attempts{1};
   };
@@ -485,36 +516,66 @@ struct VTable<T> {
 template <class T>
   requires std::is_base_of_v<LlmBackend, T>
 struct VTable<T> {
-  static int32_t complete(arcmas_instance h, const char* request, arcmas_llm_reply* out) noexcept {
-    // One backend instance serves several agent threads at once, so the
-    // reply's strings live in storage of the calling thread.
-    thread_local std::string text, error;
+  // One backend instance serves several agent threads at once, so the
+  // reply's strings live in storage of the calling thread.
+  struct Filled {
+    int32_t status{ARCMAS_ERROR};
+    int32_t reason{ARCMAS_LLM_REASON_NONE};
+    double latency_s{0.0};
+    unsigned attempts{0};
+  };
+  static Filled run(arcmas_instance h, const char* request, std::string& text, std::string& error) noexcept {
     auto* inst = as<T>(h);
+    Filled f;
     try {
       auto r = inst->object->complete(request ? request : "");
       text = std::move(r.text);
       error = std::move(r.error);
-      out->status = r.ok ? ARCMAS_OK : (r.fatal ? ARCMAS_FATAL : ARCMAS_ERROR);
-      out->latency_s = r.latency_s;
-      out->attempts = r.attempts;
+      f.status = r.ok ? ARCMAS_OK : (r.fatal ? ARCMAS_FATAL : ARCMAS_ERROR);
+      if (f.status == ARCMAS_ERROR && r.reason) f.reason = llm::code_of(*r.reason);
+      f.latency_s = r.latency_s;
+      f.attempts = r.attempts;
     } catch (const std::exception& e) {
       text.clear();
       error = e.what();
-      out->status = ARCMAS_ERROR;
-      out->latency_s = 0.0;
-      out->attempts = 0;
     } catch (...) {
       text.clear();
       error = "unknown exception in the backend";
-      out->status = ARCMAS_ERROR;
-      out->latency_s = 0.0;
-      out->attempts = 0;
     }
+    return f;
+  }
+  static int32_t complete(arcmas_instance h, const char* request, arcmas_llm_reply* out) noexcept {
+    thread_local std::string text, error;
+    const Filled f = run(h, request, text, error);
+    // A host that reads only the text must read the reason the code gives.
+    if (auto reason = llm::reason_of_code(f.reason)) {
+      try {
+        error = llm::error_text_for(*reason, error);
+      } catch (...) {
+      }
+    }
+    out->status = f.status;
+    out->latency_s = f.latency_s;
+    out->attempts = f.attempts;
     out->text = text.c_str();
     out->error = error.c_str();
     return out->status;
   }
-  static inline const arcmas_llm_vtable table{&complete};
+  static int32_t complete2(arcmas_instance h, const char* request, arcmas_llm_reply2* out) noexcept {
+    // The reply's first layout is its whole today: a caller's smaller one is
+    // not a reply2 at all.
+    if (out->struct_size < sizeof(arcmas_llm_reply2)) return ARCMAS_ERROR;
+    thread_local std::string text, error;
+    const Filled f = run(h, request, text, error);
+    out->status = f.status;
+    out->reason = f.reason;
+    out->latency_s = f.latency_s;
+    out->attempts = f.attempts;
+    out->text = text.c_str();
+    out->error = error.c_str();
+    return out->status;
+  }
+  static inline const arcmas_llm_vtable table{&complete, &complete2};
 };
 
 template <class T>

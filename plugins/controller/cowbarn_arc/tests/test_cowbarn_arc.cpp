@@ -276,7 +276,7 @@ class Loaded {
 
  private:
   void* handle_{nullptr};
-  arcmas_host host_{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr};
+  arcmas_host host_{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr, nullptr};
 };
 
 }  // namespace

@@ -86,7 +86,7 @@ json params() {
 
 struct Harness {
   Script script;
-  arcmas_host raw{sizeof(arcmas_host), &script, nullptr, nullptr, &scripted_call};
+  arcmas_host raw{sizeof(arcmas_host), &script, nullptr, nullptr, &scripted_call, nullptr};
   sdk::Host host{&raw};
   LlmMonolith make(const json& p = params()) { return LlmMonolith(sdk::Params(p), sdk::Context(context()), host); }
 };

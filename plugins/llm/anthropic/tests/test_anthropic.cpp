@@ -168,6 +168,7 @@ TEST_CASE("an answer without a tool_use block is an error") {
   CHECK_FALSE(r.ok);
   CHECK(r.attempts == 1);
   CHECK_THAT(r.error, Catch::StartsWith("malformed_json: unexpected response"));
+  CHECK(r.reason == arcmas::sdk::llm::kMalformedJson);
 }
 
 TEST_CASE("the body forces the tool and caches the system prompt") {

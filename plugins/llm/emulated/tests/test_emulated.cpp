@@ -261,6 +261,7 @@ TEST_CASE("the fault kinds have the documented shapes") {
     CHECK_FALSE(r.ok);
     CHECK_FALSE(r.fatal);
     CHECK(r.error == "timeout: emulated fault");
+    CHECK(r.reason == arcmas::sdk::llm::kTimeout);
   }
 }
 

@@ -129,6 +129,7 @@ TEST_CASE("persistent HTTP 5xx fails after the retries with the server's message
   CHECK(server.request_count() == 3);
   CHECK_THAT(r.error, Catch::StartsWith("http_status: HTTP 503") && Catch::Contains("model is loading") &&
                           Catch::Contains("3 attempts"));
+  CHECK(r.reason == arcmas::sdk::llm::kHttpStatus);
 }
 
 TEST_CASE("HTTP 404 (wrong model) is not retried and carries the server's message") {
@@ -140,6 +141,7 @@ TEST_CASE("HTTP 404 (wrong model) is not retried and carries the server's messag
   CHECK(server.request_count() == 1);
   CHECK_THAT(r.error, Catch::StartsWith("http_status: HTTP 404") &&
                           Catch::Contains("model 'no-such-model' not found"));
+  CHECK(r.reason == arcmas::sdk::llm::kHttpStatus);
 }
 
 TEST_CASE("an answer slower than read_timeout_s is a timeout") {
@@ -151,6 +153,7 @@ TEST_CASE("an answer slower than read_timeout_s is a timeout") {
   const double elapsed = seconds_since(t0);
   CHECK_FALSE(r.ok);
   CHECK_THAT(r.error, Catch::StartsWith("timeout: "));
+  CHECK(r.reason == arcmas::sdk::llm::kTimeout);
   CHECK(r.attempts == 1);
   CHECK(elapsed < 1.2);
   // The latency is the wait, read_timeout_s at least.
@@ -166,6 +169,7 @@ TEST_CASE("the request's timeout_s bounds the wait") {
   auto r = backend.complete(operator_request(0.3).dump());
   CHECK_FALSE(r.ok);
   CHECK_THAT(r.error, Catch::StartsWith("timeout: "));
+  CHECK(r.reason == arcmas::sdk::llm::kTimeout);
   CHECK(seconds_since(t0) < 1.2);
 }
 
@@ -191,6 +195,7 @@ TEST_CASE("a refused connection fails after the retries") {
   CHECK_FALSE(r.fatal);
   CHECK(r.attempts == 3);
   CHECK_THAT(r.error, Catch::StartsWith("transport: cannot connect") && Catch::Contains("3 attempts"));
+  CHECK(r.reason == arcmas::sdk::llm::kTransport);
 }
 
 TEST_CASE("a 200 answer without choices[0].message.content is an unexpected response") {
@@ -200,6 +205,7 @@ TEST_CASE("a 200 answer without choices[0].message.content is an unexpected resp
   CHECK_FALSE(r.ok);
   CHECK(r.attempts == 1);
   CHECK_THAT(r.error, Catch::StartsWith("malformed_json: unexpected response (no choices[0].message.content): "));
+  CHECK(r.reason == arcmas::sdk::llm::kMalformedJson);
 }
 
 TEST_CASE("the body carries the model, messages and a json_schema response format") {
@@ -345,6 +351,7 @@ TEST_CASE("an answer over max_response_bytes is a too_large error, cut at the ca
   CHECK_FALSE(r.ok);
   CHECK_FALSE(r.fatal);
   CHECK(r.error.rfind("too_large", 0) == 0);
+  CHECK(r.reason == arcmas::sdk::llm::kTooLarge);
   CHECK_THAT(r.error, Catch::Contains("max_response_bytes (4096 bytes)"));
   CHECK(r.attempts == 1);
   CHECK(server.request_count() == 1);

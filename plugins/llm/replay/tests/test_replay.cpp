@@ -144,6 +144,19 @@ TEST_CASE("a recorded error is replayed as an error, not a fatal one") {
   CHECK_FALSE(r.ok);
   CHECK_FALSE(r.fatal);
   CHECK(r.error == "timeout: no answer within 5 s");
+  CHECK(r.reason == sdk::llm::kTimeout);  // the line names none: its text does
+}
+
+TEST_CASE("a recorded error plays back with the reason its line names, over the one its text names") {
+  const auto r1 = request("s1"), r2 = request("s2");
+  auto j = json::parse(line(r1, "", "error", "timeout: reads like a timeout"));
+  j["reason"] = "http_status";
+  Cassette c(j.dump() + "\n" + line(r2, "", "error", "schema: as the text says"));
+  auto backend = make(c.path());
+  auto a = backend.complete(r1.dump());
+  CHECK(a.reason == sdk::llm::kHttpStatus);
+  CHECK(a.error == "timeout: reads like a timeout");
+  CHECK(backend.complete(r2.dump()).reason == sdk::llm::kSchema);
 }
 
 TEST_CASE("a request that was never recorded is fatal and names its hash") {
@@ -258,6 +271,7 @@ TEST_CASE("a recorded too_large answer is replayed as the same too_large error")
   auto b = backend.complete(r2.dump());
   CHECK_FALSE(b.ok);
   CHECK(b.error == "too_large: answer cut");
+  CHECK(b.reason == sdk::llm::kTooLarge);
 }
 
 TEST_CASE("a format-2 cassette, plain or gzip, answers as the verbatim one, an unknown reference is refused") {

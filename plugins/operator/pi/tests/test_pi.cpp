@@ -187,7 +187,7 @@ TEST_CASE("pi: through the C ABI") {
   CHECK(std::string(d->name) == "pi");
   CHECK(json::parse(d->param_schema)["additionalProperties"] == false);
   Reported r;
-  arcmas_host host{sizeof(arcmas_host), &r, nullptr, &on_param_error, nullptr};
+  arcmas_host host{sizeof(arcmas_host), &r, nullptr, &on_param_error, nullptr, nullptr};
   const std::string ctx = context().raw().dump();
   CHECK(d->create(&host, R"({"cv":"T","Kc":1,"Ti":-3})", ctx.c_str()) == nullptr);
   CHECK(r.key == "Ti");

@@ -462,7 +462,7 @@ TEST_CASE("rule: through the C ABI") {
   CHECK(schema["additionalProperties"] == false);
   CHECK(schema["properties"].contains("lever_b"));
   Reported r;
-  arcmas_host host{sizeof(arcmas_host), &r, nullptr, &on_param_error, nullptr};
+  arcmas_host host{sizeof(arcmas_host), &r, nullptr, &on_param_error, nullptr, nullptr};
   const std::string ctx = context().raw().dump();
   CHECK(d->create(&host, R"({"cv":"T","constraint":"lower","u_idle":100,"u_saturate":0,"pb":-2})",
                   ctx.c_str()) == nullptr);

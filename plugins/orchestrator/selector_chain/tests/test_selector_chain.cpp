@@ -309,7 +309,7 @@ TEST_CASE("selector_chain: through the C ABI") {
   REQUIRE(d->kind == ARCMAS_KIND_ORCHESTRATOR);
   CHECK(std::string(d->name) == "selector_chain");
   CHECK(json::parse(d->param_schema)["additionalProperties"] == false);
-  arcmas_host host{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr};
+  arcmas_host host{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr, nullptr};
   const std::string params = paper_chain().dump(), ctx = context_json().dump();
   arcmas_instance h = d->create(&host, params.c_str(), ctx.c_str());
   REQUIRE(h != nullptr);

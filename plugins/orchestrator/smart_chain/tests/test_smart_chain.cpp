@@ -268,7 +268,7 @@ TEST_CASE("smart_chain: through the C ABI, tunables and set_tunables are filled"
   const json schema = json::parse(d->param_schema);
   CHECK(schema["definitions"].contains("stage"));
   CHECK(schema["properties"]["mvs"]["additionalProperties"]["items"]["$ref"] == "#/definitions/stage");
-  arcmas_host host{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr};
+  arcmas_host host{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr, nullptr};
   const std::string params = smart_params(0, 0, 0).dump(), ctx = context_json().dump();
   arcmas_instance h = d->create(&host, params.c_str(), ctx.c_str());
   REQUIRE(h != nullptr);

@@ -153,7 +153,7 @@ TEST_CASE("cowbarn: through the C ABI") {
   REQUIRE(desc->kind == ARCMAS_KIND_PLANT);
   CHECK(std::string(desc->name) == "cowbarn");
   CHECK(json::parse(desc->param_schema)["additionalProperties"] == false);
-  arcmas_host host{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr};
+  arcmas_host host{sizeof(arcmas_host), nullptr, nullptr, nullptr, nullptr, nullptr};
   arcmas_instance h = desc->create(&host, "{}", R"({"name":"barn"})");
   REQUIRE(h != nullptr);
   auto* vt = static_cast<const arcmas_plant_vtable*>(desc->vtable);
