@@ -3,7 +3,7 @@
 // same arithmetic as the selector chain's rate_limit stage).
 #include <catch2/catch.hpp>
 
-#include "arcmas/sdk/move_limit.hpp"
+#include "arcmas/toolkit/move_limit.hpp"
 #include "base/errors.hpp"
 #include "sim/command_conditioning.hpp"
 

@@ -4,7 +4,7 @@
 
 #include <stdexcept>
 
-#include "arcmas/sdk/context.hpp"
+#include "arcmas/context.hpp"
 #include "plugin/context_check.hpp"
 
 using arcmas::sdk::Context;

@@ -1,9 +1,9 @@
-// The one duration parser (arcmas/sdk/duration.hpp) and the three readers
+// The one duration parser (arcmas/duration.hpp) and the three readers
 // that use it: plugin parameters, the run document and profiles.
 #include <catch2/catch.hpp>
 
-#include "arcmas/sdk/duration.hpp"
-#include "arcmas/sdk/params.hpp"
+#include "arcmas/duration.hpp"
+#include "arcmas/params.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/run_config.hpp"

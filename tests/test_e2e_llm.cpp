@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
 #include "base/sha256.hpp"

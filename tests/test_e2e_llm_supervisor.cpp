@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "arcmas/sdk/regime_rules.hpp"
+#include "arcmas/toolkit/regime_rules.hpp"
 #include "config/document.hpp"
 #include "llm_test_server.hpp"
 #include "test_support.hpp"

@@ -13,7 +13,7 @@
 #include <zlib.h>
 #include <zstd.h>
 
-#include "arcmas/sdk/cassette_format.hpp"
+#include "arcmas/toolkit/cassette_format.hpp"
 #include "codec/output_file.hpp"
 #include "test_support.hpp"
 

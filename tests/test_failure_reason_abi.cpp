@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arcmas/sdk/llm_reason.hpp"
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/llm_reason.hpp"
+#include "arcmas/plugin.hpp"
 #include "config/document.hpp"
 #include "llm/llm_router.hpp"
 #include "plugin/plugin_instance.hpp"

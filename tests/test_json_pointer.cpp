@@ -2,7 +2,7 @@
 // hold "/" or "~" survive the round trip into messages.
 #include <catch2/catch.hpp>
 
-#include "arcmas/sdk/schema_defaults.hpp"
+#include "arcmas/schema_defaults.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/run_config.hpp"

@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "arcmas/sdk/params.hpp"
+#include "arcmas/params.hpp"
 
 using nlohmann::json;
 namespace sdk = arcmas::sdk;

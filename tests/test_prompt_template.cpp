@@ -1,10 +1,10 @@
-// The SDK's prompt templates (arcmas/sdk/prompt_template.hpp): rendering,
+// The SDK's prompt templates (arcmas/toolkit/prompt_template.hpp): rendering,
 // sections, and the located errors a template author gets.
 #include <catch2/catch.hpp>
 
 #include <nlohmann/json.hpp>
 
-#include "arcmas/sdk/prompt_template.hpp"
+#include "arcmas/toolkit/prompt_template.hpp"
 
 using arcmas::sdk::PromptFields;
 using arcmas::sdk::PromptTemplate;

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "llm/request_text.hpp"
 
 using nlohmann::json;

@@ -8,8 +8,8 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/sdk/params.hpp"
-#include "arcmas/sdk/schema_defaults.hpp"
+#include "arcmas/params.hpp"
+#include "arcmas/schema_defaults.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/run_config.hpp"

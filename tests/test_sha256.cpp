@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "base/sha256.hpp"
 #include "base/sha256_blocks.hpp"
 

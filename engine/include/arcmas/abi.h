@@ -10,7 +10,7 @@
  * @c kind and @c vtable_size before it touches anything else.
  *
  * Plugin authors normally do not write against this header directly: the
- * header-only C++ SDK in <arcmas/sdk/plugin.hpp> builds the descriptor from
+ * header-only C++ SDK in <arcmas/plugin.hpp> builds the descriptor from
  * an ordinary class. A plugin may also be written in plain C against it.
  *
  * How the ABI grows without breaking plugins already built

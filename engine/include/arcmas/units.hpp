@@ -2,12 +2,12 @@
  * @file units.hpp
  * @brief Durations written as a number of seconds or a quantity with a unit.
  *
- * The parser lives in arcmas/sdk/duration.hpp; these names keep code that
+ * The parser lives in arcmas/duration.hpp; these names keep code that
  * includes this header and calls them unqualified compiling.
  */
 #pragma once
 
-#include "arcmas/sdk/duration.hpp"
+#include "arcmas/duration.hpp"
 #include "arcmas/time.hpp"
 
 namespace arcmas {

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "base/errors.hpp"
 #include "base/sha256_blocks.hpp"
 

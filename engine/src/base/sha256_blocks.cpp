@@ -1,6 +1,6 @@
 #include "base/sha256_blocks.hpp"
 
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <cpuid.h>

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "arcmas/sdk/duration.hpp"
+#include "arcmas/duration.hpp"
 #include "base/errors.hpp"
 
 namespace arcmas {

@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/sdk/llm_reason.hpp"
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/llm_reason.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "base/errors.hpp"
 #include "llm/request_text.hpp"
 #include "output/json_line.hpp"

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "arcmas/abi.h"
-#include "arcmas/sdk/cassette_format.hpp"
+#include "arcmas/toolkit/cassette_format.hpp"
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
 #include "output/line_writer.hpp"
@@ -54,7 +54,7 @@ class LlmRouter {
    *  resuming, through @p resume. Each window's lines are on disk before
    *  the window's callers go on, so no record of an answer is written
    *  before the answer's own cassette line. With @p deduplicate, the
-   *  cassette is format 2 (see arcmas/sdk/cassette_format.hpp). */
+   *  cassette is format 2 (see arcmas/toolkit/cassette_format.hpp). */
   void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr, bool deduplicate = false,
                  int compression_level = 0);
   /** Resuming: answer the calls @p cassette_text recorded (complete lines)

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "arcmas/sdk/dumped_json.hpp"  // append_dumped_number
+#include "arcmas/toolkit/dumped_json.hpp"  // append_dumped_number
 
 namespace arcmas {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "arcmas/sdk/duration.hpp"
+#include "arcmas/duration.hpp"
 #include "base/errors.hpp"
 
 namespace arcmas {

@@ -5,7 +5,7 @@
 // the only place this reads a unit from.
 #include "plugin/param_rows.hpp"
 
-#include "arcmas/sdk/schema_defaults.hpp"
+#include "arcmas/schema_defaults.hpp"
 
 #include <algorithm>
 #include <set>

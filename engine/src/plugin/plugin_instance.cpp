@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
-#include "arcmas/sdk/llm_reason.hpp"
-#include "arcmas/sdk/schema_defaults.hpp"
+#include "arcmas/llm_reason.hpp"
+#include "arcmas/schema_defaults.hpp"
 #include "base/errors.hpp"
 #include "plugin/context_check.hpp"
 #include "output/log.hpp"

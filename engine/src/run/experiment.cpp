@@ -11,7 +11,7 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
-#include "arcmas/sdk/schema_defaults.hpp"
+#include "arcmas/schema_defaults.hpp"
 #include "base/build_info.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"

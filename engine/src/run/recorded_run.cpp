@@ -10,7 +10,7 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/sdk/schema_defaults.hpp"
+#include "arcmas/schema_defaults.hpp"
 #include "base/errors.hpp"
 #include "config/run_config.hpp"
 #include "config/schema_dir.hpp"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/move_limit.hpp"
+#include "arcmas/toolkit/move_limit.hpp"
 #include "config/run_config.hpp"
 
 namespace arcmas {

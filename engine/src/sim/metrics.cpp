@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/sdk/band_mode.hpp"
+#include "arcmas/toolkit/band_mode.hpp"
 #include "base/errors.hpp"
 
 namespace arcmas {
@@ -218,7 +218,7 @@ class Conditioned final : public Metric {
 };
 
 // A signal classified as a banded constraint defender would classify it
-// (arcmas/sdk/band_mode.hpp): for architectures whose agents report no mode.
+// (arcmas/toolkit/band_mode.hpp): for architectures whose agents report no mode.
 struct SignalBand {
   bool enabled{false};
   std::size_t col{0};

@@ -1,6 +1,6 @@
 #include "cowbarn_arc.hpp"
 
-#include "arcmas/sdk/json_text.hpp"
+#include "arcmas/toolkit/json_text.hpp"
 
 #include <algorithm>
 #include <stdexcept>

@@ -23,7 +23,7 @@
 #include <cstddef>
 #include <string>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "pi_block.hpp"
 
 namespace arcmas::plugins {

@@ -30,10 +30,10 @@
 #include <utility>
 #include <vector>
 
-#include "arcmas/sdk/llm_failure.hpp"
-#include "arcmas/sdk/plugin.hpp"
-#include "arcmas/sdk/prompt_template.hpp"
-#include "arcmas/sdk/signal_value.hpp"
+#include "arcmas/toolkit/llm_failure.hpp"
+#include "arcmas/plugin.hpp"
+#include "arcmas/toolkit/prompt_template.hpp"
+#include "arcmas/toolkit/signal_value.hpp"
 
 namespace arcmas::plugins {
 

@@ -22,7 +22,7 @@
 #include <cstddef>
 #include <string>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "pi_block.hpp"
 
 namespace arcmas::plugins {

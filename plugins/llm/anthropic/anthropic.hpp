@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "llm_http.hpp"
 
 namespace arcmas::plugins {

@@ -19,8 +19,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arcmas/sdk/params.hpp"
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/params.hpp"
+#include "arcmas/plugin.hpp"
 
 namespace arcmas::plugins::llm {
 

@@ -4,9 +4,9 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "arcmas/sdk/band_mode.hpp"
+#include "arcmas/toolkit/band_mode.hpp"
 #include "emulated_schema.hpp"
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "monolith_answer.hpp"
 #include "supervisor_answer.hpp"
 

@@ -15,7 +15,7 @@
 #include <optional>
 #include <string>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 
 namespace arcmas::plugins {
 

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/sdk/llm_failure.hpp"
+#include "arcmas/toolkit/llm_failure.hpp"
 
 namespace arcmas::plugins::emulated {
 

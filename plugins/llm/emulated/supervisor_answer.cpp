@@ -1,7 +1,7 @@
 #include "supervisor_answer.hpp"
 
-#include "arcmas/sdk/llm_failure.hpp"
-#include "arcmas/sdk/regime_rules.hpp"
+#include "arcmas/toolkit/llm_failure.hpp"
+#include "arcmas/toolkit/regime_rules.hpp"
 
 namespace arcmas::plugins::emulated {
 

@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "llm_http.hpp"
 
 namespace arcmas::plugins {

@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "replay_schema.hpp"
-#include "arcmas/sdk/cassette_format.hpp"
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/cassette_format.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "codec/output_file.hpp"
 
 namespace arcmas::plugins {
@@ -45,7 +45,7 @@ ReplayBackend::ReplayBackend(const sdk::Params& params, const sdk::Context&, sdk
   const std::string key = params.path("cassette");
   const std::string path = params.string("cassette");
   // Plain, gzip (.gz) or zstd (.zst); format 1 or 2 (see
-  // arcmas/sdk/cassette_format.hpp). A torn last line of a killed run is
+  // arcmas/toolkit/cassette_format.hpp). A torn last line of a killed run is
   // not a record.
   std::string text;
   try {

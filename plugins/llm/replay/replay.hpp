@@ -4,7 +4,7 @@
  *        (plain or compressed, cassette format 1 or 2).
  *
  * Each request is looked up by the SHA-256 of its canonical text (see
- * arcmas/sdk/request_hash.hpp); a request recorded several times gets its answers in
+ * arcmas/toolkit/request_hash.hpp); a request recorded several times gets its answers in
  * recorded order. A request that was never recorded stops the run.
  */
 #pragma once
@@ -16,7 +16,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 
 namespace arcmas::plugins {
 

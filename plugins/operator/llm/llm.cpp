@@ -10,8 +10,8 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/sdk/llm_failure.hpp"
-#include "arcmas/sdk/prompt_template.hpp"
+#include "arcmas/toolkit/llm_failure.hpp"
+#include "arcmas/toolkit/prompt_template.hpp"
 
 // GCC 12 reports a spurious -Wrestrict inside valijson's JSON pointer code
 // (std::string::replace inlined at -O2 and up); it is not a real overlap.

@@ -29,8 +29,8 @@
 #include <optional>
 #include <string>
 
-#include "arcmas/sdk/plugin.hpp"
-#include "arcmas/sdk/prompt_template.hpp"
+#include "arcmas/plugin.hpp"
+#include "arcmas/toolkit/prompt_template.hpp"
 #include "rule_law.hpp"
 
 namespace valijson {

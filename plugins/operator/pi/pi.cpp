@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "arcmas/sdk/dumped_json.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 #include "pi_schema.hpp"
 
 namespace arcmas::plugins {

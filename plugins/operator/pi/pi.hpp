@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "pi_block.hpp"
 
 namespace arcmas::plugins {

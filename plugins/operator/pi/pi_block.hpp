@@ -16,8 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arcmas/sdk/params.hpp"
-#include "arcmas/sdk/signal_value.hpp"
+#include "arcmas/params.hpp"
+#include "arcmas/toolkit/signal_value.hpp"
 #include "arcmas/units.hpp"
 
 namespace arcmas::plugins {

@@ -5,7 +5,7 @@
  */
 #pragma once
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "rule_law.hpp"
 
 namespace arcmas::plugins {

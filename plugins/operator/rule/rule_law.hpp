@@ -46,15 +46,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "arcmas/sdk/band_mode.hpp"
-#include "arcmas/sdk/context.hpp"
-#include "arcmas/sdk/params.hpp"
-#include "arcmas/sdk/signal_value.hpp"
+#include "arcmas/toolkit/band_mode.hpp"
+#include "arcmas/context.hpp"
+#include "arcmas/params.hpp"
+#include "arcmas/toolkit/signal_value.hpp"
 #include "arcmas/time.hpp"
 
 namespace arcmas::plugins::rule {
 
-// The regimes and the violation are the SDK's (arcmas/sdk/band_mode.hpp),
+// The regimes and the violation are the SDK's (arcmas/toolkit/band_mode.hpp),
 // shared with the engine's mode_flips metric.
 using sdk::band::Constraint;
 using sdk::band::kActive;

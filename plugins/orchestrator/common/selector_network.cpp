@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "arcmas/sdk/dumped_json.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 
 namespace arcmas::plugins {
 

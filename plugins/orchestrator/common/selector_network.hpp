@@ -21,8 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/move_limit.hpp"
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/toolkit/move_limit.hpp"
+#include "arcmas/plugin.hpp"
 
 namespace arcmas::plugins {
 

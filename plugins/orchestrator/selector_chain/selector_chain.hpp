@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "selector_network.hpp"
 
 namespace arcmas::plugins {

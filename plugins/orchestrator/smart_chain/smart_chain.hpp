@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "dwell_rule.hpp"
 #include "selector_network.hpp"
 #include "trend_bias.hpp"

@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 #include "cv_rate.hpp"
 #include "selector_network.hpp"
 

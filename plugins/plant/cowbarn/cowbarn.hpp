@@ -13,7 +13,7 @@
  */
 #pragma once
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 
 namespace arcmas::plugins {
 

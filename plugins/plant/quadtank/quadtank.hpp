@@ -34,7 +34,7 @@
 
 #include <array>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 
 namespace arcmas::plugins {
 

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "arcmas/sdk/llm_failure.hpp"
+#include "arcmas/toolkit/llm_failure.hpp"
 #include "llm_supervisor_schema.hpp"
 
 namespace arcmas::plugins {

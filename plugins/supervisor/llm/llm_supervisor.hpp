@@ -22,9 +22,9 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/plugin.hpp"
-#include "arcmas/sdk/prompt_template.hpp"
-#include "arcmas/sdk/regime_rules.hpp"
+#include "arcmas/plugin.hpp"
+#include "arcmas/toolkit/prompt_template.hpp"
+#include "arcmas/toolkit/regime_rules.hpp"
 
 namespace arcmas::plugins {
 

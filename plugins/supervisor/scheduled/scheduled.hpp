@@ -10,8 +10,8 @@
 
 #include <string>
 
-#include "arcmas/sdk/plugin.hpp"
-#include "arcmas/sdk/regime_rules.hpp"
+#include "arcmas/plugin.hpp"
+#include "arcmas/toolkit/regime_rules.hpp"
 
 namespace arcmas::plugins {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "emulated.hpp"
-#include "arcmas/sdk/band_mode.hpp"
+#include "arcmas/toolkit/band_mode.hpp"
 #include "emulated_schema.hpp"
 
 using arcmas::plugins::EmulatedBackend;

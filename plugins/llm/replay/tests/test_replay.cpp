@@ -11,8 +11,8 @@
 
 #include "replay.hpp"
 #include "replay_schema.hpp"
-#include "arcmas/sdk/cassette_format.hpp"
-#include "arcmas/sdk/request_hash.hpp"
+#include "arcmas/toolkit/cassette_format.hpp"
+#include "arcmas/toolkit/request_hash.hpp"
 #include "codec/compression.hpp"
 
 using arcmas::plugins::ReplayBackend;

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/dumped_json.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 #include "rule.hpp"
 
 using arcmas::plugins::RuleOperator;
