@@ -25,6 +25,7 @@ nav:
       - Metrics: metrics.md
       - Solvers: solvers.md
       - Writing a plugin: writing-plugins.md
+      - The plugin SDK: sdk.md
       - Bringing your own plant: plant.md
       - The quadruple tank: quadtank.md
       - Reproducing the paper: paper.md

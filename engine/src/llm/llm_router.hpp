@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "arcmas/abi.h"
-#include "arcmas/sdk/cassette_format.hpp"
+#include "arcmas/toolkit/cassette_format.hpp"
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
 #include "output/line_writer.hpp"
@@ -54,7 +54,7 @@ class LlmRouter {
    *  resuming, through @p resume. Each window's lines are on disk before
    *  the window's callers go on, so no record of an answer is written
    *  before the answer's own cassette line. With @p deduplicate, the
-   *  cassette is format 2 (see arcmas/sdk/cassette_format.hpp). */
+   *  cassette is format 2 (see arcmas/toolkit/cassette_format.hpp). */
   void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr, bool deduplicate = false,
                  int compression_level = 0);
   /** Resuming: answer the calls @p cassette_text recorded (complete lines)
@@ -90,9 +90,10 @@ class LlmRouter {
   };
 
   /** Answer @p caller's request through @p backend. Thread-safe across
-   *  callers. The reply's strings stay valid until the caller's next call. */
+   *  callers. The reply's strings stay valid until the caller's next call;
+   *  a failed reply carries its reason as a code. */
   int32_t call(std::size_t caller, const std::string& backend, const std::string& request,
-               arcmas_llm_reply* reply);
+               arcmas_llm_reply2* reply);
 
   /** Requests sent to servers, retries included. */
   long calls_sent() const;
@@ -140,6 +141,7 @@ class LlmRouter {
   struct Recorded {
     std::string hash, line, text, error;
     int32_t status{ARCMAS_OK};
+    int32_t reason{ARCMAS_LLM_REASON_NONE};
     double model_latency_s{0};
     unsigned attempts{0};
   };

@@ -4,18 +4,19 @@
  *        (plain or compressed, cassette format 1 or 2).
  *
  * Each request is looked up by the SHA-256 of its canonical text (see
- * arcmas/sdk/request_hash.hpp); a request recorded several times gets its answers in
+ * arcmas/toolkit/request_hash.hpp); a request recorded several times gets its answers in
  * recorded order. A request that was never recorded stops the run.
  */
 #pragma once
 
 #include <cstddef>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
-#include "arcmas/sdk/plugin.hpp"
+#include "arcmas/plugin.hpp"
 
 namespace arcmas::plugins {
 
@@ -35,6 +36,7 @@ class ReplayBackend : public sdk::LlmBackend {
     bool fatal{false};
     std::string text;
     std::string error;
+    std::optional<sdk::llm::Reason> reason;
     double latency_s{0.0};
     unsigned attempts{1};
   };

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "emulated.hpp"
-#include "arcmas/sdk/band_mode.hpp"
+#include "arcmas/toolkit/band_mode.hpp"
 #include "emulated_schema.hpp"
 
 using arcmas::plugins::EmulatedBackend;
@@ -261,6 +261,7 @@ TEST_CASE("the fault kinds have the documented shapes") {
     CHECK_FALSE(r.ok);
     CHECK_FALSE(r.fatal);
     CHECK(r.error == "timeout: emulated fault");
+    CHECK(r.reason == arcmas::sdk::llm::kTimeout);
   }
 }
 

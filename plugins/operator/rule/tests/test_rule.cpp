@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "arcmas/sdk/dumped_json.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 #include "rule.hpp"
 
 using arcmas::plugins::RuleOperator;
@@ -462,7 +462,7 @@ TEST_CASE("rule: through the C ABI") {
   CHECK(schema["additionalProperties"] == false);
   CHECK(schema["properties"].contains("lever_b"));
   Reported r;
-  arcmas_host host{sizeof(arcmas_host), &r, nullptr, &on_param_error, nullptr};
+  arcmas_host host{sizeof(arcmas_host), &r, nullptr, &on_param_error, nullptr, nullptr};
   const std::string ctx = context().raw().dump();
   CHECK(d->create(&host, R"({"cv":"T","constraint":"lower","u_idle":100,"u_saturate":0,"pb":-2})",
                   ctx.c_str()) == nullptr);
