@@ -13,8 +13,8 @@ target_compile_features(arcmas_sdk INTERFACE cxx_std_20)
 file(GLOB_RECURSE ARCMAS_ENGINE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 list(FILTER ARCMAS_ENGINE_SOURCES EXCLUDE REGEX "/src/codec/")
 
-# Plain and compressed output files, written and read: the engine and the
-# built-in plugins that read run outputs (replay) link it.
+# Plain and compressed output files, written and read: the engine links it
+# (no plugin does; the engine reads a cassette for the replay backend).
 file(GLOB ARCMAS_CODEC_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/codec/*.cpp")
 add_library(arcmas_codec STATIC ${ARCMAS_CODEC_SOURCES})
 set_target_properties(arcmas_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)

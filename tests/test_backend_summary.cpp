@@ -17,11 +17,12 @@ TEST_CASE("backend summary: no LLM, operators and a supervisor, a controller wit
         {{"role", "agent:b"}, {"backends", {"operator"}}},
         {{"role", "orchestrator"}},
         {{"role", "supervisor"}, {"backends", {"supervisor"}}},
-        {{"role", "llm:operator"}},
-        {{"role", "llm:supervisor"}}}}};
+        {{"role", "llm:operator"}, {"plugin", "emulated"}, {"stand_in", true}},
+        {{"role", "llm:supervisor"}, {"plugin", "replay"}}}}};
   const auto s = summarize_backends(mas);
   CHECK(s.text == "operators: emulated (stand-in); supervisor: replay");
   CHECK(s.stand_in_roles == std::vector<std::string>{"operators"});
+  CHECK(s.stand_in_plugins == std::vector<std::string>{"emulated"});
 
   const json mono = {
       {"config", {{"llm_backends", {{"big", {{"plugin", "openai_compat"}, {"model", "qwen2.5-7b-instruct"}}}}}}},
@@ -37,6 +38,24 @@ TEST_CASE("backend summary: agents on two backends list both, once each") {
       {"plugins",
        {{{"role", "agent:a"}, {"backends", {"x"}}},
         {{"role", "agent:b"}, {"backends", {"y"}}},
-        {{"role", "agent:c"}, {"backends", {"x"}}}}}};
+        {{"role", "agent:c"}, {"backends", {"x"}}},
+        {{"role", "llm:x"}, {"stand_in", true}},
+        {{"role", "llm:y"}}}}};
   CHECK(summarize_backends(two).text == "operators: emulated (stand-in), anthropic m");
+}
+
+TEST_CASE("backend summary: the stand-in mark is the plugin's, whatever its name") {
+  // A backend is a stand-in because its plugin entry says so, not because
+  // of what its plugin is called.
+  const json m = {
+      {"config", {{"llm_backends", {{"x", {{"plugin", "scripted"}}}, {"y", {{"plugin", "emulated"}}}}}}},
+      {"plugins",
+       {{{"role", "agent:a"}, {"backends", {"x"}}},
+        {{"role", "supervisor"}, {"backends", {"y"}}},
+        {{"role", "llm:x"}, {"plugin", "scripted"}, {"stand_in", true}},
+        {{"role", "llm:y"}, {"plugin", "emulated"}}}}};
+  const auto s = summarize_backends(m);
+  CHECK(s.text == "operators: scripted (stand-in); supervisor: emulated");
+  CHECK(s.stand_in_roles == std::vector<std::string>{"operators"});
+  CHECK(s.stand_in_plugins == std::vector<std::string>{"scripted"});
 }

@@ -30,6 +30,7 @@ CompareTable two_rows(std::vector<std::uint64_t> seeds) {
   b.file = "b.yaml";
   b.backends = "operators: emulated (stand-in)";
   b.stand_in = true;
+  b.stand_in_plugins = {"emulated"};
   b.values.resize(2);
   b.failures = {"seed 1: plugin 'p' failed, \"badly\""};
   t.rows = {a, b};

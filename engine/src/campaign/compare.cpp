@@ -204,7 +204,11 @@ CompareOutcome run_compare(const CompareRequest& req) {
       const BackendSummary b = summarize_backends(described);
       row.backends = b.text;
       row.stand_in = !b.stand_in_roles.empty();
+      row.stand_in_plugins = b.stand_in_plugins;
       for (const auto& role : b.stand_in_roles) page.stand_in_roles.push_back(row.architecture + ": " + role);
+      for (const auto& p : b.stand_in_plugins)
+        if (std::find(page.stand_in_plugins.begin(), page.stand_in_plugins.end(), p) == page.stand_in_plugins.end())
+          page.stand_in_plugins.push_back(p);
       table.rows.push_back(std::move(row));
     }
     write_text(dir / "table.md", table_markdown(table));

@@ -1,12 +1,13 @@
 #include "llm/llm_router.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
-#include "arcmas/sdk/request_hash.hpp"
 #include "base/errors.hpp"
+#include "base/sha256.hpp"
 #include "llm/request_text.hpp"
 #include "output/json_line.hpp"
-#include "base/sha256.hpp"
+#include "output/log.hpp"
 
 namespace arcmas {
 
@@ -32,17 +33,63 @@ std::string utf8_prefix(const std::string& s, std::size_t n) {
   return s.substr(0, n);
 }
 
+/** What an llm plugin's parameter schema says of it to the host. */
+struct SchemaMarks {
+  bool stand_in{false};      // "x-arcmas-stand-in": true: a stand-in, not a model
+  std::string cassette_key;  // the parameter marked "x-arcmas-cassette": true
+};
+
+SchemaMarks schema_marks(const LoadedPlugin& plugin) {
+  SchemaMarks marks;
+  if (!plugin.descriptor->param_schema) return marks;
+  // The instance has parsed and applied it already: here it parses.
+  const auto schema = nlohmann::json::parse(plugin.descriptor->param_schema, nullptr, false);
+  if (!schema.is_object()) return marks;
+  marks.stand_in = schema.value("x-arcmas-stand-in", false);
+  if (const auto props = schema.find("properties"); props != schema.end() && props->is_object())
+    for (const auto& [key, sub] : props->items())
+      if (sub.is_object() && sub.value("x-arcmas-cassette", false)) marks.cassette_key = key;
+  return marks;
+}
+
+/** Warn once of the calls whose recorded hash is not their request's. */
+void warn_mismatched(const Cassette& c, const std::string& prefix) {
+  if (c.mismatched_hashes() == 0) return;
+  host_logger().warn("{}replay: {} of {} calls in {} carry a request_hash that differs from the hash of their "
+                     "request; the recorded hashes are used",
+                     prefix, c.mismatched_hashes(), c.size(), c.file().string());
+}
+
 }  // namespace
 
-LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed) {
+LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed, const LlmReplay* replay) {
   if (!doc.json.contains("llm_backends")) return;
+  std::shared_ptr<Cassette> replayed;
+  if (replay) {
+    replay_ = *replay;
+    try {
+      replayed = Cassette::read_file(replay->cassette);
+    } catch (const std::exception& e) {
+      throw ConfigError(e.what());
+    }
+    warn_mismatched(*replayed, "");
+  }
   for (const auto& [name, spec] : doc.json.at("llm_backends").items()) {
     const std::string at = "/llm_backends/" + name;
     if (!spec.is_object() || !spec.contains("plugin") || !spec.at("plugin").is_string())
       throw ConfigError(locate(doc.map, at, "a backend needs 'plugin', the name of an llm plugin"));
+    Backend b;
+    b.name = name;
+    b.plugin = spec.at("plugin").get<std::string>();
+    if (replayed) {
+      // Replaying: the cassette answers; the plugin is not even loaded.
+      b.cassette = replayed;
+      backends_.emplace(name, std::move(b));
+      continue;
+    }
     const LoadedPlugin* plugin = nullptr;
     try {
-      plugin = &loader.load(spec.at("plugin").get<std::string>(), ARCMAS_KIND_LLM);
+      plugin = &loader.load(b.plugin, ARCMAS_KIND_LLM);
     } catch (const std::exception& e) {
       throw ConfigError(locate(doc.map, at + "/plugin", e.what()));
     }
@@ -53,9 +100,18 @@ LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed) {
     view.json["llm_backends"][name] = spec;
     view.json["llm_backends"][name].erase("plugin");
     nlohmann::json context = {{"name", name}, {"seed", seed}};
-    Backend b;
-    b.name = name;
     b.instance = std::make_unique<LlmInstance>(*plugin, view, at, context);
+    const SchemaMarks marks = schema_marks(*plugin);
+    b.stand_in = marks.stand_in;
+    if (!marks.cassette_key.empty() && spec.contains(marks.cassette_key) && spec.at(marks.cassette_key).is_string()) {
+      // The plugin asks the host to answer from the cassette it names.
+      try {
+        b.cassette = Cassette::read_file(spec.at(marks.cassette_key).get<std::string>());
+      } catch (const std::exception& e) {
+        throw ConfigError(locate(doc.map, at + "/" + marks.cassette_key, e.what()));
+      }
+      warn_mismatched(*b.cassette, b.instance->plugin_name() + ": ");
+    }
     backends_.emplace(name, std::move(b));
   }
 }
@@ -64,34 +120,11 @@ LlmRouter::~LlmRouter() = default;
 
 void LlmRouter::record_to(const std::filesystem::path& path, ResumeGate* resume, bool deduplicate,
                           int compression_level) {
-  cassette_ = std::make_unique<LineWriter>(path, resume, compression_level);
-  deduplicate_ = deduplicate;
-  if (deduplicate_) cassette_->line(cassette::header_line());
+  cassette_ = std::make_unique<Cassette::Writer>(path, resume, deduplicate, compression_level);
 }
 
 void LlmRouter::serve_recorded(const std::string& cassette_text) {
-  std::size_t pos = 0;
-  while (pos < cassette_text.size()) {
-    const auto end = cassette_text.find('\n', pos);
-    if (end == std::string::npos) break;  // a torn last line is not a record
-    const std::string line = cassette_text.substr(pos, end - pos);
-    pos = end + 1;
-    const auto j = nlohmann::json::parse(line, nullptr, false);
-    if (!j.is_object() || !j.contains("t") || !j["t"].is_number()) continue;
-    std::string caller;
-    for (const char* k : {"agent", "controller", "supervisor"})
-      if (j.contains(k) && j[k].is_string()) caller = j[k].get<std::string>();
-    Recorded r;
-    r.hash = j.value("request_hash", "");
-    r.line = line;
-    r.text = j.value("response", "");
-    r.error = j.value("error", "");
-    const std::string status = j.value("status", "error");
-    r.status = status == "ok" ? ARCMAS_OK : status == "fatal" ? ARCMAS_FATAL : ARCMAS_ERROR;
-    r.model_latency_s = j.value("model_latency_s", 0.0);
-    r.attempts = j.value("attempts", 0u);
-    recorded_[{j["t"].get<double>(), caller}].push_back(std::move(r));
-  }
+  recorded_ = Cassette::read_killed_run(cassette_text);
 }
 
 std::size_t LlmRouter::add_caller(LlmCallerKind kind, const std::string& name) {
@@ -149,28 +182,23 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
 
   // Resuming: a call the killed run recorded is answered from its record,
   // and its cassette line is the recorded one.
-  if (!recorded_.empty()) {
-    const std::pair<double, std::string> key{to_seconds(window_t_), slot.name};
-    std::lock_guard<std::mutex> lock(mutex_);
-    auto rec = recorded_.find(key);
-    if (rec != recorded_.end()) {
-      std::size_t& used = recorded_used_[key];
-      if (used < rec->second.size()) {
-        const Recorded& r = rec->second[used++];
-        if (r.hash != slot.hash) {
-          slot.error = fmt::format("resume refused: at t = {} s the request of {} has hash {}, the run recorded {} "
-                                   "(the binary, a plugin or a prompt changed?)",
-                                   key.first, slot.name, slot.hash, r.hash);
-          return finish(ARCMAS_FATAL);
-        }
-        slot.text = r.text;
-        slot.error = r.error;
-        reply->latency_s = r.model_latency_s;
-        reply->attempts = r.attempts;
-        calls_sent_ += r.attempts;
-        slot.cassette_lines.push_back(PendingLine{r.line, std::move(parsed), 0, 0, true});
-        return finish(r.status);
+  if (recorded_) {
+    const double t_s = to_seconds(window_t_);
+    if (const CassetteCall* r = recorded_->next_at(t_s, slot.name)) {
+      if (r->hash != slot.hash) {
+        slot.error = fmt::format("resume refused: at t = {} s the request of {} has hash {}, the run recorded {} "
+                                 "(the binary, a plugin or a prompt changed?)",
+                                 t_s, slot.name, slot.hash, r->hash);
+        return finish(ARCMAS_FATAL);
       }
+      slot.text = r->response;
+      slot.error = r->error;
+      reply->latency_s = r->model_latency_s;
+      reply->attempts = r->attempts.value_or(0);
+      std::lock_guard<std::mutex> lock(mutex_);
+      calls_sent_ += reply->attempts;
+      slot.cassette_lines.push_back(PendingLine{r->line, std::move(parsed), 0, 0, true});
+      return finish(r->status);
     }
   }
 
@@ -180,18 +208,32 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   int32_t status = ARCMAS_ERROR;
   double wall_s = 0;
   unsigned attempts = 0;
+  // The plugin the line names: the backend's, or replaying the one that
+  // answered the recorded call.
+  std::string answered_by;
   if (remaining <= 0) {
     slot.error = "timeout: the poll deadline had passed before the request was sent";
   } else {
-    const std::string sent = text.with_timeout(remaining);
     const auto t0 = std::chrono::steady_clock::now();
-    arcmas_llm_reply r = it->second.instance->complete(sent);
-    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    attempts = r.attempts;
-    slot.text = r.text ? r.text : "";
-    slot.error = r.error ? r.error : "";
-    status = r.status;
-    reply->latency_s = r.latency_s;
+    if (it->second.cassette) {
+      // Replaying: the recorded answer to the same request, as the backend gave it.
+      CassetteAnswer a = it->second.cassette->answer(slot.hash, parsed, replay_ ? &answered_by : nullptr);
+      wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      attempts = a.attempts;
+      slot.text = std::move(a.text);
+      slot.error = std::move(a.error);
+      status = a.status;
+      reply->latency_s = a.latency_s;
+    } else {
+      const std::string sent = text.with_timeout(remaining);
+      arcmas_llm_reply r = it->second.instance->complete(sent);
+      wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      attempts = r.attempts;
+      slot.text = r.text ? r.text : "";
+      slot.error = r.error ? r.error : "";
+      status = r.status;
+      reply->latency_s = r.latency_s;
+    }
     if (status == ARCMAS_OK && elapsed + wall_s > deadline_s_) {
       status = ARCMAS_ERROR;
       slot.error = fmt::format("timeout: the answer came after the poll deadline ({} s)", deadline_s_);
@@ -209,7 +251,9 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   line.number("t", to_seconds(window_t_))
       .string(caller_key(slot.kind), slot.name)
       .string("backend", backend)
-      .string("plugin", it->second.instance->plugin_name())
+      .string("plugin", !answered_by.empty()   ? answered_by
+                        : it->second.instance ? it->second.instance->plugin_name()
+                                              : it->second.plugin)
       .string("request_hash", slot.hash)
       .raw("request", request_text)
       .string("response", slot.text)
@@ -234,20 +278,10 @@ void LlmRouter::end_window() {
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& s : slots_) {
     if (cassette_)
-      for (auto& l : s.cassette_lines) write_line(l);
+      for (auto& l : s.cassette_lines) cassette_->write(l.line, l.request, l.request_at, l.request_size, l.recorded);
     s.cassette_lines.clear();
   }
   if (cassette_) cassette_->flush();
-}
-
-void LlmRouter::write_line(PendingLine& p) {
-  if (deduplicate_) {
-    // Compacted in the order the lines are written, recorded or not, so
-    // the table is the one a reader of the file builds.
-    const nlohmann::json compacted = messages_.compact(p.request);
-    if (!p.recorded) p.line.replace(p.request_at, p.request_size, compacted.dump());
-  }
-  cassette_->line(p.line);
 }
 
 void LlmRouter::end_window_deferred() noexcept {
@@ -276,12 +310,25 @@ void LlmRouter::flush() {
 
 nlohmann::json LlmRouter::plugin_list() const {
   nlohmann::json out = nlohmann::json::array();
-  for (const auto& [name, b] : backends_)
-    out.push_back({{"role", "llm:" + name},
+  for (const auto& [name, b] : backends_) {
+    const std::string role = "llm:" + name;
+    if (!b.instance) {
+      // Replaying: what the recorded run's manifest says answered the
+      // role, and the cassette that answers it now.
+      nlohmann::json entry = {{"role", role}, {"plugin", b.plugin}};
+      for (const auto& p : replay_->recorded_plugins)
+        if (p.is_object() && p.value("role", std::string()) == role) entry = p;
+      entry["replayed_from"] = std::filesystem::absolute(b.cassette->file()).lexically_normal().string();
+      out.push_back(std::move(entry));
+      continue;
+    }
+    out.push_back({{"role", role},
                    {"plugin", b.instance->plugin_name()},
                    {"version", b.instance->plugin_version()},
                    {"file", b.instance->path().filename().string()},
                    {"sha256", sha256_file(b.instance->path())}});
+    if (b.stand_in) out.back()["stand_in"] = true;
+  }
   return out;
 }
 

@@ -1,7 +1,11 @@
 // The host side of LLM calls: the backends named in `llm_backends`, each a
-// plugin instance; the deadline of a window of calls; and the cassette
-// llm/calls.jsonl, which records every call (request, raw response,
-// wall-clock latency) so a run can be replayed. Any plugin may be a caller
+// plugin instance or a recorded cassette; the deadline of a window of calls;
+// and the cassette llm/calls.jsonl (llm/cassette.hpp), which records every
+// call (request, raw response, wall-clock latency) so a run can be resumed
+// or replayed. The router has three modes: live (every call to the
+// backends), resume (the calls a killed run recorded answered from its
+// cassette by time and caller, then the backends) and replay (every call
+// answered from a cassette by request hash). Any plugin may be a caller
 // (an agent, a controller, a supervisor): each registers once and gets its
 // own reply storage, so the calls of one window may come from several
 // threads at once.
@@ -13,14 +17,14 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "arcmas/abi.h"
-#include "arcmas/sdk/cassette_format.hpp"
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
-#include "output/line_writer.hpp"
+#include "llm/cassette.hpp"
 #include "plugin/plugin_instance.hpp"
 #include "plugin/plugin_loader.hpp"
 
@@ -31,10 +35,23 @@ class ResumeGate;
 /** Who asks; recorded in the cassette with the caller's name. */
 enum class LlmCallerKind { agent, controller, supervisor };
 
+/** Replay mode: every backend answered from one recorded cassette. */
+struct LlmReplay {
+  std::filesystem::path cassette;
+  /** The recorded run's manifest "plugins": the entries of its llm roles
+   *  describe, in the replay's manifest, what answered the calls then. */
+  nlohmann::json recorded_plugins = nlohmann::json::array();
+};
+
 class LlmRouter {
  public:
-  /** Create every backend of `/llm_backends` in @p doc. */
-  LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed);
+  /** Create every backend of `/llm_backends` in @p doc. A backend whose
+   *  plugin marks a parameter "x-arcmas-cassette" in its schema is
+   *  answered by the router from the cassette that parameter names, by
+   *  request hash. With @p replay, no backend plugin is loaded: every call
+   *  is answered from @p replay's cassette (ConfigError, naming the line,
+   *  for a cassette that is not one). */
+  LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed, const LlmReplay* replay = nullptr);
   ~LlmRouter();
 
   /** Register a caller before the run; returns its id for call(). Callers
@@ -54,7 +71,7 @@ class LlmRouter {
    *  resuming, through @p resume. Each window's lines are on disk before
    *  the window's callers go on, so no record of an answer is written
    *  before the answer's own cassette line. With @p deduplicate, the
-   *  cassette is format 2 (see arcmas/sdk/cassette_format.hpp). */
+   *  cassette is format 2 (see llm/cassette.hpp). */
   void record_to(const std::filesystem::path& path, ResumeGate* resume = nullptr, bool deduplicate = false,
                  int compression_level = 0);
   /** Resuming: answer the calls @p cassette_text recorded (complete lines)
@@ -102,7 +119,10 @@ class LlmRouter {
  private:
   struct Backend {
     std::string name;
-    std::unique_ptr<LlmInstance> instance;
+    std::string plugin;                      // its plugin's name, as the document gives it
+    std::unique_ptr<LlmInstance> instance;   // none when a cassette answers
+    std::shared_ptr<Cassette> cassette;      // the cassette that answers, if one does
+    bool stand_in{false};                    // its plugin's schema says "x-arcmas-stand-in"
   };
   void begin_window(SimTime t);
   void end_window();
@@ -118,7 +138,6 @@ class LlmRouter {
     std::size_t request_at{0}, request_size{0};  // where the request's text is in line
     bool recorded{false};                        // resuming: the killed run's line, already compacted
   };
-  void write_line(PendingLine& p);
 
   struct Slot {
     LlmCallerKind kind{LlmCallerKind::agent};
@@ -134,17 +153,9 @@ class LlmRouter {
   std::chrono::steady_clock::time_point window_start_{std::chrono::steady_clock::now()};
   mutable std::mutex mutex_;
   long calls_sent_{0};
-  std::unique_ptr<LineWriter> cassette_;
-  bool deduplicate_{false};
-  cassette::MessageTable messages_;  // deduplicating: the contents already written
-  struct Recorded {
-    std::string hash, line, text, error;
-    int32_t status{ARCMAS_OK};
-    double model_latency_s{0};
-    unsigned attempts{0};
-  };
-  std::map<std::pair<double, std::string>, std::vector<Recorded>> recorded_;  // (t, caller) -> calls in order
-  std::map<std::pair<double, std::string>, std::size_t> recorded_used_;
+  std::unique_ptr<Cassette::Writer> cassette_;
+  std::unique_ptr<Cassette> recorded_;           // resuming: the killed run's calls
+  std::optional<LlmReplay> replay_;              // replay mode
   std::string deferred_error_;
 };
 

@@ -32,6 +32,7 @@ struct RunRow {
   std::map<std::string, double> metrics;
   std::string backends;
   bool stand_in{false};
+  std::vector<std::string> stand_in_plugins;
 };
 
 std::string exact(double v) { return fmt::format("{}", v); }
@@ -91,6 +92,7 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t 
       const BackendSummary b = summarize_backends(manifest);
       r.backends = b.text;
       r.stand_in = !b.stand_in_roles.empty();
+      r.stand_in_plugins = b.stand_in_plugins;
     } catch (const nlohmann::json::exception& e) {
       throw ConfigError(fmt::format("{}: plugins: not as arcmas writes a manifest ({})", manifest_file.string(),
                                     e.what()));
@@ -194,14 +196,18 @@ CollectOutcome collect(const CollectRequest& req) {
       "{} planned runs, {} complete. Per group ({}): n completed runs, mean, sample standard deviation, min, "
       "median, max, and the 95 % confidence interval of the mean (Student t, n - 1 degrees of freedom).\n\n",
       rows.size(), out.complete, fmt::join(by, ", "));
-  std::set<std::string> stand_ins;
+  std::set<std::string> stand_ins, stand_in_plugins;
   for (const auto& r : rows)
-    if (r.stand_in) stand_ins.insert(r.keys.at("architecture") + " (" + r.backends + ")");
+    if (r.stand_in) {
+      stand_ins.insert(r.keys.at("architecture") + " (" + r.backends + ")");
+      stand_in_plugins.insert(r.stand_in_plugins.begin(), r.stand_in_plugins.end());
+    }
+  const std::string plural = stand_in_plugins.size() > 1 ? "s" : "";
   if (!stand_ins.empty())
     md += fmt::format(
-        "**Stand-in:** runs of {} used the `emulated` LLM backend, a deterministic stand-in, not a real "
+        "**Stand-in:** runs of {} used the `{}` LLM backend{}, a deterministic stand-in, not a real "
         "model.\n\n",
-        fmt::join(stand_ins, ", "));
+        fmt::join(stand_ins, ", "), fmt::join(stand_in_plugins, "`, `"), plural);
 
   if (figure_metrics.empty()) figure_metrics = metrics;
   std::string html = fmt::format(
@@ -212,9 +218,10 @@ CollectOutcome collect(const CollectRequest& req) {
       html_escape(campaign_name), rows.size(), out.complete,
       html_escape(fmt::format("{}", fmt::join(by, ", "))));
   if (!stand_ins.empty())
-    html += fmt::format("<p><strong>Stand-in:</strong> runs of {} used the <code>emulated</code> LLM backend, a "
+    html += fmt::format("<p><strong>Stand-in:</strong> runs of {} used the <code>{}</code> LLM backend{}, a "
                         "deterministic stand-in, not a real model.</p>\n",
-                        html_escape(fmt::format("{}", fmt::join(stand_ins, ", "))));
+                        html_escape(fmt::format("{}", fmt::join(stand_ins, ", "))),
+                        html_escape(fmt::format("{}", fmt::join(stand_in_plugins, "</code>, <code>"))), plural);
   for (const auto& m : metrics) {
     std::vector<BoxGroup> boxes;
     md += fmt::format("## {}\n\n| {} | n | mean | sd | min | median | max | 95 % CI |\n|", md_cell(m),

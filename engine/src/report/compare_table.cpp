@@ -113,9 +113,15 @@ std::string table_markdown(const CompareTable& t) {
       out += "\n";
     }
   }
-  if (std::any_of(t.rows.begin(), t.rows.end(), [](const TableRow& r) { return r.stand_in; }))
-    out += "\nemulated (stand-in): answered by the emulated LLM backend, a deterministic offline stand-in, "
-           "not by a language model.\n";
+  std::vector<std::string> stand_ins;
+  for (const auto& r : t.rows)
+    for (const auto& p : r.stand_in ? r.stand_in_plugins : std::vector<std::string>{})
+      if (std::find(stand_ins.begin(), stand_ins.end(), p) == stand_ins.end()) stand_ins.push_back(p);
+  if (!stand_ins.empty()) out += "\n";
+  for (const auto& p : stand_ins)
+    out += fmt::format("{0} (stand-in): answered by the {0} LLM backend, a deterministic offline stand-in, "
+                       "not by a language model.\n",
+                       p);
   return out;
 }
 

@@ -26,7 +26,8 @@ struct TableRow {
   std::string architecture;  // the architecture's name
   std::string file;          // its file name
   std::string backends;      // which LLM backends and models answer which role, stand-ins marked
-  bool stand_in{false};      // some role is answered by the emulated stand-in
+  bool stand_in{false};      // some role is answered by a stand-in
+  std::vector<std::string> stand_in_plugins;  // the stand-ins that answer, such as emulated
   std::size_t completed{0};  // seeds whose run completed
   /** Per column, one value per completed seed (in seed order). */
   std::vector<std::vector<double>> values;

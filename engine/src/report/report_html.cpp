@@ -77,9 +77,12 @@ std::string report_html(const ReportPage& page) {
                    html_escape(t.scenario), kStyle);
   h += fmt::format("<h1>arcmas compare: scenario {}</h1>\n", html_escape(t.scenario));
   if (!page.stand_in_roles.empty()) {
-    h += "<div class=\"notice\"><strong>Stand-in notice.</strong> Some roles were answered by the "
-         "<code>emulated</code> LLM backend, a deterministic offline stand-in, not a language model; "
-         "their rows show what the stand-in does, not what a real model would. Roles: ";
+    std::string names;
+    for (const auto& p : page.stand_in_plugins) names += (names.empty() ? "" : ", ") + ("<code>" + html_escape(p) + "</code>");
+    h += fmt::format("<div class=\"notice\"><strong>Stand-in notice.</strong> Some roles were answered by the "
+                     "{} LLM backend{}, a deterministic offline stand-in, not a language model; "
+                     "their rows show what the stand-in does, not what a real model would. Roles: ",
+                     names, page.stand_in_plugins.size() > 1 ? "s" : "");
     std::string roles;
     for (const auto& r : page.stand_in_roles) roles += (roles.empty() ? "" : ", ") + html_escape(r);
     h += roles + ".</div>\n";

@@ -160,7 +160,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
     host_logger().debug("run of scenario '{}' with architecture '{}', seed {}, {} override(s)",
                         config.scenario, config.architecture, config.seed, spec.overrides.size());
     PluginLoader loader;
-    Simulation sim(doc, config, loader);
+    Simulation sim(doc, config, loader, spec.llm_replay ? &*spec.llm_replay : nullptr);
     const auto out = output_dir(doc, config, spec);
     nlohmann::json plugins = sim.plugin_list();
     for (const auto& p : plugins)

@@ -16,6 +16,7 @@
 #include "base/run_status.hpp"
 #include "config/document.hpp"
 #include "config/schema_dir.hpp"
+#include "llm/llm_router.hpp"
 
 namespace arcmas {
 
@@ -74,6 +75,8 @@ struct DocumentRun {
    *  manifest_extra) is kept, not replaced. */
   ResumeGate* resume{nullptr};
   nlohmann::json resume_manifest;
+  /** Replaying (see replay.hpp): every LLM call answered from a cassette. */
+  std::optional<LlmReplay> llm_replay;
 };
 
 /** Run @p doc (the output of build_run_document, or a manifest's "config")

@@ -135,16 +135,6 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
   return r;
 }
 
-std::size_t switch_backends_to_replay(Document& doc, const fs::path& cassette) {
-  if (!doc.json.contains("llm_backends") || !doc.json["llm_backends"].is_object()) return 0;
-  std::size_t n = 0;
-  for (auto& [name, spec] : doc.json["llm_backends"].items()) {
-    spec = {{"plugin", "replay"}, {"cassette", fs::absolute(cassette).string()}};
-    ++n;
-  }
-  return n;
-}
-
 std::vector<std::string> changed_plugins(const nlohmann::json& recorded, const nlohmann::json& now, bool skip_llm) {
   std::vector<std::string> out;
   if (!recorded.is_array() || !now.is_array()) return out;

@@ -1,7 +1,6 @@
 // A run directory read back as the inputs of a new run: its manifest's
 // resolved document, with the prompt templates the manifest carries written
-// out again, and every LLM backend optionally switched to the `replay` of
-// the run's own cassette. `replay` and `resume` start from this; neither
+// out again. `replay` and `resume` start from this; neither
 // needs the original scenario or architecture files.
 #pragma once
 
@@ -29,10 +28,6 @@ struct RecordedRun {
  *  embedded text or a text whose hash is not the recorded one. The prompt
  *  templates are written to @p prompt_dir. */
 RecordedRun read_recorded_run(const std::filesystem::path& run_dir, const std::filesystem::path& prompt_dir);
-
-/** Point every backend of `/llm_backends` in @p doc at the replay backend
- *  answering from @p cassette. Returns how many were switched. */
-std::size_t switch_backends_to_replay(Document& doc, const std::filesystem::path& cassette);
 
 /** The plugins of @p now whose file hash differs from the one recorded for
  *  the same role in @p recorded (LLM backends left out when @p skip_llm),

@@ -27,7 +27,9 @@ ReplayOutcome replay_run(const ReplayRequest& req) {
   }
   const fs::path found = find_output(req.run_dir / "llm", "calls.jsonl");
   const fs::path cassette = found.empty() ? req.run_dir / "llm" / "calls.jsonl" : found;
-  if (switch_backends_to_replay(rec.doc, cassette) > 0 && !fs::exists(cassette)) {
+  const bool uses_llm = rec.doc.json.contains("llm_backends") && rec.doc.json["llm_backends"].is_object() &&
+                        !rec.doc.json["llm_backends"].empty();
+  if (uses_llm && !fs::exists(cassette)) {
     outcome.status = RunStatus::bad_input;
     outcome.error = fmt::format("{}: cannot open file: the run declares LLM backends but recorded no calls",
                                 cassette.string());
@@ -42,6 +44,8 @@ ReplayOutcome replay_run(const ReplayRequest& req) {
   spec.overrides = rec.overrides;
   spec.manifest_config = rec.config;
   spec.manifest_extra = {{"replay_of", fs::absolute(req.run_dir).lexically_normal().string()}};
+  // The router answers every LLM call from the run's own cassette.
+  if (uses_llm) spec.llm_replay = LlmReplay{cassette, rec.manifest.value("plugins", nlohmann::json::array())};
   spec.check_plugins = [&](const nlohmann::json& plugins) {
     outcome.warnings = changed_plugins(rec.manifest.value("plugins", nlohmann::json::array()), plugins, true);
     if (req.strict && !outcome.warnings.empty())

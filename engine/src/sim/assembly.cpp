@@ -65,7 +65,8 @@ const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const
 
 }  // namespace
 
-Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part)
+Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part,
+                   const LlmReplay* replay)
     : config(config) {
   for (const auto& dir : config.plugin_path) loader.add_search_dir(dir);
   if (part == ConfigPart::architecture)
@@ -101,7 +102,7 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
     build_metrics(doc, true);
     return;
   }
-  router = std::make_unique<LlmRouter>(doc, loader, config.seed);
+  router = std::make_unique<LlmRouter>(doc, loader, config.seed, replay);
   router->set_deadline_s(config.llm_deadline_s);
   build_agents(doc, loader);
   build_arbiter(doc, loader);

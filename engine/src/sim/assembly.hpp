@@ -59,8 +59,11 @@ class Assembly {
   /** Load and create every plugin; ConfigError (located) on bad input.
    *  With ConfigPart::scenario, @p doc is a scenario alone: only the plant,
    *  its signals and the metrics are built (the agents and the arbiter
-   *  the metrics may name are taken to exist), for `validate FILE`. */
-  Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part = ConfigPart::run);
+   *  the metrics may name are taken to exist), for `validate FILE`. With
+   *  @p replay, the router answers every LLM call from a recorded cassette
+   *  (see llm/llm_router.hpp). */
+  Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part = ConfigPart::run,
+           const LlmReplay* replay = nullptr);
   ~Assembly();
   Assembly(const Assembly&) = delete;
   Assembly& operator=(const Assembly&) = delete;

@@ -21,8 +21,8 @@
 
 namespace arcmas {
 
-Simulation::Simulation(Document& doc, const RunConfig& config, PluginLoader& loader)
-    : parts_(std::make_unique<Assembly>(doc, config, loader)) {}
+Simulation::Simulation(Document& doc, const RunConfig& config, PluginLoader& loader, const LlmReplay* replay)
+    : parts_(std::make_unique<Assembly>(doc, config, loader, ConfigPart::run, replay)) {}
 
 Simulation::~Simulation() = default;
 

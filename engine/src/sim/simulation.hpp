@@ -38,8 +38,9 @@ using ProgressFn = std::function<void(SimTime t, SimTime duration)>;
 
 class Simulation {
  public:
-  /** Load and create every plugin; ConfigError (located) on bad input. */
-  Simulation(Document& doc, const RunConfig& config, PluginLoader& loader);
+  /** Load and create every plugin; ConfigError (located) on bad input.
+   *  With @p replay, every LLM call is answered from its cassette. */
+  Simulation(Document& doc, const RunConfig& config, PluginLoader& loader, const LlmReplay* replay = nullptr);
   ~Simulation();
 
   /** Run to the end, once (plugins keep their state: a second call is a
