@@ -53,6 +53,16 @@ TEST_CASE("replay reproduces arc, rule_mas and llm_mas_b (emulated) byte for byt
         CHECK(m.at("prompts").size() == 3);
         // The stand-in stays labelled in what it answered.
         CHECK_THAT(read_file(tmp.path() / "again" / "agents" / "tc_5.jsonl"), Catch::Contains("[emulated]"));
+        // And in both manifests: the emulated plugin's schema says it is a
+        // stand-in, the run records it, and the replay keeps the entry.
+        for (const auto& dir : {run, tmp.path() / "again"}) {
+          INFO(dir.string());
+          const auto manifest = nlohmann::json::parse(read_file(dir / "manifest.json"));
+          bool marked = false;
+          for (const auto& p : manifest.at("plugins"))
+            if (p.at("role") == "llm:operator") marked = p.value("stand_in", false);
+          CHECK(marked);
+        }
       }
     }
   }

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
@@ -30,4 +31,22 @@ TEST_CASE("replay of llm_mas_b recorded against the loopback server is byte-iden
   CHECK_THAT(r.output, Catch::Contains("reproduced byte for byte"));
   CHECK(run_outputs(run, true) == run_outputs(tmp.path() / "again", true));
   CHECK_THAT(read_file(run / "agents" / "tc_5.jsonl"), Catch::Contains("test stand-in"));
+  // The router answered from the cassette: each new line names the plugin
+  // that answered the recorded call, so the cassettes differ only in the
+  // wall-clock latency_s.
+  CHECK(run_outputs(run) == run_outputs(tmp.path() / "again"));
+  // The replay's manifest: the backend's entry is the recorded run's, with
+  // the cassette it was answered from; no plugin file was loaded for it.
+  const auto recorded = nlohmann::json::parse(read_file(run / "manifest.json"));
+  const auto replayed = nlohmann::json::parse(read_file(tmp.path() / "again" / "manifest.json"));
+  nlohmann::json then, now;
+  for (const auto& p : recorded["plugins"])
+    if (p["role"] == "llm:operator") then = p;
+  for (const auto& p : replayed["plugins"])
+    if (p["role"] == "llm:operator") now = p;
+  REQUIRE(now.is_object());
+  CHECK(now["plugin"] == "openai_compat");
+  CHECK(now["replayed_from"] == std::filesystem::absolute(run / "llm" / "calls.jsonl").lexically_normal().string());
+  now.erase("replayed_from");
+  CHECK(now == then);
 }
