@@ -286,7 +286,7 @@ TEST_CASE("replaying a format-2 cassette, plain or gzip, answers as the verbatim
              Catch::Contains(":2: a cassette header is only allowed on the first line"));
 }
 
-TEST_CASE("replaying, the new cassette line names the plugin that answered the recorded call") {
+TEST_CASE("replaying, the new cassette line names the backend's plugin, which answered the recorded call") {
   TempDir tmp("router-line");
   const auto r1 = request("s");
   json recorded = json::parse(line(r1, "answer"));

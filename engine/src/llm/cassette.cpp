@@ -104,7 +104,6 @@ std::unique_ptr<Cassette> Cassette::read_file(const std::filesystem::path& file)
     if (j.contains("response") && j["response"].is_string()) call.response = j["response"].get<std::string>();
     if (j.contains("error") && j["error"].is_string()) call.error = j["error"].get<std::string>();
     if (j.contains("reason") && j["reason"].is_string()) call.reason = j["reason"].get<std::string>();
-    if (j.contains("plugin") && j["plugin"].is_string()) call.plugin = j["plugin"].get<std::string>();
     if (j.contains("model_latency_s") && j["model_latency_s"].is_number())
       call.model_latency_s = j["model_latency_s"].get<double>();
     if (j.contains("attempts") && j["attempts"].is_number_unsigned()) call.attempts = j["attempts"].get<unsigned>();
@@ -148,7 +147,6 @@ std::unique_ptr<Cassette> Cassette::read_killed_run(const std::string& text) {
     call.t = j["t"].get<double>();
     call.caller = caller_of(j);
     call.hash = j.value("request_hash", "");
-    call.plugin = j.value("plugin", "");
     call.response = j.value("response", "");
     call.error = j.value("error", "");
     call.status = status_code(j.value("status", "error"));
@@ -176,7 +174,7 @@ const CassetteCall* Cassette::next_at(double t_s, const std::string& caller) {
   return used < it->second.size() ? &calls_[it->second[used++]] : nullptr;
 }
 
-CassetteAnswer Cassette::answer(const std::string& hash, const nlohmann::json& request, std::string* plugin) {
+CassetteAnswer Cassette::answer(const std::string& hash, const nlohmann::json& request) {
   CassetteAnswer a;
   const CassetteCall* found = nullptr;
   std::size_t used = 0;
@@ -209,7 +207,6 @@ CassetteAnswer Cassette::answer(const std::string& hash, const nlohmann::json& r
   // "latency_s" of the call is not played back.
   a.latency_s = found->model_latency_s;
   a.attempts = found->attempts.value_or(1);
-  if (plugin) *plugin = found->plugin;
   return a;
 }
 

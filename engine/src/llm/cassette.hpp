@@ -33,7 +33,6 @@ struct CassetteCall {
   std::optional<double> t;  // the simulated time [s], when the line has one
   std::string caller;       // the value of its "agent", "controller" or "supervisor"
   std::string hash;         // "request_hash"
-  std::string plugin;       // the plugin that answered, "" when not recorded
   std::string line;         // the line as read (format 2: its request compacted)
   std::string response, error, reason;
   int32_t status{ARCMAS_ERROR};
@@ -74,7 +73,7 @@ class Cassette {
    *  in recorded order, as a backend gives it (an error's text left out, a
    *  too_large answer's error saying so); a FATAL answer naming the hash
    *  and @p request's last user message when none is left. Thread-safe. */
-  CassetteAnswer answer(const std::string& hash, const nlohmann::json& request, std::string* plugin = nullptr);
+  CassetteAnswer answer(const std::string& hash, const nlohmann::json& request);
 
   /** The cassette a run writes: format 1, or with @p deduplicate format 2
    *  (its header line first, long repeated contents written once). */

@@ -208,16 +208,13 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   int32_t status = ARCMAS_ERROR;
   double wall_s = 0;
   unsigned attempts = 0;
-  // The plugin the line names: the backend's, or replaying the one that
-  // answered the recorded call.
-  std::string answered_by;
   if (remaining <= 0) {
     slot.error = "timeout: the poll deadline had passed before the request was sent";
   } else {
     const auto t0 = std::chrono::steady_clock::now();
     if (it->second.cassette) {
       // Replaying: the recorded answer to the same request, as the backend gave it.
-      CassetteAnswer a = it->second.cassette->answer(slot.hash, parsed, replay_ ? &answered_by : nullptr);
+      CassetteAnswer a = it->second.cassette->answer(slot.hash, parsed);
       wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       attempts = a.attempts;
       slot.text = std::move(a.text);
@@ -251,9 +248,8 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   line.number("t", to_seconds(window_t_))
       .string(caller_key(slot.kind), slot.name)
       .string("backend", backend)
-      .string("plugin", !answered_by.empty()   ? answered_by
-                        : it->second.instance ? it->second.instance->plugin_name()
-                                              : it->second.plugin)
+      // Replaying, the plugin the document names: the one that answered then.
+      .string("plugin", it->second.instance ? it->second.instance->plugin_name() : it->second.plugin)
       .string("request_hash", slot.hash)
       .raw("request", request_text)
       .string("response", slot.text)
