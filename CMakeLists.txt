@@ -10,9 +10,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 # (-DARCMAS_CCACHE=OFF builds without it).
 option(ARCMAS_CCACHE "Compile through ccache when it is installed" ON)
 find_program(ARCMAS_CCACHE_PROGRAM ccache)
+# The tests' precompiled headers (ARCMAS_TEST_PCH) are cached only with
+# these sloppiness settings; ccache checks the header's own content anyway.
 if(ARCMAS_CCACHE AND ARCMAS_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_C_COMPILER_LAUNCHER "${ARCMAS_CCACHE_PROGRAM}")
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${ARCMAS_CCACHE_PROGRAM}")
+  set(_ccache "${CMAKE_COMMAND}" -E env "CCACHE_SLOPPINESS=pch_defines,time_macros"
+      "${ARCMAS_CCACHE_PROGRAM}")
+  set(CMAKE_C_COMPILER_LAUNCHER ${_ccache})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_ccache})
 endif()
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -57,9 +61,17 @@ if(ARCMAS_BUILD_TESTS)
   enable_testing()
   find_package(Catch2 2 REQUIRED)
   include(Catch)
+  include(ArcmasTests)
   add_library(arcmas_catch_main STATIC tests/catch_main.cpp)
   target_link_libraries(arcmas_catch_main PUBLIC Catch2::Catch2)
+  # skip_test() (tests/support/skip_test.hpp) for the engine's and the plugins' tests.
+  target_include_directories(arcmas_catch_main PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/tests/support")
+  arcmas_add_test_pch()
 endif()
+
+# What the main job runs: the CLI and the built-in plugins (each plugin adds
+# itself), without the tests; `cmake --build --preset release` builds this.
+add_custom_target(arcmas_programs)
 
 add_subdirectory(engine)
 add_subdirectory(plugins)

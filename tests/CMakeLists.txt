@@ -22,6 +22,12 @@ target_link_libraries(arcmas_enospc_shim PRIVATE ${CMAKE_DL_LIBS})
 target_compile_definitions(arcmas_test_support PRIVATE
   ARCMAS_ENOSPC_SHIM="$<TARGET_FILE:arcmas_enospc_shim>")
 
+# Labels (cmake/ArcmasTests.cmake): test_e2e_* and the tests below run the
+# real CLI or build against the tree (e2e); test_live_server needs a real
+# llama.cpp server (live_server); the others are unit tests. A test case
+# tagged [slow] is labelled slow, whatever its executable.
+set(_e2e_tests test_cli_plugins test_installed_prefix test_out_of_tree)
+
 file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
 foreach(_src ${_tests})
   get_filename_component(_name "${_src}" NAME_WE)
@@ -40,18 +46,24 @@ foreach(_src ${_tests})
     target_sources(${_name} PRIVATE support/llm_test_server.cpp)
     target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
   endif()
+  arcmas_test_build_options(${_name})
   if(_name STREQUAL "test_live_server")
     # Against a real llama.cpp server (tools/llama-peer.sh): alone, so that
     # the wall times it reports are the server's and no deadline is missed
     # for want of a core.
     target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
-    catch_discover_tests(${_name} TEST_PREFIX "${_name}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 900 LABELS live_server
-                         RUN_SERIAL TRUE ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
+    arcmas_discover_tests(${_name} LABEL live_server PREFIX "${_name}: "
+                          PROPERTIES RUN_SERIAL TRUE ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
     continue()
   endif()
+  if(_name MATCHES "^test_e2e_" OR _name IN_LIST _e2e_tests)
+    set(_label e2e)
+  else()
+    set(_label unit)
+  endif()
   # Every context the host builds is checked against schemas/context.schema.json.
-  catch_discover_tests(${_name} TEST_PREFIX "${_name}: " EXTRA_ARGS --warn NoTests PROPERTIES TIMEOUT 900
-                       ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
+  arcmas_discover_tests(${_name} LABEL ${_label} PREFIX "${_name}: "
+                        PROPERTIES ENVIRONMENT "ARCMAS_CHECK_CONTEXT=1")
 endforeach()
 
 # Bad input by class through the real CLI (tests/fuzz/fuzz_inputs.py): exit 2
@@ -59,10 +71,12 @@ endforeach()
 # or stray run directory.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  add_test(NAME "fuzz: bad input by class"
-           COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_inputs.py"
-                   "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/fuzz-work")
-  set_tests_properties("fuzz: bad input by class" PROPERTIES TIMEOUT 300)
+  arcmas_add_test(NAME "fuzz: bad input by class" LABEL e2e
+                  COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_inputs.py"
+                          "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/fuzz-work")
+else()
+  arcmas_skipped_test(NAME "fuzz: bad input by class" LABEL e2e
+                      REASON "no Python 3 interpreter for tests/fuzz/fuzz_inputs.py (Debian: python3)")
 endif()
 
 # A libFuzzer harness for the YAML reader and the --set parser
@@ -88,41 +102,49 @@ if(ARCMAS_LIBFUZZER)
   if(_fuzz_ok)
     include(ExternalProject)
     set(_fuzz_build "${CMAKE_CURRENT_BINARY_DIR}/libfuzzer")
+    # The launcher may be a command of several words (the top CMakeLists.txt).
+    string(REPLACE ";" "|" _fuzz_launcher "${CMAKE_CXX_COMPILER_LAUNCHER}")
     ExternalProject_Add(arcmas_libfuzzer
       SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/libfuzzer"
       BINARY_DIR "${_fuzz_build}"
+      LIST_SEPARATOR |
       CMAKE_ARGS -DCMAKE_CXX_COMPILER=${ARCMAS_CLANGXX} -DCMAKE_BUILD_TYPE=Release
                  -DARCMAS_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                 -DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -DCMAKE_CXX_COMPILER_LAUNCHER=${_fuzz_launcher}
       BUILD_ALWAYS ON
       INSTALL_COMMAND "")
     set(_fuzz_work "${CMAKE_CURRENT_BINARY_DIR}/libfuzzer-work")
     file(MAKE_DIRECTORY "${_fuzz_work}/corpus" "${_fuzz_work}/findings")
     # The seed corpus: the shipped scenarios and architectures, and a few
     # --set assignments; new inputs go to the work corpus, findings beside.
-    add_test(NAME "libfuzzer: YAML and --set parser"
-             COMMAND "${_fuzz_build}/fuzz_yaml" -seed=1 -max_total_time=${ARCMAS_LIBFUZZER_SECONDS}
-                     -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1
-                     "-artifact_prefix=${_fuzz_work}/findings/"
-                     "${_fuzz_work}/corpus" "${PROJECT_SOURCE_DIR}/scenarios/cowbarn"
-                     "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/libfuzzer/seeds")
+    arcmas_add_test(NAME "libfuzzer: YAML and --set parser" LABEL slow
+                    COMMAND "${_fuzz_build}/fuzz_yaml" -seed=1 -max_total_time=${ARCMAS_LIBFUZZER_SECONDS}
+                            -timeout=10 -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1
+                            "-artifact_prefix=${_fuzz_work}/findings/"
+                            "${_fuzz_work}/corpus" "${PROJECT_SOURCE_DIR}/scenarios/cowbarn"
+                            "${CMAKE_CURRENT_SOURCE_DIR}/fuzz/libfuzzer/seeds")
+    # A longer fuzzing time than the slow label's timeout allows gets its own.
     math(EXPR _fuzz_timeout "${ARCMAS_LIBFUZZER_SECONDS} + 120")
-    set_tests_properties("libfuzzer: YAML and --set parser" PROPERTIES TIMEOUT ${_fuzz_timeout})
+    if(_fuzz_timeout GREATER ARCMAS_TEST_TIMEOUT_slow)
+      set_tests_properties("libfuzzer: YAML and --set parser" PROPERTIES TIMEOUT ${_fuzz_timeout})
+    endif()
   else()
     message(STATUS "libFuzzer harness left out: no clang++ that links -fsanitize=fuzzer "
                    "(Debian 12: apt-get install clang libclang-rt-14-dev)")
+    arcmas_skipped_test(NAME "libfuzzer: YAML and --set parser" LABEL slow
+                        REASON "no clang++ that links -fsanitize=fuzzer (Debian 12: clang libclang-rt-14-dev)")
   endif()
 endif()
 
 # The engine's floors (cmake/check_floors.cmake): the tree passes, and a
 # fixture tree whose includes climb is refused line by line.
-add_test(NAME "floors: no include climbs the engine's floors"
-         COMMAND "${CMAKE_COMMAND}" "-DARCMAS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-                 -P "${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake")
-add_test(NAME "floors: a climbing include is refused with its file and line"
-         COMMAND "${CMAKE_COMMAND}" "-DFIXTURE=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/floors_climbing"
-                 "-DCHECK=${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake"
-                 -P "${CMAKE_CURRENT_SOURCE_DIR}/floors/expect_climbing.cmake")
+arcmas_add_test(NAME "floors: no include climbs the engine's floors" LABEL unit
+                COMMAND "${CMAKE_COMMAND}" "-DARCMAS_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+                        -P "${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake")
+arcmas_add_test(NAME "floors: a climbing include is refused with its file and line" LABEL unit
+                COMMAND "${CMAKE_COMMAND}" "-DFIXTURE=${CMAKE_CURRENT_SOURCE_DIR}/fixtures/floors_climbing"
+                        "-DCHECK=${PROJECT_SOURCE_DIR}/cmake/check_floors.cmake"
+                        -P "${CMAKE_CURRENT_SOURCE_DIR}/floors/expect_climbing.cmake")
 
 # The documentation (tools/docs/): the generated reference pages match the
 # CLI, the plugins and the schemas; every `arcmas COMMAND --option` the pages
@@ -154,3 +176,8 @@ if(Python3_Interpreter_FOUND)
                        "docs: links and anchors" "docs: runnable blocks"
                        PROPERTIES LABELS e2e SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
+
+# Every test carries exactly one label (cmake/ArcmasTests.cmake).
+arcmas_add_test(NAME "tests: every test has exactly one label" LABEL unit
+                COMMAND "${CMAKE_COMMAND}" "-DCTEST=${CMAKE_CTEST_COMMAND}" "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
+                        "-DLABELS=${ARCMAS_TEST_LABELS}" -P "${CMAKE_CURRENT_SOURCE_DIR}/support/check_labels.cmake")

@@ -7,6 +7,7 @@ target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog:
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 install(TARGETS arcmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_dependencies(arcmas_programs arcmas)
 
 if(ARCMAS_BUILD_BENCH)
   # Benchmark, not a test: prints figures (see tools/bench/arcmas_bench.cpp).

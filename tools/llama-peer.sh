@@ -48,7 +48,7 @@ build_server() {
     return
   fi
   for tool in npm git cmake make c++; do
-    command -v "$tool" >/dev/null || die "'$tool' is not installed (tools/install-deps.sh installs it)"
+    command -v "$tool" >/dev/null || die "'$tool' is not installed (tools/install-deps.sh --tests installs it)"
   done
   mkdir -p "$dir"
   work="$(mktemp -d "$dir/build.XXXXXX")"
