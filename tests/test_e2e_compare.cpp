@@ -154,7 +154,7 @@ TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equa
   const std::string python = python_with_matplotlib();
   if (python.empty()) {
     CHECK_THAT(html, Catch::Contains("Figures unavailable"));
-    WARN("python3-matplotlib is not installed (tools/install-deps.sh installs it); the figures are not checked");
+    skip_test("python3-matplotlib is not installed (tools/install-deps.sh --tests installs it); the figures are not checked");
     return;
   }
   const auto figs = out / "figures";
@@ -378,12 +378,10 @@ TEST_CASE("compare: SIGTERM reaches the workers, which are waited for, and the t
 }
 
 TEST_CASE("compare: report.html renders in headless Chromium to a page that is not blank") {
-  const bool in_ci = std::getenv("CI") != nullptr;
   const auto which = run_command("command -v chromium");
   if (which.exit_code != 0) {
-    // CI installs it (tools/install-deps.sh); there a missing browser fails.
-    if (in_ci) FAIL("chromium is not installed; tools/install-deps.sh installs it");
-    WARN("chromium is not installed (Debian package 'chromium'); the report is not rendered");
+    // CI installs it (tools/install-deps.sh --tests); there a missing browser fails.
+    skip_test("chromium is not installed (Debian package 'chromium'); the report is not rendered");
     return;
   }
   TempDir tmp("e2e-compare-chromium");

@@ -537,7 +537,7 @@ TEST_CASE("a device that never ends is refused as an input file, not read until 
 
 TEST_CASE("plot names the file of a run directory it cannot decode or whose records are of the wrong type") {
   if (python_with_matplotlib().empty()) {
-    WARN("python3-matplotlib is not installed; plot's input checks are not exercised");
+    skip_test("python3-matplotlib is not installed; plot's input checks are not exercised");
     return;
   }
   TempDir tmp("plot-input");
@@ -567,7 +567,7 @@ TEST_CASE("plot names the file of a run directory it cannot decode or whose reco
 
 TEST_CASE("plot reads a killed run's compressed trajectory as far as it goes, and refuses changed bytes") {
   if (python_with_matplotlib().empty()) {
-    WARN("python3-matplotlib is not installed; plot's reading of compressed files is not exercised");
+    skip_test("python3-matplotlib is not installed; plot's reading of compressed files is not exercised");
     return;
   }
   TempDir tmp("plot-compressed");

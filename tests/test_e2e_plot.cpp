@@ -53,7 +53,7 @@ const nlohmann::json* figure(const nlohmann::json& index, const std::string& fil
 TEST_CASE("plot draws the scenario's overlay, the mode, winner and supervisor figures of A and C") {
   const std::string python = python_with_matplotlib();
   if (python.empty()) {
-    WARN("python3-matplotlib is not installed (tools/install-deps.sh installs it); the figures are not checked");
+    skip_test("python3-matplotlib is not installed (tools/install-deps.sh --tests installs it); the figures are not checked");
     return;
   }
   TempDir tmp("e2e-plot");

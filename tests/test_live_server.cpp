@@ -61,11 +61,11 @@ std::optional<Peer> peer_from_script() {
   return p;
 }
 
-/** The prepared peer, or nothing after a warning (a failure under CI). */
+/** The prepared peer, or nothing after a skip (a failure under CI). */
 std::optional<Peer> prepared_peer() {
   if (auto p = peer_from_script()) return p;
-  if (std::getenv("CI")) FAIL("llama-server is not prepared; .ci/run runs 'tools/llama-peer.sh prepare'");
-  WARN("llama-server is not prepared (run 'tools/llama-peer.sh prepare'); the live-server test is not run");
+  skip_test("llama-server is not prepared (run 'tools/llama-peer.sh prepare'; .ci/run does); "
+            "the live-server test is not run");
   return std::nullopt;
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "arcmas/abi.h"
+#include "skip_test.hpp"
 
 #include <chrono>
 #include <filesystem>
