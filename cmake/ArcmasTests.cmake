@@ -64,7 +64,7 @@ endfunction()
 #                       [PROPERTIES <more CTest properties...>])
 # catch_discover_tests() for one Catch2 executable: each test case is a CTest
 # test named "<prefix><case>", labelled <label>, except the cases tagged
-# [slow] in <target>'s sources, which are labelled slow.
+# [slow] in <target>'s test_*.cpp sources, which are labelled slow.
 function(arcmas_discover_tests target)
   cmake_parse_arguments(ARG "" "LABEL;PREFIX" "PROPERTIES" ${ARGN})
   arcmas_test_properties(_props ${ARG_LABEL})
@@ -79,7 +79,10 @@ function(arcmas_discover_tests target)
       if(NOT IS_ABSOLUTE "${_src}")
         set(_src "${_dir}/${_src}")
       endif()
-      if(_src MATCHES "\\.cpp$" AND EXISTS "${_src}")
+      get_filename_component(_base "${_src}" NAME)
+      if(_base MATCHES "^test_.*\\.cpp$" AND EXISTS "${_src}")
+        # A tag added or removed takes effect at the next build.
+        set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_src}")
         file(STRINGS "${_src}" _slow_lines REGEX "\"[^\"]*\\[slow\\][^\"]*\"")
         if(_slow_lines)
           set(_has_slow TRUE)

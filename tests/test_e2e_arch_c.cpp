@@ -24,7 +24,7 @@ std::filesystem::path run_ok(const std::filesystem::path& out, const std::string
 
 }  // namespace
 
-TEST_CASE("C on Case IIB with the emulated stand-in: eight-seed medians against the paper's C row") {
+TEST_CASE("C on Case IIB with the emulated stand-in: eight-seed medians against the paper's C row", "[slow]") {
   TempDir tmp("e2e-c-seeds");
   const auto runs = run_seeds(tmp.path() / "c", "case_iib", "llm_mas_c", 8);
   for (const auto& m : runs) {
@@ -50,7 +50,7 @@ TEST_CASE("C on Case IIB with the emulated stand-in: eight-seed medians against 
   CHECK(median(runs, "T_min") >= median(b, "T_min"));
 }
 
-TEST_CASE("C on mixed_4day: fewer tc_5 mode flips than Rule-MAS") {
+TEST_CASE("C on mixed_4day: fewer tc_5 mode flips than Rule-MAS", "[slow]") {
   TempDir tmp("e2e-c-mixed");
   auto m = [&](const char* a) { return read_metrics(run_ok(tmp.path() / a, "mixed_4day", a)); };
   const auto r = m("rule_mas"), b = m("llm_mas_b"), c = m("llm_mas_c");

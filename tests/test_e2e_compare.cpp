@@ -80,7 +80,7 @@ double number(const std::string& s) { return std::stod(s); }
 
 }  // namespace
 
-TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equal to a direct run, the figures") {
+TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equal to a direct run, the figures", "[slow]") {
   TempDir tmp("e2e-compare-iib");
   const std::vector<std::string> archs = {"arc", "rule_mas", "llm_mas_b", "llm_mas_c", "monolith_d"};
   const auto out = tmp.path() / "cmp";
@@ -195,7 +195,7 @@ TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equa
   CHECK(panels >= 4);
 }
 
-TEST_CASE("compare with --seeds 1-3: each cell is the median of three direct runs, with min and max") {
+TEST_CASE("compare with --seeds 1-3: each cell is the median of three direct runs, with min and max", "[slow]") {
   TempDir tmp("e2e-compare-seeds");
   const auto out = tmp.path() / "cmp";
   auto r = run_cli(fmt::format("compare {}{} --seeds 1-3 --out {} -j 2", scenario("case_iib").string(),

@@ -55,7 +55,7 @@ std::string backend(const std::string& flow_map) { return "--set 'llm_backends.o
 
 }  // namespace
 
-TEST_CASE("B on Case IIB with the emulated stand-in: eight-seed medians in the paper's bands") {
+TEST_CASE("B on Case IIB with the emulated stand-in: eight-seed medians in the paper's bands", "[slow]") {
   TempDir tmp("e2e-b-seeds");
   const auto runs = run_seeds(tmp.path(), "case_iib", "llm_mas_b", 8);
   for (const auto& m : runs) {
@@ -300,7 +300,7 @@ TEST_CASE("an over-size answer falls through as too_large, is recorded cut, and 
   CHECK(read_metrics(replayed).at("fallthroughs") == 2);
 }
 
-TEST_CASE("the chain's priority holds whatever the backend says") {
+TEST_CASE("the chain's priority holds whatever the backend says", "[slow]") {
   TempDir tmp("e2e-adversary");
   // The chain without the move suppression, so that every sample's u1 is the
   // selectors' output itself.

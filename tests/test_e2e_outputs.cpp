@@ -139,7 +139,7 @@ TEST_CASE("outputs.level: full, decimated and metrics write what they say, with 
   CHECK_FALSE(fs::exists(tmp.path() / "bad2"));
 }
 
-TEST_CASE("compressed run directories hold the plain run's outputs and are read by replay, diff, plot and pandas") {
+TEST_CASE("compressed run directories hold the plain run's outputs and are read by replay, diff, plot and pandas", "[slow]") {
   TempDir tmp("outputs-compressed");
   const std::string args = "--set duration=6h --seed 3";
   const auto plain = run_ok(tmp.path() / "plain", "case_iib", "rule_mas", args);

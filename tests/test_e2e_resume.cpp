@@ -26,7 +26,7 @@ std::vector<std::string> run_args(const std::filesystem::path& out) {
 
 }  // namespace
 
-TEST_CASE("arc on mixed_4day, SIGKILLed at 20 moments, resumes to the uninterrupted run byte for byte") {
+TEST_CASE("arc on mixed_4day, SIGKILLed at 20 moments, resumes to the uninterrupted run byte for byte", "[slow]") {
   TempDir tmp("resume-arc");
   const auto ref = tmp.path() / "ref";
   const auto t0 = std::chrono::steady_clock::now();

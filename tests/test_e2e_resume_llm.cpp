@@ -72,7 +72,7 @@ std::map<std::string, std::string> comparable(const std::filesystem::path& dir) 
 
 }  // namespace
 
-TEST_CASE("llm_mas_b against the loopback server, SIGKILLed and resumed, equals the uninterrupted run") {
+TEST_CASE("llm_mas_b against the loopback server, SIGKILLed and resumed, equals the uninterrupted run", "[slow]") {
   LlmTestServer server;
   server.set_default(LlmBehaviour::computed(faithful_answer));
   server.set_latency(std::chrono::milliseconds(1));
