@@ -15,10 +15,10 @@ namespace {
 int skips = 0;
 }
 
-void skip_test(const std::string& reason) {
-  if (std::getenv("CI")) FAIL("CI is set, and this cannot run here: " << reason);
-  std::cout << "skipped: " << reason << std::endl;
-  WARN("skipped: " << reason);
+void skip_test(const std::string& reason, std::source_location where) {
+  const std::string at = std::string(where.file_name()) + ":" + std::to_string(where.line()) + ": ";
+  if (std::getenv("CI")) FAIL(at << "CI is set, and this cannot run here: " << reason);
+  std::cout << at << "skipped: " << reason << std::endl;
   ++skips;
 }
 

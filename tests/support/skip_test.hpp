@@ -3,16 +3,18 @@
 // "Passed", and fails under CI, where tools/install-deps.sh installs them all.
 #pragma once
 
+#include <source_location>
 #include <string>
 
 namespace arcmas::test {
 
 /** Records that the calling test case skips what needs @p reason's tool:
- *  prints a line "skipped: <reason>" and, once the run ends with no failure,
+ *  prints "<file>:<line>: skipped: <reason>" and, once the run ends with no failure,
  *  the test executable exits 77, which CTest reports as "Skipped"
  *  (SKIP_RETURN_CODE). With the environment variable CI set it FAILs instead.
- *  The caller returns, or goes on with what it can check without the tool. */
-void skip_test(const std::string& reason);
+ *  The caller returns, or goes on with what it can check without the tool.
+ *  Both the line and the failure name the caller's file and line. */
+void skip_test(const std::string& reason, std::source_location where = std::source_location::current());
 
 /** How many skips this process recorded. */
 int skips_recorded();
