@@ -137,11 +137,15 @@ function(_arcmas_test_options target)
   endif()
 endfunction()
 
-# arcmas_test_build_options(<target>)
-# What every test executable gets: ARCMAS_TEST_OPTIMIZE and, with
-# ARCMAS_TEST_PCH, the precompiled headers of the holder whose macros match.
+# arcmas_test_build_options(<target> [KEEP_OPTIMIZATION])
+# What every test executable gets: ARCMAS_TEST_OPTIMIZE (unless
+# KEEP_OPTIMIZATION) and, with ARCMAS_TEST_PCH, the precompiled headers of
+# the holder whose macros match.
 function(arcmas_test_build_options target)
-  _arcmas_test_options(${target})
+  cmake_parse_arguments(ARG "KEEP_OPTIMIZATION" "" "" ${ARGN})
+  if(NOT ARG_KEEP_OPTIMIZATION)
+    _arcmas_test_options(${target})
+  endif()
   if(NOT ARCMAS_TEST_PCH)
     return()
   endif()

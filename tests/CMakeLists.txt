@@ -46,7 +46,13 @@ foreach(_src ${_tests})
     target_sources(${_name} PRIVATE support/llm_test_server.cpp)
     target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
   endif()
-  arcmas_test_build_options(${_name})
+  if(_name STREQUAL "test_per_sample_alloc")
+    # It replaces the global operator new and delete with malloc and free;
+    # GCC 12 at -O1 (not at -O3) takes the pairing for a mismatch and warns.
+    arcmas_test_build_options(${_name} KEEP_OPTIMIZATION)
+  else()
+    arcmas_test_build_options(${_name})
+  endif()
   if(_name STREQUAL "test_live_server")
     # Against a real llama.cpp server (tools/llama-peer.sh): alone, so that
     # the wall times it reports are the server's and no deadline is missed
