@@ -184,6 +184,7 @@ if(Python3_Interpreter_FOUND)
 endif()
 
 # Every test carries exactly one label (cmake/ArcmasTests.cmake).
+string(REPLACE ";" "|" _labels "${ARCMAS_TEST_LABELS}")
 arcmas_add_test(NAME "tests: every test has exactly one label" LABEL unit
                 COMMAND "${CMAKE_COMMAND}" "-DCTEST=${CMAKE_CTEST_COMMAND}" "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
-                        "-DLABELS=${ARCMAS_TEST_LABELS}" -P "${CMAKE_CURRENT_SOURCE_DIR}/support/check_labels.cmake")
+                        "-DLABELS=${_labels}" -P "${CMAKE_CURRENT_SOURCE_DIR}/support/check_labels.cmake")

@@ -1,44 +1,39 @@
 # Checks that every CTest test of the build tree BUILD_DIR carries exactly one
-# of LABELS (cmake/ArcmasTests.cmake): lists the tests with `ctest -N`, once
-# in all and once per label, and names those with none or more than one.
-# Run with -DCTEST=<ctest> -DBUILD_DIR=<dir> -DLABELS=<a;b;...>.
-function(list_tests out)
+# of LABELS (cmake/ArcmasTests.cmake): counts the tests `ctest -N` lists, in
+# all and per label, and names those with none of the labels. (Counted in
+# the text: test names hold brackets, which CMake lists do not keep whole.)
+# Run with -DCTEST=<ctest> -DBUILD_DIR=<dir> -DLABELS=<a|b|...>.
+string(REPLACE "|" ";" LABELS "${LABELS}")
+function(count_tests out text_out)
   execute_process(COMMAND "${CTEST}" --test-dir "${BUILD_DIR}" -N ${ARGN}
                   OUTPUT_VARIABLE _text RESULT_VARIABLE _rc)
   if(NOT _rc EQUAL 0)
     message(FATAL_ERROR "ctest -N ${ARGN} exited with ${_rc}")
   endif()
-  string(REPLACE ";" "\\;" _text "${_text}")
-  string(REPLACE "\n" ";" _lines "${_text}")
-  set(_names)
-  foreach(_line IN LISTS _lines)
-    # An executable not built yet stands as one unlabelled placeholder test.
-    if(_line MATCHES "^ *Test +#[0-9]+: (.*)$" AND NOT CMAKE_MATCH_1 MATCHES "_NOT_BUILT")
-      list(APPEND _names "${CMAKE_MATCH_1}")
-    endif()
-  endforeach()
-  set(${out} "${_names}" PARENT_SCOPE)
+  # An executable not built yet stands as one unlabelled placeholder test.
+  string(REGEX REPLACE "[^\n]*Test +#[0-9]+: [^\n]*_NOT_BUILT[^\n]*" "" _text "${_text}")
+  string(REGEX MATCHALL "Test +#[0-9]+: " _found "${_text}")
+  list(LENGTH _found _n)
+  set(${out} ${_n} PARENT_SCOPE)
+  set(${text_out} "${_text}" PARENT_SCOPE)
 endfunction()
 
-list_tests(all)
-list(LENGTH all total)
+count_tests(total _all)
 if(total EQUAL 0)
   message(FATAL_ERROR "no tests in ${BUILD_DIR}")
 endif()
 set(counted 0)
 set(summary)
 foreach(label IN LISTS LABELS)
-  list_tests(with -L "^${label}$")
-  list(LENGTH with n)
+  count_tests(n _ -L "^${label}$")
   math(EXPR counted "${counted} + ${n}")
   string(APPEND summary " ${label} ${n}")
 endforeach()
 string(REPLACE ";" "|" any "${LABELS}")
-list_tests(none -LE "^(${any})$")
+count_tests(none none_text -LE "^(${any})$")
 message(STATUS "${total} tests:${summary}")
-if(none)
-  string(REPLACE ";" "\n  " none "${none}")
-  message(FATAL_ERROR "tests without one of the labels ${LABELS}:\n  ${none}")
+if(none GREATER 0)
+  message(FATAL_ERROR "${none} tests without one of the labels ${LABELS}:\n${none_text}")
 endif()
 if(NOT counted EQUAL total)
   message(FATAL_ERROR "${total} tests but ${counted} labels among ${LABELS}: a test carries more than one")
