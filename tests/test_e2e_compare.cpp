@@ -319,7 +319,7 @@ TEST_CASE("compare: bad input is one located line, exit 2, and nothing runs") {
              "a second architecture file named 'arc.yaml'");
 }
 
-TEST_CASE("compare: an earlier compare's directory is replaced only with --force") {
+TEST_CASE("compare: an earlier compare's directory is replaced only with --force", "[slow]") {
   TempDir tmp("e2e-compare-force");
   const auto out = tmp.path() / "cmp";
   const std::string args = fmt::format("compare {}{} --set duration=600 --out {}", scenario("case_iib").string(),
@@ -377,7 +377,7 @@ TEST_CASE("compare: SIGTERM reaches the workers, which are waited for, and the t
   CHECK_FALSE(fs::exists(out / "runs" / "arc-seed3"));
 }
 
-TEST_CASE("compare: report.html renders in headless Chromium to a page that is not blank") {
+TEST_CASE("compare: report.html renders in headless Chromium to a page that is not blank", "[slow]") {
   const auto which = run_command("command -v chromium");
   if (which.exit_code != 0) {
     // CI installs it (tools/install-deps.sh --tests); there a missing browser fails.

@@ -54,7 +54,7 @@ void check_same_outputs(const fs::path& a, const fs::path& b) {
 
 }  // namespace
 
-TEST_CASE("locale, time zone, umask, current folder and relative paths change no output byte") {
+TEST_CASE("locale, time zone, umask, current folder and relative paths change no output byte", "[slow]") {
   TempDir tmp("e2e-environment");
   const auto plain = tmp.path() / "plain";
   auto r = run_cli(fmt::format("-q run {} {} --out {} --set duration=3000", q(scenario("case_iib")),

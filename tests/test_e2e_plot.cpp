@@ -50,7 +50,7 @@ const nlohmann::json* figure(const nlohmann::json& index, const std::string& fil
 
 }  // namespace
 
-TEST_CASE("plot draws the scenario's overlay, the mode, winner and supervisor figures of A and C") {
+TEST_CASE("plot draws the scenario's overlay, the mode, winner and supervisor figures of A and C", "[slow]") {
   const std::string python = python_with_matplotlib();
   if (python.empty()) {
     skip_test("python3-matplotlib is not installed (tools/install-deps.sh --tests installs it); the figures are not checked");

@@ -102,7 +102,7 @@ void require_same_run(const std::filesystem::path& a, const std::filesystem::pat
 
 }  // namespace
 
-TEST_CASE("zero-knob swap: smart_chain with its knobs off runs as selector_chain, byte for byte") {
+TEST_CASE("zero-knob swap: smart_chain with its knobs off runs as selector_chain, byte for byte", "[slow]") {
   TempDir tmp("e2e-smart-swap");
   const std::string overrides = smart_overrides();
   for (const char* s : {"case_iib", "mixed_4day", "harsh_day"}) {

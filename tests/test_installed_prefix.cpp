@@ -73,7 +73,7 @@ std::map<std::string, std::string> row_at(const std::vector<std::vector<std::str
 }  // namespace
 
 TEST_CASE("an installed, moved prefix lists and describes its plugins, the out-of-tree plant among them",
-          "[install]") {
+          "[install][slow]") {
   const Installed& in = installed();
   const std::string arcmas = sh((in.prefix / "bin" / "arcmas").string());
   const fs::path plugins = in.prefix / "lib" / "arcmas" / "plugins";
@@ -93,7 +93,7 @@ TEST_CASE("an installed, moved prefix lists and describes its plugins, the out-o
 }
 
 TEST_CASE("the out-of-tree plant runs with the shipped pi, rule and llm agents from the moved prefix",
-          "[install][e2e]") {
+          "[install][e2e][slow]") {
   const Installed& in = installed();
   const fs::path example = source_dir() / "examples" / "out_of_tree_plant";
   const fs::path out = in.tmp->path() / "run";

@@ -93,7 +93,7 @@ const BuiltExample& built_example() {
 }  // namespace
 
 TEST_CASE("an operator built out of tree against the installed SDK loads and runs",
-          "[sdk][install]") {
+          "[sdk][install][slow]") {
   const BuiltExample& ex = built_example();
   const fs::path& so = ex.so;
   {
