@@ -138,14 +138,17 @@ function(_arcmas_test_options target)
 endfunction()
 
 # arcmas_test_build_options(<target> [KEEP_OPTIMIZATION])
-# What every test executable gets: ARCMAS_TEST_OPTIMIZE (unless
-# KEEP_OPTIMIZATION) and, with ARCMAS_TEST_PCH, the precompiled headers of
-# the holder whose macros match.
+# What every test executable gets: ARCMAS_TEST_OPTIMIZE and, with
+# ARCMAS_TEST_PCH, the precompiled headers of the holder whose macros match;
+# with KEEP_OPTIMIZATION neither.
 function(arcmas_test_build_options target)
   cmake_parse_arguments(ARG "KEEP_OPTIMIZATION" "" "" ${ARGN})
-  if(NOT ARG_KEEP_OPTIMIZATION)
-    _arcmas_test_options(${target})
+  # The precompiled headers are built at ARCMAS_TEST_OPTIMIZE: GCC 12 fails
+  # (an internal error) on a -O3 source that uses a -O1 precompiled header.
+  if(ARG_KEEP_OPTIMIZATION)
+    return()
   endif()
+  _arcmas_test_options(${target})
   if(NOT ARCMAS_TEST_PCH)
     return()
   endif()
