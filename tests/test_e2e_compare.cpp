@@ -80,7 +80,7 @@ double number(const std::string& s) { return std::stod(s); }
 
 }  // namespace
 
-TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equal to a direct run, the figures") {
+TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equal to a direct run, the figures", "[slow]") {
   TempDir tmp("e2e-compare-iib");
   const std::vector<std::string> archs = {"arc", "rule_mas", "llm_mas_b", "llm_mas_c", "monolith_d"};
   const auto out = tmp.path() / "cmp";
@@ -154,7 +154,7 @@ TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equa
   const std::string python = python_with_matplotlib();
   if (python.empty()) {
     CHECK_THAT(html, Catch::Contains("Figures unavailable"));
-    WARN("python3-matplotlib is not installed (tools/install-deps.sh installs it); the figures are not checked");
+    skip_test("python3-matplotlib is not installed (tools/install-deps.sh --tests installs it); the figures are not checked");
     return;
   }
   const auto figs = out / "figures";
@@ -195,7 +195,7 @@ TEST_CASE("compare on Case IIB: five rows (A, Rule-MAS, B, C, D), the A row equa
   CHECK(panels >= 4);
 }
 
-TEST_CASE("compare with --seeds 1-3: each cell is the median of three direct runs, with min and max") {
+TEST_CASE("compare with --seeds 1-3: each cell is the median of three direct runs, with min and max", "[slow]") {
   TempDir tmp("e2e-compare-seeds");
   const auto out = tmp.path() / "cmp";
   auto r = run_cli(fmt::format("compare {}{} --seeds 1-3 --out {} -j 2", scenario("case_iib").string(),
@@ -319,7 +319,7 @@ TEST_CASE("compare: bad input is one located line, exit 2, and nothing runs") {
              "a second architecture file named 'arc.yaml'");
 }
 
-TEST_CASE("compare: an earlier compare's directory is replaced only with --force") {
+TEST_CASE("compare: an earlier compare's directory is replaced only with --force", "[slow]") {
   TempDir tmp("e2e-compare-force");
   const auto out = tmp.path() / "cmp";
   const std::string args = fmt::format("compare {}{} --set duration=600 --out {}", scenario("case_iib").string(),
@@ -377,13 +377,11 @@ TEST_CASE("compare: SIGTERM reaches the workers, which are waited for, and the t
   CHECK_FALSE(fs::exists(out / "runs" / "arc-seed3"));
 }
 
-TEST_CASE("compare: report.html renders in headless Chromium to a page that is not blank") {
-  const bool in_ci = std::getenv("CI") != nullptr;
+TEST_CASE("compare: report.html renders in headless Chromium to a page that is not blank", "[slow]") {
   const auto which = run_command("command -v chromium");
   if (which.exit_code != 0) {
-    // CI installs it (tools/install-deps.sh); there a missing browser fails.
-    if (in_ci) FAIL("chromium is not installed; tools/install-deps.sh installs it");
-    WARN("chromium is not installed (Debian package 'chromium'); the report is not rendered");
+    // CI installs it (tools/install-deps.sh --tests); there a missing browser fails.
+    skip_test("chromium is not installed (Debian package 'chromium'); the report is not rendered");
     return;
   }
   TempDir tmp("e2e-compare-chromium");

@@ -1,0 +1,40 @@
+# Checks that every CTest test of the build tree BUILD_DIR carries exactly one
+# of LABELS (cmake/ArcmasTests.cmake): counts the tests `ctest -N` lists, in
+# all and per label, and names those with none of the labels. (Counted in
+# the text: test names hold brackets, which CMake lists do not keep whole.)
+# Run with -DCTEST=<ctest> -DBUILD_DIR=<dir> -DLABELS=<a|b|...>.
+string(REPLACE "|" ";" LABELS "${LABELS}")
+function(count_tests out text_out)
+  execute_process(COMMAND "${CTEST}" --test-dir "${BUILD_DIR}" -N ${ARGN}
+                  OUTPUT_VARIABLE _text RESULT_VARIABLE _rc)
+  if(NOT _rc EQUAL 0)
+    message(FATAL_ERROR "ctest -N ${ARGN} exited with ${_rc}")
+  endif()
+  # An executable not built yet stands as one unlabelled placeholder test.
+  string(REGEX REPLACE "[^\n]*Test +#[0-9]+: [^\n]*_NOT_BUILT[^\n]*" "" _text "${_text}")
+  string(REGEX MATCHALL "Test +#[0-9]+: " _found "${_text}")
+  list(LENGTH _found _n)
+  set(${out} ${_n} PARENT_SCOPE)
+  set(${text_out} "${_text}" PARENT_SCOPE)
+endfunction()
+
+count_tests(total _all)
+if(total EQUAL 0)
+  message(FATAL_ERROR "no tests in ${BUILD_DIR}")
+endif()
+set(counted 0)
+set(summary)
+foreach(label IN LISTS LABELS)
+  count_tests(n _ -L "^${label}$")
+  math(EXPR counted "${counted} + ${n}")
+  string(APPEND summary " ${label} ${n}")
+endforeach()
+string(REPLACE ";" "|" any "${LABELS}")
+count_tests(none none_text -LE "^(${any})$")
+message(STATUS "${total} tests:${summary}")
+if(none GREATER 0)
+  message(FATAL_ERROR "${none} tests without one of the labels ${LABELS}:\n${none_text}")
+endif()
+if(NOT counted EQUAL total)
+  message(FATAL_ERROR "${total} tests but ${counted} labels among ${LABELS}: a test carries more than one")
+endif()
