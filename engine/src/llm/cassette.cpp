@@ -151,6 +151,7 @@ std::unique_ptr<Cassette> Cassette::read_killed_run(const std::string& text) {
     call.response = j.value("response", "");
     call.error = j.value("error", "");
     call.status = status_code(j.value("status", "error"));
+    if (j.contains("reason") && j["reason"].is_string()) call.reason = j["reason"].get<std::string>();
     call.model_latency_s = j.value("model_latency_s", 0.0);
     call.attempts = j.value("attempts", 0u);
     call.line = std::move(line);
