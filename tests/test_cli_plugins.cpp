@@ -15,8 +15,13 @@ namespace {
 
 /** The line of @p text that starts with @p start ("" if none). */
 std::string line_starting(const std::string& text, const std::string& start) {
-  std::size_t at = text.rfind("\n" + start) ;
-  if (text.rfind(start, 0) == 0) at = 0; else if (at == std::string::npos) return {}; else ++at;
+  std::size_t at = text.rfind("\n" + start);
+  if (text.rfind(start, 0) == 0)
+    at = 0;
+  else if (at == std::string::npos)
+    return {};
+  else
+    ++at;
   return text.substr(at, text.find('\n', at) - at);
 }
 

@@ -24,9 +24,7 @@ nlohmann::json mv_info() {
 }
 
 nlohmann::json operator_context() {
-  return {{"name", "tc_5"},   {"seed", 11},          {"sample_period_s", 2.0}, {"period_s", 60.0},
-          {"mv", "u1"},       {"initial_u", 12.5},   {"signals", {"T", "C", "sp_tc_5"}},
-          {"signal_info", signal_info()}, {"mv_info", mv_info()}};
+  return {{"name", "tc_5"}, {"seed", 11}, {"sample_period_s", 2.0}, {"period_s", 60.0}, {"mv", "u1"}, {"initial_u", 12.5}, {"signals", {"T", "C", "sp_tc_5"}}, {"signal_info", signal_info()}, {"mv_info", mv_info()}};
 }
 
 nlohmann::json arbiter_context() {

@@ -32,7 +32,8 @@ TEST_CASE("C on Case IIB with the emulated stand-in: eight-seed medians against 
     CHECK(m.at("supervisor_fallthroughs") == 0);
     CHECK(m.at("supervisor_rejected") == 0);
   }
-  WARN("C (llm_mas_c, emulated backend for operators and supervisor) on Case IIB:\n" << case_iib_table(runs));
+  WARN("C (llm_mas_c, emulated backend for operators and supervisor) on Case IIB:\n"
+       << case_iib_table(runs));
   // The paper's C row: T_min -7.3 degC, T<0 3.40 h, C>1000 7.62 h,
   // C>3000 0.00 h, heater 437 kWh, fan 8.51 h.
   CHECK(std::fabs(median(runs, "hours_T_below_0") - 3.40) <= 0.15 * 3.40);

@@ -77,8 +77,7 @@ TEST_CASE("an unknown key inside a plugin's params") {
 
 TEST_CASE("a missing required parameter") {
   TempDir tmp("bad-missing");
-  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "params: {cv: T, sp: sp_tc_5,      Kc: -14.02, Ti: 334 s}",
-                                                                "params: {cv: T, sp: sp_tc_5,      Kc: -14.02}"));
+  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "params: {cv: T, sp: sp_tc_5,      Kc: -14.02, Ti: 334 s}", "params: {cv: T, sp: sp_tc_5,      Kc: -14.02}"));
   require_bad_input(o, "arch.yaml:7:59: agents[0].params", "missing required key 'Ti'");
 }
 
@@ -96,8 +95,7 @@ TEST_CASE("a negative period") {
 
 TEST_CASE("an unknown plugin") {
   TempDir tmp("bad-plugin");
-  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "plugin: pi, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,",
-                                                                "plugin: pii, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,"));
+  auto o = run_with(tmp, base_scenario(), replace(base_arch(), "plugin: pi, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,", "plugin: pii, mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,"));
   require_bad_input(o, "arch.yaml:7:23: agents[0].plugin", "unknown plugin 'pii'");
   CHECK_THAT(o.result.output, Catch::Contains("available: "));
   CHECK_THAT(o.result.output, Catch::Contains(", pi, "));
@@ -168,7 +166,8 @@ TEST_CASE("help on every command") {
                           "collect --help", "replay --help", "diff --help", "resume --help", "check-solver --help",
                           "plugins --help", "describe --help"}) {
     auto r = run_cli(cmd);
-    INFO(cmd << "\n" << r.output);
+    INFO(cmd << "\n"
+             << r.output);
     CHECK(r.exit_code == 0);
     CHECK_THAT(r.output, Catch::Contains("Usage"));
     CHECK_THAT(r.output, Catch::Contains("Exit codes: 0 "));
@@ -192,7 +191,7 @@ TEST_CASE("validate checks files without running") {
   CHECK(good.exit_code == 0);
   TempDir tmp("validate");
   write_file(tmp.path() / "bad.yaml", replace(base_arch(), "Kc: -0.173, Ti: 387 s}}\n  - {name: tc_20",
-                                                           "Kc: -0.173, Ti: 387 s, Kd: 1}}\n  - {name: tc_20"));
+                                              "Kc: -0.173, Ti: 387 s, Kd: 1}}\n  - {name: tc_20"));
   auto bad = run_cli("validate " + (tmp.path() / "bad.yaml").string());
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.output, Catch::Contains("bad.yaml:8:116: agents[1].params.Kd"));
@@ -201,7 +200,7 @@ TEST_CASE("validate checks files without running") {
   const std::string llm = read_file(scenario("llm_mas_b"));
   CHECK(run_cli("validate " + scenario("llm_mas_b").string()).exit_code == 0);
   write_file(tmp.path() / "llm.yaml", replace(llm, "operator: {plugin: emulated}",
-                                                   "operator: {plugin: emulated, fault_malformd: 0.1}"));
+                                              "operator: {plugin: emulated, fault_malformd: 0.1}"));
   auto llm_bad = run_cli("validate " + (tmp.path() / "llm.yaml").string());
   CHECK(llm_bad.exit_code == 2);
   CHECK_THAT(llm_bad.output, Catch::Contains("llm_backends.operator.fault_malformd: unknown key 'fault_malformd'"));
@@ -273,9 +272,10 @@ TEST_CASE("a prompt template that cannot be read is located at its declaration")
 
 TEST_CASE("an unknown placeholder in a prompt template is located in the template") {
   TempDir tmp("bad-prompt-placeholder");
-  copy_prompts(tmp.path(), "CURRENT STATE  (t = {{t}} s)\n"
-                           "  measurement = {{y:.2f}} {{unit}}\n"
-                           "  mood        = {{foo}}\n");
+  copy_prompts(tmp.path(),
+               "CURRENT STATE  (t = {{t}} s)\n"
+               "  measurement = {{y:.2f}} {{unit}}\n"
+               "  mood        = {{foo}}\n");
   auto o = run_with(tmp, base_scenario(), llm_arch());
   const auto state_file = (tmp.path() / "prompts" / "operator_state.txt").string();
   require_bad_llm_input(o, "arch.yaml:", state_file + ":3:17: unknown placeholder 'foo'; expected one of Ti, abs_v, alpha, ");

@@ -23,8 +23,7 @@ namespace {
 // The paper's Case IIB columns, as scenarios/cowbarn/case_iib.yaml's
 // report: key lists them, with the format table.md prints each in.
 const std::vector<std::pair<std::string, std::string>> kCaseIibColumns = {
-    {"T_min", "{:.1f}"},           {"hours_T_below_0", "{:.2f}"}, {"hours_C_above_1000", "{:.2f}"},
-    {"hours_C_above_3000", "{:.2f}"}, {"heater_kWh", "{:.0f}"},   {"fan_hours", "{:.2f}"}};
+    {"T_min", "{:.1f}"}, {"hours_T_below_0", "{:.2f}"}, {"hours_C_above_1000", "{:.2f}"}, {"hours_C_above_3000", "{:.2f}"}, {"heater_kWh", "{:.0f}"}, {"fan_hours", "{:.2f}"}};
 
 std::string arch_files(const std::vector<std::string>& names) {
   std::string s;
@@ -244,10 +243,11 @@ TEST_CASE("compare: a run that fails at run time is reported in its row and the 
                                 scenario("llm_mas_b").string(), rec.string()));
   REQUIRE(rr.exit_code == 0);
   const auto out = tmp.path() / "cmp";
-  auto r = run_cli(fmt::format("compare {}{} --seeds 5 --out {} -j 2 --set duration=600 "
-                               "--set llm_backends.operator.plugin=replay --set llm_backends.operator.cassette={}",
-                               scenario("case_iib").string(), arch_files({"arc", "llm_mas_b", "rule_mas"}),
-                               out.string(), (rec / "llm" / "calls.jsonl").string()));
+  auto r = run_cli(fmt::format(
+      "compare {}{} --seeds 5 --out {} -j 2 --set duration=600 "
+      "--set llm_backends.operator.plugin=replay --set llm_backends.operator.cassette={}",
+      scenario("case_iib").string(), arch_files({"arc", "llm_mas_b", "rule_mas"}),
+      out.string(), (rec / "llm" / "calls.jsonl").string()));
   INFO(r.output);
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Catch::Contains("compare: 3/3 finished, 1 failed"));
@@ -276,7 +276,8 @@ TEST_CASE("compare: bad input is one located line, exit 2, and nothing runs") {
   const auto out = tmp.path() / "cmp";
   auto expect_bad = [&](const std::string& args, const std::string& message) {
     auto r = run_cli("compare " + args + " --out " + out.string());
-    INFO(args << "\n" << r.output);
+    INFO(args << "\n"
+              << r.output);
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.output, Catch::Contains(message));
     CHECK_THAT(r.output, !Catch::Contains("compare: 0/"));
@@ -360,11 +361,12 @@ TEST_CASE("compare: SIGTERM reaches the workers, which are waited for, and the t
   // signal is sent as soon as the first run's directory appears, so it lands
   // while that run is going and the rest never start.
   const auto first = out / "runs" / "arc-seed1" / "manifest.json";
-  auto r = run_command(fmt::format("{} compare {}{} --seeds 1-3 -j 1 --out {} 2>&1 & pid=$!; n=0; "
-                                   "while [ ! -f {} ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n+1)); done; "
-                                   "kill -TERM $pid; wait $pid; echo exit=$?",
-                                   cli_path().string(), scenario("mixed_4day").string(), arch_files({"arc"}),
-                                   out.string(), first.string()));
+  auto r = run_command(fmt::format(
+      "{} compare {}{} --seeds 1-3 -j 1 --out {} 2>&1 & pid=$!; n=0; "
+      "while [ ! -f {} ] && [ $n -lt 600 ]; do sleep 0.05; n=$((n+1)); done; "
+      "kill -TERM $pid; wait $pid; echo exit=$?",
+      cli_path().string(), scenario("mixed_4day").string(), arch_files({"arc"}),
+      out.string(), first.string()));
   INFO(r.output);
   CHECK_THAT(r.output, Catch::Contains("exit=1"));
   CHECK_THAT(r.output, Catch::Contains("interrupted"));
@@ -392,10 +394,11 @@ TEST_CASE("compare: report.html renders in headless Chromium to a page that is n
   REQUIRE(r.exit_code == 0);
   const auto shot = tmp.path() / "report.png";
   // Its own profile directory, so parallel tests and a user's browser do not meet.
-  auto c = run_command(fmt::format("timeout 120 chromium --headless --no-sandbox --disable-gpu "
-                                   "--user-data-dir={} --screenshot={} --window-size=1200,900 file://{}",
-                                   (tmp.path() / "profile").string(), shot.string(),
-                                   (out / "report.html").string()));
+  auto c = run_command(fmt::format(
+      "timeout 120 chromium --headless --no-sandbox --disable-gpu "
+      "--user-data-dir={} --screenshot={} --window-size=1200,900 file://{}",
+      (tmp.path() / "profile").string(), shot.string(),
+      (out / "report.html").string()));
   INFO(c.output);
   REQUIRE(fs::exists(shot));
   auto p = run_command(fmt::format("python3 {} {}", (source_dir() / "tests" / "support" / "png_colour_count.py").string(),

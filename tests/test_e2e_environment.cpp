@@ -95,10 +95,11 @@ TEST_CASE("locale, time zone, umask, current folder and relative paths change no
                               q(cli_path()), rel(scenario("case_iib")), rel(scenario("llm_mas_c"))));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  r = run_command(fmt::format("cd {} && {} {} -q compare {} {} {} --seeds 1-2 --jobs 2 --set duration=2000 "
-                              "--out compare-moved",
-                              q(cwd), env, q(cli_path()), rel(scenario("case_iib")), rel(scenario("arc")),
-                              rel(scenario("rule_mas"))));
+  r = run_command(fmt::format(
+      "cd {} && {} {} -q compare {} {} {} --seeds 1-2 --jobs 2 --set duration=2000 "
+      "--out compare-moved",
+      q(cwd), env, q(cli_path()), rel(scenario("case_iib")), rel(scenario("arc")),
+      rel(scenario("rule_mas"))));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
 

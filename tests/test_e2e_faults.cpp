@@ -114,9 +114,7 @@ TEST_CASE("a run killed at any moment, start-up included, leaves a whole run dir
     int max_ms;
   };
   // Most kills inside the first 100 ms, where the directory is being set up.
-  const std::vector<Case> cases = {{"llm_mas_b", SIGKILL, 100}, {"llm_mas_b", SIGTERM, 100},
-                                   {"arc", SIGKILL, 100},       {"arc", SIGTERM, 100},
-                                   {"llm_mas_b", SIGKILL, 600}, {"arc_mas", SIGKILL, 600}};
+  const std::vector<Case> cases = {{"llm_mas_b", SIGKILL, 100}, {"llm_mas_b", SIGTERM, 100}, {"arc", SIGKILL, 100}, {"arc", SIGTERM, 100}, {"llm_mas_b", SIGKILL, 600}, {"arc_mas", SIGKILL, 600}};
   int n = 0;
   for (int round = 0; round < 3; ++round)
     for (const auto& c : cases) {

@@ -380,8 +380,7 @@ TEST_CASE("collect locates a hand-edited value of the wrong type in the plan or 
        }},
       {"report", "campaign.json", "report[0]: expected a string, got 5", [](nlohmann::json& p) { p["report"] = {5}; }},
       {"grid", "campaign.json", "grid: expected a list, got 5", [](nlohmann::json& p) { p["grid"] = 5; }},
-      {"status", "runs/" + id + "/manifest.json", "status: expected a string, got 3",
-       [](nlohmann::json& m) { m["status"] = 3; }},
+      {"status", "runs/" + id + "/manifest.json", "status: expected a string, got 3", [](nlohmann::json& m) { m["status"] = 3; }},
   };
   for (const auto& c : cases) {
     INFO(c.name);
@@ -408,8 +407,9 @@ TEST_CASE("a campaign whose plan is too large to hold is refused before it is ex
                                    "campaign_seed: 1}}\n{}",
                                    scenario("case_iib").string(), scenario("arc").string(), grid));
   const auto r = run_cli(fmt::format("sweep {} --out {} -q", campaign.string(), (tmp.path() / "out").string()));
-  require_one_error(r, campaign.string() + ":5:1: grid: the plan has 100000000000 runs (1 scenarios x 1 architectures "
-                                           "x 100000000 grid points x 1000 seeds); a campaign plans at most 100000");
+  require_one_error(r, campaign.string() +
+                           ":5:1: grid: the plan has 100000000000 runs (1 scenarios x 1 architectures "
+                           "x 100000000 grid points x 1000 seeds); a campaign plans at most 100000");
   CHECK_FALSE(fs::exists(tmp.path() / "out"));
 }
 
@@ -652,8 +652,9 @@ TEST_CASE("a scenario name with a '/' cannot place the default run directory out
   // runs/../../../escaped-arc-11 was written, three folders up from runs/.
   const auto run = in_cwd(fmt::format("run {} {} -q --set duration=60 --set scenario=../../../escaped",
                                       scenario("case_iib").string(), scenario("arc").string()));
-  require_one_error(run, "--set scenario=../../../escaped: scenario: '../../../escaped' holds a '/' and would place "
-                         "the default output directory runs/<scenario>-<architecture>-<seed> outside runs/");
+  require_one_error(run,
+                    "--set scenario=../../../escaped: scenario: '../../../escaped' holds a '/' and would place "
+                    "the default output directory runs/<scenario>-<architecture>-<seed> outside runs/");
   const auto compare = in_cwd(fmt::format("compare {} {} -q --set duration=60 --set scenario=../../x",
                                           scenario("case_iib").string(), scenario("arc").string()));
   require_one_error(compare, "scenario: '../../x' holds a '/'");
@@ -687,8 +688,7 @@ TEST_CASE("a key that a metric's kind does not read is refused, not ignored") {
               "metrics.iae_C.scale: a 'iae' metric takes no 'scale'; it takes on, ref, signal");
   require_bad(tmp, run_case(tmp, "--set 'metrics.n={kind: switches, mv: u1, on: measured}'"),
               "metrics.n.on: a 'switches' metric takes no 'on'; it takes mv");
-  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "C_max: {kind: max, signal: C}",
-                                             "C_max: {kind: max, signal: C, ref: 1000}")),
+  require_bad(tmp, run_case(tmp, "", replace(base_scenario(), "C_max: {kind: max, signal: C}", "C_max: {kind: max, signal: C, ref: 1000}")),
               "scenario.yaml:68:33: metrics.C_max.ref: a 'max' metric takes no 'ref'");
   // The keys a kind reads, given explicitly, still run.
   const auto ok = run_case(tmp, "--set duration=60 --set metrics.C_max.on=truth --set metrics.iae_C.ref=900");

@@ -76,7 +76,8 @@ actuators:
   q: {{initial: {}}}
 metrics:
   h_max_seen: {{kind: max, signal: h}}
-)", std::filesystem::relative(test_plugin_dir(), tmp.path()).string(), plant_params, initial, q));
+)",
+                                                   std::filesystem::relative(test_plugin_dir(), tmp.path()).string(), plant_params, initial, q));
   write_file(tmp.path() / "feed.yaml", fmt::format(R"(architecture: feed
 orchestrator:
   plugin: selector_chain
@@ -85,7 +86,8 @@ orchestrator:
     mvs:
       q:
         - init: {}
-)", q));
+)",
+                                                   q));
   return tmp.path();
 }
 

@@ -134,9 +134,10 @@ TEST_CASE("a run-time failure exits 1 with a failed manifest") {
   // below what the 2 s grid needs with a step budget that cannot reach it.
   TempDir tmp("life-fail");
   const auto out = tmp.path() / "run";
-  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=60 --set solver.method=arkode_erk "
-                               "--set solver.max_step=0.00001",
-                               scenario("case_iib").string(), scenario("arc").string(), out.string()));
+  auto r = run_cli(fmt::format(
+      "run {} {} --out {} -q --set duration=60 --set solver.method=arkode_erk "
+      "--set solver.max_step=0.00001",
+      scenario("case_iib").string(), scenario("arc").string(), out.string()));
   INFO(r.output);
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Catch::Contains("ERKStepEvolve"));

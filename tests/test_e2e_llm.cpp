@@ -40,8 +40,8 @@ std::vector<json> jsonl(const std::filesystem::path& p) {
 }
 
 // The fall-through reasons, each counted as fallthroughs_<reason>.
-const std::vector<std::string> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
-                                           "schema",    "out_of_range", "too_large"};
+const std::vector<std::string> kReasons = {"transport", "timeout", "http_status", "malformed_json",
+                                           "schema", "out_of_range", "too_large"};
 
 /** The per-reason counters of @p m, every reason present. */
 std::map<std::string, double> by_reason(const std::map<std::string, double>& m) {
@@ -64,7 +64,8 @@ TEST_CASE("B on Case IIB with the emulated stand-in: eight-seed medians in the p
     CHECK(m.at("llm_polls") == 6 * 1234);
     CHECK(m.at("llm_calls") == 6 * 1234);
   }
-  WARN("B (llm_mas_b, emulated backend) on Case IIB:\n" << case_iib_table(runs));
+  WARN("B (llm_mas_b, emulated backend) on Case IIB:\n"
+       << case_iib_table(runs));
   // The paper's B row: T_min -8.3 degC, T<0 3.38 h, C>1000 7.52 h,
   // C>3000 0.00 h, heater 435 kWh.
   CHECK(std::fabs(median(runs, "T_min") - -8.3) <= 1.0);
@@ -112,9 +113,7 @@ TEST_CASE("openai_compat against the loopback stand-in: every injected failure f
                                                   server.base_url())));
   auto m = read_metrics(out);
   CHECK(m.at("fallthroughs") == 22);
-  const std::map<std::string, double> expected = {{"transport", 2},   {"timeout", 3},      {"http_status", 3},
-                                                  {"malformed_json", 4}, {"schema", 3},     {"out_of_range", 3},
-                                                  {"too_large", 4}};
+  const std::map<std::string, double> expected = {{"transport", 2}, {"timeout", 3}, {"http_status", 3}, {"malformed_json", 4}, {"schema", 3}, {"out_of_range", 3}, {"too_large", 4}};
   CHECK(by_reason(m) == expected);
   // The agents' logs name the same reasons, as many times.
   std::map<std::string, double> logged;
@@ -352,17 +351,19 @@ TEST_CASE("the chain's priority holds whatever the backend says", "[slow]") {
     CHECK(binding > 100);
     CHECK(kept == binding);
     CHECK(won > binding / 2);
-    if (faults == "fault_wrong_mode: 1.0") CHECK(read_metrics(dir).at("guard_overrides") > 0);
-    else CHECK(read_metrics(dir).at("fallthroughs") == 6 * 1234);
+    if (faults == "fault_wrong_mode: 1.0")
+      CHECK(read_metrics(dir).at("guard_overrides") > 0);
+    else
+      CHECK(read_metrics(dir).at("fallthroughs") == 6 * 1234);
   }
   // Without the guard, wrong answers from the overrides cost freeze or
   // sick-cow hours.
   const auto on = read_metrics(tmp.path() / "wrong");
   const auto off = read_metrics(run("wrong-unguarded", "fault_wrong_mode: 1.0", "false"));
   WARN("wrong-mode backend: guard on: T<0 " << on.at("hours_T_below_0") << " h, C>3000 "
-                                           << on.at("hours_C_above_3000") << " h; guard off: "
-                                           << off.at("hours_T_below_0") << " h, " << off.at("hours_C_above_3000")
-                                           << " h");
+                                            << on.at("hours_C_above_3000") << " h; guard off: "
+                                            << off.at("hours_T_below_0") << " h, " << off.at("hours_C_above_3000")
+                                            << " h");
   CHECK(off.at("hours_T_below_0") + off.at("hours_C_above_3000") >
         on.at("hours_T_below_0") + on.at("hours_C_above_3000"));
 }

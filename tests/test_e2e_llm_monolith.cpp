@@ -136,12 +136,12 @@ TEST_CASE("D on mixed_4day: scheduled bounds and defaults are rendered at each c
 TEST_CASE("D against a loopback server: malformed, schema-violating and late answers hold the command") {
   LlmTestServer server;
   server.set_default(LlmBehaviour::valid(R"({"u1": 30, "u2": 20, "rationale": "test stand-in"})"));
-  server.push(LlmBehaviour::valid(R"({"u1": 70, "u2": 10, "rationale": "test stand-in"})"));  // t = 0
-  server.push(LlmBehaviour::malformed(R"({"u1": 4)"));                                       // t = 60
-  server.push(LlmBehaviour::schema_violation(R"({"u1": "high", "u2": 10, "rationale": "x"})"));  // t = 120
+  server.push(LlmBehaviour::valid(R"({"u1": 70, "u2": 10, "rationale": "test stand-in"})"));                                // t = 0
+  server.push(LlmBehaviour::malformed(R"({"u1": 4)"));                                                                      // t = 60
+  server.push(LlmBehaviour::schema_violation(R"({"u1": "high", "u2": 10, "rationale": "x"})"));                             // t = 120
   server.push(LlmBehaviour::valid(R"({"u1": 70, "u2": 10, "rationale": "late"})").after(std::chrono::milliseconds(1500)));  // t = 180
-  server.push(LlmBehaviour::valid(R"({"u1": 170, "u2": 10, "rationale": "x"})"));             // t = 240
-  server.push(LlmBehaviour::http_500());                                                     // t = 300
+  server.push(LlmBehaviour::valid(R"({"u1": 170, "u2": 10, "rationale": "x"})"));                                           // t = 240
+  server.push(LlmBehaviour::http_500());                                                                                    // t = 300
   TempDir tmp("e2e-mono-faults");
   const auto out = run_ok(
       tmp.path() / "d", "case_iib",

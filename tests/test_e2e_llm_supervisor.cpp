@@ -128,11 +128,11 @@ TEST_CASE("out-of-bounds and malformed supervisor answers are rejected, logged, 
   CHECK_THAT(ticks[1].at("reason").get<std::string>(), Catch::Contains("dwell_s"));
   CHECK(ticks[2].at("outcome") == "rejected");  // k_trend_T above its bound
   CHECK_THAT(ticks[2].at("reason").get<std::string>(), Catch::Contains("k_trend_T"));
-  CHECK(ticks[3].at("outcome") == "kept");      // not JSON: a fall-through
+  CHECK(ticks[3].at("outcome") == "kept");  // not JSON: a fall-through
   CHECK(ticks[3].at("detail").at("fallback_reason") == "malformed");
-  CHECK(ticks[4].at("outcome") == "kept");      // an undeclared regime
+  CHECK(ticks[4].at("outcome") == "kept");  // an undeclared regime
   CHECK(ticks[4].at("detail").at("fallback_reason") == "schema");
-  CHECK(ticks[5].at("outcome") == "kept");      // HTTP 500
+  CHECK(ticks[5].at("outcome") == "kept");  // HTTP 500
   for (const auto& t : ticks) {
     CHECK(t.at("parameters") == kept);  // the first accepted answer stays in force
     CHECK(t.at("regime") == "cold");

@@ -153,11 +153,12 @@ TEST_CASE("B's rate limit conditions the MV without winning it") {
 TEST_CASE("a conditioned metric on a stage the arbiter lacks counts nothing") {
   TempDir tmp("e2e-conditioned");
   const auto out = tmp.path() / "run";
-  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=1h "
-                               "--set 'metrics.x={{kind: conditioned, stage: deadband}}' "
-                               "--set 'metrics.any={{kind: conditioned}}' "
-                               "--set 'metrics.u2_clip={{kind: conditioned, stage: clip, mv: u2}}'",
-                               scenario("case_iib").string(), scenario("arc").string(), out.string()));
+  auto r = run_cli(fmt::format(
+      "run {} {} --out {} -q --set duration=1h "
+      "--set 'metrics.x={{kind: conditioned, stage: deadband}}' "
+      "--set 'metrics.any={{kind: conditioned}}' "
+      "--set 'metrics.u2_clip={{kind: conditioned, stage: clip, mv: u2}}'",
+      scenario("case_iib").string(), scenario("arc").string(), out.string()));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   auto m = read_metrics(out);

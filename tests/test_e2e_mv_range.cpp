@@ -36,7 +36,8 @@ schedules:
 metrics:
   h_end_iae: {{kind: iae, signal: h, ref: sp_level}}
   q_hours: {{kind: mv_hours, signal: q}}
-)", test_plugin_dir().string(), kQMax, extra_plant));
+)",
+                                                   test_plugin_dir().string(), kQMax, extra_plant));
   // The tank's own prompt texts.
   write_file(tmp.path() / "prompts" / "system.txt", "You keep the level of a water tank safe. Answer in JSON.\n");
   write_file(tmp.path() / "prompts" / "identity.txt",
@@ -66,7 +67,8 @@ orchestrator:
       q:
         - direct: level
         - clip: [0, {}]
-)", name, top, agent_block, kQMax));
+)",
+                                                        name, top, agent_block, kQMax));
 }
 
 CommandResult run_tank(const TempDir& tmp, const std::string& arch, const std::string& out) {
@@ -104,8 +106,7 @@ void check_range_and_slew(const std::vector<std::vector<std::string>>& rows) {
 TEST_CASE("a rule operator clips and slews an MV in m3/s by the plant's range") {
   TempDir tmp("mv-rule");
   write_tank_scenario(tmp);
-  write_architecture(tmp, "rule_tank", fmt::format("  - {{name: level, plugin: rule, mv: q, period: operator, params: {{{}}}}}",
-                                                   rule_params(0.0)));
+  write_architecture(tmp, "rule_tank", fmt::format("  - {{name: level, plugin: rule, mv: q, period: operator, params: {{{}}}}}", rule_params(0.0)));
   auto r = run_tank(tmp, "rule_tank", "run");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -153,8 +154,7 @@ TEST_CASE("an llm operator on the tank: its range, its formats, its own prompt f
 TEST_CASE("a request outside the MV's range, a half range or a bad format is refused before the first sample") {
   TempDir tmp("mv-bad");
   write_tank_scenario(tmp);
-  write_architecture(tmp, "bad_idle", fmt::format("  - {{name: level, plugin: rule, mv: q, period: operator, params: {{{}}}}}",
-                                                  rule_params(0.08)));
+  write_architecture(tmp, "bad_idle", fmt::format("  - {{name: level, plugin: rule, mv: q, period: operator, params: {{{}}}}}", rule_params(0.08)));
   auto r = run_tank(tmp, "bad_idle", "bad1");
   INFO(r.output);
   CHECK(r.exit_code == 2);
@@ -162,8 +162,7 @@ TEST_CASE("a request outside the MV's range, a half range or a bad format is ref
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "bad1" / "trajectory.csv"));
 
   // The initial MV outside the plant's range.
-  write_architecture(tmp, "ok", fmt::format("  - {{name: level, plugin: rule, mv: q, period: operator, params: {{{}}}}}",
-                                            rule_params(0.0)));
+  write_architecture(tmp, "ok", fmt::format("  - {{name: level, plugin: rule, mv: q, period: operator, params: {{{}}}}}", rule_params(0.0)));
   auto r2 = run_cli(fmt::format("run {} {} --out {} -q --set actuators.q.initial=0.2", (tmp.path() / "tank.yaml").string(),
                                 (tmp.path() / "ok.yaml").string(), (tmp.path() / "bad2").string()));
   INFO(r2.output);

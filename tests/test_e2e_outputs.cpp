@@ -408,7 +408,8 @@ TEST_CASE("outputs.compression_level and outputs.significant_digits: validated, 
     const auto out = tmp.path() / fmt::format("bad{}", k++);
     const auto r = run_cli(fmt::format("run {} {} --out {} -q {}", scenario("case_iib").string(), scenario("arc").string(),
                                        out.string(), flags));
-    INFO(flags << "\n" << r.output);
+    INFO(flags << "\n"
+               << r.output);
     CHECK(r.exit_code == 2);
     CHECK_THAT(r.output, Catch::Contains(message));
     CHECK_THAT(r.output, Catch::Contains("outputs"));

@@ -64,10 +64,14 @@ std::map<std::string, std::vector<std::string>> architectures() {
     if (e.path().extension() != ".yaml") continue;
     const std::string name = e.path().stem().string();
     if (read_file(e.path()).find("\narchitecture: ") == std::string::npos) continue;
-    if (name.rfind("minphase_", 0) == 0) out[name] = {"minphase"};
-    else if (name.rfind("nonminphase_", 0) == 0) out[name] = {"nonminphase", "overflow"};
-    else if (name == "open_loop") out[name] = {"nmp_step"};
-    else out[name] = {};  // an architecture this test does not know: fails below
+    if (name.rfind("minphase_", 0) == 0)
+      out[name] = {"minphase"};
+    else if (name.rfind("nonminphase_", 0) == 0)
+      out[name] = {"nonminphase", "overflow"};
+    else if (name == "open_loop")
+      out[name] = {"nmp_step"};
+    else
+      out[name] = {};  // an architecture this test does not know: fails below
   }
   return out;
 }

@@ -56,8 +56,9 @@ bool have(const char* program) {
 
 TEST_CASE("slurm: the emitted array job on a real single-node Slurm equals a local sweep, byte for byte") {
   if (!have("slurmctld") || !have("slurmd") || !have("munged") || !have("sbatch")) {
-    skip_test("slurm-wlm or munge is not installed here (tools/install-deps.sh --tests installs them); "
-              "the real Slurm test is not run");
+    skip_test(
+        "slurm-wlm or munge is not installed here (tools/install-deps.sh --tests installs them); "
+        "the real Slurm test is not run");
     return;
   }
   TempDir tmp("e2e-slurm");

@@ -71,7 +71,8 @@ double deviation(const std::string& output, const std::string& state) {
     double dev = -1;
     if (words >> name && name == state && words >> dev) return dev;
   }
-  FAIL("no line for " << state << " in:\n" << output);
+  FAIL("no line for " << state << " in:\n"
+                      << output);
   return -1;
 }
 

@@ -307,9 +307,10 @@ TEST_CASE("sweep --emit-slurm: an array job whose task K runs --shard K/N, and t
   TempDir tmp("e2e-sweep-slurm-script");
   const auto campaign = write_campaign(tmp.path(), small_campaign("[1]"));
   const auto out = tmp.path() / "out";
-  auto r = run_cli(fmt::format("sweep {} --out {} --emit-slurm --partition debug --time 00:10:00 --array-max 2 "
-                               "--tasks 3",
-                               campaign.string(), out.string()));
+  auto r = run_cli(fmt::format(
+      "sweep {} --out {} --emit-slurm --partition debug --time 00:10:00 --array-max 2 "
+      "--tasks 3",
+      campaign.string(), out.string()));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string s = read_file(out / "slurm" / "sweep.sbatch");
@@ -329,8 +330,7 @@ TEST_CASE("collect: statistics on a fixture, by hand") {
   // Two groups: arch a with three runs (x = 1, 2, 6) and one failed run, arch b with one run.
   nlohmann::json runs = nlohmann::json::array();
   auto add = [&](const std::string& id, const std::string& arch, int seed, const char* status, double x) {
-    runs.push_back({{"id", id}, {"scenario", "s.yaml"}, {"architecture", arch}, {"seed", seed},
-                    {"grid", nlohmann::json::object()}, {"dir", "runs/" + id}});
+    runs.push_back({{"id", id}, {"scenario", "s.yaml"}, {"architecture", arch}, {"seed", seed}, {"grid", nlohmann::json::object()}, {"dir", "runs/" + id}});
     nlohmann::json m = {{"status", status}, {"plugins", nlohmann::json::array()}, {"config", nlohmann::json::object()}};
     if (std::string(status) == "failed") m["error"] = "plugin 'p' failed, on purpose";
     write_file(dir / "runs" / id / "manifest.json", m.dump());
@@ -342,8 +342,7 @@ TEST_CASE("collect: statistics on a fixture, by hand") {
   add("r3", "a.yaml", 3, "complete", 6);
   add("r4", "a.yaml", 4, "failed", 1000);
   add("r5", "b.yaml", 1, "complete", 4);
-  runs.push_back({{"id", "r6"}, {"scenario", "s.yaml"}, {"architecture", "b.yaml"}, {"seed", 2},
-                  {"grid", nlohmann::json::object()}, {"dir", "runs/r6"}});
+  runs.push_back({{"id", "r6"}, {"scenario", "s.yaml"}, {"architecture", "b.yaml"}, {"seed", 2}, {"grid", nlohmann::json::object()}, {"dir", "runs/r6"}});
   write_file(dir / "campaign.json",
              nlohmann::json({{"campaign", "fixture"}, {"grid", nlohmann::json::array()}, {"runs", runs}}).dump());
   auto r = run_cli(fmt::format("collect {}", dir.string()));

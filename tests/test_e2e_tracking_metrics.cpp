@@ -35,7 +35,8 @@ actuators:
 {}
 metrics:
 {}
-)", name, duration, test_plugin_dir().string(), u, schedules, metrics));
+)",
+                                                 name, duration, test_plugin_dir().string(), u, schedules, metrics));
   write_file(dir / "hold.yaml", fmt::format(R"(architecture: hold
 orchestrator:
   plugin: selector_chain
@@ -44,7 +45,8 @@ orchestrator:
     mvs:
       u:
         - init: {}
-)", u));
+)",
+                                            u));
   return run_cli(fmt::format("run {} {} --out {} -q", (dir / (name + ".yaml")).string(), (dir / "hold.yaml").string(),
                              (dir / name).string()));
 }

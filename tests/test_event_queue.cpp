@@ -79,10 +79,7 @@ TEST_CASE("many periodic sources and one-off events pop in the order a full scan
     int order;
   };
   const std::vector<Source> sources{
-      {-6, 2, Phase::kMeasurement, 0}, {-6, 2, Phase::kOrchestrator, 0}, {0, 2, Phase::kRecord, 0},
-      {0, 10, Phase::kRecord, 1},      {-6, 300, Phase::kOperator, 0},   {-6, 300, Phase::kOperator, 1},
-      {-4, 60, Phase::kOperator, 2},   {0, 600, Phase::kSupervisor, 0},  {-6, 7, Phase::kOperator, 3},
-      {3, 3, Phase::kMeasurement, 1},  {-6, 300, Phase::kOperator, 0},   {0, 4, Phase::kRecord, 0}};
+      {-6, 2, Phase::kMeasurement, 0}, {-6, 2, Phase::kOrchestrator, 0}, {0, 2, Phase::kRecord, 0}, {0, 10, Phase::kRecord, 1}, {-6, 300, Phase::kOperator, 0}, {-6, 300, Phase::kOperator, 1}, {-4, 60, Phase::kOperator, 2}, {0, 600, Phase::kSupervisor, 0}, {-6, 7, Phase::kOperator, 3}, {3, 3, Phase::kMeasurement, 1}, {-6, 300, Phase::kOperator, 0}, {0, 4, Phase::kRecord, 0}};
   for (std::size_t k = 0; k < sources.size(); ++k) {
     const Source& s = sources[k];
     q.push_periodic(s.origin, s.period, s.phase, s.order, static_cast<int>(k), 0);

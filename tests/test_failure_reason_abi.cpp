@@ -56,9 +56,7 @@ json old_caller_sees(Backends& b, const json& request) {
   const std::size_t caller = b.router.add_caller(arcmas::LlmCallerKind::agent, "old_caller");
   arcmas::OperatorInstance op(
       plugin, doc, "/agent/params",
-      json{{"name", "agent"}, {"signals", json::array()}, {"period_s", 60}, {"sample_period_s", 2},
-           {"mv", "u1"}, {"initial_u", 0}, {"seed", 1}, {"signal_info", json::object()},
-           {"mv_info", {{"u1", {{"unit", "%"}, {"format", ".1f"}, {"min", 0}, {"max", 100}}}}}},
+      json{{"name", "agent"}, {"signals", json::array()}, {"period_s", 60}, {"sample_period_s", 2}, {"mv", "u1"}, {"initial_u", 0}, {"seed", 1}, {"signal_info", json::object()}, {"mv_info", {{"u1", {{"unit", "%"}, {"format", ".1f"}, {"min", 0}, {"max", 100}}}}}},
       [&b, caller](const std::string& backend, const std::string& req, arcmas_llm_reply2* reply) {
         return b.router.call(caller, backend, req, reply);
       });
@@ -230,7 +228,7 @@ TEST_CASE("the cassette names a reason its error text would belie, and resuming 
     lines.push_back(json::parse(text.substr(pos, end - pos)));
   REQUIRE(lines.size() == 3);
   CHECK(lines[0].value("reason", "") == "http_status");
-  CHECK_FALSE(lines[1].contains("reason"));  // the text already says it
+  CHECK_FALSE(lines[1].contains("reason"));            // the text already says it
   CHECK(lines[2].value("reason", "") == "too_large");  // as before the codes
 
   Backends again;

@@ -64,8 +64,9 @@ std::optional<Peer> peer_from_script() {
 /** The prepared peer, or nothing after a skip (a failure under CI). */
 std::optional<Peer> prepared_peer() {
   if (auto p = peer_from_script()) return p;
-  skip_test("llama-server is not prepared (run 'tools/llama-peer.sh prepare'; .ci/run does); "
-            "the live-server test is not run");
+  skip_test(
+      "llama-server is not prepared (run 'tools/llama-peer.sh prepare'; .ci/run does); "
+      "the live-server test is not run");
   return std::nullopt;
 }
 
@@ -102,10 +103,12 @@ class LlamaServer {
       int status = 0;
       if (waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
-        FAIL("llama-server exited before it was ready:\n" << tail());
+        FAIL("llama-server exited before it was ready:\n"
+             << tail());
       }
       if (auto res = client.Get("/health"); res && res->status == 200) break;
-      if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(120)) FAIL("llama-server not ready in 120 s:\n" << tail());
+      if (std::chrono::steady_clock::now() - t0 > std::chrono::seconds(120)) FAIL("llama-server not ready in 120 s:\n"
+                                                                                  << tail());
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
     startup_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -183,8 +186,8 @@ std::string reason_of(const std::string& text) {
   return "";
 }
 
-const std::vector<std::string> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
-                                           "schema",    "out_of_range", "too_large"};
+const std::vector<std::string> kReasons = {"transport", "timeout", "http_status", "malformed_json",
+                                           "schema", "out_of_range", "too_large"};
 
 std::string backend_set(const std::string& base_url, const std::string& extra = "") {
   return fmt::format("--set 'llm_backends.operator={{plugin: openai_compat, base_url: \"{}\", model: tiny{}}}'",
@@ -363,9 +366,10 @@ TEST_CASE("B on Case IIB against llama-server with a tiny random-weight model: w
   for (const auto& [mode, n] : answered_modes) mix += fmt::format("{} {}, ", mode, n);
   for (const auto& [reason, n] : expected_reasons)
     if (n > 0) mix += fmt::format("fell through as {} {}, ", reason, n);
-  WARN(fmt::format("run of 30 polls x 6 calls: {:.1f} s wall, {:.2f} s per poll; a call's latency: median {:.2f} s; "
-                   "a poll's slowest call: median {:.2f} s; the sum of a poll's six latencies: median {:.2f} s",
-                   run_wall, run_wall / 30.0, med(all_latencies), med(poll_max), med(poll_sums)));
+  WARN(fmt::format(
+      "run of 30 polls x 6 calls: {:.1f} s wall, {:.2f} s per poll; a call's latency: median {:.2f} s; "
+      "a poll's slowest call: median {:.2f} s; the sum of a poll's six latencies: median {:.2f} s",
+      run_wall, run_wall / 30.0, med(all_latencies), med(poll_max), med(poll_sums)));
   WARN("answers: " << mix << "guard overrides " << guard_recount);
   // At least some answers were usable: the grammar, not luck, shapes them.
   CHECK(answered_modes.size() >= 1);

@@ -238,7 +238,8 @@ TEST_CASE("a bad cassette is refused naming its line, at the backend's cassette 
     CHECK(refusal(c, true) == "llm_backends.b.cassette: " + c.string() + ":2: not a JSON object (unparsable line)");
   }
   {
-    const auto c = cassette_file(tmp, R"({"request_hash":"abc","request":{},"response":"x","status":"ok"})" "\n");
+    const auto c = cassette_file(tmp, R"({"request_hash":"abc","request":{},"response":"x","status":"ok"})"
+                                      "\n");
     CHECK_THAT(refusal(c), Catch::Contains(":1:") && Catch::Contains("request_hash"));
   }
   {

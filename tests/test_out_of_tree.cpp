@@ -18,13 +18,13 @@
 
 namespace fs = std::filesystem;
 using arcmas::PluginLoader;
-using arcmas::test::RecordingHost;
-using arcmas::test::ScopedPluginPath;
-using arcmas::test::run_command;
-using arcmas::test::run_ok;
-using arcmas::test::sh;
 using arcmas::test::cmake;
 using arcmas::test::configure_against;
+using arcmas::test::RecordingHost;
+using arcmas::test::run_command;
+using arcmas::test::run_ok;
+using arcmas::test::ScopedPluginPath;
+using arcmas::test::sh;
 using Catch::Matchers::Contains;
 
 namespace {

@@ -26,7 +26,9 @@ namespace {
 const std::regex kBarnWords(R"((^|[^A-Za-z])(cows?|barns?|cowbarn|co2|ppm|fans?|heaters?|quadtank|quadruple|tanks?|pumps?)([^A-Za-z]|$))",
                             std::regex::icase);
 
-enum class CommentStyle { c, hash, none };
+enum class CommentStyle { c,
+                          hash,
+                          none };
 
 CommentStyle style_of(const fs::path& p) {
   const std::string ext = p.extension().string();
@@ -52,8 +54,10 @@ std::string without_comments(const std::string& text, CommentStyle style) {
   for (std::size_t i = 0; i < out.size(); ++i) {
     const char c = out[i];
     if (quote) {
-      if (c == '\\') ++i;
-      else if (c == quote || c == '\n') quote = 0;
+      if (c == '\\')
+        ++i;
+      else if (c == quote || c == '\n')
+        quote = 0;
       continue;
     }
     if (c == '"' || (c == '\'' && style == CommentStyle::hash)) {
@@ -138,7 +142,8 @@ TEST_CASE("no barn or tank words in the generic plugins, the engine or the tools
   for (const auto& root : roots) scan(root, hits);
   std::string report;
   for (const auto& h : hits) report += h + "\n";
-  INFO("plant words in generic code (move them into the plant plugin, its scenario files or YAML):\n" << report);
+  INFO("plant words in generic code (move them into the plant plugin, its scenario files or YAML):\n"
+       << report);
   CHECK(hits.empty());
   // The check reaches what it should: the generic operators are among the roots.
   CHECK(std::find(roots.begin(), roots.end(), source_dir() / "plugins" / "operator" / "llm") != roots.end());

@@ -168,10 +168,7 @@ struct HostedOperator {
       : plugin(loader.load(fixture(so).string(), ARCMAS_KIND_OPERATOR)),
         doc(arcmas::load_yaml_text("agent:\n  params: {u: 7.5}\n", "agent.yaml")),
         op(plugin, doc, "/agent/params",
-           nlohmann::json{{"name", "agent"}, {"signals", nlohmann::json::array()}, {"period_s", 60},
-                          {"sample_period_s", 2}, {"mv", "u1"}, {"initial_u", 0}, {"seed", 1},
-                          {"signal_info", nlohmann::json::object()},
-                          {"mv_info", {{"u1", {{"unit", "%"}, {"format", ".1f"}, {"min", 0}, {"max", 100}}}}}}) {}
+           nlohmann::json{{"name", "agent"}, {"signals", nlohmann::json::array()}, {"period_s", 60}, {"sample_period_s", 2}, {"mv", "u1"}, {"initial_u", 0}, {"seed", 1}, {"signal_info", nlohmann::json::object()}, {"mv_info", {{"u1", {{"unit", "%"}, {"format", ".1f"}, {"min", 0}, {"max", 100}}}}}}) {}
   /** One poll and the applied value, as a run does them. */
   double poll() {
     const arcmas_observation obs{0, nullptr, 0};
@@ -197,9 +194,10 @@ TEST_CASE("an operator built before an optional function was appended still load
   CHECK(h.op.counters() == nlohmann::json::object());
 }
 
-TEST_CASE("a plugin built against a newer header loads, and what the host does not know "
-          "is ignored",
-          "[loader][growth]") {
+TEST_CASE(
+    "a plugin built against a newer header loads, and what the host does not know "
+    "is ignored",
+    "[loader][growth]") {
   HostedOperator h("c_operator_newer");
   const arcmas_plugin_descriptor* d = h.plugin.descriptor;
   CHECK(d->struct_size == sizeof(arcmas_plugin_descriptor) + sizeof(void*));
@@ -416,13 +414,15 @@ TEST_CASE("plugins export nothing but their entry point", "[loader][exports]") {
   for (const auto& so : plugins) {
     std::string listing;
     const auto functions = exported_functions(so, listing);
-    INFO(so.string() << " exports:\n" << listing);
+    INFO(so.string() << " exports:\n"
+                     << listing);
     CHECK(functions == std::set<std::string>{"arcmas_plugin_entry"});
   }
 
   // The fixture whose entry point is misspelt exports nothing at all.
   std::string listing;
   const auto functions = exported_functions(fixture("no_entry"), listing);
-  INFO("no_entry.so exports:\n" << listing);
+  INFO("no_entry.so exports:\n"
+       << listing);
   CHECK(functions.empty());
 }

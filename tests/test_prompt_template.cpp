@@ -15,7 +15,11 @@ namespace sdk = arcmas::sdk;
 
 namespace {
 
-enum : std::size_t { kV, kN, kName, kOn, kUnit };
+enum : std::size_t { kV,
+                     kN,
+                     kName,
+                     kOn,
+                     kUnit };
 
 const PromptFields& fields() {
   static const PromptFields f = {
@@ -116,7 +120,9 @@ TEST_CASE("prompt template: an unknown placeholder is located, with the names on
   CHECK(error_of("first line\n  v = {{v:+.3f}}, w = {{w}}\n") ==
         "prompts/t.txt:2:23: unknown placeholder 'w'; expected one of n, name, on, unit, v");
   // Columns count characters, not bytes.
-  CHECK_THAT(error_of("T \xC2\xB0""C: {{temp}}"), Catch::StartsWith("prompts/t.txt:1:7: unknown placeholder 'temp'"));
+  CHECK_THAT(error_of("T \xC2\xB0"
+                      "C: {{temp}}"),
+             Catch::StartsWith("prompts/t.txt:1:7: unknown placeholder 'temp'"));
   CHECK_THAT(error_of("{{#off}}x{{/off}}"), Catch::StartsWith("prompts/t.txt:1:1: unknown placeholder 'off'"));
   try {
     PromptTemplate("\n\n   {{foo}}", "prompts/t.txt", fields());

@@ -28,12 +28,12 @@ void check_texts(const json& request, double timeout) {
 TEST_CASE("request texts equal dump() wherever timeout_s falls among the keys") {
   const std::vector<json> requests{
       json::object(),
-      {{"model", "m"}},                          // every key before timeout_s
-      {{"z", 1}},                                // every key after it
-      {{"temperature", 0.0}, {"top_p", 1}},      // around it: "te..." < "timeout_s" < "to..."
-      {{"timeout", 3}, {"timeout_t", 4}, {"timeout_r", 5}},  // near misses of the key itself
+      {{"model", "m"}},                                                                // every key before timeout_s
+      {{"z", 1}},                                                                      // every key after it
+      {{"temperature", 0.0}, {"top_p", 1}},                                            // around it: "te..." < "timeout_s" < "to..."
+      {{"timeout", 3}, {"timeout_t", 4}, {"timeout_r", 5}},                            // near misses of the key itself
       {{"timeout_seconds", 1}, {"timeout_s_", {{"timeout_s", 2}}}, {"Timeout_s", 3}},  // longer, nested, upper case
-      {{"\u00e9t\u00e9", 1}, {"a", 2}},  // a byte >= 0x80 sorts after every ASCII key
+      {{"\u00e9t\u00e9", 1}, {"a", 2}},                                                // a byte >= 0x80 sorts after every ASCII key
       {{std::string("k\0ey", 4), 1}, {"timeout_s\u0001", 2}},
       {{"max_tokens", 256},
        {"messages",

@@ -32,6 +32,7 @@ TEST_CASE("slurm script: an array of N tasks, task K running slice K of N, paths
   const std::string t = slurm_script(o);
   CHECK_THAT(t, Catch::Contains("#SBATCH --array=1-12%4\n"));
   CHECK_THAT(t, Catch::Contains("#SBATCH --partition=short\n#SBATCH --time=00:30:00\n"));
-  CHECK(parallel_line(o) == "seq 1 12 | parallel --jobs \"$(nproc)\" /opt/arcmas/bin/arcmas -q sweep "
-                            "'/home/u/my campaign.yaml' --out /scratch/out --jobs 2 --shard {}/12\n");
+  CHECK(parallel_line(o) ==
+        "seq 1 12 | parallel --jobs \"$(nproc)\" /opt/arcmas/bin/arcmas -q sweep "
+        "'/home/u/my campaign.yaml' --out /scratch/out --jobs 2 --shard {}/12\n");
 }

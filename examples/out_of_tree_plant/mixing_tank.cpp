@@ -17,8 +17,7 @@ namespace {
 class MixingTank : public arcmas::sdk::Plant {
  public:
   MixingTank(const arcmas::sdk::Params& p, const arcmas::sdk::Context&, arcmas::sdk::Host&)
-      : area_(p.positive("area", 1.0)), k_out_(p.positive("k_out", 0.02)), q_max_(p.positive("q_max", 0.05)),
-        p_max_(p.positive("p_max", 2.0e6)), rho_cp_(p.positive("rho_cp", 4.18e6)), t_feed_(p.number("T_feed", 15.0)) {}
+      : area_(p.positive("area", 1.0)), k_out_(p.positive("k_out", 0.02)), q_max_(p.positive("q_max", 0.05)), p_max_(p.positive("p_max", 2.0e6)), rho_cp_(p.positive("rho_cp", 4.18e6)), t_feed_(p.number("T_feed", 15.0)) {}
 
   nlohmann::json describe() const override {
     // guess/scale/min/max steer and check the steady-state solve; an input's

@@ -28,7 +28,8 @@ inline std::string cmake() { return sh(ARCMAS_CMAKE_COMMAND); }
 /** Runs @p cmd and requires it to succeed, showing its output if not. */
 inline void run_ok(const std::string& cmd) {
   const auto r = run_command(cmd);
-  INFO("$ " << cmd << "\n" << r.output);
+  INFO("$ " << cmd << "\n"
+            << r.output);
   REQUIRE(r.exit_code == 0);
 }
 

@@ -214,8 +214,7 @@ struct LlmTestServer::Impl {
               {"role", "assistant"},
               {"model", model},
               {"content",
-               {{{"type", "tool_use"}, {"id", "toolu_test_stand_in"}, {"name", tool},
-                 {"input", input}}}},
+               {{{"type", "tool_use"}, {"id", "toolu_test_stand_in"}, {"name", tool}, {"input", input}}}},
               {"stop_reason", "tool_use"},
               {"usage", {{"input_tokens", 10}, {"output_tokens", 10}}}};
     } else {

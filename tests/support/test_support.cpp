@@ -189,7 +189,7 @@ std::map<std::string, std::string> run_outputs(const std::filesystem::path& run_
     if (e.is_regular_file())
       files[arcmas::output_name(std::filesystem::relative(e.path(), run_dir).string())] =
           arcmas::compression_of(e.path()) == arcmas::Compression::none ? read_file(e.path())
-                                                                       : arcmas::read_output_text(e.path());
+                                                                        : arcmas::read_output_text(e.path());
   files.erase("manifest.json");
   const auto calls = files.find("llm/calls.jsonl");
   if (calls != files.end()) {

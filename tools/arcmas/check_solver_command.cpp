@@ -49,7 +49,7 @@ Command add_check_solver_command(CLI::App& app) {
       "check-solver", "Compare a run's solver with a tight-tolerance reference: the largest deviation per state");
   cmd->add_option("scenario", q->scenario, "Scenario YAML")->required()->check(CLI::ExistingFile);
   cmd->add_option("architecture", q->architecture, "Architecture YAML")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--set", q->overrides, 
+  cmd->add_option("--set", q->overrides,
                   "Override a key of the merged document, e.g. --set solver.method=rk4 (repeatable)")
       ->take_last()
       ->allow_extra_args(false)

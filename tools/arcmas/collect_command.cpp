@@ -37,7 +37,7 @@ ExitCode collect_dir(const CollectOptions& o) {
 
 Command add_collect_command(CLI::App& app) {
   auto o = std::make_shared<CollectOptions>();
-  auto* cmd = app.add_subcommand("collect", 
+  auto* cmd = app.add_subcommand("collect",
                                  "Merge a sweep directory's runs into runs.csv, summary.csv, summary.md and report.html");
   cmd->add_option("dir", o->dir, "Sweep directory (holds campaign.json)")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--by", o->by,

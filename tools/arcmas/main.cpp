@@ -62,8 +62,9 @@ std::string shell_words(int argc, char** argv) {
   std::string out;
   for (int i = 0; i < argc; ++i) {
     const std::string w = argv[i];
-    const bool plain = !w.empty() && w.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                         "0123456789-_./=:,+@%") == std::string::npos;
+    const bool plain = !w.empty() && w.find_first_not_of(
+                                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                         "0123456789-_./=:,+@%") == std::string::npos;
     std::string quoted = "'";
     for (char c : w) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
     out += (i ? " " : "") + (plain ? w : quoted + "'");

@@ -19,8 +19,10 @@ ExitCode resume(const ResumeOptions& o) {
   const ResumeOutcome r = resume_run(o.run_dir, true);
   if (r.status != RunStatus::complete) {
     fmt::print(stderr, "error: {}\n", r.error);
-    if (r.refused) fmt::print(stderr, "run directory (unchanged, still resumable): {}\n", o.run_dir);
-    else if (r.status == RunStatus::failed) fmt::print(stderr, "run directory (failed): {}\n", o.run_dir);
+    if (r.refused)
+      fmt::print(stderr, "run directory (unchanged, still resumable): {}\n", o.run_dir);
+    else if (r.status == RunStatus::failed)
+      fmt::print(stderr, "run directory (failed): {}\n", o.run_dir);
     return exit_code(r.status);
   }
   fmt::print("resumed and complete: {}\n", o.run_dir);

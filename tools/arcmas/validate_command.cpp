@@ -50,9 +50,10 @@ ExitCode validate(const std::vector<std::string>& files) {
         // A campaign: checked as sweep checks it before its first run.
         std::size_t combinations = 0;
         const Campaign c = checked_campaign(f, &combinations);
-        fmt::print("{}: ok (a campaign of {} runs; its {} combinations of scenario, architecture and grid point "
-                   "checked as run would)\n",
-                   f, c.runs.size(), combinations);
+        fmt::print(
+            "{}: ok (a campaign of {} runs; its {} combinations of scenario, architecture and grid point "
+            "checked as run would)\n",
+            f, c.runs.size(), combinations);
         continue;
       }
       validate_file(f);

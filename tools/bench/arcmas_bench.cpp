@@ -173,11 +173,12 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      fmt::print("usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver METHOD]... [--set KEY=VALUE]...\n"
-                 "Times a whole run (outputs on) against an integrator-only loop over the same\n"
-                 "inputs, with the scenario's solver or each METHOD given (arkode_erk,\n"
-                 "arkode_erk_fixed, cvode_bdf, rk4), and prints medians of N repeats (default 5).\n"
-                 "--set applies a run override, e.g. outputs.compression=gzip.\n");
+      fmt::print(
+          "usage: arcmas_bench [SCENARIO ARCHITECTURE] [--repeats N] [--solver METHOD]... [--set KEY=VALUE]...\n"
+          "Times a whole run (outputs on) against an integrator-only loop over the same\n"
+          "inputs, with the scenario's solver or each METHOD given (arkode_erk,\n"
+          "arkode_erk_fixed, cvode_bdf, rk4), and prints medians of N repeats (default 5).\n"
+          "--set applies a run override, e.g. outputs.compression=gzip.\n");
       return 0;
     }
     if (a == "--repeats" && i + 1 < argc) {
@@ -215,10 +216,11 @@ int main(int argc, char** argv) {
                  static_cast<double>(f.run_stats.rhs_evals) / n, static_cast<double>(f.run_stats.jac_evals) / n,
                  f.run_s / f.integrator_s, f.quiet_s / f.integrator_s, f.writer_s / f.integrator_s);
     }
-    fmt::print("\nus/sample: whole run with outputs on; run/int: its ratio to the integrator-only loop;\n"
-               "no-out: the same run with every output off;\n"
-               "writer: the trajectory writer alone, on the same rows (a floor under run [s]).\n"
-               "For scale (measured elsewhere, not here): a Python solve_ivp loop is about 80 us/sample.\n");
+    fmt::print(
+        "\nus/sample: whole run with outputs on; run/int: its ratio to the integrator-only loop;\n"
+        "no-out: the same run with every output off;\n"
+        "writer: the trajectory writer alone, on the same rows (a floor under run [s]).\n"
+        "For scale (measured elsewhere, not here): a Python solve_ivp loop is about 80 us/sample.\n");
   } catch (const std::exception& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return 1;

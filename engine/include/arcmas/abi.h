@@ -87,8 +87,8 @@ typedef enum arcmas_kind {
 typedef enum arcmas_status {
   ARCMAS_OK = 0,
   ARCMAS_ERROR = 1,     /**< run-time failure; see last_error */
-  ARCMAS_BAD_PARAM = 2,  /**< bad configuration, already reported via param_error */
-  ARCMAS_FATAL = 3       /**< the run cannot go on (e.g. a replay cassette has no answer) */
+  ARCMAS_BAD_PARAM = 2, /**< bad configuration, already reported via param_error */
+  ARCMAS_FATAL = 3      /**< the run cannot go on (e.g. a replay cassette has no answer) */
 } arcmas_status;
 
 typedef enum arcmas_log_level {
@@ -103,30 +103,30 @@ typedef void* arcmas_instance;
 
 /** A reply from an LLM backend, filled by the host for an operator. */
 typedef struct arcmas_llm_reply {
-  int32_t status;        /**< ARCMAS_OK; ARCMAS_ERROR (transport, timeout: the
-                              caller falls through); ARCMAS_FATAL (stop the run) */
-  const char* text;      /**< raw response text; valid until the next call
-                              made from the same thread */
-  const char* error;     /**< reason when status != ARCMAS_OK */
-  double latency_s;      /**< latency the backend reports [s]: wall-clock for a
-                              live server, modelled for a stand-in */
-  uint32_t attempts;     /**< requests sent, retries included */
-  const char* request_hash;  /**< set by the host: SHA-256 (hex) of the canonical request */
+  int32_t status;           /**< ARCMAS_OK; ARCMAS_ERROR (transport, timeout: the
+                                 caller falls through); ARCMAS_FATAL (stop the run) */
+  const char* text;         /**< raw response text; valid until the next call
+                                 made from the same thread */
+  const char* error;        /**< reason when status != ARCMAS_OK */
+  double latency_s;         /**< latency the backend reports [s]: wall-clock for a
+                                 live server, modelled for a stand-in */
+  uint32_t attempts;        /**< requests sent, retries included */
+  const char* request_hash; /**< set by the host: SHA-256 (hex) of the canonical request */
 } arcmas_llm_reply;
 
 /** Why an LLM call failed, when it did: the fall-through reasons, in the
  *  order their counters are reported. The text of the reply's @c error says
  *  more, but the code alone decides the reason. */
 typedef enum arcmas_llm_reason {
-  ARCMAS_LLM_REASON_NONE = 0,        /**< none given: the call succeeded, or a
-                                          failure left it to the error text */
-  ARCMAS_LLM_REASON_TRANSPORT = 1,   /**< no exchange with the server */
-  ARCMAS_LLM_REASON_TIMEOUT = 2,     /**< no answer in time */
-  ARCMAS_LLM_REASON_HTTP_STATUS = 3, /**< the server answered with an HTTP error */
+  ARCMAS_LLM_REASON_NONE = 0,           /**< none given: the call succeeded, or a
+                                             failure left it to the error text */
+  ARCMAS_LLM_REASON_TRANSPORT = 1,      /**< no exchange with the server */
+  ARCMAS_LLM_REASON_TIMEOUT = 2,        /**< no answer in time */
+  ARCMAS_LLM_REASON_HTTP_STATUS = 3,    /**< the server answered with an HTTP error */
   ARCMAS_LLM_REASON_MALFORMED_JSON = 4, /**< the answer is not the JSON expected */
-  ARCMAS_LLM_REASON_SCHEMA = 5,      /**< the answer breaks its schema */
-  ARCMAS_LLM_REASON_OUT_OF_RANGE = 6, /**< a value of the answer is out of range */
-  ARCMAS_LLM_REASON_TOO_LARGE = 7    /**< the answer exceeds the size allowed */
+  ARCMAS_LLM_REASON_SCHEMA = 5,         /**< the answer breaks its schema */
+  ARCMAS_LLM_REASON_OUT_OF_RANGE = 6,   /**< a value of the answer is out of range */
+  ARCMAS_LLM_REASON_TOO_LARGE = 7       /**< the answer exceeds the size allowed */
 } arcmas_llm_reason;
 
 /** An LLM reply that knows its size and carries the failure's reason as a
@@ -135,10 +135,10 @@ typedef enum arcmas_llm_reason {
  *  answering side writes only the members that size covers. The other
  *  members mean what they mean in ::arcmas_llm_reply. */
 typedef struct arcmas_llm_reply2 {
-  uint32_t struct_size;  /**< set by the caller */
-  int32_t status;        /**< as arcmas_llm_reply::status */
-  int32_t reason;        /**< an arcmas_llm_reason; set when status is
-                              ARCMAS_ERROR, else ARCMAS_LLM_REASON_NONE */
+  uint32_t struct_size; /**< set by the caller */
+  int32_t status;       /**< as arcmas_llm_reply::status */
+  int32_t reason;       /**< an arcmas_llm_reason; set when status is
+                             ARCMAS_ERROR, else ARCMAS_LLM_REASON_NONE */
   const char* text;
   const char* error;
   double latency_s;
@@ -148,7 +148,7 @@ typedef struct arcmas_llm_reply2 {
 
 /** Services the host offers a plugin; passed to create(). */
 typedef struct arcmas_host {
-  uint32_t struct_size;  /**< sizeof(arcmas_host) as compiled by the host */
+  uint32_t struct_size; /**< sizeof(arcmas_host) as compiled by the host */
   void* ctx;
   /** Log a preformatted UTF-8 message. */
   void (*log)(void* ctx, int32_t level, const char* message);
@@ -171,7 +171,7 @@ typedef struct arcmas_host {
 #define ARCMAS_HOST_FIRST_SIZE offsetof(arcmas_host, call_llm2)
 /** Whether the host table @p host (a pointer) reaches to @p member: its
  *  struct_size covers the member whole, and the member is set. */
-#define ARCMAS_HOST_HAS(host, member)                                              \
+#define ARCMAS_HOST_HAS(host, member)                                               \
   ((host)->struct_size >= offsetof(arcmas_host, member) + sizeof((host)->member) && \
    (host)->member != NULL)
 
@@ -217,16 +217,16 @@ typedef struct arcmas_plant_vtable {
 /** What an operator sees at a poll. Indices follow context "signals". */
 typedef struct arcmas_observation {
   int64_t t_us;
-  const double* signals;  /**< measured CVs, disturbances and schedule values */
+  const double* signals; /**< measured CVs, disturbances and schedule values */
   size_t n_signals;
 } arcmas_observation;
 
 /** An operator's answer. The string belongs to the instance and stays valid
  *  until its next call. */
 typedef struct arcmas_proposal {
-  double u;               /**< requested MV value [%] */
-  int32_t mode;           /**< agent-defined mode code, or -1 if none */
-  const char* mode_name;  /**< e.g. "IDLE"; may be NULL */
+  double u;              /**< requested MV value [%] */
+  int32_t mode;          /**< agent-defined mode code, or -1 if none */
+  const char* mode_name; /**< e.g. "IDLE"; may be NULL */
 } arcmas_proposal;
 
 typedef struct arcmas_operator_vtable {
@@ -255,17 +255,17 @@ typedef struct arcmas_operator_vtable {
 
 typedef struct arcmas_arbitration_input {
   int64_t t_us;
-  const double* proposals;  /**< one per agent, in declaration order (held values) */
+  const double* proposals; /**< one per agent, in declaration order (held values) */
   size_t n_proposals;
-  const double* signals;    /**< as in arcmas_observation */
+  const double* signals; /**< as in arcmas_observation */
   size_t n_signals;
 } arcmas_arbitration_input;
 
 typedef struct arcmas_arbitration_output {
-  double* mv;          /**< one per MV, in the order of the plant's inputs */
-  int32_t* winner;     /**< per MV: index into describe()'s "elements" of the
-                            element whose request reaches the MV (an agent, a
-                            loop, an init), never a conditioning stage */
+  double* mv;      /**< one per MV, in the order of the plant's inputs */
+  int32_t* winner; /**< per MV: index into describe()'s "elements" of the
+                        element whose request reaches the MV (an agent, a
+                        loop, an init), never a conditioning stage */
   size_t n_mv;
 } arcmas_arbitration_output;
 
@@ -386,12 +386,12 @@ typedef struct arcmas_llm_vtable {
 
 /** name, create, destroy, last_error and vtable are required (never NULL). */
 typedef struct arcmas_plugin_descriptor {
-  uint32_t abi_version;  /**< ARCMAS_ABI_VERSION */
-  uint32_t struct_size;  /**< sizeof(arcmas_plugin_descriptor) as compiled */
-  uint32_t kind;         /**< an arcmas_kind */
-  const char* name;      /**< the name YAML uses, e.g. "pi" */
-  const char* version;   /**< the plugin's own version */
-  const char* param_schema;  /**< JSON Schema of "params", or NULL for none */
+  uint32_t abi_version;     /**< ARCMAS_ABI_VERSION */
+  uint32_t struct_size;     /**< sizeof(arcmas_plugin_descriptor) as compiled */
+  uint32_t kind;            /**< an arcmas_kind */
+  const char* name;         /**< the name YAML uses, e.g. "pi" */
+  const char* version;      /**< the plugin's own version */
+  const char* param_schema; /**< JSON Schema of "params", or NULL for none */
   /** Build an instance from its params (JSON, with the defaults of
    *  param_schema filled in) and the host's context (JSON; what each kind
    *  receives is specified in schemas/context.schema.json and read by
@@ -402,8 +402,8 @@ typedef struct arcmas_plugin_descriptor {
   void (*destroy)(arcmas_instance);
   /** Message of the last failed call on this instance. */
   const char* (*last_error)(arcmas_instance);
-  const void* vtable;    /**< the kind's vtable */
-  uint32_t vtable_size;  /**< sizeof that vtable as compiled */
+  const void* vtable;   /**< the kind's vtable */
+  uint32_t vtable_size; /**< sizeof that vtable as compiled */
 } arcmas_plugin_descriptor;
 
 /** The oldest descriptor the host accepts: the first layout, whole, as

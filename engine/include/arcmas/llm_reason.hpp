@@ -19,9 +19,15 @@
 namespace arcmas::sdk::llm {
 
 /** Why an answer fell through, in the order the counters are reported. */
-enum Reason : std::size_t { kTransport, kTimeout, kHttpStatus, kMalformedJson, kSchema, kOutOfRange, kTooLarge };
-inline constexpr std::array<const char*, 7> kReasons = {"transport", "timeout",      "http_status", "malformed_json",
-                                                        "schema",    "out_of_range", "too_large"};
+enum Reason : std::size_t { kTransport,
+                            kTimeout,
+                            kHttpStatus,
+                            kMalformedJson,
+                            kSchema,
+                            kOutOfRange,
+                            kTooLarge };
+inline constexpr std::array<const char*, 7> kReasons = {"transport", "timeout", "http_status", "malformed_json",
+                                                        "schema", "out_of_range", "too_large"};
 static_assert(kTooLarge + 1 == kReasons.size());
 
 // The ABI's codes are the reasons in the same order, after "none".

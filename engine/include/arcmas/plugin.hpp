@@ -600,8 +600,8 @@ arcmas_plugin_descriptor make_descriptor(const char* name, const char* version,
 /* arcmas_add_plugin(... KIND <kind> ...) defines ARCMAS_PLUGIN_KIND as the
  * arcmas_kind it names, so that a class of another kind fails to compile. */
 #ifdef ARCMAS_PLUGIN_KIND
-#define ARCMAS_DETAIL_CHECK_KIND(Class)                                                   \
-  static_assert((Class::kKind) == (ARCMAS_PLUGIN_KIND),                                   \
+#define ARCMAS_DETAIL_CHECK_KIND(Class)                 \
+  static_assert((Class::kKind) == (ARCMAS_PLUGIN_KIND), \
                 "the plugin class is not of the KIND given to arcmas_add_plugin");
 #else
 #define ARCMAS_DETAIL_CHECK_KIND(Class)
@@ -609,10 +609,10 @@ arcmas_plugin_descriptor make_descriptor(const char* name, const char* version,
 
 /** Export @p Class as the plugin @p name. @p schema is the JSON Schema of its
  *  params (a string literal or a constant; nullptr for none). */
-#define ARCMAS_PLUGIN(Class, name, version, schema)                                       \
-  ARCMAS_DETAIL_CHECK_KIND(Class)                                                         \
-  extern "C" ARCMAS_EXPORT const arcmas_plugin_descriptor* arcmas_plugin_entry(void) {    \
-    static const arcmas_plugin_descriptor descriptor =                                    \
-        ::arcmas::sdk::detail::make_descriptor<Class>(name, version, schema);             \
-    return &descriptor;                                                                   \
+#define ARCMAS_PLUGIN(Class, name, version, schema)                                    \
+  ARCMAS_DETAIL_CHECK_KIND(Class)                                                      \
+  extern "C" ARCMAS_EXPORT const arcmas_plugin_descriptor* arcmas_plugin_entry(void) { \
+    static const arcmas_plugin_descriptor descriptor =                                 \
+        ::arcmas::sdk::detail::make_descriptor<Class>(name, version, schema);          \
+    return &descriptor;                                                                \
   }

@@ -33,7 +33,10 @@ inline ExitCode exit_code(RunStatus status) {
  *  the solver, a full disk) or "interrupted" (SIGINT or SIGTERM: its files
  *  end at whole lines, as a killed run's do, and it may be resumed). A run
  *  killed outright still says "running". */
-enum class ManifestStatus { running, complete, failed, interrupted };
+enum class ManifestStatus { running,
+                            complete,
+                            failed,
+                            interrupted };
 
 inline const char* to_string(ManifestStatus s) {
   switch (s) {

@@ -28,7 +28,7 @@ bool cpu_has_sha() {
 // sha256msg1 adds sigma0 of the next words, sha256msg2 adds sigma1 of the
 // last ones.
 __attribute__((target("sha,sse4.1,ssse3"))) void compress_with_sha(std::array<std::uint32_t, 8>& h,
-                                                                  const unsigned char* data, std::size_t blocks) {
+                                                                   const unsigned char* data, std::size_t blocks) {
   const auto& k = llm_request::detail::kSha256Round;
   // Big-endian words from the bytes: reverse each group of four.
   const __m128i byte_swap = _mm_set_epi64x(0x0c0d0e0f08090a0bLL, 0x0405060700010203LL);
@@ -50,7 +50,7 @@ __attribute__((target("sha,sse4.1,ssse3"))) void compress_with_sha(std::array<st
       __m128i& cur = w[g % 4];
       if (g >= 4) {
         // W[t] = sigma1(W[t-2]) + W[t-7] + sigma0(W[t-15]) + W[t-16], for t = 4g .. 4g + 3.
-        const __m128i& prev = w[(g + 3) % 4];  // W[4g-4 .. 4g-1]
+        const __m128i& prev = w[(g + 3) % 4];                         // W[4g-4 .. 4g-1]
         const __m128i t7 = _mm_alignr_epi8(prev, w[(g + 2) % 4], 4);  // W[4g-7 .. 4g-4]
         cur = _mm_sha256msg2_epu32(_mm_add_epi32(_mm_sha256msg1_epu32(cur, w[(g + 1) % 4]), t7), prev);
       }

@@ -62,8 +62,7 @@ std::vector<Dimension> dimensions(const Document& doc, const Campaign& c) {
       group_of[it->second] = static_cast<int>(g);
       const std::size_t n0 = c.axes[axis_index.at(c.zip[g][0])].points.size();
       if (c.axes[it->second].points.size() != n0)
-        fail(doc, ptr, fmt::format("axis '{}' has {} points and '{}' has {}; zipped axes need as many", c.zip[g][k],
-                                   c.axes[it->second].points.size(), c.zip[g][0], n0));
+        fail(doc, ptr, fmt::format("axis '{}' has {} points and '{}' has {}; zipped axes need as many", c.zip[g][k], c.axes[it->second].points.size(), c.zip[g][0], n0));
     }
   }
   std::vector<Dimension> dims;

@@ -33,11 +33,11 @@ struct GridAxis {
 };
 
 struct PlannedRun {
-  std::string id;                     // 12 hex digits of the SHA-256 of the resolved inputs
-  std::size_t index{0};               // the run's place in the plan, from 0
-  std::string scenario;               // as the campaign file lists it
+  std::string id;        // 12 hex digits of the SHA-256 of the resolved inputs
+  std::size_t index{0};  // the run's place in the plan, from 0
+  std::string scenario;  // as the campaign file lists it
   std::string architecture;
-  std::filesystem::path scenario_file;      // resolved against the campaign file's folder
+  std::filesystem::path scenario_file;  // resolved against the campaign file's folder
   std::filesystem::path architecture_file;
   std::string scenario_sha256;
   std::string architecture_sha256;

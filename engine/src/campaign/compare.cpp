@@ -32,7 +32,7 @@ const std::vector<std::string> kOwnEntries = {"runs", "figures", "figures.stderr
 // One architecture file as compare plans it.
 struct Planned {
   fs::path file;
-  std::string stem;       // run directories are <stem>-seed<N>
+  std::string stem;          // run directories are <stem>-seed<N>
   nlohmann::json described;  // {"config", "plugins"} from validation
 };
 
@@ -77,9 +77,9 @@ Figures plot(const fs::path& exe, const fs::path& dir, const std::vector<std::pa
   const JobResult r = run_process(args, dir / "figures.stderr");
   if (!r.ok()) {
     f.unavailable = fmt::format("Figures unavailable: `arcmas plot` {}: {}",
-                         r.signal ? fmt::format("was killed by signal {}", r.signal)
-                                  : fmt::format("exited with code {}", r.exit_code),
-                         r.error);
+                                r.signal ? fmt::format("was killed by signal {}", r.signal)
+                                         : fmt::format("exited with code {}", r.exit_code),
+                                r.error);
     return f;
   }
   const nlohmann::json index = read_json_or_null(dir / "figures" / "figures.json");
@@ -119,9 +119,10 @@ CompareOutcome run_compare(const CompareRequest& req) {
     for (const auto& a : req.architectures) {
       Planned p{a, a.stem().string(), validate_run(req.scenario, a, req.overrides, seeds.front())};
       if (!stems.insert(p.stem).second)
-        throw ConfigError(fmt::format("{}: a second architecture file named '{}'; run directories are named "
-                                      "after the file, so each must have its own name",
-                                      a.string(), a.filename().string()));
+        throw ConfigError(fmt::format(
+            "{}: a second architecture file named '{}'; run directories are named "
+            "after the file, so each must have its own name",
+            a.string(), a.filename().string()));
       planned.push_back(std::move(p));
     }
     if (!req.out) check_default_dir_name(doc, "/scenario", config.scenario, "runs/compare-<scenario>");

@@ -18,12 +18,12 @@ struct CompareRequest {
   std::filesystem::path scenario;
   std::vector<std::filesystem::path> architectures;
   std::vector<std::string> overrides;
-  std::string seeds;                        // as --seeds gives it; empty = the scenario's seed
-  unsigned jobs{0};                         // 0 = the number of cores
+  std::string seeds;                         // as --seeds gives it; empty = the scenario's seed
+  unsigned jobs{0};                          // 0 = the number of cores
   std::optional<std::filesystem::path> out;  // default compare/<scenario>
-  bool force{false};                        // replace what an earlier compare wrote there
-  std::string command_line;                 // shown in report.html
-  std::filesystem::path executable;         // the arcmas binary for the workers; default this process's
+  bool force{false};                         // replace what an earlier compare wrote there
+  std::string command_line;                  // shown in report.html
+  std::filesystem::path executable;          // the arcmas binary for the workers; default this process's
   std::FILE* progress{stderr};
 };
 

@@ -20,17 +20,17 @@ struct RunJob {
   std::filesystem::path architecture;
   std::vector<std::string> overrides;
   std::optional<std::uint64_t> seed;
-  std::filesystem::path out;     // the run directory (replaced if it exists)
+  std::filesystem::path out;          // the run directory (replaced if it exists)
   std::filesystem::path stderr_file;  // the worker's stderr, kept beside its run directory
-  bool resume{false};  // `arcmas resume` the run already in `out` (killed) instead of running it
+  bool resume{false};                 // `arcmas resume` the run already in `out` (killed) instead of running it
 };
 
 /** How one job ended. */
 struct JobResult {
-  bool started{false};     // false: never spawned (spawn failed, or the runner was stopped first)
-  int exit_code{-1};       // the worker's exit code; -1 when it did not exit normally
-  int signal{0};           // the signal that ended it, 0 if none
-  std::string error;       // empty on success; else the worker's last error line, or why it did not run
+  bool started{false};  // false: never spawned (spawn failed, or the runner was stopped first)
+  int exit_code{-1};    // the worker's exit code; -1 when it did not exit normally
+  int signal{0};        // the signal that ended it, 0 if none
+  std::string error;    // empty on success; else the worker's last error line, or why it did not run
   double elapsed_s{0};
   bool ok() const { return started && exit_code == 0; }
 };

@@ -16,7 +16,10 @@ namespace fs = std::filesystem;
 namespace {
 
 // What to do with a planned run found in the directory.
-enum class Found { absent, complete, interrupted, failed };
+enum class Found { absent,
+                   complete,
+                   interrupted,
+                   failed };
 
 Found look_at(const fs::path& run_dir) {
   const nlohmann::json m = read_json_or_null(run_dir / "manifest.json");
@@ -134,8 +137,10 @@ SweepOutcome run_sweep(const SweepRequest& req) {
                                      {"signal", res.signal},
                                      {"error", ok ? std::string() : (res.error.empty() ? "no complete manifest" : res.error)}};
       write_text_atomically(req.out / "runs" / (planned[i]->id + ".result.json"), result.dump(2) + "\n");
-      if (!ok) ++outcome.failed;
-      else fs::remove(jobs[i].stderr_file);
+      if (!ok)
+        ++outcome.failed;
+      else
+        fs::remove(jobs[i].stderr_file);
     }
     if (runner_interrupted()) {
       outcome.status = RunStatus::failed;

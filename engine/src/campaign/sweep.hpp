@@ -18,17 +18,17 @@ namespace arcmas {
 struct SweepRequest {
   std::filesystem::path campaign;
   std::filesystem::path out;
-  unsigned jobs{0};                                      // 0 = the number of cores
+  unsigned jobs{0};                                          // 0 = the number of cores
   std::optional<std::pair<std::size_t, std::size_t>> shard;  // (K, N), K from 1
-  std::filesystem::path executable;  // the arcmas binary for the workers; default this process's
+  std::filesystem::path executable;                          // the arcmas binary for the workers; default this process's
   std::FILE* progress{stderr};
 };
 
 struct SweepOutcome {
   RunStatus status{RunStatus::complete};  // failed if a run of the slice did not complete
-  std::size_t planned{0};   // runs in the whole plan
-  std::size_t selected{0};  // runs in this slice
-  std::size_t skipped{0};   // complete before this sweep started
+  std::size_t planned{0};                 // runs in the whole plan
+  std::size_t selected{0};                // runs in this slice
+  std::size_t skipped{0};                 // complete before this sweep started
   std::size_t ran{0};
   std::size_t failed{0};
   std::string error;

@@ -19,7 +19,9 @@
 namespace arcmas {
 
 /** The formats of codec/codec.hpp's registry, in its order. */
-enum class Compression { none, gzip, zstd };
+enum class Compression { none,
+                         gzip,
+                         zstd };
 
 /** "none", "gzip", "zstd". */
 const char* compression_name(Compression c);

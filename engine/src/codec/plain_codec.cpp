@@ -8,8 +8,10 @@ namespace {
 class PlainEncoder final : public BlockEncoder {
  public:
   void encode(const char* data, std::size_t n, bool /*end*/, std::string& out) override {
-    if (n == 0) out.clear();
-    else out.assign(data, n);
+    if (n == 0)
+      out.clear();
+    else
+      out.assign(data, n);
   }
 };
 

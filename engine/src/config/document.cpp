@@ -476,7 +476,6 @@ YAML::Node parse_single_document(const std::string& text, const std::string& nam
 
 }  // namespace
 
-
 std::string utf8_or_replaced(std::string_view text) {
   std::string out;
   while (!text.empty()) {
@@ -520,9 +519,10 @@ std::string read_text_file(const std::filesystem::path& path) {
   while (in.read(piece.data(), static_cast<std::streamsize>(piece.size())) || in.gcount() > 0) {
     text.append(piece.data(), static_cast<std::size_t>(in.gcount()));
     if (text.size() > kMaxTextFileBytes)
-      throw ConfigError(fmt::format("{}: more than {} MiB; expected a text file such as a scenario, an architecture "
-                                    "or a manifest",
-                                    name, kMaxTextFileBytes >> 20));
+      throw ConfigError(fmt::format(
+          "{}: more than {} MiB; expected a text file such as a scenario, an architecture "
+          "or a manifest",
+          name, kMaxTextFileBytes >> 20));
   }
   if (in.bad()) throw ConfigError(name + ": cannot read file");
   return text;

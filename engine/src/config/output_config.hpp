@@ -12,7 +12,9 @@ struct OutputConfig {
   /** full: the trajectory every record_period and every event log;
    *  decimated: the same with record_period longer than the sample period;
    *  metrics: neither (the manifest, metrics.json and any LLM cassette). */
-  enum class Level { full, decimated, metrics };
+  enum class Level { full,
+                     decimated,
+                     metrics };
   Level level{Level::full};
   Compression compression{Compression::none};
   int compression_level{0};    // 0: the codec's default (kDefaultCompressionLevel)

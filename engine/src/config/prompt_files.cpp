@@ -39,7 +39,8 @@ std::size_t invalid_utf8_at(const std::string& s) {
       if ((d & 0xC0) != 0x80) return i;
       cp = (cp << 6) | (d & 0x3F);
     }
-    const std::uint32_t min = n == 1 ? 0x80 : n == 2 ? 0x800 : 0x10000;
+    const std::uint32_t min = n == 1 ? 0x80 : n == 2 ? 0x800
+                                                     : 0x10000;
     if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return i;
     i += n + 1;
   }

@@ -16,10 +16,10 @@ namespace arcmas {
 
 struct PromptFile {
   std::string name;
-  std::string declared;         // the path as written in the YAML (or the --set)
-  std::filesystem::path path;   // where it was read
+  std::string declared;        // the path as written in the YAML (or the --set)
+  std::filesystem::path path;  // where it was read
   std::string text;
-  std::string sha256;           // of the file's bytes
+  std::string sha256;  // of the file's bytes
 };
 
 class PromptFiles {

@@ -15,7 +15,8 @@ namespace arcmas {
 
 namespace {
 
-enum class Sign { positive, non_negative };
+enum class Sign { positive,
+                  non_negative };
 
 // Keys the run schema gives a default are present once fill_defaults() has
 // run (build_run_document does that), so they are read without a fallback
@@ -142,8 +143,9 @@ void read_outputs(const Reader& r, RunConfig& c) {
   c.outputs.dedup_cassette = cassette == "deduplicated";
   c.outputs.keep_cassette = cassette != "none";
   if (!c.outputs.keep_cassette && c.outputs.level != OutputConfig::Level::metrics)
-    r.fail("/outputs/cassette", "cassette none is only for outputs.level metrics (the other levels keep what replay "
-                                "and resume need)");
+    r.fail("/outputs/cassette",
+           "cassette none is only for outputs.level metrics (the other levels keep what replay "
+           "and resume need)");
 }
 
 // The scenario's periods are known (sample_period > 0) unless an

@@ -20,9 +20,9 @@
 namespace arcmas {
 
 struct ElementConfig {
-  std::string name;    // agent name, or the plugin name for an orchestrator/controller
+  std::string name;  // agent name, or the plugin name for an orchestrator/controller
   std::string plugin;
-  std::string mv;      // agents only
+  std::string mv;  // agents only
   SimTime period{0};
   SimTime log_period{0};
   std::string pointer;  // e.g. "/agents/3"
@@ -39,8 +39,8 @@ struct SupervisorConfig {
 };
 
 struct ActuatorConfig {
-  SimTime lag{0};          // first-order lag time constant; 0 = none
-  std::string initial;     // a schedule signal giving the initial command, or empty
+  SimTime lag{0};           // first-order lag time constant; 0 = none
+  std::string initial;      // a schedule signal giving the initial command, or empty
   double initial_value{0};  // used when `initial` is empty
 };
 
@@ -51,10 +51,10 @@ struct MetricConfig {
   double threshold{0};
   double ref{0};
   std::string ref_signal;  // iae, ise, iae_above, overshoot, settling_time: a signal as the reference
-  SimTime from{0};          // overshoot, settling_time: the window [from, to) of the response
-  SimTime to{-1};           // -1: the end of the run
-  double band{0.02};        // settling_time: the band, a fraction of the step
-  double tolerance{0};      // settling_time: an absolute band in the signal's unit (> 0 replaces band)
+  SimTime from{0};         // overshoot, settling_time: the window [from, to) of the response
+  SimTime to{-1};          // -1: the end of the run
+  double band{0.02};       // settling_time: the band, a fraction of the step
+  double tolerance{0};     // settling_time: an absolute band in the signal's unit (> 0 replaces band)
   double scale{0};
   double power{0};
   std::string mv;
@@ -73,9 +73,9 @@ struct MetricConfig {
 
 /** One column of `arcmas compare`'s table (the scenario's `report:` key). */
 struct ReportColumn {
-  std::string metric;          // a key of the scenario's metrics
-  std::string header;          // as the table prints it
-  std::string format{".4g"};   // fmt precision and type for table.md
+  std::string metric;         // a key of the scenario's metrics
+  std::string header;         // as the table prints it
+  std::string format{".4g"};  // fmt precision and type for table.md
   std::string pointer;
 };
 
@@ -111,14 +111,16 @@ struct RunConfig {
   std::optional<SupervisorConfig> supervisor;
   std::vector<MetricConfig> metrics;
   std::vector<ReportColumn> report;  // empty: every metric, by name
-  double llm_deadline_s{0};  // wall-clock budget of one poll's LLM calls
+  double llm_deadline_s{0};          // wall-clock budget of one poll's LLM calls
   OutputConfig outputs;
 };
 
 /** Which document read_run_config() reads: a merged run document, or a
  *  scenario or an architecture alone (`validate FILE`), whose checks are
  *  those that need only that file. */
-enum class ConfigPart { run, scenario, architecture };
+enum class ConfigPart { run,
+                        scenario,
+                        architecture };
 
 /** Read @p doc (already validated against schemas/run.schema.json, with the
  *  schema's defaults filled in: build_run_document does both). Throws

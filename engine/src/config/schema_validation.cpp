@@ -262,11 +262,11 @@ class SchemaWalker {
 // valijson's failures, classified
 
 enum class Kind {
-  wrapper,        // "failed to validate item #3": a child failure says more
-  combinator,     // no (or more than one) branch of anyOf/oneOf matched
-  ambiguous,      // oneOf matched more than one branch
-  additional,     // a key the schema does not allow
-  required,       // a key that must be there is not
+  wrapper,     // "failed to validate item #3": a child failure says more
+  combinator,  // no (or more than one) branch of anyOf/oneOf matched
+  ambiguous,   // oneOf matched more than one branch
+  additional,  // a key the schema does not allow
+  required,    // a key that must be there is not
   type,
   enumeration,
   constant,
@@ -275,7 +275,7 @@ enum class Kind {
   maximum,
   exclusive_maximum,
   pattern,
-  size,           // too few or too many items, characters or keys
+  size,  // too few or too many items, characters or keys
   other,
 };
 
@@ -313,8 +313,8 @@ Kind classify(const std::string& text) {
 struct Failure {
   std::string pointer;  // relative to the validated value
   Kind kind{Kind::other};
-  std::string text;     // valijson's description
-  std::string key;      // the unknown key (additional) or the missing one (required)
+  std::string text;  // valijson's description
+  std::string key;   // the unknown key (additional) or the missing one (required)
   std::size_t order{0};
 };
 
@@ -448,7 +448,7 @@ class MessageWriter {
           // as sentences (a plugin's, ending in '.') would read oddly after
           // "expected", so the pattern itself is named instead.
           if (auto d = s->find("description"); d != s->end() && d->is_string() && !d->get<std::string>().empty() &&
-                                                d->get<std::string>().back() != '.') {
+                                               d->get<std::string>().back() != '.') {
             return "expected " + d->get<std::string>() + ", got " + describe_value(value);
           }
           return describe_value(value) + " does not match the pattern " + (*s)["pattern"].dump();

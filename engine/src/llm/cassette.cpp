@@ -42,7 +42,8 @@ std::string last_user_message(const nlohmann::json& request) {
 }
 
 int32_t status_code(const std::string& status) {
-  return status == "ok" ? ARCMAS_OK : status == "fatal" ? ARCMAS_FATAL : ARCMAS_ERROR;
+  return status == "ok" ? ARCMAS_OK : status == "fatal" ? ARCMAS_FATAL
+                                                        : ARCMAS_ERROR;
 }
 
 /** The caller's name: the line's "agent", "controller" or "supervisor". */

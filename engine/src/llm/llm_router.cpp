@@ -56,9 +56,10 @@ SchemaMarks schema_marks(const LoadedPlugin& plugin) {
 /** Warn once of the calls whose recorded hash is not their request's. */
 void warn_mismatched(const Cassette& c, const std::string& prefix) {
   if (c.mismatched_hashes() == 0) return;
-  host_logger().warn("{}replay: {} of {} calls in {} carry a request_hash that differs from the hash of their "
-                     "request; the recorded hashes are used",
-                     prefix, c.mismatched_hashes(), c.size(), c.file().string());
+  host_logger().warn(
+      "{}replay: {} of {} calls in {} carry a request_hash that differs from the hash of their "
+      "request; the recorded hashes are used",
+      prefix, c.mismatched_hashes(), c.size(), c.file().string());
 }
 
 }  // namespace
@@ -192,9 +193,10 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     const double t_s = to_seconds(window_t_);
     if (const CassetteCall* r = recorded_->next_at(t_s, slot.name)) {
       if (r->hash != slot.hash) {
-        slot.error = fmt::format("resume refused: at t = {} s the request of {} has hash {}, the run recorded {} "
-                                 "(the binary, a plugin or a prompt changed?)",
-                                 t_s, slot.name, slot.hash, r->hash);
+        slot.error = fmt::format(
+            "resume refused: at t = {} s the request of {} has hash {}, the run recorded {} "
+            "(the binary, a plugin or a prompt changed?)",
+            t_s, slot.name, slot.hash, r->hash);
         return finish(ARCMAS_FATAL);
       }
       slot.text = r->response;

@@ -33,7 +33,9 @@ namespace arcmas {
 class ResumeGate;
 
 /** Who asks; recorded in the cassette with the caller's name. */
-enum class LlmCallerKind { agent, controller, supervisor };
+enum class LlmCallerKind { agent,
+                           controller,
+                           supervisor };
 
 /** Replay mode: every backend answered from one recorded cassette. */
 struct LlmReplay {
@@ -120,10 +122,10 @@ class LlmRouter {
  private:
   struct Backend {
     std::string name;
-    std::string plugin;                      // its plugin's name, as the document gives it
-    std::unique_ptr<LlmInstance> instance;   // none when a cassette answers
-    std::shared_ptr<Cassette> cassette;      // the cassette that answers, if one does
-    bool stand_in{false};                    // its plugin's schema says "x-arcmas-stand-in"
+    std::string plugin;                     // its plugin's name, as the document gives it
+    std::unique_ptr<LlmInstance> instance;  // none when a cassette answers
+    std::shared_ptr<Cassette> cassette;     // the cassette that answers, if one does
+    bool stand_in{false};                   // its plugin's schema says "x-arcmas-stand-in"
   };
   void begin_window(SimTime t);
   void end_window();
@@ -155,8 +157,8 @@ class LlmRouter {
   mutable std::mutex mutex_;
   long calls_sent_{0};
   std::unique_ptr<Cassette::Writer> cassette_;
-  std::unique_ptr<Cassette> recorded_;           // resuming: the killed run's calls
-  std::optional<LlmReplay> replay_;              // replay mode
+  std::unique_ptr<Cassette> recorded_;  // resuming: the killed run's calls
+  std::optional<LlmReplay> replay_;     // replay mode
   std::string deferred_error_;
 };
 

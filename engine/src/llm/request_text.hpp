@@ -26,7 +26,7 @@ class RequestText {
 
  private:
   std::string text_;
-  std::size_t insert_at_{1};  // where the "timeout_s" member goes
+  std::size_t insert_at_{1};   // where the "timeout_s" member goes
   bool before_member_{false};  // a member follows it (else it is the last)
 };
 

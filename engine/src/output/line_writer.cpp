@@ -134,8 +134,10 @@ void LineWriter::restart_stream() {
 
 void LineWriter::write_to_disk(const char* data, std::size_t n) {
   if (n == 0) return;
-  if (encoder_) write_block_to_disk(data, n);
-  else write_piece(data, n);
+  if (encoder_)
+    write_block_to_disk(data, n);
+  else
+    write_piece(data, n);
 }
 
 // A compressed block is written in one piece too: readers drop a torn one.

@@ -51,20 +51,20 @@ class LineWriter {
   void write_to_disk(const char* data, std::size_t n);
   void write_block_to_disk(const char* data, std::size_t n);
   void write_piece(const char* data, std::size_t n);  // all of it, or cut back to where it began
-  void catch_up();  // resuming and the gate open: cut the torn tail, write what was held
-  void restart_stream();  // catch_up of a compressed file: the kept lines as a new stream
+  void catch_up();                                    // resuming and the gate open: cut the torn tail, write what was held
+  void restart_stream();                              // catch_up of a compressed file: the kept lines as a new stream
   ResumeGate* resume_{nullptr};
-  std::uint64_t produced_{0};  // resuming: bytes this writer has produced
-  std::uint64_t kept_{0};      // resuming: bytes of the killed run's file that are kept
+  std::uint64_t produced_{0};              // resuming: bytes this writer has produced
+  std::uint64_t kept_{0};                  // resuming: bytes of the killed run's file that are kept
   const std::string* kept_text_{nullptr};  // resuming: the lines they hold (the gate's)
-  std::string held_;           // resuming: new bytes produced while the gate was shut
+  std::string held_;                       // resuming: new bytes produced while the gate was shut
   bool caught_up_{true};
   std::filesystem::path path_;
   int fd_{-1};
   std::uint64_t offset_{0};  // bytes on disk, always at a line end
   std::string buffer_;
   std::unique_ptr<StreamEncoder> encoder_;  // a compressed file's, else null
-  std::string block_;                      // the compressed bytes being written, reused
+  std::string block_;                       // the compressed bytes being written, reused
   std::string error_;
   std::chrono::steady_clock::time_point last_flush_;
 };

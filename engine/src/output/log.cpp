@@ -16,7 +16,7 @@ class TagFlag final : public spdlog::custom_flag_formatter {
  public:
   void format(const spdlog::details::log_msg& msg, const std::tm&, spdlog::memory_buf_t& dest) override {
     const auto name = msg.level == spdlog::level::info ? spdlog::string_view_t("arcmas")
-                                                        : spdlog::level::to_string_view(msg.level);
+                                                       : spdlog::level::to_string_view(msg.level);
     dest.append(name.data(), name.data() + name.size());
   }
   std::unique_ptr<custom_flag_formatter> clone() const override { return std::make_unique<TagFlag>(); }

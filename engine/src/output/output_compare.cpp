@@ -95,13 +95,17 @@ std::optional<OutputDifference> compare_bytes(const std::string& rel, const std:
   std::size_t i = 0;
   while (i < n && a[i] == b[i]) ++i;
   if (i == n && a.size() == b.size()) return std::nullopt;
-  const std::size_t line_start = i == 0 ? 0 : a.rfind('\n', i - 1) == std::string::npos ? 0 : a.rfind('\n', i - 1) + 1;
+  const std::size_t line_start = i == 0 ? 0 : a.rfind('\n', i - 1) == std::string::npos ? 0
+                                                                                        : a.rfind('\n', i - 1) + 1;
   std::size_t line = 1;
   for (std::size_t k = 0; k < line_start; ++k) line += a[k] == '\n';
   std::string what;
-  if (i == a.size()) what = "the replay has more lines than the run";
-  else if (i == b.size()) what = kEndsEarly;
-  else what = "the bytes differ";
+  if (i == a.size())
+    what = "the replay has more lines than the run";
+  else if (i == b.size())
+    what = kEndsEarly;
+  else
+    what = "the bytes differ";
   const std::string expected_line = line_at(a, line_start);
   return OutputDifference{rel, line, i - line_start + 1, record_time(rel, expected_line), what};
 }
@@ -124,7 +128,7 @@ void check_outputs_readable(const fs::path& dir) {
 }
 
 std::optional<OutputDifference> first_output_difference(const fs::path& expected, const fs::path& actual,
-                                                         bool partial) {
+                                                        bool partial) {
   const auto a = output_files(expected), b = output_files(actual);
   std::optional<OutputDifference> first;
   double first_t = 0;

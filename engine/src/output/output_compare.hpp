@@ -13,11 +13,11 @@
 namespace arcmas {
 
 struct OutputDifference {
-  std::string file;    // relative to the run directory
-  std::size_t line{0};     // 1-based; 0 when the whole file is missing
-  std::size_t column{0};   // 1-based byte column in the expected line
-  std::string time;    // the record's simulated time ("t"), when it has one
-  std::string what;    // one sentence: what differs
+  std::string file;       // relative to the run directory
+  std::size_t line{0};    // 1-based; 0 when the whole file is missing
+  std::size_t column{0};  // 1-based byte column in the expected line
+  std::string time;       // the record's simulated time ("t"), when it has one
+  std::string what;       // one sentence: what differs
 };
 
 /** The first difference of @p actual from @p expected (the reference run):
@@ -26,8 +26,8 @@ struct OutputDifference {
  *  With @p partial (@p actual stopped early), a file of @p actual that is a
  *  prefix of its counterpart is no difference. */
 std::optional<OutputDifference> first_output_difference(const std::filesystem::path& expected,
-                                                         const std::filesystem::path& actual,
-                                                         bool partial = false);
+                                                        const std::filesystem::path& actual,
+                                                        bool partial = false);
 
 /** Read every output file of @p dir that first_output_difference compares,
  *  so that a damaged one is refused before a replay starts: ConfigError

@@ -55,8 +55,10 @@ bool inside(const fs::path& file, const fs::path& dir) {
   if (ec) return false;
   auto fi = f.begin();
   for (auto di = d.begin(); di != d.end(); ++di, ++fi)
-    if (di->empty()) continue;
-    else if (fi == f.end() || *fi != *di) return false;
+    if (di->empty())
+      continue;
+    else if (fi == f.end() || *fi != *di)
+      return false;
   return true;
 }
 

@@ -35,7 +35,7 @@ T* check_ptr(T* p, const char* call) {
 
 struct Callbacks {
   OdeSystem* system;
-  std::string error;  // the message of an exception caught in a callback
+  std::string error;             // the message of an exception caught in a callback
   std::vector<double> jacobian;  // row-major size() x size(), sized before the run
 };
 

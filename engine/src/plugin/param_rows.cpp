@@ -188,8 +188,7 @@ class Flattener {
           rows.push_back(std::move(r));
         }
         object_keys(item, path + "[]", depth + 1);
-      }
-      else if (const auto inner = item.find("items"); inner != item.end())
+      } else if (const auto inner = item.find("items"); inner != item.end())
         row(item, path + "[]", false, depth + 1);
     }
   }

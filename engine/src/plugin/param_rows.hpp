@@ -14,10 +14,10 @@ namespace arcmas {
  *  of a map whose keys the user chooses. */
 struct ParamRow {
   std::string path;
-  std::string type;         ///< "number", "string|number", "duration", ... ("" if unstated)
-  std::string unit;         ///< the schema's "x-unit" ("" if none)
+  std::string type;           ///< "number", "string|number", "duration", ... ("" if unstated)
+  std::string unit;           ///< the schema's "x-unit" ("" if none)
   std::string default_value;  ///< the "default" as JSON text, strings bare ("" if none)
-  std::string bounds;       ///< e.g. ">= 0, <= 100", "one of: a, b", "2 items"
+  std::string bounds;         ///< e.g. ">= 0, <= 100", "one of: a, b", "2 items"
   std::string description;
   bool required{false};
 };

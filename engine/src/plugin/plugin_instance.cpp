@@ -22,8 +22,10 @@ std::string dotted_to_pointer(const std::string& key) {
     part.clear();
   };
   for (char c : key) {
-    if (c == '.') flush();
-    else part += c;
+    if (c == '.')
+      flush();
+    else
+      part += c;
   }
   if (!part.empty() || !key.empty()) flush();
   return out;

@@ -12,8 +12,8 @@
 namespace arcmas {
 
 struct BackendSummary {
-  std::string text;                         // e.g. "operators: emulated (stand-in); supervisor: openai_compat qwen2.5-7b"
-  std::vector<std::string> stand_in_roles;  // the roles a stand-in answered
+  std::string text;                           // e.g. "operators: emulated (stand-in); supervisor: openai_compat qwen2.5-7b"
+  std::vector<std::string> stand_in_roles;    // the roles a stand-in answered
   std::vector<std::string> stand_in_plugins;  // the stand-in plugins that answered them, such as emulated
 };
 

@@ -21,7 +21,6 @@ double quantile(const std::vector<double>& v, double p) {
 
 }  // namespace
 
-
 std::string box_plot_svg(const std::string& title, const std::vector<BoxGroup>& groups) {
   constexpr double kWidth = 640, kLeft = 230, kRight = 20, kTop = 28, kRow = 26, kAxis = 30;
   double lo = INFINITY, hi = -INFINITY;
@@ -54,9 +53,10 @@ std::string box_plot_svg(const std::string& title, const std::vector<BoxGroup>& 
     s += fmt::format(
         "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"#9ecae1\" stroke=\"#31688e\"/>\n",
         x(q1), y - 8, std::max(1.0, x(q3) - x(q1)), 16.0);
-    s += fmt::format("<line x1=\"{0:.1f}\" x2=\"{0:.1f}\" y1=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"#08306b\" "
-                     "stroke-width=\"2\"/>\n",
-                     x(med), y - 8, y + 8);
+    s += fmt::format(
+        "<line x1=\"{0:.1f}\" x2=\"{0:.1f}\" y1=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"#08306b\" "
+        "stroke-width=\"2\"/>\n",
+        x(med), y - 8, y + 8);
     for (double d : v) s += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"1.8\" fill=\"#333\"/>\n", x(d), y);
   }
   const double ya = kTop + kRow * static_cast<double>(groups.size()) + 4;

@@ -218,10 +218,11 @@ CollectOutcome collect(const CollectRequest& req) {
       html_escape(campaign_name), rows.size(), out.complete,
       html_escape(fmt::format("{}", fmt::join(by, ", "))));
   if (!stand_ins.empty())
-    html += fmt::format("<p><strong>Stand-in:</strong> runs of {} used the <code>{}</code> LLM backend{}, a "
-                        "deterministic stand-in, not a real model.</p>\n",
-                        html_escape(fmt::format("{}", fmt::join(stand_ins, ", "))),
-                        html_escape(fmt::format("{}", fmt::join(stand_in_plugins, "</code>, <code>"))), plural);
+    html += fmt::format(
+        "<p><strong>Stand-in:</strong> runs of {} used the <code>{}</code> LLM backend{}, a "
+        "deterministic stand-in, not a real model.</p>\n",
+        html_escape(fmt::format("{}", fmt::join(stand_ins, ", "))),
+        html_escape(fmt::format("{}", fmt::join(stand_in_plugins, "</code>, <code>"))), plural);
   for (const auto& m : metrics) {
     std::vector<BoxGroup> boxes;
     md += fmt::format("## {}\n\n| {} | n | mean | sd | min | median | max | 95 % CI |\n|", md_cell(m),

@@ -13,7 +13,6 @@ namespace {
 // Every digit that tells two doubles apart, and nothing more.
 std::string exact(double v) { return fmt::format("{}", v); }
 
-
 std::string seed_text(const std::vector<std::uint64_t>& seeds) {
   std::vector<std::string> s;
   for (auto x : seeds) s.push_back(std::to_string(x));
@@ -119,9 +118,10 @@ std::string table_markdown(const CompareTable& t) {
       if (std::find(stand_ins.begin(), stand_ins.end(), p) == stand_ins.end()) stand_ins.push_back(p);
   if (!stand_ins.empty()) out += "\n";
   for (const auto& p : stand_ins)
-    out += fmt::format("{0} (stand-in): answered by the {0} LLM backend, a deterministic offline stand-in, "
-                       "not by a language model.\n",
-                       p);
+    out += fmt::format(
+        "{0} (stand-in): answered by the {0} LLM backend, a deterministic offline stand-in, "
+        "not by a language model.\n",
+        p);
   return out;
 }
 

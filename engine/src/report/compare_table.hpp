@@ -23,12 +23,12 @@ struct Summary {
 Summary summarize(std::vector<double> values);
 
 struct TableRow {
-  std::string architecture;  // the architecture's name
-  std::string file;          // its file name
-  std::string backends;      // which LLM backends and models answer which role, stand-ins marked
-  bool stand_in{false};      // some role is answered by a stand-in
+  std::string architecture;                   // the architecture's name
+  std::string file;                           // its file name
+  std::string backends;                       // which LLM backends and models answer which role, stand-ins marked
+  bool stand_in{false};                       // some role is answered by a stand-in
   std::vector<std::string> stand_in_plugins;  // the stand-ins that answer, such as emulated
-  std::size_t completed{0};  // seeds whose run completed
+  std::size_t completed{0};                   // seeds whose run completed
   /** Per column, one value per completed seed (in seed order). */
   std::vector<std::vector<double>> values;
   /** "seed N: reason", one per failed run. */

@@ -70,8 +70,10 @@ PythonFound find_python() {
   const char* env = std::getenv("ARCMAS_PYTHON");
   const bool chosen = env && *env;
   if (chosen && split_words(env).empty())
-    return {{}, "plot: ARCMAS_PYTHON holds only blanks; set it to a Python 3 interpreter with matplotlib, or "
-                "unset it", true};
+    return {{},
+            "plot: ARCMAS_PYTHON holds only blanks; set it to a Python 3 interpreter with matplotlib, or "
+            "unset it",
+            true};
   if (chosen)
     candidates.push_back(split_words(env));
   else

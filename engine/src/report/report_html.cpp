@@ -9,7 +9,6 @@ namespace arcmas {
 
 namespace {
 
-
 bool read_bytes(const std::filesystem::path& p, std::string& out) {
   std::ifstream in(p, std::ios::binary);
   if (!in) return false;
@@ -79,10 +78,11 @@ std::string report_html(const ReportPage& page) {
   if (!page.stand_in_roles.empty()) {
     std::string names;
     for (const auto& p : page.stand_in_plugins) names += (names.empty() ? "" : ", ") + ("<code>" + html_escape(p) + "</code>");
-    h += fmt::format("<div class=\"notice\"><strong>Stand-in notice.</strong> Some roles were answered by the "
-                     "{} LLM backend{}, a deterministic offline stand-in, not a language model; "
-                     "their rows show what the stand-in does, not what a real model would. Roles: ",
-                     names, page.stand_in_plugins.size() > 1 ? "s" : "");
+    h += fmt::format(
+        "<div class=\"notice\"><strong>Stand-in notice.</strong> Some roles were answered by the "
+        "{} LLM backend{}, a deterministic offline stand-in, not a language model; "
+        "their rows show what the stand-in does, not what a real model would. Roles: ",
+        names, page.stand_in_plugins.size() > 1 ? "s" : "");
     std::string roles;
     for (const auto& r : page.stand_in_roles) roles += (roles.empty() ? "" : ", ") + html_escape(r);
     h += roles + ".</div>\n";

@@ -27,7 +27,7 @@ struct ReportPage {
   std::string command_line;
   std::string engine_version;
   std::vector<ReportInput> inputs;
-  std::vector<std::string> stand_in_roles;  // "arch: role", for the notice; empty = none
+  std::vector<std::string> stand_in_roles;    // "arch: role", for the notice; empty = none
   std::vector<std::string> stand_in_plugins;  // the stand-ins that answered them, such as emulated
   std::vector<ReportFigure> figures;
   std::string figures_note;  // why there are no figures; empty when they were made

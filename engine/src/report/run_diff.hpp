@@ -29,12 +29,12 @@ struct AgentDivergence {
 
 struct RunDiff {
   nlohmann::json config_patch = nlohmann::json::array();  // RFC 6902 from A's document to B's
-  std::optional<double> diverge_t;                         // first sample beyond tol
-  std::vector<std::string> diverge_signals;                // at that sample, in column order
-  std::vector<std::pair<double, double>> diverge_values;   // A's and B's values of those signals
-  std::string trajectory_note;                             // e.g. one run is longer
-  std::vector<AgentDivergence> agents;                     // first differences, at or before diverge_t
-  nlohmann::json metrics = nlohmann::json::object();       // name: {a, b, diff}
+  std::optional<double> diverge_t;                        // first sample beyond tol
+  std::vector<std::string> diverge_signals;               // at that sample, in column order
+  std::vector<std::pair<double, double>> diverge_values;  // A's and B's values of those signals
+  std::string trajectory_note;                            // e.g. one run is longer
+  std::vector<AgentDivergence> agents;                    // first differences, at or before diverge_t
+  nlohmann::json metrics = nlohmann::json::object();      // name: {a, b, diff}
   bool metrics_differ{false};
   bool identical() const {
     return config_patch.empty() && !diverge_t && trajectory_note.empty() && agents.empty() && !metrics_differ;

@@ -16,11 +16,11 @@ double student_t_975(std::size_t df);
 struct SampleStats {
   std::size_t n{0};
   double mean{0};
-  double sd{0};        // NaN when n < 2
+  double sd{0};  // NaN when n < 2
   double min{0};
   double median{0};
   double max{0};
-  double ci_low{0};    // mean -/+ t(0.975, n-1) sd / sqrt(n); NaN when n < 2
+  double ci_low{0};  // mean -/+ t(0.975, n-1) sd / sqrt(n); NaN when n < 2
   double ci_high{0};
 };
 

@@ -22,7 +22,6 @@ namespace arcmas {
 
 class ResumeGate;
 
-
 /** scenario + architecture (+ --set overrides, + --seed), merged,
  *  validated against run.schema.json and completed with that schema's
  *  defaults. ConfigError on any problem. */
@@ -63,9 +62,9 @@ struct DocumentRun {
   std::optional<std::filesystem::path> out;  // default runs/<scenario>-<architecture>-<seed>
   bool force{false};
   bool progress{false};
-  std::vector<std::string> overrides;               // recorded in the manifest
-  std::vector<std::filesystem::path> input_files;   // hashed into the manifest; --force never removes them
-  nlohmann::json manifest_config;                   // "config" of the manifest; null: the document run
+  std::vector<std::string> overrides;                        // recorded in the manifest
+  std::vector<std::filesystem::path> input_files;            // hashed into the manifest; --force never removes them
+  nlohmann::json manifest_config;                            // "config" of the manifest; null: the document run
   nlohmann::json manifest_extra = nlohmann::json::object();  // further top-level manifest keys
   /** Called with the plugin list before the run directory is created; a
    *  ConfigError thrown here ends the run as bad input. */

@@ -17,8 +17,8 @@ namespace arcmas {
 struct RecordedRun {
   std::filesystem::path dir;
   nlohmann::json manifest;
-  Document doc;             // the manifest's "config", validated, prompts pointing into prompt_dir
-  nlohmann::json config;    // the manifest's "config" as recorded
+  Document doc;           // the manifest's "config", validated, prompts pointing into prompt_dir
+  nlohmann::json config;  // the manifest's "config" as recorded
   std::vector<std::string> overrides;
 };
 

@@ -17,13 +17,13 @@ namespace arcmas {
 struct ReplayRequest {
   std::filesystem::path run_dir;
   std::optional<std::filesystem::path> out;  // default: <run_dir>-replay, replaced if it is a run directory
-  bool strict{false};  // a plugin whose file hash changed is an error, not a warning
+  bool strict{false};                        // a plugin whose file hash changed is an error, not a warning
 };
 
 struct ReplayOutcome {
-  RunStatus status{RunStatus::complete};   // of the re-run itself
+  RunStatus status{RunStatus::complete};  // of the re-run itself
   std::filesystem::path dir;
-  std::vector<std::string> warnings;       // plugins whose hash changed
+  std::vector<std::string> warnings;           // plugins whose hash changed
   std::optional<OutputDifference> difference;  // the first; for a replay that failed, within what it wrote
   std::string error;
   bool reproduced() const { return status == RunStatus::complete && !difference; }

@@ -59,7 +59,7 @@ class RunRecord {
   nlohmann::json manifest_;
   ManifestStatus status_{ManifestStatus::running};
   ManifestStatus before_resume_{ManifestStatus::running};  // reopened: the status on disk
-  std::chrono::steady_clock::time_point started_;  // the manifest's wall.elapsed_s counts from here
+  std::chrono::steady_clock::time_point started_;          // the manifest's wall.elapsed_s counts from here
 };
 
 /** The current time as the manifest writes it, "YYYY-MM-DDTHH:MM:SSZ". */

@@ -23,8 +23,8 @@ namespace arcmas {
 
 /** What the arbitration tier reads and acts on, as the run holds it. */
 struct ArbitrationParts {
-  SimTime period{0};      // the arbiter's
-  SimTime log_period{0};  // the orchestrator log's longest silence
+  SimTime period{0};         // the arbiter's
+  SimTime log_period{0};     // the orchestrator log's longest silence
   std::string arbiter_name;  // for its errors
   ArbiterInstance* arbiter{nullptr};
   LlmRouter* router{nullptr};  // a controller's calls get a window of their own; null: no LLM

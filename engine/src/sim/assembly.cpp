@@ -91,9 +91,10 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
   }
   for (const auto& in : inputs)
     if (!in.range_given)
-      host_logger().warn("plant '{}' gives input '{}' no range (describe() min and max); the agents and metrics "
-                         "assume {} to {}",
-                         config.plant_plugin, in.signal.name, in.min, in.max);
+      host_logger().warn(
+          "plant '{}' gives input '{}' no range (describe() min and max); the agents and metrics "
+          "assume {} to {}",
+          config.plant_plugin, in.signal.name, in.min, in.max);
   mv_info = mv_info_json(inputs);
 
   build_signals(doc);
@@ -217,7 +218,7 @@ void Assembly::build_signals(Document& doc) {
   std::vector<const Profile*> dist;
   for (const auto& p : disturbance_profiles) dist.push_back(p.get());
   system = std::make_unique<PlantSystem>(*plant, state_names.size(), lags, dist,
-                                          plant->has_jacobian());
+                                         plant->has_jacobian());
   system->set_commands(initial_commands);
 
   // Initial state: each state given, or solved for the steady state under

@@ -37,9 +37,9 @@ struct AgentSlot {
   bool log_every_poll{false};
   bool concurrent{false};
   bool reports_mode{true};  // false when its describe() says "reports_mode": false
-  std::string cv;        // the signal it controls, when its describe() says ("" otherwise)
-  std::string selector;  // its stage's kind in the orchestrator's network ("" when unknown)
-  int priority{-1};      // that stage's index in its MV's network (-1 when unknown)
+  std::string cv;           // the signal it controls, when its describe() says ("" otherwise)
+  std::string selector;     // its stage's kind in the orchestrator's network ("" when unknown)
+  int priority{-1};         // that stage's index in its MV's network (-1 when unknown)
 };
 
 /** Where an element (agent, init, loop) sits in one MV's network. */
@@ -70,15 +70,15 @@ class Assembly {
   std::size_t index_of_agent(const std::string& name) const;
 
   const RunConfig config;  // a copy: the parts must not outlive what they were built from
-  PromptFiles prompts;  // read once; every agent and the arbiter get them in their context
+  PromptFiles prompts;     // read once; every agent and the arbiter get them in their context
 
   std::unique_ptr<PlantInstance> plant;
   nlohmann::json plant_description;
   std::vector<std::string> state_names, input_names, disturbance_names, schedule_names;
   std::vector<StateDescription> state_descriptions;  // per state, as describe() gives it
-  std::vector<InputInfo> inputs;  // per MV: unit, format, range (signal_info.hpp)
-  nlohmann::json signal_info;     // {"<signal>": {unit, format}} for every observed signal
-  nlohmann::json mv_info;         // {"<mv>": {unit, format, min, max}}
+  std::vector<InputInfo> inputs;                     // per MV: unit, format, range (signal_info.hpp)
+  nlohmann::json signal_info;                        // {"<signal>": {unit, format}} for every observed signal
+  nlohmann::json mv_info;                            // {"<mv>": {unit, format, min, max}}
   std::vector<std::unique_ptr<Profile>> disturbance_profiles, schedule_profiles;
   std::unique_ptr<PlantSystem> system;
   std::vector<double> initial_commands;  // per MV, at t = 0
@@ -94,10 +94,10 @@ class Assembly {
   std::vector<AgentSlot> agents;
   std::unique_ptr<WorkerPool> pool;  // only when several agents may be polled at once
   std::unique_ptr<ArbiterInstance> arbiter;
-  std::vector<std::string> elements;  // what may win an MV, as the arbiter names them
-  std::vector<char> conditioning;     // per element: 1 for a conditioning stage (clip, ...)
+  std::vector<std::string> elements;                  // what may win an MV, as the arbiter names them
+  std::vector<char> conditioning;                     // per element: 1 for a conditioning stage (clip, ...)
   nlohmann::json network = nlohmann::json::object();  // the orchestrator's network, {} if it gives none
-  std::vector<std::vector<StagePlace>> places;          // [mv][element]: its stage in that MV's network
+  std::vector<std::vector<StagePlace>> places;        // [mv][element]: its stage in that MV's network
   /** A controller's conditioning as declared, at its t = 0 state; the
    *  arbitration tier runs a copy. Empty for an orchestrator. */
   CommandConditioning command_conditioning;

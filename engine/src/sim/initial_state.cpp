@@ -35,9 +35,10 @@ std::vector<StateDescription> read_state_descriptions(const nlohmann::json& desc
     for (const auto& [key, unused] : s.items())
       if (key != "name" && key != "unit" && key != "guess" && key != "scale" && key != "min" && key != "max" &&
           key != "format")
-        throw std::runtime_error(fmt::format("{}: unknown key '{}' in describe(); expected name, unit, guess, scale, "
-                                             "min, max or format (the initial state is the scenario's plant.initial)",
-                                             where, key));
+        throw std::runtime_error(fmt::format(
+            "{}: unknown key '{}' in describe(); expected name, unit, guess, scale, "
+            "min, max or format (the initial state is the scenario's plant.initial)",
+            where, key));
     StateDescription d;
     d.name = name;
     d.unit = s.value("unit", std::string{});
@@ -113,20 +114,23 @@ std::vector<double> initial_state(PlantSystem& system, const std::vector<StateDe
   for (std::size_t i : free)
     if (!std::isfinite(x[i])) converged = false;
   if (!converged)
-    throw InitialStateError(fmt::format("no steady state found for plant '{}' under the t = 0 inputs ({} solved from "
-                                        "their guesses); give them under plant.initial",
-                                        plugin, names));
+    throw InitialStateError(fmt::format(
+        "no steady state found for plant '{}' under the t = 0 inputs ({} solved from "
+        "their guesses); give them under plant.initial",
+        plugin, names));
   for (std::size_t i : free) {
     const auto& s = states[i];
     const std::string unit = s.unit.empty() || s.unit == "-" ? "" : " " + s.unit;
     if (s.min && x[i] < *s.min)
-      throw InitialStateError(fmt::format("the steady state of plant '{}' has {} = {:.6g}{}, below its minimum {}{}; "
-                                          "give the initial state under plant.initial",
-                                          plugin, s.name, x[i], unit, *s.min, unit));
+      throw InitialStateError(fmt::format(
+          "the steady state of plant '{}' has {} = {:.6g}{}, below its minimum {}{}; "
+          "give the initial state under plant.initial",
+          plugin, s.name, x[i], unit, *s.min, unit));
     if (s.max && x[i] > *s.max)
-      throw InitialStateError(fmt::format("the steady state of plant '{}' has {} = {:.6g}{}, above its maximum {}{}; "
-                                          "give the initial state under plant.initial",
-                                          plugin, s.name, x[i], unit, *s.max, unit));
+      throw InitialStateError(fmt::format(
+          "the steady state of plant '{}' has {} = {:.6g}{}, above its maximum {}{}; "
+          "give the initial state under plant.initial",
+          plugin, s.name, x[i], unit, *s.max, unit));
   }
   return x;
 }

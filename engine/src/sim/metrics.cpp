@@ -304,13 +304,15 @@ std::unique_ptr<Metric> make_settling_time(const MetricConfig& c, const MetricRe
 
 std::unique_ptr<Metric> make_integral(const MetricConfig& c, const MetricResolver& r, std::size_t) {
   const double scale = c.scale;
-  return std::make_unique<Integral>(column(c, r), [scale](double x) { return scale * x; }, 1.0);
+  return std::make_unique<Integral>(
+      column(c, r), [scale](double x) { return scale * x; }, 1.0);
 }
 
 std::unique_ptr<Metric> make_mv_hours(const MetricConfig& c, const MetricResolver& r, std::size_t) {
   const std::size_t col = column(c, r);
   const auto [lo, span] = mv_range(c, r, col);
-  return std::make_unique<Integral>(col, [lo = lo, span = span](double x) { return (x - lo) / span; }, 1.0 / 3600.0);
+  return std::make_unique<Integral>(
+      col, [lo = lo, span = span](double x) { return (x - lo) / span; }, 1.0 / 3600.0);
 }
 
 std::unique_ptr<Metric> make_energy(const MetricConfig& c, const MetricResolver& r, std::size_t) {
@@ -405,12 +407,9 @@ const std::vector<MetricKind>& metric_kinds() {
       {"time_below", {"on", "signal", "threshold"}, {"signal"}, "time with x < threshold [h]", make_time_threshold<false>},
       {"min", {"on", "signal"}, {"signal"}, "the smallest sample of x [x's unit]", make_extreme<false>},
       {"max", {"on", "signal"}, {"signal"}, "the largest sample of x [x's unit]", make_extreme<true>},
-      {"iae", {"on", "ref", "signal"}, {"signal"}, "Σ |x − ref| Δt, ref a number or a signal [x's unit · s]",
-       make_error_integral<absolute>},
-      {"ise", {"on", "ref", "signal"}, {"signal"}, "Σ (x − ref)² Δt, ref a number or a signal [x's unit² · s]",
-       make_error_integral<square>},
-      {"iae_above", {"on", "ref", "signal"}, {"signal"}, "Σ max(0, x − ref) Δt, ref a number or a signal [x's unit · s]",
-       make_error_integral<positive_part>},
+      {"iae", {"on", "ref", "signal"}, {"signal"}, "Σ |x − ref| Δt, ref a number or a signal [x's unit · s]", make_error_integral<absolute>},
+      {"ise", {"on", "ref", "signal"}, {"signal"}, "Σ (x − ref)² Δt, ref a number or a signal [x's unit² · s]", make_error_integral<square>},
+      {"iae_above", {"on", "ref", "signal"}, {"signal"}, "Σ max(0, x − ref) Δt, ref a number or a signal [x's unit · s]", make_error_integral<positive_part>},
       {"overshoot", {"from", "on", "ref", "signal", "to"}, {"signal"},
        "over the window [from, to): the step is s = ref − x at its first sample; "
        "100 · max(0, max sign(s) (x − ref)) / |s| [% of the step]",
@@ -424,8 +423,7 @@ const std::vector<MetricKind>& metric_kinds() {
        "signal an MV or its `_act`: Σ (u − min)/(max − min) Δt / 3600, [min, max] the MV's range from the plant "
        "[h at full range]",
        make_mv_hours},
-      {"energy", {"on", "power", "signal"}, {"power", "signal"},
-       "signal an MV or its `_act`: Σ power · (u − min)/(max − min) Δt / 3.6e6 [kWh, power in W]", make_energy},
+      {"energy", {"on", "power", "signal"}, {"power", "signal"}, "signal an MV or its `_act`: Σ power · (u − min)/(max − min) Δt / 3.6e6 [kWh, power in W]", make_energy},
       {"switches", {"mv"}, {},
        "changes of the element whose request reaches the MV (default: every MV, summed); conditioning stages are "
        "not winners [count]",

@@ -25,17 +25,17 @@ namespace arcmas {
 /** What a metric may read at one sample. */
 struct SampleView {
   SimTime t_us;
-  double dt_s;                  // the sample period
-  const double* values;         // the signal columns
-  const int32_t* winners;       // per MV
-  const int32_t* conditioned;   // per MV: the conditioning stage that changed it, -1 none
-  const int32_t* modes;         // per agent (-1 when it has none)
+  double dt_s;                 // the sample period
+  const double* values;        // the signal columns
+  const int32_t* winners;      // per MV
+  const int32_t* conditioned;  // per MV: the conditioning stage that changed it, -1 none
+  const int32_t* modes;        // per agent (-1 when it has none)
 };
 
 /** How a metric finds its inputs; each throws KeyError(pointer, ...) for an unknown name. */
 struct MetricResolver {
   std::function<std::size_t(const std::string& signal, bool measured, const std::string& pointer)> signal;
-  std::function<int(const std::string& mv, const std::string& pointer)> mv;        // -1 = all
+  std::function<int(const std::string& mv, const std::string& pointer)> mv;  // -1 = all
   /** The agent's index, or npos if the architecture has no such agent. */
   std::function<std::size_t(const std::string& agent)> agent;
   /** The arbiter's element of that name, or -1 if it has none. */

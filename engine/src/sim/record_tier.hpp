@@ -38,7 +38,8 @@ class RecordTier final : public Tier {
   void handle(const Event& event, EventQueue& queue) override;
 
  private:
-  enum Target : int { kMetrics = 0, kRow = 1 };
+  enum Target : int { kMetrics = 0,
+                      kRow = 1 };
   void update_columns(SimTime t);
   RecordSources in_;
   RunState& s_;

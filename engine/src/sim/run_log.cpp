@@ -26,8 +26,10 @@ void RunLog::agent(SimTime t, std::size_t i, bool won) {
   if (!due || t < 0) return;
   JsonLine& line = line_.reset();
   line.number("t", to_seconds(t)).number("u", s_.proposals[i]).boolean("won", won);
-  if (!s_.mode_names[i].empty()) line.string("mode", s_.mode_names[i]);
-  else if (mode >= 0) line.number("mode", mode);
+  if (!s_.mode_names[i].empty())
+    line.string("mode", s_.mode_names[i]);
+  else if (mode >= 0)
+    line.number("mode", mode);
   line.raw("detail", a.instance->record());
   rec_.agent_record(i, line.str());
   l.last = t;

@@ -12,16 +12,16 @@
 namespace arcmas {
 
 struct RunState {
-  std::vector<double> x;           // plant states, then actuator-lag states
-  std::vector<double> signals;     // measured states, disturbances, schedules
-  std::vector<double> proposals;   // per agent, held until its next poll
-  std::vector<int32_t> modes;      // per agent, -1 when it reports none
+  std::vector<double> x;                // plant states, then actuator-lag states
+  std::vector<double> signals;          // measured states, disturbances, schedules
+  std::vector<double> proposals;        // per agent, held until its next poll
+  std::vector<int32_t> modes;           // per agent, -1 when it reports none
   std::vector<std::string> mode_names;  // per agent, "" when it names none
-  std::vector<char> polled;        // per agent: polled since the last arbitration
-  std::vector<char> proposed;      // per agent: polled at least once
-  std::vector<double> mv;          // per MV: the arbiter's last output
-  std::vector<int32_t> winners;    // per MV: index into the arbiter's elements, -1 none
-  std::vector<int32_t> conditioned;  // per MV: the conditioning stage that changed it, -1 none
+  std::vector<char> polled;             // per agent: polled since the last arbitration
+  std::vector<char> proposed;           // per agent: polled at least once
+  std::vector<double> mv;               // per MV: the arbiter's last output
+  std::vector<int32_t> winners;         // per MV: index into the arbiter's elements, -1 none
+  std::vector<int32_t> conditioned;     // per MV: the conditioning stage that changed it, -1 none
   /** The inputs of the plant changed at the current instant: the
    *  integrator must restart there. */
   bool reinit{false};

@@ -113,8 +113,10 @@ nlohmann::json SupervisorTier::snapshot(SimTime t) const {
     const AgentSlot& a = a_.agents[i];
     const bool proposed = s_.proposed[i] != 0;
     nlohmann::json mode;
-    if (proposed && !s_.mode_names[i].empty()) mode = s_.mode_names[i];
-    else if (proposed && s_.modes[i] >= 0) mode = s_.modes[i];
+    if (proposed && !s_.mode_names[i].empty())
+      mode = s_.mode_names[i];
+    else if (proposed && s_.modes[i] >= 0)
+      mode = s_.modes[i];
     agents.push_back({{"name", a.config.name},
                       {"cv", or_null(a.cv)},
                       {"mv", a.config.mv},
@@ -151,8 +153,9 @@ void SupervisorTier::apply(const std::string& text, nlohmann::json& answer, std:
   if (!answer.is_object() || !answer.contains("regime") || !answer.at("regime").is_string() ||
       !answer.contains("parameters") || !answer.at("parameters").is_object()) {
     outcome = "rejected";
-    reason = "malformed answer: expected {\"regime\": string, \"parameters\": {name: number}, \"rationale\": "
-             "string} or {\"keep\": true, \"reason\": string}";
+    reason =
+        "malformed answer: expected {\"regime\": string, \"parameters\": {name: number}, \"rationale\": "
+        "string} or {\"keep\": true, \"reason\": string}";
     return;
   }
   const std::string refused = a_.arbiter->set_tunables(answer.at("parameters").dump());
@@ -181,9 +184,12 @@ void SupervisorTier::tick(SimTime t) {
   std::string outcome, reason;
   apply(text, answer, outcome, reason);
   ++counts_.ticks;
-  if (outcome == "accepted") ++counts_.accepted;
-  else if (outcome == "rejected") ++counts_.rejected;
-  else ++counts_.fallthroughs;
+  if (outcome == "accepted")
+    ++counts_.accepted;
+  else if (outcome == "rejected")
+    ++counts_.rejected;
+  else
+    ++counts_.fallthroughs;
   if (outcome != "accepted")
     host_logger().warn("supervisor {}: t = {} s: answer {} ({}); the parameters in force stay", a_.supervisor->plugin_name(),
                        to_seconds(t), outcome, reason);
@@ -195,8 +201,10 @@ void SupervisorTier::tick(SimTime t) {
       .raw("answer", answer.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace))
       .string("outcome", outcome);
   if (!reason.empty()) line.string("reason", reason);
-  if (regime_) line.string("regime", *regime_);
-  else line.null("regime");
+  if (regime_)
+    line.string("regime", *regime_);
+  else
+    line.null("regime");
   line.raw("parameters", tunables_.dump()).raw("detail", a_.supervisor->record());
   rec_->supervisor_record(line.str());
 }

@@ -13,8 +13,12 @@ namespace {
 
 // One line per tier, in the order they were written.
 constexpr TierFactory kTiers[] = {
-    make_disturbance_tier, make_sample_tier,      make_supervisor_tier,
-    make_operator_tier,    make_arbitration_tier, make_record_tier,
+    make_disturbance_tier,
+    make_sample_tier,
+    make_supervisor_tier,
+    make_operator_tier,
+    make_arbitration_tier,
+    make_record_tier,
 };
 
 }  // namespace

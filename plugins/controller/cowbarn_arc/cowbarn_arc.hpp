@@ -31,9 +31,16 @@ namespace arcmas::plugins {
 class CowbarnArc : public sdk::Controller {
  public:
   /** The loops, in the order of describe()'s elements 1..6. */
-  enum Loop { kTc5, kCc1000, kTc20, kTc0, kCc3000, kTcHeater, kLoops };
+  enum Loop { kTc5,
+              kCc1000,
+              kTc20,
+              kTc0,
+              kCc3000,
+              kTcHeater,
+              kLoops };
   /** Element indices reported as winners. */
-  enum Element { kU0 = 0, kClip = 7 };
+  enum Element { kU0 = 0,
+                 kClip = 7 };
   static constexpr std::array<const char*, kLoops> kLoopNames{
       "tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"};
 

@@ -18,9 +18,21 @@ using Kind = sdk::PromptFields::Kind;
 // Slots: the system's first, then the state's own (the state template may
 // use both).
 enum Slot : std::size_t {
-  kActuators, kConstraintList, kAnswerFields, kAnswerExample, kRationaleMax, kLlmPeriodS, kHistorySize,
+  kActuators,
+  kConstraintList,
+  kAnswerFields,
+  kAnswerExample,
+  kRationaleMax,
+  kLlmPeriodS,
+  kHistorySize,
   kSystemCount,
-  kT = kSystemCount, kTHours, kMeasurements, kConstraintsNow, kDefaults, kPrevious, kHistory,
+  kT = kSystemCount,
+  kTHours,
+  kMeasurements,
+  kConstraintsNow,
+  kDefaults,
+  kPrevious,
+  kHistory,
   kStateCount
 };
 
@@ -31,17 +43,17 @@ sdk::PromptFields make_fields(bool state) {
       {"answer_fields", Kind::text},   // the answer's fields, comma-separated
       {"answer_example", Kind::text},  // a JSON line showing the answer's shape
       {"rationale_max", Kind::integer},
-      {"llm_period_s", Kind::number},  // time between two calls
-      {"history_size", Kind::integer}, // earlier calls shown in each state message
+      {"llm_period_s", Kind::number},   // time between two calls
+      {"history_size", Kind::integer},  // earlier calls shown in each state message
   };
   if (state) {
-    f.add("t", Kind::integer);               // simulated time [whole s]
-    f.add("t_h", Kind::number);              // the same in hours
-    f.add("measurements", Kind::text);       // one line per measured CV
-    f.add("constraints_now", Kind::text);    // by rank, each with its bound now and its state (held / violated by)
-    f.add("defaults", Kind::text);           // one line per MV: its default now
-    f.add("previous", Kind::text);           // the command held now, per MV
-    f.add("history", Kind::text);            // one line per earlier call, oldest first; "none yet" before
+    f.add("t", Kind::integer);             // simulated time [whole s]
+    f.add("t_h", Kind::number);            // the same in hours
+    f.add("measurements", Kind::text);     // one line per measured CV
+    f.add("constraints_now", Kind::text);  // by rank, each with its bound now and its state (held / violated by)
+    f.add("defaults", Kind::text);         // one line per MV: its default now
+    f.add("previous", Kind::text);         // the command held now, per MV
+    f.add("history", Kind::text);          // one line per earlier call, oldest first; "none yet" before
   }
   return f;
 }
@@ -71,8 +83,7 @@ nlohmann::json LlmMonolith::answer_schema(const std::vector<std::string>& mv_nam
   }
   props["rationale"] = {{"type", "string"}, {"maxLength", rationale_max}, {"description", "one short sentence"}};
   required.push_back("rationale");
-  return {{"type", "object"}, {"additionalProperties", false}, {"required", required},
-          {"properties", nlohmann::json::parse(props.dump())}};
+  return {{"type", "object"}, {"additionalProperties", false}, {"required", required}, {"properties", nlohmann::json::parse(props.dump())}};
 }
 
 LlmMonolith::LlmMonolith(const sdk::Params& params, const sdk::Context& context, sdk::Host& host) : host_(host) {
@@ -287,13 +298,10 @@ void LlmMonolith::call(const sdk::ArbitrationInput& in) {
   for (const auto& c : constraints_) {
     nlohmann::json helps = nlohmann::json::object();
     for (const auto& [m, raise] : c.helps) helps[mvs_[m].name] = raise ? "raise" : "lower";
-    constraint_data.push_back({{"name", c.name}, {"rank", c.rank}, {"cv", cvs_[c.cv].name},
-                               {"side", c.upper ? "upper" : "lower"}, {"bound", c.bound.value(sig)},
-                               {"band", c.band}, {"mvs", helps}});
+    constraint_data.push_back({{"name", c.name}, {"rank", c.rank}, {"cv", cvs_[c.cv].name}, {"side", c.upper ? "upper" : "lower"}, {"bound", c.bound.value(sig)}, {"band", c.band}, {"mvs", helps}});
   }
   for (std::size_t m = 0; m < mvs_.size(); ++m)
-    mv_data.push_back({{"name", mvs_[m].name}, {"lo", mvs_[m].lo}, {"hi", mvs_[m].hi},
-                       {"default", mvs_[m].default_value.value(sig)}, {"previous", command_[m]}});
+    mv_data.push_back({{"name", mvs_[m].name}, {"lo", mvs_[m].lo}, {"hi", mvs_[m].hi}, {"default", mvs_[m].default_value.value(sig)}, {"previous", command_[m]}});
   const nlohmann::json request = {
       {"messages", nlohmann::json::array({{{"role", "system"}, {"content", system_text_}},
                                           {{"role", "user"}, {"content", state_text}}})},
@@ -406,9 +414,7 @@ void LlmMonolith::step(const sdk::ArbitrationInput& in, sdk::ArbitrationOutput& 
 }
 
 nlohmann::json LlmMonolith::record() const {
-  nlohmann::json r = {{"state", last_.state},        {"answer", last_.answer},
-                      {"request_hash", last_.request_hash}, {"latency_s", last_.latency_s},
-                      {"attempts", last_.attempts}};
+  nlohmann::json r = {{"state", last_.state}, {"answer", last_.answer}, {"request_hash", last_.request_hash}, {"latency_s", last_.latency_s}, {"attempts", last_.attempts}};
   if (!last_.percent.empty()) {
     nlohmann::json pc = nlohmann::json::object(), cmd = nlohmann::json::object();
     for (std::size_t m = 0; m < mvs_.size(); ++m) {

@@ -96,8 +96,8 @@ class LlmMonolith : public sdk::Controller {
   SimTime llm_period_{0};
   std::size_t history_size_{3};
   std::int64_t rationale_max_{240}, max_tokens_{300};
-  std::vector<Mv> mvs_;    // in the plant's input order
-  std::vector<Cv> cvs_;    // the measured CVs, in signal order
+  std::vector<Mv> mvs_;                  // in the plant's input order
+  std::vector<Cv> cvs_;                  // the measured CVs, in signal order
   std::vector<Constraint> constraints_;  // by rank
   nlohmann::json schema_;
   std::string system_text_;

@@ -30,7 +30,9 @@ namespace arcmas::plugins {
 class QuadtankPi : public sdk::Controller {
  public:
   /** The blocks of one pump, in the order of describe()'s elements. */
-  enum Block { kLoop, kGuard, kBlocks };
+  enum Block { kLoop,
+               kGuard,
+               kBlocks };
   static constexpr std::array<const char*, 2> kPumps{"v1", "v2"};
 
   QuadtankPi(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
@@ -49,8 +51,8 @@ class QuadtankPi : public sdk::Controller {
     std::array<std::string, kBlocks> name;
     std::size_t mv{0};  // position in the output arrays
     double lo{0.0}, hi{0.0};
-    int winner{0};      // element index
-    int clipped{-1};    // the clip's element index when it changed the value
+    int winner{0};    // element index
+    int clipped{-1};  // the clip's element index when it changed the value
   };
   std::array<Pump, 2> pumps_;
   std::size_t n_mv_{2};

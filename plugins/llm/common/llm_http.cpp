@@ -80,7 +80,11 @@ std::string seconds_text(double s) {
 
 /** One request on its own easy handle. */
 struct Attempt {
-  enum class Result { answer, http_retry, http_fail, transport_retry, transport_fail };
+  enum class Result { answer,
+                      http_retry,
+                      http_fail,
+                      transport_retry,
+                      transport_fail };
   Result result{Result::transport_fail};
   long status{0};
   std::string body;
@@ -371,7 +375,7 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
     r.text = std::move(*text);
     return r;
   }
- r.reason = sdk::llm::kMalformedJson;
+  r.reason = sdk::llm::kMalformedJson;
   r.error = "malformed_json: unexpected response (" + expected + "): " + shorten(outcome.body, 300);
   return r;
 }

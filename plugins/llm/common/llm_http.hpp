@@ -29,10 +29,10 @@ inline constexpr std::size_t kDefaultMaxResponseBytes = std::size_t{1} << 20;
 
 /** Timeouts, retry policy and answer size cap of one backend instance. */
 struct HttpPolicy {
-  double connect_timeout_s{2.0};  ///< bound on establishing the connection
-  double read_timeout_s{30.0};    ///< bound on one whole attempt (connect, send, wait, read)
-  unsigned retries{2};            ///< extra attempts after a transport failure
-  double backoff_s{0.2};          ///< wait before the first retry, doubled for each further one
+  double connect_timeout_s{2.0};                             ///< bound on establishing the connection
+  double read_timeout_s{30.0};                               ///< bound on one whole attempt (connect, send, wait, read)
+  unsigned retries{2};                                       ///< extra attempts after a transport failure
+  double backoff_s{0.2};                                     ///< wait before the first retry, doubled for each further one
   std::size_t max_response_bytes{kDefaultMaxResponseBytes};  ///< a longer body is cut off and fails as too_large
 };
 
@@ -42,13 +42,13 @@ HttpPolicy read_http_policy(const sdk::Params& params);
 
 /** The outcome of post_json(). */
 struct HttpOutcome {
-  bool ok{false};        ///< a 2xx answer arrived; its body is in @c body
-  long status{0};        ///< last HTTP status received (0 if none)
-  std::string body;      ///< last response body received (at most max_response_bytes)
-  std::string error;     ///< why it failed, when !ok
+  bool ok{false};                                 ///< a 2xx answer arrived; its body is in @c body
+  long status{0};                                 ///< last HTTP status received (0 if none)
+  std::string body;                               ///< last response body received (at most max_response_bytes)
+  std::string error;                              ///< why it failed, when !ok
   sdk::llm::Reason reason{sdk::llm::kTransport};  ///< the reason of @c error, when !ok
-  bool too_large{false}; ///< the body outgrew max_response_bytes; @c error starts with "too_large"
-  unsigned attempts{0};  ///< requests sent, retries included
+  bool too_large{false};                          ///< the body outgrew max_response_bytes; @c error starts with "too_large"
+  unsigned attempts{0};                           ///< requests sent, retries included
 };
 
 /**

@@ -27,7 +27,11 @@ class EmulatedBackend : public sdk::LlmBackend {
     std::optional<double> alpha;      ///< "alpha": the rule's linear intensity
     std::optional<bool> oscillating;  ///< "oscillating": true or false
   };
-  enum class Fault { none, timeout, malformed, schema, wrong_mode };
+  enum class Fault { none,
+                     timeout,
+                     malformed,
+                     schema,
+                     wrong_mode };
 
   EmulatedBackend(const sdk::Params& params, const sdk::Context& context, sdk::Host& host);
 

@@ -44,14 +44,48 @@ constexpr double kGuardTolerance = 0.01;
 // the zone, the direction of the constraint) are made here.
 enum Slot : std::size_t {
   // the agent's identity (sp is read at every poll, it may be a signal)
-  kName, kCv, kUnit, kMvLabel, kMvUnit, kSp, kConstraint, kRelation, kPushUp, kPush, kSatisfiedBy, kPb,
-  kUIdle, kUSaturate, kSafetyOverride,
+  kName,
+  kCv,
+  kUnit,
+  kMvLabel,
+  kMvUnit,
+  kSp,
+  kConstraint,
+  kRelation,
+  kPushUp,
+  kPush,
+  kSatisfiedBy,
+  kPb,
+  kUIdle,
+  kUSaturate,
+  kSafetyOverride,
   // this poll
-  kT, kY, kV, kTrend, kAbsV, kHalfPb, kZone, kAlpha, kAlphaPct, kRecommendedMode, kPrevRequest, kAppliedMv,
+  kT,
+  kY,
+  kV,
+  kTrend,
+  kAbsV,
+  kHalfPb,
+  kZone,
+  kAlpha,
+  kAlphaPct,
+  kRecommendedMode,
+  kPrevRequest,
+  kAppliedMv,
   // the memory (Lever B)
-  kBindingS, kEInt, kUExtra, kLeverB, kTi,
+  kBindingS,
+  kEInt,
+  kUExtra,
+  kLeverB,
+  kTi,
   // the recent history (Lever D)
-  kHistorySize, kRecommendedModes, kAnsweredModes, kMeasurements, kPeakToPeak, kFlips, kOscillating,
+  kHistorySize,
+  kRecommendedModes,
+  kAnsweredModes,
+  kMeasurements,
+  kPeakToPeak,
+  kFlips,
+  kOscillating,
   kSlotCount
 };
 
@@ -61,45 +95,45 @@ using Kind = sdk::PromptFields::Kind;
 
 const sdk::PromptFields& LlmOperator::prompt_fields() {
   static const sdk::PromptFields fields = {
-      {"name", Kind::text},              // the agent's name
-      {"cv", Kind::text},                // the measured signal
-      {"unit", Kind::text},              // its unit ("" when none is given)
-      {"mv_label", Kind::text},          // the MV's label
-      {"mv_unit", Kind::text},           // the MV's unit, from the plant ("" when none)
-      {"sp", Kind::number},              // the setpoint at this poll
-      {"constraint", Kind::text},        // "lower" or "upper"
-      {"relation", Kind::text},          // ">=" (lower) or "<=" (upper): the safe side
-      {"push_up", Kind::flag},           // u_saturate > u_idle
-      {"push", Kind::text},              // "UP" or "DOWN"
-      {"satisfied_by", Kind::text},      // "large" or "small": the MV that satisfies the constraint
-      {"pb", Kind::number},              // the proportional band
+      {"name", Kind::text},          // the agent's name
+      {"cv", Kind::text},            // the measured signal
+      {"unit", Kind::text},          // its unit ("" when none is given)
+      {"mv_label", Kind::text},      // the MV's label
+      {"mv_unit", Kind::text},       // the MV's unit, from the plant ("" when none)
+      {"sp", Kind::number},          // the setpoint at this poll
+      {"constraint", Kind::text},    // "lower" or "upper"
+      {"relation", Kind::text},      // ">=" (lower) or "<=" (upper): the safe side
+      {"push_up", Kind::flag},       // u_saturate > u_idle
+      {"push", Kind::text},          // "UP" or "DOWN"
+      {"satisfied_by", Kind::text},  // "large" or "small": the MV that satisfies the constraint
+      {"pb", Kind::number},          // the proportional band
       {"u_idle", Kind::number},
       {"u_saturate", Kind::number},
       {"safety_override", Kind::flag},
-      {"t", Kind::integer},              // simulated time [whole s]
-      {"y", Kind::number},               // the measurement
-      {"v", Kind::number},               // signed distance from sp, positive on the unsafe side
-      {"trend", Kind::number},           // change of y per minute since the last poll
-      {"abs_v", Kind::number},           // |v|
-      {"half_pb", Kind::number},         // pb / 2
-      {"zone", Kind::text},              // "below band", "inside band" or "above band"
-      {"alpha", Kind::number},           // the rule's linear intensity, 0..1
-      {"alpha_pct", Kind::integer},      // the same as the whole percent an answer gives
-      {"recommended_mode", Kind::text},  // IDLE, ACTIVE or SATURATED
-      {"prev_request", Kind::number},    // the request proposed at the previous poll [MV unit]
-      {"applied_mv", Kind::number},      // the MV applied since [MV unit]
-      {"binding_s", Kind::number},       // how long v has been > 0 without a break [s]
-      {"e_int", Kind::number},           // the integrated violation
-      {"u_extra", Kind::number},         // the memory term added to every request [MV unit]
-      {"lever_b", Kind::flag},           // whether the memory is on
-      {"Ti", Kind::number},              // its integral time [s]; 0 when it is off
-      {"history_size", Kind::integer},   // polls in the history window
-      {"recommended_modes", Kind::text}, // one letter per poll, oldest first (I, A, S)
-      {"answered_modes", Kind::text},    // the same for the answers ('-' none, '?' this poll)
-      {"measurements", Kind::text},      // y at each poll in the CV's format, space-separated
-      {"peak_to_peak", Kind::number},    // max - min of those
-      {"flips", Kind::integer},          // changes of the recommended mode in the window
-      {"oscillating", Kind::flag},       // flips >= oscillation_flips
+      {"t", Kind::integer},               // simulated time [whole s]
+      {"y", Kind::number},                // the measurement
+      {"v", Kind::number},                // signed distance from sp, positive on the unsafe side
+      {"trend", Kind::number},            // change of y per minute since the last poll
+      {"abs_v", Kind::number},            // |v|
+      {"half_pb", Kind::number},          // pb / 2
+      {"zone", Kind::text},               // "below band", "inside band" or "above band"
+      {"alpha", Kind::number},            // the rule's linear intensity, 0..1
+      {"alpha_pct", Kind::integer},       // the same as the whole percent an answer gives
+      {"recommended_mode", Kind::text},   // IDLE, ACTIVE or SATURATED
+      {"prev_request", Kind::number},     // the request proposed at the previous poll [MV unit]
+      {"applied_mv", Kind::number},       // the MV applied since [MV unit]
+      {"binding_s", Kind::number},        // how long v has been > 0 without a break [s]
+      {"e_int", Kind::number},            // the integrated violation
+      {"u_extra", Kind::number},          // the memory term added to every request [MV unit]
+      {"lever_b", Kind::flag},            // whether the memory is on
+      {"Ti", Kind::number},               // its integral time [s]; 0 when it is off
+      {"history_size", Kind::integer},    // polls in the history window
+      {"recommended_modes", Kind::text},  // one letter per poll, oldest first (I, A, S)
+      {"answered_modes", Kind::text},     // the same for the answers ('-' none, '?' this poll)
+      {"measurements", Kind::text},       // y at each poll in the CV's format, space-separated
+      {"peak_to_peak", Kind::number},     // max - min of those
+      {"flips", Kind::integer},           // changes of the recommended mode in the window
+      {"oscillating", Kind::flag},        // flips >= oscillation_flips
   };
   if (fields.size() != kSlotCount) throw std::logic_error("llm: the prompt fields and their slots disagree");
   return fields;
@@ -110,8 +144,8 @@ namespace {
 // Counts above this are typing errors, and they must fit an int.
 constexpr std::int64_t kMaxCount = 1'000'000'000;
 
-using sdk::llm::reason_of;
 using sdk::llm::kReasons;
+using sdk::llm::reason_of;
 using sdk::llm::unfence;
 using sdk::llm::valid_utf8;
 using namespace sdk::llm;  // the Reason values
@@ -263,8 +297,8 @@ void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double t
 }
 
 std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& text,
-                                                            std::size_t& reason,
-                                                            std::string& detail) const {
+                                                             std::size_t& reason,
+                                                             std::string& detail) const {
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(unfence(text));
@@ -429,9 +463,10 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     std::string why = name;
     if (!L.error.empty() && L.error != name)
       why = L.error.rfind(name + ":", 0) == 0 ? L.error : name + ": " + L.error;
-    host_.warn(fmt::format("{}: t = {} s: no usable answer from backend '{}' ({}); "
-                           "proposing the rule value {}",
-                           id_.name, obs.t_us / kMicrosPerSecond, backend_, why, mv_text(u_rule)));
+    host_.warn(fmt::format(
+        "{}: t = {} s: no usable answer from backend '{}' ({}); "
+        "proposing the rule value {}",
+        id_.name, obs.t_us / kMicrosPerSecond, backend_, why, mv_text(u_rule)));
   }
 
   // g) The guard of a safety override: the rule value (with the memory
@@ -447,10 +482,11 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     if (std::abs(u_rule - u) > guard_tolerance) {
       L.guard_applied = true;
       ++guard_overrides_;
-      host_.info(fmt::format("{}: t = {} s: guard replaced the answered {} ({}) by the "
-                             "rule value {}",
-                             id_.name, obs.t_us / kMicrosPerSecond, mv_text(u),
-                             rule::mode_name(mode), mv_text(u_rule)));
+      host_.info(fmt::format(
+          "{}: t = {} s: guard replaced the answered {} ({}) by the "
+          "rule value {}",
+          id_.name, obs.t_us / kMicrosPerSecond, mv_text(u),
+          rule::mode_name(mode), mv_text(u_rule)));
     }
     u = u_rule;
     mode = s.mode;

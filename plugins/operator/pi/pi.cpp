@@ -59,8 +59,7 @@ void PiOperator::applied(SimTime, double u_applied) {
 }
 
 nlohmann::json PiOperator::record() const {
-  return {{"e", pi_.error()}, {"u_raw", pi_.u_raw()}, {"I", pi_.integrator()},
-          {"sp", last_sp_},   {"y", last_y_}};
+  return {{"e", pi_.error()}, {"u_raw", pi_.u_raw()}, {"I", pi_.integrator()}, {"sp", last_sp_}, {"y", last_y_}};
 }
 
 // The keys in dump()'s sorted order ("I" sorts before the lower-case keys),

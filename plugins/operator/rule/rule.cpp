@@ -33,9 +33,7 @@ void RuleOperator::applied(SimTime, double u_applied) { law_.track(u_applied); }
 
 nlohmann::json RuleOperator::record() const {
   const rule::Step& s = law_.last();
-  return {{"y", s.y},         {"sp", s.sp},       {"v", s.v},
-          {"mode", rule::mode_name(s.mode)},      {"alpha", s.alpha},
-          {"u_rule", u_rule_}, {"e_int", s.e_int}, {"u_extra", s.u_extra}};
+  return {{"y", s.y}, {"sp", s.sp}, {"v", s.v}, {"mode", rule::mode_name(s.mode)}, {"alpha", s.alpha}, {"u_rule", u_rule_}, {"e_int", s.e_int}, {"u_extra", s.u_extra}};
 }
 
 // The keys in the order dump() sorts them, so the text is record().dump()

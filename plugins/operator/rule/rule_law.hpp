@@ -74,15 +74,15 @@ inline double alpha_of(double v, double pb) { return clip((v + pb / 2.0) / pb, 0
 /** The numbers that define the law for one agent. */
 struct Settings {
   Constraint constraint{Constraint::lower};
-  double u_min{0.0};       ///< the MV's range [MV unit], from the plant
+  double u_min{0.0};  ///< the MV's range [MV unit], from the plant
   double u_max{100.0};
-  double u_idle{0.0};      ///< request when the constraint is met with margin [MV unit]
+  double u_idle{0.0};        ///< request when the constraint is met with margin [MV unit]
   double u_saturate{100.0};  ///< strongest request [MV unit]
-  double pb{1.0};          ///< proportional band [CV units], > 0
-  double rate_max{10.0};   ///< slew limit [% of the MV's span per minute], > 0
-  bool lever_b{false};     ///< integral memory on
-  double Ti{0.0};          ///< Lever-B integral time [s], > 0 when lever_b
-  double dt{0.0};          ///< poll period [s], > 0
+  double pb{1.0};            ///< proportional band [CV units], > 0
+  double rate_max{10.0};     ///< slew limit [% of the MV's span per minute], > 0
+  bool lever_b{false};       ///< integral memory on
+  double Ti{0.0};            ///< Lever-B integral time [s], > 0 when lever_b
+  double dt{0.0};            ///< poll period [s], > 0
 };
 
 /** What one poll computed before the MV-side shaping. */
@@ -180,14 +180,14 @@ using Setpoint = sdk::SignalValue;
 
 /** The identity parameters both operators read. */
 struct Identity {
-  std::string name;      ///< agent name (context)
-  std::string cv;        ///< measured signal
+  std::string name;  ///< agent name (context)
+  std::string cv;    ///< measured signal
   std::size_t cv_index{0};
   Setpoint sp;
-  std::string unit;      ///< CV unit, for prompts only (default: the plant's)
-  std::string mv_label;  ///< MV label, for prompts only
-  std::string mv_unit;   ///< the MV's unit, from the plant
-  std::string cv_format; ///< {fmt} specs prompts print the CV and the MV with
+  std::string unit;       ///< CV unit, for prompts only (default: the plant's)
+  std::string mv_label;   ///< MV label, for prompts only
+  std::string mv_unit;    ///< the MV's unit, from the plant
+  std::string cv_format;  ///< {fmt} specs prompts print the CV and the MV with
   std::string mv_format;
   double initial_u{0.0};  ///< applied MV at the start (context "initial_u")
   Settings law;

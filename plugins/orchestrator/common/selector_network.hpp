@@ -28,7 +28,12 @@ namespace arcmas::plugins {
 
 class SelectorNetwork {
  public:
-  enum class Kind { Init, Direct, Min, Max, Clip, RateLimit };
+  enum class Kind { Init,
+                    Direct,
+                    Min,
+                    Max,
+                    Clip,
+                    RateLimit };
   struct Candidate {
     std::size_t source;  ///< signal index (Init) or agent/proposal index
     int element;         ///< index into elements()
@@ -38,8 +43,8 @@ class SelectorNetwork {
     std::vector<Candidate> candidates;  ///< one for Init and Direct; none for Clip
     bool constant_init{false};          ///< Init from a constant rather than a signal
     double constant{0.0};
-    double lo{0.0}, hi{0.0};            ///< Clip
-    sdk::MoveLimit move_limit;          ///< RateLimit
+    double lo{0.0}, hi{0.0};    ///< Clip
+    sdk::MoveLimit move_limit;  ///< RateLimit
   };
   /** The value passed on by a stage and the element that set it. */
   struct Selection {
@@ -95,9 +100,9 @@ class SelectorNetwork {
   struct Network {
     std::string mv;
     std::vector<Stage> stages;
-    std::vector<int> winners;  // after each stage, of the last arbitration
+    std::vector<int> winners;    // after each stage, of the last arbitration
     std::vector<double> values;  // the running value after each stage, likewise
-    double last{0.0};          // the MV set at the last arbitration (for rate_limit)
+    double last{0.0};            // the MV set at the last arbitration (for rate_limit)
   };
 
   int element(const std::string& name);
@@ -108,7 +113,7 @@ class SelectorNetwork {
   std::vector<std::string> agents_;     // declaration order = proposal order
   std::vector<std::string> agent_mvs_;  // the MV each agent drives
   std::vector<std::string> elements_;
-  std::vector<Network> networks_;       // in the plant's MV order
+  std::vector<Network> networks_;  // in the plant's MV order
   // For write_record: the networks in dump()'s key order, and every MV and
   // element name quoted once as JSON text.
   std::vector<std::size_t> record_order_;

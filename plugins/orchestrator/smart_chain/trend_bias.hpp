@@ -56,23 +56,23 @@ class TrendBias {
 
  private:
   struct Agent {
-    std::size_t agent;     // proposal index
-    std::size_t gain;      // index into gains_
-    std::size_t cv;        // signal index of the CV
-    bool lower;            // side: the constraint is a lower bound
+    std::size_t agent;  // proposal index
+    std::size_t gain;   // index into gains_
+    std::size_t cv;     // signal index of the CV
+    bool lower;         // side: the constraint is a lower bound
     bool sp_constant;
-    double sp;             // constant setpoint
-    std::size_t sp_signal; // or its signal index
-    double band;           // [CV unit]
-    double sign;           // +1 in a MAX stage, -1 in a MIN stage
+    double sp;              // constant setpoint
+    std::size_t sp_signal;  // or its signal index
+    double band;            // [CV unit]
+    double sign;            // +1 in a MAX stage, -1 in a MIN stage
     std::size_t mv;
   };
   struct Guard {
     std::size_t signal;
-    bool below;            // active while signal < threshold (else signal > threshold)
+    bool below;  // active while signal < threshold (else signal > threshold)
     double threshold;
     std::size_t mv;
-    double forbidden;      // +1: no push that raises the MV; -1: none that lowers it
+    double forbidden;  // +1: no push that raises the MV; -1: none that lowers it
   };
 
   std::vector<Gain> gains_;

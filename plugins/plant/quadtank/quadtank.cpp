@@ -66,8 +66,7 @@ nlohmann::json QuadTank::describe() const {
   const auto guess = steady_state(v_guess_, v_guess_);
   nlohmann::json states = nlohmann::json::array(), inflows = nlohmann::json::array();
   for (int i = 0; i < 4; ++i) {
-    states.push_back({{"name", kLevels[i]}, {"unit", "cm"}, {"guess", guess[i]}, {"scale", 10.0},
-                      {"min", 0.0}, {"max", c_.h_max}, {"format", ".2f"}});
+    states.push_back({{"name", kLevels[i]}, {"unit", "cm"}, {"guess", guess[i]}, {"scale", 10.0}, {"min", 0.0}, {"max", c_.h_max}, {"format", ".2f"}});
     inflows.push_back({{"name", kInflows[i]}, {"unit", "cm3/s"}, {"nominal", 0.0}, {"format", ".2f"}});
   }
   return {{"states", states},

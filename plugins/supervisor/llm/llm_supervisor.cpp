@@ -17,18 +17,30 @@ using Kind = sdk::PromptFields::Kind;
 // Slots: the system's first, then the state's own (the state template may
 // use both).
 enum Slot : std::size_t {
-  kChain, kKnobs, kRegimes, kRegimeField, kRationaleMax, kPeriodS, kAnswerFields,
+  kChain,
+  kKnobs,
+  kRegimes,
+  kRegimeField,
+  kRationaleMax,
+  kPeriodS,
+  kAnswerFields,
   kSystemCount,
-  kT = kSystemCount, kRateWindowS, kCvs, kMvs, kTunables, kRegime, kAgents,
+  kT = kSystemCount,
+  kRateWindowS,
+  kCvs,
+  kMvs,
+  kTunables,
+  kRegime,
+  kAgents,
   kStateCount
 };
 
 sdk::PromptFields make_fields(bool state) {
   sdk::PromptFields f = {
-      {"chain", Kind::text},          // the agents by MV, highest priority first, from the network
-      {"knobs", Kind::text},          // one line per tunable: name, unit, bounds, description
-      {"regimes", Kind::text},        // the declared regimes, comma-separated
-      {"regime_field", Kind::text},   // the answer's regime field
+      {"chain", Kind::text},         // the agents by MV, highest priority first, from the network
+      {"knobs", Kind::text},         // one line per tunable: name, unit, bounds, description
+      {"regimes", Kind::text},       // the declared regimes, comma-separated
+      {"regime_field", Kind::text},  // the answer's regime field
       {"rationale_max", Kind::integer},
       {"period_s", Kind::number},     // the supervisory period
       {"answer_fields", Kind::text},  // the answer's fields, comma-separated
@@ -49,7 +61,8 @@ std::string num(const nlohmann::json& v, const char* spec = "{:.4g}") {
   return v.is_number() ? fmt::format(fmt::runtime(spec), v.get<double>()) : "n/a";
 }
 std::string str(const nlohmann::json& v, const std::string& none = "n/a") {
-  return v.is_string() ? v.get<std::string>() : v.is_number_integer() ? v.dump() : none;
+  return v.is_string() ? v.get<std::string>() : v.is_number_integer() ? v.dump()
+                                                                      : none;
 }
 
 using sdk::llm::trim;
@@ -83,8 +96,7 @@ nlohmann::json LlmSupervisor::answer_schema(const std::vector<sdk::Context::Tuna
   }
   props["rationale"] = {{"type", "string"}, {"maxLength", rationale_max}, {"description", "one short sentence"}};
   required.push_back("rationale");
-  return {{"type", "object"}, {"additionalProperties", false}, {"required", required},
-          {"properties", nlohmann::json::parse(props.dump())}};
+  return {{"type", "object"}, {"additionalProperties", false}, {"required", required}, {"properties", nlohmann::json::parse(props.dump())}};
 }
 
 LlmSupervisor::LlmSupervisor(const sdk::Params& params, const sdk::Context& context, sdk::Host& host)

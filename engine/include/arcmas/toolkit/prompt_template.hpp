@@ -82,7 +82,10 @@ class TemplateError : public std::runtime_error {
  *  is its position in declaration order. */
 class PromptFields {
  public:
-  enum class Kind { number, integer, text, flag };
+  enum class Kind { number,
+                    integer,
+                    text,
+                    flag };
   struct Field {
     std::string name;
     Kind kind;
@@ -202,7 +205,8 @@ class PromptValues {
   void format_into(std::string& out, std::size_t slot, const std::string& given) const {
     const auto& v = values_.at(slot);
     if (!v.set) return;
-    const std::string& format = !given.empty() ? given : !v.format.empty() ? v.format : kPlain;
+    const std::string& format = !given.empty() ? given : !v.format.empty() ? v.format
+                                                                           : kPlain;
     auto it = std::back_inserter(out);
     switch ((*fields_)[slot].kind) {
       case PromptFields::Kind::number: fmt::format_to(it, fmt::runtime(format), v.number); break;
@@ -286,10 +290,14 @@ class PromptTemplate {
 
  private:
   struct Node {
-    enum Op { literal, value, section, inverted, close } op{literal};
+    enum Op { literal,
+              value,
+              section,
+              inverted,
+              close } op{literal};
     std::size_t slot{0};
-    std::string text;     // literal: the text; value: the {fmt} format string ("" = the value's own)
-    std::size_t end{0};   // section, inverted: index of the closing node
+    std::string text;    // literal: the text; value: the {fmt} format string ("" = the value's own)
+    std::size_t end{0};  // section, inverted: index of the closing node
   };
 
   class Compiler {

@@ -236,7 +236,8 @@ class RegimeRules {
             bool ok = true;
             for (const auto& [k, v] : match_) {
               const auto it = a.find(k);
-              const std::string have = it == a.end() ? "" : it->is_string() ? it->get<std::string>() : it->dump();
+              const std::string have = it == a.end() ? "" : it->is_string() ? it->get<std::string>()
+                                                                            : it->dump();
               if (have != v) ok = false;
             }
             if (ok) {
@@ -274,7 +275,8 @@ class RegimeRules {
               ok = v >= x;
             }
             if (!ok) return false;
-            const char* op = k == "switches_at_least" ? ">=" : (k == "below" || k == "rate_below") ? "<" : ">";
+            const char* op = k == "switches_at_least" ? ">=" : (k == "below" || k == "rate_below") ? "<"
+                                                                                                   : ">";
             facts += (facts.empty() ? "" : ", ") + label + " " + num(v) + " " + op + " " + num(x);
           }
           why = facts;
@@ -285,7 +287,12 @@ class RegimeRules {
     }
 
    private:
-    enum class Kind { all, any, negation, agent, cv, mv };
+    enum class Kind { all,
+                      any,
+                      negation,
+                      agent,
+                      cv,
+                      mv };
     Kind kind_{Kind::all};
     std::vector<Condition> children_;
     std::string name_;

@@ -19,10 +19,19 @@ namespace sdk = arcmas::sdk;
 
 namespace {
 
-const std::vector<std::string> kSignals{"C",         "T",       "u0",        "sp_tc_5",
+const std::vector<std::string> kSignals{"C", "T", "u0", "sp_tc_5",
                                         "sp_cc_1000", "sp_tc_20", "sp_tc_0", "sp_cc_3000",
                                         "sp_tc_heater"};
-enum { C, T, U0, SP_TC5, SP_CC1000, SP_TC20, SP_TC0, SP_CC3000, SP_HEATER, N_SIGNALS };
+enum { C,
+       T,
+       U0,
+       SP_TC5,
+       SP_CC1000,
+       SP_TC20,
+       SP_TC0,
+       SP_CC3000,
+       SP_HEATER,
+       N_SIGNALS };
 
 json controller_context(double period_s = 10.0) {
   return {{"name", "cowbarn_arc"},
@@ -75,7 +84,8 @@ class Inputs {
   double gauss() { return std::normal_distribution<double>(0.0, 1.0)(rng_); }
   double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
   bool jump() { return uniform() < 0.03; }
-  static double clamp(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+  static double clamp(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi
+                                                                                    : v; }
 
   std::mt19937_64 rng_;
   std::array<double, N_SIGNALS> s_{1000.0, 15.0, 50.0, 5.0, 1000.0, 20.0, 0.0, 3000.0, 10.0};
@@ -219,12 +229,16 @@ TEST_CASE("cowbarn_arc: bit-for-bit equal to PiBlocks + the chain written out") 
       }
     }
     int c1 = -1, c2 = -1;
-    if (u < 0.0) u = 0.0, c1 = 7;
-    else if (u > 100.0) u = 100.0, c1 = 7;
+    if (u < 0.0)
+      u = 0.0, c1 = 7;
+    else if (u > 100.0)
+      u = 100.0, c1 = 7;
     double u2 = r[5];
     const int w2 = 6;
-    if (u2 < 0.0) u2 = 0.0, c2 = 7;
-    else if (u2 > 100.0) u2 = 100.0, c2 = 7;
+    if (u2 < 0.0)
+      u2 = 0.0, c2 = 7;
+    else if (u2 > 100.0)
+      u2 = 100.0, c2 = 7;
     for (int k = 0; k < 6; ++k) pi[k].applied(k == 5 ? u2 : u);
 
     const auto o = step(c, s);
@@ -301,8 +315,7 @@ TEST_CASE("cowbarn_arc: byte-identical to the pi agents + selector_chain (Archit
                             {"tc_0", "u1", "T", -14.02, 334}};
   json agent_list = json::array();
   for (auto& a : agents) {
-    json ctx{{"name", a.name}, {"signals", kSignals}, {"period_s", 10.0},
-             {"sample_period_s", 1.0}, {"seed", 7}};
+    json ctx{{"name", a.name}, {"signals", kSignals}, {"period_s", 10.0}, {"sample_period_s", 1.0}, {"seed", 7}};
     a.h = pi_so.create({{"cv", a.cv}, {"sp", "sp_" + a.name}, {"Kc", a.Kc}, {"Ti", a.Ti}}, ctx);
     agent_list.push_back({{"name", a.name}, {"mv", a.mv}});
     // Before the first poll: the initial applied MV.

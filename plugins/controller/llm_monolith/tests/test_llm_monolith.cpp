@@ -64,8 +64,9 @@ json context() {
            {{"sys", {{"file", "sys.txt"}, {"text", "MVS\n{{actuators}}\nLIMITS\n{{constraints}}\nANSWER {{answer_example}}"}}},
             {"state",
              {{"file", "state.txt"},
-              {"text", "t={{t}} s ({{t_h:.2f}} h)\n{{measurements}}\n{{constraints_now}}\n{{defaults}}\nprev: "
-                       "{{previous}}\nhist:\n{{history}}"}}}}}};
+              {"text",
+               "t={{t}} s ({{t_h:.2f}} h)\n{{measurements}}\n{{constraints_now}}\n{{defaults}}\nprev: "
+               "{{previous}}\nhist:\n{{history}}"}}}}}};
 }
 
 json params() {
@@ -78,10 +79,8 @@ json params() {
            {{"pump", {{"range", {0, 10}}, {"unit", "V"}, {"default", "v_def"}, {"label", "pump"}}},
             {"valve", {{"range", {0, 100}}, {"unit", "%"}, {"default", 50}}}}},
           {"constraints",
-           {{{"name", "overflow"}, {"rank", 1}, {"cv", "h"}, {"side", "upper"}, {"bound", "h_max"}, {"band", 0.05},
-             {"mvs", {{"pump", "lower"}}}},
-            {{"name", "cool"}, {"rank", 2}, {"cv", "q"}, {"side", "upper"}, {"bound", 40}, {"band", 1},
-             {"mvs", {{"valve", "raise"}}}}}}};
+           {{{"name", "overflow"}, {"rank", 1}, {"cv", "h"}, {"side", "upper"}, {"bound", "h_max"}, {"band", 0.05}, {"mvs", {{"pump", "lower"}}}},
+            {{"name", "cool"}, {"rank", 2}, {"cv", "q"}, {"side", "upper"}, {"bound", 40}, {"band", 1}, {"mvs", {{"valve", "raise"}}}}}}};
 }
 
 struct Harness {

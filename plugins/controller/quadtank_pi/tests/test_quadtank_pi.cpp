@@ -15,7 +15,14 @@ namespace sdk = arcmas::sdk;
 namespace {
 
 const std::vector<std::string> kSignals{"h1", "h2", "h3", "h4", "sp_h1", "sp_h2", "h_upper_max"};
-enum { H1, H2, H3, H4, SP1, SP2, LIM, N_SIGNALS };
+enum { H1,
+       H2,
+       H3,
+       H4,
+       SP1,
+       SP2,
+       LIM,
+       N_SIGNALS };
 
 json context() {
   return {{"name", "quadtank_pi"},

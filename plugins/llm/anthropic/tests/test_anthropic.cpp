@@ -152,8 +152,7 @@ TEST_CASE("the request's timeout_s bounds the wait") {
 
 TEST_CASE("a refused connection fails after the retries") {
   RefusedPort closed;
-  auto r = make({{"base_url", closed.base_url()}, {"model", "m"}, {"retries", 2},
-                 {"backoff_s", 0.01}})
+  auto r = make({{"base_url", closed.base_url()}, {"model", "m"}, {"retries", 2}, {"backoff_s", 0.01}})
                .complete(operator_request().dump());
   CHECK_FALSE(r.ok);
   CHECK(r.attempts == 3);

@@ -21,9 +21,7 @@ namespace {
  *  the stand-in reads (one of them left out with @p drop = "mode", "alpha"
  *  or "osc") among some it does not. */
 json context(const std::string& mode, double alpha, bool oscillating, const std::string& drop = "") {
-  json c = {{"t", 600},          {"y", 25.21},           {"sp", 25.0},
-            {"v", 0.21},         {"unit", "degC"},       {"zone", "inside band"},
-            {"flips", 1},        {"history_size", 4},    {"recommended_modes", "IAA?"}};
+  json c = {{"t", 600}, {"y", 25.21}, {"sp", 25.0}, {"v", 0.21}, {"unit", "degC"}, {"zone", "inside band"}, {"flips", 1}, {"history_size", 4}, {"recommended_modes", "IAA?"}};
   if (drop != "mode") c["recommended_mode"] = mode;
   if (drop != "alpha") c["alpha"] = alpha;
   if (drop != "osc") c["oscillating"] = oscillating;

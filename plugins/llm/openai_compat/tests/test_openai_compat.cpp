@@ -188,8 +188,7 @@ TEST_CASE("retries stop at the request's deadline") {
 
 TEST_CASE("a refused connection fails after the retries") {
   RefusedPort closed;
-  auto backend = make({{"base_url", closed.base_url()}, {"model", "m"}, {"retries", 2},
-                       {"backoff_s", 0.01}});
+  auto backend = make({{"base_url", closed.base_url()}, {"model", "m"}, {"retries", 2}, {"backoff_s", 0.01}});
   auto r = backend.complete(operator_request().dump());
   CHECK_FALSE(r.ok);
   CHECK_FALSE(r.fatal);
@@ -231,8 +230,7 @@ TEST_CASE("the body carries the model, messages and a json_schema response forma
 
 TEST_CASE("params override temperature, seed and max_tokens, and drop cache_prompt") {
   LlmTestServer server;
-  auto backend = make(params_for(server, {{"temperature", 0.7}, {"seed", 7}, {"max_tokens", 64},
-                                          {"cache_prompt", false}}));
+  auto backend = make(params_for(server, {{"temperature", 0.7}, {"seed", 7}, {"max_tokens", 64}, {"cache_prompt", false}}));
   REQUIRE(backend.complete(operator_request().dump()).ok);
   const json body = server.last_request().json();
   CHECK(body["temperature"] == 0.7);

@@ -162,26 +162,17 @@ std::string error_message(const json& params, const json& extra_prompts = json::
 
 // tc_5: T >= 5, fan, MIN stage. cc_1000: C <= 1000, fan, MAX stage.
 json tc5(bool lever_b = false, double rate_max = 1e6) {
-  json p = {{"cv", "T"},       {"sp", 5.0},          {"constraint", "lower"},
-            {"u_idle", 100.0}, {"u_saturate", 0.0},  {"pb", 2.0},
-            {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "degC"},
-            {"mv_label", "fan u1"}, {"prompts", kPrompts}};
+  json p = {{"cv", "T"}, {"sp", 5.0}, {"constraint", "lower"}, {"u_idle", 100.0}, {"u_saturate", 0.0}, {"pb", 2.0}, {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "degC"}, {"mv_label", "fan u1"}, {"prompts", kPrompts}};
   if (lever_b) p["Ti"] = 100;
   return p;
 }
 json cc1000(bool lever_b = false, double rate_max = 1e6) {
-  json p = {{"cv", "C"},       {"sp", "sp_cc_1000"},   {"constraint", "upper"},
-            {"u_idle", 0.0},   {"u_saturate", 100.0},  {"pb", 100.0},
-            {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "ppm"},
-            {"mv_label", "fan u1"}, {"prompts", kPrompts}};
+  json p = {{"cv", "C"}, {"sp", "sp_cc_1000"}, {"constraint", "upper"}, {"u_idle", 0.0}, {"u_saturate", 100.0}, {"pb", 100.0}, {"rate_max", rate_max}, {"lever_b", lever_b}, {"unit", "ppm"}, {"mv_label", "fan u1"}, {"prompts", kPrompts}};
   if (lever_b) p["Ti"] = "10 min";
   return p;
 }
 json tc0(bool guard = true) {
-  return {{"cv", "T"},       {"sp", "sp_tc_0"},     {"constraint", "lower"},
-          {"u_idle", 100.0}, {"u_saturate", 0.0},   {"pb", 2.0},
-          {"rate_max", 1e6}, {"lever_b", false},    {"unit", "degC"},
-          {"safety_override", true}, {"guard", guard}, {"prompts", kPrompts}};
+  return {{"cv", "T"}, {"sp", "sp_tc_0"}, {"constraint", "lower"}, {"u_idle", 100.0}, {"u_saturate", 0.0}, {"pb", 2.0}, {"rate_max", 1e6}, {"lever_b", false}, {"unit", "degC"}, {"safety_override", true}, {"guard", guard}, {"prompts", kPrompts}};
 }
 
 struct Poll {
@@ -309,9 +300,9 @@ TEST_CASE("llm: every kind of failure falls through to the rule proposal and is 
                  failure("malformed_json: unexpected response (no choices[0].message.content): {}"),
                  failure("")};
   const std::vector<std::string> reasons = {
-      "malformed_json", "schema",         "schema",      "schema",       "schema",       "transport",
-      "timeout",        "malformed_json", "schema",      "out_of_range", "out_of_range", "out_of_range",
-      "http_status",    "http_status",    "too_large",   "transport",    "malformed_json", "transport"};
+      "malformed_json", "schema", "schema", "schema", "schema", "transport",
+      "timeout", "malformed_json", "schema", "out_of_range", "out_of_range", "out_of_range",
+      "http_status", "http_status", "too_large", "transport", "malformed_json", "transport"};
   REQUIRE(reasons.size() == fake.script.size());
   const std::vector<double> T = {4.5, 4.0, 3.0, 5.5, 6.5, 4.8, 4.2, 5.0, 4.6,
                                  4.4, 5.2, 4.9, 4.1, 3.9, 5.1, 4.7, 4.3, 5.3};
@@ -490,19 +481,19 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
   const std::string num = R"([-+]?[0-9]+\.)";
   for (const std::string& re : std::vector<std::string>{
            std::string(R"(CURRENT STATE  \(t = [0-9]+ s\))"),
-        "  measurement = " + num + "[0-9]{2} degC",
-        "  setpoint    = " + num + "[0-9]{2} degC",
-        "  v           = [-+][0-9]+\\.[0-9]{3} degC \\(positive = unsafe side\\), trend = "
-        "[-+][0-9]+\\.[0-9]{3} degC/min",
-        "  zone        : \\|v\\| = [0-9]+\\.[0-9]{3} vs PB/2 = [0-9]+\\.[0-9]{3}, "
-        "(below band|inside band|above band) \\(linear alpha = [0-9]\\.[0-9]{4}, intensity [0-9]{1,3}\\)",
-        std::string("  recommended mode \\(from rule\\)  : (IDLE|ACTIVE|SATURATED)"),
-        "  previous u_request  = " + num + "[0-9]{2} %",
-        std::string("MEMORY"),
-        "  u_extra applied  : [-+][0-9]+\\.[0-9]{2} %  \\(already added; Ti = [0-9.]+ s\\)",
-        std::string(R"(RECENT HISTORY  \(last [0-9]+ polls\))"),
-        "  peak-to-peak: [0-9]+\\.[0-9]{3} degC     mode flips: [0-9]+",
-        std::string("  oscillating: (true|false)")}) {
+           "  measurement = " + num + "[0-9]{2} degC",
+           "  setpoint    = " + num + "[0-9]{2} degC",
+           "  v           = [-+][0-9]+\\.[0-9]{3} degC \\(positive = unsafe side\\), trend = "
+           "[-+][0-9]+\\.[0-9]{3} degC/min",
+           "  zone        : \\|v\\| = [0-9]+\\.[0-9]{3} vs PB/2 = [0-9]+\\.[0-9]{3}, "
+           "(below band|inside band|above band) \\(linear alpha = [0-9]\\.[0-9]{4}, intensity [0-9]{1,3}\\)",
+           std::string("  recommended mode \\(from rule\\)  : (IDLE|ACTIVE|SATURATED)"),
+           "  previous u_request  = " + num + "[0-9]{2} %",
+           std::string("MEMORY"),
+           "  u_extra applied  : [-+][0-9]+\\.[0-9]{2} %  \\(already added; Ti = [0-9.]+ s\\)",
+           std::string(R"(RECENT HISTORY  \(last [0-9]+ polls\))"),
+           "  peak-to-peak: [0-9]+\\.[0-9]{3} degC     mode flips: [0-9]+",
+           std::string("  oscillating: (true|false)")}) {
     INFO(re);
     CHECK(count_matching(state, re) == 1);
   }

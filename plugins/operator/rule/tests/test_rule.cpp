@@ -24,8 +24,7 @@ sdk::Context context(const std::string& name = "tc_5", double period_s = 60.0,
                            {"mv", "u1"},
                            {"signals", {"C", "T", "sp_tc_5", "sp_cc_1000", "u0"}},
                            {"signal_info", signal_info},
-                           {"mv_info", {{"u1", {{"unit", u_max == 100.0 ? "%" : "kW"}, {"format", ".1f"},
-                                                {"min", u_min}, {"max", u_max}}}}},
+                           {"mv_info", {{"u1", {{"unit", u_max == 100.0 ? "%" : "kW"}, {"format", ".1f"}, {"min", u_min}, {"max", u_max}}}}},
                            {"period_s", period_s},
                            {"sample_period_s", 2.0},
                            {"initial_u", initial_u},
@@ -50,20 +49,14 @@ std::string error_key(const json& params, double period_s = 60.0) {
 // A MIN-stage temperature agent (tc_5) and a MAX-stage CO2 agent (cc_1000),
 // with a slew limit too wide to matter unless a test sets it.
 json tc5(double rate_max = 1e6) {
-  return {{"cv", "T"},        {"sp", 5.0},         {"constraint", "lower"},
-          {"u_idle", 100.0},  {"u_saturate", 0.0}, {"pb", 2.0},
-          {"rate_max", rate_max}};
+  return {{"cv", "T"}, {"sp", 5.0}, {"constraint", "lower"}, {"u_idle", 100.0}, {"u_saturate", 0.0}, {"pb", 2.0}, {"rate_max", rate_max}};
 }
 json cc1000() {
-  return {{"cv", "C"},       {"sp", 1000.0},        {"constraint", "upper"},
-          {"u_idle", 0.0},   {"u_saturate", 100.0}, {"pb", 100.0},
-          {"rate_max", 1e6}};
+  return {{"cv", "C"}, {"sp", 1000.0}, {"constraint", "upper"}, {"u_idle", 0.0}, {"u_saturate", 100.0}, {"pb", 100.0}, {"rate_max", 1e6}};
 }
 // A heater-like agent (T >= 4, MV up when violated) with Lever B.
 json heater(double Ti = 100.0) {
-  return {{"cv", "T"},        {"sp", 4.0},           {"constraint", "lower"},
-          {"u_idle", 0.0},    {"u_saturate", 100.0}, {"pb", 2.0},
-          {"rate_max", 1e6},  {"lever_b", true},     {"Ti", Ti}};
+  return {{"cv", "T"}, {"sp", 4.0}, {"constraint", "lower"}, {"u_idle", 0.0}, {"u_saturate", 100.0}, {"pb", 2.0}, {"rate_max", 1e6}, {"lever_b", true}, {"Ti", Ti}};
 }
 
 struct Poll {
@@ -160,12 +153,12 @@ TEST_CASE("rule: upper constraint (cc_1000, a MAX-stage fan agent) across the ba
 TEST_CASE("rule: the slew clamp around the agent's own last proposal") {
   // 10 %/min at a 60 s poll: at most 10 % per poll. Initial MV 50 %.
   auto op = make(tc5(10.0));
-  CHECK(poll(op, 0, 3.0).u == 40.0);  // wants 0
-  CHECK(poll(op, 0, 3.0).u == 30.0);  // from its own 40, whatever was applied
-  op.applied(0, 70.0);  // another agent won and the fan went up
-  CHECK(poll(op, 0, 3.0).u == 20.0);  // the applied MV does not move the reference
+  CHECK(poll(op, 0, 3.0).u == 40.0);    // wants 0
+  CHECK(poll(op, 0, 3.0).u == 30.0);    // from its own 40, whatever was applied
+  op.applied(0, 70.0);                  // another agent won and the fan went up
+  CHECK(poll(op, 0, 3.0).u == 20.0);    // the applied MV does not move the reference
   CHECK(op.law().u_applied() == 70.0);  // it is only tracked (an LLM agent shows it)
-  CHECK(poll(op, 0, 7.0).u == 30.0);  // wants 100: one step up from 20
+  CHECK(poll(op, 0, 7.0).u == 30.0);    // wants 100: one step up from 20
   for (int i = 0; i < 6; ++i) poll(op, 0, 7.0);
   CHECK(poll(op, 0, 7.0).u == 100.0);  // 90 + 10, never past 100
   CHECK(poll(op, 0, 7.0).u == 100.0);

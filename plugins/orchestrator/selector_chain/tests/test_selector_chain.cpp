@@ -16,8 +16,7 @@ namespace {
 
 // Agents deliberately declared in another order than the network lists them.
 const std::vector<std::pair<std::string, std::string>> kAgents{
-    {"tc_heater", "u2"}, {"cc_1000", "u1"}, {"tc_5", "u1"},
-    {"tc_20", "u1"},     {"tc_0", "u1"},    {"cc_3000", "u1"}};
+    {"tc_heater", "u2"}, {"cc_1000", "u1"}, {"tc_5", "u1"}, {"tc_20", "u1"}, {"tc_0", "u1"}, {"cc_3000", "u1"}};
 
 json context_json() {
   json agents = json::array();
@@ -72,8 +71,7 @@ Result run(SelectorChain& sc, double u0, std::map<std::string, double> p) {
 
 // A baseline where u0 (50) wins u1 and the heater wins u2.
 std::map<std::string, double> idle() {
-  return {{"tc_5", 80.0}, {"cc_1000", 10.0}, {"tc_20", 20.0},
-          {"tc_0", 90.0}, {"cc_3000", 0.0},  {"tc_heater", 30.0}};
+  return {{"tc_5", 80.0}, {"cc_1000", 10.0}, {"tc_20", 20.0}, {"tc_0", 90.0}, {"cc_3000", 0.0}, {"tc_heater", 30.0}};
 }
 
 std::map<std::string, double> with(std::map<std::string, double> p,

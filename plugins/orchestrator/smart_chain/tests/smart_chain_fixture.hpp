@@ -16,11 +16,18 @@ using arcmas::plugins::SmartChain;
 
 // Agents deliberately declared in another order than the network lists them.
 inline const std::vector<std::pair<std::string, std::string>> kAgents{
-    {"tc_heater", "u2"}, {"cc_1000", "u1"}, {"tc_5", "u1"},
-    {"tc_20", "u1"},     {"tc_0", "u1"},    {"cc_3000", "u1"}};
+    {"tc_heater", "u2"}, {"cc_1000", "u1"}, {"tc_5", "u1"}, {"tc_20", "u1"}, {"tc_0", "u1"}, {"cc_3000", "u1"}};
 
 // Signal order of the fixture's observation.
-enum Signal { kC, kT, kU0, kSpTc5, kSpCc1000, kSpTc20, kSpTc0, kSpCc3000, kNSignals };
+enum Signal { kC,
+              kT,
+              kU0,
+              kSpTc5,
+              kSpCc1000,
+              kSpTc20,
+              kSpTc0,
+              kSpCc3000,
+              kNSignals };
 
 inline json context_json() {
   json agents = json::array();
@@ -106,8 +113,7 @@ inline Result step(SmartChain& sc, double t_s, const std::map<std::string, doubl
 
 // A baseline where u0 (50) wins u1 and the heater wins u2.
 inline std::map<std::string, double> idle() {
-  return {{"tc_5", 80.0}, {"cc_1000", 10.0}, {"tc_20", 20.0},
-          {"tc_0", 90.0}, {"cc_3000", 0.0},  {"tc_heater", 30.0}};
+  return {{"tc_5", 80.0}, {"cc_1000", 10.0}, {"tc_20", 20.0}, {"tc_0", 90.0}, {"cc_3000", 0.0}, {"tc_heater", 30.0}};
 }
 
 inline std::map<std::string, double> with(std::map<std::string, double> p,

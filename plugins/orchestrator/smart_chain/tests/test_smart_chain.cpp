@@ -164,8 +164,7 @@ TEST_CASE("smart_chain: dwell keeps the last winner of a stage while its proposa
   CHECK((r.u1 == 52.0 && r.w1 == "cc_1000"));
   const json held = sc.record()["smart"]["held"];
   REQUIRE(held.size() == 1);
-  CHECK(held[0] == json{{"mv", "u1"}, {"stage", 2}, {"holder", "cc_1000"}, {"raw", "tc_20"}, {"u_held", 52.0},
-                        {"u_raw", 55.0}});
+  CHECK(held[0] == json{{"mv", "u1"}, {"stage", 2}, {"holder", "cc_1000"}, {"raw", "tc_20"}, {"u_held", 52.0}, {"u_raw", 55.0}});
   CHECK(sc.record()["u1"][2] == "cc_1000");
   // Still held at 28 s after its last raw win at 0 s; released at 30 s.
   r = step(sc, 28, with(idle(), {{"cc_1000", 52.0}, {"tc_20", 55.0}}), sig);

@@ -133,11 +133,16 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
         json update = json::object();
         bool bad = false;
         const double r = unit(rng);
-        if (r < 0.15) update["dwell_s"] = uniform(-100, 9.99), bad = true;
-        else if (r < 0.25) update["k_trend_T"] = uniform(500.01, 2000), bad = true;
-        else if (r < 0.3) update["memory"] = 1, bad = true;
-        else if (r < 0.35) update["k_trend_C"] = "high", bad = true;
-        else if (r < 0.4) update["dwell_s"] = std::numeric_limits<double>::infinity(), bad = true;
+        if (r < 0.15)
+          update["dwell_s"] = uniform(-100, 9.99), bad = true;
+        else if (r < 0.25)
+          update["k_trend_T"] = uniform(500.01, 2000), bad = true;
+        else if (r < 0.3)
+          update["memory"] = 1, bad = true;
+        else if (r < 0.35)
+          update["k_trend_C"] = "high", bad = true;
+        else if (r < 0.4)
+          update["dwell_s"] = std::numeric_limits<double>::infinity(), bad = true;
         if (unit(rng) < 0.7) update["dwell_s"] = bad && update.contains("dwell_s") ? update["dwell_s"] : json(uniform(10, 600));
         if (unit(rng) < 0.7) update["k_trend_T"] = bad && update.contains("k_trend_T") ? update["k_trend_T"] : json(uniform(0, 500));
         if (unit(rng) < 0.7) update["k_trend_C"] = bad && update.contains("k_trend_C") ? update["k_trend_C"] : json(uniform(0, 500));
@@ -167,9 +172,12 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
       T = std::clamp(T, -5.0, 25.0), C = std::clamp(C, 500.0, 3500.0);
       for (auto& [n, v] : p) {
         const double r = unit(rng);
-        if (r < 0.05) v = uniform(-10, 110);
-        else if (r < 0.08) v = std::vector<double>{40, 50, 60}[rng() % 3];
-        else v += uniform(-1, 1);
+        if (r < 0.05)
+          v = uniform(-10, 110);
+        else if (r < 0.08)
+          v = std::vector<double>{40, 50, 60}[rng() % 3];
+        else
+          v += uniform(-1, 1);
       }
       const double u0 = unit(rng) < 0.9 ? 50.0 : uniform(0, 100);
       const auto sig = signals(C, T, u0);
@@ -198,8 +206,7 @@ TEST_CASE("smart_chain: priority is never reordered (random proposals, measureme
         bool is_min;
         std::vector<std::string> members;
       };
-      const std::vector<S> stages{{1, true, {"tc_5"}}, {2, false, {"cc_1000", "tc_20"}}, {3, true, {"tc_0"}},
-                                  {4, false, {"cc_3000"}}};
+      const std::vector<S> stages{{1, true, {"tc_5"}}, {2, false, {"cc_1000", "tc_20"}}, {3, true, {"tc_0"}}, {4, false, {"cc_3000"}}};
       double x = u0;
       std::string x_el = "u0";
       REQUIRE(values[0] == u0);

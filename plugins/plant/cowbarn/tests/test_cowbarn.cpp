@@ -143,8 +143,8 @@ TEST_CASE("cowbarn: the defaults are the schema's, and Q_max below Q_min names t
     }
     return "<no error>";
   };
-  CHECK(key_of({{"Q_min", 20}}) == "Q_min");                  // above the default Q_max
-  CHECK(key_of({{"Q_min", 20}, {"Q_max", 15}}) == "Q_min");   // Q_max as it is by default
+  CHECK(key_of({{"Q_min", 20}}) == "Q_min");                 // above the default Q_max
+  CHECK(key_of({{"Q_min", 20}, {"Q_max", 15}}) == "Q_min");  // Q_max as it is by default
   CHECK(key_of({{"Q_min", 2}, {"Q_max", 1}}) == "Q_max");
 }
 

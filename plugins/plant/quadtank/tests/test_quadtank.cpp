@@ -109,7 +109,7 @@ TEST_CASE("quadtank: an empty tank has no outflow and no NaN, a full one spills"
   CHECK(r[3] == Approx(0.57 * 3.14 * 2 / 32));
   // At the rim a rising level stops; a falling one still falls.
   r = rates(p, {20, 5, 20, 5}, {0, 10});
-  CHECK(r[2] == 0.0);          // inflow 0.66 * 32.9 cm3/s > outflow: spills
+  CHECK(r[2] == 0.0);  // inflow 0.66 * 32.9 cm3/s > outflow: spills
   r = rates(p, {20, 5, 10, 5}, {0, 0});
   CHECK(r[0] < 0.0);
   CHECK(r[2] < 0.0);

@@ -76,7 +76,10 @@ std::vector<double> real_zeros(QuadTank& p, const Point& point, double lo, doubl
       double l = a, r = b, fl = fa;
       for (int k = 0; k < 100; ++k) {
         const double m = 0.5 * (l + r), fm = det(transfer(p, point, m));
-        if ((fm < 0) == (fl < 0)) l = m, fl = fm; else r = m;
+        if ((fm < 0) == (fl < 0))
+          l = m, fl = fm;
+        else
+          r = m;
       }
       z.push_back(0.5 * (l + r));
     }

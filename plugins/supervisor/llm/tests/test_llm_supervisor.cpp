@@ -4,8 +4,8 @@
 
 #include "llm_supervisor.hpp"
 
-using nlohmann::json;
 using arcmas::plugins::LlmSupervisor;
+using nlohmann::json;
 using Tunable = arcmas::sdk::Context::Tunable;
 
 TEST_CASE("llm_supervisor: the answer schema is generated from the tunables and regimes") {
@@ -18,8 +18,7 @@ TEST_CASE("llm_supervisor: the answer schema is generated from the tunables and 
   const auto& p = s.at("properties");
   CHECK(p.size() == 4);
   CHECK(p.at("mode").at("enum") == json{"calm", "storm"});
-  CHECK(p.at("hold_s") == json{{"type", "integer"}, {"minimum", 10}, {"maximum", 600},
-                               {"description", "how long a winner holds"}});
+  CHECK(p.at("hold_s") == json{{"type", "integer"}, {"minimum", 10}, {"maximum", 600}, {"description", "how long a winner holds"}});
   // Fractional bounds become the whole numbers inside them; no description
   // falls back to the name.
   CHECK(p.at("gain_x").at("minimum") == 1);

@@ -4,9 +4,9 @@
 
 #include "scheduled.hpp"
 
-using nlohmann::json;
 using arcmas::sdk::ParamError;
 using arcmas::sdk::RegimeRules;
+using nlohmann::json;
 
 namespace {
 
@@ -42,7 +42,7 @@ std::string error_key(const json& spec) {
 TEST_CASE("regime rules: the first rule that holds wins, else otherwise") {
   const auto r = RegimeRules::parse(kSpec, "classification", {"X"}, {"m"}, kBounds);
   CHECK(r.classify(snapshot(11, 0.5, 95, 5, "ACTIVE")).regime == "hot");  // both hold: the first
-  CHECK(r.classify(snapshot(11, -0.5, 95, 0, "IDLE")).regime == "calm");   // falling: not hot
+  CHECK(r.classify(snapshot(11, -0.5, 95, 0, "IDLE")).regime == "calm");  // falling: not hot
   CHECK(r.classify(snapshot(5, 0, 10, 3, "IDLE")).regime == "busy");
   CHECK(r.classify(snapshot(5, 0, 10, 0, "ACTIVE")).regime == "busy");
   const auto calm = r.classify(snapshot(5, 0, 10, 2, "IDLE"));
