@@ -181,6 +181,12 @@ if(Python3_Interpreter_FOUND)
                        "docs: documented commands and options exist" "docs: mkdocs build --strict"
                        "docs: links and anchors" "docs: runnable blocks"
                        PROPERTIES LABELS e2e SKIP_RETURN_CODE 77 TIMEOUT 900)
+  # The blocks marked slow (the example campaign, the longer compares, the
+  # benchmark), each page's runnable blocks before them run too; the
+  # llama-peer blocks are the live_server tests' own.
+  arcmas_add_test(NAME "docs: slow blocks" LABEL slow
+                  COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/run_blocks.py" --slow
+                          "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${_docs_work}/slow-blocks")
 endif()
 
 # Every test carries exactly one label (cmake/ArcmasTests.cmake).

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Runs the shell blocks of the documentation that are marked runnable.
 
-    run_blocks.py ARCMAS_CLI SOURCE_DIR SCRATCH_DIR [PAGE...]
+    run_blocks.py [--slow] ARCMAS_CLI SOURCE_DIR SCRATCH_DIR [PAGE...]
 
 A block is marked by an HTML comment on the line right before its fence,
 which the rendered page does not show:
@@ -12,7 +12,12 @@ which the rendered page does not show:
     ```
 
 `<!-- slow -->` marks a block that runs as written but takes longer than
-this test allows (it is not run here); a usage synopsis is not marked.
+60 s: it is not run, unless --slow is given. With --slow only the pages
+that hold a slow block are run, their runnable and slow blocks in order (a
+slow block may build on the runnable ones before it), a slow block within
+30 min; the blocks that build or start the llama.cpp server of
+tools/llama-peer.sh are left out, since the live_server tests run that
+script. A usage synopsis is not marked.
 A block marked `<!-- prints -->`, after a runnable block, is what that
 block prints: each of its lines but `...` must appear in the output (stdout
 and stderr together), in order, as part of a line; a `...` within a line
@@ -35,6 +40,8 @@ import time
 from pathlib import Path
 
 TIMEOUT_S = 60
+SLOW_TIMEOUT_S = 1800
+COVERED_ELSEWHERE = ("llama-peer.sh",)  # the live_server tests run it
 MARK = re.compile(r"^<!--\s*(runnable|slow|prints)\s*-->\s*$")
 FENCE = re.compile(r"^(\s*)(```+|~~~+)\s*([A-Za-z0-9_+-]*)")
 
@@ -108,11 +115,15 @@ def prints_ok(expected, output):
 
 
 def main():
-    if len(sys.argv) < 4:
+    args = sys.argv[1:]
+    run_slow = bool(args) and args[0] == "--slow"
+    if run_slow:
+        args = args[1:]
+    if len(args) < 3:
         sys.exit(__doc__)
-    cli = Path(sys.argv[1]).resolve()
-    source, scratch = Path(sys.argv[2]).resolve(), Path(sys.argv[3]).resolve()
-    pages = [Path(p) for p in sys.argv[4:]] or [Path("README.md")] + sorted(
+    cli = Path(args[0]).resolve()
+    source, scratch = Path(args[1]).resolve(), Path(args[2]).resolve()
+    pages = [Path(p) for p in args[3:]] or [Path("README.md")] + sorted(
         p.relative_to(source) for p in (source / "docs").rglob("*.md"))
     env = dict(os.environ)
     env["PATH"] = f"{cli.parent}{os.pathsep}{env.get('PATH', '')}"
@@ -120,14 +131,18 @@ def main():
     failures, ran, slow = [], 0, 0
     for page in pages:
         found = blocks(source / page)
-        if not any(kind == "runnable" for kind, _, _ in found):
+        if run_slow:
+            found = [(k, n, t) for k, n, t in found if not (k == "slow" and any(c in t for c in COVERED_ELSEWHERE))]
+            if not any(kind == "slow" for kind, _, _ in found):
+                continue
+        elif not any(kind == "runnable" for kind, _, _ in found):
             slow += sum(kind == "slow" for kind, _, _ in found)
             continue
         folder = scratch_for(source, scratch, page, cli.parent.parent)
         last = None  # (line, output) of the last runnable block
         for kind, line, text in found:
             where = f"{page}:{line}"
-            if kind == "slow":
+            if kind == "slow" and not run_slow:
                 slow += 1
                 continue
             if kind == "prints":
@@ -140,14 +155,16 @@ def main():
                                     f"--- its output ---\n{last[1][-3000:]}")
                 continue
             ran += 1
+            slow += kind == "slow"
+            limit = SLOW_TIMEOUT_S if kind == "slow" else TIMEOUT_S
             started = time.monotonic()
             try:
                 r = subprocess.run(["bash", "-e", "-o", "pipefail", "-c", text], cwd=folder, env=env,
                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                   timeout=TIMEOUT_S)
+                                   timeout=limit)
             except subprocess.TimeoutExpired as e:
                 out = e.stdout.decode(errors="replace") if isinstance(e.stdout, bytes) else (e.stdout or "")
-                failures.append(f"{where}: took longer than {TIMEOUT_S} s (mark it <!-- slow -->?)\n{text}"
+                failures.append(f"{where}: took longer than {limit} s (mark it <!-- slow -->?)\n{text}"
                                 f"--- output ---\n{out[-3000:]}")
                 last = (line, out)
                 continue
@@ -156,8 +173,13 @@ def main():
                 failures.append(f"{where}: exited {r.returncode}\n{text}--- output ---\n{r.stdout[-3000:]}")
             else:
                 print(f"ok {where} ({time.monotonic() - started:.1f} s)")
+        if run_slow:
+            shutil.rmtree(folder, ignore_errors=True)  # a campaign's runs are large
     for f in failures:
         print(f"FAILED {f}")
+    if run_slow:
+        print(f"{ran} blocks run ({slow} of them slow), {len(failures)} failed")
+        return 1 if failures or slow == 0 else 0
     print(f"{ran} runnable blocks run, {len(failures)} failed; {slow} marked slow, not run")
     return 1 if failures or ran == 0 else 0
 
