@@ -156,8 +156,10 @@ TEST_CASE("an answer slower than read_timeout_s is a timeout") {
   CHECK(r.reason == arcmas::sdk::llm::kTimeout);
   CHECK(r.attempts == 1);
   CHECK(elapsed < 1.2);
-  // The latency is the wait, read_timeout_s at least.
-  CHECK(r.latency_s >= 0.3);
+  // The latency is the wait, about read_timeout_s: the socket's timer may
+  // end a fraction of a millisecond before the interval the backend measures
+  // around it (0.29996 s was seen), so the bound leaves 10 ms.
+  CHECK(r.latency_s >= 0.29);
   CHECK(r.latency_s <= elapsed);
 }
 
