@@ -187,6 +187,9 @@ if(Python3_Interpreter_FOUND)
   arcmas_add_test(NAME "docs: slow blocks" LABEL slow
                   COMMAND Python3::Interpreter "${PROJECT_SOURCE_DIR}/tools/docs/run_blocks.py" --slow
                           "$<TARGET_FILE:arcmas>" "${PROJECT_SOURCE_DIR}" "${_docs_work}/slow-blocks")
+else()
+  arcmas_skipped_test(NAME "docs: the documentation's checks" LABEL e2e
+                      REASON "no Python 3 interpreter for tools/docs/ (Debian: python3)")
 endif()
 
 # Every test carries exactly one label (cmake/ArcmasTests.cmake).
