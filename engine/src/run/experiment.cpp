@@ -2,11 +2,8 @@
 
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdlib>
-#include <ctime>
 
 #include <fmt/format.h>
 #include <spdlog/logger.h>

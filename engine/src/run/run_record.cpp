@@ -45,7 +45,6 @@ std::unique_ptr<RunRecord> RunRecord::reopen(const std::filesystem::path& out, R
 void RunRecord::write(ManifestStatus status) {
   manifest_["status"] = to_string(status);
   dir_->write_manifest(manifest_);
-  status_ = status;
 }
 
 void RunRecord::complete(const nlohmann::json& metrics, const RunStats& stats) {

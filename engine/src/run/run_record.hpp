@@ -37,7 +37,6 @@ class RunRecord {
 
   RunDirectory& directory() { return *dir_; }
   const std::filesystem::path& path() const { return dir_->path(); }
-  ManifestStatus status() const { return status_; }
 
   /** metrics.json, then the manifest "complete" with the run's figures. */
   void complete(const nlohmann::json& metrics, const RunStats& stats);
@@ -57,7 +56,6 @@ class RunRecord {
 
   std::unique_ptr<RunDirectory> dir_;
   nlohmann::json manifest_;
-  ManifestStatus status_{ManifestStatus::running};
   ManifestStatus before_resume_{ManifestStatus::running};  // reopened: the status on disk
   std::chrono::steady_clock::time_point started_;          // the manifest's wall.elapsed_s counts from here
 };
