@@ -5,12 +5,15 @@
 // value applied to its MV, which its back-calculation integrates.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "sim/arbitration_tier.hpp"
 #include "sim/operator_tier.hpp"
 #include "sim/sample_tier.hpp"
 #include "sim/tier_list.hpp"
+#include "hand_built.hpp"
 #include "tier_fixture.hpp"
 
 using namespace arcmas;
@@ -108,4 +111,96 @@ TEST_CASE("arbitration tier: it keeps the MV history when asked and logs the age
   CHECK(orch.at("mv").at("u1") == 80.0);
   CHECK(orch.at("winners").at("u1") == "cc_1000");
   CHECK_FALSE(rec.controller_begun);  // an orchestrator writes no controller lines
+}
+
+// The same tier on parts built by hand (tests/support/hand_built.hpp): three
+// agents, a on u1 and b, c on u2, and an orchestrator that applies the
+// lowest request on each MV. The plant is the hand-built one of the sample
+// tier's test.
+namespace {
+
+struct HandBuiltArbitration {
+  explicit HandBuiltArbitration(Recorder* rec = nullptr)
+      : doc(params_document("a: {params: {}}\nb: {params: {}}\nc: {params: {}}\n")),
+        plant({nlohmann::json(0), nlohmann::json(80), nlohmann::json(0.001), nlohmann::json(300)}) {
+    agents.push_back(linear_agent(doc, "a", 0, "u1"));
+    agents.push_back(linear_agent(doc, "b", 1, "u2"));
+    agents.push_back(linear_agent(doc, "c", 1, "u2"));
+    arbiter = std::make_unique<ArbiterInstance>(
+        in_memory_plugin<LowestOrchestrator>("lowest"), doc, "/lowest/params", arbiter_context("lowest"));
+    ArbitrationParts in;
+    in.period = s(4);
+    in.log_period = s(60);
+    in.arbiter_name = "lowest";
+    in.arbiter = arbiter.get();
+    in.system = plant.system.get();
+    in.agents = &agents;
+    in.mvs = {"u1", "u2"};
+    in.elements = {"a", "b", "c"};
+    state.proposals = {30.0, 60.0, 40.0};
+    state.modes.assign(3, -1);
+    state.mode_names.assign(3, "");
+    state.polled = {1, 0, 1};
+    state.proposed.assign(3, 1);
+    state.mv = {50.0, 0.0};
+    state.winners.assign(2, -1);
+    state.conditioned.assign(2, -1);
+    history.reserve(2, 8);
+    tier = std::make_unique<ArbitrationTier>(std::move(in), state, rec, &history);
+    tier->schedule(q, 0, 0, s(20));
+    LinearOperator::told().clear();
+  }
+  Document doc;
+  HandBuiltPlant plant;
+  std::vector<AgentSlot> agents;
+  std::unique_ptr<ArbiterInstance> arbiter;
+  RunState state;
+  CommandHistory history;
+  std::unique_ptr<ArbitrationTier> tier;
+  EventQueue q;
+};
+
+}  // namespace
+
+TEST_CASE("arbitration tier, hand-built: the arbiter's MVs reach the plant, and only the polled agents are told") {
+  HandBuiltArbitration x;
+  CHECK_FALSE(x.tier->may_block());  // an orchestrator, no router
+  CHECK(handle_instant(x.q, *x.tier) == 0);
+  CHECK(x.state.mv == std::vector<double>{30.0, 40.0});
+  CHECK(x.state.winners == std::vector<int32_t>{0, 2});
+  CHECK(x.plant.system->commands() == x.state.mv);
+  CHECK(x.state.reinit);
+  // a and c were polled since the last arbitration: each learns its MV's value.
+  CHECK(LinearOperator::told() == std::vector<std::pair<double, double>>{{0.0, 30.0}, {0.0, 40.0}});
+  CHECK(x.state.polled == std::vector<char>{0, 0, 0});
+  CHECK(x.history.size() == 1);
+  CHECK(x.history.values(0)[1] == 40.0);
+
+  // The same MVs again: the plant's commands stand, so no restart.
+  x.state.reinit = false;
+  CHECK(handle_instant(x.q, *x.tier) == s(4));
+  CHECK_FALSE(x.state.reinit);
+  CHECK(LinearOperator::told().size() == 2);  // nobody polled in between
+}
+
+TEST_CASE("arbitration tier, hand-built: a non-finite MV ends the run, naming the arbiter, the MV and the time") {
+  HandBuiltArbitration x;
+  x.state.proposals[1] = std::nan("");  // b comes first on u2, and 40 < NaN is false: b's NaN wins
+  CHECK_THROWS_WITH(handle_instant(x.q, *x.tier), Catch::Matchers::Contains("lowest set u2 to a non-finite value at t = 0 s"));
+}
+
+TEST_CASE("arbitration tier, hand-built: with a recorder, the agents' and the orchestrator's lines") {
+  KeepingRecorder rec;
+  HandBuiltArbitration x(&rec);
+  CHECK(rec.agent_names == std::vector<std::string>{"a", "b", "c"});
+  handle_instant(x.q, *x.tier);
+  CHECK(rec.agent_lines.size() == 2);  // a and c, polled; b was not
+  CHECK(nlohmann::json::parse(rec.agent_lines.at(2).at(0)).at("won") == true);
+  REQUIRE(rec.orchestrator_lines.size() == 1);
+  const auto orch = nlohmann::json::parse(rec.orchestrator_lines[0]);
+  CHECK(orch.at("winners") == nlohmann::json{{"u1", "a"}, {"u2", "c"}});
+  CHECK(orch.at("proposals").at("b") == 60.0);
+  // The winners stand and the log period has not passed: no second line.
+  handle_instant(x.q, *x.tier);
+  CHECK(rec.orchestrator_lines.size() == 1);
 }

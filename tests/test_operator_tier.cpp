@@ -10,6 +10,7 @@
 #include "sim/operator_tier.hpp"
 #include "sim/sample_tier.hpp"
 #include "sim/tier_list.hpp"
+#include "hand_built.hpp"
 #include "tier_fixture.hpp"
 
 using namespace arcmas;
@@ -84,4 +85,81 @@ TEST_CASE("operator tier: a non-finite proposal ends the run, naming the agent a
   EventQueue q;
   tier->schedule(q, 0, 0, s(10));
   CHECK_THROWS_WITH(handle_instant(q, *tier), Contains("agent 'tc_5' proposed a non-finite value at t = 0 s"));
+}
+
+// The same tier on agents built by hand (tests/support/hand_built.hpp): no
+// scenario and no shipped plugin, only what the tier itself must do.
+namespace {
+
+struct HandBuiltOperators {
+  explicit HandBuiltOperators(bool concurrent)
+      : doc(params_document("a:\n  params: {signal: 0, gain: 2, bias: 1, mode: 3}\n"
+                            "b:\n  params: {signal: 1, gain: -1}\n"
+                            "c:\n  params: {signal: 1, gain: 10}\n")),
+        router(doc, loader, 1) {
+    agents.push_back(linear_agent(doc, "a", 0, "u1"));
+    agents.push_back(linear_agent(doc, "b", 1, "u2"));
+    agents.push_back(linear_agent(doc, "c", 1, "u2"));
+    agents[0].config.period = s(2);
+    agents[1].config.period = s(6);
+    agents[2].config.period = s(6);
+    for (auto& a : agents) a.concurrent = concurrent;
+    if (concurrent) pool = std::make_unique<WorkerPool>(3);
+    state.signals = {4.0, 7.0};
+    state.proposals.assign(3, 0.0);
+    state.modes.assign(3, -1);
+    state.mode_names.assign(3, "");
+    state.polled.assign(3, 0);
+    state.proposed.assign(3, 0);
+    tier = std::make_unique<OperatorTier>(agents, router, pool.get(), state);
+    tier->schedule(q, 5, 0, s(20));
+  }
+  Document doc;
+  PluginLoader loader;
+  LlmRouter router;
+  std::vector<AgentSlot> agents;
+  std::unique_ptr<WorkerPool> pool;
+  RunState state;
+  std::unique_ptr<OperatorTier> tier;
+  EventQueue q;
+};
+
+}  // namespace
+
+TEST_CASE("operator tier, hand-built: each agent at its own period, its proposal and mode held until its next poll") {
+  HandBuiltOperators x(false);
+  CHECK_FALSE(x.tier->may_block());  // a router without backends
+  std::vector<SimTime> times;
+  std::vector<std::vector<char>> polled;
+  for (int k = 0; k < 4; ++k) {
+    x.state.polled.assign(3, 0);
+    x.state.signals = {4.0 + k, 7.0 - k};
+    times.push_back(handle_instant(x.q, *x.tier));
+    polled.push_back(x.state.polled);
+  }
+  CHECK(times == std::vector<SimTime>{0, s(2), s(4), s(6)});
+  CHECK(polled == std::vector<std::vector<char>>{{1, 1, 1}, {1, 0, 0}, {1, 0, 0}, {1, 1, 1}});
+  // At 6 s: a sees 7, b and c see 4; b and c were not polled in between.
+  CHECK(x.state.proposals == std::vector<double>{2 * 7.0 + 1, -4.0, 40.0});
+  CHECK(x.state.modes == std::vector<int32_t>{3, -1, -1});
+  CHECK(x.state.proposed == std::vector<char>{1, 1, 1});
+}
+
+TEST_CASE("operator tier, hand-built: concurrent agents due together are polled as one batch on the pool") {
+  HandBuiltOperators serial(false), pooled(true);
+  // One event handed over: a serial tier polls its agent alone, a
+  // concurrent one takes the others due at the instant out of the queue.
+  for (HandBuiltOperators* x : {&serial, &pooled}) x->tier->handle(x->q.pop(), x->q);
+  CHECK(serial.state.polled == std::vector<char>{1, 0, 0});
+  CHECK(pooled.state.polled == std::vector<char>{1, 1, 1});
+  CHECK(pooled.q.next_time() == s(2));
+  handle_instant(serial.q, *serial.tier);  // the other two
+  CHECK(pooled.state.proposals == serial.state.proposals);
+  CHECK(pooled.state.proposals == std::vector<double>{9.0, -7.0, 70.0});
+}
+
+TEST_CASE("operator tier, hand-built: a proposal that is not finite ends the run, naming the agent and the time") {
+  HandBuiltOperators x(false);
+  x.state.signals = {4.0};  // b reads signal 1, which is not there: NaN
+  CHECK_THROWS_WITH(handle_instant(x.q, *x.tier), Contains("agent 'b' proposed a non-finite value at t = 0 s"));
 }

@@ -12,7 +12,11 @@
 #include <utility>
 #include <vector>
 
-#include "sim/assembly.hpp"
+#include "llm/llm_router.hpp"
+#include "plant/plant_system.hpp"
+#include "plugin/plugin_instance.hpp"
+#include "sim/agent_slot.hpp"
+#include "sim/command_conditioning.hpp"
 #include "sim/command_history.hpp"
 #include "sim/run_log.hpp"
 #include "sim/run_state.hpp"

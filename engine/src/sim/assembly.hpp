@@ -19,6 +19,7 @@
 #include "plant/profile.hpp"
 #include "plugin/plugin_instance.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "sim/agent_slot.hpp"
 #include "sim/column_layout.hpp"
 #include "sim/command_conditioning.hpp"
 #include "sim/initial_state.hpp"
@@ -28,25 +29,6 @@
 #include "sim/worker_pool.hpp"
 
 namespace arcmas {
-
-/** One operator agent as the run sees it. */
-struct AgentSlot {
-  ElementConfig config;
-  std::size_t mv{0};  // index of its MV among the plant's inputs
-  std::unique_ptr<OperatorInstance> instance;
-  bool log_every_poll{false};
-  bool concurrent{false};
-  bool reports_mode{true};  // false when its describe() says "reports_mode": false
-  std::string cv;           // the signal it controls, when its describe() says ("" otherwise)
-  std::string selector;     // its stage's kind in the orchestrator's network ("" when unknown)
-  int priority{-1};         // that stage's index in its MV's network (-1 when unknown)
-};
-
-/** Where an element (agent, init, loop) sits in one MV's network. */
-struct StagePlace {
-  int stage{-1};
-  std::string selector;
-};
 
 class Assembly {
  public:

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "base/errors.hpp"
+#include "sim/assembly.hpp"
 
 namespace arcmas {
 

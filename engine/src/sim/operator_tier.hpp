@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "llm/llm_router.hpp"
-#include "sim/assembly.hpp"
+#include "sim/agent_slot.hpp"
 #include "sim/run_state.hpp"
 #include "sim/tier.hpp"
 #include "sim/tier_list.hpp"

@@ -8,7 +8,7 @@
 
 #include "output/recorder.hpp"
 #include "output/json_line.hpp"
-#include "sim/assembly.hpp"
+#include "sim/agent_slot.hpp"
 #include "sim/run_state.hpp"
 
 namespace arcmas {

@@ -10,6 +10,7 @@
 #include "output/log.hpp"
 #include "base/sha256.hpp"
 #include "plugin/context_check.hpp"
+#include "sim/assembly.hpp"
 
 namespace arcmas {
 
@@ -25,12 +26,12 @@ nlohmann::json values_of(const nlohmann::json& tunables) {
 
 }  // namespace
 
-SupervisorTier::SupervisorTier(Assembly& assembly, RunState& state, Recorder* recorder)
-    : a_(assembly),
+SupervisorTier::SupervisorTier(SupervisorParts parts, RunState& state, Recorder* recorder)
+    : in_(std::move(parts)),
       s_(state),
       rec_(recorder),
-      calls_llm_(!assembly.router->empty()),
-      tunables_(values_of(assembly.arbiter->tunables())) {
+      calls_llm_(in_.router && !in_.router->empty()),
+      tunables_(values_of(in_.arbiter->tunables())) {
   if (rec_) rec_->begin_supervisor();
 }
 
@@ -44,20 +45,20 @@ std::vector<TierCounter> SupervisorTier::counters() const {
 void SupervisorTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
   // Every sample, after the measurement, to keep the window; the ticks are
   // the samples at whole multiples of the period from t = 0.
-  queue.push_periodic(start, a_.config.sample_period, Phase::kSupervisor, 0, kind, 0);
+  queue.push_periodic(start, in_.sample_period, Phase::kSupervisor, 0, kind, 0);
 }
 
 void SupervisorTier::handle(const Event& event, EventQueue&) {
   const SimTime t = event.t_us;
   keep_sample(t);
-  if (t >= 0 && t % a_.config.supervisor->period == 0) tick(t);
+  if (t >= 0 && t % in_.period == 0) tick(t);
 }
 
 void SupervisorTier::keep_sample(SimTime t) {
-  const std::size_t n = a_.state_names.size();
+  const std::size_t n = in_.cvs.size();
   Sample s{t, std::vector<double>(s_.signals.begin(), s_.signals.begin() + static_cast<long>(n)), s_.winners};
   window_.push_back(std::move(s));
-  const SimTime w = a_.config.supervisor->rate_window;
+  const SimTime w = in_.rate_window;
   while (!window_.empty() && window_.front().t <= t - w) window_.pop_front();
 }
 
@@ -91,26 +92,25 @@ long SupervisorTier::winner_switches(std::size_t mv) const {
 }
 
 nlohmann::json SupervisorTier::snapshot(SimTime t) const {
-  const auto& desc_states = a_.plant_description.value("states", nlohmann::json::array());
   nlohmann::json cvs = nlohmann::json::object();
-  for (std::size_t i = 0; i < a_.state_names.size(); ++i)
-    cvs[a_.state_names[i]] = {{"unit", i < desc_states.size() ? desc_states[i].value("unit", std::string{}) : ""},
+  for (std::size_t i = 0; i < in_.cvs.size(); ++i)
+    cvs[in_.cvs[i]] = {{"unit", i < in_.cv_units.size() ? in_.cv_units[i] : ""},
                               {"value", s_.signals[i]},
                               {"rate_per_min", rate_per_min(i)}};
   nlohmann::json mvs = nlohmann::json::object();
-  for (std::size_t m = 0; m < a_.input_names.size(); ++m) {
+  for (std::size_t m = 0; m < in_.mvs.size(); ++m) {
     const int32_t w = s_.winners[m];
-    const bool known = w >= 0 && static_cast<std::size_t>(w) < a_.elements.size();
-    const StagePlace place = known ? a_.places[m][static_cast<std::size_t>(w)] : StagePlace{};
-    mvs[a_.input_names[m]] = {{"value", s_.mv[m]},
-                              {"winner", known ? nlohmann::json(a_.elements[static_cast<std::size_t>(w)]) : nlohmann::json()},
+    const bool known = w >= 0 && static_cast<std::size_t>(w) < in_.elements.size();
+    const StagePlace place = known ? in_.places[m][static_cast<std::size_t>(w)] : StagePlace{};
+    mvs[in_.mvs[m]] = {{"value", s_.mv[m]},
+                              {"winner", known ? nlohmann::json(in_.elements[static_cast<std::size_t>(w)]) : nlohmann::json()},
                               {"stage", place.stage >= 0 ? nlohmann::json(place.stage) : nlohmann::json()},
                               {"selector", or_null(place.selector)},
                               {"winner_switches", winner_switches(m)}};
   }
   nlohmann::json agents = nlohmann::json::array();
-  for (std::size_t i = 0; i < a_.agents.size(); ++i) {
-    const AgentSlot& a = a_.agents[i];
+  for (std::size_t i = 0; i < in_.agents->size(); ++i) {
+    const AgentSlot& a = (*in_.agents)[i];
     const bool proposed = s_.proposed[i] != 0;
     nlohmann::json mode;
     if (proposed && !s_.mode_names[i].empty())
@@ -126,7 +126,7 @@ nlohmann::json SupervisorTier::snapshot(SimTime t) const {
                       {"priority", a.priority >= 0 ? nlohmann::json(a.priority) : nlohmann::json()}});
   }
   return {{"t_s", to_seconds(t)},
-          {"rate_window_s", to_seconds(a_.config.supervisor->rate_window)},
+          {"rate_window_s", to_seconds(in_.rate_window)},
           {"cvs", cvs},
           {"mvs", mvs},
           {"tunables", tunables_},
@@ -158,7 +158,7 @@ void SupervisorTier::apply(const std::string& text, nlohmann::json& answer, std:
         "string} or {\"keep\": true, \"reason\": string}";
     return;
   }
-  const std::string refused = a_.arbiter->set_tunables(answer.at("parameters").dump());
+  const std::string refused = in_.arbiter->set_tunables(answer.at("parameters").dump());
   if (!refused.empty()) {
     outcome = "rejected";
     reason = refused;
@@ -166,7 +166,7 @@ void SupervisorTier::apply(const std::string& text, nlohmann::json& answer, std:
   }
   outcome = "accepted";
   regime_ = answer.at("regime").get<std::string>();
-  tunables_ = values_of(a_.arbiter->tunables());
+  tunables_ = values_of(in_.arbiter->tunables());
 }
 
 void SupervisorTier::tick(SimTime t) {
@@ -176,8 +176,8 @@ void SupervisorTier::tick(SimTime t) {
   std::string text;
   {
     std::optional<LlmRouter::Window> window;
-    if (calls_llm_) window.emplace(*a_.router, t);
-    text = a_.supervisor->tick(t, snap_text);
+    if (calls_llm_) window.emplace(*in_.router, t);
+    text = in_.supervisor->tick(t, snap_text);
     if (window) window->close();
   }
   nlohmann::json answer;
@@ -191,7 +191,7 @@ void SupervisorTier::tick(SimTime t) {
   else
     ++counts_.fallthroughs;
   if (outcome != "accepted")
-    host_logger().warn("supervisor {}: t = {} s: answer {} ({}); the parameters in force stay", a_.supervisor->plugin_name(),
+    host_logger().warn("supervisor {}: t = {} s: answer {} ({}); the parameters in force stay", in_.supervisor->plugin_name(),
                        to_seconds(t), outcome, reason);
   if (!rec_) return;
   JsonLine line;
@@ -205,13 +205,29 @@ void SupervisorTier::tick(SimTime t) {
     line.string("regime", *regime_);
   else
     line.null("regime");
-  line.raw("parameters", tunables_.dump()).raw("detail", a_.supervisor->record());
+  line.raw("parameters", tunables_.dump()).raw("detail", in_.supervisor->record());
   rec_->supervisor_record(line.str());
 }
 
 std::unique_ptr<Tier> make_supervisor_tier(const TierSetting& s) {
-  if (!s.assembly.supervisor) return nullptr;
-  return std::make_unique<SupervisorTier>(s.assembly, s.state, s.recorder);
+  Assembly& a = s.assembly;
+  if (!a.supervisor) return nullptr;
+  SupervisorParts in;
+  in.sample_period = a.config.sample_period;
+  in.period = a.config.supervisor->period;
+  in.rate_window = a.config.supervisor->rate_window;
+  in.supervisor = a.supervisor.get();
+  in.arbiter = a.arbiter.get();
+  in.router = a.router.get();
+  in.cvs = a.state_names;
+  const auto states = a.plant_description.value("states", nlohmann::json::array());
+  for (std::size_t i = 0; i < a.state_names.size(); ++i)
+    in.cv_units.push_back(i < states.size() ? states[i].value("unit", std::string{}) : "");
+  in.mvs = a.input_names;
+  in.elements = a.elements;
+  in.places = a.places;
+  in.agents = &a.agents;
+  return std::make_unique<SupervisorTier>(std::move(in), s.state, s.recorder);
 }
 
 }  // namespace arcmas

@@ -27,7 +27,9 @@
 #include <nlohmann/json.hpp>
 
 #include "output/recorder.hpp"
-#include "sim/assembly.hpp"
+#include "llm/llm_router.hpp"
+#include "plugin/plugin_instance.hpp"
+#include "sim/agent_slot.hpp"
 #include "sim/run_state.hpp"
 #include "sim/tier.hpp"
 #include "sim/tier_list.hpp"
@@ -42,10 +44,27 @@ struct SupervisorCounts {
   long fallthroughs{0};  // answers that kept the parameters in force ("keep")
 };
 
+/** What the supervisory tier reads and acts on, as the run holds it. The
+ *  signals are laid out as the run's: the measured states from 0. */
+struct SupervisorParts {
+  SimTime sample_period{0};  // the window keeps every sample
+  SimTime period{0};         // the supervisory period: a tick at each whole multiple from t = 0
+  SimTime rate_window{0};    // the samples the rates and the winner switches look at
+  SupervisorInstance* supervisor{nullptr};
+  ArbiterInstance* arbiter{nullptr};  // an orchestrator with tunables
+  LlmRouter* router{nullptr};         // the supervisor's calls get a window; null: no LLM
+  std::vector<std::string> cvs;       // the measured states
+  std::vector<std::string> cv_units;  // per measured state, "" when the plant gives none
+  std::vector<std::string> mvs;       // the plant's inputs
+  std::vector<std::string> elements;  // what may win an MV, as the arbiter names them
+  std::vector<std::vector<StagePlace>> places;  // [mv][element]: its stage in that MV's network
+  const std::vector<AgentSlot>* agents{nullptr};
+};
+
 class SupervisorTier final : public Tier {
  public:
   /** @p recorder may be null. */
-  SupervisorTier(Assembly& assembly, RunState& state, Recorder* recorder);
+  SupervisorTier(SupervisorParts parts, RunState& state, Recorder* recorder);
   void schedule(EventQueue& queue, int kind, SimTime start, SimTime end) override;
   void handle(const Event& event, EventQueue& queue) override;
   /** A supervisor of a run with LLM backends may wait on one. */
@@ -70,7 +89,7 @@ class SupervisorTier final : public Tier {
   double rate_per_min(std::size_t cv) const;
   long winner_switches(std::size_t mv) const;
 
-  Assembly& a_;
+  SupervisorParts in_;
   RunState& s_;
   Recorder* rec_;
   SupervisorCounts counts_;
