@@ -1,7 +1,8 @@
 // The registry of metric kinds is the one list of them: the schemas' enum
-// of kinds, the refusal of a key a kind does not read and the docs' page
-// docs/reference/metric-kinds.md are held to it here. ARCMAS_UPDATE_DOCS=1
-// rewrites the page instead of comparing it.
+// of kinds and the docs' page docs/reference/metric-kinds.md are written
+// from it (tools/docs/gen_reference.py, whose --check is a test of its own)
+// and held to it here too, as is the refusal of a key a kind does not read.
+// ARCMAS_UPDATE_DOCS=1 rewrites the page instead of comparing it.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

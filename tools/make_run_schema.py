@@ -26,8 +26,13 @@ def union(name, first, second):
     return out
 
 
-def build():
-    scenario = json.loads((SCHEMAS / "scenario.schema.json").read_text())
+def build(scenario_text=None):
+    """The text of run.schema.json; @scenario_text stands for the scenario
+    schema's file when given (tools/docs/gen_reference.py passes the one it
+    is about to write)."""
+    if scenario_text is None:
+        scenario_text = (SCHEMAS / "scenario.schema.json").read_text()
+    scenario = json.loads(scenario_text)
     architecture = json.loads((SCHEMAS / "architecture.schema.json").read_text())
     required = list(scenario["required"])
     for key in architecture["required"]:

@@ -6,7 +6,8 @@
 // "docs: generated reference is up to date" keeps it so).
 // arcmas describe --metric-kinds: the registry of metric kinds as the
 // Markdown page docs/reference/metric-kinds.md (tests/test_metric_registry.cpp
-// keeps that page equal to this output).
+// keeps that page equal to this output); with --json, as a JSON list, from
+// which tools/docs/gen_reference.py writes the schemas' enum of kinds.
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@ struct DescribeOptions {
   std::vector<std::string> plugins;
   std::vector<std::string> plugin_path;
   bool metric_kinds{false};
+  bool json{false};
 };
 
 /** A table cell: one line, with the column separator escaped. */
@@ -66,8 +68,19 @@ ExitCode describe(const DescribeOptions& o) {
       fmt::print(stderr, "error: describe: --metric-kinds takes no plugin names\n");
       return kBadInput;
     }
-    fmt::print("{}", metric_kinds_markdown());
+    if (!o.json) {
+      fmt::print("{}", metric_kinds_markdown());
+      return kComplete;
+    }
+    nlohmann::json kinds = nlohmann::json::array();
+    for (const auto& k : metric_kinds())
+      kinds.push_back({{"name", k.name}, {"keys", k.keys}, {"required", k.required}, {"description", k.description}});
+    fmt::print("{}\n", kinds.dump(2));
     return kComplete;
+  }
+  if (o.json) {
+    fmt::print(stderr, "error: describe: --json goes with --metric-kinds\n");
+    return kBadInput;
   }
   if (o.plugins.empty()) {
     fmt::print(stderr, "error: describe: name a plugin, or give --metric-kinds\n");
@@ -106,6 +119,8 @@ Command add_describe_command(CLI::App& app) {
                   "Plugin names (searched as `arcmas plugins` lists) or paths to .so files");
   cmd->add_flag("--metric-kinds", o->metric_kinds,
                 "Print the metric kinds (their keys and values) as a Markdown page instead");
+  cmd->add_flag("--json", o->json,
+                "With --metric-kinds: print them as a JSON list of {name, keys, required, description}");
   cmd->add_option("--plugin-path", o->plugin_path, "Search this folder too, after the others; repeatable")
       ->check(CLI::ExistingDirectory);  // a mistyped folder is not searched in silence
   return Command{cmd, [o] { return describe(*o); }};

@@ -4,7 +4,10 @@
     gen_reference.py ARCMAS_CLI [--out DIR] [--check]
 
 From the CLI it writes cli.md (every command's --help) and plugins.md
-(`arcmas describe` of every shipped plugin); from schemas/ it writes
+(`arcmas describe` of every shipped plugin) and metric-kinds.md (`arcmas
+describe --metric-kinds`); into schemas/scenario.schema.json (and so
+run.schema.json, tools/make_run_schema.py) the enum of metric kinds, from
+the same registry; from schemas/ it writes
 scenario.md, architecture.md and campaign.md (every key: path, type,
 default, allowed values and description). DIR defaults to docs/reference.
 With --check it writes into DIR (a scratch folder) and compares each page
@@ -325,6 +328,31 @@ SCHEMAS = [
 ]
 
 
+# --------------------------------------------------------------------------
+# The schemas' enum of metric kinds, written from the engine's registry
+
+
+METRIC_ENUM = re.compile(r'(\n(\s*)"metric": \{\n(?:.*\n)*?\s*"kind": \{\n(\s*)"enum": \[\n)((?:.*\n)*?)(\s*\])')
+
+
+def metric_kind_schemas(cli):
+    """{file name: text} of scenario.schema.json with its enum of metric
+    kinds set to the registry's names, and of run.schema.json made from it."""
+    kinds = json.loads(cli_output(cli, ["describe", "--metric-kinds", "--json"]))
+    names = [k["name"] for k in kinds]
+    text = (ROOT / "schemas" / "scenario.schema.json").read_text()
+    m = METRIC_ENUM.search(text)
+    if not m:
+        sys.exit("error: schemas/scenario.schema.json: no definitions.metric.properties.kind.enum to write")
+    indent = m.group(3) + "  "
+    items = ",\n".join(f"{indent}{json.dumps(n)}" for n in names) + "\n"
+    scenario = text[:m.start(4)] + items + text[m.end(4):]
+    sys.path.insert(0, str(ROOT / "tools"))
+    import make_run_schema
+    run = make_run_schema.build(scenario_text=scenario)
+    return {"scenario.schema.json": scenario, "run.schema.json": run}
+
+
 def schema_pages():
     pages = {}
     for page, source, title in SCHEMAS:
@@ -416,7 +444,14 @@ def main():
     out = Path(a.out) if a.out else REFERENCE
     if a.check and out.resolve() == REFERENCE.resolve():
         sys.exit("error: --check needs an --out folder other than docs/reference")
-    pages = {"cli.md": cli_page(cli), "plugins.md": plugins_page(cli, plugin_dir)}
+    schemas = metric_kind_schemas(cli)
+    stale_schemas = [name for name, text in schemas.items() if (ROOT / "schemas" / name).read_text() != text]
+    if not a.check:
+        for name in stale_schemas:
+            (ROOT / "schemas" / name).write_text(schemas[name])
+            print(f"wrote schemas/{name} (the metric kinds of the registry)")
+    pages = {"cli.md": cli_page(cli), "plugins.md": plugins_page(cli, plugin_dir),
+             "metric-kinds.md": cli_output(cli, ["describe", "--metric-kinds"])}
     pages.update(schema_pages())
     out.mkdir(parents=True, exist_ok=True)
     for name, text in pages.items():
@@ -424,6 +459,8 @@ def main():
     if not a.check:
         print(f"wrote {len(pages)} pages into {out}")
         return 0
+    for name in stale_schemas:
+        print(f"schemas/{name} does not list the registry's metric kinds; regenerate with: {REGENERATE}")
     stale = []
     for name in pages:
         committed = REFERENCE / name
@@ -431,9 +468,9 @@ def main():
             stale.append(name)
     for name in stale:
         print(f"docs/reference/{name} is out of date (compare it with {out / name}); regenerate with: {REGENERATE}")
-    if stale:
+    if stale or stale_schemas:
         return 1
-    print(f"{len(pages)} generated pages match docs/reference")
+    print(f"{len(pages)} generated pages match docs/reference, and the schemas list the registry's metric kinds")
     return 0
 
 
