@@ -382,6 +382,47 @@ TEST_CASE("apply_override creates missing maps and replaces whole subtrees", "[d
   CHECK(where(doc, "/plant") == "s.yaml:1:1");
 }
 
+TEST_CASE("apply_override reaches a list's item by its name, and every item or value with *", "[document][override]") {
+  Document doc = arcmas::load_yaml_text(
+      "agents:\n"
+      "  - {name: tc_5, params: {pb: 1}}\n"
+      "  - {name: cc_1000, params: {pb: 1}}\n"
+      "  - {name: tc_20}\n"
+      "backends:\n"
+      "  fast: {timeout: 5}\n"
+      "  slow: {timeout: 50}\n"
+      "empty: []\n"
+      "plain: [1, 2]\n",
+      "s.yaml");
+  arcmas::apply_override(doc, "agents.cc_1000.params.pb=2");
+  CHECK(doc.json["agents"][1]["params"]["pb"] == 2);
+  CHECK(doc.json["agents"][0]["params"]["pb"] == 1);
+  CHECK(where(doc, "/agents/1/params/pb") == "--set agents.cc_1000.params.pb=2:0:0");
+
+  // Every agent, those without params among them (created, as for an index).
+  arcmas::apply_override(doc, "agents.*.params.rate_max=5");
+  for (std::size_t i = 0; i < 3; ++i) CHECK(doc.json["agents"][i]["params"]["rate_max"] == 5);
+  CHECK(doc.json["agents"][1]["params"]["pb"] == 2);  // siblings stay
+  CHECK(where(doc, "/agents/2/params/rate_max") == "--set agents.*.params.rate_max=5:0:0");
+
+  // A map's values.
+  arcmas::apply_override(doc, "backends.*.timeout=9");
+  CHECK(doc.json["backends"] == json::parse(R"({"fast": {"timeout": 9}, "slow": {"timeout": 9}})"));
+
+  // An index still works; a name needs items with names.
+  arcmas::apply_override(doc, "agents.2.name=tc_25");
+  CHECK(doc.json["agents"][2]["name"] == "tc_25");
+  const json before = doc.json;
+  REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "agents.tc_20.params.pb=3"),
+                      Contains("'agents' has no item named 'tc_20'; expected an index or one of tc_5, cc_1000, tc_25"));
+  REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "plain.first=3"),
+                      Contains("'plain' is a list whose items have no names; expected an index, not 'first'"));
+  REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "empty.*.x=3"), Contains("'empty' is an empty list; '*' matches nothing"));
+  // A failure anywhere changes nothing, not even the places reached before it.
+  REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "agents.*.params.pb.x=1"), Contains("is number, not a map or list"));
+  CHECK(doc.json == before);
+}
+
 TEST_CASE("apply_override rejects malformed assignments", "[document][override]") {
   Document doc = arcmas::load_yaml_text("duration: 1\nagents:\n  - {name: a}\n", "s.yaml");
   REQUIRE_THROWS_AS(arcmas::apply_override(doc, "duration"), ConfigError);
@@ -391,7 +432,9 @@ TEST_CASE("apply_override rejects malformed assignments", "[document][override]"
   REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "agents.1.name=x"),
                       Contains("--set agents.1.name=x: index 1 is past the end of 'agents' (1 items)"));
   REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "agents.first=x"),
-                      Contains("--set agents.first=x: 'agents' is a list"));
+                      Contains("--set agents.first=x: 'agents' has no item named 'first'; expected an index or one of a"));
+  REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "agents.0.name.*=x"),
+                      Contains("--set agents.0.name.*=x: 'agents.0.name' is string, not a map or list"));
   REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "duration.unit=s"),
                       Contains("--set duration.unit=s: 'duration' is number"));
   REQUIRE_THROWS_WITH(arcmas::apply_override(doc, "list=[1, 2"), Contains("--set list=[1, 2: value does not parse"));

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <set>
 #include <sstream>
@@ -567,6 +568,83 @@ void merge_into(Document& base, const Document& overlay) {
 // ---------------------------------------------------------------------------
 // Command-line overrides
 
+namespace {
+
+/** The element of list @p list named @p name (an object whose "name" is
+ *  it): its index. ConfigError listing the names there are otherwise. */
+std::size_t named_element(const json& list, const std::string& name, const std::string& origin,
+                          const std::string& list_shown) {
+  std::vector<std::string> names;
+  std::optional<std::size_t> found;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const json& e = list[i];
+    if (!e.is_object() || !e.contains("name") || !e.at("name").is_string()) continue;
+    names.push_back(e.at("name").get<std::string>());
+    if (names.back() == name && !found) found = i;
+  }
+  if (found) return *found;
+  if (names.empty())
+    throw ConfigError(origin + ": '" + list_shown + "' is a list whose items have no names; expected an index, not '" +
+                      name + "'");
+  std::string listed;
+  for (const auto& n : names) listed += (listed.empty() ? "" : ", ") + n;
+  throw ConfigError(origin + ": '" + list_shown + "' has no item named '" + name + "'; expected an index or one of " +
+                    listed);
+}
+
+/** @p segments with every list item named by its name, and every "*",
+ *  resolved against @p root: one list of segments per place the key
+ *  reaches, in document order. Past a part of the path that does not exist
+ *  yet the segments stay as written (apply_override creates them). */
+std::vector<std::vector<std::string>> expand_key(const json& root, const std::vector<std::string>& segments,
+                                                 const std::string& origin) {
+  std::vector<std::vector<std::string>> out;
+  struct Partial {
+    const json* node;
+    std::vector<std::string> done;
+    std::string shown;
+  };
+  std::vector<Partial> todo{{&root, {}, ""}};
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const std::string& segment = segments[i];
+    std::vector<Partial> next;
+    for (auto& p : todo) {
+      const std::string parent_shown = p.shown.empty() ? std::string("(document)") : p.shown;
+      auto step = [&](const json* child, const std::string& written) {
+        Partial q{child, p.done, p.shown + (p.shown.empty() ? "" : ".") + written};
+        q.done.push_back(written);
+        next.push_back(std::move(q));
+      };
+      if (p.node == nullptr) {  // below what exists: as written
+        step(nullptr, segment);
+      } else if (p.node->is_array() && segment == "*") {
+        if (p.node->empty()) throw ConfigError(origin + ": '" + parent_shown + "' is an empty list; '*' matches nothing");
+        for (std::size_t k = 0; k < p.node->size(); ++k) step(&(*p.node)[k], std::to_string(k));
+      } else if (p.node->is_object() && segment == "*") {
+        if (p.node->empty()) throw ConfigError(origin + ": '" + parent_shown + "' is an empty map; '*' matches nothing");
+        for (const auto& [k, v] : p.node->items()) step(&v, k);
+      } else if (p.node->is_array() && !segment.empty() && !all_digits(segment)) {
+        const std::size_t k = named_element(*p.node, segment, origin, parent_shown);
+        step(&(*p.node)[k], std::to_string(k));
+      } else if (p.node->is_array() && all_digits(segment)) {
+        std::size_t k = 0;
+        auto [end, ec] = std::from_chars(segment.data(), segment.data() + segment.size(), k);
+        step(ec == std::errc() && k < p.node->size() ? &(*p.node)[k] : nullptr, segment);
+      } else if (p.node->is_object()) {
+        const auto it = p.node->find(segment);
+        step(it != p.node->end() ? &*it : nullptr, segment);
+      } else {
+        step(nullptr, segment);  // a scalar: apply_override says what is wrong
+      }
+    }
+    todo = std::move(next);
+  }
+  for (auto& p : todo) out.push_back(std::move(p.done));
+  return out;
+}
+
+}  // namespace
+
 void apply_override(Document& doc, const std::string& assignment) {
   // A long value is shortened where it names the origin of a message; the
   // message shows what is wrong with it.
@@ -606,53 +684,55 @@ void apply_override(Document& doc, const std::string& assignment) {
   } catch (const YAML::Exception& e) {
     throw ConfigError(origin + ": value does not parse: " + e.msg);
   }
-  SourceMap value_map;
   const SourceLocation here{origin, 0, 0};
 
   // Work on a copy so that a failure leaves the document as it was.
   Document work = doc;
   if (!work.json.is_object() && !work.json.is_array()) work.json = json::object();
-  json* current = &work.json;
-  std::string pointer;
-  std::string shown;  // the key so far, as the user wrote it
-  for (std::size_t i = 0; i < segments.size(); ++i) {
-    const std::string& segment = segments[i];
-    const bool last = i + 1 == segments.size();
-    const std::string parent_shown = shown.empty() ? std::string("(document)") : shown;
-    shown += (shown.empty() ? "" : ".") + segment;
+  for (const auto& place : expand_key(work.json, segments, origin)) {
+    json* current = &work.json;
+    std::string pointer;
+    std::string shown;  // the key so far, list items by index
+    for (std::size_t i = 0; i < place.size(); ++i) {
+      const std::string& segment = place[i];
+      const bool last = i + 1 == place.size();
+      const std::string parent_shown = shown.empty() ? std::string("(document)") : shown;
+      shown += (shown.empty() ? "" : ".") + segment;
 
-    if (current->is_null()) *current = json::object();
-    if (current->is_array()) {
-      if (!all_digits(segment)) {
-        throw ConfigError(origin + ": '" + parent_shown + "' is a list; expected an index, not '" + segment + "'");
+      if (current->is_null()) *current = json::object();
+      if (current->is_array()) {
+        if (!all_digits(segment)) {
+          throw ConfigError(origin + ": '" + parent_shown + "' is a list; expected an index, not '" + segment + "'");
+        }
+        std::size_t index = 0;
+        auto [end, ec] = std::from_chars(segment.data(), segment.data() + segment.size(), index);
+        if (ec != std::errc() || index >= current->size()) {
+          throw ConfigError(origin + ": index " + segment + " is past the end of '" + parent_shown + "' (" +
+                            std::to_string(current->size()) + " items)");
+        }
+        pointer = child_pointer(pointer, std::to_string(index));
+        current = &(*current)[index];
+      } else if (current->is_object()) {
+        pointer = child_pointer(pointer, segment);
+        if (!current->contains(segment)) {
+          (*current)[segment] = last ? json(nullptr) : json::object();
+          work.map.set(pointer, here);
+        }
+        current = &(*current)[segment];
+      } else {
+        throw ConfigError(origin + ": '" + parent_shown + "' is " + std::string(current->type_name()) +
+                          ", not a map or list, so it has no '" + segment + "'");
       }
-      std::size_t index = 0;
-      auto [end, ec] = std::from_chars(segment.data(), segment.data() + segment.size(), index);
-      if (ec != std::errc() || index >= current->size()) {
-        throw ConfigError(origin + ": index " + segment + " is past the end of '" + parent_shown + "' (" +
-                          std::to_string(current->size()) + " items)");
-      }
-      pointer = child_pointer(pointer, std::to_string(index));
-      current = &(*current)[index];
-    } else if (current->is_object()) {
-      pointer = child_pointer(pointer, segment);
-      if (!current->contains(segment)) {
-        (*current)[segment] = last ? json(nullptr) : json::object();
-        work.map.set(pointer, here);
-      }
-      current = &(*current)[segment];
-    } else {
-      throw ConfigError(origin + ": '" + parent_shown + "' is " + std::string(current->type_name()) +
-                        ", not a map or list, so it has no '" + segment + "'");
     }
-  }
 
-  YamlConverter converter(origin, value_map, false);
-  json value = converter.convert(parsed, pointer);
-  work.map.erase_below(pointer);
-  work.map.set(pointer, here);
-  work.map.merge(value_map);
-  *current = std::move(value);
+    SourceMap value_map;
+    YamlConverter converter(origin, value_map, false);
+    json value = converter.convert(parsed, pointer);
+    work.map.erase_below(pointer);
+    work.map.set(pointer, here);
+    work.map.merge(value_map);
+    *current = std::move(value);
+  }
   doc = std::move(work);
 }
 

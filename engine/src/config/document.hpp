@@ -75,7 +75,12 @@ Document load_yaml_text(const std::string& text, const std::string& name);
  *  follows: replaced subtrees lose their old entries and take the overlay's. */
 void merge_into(Document& base, const Document& overlay);
 
-/** Apply "a.b.c=value" (list elements by index: "agents.2.params.Kc=1").
+/** Apply "a.b.c=value". A list's item is reached by its index
+ *  ("agents.2.params.Kc=1") or, when the items are maps with a "name", by
+ *  that name ("agents.tc_5.params.Kc=1"); "*" stands for every item of a
+ *  list or every value of a map ("agents.*.params.rate_max=5"), and the
+ *  value is set in each place the key reaches (a "*" on an empty list or
+ *  map, or a name no item has, is an error listing what there is).
  *  The value is read as a YAML scalar or flow collection, so "n=6000" sets
  *  an integer, "n=\"6000\"" a string and "l=[1,2]" a list. Intermediate
  *  objects are created as needed (also in place of null). The new values are

@@ -228,8 +228,13 @@ nlohmann::json validate_run(const std::filesystem::path& scenario, const std::fi
   return {{"config", doc.json}, {"plugins", sim.plugin_list()}};
 }
 
-void validate_file(const std::filesystem::path& file) {
+void validate_file(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                   std::optional<std::uint64_t> seed) {
   Document doc = load_yaml_file(file);
+  for (const auto& o : overrides) apply_override(doc, o);
+  // A seed belongs to a scenario (or a run document); an architecture has none.
+  if (seed && doc.json.is_object() && doc.json.contains("scenario"))
+    apply_override(doc, fmt::format("seed={}", *seed));
   const bool scenario = doc.json.contains("scenario");
   const bool architecture = doc.json.contains("architecture");
   const char* schema = scenario && architecture ? "run.schema.json"

@@ -90,10 +90,12 @@ RunOutcome run_document(Document doc, const DocumentRun& spec);
 void check_default_dir_name(const Document& doc, const std::string& pointer, const std::string& name,
                             const std::string& form);
 
-/** Check one YAML file (scenario, architecture or merged run document)
- *  against its schema and, where it names plugins, their parameter schemas.
+/** Check one YAML file (scenario, architecture or merged run document),
+ *  with @p overrides and @p seed applied as `run` applies them, against its
+ *  schema and, where it names plugins, their parameter schemas.
  *  ConfigError on the first problem. */
-void validate_file(const std::filesystem::path& file);
+void validate_file(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
+                   std::optional<std::uint64_t> seed = std::nullopt);
 
 /** Every check `run` makes before the first sample of @p scenario with
  *  @p architecture (with @p overrides and @p seed): the merged document, the
