@@ -155,3 +155,50 @@ TEST_CASE("arcmas describe: an unknown plugin is one line and exit 2", "[cli][de
   CHECK(broken.exit_code == 2);
   CHECK_THAT(broken.output, Contains("ABI version mismatch: expected 1, found 99"));
 }
+
+TEST_CASE("arcmas describe: a plant's signals with category, unit, range and nominal", "[cli][describe]") {
+  const auto r = run_cli("describe quadtank");
+  REQUIRE(r.exit_code == 0);
+  const auto signals = r.output.substr(r.output.find("### Signals"));
+  CHECK(row_of(signals, "h3") == std::vector<std::string>{"`h3`", "state", "cm", "0 to 20", ""});
+  CHECK(row_of(signals, "v1") == std::vector<std::string>{"`v1`", "input", "V", "0 to 10", ""});
+  CHECK(row_of(signals, "q_d2") == std::vector<std::string>{"`q_d2`", "disturbance", "cm3/s", "", "0"});
+  // The range follows the parameters: a plant described with its defaults.
+  CHECK(row_of(signals, "h1").at(3) == "0 to 20");
+  // An operator has no signals of its own.
+  CHECK(run_cli("describe pi").output.find("### Signals") == std::string::npos);
+}
+
+TEST_CASE("arcmas describe SCENARIO.yaml: its plant as a run builds it, with the scenario's schedules",
+          "[cli][describe]") {
+  const auto r = run_cli("describe " + scenario("case_iib").string());
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("plant cowbarn"));
+  CHECK(row_of(r.output, "u2") == std::vector<std::string>{"`u2`", "input", "%", "0 to 100", ""});
+  CHECK(row_of(r.output, "n_cows") == std::vector<std::string>{"`n_cows`", "disturbance", "-", "", "80"});
+  CHECK(row_of(r.output, "sp_tc_5") == std::vector<std::string>{"`sp_tc_5`", "schedule", "", "", ""});
+
+  // The scenario's params reach the plant: h_max sets the tanks' range.
+  const auto dir = binary_dir() / "test-tmp" / "describe_scenario";
+  std::filesystem::create_directories(dir);
+  std::string text = read_file(scenario("minphase", "quadtank"));
+  const std::string key = "operating_point: minimum_phase\n";
+  REQUIRE(text.find(key) != std::string::npos);
+  text.replace(text.find(key), key.size(), key + "    h_max: 30\n");
+  write_file(dir / "tall.yaml", text);
+  const auto tall = run_cli("describe " + (dir / "tall.yaml").string());
+  INFO(tall.output);
+  REQUIRE(tall.exit_code == 0);
+  CHECK(row_of(tall.output, "h1") == std::vector<std::string>{"`h1`", "state", "cm", "0 to 30", ""});
+
+  // A bad scenario: one located line, exit 2.
+  std::string barn = read_file(scenario("case_iib"));
+  const std::string ua = "    UA: 2000 ";
+  REQUIRE(barn.find(ua) != std::string::npos);
+  barn.replace(barn.find(ua), ua.size(), "    UA: -1   ");
+  write_file(dir / "bad.yaml", barn);
+  const auto bad = run_cli("describe " + (dir / "bad.yaml").string());
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Contains("bad.yaml:26:5: plant.params.UA: -1 is less than the minimum 0"));
+  CHECK(std::count(bad.output.begin(), bad.output.end(), '\n') == 1);
+}

@@ -1,13 +1,18 @@
 // arcmas describe PLUGIN...: a plugin's parameters as a Markdown table read
 // from the JSON Schema the plugin embeds: name (nested keys flattened as
 // a.b, a[] and a.<key>), type, unit ("x-unit"), default, bounds and
-// description. docs/reference/plugins.md is this command's output for every
+// description; for a plant, also its signals (category, unit, range,
+// nominal) from its describe() with its default parameters.
+// arcmas describe SCENARIO.yaml: the signals of the scenario's plant, built
+// as a run builds it (for a plant that needs its params or files), with the
+// scenario's schedules. docs/reference/plugins.md is this command's output for every
 // shipped plugin (tools/docs/gen_reference.py writes it, and the test
 // "docs: generated reference is up to date" keeps it so).
 // arcmas describe --metric-kinds: the registry of metric kinds as the
 // Markdown page docs/reference/metric-kinds.md (tests/test_metric_registry.cpp
 // keeps that page equal to this output); with --json, as a JSON list, from
 // which tools/docs/gen_reference.py writes the schemas' enum of kinds.
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,8 +21,11 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "base/errors.hpp"
 #include "plugin/param_rows.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "run/plant_signals.hpp"
+#include "sim/signal_table.hpp"
 #include "sim/metrics.hpp"
 
 namespace arcmas::cli {
@@ -62,6 +70,31 @@ std::string section(const arcmas_plugin_descriptor& d) {
   return out;
 }
 
+std::string signal_section(const DescribedPlant& plant) {
+  std::string out = "\n### Signals\n\n| signal | category | unit | range | nominal |\n|---|---|---|---|---|\n";
+  for (const auto& r : signal_rows(plant.description, plant.plugin, plant.schedules))
+    out += fmt::format("| {} | {} | {} | {} | {} |\n", code(r.name), r.category, cell(r.unit), cell(r.range),
+                       cell(r.nominal));
+  return out;
+}
+
+/** A plant's signals with its default params, or why they cannot be shown. */
+std::string plant_signals(const LoadedPlugin& plugin) {
+  try {
+    return signal_section(describe_plant_plugin(plugin));
+  } catch (const std::exception& e) {
+    return fmt::format(
+        "\n### Signals\n\nIts signals depend on its parameters, which have no defaults here ({}); "
+        "`arcmas describe SCENARIO.yaml` shows them for a scenario's plant.\n",
+        cell(e.what()));
+  }
+}
+
+bool is_yaml_file(const std::string& arg) {
+  const std::filesystem::path p(arg);
+  return (p.extension() == ".yaml" || p.extension() == ".yml") && std::filesystem::is_regular_file(p);
+}
+
 ExitCode describe(const DescribeOptions& o) {
   if (o.metric_kinds) {
     if (!o.plugins.empty()) {
@@ -90,9 +123,23 @@ ExitCode describe(const DescribeOptions& o) {
   for (const auto& dir : o.plugin_path) loader.add_search_dir(dir);
   std::string out;
   for (const auto& name : o.plugins) {
+    if (is_yaml_file(name)) {
+      try {
+        const DescribedPlant plant = describe_scenario_plant(name);
+        out += (out.empty() ? "" : "\n") + fmt::format("## {}: plant {}\n", name, plant.plugin) + signal_section(plant);
+      } catch (const ConfigError& e) {
+        fmt::print(stderr, "error: {}\n", e.what());
+        return kBadInput;
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "error: describe: {}: {}\n", name, e.what());
+        return kBadInput;
+      }
+      continue;
+    }
     try {
       const LoadedPlugin& p = loader.load_any(name);
       out += (out.empty() ? "" : "\n") + section(*p.descriptor);
+      if (p.descriptor->kind == ARCMAS_KIND_PLANT) out += plant_signals(p);
     } catch (const nlohmann::json::exception& e) {
       fmt::print(stderr, "error: describe: {}: its parameter schema is not JSON: {}\n", name, e.what());
       return kBadInput;
@@ -113,10 +160,11 @@ Command add_describe_command(CLI::App& app) {
       "describe",
       "Print a plugin's parameters as a Markdown table (name, type, unit, default, bounds, "
       "description) from the JSON Schema it embeds; nested keys are written a.b, a[] (list "
-      "elements) and a.<key> (a map's values); or, with --metric-kinds, the metric kinds a scenario may "
-      "declare.");
+      "elements) and a.<key> (a map's values), and for a plant its signals (category, unit, range, nominal); "
+      "for a SCENARIO.yaml, the signals of its plant as a run builds it; or, with --metric-kinds, the metric "
+      "kinds a scenario may declare.");
   cmd->add_option("plugins", o->plugins,
-                  "Plugin names (searched as `arcmas plugins` lists) or paths to .so files");
+                  "Plugin names (searched as `arcmas plugins` lists), paths to .so files, or scenario files (.yaml)");
   cmd->add_flag("--metric-kinds", o->metric_kinds,
                 "Print the metric kinds (their keys and values) as a Markdown page instead");
   cmd->add_flag("--json", o->json,
