@@ -82,6 +82,12 @@ if(ARCMAS_BUILD_TESTS)
 endif()
 
 install(DIRECTORY schemas/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/schemas)
+# The marker of an installed arcmas (engine/src/base/install_layout.hpp): its
+# binary then searches only its own prefix and the folders the user names.
+file(WRITE "${PROJECT_BINARY_DIR}/installed-marker"
+     "This prefix holds an installed arcmas: its bin/arcmas searches only this prefix's plugins, schemas and data, "
+     "and the folders named by ARCMAS_PLUGIN_PATH or a scenario's plugin_path.\n")
+install(FILES "${PROJECT_BINARY_DIR}/installed-marker" DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas RENAME installed)
 install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/arcmas/scenarios)
 # The shipped plugins' reference (made by `arcmas describe` through
 # tools/docs/gen_reference.py; see docs/reference/plugins.md).

@@ -83,6 +83,17 @@ TEST_CASE("an installed, moved prefix lists and describes its plugins, the out-o
   CHECK_THAT(list.output, Contains("  1  " + plugins.string() + "\n"));
   CHECK_THAT(list.output, Contains((plugins / "mixing_tank.so").string()));
   CHECK_THAT(list.output, Contains((plugins / "pi.so").string()));
+  // It is marked as installed, so it searches its own prefix alone: not the
+  // build tree it was built in, not the prefix it was configured for.
+  REQUIRE(fs::exists(in.prefix / "share" / "arcmas" / "installed"));
+  CHECK(list.output.find((binary_dir() / "plugins").string()) == std::string::npos);
+  CHECK(list.output.find("  2  ") == std::string::npos);
+  // With ARCMAS_PLUGIN_PATH, that folder comes second.
+  const auto with_path =
+      run_command("ARCMAS_PLUGIN_PATH=" + sh((binary_dir() / "tests" / "fixtures").string()) + " " + arcmas + " plugins");
+  CHECK_THAT(with_path.output, Contains("  2  " + (binary_dir() / "tests" / "fixtures").string() + "\n"));
+  // The build tree's own binary still finds the build tree's plugins.
+  CHECK_THAT(run_cli("plugins").output, Contains((binary_dir() / "plugins").string()));
 
   const auto d = run_command(arcmas + " describe mixing_tank");
   INFO(d.output);

@@ -5,6 +5,7 @@
 #include <system_error>
 
 #include "base/build_info.hpp"
+#include "base/install_layout.hpp"
 #include "base/errors.hpp"
 
 namespace arcmas {
@@ -21,12 +22,11 @@ std::filesystem::path schema_dir() {
     return env;
   }
   // An installed arcmas reads the schemas installed with it (share/arcmas/
-  // schemas beside bin/), wherever its prefix was moved; the build tree has
-  // none there and reads the source tree's.
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path beside = (exe.parent_path() / build_info::data_dir_from_bin() / "arcmas" / "schemas").lexically_normal();
-    if (fs::exists(beside / "run.schema.json", ec)) return beside;
+  // schemas beside bin/), wherever its prefix was moved, and no others; the
+  // build tree has none there and reads the source tree's.
+  if (const auto exe = executable_dir()) {
+    const fs::path beside = (*exe / build_info::data_dir_from_bin() / "arcmas" / "schemas").lexically_normal();
+    if (running_installed() || fs::exists(beside / "run.schema.json", ec)) return beside;
   }
   fs::path source = build_info::source_schema_dir();
   if (fs::exists(source / "run.schema.json", ec)) return source;

@@ -20,6 +20,7 @@
 #include <system_error>
 
 #include "base/build_info.hpp"
+#include "base/install_layout.hpp"
 
 namespace arcmas {
 
@@ -161,14 +162,15 @@ void check_descriptor(const fs::path& file, const arcmas_plugin_descriptor* d,
 
 PluginLoader::PluginLoader() {
   // Beside the executable as installed (bin/../lib/arcmas/plugins), so a
-  // moved prefix finds its own plugins, and before the build tree's, which
-  // an installed arcmas must not pick up. The build tree has no such folder
-  // (a missing folder is skipped).
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs_.push_back((exe.parent_path() / build_info::plugin_dir_from_bin()).lexically_normal());
-  dirs_.emplace_back(build_info::build_plugin_dir());
-  dirs_.emplace_back(build_info::install_plugin_dir());
+  // moved prefix finds its own plugins. An installed arcmas (base/
+  // install_layout.hpp) searches nothing else of its own; a build-tree
+  // binary, which has no such folder (a missing folder is skipped), goes on
+  // to the build tree's plugins and the configured prefix's.
+  if (const auto exe = executable_dir()) dirs_.push_back((*exe / build_info::plugin_dir_from_bin()).lexically_normal());
+  if (!running_installed()) {
+    dirs_.emplace_back(build_info::build_plugin_dir());
+    dirs_.emplace_back(build_info::install_plugin_dir());
+  }
   if (const char* env = std::getenv("ARCMAS_PLUGIN_PATH")) {
     std::string_view rest = env;
     while (true) {

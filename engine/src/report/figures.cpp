@@ -1,6 +1,7 @@
 #include "report/figures.hpp"
 
 #include "base/build_info.hpp"
+#include "base/install_layout.hpp"
 #include "codec/output_file.hpp"
 
 #include <fcntl.h>
@@ -106,10 +107,11 @@ std::optional<fs::path> plot_script() {
   std::vector<fs::path> dirs;
   if (const char* env = std::getenv("ARCMAS_DATA_DIR"); env && *env) dirs.emplace_back(env);
   std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs.push_back(exe.parent_path() / build_info::data_dir_from_bin() / "arcmas");
-  dirs.emplace_back(build_info::source_data_dir());
-  dirs.emplace_back(build_info::install_data_dir());
+  if (const auto exe = executable_dir()) dirs.push_back(*exe / build_info::data_dir_from_bin() / "arcmas");
+  if (!running_installed()) {  // an installed arcmas uses its own prefix's script only
+    dirs.emplace_back(build_info::source_data_dir());
+    dirs.emplace_back(build_info::install_data_dir());
+  }
   for (const auto& dir : dirs)
     if (fs::is_regular_file(dir / relative, ec)) return (dir / relative).lexically_normal();
   return std::nullopt;
