@@ -175,7 +175,7 @@ CompareOutcome run_compare(const CompareRequest& req) {
       for (auto seed : seeds) {
         const RunJob& job = jobs[k];
         const JobResult& res = results[k++];
-        const nlohmann::json manifest = read_json_or_null(job.out / "manifest.json");
+        const nlohmann::json manifest = read_manifest_if_any(job.out / "manifest.json");  // against its schema
         if (manifest.is_object())
           for (const auto& in : manifest.value("inputs", nlohmann::json::array()))
             inputs.insert({in.value("file", std::string()), in.value("sha256", std::string())});
@@ -234,6 +234,9 @@ CompareOutcome run_compare(const CompareRequest& req) {
       outcome.error = fmt::format("{} of {} runs failed; see the Notes column of {}", outcome.failed, outcome.runs,
                                   (dir / "table.md").string());
     }
+  } catch (const ConfigError& e) {
+    outcome.status = RunStatus::bad_input;  // a run's manifest its schema refuses
+    outcome.error = e.what();
   } catch (const std::exception& e) {
     outcome.status = RunStatus::failed;
     outcome.error = e.what();

@@ -22,7 +22,9 @@ enum class Found { absent,
                    failed };
 
 Found look_at(const fs::path& run_dir) {
-  const nlohmann::json m = read_json_or_null(run_dir / "manifest.json");
+  // Against its schema: a hand-edited manifest is bad input named by file
+  // and member, not a status read as something else.
+  const nlohmann::json m = read_manifest_if_any(run_dir / "manifest.json");
   if (!m.is_object()) return Found::absent;
   const std::string status = m.value("status", std::string());
   if (status == "complete" && fs::exists(run_dir / "metrics.json")) return Found::complete;
@@ -72,9 +74,9 @@ Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
   fs::create_directories(out / "runs", ec);
   if (ec) throw ConfigError(fmt::format("{}: cannot create the directory: {}", out.string(), ec.message()));
   if (fs::exists(file)) {
-    const nlohmann::json recorded = read_json_or_null(file);
-    if (!recorded.is_object()) throw ConfigError(fmt::format("{}: is not a campaign plan", file.string()));
-    compare_with_recorded(recorded, plan, file);
+    // Against its schema, so that a hand-edited member is named with this
+    // file rather than taken for the campaign file's fault.
+    compare_with_recorded(read_campaign_plan(file), plan, file);
   } else {
     write_text_atomically(file, plan.dump(2) + "\n");
   }
@@ -151,6 +153,9 @@ SweepOutcome run_sweep(const SweepRequest& req) {
       outcome.error = fmt::format("{} of {} runs failed; `arcmas collect {}` lists them", outcome.failed,
                                   outcome.selected, req.out.string());
     }
+  } catch (const ConfigError& e) {
+    outcome.status = RunStatus::bad_input;  // a run's manifest its schema refuses
+    outcome.error = e.what();
   } catch (const std::exception& e) {
     outcome.status = RunStatus::failed;
     outcome.error = e.what();

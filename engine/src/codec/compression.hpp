@@ -71,6 +71,11 @@ struct DecodedText {
   std::string text;             // whole lines, each ending in a newline
   std::uint64_t kept_bytes{0};  // bytes of the file that hold them
   std::uint64_t torn_bytes{0};  // bytes after them: a torn line or member
+  /** Whether the file ends as a finished writer leaves it: every stream
+   *  (gzip member, zstd frame) ended, with its checksum, and nothing after
+   *  it; for plain text, nothing after the last newline. A killed or failed
+   *  run's file may stop short; a complete run's may not. */
+  bool ended{false};
   /** Empty, or why the bytes cannot be what a writer wrote (e.g. "byte
    *  1021844: invalid distance too far back"): a killed writer leaves its
    *  stream cut short, which decodes as far as it goes, but bytes that

@@ -56,12 +56,14 @@ DecodedText decode_gzip(const std::string& raw) {
   z.avail_in = static_cast<uInt>(raw.size());
   CleanPoint clean;
   char buf[1 << 16];
+  bool at_end = false;  // the last member read ended, and nothing follows
   while (z.avail_in > 0) {
     z.next_out = reinterpret_cast<Bytef*>(buf);
     z.avail_out = sizeof buf;
     const int rc = inflate(&z, Z_BLOCK);  // returns at each block boundary
     d.text.append(buf, sizeof buf - z.avail_out);
     const std::uint64_t at = raw.size() - z.avail_in;
+    at_end = rc == Z_STREAM_END;
     if (rc == Z_STREAM_END) {
       if (ends_a_line(d.text)) clean = {d.text.size(), at};
       if (inflateReset(&z) != Z_OK) break;  // a member may follow
@@ -81,6 +83,7 @@ DecodedText decode_gzip(const std::string& raw) {
   d.text.resize(clean.text);
   d.kept_bytes = clean.bytes;
   d.torn_bytes = raw.size() - d.kept_bytes;
+  d.ended = at_end && d.torn_bytes == 0 && d.damage.empty();
   return d;
 }
 

@@ -3,6 +3,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "base/errors.hpp"
 #include "codec/codec.hpp"
 
@@ -37,6 +39,18 @@ DecodedText read_output(const fs::path& file) {
     throw ConfigError(file.string() + ": " + d.damage + ": damaged " + compression_name(compression_of(file)) +
                       " data (a killed run leaves its files cut short, never with changed bytes)");
   return d;
+}
+
+std::string stops_short(const fs::path& file, const DecodedText& d) {
+  if (d.ended) return "";
+  const Compression c = compression_of(file);
+  const std::string torn =
+      d.torn_bytes > 0 ? fmt::format("{} bytes after its last whole line (byte {}) are a torn line{}", d.torn_bytes,
+                                     d.kept_bytes, c == Compression::none ? "" : " or block")
+                       : std::string();
+  if (c == Compression::none) return fmt::format("{}: {}", file.string(), torn);
+  return fmt::format("{}: its {} stream stops short, without its end{}", file.string(), compression_name(c),
+                     torn.empty() ? std::string() : "; " + torn);
 }
 
 std::string read_output_text(const fs::path& file) {

@@ -23,6 +23,13 @@ std::string output_name(const std::string& rel);
  *  file and the byte, when its compressed data are damaged. */
 DecodedText read_output(const std::filesystem::path& file);
 
+/** Empty when @p d, read from @p file, ends as a finished writer leaves a
+ *  file (DecodedText::ended); else one sentence, naming the file, on how it
+ *  stops short: a compressed stream without its end, or bytes after the last
+ *  whole line (a torn line). What a killed or failed run leaves, and damage
+ *  in a complete run's file. */
+std::string stops_short(const std::filesystem::path& file, const DecodedText& d);
+
 /** read_output's text; "" for a file that does not exist. */
 std::string read_output_text(const std::filesystem::path& file);
 

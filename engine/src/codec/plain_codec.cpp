@@ -29,6 +29,7 @@ class PlainCodec final : public Codec {
     d.kept_bytes = last == std::string::npos ? 0 : last + 1;
     d.text = raw.substr(0, d.kept_bytes);
     d.torn_bytes = raw.size() - d.kept_bytes;
+    d.ended = d.torn_bytes == 0;
     return d;
   }
 };

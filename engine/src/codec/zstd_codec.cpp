@@ -64,11 +64,13 @@ class ZstdReader {
     DecodedText d;
     CleanPoint clean;
     std::size_t pos = 0;
-    while (pos < raw_.size() && frame(pos, d.text, clean)) {
+    bool at_end = false;  // the last frame read ended, with its checksum
+    while (pos < raw_.size() && (at_end = frame(pos, d.text, clean))) {
     }
     d.text.resize(clean.text);
     d.kept_bytes = clean.bytes;
     d.torn_bytes = raw_.size() - d.kept_bytes;
+    d.ended = at_end && pos == raw_.size() && d.torn_bytes == 0 && damage_.empty();
     d.damage = std::move(damage_);
     return d;
   }

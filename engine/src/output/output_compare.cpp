@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "codec/output_file.hpp"
+#include "base/errors.hpp"
 #include "config/document.hpp"
 
 namespace arcmas {
@@ -18,6 +19,10 @@ namespace fs = std::filesystem;
 
 const char* const kCassette = "llm/calls.jsonl";
 const char* const kEndsEarly = "the replay ends early";
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
 
 bool compared(const std::string& rel) {
   if (rel == "manifest.json") return false;
@@ -123,8 +128,19 @@ std::string record_time(const std::string& file, const std::string& line) {
   return "";
 }
 
-void check_outputs_readable(const fs::path& dir) {
-  for (const auto& [rel, path] : output_files(dir)) read_output(path);
+std::vector<std::string> check_outputs_readable(const fs::path& dir, bool complete) {
+  std::vector<std::string> cut;
+  for (const auto& [rel, path] : output_files(dir)) {
+    const DecodedText d = read_output(path);
+    const bool lines = ends_with(rel, ".csv") || ends_with(rel, ".jsonl");
+    if (!lines) continue;
+    const std::string why = stops_short(path, d);
+    if (why.empty()) continue;
+    if (complete)
+      throw ConfigError(why + "; the manifest says the run completed, and a completed run's files end whole");
+    cut.push_back(why);
+  }
+  return cut;
 }
 
 std::optional<OutputDifference> first_output_difference(const fs::path& expected, const fs::path& actual,

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace arcmas {
 
@@ -30,9 +31,14 @@ std::optional<OutputDifference> first_output_difference(const std::filesystem::p
                                                         bool partial = false);
 
 /** Read every output file of @p dir that first_output_difference compares,
- *  so that a damaged one is refused before a replay starts: ConfigError
- *  naming the file and the byte (see read_output). */
-void check_outputs_readable(const std::filesystem::path& dir);
+ *  so that a damaged one is refused before a replay (or a diff, a plot, a
+ *  collect) uses it: ConfigError naming the file and the byte (see
+ *  read_output). A line output (.csv, .jsonl, plain or compressed) that
+ *  stops short (see stops_short) is damage too when @p complete, the
+ *  manifest saying the run completed; otherwise it is what a killed or
+ *  failed run leaves, and each one is returned, one sentence each, for the
+ *  reader to report what it drops. */
+std::vector<std::string> check_outputs_readable(const std::filesystem::path& dir, bool complete);
 
 /** "file:line:column (t = ...): what", for a message. */
 std::string describe(const OutputDifference& d);

@@ -14,6 +14,7 @@
 #include "report/backend_summary.hpp"
 #include "report/box_plot.hpp"
 #include "report/compare_table.hpp"
+#include "output/output_compare.hpp"
 #include "run/json_files.hpp"
 #include "report/report_html.hpp"
 #include "report/statistics.hpp"
@@ -81,13 +82,24 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t 
     for (const auto& [axis, label] : grid->items()) r.keys[axis] = string_member(*grid, at + "/grid", axis, plan_file);
   for (const auto& a : axes)
     if (!r.keys.count(a)) bad_plan(plan_file, at + "/grid", fmt::format("no point of the grid axis '{}'", a));
-  const fs::path run = dir / string_member(planned, at, "dir", plan_file, "runs/" + r.id);
+  // The run's folder is runs/<id> inside the campaign, where sweep ran it:
+  // the id's pattern (the plan's schema) keeps it to one plain name, and a
+  // "dir" that says otherwise would read another folder than sweep wrote.
+  const std::string rel = "runs/" + r.id;
+  if (string_member(planned, at, "dir", plan_file, rel) != rel)
+    bad_plan(plan_file, at + "/dir", fmt::format("expected \"{}\" (the run's folder in the campaign), got {}", rel,
+                                                 planned.at("dir").dump()));
+  const fs::path run = dir / rel;
   const fs::path manifest_file = run / "manifest.json";
   const fs::path result_file = dir / "runs" / (r.id + ".result.json");
-  const nlohmann::json manifest = read_json_or_null(manifest_file);
+  const nlohmann::json manifest = read_manifest_if_any(manifest_file);
   const nlohmann::json result = read_json_or_null(result_file);
   r.status = manifest.is_object() ? string_member(manifest, "", "status", manifest_file, "unknown") : "not run";
   if (manifest.is_object()) {
+    // Every output file read once: a damaged one is bad input, as in every
+    // reader of a run, though collect itself reads only the metrics. What a
+    // killed or failed run left short is that run's status already.
+    (void)check_outputs_readable(run, r.status == "complete");
     try {
       const BackendSummary b = summarize_backends(manifest);
       r.backends = b.text;
@@ -116,10 +128,11 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t 
 
 CollectOutcome collect(const CollectRequest& req) {
   const fs::path plan_file = req.dir / "campaign.json";
-  const nlohmann::json plan = read_json_or_null(plan_file);
-  if (!plan.is_object() || !plan.contains("runs") || !plan.at("runs").is_array())
+  std::error_code ec;
+  if (!fs::is_regular_file(plan_file, ec))
     throw ConfigError(fmt::format("{}: no readable campaign plan; is {} a sweep directory?", plan_file.string(),
                                   req.dir.string()));
+  const nlohmann::json plan = read_campaign_plan(plan_file);  // against its schema: the file and the member
   std::vector<std::string> axes;
   if (const nlohmann::json* grid = checked_member(plan, "", "grid", &nlohmann::json::is_array, "a list", plan_file))
     for (std::size_t i = 0; i < grid->size(); ++i) {

@@ -1,8 +1,12 @@
 #include "report/figures.hpp"
 
 #include "base/build_info.hpp"
+#include "base/errors.hpp"
 #include "base/install_layout.hpp"
 #include "codec/output_file.hpp"
+#include "output/log.hpp"
+#include "output/output_compare.hpp"
+#include "run/json_files.hpp"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -13,6 +17,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
 extern char** environ;
 
@@ -125,6 +130,17 @@ std::optional<std::string> run_directory_problem(const fs::path& dir) {
     return fmt::format("{}: not a run directory (no manifest.json)", dir.string());
   if (find_output(dir, "trajectory.csv").empty())
     return fmt::format("{}: run directory without trajectory.csv", dir.string());
+  // The manifest against its schema, and every output file read once: a
+  // damaged one (or one of a complete run that stops short) is bad input
+  // here, whether or not a figure reads it.
+  try {
+    const nlohmann::json manifest = read_manifest(dir / "manifest.json");
+    const std::string status = manifest.value("status", std::string());
+    for (const auto& cut : check_outputs_readable(dir, status == "complete"))
+      host_logger().warn("{} (the run is '{}'): drawn up to its last whole line", cut, status);
+  } catch (const ConfigError& e) {
+    return std::string(e.what());
+  }
   return std::nullopt;
 }
 

@@ -4,12 +4,16 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
-#include "config/document.hpp"
 #include "codec/output_file.hpp"
+#include "config/document.hpp"
+#include "output/output_compare.hpp"
+#include "run/json_files.hpp"
 
 namespace arcmas {
 
@@ -69,11 +73,15 @@ std::optional<double> number(const std::string& s) {
 std::vector<nlohmann::json> read_records(const fs::path& file) {
   std::vector<nlohmann::json> out;
   if (file.empty()) return out;
-  std::istringstream in(read_output(file).text);  // plain or compressed
+  // Plain or compressed, whole lines only: a killed run's torn last line is
+  // not among them (check_outputs_readable said so), so a line that does
+  // not parse was changed.
+  std::istringstream in(read_output(file).text);
   std::string line;
   for (std::size_t n = 1; std::getline(in, line); ++n) {
-    auto j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded()) break;  // a torn last line
+    std::string why;
+    auto j = sdk::parse_bounded_json_or_discarded(line, &why);
+    if (j.is_discarded()) throw ConfigError(fmt::format("{}:{}: not a JSON line: {}", file.string(), n, why));
     // A record is an object with its time in "t", as the run wrote it.
     if (!j.is_object())
       throw ConfigError(fmt::format("{}:{}: expected a JSON object, got {}", file.string(), n, j.type_name()));
@@ -93,11 +101,72 @@ nlohmann::json field(const nlohmann::json& r, const std::string& name) {
   return r;
 }
 
-void check_run(const fs::path& dir) {
+/** The run's manifest, checked against its schema, and every output file
+ *  read once: a damaged one (or one of a complete run that stops short)
+ *  is bad input; one a killed or failed run left short goes to @p notes. */
+nlohmann::json check_run(const fs::path& dir, const char* which, std::vector<std::string>& notes) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw ConfigError(fmt::format("{}: not a run directory", dir.string()));
   if (!fs::exists(dir / "manifest.json"))
     throw ConfigError(fmt::format("{}: cannot open file", (dir / "manifest.json").string()));
+  nlohmann::json m = read_manifest(dir / "manifest.json");
+  const std::string status = m.value("status", std::string());
+  for (const auto& cut : check_outputs_readable(dir, status == "complete"))
+    notes.push_back(fmt::format("{} ({} is '{}'): compared up to its last whole line", cut, which, status));
+  return m;
+}
+
+/** Every log of @p dir (a .jsonl file, plain or compressed, at any depth),
+ *  by its name without the compression suffix. */
+std::map<std::string, fs::path> logs_of(const fs::path& dir) {
+  std::map<std::string, fs::path> out;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (!it->is_regular_file()) continue;
+    const std::string rel = output_name(fs::relative(it->path(), dir).generic_string());
+    if (rel.size() > 6 && rel.compare(rel.size() - 6, 6, ".jsonl") == 0) out.emplace(rel, it->path());
+  }
+  return out;
+}
+
+const char* const kCassette = "llm/calls.jsonl";
+
+/** A record as diff compares it: in the cassette, the host's wall-clock
+ *  "latency_s" and the "plugin" that answered (the replay backend in a
+ *  replay) are not part of the result, as for replay. */
+nlohmann::json comparable(const std::string& file, nlohmann::json r) {
+  if (file == kCassette) {
+    r.erase("latency_s");
+    r.erase("plugin");
+  }
+  return r;
+}
+
+/** The first member (at the top, or one level into an object member) where
+ *  two records differ, as {"key": value} of each. */
+std::pair<nlohmann::json, nlohmann::json> first_member_difference(const nlohmann::json& a, const nlohmann::json& b) {
+  std::vector<std::string> keys;
+  for (const auto& [k, v] : a.items()) keys.push_back(k);
+  for (const auto& [k, v] : b.items())
+    if (!a.contains(k)) keys.push_back(k);
+  for (const auto& k : keys) {
+    const nlohmann::json va = a.value(k, nlohmann::json()), vb = b.value(k, nlohmann::json());
+    if (va == vb) continue;
+    if (va.is_object() && vb.is_object()) {
+      auto [ia, ib] = first_member_difference(va, vb);
+      nlohmann::json na = nlohmann::json::object(), nb = nlohmann::json::object();
+      for (const auto& [kk, vv] : ia.items()) na[k + "." + kk] = vv;
+      for (const auto& [kk, vv] : ib.items()) nb[k + "." + kk] = vv;
+      return {na, nb};
+    }
+    return {nlohmann::json{{k, va}}, nlohmann::json{{k, vb}}};
+  }
+  return {nlohmann::json::object(), nlohmann::json::object()};
+}
+
+std::optional<double> time_of(const nlohmann::json& r) {
+  if (r.is_object() && r.contains("t") && r["t"].is_number()) return r["t"].get<double>();
+  return std::nullopt;
 }
 
 std::string fmt_t(double t) { return fmt::format("{:g}", t); }
@@ -105,10 +174,8 @@ std::string fmt_t(double t) { return fmt::format("{:g}", t); }
 }  // namespace
 
 RunDiff diff_runs(const RunDiffRequest& req) {
-  check_run(req.a);
-  check_run(req.b);
   RunDiff d;
-  const auto ma = read_json(req.a / "manifest.json"), mb = read_json(req.b / "manifest.json");
+  const nlohmann::json ma = check_run(req.a, "A", d.notes), mb = check_run(req.b, "B", d.notes);
   d.config_patch = nlohmann::json::diff(ma.value("config", nlohmann::json::object()),
                                         mb.value("config", nlohmann::json::object()));
 
@@ -146,28 +213,56 @@ RunDiff diff_runs(const RunDiffRequest& req) {
     d.trajectory_note = fmt::format("the trajectories agree on their first {} rows; A has {}, B has {}", n,
                                     ta.rows.size(), tb.rows.size());
 
-  // Agents (and the other per-record logs' callers): first differing record.
-  std::error_code ec;
-  if (fs::is_directory(req.a / "agents", ec))
-    for (const auto& e : fs::directory_iterator(req.a / "agents")) {
-      // Either run's logs may be plain or compressed.
-      const std::string name = output_name(e.path().filename().string());
-      const std::string agent = fs::path(name).stem().string();
-      const auto ra = read_records(e.path()), rb = read_records(find_output(req.b / "agents", name));
-      const std::size_t m = std::min(ra.size(), rb.size());
-      for (std::size_t i = 0; i < m; ++i) {
-        AgentDivergence ad;
-        for (const char* f : {"mode", "proposal", "rationale"})
-          if (field(ra[i], f) != field(rb[i], f)) ad.fields.push_back(f);
-        if (ad.fields.empty()) continue;
-        ad.agent = agent;
-        ad.t = ra[i].value("t", 0.0);
+  // Every log of either run: an agent's by its fields, the others record by
+  // record; a log only one run has is a difference too.
+  const auto la = logs_of(req.a), lb = logs_of(req.b);
+  std::map<std::string, int> log_names;
+  for (const auto& [k, v] : la) log_names[k] |= 1;
+  for (const auto& [k, v] : lb) log_names[k] |= 2;
+  for (const auto& [name, which] : log_names) {
+    if (which != 3) {
+      d.logs.push_back({name, 0, std::nullopt, which == 1 ? "only in A" : "only in B"});
+      continue;
+    }
+    const auto ra = read_records(la.at(name)), rb = read_records(lb.at(name));
+    const std::size_t m = std::min(ra.size(), rb.size());
+    const bool agent = name.rfind("agents/", 0) == 0;
+    bool found = false;
+    for (std::size_t i = 0; i < m && !found; ++i) {
+      const nlohmann::json xa = comparable(name, ra[i]), xb = comparable(name, rb[i]);
+      if (xa == xb) continue;
+      found = true;
+      if (!agent) {
+        const auto [fa, fb] = first_member_difference(xa, xb);
+        d.logs.push_back({name, i + 1, time_of(ra[i]) ? time_of(ra[i]) : time_of(rb[i]),
+                          fmt::format("A {}, B {}", fa.dump(), fb.dump())});
+        continue;
+      }
+      AgentDivergence ad;
+      for (const char* f : {"mode", "proposal", "rationale"})
+        if (field(ra[i], f) != field(rb[i], f)) ad.fields.push_back(f);
+      ad.agent = fs::path(name).stem().string();
+      ad.t = ra[i].value("t", 0.0);
+      if (ad.fields.empty()) {
+        // The same mode, proposal and rationale, another record all the same.
+        ad.fields.push_back("record");
+        std::tie(ad.a, ad.b) = first_member_difference(xa, xb);
+      } else {
         ad.a = field(ra[i], ad.fields.front());
         ad.b = field(rb[i], ad.fields.front());
-        if (!d.diverge_t || ad.t <= *d.diverge_t) d.agents.push_back(std::move(ad));
-        break;
       }
+      if (!d.diverge_t || ad.t <= *d.diverge_t) d.agents.push_back(std::move(ad));
     }
+    if (!found && ra.size() != rb.size()) {
+      const auto& next = ra.size() > m ? ra[m] : rb[m];
+      d.logs.push_back({name, m + 1, time_of(next),
+                        fmt::format("the records agree on their first {}; A has {}, B has {}", m, ra.size(), rb.size())});
+    }
+  }
+  std::stable_sort(d.logs.begin(), d.logs.end(), [](const LogDivergence& x, const LogDivergence& y) {
+    const double tx = x.t.value_or(HUGE_VAL), ty = y.t.value_or(HUGE_VAL);
+    return tx != ty ? tx < ty : x.file < y.file;
+  });
   std::sort(d.agents.begin(), d.agents.end(), [](const auto& x, const auto& y) {
     return x.t != y.t ? x.t < y.t : x.agent < y.agent;
   });
@@ -205,13 +300,19 @@ nlohmann::json RunDiff::to_json() const {
   j["agents"] = nlohmann::json::array();
   for (const auto& a : agents)
     j["agents"].push_back({{"agent", a.agent}, {"t", a.t}, {"fields", a.fields}, {"a", a.a}, {"b", a.b}});
+  j["logs"] = nlohmann::json::array();
+  for (const auto& l : logs)
+    j["logs"].push_back({{"file", l.file}, {"line", l.line}, {"t", l.t ? nlohmann::json(*l.t) : nlohmann::json()},
+                         {"what", l.what}});
+  j["notes"] = notes;
   j["metrics"] = metrics;
   return j;
 }
 
 std::string RunDiff::to_text(const std::string& name_a, const std::string& name_b) const {
   std::string out = fmt::format("A: {}\nB: {}\n", name_a, name_b);
-  if (identical()) return out + "identical: same inputs, trajectories, agent records and metrics\n";
+  for (const auto& n : notes) out += fmt::format("note: {}\n", n);
+  if (identical()) return out + "identical: same inputs, trajectories, logs (agents, orchestrator, cassette and the others) and metrics\n";
   if (config_patch.empty()) {
     out += "inputs: the same resolved document\n";
   } else {
@@ -235,6 +336,13 @@ std::string RunDiff::to_text(const std::string& name_a, const std::string& name_
   for (const auto& a : agents)
     out += fmt::format("agent {}: first differs at t = {} s in {} (A {}, B {})\n", a.agent, fmt_t(a.t),
                        fmt::join(a.fields, ", "), a.a.dump(), a.b.dump());
+  for (const auto& l : logs) {
+    if (l.line == 0)
+      out += fmt::format("log {}: {}\n", l.file, l.what);
+    else
+      out += fmt::format("log {}: first differs at line {}{}: {}\n", l.file, l.line,
+                         l.t ? fmt::format(" (t = {} s)", fmt_t(*l.t)) : std::string(), l.what);
+  }
   std::size_t width = 6;
   for (const auto& [k, v] : metrics.items()) width = std::max(width, k.size());
   out += fmt::format("{:<{}}  {:>14}  {:>14}  {:>14}\n", "metric", width, "A", "B", "B - A");

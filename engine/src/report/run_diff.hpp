@@ -1,8 +1,11 @@
 // `arcmas diff RUN_A RUN_B`: where two runs part. The inputs (the resolved
 // documents of their manifests, as a JSON patch), the first sample where a
 // trajectory signal differs by more than a tolerance, the agents whose
-// mode, proposal or rationale first differ at or before that time, and the
-// metrics side by side.
+// records (mode, proposal, rationale, or anything else) first differ at or
+// before that time, the first difference of every other log (orchestrator,
+// supervisor, controller, the LLM cassette; a log only one run has), and the
+// metrics side by side. Logs are compared decoded: a compressed run and a
+// plain one of the same inputs differ only in their resolved documents.
 #pragma once
 
 #include <filesystem>
@@ -27,6 +30,14 @@ struct AgentDivergence {
   nlohmann::json a, b;              // the two records' values of the first field
 };
 
+/** The first difference of a log (a .jsonl file) between the two runs. */
+struct LogDivergence {
+  std::string file;  // its name in the run directory, without a compression suffix
+  std::size_t line{0};  // 1-based; 0 when the log is in one run only
+  std::optional<double> t;  // the time of A's record there (else B's), when it has one
+  std::string what;         // one sentence
+};
+
 struct RunDiff {
   nlohmann::json config_patch = nlohmann::json::array();  // RFC 6902 from A's document to B's
   std::optional<double> diverge_t;                        // first sample beyond tol
@@ -34,17 +45,22 @@ struct RunDiff {
   std::vector<std::pair<double, double>> diverge_values;  // A's and B's values of those signals
   std::string trajectory_note;                            // e.g. one run is longer
   std::vector<AgentDivergence> agents;                    // first differences, at or before diverge_t
+  std::vector<LogDivergence> logs;                        // every other first difference of a log, by time
+  std::vector<std::string> notes;                         // files that stop short, read as far as they go
   nlohmann::json metrics = nlohmann::json::object();      // name: {a, b, diff}
   bool metrics_differ{false};
   bool identical() const {
-    return config_patch.empty() && !diverge_t && trajectory_note.empty() && agents.empty() && !metrics_differ;
+    return config_patch.empty() && !diverge_t && trajectory_note.empty() && agents.empty() && logs.empty() &&
+           !metrics_differ;
   }
   nlohmann::json to_json() const;
   std::string to_text(const std::string& name_a, const std::string& name_b) const;
 };
 
 /** ConfigError (one line naming the file) for a directory that is not a
- *  readable run, or a --signals name that is not a trajectory column. */
+ *  readable run (a manifest its schema refuses, a damaged compressed file,
+ *  a log line that is not a JSON object, a file of a complete run that
+ *  stops short), or a --signals name that is not a trajectory column. */
 RunDiff diff_runs(const RunDiffRequest& request);
 
 }  // namespace arcmas

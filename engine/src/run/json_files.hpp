@@ -11,6 +11,25 @@ namespace arcmas {
 /** The JSON in @p p, or null if it cannot be read or does not parse. */
 nlohmann::json read_json_or_null(const std::filesystem::path& p);
 
+/** The JSON object in @p file, a file arcmas wrote and reads back (a
+ *  manifest, a campaign plan), parsed within the project's JSON bounds and
+ *  checked against schemas/@p schema_name before anything uses it: a
+ *  hand-edited member of another type is a ConfigError "FILE: KEY: message"
+ *  naming the member (its JSON pointer written as a key, e.g.
+ *  "plugins[0].sha256"), a syntax error "FILE:LINE:COL: not JSON: ...". */
+nlohmann::json read_checked_json(const std::filesystem::path& file, const std::string& schema_name);
+
+/** read_checked_json() of a run's manifest (schemas/manifest.schema.json). */
+nlohmann::json read_manifest(const std::filesystem::path& file);
+/** read_manifest(), or null when @p file does not exist (a run not started). */
+nlohmann::json read_manifest_if_any(const std::filesystem::path& file);
+/** read_checked_json() of a sweep's campaign.json
+ *  (schemas/campaign_plan.schema.json). */
+nlohmann::json read_campaign_plan(const std::filesystem::path& file);
+
+/** "line:col" of byte @p offset (from 0) of @p text. */
+std::string line_col(const std::string& text, std::size_t offset);
+
 /** The member @p key of the object @p j, read back from a file arcmas wrote
  *  (a manifest, a campaign plan) that may have been edited by hand: nullptr
  *  when there is no such member (or it is null), else the member, which

@@ -19,45 +19,7 @@
 
 namespace arcmas {
 
-namespace {
-
 namespace fs = std::filesystem;
-
-/** "line:col" of byte @p offset (1-based) of @p text. */
-std::string line_col(const std::string& text, std::size_t offset) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i + 1 < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return fmt::format("{}:{}", line, col);
-}
-
-/** The members of a manifest that replay and resume read besides "config",
- *  of the types arcmas writes them with: a hand-edited manifest gets a
- *  located line here instead of a type error from deep inside the run. */
-void check_manifest_types(const nlohmann::json& m, const fs::path& file) {
-  string_member(m, "", "status", file);
-  checked_member(m, "", "resumes", &nlohmann::json::is_array, "a list", file);
-  for (const char* list : {"plugins", "prompts"}) {
-    const nlohmann::json* entries = checked_member(m, "", list, &nlohmann::json::is_array, "a list", file);
-    if (!entries) continue;
-    for (std::size_t i = 0; i < entries->size(); ++i) {
-      const std::string at = fmt::format("/{}/{}", list, i);
-      if (!(*entries)[i].is_object())
-        throw ConfigError(fmt::format("{}: {}: expected an object, got {}", file.string(), pointer_to_key(at),
-                                      (*entries)[i].dump()));
-      for (const char* key : {"name", "file", "text", "sha256", "role", "plugin"})
-        string_member((*entries)[i], at, key, file);
-    }
-  }
-}
-
-}  // namespace
 
 RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_dir) {
   RecordedRun r;
@@ -66,29 +28,22 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
   const std::string name = file.string();
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) throw ConfigError(fmt::format("{}: not a run directory", run_dir.string()));
-  const std::string text = read_text_file(file);
-  try {
-    r.manifest = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}: not JSON: {}", name, line_col(text, e.byte), e.what()));
-  }
+  // Every member of the types arcmas writes it with: a hand-edited
+  // manifest gets a located line here instead of a type error from deep
+  // inside the run, or a value silently taken for another.
+  r.manifest = read_manifest(file);
   auto bad = [&](const std::string& key, const std::string& why) {
     return ConfigError(fmt::format("{}:1:1: {}: {}", name, key, why));
   };
   const nlohmann::json* engine =
       checked_member(r.manifest, "", "engine", &nlohmann::json::is_object, "an object", file);
-  if (!r.manifest.is_object() || !engine || string_member(*engine, "/engine", "name", file) != "arcmas")
+  if (!engine || string_member(*engine, "/engine", "name", file) != "arcmas")
     throw bad("engine", "not a manifest written by arcmas");
   if (!r.manifest.contains("config") || !r.manifest["config"].is_object())
     throw bad("config", "missing: the manifest holds no resolved document");
-  check_manifest_types(r.manifest, file);
   r.config = r.manifest["config"];
-  if (const auto* overrides = checked_member(r.manifest, "", "overrides", &nlohmann::json::is_array, "a list", file))
-    for (std::size_t i = 0; i < overrides->size(); ++i) {
-      if (!(*overrides)[i].is_string())
-        throw ConfigError(fmt::format("{}: overrides[{}]: expected a string, got {}", name, i, (*overrides)[i].dump()));
-      r.overrides.push_back((*overrides)[i].get<std::string>());
-    }
+  for (const auto& o : r.manifest.value("overrides", nlohmann::json::array()))  // strings (the schema)
+    r.overrides.push_back(o.get<std::string>());
 
   // The document is validated before anything is written from it: a prompt
   // name is a key of its "prompts" map, and only the schema keeps a name
@@ -107,7 +62,7 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
     const nlohmann::json recorded = r.manifest.value("prompts", nlohmann::json::array());
     for (auto& [pname, value] : r.doc.json["prompts"].items()) {
       const nlohmann::json* entry = nullptr;
-      for (const auto& p : recorded)  // an array of objects (check_manifest_types)
+      for (const auto& p : recorded)  // an array of objects (the manifest's schema)
         if (p.value("name", std::string()) == pname) entry = &p;
       if (!entry || !entry->contains("text") || !(*entry)["text"].is_string())
         throw bad("prompts", fmt::format("the template '{}' has no embedded text (a run recorded before "

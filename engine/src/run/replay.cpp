@@ -19,7 +19,12 @@ ReplayOutcome replay_run(const ReplayRequest& req) {
   RecordedRun rec;
   try {
     rec = read_recorded_run(req.run_dir, prompts.path());
-    check_outputs_readable(req.run_dir);  // a damaged file is refused before the replay runs
+    // A damaged file is refused before the replay runs; one that stops
+    // short (a killed or failed run) is compared as far as it goes, and said.
+    const bool complete = rec.manifest.value("status", std::string()) == "complete";
+    for (const auto& cut : check_outputs_readable(req.run_dir, complete))
+      host_logger().warn("{} (the run is '{}'): compared up to its last whole line", cut,
+                         rec.manifest.value("status", std::string()));
   } catch (const std::exception& e) {
     outcome.status = RunStatus::bad_input;
     outcome.error = e.what();
