@@ -164,6 +164,142 @@ add("cli", "directory as a file", cmd="run-dir")
 add("cli", "validate a directory", cmd="validate-dir")
 
 
+# Files arcmas wrote and reads back, edited by hand (class "records"): a
+# member of a run's manifest or of a sweep's campaign.json of another type,
+# or a run id that would leave the campaign. Every reader must refuse each
+# with exit 2 and one line naming the file and the member, before it uses
+# the file or writes anything.
+MANIFEST_EDITS = [  # (name, edit, the text after "manifest.json" in the error line)
+    ("seed a word", lambda m: m.update(seed="eleven"), ': seed: expected integer, got "eleven"'),
+    ("seed negative", lambda m: m.update(seed=-1), ": seed: -1 is less than the minimum 0"),
+    ("inputs a number", lambda m: m.update(inputs=5), ": inputs: expected array, got 5"),
+    ("inputs[0] a string", lambda m: m.update(inputs=["x"]), ': inputs[0]: expected object, got "x"'),
+    ("initial_state a list", lambda m: m.update(initial_state=[1]), ": initial_state: expected object, got [1]"),
+    ("an initial state a string", lambda m: m["initial_state"].update(T="warm"),
+     ': initial_state.T: expected number, got "warm"'),
+    ("wall a list", lambda m: m.update(wall=[1]), ": wall: expected object, got [1]"),
+    ("wall.elapsed_s a string", lambda m: m["wall"].update(elapsed_s="1"), ': wall.elapsed_s: expected number, got "1"'),
+    ("status a number", lambda m: m.update(status=3), ": status: expected string, got 3"),
+    ("engine a string", lambda m: m.update(engine="arcmas"), ': engine: expected object, got "arcmas"'),
+    ("plugins an object", lambda m: m.update(plugins={}), ": plugins: expected array, got {}"),
+    ("a plugin's sha256 a number", lambda m: m["plugins"][0].update(sha256=5), ": plugins[0].sha256: expected string, got 5"),
+    ("prompts[0] a string", lambda m: m.update(prompts=["x"]), ': prompts[0]: expected object, got "x"'),
+    ("overrides a string", lambda m: m.update(overrides="x"), ': overrides: expected array, got "x"'),
+    ("config a list", lambda m: m.update(config=[]), ": config: expected object, got []"),
+    ("resumes[0] a number", lambda m: m.update(resumes=[5]), ": resumes[0]: expected object, got 5"),
+    ("stats.samples a string", lambda m: m.update(stats={"samples": "x"}), ': stats.samples: expected integer, got "x"'),
+    ("a list", lambda m: [[1, 2]], ":1:1: expected a JSON object, got array"),
+    ("not JSON", None, ":1:12: not JSON"),
+]
+PLAN_EDITS = [  # (name, edit, the text after "campaign.json", readers)
+    ("runs a number", lambda p: p.update(runs=5), ": runs: expected array, got 5", ("collect", "sweep")),
+    ("no runs", lambda p: p.pop("runs") and None, ": (document): missing required key 'runs'", ("collect", "sweep")),
+    ("a run a string", lambda p: p["runs"].__setitem__(0, "x"), ': runs[0]: expected object, got "x"', ("collect", "sweep")),
+    ("a seed a word", lambda p: p["runs"][0].update(seed="x"), ': runs[0].seed: expected integer, got "x"', ("collect", "sweep")),
+    ("an id a number", lambda p: p["runs"][0].update(id=5), ": runs[0].id: expected string, got 5", ("collect", "sweep")),
+    ("an id ../x", lambda p: p["runs"][0].update(id="../x"), ': runs[0].id: expected a run id', ("collect", "sweep")),
+    ("an id ..", lambda p: p["runs"][0].update(id=".."), ': runs[0].id: expected a run id', ("collect", "sweep")),
+    ("an absolute id", lambda p: p["runs"][0].update(id="/tmp/x"), ': runs[0].id: expected a run id', ("collect", "sweep")),
+    ("an id with a separator", lambda p: p["runs"][0].update(id="a/b"), ': runs[0].id: expected a run id', ("collect", "sweep")),
+    ("an id with a newline", lambda p: p["runs"][0].update(id="a\nb"), ': runs[0].id: expected a run id', ("collect", "sweep")),
+    ("an id with a control character", lambda p: p["runs"][0].update(id="a\x01b"), ': runs[0].id: expected a run id',
+     ("collect", "sweep")),
+    ("a dir outside", lambda p: p["runs"][0].update(dir="../x"), ': runs[0].dir: expected "runs/', ("collect",)),
+    ("grid a number", lambda p: p.update(grid=5), ": grid: expected array, got 5", ("collect", "sweep")),
+    ("report[0] a number", lambda p: p.update(report=[5]), ": report[0]: expected string, got 5", ("collect", "sweep")),
+    ("seeds a list", lambda p: p.update(seeds=[1]), ": seeds: expected object, got [1]", ("collect", "sweep")),
+    ("a list", lambda p: [[1, 2]], ":1:1: expected a JSON object, got array", ("collect", "sweep")),
+    ("not JSON", None, ":1:12: not JSON", ("collect", "sweep")),
+]
+
+
+def edited_json(path, edit):
+    """@p edit applied to the JSON in @p path: in place, or the one value of
+    the list it returns in place of the whole; None: a text cut short."""
+    import json
+    if edit is None:
+        open(path, "wb").write(b"{\"status\": ")
+        return
+    data = json.load(open(path))
+    out = edit(data)
+    json.dump(out[0] if isinstance(out, list) else data, open(path, "w"))
+
+
+def one_line_naming(argv, cwd, prefix):
+    """A problem unless argv ends in exit 2 and one line starting with prefix."""
+    problem, rc, lines = run_cli(argv, cwd)
+    if problem:
+        return problem
+    if rc != 2 or len(lines) != 1 or not lines[0].startswith(prefix):
+        return "exit %s, %s; expected exit 2 and one line %r" % (rc, [l[:200] for l in lines[:2]], prefix[-80:])
+    return None
+
+
+def record_failures(per_class):
+    """Every reader of a manifest and of campaign.json, on each edit."""
+    cls = "records"
+    d = os.path.join(work, "records")
+    shutil.rmtree(d, ignore_errors=True)
+    os.makedirs(d)
+    good = os.path.join(d, "good")
+    campaign = os.path.join(d, "campaign.yaml")
+    open(campaign, "w").write("name: small\nscenarios: [%s]\narchitectures: [%s]\nseeds: [1, 2]\nset: [duration=60]\n"
+                              % (os.path.join(scen_dir, "case_iib.yaml"), os.path.join(scen_dir, "arc_mas.yaml")))
+    sweep = os.path.join(d, "sweep")
+    for argv in ([cli, "-q", "run", os.path.join(scen_dir, "case_iib.yaml"), os.path.join(scen_dir, "arc_mas.yaml"),
+                  "--out", good] + SHORT, [cli, "-q", "sweep", campaign, "--out", sweep, "-j", "1"]):
+        problem, rc, lines = run_cli(argv, d)
+        if problem or rc != 0:
+            return ["%s / setup: %s exit %s %s" % (cls, problem, rc, lines[:2])]
+    import json
+    first_id = json.load(open(os.path.join(sweep, "campaign.json")))["runs"][0]["id"]
+    failures = []
+
+    def count(name, problem):
+        total, passed = per_class.get(cls, (0, 0))
+        per_class[cls] = (total + 1, passed + (problem is None))
+        if problem:
+            failures.append("%s / %s: %s" % (cls, name, problem))
+
+    for i, (name, edit, what) in enumerate(MANIFEST_EDITS):
+        run = os.path.join(d, "m%02d" % i)
+        shutil.copytree(good, run)
+        # As a killed run leaves it, so that resume would take it up.
+        os.remove(os.path.join(run, "metrics.json"))
+        edited_json(os.path.join(run, "manifest.json"), lambda m: m.update(status="running"))
+        edited_json(os.path.join(run, "manifest.json"), edit)
+        before = open(os.path.join(run, "manifest.json"), "rb").read()
+        prefix = "error: " + os.path.join(run, "manifest.json") + what
+        for reader in (["replay", run, "--out", run + "-replay"], ["resume", run], ["diff", run, good],
+                       ["diff", good, run], ["plot", run, "-o", run + "-fig"]):
+            problem = one_line_naming([cli, "-q"] + reader, d, prefix)
+            for left in (run + "-replay", run + "-fig"):
+                if not problem and os.path.exists(left):
+                    problem = "left " + left
+            if not problem and open(os.path.join(run, "manifest.json"), "rb").read() != before:
+                problem = "the manifest was rewritten"
+            count("%s: %s" % (reader[0], name), problem)
+        swept = os.path.join(d, "s%02d" % i)
+        shutil.copytree(sweep, swept)
+        manifest = os.path.join(swept, "runs", first_id, "manifest.json")
+        edited_json(manifest, edit)
+        for reader in (["collect", swept], ["sweep", campaign, "--out", swept, "-j", "1"]):
+            count("%s: run manifest %s" % (reader[0], name),
+                  one_line_naming([cli, "-q"] + reader, d, "error: " + manifest + what))
+    for i, (name, edit, what, readers) in enumerate(PLAN_EDITS):
+        swept = os.path.join(d, "p%02d" % i)
+        shutil.copytree(sweep, swept)
+        plan = os.path.join(swept, "campaign.json")
+        edited_json(plan, edit)
+        for reader in readers:
+            argv = ["collect", swept] if reader == "collect" else ["sweep", campaign, "--out", swept, "-j", "1"]
+            problem = one_line_naming([cli, "-q"] + argv, d, "error: " + plan + what)
+            if not problem and os.path.exists(os.path.join(swept, "runs.csv")):
+                problem = "runs.csv written"
+            count("%s: campaign.json %s" % (reader, name), problem)
+    return failures
+
+
 def located(line):
     return bool(re.search(r"(\.yaml:\d+(:\d+)?: |^error: --set |^error: --seed|^error: )", line))
 
@@ -270,6 +406,7 @@ def main():
         per_class[case[0]] = (total + 1, passed + (problem is None))
         if problem:
             failures.append("%s / %s: %s" % (case[0], case[1], problem))
+    failures += record_failures(per_class)
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     for cls, (total, passed) in per_class.items():
         print("%-10s %3d cases, %3d passed" % (cls, total, passed))
