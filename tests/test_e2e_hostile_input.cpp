@@ -322,13 +322,13 @@ TEST_CASE("a manifest member of the wrong type is located, for replay and resume
   };
   const std::vector<Case> cases = {
       // resume aborted (an uncaught type_error); replay read past it
-      {"status", "status: expected a string, got 3", [](nlohmann::json& m) { m["status"] = 3; }},
+      {"status", "status: expected string, got 3", [](nlohmann::json& m) { m["status"] = 3; }},
       // replay ended with exit 1 and the library's message
-      {"sha", "plugins[0].sha256: expected a string, got 5", [](nlohmann::json& m) { m["plugins"][0]["sha256"] = 5; }},
-      {"engine", "engine.name: expected a string, got 7", [](nlohmann::json& m) { m["engine"]["name"] = 7; }},
+      {"sha", "plugins[0].sha256: expected string, got 5", [](nlohmann::json& m) { m["plugins"][0]["sha256"] = 5; }},
+      {"engine", "engine.name: expected string, got 7", [](nlohmann::json& m) { m["engine"]["name"] = 7; }},
       // were silently dropped
-      {"overrides", "overrides[0]: expected a string, got 5", [](nlohmann::json& m) { m["overrides"] = {5}; }},
-      {"resumes", "resumes: expected a list, got \"x\"", [](nlohmann::json& m) { m["resumes"] = "x"; }},
+      {"overrides", "overrides[0]: expected string, got 5", [](nlohmann::json& m) { m["overrides"] = {5}; }},
+      {"resumes", "resumes: expected array, got \"x\"", [](nlohmann::json& m) { m["resumes"] = "x"; }},
   };
   for (const auto& c : cases) {
     const auto dir = tmp.path() / c.name;
@@ -373,14 +373,14 @@ TEST_CASE("collect locates a hand-edited value of the wrong type in the plan or 
   };
   // Each ended with exit 1 and the library's unlocated type_error.
   const std::vector<Case> cases = {
-      {"seed", "campaign.json", "runs[0].seed: expected a seed", [](nlohmann::json& p) { p["runs"][0]["seed"] = "x"; }},
-      {"entry", "campaign.json", "runs[1]: expected an object, got 5", [](nlohmann::json& p) { p["runs"][1] = 5; }},
-      {"arch", "campaign.json", "runs[0].architecture: expected a string", [](nlohmann::json& p) {
+      {"seed", "campaign.json", "runs[0].seed: expected integer, got \"x\"", [](nlohmann::json& p) { p["runs"][0]["seed"] = "x"; }},
+      {"entry", "campaign.json", "runs[1]: expected object, got 5", [](nlohmann::json& p) { p["runs"][1] = 5; }},
+      {"arch", "campaign.json", "runs[0].architecture: expected string, got 5", [](nlohmann::json& p) {
          p["runs"][0]["architecture"] = 5;
        }},
-      {"report", "campaign.json", "report[0]: expected a string, got 5", [](nlohmann::json& p) { p["report"] = {5}; }},
-      {"grid", "campaign.json", "grid: expected a list, got 5", [](nlohmann::json& p) { p["grid"] = 5; }},
-      {"status", "runs/" + id + "/manifest.json", "status: expected a string, got 3", [](nlohmann::json& m) { m["status"] = 3; }},
+      {"report", "campaign.json", "report[0]: expected string, got 5", [](nlohmann::json& p) { p["report"] = {5}; }},
+      {"grid", "campaign.json", "grid: expected array, got 5", [](nlohmann::json& p) { p["grid"] = 5; }},
+      {"status", "runs/" + id + "/manifest.json", "status: expected string, got 3", [](nlohmann::json& m) { m["status"] = 3; }},
   };
   for (const auto& c : cases) {
     INFO(c.name);
@@ -547,8 +547,8 @@ TEST_CASE("plot names the file of a run directory it cannot decode or whose reco
   };
   // Each ended with a Python traceback (exit 1), or a message naming no file.
   const std::vector<Case> cases = {
-      {"manifest", "manifest.json", "{\"config\": \xff}", "manifest.json: cannot be read: 'utf-8' codec"},
-      {"gzip", "trajectory.csv.gz", "not gzip at all", "trajectory.csv.gz: damaged gzip data (Error -3 "},
+      {"manifest", "manifest.json", "{\"config\": \xff}", "manifest.json:1:12: not JSON"},
+      {"gzip", "trajectory.csv.gz", "not gzip at all", "trajectory.csv.gz: byte 2: incorrect header check: damaged gzip data"},
       {"time", "agents/tc_5.jsonl", "{\"t\": \"x\"}\n", "agents/tc_5.jsonl:1: t: expected a number, got \"x\""},
       {"mode", "agents/tc_5.jsonl", "{\"t\": 0, \"mode\": 5}\n", "agents/tc_5.jsonl:1: mode: expected a string, got 5"},
       {"row", "trajectory.csv", "t,T\n0,1\nx,2\n", "trajectory.csv:3:1: t: expected a number, got \"x\""},
@@ -579,10 +579,13 @@ TEST_CASE("plot reads a killed run's compressed trajectory as far as it goes, an
     const std::string bytes = read_file(good / file);
     REQUIRE(bytes.size() > 1000);
     // Cut short, as a kill leaves it: plot failed with "Compressed file
-    // ended before the end-of-stream marker was reached".
+    // ended before the end-of-stream marker was reached". (Under a manifest
+    // that says complete the same file is damage: test_e2e_readers.)
     const auto torn = tmp.path() / ("torn-" + codec);
     fs::copy(good, torn, fs::copy_options::recursive);
     write_file(torn / file, bytes.substr(0, bytes.size() * 6 / 10));
+    edit_json(torn / "manifest.json", [](nlohmann::json& m) { m["status"] = "running"; });
+    fs::remove(torn / "metrics.json");
     const auto fig = tmp.path() / ("torn-fig-" + codec);
     const auto r = run_cli(fmt::format("plot {} --out {}", torn.string(), fig.string()));
     INFO(r.output);
@@ -595,8 +598,9 @@ TEST_CASE("plot reads a killed run's compressed trajectory as far as it goes, an
     changed[changed.size() / 2] = static_cast<char>(changed[changed.size() / 2] ^ 0xff);
     write_file(bad / file, changed);
     const auto bad_fig = tmp.path() / ("bad-fig-" + codec);
-    require_one_error(run_cli(fmt::format("plot {} --out {}", bad.string(), bad_fig.string())),
-                      (bad / file).string() + ": damaged " + codec + " data");
+    const auto refused = run_cli(fmt::format("plot {} --out {}", bad.string(), bad_fig.string()));
+    require_one_error(refused, (bad / file).string() + ": byte ");
+    CHECK_THAT(refused.output, Catch::Contains(": damaged " + codec + " data"));
     CHECK_FALSE(fs::exists(bad_fig));
   }
 }

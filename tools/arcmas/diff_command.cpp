@@ -51,7 +51,7 @@ ExitCode diff(DiffOptions& o) {
 
 Command add_diff_command(CLI::App& app) {
   auto o = std::make_shared<DiffOptions>();
-  auto* cmd = app.add_subcommand("diff", "Where two runs part: inputs, trajectories, agents, metrics");
+  auto* cmd = app.add_subcommand("diff", "Where two runs part: inputs, trajectories, every log, metrics");
   cmd->add_option("run_a", o->request.a, "First run directory")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("run_b", o->request.b, "Second run directory")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--signals", o->signals, "Trajectory columns to compare, comma-separated (default: all)");
