@@ -236,7 +236,7 @@ TEST_CASE("a damaged orchestrator log or cassette is refused by diff, plot, repl
   CHECK_FALSE(fs::exists(sweep / "runs.csv"));
 }
 
-TEST_CASE("a complete run's compressed file that stops short is damage; a failed run's is read as far as it goes, and said") {
+TEST_CASE("a complete run's compressed file that stops short is damage, a failed run's is read as far as it goes and said") {
   TempDir tmp("readers-cut");
   const auto good = recorded_run(tmp.path() / "good", "arc_mas", "--set duration=3600 --set outputs.compression=zstd");
   const std::string bytes = read_file(good / "trajectory.csv.zst");
