@@ -281,7 +281,7 @@ TEST_CASE("a complete run's compressed file that stops short is damage, a failed
   CHECK_FALSE(j.at("notes").empty());
 }
 
-TEST_CASE("a log line that does not parse is bad input for diff, not the end of the log") {
+TEST_CASE("a log line that does not parse is bad input for diff, plot, replay and resume, not the end of the log") {
   TempDir tmp("readers-line");
   const auto good = recorded_run(tmp.path() / "good", "arc_mas", "--set duration=3600");
   for (const std::string file : {"agents/tc_5.jsonl", "orchestrator.jsonl"}) {
@@ -292,9 +292,19 @@ TEST_CASE("a log line that does not parse is bad input for diff, not the end of 
     std::string text, line;
     for (int n = 1; std::getline(in, line); ++n) text += (n == 3 ? std::string("{\"t\": 12, \"u\"") : line) + "\n";
     write_file(bad / file, text);
-    // diff stopped reading the log there and said "identical".
-    require_one_error(run_cli(fmt::format("diff {} {}", good.string(), bad.string())),
-                      (bad / file).string() + ":3: not a JSON line");
+    const std::string what = (bad / file).string() + ":3: not a JSON line";
+    // diff stopped reading the log there and said "identical"; plot drew
+    // without the orchestrator's log; replay ran and reported a difference.
+    require_one_error(run_cli(fmt::format("diff {} {}", good.string(), bad.string())), what);
+    require_one_error(run_cli(fmt::format("plot {} -o {}", bad.string(), (tmp.path() / "fig").string())), what);
+    require_one_error(run_cli(fmt::format("replay {} --out {} -q", bad.string(), (tmp.path() / "again").string())),
+                      what);
+    CHECK_FALSE(fs::exists(tmp.path() / "again"));
+    // resume re-executed and was refused at the changed line (exit 1).
+    as_killed(bad);
+    const auto before = read_tree(bad);
+    require_one_error(run_cli("resume -q " + bad.string()), what);
+    CHECK(read_tree(bad) == before);
   }
 }
 

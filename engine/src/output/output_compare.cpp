@@ -3,11 +3,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "codec/output_file.hpp"
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
 
@@ -132,7 +134,8 @@ std::vector<std::string> check_outputs_readable(const fs::path& dir, bool comple
   std::vector<std::string> cut;
   for (const auto& [rel, path] : output_files(dir)) {
     const DecodedText d = read_output(path);
-    const bool lines = ends_with(rel, ".csv") || ends_with(rel, ".jsonl");
+    if (is_log(rel)) check_json_lines(path, d.text);
+    const bool lines = ends_with(rel, ".csv") || is_log(rel);
     if (!lines) continue;
     const std::string why = stops_short(path, d);
     if (why.empty()) continue;
@@ -141,6 +144,22 @@ std::vector<std::string> check_outputs_readable(const fs::path& dir, bool comple
     cut.push_back(why);
   }
   return cut;
+}
+
+bool is_log(const std::string& rel) { return ends_with(output_name(rel), ".jsonl"); }
+
+void check_json_lines(const fs::path& file, const std::string& text) {
+  std::size_t pos = 0, line = 1;
+  for (; pos < text.size(); ++line) {
+    const std::size_t eol = text.find('\n', pos);
+    const std::string_view l(text.data() + pos, (eol == std::string::npos ? text.size() : eol) - pos);
+    std::string why;
+    if (l.find_first_not_of(" \t\r") != std::string_view::npos &&
+        sdk::parse_bounded_json_or_discarded(l, &why).is_discarded())
+      throw ConfigError(fmt::format("{}:{}: not a JSON line: {}", file.string(), line, why));
+    if (eol == std::string::npos) break;
+    pos = eol + 1;
+  }
 }
 
 std::optional<OutputDifference> first_output_difference(const fs::path& expected, const fs::path& actual,

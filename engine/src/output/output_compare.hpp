@@ -37,8 +37,18 @@ std::optional<OutputDifference> first_output_difference(const std::filesystem::p
  *  stops short (see stops_short) is damage too when @p complete, the
  *  manifest saying the run completed; otherwise it is what a killed or
  *  failed run leaves, and each one is returned, one sentence each, for the
- *  reader to report what it drops. */
+ *  reader to report what it drops. Every whole line of a log must parse
+ *  (check_json_lines). */
 std::vector<std::string> check_outputs_readable(const std::filesystem::path& dir, bool complete);
+
+/** ConfigError "FILE:LINE: not a JSON line: why" for the first line of
+ *  @p text, the whole lines of the log @p file (a .jsonl file), that does
+ *  not parse: a writer writes whole JSON lines only, and a killed one
+ *  leaves at most its last line torn, which is not among them. */
+void check_json_lines(const std::filesystem::path& file, const std::string& text);
+
+/** Whether @p rel names a log, a .jsonl file (plain or compressed). */
+bool is_log(const std::string& rel);
 
 /** "file:line:column (t = ...): what", for a message. */
 std::string describe(const OutputDifference& d);

@@ -6,6 +6,7 @@
 #include <spdlog/logger.h>
 
 #include "base/errors.hpp"
+#include "output/output_compare.hpp"
 #include "output/log.hpp"
 #include "output/resume_gate.hpp"
 #include "run/run_record.hpp"
@@ -14,6 +15,19 @@
 namespace arcmas {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+/** check_json_lines() of every log of @p run_dir, as the gate holds it
+ *  (its whole lines: a torn tail is cut). */
+void check_log_lines(ResumeGate& gate, const fs::path& run_dir) {
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(run_dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file() && is_log(it->path().filename().string()))
+      check_json_lines(it->path(), gate.open_file(it->path()).text);
+}
+
+}  // namespace
 
 ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
   ResumeOutcome outcome;
@@ -56,6 +70,16 @@ ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
   std::unique_ptr<ResumeGate> gate;
   try {
     gate = std::make_unique<ResumeGate>(run_dir);
+  } catch (const ConfigError& e) {
+    outcome.status = RunStatus::bad_input;
+    outcome.error = e.what();
+    return outcome;
+  }
+  // A log's whole lines are JSON as the run wrote them: a line that is not
+  // was changed, and is refused here rather than skipped by the reader of
+  // the recorded answers or found only as a difference later.
+  try {
+    check_log_lines(*gate, run_dir);
   } catch (const ConfigError& e) {
     outcome.status = RunStatus::bad_input;
     outcome.error = e.what();
