@@ -230,10 +230,19 @@ TEST_CASE("a damaged orchestrator log or cassette is refused by diff, plot, repl
   // collect read only the manifests and metrics: a damaged log passed.
   const auto sweep = tmp.path() / "sweep";
   small_sweep(tmp.path(), sweep, "arc_mas", ", outputs.compression=zstd");
+  const auto cut = tmp.path() / "sweep-cut";
+  fs::copy(sweep, cut, fs::copy_options::recursive);
   const auto log = sweep / "runs" / first_run_id(sweep) / "orchestrator.jsonl.zst";
   write_file(log, flipped(read_file(log)));
   require_one_error(run_cli("collect -q " + sweep.string()), log.string() + ": byte ");
   CHECK_FALSE(fs::exists(sweep / "runs.csv"));
+  // A complete run's file cut short after the run: collect took the run
+  // as complete.
+  const auto trajectory = cut / "runs" / first_run_id(cut) / "trajectory.csv.zst";
+  const std::string bytes = read_file(trajectory);
+  write_file(trajectory, bytes.substr(0, bytes.size() - 5));
+  require_one_error(run_cli("collect -q " + cut.string()), trajectory.string() + ": its zstd stream stops short");
+  CHECK_FALSE(fs::exists(cut / "runs.csv"));
 }
 
 TEST_CASE("a complete run's compressed file that stops short is damage, a failed run's is read as far as it goes and said") {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <string_view>
 
@@ -130,11 +131,36 @@ std::string record_time(const std::string& file, const std::string& line) {
   return "";
 }
 
-std::vector<std::string> check_outputs_readable(const fs::path& dir, bool complete) {
+namespace {
+
+/** Where a plain file ends, from its last bytes (the whole file only when
+ *  they hold no newline): DecodedText without the text. */
+DecodedText plain_tail(const fs::path& file) {
+  constexpr std::uintmax_t kTail = 1 << 20;
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec || size <= kTail) return read_output(file);
+  std::ifstream in(file, std::ios::binary);
+  std::string tail(kTail, '\0');
+  in.seekg(static_cast<std::streamoff>(size - kTail));
+  in.read(tail.data(), static_cast<std::streamsize>(kTail));
+  const auto last = tail.rfind('\n');
+  if (!in || last == std::string::npos) return read_output(file);
+  DecodedText d;
+  d.kept_bytes = size - kTail + last + 1;
+  d.torn_bytes = size - d.kept_bytes;
+  d.ended = d.torn_bytes == 0;
+  return d;
+}
+
+}  // namespace
+
+std::vector<std::string> check_outputs_readable(const fs::path& dir, bool complete, OutputCheck how) {
   std::vector<std::string> cut;
   for (const auto& [rel, path] : output_files(dir)) {
-    const DecodedText d = read_output(path);
-    if (is_log(rel)) check_json_lines(path, d.text);
+    const bool plain = compression_of(path) == Compression::none;
+    const DecodedText d = how == OutputCheck::streams_only && plain ? plain_tail(path) : read_output(path);
+    if (is_log(rel) && how == OutputCheck::every_line) check_json_lines(path, d.text);
     const bool lines = ends_with(rel, ".csv") || is_log(rel);
     if (!lines) continue;
     const std::string why = stops_short(path, d);

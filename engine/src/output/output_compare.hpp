@@ -37,9 +37,16 @@ std::optional<OutputDifference> first_output_difference(const std::filesystem::p
  *  stops short (see stops_short) is damage too when @p complete, the
  *  manifest saying the run completed; otherwise it is what a killed or
  *  failed run leaves, and each one is returned, one sentence each, for the
- *  reader to report what it drops. Every whole line of a log must parse
- *  (check_json_lines). */
-std::vector<std::string> check_outputs_readable(const std::filesystem::path& dir, bool complete);
+ *  reader to report what it drops. With OutputCheck::every_line every whole
+ *  line of a log must parse too (check_json_lines); streams_only is for a
+ *  reader of many runs that reads none of these files itself (collect):
+ *  damage a decoder can see, and where a file ends. */
+enum class OutputCheck {
+  every_line,   // decode every file and parse every log line
+  streams_only  // decode the compressed files; of a plain one read only its tail
+};
+std::vector<std::string> check_outputs_readable(const std::filesystem::path& dir, bool complete,
+                                                OutputCheck how = OutputCheck::every_line);
 
 /** ConfigError "FILE:LINE: not a JSON line: why" for the first line of
  *  @p text, the whole lines of the log @p file (a .jsonl file), that does

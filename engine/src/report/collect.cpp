@@ -99,7 +99,7 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t 
     // Every output file read once: a damaged one is bad input, as in every
     // reader of a run, though collect itself reads only the metrics. What a
     // killed or failed run left short is that run's status already.
-    (void)check_outputs_readable(run, r.status == "complete");
+    (void)check_outputs_readable(run, r.status == "complete", OutputCheck::streams_only);
     try {
       const BackendSummary b = summarize_backends(manifest);
       r.backends = b.text;
