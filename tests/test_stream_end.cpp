@@ -9,7 +9,7 @@
 
 using arcmas::Compression;
 
-TEST_CASE("a finished stream is ended; one flushed but not finished, or cut, is not") {
+TEST_CASE("a finished stream is ended, one flushed but not finished or one cut is not") {
   for (Compression c : {Compression::gzip, Compression::zstd}) {
     DYNAMIC_SECTION(arcmas::compression_name(c)) {
       const std::string f = std::string("f.jsonl") + arcmas::compression_suffix(c);  // the suffix says the codec

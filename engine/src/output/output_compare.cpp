@@ -9,9 +9,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "codec/output_file.hpp"
 #include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
+#include "codec/output_file.hpp"
 #include "config/document.hpp"
 
 namespace arcmas {
