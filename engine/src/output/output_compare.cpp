@@ -2,11 +2,15 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <map>
+#include <string_view>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "arcmas/toolkit/bounded_json.hpp"
+#include "base/errors.hpp"
 #include "codec/output_file.hpp"
 #include "config/document.hpp"
 
@@ -18,6 +22,10 @@ namespace fs = std::filesystem;
 
 const char* const kCassette = "llm/calls.jsonl";
 const char* const kEndsEarly = "the replay ends early";
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
 
 bool compared(const std::string& rel) {
   if (rel == "manifest.json") return false;
@@ -123,8 +131,61 @@ std::string record_time(const std::string& file, const std::string& line) {
   return "";
 }
 
-void check_outputs_readable(const fs::path& dir) {
-  for (const auto& [rel, path] : output_files(dir)) read_output(path);
+namespace {
+
+/** Where a plain file ends, from its last bytes (the whole file only when
+ *  they hold no newline): DecodedText without the text. */
+DecodedText plain_tail(const fs::path& file) {
+  constexpr std::uintmax_t kTail = 1 << 20;
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (ec || size <= kTail) return read_output(file);
+  std::ifstream in(file, std::ios::binary);
+  std::string tail(kTail, '\0');
+  in.seekg(static_cast<std::streamoff>(size - kTail));
+  in.read(tail.data(), static_cast<std::streamsize>(kTail));
+  const auto last = tail.rfind('\n');
+  if (!in || last == std::string::npos) return read_output(file);
+  DecodedText d;
+  d.kept_bytes = size - kTail + last + 1;
+  d.torn_bytes = size - d.kept_bytes;
+  d.ended = d.torn_bytes == 0;
+  return d;
+}
+
+}  // namespace
+
+std::vector<std::string> check_outputs_readable(const fs::path& dir, bool complete, OutputCheck how) {
+  std::vector<std::string> cut;
+  for (const auto& [rel, path] : output_files(dir)) {
+    const bool plain = compression_of(path) == Compression::none;
+    const DecodedText d = how == OutputCheck::streams_only && plain ? plain_tail(path) : read_output(path);
+    if (is_log(rel) && how == OutputCheck::every_line) check_json_lines(path, d.text);
+    const bool lines = ends_with(rel, ".csv") || is_log(rel);
+    if (!lines) continue;
+    const std::string why = stops_short(path, d);
+    if (why.empty()) continue;
+    if (complete)
+      throw ConfigError(why + "; the manifest says the run completed, and a completed run's files end whole");
+    cut.push_back(why);
+  }
+  return cut;
+}
+
+bool is_log(const std::string& rel) { return ends_with(output_name(rel), ".jsonl"); }
+
+void check_json_lines(const fs::path& file, const std::string& text) {
+  std::size_t pos = 0, line = 1;
+  for (; pos < text.size(); ++line) {
+    const std::size_t eol = text.find('\n', pos);
+    const std::string_view l(text.data() + pos, (eol == std::string::npos ? text.size() : eol) - pos);
+    std::string why;
+    if (l.find_first_not_of(" \t\r") != std::string_view::npos &&
+        sdk::parse_bounded_json_or_discarded(l, &why).is_discarded())
+      throw ConfigError(fmt::format("{}:{}: not a JSON line: {}", file.string(), line, why));
+    if (eol == std::string::npos) break;
+    pos = eol + 1;
+  }
 }
 
 std::optional<OutputDifference> first_output_difference(const fs::path& expected, const fs::path& actual,

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace arcmas {
 
@@ -30,9 +31,31 @@ std::optional<OutputDifference> first_output_difference(const std::filesystem::p
                                                         bool partial = false);
 
 /** Read every output file of @p dir that first_output_difference compares,
- *  so that a damaged one is refused before a replay starts: ConfigError
- *  naming the file and the byte (see read_output). */
-void check_outputs_readable(const std::filesystem::path& dir);
+ *  so that a damaged one is refused before a replay (or a diff, a plot, a
+ *  collect) uses it: ConfigError naming the file and the byte (see
+ *  read_output). A line output (.csv, .jsonl, plain or compressed) that
+ *  stops short (see stops_short) is damage too when @p complete, the
+ *  manifest saying the run completed; otherwise it is what a killed or
+ *  failed run leaves, and each one is returned, one sentence each, for the
+ *  reader to report what it drops. With OutputCheck::every_line every whole
+ *  line of a log must parse too (check_json_lines); streams_only is for a
+ *  reader of many runs that reads none of these files itself (collect):
+ *  damage a decoder can see, and where a file ends. */
+enum class OutputCheck {
+  every_line,   // decode every file and parse every log line
+  streams_only  // decode the compressed files; of a plain one read only its tail
+};
+std::vector<std::string> check_outputs_readable(const std::filesystem::path& dir, bool complete,
+                                                OutputCheck how = OutputCheck::every_line);
+
+/** ConfigError "FILE:LINE: not a JSON line: why" for the first line of
+ *  @p text, the whole lines of the log @p file (a .jsonl file), that does
+ *  not parse: a writer writes whole JSON lines only, and a killed one
+ *  leaves at most its last line torn, which is not among them. */
+void check_json_lines(const std::filesystem::path& file, const std::string& text);
+
+/** Whether @p rel names a log, a .jsonl file (plain or compressed). */
+bool is_log(const std::string& rel);
 
 /** "file:line:column (t = ...): what", for a message. */
 std::string describe(const OutputDifference& d);
