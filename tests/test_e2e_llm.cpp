@@ -495,3 +495,28 @@ TEST_CASE("every cassette line's request hash is the SHA-256 of its request's ca
   }
   CHECK(checked == 6 * 10);
 }
+
+TEST_CASE("an Anthropic answer of 70 000 nested arrays is a fall-through and the run completes") {
+  // 140 KB, well under max_response_bytes: refused for its depth alone.
+  const std::string deep = std::string(70'000, '[') + std::string(70'000, ']');
+  LlmTestServer server;
+  server.set_default(LlmBehaviour::computed(faithful_answer));
+  server.push(2, LlmBehaviour::raw(200, R"({"type":"message","content":[{"type":"tool_use","name":"operator_output",)"
+                                        R"("input":)" + deep + "}]}"));
+  TempDir tmp("e2e-anthropic-deep");
+  ::setenv("ARCMAS_TEST_ANTHROPIC_KEY", "test-key-not-secret", 1);
+  const auto out = run_ok(tmp.path() / "run", "case_iib", "llm_mas_b",
+                          "--set duration=120 " +
+                              backend(fmt::format("{{plugin: anthropic, base_url: '{}', model: test-stand-in, "
+                                                  "retries: 0, api_key_env: ARCMAS_TEST_ANTHROPIC_KEY}}",
+                                                  server.base_url())));
+  const auto m = read_metrics(out);
+  CHECK(m.at("llm_polls") == 12);
+  CHECK(m.at("fallthroughs") == 2);
+  CHECK(m.at("fallthroughs_malformed_json") == 2);
+  CHECK(json::parse(read_file(out / "manifest.json")).at("status") == "complete");
+  std::size_t refused = 0;
+  for (const auto& call : jsonl(out / "llm" / "calls.jsonl"))
+    refused += call.value("error", std::string()).find("nested deeper than 512 levels") != std::string::npos;
+  CHECK(refused == 2);
+}

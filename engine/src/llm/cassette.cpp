@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "arcmas/llm_reason.hpp"
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "arcmas/toolkit/request_hash.hpp"
 #include "codec/output_file.hpp"
 #include "output/line_writer.hpp"
@@ -79,8 +80,14 @@ std::unique_ptr<Cassette> Cassette::read_file(const std::filesystem::path& file)
     auto bad = [&](const std::string& why) {
       return std::runtime_error(fmt::format("{}:{}: {}", path, line_no, why));
     };
-    auto j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded()) throw bad("not a JSON object (unparsable line)");
+    nlohmann::json j;
+    try {
+      j = sdk::parse_bounded_json(line);
+    } catch (const sdk::JsonLimitError& e) {
+      throw bad(e.what());
+    } catch (const nlohmann::json::exception&) {
+      throw bad("not a JSON object (unparsable line)");
+    }
     if (!j.is_object()) throw bad("expected a JSON object");
     if (const int f = cassette::header_format(j)) {
       if (line_no != 1) throw bad("a cassette header is only allowed on the first line");
@@ -124,7 +131,7 @@ std::unique_ptr<Cassette> Cassette::read_file(const std::filesystem::path& file)
     if (req.is_object()) {
       again = llm_request::request_hash_of(req);
     } else if (req.is_string()) {
-      auto parsed = nlohmann::json::parse(req.get<std::string>(), nullptr, false);
+      auto parsed = sdk::parse_bounded_json_or_discarded(req.get<std::string>());
       if (!parsed.is_discarded()) again = llm_request::request_hash_of(parsed);
     }
     if (!again.empty() && again != call.hash) ++c->mismatched_;
@@ -143,7 +150,7 @@ std::unique_ptr<Cassette> Cassette::read_killed_run(const std::string& text) {
     if (end == std::string::npos) break;  // a torn last line is not a record
     std::string line = text.substr(pos, end - pos);
     pos = end + 1;
-    const auto j = nlohmann::json::parse(line, nullptr, false);
+    const auto j = sdk::parse_bounded_json_or_discarded(line);
     if (!j.is_object() || !j.contains("t") || !j["t"].is_number()) continue;
     CassetteCall call;
     call.t = j["t"].get<double>();

@@ -4,6 +4,7 @@
 #include <spdlog/logger.h>
 
 #include "arcmas/llm_reason.hpp"
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
 #include "base/sha256.hpp"
 #include "llm/request_text.hpp"
@@ -170,7 +171,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   }
   nlohmann::json parsed;
   try {
-    parsed = nlohmann::json::parse(request);
+    parsed = sdk::parse_bounded_json(request);
   } catch (const std::exception& e) {
     slot.error = std::string("the request is not JSON: ") + e.what();
     reason = ARCMAS_LLM_REASON_TRANSPORT;

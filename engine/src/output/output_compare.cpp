@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "codec/output_file.hpp"
 #include "config/document.hpp"
 
@@ -45,7 +46,7 @@ std::string line_at(const std::string& text, std::size_t at) {
 
 /** A cassette line with the fields that are not part of the result removed. */
 nlohmann::json comparable_call(const std::string& line) {
-  auto j = nlohmann::json::parse(line, nullptr, false);
+  auto j = sdk::parse_bounded_json_or_discarded(line);
   if (j.is_object()) {
     j.erase("latency_s");
     j.erase("plugin");
@@ -118,7 +119,7 @@ std::string record_time(const std::string& file, const std::string& line) {
     const std::string cell = line.substr(0, line.find(','));
     return !cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-') ? cell : "";
   }
-  const auto j = nlohmann::json::parse(line, nullptr, false);
+  const auto j = sdk::parse_bounded_json_or_discarded(line);
   if (j.is_object() && j.contains("t") && j["t"].is_number()) return j["t"].dump();
   return "";
 }

@@ -10,7 +10,9 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
+#include "config/document.hpp"
 
 namespace arcmas {
 
@@ -41,9 +43,12 @@ void remove_stale_siblings(const fs::path& dir) {
 }
 
 bool is_arcmas_run(const fs::path& dir) {
-  std::ifstream in(dir / "manifest.json", std::ios::binary);
-  if (!in) return false;
-  const auto m = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  nlohmann::json m;
+  try {
+    m = sdk::parse_bounded_json(read_text_file(dir / "manifest.json"));
+  } catch (const std::exception&) {
+    return false;  // missing, unreadable, malformed or past a bound
+  }
   return m.is_object() && m.contains("engine") && m["engine"].is_object() && m["engine"].value("name", "") == "arcmas";
 }
 

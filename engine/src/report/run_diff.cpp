@@ -7,8 +7,10 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
+#include "config/json_input.hpp"
 #include "codec/output_file.hpp"
 
 namespace arcmas {
@@ -19,9 +21,7 @@ namespace fs = std::filesystem;
 
 /** The JSON object in @p file (a manifest, metrics.json). */
 nlohmann::json read_json(const fs::path& file) {
-  const std::string text = read_text_file(file);
-  auto j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded()) throw ConfigError(fmt::format("{}:1:1: not JSON", file.string()));
+  const nlohmann::json j = read_json_input(file);
   if (!j.is_object())
     throw ConfigError(fmt::format("{}:1:1: expected a JSON object, got {}", file.string(), j.type_name()));
   return j;
@@ -72,8 +72,14 @@ std::vector<nlohmann::json> read_records(const fs::path& file) {
   std::istringstream in(read_output(file).text);  // plain or compressed
   std::string line;
   for (std::size_t n = 1; std::getline(in, line); ++n) {
-    auto j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded()) break;  // a torn last line
+    nlohmann::json j;
+    try {
+      j = sdk::parse_bounded_json(line);
+    } catch (const sdk::JsonLimitError& e) {
+      throw ConfigError(fmt::format("{}:{}: {}", file.string(), n, e.what()));
+    } catch (const nlohmann::json::parse_error&) {
+      break;  // a torn last line
+    }
     // A record is an object with its time in "t", as the run wrote it.
     if (!j.is_object())
       throw ConfigError(fmt::format("{}:{}: expected a JSON object, got {}", file.string(), n, j.type_name()));

@@ -6,18 +6,17 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
 
 namespace arcmas {
 
 nlohmann::json read_json_or_null(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  if (!in) return nullptr;
   try {
-    return nlohmann::json::parse(in);
+    return sdk::parse_bounded_json(read_text_file(p));
   } catch (const std::exception&) {
-    return nullptr;
+    return nullptr;  // missing, unreadable, malformed or past a bound
   }
 }
 

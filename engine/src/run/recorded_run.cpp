@@ -12,6 +12,7 @@
 
 #include "arcmas/schema_defaults.hpp"
 #include "base/errors.hpp"
+#include "config/json_input.hpp"
 #include "config/run_config.hpp"
 #include "config/schema_dir.hpp"
 #include "base/sha256.hpp"
@@ -22,20 +23,6 @@ namespace arcmas {
 namespace {
 
 namespace fs = std::filesystem;
-
-/** "line:col" of byte @p offset (1-based) of @p text. */
-std::string line_col(const std::string& text, std::size_t offset) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i + 1 < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return fmt::format("{}:{}", line, col);
-}
 
 /** The members of a manifest that replay and resume read besides "config",
  *  of the types arcmas writes them with: a hand-edited manifest gets a
@@ -67,11 +54,7 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
   std::error_code ec;
   if (!fs::is_directory(run_dir, ec)) throw ConfigError(fmt::format("{}: not a run directory", run_dir.string()));
   const std::string text = read_text_file(file);
-  try {
-    r.manifest = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}: not JSON: {}", name, line_col(text, e.byte), e.what()));
-  }
+  r.manifest = parse_json_input(text, name);  // bounded: a deep member is refused, not recursed into
   auto bad = [&](const std::string& key, const std::string& why) {
     return ConfigError(fmt::format("{}:1:1: {}: {}", name, key, why));
   };

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
 #include "output/json_line.hpp"
 #include "output/log.hpp"
@@ -137,7 +138,7 @@ nlohmann::json SupervisorTier::snapshot(SimTime t) const {
 void SupervisorTier::apply(const std::string& text, nlohmann::json& answer, std::string& outcome,
                            std::string& reason) {
   try {
-    answer = nlohmann::json::parse(text);
+    answer = sdk::parse_bounded_json(text);  // an answer too deep to recurse into is rejected
   } catch (const std::exception& e) {
     answer = text;
     outcome = "rejected";

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "llm_monolith_schema.hpp"
+#include "arcmas/toolkit/bounded_json.hpp"
 
 namespace arcmas::plugins {
 
@@ -361,7 +362,7 @@ std::optional<std::vector<double>> LlmMonolith::read_answer(const std::string& t
                                                             std::string& why, std::string& rationale) const {
   nlohmann::json a;
   try {
-    a = nlohmann::json::parse(sdk::llm::unfence(text));
+    a = sdk::parse_bounded_json(sdk::llm::unfence(text));
   } catch (const std::exception& e) {
     reason = sdk::llm::kMalformedJson;
     why = std::string("malformed_json: ") + e.what();

@@ -11,6 +11,8 @@
 
 #include <curl/curl.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
+
 namespace arcmas::plugins::llm {
 
 namespace {
@@ -291,7 +293,7 @@ std::string shorten(const std::string& text, std::size_t n) {
 }
 
 std::string server_message(const std::string& body) {
-  auto j = nlohmann::json::parse(body, nullptr, false);
+  auto j = sdk::parse_bounded_json_or_discarded(body);
   if (j.is_object() && j.contains("error")) {
     const auto& e = j.at("error");
     if (e.is_string()) return shorten(e.get<std::string>(), 500);
@@ -340,7 +342,7 @@ bool has_control_character(std::string_view text) {
 }
 
 nlohmann::json parse_request(const std::string& request_json) {
-  auto j = nlohmann::json::parse(request_json, nullptr, false);
+  auto j = sdk::parse_bounded_json_or_discarded(request_json);
   if (j.is_discarded() || !j.is_object())
     throw std::invalid_argument("the LLM request is not a JSON object");
   if (!j.contains("messages") || !j.at("messages").is_array())
@@ -369,7 +371,18 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
     return r;
   }
   // The answer arrived: whatever the model wrote is passed on untouched.
-  const auto j = nlohmann::json::parse(outcome.body, nullptr, false);
+  // Bounded: the readers serialise parts of the answer, which recurses once
+  // per level, so a deeply nested one is refused here as malformed.
+  nlohmann::json j(nlohmann::json::value_t::discarded);
+  try {
+    j = sdk::parse_bounded_json(outcome.body);
+  } catch (const sdk::JsonLimitError& e) {
+    r.reason = sdk::llm::kMalformedJson;
+    r.error = std::string("malformed_json: the answer is ") + e.what();
+    return r;
+  } catch (const nlohmann::json::exception&) {
+    // Not JSON: the reader says what it expected, below.
+  }
   if (auto text = read(j)) {
     r.ok = true;
     r.text = std::move(*text);

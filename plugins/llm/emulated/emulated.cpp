@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "arcmas/toolkit/band_mode.hpp"
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "emulated_schema.hpp"
 #include "arcmas/toolkit/request_hash.hpp"
 #include "monolith_answer.hpp"
@@ -124,7 +125,7 @@ EmulatedBackend::Fault EmulatedBackend::fault_for(const std::string& hash_hex) c
 }
 
 sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json) {
-  const auto request = nlohmann::json::parse(request_json);
+  const auto request = sdk::parse_bounded_json(request_json);
   // A supervisor's request is answered by its own rules (supervisor_answer.hpp).
   if (emulated::is_supervisor_request(request)) {
     Reply r;

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "arcmas/toolkit/llm_failure.hpp"
 #include "arcmas/toolkit/prompt_template.hpp"
 
@@ -301,7 +302,11 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
                                                              std::string& detail) const {
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(unfence(text));
+    doc = sdk::parse_bounded_json(unfence(text));
+  } catch (const sdk::JsonLimitError& e) {
+    reason = kMalformedJson;  // too deep or too large to use
+    detail = e.what();
+    return std::nullopt;
   } catch (const nlohmann::json::out_of_range& e) {
     // A number too large for a double (e.g. an intensity of 123E1231231231)
     // is a value out of range, not broken JSON.

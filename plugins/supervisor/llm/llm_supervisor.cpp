@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/toolkit/bounded_json.hpp"
 #include "arcmas/toolkit/llm_failure.hpp"
 #include "llm_supervisor_schema.hpp"
 
@@ -176,7 +177,7 @@ std::string LlmSupervisor::chain_text(const sdk::Context& context) const {
 std::optional<nlohmann::json> LlmSupervisor::read_answer(const std::string& text, std::string& why) const {
   nlohmann::json a;
   try {
-    a = nlohmann::json::parse(trim(text));
+    a = sdk::parse_bounded_json(trim(text));
   } catch (const std::exception& e) {
     why = std::string("malformed: ") + e.what();
     return std::nullopt;

@@ -271,3 +271,17 @@ TEST_CASE("the parameter schema is a strict draft-07 object with described keys"
   CHECK(s["additionalProperties"] == false);
   for (const auto& [k, v] : s["properties"].items()) CHECK(v.contains("description"));
 }
+
+TEST_CASE("an answer of 70 000 nested arrays (140 KB) is a malformed answer, not a stack overflow") {
+  // The tool_use input is written back as compact JSON, which recurses once
+  // per level: the bounded parse refuses the answer before that.
+  const std::string deep = std::string(70'000, '[') + std::string(70'000, ']');
+  LlmTestServer server;
+  server.push(LlmBehaviour::raw(200, R"({"type":"message","content":[{"type":"tool_use","name":"operator_output",)"
+                                     R"("input":)" + deep + "}]}"));
+  auto r = make(params_for(server)).complete(operator_request().dump());
+  CHECK_FALSE(r.ok);
+  CHECK(r.attempts == 1);
+  CHECK(r.reason == arcmas::sdk::llm::kMalformedJson);
+  CHECK_THAT(r.error, Catch::StartsWith("malformed_json: the answer is nested deeper than 512 levels at byte"));
+}
