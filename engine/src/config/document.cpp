@@ -268,6 +268,15 @@ json resolve_plain_scalar(const std::string& text) {
   return text;
 }
 
+// The bounds on one YAML document, far above what any scenario, architecture
+// or campaign holds (a few hundred values, a few KB of text). ParserWatch
+// checks the values and the text before yaml-cpp builds its tree, which
+// costs some hundreds of bytes per value; YamlConverter checks them again
+// with every alias copied where it is used, as the JSON it builds holds it.
+constexpr std::size_t kMaxYamlDepth = 256;
+constexpr std::size_t kMaxYamlValues = 250'000;
+constexpr std::size_t kMaxYamlTextBytes = 16U << 20;
+
 /** Turns a yaml-cpp node tree into JSON, recording where every node was. */
 class YamlConverter {
  public:
@@ -302,9 +311,9 @@ class YamlConverter {
   }
 
  private:
-  static constexpr std::size_t kMaxDepth = 256;
-  static constexpr std::size_t kMaxNodes = 250'000;
-  static constexpr std::size_t kMaxBytes = 16U << 20;
+  static constexpr std::size_t kMaxDepth = kMaxYamlDepth;
+  static constexpr std::size_t kMaxNodes = kMaxYamlValues;
+  static constexpr std::size_t kMaxBytes = kMaxYamlTextBytes;
 
   void count_bytes(const YAML::Mark& mark, const std::string& pointer, std::size_t n) {
     bytes_ += n;
@@ -391,7 +400,10 @@ class YamlConverter {
  *  ',' gives empty documents without end, each one allocated, until memory
  *  runs out. A second document is an error here anyway, so the watch
  *  stops at its start; and no text gives more events than a few per
- *  byte. */
+ *  byte. It also refuses a document of more values (map keys aside) or
+ *  more scalar text than YamlConverter accepts, before yaml-cpp's tree of
+ *  it is built: a flow list of 60 MB would take gigabytes there. An alias
+ *  counts once here, so nothing the converter accepts is refused. */
 class ParserWatch : public YAML::EventHandler {
  public:
   ParserWatch(std::string name, std::size_t max_events) : name_(std::move(name)), max_events_(max_events) {}
@@ -409,23 +421,43 @@ class ParserWatch : public YAML::EventHandler {
   }
   void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
-  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string& value) override {
     count(mark);
+    text_bytes_ += value.size();
+    if (text_bytes_ > kMaxYamlTextBytes)
+      too_large(mark, fmt::format("more than {} MiB of text", kMaxYamlTextBytes >> 20));
   }
   void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
                        YAML::EmitterStyle::value) override {
     count(mark);
+    open_.push_back({false, false});
   }
-  void OnSequenceEnd() override {}
+  void OnSequenceEnd() override { open_.pop_back(); }
   void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
     count(mark);
+    open_.push_back({true, true});
   }
-  void OnMapEnd() override {}
+  void OnMapEnd() override { open_.pop_back(); }
 
  private:
+  struct Open {
+    bool map;
+    bool key_next;  // in a map, nodes alternate: key, value, key, ...
+  };
+
   void count(const YAML::Mark& mark) {
     if (second_) another(mark);
     if (++events_ > max_events_) stuck(mark);
+    bool key = false;
+    if (!open_.empty() && open_.back().map) {
+      key = open_.back().key_next;
+      open_.back().key_next = !key;
+    }
+    if (!key && ++values_ > kMaxYamlValues) too_large(mark, fmt::format("more than {} values", kMaxYamlValues));
+  }
+  [[noreturn]] void too_large(const YAML::Mark& mark, const std::string& what) const {
+    throw ConfigError(prefix_of(location_of(name_, mark, true)) + ": the document holds " + what +
+                      " by here; expected a smaller document (a scenario holds a few hundred values)");
   }
   [[noreturn]] void stuck(const YAML::Mark& mark) const {
     throw ConfigError(prefix_of(location_of(name_, mark, true)) +
@@ -439,6 +471,9 @@ class ParserWatch : public YAML::EventHandler {
   std::string name_;
   std::size_t max_events_;
   std::size_t events_{0};
+  std::size_t values_{0};
+  std::size_t text_bytes_{0};
+  std::vector<Open> open_;
   std::size_t documents_{0};
   YAML::Mark first_;
   std::optional<YAML::Mark> second_;
