@@ -106,6 +106,51 @@ def reading(path, read):
         raise BadInput(f"{path}: cannot be read: {e}") from None
 
 
+# The engine's bound on JSON nesting (arcmas/toolkit/bounded_json.hpp). Python's
+# json module recurses once per level and raises RecursionError some way
+# past it; a text deeper than this is refused before it is parsed.
+MAX_JSON_DEPTH = 512
+JSON_MARKS = re.compile(r'[\[\]{}"\\]')
+
+
+def too_deep_at(text):
+    """The offset of the bracket that opens level MAX_JSON_DEPTH + 1 of
+    `text` (brackets in strings aside), or None."""
+    if text.count("[") + text.count("{") <= MAX_JSON_DEPTH:
+        return None
+    depth, in_string, escaped = 0, False, -1
+    for m in JSON_MARKS.finditer(text):
+        i, c = m.start(), m.group()
+        if i == escaped:
+            continue
+        if c == "\\":
+            escaped = i + 1
+        elif c == '"':
+            in_string = not in_string
+        elif in_string:
+            continue
+        elif c in "[{":
+            depth += 1
+            if depth > MAX_JSON_DEPTH:
+                return i
+        elif depth:
+            depth -= 1
+    return None
+
+
+def json_value(text, where):
+    """`text` parsed as JSON, refused as bad input past MAX_JSON_DEPTH;
+    where(offset) names the place of a byte ("file:line:col")."""
+    at = too_deep_at(text)
+    try:
+        if at is None:
+            return json.loads(text)
+    except RecursionError:
+        at = None
+    raise BadInput(f"{where(at)}: not JSON: nested deeper than {MAX_JSON_DEPTH} levels; "
+                   "expected a flatter JSON text")
+
+
 def read_jsonl(path):
     """The records of a log, each an object whose "t", if any, is a number."""
     def read():
@@ -114,7 +159,7 @@ def read_jsonl(path):
             for number, line in enumerate(f, 1):
                 if line.strip():
                     try:
-                        record = json.loads(line)
+                        record = json_value(line, lambda at: f"{path}:{number}:{1 + (at or 0)}")
                     except json.JSONDecodeError as e:
                         raise BadInput(f"{path}:{number}:{e.colno}: not a JSON line: {e.msg}") from None
                     if not isinstance(record, dict):
@@ -130,6 +175,13 @@ def read_jsonl(path):
     return reading(path, read)
 
 
+def line_col(text, offset):
+    """ "line:col" (both from 1) of character `offset` of `text`."""
+    line = text.count("\n", 0, offset) + 1
+    column = offset - (text.rfind("\n", 0, offset) + 1) + 1
+    return f"{line}:{column}"
+
+
 def read_run(path):
     """Everything the figures read from one run directory, in one place (a
     compressed run directory is to be read here and nowhere else)."""
@@ -140,7 +192,8 @@ def read_run(path):
     if not manifest_path.is_file():
         raise BadInput(f"{path}: not a run directory (no manifest.json)")
     try:
-        manifest = json.loads(reading(manifest_path, lambda: manifest_path.read_text(encoding="utf-8")))
+        text = reading(manifest_path, lambda: manifest_path.read_text(encoding="utf-8"))
+        manifest = json_value(text, lambda at: f"{manifest_path}:{line_col(text, at or 0)}")
     except json.JSONDecodeError as e:
         raise BadInput(f"{manifest_path}:{e.lineno}:{e.colno}: not JSON: {e.msg}") from None
     if not isinstance(manifest, dict) or not isinstance(manifest.get("config"), dict):
