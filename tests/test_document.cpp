@@ -824,3 +824,29 @@ TEST_CASE("the run schema wants both halves", "[document][schemas]") {
   REQUIRE_THROWS_WITH(arcmas::validate_against(merged, run),
                       Contains("--set solver.rtoll=1: solver.rtoll: unknown key 'rtoll'"));
 }
+
+TEST_CASE("a document of more than 250 000 values is refused before its tree is built, where it passes the bound",
+          "[document]") {
+  // A flow list of 300 000 items, 2 bytes each. The root, a's 1 and the
+  // list are values too, so value 250 001 is item 249 997 (from 0), at
+  // column 5 + 2 * 249 997.
+  std::string list = "a: 1\nx: [";
+  for (int i = 0; i < 300'000; ++i) list += i ? ",1" : "1";
+  list += "]\n";
+  REQUIRE_THROWS_WITH(arcmas::load_yaml_text(list, "big.yaml"),
+                      "big.yaml:2:" + std::to_string(5 + 2 * 249'997) +
+                          ": the document holds more than 250000 values by here; expected a smaller document (a "
+                          "scenario holds a few hundred values)");
+  // Keys are not values: a map of 130 000 keys gives 260 000 nodes but
+  // 130 002 values, which the converter accepts.
+  std::string map = "m: {";
+  for (int i = 0; i < 130'000; ++i) map += (i ? ", k" : "k") + std::to_string(i) + ": 1";
+  map += "}\n";
+  CHECK(arcmas::load_yaml_text(map, "keys.yaml").json.at("m").size() == 130'000);
+  // Scalar text is bounded the same way: the key and 16 values of 1 MiB
+  // are one byte over, at the 16th (line 17).
+  std::string text = "l:\n";
+  for (int i = 0; i < 17; ++i) text += "  - " + std::string(1 << 20, 'x') + "\n";
+  REQUIRE_THROWS_WITH(arcmas::load_yaml_text(text, "text.yaml"),
+                      Catch::StartsWith("text.yaml:17:5: the document holds more than 16 MiB of text by here"));
+}

@@ -8,12 +8,16 @@ with an error located in that file, for a reason that needs no other file,
 must be refused by `validate FILE` alone with the same line. Usage:
   fuzz_inputs.py ARCMAS_CLI SOURCE_DIR WORK_DIR
 """
+import http.server
+import json
 import os
 import re
 import resource
 import shutil
 import subprocess
 import sys
+import tempfile
+import threading
 import time
 
 TIMEOUT_S = 60
@@ -134,6 +138,13 @@ add("sizes", "wide alias", scenario=SCENARIO + b"w: &w " + b"x" * 100000 + b"\nl
 add("sizes", "key of 100000 characters", scenario=SCENARIO + b"k" * 100000 + b": 1\n")
 add("sizes", "list of 100000 items", scenario=SCENARIO + b"extra: [" + b",".join([b"1"] * 100000) + b"]\n")
 add("sizes", "scenario name of 10000 characters", expect="ok", scenario=s(b"scenario: case_iib", b"scenario: " + b"n" * 10000))
+# Under the 64 MiB input cap, refused by the count of values before yaml-cpp
+# builds its tree (it took 82 s and 12.5 GB, then exit 1 without a place).
+add("sizes", "flow list of 62 MB", scenario=SCENARIO + b"extra: [" + b"1," * 30_999_999 + b"1]\n")
+add("sizes", "map of 4.85 M keys", scenario=SCENARIO + b"extra: {" + b"".join(
+    b"".join(b"k%d: 1," % i for i in range(k, k + 10_000)) for k in range(0, 4_850_000, 10_000)) + b"k: 1}\n")
+# (wall seconds, peak RSS in MB) that a case must stay within, each.
+BOUNDS = {"flow list of 62 MB": (5, 1024), "map of 4.85 M keys": (5, 1024)}
 # encodings
 add("encodings", "0xFF in the name", scenario=s(b"scenario: case_iib", b"scenario: case\xff_iib"))
 add("encodings", "invalid UTF-8 in a metric key", scenario=s(b"metrics:", b"metrics:\n  bad\xfe: {kind: time_below, signal: T, threshold: 0}"))
@@ -168,29 +179,44 @@ def located(line):
     return bool(re.search(r"(\.yaml:\d+(:\d+)?: |^error: --set |^error: --seed|^error: )", line))
 
 
-def run_cli(argv, cwd):
-    """(problem, exit code, stderr lines without the stand-in's warning)."""
+def run_cli(argv, cwd, bounds=None, env=None):
+    """(problem, exit code, stderr lines without the stand-in's warning).
+    With bounds (seconds, MB), a run longer or larger than them is a problem."""
     argv = [a.encode("latin-1") if isinstance(a, str) else a for a in argv]
 
     def limit():
         resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
 
-    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=cwd, preexec_fn=limit)
-    try:
-        _, stderr = p.communicate(timeout=TIMEOUT_S)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        p.communicate()
-        return "hang (more than %d s)" % TIMEOUT_S, None, []
+    # The child is reaped here (wait4), for its own peak RSS; stderr goes to
+    # a file, so that no pipe needs reading meanwhile.
+    with tempfile.TemporaryFile() as err_file:
+        start = time.monotonic()
+        p = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=err_file, cwd=cwd, preexec_fn=limit, env=env)
+        while True:
+            pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.monotonic() - start > TIMEOUT_S:
+                p.kill()
+                os.wait4(p.pid, 0)
+                p.returncode = -9
+                return "hang (more than %d s)" % TIMEOUT_S, None, []
+            time.sleep(0.005)
+        wall = time.monotonic() - start
+        p.returncode = os.waitstatus_to_exitcode(status)
+        err_file.seek(0)
+        err = err_file.read().decode("utf-8", "replace")
     if p.returncode < 0:
         return "killed by signal %d" % -p.returncode, None, []
-    err = stderr.decode("utf-8", "replace")
+    if bounds and (wall > bounds[0] or usage.ru_maxrss > bounds[1] * 1024):
+        return "took %.1f s and %d MB; the bound is %d s and %d MB" % (
+            wall, usage.ru_maxrss // 1024, bounds[0], bounds[1]), None, []
     return None, p.returncode, [l for l in err.splitlines() if not l.startswith("[warning] emulated: ")]
 
 
-def validate_alone(d, path, run_line):
+def validate_alone(d, path, run_line, bounds=None):
     """A problem if `validate path` does not give the line `run` gave."""
-    problem, rc, lines = run_cli([cli, "validate", path], d)
+    problem, rc, lines = run_cli([cli, "validate", path], d, bounds)
     if problem:
         return "validate alone: " + problem
     # Alone, a file that is neither (an empty or a garbled one) is refused as
@@ -228,7 +254,7 @@ def run_case(i, case):
         argv = [cli, "validate", d]
     else:
         argv = [cli] + ([cmd] if cmd else [])
-    problem, rc, lines = run_cli(argv, d)
+    problem, rc, lines = run_cli(argv, d, BOUNDS.get(name))
     if problem:
         return problem
     err = "\n".join(lines)
@@ -251,10 +277,167 @@ def run_case(i, case):
         return "a run directory was left for a refused input"
     # A mutated file refused by `run` for what it holds is refused alone.
     if cmd == "run" and not args:
-        for path, name in ((sp, "scenario.yaml"), (ap, "arch.yaml")):
+        for path in (sp, ap):
             if path.startswith(d) and lines[0].startswith("error: " + path + ":"):
-                return validate_alone(d, path, lines[0])
+                return validate_alone(d, path, lines[0], BOUNDS.get(name))
     return None
+
+
+# Deep JSON: every file the project writes and reads back, and the LLM's
+# answers. 100 000 nested arrays in a member of a manifest, a cassette line,
+# campaign.json or an agent record are refused by each reader with one line
+# naming the file and exit 2; an answer 70 000 levels deep is a fall-through
+# and the run goes on. (They crashed with SIGSEGV, were read past, or ended
+# plot with a Python traceback.)
+DEEP = b"[" * 100_000 + b"]" * 100_000
+
+
+def with_deep_member(text):
+    """The JSON object `text` (bytes) with a member 100 000 levels deep."""
+    text = text.rstrip()
+    assert text.endswith(b"}"), text[-20:]
+    return text[:-1] + b',"junk":' + DEEP + b"}\n"
+
+
+def deepen_line(path, number):
+    lines = open(path, "rb").read().splitlines(True)
+    lines[number - 1] = with_deep_member(lines[number - 1])
+    open(path, "wb").write(b"".join(lines))
+
+
+class DeepAnswers(http.server.BaseHTTPRequestHandler):
+    """A stand-in LLM server whose every answer is 70 000 levels deep (140 KB,
+    under max_response_bytes): the Anthropic body itself, or the text of an
+    OpenAI-compatible answer."""
+
+    def do_POST(self):
+        self.rfile.read(int(self.headers.get("Content-Length", 0)))
+        deep = "[" * 70_000 + "]" * 70_000
+        if self.path.endswith("/messages"):
+            body = '{"type":"message","content":[{"type":"tool_use","name":"operator_output","input":%s}]}' % deep
+        else:
+            body = json.dumps({"choices": [{"message": {"role": "assistant", "content": '{"mode": %s}' % deep}}]})
+        data = body.encode()
+        self.send_response(200)
+        self.send_header("Content-Type", "application/json")
+        self.send_header("Content-Length", str(len(data)))
+        self.end_headers()
+        self.wfile.write(data)
+
+    def log_message(self, *args):
+        pass
+
+
+def refused_deep(d, argv, file, line=None):
+    """A problem unless argv exits 2 with one line naming `file` (and `line`)
+    as nested too deep."""
+    problem, rc, lines = run_cli(argv, d)
+    if problem:
+        return problem
+    if rc != 2 or len(lines) != 1:
+        return "exit %s, %d lines, expected exit 2 and one line: %s" % (rc, len(lines), "\n".join(lines)[:300])
+    where = "error: %s:%s" % (file, "%d:" % line if line else "")
+    if not lines[0].startswith(where) and ("cassette: %s:" % file) not in lines[0]:
+        return "not located in %s: %s" % (file, lines[0][:300])
+    if "nested deeper than 512 levels" not in lines[0]:
+        return "not refused for its depth: " + lines[0][:300]
+    return None
+
+
+def deep_json_problems():
+    """(case name, problem or None) for each reader of JSON."""
+    base = os.path.join(work, "deep-json")
+    shutil.rmtree(base, ignore_errors=True)
+    os.makedirs(base)
+    scen = os.path.join(scen_dir, "case_iib.yaml")
+    arch = lambda name: os.path.join(scen_dir, name + ".yaml")
+
+    def run(out, architecture, *extra, env=None):
+        problem, rc, lines = run_cli([cli, "-q", "run", scen, arch(architecture), "--out", out,
+                                      "--set", "duration=120 s", *extra], base, env=env)
+        return problem or (None if rc == 0 else "exit %d: %s" % (rc, "\n".join(lines)[:300]))
+
+    def copy(src, name):
+        dst = os.path.join(base, name)
+        shutil.copytree(src, dst)
+        return dst
+
+    plain, llm = os.path.join(base, "plain"), os.path.join(base, "llm")
+    for out, architecture in ((plain, "arc"), (llm, "llm_mas_b")):
+        problem = run(out, architecture)
+        if problem:
+            yield "a run to make deep", problem
+            return
+    plan = os.path.join(base, "campaign.yaml")
+    open(plan, "w").write("name: deep\nscenarios: [%s]\narchitectures: [%s]\nseeds: [1]\nset: [duration=60]\n"
+                          % (scen, arch("arc")))
+    sweep_dir = os.path.join(base, "sweep")
+    sweep = [cli, "-q", "sweep", plan, "--out", sweep_dir, "-j", "1"]
+    problem, rc, _ = run_cli(sweep, base)
+    if problem or rc != 0:
+        yield "a sweep to make deep", problem or "exit %d" % rc
+        return
+
+    killed = copy(plain, "manifest")
+    manifest = os.path.join(killed, "manifest.json")
+    m = json.load(open(manifest))
+    m["status"] = "running"
+    open(manifest, "wb").write(with_deep_member(json.dumps(m, indent=2).encode()))
+    before = open(manifest, "rb").read()
+    problem = refused_deep(base, [cli, "resume", killed], manifest)
+    if not problem and open(manifest, "rb").read() != before:
+        problem = "resume rewrote the manifest"
+    yield "manifest: resume", problem
+    yield "manifest: replay", refused_deep(base, [cli, "replay", killed, "--out", os.path.join(base, "x")], manifest)
+    yield "manifest: diff", refused_deep(base, [cli, "diff", plain, killed], manifest)
+    yield "manifest: plot", refused_deep(base, [cli, "plot", killed, "-o", os.path.join(base, "figs")], manifest)
+
+    logs = copy(llm, "agent-log")
+    log = os.path.join(logs, "agents", "tc_5.jsonl")
+    deepen_line(log, 2)
+    yield "agent record: plot", refused_deep(base, [cli, "plot", logs, "-o", os.path.join(base, "figs")], log, 2)
+
+    recorded = copy(llm, "cassette")
+    cassette = os.path.join(recorded, "llm", "calls.jsonl")
+    deepen_line(cassette, 3)
+    yield "cassette: replay", refused_deep(base, [cli, "replay", recorded, "--out", os.path.join(base, "y")],
+                                           cassette, 3)
+    yield "cassette: the replay backend", refused_deep(
+        base, [cli, "-q", "run", scen, arch("llm_mas_b"), "--out", os.path.join(base, "z"), "--set",
+               "llm_backends.operator={plugin: replay, cassette: '%s'}" % cassette], cassette, 3)
+
+    plan_json = os.path.join(sweep_dir, "campaign.json")
+    deep_plan = with_deep_member(open(plan_json, "rb").read())
+    open(plan_json, "wb").write(deep_plan)
+    yield "campaign.json: collect", refused_deep(base, [cli, "collect", sweep_dir], plan_json)
+    yield "campaign.json: a second sweep", refused_deep(base, sweep, plan_json)
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), DeepAnswers)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    url = "http://127.0.0.1:%d/v1" % server.server_address[1]
+    env = dict(os.environ, ARCMAS_FUZZ_KEY="not-a-secret")
+    try:
+        for name, architecture, backend, flow in (
+                ("answers: anthropic, to the operators", "llm_mas_b", "operator",
+                 "{plugin: anthropic, base_url: '%s', model: m, retries: 0, api_key_env: ARCMAS_FUZZ_KEY}" % url),
+                ("answers: openai_compat, to the operators", "llm_mas_b", "operator",
+                 "{plugin: openai_compat, base_url: '%s', model: m, retries: 0}" % url),
+                ("answers: openai_compat, to the supervisor", "llm_mas_c", "supervisor",
+                 "{plugin: openai_compat, base_url: '%s', model: m, retries: 0}" % url)):
+            out = os.path.join(base, name.split(":")[1].strip().replace(", ", "-").replace(" ", "-"))
+            problem = run(out, architecture, "--set", "duration=1200 s", "--set",
+                          "llm_backends.%s=%s" % (backend, flow), env=env)
+            if not problem:
+                metrics = json.load(open(os.path.join(out, "metrics.json")))
+                if backend == "operator":
+                    polls, falls = metrics["llm_polls"], metrics["fallthroughs_malformed_json"]
+                    if polls == 0 or falls != polls or metrics["fallthroughs"] != polls:
+                        problem = "%s polls, %s malformed_json fall-throughs: %s" % (polls, falls, metrics)
+                elif metrics["supervisor_ticks"] == 0 or metrics["supervisor_accepted"] != 0:
+                    problem = "a deep supervisor answer accepted: %s" % metrics
+            yield name, problem
+    finally:
+        server.shutdown()
 
 
 def main():
@@ -270,6 +453,11 @@ def main():
         per_class[case[0]] = (total + 1, passed + (problem is None))
         if problem:
             failures.append("%s / %s: %s" % (case[0], case[1], problem))
+    for name, problem in deep_json_problems():
+        total, passed = per_class.get("deep json", (0, 0))
+        per_class["deep json"] = (total + 1, passed + (problem is None))
+        if problem:
+            failures.append("deep json / %s: %s" % (name, problem))
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     for cls, (total, passed) in per_class.items():
         print("%-10s %3d cases, %3d passed" % (cls, total, passed))

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "base/errors.hpp"
+#include "config/json_input.hpp"
 #include "run/json_files.hpp"
 #include "run/experiment.hpp"
 #include "campaign/runner.hpp"
@@ -72,7 +73,7 @@ Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
   fs::create_directories(out / "runs", ec);
   if (ec) throw ConfigError(fmt::format("{}: cannot create the directory: {}", out.string(), ec.message()));
   if (fs::exists(file)) {
-    const nlohmann::json recorded = read_json_or_null(file);
+    const nlohmann::json recorded = read_json_input(file);  // located, if not JSON or too deep
     if (!recorded.is_object()) throw ConfigError(fmt::format("{}: is not a campaign plan", file.string()));
     compare_with_recorded(recorded, plan, file);
   } else {

@@ -11,6 +11,7 @@
 
 #include "base/errors.hpp"
 #include "config/document.hpp"
+#include "config/json_input.hpp"
 #include "report/backend_summary.hpp"
 #include "report/box_plot.hpp"
 #include "report/compare_table.hpp"
@@ -116,7 +117,9 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t 
 
 CollectOutcome collect(const CollectRequest& req) {
   const fs::path plan_file = req.dir / "campaign.json";
-  const nlohmann::json plan = read_json_or_null(plan_file);
+  std::error_code ec;
+  // A plan that is there but not JSON (or too deep) is reported as such.
+  const nlohmann::json plan = fs::is_regular_file(plan_file, ec) ? read_json_input(plan_file) : nullptr;
   if (!plan.is_object() || !plan.contains("runs") || !plan.at("runs").is_array())
     throw ConfigError(fmt::format("{}: no readable campaign plan; is {} a sweep directory?", plan_file.string(),
                                   req.dir.string()));
