@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "arcmas/toolkit/bounded_json.hpp"
+
 namespace arcmas::llm_request {
 
 namespace detail {
@@ -115,9 +117,10 @@ inline std::string canonical_request(nlohmann::json request) {
 }
 
 /** The canonical text of a request given as JSON text; throws
- *  nlohmann::json::parse_error when it is not JSON. */
+ *  nlohmann::json::parse_error when it is not JSON and sdk::JsonLimitError when
+ *  it is nested too deep to write back (bounded_json.hpp). */
 inline std::string canonical_request_text(std::string_view request_json) {
-  return canonical_request(nlohmann::json::parse(request_json));
+  return canonical_request(sdk::parse_bounded_json(request_json));
 }
 
 /** SHA-256 (hex) of the canonical request, from its JSON text. */
