@@ -31,6 +31,8 @@ nlohmann::json parse_json_input(const std::string& text, const std::string& name
     // nlohmann's byte is the count read when it failed, 1 past the culprit.
     throw ConfigError(fmt::format("{}:{}: not JSON: {}", name, json_line_col(text, e.byte > 0 ? e.byte - 1 : 0),
                                   e.what()));
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(fmt::format("{}: not JSON: {}", name, e.what()));  // a number too large, for one
   }
 }
 

@@ -16,7 +16,8 @@ std::string json_line_col(const std::string& text, std::size_t offset);
 
 /** @p text, read from @p name, as one JSON value.
  *  @throws ConfigError "NAME:LINE:COL: not JSON: ..." for malformed JSON or
- *          a text past a bound (nested deeper than 512 levels, ...). */
+ *          a text past a bound (nested deeper than 512 levels, ...);
+ *          "NAME: not JSON: ..." for a number too large for a double. */
 nlohmann::json parse_json_input(const std::string& text, const std::string& name);
 
 /** @p file read (read_text_file()) and parsed by parse_json_input(). */

@@ -77,7 +77,7 @@ std::vector<nlohmann::json> read_records(const fs::path& file) {
       j = sdk::parse_bounded_json(line);
     } catch (const sdk::JsonLimitError& e) {
       throw ConfigError(fmt::format("{}:{}: {}", file.string(), n, e.what()));
-    } catch (const nlohmann::json::parse_error&) {
+    } catch (const nlohmann::json::exception&) {
       break;  // a torn last line
     }
     // A record is an object with its time in "t", as the run wrote it.
