@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "base/errors.hpp"
+#include "config/json_input.hpp"
 #include "run/json_files.hpp"
 #include "run/experiment.hpp"
 #include "campaign/runner.hpp"

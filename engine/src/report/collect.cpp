@@ -11,6 +11,7 @@
 
 #include "base/errors.hpp"
 #include "config/document.hpp"
+#include "config/json_input.hpp"
 #include "report/backend_summary.hpp"
 #include "report/box_plot.hpp"
 #include "report/compare_table.hpp"

@@ -11,6 +11,7 @@
 #include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
 #include "codec/output_file.hpp"
+#include "config/json_input.hpp"
 #include "config/document.hpp"
 #include "output/output_compare.hpp"
 #include "run/json_files.hpp"
@@ -23,9 +24,7 @@ namespace fs = std::filesystem;
 
 /** The JSON object in @p file (a manifest, metrics.json). */
 nlohmann::json read_json(const fs::path& file) {
-  const std::string text = read_text_file(file);
-  auto j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded()) throw ConfigError(fmt::format("{}:1:1: not JSON", file.string()));
+  const nlohmann::json j = read_json_input(file);
   if (!j.is_object())
     throw ConfigError(fmt::format("{}:1:1: expected a JSON object, got {}", file.string(), j.type_name()));
   return j;

@@ -12,6 +12,7 @@
 
 #include "arcmas/schema_defaults.hpp"
 #include "base/errors.hpp"
+#include "config/json_input.hpp"
 #include "config/run_config.hpp"
 #include "config/schema_dir.hpp"
 #include "base/sha256.hpp"
