@@ -104,4 +104,31 @@ TEST_CASE("slurm: the emitted array job on a real single-node Slurm equals a loc
     const std::string id = r.at("id");
     CHECK(read_file(on_slurm / "runs" / id / "metrics.json") == read_file(local / "runs" / id / "metrics.json"));
   }
+
+  // The same array into a folder whose name sbatch and the batch shell would
+  // read as more than a name if the script wrote it as it is: sbatch must
+  // see one --output word with %% for each % (so that %a still names each
+  // task's log), the shell one --out word.
+  const fs::path hostile = tmp.path() / "o 'q' $(touch pwned) %a %% #h \"d\"";
+  auto quoted = [](const std::string& s) {
+    std::string out = "'";
+    for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return out + "'";
+  };
+  auto emit2 = run_cli(fmt::format("sweep {} --out {} --emit-slurm --tasks 2", quoted(campaign.string()),
+                                   quoted(hostile.string())));
+  INFO(emit2.output);
+  REQUIRE(emit2.exit_code == 0);
+  auto sub2 = run_command(fmt::format("cd {} && {} timeout 600 sbatch --wait {} 2>&1", quoted(tmp.path().string()),
+                                      cluster.env(), quoted((hostile / "slurm" / "sweep.sbatch").string())));
+  INFO(sub2.output);
+  REQUIRE(sub2.exit_code == 0);
+  for (int k = 1; k <= 2; ++k)
+    CHECK_THAT(read_file(hostile / "slurm" / fmt::format("task-{}.out", k)),
+               Catch::Contains("4 runs planned, 2 in this slice: 0 already complete, 2 run, 0 failed"));
+  CHECK_FALSE(fs::exists(tmp.path() / "pwned"));
+  auto c2 = run_cli("collect " + quoted(hostile.string()));
+  INFO(c2.output);
+  CHECK_THAT(c2.output, Catch::Contains("4 runs, 4 complete"));
+  CHECK(read_file(hostile / "runs.csv") == read_file(local / "runs.csv"));
 }

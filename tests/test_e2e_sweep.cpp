@@ -320,8 +320,116 @@ TEST_CASE("sweep --emit-slurm: an array job whose task K runs --shard K/N, and t
   CHECK_THAT(s, Catch::Contains("#SBATCH --time=00:10:00\n"));
   CHECK_THAT(s, Catch::Contains(fmt::format("sweep {} --out {} --jobs 1 --shard \"$SLURM_ARRAY_TASK_ID\"/3",
                                             campaign.string(), out.string())));
-  CHECK_THAT(read_file(out / "slurm" / "parallel.sh"), Catch::Contains("seq 1 3 | parallel"));
+  CHECK_THAT(read_file(out / "slurm" / "parallel.sh"), Catch::Contains("seq 1 3 | arcmas_bin="));
   CHECK(fs::exists(out / "campaign.json"));
+}
+
+namespace {
+
+// Quoted for the shell the test's commands run in.
+std::string q(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// An output folder whose name a shell, GNU parallel or sbatch would read as
+// more than a name if the scripts wrote it unquoted: a space, quotes, a
+// command substitution in both spellings, GNU parallel's replacement strings
+// (one of them Perl code), a glob, and sbatch's % and # (a filename pattern's
+// replacement symbol and the start of a comment).
+const std::string kHostileName =
+    "o 'q' $(touch pwned1) `touch pwned2` %a %% #h \"d\" {} {= system('touch pwned3') =} *";
+
+std::string two_runs() {
+  return fmt::format("name: hostile\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1, 2]\nset: [duration=600]\n",
+                     scenario("case_iib").string(), scenario("arc").string());
+}
+
+// Nothing the hostile name holds ran, and nothing was written beside it.
+void check_nothing_injected(const fs::path& dir) {
+  for (const char* f : {"pwned1", "pwned2", "pwned3"}) CHECK_FALSE(fs::exists(dir / f));
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  CHECK(names == std::vector<std::string>{"campaign.yaml", kHostileName});
+}
+
+}  // namespace
+
+TEST_CASE("sweep --emit-slurm: a hostile --out is one word of every script, and the array's tasks run as written") {
+  TempDir tmp("e2e-sweep-hostile-out");
+  const auto campaign = write_campaign(tmp.path(), two_runs());
+  const fs::path out = tmp.path() / kHostileName;
+  auto r = run_cli(fmt::format("-q sweep {} --out {} --emit-slurm", q(campaign.string()), q(out.string())));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const fs::path sbatch = out / "slurm" / "sweep.sbatch", parallel = out / "slurm" / "parallel.sh";
+  CHECK(run_command("bash -n " + q(sbatch.string())).exit_code == 0);
+  CHECK(run_command("sh -n " + q(parallel.string())).exit_code == 0);
+  // sbatch reads #SBATCH lines itself: "..." groups, \ takes the next
+  // character; in the filename pattern %% is a %.
+  const std::string script = read_file(sbatch);
+  std::string pattern;
+  for (char c : (out / "slurm").string()) pattern += c == '%' ? std::string("%%") : std::string(1, c);
+  std::string value;
+  for (char c : pattern + "/task-%a.out") value += (c == '"' || c == '\\' || c == '#' ? "\\" : "") + std::string(1, c);
+  CHECK_THAT(script, Catch::Contains("\n#SBATCH --output=\"" + value + "\"\n"));
+  // The batch script's commands, as a task runs them (Slurm runs it with
+  // bash and SLURM_ARRAY_TASK_ID set), in a folder where an injected
+  // command would leave its mark.
+  for (int k = 1; k <= 2; ++k) {
+    auto task = run_command(fmt::format("cd {} && SLURM_ARRAY_TASK_ID={} bash {} 2>&1", q(tmp.path().string()), k,
+                                        q(sbatch.string())));
+    INFO(task.output);
+    CHECK(task.exit_code == 0);
+    CHECK_THAT(task.output, Catch::Contains("2 runs planned, 1 in this slice: 0 already complete, 1 run, 0 failed"));
+  }
+  auto c = run_cli("collect " + q(out.string()));
+  INFO(c.output);
+  CHECK_THAT(c.output, Catch::Contains("2 runs, 2 complete"));
+  check_nothing_injected(tmp.path());
+}
+
+TEST_CASE("sweep --emit-slurm: parallel.sh runs both slices into a hostile --out with GNU parallel") {
+  if (run_command("command -v parallel >/dev/null 2>&1 && parallel --version 2>/dev/null | grep -q 'GNU parallel'")
+          .exit_code != 0) {
+    skip_test("GNU parallel is not installed here (tools/install-deps.sh --tests installs it)");
+    return;
+  }
+  TempDir tmp("e2e-sweep-hostile-parallel");
+  const auto campaign = write_campaign(tmp.path(), two_runs());
+  const fs::path out = tmp.path() / kHostileName;
+  auto r = run_cli(fmt::format("-q sweep {} --out {} --emit-slurm", q(campaign.string()), q(out.string())));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  auto p = run_command(fmt::format("cd {} && sh {} 2>&1 </dev/null", q(tmp.path().string()),
+                                   q((out / "slurm" / "parallel.sh").string())));
+  INFO(p.output);
+  CHECK(p.exit_code == 0);
+  CHECK_THAT(p.output, Catch::Contains("2 runs planned, 1 in this slice"));
+  auto c = run_cli("collect " + q(out.string()));
+  INFO(c.output);
+  CHECK_THAT(c.output, Catch::Contains("2 runs, 2 complete"));
+  check_nothing_injected(tmp.path());
+}
+
+TEST_CASE("sweep --emit-slurm: an --out with a newline or a control character is refused before anything is written") {
+  TempDir tmp("e2e-sweep-newline-out");
+  const auto campaign = write_campaign(tmp.path(), two_runs());
+  for (const std::string bad : {std::string("o\ntouch pwned1 #"), std::string("o\x1b[2J"), std::string("o\rx")}) {
+    const fs::path out = tmp.path() / bad;
+    auto r = run_cli(fmt::format("-q sweep {} --out {} --emit-slurm 2>&1", q(campaign.string()), q(out.string())));
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::StartsWith("error: --out: '"));
+    CHECK_THAT(r.output, Catch::Contains("; a path written into slurm/sweep.sbatch and slurm/parallel.sh may hold no "
+                                         "control character\n"));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+  }
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(tmp.path())) names.push_back(e.path().filename().string());
+  CHECK(names == std::vector<std::string>{"campaign.yaml"});
 }
 
 TEST_CASE("collect: statistics on a fixture, by hand") {

@@ -16,7 +16,9 @@
 # locales: the sources from which the environment test compiles a German and
 # a French locale of its own; libbenchmark-dev: the benchmarks; mkdocs and
 # mkdocs-material: the documentation site (mkdocs.yml, docs/), which the docs
-# tests build with --strict before they check its links and anchors.
+# tests build with --strict before they check its links and anchors;
+# parallel: GNU parallel, which runs the slurm/parallel.sh that
+# `sweep --emit-slurm` writes (a test runs it on a hostile --out).
 # Run as root (or through sudo). Nothing else is downloaded.
 set -euo pipefail
 tests=0
@@ -32,7 +34,7 @@ build=(build-essential cmake pkg-config binutils
        zlib1g-dev libzstd-dev catch2 libcpp-httplib-dev)
 test=(libbenchmark-dev python3 python3-matplotlib python3-pandas python3-zstandard
       clang libclang-rt-14-dev chromium slurm-wlm munge
-      git python3-numpy python3-yaml locales mkdocs mkdocs-material)
+      git python3-numpy python3-yaml locales mkdocs mkdocs-material parallel)
 apt-get update -qq
 if [ "$tests" = 1 ]; then
   apt-get install -y -qq --no-install-recommends "${build[@]}" "${test[@]}"

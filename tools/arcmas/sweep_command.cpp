@@ -39,10 +39,11 @@ struct SweepOptions {
 ExitCode emit_slurm(const SweepOptions& o) {
   SlurmOptions s;
   try {
-    const Campaign c = prepare_campaign(o.campaign, o.out);
     s.executable = self_executable();
     s.campaign = fs::absolute(o.campaign).lexically_normal();
     s.out = fs::absolute(o.out).lexically_normal();
+    check_script_paths(s);  // before anything is written under --out
+    const Campaign c = prepare_campaign(o.campaign, o.out);
     s.tasks = o.tasks > 0 ? std::min(o.tasks, c.runs.size()) : c.runs.size();
     s.jobs_per_task = o.jobs > 0 ? o.jobs : 1;
     s.partition = o.partition;

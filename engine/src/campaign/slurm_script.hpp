@@ -21,13 +21,28 @@ struct SlurmOptions {
   std::string name;                  // the job name
 };
 
-/** sweep.sbatch's text. */
+/** ConfigError, naming the option, when a path of @p o cannot be written
+ *  into the scripts safely: a control character (a newline would end the
+ *  line it is on and start a command), or a backslash in the output
+ *  directory (sbatch would then expand no %a in #SBATCH --output). */
+void check_script_paths(const SlurmOptions& o);
+
+/** sweep.sbatch's text (check_script_paths first). */
 std::string slurm_script(const SlurmOptions& o);
 
-/** The same slices with GNU parallel on one machine, as one shell line. */
+/** The same slices with GNU parallel on one machine, as one shell line
+ *  (check_script_paths first). The paths reach parallel's command through
+ *  the environment, never as words of it. */
 std::string parallel_line(const SlurmOptions& o);
 
-/** @p s quoted for a POSIX shell when it needs it. */
+/** @p s quoted for a POSIX shell when it needs it ('...', with ' as '\''). */
 std::string shell_quote(const std::string& s);
+
+/** @p s as one value of an #SBATCH line, which sbatch splits itself (not a
+ *  shell): "...", with \ before ", \ and #, when it needs it. */
+std::string sbatch_quote(const std::string& s);
+
+/** @p s with every % doubled: literal text in an sbatch filename pattern. */
+std::string sbatch_pattern_literal(const std::string& s);
 
 }  // namespace arcmas
