@@ -120,6 +120,16 @@ TEST_CASE("replay: a changed plugin is a warning, and an error with --strict, an
   CHECK_THAT(r.output, Catch::Contains("manifest.json: plugins: plugin 'cowbarn' (plant)"));
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "b"));
 
+  // An existing run directory at --out: the error's advice is a flag replay has.
+  r = run_cli(fmt::format("replay {} --out {}", run.string(), (tmp.path() / "a").string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("a: run directory exists; use --force to replace it or --out to choose another"));
+  r = run_cli(fmt::format("replay {} --out {} --force", run.string(), (tmp.path() / "a").string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("reproduced byte for byte"));
+
   write_file(tmp.path() / "bad" / "manifest.json", "{\"engine\": {\"name\": \"arcmas\"},\n \"config\": [1,}\n");
   r = run_cli(fmt::format("replay {} --out {}", (tmp.path() / "bad").string(), (tmp.path() / "c").string()));
   CHECK(r.exit_code == 2);

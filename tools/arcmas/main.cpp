@@ -5,7 +5,7 @@
 //   arcmas [-q|-v] compare SCENARIO.yaml ARCH.yaml... [--seeds LIST] [--jobs N] [--out DIR] [--set k=v]... [--force]
 //   arcmas [-q|-v] sweep CAMPAIGN.yaml --out DIR [--jobs N] [--shard K/N] [--emit-slurm ...]
 //   arcmas [-q|-v] collect DIR [--by KEYS]
-//   arcmas [-q|-v] replay RUN_DIR [--out DIR] [--strict]
+//   arcmas [-q|-v] replay RUN_DIR [--out DIR] [--force] [--strict]
 //   arcmas [-q|-v] resume RUN_DIR
 //   arcmas [-q|-v] diff RUN_A RUN_B [--signals LIST] [--tol X] [--json]
 //   arcmas plugins [--plugin-path DIR]...

@@ -48,6 +48,8 @@ Command add_replay_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--out,-o", o->out, "Where the replay is written (default <RUN_DIR>-replay, replaced)");
+  cmd->add_flag("--force", o->request.force,
+                "Replace an existing run directory at --out (the default folder is always replaced)");
   cmd->add_flag("--strict", o->request.strict, "A plugin whose file hash differs from the manifest's is an error");
   cmd->footer("Exit codes: 0 reproduced byte for byte, 1 different (the first difference is named) or failed, 2 bad input.");
   return Command{cmd, [o] { return replay(*o); }};

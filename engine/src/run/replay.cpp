@@ -40,7 +40,7 @@ ReplayOutcome replay_run(const ReplayRequest& req) {
   std::string base = req.run_dir.filename().string();
   if (base.empty() || base == ".") base = fs::absolute(req.run_dir).lexically_normal().parent_path().filename().string();
   spec.out = req.out ? *req.out : req.run_dir.parent_path() / (base + "-replay");
-  spec.force = !req.out;  // the default folder is the replay's own
+  spec.force = !req.out || req.force;  // the default folder is the replay's own
   spec.overrides = rec.overrides;
   spec.manifest_config = rec.config;
   spec.manifest_extra = {{"replay_of", fs::absolute(req.run_dir).lexically_normal().string()}};

@@ -18,6 +18,7 @@ struct ReplayRequest {
   std::filesystem::path run_dir;
   std::optional<std::filesystem::path> out;  // default: <run_dir>-replay, replaced if it is a run directory
   bool strict{false};                        // a plugin whose file hash changed is an error, not a warning
+  bool force{false};                         // an existing run directory at out is replaced
 };
 
 struct ReplayOutcome {
