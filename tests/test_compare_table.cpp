@@ -79,6 +79,21 @@ TEST_CASE("csv: every digit, median, min and max apart, failures quoted") {
   CHECK(rows[2][12] == "seed 1: plugin 'p' failed, \"badly\"");
 }
 
+TEST_CASE("csv: a metric named with a comma, a quote or < stays three columns of the header") {
+  auto t = two_rows({1});
+  t.columns[0].metric = "a,b";
+  t.columns[1].metric = "say \"hi\" <x>";
+  const std::string csv = table_csv(t);
+  CHECK_THAT(csv, Catch::StartsWith("architecture,file,backends,stand_in,seeds,completed,\"a,b_median\",\"a,b_min\","
+                                    "\"a,b_max\",\"say \"\"hi\"\" <x>_median\","));
+  const auto rows = test::parse_csv(csv);
+  REQUIRE(rows.size() == 3);
+  CHECK(rows[0].size() == 13);
+  CHECK(rows[0][6] == "a,b_median");
+  CHECK(rows[0][11] == "say \"hi\" <x>_max");
+  CHECK(rows[1].size() == 13);
+}
+
 TEST_CASE("markdown: the caption, the header rule, and a | in a cell escaped") {
   auto t = two_rows({11});
   t.rows[0].backends = "a|b";

@@ -4,6 +4,7 @@
 // compression on.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <random>
 #include <thread>
@@ -445,4 +446,32 @@ TEST_CASE("outputs.cassette none: a metrics-level LLM run without its cassette, 
   CHECK(r.exit_code == 2);
   CHECK_THAT(r.output, Catch::Contains("cassette none is only for outputs.level metrics"));
   CHECK_FALSE(fs::exists(tmp.path() / "bad"));
+}
+
+TEST_CASE("trajectory.csv: a schedule named with a comma and quotes is one quoted column, read back by diff") {
+  TempDir tmp("e2e-outputs-csv-names");
+  // A schedule is named by its YAML key, which may hold anything.
+  std::string text = read_file(scenario("case_iib"));
+  const std::string at = "  u0: 50 ";
+  REQUIRE(text.find(at) != std::string::npos);
+  text.insert(text.find(at), "  'a,b \"q\"': 1\n");
+  write_file(tmp.path() / "s.yaml", text);
+  for (const char* run : {"a", "b"}) {
+    const auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=600", (tmp.path() / "s.yaml").string(),
+                                       scenario("arc").string(), (tmp.path() / run).string()));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+  }
+  const auto rows = read_csv(tmp.path() / "a" / "trajectory.csv");
+  REQUIRE(rows.size() > 2);
+  const auto& header = rows[0];
+  const auto it = std::find(header.begin(), header.end(), "a,b \"q\"");
+  REQUIRE(it != header.end());
+  CHECK(rows[1].size() == header.size());
+  CHECK(rows[1][static_cast<std::size_t>(it - header.begin())] == "1");
+  CHECK_THAT(read_file(tmp.path() / "a" / "trajectory.csv"), Catch::Contains(",\"a,b \"\"q\"\"\","));
+  const auto d = run_cli(fmt::format("diff {} {}", (tmp.path() / "a").string(), (tmp.path() / "b").string()));
+  INFO(d.output);
+  CHECK(d.exit_code == 0);
+  CHECK_THAT(d.output, Catch::Contains("identical: same inputs, trajectories"));
 }

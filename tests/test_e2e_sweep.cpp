@@ -496,3 +496,67 @@ TEST_CASE("collect: statistics on a fixture, by hand") {
   CHECK(none.exit_code == 2);
   CHECK_THAT(none.output, Catch::Contains("no readable campaign plan"));
 }
+
+TEST_CASE("collect: a metric named with a comma, a quote or < is one quoted column of runs.csv and summary.csv") {
+  TempDir tmp("e2e-collect-names");
+  const fs::path dir = tmp.path();
+  const std::vector<std::string> names = {"a,b", "say \"hi\"", "x<y", "plain"};
+  nlohmann::json metrics = nlohmann::json::object();
+  for (std::size_t i = 0; i < names.size(); ++i) metrics[names[i]] = static_cast<double>(i + 1);
+  nlohmann::json runs = nlohmann::json::array();
+  runs.push_back({{"id", "r1"}, {"scenario", "s.yaml"}, {"architecture", "a.yaml"}, {"seed", 1},
+                  {"grid", nlohmann::json::object()}, {"dir", "runs/r1"}});
+  write_file(dir / "runs" / "r1" / "manifest.json",
+             nlohmann::json({{"status", "complete"}, {"plugins", nlohmann::json::array()},
+                             {"config", nlohmann::json::object()}})
+                 .dump());
+  write_file(dir / "runs" / "r1" / "metrics.json", metrics.dump());
+  write_file(dir / "campaign.json",
+             nlohmann::json({{"campaign", "fixture"}, {"grid", nlohmann::json::array()}, {"runs", runs},
+                             {"report", names}})
+                 .dump());
+  auto r = run_cli(fmt::format("collect {}", dir.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string csv = read_file(dir / "runs.csv");
+  CHECK_THAT(csv, Catch::StartsWith("id,scenario,architecture,seed,status,error,\"a,b\",\"say \"\"hi\"\"\",x<y,plain\n"));
+  const auto rows = read_csv(dir / "runs.csv");
+  REQUIRE(rows.size() == 2);
+  CHECK(rows[0] == std::vector<std::string>{"id", "scenario", "architecture", "seed", "status", "error", "a,b",
+                                            "say \"hi\"", "x<y", "plain"});
+  CHECK(rows[1] == std::vector<std::string>{"r1", "s", "a", "1", "complete", "", "1", "2", "3", "4"});
+  const auto s = read_csv(dir / "summary.csv");
+  REQUIRE(s.size() == 5);
+  for (std::size_t i = 0; i < s.size(); ++i) CHECK(s[i].size() == 11);
+  CHECK(s[1][2] == "a,b");
+  CHECK(s[2][2] == "say \"hi\"");
+}
+
+TEST_CASE("sweep then collect: an edited report list is what the next collect summarizes") {
+  TempDir tmp("e2e-sweep-report-edit");
+  const std::string body = fmt::format("name: edit\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1]\nset: [duration=600]\n",
+                                       scenario("case_iib").string(), scenario("arc").string());
+  const auto campaign = write_campaign(tmp.path(), body + "report: [T_min]\n");
+  const auto out = tmp.path() / "out";
+  REQUIRE(run_cli(fmt::format("-q sweep {} --out {}", campaign.string(), out.string())).exit_code == 0);
+  REQUIRE(run_cli(fmt::format("collect {}", out.string())).exit_code == 0);
+  CHECK(read_csv(out / "runs.csv")[0] ==
+        std::vector<std::string>{"id", "scenario", "architecture", "seed", "status", "error", "T_min"});
+  write_campaign(tmp.path(), body + "report: [heater_kWh, T_min]\nfigures: [heater_kWh]\n");
+  auto again = run_cli(fmt::format("sweep {} --out {}", campaign.string(), out.string()));
+  INFO(again.output);
+  REQUIRE(again.exit_code == 0);
+  CHECK_THAT(again.output, Catch::Contains("1 already complete, 0 run"));
+  CHECK_THAT(again.output, Catch::Contains("campaign.json: report and figures lists updated from"));
+  REQUIRE(run_cli(fmt::format("collect {}", out.string())).exit_code == 0);
+  CHECK(read_csv(out / "runs.csv")[0] ==
+        std::vector<std::string>{"id", "scenario", "architecture", "seed", "status", "error", "heater_kWh", "T_min"});
+  const std::string html = read_file(out / "report.html");
+  std::size_t svgs = 0;
+  for (std::size_t at = 0; (at = html.find("<svg ", at)) != std::string::npos; ++at) ++svgs;
+  CHECK(svgs == 1);
+  // A third sweep with the same lists leaves campaign.json as it is.
+  auto third = run_cli(fmt::format("sweep {} --out {}", campaign.string(), out.string()));
+  CHECK(third.exit_code == 0);
+  CHECK(third.output.find("lists updated") == std::string::npos);
+}

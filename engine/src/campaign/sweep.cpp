@@ -3,8 +3,10 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
 #include "base/errors.hpp"
+#include "output/log.hpp"
 #include "run/json_files.hpp"
 #include "run/experiment.hpp"
 #include "campaign/runner.hpp"
@@ -75,6 +77,15 @@ Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
     const nlohmann::json recorded = read_json_or_null(file);
     if (!recorded.is_object()) throw ConfigError(fmt::format("{}: is not a campaign plan", file.string()));
     compare_with_recorded(recorded, plan, file);
+    // The same runs, with the metrics collect summarizes and draws chosen
+    // anew: what the campaign file says now is what collect reads here.
+    nlohmann::json updated = recorded;
+    for (const char* key : {"report", "figures"}) updated[key] = plan.at(key);
+    if (updated != recorded) {
+      write_text_atomically(file, updated.dump(2) + "\n");
+      host_logger().info("{}: report and figures lists updated from {} (collect reads them from here)",
+                         file.string(), campaign_file.string());
+    }
   } else {
     write_text_atomically(file, plan.dump(2) + "\n");
   }

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "base/errors.hpp"
+#include "output/csv_field.hpp"
 #include "output/shortest_double.hpp"
 
 namespace arcmas {
@@ -35,7 +36,7 @@ TrajectoryWriter::TrajectoryWriter(const std::filesystem::path& path, const std:
   text_.resize(kBlockRows * (n_values_ * (kShortestDoubleMax + 1) + n_winners_ * (longest_element + 1) + 1) +
                kCellCopy);
   std::string header;
-  for (const auto& c : columns) header += (header.empty() ? "" : ",") + c;
+  for (const auto& c : columns) header += (header.empty() ? "" : ",") + csv_field(c);
   file_.line(header);
   file_.flush();
   queue_.reserve(kBlocks);

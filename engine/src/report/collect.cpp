@@ -161,6 +161,7 @@ CollectOutcome collect(const CollectRequest& req) {
   head.insert(head.end(), axes.begin(), axes.end());
   head.insert(head.end(), {"status", "error"});
   head.insert(head.end(), metrics.begin(), metrics.end());
+  for (auto& h : head) h = csv_field(h);
   std::string csv = fmt::format("{}\n", fmt::join(head, ","));
   for (const auto& r : rows) {
     std::vector<std::string> cells = {r.id, csv_field(r.keys.at("scenario")), csv_field(r.keys.at("architecture")),
@@ -190,6 +191,7 @@ CollectOutcome collect(const CollectRequest& req) {
 
   std::vector<std::string> shead = by;
   shead.insert(shead.end(), {"metric", "n", "mean", "sd", "min", "median", "max", "ci95_low", "ci95_high"});
+  for (auto& h : shead) h = csv_field(h);
   std::string scsv = fmt::format("{}\n", fmt::join(shead, ","));
   std::string md = fmt::format("# Campaign {}: summary\n\n", campaign_name);
   md += fmt::format(

@@ -26,17 +26,6 @@ std::string notes(const TableRow& r) {
 
 }  // namespace
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  out += '"';
-  return out;
-}
-
 std::string md_cell(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -128,7 +117,7 @@ std::string table_markdown(const CompareTable& t) {
 std::string table_csv(const CompareTable& t) {
   std::vector<std::string> header = {"architecture", "file", "backends", "stand_in", "seeds", "completed"};
   for (const auto& c : t.columns)
-    for (const char* part : {"median", "min", "max"}) header.push_back(c.metric + "_" + part);
+    for (const char* part : {"median", "min", "max"}) header.push_back(csv_field(c.metric + "_" + part));
   header.push_back("failures");
   std::string out = fmt::format("{}\n", fmt::join(header, ","));
   for (const auto& r : t.rows) {

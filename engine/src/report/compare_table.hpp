@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "config/run_config.hpp"
+#include "output/csv_field.hpp"
 
 namespace arcmas {
 
@@ -51,8 +52,6 @@ std::vector<std::vector<std::string>> display_cells(const CompareTable& t);
 std::string table_markdown(const CompareTable& t);
 std::string table_csv(const CompareTable& t);
 
-/** @p s as one CSV field (RFC 4180 quoting where needed). */
-std::string csv_field(const std::string& s);
 /** @p s as one Markdown table cell (| escaped, no line breaks). */
 std::string md_cell(const std::string& s);
 

@@ -10,6 +10,7 @@
 #include "base/errors.hpp"
 #include "config/document.hpp"
 #include "codec/output_file.hpp"
+#include "output/csv_field.hpp"
 
 namespace arcmas {
 
@@ -32,14 +33,7 @@ struct Csv {
   std::vector<std::vector<std::string>> rows;
 };
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
+std::vector<std::string> split(const std::string& line) { return csv_split(line); }
 
 Csv read_csv(const fs::path& file) {
   Csv c;
