@@ -197,3 +197,8 @@ string(REPLACE ";" "|" _labels "${ARCMAS_TEST_LABELS}")
 arcmas_add_test(NAME "tests: every test has exactly one label" LABEL unit
                 COMMAND "${CMAKE_COMMAND}" "-DCTEST=${CMAKE_CTEST_COMMAND}" "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
                         "-DLABELS=${_labels}" -P "${CMAKE_CURRENT_SOURCE_DIR}/support/check_labels.cmake")
+
+# tools/llama-peer.sh pins node-llama-cpp to one version and its tarball's
+# SHA-512; a stand-in npm checks the refusal without the network.
+arcmas_add_test(NAME "llama-peer: the pinned package's hash is checked" LABEL unit
+                COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/llama_peer/check_pin.sh" "${PROJECT_SOURCE_DIR}")

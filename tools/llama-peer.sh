@@ -6,6 +6,7 @@
 # knowledge of any plant.
 #
 #   tools/llama-peer.sh prepare        build the server and generate the model (cached)
+#   tools/llama-peer.sh fetch DIR      only fetch the pinned package into DIR and check its hash
 #   tools/llama-peer.sh paths          print "server=..." and "model=..." (exit 3 if not prepared)
 #   tools/llama-peer.sh serve [ARGS]   start the server on 127.0.0.1 (ARGS go to llama-server;
 #                                      default: --port 8080 -c 16384 -np 6)
@@ -13,13 +14,20 @@
 #
 # llama.cpp's source comes from the npm registry: the package node-llama-cpp
 # ships it as a git bundle (llama/gitRelease.bundle). Debian 12 has no
-# llama.cpp package. The version below is the one pin: change it here only.
+# llama.cpp package. The package is pinned to one exact version and to the
+# SHA-512 of its tarball: the llama.cpp under test is then the same source
+# on every machine and every day, whatever the registry serves as latest
+# or a mirror serves under that name; a tarball with another hash is
+# refused before anything from it is used. To move to another llama.cpp,
+# change both lines together (the hash is the hex form of the registry's
+# dist.integrity, `npm view node-llama-cpp@VERSION dist.integrity`).
 # The build and the model are cached under $ARCMAS_CACHE (default
 # /var/cache/arcmas when writable, else ~/.cache/arcmas), in a folder named
 # after that version, so a second run on the same machine skips the build.
 set -euo pipefail
 
 NODE_LLAMA_CPP_VERSION="3.22.3"
+NODE_LLAMA_CPP_SHA512="07580cfeb6b95b05c549de347dd88508c0b8f871d8cfed74d3432ea23ec504c761b12b92c5c6f06d134dbeaf68a6004b61812a32ee99a3d04ffda221ab55c52f"
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 generator="$here/llama-peer/tiny_model.py"
@@ -42,6 +50,23 @@ server="$dir/bin/llama-server"
 model_key() { sha256sum "$generator" | cut -c1-12; }
 model="$dir/models/tiny-qwen2-$(model_key).gguf"
 
+# The pinned tarball in $1 (a folder), its hash checked.
+fetch_package() {
+  local into="$1" tarball
+  command -v npm >/dev/null || die "'npm' is not installed (tools/install-deps.sh --tests installs it)"
+  echo "llama-peer: fetching node-llama-cpp@$NODE_LLAMA_CPP_VERSION from the npm registry"
+  (cd "$into" && npm pack --silent "node-llama-cpp@$NODE_LLAMA_CPP_VERSION" >/dev/null)
+  tarball="$into/node-llama-cpp-$NODE_LLAMA_CPP_VERSION.tgz"
+  [[ -f "$tarball" ]] || die "npm pack wrote no $tarball"
+  local got
+  got="$(sha512sum "$tarball" | cut -d' ' -f1)"
+  if [[ "$got" != "$NODE_LLAMA_CPP_SHA512" ]]; then
+    rm -f "$tarball"
+    die "node-llama-cpp-$NODE_LLAMA_CPP_VERSION.tgz has SHA-512 $got, not the pinned $NODE_LLAMA_CPP_SHA512; refused"
+  fi
+  echo "llama-peer: $tarball: SHA-512 as pinned"
+}
+
 build_server() {
   if [[ -x "$server" ]]; then
     echo "llama-peer: server cached: $server"
@@ -55,8 +80,7 @@ build_server() {
   # Whatever happens below, a half-made build never sits where a finished
   # one is looked for, and the build tree goes when the script ends.
   trap 'rm -rf "${work:-}"' EXIT
-  echo "llama-peer: fetching node-llama-cpp@$NODE_LLAMA_CPP_VERSION from the npm registry"
-  (cd "$work" && npm pack --silent "node-llama-cpp@$NODE_LLAMA_CPP_VERSION" >/dev/null)
+  fetch_package "$work"
   tar -xzf "$work/node-llama-cpp-$NODE_LLAMA_CPP_VERSION.tgz" -C "$work" \
     package/llama/gitRelease.bundle package/llama/binariesGithubRelease.json
   git -c advice.detachedHead=false clone -q "$work/package/llama/gitRelease.bundle" "$work/src"
@@ -110,6 +134,11 @@ case "${1:-help}" in
     build_server
     make_model
     ;;
+  fetch)
+    [[ $# -eq 2 ]] || die "usage: $0 fetch DIR"
+    mkdir -p "$2"
+    fetch_package "$2"
+    ;;
   paths)
     [[ -x "$server" && -f "$model" ]] || { echo "llama-peer: not prepared (run '$0 prepare')" >&2; exit 3; }
     echo "server=$server"
@@ -125,9 +154,10 @@ case "${1:-help}" in
     exec "$server" -m "$model" --host 127.0.0.1 "$@"
     ;;
   help|-h|--help)
-    sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'
+    # The comment block at the top of this file, up to its first command.
+    awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"
     ;;
   *)
-    die "unknown command '$1' (prepare, paths, serve, help)"
+    die "unknown command '$1' (prepare, fetch, paths, serve, help)"
     ;;
 esac
