@@ -98,3 +98,29 @@ TEST_CASE("the host's contexts are checked against their kind's schema") {
                     Contains("surprise"));
   CHECK_THROWS_AS(arcmas::check_host_context(ARCMAS_KIND_PLANT, operator_context(), "cowbarn"), std::logic_error);
 }
+
+TEST_CASE("without a plant (an architecture validated alone) any signal is accepted and the MV unbounded") {
+  auto doc = operator_context();
+  doc["signals"] = nlohmann::json::array();
+  doc["signal_info"] = nlohmann::json::object();
+  doc["mv_info"] = nlohmann::json::object();
+  doc["plant_unknown"] = true;
+  CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, doc, "pi"));
+  const Context ctx(doc);
+  CHECK_FALSE(ctx.plant_known());
+  CHECK(ctx.signal_index("T", "cv") == 0);
+  CHECK(ctx.signal_index("sp_x", "sp") == 1);
+  CHECK(ctx.signal_index("T", "cv") == 0);
+  CHECK(ctx.signals() == std::vector<std::string>{"T", "sp_x"});
+  CHECK(ctx.signal_info("anything").format == ".4g");
+  const auto mv = ctx.mv_info("u1");
+  CHECK(mv.min < -1e300);
+  CHECK(mv.max > 1e300);
+  CHECK(ctx.initial_mv("u7") == 0.0);
+  // With a plant, an unknown name is still an error.
+  const Context run(operator_context());
+  CHECK(run.plant_known());
+  CHECK_THROWS_WITH(run.signal_index("Tx", "cv"), Contains("unknown signal 'Tx'"));
+  doc["plant_unknown"] = false;
+  CHECK_THROWS(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, doc, "pi"));
+}

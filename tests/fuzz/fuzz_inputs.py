@@ -25,6 +25,7 @@ scen_dir = os.path.join(source, "scenarios", "cowbarn")
 SCENARIO = open(os.path.join(scen_dir, "case_iib.yaml"), "rb").read()
 ARCH = open(os.path.join(scen_dir, "arc_mas.yaml"), "rb").read()
 LLM_ARCH = open(os.path.join(scen_dir, "llm_mas_b.yaml"), "rb").read()
+RULE_ARCH = open(os.path.join(scen_dir, "rule_mas.yaml"), "rb").read()
 
 
 def sub(text, old, new):
@@ -111,6 +112,17 @@ add("names", "duplicate agent names in the file", arch=sub(ARCH, b"{name: tc_20,
 add("names", "controller and orchestrator in the file", arch=ARCH + b"controller: {plugin: cowbarn_arc}\n")
 add("units", "agent period -60 s in the file", arch=sub(ARCH, b"mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,",
                                                         b"mv: u1, period: -60 s,  params: {cv: T, sp: sp_tc_5,"))
+# faults of an architecture that its agents' and orchestrator's create()
+# find without a plant: `validate ARCH.yaml` alone must give run's line
+add("names", "unknown agent in the chain in the file", arch=sub(ARCH, b"min: [tc_5]", b"min: [tc_9]"))
+add("numbers", "clip [100, 0] in the file", arch=sub(ARCH, b"clip: [0, 100]", b"clip: [100, 0]"))
+add("units", "PI Ti 0 s in the file", arch=sub(ARCH, b"Ti: 334 s}}", b"Ti: 0 s}}"))
+add("names", "network starting with min in the file", arch=sub(ARCH, b"- init: u0", b"- min: [tc_20]"))
+add("names", "agent of another MV in a network in the file", arch=sub(ARCH, b"- direct: tc_heater", b"- direct: tc_5"))
+add("numbers", "rule u_saturate equal to u_idle in the file",
+    arch=sub(RULE_ARCH, b"u_idle: 0,   u_saturate: 100, pb: 100", b"u_idle: 0,   u_saturate: 0,   pb: 100"))
+add("names", "legal rule architecture", expect="ok", arch=RULE_ARCH)
+add("names", "legal LLM architecture", expect="ok", arch=LLM_ARCH)
 # names and references
 add("names", "unknown plant plugin", args=["--set", "plant.plugin=nosuch"])
 add("names", "plugin name with a slash", args=["--set", "plant.plugin=../../etc/passwd"])

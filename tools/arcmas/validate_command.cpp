@@ -2,7 +2,9 @@
 // files without running anything: a scenario and an architecture together
 // get every check `run` makes before the first sample, a campaign every
 // check `sweep` makes before its first run, any other file alone every check
-// that needs only that file. An error is the line `run` (or `sweep`) prints.
+// that needs only that file (an architecture's agents and orchestrator are
+// created as run creates them, without a plant). An error is the line `run`
+// (or `sweep`) prints.
 #include <cstdint>
 #include <memory>
 #include <optional>

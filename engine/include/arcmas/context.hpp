@@ -17,10 +17,12 @@
  *                                   initial_mv()
  *   supervisor:                     signals(), cvs(), period_s(), agents(), roles(), mvs(), tunables(),
  *                                   network(), rate_window_s(), llm_backends()
+ *   every kind:                     plant_known()
  */
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -70,6 +72,17 @@ class Context {
     if (doc_.is_object() && doc_.contains("signals")) signals_ = get<std::vector<std::string>>("signals");
   }
 
+  /** False when the host creates the plugin only to check an architecture
+   *  file alone (`arcmas validate ARCH.yaml`), with no plant: then any
+   *  signal name is accepted (signal_index() numbers the names as they are
+   *  asked for), signal_info() gives the default format, mv_info() an
+   *  unbounded range, initial_mv() 0, mvs() the MVs the agents drive, and
+   *  the periods are the architecture's own (1 s where it says sample or
+   *  operator). A plugin skips the checks that need the plant's names
+   *  when this is false; every other check of its create() is made as in
+   *  a run, so that validate reports what run would. */
+  bool plant_known() const { return !(doc_.is_object() && doc_.value("plant_unknown", false)); }
+
   /** The instance name from YAML (an agent's name, a backend's name, or the plugin name). */
   std::string name() const { return get<std::string>("name"); }
   /** The run's seed. */
@@ -89,6 +102,10 @@ class Context {
     const auto& names = signals();
     for (std::size_t i = 0; i < names.size(); ++i)
       if (names[i] == signal) return i;
+    if (!plant_known()) {
+      signals_.push_back(signal);
+      return signals_.size() - 1;
+    }
     std::string known;
     for (const auto& s : names) known += (known.empty() ? "" : ", ") + s;
     throw ParamError(key, "unknown signal '" + signal + "'; expected one of " + known);
@@ -96,6 +113,7 @@ class Context {
 
   /** Unit and prompt format of an observed signal (a name of signals()). */
   SignalInfo signal_info(const std::string& signal) const {
+    if (!plant_known()) return SignalInfo{"", ".4g"};
     const auto& all = require("signal_info");
     const auto it = all.find(signal);
     if (it == all.end() || !it->is_object())
@@ -104,6 +122,8 @@ class Context {
   }
   /** Unit, prompt format and range of a plant input. */
   MvInfo mv_info(const std::string& mv) const {
+    if (!plant_known())
+      return MvInfo{"", ".4g", -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
     const auto& all = require("mv_info");
     const auto it = all.find(mv);
     if (it == all.end() || !it->is_object() || !it->contains("min") || !it->contains("max"))
@@ -132,6 +152,7 @@ class Context {
   std::vector<std::string> mvs() const { return get<std::vector<std::string>>("mvs"); }
   /** The value applied to MV @p mv at the start. */
   double initial_mv(const std::string& mv) const {
+    if (!plant_known()) return 0.0;
     const auto& init = require("initial_mv");
     if (!init.is_object() || !init.contains(mv) || !init.at(mv).is_number())
       throw std::runtime_error("the host's context has no number initial_mv." + mv);
@@ -197,7 +218,7 @@ class Context {
   }
 
   nlohmann::json doc_;
-  std::vector<std::string> signals_;
+  mutable std::vector<std::string> signals_;  // grows by signal_index() when the plant is unknown
 };
 
 }  // namespace arcmas::sdk

@@ -159,7 +159,7 @@ ElementConfig read_element(Reader& r, const std::string& at, const RunConfig& c,
   e.mv = agent ? r.string(at + "/mv", "") : "";
   if (!scenario_known) {
     if (const auto* v = r.find(at + "/period"); v && !(v->is_string() && (*v == "sample" || *v == "operator")))
-      r.duration(at + "/period");
+      e.period = r.duration(at + "/period");  // else 0: the scenario's period
     e.log_period = r.duration(at + "/log_period", 0, Sign::non_negative);
     return e;
   }

@@ -302,7 +302,8 @@ void validate_file(const std::filesystem::path& file, const std::vector<std::str
     const RunConfig config = read_run_config(doc, ConfigPart::scenario);
     Assembly parts(doc, config, loader, ConfigPart::scenario);
   } else {
-    (void)read_run_config(doc, ConfigPart::architecture);
+    const RunConfig config = read_run_config(doc, ConfigPart::architecture);
+    Assembly parts(doc, config, loader, ConfigPart::architecture);
   }
 }
 

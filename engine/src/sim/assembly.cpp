@@ -69,8 +69,10 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
                    const LlmReplay* replay)
     : config(config) {
   for (const auto& dir : config.plugin_path) loader.add_search_dir(dir);
-  if (part == ConfigPart::architecture)
-    throw std::logic_error("an architecture alone makes no assembly");
+  if (part == ConfigPart::architecture) {
+    build_architecture_alone(doc, loader);
+    return;
+  }
   const bool scenario_only = part == ConfigPart::scenario;
   if (!scenario_only) prompts = PromptFiles::load(doc);
   const auto& plant_plugin = load_plugin(loader, doc, "/plant/plugin", config.plant_plugin, ARCMAS_KIND_PLANT);
@@ -114,6 +116,53 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
 }
 
 Assembly::~Assembly() = default;
+
+void Assembly::build_architecture_alone(Document& doc, PluginLoader& loader) {
+  prompts = PromptFiles::load(doc);
+  // No plant: its MVs are taken to be those the agents drive, and a period
+  // the scenario would give ("sample", "operator") to be 1 s.
+  for (const auto& c : config.agents)
+    if (index_of(input_names, c.mv) == input_names.size()) input_names.push_back(c.mv);
+  const auto period_s = [](SimTime p) { return p > 0 ? to_seconds(p) : 1.0; };
+  for (const auto& c : config.agents) {
+    const auto& plugin = load_plugin(loader, doc, c.pointer + "/plugin", c.plugin, ARCMAS_KIND_OPERATOR);
+    const nlohmann::json context = {{"name", c.name},
+                                    {"mv", c.mv},
+                                    {"signals", nlohmann::json::array()},
+                                    {"signal_info", nlohmann::json::object()},
+                                    {"mv_info", nlohmann::json::object()},
+                                    {"period_s", period_s(c.period)},
+                                    {"sample_period_s", 1.0},
+                                    {"initial_u", 0.0},
+                                    {"seed", config.seed},
+                                    {"prompts", prompts.context()},
+                                    {"plant_unknown", true}};
+    (void)OperatorInstance(plugin, doc, c.pointer + "/params", context);
+  }
+  // A controller, and a supervisor, are created only with a scenario: what
+  // they check is the plant's MVs and the orchestrator's run-time network.
+  if (config.arbiter_is_controller || config.arbiter.plugin.empty()) return;
+  const auto& c = config.arbiter;
+  const auto& plugin = load_plugin(loader, doc, c.pointer + "/plugin", c.plugin, ARCMAS_KIND_ORCHESTRATOR);
+  nlohmann::json agent_list = nlohmann::json::array();
+  for (const auto& a : config.agents) agent_list.push_back({{"name", a.name}, {"mv", a.mv}});
+  nlohmann::json initial_mv = nlohmann::json::object();
+  for (const auto& mv : input_names) initial_mv[mv] = 0.0;
+  const nlohmann::json context = {{"name", c.plugin},
+                                  {"agents", agent_list},
+                                  {"mvs", input_names},
+                                  {"signals", nlohmann::json::array()},
+                                  {"signal_info", nlohmann::json::object()},
+                                  {"mv_info", nlohmann::json::object()},
+                                  {"cvs", nlohmann::json::array()},
+                                  {"initial_mv", initial_mv},
+                                  {"period_s", period_s(c.period)},
+                                  {"sample_period_s", 1.0},
+                                  {"seed", config.seed},
+                                  {"prompts", prompts.context()},
+                                  {"plant_unknown", true}};
+  (void)ArbiterInstance(plugin, doc, c.pointer + "/params", context);
+}
 
 void Assembly::build_signals(Document& doc) {
   // Disturbances: the plant's nominal values unless the scenario gives a profile.

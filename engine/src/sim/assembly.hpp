@@ -36,6 +36,11 @@ class Assembly {
    *  With ConfigPart::scenario, @p doc is a scenario alone: only the plant,
    *  its signals and the metrics are built (the agents and the arbiter
    *  the metrics may name are taken to exist), for `validate FILE`. With
+   *  ConfigPart::architecture, @p doc is an architecture alone: its agents
+   *  and orchestrator are created as a run creates them, in a context that
+   *  says the plant is unknown (sdk::Context::plant_known()), so that they
+   *  make every check of their own that needs no plant; nothing else is
+   *  built. With
    *  @p replay, the router answers every LLM call from a recorded cassette
    *  (see llm/llm_router.hpp). */
   Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part = ConfigPart::run,
@@ -90,6 +95,7 @@ class Assembly {
   std::unique_ptr<MetricSet> metrics;
 
  private:
+  void build_architecture_alone(Document& doc, PluginLoader& loader);
   void build_signals(Document& doc);
   void build_agents(Document& doc, PluginLoader& loader);
   void build_arbiter(Document& doc, PluginLoader& loader);

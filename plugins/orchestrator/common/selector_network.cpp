@@ -20,10 +20,15 @@ SelectorNetwork::SelectorNetwork(const sdk::Params& params, const sdk::Context& 
     agents_.push_back(a.name);
     agent_mvs_.push_back(a.mv);
   }
-  const std::vector<std::string> mvs = context.mvs();
-
   if (!params.has("mvs")) throw sdk::ParamError("mvs", "missing required parameter");
   const auto net = params.child("mvs");
+  // Without a plant (an architecture validated alone) its inputs are the
+  // networks given; else each network is of a plant input, and each input has one.
+  std::vector<std::string> mvs;
+  if (context.plant_known())
+    mvs = context.mvs();
+  else if (net.raw().is_object())
+    for (const auto& [mv, _] : net.raw().items()) mvs.push_back(mv);
   for (const auto& [mv, _] : net.raw().items())
     if (std::find(mvs.begin(), mvs.end(), mv) == mvs.end())
       throw sdk::ParamError(net.path(mv),
