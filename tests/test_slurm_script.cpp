@@ -73,7 +73,9 @@ TEST_CASE("slurm script: a path with a newline or another control character is r
   o.out = "/tmp/x\x1b[2Jy";
   REQUIRE_THROWS_WITH(check_script_paths(o), Catch::Contains("holds the control character \\x1b"));
   o.out = "/tmp/x\xc2\x85y";  // U+0085, NEXT LINE
-  REQUIRE_THROWS_WITH(check_script_paths(o), Catch::Contains("holds the control character U+0085"));
+  REQUIRE_THROWS_WITH(check_script_paths(o), "--out: '/tmp/x\\u0085y' holds the control character U+0085; a path "
+                                             "written into slurm/sweep.sbatch and slurm/parallel.sh may hold no "
+                                             "control character");
   o.out = "/tmp/\xc3\xa9t\xc3\xa9";  // é: not a control character
   CHECK_NOTHROW(check_script_paths(o));
   o.out = "/tmp/a\\b";

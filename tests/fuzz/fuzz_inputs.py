@@ -174,6 +174,11 @@ add("cli", "unknown option", args=["--frobnicate"])
 add("cli", "missing file", cmd="run-missing")
 add("cli", "directory as a file", cmd="run-dir")
 add("cli", "validate a directory", cmd="validate-dir")
+# paths written into the scripts of sweep --emit-slurm (args: the --out name)
+for name in ["o\nexit 3 #", "o\r", "o\x1b[2J", "o\x7f", "o\xc2\x85", "o\\x"]:
+    add("paths", "--emit-slurm --out %r" % name, cmd="emit-slurm", args=[name])
+for name in ["o p", "o $(touch pwned)", "o 'q' \"d\" %a %% #h {} {= 1 =} *"]:
+    add("paths", "--emit-slurm --out %r" % name, expect="ok", cmd="emit-slurm", args=[name])
 
 
 def located(line):
@@ -238,6 +243,11 @@ def run_case(i, case):
         argv = [cli, "run", d, ap, "--out", out]
     elif cmd == "validate-dir":
         argv = [cli, "validate", d]
+    elif cmd == "emit-slurm":
+        campaign = os.path.join(d, "campaign.yaml")
+        open(campaign, "w").write("name: c\nscenarios: [%s]\narchitectures: [%s]\nseeds: [1]\n" % (sp, ap))
+        out = os.path.join(d.encode(), args[0].encode("latin-1"))  # the bytes given
+        argv = [cli, "sweep", campaign, "--out", out, "--emit-slurm"]
     else:
         argv = [cli] + ([cmd] if cmd else [])
     problem, rc, lines = run_cli(argv, d)
@@ -247,6 +257,13 @@ def run_case(i, case):
     if expect == "ok":
         if rc != 0:
             return "exit %d, expected 0: %s" % (rc, err.strip()[:300])
+        if cmd == "emit-slurm":
+            scripts = [os.path.join(out, b"slurm", f) for f in (b"sweep.sbatch", b"parallel.sh")]
+            for script, shell in zip(scripts, ["bash", "sh"]):
+                if subprocess.run([shell, "-n", script]).returncode != 0:
+                    return "%s -n %s failed" % (shell, script)
+            if os.path.exists(os.path.join(d, "pwned")):
+                return "a command in --out ran"
         if cmd == "run" and not args:
             for path in [p for p in (sp, ap) if p.startswith(d)]:
                 problem, rc, lines = run_cli([cli, "validate", path], d)

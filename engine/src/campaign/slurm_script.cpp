@@ -11,11 +11,23 @@ namespace {
 constexpr const char* kPlainWord =
     "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_./=:,+@%";
 
-/** @p s on one line: control bytes written as \xNN. */
+/** @p s on one line: a control byte written as \xNN, a C1 control
+ *  character (U+0080 to U+009F, which some readers take for a line break)
+ *  as \uNNNN. */
 std::string shown(const std::string& s) {
   std::string out;
-  for (unsigned char c : s)
-    out += c < 0x20 || c == 0x7f ? fmt::format("\\x{:02x}", c) : std::string(1, static_cast<char>(c));
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    const auto next = i + 1 < s.size() ? static_cast<unsigned char>(s[i + 1]) : 0;
+    if (c < 0x20 || c == 0x7f) {
+      out += fmt::format("\\x{:02x}", c);
+    } else if (c == 0xc2 && next >= 0x80 && next <= 0x9f) {
+      out += fmt::format("\\u{:04x}", next);
+      ++i;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
   return out;
 }
 
