@@ -5,7 +5,7 @@
 
 using namespace arcmas;
 
-TEST_CASE("csv field: quoted only when it holds a comma, a quote or a line break; split gives it back") {
+TEST_CASE("csv field: quoted only when it holds a comma, a quote or a line break, and split gives it back") {
   CHECK(csv_field("T_min") == "T_min");
   CHECK(csv_field("a<b") == "a<b");
   CHECK(csv_field("") == "");
