@@ -29,6 +29,7 @@ scen_dir = os.path.join(source, "scenarios", "cowbarn")
 SCENARIO = open(os.path.join(scen_dir, "case_iib.yaml"), "rb").read()
 ARCH = open(os.path.join(scen_dir, "arc_mas.yaml"), "rb").read()
 LLM_ARCH = open(os.path.join(scen_dir, "llm_mas_b.yaml"), "rb").read()
+RULE_ARCH = open(os.path.join(scen_dir, "rule_mas.yaml"), "rb").read()
 
 
 def sub(text, old, new):
@@ -115,6 +116,17 @@ add("names", "duplicate agent names in the file", arch=sub(ARCH, b"{name: tc_20,
 add("names", "controller and orchestrator in the file", arch=ARCH + b"controller: {plugin: cowbarn_arc}\n")
 add("units", "agent period -60 s in the file", arch=sub(ARCH, b"mv: u1, period: sample, params: {cv: T, sp: sp_tc_5,",
                                                         b"mv: u1, period: -60 s,  params: {cv: T, sp: sp_tc_5,"))
+# faults of an architecture that its agents' and orchestrator's create()
+# find without a plant: `validate ARCH.yaml` alone must give run's line
+add("names", "unknown agent in the chain in the file", arch=sub(ARCH, b"min: [tc_5]", b"min: [tc_9]"))
+add("numbers", "clip [100, 0] in the file", arch=sub(ARCH, b"clip: [0, 100]", b"clip: [100, 0]"))
+add("units", "PI Ti 0 s in the file", arch=sub(ARCH, b"Ti: 334 s}}", b"Ti: 0 s}}"))
+add("names", "network starting with min in the file", arch=sub(ARCH, b"- init: u0", b"- min: [tc_20]"))
+add("names", "agent of another MV in a network in the file", arch=sub(ARCH, b"- direct: tc_heater", b"- direct: tc_5"))
+add("numbers", "rule u_saturate equal to u_idle in the file",
+    arch=sub(RULE_ARCH, b"u_idle: 0,   u_saturate: 100, pb: 100", b"u_idle: 0,   u_saturate: 0,   pb: 100"))
+add("names", "legal rule architecture", expect="ok", arch=RULE_ARCH)
+add("names", "legal LLM architecture", expect="ok", arch=LLM_ARCH)
 # names and references
 add("names", "unknown plant plugin", args=["--set", "plant.plugin=nosuch"])
 add("names", "plugin name with a slash", args=["--set", "plant.plugin=../../etc/passwd"])
@@ -173,6 +185,11 @@ add("cli", "unknown option", args=["--frobnicate"])
 add("cli", "missing file", cmd="run-missing")
 add("cli", "directory as a file", cmd="run-dir")
 add("cli", "validate a directory", cmd="validate-dir")
+# paths written into the scripts of sweep --emit-slurm (args: the --out name)
+for name in ["o\nexit 3 #", "o\r", "o\x1b[2J", "o\x7f", "o\xc2\x85", "o\\x"]:
+    add("paths", "--emit-slurm --out %r" % name, cmd="emit-slurm", args=[name])
+for name in ["o p", "o $(touch pwned)", "o 'q' \"d\" %a %% #h {} {= 1 =} *"]:
+    add("paths", "--emit-slurm --out %r" % name, expect="ok", cmd="emit-slurm", args=[name])
 
 
 # Files arcmas wrote and reads back, edited by hand (class "records"): a
@@ -388,6 +405,11 @@ def run_case(i, case):
         argv = [cli, "run", d, ap, "--out", out]
     elif cmd == "validate-dir":
         argv = [cli, "validate", d]
+    elif cmd == "emit-slurm":
+        campaign = os.path.join(d, "campaign.yaml")
+        open(campaign, "w").write("name: c\nscenarios: [%s]\narchitectures: [%s]\nseeds: [1]\n" % (sp, ap))
+        out = os.path.join(d.encode(), args[0].encode("latin-1"))  # the bytes given
+        argv = [cli, "sweep", campaign, "--out", out, "--emit-slurm"]
     else:
         argv = [cli] + ([cmd] if cmd else [])
     problem, rc, lines = run_cli(argv, d, BOUNDS.get(name))
@@ -397,6 +419,13 @@ def run_case(i, case):
     if expect == "ok":
         if rc != 0:
             return "exit %d, expected 0: %s" % (rc, err.strip()[:300])
+        if cmd == "emit-slurm":
+            scripts = [os.path.join(out, b"slurm", f) for f in (b"sweep.sbatch", b"parallel.sh")]
+            for script, shell in zip(scripts, ["bash", "sh"]):
+                if subprocess.run([shell, "-n", script]).returncode != 0:
+                    return "%s -n %s failed" % (shell, script)
+            if os.path.exists(os.path.join(d, "pwned")):
+                return "a command in --out ran"
         if cmd == "run" and not args:
             for path in [p for p in (sp, ap) if p.startswith(d)]:
                 problem, rc, lines = run_cli([cli, "validate", path], d)

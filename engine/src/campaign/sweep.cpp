@@ -3,9 +3,11 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <spdlog/logger.h>
 
 #include "base/errors.hpp"
 #include "config/json_input.hpp"
+#include "output/log.hpp"
 #include "run/json_files.hpp"
 #include "run/experiment.hpp"
 #include "campaign/runner.hpp"
@@ -77,7 +79,17 @@ Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
   if (fs::exists(file)) {
     // Against its schema, so that a hand-edited member is named with this
     // file rather than taken for the campaign file's fault.
-    compare_with_recorded(read_campaign_plan(file), plan, file);
+    const nlohmann::json recorded = read_campaign_plan(file);
+    compare_with_recorded(recorded, plan, file);
+    // The same runs, with the metrics collect summarizes and draws chosen
+    // anew: what the campaign file says now is what collect reads here.
+    nlohmann::json updated = recorded;
+    for (const char* key : {"report", "figures"}) updated[key] = plan.at(key);
+    if (updated != recorded) {
+      write_text_atomically(file, updated.dump(2) + "\n");
+      host_logger().info("{}: report and figures lists updated from {} (collect reads them from here)",
+                         file.string(), campaign_file.string());
+    }
   } else {
     write_text_atomically(file, plan.dump(2) + "\n");
   }

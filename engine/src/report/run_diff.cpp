@@ -13,6 +13,7 @@
 #include "codec/output_file.hpp"
 #include "config/json_input.hpp"
 #include "config/document.hpp"
+#include "output/csv_field.hpp"
 #include "output/output_compare.hpp"
 #include "run/json_files.hpp"
 
@@ -35,14 +36,7 @@ struct Csv {
   std::vector<std::vector<std::string>> rows;
 };
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
+std::vector<std::string> split(const std::string& line) { return csv_split(line); }
 
 Csv read_csv(const fs::path& file) {
   Csv c;
