@@ -316,7 +316,10 @@ typedef struct arcmas_orchestrator_vtable {
 
 /** A monolith: reads signals, sets every MV itself (n_proposals is 0). */
 typedef struct arcmas_controller_vtable {
-  /** Required. As the orchestrator's. */
+  /** Required. As the orchestrator's; a controller that asks an LLM less
+   *  often than it steps may add "llm_period_s": the seconds between two
+   *  calls, which the host's estimate of a run's LLM calls reads (without
+   *  it, a call a step). */
   const char* (*describe)(arcmas_instance);
   /** Required. */
   int32_t (*step)(arcmas_instance, const arcmas_arbitration_input*,

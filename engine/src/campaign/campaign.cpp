@@ -148,6 +148,7 @@ Campaign load_campaign(const fs::path& file) {
                                                                                : j["outputs"][key].dump()));
   c.report = strings(j, "report");
   c.figures = strings(j, "figures");
+  c.limits = read_limits(doc, "/limits", true);
   const nlohmann::json& seeds = j.at("seeds");
   if (seeds.is_array()) {
     std::set<std::uint64_t> seen;

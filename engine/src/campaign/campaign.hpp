@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config/limits.hpp"
+
 namespace arcmas {
 
 /** Seed i (from 0) of a campaign with {count, campaign_seed: S}: the
@@ -45,6 +47,7 @@ struct PlannedRun {
   std::vector<std::string> overrides;       // the campaign's set:, then the grid points', axis by axis
   std::uint64_t seed{0};
   std::size_t point{0};  // which (scenario, architecture, grid point) combination, from 0
+  Budget estimate;       // its samples, LLM calls and bytes; filled by checked_campaign (sweep.hpp)
 };
 
 struct Campaign {
@@ -59,6 +62,7 @@ struct Campaign {
   std::vector<std::vector<std::string>> zip;
   std::vector<std::string> report;
   std::vector<std::string> figures;
+  Limits limits;                 // its `limits` (plan_* only; the runs' own are their documents')
   std::vector<PlannedRun> runs;  // the plan
 };
 

@@ -16,6 +16,7 @@
 #include "run/json_files.hpp"
 #include "report/report_html.hpp"
 #include "run/experiment.hpp"
+#include "campaign/plan_budget.hpp"
 #include "campaign/runner.hpp"
 #include "campaign/seed_list.hpp"
 
@@ -109,6 +110,7 @@ CompareOutcome run_compare(const CompareRequest& req) {
   RunConfig config;
   std::vector<std::uint64_t> seeds;
   // Everything that can be checked is checked before the first run starts.
+  PlanBudget plan;
   auto bad = bad_input_of(req.scenario, [&] {
     if (req.architectures.empty()) throw ConfigError("compare: no architecture files given");
     if (!req.seeds.empty()) seeds = parse_seed_list(req.seeds);
@@ -117,7 +119,9 @@ CompareOutcome run_compare(const CompareRequest& req) {
     if (seeds.empty()) seeds.push_back(config.seed);
     std::set<std::string> stems;
     for (const auto& a : req.architectures) {
-      Planned p{a, a.stem().string(), validate_run(req.scenario, a, req.overrides, seeds.front())};
+      Budget estimate;
+      Planned p{a, a.stem().string(), validate_run(req.scenario, a, req.overrides, seeds.front(), &estimate)};
+      plan.add(estimate, seeds.size());
       if (!stems.insert(p.stem).second)
         throw ConfigError(fmt::format(
             "{}: a second architecture file named '{}'; run directories are named "
@@ -125,6 +129,9 @@ CompareOutcome run_compare(const CompareRequest& req) {
             a.string(), a.filename().string()));
       planned.push_back(std::move(p));
     }
+    // The plan's limits are the scenario's (with --set), as its runs' are.
+    plan.check(doc, doc.json.contains("limits") ? "/limits" : "", config.limits.plan,
+               "raise it with limits: {{key}: {value}} in the scenario, or --set limits.{key}={value}");
     if (!req.out) check_default_dir_name(doc, "/scenario", config.scenario, "runs/compare-<scenario>");
     outcome.dir = req.out ? *req.out : fs::path("runs") / fmt::format("compare-{}", config.scenario);
     prepare_directory(outcome.dir, req.force);
@@ -134,6 +141,7 @@ CompareOutcome run_compare(const CompareRequest& req) {
     outcome.error = std::move(*bad);
     return outcome;
   }
+  if (req.progress) fmt::print(req.progress, "compare: plan of {}\n", plan.summary());
 
   try {
     const fs::path& dir = outcome.dir;

@@ -1,5 +1,6 @@
 #include "campaign/sweep.hpp"
 
+#include <map>
 #include <set>
 
 #include <fmt/format.h>
@@ -56,12 +57,29 @@ void compare_with_recorded(const nlohmann::json& recorded, const nlohmann::json&
 
 Campaign checked_campaign(const fs::path& campaign_file, std::size_t* combinations) {
   Campaign c = load_campaign(campaign_file);
-  // Bad input stops here, before any run: every combination is checked once.
-  std::set<std::size_t> checked;
-  for (const auto& r : c.runs)
-    if (checked.insert(r.point).second) validate_run(r.scenario_file, r.architecture_file, r.overrides, r.seed);
+  // Bad input stops here, before any run: every combination is checked
+  // once, and its estimate stands for each of its seeds.
+  std::map<std::size_t, Budget> checked;
+  for (auto& r : c.runs) {
+    auto it = checked.find(r.point);
+    if (it == checked.end()) {
+      Budget estimate;
+      validate_run(r.scenario_file, r.architecture_file, r.overrides, r.seed, &estimate);
+      it = checked.emplace(r.point, estimate).first;
+    }
+    r.estimate = it->second;
+  }
   if (combinations) *combinations = checked.size();
+  const Document doc = load_yaml_file(campaign_file);
+  plan_budget(c.runs).check(doc, doc.json.contains("limits") ? "/limits" : "", c.limits.plan,
+                            "raise it with limits: {{key}: {value}} in the campaign");
   return c;
+}
+
+PlanBudget plan_budget(const std::vector<PlannedRun>& runs) {
+  PlanBudget plan;
+  for (const auto& r : runs) plan.add(r.estimate);
+  return plan;
 }
 
 Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
@@ -90,6 +108,7 @@ SweepOutcome run_sweep(const SweepRequest& req) {
     return outcome;
   }
   outcome.planned = c.runs.size();
+  if (req.progress) fmt::print(req.progress, "sweep: plan of {}\n", plan_budget(c.runs).summary());
   try {
     const std::vector<PlannedRun> slice = req.shard ? shard(c.runs, req.shard->first, req.shard->second) : c.runs;
     outcome.selected = slice.size();

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "campaign/campaign.hpp"
+#include "campaign/plan_budget.hpp"
 #include "run/experiment.hpp"
 
 namespace arcmas {
@@ -36,9 +37,14 @@ struct SweepOutcome {
 
 /** The plan of @p campaign_file, checked: loads and expands the campaign
  *  and validates each (scenario, architecture, grid point) as `run` would
- *  (with its first seed); @p combinations, if given, receives how many.
- *  ConfigError on bad input. Nothing is written. */
+ *  (with its first seed), its limits included; @p combinations, if given,
+ *  receives how many. Each run's `estimate` is filled in, and the plan's
+ *  sum (plan_budget()) is held to the campaign's limits. ConfigError on
+ *  bad input. Nothing is written. */
 Campaign checked_campaign(const std::filesystem::path& campaign_file, std::size_t* combinations = nullptr);
+
+/** What every run of @p runs (a checked plan, or a slice of one) will cost together. */
+PlanBudget plan_budget(const std::vector<PlannedRun>& runs);
 
 /** The plan of @p campaign_file, checked (checked_campaign) and recorded:
  *  writes DIR/campaign.json, or, when one is there, compares the plan with

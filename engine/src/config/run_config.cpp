@@ -303,6 +303,7 @@ void read_scenario_part(Reader& r, RunConfig& c) {
   if (c.record_period % c.sample_period != 0)
     r.fail("/record_period", "must be a multiple of the sample period");
   read_outputs(r, c);
+  c.limits = read_limits(r.doc(), "/limits");
   c.log_period = r.duration("/log_period", Sign::non_negative);
   c.warmup = r.duration("/warmup", Sign::non_negative);
   if (c.warmup % c.sample_period != 0) r.fail("/warmup", "must be a multiple of the sample period");

@@ -14,6 +14,7 @@
 
 #include "arcmas/time.hpp"
 #include "config/document.hpp"
+#include "config/limits.hpp"
 #include "config/output_config.hpp"
 #include "config/solver_config.hpp"
 
@@ -113,6 +114,7 @@ struct RunConfig {
   std::vector<ReportColumn> report;  // empty: every metric, by name
   double llm_deadline_s{0};          // wall-clock budget of one poll's LLM calls
   OutputConfig outputs;
+  Limits limits;  // the scenario's `limits` over the defaults
 };
 
 /** Which document read_run_config() reads: a merged run document, or a

@@ -19,6 +19,7 @@
 #include "output/resume_gate.hpp"
 #include "output/run_directory.hpp"
 #include "base/sha256.hpp"
+#include "run/run_budget.hpp"
 #include "run/run_progress.hpp"
 #include "run/run_record.hpp"
 #include "run/stop_signals.hpp"
@@ -158,6 +159,9 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                         config.scenario, config.architecture, config.seed, spec.overrides.size());
     PluginLoader loader;
     Simulation sim(doc, config, loader, spec.llm_replay ? &*spec.llm_replay : nullptr);
+    // A new run is held to its limits before anything is written; a resume
+    // or a replay goes over a run that was.
+    if (!spec.resume && !spec.llm_replay) RunBudget(doc, sim.assembly()).check(doc, config.limits.run);
     const auto out = output_dir(doc, config, spec);
     nlohmann::json plugins = sim.plugin_list();
     for (const auto& p : plugins)
@@ -218,13 +222,17 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
 }
 
 nlohmann::json validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture,
-                            const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed) {
+                            const std::vector<std::string>& overrides, std::optional<std::uint64_t> seed,
+                            Budget* estimate) {
   Document doc = build_run_document(scenario, architecture, overrides, seed);
   const RunConfig config = read_run_config(doc);
   // Assembling creates every plugin, so their own checks of their
   // parameters and of each other run here as they would in `run`.
   PluginLoader loader;
   Simulation sim(doc, config, loader);
+  const RunBudget budget(doc, sim.assembly());
+  budget.check(doc, config.limits.run);
+  if (estimate) *estimate = budget.estimate();
   return {{"config", doc.json}, {"plugins", sim.plugin_list()}};
 }
 
@@ -298,9 +306,13 @@ void validate_file(const std::filesystem::path& file, const std::vector<std::str
   if (scenario && architecture) {
     const RunConfig config = read_run_config(doc);
     Simulation sim(doc, config, loader);
+    RunBudget(doc, sim.assembly()).check(doc, config.limits.run);
   } else if (scenario) {
+    // Alone, its samples and trajectory: whatever architecture runs it
+    // takes and writes at least these.
     const RunConfig config = read_run_config(doc, ConfigPart::scenario);
     Assembly parts(doc, config, loader, ConfigPart::scenario);
+    RunBudget(doc, parts, true).check(doc, config.limits.run);
   } else {
     (void)read_run_config(doc, ConfigPart::architecture);
   }

@@ -15,6 +15,7 @@
 
 #include "base/run_status.hpp"
 #include "config/document.hpp"
+#include "config/limits.hpp"
 #include "config/schema_dir.hpp"
 #include "llm/llm_router.hpp"
 
@@ -99,11 +100,13 @@ void validate_file(const std::filesystem::path& file, const std::vector<std::str
 
 /** Every check `run` makes before the first sample of @p scenario with
  *  @p architecture (with @p overrides and @p seed): the merged document, the
- *  plugins' parameter schemas, their create(), cross-references. ConfigError
- *  on the first problem. Returns what the run's manifest would say of it:
- *  {"config": the merged document, "plugins": the plugin list}. */
+ *  plugins' parameter schemas, their create(), cross-references, the run's
+ *  limits (run/run_budget.hpp). ConfigError on the first problem. Returns
+ *  what the run's manifest would say of it: {"config": the merged document,
+ *  "plugins": the plugin list}; @p estimate, if given, receives the run's
+ *  estimated samples, LLM calls and bytes. */
 nlohmann::json validate_run(const std::filesystem::path& scenario, const std::filesystem::path& architecture,
                             const std::vector<std::string>& overrides = {},
-                            std::optional<std::uint64_t> seed = std::nullopt);
+                            std::optional<std::uint64_t> seed = std::nullopt, Budget* estimate = nullptr);
 
 }  // namespace arcmas

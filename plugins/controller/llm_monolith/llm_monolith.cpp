@@ -237,7 +237,11 @@ LlmMonolith::LlmMonolith(const sdk::Params& params, const sdk::Context& context,
   system_text_ = system.render(s);
 }
 
-nlohmann::json LlmMonolith::describe() const { return {{"elements", {"init", name_}}}; }
+// llm_period_s: it asks its LLM less often than it steps; the host's
+// estimate of a run's LLM calls reads it.
+nlohmann::json LlmMonolith::describe() const {
+  return {{"elements", {"init", name_}}, {"llm_period_s", static_cast<double>(llm_period_) / kMicrosPerSecond}};
+}
 
 std::string LlmMonolith::format_cv(const Cv& cv, double v) const {
   return fmt::format(fmt::runtime(cv.format), v) + (cv.unit.empty() ? "" : " " + cv.unit);
