@@ -168,6 +168,9 @@ TEST_CASE("A limit that is not a positive count or size is a located error") {
   };
   CHECK(error_of("limits.run_bytes=20 GB").empty());
   CHECK(error_of("limits.run_bytes=512MiB").empty());
+  CHECK(error_of("limits.run_bytes=2EB").empty());
+  CHECK(error_of("limits.run_bytes=1.5e9").empty());
+  CHECK(error_of("limits.run_bytes=170TB").empty());
   CHECK_THAT(error_of("limits.run_bytes=20 parsecs"),
              StartsWith("--set limits.run_bytes=20 parsecs: limits.run_bytes: expected a positive size"));
   CHECK_THAT(error_of("limits.run_samples=0"), StartsWith("--set limits.run_samples=0: limits.run_samples:"));

@@ -16,18 +16,15 @@ namespace {
 
 // "5 GB", "512MiB", "1e9 B": a number and a unit, SI or binary.
 std::optional<double> size_of_text(const std::string& text) {
-  std::size_t i = 0;
-  while (i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.' ||
-                             text[i] == 'e' || text[i] == 'E' || text[i] == '+' || text[i] == '-'))
-    ++i;
   double value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + i, value);
-  if (ec != std::errc() || end != text.data() + i || i == 0) return std::nullopt;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || end == text.data()) return std::nullopt;
+  std::size_t i = static_cast<std::size_t>(end - text.data());
   while (i < text.size() && text[i] == ' ') ++i;
   static const std::pair<const char*, double> kUnits[] = {
       {"", 1},       {"B", 1},          {"kB", 1e3},       {"KB", 1e3},       {"MB", 1e6},
       {"GB", 1e9},   {"TB", 1e12},      {"KiB", 1024.0},   {"MiB", 1048576.0}, {"GiB", 1073741824.0},
-      {"TiB", 1099511627776.0}};
+      {"PB", 1e15},  {"EB", 1e18},      {"TiB", 1099511627776.0}};
   const std::string unit = text.substr(i);
   for (const auto& [name, factor] : kUnits)
     if (unit == name) return value * factor;

@@ -119,7 +119,7 @@ TEST_CASE("llm_monolith: the answer schema has one whole percent per MV and a ra
 TEST_CASE("llm_monolith: calls every llm_period, holds between calls, scales percent to the range") {
   Harness h;
   auto c = h.make();
-  CHECK(c.describe() == json{{"elements", {"init", "llm_monolith"}}});
+  CHECK(c.describe() == json{{"elements", {"init", "llm_monolith"}}, {"llm_period_s", 10.0}});
   h.script.replies = {{ARCMAS_OK, R"({"pump": 40, "valve": 75, "rationale": "first"})"},
                       {ARCMAS_OK, "```json\n{\"pump\": 10, \"valve\": 0, \"rationale\": \"second\"}\n```"}};
   Step s = step(c, 0, {1.0, 30, 5, 1.2, 6});
