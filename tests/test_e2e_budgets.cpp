@@ -115,7 +115,7 @@ TEST_CASE("The issue's three unbounded runs are refused by validate and run, loc
   require_refused(bounded(fmt::format("run {} {} {} --out {}", file("chatty.yaml"), scenario("llm_mas_b").string(),
                                       metrics_only, file("m2"))),
                   file("chatty.yaml") + ":12:1: operator_period: this run would make about 4.4e+08 LLM calls ",
-                  "(7.4e+07 calls of agent tc_5 every 0.001 s; limit 100000 per run)");
+                  "(7.4e+07 calls of agent tc_5 every 0.001 s; limit 1000000 per run)");
 }
 
 TEST_CASE("A limit is raised by the key, in the scenario or with --set, and only so") {

@@ -28,10 +28,13 @@ struct Budget {
 /** The limits of one run (limits.run_*) and of one plan (limits.plan_*:
  *  a sweep's campaign or a compare's runs together). */
 struct Limits {
-  // About 3 years of a 1 s sample grid; a few minutes to an hour of one core.
-  Budget run{1e8, 1e5, 5e9};
-  // Ten runs at each run limit; the example campaign (144 runs) uses a tenth.
-  Budget plan{1e9, 2e6, 5e10};
+  // 1e8 samples: three years on a 1 s grid, minutes to an hour of a core;
+  // 1e6 LLM calls: six agents every 60 s for four months; 5 GB. A shipped
+  // run takes at most 172 800 samples and 7528 calls and writes 60 MB.
+  Budget run{1e8, 1e6, 5e9};
+  // Ten runs at each run limit. The example campaign (144 runs) takes
+  // 5.3e6 samples and 7.2e5 calls and writes about 6 GB.
+  Budget plan{1e9, 1e7, 5e10};
 };
 
 /** @p doc's limits at @p pointer ("/limits"), over the defaults; with
