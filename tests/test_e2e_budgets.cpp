@@ -227,9 +227,9 @@ TEST_CASE("Every shipped scenario, architecture pair and campaign is inside the 
       }
     }
   }
-  // The cow barn's 3 scenarios with its 10 architectures, and the
-  // quadruple tank's pairs that belong together.
-  CHECK(passed >= 30 + 10);
+  // Every cow barn pair (3 scenarios, 9 architectures) and the quadruple
+  // tank's pairs that belong together.
+  CHECK(passed >= 27 + 10);
   const auto campaign = run_cli("validate " + (source_dir() / "scenarios/cowbarn/campaigns/case_iib_seeds.yaml").string());
   INFO(campaign.output);
   CHECK(campaign.exit_code == 0);
