@@ -2,14 +2,16 @@
 """Measures what real runs write, per file kind, to calibrate the budget
 estimate (engine/src/run/run_budget.cpp).
 
-    output_sizes.py ARCMAS_CLI [--work DIR]
+    output_sizes.py ARCMAS_CLI RUN... [--work DIR]
 
-Runs the shipped architectures on Case IIB, the four-day scenario and the
-quadruple-tank scenario at every outputs level and codec, and prints per
-run and file kind: the lines written, the bytes, and bytes per line (for
-trajectory.csv: per value and per label, from the plain file's columns).
-The constants of run_budget.cpp are these figures, rounded; run it again
-after a change to a writer or a shipped plugin's records.
+Each RUN is SCENARIO.yaml,ARCHITECTURE.yaml[,key=value...] (the values as
+--set takes them). Every run is made at levels full and metrics with
+compression none, gzip and zstd, and the script prints per run and file
+kind the lines written, the bytes and the bytes per line (for
+trajectory.csv also per value and per label, from the plain file's
+columns). The constants of run_budget.cpp are these figures, rounded, for
+the runs its comment lists; run it again after a change to a writer or to
+a shipped plugin's records.
 Python 3 standard library only.
 """
 import argparse
@@ -19,19 +21,6 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
-RUNS = [
-    ("cowbarn/case_iib.yaml", "cowbarn/arc_mas.yaml", []),
-    ("cowbarn/case_iib.yaml", "cowbarn/rule_mas.yaml", []),
-    ("cowbarn/case_iib.yaml", "cowbarn/llm_mas_b.yaml", []),
-    ("cowbarn/case_iib.yaml", "cowbarn/llm_mas_b.yaml", ["outputs.cassette=deduplicated"]),
-    ("cowbarn/case_iib.yaml", "cowbarn/llm_mas_c.yaml", []),
-    ("cowbarn/case_iib.yaml", "cowbarn/monolith_d.yaml", []),
-    ("cowbarn/case_iib.yaml", "cowbarn/arc.yaml", []),
-    ("cowbarn/mixed_4day.yaml", "cowbarn/arc_mas.yaml", []),
-    ("quadtank/minphase.yaml", "quadtank/minphase_pi.yaml", []),
-    ("quadtank/minphase.yaml", "quadtank/minphase_llm.yaml", []),
-]
 OUTPUTS = [("full", "none"), ("full", "gzip"), ("full", "zstd"), ("metrics", "none"), ("metrics", "zstd")]
 
 
@@ -57,13 +46,15 @@ def lines_of(path):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("cli")
+    ap.add_argument("runs", nargs="+", metavar="RUN")
     ap.add_argument("--work")
     args = ap.parse_args()
     work = pathlib.Path(args.work or tempfile.mkdtemp(prefix="arcmas-sizes-"))
-    for scenario, arch, extra in RUNS:
+    for run in args.runs:
+        scenario, arch, *extra = run.split(",")
         for level, codec in OUTPUTS:
             out = work / f"{pathlib.Path(scenario).stem}-{pathlib.Path(arch).stem}-{len(extra)}-{level}-{codec}"
-            cmd = [args.cli, "-q", "run", str(ROOT / "scenarios" / scenario), str(ROOT / "scenarios" / arch),
+            cmd = [args.cli, "-q", "run", scenario, arch,
                    "--out", str(out), "--force", "--set", f"outputs.level={level}",
                    "--set", f"outputs.compression={codec}"]
             for e in extra:

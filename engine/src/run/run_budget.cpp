@@ -14,9 +14,15 @@ namespace {
 
 // What the writers put in a line, calibrated on real runs: the shipped
 // architectures on Case IIB (74 000 s), A on the four-day scenario and the
-// quadruple-tank PI and LLM architectures, at levels full and metrics, with
-// compression none, gzip and zstd at level 1 (tools/bench/output_sizes.py
-// prints the figures; each constant is their rounded middle). Measured
+// quadruple tank's minphase with its PI and LLM architectures, at levels
+// full and metrics, with compression none, gzip and zstd at level 1:
+//   tools/bench/output_sizes.py build/release/bin/arcmas \
+//     scenarios/cowbarn/case_iib.yaml,scenarios/cowbarn/{arc,arc_mas,rule_mas,llm_mas_b,llm_mas_c,monolith_d}.yaml \
+//     scenarios/cowbarn/case_iib.yaml,scenarios/cowbarn/llm_mas_b.yaml,outputs.cassette=deduplicated \
+//     scenarios/cowbarn/mixed_4day.yaml,scenarios/cowbarn/arc_mas.yaml \
+//     scenarios/quadtank/minphase.yaml,scenarios/quadtank/minphase_{pi,llm}.yaml
+// (bash's braces make one RUN per architecture). Each constant is the
+// rounded middle of what it prints. Measured
 // spread around these: trajectory 0.8-1.1x, event logs 0.5-1.5x, cassette
 // 0.6-1.2x, compressed files up to 2x either way (a constant column or a
 // repeated record compresses far better than a noisy one).
