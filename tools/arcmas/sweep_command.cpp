@@ -3,6 +3,7 @@
 // --emit-slurm, the Slurm array job and GNU parallel line that run it in
 // slices.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,16 +35,19 @@ struct SweepOptions {
   std::string time;
   std::size_t array_max{0};
   std::size_t tasks{0};
+  bool verify{false};
 };
 
 ExitCode emit_slurm(const SweepOptions& o) {
   SlurmOptions s;
+  std::optional<FileLock> lock;  // held until slurm/ is written: one shard or emitter at a time
   try {
     s.executable = self_executable();
     s.campaign = fs::absolute(o.campaign).lexically_normal();
     s.out = fs::absolute(o.out).lexically_normal();
     check_script_paths(s);  // before anything is written under --out
-    const Campaign c = prepare_campaign(o.campaign, o.out);
+    lock.emplace(lock_sweep_dir(o.out));
+    const Campaign c = prepare_campaign(o.campaign, o.out, &*lock);
     s.tasks = o.tasks > 0 ? std::min(o.tasks, c.runs.size()) : c.runs.size();
     s.jobs_per_task = o.jobs > 0 ? o.jobs : 1;
     s.partition = o.partition;
@@ -70,6 +74,7 @@ ExitCode sweep(const SweepOptions& o) {
   req.campaign = o.campaign;
   req.out = o.out;
   req.jobs = o.jobs;
+  req.verify = o.verify;
   try {
     if (!o.shard.empty()) req.shard = parse_shard(o.shard);
   } catch (const ConfigError& e) {
@@ -83,8 +88,9 @@ ExitCode sweep(const SweepOptions& o) {
     return kBadInput;
   }
   if (r.status != RunStatus::complete) fmt::print(stderr, "error: {}\n", r.error);
-  fmt::print("{} runs planned, {} in this slice: {} already complete, {} run, {} failed\n", r.planned, r.selected,
-             r.skipped, r.ran, r.failed);
+  fmt::print("{} runs planned, {} in this slice: {} already complete, {} run, {} failed{}\n", r.planned, r.selected,
+             r.skipped, r.ran, r.failed,
+             r.in_use > 0 ? fmt::format(", {} in use by another process", r.in_use) : std::string());
   fmt::print("{}\n", (fs::path(o.out) / "campaign.json").string());
   return exit_code(r.status);
 }
@@ -112,16 +118,22 @@ Command add_sweep_command(CLI::App& app) {
   auto o = std::make_shared<SweepOptions>();
   auto* cmd = app.add_subcommand("sweep", "Run every run of a campaign (scenarios x architectures x grid x seeds)");
   cmd->footer(
-      "A rerun of the same command skips the runs that are complete and finishes the rest. If the campaign "
+      "A rerun of the same command skips the runs that are complete (their files as their manifests "
+      "recorded them; a damaged one is run again) and finishes the rest; a run another process is writing "
+      "is left to it. If the campaign "
       "or an input file changed since DIR/campaign.json was written, nothing runs. With a live LLM server, "
       "--jobs N means up to N concurrent requests: keep N at or below the server's parallel slots.\n\n"
-      "Exit codes: 0 every run of the slice complete, 1 some run failed, 2 bad input (nothing ran).");
+      "Exit codes: 0 every run of the slice complete, 1 some run failed or was left to another process "
+      "writing it, 2 bad input (nothing ran).");
   cmd->add_option("campaign", o->campaign, "Campaign YAML (schemas/campaign.schema.json)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out,-o", o->out, "Sweep directory: campaign.json, runs/<id>/")->required();
   cmd->add_option("--jobs,-j", o->jobs, "Runs at a time (default: the number of cores; 1 per task with --emit-slurm)")
       ->check(CLI::Range(1u, 1024u));
+  cmd->add_flag("--verify", o->verify,
+                "Before skipping a complete run, check the SHA-256 of every file its manifest lists (by default "
+                "every size, and the hashes of the files up to 1 MiB)");
   cmd->add_option("--shard", o->shard, "Run only slice K of N (K from 1): runs whose plan index mod N is K-1");
   auto* emit = cmd->add_flag("--emit-slurm", o->emit_slurm,
                              "Write DIR/slurm/sweep.sbatch (a Slurm array, task K runs --shard K/N) and "

@@ -107,7 +107,8 @@ class SignalGuard {
 std::vector<std::string> worker_arguments(const std::filesystem::path& exe, const RunJob& job) {
   if (job.resume) return {exe.string(), "-q", "resume", job.out.string()};
   std::vector<std::string> args = {exe.string(), "-q", "run", job.scenario.string(), job.architecture.string(),
-                                   "--out", job.out.string(), "--force"};
+                                   "--out", job.out.string()};
+  if (job.force) args.push_back("--force");
   if (job.seed) {
     args.push_back("--seed");
     args.push_back(std::to_string(*job.seed));

@@ -20,9 +20,10 @@ struct RunJob {
   std::filesystem::path architecture;
   std::vector<std::string> overrides;
   std::optional<std::uint64_t> seed;
-  std::filesystem::path out;          // the run directory (replaced if it exists)
+  std::filesystem::path out;          // the run directory (replaced if it exists and `force`)
   std::filesystem::path stderr_file;  // the worker's stderr, kept beside its run directory
   bool resume{false};                 // `arcmas resume` the run already in `out` (killed) instead of running it
+  bool force{true};                   // `run --force`: replace what is in `out`; else an existing run there is kept
 };
 
 /** How one job ended. */

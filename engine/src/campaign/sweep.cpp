@@ -1,6 +1,9 @@
 #include "campaign/sweep.hpp"
 
+#include <unistd.h>
+
 #include <map>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -9,6 +12,8 @@
 #include "base/errors.hpp"
 #include "config/json_input.hpp"
 #include "output/log.hpp"
+#include "output/run_files.hpp"
+#include "output/run_lock.hpp"
 #include "run/json_files.hpp"
 #include "run/experiment.hpp"
 #include "campaign/runner.hpp"
@@ -22,16 +27,26 @@ namespace {
 // What to do with a planned run found in the directory.
 enum class Found { absent,
                    complete,
+                   damaged,
                    interrupted,
                    failed };
 
-Found look_at(const fs::path& run_dir) {
+/** @p why: what is damaged, for Found::damaged. */
+Found look_at(const fs::path& run_dir, bool verify, std::string* why = nullptr) {
   // Against its schema: a hand-edited manifest is bad input named by file
   // and member, not a status read as something else.
   const nlohmann::json m = read_manifest_if_any(run_dir / "manifest.json");
   if (!m.is_object()) return Found::absent;
   const std::string status = m.value("status", std::string());
-  if (status == "complete" && fs::exists(run_dir / "metrics.json")) return Found::complete;
+  if (status == "complete") {
+    if (!fs::exists(run_dir / "metrics.json")) return Found::failed;
+    // A manifest from before the files were recorded is taken at its word.
+    if (!m.contains("files")) return Found::complete;
+    auto damage = check_run_files(run_dir, m["files"], verify);
+    if (!damage) return Found::complete;
+    if (why) *why = std::move(*damage);
+    return Found::damaged;
+  }
   if (status == "running" || status == "interrupted") return Found::interrupted;
   return Found::failed;
 }
@@ -87,10 +102,21 @@ PlanBudget plan_budget(const std::vector<PlannedRun>& runs) {
   return plan;
 }
 
-Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out) {
+FileLock lock_sweep_dir(const fs::path& out) {
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw ConfigError(fmt::format("{}: cannot create the directory: {}", out.string(), ec.message()));
+  return FileLock::wait_for(out / ".campaign.lock");
+}
+
+Campaign prepare_campaign(const fs::path& campaign_file, const fs::path& out, const FileLock* held) {
   Campaign c = checked_campaign(campaign_file);
   const nlohmann::json plan = plan_json(c);
   const fs::path file = out / "campaign.json";
+  // Shards of one plan start together: one at a time writes the plan or
+  // compares it with the one written, so none sees it half made.
+  std::optional<FileLock> lock;
+  if (!held) lock.emplace(lock_sweep_dir(out));
   std::error_code ec;
   fs::create_directories(out / "runs", ec);
   if (ec) throw ConfigError(fmt::format("{}: cannot create the directory: {}", out.string(), ec.message()));
@@ -131,10 +157,15 @@ SweepOutcome run_sweep(const SweepRequest& req) {
     std::vector<const PlannedRun*> planned;
     for (const auto& r : slice) {
       const fs::path dir = req.out / "runs" / r.id;
-      const Found found = look_at(dir);
+      std::string damage;
+      const Found found = look_at(dir, req.verify, &damage);
       if (found == Found::complete) {
         ++outcome.skipped;
         continue;
+      }
+      if (found == Found::damaged) {
+        ++outcome.damaged;
+        host_logger().warn("sweep: run {} says complete but {}; it is run again", r.id, damage);
       }
       RunJob j;
       // A run killed with the sweep (its manifest still says running, or
@@ -142,13 +173,18 @@ SweepOutcome run_sweep(const SweepRequest& req) {
       // finished by `arcmas resume`, which re-executes it and checks what is
       // on disk (run/resume.hpp); a refused resume is a failed run with its reason.
       j.resume = found == Found::interrupted;
+      // Only what was found there is replaced: a run directory another
+      // process made since is left to it (the worker is refused).
+      j.force = found != Found::absent;
       j.name = r.id;
       j.scenario = r.scenario_file;
       j.architecture = r.architecture_file;
       j.overrides = r.overrides;
       j.seed = r.seed;
       j.out = dir;
-      j.stderr_file = req.out / "runs" / (r.id + ".stderr");
+      // This process's own: another sweep's worker for the same run must not
+      // write into it. Renamed to runs/<id>.stderr if the run fails.
+      j.stderr_file = req.out / "runs" / fmt::format(".{}.stderr.{}", r.id, static_cast<long>(::getpid()));
       jobs.push_back(std::move(j));
       planned.push_back(&r);
     }
@@ -160,10 +196,29 @@ SweepOutcome run_sweep(const SweepRequest& req) {
     options.progress = req.progress;
     options.label = "sweep";
     const std::vector<JobResult> results = jobs.empty() ? std::vector<JobResult>{} : run_jobs(jobs, options);
+    std::string in_use_example;
     for (std::size_t i = 0; i < jobs.size(); ++i) {
       const JobResult& res = results[i];
+      const fs::path final_stderr = req.out / "runs" / (planned[i]->id + ".stderr");
+      std::error_code ec;
+      const Found now = look_at(jobs[i].out, false);
+      if (!res.ok() && res.started && now == Found::complete) {
+        // Another process (a second sweep) completed it meanwhile.
+        ++outcome.skipped;
+        fs::remove(jobs[i].stderr_file, ec);
+        continue;
+      }
+      // Refused because another process writes it (its lock), or made it
+      // since this sweep looked: left to that process, whose result it is.
+      if (!res.ok() && res.started &&
+          (RunLock::is_refusal(res.error) || (!jobs[i].force && res.exit_code == kBadInput && now == Found::interrupted))) {
+        ++outcome.in_use;
+        if (in_use_example.empty()) in_use_example = planned[i]->id + ": " + res.error;
+        fs::remove(jobs[i].stderr_file, ec);
+        continue;
+      }
       if (res.started) ++outcome.ran;
-      const bool ok = res.ok() && look_at(jobs[i].out) == Found::complete;
+      const bool ok = res.ok() && now == Found::complete;
       // How the worker ended, beside its run directory, for collect.
       const nlohmann::json result = {{"id", planned[i]->id},
                                      {"started", res.started},
@@ -171,10 +226,13 @@ SweepOutcome run_sweep(const SweepRequest& req) {
                                      {"signal", res.signal},
                                      {"error", ok ? std::string() : (res.error.empty() ? "no complete manifest" : res.error)}};
       write_text_atomically(req.out / "runs" / (planned[i]->id + ".result.json"), result.dump(2) + "\n");
-      if (!ok)
+      if (!ok) {
         ++outcome.failed;
-      else
-        fs::remove(jobs[i].stderr_file);
+        fs::rename(jobs[i].stderr_file, final_stderr, ec);
+      } else {
+        fs::remove(jobs[i].stderr_file, ec);
+        fs::remove(final_stderr, ec);  // of an earlier sweep's failure of this run
+      }
     }
     if (runner_interrupted()) {
       outcome.status = RunStatus::failed;
@@ -184,6 +242,14 @@ SweepOutcome run_sweep(const SweepRequest& req) {
       outcome.status = RunStatus::failed;
       outcome.error = fmt::format("{} of {} runs failed; `arcmas collect {}` lists them", outcome.failed,
                                   outcome.selected, req.out.string());
+    }
+    if (outcome.in_use > 0 && !runner_interrupted()) {
+      outcome.status = RunStatus::failed;
+      const std::string in_use =
+          fmt::format("{} of {} runs were left to another process writing them and are not complete yet (run {}); "
+                      "rerun this sweep once it has ended",
+                      outcome.in_use, outcome.selected, in_use_example);
+      outcome.error = outcome.error.empty() ? in_use : outcome.error + "; " + in_use;
     }
   } catch (const ConfigError& e) {
     outcome.status = RunStatus::bad_input;  // a run's manifest its schema refuses

@@ -246,4 +246,6 @@ void Cassette::Writer::write(std::string& line, const nlohmann::json& request, s
 
 void Cassette::Writer::flush() { out_->flush(); }
 
+void Cassette::Writer::close() { out_->close(); }
+
 }  // namespace arcmas

@@ -97,6 +97,7 @@ class Cassette {
     void write(std::string& line, const nlohmann::json& request, std::size_t request_at, std::size_t request_size,
                bool recorded);
     void flush();
+    void close();
 
    private:
     std::unique_ptr<LineWriter> out_;

@@ -324,6 +324,11 @@ void LlmRouter::flush() {
   if (cassette_) cassette_->flush();
 }
 
+void LlmRouter::close_recording() {
+  rethrow_deferred();
+  if (cassette_) cassette_->close();
+}
+
 nlohmann::json LlmRouter::plugin_list() const {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& [name, b] : backends_) {

@@ -117,6 +117,9 @@ class LlmRouter {
   /** Requests sent to servers, retries included. */
   long calls_sent() const;
   void flush();
+  /** After the run: flush and end the cassette (a compressed one gets its
+   *  stream's end), so that its bytes are final; RunError if that fails. */
+  void close_recording();
   nlohmann::json plugin_list() const;
 
  private:

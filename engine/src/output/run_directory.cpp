@@ -88,6 +88,9 @@ RunDirectory::RunDirectory(const fs::path& dir, bool force, const nlohmann::json
     fs::create_directories(dir_.parent_path(), ec);
     if (ec) throw ConfigError(fmt::format("{}: cannot create: {}", dir_.parent_path().string(), ec.message()));
   }
+  // Before anything is looked at: another process writing this directory
+  // (a live run, a resume) keeps it, whatever --force says.
+  lock_.emplace(dir_);
   remove_stale_siblings(dir_);
   bool replace = false;
   if (fs::exists(fs::symlink_status(dir_, ec))) {
@@ -245,6 +248,15 @@ void RunDirectory::tick() {
   if (supervisor_) supervisor_->flush_if_due();
   if (controller_) controller_->flush_if_due();
   for (auto& a : agents_) a->flush_if_due();
+}
+
+void RunDirectory::close() {
+  flush();
+  if (trajectory_) trajectory_->close();
+  if (orchestrator_) orchestrator_->close();
+  if (supervisor_) supervisor_->close();
+  if (controller_) controller_->close();
+  for (auto& a : agents_) a->close();
 }
 
 void RunDirectory::flush() {

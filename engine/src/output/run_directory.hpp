@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "output/line_writer.hpp"
 #include "config/output_config.hpp"
 #include "output/recorder.hpp"
+#include "output/run_lock.hpp"
 #include "output/trajectory_writer.hpp"
 
 namespace arcmas {
@@ -31,12 +33,15 @@ class RunDirectory final : public Recorder {
   /** Create @p dir holding @p manifest. An existing empty directory is
    *  reused; any other existing path is a ConfigError unless @p force and it
    *  is an arcmas run directory (its manifest names the engine) containing
-   *  none of @p inputs, in which case it is replaced. */
+   *  none of @p inputs, in which case it is replaced. The run's lock
+   *  (RunLock) is taken first and held while this object lives: a
+   *  directory another process writes is neither reused nor replaced. */
   RunDirectory(const std::filesystem::path& dir, bool force, const nlohmann::json& manifest,
                const std::vector<std::filesystem::path>& inputs = {});
 
   /** Reopen the killed run @p dir for resume: nothing is created or
-   *  replaced, and every writer goes through @p resume. */
+   *  replaced, and every writer goes through @p resume. The caller holds
+   *  the run's RunLock, from before it read what is on disk. */
   RunDirectory(const std::filesystem::path& dir, ResumeGate* resume);
 
   const std::filesystem::path& path() const { return dir_; }
@@ -62,11 +67,15 @@ class RunDirectory final : public Recorder {
   void controller_record(std::string_view json_line) override;
   void tick() override;
   void flush() override;
+  /** Flush and end every file the recorder side writes (a compressed one
+   *  gets its stream's end): after this their bytes are final. */
+  void close();
 
  private:
   void write_atomically(const std::string& name, const std::string& text, bool reserve) const;
   bool records() const { return outputs_.level != OutputConfig::Level::metrics; }
   std::unique_ptr<LineWriter> log_writer(const std::string& name) const;
+  std::optional<RunLock> lock_;  // created here, not reopened
   OutputConfig outputs_;
   std::filesystem::path dir_;
   ResumeGate* resume_{nullptr};

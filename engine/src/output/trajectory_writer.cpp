@@ -93,6 +93,11 @@ void TrajectoryWriter::flush() {
   check();
 }
 
+void TrajectoryWriter::close() {
+  flush();  // the writer thread is idle from here on: the file is this thread's
+  file_.close();
+}
+
 void TrajectoryWriter::check() const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!error_.empty()) throw RunError(error_);

@@ -47,6 +47,8 @@ class TrajectoryWriter {
   void tick();
   /** Write everything queued and wait until it is on disk. */
   void flush();
+  /** flush(), then end the file (a compressed one gets its stream's end). */
+  void close();
   /** A write error of the writer thread, rethrown in the caller's thread. */
   void check() const;
 

@@ -201,6 +201,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
                              spec.resume->behind());
     }
     outcome.metrics = sim.metrics();
+    sim.close_llm_calls();
     record->complete(outcome.metrics, stats);
     outcome.status = RunStatus::complete;
   } catch (const ConfigError& e) {

@@ -90,16 +90,25 @@ std::string string_member(const nlohmann::json& j, const std::string& pointer, c
 void write_text(const std::filesystem::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);
   out << text;
-  out.flush();
+  out.close();
   if (!out) throw RunError(fmt::format("{}: cannot write", p.string()));
 }
 
 void write_text_atomically(const std::filesystem::path& p, const std::string& text) {
   const std::filesystem::path tmp = p.string() + fmt::format(".tmp{}", static_cast<long>(getpid()));
-  write_text(tmp, text);
   std::error_code ec;
+  try {
+    write_text(tmp, text);
+  } catch (...) {
+    std::filesystem::remove(tmp, ec);  // a full disk leaves no empty temporary behind
+    throw;
+  }
   std::filesystem::rename(tmp, p, ec);
-  if (ec) throw RunError(fmt::format("{}: cannot write: {}", p.string(), ec.message()));
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp, ec);
+    throw RunError(fmt::format("{}: cannot write: {}", p.string(), why));
+  }
 }
 
 }  // namespace arcmas

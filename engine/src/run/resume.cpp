@@ -1,6 +1,7 @@
 #include "run/resume.hpp"
 
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 #include <spdlog/logger.h>
@@ -9,6 +10,7 @@
 #include "output/output_compare.hpp"
 #include "output/log.hpp"
 #include "output/resume_gate.hpp"
+#include "output/run_lock.hpp"
 #include "run/run_record.hpp"
 #include "run/recorded_run.hpp"
 
@@ -32,6 +34,19 @@ void check_log_lines(ResumeGate& gate, const fs::path& run_dir) {
 ResumeOutcome resume_run(const fs::path& run_dir, bool progress) {
   ResumeOutcome outcome;
   outcome.dir = run_dir;
+  // One writer per run: taken before anything on disk is read, so that
+  // what is read stays what is on disk until the resume ends, and held
+  // to the end. A folder that is no run is left without a lock file.
+  std::optional<RunLock> lock;
+  if (fs::exists(run_dir / "manifest.json")) {
+    try {
+      lock.emplace(run_dir);
+    } catch (const ConfigError& e) {
+      outcome.status = RunStatus::bad_input;
+      outcome.error = e.what();
+      return outcome;
+    }
+  }
   ScratchDir prompts("resume-prompts");
   RecordedRun rec;
   try {

@@ -29,7 +29,9 @@ struct ResumeOutcome {
 };
 
 /** Resume @p run_dir. Bad input (not a run directory, a manifest that does
- *  not say "running") is RunStatus::bad_input. The sweep calls this for a
+ *  not say "running", a run another process is writing: RunLock's
+ *  refusal) is RunStatus::bad_input. The run's lock is held from before
+ *  its files are read until the resume ends. The sweep calls this for a
  *  run it finds "running". */
 ResumeOutcome resume_run(const std::filesystem::path& run_dir, bool progress = false);
 

@@ -3,6 +3,7 @@
 #include <ctime>
 
 #include "output/resume_gate.hpp"
+#include "output/run_files.hpp"
 #include "sim/simulation.hpp"
 
 namespace arcmas {
@@ -48,7 +49,9 @@ void RunRecord::write(ManifestStatus status) {
 }
 
 void RunRecord::complete(const nlohmann::json& metrics, const RunStats& stats) {
+  dir_->close();
   dir_->write_metrics(metrics);
+  manifest_["files"] = run_file_record(dir_->path());
   manifest_.erase("error");  // a resumed run's, of the stop that ended it before
   manifest_["stats"] = {{"samples", stats.samples},
                         {"rhs_evals", stats.solver.rhs_evals},

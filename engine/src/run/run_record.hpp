@@ -38,7 +38,10 @@ class RunRecord {
   RunDirectory& directory() { return *dir_; }
   const std::filesystem::path& path() const { return dir_->path(); }
 
-  /** metrics.json, then the manifest "complete" with the run's figures. */
+  /** Every writer of the directory ended, metrics.json, then the manifest
+   *  "complete" with the run's figures and its files' sizes and hashes
+   *  (output/run_files.hpp). The caller has ended the files written
+   *  beside the directory's own writers (the cassette) already. */
   void complete(const nlohmann::json& metrics, const RunStats& stats);
   /** The manifest "failed" (or "interrupted") with @p error, after the
    *  writers flushed what they hold. Never throws: the error that ended the

@@ -31,6 +31,10 @@ void Simulation::record_llm_calls(const std::filesystem::path& path, ResumeGate*
   if (resume) parts_->router->serve_recorded(recorded);
 }
 
+void Simulation::close_llm_calls() {
+  if (!parts_->router->empty()) parts_->router->close_recording();
+}
+
 nlohmann::json Simulation::metrics() const {
   const Assembly& a = *parts_;
   nlohmann::json out = a.metrics->values();

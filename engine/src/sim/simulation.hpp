@@ -59,6 +59,9 @@ class Simulation {
    *  @p recorded (the killed run's cassette) are answered from it. */
   void record_llm_calls(const std::filesystem::path& path, ResumeGate* resume = nullptr,
                         const std::string& recorded = {});
+  /** After run(): end the cassette record_llm_calls() writes, so that its
+   *  bytes are final (RunError if that fails); nothing when there is none. */
+  void close_llm_calls();
   bool uses_llm() const { return !parts_->router->empty(); }
   /** name, version, path of every plugin in use, for the manifest. */
   nlohmann::json plugin_list() const { return parts_->plugin_list(); }
