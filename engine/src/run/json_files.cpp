@@ -99,9 +99,9 @@ void write_text_atomically(const std::filesystem::path& p, const std::string& te
   std::error_code ec;
   try {
     write_text(tmp, text);
-  } catch (...) {
+  } catch (const RunError&) {
     std::filesystem::remove(tmp, ec);  // a full disk leaves no empty temporary behind
-    throw;
+    throw RunError(fmt::format("{}: cannot write", p.string()));
   }
   std::filesystem::rename(tmp, p, ec);
   if (ec) {
