@@ -90,7 +90,9 @@ std::optional<FileLock> FileLock::take(const fs::path& file, bool wait, std::str
       }
       ::close(fd);
       throw ConfigError(fmt::format("{}: cannot lock: {}{}", file.string(), std::strerror(err),
-                                    err == ENOLCK ? " (the file system keeps no locks; see docs/running.md)" : ""));
+                                    err == ENOLCK || err == ENOSYS || err == EOPNOTSUPP
+                                        ? " (the file system keeps no flock locks here; see docs/running.md)"
+                                        : ""));
     }
     struct stat held {};
     struct stat now {};
