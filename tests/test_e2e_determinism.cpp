@@ -50,6 +50,10 @@ TEST_CASE("two runs of the same inputs give byte-identical run directories") {
         CHECK(a.contains("wall"));
         a.erase("wall");
         b.erase("wall");
+        // The cassette's size and hash follow its wall-clock latencies.
+        for (auto* m : {&a, &b})
+          for (const char* cassette : {"llm/calls.jsonl", "llm/calls.jsonl.gz", "llm/calls.jsonl.zst"})
+            if (m->contains("files")) (*m)["files"].erase(cassette);
         CHECK(a == b);
       } else {
         CHECK(text == runs[1].at(name));

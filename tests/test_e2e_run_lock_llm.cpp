@@ -5,7 +5,8 @@
 // together, a resume beside the live run, two resumes of one killed run and
 // a --force over a live run: each second writer is refused (naming the
 // holder) or finds the run complete, and every run ends equal to a clean
-// run of the same inputs; a race of two sweeps, 20 times, is the slow case.
+// run of the same inputs; compare --force leaves a live compare's runs
+// alone; a race of two sweeps, 20 times, is the slow case.
 #include <catch2/catch.hpp>
 
 #include <signal.h>
@@ -295,6 +296,29 @@ TEST_CASE("run --force does not replace a run directory a live run writes") {
   CHECK(e.exit_code == 0);
   CHECK(json::parse(read_file(out / "manifest.json")).at("status") == "complete");
   CHECK(differences(out, clean) == "");
+}
+
+TEST_CASE("compare --force does not remove the runs a live compare writes in its directory") {
+  LlmTestServer server;
+  server.set_latency(kLatency);
+  TempDir tmp("e2e-lock-compare");
+  const fs::path out = tmp.path() / "cmp";
+  const std::vector<std::string> args = {"compare", scenario("case_iib").string(), scenario("llm_mas_b").string(),
+                                         "--seeds", "1", "--out", out.string(), "--set", "duration=1200",
+                                         "--set", backend(server)};
+  const int live = spawn_logged(args, tmp.path() / "live.log");
+  wait_for_manifest(out / "runs" / "llm_mas_b-seed1");
+  auto forced = args;
+  forced.push_back("--force");
+  const Ended r = wait_for(spawn_logged(forced, tmp.path() / "forced.log"), tmp.path() / "forced.log");
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("llm_mas_b-seed1: run directory in use by pid "));
+  const Ended e = wait_for(live, tmp.path() / "live.log");
+  INFO(e.output);
+  CHECK(e.exit_code == 0);
+  CHECK(json::parse(read_file(out / "runs" / "llm_mas_b-seed1" / "manifest.json")).at("status") == "complete");
+  CHECK(fs::exists(out / "table.md"));
 }
 
 TEST_CASE("two sweeps 0, 0.5 and 1 s apart into one directory, 20 times: each refused or as a clean sweep",

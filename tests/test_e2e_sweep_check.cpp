@@ -3,7 +3,8 @@
 // a rerun finds a file grown by a line, or a small file changed, and runs
 // that run again (a same-size change in a large file only with --verify);
 // the check of the 144-run example campaign takes under 10 s; and a sweep on
-// a full disk leaves no temporary file behind.
+// a full disk leaves no temporary file behind; the GNU parallel line of
+// --emit-slurm, its shards started together, ends as one sweep does.
 #include <catch2/catch.hpp>
 
 #include <chrono>
@@ -75,7 +76,7 @@ TEST_CASE("a complete run's manifest records every file's size and SHA-256") {
   const json packed_files = json::parse(read_file(packed / "manifest.json")).at("files");
   REQUIRE(packed_files.contains("llm/calls.jsonl.zst"));
   CHECK(packed_files.at("llm/calls.jsonl.zst").at("bytes") == fs::file_size(packed / "llm" / "calls.jsonl.zst"));
-  CHECK(run_command("zstd -t -q " + (packed / "llm" / "calls.jsonl.zst").string() + " 2>&1").exit_code == 0);
+  CHECK(run_outputs(packed).at("llm/calls.jsonl") == run_outputs(out).at("llm/calls.jsonl"));
 }
 
 TEST_CASE("sweep runs again a complete run whose files are not as its manifest recorded them") {
@@ -191,4 +192,47 @@ TEST_CASE("a sweep on a full disk leaves no temporary file behind") {
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Catch::Contains(".result.json: cannot write"));
   CHECK(temporaries(out) == std::vector<std::string>{});
+}
+
+TEST_CASE("the GNU parallel line runs its shards at once into one directory, as one sweep does") {
+  if (run_command("command -v parallel").exit_code != 0) skip_test("no GNU parallel (Debian: parallel)");
+  TempDir tmp("e2e-sweep-parallel");
+  const fs::path campaign = tmp.path() / "campaign.yaml";
+  write_file(campaign, fmt::format("name: shards\nscenarios: [{}]\narchitectures: [{}, {}]\nseeds: [1, 2, 3]\n"
+                                   "set: [duration=600]\n",
+                                   scenario("case_iib").string(), scenario("arc").string(),
+                                   scenario("rule_mas").string()));
+  const fs::path local = tmp.path() / "local";
+  auto r = run_cli(fmt::format("-q sweep {} --out {} -j 2", campaign.string(), local.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(run_cli("-q collect " + local.string()).exit_code == 0);
+
+  // The script --emit-slurm writes, its six shards four at a time.
+  const fs::path emitted = tmp.path() / "emitted";
+  r = run_cli(fmt::format("sweep {} --out {} --emit-slurm --tasks 6", campaign.string(), emitted.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::string script = read_file(emitted / "slurm" / "parallel.sh");
+  const std::string nproc = "\"$(nproc)\"";
+  REQUIRE(script.find(nproc) != std::string::npos);
+  script.replace(script.find(nproc), nproc.size(), "4");
+  write_file(emitted / "slurm" / "parallel4.sh", script);
+  r = run_command("sh " + (emitted / "slurm" / "parallel4.sh").string());
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  REQUIRE(run_cli("-q collect " + emitted.string()).exit_code == 0);
+  CHECK(read_file(emitted / "runs.csv") == read_file(local / "runs.csv"));
+
+  // The documented line on an empty directory: the shards start together and
+  // one of them writes campaign.json while the others wait to check it.
+  const fs::path fresh = tmp.path() / "fresh";
+  r = run_command(fmt::format("seq 1 6 | parallel --jobs 6 {} -q sweep {} --out {} --jobs 1 --shard {{}}/6",
+                              cli_path().string(), campaign.string(), fresh.string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  REQUIRE(run_cli("-q collect " + fresh.string()).exit_code == 0);
+  CHECK(read_file(fresh / "runs.csv") == read_file(local / "runs.csv"));
+  CHECK(read_file(fresh / "campaign.json") == read_file(local / "campaign.json"));
+  CHECK_FALSE(fs::exists(fresh / ".campaign.lock"));
 }

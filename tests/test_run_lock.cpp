@@ -25,7 +25,7 @@ using namespace arcmas;
 using namespace arcmas::test;
 namespace fs = std::filesystem;
 
-TEST_CASE("a file lock is taken once; the second taker is told the holder's pid and command") {
+TEST_CASE("a file lock is taken once, and the second taker is told the holder's pid and command") {
   TempDir tmp("file-lock");
   const fs::path file = tmp.path() / "x.lock";
   auto first = FileLock::try_take(file);

@@ -18,7 +18,8 @@
 # mkdocs-material: the documentation site (mkdocs.yml, docs/), which the docs
 # tests build with --strict before they check its links and anchors;
 # parallel: GNU parallel, which runs the slurm/parallel.sh that
-# `sweep --emit-slurm` writes (a test runs it on a hostile --out).
+# `sweep --emit-slurm` writes (tests run it on a hostile --out, and its
+# shards at once into one directory).
 # Run as root (or through sudo). Nothing else is downloaded.
 set -euo pipefail
 tests=0

@@ -10,6 +10,7 @@
 
 #include "base/build_info.hpp"
 #include "base/errors.hpp"
+#include "output/run_lock.hpp"
 #include "config/run_config.hpp"
 #include "report/backend_summary.hpp"
 #include "report/compare_table.hpp"
@@ -52,6 +53,13 @@ void prepare_directory(const fs::path& dir, bool force) {
   if (!present.empty() && !force)
     throw ConfigError(fmt::format("{}: holds an earlier compare's output ({}); use --force to replace it",
                                   dir.string(), fmt::join(present, ", ")));
+  // Not under a run another process writes (a compare still running here):
+  // its lock is taken, and held while the runs go.
+  std::vector<RunLock> held;
+  std::error_code ec;
+  if (!present.empty() && fs::is_directory(dir / "runs", ec))
+    for (const auto& e : fs::directory_iterator(dir / "runs", ec))
+      if (e.is_directory() && !e.is_symlink()) held.emplace_back(e.path());
   for (const auto& e : present) fs::remove_all(dir / e);
   fs::create_directories(dir / "runs");
 }
