@@ -100,7 +100,9 @@ std::optional<FileLock> FileLock::take(const fs::path& file, bool wait, std::str
         held.st_ino == now.st_ino) {
       const std::string text = own_text();
       // Best effort: without its text (a full disk) the lock still holds.
-      if (::ftruncate(fd, 0) == 0) [[maybe_unused]] const ssize_t w = ::pwrite(fd, text.data(), text.size(), 0);
+      if (::ftruncate(fd, 0) == 0) {
+        [[maybe_unused]] const ssize_t w = ::pwrite(fd, text.data(), text.size(), 0);
+      }
       return FileLock(file, fd);
     }
     ::close(fd);
