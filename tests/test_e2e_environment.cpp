@@ -38,6 +38,10 @@ CommandResult run_cli_with(const std::string& env, const std::string& args) {
 nlohmann::json manifest_without_wall(const fs::path& run) {
   auto m = nlohmann::json::parse(read_file(run / "manifest.json"));
   m.erase("wall");
+  // The cassette's size and hash follow its wall-clock latencies (its
+  // decoded text, latencies aside, is compared with the other outputs).
+  if (m.contains("files"))
+    for (const char* cassette : {"llm/calls.jsonl", "llm/calls.jsonl.gz", "llm/calls.jsonl.zst"}) m["files"].erase(cassette);
   return m;
 }
 
