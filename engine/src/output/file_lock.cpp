@@ -1,6 +1,7 @@
 #include "output/file_lock.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -49,23 +50,35 @@ std::string own_text() {
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
+/** Whether @p pid names no process of this host any more. */
+bool ended_here(long pid, const std::string& host) {
+  return host == own_host() && pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
 /** The holder's description from the lock file open on @p fd. The holder
- *  writes it just after it took the lock, so an empty or half-written file
- *  is read again for a moment before it is given up on. */
+ *  writes it just after it took the lock, so an empty or half-written file,
+ *  or one that still names a holder that has ended (a killed one's text, not
+ *  yet overwritten by the process that holds the lock now), is read again
+ *  for a moment before it is given up on. */
 std::string holder_text(int fd) {
+  std::string stale;
   for (int attempt = 0; attempt < 50; ++attempt) {
     char buf[1024];
     const ssize_t n = ::pread(fd, buf, sizeof buf, 0);
     if (n > 0) {
       const auto j = nlohmann::json::parse(std::string(buf, static_cast<std::size_t>(n)), nullptr, false);
-      if (j.is_object() && j.contains("pid") && j["pid"].is_number_integer())
-        return fmt::format("pid {} on host {}: {}", j["pid"].get<long>(),
-                           j.contains("host") && j["host"].is_string() ? j["host"].get<std::string>() : "?",
-                           j.contains("command") && j["command"].is_string() ? j["command"].get<std::string>() : "?");
+      if (j.is_object() && j.contains("pid") && j["pid"].is_number_integer()) {
+        const long pid = j["pid"].get<long>();
+        const std::string host = j.contains("host") && j["host"].is_string() ? j["host"].get<std::string>() : "?";
+        if (!ended_here(pid, host))
+          return fmt::format("pid {} on host {}: {}", pid, host,
+                             j.contains("command") && j["command"].is_string() ? j["command"].get<std::string>() : "?");
+        stale = fmt::format(" (its lock file still names pid {}, which has ended)", pid);
+      }
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  return "another process (its lock file names no holder)";
+  return stale.empty() ? "another process (its lock file names no holder)" : "another process" + stale;
 }
 
 }  // namespace
