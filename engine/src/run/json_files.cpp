@@ -9,6 +9,7 @@
 #include "arcmas/toolkit/bounded_json.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
+#include "config/json_input.hpp"
 #include "config/schema_dir.hpp"
 
 namespace arcmas {
@@ -21,32 +22,11 @@ nlohmann::json read_json_or_null(const std::filesystem::path& p) {
   }
 }
 
-std::string line_col(const std::string& text, std::size_t offset) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < offset && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return fmt::format("{}:{}", line, col);
-}
-
 nlohmann::json read_checked_json(const std::filesystem::path& file, const std::string& schema_name) {
   const std::string name = file.string();
   const std::string text = read_text_file(file);
   Document doc;
-  try {
-    doc.json = sdk::parse_bounded_json(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    // e.byte counts from 1 and is one past the character that failed.
-    throw ConfigError(fmt::format("{}:{}: not JSON: {}", name, line_col(text, e.byte > 0 ? e.byte - 1 : 0), e.what()));
-  } catch (const sdk::JsonLimitError& e) {
-    const std::string at = e.byte() < text.size() ? ":" + line_col(text, e.byte()) : std::string();
-    throw ConfigError(fmt::format("{}{}: {}", name, at, e.what()));
-  }
+  doc.json = parse_json_input(text, name);  // located: not JSON, or past a bound
   if (!doc.json.is_object())
     throw ConfigError(fmt::format("{}:1:1: expected a JSON object, got {}", name, doc.json.type_name()));
   doc.map.set("", SourceLocation{name, 0, 0});  // every message names the file and the member

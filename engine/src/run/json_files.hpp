@@ -27,9 +27,6 @@ nlohmann::json read_manifest_if_any(const std::filesystem::path& file);
  *  (schemas/campaign_plan.schema.json). */
 nlohmann::json read_campaign_plan(const std::filesystem::path& file);
 
-/** "line:col" of byte @p offset (from 0) of @p text. */
-std::string line_col(const std::string& text, std::size_t offset);
-
 /** The member @p key of the object @p j, read back from a file arcmas wrote
  *  (a manifest, a campaign plan) that may have been edited by hand: nullptr
  *  when there is no such member (or it is null), else the member, which
