@@ -53,21 +53,7 @@ std::set<std::string> recorded(const std::filesystem::path& dir) {
 /** Outputs with the backend's measured latency (a wall time) taken out of
  *  the agents' records, the one field two live runs cannot share. */
 std::map<std::string, std::string> comparable(const std::filesystem::path& dir) {
-  auto files = run_outputs(dir);
-  for (auto& [name, text] : files) {
-    if (name.rfind("agents/", 0) != 0 && name != "llm/calls.jsonl") continue;
-    std::string out;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-      auto j = json::parse(line);
-      if (j.contains("detail") && j["detail"].is_object()) j["detail"].erase("latency_s");
-      j.erase("model_latency_s");
-      out += j.dump() + "\n";
-    }
-    text = out;
-  }
-  return files;
+  return run_outputs_without_latencies(dir);
 }
 
 }  // namespace

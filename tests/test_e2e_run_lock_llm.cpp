@@ -55,30 +55,11 @@ std::vector<std::string> run_args(const fs::path& out, const LlmTestServer& serv
  *  latencies): what two runs of the same inputs and answers share. A line
  *  that does not parse is kept as it is, so that it shows as a difference. */
 std::map<std::string, std::string> comparable(const fs::path& dir) {
-  std::map<std::string, std::string> files;
   try {
-    files = run_outputs(dir);
+    return run_outputs_without_latencies(dir);
   } catch (const std::exception& e) {
     return {{"(unreadable)", e.what()}};
   }
-  for (auto& [name, text] : files) {
-    if (name.rfind("agents/", 0) != 0 && name != "llm/calls.jsonl") continue;
-    std::string out;
-    std::istringstream in(text);
-    std::string line;
-    while (std::getline(in, line)) {
-      auto j = json::parse(line, nullptr, false);
-      if (j.is_object()) {
-        if (j.contains("detail") && j["detail"].is_object()) j["detail"].erase("latency_s");
-        j.erase("model_latency_s");
-        out += j.dump() + "\n";
-      } else {
-        out += line + "\n";
-      }
-    }
-    text = out;
-  }
-  return files;
 }
 
 /** Where the outputs of two runs differ: the first differing line of each

@@ -207,6 +207,28 @@ std::map<std::string, std::string> run_outputs(const std::filesystem::path& run_
   return files;
 }
 
+std::map<std::string, std::string> run_outputs_without_latencies(const std::filesystem::path& run_dir) {
+  auto files = run_outputs(run_dir);
+  for (auto& [name, text] : files) {
+    if (name.rfind("agents/", 0) != 0 && name != "llm/calls.jsonl") continue;
+    std::string out;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+      auto j = nlohmann::json::parse(line, nullptr, false);
+      if (!j.is_object()) {
+        out += line + "\n";
+        continue;
+      }
+      if (j.contains("detail") && j["detail"].is_object()) j["detail"].erase("latency_s");
+      j.erase("model_latency_s");
+      out += j.dump() + "\n";
+    }
+    text = out;
+  }
+  return files;
+}
+
 std::map<std::string, std::string> read_tree(const std::filesystem::path& root) {
   std::map<std::string, std::string> files;
   for (const auto& e : std::filesystem::recursive_directory_iterator(root))
