@@ -120,7 +120,7 @@ TEST_CASE("arbitration tier: it keeps the MV history when asked and logs the age
 namespace {
 
 struct HandBuiltArbitration {
-  explicit HandBuiltArbitration(Recorder* rec = nullptr)
+  explicit HandBuiltArbitration(Recorder* rec = nullptr, std::vector<MvBounds> bounds = {})
       : doc(params_document("a: {params: {}}\nb: {params: {}}\nc: {params: {}}\n")),
         plant({nlohmann::json(0), nlohmann::json(80), nlohmann::json(0.001), nlohmann::json(300)}) {
     agents.push_back(linear_agent(doc, "a", 0, "u1"));
@@ -137,6 +137,11 @@ struct HandBuiltArbitration {
     in.agents = &agents;
     in.mvs = {"u1", "u2"};
     in.elements = {"a", "b", "c"};
+    in.bounds = std::move(bounds);
+    // Each element's request is its agent's proposal.
+    const RequestSource agent_a{RequestSource::Kind::agent, 0, 0.0}, agent_b{RequestSource::Kind::agent, 1, 0.0},
+        agent_c{RequestSource::Kind::agent, 2, 0.0};
+    in.sources = {{agent_a, agent_b, agent_c}, {agent_a, agent_b, agent_c}};
     state.proposals = {30.0, 60.0, 40.0};
     state.modes.assign(3, -1);
     state.mode_names.assign(3, "");
@@ -203,4 +208,63 @@ TEST_CASE("arbitration tier, hand-built: with a recorder, the agents' and the or
   // The winners stand and the log period has not passed: no second line.
   handle_instant(x.q, *x.tier);
   CHECK(rec.orchestrator_lines.size() == 1);
+}
+
+TEST_CASE("arbitration tier, hand-built: a command outside the plant's range is clipped before the plant, counted") {
+  // u1 may move over 0..20 only; a's 30 reaches the arbiter's output. u2
+  // declares no range: c's 40 passes as it is, and has no counter.
+  std::vector<MvBounds> bounds(2);
+  bounds[0].range = std::make_pair(0.0, 20.0);
+  KeepingRecorder rec;
+  HandBuiltArbitration x(&rec, bounds);
+  handle_instant(x.q, *x.tier);
+  CHECK(x.state.mv == std::vector<double>{20.0, 40.0});
+  CHECK(x.plant.system->commands() == x.state.mv);
+  CHECK(x.history.values(0)[0] == 20.0);
+  // a's back-calculation is told what the plant got.
+  CHECK(LinearOperator::told() == std::vector<std::pair<double, double>>{{0.0, 20.0}, {0.0, 40.0}});
+  CHECK(x.state.at_bound == std::vector<char>{1, 0});
+  CHECK(x.state.tied == std::vector<int32_t>{kTiedNone, kTiedNone});  // a asked 30: clipped, not tied
+  CHECK(nlohmann::json::parse(rec.orchestrator_lines.at(0)).at("mv").at("u1") == 20.0);
+  CHECK(x.tier->counters() == std::vector<TierCounter>{{"mv_outside_range_u1", 1.0}});
+  handle_instant(x.q, *x.tier);  // still outside: counted again
+  x.state.proposals[0] = 10.0;
+  handle_instant(x.q, *x.tier);  // back inside
+  CHECK(x.state.mv[0] == 10.0);
+  CHECK(x.state.at_bound[0] == 0);
+  CHECK(x.tier->counters() == std::vector<TierCounter>{{"mv_outside_range_u1", 2.0}});
+}
+
+TEST_CASE("arbitration tier, hand-built: a winner whose request equals a bound is tied with it, in both records") {
+  // u2's final clip is [40, 90] and its range 0..100: c's 40 equals the clip's bottom.
+  std::vector<MvBounds> bounds(2);
+  bounds[1].clip = std::make_pair(40.0, 90.0);
+  bounds[1].range = std::make_pair(0.0, 100.0);
+  KeepingRecorder rec;
+  HandBuiltArbitration x(&rec, bounds);
+  handle_instant(x.q, *x.tier);
+  CHECK(x.state.tied == std::vector<int32_t>{kTiedNone, kTiedClip});
+  CHECK(x.state.at_bound == std::vector<char>{0, 1});
+  const auto c = nlohmann::json::parse(rec.agent_lines.at(2).at(0));
+  CHECK(c.at("won") == true);
+  CHECK(c.at("tied_with") == "clip");
+  CHECK_FALSE(nlohmann::json::parse(rec.agent_lines.at(0).at(0)).contains("tied_with"));
+  auto orch = nlohmann::json::parse(rec.orchestrator_lines.at(0));
+  CHECK(orch.at("tied_with") == nlohmann::json{{"u2", "clip"}});
+  // c at 0, the range's bottom: tied with the range; the change is a new orchestrator line.
+  x.state.proposals[2] = 0.0;
+  x.state.polled = {0, 0, 1};
+  handle_instant(x.q, *x.tier);
+  CHECK(x.state.tied[1] == kTiedRange);
+  REQUIRE(rec.orchestrator_lines.size() == 2);
+  orch = nlohmann::json::parse(rec.orchestrator_lines.at(1));
+  CHECK(orch.at("tied_with") == nlohmann::json{{"u2", "range"}});
+  CHECK(nlohmann::json::parse(rec.agent_lines.at(2).at(1)).at("tied_with") == "range");
+  // Off every bound: untied, and the orchestrator's line has no tied_with.
+  x.state.proposals[2] = 50.0;
+  x.state.polled = {0, 0, 1};
+  handle_instant(x.q, *x.tier);
+  CHECK(x.state.tied[1] == kTiedNone);
+  REQUIRE(rec.orchestrator_lines.size() == 3);
+  CHECK_FALSE(nlohmann::json::parse(rec.orchestrator_lines.at(2)).contains("tied_with"));
 }

@@ -106,10 +106,11 @@ TEST_CASE("arcmas describe prints a shipped plugin's parameters as a table", "[c
   REQUIRE(rule.exit_code == 0);
   CHECK(row_of(rule.output, "rate_max") ==
         std::vector<std::string>{"`rate_max`", "number", "% of the MV's range per minute", "`10`", "> 0",
-                                 "Slew limit of the request relative to the agent's own previous proposal (the "
-                                 "initial MV at the first poll), in percent of the width of the MV's range (max - "
-                                 "min, from the plant) per minute. The paper states no value; 10 is this "
-                                 "implementation's choice."});
+                                 "Slew limit of the request relative to the agent's own previous proposal, in "
+                                 "percent of the width of the MV's range (max - min, from the plant) per minute; "
+                                 "the first request, having no previous one, is not slewed (an agent idle at t = "
+                                 "0 requests u_idle at once, one active at t = 0 its banded value). The paper "
+                                 "states no value; 10 is this implementation's choice."});
   const auto constraint = row_of(rule.output, "constraint");
   REQUIRE(constraint.size() == 6);
   CHECK(constraint[4] == "one of: lower, upper");
@@ -161,7 +162,8 @@ TEST_CASE("arcmas describe: a plant's signals with category, unit, range and nom
   REQUIRE(r.exit_code == 0);
   const auto signals = r.output.substr(r.output.find("### Signals"));
   CHECK(row_of(signals, "h3") == std::vector<std::string>{"`h3`", "state", "cm", "0 to 20", ""});
-  CHECK(row_of(signals, "v1") == std::vector<std::string>{"`v1`", "input", "V", "0 to 10", ""});
+  // The pumps' nominal is the operating point's voltage (P-, the default: 3 V).
+  CHECK(row_of(signals, "v1") == std::vector<std::string>{"`v1`", "input", "V", "0 to 10", "3"});
   CHECK(row_of(signals, "q_d2") == std::vector<std::string>{"`q_d2`", "disturbance", "cm3/s", "", "0"});
   // The range follows the parameters: a plant described with its defaults.
   CHECK(row_of(signals, "h1").at(3) == "0 to 20");
@@ -174,7 +176,8 @@ TEST_CASE("arcmas describe SCENARIO.yaml: its plant as a run builds it, with the
   const auto r = run_cli("describe " + scenario("case_iib").string());
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.output, Contains("plant cowbarn"));
-  CHECK(row_of(r.output, "u2") == std::vector<std::string>{"`u2`", "input", "%", "0 to 100", ""});
+  CHECK(row_of(r.output, "u2") == std::vector<std::string>{"`u2`", "input", "%", "0 to 100", "0"});  // the heater off
+  CHECK(row_of(r.output, "u1") == std::vector<std::string>{"`u1`", "input", "%", "0 to 100", ""});
   CHECK(row_of(r.output, "n_cows") == std::vector<std::string>{"`n_cows`", "disturbance", "-", "", "80"});
   CHECK(row_of(r.output, "sp_tc_5") == std::vector<std::string>{"`sp_tc_5`", "schedule", "", "", ""});
 

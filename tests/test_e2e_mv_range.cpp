@@ -84,7 +84,9 @@ std::size_t column(const std::vector<std::vector<std::string>>& rows, const std:
 }
 
 // The MV stays in the plant's range and moves at most 10 % of that range
-// per minute, i.e. 0.0025 m3/s per 30 s poll.
+// per minute, i.e. 0.0025 m3/s per 30 s poll, after the first request,
+// which is not slewed: idle at t = 0, the agent asks u_idle (0) at once,
+// from the initial 0.02.
 void check_range_and_slew(const std::vector<std::vector<std::string>>& rows) {
   const std::size_t q = column(rows, "q");
   double lo = 1e9, hi = -1e9, largest_step = 0;
@@ -98,7 +100,10 @@ void check_range_and_slew(const std::vector<std::vector<std::string>>& rows) {
   CHECK(hi <= kQMax);
   CHECK(lo == Approx(0.0).margin(1e-12));  // IDLE drove it to the bottom of its range
   CHECK(largest_step <= 0.10 * kQMax * 30.0 / 60.0 + 1e-12);
-  CHECK(largest_step == Approx(0.10 * kQMax * 30.0 / 60.0).epsilon(1e-9));  // and the limit was reached
+  CHECK(std::stod(rows.at(1)[q]) == 0.0);
+  // The limit is the range's: the steps come near it (a limit taken on a
+  // 0..100 range would allow 5 per poll).
+  CHECK(largest_step > 0.5 * 0.10 * kQMax * 30.0 / 60.0);
 }
 
 }  // namespace
@@ -145,7 +150,7 @@ TEST_CASE("an llm operator on the tank: its range, its formats, its own prompt f
   CHECK(messages[1].at("content") ==
         "You are level. Keep the level h >= 1.000 m by moving the inflow q between 0.0000 and 0.0500.");
   CHECK_THAT(messages[3].at("content").get<std::string>(),
-             Catch::StartsWith("t = 0 s: level 2.000 m, last request 0.0200; recent levels: 2.000."));
+             Catch::StartsWith("t = 0 s: level 2.000 m, last request 0.0000; recent levels: 2.000."));  // u_idle before any
   CHECK(calls.find("dairy") == std::string::npos);
   // The stand-in is named in the manifest of the run that used it.
   CHECK_THAT(read_file(tmp.path() / "run" / "manifest.json"), Catch::Contains("emulated"));

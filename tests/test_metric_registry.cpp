@@ -61,7 +61,7 @@ arcmas::MetricResolver resolver() {
 
 TEST_CASE("metric registry: the schemas' enum of kinds is the registry's names, in its order") {
   const auto names = registry_names();
-  REQUIRE(names.size() == 15);
+  REQUIRE(names.size() == 16);
   for (const char* file : {"scenario.schema.json", "run.schema.json"}) {
     INFO(file);
     CHECK(metric_schema(file).at("properties").at("kind").at("enum").get<std::vector<std::string>>() == names);
@@ -141,4 +141,28 @@ TEST_CASE("metric registry: each kind's factory builds the metric its line descr
   CHECK(v.at("above").get<double>() == Approx(2.0 / 3600));
   CHECK(v.at("peak").get<double>() == 3.0);
   CHECK(v.at("iae").get<double>() == Approx(4.0));
+}
+
+TEST_CASE("metric registry: switches count every change of winner, effective_switches only those off a bound") {
+  // One MV; elements 0 (a guard) and 1 (a loop). The winner goes 1, 0, 1,
+  // 0, 1; the samples where the guard wins sit on the MV's bound (the
+  // guard's request equals it), so the element holding the MV off its
+  // bounds is the loop throughout. Then the guard wins off the bound: one
+  // effective change, and one back.
+  auto raw = config("switches", {});
+  raw.name = "raw";
+  auto effective = config("effective_switches", {});
+  effective.name = "effective";
+  arcmas::MetricSet set({raw, effective}, resolver(), 1);
+  const double row[2] = {0.0, 0.0};
+  const std::int32_t none[1] = {-1};
+  const std::vector<std::pair<std::int32_t, char>> samples{{1, 0}, {0, 1}, {1, 0}, {0, 1}, {1, 0}, {0, 0}, {1, 0}};
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const std::int32_t winner[1] = {samples[k].first};
+    const char at_bound[1] = {samples[k].second};
+    set.sample(arcmas::SampleView{static_cast<long long>(k) * 1'000'000LL, 1.0, row, winner, none, none, at_bound});
+  }
+  const auto v = set.values();
+  CHECK(v.at("raw").get<double>() == 6.0);
+  CHECK(v.at("effective").get<double>() == 2.0);
 }

@@ -167,7 +167,8 @@ TEST_CASE("the run schema's defaults fill a minimal run document that still vali
   CHECK(j.at("llm_deadline") == 30);
   CHECK(j.at("solver") == json::parse(R"({"method": "arkode_erk", "rtol": 1e-7, "atol": 1e-10,
                                           "initial_step": 0})"));
-  CHECK(j.at("actuators").at("u1") == json::parse(R"({"lag": 0, "initial": 0})"));
+  // No initial: the assembly takes the plant's nominal or refuses; never a default 0.
+  CHECK(j.at("actuators").at("u1") == json::parse(R"({"lag": 0})"));
   CHECK(j.at("noise").at("T") == json{{"sigma", 0}});
   CHECK(j.at("metrics").at("m") == json::parse(R"({"kind": "max", "signal": "T", "threshold": 0, "ref": 0,
                                                    "scale": 1, "on": "truth"})"));

@@ -87,6 +87,7 @@ metrics:                  # on the true states unless `on: measured`
   selector_switches: {kind: switches, mv: u1}
   selector_switches_u1: {kind: switches, mv: u1}
   selector_switches_u2: {kind: switches, mv: u2}
+  selector_switches_effective: {kind: effective_switches, mv: u1}   # only the winners that held u1 off its bounds
   samples_clipped: {kind: conditioned, stage: clip}            # samples x MVs
   samples_rate_limited: {kind: conditioned, stage: rate_limit}
   # tc_5's mode every operator_period; for an agent without modes (a PI),

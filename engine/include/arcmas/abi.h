@@ -185,6 +185,11 @@ typedef struct arcmas_plant_vtable {
    *  (e.g. 0 and 100 for a %, 0 and 10 for a pump voltage): the agents'
    *  clips and slew limits and the mv_hours and energy metrics use it.
    *  Give both or neither; without them the host warns and assumes 0 to 100.
+   *  The host clips every command to a declared range before the plant gets
+   *  it (and counts it); a range not declared is not enforced.
+   *  An input may give "nominal": the command it starts at when the
+   *  scenario gives its actuator no initial value (within the range);
+   *  without one, such a scenario is refused.
    *  Any entry may give "format", the {fmt} spec (without braces, e.g.
    *  ".1f", ".3g") prompts print its value with; default ".4g".
    *  A state may also give "guess" (where the host's steady-state solve

@@ -92,8 +92,10 @@ class Plant {
   static constexpr arcmas_kind kKind = ARCMAS_KIND_PLANT;
   virtual ~Plant() = default;
   /** {"states":[{"name","unit"}], "inputs":[...], "disturbances":[{"name","unit","nominal"}]};
-   *  a state may add "guess", "scale", "min", "max", and the plant
-   *  "steady_state": false (see abi.h). */
+   *  a state may add "guess", "scale", "min", "max"; an input "min" and
+   *  "max" (its range, which the host clips every command to) and
+   *  "nominal" (its command when the scenario gives no initial value);
+   *  and the plant "steady_state": false (see abi.h). */
   virtual nlohmann::json describe() const = 0;
   virtual void derivatives(double t, const double* x, const double* u, const double* d,
                            double* dxdt) = 0;

@@ -333,9 +333,10 @@ void read_scenario_part(Reader& r, RunConfig& c) {
       ActuatorConfig a;
       const std::string at = child_pointer("/actuators", mv);
       a.lag = r.duration(at + "/lag", Sign::non_negative);
-      if (const auto& init = r.require(at + "/initial"); init.is_string())
-        a.initial = init.get<std::string>();
-      else
+      // No initial: the assembly takes the plant's nominal for the input, or refuses.
+      if (const auto* init = r.find(at + "/initial"); init && init->is_string())
+        a.initial = init->get<std::string>();
+      else if (init)
         a.initial_value = r.number(at + "/initial");
       c.actuators[mv] = a;
     }

@@ -41,8 +41,8 @@ struct SupervisorConfig {
 
 struct ActuatorConfig {
   SimTime lag{0};           // first-order lag time constant; 0 = none
-  std::string initial;      // a schedule signal giving the initial command, or empty
-  double initial_value{0};  // used when `initial` is empty
+  std::string initial;                 // a schedule signal giving the initial command, or empty
+  std::optional<double> initial_value;  // used when `initial` is empty; neither: the plant's nominal
 };
 
 struct MetricConfig {

@@ -18,6 +18,7 @@
 #include "sim/agent_slot.hpp"
 #include "sim/command_conditioning.hpp"
 #include "sim/command_history.hpp"
+#include "sim/mv_bounds.hpp"
 #include "sim/run_log.hpp"
 #include "sim/run_state.hpp"
 #include "sim/tier.hpp"
@@ -37,6 +38,12 @@ struct ArbitrationParts {
   std::vector<std::string> mvs;       // the plant's inputs
   std::vector<std::string> elements;  // what may win an MV, as the arbiter names them
   CommandConditioning conditioning;   // a controller's, at its t = 0 state; empty for an orchestrator
+  /** Per MV (empty: none): the plant's range, which every command is
+   *  clipped to before it reaches the plant, and the network's final clip. */
+  std::vector<MvBounds> bounds;
+  /** [mv][element] (empty: unknown): where each element's request is read,
+   *  to tell a winner whose request equalled a bound (RunState::tied). */
+  std::vector<std::vector<RequestSource>> sources;
 };
 
 class ArbitrationTier final : public Tier {
@@ -47,14 +54,24 @@ class ArbitrationTier final : public Tier {
   void handle(const Event& event, EventQueue& queue) override;
   /** Only a controller of a run with LLM backends may wait on one. */
   bool may_block() const override { return calls_llm_; }
+  /** mv_outside_range_<mv>, per MV with a declared range: the arbitrations
+   *  whose command the host clipped to it. */
+  std::vector<TierCounter> counters() const override;
 
  private:
   void arbitrate(SimTime t);
+  /** Clip each command to its MV's declared range, counting and warning
+   *  (once until the command is back inside). */
+  void enforce_range(SimTime t);
+  /** RunState::tied and at_bound of the commands about to be applied. */
+  void mark_bounds();
   ArbitrationParts in_;
   RunState& s_;
   std::unique_ptr<RunLog> log_;
   CommandHistory* history_;
   const bool calls_llm_;  // fixed by the assembly: read once, not at every arbitration
+  std::vector<long> outside_;     // per MV: commands clipped to the range
+  std::vector<char> outside_now_;  // per MV: the last command was outside (warned)
 };
 
 std::unique_ptr<Tier> make_arbitration_tier(const TierSetting& setting);

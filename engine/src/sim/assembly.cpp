@@ -95,7 +95,7 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
     if (!in.range_given)
       host_logger().warn(
           "plant '{}' gives input '{}' no range (describe() min and max); the agents and metrics "
-          "assume {} to {}",
+          "assume {} to {}, and the host does not clip its commands",
           config.plant_plugin, in.signal.name, in.min, in.max);
   mv_info = mv_info_json(inputs);
 
@@ -109,7 +109,7 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
   router->set_deadline_s(config.llm_deadline_s);
   build_agents(doc, loader);
   build_arbiter(doc, loader);
-  read_network();
+  read_network(doc);
   if (config.supervisor) build_supervisor(doc, loader);
   build_columns();
   build_metrics(doc, false);
@@ -230,9 +230,13 @@ void Assembly::build_signals(Document& doc) {
     noise_sigma[i] = sigma;
   }
 
-  // Actuators: a lag and an initial command per plant input.
+  // Actuators: a lag and an initial command per plant input. The command
+  // at t = 0 is the scenario's (a number or a schedule), else the input's
+  // nominal from describe(); with neither the run is refused: a silent 0
+  // may be far from where the plant can start.
   std::vector<double> lags(input_names.size(), 0.0);
   initial_commands.assign(input_names.size(), 0.0);
+  std::vector<char> initial_given(input_names.size(), 0);
   for (const auto& [mv, a] : config.actuators) {
     std::size_t i = index_of(input_names, mv);
     if (i == input_names.size())
@@ -246,22 +250,34 @@ void Assembly::build_signals(Document& doc) {
              fmt::format("unknown schedule '{}'; expected a number or one of {}", a.initial,
                          join(schedule_names)));
       initial_commands[i] = schedule_profiles[s]->value(0);
-    } else {
-      initial_commands[i] = a.initial_value;
+      initial_given[i] = 1;
+    } else if (a.initial_value) {
+      initial_commands[i] = *a.initial_value;
+      initial_given[i] = 1;
     }
+  }
+  for (std::size_t i = 0; i < input_names.size(); ++i) {
+    if (initial_given[i]) continue;
+    const std::string& mv = input_names[i];
+    if (i < inputs.size() && inputs[i].nominal) {
+      initial_commands[i] = *inputs[i].nominal;
+      continue;
+    }
+    const bool entry = config.actuators.count(mv) > 0;
+    fail(doc, entry ? "/actuators/" + mv : doc.json.contains("actuators") ? "/actuators" : "/plant/plugin",
+         fmt::format("MV '{}' has no initial value: give actuators.{}.initial (a number or a schedule); "
+                     "plant '{}' declares no nominal for it",
+                     mv, mv, config.plant_plugin));
   }
   for (std::size_t i = 0; i < lags.size(); ++i)
     if (lags[i] > 0) columns.lagged_inputs.push_back(i);
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const auto& in = inputs[i];
-    if (in.range_given && !(initial_commands[i] >= in.min && initial_commands[i] <= in.max)) {
-      const std::string mv = in.signal.name;
-      const bool declared = config.actuators.count(mv) > 0;
-      fail(doc, declared ? "/actuators/" + mv + "/initial" : "/actuators",
-           fmt::format("the initial value of '{}' is {}, outside its range {} to {} {}{}", mv, initial_commands[i],
-                       in.min, in.max, in.signal.unit,
-                       declared ? "" : " (no actuators entry gives one, so it starts at 0)"));
-    }
+    // A nominal is checked against the range when describe() is read.
+    if (in.range_given && !(initial_commands[i] >= in.min && initial_commands[i] <= in.max))
+      fail(doc, "/actuators/" + in.signal.name + "/initial",
+           fmt::format("the initial value of '{}' is {}, outside its range {} to {} {}", in.signal.name,
+                       initial_commands[i], in.min, in.max, in.signal.unit));
   }
 
   std::vector<const Profile*> dist;
@@ -400,31 +416,93 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
   }
 }
 
-void Assembly::read_network() {
+void Assembly::read_network(Document& doc) {
   places.assign(input_names.size(), std::vector<StagePlace>(elements.size()));
-  if (config.arbiter_is_controller) return;
+  mv_bounds.assign(input_names.size(), MvBounds{});
+  request_sources.assign(input_names.size(), std::vector<RequestSource>(elements.size()));
+  for (std::size_t m = 0; m < inputs.size() && m < input_names.size(); ++m)
+    if (inputs[m].range_given) mv_bounds[m].range = std::make_pair(inputs[m].min, inputs[m].max);
+  if (config.arbiter_is_controller) {
+    // A controller conditions its own outputs; the host's clip, if the
+    // architecture declares one, is its final clip.
+    for (const auto& c : config.conditioning) {
+      const std::size_t m = index_of(input_names, c.mv);
+      if (m < input_names.size() && c.clip) mv_bounds[m].clip = c.clip;
+    }
+    return;
+  }
   const nlohmann::json described = arbiter->describe();
   if (!described.contains("network") || !described.at("network").is_object()) return;
   network = described.at("network");
-  // {"<mv>": [{"stage": k, "selector": kind, "members": [names]}]}; an
+  // {"<mv>": [{"stage": k, "selector": kind, "members": [names]}]}, a clip
+  // stage with its "lo" and "hi", a constant init with its "value"; an
   // element in several stages of one MV is placed at the last of them.
   for (std::size_t m = 0; m < input_names.size(); ++m) {
     const auto it = network.find(input_names[m]);
     if (it == network.end() || !it->is_array()) continue;
+    // The final clip: a clip after the last stage that selects a request
+    // (a rate limit after it moves the value from one within the clip).
+    std::optional<std::pair<double, double>> final_clip;
+    bool clip_unknown = false;  // a clip whose bounds the arbiter does not describe
+    int clip_stage = -1;
     for (const auto& st : *it) {
       if (!st.is_object() || !st.contains("stage") || !st.at("stage").is_number_integer()) continue;
       const int k = st.at("stage").get<int>();
       const std::string kind = st.value("selector", std::string{});
+      if (kind == "clip") {
+        const auto lo = st.find("lo"), hi = st.find("hi");
+        if (lo != st.end() && hi != st.end() && lo->is_number() && hi->is_number()) {
+          final_clip = std::make_pair(lo->get<double>(), hi->get<double>());
+          clip_stage = k;
+        } else {
+          clip_unknown = true;
+        }
+        continue;
+      }
+      if (kind != "rate_limit") {
+        final_clip.reset();
+        clip_unknown = false;
+      }
       for (const auto& member : st.value("members", nlohmann::json::array())) {
         if (!member.is_string()) continue;
-        const std::size_t e = index_of(elements, member.get<std::string>());
-        if (e < elements.size()) places[m][e] = StagePlace{k, kind};
+        const std::string name = member.get<std::string>();
+        const std::size_t e = index_of(elements, name);
+        if (e < elements.size()) {
+          places[m][e] = StagePlace{k, kind};
+          RequestSource& src = request_sources[m][e];
+          if (kind == "init" && st.contains("value") && st.at("value").is_number()) {
+            src = {RequestSource::Kind::constant, 0, st.at("value").get<double>()};
+          } else if (kind == "init") {
+            if (const std::size_t sig = index_of(signal_names, name); sig < signal_names.size())
+              src = {RequestSource::Kind::signal, sig, 0.0};
+          } else if (const std::size_t ag = index_of_agent(name); ag < agents.size()) {
+            src = {RequestSource::Kind::agent, ag, 0.0};
+          }
+        }
         for (auto& agent : agents)
-          if (agent.mv == m && agent.config.name == member.get<std::string>()) {
+          if (agent.mv == m && agent.config.name == name) {
             agent.priority = k;
             agent.selector = kind;
           }
       }
+    }
+    const InputInfo& in = inputs[m];
+    const std::string& mv = input_names[m];
+    if (final_clip) {
+      mv_bounds[m].clip = final_clip;
+      if (in.range_given && (final_clip->first < in.min || final_clip->second > in.max))
+        fail(doc, fmt::format("{}/params/mvs/{}/{}/clip", config.arbiter.pointer, mv, clip_stage),
+             fmt::format("the final clip of '{}' is [{}, {}], outside the plant's range {} to {}{}", mv,
+                         final_clip->first, final_clip->second, in.min, in.max,
+                         in.signal.unit.empty() ? "" : " " + in.signal.unit));
+    } else if (!clip_unknown) {
+      host_logger().warn(
+          "{}: the network of MV '{}' ends with no clip; {}", config.arbiter.plugin, mv,
+          in.range_given ? fmt::format("the host clips its commands to the plant's range {} to {}{} and counts "
+                                       "them (mv_outside_range_{})",
+                                       in.min, in.max, in.signal.unit.empty() ? "" : " " + in.signal.unit, mv)
+                         : std::string("the plant declares no range for it either, so its commands reach the "
+                                       "plant as they are"));
     }
   }
 }
@@ -577,6 +655,8 @@ RunState initial_run_state(const Assembly& a) {
   s.mv = a.initial_commands;
   s.winners.assign(a.input_names.size(), -1);
   s.conditioned.assign(a.input_names.size(), -1);
+  s.tied.assign(a.input_names.size(), kTiedNone);
+  s.at_bound.assign(a.input_names.size(), 0);
   return s;
 }
 

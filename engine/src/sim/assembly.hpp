@@ -24,6 +24,7 @@
 #include "sim/command_conditioning.hpp"
 #include "sim/initial_state.hpp"
 #include "sim/metrics.hpp"
+#include "sim/mv_bounds.hpp"
 #include "sim/run_state.hpp"
 #include "sim/signal_info.hpp"
 #include "sim/worker_pool.hpp"
@@ -85,6 +86,8 @@ class Assembly {
   std::vector<char> conditioning;                     // per element: 1 for a conditioning stage (clip, ...)
   nlohmann::json network = nlohmann::json::object();  // the orchestrator's network, {} if it gives none
   std::vector<std::vector<StagePlace>> places;        // [mv][element]: its stage in that MV's network
+  std::vector<MvBounds> mv_bounds;                    // per MV: the plant's declared range, the final clip
+  std::vector<std::vector<RequestSource>> request_sources;  // [mv][element]: where its request is read
   /** A controller's conditioning as declared, at its t = 0 state; the
    *  arbitration tier runs a copy. Empty for an orchestrator. */
   CommandConditioning command_conditioning;
@@ -99,7 +102,10 @@ class Assembly {
   void build_signals(Document& doc);
   void build_agents(Document& doc, PluginLoader& loader);
   void build_arbiter(Document& doc, PluginLoader& loader);
-  void read_network();
+  /** The network's stages per MV, the MVs' bounds and the elements'
+   *  request sources; warns of an MV whose network ends with no clip and
+   *  refuses a final clip outside the plant's range (located at it). */
+  void read_network(Document& doc);
   void build_supervisor(Document& doc, PluginLoader& loader);
   void build_columns();
   void build_metrics(Document& doc, bool scenario_only);

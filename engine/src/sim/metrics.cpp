@@ -171,13 +171,18 @@ class SettlingTime final : public StepResponse {
   std::optional<SimTime> last_outside_;
 };
 
+// With @p effective, only the samples where the command sits on no bound
+// count: a winner whose MV is at its clip's or range's bound (tied to it,
+// or clipped there) moved nothing off it, so the winner before and after
+// such samples is compared.
 class Switches final : public Metric {
  public:
-  Switches(int mv, std::size_t n_mv, std::vector<char> conditioning)
-      : mv_(mv), last_(n_mv, -1), started_(n_mv, 0), conditioning_(std::move(conditioning)) {}
+  Switches(int mv, std::size_t n_mv, std::vector<char> conditioning, bool effective)
+      : mv_(mv), last_(n_mv, -1), started_(n_mv, 0), conditioning_(std::move(conditioning)), effective_(effective) {}
   void sample(const SampleView& s) override {
     for (std::size_t i = 0; i < last_.size(); ++i) {
       if (mv_ >= 0 && static_cast<std::size_t>(mv_) != i) continue;
+      if (effective_ && s.at_bound && s.at_bound[i]) continue;
       const int32_t w = s.winners[i];
       // A conditioning stage reported as the winner (an arbiter written
       // before conditioning stages were told apart) is no change of winner.
@@ -194,6 +199,7 @@ class Switches final : public Metric {
   std::vector<int32_t> last_;
   std::vector<char> started_;
   std::vector<char> conditioning_;
+  bool effective_;
   long count_{0};
 };
 
@@ -324,8 +330,9 @@ std::unique_ptr<Metric> make_energy(const MetricConfig& c, const MetricResolver&
       col, [power, lo = lo, span = span](double x) { return power * (x - lo) / span; }, 1.0 / 3.6e6);
 }
 
+template <bool effective>
 std::unique_ptr<Metric> make_switches(const MetricConfig& c, const MetricResolver& r, std::size_t n_mv) {
-  return std::make_unique<Switches>(mv_of(c, r), n_mv, r.conditioning);
+  return std::make_unique<Switches>(mv_of(c, r), n_mv, r.conditioning, effective);
 }
 
 std::unique_ptr<Metric> make_conditioned(const MetricConfig& c, const MetricResolver& r, std::size_t n_mv) {
@@ -427,7 +434,12 @@ const std::vector<MetricKind>& metric_kinds() {
       {"switches", {"mv"}, {},
        "changes of the element whose request reaches the MV (default: every MV, summed); conditioning stages are "
        "not winners [count]",
-       make_switches},
+       make_switches<false>},
+      {"effective_switches", {"mv"}, {},
+       "as `switches`, over the samples where the MV sits on no bound (its network's final clip, the plant's "
+       "range): changes of the element that holds the MV off its bounds; a winner whose request equals a bound, "
+       "or is clipped to it, moved nothing [count]",
+       make_switches<true>},
       {"conditioned", {"mv", "stage"}, {},
        "samples (per MV) in which a conditioning stage (`stage`, default any: `clip`, `rate_limit`) changed the "
        "value; 0 for an arbiter without it [count]",

@@ -30,6 +30,7 @@ struct SampleView {
   const int32_t* winners;      // per MV
   const int32_t* conditioned;  // per MV: the conditioning stage that changed it, -1 none
   const int32_t* modes;        // per agent (-1 when it has none)
+  const char* at_bound;        // per MV: 1 while the command sits on its clip's or range's bound
 };
 
 /** How a metric finds its inputs; each throws KeyError(pointer, ...) for an unknown name. */

@@ -46,7 +46,7 @@ void RecordTier::handle(const Event& event, EventQueue&) {
   if (event.target == kMetrics) {
     update_columns(event.t_us);
     SampleView view{event.t_us, to_seconds(in_.sample_period), values_.data(), s_.winners.data(),
-                    s_.conditioned.data(), s_.modes.data()};
+                    s_.conditioned.data(), s_.modes.data(), s_.at_bound.data()};
     in_.metrics->sample(view);
     return;
   }

@@ -1,6 +1,7 @@
 #include "sim/run_log.hpp"
 
 #include "output/json_line.hpp"
+#include "sim/mv_bounds.hpp"
 
 namespace arcmas {
 
@@ -21,11 +22,15 @@ void RunLog::agent(SimTime t, std::size_t i, bool won) {
   const AgentSlot& a = agent_slots_[i];
   AgentLog& l = agents_[i];
   const int32_t mode = s_.modes[i];
+  // A win is tied when the request equalled the bound (the final clip's or
+  // the plant's range) the MV would have sat on anyway.
+  const int32_t tied = won && a.mv < s_.tied.size() ? s_.tied[a.mv] : kTiedNone;
   const bool due = a.log_every_poll || l.last < 0 || t - l.last >= a.config.log_period || mode != l.mode ||
-                   won != l.won;
+                   won != l.won || tied != l.tied;
   if (!due || t < 0) return;
   JsonLine& line = line_.reset();
   line.number("t", to_seconds(t)).number("u", s_.proposals[i]).boolean("won", won);
+  if (const char* bound = tied_name(tied)) line.string("tied_with", bound);
   if (!s_.mode_names[i].empty())
     line.string("mode", s_.mode_names[i]);
   else if (mode >= 0)
@@ -35,11 +40,12 @@ void RunLog::agent(SimTime t, std::size_t i, bool won) {
   l.last = t;
   l.mode = mode;
   l.won = won;
+  l.tied = tied;
 }
 
 void RunLog::orchestrator(SimTime t) {
   if (t < 0) return;
-  const bool due = s_.winners != logged_winners_ || orchestrator_last_ < 0 ||
+  const bool due = s_.winners != logged_winners_ || s_.tied != logged_tied_ || orchestrator_last_ < 0 ||
                    t - orchestrator_last_ >= log_period_;
   if (!due) return;
   const auto& mvs = mvs_;
@@ -60,9 +66,21 @@ void RunLog::orchestrator(SimTime t) {
     else
       line.null(mvs[i]);
   }
-  line.end_object().raw("detail", arbiter_.record());
+  line.end_object();
+  // Only the MVs whose winner's request equalled a bound; none: no key.
+  bool any_tied = false;
+  for (std::size_t i = 0; i < s_.tied.size() && i < mvs.size(); ++i) {
+    const char* bound = tied_name(s_.tied[i]);
+    if (!bound) continue;
+    if (!any_tied) line.begin_object("tied_with");
+    any_tied = true;
+    line.string(mvs[i], bound);
+  }
+  if (any_tied) line.end_object();
+  line.raw("detail", arbiter_.record());
   rec_.orchestrator_record(line.str());
   logged_winners_ = s_.winners;
+  logged_tied_ = s_.tied;
   orchestrator_last_ = t;
 }
 

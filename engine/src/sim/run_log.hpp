@@ -22,7 +22,8 @@ class RunLog {
          const std::vector<std::string>& elements, const ArbiterInstance& arbiter, SimTime log_period,
          const RunState& state, Recorder& recorder);
   /** Agent @p i was polled and its MV arbitrated at @p t; @p won: its
-   *  request is what the arbiter applied. */
+   *  request is what the arbiter applied. A won request that equalled a
+   *  bound of the MV (RunState::tied) is written with "tied_with". */
   void agent(SimTime t, std::size_t i, bool won);
   /** The arbiter ran at @p t. */
   void orchestrator(SimTime t);
@@ -33,6 +34,7 @@ class RunLog {
   struct AgentLog {
     int32_t mode{-2};
     bool won{false};
+    int32_t tied{-1};
     SimTime last{-1};
   };
   const std::vector<AgentSlot>& agent_slots_;
@@ -44,6 +46,7 @@ class RunLog {
   Recorder& rec_;
   std::vector<AgentLog> agents_;
   std::vector<int32_t> logged_winners_;
+  std::vector<int32_t> logged_tied_;
   SimTime orchestrator_last_{-1};
   JsonLine line_;  // reused for every line
 };

@@ -22,6 +22,8 @@ struct RunState {
   std::vector<double> mv;               // per MV: the arbiter's last output
   std::vector<int32_t> winners;         // per MV: index into the arbiter's elements, -1 none
   std::vector<int32_t> conditioned;     // per MV: the conditioning stage that changed it, -1 none
+  std::vector<int32_t> tied;            // per MV: the bound the winner's request equalled (mv_bounds.hpp)
+  std::vector<char> at_bound;           // per MV: the command sits on a bound (its clip's or its range's)
   /** The inputs of the plant changed at the current instant: the
    *  integrator must restart there. */
   bool reinit{false};

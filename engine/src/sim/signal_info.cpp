@@ -59,7 +59,7 @@ std::vector<InputInfo> read_input_infos(const nlohmann::json& described, const s
   std::vector<InputInfo> out;
   for (const auto& e : described.value("inputs", nlohmann::json::array())) {
     const std::string where = fmt::format("plant '{}' input '{}'", plugin, e.value("name", std::string{}));
-    check_keys(e, {"name", "unit", "min", "max", "format"}, where);
+    check_keys(e, {"name", "unit", "min", "max", "nominal", "format"}, where);
     InputInfo in;
     in.signal = read_common(e, where);
     const bool has_min = e.contains("min"), has_max = e.contains("max");
@@ -71,6 +71,12 @@ std::vector<InputInfo> read_input_infos(const nlohmann::json& described, const s
       in.range_given = true;
       if (!(in.min < in.max))
         throw std::runtime_error(fmt::format("{}: 'min' ({}) must be below 'max' ({})", where, in.min, in.max));
+    }
+    if (e.contains("nominal")) {
+      in.nominal = finite_number(e, "nominal", where);
+      if (in.range_given && !(*in.nominal >= in.min && *in.nominal <= in.max))
+        throw std::runtime_error(fmt::format("{}: 'nominal' ({}) must lie within its range {} to {}", where,
+                                             *in.nominal, in.min, in.max));
     }
     out.push_back(std::move(in));
   }

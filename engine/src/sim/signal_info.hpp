@@ -4,6 +4,7 @@
 // here instead of assuming anything about the plant.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,10 @@ struct InputInfo {
   SignalInfo signal;
   double min{0.0};
   double max{100.0};
-  bool range_given{false};  // false: the plant said nothing, 0..100 is assumed
+  bool range_given{false};  // false: the plant said nothing, 0..100 is assumed (and nothing is clipped)
+  /** The command the plant expects when a scenario gives the actuator no
+   *  initial value (describe() "nominal"); none: the scenario must give one. */
+  std::optional<double> nominal;
 };
 
 /** The format key of a describe() entry, checked against a number;
@@ -32,8 +36,10 @@ struct InputInfo {
 std::string read_signal_format(const nlohmann::json& entry, const std::string& where);
 
 /** The plant's inputs: name, unit, format, min and max (defaults 0 and 100
- *  when both are absent). Unknown keys, a range with one end, non-finite
- *  ends or min >= max are std::runtime_error naming the plant and input. */
+ *  when both are absent), and the optional nominal command. Unknown keys, a
+ *  range with one end, non-finite ends, min >= max, or a nominal that is not
+ *  finite or lies outside the declared range are std::runtime_error naming
+ *  the plant and input. */
 std::vector<InputInfo> read_input_infos(const nlohmann::json& described, const std::string& plugin);
 
 /** The plant's disturbances: name, unit, format (and a nominal the

@@ -172,7 +172,7 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   max_tokens_ = params.integer("max_tokens", 200, 1, kMaxCount);
   safety_override_ = params.boolean("safety_override", false);
   guard_ = params.boolean("guard", true);
-  prev_request_ = id_.initial_u;
+  prev_request_ = law_.u_prev();  // u_idle: what an agent that has not yet proposed asks (rule_law.hpp)
   // A placeholder without a spec prints a value as the plant formats its
   // signal: the CV's format for CV-valued slots, the MV's for MV-valued ones.
   try {

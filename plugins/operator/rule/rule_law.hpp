@@ -15,8 +15,18 @@
  *   alpha = clip((v + PB/2)/PB, 0, 1),  u_A = u_idle + alpha*(u_saturate - u_idle)
  *   u_prev = the proposal the agent sent at its previous poll, after the
  *            guard, the slew clamp and the clip (note_sent); before the
- *            first poll, the MV applied at the start. The paper writes the
+ *            first poll, the agent's own u_idle. The paper writes the
  *            same u_prev in the slew clamp and in the hold, so both use it.
+ *   The first request: an agent that has not yet proposed has asked
+ *   nothing of its MV, which is what u_idle means (so Lever B's hold and an
+ *   LLM agent's "previous request" see u_idle), and its first request is
+ *   not slewed: the slew limits how fast a request changes, and the first
+ *   one changes nothing yet. An agent idle at t = 0 thus requests u_idle
+ *   at once and never caps (or props up) the MV through the selection;
+ *   one already active at t = 0 asks its banded value at once. (Slewed
+ *   from the MV applied at the start, an idle over-temperature guard on a
+ *   heater that starts at 0 held the heater near 0 and let it rise only at
+ *   rate_max, whatever the heater's own loop asked.)
  *   Lever B: e_int is held while v > 0 and u_prev is at u_saturate
  *            (conditional integration: an agent already sending all it
  *            may send gains nothing from more integral); otherwise
@@ -102,7 +112,9 @@ struct Step {
 class Law {
  public:
   Law() = default;
-  Law(const Settings& s, double u_applied0) : s_(s), u_prev_(u_applied0), u_applied_(u_applied0) {}
+  /** @p u_applied0: the MV applied at the start. Before the first poll
+   *  u_prev is u_idle and nothing has been sent (see the file's comment). */
+  Law(const Settings& s, double u_applied0) : s_(s), u_prev_(s.u_idle), u_applied_(u_applied0) {}
 
   /** Evaluate the band and advance the Lever-B integral; call once per poll. */
   Step poll(double y, double sp) {
@@ -132,9 +144,11 @@ class Law {
   }
 
   /** Shape a target request: add u_extra of the last poll, clip, slew
-   *  against u_prev (the last proposal sent), clip again. */
+   *  against u_prev (the last proposal sent), clip again. Before anything
+   *  was sent there is no previous request to slew from. */
   double finish(double u_target) const {
     double u = clip(u_target + u_extra_, s_.u_min, s_.u_max);
+    if (!sent_) return u;
     const double step = max_step();
     u = clip(u, u_prev_ - step, u_prev_ + step);
     return clip(u, s_.u_min, s_.u_max);
@@ -142,7 +156,10 @@ class Law {
 
   /** Tell the law the proposal the agent sent this poll, after every stage
    *  (guard, slew, clip): the next poll's anti-windup looks at it. */
-  void note_sent(double u_sent) { u_prev_ = u_sent; }
+  void note_sent(double u_sent) {
+    u_prev_ = u_sent;
+    sent_ = true;
+  }
 
   /** The rule proposal of the last poll. */
   double rule_proposal() const { return finish(last_.u_A); }
@@ -166,7 +183,8 @@ class Law {
 
  private:
   Settings s_;
-  double u_prev_{0.0};     // the proposal sent at the last poll
+  double u_prev_{0.0};     // the proposal sent at the last poll (u_idle before the first)
+  bool sent_{false};       // a proposal was sent: the next request is slewed
   double u_applied_{0.0};  // the MV applied, as last tracked
   double e_int_{0.0};
   double u_extra_{0.0};

@@ -166,7 +166,16 @@ nlohmann::json SelectorNetwork::describe() const {
     for (std::size_t k = 0; k < n.stages.size(); ++k) {
       nlohmann::json members = nlohmann::json::array();
       for (const auto& c : n.stages[k].candidates) members.push_back(elements_[c.element]);
-      stages.push_back({{"stage", k}, {"selector", kind_name(n.stages[k].kind)}, {"members", members}});
+      const Stage& st = n.stages[k];
+      nlohmann::json d = {{"stage", k}, {"selector", kind_name(st.kind)}, {"members", members}};
+      // What the host needs to tell a request that equals a bound, and to
+      // check a final clip against the plant's range.
+      if (st.kind == Kind::Clip) {
+        d["lo"] = st.lo;
+        d["hi"] = st.hi;
+      }
+      if (st.kind == Kind::Init && st.constant_init) d["value"] = st.constant;
+      stages.push_back(std::move(d));
     }
   }
   return {{"elements", elements_}, {"conditioning", conditioning}, {"network", network}};

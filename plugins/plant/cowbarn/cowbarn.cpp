@@ -51,14 +51,15 @@ CowBarn::CowBarn(const sdk::Params& p)
 
 nlohmann::json CowBarn::describe() const {
   // "guess" seeds the engine's steady-state solve. Both actuators run over
-  // 0..100 % of their capacity. "format": how prompts print the value
+  // 0..100 % of their capacity; the heater's nominal is off (0 %), the fan
+  // has none (where it starts is the scenario's choice, e.g. u0). "format": how prompts print the value
   // (CO2 to 0.1 ppm, temperatures to 0.01 K, as the paper's prompts do).
   return {{"states",
            {{{"name", "C"}, {"unit", "ppm"}, {"guess", C_out_}, {"format", ".1f"}},
             {{"name", "T"}, {"unit", "degC"}, {"guess", T_out_}, {"format", ".2f"}}}},
           {"inputs",
            {{{"name", "u1"}, {"unit", "%"}, {"min", 0.0}, {"max", 100.0}, {"format", ".1f"}},
-            {{"name", "u2"}, {"unit", "%"}, {"min", 0.0}, {"max", 100.0}, {"format", ".1f"}}}},
+            {{"name", "u2"}, {"unit", "%"}, {"min", 0.0}, {"max", 100.0}, {"nominal", 0.0}, {"format", ".1f"}}}},
           {"disturbances",
            {{{"name", "T_out"}, {"unit", "degC"}, {"nominal", T_out_}, {"format", ".1f"}},
             {{"name", "n_cows"}, {"unit", "-"}, {"nominal", n_cows_}, {"format", ".0f"}},

@@ -64,6 +64,9 @@ nlohmann::json QuadTank::describe() const {
   // The steady-state solve starts from the closed form at the paper's pump
   // voltages for the operating point chosen.
   const auto guess = steady_state(v_guess_, v_guess_);
+  // Those voltages are also the pumps' nominal commands: where a scenario
+  // that gives no initial value starts them (within v_max).
+  const double v_nominal = std::min(v_guess_, c_.v_max);
   nlohmann::json states = nlohmann::json::array(), inflows = nlohmann::json::array();
   for (int i = 0; i < 4; ++i) {
     states.push_back({{"name", kLevels[i]}, {"unit", "cm"}, {"guess", guess[i]}, {"scale", 10.0}, {"min", 0.0}, {"max", c_.h_max}, {"format", ".2f"}});
@@ -71,8 +74,8 @@ nlohmann::json QuadTank::describe() const {
   }
   return {{"states", states},
           {"inputs",
-           {{{"name", "v1"}, {"unit", "V"}, {"min", 0.0}, {"max", c_.v_max}, {"format", ".3f"}},
-            {{"name", "v2"}, {"unit", "V"}, {"min", 0.0}, {"max", c_.v_max}, {"format", ".3f"}}}},
+           {{{"name", "v1"}, {"unit", "V"}, {"min", 0.0}, {"max", c_.v_max}, {"nominal", v_nominal}, {"format", ".3f"}},
+            {{"name", "v2"}, {"unit", "V"}, {"min", 0.0}, {"max", c_.v_max}, {"nominal", v_nominal}, {"format", ".3f"}}}},
           {"disturbances", inflows}};
 }
 

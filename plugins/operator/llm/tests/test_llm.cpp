@@ -319,7 +319,7 @@ TEST_CASE("llm: every kind of failure falls through to the rule proposal and is 
     CHECK(p.rec["u_extra"] == ref.last().u_extra);
     // What was wrong, in words (the last backend gave none).
     if (i + 1 < reasons.size()) CHECK_FALSE(p.rec.value("error", std::string{}).empty());
-    if (i == 0) CHECK(p.u == 40.0);  // 25 - 15 = 10 wanted, slewed from 50 to 40
+    if (i == 0) CHECK(p.u == 10.0);  // 25 - 15 = 10 wanted: the first request is not slewed
     op.applied(0, p.u);
     ref.note_sent(p.u);
   }
@@ -447,7 +447,7 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
   // t = 540 s: T = 4.75, v = 0.25, alpha 0.625; e_int = 15.
   fake.script = {answer("ACTIVE", 60)};
   auto p = poll(op, 540, 0, 4.75);
-  CHECK(p.u == 40.0);  // 40 - 15/36, slewed from 50 to 40
+  CHECK(p.u == Approx(40.0 - 15.0 / 36.0));  // the first request is not slewed
   std::string state = fake.last_state();
   CHECK(has_line(state, "  v           = +0.250 degC (positive = unsafe side), trend = +0.000 degC/min"));
   CHECK(has_line(state, "  binding duration  : 0 s continuous on the unsafe side"));
@@ -463,7 +463,7 @@ TEST_CASE("llm: the STATE message carries each machine-readable line") {
         "  v           = +0.500 degC (positive = unsafe side), trend = -0.250 degC/min",
         "  zone        : |v| = 0.500 vs PB/2 = 1.000, inside band (linear alpha = 0.7500, intensity 75)",
         "  recommended mode (from rule)  : ACTIVE",
-        "  previous u_request  = 40.00 %",
+        "  previous u_request  = 39.58 %",
         "MEMORY",
         "  binding duration  : 60 s continuous on the unsafe side",
         "  integrated drift  : e_int = 45.000 degC*s",
@@ -572,7 +572,7 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
     auto op = make(fake, params, min_agent ? "tc_5" : "cc_1000");
     rule::Law ref(op.identity().law, 50.0);
     const double step = 10.0 * 60.0 / 60.0;
-    double sent = 50.0;  // the initial MV, then the agent's own last proposal
+    double sent = 0.0;  // the agent's own last proposal
     std::uint64_t bad = 0;
     for (int i = 0; i < 3000; ++i) {
       const double r = unit(rng);
@@ -602,7 +602,7 @@ TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replie
       INFO("poll " << i);
       REQUIRE(p.u >= 0.0);
       REQUIRE(p.u <= 100.0);
-      REQUIRE(std::abs(p.u - sent) <= step + 1e-9);
+      if (i > 0) REQUIRE(std::abs(p.u - sent) <= step + 1e-9);  // the first request is not slewed
       sent = p.u;
       REQUIRE(p.rec["u_extra"] == ref.last().u_extra);
       REQUIRE(p.rec["e_int"] == ref.last().e_int);

@@ -151,34 +151,38 @@ TEST_CASE("rule: upper constraint (cc_1000, a MAX-stage fan agent) across the ba
 }
 
 TEST_CASE("rule: the slew clamp around the agent's own last proposal") {
-  // 10 %/min at a 60 s poll: at most 10 % per poll. Initial MV 50 %.
+  // 10 %/min at a 60 s poll: at most 10 % per poll. Initial MV 50 %. The
+  // first request is not slewed: idle, it is u_idle.
   auto op = make(tc5(10.0));
-  CHECK(poll(op, 0, 3.0).u == 40.0);    // wants 0
-  CHECK(poll(op, 0, 3.0).u == 30.0);    // from its own 40, whatever was applied
-  op.applied(0, 70.0);                  // another agent won and the fan went up
-  CHECK(poll(op, 0, 3.0).u == 20.0);    // the applied MV does not move the reference
-  CHECK(op.law().u_applied() == 70.0);  // it is only tracked (an LLM agent shows it)
-  CHECK(poll(op, 0, 7.0).u == 30.0);    // wants 100: one step up from 20
-  for (int i = 0; i < 6; ++i) poll(op, 0, 7.0);
+  CHECK(poll(op, 0, 7.0).u == 100.0);
+  CHECK(poll(op, 0, 3.0).u == 90.0);    // wants 0
+  CHECK(poll(op, 0, 3.0).u == 80.0);    // from its own 90, whatever was applied
+  op.applied(0, 20.0);                  // another agent won and the fan went down
+  CHECK(poll(op, 0, 3.0).u == 70.0);    // the applied MV does not move the reference
+  CHECK(op.law().u_applied() == 20.0);  // it is only tracked (an LLM agent shows it)
+  CHECK(poll(op, 0, 7.0).u == 80.0);    // wants 100: one step up from 70
+  poll(op, 0, 7.0);
   CHECK(poll(op, 0, 7.0).u == 100.0);  // 90 + 10, never past 100
   CHECK(poll(op, 0, 7.0).u == 100.0);
   // 6 %/min at a 30 s poll: 3 % per poll.
   auto slow = make(tc5(6.0), "tc_5", 30.0);
-  CHECK(poll(slow, 0, 3.0).u == 47.0);
+  CHECK(poll(slow, 0, 7.0).u == 100.0);
+  CHECK(poll(slow, 0, 3.0).u == 97.0);
   CHECK(slow.law().max_step() == 3.0);
 }
 
 TEST_CASE("rule: an MV over -5..5 kW: requests, clip, slew and Lever B in the MV's own range") {
   // A heat pump that cools at -5 kW and heats at +5 kW; tc_5 idles at
   // +5 and saturates at -5. 10 % of the 10 kW span per minute, 60 s poll:
-  // 1 kW per poll. Initial MV 0 kW.
+  // 1 kW per poll. Initial MV 0 kW; the first request (idle) is u_idle, +5 kW.
   json p = tc5(10.0);
   p["u_idle"] = 5.0;
   p["u_saturate"] = -5.0;
   sdk::Host host(nullptr);
   RuleOperator op(sdk::Params(p), context("tc_5", 60.0, 0.0, -5.0, 5.0), host);
   CHECK(op.law().max_step() == Approx(1.0));
-  CHECK(poll(op, 0, 3.0).u == Approx(-1.0));  // wants -5, one step down
+  CHECK(poll(op, 0, 7.0).u == Approx(5.0));
+  CHECK(poll(op, 0, 3.0).u == Approx(4.0));  // wants -5, one step down
   for (int i = 0; i < 10; ++i) poll(op, 0, 3.0);
   CHECK(poll(op, 0, 3.0).u == Approx(-5.0));  // never below the range
   // Inside the band, T = 5: alpha 0.5, halfway from +5 to -5.
@@ -207,15 +211,26 @@ TEST_CASE("rule: the Lever-B term is clipped to the width of the MV's range") {
   CHECK(r.u == 10.0);
 }
 
-TEST_CASE("rule: u_prev starts at the initial MV and follows what the agent sent") {
+TEST_CASE("rule: the first request is the rule value itself, and then u_prev follows what the agent sent") {
+  // 10 %/min at a 60 s poll: 10 % per poll. The MV starts at 50 %.
   auto op = make(tc5(10.0));
-  CHECK(op.law().u_prev() == 50.0);  // context initial_u
+  CHECK(op.law().u_prev() == 100.0);  // u_idle before any proposal, not the context's initial_u
+  CHECK(op.law().u_applied() == 50.0);
+  // Idle at the first poll: u_idle at once, so a MIN-stage guard caps nothing at t = 0.
+  CHECK(poll(op, 0, 7.0).u == 100.0);
   auto early = make(tc5(10.0));
   early.applied(0, 20.0);  // a host report before the first poll changes nothing
-  CHECK(poll(early, 0, 3.0).u == 40.0);
-  CHECK(early.law().u_prev() == 40.0);
-  CHECK(poll(early, 0, 7.0).u == 50.0);
-  CHECK(early.law().u_prev() == 50.0);
+  CHECK(poll(early, 0, 3.0).u == 0.0);  // SATURATED at t = 0: its banded value at once
+  CHECK(early.law().u_prev() == 0.0);
+  CHECK(poll(early, 0, 7.0).u == 10.0);  // then slewed: one step up
+  CHECK(early.law().u_prev() == 10.0);
+  auto active = make(tc5(10.0));
+  CHECK(poll(active, 0, 5.5).u == 75.0);  // alpha 0.25
+  // A MAX-stage agent idles at the bottom: it props nothing up at t = 0.
+  json up = cc1000();
+  up["rate_max"] = 10.0;
+  auto raiser = make(up, "cc_1000");
+  CHECK(poll(raiser, 800.0, 5.0).u == 0.0);
 }
 
 TEST_CASE("rule: Lever B integrates, holds at saturation, bleeds to zero and locks there") {
@@ -264,11 +279,13 @@ TEST_CASE("rule: Lever B integrates, holds at saturation, bleeds to zero and loc
 }
 
 TEST_CASE("rule: Lever B holds only while v > 0 and the proposal sent last poll is at u_saturate") {
-  // A heater agent, 10 %/min at a 60 s poll (10 % per poll), from 0 %.
-  // Ti = 1e6 s keeps u_extra under 0.2 %, so the slew decides what is sent.
+  // A heater agent, 10 %/min at a 60 s poll (10 % per poll), from 0 %
+  // (its first poll idle, so what it sent is 0 %). Ti = 1e6 s keeps
+  // u_extra under 0.2 %, so the slew decides what is sent.
   json params = heater(1e6);
   params["rate_max"] = 10.0;
   auto op = make(params, "tc_heater", 60.0, 0.0);
+  REQUIRE(poll(op, 0, 7.0).u == 0.0);  // v = -3: idle, e_int stays 0
   // v = 2: SATURATED, the band asks for 100 % at once, but what is sent
   // walks up 10 % per poll; until it has reached 100 % the integral runs
   // (the band's own request sat at u_saturate all along: that is not it).
@@ -471,7 +488,7 @@ TEST_CASE("rule: through the C ABI") {
   arcmas_observation o{0, s, 5};
   arcmas_proposal p{};
   CHECK(vt->propose(h, &o, &p) == ARCMAS_OK);
-  CHECK(p.u == 50.0);
+  CHECK(p.u == 50.0);  // alpha 0.5: the first request, not slewed
   CHECK(p.mode == rule::kActive);
   CHECK(std::string(p.mode_name) == "ACTIVE");
   CHECK(json::parse(vt->record(h))["u_rule"] == 50.0);

@@ -101,7 +101,7 @@ TEST_CASE("selector_chain: elements in order of appearance, clip last and a cond
   CHECK(make(p).describe()["conditioning"] == json{"clip", "rate_limit"});
 }
 
-TEST_CASE("selector_chain: describe() gives each stage's selector and members by priority") {
+TEST_CASE("selector_chain: describe() gives each stage's selector and members by priority, a clip's bounds") {
   const json net = make().describe()["network"];
   CHECK(net["u1"] == json::parse(R"([
     {"stage": 0, "selector": "init", "members": ["u0"]},
@@ -109,15 +109,16 @@ TEST_CASE("selector_chain: describe() gives each stage's selector and members by
     {"stage": 2, "selector": "max", "members": ["cc_1000", "tc_20"]},
     {"stage": 3, "selector": "min", "members": ["tc_0"]},
     {"stage": 4, "selector": "max", "members": ["cc_3000"]},
-    {"stage": 5, "selector": "clip", "members": []}])"));
+    {"stage": 5, "selector": "clip", "members": [], "lo": 0, "hi": 100}])"));
   json p = paper_chain();
   p["mvs"]["u2"].push_back({{"rate_limit", 30}});
   CHECK(make(p).describe()["network"]["u2"] == json::parse(R"([
     {"stage": 0, "selector": "direct", "members": ["tc_heater"]},
-    {"stage": 1, "selector": "clip", "members": []},
+    {"stage": 1, "selector": "clip", "members": [], "lo": 0, "hi": 100},
     {"stage": 2, "selector": "rate_limit", "members": []}])"));
+  // A constant init gives its value (the host reads the request of an init that wins).
   p["mvs"]["u1"][0] = {{"init", 42.0}};
-  CHECK(make(p).describe()["network"]["u1"][0]["members"] == json{"init"});
+  CHECK(make(p).describe()["network"]["u1"][0] == json::parse(R"({"stage": 0, "selector": "init", "members": ["init"], "value": 42})"));
 }
 
 TEST_CASE("selector_chain: each stage of the paper's chain can win") {

@@ -32,6 +32,8 @@ TEST_CASE("cowbarn: describe") {
   REQUIRE(d["disturbances"].size() == 4);
   CHECK(d["inputs"][0]["min"] == 0.0);
   CHECK(d["inputs"][1]["max"] == 100.0);
+  CHECK(d["inputs"][1]["nominal"] == 0.0);          // the heater starts off unless a scenario says otherwise
+  CHECK_FALSE(d["inputs"][0].contains("nominal"));  // the fan's start is the scenario's (u0)
   CHECK(d["disturbances"][0] == json{{"name", "T_out"}, {"unit", "degC"}, {"nominal", -3.0}, {"format", ".1f"}});
   CHECK(d["disturbances"][1]["nominal"] == 80.0);
   CHECK(d["disturbances"][2]["name"] == "q_co2_extra");

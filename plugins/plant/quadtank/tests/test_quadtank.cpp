@@ -41,12 +41,15 @@ TEST_CASE("quadtank: describe gives levels in cm, pump voltages in V over their 
   CHECK(d["states"][1]["min"] == 0.0);
   CHECK(d["states"][1]["max"] == 20.0);
   REQUIRE(d["inputs"].size() == 2);
-  CHECK(d["inputs"][0] == json{{"name", "v1"}, {"unit", "V"}, {"min", 0.0}, {"max", 10.0}, {"format", ".3f"}});
+  // The nominal command: the operating point's pump voltage (P-, the default: 3.00 V).
+  CHECK(d["inputs"][0] == json{{"name", "v1"}, {"unit", "V"}, {"min", 0.0}, {"max", 10.0}, {"nominal", 3.0}, {"format", ".3f"}});
   CHECK(d["inputs"][1]["name"] == "v2");
   REQUIRE(d["disturbances"].size() == 4);
   CHECK(d["disturbances"][2] == json{{"name", "q_d3"}, {"unit", "cm3/s"}, {"nominal", 0.0}, {"format", ".2f"}});
   STATIC_REQUIRE(sdk::has_analytic_jacobian<QuadTank>);
   CHECK(make({{"v_max", 12.0}, {"h_max", 25.0}}).describe()["inputs"][1]["max"] == 12.0);
+  CHECK(make({{"operating_point", "nonminimum_phase"}}).describe()["inputs"][1]["nominal"] == 3.15);
+  CHECK(make({{"v_max", 2.0}}).describe()["inputs"][0]["nominal"] == 2.0);  // within the range
 }
 
 TEST_CASE("quadtank: the operating points select the paper's pump gains and valve splits") {
