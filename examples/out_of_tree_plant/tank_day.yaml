@@ -14,7 +14,12 @@ solver:
 
 plant:
   plugin: mixing_tank       # found in lib/arcmas/plugins of the installed prefix
-  params: {area: 1.0, k_out: 0.02, q_max: 0.05, p_max: 2000000, T_feed: 15}
+  # 6 m3 of water at the 1.2 m level: its temperature has a time constant of
+  # about 4.5 min at the feed's 0.022 m3/s, long beside the 60 s poll of the
+  # temperature guards. (With 1 m2, about 55 s, the rule guard's banded law,
+  # 1000 kW per K, overshoots from one poll to the next and cycles between
+  # its slew limits across its whole band.)
+  params: {area: 5.0, k_out: 0.02, q_max: 0.05, p_max: 2000000, T_feed: 15}
   initial: steady_state     # solved with the actuators at their initial values
 
 actuators:
