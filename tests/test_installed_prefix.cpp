@@ -139,6 +139,20 @@ TEST_CASE("the out-of-tree plant runs with the shipped pi, rule and llm agents f
     CHECK(at(t, "T") < 26.0);
     CHECK(row_at(rows, t).at("power_winner") == "warm");
   }
+  // Not only at those instants: from an hour into each cool feed on, T
+  // stays inside the band at every sample (a guard cycling between its slew
+  // limits would cross it every few minutes).
+  const auto t_col = static_cast<std::size_t>(std::find(rows[0].begin(), rows[0].end(), "T") - rows[0].begin());
+  REQUIRE(t_col < rows[0].size());
+  double lowest = 100, highest = -100;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const double t = std::stod(rows[i][0]);
+    if (!((t >= 3600 && t < 7200) || (t >= 3 * 3600.0 && t < 4 * 3600.0))) continue;
+    lowest = std::min(lowest, std::stod(rows[i][t_col]));
+    highest = std::max(highest, std::stod(rows[i][t_col]));
+  }
+  CHECK(lowest > 24.0);
+  CHECK(highest < 26.0);
   // The power is in kW over the plant's 0..2000: 10 % of that range more.
   CHECK(at(4 * 3600.0 - 2, "power_act") > at(2 * 3600.0 - 2, "power_act") + 200);
   const auto power = static_cast<std::size_t>(std::find(rows[0].begin(), rows[0].end(), "power_act") - rows[0].begin());
