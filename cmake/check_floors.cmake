@@ -5,7 +5,7 @@
 # Every include that climbs is printed as "file:line: ..." and the script
 # fails; ARCHITECTURE.md draws the same order.
 cmake_minimum_required(VERSION 3.25)
-set(ARCMAS_FLOORS base codec config output plugin plant llm sim run report campaign)
+set(ARCMAS_FLOORS base codec config output plugin plant llm sim run report campaign design)
 
 if(NOT ARCMAS_SOURCE_DIR)
   message(FATAL_ERROR "check_floors: set ARCMAS_SOURCE_DIR to the source tree")
