@@ -417,7 +417,7 @@ TEST_CASE("sweep --emit-slurm: parallel.sh runs both slices into a hostile --out
 TEST_CASE("sweep --emit-slurm: an --out with a newline or a control character is refused before anything is written") {
   TempDir tmp("e2e-sweep-newline-out");
   const auto campaign = write_campaign(tmp.path(), two_runs());
-  for (const std::string bad : {std::string("o\ntouch pwned1 #"), std::string("o\x1b[2J"), std::string("o\rx")}) {
+  for (const std::string& bad : {std::string("o\ntouch pwned1 #"), std::string("o\x1b[2J"), std::string("o\rx")}) {
     const fs::path out = tmp.path() / bad;
     auto r = run_cli(fmt::format("-q sweep {} --out {} --emit-slurm 2>&1", q(campaign.string()), q(out.string())));
     INFO(r.output);

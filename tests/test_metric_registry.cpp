@@ -135,7 +135,7 @@ TEST_CASE("metric registry: each kind's factory builds the metric its line descr
   // x = 0, 2, 3 on a 1 s grid: 2 s above 1, peak 3, Σ|x - 1| = 1 + 1 + 2.
   for (int k = 0; k < 3; ++k) {
     const double row[2] = {double(k), k == 0 ? 0.0 : double(k + 1)};
-    set.sample(arcmas::SampleView{k * 1'000'000LL, 1.0, row, none, none, none});
+    set.sample(arcmas::SampleView{k * 1'000'000LL, 1.0, row, none, none, none, nullptr});
   }
   const auto v = set.values();
   CHECK(v.at("above").get<double>() == Approx(2.0 / 3600));

@@ -49,10 +49,13 @@ using AddCommand = Command (*)(CLI::App& app);
  *  namespace scope, so that adding a command is adding its file. @p rank
  *  orders the commands in `arcmas --help` (lower first). */
 struct CommandRegistration {
-  CommandRegistration(int rank, AddCommand add);
+  /** @p parent: the name of the command this one is a subcommand of (as
+   *  `design analyse` is of `design`); none for a top-level command. */
+  CommandRegistration(int rank, AddCommand add, const char* parent = nullptr);
 };
 
-/** Every registered command declared on @p app, in rank order. */
-std::vector<Command> add_registered_commands(CLI::App& app);
+/** Every command registered under @p parent (top-level ones for "")
+ *  declared on @p app, in rank order. */
+std::vector<Command> add_registered_commands(CLI::App& app, const std::string& parent = "");
 
 }  // namespace arcmas::cli

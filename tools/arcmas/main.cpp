@@ -35,20 +35,30 @@ std::string& invoked_command_line() {
 
 namespace {
 
-std::vector<std::pair<int, AddCommand>>& registry() {
-  static std::vector<std::pair<int, AddCommand>> commands;
+struct Registered {
+  int rank;
+  AddCommand add;
+  std::string parent;
+};
+
+std::vector<Registered>& registry() {
+  static std::vector<Registered> commands;
   return commands;
 }
 
 }  // namespace
 
-CommandRegistration::CommandRegistration(int rank, AddCommand add) { registry().emplace_back(rank, add); }
+CommandRegistration::CommandRegistration(int rank, AddCommand add, const char* parent) {
+  registry().push_back({rank, add, parent ? parent : ""});
+}
 
-std::vector<Command> add_registered_commands(CLI::App& app) {
-  auto sorted = registry();
-  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+std::vector<Command> add_registered_commands(CLI::App& app, const std::string& parent) {
+  std::vector<Registered> sorted;
+  for (const Registered& r : registry())
+    if (r.parent == parent) sorted.push_back(r);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.rank < b.rank; });
   std::vector<Command> out;
-  for (const auto& [rank, add] : sorted) out.push_back(add(app));
+  for (const Registered& r : sorted) out.push_back(r.add(app));
   return out;
 }
 

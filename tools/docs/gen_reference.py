@@ -53,8 +53,17 @@ def cli_output(cli, args):
 
 def commands(top_help):
     """The subcommand names listed under SUBCOMMANDS in `arcmas --help`."""
+    names = subcommands(top_help)
+    if not names:
+        sys.exit("error: `arcmas --help` lists no subcommands")
+    return names
+
+
+def subcommands(help_text):
+    """The names listed under SUBCOMMANDS in a help text (none for a
+    command that has no subcommands of its own)."""
     names, inside = [], False
-    for line in top_help.splitlines():
+    for line in help_text.splitlines():
         if re.match(r"^(SUBCOMMANDS|Subcommands):\s*$", line):
             inside = True
             continue
@@ -64,9 +73,19 @@ def commands(top_help):
                 names.append(m.group(1))
             elif line.strip() and not line.startswith(" "):
                 inside = False
-    if not names:
-        sys.exit("error: `arcmas --help` lists no subcommands")
     return names
+
+
+def command_paths(cli, top):
+    """["run", ..., "design", "design simc", ...]: every command and, after
+    it, each of its own subcommands, with the help text of each."""
+    out = []
+    for name in commands(top):
+        text = cli_output(cli, [name, "--help"])
+        out.append((name, text))
+        for sub in subcommands(text):
+            out.append((f"{name} {sub}", cli_output(cli, [name, sub, "--help"])))
+    return out
 
 
 def cli_page(cli):
@@ -76,8 +95,8 @@ def cli_page(cli):
            "(debug messages too) apply to every command and may come before or after its",
            "name. Exit codes: 0 complete, 1 run-time failure, 2 bad input.", "",
            "## arcmas", "", "```text", top.rstrip("\n"), "```", ""]
-    for name in commands(top):
-        out += [f"## arcmas {name}", "", "```text", cli_output(cli, [name, "--help"]).rstrip("\n"), "```", ""]
+    for name, text in command_paths(cli, top):
+        out += [f"## arcmas {name}", "", "```text", text.rstrip("\n"), "```", ""]
     return "\n".join(out)
 
 
@@ -370,8 +389,8 @@ def help_flags(cli):
     top = cli_output(cli, ["--help"])
     flag = re.compile(r"(?<![\w-])(--?[A-Za-z][\w-]*)")
     out = {"": set(flag.findall(top))}
-    for name in commands(top):
-        out[name] = set(flag.findall(cli_output(cli, [name, "--help"])))
+    for name, text in command_paths(cli, top):
+        out[name] = set(flag.findall(text))
     return out
 
 
@@ -408,6 +427,9 @@ def check_commands(cli, pages):
                     continue
                 calls += 1
                 name, rest = m.group(2), m.group(3)
+                sub = re.match(r"\s+([a-z][a-z-]*)(.*)", rest)
+                if sub and f"{name} {sub.group(1)}" in flags:
+                    name, rest = f"{name} {sub.group(1)}", sub.group(2)
                 where = f"{page.relative_to(ROOT)}:{line}"
                 if name not in flags:
                     problems.append(f"{where}: `arcmas {name}`: no such command")
