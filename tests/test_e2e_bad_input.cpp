@@ -190,8 +190,8 @@ TEST_CASE("validate checks files without running") {
   INFO(good.output);
   CHECK(good.exit_code == 0);
   TempDir tmp("validate");
-  write_file(tmp.path() / "bad.yaml", replace(base_arch(), "Kc: -0.173, Ti: 387 s}}\n  - {name: tc_20",
-                                              "Kc: -0.173, Ti: 387 s, Kd: 1}}\n  - {name: tc_20"));
+  write_file(tmp.path() / "bad.yaml", replace(base_arch(), "Kc: -0.173, Ti: 387 s}, priority: comfort}\n  - {name: tc_20",
+                                              "Kc: -0.173, Ti: 387 s, Kd: 1}, priority: comfort}\n  - {name: tc_20"));
   auto bad = run_cli("validate " + (tmp.path() / "bad.yaml").string());
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.output, Catch::Contains("bad.yaml:8:116: agents[1].params.Kd"));

@@ -188,7 +188,8 @@ TEST_CASE("an operator built out of tree against the installed SDK loads and run
     // out-of-tree on/off operator.
     std::string arch = arcmas::test::read_file(arcmas::test::scenario("arc_mas"));
     const std::string from =
-        "{name: tc_heater, plugin: pi, mv: u2, period: sample, params: {cv: T, sp: sp_tc_heater, Kc: 18.08,  Ti: 334 s}}";
+        "{name: tc_heater, plugin: pi, mv: u2, period: sample, params: {cv: T, sp: sp_tc_heater, Kc: 18.08,  Ti: 334 s}, "
+        "priority: comfort}";
     const auto at = arch.find(from);
     REQUIRE(at != std::string::npos);
     arch.replace(at, from.size(),

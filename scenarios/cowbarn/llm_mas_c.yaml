@@ -33,25 +33,25 @@ prompts:
   operator_state: prompts/operator_state.txt
   supervisor_system: prompts/supervisor_system.txt
   supervisor_state: prompts/supervisor_state.txt
-agents:
+agents:  # priority: for `design check` only (the run ignores it); tc_0 and cc_3000 are the paper's safety overrides
   - {name: tc_5,      plugin: llm, mv: u1, period: operator,
      params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: fan,
-              prompts: &operator_prompts {system: operator_system, identity: operator_identity, state: operator_state}}}
+              prompts: &operator_prompts {system: operator_system, identity: operator_identity, state: operator_state}}, priority: comfort}
   - {name: cc_1000,   plugin: llm, mv: u1, period: operator,
      params: {cv: C, sp: sp_cc_1000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 100, Ti: 10 min, rate_max: 10, unit: ppm, mv_label: fan,
-              prompts: *operator_prompts}}
+              prompts: *operator_prompts}, priority: comfort}
   - {name: tc_20,     plugin: llm, mv: u1, period: operator,
      params: {cv: T, sp: sp_tc_20,     constraint: upper, u_idle: 0,   u_saturate: 100, pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: fan,
-              prompts: *operator_prompts}}
+              prompts: *operator_prompts}, priority: comfort}
   - {name: tc_0,      plugin: llm, mv: u1, period: operator,
      params: {cv: T, sp: sp_tc_0,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   Ti: 15 min, rate_max: 10, unit: degC, mv_label: fan,
-              safety_override: true, prompts: *operator_prompts}}
+              safety_override: true, prompts: *operator_prompts}, priority: safety}
   - {name: cc_3000,   plugin: llm, mv: u1, period: operator,
      params: {cv: C, sp: sp_cc_3000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 300, Ti: 10 min, rate_max: 10, unit: ppm, mv_label: fan,
-              safety_override: true, prompts: *operator_prompts}}
+              safety_override: true, prompts: *operator_prompts}, priority: safety}
   - {name: tc_heater, plugin: llm, mv: u2, period: operator,
      params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   Ti: 30 min, rate_max: 10, unit: degC, mv_label: heater,
-              prompts: *operator_prompts}}
+              prompts: *operator_prompts}, priority: comfort}
 orchestrator:
   # The smart orchestrator: the same network as selector_chain (evaluated
   # by the same code), plus dwell, trend anticipation and the freeze guard.

@@ -14,19 +14,19 @@
 # rate_max: not given by the paper; 10 %/min here (the plugin default).
 architecture: rule_mas
 description: Rule-based operator agents and the rule-based selector chain.
-agents:
+agents:  # priority: for `design check` only (the run ignores it); tc_0 and cc_3000 are the paper's safety overrides
   - {name: tc_5,      plugin: rule, mv: u1, period: operator,
-     params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+     params: {cv: T, sp: sp_tc_5,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}, priority: comfort}
   - {name: cc_1000,   plugin: rule, mv: u1, period: operator,
-     params: {cv: C, sp: sp_cc_1000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 100, rate_max: 10, unit: ppm, mv_label: fan}}
+     params: {cv: C, sp: sp_cc_1000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 100, rate_max: 10, unit: ppm, mv_label: fan}, priority: comfort}
   - {name: tc_20,     plugin: rule, mv: u1, period: operator,
-     params: {cv: T, sp: sp_tc_20,     constraint: upper, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+     params: {cv: T, sp: sp_tc_20,     constraint: upper, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: fan}, priority: comfort}
   - {name: tc_0,      plugin: rule, mv: u1, period: operator,
-     params: {cv: T, sp: sp_tc_0,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}}
+     params: {cv: T, sp: sp_tc_0,      constraint: lower, u_idle: 100, u_saturate: 0,   pb: 1,   rate_max: 10, unit: degC, mv_label: fan}, priority: safety}
   - {name: cc_3000,   plugin: rule, mv: u1, period: operator,
-     params: {cv: C, sp: sp_cc_3000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 300, rate_max: 10, unit: ppm, mv_label: fan}}
+     params: {cv: C, sp: sp_cc_3000,   constraint: upper, u_idle: 0,   u_saturate: 100, pb: 300, rate_max: 10, unit: ppm, mv_label: fan}, priority: safety}
   - {name: tc_heater, plugin: rule, mv: u2, period: operator,
-     params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: heater}}
+     params: {cv: T, sp: sp_tc_heater, constraint: lower, u_idle: 0,   u_saturate: 100, pb: 1,   rate_max: 10, unit: degC, mv_label: heater}, priority: comfort}
 orchestrator:
   plugin: selector_chain
   period: sample

@@ -15,11 +15,11 @@
 # the two give byte-identical trajectories.
 architecture: minphase_override
 description: P- decentralised PI with MIN-selector PI overrides on the upper tanks.
-agents:
-  - {name: level_1, plugin: pi, mv: v1, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.604, Ti: 63.4}}
-  - {name: guard_4, plugin: pi, mv: v1, period: sample, params: {cv: h4, sp: h_guard, Kc: 3.23, Ti: 30.9}}
-  - {name: level_2, plugin: pi, mv: v2, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.801, Ti: 80.0}}
-  - {name: guard_3, plugin: pi, mv: v2, period: sample, params: {cv: h3, sp: h_guard, Kc: 2.11, Ti: 23.3}}
+agents:  # priority: for `design check` only (the run ignores it); the overflow guards are safety overrides
+  - {name: level_1, plugin: pi, mv: v1, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.604, Ti: 63.4}, priority: comfort}
+  - {name: guard_4, plugin: pi, mv: v1, period: sample, params: {cv: h4, sp: h_guard, Kc: 3.23, Ti: 30.9}, priority: safety}
+  - {name: level_2, plugin: pi, mv: v2, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.801, Ti: 80.0}, priority: comfort}
+  - {name: guard_3, plugin: pi, mv: v2, period: sample, params: {cv: h3, sp: h_guard, Kc: 2.11, Ti: 23.3}, priority: safety}
 orchestrator:
   plugin: selector_chain
   period: sample

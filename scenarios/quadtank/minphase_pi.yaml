@@ -18,9 +18,9 @@
 # these from the model and checks them.
 architecture: minphase_pi
 description: P- decentralised PI, diagonal pairing by the RGA, SIMC tuning, no overrides.
-agents:
-  - {name: level_1, plugin: pi, mv: v1, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.604, Ti: 63.4}}
-  - {name: level_2, plugin: pi, mv: v2, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.801, Ti: 80.0}}
+agents:  # priority: for `design check` only (the run ignores it); a level loop is a comfort loop
+  - {name: level_1, plugin: pi, mv: v1, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.604, Ti: 63.4}, priority: comfort}
+  - {name: level_2, plugin: pi, mv: v2, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.801, Ti: 80.0}, priority: comfort}
 orchestrator:
   plugin: selector_chain
   period: sample

@@ -16,17 +16,17 @@ prompts:
   guard_system: prompts/guard_system.txt
   guard_identity: prompts/guard_identity.txt
   guard_state: prompts/guard_state.txt
-agents:
-  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}}
+agents:  # priority: for `design check` only (the run ignores it); the overflow guards are safety overrides
+  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}, priority: comfort}
   - {name: guard_4, plugin: llm, mv: v1, period: operator,
      params: {cv: h4, sp: h_guard, constraint: upper, u_idle: 10, u_saturate: 0, pb: 2, rate_max: 300,
               lever_b: false, mv_label: pump v1,
-              prompts: {system: guard_system, identity: guard_identity, state: guard_state}}}
-  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}}
+              prompts: {system: guard_system, identity: guard_identity, state: guard_state}}, priority: safety}
+  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}, priority: comfort}
   - {name: guard_3, plugin: llm, mv: v2, period: operator,
      params: {cv: h3, sp: h_guard, constraint: upper, u_idle: 10, u_saturate: 0, pb: 2, rate_max: 300,
               lever_b: false, mv_label: pump v2,
-              prompts: {system: guard_system, identity: guard_identity, state: guard_state}}}
+              prompts: {system: guard_system, identity: guard_identity, state: guard_state}}, priority: safety}
 orchestrator:
   plugin: selector_chain
   period: sample

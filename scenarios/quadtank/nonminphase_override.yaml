@@ -13,11 +13,11 @@
 # (quadtank_pi); the two give byte-identical trajectories.
 architecture: nonminphase_override
 description: P+ decentralised PI with MIN-selector PI overrides on the upper tanks.
-agents:
-  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}}
-  - {name: guard_4, plugin: pi, mv: v1, period: sample, params: {cv: h4, sp: h_guard, Kc: 1.80, Ti: 40.0}}
-  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}}
-  - {name: guard_3, plugin: pi, mv: v2, period: sample, params: {cv: h3, sp: h_guard, Kc: 1.30, Ti: 39.7}}
+agents:  # priority: for `design check` only (the run ignores it); the overflow guards are safety overrides
+  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}, priority: comfort}
+  - {name: guard_4, plugin: pi, mv: v1, period: sample, params: {cv: h4, sp: h_guard, Kc: 1.80, Ti: 40.0}, priority: safety}
+  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}, priority: comfort}
+  - {name: guard_3, plugin: pi, mv: v2, period: sample, params: {cv: h3, sp: h_guard, Kc: 1.30, Ti: 39.7}, priority: safety}
 orchestrator:
   plugin: selector_chain
   period: sample

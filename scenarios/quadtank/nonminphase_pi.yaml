@@ -21,9 +21,9 @@
 # these from the model and checks them.
 architecture: nonminphase_pi
 description: P+ decentralised PI, crossed pairing by the RGA, SIMC tuning, no overrides.
-agents:
-  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}}
-  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}}
+agents:  # priority: for `design check` only (the run ignores it); a level loop is a comfort loop
+  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}, priority: comfort}
+  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}, priority: comfort}
 orchestrator:
   plugin: selector_chain
   period: sample

@@ -10,15 +10,15 @@
 # integral memory (lever_b false): the band alone bounds the level.
 architecture: nonminphase_rule
 description: P+ decentralised PI with rule-operator overflow guards in MIN selectors.
-agents:
-  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}}
+agents:  # priority: for `design check` only (the run ignores it); the overflow guards are safety overrides
+  - {name: level_2, plugin: pi, mv: v1, period: sample, params: {cv: h2, sp: sp_h2, Kc: 0.316, Ti: 124.6}, priority: comfort}
   - {name: guard_4, plugin: rule, mv: v1, period: operator,
      params: {cv: h4, sp: h_guard, constraint: upper, u_idle: 10, u_saturate: 0, pb: 2, rate_max: 300,
-              lever_b: false, mv_label: pump v1}}
-  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}}
+              lever_b: false, mv_label: pump v1}, priority: safety}
+  - {name: level_1, plugin: pi, mv: v2, period: sample, params: {cv: h1, sp: sp_h1, Kc: 0.268, Ti: 85.1}, priority: comfort}
   - {name: guard_3, plugin: rule, mv: v2, period: operator,
      params: {cv: h3, sp: h_guard, constraint: upper, u_idle: 10, u_saturate: 0, pb: 2, rate_max: 300,
-              lever_b: false, mv_label: pump v2}}
+              lever_b: false, mv_label: pump v2}, priority: safety}
 orchestrator:
   plugin: selector_chain
   period: sample

@@ -120,7 +120,7 @@ add("units", "agent period -60 s in the file", arch=sub(ARCH, b"mv: u1, period: 
 # find without a plant: `validate ARCH.yaml` alone must give run's line
 add("names", "unknown agent in the chain in the file", arch=sub(ARCH, b"min: [tc_5]", b"min: [tc_9]"))
 add("numbers", "clip [100, 0] in the file", arch=sub(ARCH, b"clip: [0, 100]", b"clip: [100, 0]"))
-add("units", "PI Ti 0 s in the file", arch=sub(ARCH, b"Ti: 334 s}}", b"Ti: 0 s}}"))
+add("units", "PI Ti 0 s in the file", arch=sub(ARCH, b"Ti: 334 s}", b"Ti: 0 s}"))
 add("names", "network starting with min in the file", arch=sub(ARCH, b"- init: u0", b"- min: [tc_20]"))
 add("names", "agent of another MV in a network in the file", arch=sub(ARCH, b"- direct: tc_heater", b"- direct: tc_5"))
 add("numbers", "rule u_saturate equal to u_idle in the file",

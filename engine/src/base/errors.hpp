@@ -14,6 +14,9 @@ enum ExitCode : int {
   kComplete = 0,   // the run completed, or every file checked is valid
   kRunFailed = 1,  // the run started and failed: RunError and anything unforeseen
   kBadInput = 2,   // a file, a key or a command-line option is wrong: ConfigError
+  // A check that read valid input and found it wrong (`design check` with an
+  // error among its findings): the class of a run that started and failed.
+  kCheckFailed = kRunFailed,
 };
 
 /** A problem with the value at @c pointer (RFC 6901, e.g. "/agents/3/plugin"). */

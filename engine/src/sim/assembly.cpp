@@ -15,6 +15,7 @@
 #include "plant/noise.hpp"
 #include "base/sha256.hpp"
 #include "sim/figure_spec.hpp"
+#include "sim/final_clip.hpp"
 #include "sim/initial_state.hpp"
 
 namespace arcmas {
@@ -66,8 +67,8 @@ const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const
 }  // namespace
 
 Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part,
-                   const LlmReplay* replay)
-    : config(config) {
+                   const LlmReplay* replay, FinalClipPolicy final_clips)
+    : config(config), final_clips_(final_clips) {
   for (const auto& dir : config.plugin_path) loader.add_search_dir(dir);
   if (part == ConfigPart::architecture) {
     build_architecture_alone(doc, loader);
@@ -419,6 +420,7 @@ void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {
 void Assembly::read_network(Document& doc) {
   places.assign(input_names.size(), std::vector<StagePlace>(elements.size()));
   mv_bounds.assign(input_names.size(), MvBounds{});
+  final_clips.assign(input_names.size(), FinalClip{});
   request_sources.assign(input_names.size(), std::vector<RequestSource>(elements.size()));
   for (std::size_t m = 0; m < inputs.size() && m < input_names.size(); ++m)
     if (inputs[m].range_given) mv_bounds[m].range = std::make_pair(inputs[m].min, inputs[m].max);
@@ -440,29 +442,10 @@ void Assembly::read_network(Document& doc) {
   for (std::size_t m = 0; m < input_names.size(); ++m) {
     const auto it = network.find(input_names[m]);
     if (it == network.end() || !it->is_array()) continue;
-    // The final clip: a clip after the last stage that selects a request
-    // (a rate limit after it moves the value from one within the clip).
-    std::optional<std::pair<double, double>> final_clip;
-    bool clip_unknown = false;  // a clip whose bounds the arbiter does not describe
-    int clip_stage = -1;
     for (const auto& st : *it) {
       if (!st.is_object() || !st.contains("stage") || !st.at("stage").is_number_integer()) continue;
       const int k = st.at("stage").get<int>();
       const std::string kind = st.value("selector", std::string{});
-      if (kind == "clip") {
-        const auto lo = st.find("lo"), hi = st.find("hi");
-        if (lo != st.end() && hi != st.end() && lo->is_number() && hi->is_number()) {
-          final_clip = std::make_pair(lo->get<double>(), hi->get<double>());
-          clip_stage = k;
-        } else {
-          clip_unknown = true;
-        }
-        continue;
-      }
-      if (kind != "rate_limit") {
-        final_clip.reset();
-        clip_unknown = false;
-      }
       for (const auto& member : st.value("members", nlohmann::json::array())) {
         if (!member.is_string()) continue;
         const std::string name = member.get<std::string>();
@@ -486,24 +469,16 @@ void Assembly::read_network(Document& doc) {
           }
       }
     }
-    const InputInfo& in = inputs[m];
-    const std::string& mv = input_names[m];
-    if (final_clip) {
-      mv_bounds[m].clip = final_clip;
-      if (in.range_given && (final_clip->first < in.min || final_clip->second > in.max))
-        fail(doc, fmt::format("{}/params/mvs/{}/{}/clip", config.arbiter.pointer, mv, clip_stage),
-             fmt::format("the final clip of '{}' is [{}, {}], outside the plant's range {} to {}{}", mv,
-                         final_clip->first, final_clip->second, in.min, in.max,
-                         in.signal.unit.empty() ? "" : " " + in.signal.unit));
-    } else if (!clip_unknown) {
-      host_logger().warn(
-          "{}: the network of MV '{}' ends with no clip; {}", config.arbiter.plugin, mv,
-          in.range_given ? fmt::format("the host clips its commands to the plant's range {} to {}{} and counts "
-                                       "them (mv_outside_range_{})",
-                                       in.min, in.max, in.signal.unit.empty() ? "" : " " + in.signal.unit, mv)
-                         : std::string("the plant declares no range for it either, so its commands reach the "
-                                       "plant as they are"));
+    FinalClip clip = final_clip_of(*it, input_names[m], inputs[m]);
+    if (clip.clip) mv_bounds[m].clip = clip.clip;
+    const std::string at = fmt::format("{}/params/mvs/{}", config.arbiter.pointer, input_names[m]);
+    if (final_clips_ == FinalClipPolicy::enforce) {
+      if (clip.verdict == FinalClip::Verdict::outside)
+        fail(doc, fmt::format("{}/{}/clip", at, clip.stage), clip.message);
+      if (clip.verdict == FinalClip::Verdict::missing)
+        host_logger().warn("{}: {}", config.arbiter.plugin, clip.message);
     }
+    final_clips[m] = std::move(clip);
   }
 }
 

@@ -22,6 +22,7 @@
 #include "sim/agent_slot.hpp"
 #include "sim/column_layout.hpp"
 #include "sim/command_conditioning.hpp"
+#include "sim/final_clip.hpp"
 #include "sim/initial_state.hpp"
 #include "sim/metrics.hpp"
 #include "sim/mv_bounds.hpp"
@@ -30,6 +31,13 @@
 #include "sim/worker_pool.hpp"
 
 namespace arcmas {
+
+/** What the assembly does with each MV's final clip (sim/final_clip.hpp):
+ *  enforce, as a run does (refuse a clip outside the plant's range, warn of
+ *  a missing one), or only record the verdicts in Assembly::final_clips,
+ *  for a caller that reports them itself (`design check`). */
+enum class FinalClipPolicy { enforce,
+                             record };
 
 class Assembly {
  public:
@@ -43,9 +51,9 @@ class Assembly {
    *  make every check of their own that needs no plant; nothing else is
    *  built. With
    *  @p replay, the router answers every LLM call from a recorded cassette
-   *  (see llm/llm_router.hpp). */
+   *  (see llm/llm_router.hpp). @p final_clips: see FinalClipPolicy. */
   Assembly(Document& doc, const RunConfig& config, PluginLoader& loader, ConfigPart part = ConfigPart::run,
-           const LlmReplay* replay = nullptr);
+           const LlmReplay* replay = nullptr, FinalClipPolicy final_clips = FinalClipPolicy::enforce);
   ~Assembly();
   Assembly(const Assembly&) = delete;
   Assembly& operator=(const Assembly&) = delete;
@@ -87,6 +95,7 @@ class Assembly {
   nlohmann::json network = nlohmann::json::object();  // the orchestrator's network, {} if it gives none
   std::vector<std::vector<StagePlace>> places;        // [mv][element]: its stage in that MV's network
   std::vector<MvBounds> mv_bounds;                    // per MV: the plant's declared range, the final clip
+  std::vector<FinalClip> final_clips;                 // per MV: the verdict on its final clip (missing without a network)
   std::vector<std::vector<RequestSource>> request_sources;  // [mv][element]: where its request is read
   /** A controller's conditioning as declared, at its t = 0 state; the
    *  arbitration tier runs a copy. Empty for an orchestrator. */
@@ -103,14 +112,17 @@ class Assembly {
   void build_agents(Document& doc, PluginLoader& loader);
   void build_arbiter(Document& doc, PluginLoader& loader);
   /** The network's stages per MV, the MVs' bounds and the elements'
-   *  request sources; warns of an MV whose network ends with no clip and
-   *  refuses a final clip outside the plant's range (located at it). */
+   *  request sources, and each MV's final clip; under
+   *  FinalClipPolicy::enforce it warns of an MV whose network ends with no
+   *  clip and refuses a final clip outside the plant's range (located at it). */
   void read_network(Document& doc);
   void build_supervisor(Document& doc, PluginLoader& loader);
   void build_columns();
   void build_metrics(Document& doc, bool scenario_only);
   /** A caller's way into the router: its own reply slot and cassette name. */
   LlmCallFn llm_caller(LlmCallerKind kind, const std::string& name);
+
+  FinalClipPolicy final_clips_{FinalClipPolicy::enforce};
 };
 
 /** The run's state at its start, sized for @p assembly: the initial plant

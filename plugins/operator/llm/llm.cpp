@@ -231,7 +231,10 @@ LlmOperator& LlmOperator::operator=(LlmOperator&&) noexcept = default;
 
 nlohmann::json LlmOperator::describe() const {
   // "cv": the signal it controls, for a supervisor's view of the agents.
-  return {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  // Its side, envelope and request range, for `design check`.
+  d.update(rule::describe_envelope(id_.law));
+  return d;
 }
 
 void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double trend, double binding_s,

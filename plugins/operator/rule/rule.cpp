@@ -15,7 +15,10 @@ RuleOperator::RuleOperator(const sdk::Params& params, const sdk::Context& contex
 nlohmann::json RuleOperator::describe() const {
   // No state is shared between instances, so agents may be polled in parallel.
   // "cv": the signal it controls, for a supervisor's view of the agents.
-  return {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  // Its side, envelope and request range, for `design check`.
+  d.update(rule::describe_envelope(id_.law));
+  return d;
 }
 
 sdk::Proposal RuleOperator::propose(const sdk::Observation& obs) {

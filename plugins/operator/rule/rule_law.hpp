@@ -107,6 +107,25 @@ struct Step {
   double u_extra{0.0};  ///< Lever-B term added to every request [MV unit]
 };
 
+/** What a constraint defender says of itself in its describe(), for a host
+ *  that checks its place in a selector chain: the side it defends, its
+ *  u_idle and u_saturate, and the range every request lies in, from u_idle
+ *  to u_saturate, or with Lever B on to the end of the MV's range beyond
+ *  u_saturate (the integral term pushes past it). */
+inline nlohmann::json describe_envelope(const Settings& s) {
+  double lo = std::min(s.u_idle, s.u_saturate), hi = std::max(s.u_idle, s.u_saturate);
+  if (s.lever_b) {
+    if (s.u_saturate > s.u_idle)
+      hi = std::max(hi, s.u_max);
+    else
+      lo = std::min(lo, s.u_min);
+  }
+  return {{"constraint", s.constraint == Constraint::lower ? "lower" : "upper"},
+          {"u_idle", s.u_idle},
+          {"u_saturate", s.u_saturate},
+          {"request_range", {lo, hi}}};
+}
+
 /** The law's state: the integral, the last proposal sent, the last
  *  applied MV. */
 class Law {

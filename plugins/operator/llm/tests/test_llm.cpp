@@ -750,7 +750,13 @@ TEST_CASE("llm: through the C ABI") {
   arcmas_instance h = d->create(&fake.raw, cc1000().dump().c_str(), ctx.c_str());
   REQUIRE(h != nullptr);
   auto* vt = static_cast<const arcmas_operator_vtable*>(d->vtable);
-  CHECK(json::parse(vt->describe(h)) == json{{"log", "every_poll"}, {"concurrent", true}, {"cv", "C"}});
+  CHECK(json::parse(vt->describe(h)) == json{{"log", "every_poll"},
+                                              {"concurrent", true},
+                                              {"cv", "C"},
+                                              {"constraint", "upper"},
+                                              {"u_idle", 0.0},
+                                              {"u_saturate", 100.0},
+                                              {"request_range", {0.0, 100.0}}});
   CHECK(vt->applied(h, 0, 0.0) == ARCMAS_OK);
   fake.script = {answer("ACTIVE", 25)};
   double s[] = {1000.0, 10.0, 5.0, 1000.0, 0.0, 50.0};

@@ -378,7 +378,37 @@ TEST_CASE("rule: record() carries every field, and the setpoint may come from a 
   from_signal["sp"] = "sp_cc_1000";
   auto cc = make(from_signal, "cc_1000");
   CHECK(poll(cc, 1025.0, 0).u == 75.0);
-  CHECK(op.describe() == json{{"log", "every_poll"}, {"concurrent", true}, {"cv", "T"}});
+  CHECK(op.describe() == json{{"log", "every_poll"},
+                              {"concurrent", true},
+                              {"cv", "T"},
+                              {"constraint", "lower"},
+                              {"u_idle", 100.0},
+                              {"u_saturate", 0.0},
+                              {"request_range", {0.0, 100.0}}});
+}
+
+TEST_CASE("rule: describe() gives the range of its requests, which Lever B widens to the MV's end") {
+  // A MIN-stage agent that asks for 80 % when idle and 20 % when saturated.
+  json params = tc5();
+  params["u_idle"] = 80.0;
+  params["u_saturate"] = 20.0;
+  auto bare = make(params);
+  CHECK(bare.describe().at("request_range") == json{20.0, 80.0});
+  // The integral term pushes past u_saturate, down to the range's 0.
+  params["lever_b"] = true;
+  params["Ti"] = 100.0;
+  auto with_b = make(params);
+  CHECK(with_b.describe().at("request_range") == json{0.0, 80.0});
+  CHECK(with_b.describe().at("constraint") == "lower");
+  // An upper limit pushed up, with Lever B: up to the range's 100.
+  json up = cc1000();
+  up["u_idle"] = 30.0;
+  up["u_saturate"] = 60.0;
+  up["lever_b"] = true;
+  up["Ti"] = 100.0;
+  auto cc = make(up, "cc_1000");
+  CHECK(cc.describe().at("request_range") == json{30.0, 100.0});
+  CHECK(cc.describe().at("constraint") == "upper");
 }
 
 TEST_CASE("rule: the hand-written record is record().dump() byte for byte") {
