@@ -28,6 +28,7 @@ nav:
       - The plugin SDK: sdk.md
       - Bringing your own plant: plant.md
       - The quadruple tank: quadtank.md
+      - Designing a chain: design.md
       - Reproducing the paper: paper.md
       - Testing: testing.md
       - Benchmarks: benchmarks.md

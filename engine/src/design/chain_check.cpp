@@ -118,11 +118,11 @@ void check_gain_consistency(const ChainFacts& f, const ChainLinearModel*, std::v
       if (i.sign != minority) continue;
       const ChainAgent& a = *i.agent;
       add(out, Severity::error, "gain-consistency", a.pointer,
-          fmt::format("'{}' takes {} to {} as {} rises (a {} limit it pushes {}), while {} take{} it to {}: the "
+          fmt::format("'{}' takes {} to {} as {} rises ({} limit it pushes {}), while {} take{} it to {}: the "
                       "plant has one gain from {} to {}, so one side has its constraint, or its u_idle and "
                       "u_saturate, the wrong way round",
                       a.name, a.cv, minority > 0 ? "rise" : "fall", a.mv,
-                      *a.constraint == Side::upper ? "upper" : "lower", pushes_up(a) ? "up" : "down",
+                      *a.constraint == Side::upper ? "an upper" : "a lower", pushes_up(a) ? "up" : "down",
                       quoted_list(others), others.size() == 1 ? "s" : "", minority > 0 ? "fall" : "rise", a.mv, a.cv));
     }
   }
@@ -133,7 +133,8 @@ void check_priority_order(const ChainFacts& f, const ChainLinearModel*, std::vec
   const bool any = std::any_of(f.agents.begin(), f.agents.end(),
                                [](const ChainAgent& a) { return a.priority != Priority::none; });
   if (!any) {
-    add(out, Severity::note, "priority-order", f.architecture_pointer,
+    if (!f.agents.empty())
+      add(out, Severity::note, "priority-order", f.architecture_pointer,
         "no agent declares a priority: the order of safety, comfort and economics agents is not checked");
     return;
   }
