@@ -302,6 +302,24 @@ TEST_CASE("unreachable: elements that can never win their stage or survive the s
   for (const auto& e : of_rule(check_chain(f), "unreachable", Severity::error))
     CHECK(e.pointer != "/orchestrator/params/mvs/u1/1/max/0");
 
+  // After a clip to [60, 100], a MAX member asking for at most 40 never wins;
+  // one asking for up to 70 may.
+  f = barn();
+  f.mvs[0].stages.insert(f.mvs[0].stages.begin() + 1, clip(1, "u1", 60, 100));
+  for (std::size_t k = 0; k < f.mvs[0].stages.size(); ++k) {
+    f.mvs[0].stages[k].index = static_cast<int>(k);
+    f.mvs[0].stages[k].pointer = "/orchestrator/params/mvs/u1/" + std::to_string(k);
+  }
+  f.mvs[0].stages[2] = stage(2, "u1", "max", {"tc_20"});  // in place of MIN(tc_5)
+  f.mvs[0].stages[3].members = {"cc_1000"};
+  agent(f, "tc_20").request_range = std::make_pair(0.0, 40.0);
+  errors = of_rule(check_chain(f), "unreachable", Severity::error);
+  REQUIRE(errors.size() == 1);
+  CHECK(errors[0].pointer == "/orchestrator/params/mvs/u1/2/max/0");
+  CHECK_THAT(errors[0].message, Contains("never below 60"));
+  agent(f, "tc_20").request_range = std::make_pair(0.0, 70.0);
+  CHECK(of_rule(check_chain(f), "unreachable", Severity::error).empty());
+
   // Unbounded requests (a PI agent) are never unreachable on their own account.
   f = barn();
   for (auto& a : f.agents) a.request_range.reset();

@@ -238,7 +238,12 @@ typedef struct arcmas_operator_vtable {
   /** Required. JSON: {"log":"every_poll"|"on_change", "concurrent": true|false};
    *  may be "{}". Agents marked concurrent that are due at the same instant
    *  are polled in parallel threads (their results are still applied in
-   *  declaration order); such an agent must not share mutable state. */
+   *  declaration order); such an agent must not share mutable state.
+   *  Optional keys: "cv" (the signal it controls), "reports_mode" (false:
+   *  it reports no mode) and, for an agent that defends one constraint,
+   *  "constraint" ("lower"|"upper"), "u_idle", "u_saturate" and
+   *  "request_range" ([lo, hi], where every request lies), with which
+   *  `arcmas design check` judges its place in a selector chain. */
   const char* (*describe)(arcmas_instance);
   /** Required. */
   int32_t (*propose)(arcmas_instance, const arcmas_observation*, arcmas_proposal*);
