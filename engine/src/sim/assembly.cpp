@@ -471,10 +471,10 @@ void Assembly::read_network(Document& doc) {
     }
     FinalClip clip = final_clip_of(*it, input_names[m], inputs[m]);
     if (clip.clip) mv_bounds[m].clip = clip.clip;
-    const std::string at = fmt::format("{}/params/mvs/{}", config.arbiter.pointer, input_names[m]);
     if (final_clips_ == FinalClipPolicy::enforce) {
       if (clip.verdict == FinalClip::Verdict::outside)
-        fail(doc, fmt::format("{}/{}/clip", at, clip.stage), clip.message);
+        fail(doc, fmt::format("{}/params/mvs/{}/{}/clip", config.arbiter.pointer, input_names[m], clip.stage),
+             clip.message);
       if (clip.verdict == FinalClip::Verdict::missing)
         host_logger().warn("{}: {}", config.arbiter.plugin, clip.message);
     }
