@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -13,55 +14,94 @@ namespace arcmas {
 namespace {
 
 // What the writers put in a line, calibrated on real runs: the shipped
-// architectures on Case IIB (74 000 s), A on the four-day scenario and the
-// quadruple tank's minphase with its PI and LLM architectures, at levels
-// full and metrics, with compression none, gzip and zstd at level 1:
+// architectures on Case IIB (74 000 s), A, Rule-MAS and B on the four-day
+// scenario and the quadruple tank's minphase with its PI, rule, LLM and
+// controller architectures, at levels full, decimated and metrics, with
+// compression none, gzip and zstd at level 1:
 //   tools/bench/output_sizes.py build/release/bin/arcmas \
 //     scenarios/cowbarn/case_iib.yaml,scenarios/cowbarn/{arc,arc_mas,rule_mas,llm_mas_b,llm_mas_c,monolith_d}.yaml \
 //     scenarios/cowbarn/case_iib.yaml,scenarios/cowbarn/llm_mas_b.yaml,outputs.cassette=deduplicated \
-//     scenarios/cowbarn/mixed_4day.yaml,scenarios/cowbarn/arc_mas.yaml \
-//     scenarios/quadtank/minphase.yaml,scenarios/quadtank/minphase_{pi,llm}.yaml
+//     scenarios/cowbarn/mixed_4day.yaml,scenarios/cowbarn/{arc_mas,rule_mas,llm_mas_b}.yaml \
+//     scenarios/quadtank/minphase.yaml,scenarios/quadtank/minphase_{pi,rule,llm,controller}.yaml
 // (bash's braces make one RUN per architecture). Each constant is the
-// rounded middle of what it prints. Measured
-// spread around these: trajectory 0.8-1.1x, event logs 0.5-1.5x, cassette
-// 0.6-1.2x, compressed files up to 2x either way (a constant column or a
-// repeated record compresses far better than a noisy one).
+// rounded middle of what it prints (decimated measured as well, at
+// record_period 60 s on Case IIB and 600 s on the four-day scenario). The
+// whole estimate of every one of these runs, at each level and codec
+// measured, is within 25 % of what the run wrote: 0.84-1.24 of it. A part alone can be further off
+// (an event log 0.6-1.5x, a compressed orchestrator log up to 2x): the
+// parts that dominate a run are the close ones.
 namespace calibrated {
 // trajectory.csv, plain: 7.8-11.5 bytes a number with its comma (Case IIB
 // 7.9, four-day 8.7, quadruple tank 11.5), 4.2-8 a label column.
 constexpr double kTrajectoryValue = 9.0;
 constexpr double kTrajectoryLabel = 5.5;
-// Plain bytes a line: agents polled every poll with an LLM answer 470-512;
-// PI and rule agents 161-185; the orchestrator (or a controller's own log
-// of its steps in orchestrator.jsonl) 243-401, 1308 for the LLM monolith's;
-// a supervisor tick 1570; controller.jsonl 1256 (the monolith's).
+// Plain bytes a line of an agent's log: 470-512 for an agent with an LLM
+// (every poll); 175-186 for a rule agent (every poll: its mode is news);
+// 161-163 for a PI agent (logged on change). The orchestrator (or a
+// controller's own log of its steps in orchestrator.jsonl) 242-401, 1308
+// for the LLM monolith's; a supervisor tick 1466-1570; controller.jsonl
+// 1256 (the monolith's).
 constexpr double kAgentLlmLine = 500;
-constexpr double kAgentLine = 170;
-constexpr double kOrchestratorLine = 350;
-constexpr double kSupervisorLine = 1600;
-constexpr double kControllerLine = 1300;
-// A logged-on-change agent or orchestrator writes a line every log_period
-// and at each change between: 1.0-1.3 lines (1.96 for the four-day
-// orchestrator) a log_period, never more than one a poll.
+constexpr double kAgentPolledLine = 185;
+constexpr double kAgentLine = 162;
+constexpr double kOrchestratorLine = 320;
+constexpr double kLlmControllerStepLine = 1300;
+constexpr double kSupervisorLine = 1500;
+constexpr double kControllerLine = 1260;
+// A logged-on-change agent writes a line every log_period and at each
+// change between: 1.0-1.3 lines a log_period, never more than one a poll.
+// The orchestrator's winner changes only when what it combines changes:
+// when every agent (or a controller's LLM) is polled at a multiple of its
+// log cadence, each change falls on a periodic record and it writes one
+// line a log_period (Case IIB B, C, Rule-MAS: 1.0-1.03); with agents
+// polled faster (PI loops at the sample period) 1.3 (Case IIB) to 1.96
+// (four-day) lines a log_period.
 constexpr double kChangeLines = 1.3;
-// llm/calls.jsonl: 3340 (quadruple tank) to 6510 (Case IIB B and C) bytes a
-// call verbatim, 4670 for the monolith; deduplicated, 0.4 of that.
+constexpr double kOrchestratorChangeLines = 1.5;
+// llm/calls.jsonl verbatim, a line per call: the request's messages are
+// the prompt templates the caller names, filled in, and then its context,
+// answer schema and answer. An operator agent's line is the bytes of its
+// templates plus 1850 (Case IIB 6460-6530 for 4788 template bytes, the
+// quadruple tank 3340 for 1487); the LLM monolith fills in lists of
+// signals and a history (1.85x its templates, plus 1650: 4671); the LLM
+// supervisor 1.6x plus 3700 (7810). A caller that names no template:
+// 4600. Deduplicated, 0.4 of that.
+struct CallLine {
+  double template_factor, fixed;
+};
+constexpr CallLine kAgentCall{1.0, 1850};
+constexpr CallLine kControllerCall{1.85, 1650};
+constexpr CallLine kSupervisorCall{1.6, 3700};
 constexpr double kCassetteCall = 4600;
 constexpr double kDeduplicated = 0.4;
-// The manifest (9-30 kB: the resolved document, the prompts' text) and
-// metrics.json (about 1 kB).
-constexpr double kFixed = 15000;
-// Compressed bytes over plain, at level 1 (higher levels write less):
-//                               gzip   zstd
-// trajectory.csv                0.26-0.33  0.21-0.28
-// agents, orchestrator, ...     0.05-0.30  0.04-0.24
-// calls.jsonl verbatim          0.07-0.10  0.03-0.06
-// calls.jsonl deduplicated      0.10       0.07
+// manifest.json holds the resolved document pretty-printed (2.2-2.6 bytes
+// for each byte of its compact JSON), the prompts' text and about 1 kB
+// more (plugins, inputs, files); metrics.json about 1 kB.
+constexpr double kManifestPerDocumentByte = 2.4;
+constexpr double kFixed = 2000;
+// Compressed bytes over plain, at level 1 (higher levels write less). A
+// log whose records repeat from one line to the next (an agent polled with
+// a mode, an orchestrator whose inputs are held between polls, a
+// supervisor) compresses several times better than one whose every line
+// holds new doubles (a PI agent's log, the orchestrator of PI loops):
+//                                         gzip        zstd
+// trajectory.csv                          0.26-0.33   0.21-0.28
+// agents polled with a mode               0.12-0.15   0.11-0.13
+// agents logged on change (PI)            0.26-0.30   0.23-0.25
+// orchestrator, inputs held between polls 0.04-0.09   0.017-0.07
+// orchestrator of PI loops                0.16-0.22   0.12-0.20
+// supervisor.jsonl, controller.jsonl      0.10-0.14   0.07-0.11
+// calls.jsonl verbatim                    0.07-0.095  (see below)
+// calls.jsonl deduplicated                0.10        (see below)
+// zstd's window holds the earlier calls' prompts, so what it writes of a
+// call is what changed: 175-210 bytes a call, in either cassette format,
+// whatever the prompts' length.
 struct Ratios {
-  double trajectory, log, cassette, deduplicated;
+  double trajectory, polled_log, changed_log, held_orchestrator, orchestrator, other_log, cassette, deduplicated;
 };
-constexpr Ratios kGzip{0.30, 0.20, 0.09, 0.10};
-constexpr Ratios kZstd{0.25, 0.15, 0.035, 0.07};
+constexpr Ratios kGzip{0.30, 0.14, 0.28, 0.05, 0.20, 0.12, 0.085, 0.10};
+constexpr Ratios kZstd{0.25, 0.12, 0.24, 0.03, 0.18, 0.09, 0, 0};
+constexpr double kZstdCall = 190;
 }  // namespace calibrated
 
 /** Events of period @p p in [start, end): ceil((end - start) / p). */
@@ -91,6 +131,35 @@ std::string period_key(const Document& doc, const std::string& element) {
 
 std::string seconds_text(SimTime t) { return fmt::format("{:g} s", to_seconds(t)); }
 
+/** Bytes of the prompt templates the element at @p pointer names: every
+ *  string among its keys' values that is the name of one, each once. */
+double named_prompt_bytes(const Document& doc, const std::string& pointer, const PromptFiles& prompts) {
+  const nlohmann::json::json_pointer p(pointer);
+  if (prompts.empty() || !doc.json.contains(p)) return 0;
+  std::set<std::string> names;
+  std::vector<const nlohmann::json*> todo{&doc.json.at(p)};
+  while (!todo.empty()) {
+    const nlohmann::json* j = todo.back();
+    todo.pop_back();
+    if (j->is_string()) names.insert(j->get<std::string>());
+    if (j->is_structured())
+      for (const auto& v : *j) todo.push_back(&v);
+  }
+  double bytes = 0;
+  for (const auto& f : prompts.files())
+    if (names.count(f.name)) bytes += static_cast<double>(f.text.size());
+  return bytes;
+}
+
+/** Plain bytes of one call of a caller whose templates are @p template_bytes. */
+double call_line(const calibrated::CallLine& kind, double template_bytes) {
+  if (template_bytes <= 0) return calibrated::kCassetteCall;
+  return kind.fixed + kind.template_factor * template_bytes;
+}
+
+/** True when @p period is a whole multiple of @p cadence. */
+bool multiple_of(SimTime period, SimTime cadence) { return cadence > 0 && period > 0 && period % cadence == 0; }
+
 }  // namespace
 
 RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only) {
@@ -113,7 +182,11 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
   samples_why_ = fmt::format("{}{} at a sample period of {}", seconds_text(c.duration),
                              c.warmup > 0 ? " and a warmup of " + seconds_text(c.warmup) : std::string(),
                              seconds_text(c.sample_period));
-  total_.bytes = calibrated::kFixed;
+  // The manifest and metrics.json: the resolved document, the prompts.
+  double prompt_bytes = 0;
+  for (const auto& f : a.prompts.files()) prompt_bytes += static_cast<double>(f.text.size());
+  total_.bytes = calibrated::kFixed + prompt_bytes +
+                 calibrated::kManifestPerDocumentByte * static_cast<double>(doc.json.dump().size());
 
   if (records) {
     // A number per column (t, states, measurements, MVs, lags, disturbances,
@@ -130,46 +203,53 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
   }
   if (scenario_only) return;
 
-  // The LLM callers: what the budget counts as calls.
+  // The LLM callers: what the budget counts as calls, and what each
+  // writes into the cassette.
   struct Caller {
     double calls;
     SimTime period;
     std::string key, who;
+    double line;  // plain bytes a call
   };
   std::vector<Caller> callers;
-  double agent_lines = 0, agent_bytes_plain = 0;
+  double agent_lines = 0, agent_bytes_plain = 0, agent_bytes = 0;
   SimTime agent_cadence = 0;
   std::string agent_key;
+  const std::string arbiter_at = c.arbiter_is_controller ? "/controller" : "/orchestrator";
+  const std::string arbiter_key = period_key(doc, arbiter_at);
+  const SimTime arbiter_cadence = std::max(c.arbiter.period, c.log_period);
+  // Whether what the arbiter combines changes only on its periodic records.
+  bool inputs_held = !a.agents.empty();
   for (std::size_t i = 0; i < a.agents.size(); ++i) {
     const AgentSlot& s = a.agents[i];
     const std::string at = "/agents/" + std::to_string(i);
     const std::string key = period_key(doc, at);
     const bool llm = !s.instance->backend_references().empty();
-    if (llm) callers.push_back({events(span, s.config.period), s.config.period, key, "agent " + s.config.name});
+    if (!multiple_of(s.config.period, arbiter_cadence)) inputs_held = false;
+    if (llm)
+      callers.push_back({events(span, s.config.period), s.config.period, key, "agent " + s.config.name,
+                         call_line(calibrated::kAgentCall, named_prompt_bytes(doc, at, a.prompts))});
     if (!records) continue;
     const double polls = events(c.duration, s.config.period);
     const SimTime cadence = s.log_every_poll ? s.config.period : std::max(s.config.period, s.config.log_period);
     const double lines = s.log_every_poll ? polls : std::min(polls, events(c.duration, cadence) * calibrated::kChangeLines);
+    const double plain = lines * (llm ? calibrated::kAgentLlmLine
+                                  : s.log_every_poll ? calibrated::kAgentPolledLine
+                                                     : calibrated::kAgentLine);
     agent_lines += lines;
-    agent_bytes_plain += lines * (llm || s.log_every_poll ? calibrated::kAgentLlmLine : calibrated::kAgentLine);
+    agent_bytes_plain += plain;
+    agent_bytes += plain * (ratio ? (s.log_every_poll ? ratio->polled_log : ratio->changed_log) : 1.0);
     if (agent_cadence == 0 || cadence < agent_cadence) {
       agent_cadence = cadence;
       agent_key = key;
     }
   }
   if (agent_lines > 0)
-    add("agents/*.jsonl", agent_lines, agent_bytes_plain / agent_lines, ratio ? ratio->log : 1,
+    add("agents/*.jsonl", agent_lines, agent_bytes_plain / agent_lines, agent_bytes / agent_bytes_plain,
         blame(c.duration, agent_cadence, agent_key));
 
-  const std::string arbiter_at = c.arbiter_is_controller ? "/controller" : "/orchestrator";
-  const std::string arbiter_key = period_key(doc, arbiter_at);
-  if (records) {
-    const SimTime cadence = std::max(c.arbiter.period, c.log_period);
-    add("orchestrator.jsonl",
-        std::min(events(c.duration, c.arbiter.period), events(c.duration, cadence) * calibrated::kChangeLines),
-        calibrated::kOrchestratorLine, ratio ? ratio->log : 1, blame(c.duration, cadence, arbiter_key));
-  }
-  if (c.arbiter_is_controller && !a.arbiter->backend_references().empty()) {
+  const bool llm_controller = c.arbiter_is_controller && !a.arbiter->backend_references().empty();
+  if (llm_controller) {
     // A controller may ask its LLM less often than it steps; its
     // describe() then says how often ("llm_period_s").
     SimTime period = c.arbiter.period;
@@ -179,32 +259,50 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
       period = static_cast<SimTime>(std::llround(it->get<double>() * 1e6));
       key = "/controller";
     }
-    callers.push_back({events(span, period), period, key, "controller " + c.arbiter.plugin});
+    inputs_held = multiple_of(period, arbiter_cadence);
+    callers.push_back({events(span, period), period, key, "controller " + c.arbiter.plugin,
+                       call_line(calibrated::kControllerCall, named_prompt_bytes(doc, "/controller", a.prompts))});
     if (records)
-      add("controller.jsonl", events(c.duration, period), calibrated::kControllerLine, ratio ? ratio->log : 1,
+      add("controller.jsonl", events(c.duration, period), calibrated::kControllerLine, ratio ? ratio->other_log : 1,
           blame(c.duration, period, key));
+  }
+  if (records) {
+    const double lines =
+        inputs_held ? events(c.duration, arbiter_cadence)
+                    : std::min(events(c.duration, c.arbiter.period),
+                               events(c.duration, arbiter_cadence) * calibrated::kOrchestratorChangeLines);
+    add("orchestrator.jsonl", lines, llm_controller ? calibrated::kLlmControllerStepLine : calibrated::kOrchestratorLine,
+        ratio ? (inputs_held ? ratio->held_orchestrator : ratio->orchestrator) : 1,
+        blame(c.duration, arbiter_cadence, arbiter_key));
   }
   if (c.supervisor) {
     if (!a.supervisor->backend_references().empty())
       callers.push_back({events(span, c.supervisor->period), c.supervisor->period, "/supervisory_period",
-                         "supervisor " + c.supervisor->plugin});
+                         "supervisor " + c.supervisor->plugin,
+                         call_line(calibrated::kSupervisorCall, named_prompt_bytes(doc, "/supervisor", a.prompts))});
     if (records)
       add("supervisor.jsonl", events(c.duration, c.supervisor->period), calibrated::kSupervisorLine,
-          ratio ? ratio->log : 1, blame(c.duration, c.supervisor->period, "/supervisory_period"));
+          ratio ? ratio->other_log : 1, blame(c.duration, c.supervisor->period, "/supervisory_period"));
   }
 
   const Caller* most = nullptr;
+  double cassette_plain = 0;
   for (const auto& caller : callers) {
     total_.llm_calls += caller.calls;
+    cassette_plain += caller.calls * caller.line * (o.dedup_cassette ? calibrated::kDeduplicated : 1.0);
     if (!most || caller.calls > most->calls) most = &caller;
   }
   if (most) {
     llm_key_ = blame(span, most->period, most->key);
     llm_why_ = fmt::format("{} calls of {} every {}", count_text(most->calls), most->who, seconds_text(most->period));
-    if (o.keep_cassette)
-      add("llm/calls.jsonl", total_.llm_calls,
-          calibrated::kCassetteCall * (o.dedup_cassette ? calibrated::kDeduplicated : 1.0),
-          ratio ? (o.dedup_cassette ? ratio->deduplicated : ratio->cassette) : 1, llm_key_);
+    if (o.keep_cassette && total_.llm_calls > 0) {
+      // zstd keeps what repeats in its window: a call costs what changed.
+      const double cassette_ratio = o.compression == Compression::zstd
+                                        ? calibrated::kZstdCall * total_.llm_calls / cassette_plain
+                                        : ratio ? (o.dedup_cassette ? ratio->deduplicated : ratio->cassette)
+                                                : 1.0;
+      add("llm/calls.jsonl", total_.llm_calls, cassette_plain / total_.llm_calls, cassette_ratio, llm_key_);
+    }
   }
 }
 

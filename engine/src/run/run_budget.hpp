@@ -1,8 +1,10 @@
 // What one run will cost, worked out before its first sample: the samples
 // it takes, the LLM calls its agents, controller and supervisor make, and
 // the bytes it writes, from the scenario's duration and periods, each
-// element's period and the outputs (level, codec, cassette format). The
-// bytes per line of each file are calibrated on real runs (run_budget.cpp).
+// element's period, the prompt templates each LLM caller names and the
+// outputs (level, codec, cassette format). The bytes a line of each file,
+// and what each codec makes of it, are calibrated on real runs, to within
+// 25 % of what each of them wrote (run_budget.cpp).
 // A campaign or a compare adds the runs' estimates up (campaign/plan_budget.hpp).
 #pragma once
 
