@@ -65,7 +65,12 @@ constexpr double kOrchestratorChangeLines = 1.5;
 // quadruple tank 3340 for 1487); the LLM monolith fills in lists of
 // signals and a history (1.85x its templates, plus 1650: 4671); the LLM
 // supervisor 1.6x plus 3700 (7810). A caller that names no template:
-// 4600. Deduplicated, 0.4 of that.
+// 4600. Deduplicated, a message or schema of 256 bytes or more written
+// before is a hash: what stays of a call is its fixed part less the
+// schema's repeat (435) and a quarter of its filled-in templates (the
+// state message; the system and identity messages repeat). Measured: B
+// 2600 a call, the quadruple tank 2085, the monolith 2307 (0.85-1.0 of
+// this); a caller with no template 0.4 of its line.
 struct CallLine {
   double template_factor, fixed;
 };
@@ -73,6 +78,8 @@ constexpr CallLine kAgentCall{1.0, 1850};
 constexpr CallLine kControllerCall{1.85, 1650};
 constexpr CallLine kSupervisorCall{1.6, 3700};
 constexpr double kCassetteCall = 4600;
+constexpr double kDeduplicatedSchema = 435;
+constexpr double kDeduplicatedTemplates = 0.25;
 constexpr double kDeduplicated = 0.4;
 // manifest.json holds the resolved document pretty-printed (2.2-2.6 bytes
 // for each byte of its compact JSON), the prompts' text and about 1 kB
@@ -92,14 +99,14 @@ constexpr double kFixed = 2000;
 // orchestrator of PI loops                0.16-0.22   0.12-0.20
 // supervisor.jsonl, controller.jsonl      0.10-0.14   0.07-0.11
 // calls.jsonl verbatim                    0.07-0.095  (see below)
-// calls.jsonl deduplicated                0.10        (see below)
+// calls.jsonl deduplicated                0.10-0.12   (see below)
 // zstd's window holds the earlier calls' prompts, so what it writes of a
 // call is what changed: 175-210 bytes a call, in either cassette format,
 // whatever the prompts' length.
 struct Ratios {
   double trajectory, polled_log, changed_log, held_orchestrator, orchestrator, other_log, cassette, deduplicated;
 };
-constexpr Ratios kGzip{0.30, 0.14, 0.28, 0.05, 0.20, 0.12, 0.085, 0.10};
+constexpr Ratios kGzip{0.30, 0.14, 0.28, 0.05, 0.20, 0.12, 0.085, 0.11};
 constexpr Ratios kZstd{0.25, 0.12, 0.24, 0.03, 0.18, 0.09, 0, 0};
 constexpr double kZstdCall = 190;
 }  // namespace calibrated
@@ -151,9 +158,13 @@ double named_prompt_bytes(const Document& doc, const std::string& pointer, const
   return bytes;
 }
 
-/** Plain bytes of one call of a caller whose templates are @p template_bytes. */
-double call_line(const calibrated::CallLine& kind, double template_bytes) {
-  if (template_bytes <= 0) return calibrated::kCassetteCall;
+/** Plain bytes of one call of a caller whose templates are @p template_bytes,
+ *  in the cassette format @p deduplicated or not. */
+double call_line(const calibrated::CallLine& kind, double template_bytes, bool deduplicated) {
+  using namespace calibrated;
+  if (template_bytes <= 0) return kCassetteCall * (deduplicated ? kDeduplicated : 1.0);
+  if (deduplicated)
+    return kind.fixed - kDeduplicatedSchema + kDeduplicatedTemplates * kind.template_factor * template_bytes;
   return kind.fixed + kind.template_factor * template_bytes;
 }
 
@@ -209,7 +220,7 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
     double calls;
     SimTime period;
     std::string key, who;
-    double line;  // plain bytes a call
+    double line;  // plain bytes a call, in the cassette's format
   };
   std::vector<Caller> callers;
   double agent_lines = 0, agent_bytes_plain = 0, agent_bytes = 0;
@@ -228,7 +239,7 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
     if (!multiple_of(s.config.period, arbiter_cadence)) inputs_held = false;
     if (llm)
       callers.push_back({events(span, s.config.period), s.config.period, key, "agent " + s.config.name,
-                         call_line(calibrated::kAgentCall, named_prompt_bytes(doc, at, a.prompts))});
+                         call_line(calibrated::kAgentCall, named_prompt_bytes(doc, at, a.prompts), o.dedup_cassette)});
     if (!records) continue;
     const double polls = events(c.duration, s.config.period);
     const SimTime cadence = s.log_every_poll ? s.config.period : std::max(s.config.period, s.config.log_period);
@@ -261,7 +272,7 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
     }
     inputs_held = multiple_of(period, arbiter_cadence);
     callers.push_back({events(span, period), period, key, "controller " + c.arbiter.plugin,
-                       call_line(calibrated::kControllerCall, named_prompt_bytes(doc, "/controller", a.prompts))});
+                       call_line(calibrated::kControllerCall, named_prompt_bytes(doc, "/controller", a.prompts), o.dedup_cassette)});
     if (records)
       add("controller.jsonl", events(c.duration, period), calibrated::kControllerLine, ratio ? ratio->other_log : 1,
           blame(c.duration, period, key));
@@ -279,7 +290,7 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
     if (!a.supervisor->backend_references().empty())
       callers.push_back({events(span, c.supervisor->period), c.supervisor->period, "/supervisory_period",
                          "supervisor " + c.supervisor->plugin,
-                         call_line(calibrated::kSupervisorCall, named_prompt_bytes(doc, "/supervisor", a.prompts))});
+                         call_line(calibrated::kSupervisorCall, named_prompt_bytes(doc, "/supervisor", a.prompts), o.dedup_cassette)});
     if (records)
       add("supervisor.jsonl", events(c.duration, c.supervisor->period), calibrated::kSupervisorLine,
           ratio ? ratio->other_log : 1, blame(c.duration, c.supervisor->period, "/supervisory_period"));
@@ -289,7 +300,7 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
   double cassette_plain = 0;
   for (const auto& caller : callers) {
     total_.llm_calls += caller.calls;
-    cassette_plain += caller.calls * caller.line * (o.dedup_cassette ? calibrated::kDeduplicated : 1.0);
+    cassette_plain += caller.calls * caller.line;
     if (!most || caller.calls > most->calls) most = &caller;
   }
   if (most) {
