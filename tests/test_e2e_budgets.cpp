@@ -175,6 +175,13 @@ TEST_CASE("compare and sweep print the plan's estimate before the first run, and
   const double swept = bytes_under(tmp.path() / "sw" / "runs");
   CHECK(written_figure(sweep.output) <= 2 * swept);
   CHECK(written_figure(sweep.output) >= swept / 2);
+  // --emit-slurm runs nothing here: it prints the same plan before the
+  // array job is submitted.
+  const auto emit = run_command(fmt::format("({} sweep {} --out {} --emit-slurm 2>&1 >/dev/null)", cli_path().string(),
+                                            (tmp.path() / "tiny.yaml").string(), (tmp.path() / "slurm").string()));
+  INFO(emit.output);
+  REQUIRE(emit.exit_code == 0);
+  CHECK(emit.output == sweep.output.substr(0, sweep.output.find('\n') + 1));
 
   // Past its plan limit, a campaign is refused by validate and sweep,
   // located at its limits, with nothing written.

@@ -48,6 +48,10 @@ ExitCode emit_slurm(const SweepOptions& o) {
     check_script_paths(s);  // before anything is written under --out
     lock.emplace(lock_sweep_dir(o.out));
     const Campaign c = prepare_campaign(o.campaign, o.out, &*lock);
+    // What the array job will write, before it is submitted: each task
+    // prints the same line again as its sweep starts.
+    if (host_logger().should_log(spdlog::level::info))
+      fmt::print(stderr, "sweep: plan of {}\n", plan_budget(c.runs).summary());
     s.tasks = o.tasks > 0 ? std::min(o.tasks, c.runs.size()) : c.runs.size();
     s.jobs_per_task = o.jobs > 0 ? o.jobs : 1;
     s.partition = o.partition;
