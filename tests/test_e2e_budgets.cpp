@@ -5,6 +5,8 @@
 // compare print the plan's estimate first; every shipped file is inside them.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -240,4 +242,56 @@ TEST_CASE("Every shipped scenario, architecture pair and campaign is inside the 
   const auto campaign = run_cli("validate " + (source_dir() / "scenarios/cowbarn/campaigns/case_iib_seeds.yaml").string());
   INFO(campaign.output);
   CHECK(campaign.exit_code == 0);
+}
+
+TEST_CASE("The plan's bytes that sweep prints are within 25 % of what the sweep then writes") {
+  // The example campaign cut short (two seeds, 6000 s; its architectures,
+  // grid and outputs as shipped), then the same at the default outputs
+  // (every file, plain) and decimated with gzip. What the sweep wrote is
+  // every file under its directory, its own campaign.json and results too.
+  // B and C poll six agents every 60 s (100 calls a run), C's supervisor
+  // every 600 s (10): 6 x 600 + 6 x 610 calls.
+  const std::filesystem::path cowbarn = source_dir() / "scenarios" / "cowbarn";
+  std::string shipped = read_file(cowbarn / "campaigns" / "case_iib_seeds.yaml");
+  for (auto at = shipped.find("../"); at != std::string::npos; at = shipped.find("../", at))
+    shipped.replace(at, 3, cowbarn.string() + "/");
+  shipped = replace(shipped, "seeds: {count: 16, campaign_seed: 2024}", "seeds: [1, 2]\nset: [duration=6000]");
+  const std::string shipped_outputs = "outputs: {level: metrics, compression: zstd}";
+  struct Variant {
+    const char* name;
+    std::string campaign;
+    const char* cassette;
+    const char* trajectory;
+  };
+  const Variant variants[] = {
+      {"shipped", shipped, "calls.jsonl.zst", "trajectory.csv.zst"},
+      {"full", replace(shipped, shipped_outputs, ""), "calls.jsonl", "trajectory.csv"},
+      {"decimated",
+       replace(replace(shipped, shipped_outputs, "outputs: {level: decimated, compression: gzip}"),
+               "set: [duration=6000]", "set: [duration=6000, record_period=60]"),
+       "calls.jsonl.gz", "trajectory.csv.gz"}};
+  for (const auto& v : variants) {
+    TempDir tmp(std::string("budgets-written-") + v.name);
+    write_file(tmp.path() / "c.yaml", v.campaign);
+    const auto out = tmp.path() / "out";
+    const auto r = run_command(fmt::format("({} sweep {} --out {} --jobs 2 2>&1 >/dev/null)", cli_path().string(),
+                                           (tmp.path() / "c.yaml").string(), out.string()));
+    INFO(v.name << ": " << r.output);
+    REQUIRE(r.exit_code == 0);
+    // Printed before the first run starts.
+    const auto plan_at = r.output.find("sweep: plan of 18 runs: 54000 samples, 7260 LLM calls, about ");
+    REQUIRE(plan_at != std::string::npos);
+    CHECK(plan_at < r.output.find("sweep: 0/18 finished"));
+    // The outputs asked for are what was written: 12 cassettes (B and C),
+    // a trajectory per run but at level metrics.
+    std::map<std::string, int> files;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(out / "runs"))
+      if (e.is_regular_file()) ++files[e.path().filename().string()];
+    CHECK(files[v.cassette] == 12);
+    CHECK(files[v.trajectory] == (std::string(v.name) == "shipped" ? 0 : 18));
+    const double estimate = written_figure(r.output);
+    const double written = bytes_under(out);
+    INFO(v.name << ": estimate " << estimate << " bytes, written " << written);
+    CHECK(std::abs(estimate - written) <= 0.25 * written);
+  }
 }

@@ -9,11 +9,15 @@ name: case_iib_seeds
 scenarios: [../case_iib.yaml]
 architectures: [../llm_mas_b.yaml, ../llm_mas_c.yaml, ../rule_mas.yaml]
 seeds: {count: 16, campaign_seed: 2024}
+# Each run writes its metrics and, for B and C, the cassette that `arcmas
+# replay` checks it with, compressed: about 0.15 GB for the 144 runs,
+# where the scenarios' own outputs (every file, plain) would write about
+# 6 GB. To see one run's trajectory and logs, run it again with `arcmas
+# run` and `--set outputs.level=full` (its run id's overrides and seed are
+# in campaign.json).
+outputs: {level: metrics, compression: zstd}
 grid:
-  # One point sets all six agents' rate_max together (agents 0-5 are the
-  # same six constraints, in the same order, in the three files).
-  rate_max:
-    - [agents.0.params.rate_max=5, agents.1.params.rate_max=5, agents.2.params.rate_max=5, agents.3.params.rate_max=5, agents.4.params.rate_max=5, agents.5.params.rate_max=5]
-    - [agents.0.params.rate_max=10, agents.1.params.rate_max=10, agents.2.params.rate_max=10, agents.3.params.rate_max=10, agents.4.params.rate_max=10, agents.5.params.rate_max=10]
-    - [agents.0.params.rate_max=20, agents.1.params.rate_max=20, agents.2.params.rate_max=20, agents.3.params.rate_max=20, agents.4.params.rate_max=20, agents.5.params.rate_max=20]
+  # One point sets the rate_max of every agent (the same six constraints
+  # in the three files).
+  rate_max: [agents.*.params.rate_max=5, agents.*.params.rate_max=10, agents.*.params.rate_max=20]
 report: [T_min, hours_T_below_0, hours_C_above_1000, hours_C_above_3000, heater_kWh, fan_hours]
