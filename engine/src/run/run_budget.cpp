@@ -27,9 +27,11 @@ namespace {
 // rounded middle of what it prints (decimated measured as well, at
 // record_period 60 s on Case IIB and 600 s on the four-day scenario). The
 // whole estimate of every one of these runs, at each level and codec
-// measured, is within 25 % of what the run wrote: 0.84-1.24 of it. A part alone can be further off
-// (an event log 0.6-1.5x, a compressed orchestrator log up to 2x): the
-// parts that dominate a run are the close ones.
+// measured, is within 25 % of what the run wrote: 0.84-1.24 of it. A part
+// alone can be further off (an event log 0.6-1.5x, a compressed
+// orchestrator log up to 2x): the parts that dominate a run are the close
+// ones. A run cut to an hour or so is within a factor of two: early in a
+// scenario its columns hold shorter numbers and compress better.
 namespace calibrated {
 // trajectory.csv, plain: 7.8-11.5 bytes a number with its comma (Case IIB
 // 7.9, four-day 8.7, quadruple tank 11.5), 4.2-8 a label column.
@@ -107,7 +109,7 @@ struct Ratios {
   double trajectory, polled_log, changed_log, held_orchestrator, orchestrator, other_log, cassette, deduplicated;
 };
 constexpr Ratios kGzip{0.30, 0.14, 0.28, 0.05, 0.20, 0.12, 0.085, 0.11};
-constexpr Ratios kZstd{0.25, 0.12, 0.24, 0.03, 0.18, 0.09, 0, 0};
+constexpr Ratios kZstd{0.25, 0.12, 0.24, 0.03, 0.18, 0.09, 0, 0};  // its cassette: kZstdCall
 constexpr double kZstdCall = 190;
 }  // namespace calibrated
 
@@ -239,7 +241,8 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
     if (!multiple_of(s.config.period, arbiter_cadence)) inputs_held = false;
     if (llm)
       callers.push_back({events(span, s.config.period), s.config.period, key, "agent " + s.config.name,
-                         call_line(calibrated::kAgentCall, named_prompt_bytes(doc, at, a.prompts), o.dedup_cassette)});
+                         call_line(calibrated::kAgentCall, named_prompt_bytes(doc, at, a.prompts),
+                                   o.dedup_cassette)});
     if (!records) continue;
     const double polls = events(c.duration, s.config.period);
     const SimTime cadence = s.log_every_poll ? s.config.period : std::max(s.config.period, s.config.log_period);
@@ -272,7 +275,8 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
     }
     inputs_held = multiple_of(period, arbiter_cadence);
     callers.push_back({events(span, period), period, key, "controller " + c.arbiter.plugin,
-                       call_line(calibrated::kControllerCall, named_prompt_bytes(doc, "/controller", a.prompts), o.dedup_cassette)});
+                       call_line(calibrated::kControllerCall, named_prompt_bytes(doc, "/controller", a.prompts),
+                                 o.dedup_cassette)});
     if (records)
       add("controller.jsonl", events(c.duration, period), calibrated::kControllerLine, ratio ? ratio->other_log : 1,
           blame(c.duration, period, key));
@@ -282,7 +286,8 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
         inputs_held ? events(c.duration, arbiter_cadence)
                     : std::min(events(c.duration, c.arbiter.period),
                                events(c.duration, arbiter_cadence) * calibrated::kOrchestratorChangeLines);
-    add("orchestrator.jsonl", lines, llm_controller ? calibrated::kLlmControllerStepLine : calibrated::kOrchestratorLine,
+    add("orchestrator.jsonl", lines,
+        llm_controller ? calibrated::kLlmControllerStepLine : calibrated::kOrchestratorLine,
         ratio ? (inputs_held ? ratio->held_orchestrator : ratio->orchestrator) : 1,
         blame(c.duration, arbiter_cadence, arbiter_key));
   }
@@ -290,7 +295,8 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
     if (!a.supervisor->backend_references().empty())
       callers.push_back({events(span, c.supervisor->period), c.supervisor->period, "/supervisory_period",
                          "supervisor " + c.supervisor->plugin,
-                         call_line(calibrated::kSupervisorCall, named_prompt_bytes(doc, "/supervisor", a.prompts), o.dedup_cassette)});
+                         call_line(calibrated::kSupervisorCall, named_prompt_bytes(doc, "/supervisor", a.prompts),
+                                   o.dedup_cassette)});
     if (records)
       add("supervisor.jsonl", events(c.duration, c.supervisor->period), calibrated::kSupervisorLine,
           ratio ? ratio->other_log : 1, blame(c.duration, c.supervisor->period, "/supervisory_period"));
