@@ -135,7 +135,7 @@ TEST_CASE("A figure past its limit is refused at the key that drives it") {
                  Contains(" TB of it 5e+11 lines of trajectory.csv (limit 5 GB per run)") &&
                  Contains("--set limits.run_bytes="));
   CHECK_THAT(refusal("arc", {"sample_period=0.000001 s"}),
-             StartsWith("--set sample_period=0.000001 s: sample_period: this run would write about 15 TB"));
+             StartsWith("--set sample_period=0.000001 s: sample_period: this run would write about 14 TB"));
   CHECK_THAT(refusal("llm_mas_b", {"sample_period=1 ms", "operator_period=1 ms"}),
              StartsWith("--set operator_period=1 ms: operator_period: this run would write about") &&
                  Contains("of llm/calls.jsonl"));

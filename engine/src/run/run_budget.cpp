@@ -25,17 +25,27 @@ namespace {
 //     scenarios/quadtank/minphase.yaml,scenarios/quadtank/minphase_{pi,rule,llm,controller}.yaml
 // (bash's braces make one RUN per architecture). Each constant is the
 // rounded middle of what it prints (decimated measured as well, at
-// record_period 60 s on Case IIB and 600 s on the four-day scenario). The
+// record_period 60 s on Case IIB and 600 s on the four-day scenario; and
+// the harsh day with Rule-MAS, nonminphase with its PI loops). The
 // whole estimate of every one of these runs, at each level and codec
-// measured, is within 25 % of what the run wrote: 0.84-1.24 of it. A part
+// measured, is within 25 % of what the run wrote: 0.85-1.19 of it. A part
 // alone can be further off (an event log 0.6-1.5x, a compressed
 // orchestrator log up to 2x): the parts that dominate a run are the close
 // ones. A run cut to an hour or so is within a factor of two: early in a
 // scenario its columns hold shorter numbers and compress better.
 namespace calibrated {
-// trajectory.csv, plain: 7.8-11.5 bytes a number with its comma (Case IIB
-// 7.9, four-day 8.7, quadruple tank 11.5), 4.2-8 a label column.
-constexpr double kTrajectoryValue = 9.0;
+// trajectory.csv, plain, bytes a column with its comma: a state or its
+// measurement, a double to the last bit, 17.9-18.9; an MV or its lag 2-19
+// (short while it sits at a bound or a round value, 13 on average); a
+// disturbance or schedule, piecewise constant in the shipped scenarios,
+// 2-6 (18.4 where a profile ramps, the four-day T_out); t 4.6-6.7; a
+// label column 1-10. Measured lines: Case IIB 180, four-day 197,
+// quadruple tank 236 (this gives 193, 193, 230).
+constexpr double kTrajectoryTime = 6.0;
+constexpr double kTrajectoryState = 18.5;
+constexpr double kTrajectoryCommand = 13.0;
+constexpr double kTrajectoryProfile = 3.5;
+constexpr double kTrajectoryValue = 9.0;  // a column of none of these kinds
 constexpr double kTrajectoryLabel = 5.5;
 // Plain bytes a line of an agent's log: 470-512 for an agent with an LLM
 // (every poll); 175-186 for a rule agent (every poll: its mode is news);
@@ -204,14 +214,21 @@ RunBudget::RunBudget(const Document& doc, const Assembly& a, bool scenario_only)
   if (records) {
     // A number per column (t, states, measurements, MVs, lags, disturbances,
     // schedules), a label per MV twice (its winner and its conditioning).
-    const double values = static_cast<double>(a.columns.names.size());
+    using namespace calibrated;
+    const double states = 2.0 * static_cast<double>(a.state_names.size());  // and their measurements
+    const double commands = static_cast<double>(a.input_names.size() + a.columns.lagged_inputs.size());
+    const double profiles = static_cast<double>(a.disturbance_names.size() + a.schedule_names.size());
+    const double other =
+        std::max(0.0, static_cast<double>(a.columns.names.size()) - 1 - states - commands - profiles);
     const double labels = 2.0 * static_cast<double>(a.input_names.size());
-    double per_value = calibrated::kTrajectoryValue;
-    if (o.significant_digits > 0) per_value *= std::min(1.0, (o.significant_digits + 2) / 18.0);
+    // At most N significant digits: N, a sign, a point, an exponent now and
+    // then, where a double to the last bit has 17.
+    const double digits = o.significant_digits > 0 ? std::min(1.0, (o.significant_digits + 2) / 18.0) : 1.0;
+    const double line = kTrajectoryTime + (states * kTrajectoryState + commands * kTrajectoryCommand) * digits +
+                        profiles * kTrajectoryProfile + other * kTrajectoryValue + labels * kTrajectoryLabel;
     const std::string key =
         doc.map.written("/record_period") ? "/record_period" : "/sample_period";
-    add("trajectory.csv", events(c.duration, c.record_period) + 1,
-        values * per_value + labels * calibrated::kTrajectoryLabel, ratio ? ratio->trajectory : 1,
+    add("trajectory.csv", events(c.duration, c.record_period) + 1, line, ratio ? ratio->trajectory : 1,
         blame(c.duration, c.record_period, key));
   }
   if (scenario_only) return;
