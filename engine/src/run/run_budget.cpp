@@ -13,17 +13,11 @@ namespace arcmas {
 
 namespace {
 
-// What the writers put in a line, calibrated on real runs: the shipped
-// architectures on Case IIB (74 000 s), A, Rule-MAS and B on the four-day
-// scenario and the quadruple tank's minphase with its PI, rule, LLM and
-// controller architectures, at levels full, decimated and metrics, with
-// compression none, gzip and zstd at level 1:
-//   tools/bench/output_sizes.py build/release/bin/arcmas \
-//     scenarios/cowbarn/case_iib.yaml,scenarios/cowbarn/{arc,arc_mas,rule_mas,llm_mas_b,llm_mas_c,monolith_d}.yaml \
-//     scenarios/cowbarn/case_iib.yaml,scenarios/cowbarn/llm_mas_b.yaml,outputs.cassette=deduplicated \
-//     scenarios/cowbarn/mixed_4day.yaml,scenarios/cowbarn/{arc_mas,rule_mas,llm_mas_b}.yaml \
-//     scenarios/quadtank/minphase.yaml,scenarios/quadtank/minphase_{pi,rule,llm,controller}.yaml
-// (bash's braces make one RUN per architecture). Each constant is the
+// What the writers put in a line, calibrated on real runs of the shipped
+// scenarios and architectures of both shipped plants, at levels full,
+// decimated and metrics, with compression none, gzip and zstd at level 1
+// (docs/outputs.md, "How large a run directory is", gives the command that
+// measures them, tools/bench/output_sizes.py). Each constant is the
 // rounded middle of what it prints (decimated measured as well, at
 // record_period 60 s on Case IIB and 600 s on the four-day scenario; and
 // the harsh day with Rule-MAS, nonminphase with its PI loops). The
