@@ -81,3 +81,117 @@ TEST_CASE("diff of two B runs differing in one answer names that time, that agen
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Catch::Contains("replace /seed = 99"));
 }
+
+namespace {
+
+// Two one-hour Rule-MAS runs on Case IIB, B with cc_1000 idling at 60 %
+// instead of 0: at t = 0 its request (60) wins the fan over u0 (50), so u1
+// and its winner part at t = 0, the barn's C and T one sample later.
+struct TwoRuns {
+  TempDir tmp{"diff-all"};
+  std::filesystem::path a = tmp.path() / "a", b = tmp.path() / "b";
+  TwoRuns() {
+    const std::string run = fmt::format("run {} {} -q --set duration=1h", scenario("case_iib").string(),
+                                        scenario("rule_mas").string());
+    REQUIRE(run_cli(fmt::format("{} --out {}", run, a.string())).exit_code == 0);
+    REQUIRE(run_cli(fmt::format("{} --out {} --set agents.1.params.u_idle=60", run, b.string())).exit_code == 0);
+  }
+  CommandResult diff(const std::string& options) const {
+    return run_cli(fmt::format("diff {} {} {}", a.string(), b.string(), options));
+  }
+};
+
+}  // namespace
+
+TEST_CASE("diff --all lists every diverging column at its first time and without it only the first") {
+  const TwoRuns runs;
+  // u1 parts at t = 0, T at t = 2 s: only u1 without --all.
+  auto r = runs.diff("--signals u1,T");
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("trajectories: first diverge at t = 0 s in u1 (A 50, B 60)\n"));
+  CHECK_THAT(r.output, !Catch::Contains("T at t ="));
+  r = runs.diff("--signals u1,T --all");
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("trajectories: first diverge at t = 0 s in u1 (A 50, B 60)\n"
+                                       "trajectories: 2 column(s) diverge, each at its first time:\n"
+                                       "  u1 at t = 0 s (A 50, B 60)\n"
+                                       "  T at t = 2 s (A 7.20376757, B 7.203422132)\n"));
+  auto j = nlohmann::json::parse(runs.diff("--signals u1,T --all --json").output);
+  CHECK(j.at("all") == true);
+  const auto& cols = j.at("trajectory").at("columns");
+  REQUIRE(cols.size() == 2);
+  CHECK(cols[0].at("signal") == "u1");
+  CHECK(cols[0].at("t") == 0);
+  CHECK(cols[0].at("a") == 50);
+  CHECK(cols[0].at("b") == 60);
+  CHECK(cols[1].at("signal") == "T");
+  CHECK(cols[1].at("t") == 2);
+  CHECK(cols[1].at("a").get<double>() == 7.203767570439339);
+  CHECK(cols[1].at("b").get<double>() == 7.203422132260154);
+  CHECK(j.at("trajectory").at("signals").size() == 1);  // the first row's, as without --all
+  // Without --all the columns are not there, and only the agent that parts
+  // at or before t = 0 is listed; with it, every agent whose log differs.
+  j = nlohmann::json::parse(runs.diff("--signals u1,T --json").output);
+  CHECK(j.at("all") == false);
+  CHECK_FALSE(j.at("trajectory").contains("columns"));
+  REQUIRE(j.at("agents").size() == 1);
+  CHECK(j.at("agents")[0].at("agent") == "cc_1000");
+  CHECK_FALSE(j.at("agents")[0].contains("columns"));
+  j = nlohmann::json::parse(runs.diff("--signals u1,T --all --json").output);
+  CHECK(j.at("agents").size() == 6);
+  // A log's members each at their first record: cc_1000's proposal at
+  // t = 0, its mode only at t = 120 s (the first difference stops at the
+  // proposal), the orchestrator's winner of u1 as text.
+  const auto& cc = j.at("agents")[0];
+  REQUIRE(cc.at("agent") == "cc_1000");
+  CHECK(cc.at("fields") == nlohmann::json{"proposal"});
+  std::map<std::string, nlohmann::json> by_field;
+  for (const auto& c : cc.at("columns")) by_field[c.at("field").get<std::string>()] = c;
+  REQUIRE(by_field.count("proposal"));
+  CHECK(by_field["proposal"].at("t") == 0);
+  CHECK(by_field["proposal"].at("line") == 1);
+  CHECK(by_field["proposal"].at("a").is_number());
+  CHECK(by_field["proposal"].at("a") != by_field["proposal"].at("b"));
+  CHECK(by_field["proposal"].at("b") == 60);
+  REQUIRE(by_field.count("mode"));
+  CHECK(by_field["mode"].at("t") == 120);
+  CHECK(by_field["mode"].at("line") == 3);
+  CHECK(by_field["mode"].at("a") == "ACTIVE");
+  CHECK(by_field["mode"].at("b") == "IDLE");
+  bool winner = false;
+  for (const auto& l : j.at("logs"))
+    if (l.at("file") == "orchestrator.jsonl")
+      for (const auto& c : l.at("columns"))
+        if (c.at("member") == "winners.u1") {
+          winner = true;
+          CHECK(c.at("line") == 1);
+          CHECK(c.at("a") == "u0");
+          CHECK(c.at("b") == "cc_1000");
+        }
+  CHECK(winner);
+  r = runs.diff("--all");
+  CHECK_THAT(r.output, Catch::Contains("  mode at t = 120 s, line 3 (A \"ACTIVE\", B \"IDLE\")\n"));
+  CHECK_THAT(r.output, Catch::Contains("  winners.u1 at t = 0 s, line 1 (A \"u0\", B \"cc_1000\")\n"));
+}
+
+TEST_CASE("diff compares and prints a text column of the trajectory as text") {
+  const TwoRuns runs;
+  for (const char* all : {"", " --all"}) {
+    INFO(all);
+    auto r = runs.diff(std::string("--signals u1_winner") + all);
+    INFO(r.output);
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.output, Catch::Contains("trajectories: first diverge at t = 0 s in u1_winner (A \"u0\", B \"cc_1000\")"));
+    CHECK_THAT(r.output, !Catch::Contains("nan"));
+    const auto j = nlohmann::json::parse(runs.diff(std::string("--signals u1_winner --json") + all).output);
+    const auto& s = j.at("trajectory").at("signals").at(0);
+    CHECK(s.at("a") == "u0");
+    CHECK(s.at("b") == "cc_1000");
+  }
+  // A tolerance applies to numbers only: the winner differs at any --tol.
+  auto r = runs.diff("--signals u1_winner --tol 1000 --all");
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("  u1_winner at t = 0 s (A \"u0\", B \"cc_1000\")\n"));
+}

@@ -56,6 +56,9 @@ Command add_diff_command(CLI::App& app) {
   cmd->add_option("run_b", o->request.b, "Second run directory")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--signals", o->signals, "Trajectory columns to compare, comma-separated (default: all)");
   cmd->add_option("--tol", o->request.tol, "Absolute tolerance on numeric columns (default 0)");
+  cmd->add_flag("--all", o->request.all,
+                "List every trajectory column that diverges and every log member that differs, each at its "
+                "first time with the two values, not only the first divergence");
   cmd->add_flag("--json", o->json, "Print JSON for tools instead of text");
   cmd->footer("Exit codes: 0 identical, 1 different, 2 bad input.");
   return Command{cmd, [o] { return diff(*o); }};

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <tuple>
 
@@ -135,9 +136,17 @@ nlohmann::json comparable(const std::string& file, nlohmann::json r) {
   return r;
 }
 
-/** The first member (at the top, or one level into an object member) where
- *  two records differ, as {"key": value} of each. */
-std::pair<nlohmann::json, nlohmann::json> first_member_difference(const nlohmann::json& a, const nlohmann::json& b) {
+/** A member where two records differ: its path (object members entered,
+ *  joined by '.') and the two values. */
+struct MemberDifference {
+  std::string path;
+  nlohmann::json a, b;
+};
+
+/** Every member where two records differ, in key order (A's keys, then
+ *  those only B has); a member that is an object in both is entered. */
+void member_differences(const nlohmann::json& a, const nlohmann::json& b, const std::string& prefix,
+                        std::vector<MemberDifference>& out) {
   std::vector<std::string> keys;
   for (const auto& [k, v] : a.items()) keys.push_back(k);
   for (const auto& [k, v] : b.items())
@@ -145,16 +154,40 @@ std::pair<nlohmann::json, nlohmann::json> first_member_difference(const nlohmann
   for (const auto& k : keys) {
     const nlohmann::json va = a.value(k, nlohmann::json()), vb = b.value(k, nlohmann::json());
     if (va == vb) continue;
-    if (va.is_object() && vb.is_object()) {
-      auto [ia, ib] = first_member_difference(va, vb);
-      nlohmann::json na = nlohmann::json::object(), nb = nlohmann::json::object();
-      for (const auto& [kk, vv] : ia.items()) na[k + "." + kk] = vv;
-      for (const auto& [kk, vv] : ib.items()) nb[k + "." + kk] = vv;
-      return {na, nb};
-    }
-    return {nlohmann::json{{k, va}}, nlohmann::json{{k, vb}}};
+    if (va.is_object() && vb.is_object())
+      member_differences(va, vb, prefix + k + ".", out);
+    else
+      out.push_back({prefix + k, va, vb});
   }
-  return {nlohmann::json::object(), nlohmann::json::object()};
+}
+
+/** The first member where two records differ, as {"path": value} of each. */
+std::pair<nlohmann::json, nlohmann::json> first_member_difference(const nlohmann::json& a, const nlohmann::json& b) {
+  std::vector<MemberDifference> all;
+  member_differences(a, b, "", all);
+  if (all.empty()) return {nlohmann::json::object(), nlohmann::json::object()};
+  return {nlohmann::json{{all.front().path, all.front().a}}, nlohmann::json{{all.front().path, all.front().b}}};
+}
+
+/** An agent record's member under the name diff gives it: its proposal
+ *  ("u") and its rationale ("detail.rationale") as field() names them. */
+std::string agent_field_name(const std::string& path) {
+  if (path == "u") return "proposal";
+  if (path == "detail.rationale") return "rationale";
+  return path;
+}
+
+/** A trajectory cell as diff shows it: a finite number as a number, any
+ *  other cell (a name, an empty cell, nan) as its text. */
+nlohmann::json cell_value(const std::string& cell) {
+  const auto x = number(cell);
+  if (x && std::isfinite(*x)) return *x;
+  return cell;
+}
+
+/** A value for the text output: a number to 10 digits, text in quotes. */
+std::string show(const nlohmann::json& v) {
+  return v.is_number() ? fmt::format("{:.10g}", v.get<double>()) : v.dump();
 }
 
 std::optional<double> time_of(const nlohmann::json& r) {
@@ -188,18 +221,36 @@ RunDiff diff_runs(const RunDiffRequest& req) {
     cols.emplace_back(ia - ta.header.begin(), ib - tb.header.begin());
   }
   const std::size_t n = std::min(ta.rows.size(), tb.rows.size());
-  for (std::size_t r = 0; r < n && !d.diverge_t; ++r) {
+  // Without all, the first row with a difference ends the search; with
+  // all, each column's first difference is kept until every column has one.
+  d.all = req.all;
+  std::optional<std::size_t> first_row;
+  std::vector<bool> found(cols.size(), false);
+  std::size_t left = cols.size();
+  for (std::size_t r = 0; r < n && (req.all ? left > 0 : !first_row); ++r) {
     const auto& ra = ta.rows[r];
     const auto& rb = tb.rows[r];
     for (std::size_t k = 0; k < cols.size(); ++k) {
+      if (found[k]) continue;
       const std::string va = cols[k].first < ra.size() ? ra[cols[k].first] : "";
       const std::string vb = cols[k].second < rb.size() ? rb[cols[k].second] : "";
       if (va == vb) continue;
       const auto xa = number(va), xb = number(vb);
       if (xa && xb && std::fabs(*xa - *xb) <= req.tol) continue;
-      if (!d.diverge_t) d.diverge_t = number(ra.empty() ? "" : ra[0]).value_or(static_cast<double>(r));
-      d.diverge_signals.push_back(signals[k]);
-      d.diverge_values.emplace_back(xa.value_or(NAN), xb.value_or(NAN));
+      const double t = number(ra.empty() ? "" : ra[0]).value_or(static_cast<double>(r));
+      if (!first_row) {
+        first_row = r;
+        d.diverge_t = t;
+      }
+      if (*first_row == r) {
+        d.diverge_signals.push_back(signals[k]);
+        d.diverge_values.emplace_back(cell_value(va), cell_value(vb));
+      }
+      if (req.all) {
+        found[k] = true;
+        --left;
+        d.columns.push_back({signals[k], 0, t, cell_value(va), cell_value(vb)});
+      }
     }
   }
   if (!d.diverge_t && ta.rows.size() != tb.rows.size())
@@ -214,42 +265,53 @@ RunDiff diff_runs(const RunDiffRequest& req) {
   for (const auto& [k, v] : lb) log_names[k] |= 2;
   for (const auto& [name, which] : log_names) {
     if (which != 3) {
-      d.logs.push_back({name, 0, std::nullopt, which == 1 ? "only in A" : "only in B"});
+      d.logs.push_back({name, 0, std::nullopt, which == 1 ? "only in A" : "only in B", {}});
       continue;
     }
     const auto ra = read_records(la.at(name)), rb = read_records(lb.at(name));
     const std::size_t m = std::min(ra.size(), rb.size());
     const bool agent = name.rfind("agents/", 0) == 0;
-    bool found = false;
-    for (std::size_t i = 0; i < m && !found; ++i) {
+    std::optional<LogDivergence> log;
+    std::optional<AgentDivergence> ad;
+    std::set<std::string> seen;  // with all: the members found so far
+    for (std::size_t i = 0; i < m && (req.all || !(log || ad)); ++i) {
       const nlohmann::json xa = comparable(name, ra[i]), xb = comparable(name, rb[i]);
       if (xa == xb) continue;
-      found = true;
-      if (!agent) {
+      const std::optional<double> t = time_of(ra[i]) ? time_of(ra[i]) : time_of(rb[i]);
+      if (!log && !ad && !agent) {
         const auto [fa, fb] = first_member_difference(xa, xb);
-        d.logs.push_back({name, i + 1, time_of(ra[i]) ? time_of(ra[i]) : time_of(rb[i]),
-                          fmt::format("A {}, B {}", fa.dump(), fb.dump())});
-        continue;
+        log = LogDivergence{name, i + 1, t, fmt::format("A {}, B {}", fa.dump(), fb.dump()), {}};
+      } else if (!log && !ad) {
+        ad.emplace();
+        for (const char* f : {"mode", "proposal", "rationale"})
+          if (field(ra[i], f) != field(rb[i], f)) ad->fields.push_back(f);
+        ad->agent = fs::path(name).stem().string();
+        ad->t = ra[i].value("t", 0.0);
+        if (ad->fields.empty()) {
+          // The same mode, proposal and rationale, another record all the same.
+          ad->fields.push_back("record");
+          std::tie(ad->a, ad->b) = first_member_difference(xa, xb);
+        } else {
+          ad->a = field(ra[i], ad->fields.front());
+          ad->b = field(rb[i], ad->fields.front());
+        }
       }
-      AgentDivergence ad;
-      for (const char* f : {"mode", "proposal", "rationale"})
-        if (field(ra[i], f) != field(rb[i], f)) ad.fields.push_back(f);
-      ad.agent = fs::path(name).stem().string();
-      ad.t = ra[i].value("t", 0.0);
-      if (ad.fields.empty()) {
-        // The same mode, proposal and rationale, another record all the same.
-        ad.fields.push_back("record");
-        std::tie(ad.a, ad.b) = first_member_difference(xa, xb);
-      } else {
-        ad.a = field(ra[i], ad.fields.front());
-        ad.b = field(rb[i], ad.fields.front());
+      if (!req.all) continue;
+      std::vector<MemberDifference> members;
+      member_differences(xa, xb, "", members);
+      for (auto& md : members) {
+        const std::string column = agent ? agent_field_name(md.path) : md.path;
+        if (!seen.insert(column).second) continue;
+        (agent ? ad->columns : log->columns).push_back({column, i + 1, t, std::move(md.a), std::move(md.b)});
       }
-      if (!d.diverge_t || ad.t <= *d.diverge_t) d.agents.push_back(std::move(ad));
     }
-    if (!found && ra.size() != rb.size()) {
+    if (log) d.logs.push_back(std::move(*log));
+    if (ad && (req.all || !d.diverge_t || ad->t <= *d.diverge_t)) d.agents.push_back(std::move(*ad));
+    if (!log && !ad && ra.size() != rb.size()) {
       const auto& next = ra.size() > m ? ra[m] : rb[m];
       d.logs.push_back({name, m + 1, time_of(next),
-                        fmt::format("the records agree on their first {}; A has {}, B has {}", m, ra.size(), rb.size())});
+                        fmt::format("the records agree on their first {}; A has {}, B has {}", m, ra.size(), rb.size()),
+                        {}});
     }
   }
   std::stable_sort(d.logs.begin(), d.logs.end(), [](const LogDivergence& x, const LogDivergence& y) {
@@ -276,9 +338,36 @@ RunDiff diff_runs(const RunDiffRequest& req) {
   return d;
 }
 
+namespace {
+
+nlohmann::json columns_json(const std::vector<ColumnDivergence>& columns, const char* key) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& c : columns) {
+    nlohmann::json e = {{key, c.name}, {"t", c.t ? nlohmann::json(*c.t) : nlohmann::json()}, {"a", c.a}, {"b", c.b}};
+    if (c.line > 0) e["line"] = c.line;
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
+/** One line per column, indented: "NAME at t = T s[ (line L)] (A a, B b)". */
+std::string columns_text(const std::vector<ColumnDivergence>& columns, bool values_as_json) {
+  std::string out;
+  for (const auto& c : columns) {
+    std::string where = c.t ? fmt::format("t = {} s", fmt_t(*c.t)) : std::string();
+    if (c.line > 0) where += fmt::format("{}line {}", where.empty() ? "" : ", ", c.line);
+    out += fmt::format("  {} at {} (A {}, B {})\n", c.name, where, values_as_json ? c.a.dump() : show(c.a),
+                       values_as_json ? c.b.dump() : show(c.b));
+  }
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json RunDiff::to_json() const {
   nlohmann::json j;
   j["identical"] = identical();
+  j["all"] = all;
   j["inputs_differ"] = !config_patch.empty();
   j["config_patch"] = config_patch;
   if (diverge_t) {
@@ -286,17 +375,22 @@ nlohmann::json RunDiff::to_json() const {
     for (std::size_t i = 0; i < diverge_signals.size(); ++i)
       sigs.push_back({{"signal", diverge_signals[i]}, {"a", diverge_values[i].first}, {"b", diverge_values[i].second}});
     j["trajectory"] = {{"t", *diverge_t}, {"signals", sigs}};
+    if (all) j["trajectory"]["columns"] = columns_json(columns, "signal");
   } else {
     j["trajectory"] = nullptr;
   }
   if (!trajectory_note.empty()) j["trajectory_note"] = trajectory_note;
   j["agents"] = nlohmann::json::array();
-  for (const auto& a : agents)
+  for (const auto& a : agents) {
     j["agents"].push_back({{"agent", a.agent}, {"t", a.t}, {"fields", a.fields}, {"a", a.a}, {"b", a.b}});
+    if (all) j["agents"].back()["columns"] = columns_json(a.columns, "field");
+  }
   j["logs"] = nlohmann::json::array();
-  for (const auto& l : logs)
+  for (const auto& l : logs) {
     j["logs"].push_back({{"file", l.file}, {"line", l.line}, {"t", l.t ? nlohmann::json(*l.t) : nlohmann::json()},
                          {"what", l.what}});
+    if (all) j["logs"].back()["columns"] = columns_json(l.columns, "member");
+  }
   j["notes"] = notes;
   j["metrics"] = metrics;
   return j;
@@ -316,25 +410,32 @@ std::string RunDiff::to_text(const std::string& name_a, const std::string& name_
   }
   if (diverge_t) {
     out += fmt::format("trajectories: first diverge at t = {} s in {}", fmt_t(*diverge_t), diverge_signals.front());
-    out += fmt::format(" (A {:.10g}, B {:.10g})", diverge_values.front().first, diverge_values.front().second);
+    out += fmt::format(" (A {}, B {})", show(diverge_values.front().first), show(diverge_values.front().second));
     if (diverge_signals.size() > 1) {
       out += "; also";
       for (std::size_t i = 1; i < diverge_signals.size(); ++i) out += " " + diverge_signals[i];
     }
     out += "\n";
+    if (all) {
+      out += fmt::format("trajectories: {} column(s) diverge, each at its first time:\n", columns.size());
+      out += columns_text(columns, false);
+    }
   } else {
     out += "trajectories: no difference beyond the tolerance\n";
   }
   if (!trajectory_note.empty()) out += "  " + trajectory_note + "\n";
-  for (const auto& a : agents)
+  for (const auto& a : agents) {
     out += fmt::format("agent {}: first differs at t = {} s in {} (A {}, B {})\n", a.agent, fmt_t(a.t),
                        fmt::join(a.fields, ", "), a.a.dump(), a.b.dump());
+    if (all) out += columns_text(a.columns, true);
+  }
   for (const auto& l : logs) {
     if (l.line == 0)
       out += fmt::format("log {}: {}\n", l.file, l.what);
     else
       out += fmt::format("log {}: first differs at line {}{}: {}\n", l.file, l.line,
                          l.t ? fmt::format(" (t = {} s)", fmt_t(*l.t)) : std::string(), l.what);
+    if (all) out += columns_text(l.columns, true);
   }
   std::size_t width = 6;
   for (const auto& [k, v] : metrics.items()) width = std::max(width, k.size());
