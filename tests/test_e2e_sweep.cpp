@@ -560,3 +560,99 @@ TEST_CASE("sweep then collect: an edited report list is what the next collect su
   CHECK(third.exit_code == 0);
   CHECK(third.output.find("lists updated") == std::string::npos);
 }
+
+namespace {
+
+// A file's bytes and its last write time: a file written again, even with
+// the same bytes, has another.
+std::pair<std::string, fs::file_time_type> stamp(const fs::path& p) {
+  return {read_file(p), fs::last_write_time(p)};
+}
+
+}  // namespace
+
+TEST_CASE("collect --by writes its files beside the plain ones, and neither collect touches the other's") {
+  TempDir tmp("e2e-collect-by");
+  const auto campaign = write_campaign(tmp.path(), small_campaign("[1]"));
+  const auto out = tmp.path() / "out";
+  REQUIRE(run_cli(fmt::format("-q sweep {} --out {} -j 2", campaign.string(), out.string())).exit_code == 0);
+  const std::vector<std::string> plain = {"runs.csv", "summary.csv", "summary.md", "report.html"};
+  const std::vector<std::string> by_arch = {"runs-by-architecture.csv", "summary-by-architecture.csv",
+                                            "summary-by-architecture.md", "report-by-architecture.html"};
+  auto c = run_cli(fmt::format("collect {}", out.string()));
+  INFO(c.output);
+  REQUIRE(c.exit_code == 0);
+  CHECK_THAT(c.output, Catch::Contains("4 runs, 4 complete, 4 groups"));
+  std::map<std::string, std::pair<std::string, fs::file_time_type>> before;
+  for (const auto& f : plain) before[f] = stamp(out / f);
+  for (const auto& f : by_arch) CHECK_FALSE(fs::exists(out / f));
+
+  auto by = run_cli(fmt::format("collect {} --by architecture", out.string()));
+  INFO(by.output);
+  REQUIRE(by.exit_code == 0);
+  CHECK_THAT(by.output, Catch::Contains("4 runs, 4 complete, 2 groups"));
+  for (const auto& f : plain) {
+    INFO(f);
+    CHECK(stamp(out / f) == before[f]);
+  }
+  // The by-files say what they hold and name each other.
+  for (const auto& f : by_arch) {
+    INFO(f);
+    REQUIRE(fs::exists(out / f));
+    CHECK_THAT(by.output, Catch::Contains((out / f).string() + "\n"));
+  }
+  CHECK_THAT(read_file(out / "summary-by-architecture.md"), Catch::Contains("Per group (architecture):"));
+  CHECK_THAT(read_file(out / "summary.md"), Catch::Contains("Per group (scenario, architecture, noise_T):"));
+  const auto s = read_csv(out / "summary-by-architecture.csv");
+  REQUIRE_FALSE(s.empty());
+  CHECK(s[0][0] == "architecture");
+  CHECK(s[0][1] == "metric");
+  CHECK(read_file(out / "runs-by-architecture.csv") == before["runs.csv"].first);
+  CHECK_THAT(read_file(out / "report-by-architecture.html"),
+             Catch::Contains("Numbers: summary-by-architecture.csv and summary-by-architecture.md beside this page; "
+                             "every run: runs-by-architecture.csv."));
+
+  // A plain collect afterwards leaves the by-files alone.
+  std::map<std::string, std::pair<std::string, fs::file_time_type>> by_before;
+  for (const auto& f : by_arch) by_before[f] = stamp(out / f);
+  REQUIRE(run_cli(fmt::format("collect {}", out.string())).exit_code == 0);
+  for (const auto& f : by_arch) {
+    INFO(f);
+    CHECK(stamp(out / f) == by_before[f]);
+  }
+  CHECK(read_file(out / "summary.md") == before["summary.md"].first);
+  // Two keys, in the order given, joined by '-'.
+  REQUIRE(run_cli(fmt::format("collect {} --by noise_T,architecture", out.string())).exit_code == 0);
+  CHECK_THAT(read_file(out / "summary-by-noise_T-architecture.md"), Catch::Contains("Per group (noise_T, architecture):"));
+  for (const auto& f : by_arch) CHECK(stamp(out / f) == by_before[f]);
+}
+
+TEST_CASE("collect --by: a key that is not a plain name is made one for the file names") {
+  TempDir tmp("e2e-collect-by-name");
+  const fs::path dir = tmp.path();
+  // A hand-edited plan whose grid axis holds a slash, a space and a dot.
+  const std::string axis = "dose/ml x.y";
+  nlohmann::json runs = nlohmann::json::array();
+  runs.push_back({{"id", "r1"}, {"scenario", "s.yaml"}, {"architecture", "a.yaml"}, {"seed", 1},
+                  {"grid", {{axis, "low"}}}, {"dir", "runs/r1"}});
+  write_file(dir / "runs" / "r1" / "manifest.json",
+             nlohmann::json({{"status", "complete"}, {"plugins", nlohmann::json::array()},
+                             {"config", nlohmann::json::object()}})
+                 .dump());
+  write_file(dir / "runs" / "r1" / "metrics.json", nlohmann::json({{"x", 1.0}}).dump());
+  write_file(dir / "campaign.json", nlohmann::json({{"campaign", "fixture"},
+                                                    {"grid", nlohmann::json::array({{{"name", axis}}})},
+                                                    {"runs", runs}})
+                                        .dump());
+  auto r = run_cli(fmt::format("collect {} --by {}", dir.string(), q(axis + ",seed")));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  for (const char* f : {"runs-by-dose_ml_x_y-seed.csv", "summary-by-dose_ml_x_y-seed.csv",
+                        "summary-by-dose_ml_x_y-seed.md", "report-by-dose_ml_x_y-seed.html"}) {
+    INFO(f);
+    CHECK(fs::exists(dir / f));
+  }
+  CHECK_FALSE(fs::exists(dir / "summary.md"));
+  CHECK_FALSE(fs::exists(dir / "summary-by-dose"));  // no folder from the slash
+  CHECK(read_csv(dir / "summary-by-dose_ml_x_y-seed.csv")[0][0] == axis);
+}

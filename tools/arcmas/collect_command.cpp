@@ -1,5 +1,6 @@
 // arcmas collect DIR: a sweep directory's runs merged into runs.csv and
-// summarized per group in summary.csv, summary.md and report.html.
+// summarized per group in summary.csv, summary.md and report.html (with
+// --by, in files of their own beside these: see report/collect.hpp).
 #include <memory>
 #include <sstream>
 #include <string>
@@ -42,7 +43,9 @@ Command add_collect_command(CLI::App& app) {
   cmd->add_option("dir", o->dir, "Sweep directory (holds campaign.json)")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--by", o->by,
                   "Group by these keys, comma-separated: scenario, architecture, seed, grid axes "
-                  "(default: scenario, architecture and every grid axis)");
+                  "(default: scenario, architecture and every grid axis); writes runs-by-KEYS.csv, "
+                  "summary-by-KEYS.csv, summary-by-KEYS.md and report-by-KEYS.html beside the plain files, "
+                  "KEYS joined by '-'");
   return Command{cmd, [o] { return collect_dir(*o); }};
 }
 

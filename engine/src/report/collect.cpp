@@ -125,6 +125,22 @@ RunRow read_run(const fs::path& dir, const nlohmann::json& planned, std::size_t 
   return r;
 }
 
+/** What a grouping adds to the names of the files it writes: nothing for
+ *  the default one; for --by, "-by-" and the keys joined by '-', each byte
+ *  of a key other than an ASCII letter, digit or '_' written as '_' (a grid
+ *  axis of a sweep is named with those only; a hand-edited plan's may hold
+ *  anything, a '/' among it). */
+std::string by_tag(const std::vector<std::string>& by) {
+  if (by.empty()) return "";
+  std::string tag = "-by";
+  for (const auto& k : by) {
+    tag += '-';
+    for (const char c : k)
+      tag += (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ? c : '_';
+  }
+  return tag;
+}
+
 }  // namespace
 
 CollectOutcome collect(const CollectRequest& req) {
@@ -169,6 +185,12 @@ CollectOutcome collect(const CollectRequest& req) {
 
   CollectOutcome out;
   out.runs = rows.size();
+  // A grouping named by --by writes its own files beside the default's,
+  // never over them: runs-by-KEYS.csv, summary-by-KEYS.csv and .md,
+  // report-by-KEYS.html.
+  const std::string tag = by_tag(req.by);
+  const fs::path runs_file = req.dir / ("runs" + tag + ".csv"), summary_csv = req.dir / ("summary" + tag + ".csv"),
+                 summary_md = req.dir / ("summary" + tag + ".md"), report_file = req.dir / ("report" + tag + ".html");
 
   // runs.csv
   std::vector<std::string> head = {"id", "scenario", "architecture", "seed"};
@@ -190,7 +212,7 @@ CollectOutcome collect(const CollectRequest& req) {
     csv += fmt::format("{}\n", fmt::join(cells, ","));
     if (r.status == "complete") ++out.complete;
   }
-  write_text(req.dir / "runs.csv", csv);
+  write_text(runs_file, csv);
 
   // Groups in plan order of their first run.
   std::vector<std::vector<std::string>> group_keys;
@@ -290,11 +312,13 @@ CollectOutcome collect(const CollectRequest& req) {
   for (const RunRow* r : left_out)
     html += fmt::format("<li>{} ({} with {}, seed {}): {} {}</li>\n", r->id, html_escape(r->keys.at("scenario")),
                         html_escape(r->keys.at("architecture")), r->keys.at("seed"), r->status, html_escape(r->error));
-  html += "</ul>\n<p>Numbers: summary.csv and summary.md beside this page; every run: runs.csv.</p>\n</body></html>\n";
-  write_text(req.dir / "summary.csv", scsv);
-  write_text(req.dir / "summary.md", md);
-  write_text(req.dir / "report.html", html);
-  out.written = {req.dir / "runs.csv", req.dir / "summary.csv", req.dir / "summary.md", req.dir / "report.html"};
+  html += fmt::format("</ul>\n<p>Numbers: {} and {} beside this page; every run: {}.</p>\n</body></html>\n",
+                      html_escape(summary_csv.filename().string()), html_escape(summary_md.filename().string()),
+                      html_escape(runs_file.filename().string()));
+  write_text(summary_csv, scsv);
+  write_text(summary_md, md);
+  write_text(report_file, html);
+  out.written = {runs_file, summary_csv, summary_md, report_file};
   return out;
 }
 
