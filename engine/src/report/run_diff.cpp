@@ -350,7 +350,8 @@ nlohmann::json columns_json(const std::vector<ColumnDivergence>& columns, const 
   return out;
 }
 
-/** One line per column, indented: "NAME at t = T s[ (line L)] (A a, B b)". */
+/** One line per column, indented: "NAME at t = T s[, line L] (A a, B b)"; a
+ *  log's values as the JSON they are, a trajectory's as show() writes them. */
 std::string columns_text(const std::vector<ColumnDivergence>& columns, bool values_as_json) {
   std::string out;
   for (const auto& c : columns) {
