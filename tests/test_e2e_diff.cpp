@@ -1,6 +1,9 @@
 // arcmas diff: where two runs part.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <sstream>
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -85,8 +88,9 @@ TEST_CASE("diff of two B runs differing in one answer names that time, that agen
 namespace {
 
 // Two one-hour Rule-MAS runs on Case IIB, B with cc_1000 idling at 60 %
-// instead of 0: at t = 0 its request (60) wins the fan over u0 (50), so u1
-// and its winner part at t = 0, the barn's C and T one sample later.
+// instead of 0: at t = 0 its request wins the fan over u0 (50), so u1 and
+// its winner part at t = 0, the barn's C and T one sample later. The values
+// the checks expect are read from the runs' own files.
 struct TwoRuns {
   TempDir tmp{"diff-all"};
   std::filesystem::path a = tmp.path() / "a", b = tmp.path() / "b";
@@ -99,25 +103,48 @@ struct TwoRuns {
   CommandResult diff(const std::string& options) const {
     return run_cli(fmt::format("diff {} {} {}", a.string(), b.string(), options));
   }
+  // The trajectory's value of @p column in row @p row (0: t = 0).
+  static double cell(const std::filesystem::path& run, std::size_t row, const std::string& column) {
+    const auto rows = read_csv(run / "trajectory.csv");
+    const auto at = std::find(rows.at(0).begin(), rows.at(0).end(), column);
+    REQUIRE(at != rows.at(0).end());
+    return std::stod(rows.at(row + 1).at(static_cast<std::size_t>(at - rows.at(0).begin())));
+  }
+  // An agent's first record.
+  static nlohmann::json first_record(const std::filesystem::path& run, const std::string& agent) {
+    std::istringstream in(read_file(run / "agents" / (agent + ".jsonl")));
+    std::string line;
+    REQUIRE(std::getline(in, line));
+    return nlohmann::json::parse(line);
+  }
 };
+
+// As diff prints a number.
+std::string g10(double v) { return fmt::format("{:.10g}", v); }
 
 }  // namespace
 
 TEST_CASE("diff --all lists every diverging column at its first time and without it only the first") {
   const TwoRuns runs;
+  const double u1_a = TwoRuns::cell(runs.a, 0, "u1"), u1_b = TwoRuns::cell(runs.b, 0, "u1");
+  const double t_a = TwoRuns::cell(runs.a, 1, "T"), t_b = TwoRuns::cell(runs.b, 1, "T");
+  REQUIRE(u1_a == 50);  // u0's
+  REQUIRE(u1_b > 50);   // cc_1000's
+  REQUIRE(TwoRuns::cell(runs.a, 0, "T") == TwoRuns::cell(runs.b, 0, "T"));
+  REQUIRE(t_a != t_b);
   // u1 parts at t = 0, T at t = 2 s: only u1 without --all.
+  const std::string first = fmt::format("trajectories: first diverge at t = 0 s in u1 (A 50, B {})\n", g10(u1_b));
   auto r = runs.diff("--signals u1,T");
   INFO(r.output);
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.output, Catch::Contains("trajectories: first diverge at t = 0 s in u1 (A 50, B 60)\n"));
+  CHECK_THAT(r.output, Catch::Contains(first));
   CHECK_THAT(r.output, !Catch::Contains("T at t ="));
   r = runs.diff("--signals u1,T --all");
   INFO(r.output);
   CHECK(r.exit_code == 1);
-  CHECK_THAT(r.output, Catch::Contains("trajectories: first diverge at t = 0 s in u1 (A 50, B 60)\n"
-                                       "trajectories: 2 column(s) diverge, each at its first time:\n"
-                                       "  u1 at t = 0 s (A 50, B 60)\n"
-                                       "  T at t = 2 s (A 7.20376757, B 7.203422132)\n"));
+  CHECK_THAT(r.output, Catch::Contains(first + "trajectories: 2 column(s) diverge, each at its first time:\n" +
+                                       fmt::format("  u1 at t = 0 s (A 50, B {})\n", g10(u1_b)) +
+                                       fmt::format("  T at t = 2 s (A {}, B {})\n", g10(t_a), g10(t_b))));
   auto j = nlohmann::json::parse(runs.diff("--signals u1,T --all --json").output);
   CHECK(j.at("all") == true);
   const auto& cols = j.at("trajectory").at("columns");
@@ -125,11 +152,11 @@ TEST_CASE("diff --all lists every diverging column at its first time and without
   CHECK(cols[0].at("signal") == "u1");
   CHECK(cols[0].at("t") == 0);
   CHECK(cols[0].at("a") == 50);
-  CHECK(cols[0].at("b") == 60);
+  CHECK(cols[0].at("b").get<double>() == u1_b);
   CHECK(cols[1].at("signal") == "T");
   CHECK(cols[1].at("t") == 2);
-  CHECK(cols[1].at("a").get<double>() == 7.203767570439339);
-  CHECK(cols[1].at("b").get<double>() == 7.203422132260154);
+  CHECK(cols[1].at("a").get<double>() == t_a);
+  CHECK(cols[1].at("b").get<double>() == t_b);
   CHECK(j.at("trajectory").at("signals").size() == 1);  // the first row's, as without --all
   // Without --all the columns are not there, and only the agent that parts
   // at or before t = 0 is listed; with it, every agent whose log differs.
@@ -152,9 +179,9 @@ TEST_CASE("diff --all lists every diverging column at its first time and without
   REQUIRE(by_field.count("proposal"));
   CHECK(by_field["proposal"].at("t") == 0);
   CHECK(by_field["proposal"].at("line") == 1);
-  CHECK(by_field["proposal"].at("a").is_number());
+  CHECK(by_field["proposal"].at("a") == TwoRuns::first_record(runs.a, "cc_1000").at("u"));
+  CHECK(by_field["proposal"].at("b") == TwoRuns::first_record(runs.b, "cc_1000").at("u"));
   CHECK(by_field["proposal"].at("a") != by_field["proposal"].at("b"));
-  CHECK(by_field["proposal"].at("b") == 60);
   REQUIRE(by_field.count("mode"));
   CHECK(by_field["mode"].at("t") == 120);
   CHECK(by_field["mode"].at("line") == 3);
