@@ -3,7 +3,8 @@
 # arcmas/<name>_command.cpp.
 file(GLOB ARCMAS_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/arcmas/*.cpp")
 add_executable(arcmas ${ARCMAS_CLI_SOURCES})
-target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog)
+# Eigen: the design commands get their matrices from design/'s headers.
+target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog Eigen3::Eigen)
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 install(TARGETS arcmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
