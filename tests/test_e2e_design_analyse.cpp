@@ -237,3 +237,35 @@ TEST_CASE("design analyse --out writes analysis.json and analysis.md and never o
   CHECK(run_cli("design analyse " + barn() + " --at n_cows=0 --out " + bad_dir.string()).exit_code == 2);
   CHECK_FALSE(std::filesystem::exists(bad_dir));
 }
+
+TEST_CASE("design analyse: a plant whose pumps act alike has a singular G(0), and a given start is no steady state",
+          "[design]") {
+  TempDir tmp("design-analyse-tiny");
+  // With gamma1 + gamma2 = 1 each pump sends the same share of its flow to
+  // each side: both columns of G(0) point the same way (det G(0) = 0).
+  const auto write = [&](const std::string& gammas) {
+    const auto file = tmp.path() / "tanks.yaml";
+    std::ofstream(file) << "scenario: tanks\nduration: 10 s\nsample_period: 1 s\n"
+                           "plant:\n  plugin: quadtank\n  params: {operating_point: minimum_phase, "
+                        << gammas
+                        << "}\n  initial: {h1: 10, h2: 10, h3: 2, h4: 2}\n"
+                           "actuators:\n  v1: {initial: 3.0}\n  v2: {initial: 3.0}\n";
+    return file.string();
+  };
+  const std::string alike = write("gamma1: 0.5, gamma2: 0.5");
+  for (const std::string& at : {std::string(""), std::string(" --at v1=3")}) {
+    const auto r = run_cli("design analyse " + alike + at + " --pair v1:h1 --pair v2:h2");
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains("(rows h1, h2, columns v1, v2) is singular (rank 1 of 2)"));
+  }
+  // The same start with the paper's P- valves: an answer, and a warning
+  // that it is about a point the plant moves from.
+  const json out = analyse_json(write("gamma1: 0.7, gamma2: 0.6") + " --pair v1:h1 --pair v2:h2");
+  CHECK(out.at("operating_point").at("residual_per_s").get<double>() > 1e-3);
+  REQUIRE(out.at("warnings").size() == 1);
+  CHECK_THAT(out.at("warnings").at(0).get<std::string>(), Contains("the point is not a steady state: h1 moves"));
+  const json solved = analyse_json(write("gamma1: 0.7, gamma2: 0.6") + " --at v1=3 --pair v1:h1 --pair v2:h2");
+  CHECK(solved.at("warnings").empty());
+  CHECK(solved.at("rga").at("diagonal").at(0).get<double>() == Approx(1.4).epsilon(1e-9));
+}
