@@ -57,9 +57,7 @@ HeldValue HeldValue::parse(const std::string& text) {
   const double value = number.empty() ? std::nan("") : std::strtod(number.c_str(), &end);
   if (name.empty() || number.empty() || end == nullptr || *end != '\0' || !std::isfinite(value))
     throw std::invalid_argument(
-        fmt::format("--at '{}': expected NAME=NUMBER, an input or a disturbance of the plant and a finite value "
-                    "(e.g. --at u1=50)",
-                    text));
+        fmt::format("--at '{}': expected NAME=NUMBER, an input or a disturbance of the plant and a finite value", text));
   return {name, value};
 }
 

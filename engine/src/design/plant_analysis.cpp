@@ -100,7 +100,7 @@ PairRequest PairRequest::parse(const std::string& text) {
   }
   if (p.mv.empty() || p.cv.empty() || p.cv.find(':') != std::string::npos)
     throw std::invalid_argument(
-        fmt::format("--pair '{}': expected MV:CV, an input and a state of the plant (e.g. --pair u1:C)", text));
+        fmt::format("--pair '{}': expected MV:CV, an input and a state of the plant", text));
   return p;
 }
 
