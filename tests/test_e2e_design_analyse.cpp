@@ -252,6 +252,12 @@ TEST_CASE("design analyse: a plant whose pumps act alike has a singular G(0), an
                            "actuators:\n  v1: {initial: 3.0}\n  v2: {initial: 3.0}\n";
     return file.string();
   };
+  // A bad scenario is the located line a run would give.
+  const auto typo = run_cli("design analyse " + write("gama1: 0.5"));
+  CHECK(typo.exit_code == 2);
+  CHECK_THAT(typo.output, Contains("tanks.yaml:6:"));
+  CHECK_THAT(typo.output, Contains("plant.params.gama1: unknown key 'gama1'"));
+
   const std::string alike = write("gamma1: 0.5, gamma2: 0.5");
   for (const std::string& at : {std::string(""), std::string(" --at v1=3")}) {
     const auto r = run_cli("design analyse " + alike + at + " --pair v1:h1 --pair v2:h2");
