@@ -92,6 +92,9 @@ TEST_CASE("a 2x2 with a known right-half-plane zero: G(0), RGA, NI, condition nu
   CHECK(right_half_plane(zeros[1], 2.0));
 
   // Each element is first order: the 63.2 % time is its time constant.
+  CHECK(m.input_index("u2") == 1);
+  CHECK(m.output_index("y1") == 0);
+  CHECK(m.output_index("x1") == 2);  // not an output: one past the last
   const auto f11 = m.step_features(0, 0);
   CHECK(f11.gain == Approx(1.0));
   CHECK(f11.t63_s == Approx(1.0).epsilon(1e-9));

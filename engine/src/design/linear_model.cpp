@@ -146,6 +146,14 @@ LinearModel linearise(const OperatingPoint& p, const LinearisationOptions& o) {
   return lm;
 }
 
+std::size_t LinearModel::input_index(const std::string& name) const {
+  return static_cast<std::size_t>(std::find(inputs.begin(), inputs.end(), name) - inputs.begin());
+}
+
+std::size_t LinearModel::output_index(const std::string& name) const {
+  return static_cast<std::size_t>(std::find(outputs.begin(), outputs.end(), name) - outputs.begin());
+}
+
 MatrixXd LinearModel::steady_state_gain() const {
   const Eigen::FullPivLU<MatrixXd> lu(A);
   if (!lu.isInvertible())

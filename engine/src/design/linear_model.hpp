@@ -52,6 +52,11 @@ struct LinearModel {
   JacobianSource jacobian{JacobianSource::analytic};
   bool with_lags{false};  ///< some lag state is in x
 
+  /** The position of input (output) @p name, or inputs.size()
+   *  (outputs.size()) when the model has none of that name. */
+  std::size_t input_index(const std::string& name) const;
+  std::size_t output_index(const std::string& name) const;
+
   /** G(0) = D - C A^-1 B, output unit per input unit. LinearModelError
    *  when A is singular (an integrator: no steady-state gain). */
   Eigen::MatrixXd steady_state_gain() const;

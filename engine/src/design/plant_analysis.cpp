@@ -214,8 +214,8 @@ PlantAnalysis analyse_plant(const AnalysisRequest& req) {
     PairAnalysis pa;
     pa.mv = p.mv;
     pa.cv = p.cv;
-    pa.mv_index = index_in(a.model.inputs, p.mv);
-    pa.cv_index = index_in(a.model.outputs, p.cv);
+    pa.mv_index = a.model.input_index(p.mv);
+    pa.cv_index = a.model.output_index(p.cv);
     const std::string flag = fmt::format("--pair {}:{}", p.mv, p.cv);
     try {
       pa.step = bare.step_features(pa.mv_index, pa.cv_index);
