@@ -232,6 +232,12 @@ TEST_CASE("design analyse --out writes analysis.json and analysis.md and never o
   CHECK_THAT(foreign.output, Contains("holds files design analyse did not write (notes.txt)"));
   CHECK(read(dir / "notes.txt") == "mine\n");
 
+  // The same inputs give the same bytes.
+  const auto twin = tmp.path() / "twin";
+  REQUIRE(run_cli("design analyse " + barn() + " " + kBarnPoint + " --pair u1:C --out " + twin.string()).exit_code == 0);
+  CHECK(read(twin / "analysis.json") == read(dir / "analysis.json"));
+  CHECK(read(twin / "analysis.md") == read(dir / "analysis.md"));
+
   // A refused analysis writes nothing.
   const auto bad_dir = tmp.path() / "bad";
   CHECK(run_cli("design analyse " + barn() + " --at n_cows=0 --out " + bad_dir.string()).exit_code == 2);
