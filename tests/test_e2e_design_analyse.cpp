@@ -281,3 +281,41 @@ TEST_CASE("design analyse: a plant whose pumps act alike has a singular G(0), an
   CHECK(solved.at("warnings").empty());
   CHECK(solved.at("rga").at("diagonal").at(0).get<double>() == Approx(1.4).epsilon(1e-9));
 }
+
+TEST_CASE("design analyse of a plant with no Jacobian uses finite differences, and an integrator has no G(0)",
+          "[design]") {
+  // tests/fixtures/tank_plant.cpp: A dh/dt = q - k sqrt(h), no analytic
+  // Jacobian. At q: h = (q / k)^2, G(0) = 2 sqrt(h) / k, tau = 2 A sqrt(h) / k;
+  // with A = 1, k = 0.1, q = 0.05: h = 0.25 m, G(0) = 10 m per m3/s, tau = 10 s.
+  TempDir tmp("design-analyse-tank");
+  const auto write = [&](const std::string& params, const std::string& initial) {
+    const auto file = tmp.path() / "tank.yaml";
+    std::ofstream(file) << "scenario: tank\nduration: 20 s\nsample_period: 1 s\nplugin_path: ['"
+                        << std::filesystem::relative(arcmas::test::test_plugin_dir(), tmp.path()).string()
+                        << "']\nplant:\n  plugin: tank_plant\n  params: " << params << "\n"
+                        << initial << "actuators:\n  q: {initial: 0.05}\n";
+    return file.string();
+  };
+  const json out = analyse_json(write("{k: 0.1}", "") + " --pair q:h --tau-c '5 s'");
+  CHECK(out.at("linearisation").at("jacobian") == "finite_differences");
+  CHECK(out.at("operating_point").at("states").at("h").at("value").get<double>() == Approx(0.25));
+  const json& p = out.at("pairs").at(0);
+  CHECK(p.at("Kp").get<double>() == Approx(10.0).epsilon(1e-6));
+  CHECK(p.at("Kp_unit") == "m/m3/s");
+  CHECK(p.at("tau_s").get<double>() == Approx(10.0).epsilon(1e-6));
+  CHECK(p.at("theta_s").get<double>() == 0.0);
+  CHECK(p.at("simc").at("Kc").get<double>() == Approx(10.0 / (10.0 * 5.0)).epsilon(1e-6));
+  const auto text = run_cli("design analyse " + write("{k: 0.1}", ""));
+  CHECK_THAT(text.output, Contains("From central finite differences (the plant has no analytic Jacobian)."));
+
+  // k = 0: a pure integrator. Started where the scenario says, A is zero;
+  // held at an inflow, there is no steady state to solve for.
+  const std::string integrator = write("{k: 0}", "  initial: {h: 1}\n");
+  const auto at_start = run_cli("design analyse " + integrator);
+  CHECK(at_start.exit_code == 2);
+  CHECK_THAT(at_start.output, Contains("error: A is singular (rank 0 of 1): the plant integrates at this point"));
+  const auto held = run_cli("design analyse " + integrator + " --at q=0.05");
+  CHECK(held.exit_code == 2);
+  CHECK_THAT(held.output, Contains("error: --at q=0.05: no steady state to linearise at: plant 'tank_plant' has no "
+                                   "steady state to solve for"));
+}
