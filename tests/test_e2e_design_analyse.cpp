@@ -301,7 +301,7 @@ TEST_CASE("design analyse of a plant with no Jacobian uses finite differences, a
   CHECK(out.at("operating_point").at("states").at("h").at("value").get<double>() == Approx(0.25));
   const json& p = out.at("pairs").at(0);
   CHECK(p.at("Kp").get<double>() == Approx(10.0).epsilon(1e-6));
-  CHECK(p.at("Kp_unit") == "m/m3/s");
+  CHECK(p.at("Kp_unit") == "m/(m3/s)");
   CHECK(p.at("tau_s").get<double>() == Approx(10.0).epsilon(1e-6));
   CHECK(p.at("theta_s").get<double>() == 0.0);
   CHECK(p.at("simc").at("Kc").get<double>() == Approx(10.0 / (10.0 * 5.0)).epsilon(1e-6));

@@ -35,7 +35,11 @@ std::string trimmed(std::string s) {
 }
 
 std::string unit_of(const std::string& u) { return u.empty() || u == "-" ? "1" : u; }
-std::string per(const std::string& num, const std::string& den) { return unit_of(num) + "/" + unit_of(den); }
+// "ppm/%", and "m/(m3/s)" where the denominator is itself a quotient or product.
+std::string per(const std::string& num, const std::string& den) {
+  const std::string d = unit_of(den);
+  return unit_of(num) + "/" + (d.find_first_of("/* ") == std::string::npos ? d : "(" + d + ")");
+}
 
 std::string num(double v) { return fmt::format("{:.6g}", v == 0.0 ? 0.0 : v); }  // no "-0"
 
