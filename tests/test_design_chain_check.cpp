@@ -111,7 +111,7 @@ ChainAgent& agent(ChainFacts& f, const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("the paper's chain passes every rule, and the model-based rules are noted as not yet checked", "[design]") {
+TEST_CASE("the paper's chain passes every rule, and without a model the model-based rules are noted as not checked", "[design]") {
   const auto findings = check_chain(barn());
   for (const auto& f : findings) INFO(f.rule << ": " << f.message);
   CHECK(count(findings, Severity::error) == 0);
@@ -119,14 +119,17 @@ TEST_CASE("the paper's chain passes every rule, and the model-based rules are no
   for (const char* rule : {"gain-sign", "mv-moves-cv", "rate-vs-tau"}) {
     const auto notes = of_rule(findings, rule, Severity::note);
     REQUIRE(notes.size() == 1);
-    CHECK_THAT(notes[0].message, Contains("needs the linear model: not yet checked"));
+    CHECK_THAT(notes[0].message, Contains("needs the linear model: not checked"));
   }
-  // Every rule is listed, the three model-based ones as needing the model.
+  // Every rule is listed and has its check; three of them need the model.
   std::vector<std::string> ids;
+  int model_rules = 0;
   for (const auto& r : chain_rules()) {
     ids.push_back(std::string(r.id));
-    CHECK(r.needs_model == (r.check == nullptr));
+    CHECK(r.check != nullptr);
+    model_rules += r.needs_model;
   }
+  CHECK(model_rules == 3);
   CHECK(ids == std::vector<std::string>{"final-clip", "selector-direction", "gain-consistency", "priority-order",
                                         "unreachable", "unused-agent", "gain-sign", "mv-moves-cv", "rate-vs-tau"});
 }

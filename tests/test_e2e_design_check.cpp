@@ -88,10 +88,10 @@ TEST_CASE("design check reports no error and no warning on any shipped architect
       CHECK_THAT(r.output, Contains("with no selector network: the network rules do not apply"));
       continue;
     }
-    // The rules that need the linear model are named as not checked, and
-    // the shipped agents declare their priorities, so that rule ran.
-    for (const char* rule : {"gain-sign", "mv-moves-cv", "rate-vs-tau"})
-      CHECK_THAT(r.output, Contains(fmt::format("note: {}: needs the linear model: not yet checked", rule)));
+    // The rules that need the linear model ran on the plant's model (none
+    // is listed as not checked), and the shipped agents declare their
+    // priorities, so that rule ran.
+    CHECK_THAT(r.output, !Contains("not checked"));
     if (p.architecture != "open_loop") CHECK_THAT(r.output, !Contains("no agent declares a priority"));
   }
 }
@@ -103,14 +103,13 @@ TEST_CASE("design check --json gives the same findings for tools", "[design]") {
   const auto out = nlohmann::json::parse(r.output);
   CHECK(out.at("errors") == 0);
   CHECK(out.at("warnings") == 0);
-  bool gain_sign = false;
-  for (const auto& f : out.at("findings")) {
-    CHECK(f.at("severity") == "note");
-    CHECK(f.at("file") == scenario("arc_mas").string());
-    CHECK(f.at("line").get<int>() > 0);
-    gain_sign = gain_sign || f.at("rule") == "gain-sign";
-  }
-  CHECK(gain_sign);
+  // One note: the PI agents' direction is their gain's sign, not read.
+  REQUIRE(out.at("findings").size() == 1);
+  const auto& f = out.at("findings").at(0);
+  CHECK(f.at("severity") == "note");
+  CHECK(f.at("rule") == "selector-direction");
+  CHECK(f.at("file") == scenario("arc_mas").string());
+  CHECK(f.at("line").get<int>() > 0);
 }
 
 TEST_CASE("design check finds each mistake seeded into a shipped architecture, where it is", "[design]") {
@@ -144,6 +143,15 @@ TEST_CASE("design check finds each mistake seeded into a shipped architecture, w
        "warning", "  - {name: tc_20,", "{name", 0},
       {"constraint the wrong way round for its MV", replaced(rule_mas, "sp: sp_tc_5,      constraint: lower", "sp: sp_tc_5,      constraint: upper"),
        "gain-consistency", "error", "  - {name: tc_5,", "{name", 1},
+      {"wrong gain sign (the heater's guard told it defends an upper limit)",
+       replaced(rule_mas, "sp: sp_tc_heater, constraint: lower", "sp: sp_tc_heater, constraint: upper"), "gain-sign",
+       "error", "  - {name: tc_heater,", "{name", 1},
+      {"a rate limit slower than the loop (cc_1000 at 1 %/min; tau_C about 390 s asks 3.8)",
+       replaced(rule_mas, "pb: 100, rate_max: 10,", "pb: 100, rate_max: 1,"), "rate-vs-tau", "warning",
+       "pb: 100, rate_max: 1,", "rate_max", 0},
+      {"an agent on an MV that cannot move its CV (the heater on CO2)",
+       replaced(rule_mas, "params: {cv: T, sp: sp_tc_heater,", "params: {cv: C, sp: sp_cc_1000,"), "mv-moves-cv",
+       "error", "  - {name: tc_heater,", "mv:", 1},
   };
   int k = 0;
   for (const auto& s : seeds) {
@@ -157,8 +165,9 @@ TEST_CASE("design check finds each mistake seeded into a shipped architecture, w
     CHECK_THAT(r.output, Contains(expected));
     // The mistake is the only error or warning of its rule's kind... except
     // that an unreachable MAX stage takes the elements before it along.
-    const auto found = findings_of(r.output, s.severity);
-    if (s.rule != "unreachable") CHECK(found.size() == 1);
+    std::size_t found = 0;
+    for (const auto& line : findings_of(r.output, s.severity)) found += line.find(": " + s.rule + ": ") != std::string::npos;
+    if (s.rule != "unreachable") CHECK(found == 1);
   }
 }
 

@@ -11,6 +11,7 @@
 #include "cli.hpp"
 #include "config/run_config.hpp"
 #include "design/chain_check.hpp"
+#include "design/chain_model.hpp"
 #include "design/chain_facts.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "sim/assembly.hpp"
@@ -48,7 +49,10 @@ ExitCode check(const CheckOptions& o) {
     // Every check a run makes before its first sample, except that the
     // final clips are judged here, as findings, rather than refused.
     const Assembly assembly(doc, config, loader, ConfigPart::run, nullptr, FinalClipPolicy::record);
-    findings = design::check_chain(design::read_chain_facts(assembly, doc));
+    const design::ChainFacts facts = design::read_chain_facts(assembly, doc);
+    std::string why;
+    const auto model = facts.has_network ? design::chain_model(o.scenario, facts, why) : std::nullopt;
+    findings = design::check_chain(facts, model ? &*model : nullptr, why);
   } catch (const ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kBadInput;
@@ -86,8 +90,9 @@ Command add_design_check_command(CLI::App& design) {
   cmd->add_flag("--json", o->json, "Print the findings as JSON for tools instead of text");
   cmd->footer(
       "Each finding is one line, ARCH.yaml:line:col: severity: rule: message, with a severity of error, warning "
-      "or note; the rules and their criteria are in docs/design.md. Rules that need the plant's linear model "
-      "(gain-sign, mv-moves-cv, rate-vs-tau) are listed as notes, not yet checked. Exit codes: 0 no error "
+      "or note; the rules and their criteria are in docs/design.md. The rules that need the plant's linear model "
+      "(gain-sign, mv-moves-cv, rate-vs-tau) take it at the scenario's initial state, without actuator lags. "
+      "Exit codes: 0 no error "
       "(warnings and notes printed), 1 at least one finding is an error (the class of a run that failed), "
       "2 bad input.");
   return Command{cmd, [o] { return check(*o); }};

@@ -1,8 +1,10 @@
 #include "design/chain_check.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -82,9 +84,101 @@ void check_selector_direction(const ChainFacts& f, const ChainLinearModel*, std:
     }
   if (!undirected.empty())
     add(out, Severity::note, "selector-direction", f.architecture_pointer,
-        fmt::format("{} describe{} no u_idle and u_saturate: {} direction follows from the gains and needs the "
-                    "linear model (gain-sign)",
-                    quoted_list(undirected), undirected.size() == 1 ? "s" : "", undirected.size() == 1 ? "its" : "their"));
+        fmt::format("{} describe{} no u_idle and u_saturate: {} direction is the sign of {} gain, which the "
+                    "check does not read (gain-sign checks constraint defenders only)",
+                    quoted_list(undirected), undirected.size() == 1 ? "s" : "", undirected.size() == 1 ? "its" : "their",
+                    undirected.size() == 1 ? "its" : "their"));
+}
+
+// The sign of d CV / d MV that a defender's settings take the plant to
+// have: an upper limit pushed up (or a lower one pushed down) lowers its CV
+// by raising its MV, a negative gain.
+int implied_sign(const ChainAgent& a) {
+  const int push = pushes_up(a) ? 1 : -1;
+  return *a.constraint == Side::upper ? -push : push;
+}
+
+// The model's G(0) and tau for an agent's pair, or none.
+struct ModelPair {
+  double gain, tau_s, cv_value;
+};
+std::optional<ModelPair> model_pair(const ChainLinearModel& m, const ChainAgent& a) {
+  const auto mv = std::find(m.mvs.begin(), m.mvs.end(), a.mv) - m.mvs.begin();
+  const auto cv = std::find(m.cvs.begin(), m.cvs.end(), a.cv) - m.cvs.begin();
+  if (a.cv.empty() || mv == static_cast<std::ptrdiff_t>(m.mvs.size()) ||
+      cv == static_cast<std::ptrdiff_t>(m.cvs.size()))
+    return std::nullopt;
+  return ModelPair{m.gain[cv][mv], m.tau_s[cv][mv], m.cv_values[cv]};
+}
+
+std::string unit_of(const ChainFacts& f, const std::string& mv) {
+  for (const auto& m : f.mvs)
+    if (m.name == mv) return m.unit;
+  return "";
+}
+
+std::optional<double> span_of(const ChainFacts& f, const std::string& mv) {
+  for (const auto& m : f.mvs)
+    if (m.name == mv && m.range) return m.range->second - m.range->first;
+  return std::nullopt;
+}
+
+// The MV's whole range moves the CV by less than this share of the CV's
+// size at the point (1 + |y|): no effect worth a defender.
+constexpr double kNoEffect = 1e-9;
+
+bool moves(const ModelPair& p, double span) {
+  return std::fabs(p.gain) * span > kNoEffect * (1.0 + std::fabs(p.cv_value));
+}
+
+// ---- mv-moves-cv: the agent's MV moves its CV at all.
+void check_mv_moves_cv(const ChainFacts& f, const ChainLinearModel* m, std::vector<Finding>& out) {
+  for (const auto& a : f.agents) {
+    const auto p = model_pair(*m, a);
+    const auto span = span_of(f, a.mv);
+    if (!p || !span || moves(*p, *span)) continue;
+    add(out, Severity::error, "mv-moves-cv", a.pointer + "/mv",
+        fmt::format("'{}' defends {} with {}, but {} does not move {} (G(0) = {:g} at {}): the agent cannot "
+                    "defend its constraint with this MV",
+                    a.name, a.cv, a.mv, a.mv, a.cv, p->gain, m->point));
+  }
+}
+
+// ---- gain-sign: the sign the defender's settings imply is the plant's.
+void check_gain_sign(const ChainFacts& f, const ChainLinearModel* m, std::vector<Finding>& out) {
+  for (const auto& a : f.agents) {
+    if (!a.constraint || !a.u_idle || !a.u_saturate) continue;
+    const auto p = model_pair(*m, a);
+    const auto span = span_of(f, a.mv);
+    if (!p || !span || !moves(*p, *span)) continue;
+    const int plant = p->gain > 0 ? 1 : -1;
+    if (implied_sign(a) == plant) continue;
+    add(out, Severity::error, "gain-sign", a.pointer,
+        fmt::format("'{}' ({} limit on {}, u_idle {} -> u_saturate {}) takes {} to {} as {} rises, but the plant's "
+                    "G(0) from {} to {} is {:g} at {}: the agent drives its CV the wrong way; swap u_idle and "
+                    "u_saturate (and its stage's MIN/MAX), or check its constraint",
+                    a.name, *a.constraint == Side::upper ? "an upper" : "a lower", a.cv, *a.u_idle, *a.u_saturate,
+                    a.cv, implied_sign(a) > 0 ? "rise" : "fall", a.mv, a.mv, a.cv, p->gain, m->point));
+  }
+}
+
+// ---- rate-vs-tau: the slew limit lets the agent swing within 4 tau.
+void check_rate_vs_tau(const ChainFacts& f, const ChainLinearModel* m, std::vector<Finding>& out) {
+  for (const auto& a : f.agents) {
+    if (!a.rate_max || !a.u_idle || !a.u_saturate) continue;
+    const auto p = model_pair(*m, a);
+    const auto span = span_of(f, a.mv);
+    if (!p || !span || !(*span > 0) || !std::isfinite(p->tau_s) || !(p->tau_s > 0)) continue;
+    const double swing = std::fabs(*a.u_saturate - *a.u_idle);
+    const double needed = 1500.0 * swing / (*span * p->tau_s);
+    if (*a.rate_max >= needed) continue;
+    add(out, Severity::warning, "rate-vs-tau", a.pointer + "/params/rate_max",
+        fmt::format("'{}' slews at {:g} %/min: its swing of {:g} {} on {} takes {:.0f} s, longer than four time constants "
+                    "of its loop ({} -> {}, tau {:.0f} s at {}); the loop is paced by the slew limit, not by the "
+                    "plant: {:.2g} %/min or more keeps up",
+                    a.name, *a.rate_max, swing, unit_of(f, a.mv), a.mv, swing / (*a.rate_max / 100.0 * *span) * 60.0, a.mv, a.cv,
+                    p->tau_s, m->point, needed));
+  }
 }
 
 // ---- gain-consistency: the gain sign each defender implies, per (MV, CV).
@@ -97,10 +191,7 @@ void check_gain_consistency(const ChainFacts& f, const ChainLinearModel*, std::v
   std::vector<std::pair<std::string, std::string>> order;  // first appearance, for a stable output
   for (const auto& a : f.agents) {
     if (!a.constraint || !a.u_idle || !a.u_saturate || a.cv.empty()) continue;
-    // An upper limit pushed up (or a lower one pushed down) lowers its CV
-    // by raising its MV: a negative gain.
-    const int push = pushes_up(a) ? 1 : -1;
-    const int sign = *a.constraint == Side::upper ? -push : push;
+    const int sign = implied_sign(a);
     const auto key = std::make_pair(a.mv, a.cv);
     if (!pairs.count(key)) order.push_back(key);
     pairs[key].push_back({&a, sign});
@@ -350,14 +441,16 @@ const std::vector<ChainRule>& chain_rules() {
        check_priority_order},
       {"unreachable", "every element of a network can reach its MV", false, check_unreachable},
       {"unused-agent", "every agent is in a stage of its MV's network", false, check_unused_agent},
-      {"gain-sign", "each agent's implied gain sign is the sign of G(0) from its MV to its CV", true, nullptr},
-      {"mv-moves-cv", "each agent's MV moves its CV: G(0) is not about zero", true, nullptr},
-      {"rate-vs-tau", "each agent's rate_max lets it make its swing within its loop's settling time", true, nullptr},
+      {"gain-sign", "each agent's implied gain sign is the sign of G(0) from its MV to its CV", true, check_gain_sign},
+      {"mv-moves-cv", "each agent's MV moves its CV: G(0) is not about zero", true, check_mv_moves_cv},
+      {"rate-vs-tau", "each agent's rate_max lets it make its swing within its loop's settling time", true,
+       check_rate_vs_tau},
   };
   return rules;
 }
 
-std::vector<Finding> check_chain(const ChainFacts& facts, const ChainLinearModel* model) {
+std::vector<Finding> check_chain(const ChainFacts& facts, const ChainLinearModel* model,
+                                 const std::string& no_model_reason) {
   std::vector<Finding> out;
   if (!facts.has_network) {
     add(out, Severity::note, "network", facts.arbiter_pointer,
@@ -368,7 +461,11 @@ std::vector<Finding> check_chain(const ChainFacts& facts, const ChainLinearModel
   for (const auto& rule : chain_rules()) {
     if (rule.needs_model && (!model || !rule.check)) {
       out.push_back(Finding{Severity::note, std::string(rule.id), facts.architecture_pointer,
-                            fmt::format("needs the linear model: not yet checked ({})", rule.what)});
+                            no_model_reason.empty()
+                                ? fmt::format("needs the linear model: not checked ({})", rule.what)
+                                : fmt::format("needs the linear model, which the plant does not give ({}): not "
+                                              "checked ({})",
+                                              no_model_reason, rule.what)});
       continue;
     }
     rule.check(facts, model, out);

@@ -33,11 +33,13 @@ struct Finding {
 struct ChainLinearModel {
   std::vector<std::string> mvs, cvs;
   std::vector<std::vector<double>> gain;   ///< [cv][mv]: G(0) [CV unit / MV unit]
-  std::vector<std::vector<double>> tau_s;  ///< [cv][mv]: the pair's time constant [s]
+  std::vector<std::vector<double>> tau_s;  ///< [cv][mv]: the pair's time constant [s]; NaN where it has none
+  std::vector<double> cv_values;           ///< each CV at the point the model was taken at
+  std::string point;                       ///< that point, in words, for the messages
 };
 
 /** One rule. A rule that needs the model and is given none is not run: the
- *  check reports it in a note ("needs the linear model: not yet checked").
+ *  check reports it in a note ("needs the linear model: not checked").
  *  A model-based rule whose check is not written yet has no function. */
 struct ChainRule {
   std::string_view id;
@@ -51,7 +53,8 @@ const std::vector<ChainRule>& chain_rules();
 
 /** Run every rule on @p facts; @p model may be null. An architecture with
  *  no network gets one note and no rule. */
-std::vector<Finding> check_chain(const ChainFacts& facts, const ChainLinearModel* model = nullptr);
+std::vector<Finding> check_chain(const ChainFacts& facts, const ChainLinearModel* model = nullptr,
+                                 const std::string& no_model_reason = "");
 
 /** "file:line:col: severity: rule: message", located with @p map (the
  *  run document's source map); "file: ..." when the line is unknown. */

@@ -44,6 +44,9 @@ struct ChainAgent {
   /** What a constraint defender (rule, llm) describes of itself. */
   std::optional<Side> constraint;
   std::optional<double> u_idle, u_saturate;
+  /** Its slew limit, the `rate_max` of its params [% of the MV's span per
+   *  minute]; none when it has no such parameter. */
+  std::optional<double> rate_max;
   /** [lo, hi] every request lies in; none: unbounded (e.g. a PI agent). */
   std::optional<std::pair<double, double>> request_range;
 };
