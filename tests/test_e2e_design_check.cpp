@@ -171,6 +171,25 @@ TEST_CASE("design check finds each mistake seeded into a shipped architecture, w
   }
 }
 
+TEST_CASE("design check: a PI agent whose Kc has the wrong sign is found at its Kc", "[design]") {
+  TempDir tmp("design-check-pi");
+  const std::string arc_mas = read_file(scenario("arc_mas"));
+  // The heater loop told Kc -18.08: more heater raises T, so its feedback
+  // would be positive.
+  const std::string text = replaced(arc_mas, "Kc: 18.08,", "Kc: -18.08,");
+  const auto file = tmp.path() / "wrong_kc.yaml";
+  write_file(file, text);
+  const auto r = run_cli(fmt::format("design check {} {}", scenario("case_iib").string(), file.string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Contains(where(file, text, "Kc: -18.08,", "Kc") + ": error: gain-sign: 'tc_heater' has Kc -18.08"));
+  CHECK(findings_of(r.output, "error").size() == 1);
+  // The shipped file's six loops all agree with the plant.
+  const auto ok = run_cli(fmt::format("design check {} {}", scenario("case_iib").string(), scenario("arc_mas").string()));
+  CHECK(ok.exit_code == 0);
+  CHECK_THAT(ok.output, !Contains("gain-sign: '"));
+}
+
 TEST_CASE("design check and validate judge a final clip by the same code", "[design]") {
   TempDir tmp("design-check-clip");
   const auto file = tmp.path() / "wide.yaml";

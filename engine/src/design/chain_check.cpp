@@ -84,8 +84,8 @@ void check_selector_direction(const ChainFacts& f, const ChainLinearModel*, std:
     }
   if (!undirected.empty())
     add(out, Severity::note, "selector-direction", f.architecture_pointer,
-        fmt::format("{} describe{} no u_idle and u_saturate: {} direction is the sign of {} gain, which the "
-                    "check does not read (gain-sign checks constraint defenders only)",
+        fmt::format("{} describe{} no u_idle and u_saturate: {} direction is the sign of {} gain, which "
+                    "gain-sign checks against the plant",
                     quoted_list(undirected), undirected.size() == 1 ? "s" : "", undirected.size() == 1 ? "its" : "their",
                     undirected.size() == 1 ? "its" : "their"));
 }
@@ -147,11 +147,20 @@ void check_mv_moves_cv(const ChainFacts& f, const ChainLinearModel* m, std::vect
 // ---- gain-sign: the sign the defender's settings imply is the plant's.
 void check_gain_sign(const ChainFacts& f, const ChainLinearModel* m, std::vector<Finding>& out) {
   for (const auto& a : f.agents) {
-    if (!a.constraint || !a.u_idle || !a.u_saturate) continue;
     const auto p = model_pair(*m, a);
     const auto span = span_of(f, a.mv);
     if (!p || !span || !moves(*p, *span)) continue;
     const int plant = p->gain > 0 ? 1 : -1;
+    if (a.kc && *a.kc != 0.0 && !a.constraint) {
+      // u = Kc (SP - y): feedback is negative when Kc has G(0)'s sign.
+      if ((*a.kc > 0 ? 1 : -1) == plant) continue;
+      add(out, Severity::error, "gain-sign", a.pointer + "/params/Kc",
+          fmt::format("'{}' has Kc {:g}, but the plant's G(0) from {} to {} is {:g} at {}: with u = Kc (SP - y) "
+                      "its feedback is positive and runs away; Kc must have G(0)'s sign",
+                      a.name, *a.kc, a.mv, a.cv, p->gain, m->point));
+      continue;
+    }
+    if (!a.constraint || !a.u_idle || !a.u_saturate) continue;
     if (implied_sign(a) == plant) continue;
     add(out, Severity::error, "gain-sign", a.pointer,
         fmt::format("'{}' ({} limit on {}, u_idle {} -> u_saturate {}) takes {} to {} as {} rises, but the plant's "

@@ -65,6 +65,8 @@ ChainFacts read_chain_facts(const Assembly& assembly, const Document& doc) {
       a.priority = parse_priority(doc.json.at(priority).get<std::string>());
     const nlohmann::json::json_pointer rate(a.pointer + "/params/rate_max");
     if (doc.json.contains(rate) && doc.json.at(rate).is_number()) a.rate_max = doc.json.at(rate).get<double>();
+    const nlohmann::json::json_pointer kc(a.pointer + "/params/Kc");
+    if (doc.json.contains(kc) && doc.json.at(kc).is_number()) a.kc = doc.json.at(kc).get<double>();
     // A constraint defender says which side it defends, its envelope and
     // the range its requests lie in (rule_law.hpp, describe_envelope).
     const nlohmann::json d = slot.instance->describe();

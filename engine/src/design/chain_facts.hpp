@@ -47,6 +47,9 @@ struct ChainAgent {
   /** Its slew limit, the `rate_max` of its params [% of the MV's span per
    *  minute]; none when it has no such parameter. */
   std::optional<double> rate_max;
+  /** A PI agent's proportional gain, the `Kc` of its params [MV unit per CV
+   *  unit]; none when it has no such parameter. */
+  std::optional<double> kc;
   /** [lo, hi] every request lies in; none: unbounded (e.g. a PI agent). */
   std::optional<std::pair<double, double>> request_range;
 };
