@@ -11,7 +11,7 @@ namespace arcmas::cli {
 namespace {
 
 Command add_design_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("design", "The paper's design recipe on any plant: analyse, tune, simc, check");
+  auto* cmd = app.add_subcommand("design", "The paper's design recipe on any plant: analyse, tune, simc, check, generate");
   cmd->require_subcommand(1);
   auto steps = std::make_shared<std::vector<Command>>(add_registered_commands(*cmd, "design"));
   return Command{cmd, [steps]() -> ExitCode {
