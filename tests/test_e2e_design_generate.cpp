@@ -1,0 +1,216 @@
+// arcmas design generate: architectures from a design spec, through the real CLI.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "test_support.hpp"
+
+using arcmas::test::read_file;
+using arcmas::test::run_cli;
+using arcmas::test::scenario;
+using arcmas::test::source_dir;
+using arcmas::test::TempDir;
+using Catch::Matchers::Contains;
+
+namespace {
+
+std::filesystem::path barn_spec() { return source_dir() / "scenarios" / "cowbarn" / "design" / "barn.yaml"; }
+
+std::filesystem::path run_ok(const TempDir& tmp, const std::string& name, const std::filesystem::path& arch) {
+  const auto out = tmp.path() / name;
+  const auto r = run_cli(fmt::format("run {} {} --out {} -q", scenario("case_iib").string(), arch.string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return out;
+}
+
+void write(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+// The numbers after "Kc: " in an architecture's text, in its order.
+std::vector<double> gains(const std::string& text) {
+  std::vector<double> out;
+  static const std::regex kc(R"(\bKc: ([-+0-9.eE]+))");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kc); it != std::sregex_iterator(); ++it)
+    out.push_back(std::stod((*it)[1].str()));
+  return out;
+}
+
+// The orchestrator section with its comments taken out: the chain itself.
+std::string chain(const std::string& text) {
+  std::string s = text.substr(text.find("orchestrator:"));
+  s = std::regex_replace(s, std::regex(R"( *#[^\n]*)"), "");
+  return s;
+}
+
+// A spec on @p scenario_path written into @p dir, the barn's text with @p from replaced by @p to.
+std::filesystem::path barn_variant(const TempDir& tmp, const std::string& name,
+                                   const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read_file(barn_spec());
+  text = std::regex_replace(text, std::regex("scenario: \\.\\./mixed_4day\\.yaml"),
+                            "scenario: " + (source_dir() / "scenarios" / "cowbarn" / "mixed_4day.yaml").string());
+  for (const auto& [from, to] : edits) {
+    const auto at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+  }
+  const auto p = tmp.path() / name;
+  write(p, text);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("design generate: the barn's spec gives Case IIB trajectories byte-identical to arc_mas and rule_mas",
+          "[design]") {
+  TempDir tmp("e2e-design-generate");
+  const auto out = tmp.path() / "arch";
+  const auto r = run_cli(fmt::format("design generate {} --out {}", barn_spec().string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Contains("u1: init u0 -> min [tc_5] -> max [cc_1000, tc_20] -> min [tc_0] -> max [cc_3000] -> "
+                                "clip [0, 100]"));
+  CHECK_THAT(r.output, Contains("u2: direct tc_heater -> clip [0, 100]"));
+
+  // The paper's printed digits, each with where it came from.
+  const std::string pi = read_file(out / "validation_swap.yaml");
+  CHECK(gains(pi) == std::vector<double>{-14.02, -0.173, -14.02, -14.02, -0.173, 18.08});
+  CHECK_THAT(pi, Contains("Kc: -0.173  # SIMC: Kp -9.65661 ppm/%, tau 387.097 s, theta 20 s, rule paper: Kc -0.172593 "
+                          "%/ppm; rounded to 3 significant digits"));
+  CHECK_THAT(pi, Contains("Ti: 334 s  # SIMC: Ti = min(tau, 4 (tau_c + theta)) = 333.564 s"));
+  CHECK(chain(pi) == chain(read_file(scenario("arc_mas"))));
+
+  for (const auto& [generated, shipped] : {std::pair{"validation_swap", "arc_mas"}, {"rule_mas", "rule_mas"}}) {
+    INFO(generated << " against " << shipped);
+    const auto ours = run_ok(tmp, std::string("gen-") + generated, out / (std::string(generated) + ".yaml"));
+    const auto theirs = run_ok(tmp, shipped, scenario(shipped));
+    const std::string a = read_file(ours / "trajectory.csv"), b = read_file(theirs / "trajectory.csv");
+    CHECK(a.size() > 1000000);  // the whole 74 000 s run, every 2 s
+    CHECK(a == b);
+  }
+  // B runs too (an hour of it: the emulated stand-in answers every poll).
+  const auto b = run_cli(fmt::format("run {} {} --out {} -q --set duration=3600", scenario("case_iib").string(),
+                                     (out / "llm_mas_b.yaml").string(), (tmp.path() / "b").string()));
+  INFO(b.output);
+  CHECK(b.exit_code == 0);
+  CHECK_THAT(read_file(out / "prompts" / "operator_system.txt"),
+             Contains("The actuators: the fan (u1, 0 to 100 %), the heater (u2, 0 to 100 %). More fan lowers T and C. "
+                      "More heater raises T."));
+
+  // Its own files it replaces with --force; it never writes over others.
+  const auto again = run_cli(fmt::format("design generate {} --out {}", barn_spec().string(), out.string()));
+  CHECK(again.exit_code == 2);
+  CHECK_THAT(again.output, Contains("exists and is not empty; use --force"));
+  CHECK(run_cli(fmt::format("design generate {} --out {} --force", barn_spec().string(), out.string())).exit_code == 0);
+  write(out / "notes.txt", "mine\n");
+  const auto foreign = run_cli(fmt::format("design generate {} --out {} --force", barn_spec().string(), out.string()));
+  CHECK(foreign.exit_code == 2);
+  CHECK_THAT(foreign.output, Contains("holds files design generate did not write (notes.txt)"));
+  CHECK(read_file(out / "notes.txt") == "mine\n");
+}
+
+TEST_CASE("design generate: without rounding, the same chain and pairing with gains within 0.5 % of the paper's",
+          "[design]") {
+  TempDir tmp("e2e-design-generate-raw");
+  const auto spec = barn_variant(tmp, "raw.yaml", {{"round: {Kc: {significant: 3}, Ti: {decimals: 0}}\n", ""}});
+  std::string raw = read_file(spec);
+  raw = std::regex_replace(raw, std::regex(", round: \\{Kc: \\{significant: 4\\}\\}"), "");
+  write(spec, raw);
+  REQUIRE(raw.find("round:") == std::string::npos);
+  const auto out = tmp.path() / "arch";
+  const auto r = run_cli(fmt::format("design generate {} --out {}", spec.string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string pi = read_file(out / "validation_swap.yaml");
+  CHECK_THAT(pi, Contains("; not rounded"));
+  const std::vector<double> paper = {-14.02, -0.173, -14.02, -14.02, -0.173, 18.08};
+  const auto ours = gains(pi);
+  REQUIRE(ours.size() == paper.size());
+  for (std::size_t i = 0; i < paper.size(); ++i) {
+    INFO("agent " << i << ": Kc " << ours[i] << ", paper " << paper[i]);
+    CHECK(ours[i] != paper[i]);
+    CHECK(std::fabs(ours[i] / paper[i] - 1.0) < 0.005);
+  }
+  CHECK(chain(pi) == chain(read_file(scenario("arc_mas"))));
+  std::vector<std::string> names, mvs;
+  const std::regex agent(R"(- name: (\w+)\n.*\n    mv: (\w+))");
+  for (auto it = std::sregex_iterator(pi.begin(), pi.end(), agent);
+       it != std::sregex_iterator(); ++it) {
+    names.push_back((*it)[1].str());
+    mvs.push_back((*it)[2].str());
+  }
+  CHECK(names == std::vector<std::string>{"tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000", "tc_heater"});
+  CHECK(mvs == std::vector<std::string>{"u1", "u1", "u1", "u1", "u1", "u2"});
+}
+
+TEST_CASE("design generate: bad specs are one located line and exit 2, a negative relative gain a warning",
+          "[design]") {
+  TempDir tmp("e2e-design-generate-bad");
+  struct Bad {
+    std::string from, to, message;
+  };
+  const std::vector<Bad> cases = {
+      {"cv: C, sp: sp_cc_1000", "cv: CO2, sp: sp_cc_1000",
+       ":23:23: constraints[1].cv: unknown CV 'CO2'; the CVs are states of plant 'cowbarn': C, T"},
+      {"mv: u2, round", "mv: u3, round", ":27:85: constraints[5].mv: plant 'cowbarn' has no input 'u3'; its inputs: u1, u2"},
+      {"{name: u2, label: heater, direct: true}", "{name: u9, label: heater, direct: true}",
+       ":20:6: mvs[1].name: plant 'cowbarn' has no input 'u9'"},
+      {"n_cows: 80", "n_cows: 0", ":12:1: at: G(0) = [[0, 0.0921956], [0, 0]] (rows T, C, columns u1, u2) is singular"},
+      {"n_cows: 80", "cows: 80", ":12:21: at.cows: 'cows' is neither an input nor a disturbance of plant 'cowbarn'"},
+      {"direction: upper, priority: comfort, mv: u1, pb: 100", "direction: up, priority: comfort, mv: u1, pb: 100",
+       ":23:48: constraints[1].direction: 'up' is not one of lower, upper"},
+      {"priority: comfort, mv: u1, pb: 100", "priority: comfort, mv: u2, pb: 100",
+       ":27:85: constraints[5].mv: MV 'u2' is direct (split-parallel): one constraint drives it, and 'tc_heater' would be a "
+       "second"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto& c = cases[i];
+    INFO(c.to);
+    const auto spec = barn_variant(tmp, fmt::format("bad{}.yaml", i), {{c.from, c.to}});
+    const auto out = tmp.path() / fmt::format("out{}", i);
+    const auto r = run_cli(fmt::format("design generate {} --out {}", spec.string(), out.string()));
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(spec.string() + c.message));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK_FALSE(std::filesystem::exists(out));
+  }
+
+  // The quadruple tank at its non-minimum-phase point: the diagonal pairing
+  // has a negative relative gain (a warning at its line); left open, the RGA
+  // pairs each level with the other tank's valve.
+  const std::string quad = fmt::format(
+      "design: quad\nscenario: {}\n"
+      "mvs:\n  - {{name: v1, label: pump 1, init: v1_0}}\n  - {{name: v2, label: pump 2, init: v2_0}}\n"
+      "constraints:\n"
+      "  - {{name: level_1, cv: h1, sp: sp_h1, direction: lower, priority: comfort{}}}\n"
+      "  - {{name: level_2, cv: h2, sp: sp_h2, direction: lower, priority: comfort{}}}\n",
+      scenario("nonminphase", "quadtank").string(), "{}", "{}");
+  for (const bool given : {true, false}) {
+    INFO((given ? "pairing given" : "pairing left to the RGA"));
+    const auto spec = tmp.path() / (given ? "quad_given.yaml" : "quad_rga.yaml");
+    std::string text = quad;
+    text.replace(text.find("{}"), 2, given ? ", mv: v1" : "");
+    text.replace(text.find("{}"), 2, given ? ", mv: v2" : "");
+    write(spec, text);
+    const auto r = run_cli(fmt::format("design generate {} --out {}", spec.string(), (tmp.path() / spec.stem()).string()));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    if (given) {
+      CHECK_THAT(r.output, Contains(spec.string() + ":7:77: warning: constraints[0]: the pair v1:h1 has a negative "
+                                                    "relative gain (-0.635652)"));
+      CHECK_THAT(r.output, Contains("warning: constraints[1]: the pair v2:h2 has a negative relative gain"));
+    } else {
+      CHECK_THAT(r.output, !Contains("warning"));
+      CHECK_THAT(r.output, Contains("| level_1 | v2:h1 | 1.63565 |"));
+      CHECK_THAT(r.output, Contains("| level_2 | v1:h2 | 1.63565 |"));
+    }
+  }
+}
