@@ -37,5 +37,6 @@ nav:
       - Scenario keys: reference/scenario.md
       - Architecture keys: reference/architecture.md
       - Campaign keys: reference/campaign.md
+      - Design spec keys: reference/design.md
       - Shipped plugins: reference/plugins.md
       - Metric kinds: reference/metric-kinds.md

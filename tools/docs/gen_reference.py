@@ -344,6 +344,7 @@ SCHEMAS = [
     ("scenario.md", "scenario.schema.json", "Scenario keys"),
     ("architecture.md", "architecture.schema.json", "Architecture keys"),
     ("campaign.md", "campaign.schema.json", "Campaign keys"),
+    ("design.md", "design.schema.json", "Design spec keys"),
 ]
 
 
