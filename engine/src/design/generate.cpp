@@ -70,11 +70,7 @@ Digits read_digits(const json& rounding, const char* key) {
   return d;
 }
 
-double rounded(double v, const Digits& d) {
-  if (!d.given) return v;
-  const std::string text = d.significant ? fmt::format("{:.{}e}", v, d.n - 1) : fmt::format("{:.{}f}", v, d.n);
-  return std::stod(text);
-}
+double rounded(double v, const Digits& d) { return d.given ? round_to(v, d.n, d.significant) : v; }
 
 std::string rounding_note(const Digits& d) {
   if (!d.given) return "not rounded";
@@ -216,6 +212,17 @@ const char* kStatePrompt =
     "reason not to.\n";
 
 }  // namespace
+
+const char* selector_for(bool lower_limit, double Kp) {
+  // A lower limit on a CV the MV raises, or an upper limit on one it lowers, needs the MV up: MAX.
+  return lower_limit == (Kp > 0) ? "max" : "min";
+}
+
+double round_to(double v, int digits, bool significant) {
+  // Through the decimal text, so that the number written reads back as the one rounded.
+  const std::string text = significant ? fmt::format("{:.{}e}", v, digits - 1) : fmt::format("{:.{}f}", v, digits);
+  return std::stod(text);
+}
 
 const std::vector<std::string>& generated_file_names() {
   static const std::vector<std::string> names = {"validation_swap.yaml", "rule_mas.yaml", "llm_mas_b.yaml",
@@ -415,9 +422,7 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
       if (p.mv == l.mv && p.cv == l.cv) l.pair = &p;
     const PairAnalysis& p = *l.pair;
     const Mv& mv = mvs[index_in(mv_names, l.mv)];
-    const bool raises = p.model.Kp > 0;
-    // A lower limit on a CV the MV raises, or an upper limit on one it lowers, needs the MV up: MAX.
-    l.selector = (l.direction == "lower") == raises ? "max" : "min";
+    l.selector = selector_for(l.direction == "lower", p.model.Kp);
     const json rounding = l.spec.value("round", json::object());
     const Digits kc_digits = rounding.contains("Kc") ? read_digits(rounding, "Kc") : kc_default;
     const Digits ti_digits = rounding.contains("Ti") ? read_digits(rounding, "Ti") : ti_default;
@@ -505,9 +510,11 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
     return s;
   };
 
-  const json& rule_defaults = spec.contains("rule") ? spec.at("rule") : json::object();
-  const double pb_default = rule_defaults.value("pb", 1.0), rate_default = rule_defaults.value("rate_max", 10.0);
-  const std::string period = rule_defaults.value("period", std::string("operator"));
+  // The schema's defaults are filled in: `rule` and its keys are always there.
+  const json& rule_defaults = spec.at("rule");
+  const double pb_default = rule_defaults.at("pb").get<double>();
+  const double rate_default = rule_defaults.at("rate_max").get<double>();
+  const std::string period = rule_defaults.at("period").get<std::string>();
   const std::string spec_name = spec_path.filename().string();
 
   // The validation swap: PI agents under the selector chain.

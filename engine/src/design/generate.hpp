@@ -46,6 +46,16 @@ struct Generation {
  *  that never settles). A pairing on a negative relative gain is a warning. */
 Generation generate_architectures(const std::filesystem::path& spec);
 
+/** "max" or "min": the selector stage of an agent defending a lower
+ *  (@p lower_limit) or an upper limit on a CV whose gain from its MV is
+ *  @p Kp (nonzero). */
+const char* selector_for(bool lower_limit, double Kp);
+
+/** @p v rounded to @p digits significant digits, or to @p digits decimals
+ *  (@p significant false): -0.172593 to 3 significant digits is -0.173,
+ *  387.097 to 0 decimals 387. @p digits >= 1 for significant digits. */
+double round_to(double v, int digits, bool significant);
+
 /** The files that generate_architectures() may write, relative to the output folder. */
 const std::vector<std::string>& generated_file_names();
 
