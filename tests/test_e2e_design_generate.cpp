@@ -96,6 +96,14 @@ TEST_CASE("design generate: the barn's spec gives Case IIB trajectories byte-ide
     CHECK(a.size() > 1000000);  // the whole 74 000 s run, every 2 s
     CHECK(a == b);
   }
+  // design check finds nothing wrong in any of the three.
+  for (const char* arch : {"validation_swap", "rule_mas", "llm_mas_b"}) {
+    const auto c = run_cli(fmt::format("design check {} {}", scenario("case_iib").string(),
+                                       (out / (std::string(arch) + ".yaml")).string()));
+    INFO(c.output);
+    CHECK(c.exit_code == 0);
+    CHECK_THAT(c.output, Contains(": 0 errors, 0 warnings"));
+  }
   // B runs too (an hour of it: the emulated stand-in answers every poll).
   const auto b = run_cli(fmt::format("run {} {} --out {} -q --set duration=3600", scenario("case_iib").string(),
                                      (out / "llm_mas_b.yaml").string(), (tmp.path() / "b").string()));
