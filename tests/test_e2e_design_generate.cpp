@@ -222,3 +222,29 @@ TEST_CASE("design generate: bad specs are one located line and exit 2, a negativ
     }
   }
 }
+
+TEST_CASE("design generate: a plant that gives no model at the spec's point is an error at the spec's line",
+          "[design]") {
+  // tests/fixtures/tank_plant.cpp with k = 0: a pure integrator (A dh/dt = q),
+  // whose A is singular at its initial state and which has no steady state
+  // under a held inflow: no G(0), so no pairing and no tuning.
+  TempDir tmp("e2e-design-generate-integrator");
+  std::ofstream(tmp.path() / "tank.yaml")
+      << "scenario: tank\nduration: 20 s\nsample_period: 1 s\nplugin_path: ['"
+      << std::filesystem::relative(arcmas::test::test_plugin_dir(), tmp.path()).string()
+      << "']\nplant:\n  plugin: tank_plant\n  params: {k: 0}\n  initial: {h: 1}\nactuators:\n  q: {initial: 0.05}\n";
+  const std::string body =
+      "mvs:\n  - {name: q, label: inflow, init: q0}\n"
+      "constraints:\n  - {name: level, cv: h, sp: sp_h, direction: upper, priority: safety, mv: q}\n";
+  const auto at_start = tmp.path() / "start.yaml", held = tmp.path() / "held.yaml";
+  std::ofstream(at_start) << "design: tank\nscenario: tank.yaml\n" << body;
+  std::ofstream(held) << "design: tank\nscenario: tank.yaml\nat: {q: 0.05}\n" << body;
+  const auto r = run_cli(fmt::format("design generate {} --out {}", at_start.string(), (tmp.path() / "a").string()));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains(at_start.string() + ":2:1: scenario: A is singular (rank 0 of 1): the plant integrates"));
+  const auto h = run_cli(fmt::format("design generate {} --out {}", held.string(), (tmp.path() / "h").string()));
+  CHECK(h.exit_code == 2);
+  CHECK_THAT(h.output, Contains(held.string() + ":3:1: at: --at q=0.05: no steady state to linearise at"));
+  CHECK_FALSE(std::filesystem::exists(tmp.path() / "a"));
+  CHECK_FALSE(std::filesystem::exists(tmp.path() / "h"));
+}
