@@ -248,3 +248,42 @@ TEST_CASE("design generate: a plant that gives no model at the spec's point is a
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "a"));
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "h"));
 }
+
+TEST_CASE("design check --spec: the spec's priorities find a swapped safety stage in a chain that declares none",
+          "[design]") {
+  TempDir tmp("e2e-design-check-spec");
+  // Rule-MAS without its priority: keys, tc_0 (safety) and tc_5 (comfort) swapped.
+  std::string text = read_file(scenario("rule_mas"));
+  text = std::regex_replace(text, std::regex(", priority: [a-z]+\\}"), "}");
+  REQUIRE_FALSE(std::regex_search(text, std::regex("priority: (safety|comfort|economics)")));
+  text = std::regex_replace(text, std::regex("- min: \\[tc_5\\]"), "- min: [tc_X]");
+  text = std::regex_replace(text, std::regex("- min: \\[tc_0\\]"), "- min: [tc_5]");
+  text = std::regex_replace(text, std::regex("- min: \\[tc_X\\]"), "- min: [tc_0]");
+  const auto arch = tmp.path() / "swapped.yaml";
+  write(arch, text);
+  const std::string base = fmt::format("design check {} {}", scenario("case_iib").string(), arch.string());
+
+  const auto alone = run_cli(base);
+  INFO(alone.output);
+  CHECK(alone.exit_code == 0);
+  CHECK_THAT(alone.output, Contains("no agent declares a priority"));
+
+  const auto with_spec = run_cli(base + " --spec " + barn_spec().string());
+  INFO(with_spec.output);
+  CHECK(with_spec.exit_code == 1);
+  CHECK_THAT(with_spec.output, Contains(arch.string() + ":37:17: error: priority-order: 'tc_0' (safety, stage 1) "
+                                                        "comes before 'cc_1000' (comfort, stage 2)"));
+
+  // An agent's own priority stands; the spec's other word is a warning at the agent.
+  write(arch, std::regex_replace(text, std::regex("(name: tc_0, +plugin: rule, mv: u1, period: operator,)"),
+                                 "$1 priority: comfort,"));
+  const auto disagree = run_cli(base + " --spec " + barn_spec().string());
+  INFO(disagree.output);
+  CHECK(disagree.exit_code == 0);
+  CHECK_THAT(disagree.output, Contains(arch.string() + ":24:5: warning: spec-priority: 'tc_0' declares priority "
+                                                       "comfort, the spec"));
+
+  const auto bad = run_cli(base + " --spec " + scenario("rule_mas").string());
+  CHECK(bad.exit_code == 2);
+  CHECK_THAT(bad.output, Contains("rule_mas.yaml:15:1: architecture: unknown key 'architecture'"));
+}

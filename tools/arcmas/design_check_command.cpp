@@ -13,6 +13,7 @@
 #include "design/chain_check.hpp"
 #include "design/chain_model.hpp"
 #include "design/chain_facts.hpp"
+#include "design/generate.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "sim/assembly.hpp"
 
@@ -23,6 +24,7 @@ namespace {
 struct CheckOptions {
   std::string scenario;
   std::string architecture;
+  std::string spec;  ///< a design spec whose constraints give the agents' priorities; "" for none
   bool json{false};
 };
 
@@ -49,10 +51,27 @@ ExitCode check(const CheckOptions& o) {
     // Every check a run makes before its first sample, except that the
     // final clips are judged here, as findings, rather than refused.
     const Assembly assembly(doc, config, loader, ConfigPart::run, nullptr, FinalClipPolicy::record);
-    const design::ChainFacts facts = design::read_chain_facts(assembly, doc);
+    design::ChainFacts facts = design::read_chain_facts(assembly, doc);
+    if (!o.spec.empty()) {
+      // The spec's priority where the agent declares none; where both say
+      // one and they differ, the agent's stands and a warning says so.
+      for (const auto& [name, text] : design::spec_priorities(o.spec))
+        for (auto& a : facts.agents) {
+          if (a.name != name) continue;
+          const design::Priority p = design::parse_priority(text);
+          if (a.priority == design::Priority::none) {
+            a.priority = p;
+          } else if (a.priority != p) {
+            findings.push_back({design::Severity::warning, "spec-priority", a.pointer,
+                                fmt::format("'{}' declares priority {}, the spec {} gives it {}", a.name,
+                                            design::priority_name(a.priority), o.spec, text)});
+          }
+        }
+    }
     std::string why;
     const auto model = facts.has_network ? design::chain_model(o.scenario, facts, why) : std::nullopt;
-    findings = design::check_chain(facts, model ? &*model : nullptr, why);
+    auto checked = design::check_chain(facts, model ? &*model : nullptr, why);
+    findings.insert(findings.end(), checked.begin(), checked.end());
   } catch (const ConfigError& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kBadInput;
@@ -87,6 +106,10 @@ Command add_design_check_command(CLI::App& design) {
                "priorities, unreachable elements, unused agents");
   cmd->add_option("scenario", o->scenario, "Scenario file (its plant)")->required();
   cmd->add_option("architecture", o->architecture, "Architecture file (its agents and orchestrator)")->required();
+  cmd->add_option("--spec", o->spec,
+                  "Design spec (schemas/design.schema.json) whose constraints give the agents of the same name "
+                  "their priority where they declare none")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--json", o->json, "Print the findings as JSON for tools instead of text");
   cmd->footer(
       "Each finding is one line, ARCH.yaml:line:col: severity: rule: message, with a severity of error, warning "

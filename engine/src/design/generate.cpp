@@ -224,6 +224,15 @@ double round_to(double v, int digits, bool significant) {
   return std::stod(text);
 }
 
+std::vector<std::pair<std::string, std::string>> spec_priorities(const std::filesystem::path& spec) {
+  const Document doc = load_yaml_file(spec);
+  validate_against(doc, load_schema_file(schema_dir() / "design.schema.json"));
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& c : doc.json.at("constraints"))
+    out.emplace_back(c.at("name").get<std::string>(), c.at("priority").get<std::string>());
+  return out;
+}
+
 const std::vector<std::string>& generated_file_names() {
   static const std::vector<std::string> names = {"validation_swap.yaml", "rule_mas.yaml", "llm_mas_b.yaml",
                                                  "prompts/operator_system.txt", "prompts/operator_identity.txt",

@@ -56,6 +56,12 @@ const char* selector_for(bool lower_limit, double Kp);
  *  387.097 to 0 decimals 387. @p digits >= 1 for significant digits. */
 double round_to(double v, int digits, bool significant);
 
+/** Each constraint's priority class ("safety", "comfort", "economics") by
+ *  its agent's name, from the spec at @p spec, validated as
+ *  generate_architectures() validates it (ConfigError, located). For
+ *  `design check --spec`. */
+std::vector<std::pair<std::string, std::string>> spec_priorities(const std::filesystem::path& spec);
+
 /** The files that generate_architectures() may write, relative to the output folder. */
 const std::vector<std::string>& generated_file_names();
 
