@@ -29,6 +29,7 @@ nav:
       - Bringing your own plant: plant.md
       - The quadruple tank: quadtank.md
       - Designing a chain: design.md
+      - "A new plant, walked through": design-walkthrough.md
       - Reproducing the paper: paper.md
       - Testing: testing.md
       - Benchmarks: benchmarks.md
