@@ -5,11 +5,13 @@
 #   alpha = clip((v + PB/2) / PB, 0, 1),  u = u_idle + alpha (u_saturate - u_idle)
 #   v: the signed violation, positive on the unsafe side.
 # Lever B's Ti is twice the pair's tau from `arcmas design tune` (400 s for
-# u_water -> h, 200 s for u_conc -> c): at Ti = tau the 60 s poll makes the
-# integral memory overshoot. Bands: 0.5 m on the level; 40 g/L on c, so that
-# a full swing of the valve across the band (100 % / 40 g/L = 2.5 %/(g/L))
-# stays within a few times the SIMC gain (0.694 %/(g/L)); narrower bands
-# (10 or 20 g/L) cycle between the slew limits at this poll.
+# u_water -> h, 200 s for u_conc -> c). Bands: 0.5 m on the level; 40 g/L on
+# c, so that a full swing of the valve across the band (100 % / 40 g/L =
+# 2.5 %/(g/L)) stays within a few times the SIMC gain (0.694 %/(g/L)).
+# Tighter settings swing c far out of its band at the 60 s poll: on
+# blend_day (seeds 1-2) the lowest c falls to 81 g/L with Ti = tau, 54 and
+# 47 g/L with 20 and 10 g/L bands, 65 g/L with a 0.2 m level band, against
+# 106 g/L here.
 # rate_max: 10 %/min (the plugin default).
 architecture: blend_rule
 description: Rule agents for the blending tank's level and concentration band, under the selector chain.

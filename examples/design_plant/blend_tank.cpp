@@ -51,11 +51,12 @@ class BlendTank : public arcmas::sdk::Plant {
     const double k = k_out_ * d[1] / 100.0;
     const double vol = area_ * f.h;
     const double num = f.q_c * (d[0] - x[1]) - f.q_w * x[1];
-    jac[0] = -k / (2.0 * std::sqrt(f.h) * area_);
+    const bool floor = x[0] <= 1e-6;  // h is held at the floor below it
+    jac[0] = floor ? 0.0 : -k / (2.0 * std::sqrt(f.h) * area_);
     jac[1] = 0.0;
     jac[2] = qc_max_ / 100.0 / area_;
     jac[3] = qw_max_ / 100.0 / area_;
-    jac[4] = x[0] > 1e-6 ? -num / (vol * f.h) : 0.0;  // below the floor h is held
+    jac[4] = floor ? 0.0 : -num / (vol * f.h);
     jac[5] = -(f.q_c + f.q_w) / vol;
     jac[6] = qc_max_ / 100.0 * (d[0] - x[1]) / vol;
     jac[7] = -qw_max_ / 100.0 * x[1] / vol;
