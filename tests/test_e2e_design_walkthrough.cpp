@@ -152,11 +152,21 @@ TEST_CASE("design walk-through: the stranger's plant analysed, checked and compa
   }
 
   SECTION("tune: the step tests confirm the model") {
-    const auto t = run_cli("design tune " + scenario + " --pair u_conc:c --pair u_water:h");
-    INFO(t.output);
-    REQUIRE(t.exit_code == 0);
-    CHECK_THAT(t.output, Contains("| u_conc:c | +-1 % from 40 | 2.400"));
-    CHECK_THAT(t.output, Contains("| u_water:h | +-1 % from 50 | 0.0319"));
+    const auto t = cli_json("design tune " + scenario + " --pair u_conc:c --pair u_water:h --json");
+    REQUIRE(t["pairs"].size() == 2);
+    // Kp, tau from the lag-free steps, theta the 5 s valve lag; the fit with
+    // the lags inside finds that lag as its dead time.
+    const std::map<std::string, std::pair<double, double>> expected = {
+        {"c", {2.4, 200.0}}, {"h", {0.032, 400.0}}};
+    for (const auto& p : t["pairs"]) {
+      const auto& [kp, tau] = expected.at(p["cv"].get<std::string>());
+      INFO(p["cv"]);
+      CHECK_THAT(p["convention"]["model"]["Kp"].get<double>(), WithinRel(kp, 0.002));
+      CHECK_THAT(p["convention"]["model"]["tau_s"].get<double>(), WithinRel(tau, 0.002));
+      CHECK(p["convention"]["model"]["theta_s"].get<double>() == 5.0);
+      CHECK_THAT(p["lagged"]["model"]["theta_s"].get<double>(), WithinAbs(5.0, 0.3));
+      CHECK_THAT(p["convention"]["simc"]["Kc"].get<double>(), WithinRel(1.0 / (0.6 * kp), 0.002));
+    }
   }
 
   SECTION("check: both architectures are clean") {
