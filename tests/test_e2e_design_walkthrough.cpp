@@ -176,6 +176,18 @@ TEST_CASE("design walk-through: the stranger's plant analysed, checked and compa
       CHECK(c.exit_code == 0);
       CHECK_THAT(c.output, Contains(": 0 errors, 0 warnings"));
     }
+    // And a guard with the wrong sign is found at its Kc.
+    std::string pi_arch = read_file(source_dir() / "examples" / "design_plant" / "blend_pi.yaml");
+    const std::string good = "sp: c_low,    Kc: 0.694";
+    const auto at = pi_arch.find(good);
+    REQUIRE(at != std::string::npos);
+    pi_arch.replace(at, good.size(), "sp: c_low,    Kc: -0.694");
+    const fs::path bad = plant.tmp->path() / "blend_pi_bad_sign.yaml";
+    write_file(bad, pi_arch);
+    const auto c = run_cli("design check " + scenario + " " + sh(bad.string()));
+    INFO(c.output);
+    CHECK(c.exit_code == 1);
+    CHECK_THAT(c.output, Contains("blend_pi_bad_sign.yaml:15:36: error: gain-sign: 'c_lo' has Kc -0.694"));
   }
 
   SECTION("compare: the band is defended, and without its guards it is not") {
