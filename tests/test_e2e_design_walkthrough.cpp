@@ -169,8 +169,8 @@ TEST_CASE("design walk-through: the stranger's plant analysed, checked and compa
     }
   }
 
-  SECTION("check: both architectures are clean") {
-    for (const char* arch : {"blend_pi.yaml", "blend_rule.yaml"}) {
+  SECTION("check: the three architectures are clean") {
+    for (const char* arch : {"blend_pi.yaml", "blend_rule.yaml", "blend_llm.yaml"}) {
       const auto c = run_cli("design check " + scenario + " " + example(arch));
       INFO(c.output);
       CHECK(c.exit_code == 0);
@@ -207,20 +207,22 @@ orchestrator:
 )");
     const fs::path out = plant.tmp->path() / "compare";
     const auto r = run_cli("compare " + scenario + " " + example("blend_pi.yaml") + " " +
-                           example("blend_rule.yaml") + " " + sh(manual.string()) +
+                           example("blend_rule.yaml") + " " + example("blend_llm.yaml") + " " +
+                           sh(manual.string()) +
                            " --seeds 1-2 -j 2 -q --out " + sh(out.string()));
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
     auto rows = table(out / "table.csv");
     REQUIRE(rows.count("blend_pi") == 1);
     REQUIRE(rows.count("blend_rule") == 1);
+    REQUIRE(rows.count("blend_llm") == 1);
     REQUIRE(rows.count("blend_manual") == 1);
     const auto num = [&](const std::string& arch, const std::string& col) {
       INFO(arch << " " << col);
       REQUIRE(rows[arch].count(col) == 1);
       return std::stod(rows[arch][col]);
     };
-    for (const char* arch : {"blend_pi", "blend_rule", "blend_manual"})
+    for (const char* arch : {"blend_pi", "blend_rule", "blend_llm", "blend_manual"})
       CHECK(rows[arch]["completed"] == "2");
     // Steady state of the manual valve: c = 0.002 c_feed / 0.01 = 90 g/L at
     // 450 and 150 g/L at 750, two hours each: outside the band most of them.
@@ -235,6 +237,10 @@ orchestrator:
     // Rule-MAS: out of the band a little longer above it, and a looser level.
     CHECK_THAT(num("blend_rule", "hours_c_above_126_median"), WithinRel(0.588, 0.01));
     CHECK(num("blend_rule", "h_iae_median") > 1.5 * num("blend_pi", "h_iae_median"));
+    // B on the emulated stand-in, which the table says.
+    CHECK(rows["blend_llm"]["stand_in"] == "true");
+    CHECK_THAT(num("blend_llm", "hours_c_above_126_median"), WithinRel(0.547, 0.01));
+    CHECK_THAT(num("blend_llm", "hours_c_below_114_median"), WithinRel(0.136, 0.01));
     CHECK(fs::exists(out / "report.html"));
   }
 }
