@@ -5,7 +5,7 @@
 //   Kp     G(0) of the pair
 //   tau    the time the pair's step response on the plant without actuator
 //          lags first reaches 1 - 1/e (63.2 %) of its final change: the time
-//          constant itself for a first-order pair (each of the barn's), an
+//          constant itself for a first-order pair, an
 //          estimate that takes in the lag of a higher-order one
 //   theta  the MV's actuator lag as the scenario declares it (the paper's
 //          effective-delay convention), with or without --no-lags

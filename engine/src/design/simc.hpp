@@ -1,7 +1,7 @@
 // SIMC PI settings for a first-order-plus-dead-time loop (Skogestad's rules):
 //   Kc = tau / (Kp (tau_c + theta)),   Ti = min(tau, 4 (tau_c + theta)).
 // The closed-loop time constant tau_c comes from one of three rules:
-//   paper       tau_c + theta = 0.6 tau (the barn's tuning: mildly aggressive)
+//   paper       tau_c + theta = 0.6 tau (the paper's tuning: mildly aggressive)
 //   skogestad   tau_c = theta           (Skogestad's default for "tight" control)
 //   fixed       tau_c = a number of seconds the user gives
 // Units: Kp in CV unit per MV unit, tau and theta in seconds; Kc comes out in

@@ -4,8 +4,8 @@
 //
 // Per pair, two symmetric steps, +delta and -delta from the point's MV
 // value, each from the same steady state (only the one that stays inside
-// the MV's range where the point sits within delta of a bound, as the
-// barn's heater does at 0 %; the output says so):
+// the MV's range where the point sits within delta of a bound, as
+// an MV at the bottom of its range does; the output says so):
 //   convention  the steps on the plant WITHOUT its actuator lags; Kp, tau
 //               the mean of the two fits; theta = the MV's actuator lag
 //               (the paper's effective-delay convention). These settings

@@ -24,9 +24,9 @@
  *   one changes nothing yet. An agent idle at t = 0 thus requests u_idle
  *   at once and never caps (or props up) the MV through the selection;
  *   one already active at t = 0 asks its banded value at once. (Slewed
- *   from the MV applied at the start, an idle over-temperature guard on a
- *   heater that starts at 0 held the heater near 0 and let it rise only at
- *   rate_max, whatever the heater's own loop asked.)
+ *   from the MV applied at the start, an idle upper-limit guard on an MV
+ *   that starts at 0 held the MV near 0 and let it rise only at
+ *   rate_max, whatever the MV's own loop asked.)
  *   Lever B: e_int is held while v > 0 and u_prev is at u_saturate
  *            (conditional integration: an agent already sending all it
  *            may send gains nothing from more integral); otherwise
