@@ -12,6 +12,7 @@
 
 #include "cli.hpp"
 #include "design/plant_analysis.hpp"
+#include "design_options.hpp"
 
 namespace arcmas::cli {
 
@@ -19,10 +20,10 @@ namespace {
 
 struct AnalyseOptions {
   std::filesystem::path scenario;
-  std::vector<std::string> at, pairs, cvs;
+  PointOptions point;
+  std::vector<std::string> cvs;
   bool no_lags{false};
   bool finite_differences{false};
-  std::string rule{"paper"};
   std::optional<std::filesystem::path> out;
   bool force{false};
   bool json{false};
@@ -35,9 +36,10 @@ ExitCode analyse(const AnalyseOptions& o) {
   req.lags = !o.no_lags;
   req.finite_differences = o.finite_differences;
   try {
-    for (const auto& a : o.at) req.at.push_back(design::HeldValue::parse(a));
-    for (const auto& p : o.pairs) req.pairs.push_back(design::PairRequest::parse(p));
-    req.rule = design::TauCRule::parse(o.rule);
+    auto read = o.point.read();
+    req.at = std::move(read.at);
+    req.pairs = std::move(read.pairs);
+    req.rule = read.rule;
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kBadInput;
@@ -59,16 +61,10 @@ Command add_design_analyse_command(CLI::App& design) {
   auto* cmd = design.add_subcommand(
       "analyse", "Linearise a scenario's plant at an operating point: G(0), RGA, poles, zeros, pair models and SIMC");
   cmd->add_option("scenario", o->scenario, "Scenario YAML whose plant is analysed")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--at", o->at,
-                  "Hold an MV or a disturbance at a value, NAME=VALUE (repeatable); the states are then solved "
-                  "for the steady state. Without --at: the scenario's initial state")
-      ->expected(1)
-      ->take_all();
-  cmd->add_option("--pair", o->pairs,
+  add_at_option(cmd, o->point);
+  add_pair_option(cmd, o->point,
                   "A loop MV:CV to model (Kp, tau, theta) and tune by SIMC (repeatable); a one-to-one pairing also "
-                  "gets its Niederlinski index")
-      ->expected(1)
-      ->take_all();
+                  "gets its Niederlinski index");
   cmd->add_option("--cv", o->cvs,
                   "A state to take as an output (repeatable); default: the pairs' CVs, or every state without --pair")
       ->expected(1)
@@ -77,9 +73,7 @@ Command add_design_analyse_command(CLI::App& design) {
                 "Leave the scenario's actuator lags out of the state-space model and its poles (theta stays the lag)");
   cmd->add_flag("--finite-differences", o->finite_differences,
                 "Linearise by central finite differences even where the plant has an analytic Jacobian");
-  cmd->add_option("--tau-c", o->rule,
-                  "Closed-loop time constant for SIMC: 'paper' (tau_c + theta = 0.6 tau, the default), 'skogestad' "
-                  "(tau_c = theta) or a duration such as '120 s'");
+  add_tau_c_option(cmd, o->point.tau_c);
   cmd->add_option("--out,-o", o->out, "Also write analysis.json and analysis.md into this directory");
   cmd->add_flag("--force", o->force, "Replace an earlier analysis in --out (never other files)");
   cmd->add_flag("--json", o->json, "Print the analysis as JSON instead of text");

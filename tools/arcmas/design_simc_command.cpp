@@ -8,6 +8,7 @@
 
 #include "cli.hpp"
 #include "design/simc.hpp"
+#include "design_options.hpp"
 
 namespace arcmas::cli {
 
@@ -49,9 +50,7 @@ Command add_design_simc_command(CLI::App& design) {
   cmd->add_option("--Kp", o->model.Kp, "Steady-state gain, CV unit per MV unit (its sign is the loop's)")->required();
   cmd->add_option("--tau", o->model.tau, "Time constant [s]")->required();
   cmd->add_option("--theta", o->model.theta, "Dead time [s] (an actuator lag counts as one; default 0)");
-  cmd->add_option("--tau-c", o->rule,
-                  "Closed-loop time constant: 'paper' (tau_c + theta = 0.6 tau, the default), 'skogestad' "
-                  "(tau_c = theta) or a duration such as '120 s'");
+  add_tau_c_option(cmd, o->rule);
   cmd->add_flag("--json", o->json, "Print JSON for tools instead of text");
   cmd->footer("Kc = tau / (Kp (tau_c + theta)), Ti = min(tau, 4 (tau_c + theta)). Exit codes: 0 done, 2 bad input.");
   return Command{cmd, [o] { return simc(*o); }};

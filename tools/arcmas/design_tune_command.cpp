@@ -11,6 +11,7 @@
 
 #include "cli.hpp"
 #include "design/tune.hpp"
+#include "design_options.hpp"
 
 namespace arcmas::cli {
 
@@ -18,9 +19,8 @@ namespace {
 
 struct TuneOptions {
   std::filesystem::path scenario;
-  std::vector<std::string> at, pairs;
+  PointOptions point;
   std::optional<double> delta;
-  std::string rule{"paper"};
   double max_window_h{48.0};
   bool json{false};
 };
@@ -30,9 +30,10 @@ ExitCode tune(const TuneOptions& o) {
   req.scenario = o.scenario;
   req.delta = o.delta;
   try {
-    for (const auto& a : o.at) req.at.push_back(design::HeldValue::parse(a));
-    for (const auto& p : o.pairs) req.pairs.push_back(design::PairRequest::parse(p));
-    req.rule = design::TauCRule::parse(o.rule);
+    auto read = o.point.read();
+    req.at = std::move(read.at);
+    req.pairs = std::move(read.pairs);
+    req.rule = read.rule;
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "error: {}\n", e.what());
     return kBadInput;
@@ -57,19 +58,10 @@ Command add_design_tune_command(CLI::App& design) {
   auto* cmd = design.add_subcommand(
       "tune", "Step-test chosen MV:CV pairs of a scenario's plant, fit first-order-plus-dead-time models, SIMC settings");
   cmd->add_option("scenario", o->scenario, "Scenario YAML whose plant is tested")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--at", o->at,
-                  "Hold an MV or a disturbance at a value, NAME=VALUE (repeatable); the states are solved for the "
-                  "steady state the steps start from. Without --at: the scenario's initial state")
-      ->expected(1)
-      ->take_all();
-  cmd->add_option("--pair", o->pairs, "A loop MV:CV to step-test (repeatable, at least one)")
-      ->expected(1)
-      ->take_all()
-      ->required();
+  add_at_option(cmd, o->point);
+  add_pair_option(cmd, o->point, "A loop MV:CV to step-test (repeatable, at least one)")->required();
   cmd->add_option("--delta", o->delta, "The step, in the MV's unit, taken up and down (default: 1 % of its range, small enough for a linear fit)");
-  cmd->add_option("--tau-c", o->rule,
-                  "Closed-loop time constant: 'paper' (tau_c + theta = 0.6 tau, the default), 'skogestad' "
-                  "(tau_c = theta) or a duration such as '120 s'");
+  add_tau_c_option(cmd, o->point.tau_c);
   cmd->add_option("--max-window", o->max_window_h,
                   "Longest step window in hours (default 48); a response not settled by then is an error");
   cmd->add_flag("--json", o->json, "Print JSON for tools instead of text");

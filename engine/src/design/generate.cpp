@@ -17,6 +17,7 @@
 #include "config/document.hpp"
 #include "config/schema_dir.hpp"
 #include "design/interaction.hpp"
+#include "design/names.hpp"
 #include "design/plant_analysis.hpp"
 
 namespace arcmas::design {
@@ -29,10 +30,6 @@ using nlohmann::json;
 constexpr double kNegativeRga = -1e-9;
 
 const std::vector<std::string> kPriorities = {"economics", "comfort", "safety"};
-
-std::size_t index_in(const std::vector<std::string>& names, const std::string& name) {
-  return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
-}
 
 // The shortest text that reads back as @p v (no "-0").
 std::string number(double v) { return fmt::format("{}", v == 0.0 ? 0.0 : v); }

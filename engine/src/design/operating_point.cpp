@@ -14,6 +14,7 @@
 #include "config/document.hpp"
 #include "config/run_config.hpp"
 #include "config/schema_dir.hpp"
+#include "design/names.hpp"
 #include "plant/plant_system.hpp"
 #include "plant/profile.hpp"
 #include "plugin/plugin_loader.hpp"
@@ -24,20 +25,6 @@ namespace arcmas::design {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string trimmed(std::string s) {
-  s.erase(0, s.find_first_not_of(" \t"));
-  s.erase(s.find_last_not_of(" \t") + 1);
-  return s;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-  return names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, ", "));
-}
-
-std::size_t index_in(const std::vector<std::string>& names, const std::string& name) {
-  return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
-}
 
 std::string unit_suffix(const std::string& unit) { return unit.empty() || unit == "-" ? "" : " " + unit; }
 

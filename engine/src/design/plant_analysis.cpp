@@ -10,6 +10,7 @@
 
 #include "base/errors.hpp"
 #include "design/interaction.hpp"
+#include "design/names.hpp"
 
 namespace arcmas::design {
 
@@ -23,16 +24,6 @@ Index idx(std::size_t i) { return static_cast<Index>(i); }
 // A point counts as steady when no state moves faster than this share of
 // its scale per second.
 constexpr double kSteadyResidual = 1e-9;
-
-std::size_t index_in(const std::vector<std::string>& names, const std::string& name) {
-  return static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
-}
-
-std::string trimmed(std::string s) {
-  s.erase(0, s.find_first_not_of(" \t"));
-  s.erase(s.find_last_not_of(" \t") + 1);
-  return s;
-}
 
 std::string unit_of(const std::string& u) { return u.empty() || u == "-" ? "1" : u; }
 // "ppm/%", and "m/(m3/s)" where the denominator is itself a quotient or product.
