@@ -48,14 +48,33 @@ HeldValue HeldValue::parse(const std::string& text) {
   return {name, value};
 }
 
+namespace {
+
+// The plant under disturbances held at @p d, commands @p u.
+HeldPlant hold(const PlantInstance& plant, std::size_t n_states, const std::vector<double>& lags_s,
+               const std::vector<std::string>& disturbance_names, const std::vector<double>& d,
+               const std::vector<double>& u) {
+  HeldPlant out;
+  std::vector<const Profile*> dist;
+  for (std::size_t j = 0; j < d.size(); ++j) {
+    out.profiles.push_back(Profile::parse(nlohmann::json(d[j]), "/disturbances/" + disturbance_names[j]));
+    dist.push_back(out.profiles.back().get());
+  }
+  out.system = std::make_unique<PlantSystem>(plant, n_states, lags_s, dist, plant.has_jacobian());
+  out.system->set_commands(u);
+  out.u0 = u;
+  return out;
+}
+
+}  // namespace
+
 struct OperatingPoint::Parts {
   // Declared in the order they must be built; destroyed in reverse, so the
   // plugins' instances go before the libraries that hold their code.
   PluginLoader loader;
   Document doc;
   std::unique_ptr<Assembly> assembly;
-  std::vector<std::unique_ptr<Profile>> held_profiles;
-  std::unique_ptr<PlantSystem> system;  // the plant under the point's inputs and disturbances
+  HeldPlant held;  // the plant under the point's inputs and disturbances, lags included
 };
 
 const std::vector<StateDescription>& OperatingPoint::state_descriptions() const {
@@ -63,6 +82,23 @@ const std::vector<StateDescription>& OperatingPoint::state_descriptions() const 
 }
 const std::vector<InputInfo>& OperatingPoint::input_infos() const { return parts_->assembly->inputs; }
 const PlantInstance& OperatingPoint::plant() const { return *parts_->assembly->plant; }
+
+HeldPlant OperatingPoint::held_plant(bool lags) const {
+  std::vector<double> d, u, lag_s = lags_s_;
+  std::vector<std::string> names;
+  for (const auto& v : disturbances_) {
+    names.push_back(v.name);
+    d.push_back(v.value);
+  }
+  for (const auto& v : inputs_) u.push_back(v.value);
+  if (!lags) std::fill(lag_s.begin(), lag_s.end(), 0.0);
+  HeldPlant out = hold(plant(), states_.size(), lag_s, names, d, u);
+  for (const auto& s : states_) out.x0.push_back(s.value);
+  out.x0.resize(out.system->size(), 0.0);
+  for (std::size_t i = 0; i < u.size(); ++i)
+    if (out.system->lag_index(i) >= 0) out.x0[static_cast<std::size_t>(out.system->lag_index(i))] = u[i];
+  return out;
+}
 
 OperatingPoint OperatingPoint::of_scenario(const fs::path& scenario, const std::vector<HeldValue>& held) {
   auto parts = std::make_shared<Parts>();
@@ -121,13 +157,8 @@ OperatingPoint OperatingPoint::of_scenario(const fs::path& scenario, const std::
     const auto it = config.actuators.find(a.input_names[i]);
     if (it != config.actuators.end()) lags[i] = to_seconds(it->second.lag);
   }
-  std::vector<const Profile*> dist;
-  for (std::size_t j = 0; j < d.size(); ++j) {
-    parts->held_profiles.push_back(Profile::parse(nlohmann::json(d[j]), "/disturbances/" + a.disturbance_names[j]));
-    dist.push_back(parts->held_profiles.back().get());
-  }
-  parts->system = std::make_unique<PlantSystem>(*a.plant, a.state_names.size(), lags, dist, a.plant->has_jacobian());
-  parts->system->set_commands(u);
+  parts->held = hold(*a.plant, a.state_names.size(), lags, a.disturbance_names, d, u);
+  PlantSystem& system = *parts->held.system;
 
   std::vector<double> x;
   if (held.empty()) {
@@ -136,7 +167,7 @@ OperatingPoint OperatingPoint::of_scenario(const fs::path& scenario, const std::
     p.solved_ = true;
     const std::vector<std::optional<double>> none(a.state_names.size());
     try {
-      x = initial_state(*parts->system, a.state_descriptions, none, u, plant_has_steady_state(a.plant_description),
+      x = initial_state(system, a.state_descriptions, none, u, plant_has_steady_state(a.plant_description),
                         p.plugin_);
     } catch (const InitialStateError& e) {
       throw ConfigError(fmt::format("{}: no steady state to linearise at: {}", held_text(held), e.what()));
@@ -144,8 +175,8 @@ OperatingPoint OperatingPoint::of_scenario(const fs::path& scenario, const std::
   }
 
   // How far from steady the point is, each state against its own scale.
-  std::vector<double> dxdt(parts->system->size(), 0.0);
-  parts->system->rhs(0.0, x.data(), dxdt.data());
+  std::vector<double> dxdt(system.size(), 0.0);
+  system.rhs(0.0, x.data(), dxdt.data());
   for (std::size_t i = 0; i < a.state_names.size(); ++i) {
     const double r = std::fabs(dxdt[i]) / a.state_descriptions[i].scale;
     if (!(r <= p.residual_)) {

@@ -14,6 +14,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "plant/plant_system.hpp"
+#include "plant/profile.hpp"
 #include "plugin/plugin_instance.hpp"
 #include "sim/initial_state.hpp"
 #include "sim/signal_info.hpp"
@@ -28,6 +30,15 @@ struct HeldValue {
   /** "u1=50" (spaces around either part allowed); std::invalid_argument
    *  naming the text otherwise. */
   static HeldValue parse(const std::string& text);
+};
+
+/** The plant under a point's disturbances, each held at its value, with
+ *  the commands at the point's inputs, and the state it sits in there
+ *  (each lag state at its command). */
+struct HeldPlant {
+  std::vector<std::unique_ptr<Profile>> profiles;  ///< what the system reads its disturbances from
+  std::unique_ptr<PlantSystem> system;
+  std::vector<double> x0, u0;
 };
 
 /** A signal's name, unit and value at the point. */
@@ -65,6 +76,10 @@ class OperatingPoint {
   double residual() const { return residual_; }
   /** The state whose derivative gives residual(). */
   const std::string& residual_state() const { return residual_state_; }
+
+  /** The plant at this point as a system to integrate (a step test's
+   *  start), with the scenario's actuator lags or without them. */
+  HeldPlant held_plant(bool lags) const;
 
   /** The plant itself, for derivatives and its Jacobian at this point. */
   const PlantInstance& plant() const;

@@ -8,8 +8,6 @@
 
 #include "base/errors.hpp"
 #include "design/step_test.hpp"
-#include "plant/plant_system.hpp"
-#include "plant/profile.hpp"
 
 namespace arcmas::design {
 
@@ -27,33 +25,6 @@ std::string names_of(const std::vector<PointValue>& values) {
   return out;
 }
 
-// The plant at the point, with its disturbances held, with or without lags.
-struct PlantAtPoint {
-  std::vector<std::unique_ptr<Profile>> profiles;
-  std::unique_ptr<PlantSystem> system;
-  std::vector<double> x0, u0;
-};
-
-PlantAtPoint plant_at(const OperatingPoint& p, bool lags) {
-  PlantAtPoint out;
-  std::vector<const Profile*> dist;
-  for (const auto& d : p.disturbances()) {
-    out.profiles.push_back(Profile::parse(nlohmann::json(d.value), "/disturbances/" + d.name));
-    dist.push_back(out.profiles.back().get());
-  }
-  std::vector<double> lag_s = p.lags_s();
-  if (!lags) std::fill(lag_s.begin(), lag_s.end(), 0.0);
-  out.system = std::make_unique<PlantSystem>(p.plant(), p.states().size(), lag_s, dist, p.plant().has_jacobian());
-  for (const auto& s : p.states()) out.x0.push_back(s.value);
-  for (const auto& u : p.inputs()) out.u0.push_back(u.value);
-  // Each lag state sits at its command at a steady point.
-  out.x0.resize(out.system->size(), 0.0);
-  for (std::size_t i = 0; i < out.u0.size(); ++i)
-    if (out.system->lag_index(i) >= 0) out.x0[static_cast<std::size_t>(out.system->lag_index(i))] = out.u0[i];
-  out.system->set_commands(out.u0);
-  return out;
-}
-
 SolverConfig step_solver() {
   SolverConfig s;
   s.method = "cvode_bdf";
@@ -65,7 +36,7 @@ SolverConfig step_solver() {
 std::string pair_text(const PairTune& t) { return t.mv + ":" + t.cv; }
 
 // One step, its window doubled until it settles.
-FopdtFit settled_fit(PlantAtPoint& plant, const StepTest& base, const PairTune& pair, double max_window_s) {
+FopdtFit settled_fit(HeldPlant& plant, const StepTest& base, const PairTune& pair, double max_window_s) {
   for (double window = 600.0;; window *= 2) {
     if (window > max_window_s) window = max_window_s;
     StepTest test = base;
@@ -87,7 +58,7 @@ FopdtFit settled_fit(PlantAtPoint& plant, const StepTest& base, const PairTune& 
   }
 }
 
-StepPair step_pair(PlantAtPoint& plant, std::size_t mv, std::size_t cv, const PairTune& pair, const TuneRequest& req,
+StepPair step_pair(HeldPlant& plant, std::size_t mv, std::size_t cv, const PairTune& pair, const TuneRequest& req,
                    bool up, bool down, bool theta_from_lag) {
   StepPair s;
   if (up) s.up = settled_fit(plant, StepTest{mv, +pair.delta, cv, 0, 0}, pair, req.max_window_s);
@@ -131,8 +102,8 @@ TuneResult tune_pairs(const TuneRequest& req) {
     throw ConfigError(fmt::format("--delta {}: expected a step > 0 in the MV's unit", *req.delta));
   TuneResult out{req, OperatingPoint::of_scenario(req.scenario, req.at), {}};
   const OperatingPoint& p = out.point;
-  PlantAtPoint bare = plant_at(p, false);
-  PlantAtPoint lagged = plant_at(p, true);
+  HeldPlant bare = p.held_plant(false);
+  HeldPlant lagged = p.held_plant(true);
   for (const PairRequest& pr : req.pairs) {
     const std::size_t mv = index_of(p.inputs(), pr.mv), cv = index_of(p.states(), pr.cv);
     if (mv == p.inputs().size())
