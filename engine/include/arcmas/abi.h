@@ -177,6 +177,19 @@ typedef struct arcmas_host {
 
 /* ---- plant ------------------------------------------------------------ */
 
+/** What a plant says after event_update. Fixed for this major version. */
+typedef struct arcmas_plant_event {
+  /** Nonzero: x was reset; the host restarts its integrator from it. */
+  int32_t states_changed;
+  /** Nonzero: next_time_s holds the plant's next time event (a time > t);
+   *  the host stops the integration there and calls event_update. */
+  int32_t has_next_time;
+  double next_time_s;
+  /** Nonzero: the model asks to end the run; the run fails with the
+   *  plant's last error as its message. */
+  int32_t terminate;
+} arcmas_plant_event;
+
 typedef struct arcmas_plant_vtable {
   /** Required. JSON: {"states":[{"name","unit"}], "inputs":[{"name","unit",
    *  "min","max"}], "disturbances":[{"name","unit","nominal"}]}. Owned by
@@ -212,7 +225,44 @@ typedef struct arcmas_plant_vtable {
    *  a describe() that says "jacobian": false.) */
   int32_t (*jacobian)(arcmas_instance, double t, const double* x, const double* u,
                       const double* d, double* jac_row_major);
+
+  /* Appended for plants that are more than a set of ODEs (e.g. an FMU):
+   * outputs that are not states, events, and a plant that steps itself.
+   * All optional; a plant without them is integrated as before. */
+
+  /** Optional: signals that are not states. describe() lists them under
+   *  "outputs": [{"name","unit"}] (an entry may give "format", "min",
+   *  "max"); this writes one value per listed output at (t, x, u, d), in
+   *  that order. The host calls it wherever it reads the signals (samples,
+   *  observations, metrics, prompts), always after the states at t are
+   *  known. */
+  int32_t (*outputs)(arcmas_instance, double t, const double* x, const double* u,
+                     const double* d, double* y);
+  /** Optional: event indicators. describe() gives their number as
+   *  "event_indicators": n (default 0). A state event is due where any z_i
+   *  changes sign between two points of the integration; the host locates
+   *  it and calls event_update there. */
+  int32_t (*event_indicators)(arcmas_instance, double t, const double* x, const double* u,
+                              const double* d, double* z);
+  /** Optional: handle an event at time t: a state event the host located,
+   *  a time event the plant asked for, or the first call, once, at the
+   *  run's start time before the first sample (where a plant reports its
+   *  first time event). The plant may reset its states in x in place and
+   *  fills @p event. */
+  int32_t (*event_update)(arcmas_instance, double t, double* x, const double* u,
+                          const double* d, arcmas_plant_event* event);
+  /** Optional: a plant that advances itself (co-simulation). describe()
+   *  says "stepping": "self"; the host then never integrates the states,
+   *  never calls derivatives (which must still be present and may fail),
+   *  and asks the plant to go from t to t + h with the inputs u and
+   *  disturbances d held over the step; the plant writes its states at
+   *  t + h into x. The host gives no actuator lag to such a plant: a lag
+   *  the scenario declares for it is refused (a plant that needs one
+   *  models it itself). */
+  int32_t (*do_step)(arcmas_instance, double t, double h, double* x, const double* u,
+                     const double* d);
 } arcmas_plant_vtable;
+
 
 /** The oldest plant vtable the host accepts: describe and derivatives. */
 #define ARCMAS_PLANT_VTABLE_MIN_SIZE offsetof(arcmas_plant_vtable, jacobian)

@@ -107,6 +107,25 @@ class Plant {
                         const double* /*d*/, double* /*jac*/) {
     return false;
   }
+  /* The optional growth of abi.h (outputs, events, a plant that steps
+   * itself): as for jacobian, only an override puts the pointer in the
+   * vtable, so a plant that overrides none of them is what it was. */
+  /** Values of describe()'s "outputs", in order. */
+  virtual void outputs(double /*t*/, const double* /*x*/, const double* /*u*/,
+                       const double* /*d*/, double* /*y*/) {}
+  /** describe()'s "event_indicators" values. */
+  virtual void event_indicators(double /*t*/, const double* /*x*/, const double* /*u*/,
+                                const double* /*d*/, double* /*z*/) {}
+  /** Handle an event at t (see abi.h); may reset x in place. */
+  virtual arcmas_plant_event event_update(double /*t*/, double* /*x*/, const double* /*u*/,
+                                          const double* /*d*/) {
+    return arcmas_plant_event{0, 0, 0.0, 0};
+  }
+  /** Advance from t to t + h (describe() "stepping": "self"). */
+  virtual void do_step(double /*t*/, double /*h*/, double* /*x*/, const double* /*u*/,
+                       const double* /*d*/) {
+    throw std::runtime_error("this plant does not step itself");
+  }
 };
 
 /** Whether plant class @p T supplies an analytic Jacobian, i.e. declares (or
@@ -117,6 +136,19 @@ class Plant {
 template <class T>
 inline constexpr bool has_analytic_jacobian =
     !std::is_same_v<decltype(&T::jacobian), decltype(&Plant::jacobian)>;
+
+/** Whether plant class @p T overrides each optional function of the plant
+ *  vtable's growth (decided as has_analytic_jacobian is). */
+template <class T>
+inline constexpr bool has_outputs = !std::is_same_v<decltype(&T::outputs), decltype(&Plant::outputs)>;
+template <class T>
+inline constexpr bool has_event_indicators =
+    !std::is_same_v<decltype(&T::event_indicators), decltype(&Plant::event_indicators)>;
+template <class T>
+inline constexpr bool has_event_update =
+    !std::is_same_v<decltype(&T::event_update), decltype(&Plant::event_update)>;
+template <class T>
+inline constexpr bool has_do_step = !std::is_same_v<decltype(&T::do_step), decltype(&Plant::do_step)>;
 
 struct Observation {
   SimTime t_us;
@@ -398,8 +430,30 @@ struct VTable<T> {
       if (!i.object->jacobian(t, x, u, d, jac)) throw std::runtime_error("no analytic Jacobian");
     });
   }
+  static int32_t outputs(arcmas_instance h, double t, const double* x, const double* u,
+                         const double* d, double* y) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) { i.object->outputs(t, x, u, d, y); });
+  }
+  static int32_t event_indicators(arcmas_instance h, double t, const double* x, const double* u,
+                                  const double* d, double* z) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) { i.object->event_indicators(t, x, u, d, z); });
+  }
+  static int32_t event_update(arcmas_instance h, double t, double* x, const double* u,
+                              const double* d, arcmas_plant_event* ev) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) { *ev = i.object->event_update(t, x, u, d); });
+  }
+  static int32_t do_step(arcmas_instance h, double t, double step, double* x, const double* u,
+                         const double* d) noexcept {
+    return guarded<T>(h, [&](Instance<T>& i) { i.object->do_step(t, step, x, u, d); });
+  }
   static inline const arcmas_plant_vtable table{
-      &describe_into<T>, &derivatives, has_analytic_jacobian<T> ? &jacobian : nullptr};
+      &describe_into<T>,
+      &derivatives,
+      has_analytic_jacobian<T> ? &jacobian : nullptr,
+      has_outputs<T> ? &outputs : nullptr,
+      has_event_indicators<T> ? &event_indicators : nullptr,
+      has_event_update<T> ? &event_update : nullptr,
+      has_do_step<T> ? &do_step : nullptr};
 };
 
 template <class T>
