@@ -33,112 +33,7 @@
 
 namespace arcmas::plugins {
 
-namespace {
-
-// The guard's tolerance as a fraction of the agent's span: one step of the
-// answer's whole-percent intensity (see propose(), g).
-constexpr double kGuardTolerance = 0.01;
-
-// The placeholders the prompt templates may use, in slot order
-// (prompt_fields() below gives their names and kinds in the same order).
-// The words around them are the scenario's; only generic ones (mode names,
-// the zone, the direction of the constraint) are made here.
-enum Slot : std::size_t {
-  // the agent's identity (sp is read at every poll, it may be a signal)
-  kName,
-  kCv,
-  kUnit,
-  kMvLabel,
-  kMvUnit,
-  kSp,
-  kConstraint,
-  kRelation,
-  kPushUp,
-  kPush,
-  kSatisfiedBy,
-  kPb,
-  kUIdle,
-  kUSaturate,
-  kSafetyOverride,
-  // this poll
-  kT,
-  kY,
-  kV,
-  kTrend,
-  kAbsV,
-  kHalfPb,
-  kZone,
-  kAlpha,
-  kAlphaPct,
-  kRecommendedMode,
-  kPrevRequest,
-  kAppliedMv,
-  // the memory (Lever B)
-  kBindingS,
-  kEInt,
-  kUExtra,
-  kLeverB,
-  kTi,
-  // the recent history (Lever D)
-  kHistorySize,
-  kRecommendedModes,
-  kAnsweredModes,
-  kMeasurements,
-  kPeakToPeak,
-  kFlips,
-  kOscillating,
-  kSlotCount
-};
-
-using Kind = sdk::PromptFields::Kind;
-
-}  // namespace
-
-const sdk::PromptFields& LlmOperator::prompt_fields() {
-  static const sdk::PromptFields fields = {
-      {"name", Kind::text},          // the agent's name
-      {"cv", Kind::text},            // the measured signal
-      {"unit", Kind::text},          // its unit ("" when none is given)
-      {"mv_label", Kind::text},      // the MV's label
-      {"mv_unit", Kind::text},       // the MV's unit, from the plant ("" when none)
-      {"sp", Kind::number},          // the setpoint at this poll
-      {"constraint", Kind::text},    // "lower" or "upper"
-      {"relation", Kind::text},      // ">=" (lower) or "<=" (upper): the safe side
-      {"push_up", Kind::flag},       // u_saturate > u_idle
-      {"push", Kind::text},          // "UP" or "DOWN"
-      {"satisfied_by", Kind::text},  // "large" or "small": the MV that satisfies the constraint
-      {"pb", Kind::number},          // the proportional band
-      {"u_idle", Kind::number},
-      {"u_saturate", Kind::number},
-      {"safety_override", Kind::flag},
-      {"t", Kind::integer},               // simulated time [whole s]
-      {"y", Kind::number},                // the measurement
-      {"v", Kind::number},                // signed distance from sp, positive on the unsafe side
-      {"trend", Kind::number},            // change of y per minute since the last poll
-      {"abs_v", Kind::number},            // |v|
-      {"half_pb", Kind::number},          // pb / 2
-      {"zone", Kind::text},               // "below band", "inside band" or "above band"
-      {"alpha", Kind::number},            // the rule's linear intensity, 0..1
-      {"alpha_pct", Kind::integer},       // the same as the whole percent an answer gives
-      {"recommended_mode", Kind::text},   // IDLE, ACTIVE or SATURATED
-      {"prev_request", Kind::number},     // the request proposed at the previous poll [MV unit]
-      {"applied_mv", Kind::number},       // the MV applied since [MV unit]
-      {"binding_s", Kind::number},        // how long v has been > 0 without a break [s]
-      {"e_int", Kind::number},            // the integrated violation
-      {"u_extra", Kind::number},          // the memory term added to every request [MV unit]
-      {"lever_b", Kind::flag},            // whether the memory is on
-      {"Ti", Kind::number},               // its integral time [s]; 0 when it is off
-      {"history_size", Kind::integer},    // polls in the history window
-      {"recommended_modes", Kind::text},  // one letter per poll, oldest first (I, A, S)
-      {"answered_modes", Kind::text},     // the same for the answers ('-' none, '?' this poll)
-      {"measurements", Kind::text},       // y at each poll in the CV's format, space-separated
-      {"peak_to_peak", Kind::number},     // max - min of those
-      {"flips", Kind::integer},           // changes of the recommended mode in the window
-      {"oscillating", Kind::flag},        // flips >= oscillation_flips
-  };
-  if (fields.size() != kSlotCount) throw std::logic_error("llm: the prompt fields and their slots disagree");
-  return fields;
-}
+const sdk::PromptFields& LlmOperator::prompt_fields() { return rule::PollContext::fields(); }
 
 namespace {
 
@@ -163,7 +58,6 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
     : id_(rule::Identity::read(params, context, /*lever_b_default=*/true)),
       law_(id_.law, id_.initial_u),
       host_(host),
-      cv_spec_("{:" + id_.cv_format + "}"),
       mv_spec_("{:" + id_.mv_format + "}") {
   backend_ = params.string("backend", "operator");
   if (backend_.empty()) throw sdk::ParamError(params.path("backend"), "must not be empty");
@@ -172,12 +66,11 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   max_tokens_ = params.integer("max_tokens", 200, 1, kMaxCount);
   safety_override_ = params.boolean("safety_override", false);
   guard_ = params.boolean("guard", true);
-  prev_request_ = law_.u_prev();  // u_idle: what an agent that has not yet proposed asks (rule_law.hpp)
   // A placeholder without a spec prints a value as the plant formats its
-  // signal: the CV's format for CV-valued slots, the MV's for MV-valued ones.
+  // signal (poll_context.hpp). u_idle is the previous request of an agent
+  // that has not yet proposed (rule_law.hpp).
   try {
-    for (std::size_t slot : {kSp, kPb, kY, kV, kTrend, kAbsV, kHalfPb, kPeakToPeak}) values_.format(slot, id_.cv_format);
-    for (std::size_t slot : {kUIdle, kUSaturate, kPrevRequest, kAppliedMv, kUExtra}) values_.format(slot, id_.mv_format);
+    poll_ = rule::PollContext(id_, history_n_, oscillation_flips_, safety_override_, law_.u_prev());
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("llm: the plant's signal format: ") + e.what());
   }
@@ -235,69 +128,6 @@ nlohmann::json LlmOperator::describe() const {
   // Its side, envelope and request range, for `design check`.
   d.update(rule::describe_envelope(id_.law));
   return d;
-}
-
-void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double trend, double binding_s,
-                                     int flips, bool oscillating) {
-  const auto& law = id_.law;
-  auto& p = values_;
-  const bool up = law.u_saturate > law.u_idle;
-  const bool lower = law.constraint == rule::Constraint::lower;
-  p.text(kName, id_.name);
-  p.text(kCv, id_.cv);
-  p.text(kUnit, id_.unit);
-  p.text(kMvLabel, id_.mv_label);
-  p.text(kMvUnit, id_.mv_unit);
-  p.number(kSp, s.sp);
-  p.text(kConstraint, lower ? "lower" : "upper");
-  p.text(kRelation, lower ? ">=" : "<=");
-  p.flag(kPushUp, up);
-  p.text(kPush, up ? "UP" : "DOWN");
-  p.text(kSatisfiedBy, up ? "large" : "small");
-  p.number(kPb, law.pb);
-  p.number(kUIdle, law.u_idle);
-  p.number(kUSaturate, law.u_saturate);
-  p.flag(kSafetyOverride, safety_override_);
-
-  p.integer(kT, static_cast<std::int64_t>(t_us / kMicrosPerSecond));
-  p.number(kY, s.y);
-  p.number(kV, s.v);
-  p.number(kTrend, trend);
-  p.number(kAbsV, std::abs(s.v));
-  p.number(kHalfPb, law.pb / 2.0);
-  p.text(kZone, s.mode == rule::kIdle        ? "below band"
-                : s.mode == rule::kSaturated ? "above band"
-                                             : "inside band");
-  p.number(kAlpha, s.alpha);
-  p.integer(kAlphaPct, sdk::band::intensity_percent(s.alpha));
-  p.text(kRecommendedMode, rule::mode_name(s.mode));
-  p.number(kPrevRequest, prev_request_);
-  p.number(kAppliedMv, law_.u_applied());
-
-  p.number(kBindingS, binding_s);
-  p.number(kEInt, s.e_int);
-  p.number(kUExtra, s.u_extra);
-  p.flag(kLeverB, law.lever_b);
-  p.number(kTi, law.lever_b ? law.Ti : 0.0);
-
-  std::string rec, ans, values;
-  double lo = history_.front().y, hi = lo;
-  for (std::size_t i = 0; i < history_.size(); ++i) {
-    const auto& h = history_[i];
-    rec += rule::mode_letter(h.recommended);
-    ans += i + 1 == history_.size() ? '?' : rule::mode_letter(h.answered);
-    if (!values.empty()) values += ' ';
-    fmt::format_to(std::back_inserter(values), fmt::runtime(cv_spec_), h.y);
-    lo = std::min(lo, h.y);
-    hi = std::max(hi, h.y);
-  }
-  p.integer(kHistorySize, static_cast<std::int64_t>(history_.size()));
-  p.text(kRecommendedModes, std::move(rec));
-  p.text(kAnsweredModes, std::move(ans));
-  p.text(kMeasurements, std::move(values));
-  p.number(kPeakToPeak, hi - lo);
-  p.integer(kFlips, flips);
-  p.flag(kOscillating, oscillating);
 }
 
 std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& text,
@@ -386,43 +216,28 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   if (!std::isfinite(y) || !std::isfinite(sp))
     throw std::runtime_error("llm '" + id_.name + "': measurement or setpoint is not finite");
 
-  // a) The rule quantities, exactly as the rule operator computes them.
+  // a) The rule quantities, exactly as the rule operator computes them,
+  // b) the trend, the binding time and Lever D's history (poll_context.hpp).
   const rule::Step s = law_.poll(y, sp);
   const double u_rule = law_.finish(s.u_A);
-  const double dt = id_.law.dt;
-  const double trend = have_prev_y_ ? (y - prev_y_) / dt * 60.0 : 0.0;
-  if (s.v > 0.0) {
-    if (!unsafe_since_) unsafe_since_ = obs.t_us;
-  } else {
-    unsafe_since_.reset();
-  }
-  const double binding_s = unsafe_since_ ? to_seconds(obs.t_us - *unsafe_since_) : 0.0;
-
-  // b) Lever D. The flips are counted on the modes the rule recommended,
-  // not on the modes the LLM answered. This is our reading of the source:
-  // counted on the answers, an agent that overrides the rule could keep its
-  // own oscillation flag raised (or lowered) by the answers it gives.
-  history_.push_back(HistoryEntry{s.mode, -1, y});
-  while (history_.size() > history_n_) history_.pop_front();
-  int flips = 0;
-  for (std::size_t i = 1; i < history_.size(); ++i)
-    if (history_[i].recommended != history_[i - 1].recommended) ++flips;
-  const bool oscillating = flips >= oscillation_flips_;
+  poll_.poll(obs.t_us, s, law_);
+  const int flips = poll_.flips();
+  const bool oscillating = poll_.oscillating();
+  const sdk::PromptValues& values = poll_.values();
 
   // c) The request: the three templates rendered, and the values behind
   // their placeholders as data ("context"), which a backend that must not
   // depend on the wording (the emulated stand-in) reads instead.
-  fill_prompt_values(obs.t_us, s, trend, binding_s, flips, oscillating);
   const nlohmann::json request = {
       {"messages",
-       nlohmann::json::array({{{"role", "system"}, {"content", system_.render(values_)}},
-                              {{"role", "user"}, {"content", identity_.render(values_)}},
+       nlohmann::json::array({{{"role", "system"}, {"content", system_.render(values)}},
+                              {{"role", "user"}, {"content", identity_.render(values)}},
                               {{"role", "assistant"}, {"content", "Understood."}},
-                              {{"role", "user"}, {"content", state_.render(values_)}}})},
+                              {{"role", "user"}, {"content", state_.render(values)}}})},
       {"schema", schema_json_},
       {"schema_name", "operator_output"},
       {"max_tokens", max_tokens_},
-      {"context", values_.to_json()}};
+      {"context", values.to_json()}};
   last_request_ = request.dump();
   ++llm_polls_;
   const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_);
@@ -460,7 +275,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
     u = law_.finish(lever_a(*L.answer));
     L.u_answered = u;
     mode = L.answer->mode;
-    history_.back().answered = L.answer->mode;
+    poll_.answered(L.answer->mode);
   } else {
     const std::string name = kReasons[reason];
     L.fallback = true;
@@ -485,9 +300,8 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   // step, 1 % of the agent's span |u_saturate - u_idle|, the answer agrees
   // with the rule and is not counted as an override; the proposal is the
   // rule value all the same.
-  const double guard_tolerance = kGuardTolerance * std::abs(id_.law.u_saturate - id_.law.u_idle) + 1e-9;
   if (safety_override_ && guard_) {
-    if (std::abs(u_rule - u) > guard_tolerance) {
+    if (rule::guard_overrides(id_.law, u_rule, u)) {
       L.guard_applied = true;
       ++guard_overrides_;
       host_.info(fmt::format(
@@ -503,9 +317,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   L.u_request = u;
   law_.note_sent(u);  // Lever B's next hold looks at what was sent
   last_ = std::move(L);
-  prev_request_ = u;
-  prev_y_ = y;
-  have_prev_y_ = true;
+  poll_.sent(u, y);
   return sdk::Proposal{u, mode, rule::mode_name(mode)};
 }
 

@@ -31,6 +31,7 @@
 
 #include "arcmas/plugin.hpp"
 #include "arcmas/toolkit/prompt_template.hpp"
+#include "poll_context.hpp"
 #include "rule_law.hpp"
 
 namespace valijson {
@@ -63,11 +64,6 @@ class LlmOperator : public sdk::Operator {
   const rule::Identity& identity() const { return id_; }
 
  private:
-  struct HistoryEntry {
-    int recommended{rule::kIdle};
-    int answered{-1};  // -1: no valid answer (yet)
-    double y{0.0};
-  };
   struct Answer {
     int mode{-1};
     int intensity_pct{0};  ///< whole percent of the way from u_idle to u_saturate
@@ -93,9 +89,6 @@ class LlmOperator : public sdk::Operator {
     bool oscillating{false};
   };
 
-  /** Set every placeholder value for this poll (history_ already holds it). */
-  void fill_prompt_values(SimTime t_us, const rule::Step& s, double trend, double binding_s,
-                          int flips, bool oscillating);
   /** Parse and validate an answer; on failure set @p reason (the index of
    *  malformed_json, schema or out_of_range among the fall-through reasons)
    *  and @p detail (what exactly was wrong) and return nothing. */
@@ -108,7 +101,7 @@ class LlmOperator : public sdk::Operator {
   rule::Identity id_;
   rule::Law law_;
   sdk::Host host_;
-  std::string cv_spec_, mv_spec_;  // "{:SPEC}" of the CV's and the MV's format
+  std::string mv_spec_;  // "{:SPEC}" of the MV's format
   std::string backend_;
   std::size_t history_n_{12};
   int oscillation_flips_{5};
@@ -118,13 +111,8 @@ class LlmOperator : public sdk::Operator {
   nlohmann::json schema_json_;
   std::unique_ptr<valijson::Schema> schema_;
   sdk::PromptTemplate system_, identity_, state_;
-  sdk::PromptValues values_{prompt_fields()};
 
-  std::deque<HistoryEntry> history_;
-  bool have_prev_y_{false};
-  double prev_y_{0.0};
-  double prev_request_{0.0};
-  std::optional<SimTime> unsafe_since_;  // start of the current run of v > 0
+  rule::PollContext poll_;  // the values the templates render
   std::string last_request_;
   Last last_;
 
