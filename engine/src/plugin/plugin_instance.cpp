@@ -60,7 +60,9 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
       name_(plugin.descriptor->name ? plugin.descriptor->name : ""),
       version_(plugin.descriptor->version ? plugin.descriptor->version : ""),
       path_(plugin.path),
-      llm_(std::move(llm)) {
+      llm_(std::move(llm)),
+      params_pointer_(params_pointer),
+      params_map_(doc.map) {
   if (context_checks_enabled())
     check_host_context(static_cast<arcmas_kind>(descriptor_->kind), context, name_);
   const nlohmann::json::json_pointer ptr(params_pointer);
@@ -116,6 +118,10 @@ const char* PluginInstance::last_error() const {
 
 void PluginInstance::check(int32_t status, const char* call) const {
   if (status == ARCMAS_OK) return;
+  if (!param_errors_.empty()) {
+    const auto& [key, message] = param_errors_.back();
+    throw RunError(locate(params_map_, params_pointer_ + dotted_to_pointer(key), message));
+  }
   const char* why = descriptor_->last_error ? descriptor_->last_error(handle_) : nullptr;
   throw RunError(fmt::format("plugin '{}' {}() failed: {}", name_, call, why ? why : "no reason given"));
 }

@@ -64,7 +64,9 @@ class PluginInstance {
   }
   /** The plugin's last_error text (may be null). */
   const char* last_error() const;
-  /** Throw RunError if @p status is not OK, naming @p call and the plugin's error. */
+  /** Throw RunError if @p status is not OK, naming @p call and the plugin's
+   *  error; located at the parameter when the plugin reported one during
+   *  the call (a limit its params set was passed, say). */
   void check(int32_t status, const char* call) const;
   arcmas_instance handle_{nullptr};
 
@@ -83,6 +85,8 @@ class PluginInstance {
   arcmas_host host_{};
   LlmCallFn llm_;
   std::vector<std::pair<std::string, std::string>> param_errors_;
+  std::string params_pointer_;
+  SourceMap params_map_;  // where the input was written, for errors reported while running
   std::vector<std::string> create_log_;
   std::mutex log_mutex_;  // agents polled in parallel may log at once
 };

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include <fmt/format.h>
@@ -53,6 +54,12 @@ void check_backend_references(const Document& doc, const PluginInstance& instanc
          names.empty() ? fmt::format("no LLM backend named '{}'; expected a key of llm_backends, which is empty", name)
                        : fmt::format("no LLM backend named '{}'; expected one of {}", name, join(names)));
   }
+}
+
+// The absolute folder of the file that declares @p pointer (an agent), so a
+// plugin can find files its parameters name relative to that file.
+std::string declaring_dir(const Document& doc, const std::string& pointer) {
+  return std::filesystem::absolute(resolve_relative(doc, pointer, "declared").parent_path()).lexically_normal().string();
 }
 
 const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const std::string& pointer,
@@ -137,6 +144,7 @@ void Assembly::build_architecture_alone(Document& doc, PluginLoader& loader) {
                                     {"initial_u", 0.0},
                                     {"seed", config.seed},
                                     {"prompts", prompts.context()},
+                                    {"dir", declaring_dir(doc, c.pointer)},
                                     {"plant_unknown", true}};
     (void)OperatorInstance(plugin, doc, c.pointer + "/params", context);
   }
@@ -343,7 +351,8 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
                               {"sample_period_s", to_seconds(config.sample_period)},
                               {"initial_u", initial_commands[a.mv]},
                               {"seed", config.seed},
-                              {"prompts", prompts.context()}};
+                              {"prompts", prompts.context()},
+                              {"dir", declaring_dir(doc, c.pointer)}};
     a.instance = std::make_unique<OperatorInstance>(plugin, doc, c.pointer + "/params", context,
                                                     llm_caller(LlmCallerKind::agent, c.name));
     check_backend_references(doc, *a.instance, *router);
