@@ -112,8 +112,24 @@ namespace {
 
 /** The manifest of a new run, before it starts: what it runs, with what
  *  and from where (status and the run's end are RunRecord's). */
+/** The absolute file each agent was declared in, by its pointer: a replay
+ *  or a resume, which run the manifest's document, find there the files an
+ *  agent's parameters name relative to its own (a python agent's module). */
+nlohmann::json declared_in(const Document& doc) {
+  nlohmann::json out = nlohmann::json::object();
+  if (!doc.json.contains("agents") || !doc.json.at("agents").is_array()) return out;
+  for (std::size_t i = 0; i < doc.json.at("agents").size(); ++i) {
+    const std::string pointer = "/agents/" + std::to_string(i);
+    const auto where = doc.map.find(pointer);
+    if (!where || where->file.empty() || where->file.rfind("--set ", 0) == 0) continue;
+    out[pointer] = utf8_or_replaced(std::filesystem::absolute(where->file).lexically_normal().string());
+  }
+  return out;
+}
+
 nlohmann::json new_manifest(const Simulation& sim, const RunConfig& config, const DocumentRun& spec,
-                            const nlohmann::json& resolved, const nlohmann::json& plugins, const std::string& started) {
+                            const nlohmann::json& resolved, const nlohmann::json& plugins, const std::string& started,
+                            const nlohmann::json& agents_declared_in) {
   nlohmann::json inputs = nlohmann::json::array();
   for (const auto& f : spec.input_files)
     inputs.push_back({{"file", utf8_or_replaced(f.filename().string())}, {"sha256", sha256_file(f)}});
@@ -132,6 +148,7 @@ nlohmann::json new_manifest(const Simulation& sim, const RunConfig& config, cons
   if (config.outputs.significant_digits > 0)
     manifest["lossy"] = {{"trajectory.csv", fmt::format("every number but t rounded to {} significant digits",
                                                         config.outputs.significant_digits)}};
+  if (!agents_declared_in.empty()) manifest["declared_in"] = agents_declared_in;
   for (const auto& [k, v] : spec.manifest_extra.items()) manifest[k] = v;
   return manifest;
 }
@@ -154,6 +171,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
   bool interrupted = false;
   try {
     const nlohmann::json resolved = doc.json;
+    const nlohmann::json agents_declared_in = declared_in(doc);
     RunConfig config = read_run_config(doc);
     host_logger().debug("run of scenario '{}' with architecture '{}', seed {}, {} override(s)",
                         config.scenario, config.architecture, config.seed, spec.overrides.size());
@@ -178,7 +196,7 @@ RunOutcome run_document(Document doc, const DocumentRun& spec) {
       outcome.dir = out;
       if (sim.uses_llm()) sim.record_llm_calls(cassette, spec.resume, spec.resume->open_file(cassette).text);
     } else {
-      record = RunRecord::create(out, spec.force, new_manifest(sim, config, spec, resolved, plugins, started),
+      record = RunRecord::create(out, spec.force, new_manifest(sim, config, spec, resolved, plugins, started, agents_declared_in),
                                  spec.input_files, config.outputs, wall_start);
       outcome.dir = out;
       if (sim.uses_llm() && config.outputs.keep_cassette) sim.record_llm_calls(cassette);

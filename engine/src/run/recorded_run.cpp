@@ -80,6 +80,11 @@ RecordedRun read_recorded_run(const fs::path& run_dir, const fs::path& prompt_di
       value = fs::absolute(out).string();
     }
   }
+  // Where the agents were declared, so that what their parameters name
+  // relative to that file is found as in the recorded run.
+  if (r.manifest.contains("declared_in") && r.manifest["declared_in"].is_object())
+    for (const auto& [pointer, file] : r.manifest["declared_in"].items())
+      if (file.is_string()) r.doc.map.set(pointer, SourceLocation{file.get<std::string>(), 0, 0});
   // The checks the run makes when it reads the document (periods, the time
   // base), made here too so that a refused value names the manifest.
   try {

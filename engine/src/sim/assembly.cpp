@@ -59,7 +59,9 @@ void check_backend_references(const Document& doc, const PluginInstance& instanc
 // The absolute folder of the file that declares @p pointer (an agent), so a
 // plugin can find files its parameters name relative to that file.
 std::string declaring_dir(const Document& doc, const std::string& pointer) {
-  return std::filesystem::absolute(resolve_relative(doc, pointer, "declared").parent_path()).lexically_normal().string();
+  std::filesystem::path dir = resolve_relative(doc, pointer, "declared").parent_path();
+  if (dir.empty()) dir = std::filesystem::current_path();  // no file: an override, or a document made in memory
+  return std::filesystem::absolute(dir).lexically_normal().string();
 }
 
 const LoadedPlugin& load_plugin(PluginLoader& loader, const Document& doc, const std::string& pointer,
