@@ -36,6 +36,12 @@ build=(build-essential cmake pkg-config binutils
 test=(libbenchmark-dev python3 python3-matplotlib python3-pandas python3-zstandard
       clang libclang-rt-14-dev chromium slurm-wlm munge
       git python3-numpy python3-yaml locales mkdocs mkdocs-material parallel)
+# The python operator (plugins/operator/python) embeds Debian's Python with
+# pybind11: python3-dev and pybind11-dev (without them it is left out). The
+# notebook test executes examples/case_iib_notebook.ipynb headless with
+# jupyter-nbconvert on python3-ipykernel and python3-nbclient.
+build+=(python3-dev pybind11-dev)
+test+=(jupyter-nbconvert python3-ipykernel python3-nbclient)
 apt-get update -qq
 if [ "$tests" = 1 ]; then
   apt-get install -y -qq --no-install-recommends "${build[@]}" "${test[@]}"
