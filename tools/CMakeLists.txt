@@ -17,6 +17,16 @@ if(ARCMAS_BUILD_BENCH)
   target_link_libraries(arcmas_bench PRIVATE arcmas_engine fmt::fmt)
   target_compile_definitions(arcmas_bench PRIVATE ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(arcmas_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+  if(TARGET python)
+    # One operator poll, C++ rule agent against the same law in Python
+    # (tools/bench/operator_bench.cpp); it loads the built rule and python plugins.
+    add_executable(arcmas_operator_bench bench/operator_bench.cpp)
+    target_include_directories(arcmas_operator_bench PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+    target_link_libraries(arcmas_operator_bench PRIVATE arcmas_engine fmt::fmt)
+    target_compile_definitions(arcmas_operator_bench PRIVATE ARCMAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    set_target_properties(arcmas_operator_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+    add_dependencies(arcmas_operator_bench rule python)
+  endif()
 endif()
 
 # The plot script `arcmas plot` runs: copied where the build tree's arcmas
