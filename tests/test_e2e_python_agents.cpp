@@ -138,3 +138,26 @@ TEST_CASE("a Python agent's module that is not there is a located error before t
   CHECK_THAT(r.output, Catch::Contains(arch.string() + ":7:15: agents[0].params.module: no Python module 'nowhere' in " + tmp.path().string() + " or on Python's path"));
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "run" / "trajectory.csv"));
 }
+
+TEST_CASE("Python agents polled concurrently (their LLM calls overlapping) give the same run") {
+  TempDir tmp("python-concurrent");
+  // llm_python.yaml with every agent concurrent, its module found by an absolute path.
+  std::string text = read_file(examples("llm_python.yaml"));
+  const std::string from = "class: AskingAgent, ";
+  const std::string to = from + "concurrent: true, path: " + examples("").string() + ", ";
+  std::size_t n = 0;
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()), ++n)
+    text.replace(at, from.size(), to);
+  REQUIRE(n == 6);
+  write_file(tmp.path() / "concurrent.yaml", text);
+  const auto one = tmp.path() / "one", all = tmp.path() / "all";
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=2h", scenario("case_iib").string(),
+                               examples("llm_python.yaml").string(), one.string()));
+  REQUIRE(r.exit_code == 0);
+  r = run_cli(fmt::format("run {} {} --out {} -q --set duration=2h", scenario("case_iib").string(),
+                          (tmp.path() / "concurrent.yaml").string(), all.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(read_metrics(all).at("python_llm_calls") == 6 * 120);
+  CHECK(run_outputs_without_latencies(one) == run_outputs_without_latencies(all));
+}

@@ -26,3 +26,11 @@ if(TARGET test_plugin_python)
     ARCMAS_TEST_AGENTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/agents"
     ARCMAS_TEST_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/python_agents")
 endif()
+
+# In a process that runs Python already (python3 itself here, loading the
+# plugin with ctypes), the plugin uses that interpreter.
+if(ARCMAS_BUILD_TESTS)
+  arcmas_add_test(NAME "python: in a python3 process the plugin uses its interpreter" LABEL unit
+                  COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/tests/host_is_python.py"
+                          "$<TARGET_FILE:python>" "${CMAKE_CURRENT_SOURCE_DIR}/tests/agents")
+endif()
