@@ -234,8 +234,8 @@ nlohmann::json PythonOperator::describe() const {
   return d;
 }
 
-std::optional<PythonOperator::Answer> PythonOperator::ask(const rule::Step&, std::size_t& reason,
-                                                          std::string& detail, std::uint64_t& llm_calls) {
+std::optional<PythonOperator::Answer> PythonOperator::ask(std::size_t& reason, std::string& detail,
+                                                          std::uint64_t& llm_calls) {
   py::gil_scoped_acquire gil;
   const auto t0 = std::chrono::steady_clock::now();
   py_->llm_calls = 0;
@@ -344,7 +344,7 @@ sdk::Proposal PythonOperator::propose(const sdk::Observation& obs) {
   std::size_t reason = kImport;
   std::string detail;
   if (py_->import_error.empty()) {
-    L.answer = ask(s, reason, detail, L.llm_calls);
+    L.answer = ask(reason, detail, L.llm_calls);
   } else {
     detail = py_->import_error;
   }

@@ -88,8 +88,7 @@ class PythonOperator : public sdk::Operator {
   /** Import the module and make the agent's object (the lock held). */
   void load(const sdk::Params& params, const std::filesystem::path& dir);
   /** Call propose() and check its answer; on failure set @p reason and @p detail. */
-  std::optional<Answer> ask(const rule::Step& s, std::size_t& reason, std::string& detail,
-                            std::uint64_t& llm_calls);
+  std::optional<Answer> ask(std::size_t& reason, std::string& detail, std::uint64_t& llm_calls);
 
   rule::Identity id_;
   rule::Law law_;
