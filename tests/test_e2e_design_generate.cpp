@@ -244,7 +244,7 @@ TEST_CASE("design generate: a plant that gives no model at the spec's point is a
   CHECK_THAT(r.output, Contains(at_start.string() + ":2:1: scenario: A is singular (rank 0 of 1): the plant integrates"));
   const auto h = run_cli(fmt::format("design generate {} --out {}", held.string(), (tmp.path() / "h").string()));
   CHECK(h.exit_code == 2);
-  CHECK_THAT(h.output, Contains(held.string() + ":3:1: at: --at q=0.05: no steady state to linearise at"));
+  CHECK_THAT(h.output, Contains(held.string() + ":3:1: at: q=0.05: no steady state to linearise at"));
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "a"));
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "h"));
 }
@@ -286,4 +286,185 @@ TEST_CASE("design check --spec: the spec's priorities find a swapped safety stag
   const auto bad = run_cli(base + " --spec " + scenario("rule_mas").string());
   CHECK(bad.exit_code == 2);
   CHECK_THAT(bad.output, Contains("rule_mas.yaml:15:1: architecture: unknown key 'architecture'"));
+}
+
+namespace {
+
+std::filesystem::path quadtank_spec(const std::string& point) {
+  return source_dir() / "scenarios" / "quadtank" / "design" / (point + ".yaml");
+}
+
+// Run @p arch on the quadruple tank's scenario @p sc; its metrics.
+std::map<std::string, double> quad_run(const TempDir& tmp, const std::string& sc, const std::filesystem::path& arch,
+                                       const std::string& name) {
+  const auto out = tmp.path() / name;
+  const auto r = run_cli(
+      fmt::format("run {} {} --out {} -q", scenario(sc, "quadtank").string(), arch.string(), out.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  return arcmas::test::read_metrics(out);
+}
+
+}  // namespace
+
+TEST_CASE("design generate: the quadruple tank's loops and overflow guards at both operating points",
+          "[design][slow]") {
+  using Catch::Matchers::WithinRel;
+  TempDir tmp("e2e-design-generate-quadtank");
+  struct Point {
+    std::string spec;
+    std::vector<std::string> scenarios;
+    std::string pairs;  // the summary's rows for the loops, by the RGA
+  };
+  const std::vector<Point> points = {
+      {"minphase", {"minphase"}, "| level_1 | v1:h1 | 1.4 |"},
+      {"nonminphase", {"nonminphase", "overflow"}, "| level_1 | v2:h1 | 1.63565 |"},
+  };
+  for (const auto& p : points) {
+    INFO(p.spec);
+    const auto out = tmp.path() / p.spec;
+    const auto g = run_cli(fmt::format("design generate {} --out {}", quadtank_spec(p.spec).string(), out.string()));
+    INFO(g.output);
+    REQUIRE(g.exit_code == 0);
+    CHECK_THAT(g.output, !Contains("warning"));
+    CHECK_THAT(g.output, Contains(p.pairs));
+    // The guards are paired by the RGA of the upper levels: each pump fills one.
+    CHECK_THAT(g.output, Contains("| guard_4 | v1:h4 | 1 |"));
+    CHECK_THAT(g.output, Contains("| guard_3 | v2:h3 | 1 |"));
+    const std::string loops_first = p.spec == "minphase" ? "v1: direct level_1 -> min [guard_4] -> clip [0, 10]"
+                                                         : "v1: direct level_2 -> min [guard_4] -> clip [0, 10]";
+    CHECK_THAT(g.output, Contains(loops_first));
+    for (const auto& sc : p.scenarios) {
+      INFO(sc);
+      std::map<std::string, std::map<std::string, double>> m;
+      for (const char* arch : {"validation_swap", "rule_mas", "llm_mas_b", "controller"}) {
+        const auto c = run_cli(fmt::format("design check {} {}", scenario(sc, "quadtank").string(),
+                                           (out / (std::string(arch) + ".yaml")).string()));
+        if (std::string(arch) != "controller") {
+          INFO(c.output);
+          CHECK(c.exit_code == 0);
+          CHECK_THAT(c.output, Contains(": 0 errors, 0 warnings"));
+        }
+        m[arch] = quad_run(tmp, sc, out / (std::string(arch) + ".yaml"), p.spec + "-" + sc + "-" + arch);
+      }
+      // The controller plugin with the tuned numbers put in is the validation swap's chain.
+      const auto swap_dir = tmp.path() / (p.spec + "-" + sc + "-validation_swap");
+      const auto ctrl_dir = tmp.path() / (p.spec + "-" + sc + "-controller");
+      CHECK(read_file(swap_dir / "trajectory.csv") == read_file(ctrl_dir / "trajectory.csv"));
+      if (sc == "overflow") {
+        // The override variants keep the upper tank below its 16 cm limit;
+        // without overrides (nonminphase_pi.yaml) it reaches the 20 cm rim.
+        for (const char* arch : {"validation_swap", "rule_mas", "llm_mas_b"}) {
+          INFO(arch);
+          CHECK(m[arch].at("h3_max") < 16.0);
+          CHECK(m[arch].at("hours_h3_above_limit") == 0.0);
+        }
+        const auto bare = quad_run(tmp, sc, scenario("nonminphase_pi", "quadtank"), "overflow-no-overrides");
+        CHECK(bare.at("h3_max") > 19.9);
+      }
+    }
+    if (p.spec == "nonminphase") {
+      // The two-point reading of the crossed pairs gives the delays and the
+      // gains that nonminphase_pi.yaml's hand fit found (24.6 s and 36.0 s;
+      // Kc 0.268 and 0.316 V/cm), within 2 %.
+      const std::string pi = read_file(out / "validation_swap.yaml");
+      const auto kc = gains(pi);
+      REQUIRE(kc.size() == 4);
+      CHECK_THAT(kc[0], WithinRel(0.268, 0.02));
+      CHECK_THAT(kc[1], WithinRel(0.316, 0.02));
+      CHECK_THAT(pi, Contains("theta 24.6"));
+      CHECK_THAT(pi, Contains("theta 35.99"));
+      CHECK_THAT(read_file(out / "controller.yaml"),
+                 Contains("Kc: 0.265  # level_1's Kc: SIMC: Kp 4.87085 cm/V, tau 83.494 s, theta 24.6065 s (two-point"));
+    }
+  }
+}
+
+TEST_CASE("design generate: loops, controllers and step responses that never settle, badly specified",
+          "[design]") {
+  TempDir tmp("e2e-design-generate-loops-bad");
+  const std::string base = fmt::format(
+      "design: quad\nscenario: {}\n"
+      "mvs:\n  - {{name: v1, label: pump 1}}\n  - {{name: v2, label: pump 2}}\n"
+      "loops:\n  - {{name: level_1, cv: h1, sp: sp_h1}}\n  - {{name: level_2, cv: h2, sp: sp_h2}}\n"
+      "constraints:\n  - {{name: guard_4, cv: h4, sp: h_guard, direction: upper, priority: safety}}\n"
+      "controller:\n  plugin: quadtank_pi\n  params:\n    v1: {{loop: {{name: level_1, Kc: \"${{level_1.Kc}}\"}}}}\n",
+      scenario("minphase", "quadtank").string());
+  const auto good = tmp.path() / "good.yaml";
+  write(good, base);
+  const auto ok = run_cli(fmt::format("design generate {} --out {}", good.string(), (tmp.path() / "good").string()));
+  INFO(ok.output);
+  REQUIRE(ok.exit_code == 0);
+  CHECK_THAT(read_file(tmp.path() / "good" / "controller.yaml"), Contains("Kc: 0.3210602515968901  # level_1's Kc: SIMC: Kp 5.19113 cm/V, tau 62.356 s, theta 0 s, rule paper"));
+  struct Bad {
+    std::vector<std::pair<std::string, std::string>> edits;
+    std::string message;
+  };
+  const std::vector<Bad> cases = {
+      {{{"{name: v1, label: pump 1}", "{name: v1, label: pump 1, init: u0}"},
+        {"{name: level_1, cv: h1, sp: sp_h1}", "{name: level_1, cv: h1, sp: sp_h1, mv: v1}"}},
+       ":7:40: loops[0].mv: MV 'v1' has its first stage already (init: u0); a loop that holds a setpoint is its MV's "
+       "first stage: drop the MV's init"},
+      {{{"{name: v1, label: pump 1}", "{name: v1, label: pump 1, init: u0}"}},
+       ":7:5: loops[0]: no free MV of the spec has a positive relative gain on h1"},
+      {{{"{name: level_1, cv: h1, sp: sp_h1}", "{name: level_1, cv: h1, sp: sp_h1, mv: v1}"},
+        {"{name: level_2, cv: h2, sp: sp_h2}", "{name: level_2, cv: h2, sp: sp_h2, mv: v1}"}},
+       ":8:40: loops[1].mv: MV 'v1' holds a loop already; 'level_2' would be a second on it"},
+      {{{"{name: level_2, cv: h2, sp: sp_h2}", "{name: guard_4, cv: h2, sp: sp_h2}"}},
+       ":10:6: constraints[0].name: constraint 'guard_4': the name is taken"},
+      {{{"\"${level_1.Kc}\"", "\"${level_9.Kc}\""}},
+       ":14:32: controller.params.v1.loop.Kc: no loop or constraint named 'level_9'; the spec's: level_1, level_2, "
+       "guard_4"},
+      {{{"\"${level_1.Kc}\"", "\"${level_1.Kp}\""}},
+       ":14:32: controller.params.v1.loop.Kc: '${level_1.Kp}' is not a reference"},
+      {{{"{name: level_1, cv: h1, sp: sp_h1}", "{name: level_1, cv: h1, sp: sp_h1, tau_c: skogestad}"}},
+       ":7:40: loops[0].tau_c: v1:h1: the Skogestad rule (tau_c = theta) needs a dead time > 0"},
+      {{{"{name: level_1, cv: h1, sp: sp_h1}", "{name: level_1, cv: h9, sp: sp_h1}"}},
+       ":7:21: loops[0].cv: unknown CV 'h9'"},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const auto& c = cases[i];
+    std::string text = base;
+    for (const auto& [from, to] : c.edits) {
+      INFO(to);
+      const auto at = text.find(from);
+      REQUIRE(at != std::string::npos);
+      text.replace(at, from.size(), to);
+    }
+    INFO(text);
+    const auto spec = tmp.path() / fmt::format("bad{}.yaml", i);
+    write(spec, text);
+    const auto out = tmp.path() / fmt::format("out{}", i);
+    const auto r = run_cli(fmt::format("design generate {} --out {}", spec.string(), out.string()));
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Contains(spec.string() + c.message));
+    CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
+    CHECK_FALSE(std::filesystem::exists(out));
+  }
+  // An MV with no first stage at all.
+  std::string none = base;
+  none.replace(none.find("  - {name: level_2, cv: h2, sp: sp_h2}\n"), 39, "");
+  const auto spec = tmp.path() / "no_stage.yaml";
+  write(spec, none);
+  const auto r = run_cli(fmt::format("design generate {} --out {}", spec.string(), (tmp.path() / "ns").string()));
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Contains(spec.string() + ":5:5: mvs[1]: MV 'v2' has no first stage"));
+
+  // A plant whose step response never settles (an unstable steady state,
+  // tests/fixtures/tank_plant.cpp with `unstable`): no model, so no tuning;
+  // an error at the spec's scenario line, not a silent number.
+  std::ofstream(tmp.path() / "tank.yaml")
+      << "scenario: tank\nduration: 20 s\nsample_period: 1 s\nplugin_path: ['"
+      << std::filesystem::relative(arcmas::test::test_plugin_dir(), tmp.path()).string()
+      << "']\nplant:\n  plugin: tank_plant\n  params: {unstable: true}\nactuators:\n  q: {initial: 0.05}\n";
+  const auto unstable = tmp.path() / "unstable.yaml";
+  write(unstable, "design: tank\nscenario: tank.yaml\nmvs:\n  - {name: q, label: inflow}\n"
+                  "loops:\n  - {name: level, cv: h, sp: sp_h}\n"
+                  "constraints: []\n");
+  const auto u = run_cli(fmt::format("design generate {} --out {}", unstable.string(), (tmp.path() / "u").string()));
+  CHECK(u.exit_code == 2);
+  CHECK_THAT(u.output, Contains(unstable.string() + ":2:1: scenario: pair q:h: the step response of h to q does not "
+                                                    "settle: the linear model has a pole at 0.1+0i 1/s, not in the left half-plane"));
+  CHECK(std::count(u.output.begin(), u.output.end(), '\n') == 1);
+  CHECK_FALSE(std::filesystem::exists(tmp.path() / "u"));
 }

@@ -243,4 +243,54 @@ orchestrator:
     CHECK_THAT(num("blend_llm", "hours_c_below_114_median"), WithinRel(0.136, 0.01));
     CHECK(fs::exists(out / "report.html"));
   }
+
+  SECTION("generate: the spec gives blend_pi.yaml's run, and a Rule-MAS and B with the level held by its PI") {
+    const fs::path gen = plant.tmp->path() / "blend-gen";
+    fs::remove_all(gen);
+    const auto g = run_cli("design generate " + example("blend_spec.yaml") + " --out " + sh(gen.string()));
+    INFO(g.output);
+    REQUIRE(g.exit_code == 0);
+    CHECK_THAT(g.output, Contains("| level | u_water:h | 1 | 0.032 | 400 | 5 | 52.0833 | 52.1 | 400 s | comfort loop |"));
+    CHECK_THAT(g.output, Contains("u_conc: init u_conc_manual -> max [c_lo] -> min [c_hi] -> clip [0, 100]"));
+    CHECK_THAT(g.output, Contains("u_water: direct level -> clip [0, 100]"));
+    // The loop is a PI agent in Rule-MAS and B; the rule agents carry Lever B.
+    const std::string rm = read_file(gen / "rule_mas.yaml");
+    CHECK_THAT(rm, Contains("  - name: level\n    plugin: pi\n"));
+    CHECK_THAT(rm, Contains("lever_b: true  # the spec's rule.lever_b"));
+    CHECK_THAT(read_file(gen / "llm_mas_b.yaml"), !Contains("rate_limit"));
+    for (const char* arch : {"validation_swap", "rule_mas", "llm_mas_b"}) {
+      const auto c = run_cli("design check " + scenario + " " + sh((gen / (std::string(arch) + ".yaml")).string()));
+      INFO(c.output);
+      CHECK(c.exit_code == 0);
+      CHECK_THAT(c.output, Contains(": 0 errors, 0 warnings"));
+    }
+    const fs::path ours = plant.tmp->path() / "gen-pi", theirs = plant.tmp->path() / "hand-pi";
+    fs::remove_all(ours);
+    fs::remove_all(theirs);
+    REQUIRE(run_cli("run " + scenario + " " + sh((gen / "validation_swap.yaml").string()) + " -q --out " +
+                    sh(ours.string())).exit_code == 0);
+    REQUIRE(run_cli("run " + scenario + " " + example("blend_pi.yaml") + " -q --out " + sh(theirs.string()))
+                .exit_code == 0);
+    CHECK(read_file(ours / "trajectory.csv") == read_file(theirs / "trajectory.csv"));
+
+    const fs::path out = plant.tmp->path() / "compare-gen";
+    fs::remove_all(out);
+    const auto r = run_cli("compare " + scenario + " " + sh((gen / "validation_swap.yaml").string()) + " " +
+                           sh((gen / "rule_mas.yaml").string()) + " " + sh((gen / "llm_mas_b.yaml").string()) +
+                           " --seeds 1-2 -j 2 -q --out " + sh(out.string()));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    auto rows = table(out / "table.csv");
+    const auto num = [&](const std::string& arch, const std::string& col) {
+      INFO(arch << " " << col);
+      REQUIRE(rows[arch].count(col) == 1);
+      return std::stod(rows[arch][col]);
+    };
+    // The walk-through's figures.
+    CHECK_THAT(num("blend_rule_mas", "hours_c_above_126_median"), WithinRel(0.49, 0.01));
+    CHECK_THAT(num("blend_rule_mas", "h_iae_median"), WithinRel(330.8, 0.005));
+    CHECK_THAT(num("blend_llm_mas_b", "hours_c_above_126_median"), WithinRel(0.5156, 0.01));
+    CHECK_THAT(num("blend_llm_mas_b", "hours_c_below_114_median"), WithinRel(0.0942, 0.01));
+    CHECK(rows["blend_llm_mas_b"]["stand_in"] == "true");
+  }
 }

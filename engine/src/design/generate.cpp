@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "arcmas/schema_defaults.hpp"
+#include "arcmas/duration.hpp"
 #include "base/errors.hpp"
 #include "config/document.hpp"
 #include "config/schema_dir.hpp"
@@ -83,12 +84,19 @@ struct Mv {
   std::string ptr;
 };
 
+// One agent of the spec: a constraint it defends (a lower or an upper limit
+// on a CV), or a loop of `loops` that holds its CV at a setpoint (tracking).
 struct Loop {
   std::string name, cv, sp, direction, priority, mv, unit, ptr;
   bool mv_given{false};
+  bool tracking{false};  // a loop of `loops`: a PI agent, its MV's first stage
   json spec;  // the constraint as written, for its overrides
   const PairAnalysis* pair{nullptr};
-  std::string selector;  // "min" or "max": what the MV's chain does with this agent
+  std::string selector;  // "min" or "max": what the MV's chain does with this agent (a constraint)
+  Fopdt model;           // the pair's model, read as this agent's `model` says
+  std::string model_kind;
+  PiSettings pi;         // the pair's SIMC settings under this agent's tau_c rule
+  TauCRule rule;
   double Kc{0.0}, Ti{0.0};
   std::string Kc_text, Ti_text, Kc_note, Ti_note;
 };
@@ -120,7 +128,7 @@ std::string system_prompt(const std::vector<Mv>& mvs, const std::vector<Loop>& l
     std::vector<std::string> raises, lowers;
     std::set<std::string> done;
     for (const auto& l : loops)
-      if (l.mv == m.name && l.pair && done.insert(l.cv).second) (l.pair->model.Kp > 0 ? raises : lowers).push_back(l.cv);
+      if (l.mv == m.name && l.pair && done.insert(l.cv).second) (l.model.Kp > 0 ? raises : lowers).push_back(l.cv);
     std::string e = fmt::format("More {}", m.label);
     if (!raises.empty()) e += fmt::format(" raises {}", fmt::join(raises, " and "));
     if (!raises.empty() && !lowers.empty()) e += " and";
@@ -208,6 +216,91 @@ const char* kStatePrompt =
     "{{recommended_mode}} (intensity {{alpha_pct}}); keep to it unless the memory or the history gives you a clear "
     "reason not to.\n";
 
+// The constraints among @p agents (the prompts speak of them alone).
+std::vector<Loop> constraints_of(const std::vector<Loop>& agents) {
+  std::vector<Loop> out;
+  for (const auto& l : agents)
+    if (!l.tracking) out.push_back(l);
+  return out;
+}
+
+// controller.yaml: the plugin and params the spec names, written as block
+// YAML, where a string "${AGENT.Kc}" or "${AGENT.Ti}" becomes that agent's
+// tuned number, with a comment saying where it came from.
+std::string controller_text(const Document& doc, const std::vector<Loop>& agents, const std::string& design,
+                            const std::string& head) {
+  static const std::regex ref(R"(^\$\{([A-Za-z0-9_]+)\.(Kc|Ti)\}$)");
+  auto value_of = [&](const json& v, const std::string& ptr, std::string* note) -> json {
+    if (!v.is_string() || v.get<std::string>().find("${") == std::string::npos) return v;
+    const std::string text = v.get<std::string>();
+    std::smatch m;
+    if (!std::regex_match(text, m, ref))
+      throw ConfigError(locate(doc.map, ptr, fmt::format("'{}' is not a reference; write \"${{AGENT.Kc}}\" or "
+                                                         "\"${{AGENT.Ti}}\" alone in the string",
+                                                         text)));
+    const auto it = std::find_if(agents.begin(), agents.end(), [&](const Loop& l) { return l.name == m[1].str(); });
+    if (it == agents.end()) {
+      std::vector<std::string> names;
+      for (const auto& l : agents) names.push_back(l.name);
+      throw ConfigError(locate(doc.map, ptr, fmt::format("no loop or constraint named '{}'; the spec's: {}",
+                                                         m[1].str(), fmt::join(names, ", "))));
+    }
+    const bool kc = m[2].str() == "Kc";
+    if (note) *note = fmt::format("{}'s {}: {}", it->name, m[2].str(), kc ? it->Kc_note : it->Ti_note);
+    return kc ? it->Kc : it->Ti;
+  };
+  auto flat = [&](auto&& self, const json& v, const std::string& ptr) -> json {
+    if (v.is_object()) {
+      json o = json::object();
+      for (const auto& [k, x] : v.items()) o[k] = self(self, x, child_pointer(ptr, k));
+      return o;
+    }
+    if (v.is_array()) {
+      json a = json::array();
+      for (std::size_t i = 0; i < v.size(); ++i) a.push_back(self(self, v[i], ptr + "/" + std::to_string(i)));
+      return a;
+    }
+    return value_of(v, ptr, nullptr);
+  };
+  auto leaf = [&](const json& v) {
+    if (v.is_string()) return scalar(v.get<std::string>());
+    if (v.is_number()) return number(v.get<double>());
+    return v.dump();
+  };
+  auto block = [&](auto&& self, const json& obj, const std::string& ptr, const std::string& indent) -> std::string {
+    // In the spec's order (a JSON object keeps its keys sorted).
+    std::vector<std::pair<std::pair<int, int>, std::string>> keys;
+    for (const auto& [k, x] : obj.items()) {
+      const auto loc = doc.map.find(child_pointer(ptr, k));
+      keys.push_back({loc ? std::pair<int, int>{loc->line, loc->column} : std::pair<int, int>{0, 0}, k});
+    }
+    std::stable_sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::string s;
+    for (const auto& [loc, k] : keys) {
+      const json& x = obj.at(k);
+      const std::string at = child_pointer(ptr, k);
+      if (x.is_object() && !x.empty()) {
+        s += fmt::format("{}{}:\n", indent, scalar(k)) + self(self, x, at, indent + "  ");
+      } else if (x.is_array()) {
+        s += fmt::format("{}{}: {}\n", indent, scalar(k), flat(flat, x, at).dump());
+      } else {
+        std::string note;
+        const json v = value_of(x, at, &note);
+        s += fmt::format("{}{}: {}{}\n", indent, scalar(k), leaf(v), note.empty() ? "" : "  # " + note);
+      }
+    }
+    return s;
+  };
+  const json& c = doc.json.at("controller");
+  std::string s = head;
+  s += fmt::format("architecture: {}_controller\ndescription: {}\n", design,
+                   scalar(fmt::format("The {} controller plugin ({}).", c.at("plugin").get<std::string>(), design)));
+  s += fmt::format("controller:\n  plugin: {}\n  period: {}\n  params:\n", scalar(c.at("plugin").get<std::string>()),
+                   c.at("period").get<std::string>());
+  s += block(block, c.at("params"), "/controller/params", "    ");
+  return s;
+}
+
 }  // namespace
 
 const char* selector_for(bool lower_limit, double Kp) {
@@ -222,16 +315,20 @@ double round_to(double v, int digits, bool significant) {
 }
 
 std::vector<std::pair<std::string, std::string>> spec_priorities(const std::filesystem::path& spec) {
-  const Document doc = load_yaml_file(spec);
-  validate_against(doc, load_schema_file(schema_dir() / "design.schema.json"));
+  Document doc = load_yaml_file(spec);
+  const json schema = load_schema_file(schema_dir() / "design.schema.json");
+  validate_against(doc, schema);
+  sdk::fill_defaults(doc.json, schema);
   std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& c : doc.json.at("constraints"))
-    out.emplace_back(c.at("name").get<std::string>(), c.at("priority").get<std::string>());
+  for (const char* list : {"loops", "constraints"})
+    if (doc.json.contains(list))
+      for (const auto& c : doc.json.at(list))
+        out.emplace_back(c.at("name").get<std::string>(), c.at("priority").get<std::string>());
   return out;
 }
 
 const std::vector<std::string>& generated_file_names() {
-  static const std::vector<std::string> names = {"validation_swap.yaml", "rule_mas.yaml", "llm_mas_b.yaml",
+  static const std::vector<std::string> names = {"validation_swap.yaml", "rule_mas.yaml", "llm_mas_b.yaml", "controller.yaml",
                                                  "prompts/operator_system.txt", "prompts/operator_identity.txt",
                                                  "prompts/operator_state.txt"};
   return names;
@@ -296,8 +393,8 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
                                                    mv.name, fmt::join(inputs, ", ")));
     if (index_in(mv_names, mv.name) < mv_names.size())
       throw error_at(mv.ptr + "/name", fmt::format("MV '{}' is listed twice", mv.name));
-    if (mv.direct == !mv.init.empty())
-      throw error_at(mv.ptr, fmt::format("MV '{}' needs one first stage: init (a schedule) or direct: true",
+    if (mv.direct && !mv.init.empty())
+      throw error_at(mv.ptr, fmt::format("MV '{}' has two first stages: init (a schedule) or direct: true, not both",
                                          mv.name));
     const InputInfo& info = start.input_infos().at(k);
     mv.unit = info.signal.unit;
@@ -308,30 +405,41 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
     mv_names.push_back(mv.name);
   }
 
+  // The agents: the loops first, then the constraints, each in the spec's order.
   std::vector<Loop> loops;
-  std::vector<std::string> cvs, names;
-  for (std::size_t i = 0; i < spec.at("constraints").size(); ++i) {
-    const json& c = spec.at("constraints").at(i);
+  std::vector<std::string> names;
+  auto read_entry = [&](const json& c, const std::string& ptr, bool tracking) {
     Loop l;
     l.spec = c;
-    l.ptr = "/constraints/" + std::to_string(i);
+    l.ptr = ptr;
+    l.tracking = tracking;
     l.name = c.at("name").get<std::string>();
     l.cv = c.at("cv").get<std::string>();
     l.sp = c.at("sp").get<std::string>();
-    l.direction = c.at("direction").get<std::string>();
+    l.direction = tracking ? "" : c.at("direction").get<std::string>();
     l.priority = c.at("priority").get<std::string>();
+    const char* what = tracking ? "loop" : "constraint";
     if (index_in(names, l.name) < names.size())
-      throw error_at(l.ptr + "/name", fmt::format("constraint '{}' is named twice; each names its own agent", l.name));
+      throw error_at(l.ptr + "/name", fmt::format("{} '{}': the name is taken; each names its own agent", what, l.name));
     names.push_back(l.name);
     const std::size_t s = index_in(states, l.cv);
     if (s == states.size())
       throw error_at(l.ptr + "/cv", fmt::format("unknown CV '{}'; the CVs are states of plant '{}': {}", l.cv,
                                                 start.plugin(), fmt::join(states, ", ")));
     l.unit = start.state_descriptions().at(s).unit;
+    l.rule = rule;
+    l.model_kind = c.value("model", spec.at("model").get<std::string>());
+    if (c.contains("tau_c")) try {
+        const json& t = c.at("tau_c");
+        l.rule = TauCRule::parse(t.is_number() ? number(t.get<double>()) : t.get<std::string>());
+      } catch (const std::invalid_argument& e) {
+        throw error_at(l.ptr + "/tau_c", e.what());
+      }
     if (c.contains("mv")) {
       l.mv = c.at("mv").get<std::string>();
       l.mv_given = true;
-      if (index_in(mv_names, l.mv) == mv_names.size())
+      const std::size_t k = index_in(mv_names, l.mv);
+      if (k == mv_names.size())
         throw error_at(l.ptr + "/mv",
                        index_in(inputs, l.mv) == inputs.size()
                            ? fmt::format("plant '{}' has no input '{}'; its inputs: {}", start.plugin(), l.mv,
@@ -339,70 +447,143 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
                            : fmt::format("'{}' is not among the spec's mvs ({}); list it there with its label and "
                                          "first stage",
                                          l.mv, fmt::join(mv_names, ", ")));
+      if (tracking && (mvs[k].direct || !mvs[k].init.empty()))
+        throw error_at(l.ptr + "/mv", fmt::format("MV '{}' has its first stage already ({}); a loop that holds a "
+                                                  "setpoint is its MV's first stage: drop the MV's {}",
+                                                  l.mv, mvs[k].direct ? "direct: true" : "init: " + mvs[k].init,
+                                                  mvs[k].direct ? "direct" : "init"));
     }
-    if (index_in(cvs, l.cv) == cvs.size()) cvs.push_back(l.cv);
     loops.push_back(std::move(l));
+  };
+  if (spec.contains("loops"))
+    for (std::size_t i = 0; i < spec.at("loops").size(); ++i)
+      read_entry(spec.at("loops").at(i), "/loops/" + std::to_string(i), true);
+  if (spec.contains("constraints"))
+    for (std::size_t i = 0; i < spec.at("constraints").size(); ++i)
+      read_entry(spec.at("constraints").at(i), "/constraints/" + std::to_string(i), false);
+  if (loops.empty())
+    throw error_at("/mvs", "the spec has no agent: list at least one loop (under loops) or constraint (under "
+                           "constraints)");
+
+  // Every CV of the spec, and those of the loops and of the constraints apart:
+  // each kind is paired on the relative gains among its own CVs.
+  std::vector<std::string> cvs, loop_cvs, constraint_cvs;
+  for (const auto& l : loops) {
+    for (auto* list : {&cvs, l.tracking ? &loop_cvs : &constraint_cvs})
+      if (index_in(*list, l.cv) == list->size()) list->push_back(l.cv);
   }
 
+  // The analysis gives each pair's model; its SIMC settings come from each
+  // agent's own tau_c rule below, so the analysis is asked for a rule that
+  // any model satisfies.
   auto analyse = [&](const std::vector<PairRequest>& pairs) {
     AnalysisRequest req;
     req.scenario = scenario;
     req.at = held;
     req.pairs = pairs;
     req.cvs = cvs;
-    req.rule = rule;
+    req.rule = TauCRule{TauCRule::Kind::fixed, 1.0};
     try {
       return analyse_plant(req);
     } catch (const ConfigError& e) {
-      throw error_at(spec.contains("at") ? "/at" : "/scenario", e.what());
+      // The analysis speaks in the command line's flags; the spec has keys.
+      static const std::regex at_flag("(^|: )--at "), pair_flag("(^|: )--pair ");
+      const std::string what = std::regex_replace(std::regex_replace(e.what(), at_flag, "$1"), pair_flag, "$1pair ");
+      throw error_at(spec.contains("at") ? "/at" : "/scenario", what);
     }
   };
 
   // G(0) of the spec's CVs (rows) and MVs (columns): the RGA pairs what the
   // spec leaves open and judges what it gives.
   const PlantAnalysis plant = analyse({});
-  Eigen::MatrixXd G(static_cast<Eigen::Index>(cvs.size()), static_cast<Eigen::Index>(mvs.size()));
-  for (std::size_t r = 0; r < cvs.size(); ++r)
-    for (std::size_t c = 0; c < mvs.size(); ++c)
-      G(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
-          plant.gain(static_cast<Eigen::Index>(index_in(plant.model.outputs, cvs[r])),
-                     static_cast<Eigen::Index>(index_in(plant.model.inputs, mvs[c].name)));
-  if (gain_rank(G) < std::min(G.rows(), G.cols()))
-    throw error_at(spec.contains("at") ? "/at" : "/scenario",
-                   fmt::format("G(0) of the CVs ({}) and MVs ({}) is singular (rank {} of {}) at {}: an MV moves no "
-                               "CV at steady state, or two act alike; no pairing or tuning can be had here",
-                               fmt::join(cvs, ", "), fmt::join(mv_names, ", "), gain_rank(G),
-                               std::min(G.rows(), G.cols()), plant.point.text()));
-  const Eigen::MatrixXd rga = relative_gain_array(G);
-  auto rga_of = [&](const std::string& cv, const std::string& mv) {
-    return rga(static_cast<Eigen::Index>(index_in(cvs, cv)), static_cast<Eigen::Index>(index_in(mv_names, mv)));
+  auto gain_matrix = [&](const std::vector<std::string>& rows, const std::vector<std::string>& cols) {
+    Eigen::MatrixXd M(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols.size()));
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      for (std::size_t c = 0; c < cols.size(); ++c)
+        M(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+            plant.gain(static_cast<Eigen::Index>(index_in(plant.model.outputs, rows[r])),
+                       static_cast<Eigen::Index>(index_in(plant.model.inputs, cols[c])));
+    return M;
+  };
+  auto full_rank = [&](const std::vector<std::string>& rows, const std::vector<std::string>& cols) {
+    const Eigen::MatrixXd M = gain_matrix(rows, cols);
+    if (gain_rank(M) < std::min(M.rows(), M.cols()))
+      throw error_at(spec.contains("at") ? "/at" : "/scenario",
+                     fmt::format("G(0) of the CVs ({}) and MVs ({}) is singular (rank {} of {}) at {}: an MV moves "
+                                 "no CV at steady state, or two act alike; no pairing or tuning can be had here",
+                                 fmt::join(rows, ", "), fmt::join(cols, ", "), gain_rank(M),
+                                 std::min(M.rows(), M.cols()), plant.point.text()));
+    return M;
+  };
+  full_rank(cvs, mv_names);
+  // The loops pair among the MVs no other first stage takes; the
+  // constraints among all the spec's MVs.
+  std::vector<std::string> loop_mvs;
+  for (const auto& m : mvs)
+    if (!m.direct && m.init.empty()) loop_mvs.push_back(m.name);
+  const Eigen::MatrixXd loop_rga =
+      loop_cvs.empty() || loop_mvs.empty() ? Eigen::MatrixXd() : relative_gain_array(full_rank(loop_cvs, loop_mvs));
+  const Eigen::MatrixXd constraint_rga =
+      constraint_cvs.empty() ? Eigen::MatrixXd() : relative_gain_array(full_rank(constraint_cvs, mv_names));
+  auto rga_of = [&](const Loop& l, const std::string& mv) {
+    if (l.tracking)
+      return loop_rga(static_cast<Eigen::Index>(index_in(loop_cvs, l.cv)),
+                      static_cast<Eigen::Index>(index_in(loop_mvs, mv)));
+    return constraint_rga(static_cast<Eigen::Index>(index_in(constraint_cvs, l.cv)),
+                          static_cast<Eigen::Index>(index_in(mv_names, mv)));
   };
 
   Generation out;
+  // Loops: one per MV; those the spec leaves open take, one at a time, the
+  // largest relative gain left among the free MVs.
+  std::set<std::string> held_mvs;
+  for (const auto& l : loops)
+    if (l.tracking && l.mv_given && !held_mvs.insert(l.mv).second)
+      throw error_at(l.ptr + "/mv", fmt::format("MV '{}' holds a loop already; '{}' would be a second on it", l.mv,
+                                                l.name));
+  for (;;) {
+    Loop* best = nullptr;
+    std::string best_mv;
+    for (auto& l : loops) {
+      if (!l.tracking || l.mv_given || !l.mv.empty()) continue;
+      for (const auto& mv : loop_mvs)
+        if (held_mvs.count(mv) == 0 && (!best || rga_of(l, mv) > rga_of(*best, best_mv))) {
+          best = &l;
+          best_mv = mv;
+        }
+      if (!best || rga_of(*best, best_mv) <= 0.0)
+        throw error_at(l.ptr, fmt::format("no free MV of the spec has a positive relative gain on {} (the MVs a loop "
+                                          "may take: those with neither init nor direct{}); give the loop its mv",
+                                          l.cv, loop_mvs.empty() ? ", and there are none" : ""));
+    }
+    if (!best) break;
+    best->mv = best_mv;
+    held_mvs.insert(best_mv);
+  }
   for (auto& l : loops) {
-    if (!l.mv_given) {
+    if (!l.tracking && !l.mv_given) {
       std::optional<std::size_t> best;
       for (std::size_t c = 0; c < mvs.size(); ++c) {
         const bool taken = mvs[c].direct && std::any_of(loops.begin(), loops.end(), [&](const Loop& o) {
                              return &o != &l && o.mv == mvs[c].name;
                            });
         if (taken) continue;
-        if (!best || rga_of(l.cv, mvs[c].name) > rga_of(l.cv, mvs[*best].name)) best = c;
+        if (!best || rga_of(l, mvs[c].name) > rga_of(l, mvs[*best].name)) best = c;
       }
-      if (!best || rga_of(l.cv, mvs[*best].name) <= 0.0)
+      if (!best || rga_of(l, mvs[*best].name) <= 0.0)
         throw error_at(l.ptr, fmt::format("no MV of the spec has a positive relative gain on {}; give the "
                                           "constraint its mv",
                                           l.cv));
       l.mv = mvs[*best].name;
     }
-    const double lambda = rga_of(l.cv, l.mv);
+    const double lambda = rga_of(l, l.mv);
     if (lambda < kNegativeRga)
       out.warnings.push_back(fmt::format(
           "{}warning: {}: the pair {}:{} has a negative relative gain ({}): closing the other loops reverses its "
           "gain's sign; pair {} with another MV",
           where(l.ptr + (l.mv_given ? "/mv" : "")), pointer_to_key(l.ptr), l.mv, l.cv, g6(lambda), l.cv));
   }
-  for (const auto& m : mvs)
+  for (const auto& m : mvs) {
     if (m.direct) {
       int n = 0;
       for (const auto& l : loops)
@@ -412,6 +593,11 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
                                      "be a second",
                                      m.name, l.name));
     }
+    if (!m.direct && m.init.empty() && held_mvs.count(m.name) == 0)
+      throw error_at(m.ptr, fmt::format("MV '{}' has no first stage: give it init (a schedule) or direct: true, or "
+                                        "hold a setpoint with it in a loop of `loops`",
+                                        m.name));
+  }
 
   // The pairs' models and SIMC settings.
   std::vector<PairRequest> pairs;
@@ -428,30 +614,55 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
       if (p.mv == l.mv && p.cv == l.cv) l.pair = &p;
     const PairAnalysis& p = *l.pair;
     const Mv& mv = mvs[index_in(mv_names, l.mv)];
-    l.selector = selector_for(l.direction == "lower", p.model.Kp);
+    // The analysis's model is the first-order reading (tau the time to
+    // 63 %, theta the actuator lag); the two-point one reads tau and an
+    // apparent delay off the 28 % and 63 % times of the lag-free response.
+    l.model = p.model;
+    if (l.model_kind == "two_point") {
+      l.model.tau = 1.5 * (p.step.t63_s - p.step.t28_s);
+      // A first-order response reads as tau = t63 and no delay; what the
+      // bisection of the two times leaves (some 1e-12 s) is no delay.
+      const double delay = p.step.t63_s - l.model.tau;
+      l.model.theta = (delay > 1e-9 * p.step.t63_s ? delay : 0.0) + p.model.theta;
+    }
+    if (!l.tracking) l.selector = selector_for(l.direction == "lower", l.model.Kp);
+    try {
+      l.pi = simc(l.model, l.rule);
+    } catch (const std::invalid_argument& e) {
+      throw error_at(l.spec.contains("tau_c") ? l.ptr + "/tau_c" : (spec.contains("tau_c") ? "/tau_c" : l.ptr),
+                     fmt::format("{}:{}: {}", l.mv, l.cv, e.what()));
+    }
     const json rounding = l.spec.value("round", json::object());
     const Digits kc_digits = rounding.contains("Kc") ? read_digits(rounding, "Kc") : kc_default;
     const Digits ti_digits = rounding.contains("Ti") ? read_digits(rounding, "Ti") : ti_default;
-    const std::string model = fmt::format("Kp {} {}, tau {} s, theta {} s, rule {}", g6(p.model.Kp),
-                                          per(l.unit, mv.unit), g6(p.model.tau), g6(p.model.theta), rule.text());
+    const std::string model =
+        fmt::format("Kp {} {}, tau {} s, theta {} s{}, rule {}", g6(l.model.Kp), per(l.unit, mv.unit),
+                    g6(l.model.tau), g6(l.model.theta),
+                    l.model_kind == "two_point" ? fmt::format(" (two-point: t28 {} s, t63 {} s)", g6(p.step.t28_s),
+                                                              g6(p.step.t63_s))
+                                                : "",
+                    l.rule.text());
     if (l.spec.contains("Kc")) {
       l.Kc = l.spec.at("Kc").get<double>();
       l.Kc_text = number(l.Kc);
-      l.Kc_note = fmt::format("the spec's Kc for {} (SIMC gives {})", l.name, g6(p.pi.Kc));
+      l.Kc_note = fmt::format("the spec's Kc for {} (SIMC gives {})", l.name, g6(l.pi.Kc));
     } else {
-      l.Kc = rounded(p.pi.Kc, kc_digits);
+      l.Kc = rounded(l.pi.Kc, kc_digits);
       l.Kc_text = number(l.Kc);
-      l.Kc_note = fmt::format("SIMC: {}: Kc {} {}; {}", model, g6(p.pi.Kc), per(mv.unit, l.unit),
+      l.Kc_note = fmt::format("SIMC: {}: Kc {} {}; {}", model, g6(l.pi.Kc), per(mv.unit, l.unit),
                               rounding_note(kc_digits));
     }
     if (l.spec.contains("Ti")) {
+      l.Ti = sdk::duration_text_seconds(l.spec.at("Ti").is_number() ? number(l.spec.at("Ti").get<double>())
+                                                                    : l.spec.at("Ti").get<std::string>())
+                 .value_or(0.0);  // the schema has checked it is a positive duration
       l.Ti_text = duration_text(l.spec.at("Ti"));
-      l.Ti_note = fmt::format("the spec's Ti for {} (SIMC gives {} s)", l.name, g6(p.pi.Ti));
+      l.Ti_note = fmt::format("the spec's Ti for {} (SIMC gives {} s)", l.name, g6(l.pi.Ti));
     } else {
-      l.Ti = rounded(p.pi.Ti, ti_digits);
+      l.Ti = rounded(l.pi.Ti, ti_digits);
       l.Ti_text = number(l.Ti) + " s";
-      l.Ti_note = fmt::format("SIMC: Ti = min(tau, 4 (tau_c + theta)) = {} s, tau_c {} s; {}", g6(p.pi.Ti),
-                              g6(p.pi.tau_c), rounding_note(ti_digits));
+      l.Ti_note = fmt::format("SIMC: Ti = min(tau, 4 (tau_c + theta)) = {} s, tau_c {} s; {}", g6(l.pi.Ti),
+                              g6(l.pi.tau_c), rounding_note(ti_digits));
     }
   }
 
@@ -466,7 +677,7 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
     if (m.direct) continue;
     for (const auto& prio : kPriorities)
       for (const auto& l : loops) {
-        if (l.mv != m.name || l.priority != prio) continue;
+        if (l.tracking || l.mv != m.name || l.priority != prio) continue;
         auto it = std::find_if(stages.begin(), stages.end(),
                                [&](const Stage& s) { return s.priority == prio && s.selector == l.selector; });
         if (it == stages.end()) stages.push_back({l.selector, prio, {&l}});
@@ -478,7 +689,8 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
       out.warnings.push_back(fmt::format("{}warning: mvs: plant '{}' declares no range for '{}'; the clip is the "
                                          "assumed 0..100",
                                          where(m.ptr), start.plugin(), m.name));
-    if (std::none_of(loops.begin(), loops.end(), [&](const Loop& l) { return l.mv == m.name; }))
+    if (held_mvs.count(m.name) == 0 &&
+        std::none_of(loops.begin(), loops.end(), [&](const Loop& l) { return l.mv == m.name; }))
       out.warnings.push_back(fmt::format("{}warning: mvs: no constraint acts on '{}'; its chain is its first "
                                          "stage and the clip",
                                          where(m.ptr), m.name));
@@ -494,6 +706,10 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
         const auto it = std::find_if(loops.begin(), loops.end(), [&](const Loop& l) { return l.mv == m.name; });
         if (it != loops.end())
           s += fmt::format("        - direct: {}  # split-parallel: {} {} {}\n", it->name, it->cv, relation(*it), it->sp);
+      } else if (held_mvs.count(m.name) > 0) {
+        const auto it = std::find_if(loops.begin(), loops.end(),
+                                     [&](const Loop& l) { return l.tracking && l.mv == m.name; });
+        s += fmt::format("        - direct: {}  # the loop: {} follows {}\n", it->name, it->cv, it->sp);
       } else {
         s += fmt::format("        - init: {}  # the spec's first stage\n", scalar(m.init));
       }
@@ -503,14 +719,15 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
           agents.push_back(l->name);
           why.push_back(fmt::format("{} {} {}", l->cv, relation(*l), l->sp));
         }
-        const bool raises = st.agents.front()->pair->model.Kp > 0;
+        const bool raises = st.agents.front()->model.Kp > 0;
         s += fmt::format("        - {}: [{}]  # {}: {}; {} {} {}, so {}\n", st.selector, fmt::join(agents, ", "),
                          st.priority, fmt::join(why, ", "), m.name, raises ? "raises" : "lowers",
                          st.agents.front()->cv, st.selector == "max" ? "MAX (push up)" : "MIN (push down)");
       }
       s += fmt::format("        - clip: [{}, {}]  # the plant's range of {} [{}]\n", number(m.min), number(m.max),
                        m.name, m.unit);
-      if (rate_limit)
+      const bool guarded = std::any_of(loops.begin(), loops.end(), [&](const Loop& l) { return !l.tracking && l.mv == m.name; });
+      if (rate_limit && guarded)  // an MV only a loop moves keeps the loop's own pace
         s += fmt::format("        - rate_limit: {}  # the agents' rate_max [%/min], per sample\n", number(rate));
     }
     return s;
@@ -523,17 +740,29 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
   const std::string period = rule_defaults.at("period").get<std::string>();
   const std::string spec_name = spec_path.filename().string();
 
+  // A PI agent: every agent of the validation swap, and the loops in each
+  // architecture.
+  auto pi_agent = [&](const Loop& l) {
+    std::string s =
+        fmt::format("  - name: {}\n    plugin: pi\n    mv: {}\n    period: sample\n    priority: {}\n    params:\n",
+                    l.name, scalar(l.mv), l.priority);
+    s += fmt::format("      cv: {}\n      sp: {}\n", scalar(l.cv), scalar(l.sp));
+    s += fmt::format("      Kc: {}  # {}\n", l.Kc_text, l.Kc_note);
+    s += fmt::format("      Ti: {}  # {}\n", l.Ti_text, l.Ti_note);
+    return s;
+  };
+  const bool has_loops = !held_mvs.empty();
+  const std::string loops_note = has_loops ? " The loops that hold setpoints are PI agents in it." : "";
+
   // The validation swap: PI agents under the selector chain.
-  std::string pi = header(spec_name, design, "The validation swap: one PI agent per constraint under the selector chain.", point);
+  std::string pi = header(spec_name, design,
+                          has_loops ? "The validation swap: one PI agent per loop and per constraint under the selector "
+                                      "chain."
+                                    : "The validation swap: one PI agent per constraint under the selector chain.",
+                          point);
   pi += fmt::format("architecture: {}_validation\ndescription: {}\nagents:\n",
                     design, scalar(fmt::format("PI operator agents tuned by SIMC under the selector chain ({}).", design)));
-  for (const auto& l : loops) {
-    pi += fmt::format("  - name: {}\n    plugin: pi\n    mv: {}\n    period: sample\n    priority: {}\n    params:\n",
-                      l.name, scalar(l.mv), l.priority);
-    pi += fmt::format("      cv: {}\n      sp: {}\n", scalar(l.cv), scalar(l.sp));
-    pi += fmt::format("      Kc: {}  # {}\n", l.Kc_text, l.Kc_note);
-    pi += fmt::format("      Ti: {}  # {}\n", l.Ti_text, l.Ti_note);
-  }
+  for (const auto& l : loops) pi += pi_agent(l);
   pi += chain_text(false, 0.0);
 
   // Rule-MAS and B share the rule law's parameters.
@@ -564,22 +793,37 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
     return s;
   };
 
+  // Lever B's integral time of a rule or llm agent.
+  auto lever_b_ti = [&](const Loop& l) {
+    if (l.spec.contains("llm_Ti"))
+      return fmt::format("      Ti: {}  # the spec's Lever B integral time for {}\n", duration_text(l.spec.at("llm_Ti")),
+                         l.name);
+    return fmt::format("      Ti: {} s  # Lever B: 4 x the loop's SIMC Ti ({} s), in whole seconds\n",
+                       number(std::round(4.0 * l.pi.Ti)), g6(l.pi.Ti));
+  };
+  const bool rule_lever_b = rule_defaults.at("lever_b").get<bool>();
+
   std::string rm = header(spec_name, design,
                           "Rule-MAS: one rule agent (a proportional band with a slew limit) per constraint under the "
-                          "selector chain.",
+                          "selector chain." + loops_note,
                           point);
   rm += fmt::format("architecture: {}_rule_mas\ndescription: {}\nagents:\n", design,
                     scalar(fmt::format("Rule-based operator agents under the selector chain ({}).", design)));
   for (const auto& l : loops) {
+    if (l.tracking) {
+      rm += pi_agent(l);
+      continue;
+    }
     rm += fmt::format("  - name: {}\n    plugin: rule\n    mv: {}\n    period: {}\n    priority: {}\n    params:\n",
                       l.name, scalar(l.mv), period, l.priority);
     rm += rule_params(l, "      ");
+    if (rule_lever_b) rm += "      lever_b: true  # the spec's rule.lever_b\n" + lever_b_ti(l);
   }
   rm += chain_text(false, 0.0);
 
   std::string b = header(spec_name, design,
                          "B: one LLM operator agent per constraint under the selector chain, the emulated backend "
-                         "by default (an offline stand-in); prompt templates in prompts/.",
+                         "by default (an offline stand-in); prompt templates in prompts/." + loops_note,
                          point);
   b += fmt::format("architecture: {}_llm_mas_b\ndescription: {}\n", design,
                    scalar(fmt::format("LLM operator agents under the selector chain ({}).", design)));
@@ -587,27 +831,27 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
        "  operator_system: prompts/operator_system.txt\n  operator_identity: prompts/operator_identity.txt\n"
        "  operator_state: prompts/operator_state.txt\nagents:\n";
   for (const auto& l : loops) {
+    if (l.tracking) {
+      b += pi_agent(l);
+      continue;
+    }
     b += fmt::format("  - name: {}\n    plugin: llm\n    mv: {}\n    period: {}\n    priority: {}\n    params:\n",
                      l.name, scalar(l.mv), period, l.priority);
     b += rule_params(l, "      ");
-    if (l.spec.contains("llm_Ti")) {
-      b += fmt::format("      Ti: {}  # the spec's Lever B integral time for {}\n", duration_text(l.spec.at("llm_Ti")),
-                       l.name);
-    } else {
-      b += fmt::format("      Ti: {} s  # Lever B: 4 x the loop's SIMC Ti ({} s), in whole seconds\n",
-                       number(std::round(4.0 * l.pair->pi.Ti)), g6(l.pair->pi.Ti));
-    }
+    b += lever_b_ti(l);
     if (l.priority == "safety") b += "      safety_override: true  # a safety constraint: held to its rule envelope\n";
     b += "      prompts: {system: operator_system, identity: operator_identity, state: operator_state}\n";
   }
-  b += chain_text(true, rate_default);
+  b += chain_text(rule_defaults.at("chain_rate_limit").get<bool>(), rate_default);
 
   out.files = {{"validation_swap.yaml", pi},
                {"rule_mas.yaml", rm},
                {"llm_mas_b.yaml", b},
-               {"prompts/operator_system.txt", system_prompt(mvs, loops, tuned.point.state_descriptions())},
+               {"prompts/operator_system.txt", system_prompt(mvs, constraints_of(loops), tuned.point.state_descriptions())},
                {"prompts/operator_identity.txt", kIdentityPrompt},
                {"prompts/operator_state.txt", kStatePrompt}};
+
+  if (spec.contains("controller")) out.files.push_back({"controller.yaml", controller_text(doc, loops, design, header(spec_name, design, "The monolithic controller the spec names, its params as the spec gives them with the tuned numbers put in.", point))});
 
   // The summary: the pairs and their tuning, then the chains.
   std::string sum = fmt::format("design {} at: {}\nSIMC rule: {}\n\n", design, point, rule.text());
@@ -615,15 +859,15 @@ Generation generate_architectures(const std::filesystem::path& spec_path) {
          "|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const auto& l : loops)
     sum += fmt::format("| {} | {}:{} | {} | {} | {} | {} | {} | {} | {} | {} {} |\n", l.name, l.mv, l.cv,
-                       g6(rga_of(l.cv, l.mv)), g6(l.pair->model.Kp), g6(l.pair->model.tau), g6(l.pair->model.theta),
-                       g6(l.pair->pi.Kc), l.Kc_text, l.Ti_text, l.priority,
-                       mvs[index_in(mv_names, l.mv)].direct ? "direct" : l.selector);
+                       g6(rga_of(l, l.mv)), g6(l.model.Kp), g6(l.model.tau), g6(l.model.theta),
+                       g6(l.pi.Kc), l.Kc_text, l.Ti_text, l.priority,
+                       l.tracking ? "loop" : mvs[index_in(mv_names, l.mv)].direct ? "direct" : l.selector);
   sum += "\n";
   for (const auto& m : mvs) {
     std::vector<std::string> st;
-    if (m.direct) {
+    if (m.direct || held_mvs.count(m.name) > 0) {
       for (const auto& l : loops)
-        if (l.mv == m.name) st.push_back("direct " + l.name);
+        if (l.mv == m.name && (m.direct || l.tracking)) st.push_back("direct " + l.name);
     } else {
       st.push_back("init " + m.init);
     }

@@ -231,30 +231,37 @@ StepFeatures LinearModel::step_features(std::size_t input, std::size_t output) c
   const VectorXd gamma = lu.solve((Phi - MatrixXd::Identity(A.rows(), A.cols())) * B.col(idx(input)));
   const double sign = f.gain > 0 ? 1.0 : -1.0;
   const double target = (1.0 - std::exp(-1.0)) * std::fabs(f.gain);  // in the direction of the final change
+  const double target28 = (1.0 - std::exp(-1.0 / 3.0)) * std::fabs(f.gain);  // 28.3 %: the two-point fit's other point
   VectorXd x = VectorXd::Zero(A.rows());
   auto y_of = [&](const VectorXd& state) { return sign * (C.row(idx(output)).dot(state) + D(idx(output), idx(input))); };
   double lowest = 0.0, highest = 0.0, y = y_of(x);
-  long crossed = -1;
+  long crossed = -1, crossed28 = -1;
   for (long k = 1; k <= steps; ++k) {
     x = Phi * x + gamma;
     y = y_of(x);
     if (crossed < 0) lowest = std::min(lowest, y);
     highest = std::max(highest, y);
+    if (crossed28 < 0 && y >= target28) crossed28 = k;
     if (crossed < 0 && y >= target) crossed = k;
   }
   if (crossed < 0 || std::fabs(y - std::fabs(f.gain)) > 1e-6 * std::fabs(f.gain))
     throw LinearModelError(fmt::format("the step response of {} to {} does not settle within {:g} times the "
                                        "slowest time constant ({:.6g} s)",
                                        cv, mv, kHorizonTaus, 1.0 / slowest));
-  double lo = static_cast<double>(crossed - 1) * h, hi = static_cast<double>(crossed) * h;
-  for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    if (sign * step_response(input, mid)(idx(output)) >= target)
-      hi = mid;
-    else
-      lo = mid;
-  }
-  f.t63_s = 0.5 * (lo + hi);
+  // Each first crossing, narrowed by bisection within its step.
+  auto first_crossing = [&](long k, double level) {
+    double lo = static_cast<double>(k - 1) * h, hi = static_cast<double>(k) * h;
+    for (int it = 0; it < 200 && hi - lo > 1e-12 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if (sign * step_response(input, mid)(idx(output)) >= level)
+        hi = mid;
+      else
+        lo = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  f.t63_s = first_crossing(crossed, target);
+  f.t28_s = first_crossing(crossed28, target28);
   f.inverse_response = lowest < -1e-6 * std::fabs(f.gain);
   f.overshoot = std::max(0.0, highest / std::fabs(f.gain) - 1.0);
   if (f.overshoot < 1e-9) f.overshoot = 0.0;

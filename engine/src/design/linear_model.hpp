@@ -41,6 +41,7 @@ class LinearModelError : public std::domain_error {
 struct StepFeatures {
   double gain{0.0};          ///< its final change, G(0) [output unit / input unit]
   double t63_s{0.0};         ///< when it first reaches 1 - 1/e of that change [s]
+  double t28_s{0.0};         ///< when it first reaches 1 - e^(-1/3) (28.3 %) of it [s]
   bool inverse_response{false};  ///< it first moves the other way (a right-half-plane zero)
   double overshoot{0.0};     ///< its largest excursion past the final change, as a share of it
 };
