@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include "run/experiment.hpp"
@@ -111,7 +113,8 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
   using clock = std::chrono::steady_clock;
   Figures f;
   std::vector<double> runs, quiet, integ, writer;
-  const auto out = std::filesystem::temp_directory_path() / "arcmas-bench-run";
+  // One folder per process: two benchmarks at once must not share one.
+  const auto out = std::filesystem::temp_directory_path() / ("arcmas-bench-run-" + std::to_string(::getpid()));
   // The rows the writer is timed on: one untimed run's.
   RowCapture rows;
   arcmas::OutputConfig outputs;
