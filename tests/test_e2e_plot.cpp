@@ -221,3 +221,93 @@ TEST_CASE("a figures: signal that is no trajectory column is refused before the 
         std::string::npos);
   CHECK_FALSE(fs::exists(out));
 }
+
+TEST_CASE("plot: a scenario without figures gets panels by its signals' roles, and --signals, --format, --from and --to choose",
+          "[slow]") {
+  const std::string python = python_with_matplotlib();
+  if (python.empty()) {
+    skip_test("python3-matplotlib is not installed (tools/install-deps.sh --tests installs it); the figures are not checked");
+    return;
+  }
+  TempDir tmp("e2e-plot-roles");
+  const auto run = tmp.path() / "run";
+  // overflow.yaml declares no figures:; Rule-MAS guards its upper tanks.
+  auto r = run_cli(fmt::format("-q run {} {} --out {}", scenario("overflow", "quadtank").string(),
+                               scenario("nonminphase_rule", "quadtank").string(), run.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+
+  const auto figs = tmp.path() / "roles";
+  auto p = run_cli(fmt::format("plot {} -o {}", run.string(), figs.string()));
+  INFO(p.output);
+  REQUIRE(p.exit_code == 0);
+  const auto index = nlohmann::json::parse(read_file(figs / "figures.json"));
+  const auto* overlay = figure(index, "overlay.png");
+  REQUIRE(overlay != nullptr);
+  std::vector<std::string> titles;
+  for (const auto& panel : overlay->at("panels")) titles.push_back(panel.at("title"));
+  // Each state, then the inputs; no disturbance moves in overflow.yaml.
+  CHECK(titles == std::vector<std::string>{"h1 (state)", "h2 (state)", "h3 (state)", "h4 (state)", "inputs (MVs)"});
+  // A state with the setpoints its agents hold it to: h1 with sp_h1, h3 with h_guard.
+  CHECK(overlay->at("panels").at(0).at("series").size() == 2);
+  CHECK(overlay->at("panels").at(2).at("series").at(1).at("label").get<std::string>().find("h_guard") !=
+        std::string::npos);
+  for (const auto& m : index.at("missing")) CHECK(m.get<std::string>().rfind("overlay", 0) != 0);
+
+  // The modes read as meant: IDLE in neutral grey, ACTIVE in the palette's
+  // blue (the guards here never saturate; SATURATED would be vermillion).
+  const auto* modes = figure(index, "modes_nonminphase_rule.png");
+  REQUIRE(modes != nullptr);
+  const auto& box = modes->at("panels").at(0).at("box");
+  const std::string count = fmt::format(
+      "import matplotlib.image as m\n"
+      "im = m.imread('{}')[{}:{}, {}:{}, :3]\n"
+      "px = [tuple(int(round(c * 255)) for c in p) for row in im for p in row]\n"
+      "print(px.count((0xbb, 0xbb, 0xbb)), px.count((0x00, 0x72, 0xb2)))\n",
+      (figs / "modes_nonminphase_rule.png").string(), box[1].get<int>(), box[3].get<int>(), box[0].get<int>(),
+      box[2].get<int>());
+  write_file(tmp.path() / "count.py", count);
+  auto c = run_command(python + " " + (tmp.path() / "count.py").string());
+  INFO(c.output);
+  REQUIRE(c.exit_code == 0);
+  std::istringstream counts(c.output);
+  long idle = 0, active = 0;
+  counts >> idle >> active;
+  CHECK(idle > 1000);
+  CHECK(active > 10);
+
+  // Chosen signals, SVG, a window: the files, their panels, the same bytes twice.
+  for (const char* name : {"svg1", "svg2"}) {
+    auto s = run_cli(fmt::format("plot {} -o {} --signals h3,v2 --format svg --from '10 min' --to 1800", run.string(),
+                                 (tmp.path() / name).string()));
+    INFO(s.output);
+    REQUIRE(s.exit_code == 0);
+  }
+  const auto svg_index = nlohmann::json::parse(read_file(tmp.path() / "svg1" / "figures.json"));
+  const auto* svg = figure(svg_index, "overlay.svg");
+  REQUIRE(svg != nullptr);
+  REQUIRE(svg->at("panels").size() == 2);
+  CHECK(svg->at("panels").at(0).at("title") == "h3");
+  CHECK(svg->at("panels").at(1).at("title") == "v2");
+  const std::string text = read_file(tmp.path() / "svg1" / "overlay.svg");
+  CHECK(text.find("<svg") != std::string::npos);
+  CHECK(text.find("<dc:date>") == std::string::npos);
+  CHECK(read_tree(tmp.path() / "svg1") == read_tree(tmp.path() / "svg2"));
+  auto pdf = run_cli(fmt::format("plot {} -o {} --format pdf", run.string(), (tmp.path() / "pdf").string()));
+  REQUIRE(pdf.exit_code == 0);
+  CHECK(read_file(tmp.path() / "pdf" / "winners.pdf").rfind("%PDF", 0) == 0);
+
+  // Bad choices: one line, exit 2, nothing drawn.
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--signals h3,nope", "error: --signals: 'nope' is no column of run nonminphase_rule's trajectory"},
+           {"--from 2x", "error: --from: '2x' is not a time from the run's start"},
+           {"--from 100 --to 50", "error: --from 100 s is not before --to 50 s"}}) {
+    INFO(args);
+    const auto out = tmp.path() / "bad";
+    auto b = run_cli(fmt::format("plot {} -o {} {}", run.string(), out.string(), args));
+    CHECK(b.exit_code == 2);
+    CHECK_THAT(b.output, Catch::Matchers::Contains(message));
+    CHECK(lines_of(b.output).size() == 1);
+    CHECK_FALSE(fs::exists(out / "figures.json"));
+  }
+}

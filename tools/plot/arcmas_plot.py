@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
 """Figures of arcmas run directories (what `arcmas plot` runs).
 
-    arcmas_plot.py RUN_DIR... -o DIR [--label NAME]...
+    arcmas_plot.py RUN_DIR... -o DIR [--label NAME]... [--signals A,B,...]
+                   [--format png|svg|pdf] [--from SECONDS] [--to SECONDS]
 
-Writes PNG files and DIR/figures.json:
+Writes figure files (PNG unless --format says otherwise) and DIR/figures.json:
   overlay.png           the panels of the scenario's `figures: overlay`, one
                         line per run in each panel, with the declared
-                        reference lines and shaded bands;
+                        reference lines and shaded bands; with --signals one
+                        panel per signal named instead; for a scenario that
+                        declares no overlay, a default set by the signals'
+                        roles (each state with the setpoints the agents hold
+                        it to, the inputs, the disturbances that move);
   modes_<run>.png       for each run with agents/*.jsonl: one row per agent,
                         coloured by the mode it reported (a record holds
                         until the next one);
@@ -16,7 +21,9 @@ Writes PNG files and DIR/figures.json:
                         named and each parameter it set, over time.
 
 Nothing here knows a plant: panels, signals, units and bands come from the
-scenario's `figures:` section, taken from the first run's manifest.
+scenario's `figures:` section, taken from the first run's manifest, or from
+the roles its config gives the signals (states, actuators, disturbances,
+schedules, the agents' cv and sp).
 
 Exit codes: 0 written, 1 matplotlib missing or a figure failed, 2 bad input.
 The output is deterministic: fixed size and resolution, no dates in the PNG
@@ -32,10 +39,16 @@ import sys
 
 DPI = 100
 WIDTH_IN = 11.0
-# Colours by position; names (modes, elements, regimes) take them in sorted order.
-PALETTE = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
-           "#bcbd22", "#17becf", "#aec7e8", "#ffbb78", "#98df8a", "#ff9896", "#c5b0d5", "#c49c94"]
+# Colours by position, from the Okabe-Ito palette (told apart with the common
+# colour-vision deficiencies); names (elements, regimes) take them in sorted
+# order. Black is left out (the reference lines are dark grey).
+PALETTE = ["#0072B2", "#E69F00", "#009E73", "#D55E00", "#56B4E9", "#CC79A7", "#F0E442", "#000000"]
 NONE_COLOUR = "#dddddd"  # a record without a mode, a sample without a winner
+# The operator modes read as what they mean: idle neutral, active the
+# palette's blue, saturated its vermillion (a warning); any other mode
+# name takes the palette's remaining colours in sorted order.
+MODE_COLOURS = {"IDLE": "#bbbbbb", "ACTIVE": "#0072B2", "SATURATED": "#D55E00"}
+FORMATS = ("png", "svg", "pdf")
 
 
 class BadInput(Exception):
@@ -272,6 +285,15 @@ def sorted_colours(names):
     return {name: PALETTE[i % len(PALETTE)] for i, name in enumerate(sorted(names))}
 
 
+def mode_colours(names):
+    """The modes' colours: the fixed ones first, the others as sorted_colours."""
+    rest = [n for n in sorted(names) if n not in MODE_COLOURS]
+    spare = [c for c in PALETTE if c not in MODE_COLOURS.values()]
+    out = {n: MODE_COLOURS[n] for n in sorted(names) if n in MODE_COLOURS}
+    out.update({n: spare[i % len(spare)] for i, n in enumerate(rest)})
+    return out
+
+
 def segments(times, values, end):
     """[(start, width, value)] of a piecewise-constant signal: each value
     holds from its time until the next one (the last until @p end)."""
@@ -287,24 +309,35 @@ def segments(times, values, end):
 
 
 class Figures:
-    def __init__(self, plt, out_dir, runs, labels):
+    def __init__(self, plt, out_dir, runs, labels, fmt="png", window=(None, None)):
         self.plt = plt
         self.out = out_dir
         self.runs = runs
         self.labels = labels
+        self.fmt = fmt
+        self.window = window  # (from, to) in hours, None for the run's start or end
         self.written = []
         self.missing = []
         stand_ins = [label for label, run in zip(labels, runs) if uses_stand_in(run["manifest"])]
         self.note = ("emulated LLM stand-in (deterministic rules, not a language model) in: " +
                      ", ".join(stand_ins)) if stand_ins else ""
         self.end_h = max((hours(r)[-1] for r in runs if r["columns"]["t"]), default=0.0)
+        self.start_h = 0.0
+        if window[0] is not None:
+            self.start_h = window[0]
+        if window[1] is not None:
+            self.end_h = min(self.end_h, window[1])
 
     def legend_label(self, i):
         return self.labels[i] + (" [emulated]" if uses_stand_in(self.runs[i]["manifest"]) else "")
 
     def save(self, fig, name, kind, title, runs, panels, axes):
-        """Write @p fig; each panel gets its axes' box in the PNG's pixels
-        ([left, top, right, bottom], from the top left corner)."""
+        """Write @p fig (@p name's extension replaced by the format's); each
+        panel gets its axes' box in the figure's pixels at DPI ([left, top,
+        right, bottom], from the top left corner)."""
+        name = name[:-len(".png")] + "." + self.fmt
+        for ax in axes:
+            ax.set_xlim(self.start_h, self.end_h)
         if self.note:
             fig.text(0.01, 0.005, self.note, fontsize=7, ha="left", va="bottom", style="italic")
         fig.set_dpi(DPI)
@@ -313,7 +346,12 @@ class Figures:
         for panel, ax in zip(panels, axes):
             box = ax.get_window_extent()
             panel["box"] = [round(box.x0), round(height - box.y1), round(box.x1), round(height - box.y0)]
-        fig.savefig(self.out / name, dpi=DPI, metadata={"Software": None})
+        # No dates and no tool versions in the file, so the bytes depend on the data alone.
+        metadata = {"png": {"Software": None}, "svg": {"Date": None, "Creator": None},
+                    "pdf": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}}[self.fmt]
+        if self.fmt == "svg":
+            self.plt.rcParams["svg.hashsalt"] = "arcmas"
+        fig.savefig(self.out / name, dpi=DPI, format=self.fmt, metadata=metadata)
         self.plt.close(fig)
         self.written.append({"file": name, "kind": kind, "title": title, "runs": runs, "panels": panels})
 
@@ -360,7 +398,10 @@ class Figures:
             if panel.get("ylabel"):
                 ax.set_ylabel(panel["ylabel"], fontsize=8)
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=7, loc="upper right")
+            # Beside the plot area, never over the data; long legends in columns.
+            entries = len(ax.get_legend_handles_labels()[0])
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.005, 1.0), borderaxespad=0.0,
+                      ncol=max(1, (entries + 11) // 12), frameon=False)
             panels.append({"title": panel["title"], "series": series})
         axes[-1].set_xlabel("time [h]")
         fig.suptitle(title, fontsize=10)
@@ -395,7 +436,6 @@ class Figures:
         ax.set_yticks(range(len(rows)))
         ax.set_yticklabels([row[0] for row in rows], fontsize=8)
         ax.set_ylim(len(rows) - 0.5, -0.5)
-        ax.set_xlim(0, self.end_h)
         shown = [name for name in colours if any(name in values for _, _, values in rows)]
         handles = [self.plt.Rectangle((0, 0), 1, 1, color=colours[name]) for name in shown]
         ax.legend(handles, shown, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
@@ -413,7 +453,7 @@ class Figures:
                 records = run["agents"][name]
                 rows.append((name, [float(r.get("t", 0)) / 3600.0 for r in records],
                              [r.get("mode") or "(none)" for r in records]))
-            colours = sorted_colours({v for _, _, values in rows for v in values if v != "(none)"})
+            colours = mode_colours({v for _, _, values in rows for v in values if v != "(none)"})
             if any("(none)" in values for _, _, values in rows):
                 colours["(none)"] = NONE_COLOUR
             title = f"{self.legend_label(i)}: agent modes"
@@ -495,7 +535,50 @@ def figure_spec(runs, labels):
         if run["manifest"]["config"].get("figures") != spec:
             print(f"warning: run {label} declares other figures than run {labels[0]}; "
                   f"drawing those of {labels[0]}", file=sys.stderr)
+    if not (spec or {}).get("overlay", {}).get("panels"):
+        spec = dict(spec or {})
+        spec["overlay"] = default_overlay(runs[0])
     return spec
+
+
+def varies(run, name):
+    values = run["columns"].get(name) or []
+    return any(v != values[0] for v in values[1:])
+
+
+def default_overlay(run):
+    """The overlay of a scenario that declares none, from its signals' roles:
+    one panel per state, with the setpoints its agents hold it to (an agent's
+    cv and sp); one with the actuators' inputs; one with the disturbances
+    that move. Only columns the trajectory has."""
+    config = run["manifest"]["config"]
+    header = run["header"]
+    states = [s for s in run["manifest"].get("initial_state") or {} if s in header]
+    agents = [a for a in config.get("agents") or [] if isinstance(a, dict)]
+    panels = []
+    for state in states:
+        signals = [state]
+        for agent in agents:
+            params = agent.get("params") or {}
+            sp = params.get("sp")
+            if params.get("cv") == state and isinstance(sp, str) and sp in header and sp not in signals:
+                signals.append(sp)
+        panels.append({"signals": signals, "title": f"{state} (state)", "ylabel": state})
+    inputs = [m for m in config.get("actuators") or {} if m in header]
+    if inputs:
+        panels.append({"signals": inputs, "title": "inputs (MVs)", "ylabel": "command"})
+    moving = [d for d in config.get("disturbances") or {} if d in header and varies(run, d)]
+    if moving:
+        panels.append({"signals": moving, "title": "disturbances", "ylabel": "value"})
+    scenario = run["manifest"].get("scenario", "")
+    return {"title": f"{scenario}: signals by role (the scenario declares no figures)", "panels": panels}
+
+
+def signals_overlay(run, names):
+    """--signals: one panel per signal named."""
+    scenario = run["manifest"].get("scenario", "")
+    return {"overlay": {"title": f"{scenario}: {', '.join(names)}",
+                        "panels": [{"signals": [n], "title": n, "ylabel": n} for n in names]}}
 
 
 def main(argv):
@@ -503,7 +586,12 @@ def main(argv):
     parser.add_argument("runs", nargs="+", help="run directories written by arcmas run")
     parser.add_argument("-o", "--out", required=True, help="directory to write the figures into")
     parser.add_argument("--label", action="append", default=[], help="a run's name in the figures, one per run")
+    parser.add_argument("--signals", default="", help="comma-separated trajectory columns: one overlay panel each")
+    parser.add_argument("--format", default="png", choices=FORMATS, help="the figures' file format")
+    parser.add_argument("--from", dest="start", type=float, default=None, help="window start [s]")
+    parser.add_argument("--to", dest="end", type=float, default=None, help="window end [s]")
     args = parser.parse_args(argv)
+    signals = [s.strip() for s in args.signals.split(",") if s.strip()] if args.signals else []
     if args.label and len(args.label) != len(args.runs):
         print(f"error: --label: {len(args.label)} labels for {len(args.runs)} run directories; "
               "give one per run or none", file=sys.stderr)
@@ -527,10 +615,16 @@ def main(argv):
     matplotlib.rcdefaults()
     matplotlib.rcParams.update({"font.family": "DejaVu Sans", "path.simplify": True})
     labels = run_labels(runs, args.label)
+    for name in signals:
+        if name not in runs[0]["header"]:
+            print(f"error: --signals: '{name}' is no column of run {labels[0]}'s trajectory; its columns: "
+                  f"{', '.join(c for c in runs[0]['header'] if c != 't')}", file=sys.stderr)
+            return 2
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    figures = Figures(plt, out, runs, labels)
-    figures.overlay(figure_spec(runs, labels))
+    window = (None if args.start is None else args.start / 3600.0, None if args.end is None else args.end / 3600.0)
+    figures = Figures(plt, out, runs, labels, args.format, window)
+    figures.overlay(signals_overlay(runs[0], signals) if signals else figure_spec(runs, labels))
     figures.modes()
     figures.winners()
     figures.supervisor()

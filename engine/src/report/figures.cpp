@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/logger.h>
 
 extern char** environ;
@@ -150,6 +151,10 @@ PlotOutcome plot_runs(const PlotRequest& request) {
     return {RunStatus::bad_input,
             fmt::format("--label: {} labels for {} run directories; give one per run or none",
                         request.labels.size(), request.runs.size())};
+  if (request.format != "png" && request.format != "svg" && request.format != "pdf")
+    return {RunStatus::bad_input, fmt::format("--format: '{}' is not one of png, svg, pdf", request.format)};
+  if (request.from_s && request.to_s && !(*request.from_s < *request.to_s))
+    return {RunStatus::bad_input, fmt::format("--from {} s is not before --to {} s", *request.from_s, *request.to_s)};
   for (const auto& dir : request.runs)
     if (auto problem = run_directory_problem(dir)) return {RunStatus::bad_input, *problem};
   const auto script = plot_script();
@@ -164,6 +169,10 @@ PlotOutcome plot_runs(const PlotRequest& request) {
   for (const auto& dir : request.runs) argv.push_back(dir.string());
   argv.insert(argv.end(), {"-o", request.out.string()});
   for (const auto& label : request.labels) argv.insert(argv.end(), {"--label", label});
+  if (!request.signals.empty()) argv.insert(argv.end(), {"--signals", fmt::format("{}", fmt::join(request.signals, ","))});
+  if (request.format != "png") argv.insert(argv.end(), {"--format", request.format});
+  if (request.from_s) argv.insert(argv.end(), {"--from", fmt::format("{}", *request.from_s)});
+  if (request.to_s) argv.insert(argv.end(), {"--to", fmt::format("{}", *request.to_s)});
   // An index left by an earlier plot into the same folder must not pass
   // for this one's: it has to be written anew.
   const fs::path index = request.out / "figures.json";

@@ -16,6 +16,9 @@ struct PlotRequest {
   std::vector<std::filesystem::path> runs;  // run directories written by `arcmas run`
   std::filesystem::path out;                // where the PNGs and figures.json go
   std::vector<std::string> labels;          // one per run, or none (the manifests' architectures)
+  std::vector<std::string> signals;         // one overlay panel each instead of the scenario's, or none
+  std::string format{"png"};                // png, svg or pdf
+  std::optional<double> from_s, to_s;       // the time window drawn [s], or the whole run
 };
 
 struct PlotOutcome {
