@@ -36,11 +36,15 @@ foreach(_src ${_tests})
   add_dependencies(${_name} arcmas arcmas_enospc_shim)
   # Tests of LLM architectures against the loopback test server (a stand-in)
   # and against a real llama.cpp server both speak HTTP through cpp-httplib.
-  if(_name MATCHES "_llm|_live_server")
+  if(_name MATCHES "_llm|_live_server|_serve")
     if(NOT TARGET PkgConfig::ARCMAS_HTTPLIB)
       find_package(PkgConfig REQUIRED)
       pkg_check_modules(ARCMAS_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
     endif()
+  endif()
+  if(_name MATCHES "_serve")
+    # Its client asks `arcmas serve` over HTTP.
+    target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
   endif()
   if(_name MATCHES "^test_design_")
     # The design floor's matrices are Eigen's (the engine links it privately).

@@ -5,6 +5,10 @@ file(GLOB ARCMAS_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/arcm
 add_executable(arcmas ${ARCMAS_CLI_SOURCES})
 # Eigen: the design commands get their matrices from design/'s headers.
 target_link_libraries(arcmas PRIVATE arcmas_engine CLI11::CLI11 fmt::fmt spdlog::spdlog Eigen3::Eigen)
+# `arcmas serve` answers HTTP with cpp-httplib (Debian's libcpp-httplib-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ARCMAS_CLI_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+target_link_libraries(arcmas PRIVATE PkgConfig::ARCMAS_CLI_HTTPLIB)
 target_compile_definitions(arcmas PRIVATE ARCMAS_CLI_VERSION="${PROJECT_VERSION}")
 set_target_properties(arcmas PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 install(TARGETS arcmas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,147 @@
+// arcmas serve DIR [--port P] [--host H --allow-remote]: a read-only web
+// view of the runs and campaigns under DIR while they run. It lists them
+// with status, progress, ETA and metrics so far, and draws a run's
+// trajectory as far as the run has flushed it. It never writes into DIR,
+// refuses any path outside it, and stops on SIGINT or SIGTERM.
+#include <chrono>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <fmt/format.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "report/run_index.hpp"
+#include "run/stop_signals.hpp"
+#include "serve_pages.hpp"
+
+namespace arcmas::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// At most this much trajectory text per answer; the page asks again for the rest.
+constexpr std::size_t kChunkBytes = 4u << 20;
+
+// Nothing on a page may reach beyond this server.
+constexpr const char* kPolicy =
+    "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; connect-src 'self'; "
+    "img-src 'self' data:; base-uri 'none'; form-action 'none'";
+
+struct ServeOptions {
+  std::string dir;
+  std::string host{"127.0.0.1"};
+  int port{8765};
+  bool allow_remote{false};
+};
+
+bool loopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
+
+void page(httplib::Response& res, const char* html) {
+  res.set_header("Content-Security-Policy", kPolicy);
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_content(html, "text/html; charset=utf-8");
+}
+
+void refuse(httplib::Response& res, int status, const std::string& why) {
+  res.status = status;
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_content(why + "\n", "text/plain; charset=utf-8");
+}
+
+ExitCode serve(const ServeOptions& o) {
+  std::error_code ec;
+  const fs::path root = fs::weakly_canonical(o.dir, ec);
+  if (ec || !fs::is_directory(root, ec)) {
+    fmt::print(stderr, "error: {}: not a directory\n", o.dir);
+    return kBadInput;
+  }
+  if (!loopback(o.host) && !o.allow_remote) {
+    fmt::print(stderr,
+               "error: --host {}: not a loopback address; the runs' data would be open to the network. Add "
+               "--allow-remote to serve it there anyway\n",
+               o.host);
+    return kBadInput;
+  }
+  if (o.port < 0 || o.port > 65535) {
+    fmt::print(stderr, "error: --port {}: not a port (0 to 65535; 0 picks a free one)\n", o.port);
+    return kBadInput;
+  }
+
+  httplib::Server server;
+  server.Get("/", [](const httplib::Request&, httplib::Response& res) { page(res, kServeIndexPage); });
+  server.Get("/run", [](const httplib::Request&, httplib::Response& res) { page(res, kServeRunPage); });
+  server.Get("/api/runs", [&](const httplib::Request&, httplib::Response& res) {
+    nlohmann::json index = index_runs(root);
+    index["root"] = root.string();
+    res.set_content(index.dump(), "application/json");
+  });
+  server.Get("/api/trajectory", [&](const httplib::Request& req, httplib::Response& res) {
+    const std::string rel = req.get_param_value("run");
+    const auto dir = path_under(root, rel);
+    if (!dir) return refuse(res, 403, fmt::format("refused: '{}' is not a path inside the served folder", rel));
+    if (!fs::is_regular_file(*dir / "manifest.json"))
+      return refuse(res, 404, fmt::format("'{}' is not a run directory", rel));
+    std::uint64_t offset = 0;
+    try {
+      offset = req.has_param("offset") ? std::stoull(req.get_param_value("offset")) : 0;
+    } catch (const std::exception&) {
+      return refuse(res, 400, "offset: not a number");
+    }
+    const TrajectoryChunk chunk = read_trajectory_chunk(*dir, offset, kChunkBytes);
+    res.set_content(nlohmann::json{{"text", chunk.text}, {"next", chunk.next}, {"at_end", chunk.at_end}}.dump(),
+                    "application/json");
+  });
+  // Read-only: nothing but GET is answered (httplib answers the rest 404).
+
+  int port = o.port;
+  if (port == 0) {
+    port = server.bind_to_any_port(o.host);
+    if (port < 0) {
+      fmt::print(stderr, "error: cannot listen on {}\n", o.host);
+      return kRunFailed;
+    }
+  } else if (!server.bind_to_port(o.host, port)) {
+    fmt::print(stderr, "error: cannot listen on {}:{} (in use?); --port 0 picks a free port\n", o.host, port);
+    return kRunFailed;
+  }
+  if (!loopback(o.host))
+    fmt::print(stderr, "warning: serving {} to the network on {}:{}; anyone who reaches it can read these runs\n",
+               root.string(), o.host, port);
+  fmt::print("serving {} on http://{}:{}/ (read-only; Ctrl-C stops)\n", root.string(),
+             o.host.find(':') != std::string::npos ? "[" + o.host + "]" : o.host, port);
+  std::fflush(stdout);
+
+  StopSignals signals;
+  std::thread listener([&] { server.listen_after_bind(); });
+  while (!signals.stopped()) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  server.stop();
+  listener.join();
+  fmt::print("stopped\n");
+  return kComplete;
+}
+
+}  // namespace
+
+Command add_serve_command(CLI::App& app) {
+  auto o = std::make_shared<ServeOptions>();
+  auto* cmd = app.add_subcommand("serve", "Serve a live, read-only view of the runs and campaigns in a folder");
+  cmd->description(
+      "Serve a read-only web view of the runs and campaigns under DIR: a page listing them with status, progress, "
+      "ETA and metrics so far, and per run its trajectory drawn as far as the run has flushed it, growing while "
+      "it runs. Nothing is written into DIR; paths outside it are refused. Listens on 127.0.0.1 unless --host "
+      "and --allow-remote say otherwise; SIGINT or SIGTERM stops it.");
+  cmd->add_option("dir", o->dir, "The folder of run directories and campaigns to show")->required();
+  cmd->add_option("--port,-p", o->port, "TCP port (default 8765; 0 picks a free one, printed on start)");
+  cmd->add_option("--host", o->host, "Address to listen on (default 127.0.0.1)");
+  cmd->add_flag("--allow-remote", o->allow_remote,
+                "Allow a --host that is not a loopback address (the runs' data become readable from the network)");
+  return Command{cmd, [o] { return serve(*o); }};
+}
+
+const CommandRegistration kServeCommand{65, add_serve_command};
+
+}  // namespace arcmas::cli
