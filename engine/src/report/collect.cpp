@@ -260,7 +260,12 @@ CollectOutcome collect(const CollectRequest& req) {
         "<p><strong>Stand-in:</strong> runs of {} used the <code>{}</code> LLM backend{}, a "
         "deterministic stand-in, not a real model.</p>\n",
         html_escape(fmt::format("{}", fmt::join(stand_ins, ", "))),
-        html_escape(fmt::format("{}", fmt::join(stand_in_plugins, "</code>, <code>"))), plural);
+        [&] {
+          std::vector<std::string> names;
+          for (const auto& p : stand_in_plugins) names.push_back(html_escape(p));
+          return fmt::format("{}", fmt::join(names, "</code>, <code>"));
+        }(),
+        plural);
   for (const auto& m : metrics) {
     std::vector<BoxGroup> boxes;
     md += fmt::format("## {}\n\n| {} | n | mean | sd | min | median | max | 95 % CI |\n|", md_cell(m),
