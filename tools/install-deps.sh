@@ -4,6 +4,8 @@
 #                                        build and run (the first set-up command)
 #   bash tools/install-deps.sh --tests  that, and what the tests and plots need
 #                                        (the second set-up command, CI)
+# libzip-dev and libpugixml-dev: the fmu plant plugin unpacks an FMU's zip
+# archive (libzip) and reads its modelDescription.xml (pugixml).
 # The build needs catch2 and libcpp-httplib-dev too: both are headers, and the
 # release preset configures the tests (it builds them only with --preset tests).
 # For the tests: python3-matplotlib draws `arcmas plot`'s figures; chromium
@@ -32,7 +34,7 @@ export DEBIAN_FRONTEND=noninteractive
 build=(build-essential cmake pkg-config binutils
        libsundials-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
        nlohmann-json3-dev libvalijson-dev libcli11-dev libcurl4-openssl-dev
-       zlib1g-dev libzstd-dev catch2 libcpp-httplib-dev)
+       zlib1g-dev libzstd-dev catch2 libcpp-httplib-dev libzip-dev libpugixml-dev)
 test=(libbenchmark-dev python3 python3-matplotlib python3-pandas python3-zstandard
       clang libclang-rt-14-dev chromium slurm-wlm munge
       git python3-numpy python3-yaml locales mkdocs mkdocs-material parallel)

@@ -6,6 +6,7 @@
 #include "arcmas/llm_reason.hpp"
 #include "arcmas/schema_defaults.hpp"
 #include "base/errors.hpp"
+#include "config/document.hpp"
 #include "plugin/context_check.hpp"
 #include "output/log.hpp"
 
@@ -83,6 +84,15 @@ PluginInstance::PluginInstance(const LoadedPlugin& plugin, const Document& doc,
         if (sub.is_object() && sub.value("x-arcmas-llm-backend", false) && params.contains(key) &&
             params.at(key).is_string())
           backend_refs_.emplace_back(child_pointer(params_pointer, key), params.at(key).get<std::string>());
+    // A parameter the schema marks "x-arcmas-path" names a file relative to
+    // the YAML file that gives it (or the current folder, for a --set); the
+    // plugin gets the resolved path, since it knows no YAML file.
+    if (auto props = schema.find("properties"); props != schema.end() && props->is_object())
+      for (const auto& [key, sub] : props->items())
+        if (sub.is_object() && sub.value("x-arcmas-path", false) && params.contains(key) &&
+            params.at(key).is_string())
+          params[key] = resolve_relative(doc, child_pointer(params_pointer, key), params.at(key).get<std::string>())
+                            .string();
   }
   host_.struct_size = sizeof(arcmas_host);
   host_.ctx = this;
