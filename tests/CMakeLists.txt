@@ -42,6 +42,10 @@ foreach(_src ${_tests})
       pkg_check_modules(ARCMAS_HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
     endif()
   endif()
+  if(_name STREQUAL "test_e2e_fmu")
+    # It runs the test FMUs the fmu plant's folder builds.
+    add_dependencies(${_name} fmu fmu_test_archives)
+  endif()
   if(_name MATCHES "^test_design_")
     # The design floor's matrices are Eigen's (the engine links it privately).
     target_link_libraries(${_name} PRIVATE Eigen3::Eigen)

@@ -107,13 +107,15 @@ class Base : public FmuInstance {
     os << "FMU '" << md_.model_name << "': " << function << " at t = " << now_ << " s returned "
        << status_name(status);
     if (!env_.last_message.empty()) os << ": " << env_.last_message;
-    if (status >= 3) failed_ = true;  // Error or Fatal: only freeing is allowed
+    if (status >= 3) failed_ = true;  // Error: only freeing is allowed
+    if (status == 4) fatal_ = true;   // Fatal: not even that
     throw FmiCallError(os.str());
   }
   const ModelDescription& md_;
   Environment env_;
   bool initialised_{false};
   bool failed_{false};
+  bool fatal_{false};
 };
 
 /* ---- FMI 2.0 --------------------------------------------------------------- */
@@ -177,7 +179,7 @@ class Fmi2 : public Base {
   ~Fmi2() override {
     if (!c_) return;
     if (initialised_ && !failed_) terminate_(c_);
-    free_(c_);
+    if (!fatal_) free_(c_);
   }
 
   void set_real(const std::vector<std::uint32_t>& vr, const double* v) override {
@@ -328,7 +330,7 @@ class Fmi3 : public Base {
   ~Fmi3() override {
     if (!c_) return;
     if (initialised_ && !failed_) terminate_(c_);
-    free_(c_);
+    if (!fatal_) free_(c_);
   }
 
   void set_real(const std::vector<std::uint32_t>& vr, const double* v) override {

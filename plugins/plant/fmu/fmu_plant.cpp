@@ -85,7 +85,6 @@ FmuPlant::FmuPlant(const sdk::Params& p, const sdk::Context& context, sdk::Host&
   }
   if (states_.empty())
     throw sdk::ParamError(p.path("states"), "FMU '" + md_.model_name + "' gives the plant no state to map");
-  for (const auto* g : {&states_, &inputs_, &disturbances_, &outputs_}) (void)g;
   auto vrs = [&](const std::vector<Signal>& group) {
     std::vector<std::uint32_t> out;
     for (const auto& s : group) out.push_back(md_.variables[s.variable].value_reference);
@@ -108,6 +107,14 @@ FmuPlant::FmuPlant(const sdk::Params& p, const sdk::Context& context, sdk::Host&
   set_parameters(p);
   try {
     instance_->initialize(0.0);
+    // Inputs and disturbances start where the FMU's start values and the
+    // parameters put them, unless the mapping says otherwise.
+    for (auto* group : {&inputs_, &disturbances_}) {
+      std::vector<double> now(group->size());
+      instance_->get_real(group == &inputs_ ? input_vr_ : disturbance_vr_, now.data());
+      for (std::size_t i = 0; i < group->size(); ++i)
+        if (!(*group)[i].nominal_given) (*group)[i].nominal = now[i];
+    }
     x_start_.resize(states_.size());
     if (co_simulation()) {
       instance_->get_real(state_vr_, x_start_.data());
@@ -199,7 +206,10 @@ std::vector<FmuPlant::Signal> FmuPlant::map_signals(const sdk::Params& p, const 
       if (entry.contains("unit")) s.unit = entry.at("unit").get<std::string>();
       if (entry.contains("min")) s.min = entry.at("min").get<double>();
       if (entry.contains("max")) s.max = entry.at("max").get<double>();
-      if (entry.contains("nominal")) s.nominal = entry.at("nominal").get<double>();
+      if (entry.contains("nominal")) {
+        s.nominal = entry.at("nominal").get<double>();
+        s.nominal_given = true;
+      }
       if (entry.contains("format")) s.format = entry.at("format").get<std::string>();
     }
     if (s.min && s.max && !(*s.min < *s.max))

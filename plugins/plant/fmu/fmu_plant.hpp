@@ -48,6 +48,7 @@ class FmuPlant : public sdk::Plant {
     std::size_t variable;  ///< index into md_.variables
     std::string unit, format;
     std::optional<double> min, max, nominal;
+    bool nominal_given{false};  ///< by the mapping, not the FMU
   };
 
   FmuPlant(const sdk::Params& filled, const sdk::Context& context, sdk::Host& host, int);

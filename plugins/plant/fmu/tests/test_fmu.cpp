@@ -322,9 +322,7 @@ TEST_CASE("fmu: the bouncing ball's state events, located on its indicator, fall
     }
     INFO("bounce " << bounce);
     CHECK(t == Approx(t_event).margin(1e-6));
-    const double expected_peak = bounce == 0 ? h0 : std::pow(v_hit / e, 2) / (2 * g) * e * e;
     CHECK(peak == Approx(bounce == 0 ? h0 : (v_hit * v_hit) / (2 * g)).margin(1e-6));
-    (void)expected_peak;
     const double v_before = x[1];
     const auto ev = ball->event_update(t, x.data(), none, none);
     CHECK(ev.states_changed == 1);
