@@ -302,7 +302,8 @@ TEST_CASE("fmu: the bouncing ball's state events, located on its indicator, fall
   for (int bounce = 0; bounce < 4; ++bounce) {
     double z = indicator(x, t);
     double peak = x[0];
-    for (;;) {
+    for (int steps = 0;; ++steps) {
+      REQUIRE(steps < 10000);  // a bounce within 10 s
       auto next = advance(x, t, step);
       const double z_next = indicator(next, t + step);
       if (z > 0 && z_next <= 0) {
