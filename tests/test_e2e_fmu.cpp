@@ -120,6 +120,16 @@ TEST_CASE("fmu e2e: the archive's path is relative to the YAML file that names i
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   CHECK(read_csv(tmp.path() / "out" / "trajectory.csv").size() == 1 + 300);  // samples at 0, 2, ..., 598 s
+
+  // describe of the scenario lists every variable of the FMU
+  const auto d = run_cli("describe " + (tmp.path() / "case" / "case_iib.yaml").string());
+  INFO(d.output);
+  REQUIRE(d.exit_code == 0);
+  CHECK_THAT(d.output, Catch::Contains("| `u1` | input | % | 0 to 100 | 50 |"));
+  CHECK_THAT(d.output, Catch::Contains("`barn` (FMI 2.0, model_exchange, from arcmas test sources)."));
+  CHECK_THAT(d.output, Catch::Contains("| `u1` | input | continuous | Real | % | 0 .. 100 | 50 |"));
+  CHECK_THAT(d.output, Catch::Contains("| `V` | parameter | fixed | Real | m3 |  | 3000 |"));
+  CHECK_THAT(d.output, Catch::Contains("| `der(C)` | local | continuous | Real | ppm/s |  |  |"));
 }
 
 TEST_CASE("fmu e2e: a broken FMU or mapping ends the run with one located line and exit 2 before the first sample") {

@@ -2,7 +2,9 @@
 // from the JSON Schema the plugin embeds: name (nested keys flattened as
 // a.b, a[] and a.<key>), type, unit ("x-unit"), default, bounds and
 // description; for a plant, also its signals (category, unit, range,
-// nominal) from its describe() with its default parameters.
+// nominal) from its describe() with its default parameters, and for a
+// plant that describes a model file's variables (the fmu plant's "fmu"),
+// every one of them with causality, variability, type, unit and range.
 // arcmas describe SCENARIO.yaml: the signals of the scenario's plant, built
 // as a run builds it (for a plant that needs its params or files), with the
 // scenario's schedules. docs/reference/plugins.md is this command's output for every
@@ -70,12 +72,37 @@ std::string section(const arcmas_plugin_descriptor& d) {
   return out;
 }
 
+/** A number as a table shows it: shortest round trip, "" when absent. */
+std::string number_cell(const nlohmann::json& entry, const char* key) {
+  const auto it = entry.find(key);
+  return it == entry.end() || !it->is_number() ? std::string() : fmt::format("{}", it->get<double>());
+}
+
+/** The variables a plant built from a model file lists under
+ *  describe()'s "fmu" (the fmu plant): every one, mapped or not. */
+std::string fmu_variable_section(const nlohmann::json& description) {
+  const auto fmu = description.find("fmu");
+  if (fmu == description.end() || !fmu->is_object() || !fmu->contains("variables")) return "";
+  std::string out = fmt::format("\n### FMU variables\n\n{} (FMI {}, {}, from {}).\n\n",
+                                code(fmu->value("model_name", "")), cell(fmu->value("fmi_version", "")),
+                                cell(fmu->value("interface", "")), cell(fmu->value("generation_tool", "")));
+  out += "| variable | causality | variability | type | unit | range | start |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& v : fmu->at("variables")) {
+    const std::string lo = number_cell(v, "min"), hi = number_cell(v, "max");
+    const std::string range = lo.empty() && hi.empty() ? "" : (lo.empty() ? "-inf" : lo) + " .. " + (hi.empty() ? "inf" : hi);
+    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", code(v.value("name", "")), cell(v.value("causality", "")),
+                       cell(v.value("variability", "")), cell(v.value("type", "")), cell(v.value("unit", "")),
+                       cell(range), cell(number_cell(v, "start")));
+  }
+  return out;
+}
+
 std::string signal_section(const DescribedPlant& plant) {
   std::string out = "\n### Signals\n\n| signal | category | unit | range | nominal |\n|---|---|---|---|---|\n";
   for (const auto& r : signal_rows(plant.description, plant.plugin, plant.schedules))
     out += fmt::format("| {} | {} | {} | {} | {} |\n", code(r.name), r.category, cell(r.unit), cell(r.range),
                        cell(r.nominal));
-  return out;
+  return out + fmu_variable_section(plant.description);
 }
 
 /** A plant's signals with its default params, or why they cannot be shown. */
