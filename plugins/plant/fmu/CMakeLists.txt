@@ -124,6 +124,8 @@ add_custom_command(OUTPUT "${_out}"
 list(APPEND _fmus "${_out}")
 
 add_custom_target(fmu_test_archives ALL DEPENDS ${_fmus})
+# The main build makes them too: the guide's example runs the barn's FMU.
+add_dependencies(arcmas_programs fmu_test_archives)
 if(TARGET test_plugin_fmu)
   add_dependencies(test_plugin_fmu fmu_test_archives)
   target_compile_definitions(test_plugin_fmu PRIVATE ARCMAS_TEST_FMU_DIR="${ARCMAS_TEST_FMU_DIR}")
