@@ -182,3 +182,20 @@ TEST_CASE("fmu e2e: a NaN derivative during the run fails it with exit 1 and a f
              Catch::Contains("FMU 'barn': fmi2GetDerivatives at t = 100 s gave nan for the derivative of 'C'"));
   CHECK_FALSE(fs::exists(out / "metrics.json"));
 }
+
+TEST_CASE("fmu e2e: compare runs A, Rule-MAS and B on the barn's FMU and tabulates the native plant's numbers") {
+  TempDir tmp("fmu_compare");
+  const std::string archs = fmt::format("{} {} {}", scenario("arc").string(), scenario("rule_mas").string(),
+                                        scenario("llm_mas_b").string());
+  const auto fmu = run_cli(fmt::format("compare {} {} -j2 -o {} --set plant.params.fmu={}", fmu_scenario().string(), archs,
+                                       (tmp.path() / "fmu").string(), test_fmu("barn_me2").string()));
+  INFO(fmu.output);
+  REQUIRE(fmu.exit_code == 0);
+  const auto native = run_cli(fmt::format("compare {} {} -j2 -o {}", scenario("case_iib").string(), archs,
+                                          (tmp.path() / "native").string()));
+  INFO(native.output);
+  REQUIRE(native.exit_code == 0);
+  const auto table = read_csv(tmp.path() / "fmu" / "table.csv");
+  CHECK(table.size() == 4);  // a header and three architectures
+  CHECK(table == read_csv(tmp.path() / "native" / "table.csv"));
+}
