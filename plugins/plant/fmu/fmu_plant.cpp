@@ -95,6 +95,19 @@ FmuPlant::FmuPlant(const sdk::Params& p, const sdk::Context& context, sdk::Host&
   disturbance_vr_ = vrs(disturbances_);
   output_vr_ = vrs(outputs_);
   if (!co_simulation()) order_states();
+  if (p.has("communication_step")) {
+    if (!co_simulation())
+      throw sdk::ParamError(p.path("communication_step"), "a communication step is for co-simulation only");
+    communication_step_s_ = p.duration_s("communication_step", 0.0);
+    if (context.has("sample_period_s")) {
+      const double ratio = context.sample_period_s() / communication_step_s_;
+      if (!(ratio >= 1.0) || std::abs(ratio - std::round(ratio)) > 1e-9 * ratio)
+        throw sdk::ParamError(p.path("communication_step"),
+                              "the communication step (" + number_text(communication_step_s_) +
+                                  " s) must divide the sample period (" + number_text(context.sample_period_s()) +
+                                  " s)");
+    }
+  }
 
   auto sink = [this](int level, const std::string& message) {
     host_.log(static_cast<arcmas_log_level>(level), message);
@@ -431,9 +444,16 @@ void FmuPlant::do_step(double t, double h, double* x, const double* u, const dou
                                  number_text(x_start_[i]) + "; set its start through the FMU's parameters");
     stepped_ = true;
   }
+  // Inputs are held over the host's step, split into communication steps
+  // whose ends are computed from the step's start (no accumulated sum).
+  const long n = communication_step_s_ > 0 ? std::max(1L, std::lround(h / communication_step_s_)) : 1L;
   instance_->set_real(input_vr_, u);
   instance_->set_real(disturbance_vr_, d);
-  instance_->do_step(t, h);
+  for (long k = 0; k < n; ++k) {
+    const double from = t + h * static_cast<double>(k) / static_cast<double>(n);
+    const double to = k + 1 == n ? t + h : t + h * static_cast<double>(k + 1) / static_cast<double>(n);
+    instance_->do_step(from, to - from);
+  }
   instance_->get_real(state_vr_, x);
 }
 

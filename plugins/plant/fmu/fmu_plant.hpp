@@ -69,6 +69,7 @@ class FmuPlant : public sdk::Plant {
   std::vector<std::size_t> slot_;
   std::vector<double> x_fmu_, dx_fmu_, x_start_;
   bool stepped_{false};
+  double communication_step_s_{0.0};  ///< 0: one FMU step per host step
   std::unique_ptr<fmu::FmuInstance> instance_;  // last: freed before the archive's folder goes
 };
 

@@ -475,3 +475,41 @@ TEST_CASE("fmu: through the vtable, a refused FMU reaches the host as a paramete
   REQUIRE(rec.param_errors.size() == 1);
   CHECK(rec.param_errors[0].first == "inputs.0");
 }
+
+TEST_CASE("fmu: a communication step divides the host's step into FMU steps") {
+  const auto* desc = arcmas_plugin_entry();
+  const auto& vt = plant_vtable();
+  Recorder rec;
+  auto with_step = [&](const json& step) {
+    json params{{"fmu", fmu_file("barn_cs2")}, {"states", {"C", "T"}}, {"inputs", {"u1", "u2"}},
+                {"disturbances", kBarnDisturbances}, {"parameters", {{"C", 1000.0}, {"T", 10.0}, {"substep", 2.0}}}};
+    if (!step.is_null()) params["communication_step"] = step;
+    return desc->create(&rec.host, params.dump().c_str(), R"({"name":"barn","seed":1,"sample_period_s":2})");
+  };
+  // With an internal step as long as the communication step, the FMU's
+  // accuracy shows how many steps it took: 0.5 s steps land closer to the
+  // fine reference than one 2 s step.
+  arcmas_instance one = with_step(nullptr), four = with_step("0.5 s");
+  REQUIRE(one != nullptr);
+  REQUIRE(four != nullptr);
+  auto fine = make("barn_cs2", {{"states", {"C", "T"}}, {"inputs", {"u1", "u2"}}, {"disturbances", kBarnDisturbances},
+                                {"parameters", {{"C", 1000.0}, {"T", 10.0}, {"substep", 0.01}}}});
+  double x1[2] = {1000.0, 10.0}, x4[2] = {1000.0, 10.0}, xf[2] = {1000.0, 10.0};
+  const double u[2] = {100.0, 100.0}, d[4] = {-20.0, 80.0, 0.0, 0.0};
+  for (int k = 0; k < 30; ++k) {
+    REQUIRE(vt.do_step(one, 2.0 * k, 2.0, x1, u, d) == ARCMAS_OK);
+    REQUIRE(vt.do_step(four, 2.0 * k, 2.0, x4, u, d) == ARCMAS_OK);
+    fine->do_step(2.0 * k, 2.0, xf, u, d);
+  }
+  const double e1 = std::abs(x1[0] - xf[0]), e4 = std::abs(x4[0] - xf[0]);
+  INFO("error with one step " << e1 << ", with four " << e4);
+  CHECK(e4 < e1 / 50);  // RK4: a quarter of the step, about 1/256 of the error
+  desc->destroy(one);
+  desc->destroy(four);
+  // it must divide the sample period, and it is for co-simulation only
+  CHECK(with_step("0.7 s") == nullptr);
+  REQUIRE_FALSE(rec.param_errors.empty());
+  CHECK(rec.param_errors.back().first == "communication_step");
+  CHECK_THAT(rec.param_errors.back().second, Catch::Contains("must divide the sample period (2 s)"));
+  CHECK(refusal("barn_me2", {{"communication_step", 1.0}}).first == "communication_step");
+}
