@@ -46,6 +46,10 @@ foreach(_src ${_tests})
     # Its client asks `arcmas serve` over HTTP.
     target_link_libraries(${_name} PRIVATE PkgConfig::ARCMAS_HTTPLIB Threads::Threads)
   endif()
+  if(_name STREQUAL "test_e2e_fmu")
+    # It runs the test FMUs the fmu plant's folder builds.
+    add_dependencies(${_name} fmu fmu_test_archives)
+  endif()
   if(_name MATCHES "^test_design_")
     # The design floor's matrices are Eigen's (the engine links it privately).
     target_link_libraries(${_name} PRIVATE Eigen3::Eigen)
