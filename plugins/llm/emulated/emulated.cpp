@@ -1,5 +1,6 @@
 #include "emulated.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -51,10 +52,21 @@ nlohmann::ordered_json answer(const std::string& mode, int intensity, const std:
   return a;
 }
 
+/** Lever C: u_target at @p fraction of the way from u_idle to u_saturate,
+ *  when the request asks for one and gives both ends. */
+void add_target(nlohmann::ordered_json& a, const EmulatedBackend::Reading& r, double fraction) {
+  if (!r.continuous_target || !r.u_idle || !r.u_saturate) return;
+  const double f = std::min(std::max(fraction, 0.0), 1.0);
+  a["u_target"] = *r.u_idle + f * (*r.u_saturate - *r.u_idle);
+}
+
 /** The fault-free answer as a JSON object. */
 nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
-  if (r.oscillating && *r.oscillating)
-    return answer("ACTIVE", 50, "oscillating; hold a moderate action.");
+  if (r.oscillating && *r.oscillating) {
+    auto a = answer("ACTIVE", 50, "oscillating; hold a moderate action.");
+    add_target(a, r, 0.5);
+    return a;
+  }
   std::string missing;
   auto note = [&](const char* what) { missing += (missing.empty() ? "" : ", ") + std::string(what); };
   if (!r.mode) note("recommended mode");
@@ -65,7 +77,9 @@ nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
   // The answer's intensity is a whole percent: alpha rounded as the
   // operator rounds it for the prompt (alpha_pct), which is what a faithful
   // reader of that prompt answers.
-  return answer(*r.mode, sdk::band::intensity_percent(*r.alpha), sentence_for(*r.mode));
+  auto a = answer(*r.mode, sdk::band::intensity_percent(*r.alpha), sentence_for(*r.mode));
+  add_target(a, r, *r.mode == "IDLE" ? 0.0 : *r.mode == "SATURATED" ? 1.0 : *r.alpha);
+  return a;
 }
 
 }  // namespace
@@ -100,6 +114,14 @@ EmulatedBackend::Reading EmulatedBackend::read_context(const nlohmann::json& req
     if (std::isfinite(a)) r.alpha = a;
   }
   if (c.contains("oscillating") && c.at("oscillating").is_boolean()) r.oscillating = c.at("oscillating").get<bool>();
+  r.continuous_target = c.contains("continuous_target") && c.at("continuous_target").is_boolean() &&
+                        c.at("continuous_target").get<bool>();
+  auto number = [&c](const char* key) -> std::optional<double> {
+    if (c.contains(key) && c.at(key).is_number() && std::isfinite(c.at(key).get<double>())) return c.at(key).get<double>();
+    return std::nullopt;
+  };
+  r.u_idle = number("u_idle");
+  r.u_saturate = number("u_saturate");
   return r;
 }
 

@@ -8,6 +8,12 @@
  *        A supervisor's request (supervisor_answer.hpp) and a monolithic
  *        controller's (monolith_answer.hpp) get answers of their own rules.
  *        Every rationale it writes starts "[emulated] ".
+ *        Asked for a continuous target (Lever C: "continuous_target" true in
+ *        the context), it adds "u_target": the point its own answer names
+ *        on the axis from u_idle to u_saturate, at the rule's exact linear
+ *        alpha instead of the whole percent (the midpoint when it answers
+ *        the oscillation flag with ACTIVE 50, the ends for IDLE and
+ *        SATURATED, which alpha reaches there anyway).
  */
 #pragma once
 
@@ -26,6 +32,9 @@ class EmulatedBackend : public sdk::LlmBackend {
     std::optional<std::string> mode;  ///< "recommended_mode": IDLE, ACTIVE or SATURATED
     std::optional<double> alpha;      ///< "alpha": the rule's linear intensity
     std::optional<bool> oscillating;  ///< "oscillating": true or false
+    // Lever C: read only when "continuous_target" is true.
+    bool continuous_target{false};
+    std::optional<double> u_idle, u_saturate;
   };
   enum class Fault { none,
                      timeout,
@@ -38,7 +47,7 @@ class EmulatedBackend : public sdk::LlmBackend {
   /** Thread-safe: a pure function of the request and the configuration. */
   Reply complete(const std::string& request_json) override;
 
-  /** Read the three values out of a request's "context"; a value that is
+  /** Read the values out of a request's "context"; a value that is
    *  missing or of the wrong type stays empty. */
   static Reading read_context(const nlohmann::json& request);
   /** The fault-free answer for @p reading (a JSON object as text). */

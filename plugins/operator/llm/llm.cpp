@@ -87,6 +87,10 @@ enum Slot : std::size_t {
   kPeakToPeak,
   kFlips,
   kOscillating,
+  // Lever C (in the request's context only when it is on)
+  kHysteresis,
+  kModeInForce,
+  kContinuousTarget,
   kSlotCount
 };
 
@@ -135,6 +139,9 @@ const sdk::PromptFields& LlmOperator::prompt_fields() {
       {"peak_to_peak", Kind::number},     // max - min of those
       {"flips", Kind::integer},           // changes of the recommended mode in the window
       {"oscillating", Kind::flag},        // flips >= oscillation_flips
+      {"hysteresis", Kind::number},          // Lever C: margin of the mode transitions; 0 when off
+      {"mode_in_force", Kind::text},         // the mode proposed at the last poll ("none" before the first)
+      {"continuous_target", Kind::flag},     // Lever C: the answer may give u_target
   };
   if (fields.size() != kSlotCount) throw std::logic_error("llm: the prompt fields and their slots disagree");
   return fields;
@@ -158,6 +165,12 @@ const nlohmann::json& LlmOperator::output_schema() {
   return schema;
 }
 
+nlohmann::json LlmOperator::answer_schema(bool continuous_target) {
+  nlohmann::json schema = output_schema();
+  if (!continuous_target) schema["properties"].erase("u_target");
+  return schema;
+}
+
 LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
                          sdk::Host& host)
     : id_(rule::Identity::read(params, context, /*lever_b_default=*/true)),
@@ -172,11 +185,14 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   max_tokens_ = params.integer("max_tokens", 200, 1, kMaxCount);
   safety_override_ = params.boolean("safety_override", false);
   guard_ = params.boolean("guard", true);
+  hysteresis_ = rule::hysteresis_of(params, id_.law.pb);
+  continuous_target_ = params.boolean("continuous_target", false);
   prev_request_ = law_.u_prev();  // u_idle: what an agent that has not yet proposed asks (rule_law.hpp)
   // A placeholder without a spec prints a value as the plant formats its
   // signal: the CV's format for CV-valued slots, the MV's for MV-valued ones.
   try {
-    for (std::size_t slot : {kSp, kPb, kY, kV, kTrend, kAbsV, kHalfPb, kPeakToPeak}) values_.format(slot, id_.cv_format);
+    for (std::size_t slot : {kSp, kPb, kY, kV, kTrend, kAbsV, kHalfPb, kPeakToPeak, kHysteresis})
+      values_.format(slot, id_.cv_format);
     for (std::size_t slot : {kUIdle, kUSaturate, kPrevRequest, kAppliedMv, kUExtra}) values_.format(slot, id_.mv_format);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("llm: the plant's signal format: ") + e.what());
@@ -193,7 +209,7 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
 
   // The answer's schema: the one built in (schemas/operator_output.schema.json
   // at build time), or a file named by output_schema.
-  schema_json_ = output_schema();
+  schema_json_ = answer_schema(continuous_target_);
   if (params.has("output_schema")) {
     const std::string path = params.string("output_schema");
     std::ifstream in(path);
@@ -298,6 +314,10 @@ void LlmOperator::fill_prompt_values(SimTime t_us, const rule::Step& s, double t
   p.number(kPeakToPeak, hi - lo);
   p.integer(kFlips, flips);
   p.flag(kOscillating, oscillating);
+
+  p.number(kHysteresis, hysteresis_);
+  p.text(kModeInForce, mode_in_force_ < 0 ? "none" : rule::mode_name(mode_in_force_));
+  p.flag(kContinuousTarget, continuous_target_);
 }
 
 std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& text,
@@ -336,6 +356,16 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
       return std::nullopt;
     }
   }
+  // Lever C: the continuous target lies between u_idle and u_saturate.
+  const double lo = std::min(id_.law.u_idle, id_.law.u_saturate), hi = std::max(id_.law.u_idle, id_.law.u_saturate);
+  if (continuous_target_ && doc.is_object() && doc.contains("u_target") && doc.at("u_target").is_number()) {
+    const double x = doc.at("u_target").get<double>();
+    if (!(x >= lo && x <= hi)) {
+      reason = kOutOfRange;
+      detail = fmt::format("u_target {} is outside u_idle..u_saturate ({}..{})", doc.at("u_target").dump(), lo, hi);
+      return std::nullopt;
+    }
+  }
   valijson::Validator validator(valijson::Validator::kStrongTypes);
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter target(doc);
@@ -365,6 +395,8 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
     return std::nullopt;
   }
   if (doc.contains("rationale") && doc.at("rationale").is_string()) a.rationale = doc.at("rationale").get<std::string>();
+  if (continuous_target_ && doc.contains("u_target") && doc.at("u_target").is_number())
+    a.u_target = doc.at("u_target").get<double>();
   return a;
 }
 
@@ -377,6 +409,20 @@ double LlmOperator::lever_a(const Answer& a) const {
       return s.u_saturate;
     default:
       return s.u_idle + a.intensity_pct / 100.0 * (s.u_saturate - s.u_idle);
+  }
+}
+
+bool LlmOperator::may_leave(int mode, double v) const {
+  // The zones: IDLE v < -pb/2, ACTIVE -pb/2..pb/2, SATURATED v > pb/2
+  // (sdk::band::mode_of).
+  const double half = id_.law.pb / 2.0, h = hysteresis_;
+  switch (mode) {
+    case rule::kIdle:
+      return v > -half + h;
+    case rule::kSaturated:
+      return v < half - h;
+    default:
+      return v > half + h || v < -half - h;
   }
 }
 
@@ -413,6 +459,11 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   // their placeholders as data ("context"), which a backend that must not
   // depend on the wording (the emulated stand-in) reads instead.
   fill_prompt_values(obs.t_us, s, trend, binding_s, flips, oscillating);
+  nlohmann::json context = values_.to_json();
+  // Lever C's values travel only when it is on: an agent without it sends
+  // the very request it always sent.
+  if (!lever_c())
+    for (std::size_t slot : {kHysteresis, kModeInForce, kContinuousTarget}) context.erase(prompt_fields()[slot].name);
   const nlohmann::json request = {
       {"messages",
        nlohmann::json::array({{{"role", "system"}, {"content", system_.render(values_)}},
@@ -422,7 +473,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
       {"schema", schema_json_},
       {"schema_name", "operator_output"},
       {"max_tokens", max_tokens_},
-      {"context", values_.to_json()}};
+      {"context", std::move(context)}};
   last_request_ = request.dump();
   ++llm_polls_;
   const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_);
@@ -457,10 +508,21 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   double u = u_rule;
   int mode = s.mode;
   if (L.answer) {
-    u = law_.finish(lever_a(*L.answer));
-    L.u_answered = u;
     mode = L.answer->mode;
     history_.back().answered = L.answer->mode;
+    if (hysteresis_ > 0.0 && mode_in_force_ >= 0 && mode != mode_in_force_ && !may_leave(mode_in_force_, s.v)) {
+      // Lever C's hysteresis: the CV has not yet left the zone of the mode
+      // in force by the margin, so that mode stays, with its own request
+      // (ACTIVE at the rule's intensity, the answer's being for another mode).
+      L.held = true;
+      mode = mode_in_force_;
+      u = law_.finish(lever_a(Answer{mode, sdk::band::intensity_percent(s.alpha), {}, {}}));
+    } else if (L.answer->u_target) {
+      u = law_.finish(*L.answer->u_target);  // Lever C's continuous target, Lever B's term added
+    } else {
+      u = law_.finish(lever_a(*L.answer));
+    }
+    L.u_answered = u;
   } else {
     const std::string name = kReasons[reason];
     L.fallback = true;
@@ -501,6 +563,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   }
 
   L.u_request = u;
+  mode_in_force_ = mode;
   law_.note_sent(u);  // Lever B's next hold looks at what was sent
   last_ = std::move(L);
   prev_request_ = u;
@@ -543,6 +606,10 @@ nlohmann::json LlmOperator::record() const {
   if (L.fallback_reason) r["fallback_reason"] = *L.fallback_reason;
   if (!L.error.empty()) r["error"] = L.error;
   if (L.request_hash) r["request_hash"] = *L.request_hash;
+  if (lever_c()) {
+    r["held"] = L.held;
+    r["u_target"] = L.answer && L.answer->u_target ? nlohmann::json(*L.answer->u_target) : nlohmann::json(nullptr);
+  }
   return r;
 }
 

@@ -13,6 +13,12 @@
  *    travel as data in the request's "context";
  *  - a valid answer {"mode","intensity","rationale"} is mapped to a request
  *    (Lever A), the Lever-B term is added, then clip, slew, clip;
+ *  - Lever C, off by default: with `hysteresis` h > 0 a mode change the
+ *    answer asks for takes effect only once v is more than h outside the
+ *    zone of the mode in force (otherwise that mode and its request stay);
+ *    with `continuous_target` the answer may carry "u_target", a request
+ *    between u_idle and u_saturate that replaces Lever A's, Lever B's term
+ *    added to it as to any request;
  *  - anything else falls through to the rule proposal, counted under its
  *    reason (transport, timeout, http_status, malformed_json, schema,
  *    out_of_range, too_large) and logged;
@@ -54,8 +60,14 @@ class LlmOperator : public sdk::Operator {
 
   /** The placeholders the prompt templates may use. */
   static const sdk::PromptFields& prompt_fields();
-  /** The answer schema (schemas/operator_output.schema.json). */
+  /** The answer schema as built in (schemas/operator_output.schema.json). */
   static const nlohmann::json& output_schema();
+  /** The built-in schema as an agent sends it and checks answers with:
+   *  u_target is offered only to an agent that reads it (Lever C's
+   *  continuous target); without it, the schema is the one an agent
+   *  without Lever C always sent, and an answer that gives u_target is
+   *  refused as any unknown field is. */
+  static nlohmann::json answer_schema(bool continuous_target);
 
   /** The request of the last poll (JSON text), for tests and debugging. */
   const std::string& last_request() const { return last_request_; }
@@ -72,6 +84,7 @@ class LlmOperator : public sdk::Operator {
     int mode{-1};
     int intensity_pct{0};  ///< whole percent of the way from u_idle to u_saturate
     std::string rationale;
+    std::optional<double> u_target;  ///< Lever C: the request on the continuous axis [MV unit]
   };
   /** What the last poll did, for record(). */
   struct Last {
@@ -91,6 +104,7 @@ class LlmOperator : public sdk::Operator {
     std::optional<std::string> request_hash;
     int flips{0};
     bool oscillating{false};
+    bool held{false};  // Lever C: the hysteresis kept the mode in force against the answer
   };
 
   /** Set every placeholder value for this poll (history_ already holds it). */
@@ -102,6 +116,11 @@ class LlmOperator : public sdk::Operator {
   std::optional<Answer> parse_answer(const std::string& text, std::size_t& reason,
                                      std::string& detail) const;
   double lever_a(const Answer& a) const;
+  /** Lever C: whether @p v lies more than the hysteresis margin outside
+   *  the zone of @p mode, so that a change away from it may take effect. */
+  bool may_leave(int mode, double v) const;
+  /** Lever C is on (hysteresis or the continuous target). */
+  bool lever_c() const { return hysteresis_ > 0.0 || continuous_target_; }
   /** An MV value in the MV's format and unit, for log lines. */
   std::string mv_text(double u) const;
 
@@ -115,6 +134,8 @@ class LlmOperator : public sdk::Operator {
   std::int64_t max_tokens_{200};
   bool safety_override_{false};
   bool guard_{true};
+  double hysteresis_{0.0};         // Lever C: margin of the mode transitions [CV units], 0 = off
+  bool continuous_target_{false};  // Lever C: the answer's u_target is the request
   nlohmann::json schema_json_;
   std::unique_ptr<valijson::Schema> schema_;
   sdk::PromptTemplate system_, identity_, state_;
@@ -124,6 +145,7 @@ class LlmOperator : public sdk::Operator {
   bool have_prev_y_{false};
   double prev_y_{0.0};
   double prev_request_{0.0};
+  int mode_in_force_{-1};  // the mode proposed at the last poll; -1 before the first
   std::optional<SimTime> unsafe_since_;  // start of the current run of v > 0
   std::string last_request_;
   Last last_;

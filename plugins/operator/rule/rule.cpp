@@ -8,8 +8,18 @@
 
 namespace arcmas::plugins {
 
+namespace {
+
+rule::Identity read_identity(const sdk::Params& params, const sdk::Context& context) {
+  rule::Identity id = rule::Identity::read(params, context, /*lever_b_default=*/false);
+  id.law.hysteresis = rule::hysteresis_of(params, id.law.pb);
+  return id;
+}
+
+}  // namespace
+
 RuleOperator::RuleOperator(const sdk::Params& params, const sdk::Context& context, sdk::Host&)
-    : id_(rule::Identity::read(params, context, /*lever_b_default=*/false)),
+    : id_(read_identity(params, context)),
       law_(id_.law, id_.initial_u) {}
 
 nlohmann::json RuleOperator::describe() const {
@@ -36,7 +46,10 @@ void RuleOperator::applied(SimTime, double u_applied) { law_.track(u_applied); }
 
 nlohmann::json RuleOperator::record() const {
   const rule::Step& s = law_.last();
-  return {{"y", s.y}, {"sp", s.sp}, {"v", s.v}, {"mode", rule::mode_name(s.mode)}, {"alpha", s.alpha}, {"u_rule", u_rule_}, {"e_int", s.e_int}, {"u_extra", s.u_extra}};
+  nlohmann::json r = {{"y", s.y}, {"sp", s.sp}, {"v", s.v}, {"mode", rule::mode_name(s.mode)}, {"alpha", s.alpha}, {"u_rule", u_rule_}, {"e_int", s.e_int}, {"u_extra", s.u_extra}};
+  // With Lever C on, the v the band read (without it, that is v itself).
+  if (id_.law.hysteresis > 0.0) r["v_band"] = s.v_band;
+  return r;
 }
 
 // The keys in the order dump() sorts them, so the text is record().dump()
@@ -62,6 +75,7 @@ void RuleOperator::write_record(std::string& out) const {
   field(",\"u_extra\":", s.u_extra);
   field(",\"u_rule\":", u_rule_);
   field(",\"v\":", s.v);
+  if (id_.law.hysteresis > 0.0) field(",\"v_band\":", s.v_band);
   field(",\"y\":", s.y);
   out += '}';
 }

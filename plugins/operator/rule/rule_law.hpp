@@ -34,6 +34,9 @@
  *            u_extra = clip(K_i*e_int, -span, span), K_i = (u_sat - u_idle)/(PB*Ti).
  *   u     = clip(u_target + u_extra, u_min, u_max), slewed to within
  *           rate_max/100*span*dt/60 of u_prev, clipped to [u_min, u_max] again.
+ *   Lever C (rule operator only, off unless hysteresis h > 0): mode and
+ *           alpha read v_band instead of v, where v_band starts at the
+ *           first v and is then clip(v_band_prev, v - h, v + h).
  * [u_min, u_max] is the MV's range as the plant's describe() gives it
  * (0..100 % for the barn's actuators) and span = u_max - u_min; u_idle,
  * u_saturate and u_extra are in the MV's unit, rate_max in % of the span
@@ -93,6 +96,9 @@ struct Settings {
   bool lever_b{false};       ///< integral memory on
   double Ti{0.0};            ///< Lever-B integral time [s], > 0 when lever_b
   double dt{0.0};            ///< poll period [s], > 0
+  /** Lever C for the rule operator: the width of a play (backlash) on v
+   *  [CV units], 0 = off. See Law::poll. */
+  double hysteresis{0.0};
 };
 
 /** What one poll computed before the MV-side shaping. */
@@ -100,6 +106,7 @@ struct Step {
   double y{0.0};
   double sp{0.0};
   double v{0.0};
+  double v_band{0.0};   ///< the v the band reads: v itself, or v through the play (Lever C)
   int mode{kIdle};
   double alpha{0.0};
   double u_A{0.0};      ///< the banded request, before u_extra and the slew
@@ -141,8 +148,20 @@ class Law {
     r.y = y;
     r.sp = sp;
     r.v = violation(s_.constraint, y, sp);
-    r.mode = mode_of(r.v, s_.pb);
-    r.alpha = alpha_of(r.v, s_.pb);
+    r.v_band = r.v;
+    if (s_.hysteresis > 0.0) {
+      // Lever C: a play of width h on v. The v the band reads stays where
+      // it was until v has moved more than h away from it, then follows v
+      // at that distance; a CV that wanders by less than h (noise about a
+      // band edge) moves neither the request nor the mode. The mode is
+      // classified on the same value, so the label never changes without
+      // the request. The Lever-B integral keeps reading v itself.
+      if (have_band_) r.v_band = clip(v_band_, r.v - s_.hysteresis, r.v + s_.hysteresis);
+      v_band_ = r.v_band;
+      have_band_ = true;
+    }
+    r.mode = mode_of(r.v_band, s_.pb);
+    r.alpha = alpha_of(r.v_band, s_.pb);
     r.u_A = s_.u_idle + r.alpha * (s_.u_saturate - s_.u_idle);
     if (s_.lever_b) {
       // One-sided: "at u_saturate" means at it or beyond, in the binding direction.
@@ -207,10 +226,26 @@ class Law {
   double u_applied_{0.0};  // the MV applied, as last tracked
   double e_int_{0.0};
   double u_extra_{0.0};
+  double v_band_{0.0};      // the play's position (Lever C), once have_band_
+  bool have_band_{false};
   Step last_;
 };
 
 /* ---- parameters shared by the rule and llm operators ------------------- */
+
+/** Lever C's margin, `hysteresis` [CV units]: 0 (off, the default) up to
+ *  the proportional band @p pb. Both operators read it under that key; the
+ *  rule operator uses it as the width of a play on v (Law::poll), the llm
+ *  operator as the margin of its mode transitions. */
+inline double hysteresis_of(const sdk::Params& p, double pb) {
+  const double h = p.number("hysteresis", 0.0);
+  if (!(h >= 0.0 && h <= pb)) {
+    std::ostringstream out;
+    out << "must be within 0..pb (pb = " << pb << "), got " << h;
+    throw sdk::ParamError(p.path("hysteresis"), out.str());
+  }
+  return h;
+}
 
 /** A setpoint: a constant, or the name of an observation signal. */
 using Setpoint = sdk::SignalValue;

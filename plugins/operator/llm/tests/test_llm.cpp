@@ -5,6 +5,7 @@
 #include <fstream>
 #include <random>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -529,7 +530,7 @@ TEST_CASE("llm: the request, and a SYSTEM message byte-identical for two agents"
     CHECK((*r)["messages"][1]["role"] == "user");
     CHECK((*r)["messages"][2] == json{{"role", "assistant"}, {"content", "Understood."}});
     CHECK((*r)["messages"][3]["role"] == "user");
-    CHECK((*r)["schema"] == LlmOperator::output_schema());
+    CHECK((*r)["schema"] == LlmOperator::answer_schema(false));  // no Lever C: no u_target offered
     CHECK((*r)["schema_name"] == "operator_output");
   }
   CHECK(ra["max_tokens"] == 200);
@@ -561,6 +562,12 @@ TEST_CASE("llm: the request, and a SYSTEM message byte-identical for two agents"
   CHECK(s["properties"]["intensity"]["minimum"] == 0);
   CHECK(s["properties"]["intensity"]["maximum"] == 100);
   CHECK(s["properties"]["rationale"]["maxLength"] == 200);
+  // Lever C's optional target, offered only to an agent that reads it.
+  CHECK(s["properties"]["u_target"]["type"] == "number");
+  CHECK(LlmOperator::answer_schema(true) == s);
+  json without = s;
+  without["properties"].erase("u_target");
+  CHECK(LlmOperator::answer_schema(false) == without);
 }
 
 TEST_CASE("llm: u stays in [0, 100] and within the slew limit over random replies") {
@@ -696,11 +703,17 @@ TEST_CASE("llm: a template of one's own renders the same values, and the request
   CHECK(ctx.at("recommended_modes") == "A");
   CHECK(ctx.at("relation") == "<=");
   CHECK(ctx.at("push_up") == true);
-  // Every placeholder the plugin offers, each with a value.
+  // Every placeholder the plugin offers, each with a value, but Lever C's,
+  // which travel only when it is on.
   const auto& fields = LlmOperator::prompt_fields();
-  CHECK(ctx.size() == fields.size());
+  const std::set<std::string> lever_c = {"hysteresis", "mode_in_force", "continuous_target"};
+  CHECK(ctx.size() == fields.size() - lever_c.size());
   for (std::size_t i = 0; i < fields.size(); ++i) {
     INFO(fields[i].name);
+    if (lever_c.count(fields[i].name)) {
+      CHECK_FALSE(ctx.contains(fields[i].name));
+      continue;
+    }
     REQUIRE(ctx.contains(fields[i].name));
     CHECK_FALSE(ctx.at(fields[i].name).is_null());
   }
