@@ -318,3 +318,39 @@ TEST_CASE("the parameter schema is a strict draft-07 object with described keys"
   CHECK(s["additionalProperties"] == false);
   for (const auto& [k, v] : s["properties"].items()) CHECK(v.contains("description"));
 }
+
+TEST_CASE("Lever C: asked for a continuous target, the answer gives u_target at the rule's exact alpha") {
+  auto b = make();
+  // A MIN-stage agent (u_idle 100, u_saturate 0): alpha 0.123456 is 12 %
+  // as the intensity, 87.6544 on the axis.
+  json c = context("ACTIVE", 0.123456, false);
+  c["u_idle"] = 100.0;
+  c["u_saturate"] = 0.0;
+  const json without = answer(b, c);
+  CHECK_FALSE(without.contains("u_target"));  // not asked: the answer it always gave
+  c["continuous_target"] = false;
+  CHECK(answer(b, c) == without);
+  c["continuous_target"] = true;
+  const json a = answer(b, c);
+  CHECK(a["mode"] == "ACTIVE");
+  CHECK(a["intensity"] == 12);
+  CHECK(a["u_target"].get<double>() == Approx(87.6544).epsilon(1e-12));
+  CHECK(a.size() == 4);
+  // The ends for IDLE and SATURATED, the midpoint for the oscillation answer.
+  json idle = context("IDLE", 0.0, false), sat = context("SATURATED", 1.0, false), osc = context("SATURATED", 1.0, true);
+  for (json* x : {&idle, &sat, &osc}) {
+    (*x)["u_idle"] = 0.0;
+    (*x)["u_saturate"] = 80.0;
+    (*x)["continuous_target"] = true;
+  }
+  CHECK(answer(b, idle)["u_target"] == 0.0);
+  CHECK(answer(b, sat)["u_target"] == 80.0);
+  CHECK(answer(b, osc)["u_target"] == 40.0);
+  // Without both ends there is no axis to place it on.
+  osc.erase("u_saturate");
+  CHECK_FALSE(answer(b, osc).contains("u_target"));
+  const auto r = EmulatedBackend::read_context(request(c));
+  CHECK(r.continuous_target);
+  CHECK(r.u_idle == std::optional<double>(100.0));
+  CHECK(r.u_saturate == std::optional<double>(0.0));
+}

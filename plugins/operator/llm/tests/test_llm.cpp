@@ -786,3 +786,145 @@ TEST_CASE("llm: through the C ABI") {
   CHECK(std::string(d->last_error(h)).find("no recorded answer") != std::string::npos);
   d->destroy(h);
 }
+
+namespace {
+
+/** An answer that follows the rule, as the emulated stand-in gives it:
+ *  tc5()'s band (T >= 5, pb 2) at the measured T. */
+Scripted faithful(double T) {
+  const double v = 5.0 - T;
+  const int mode = rule::mode_of(v, 2.0);
+  return answer(rule::mode_name(mode), sdk::band::intensity_percent(rule::alpha_of(v, 2.0)));
+}
+
+int mode_flips(const std::vector<Poll>& ps) {
+  int n = 0;
+  for (std::size_t i = 1; i < ps.size(); ++i) n += ps[i].mode != ps[i - 1].mode;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("llm: Lever C's hysteresis keeps the mode in force on a scripted CV crossing") {
+  // tc5(): T >= 5, pb 2 (zones IDLE v < -1, SATURATED v > 1), fan 100 -> 0.
+  // The CV wanders about the SATURATED edge (T = 4), rises through the
+  // band, falls back past it, then climbs past the IDLE edge (T = 6).
+  const std::vector<double> crossing{3.5, 4.1, 3.9, 4.1, 3.9, 4.2, 4.4, 4.6, 3.8, 3.4, 6.2, 5.8, 5.4};
+  json with = tc5();
+  with["hysteresis"] = 0.5;
+  with["prompts"]["state"] = "operator_state_leverc";
+  const json leverc = {{"operator_state_leverc", read_text(prompt_path("operator_state_leverc.txt"))}};
+  FakeHost fa, fb;
+  auto plain = make(fa, tc5());
+  auto held = make(fb, with, "tc_5", 60.0, 50.0, leverc);
+  std::vector<Poll> a, b;
+  for (std::size_t i = 0; i < crossing.size(); ++i) {
+    fa.script = {faithful(crossing[i])};
+    fb.script = {faithful(crossing[i])};
+    a.push_back(poll(plain, 60.0 * (i + 1), 0, crossing[i]));
+    b.push_back(poll(held, 60.0 * (i + 1), 0, crossing[i]));
+  }
+  // Without it the proposal follows every answer: five flips in the
+  // wander about T = 4 alone.
+  CHECK(a[1].mode == "ACTIVE");
+  CHECK(a[1].u == 5.0);  // v = 0.9: ACTIVE 95
+  CHECK(mode_flips(a) == 8);
+  CHECK_FALSE(a[1].rec.contains("held"));
+  // With a margin of 0.5 K, SATURATED is left only for v < 0.5 (T > 4.5).
+  for (std::size_t i = 0; i < 7; ++i) {
+    INFO("poll " << i << " at T = " << crossing[i]);
+    CHECK(b[i].mode == "SATURATED");
+    CHECK(b[i].u == 0.0);
+  }
+  CHECK(b[1].rec["held"] == true);
+  CHECK(b[1].rec["mode"] == "ACTIVE");  // the answer is logged as given
+  CHECK(b[0].rec["held"] == false);
+  CHECK(b[7].mode == "ACTIVE");  // T = 4.6: v = 0.4
+  CHECK(b[7].u == 30.0);
+  // Back to T = 3.8 (v = 1.2): the answer says SATURATED, but ACTIVE is
+  // left only for v > 1.5; ACTIVE at the rule's alpha (1 there) holds.
+  CHECK(b[8].mode == "ACTIVE");
+  CHECK(b[8].rec["held"] == true);
+  CHECK(b[8].u == 0.0);
+  CHECK(b[9].mode == "SATURATED");  // T = 3.4: v = 1.6
+  // Past the IDLE edge at T = 6.2 (v = -1.2); IDLE is left only for
+  // v > -0.5, so T = 5.8 stays IDLE and T = 5.4 goes ACTIVE.
+  CHECK(b[10].mode == "IDLE");
+  CHECK(b[11].mode == "IDLE");
+  CHECK(b[11].u == 100.0);
+  CHECK(a[11].u == 90.0);  // without it: ACTIVE 10
+  CHECK(b[12].mode == "ACTIVE");
+  CHECK(b[12].u == 70.0);
+  CHECK(mode_flips(b) == 4);
+  // The request says what is in force and the margin, as data and in the text.
+  const json ctx = fb.last_request().at("context");
+  CHECK(ctx.at("hysteresis") == 0.5);
+  CHECK(ctx.at("mode_in_force") == "IDLE");
+  CHECK(ctx.at("continuous_target") == false);
+  CHECK(fb.last_state().find("mode in force     : IDLE") != std::string::npos);
+  CHECK(fb.last_state().find("\"u_target\"") == std::string::npos);  // not asked for
+  CHECK_FALSE(fa.last_request().at("context").contains("mode_in_force"));
+}
+
+TEST_CASE("llm: Lever C's continuous target, with Lever B's term added and its hold") {
+  // cc1000 with Lever B: dt 60 s, Ti 600 s, pb 100: K_i = 1/600 per ppm s.
+  json p = cc1000(true);
+  p["continuous_target"] = true;
+  FakeHost fake;
+  auto op = make(fake, p, "cc_1000");
+  auto target = [](double u, const std::string& mode = "ACTIVE", int intensity = 75) {
+    return ok(json{{"mode", mode}, {"intensity", intensity}, {"rationale", "t"}, {"u_target", u}}.dump());
+  };
+  fake.script = {target(40.25), answer("ACTIVE", 75), target(100.5), target(100.0), target(95.0),
+                 target(0.0, "IDLE", 0)};
+  // C = 1025: v = 25; e_int 1500 after the first poll, u_extra 2.5.
+  auto q = poll(op, 60, 1025.0, 10.0);
+  CHECK(q.rec["u_extra"] == Approx(2.5));
+  CHECK(q.u == Approx(42.75));  // the target, not Lever A's 75, plus u_extra
+  CHECK(q.rec["u_target"] == 40.25);
+  CHECK(q.rec["intensity"] == 75);
+  q = poll(op, 120, 1025.0, 10.0);  // no target: Lever A, as always
+  CHECK(q.u == Approx(80.0));
+  CHECK(q.rec["u_target"].is_null());
+  q = poll(op, 180, 1025.0, 10.0);  // 100.5 is past u_saturate: out of range, the rule value
+  CHECK(q.rec["fallback_reason"] == "out_of_range");
+  CHECK(q.u == Approx(82.5));
+  q = poll(op, 240, 1025.0, 10.0);  // 100 + 10: clipped to the MV's range
+  CHECK(q.rec["e_int"] == Approx(6000.0));
+  CHECK(q.u == 100.0);
+  // Sent at u_saturate and still unsafe: Lever B holds its integral, and
+  // the target is nudged by the same term (95 + 10, clipped).
+  q = poll(op, 300, 1025.0, 10.0);
+  CHECK(q.rec["e_int"] == Approx(6000.0));
+  CHECK(q.u == 100.0);
+  // C = 900: v = -100 bleeds the integral to 0; IDLE's target 0.
+  q = poll(op, 360, 900.0, 10.0);
+  CHECK(q.rec["e_int"] == 0.0);
+  CHECK(q.u == 0.0);
+  // The schema sent offers u_target; the context says it is asked for.
+  CHECK(fake.last_request()["schema"] == LlmOperator::answer_schema(true));
+  CHECK(fake.last_request()["context"]["continuous_target"] == true);
+
+  // Off, the same answer is a schema violation and the schema sent has no u_target.
+  FakeHost off_host;
+  auto off = make(off_host, cc1000(true), "cc_1000");
+  off_host.script = {target(40.25)};
+  q = poll(off, 60, 1025.0, 10.0);
+  CHECK(q.rec["fallback_reason"] == "schema");
+  CHECK(q.u == Approx(77.5));  // the rule value, 75 + 2.5
+  CHECK_FALSE(off_host.last_request()["schema"]["properties"].contains("u_target"));
+}
+
+TEST_CASE("llm: Lever C's parameters are bounded") {
+  auto with = [](const std::string& k, const json& v) {
+    json p = tc5();
+    p[k] = v;
+    return p;
+  };
+  CHECK(error_key(with("hysteresis", -0.1)) == "hysteresis");
+  CHECK(error_key(with("hysteresis", 2.01)) == "hysteresis");  // past pb = 2
+  CHECK_THAT(error_message(with("hysteresis", 3)), Catch::Contains("must be within 0..pb (pb = 2), got 3"));
+  CHECK(error_key(with("hysteresis", 2)) == "<no error>");
+  CHECK(error_key(with("continuous_target", "yes")) == "continuous_target");
+  CHECK(error_key(with("continuous_target", true)) == "<no error>");
+}

@@ -480,6 +480,99 @@ TEST_CASE("rule: parameter errors") {
   b["Ti"] = "30 min";
   CHECK(error_key(b) == "<no error>");
   CHECK_THROWS_AS(make(ok, "tc_5", 0.0), std::invalid_argument);
+  // Lever C: the play's width lies in 0..pb (pb = 2 here).
+  CHECK(error_key(with("hysteresis", -0.1)) == "hysteresis");
+  CHECK(error_key(with("hysteresis", 2.5)) == "hysteresis");
+  CHECK(error_key(with("hysteresis", "wide")) == "hysteresis");
+  CHECK(error_key(with("hysteresis", 2.0)) == "<no error>");
+  CHECK(error_key(with("hysteresis", 0)) == "<no error>");
+}
+
+TEST_CASE("rule: Lever C's hysteresis is a play on v that moves request and mode together") {
+  // tc_5 with pb = 2: v = 5 - T, zones IDLE v < -1, ACTIVE, SATURATED v > 1.
+  // A measurement that wanders by 0.2 K about the SATURATED edge (T = 4):
+  // without the play the mode flips at every poll and the request moves
+  // with it; with a play of 0.5 K neither moves until T has risen by more
+  // than 0.5 K from where the play last stopped.
+  const std::vector<double> crossing{3.5, 3.9, 4.1, 3.9, 4.1, 3.9, 4.1, 4.6, 4.6, 5.2, 5.6, 5.2, 4.4};
+  json with_play = tc5();
+  with_play["hysteresis"] = 0.5;
+  auto plain = make(tc5());
+  auto played = make(with_play);
+  std::vector<Poll> a, b;
+  for (double T : crossing) {
+    a.push_back(poll(plain, 1000.0, T));
+    b.push_back(poll(played, 1000.0, T));
+  }
+  auto flips = [](const std::vector<Poll>& ps) {
+    int n = 0;
+    for (std::size_t i = 1; i < ps.size(); ++i) n += ps[i].mode != ps[i - 1].mode;
+    return n;
+  };
+  auto moves = [](const std::vector<Poll>& ps) {
+    int n = 0;
+    for (std::size_t i = 1; i < ps.size(); ++i) n += ps[i].u != ps[i - 1].u;
+    return n;
+  };
+  // Without the play: SATURATED at 3.5 and 3.9, ACTIVE at 4.1, and so on.
+  CHECK(a[2].mode == "ACTIVE");
+  CHECK(a[2].u == Approx(5.0));  // v = 0.9: alpha 0.95
+  CHECK(flips(a) == 5);
+  // With it: v_band starts at v = 1.5 and moves only when v is more than
+  // 0.5 from it: T = 4.1 (v = 0.9) pulls it to 1.4, and the wander between
+  // 3.9 and 4.1 (v 0.9..1.1) then stays within 0.5 of 1.4.
+  CHECK(b[0].rec["v_band"] == 1.5);
+  CHECK(b[1].rec["v_band"] == Approx(1.5));  // |1.1 - 1.5| < 0.5: no move
+  for (std::size_t i = 0; i < 7; ++i) {
+    INFO("poll " << i << " at T = " << crossing[i]);
+    CHECK(b[i].mode == "SATURATED");
+    CHECK(b[i].u == 0.0);
+  }
+  // T = 4.6 (v = 0.4): 1.0 below v_band = 1.4, which follows to 0.9:
+  // ACTIVE at alpha 0.95, the request and the label at the same poll.
+  CHECK(b[7].rec["v_band"] == Approx(0.9));
+  CHECK(b[7].mode == "ACTIVE");
+  CHECK(b[7].u == Approx(5.0));
+  CHECK(b[8].u == b[7].u);
+  // Up to T = 5.6 (v = -0.6, v_band -0.1) and back to 4.4 (v = 0.6): the
+  // play turns, v_band stays at 0.1 (0.6 - 0.5).
+  CHECK(b[10].rec["v_band"] == Approx(-0.1));
+  CHECK(b[11].rec["v_band"] == Approx(-0.1));  // 5.2: v = -0.2, within 0.5
+  CHECK(b[12].rec["v_band"] == Approx(0.1));
+  CHECK(b[12].u == Approx(45.0));  // alpha 0.55
+  CHECK(flips(b) == 1);
+  CHECK(moves(b) < moves(a));
+  // The label never changes without the request: every mode change of
+  // the played agent comes with a change of u.
+  for (std::size_t i = 1; i < b.size(); ++i)
+    if (b[i].mode != b[i - 1].mode) CHECK(b[i].u != b[i - 1].u);
+  // Off, the record has no v_band.
+  CHECK_FALSE(a[0].rec.contains("v_band"));
+
+  // Lever B integrates v itself, not the played value: a heater agent
+  // (T >= 4, pb 2, dt 10 s) at T = 3.8 then 3.9 (v = 0.2, 0.1; v_band 0.2
+  // both times) has e_int = 2 + 1.
+  json h = heater(37.0);
+  h["hysteresis"] = 0.3;
+  auto memory = make(h, "tc_heater", 10.0, 0.0);
+  poll(memory, 1000.0, 3.8);
+  const Poll q = poll(memory, 1000.0, 3.9);
+  CHECK(q.rec["v_band"] == Approx(0.2));
+  CHECK(q.rec["e_int"] == Approx(3.0));
+}
+
+TEST_CASE("rule: with Lever C on, the hand-written record is record().dump() too") {
+  json p = heater(37.0);
+  p["hysteresis"] = 0.3;
+  auto op = make(p, "tc_heater", 10.0, 0.0);
+  std::string text;
+  for (double T : {3.0, 3.2, 2.9, 4.5, 4.4, 5.0, 3.9}) {
+    const Poll q = poll(op, 1000.0, T);
+    REQUIRE(q.rec.contains("v_band"));
+    text.clear();
+    op.write_record(text);
+    CHECK(text == q.rec.dump());
+  }
 }
 
 // Defined by ARCMAS_PLUGIN in rule.cpp, which this test compiles in.
