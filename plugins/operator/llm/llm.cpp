@@ -607,6 +607,8 @@ nlohmann::json LlmOperator::record() const {
   if (!L.error.empty()) r["error"] = L.error;
   if (L.request_hash) r["request_hash"] = *L.request_hash;
   if (lever_c()) {
+    // The mode this poll proposed, in force until the next.
+    r["mode_in_force"] = mode_in_force_ < 0 ? nullptr : nlohmann::json(rule::mode_name(mode_in_force_));
     r["held"] = L.held;
     r["u_target"] = L.answer && L.answer->u_target ? nlohmann::json(*L.answer->u_target) : nlohmann::json(nullptr);
   }
