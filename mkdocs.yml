@@ -22,6 +22,7 @@ nav:
       - Campaigns and clusters: campaigns.md
       - Auditing a run: auditing.md
       - LLM agents and prompts: llm.md
+      - "Lever C: hysteresis and a continuous target": lever-c.md
       - Metrics: metrics.md
       - Solvers: solvers.md
       - Writing a plugin: writing-plugins.md

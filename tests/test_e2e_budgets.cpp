@@ -236,12 +236,14 @@ TEST_CASE("Every shipped scenario, architecture pair and campaign is inside the 
       }
     }
   }
-  // Every cow barn pair (3 scenarios, 9 architectures) and the quadruple
+  // Every cow barn pair (3 scenarios, 14 architectures) and the quadruple
   // tank's pairs that belong together.
-  CHECK(passed >= 27 + 10);
-  const auto campaign = run_cli("validate " + (source_dir() / "scenarios/cowbarn/campaigns/case_iib_seeds.yaml").string());
-  INFO(campaign.output);
-  CHECK(campaign.exit_code == 0);
+  CHECK(passed >= 42 + 10);
+  for (const char* name : {"case_iib_seeds.yaml", "lever_c.yaml"}) {
+    const auto campaign = run_cli("validate " + (source_dir() / "scenarios/cowbarn/campaigns" / name).string());
+    INFO(campaign.output);
+    CHECK(campaign.exit_code == 0);
+  }
 }
 
 TEST_CASE("The plan's bytes that sweep prints are within 25 % of what the sweep then writes") {
