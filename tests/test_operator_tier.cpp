@@ -87,6 +87,29 @@ TEST_CASE("operator tier: a non-finite proposal ends the run, naming the agent a
   CHECK_THROWS_WITH(handle_instant(q, *tier), Contains("agent 'tc_5' proposed a non-finite value at t = 0 s"));
 }
 
+TEST_CASE("operator tier: only agents whose poll may wait on I/O are polled on worker threads") {
+  // Rule agents say they never wait: polled on the simulation thread, no pool.
+  AssembledRun rule("case_iib", "rule_mas");
+  for (const auto& a : rule.assembly->agents) {
+    CHECK(a.concurrent);
+    CHECK_FALSE(a.pooled);
+  }
+  CHECK(rule.assembly->pool == nullptr);
+  // LLM agents wait only on their backend: the in-process stand-in never does.
+  AssembledRun stand_in("case_iib", "llm_mas_b");
+  CHECK_FALSE(stand_in.assembly->router->may_block("operator"));
+  for (const auto& a : stand_in.assembly->agents) CHECK_FALSE(a.pooled);
+  CHECK(stand_in.assembly->pool == nullptr);
+  // A server may keep them waiting: all six on the pool, one thread each.
+  AssembledRun server("case_iib", "llm_mas_b",
+                      {"llm_backends.operator.plugin=openai_compat",
+                       "llm_backends.operator.base_url=http://127.0.0.1:9/v1", "llm_backends.operator.model=m"});
+  CHECK(server.assembly->router->may_block("operator"));
+  CHECK(server.assembly->router->may_block("no such backend"));
+  for (const auto& a : server.assembly->agents) CHECK(a.pooled);
+  CHECK(server.assembly->pool != nullptr);
+}
+
 // The same tier on agents built by hand (tests/support/hand_built.hpp): no
 // scenario and no shipped plugin, only what the tier itself must do.
 namespace {
@@ -103,7 +126,7 @@ struct HandBuiltOperators {
     agents[0].config.period = s(2);
     agents[1].config.period = s(6);
     agents[2].config.period = s(6);
-    for (auto& a : agents) a.concurrent = concurrent;
+    for (auto& a : agents) a.concurrent = a.pooled = concurrent;
     if (concurrent) pool = std::make_unique<WorkerPool>(3);
     state.signals = {4.0, 7.0};
     state.proposals.assign(3, 0.0);

@@ -289,7 +289,12 @@ typedef struct arcmas_operator_vtable {
    *  may be "{}". Agents marked concurrent that are due at the same instant
    *  are polled in parallel threads (their results are still applied in
    *  declaration order); such an agent must not share mutable state.
-   *  Optional keys: "cv" (the signal it controls), "reports_mode" (false:
+   *  Optional keys: "may_block" (false: a poll never waits on I/O of its
+   *  own, only on the LLM calls it makes through the host; the host then
+   *  polls it on the simulation thread unless a backend its params name may
+   *  wait, and only agents that may wait go to the worker threads; absent or
+   *  true: a concurrent agent is polled on a worker thread), "cv" (the
+   *  signal it controls), "reports_mode" (false:
    *  it reports no mode) and, for an agent that defends one constraint,
    *  "constraint" ("lower"|"upper"), "u_idle", "u_saturate" and
    *  "request_range" ([lo, hi], where every request lies), with which

@@ -38,6 +38,7 @@ std::string utf8_prefix(const std::string& s, std::size_t n) {
 /** What an llm plugin's parameter schema says of it to the host. */
 struct SchemaMarks {
   bool stand_in{false};      // "x-arcmas-stand-in": true: a stand-in, not a model
+  bool in_process{false};    // "x-arcmas-in-process": true: answers without waiting on I/O
   std::string cassette_key;  // the parameter marked "x-arcmas-cassette": true
 };
 
@@ -48,6 +49,7 @@ SchemaMarks schema_marks(const LoadedPlugin& plugin) {
   const auto schema = nlohmann::json::parse(plugin.descriptor->param_schema, nullptr, false);
   if (!schema.is_object()) return marks;
   marks.stand_in = schema.value("x-arcmas-stand-in", false);
+  marks.in_process = schema.value("x-arcmas-in-process", false);
   if (const auto props = schema.find("properties"); props != schema.end() && props->is_object())
     for (const auto& [key, sub] : props->items())
       if (sub.is_object() && sub.value("x-arcmas-cassette", false)) marks.cassette_key = key;
@@ -106,6 +108,7 @@ LlmRouter::LlmRouter(Document& doc, PluginLoader& loader, std::uint64_t seed, co
     b.instance = std::make_unique<LlmInstance>(*plugin, view, at, context);
     const SchemaMarks marks = schema_marks(*plugin);
     b.stand_in = marks.stand_in;
+    b.in_process = marks.in_process;
     if (!marks.cassette_key.empty() && spec.contains(marks.cassette_key) && spec.at(marks.cassette_key).is_string()) {
       // The plugin asks the host to answer from the cassette it names.
       try {

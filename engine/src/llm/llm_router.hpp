@@ -67,6 +67,14 @@ class LlmRouter {
     for (const auto& [name, unused] : backends_) out.push_back(name);
     return out;
   }
+  /** Whether a call to @p backend may wait on I/O: false for a backend
+   *  answered from a cassette and for a plugin whose parameter schema says
+   *  "x-arcmas-in-process": true (it computes its answer in the process and
+   *  never waits); true otherwise, and for a name no backend has. */
+  bool may_block(const std::string& backend) const {
+    const auto it = backends_.find(backend);
+    return it == backends_.end() || (!it->second.cassette && !it->second.in_process);
+  }
   /** Wall-clock budget of one poll [s]; a later answer becomes an error. */
   void set_deadline_s(double s) { deadline_s_ = s; }
   /** Start writing calls to @p path (llm/calls.jsonl of the run directory);
@@ -129,6 +137,7 @@ class LlmRouter {
     std::unique_ptr<LlmInstance> instance;  // none when a cassette answers
     std::shared_ptr<Cassette> cassette;     // the cassette that answers, if one does
     bool stand_in{false};                   // its plugin's schema says "x-arcmas-stand-in"
+    bool in_process{false};                 // its plugin's schema says "x-arcmas-in-process"
   };
   void begin_window(SimTime t);
   void end_window();

@@ -20,6 +20,7 @@ struct AgentSlot {
   std::unique_ptr<OperatorInstance> instance;
   bool log_every_poll{false};
   bool concurrent{false};
+  bool pooled{false};       // concurrent, and a poll may wait on I/O: polled on the worker pool
   bool reports_mode{true};  // false when its describe() says "reports_mode": false
   std::string cv;           // the signal it controls, when its describe() says ("" otherwise)
   std::string selector;     // its stage's kind in the orchestrator's network ("" when unknown)

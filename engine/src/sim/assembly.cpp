@@ -350,13 +350,18 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
     const auto described = a.instance->describe();
     a.log_every_poll = described.value("log", std::string{}) == "every_poll";
     a.concurrent = described.value("concurrent", false);
+    // A thread pays only for a poll that may wait: the agent's own word,
+    // and the router's on every backend the agent's params name.
+    bool may_block = described.value("may_block", true);
+    for (const auto& [pointer, backend] : a.instance->backend_references()) may_block |= router->may_block(backend);
+    a.pooled = a.concurrent && may_block;
     a.reports_mode = described.value("reports_mode", true);
     if (described.contains("cv") && described.at("cv").is_string()) a.cv = described.at("cv").get<std::string>();
     agents.push_back(std::move(a));
   }
-  std::size_t concurrent = 0;
-  for (const auto& a : agents) concurrent += a.concurrent ? 1 : 0;
-  if (concurrent > 1) pool = std::make_unique<WorkerPool>(concurrent);
+  std::size_t pooled = 0;
+  for (const auto& a : agents) pooled += a.pooled ? 1 : 0;
+  if (pooled > 1) pool = std::make_unique<WorkerPool>(pooled);
 }
 
 void Assembly::build_arbiter(Document& doc, PluginLoader& loader) {

@@ -88,7 +88,7 @@ class Assembly {
 
   std::unique_ptr<LlmRouter> router;
   std::vector<AgentSlot> agents;
-  std::unique_ptr<WorkerPool> pool;  // only when several agents may be polled at once
+  std::unique_ptr<WorkerPool> pool;  // only when several agents may wait at once (AgentSlot::pooled)
   std::unique_ptr<ArbiterInstance> arbiter;
   std::vector<std::string> elements;                  // what may win an MV, as the arbiter names them
   std::vector<char> conditioning;                     // per element: 1 for a conditioning stage (clip, ...)

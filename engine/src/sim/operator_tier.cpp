@@ -45,16 +45,21 @@ void OperatorTier::handle(const Event& event, EventQueue& queue) {
   // The cassette gets this poll's calls even if an agent throws.
   std::optional<LlmRouter::Window> window;
   if (may_block()) window.emplace(router_, t);
-  if (batch.size() == 1 || !pool_) {
-    for (std::size_t i : batch) poll(t, i);
-    if (window) window->close();
-    return;
-  }
+  // Only polls that may wait on I/O pay for a thread, all of them handed
+  // over at once; the others run here, in declaration order, before them.
   std::vector<std::function<void()>> jobs;
-  for (std::size_t i : batch) jobs.emplace_back([this, t, i] { poll(t, i); });
-  auto errors = pool_->run(jobs);
-  for (auto& e : errors)
-    if (e) std::rethrow_exception(e);
+  for (std::size_t i : batch) {
+    if (pool_ && agents_[i].pooled)
+      jobs.emplace_back([this, t, i] { poll(t, i); });
+    else
+      poll(t, i);
+  }
+  if (jobs.size() == 1) {
+    jobs.front()();
+  } else if (!jobs.empty()) {
+    for (auto& e : pool_->run(jobs))
+      if (e) std::rethrow_exception(e);
+  }
   if (window) window->close();
 }
 

@@ -1,7 +1,9 @@
 // Operator polls: each agent proposes at its own period; its proposal is
 // held until its next poll. Agents that may run concurrently and are due at
-// the same instant are polled together on the worker pool, inside one LLM
-// window (one deadline); their results land in declaration order.
+// the same instant are polled together, inside one LLM window (one
+// deadline): those whose poll may wait on I/O (AgentSlot::pooled) on the
+// worker pool, in one batch, the others on this thread; their results land
+// in declaration order.
 #pragma once
 
 #include <vector>

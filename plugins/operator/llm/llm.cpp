@@ -230,8 +230,10 @@ LlmOperator::LlmOperator(LlmOperator&&) noexcept = default;
 LlmOperator& LlmOperator::operator=(LlmOperator&&) noexcept = default;
 
 nlohmann::json LlmOperator::describe() const {
-  // "cv": the signal it controls, for a supervisor's view of the agents.
-  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  // A poll waits only on its LLM call, which goes through the host: whether
+  // it may block is the backend's to say ("may_block": false). "cv": the
+  // signal it controls, for a supervisor's view of the agents.
+  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"may_block", false}, {"cv", id_.cv}};
   // Its side, envelope and request range, for `design check`.
   d.update(rule::describe_envelope(id_.law));
   return d;

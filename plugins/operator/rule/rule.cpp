@@ -13,9 +13,10 @@ RuleOperator::RuleOperator(const sdk::Params& params, const sdk::Context& contex
       law_(id_.law, id_.initial_u) {}
 
 nlohmann::json RuleOperator::describe() const {
-  // No state is shared between instances, so agents may be polled in parallel.
-  // "cv": the signal it controls, for a supervisor's view of the agents.
-  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  // No state is shared between instances, so agents may be polled in parallel;
+  // a poll computes in microseconds and never waits, so the host need not
+  // give it a thread. "cv": the signal it controls, for a supervisor's view.
+  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"may_block", false}, {"cv", id_.cv}};
   // Its side, envelope and request range, for `design check`.
   d.update(rule::describe_envelope(id_.law));
   return d;

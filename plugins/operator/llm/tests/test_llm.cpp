@@ -752,6 +752,7 @@ TEST_CASE("llm: through the C ABI") {
   auto* vt = static_cast<const arcmas_operator_vtable*>(d->vtable);
   CHECK(json::parse(vt->describe(h)) == json{{"log", "every_poll"},
                                               {"concurrent", true},
+                                              {"may_block", false},
                                               {"cv", "C"},
                                               {"constraint", "upper"},
                                               {"u_idle", 0.0},

@@ -380,6 +380,7 @@ TEST_CASE("rule: record() carries every field, and the setpoint may come from a 
   CHECK(poll(cc, 1025.0, 0).u == 75.0);
   CHECK(op.describe() == json{{"log", "every_poll"},
                               {"concurrent", true},
+                              {"may_block", false},
                               {"cv", "T"},
                               {"constraint", "lower"},
                               {"u_idle", 100.0},
