@@ -13,8 +13,22 @@
 // memory, written again to a file by a TrajectoryWriter with nothing else
 // running. That is the floor the output thread puts under a whole run: with
 // outputs on, a run cannot end before its writer has formatted every row.
+//
+//   arcmas_bench --llm-host [--repeats N]
+//
+// The host's cost of an LLM call: Case IIB with metrics-only outputs (the
+// cassette still written) under arc_mas (PI agents at the sample period),
+// rule_mas (rule agents at the 60 s poll) and llm_mas_b (LLM agents at the
+// same poll, answered by the in-process stand-in), interleaved in each of N
+// repeats. llm_mas_b and rule_mas poll the same agents at the same instants
+// on the same rule laws; what the first adds per call (prompt rendering,
+// the request's text, its hash, the cassette line, the stand-in's answer
+// and reading it back) is their difference over the number of calls, in
+// wall and in CPU time. The ratios to arc_mas, measured in the same
+// process, make the figures comparable across loads of the machine.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -161,6 +175,75 @@ Figures measure(const std::string& scenario, const std::string& architecture, co
   return f;
 }
 
+/** Process CPU time [s]: the runs are single-threaded, and CPU time moves
+ *  less than wall time on a machine shared with other work. */
+double cpu_now_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+struct HostRun {
+  double wall_s{0}, cpu_s{0};
+  double llm_calls{0};
+};
+
+/** One metrics-only run of Case IIB under @p architecture, its cassette
+ *  written to @p dir. */
+HostRun host_run(const std::string& architecture, const std::filesystem::path& dir) {
+  const std::string cowbarn = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/";
+  arcmas::Document doc = arcmas::build_run_document(cowbarn + "case_iib.yaml", cowbarn + architecture + ".yaml",
+                                                    {"outputs.level=metrics"}, {});
+  arcmas::RunConfig config = arcmas::read_run_config(doc);
+  arcmas::PluginLoader loader;
+  HostRun r;
+  const auto t0 = std::chrono::steady_clock::now();
+  const double c0 = cpu_now_s();
+  {
+    arcmas::Simulation sim(doc, config, loader);
+    if (sim.uses_llm()) sim.record_llm_calls(dir / "calls.jsonl");
+    sim.run(nullptr);
+    sim.close_llm_calls();
+    r.llm_calls = sim.metrics().value("llm_calls", 0.0);
+  }
+  r.cpu_s = cpu_now_s() - c0;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+int llm_host(int repeats) {
+  const auto dir = std::filesystem::temp_directory_path() / "arcmas-bench-llm-host";
+  std::filesystem::create_directories(dir);
+  const std::vector<std::string> architectures{"arc_mas", "rule_mas", "llm_mas_b"};
+  std::vector<std::vector<double>> wall(3), cpu(3);
+  double calls = 0;
+  host_run("llm_mas_b", dir);  // warm: plugins and prompt files in the page cache
+  for (int k = 0; k < repeats; ++k)
+    for (std::size_t a = 0; a < architectures.size(); ++a) {
+      const HostRun r = host_run(architectures[a], dir);
+      wall[a].push_back(r.wall_s);
+      cpu[a].push_back(r.cpu_s);
+      if (r.llm_calls > 0) calls = r.llm_calls;
+    }
+  std::filesystem::remove_all(dir);
+  fmt::print("Case IIB, metrics-only outputs (cassette written), median of {} interleaved runs each\n\n", repeats);
+  fmt::print("{:<10} {:>9} {:>9} {:>11} {:>10}\n", "arch", "wall [s]", "cpu [s]", "wall/arc", "cpu/arc");
+  std::vector<double> w(3), c(3);
+  for (std::size_t a = 0; a < architectures.size(); ++a) {
+    w[a] = median(wall[a]);
+    c[a] = median(cpu[a]);
+    fmt::print("{:<10} {:>9.4f} {:>9.4f} {:>11.2f} {:>10.2f}\n", architectures[a], w[a], c[a], w[a] / w[0], c[a] / c[0]);
+  }
+  if (calls <= 0) {
+    fmt::print(stderr, "error: llm_mas_b made no LLM call\n");
+    return 1;
+  }
+  fmt::print("\nLLM calls per run: {:.0f}\n", calls);
+  fmt::print("host work per LLM call (llm_mas_b - rule_mas, over the calls): {:.1f} us wall, {:.1f} us cpu\n",
+             1e6 * (w[2] - w[1]) / calls, 1e6 * (c[2] - c[1]) / calls);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -170,6 +253,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> solvers;  // empty: the scenario's own
   std::vector<std::string> positional;
   std::vector<std::string> overrides;  // --set key=value, e.g. outputs.compression=gzip
+  bool llm_host_mode = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -178,8 +262,16 @@ int main(int argc, char** argv) {
           "Times a whole run (outputs on) against an integrator-only loop over the same\n"
           "inputs, with the scenario's solver or each METHOD given (arkode_erk,\n"
           "arkode_erk_fixed, cvode_bdf, rk4), and prints medians of N repeats (default 5).\n"
-          "--set applies a run override, e.g. outputs.compression=gzip.\n");
+          "--set applies a run override, e.g. outputs.compression=gzip.\n"
+          "\n"
+          "usage: arcmas_bench --llm-host [--repeats N]\n"
+          "Times Case IIB (metrics only) under arc_mas, rule_mas and llm_mas_b with the\n"
+          "stand-in, and prints the host's work per LLM call and the ratios to arc_mas.\n");
       return 0;
+    }
+    if (a == "--llm-host") {
+      llm_host_mode = true;
+      continue;
     }
     if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::stoi(argv[++i]));
@@ -194,6 +286,14 @@ int main(int argc, char** argv) {
       continue;
     }
     positional.push_back(a);
+  }
+  if (llm_host_mode) {
+    try {
+      return llm_host(repeats);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "error: {}\n", e.what());
+      return 1;
+    }
   }
   if (positional.size() == 2) {
     scenario = positional[0];
