@@ -89,6 +89,9 @@ class Cassette {
     ~Writer();
     Writer(const Writer&) = delete;
     Writer& operator=(const Writer&) = delete;
+    /** Format 2: write() reads each request's tree to compact it (format 1
+     *  ignores the tree, which may then be null). */
+    bool deduplicates() const { return deduplicate_; }
     /** Write the call @p line whose request, @p request, is its text at
      *  [@p request_at, +@p request_size). Deduplicating, the request is
      *  compacted in the order lines are written; a @p recorded line (the

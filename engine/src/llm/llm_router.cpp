@@ -1,10 +1,13 @@
 #include "llm/llm_router.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 #include <spdlog/logger.h>
 
 #include "arcmas/llm_reason.hpp"
 #include "arcmas/toolkit/bounded_json.hpp"
+#include "arcmas/toolkit/canonical_json.hpp"
 #include "base/errors.hpp"
 #include "base/sha256.hpp"
 #include "llm/request_text.hpp"
@@ -172,23 +175,35 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     reason = ARCMAS_LLM_REASON_TRANSPORT;
     return finish(ARCMAS_ERROR);
   }
+  // A request in canonical form already (the project's agents write it so)
+  // is hashed, recorded and sent as it is; any other is parsed and written
+  // canonically. The tree is built only where a cassette reads it.
+  const bool needs_tree = recorded_ || it->second.cassette || (cassette_ && cassette_->deduplicates());
   nlohmann::json parsed;
-  try {
-    parsed = sdk::parse_bounded_json(request);
-  } catch (const std::exception& e) {
-    slot.error = std::string("the request is not JSON: ") + e.what();
-    reason = ARCMAS_LLM_REASON_TRANSPORT;
-    return finish(ARCMAS_ERROR);
+  std::optional<RequestText> canonical;
+  if (!needs_tree && !request.empty() && request.front() == '{' && sdk::is_canonical_json(request, &slot.members) &&
+      std::none_of(slot.members.begin(), slot.members.end(),
+                   [](const sdk::JsonMember& m) { return m.key == "timeout_s"; })) {
+    canonical.emplace(RequestText::of_canonical(request, slot.members));
+  } else {
+    try {
+      parsed = sdk::parse_bounded_json(request);
+    } catch (const std::exception& e) {
+      slot.error = std::string("the request is not JSON: ") + e.what();
+      reason = ARCMAS_LLM_REASON_TRANSPORT;
+      return finish(ARCMAS_ERROR);
+    }
+    if (!parsed.is_object()) {
+      slot.error = "the request is not a JSON object";
+      reason = ARCMAS_LLM_REASON_TRANSPORT;
+      return finish(ARCMAS_ERROR);
+    }
+    parsed.erase("timeout_s");
+    // The canonical text is hashed, recorded and, with the timeout added,
+    // sent: one serialisation of the request serves all three.
+    canonical.emplace(parsed);
   }
-  if (!parsed.is_object()) {
-    slot.error = "the request is not a JSON object";
-    reason = ARCMAS_LLM_REASON_TRANSPORT;
-    return finish(ARCMAS_ERROR);
-  }
-  parsed.erase("timeout_s");
-  // The canonical text is hashed, recorded and, with the timeout added,
-  // sent: one serialisation of the request serves all three.
-  RequestText text(parsed);
+  RequestText& text = *canonical;
   slot.hash = sha256_hex(text.canonical());  // the engine's, with the CPU's SHA instructions
 
   // Resuming: a call the killed run recorded is answered from its record,

@@ -23,6 +23,7 @@
 
 #include "arcmas/abi.h"
 #include "arcmas/time.hpp"
+#include "arcmas/toolkit/canonical_json.hpp"
 #include "config/document.hpp"
 #include "llm/cassette.hpp"
 #include "plugin/plugin_instance.hpp"
@@ -159,6 +160,7 @@ class LlmRouter {
     std::string name;
     std::string text, error, hash;
     std::vector<PendingLine> cassette_lines;  // this window's calls
+    std::vector<sdk::JsonMember> members;     // the request's top-level members (kept for their storage)
   };
 
   std::map<std::string, Backend> backends_;

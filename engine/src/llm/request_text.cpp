@@ -1,5 +1,6 @@
 #include "llm/request_text.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string_view>
 
@@ -32,6 +33,21 @@ RequestText::RequestText(const nlohmann::json& request) {
   }
   if (!placed) insert_at_ = text_.size();
   text_ += '}';
+}
+
+RequestText RequestText::of_canonical(std::string_view text, const std::vector<sdk::JsonMember>& members) {
+  RequestText r;
+  r.text_.assign(text);
+  // Before the first key that sorts after "timeout_s", else before the '}'.
+  const auto after = std::find_if(members.begin(), members.end(),
+                                  [](const sdk::JsonMember& m) { return m.key > std::string_view(kTimeoutKey); });
+  if (after != members.end()) {
+    r.insert_at_ = static_cast<std::size_t>(after->key.data() - text.data()) - 1;  // at its opening quote
+    r.before_member_ = true;
+  } else {
+    r.insert_at_ = text.size() - 1;
+  }
+  return r;
 }
 
 std::string RequestText::with_timeout(double timeout_s) const {

@@ -8,8 +8,12 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "arcmas/toolkit/canonical_json.hpp"
 
 namespace arcmas {
 
@@ -17,6 +21,9 @@ class RequestText {
  public:
   /** @p request: a JSON object with no top-level "timeout_s". */
   explicit RequestText(const nlohmann::json& request);
+  /** From a text that is canonical already (sdk::is_canonical_json) and an
+   *  object without "timeout_s", whose top-level @p members the check gave. */
+  static RequestText of_canonical(std::string_view text, const std::vector<sdk::JsonMember>& members);
 
   /** The canonical text: compact, keys sorted. */
   const std::string& canonical() const { return text_; }
@@ -25,6 +32,7 @@ class RequestText {
   std::string with_timeout(double timeout_s) const;
 
  private:
+  RequestText() = default;
   std::string text_;
   std::size_t insert_at_{1};   // where the "timeout_s" member goes
   bool before_member_{false};  // a member follows it (else it is the last)

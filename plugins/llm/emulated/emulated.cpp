@@ -6,6 +6,7 @@
 
 #include "arcmas/toolkit/band_mode.hpp"
 #include "arcmas/toolkit/bounded_json.hpp"
+#include "arcmas/toolkit/canonical_json.hpp"
 #include "emulated_schema.hpp"
 #include "arcmas/toolkit/request_hash.hpp"
 #include "monolith_answer.hpp"
@@ -124,8 +125,50 @@ EmulatedBackend::Fault EmulatedBackend::fault_for(const std::string& hash_hex) c
   return Fault::none;
 }
 
+namespace {
+
+/** The request as the answer reads it, and the hash of its context when
+ *  that is known already. Every answer reads the request's context alone,
+ *  so of a canonical request (the host sends one) with a context only that
+ *  member is parsed, not the prompt of several kilobytes beside it, and its
+ *  text is the canonical one its hash is taken of; any other request is
+ *  parsed whole. */
+struct Readable {
+  nlohmann::json request;
+  std::string context_hash;  // empty: not known yet
+};
+
+Readable readable_request(const std::string& request_json) {
+  std::vector<sdk::JsonMember> members;
+  if (!request_json.empty() && request_json.front() == '{' && sdk::is_canonical_json(request_json, &members))
+    for (const auto& m : members)
+      if (m.key == "context") {
+        // An operator's context: of its members only the three the answer
+        // reads are parsed. A supervisor's or a monolith's ("kind") is
+        // parsed whole, as is one with a "timeout_s" of its own, which its
+        // hash leaves out.
+        std::vector<sdk::JsonMember> inner;
+        nlohmann::json context = nlohmann::json::object();
+        bool whole = m.value.front() != '{' || !sdk::is_canonical_json(m.value, &inner);
+        for (const auto& c : inner) {
+          if (c.key == "kind" || c.key == "timeout_s") whole = true;
+          if (c.key == "alpha" || c.key == "oscillating" || c.key == "recommended_mode")
+            context[std::string(c.key)] = sdk::parse_bounded_json(c.value);
+        }
+        if (whole) context = sdk::parse_bounded_json(m.value);
+        Readable r{nlohmann::json{{"context", std::move(context)}}, {}};
+        const auto& c = r.request.at("context");
+        if (!c.is_object() || !c.contains("timeout_s")) r.context_hash = llm_request::sha256_hex(m.value);
+        return r;
+      }
+  return Readable{sdk::parse_bounded_json(request_json), {}};
+}
+
+}  // namespace
+
 sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json) {
-  const auto request = sdk::parse_bounded_json(request_json);
+  const Readable readable = readable_request(request_json);
+  const nlohmann::json& request = readable.request;
   // A supervisor's request is answered by its own rules (supervisor_answer.hpp).
   if (emulated::is_supervisor_request(request)) {
     Reply r;
@@ -155,7 +198,9 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
   // The fault draw, like the answer, comes from the request's context only:
   // neither the wording of a template nor the host's timeout_s moves it.
   const bool has_context = request.is_object() && request.contains("context");
-  const std::string hash = llm_request::request_hash_of(has_context ? request.at("context") : request);
+  const std::string hash = !readable.context_hash.empty()
+                               ? readable.context_hash
+                               : llm_request::request_hash_of(has_context ? request.at("context") : request);
   const Reading reading = read_context(request);
   auto a = clean_answer(reading);
 

@@ -382,6 +382,14 @@ double LlmOperator::lever_a(const Answer& a) const {
   }
 }
 
+void LlmOperator::QuotedMessage::append(std::string& out, const std::string& rendered) {
+  if (quoted.empty() || rendered != text) {
+    quoted = nlohmann::json(rendered).dump();  // throws on invalid UTF-8, as dump() of the request did
+    text = rendered;
+  }
+  out += quoted;
+}
+
 sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   const double y = obs[id_.cv_index];
   const double sp = id_.sp.value(obs.signals);
@@ -415,17 +423,24 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   // their placeholders as data ("context"), which a backend that must not
   // depend on the wording (the emulated stand-in) reads instead.
   fill_prompt_values(obs.t_us, s, trend, binding_s, flips, oscillating);
-  const nlohmann::json request = {
-      {"messages",
-       nlohmann::json::array({{{"role", "system"}, {"content", system_.render(values_)}},
-                              {{"role", "user"}, {"content", identity_.render(values_)}},
-                              {{"role", "assistant"}, {"content", "Understood."}},
-                              {{"role", "user"}, {"content", state_.render(values_)}}})},
-      {"schema", schema_json_},
-      {"schema_name", "operator_output"},
-      {"max_tokens", max_tokens_},
-      {"context", values_.to_json()}};
-  last_request_ = request.dump();
+  // Written as dump() writes the object {context, max_tokens, messages,
+  // schema, schema_name} (keys sorted, each message's too), so the host
+  // takes it as canonical without parsing it.
+  if (schema_text_.empty()) schema_text_ = schema_json_.dump();
+  std::string& r = last_request_;
+  r.assign("{\"context\":");
+  values_.append_json(r);
+  r += ",\"max_tokens\":";
+  r += std::to_string(max_tokens_);
+  r += ",\"messages\":[{\"content\":";
+  system_text_.append(r, system_.render(values_));
+  r += ",\"role\":\"system\"},{\"content\":";
+  identity_text_.append(r, identity_.render(values_));
+  r += ",\"role\":\"user\"},{\"content\":\"Understood.\",\"role\":\"assistant\"},{\"content\":";
+  state_text_.append(r, state_.render(values_));
+  r += ",\"role\":\"user\"}],\"schema\":";
+  r += schema_text_;
+  r += ",\"schema_name\":\"operator_output\"}";
   ++llm_polls_;
   const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_);
   // The reply's strings live only until the next call: copy them now.

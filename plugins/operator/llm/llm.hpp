@@ -126,6 +126,15 @@ class LlmOperator : public sdk::Operator {
   double prev_request_{0.0};
   std::optional<SimTime> unsafe_since_;  // start of the current run of v > 0
   std::string last_request_;
+  /** A message's text and the same quoted as a JSON string: the system and
+   *  identity messages seldom change between polls, and quoting several
+   *  kilobytes was a large share of a call's cost. */
+  struct QuotedMessage {
+    std::string text, quoted;
+    void append(std::string& out, const std::string& rendered);
+  };
+  QuotedMessage system_text_, identity_text_, state_text_;
+  std::string schema_text_;  // schema_json_ as dump() writes it
   Last last_;
 
   std::uint64_t llm_polls_{0};

@@ -52,6 +52,7 @@
 
 #include "arcmas/context.hpp"
 #include "arcmas/params.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 
 namespace arcmas::sdk {
 
@@ -200,6 +201,46 @@ class PromptValues {
     return out;
   }
 
+  /** Append to_json().dump() to @p out, written directly: the same bytes
+   *  without building the object (a request carries it at every poll). */
+  void append_json(std::string& out) const {
+    if (order_.size() != values_.size()) {
+      order_.resize(values_.size());
+      for (std::size_t i = 0; i < order_.size(); ++i) order_[i] = i;
+      // The object's order: by name, as nlohmann::json's map sorts its keys.
+      std::sort(order_.begin(), order_.end(),
+                [&](std::size_t a, std::size_t b) { return (*fields_)[a].name < (*fields_)[b].name; });
+      for (std::size_t i = 1; i < order_.size(); ++i)
+        if ((*fields_)[order_[i]].name == (*fields_)[order_[i - 1]].name) unique_names_ = false;
+      quoted_names_.clear();
+      for (std::size_t i : order_) quoted_names_.push_back(quoted_json((*fields_)[i].name));
+    }
+    if (!unique_names_) {  // the object keeps one value per name: let it say which
+      out += to_json().dump();
+      return;
+    }
+    out += '{';
+    for (std::size_t k = 0; k < order_.size(); ++k) {
+      const std::size_t i = order_[k];
+      const auto& v = values_[i];
+      const auto& f = (*fields_)[i];
+      if (k) out += ',';
+      out += quoted_names_[k];
+      out += ':';
+      if (!v.set) {
+        out += "null";
+        continue;
+      }
+      switch (f.kind) {
+        case PromptFields::Kind::number: append_dumped_number(out, v.number); break;
+        case PromptFields::Kind::integer: out += std::to_string(v.integer); break;
+        case PromptFields::Kind::text: out += quoted_json(v.text); break;
+        case PromptFields::Kind::flag: out += v.flag ? "true" : "false"; break;
+      }
+    }
+    out += '}';
+  }
+
   /** Append the value in @p slot formatted with @p given ("{:SPEC}"), or
    *  with the slot's own format when @p given is empty. */
   void format_into(std::string& out, std::size_t slot, const std::string& given) const {
@@ -232,6 +273,9 @@ class PromptValues {
     std::string format;  // "{:SPEC}" for a placeholder without a spec; "" = "{}"
   };
   inline static const std::string kPlain = "{}";
+  mutable std::vector<std::size_t> order_;  // slots by name, for append_json
+  mutable std::vector<std::string> quoted_names_;  // their names, quoted, in that order
+  mutable bool unique_names_{true};
   Value& at(std::size_t slot, PromptFields::Kind kind) {
     if ((*fields_)[slot].kind != kind)
       throw std::logic_error("prompt field '" + (*fields_)[slot].name + "' is a " +
