@@ -126,7 +126,9 @@ Command add_sweep_command(CLI::App& app) {
       "recorded them; a damaged one is run again) and finishes the rest; a run another process is writing "
       "is left to it. If the campaign "
       "or an input file changed since DIR/campaign.json was written, nothing runs. With a live LLM server, "
-      "--jobs N means up to N concurrent requests: keep N at or below the server's parallel slots.\n\n"
+      "up to N x A requests are in flight at once, where N is --jobs and A the LLM agents a run polls at the "
+      "same instant (six in Case IIB): keep N x A at or below the server's parallel slots; there is no "
+      "campaign-wide cap yet.\n\n"
       "Exit codes: 0 every run of the slice complete, 1 some run failed or was left to another process "
       "writing it, 2 bad input (nothing ran).");
   cmd->add_option("campaign", o->campaign, "Campaign YAML (schemas/campaign.schema.json)")
