@@ -24,11 +24,15 @@
 // on the same rule laws; what the first adds per call (prompt rendering,
 // the request's text, its hash, the cassette line, the stand-in's answer
 // and reading it back) is their difference over the number of calls, in
-// wall and in CPU time. The ratios to arc_mas, measured in the same
+// wall and in CPU time; the host's share is that less the time the
+// cassette records inside the stand-in's complete() (its latency_s). The ratios to arc_mas, measured in the same
 // process, make the figures comparable across loads of the machine.
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
+#include <fstream>
+#include <string_view>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -186,13 +190,27 @@ double cpu_now_s() {
 struct HostRun {
   double wall_s{0}, cpu_s{0};
   double llm_calls{0};
+  double backend_s{0};  // the cassette's latency_s summed: time inside the backend's complete()
 };
+
+/** The sum of "latency_s" over the lines of a cassette (format 1). */
+double summed_latency_s(const std::filesystem::path& cassette) {
+  std::ifstream in(cassette);
+  std::string line;
+  double sum = 0;
+  constexpr std::string_view kKey = "\"latency_s\":";
+  while (std::getline(in, line)) {
+    const auto at = line.rfind(kKey);
+    if (at != std::string::npos) sum += std::strtod(line.c_str() + at + kKey.size(), nullptr);
+  }
+  return sum;
+}
 
 /** One metrics-only run of Case IIB under @p architecture, its cassette
  *  written to @p dir. */
 HostRun host_run(const std::string& architecture, const std::filesystem::path& dir) {
-  const std::string cowbarn = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/";
-  arcmas::Document doc = arcmas::build_run_document(cowbarn + "case_iib.yaml", cowbarn + architecture + ".yaml",
+  const std::string cases = ARCMAS_SOURCE_DIR "/scenarios/cowbarn/";
+  arcmas::Document doc = arcmas::build_run_document(cases + "case_iib.yaml", cases + architecture + ".yaml",
                                                     {"outputs.level=metrics"}, {});
   arcmas::RunConfig config = arcmas::read_run_config(doc);
   arcmas::PluginLoader loader;
@@ -208,6 +226,7 @@ HostRun host_run(const std::string& architecture, const std::filesystem::path& d
   }
   r.cpu_s = cpu_now_s() - c0;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (r.llm_calls > 0) r.backend_s = summed_latency_s(dir / "calls.jsonl");
   return r;
 }
 
@@ -216,6 +235,7 @@ int llm_host(int repeats) {
   std::filesystem::create_directories(dir);
   const std::vector<std::string> architectures{"arc_mas", "rule_mas", "llm_mas_b"};
   std::vector<std::vector<double>> wall(3), cpu(3);
+  std::vector<double> backend;
   double calls = 0;
   host_run("llm_mas_b", dir);  // warm: plugins and prompt files in the page cache
   for (int k = 0; k < repeats; ++k)
@@ -223,7 +243,10 @@ int llm_host(int repeats) {
       const HostRun r = host_run(architectures[a], dir);
       wall[a].push_back(r.wall_s);
       cpu[a].push_back(r.cpu_s);
-      if (r.llm_calls > 0) calls = r.llm_calls;
+      if (r.llm_calls > 0) {
+        calls = r.llm_calls;
+        backend.push_back(r.backend_s);
+      }
     }
   std::filesystem::remove_all(dir);
   fmt::print("Case IIB, metrics-only outputs (cassette written), median of {} interleaved runs each\n\n", repeats);
@@ -239,8 +262,13 @@ int llm_host(int repeats) {
     return 1;
   }
   fmt::print("\nLLM calls per run: {:.0f}\n", calls);
-  fmt::print("host work per LLM call (llm_mas_b - rule_mas, over the calls): {:.1f} us wall, {:.1f} us cpu\n",
+  const double in_backend = median(backend);
+  fmt::print("an LLM call's cost (llm_mas_b - rule_mas, over the calls): {:.1f} us wall, {:.1f} us cpu\n",
              1e6 * (w[2] - w[1]) / calls, 1e6 * (c[2] - c[1]) / calls);
+  fmt::print("  of it inside the stand-in's complete() (the cassette's latency_s): {:.1f} us wall\n",
+             1e6 * in_backend / calls);
+  fmt::print("  the host's work per LLM call (the rest): {:.1f} us wall, {:.1f} us cpu\n",
+             1e6 * (w[2] - w[1] - in_backend) / calls, 1e6 * (c[2] - c[1] - in_backend) / calls);
   return 0;
 }
 
