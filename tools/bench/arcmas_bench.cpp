@@ -24,8 +24,9 @@
 // on the same rule laws; what the first adds per call (prompt rendering,
 // the request's text, its hash, the cassette line, the stand-in's answer
 // and reading it back) is their difference over the number of calls, in
-// wall and in CPU time; the host's share is that less the time the
-// cassette records inside the stand-in's complete() (its latency_s). The ratios to arc_mas, measured in the same
+// wall and in CPU time; the host's share is that less the CPU time the
+// stand-in alone takes to answer the same requests (read back from the
+// cassette and sent to a fresh instance of it). The ratios to arc_mas, measured in the same
 // process, make the figures comparable across loads of the machine.
 #include <algorithm>
 #include <chrono>
@@ -48,6 +49,8 @@
 #include "output/trajectory_writer.hpp"
 #include "sim/plant_replay.hpp"
 #include "sim/simulation.hpp"
+#include "llm/request_text.hpp"
+#include "plugin/plugin_instance.hpp"
 
 namespace {
 
@@ -190,20 +193,27 @@ double cpu_now_s() {
 struct HostRun {
   double wall_s{0}, cpu_s{0};
   double llm_calls{0};
-  double backend_s{0};  // the cassette's latency_s summed: time inside the backend's complete()
+  double stand_in_cpu_s{0};  // the stand-in alone on the run's requests
 };
 
-/** The sum of "latency_s" over the lines of a cassette (format 1). */
-double summed_latency_s(const std::filesystem::path& cassette) {
+/** CPU seconds the stand-in alone takes to answer every request the
+ *  cassette @p cassette (format 1) recorded, sent to a fresh instance of it
+ *  as the host sent them (canonical text, the timeout added). */
+double stand_in_cpu_s(const std::filesystem::path& cassette, const std::vector<std::string>& plugin_path) {
+  std::vector<std::string> sent;
   std::ifstream in(cassette);
-  std::string line;
-  double sum = 0;
-  constexpr std::string_view kKey = "\"latency_s\":";
-  while (std::getline(in, line)) {
-    const auto at = line.rfind(kKey);
-    if (at != std::string::npos) sum += std::strtod(line.c_str() + at + kKey.size(), nullptr);
+  for (std::string line; std::getline(in, line);) {
+    const auto call = nlohmann::json::parse(line);
+    sent.push_back(arcmas::RequestText(call.at("request")).with_timeout(30.0));
   }
-  return sum;
+  arcmas::PluginLoader loader;
+  for (const auto& dir : plugin_path) loader.add_search_dir(dir);
+  arcmas::Document params = arcmas::load_yaml_text("llm_backends:\n  operator: {}\n", "bench.yaml");
+  arcmas::LlmInstance stand_in(loader.load("emulated", ARCMAS_KIND_LLM), params, "/llm_backends/operator",
+                               nlohmann::json{{"name", "operator"}, {"seed", 11}});
+  const double c0 = cpu_now_s();
+  for (const auto& request : sent) (void)stand_in.complete(request);
+  return cpu_now_s() - c0;
 }
 
 /** One metrics-only run of Case IIB under @p architecture, its cassette
@@ -226,7 +236,7 @@ HostRun host_run(const std::string& architecture, const std::filesystem::path& d
   }
   r.cpu_s = cpu_now_s() - c0;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (r.llm_calls > 0) r.backend_s = summed_latency_s(dir / "calls.jsonl");
+  if (r.llm_calls > 0) r.stand_in_cpu_s = stand_in_cpu_s(dir / "calls.jsonl", config.plugin_path);
   return r;
 }
 
@@ -245,7 +255,7 @@ int llm_host(int repeats) {
       cpu[a].push_back(r.cpu_s);
       if (r.llm_calls > 0) {
         calls = r.llm_calls;
-        backend.push_back(r.backend_s);
+        backend.push_back(r.stand_in_cpu_s);
       }
     }
   std::filesystem::remove_all(dir);
@@ -265,10 +275,9 @@ int llm_host(int repeats) {
   const double in_backend = median(backend);
   fmt::print("an LLM call's cost (llm_mas_b - rule_mas, over the calls): {:.1f} us wall, {:.1f} us cpu\n",
              1e6 * (w[2] - w[1]) / calls, 1e6 * (c[2] - c[1]) / calls);
-  fmt::print("  of it inside the stand-in's complete() (the cassette's latency_s): {:.1f} us wall\n",
+  fmt::print("  of it the stand-in's own answer (the recorded requests sent to it alone): {:.1f} us cpu\n",
              1e6 * in_backend / calls);
-  fmt::print("  the host's work per LLM call (the rest): {:.1f} us wall, {:.1f} us cpu\n",
-             1e6 * (w[2] - w[1] - in_backend) / calls, 1e6 * (c[2] - c[1] - in_backend) / calls);
+  fmt::print("  the host's work per LLM call (the rest): {:.1f} us cpu\n", 1e6 * (c[2] - c[1] - in_backend) / calls);
   return 0;
 }
 

@@ -382,9 +382,46 @@ double LlmOperator::lever_a(const Answer& a) const {
   }
 }
 
+namespace {
+
+/** @p s quoted as dump() quotes a string: ASCII written here, byte by byte
+ *  (dump() decodes UTF-8 at every byte, the larger share of a request's
+ *  cost), anything else by dump() itself, which throws on invalid UTF-8. */
+void append_quoted(std::string& out, const std::string& s) {
+  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; })) {
+    out += nlohmann::json(s).dump();
+    return;
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  out += '"';
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += "\\u00";
+          out += kHex[(c >> 4) & 0xF];
+          out += kHex[c & 0xF];
+        } else {
+          out += c;
+        }
+    }
+  }
+  out += '"';
+}
+
+}  // namespace
+
 void LlmOperator::QuotedMessage::append(std::string& out, const std::string& rendered) {
   if (quoted.empty() || rendered != text) {
-    quoted = nlohmann::json(rendered).dump();  // throws on invalid UTF-8, as dump() of the request did
+    quoted.clear();
+    append_quoted(quoted, rendered);
     text = rendered;
   }
   out += quoted;
