@@ -18,7 +18,7 @@ echo "load average before: $(cut -d" " -f1-3 /proc/loadavg) on $(nproc) cores (t
 
 now() { date +%s.%N; }
 median() { python3 -c "import sys; v=sorted(map(float, sys.argv[1:])); print(f'{v[len(v)//2]:.3f}')" "$@"; }
-run() { "$arcmas" -q run "$case_dir/case_iib.yaml" "$case_dir/$1.yaml" --set outputs.level=metrics --out "$work/$1" --force 2>/dev/null; }
+run() { "$arcmas" -q run "$case_dir/case_iib.yaml" "$case_dir/$1.yaml" --set outputs.level=metrics --out "$work/$1" --force >/dev/null 2>&1; }
 
 declare -A wall
 for arch in arc_mas rule_mas llm_mas_b; do
@@ -39,7 +39,7 @@ if command -v strace >/dev/null; then
   echo "futex calls (strace -c -f):"
   for arch in arc_mas rule_mas llm_mas_b; do
     strace -c -f -o "$work/strace.txt" "$arcmas" -q run "$case_dir/case_iib.yaml" "$case_dir/$arch.yaml" \
-      --set outputs.level=metrics --out "$work/$arch" --force 2>/dev/null
+      --set outputs.level=metrics --out "$work/$arch" --force >/dev/null 2>&1
     printf '  %-10s %s\n' "$arch" "$(awk '$NF == "futex" {print $4}' "$work/strace.txt" | head -1)"
   done
 fi
