@@ -246,8 +246,10 @@ LlmOperator::LlmOperator(LlmOperator&&) noexcept = default;
 LlmOperator& LlmOperator::operator=(LlmOperator&&) noexcept = default;
 
 nlohmann::json LlmOperator::describe() const {
-  // "cv": the signal it controls, for a supervisor's view of the agents.
-  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  // A poll waits only on its LLM call, which goes through the host: whether
+  // it may block is the backend's to say ("may_block": false). "cv": the
+  // signal it controls, for a supervisor's view of the agents.
+  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"may_block", false}, {"cv", id_.cv}};
   // Its side, envelope and request range, for `design check`.
   d.update(rule::describe_envelope(id_.law));
   return d;
@@ -426,6 +428,51 @@ bool LlmOperator::may_leave(int mode, double v) const {
   }
 }
 
+namespace {
+
+/** @p s quoted as dump() quotes a string: ASCII written here, byte by byte
+ *  (dump() decodes UTF-8 at every byte, the larger share of a request's
+ *  cost), anything else by dump() itself, which throws on invalid UTF-8. */
+void append_quoted(std::string& out, const std::string& s) {
+  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; })) {
+    out += nlohmann::json(s).dump();
+    return;
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  out += '"';
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += "\\u00";
+          out += kHex[(c >> 4) & 0xF];
+          out += kHex[c & 0xF];
+        } else {
+          out += c;
+        }
+    }
+  }
+  out += '"';
+}
+
+}  // namespace
+
+void LlmOperator::QuotedMessage::append(std::string& out, const std::string& rendered) {
+  if (quoted.empty() || rendered != text) {
+    quoted.clear();
+    append_quoted(quoted, rendered);
+    text = rendered;
+  }
+  out += quoted;
+}
+
 sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   const double y = obs[id_.cv_index];
   const double sp = id_.sp.value(obs.signals);
@@ -459,22 +506,27 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   // their placeholders as data ("context"), which a backend that must not
   // depend on the wording (the emulated stand-in) reads instead.
   fill_prompt_values(obs.t_us, s, trend, binding_s, flips, oscillating);
-  nlohmann::json context = values_.to_json();
+  // Written as dump() writes the object {context, max_tokens, messages,
+  // schema, schema_name} (keys sorted, each message's too), so the host
+  // takes it as canonical without parsing it.
+  if (schema_text_.empty()) schema_text_ = schema_json_.dump();
+  std::string& r = last_request_;
+  r.assign("{\"context\":");
   // Lever C's values travel only when it is on: an agent without it sends
   // the very request it always sent.
-  if (!lever_c())
-    for (std::size_t slot : {kHysteresis, kModeInForce, kContinuousTarget}) context.erase(prompt_fields()[slot].name);
-  const nlohmann::json request = {
-      {"messages",
-       nlohmann::json::array({{{"role", "system"}, {"content", system_.render(values_)}},
-                              {{"role", "user"}, {"content", identity_.render(values_)}},
-                              {{"role", "assistant"}, {"content", "Understood."}},
-                              {{"role", "user"}, {"content", state_.render(values_)}}})},
-      {"schema", schema_json_},
-      {"schema_name", "operator_output"},
-      {"max_tokens", max_tokens_},
-      {"context", std::move(context)}};
-  last_request_ = request.dump();
+  static const std::vector<std::size_t> kLeverCSlots = {kHysteresis, kModeInForce, kContinuousTarget};
+  values_.append_json(r, lever_c() ? std::vector<std::size_t>{} : kLeverCSlots);
+  r += ",\"max_tokens\":";
+  r += std::to_string(max_tokens_);
+  r += ",\"messages\":[{\"content\":";
+  system_text_.append(r, system_.render(values_));
+  r += ",\"role\":\"system\"},{\"content\":";
+  identity_text_.append(r, identity_.render(values_));
+  r += ",\"role\":\"user\"},{\"content\":\"Understood.\",\"role\":\"assistant\"},{\"content\":";
+  state_text_.append(r, state_.render(values_));
+  r += ",\"role\":\"user\"}],\"schema\":";
+  r += schema_text_;
+  r += ",\"schema_name\":\"operator_output\"}";
   ++llm_polls_;
   const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_);
   // The reply's strings live only until the next call: copy them now.
