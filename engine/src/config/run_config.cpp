@@ -324,6 +324,15 @@ void read_scenario_part(Reader& r, RunConfig& c) {
 
   c.plant_plugin = r.string("/plant/plugin", "");
   r.ensure_object("/plant/params", "/plant");
+  c.solver.communication_step = c.sample_period;
+  if (r.find("/plant/communication_step")) {
+    c.solver.communication_step = r.duration("/plant/communication_step");
+    c.solver.communication_step_given = true;
+    if (c.solver.communication_step <= 0 || c.sample_period % c.solver.communication_step != 0)
+      r.fail("/plant/communication_step", fmt::format("{} s does not divide the sample period ({} s)",
+                                                      to_seconds(c.solver.communication_step),
+                                                      to_seconds(c.sample_period)));
+  }
   // "steady_state" (all solved), or per state a number or "steady_state".
   if (const auto* init = r.find("/plant/initial"); init && init->is_object())
     for (const auto& [k, v] : init->items())

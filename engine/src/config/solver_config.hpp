@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "arcmas/time.hpp"
+
 namespace arcmas {
 
 // read_run_config fills this from the run document; the defaults are the
@@ -19,6 +21,10 @@ struct SolverConfig {
   // breakpoint) is crossed in equal steps no longer than this one.
   double step_s{0.0};
   std::string tableau;  // arkode_erk_fixed: an ARKODE ERK table name, "" for its order-4 default
+  // A plant that steps itself (plant.communication_step): the span of its
+  // steps, which divides the sample period; the sample period when not given.
+  SimTime communication_step{0};
+  bool communication_step_given{false};
 };
 
 /** Whether @p method integrates with a fixed step (takes solver.step / substeps). */

@@ -27,6 +27,10 @@ class OdeSystem {
   virtual bool has_jacobian() const { return false; }
   /** Row-major size() x size(). */
   virtual void jacobian(double /*t*/, const double* /*x*/, double* /*jac*/) {}
+  /** Root functions (a plant's event indicators): a root is where one of
+   *  them changes sign. None by default. */
+  virtual std::size_t root_count() const { return 0; }
+  virtual void roots(double /*t*/, const double* /*x*/, double* /*g*/) {}
 };
 
 struct SolverStats {
@@ -45,6 +49,19 @@ class Integrator {
   virtual void advance(double t_out, double* x) = 0;
   /** Counters summed over the whole run, across re-inits. */
   virtual SolverStats stats() const = 0;
+  /** Whether advance_to_root() locates the system's roots itself (CVODE's
+   *  and ARKODE's adaptive root-finding); the others leave it to the caller
+   *  (plant/event_integrator.hpp bisects). */
+  virtual bool finds_roots() const { return false; }
+  /** Integrate toward @p t_out, stopping at the first root of the system's
+   *  root functions: writes the state there to @p x and returns its time
+   *  (@p t_out when there is none before it); @p root says which. Only
+   *  where finds_roots(). */
+  virtual double advance_to_root(double t_out, double* x, bool& root) {
+    advance(t_out, x);
+    root = false;
+    return t_out;
+  }
 
   /** Build the solver named by @p config.method for @p system, starting at (t0, x0). */
   static std::unique_ptr<Integrator> create(const SolverConfig& config, OdeSystem& system,

@@ -84,4 +84,30 @@ void PlantSystem::jacobian(double t, const double* x, double* jac) {
   }
 }
 
+void PlantSystem::set_growth(const PlantGrowth& g) { growth_ = g; }
+
+void PlantSystem::outputs(double t, const double* x, double* y) {
+  plant_inputs(x, u_scratch_.data());
+  disturbances_at(t, d_at_);
+  plant_.outputs(t, x, u_scratch_.data(), d_at_.data(), y);
+}
+
+void PlantSystem::roots(double t, const double* x, double* g) {
+  plant_inputs(x, u_scratch_.data());
+  disturbances_at(t, d_at_);
+  plant_.event_indicators(t, x, u_scratch_.data(), d_at_.data(), g);
+}
+
+arcmas_plant_event PlantSystem::event_update(double t, double* x) {
+  plant_inputs(x, u_scratch_.data());
+  disturbances_at(t, d_at_);
+  return plant_.event_update(t, x, u_scratch_.data(), d_at_.data());
+}
+
+void PlantSystem::do_step(double t, double h, double* x) {
+  plant_inputs(x, u_scratch_.data());
+  disturbances_at(t, d_at_);
+  plant_.do_step(t, h, x, u_scratch_.data(), d_at_.data());
+}
+
 }  // namespace arcmas

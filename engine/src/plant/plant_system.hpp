@@ -41,6 +41,23 @@ class PlantSystem final : public OdeSystem {
   /** Index of MV @p i's lag state in the full state vector, or -1. */
   int lag_index(std::size_t i) const { return lag_state_[i]; }
 
+  // The plant ABI's optional growth, as the plant's describe() declares it
+  // (PlantInstance::read_growth); a plant without it never reaches these.
+  void set_growth(const PlantGrowth& g);
+  const PlantGrowth& growth() const { return growth_; }
+  const PlantInstance& plant() const { return plant_; }
+  std::size_t plant_state_count() const { return n_states_; }
+  /** The plant's outputs at (t, x): its inputs from @p x, the disturbances at t. */
+  void outputs(double t, const double* x, double* y);
+  std::size_t root_count() const override { return growth_.event_indicators; }
+  /** The plant's event indicators at (t, x). */
+  void roots(double t, const double* x, double* g) override;
+  /** The plant's event_update at (t, x); it may reset the plant states in @p x. */
+  arcmas_plant_event event_update(double t, double* x);
+  /** A plant that steps itself: from t over h, the inputs and disturbances
+   *  held at their values at t. */
+  void do_step(double t, double h, double* x);
+
  private:
   const PlantInstance& plant_;
   std::size_t n_states_;
@@ -52,7 +69,9 @@ class PlantSystem final : public OdeSystem {
   std::vector<double> commands_;
   std::vector<double> d_;
   std::vector<double> u_scratch_, d_scratch_, jac_scratch_;
+  std::vector<double> d_at_;  // disturbances at one time, for the growth's calls
   bool analytic_;
+  PlantGrowth growth_;
 };
 
 }  // namespace arcmas

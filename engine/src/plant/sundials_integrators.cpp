@@ -81,6 +81,21 @@ int jac_cb(sunrealtype t, N_Vector y, N_Vector, SUNMatrix J, void* user, N_Vecto
   return -1;
 }
 
+// The system's root functions (a plant's event indicators), for CVODE's and
+// ARKODE's own root-finding.
+int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* user) noexcept {
+  auto* cb = static_cast<Callbacks*>(user);
+  try {
+    cb->system->roots(t, N_VGetArrayPointer(y), g);
+    return 0;
+  } catch (const std::exception& e) {
+    cb->error = e.what();
+  } catch (...) {
+    cb->error = "unknown exception in the event indicators";
+  }
+  return -1;
+}
+
 // RAII for the SUNDIALS objects shared by the solvers. With @p fused, the
 // state vector (and every vector a solver clones from it) uses the fused
 // vector operations: one pass over the data for a linear combination.
@@ -146,6 +161,9 @@ class CvodeIntegrator final : public SundialsBase {
     fixed_initial_step_ = c.initial_step_s > 0;
     if (fixed_initial_step_) check(CVodeSetInitStep(mem_, c.initial_step_s), "CVodeSetInitStep", t0);
     check(CVodeSetMaxNumSteps(mem_, 100000), "CVodeSetMaxNumSteps", t0);
+    // Root-finding is kept across CVodeReInit.
+    if (system.root_count() > 0)
+      check(CVodeRootInit(mem_, static_cast<int>(system.root_count()), root_cb), "CVodeRootInit", t0);
   }
   void release() noexcept {
     if (mem_) CVodeFree(&mem_);
@@ -172,8 +190,23 @@ class CvodeIntegrator final : public SundialsBase {
     cb_.error.clear();  // a warning of an earlier call is not this call's reason
     check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", t_out);
     sunrealtype t_ret = 0;
-    check(CVode(mem_, t_out, y_, &t_ret, CV_NORMAL), "CVode", t_out);
+    int flag = CV_ROOT_RETURN;
+    while (flag == CV_ROOT_RETURN) {  // roots asked for only through advance_to_root
+      flag = CVode(mem_, t_out, y_, &t_ret, CV_NORMAL);
+      check(flag, "CVode", t_out);
+    }
     copy_out(x);
+  }
+  bool finds_roots() const override { return cb_.system->root_count() > 0; }
+  double advance_to_root(double t_out, double* x, bool& root) override {
+    cb_.error.clear();
+    check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", t_out);
+    sunrealtype t_ret = 0;
+    const int flag = CVode(mem_, t_out, y_, &t_ret, CV_NORMAL);
+    check(flag, "CVode", t_out);
+    copy_out(x);
+    root = flag == CV_ROOT_RETURN;
+    return root ? t_ret : t_out;
   }
   SolverStats stats() const override {
     long nf = 0, nj = 0, ns = 0;
@@ -218,6 +251,11 @@ class ArkodeErkIntegrator final : public SundialsBase {
     check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
     check(ERKStepSetErrHandlerFn(mem_, error_cb, &cb_), "ERKStepSetErrHandlerFn", t0);
     check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
+    // With a fixed step the event integrator bisects instead (the same
+    // method as for rk4), so both fixed-step methods locate events alike.
+    roots_ = !fixed_ && cb_.system->root_count() > 0;
+    if (roots_)
+      check(ERKStepRootInit(mem_, static_cast<int>(cb_.system->root_count()), root_cb), "ERKStepRootInit", t0);
     if (fixed_) {
       if (c.tableau.empty())
         check(ERKStepSetOrder(mem_, 4), "ERKStepSetOrder", t0);
@@ -251,8 +289,24 @@ class ArkodeErkIntegrator final : public SundialsBase {
     cb_.error.clear();  // a warning of an earlier call is not this call's reason
     check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
     sunrealtype t_ret = 0;
-    check(ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL), "ERKStepEvolve", t_out);
+    int flag = ARK_ROOT_RETURN;
+    while (flag == ARK_ROOT_RETURN) {  // roots asked for only through advance_to_root
+      flag = ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL);
+      check(flag, "ERKStepEvolve", t_out);
+    }
     copy_out(x);
+  }
+  bool finds_roots() const override { return roots_; }
+  double advance_to_root(double t_out, double* x, bool& root) override {
+    if (!roots_) return Integrator::advance_to_root(t_out, x, root);
+    cb_.error.clear();
+    check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
+    sunrealtype t_ret = 0;
+    const int flag = ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL);
+    check(flag, "ERKStepEvolve", t_out);
+    copy_out(x);
+    root = flag == ARK_ROOT_RETURN;
+    return root ? t_ret : t_out;
   }
   SolverStats stats() const override {
     long nf = 0, ns = 0;
@@ -263,6 +317,7 @@ class ArkodeErkIntegrator final : public SundialsBase {
 
  private:
   const bool fixed_;
+  bool roots_{false};
   bool fixed_initial_step_{false};
   void* mem_{nullptr};
 };

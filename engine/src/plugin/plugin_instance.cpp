@@ -215,6 +215,88 @@ void PlantInstance::jacobian(double t, const double* x, const double* u, const d
   check(vt_.jacobian(handle_, t, x, u, d, jac), "jacobian");
 }
 
+void PlantInstance::require(const void* fn, const char* call) const {
+  if (!fn) throw RunError(fmt::format("plugin '{}' has no {}()", plugin_name(), call));
+}
+
+void PlantInstance::outputs(double t, const double* x, const double* u, const double* d, double* y) const {
+  require(reinterpret_cast<const void*>(vt_.outputs), "outputs");
+  check(vt_.outputs(handle_, t, x, u, d, y), "outputs");
+}
+
+void PlantInstance::event_indicators(double t, const double* x, const double* u, const double* d,
+                                     double* z) const {
+  require(reinterpret_cast<const void*>(vt_.event_indicators), "event_indicators");
+  check(vt_.event_indicators(handle_, t, x, u, d, z), "event_indicators");
+}
+
+arcmas_plant_event PlantInstance::event_update(double t, double* x, const double* u, const double* d) const {
+  require(reinterpret_cast<const void*>(vt_.event_update), "event_update");
+  arcmas_plant_event e{0, 0, 0.0, 0};
+  const int32_t status = vt_.event_update(handle_, t, x, u, d, &e);
+  if (status != ARCMAS_OK) {
+    const char* why = last_error();
+    throw RunError(fmt::format("plugin '{}' event_update() failed at t = {} s: {}", plugin_name(), t,
+                               why && *why ? why : "no reason given"));
+  }
+  return e;
+}
+
+void PlantInstance::do_step(double t, double h, double* x, const double* u, const double* d) const {
+  require(reinterpret_cast<const void*>(vt_.do_step), "do_step");
+  const int32_t status = vt_.do_step(handle_, t, h, x, u, d);
+  if (status == ARCMAS_OK) return;
+  const char* why = last_error();
+  throw RunError(fmt::format("plant '{}' do_step() from t = {} s over {} s failed: {}", plugin_name(), t, h,
+                             why && *why ? why : "no reason given"));
+}
+
+PlantGrowth PlantInstance::read_growth(const nlohmann::json& described) const {
+  PlantGrowth g;
+  const std::string& p = plugin_name();
+  if (const auto it = described.find("outputs"); it != described.end()) {
+    if (!it->is_array())
+      throw std::runtime_error(fmt::format("plant '{}': describe() \"outputs\" must be a list, got {}", p, it->dump()));
+    g.outputs = it->size();
+  }
+  if (g.outputs > 0 && !vt_.outputs)
+    throw std::runtime_error(
+        fmt::format("plant '{}': describe() lists {} outputs but the plugin has no outputs() function", p, g.outputs));
+  if (g.outputs == 0 && vt_.outputs)
+    throw std::runtime_error(fmt::format(
+        "plant '{}' has an outputs() function but describe() lists no \"outputs\"; list them or drop the function", p));
+  if (const auto it = described.find("event_indicators"); it != described.end()) {
+    if (!it->is_number_integer() || it->get<long long>() < 0)
+      throw std::runtime_error(fmt::format(
+          "plant '{}': describe() \"event_indicators\" must be a whole number >= 0, got {}", p, it->dump()));
+    g.event_indicators = it->get<std::size_t>();
+  }
+  if (g.event_indicators > 0 && !vt_.event_indicators)
+    throw std::runtime_error(fmt::format(
+        "plant '{}': describe() declares {} event indicators but the plugin has no event_indicators() function", p,
+        g.event_indicators));
+  if (g.event_indicators > 0 && !vt_.event_update)
+    throw std::runtime_error(fmt::format(
+        "plant '{}': describe() declares event indicators but the plugin has no event_update() to handle them", p));
+  g.event_update = vt_.event_update != nullptr;
+  if (const auto it = described.find("stepping"); it != described.end()) {
+    if (!it->is_string() || (*it != "self" && *it != "host"))
+      throw std::runtime_error(fmt::format(
+          "plant '{}': describe() \"stepping\" must be \"self\" or \"host\", got {}", p, it->dump()));
+    g.self_stepping = *it == "self";
+  }
+  if (g.self_stepping && !vt_.do_step)
+    throw std::runtime_error(
+        fmt::format("plant '{}': describe() says \"stepping\": \"self\" but the plugin has no do_step() function", p));
+  if (g.self_stepping && g.event_indicators > 0)
+    throw std::runtime_error(fmt::format(
+        "plant '{}' steps itself and so handles its own events inside do_step(); it declares no event indicators", p));
+  if (!g.self_stepping && vt_.do_step)
+    throw std::runtime_error(fmt::format(
+        "plant '{}' has a do_step() function but describe() does not say \"stepping\": \"self\"", p));
+  return g;
+}
+
 nlohmann::json OperatorInstance::describe() const {
   return parse_described(vt_.describe(handle_), plugin_name());
 }

@@ -87,11 +87,29 @@ class PluginInstance {
   std::mutex log_mutex_;  // agents polled in parallel may log at once
 };
 
+/** What a plant's describe() says of the plant ABI's optional growth, checked
+ *  against the functions its vtable has (PlantInstance::read_growth). */
+struct PlantGrowth {
+  std::size_t outputs{0};           // entries of "outputs"
+  std::size_t event_indicators{0};  // "event_indicators": n
+  bool event_update{false};         // the vtable has event_update
+  bool self_stepping{false};        // "stepping": "self"
+  /** Whether the host's integration of this plant differs from a plain set
+   *  of ODEs (events to look for or handle). */
+  bool has_events() const { return event_indicators > 0 || event_update; }
+};
+
 class PlantInstance final : public PluginInstance {
  public:
   PlantInstance(const LoadedPlugin& plugin, const Document& doc, const std::string& params_pointer,
                 const nlohmann::json& context);
   nlohmann::json describe() const;
+  /** The growth @p described (this plant's describe()) declares. Throws
+   *  std::runtime_error naming the plant when describe() and the vtable
+   *  disagree (outputs or event indicators declared without their function,
+   *  "stepping": "self" without do_step, a function given but not declared)
+   *  or a value has the wrong type; the caller locates it. */
+  PlantGrowth read_growth(const nlohmann::json& described) const;
   void derivatives(double t, const double* x, const double* u, const double* d, double* dx) const {
     check(vt_.derivatives(handle_, t, x, u, d, dx), "derivatives");
   }
@@ -102,7 +120,21 @@ class PlantInstance final : public PluginInstance {
   /** RunError if the plant has none (see has_jacobian()). */
   void jacobian(double t, const double* x, const double* u, const double* d, double* jac) const;
 
+  // The optional growth (abi.h); each is RunError if the plant lacks it.
+  void outputs(double t, const double* x, const double* u, const double* d, double* y) const;
+  void event_indicators(double t, const double* x, const double* u, const double* d, double* z) const;
+  arcmas_plant_event event_update(double t, double* x, const double* u, const double* d) const;
+  /** RunError naming the plant, do_step, the step's time span and the
+   *  plugin's last error when the step fails. */
+  void do_step(double t, double h, double* x, const double* u, const double* d) const;
+  /** The plugin's last error, or "no reason given". */
+  std::string error_text() const {
+    const char* why = last_error();
+    return why && *why ? why : "no reason given";
+  }
+
  private:
+  void require(const void* fn, const char* call) const;
   arcmas_plant_vtable vt_ = copied_vtable<arcmas_plant_vtable>();
   bool legacy_no_jacobian_{false};
 };

@@ -87,6 +87,11 @@ Assembly::Assembly(Document& doc, const RunConfig& config, PluginLoader& loader,
   disturbance_names = names_of(plant_description.value("disturbances", nlohmann::json::array()));
   if (state_names.empty()) throw RunError("plant '" + config.plant_plugin + "' declares no states");
   try {
+    growth = plant->read_growth(plant_description);
+  } catch (const std::exception& e) {
+    fail(doc, "/plant/plugin", e.what());
+  }
+  try {
     inputs = read_input_infos(plant_description, config.plant_plugin);
   } catch (const std::exception& e) {
     // A describe() the host cannot use: the plant chosen cannot run.
@@ -166,6 +171,19 @@ void Assembly::build_architecture_alone(Document& doc, PluginLoader& loader) {
 }
 
 void Assembly::build_signals(Document& doc) {
+  try {
+    for (const auto& o : read_output_infos(plant_description, config.plant_plugin)) {
+      const std::string& name = o.signal.name;
+      if (index_of(state_names, name) < state_names.size() || index_of(output_names, name) < output_names.size() ||
+          index_of(input_names, name) < input_names.size() ||
+          index_of(disturbance_names, name) < disturbance_names.size())
+        throw std::runtime_error(fmt::format("plant '{}': output '{}' has the name of another of its signals",
+                                             config.plant_plugin, name));
+      output_names.push_back(name);
+    }
+  } catch (const std::exception& e) {
+    fail(doc, "/plant/plugin", e.what());
+  }
   // Disturbances: the plant's nominal values unless the scenario gives a profile.
   const auto& declared = plant_description.value("disturbances", nlohmann::json::array());
   if (doc.json.contains("disturbances"))
@@ -190,6 +208,7 @@ void Assembly::build_signals(Document& doc) {
     for (const auto& [name, spec] : doc.json.at("schedules").items()) {
       const std::string at = "/schedules/" + name;
       if (index_of(state_names, name) < state_names.size() ||
+          index_of(output_names, name) < output_names.size() ||
           index_of(disturbance_names, name) < disturbance_names.size())
         fail(doc, at, "schedule '" + name + "' has the name of a plant signal");
       schedule_names.push_back(name);
@@ -205,6 +224,7 @@ void Assembly::build_signals(Document& doc) {
   try {
     state_descriptions = read_state_descriptions(plant_description, config.plant_plugin);
     for (const auto& d : state_descriptions) observed.push_back(SignalInfo{d.name, d.unit, d.format});
+    for (auto& o : read_output_infos(plant_description, config.plant_plugin)) observed.push_back(std::move(o.signal));
     for (auto& d : read_disturbance_infos(plant_description, config.plant_plugin)) observed.push_back(std::move(d));
   } catch (const std::exception& e) {
     // A describe() the host cannot use: the plant chosen cannot run.
@@ -214,20 +234,24 @@ void Assembly::build_signals(Document& doc) {
   signal_info = signal_info_json(observed);
 
   signal_names = state_names;
+  first_output_signal = signal_names.size();
+  signal_names.insert(signal_names.end(), output_names.begin(), output_names.end());
   first_disturbance_signal = signal_names.size();
   signal_names.insert(signal_names.end(), disturbance_names.begin(), disturbance_names.end());
   first_schedule_signal = signal_names.size();
   signal_names.insert(signal_names.end(), schedule_names.begin(), schedule_names.end());
 
-  // Noise per measured state.
-  noise_sigma.assign(state_names.size(), 0.0);
-  noise_key.resize(state_names.size());
-  for (std::size_t i = 0; i < state_names.size(); ++i) noise_key[i] = signal_key(state_names[i]);
+  // Noise per measured signal: the states, then the outputs.
+  const std::vector<std::string> measured(signal_names.begin(),
+                                          signal_names.begin() + static_cast<std::ptrdiff_t>(first_disturbance_signal));
+  noise_sigma.assign(measured.size(), 0.0);
+  noise_key.resize(measured.size());
+  for (std::size_t i = 0; i < measured.size(); ++i) noise_key[i] = signal_key(measured[i]);
   for (const auto& [name, sigma] : config.noise_sigma) {
-    std::size_t i = index_of(state_names, name);
-    if (i == state_names.size())
+    std::size_t i = index_of(measured, name);
+    if (i == measured.size())
       fail(doc, "/noise/" + name,
-           fmt::format("unknown measured signal '{}'; expected one of {}", name, join(state_names)));
+           fmt::format("unknown measured signal '{}'; expected one of {}", name, join(measured)));
     noise_sigma[i] = sigma;
   }
 
@@ -243,6 +267,13 @@ void Assembly::build_signals(Document& doc) {
     if (i == input_names.size())
       fail(doc, "/actuators/" + mv,
            fmt::format("unknown MV '{}'; plant '{}' has {}", mv, config.plant_plugin, join(input_names)));
+    // A plant that steps itself is never integrated by the host, so the
+    // host cannot add a lag state to it (abi.h, do_step).
+    if (growth.self_stepping && a.lag > 0)
+      fail(doc, "/actuators/" + mv + "/lag",
+           fmt::format("plant '{}' steps itself, so the host gives its inputs no lag; model the actuator in the "
+                       "plant, or drop the lag",
+                       config.plant_plugin));
     lags[i] = to_seconds(a.lag);
     if (!a.initial.empty()) {
       std::size_t s = index_of(schedule_names, a.initial);
@@ -286,6 +317,12 @@ void Assembly::build_signals(Document& doc) {
   system = std::make_unique<PlantSystem>(*plant, state_names.size(), lags, dist,
                                          plant->has_jacobian());
   system->set_commands(initial_commands);
+  system->set_growth(growth);
+  if (config.solver.communication_step_given && !growth.self_stepping)
+    fail(doc, "/plant/communication_step",
+         fmt::format("plant '{}' is integrated by the host's solver; a communication step is for a plant that "
+                     "steps itself (describe() \"stepping\": \"self\")",
+                     config.plant_plugin));
 
   // Initial state: each state given, or solved for the steady state under
   // the t = 0 inputs with the given ones held (initial_state.hpp).
@@ -297,9 +334,26 @@ void Assembly::build_signals(Document& doc) {
            fmt::format("unknown state '{}'; expected one of {}", name, join(state_names)));
     given[i] = value;
   }
+  if (growth.self_stepping) {
+    // No derivatives, so no steady state: a state not given starts at the
+    // plant's own start value, its describe() "guess" (an FMU's start).
+    const auto& listed = plant_description.at("states");
+    for (std::size_t i = 0; i < given.size(); ++i) {
+      if (given[i]) continue;
+      if (listed[i].contains("guess")) {
+        given[i] = state_descriptions[i].guess;
+        continue;
+      }
+      fail(doc, doc.json.at("plant").contains("initial") ? "/plant/initial" : "/plant",
+           fmt::format("plant '{}' steps itself and has no steady state to solve for, and gives no start value "
+                       "(\"guess\") for state '{}'; give it under plant.initial",
+                       config.plant_plugin, state_names[i]));
+    }
+  }
   try {
     initial_state = arcmas::initial_state(*system, state_descriptions, given, initial_commands,
-                                          plant_has_steady_state(plant_description), config.plant_plugin);
+                                          !growth.self_stepping && plant_has_steady_state(plant_description),
+                                          config.plant_plugin);
   } catch (const InitialStateError& e) {
     fail(doc, doc.json.at("plant").contains("initial") ? "/plant/initial" : "/plant", e.what());
   }
@@ -312,8 +366,10 @@ void Assembly::build_columns() {
   names = {"t"};
   c.states = names.size();
   names.insert(names.end(), state_names.begin(), state_names.end());
+  names.insert(names.end(), output_names.begin(), output_names.end());  // beside the states
   c.measured = names.size();
   for (const auto& s : state_names) names.push_back(s + "_meas");
+  for (const auto& s : output_names) names.push_back(s + "_meas");
   c.commands = names.size();
   names.insert(names.end(), input_names.begin(), input_names.end());
   c.lagged = names.size();
@@ -622,6 +678,7 @@ RunState initial_run_state(const Assembly& a) {
   RunState s;
   s.x = a.initial_state;
   s.signals.assign(a.signal_names.size(), 0.0);
+  s.outputs.assign(a.output_names.size(), 0.0);
   s.proposals.assign(a.agents.size(), 0.0);
   s.modes.assign(a.agents.size(), -1);
   s.mode_names.assign(a.agents.size(), std::string{});

@@ -71,6 +71,10 @@ class Assembly {
   std::unique_ptr<PlantInstance> plant;
   nlohmann::json plant_description;
   std::vector<std::string> state_names, input_names, disturbance_names, schedule_names;
+  /** What describe() says of the plant ABI's optional growth (outputs,
+   *  events, a plant that steps itself). */
+  PlantGrowth growth;
+  std::vector<std::string> output_names;  // signals that are not states (describe() "outputs")
   std::vector<StateDescription> state_descriptions;  // per state, as describe() gives it
   std::vector<InputInfo> inputs;                     // per MV: unit, format, range (signal_info.hpp)
   nlohmann::json signal_info;                        // {"<signal>": {unit, format}} for every observed signal
@@ -80,10 +84,11 @@ class Assembly {
   std::vector<double> initial_commands;  // per MV, at t = 0
   std::vector<double> initial_state;     // plant states then lag states
 
-  // What agents observe: measured states, then disturbances, then schedules.
+  // What agents observe: measured states, then measured outputs, then
+  // disturbances, then schedules.
   std::vector<std::string> signal_names;
-  std::size_t first_disturbance_signal{0}, first_schedule_signal{0};
-  std::vector<double> noise_sigma;  // per state
+  std::size_t first_output_signal{0}, first_disturbance_signal{0}, first_schedule_signal{0};
+  std::vector<double> noise_sigma;  // per measured signal: states, then outputs
   std::vector<std::uint64_t> noise_key;
 
   std::unique_ptr<LlmRouter> router;

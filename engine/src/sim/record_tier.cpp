@@ -34,6 +34,11 @@ void RecordTier::update_columns(SimTime t) {
     v[c.states + i] = s_.x[i];
     v[c.measured + i] = s_.signals[i];
   }
+  // The outputs sit beside the states, true and measured (sample_tier.hpp).
+  for (std::size_t k = 0; k < in_.n_outputs; ++k) {
+    v[c.states + in_.n_states + k] = s_.outputs[k];
+    v[c.measured + in_.n_states + k] = s_.signals[in_.n_states + k];
+  }
   const auto& cmd = in_.system->commands();
   for (std::size_t i = 0; i < cmd.size(); ++i) v[c.commands + i] = cmd[i];
   for (std::size_t k = 0; k < c.lagged_inputs.size(); ++k)
@@ -66,6 +71,7 @@ std::unique_ptr<Tier> make_record_tier(const TierSetting& s) {
   in.columns = &a.columns;
   in.system = a.system.get();
   in.n_states = a.state_names.size();
+  in.n_outputs = a.output_names.size();
   in.n_disturbances = a.disturbance_names.size();
   in.n_schedules = a.schedule_names.size();
   in.first_disturbance = a.first_disturbance_signal;

@@ -23,7 +23,7 @@ struct RecordSources {
   SimTime sample_period{0}, record_period{0};
   const ColumnLayout* columns{nullptr};
   const PlantSystem* system{nullptr};  // the commands, and where the lags' states sit
-  std::size_t n_states{0}, n_disturbances{0}, n_schedules{0};
+  std::size_t n_states{0}, n_outputs{0}, n_disturbances{0}, n_schedules{0};
   std::size_t first_disturbance{0}, first_schedule{0};
   std::vector<std::string> mvs;       // the plant's inputs, for the winner columns
   std::vector<std::string> elements;  // what may win an MV, as the arbiter names them

@@ -13,7 +13,8 @@ namespace arcmas {
 
 struct RunState {
   std::vector<double> x;                // plant states, then actuator-lag states
-  std::vector<double> signals;          // measured states, disturbances, schedules
+  std::vector<double> signals;          // measured states and outputs, disturbances, schedules
+  std::vector<double> outputs;          // the plant's outputs at the last sample, noise-free
   std::vector<double> proposals;        // per agent, held until its next poll
   std::vector<int32_t> modes;           // per agent, -1 when it reports none
   std::vector<std::string> mode_names;  // per agent, "" when it names none

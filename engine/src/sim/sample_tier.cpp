@@ -14,8 +14,9 @@ void SampleTier::schedule(EventQueue& queue, int kind, SimTime start, SimTime) {
 void SampleTier::handle(const Event& event, EventQueue&) {
   const SimTime t = event.t_us;
   const bool noisy = t >= 0;
+  if (in_.n_outputs > 0) in_.system->outputs(to_seconds(t), s_.x.data(), s_.outputs.data());
   for (std::size_t i = 0; i < in_.noise_sigma.size(); ++i) {
-    double y = s_.x[i];
+    double y = i < in_.n_states ? s_.x[i] : s_.outputs[i - in_.n_states];
     if (noisy && in_.noise_sigma[i] > 0) y += in_.noise_sigma[i] * gaussian(in_.seed, in_.noise_key[i], t);
     s_.signals[i] = y;
   }
@@ -34,6 +35,8 @@ std::unique_ptr<Tier> make_sample_tier(const TierSetting& s) {
   in.noise_sigma = a.noise_sigma;
   in.noise_key = a.noise_key;
   in.system = a.system.get();
+  in.n_states = a.state_names.size();
+  in.n_outputs = a.output_names.size();
   in.first_disturbance = a.first_disturbance_signal;
   in.first_schedule = a.first_schedule_signal;
   for (const auto& p : a.schedule_profiles) in.schedules.push_back(p.get());

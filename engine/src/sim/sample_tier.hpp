@@ -1,6 +1,8 @@
-// The regulatory sample: every sample period, the measured states (true
-// state plus counter-based noise from t = 0 on), the disturbances and the
-// schedules become the signals the agents and the arbiter see.
+// The regulatory sample: every sample period, the measured states and
+// outputs (true value plus counter-based noise from t = 0 on), the
+// disturbances and the schedules become the signals the agents and the
+// arbiter see. A plant's outputs are computed here, from the states at the
+// sample, and kept noise-free in RunState::outputs for the record.
 #pragma once
 
 #include <cstdint>
@@ -15,13 +17,15 @@
 namespace arcmas {
 
 /** What the sample tier reads. The signals are laid out as the run's:
- *  measured states from 0, then the disturbances, then the schedules. */
+ *  measured states from 0, then the measured outputs, then the
+ *  disturbances, then the schedules. */
 struct SampleSources {
   SimTime period{0};
   std::uint64_t seed{0};
-  std::vector<double> noise_sigma;       // per measured state
-  std::vector<std::uint64_t> noise_key;  // per measured state
-  const PlantSystem* system{nullptr};    // the disturbances' values
+  std::vector<double> noise_sigma;       // per measured signal (states, then outputs)
+  std::vector<std::uint64_t> noise_key;  // per measured signal
+  PlantSystem* system{nullptr};          // the disturbances' values, the outputs
+  std::size_t n_states{0}, n_outputs{0};
   std::size_t first_disturbance{0}, first_schedule{0};
   std::vector<const Profile*> schedules;
 };

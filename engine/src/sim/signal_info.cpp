@@ -93,6 +93,25 @@ std::vector<SignalInfo> read_disturbance_infos(const nlohmann::json& described, 
   return out;
 }
 
+std::vector<OutputInfo> read_output_infos(const nlohmann::json& described, const std::string& plugin) {
+  std::vector<OutputInfo> out;
+  for (const auto& e : described.value("outputs", nlohmann::json::array())) {
+    if (!e.is_object() || !e.contains("name") || !e.at("name").is_string() || e.at("name").get<std::string>().empty())
+      throw std::runtime_error(
+          fmt::format("plant '{}': each entry of describe() \"outputs\" needs a \"name\", got {}", plugin, e.dump()));
+    const std::string where = fmt::format("plant '{}' output '{}'", plugin, e.at("name").get<std::string>());
+    check_keys(e, {"name", "unit", "format", "min", "max"}, where);
+    OutputInfo o;
+    o.signal = read_common(e, where);
+    if (e.contains("min")) o.min = finite_number(e, "min", where);
+    if (e.contains("max")) o.max = finite_number(e, "max", where);
+    if (o.min && o.max && !(*o.min < *o.max))
+      throw std::runtime_error(fmt::format("{}: 'min' ({}) must be below 'max' ({})", where, *o.min, *o.max));
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
 nlohmann::json signal_info_json(const std::vector<SignalInfo>& signals) {
   nlohmann::json out = nlohmann::json::object();
   for (const auto& s : signals) out[s.name] = {{"unit", s.unit}, {"format", s.format}};

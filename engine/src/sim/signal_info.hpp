@@ -46,6 +46,15 @@ std::vector<InputInfo> read_input_infos(const nlohmann::json& described, const s
  *  caller reads); unknown keys are std::runtime_error. */
 std::vector<SignalInfo> read_disturbance_infos(const nlohmann::json& described, const std::string& plugin);
 
+/** The plant's outputs (describe() "outputs", signals that are not states):
+ *  name, unit, format, and an optional range min/max (kept for the signal
+ *  table); unknown keys or a bad value are std::runtime_error. */
+struct OutputInfo {
+  SignalInfo signal;
+  std::optional<double> min, max;
+};
+std::vector<OutputInfo> read_output_infos(const nlohmann::json& described, const std::string& plugin);
+
 /** {"<signal>": {"unit", "format"}} as the contexts carry it. */
 nlohmann::json signal_info_json(const std::vector<SignalInfo>& signals);
 /** {"<mv>": {"unit", "format", "min", "max"}} as the contexts carry it. */

@@ -33,6 +33,8 @@ std::vector<SignalRow> signal_rows(const nlohmann::json& described, const std::s
   std::vector<SignalRow> rows;
   for (const auto& s : read_state_descriptions(described, plugin))
     rows.push_back({s.name, "state", s.unit, range_text(s.min, s.max), ""});
+  for (const auto& o : read_output_infos(described, plugin))
+    rows.push_back({o.signal.name, "output", o.signal.unit, range_text(o.min, o.max), ""});
   const auto inputs = read_input_infos(described, plugin);
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const auto& in = inputs[i];

@@ -1,5 +1,5 @@
 // The signals a plant declares, one row each, as `arcmas describe` shows
-// them: name, category (state, input, disturbance, schedule), unit, range
+// them: name, category (state, output, input, disturbance, schedule), unit, range
 // and nominal value. Read from the plant's describe() with the same readers
 // the assembly uses, so that what is shown is what a run would take; the
 // schedules come from a scenario, since a plant has none of its own.
@@ -14,7 +14,7 @@ namespace arcmas {
 
 struct SignalRow {
   std::string name;
-  std::string category;  // "state", "input", "disturbance" or "schedule"
+  std::string category;  // "state", "output", "input", "disturbance" or "schedule"
   std::string unit;
   std::string range;    // "0 to 100", "≥ 0", "" when none is declared
   std::string nominal;  // "" when none is declared

@@ -12,6 +12,7 @@
 #include <spdlog/logger.h>
 
 #include "base/errors.hpp"
+#include "plant/plant_integrator.hpp"
 #include "sim/tier_list.hpp"
 
 namespace arcmas {
@@ -97,7 +98,8 @@ RunStats Simulation::run(Recorder* rec, const std::atomic<bool>* stop, const Pro
   for (auto& agent : a.agents) agent.instance->applied(start, a.initial_commands[agent.mv]);
   a.system->set_commands(a.initial_commands);
   a.system->refresh_disturbances(start);
-  auto integrator = Integrator::create(a.config.solver, *a.system, to_seconds(start), state_.x.data());
+  // Before the first sample: a plant with events handles its first one here.
+  auto integrator = make_plant_integrator(a.config.solver, *a.system, to_seconds(start), state_.x.data());
   state_.reinit = false;
 
   RunStats stats;
