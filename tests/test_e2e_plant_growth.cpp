@@ -195,6 +195,38 @@ solver: {method: cvode_bdf}
   CHECK_FALSE(std::filesystem::exists(tmp.path() / "claim"));
 }
 
+TEST_CASE("what describe() says of outputs, events and stepping is checked against the plant's functions") {
+  TempDir tmp("growth-growth");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"event_indicators": 2})",
+       "describe() declares 2 event indicators but the plugin has no event_indicators() function"},
+      {R"({"event_indicators": -1})", "describe() \"event_indicators\" must be a whole number >= 0, got -1"},
+      {R"({"stepping": "self"})", "describe() says \"stepping\": \"self\" but the plugin has no do_step() function"},
+      {R"({"stepping": "fmu"})", "describe() \"stepping\" must be \"self\" or \"host\", got \"fmu\""},
+      {R"({"outputs": []})", "has an outputs() function but describe() lists no \"outputs\""},
+      {R"({"outputs": [{"name": "x"}]})", "output 'x' has the name of another of its signals"},
+      {R"({"outputs": [{"name": "n", "colour": "red"}]})", "output 'n': unknown key 'colour' in describe()"},
+  };
+  for (const auto& [extra, message] : cases) {
+    INFO(extra);
+    nlohmann::json params = {{"describe_extra", extra}};
+    const auto yaml = write_run(tmp, "stair", fmt::format(R"(duration: 10 s
+sample_period: 0.5 s
+plant:
+  plugin: staircase_plant
+  params: {}
+  initial: {{x: 0}}
+solver: {{method: cvode_bdf}}
+)",
+                                                          params.dump()));
+    const auto r = run(tmp, yaml, "bad");
+    CHECK(r.exit_code == 2);
+    CHECK_THAT(r.output, Catch::Contains("stair.yaml:6:3: plant.plugin: plant 'staircase_plant'") &&
+                             Catch::Contains(message));
+    CHECK_FALSE(std::filesystem::exists(tmp.path() / "bad"));
+  }
+}
+
 TEST_CASE("a plant that ends the run at an event, or asks for a time event in its past, fails the run") {
   TempDir tmp("growth-terminate");
   auto yaml = write_run(tmp, "stair", R"(duration: 10 s
