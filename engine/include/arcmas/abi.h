@@ -182,11 +182,16 @@ typedef struct arcmas_plant_event {
   /** Nonzero: x was reset; the host restarts its integrator from it. */
   int32_t states_changed;
   /** Nonzero: next_time_s holds the plant's next time event (a time > t);
-   *  the host stops the integration there and calls event_update. */
+   *  the host stops the integration there and calls event_update. Each
+   *  reply replaces the one before, so a plant repeats its next time event
+   *  in every reply (also after a state event); zero cancels it. The time
+   *  is taken as the exact double, not rounded to the engine's
+   *  microsecond clock; one that equals an instant of the run is handled
+   *  before that instant's samples, which see the plant after it. */
   int32_t has_next_time;
   double next_time_s;
   /** Nonzero: the model asks to end the run; the run fails with the
-   *  plant's last error as its message. */
+   *  plant's last error as its message ("no reason given" without one). */
   int32_t terminate;
 } arcmas_plant_event;
 
@@ -211,7 +216,8 @@ typedef struct arcmas_plant_vtable {
    *  "max" (a solved steady state outside them is refused). Any other key
    *  of a state, input or disturbance is an error. "steady_state": false at the top level says the plant has
    *  none to solve for (e.g. a pure integrator): the scenario must then give
-   *  every state under plant.initial. */
+   *  every state under plant.initial. The top level may also say "outputs",
+   *  "event_indicators" and "stepping" (see the optional functions below). */
   const char* (*describe)(arcmas_instance);
   /** Required. dx/dt at time t [s] for states x, applied inputs u,
    *  disturbances d. */
@@ -233,22 +239,27 @@ typedef struct arcmas_plant_vtable {
   /** Optional: signals that are not states. describe() lists them under
    *  "outputs": [{"name","unit"}] (an entry may give "format", "min",
    *  "max"); this writes one value per listed output at (t, x, u, d), in
-   *  that order. The host calls it wherever it reads the signals (samples,
-   *  observations, metrics, prompts), always after the states at t are
-   *  known. */
+   *  that order. The host calls it at every sample, after the states at
+   *  that time are known; the outputs then are signals beside the states
+   *  everywhere (observations, noise, trajectory columns <name> and
+   *  <name>_meas, metrics, figures, prompts). Present exactly when
+   *  describe() lists outputs. */
   int32_t (*outputs)(arcmas_instance, double t, const double* x, const double* u,
                      const double* d, double* y);
   /** Optional: event indicators. describe() gives their number as
-   *  "event_indicators": n (default 0). A state event is due where any z_i
-   *  changes sign between two points of the integration; the host locates
-   *  it and calls event_update there. */
+   *  "event_indicators": n (default 0); n > 0 needs event_update too. A
+   *  state event is due where any z_i changes sides (z_i > 0 against
+   *  z_i <= 0) between two points of the integration; the host locates it
+   *  (CVODE's and ARKODE's root-finding, a bisection to 1e-10 s for the
+   *  fixed-step methods) and calls event_update there. */
   int32_t (*event_indicators)(arcmas_instance, double t, const double* x, const double* u,
                               const double* d, double* z);
   /** Optional: handle an event at time t: a state event the host located,
    *  a time event the plant asked for, or the first call, once, at the
    *  run's start time before the first sample (where a plant reports its
    *  first time event). The plant may reset its states in x in place and
-   *  fills @p event. */
+   *  fills @p event. The host restarts its integrator after every event,
+   *  whether or not the states changed (the derivatives may jump there). */
   int32_t (*event_update)(arcmas_instance, double t, double* x, const double* u,
                           const double* d, arcmas_plant_event* event);
   /** Optional: a plant that advances itself (co-simulation). describe()
@@ -258,7 +269,16 @@ typedef struct arcmas_plant_vtable {
    *  disturbances d held over the step; the plant writes its states at
    *  t + h into x. The host gives no actuator lag to such a plant: a lag
    *  the scenario declares for it is refused (a plant that needs one
-   *  models it itself). */
+   *  models it itself). The steps lie on the grid of the scenario's
+   *  plant.communication_step (default: the sample period, which it must
+   *  divide); one may be shorter where a disturbance changes off that grid.
+   *  Such a plant handles its own events inside its steps: it declares no
+   *  event indicators and the host calls no event_update. It has no steady
+   *  state: a state not given under plant.initial starts at its describe()
+   *  "guess" (an FMU's start value), and one with neither is refused. A
+   *  failing step fails the run naming the plant, do_step, the time and
+   *  the plant's last error. Present exactly when describe() says "stepping":
+   *  "self". */
   int32_t (*do_step)(arcmas_instance, double t, double h, double* x, const double* u,
                      const double* d);
 } arcmas_plant_vtable;
