@@ -315,6 +315,12 @@ TEST_CASE("a plant that steps itself refuses a lag and a step that does not divi
   CHECK_THAT(r.output,
              Catch::Contains("plant.communication_step: 0.3 s does not divide the sample period (1 s)"));
 
+  // Nor a steady state, which it has none of.
+  yaml = write_run(tmp, "step", stepping_body("", "  initial: steady_state\n"), 6);
+  r = run(tmp, yaml, "solved");
+  CHECK(r.exit_code == 2);
+  CHECK_THAT(r.output, Catch::Contains("plant.initial: plant 'stepping_plant' steps itself and has no steady state"));
+
   // A plant the host integrates takes no communication step.
   yaml = write_run(tmp, "stair", R"(duration: 10 s
 sample_period: 0.5 s

@@ -338,7 +338,18 @@ void Assembly::build_signals(Document& doc) {
     // No derivatives, so no steady state: a state not given starts at the
     // plant's own start value, its describe() "guess" (an FMU's start).
     const auto& listed = plant_description.at("states");
+    const nlohmann::json::json_pointer initial_at("/plant/initial");
+    const nlohmann::json asked = doc.json.contains(initial_at) ? doc.json.at(initial_at) : nlohmann::json();
+    const auto refuse_solve = [&](const std::string& at) {
+      fail(doc, at,
+           fmt::format("plant '{}' steps itself and has no steady state to solve for; give a number, or leave the "
+                       "state out to start at the plant's own start value",
+                       config.plant_plugin));
+    };
+    if (asked.is_string()) refuse_solve("/plant/initial");
     for (std::size_t i = 0; i < given.size(); ++i) {
+      if (asked.is_object() && asked.contains(state_names[i]) && asked.at(state_names[i]).is_string())
+        refuse_solve(child_pointer("/plant/initial", state_names[i]));
       if (given[i]) continue;
       if (listed[i].contains("guess")) {
         given[i] = state_descriptions[i].guess;
