@@ -68,7 +68,7 @@ TEST_CASE("the bisection puts a bounce within its tolerance of the analytic time
   }
 }
 
-TEST_CASE("the first event_update runs when the integrator is made; the time events follow it") {
+TEST_CASE("the first event_update runs when the integrator is made, and the time events follow it") {
   Fixture f("staircase_plant", "{period: 0.3}", 1);
   double x[1] = {0.0};
   auto integ = make_plant_integrator(rk4(1.0), *f.system, 0.0, x);

@@ -256,7 +256,7 @@ TEST_CASE("an unknown name lists the folders searched and the plugins available"
   CHECK_THAT(msg, Contains("/no/such/folder (absent)"));
   CHECK_THAT(msg, Contains(kFixtures.string() + ",") || Contains(kFixtures.string() + ")"));
   // The fixtures are listed, sorted, without their suffix.
-  CHECK_THAT(msg, Contains("bad_abi, bad_struct_size, bad_vtable_size, c_operator"));
+  CHECK_THAT(msg, Contains("bad_abi, bad_struct_size, bad_vtable_size, bouncing_ball, c_operator"));
   const auto names = loader.available();
   CHECK(std::is_sorted(names.begin(), names.end()));
 }
