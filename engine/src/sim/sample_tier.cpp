@@ -15,8 +15,10 @@ void SampleTier::handle(const Event& event, EventQueue&) {
   const SimTime t = event.t_us;
   const bool noisy = t >= 0;
   if (in_.n_outputs > 0) in_.system->outputs(to_seconds(t), s_.x.data(), s_.outputs.data());
+  // The measured signals are the states, then the outputs.
+  const std::size_t n_states = in_.noise_sigma.size() - in_.n_outputs;
   for (std::size_t i = 0; i < in_.noise_sigma.size(); ++i) {
-    double y = i < in_.n_states ? s_.x[i] : s_.outputs[i - in_.n_states];
+    double y = i < n_states ? s_.x[i] : s_.outputs[i - n_states];
     if (noisy && in_.noise_sigma[i] > 0) y += in_.noise_sigma[i] * gaussian(in_.seed, in_.noise_key[i], t);
     s_.signals[i] = y;
   }
@@ -35,7 +37,6 @@ std::unique_ptr<Tier> make_sample_tier(const TierSetting& s) {
   in.noise_sigma = a.noise_sigma;
   in.noise_key = a.noise_key;
   in.system = a.system.get();
-  in.n_states = a.state_names.size();
   in.n_outputs = a.output_names.size();
   in.first_disturbance = a.first_disturbance_signal;
   in.first_schedule = a.first_schedule_signal;

@@ -25,7 +25,7 @@ struct SampleSources {
   std::vector<double> noise_sigma;       // per measured signal (states, then outputs)
   std::vector<std::uint64_t> noise_key;  // per measured signal
   PlantSystem* system{nullptr};          // the disturbances' values, the outputs
-  std::size_t n_states{0}, n_outputs{0};
+  std::size_t n_outputs{0};              // the last n_outputs measured signals are outputs
   std::size_t first_disturbance{0}, first_schedule{0};
   std::vector<const Profile*> schedules;
 };
