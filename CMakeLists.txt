@@ -76,6 +76,7 @@ add_custom_target(arcmas_programs)
 add_subdirectory(engine)
 add_subdirectory(plugins)
 add_subdirectory(tools)
+add_subdirectory(python)
 
 if(ARCMAS_BUILD_TESTS)
   add_subdirectory(tests)

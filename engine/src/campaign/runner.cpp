@@ -1,5 +1,6 @@
 #include "campaign/runner.hpp"
 
+#include "base/install_layout.hpp"
 #include "run/clock_text.hpp"
 
 #include <fcntl.h>
@@ -215,7 +216,7 @@ class Progress {
 
 }  // namespace
 
-std::filesystem::path self_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }
+std::filesystem::path self_executable() { return arcmas_executable(); }
 
 unsigned default_jobs() {
   const unsigned n = std::thread::hardware_concurrency();

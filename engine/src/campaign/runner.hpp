@@ -43,7 +43,8 @@ struct RunnerOptions {
   std::string label{"runs"};         // the progress line's first word
 };
 
-/** This process's executable (/proc/self/exe). */
+/** The arcmas executable this process acts for (base/install_layout.hpp:
+ *  its own, or the one a hosting process named). */
 std::filesystem::path self_executable();
 
 /** The number of workers `jobs = 0` means: std::thread::hardware_concurrency, at least 1. */

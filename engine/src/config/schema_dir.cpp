@@ -21,6 +21,8 @@ std::filesystem::path schema_dir() {
                         ": no run.schema.json there; point it at a schemas/ folder of arcmas, or unset it");
     return env;
   }
+  // A hosting process (the Python module) names its arcmas's schemas.
+  if (const auto* home = engine_home(); home && !home->schema_dir.empty()) return home->schema_dir;
   // An installed arcmas reads the schemas installed with it (share/arcmas/
   // schemas beside bin/), wherever its prefix was moved, and no others; the
   // build tree has none there and reads the source tree's.

@@ -166,6 +166,8 @@ PluginLoader::PluginLoader() {
   // install_layout.hpp) searches nothing else of its own; a build-tree
   // binary, which has no such folder (a missing folder is skipped), goes on
   // to the build tree's plugins and the configured prefix's.
+  // A hosting process (the Python module) names its arcmas's plugin folder.
+  if (const auto* home = engine_home()) dirs_.push_back(home->plugin_dir);
   if (const auto exe = executable_dir()) dirs_.push_back((*exe / build_info::plugin_dir_from_bin()).lexically_normal());
   if (!running_installed()) {
     dirs_.emplace_back(build_info::build_plugin_dir());

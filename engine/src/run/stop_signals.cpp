@@ -12,13 +12,17 @@ extern "C" void on_stop_signal(int) { g_stop.store(true); }
 
 StopSignals::StopSignals() {
   g_stop.store(false);
-  old_int_ = std::signal(SIGINT, on_stop_signal);
-  old_term_ = std::signal(SIGTERM, on_stop_signal);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;  // what signal() gave before: no system call of the run fails with EINTR
+  sigaction(SIGINT, &sa, &old_int_);
+  sigaction(SIGTERM, &sa, &old_term_);
 }
 
 StopSignals::~StopSignals() {
-  std::signal(SIGINT, old_int_);
-  std::signal(SIGTERM, old_term_);
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
 }
 
 const std::atomic<bool>* StopSignals::flag() const { return &g_stop; }

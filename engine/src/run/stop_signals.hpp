@@ -1,9 +1,12 @@
 // SIGINT and SIGTERM while one run is running: they ask it to stop at the
-// next event, and the handlers in force before are restored afterwards.
+// next event, and the handlers in force before are restored afterwards,
+// with their flags and masks (a hosting interpreter's, such as Python's,
+// come back as they were).
 #pragma once
 
+#include <signal.h>
+
 #include <atomic>
-#include <csignal>
 
 namespace arcmas {
 
@@ -20,9 +23,8 @@ class StopSignals {
   bool stopped() const { return flag()->load(); }
 
  private:
-  using Handler = void (*)(int);
-  Handler old_int_;
-  Handler old_term_;
+  struct sigaction old_int_ {};
+  struct sigaction old_term_ {};
 };
 
 }  // namespace arcmas
