@@ -4,6 +4,8 @@ import re
 
 # "file:line:col: key: message", as every located bad-input line reads.
 _LOCATED = re.compile(r"^(?P<file>.*?):(?P<line>\d+):(?P<column>\d+): (?P<rest>.*)$", re.S)
+# "--set key=value: key: message", a command-line override's.
+_OVERRIDE = re.compile(r"^(?P<file>--set [^:]*): (?P<rest>.*)$", re.S)
 
 
 class ArcmasError(Exception):
@@ -21,11 +23,12 @@ class ConfigError(ArcmasError):
         super().__init__(message)
         self.message = message
         self.file = self.line = self.column = self.key = None
-        m = _LOCATED.match(message)
+        m = _LOCATED.match(message) or _OVERRIDE.match(message)
         if m:
             self.file = m.group("file")
-            self.line = int(m.group("line"))
-            self.column = int(m.group("column"))
+            if "line" in m.groupdict():
+                self.line = int(m.group("line"))
+                self.column = int(m.group("column"))
             key, sep, _ = m.group("rest").partition(": ")
             self.key = key if sep else None
 
@@ -47,3 +50,7 @@ class Interrupted(RunError, KeyboardInterrupt):
     """SIGINT (Ctrl-C) or SIGTERM stopped the run at its next event: its
     manifest says "interrupted", its files end at whole lines. A
     KeyboardInterrupt too, so that a notebook or script stops as usual."""
+
+
+for _cls in (ArcmasError, ConfigError, RunError, Interrupted):
+    _cls.__module__ = "arcmas"
