@@ -1,6 +1,7 @@
 """A run directory read into memory: the Run object."""
 
 import json
+import mmap
 import os
 from collections.abc import Mapping
 
@@ -15,15 +16,29 @@ _CASSETTE = "llm/calls.jsonl"
 _TRAJECTORY = "trajectory.csv"
 
 
-def _parse_jsonl(text):
+def _parse_jsonl(data):
+    text = bytes(data).decode("utf-8", errors="replace")
     return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
 def columns_of(text):
-    """The columns of a CSV text as arcmas writes it: a list of (name,
-    values), the values a float64 array where every field is a number (an
-    empty field NaN), else a list of str."""
+    """The columns of a CSV text (str or bytes-like) as arcmas writes it: a
+    list of (name, values), the values a float64 array where every field is
+    a number (an empty field NaN), else a list of str."""
     return _arcmas.parse_csv(text.encode() if isinstance(text, str) else text)
+
+
+def _whole_lines(path):
+    """A plain output file as far as its last whole line, mapped, not copied:
+    the mapping outlives the file, so a run's private folder can be removed
+    while its Run still reads it. (bytes-like, ends at a whole line)."""
+    with open(path, "rb") as f:
+        size = os.fstat(f.fileno()).st_size
+        if size == 0:
+            return b"", True
+        mapped = mmap.mmap(f.fileno(), size, access=mmap.ACCESS_READ)
+    whole = mapped.rfind(b"\n") + 1
+    return memoryview(mapped)[:whole], whole == size
 
 
 def records_of(columns):
@@ -150,7 +165,8 @@ class Run:
     def file_text(self, name):
         """The text of output @p name ("trajectory.csv", "agents/tc_5.jsonl",
         ...) as far as its last whole line, decompressed; None if absent."""
-        return self._texts.get(name)
+        data = self._texts.get(name)
+        return None if data is None else bytes(data).decode("utf-8", errors="replace")
 
     def __repr__(self):
         m = self.manifest
@@ -194,10 +210,17 @@ def read_run(run_dir, keep_dir=True, metrics=None):
                 metrics = json.load(f)
     texts, short = {}, {}
     for name in _output_names(run_dir):
+        plain = os.path.join(run_dir, name)
+        if os.path.isfile(plain):
+            texts[name], ended = _whole_lines(plain)
+            if ended:
+                continue
+        # Compressed, or plain with a torn last line: the engine's reader
+        # decodes it and says how it stops short.
         out = _arcmas.read_output(run_dir, name)
         if out is None:
             continue
-        texts[name] = out["text"].decode("utf-8", errors="replace")
+        texts[name] = out["text"]
         if out["short"]:
             short[name] = out["short"]
     return Run(os.path.abspath(run_dir) if keep_dir else None, manifest, metrics, texts, short)

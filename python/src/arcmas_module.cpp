@@ -265,8 +265,9 @@ bool parse_double(std::string_view s, double& v) {
 // The columns of a CSV text as arcmas writes it (output/csv_field.hpp): a
 // list of (name, values), the values a float64 array where every non-empty
 // field of the column is a number (an empty one is NaN), else a list of str.
-py::list parse_csv(const py::bytes& data) {
-  const std::string_view text = data;
+py::list parse_csv(const py::buffer& data) {
+  const py::buffer_info buf = data.request();
+  const std::string_view text(static_cast<const char*>(buf.ptr), static_cast<std::size_t>(buf.size * buf.itemsize));
   std::vector<std::string> names;
   std::vector<std::vector<std::string>> fields;
   {
