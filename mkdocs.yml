@@ -21,6 +21,7 @@ nav:
       - The run directory: outputs.md
       - Campaigns and clusters: campaigns.md
       - Auditing a run: auditing.md
+      - arcmas from Python: python.md
       - LLM agents and prompts: llm.md
       - Metrics: metrics.md
       - Solvers: solvers.md

@@ -20,6 +20,10 @@
 # parallel: GNU parallel, which runs the slurm/parallel.sh that
 # `sweep --emit-slurm` writes (tests run it on a hostile --out, and its
 # shards at once into one directory).
+# The Python module (python/): pybind11-dev and python3-dev build it against
+# Debian's python3, python3-numpy holds its trajectories, python3-pandas its
+# tables, python3-pytest runs its tests; they are in both sets, since the
+# module is built with the CLI.
 # Run as root (or through sudo). Nothing else is downloaded.
 set -euo pipefail
 tests=0
@@ -32,7 +36,8 @@ export DEBIAN_FRONTEND=noninteractive
 build=(build-essential cmake pkg-config binutils
        libsundials-dev libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev
        nlohmann-json3-dev libvalijson-dev libcli11-dev libcurl4-openssl-dev
-       zlib1g-dev libzstd-dev catch2 libcpp-httplib-dev)
+       zlib1g-dev libzstd-dev catch2 libcpp-httplib-dev
+       pybind11-dev python3-dev python3-numpy python3-pandas python3-pytest)
 test=(libbenchmark-dev python3 python3-matplotlib python3-pandas python3-zstandard
       clang libclang-rt-14-dev chromium slurm-wlm munge
       git python3-numpy python3-yaml locales mkdocs mkdocs-material parallel)
