@@ -20,7 +20,7 @@ from . import _arcmas
 from ._errors import ArcmasError, ConfigError, Interrupted, RunError
 from ._records import Run, Trajectory, columns_of, read_run, records_of, table_of
 
-__all__ = ["run", "load", "validate", "compare", "sweep", "collect", "home", "Run", "Trajectory",
+__all__ = ["run", "load", "validate", "compare", "sweep", "collect", "frame", "home", "Run", "Trajectory",
            "Collection", "ArcmasError", "ConfigError", "RunError", "Interrupted"]
 
 __version__ = _arcmas.home()["version"]
@@ -30,6 +30,14 @@ def home():
     """Where this module's arcmas is: its executable (for compare's and
     sweep's workers), plugin and schema folders, and whether it is installed."""
     return _arcmas.home()
+
+
+def frame(records):
+    """A log (a list of dicts, such as run.agents["tc_5"]) as a pandas
+    DataFrame, nested keys flattened ("detail.u_rule")."""
+    import pandas as pd
+
+    return pd.json_normalize(records)
 
 
 def _value_text(value):
@@ -186,7 +194,8 @@ def compare(scenario, architectures, set=None, seeds=None, jobs=0, out=None, for
         if r["status"] == "bad_input":
             raise ConfigError(r["error"])
         if r["status"] != "complete":
-            raise RunError(r["error"], dir=where.path if where.kept else None)
+            kind = Interrupted if r["interrupted"] else RunError
+            raise kind(r["error"], dir=where.path if where.kept else None)
         table = table_of(_read_table(os.path.join(where.path, "table.csv")))
         if hasattr(table, "attrs") and where.kept:
             table.attrs["dir"] = where.path
@@ -240,5 +249,6 @@ def sweep(campaign, jobs=0, out=None, shard=None, verify=False, progress=False):
         if r["status"] == "bad_input":
             raise ConfigError(r["error"])
         if r["status"] != "complete":
-            raise RunError(r["error"], dir=where.path if where.kept else None)
+            kind = Interrupted if r["interrupted"] else RunError
+            raise kind(r["error"], dir=where.path if where.kept else None)
         return _collect(where.path, None, where.kept)

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -27,6 +28,7 @@
 #include "base/run_status.hpp"
 #include "campaign/campaign.hpp"
 #include "campaign/compare.hpp"
+#include "campaign/runner.hpp"
 #include "campaign/sweep.hpp"
 #include "codec/output_file.hpp"
 #include "config/document.hpp"
@@ -109,6 +111,14 @@ std::string config_problem(Body&& body) {
   return problem;
 }
 
+// One engine call at a time per process: a run's stop handlers and the
+// runner's signal forwarding are process-wide. A second Python thread's
+// call waits here, without the GIL.
+std::mutex& engine_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 py::dict run(const fs::path& scenario, const fs::path& architecture, const std::vector<std::string>& overrides,
              std::optional<std::uint64_t> seed, const fs::path& out, bool force) {
   arcmas::RunRequest req;
@@ -121,6 +131,7 @@ py::dict run(const fs::path& scenario, const fs::path& architecture, const std::
   arcmas::RunOutcome r;
   {
     py::gil_scoped_release released;
+    const std::lock_guard<std::mutex> one_at_a_time(engine_mutex());
     r = arcmas::run_experiment(req);
   }
   py::dict d;
@@ -172,9 +183,12 @@ py::dict compare(const fs::path& scenario, const std::vector<fs::path>& architec
   req.command_line = "arcmas.compare(...) from Python";
   req.progress = progress ? stderr : nullptr;
   arcmas::CompareOutcome r;
+  bool interrupted = false;
   {
     py::gil_scoped_release released;
+    const std::lock_guard<std::mutex> one_at_a_time(engine_mutex());
     r = arcmas::run_compare(req);
+    interrupted = arcmas::runner_interrupted();
   }
   py::dict d;
   d["status"] = status_name(r.status);
@@ -183,6 +197,7 @@ py::dict compare(const fs::path& scenario, const std::vector<fs::path>& architec
   d["failed"] = r.failed;
   d["error"] = r.error;
   d["figures_note"] = r.figures_note;
+  d["interrupted"] = interrupted;
   return d;
 }
 
@@ -205,9 +220,12 @@ py::dict sweep(const fs::path& campaign, const fs::path& out, unsigned jobs, con
     }
   }
   arcmas::SweepOutcome r;
+  bool interrupted = false;
   {
     py::gil_scoped_release released;
+    const std::lock_guard<std::mutex> one_at_a_time(engine_mutex());
     r = arcmas::run_sweep(req);
+    interrupted = arcmas::runner_interrupted();
   }
   d["status"] = status_name(r.status);
   d["error"] = r.error;
@@ -218,6 +236,7 @@ py::dict sweep(const fs::path& campaign, const fs::path& out, unsigned jobs, con
   d["ran"] = r.ran;
   d["failed"] = r.failed;
   d["in_use"] = r.in_use;
+  d["interrupted"] = interrupted;
   return d;
 }
 

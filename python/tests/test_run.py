@@ -116,3 +116,51 @@ def test_set_takes_python_values():
     assert r.manifest["overrides"] == ["duration=600", "agents.tc_5.params.rate_max=5.5"]
     with pytest.raises(ValueError):
         arcmas.run(scenario("case_iib"), scenario("rule_mas"), seed=-1)
+
+
+def test_the_gil_is_released_while_the_engine_runs(tmp_path):
+    import threading
+    import time
+
+    from arcmas import _arcmas
+
+    stamps = []
+    stop = threading.Event()
+
+    def tick():
+        while not stop.is_set():
+            stamps.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=tick)
+    t.start()
+    try:
+        # The engine alone, without the Python that reads its files.
+        t0 = time.perf_counter()
+        r = _arcmas.run(str(scenario("mixed_4day")), str(scenario("arc")), ["outputs.level=metrics"], None,
+                        str(tmp_path / "r"), False)
+        t1 = time.perf_counter()
+    finally:
+        stop.set()
+        t.join()
+    assert r["status"] == "complete" and t1 - t0 > 0.05
+    # Were the GIL held, the ticking thread would stand still meanwhile.
+    middle = [s for s in stamps if t0 + 0.25 * (t1 - t0) < s < t1 - 0.25 * (t1 - t0)]
+    assert len(middle) > 10, (len(middle), t1 - t0)
+
+
+def test_runs_from_two_threads_give_the_sequential_numbers():
+    from concurrent.futures import ThreadPoolExecutor
+
+    alone = in_process().metrics
+    with ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda _: in_process().metrics, range(2)))
+    for m in results:
+        same_bits(m, alone)
+
+
+def test_a_log_as_a_frame(cli_run):
+    r = arcmas.load(cli_run)
+    f = arcmas.frame(r.agents["tc_5"])
+    assert len(f) == len(r.agents["tc_5"]) and "detail.u_rule" in f.columns
+    assert f["u"].tolist() == [rec["u"] for rec in r.agents["tc_5"]]
