@@ -146,7 +146,7 @@ def validate(*files, set=None, seed=None):
         raise TypeError("validate: give at least one file")
     overrides = _overrides(set, None)
     seed = _seed(seed)
-    keys = [set_ for set_ in (frozenset(_arcmas.top_keys(f)) for f in files)]
+    keys = [frozenset(_arcmas.top_keys(f)) for f in files]
     pair = (len(files) == 2 and "scenario" in keys[0] and "architecture" not in keys[0]
             and "architecture" in keys[1] and "scenario" not in keys[1])
     if pair:

@@ -82,7 +82,7 @@ def _trajectory_of(columns):
             dtype.append((name, text.dtype))
             data.append(text)
     rows = len(data[0]) if data else 0
-    out = np.empty(rows, dtype=dtype)
+    out = np.empty(rows, dtype=np.dtype(dtype))
     for (name, _), values in zip(dtype, data):
         out[name] = values
     return out.view(Trajectory)
@@ -140,7 +140,7 @@ class Run:
     def trajectory(self):
         if self._trajectory is None:
             text = self._texts.get(_TRAJECTORY)
-            self._trajectory = _trajectory_of(columns_of(text)) if text else np.empty(0).view(Trajectory)
+            self._trajectory = _trajectory_of(columns_of(text) if text else [])
         return self._trajectory
 
     def _log(self, name):

@@ -73,3 +73,14 @@ def test_sweep_and_collect(tmp_path, campaign):
 def test_collect_of_a_folder_without_a_campaign(tmp_path):
     with pytest.raises(arcmas.ConfigError):
         arcmas.collect(tmp_path)
+
+
+def test_validate_a_campaign(tmp_path, campaign):
+    assert arcmas.validate(campaign) is None
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(campaign.read_text().replace("seeds: [1, 2]", "seeds: [1, -2]"))
+    r = cli("validate", bad, check=False)
+    assert r.returncode == 2
+    with pytest.raises(arcmas.ConfigError) as e:
+        arcmas.validate(bad)
+    assert "error: " + str(e.value) in r.stderr and e.value.file == str(bad)

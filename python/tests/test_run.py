@@ -105,7 +105,8 @@ def test_outputs_and_compressed_files(tmp_path, cli_run):
     assert reloaded.trajectory.tobytes() == plain.trajectory.tobytes() == z.trajectory.tobytes()
     assert reloaded.agents["tc_5"] == plain.agents["tc_5"]
     m = in_process(outputs="metrics")
-    assert len(m.trajectory) == 0 and m.orchestrator == []
+    assert len(m.trajectory) == 0 and m.orchestrator == [] and m.agents == {}
+    assert m.trajectory.to_pandas().empty
     same_bits(m.metrics, plain.metrics)
 
 
