@@ -90,7 +90,7 @@ if(ARCMAS_BUILD_TESTS)
     endif()
     arcmas_add_test(NAME "python: ${_stem}" LABEL ${_label}
       COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
-              "--basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest/${_stem}" "${_test}"
+              "--basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${_stem}" "${_test}"
       PROPERTIES ENVIRONMENT
         "PYTHONPATH=${ARCMAS_PYTHON_BUILD_DIR};ARCMAS_SOURCE_DIR=${PROJECT_SOURCE_DIR};ARCMAS_BINARY_DIR=${CMAKE_BINARY_DIR};ARCMAS_EXE=$<TARGET_FILE:arcmas>;CMAKE_COMMAND=${CMAKE_COMMAND}")
   endforeach()

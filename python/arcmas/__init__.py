@@ -23,7 +23,7 @@ from ._records import Run, Trajectory, columns_of, read_run, records_of, table_o
 __all__ = ["run", "load", "validate", "compare", "sweep", "collect", "frame", "home", "Run", "Trajectory",
            "Collection", "ArcmasError", "ConfigError", "RunError", "Interrupted"]
 
-__version__ = _arcmas.home()["version"]
+__version__ = _arcmas.version()
 
 
 def home():

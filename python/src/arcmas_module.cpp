@@ -342,6 +342,7 @@ PYBIND11_MODULE(_arcmas, m) {
   m.doc() = "The arcmas engine; use the arcmas package, not this module.";
   arcmas::set_engine_home(locate_home());
   m.def("home", &home_dict);
+  m.def("version", [] { return std::string(arcmas::build_info::version()); });
   m.def("run", &run, py::arg("scenario"), py::arg("architecture"), py::arg("overrides"), py::arg("seed"),
         py::arg("out"), py::arg("force"));
   m.def("validate_run", &validate_run);

@@ -31,8 +31,8 @@ def main():
     source = os.path.dirname(os.path.dirname(here))
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=10)
-    ap.add_argument("--scenario", default=os.path.join(source, "scenarios", "cowbarn", "mixed_4day.yaml"))
-    ap.add_argument("--architecture", default=os.path.join(source, "scenarios", "cowbarn", "arc.yaml"))
+    ap.add_argument("--scenario", default=os.path.join(source, "scenarios/cowbarn", "mixed_4day.yaml"))
+    ap.add_argument("--architecture", default=os.path.join(source, "scenarios/cowbarn", "arc.yaml"))
     ap.add_argument("--arcmas", default=arcmas.home()["executable"], help="the arcmas command (default: the module's)")
     a = ap.parse_args()
     if a.repeats < 1:
