@@ -21,8 +21,9 @@ nav:
       - The run directory: outputs.md
       - Campaigns and clusters: campaigns.md
       - Auditing a run: auditing.md
+      - arcmas from Python: python.md
       - LLM agents and prompts: llm.md
-      - Python: python.md
+      - "Lever C: hysteresis and a continuous target": lever-c.md
       - Metrics: metrics.md
       - Solvers: solvers.md
       - Writing a plugin: writing-plugins.md

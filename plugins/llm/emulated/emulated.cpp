@@ -1,11 +1,13 @@
 #include "emulated.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
 #include "arcmas/toolkit/band_mode.hpp"
 #include "arcmas/toolkit/bounded_json.hpp"
+#include "arcmas/toolkit/canonical_json.hpp"
 #include "emulated_schema.hpp"
 #include "arcmas/toolkit/request_hash.hpp"
 #include "monolith_answer.hpp"
@@ -51,10 +53,21 @@ nlohmann::ordered_json answer(const std::string& mode, int intensity, const std:
   return a;
 }
 
+/** Lever C: u_target at @p fraction of the way from u_idle to u_saturate,
+ *  when the request asks for one and gives both ends. */
+void add_target(nlohmann::ordered_json& a, const EmulatedBackend::Reading& r, double fraction) {
+  if (!r.continuous_target || !r.u_idle || !r.u_saturate) return;
+  const double f = std::min(std::max(fraction, 0.0), 1.0);
+  a["u_target"] = *r.u_idle + f * (*r.u_saturate - *r.u_idle);
+}
+
 /** The fault-free answer as a JSON object. */
 nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
-  if (r.oscillating && *r.oscillating)
-    return answer("ACTIVE", 50, "oscillating; hold a moderate action.");
+  if (r.oscillating && *r.oscillating) {
+    auto a = answer("ACTIVE", 50, "oscillating; hold a moderate action.");
+    add_target(a, r, 0.5);
+    return a;
+  }
   std::string missing;
   auto note = [&](const char* what) { missing += (missing.empty() ? "" : ", ") + std::string(what); };
   if (!r.mode) note("recommended mode");
@@ -65,7 +78,9 @@ nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
   // The answer's intensity is a whole percent: alpha rounded as the
   // operator rounds it for the prompt (alpha_pct), which is what a faithful
   // reader of that prompt answers.
-  return answer(*r.mode, sdk::band::intensity_percent(*r.alpha), sentence_for(*r.mode));
+  auto a = answer(*r.mode, sdk::band::intensity_percent(*r.alpha), sentence_for(*r.mode));
+  add_target(a, r, *r.mode == "IDLE" ? 0.0 : *r.mode == "SATURATED" ? 1.0 : *r.alpha);
+  return a;
 }
 
 }  // namespace
@@ -100,6 +115,14 @@ EmulatedBackend::Reading EmulatedBackend::read_context(const nlohmann::json& req
     if (std::isfinite(a)) r.alpha = a;
   }
   if (c.contains("oscillating") && c.at("oscillating").is_boolean()) r.oscillating = c.at("oscillating").get<bool>();
+  r.continuous_target = c.contains("continuous_target") && c.at("continuous_target").is_boolean() &&
+                        c.at("continuous_target").get<bool>();
+  auto number = [&c](const char* key) -> std::optional<double> {
+    if (c.contains(key) && c.at(key).is_number() && std::isfinite(c.at(key).get<double>())) return c.at(key).get<double>();
+    return std::nullopt;
+  };
+  r.u_idle = number("u_idle");
+  r.u_saturate = number("u_saturate");
   return r;
 }
 
@@ -124,8 +147,52 @@ EmulatedBackend::Fault EmulatedBackend::fault_for(const std::string& hash_hex) c
   return Fault::none;
 }
 
+namespace {
+
+/** The request as the answer reads it, and the hash of its context when
+ *  that is known already. Every answer reads the request's context alone,
+ *  so of a canonical request (the host sends one) with a context only that
+ *  member is parsed, not the prompt of several kilobytes beside it, and its
+ *  text is the canonical one its hash is taken of; any other request is
+ *  parsed whole. */
+struct Readable {
+  nlohmann::json request;
+  std::string context_hash;  // empty: not known yet
+};
+
+Readable readable_request(const std::string& request_json) {
+  std::vector<sdk::JsonMember> members;
+  if (!request_json.empty() && request_json.front() == '{' && sdk::is_canonical_json(request_json, &members))
+    for (const auto& m : members)
+      if (m.key == "context") {
+        // An operator's context: of its members only those the answer
+        // reads are parsed (the mode, alpha and flag, and Lever C's target
+        // with the ends it lies between). A supervisor's or a monolith's ("kind") is
+        // parsed whole, as is one with a "timeout_s" of its own, which its
+        // hash leaves out.
+        std::vector<sdk::JsonMember> inner;
+        nlohmann::json context = nlohmann::json::object();
+        bool whole = m.value.front() != '{' || !sdk::is_canonical_json(m.value, &inner);
+        for (const auto& c : inner) {
+          if (c.key == "kind" || c.key == "timeout_s") whole = true;
+          if (c.key == "alpha" || c.key == "oscillating" || c.key == "recommended_mode" ||
+              c.key == "continuous_target" || c.key == "u_idle" || c.key == "u_saturate")
+            context[std::string(c.key)] = sdk::parse_bounded_json(c.value);
+        }
+        if (whole) context = sdk::parse_bounded_json(m.value);
+        Readable r{nlohmann::json{{"context", std::move(context)}}, {}};
+        const auto& c = r.request.at("context");
+        if (!c.is_object() || !c.contains("timeout_s")) r.context_hash = llm_request::sha256_hex(m.value);
+        return r;
+      }
+  return Readable{sdk::parse_bounded_json(request_json), {}};
+}
+
+}  // namespace
+
 sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json) {
-  const auto request = sdk::parse_bounded_json(request_json);
+  const Readable readable = readable_request(request_json);
+  const nlohmann::json& request = readable.request;
   // A supervisor's request is answered by its own rules (supervisor_answer.hpp).
   if (emulated::is_supervisor_request(request)) {
     Reply r;
@@ -155,7 +222,9 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
   // The fault draw, like the answer, comes from the request's context only:
   // neither the wording of a template nor the host's timeout_s moves it.
   const bool has_context = request.is_object() && request.contains("context");
-  const std::string hash = llm_request::request_hash_of(has_context ? request.at("context") : request);
+  const std::string hash = !readable.context_hash.empty()
+                               ? readable.context_hash
+                               : llm_request::request_hash_of(has_context ? request.at("context") : request);
   const Reading reading = read_context(request);
   auto a = clean_answer(reading);
 

@@ -53,6 +53,12 @@ const nlohmann::json& LlmOperator::output_schema() {
   return schema;
 }
 
+nlohmann::json LlmOperator::answer_schema(bool continuous_target) {
+  nlohmann::json schema = output_schema();
+  if (!continuous_target) schema["properties"].erase("u_target");
+  return schema;
+}
+
 LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
                          sdk::Host& host)
     : id_(rule::Identity::read(params, context, /*lever_b_default=*/true)),
@@ -66,11 +72,14 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   max_tokens_ = params.integer("max_tokens", 200, 1, kMaxCount);
   safety_override_ = params.boolean("safety_override", false);
   guard_ = params.boolean("guard", true);
+  hysteresis_ = rule::hysteresis_of(params, id_.law.pb);
+  continuous_target_ = params.boolean("continuous_target", false);
   // A placeholder without a spec prints a value as the plant formats its
   // signal (poll_context.hpp). u_idle is the previous request of an agent
   // that has not yet proposed (rule_law.hpp).
   try {
-    poll_ = rule::PollContext(id_, history_n_, oscillation_flips_, safety_override_, law_.u_prev());
+    poll_ = rule::PollContext(id_, history_n_, oscillation_flips_, safety_override_, law_.u_prev(),
+                              rule::PollContext::LeverC{hysteresis_, continuous_target_});
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("llm: the plant's signal format: ") + e.what());
   }
@@ -86,7 +95,7 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
 
   // The answer's schema: the one built in (schemas/operator_output.schema.json
   // at build time), or a file named by output_schema.
-  schema_json_ = output_schema();
+  schema_json_ = answer_schema(continuous_target_);
   if (params.has("output_schema")) {
     const std::string path = params.string("output_schema");
     std::ifstream in(path);
@@ -123,8 +132,10 @@ LlmOperator::LlmOperator(LlmOperator&&) noexcept = default;
 LlmOperator& LlmOperator::operator=(LlmOperator&&) noexcept = default;
 
 nlohmann::json LlmOperator::describe() const {
-  // "cv": the signal it controls, for a supervisor's view of the agents.
-  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"cv", id_.cv}};
+  // A poll waits only on its LLM call, which goes through the host: whether
+  // it may block is the backend's to say ("may_block": false). "cv": the
+  // signal it controls, for a supervisor's view of the agents.
+  nlohmann::json d = {{"log", "every_poll"}, {"concurrent", true}, {"may_block", false}, {"cv", id_.cv}};
   // Its side, envelope and request range, for `design check`.
   d.update(rule::describe_envelope(id_.law));
   return d;
@@ -166,6 +177,16 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
       return std::nullopt;
     }
   }
+  // Lever C: the continuous target lies between u_idle and u_saturate.
+  const double lo = std::min(id_.law.u_idle, id_.law.u_saturate), hi = std::max(id_.law.u_idle, id_.law.u_saturate);
+  if (continuous_target_ && doc.is_object() && doc.contains("u_target") && doc.at("u_target").is_number()) {
+    const double x = doc.at("u_target").get<double>();
+    if (!(x >= lo && x <= hi)) {
+      reason = kOutOfRange;
+      detail = fmt::format("u_target {} is outside u_idle..u_saturate ({}..{})", doc.at("u_target").dump(), lo, hi);
+      return std::nullopt;
+    }
+  }
   valijson::Validator validator(valijson::Validator::kStrongTypes);
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter target(doc);
@@ -195,6 +216,8 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
     return std::nullopt;
   }
   if (doc.contains("rationale") && doc.at("rationale").is_string()) a.rationale = doc.at("rationale").get<std::string>();
+  if (continuous_target_ && doc.contains("u_target") && doc.at("u_target").is_number())
+    a.u_target = doc.at("u_target").get<double>();
   return a;
 }
 
@@ -208,6 +231,65 @@ double LlmOperator::lever_a(const Answer& a) const {
     default:
       return s.u_idle + a.intensity_pct / 100.0 * (s.u_saturate - s.u_idle);
   }
+}
+
+bool LlmOperator::may_leave(int mode, double v) const {
+  // The zones: IDLE v < -pb/2, ACTIVE -pb/2..pb/2, SATURATED v > pb/2
+  // (sdk::band::mode_of).
+  const double half = id_.law.pb / 2.0, h = hysteresis_;
+  switch (mode) {
+    case rule::kIdle:
+      return v > -half + h;
+    case rule::kSaturated:
+      return v < half - h;
+    default:
+      return v > half + h || v < -half - h;
+  }
+}
+
+namespace {
+
+/** @p s quoted as dump() quotes a string: ASCII written here, byte by byte
+ *  (dump() decodes UTF-8 at every byte, the larger share of a request's
+ *  cost), anything else by dump() itself, which throws on invalid UTF-8. */
+void append_quoted(std::string& out, const std::string& s) {
+  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; })) {
+    out += nlohmann::json(s).dump();
+    return;
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  out += '"';
+  for (const char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += "\\u00";
+          out += kHex[(c >> 4) & 0xF];
+          out += kHex[c & 0xF];
+        } else {
+          out += c;
+        }
+    }
+  }
+  out += '"';
+}
+
+}  // namespace
+
+void LlmOperator::QuotedMessage::append(std::string& out, const std::string& rendered) {
+  if (quoted.empty() || rendered != text) {
+    quoted.clear();
+    append_quoted(quoted, rendered);
+    text = rendered;
+  }
+  out += quoted;
 }
 
 sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
@@ -228,17 +310,26 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   // c) The request: the three templates rendered, and the values behind
   // their placeholders as data ("context"), which a backend that must not
   // depend on the wording (the emulated stand-in) reads instead.
-  const nlohmann::json request = {
-      {"messages",
-       nlohmann::json::array({{{"role", "system"}, {"content", system_.render(values)}},
-                              {{"role", "user"}, {"content", identity_.render(values)}},
-                              {{"role", "assistant"}, {"content", "Understood."}},
-                              {{"role", "user"}, {"content", state_.render(values)}}})},
-      {"schema", schema_json_},
-      {"schema_name", "operator_output"},
-      {"max_tokens", max_tokens_},
-      {"context", values.to_json()}};
-  last_request_ = request.dump();
+  // Written as dump() writes the object {context, max_tokens, messages,
+  // schema, schema_name} (keys sorted, each message's too), so the host
+  // takes it as canonical without parsing it. Lever C's values travel in
+  // the context only when it is on: an agent without it sends the very
+  // request it always sent (poll_context.hpp).
+  if (schema_text_.empty()) schema_text_ = schema_json_.dump();
+  std::string& r = last_request_;
+  r.assign("{\"context\":");
+  poll_.append_context(r);
+  r += ",\"max_tokens\":";
+  r += std::to_string(max_tokens_);
+  r += ",\"messages\":[{\"content\":";
+  system_text_.append(r, system_.render(values));
+  r += ",\"role\":\"system\"},{\"content\":";
+  identity_text_.append(r, identity_.render(values));
+  r += ",\"role\":\"user\"},{\"content\":\"Understood.\",\"role\":\"assistant\"},{\"content\":";
+  state_text_.append(r, state_.render(values));
+  r += ",\"role\":\"user\"}],\"schema\":";
+  r += schema_text_;
+  r += ",\"schema_name\":\"operator_output\"}";
   ++llm_polls_;
   const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_);
   // The reply's strings live only until the next call: copy them now.
@@ -272,10 +363,22 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   double u = u_rule;
   int mode = s.mode;
   if (L.answer) {
-    u = law_.finish(lever_a(*L.answer));
-    L.u_answered = u;
     mode = L.answer->mode;
     poll_.answered(L.answer->mode);
+    const int in_force = poll_.mode_in_force();
+    if (hysteresis_ > 0.0 && in_force >= 0 && mode != in_force && !may_leave(in_force, s.v)) {
+      // Lever C's hysteresis: the CV has not yet left the zone of the mode
+      // in force by the margin, so that mode stays, with its own request
+      // (ACTIVE at the rule's intensity, the answer's being for another mode).
+      L.held = true;
+      mode = in_force;
+      u = law_.finish(lever_a(Answer{mode, sdk::band::intensity_percent(s.alpha), {}, {}}));
+    } else if (L.answer->u_target) {
+      u = law_.finish(*L.answer->u_target);  // Lever C's continuous target, Lever B's term added
+    } else {
+      u = law_.finish(lever_a(*L.answer));
+    }
+    L.u_answered = u;
   } else {
     const std::string name = kReasons[reason];
     L.fallback = true;
@@ -317,7 +420,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   L.u_request = u;
   law_.note_sent(u);  // Lever B's next hold looks at what was sent
   last_ = std::move(L);
-  poll_.sent(u, y);
+  poll_.sent(u, y, mode);  // the next poll's previous request, trend and mode in force
   return sdk::Proposal{u, mode, rule::mode_name(mode)};
 }
 
@@ -355,6 +458,12 @@ nlohmann::json LlmOperator::record() const {
   if (L.fallback_reason) r["fallback_reason"] = *L.fallback_reason;
   if (!L.error.empty()) r["error"] = L.error;
   if (L.request_hash) r["request_hash"] = *L.request_hash;
+  if (lever_c()) {
+    // The mode this poll proposed, in force until the next.
+    r["mode_in_force"] = poll_.mode_in_force() < 0 ? nullptr : nlohmann::json(rule::mode_name(poll_.mode_in_force()));
+    r["held"] = L.held;
+    r["u_target"] = L.answer && L.answer->u_target ? nlohmann::json(*L.answer->u_target) : nlohmann::json(nullptr);
+  }
   return r;
 }
 

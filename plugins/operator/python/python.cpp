@@ -243,7 +243,7 @@ std::optional<PythonOperator::Answer> PythonOperator::ask(std::size_t& reason, s
   std::optional<Answer> out;
   py::object answer;
   try {
-    answer = py_->propose(to_python(poll_.values().to_json()));
+    answer = py_->propose(to_python(poll_.context_json()));  // no Lever C: its values are left out
   } catch (const py::error_already_set& e) {
     reason = kException;
     detail = describe_exception(e);
@@ -381,7 +381,7 @@ sdk::Proposal PythonOperator::propose(const sdk::Observation& obs) {
 
   L.u_request = u;
   law_.note_sent(u);
-  poll_.sent(u, y);
+  poll_.sent(u, y, mode);
   last_ = std::move(L);
   return sdk::Proposal{u, mode, rule::mode_name(mode)};
 }

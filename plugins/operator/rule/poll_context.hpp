@@ -8,7 +8,10 @@
  * One class, so that both plugins see the very same values: the agent's
  * identity, this poll's rule quantities (from rule_law.hpp), the trend of
  * the CV, how long the constraint has been binding, the previous request,
- * the applied MV, the Lever-B memory and the recent history (Lever D).
+ * the applied MV, the Lever-B memory, the recent history (Lever D) and
+ * Lever C's settings with the mode in force. Lever C's values are left out
+ * of the context (context_json(), append_context()) when it is off, so an
+ * agent without it gets the context it always got.
  *
  * This header uses {fmt}: a plugin that includes it links fmt::fmt.
  */
@@ -24,6 +27,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -32,6 +36,13 @@
 #include "rule_law.hpp"
 
 namespace arcmas::plugins::rule {
+
+/** Lever C's settings as an agent declares them; off by default. */
+struct LeverCSettings {
+  double hysteresis{0.0};         ///< margin of the mode transitions [CV units], 0 = off
+  bool continuous_target{false};  ///< the answer may give u_target
+  bool on() const { return hysteresis > 0.0 || continuous_target; }
+};
 
 class PollContext {
  public:
@@ -83,6 +94,10 @@ class PollContext {
     kPeakToPeak,
     kFlips,
     kOscillating,
+    // Lever C (in the context only when it is on)
+    kHysteresis,
+    kModeInForce,
+    kContinuousTarget,
     kSlotCount
   };
 
@@ -129,10 +144,15 @@ class PollContext {
         {"peak_to_peak", Kind::number},     // max - min of those
         {"flips", Kind::integer},           // changes of the recommended mode in the window
         {"oscillating", Kind::flag},        // flips >= oscillation_flips
+        {"hysteresis", Kind::number},       // Lever C: margin of the mode transitions; 0 when off
+        {"mode_in_force", Kind::text},      // the mode proposed at the last poll ("none" before the first)
+        {"continuous_target", Kind::flag},  // Lever C: the answer may give u_target
     };
     if (f.size() != kSlotCount) throw std::logic_error("the poll context's fields and their slots disagree");
     return f;
   }
+
+  using LeverC = LeverCSettings;
 
   PollContext() = default;
   /** @p history_n polls in the window (>= 1), @p oscillation_flips flips
@@ -140,14 +160,16 @@ class PollContext {
    *  plant formats its signal: the CV's format for CV-valued slots, the
    *  MV's for MV-valued ones. */
   PollContext(const Identity& id, std::size_t history_n, int oscillation_flips, bool safety_override,
-              double prev_request)
+              double prev_request, LeverC lever_c = {})
       : id_(id),
         cv_spec_("{:" + id.cv_format + "}"),
         history_n_(history_n),
         oscillation_flips_(oscillation_flips),
         safety_override_(safety_override),
+        lever_c_(lever_c),
         prev_request_(prev_request) {
-    for (std::size_t slot : {kSp, kPb, kY, kV, kTrend, kAbsV, kHalfPb, kPeakToPeak}) values_.format(slot, id.cv_format);
+    for (std::size_t slot : {kSp, kPb, kY, kV, kTrend, kAbsV, kHalfPb, kPeakToPeak, kHysteresis})
+      values_.format(slot, id.cv_format);
     for (std::size_t slot : {kUIdle, kUSaturate, kPrevRequest, kAppliedMv, kUExtra}) values_.format(slot, id.mv_format);
   }
 
@@ -179,15 +201,34 @@ class PollContext {
 
   /** The mode the agent's answer gave at this poll (shown in later polls' history). */
   void answered(int mode) { history_.back().answered = mode; }
-  /** The request sent at this poll, after every stage, and its
-   *  measurement: the next poll's previous request and trend. */
-  void sent(double u, double y) {
+  /** The request sent at this poll, after every stage, its measurement
+   *  and the mode proposed with it: the next poll's previous request,
+   *  trend and mode in force. */
+  void sent(double u, double y, int mode) {
     prev_request_ = u;
     prev_y_ = y;
     have_prev_y_ = true;
+    mode_in_force_ = mode;
   }
 
+  /** Every value, Lever C's included (the templates may name them). */
   const sdk::PromptValues& values() const { return values_; }
+  /** The values as the agent's context: an object by name, without
+   *  Lever C's when it is off. */
+  nlohmann::json context_json() const {
+    nlohmann::json out = values_.to_json();
+    if (!lever_c_.on())
+      for (std::size_t slot : lever_c_slots()) out.erase(fields()[slot].name);
+    return out;
+  }
+  /** context_json().dump() appended to @p out, written directly. */
+  void append_context(std::string& out) const {
+    static const std::vector<std::size_t> kNone;
+    values_.append_json(out, lever_c_.on() ? kNone : lever_c_slots());
+  }
+  const LeverC& lever_c() const { return lever_c_; }
+  /** The mode proposed at the last poll; -1 before the first. */
+  int mode_in_force() const { return mode_in_force_; }
   int flips() const { return flips_; }
   bool oscillating() const { return oscillating_; }
 
@@ -258,6 +299,15 @@ class PollContext {
     p.number(kPeakToPeak, hi - lo);
     p.integer(kFlips, flips_);
     p.flag(kOscillating, oscillating_);
+
+    p.number(kHysteresis, lever_c_.hysteresis);
+    p.text(kModeInForce, mode_in_force_ < 0 ? "none" : mode_name(mode_in_force_));
+    p.flag(kContinuousTarget, lever_c_.continuous_target);
+  }
+
+  static const std::vector<std::size_t>& lever_c_slots() {
+    static const std::vector<std::size_t> slots = {kHysteresis, kModeInForce, kContinuousTarget};
+    return slots;
   }
 
   Identity id_;  // a copy: the owner may move
@@ -265,12 +315,14 @@ class PollContext {
   std::size_t history_n_{12};
   int oscillation_flips_{5};
   bool safety_override_{false};
+  LeverC lever_c_;
   sdk::PromptValues values_{fields()};
 
   std::deque<HistoryEntry> history_;
   bool have_prev_y_{false};
   double prev_y_{0.0};
   double prev_request_{0.0};
+  int mode_in_force_{-1};                // the mode proposed at the last poll; -1 before the first
   std::optional<SimTime> unsafe_since_;  // start of the current run of v > 0
   double trend_{0.0};
   double binding_s_{0.0};

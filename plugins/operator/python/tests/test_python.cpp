@@ -139,10 +139,10 @@ TEST_CASE("the agent's context holds the values an llm agent's templates receive
     const sdk::Proposal p = a.poll(60.0 * static_cast<double>(k), temps[k]);
     const rule::Step s = law.poll(temps[k], 5.0);
     ref.poll(t, s, law);
-    expected.push_back(ref.values().to_json());
+    expected.push_back(ref.context_json());
     ref.answered(p.mode);
     law.note_sent(p.u);
-    ref.sent(p.u, temps[k]);
+    ref.sent(p.u, temps[k], p.mode);
   }
   pybind11::gil_scoped_acquire gil;
   std::vector<json> seen;
@@ -156,7 +156,11 @@ TEST_CASE("the agent's context holds the values an llm agent's templates receive
   for (std::size_t k = 0; k < temps.size(); ++k) {
     INFO("poll " << k);
     CHECK(seen[k] == expected[k]);
-    CHECK(seen[k].size() == rule::PollContext::kSlotCount);
+    // Every value but Lever C's three: a python agent has no Lever C.
+    CHECK(seen[k].size() == rule::PollContext::kSlotCount - 3);
+    CHECK_FALSE(seen[k].contains("hysteresis"));
+    CHECK_FALSE(seen[k].contains("mode_in_force"));
+    CHECK_FALSE(seen[k].contains("continuous_target"));
   }
   CHECK(seen[3]["answered_modes"] == "AAA?");
   CHECK(seen[3]["prev_request"] == 42.0);
