@@ -203,7 +203,6 @@ TEST_CASE("what describe() says of outputs, events and stepping is checked again
       {R"({"event_indicators": -1})", "describe() \"event_indicators\" must be a whole number >= 0, got -1"},
       {R"({"stepping": "self"})", "describe() says \"stepping\": \"self\" but the plugin has no do_step() function"},
       {R"({"stepping": "fmu"})", "describe() \"stepping\" must be \"self\" or \"host\", got \"fmu\""},
-      {R"({"outputs": []})", "has an outputs() function but describe() lists no \"outputs\""},
       {R"({"outputs": [{"name": "x"}]})", "output 'x' has the name of another of its signals"},
       {R"({"outputs": [{"name": "n", "colour": "red"}]})", "output 'n': unknown key 'colour' in describe()"},
   };
@@ -225,6 +224,26 @@ solver: {{method: cvode_bdf}}
                              Catch::Contains(message));
     CHECK_FALSE(std::filesystem::exists(tmp.path() / "bad"));
   }
+}
+
+TEST_CASE("a plant may carry an outputs() function its describe() does not call for") {
+  // As the fmu plant does for a model whose mapping names no outputs.
+  TempDir tmp("growth-unused");
+  nlohmann::json params = {{"describe_extra", R"({"outputs": []})"}};
+  const auto yaml = write_run(tmp, "stair", fmt::format(R"(duration: 10 s
+sample_period: 0.5 s
+plant:
+  plugin: staircase_plant
+  params: {}
+  initial: {{x: 0}}
+solver: {{method: cvode_bdf}}
+)",
+                                                        params.dump()));
+  const auto r = run(tmp, yaml, "ok");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  const std::string header = read_file(tmp.path() / "ok" / "trajectory.csv").substr(0, 40);
+  CHECK(header.rfind("t,x", 0) == 0);
 }
 
 TEST_CASE("a plant that ends the run at an event, or asks for a time event in its past, fails the run") {

@@ -272,9 +272,6 @@ PlantGrowth PlantInstance::read_growth(const nlohmann::json& described) const {
   if (g.outputs > 0 && !vt_.outputs)
     throw std::runtime_error(
         fmt::format("plant '{}': describe() lists {} outputs but the plugin has no outputs() function", p, g.outputs));
-  if (g.outputs == 0 && vt_.outputs)
-    throw std::runtime_error(fmt::format(
-        "plant '{}' has an outputs() function but describe() lists no \"outputs\"; list them or drop the function", p));
   if (const auto it = described.find("event_indicators"); it != described.end()) {
     if (!it->is_number_integer() || it->get<long long>() < 0)
       throw std::runtime_error(fmt::format(
@@ -301,9 +298,9 @@ PlantGrowth PlantInstance::read_growth(const nlohmann::json& described) const {
   if (g.self_stepping && g.event_indicators > 0)
     throw std::runtime_error(fmt::format(
         "plant '{}' steps itself and so handles its own events inside do_step(); it declares no event indicators", p));
-  if (!g.self_stepping && vt_.do_step)
-    throw std::runtime_error(fmt::format(
-        "plant '{}' has a do_step() function but describe() does not say \"stepping\": \"self\"", p));
+  // A function describe() does not call for is left unused: a plugin that
+  // wraps many models (the fmu plant) carries every function, and each
+  // instance's describe() says which its model needs.
   return g;
 }
 
