@@ -32,11 +32,16 @@ std::string read_bytes(const fs::path& p, std::uint64_t from = 0) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
-// The decoded text of a run's trajectory and whether it is compressed.
+// A run's trajectory as text: a plain file from byte @p from_plain (a live
+// run's may end in a torn line, which the callers cut), a compressed one
+// decoded whole by the output reader; "" where it cannot be read (yet).
 std::string trajectory_text(const fs::path& file, std::uint64_t from_plain) {
-  const Compression c = compression_of(file);
-  if (c == Compression::none) return read_bytes(file, from_plain);
-  return decode_text(read_bytes(file), c).text;
+  if (compression_of(file) == Compression::none) return read_bytes(file, from_plain);
+  try {
+    return read_output(file).text;
+  } catch (const std::exception&) {
+    return {};
+  }
 }
 
 // The text up to and with its last newline.
