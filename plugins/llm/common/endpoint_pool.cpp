@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <set>
 #include <sstream>
@@ -294,6 +295,13 @@ void EndpointPool::count_failover() {
 PoolCounts EndpointPool::counts() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return counts_;
+}
+
+std::unique_ptr<EndpointPool> open_endpoint_pool(const sdk::Params& params, const std::string& fallback) {
+  auto endpoints = read_endpoints(params, fallback);
+  const PoolPolicy policy = read_pool_policy(params);
+  const char* broker = std::getenv(kBrokerVariable);
+  return std::make_unique<EndpointPool>(std::move(endpoints), policy, broker ? broker : "");
 }
 
 }  // namespace arcmas::plugins::llm

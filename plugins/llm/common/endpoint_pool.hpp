@@ -18,6 +18,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -117,5 +118,12 @@ class EndpointPool {
   std::vector<Clock::time_point> down_until_;
   PoolCounts counts_;
 };
+
+/** Where a sweep's or compare's request broker listens, set for its workers. */
+inline constexpr const char* kBrokerVariable = "ARCMAS_REQUEST_BROKER";
+
+/** The pool @p params describe (read_endpoints, read_pool_policy), taking
+ *  its slots from the broker that kBrokerVariable names, if it is set. */
+std::unique_ptr<EndpointPool> open_endpoint_pool(const sdk::Params& params, const std::string& fallback);
 
 }  // namespace arcmas::plugins::llm

@@ -377,7 +377,7 @@ void read_token_counts(const nlohmann::json& response, sdk::LlmBackend::Reply& r
 sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::string>& headers,
                                 const nlohmann::json& body, const HttpPolicy& policy,
                                 const nlohmann::json& request, const AnswerReader& read,
-                                const std::string& expected) {
+                                const std::string& expected, const TokenReader& tokens) {
   // The latency a live server reports is the wall time of the whole
   // exchange, retries and their waits included. The host records it in the
   // cassette (model_latency_s) and the replay backend plays it back, so a
@@ -407,7 +407,7 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
   } catch (const nlohmann::json::exception&) {
     // Not JSON: the reader says what it expected, below.
   }
-  read_token_counts(j, r);
+  if (tokens) tokens(j, r);
   if (auto text = read(j)) {
     r.ok = true;
     r.text = std::move(*text);

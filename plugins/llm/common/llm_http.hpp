@@ -96,6 +96,10 @@ nlohmann::json parse_request(const std::string& request_json);
  *  nullopt when the answer is not shaped as that format promises. */
 using AnswerReader = std::function<std::optional<std::string>(const nlohmann::json& response)>;
 
+/** What a wire format reads of the prompt's token counts from a parsed
+ *  answer into a reply (leaving unset what the answer does not give). */
+using TokenReader = std::function<void(const nlohmann::json& response, sdk::LlmBackend::Reply& reply)>;
+
 /** The prompt's token counts a server's answer carries, into @p reply:
  *  the OpenAI-style "usage" (prompt_tokens, and of them
  *  prompt_tokens_details.cached_tokens, as vLLM and newer llama.cpp servers
@@ -112,11 +116,13 @@ void read_token_counts(const nlohmann::json& response, sdk::LlmBackend::Reply& r
  *  http_status, malformed_json for a 2xx answer @p read cannot use, or
  *  too_large) and a colon. The reply's latency is the exchange's wall time.
  *  A too_large answer's reply text holds the part of the body that was
- *  read. The reply has the answer's token counts (read_token_counts).
- *  @p expected says, in an error, what the answer lacked. */
+ *  read. The reply has the answer's token counts, as @p tokens reads them
+ *  (by default the OpenAI-style read_token_counts). @p expected says, in an
+ *  error, what the answer lacked. */
 sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::string>& headers,
                                 const nlohmann::json& body, const HttpPolicy& policy,
                                 const nlohmann::json& request, const AnswerReader& read,
-                                const std::string& expected);
+                                const std::string& expected,
+                                const TokenReader& tokens = TokenReader(read_token_counts));
 
 }  // namespace arcmas::plugins::llm

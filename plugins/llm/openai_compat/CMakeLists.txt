@@ -1,7 +1,7 @@
 include("${CMAKE_CURRENT_SOURCE_DIR}/../common/llm_test_server.cmake")
 
 arcmas_builtin_plugin(openai_compat
-  SOURCES openai_compat.cpp ../common/llm_http.cpp ../common/endpoint_pool.cpp
+  SOURCES openai_compat.cpp ../common/llm_http.cpp ../common/endpoint_pool.cpp ../common/pooled_exchange.cpp
   SCHEMA openai_compat.schema.json
   LIBRARIES CURL::libcurl
   INCLUDES "${CMAKE_CURRENT_SOURCE_DIR}/../common"

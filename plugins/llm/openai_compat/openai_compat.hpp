@@ -22,7 +22,7 @@ class OpenAiCompatBackend : public sdk::LlmBackend {
   /** Logs what the endpoints answered and how long requests waited for a slot. */
   ~OpenAiCompatBackend() override;
 
-  /** Thread-safe: only reads the configuration. */
+  /** Thread-safe: the configuration is read only, the pool locks its own. */
   Reply complete(const std::string& request_json) override;
 
   /** The chat/completions body sent for @p request. */
