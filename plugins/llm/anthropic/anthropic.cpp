@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "anthropic_schema.hpp"
+#include "pooled_exchange.hpp"
 
 namespace arcmas::plugins {
 
@@ -10,10 +11,27 @@ namespace {
 
 constexpr std::int64_t kDefaultMaxTokens = 1024;  // the API requires a value
 
+// The answer is the input of the first tool_use block: a string (sent by
+// some gateways) verbatim, anything else as compact JSON.
+std::optional<std::string> read_tool_input(const nlohmann::json& j) {
+  if (!j.is_object() || !j.contains("content") || !j["content"].is_array()) return std::nullopt;
+  for (const auto& block : j["content"]) {
+    if (!block.is_object() || block.value("type", std::string{}) != "tool_use") continue;
+    if (!block.contains("input")) return std::nullopt;
+    const auto& input = block["input"];
+    return input.is_string() ? input.get<std::string>() : input.dump();
+  }
+  return std::nullopt;
+}
+
+constexpr llm::WireFormat kWire{"/messages", read_tool_input, "no tool_use block with an input",
+                                AnthropicBackend::read_token_counts};
+
 }  // namespace
 
-AnthropicBackend::AnthropicBackend(const sdk::Params& params, const sdk::Context&, sdk::Host&) {
-  url_ = llm::checked_base_url(params, "base_url", "https://api.anthropic.com/v1") + "/messages";
+AnthropicBackend::AnthropicBackend(const sdk::Params& params, const sdk::Context&, sdk::Host& host)
+    : host_(host) {
+  pool_ = llm::open_endpoint_pool(params, "https://api.anthropic.com/v1");
   model_ = params.string("model");
   if (model_.empty()) throw sdk::ParamError(params.path("model"), "must not be empty");
   temperature_ = params.number("temperature", 0.0);
@@ -76,20 +94,36 @@ nlohmann::json AnthropicBackend::build_body(const nlohmann::json& request) const
 
 sdk::LlmBackend::Reply AnthropicBackend::complete(const std::string& request_json) {
   const auto request = llm::parse_request(request_json);
-  // The answer is the input of the first tool_use block: a string (sent by
-  // some gateways) verbatim, anything else as compact JSON.
-  auto read = [](const nlohmann::json& j) -> std::optional<std::string> {
-    if (!j.is_object() || !j.contains("content") || !j["content"].is_array()) return std::nullopt;
-    for (const auto& block : j["content"]) {
-      if (!block.is_object() || block.value("type", std::string{}) != "tool_use") continue;
-      if (!block.contains("input")) return std::nullopt;
-      const auto& input = block["input"];
-      return input.is_string() ? input.get<std::string>() : input.dump();
-    }
-    return std::nullopt;
+  return llm::pooled_exchange(*pool_, kWire, headers_, build_body(request), policy_, request);
+}
+
+void AnthropicBackend::read_token_counts(const nlohmann::json& response, Reply& reply) {
+  if (!response.is_object()) return;
+  const auto usage = response.find("usage");
+  if (usage == response.end() || !usage->is_object()) return;
+  // nullopt: not a count; a value: the count, 0 when absent or null.
+  auto part = [&](const char* key) -> std::optional<std::int64_t> {
+    const auto it = usage->find(key);
+    if (it == usage->end() || it->is_null()) return 0;
+    if (!it->is_number_integer() || it->get<std::int64_t>() < 0) return std::nullopt;
+    return it->get<std::int64_t>();
   };
-  return llm::exchange(url_, headers_, build_body(request), policy_, request, read,
-                       "no tool_use block with an input");
+  const auto input = usage->find("input_tokens");
+  if (input == usage->end() || input->is_null()) return;
+  const auto evaluated = part("input_tokens");
+  const auto read = part("cache_read_input_tokens");
+  const auto written = part("cache_creation_input_tokens");
+  if (!evaluated || !read || !written) return;
+  reply.prompt_tokens = *evaluated + *read + *written;
+  if (const auto r = usage->find("cache_read_input_tokens"); r != usage->end() && !r->is_null())
+    reply.cached_tokens = *read;
+}
+
+AnthropicBackend::~AnthropicBackend() {
+  try {
+    if (const std::string text = llm::pool_summary("anthropic", *pool_); !text.empty()) host_.info(text);
+  } catch (...) {
+  }
 }
 
 }  // namespace arcmas::plugins
