@@ -309,15 +309,6 @@ std::string server_message(const std::string& body) {
   return body.empty() ? "(empty body)" : shorten(body, 500);
 }
 
-std::string checked_base_url(const sdk::Params& params, const std::string& key,
-                             const std::string& fallback) {
-  std::string url = params.string(key, fallback);
-  if (url.rfind("http://", 0) != 0 && url.rfind("https://", 0) != 0)
-    throw sdk::ParamError(params.path(key), "expected an http:// or https:// URL, got '" + url + "'");
-  while (!url.empty() && url.back() == '/') url.pop_back();
-  return url;
-}
-
 std::string api_key_from_env(const sdk::Params& params, const std::string& key,
                              const std::string& fallback_name) {
   const std::string name = params.string(key, fallback_name);

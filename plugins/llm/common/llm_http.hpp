@@ -72,11 +72,6 @@ std::string server_message(const std::string& body);
 /** @p text cut to at most @p n bytes, with "..." when cut. */
 std::string shorten(const std::string& text, std::size_t n);
 
-/** A base URL without trailing slashes; ParamError on @p key unless it
- *  starts with http:// or https://. */
-std::string checked_base_url(const sdk::Params& params, const std::string& key,
-                             const std::string& fallback);
-
 /** The value of the environment variable named by the param @p key (or
  *  @p fallback_name); ParamError on @p key when it is unset or empty, or
  *  holds a control character (the message names the variable, never its
