@@ -101,12 +101,16 @@ void AnthropicBackend::read_token_counts(const nlohmann::json& response, Reply& 
   if (!response.is_object()) return;
   const auto usage = response.find("usage");
   if (usage == response.end() || !usage->is_object()) return;
-  // nullopt: not a count; a value: the count, 0 when absent or null.
+  // nullopt: not a count; a value: the count, 0 when absent or null. No
+  // prompt has 2^50 tokens: a larger number is not a count, and the sum of
+  // three counts cannot overflow.
   auto part = [&](const char* key) -> std::optional<std::int64_t> {
     const auto it = usage->find(key);
     if (it == usage->end() || it->is_null()) return 0;
-    if (!it->is_number_integer() || it->get<std::int64_t>() < 0) return std::nullopt;
-    return it->get<std::int64_t>();
+    if (!it->is_number_integer()) return std::nullopt;
+    const auto n = it->get<std::int64_t>();
+    if (n < 0 || n > (std::int64_t{1} << 50)) return std::nullopt;
+    return n;
   };
   const auto input = usage->find("input_tokens");
   if (input == usage->end() || input->is_null()) return;

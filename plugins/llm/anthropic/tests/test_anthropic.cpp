@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <thread>
@@ -547,6 +548,9 @@ TEST_CASE("the prompt's token counts are read from the Messages API's usage") {
   SECTION("counts that are not whole non-negative numbers give none") {
     CHECK(counts({{"input_tokens", 7}, {"cache_read_input_tokens", "12"}}) == Counts{});
     CHECK(counts({{"input_tokens", -1}}) == Counts{});
+    CHECK(counts({{"input_tokens", 1}, {"cache_read_input_tokens", std::numeric_limits<std::int64_t>::max()}}) ==
+          Counts{});
+    CHECK(counts({{"input_tokens", std::numeric_limits<std::uint64_t>::max()}}) == Counts{});
     CHECK(counts({{"input_tokens", 2.5}, {"cache_read_input_tokens", 3}}) == Counts{});
     CHECK(counts({{"cache_read_input_tokens", 3}}) == Counts{});
     // OpenAI's names are not this wire format's.
