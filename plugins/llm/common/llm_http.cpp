@@ -309,15 +309,6 @@ std::string server_message(const std::string& body) {
   return body.empty() ? "(empty body)" : shorten(body, 500);
 }
 
-std::string checked_base_url(const sdk::Params& params, const std::string& key,
-                             const std::string& fallback) {
-  std::string url = params.string(key, fallback);
-  if (url.rfind("http://", 0) != 0 && url.rfind("https://", 0) != 0)
-    throw sdk::ParamError(params.path(key), "expected an http:// or https:// URL, got '" + url + "'");
-  while (!url.empty() && url.back() == '/') url.pop_back();
-  return url;
-}
-
 std::string api_key_from_env(const sdk::Params& params, const std::string& key,
                              const std::string& fallback_name) {
   const std::string name = params.string(key, fallback_name);
@@ -377,7 +368,7 @@ void read_token_counts(const nlohmann::json& response, sdk::LlmBackend::Reply& r
 sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::string>& headers,
                                 const nlohmann::json& body, const HttpPolicy& policy,
                                 const nlohmann::json& request, const AnswerReader& read,
-                                const std::string& expected) {
+                                const std::string& expected, const TokenReader& tokens) {
   // The latency a live server reports is the wall time of the whole
   // exchange, retries and their waits included. The host records it in the
   // cassette (model_latency_s) and the replay backend plays it back, so a
@@ -407,7 +398,7 @@ sdk::LlmBackend::Reply exchange(const std::string& url, const std::vector<std::s
   } catch (const nlohmann::json::exception&) {
     // Not JSON: the reader says what it expected, below.
   }
-  read_token_counts(j, r);
+  if (tokens) tokens(j, r);
   if (auto text = read(j)) {
     r.ok = true;
     r.text = std::move(*text);
