@@ -20,6 +20,10 @@ class Recorder {
                                 const std::vector<std::string>& elements) = 0;
   /** One row: the numeric columns and the winner indices (-1: none). */
   virtual void trajectory_row(const double* values, const int32_t* winners) = 0;
+  /** Whether the agent, orchestrator and controller lines are kept. A
+   *  recorder that drops them (metrics-only outputs) is not handed any:
+   *  building a record costs about as much as a rule agent's poll. */
+  virtual bool keeps_logs() const { return true; }
   /** One JSON line for agent @p index (declared before the run with begin_agents). */
   virtual void agent_record(std::size_t index, std::string_view json_line) = 0;
   virtual void begin_agents(const std::vector<std::string>& names) = 0;

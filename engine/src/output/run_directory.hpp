@@ -59,6 +59,7 @@ class RunDirectory final : public Recorder {
                         const std::vector<std::string>& elements) override;
   void trajectory_row(const double* values, const int32_t* winners) override;
   void begin_agents(const std::vector<std::string>& names) override;
+  bool keeps_logs() const override { return records(); }
   void agent_record(std::size_t index, std::string_view json_line) override;
   void orchestrator_record(std::string_view json_line) override;
   void begin_supervisor() override;

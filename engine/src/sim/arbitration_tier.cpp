@@ -26,7 +26,9 @@ ArbitrationTier::ArbitrationTier(ArbitrationParts parts, RunState& state, Record
   std::vector<std::string> names;
   for (const auto& agent : *in_.agents) names.push_back(agent.config.name);
   recorder->begin_agents(names);
-  log_ = std::make_unique<RunLog>(*in_.agents, in_.mvs, in_.elements, *in_.arbiter, in_.log_period, s_, *recorder);
+  // Lines nobody keeps are not built (metrics-only outputs).
+  if (recorder->keeps_logs())
+    log_ = std::make_unique<RunLog>(*in_.agents, in_.mvs, in_.elements, *in_.arbiter, in_.log_period, s_, *recorder);
   if (in_.arbiter->logs_steps()) recorder->begin_controller();
 }
 
