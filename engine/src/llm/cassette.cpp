@@ -9,7 +9,7 @@
 #include "arcmas/toolkit/bounded_json.hpp"
 #include "arcmas/toolkit/request_hash.hpp"
 #include "codec/output_file.hpp"
-#include "output/line_writer.hpp"
+#include "output/background_line_writer.hpp"
 
 namespace arcmas {
 
@@ -241,7 +241,7 @@ CassetteAnswer Cassette::answer(const std::string& hash, const nlohmann::json& r
 
 Cassette::Writer::Writer(const std::filesystem::path& path, ResumeGate* resume, bool deduplicate,
                          int compression_level)
-    : out_(std::make_unique<LineWriter>(path, resume, compression_level)), deduplicate_(deduplicate) {
+    : out_(std::make_unique<BackgroundLineWriter>(path, resume, compression_level)), deduplicate_(deduplicate) {
   if (deduplicate_) out_->line(cassette::header_line());
 }
 

@@ -26,7 +26,7 @@
 
 namespace arcmas {
 
-class LineWriter;
+class BackgroundLineWriter;
 class ResumeGate;
 
 /** One recorded call, as its line holds it. */
@@ -110,7 +110,7 @@ class Cassette {
     std::optional<FileHash> written_hash() const;
 
    private:
-    std::unique_ptr<LineWriter> out_;
+    std::unique_ptr<BackgroundLineWriter> out_;  // the bytes written and hashed off the caller's thread
     bool deduplicate_{false};
     cassette::MessageTable messages_;
   };

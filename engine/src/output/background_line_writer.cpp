@@ -1,0 +1,116 @@
+#include "output/background_line_writer.hpp"
+
+namespace arcmas {
+
+namespace {
+constexpr std::size_t kBuffers = 4;              // the one being filled and those queued or being written
+constexpr std::size_t kHandOverBytes = 1 << 20;  // a buffer this full is handed over before the next flush
+}  // namespace
+
+BackgroundLineWriter::BackgroundLineWriter(const std::filesystem::path& path, ResumeGate* resume, int level)
+    : file_(path, resume, level) {
+  if (resume) return;
+  current_.reserve(kHandOverBytes);
+  queue_.reserve(kBuffers);
+  spare_.reserve(kBuffers);
+  for (std::size_t k = 1; k < kBuffers; ++k) spare_.emplace_back().reserve(kHandOverBytes);
+  thread_ = std::thread([this] { work(); });
+}
+
+BackgroundLineWriter::~BackgroundLineWriter() {
+  if (!threaded()) return;  // file_ closes itself
+  try {
+    hand_over();
+  } catch (...) {
+    // Nothing more can be reported from a destructor.
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  thread_.join();
+}
+
+void BackgroundLineWriter::line(std::string_view text) {
+  if (!threaded()) {
+    file_.line(text);
+    return;
+  }
+  current_.append(text);
+  current_.push_back('\n');
+  if (current_.size() >= kHandOverBytes) {
+    hand_over();
+    rethrow();
+  }
+}
+
+void BackgroundLineWriter::flush() {
+  if (!threaded()) {
+    file_.flush();
+    return;
+  }
+  hand_over();
+  rethrow();
+}
+
+void BackgroundLineWriter::close() {
+  if (threaded()) {
+    hand_over();
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();  // it writes what is queued first
+    rethrow();
+  }
+  file_.close();
+}
+
+void BackgroundLineWriter::hand_over() {
+  if (current_.empty()) return;
+  std::unique_lock<std::mutex> lock(mutex_);
+  queue_.push_back(std::move(current_));
+  wake_.notify_one();
+  returned_.wait(lock, [&] { return !spare_.empty(); });
+  current_ = std::move(spare_.back());
+  spare_.pop_back();
+}
+
+void BackgroundLineWriter::rethrow() {
+  std::exception_ptr error;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    error = error_;
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+void BackgroundLineWriter::work() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+    if (queue_.empty()) break;  // stopped, and everything written
+    std::string text = std::move(queue_.front());
+    queue_.erase(queue_.begin());
+    const bool failed = error_ != nullptr;
+    lock.unlock();
+    if (!failed) {
+      // After an error nothing more is written, so the file keeps no gap.
+      try {
+        file_.lines(text);
+        file_.flush();
+      } catch (...) {
+        std::lock_guard<std::mutex> err(mutex_);
+        error_ = std::current_exception();
+      }
+    }
+    text.clear();
+    lock.lock();
+    spare_.push_back(std::move(text));
+    returned_.notify_one();
+  }
+}
+
+}  // namespace arcmas

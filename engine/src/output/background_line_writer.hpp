@@ -1,0 +1,75 @@
+// A LineWriter fed through a thread of its own: the caller appends lines to
+// a buffer and hands it over at each flush; the thread writes the buffers
+// in the order they were handed over, hashing them as LineWriter does, so
+// the file and its hash are byte for byte those of a LineWriter written
+// inline. The caller then does not wait on the kernel or the hash (on two
+// cores that is wall time). A fixed set of buffers is made up front: when
+// every one waits to be written the caller waits for one.
+//
+// What is on disk trails the last flush by the buffers still queued (the
+// trajectory's writer trails by more). A killed run therefore leaves whole
+// lines up to some flush, and at worst a torn last line, as LineWriter
+// does. A write error of the thread is thrown, as it was thrown there, by
+// the caller's next line(), flush() or close().
+//
+// Resuming a killed run, the writer writes inline: the resume gate then
+// refuses a difference at the flush that produced it, before anything more
+// is asked of a backend.
+#pragma once
+
+#include <condition_variable>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "base/sha256.hpp"
+#include "output/line_writer.hpp"
+
+namespace arcmas {
+
+class ResumeGate;
+
+class BackgroundLineWriter {
+ public:
+  /** As LineWriter's; with @p resume no thread is started. */
+  explicit BackgroundLineWriter(const std::filesystem::path& path, ResumeGate* resume = nullptr, int level = 0);
+  /** Writes what is left and stops the thread (errors are lost: call close()). */
+  ~BackgroundLineWriter();
+  BackgroundLineWriter(const BackgroundLineWriter&) = delete;
+  BackgroundLineWriter& operator=(const BackgroundLineWriter&) = delete;
+
+  /** Append @p line and a newline to the current buffer. */
+  void line(std::string_view line);
+  /** Hand the current buffer to the thread, without waiting for the disk. */
+  void flush();
+  /** Write everything, wait for it, and end the file. */
+  void close();
+  /** After close(): as LineWriter::written_hash. */
+  std::optional<FileHash> written_hash() const { return file_.written_hash(); }
+  bool threaded() const { return thread_.joinable(); }
+
+ private:
+  void hand_over();
+  void rethrow();  // the thread's first error, with mutex_ not held
+  void work();
+
+  LineWriter file_;
+  std::string current_;
+
+  // Shared with the thread.
+  std::mutex mutex_;
+  std::condition_variable wake_, returned_;
+  std::vector<std::string> queue_;  // oldest first
+  std::vector<std::string> spare_;  // written and emptied, for reuse
+  bool stop_{false};
+  std::exception_ptr error_;
+
+  std::thread thread_;
+};
+
+}  // namespace arcmas
