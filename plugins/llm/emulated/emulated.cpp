@@ -160,31 +160,45 @@ struct Readable {
   std::string context_hash;  // empty: not known yet
 };
 
+/** A request's context, @p text (its members @p inner when @p canonical),
+ *  as the answer reads it: of an operator's only the members the answer
+ *  reads are parsed (the mode, alpha and flag, and Lever C's target with
+ *  the ends it lies between). A supervisor's or a monolith's ("kind") is
+ *  parsed whole, as is one with a "timeout_s" of its own, which its hash
+ *  leaves out. */
+Readable readable_context(std::string_view text, const std::vector<sdk::JsonMember>& inner, bool canonical,
+                          bool hash_context) {
+  nlohmann::json context = nlohmann::json::object();
+  bool whole = !canonical || text.front() != '{';
+  for (const auto& c : inner) {
+    if (c.key == "kind" || c.key == "timeout_s") whole = true;
+    if (c.key == "alpha" || c.key == "oscillating" || c.key == "recommended_mode" ||
+        c.key == "continuous_target" || c.key == "u_idle" || c.key == "u_saturate")
+      context[std::string(c.key)] = sdk::parse_bounded_json(c.value);
+  }
+  if (whole) context = sdk::parse_bounded_json(text);
+  Readable r{nlohmann::json{{"context", std::move(context)}}, {}};
+  const auto& c = r.request.at("context");
+  if (hash_context && (!c.is_object() || !c.contains("timeout_s"))) r.context_hash = llm_request::sha256_hex(text);
+  return r;
+}
+
 Readable readable_request(const std::string& request_json, bool hash_context) {
+  // The host's request is canonical with its context first: only the
+  // context is scanned, not the prompt of several kilobytes after it.
+  constexpr std::string_view kHead = "{\"context\":{";
+  std::vector<sdk::JsonMember> inner;
+  if (std::string_view(request_json).starts_with(kHead)) {
+    const std::string_view rest = std::string_view(request_json).substr(kHead.size() - 1);
+    if (const std::size_t n = sdk::canonical_json_prefix(rest, &inner); n > 0)
+      return readable_context(rest.substr(0, n), inner, true, hash_context);
+  }
   std::vector<sdk::JsonMember> members;
   if (!request_json.empty() && request_json.front() == '{' && sdk::is_canonical_json(request_json, &members))
     for (const auto& m : members)
       if (m.key == "context") {
-        // An operator's context: of its members only those the answer
-        // reads are parsed (the mode, alpha and flag, and Lever C's target
-        // with the ends it lies between). A supervisor's or a monolith's ("kind") is
-        // parsed whole, as is one with a "timeout_s" of its own, which its
-        // hash leaves out.
-        std::vector<sdk::JsonMember> inner;
-        nlohmann::json context = nlohmann::json::object();
-        bool whole = m.value.front() != '{' || !sdk::is_canonical_json(m.value, &inner);
-        for (const auto& c : inner) {
-          if (c.key == "kind" || c.key == "timeout_s") whole = true;
-          if (c.key == "alpha" || c.key == "oscillating" || c.key == "recommended_mode" ||
-              c.key == "continuous_target" || c.key == "u_idle" || c.key == "u_saturate")
-            context[std::string(c.key)] = sdk::parse_bounded_json(c.value);
-        }
-        if (whole) context = sdk::parse_bounded_json(m.value);
-        Readable r{nlohmann::json{{"context", std::move(context)}}, {}};
-        const auto& c = r.request.at("context");
-        if (hash_context && (!c.is_object() || !c.contains("timeout_s")))
-          r.context_hash = llm_request::sha256_hex(m.value);
-        return r;
+        const bool canonical = m.value.front() == '{' && sdk::is_canonical_json(m.value, &inner);
+        return readable_context(m.value, inner, canonical, hash_context);
       }
   return Readable{sdk::parse_bounded_json(request_json), {}};
 }

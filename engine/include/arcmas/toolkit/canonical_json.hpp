@@ -52,6 +52,14 @@ class CanonicalScan {
     return value(0) && p_ == end_;
   }
 
+  /** The length of the canonical value the text starts with, 0 if none. */
+  std::size_t prefix(std::vector<JsonMember>* members) {
+    members_ = members;
+    const char* begin = p_;
+    if (static_cast<std::size_t>(end_ - p_) > kMaxJsonBytes) end_ = p_ + kMaxJsonBytes;
+    return value(0) ? static_cast<std::size_t>(p_ - begin) : 0;
+  }
+
  private:
   bool value(std::size_t depth) {
     if (p_ == end_ || ++values_ > kMaxJsonValues) return false;
@@ -244,6 +252,15 @@ class CanonicalScan {
 inline bool is_canonical_json(std::string_view text, std::vector<JsonMember>* members = nullptr) {
   if (members) members->clear();
   return detail::CanonicalScan(text).document(members);
+}
+
+/** The length of the canonical JSON value @p text starts with (whatever
+ *  follows it), or 0 when it starts with none; of an object, @p members
+ *  (if given) gets its top-level members. For a reader that needs one
+ *  member at the front of a large text whose writer is trusted for the rest. */
+inline std::size_t canonical_json_prefix(std::string_view text, std::vector<JsonMember>* members = nullptr) {
+  if (members) members->clear();
+  return detail::CanonicalScan(text).prefix(members);
 }
 
 }  // namespace arcmas::sdk
