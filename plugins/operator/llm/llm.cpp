@@ -92,6 +92,16 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   system_ = sdk::prompt_template(prompts, "system", context, prompt_fields());
   identity_ = sdk::prompt_template(prompts, "identity", context, prompt_fields());
   state_ = sdk::prompt_template(prompts, "state", context, prompt_fields());
+  // A template that names no field (the system message, as a rule) gives
+  // the same text at every poll.
+  auto names_no_field = [](const sdk::PromptTemplate& t) {
+    for (std::size_t slot = 0; slot < prompt_fields().size(); ++slot)
+      if (t.uses(slot)) return false;
+    return true;
+  };
+  system_text_.constant = names_no_field(system_);
+  identity_text_.constant = names_no_field(identity_);
+  state_text_.constant = names_no_field(state_);
 
   // The answer's schema: the one built in (schemas/operator_output.schema.json
   // at build time), or a file named by output_schema.
@@ -288,11 +298,18 @@ void append_quoted(std::string& out, const std::string& s) {
 
 }  // namespace
 
-void LlmOperator::QuotedMessage::append(std::string& out, const std::string& rendered) {
+void LlmOperator::QuotedMessage::append(std::string& out, const sdk::PromptTemplate& t,
+                                       const sdk::PromptValues& values) {
+  if (constant && !quoted.empty()) {
+    out += quoted;
+    return;
+  }
+  rendered.clear();
+  t.render_into(rendered, values);
   if (quoted.empty() || rendered != text) {
     quoted.clear();
     append_quoted(quoted, rendered);
-    text = rendered;
+    text.swap(rendered);
   }
   out += quoted;
 }
@@ -327,11 +344,11 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   r += ",\"max_tokens\":";
   r += std::to_string(max_tokens_);
   r += ",\"messages\":[{\"content\":";
-  system_text_.append(r, system_.render(values));
+  system_text_.append(r, system_, values);
   r += ",\"role\":\"system\"},{\"content\":";
-  identity_text_.append(r, identity_.render(values));
+  identity_text_.append(r, identity_, values);
   r += ",\"role\":\"user\"},{\"content\":\"Understood.\",\"role\":\"assistant\"},{\"content\":";
-  state_text_.append(r, state_.render(values));
+  state_text_.append(r, state_, values);
   r += ",\"role\":\"user\"}],\"schema\":";
   r += schema_text_;
   r += ",\"schema_name\":\"operator_output\"}";

@@ -140,7 +140,9 @@ class LlmOperator : public sdk::Operator {
    *  kilobytes was a large share of a call's cost. */
   struct QuotedMessage {
     std::string text, quoted;
-    void append(std::string& out, const std::string& rendered);
+    std::string rendered;  // this poll's text, its storage reused
+    bool constant{false};  // the template names no field: rendered once
+    void append(std::string& out, const sdk::PromptTemplate& t, const sdk::PromptValues& values);
   };
   QuotedMessage system_text_, identity_text_, state_text_;
   std::string schema_text_;  // schema_json_ as dump() writes it
