@@ -26,7 +26,9 @@
 // and reading it back) is their difference over the number of calls, in
 // wall and in CPU time; the host's share is that less the CPU time the
 // stand-in alone takes to answer the same requests (read back from the
-// cassette and sent to a fresh instance of it). The ratios to arc_mas, measured in the same
+// cassette and sent to a fresh instance of it), and of that the share of
+// the simulation thread (the rest is the cassette's writer thread: its
+// hash and its writes). The ratios to arc_mas, measured in the same
 // process, make the figures comparable across loads of the machine.
 #include <algorithm>
 #include <chrono>
@@ -193,8 +195,17 @@ double cpu_now_s() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+/** The calling thread's CPU time [s]: the simulation's, whose polls run on
+ *  it, without the cassette's writer thread. */
+double thread_cpu_now_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct HostRun {
   double wall_s{0}, cpu_s{0};
+  double sim_cpu_s{0};  // of it, the simulation thread's
   double llm_calls{0};
   double stand_in_cpu_s{0};  // the stand-in alone on the run's requests
 };
@@ -229,7 +240,7 @@ HostRun host_run(const std::string& architecture, const std::filesystem::path& d
   arcmas::PluginLoader loader;
   HostRun r;
   const auto t0 = std::chrono::steady_clock::now();
-  const double c0 = cpu_now_s();
+  const double c0 = cpu_now_s(), s0 = thread_cpu_now_s();
   {
     arcmas::Simulation sim(doc, config, loader);
     if (sim.uses_llm()) sim.record_llm_calls(dir / "calls.jsonl");
@@ -238,6 +249,7 @@ HostRun host_run(const std::string& architecture, const std::filesystem::path& d
     r.llm_calls = sim.metrics().value("llm_calls", 0.0);
   }
   r.cpu_s = cpu_now_s() - c0;
+  r.sim_cpu_s = thread_cpu_now_s() - s0;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (r.llm_calls > 0) r.stand_in_cpu_s = stand_in_cpu_s(dir / "calls.jsonl", config.plugin_path);
   return r;
@@ -256,7 +268,7 @@ int llm_host(int repeats) {
   const auto dir = std::filesystem::temp_directory_path() / "arcmas-bench-llm-host";
   std::filesystem::create_directories(dir);
   const std::vector<std::string> architectures{"arc_mas", "rule_mas", "llm_mas_b"};
-  std::vector<std::vector<double>> wall(3), cpu(3);
+  std::vector<std::vector<double>> wall(3), cpu(3), sim_cpu(3);
   std::vector<double> backend;
   double calls = 0;
   const std::string load_before = load_average();
@@ -266,6 +278,7 @@ int llm_host(int repeats) {
       const HostRun r = host_run(architectures[a], dir);
       wall[a].push_back(r.wall_s);
       cpu[a].push_back(r.cpu_s);
+      sim_cpu[a].push_back(r.sim_cpu_s);
       if (r.llm_calls > 0) {
         calls = r.llm_calls;
         backend.push_back(r.stand_in_cpu_s);
@@ -276,10 +289,11 @@ int llm_host(int repeats) {
   fmt::print("load average {} before, {} after, on {} cores\n\n", load_before, load_average(),
              std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
   fmt::print("{:<10} {:>9} {:>9} {:>11} {:>10}\n", "arch", "wall [s]", "cpu [s]", "wall/arc", "cpu/arc");
-  std::vector<double> w(3), c(3);
+  std::vector<double> w(3), c(3), sc(3);
   for (std::size_t a = 0; a < architectures.size(); ++a) {
     w[a] = median(wall[a]);
     c[a] = median(cpu[a]);
+    sc[a] = median(sim_cpu[a]);
     fmt::print("{:<10} {:>9.4f} {:>9.4f} {:>11.2f} {:>10.2f}\n", architectures[a], w[a], c[a], w[a] / w[0], c[a] / c[0]);
   }
   if (calls <= 0) {
@@ -293,6 +307,8 @@ int llm_host(int repeats) {
   fmt::print("  of it the stand-in's own answer (the recorded requests sent to it alone): {:.1f} us cpu\n",
              1e6 * in_backend / calls);
   fmt::print("  the host's work per LLM call (the rest): {:.1f} us cpu\n", 1e6 * (c[2] - c[1] - in_backend) / calls);
+  fmt::print("    of it on the simulation thread: {:.1f} us cpu (the rest on the cassette's writer thread)\n",
+             1e6 * (sc[2] - sc[1] - in_backend) / calls);
   return 0;
 }
 
