@@ -11,6 +11,7 @@
 #include <chrono>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "base/errors.hpp"
@@ -19,6 +20,9 @@
 #include "output/background_line_writer.hpp"
 #include "output/line_writer.hpp"
 #include "test_support.hpp"
+
+using arcmas::test::read_file;
+using arcmas::test::TempDir;
 
 namespace {
 
@@ -36,12 +40,21 @@ std::vector<std::string> sample_lines() {
   return lines;
 }
 
-/** Write @p lines with a flush after every @p per_flush of them. */
+/** Write @p lines with a flush after every @p per_flush of them; the
+ *  writer thread is mostly handed them without waiting, as the router does. */
 template <class Writer>
 void write_all(Writer& w, const std::vector<std::string>& lines, std::size_t per_flush) {
   for (std::size_t i = 0; i < lines.size(); ++i) {
     w.line(lines[i]);
-    if ((i + 1) % per_flush == 0) w.flush();
+    if ((i + 1) % per_flush != 0) continue;
+    if constexpr (std::is_same_v<Writer, arcmas::BackgroundLineWriter>) {
+      if ((i + 1) % (7 * per_flush) == 0)
+        w.flush();
+      else
+        w.hand_over();
+    } else {
+      w.flush();
+    }
   }
   w.close();
 }
@@ -67,12 +80,15 @@ TEST_CASE("the writer thread's file and hash are those of a LineWriter written i
       REQUIRE(b);
       CHECK(b->bytes == std::filesystem::file_size(thread_path));
       CHECK(b->sha256 == arcmas::sha256_file(thread_path));
+      // (Texts of 50 MB are compared as booleans: Catch would print them.)
       if (name.ends_with(".zst")) {
         // A compressed stream's blocks end at the flushes; its text is the same.
-        CHECK(arcmas::read_output_text(thread_path) == arcmas::read_output_text(inline_path));
+        const bool same_text = arcmas::read_output_text(thread_path) == arcmas::read_output_text(inline_path);
+        CHECK(same_text);
       } else {
         CHECK(b->sha256 == a->sha256);
-        CHECK(read_file(thread_path) == read_file(inline_path));
+        const bool same_bytes = read_file(thread_path) == read_file(inline_path);
+        CHECK(same_bytes);
       }
     }
   }
@@ -83,17 +99,14 @@ TEST_CASE("a write error of the writer thread is thrown by the caller's next cal
   arcmas::BackgroundLineWriter w("/dev/full");
   REQUIRE(w.threaded());
   w.line("{\"a\":1}");
-  bool thrown = false;
   try {
-    w.flush();  // the thread may not have written yet
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    w.line("{\"a\":2}");
-    w.flush();
-  } catch (const arcmas::RunError& e) {
-    thrown = true;
-    CHECK_THAT(e.what(), Catch::Contains("write failed"));
+    w.hand_over();  // the thread may not have written yet, or may have failed already
+  } catch (const arcmas::RunError&) {
   }
-  if (!thrown) CHECK_THROWS_WITH(w.close(), Catch::Contains("write failed"));
+  CHECK_THROWS_WITH(w.flush(), Catch::Contains("/dev/full: write failed"));
+  w.line("{\"a\":2}");
+  CHECK_THROWS_WITH(w.hand_over(), Catch::Contains("/dev/full: write failed"));
+  CHECK_THROWS_WITH(w.close(), Catch::Contains("/dev/full: write failed"));
   CHECK_FALSE(w.written_hash());
 }
 
@@ -108,13 +121,17 @@ TEST_CASE("a process killed while its writer thread writes leaves whole lines, a
     arcmas::BackgroundLineWriter w(path);
     for (std::size_t i = 0;; ++i) {
       w.line(lines[i % lines.size()]);
-      if (i % 6 == 5) w.flush();
+      if (i % 6 == 5) w.hand_over();
     }
   }
   // Killed once its thread has written a few MB, in the middle of writing.
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  std::error_code ec;
-  while (!(std::filesystem::file_size(path, ec) > (3u << 20)) && std::chrono::steady_clock::now() < give_up)
+  auto written = [&] {
+    std::error_code ec;
+    const auto n = std::filesystem::file_size(path, ec);
+    return ec ? 0 : n;
+  };
+  while (written() <= (3u << 20) && std::chrono::steady_clock::now() < give_up)
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   ::kill(pid, SIGKILL);
   int status = 0;

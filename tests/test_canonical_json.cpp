@@ -121,3 +121,26 @@ TEST_CASE("canonical JSON: the top-level members of an object, with their values
   CHECK_FALSE(is_canonical_json(deep));
   CHECK_FALSE(dumps_back(deep));
 }
+
+TEST_CASE("canonical JSON: the value a text starts with, whatever follows it") {
+  using arcmas::sdk::canonical_json_prefix;
+  std::vector<JsonMember> members;
+  const std::string context = R"({"alpha":0.5,"mode":"IDLE","zone":"below band"})";
+  // What follows the value is not looked at: neither a member that would
+  // make the whole refused nor text that is no JSON at all.
+  for (const std::string rest : {std::string(R"(,"b":1})"), std::string(" not json"), std::string()}) {
+    INFO(rest);
+    const std::string text = context + rest;  // the members point into it
+    REQUIRE(canonical_json_prefix(text, &members) == context.size());
+    REQUIRE(members.size() == 3);
+    CHECK(members[0].key == "alpha");
+    CHECK(members[0].value == "0.5");
+    CHECK(members[2].value == R"("below band")");
+  }
+  CHECK(canonical_json_prefix("1.5,2") == 3);
+  // A value that is not canonical is none, and its members are not to be used.
+  for (const char* text : {R"({"b":1,"a":2},)", R"({"a": 1})", "1.50]", " {}", "", "{\"a\":1"}) {
+    INFO(text);
+    CHECK(canonical_json_prefix(text, &members) == 0);
+  }
+}

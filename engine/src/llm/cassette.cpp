@@ -256,6 +256,8 @@ void Cassette::Writer::write(std::string& line, const nlohmann::json& request, s
   out_->line(line);
 }
 
+void Cassette::Writer::hand_over() { out_->hand_over(); }
+
 void Cassette::Writer::flush() { out_->flush(); }
 
 void Cassette::Writer::close() { out_->close(); }

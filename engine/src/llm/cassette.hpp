@@ -103,6 +103,10 @@ class Cassette {
      *  enters the table, so the table is the one a reader builds. */
     void write(std::string& line, const nlohmann::json& request, std::size_t request_at, std::size_t request_size,
                bool recorded);
+    /** Pass the lines written so far on to the file's writer thread,
+     *  without waiting for them to reach the file. */
+    void hand_over();
+    /** Wait until every line written so far is in the file. */
     void flush();
     void close();
     /** After close(): the file's size and hash, taken as it was written

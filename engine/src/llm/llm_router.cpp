@@ -333,7 +333,9 @@ void LlmRouter::end_window() {
       for (auto& l : s.cassette_lines) cassette_->write(l.line, l.request, l.request_at, l.request_size, l.recorded);
     s.cassette_lines.clear();
   }
-  if (cassette_) cassette_->flush();
+  // The window's lines go to the cassette's writer thread; the simulation
+  // does not wait for the disk (flush() and close_recording() do).
+  if (cassette_) cassette_->hand_over();
 }
 
 void LlmRouter::end_window_deferred() noexcept {

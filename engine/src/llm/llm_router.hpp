@@ -132,6 +132,7 @@ class LlmRouter {
    *  a resume answered from the killed run's cassette counts with its
    *  recorded figures. */
   nlohmann::json backend_use() const;
+  /** Wait until every call so far is in the cassette. */
   void flush();
   /** After the run: flush and end the cassette (a compressed one gets its
    *  stream's end), so that its bytes are final; RunError if that fails.

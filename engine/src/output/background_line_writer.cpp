@@ -20,7 +20,7 @@ BackgroundLineWriter::BackgroundLineWriter(const std::filesystem::path& path, Re
 BackgroundLineWriter::~BackgroundLineWriter() {
   if (!threaded()) return;  // file_ closes itself
   try {
-    hand_over();
+    queue_current();
   } catch (...) {
     // Nothing more can be reported from a destructor.
   }
@@ -39,10 +39,16 @@ void BackgroundLineWriter::line(std::string_view text) {
   }
   current_.append(text);
   current_.push_back('\n');
-  if (current_.size() >= kHandOverBytes) {
-    hand_over();
-    rethrow();
+  if (current_.size() >= kHandOverBytes) hand_over();
+}
+
+void BackgroundLineWriter::hand_over() {
+  if (!threaded()) {
+    file_.flush();
+    return;
   }
+  queue_current();
+  rethrow();
 }
 
 void BackgroundLineWriter::flush() {
@@ -50,13 +56,17 @@ void BackgroundLineWriter::flush() {
     file_.flush();
     return;
   }
-  hand_over();
+  queue_current();
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    idle_.wait(lock, [&] { return queue_.empty() && !busy_; });
+  }
   rethrow();
 }
 
 void BackgroundLineWriter::close() {
   if (threaded()) {
-    hand_over();
+    queue_current();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
@@ -68,7 +78,7 @@ void BackgroundLineWriter::close() {
   file_.close();
 }
 
-void BackgroundLineWriter::hand_over() {
+void BackgroundLineWriter::queue_current() {
   if (current_.empty()) return;
   std::unique_lock<std::mutex> lock(mutex_);
   queue_.push_back(std::move(current_));
@@ -95,6 +105,7 @@ void BackgroundLineWriter::work() {
     std::string text = std::move(queue_.front());
     queue_.erase(queue_.begin());
     const bool failed = error_ != nullptr;
+    busy_ = true;
     lock.unlock();
     if (!failed) {
       // After an error nothing more is written, so the file keeps no gap.
@@ -109,7 +120,9 @@ void BackgroundLineWriter::work() {
     text.clear();
     lock.lock();
     spare_.push_back(std::move(text));
+    busy_ = false;
     returned_.notify_one();
+    if (queue_.empty()) idle_.notify_all();
   }
 }
 

@@ -1,19 +1,21 @@
 // A LineWriter fed through a thread of its own: the caller appends lines to
-// a buffer and hands it over at each flush; the thread writes the buffers
+// a buffer and hands it over (at the end of each window of LLM calls); the
+// thread writes the buffers
 // in the order they were handed over, hashing them as LineWriter does, so
 // the file and its hash are byte for byte those of a LineWriter written
 // inline. The caller then does not wait on the kernel or the hash (on two
 // cores that is wall time). A fixed set of buffers is made up front: when
 // every one waits to be written the caller waits for one.
 //
-// What is on disk trails the last flush by the buffers still queued (the
-// trajectory's writer trails by more). A killed run therefore leaves whole
-// lines up to some flush, and at worst a torn last line, as LineWriter
-// does. A write error of the thread is thrown, as it was thrown there, by
-// the caller's next line(), flush() or close().
+// What is on disk trails the last hand-over by the buffers still queued
+// (the trajectory's writer trails by more); flush() waits for them. A
+// killed run therefore leaves whole lines up to some hand-over, and at
+// worst a torn last line, as LineWriter does. A write error of the thread
+// is thrown, as it was thrown there, by the caller's next hand-over,
+// flush() or close().
 //
 // Resuming a killed run, the writer writes inline: the resume gate then
-// refuses a difference at the flush that produced it, before anything more
+// refuses a difference at the hand-over that produced it, before anything more
 // is asked of a backend.
 #pragma once
 
@@ -46,6 +48,8 @@ class BackgroundLineWriter {
   /** Append @p line and a newline to the current buffer. */
   void line(std::string_view line);
   /** Hand the current buffer to the thread, without waiting for the disk. */
+  void hand_over();
+  /** Hand it over and wait until the thread has written everything. */
   void flush();
   /** Write everything, wait for it, and end the file. */
   void close();
@@ -54,7 +58,7 @@ class BackgroundLineWriter {
   bool threaded() const { return thread_.joinable(); }
 
  private:
-  void hand_over();
+  void queue_current();
   void rethrow();  // the thread's first error, with mutex_ not held
   void work();
 
@@ -63,9 +67,10 @@ class BackgroundLineWriter {
 
   // Shared with the thread.
   std::mutex mutex_;
-  std::condition_variable wake_, returned_;
+  std::condition_variable wake_, returned_, idle_;
   std::vector<std::string> queue_;  // oldest first
   std::vector<std::string> spare_;  // written and emptied, for reuse
+  bool busy_{false};  // a buffer is being written
   bool stop_{false};
   std::exception_ptr error_;
 
