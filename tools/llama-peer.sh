@@ -9,7 +9,7 @@
 #   tools/llama-peer.sh fetch DIR      only fetch the pinned package into DIR and check its hash
 #   tools/llama-peer.sh paths          print "server=..." and "model=..." (exit 3 if not prepared)
 #   tools/llama-peer.sh serve [ARGS]   start the server on 127.0.0.1 (ARGS go to llama-server;
-#                                      default: --port 8080 -c 16384 -np 6)
+#                                      default: --port 8080 -c 16384 -np 6 -t 1)
 #   tools/llama-peer.sh help
 #
 # llama.cpp's source comes from the npm registry: the package node-llama-cpp
@@ -147,7 +147,10 @@ case "${1:-help}" in
   serve)
     shift
     [[ -x "$server" && -f "$model" ]] || die "not prepared (run '$0 prepare')"
-    if [[ $# -eq 0 ]]; then set -- --port 8080 -c 16384 -np 6; fi
+    # One thread: llama.cpp's threads wait for each other by spinning, so on
+    # a machine whose cores are also running the campaign a second thread
+    # slows the tiny model down instead of speeding it up.
+    if [[ $# -eq 0 ]]; then set -- --port 8080 -c 16384 -np 6 -t 1; fi
     echo "llama-peer: serving the tiny random-weight model (a wiring test, not a model) on 127.0.0.1"
     echo "llama-peer: run an LLM architecture against it with"
     echo "  --set llm_backends.operator.plugin=openai_compat --set llm_backends.operator.base_url=http://127.0.0.1:PORT/v1 --set llm_backends.operator.model=tiny"

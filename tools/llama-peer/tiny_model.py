@@ -36,6 +36,7 @@ N_EMBD = 128
 N_HEAD = 4
 N_FF = 256
 CONTEXT = 32768
+VOCAB_SIZE = 4096
 # The constant channel's value: large enough that it sets the RMS of every
 # position, so the norms scale it back to the same value everywhere and the
 # biases keep their size; the norms' weights on the other dimensions undo
@@ -67,6 +68,72 @@ def read_vocab(path):
     }
 
 
+def truncate_vocab(vocab, size):
+    """The first @p size tokens of a byte-level BPE vocabulary, and the
+    special tokens renumbered after them.
+
+    In the qwen2 vocabulary token 256 + k is the result of merge k, so the
+    first 256 + k tokens with the first k merges are a complete tokenizer
+    of its own: every text still tokenizes (into shorter pieces), and
+    nothing refers to a token that is gone. The special tokens (the chat
+    template's <|im_start|> and <|im_end|>, <|endoftext|>) keep their text
+    and move to the end; the padding entries are dropped."""
+    tokens, types, merges = vocab["tokens"], vocab["token_type"], vocab["merges"]
+    normal = [i for i, t in enumerate(types) if t == 1]
+    if size >= len(normal):
+        return vocab
+    if size <= 256 or normal[:size] != list(range(size)):
+        raise SystemExit(f"tiny_model.py: --vocab-size {size}: expected more than 256, and a vocabulary whose "
+                         "ordinary tokens come first")
+    for k, m in enumerate(merges[: size - 256]):
+        if m.replace(" ", "", 1) != tokens[256 + k]:
+            raise SystemExit(f"tiny_model.py: --vocab-size: merge {k} ({m!r}) does not make token {256 + k}; "
+                             "this vocabulary cannot be cut")
+    special = [i for i, t in enumerate(types) if t == 3]
+    new_id = {old: size + n for n, old in enumerate(special)}
+    out = dict(vocab)
+    out["tokens"] = tokens[:size] + [tokens[i] for i in special]
+    out["token_type"] = list(types[:size]) + [types[i] for i in special]
+    out["merges"] = merges[: size - 256]
+    for key in ("bos", "eos", "pad"):
+        if vocab[key] is not None:
+            if int(vocab[key]) not in new_id:
+                raise SystemExit(f"tiny_model.py: --vocab-size: the {key} token {vocab[key]} is not a special token")
+            out[key] = new_id[int(vocab[key])]
+    return out
+
+
+def byte_decoder():
+    """Byte-level BPE's map from the printable stand-in of each byte back to
+    the byte (the inverse of GPT-2's bytes_to_unicode)."""
+    keep = list(range(ord("!"), ord("~") + 1)) + list(range(ord("\u00a1"), ord("\u00ac") + 1)) + \
+        list(range(ord("\u00ae"), ord("\u00ff") + 1))
+    chars = keep[:]
+    n = 0
+    for b in range(256):
+        if b not in keep:
+            keep.append(b)
+            chars.append(256 + n)
+            n += 1
+    return {chr(c): b for b, c in zip(keep, chars)}
+
+
+def partial_characters(tokens, types):
+    """The ordinary tokens whose bytes are not whole UTF-8 characters: a
+    lone lead or continuation byte, or a piece of a character cut by a
+    merge."""
+    decode = byte_decoder()
+    out = []
+    for i, (t, kind) in enumerate(zip(tokens, types)):
+        if kind != 1 or not t:
+            continue
+        try:
+            bytes(decode[ch] for ch in t).decode("utf-8")
+        except (KeyError, UnicodeDecodeError):
+            out.append(i)
+    return out
+
+
 def parse_bias(text, index_of):
     token, sep, logit = text.rpartition("=")
     if not sep or token not in index_of:
@@ -82,13 +149,19 @@ def main():
     ap.add_argument("--vocab", required=True, help="models/ggml-vocab-qwen2.gguf of the llama.cpp tree")
     ap.add_argument("--out", required=True, help="the GGUF file to write")
     ap.add_argument("--seed", type=int, default=20260101)
+    ap.add_argument("--vocab-size", type=int, default=VOCAB_SIZE,
+                    help=f"ordinary tokens kept of the vocabulary (default {VOCAB_SIZE}; 0: all)")
     ap.add_argument("--bias", action="append", default=None,
                     help='TOKEN=LOGIT, repeatable; TOKEN as the vocabulary spells it (default: \'"=8\' and \'0=4\')')
     ap.add_argument("--whitespace-bias", type=float, default=-10.0,
                     help="added to the logit of every token made of whitespace only (default -10)")
+    ap.add_argument("--partial-bias", type=float, default=-20.0,
+                    help="added to the logit of every token that is not made of whole UTF-8 characters (default -20)")
     args = ap.parse_args()
 
     vocab = read_vocab(args.vocab)
+    if args.vocab_size:
+        vocab = truncate_vocab(vocab, args.vocab_size)
     tokens = vocab["tokens"]
     if not tokens:
         sys.exit(f"tiny_model.py: {args.vocab}: no tokenizer.ggml.tokens")
@@ -100,6 +173,10 @@ def main():
     if args.whitespace_bias:
         taken = {t for t, _ in biases}
         biases += [(i, args.whitespace_bias) for i in blank if i not in taken]
+    partial = partial_characters(tokens, vocab["token_type"]) if args.partial_bias else []
+    if partial:
+        taken = {t for t, _ in biases}
+        biases += [(i, args.partial_bias) for i in partial if i not in taken]
 
     rng = np.random.default_rng(args.seed)
 
@@ -180,8 +257,9 @@ def main():
     size = sum(t.nbytes for t in tensors.values())
     print(f"tiny_model.py: {args.out}: {N_LAYER} layers, n_embd {N_EMBD}, {N_HEAD} heads, n_ff {N_FF}, "
           f"{n_vocab} tokens, {size / 1e6:.1f} MB of F32 weights, biases "
-          + ", ".join(f"{tokens[t]!r}={b:g}" for t, b in biases if t not in blank)
-          + (f", {len(blank)} whitespace tokens={args.whitespace_bias:g}" if args.whitespace_bias else ""))
+          + ", ".join(f"{tokens[t]!r}={b:g}" for t, b in biases if t not in blank and t not in set(partial))
+          + (f", {len(blank)} whitespace tokens={args.whitespace_bias:g}" if args.whitespace_bias else "")
+          + (f", {len(partial)} tokens of partial characters={args.partial_bias:g}" if partial else ""))
 
 
 if __name__ == "__main__":
