@@ -96,7 +96,12 @@ class LlamaServer {
  public:
   LlamaServer(const Peer& peer, std::vector<std::string> args, const std::filesystem::path& log)
       : port_(free_port()), log_(log) {
-    std::vector<std::string> all = {"-m", peer.model, "--host", "127.0.0.1", "--port", std::to_string(port_)};
+    // One thread: the server shares the machine's cores with the runs, and
+    // llama.cpp's threads wait for each other at every step of the graph
+    // by spinning, so a second thread that has lost its core to a run
+    // stalls the first (tens of times slower on a loaded machine). One
+    // thread is enough for the tiny model.
+    std::vector<std::string> all = {"-m", peer.model, "--host", "127.0.0.1", "--port", std::to_string(port_), "-t", "1"};
     all.insert(all.end(), args.begin(), args.end());
     const auto t0 = std::chrono::steady_clock::now();
     pid_ = spawn_process(peer.server, all, log);
@@ -131,6 +136,14 @@ class LlamaServer {
       ::kill(pid_, SIGKILL);
       waitpid(pid_, &status, 0);
     }
+    pid_ = -1;
+  }
+  /** SIGKILL: the server dies with its requests in flight. */
+  void kill() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    waitpid(pid_, &status, 0);
     pid_ = -1;
   }
   std::string base_url() const { return fmt::format("http://127.0.0.1:{}/v1", port_); }
@@ -438,8 +451,8 @@ TEST_CASE("llama-server with one slot and no prompt cache answers the same reque
 
 namespace {
 
-/** Eight-run (or @p seeds-run) campaign of B on Case IIB of @p duration_s
- *  against @p backend (a YAML flow mapping). */
+/** A campaign of B on Case IIB over seeds 1..@p seeds, @p duration_s
+ *  long, against @p backend (a YAML flow mapping). */
 std::filesystem::path live_campaign(const std::filesystem::path& dir, const std::string& name, int seeds,
                                     int duration_s, const std::string& backend) {
   std::string list;
@@ -452,35 +465,72 @@ std::filesystem::path live_campaign(const std::filesystem::path& dir, const std:
   return p;
 }
 
-/** What a sweep's runs did: calls, timeouts, summed model latency, and the
- *  calls each endpoint answered. */
+/** The whole lines of a file a killed process may have left torn. */
+std::vector<json> whole_lines(const std::filesystem::path& p) {
+  std::vector<json> out;
+  if (!std::filesystem::exists(p)) return out;
+  std::istringstream in(drop_torn_tail(read_file(p)));
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) out.push_back(json::parse(line));
+  return out;
+}
+
+/** What a sweep's runs did, read from their cassettes and agent logs, so
+ *  that a sweep stopped part way is counted as far as it got. */
 struct SweepCalls {
-  std::size_t calls{0};
-  double timeouts{0};
-  double fallthroughs{0};
-  double service_s{0};
-  std::map<std::string, std::size_t> by_endpoint;
+  std::size_t runs{0};
   std::size_t complete{0};
+  std::size_t calls{0};
+  std::size_t timeouts{0};      // calls that missed the poll's deadline
+  std::size_t fallthroughs{0};  // polls whose agent fell back to its rule, for any reason
+  std::map<std::string, std::size_t> reasons;
+  double service_s{0};  // summed model latency: from the request sent to its answer
+  double longest_s{0};
+  std::size_t prompt_tokens{0};
+  std::size_t cached_tokens{0};
+  std::map<std::string, std::size_t> by_endpoint;
+  double mean_service_s() const { return calls ? service_s / static_cast<double>(calls) : 0.0; }
+  std::size_t answered_by(const std::string& url) const {
+    const auto it = by_endpoint.find(url);
+    return it == by_endpoint.end() ? 0 : it->second;
+  }
 };
 
 SweepCalls sweep_calls(const std::filesystem::path& out) {
   SweepCalls s;
-  for (const auto& e : std::filesystem::directory_iterator(out / "runs")) {
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(out / "runs", ec)) {
     if (!e.is_directory()) continue;
-    if (std::filesystem::exists(e.path() / "metrics.json")) {
-      ++s.complete;
-      const auto m = read_metrics(e.path());
-      s.timeouts += m.count("fallthroughs_timeout") ? m.at("fallthroughs_timeout") : 0;
-      s.fallthroughs += m.count("fallthroughs") ? m.at("fallthroughs") : 0;
-    }
-    for (const auto& c : jsonl(e.path() / "llm" / "calls.jsonl")) {
+    ++s.runs;
+    if (std::filesystem::exists(e.path() / "metrics.json")) ++s.complete;
+    for (const auto& c : whole_lines(e.path() / "llm" / "calls.jsonl")) {
       if (!c.contains("request_hash")) continue;
       ++s.calls;
-      s.service_s += c.value("model_latency_s", 0.0);
+      const double l = c.value("model_latency_s", 0.0);
+      s.service_s += l;
+      s.longest_s = std::max(s.longest_s, l);
+      if (c.value("status", std::string()) != "ok" && c.value("error", std::string()).rfind("timeout", 0) == 0)
+        ++s.timeouts;
+      s.prompt_tokens += c.value("prompt_tokens", 0);
+      s.cached_tokens += c.value("cached_tokens", 0);
       ++s.by_endpoint[c.value("endpoint", std::string())];
     }
+    for (const auto& f : std::filesystem::directory_iterator(e.path() / "agents", ec))
+      for (const auto& line : whole_lines(f.path())) {
+        const auto& d = line.at("detail");
+        if (!d.value("fallback", false)) continue;
+        ++s.fallthroughs;
+        ++s.reasons[d.value("fallback_reason", std::string("?"))];
+      }
   }
   return s;
+}
+
+std::string reasons_text(const SweepCalls& s) {
+  std::string out;
+  for (const auto& [reason, n] : s.reasons) out += fmt::format("{}{} {}", out.empty() ? "" : ", ", reason, n);
+  return out.empty() ? "none" : out;
 }
 
 /** The busy share the sweep's summary gives the endpoint @p url, in %. */
@@ -494,52 +544,130 @@ double busy_share(const std::string& output, const std::string& url) {
   return std::stod(line.substr(start + 1, pct - start - 1));
 }
 
+/** Replay every run of a sweep with no server: the number of runs that
+ *  reproduced byte for byte. */
+std::size_t replay_runs(const std::filesystem::path& out, const std::filesystem::path& scratch) {
+  std::size_t same = 0;
+  for (const auto& e : std::filesystem::directory_iterator(out / "runs")) {
+    if (!e.is_directory()) continue;
+    const auto into = scratch / e.path().filename();
+    const auto r = run_cli(fmt::format("replay {} --out {}", e.path().string(), into.string()));
+    INFO(e.path().filename().string() << ": " << r.output);
+    CHECK(r.exit_code == 0);
+    CHECK_THAT(r.output, Catch::Contains("reproduced byte for byte"));
+    if (r.exit_code == 0 && r.output.find("reproduced byte for byte") != std::string::npos) ++same;
+  }
+  return same;
+}
+
+/** The 1-minute load average, printed beside every wall time: the machine
+ *  may be shared. */
+std::string load_average() {
+  const std::string text = read_file("/proc/loadavg");
+  return text.substr(0, text.find(' '));
+}
+
+/** The sweep as a child process, stopped (SIGTERM, which the runner passes
+ *  on to its workers) if it is still running after @p limit_s. */
+struct BoundedSweep {
+  double wall_s{0};
+  bool stopped{false};
+  int exit_code{-1};
+};
+
+BoundedSweep bounded_sweep(const std::filesystem::path& campaign, const std::filesystem::path& out, double limit_s,
+                           const std::filesystem::path& log) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int pid = spawn_process(cli_path().string(), {"sweep", campaign.string(), "--out", out.string(), "-j", "8"}, log);
+  REQUIRE(pid > 0);
+  BoundedSweep b;
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) != pid) {
+    const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!b.stopped && now >= limit_s) {
+      ::kill(pid, SIGTERM);
+      b.stopped = true;
+      b.wall_s = now;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (!b.stopped) b.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  b.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return b;
+}
+
 }  // namespace
 
-TEST_CASE("a sweep of 8 B runs within a budget of the server's 4 slots: no queueing fall-through, slots busy",
-          "[.][live_bench]") {
+// The issue's benchmark: 8 B runs of a 1 200 s Case IIB (20 polls x 6
+// agents x 8 runs = 960 calls) with --jobs 8 against one server with 4
+// slots. Within a budget of the server's slots no request waits in the
+// server's queue, so none is made late by it; without one, the 48 requests
+// of 8 runs' polls all go out at once. The uncapped sweep is stopped at the
+// budget sweep's wall time (if it has not ended by then), so both fit the
+// CI's time, and is reported as far as it got.
+TEST_CASE("a sweep of 8 B runs within a budget of the server's 4 slots: no queueing fall-through, slots busy, "
+          "wall near the ideal, and the uncapped sweep beside it") {
   const auto peer = prepared_peer();
   if (!peer) return;
   TempDir tmp("live-server-budget");
   LlamaServer server(*peer, {"-c", "16384", "-np", "4"}, tmp.path() / "server.log");
-  const auto run_sweep = [&](const std::string& name, const std::string& extra) {
-    const std::string backend =
-        fmt::format("{{plugin: openai_compat, base_url: '{}', model: tiny{}}}", server.base_url(), extra);
-    const auto campaign = live_campaign(tmp.path(), name, 8, 1200, backend);
-    CommandResult r;
-    const double wall =
-        wall_seconds([&] { r = run_cli(fmt::format("sweep {} --out {} -j 8 2>&1", campaign.string(),
-                                                   (tmp.path() / name).string())); });
-    INFO(r.output);
-    INFO(server.tail());
-    REQUIRE(r.exit_code == 0);
-    return std::pair{r.output, wall};
+  const auto backend = [&](const std::string& extra) {
+    return fmt::format("{{plugin: openai_compat, base_url: '{}', model: tiny{}}}", server.base_url(), extra);
   };
-  // 20 polls x 6 agents x 8 runs.
-  const auto [capped_out, capped_wall] = run_sweep("capped", ", max_in_flight: 4");
-  const SweepCalls capped = sweep_calls(tmp.path() / "capped");
-  const auto [uncapped_out, uncapped_wall] = run_sweep("uncapped", "");
-  const SweepCalls uncapped = sweep_calls(tmp.path() / "uncapped");
 
-  const double mean_service_s = capped.service_s / static_cast<double>(capped.calls);
-  const double ideal_s = static_cast<double>(capped.calls) * mean_service_s / 4.0;
-  const double busy = busy_share(capped_out, server.base_url());
-  WARN(fmt::format("budget 4, --jobs 8: {} calls, {:.0f} timeouts, {:.0f} fall-throughs, wall {:.1f} s, ideal {:.1f} s "
-                   "({:.2f}x), mean service {:.3f} s, slots {:.0f}% busy",
-                   capped.calls, capped.timeouts, capped.fallthroughs, capped_wall, ideal_s, capped_wall / ideal_s,
-                   mean_service_s, busy));
-  WARN(fmt::format("uncapped, --jobs 8: {} calls, {:.0f} timeouts, {:.0f} fall-throughs, wall {:.1f} s", uncapped.calls,
-                   uncapped.timeouts, uncapped.fallthroughs, uncapped_wall));
+  const auto capped_campaign = live_campaign(tmp.path(), "capped", 8, 1200, backend(", max_in_flight: 4"));
+  const std::string load_before = load_average();
+  CommandResult r;
+  const double capped_wall = wall_seconds([&] {
+    r = run_cli(fmt::format("sweep {} --out {} -j 8 2>&1", capped_campaign.string(), (tmp.path() / "capped").string()));
+  });
+  INFO(r.output);
+  INFO(server.tail());
+  REQUIRE(r.exit_code == 0);
+  const SweepCalls capped = sweep_calls(tmp.path() / "capped");
+  const double ideal_s = static_cast<double>(capped.calls) * capped.mean_service_s() / 4.0;
+  const double busy = busy_share(r.output, server.base_url());
+  WARN(fmt::format(
+      "budget 4, --jobs 8: {} of 8 runs complete, {} calls, {} timeouts, fall-throughs {} ({}), wall {:.1f} s, "
+      "ideal {:.1f} s ({:.2f}x), mean service {:.3f} s (longest {:.2f} s), slots {:.0f}% busy, prompt tokens "
+      "{:.0f} a call of which {:.0f}% cached; load average {} before, {} after",
+      capped.complete, capped.calls, capped.timeouts, capped.fallthroughs, reasons_text(capped), capped_wall, ideal_s,
+      capped_wall / ideal_s, capped.mean_service_s(), capped.longest_s, busy,
+      static_cast<double>(capped.prompt_tokens) / static_cast<double>(std::max<std::size_t>(1, capped.calls)),
+      100.0 * static_cast<double>(capped.cached_tokens) / static_cast<double>(std::max<std::size_t>(1, capped.prompt_tokens)),
+      load_before, load_average()));
   CHECK(capped.complete == 8);
   CHECK(capped.calls == 960);
-  CHECK(capped.timeouts == 0);  // no answer made late by the queue
+  CHECK(capped.timeouts == 0);  // no answer made late by a queue
   CHECK(busy >= 90);
   CHECK(capped_wall <= 1.2 * ideal_s);
-  CHECK(uncapped.complete == 8);
+
+  // Every run replays byte for byte from its cassette, with no server.
+  CHECK(replay_runs(tmp.path() / "capped", tmp.path() / "capped-replayed") == 8);
+
+  const auto uncapped_campaign = live_campaign(tmp.path(), "uncapped", 8, 1200, backend(""));
+  const std::string load_uncapped = load_average();
+  const BoundedSweep u =
+      bounded_sweep(uncapped_campaign, tmp.path() / "uncapped", capped_wall, tmp.path() / "uncapped.log");
+  INFO(read_file(tmp.path() / "uncapped.log"));
+  const SweepCalls uncapped = sweep_calls(tmp.path() / "uncapped");
+  WARN(fmt::format(
+      "uncapped, --jobs 8: {} after {:.1f} s: {} of 8 runs complete, {} calls, {} timeouts, fall-throughs {} ({}), "
+      "mean latency {:.3f} s (longest {:.2f} s), against the budget's {:.3f} s; load average {} before, {} after",
+      u.stopped ? "stopped at the budget sweep's wall time" : "finished", u.wall_s, uncapped.complete, uncapped.calls,
+      uncapped.timeouts, uncapped.fallthroughs, reasons_text(uncapped), uncapped.mean_service_s(), uncapped.longest_s,
+      capped.mean_service_s(), load_uncapped, load_average()));
+  if (!u.stopped) CHECK(u.exit_code == 0);
+  CHECK(uncapped.calls > 0);
+  // Uncapped, the requests beyond the slots wait in the server's own queue,
+  // and that wait is inside each call's latency.
+  CHECK(uncapped.mean_service_s() > 2.0 * capped.mean_service_s());
 }
 
-TEST_CASE("a pool of two llama-servers: the requests split, and one stopped mid-sweep loses no run",
-          "[.][live_bench]") {
+// A pool of two servers with two slots each. Four runs split their 240
+// calls between them; in a second sweep the first server is killed
+// (SIGKILL) a quarter of the way in, and its requests go to the other.
+TEST_CASE("a pool of two llama-servers: the requests split, and one killed mid-sweep loses no run") {
   const auto peer = prepared_peer();
   if (!peer) return;
   TempDir tmp("live-server-pool");
@@ -547,55 +675,64 @@ TEST_CASE("a pool of two llama-servers: the requests split, and one stopped mid-
   a.emplace(*peer, std::vector<std::string>{"-c", "8192", "-np", "2"}, tmp.path() / "a.log");
   LlamaServer b(*peer, {"-c", "8192", "-np", "2"}, tmp.path() / "b.log");
   const std::string a_url = a->base_url();
+  const std::string b_url = b.base_url();
   const std::string backend = fmt::format(
       "{{plugin: openai_compat, model: tiny, endpoints: [{{base_url: '{}', max_in_flight: 2}}, {{base_url: '{}', "
       "max_in_flight: 2}}]}}",
-      a_url, b.base_url());
+      a_url, b_url);
   {
     const auto campaign = live_campaign(tmp.path(), "split", 4, 600, backend);
-    const auto r = run_cli(fmt::format("sweep {} --out {} -j 4 2>&1", campaign.string(), (tmp.path() / "split").string()));
+    CommandResult r;
+    const std::string load_before = load_average();
+    const double wall = wall_seconds([&] {
+      r = run_cli(fmt::format("sweep {} --out {} -j 4 2>&1", campaign.string(), (tmp.path() / "split").string()));
+    });
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
-    SweepCalls s = sweep_calls(tmp.path() / "split");
-    const double share_a = static_cast<double>(s.by_endpoint[a_url]) / static_cast<double>(s.calls);
-    WARN(fmt::format("pool split: {} of {} calls to the first server ({:.0f}%), {} to the second", s.by_endpoint[a_url],
-                     s.calls, 100 * share_a, s.by_endpoint[b.base_url()]));
-    CHECK(s.calls == 240);
-    CHECK(share_a >= 0.4);
-    CHECK(share_a <= 0.6);
-  }
-  {
-    const auto campaign = live_campaign(tmp.path(), "stop", 4, 600, backend);
-    const auto log = tmp.path() / "stop.log";
-    const int pid = spawn_process(cli_path().string(),
-                                  {"sweep", campaign.string(), "--out", (tmp.path() / "stop").string(), "-j", "4"}, log);
-    // A quarter of the calls made, then the first server is killed.
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(300);
-    auto made = [&] {
-      std::size_t n = 0;
-      std::error_code ec;
-      for (const auto& e : std::filesystem::directory_iterator(tmp.path() / "stop" / "runs", ec)) {
-        const auto f = e.path() / "llm" / "calls.jsonl";
-        if (std::filesystem::exists(f)) {
-          const std::string text = read_file(f);  // its last line may be torn
-          n += static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
-        }
-      }
-      return n;
-    };
-    while (made() < 60 && std::chrono::steady_clock::now() < until)
-      std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    a.reset();  // SIGTERM, then SIGKILL
-    int status = 0;
-    REQUIRE(waitpid(pid, &status, 0) == pid);
-    INFO(read_file(log));
-    REQUIRE(WIFEXITED(status));
-    CHECK(WEXITSTATUS(status) == 0);
-    SweepCalls s = sweep_calls(tmp.path() / "stop");
-    WARN(fmt::format("first server stopped after ~60 calls: {} complete runs, {} calls, {} answered by the first, "
-                     "{} by the second, {:.0f} timeouts",
-                     s.complete, s.calls, s.by_endpoint[a_url], s.by_endpoint[b.base_url()], s.timeouts));
+    const SweepCalls s = sweep_calls(tmp.path() / "split");
+    const double share_a = static_cast<double>(s.answered_by(a_url)) / static_cast<double>(std::max<std::size_t>(1, s.calls));
+    WARN(fmt::format("pool split: {} of {} calls to the first server ({:.0f}%), {} to the second; {} timeouts, "
+                     "fall-throughs {} ({}); wall {:.1f} s, mean service {:.3f} s; load average {} before, {} after",
+                     s.answered_by(a_url), s.calls, 100 * share_a, s.answered_by(b_url), s.timeouts, s.fallthroughs,
+                     reasons_text(s), wall, s.mean_service_s(), load_before, load_average()));
     CHECK(s.complete == 4);
     CHECK(s.calls == 240);
+    CHECK(s.timeouts == 0);
+    CHECK(share_a >= 0.4);
+    CHECK(share_a <= 0.6);
+    CHECK(replay_runs(tmp.path() / "split", tmp.path() / "split-replayed") == 4);
+  }
+  {
+    const auto campaign = live_campaign(tmp.path(), "kill", 4, 600, backend);
+    const auto log = tmp.path() / "kill.log";
+    const std::string load_before = load_average();
+    const auto t0 = std::chrono::steady_clock::now();
+    const int pid = spawn_process(cli_path().string(),
+                                  {"sweep", campaign.string(), "--out", (tmp.path() / "kill").string(), "-j", "4"}, log);
+    REQUIRE(pid > 0);
+    // A quarter of the calls made, then the first server is killed.
+    const auto until = t0 + std::chrono::seconds(300);
+    while (sweep_calls(tmp.path() / "kill").calls < 60 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const std::size_t before_kill = sweep_calls(tmp.path() / "kill").calls;
+    a->kill();
+    int status = 0;
+    REQUIRE(waitpid(pid, &status, 0) == pid);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string output = read_file(log);
+    INFO(output);
+    REQUIRE(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
+    const SweepCalls s = sweep_calls(tmp.path() / "kill");
+    WARN(fmt::format("first server killed after {} calls: {} of 4 runs complete, {} calls, {} answered by the first, "
+                     "{} by the second, {} timeouts, fall-throughs {} ({}); wall {:.1f} s; load average {} before, {} after",
+                     before_kill, s.complete, s.calls, s.answered_by(a_url), s.answered_by(b_url), s.timeouts,
+                     s.fallthroughs, reasons_text(s), wall, load_before, load_average()));
+    CHECK(before_kill < 240);  // the kill came mid-sweep
+    CHECK(s.complete == 4);
+    CHECK(s.calls == 240);
+    CHECK(s.answered_by(b_url) > s.answered_by(a_url));
+    CHECK(s.reasons.count("transport") == 0);  // no call was lost with the server
+    CHECK(replay_runs(tmp.path() / "kill", tmp.path() / "kill-replayed") == 4);
   }
 }
