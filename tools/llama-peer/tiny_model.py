@@ -20,6 +20,14 @@ column. The defaults favour the quote
 (which closes a string) and the digit 0 (after which a JSON integer must end),
 and disfavour tokens of whitespace only, which the JSON grammar allows
 between any two tokens and a random model would otherwise pile up.
+
+The vocabulary is cut to its first --vocab-size tokens (4 096) and their
+merges, which is a tokenizer of its own: llama-server checks the answer's
+grammar against every token of the vocabulary whenever the model's top
+token is not valid, and with all 151 936 tokens that check was most of a
+request's time. Short tokens let a random model string lone bytes into
+text that is not UTF-8, which the server refuses to parse (HTTP 500), so
+the tokens that are not whole UTF-8 characters are disfavoured too.
 """
 import argparse
 import sys
