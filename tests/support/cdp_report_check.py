@@ -151,10 +151,10 @@ def overlap(a, b):
     return max(0.0, w) * max(0.0, h)
 
 
-def main():
-    if len(sys.argv) != 4:
-        fail("usage: cdp_report_check.py CHROMIUM PAGE.html WORK_DIR")
-    chromium, page_file, work = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+def start_browser(chromium, work):
+    """Headless Chromium with its profile in WORK_DIR/profile: (the process,
+    a Page on its first tab with the domains the checks use enabled and every
+    request paused for Page.allowed)."""
     profile = os.path.join(work, "profile")
     os.makedirs(profile, exist_ok=True)
     port_file = os.path.join(profile, "DevToolsActivePort")
@@ -175,11 +175,31 @@ def main():
         targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30))
         target = next(t for t in targets if t.get("type") == "page")
         p = Page(target["webSocketDebuggerUrl"])
-        p.page_url = "file://" + page_file
         for m in ("Runtime.enable", "Log.enable", "Network.enable", "Page.enable"):
             p.send(m)
         p.send("Fetch.enable", patterns=[{"urlPattern": "*"}])
         p.send("Emulation.setDeviceMetricsOverride", width=1400, height=1000, deviceScaleFactor=1, mobile=False)
+        return browser, p
+    except BaseException:
+        stop_browser(browser)
+        raise
+
+
+def stop_browser(browser):
+    browser.terminate()
+    try:
+        browser.wait(10)
+    except subprocess.TimeoutExpired:
+        browser.kill()
+
+
+def main():
+    if len(sys.argv) != 4:
+        fail("usage: cdp_report_check.py CHROMIUM PAGE.html WORK_DIR")
+    chromium, page_file, work = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+    browser, p = start_browser(chromium, work)
+    try:
+        p.page_url = "file://" + page_file
         p.send("Page.navigate", url=p.page_url)
         for _ in range(600):
             if any(e.get("method") == "Page.loadEventFired" for e in p.events):
@@ -269,11 +289,7 @@ def main():
         out["console_errors"], out["external_requests"] = p.console_errors, p.external
         print(json.dumps(out))
     finally:
-        browser.terminate()
-        try:
-            browser.wait(10)
-        except subprocess.TimeoutExpired:
-            browser.kill()
+        stop_browser(browser)
 
 
 if __name__ == "__main__":

@@ -1,10 +1,12 @@
 // arcmas serve DIR [--port P] [--host H --allow-remote]: a read-only web
 // view of the runs and campaigns under DIR while they run. It lists them
 // with status, progress, ETA and metrics so far, and draws a run's
-// trajectory as far as the run has flushed it. It never writes into DIR,
-// refuses any path outside it, and stops on SIGINT or SIGTERM.
+// figures as far as the run has flushed them, with the report's chart
+// script and the charting library inlined in the page. It never writes
+// into DIR, refuses any path outside it, and stops on SIGINT or SIGTERM.
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -13,6 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "codec/output_file.hpp"
+#include "report/figure_data.hpp"
+#include "report/interactive_figures.hpp"
 #include "report/run_index.hpp"
 #include "run/stop_signals.hpp"
 #include "serve_pages.hpp"
@@ -40,7 +45,7 @@ struct ServeOptions {
 
 bool loopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
 
-void page(httplib::Response& res, const char* html) {
+void page(httplib::Response& res, const std::string& html) {
   res.set_header("Content-Security-Policy", kPolicy);
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_content(html, "text/html; charset=utf-8");
@@ -50,6 +55,45 @@ void refuse(httplib::Response& res, int status, const std::string& why) {
   res.status = status;
   res.set_header("X-Content-Type-Options", "nosniff");
   res.set_content(why + "\n", "text/plain; charset=utf-8");
+}
+
+std::string html_text(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else if (c == '"') out += "&quot;";
+    else out += c;
+  }
+  return out;
+}
+
+// The run page: the live script with the report's chart script and uPlot
+// when it is installed; else the simple drawing and a note that says why.
+std::string run_page() {
+  std::string why;
+  const auto lib = find_chart_library(why);
+  std::string h = kServeRunHead;
+  if (lib) h += fmt::format("<style>\n{}\n</style>\n<style>\n{}\n</style>\n", lib->css, report_charts_css());
+  h += kServeRunBody;
+  if (lib)
+    h += fmt::format("<script>\n{}\n</script>\n<script>\n{}\n</script>\n", lib->js, report_charts_js());
+  else
+    h += fmt::format("<p class=\"notice\" id=\"static-figures-note\">Simple drawing: {}.</p>\n", html_text(why));
+  h += fmt::format("<script>{}</script></body></html>\n", kServeRunScript);
+  return h;
+}
+
+// The run outputs a page may read, named as in the run directory.
+bool readable_output(const std::string& name) {
+  if (name == "trajectory.csv" || name == "supervisor.jsonl") return true;
+  const std::string dir = "agents/", ext = ".jsonl";
+  if (name.size() <= dir.size() + ext.size() || name.compare(0, dir.size(), dir) != 0 ||
+      name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
+    return false;
+  const std::string agent = name.substr(dir.size(), name.size() - dir.size() - ext.size());
+  return agent.find('/') == std::string::npos && agent.find("..") == std::string::npos && agent.find('\\') == std::string::npos;
 }
 
 ExitCode serve(const ServeOptions& o) {
@@ -73,27 +117,72 @@ ExitCode serve(const ServeOptions& o) {
 
   httplib::Server server;
   server.Get("/", [](const httplib::Request&, httplib::Response& res) { page(res, kServeIndexPage); });
-  server.Get("/run", [](const httplib::Request&, httplib::Response& res) { page(res, kServeRunPage); });
+  const std::string run_html = run_page();
+  server.Get("/run", [&](const httplib::Request&, httplib::Response& res) { page(res, run_html); });
+  // The browser asks for an icon of its own accord: nothing, rather than a 404 in its console.
+  server.Get("/favicon.ico", [](const httplib::Request&, httplib::Response& res) { res.status = 204; });
   server.Get("/api/runs", [&](const httplib::Request&, httplib::Response& res) {
     nlohmann::json index = index_runs(root);
     index["root"] = root.string();
     res.set_content(index.dump(), "application/json");
   });
-  server.Get("/api/trajectory", [&](const httplib::Request& req, httplib::Response& res) {
+  // The run directory a request names, or the refusal already answered.
+  auto run_dir = [&](const httplib::Request& req, httplib::Response& res) -> std::optional<fs::path> {
     const std::string rel = req.get_param_value("run");
     const auto dir = path_under(root, rel);
-    if (!dir) return refuse(res, 403, fmt::format("refused: '{}' is not a path inside the served folder", rel));
-    if (!fs::is_regular_file(*dir / "manifest.json"))
-      return refuse(res, 404, fmt::format("'{}' is not a run directory", rel));
+    if (!dir) {
+      refuse(res, 403, fmt::format("refused: '{}' is not a path inside the served folder", rel));
+      return std::nullopt;
+    }
+    if (!fs::is_regular_file(*dir / "manifest.json")) {
+      refuse(res, 404, fmt::format("'{}' is not a run directory", rel));
+      return std::nullopt;
+    }
+    return dir;
+  };
+  // Whole lines of one output from a byte offset, as far as it is flushed.
+  auto chunk_of = [&](const std::string& name, const httplib::Request& req, httplib::Response& res) {
+    const auto dir = run_dir(req, res);
+    if (!dir) return;
+    // The file itself resolved inside the folder too (a link in a run directory is not followed out).
+    if (!path_under(root, req.get_param_value("run") + "/" + name))
+      return refuse(res, 403, fmt::format("refused: '{}' leads outside the served folder", name));
     std::uint64_t offset = 0;
     try {
       offset = req.has_param("offset") ? std::stoull(req.get_param_value("offset")) : 0;
     } catch (const std::exception&) {
       return refuse(res, 400, "offset: not a number");
     }
-    const TrajectoryChunk chunk = read_trajectory_chunk(*dir, offset, kChunkBytes);
-    res.set_content(nlohmann::json{{"text", chunk.text}, {"next", chunk.next}, {"at_end", chunk.at_end}}.dump(),
-                    "application/json");
+    const TrajectoryChunk chunk = read_output_chunk(*dir, name, offset, kChunkBytes);
+    const bool exists = !find_output(*dir, name).empty();
+    // Spelled with its charset, which httplib does not take for a type to
+    // compress: brotli takes tens of seconds over a chunk of megabytes, and
+    // on loopback the bytes cost nothing.
+    res.set_content(nlohmann::json{{"text", chunk.text}, {"next", chunk.next}, {"at_end", chunk.at_end},
+                                   {"exists", exists}}
+                        .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                    "application/json; charset=utf-8");
+  };
+  server.Get("/api/trajectory",
+             [&](const httplib::Request& req, httplib::Response& res) { chunk_of("trajectory.csv", req, res); });
+  server.Get("/api/file", [&](const httplib::Request& req, httplib::Response& res) {
+    const std::string name = req.get_param_value("file");
+    if (!readable_output(name))
+      return refuse(res, 403,
+                    fmt::format("refused: '{}' is not trajectory.csv, supervisor.jsonl or agents/<name>.jsonl", name));
+    chunk_of(name, req, res);
+  });
+  // What the run page draws and how: figure_data()'s choice for this run.
+  server.Get("/api/figure_layout", [&](const httplib::Request& req, httplib::Response& res) {
+    const auto dir = run_dir(req, res);
+    if (!dir) return;
+    try {
+      res.set_content(figure_layout(*dir).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                      "application/json");
+    } catch (const std::exception& e) {
+      // Not yet (no header flushed) or a manifest that cannot be read: the page asks again.
+      refuse(res, 409, e.what());
+    }
   });
   // Read-only: nothing but GET is answered (httplib answers the rest 404).
 

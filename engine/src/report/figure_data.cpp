@@ -955,6 +955,79 @@ nlohmann::json figure_data(const FigureDataRequest& request) {
   return data;
 }
 
+nlohmann::json figure_layout(const fs::path& run_dir, std::size_t columns) {
+  Run run;
+  run.dir = run_dir;
+  run.manifest = read_manifest(run_dir / "manifest.json");
+  run.seed = run.manifest.value("seed", json());
+  run.label = run.manifest.value("architecture", std::string());
+  if (run.label.empty()) run.label = run_dir.filename().string();
+  const fs::path trajectory = find_output(run_dir, "trajectory.csv");
+  if (trajectory.empty()) throw ConfigError(fmt::format("{}: no trajectory.csv yet", run_dir.string()));
+  // A running run's header may not be flushed whole yet.
+  std::string line;
+  if (compression_of(trajectory) == Compression::none) {
+    std::ifstream in(trajectory, std::ios::binary);
+    if (!std::getline(in, line) || in.eof()) line.clear();
+  } else {
+    line = first_line(trajectory);
+  }
+  const std::vector<std::string> header = line.empty() ? std::vector<std::string>() : csv_split(line);
+  if (header.empty() || header[0] != "t")
+    throw ConfigError(fmt::format("{}: no trajectory header yet", trajectory.string()));
+  const double end_s = duration_s(run);
+  if (!(end_s > 0)) throw ConfigError(fmt::format("{}: config.duration: not positive", (run_dir / "manifest.json").string()));
+
+  std::vector<std::string> maybe_still, warnings;
+  const json overlay = overlay_spec(FigureDataRequest{}, {run}, header, maybe_still, warnings);
+  json panels = json::array();
+  for (const auto& spec : overlay.at("panels")) {
+    json limits = json::array(), references = json::array(), moving = json::array();
+    for (const auto& l : spec.value("lines", json::array())) {
+      if (l.contains("value")) limits.push_back({{"y", l.at("value")}, {"label", l.value("label", std::string())}});
+      if (l.contains("signal")) {
+        const std::string name = l.at("signal").get<std::string>();
+        references.push_back({{"signal", name}, {"label", l.value("label", name)}});
+      }
+    }
+    for (const auto& s : spec.at("signals"))
+      if (std::find(maybe_still.begin(), maybe_still.end(), s.get<std::string>()) != maybe_still.end())
+        moving.push_back(s);
+    panels.push_back({{"title", spec.at("title")}, {"signals", spec.at("signals")},
+                      {"ylabel", spec.value("ylabel", std::string())},
+                      {"unit", units_of(spec.value("ylabel", std::string()))}, {"limits", limits},
+                      {"regions", spec.value("regions", json::array())}, {"references", references},
+                      {"moving_only", moving}});
+  }
+  json agents = json::array();
+  for (const auto& a : run.manifest.at("config").value("agents", json::array()))
+    if (a.is_object() && a.contains("name") && a.at("name").is_string()) agents.push_back(a.at("name"));
+  json winners = json::array();
+  const std::string suffix = "_winner";
+  for (const auto& h : header)
+    if (h.size() > suffix.size() && h.compare(h.size() - suffix.size(), suffix.size(), suffix) == 0)
+      winners.push_back(h.substr(0, h.size() - suffix.size()));
+  json modes = json::array();
+  for (const auto& [name, colour] : kModeColours) modes.push_back({name, colour});
+  return {{"format", "arcmas-figure-layout"},
+          {"version", 1},
+          {"columns", std::max<std::size_t>(columns, 1)},
+          {"t_from_h", 0.0},
+          {"t_to_h", number(end_s / 3600.0)},
+          {"t_to_s", end_s},
+          {"group", run.label},
+          {"seed", run.seed},
+          {"stand_in", uses_stand_in(run.manifest)},
+          {"overlay", {{"title", overlay.value("title", std::string())}, {"panels", panels}}},
+          {"agents", agents},
+          {"winners", winners},
+          {"header", header},
+          {"mode_colours", modes},
+          {"palette", kPalette},
+          {"none", kNone},
+          {"none_colour", kNoneColour}};
+}
+
 std::string figure_data_text(const nlohmann::json& data) { return data.dump() + "\n"; }
 
 }  // namespace arcmas

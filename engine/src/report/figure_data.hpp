@@ -94,6 +94,19 @@ struct FigureDataRequest {
  *  files are read up to their last whole line (and a warning says so). */
 nlohmann::json figure_data(const FigureDataRequest& request);
 
+/** What a live view needs to draw one run's figures as figure_data() does,
+ *  from the run's manifest and trajectory header alone, before or while the
+ *  run writes its rows: the window (t_from_h, t_to_h over `columns`
+ *  buckets), the group (the architecture) and seed, the overlay's panels
+ *  (the scenario's `figures:`, or by the signals' roles: each panel's
+ *  `signals`, `references` (reference lines), `limits`, `regions`, and
+ *  `moving_only`, the disturbances drawn only once they move), the agents
+ *  whose agents/<name>.jsonl feed the mode raster (in config order), the
+ *  MVs of the winner raster, and the colours: `mode_colours`, `palette`,
+ *  `none` and `none_colour`. ConfigError when the run has no manifest or
+ *  no trajectory header yet. docs/running.md describes its use. */
+nlohmann::json figure_layout(const std::filesystem::path& run_dir, std::size_t columns = 1200);
+
 /** @p data as figure_data.json's text: compact, numbers at 7 significant
  *  digits, the same bytes for the same data. */
 std::string figure_data_text(const nlohmann::json& data);

@@ -12,15 +12,13 @@ namespace arcmas {
 const char* report_charts_js() {
   return R"js((function () {
   'use strict';
-  try {
-  // The interactive figures of report.html, drawn with uPlot from the
-  // figure data inlined beside this script (figure_data.json, version 1).
-  var root = document.getElementById('arcmas-figures');
-  var data = JSON.parse(document.getElementById('arcmas-figure-data').textContent);
+  // The interactive figures, drawn with uPlot from figure data (the layout
+  // of figure_data.json, version 1): report.html's from the data inlined
+  // beside this script, `arcmas serve`'s from the data its run page builds
+  // as the run writes (window.arcmasFigures.live).
   var PALETTE = ['#0072B2', '#E69F00', '#009E73', '#CC79A7', '#56B4E9', '#D55E00', '#000000', '#F0E442'];
   var DASHES = [[], [6, 3], [2, 2], [8, 3, 2, 3]];
   var PLOT_W = 820, PANEL_H = 240, RASTER_ROW_H = 22;
-  var plots = [], figures = [], syncing = false;
 
   function el(tag, cls, text) {
     var e = document.createElement(tag);
@@ -42,6 +40,16 @@ const char* report_charts_js() {
     return s.kind === 'seed_median' ? 'median of ' + s.seeds + ' seeds' : 'seed ' + s.seed;
   }
   function entryKey(s) { return s.group + '\u0000' + s.signal + '\u0000' + s.kind; }
+  function download(url, name) {
+    var a = document.createElement('a');
+    a.href = url; a.download = name;
+    document.body.appendChild(a); a.click(); a.remove();
+  }
+
+  // Every figure of @p data drawn into @p root; the handle lists the plots
+  // and figures and can take new data of the same shape in place.
+  function drawFigures(root, data) {
+  var plots = [], figures = [], syncing = false;
 
   // Every time axis follows the one the user zoomed or panned.
   function syncX(u) {
@@ -114,15 +122,26 @@ const char* report_charts_js() {
         ctx.save();
         ctx.strokeStyle = '#555'; ctx.setLineDash([4, 4]); ctx.lineWidth = 1;
         ctx.beginPath(); ctx.moveTo(u.bbox.left, y); ctx.lineTo(u.bbox.left + u.bbox.width, y); ctx.stroke();
-        ctx.fillStyle = '#555'; ctx.font = (11 * devicePixelRatio) + 'px sans-serif';
-        ctx.fillText(l.label, u.bbox.left + 4, y - 3);
+        // The label inside the plot area at its right end, clear of the
+        // value axis on the left; below the line where above would leave
+        // the area. uPlot leaves the axes' text alignment set, so set ours.
+        var r = devicePixelRatio, below = y - 13 * r < u.bbox.top;
+        ctx.fillStyle = '#555'; ctx.font = (11 * r) + 'px sans-serif';
+        ctx.textAlign = 'right'; ctx.textBaseline = below ? 'top' : 'bottom';
+        ctx.fillText(l.label, u.bbox.left + u.bbox.width - 4 * r, below ? y + 2 * r : y - 2 * r);
         ctx.restore();
       });
     }];
     var holder = el('div', 'arcmas-panel');
     holder.appendChild(readout);
     var u = new uPlot(opts, cols, holder);
-    return {holder: holder, u: u, panel: p, mains: mains};
+    // The columns again, from the panel's arrays as they are now (update).
+    function columns() {
+      var c = [p.t];
+      p.series.forEach(function (s) { c.push(s.y); if (s.lo && s.hi) c.push(s.lo, s.hi); });
+      return c;
+    }
+    return {holder: holder, u: u, panel: p, mains: mains, columns: columns};
   }
 
   function rasterPanel(fig, legend) {
@@ -207,14 +226,15 @@ const char* report_charts_js() {
       b.appendChild(document.createTextNode(name));
       box.appendChild(b);
     };
-    function toggle(k) {
+    function toggle(k, show) {
       var e = entries[k];
-      e.show = !e.show;
+      e.show = show === undefined ? !e.show : show;
       e.button.setAttribute('aria-pressed', e.show ? 'true' : 'false');
       e.button.classList.toggle('off', !e.show);
       e.bound.forEach(function (b) { b.ids.forEach(function (i) { b.u.setSeries(i, {show: e.show}); }); });
     }
     this.entries = entries;
+    this.set = function (k, show) { if (entries[k] && entries[k].show !== show) toggle(k, show); };
   }
 
   // SVG of the figure as it is shown: the current time range, the series shown.
@@ -258,6 +278,8 @@ const char* report_charts_js() {
         });
         (P.panel.limits || []).forEach(function (l) {
           parts.push('<line x1="' + L + '" x2="' + (L + Wd) + '" y1="' + Y(l.y) + '" y2="' + Y(l.y) + '" stroke="#555" stroke-dasharray="4 4"/>');
+          var below = +Y(l.y) - 13 < y + T;
+          parts.push('<text x="' + (L + Wd - 4) + '" y="' + (+Y(l.y) + (below ? 12 : -3)).toFixed(1) + '" text-anchor="end" fill="#555">' + esc(l.label) + '</text>');
         });
       } else {
         var n = P.raster.rows.length;
@@ -311,12 +333,6 @@ const char* report_charts_js() {
     return c.toDataURL('image/png');
   }
 
-  function download(url, name) {
-    var a = document.createElement('a');
-    a.href = url; a.download = name;
-    document.body.appendChild(a); a.click(); a.remove();
-  }
-
   data.figures.forEach(function (fig) {
     var sec = el('section', 'arcmas-figure');
     sec.id = 'figure-' + fig.name;
@@ -357,22 +373,94 @@ const char* report_charts_js() {
     figures.push(F);
   });
 
-  window.arcmasCharts = {
-    plots: plots, figures: figures,
+  // @p next, data of the same shape (shapeOf), put into the plots as they
+  // stand: the time range shown and the series hidden stay as they are.
+  function update(next) {
+    figures.forEach(function (F, i) {
+      var nf = next.figures[i];
+      if (F.fig.kind === 'raster') {
+        F.fig.rows.forEach(function (r, k) { r.spans = nf.rows[k].spans; });
+        F.plots.forEach(function (P) { P.u.redraw(false); });
+        return;
+      }
+      F.plots.forEach(function (P, j) {
+        var p = P.panel, np = nf.panels[j];
+        p.t = np.t;
+        p.series.forEach(function (s, k) { s.y = np.series[k].y; if (s.lo && s.hi) { s.lo = np.series[k].lo; s.hi = np.series[k].hi; } });
+        var min = P.u.scales.x.min, max = P.u.scales.x.max;
+        P.u.setData(P.columns());
+        P.u.setScale('x', {min: min, max: max});
+      });
+    });
+  }
+
+  return {
+    plots: plots, figures: figures, data: data, update: update,
     exportFigure: function (name, format) {
       var F = figures.filter(function (f) { return f.fig.name === name; })[0];
       return format === 'svg' ? figureSVG(F) : figurePNG(F);
     },
   };
-  } catch (e) {
+  }
+
+  // What must match for new data to go into the plots in place: the
+  // window, the figures, panels, series, limits, raster rows and states.
+  function shapeOf(data) {
+    return JSON.stringify([data.t_from_h, data.t_to_h, data.figures.map(function (f) {
+      return f.kind === 'raster'
+          ? [f.name, f.states, f.rows.map(function (r) { return r.label; })]
+          : [f.name, f.title, f.panels.map(function (p) {
+              return [p.title, p.limits || [], p.series.map(function (s) { return [entryKey(s), !!(s.lo && s.hi), s.label]; })];
+            })];
+    })]);
+  }
+
+  function notice(box, e) {
+    var p = document.createElement('p');
+    p.className = 'notice';
+    p.textContent = 'The interactive figures could not be drawn: ' + e;
+    box.appendChild(p);
+  }
+
+  // Figures that grow: each update() takes the whole figure data as it is
+  // now; of the same shape it goes into the plots in place, else they are
+  // drawn again, keeping the time range shown and the series hidden.
+  function liveFigures(root) {
+    var cur = null, shape = null;
+    return {
+      update: function (data) {
+        var s = shapeOf(data);
+        if (cur && s === shape) { cur.update(data); return cur; }
+        var hidden = [], range = null;
+        if (cur) {
+          cur.figures.forEach(function (F) {
+            Object.keys(F.legend.entries).forEach(function (k) { if (!F.legend.entries[k].show) hidden.push([F.fig.name, k]); });
+          });
+          var x = cur.plots.length ? cur.plots[0].u.scales.x : null;
+          if (x && (x.min !== cur.data.t_from_h || x.max !== cur.data.t_to_h)) range = [x.min, x.max];
+          cur.plots.forEach(function (p) { p.u.destroy(); });
+        }
+        root.replaceChildren();
+        cur = drawFigures(root, data);
+        shape = s;
+        hidden.forEach(function (h) { cur.figures.forEach(function (F) { if (F.fig.name === h[0]) F.legend.set(h[1], false); }); });
+        if (range && cur.plots.length) cur.plots[0].u.setScale('x', {min: range[0], max: range[1]});
+        window.arcmasCharts = cur;
+        return cur;
+      },
+    };
+  }
+
+  window.arcmasFigures = {draw: drawFigures, live: liveFigures};
+  var src = document.getElementById('arcmas-figure-data');
+  if (src) {
     var box = document.getElementById('arcmas-figures');
-    if (box) {
-      var p = document.createElement('p');
-      p.className = 'notice';
-      p.textContent = 'The interactive figures could not be drawn: ' + e;
-      box.appendChild(p);
+    try {
+      window.arcmasCharts = drawFigures(box, JSON.parse(src.textContent));
+    } catch (e) {
+      if (box) notice(box, e);
+      console.error(e);
     }
-    console.error(e);
   }
 })();
 )js";

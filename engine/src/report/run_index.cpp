@@ -4,6 +4,7 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <system_error>
 
@@ -25,14 +26,19 @@ namespace {
 // runs sit at CAMPAIGN/runs/RUN, a compare's at COMPARE/runs/RUN.
 constexpr int kMaxDepth = 5;
 
-std::string read_bytes(const fs::path& p, std::uint64_t from = 0) {
+std::string read_bytes(const fs::path& p, std::uint64_t from = 0,
+                       std::size_t at_most = std::numeric_limits<std::size_t>::max()) {
   std::ifstream in(p, std::ios::binary);
   if (!in) return {};
   in.seekg(static_cast<std::streamoff>(from));
-  return std::string(std::istreambuf_iterator<char>(in), {});
+  if (at_most == std::numeric_limits<std::size_t>::max()) return std::string(std::istreambuf_iterator<char>(in), {});
+  std::string out(at_most, '\0');
+  in.read(out.data(), static_cast<std::streamsize>(at_most));
+  out.resize(static_cast<std::size_t>(in.gcount()));
+  return out;
 }
 
-// A run's trajectory as text: a plain file from byte @p from_plain (a live
+// A run output file as text: a plain file from byte @p from_plain (a live
 // run's may end in a torn line, which the callers cut), a compressed one
 // decoded whole by the output reader; "" where it cannot be read (yet).
 std::string trajectory_text(const fs::path& file, std::uint64_t from_plain) {
@@ -201,24 +207,37 @@ std::optional<fs::path> path_under(const fs::path& root, const std::string& rela
 }
 
 TrajectoryChunk read_trajectory_chunk(const fs::path& run_dir, std::uint64_t offset, std::size_t max_bytes) {
+  return read_output_chunk(run_dir, "trajectory.csv", offset, max_bytes);
+}
+
+TrajectoryChunk read_output_chunk(const fs::path& run_dir, const std::string& name, std::uint64_t offset,
+                                  std::size_t max_bytes) {
   TrajectoryChunk out;
   out.next = offset;
-  const fs::path file = find_output(run_dir, "trajectory.csv");
+  const fs::path file = find_output(run_dir, name);
   if (file.empty()) {
     out.at_end = true;
     return out;
   }
-  const bool plain = compression_of(file) == Compression::none;
-  std::string text = trajectory_text(file, plain ? offset : 0);
-  if (!plain) text = offset < text.size() ? text.substr(offset) : std::string();
+  std::string text;
+  if (compression_of(file) == Compression::none) {
+    // Read from the offset only as far as the chunk needs: one byte past the
+    // bound says whether more follows; all of it when one line is longer.
+    text = read_bytes(file, offset, max_bytes + 1);
+    if (text.size() > max_bytes && text.rfind('\n', max_bytes) == std::string::npos) text = read_bytes(file, offset);
+  } else {
+    text = trajectory_text(file, 0);
+    text = offset < text.size() ? text.substr(offset) : std::string();
+  }
+  const bool more = text.size() > max_bytes;
   text = whole_lines(std::move(text));
-  if (text.size() > max_bytes) {
+  if (more) {
     auto cut = text.rfind('\n', max_bytes);
     if (cut == std::string::npos) cut = text.find('\n');  // one line longer than the bound: sent whole
-    text.resize(cut + 1);
-  } else {
-    out.at_end = true;
+    if (cut != std::string::npos) text.resize(cut + 1);
   }
+  // At the end when nothing whole is left beyond what is sent.
+  out.at_end = !more || text.empty();
   out.next = offset + text.size();
   out.text = std::move(text);
   return out;

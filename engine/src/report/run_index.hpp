@@ -41,4 +41,10 @@ struct TrajectoryChunk {
 TrajectoryChunk read_trajectory_chunk(const std::filesystem::path& run_dir, std::uint64_t offset,
                                       std::size_t max_bytes);
 
+/** The same for another line-written output of the run, named as in the
+ *  run directory without a compression suffix (supervisor.jsonl,
+ *  agents/<name>.jsonl); an empty chunk at the end when it is absent. */
+TrajectoryChunk read_output_chunk(const std::filesystem::path& run_dir, const std::string& name,
+                                  std::uint64_t offset, std::size_t max_bytes);
+
 }  // namespace arcmas
