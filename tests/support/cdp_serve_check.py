@@ -14,11 +14,13 @@ test checks:
   many bucket values (min, max, last) of every overlay series differ from
   the same reduction computed here from the first that-many bytes of
   RUN_DIR/trajectory.csv (0: equal);
+- "plot_area": colours and luminance variance of the first plot's area
+  after the second read;
 - "zoom": every plot's time range before and after a drag across the first
-  plot, and again after the page has read more rows ("kept");
+  plot (the second quarter of what it shows so far), and again after the
+  page has read more rows ("kept");
 - "toggle": the series shown before and after a click on the first legend
   entry, and the entry's aria-pressed;
-- "plot_area": colours and luminance variance of the first plot's area;
 - "export": the start and length of the first figure's SVG and PNG;
 - "final": once the run is complete and the page has read everything
   again, the page's figure data is written to WORK_DIR/page_figure_data.json
@@ -135,13 +137,17 @@ def main():
         second = page.read(run_dir)
         out["reads"] = [first, second]
         out["figures"] = p.eval("arcmasCharts.figures.map(F => F.fig.name)")
+        out["plot_area"] = image_stats(p.shot(p.eval(f"(e => {{ e.scrollIntoView(); return {RECT}(e); }})"
+                                                     "(arcmasCharts.plots[0].u.over)")))
 
         ranges = "arcmasCharts.plots.map(p => [p.u.scales.x.min, p.u.scales.x.max])"
         before = p.eval(ranges)
         over = p.eval("(e => { e.scrollIntoView(); const r = e.getBoundingClientRect();"
                       " return {x: r.left, y: r.top, width: r.width, height: r.height}; })(arcmasCharts.plots[0].u.over)")
+        # Across the second quarter of what has been drawn so far.
+        drawn = p.eval("arcmasLive.last_t / 3600 / arcmasLive.data.t_to_h")
         y = over["y"] + over["height"] / 2
-        x0, x1 = over["x"] + over["width"] * 0.25, over["x"] + over["width"] * 0.5
+        x0, x1 = over["x"] + over["width"] * drawn * 0.25, over["x"] + over["width"] * drawn * 0.5
         p.mouse("mouseMoved", x0, y, 0)
         p.mouse("mousePressed", x0, y, 1)
         for k in range(1, 11):
@@ -167,11 +173,6 @@ def main():
         out["toggle"] = {"before": before, "after": p.eval(shown),
                          "pressed": p.eval("arcmasCharts.figures[0].legend.box.querySelector('.arcmas-legend-entry')"
                                            ".getAttribute('aria-pressed')")}
-        # Shown again, so that the screenshot has its line.
-        p.mouse("mousePressed", b["x"], b["y"], 1)
-        p.mouse("mouseReleased", b["x"], b["y"], 0)
-        p.pump(0.3)
-        out["plot_area"] = image_stats(p.shot(p.eval(f"{RECT}(arcmasCharts.plots[0].u.over)")))
         name = out["figures"][0]
         svg = p.eval(f"arcmasCharts.exportFigure({json.dumps(name)}, 'svg')")
         png = p.eval(f"arcmasCharts.exportFigure({json.dumps(name)}, 'png')")
