@@ -220,8 +220,9 @@ Command add_serve_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("serve", "Serve a live, read-only view of the runs and campaigns in a folder");
   cmd->description(
       "Serve a read-only web view of the runs and campaigns under DIR: a page listing them with status, progress, "
-      "ETA and metrics so far, and per run its trajectory drawn as far as the run has flushed it, growing while "
-      "it runs. Nothing is written into DIR; paths outside it are refused. Listens on 127.0.0.1 unless --host "
+      "ETA and metrics so far, and per run its figures (those arcmas plot draws, interactive as in a compare's "
+      "report.html) as far as the run has flushed its files, growing while it runs. Nothing is written into DIR; "
+      "paths outside it are refused. Listens on 127.0.0.1 unless --host "
       "and --allow-remote say otherwise; SIGINT or SIGTERM stops it.");
   cmd->add_option("dir", o->dir, "The folder of run directories and campaigns to show")->required();
   cmd->add_option("--port,-p", o->port, "TCP port (default 8765; 0 picks a free one, printed on start)");
