@@ -76,11 +76,13 @@ std::string run_page() {
   const auto lib = find_chart_library(why);
   std::string h = kServeRunHead;
   if (lib) h += fmt::format("<style>\n{}\n</style>\n<style>\n{}\n</style>\n", lib->css, report_charts_css());
-  h += kServeRunBody;
-  if (lib)
-    h += fmt::format("<script>\n{}\n</script>\n<script>\n{}\n</script>\n", lib->js, report_charts_js());
-  else
-    h += fmt::format("<p class=\"notice\" id=\"static-figures-note\">Simple drawing: {}.</p>\n", html_text(why));
+  std::string body = kServeRunBody;
+  const std::string marker = "<!--figures-note-->";
+  body.replace(body.find(marker), marker.size(),
+               lib ? std::string()
+                   : fmt::format("<p class=\"notice\" id=\"static-figures-note\">Simple drawing: {}.</p>", html_text(why)));
+  h += body;
+  if (lib) h += fmt::format("<script>\n{}\n</script>\n<script>\n{}\n</script>\n", lib->js, report_charts_js());
   h += fmt::format("<script>{}</script></body></html>\n", kServeRunScript);
   return h;
 }

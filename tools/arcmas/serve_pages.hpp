@@ -53,8 +53,8 @@ refresh(); setInterval(refresh, 2000);
 
 // The run page, in three parts around what the server puts between them:
 // the head (then the charting library's styles and the chart styles), the
-// body up to the scripts (then uPlot and the chart script, or the note that
-// says why they are missing), and the page's own script.
+// body up to the scripts (then uPlot and the chart script; without them, a
+// note in place of its marker says why), and the page's own script.
 inline constexpr const char* kServeRunHead = R"HTML(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>arcmas serve: run</title>
 <style>
@@ -71,6 +71,7 @@ inline constexpr const char* kServeRunBody = R"HTML(</head><body>
 <h1 id="title"></h1>
 <p id="status" class="note"></p>
 <p class="note" id="how"></p>
+<!--figures-note-->
 <div id="arcmas-figures" class="arcmas-figures"></div>
 <div id="pick"></div>
 <div id="charts"></div>
