@@ -419,3 +419,31 @@ TEST_CASE("serve: the run page draws a growing run with the report's charts, zoo
   CHECK(page["t_to_h"] == data["t_to_h"]);
   CHECK(page["columns"] == data["columns"]);
 }
+
+TEST_CASE("serve: the figure layout of a scenario without figures: is figure_data()'s default set") {
+  TempDir tmp("e2e-serve-layout");
+  const fs::path run_dir = tmp.path() / "qt";
+  const auto r = run_cli(fmt::format("-q run {} {} --out {}", scenario("overflow", "quadtank").string(),
+                                     scenario("minphase_pi", "quadtank").string(), run_dir.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json layout = arcmas::figure_layout(run_dir);
+  arcmas::FigureDataRequest request;
+  request.runs = {run_dir};
+  const nlohmann::json data = arcmas::figure_data(request);
+  CHECK(layout.at("overlay").at("title") == data.at("figures").at(0).at("title"));
+  CHECK_THAT(layout.at("overlay").at("title").get<std::string>(), Contains("declares no figures"));
+  // Panel by panel the same signals, except the disturbances, which the
+  // figures show only once they move (here they never do).
+  std::vector<std::string> shown, laid_out;
+  for (const auto& p : data.at("figures").at(0).at("panels")) shown.push_back(p.at("title"));
+  for (const auto& p : layout.at("overlay").at("panels")) {
+    if (p.at("moving_only") == p.at("signals")) continue;
+    laid_out.push_back(p.at("title"));
+  }
+  CHECK(laid_out == shown);
+  CHECK(layout.at("overlay").at("panels").at(0).at("signals") == nlohmann::json::array({"h1", "sp_h1"}));
+  CHECK(layout.at("agents") == nlohmann::json::array({"level_1", "level_2"}));
+  CHECK(layout.at("winners") == nlohmann::json::array({"v1", "v2"}));
+  CHECK(layout.at("t_to_s").get<double>() == Approx(3000));
+}
