@@ -101,6 +101,10 @@ TEST_CASE("report page: figures load, zoom together, toggle, export, and keep th
     }
   }
 
+  // The limit lines' labels sit inside their plot areas, clear of the axes.
+  CHECK(b["limit_labels"]["drawn"].get<int>() >= 1);
+  CHECK(b["limit_labels"]["outside_plot_area"] == 0);
+
   // The drag went across a quarter of the first plot: every plot (the
   // other panels, other figures and the raster) shows that same range.
   const json& before = b["zoom"]["before"];

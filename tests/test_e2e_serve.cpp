@@ -370,6 +370,9 @@ TEST_CASE("serve: the run page draws a growing run with the report's charts, zoo
   }
   CHECK(reads[1]["rows"].get<int>() > reads[0]["rows"].get<int>());
   CHECK(reads[1]["filled"].get<int>() > reads[0]["filled"].get<int>());
+  // The 1000 ppm comfort line's label (3000 ppm is off the scale) inside the plot area.
+  CHECK(b["limit_labels"]["drawn"].get<int>() >= 1);
+  CHECK(b["limit_labels"]["outside_plot_area"] == 0);
   CHECK(b["plot_area"]["colours"].get<int>() > 20);
   CHECK(b["plot_area"]["variance"].get<double>() > 100.0);
 

@@ -16,6 +16,8 @@ print, as one JSON object, what the page tests check:
   entry of the first series figure, and the number of plots it touched;
 - "export": per figure the start and length of its SVG and PNG exports and
   whether the SVG parses;
+- "limit_labels": how many labels of limit lines are drawn, and how many of
+  them reach outside their plot area (over the axes' numbers);
 - "pwned": whether a script injected through the data ran;
 - "box_plots", "box_hover", "box_away": on collect's page, the number of
   interactive box plots and the read-out with the pointer on the first dot
@@ -145,6 +147,13 @@ class Page:
 RECT = "(e => { const r = e.getBoundingClientRect(); return {x: r.left + scrollX, y: r.top + scrollY, width: r.width, height: r.height}; })"
 
 
+# Every limit line's label drawn, and how many of them leave their plot area.
+LIMIT_LABELS = ("(() => { let n = 0, out = 0; arcmasCharts.plots.forEach(p => { const r = devicePixelRatio, b = p.u.bbox;"
+                " (p.u.arcmasLimitLabels || []).forEach(l => { n += 1; if (l.left < b.left / r || l.right > (b.left + b.width) / r"
+                " || l.top < b.top / r || l.bottom > (b.top + b.height) / r) out += 1; }); });"
+                " return {drawn: n, outside_plot_area: out}; })()")
+
+
 def overlap(a, b):
     w = min(a["x"] + a["width"], b["x"] + b["width"]) - max(a["x"], b["x"])
     h = min(a["y"] + a["height"], b["y"] + b["height"]) - max(a["y"], b["y"])
@@ -253,6 +262,7 @@ def main():
             out["export"].append({"name": name, "svg_head": svg[:5], "svg_length": len(svg), "svg_parses": parses,
                                   "png_head": png[:22], "png_length": len(png)})
 
+        out["limit_labels"] = p.eval(LIMIT_LABELS)
         ranges = "arcmasCharts.plots.map(p => [p.u.scales.x.min, p.u.scales.x.max])"
         before = p.eval(ranges)
         over = p.eval(f"(e => {{ e.scrollIntoView(); const r = e.getBoundingClientRect(); return {{x: r.left, y: r.top, width: r.width, height: r.height}}; }})(arcmasCharts.plots[0].u.over)")

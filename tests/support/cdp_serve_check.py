@@ -21,6 +21,7 @@ test checks:
   page has read more rows ("kept");
 - "toggle": the series shown before and after a click on the first legend
   entry, and the entry's aria-pressed;
+- "limit_labels": as cdp_report_check.py;
 - "export": the start and length of the first figure's SVG and PNG;
 - "final": once the run is complete and the page has read everything
   again, the page's figure data is written to WORK_DIR/page_figure_data.json
@@ -34,7 +35,7 @@ import os
 import sys
 import time
 
-from cdp_report_check import RECT, fail, image_stats, start_browser, stop_browser
+from cdp_report_check import LIMIT_LABELS, RECT, fail, image_stats, start_browser, stop_browser
 
 
 def reduce_prefix(text, layout, signals):
@@ -140,6 +141,7 @@ def main():
         out["plot_area"] = image_stats(p.shot(p.eval(f"(e => {{ e.scrollIntoView(); return {RECT}(e); }})"
                                                      "(arcmasCharts.plots[0].u.over)")))
 
+        out["limit_labels"] = p.eval(LIMIT_LABELS)
         ranges = "arcmasCharts.plots.map(p => [p.u.scales.x.min, p.u.scales.x.max])"
         before = p.eval(ranges)
         over = p.eval("(e => { e.scrollIntoView(); const r = e.getBoundingClientRect();"

@@ -115,6 +115,8 @@ const char* report_charts_js() {
       readout.textContent = parts.join(' · ');
     }];
     opts.hooks.draw = [function (u) {
+      // Where each label went (CSS pixels of the plot's canvas), for the page tests.
+      var labels = u.arcmasLimitLabels = [];
       (p.limits || []).forEach(function (l) {
         var y = u.valToPos(l.y, 'y', true);
         if (y < u.bbox.top || y > u.bbox.top + u.bbox.height) return;
@@ -128,7 +130,10 @@ const char* report_charts_js() {
         var r = devicePixelRatio, below = y - 13 * r < u.bbox.top;
         ctx.fillStyle = '#555'; ctx.font = (11 * r) + 'px sans-serif';
         ctx.textAlign = 'right'; ctx.textBaseline = below ? 'top' : 'bottom';
-        ctx.fillText(l.label, u.bbox.left + u.bbox.width - 4 * r, below ? y + 2 * r : y - 2 * r);
+        var lx = u.bbox.left + u.bbox.width - 4 * r, ly = below ? y + 2 * r : y - 2 * r;
+        ctx.fillText(l.label, lx, ly);
+        var w = ctx.measureText(l.label).width, top = below ? ly : ly - 11 * r;
+        labels.push({label: l.label, left: (lx - w) / r, right: lx / r, top: top / r, bottom: (top + 11 * r) / r});
         ctx.restore();
       });
     }];
