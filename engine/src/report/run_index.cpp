@@ -219,25 +219,31 @@ TrajectoryChunk read_output_chunk(const fs::path& run_dir, const std::string& na
     out.at_end = true;
     return out;
   }
-  std::string text;
+  std::string raw;
+  bool to_end = true;  // raw holds everything from the offset that was there
   if (compression_of(file) == Compression::none) {
-    // Read from the offset only as far as the chunk needs: one byte past the
-    // bound says whether more follows; all of it when one line is longer.
-    text = read_bytes(file, offset, max_bytes + 1);
-    if (text.size() > max_bytes && text.rfind('\n', max_bytes) == std::string::npos) text = read_bytes(file, offset);
+    // Read from the offset only as far as the chunk needs (one byte past
+    // the bound: a line ending right at it is whole); all the rest when
+    // one line is longer than the bound.
+    raw = read_bytes(file, offset, max_bytes + 1);
+    if (raw.size() > max_bytes && raw.rfind('\n', max_bytes) == std::string::npos) raw = read_bytes(file, offset);
+    else if (raw.size() > max_bytes) {
+      std::error_code ec;
+      const auto size = fs::file_size(file, ec);
+      to_end = !ec && size <= offset + raw.size();
+    }
   } else {
-    text = trajectory_text(file, 0);
-    text = offset < text.size() ? text.substr(offset) : std::string();
+    raw = trajectory_text(file, 0);
+    raw = offset < raw.size() ? raw.substr(offset) : std::string();
   }
-  const bool more = text.size() > max_bytes;
-  text = whole_lines(std::move(text));
-  if (more) {
+  std::string text = whole_lines(raw);
+  if (text.size() > max_bytes) {
     auto cut = text.rfind('\n', max_bytes);
     if (cut == std::string::npos) cut = text.find('\n');  // one line longer than the bound: sent whole
-    if (cut != std::string::npos) text.resize(cut + 1);
+    text.resize(cut + 1);
   }
-  // At the end when nothing whole is left beyond what is sent.
-  out.at_end = !more || text.empty();
+  // At the end when no whole line is left beyond what is sent.
+  out.at_end = to_end && raw.find('\n', text.size()) == std::string::npos;
   out.next = offset + text.size();
   out.text = std::move(text);
   return out;
