@@ -376,6 +376,9 @@ TEST_CASE("serve: the run page draws a growing run with the report's charts, zoo
   CHECK(b["plot_area"]["colours"].get<int>() > 20);
   CHECK(b["plot_area"]["variance"].get<double>() > 100.0);
 
+  // Hovering reads out the time and the value there.
+  CHECK_THAT(b["hover"].get<std::string>(), Catch::Matches("t = [0-9.]+ h · llm_mas_c C: [0-9.]+"));
+
   // A drag on the first panel zoomed every plot (panels, rasters, the
   // supervisor's parameters) to one range, and rows read later kept it.
   const auto& zoom = b["zoom"];

@@ -16,6 +16,8 @@ test checks:
   RUN_DIR/trajectory.csv (0: equal);
 - "plot_area": colours and luminance variance of the first plot's area
   after the second read;
+- "hover": the first panel's read-out with the pointer in the middle of
+  what it has drawn;
 - "zoom": every plot's time range before and after a drag across the first
   plot (the second quarter of what it shows so far), and again after the
   page has read more rows ("kept");
@@ -149,6 +151,9 @@ def main():
         # Across the second quarter of what has been drawn so far.
         drawn = p.eval("arcmasLive.last_t / 3600 / arcmasLive.data.t_to_h")
         y = over["y"] + over["height"] / 2
+        p.mouse("mouseMoved", over["x"] + over["width"] * drawn * 0.5, y, 0)
+        p.pump(0.3)
+        out["hover"] = p.eval("arcmasCharts.figures[0].el.querySelector('.arcmas-readout').textContent")
         x0, x1 = over["x"] + over["width"] * drawn * 0.25, over["x"] + over["width"] * drawn * 0.5
         p.mouse("mouseMoved", x0, y, 0)
         p.mouse("mousePressed", x0, y, 1)
