@@ -16,6 +16,8 @@ print, as one JSON object, what the page tests check:
   entry of the first series figure, and the number of plots it touched;
 - "export": per figure the start and length of its SVG and PNG exports and
   whether the SVG parses;
+- "limit_labels": how many labels of limit lines are drawn, and how many of
+  them reach outside their plot area (over the axes' numbers);
 - "pwned": whether a script injected through the data ran;
 - "box_plots", "box_hover", "box_away": on collect's page, the number of
   interactive box plots and the read-out with the pointer on the first dot
@@ -145,16 +147,23 @@ class Page:
 RECT = "(e => { const r = e.getBoundingClientRect(); return {x: r.left + scrollX, y: r.top + scrollY, width: r.width, height: r.height}; })"
 
 
+# Every limit line's label drawn, and how many of them leave their plot area.
+LIMIT_LABELS = ("(() => { let n = 0, out = 0; arcmasCharts.plots.forEach(p => { const r = devicePixelRatio, b = p.u.bbox;"
+                " (p.u.arcmasLimitLabels || []).forEach(l => { n += 1; if (l.left < b.left / r || l.right > (b.left + b.width) / r"
+                " || l.top < b.top / r || l.bottom > (b.top + b.height) / r) out += 1; }); });"
+                " return {drawn: n, outside_plot_area: out}; })()")
+
+
 def overlap(a, b):
     w = min(a["x"] + a["width"], b["x"] + b["width"]) - max(a["x"], b["x"])
     h = min(a["y"] + a["height"], b["y"] + b["height"]) - max(a["y"], b["y"])
     return max(0.0, w) * max(0.0, h)
 
 
-def main():
-    if len(sys.argv) != 4:
-        fail("usage: cdp_report_check.py CHROMIUM PAGE.html WORK_DIR")
-    chromium, page_file, work = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+def start_browser(chromium, work):
+    """Headless Chromium with its profile in WORK_DIR/profile: (the process,
+    a Page on its first tab with the domains the checks use enabled and every
+    request paused for Page.allowed)."""
     profile = os.path.join(work, "profile")
     os.makedirs(profile, exist_ok=True)
     port_file = os.path.join(profile, "DevToolsActivePort")
@@ -175,11 +184,31 @@ def main():
         targets = json.load(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=30))
         target = next(t for t in targets if t.get("type") == "page")
         p = Page(target["webSocketDebuggerUrl"])
-        p.page_url = "file://" + page_file
         for m in ("Runtime.enable", "Log.enable", "Network.enable", "Page.enable"):
             p.send(m)
         p.send("Fetch.enable", patterns=[{"urlPattern": "*"}])
         p.send("Emulation.setDeviceMetricsOverride", width=1400, height=1000, deviceScaleFactor=1, mobile=False)
+        return browser, p
+    except BaseException:
+        stop_browser(browser)
+        raise
+
+
+def stop_browser(browser):
+    browser.terminate()
+    try:
+        browser.wait(10)
+    except subprocess.TimeoutExpired:
+        browser.kill()
+
+
+def main():
+    if len(sys.argv) != 4:
+        fail("usage: cdp_report_check.py CHROMIUM PAGE.html WORK_DIR")
+    chromium, page_file, work = sys.argv[1], os.path.abspath(sys.argv[2]), sys.argv[3]
+    browser, p = start_browser(chromium, work)
+    try:
+        p.page_url = "file://" + page_file
         p.send("Page.navigate", url=p.page_url)
         for _ in range(600):
             if any(e.get("method") == "Page.loadEventFired" for e in p.events):
@@ -233,6 +262,7 @@ def main():
             out["export"].append({"name": name, "svg_head": svg[:5], "svg_length": len(svg), "svg_parses": parses,
                                   "png_head": png[:22], "png_length": len(png)})
 
+        out["limit_labels"] = p.eval(LIMIT_LABELS)
         ranges = "arcmasCharts.plots.map(p => [p.u.scales.x.min, p.u.scales.x.max])"
         before = p.eval(ranges)
         over = p.eval(f"(e => {{ e.scrollIntoView(); const r = e.getBoundingClientRect(); return {{x: r.left, y: r.top, width: r.width, height: r.height}}; }})(arcmasCharts.plots[0].u.over)")
@@ -269,11 +299,7 @@ def main():
         out["console_errors"], out["external_requests"] = p.console_errors, p.external
         print(json.dumps(out))
     finally:
-        browser.terminate()
-        try:
-            browser.wait(10)
-        except subprocess.TimeoutExpired:
-            browser.kill()
+        stop_browser(browser)
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <system_error>
 
@@ -25,14 +26,19 @@ namespace {
 // runs sit at CAMPAIGN/runs/RUN, a compare's at COMPARE/runs/RUN.
 constexpr int kMaxDepth = 5;
 
-std::string read_bytes(const fs::path& p, std::uint64_t from = 0) {
+std::string read_bytes(const fs::path& p, std::uint64_t from = 0,
+                       std::size_t at_most = std::numeric_limits<std::size_t>::max()) {
   std::ifstream in(p, std::ios::binary);
   if (!in) return {};
   in.seekg(static_cast<std::streamoff>(from));
-  return std::string(std::istreambuf_iterator<char>(in), {});
+  if (at_most == std::numeric_limits<std::size_t>::max()) return std::string(std::istreambuf_iterator<char>(in), {});
+  std::string out(at_most, '\0');
+  in.read(out.data(), static_cast<std::streamsize>(at_most));
+  out.resize(static_cast<std::size_t>(in.gcount()));
+  return out;
 }
 
-// A run's trajectory as text: a plain file from byte @p from_plain (a live
+// A run output file as text: a plain file from byte @p from_plain (a live
 // run's may end in a torn line, which the callers cut), a compressed one
 // decoded whole by the output reader; "" where it cannot be read (yet).
 std::string trajectory_text(const fs::path& file, std::uint64_t from_plain) {
@@ -201,24 +207,43 @@ std::optional<fs::path> path_under(const fs::path& root, const std::string& rela
 }
 
 TrajectoryChunk read_trajectory_chunk(const fs::path& run_dir, std::uint64_t offset, std::size_t max_bytes) {
+  return read_output_chunk(run_dir, "trajectory.csv", offset, max_bytes);
+}
+
+TrajectoryChunk read_output_chunk(const fs::path& run_dir, const std::string& name, std::uint64_t offset,
+                                  std::size_t max_bytes) {
   TrajectoryChunk out;
   out.next = offset;
-  const fs::path file = find_output(run_dir, "trajectory.csv");
+  const fs::path file = find_output(run_dir, name);
   if (file.empty()) {
     out.at_end = true;
     return out;
   }
-  const bool plain = compression_of(file) == Compression::none;
-  std::string text = trajectory_text(file, plain ? offset : 0);
-  if (!plain) text = offset < text.size() ? text.substr(offset) : std::string();
-  text = whole_lines(std::move(text));
+  std::string raw;
+  bool to_end = true;  // raw holds everything from the offset that was there
+  if (compression_of(file) == Compression::none) {
+    // Read from the offset only as far as the chunk needs (one byte past
+    // the bound: a line ending right at it is whole); all the rest when
+    // one line is longer than the bound.
+    raw = read_bytes(file, offset, max_bytes + 1);
+    if (raw.size() > max_bytes && raw.rfind('\n', max_bytes) == std::string::npos) raw = read_bytes(file, offset);
+    else if (raw.size() > max_bytes) {
+      std::error_code ec;
+      const auto size = fs::file_size(file, ec);
+      to_end = !ec && size <= offset + raw.size();
+    }
+  } else {
+    raw = trajectory_text(file, 0);
+    raw = offset < raw.size() ? raw.substr(offset) : std::string();
+  }
+  std::string text = whole_lines(raw);
   if (text.size() > max_bytes) {
     auto cut = text.rfind('\n', max_bytes);
     if (cut == std::string::npos) cut = text.find('\n');  // one line longer than the bound: sent whole
     text.resize(cut + 1);
-  } else {
-    out.at_end = true;
   }
+  // At the end when no whole line is left beyond what is sent.
+  out.at_end = to_end && raw.find('\n', text.size()) == std::string::npos;
   out.next = offset + text.size();
   out.text = std::move(text);
   return out;
