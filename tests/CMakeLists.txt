@@ -97,6 +97,21 @@ else()
                       REASON "no Python 3 interpreter for tests/fuzz/fuzz_inputs.py (Debian: python3)")
 endif()
 
+# The barn's fit tools (scenarios/cowbarn/tools/): their objective, search
+# and shared helpers on fixed inputs, by the interpreter the Python module's
+# tests use (it has pytest), without a run and without writing bytecode
+# beside the sources.
+if(Python3_EXECUTABLE)
+  arcmas_add_test(NAME "cowbarn tools: test_fit_rule_mas_unit" LABEL unit
+                  COMMAND "${Python3_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                          "--basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-fit-tools"
+                          "${PROJECT_SOURCE_DIR}/scenarios/cowbarn/tools/test_fit_rule_mas_unit.py"
+                  PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+else()
+  arcmas_skipped_test(NAME "cowbarn tools: test_fit_rule_mas_unit" LABEL unit
+                      REASON "no Python 3 interpreter with pytest (Debian: python3, python3-pytest)")
+endif()
+
 # The notebook of examples/ (Case IIB with A and B, three seeds, through the
 # Python module in-process), executed headless by Debian's jupyter-nbconvert
 # with Debian's python3 kernel; its executed copy and its runs go to

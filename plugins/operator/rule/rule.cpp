@@ -1,6 +1,7 @@
 #include "rule.hpp"
 
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
 
 #include "arcmas/toolkit/dumped_json.hpp"
@@ -10,9 +11,23 @@ namespace arcmas::plugins {
 
 namespace {
 
+// Where the band sits, `band_offset`: the fraction of it on the safe side
+// of the setpoint, 0..1 (0.5, the default, centres it). The llm operator
+// does not read it: its recommended mode is the paper's centred band.
+double band_offset_of(const sdk::Params& p) {
+  const double f = p.number("band_offset", 0.5);
+  if (!(f >= 0.0 && f <= 1.0)) {
+    std::ostringstream out;
+    out << "must be within 0..1 (the fraction of the band on the safe side), got " << f;
+    throw sdk::ParamError(p.path("band_offset"), out.str());
+  }
+  return f;
+}
+
 rule::Identity read_identity(const sdk::Params& params, const sdk::Context& context) {
   rule::Identity id = rule::Identity::read(params, context, /*lever_b_default=*/false);
   id.law.hysteresis = rule::hysteresis_of(params, id.law.pb);
+  id.law.band_offset = band_offset_of(params);
   return id;
 }
 
@@ -48,8 +63,9 @@ void RuleOperator::applied(SimTime, double u_applied) { law_.track(u_applied); }
 nlohmann::json RuleOperator::record() const {
   const rule::Step& s = law_.last();
   nlohmann::json r = {{"y", s.y}, {"sp", s.sp}, {"v", s.v}, {"mode", rule::mode_name(s.mode)}, {"alpha", s.alpha}, {"u_rule", u_rule_}, {"e_int", s.e_int}, {"u_extra", s.u_extra}};
-  // With Lever C on, the v the band read (without it, that is v itself).
-  if (id_.law.hysteresis > 0.0) r["v_band"] = s.v_band;
+  // With Lever C on or the band moved, the v the centred band read
+  // (otherwise that is v itself).
+  if (id_.law.shifts_v()) r["v_band"] = s.v_band;
   return r;
 }
 
@@ -76,7 +92,7 @@ void RuleOperator::write_record(std::string& out) const {
   field(",\"u_extra\":", s.u_extra);
   field(",\"u_rule\":", u_rule_);
   field(",\"v\":", s.v);
-  if (id_.law.hysteresis > 0.0) field(",\"v_band\":", s.v_band);
+  if (id_.law.shifts_v()) field(",\"v_band\":", s.v_band);
   field(",\"y\":", s.y);
   out += '}';
 }

@@ -13,6 +13,14 @@
  *   v     = y - SP (upper constraint)  or  SP - y (lower)   positive = unsafe
  *   mode  = IDLE if v < -PB/2, SATURATED if v > PB/2, ACTIVE otherwise
  *   alpha = clip((v + PB/2)/PB, 0, 1),  u_A = u_idle + alpha*(u_saturate - u_idle)
+ *   The band's place (rule operator only): with f = band_offset, the
+ *           fraction of the band on the safe side of the setpoint, mode and
+ *           alpha read v_band = v + (f - 1/2) PB, so the band runs from
+ *           v = -f PB to v = (1 - f) PB. f = 1/2 (the default) is the
+ *           centred band above, operation for operation; f = 0 puts the
+ *           whole band on the unsafe side (u_idle at the setpoint, the
+ *           droop of a bare proportional controller), f = 1 the whole band
+ *           on the safe side (u_saturate at the setpoint).
  *   u_prev = the proposal the agent sent at its previous poll, after the
  *            guard, the slew clamp and the clip (note_sent); before the
  *            first poll, the agent's own u_idle. The paper writes the
@@ -35,8 +43,9 @@
  *   u     = clip(u_target + u_extra, u_min, u_max), slewed to within
  *           rate_max/100*span*dt/60 of u_prev, clipped to [u_min, u_max] again.
  *   Lever C (rule operator only, off unless hysteresis h > 0): mode and
- *           alpha read v_band instead of v, where v_band starts at the
- *           first v and is then clip(v_band_prev, v - h, v + h).
+ *           alpha read v_band through a play, where v_band starts at the
+ *           first (offset) v and is then clip(v_band_prev, v' - h, v' + h),
+ *           v' = v + (f - 1/2) PB.
  * [u_min, u_max] is the MV's range as the plant's describe() gives it
  * (0..100 % for the barn's actuators) and span = u_max - u_min; u_idle,
  * u_saturate and u_extra are in the MV's unit, rate_max in % of the span
@@ -99,6 +108,12 @@ struct Settings {
   /** Lever C for the rule operator: the width of a play (backlash) on v
    *  [CV units], 0 = off. See Law::poll. */
   double hysteresis{0.0};
+  /** The fraction of the band on the safe side of the setpoint, 0..1; 0.5
+   *  centres the band on it. Rule operator only; see Law::poll. */
+  double band_offset{0.5};
+
+  /** The band reads a v_band other than v itself (and records show it). */
+  bool shifts_v() const { return hysteresis > 0.0 || band_offset != 0.5; }
 };
 
 /** What one poll computed before the MV-side shaping. */
@@ -106,7 +121,7 @@ struct Step {
   double y{0.0};
   double sp{0.0};
   double v{0.0};
-  double v_band{0.0};   ///< the v the band reads: v itself, or v through the play (Lever C)
+  double v_band{0.0};   ///< the v the centred band reads: v itself, or v offset by the band's place and through the play (Lever C)
   int mode{kIdle};
   double alpha{0.0};
   double u_A{0.0};      ///< the banded request, before u_extra and the slew
@@ -149,6 +164,10 @@ class Law {
     r.sp = sp;
     r.v = violation(s_.constraint, y, sp);
     r.v_band = r.v;
+    // The band's place: shifting v moves the band, the request and the mode
+    // with it. Skipped at the centred default so that its arithmetic is the
+    // same as before the parameter existed.
+    if (s_.band_offset != 0.5) r.v_band = r.v + (s_.band_offset - 0.5) * s_.pb;
     if (s_.hysteresis > 0.0) {
       // Lever C: a play of width h on v. The v the band reads stays where
       // it was until v has moved more than h away from it, then follows v
@@ -156,7 +175,8 @@ class Law {
       // band edge) moves neither the request nor the mode. The mode is
       // classified on the same value, so the label never changes without
       // the request. The Lever-B integral keeps reading v itself.
-      if (have_band_) r.v_band = clip(v_band_, r.v - s_.hysteresis, r.v + s_.hysteresis);
+      const double v_offset = r.v_band;
+      if (have_band_) r.v_band = clip(v_band_, v_offset - s_.hysteresis, v_offset + s_.hysteresis);
       v_band_ = r.v_band;
       have_band_ = true;
     }

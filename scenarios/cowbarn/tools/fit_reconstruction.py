@@ -22,17 +22,11 @@ Standard library only.
 """
 import argparse
 import concurrent.futures
-import json
-import pathlib
-import shutil
-import subprocess
-import sys
 import tempfile
 
 # This file lives in scenarios/cowbarn/tools/: the fit is about the barn's
 # scenarios, so it stays beside them.
-SCEN = pathlib.Path(__file__).resolve().parent.parent
-ROOT = SCEN.parent.parent
+from fit_common import SCEN, Cli, compass, find_cli
 
 
 def band_hours(paper):
@@ -169,29 +163,14 @@ PROBLEMS = {
 }
 
 
-def find_cli():
-    for candidate in (ROOT / "build" / "release" / "bin" / "arcmas", shutil.which("arcmas")):
-        if candidate and pathlib.Path(candidate).exists():
-            return str(candidate)
-    sys.exit("fit_reconstruction: cannot find the arcmas CLI (build it, or put it on PATH)")
-
-
 class Runner:
+    """One evaluation: a run of Architecture A on the scenario @p name."""
+
     def __init__(self, cli, name, workdir):
-        self.cli, self.name, self.workdir, self.n = cli, name, pathlib.Path(workdir), 0
+        self.cli, self.name = Cli(cli, workdir, "fit_reconstruction"), name
 
     def metrics(self, sets, tag):
-        out = self.workdir / tag
-        cmd = [self.cli, "run", str(SCEN / f"{self.name}.yaml"), str(SCEN / "arc.yaml"),
-               "--out", str(out), "-q", "--force"]
-        for s in sets:
-            cmd += ["--set", s]
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            sys.exit(f"fit_reconstruction: the run failed ({' '.join(cmd)}):\n{r.stderr}")
-        m = json.loads((out / "metrics.json").read_text())
-        shutil.rmtree(out, ignore_errors=True)
-        return m
+        return self.cli.metrics(SCEN / f"{self.name}.yaml", SCEN / "arc.yaml", sets, tag)
 
 
 def cost_of(m, targets):
@@ -220,7 +199,7 @@ def main():
 
     params, to_sets, targets = PROBLEMS[args.scenario]
     with tempfile.TemporaryDirectory(prefix="arcmas-fit-") as tmp:
-        run = Runner(args.cli or find_cli(), args.scenario, tmp)
+        run = Runner(args.cli or find_cli("fit_reconstruction"), args.scenario, tmp)
         if args.check:
             m = run.metrics([], "check")
             print(report(m, targets))
@@ -252,23 +231,7 @@ def main():
         else:
             x = tuple(0.5 for _ in params)
         best = evaluate([x])[0]
-        step = 0.25
-        while step >= 1.0 / 128 and len(cache) < args.evals:
-            trials = []
-            for i in range(len(x)):
-                for sgn in (+1, -1):
-                    y = list(x)
-                    y[i] = round(min(1.0, max(0.0, y[i] + sgn * step)), 6)
-                    if tuple(y) != x:
-                        trials.append(tuple(y))
-            costs = evaluate(trials)
-            j = min(range(len(trials)), key=lambda k: costs[k])
-            if costs[j] < best:
-                x, best = trials[j], costs[j]
-                print(f"move  cost {best:.4f} step {step}", flush=True)
-            else:
-                step /= 2
-                print(f"step  {step}", flush=True)
+        x, best = compass(evaluate, x, best, 0.25, 1.0 / 128, lambda: len(cache) < args.evals)
         pool.shutdown()
 
         p = point(x)

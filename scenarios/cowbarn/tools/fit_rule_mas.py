@@ -1,24 +1,35 @@
 #!/usr/bin/env python3
 """Fit the rule agents' unstated parameters to the paper's 4-day Rule-MAS row.
 
-    scenarios/cowbarn/tools/fit_rule_mas.py [--evals N] [--jobs 2] [--cli PATH]
+    scenarios/cowbarn/tools/fit_rule_mas.py [--evals N] [--sample N] [--jobs 2] [--cli PATH]
     scenarios/cowbarn/tools/fit_rule_mas.py --check [ARCH.yaml] [--seeds 1-8]
 
 The paper gives the Rule-MAS results on the 4-day scenario (IAE_C 4.21e7,
 C>1050 8.50 h, T<3.5 3.67 h, heater 422 kWh, 132 mode flips) and the band of
-cc_1000 (100 ppm), but no other band and no slew limit. Three parameters are
-free here, one value each for every agent of its kind and every scenario:
+cc_1000 (100 ppm), but no other band, no slew limit, and not where a band
+sits about its setpoint. Six parameters are free here, one value each for
+every agent of its kind and every scenario:
 
-    pb_T         the proportional band of the four temperature agents
-                 (tc_5, tc_20, tc_0, tc_heater) [K]              in [0.5, 4]
-    rate_fan     the slew limit of the five fan agents [%/min]   in [0.5, 20]
-    rate_heater  the slew limit of the heater agent [%/min]      in [0.5, 20]
+    pb_T           the proportional band of the four temperature agents
+                   (tc_5, tc_20, tc_0, tc_heater) [K]             in [0.5, 4]
+    rate_fan       the slew limit of the five fan agents [%/min]  in [0.5, 20]
+    rate_heater    the slew limit of the heater agent [%/min]     in [0.5, 20]
+    offset_fan_T   band_offset of the fan's temperature agents
+                   (tc_5, tc_20, tc_0)                            in [0, 1]
+    offset_heater  band_offset of the heater agent (tc_heater)    in [0, 1]
+    offset_C       band_offset of the CO2 agents (cc_1000, cc_3000) in [0, 1]
 
-cc_1000 keeps the paper's 100 ppm and cc_3000 its 300 ppm (it never acts on
-the 4-day scenario, so the row cannot tell its band). 20 %/min is the top of
-both rates because at the 5 min poll it lets a request cross the whole range
-in one poll: above it the limit no longer acts. The rates are searched on a
-logarithmic axis, the band on a linear one.
+band_offset is the fraction of the band on the safe side of the setpoint:
+0.5 centres it (rule_mas.yaml), 0 is the droop of a bare proportional
+controller (the agent asks u_idle at its setpoint and everything a band
+past it), 1 asks everything at the setpoint. The paper's "bare
+proportional" Rule-MAS and its high violation hours suggest a band below
+0.5, but the paper does not say, so the fit decides. cc_1000 keeps the
+paper's 100 ppm band and cc_3000 its 300 ppm (it never acts on the 4-day
+scenario, so the row cannot tell its band; it shares cc_1000's offset).
+20 %/min is the top of both rates because at the 5 min poll it lets a
+request cross the whole range in one poll: above it the limit no longer
+acts. The rates are searched on a logarithmic axis, the rest on linear ones.
 
 Every evaluation is one `arcmas compare` of mixed_4day.yaml with
 rule_mas.yaml, the parameters as --set overrides, seeds 1-8, metrics-only
@@ -33,30 +44,25 @@ Objective: the sum of the squared residuals, each divided by its band
 six columns: the five of the row, the flips counted twice, as tc_5 reports
 them (`mode_flips`) and with the fixed classifier (`mode_flips_T`:
 `mode_flips` on the measured T, 1 K band about 5 degC, no agent), so that a
-wider band cannot lower the flips by relabelling alone. A point is in the
-band when every term is at most 1 (printed as "worst"). T<0 (0 h in the
-paper and here) and T>20 (35.75 h; out of reach of the reconstruction: A
-gives 27.4 h against its 32.42) are left out.
+wider or moved band cannot lower the flips by relabelling alone. A point is
+in the band when every term is at most 1 (printed as "worst"). T<0 (0 h in
+the paper and here) and T>20 (35.75 h; out of reach of the reconstruction:
+A gives 27.4 h against its 32.42) are left out.
 
-The search: a coarse grid over the three axes, then a bounded compass
-search (as fit_reconstruction.py) from the best grid point. It prints
+The search: the point of the previous, three-parameter fit (offsets 0.5),
+then an even sample of the six axes (--sample points, a low-discrepancy
+sequence), then a bounded
+compass search (fit_common.compass) from the best point so far. It prints
 every evaluation, then the best point, its row beside the paper's with the
 residuals, and the --set values. --check runs an architecture file as it
 is (default rule_mas_calibrated.yaml) and prints its row and residuals.
 Deterministic: the same binary gives the same fit. Standard library only.
 """
 import argparse
-import csv
-import itertools
 import math
-import pathlib
-import shutil
-import subprocess
-import sys
 import tempfile
 
-SCEN = pathlib.Path(__file__).resolve().parent.parent
-ROOT = SCEN.parent.parent
+from fit_common import SCEN, Cli, compass, find_cli, read_table  # noqa: F401 (read_table: the tests use it)
 
 # The fixed classifier the issue asks the flips to be counted with too.
 MODE_FLIPS_T = ("metrics.mode_flips_T={kind: mode_flips, signal: T, on: measured, ref: 5, pb: 1, "
@@ -77,14 +83,22 @@ SHOWN = [("hours_T_below_0", 0.0), ("hours_T_above_20", 35.75), ("selector_switc
 
 TEMPERATURE_AGENTS = ["tc_5", "tc_20", "tc_0", "tc_heater"]
 FAN_AGENTS = ["tc_5", "cc_1000", "tc_20", "tc_0", "cc_3000"]
+FAN_TEMPERATURE_AGENTS = ["tc_5", "tc_20", "tc_0"]
+CO2_AGENTS = ["cc_1000", "cc_3000"]
 
 # name, low, high, axis
 PARAMS = [
     ("pb_T", 0.5, 4.0, "lin"),
     ("rate_fan", 0.5, 20.0, "log"),
     ("rate_heater", 0.5, 20.0, "log"),
+    ("offset_fan_T", 0.0, 1.0, "lin"),
+    ("offset_heater", 0.0, 1.0, "lin"),
+    ("offset_C", 0.0, 1.0, "lin"),
 ]
-GRID = 7  # points per axis of the coarse grid
+# The previous fit's point (three parameters, the bands centred): where the
+# search starts, so that it can only improve on it.
+PREVIOUS = {"pb_T": 1.12, "rate_fan": 3.162, "rate_heater": 0.5,
+            "offset_fan_T": 0.5, "offset_heater": 0.5, "offset_C": 0.5}
 
 
 def fmt_num(x):
@@ -98,8 +112,28 @@ def value_of(x, lo, hi, axis):
     return lo + x * (hi - lo)
 
 
+def coordinate_of(v, lo, hi, axis):
+    """The inverse of value_of."""
+    if axis == "log":
+        return (math.log(v) - math.log(lo)) / (math.log(hi) - math.log(lo))
+    return (v - lo) / (hi - lo)
+
+
 def point(x):
     return {n: float(fmt_num(value_of(x[i], lo, hi, ax))) for i, (n, lo, hi, ax) in enumerate(PARAMS)}
+
+
+def low_discrepancy(n, dims):
+    """@p n points spread evenly over [0, 1]^dims, rounded to 6 digits:
+    the additive recurrence x_i = frac(1/2 + i a) with a_k = phi^-k, phi the
+    root of phi^(dims+1) = phi + 1 (Roberts' R_d sequence). Deterministic,
+    and unlike a Halton sequence its high axes are not correlated over the
+    first few hundred points."""
+    phi = 2.0
+    for _ in range(60):  # the fixed point of phi = (1 + phi)^(1 / (dims + 1))
+        phi = (1.0 + phi) ** (1.0 / (dims + 1))
+    a = [phi ** -(k + 1) for k in range(dims)]
+    return [tuple(round((0.5 + i * a[k]) % 1.0, 6) for k in range(dims)) for i in range(1, n + 1)]
 
 
 def sets_of(p):
@@ -107,6 +141,9 @@ def sets_of(p):
     s = [f"agents.{a}.params.pb={fmt_num(p['pb_T'])}" for a in TEMPERATURE_AGENTS]
     s += [f"agents.{a}.params.rate_max={fmt_num(p['rate_fan'])}" for a in FAN_AGENTS]
     s.append(f"agents.tc_heater.params.rate_max={fmt_num(p['rate_heater'])}")
+    s += [f"agents.{a}.params.band_offset={fmt_num(p['offset_fan_T'])}" for a in FAN_TEMPERATURE_AGENTS]
+    s.append(f"agents.tc_heater.params.band_offset={fmt_num(p['offset_heater'])}")
+    s += [f"agents.{a}.params.band_offset={fmt_num(p['offset_C'])}" for a in CO2_AGENTS]
     return s
 
 
@@ -125,45 +162,18 @@ def worst_of(medians):
     return max(abs(t) for t in terms(medians).values())
 
 
-def read_table(path):
-    """`arcmas compare`'s table.csv: {metric: (median, min, max)} of its one row."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    if len(rows) != 1:
-        raise ValueError(f"{path}: expected one architecture, found {len(rows)}")
-    row = rows[0]
-    if row["completed"] != row["seeds"]:
-        raise ValueError(f"{path}: {row['completed']} of {row['seeds']} runs completed: {row['failures']}")
-    names = [k[: -len("_median")] for k in row if k.endswith("_median")]
-    return {n: (float(row[n + "_median"]), float(row[n + "_min"]), float(row[n + "_max"])) for n in names}
-
-
-def find_cli():
-    for candidate in (ROOT / "build" / "release" / "bin" / "arcmas", shutil.which("arcmas")):
-        if candidate and pathlib.Path(candidate).exists():
-            return str(candidate)
-    sys.exit("fit_rule_mas: cannot find the arcmas CLI (build it, or put it on PATH)")
-
-
 class Runner:
+    """One evaluation: `arcmas compare` of the 4-day scenario and @p arch
+    with the fitted and shown columns in its table."""
+
     def __init__(self, cli, workdir, seeds, jobs):
-        self.cli, self.workdir, self.seeds, self.jobs = cli, pathlib.Path(workdir), seeds, jobs
+        self.cli, self.seeds, self.jobs = Cli(cli, workdir, "fit_rule_mas"), seeds, jobs
 
     def table(self, arch, sets, tag):
-        out = self.workdir / tag
         report = [k for k, _, _ in TARGETS] + [k for k, _ in SHOWN]
-        cmd = [self.cli, "compare", str(SCEN / "mixed_4day.yaml"), str(arch), "--seeds", self.seeds,
-               "--jobs", str(self.jobs), "--out", str(out), "-q", "--force",
-               "--set", "outputs.level=metrics", "--set", MODE_FLIPS_T,
-               "--set", "report=[" + ", ".join(f"{{metric: {k}}}" for k in report) + "]"]
-        for s in sets:
-            cmd += ["--set", s]
-        r = subprocess.run(cmd, capture_output=True, text=True)
-        if r.returncode != 0:
-            sys.exit(f"fit_rule_mas: the compare failed ({' '.join(cmd)}):\n{r.stderr}")
-        t = read_table(out / "table.csv")
-        shutil.rmtree(out, ignore_errors=True)
-        return t
+        fixed = ["outputs.level=metrics", MODE_FLIPS_T,
+                 "report=[" + ", ".join(f"{{metric: {k}}}" for k in report) + "]"]
+        return self.cli.compare(SCEN / "mixed_4day.yaml", arch, fixed + list(sets), tag, self.seeds, self.jobs)
 
 
 def report(t):
@@ -184,7 +194,8 @@ def report(t):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--evals", type=int, default=500, help="largest number of evaluations (default 500)")
+    ap.add_argument("--evals", type=int, default=600, help="largest number of evaluations (default 600)")
+    ap.add_argument("--sample", type=int, default=200, help="points of the even sample (default 200)")
     ap.add_argument("--jobs", type=int, default=2, help="runs at once within an evaluation (default 2)")
     ap.add_argument("--seeds", default="1-8", help="seeds of every evaluation (default 1-8)")
     ap.add_argument("--check", nargs="?", const=str(SCEN / "rule_mas_calibrated.yaml"), default=None,
@@ -193,7 +204,7 @@ def main():
     args = ap.parse_args()
 
     with tempfile.TemporaryDirectory(prefix="arcmas-fit-rule-") as tmp:
-        run = Runner(args.cli or find_cli(), tmp, args.seeds, args.jobs)
+        run = Runner(args.cli or find_cli("fit_rule_mas"), tmp, args.seeds, args.jobs)
         if args.check:
             t = run.table(args.check, [], "check")
             medians = {k: v[0] for k, v in t.items()}
@@ -204,7 +215,7 @@ def main():
         base = SCEN / "rule_mas.yaml"
         cache = {}
 
-        def evaluate(x):
+        def evaluate_one(x):
             if x not in cache:
                 p = point(x)
                 t = run.table(base, sets_of(p), f"e{len(cache)}")
@@ -214,32 +225,16 @@ def main():
                       f"  cost {cache[x][0]:9.3f} worst {cache[x][1]:6.3f}", flush=True)
             return cache[x][0]
 
-        axis = [round(i / (GRID - 1), 6) for i in range(GRID)]
-        for x in itertools.product(axis, repeat=len(PARAMS)):
+        start = tuple(round(coordinate_of(PREVIOUS[n], lo, hi, ax), 6) for n, lo, hi, ax in PARAMS)
+        for x in [start] + low_discrepancy(args.sample, len(PARAMS)):
             if len(cache) >= args.evals:
                 break
-            evaluate(x)
+            evaluate_one(x)
         x = min(cache, key=lambda k: cache[k][0])
-        best = cache[x][0]
-        print(f"grid best cost {best:.4f}", flush=True)
+        print(f"sample best cost {cache[x][0]:.4f}", flush=True)
 
-        step = 0.5 / (GRID - 1)
-        while step >= 1.0 / 256 and len(cache) < args.evals:
-            trials = []
-            for i in range(len(x)):
-                for sgn in (+1, -1):
-                    y = list(x)
-                    y[i] = round(min(1.0, max(0.0, y[i] + sgn * step)), 6)
-                    if tuple(y) != x:
-                        trials.append(tuple(y))
-            costs = [evaluate(y) for y in trials]
-            j = min(range(len(trials)), key=lambda k: costs[k])
-            if costs[j] < best:
-                x, best = trials[j], costs[j]
-                print(f"move  cost {best:.4f} step {step}", flush=True)
-            else:
-                step /= 2
-                print(f"step  {step}", flush=True)
+        x, best = compass(lambda xs: [evaluate_one(y) for y in xs], x, cache[x][0], 1.0 / 8, 1.0 / 128,
+                          lambda: len(cache) < args.evals)
 
         p = point(x)
         t = cache[x][2]
@@ -248,7 +243,7 @@ def main():
         print("parameters (value, bounds):")
         for i, (n, lo, hi, ax) in enumerate(PARAMS):
             at = " (at a bound)" if x[i] in (0.0, 1.0) else ""
-            print(f"  {n:<12} {fmt_num(p[n]):>8}   [{fmt_num(lo)}, {fmt_num(hi)}] {ax}{at}")
+            print(f"  {n:<14} {fmt_num(p[n]):>8}   [{fmt_num(lo)}, {fmt_num(hi)}] {ax}{at}")
         print(report(t))
         print("--set values (on rule_mas.yaml):")
         for s in sets_of(p):

@@ -487,6 +487,94 @@ TEST_CASE("rule: parameter errors") {
   CHECK(error_key(with("hysteresis", "wide")) == "hysteresis");
   CHECK(error_key(with("hysteresis", 2.0)) == "<no error>");
   CHECK(error_key(with("hysteresis", 0)) == "<no error>");
+  // The band's place: a fraction of it, 0..1 at both ends included.
+  CHECK(error_key(with("band_offset", -0.01)) == "band_offset");
+  CHECK(error_key(with("band_offset", 1.01)) == "band_offset");
+  CHECK(error_key(with("band_offset", "low")) == "band_offset");
+  CHECK(error_key(with("band_offset", 0)) == "<no error>");
+  CHECK(error_key(with("band_offset", 1)) == "<no error>");
+}
+
+TEST_CASE("rule: band_offset places the band: all on the unsafe side at 0, all on the safe side at 1") {
+  auto offset = [](json p, double f) {
+    p["band_offset"] = f;
+    return p;
+  };
+  // tc_5 with pb = 2, v = 5 - T, u = 100 - 100*alpha.
+  SECTION("0: u_idle at the setpoint, the full request a band past it (droop)") {
+    auto op = make(offset(tc5(), 0.0));
+    auto p = poll(op, 0, 5.1);  // v = -0.1: below the band
+    CHECK(p.mode == "IDLE");
+    CHECK(p.u == 100.0);
+    CHECK(p.rec["v"] == Approx(-0.1));
+    CHECK(p.rec["v_band"] == Approx(-1.1));  // v - pb/2
+    p = poll(op, 0, 5.0);  // v = 0: the band's lower edge
+    CHECK(p.mode == "ACTIVE");
+    CHECK(p.rec["alpha"] == 0.0);
+    CHECK(p.u == 100.0);
+    p = poll(op, 0, 4.0);  // v = 1: half way
+    CHECK(p.rec["alpha"] == 0.5);
+    CHECK(p.u == 50.0);
+    p = poll(op, 0, 3.0);  // v = 2: the upper edge
+    CHECK(p.mode == "ACTIVE");
+    CHECK(p.u == 0.0);
+    p = poll(op, 0, 2.9);
+    CHECK(p.mode == "SATURATED");
+    CHECK(p.u == 0.0);
+  }
+  SECTION("1: u_saturate at the setpoint, u_idle a band before it") {
+    auto op = make(offset(tc5(), 1.0));
+    auto p = poll(op, 0, 7.1);  // v = -2.1
+    CHECK(p.mode == "IDLE");
+    CHECK(p.u == 100.0);
+    p = poll(op, 0, 7.0);  // v = -2: the lower edge
+    CHECK(p.mode == "ACTIVE");
+    CHECK(p.u == 100.0);
+    p = poll(op, 0, 6.0);  // v = -1
+    CHECK(p.u == 50.0);
+    CHECK(p.rec["v_band"] == 0.0);  // v + pb/2: the centre of the centred band
+    p = poll(op, 0, 5.0);  // v = 0: the upper edge
+    CHECK(p.mode == "ACTIVE");
+    CHECK(p.u == 0.0);
+    p = poll(op, 0, 4.9);
+    CHECK(p.mode == "SATURATED");
+  }
+  SECTION("an upper constraint moves the same way: cc_1000 at 0 asks nothing at 1000 ppm") {
+    auto op = make(offset(cc1000(), 0.0), "cc_1000");
+    CHECK(poll(op, 999.0, 0).mode == "IDLE");
+    CHECK(poll(op, 1000.0, 0).u == 0.0);
+    CHECK(poll(op, 1050.0, 0).u == 50.0);
+    CHECK(poll(op, 1100.0, 0).u == 100.0);
+    CHECK(poll(op, 1100.5, 0).mode == "SATURATED");
+    auto safe = make(offset(cc1000(), 1.0), "cc_1000");
+    CHECK(poll(safe, 899.0, 0).mode == "IDLE");
+    CHECK(poll(safe, 950.0, 0).u == 50.0);
+    CHECK(poll(safe, 1000.0, 0).u == 100.0);
+  }
+  SECTION("0.5 is the centred band, and its records are the default's byte for byte") {
+    auto plain = make(tc5(3.0));
+    auto centred = make(offset(tc5(3.0), 0.5));
+    for (double T : {6.5, 5.0, 4.3, 3.0, 5.9, 4.0000001, 5.5}) {
+      const Poll a = poll(plain, 0, T), b = poll(centred, 0, T);
+      CHECK(a.u == b.u);
+      CHECK(a.mode == b.mode);
+      CHECK(a.rec.dump() == b.rec.dump());
+      CHECK_FALSE(b.rec.contains("v_band"));
+    }
+  }
+  SECTION("with Lever C the play acts on the moved v, and the hand-written record agrees") {
+    json p = offset(tc5(), 0.0);
+    p["hysteresis"] = 0.5;
+    auto op = make(p);
+    CHECK(poll(op, 0, 4.0).rec["v_band"] == 0.0);     // v = 1, moved by -1
+    CHECK(poll(op, 0, 3.7).rec["v_band"] == 0.0);     // moved v 0.3: within the play
+    const Poll q = poll(op, 0, 3.2);                  // moved v 0.8: the play follows to 0.3
+    CHECK(q.rec["v_band"] == Approx(0.3));
+    CHECK(q.u == Approx(35.0));  // alpha 0.65
+    std::string text;
+    op.write_record(text);
+    CHECK(text == q.rec.dump());
+  }
 }
 
 TEST_CASE("rule: Lever C's hysteresis is a play on v that moves request and mode together") {
