@@ -4,6 +4,8 @@
 // B are predictions, checked only for the paper's qualitative facts.
 #include <catch2/catch.hpp>
 
+#include <sstream>
+
 #include <fmt/format.h>
 
 #include "test_support.hpp"
@@ -128,21 +130,26 @@ TEST_CASE("rule_mas_calibrated on mixed_4day: the documented row, seeds 1-8") {
   const auto m = compare_medians(tmp, "mixed_4day", "rule_mas_calibrated",
                                  {"iae_C", "hours_C_above_1050", "hours_T_below_3p5", "heater_kWh", "mode_flips",
                                   "mode_flips_T", "hours_T_below_0", "hours_T_above_20", "selector_switches"});
-  check_documented(m, {{"iae_C", 4.030e7, 0.0005e7},
-                       {"hours_C_above_1050", 4.70, 0.005},
-                       {"hours_T_below_3p5", 1.97, 0.005},
-                       {"heater_kWh", 369.8, 0.05},
-                       {"mode_flips", 256.5, 0.5},
-                       {"mode_flips_T", 268, 0.5},
+  check_documented(m, {{"iae_C", 4.085e7, 0.0005e7},
+                       {"hours_C_above_1050", 4.08, 0.005},
+                       {"hours_T_below_3p5", 3.74, 0.005},
+                       {"heater_kWh", 414.0, 0.05},
+                       {"mode_flips", 108.5, 0.5},
+                       {"mode_flips_T", 187.5, 0.5},
                        {"hours_T_below_0", 0.0, 0.005},
-                       {"hours_T_above_20", 30.27, 0.005},
-                       {"selector_switches", 187.5, 0.5}});
-  // The paper's row: IAE_C is in its band (+-10 %), and the calibration
-  // moves every other column towards the paper's from rule_mas.yaml's
-  // (C>1050 and T<3.5 excepted, documented as moving away).
+                       {"hours_T_above_20", 34.28, 0.005},
+                       {"selector_switches", 308.5, 0.5}});
+  // The paper's row: four of the six fitted columns are in its band (IAE_C
+  // +-10 %, T<3.5 +-15 %, heater +-5 %, the reported flips +-25 %); the
+  // classifier's flips come nearer than rule_mas.yaml's but stay out, and
+  // C>1050 stays out (docs/paper.md says what holds it down).
   CHECK(std::fabs(m.at("iae_C") - 4.21e7) <= 0.10 * 4.21e7);
-  CHECK(std::fabs(m.at("heater_kWh") - 422) < std::fabs(587.7 - 422));
+  CHECK(std::fabs(m.at("hours_T_below_3p5") - 3.67) <= 0.15 * 3.67);
+  CHECK(std::fabs(m.at("heater_kWh") - 422) <= 0.05 * 422);
+  CHECK(std::fabs(m.at("mode_flips") - 132) <= 0.25 * 132);
   CHECK(std::fabs(m.at("mode_flips_T") - 132) < std::fabs(417.5 - 132));
+  CHECK(std::fabs(m.at("mode_flips_T") - 132) > 0.25 * 132);
+  CHECK(std::fabs(m.at("hours_C_above_1050") - 8.50) > 0.15 * 8.50);
 }
 
 TEST_CASE("rule_mas_calibrated out of sample: the documented harsh-day and Case IIB predictions") {
@@ -150,21 +157,72 @@ TEST_CASE("rule_mas_calibrated out of sample: the documented harsh-day and Case 
   const auto h = compare_medians(tmp, "harsh_day", "rule_mas_calibrated",
                                  {"iae_C", "hours_C_above_1050", "hours_C_above_3000", "hours_T_below_3p5",
                                   "hours_T_below_0", "heater_kWh", "fan_hours", "selector_switches"});
-  check_documented(h, {{"iae_C", 3.905e7, 0.0005e7},
-                       {"hours_C_above_1050", 15.35, 0.005},
+  check_documented(h, {{"iae_C", 1.905e7, 0.0005e7},
+                       {"hours_C_above_1050", 14.55, 0.005},
                        {"hours_C_above_3000", 0.0, 0.005},
-                       {"hours_T_below_3p5", 14.64, 0.005},
-                       {"hours_T_below_0", 6.58, 0.005},
-                       {"heater_kWh", 872.0, 0.05},
-                       {"fan_hours", 7.84, 0.005},
-                       {"selector_switches", 7, 0.5}});
+                       {"hours_T_below_3p5", 17.72, 0.005},
+                       {"hours_T_below_0", 11.78, 0.005},
+                       {"heater_kWh", 863.1, 0.05},
+                       {"fan_hours", 9.29, 0.005},
+                       {"selector_switches", 102.5, 0.5}});
   const auto c = compare_medians(tmp, "case_iib", "rule_mas_calibrated",
                                  {"T_min", "hours_T_below_0", "hours_C_above_1000", "hours_C_above_3000", "heater_kWh",
                                   "fan_hours"});
-  check_documented(c, {{"T_min", -7.85, 0.005},
-                       {"hours_T_below_0", 4.59, 0.005},
-                       {"hours_C_above_1000", 7.16, 0.005},
-                       {"hours_C_above_3000", 0.0, 0.005},
-                       {"heater_kWh", 428.2, 0.05},
-                       {"fan_hours", 8.46, 0.005}});
+  check_documented(c, {{"T_min", -6.68, 0.005},
+                       {"hours_T_below_0", 5.70, 0.005},
+                       {"hours_C_above_1000", 7.63, 0.005},
+                       {"hours_C_above_3000", 0.13, 0.005},
+                       {"heater_kWh", 404.3, 0.05},
+                       {"fan_hours", 8.45, 0.005}});
+}
+
+// band_offset, the rule law's parameter the calibration adds: at its
+// default the law is the one rule_mas.yaml has always run, and a value
+// outside 0..1 stops the run before it starts.
+TEST_CASE("rule band_offset: 0.5 set explicitly gives rule_mas byte for byte") {
+  TempDir tmp("e2e-band-offset-centred");
+  const auto plain = tmp.path() / "plain";
+  const auto centred = tmp.path() / "centred";
+  for (const auto& [out, extra] : {std::pair{plain, std::string()},
+                                   std::pair{centred, std::string("--set 'agents.*.params.band_offset=0.5'")}}) {
+    auto r = run_cli(fmt::format("run {} {} --out {} -q {}", scenario("mixed_4day").string(),
+                                 scenario("rule_mas").string(), out.string(), extra));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+  }
+  for (const char* f : {"trajectory.csv", "metrics.json", "orchestrator.jsonl", "agents/tc_5.jsonl",
+                        "agents/cc_1000.jsonl", "agents/tc_heater.jsonl"}) {
+    INFO(f);
+    CHECK(read_file(plain / f) == read_file(centred / f));
+  }
+  // And a moved band is not the same run.
+  const auto moved = tmp.path() / "moved";
+  auto r = run_cli(fmt::format("run {} {} --out {} -q --set agents.tc_heater.params.band_offset=0",
+                               scenario("mixed_4day").string(), scenario("rule_mas").string(), moved.string()));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(read_file(plain / "agents/tc_heater.jsonl") != read_file(moved / "agents/tc_heater.jsonl"));
+  CHECK(read_metrics(moved).at("heater_kWh") < read_metrics(plain).at("heater_kWh"));
+}
+
+TEST_CASE("rule band_offset: a value outside 0..1 is one located line and exit 2") {
+  TempDir tmp("e2e-band-offset-bad");
+  std::string text = read_file(scenario("rule_mas"));
+  const std::string from = "pb: 100, rate_max: 10, unit: ppm";
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), "pb: 100, rate_max: 10, band_offset: 1.5, unit: ppm");
+  const auto arch = tmp.path() / "arch.yaml";
+  write_file(arch, text);
+  const auto out = tmp.path() / "run";
+  auto r = run_cli(fmt::format("run {} {} --out {} -q", scenario("mixed_4day").string(), arch.string(), out.string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  // The schema's bound (the plugin checks it again for hosts without one).
+  CHECK_THAT(r.output, Catch::Contains("arch.yaml:21:112: agents[1].params.band_offset: 1.5 is greater than the maximum 1"));
+  int errors = 0;
+  std::istringstream lines(r.output);
+  for (std::string l; std::getline(lines, l);) errors += l.rfind("error: ", 0) == 0;
+  CHECK(errors == 1);
+  CHECK_FALSE(std::filesystem::exists(out));
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Fit the rule agents' unstated parameters to the paper's 4-day Rule-MAS row.
 
-    scenarios/cowbarn/tools/fit_rule_mas.py [--evals N] [--sample N] [--jobs 2] [--cli PATH]
+    scenarios/cowbarn/tools/fit_rule_mas.py [--evals N] [--sample N] [--start NAME=VALUE,...]
+                                            [--step S] [--jobs 2] [--cli PATH]
     scenarios/cowbarn/tools/fit_rule_mas.py --check [ARCH.yaml] [--seeds 1-8]
 
 The paper gives the Rule-MAS results on the 4-day scenario (IAE_C 4.21e7,
@@ -50,16 +51,18 @@ the paper and here) and T>20 (35.75 h; out of reach of the reconstruction:
 A gives 27.4 h against its 32.42) are left out.
 
 The search: the point of the previous, three-parameter fit (offsets 0.5),
-then an even sample of the six axes (--sample points, a low-discrepancy
-sequence), then a bounded
-compass search (fit_common.compass) from the best point so far. It prints
-every evaluation, then the best point, its row beside the paper's with the
+or the --start values, then an even sample of the six axes (--sample
+points of a low-discrepancy sequence), then a bounded compass search
+(fit_common.compass, first step --step) from the best point so far. It
+prints every evaluation (its parameters, cost and six
+medians), then the best point, its row beside the paper's with the
 residuals, and the --set values. --check runs an architecture file as it
 is (default rule_mas_calibrated.yaml) and prints its row and residuals.
 Deterministic: the same binary gives the same fit. Standard library only.
 """
 import argparse
 import math
+import sys
 import tempfile
 
 from fit_common import SCEN, Cli, compass, find_cli, read_table  # noqa: F401 (read_table: the tests use it)
@@ -136,6 +139,24 @@ def low_discrepancy(n, dims):
     return [tuple(round((0.5 + i * a[k]) % 1.0, 6) for k in range(dims)) for i in range(1, n + 1)]
 
 
+def start_values(text):
+    """PREVIOUS with the NAME=VALUE,... of @p text (None: PREVIOUS itself);
+    a name that is not a parameter, or a value outside its bounds, ends the
+    tool."""
+    values = dict(PREVIOUS)
+    bounds = {n: (lo, hi) for n, lo, hi, _ in PARAMS}
+    for item in (text.split(",") if text else []):
+        name, _, value = item.partition("=")
+        name = name.strip()
+        if name not in bounds:
+            sys.exit(f"fit_rule_mas: --start: unknown parameter '{name}'; expected one of {', '.join(bounds)}")
+        v = float(value)
+        if not bounds[name][0] <= v <= bounds[name][1]:
+            sys.exit(f"fit_rule_mas: --start: {name}={value} is outside [{bounds[name][0]}, {bounds[name][1]}]")
+        values[name] = v
+    return values
+
+
 def sets_of(p):
     """The --set overrides of rule_mas.yaml that give the parameters @p p."""
     s = [f"agents.{a}.params.pb={fmt_num(p['pb_T'])}" for a in TEMPERATURE_AGENTS]
@@ -194,12 +215,15 @@ def report(t):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--evals", type=int, default=600, help="largest number of evaluations (default 600)")
-    ap.add_argument("--sample", type=int, default=200, help="points of the even sample (default 200)")
+    ap.add_argument("--evals", type=int, default=700, help="largest number of evaluations (default 700)")
+    ap.add_argument("--sample", type=int, default=250, help="points of the even sample (default 250)")
     ap.add_argument("--jobs", type=int, default=2, help="runs at once within an evaluation (default 2)")
     ap.add_argument("--seeds", default="1-8", help="seeds of every evaluation (default 1-8)")
     ap.add_argument("--check", nargs="?", const=str(SCEN / "rule_mas_calibrated.yaml"), default=None,
                     metavar="ARCH", help="run ARCH as it is and report (default rule_mas_calibrated.yaml)")
+    ap.add_argument("--start", default=None, metavar="NAME=VALUE,...",
+                    help="start from these values (the others from the previous fit) instead of the previous fit")
+    ap.add_argument("--step", type=float, default=1.0 / 8, help="the compass search's first step (default 1/8)")
     ap.add_argument("--cli", default=None)
     args = ap.parse_args()
 
@@ -222,10 +246,12 @@ def main():
                 medians = {k: v[0] for k, v in t.items()}
                 cache[x] = (cost_of(medians), worst_of(medians), t)
                 print(f"eval {len(cache):4d} " + " ".join(f"{n} {fmt_num(v):>6}" for n, v in p.items()) +
-                      f"  cost {cache[x][0]:9.3f} worst {cache[x][1]:6.3f}", flush=True)
+                      f"  cost {cache[x][0]:9.3f} worst {cache[x][1]:6.3f}  " +
+                      " ".join(f"{k} {fmt_num(medians[k])}" for k, _, _ in TARGETS), flush=True)
             return cache[x][0]
 
-        start = tuple(round(coordinate_of(PREVIOUS[n], lo, hi, ax), 6) for n, lo, hi, ax in PARAMS)
+        first = start_values(args.start)
+        start = tuple(round(coordinate_of(first[n], lo, hi, ax), 6) for n, lo, hi, ax in PARAMS)
         for x in [start] + low_discrepancy(args.sample, len(PARAMS)):
             if len(cache) >= args.evals:
                 break
@@ -233,7 +259,7 @@ def main():
         x = min(cache, key=lambda k: cache[k][0])
         print(f"sample best cost {cache[x][0]:.4f}", flush=True)
 
-        x, best = compass(lambda xs: [evaluate_one(y) for y in xs], x, cache[x][0], 1.0 / 8, 1.0 / 128,
+        x, best = compass(lambda xs: [evaluate_one(y) for y in xs], x, cache[x][0], args.step, 1.0 / 128,
                           lambda: len(cache) < args.evals)
 
         p = point(x)

@@ -135,3 +135,13 @@ def test_find_cli_names_the_tool_when_there_is_none(monkeypatch, tmp_path):
     monkeypatch.setenv("PATH", str(tmp_path))
     with pytest.raises(SystemExit, match="fit_rule_mas: cannot find the arcmas CLI"):
         fit_common.find_cli("fit_rule_mas")
+
+
+def test_start_values_override_the_previous_fit_and_are_checked():
+    assert fit.start_values(None) == fit.PREVIOUS
+    v = fit.start_values("offset_C=0.2, pb_T=3")
+    assert v == dict(fit.PREVIOUS, offset_C=0.2, pb_T=3.0)
+    with pytest.raises(SystemExit, match="unknown parameter 'pb'"):
+        fit.start_values("pb=3")
+    with pytest.raises(SystemExit, match=r"offset_C=1.5 is outside \[0.0, 1.0\]"):
+        fit.start_values("offset_C=1.5")
