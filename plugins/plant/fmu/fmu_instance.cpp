@@ -93,38 +93,41 @@ std::string file_uri(const std::filesystem::path& p) {
   return out;
 }
 
-class Base : public FmuInstance {
- protected:
-  Base(const ModelDescription& md, LogSink log) : md_(md) {
-    env_.sink = std::move(log);
-    env_.model = md.model_name;
+/** What one FMI call returned, and which function it was: the name an
+ *  error message quotes. */
+struct Status {
+  int code;
+  const char* function;
+};
+
+/** One FMI function: its name, which the lookup and error messages use,
+ *  and the pointer the lookup found. Calling it gives the Status. */
+template <class F>
+struct Function {
+  const char* name;
+  F* f{nullptr};
+  void bind(const Library& lib) { f = lib.symbol<F>(name); }
+  template <class... A>
+  Status operator()(A... a) const {
+    return {static_cast<int>(f(a...)), name};
   }
-  /** Fail unless @p status is OK or Warning. */
-  void check(int status, const char* function) {
-    if (status == 0 || status == 1) return;
-    std::ostringstream os;
-    os.precision(17);
-    os << "FMU '" << md_.model_name << "': " << function << " at t = " << now_ << " s returned "
-       << status_name(status);
-    if (!env_.last_message.empty()) os << ": " << env_.last_message;
-    if (status >= 3) failed_ = true;  // Error: only freeing is allowed
-    if (status == 4) fatal_ = true;   // Fatal: not even that
-    throw FmiCallError(os.str());
-  }
-  /** The FMU asked, from @p function, for the end of the simulation. */
-  [[noreturn]] void terminated(const char* function) const {
-    std::ostringstream os;
-    os.precision(15);  // the time as the run's own messages print it (3.3, not 3.2999999999999998)
-    os << "FMU '" << md_.model_name << "': " << function << " at t = " << now_
-       << " s asked to terminate the simulation";
-    if (!env_.last_message.empty()) os << ": " << env_.last_message;
-    throw FmiCallError(os.str());
-  }
-  const ModelDescription& md_;
-  Environment env_;
-  bool initialised_{false};
-  bool failed_{false};
-  bool fatal_{false};
+};
+
+/** Look up @p fns in @p lib, in this order: the first one missing is the one
+ *  the error names. */
+template <class... F>
+void bind_all(const Library& lib, F&... fns) {
+  (fns.bind(lib), ...);
+}
+
+/** What one round of the discrete-state update answered. */
+struct DiscreteUpdate {
+  bool again{true};
+  bool terminate{false};
+  bool nominals_changed{false};
+  bool values_changed{false};
+  bool next_time_defined{false};
+  double next_time{0.0};
 };
 
 /* ---- FMI 2.0 --------------------------------------------------------------- */
@@ -146,152 +149,90 @@ void fmi2_logger(fmi2ComponentEnvironment env, fmi2String, fmi2Status status, fm
 void* fmi2_calloc(size_t n, size_t size) { return std::calloc(n, size); }
 void fmi2_free(void* p) { std::free(p); }
 
-class Fmi2 : public Base {
- public:
-  Fmi2(const ModelDescription& md, Kind kind, const std::filesystem::path& root, const std::string& name,
-       LogSink log)
-      : Base(md, std::move(log)), kind_(kind) {
-    const auto& id = kind == Kind::model_exchange ? md.model_exchange.model_identifier
-                                                  : md.co_simulation.model_identifier;
-    lib_ = std::make_unique<Library>(root / "binaries" / platform_folder(FmiVersion::v2) / (id + ".so"));
-    instantiate_ = lib_->symbol<fmi2InstantiateTYPE>("fmi2Instantiate");
-    free_ = lib_->symbol<fmi2FreeInstanceTYPE>("fmi2FreeInstance");
-    setup_ = lib_->symbol<fmi2SetupExperimentTYPE>("fmi2SetupExperiment");
-    enter_init_ = lib_->symbol<fmi2EnterInitializationModeTYPE>("fmi2EnterInitializationMode");
-    exit_init_ = lib_->symbol<fmi2ExitInitializationModeTYPE>("fmi2ExitInitializationMode");
-    terminate_ = lib_->symbol<fmi2TerminateTYPE>("fmi2Terminate");
-    get_real_ = lib_->symbol<fmi2GetRealTYPE>("fmi2GetReal");
-    set_real_ = lib_->symbol<fmi2SetRealTYPE>("fmi2SetReal");
-    set_integer_ = lib_->symbol<fmi2SetIntegerTYPE>("fmi2SetInteger");
-    set_boolean_ = lib_->symbol<fmi2SetBooleanTYPE>("fmi2SetBoolean");
-    if (kind == Kind::model_exchange) {
-      enter_event_ = lib_->symbol<fmi2EnterEventModeTYPE>("fmi2EnterEventMode");
-      new_discrete_ = lib_->symbol<fmi2NewDiscreteStatesTYPE>("fmi2NewDiscreteStates");
-      enter_ct_ = lib_->symbol<fmi2EnterContinuousTimeModeTYPE>("fmi2EnterContinuousTimeMode");
-      set_time_ = lib_->symbol<fmi2SetTimeTYPE>("fmi2SetTime");
-      set_states_ = lib_->symbol<fmi2SetContinuousStatesTYPE>("fmi2SetContinuousStates");
-      get_states_ = lib_->symbol<fmi2GetContinuousStatesTYPE>("fmi2GetContinuousStates");
-      get_derivatives_ = lib_->symbol<fmi2GetDerivativesTYPE>("fmi2GetDerivatives");
-      get_indicators_ = lib_->symbol<fmi2GetEventIndicatorsTYPE>("fmi2GetEventIndicators");
-      completed_step_ = lib_->symbol<fmi2CompletedIntegratorStepTYPE>("fmi2CompletedIntegratorStep");
-    } else {
-      do_step_ = lib_->symbol<fmi2DoStepTYPE>("fmi2DoStep");
-    }
-    callbacks_ = {&fmi2_logger, &fmi2_calloc, &fmi2_free, nullptr, &env_};
+/** The FMI 2.0 functions, each call in the shape Instance expects. */
+struct Fmi2Calls {
+  using Handle = fmi2Component;
+  static constexpr FmiVersion version = FmiVersion::v2;
+  static constexpr const char* instantiate_name = "fmi2Instantiate";
+  static constexpr const char* token_name = "guid";
+
+  Function<fmi2InstantiateTYPE> instantiate_fn{"fmi2Instantiate"};
+  Function<fmi2FreeInstanceTYPE> free_instance{"fmi2FreeInstance"};
+  Function<fmi2SetupExperimentTYPE> setup_experiment{"fmi2SetupExperiment"};
+  Function<fmi2EnterInitializationModeTYPE> enter_initialization_mode_fn{"fmi2EnterInitializationMode"};
+  Function<fmi2ExitInitializationModeTYPE> exit_initialization_mode{"fmi2ExitInitializationMode"};
+  Function<fmi2TerminateTYPE> terminate{"fmi2Terminate"};
+  Function<fmi2GetRealTYPE> get_real_fn{"fmi2GetReal"};
+  Function<fmi2SetRealTYPE> set_real_fn{"fmi2SetReal"};
+  Function<fmi2SetIntegerTYPE> set_integer_fn{"fmi2SetInteger"};
+  Function<fmi2SetBooleanTYPE> set_boolean_fn{"fmi2SetBoolean"};
+  Function<fmi2EnterEventModeTYPE> enter_event_mode{"fmi2EnterEventMode"};
+  Function<fmi2NewDiscreteStatesTYPE> update_discrete_states_fn{"fmi2NewDiscreteStates"};
+  Function<fmi2EnterContinuousTimeModeTYPE> enter_continuous_time_mode{"fmi2EnterContinuousTimeMode"};
+  Function<fmi2SetTimeTYPE> set_time{"fmi2SetTime"};
+  Function<fmi2SetContinuousStatesTYPE> set_states{"fmi2SetContinuousStates"};
+  Function<fmi2GetContinuousStatesTYPE> get_states{"fmi2GetContinuousStates"};
+  Function<fmi2GetDerivativesTYPE> get_derivatives{"fmi2GetDerivatives"};
+  Function<fmi2GetEventIndicatorsTYPE> get_event_indicators{"fmi2GetEventIndicators"};
+  Function<fmi2CompletedIntegratorStepTYPE> completed_integrator_step_fn{"fmi2CompletedIntegratorStep"};
+  Function<fmi2DoStepTYPE> do_step_fn{"fmi2DoStep"};
+  fmi2CallbackFunctions callbacks{};  // the FMU keeps the pointer to them
+
+  void bind(const Library& lib, Kind kind) {
+    bind_all(lib, instantiate_fn, free_instance, setup_experiment, enter_initialization_mode_fn,
+             exit_initialization_mode, terminate, get_real_fn, set_real_fn, set_integer_fn, set_boolean_fn);
+    if (kind == Kind::model_exchange)
+      bind_all(lib, enter_event_mode, update_discrete_states_fn, enter_continuous_time_mode, set_time, set_states,
+               get_states, get_derivatives, get_event_indicators, completed_integrator_step_fn);
+    else
+      bind_all(lib, do_step_fn);
+  }
+  Handle instantiate(Kind kind, const std::string& name, const ModelDescription& md,
+                     const std::filesystem::path& root, Environment& env) {
+    callbacks = {&fmi2_logger, &fmi2_calloc, &fmi2_free, nullptr, &env};
     const std::string resources = file_uri(root / "resources");
-    c_ = instantiate_(name.c_str(), kind == Kind::model_exchange ? fmi2ModelExchange : fmi2CoSimulation,
-                      md.token.c_str(), resources.c_str(), &callbacks_, fmi2False, fmi2False);
-    if (!c_)
-      throw FmiCallError("FMU '" + md.model_name + "': fmi2Instantiate returned NULL (the binary refused the guid " +
-                         md.token + " of modelDescription.xml, or could not start)" +
-                         (env_.last_message.empty() ? "" : ": " + env_.last_message));
-  }
-  ~Fmi2() override {
-    if (!c_) return;
-    if (initialised_ && !failed_) terminate_(c_);
-    if (!fatal_) free_(c_);
+    return instantiate_fn.f(name.c_str(), kind == Kind::model_exchange ? fmi2ModelExchange : fmi2CoSimulation,
+                            md.token.c_str(), resources.c_str(), &callbacks, fmi2False, fmi2False);
   }
 
-  void set_real(const std::vector<std::uint32_t>& vr, const double* v) override {
-    if (!vr.empty()) check(set_real_(c_, vr.data(), vr.size(), v), "fmi2SetReal");
+  Status set_real(Handle c, const std::vector<std::uint32_t>& vr, const double* v) const {
+    return set_real_fn(c, vr.data(), vr.size(), v);
   }
-  void get_real(const std::vector<std::uint32_t>& vr, double* v) override {
-    if (!vr.empty()) check(get_real_(c_, vr.data(), vr.size(), v), "fmi2GetReal");
+  Status get_real(Handle c, const std::vector<std::uint32_t>& vr, double* v) const {
+    return get_real_fn(c, vr.data(), vr.size(), v);
   }
-  void set_integer(const std::vector<std::uint32_t>& vr, const int* v) override {
-    if (!vr.empty()) check(set_integer_(c_, vr.data(), vr.size(), v), "fmi2SetInteger");
+  Status set_integer(Handle c, const std::vector<std::uint32_t>& vr, const int* v) const {
+    return set_integer_fn(c, vr.data(), vr.size(), v);
   }
-  void set_boolean(const std::vector<std::uint32_t>& vr, const bool* v) override {
+  Status set_boolean(Handle c, const std::vector<std::uint32_t>& vr, const bool* v) const {
     std::vector<fmi2Boolean> b(v, v + vr.size());
-    if (!vr.empty()) check(set_boolean_(c_, vr.data(), vr.size(), b.data()), "fmi2SetBoolean");
+    return set_boolean_fn(c, vr.data(), vr.size(), b.data());
   }
-  void initialize(double start_time) override {
-    now_ = start_time;
-    check(setup_(c_, fmi2False, 0.0, start_time, fmi2False, 0.0), "fmi2SetupExperiment");
-    check(enter_init_(c_), "fmi2EnterInitializationMode");
-    check(exit_init_(c_), "fmi2ExitInitializationMode");
-    initialised_ = true;
-    if (kind_ == Kind::model_exchange) {
-      iterate();  // leaving initialisation mode enters event mode
-    }
+  template <class Check>
+  void enter_initialization_mode(Handle c, double start_time, Check&& check) const {
+    check(setup_experiment(c, fmi2False, 0.0, start_time, fmi2False, 0.0));
+    check(enter_initialization_mode_fn(c));
   }
-  void set_time(double t) override {
-    now_ = t;
-    check(set_time_(c_, t), "fmi2SetTime");
+  Status update_discrete_states(Handle c, DiscreteUpdate& u) const {
+    // One event-info record across the rounds, as FMI 2.0 hands it back.
+    fmi2EventInfo info{u.again, u.terminate, u.nominals_changed, u.values_changed, u.next_time_defined, u.next_time};
+    const Status s = update_discrete_states_fn(c, &info);
+    u = {info.newDiscreteStatesNeeded != fmi2False, info.terminateSimulation != fmi2False,
+         info.nominalsOfContinuousStatesChanged != fmi2False, info.valuesOfContinuousStatesChanged != fmi2False,
+         info.nextEventTimeDefined != fmi2False, info.nextEventTime};
+    return s;
   }
-  void set_states(const double* x, std::size_t n) override {
-    if (n) check(set_states_(c_, x, n), "fmi2SetContinuousStates");
+  Status completed_integrator_step(Handle c, bool& enter_event, bool& terminate_now) const {
+    fmi2Boolean enter = fmi2False, stop = fmi2False;
+    const Status s = completed_integrator_step_fn(c, fmi2True, &enter, &stop);
+    enter_event = enter != fmi2False;
+    terminate_now = stop != fmi2False;
+    return s;
   }
-  void get_states(double* x, std::size_t n) override {
-    if (n) check(get_states_(c_, x, n), "fmi2GetContinuousStates");
+  Status do_step(Handle c, double t, double h, bool& terminate_now) const {
+    terminate_now = false;  // FMI 2.0 tells it only through fmi2GetBooleanStatus
+    return do_step_fn(c, t, h, fmi2True);
   }
-  void get_derivatives(double* dx, std::size_t n) override {
-    if (n) check(get_derivatives_(c_, dx, n), "fmi2GetDerivatives");
-  }
-  void get_event_indicators(double* z, std::size_t n) override {
-    if (n) check(get_indicators_(c_, z, n), "fmi2GetEventIndicators");
-  }
-  EventResult handle_event() override {
-    check(enter_event_(c_), "fmi2EnterEventMode");
-    return iterate();
-  }
-  StepReply completed_integrator_step() override {
-    fmi2Boolean enter = fmi2False, terminate = fmi2False;
-    check(completed_step_(c_, fmi2True, &enter, &terminate), "fmi2CompletedIntegratorStep");
-    if (terminate != fmi2False) terminated("fmi2CompletedIntegratorStep");
-    return {enter != fmi2False};
-  }
-  void do_step(double t, double h) override {
-    now_ = t;
-    check(do_step_(c_, t, h, fmi2True), "fmi2DoStep");
-    now_ = t + h;
-  }
-
- private:
-  EventResult iterate() {
-    EventResult r;
-    fmi2EventInfo info{fmi2True, fmi2False, fmi2False, fmi2False, fmi2False, 0.0};
-    for (int round = 0; info.newDiscreteStatesNeeded; ++round) {
-      if (round == 1000)
-        throw FmiCallError("FMU '" + md_.model_name + "': fmi2NewDiscreteStates at t = " + std::to_string(now_) +
-                           " s still asks for another round after 1000");
-      check(new_discrete_(c_, &info), "fmi2NewDiscreteStates");
-      r.states_changed = r.states_changed || info.valuesOfContinuousStatesChanged;
-      if (info.terminateSimulation) {
-        r.terminate = true;
-        return r;
-      }
-    }
-    r.has_next_time = info.nextEventTimeDefined;
-    r.next_time = info.nextEventTime;
-    check(enter_ct_(c_), "fmi2EnterContinuousTimeMode");
-    return r;
-  }
-
-  Kind kind_;
-  std::unique_ptr<Library> lib_;
-  fmi2CallbackFunctions callbacks_{};
-  fmi2Component c_{nullptr};
-  fmi2InstantiateTYPE* instantiate_{};
-  fmi2FreeInstanceTYPE* free_{};
-  fmi2SetupExperimentTYPE* setup_{};
-  fmi2EnterInitializationModeTYPE* enter_init_{};
-  fmi2ExitInitializationModeTYPE* exit_init_{};
-  fmi2TerminateTYPE* terminate_{};
-  fmi2GetRealTYPE* get_real_{};
-  fmi2SetRealTYPE* set_real_{};
-  fmi2SetIntegerTYPE* set_integer_{};
-  fmi2SetBooleanTYPE* set_boolean_{};
-  fmi2EnterEventModeTYPE* enter_event_{};
-  fmi2NewDiscreteStatesTYPE* new_discrete_{};
-  fmi2EnterContinuousTimeModeTYPE* enter_ct_{};
-  fmi2SetTimeTYPE* set_time_{};
-  fmi2SetContinuousStatesTYPE* set_states_{};
-  fmi2GetContinuousStatesTYPE* get_states_{};
-  fmi2GetDerivativesTYPE* get_derivatives_{};
-  fmi2GetEventIndicatorsTYPE* get_indicators_{};
-  fmi2CompletedIntegratorStepTYPE* completed_step_{};
-  fmi2DoStepTYPE* do_step_{};
 };
 
 /* ---- FMI 3.0 --------------------------------------------------------------- */
@@ -304,156 +245,230 @@ void fmi3_logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String cate
   }
 }
 
-class Fmi3 : public Base {
+/** The FMI 3.0 functions, each call in the shape Instance expects. */
+struct Fmi3Calls {
+  using Handle = fmi3Instance;
+  static constexpr FmiVersion version = FmiVersion::v3;
+  static constexpr const char* instantiate_name = "fmi3Instantiate";
+  static constexpr const char* token_name = "instantiationToken";
+
+  Function<fmi3FreeInstanceTYPE> free_instance{"fmi3FreeInstance"};
+  Function<fmi3EnterInitializationModeTYPE> enter_initialization_mode_fn{"fmi3EnterInitializationMode"};
+  Function<fmi3ExitInitializationModeTYPE> exit_initialization_mode{"fmi3ExitInitializationMode"};
+  Function<fmi3TerminateTYPE> terminate{"fmi3Terminate"};
+  Function<fmi3GetFloat64TYPE> get_real_fn{"fmi3GetFloat64"};
+  Function<fmi3SetFloat64TYPE> set_real_fn{"fmi3SetFloat64"};
+  Function<fmi3SetInt32TYPE> set_integer_fn{"fmi3SetInt32"};
+  Function<fmi3SetBooleanTYPE> set_boolean_fn{"fmi3SetBoolean"};
+  Function<fmi3InstantiateModelExchangeTYPE> instantiate_me{"fmi3InstantiateModelExchange"};
+  Function<fmi3EnterEventModeTYPE> enter_event_mode{"fmi3EnterEventMode"};
+  Function<fmi3UpdateDiscreteStatesTYPE> update_discrete_states_fn{"fmi3UpdateDiscreteStates"};
+  Function<fmi3EnterContinuousTimeModeTYPE> enter_continuous_time_mode{"fmi3EnterContinuousTimeMode"};
+  Function<fmi3SetTimeTYPE> set_time{"fmi3SetTime"};
+  Function<fmi3SetContinuousStatesTYPE> set_states{"fmi3SetContinuousStates"};
+  Function<fmi3GetContinuousStatesTYPE> get_states{"fmi3GetContinuousStates"};
+  Function<fmi3GetContinuousStateDerivativesTYPE> get_derivatives{"fmi3GetContinuousStateDerivatives"};
+  Function<fmi3GetEventIndicatorsTYPE> get_event_indicators{"fmi3GetEventIndicators"};
+  Function<fmi3CompletedIntegratorStepTYPE> completed_integrator_step_fn{"fmi3CompletedIntegratorStep"};
+  Function<fmi3InstantiateCoSimulationTYPE> instantiate_cs{"fmi3InstantiateCoSimulation"};
+  Function<fmi3DoStepTYPE> do_step_fn{"fmi3DoStep"};
+
+  void bind(const Library& lib, Kind kind) {
+    bind_all(lib, free_instance, enter_initialization_mode_fn, exit_initialization_mode, terminate, get_real_fn,
+             set_real_fn, set_integer_fn, set_boolean_fn);
+    if (kind == Kind::model_exchange)
+      bind_all(lib, instantiate_me, enter_event_mode, update_discrete_states_fn, enter_continuous_time_mode,
+               set_time, set_states, get_states, get_derivatives, get_event_indicators, completed_integrator_step_fn);
+    else
+      bind_all(lib, instantiate_cs, do_step_fn);
+  }
+  Handle instantiate(Kind kind, const std::string& name, const ModelDescription& md,
+                     const std::filesystem::path& root, Environment& env) const {
+    const std::string resources = (root / "resources").string() + "/";
+    if (kind == Kind::model_exchange)
+      return instantiate_me.f(name.c_str(), md.token.c_str(), resources.c_str(), false, false, &env, &fmi3_logger);
+    return instantiate_cs.f(name.c_str(), md.token.c_str(), resources.c_str(), false, false, false, false, nullptr,
+                            0, &env, &fmi3_logger, nullptr);
+  }
+
+  Status set_real(Handle c, const std::vector<std::uint32_t>& vr, const double* v) const {
+    return set_real_fn(c, vr.data(), vr.size(), v, vr.size());
+  }
+  Status get_real(Handle c, const std::vector<std::uint32_t>& vr, double* v) const {
+    return get_real_fn(c, vr.data(), vr.size(), v, vr.size());
+  }
+  Status set_integer(Handle c, const std::vector<std::uint32_t>& vr, const int* v) const {
+    std::vector<fmi3Int32> i(v, v + vr.size());
+    return set_integer_fn(c, vr.data(), vr.size(), i.data(), vr.size());
+  }
+  Status set_boolean(Handle c, const std::vector<std::uint32_t>& vr, const bool* v) const {
+    return set_boolean_fn(c, vr.data(), vr.size(), v, vr.size());
+  }
+  template <class Check>
+  void enter_initialization_mode(Handle c, double start_time, Check&& check) const {
+    check(enter_initialization_mode_fn(c, false, 0.0, start_time, false, 0.0));
+  }
+  Status update_discrete_states(Handle c, DiscreteUpdate& u) const {
+    fmi3Boolean again = u.again, terminate_now = false, nominals = false, values = false, defined = false;
+    fmi3Float64 next = 0.0;
+    const Status s = update_discrete_states_fn(c, &again, &terminate_now, &nominals, &values, &defined, &next);
+    u = {again, terminate_now, nominals, values, defined, next};
+    return s;
+  }
+  Status completed_integrator_step(Handle c, bool& enter_event, bool& terminate_now) const {
+    return completed_integrator_step_fn(c, true, &enter_event, &terminate_now);
+  }
+  Status do_step(Handle c, double t, double h, bool& terminate_now) const {
+    fmi3Boolean event = false, early = false;
+    fmi3Float64 reached = t;
+    terminate_now = false;
+    return do_step_fn(c, t, h, true, &event, &terminate_now, &early, &reached);
+  }
+};
+
+/* ---- One instance, either version ------------------------------------------ */
+
+/** The FMI call sequences (instantiation, initialisation, event iteration,
+ *  steps) written once over the calls of one FMI version. */
+template <class Calls>
+class Instance final : public FmuInstance {
  public:
-  Fmi3(const ModelDescription& md, Kind kind, const std::filesystem::path& root, const std::string& name,
-       LogSink log)
-      : Base(md, std::move(log)), kind_(kind) {
+  Instance(const ModelDescription& md, Kind kind, const std::filesystem::path& root, const std::string& name,
+           LogSink log)
+      : md_(md), kind_(kind) {
+    env_.sink = std::move(log);
+    env_.model = md.model_name;
     const auto& id = kind == Kind::model_exchange ? md.model_exchange.model_identifier
                                                   : md.co_simulation.model_identifier;
-    lib_ = std::make_unique<Library>(root / "binaries" / platform_folder(FmiVersion::v3) / (id + ".so"));
-    free_ = lib_->symbol<fmi3FreeInstanceTYPE>("fmi3FreeInstance");
-    enter_init_ = lib_->symbol<fmi3EnterInitializationModeTYPE>("fmi3EnterInitializationMode");
-    exit_init_ = lib_->symbol<fmi3ExitInitializationModeTYPE>("fmi3ExitInitializationMode");
-    terminate_ = lib_->symbol<fmi3TerminateTYPE>("fmi3Terminate");
-    get_real_ = lib_->symbol<fmi3GetFloat64TYPE>("fmi3GetFloat64");
-    set_real_ = lib_->symbol<fmi3SetFloat64TYPE>("fmi3SetFloat64");
-    set_integer_ = lib_->symbol<fmi3SetInt32TYPE>("fmi3SetInt32");
-    set_boolean_ = lib_->symbol<fmi3SetBooleanTYPE>("fmi3SetBoolean");
-    const std::string resources = (root / "resources").string() + "/";
-    if (kind == Kind::model_exchange) {
-      auto* inst = lib_->symbol<fmi3InstantiateModelExchangeTYPE>("fmi3InstantiateModelExchange");
-      enter_event_ = lib_->symbol<fmi3EnterEventModeTYPE>("fmi3EnterEventMode");
-      update_discrete_ = lib_->symbol<fmi3UpdateDiscreteStatesTYPE>("fmi3UpdateDiscreteStates");
-      enter_ct_ = lib_->symbol<fmi3EnterContinuousTimeModeTYPE>("fmi3EnterContinuousTimeMode");
-      set_time_ = lib_->symbol<fmi3SetTimeTYPE>("fmi3SetTime");
-      set_states_ = lib_->symbol<fmi3SetContinuousStatesTYPE>("fmi3SetContinuousStates");
-      get_states_ = lib_->symbol<fmi3GetContinuousStatesTYPE>("fmi3GetContinuousStates");
-      get_derivatives_ = lib_->symbol<fmi3GetContinuousStateDerivativesTYPE>("fmi3GetContinuousStateDerivatives");
-      get_indicators_ = lib_->symbol<fmi3GetEventIndicatorsTYPE>("fmi3GetEventIndicators");
-      completed_step_ = lib_->symbol<fmi3CompletedIntegratorStepTYPE>("fmi3CompletedIntegratorStep");
-      c_ = inst(name.c_str(), md.token.c_str(), resources.c_str(), false, false, &env_, &fmi3_logger);
-    } else {
-      auto* inst = lib_->symbol<fmi3InstantiateCoSimulationTYPE>("fmi3InstantiateCoSimulation");
-      do_step_ = lib_->symbol<fmi3DoStepTYPE>("fmi3DoStep");
-      c_ = inst(name.c_str(), md.token.c_str(), resources.c_str(), false, false, false, false, nullptr, 0, &env_,
-                &fmi3_logger, nullptr);
-    }
+    lib_ = std::make_unique<Library>(root / "binaries" / platform_folder(Calls::version) / (id + ".so"));
+    calls_.bind(*lib_, kind);
+    c_ = calls_.instantiate(kind, name, md, root, env_);
     if (!c_)
-      throw FmiCallError("FMU '" + md.model_name +
-                         "': fmi3Instantiate returned NULL (the binary refused the instantiationToken " + md.token +
+      throw FmiCallError("FMU '" + md.model_name + "': " + Calls::instantiate_name +
+                         " returned NULL (the binary refused the " + Calls::token_name + " " + md.token +
                          " of modelDescription.xml, or could not start)" +
                          (env_.last_message.empty() ? "" : ": " + env_.last_message));
   }
-  ~Fmi3() override {
+  ~Instance() override {
     if (!c_) return;
-    if (initialised_ && !failed_) terminate_(c_);
-    if (!fatal_) free_(c_);
+    if (initialised_ && !failed_) calls_.terminate.f(c_);
+    if (!fatal_) calls_.free_instance.f(c_);
   }
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
 
   void set_real(const std::vector<std::uint32_t>& vr, const double* v) override {
-    if (!vr.empty()) check(set_real_(c_, vr.data(), vr.size(), v, vr.size()), "fmi3SetFloat64");
+    if (!vr.empty()) check(calls_.set_real(c_, vr, v));
   }
   void get_real(const std::vector<std::uint32_t>& vr, double* v) override {
-    if (!vr.empty()) check(get_real_(c_, vr.data(), vr.size(), v, vr.size()), "fmi3GetFloat64");
+    if (!vr.empty()) check(calls_.get_real(c_, vr, v));
   }
   void set_integer(const std::vector<std::uint32_t>& vr, const int* v) override {
-    std::vector<fmi3Int32> i(v, v + vr.size());
-    if (!vr.empty()) check(set_integer_(c_, vr.data(), vr.size(), i.data(), vr.size()), "fmi3SetInt32");
+    if (!vr.empty()) check(calls_.set_integer(c_, vr, v));
   }
   void set_boolean(const std::vector<std::uint32_t>& vr, const bool* v) override {
-    if (!vr.empty()) check(set_boolean_(c_, vr.data(), vr.size(), v, vr.size()), "fmi3SetBoolean");
+    if (!vr.empty()) check(calls_.set_boolean(c_, vr, v));
   }
   void initialize(double start_time) override {
     now_ = start_time;
-    check(enter_init_(c_, false, 0.0, start_time, false, 0.0), "fmi3EnterInitializationMode");
-    check(exit_init_(c_), "fmi3ExitInitializationMode");
+    calls_.enter_initialization_mode(c_, start_time, [this](Status s) { check(s); });
+    check(calls_.exit_initialization_mode(c_));
     initialised_ = true;
-    if (kind_ == Kind::model_exchange) iterate();
+    if (kind_ == Kind::model_exchange) iterate();  // leaving initialisation mode enters event mode
   }
   void set_time(double t) override {
     now_ = t;
-    check(set_time_(c_, t), "fmi3SetTime");
+    check(calls_.set_time(c_, t));
   }
   void set_states(const double* x, std::size_t n) override {
-    if (n) check(set_states_(c_, x, n), "fmi3SetContinuousStates");
+    if (n) check(calls_.set_states(c_, x, n));
   }
   void get_states(double* x, std::size_t n) override {
-    if (n) check(get_states_(c_, x, n), "fmi3GetContinuousStates");
+    if (n) check(calls_.get_states(c_, x, n));
   }
   void get_derivatives(double* dx, std::size_t n) override {
-    if (n) check(get_derivatives_(c_, dx, n), "fmi3GetContinuousStateDerivatives");
+    if (n) check(calls_.get_derivatives(c_, dx, n));
   }
   void get_event_indicators(double* z, std::size_t n) override {
-    if (n) check(get_indicators_(c_, z, n), "fmi3GetEventIndicators");
+    if (n) check(calls_.get_event_indicators(c_, z, n));
   }
   EventResult handle_event() override {
-    check(enter_event_(c_), "fmi3EnterEventMode");
+    check(calls_.enter_event_mode(c_));
     return iterate();
   }
   StepReply completed_integrator_step() override {
-    fmi3Boolean enter = false, terminate = false;
-    check(completed_step_(c_, true, &enter, &terminate), "fmi3CompletedIntegratorStep");
-    if (terminate) terminated("fmi3CompletedIntegratorStep");
+    bool enter = false, terminate = false;
+    const Status s = calls_.completed_integrator_step(c_, enter, terminate);
+    check(s);
+    if (terminate) terminated(s.function);
     return {enter};
   }
   void do_step(double t, double h) override {
     now_ = t;
-    fmi3Boolean event = false, terminate = false, early = false;
-    fmi3Float64 reached = t;
-    check(do_step_(c_, t, h, true, &event, &terminate, &early, &reached), "fmi3DoStep");
+    bool terminate = false;
+    const Status s = calls_.do_step(c_, t, h, terminate);
+    check(s);
     if (terminate)
-      throw FmiCallError("FMU '" + md_.model_name + "': fmi3DoStep at t = " + std::to_string(t) +
+      throw FmiCallError("FMU '" + md_.model_name + "': " + s.function + " at t = " + std::to_string(t) +
                          " s asked to terminate the simulation" +
                          (env_.last_message.empty() ? "" : ": " + env_.last_message));
     now_ = t + h;
   }
 
  private:
+  /** Fail unless the call returned OK or Warning. */
+  void check(Status status) {
+    if (status.code == 0 || status.code == 1) return;
+    std::ostringstream os;
+    os.precision(17);
+    os << "FMU '" << md_.model_name << "': " << status.function << " at t = " << now_ << " s returned "
+       << status_name(status.code);
+    if (!env_.last_message.empty()) os << ": " << env_.last_message;
+    if (status.code >= 3) failed_ = true;  // Error: only freeing is allowed
+    if (status.code == 4) fatal_ = true;   // Fatal: not even that
+    throw FmiCallError(os.str());
+  }
+  /** The FMU asked, from @p function, for the end of the simulation. */
+  [[noreturn]] void terminated(const char* function) const {
+    std::ostringstream os;
+    os.precision(15);  // the time as the run's own messages print it (3.3, not 3.2999999999999998)
+    os << "FMU '" << md_.model_name << "': " << function << " at t = " << now_
+       << " s asked to terminate the simulation";
+    if (!env_.last_message.empty()) os << ": " << env_.last_message;
+    throw FmiCallError(os.str());
+  }
+  /** Update the discrete states until the FMU needs no further round, then
+   *  return to continuous-time mode. */
   EventResult iterate() {
     EventResult r;
-    fmi3Boolean again = true;
-    for (int round = 0; again; ++round) {
-      if (round == 1000)
-        throw FmiCallError("FMU '" + md_.model_name + "': fmi3UpdateDiscreteStates at t = " + std::to_string(now_) +
-                           " s still asks for another round after 1000");
-      fmi3Boolean terminate = false, nominals = false, values = false, defined = false;
-      fmi3Float64 next = 0.0;
-      check(update_discrete_(c_, &again, &terminate, &nominals, &values, &defined, &next),
-            "fmi3UpdateDiscreteStates");
-      r.states_changed = r.states_changed || values;
-      r.has_next_time = defined;
-      r.next_time = next;
-      if (terminate) {
+    DiscreteUpdate u;
+    for (int round = 1; u.again; ++round) {
+      const Status s = calls_.update_discrete_states(c_, u);
+      check(s);
+      r.states_changed = r.states_changed || u.values_changed;
+      if (u.terminate) {
         r.terminate = true;
         return r;
       }
+      if (u.again && round == 1000)
+        throw FmiCallError("FMU '" + md_.model_name + "': " + s.function + " at t = " + std::to_string(now_) +
+                           " s still asks for another round after 1000");
     }
-    check(enter_ct_(c_), "fmi3EnterContinuousTimeMode");
+    r.has_next_time = u.next_time_defined;
+    r.next_time = u.next_time;
+    check(calls_.enter_continuous_time_mode(c_));
     return r;
   }
 
+  const ModelDescription& md_;
   Kind kind_;
+  Environment env_;
   std::unique_ptr<Library> lib_;
-  fmi3Instance c_{nullptr};
-  fmi3FreeInstanceTYPE* free_{};
-  fmi3EnterInitializationModeTYPE* enter_init_{};
-  fmi3ExitInitializationModeTYPE* exit_init_{};
-  fmi3TerminateTYPE* terminate_{};
-  fmi3GetFloat64TYPE* get_real_{};
-  fmi3SetFloat64TYPE* set_real_{};
-  fmi3SetInt32TYPE* set_integer_{};
-  fmi3SetBooleanTYPE* set_boolean_{};
-  fmi3EnterEventModeTYPE* enter_event_{};
-  fmi3UpdateDiscreteStatesTYPE* update_discrete_{};
-  fmi3EnterContinuousTimeModeTYPE* enter_ct_{};
-  fmi3SetTimeTYPE* set_time_{};
-  fmi3SetContinuousStatesTYPE* set_states_{};
-  fmi3GetContinuousStatesTYPE* get_states_{};
-  fmi3GetContinuousStateDerivativesTYPE* get_derivatives_{};
-  fmi3GetEventIndicatorsTYPE* get_indicators_{};
-  fmi3CompletedIntegratorStepTYPE* completed_step_{};
-  fmi3DoStepTYPE* do_step_{};
+  Calls calls_;
+  typename Calls::Handle c_{nullptr};
+  bool initialised_{false};
+  bool failed_{false};
+  bool fatal_{false};
 };
 
 }  // namespace
@@ -470,8 +485,9 @@ std::string platform_folder(FmiVersion version) {
 
 std::unique_ptr<FmuInstance> instantiate(const ModelDescription& md, Kind kind, const std::filesystem::path& root,
                                          const std::string& instance_name, LogSink log) {
-  if (md.version == FmiVersion::v2) return std::make_unique<Fmi2>(md, kind, root, instance_name, std::move(log));
-  return std::make_unique<Fmi3>(md, kind, root, instance_name, std::move(log));
+  if (md.version == FmiVersion::v2)
+    return std::make_unique<Instance<Fmi2Calls>>(md, kind, root, instance_name, std::move(log));
+  return std::make_unique<Instance<Fmi3Calls>>(md, kind, root, instance_name, std::move(log));
 }
 
 }  // namespace arcmas::plugins::fmu
