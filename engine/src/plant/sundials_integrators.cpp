@@ -1,6 +1,8 @@
-// CVODE and ARKODE behind the Integrator interface. Every SUNDIALS call is
-// checked; a failure names the call and the simulated time. Callbacks are
-// noexcept and turn exceptions into a non-zero status.
+// CVODE and ARKODE behind the Integrator interface: what the two solvers do
+// alike is written once, over a table of the functions each offers with the
+// same signature. Every SUNDIALS call is checked; a failure names the call
+// and the simulated time. Callbacks are noexcept and turn exceptions into a
+// non-zero status.
 #include <arkode/arkode_erkstep.h>
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -14,6 +16,7 @@
 #include <iterator>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "base/errors.hpp"
@@ -96,13 +99,91 @@ int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* user) noexcept {
   return -1;
 }
 
-// RAII for the SUNDIALS objects shared by the solvers. With @p fused, the
-// state vector (and every vector a solver clones from it) uses the fused
-// vector operations: one pass over the data for a linear combination.
+// One SUNDIALS function and the name its errors quote.
+template <class F>
+struct SunCall {
+  F* f;
+  const char* name;
+};
+#define ARCMAS_SUN_CALL(fn) \
+  { &fn, #fn }
+
+// The two solvers' callback types are the same C types under two names.
+using ErrHandlerFn = void (*)(int, const char*, const char*, char*, void*);
+using RootFn = int (*)(sunrealtype, N_Vector, sunrealtype*, void*);
+static_assert(std::is_same_v<ErrHandlerFn, CVErrHandlerFn> && std::is_same_v<ErrHandlerFn, ARKErrHandlerFn>);
+static_assert(std::is_same_v<RootFn, CVRootFn> && std::is_same_v<RootFn, ARKRootFn>);
+
+// The functions CVODE and ARKODE's ERKStep both offer with the same
+// signature, and the return values and tasks they share in meaning.
+struct SolverCalls {
+  SunCall<int(void*, void*)> set_user_data;
+  SunCall<int(void*, ErrHandlerFn, void*)> set_err_handler_fn;
+  SunCall<int(void*, long)> set_max_num_steps;
+  SunCall<int(void*, int, RootFn)> root_init;
+  SunCall<int(void*, sunrealtype, sunrealtype)> ss_tolerances;
+  SunCall<int(void*, sunrealtype)> set_max_step;
+  SunCall<int(void*, sunrealtype)> set_init_step;
+  SunCall<int(void*, sunrealtype*)> get_current_step;
+  SunCall<int(void*, sunrealtype)> set_stop_time;
+  SunCall<int(void*, sunrealtype, N_Vector, sunrealtype*, int)> evolve;
+  SunCall<int(void*, long*)> get_num_rhs_evals;
+  SunCall<int(void*, long*)> get_num_steps;
+  int success, root_return, tstop_return;  // return values
+  int normal, one_step;                    // tasks
+};
+
+const SolverCalls cvode_calls{
+    .set_user_data = ARCMAS_SUN_CALL(CVodeSetUserData),
+    .set_err_handler_fn = ARCMAS_SUN_CALL(CVodeSetErrHandlerFn),
+    .set_max_num_steps = ARCMAS_SUN_CALL(CVodeSetMaxNumSteps),
+    .root_init = ARCMAS_SUN_CALL(CVodeRootInit),
+    .ss_tolerances = ARCMAS_SUN_CALL(CVodeSStolerances),
+    .set_max_step = ARCMAS_SUN_CALL(CVodeSetMaxStep),
+    .set_init_step = ARCMAS_SUN_CALL(CVodeSetInitStep),
+    .get_current_step = ARCMAS_SUN_CALL(CVodeGetCurrentStep),
+    .set_stop_time = ARCMAS_SUN_CALL(CVodeSetStopTime),
+    .evolve = ARCMAS_SUN_CALL(CVode),
+    .get_num_rhs_evals = ARCMAS_SUN_CALL(CVodeGetNumRhsEvals),
+    .get_num_steps = ARCMAS_SUN_CALL(CVodeGetNumSteps),
+    .success = CV_SUCCESS,
+    .root_return = CV_ROOT_RETURN,
+    .tstop_return = CV_TSTOP_RETURN,
+    .normal = CV_NORMAL,
+    .one_step = CV_ONE_STEP,
+};
+
+const SolverCalls erkstep_calls{
+    .set_user_data = ARCMAS_SUN_CALL(ERKStepSetUserData),
+    .set_err_handler_fn = ARCMAS_SUN_CALL(ERKStepSetErrHandlerFn),
+    .set_max_num_steps = ARCMAS_SUN_CALL(ERKStepSetMaxNumSteps),
+    .root_init = ARCMAS_SUN_CALL(ERKStepRootInit),
+    .ss_tolerances = ARCMAS_SUN_CALL(ERKStepSStolerances),
+    .set_max_step = ARCMAS_SUN_CALL(ERKStepSetMaxStep),
+    .set_init_step = ARCMAS_SUN_CALL(ERKStepSetInitStep),
+    .get_current_step = ARCMAS_SUN_CALL(ERKStepGetCurrentStep),
+    .set_stop_time = ARCMAS_SUN_CALL(ERKStepSetStopTime),
+    .evolve = ARCMAS_SUN_CALL(ERKStepEvolve),
+    .get_num_rhs_evals = ARCMAS_SUN_CALL(ERKStepGetNumRhsEvals),
+    .get_num_steps = ARCMAS_SUN_CALL(ERKStepGetNumSteps),
+    .success = ARK_SUCCESS,
+    .root_return = ARK_ROOT_RETURN,
+    .tstop_return = ARK_TSTOP_RETURN,
+    .normal = ARK_NORMAL,
+    .one_step = ARK_ONE_STEP,
+};
+
+#undef ARCMAS_SUN_CALL
+
+// RAII for the SUNDIALS objects shared by the solvers, and what the two
+// solvers do alike through their SolverCalls. The solver's memory mem_ is
+// the derived class's to create and free. With @p fused, the state vector
+// (and every vector a solver clones from it) uses the fused vector
+// operations: one pass over the data for a linear combination.
 class SundialsBase : public Integrator {
  protected:
-  SundialsBase(OdeSystem& system, const double* x0, bool fused = false)
-      : cb_{&system, {}, std::vector<double>(system.size() * system.size(), 0.0)} {
+  SundialsBase(const SolverCalls& calls, OdeSystem& system, const double* x0, bool fused = false)
+      : calls_(calls), cb_{&system, {}, std::vector<double>(system.size() * system.size(), 0.0)} {
     check_flag(SUNContext_Create(nullptr, &ctx_), "SUNContext_Create", 0.0);
     y_ = check_ptr(N_VNew_Serial(static_cast<sunindextype>(system.size()), ctx_), "N_VNew_Serial");
     if (fused) check_flag(N_VEnableFusedOps_Serial(y_, SUNTRUE), "N_VEnableFusedOps_Serial", 0.0);
@@ -125,17 +206,85 @@ class SundialsBase : public Integrator {
       throw RunError(fmt::format("{} failed with flag {} at t = {} s: {}", call, flag, t, cb_.error));
     check_flag(flag, call, t);
   }
+  /** @p fn on the solver's memory with @p args, checked; @p t is the time
+   *  an error names. */
+  template <class F, class... A>
+  int call(double t, const SunCall<F>& fn, A... args) {
+    const int flag = fn.f(mem_, args...);
+    check(flag, fn.name, t);
+    return flag;
+  }
 
+  // Set-up steps of the same shape in both solvers.
+  void attach_callbacks(double t0) {
+    call(t0, calls_.set_user_data, static_cast<void*>(&cb_));
+    call(t0, calls_.set_err_handler_fn, error_cb, static_cast<void*>(&cb_));
+  }
+  void init_roots(double t0) { call(t0, calls_.root_init, static_cast<int>(cb_.system->root_count()), root_cb); }
+  void set_step_bounds(const SolverConfig& c, double t0) {
+    if (c.max_step_s > 0) call(t0, calls_.set_max_step, c.max_step_s);
+    fixed_initial_step_ = c.initial_step_s > 0;
+    if (fixed_initial_step_) call(t0, calls_.set_init_step, c.initial_step_s);
+  }
+  /** Before a re-init, which resets the solver's counters: keep the run
+   *  totals, and restart with the last step size unless the user fixed an
+   *  initial step (the solution is smooth across an input jump, only its
+   *  derivative is not). */
+  void keep_totals_and_warm_start(double t) {
+    base_ = stats();
+    sunrealtype h_last = 0;
+    if (!fixed_initial_step_ && calls_.get_current_step.f(mem_, &h_last) == calls_.success && h_last > 0)
+      call(t, calls_.set_init_step, h_last);
+  }
+  /** The rhs and step counts since the last re-init. */
+  void count(long& rhs_evals, long& steps) const {
+    check_flag(calls_.get_num_rhs_evals.f(mem_, &rhs_evals), calls_.get_num_rhs_evals.name, 0.0);
+    check_flag(calls_.get_num_steps.f(mem_, &steps), calls_.get_num_steps.name, 0.0);
+  }
+
+ public:
+  void advance(double t_out, double* x) override {
+    cb_.error.clear();  // a warning of an earlier call is not this call's reason
+    call(t_out, calls_.set_stop_time, t_out);
+    sunrealtype t_ret = 0;
+    int flag = calls_.root_return;
+    while (flag == calls_.root_return)  // roots asked for only through advance_to_root
+      flag = call(t_out, calls_.evolve, t_out, y_, &t_ret, calls_.normal);
+    copy_out(x);
+  }
+  double step_toward(double t_out, double* x, bool& root) override {
+    cb_.error.clear();
+    call(t_out, calls_.set_stop_time, t_out);
+    sunrealtype t_ret = 0;
+    const int flag = call(t_out, calls_.evolve, t_out, y_, &t_ret, calls_.one_step);
+    copy_out(x);
+    root = flag == calls_.root_return;
+    return flag == calls_.tstop_return ? t_out : static_cast<double>(t_ret);
+  }
+  double advance_to_root(double t_out, double* x, bool& root) override {
+    cb_.error.clear();
+    call(t_out, calls_.set_stop_time, t_out);
+    sunrealtype t_ret = 0;
+    const int flag = call(t_out, calls_.evolve, t_out, y_, &t_ret, calls_.normal);
+    copy_out(x);
+    root = flag == calls_.root_return;
+    return root ? t_ret : t_out;
+  }
+
+ protected:
+  const SolverCalls& calls_;
   SUNContext ctx_{nullptr};
   N_Vector y_{nullptr};
+  void* mem_{nullptr};
   Callbacks cb_;
   SolverStats base_;  // counters summed over the segments before the last re-init
+  bool fixed_initial_step_{false};
 };
 
 class CvodeIntegrator final : public SundialsBase {
  public:
   CvodeIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0)
-      : SundialsBase(system, x0) {
+      : SundialsBase(cvode_calls, system, x0) {
     try {
       setup(c, system, t0);
     } catch (...) {
@@ -149,21 +298,17 @@ class CvodeIntegrator final : public SundialsBase {
   void setup(const SolverConfig& c, OdeSystem& system, double t0) {
     mem_ = check_ptr(CVodeCreate(CV_BDF, ctx_), "CVodeCreate");
     check(CVodeInit(mem_, rhs_cb, t0, y_), "CVodeInit", t0);
-    check(CVodeSetUserData(mem_, &cb_), "CVodeSetUserData", t0);
-    check(CVodeSetErrHandlerFn(mem_, error_cb, &cb_), "CVodeSetErrHandlerFn", t0);
-    check(CVodeSStolerances(mem_, c.rtol, c.atol), "CVodeSStolerances", t0);
+    attach_callbacks(t0);
+    call(t0, calls_.ss_tolerances, c.rtol, c.atol);
     const auto n = static_cast<sunindextype>(system.size());
     A_ = check_ptr(SUNDenseMatrix(n, n, ctx_), "SUNDenseMatrix");
     ls_ = check_ptr(SUNLinSol_Dense(y_, A_, ctx_), "SUNLinSol_Dense");
     check(CVodeSetLinearSolver(mem_, ls_, A_), "CVodeSetLinearSolver", t0);
     if (system.has_jacobian()) check(CVodeSetJacFn(mem_, jac_cb), "CVodeSetJacFn", t0);
-    if (c.max_step_s > 0) check(CVodeSetMaxStep(mem_, c.max_step_s), "CVodeSetMaxStep", t0);
-    fixed_initial_step_ = c.initial_step_s > 0;
-    if (fixed_initial_step_) check(CVodeSetInitStep(mem_, c.initial_step_s), "CVodeSetInitStep", t0);
-    check(CVodeSetMaxNumSteps(mem_, 100000), "CVodeSetMaxNumSteps", t0);
+    set_step_bounds(c, t0);
+    call(t0, calls_.set_max_num_steps, 100000L);
     // Root-finding is kept across CVodeReInit.
-    if (system.root_count() > 0)
-      check(CVodeRootInit(mem_, static_cast<int>(system.root_count()), root_cb), "CVodeRootInit", t0);
+    if (system.root_count() > 0) init_roots(t0);
   }
   void release() noexcept {
     if (mem_) CVodeFree(&mem_);
@@ -176,59 +321,19 @@ class CvodeIntegrator final : public SundialsBase {
 
  public:
   void reinit(double t, const double* x) override {
-    // CVodeReInit resets the counters; keep the run totals. Restart with the
-    // last step size unless the user fixed an initial step: the solution is
-    // smooth across an input jump, only its derivative is not.
-    base_ = stats();
-    sunrealtype h_last = 0;
-    if (!fixed_initial_step_ && CVodeGetCurrentStep(mem_, &h_last) == CV_SUCCESS && h_last > 0)
-      check(CVodeSetInitStep(mem_, h_last), "CVodeSetInitStep", t);
+    keep_totals_and_warm_start(t);
     copy_in(x);
     check(CVodeReInit(mem_, t, y_), "CVodeReInit", t);
   }
-  void advance(double t_out, double* x) override {
-    cb_.error.clear();  // a warning of an earlier call is not this call's reason
-    check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", t_out);
-    sunrealtype t_ret = 0;
-    int flag = CV_ROOT_RETURN;
-    while (flag == CV_ROOT_RETURN) {  // roots asked for only through advance_to_root
-      flag = CVode(mem_, t_out, y_, &t_ret, CV_NORMAL);
-      check(flag, "CVode", t_out);
-    }
-    copy_out(x);
-  }
   bool finds_roots() const override { return cb_.system->root_count() > 0; }
-  double step_toward(double t_out, double* x, bool& root) override {
-    cb_.error.clear();
-    check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", t_out);
-    sunrealtype t_ret = 0;
-    const int flag = CVode(mem_, t_out, y_, &t_ret, CV_ONE_STEP);
-    check(flag, "CVode", t_out);
-    copy_out(x);
-    root = flag == CV_ROOT_RETURN;
-    return flag == CV_TSTOP_RETURN ? t_out : static_cast<double>(t_ret);
-  }
-  double advance_to_root(double t_out, double* x, bool& root) override {
-    cb_.error.clear();
-    check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime", t_out);
-    sunrealtype t_ret = 0;
-    const int flag = CVode(mem_, t_out, y_, &t_ret, CV_NORMAL);
-    check(flag, "CVode", t_out);
-    copy_out(x);
-    root = flag == CV_ROOT_RETURN;
-    return root ? t_ret : t_out;
-  }
   SolverStats stats() const override {
     long nf = 0, nj = 0, ns = 0;
-    check_flag(CVodeGetNumRhsEvals(mem_, &nf), "CVodeGetNumRhsEvals", 0.0);
+    count(nf, ns);
     check_flag(CVodeGetNumJacEvals(mem_, &nj), "CVodeGetNumJacEvals", 0.0);
-    check_flag(CVodeGetNumSteps(mem_, &ns), "CVodeGetNumSteps", 0.0);
     return {base_.rhs_evals + nf, base_.jac_evals + nj, base_.steps + ns};
   }
 
  private:
-  bool fixed_initial_step_{false};
-  void* mem_{nullptr};
   SUNMatrix A_{nullptr};
   SUNLinearSolver ls_{nullptr};
 };
@@ -241,7 +346,7 @@ class CvodeIntegrator final : public SundialsBase {
 class ArkodeErkIntegrator final : public SundialsBase {
  public:
   ArkodeErkIntegrator(const SolverConfig& c, OdeSystem& system, double t0, const double* x0, bool fixed)
-      : SundialsBase(system, x0, fixed), fixed_(fixed) {
+      : SundialsBase(erkstep_calls, system, x0, fixed), fixed_(fixed) {
     try {
       setup(c, t0);
     } catch (...) {
@@ -258,14 +363,12 @@ class ArkodeErkIntegrator final : public SundialsBase {
     if (fixed_ && !(c.step_s > 0))
       throw RunError(fmt::format("arkode_erk_fixed: the step must be > 0, got {} s", c.step_s));
     mem_ = check_ptr(ERKStepCreate(rhs_cb, t0, y_, ctx_), "ERKStepCreate");
-    check(ERKStepSetUserData(mem_, &cb_), "ERKStepSetUserData", t0);
-    check(ERKStepSetErrHandlerFn(mem_, error_cb, &cb_), "ERKStepSetErrHandlerFn", t0);
-    check(ERKStepSetMaxNumSteps(mem_, 100000), "ERKStepSetMaxNumSteps", t0);
+    attach_callbacks(t0);
+    call(t0, calls_.set_max_num_steps, 100000L);
     // With a fixed step the event integrator bisects instead (the same
     // method as for rk4), so both fixed-step methods locate events alike.
     roots_ = !fixed_ && cb_.system->root_count() > 0;
-    if (roots_)
-      check(ERKStepRootInit(mem_, static_cast<int>(cb_.system->root_count()), root_cb), "ERKStepRootInit", t0);
+    if (roots_) init_roots(t0);
     if (fixed_) {
       if (c.tableau.empty())
         check(ERKStepSetOrder(mem_, 4), "ERKStepSetOrder", t0);
@@ -274,10 +377,8 @@ class ArkodeErkIntegrator final : public SundialsBase {
       check(ERKStepSetFixedStep(mem_, c.step_s), "ERKStepSetFixedStep", t0);
       return;
     }
-    check(ERKStepSStolerances(mem_, c.rtol, c.atol), "ERKStepSStolerances", t0);
-    if (c.max_step_s > 0) check(ERKStepSetMaxStep(mem_, c.max_step_s), "ERKStepSetMaxStep", t0);
-    fixed_initial_step_ = c.initial_step_s > 0;
-    if (fixed_initial_step_) check(ERKStepSetInitStep(mem_, c.initial_step_s), "ERKStepSetInitStep", t0);
+    call(t0, calls_.ss_tolerances, c.rtol, c.atol);
+    set_step_bounds(c, t0);
   }
 
  public:
@@ -287,60 +388,27 @@ class ArkodeErkIntegrator final : public SundialsBase {
       check(ERKStepReset(mem_, t, y_), "ERKStepReset", t);  // keeps the counters
       return;
     }
-    // ERKStepReInit resets the counters; keep the run totals. Warm-start
-    // with the last step size, as for CVODE.
-    base_ = stats();
-    sunrealtype h_last = 0;
-    if (!fixed_initial_step_ && ERKStepGetCurrentStep(mem_, &h_last) == ARK_SUCCESS && h_last > 0)
-      check(ERKStepSetInitStep(mem_, h_last), "ERKStepSetInitStep", t);
+    keep_totals_and_warm_start(t);
     check(ERKStepReInit(mem_, rhs_cb, t, y_), "ERKStepReInit", t);
-  }
-  void advance(double t_out, double* x) override {
-    cb_.error.clear();  // a warning of an earlier call is not this call's reason
-    check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
-    sunrealtype t_ret = 0;
-    int flag = ARK_ROOT_RETURN;
-    while (flag == ARK_ROOT_RETURN) {  // roots asked for only through advance_to_root
-      flag = ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL);
-      check(flag, "ERKStepEvolve", t_out);
-    }
-    copy_out(x);
   }
   bool finds_roots() const override { return roots_; }
   double step_toward(double t_out, double* x, bool& root) override {
     if (fixed_) return Integrator::step_toward(t_out, x, root);
-    cb_.error.clear();
-    check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
-    sunrealtype t_ret = 0;
-    const int flag = ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_ONE_STEP);
-    check(flag, "ERKStepEvolve", t_out);
-    copy_out(x);
-    root = flag == ARK_ROOT_RETURN;
-    return flag == ARK_TSTOP_RETURN ? t_out : static_cast<double>(t_ret);
+    return SundialsBase::step_toward(t_out, x, root);
   }
   double advance_to_root(double t_out, double* x, bool& root) override {
     if (!roots_) return Integrator::advance_to_root(t_out, x, root);
-    cb_.error.clear();
-    check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime", t_out);
-    sunrealtype t_ret = 0;
-    const int flag = ERKStepEvolve(mem_, t_out, y_, &t_ret, ARK_NORMAL);
-    check(flag, "ERKStepEvolve", t_out);
-    copy_out(x);
-    root = flag == ARK_ROOT_RETURN;
-    return root ? t_ret : t_out;
+    return SundialsBase::advance_to_root(t_out, x, root);
   }
   SolverStats stats() const override {
     long nf = 0, ns = 0;
-    check_flag(ERKStepGetNumRhsEvals(mem_, &nf), "ERKStepGetNumRhsEvals", 0.0);
-    check_flag(ERKStepGetNumSteps(mem_, &ns), "ERKStepGetNumSteps", 0.0);
+    count(nf, ns);
     return {base_.rhs_evals + nf, 0, base_.steps + ns};
   }
 
  private:
   const bool fixed_;
   bool roots_{false};
-  bool fixed_initial_step_{false};
-  void* mem_{nullptr};
 };
 
 }  // namespace
