@@ -13,6 +13,7 @@
 #include "arcmas/toolkit/bounded_json.hpp"
 #include "arcmas/toolkit/llm_failure.hpp"
 #include "arcmas/toolkit/prompt_template.hpp"
+#include "answering_agent.hpp"
 
 // GCC 12 reports a spurious -Wrestrict inside valijson's JSON pointer code
 // (std::string::replace inlined at -O2 and up); it is not a real overlap.
@@ -408,61 +409,28 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   // step, 1 % of the agent's span |u_saturate - u_idle|, the answer agrees
   // with the rule and is not counted as an override; the proposal is the
   // rule value all the same.
-  if (safety_override_ && guard_) {
-    if (rule::guard_overrides(id_.law, u_rule, u)) {
-      L.guard_applied = true;
-      ++guard_overrides_;
-      host_.info(fmt::format(
-          "{}: t = {} s: guard replaced the answered {} ({}) by the "
-          "rule value {}",
-          id_.name, obs.t_us / kMicrosPerSecond, mv_text(u),
-          rule::mode_name(mode), mv_text(u_rule)));
-    }
-    u = u_rule;
-    mode = s.mode;
+  rule::Request request{u, mode};
+  if (rule::guard(safety_override_ && guard_, id_, host_, obs.t_us, {u_rule, s.mode}, request,
+                  [this](double v) { return mv_text(v); })) {
+    L.guard_applied = true;
+    ++guard_overrides_;
   }
-
-  L.u_request = u;
-  law_.note_sent(u);  // Lever B's next hold looks at what was sent
+  L.u_request = request.u;
   last_ = std::move(L);
-  poll_.sent(u, y, mode);  // the next poll's previous request, trend and mode in force
-  return sdk::Proposal{u, mode, rule::mode_name(mode)};
+  return rule::send(law_, poll_, y, request);  // Lever B's next hold, the next poll's trend and mode in force
 }
 
 void LlmOperator::applied(SimTime, double u_applied) { law_.track(u_applied); }
 
 nlohmann::json LlmOperator::record() const {
   const auto& L = last_;
-  const auto& s = L.step;
-  nlohmann::json r = {{"t", L.t},
-                      {"y", s.y},
-                      {"sp", s.sp},
-                      {"v", s.v},
-                      {"recommended_mode", rule::mode_name(s.mode)},
-                      {"mode", nullptr},
-                      {"intensity", nullptr},
-                      {"u_request", L.u_request},
-                      {"u_answered", nullptr},
-                      {"u_extra", s.u_extra},
-                      {"e_int", s.e_int},
-                      {"rationale", nullptr},
-                      {"fallback", L.fallback},
-                      {"fallback_reason", nullptr},
-                      {"guard_applied", L.guard_applied},
-                      {"latency_s", L.latency_s},
-                      {"request_hash", nullptr},
-                      {"attempts", L.attempts},
-                      {"flips", L.flips},
-                      {"oscillating", L.oscillating}};
-  if (L.answer) {
-    r["mode"] = rule::mode_name(L.answer->mode);
-    r["intensity"] = L.answer->intensity_pct;
-    r["rationale"] = L.answer->rationale;
-  }
-  if (L.u_answered) r["u_answered"] = *L.u_answered;
-  if (L.fallback_reason) r["fallback_reason"] = *L.fallback_reason;
-  if (!L.error.empty()) r["error"] = L.error;
-  if (L.request_hash) r["request_hash"] = *L.request_hash;
+  nlohmann::json r = rule::poll_record(L, L.fallback_reason ? L.fallback_reason->c_str() : nullptr);
+  r["intensity"] = L.answer ? nlohmann::json(L.answer->intensity_pct) : nlohmann::json(nullptr);
+  r["latency_s"] = L.latency_s;
+  r["request_hash"] = L.request_hash ? nlohmann::json(*L.request_hash) : nlohmann::json(nullptr);
+  r["attempts"] = L.attempts;
+  r["flips"] = L.flips;
+  r["oscillating"] = L.oscillating;
   if (lever_c()) {
     // The mode this poll proposed, in force until the next.
     r["mode_in_force"] = poll_.mode_in_force() < 0 ? nullptr : nlohmann::json(rule::mode_name(poll_.mode_in_force()));

@@ -10,6 +10,7 @@
 #include <pybind11/embed.h>
 
 #include "arcmas/llm_reason.hpp"
+#include "answering_agent.hpp"
 #include "interpreter.hpp"
 #include "python_schema.hpp"
 
@@ -367,54 +368,25 @@ sdk::Proposal PythonOperator::propose(const sdk::Observation& obs) {
                            id_.name, obs.t_us / kMicrosPerSecond, module_, class_, kReasons[reason], detail, u_rule));
   }
 
-  // The guard of a safety override, as for an llm agent.
-  if (safety_override_ && guard_) {
-    if (rule::guard_overrides(id_.law, u_rule, u)) {
-      L.guard_applied = true;
-      ++guard_overrides_;
-      host_.info(fmt::format("{}: t = {} s: guard replaced the answered {} ({}) by the rule value {}", id_.name,
-                             obs.t_us / kMicrosPerSecond, u, rule::mode_name(mode), u_rule));
-    }
-    u = u_rule;
-    mode = s.mode;
+  // The guard of a safety override, and the request sent, as for an llm agent.
+  rule::Request request{u, mode};
+  if (rule::guard(safety_override_ && guard_, id_, host_, obs.t_us, {u_rule, s.mode}, request,
+                  [](double v) { return v; })) {
+    L.guard_applied = true;
+    ++guard_overrides_;
   }
-
-  L.u_request = u;
-  law_.note_sent(u);
-  poll_.sent(u, y, mode);
+  L.u_request = request.u;
   last_ = std::move(L);
-  return sdk::Proposal{u, mode, rule::mode_name(mode)};
+  return rule::send(law_, poll_, y, request);
 }
 
 void PythonOperator::applied(SimTime, double u_applied) { law_.track(u_applied); }
 
 nlohmann::json PythonOperator::record() const {
   const auto& L = last_;
-  const auto& s = L.step;
-  nlohmann::json r = {{"t", L.t},
-                      {"y", s.y},
-                      {"sp", s.sp},
-                      {"v", s.v},
-                      {"recommended_mode", rule::mode_name(s.mode)},
-                      {"mode", nullptr},
-                      {"u", nullptr},
-                      {"u_answered", nullptr},
-                      {"u_request", L.u_request},
-                      {"u_extra", s.u_extra},
-                      {"e_int", s.e_int},
-                      {"rationale", nullptr},
-                      {"fallback", L.fallback},
-                      {"fallback_reason", nullptr},
-                      {"guard_applied", L.guard_applied},
-                      {"llm_calls", L.llm_calls}};
-  if (L.answer) {
-    r["mode"] = rule::mode_name(L.answer->mode);
-    r["u"] = L.answer->u;
-    r["rationale"] = L.answer->rationale;
-  }
-  if (L.u_answered) r["u_answered"] = *L.u_answered;
-  if (L.reason) r["fallback_reason"] = kReasons[*L.reason];
-  if (!L.error.empty()) r["error"] = L.error;
+  nlohmann::json r = rule::poll_record(L, L.reason ? kReasons[*L.reason] : nullptr);
+  r["u"] = L.answer ? nlohmann::json(L.answer->u) : nlohmann::json(nullptr);
+  r["llm_calls"] = L.llm_calls;
   return r;
 }
 

@@ -330,17 +330,4 @@ class PollContext {
   bool oscillating_{false};
 };
 
-/** The guard's tolerance as a fraction of the agent's span: one step of a
- *  whole-percent intensity. An answer that lands within one step of the
- *  rule value (1 % of |u_saturate - u_idle|) agrees with it and is not
- *  counted as an override; the proposal is the rule value all the same. */
-constexpr double kGuardTolerance = 0.01;
-
-/** Whether a safety override's guard replaces @p u_answered by @p u_rule
- *  (and counts it): they differ by more than the tolerance above. */
-inline bool guard_overrides(const Settings& law, double u_rule, double u_answered) {
-  const double tolerance = kGuardTolerance * std::abs(law.u_saturate - law.u_idle) + 1e-9;
-  return std::abs(u_rule - u_answered) > tolerance;
-}
-
 }  // namespace arcmas::plugins::rule
