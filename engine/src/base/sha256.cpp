@@ -17,6 +17,8 @@ namespace arcmas {
 
 std::string sha256_hex(std::string_view data) { return llm_request::sha256_hex_with(data, sha256_compress_blocks); }
 
+Sha256::Sha256() : h_(llm_request::detail::kSha256Initial) {}
+
 void Sha256::update(const char* data, std::size_t n) {
   bytes_ += n;
   const auto* p = reinterpret_cast<const unsigned char*>(data);
@@ -37,22 +39,7 @@ void Sha256::update(const char* data, std::size_t n) {
 }
 
 std::string Sha256::hex() const {
-  // FIPS 180-4 padding: 0x80, zeros, the length in bits (big-endian).
-  std::array<std::uint32_t, 8> h = h_;
-  unsigned char tail[128] = {};
-  std::memcpy(tail, pending_, pending_size_);
-  tail[pending_size_] = 0x80;
-  const std::size_t tail_len = pending_size_ + 9 <= 64 ? 64 : 128;
-  const std::uint64_t bits = bytes_ * 8;
-  for (int i = 0; i < 8; ++i)
-    tail[tail_len - 1 - static_cast<std::size_t>(i)] = static_cast<unsigned char>(bits >> (8 * i));
-  sha256_compress_blocks(h, tail, tail_len / 64);
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(64);
-  for (std::uint32_t v : h)
-    for (int s = 28; s >= 0; s -= 4) out += kHex[(v >> s) & 0xF];
-  return out;
+  return llm_request::detail::finish_hex(h_, pending_, pending_size_, bytes_, sha256_compress_blocks);
 }
 
 // Read in pieces: a large file (a cassette of tens of MB) is never held

@@ -26,6 +26,7 @@ struct FileHash {
  *  sha256_hex of the whole. */
 class Sha256 {
  public:
+  Sha256();
   void update(const char* data, std::size_t n);
   void update(std::string_view data) { update(data.data(), data.size()); }
   /** Bytes given so far. */
@@ -34,9 +35,8 @@ class Sha256 {
   std::string hex() const;
 
  private:
-  std::array<std::uint32_t, 8> h_{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                  0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-  unsigned char pending_[64]{};  // a block's first bytes, not yet compressed
+  std::array<std::uint32_t, 8> h_;  // the state after the full blocks so far
+  unsigned char pending_[64]{};     // a block's first bytes, not yet compressed
   std::size_t pending_size_{0};
   std::uint64_t bytes_{0};
 };

@@ -78,23 +78,22 @@ inline void compress_blocks(std::array<std::uint32_t, 8>& h, const unsigned char
   for (std::size_t i = 0; i < blocks; ++i) compress(h, data + 64 * i);
 }
 
-}  // namespace detail
+/** The hash state before the first block. */
+inline constexpr std::array<std::uint32_t, 8> kSha256Initial = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
+                                                                0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
 
-/** FIPS 180-4 SHA-256 of @p data, as 64 lower-case hex digits, with
- *  @p compress_blocks (called as detail::compress_blocks is) doing the
- *  64-byte blocks: a caller may pass a faster one that agrees with it. */
+/** The hash of a message of @p bytes bytes whose full blocks are in @p h
+ *  and whose last @p rest (< 64) bytes are @p last, as 64 lower-case hex
+ *  digits: FIPS 180-4 padding (0x80, zeros, the length in bits,
+ *  big-endian) compressed with @p compress_blocks. */
 template <class CompressBlocks>
-std::string sha256_hex_with(std::string_view data, CompressBlocks&& compress_blocks) {
-  std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                    0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-  const std::size_t full = data.size() / 64;
-  compress_blocks(h, reinterpret_cast<const unsigned char*>(data.data()), full);
+std::string finish_hex(std::array<std::uint32_t, 8> h, const unsigned char* last, std::size_t rest,
+                       std::uint64_t bytes, CompressBlocks&& compress_blocks) {
   unsigned char tail[128] = {};
-  const std::size_t rest = data.size() - 64 * full;
-  for (std::size_t i = 0; i < rest; ++i) tail[i] = static_cast<unsigned char>(data[64 * full + i]);
+  for (std::size_t i = 0; i < rest; ++i) tail[i] = last[i];
   tail[rest] = 0x80;
   const std::size_t tail_len = rest + 9 <= 64 ? 64 : 128;
-  const std::uint64_t bits = static_cast<std::uint64_t>(data.size()) * 8;
+  const std::uint64_t bits = bytes * 8;
   for (int i = 0; i < 8; ++i)
     tail[tail_len - 1 - static_cast<std::size_t>(i)] = static_cast<unsigned char>(bits >> (8 * i));
   compress_blocks(h, tail, tail_len / 64);
@@ -104,6 +103,20 @@ std::string sha256_hex_with(std::string_view data, CompressBlocks&& compress_blo
   for (std::uint32_t v : h)
     for (int s = 28; s >= 0; s -= 4) out += kHex[(v >> s) & 0xF];
   return out;
+}
+
+}  // namespace detail
+
+/** FIPS 180-4 SHA-256 of @p data, as 64 lower-case hex digits, with
+ *  @p compress_blocks (called as detail::compress_blocks is) doing the
+ *  64-byte blocks: a caller may pass a faster one that agrees with it. */
+template <class CompressBlocks>
+std::string sha256_hex_with(std::string_view data, CompressBlocks&& compress_blocks) {
+  std::array<std::uint32_t, 8> h = detail::kSha256Initial;
+  const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
+  const std::size_t full = data.size() / 64;
+  compress_blocks(h, bytes, full);
+  return detail::finish_hex(h, bytes + 64 * full, data.size() - 64 * full, data.size(), compress_blocks);
 }
 
 /** FIPS 180-4 SHA-256 of @p data, as 64 lower-case hex digits. */
