@@ -155,3 +155,40 @@ TEST_CASE("a process killed while its writer thread writes leaves whole lines, a
   CHECK(next.compare(0, text.size() - whole, text, whole, std::string::npos) == 0);
   CHECK(n > 100);
 }
+
+TEST_CASE("a compressed file's blocks end where the caller's windows end, however the windows are batched") {
+  // A window of six lines of a few KB each, as a Case IIB window of
+  // stand-in calls; the thread gets several windows at once, yet the
+  // stream is the one an inline LineWriter flushed at every window writes.
+  TempDir tmp("background-writer-blocks");
+  std::vector<std::string> lines;
+  for (const auto& l : sample_lines())
+    if (l.size() < 10000) lines.push_back(l);
+  for (const std::string name : {"calls.jsonl.zst", "calls.jsonl.gz"}) {
+    INFO(name);
+    const auto inline_path = tmp.path() / "inline" / name;
+    const auto thread_path = tmp.path() / "thread" / name;
+    {
+      arcmas::LineWriter w(inline_path);
+      std::string window;
+      for (std::size_t i = 0; i < lines.size(); ++i) {
+        window += lines[i] + '\n';
+        if (i % 6 != 5) continue;
+        w.lines(window);  // as the thread gives each window to its LineWriter
+        w.flush();
+        window.clear();
+      }
+      w.lines(window);
+      w.close();
+    }
+    arcmas::BackgroundLineWriter w(thread_path);
+    REQUIRE(w.threaded());
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      w.line(lines[i]);
+      if (i % 6 == 5) w.hand_over(i % 60 != 59);  // batched, but every tenth window handed over at once
+    }
+    w.close();
+    const bool same_bytes = read_file(thread_path) == read_file(inline_path);
+    CHECK(same_bytes);
+  }
+}

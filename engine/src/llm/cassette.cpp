@@ -256,7 +256,7 @@ void Cassette::Writer::write(std::string& line, const nlohmann::json& request, s
   out_->line(line);
 }
 
-void Cassette::Writer::hand_over() { out_->hand_over(); }
+void Cassette::Writer::hand_over(bool batch) { out_->hand_over(batch); }
 
 void Cassette::Writer::flush() { out_->flush(); }
 

@@ -104,8 +104,9 @@ class Cassette {
     void write(std::string& line, const nlohmann::json& request, std::size_t request_at, std::size_t request_size,
                bool recorded);
     /** Pass the lines written so far on to the file's writer thread,
-     *  without waiting for them to reach the file. */
-    void hand_over();
+     *  without waiting for them to reach the file; with @p batch, only once
+     *  they make a batch (BackgroundLineWriter::hand_over). */
+    void hand_over(bool batch = false);
     /** Wait until every line written so far is in the file. */
     void flush();
     void close();

@@ -318,6 +318,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     std::lock_guard<std::mutex> lock(mutex_);
     calls_sent_ += attempts;
     count_use(backend, wall_s, prompt_tokens, cached_tokens);
+    if (may_block(backend)) window_may_block_ = true;
     PendingLine pending{line.str(), std::move(parsed), 0, request_text.size(), false};
     pending.request_at = pending.line.find(",\"request\":") + 11;
     slot.cassette_lines.push_back(std::move(pending));
@@ -334,8 +335,12 @@ void LlmRouter::end_window() {
     s.cassette_lines.clear();
   }
   // The window's lines go to the cassette's writer thread; the simulation
-  // does not wait for the disk (flush() and close_recording() do).
-  if (cassette_) cassette_->hand_over();
+  // does not wait for the disk (flush() and close_recording() do). Answers
+  // that only an in-process stand-in or a cassette gave may wait for a
+  // batch of windows: resuming a killed run computes them again, whereas a
+  // server's answer, once the agents' logs hold it, must be on disk too.
+  if (cassette_) cassette_->hand_over(!window_may_block_);
+  window_may_block_ = false;
 }
 
 void LlmRouter::end_window_deferred() noexcept {

@@ -190,6 +190,7 @@ class LlmRouter {
   std::chrono::steady_clock::time_point window_start_{std::chrono::steady_clock::now()};
   mutable std::mutex mutex_;
   long calls_sent_{0};
+  bool window_may_block_{false};  // a call of this window went to a backend that may_block()
   std::map<std::string, Use> use_;
   std::unique_ptr<Cassette::Writer> cassette_;
   std::unique_ptr<Cassette> recorded_;  // resuming: the killed run's calls

@@ -5,15 +5,19 @@ namespace arcmas {
 namespace {
 constexpr std::size_t kBuffers = 4;              // the one being filled and those queued or being written
 constexpr std::size_t kHandOverBytes = 1 << 20;  // a buffer this full is handed over before the next flush
+// A batched window's end hands the buffer over once it holds this much: a
+// Case IIB window of six stand-in calls is about 40 KB, and a hand-over per
+// window was some thousands of futex calls per run.
+constexpr std::size_t kBatchBytes = 256 << 10;
 }  // namespace
 
 BackgroundLineWriter::BackgroundLineWriter(const std::filesystem::path& path, ResumeGate* resume, int level)
     : file_(path, resume, level) {
   if (resume) return;
-  current_.reserve(kHandOverBytes);
+  current_.text.reserve(kHandOverBytes);
   queue_.reserve(kBuffers);
   spare_.reserve(kBuffers);
-  for (std::size_t k = 1; k < kBuffers; ++k) spare_.emplace_back().reserve(kHandOverBytes);
+  for (std::size_t k = 1; k < kBuffers; ++k) spare_.emplace_back().text.reserve(kHandOverBytes);
   thread_ = std::thread([this] { work(); });
 }
 
@@ -37,17 +41,22 @@ void BackgroundLineWriter::line(std::string_view text) {
     file_.line(text);
     return;
   }
-  current_.append(text);
-  current_.push_back('\n');
-  if (current_.size() >= kHandOverBytes) hand_over();
+  current_.text.append(text);
+  current_.text.push_back('\n');
+  if (current_.text.size() >= kHandOverBytes) {
+    queue_current();
+    rethrow();
+  }
 }
 
-void BackgroundLineWriter::hand_over() {
+void BackgroundLineWriter::hand_over(bool batch) {
   if (!threaded()) {
     file_.flush();
     return;
   }
-  queue_current();
+  if (!current_.text.empty() && (current_.ends.empty() || current_.ends.back() != current_.text.size()))
+    current_.ends.push_back(current_.text.size());
+  if (!batch || current_.text.size() >= kBatchBytes) queue_current();
   rethrow();
 }
 
@@ -79,7 +88,7 @@ void BackgroundLineWriter::close() {
 }
 
 void BackgroundLineWriter::queue_current() {
-  if (current_.empty()) return;
+  if (current_.text.empty()) return;
   std::unique_lock<std::mutex> lock(mutex_);
   queue_.push_back(std::move(current_));
   wake_.notify_one();
@@ -102,7 +111,7 @@ void BackgroundLineWriter::work() {
   for (;;) {
     wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
     if (queue_.empty()) break;  // stopped, and everything written
-    std::string text = std::move(queue_.front());
+    Batch batch = std::move(queue_.front());
     queue_.erase(queue_.begin());
     const bool failed = error_ != nullptr;
     busy_ = true;
@@ -110,16 +119,29 @@ void BackgroundLineWriter::work() {
     if (!failed) {
       // After an error nothing more is written, so the file keeps no gap.
       try {
-        file_.lines(text);
-        file_.flush();
+        const std::string_view text = batch.text;
+        std::size_t begin = 0;
+        if (file_.compressed()) {
+          // A block ends at each window's end, as written inline.
+          for (const std::size_t end : batch.ends) {
+            file_.lines(text.substr(begin, end - begin));
+            file_.flush();
+            begin = end;
+          }
+        }
+        if (begin < text.size()) {
+          file_.lines(text.substr(begin));
+          file_.flush();
+        }
       } catch (...) {
         std::lock_guard<std::mutex> err(mutex_);
         error_ = std::current_exception();
       }
     }
-    text.clear();
+    batch.text.clear();
+    batch.ends.clear();
     lock.lock();
-    spare_.push_back(std::move(text));
+    spare_.push_back(std::move(batch));
     busy_ = false;
     returned_.notify_one();
     if (queue_.empty()) idle_.notify_all();

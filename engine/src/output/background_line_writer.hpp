@@ -1,14 +1,22 @@
 // A LineWriter fed through a thread of its own: the caller appends lines to
-// a buffer and hands it over (at the end of each window of LLM calls); the
-// thread writes the buffers
-// in the order they were handed over, hashing them as LineWriter does, so
-// the file and its hash are byte for byte those of a LineWriter written
-// inline. The caller then does not wait on the kernel or the hash (on two
-// cores that is wall time). A fixed set of buffers is made up front: when
-// every one waits to be written the caller waits for one.
+// a buffer and marks the end of each window of LLM calls (hand_over); the
+// buffer goes to the thread then, or, for lines whose answers a re-execution
+// gives again (an in-process stand-in's, a cassette's), once it holds a
+// batch of some hundred KB, so that a window of a few such cheap calls does
+// not cost a wake-up of the thread each. The thread writes the buffers in
+// the order they were handed over, hashing them as LineWriter does, and
+// flushes a compressed file at every window's end as an inline LineWriter
+// would, so the file and its hash are byte for byte those of a LineWriter
+// written inline and flushed at each window. The caller then does not wait
+// on the kernel or the hash (on two cores that is wall time). A fixed set of
+// buffers is made up front: when every one waits to be written the caller
+// waits for one.
 //
 // What is on disk trails the last hand-over by the buffers still queued
-// (the trajectory's writer trails by more); flush() waits for them. A
+// (the trajectory's writer trails by more), and the last window by the
+// batch being filled; flush() waits for them. A
+// buffers still queued (the trajectory's writer trails by more); flush()
+// waits for them. A
 // killed run therefore leaves whole lines up to some hand-over, and at
 // worst a torn last line, as LineWriter does. A write error of the thread
 // is thrown, as it was thrown there, by the caller's next hand-over,
@@ -47,8 +55,11 @@ class BackgroundLineWriter {
 
   /** Append @p line and a newline to the current buffer. */
   void line(std::string_view line);
-  /** Hand the current buffer to the thread, without waiting for the disk. */
-  void hand_over();
+  /** End a window: the current buffer goes to the thread, without waiting
+   *  for the disk (inline: the file is flushed). With @p batch, only once it
+   *  holds a batch: for lines a killed run loses nothing by, as resuming
+   *  computes their answers again. */
+  void hand_over(bool batch = false);
   /** Hand it over and wait until the thread has written everything. */
   void flush();
   /** Write everything, wait for it, and end the file. */
@@ -58,18 +69,23 @@ class BackgroundLineWriter {
   bool threaded() const { return thread_.joinable(); }
 
  private:
+  /** The lines of one hand-over and where its windows end. */
+  struct Batch {
+    std::string text;
+    std::vector<std::size_t> ends;  // offsets in text; a compressed file is flushed at each
+  };
   void queue_current();
   void rethrow();  // the thread's first error, with mutex_ not held
   void work();
 
   LineWriter file_;
-  std::string current_;
+  Batch current_;
 
   // Shared with the thread.
   std::mutex mutex_;
   std::condition_variable wake_, returned_, idle_;
-  std::vector<std::string> queue_;  // oldest first
-  std::vector<std::string> spare_;  // written and emptied, for reuse
+  std::vector<Batch> queue_;  // oldest first
+  std::vector<Batch> spare_;  // written and emptied, for reuse
   bool busy_{false};  // a buffer is being written
   bool stop_{false};
   std::exception_ptr error_;

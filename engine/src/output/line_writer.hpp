@@ -47,6 +47,9 @@ class LineWriter {
   void flush();
   void close();
   const std::filesystem::path& path() const { return path_; }
+  /** A compressed file's bytes depend on where it is flushed (each flush
+   *  ends a block); a plain file's do not. */
+  bool compressed() const { return encoder_ != nullptr; }
   /** After close(): the file's size and SHA-256, hashed as its bytes were
    *  written, when this writer wrote all of it (not a resumed file, none
    *  cut back after a failed write); else nullopt, and a reader hashes the
