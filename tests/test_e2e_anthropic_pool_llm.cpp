@@ -55,13 +55,6 @@ fs::path write_campaign(const fs::path& dir, const std::string& backend_yaml) {
   return p;
 }
 
-std::vector<std::string> run_ids(const fs::path& sweep) {
-  std::vector<std::string> ids;
-  const json plan = json::parse(read_file(sweep / "campaign.json"));  // alive through the loop
-  for (const auto& r : plan.at("runs")) ids.push_back(r.at("id"));
-  return ids;
-}
-
 CommandResult sweep(const fs::path& campaign, const fs::path& out) {
   return run_cli(fmt::format("sweep {} --out {} -j 2 2>&1", campaign.string(), out.string()));
 }
@@ -69,7 +62,7 @@ CommandResult sweep(const fs::path& campaign, const fs::path& out) {
 /** The call lines of every run's cassette, in plan order. */
 std::vector<std::vector<json>> calls_of(const fs::path& sweep) {
   std::vector<std::vector<json>> out;
-  for (const auto& id : run_ids(sweep)) {
+  for (const auto& id : plan_run_ids(sweep)) {
     out.emplace_back();
     std::istringstream in(read_file(sweep / "runs" / id / "llm" / "calls.jsonl"));
     std::string line;
@@ -160,8 +153,8 @@ TEST_CASE("anthropic uncapped, with a budget of one and with a pool of two: the 
   CHECK(pool_b.request_count() >= 96);
 
   // Metrics and every other output, but for the wall-clock facts of the cassette.
-  const auto ids0 = run_ids(tmp.path() / "uncapped"), ids1 = run_ids(tmp.path() / "capped"),
-             ids2 = run_ids(tmp.path() / "pool");
+  const auto ids0 = plan_run_ids(tmp.path() / "uncapped"), ids1 = plan_run_ids(tmp.path() / "capped"),
+             ids2 = plan_run_ids(tmp.path() / "pool");
   for (std::size_t i = 0; i < 4; ++i) {
     const auto m = read_file(tmp.path() / "uncapped" / "runs" / ids0[i] / "metrics.json");
     CHECK(m == read_file(tmp.path() / "capped" / "runs" / ids1[i] / "metrics.json"));
@@ -221,7 +214,7 @@ TEST_CASE("anthropic: a pool endpoint stopped in the middle of a sweep loses no 
       from_stopped += c.at("endpoint") == stopped_url;
     }
   CHECK(from_stopped <= before);
-  const auto ids_ref = run_ids(tmp.path() / "reference"), ids_pool = run_ids(tmp.path() / "pool");
+  const auto ids_ref = plan_run_ids(tmp.path() / "reference"), ids_pool = plan_run_ids(tmp.path() / "pool");
   REQUIRE(ids_ref.size() == 4);
   REQUIRE(ids_pool.size() == 4);
   for (std::size_t i = 0; i < 4; ++i) {

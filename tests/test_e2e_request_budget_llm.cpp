@@ -30,14 +30,6 @@ namespace {
 
 constexpr std::chrono::milliseconds kLatency{25};
 
-/** The run ids of a sweep's plan, in plan order. */
-std::vector<std::string> run_ids(const fs::path& sweep) {
-  std::vector<std::string> ids;
-  const json plan = json::parse(read_file(sweep / "campaign.json"));
-  for (const auto& r : plan.at("runs")) ids.push_back(r.at("id"));
-  return ids;
-}
-
 void serve_faithfully(LlmTestServer& s) {
   s.set_default(LlmBehaviour::computed(faithful_answer));
   s.set_latency(kLatency);
@@ -61,7 +53,7 @@ std::string backend(const std::string& where) {
 std::map<std::string, std::string> metrics_of(const fs::path& sweep) {
   std::map<std::string, std::string> out;
   // By plan index: the ids of two campaign files differ with their backends.
-  const auto ids = run_ids(sweep);
+  const auto ids = plan_run_ids(sweep);
   for (std::size_t i = 0; i < ids.size(); ++i) out[std::to_string(i)] = read_file(sweep / "runs" / ids[i] / "metrics.json");
   return out;
 }
@@ -74,7 +66,7 @@ struct Answered {
 };
 Answered answered(const fs::path& sweep) {
   Answered a;
-  for (const auto& id : run_ids(sweep)) {
+  for (const auto& id : plan_run_ids(sweep)) {
     std::istringstream in(read_file(sweep / "runs" / id / "llm" / "calls.jsonl"));
     std::string line;
     while (std::getline(in, line)) {
@@ -141,8 +133,8 @@ TEST_CASE("uncapped, with a budget of one and with a pool of two: the same metri
   CHECK(m0 == metrics_of(tmp.path() / "capped"));
   CHECK(m0 == metrics_of(tmp.path() / "pool"));
   // And every other output, but for the wall-clock facts of the cassette.
-  const auto ids0 = run_ids(tmp.path() / "uncapped"), ids1 = run_ids(tmp.path() / "capped"),
-             ids2 = run_ids(tmp.path() / "pool");
+  const auto ids0 = plan_run_ids(tmp.path() / "uncapped"), ids1 = plan_run_ids(tmp.path() / "capped"),
+             ids2 = plan_run_ids(tmp.path() / "pool");
   REQUIRE(ids0.size() == 4);
   for (std::size_t i = 0; i < ids0.size(); ++i) {
     const auto a = run_outputs_without_latencies(tmp.path() / "uncapped" / "runs" / ids0[i]);
@@ -188,7 +180,7 @@ TEST_CASE("a pool server stopped in the middle of a sweep loses no run", "[e2e][
   Answered pool = answered(tmp.path() / "pool");
   CHECK(pool.errors == 0);
   CHECK(pool.by_endpoint[stopped_url] <= before);
-  const auto ids_ref = run_ids(tmp.path() / "reference"), ids_pool = run_ids(tmp.path() / "pool");
+  const auto ids_ref = plan_run_ids(tmp.path() / "reference"), ids_pool = plan_run_ids(tmp.path() / "pool");
   REQUIRE(ids_ref.size() == 4);
   REQUIRE(ids_pool.size() == 4);
   double resent = 0;

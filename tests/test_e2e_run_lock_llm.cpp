@@ -115,13 +115,6 @@ void wait_for_manifest(const fs::path& dir) {
   REQUIRE(fs::exists(dir / "manifest.json"));
 }
 
-std::vector<std::string> run_ids(const fs::path& out) {
-  std::vector<std::string> ids;
-  const json plan = json::parse(read_file(out / "campaign.json"));
-  for (const auto& r : plan.at("runs")) ids.push_back(r.at("id").get<std::string>());
-  return ids;
-}
-
 /** What is wrong with sweep @p s of the race: it must complete every run, or
  *  leave the ones another process writes to it (and fail nothing else). */
 std::string judge_sweep(const Ended& s) {
@@ -147,7 +140,7 @@ std::vector<std::string> race(const fs::path& campaign, const fs::path& out, con
   std::vector<std::string> problems;
   for (const auto& [who, e] : {std::pair{"first sweep", ea}, std::pair{"second sweep", eb}})
     if (auto p = judge_sweep(e); !p.empty()) problems.push_back(fmt::format("{}: {}", who, p));
-  for (const auto& id : run_ids(clean)) {
+  for (const auto& id : plan_run_ids(clean)) {
     const fs::path run = out / "runs" / id;
     const json m = json::parse(read_file(run / "manifest.json"), nullptr, false);
     if (!m.is_object() || m.value("status", "") != "complete")

@@ -36,17 +36,10 @@ std::string small_campaign(const std::string& seeds) {
 
 nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(read_file(p)); }
 
-std::vector<std::string> run_ids(const fs::path& out) {
-  std::vector<std::string> ids;
-  const nlohmann::json plan = read_json(out / "campaign.json");
-  for (const auto& r : plan.at("runs")) ids.push_back(r.at("id").get<std::string>());
-  return ids;
-}
-
 // Every run's metrics.json, by id.
 std::map<std::string, std::string> all_metrics(const fs::path& out) {
   std::map<std::string, std::string> m;
-  for (const auto& id : run_ids(out)) m[id] = read_file(out / "runs" / id / "metrics.json");
+  for (const auto& id : plan_run_ids(out)) m[id] = read_file(out / "runs" / id / "metrics.json");
   return m;
 }
 
@@ -181,7 +174,7 @@ TEST_CASE("sweep: killed half-way, a rerun finishes the rest and runs nothing tw
       cli_path().string(), campaign.string(), out.string(), out.string()));
   INFO(r.output);
   CHECK_THAT(r.output, Catch::Contains("exit=137"));
-  const auto ids = run_ids(out);
+  const auto ids = plan_run_ids(out);
   REQUIRE(ids.size() == 6);
   std::map<std::string, std::string> complete_before;
   std::size_t interrupted = 0;

@@ -28,13 +28,6 @@ fs::path write_campaign(const fs::path& dir, const std::string& archs, const std
   return p;
 }
 
-std::vector<std::string> run_ids(const fs::path& out) {
-  std::vector<std::string> ids;
-  const json plan = json::parse(read_file(out / "campaign.json"));
-  for (const auto& r : plan.at("runs")) ids.push_back(r.at("id").get<std::string>());
-  return ids;
-}
-
 std::vector<std::string> temporaries(const fs::path& dir) {
   std::vector<std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
@@ -89,7 +82,7 @@ TEST_CASE("sweep runs again a complete run whose files are not as its manifest r
   auto r = run_cli(fmt::format("sweep {} --out {} -j 2", campaign.string(), out.string()));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
-  const auto ids = run_ids(out);
+  const auto ids = plan_run_ids(out);
   REQUIRE(ids.size() == 2);
   const fs::path rule = out / "runs" / ids[0], llm = out / "runs" / ids[1];
   REQUIRE(fs::file_size(rule / "trajectory.csv") > (1u << 20));

@@ -156,6 +156,13 @@ std::string read_file(const std::filesystem::path& p) {
   return ss.str();
 }
 
+std::vector<std::string> plan_run_ids(const std::filesystem::path& out) {
+  std::vector<std::string> ids;
+  const nlohmann::json plan = nlohmann::json::parse(read_file(out / "campaign.json"));
+  for (const auto& r : plan.at("runs")) ids.push_back(r.at("id").get<std::string>());
+  return ids;
+}
+
 int spawn_process(const std::string& program, const std::vector<std::string>& args,
                   const std::filesystem::path& output) {
   const pid_t pid = fork();

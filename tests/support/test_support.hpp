@@ -110,6 +110,9 @@ std::map<std::string, std::string> run_outputs(const std::filesystem::path& run_
 std::map<std::string, std::string> run_outputs_without_latencies(const std::filesystem::path& run_dir);
 
 std::string read_file(const std::filesystem::path& p);
+/** The run ids of the sweep or compare written to @p out, in its plan's
+ *  order (its campaign.json). */
+std::vector<std::string> plan_run_ids(const std::filesystem::path& out);
 /** Every regular file below @p root, by its path relative to @p root. */
 std::map<std::string, std::string> read_tree(const std::filesystem::path& root);
 void write_file(const std::filesystem::path& p, const std::string& text);
