@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "arcmas/toolkit/bounded_json.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 #include "arcmas/toolkit/llm_failure.hpp"
 #include "arcmas/toolkit/prompt_template.hpp"
 #include "answering_agent.hpp"
@@ -258,47 +259,6 @@ bool LlmOperator::may_leave(int mode, double v) const {
   }
 }
 
-namespace {
-
-/** @p s quoted as dump() quotes a string: ASCII written here, byte by byte
- *  (dump() decodes UTF-8 at every byte, the larger share of a request's
- *  cost), anything else by dump() itself, which throws on invalid UTF-8. */
-void append_quoted(std::string& out, const std::string& s) {
-  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; })) {
-    out += nlohmann::json(s).dump();
-    return;
-  }
-  static constexpr char kHex[] = "0123456789abcdef";
-  out.reserve(out.size() + s.size() + 2);
-  out += '"';
-  auto plain = [](char c) { return c != '"' && c != '\\' && static_cast<unsigned char>(c) >= 0x20; };
-  for (std::size_t i = 0; i < s.size();) {
-    // A run of bytes written as they are goes in one piece.
-    std::size_t end = i;
-    while (end < s.size() && plain(s[end])) ++end;
-    out.append(s, i, end - i);
-    if (end == s.size()) break;
-    i = end + 1;
-    const char c = s[end];
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        out += "\\u00";
-        out += kHex[(c >> 4) & 0xF];
-        out += kHex[c & 0xF];
-    }
-  }
-  out += '"';
-}
-
-}  // namespace
-
 void LlmOperator::QuotedMessage::append(std::string& out, const sdk::PromptTemplate& t,
                                        const sdk::PromptValues& values) {
   if (constant && !quoted.empty()) {
@@ -309,7 +269,7 @@ void LlmOperator::QuotedMessage::append(std::string& out, const sdk::PromptTempl
   t.render_into(rendered, values);
   if (quoted.empty() || rendered != text) {
     quoted.clear();
-    append_quoted(quoted, rendered);
+    sdk::append_quoted_json(quoted, rendered);
     text.swap(rendered);
   }
   out += quoted;

@@ -33,6 +33,7 @@
 
 #include "arcmas/time.hpp"
 #include "arcmas/toolkit/prompt_template.hpp"
+#include "arcmas/toolkit/value_format.hpp"
 #include "rule_law.hpp"
 
 namespace arcmas::plugins::rule {
@@ -162,7 +163,7 @@ class PollContext {
   PollContext(const Identity& id, std::size_t history_n, int oscillation_flips, bool safety_override,
               double prev_request, LeverC lever_c = {})
       : id_(id),
-        cv_spec_("{:" + id.cv_format + "}"),
+        cv_format_("{:" + id.cv_format + "}"),
         history_n_(history_n),
         oscillation_flips_(oscillation_flips),
         safety_override_(safety_override),
@@ -288,7 +289,7 @@ class PollContext {
       rec += mode_letter(h.recommended);
       ans += i + 1 == history_.size() ? '?' : mode_letter(h.answered);
       if (!values.empty()) values += ' ';
-      fmt::format_to(std::back_inserter(values), fmt::runtime(cv_spec_), h.y);
+      cv_format_.append(values, h.y);
       lo = std::min(lo, h.y);
       hi = std::max(hi, h.y);
     }
@@ -311,7 +312,7 @@ class PollContext {
   }
 
   Identity id_;  // a copy: the owner may move
-  std::string cv_spec_;          // "{:SPEC}" of the CV's format
+  sdk::ValueFormat cv_format_;   // "{:SPEC}" of the CV's format
   std::size_t history_n_{12};
   int oscillation_flips_{5};
   bool safety_override_{false};

@@ -9,6 +9,7 @@
  */
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -32,8 +33,50 @@ inline void append_dumped_number(std::string& out, double v) {
   out.append(buf, static_cast<std::size_t>(end - buf));
 }
 
+/** Append @p s as a JSON string, quoted and escaped as dump() writes it.
+ *  ASCII is written here, a run of plain bytes at a time (dump() decodes
+ *  UTF-8 at every byte, the larger share of a long prompt's cost); a text
+ *  with any other byte goes through dump() itself, which throws
+ *  nlohmann::json::type_error on invalid UTF-8. */
+inline void append_quoted_json(std::string& out, std::string_view s) {
+  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; })) {
+    out += nlohmann::json(std::string(s)).dump();
+    return;
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  out.reserve(out.size() + s.size() + 2);
+  out += '"';
+  auto plain = [](char c) { return c != '"' && c != '\\' && static_cast<unsigned char>(c) >= 0x20; };
+  for (std::size_t i = 0; i < s.size();) {
+    std::size_t end = i;
+    while (end < s.size() && plain(s[end])) ++end;
+    out.append(s, i, end - i);
+    if (end == s.size()) break;
+    i = end + 1;
+    const char c = s[end];
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        out += "\\u00";
+        out += kHex[(c >> 4) & 0xF];
+        out += kHex[c & 0xF];
+    }
+  }
+  out += '"';
+}
+
 /** @p s as a JSON string, quoted and escaped as dump() writes it (for text
  *  known once, such as element names: quote it once, append it often). */
-inline std::string quoted_json(std::string_view s) { return nlohmann::json(std::string(s)).dump(); }
+inline std::string quoted_json(std::string_view s) {
+  std::string out;
+  append_quoted_json(out, s);
+  return out;
+}
 
 }  // namespace arcmas::sdk

@@ -53,6 +53,7 @@
 #include "arcmas/context.hpp"
 #include "arcmas/params.hpp"
 #include "arcmas/toolkit/dumped_json.hpp"
+#include "arcmas/toolkit/value_format.hpp"
 
 namespace arcmas::sdk {
 
@@ -174,7 +175,7 @@ class PromptValues {
                                   PromptFields::kind_name((*fields_)[slot].kind) + " '" + (*fields_)[slot].name +
                                   "': " + e.what());
     }
-    v.format = f;
+    v.format = ValueFormat(f);
   }
 
   const PromptFields& fields() const { return *fields_; }
@@ -239,27 +240,25 @@ class PromptValues {
       }
       switch (f.kind) {
         case PromptFields::Kind::number: append_dumped_number(out, v.number); break;
-        case PromptFields::Kind::integer: out += std::to_string(v.integer); break;
-        case PromptFields::Kind::text: out += quoted_json(v.text); break;
+        case PromptFields::Kind::integer: kPlain.append(out, v.integer); break;
+        case PromptFields::Kind::text: append_quoted_json(out, v.text); break;
         case PromptFields::Kind::flag: out += v.flag ? "true" : "false"; break;
       }
     }
     out += '}';
   }
 
-  /** Append the value in @p slot formatted with @p given ("{:SPEC}"), or
-   *  with the slot's own format when @p given is empty. */
-  void format_into(std::string& out, std::size_t slot, const std::string& given) const {
+  /** Append the value in @p slot formatted with @p given, or with the
+   *  slot's own format when @p given is null. */
+  void format_into(std::string& out, std::size_t slot, const ValueFormat* given) const {
     const auto& v = values_.at(slot);
     if (!v.set) return;
-    const std::string& format = !given.empty() ? given : !v.format.empty() ? v.format
-                                                                           : kPlain;
-    auto it = std::back_inserter(out);
+    const ValueFormat& format = given ? *given : v.format;
     switch ((*fields_)[slot].kind) {
-      case PromptFields::Kind::number: fmt::format_to(it, fmt::runtime(format), v.number); break;
-      case PromptFields::Kind::integer: fmt::format_to(it, fmt::runtime(format), v.integer); break;
-      case PromptFields::Kind::text: fmt::format_to(it, fmt::runtime(format), v.text); break;
-      case PromptFields::Kind::flag: fmt::format_to(it, fmt::runtime(format), v.flag); break;
+      case PromptFields::Kind::number: format.append(out, v.number); break;
+      case PromptFields::Kind::integer: format.append(out, v.integer); break;
+      case PromptFields::Kind::text: format.append(out, v.text); break;
+      case PromptFields::Kind::flag: format.append(out, v.flag); break;
     }
   }
   /** Whether a section on @p slot is open: a true flag or a non-empty text. */
@@ -276,9 +275,9 @@ class PromptValues {
     std::int64_t integer{0};
     std::string text;
     bool flag{false};
-    std::string format;  // "{:SPEC}" for a placeholder without a spec; "" = "{}"
+    ValueFormat format;  // "{:SPEC}" for a placeholder without a spec, else "{}"
   };
-  inline static const std::string kPlain = "{}";
+  inline static const ValueFormat kPlain{};
   mutable std::vector<std::size_t> order_;  // slots by name, for append_json
   mutable std::vector<std::string> quoted_names_;  // their names, quoted, in that order
   mutable bool unique_names_{true};
@@ -328,7 +327,7 @@ class PromptTemplate {
       const Node& n = nodes_[i];
       switch (n.op) {
         case Node::literal: out += n.text; break;
-        case Node::value: values.format_into(out, n.slot, n.text); break;
+        case Node::value: values.format_into(out, n.slot, n.has_format ? &n.format : nullptr); break;
         case Node::section:
         case Node::inverted:
           if (values.truthy(n.slot) == (n.op == Node::inverted)) i = n.end;  // skip to the closing node
@@ -346,8 +345,10 @@ class PromptTemplate {
               inverted,
               close } op{literal};
     std::size_t slot{0};
-    std::string text;    // literal: the text; value: the {fmt} format string ("" = the value's own)
+    std::string text;    // literal: the text
     std::size_t end{0};  // section, inverted: index of the closing node
+    bool has_format{false};  // value: its own format string, else the value's
+    ValueFormat format;      // value: that string
   };
 
   class Compiler {
@@ -426,18 +427,18 @@ class PromptTemplate {
                           (opened.op == Node::section ? "#" : "^") + fields_[opened.slot].name + "}}' (" +
                           where(open.back().at) + ")");
           t_.nodes_[open.back().node].end = t_.nodes_.size();
-          t_.nodes_.push_back({Node::close, *slot, {}, 0});
+          t_.nodes_.push_back({Node::close, *slot, {}, 0, false, {}});
           open.pop_back();
         } else if (is_section) {
           if (kind != PromptFields::Kind::flag && kind != PromptFields::Kind::text)
             fail(tag, "'" + std::string(name) + "' is a " + PromptFields::kind_name(kind) +
                           "; a section needs a flag or a text");
           open.push_back({t_.nodes_.size(), tag});
-          t_.nodes_.push_back({sigil == '#' ? Node::section : Node::inverted, *slot, {}, 0});
+          t_.nodes_.push_back({sigil == '#' ? Node::section : Node::inverted, *slot, {}, 0, false, {}});
         } else {
           std::string format = has_spec ? "{:" + std::string(spec) + "}" : "{}";
           check_format(tag, std::string(name), kind, format, std::string(spec));
-          t_.nodes_.push_back({Node::value, *slot, has_spec ? std::move(format) : std::string(), 0});
+          t_.nodes_.push_back({Node::value, *slot, {}, 0, has_spec, ValueFormat(std::move(format))});
         }
         pos = next;
       }
@@ -461,7 +462,7 @@ class PromptTemplate {
 
     void flush(std::string& literal) {
       if (literal.empty()) return;
-      t_.nodes_.push_back({Node::literal, 0, std::move(literal), 0});
+      t_.nodes_.push_back({Node::literal, 0, std::move(literal), 0, false, {}});
       literal.clear();
     }
 
