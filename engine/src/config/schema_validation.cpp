@@ -11,6 +11,9 @@
 #include <cstdint>
 #include <fstream>
 #include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <regex>
 #include <set>
@@ -772,15 +775,38 @@ void refuse_non_finite(const Document& doc, const SchemaWalker& walker, const js
 
 }  // namespace
 
+namespace {
+
+/** @p schema compiled, once per process for each distinct schema: a sweep
+ *  reads every run's manifest against one schema, and a run's agents of one
+ *  plugin share their parameter schema. Compiling took longer than
+ *  validating. A compiled schema is only read after this, so threads share
+ *  it; a schema that does not compile throws and is not kept. */
+std::shared_ptr<const valijson::Schema> compiled_schema(const json& schema) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const valijson::Schema>, std::less<>> cache;
+  std::string key = schema.dump();
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (const auto it = cache.find(key); it != cache.end()) return it->second;
+  }
+  auto compiled = std::make_shared<valijson::Schema>();
+  valijson::SchemaParser parser(valijson::SchemaParser::kDraft7);
+  valijson::adapters::NlohmannJsonAdapter schema_adapter(schema);
+  parser.populateSchema(schema_adapter, *compiled);
+  std::lock_guard<std::mutex> lock(mutex);
+  return cache.emplace(std::move(key), std::move(compiled)).first->second;
+}
+
+}  // namespace
+
 void validate_against(const Document& doc, const json& schema, const std::string& pointer) {
   const json& target = value_at(doc.json, pointer);
   refuse_non_finite(doc, SchemaWalker(schema), target, pointer, target, "");
 
-  valijson::Schema compiled;
+  std::shared_ptr<const valijson::Schema> compiled;
   try {
-    valijson::SchemaParser parser(valijson::SchemaParser::kDraft7);
-    valijson::adapters::NlohmannJsonAdapter schema_adapter(schema);
-    parser.populateSchema(schema_adapter, compiled);
+    compiled = compiled_schema(schema);
   } catch (const std::exception& e) {
     throw ConfigError(locate(doc.map, pointer, std::string("invalid JSON Schema: ") + e.what()));
   }
@@ -791,7 +817,7 @@ void validate_against(const Document& doc, const json& schema, const std::string
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter target_adapter(target);
   try {
-    if (validator.validate(compiled, target_adapter, &results)) return;
+    if (validator.validate(*compiled, target_adapter, &results)) return;
   } catch (const std::exception& e) {
     // e.g. a "pattern" that is not a valid regular expression
     throw ConfigError(locate(doc.map, pointer, std::string("invalid JSON Schema: ") + e.what()));
