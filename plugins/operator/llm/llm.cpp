@@ -31,6 +31,7 @@
 #include <valijson/validator.hpp>
 
 #include "llm_schema.hpp"
+#include "plain_answer.hpp"
 #include "operator_output_schema.hpp"
 
 namespace arcmas::plugins {
@@ -108,7 +109,8 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   // The answer's schema: the one built in (schemas/operator_output.schema.json
   // at build time), or a file named by output_schema.
   schema_json_ = answer_schema(continuous_target_);
-  if (params.has("output_schema")) {
+  custom_schema_ = params.has("output_schema");
+  if (custom_schema_) {
     const std::string path = params.string("output_schema");
     std::ifstream in(path);
     if (!in) throw sdk::ParamError(params.path("output_schema"), "cannot read '" + path + "'");
@@ -156,6 +158,19 @@ nlohmann::json LlmOperator::describe() const {
 std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& text,
                                                              std::size_t& reason,
                                                              std::string& detail) const {
+  const double lo = std::min(id_.law.u_idle, id_.law.u_saturate), hi = std::max(id_.law.u_idle, id_.law.u_saturate);
+  // The common answer, read without a tree or the validator when the schema
+  // is the built-in one (plain_answer.hpp); any other goes the full way.
+  if (!custom_schema_)
+    if (const auto plain = llm_answer::read_plain_answer(text, continuous_target_);
+        plain && (!plain->u_target || (*plain->u_target >= lo && *plain->u_target <= hi))) {
+      Answer a;
+      a.mode = rule::mode_code(plain->mode);
+      a.intensity_pct = plain->intensity;
+      a.rationale = std::string(plain->rationale);
+      a.u_target = plain->u_target;
+      return a;
+    }
   nlohmann::json doc;
   try {
     doc = sdk::parse_bounded_json(unfence(text));
@@ -190,7 +205,6 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
     }
   }
   // Lever C: the continuous target lies between u_idle and u_saturate.
-  const double lo = std::min(id_.law.u_idle, id_.law.u_saturate), hi = std::max(id_.law.u_idle, id_.law.u_saturate);
   if (continuous_target_ && doc.is_object() && doc.contains("u_target") && doc.at("u_target").is_number()) {
     const double x = doc.at("u_target").get<double>();
     if (!(x >= lo && x <= hi)) {

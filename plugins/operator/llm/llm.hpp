@@ -130,6 +130,7 @@ class LlmOperator : public sdk::Operator {
   double hysteresis_{0.0};         // Lever C: margin of the mode transitions [CV units], 0 = off
   bool continuous_target_{false};  // Lever C: the answer's u_target is the request
   nlohmann::json schema_json_;
+  bool custom_schema_{false};  // output_schema names a file: every answer is validated against it
   std::unique_ptr<valijson::Schema> schema_;
   sdk::PromptTemplate system_, identity_, state_;
 

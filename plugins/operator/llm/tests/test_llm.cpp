@@ -929,3 +929,87 @@ TEST_CASE("llm: Lever C's parameters are bounded") {
   CHECK(error_key(with("continuous_target", "yes")) == "continuous_target");
   CHECK(error_key(with("continuous_target", true)) == "<no error>");
 }
+
+/* ---- the plain answer read without a tree ------------------------------- */
+
+#include <valijson/adapters/nlohmann_json_adapter.hpp>
+#include <valijson/schema.hpp>
+#include <valijson/schema_parser.hpp>
+#include <valijson/validator.hpp>
+
+#include "plain_answer.hpp"
+
+namespace {
+
+/** Whether the full path (parse, then the built-in schema) takes @p text. */
+bool schema_accepts(const std::string& text, bool with_target, json& doc) {
+  try {
+    doc = json::parse(text);
+  } catch (const json::exception&) {
+    return false;
+  }
+  const json schema_json = LlmOperator::answer_schema(with_target);
+  valijson::Schema schema;
+  valijson::SchemaParser parser(valijson::SchemaParser::kDraft7);
+  valijson::adapters::NlohmannJsonAdapter schema_adapter(schema_json);
+  parser.populateSchema(schema_adapter, schema);
+  valijson::Validator validator(valijson::Validator::kStrongTypes);
+  valijson::adapters::NlohmannJsonAdapter target(doc);
+  return validator.validate(schema, target, nullptr);
+}
+
+}  // namespace
+
+TEST_CASE("llm: an answer read on the plain path is one the schema takes, with the same values") {
+  namespace la = arcmas::plugins::llm_answer;
+  const std::string why(200, 'w');
+  const std::vector<std::string> answers = {
+      R"({"mode":"IDLE","intensity":0,"rationale":"[emulated] stay idle."})",
+      R"({"intensity":100,"mode":"SATURATED","rationale":""})",
+      R"(  { "mode" : "ACTIVE" ,"intensity": 35, "rationale":"x" }
+)",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":")" + why + R"("})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":")" + why + R"(w"})",  // 201 characters
+      R"({"mode":"ACTIVE","intensity":35.0,"rationale":"a fraction"})",
+      R"({"mode":"ACTIVE","intensity":101,"rationale":"too much"})",
+      R"({"mode":"ACTIVE","intensity":-1,"rationale":"negative"})",
+      R"({"mode":"ACTIVE","intensity":035,"rationale":"leading zero"})",
+      R"({"mode":"active","intensity":35,"rationale":"lower case"})",
+      R"({"mode":"ACTIVE","intensity":35})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"twice","mode":"IDLE"})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"extra","why":1})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"esc \"q\""})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"caf\u00e9"})",
+      "{\"mode\":\"ACTIVE\",\"intensity\":35,\"rationale\":\"caf\xc3\xa9\"}",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":42.5})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":-0.0})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":1e2})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":1.})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":01})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":"5"})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t"} trailing)",
+      R"(```json
+{"mode":"IDLE","intensity":0,"rationale":"fenced"}
+```)",
+      "{}", "", "[]", "null"};
+  int plain_read = 0;
+  for (bool with_target : {false, true})
+    for (const auto& text : answers) {
+      INFO(text << " (u_target offered: " << with_target << ")");
+      const auto plain = la::read_plain_answer(text, with_target);
+      if (!plain) continue;
+      ++plain_read;
+      json doc;
+      REQUIRE(schema_accepts(text, with_target, doc));
+      CHECK(plain->mode == doc.at("mode").get<std::string>());
+      CHECK(plain->intensity == doc.at("intensity").get<int>());
+      CHECK(plain->rationale == doc.at("rationale").get<std::string>());
+      CHECK(plain->u_target.has_value() == doc.contains("u_target"));
+      if (plain->u_target) CHECK(*plain->u_target == doc.at("u_target").get<double>());
+    }
+  // The plain kind: the first four answers, and the three with a numeric
+  // u_target where it is offered.
+  CHECK(plain_read == 4 + 4 + 3);
+  CHECK_FALSE(la::read_plain_answer(answers[4], false));   // past maxLength
+  CHECK_FALSE(la::read_plain_answer(answers[16], false));  // u_target not offered
+}
