@@ -9,6 +9,8 @@
 #include <string>
 #include <string_view>
 
+#include "arcmas/toolkit/dumped_json.hpp"
+
 namespace arcmas {
 
 class JsonLine {
@@ -100,6 +102,14 @@ class JsonLine {
   void append_string(std::string_view s) {
     text_ += '"';
     for (std::size_t i = 0; i < s.size(); ++i) {
+      // A run of plain ASCII in one piece.
+      const std::size_t plain = static_cast<std::size_t>(sdk::end_of_plain_ascii(s.data() + i, s.data() + s.size()) -
+                                                         (s.data() + i));
+      if (plain > 0) {
+        text_.append(s.data() + i, plain);
+        i += plain;
+        if (i == s.size()) break;
+      }
       const char c = s[i];
       if (static_cast<unsigned char>(c) >= 0x80) {
         const std::size_t n = utf8_length(s, i);

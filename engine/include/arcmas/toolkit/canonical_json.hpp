@@ -28,10 +28,6 @@
 #include <system_error>
 #include <vector>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include "arcmas/toolkit/bounded_json.hpp"
 #include "arcmas/toolkit/dumped_json.hpp"
 
@@ -122,36 +118,9 @@ class CanonicalScan {
   bool string(std::string_view* key) {
     const char* begin = ++p_;
     for (;;) {
-      // Sixteen bytes at a time (SSE2), then eight, while none is a quote,
-      // a backslash, a control character or part of a multi-byte sequence.
-#if defined(__SSE2__)
-      bool special_found = false;
-      while (end_ - p_ >= 16) {
-        const __m128i w = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p_));
-        // A signed compare: bytes of 0x80 and above are negative, below 0x20 too.
-        const __m128i special = _mm_or_si128(_mm_or_si128(_mm_cmpeq_epi8(w, _mm_set1_epi8('"')),
-                                                          _mm_cmpeq_epi8(w, _mm_set1_epi8('\\'))),
-                                             _mm_cmplt_epi8(w, _mm_set1_epi8(0x20)));
-        if (const int mask = _mm_movemask_epi8(special)) {
-          p_ += __builtin_ctz(static_cast<unsigned>(mask));
-          special_found = true;
-          break;
-        }
-        p_ += 16;
-      }
-#else
-      constexpr bool special_found = false;
-#endif
-      constexpr std::uint64_t kOnes = 0x0101010101010101ull, kHigh = 0x8080808080808080ull;
-      while (!special_found && end_ - p_ >= 8) {
-        std::uint64_t w;
-        std::memcpy(&w, p_, 8);
-        const std::uint64_t quote = w ^ (kOnes * '"'), slash = w ^ (kOnes * '\\');
-        const std::uint64_t special = ((w - kOnes * 0x20) & ~w) | ((quote - kOnes) & ~quote) |
-                                      ((slash - kOnes) & ~slash) | w;
-        if (special & kHigh) break;
-        p_ += 8;
-      }
+      // Plain ASCII in runs (SSE2 where there is), up to the next byte that
+      // needs a look.
+      p_ = end_of_plain_ascii(p_, end_);
       if (p_ == end_) return false;
       const auto c = static_cast<unsigned char>(*p_);
       if (c == '"') {
@@ -163,9 +132,7 @@ class CanonicalScan {
         if (key || !escape()) return false;
       } else if (c < 0x20) {
         return false;
-      } else if (c < 0x80) {
-        ++p_;
-      } else if (!utf8()) {
+      } else if (!utf8()) {  // end_of_plain_ascii stops at nothing else
         return false;
       }
     }
