@@ -243,23 +243,31 @@ class PollContext {
   void fill(SimTime t_us, const Step& s, const Law& agent_law) {
     const auto& law = id_.law;
     auto& p = values_;
-    const bool up = law.u_saturate > law.u_idle;
-    const bool lower = law.constraint == Constraint::lower;
-    p.text(kName, id_.name);
-    p.text(kCv, id_.cv);
-    p.text(kUnit, id_.unit);
-    p.text(kMvLabel, id_.mv_label);
-    p.text(kMvUnit, id_.mv_unit);
+    if (!constants_set_) {
+      // The agent's identity and settings: the same at every poll.
+      const bool up = law.u_saturate > law.u_idle;
+      const bool lower = law.constraint == Constraint::lower;
+      p.text(kName, id_.name);
+      p.text(kCv, id_.cv);
+      p.text(kUnit, id_.unit);
+      p.text(kMvLabel, id_.mv_label);
+      p.text(kMvUnit, id_.mv_unit);
+      p.text(kConstraint, lower ? "lower" : "upper");
+      p.text(kRelation, lower ? ">=" : "<=");
+      p.flag(kPushUp, up);
+      p.text(kPush, up ? "UP" : "DOWN");
+      p.text(kSatisfiedBy, up ? "large" : "small");
+      p.number(kPb, law.pb);
+      p.number(kUIdle, law.u_idle);
+      p.number(kUSaturate, law.u_saturate);
+      p.flag(kSafetyOverride, safety_override_);
+      p.flag(kLeverB, law.lever_b);
+      p.number(kTi, law.lever_b ? law.Ti : 0.0);
+      p.number(kHysteresis, lever_c_.hysteresis);
+      p.flag(kContinuousTarget, lever_c_.continuous_target);
+      constants_set_ = true;
+    }
     p.number(kSp, s.sp);
-    p.text(kConstraint, lower ? "lower" : "upper");
-    p.text(kRelation, lower ? ">=" : "<=");
-    p.flag(kPushUp, up);
-    p.text(kPush, up ? "UP" : "DOWN");
-    p.text(kSatisfiedBy, up ? "large" : "small");
-    p.number(kPb, law.pb);
-    p.number(kUIdle, law.u_idle);
-    p.number(kUSaturate, law.u_saturate);
-    p.flag(kSafetyOverride, safety_override_);
 
     p.integer(kT, static_cast<std::int64_t>(t_us / kMicrosPerSecond));
     p.number(kY, s.y);
@@ -279,8 +287,6 @@ class PollContext {
     p.number(kBindingS, binding_s_);
     p.number(kEInt, s.e_int);
     p.number(kUExtra, s.u_extra);
-    p.flag(kLeverB, law.lever_b);
-    p.number(kTi, law.lever_b ? law.Ti : 0.0);
 
     std::string rec, ans, values;
     double lo = history_.front().y, hi = lo;
@@ -301,9 +307,7 @@ class PollContext {
     p.integer(kFlips, flips_);
     p.flag(kOscillating, oscillating_);
 
-    p.number(kHysteresis, lever_c_.hysteresis);
     p.text(kModeInForce, mode_in_force_ < 0 ? "none" : mode_name(mode_in_force_));
-    p.flag(kContinuousTarget, lever_c_.continuous_target);
   }
 
   static const std::vector<std::size_t>& lever_c_slots() {
@@ -318,6 +322,7 @@ class PollContext {
   bool safety_override_{false};
   LeverC lever_c_;
   sdk::PromptValues values_{fields()};
+  bool constants_set_{false};  // values_ holds the identity's and the settings' values
 
   std::deque<HistoryEntry> history_;
   bool have_prev_y_{false};

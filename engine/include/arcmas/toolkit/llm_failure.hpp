@@ -41,6 +41,7 @@ inline std::string unfence(const std::string& text) {
 
 /** @p s with any invalid UTF-8 replaced, so that it can go into a JSON log line. */
 inline std::string valid_utf8(const std::string& s) {
+  if (s.empty()) return s;  // the usual case: nothing went wrong
   const std::string quoted = nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   return nlohmann::json::parse(quoted).get<std::string>();
 }
