@@ -91,7 +91,8 @@ TEST_CASE("canonical JSON: what dump() writes passes, and a text that passes dum
 }
 
 TEST_CASE("canonical JSON: texts that parse but dump differently are refused") {
-  for (const char* text : {" {}", "{} ", "{\"b\":1,\"a\":2}", "{\"a\":1,\"a\":2}", "{\"a\": 1}", "[1, 2]", "1.50",
+  for (const char* text : {" {}", "{} ", "{\"b\":1,\"a\":2}", "{\"a\":1,\"a\":2}", "{\"ab\":1,\"a\":2}",
+                           "{\"\xc3\xa9\":1,\"z\":2}", "{\"a\": 1}", "[1, 2]", "1.50",
                            "1E5", "1e5", "-0", "01", "1.0e0", "\"\\/\"", "\"\\u0041\"", "\"\\u000A\"", "\"\\u001F\"",
                            "\"\\u00e9\"", "{\"a\\n\":1}", "123456789012345678901", "1e400", "\"\xC0\xAF\"",
                            "\"\xED\xA0\x80\"", "\"\xF4\x90\x80\x80\"", "\"\xE2\x82\"", "tru", "nul", "[1,]", "{\"a\":}",
@@ -100,7 +101,8 @@ TEST_CASE("canonical JSON: texts that parse but dump differently are refused") {
     CHECK_FALSE(is_canonical_json(text));
   }
   for (const char* text : {"{}", "[]", "0", "-1", "1.5", "1e+100", "-0.0", "\"\\u001f\"", "\"\\n\\t\\\\\\\"\"",
-                           "\"\x7f\"", "\"\xF0\x9F\x98\x80\"", "{\"a\":[true,false,null],\"b\":{}}"}) {
+                           "\"\x7f\"", "\"\xF0\x9F\x98\x80\"", "{\"a\":[true,false,null],\"b\":{}}",
+                           "{\"a\":1,\"ab\":2}", "{\"z\":1,\"\xc3\xa9\":2}"}) {
     INFO(text);
     CHECK(is_canonical_json(text));
     CHECK(dumps_back(text));

@@ -83,7 +83,7 @@ class CanonicalScan {
     for (bool first = true;; first = false) {
       std::string_view key;
       if (p_ == end_ || *p_ != '"' || !string(&key)) return false;
-      if (!first && !(previous < key)) return false;  // dump() writes keys sorted, once each
+      if (!first && !key_less(previous, key)) return false;  // dump() writes keys sorted, once each
       previous = key;
       if (p_ == end_ || *p_ != ':') return false;
       const char* at = ++p_;
@@ -93,6 +93,15 @@ class CanonicalScan {
       if (*p_ == '}') return ++p_, true;
       if (*p_++ != ',') return false;
     }
+  }
+
+  /** a < b in byte order, as std::string_view compares: keys are short and
+   *  differ early, so a loop here beats a call to memcmp. */
+  static bool key_less(std::string_view a, std::string_view b) {
+    const std::size_t n = a.size() < b.size() ? a.size() : b.size();
+    for (std::size_t i = 0; i < n; ++i)
+      if (a[i] != b[i]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[i]);
+    return a.size() < b.size();
   }
 
   bool array(std::size_t depth) {
