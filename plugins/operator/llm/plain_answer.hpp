@@ -120,7 +120,12 @@ class FlatReader {
       if (*q == '.' && !(q[1] >= '0' && q[1] <= '9')) return false;
     if (p_[-1] == '.' || p_[-1] == 'e' || p_[-1] == 'E' || p_[-1] == '+' || p_[-1] == '-') return false;
     const auto r = std::from_chars(begin, p_, out);
-    return r.ec == std::errc() && r.ptr == p_;
+    if (r.ec != std::errc() || r.ptr != p_) return false;
+    // A JSON integer is read as one: "-0" is 0, not -0.0.
+    if (out == 0.0 && std::string_view(digits, static_cast<std::size_t>(p_ - digits)).find_first_of(".eE") ==
+                          std::string_view::npos)
+      out = 0.0;
+    return true;
   }
 
   const char* p_;
@@ -132,6 +137,9 @@ class FlatReader {
 /** @p text read as the built-in schema's answer, if it is of the plain
  *  kind described above; @p with_target: u_target may appear. */
 inline std::optional<PlainAnswer> read_plain_answer(std::string_view text, bool with_target) {
+  // A plain answer is short: a longer text (blanks past the parser's bound
+  // among them) goes the full way.
+  if (text.size() > 64 * 1024) return std::nullopt;
   return detail::FlatReader(text).read(with_target);
 }
 

@@ -984,6 +984,7 @@ TEST_CASE("llm: an answer read on the plain path is one the schema takes, with t
       R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":42.5})",
       R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":-0.0})",
       R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":1e2})",
+      R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":-0})",
       R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":1.})",
       R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":01})",
       R"({"mode":"ACTIVE","intensity":35,"rationale":"t","u_target":"5"})",
@@ -1005,11 +1006,15 @@ TEST_CASE("llm: an answer read on the plain path is one the schema takes, with t
       CHECK(plain->intensity == doc.at("intensity").get<int>());
       CHECK(plain->rationale == doc.at("rationale").get<std::string>());
       CHECK(plain->u_target.has_value() == doc.contains("u_target"));
-      if (plain->u_target) CHECK(*plain->u_target == doc.at("u_target").get<double>());
+      if (plain->u_target) {  // the same double, the sign of a zero included
+        CHECK(*plain->u_target == doc.at("u_target").get<double>());
+        CHECK(std::signbit(*plain->u_target) == std::signbit(doc.at("u_target").get<double>()));
+      }
     }
-  // The plain kind: the first four answers, and the three with a numeric
+  // The plain kind: the first four answers, and the four with a numeric
   // u_target where it is offered.
-  CHECK(plain_read == 4 + 4 + 3);
+  CHECK(plain_read == 4 + 4 + 4);
+  CHECK_FALSE(la::read_plain_answer(answers[0] + std::string(70000, ' '), false));  // long: the full way
   CHECK_FALSE(la::read_plain_answer(answers[4], false));   // past maxLength
   CHECK_FALSE(la::read_plain_answer(answers[16], false));  // u_target not offered
 }
