@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "arcmas/toolkit/bounded_json.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 #include "arcmas/toolkit/llm_failure.hpp"
 #include "arcmas/toolkit/prompt_template.hpp"
 #include "answering_agent.hpp"
@@ -30,6 +31,7 @@
 #include <valijson/validator.hpp>
 
 #include "llm_schema.hpp"
+#include "plain_answer.hpp"
 #include "operator_output_schema.hpp"
 
 namespace arcmas::plugins {
@@ -107,7 +109,8 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   // The answer's schema: the one built in (schemas/operator_output.schema.json
   // at build time), or a file named by output_schema.
   schema_json_ = answer_schema(continuous_target_);
-  if (params.has("output_schema")) {
+  custom_schema_ = params.has("output_schema");
+  if (custom_schema_) {
     const std::string path = params.string("output_schema");
     std::ifstream in(path);
     if (!in) throw sdk::ParamError(params.path("output_schema"), "cannot read '" + path + "'");
@@ -155,6 +158,19 @@ nlohmann::json LlmOperator::describe() const {
 std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& text,
                                                              std::size_t& reason,
                                                              std::string& detail) const {
+  const double lo = std::min(id_.law.u_idle, id_.law.u_saturate), hi = std::max(id_.law.u_idle, id_.law.u_saturate);
+  // The common answer, read without a tree or the validator when the schema
+  // is the built-in one (plain_answer.hpp); any other goes the full way.
+  if (!custom_schema_)
+    if (const auto plain = llm_answer::read_plain_answer(text, continuous_target_);
+        plain && (!plain->u_target || (*plain->u_target >= lo && *plain->u_target <= hi))) {
+      Answer a;
+      a.mode = rule::mode_code(plain->mode);
+      a.intensity_pct = plain->intensity;
+      a.rationale = std::string(plain->rationale);
+      a.u_target = plain->u_target;
+      return a;
+    }
   nlohmann::json doc;
   try {
     doc = sdk::parse_bounded_json(unfence(text));
@@ -189,7 +205,6 @@ std::optional<LlmOperator::Answer> LlmOperator::parse_answer(const std::string& 
     }
   }
   // Lever C: the continuous target lies between u_idle and u_saturate.
-  const double lo = std::min(id_.law.u_idle, id_.law.u_saturate), hi = std::max(id_.law.u_idle, id_.law.u_saturate);
   if (continuous_target_ && doc.is_object() && doc.contains("u_target") && doc.at("u_target").is_number()) {
     const double x = doc.at("u_target").get<double>();
     if (!(x >= lo && x <= hi)) {
@@ -258,47 +273,6 @@ bool LlmOperator::may_leave(int mode, double v) const {
   }
 }
 
-namespace {
-
-/** @p s quoted as dump() quotes a string: ASCII written here, byte by byte
- *  (dump() decodes UTF-8 at every byte, the larger share of a request's
- *  cost), anything else by dump() itself, which throws on invalid UTF-8. */
-void append_quoted(std::string& out, const std::string& s) {
-  if (std::any_of(s.begin(), s.end(), [](char c) { return static_cast<unsigned char>(c) >= 0x80; })) {
-    out += nlohmann::json(s).dump();
-    return;
-  }
-  static constexpr char kHex[] = "0123456789abcdef";
-  out.reserve(out.size() + s.size() + 2);
-  out += '"';
-  auto plain = [](char c) { return c != '"' && c != '\\' && static_cast<unsigned char>(c) >= 0x20; };
-  for (std::size_t i = 0; i < s.size();) {
-    // A run of bytes written as they are goes in one piece.
-    std::size_t end = i;
-    while (end < s.size() && plain(s[end])) ++end;
-    out.append(s, i, end - i);
-    if (end == s.size()) break;
-    i = end + 1;
-    const char c = s[end];
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        out += "\\u00";
-        out += kHex[(c >> 4) & 0xF];
-        out += kHex[c & 0xF];
-    }
-  }
-  out += '"';
-}
-
-}  // namespace
-
 void LlmOperator::QuotedMessage::append(std::string& out, const sdk::PromptTemplate& t,
                                        const sdk::PromptValues& values) {
   if (constant && !quoted.empty()) {
@@ -309,7 +283,7 @@ void LlmOperator::QuotedMessage::append(std::string& out, const sdk::PromptTempl
   t.render_into(rendered, values);
   if (quoted.empty() || rendered != text) {
     quoted.clear();
-    append_quoted(quoted, rendered);
+    sdk::append_quoted_json(quoted, rendered);
     text.swap(rendered);
   }
   out += quoted;

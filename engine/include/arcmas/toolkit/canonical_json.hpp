@@ -83,7 +83,7 @@ class CanonicalScan {
     for (bool first = true;; first = false) {
       std::string_view key;
       if (p_ == end_ || *p_ != '"' || !string(&key)) return false;
-      if (!first && !(previous < key)) return false;  // dump() writes keys sorted, once each
+      if (!first && !key_less(previous, key)) return false;  // dump() writes keys sorted, once each
       previous = key;
       if (p_ == end_ || *p_ != ':') return false;
       const char* at = ++p_;
@@ -93,6 +93,15 @@ class CanonicalScan {
       if (*p_ == '}') return ++p_, true;
       if (*p_++ != ',') return false;
     }
+  }
+
+  /** a < b in byte order, as std::string_view compares: keys are short and
+   *  differ early, so a loop here beats a call to memcmp. */
+  static bool key_less(std::string_view a, std::string_view b) {
+    const std::size_t n = a.size() < b.size() ? a.size() : b.size();
+    for (std::size_t i = 0; i < n; ++i)
+      if (a[i] != b[i]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[i]);
+    return a.size() < b.size();
   }
 
   bool array(std::size_t depth) {
@@ -118,18 +127,9 @@ class CanonicalScan {
   bool string(std::string_view* key) {
     const char* begin = ++p_;
     for (;;) {
-      // Eight bytes at a time while none is a quote, a backslash, a control
-      // character or part of a multi-byte sequence.
-      constexpr std::uint64_t kOnes = 0x0101010101010101ull, kHigh = 0x8080808080808080ull;
-      while (end_ - p_ >= 8) {
-        std::uint64_t w;
-        std::memcpy(&w, p_, 8);
-        const std::uint64_t quote = w ^ (kOnes * '"'), slash = w ^ (kOnes * '\\');
-        const std::uint64_t special = ((w - kOnes * 0x20) & ~w) | ((quote - kOnes) & ~quote) |
-                                      ((slash - kOnes) & ~slash) | w;
-        if (special & kHigh) break;
-        p_ += 8;
-      }
+      // Plain ASCII in runs (SSE2 where there is), up to the next byte that
+      // needs a look.
+      p_ = end_of_plain_ascii(p_, end_);
       if (p_ == end_) return false;
       const auto c = static_cast<unsigned char>(*p_);
       if (c == '"') {
@@ -141,9 +141,7 @@ class CanonicalScan {
         if (key || !escape()) return false;
       } else if (c < 0x20) {
         return false;
-      } else if (c < 0x80) {
-        ++p_;
-      } else if (!utf8()) {
+      } else if (!utf8()) {  // end_of_plain_ascii stops at nothing else
         return false;
       }
     }
