@@ -22,7 +22,6 @@
 
 #include <charconv>
 #include <cstddef>
-#include <cstdint>
 #include <cstring>
 #include <string_view>
 #include <system_error>
