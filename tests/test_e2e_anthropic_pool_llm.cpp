@@ -10,19 +10,18 @@
 // pool settings are one located line.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <optional>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
+#include "pool_campaign.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;
@@ -31,13 +30,7 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr std::chrono::milliseconds kLatency{25};
 constexpr const char* kKeyVar = "ARCMAS_TEST_ANTHROPIC_KEY";
-
-void serve_faithfully(LlmTestServer& s) {
-  s.set_default(LlmBehaviour::computed(faithful_answer));
-  s.set_latency(kLatency);
-}
 
 /** The anthropic backend (YAML flow mapping) with @p where: its endpoints
  *  and budget. The key comes from the environment, as a user's would. */
@@ -46,18 +39,11 @@ std::string backend(const std::string& where) {
   return fmt::format("{{plugin: anthropic, model: m, retries: 0, api_key_env: {}, {}}}", kKeyVar, where);
 }
 
-/** A 4-run campaign (llm_mas_b, seeds 1-4, 600 s: 60 calls a run). */
 fs::path write_campaign(const fs::path& dir, const std::string& backend_yaml) {
-  const fs::path p = dir / "anthropic_pool.yaml";
-  write_file(p, fmt::format("name: anthropic_pool\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1, 2, 3, 4]\n"
-                            "set: [\"duration=600\", \"llm_backends.operator={}\"]\n",
-                            scenario("case_iib").string(), scenario("llm_mas_b").string(), backend_yaml));
-  return p;
+  return write_pool_campaign(dir, "anthropic_pool", backend_yaml);
 }
 
-CommandResult sweep(const fs::path& campaign, const fs::path& out) {
-  return run_cli(fmt::format("sweep {} --out {} -j 2 2>&1", campaign.string(), out.string()));
-}
+CommandResult sweep(const fs::path& campaign, const fs::path& out) { return sweep_two_jobs(campaign, out); }
 
 /** The call lines of every run's cassette, in plan order. */
 std::vector<std::vector<json>> calls_of(const fs::path& sweep) {
@@ -186,20 +172,13 @@ TEST_CASE("anthropic: a pool endpoint stopped in the middle of a sweep loses no 
 
   const fs::path campaign = write_campaign(
       tmp.path() / "1", backend(fmt::format("base_url: ['{}', '{}']", stopped_url, survivor.base_url())));
-  const fs::path log = tmp.path() / "sweep.log";
-  const int pid = spawn_process(cli_path().string(),
-                                {"sweep", campaign.string(), "--out", (tmp.path() / "pool").string(), "-j", "2"}, log);
   // A quarter of the campaign's calls answered by the pool, then one of its endpoints goes.
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (stopped->request_count() + survivor.request_count() < 60 && std::chrono::steady_clock::now() < until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const std::size_t before = stopped->request_count();
-  stopped.reset();
-  int status = 0;
-  REQUIRE(waitpid(pid, &status, 0) == pid);
-  INFO(read_file(log));
-  REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == 0);
+  const StoppedMidSweep stop =
+      sweep_stopping_one(campaign, tmp.path() / "pool", stopped, survivor, 60, tmp.path() / "sweep.log");
+  const std::size_t before = stop.answered;
+  INFO(stop.log);
+  REQUIRE(stop.exited);
+  CHECK(stop.exit_code == 0);
   CHECK(before > 0);
   CHECK(survivor.request_count() > 120);
 

@@ -8,18 +8,17 @@
 // server stopped in the middle of a sweep loses no run.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
 
 #include <algorithm>
 #include <chrono>
 #include <optional>
-#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
+#include "pool_campaign.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;
@@ -28,21 +27,9 @@ using json = nlohmann::json;
 
 namespace {
 
-constexpr std::chrono::milliseconds kLatency{25};
 
-void serve_faithfully(LlmTestServer& s) {
-  s.set_default(LlmBehaviour::computed(faithful_answer));
-  s.set_latency(kLatency);
-}
-
-/** A 4-run campaign (llm_mas_b, seeds 1-4, 600 s: 60 calls a run) whose
- *  operator backend is @p backend (YAML flow mapping). */
 fs::path write_campaign(const fs::path& dir, const std::string& backend) {
-  const fs::path p = dir / "budget.yaml";
-  write_file(p, fmt::format("name: budget\nscenarios: [{}]\narchitectures: [{}]\nseeds: [1, 2, 3, 4]\n"
-                            "set: [\"duration=600\", \"llm_backends.operator={}\"]\n",
-                            scenario("case_iib").string(), scenario("llm_mas_b").string(), backend));
-  return p;
+  return write_pool_campaign(dir, "budget", backend);
 }
 
 std::string backend(const std::string& where) {
@@ -80,7 +67,7 @@ Answered answered(const fs::path& sweep) {
 }
 
 CommandResult sweep(const fs::path& campaign, const fs::path& out, const std::string& extra = "") {
-  return run_cli(fmt::format("sweep {} --out {} -j 2 {} 2>&1", campaign.string(), out.string(), extra));
+  return sweep_two_jobs(campaign, out, extra);
 }
 
 }  // namespace
@@ -157,20 +144,13 @@ TEST_CASE("a pool server stopped in the middle of a sweep loses no run", "[e2e][
 
   const fs::path campaign = write_campaign(
       tmp.path() / "1", backend(fmt::format("base_url: ['{}', '{}']", stopped_url, survivor.base_url())));
-  const fs::path log = tmp.path() / "sweep.log";
-  const int pid = spawn_process(cli_path().string(),
-                                {"sweep", campaign.string(), "--out", (tmp.path() / "pool").string(), "-j", "2"}, log);
   // A quarter of the campaign's calls answered by the pool, then one of its servers goes.
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (stopped->request_count() + survivor.request_count() < 60 && std::chrono::steady_clock::now() < until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  const std::size_t before = stopped->request_count();
-  stopped.reset();
-  int status = 0;
-  REQUIRE(waitpid(pid, &status, 0) == pid);
-  INFO(read_file(log));
-  REQUIRE(WIFEXITED(status));
-  CHECK(WEXITSTATUS(status) == 0);
+  const StoppedMidSweep stop =
+      sweep_stopping_one(campaign, tmp.path() / "pool", stopped, survivor, 60, tmp.path() / "sweep.log");
+  const std::size_t before = stop.answered;
+  INFO(stop.log);
+  REQUIRE(stop.exited);
+  CHECK(stop.exit_code == 0);
   CHECK(before > 0);
   CHECK(survivor.request_count() > 120);
 
