@@ -192,3 +192,49 @@ TEST_CASE("a compressed file's blocks end where the caller's windows end, howeve
     CHECK(same_bytes);
   }
 }
+
+TEST_CASE("a digest left to the writer thread is filled in before the line is written") {
+  // Lines that carry 64 placeholder characters and a span to hash: the file
+  // must be the one written with every digest computed beforehand.
+  TempDir tmp("line-hash");
+  std::vector<std::string> lines, filled;
+  std::vector<arcmas::BackgroundLineWriter::LineHash> hashes;
+  for (int i = 0; i < 400; ++i) {
+    const std::string body(static_cast<std::size_t>(50 + (i * 7919) % 20000), static_cast<char>('a' + i % 26));
+    std::string l = "{\"i\":" + std::to_string(i) + ",\"h\":\"";
+    const std::size_t at = l.size();
+    l += std::string(64, '0') + "\",\"body\":\"";
+    const std::size_t of = l.size();
+    l += body + "\"}";
+    hashes.push_back({at, of, body.size()});
+    lines.push_back(l);
+    std::string f = l;
+    f.replace(at, 64, arcmas::sha256_hex(body));
+    filled.push_back(f);
+  }
+  std::string expected;
+  for (const auto& f : filled) expected += f + "\n";
+
+  SECTION("threaded") {
+    const auto path = tmp.path() / "thread.jsonl";
+    arcmas::BackgroundLineWriter w(path);
+    REQUIRE(w.threaded());
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      // Every other line leaves its digest to the thread; the others carry it.
+      if (i % 2 == 0) w.line(lines[i], &hashes[i]); else w.line(filled[i]);
+      if (i % 9 == 8) w.hand_over(i % 2 == 0);
+    }
+    w.close();
+    CHECK(read_file(path) == expected);
+    CHECK(w.written_hash()->sha256 == arcmas::sha256_hex(expected));
+  }
+  SECTION("a span outside the line is refused before anything is queued") {
+    arcmas::BackgroundLineWriter w(tmp.path() / "bad.jsonl");
+    arcmas::BackgroundLineWriter::LineHash out{lines[0].size() - 10, 0, 5};
+    CHECK_THROWS_AS(w.line(lines[0], &out), std::logic_error);
+    arcmas::BackgroundLineWriter::LineHash past{0, 10, lines[0].size()};
+    CHECK_THROWS_AS(w.line(lines[0], &past), std::logic_error);
+    w.close();
+    CHECK(read_file(tmp.path() / "bad.jsonl").empty());
+  }
+}

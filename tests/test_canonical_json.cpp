@@ -109,6 +109,29 @@ TEST_CASE("canonical JSON: texts that parse but dump differently are refused") {
   }
 }
 
+TEST_CASE("canonical JSON: a whole number with \".0\" is canonical up to 15 digits, as dump() writes it") {
+  // The check takes such a number without reading it back; dump() agrees.
+  Draw d{3};
+  std::vector<std::string> texts = {"0.0", "-0.0", "1.0", "-1.0", "999999999999999.0", "-999999999999999.0",
+                                    "1000000000000000.0", "9007199254740993.0", "00.0", "01.0", "1.00", "1.0e0",
+                                    "1.0e+0", "1.0E1", "123456789012345.0", "1234567890123456.0"};
+  for (int k = 0; k < 20000; ++k) {
+    std::string digits = std::to_string(1 + d.below(9));
+    for (std::size_t n = d.below(18); n > 0; --n) digits += static_cast<char>('0' + d.below(10));
+    texts.push_back((d.below(2) ? "-" : "") + digits + ".0");
+  }
+  std::size_t accepted = 0;
+  for (const std::string& t : texts) {
+    INFO(t);
+    CHECK(is_canonical_json(t) == dumps_back(t));
+    const std::string in_object = "{\"a\":" + t + ",\"b\":[" + t + "]}";
+    CHECK(is_canonical_json(in_object) == dumps_back(in_object));
+    if (is_canonical_json(t)) ++accepted;
+  }
+  CHECK(accepted > 10000);
+  CHECK(accepted < texts.size() - 2500);  // the 16-digit and longer ones (about one in six) are refused
+}
+
 TEST_CASE("canonical JSON: the top-level members of an object, with their values' texts") {
   std::vector<JsonMember> members;
   REQUIRE(is_canonical_json(R"({"context":{"a":1},"max_tokens":200,"messages":[{"content":"x"}]})", &members));
@@ -130,7 +153,7 @@ TEST_CASE("canonical JSON: the value a text starts with, whatever follows it") {
   const std::string context = R"({"alpha":0.5,"mode":"IDLE","zone":"below band"})";
   // What follows the value is not looked at: neither a member that would
   // make the whole refused nor text that is no JSON at all.
-  for (const std::string rest : {std::string(R"(,"b":1})"), std::string(" not json"), std::string()}) {
+  for (const std::string& rest : {std::string(R"(,"b":1})"), std::string(" not json"), std::string()}) {
     INFO(rest);
     const std::string text = context + rest;  // the members point into it
     REQUIRE(canonical_json_prefix(text, &members) == context.size());
@@ -144,5 +167,33 @@ TEST_CASE("canonical JSON: the value a text starts with, whatever follows it") {
   for (const char* text : {R"({"b":1,"a":2},)", R"({"a": 1})", "1.50]", " {}", "", "{\"a\":1"}) {
     INFO(text);
     CHECK(canonical_json_prefix(text, &members) == 0);
+  }
+}
+
+TEST_CASE("canonical JSON: a prefix whose reals may have any digits, for a reader of values") {
+  using arcmas::sdk::canonical_json_prefix;
+  using arcmas::sdk::canonical_json_prefix_any_reals;
+  std::vector<JsonMember> members;
+  // Reals in forms dump() does not write are taken, with their text as it is.
+  for (const char* real : {"1.50", "5e-1", "1E0", "0.1000000000000000055511151231257827", "1e400", "-0.0", "2.5"}) {
+    const std::string text = std::string(R"({"alpha":)") + real + R"(,"mode":"IDLE"},"rest")";
+    INFO(text);
+    REQUIRE(canonical_json_prefix_any_reals(text, &members) == text.size() - 7);
+    REQUIRE(members.size() == 2);
+    CHECK(members[0].value == real);
+    CHECK(canonical_json_prefix(text) == (dumps_back(text.substr(0, text.size() - 7)) ? text.size() - 7 : 0));
+  }
+  // Everything else is held to the canonical rules: keys in order, strings
+  // as dump() escapes them, integers without "-0" or a leading zero.
+  for (const char* text : {R"({"b":1.5,"a":2})", R"({"a": 1.5})", R"({"a":-0})", R"({"a":01})", R"({"a":"\/"})",
+                           R"({"a":1.})", R"({"a":.5})", R"({"a":1e})", " {}", ""}) {
+    INFO(text);
+    CHECK(canonical_json_prefix_any_reals(text, &members) == 0);
+  }
+  // On what dump() writes, the two agree.
+  Draw d{5};
+  for (int k = 0; k < 2000; ++k) {
+    const std::string text = random_value(d, 0).dump(-1, ' ', false, json::error_handler_t::replace);
+    CHECK(canonical_json_prefix_any_reals(text) == canonical_json_prefix(text));
   }
 }

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "arcmas/toolkit/request_hash.hpp"
 #include "test_support.hpp"
 
 using namespace arcmas::test;
@@ -82,4 +83,33 @@ TEST_CASE("a different seed changes the noise and only the noise") {
   auto ma = nlohmann::json::parse(read_file(a / "manifest.json"));
   CHECK(ma.at("seed") == 11);
   CHECK(nlohmann::json::parse(read_file(b / "manifest.json")).at("seed") == 12);
+}
+
+TEST_CASE("an LLM run's cassette is the same at every output level, and a metrics-only run replays from it") {
+  // With metrics-only outputs the llm agents keep no record, so they tell
+  // the host they do not read the request's hash, and the cassette's
+  // writer thread takes it: the lines must be those of a full run, each
+  // hash the SHA-256 of its request.
+  TempDir tmp("e2e-levels-cassette");
+  std::map<std::string, std::vector<nlohmann::json>> cassettes;
+  for (const char* level : {"full", "metrics"}) {
+    const auto out = tmp.path() / level;
+    auto r = run_cli(fmt::format("run {} {} --out {} -q --set duration=4h --set outputs.level={}",
+                                 scenario("case_iib").string(), scenario("llm_mas_b").string(), out.string(), level));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    std::istringstream in(read_file(out / "llm" / "calls.jsonl"));
+    for (std::string line; std::getline(in, line);) {
+      auto j = nlohmann::json::parse(line);
+      CHECK(j.at("request_hash") == arcmas::llm_request::request_hash_of(j.at("request")));
+      j.erase("latency_s");
+      cassettes[level].push_back(std::move(j));
+    }
+  }
+  CHECK(cassettes["full"].size() == 6 * 240);  // six agents, a 60 s poll, 4 h
+  CHECK(cassettes["metrics"] == cassettes["full"]);
+  auto r = run_cli(fmt::format("replay {} --out {}", (tmp.path() / "metrics").string(), (tmp.path() / "again").string()));
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK_THAT(r.output, !Catch::Contains("differs"));
 }

@@ -59,7 +59,7 @@ json old_caller_sees(Backends& b, const json& request) {
   arcmas::OperatorInstance op(
       plugin, doc, "/agent/params",
       json{{"name", "agent"}, {"signals", json::array()}, {"period_s", 60}, {"sample_period_s", 2}, {"mv", "u1"}, {"initial_u", 0}, {"seed", 1}, {"signal_info", json::object()}, {"mv_info", {{"u1", {{"unit", "%"}, {"format", ".1f"}, {"min", 0}, {"max", 100}}}}}},
-      [&b, caller](const std::string& backend, const std::string& req, arcmas_llm_reply2* reply) {
+      [&b, caller](const std::string& backend, std::string_view req, arcmas_llm_reply2* reply) {
         return b.router.call(caller, backend, req, reply);
       });
   const arcmas_observation obs{0, nullptr, 0};

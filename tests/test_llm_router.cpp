@@ -385,3 +385,53 @@ TEST_CASE("resuming, the killed run's calls are answered by time and caller, a c
   CHECK_THAT(refused.second, Catch::StartsWith("resume refused: at t = 60 s the request of a0 has hash " +
                                                hash::request_hash_of(r1)));
 }
+
+TEST_CASE("a caller that does not read the hash gets none, and the cassette records it all the same") {
+  // ARCMAS_LLM_CALL_HASH_UNREAD: the reply's request_hash is "" and the
+  // line's is filled in by the cassette's writer thread (format 1; format 2
+  // compacts the request on the router's thread, which hashes it first),
+  // and the lines equal those of a caller that read it.
+  TempDir tmp("router-unread");
+  for (const bool deduplicate : {false, true}) {
+    INFO("deduplicate " << deduplicate);
+    Document doc;
+    doc.json = json{{"llm_backends", {{"b", {{"plugin", "emulated"}}}}}};
+    PluginLoader loader;
+    LlmRouter router(doc, loader, 1);
+    const std::size_t reader = router.add_caller(LlmCallerKind::agent, "a");
+    const std::size_t skipper = router.add_caller(LlmCallerKind::agent, "a");
+    const fs::path out = tmp.path() / (deduplicate ? "dedup.jsonl" : "plain.jsonl");
+    router.record_to(out, nullptr, deduplicate);
+    std::vector<std::string> hashes;
+    for (int poll = 0; poll < 40; ++poll) {
+      json req = request("state " + std::to_string(poll));
+      req["context"] = {{"recommended_mode", "ACTIVE"}, {"alpha", poll / 40.0}, {"oscillating", false}};
+      const std::string text = req.dump();
+      LlmRouter::Window w(router, poll);
+      for (const std::size_t caller : {reader, skipper}) {
+        arcmas_llm_reply2 reply{};
+        reply.struct_size = sizeof reply;
+        if (caller == skipper) reply.call_flags = ARCMAS_LLM_CALL_HASH_UNREAD;
+        REQUIRE(router.call(caller, "b", text, &reply) == ARCMAS_OK);
+        // Deduplicating, the router needs the hash itself and hands it over anyway.
+        const bool none = caller == skipper && !deduplicate;
+        CHECK(std::string(reply.request_hash) == (none ? "" : hash::request_hash_of(req)));
+      }
+      w.close();
+      hashes.push_back(hash::request_hash_of(req));
+    }
+    router.close_recording();
+    const std::string text = read_file(out);
+    std::vector<json> lines;
+    for (std::size_t pos = 0, end; (end = text.find('\n', pos)) != std::string::npos; pos = end + 1)
+      lines.push_back(json::parse(text.substr(pos, end - pos)));
+    if (deduplicate) lines.erase(lines.begin());  // the header
+    REQUIRE(lines.size() == 80);
+    for (std::size_t i = 0; i < lines.size(); i += 2) {
+      CHECK(lines[i]["request_hash"] == hashes[i / 2]);
+      CHECK(lines[i + 1]["request_hash"] == hashes[i / 2]);
+      for (json* l : {&lines[i], &lines[i + 1]}) l->erase("latency_s");
+      CHECK(lines[i] == lines[i + 1]);
+    }
+  }
+}

@@ -89,3 +89,31 @@ TEST_CASE("append_quoted_json writes what dump() writes") {
   std::string out;
   CHECK_THROWS_AS(arcmas::sdk::append_quoted_json(out, "bad \xff byte"), nlohmann::json::type_error);
 }
+
+TEST_CASE("append_dumped_number writes what dump() writes, whole numbers included") {
+  std::vector<double> vs = hard_values();
+  // Whole numbers on both sides of 1e15, where dump() turns to exponents,
+  // and of 2^53, where doubles stop being every integer.
+  for (double edge : {1e15, 9007199254740992.0, 1e16, 1.0})
+    for (int k = -2000; k <= 2000; ++k) {
+      vs.push_back(edge + k);
+      vs.push_back(-(edge + k));
+    }
+  std::mt19937_64 g(11);
+  for (int i = 0; i < 200000; ++i) {
+    const int digits = 1 + static_cast<int>(g() % 17);
+    const double m = std::pow(10.0, digits);
+    vs.push_back(std::trunc(std::ldexp(static_cast<double>(g() >> 11), -53) * m) * (g() & 1 ? 1 : -1));
+  }
+  for (double v : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(), -0.0})
+    vs.push_back(v);
+  std::size_t whole = 0;
+  for (double v : vs) {
+    std::string out = "<";
+    arcmas::sdk::append_dumped_number(out, v);
+    INFO(v);
+    REQUIRE(out == "<" + nlohmann::json(v).dump());
+    if (std::isfinite(v) && v == std::trunc(v) && std::fabs(v) < 1e15) ++whole;
+  }
+  CHECK(whole > 150000);  // the whole-number path was taken, and often
+}

@@ -111,7 +111,8 @@ typedef struct arcmas_llm_reply {
   double latency_s;         /**< latency the backend reports [s]: wall-clock for a
                                  live server, modelled for a stand-in */
   uint32_t attempts;        /**< requests sent, retries included */
-  const char* request_hash; /**< set by the host: SHA-256 (hex) of the canonical request */
+  const char* request_hash; /**< set by the host: SHA-256 (hex) of the canonical request
+                                 ("" in a reply2 whose caller set ARCMAS_LLM_CALL_HASH_UNREAD) */
 } arcmas_llm_reply;
 
 /** Why an LLM call failed, when it did: the fall-through reasons, in the
@@ -158,7 +159,17 @@ typedef struct arcmas_llm_reply2 {
   /** Of those, the tokens the server took from its prompt cache instead of
    *  evaluating them, -1 where the answer does not say. */
   int64_t cached_tokens;
+  /** Set by the caller of arcmas_host::call_llm2 before the call, read by
+   *  the host (0 where struct_size does not cover it): ARCMAS_LLM_CALL_*
+   *  bits. A backend's complete2 leaves it alone. */
+  uint32_t call_flags;
 } arcmas_llm_reply2;
+
+/** A call_flags bit: the caller will not read this reply's request_hash,
+ *  so the host may leave it "" and take the hash off the simulation thread
+ *  (the cassette records it as always). An agent whose per-poll record the
+ *  host does not keep (sdk::Context::records_kept() false) sets it. */
+#define ARCMAS_LLM_CALL_HASH_UNREAD 1u
 
 /** The size of arcmas_llm_reply2's first layout (up to @c request_hash):
  *  the smallest a caller may hand over. */

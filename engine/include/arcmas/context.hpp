@@ -12,7 +12,8 @@
  *   controller:                     sample_period_s()
  *   operator, orchestrator,
  *   controller, supervisor:         signal_info(), mv_info()
- *   operator:                       signals(), signal_index(), period_s(), mv(), initial_u()
+ *   operator:                       signals(), signal_index(), period_s(), mv(), initial_u(),
+ *                                   records_kept()
  *   orchestrator, controller:       signals(), cvs(), signal_index(), period_s(), agents(), mvs(),
  *                                   initial_mv()
  *   supervisor:                     signals(), cvs(), period_s(), agents(), roles(), mvs(), tunables(),
@@ -140,6 +141,11 @@ class Context {
   std::string mv() const { return get<std::string>("mv"); }
   /** The value applied to an operator's MV at the start. */
   double initial_u() const { return get<double>("initial_u"); }
+  /** Whether the host keeps an operator's per-poll record (record() is
+   *  read after its polls): false for a run with metrics-only outputs. An
+   *  agent that reads a reply's request_hash only for its record may then
+   *  pass ARCMAS_LLM_CALL_HASH_UNREAD. True when the host does not say. */
+  bool records_kept() const { return !(doc_.is_object() && doc_.contains("records") && doc_.at("records").is_boolean() && !doc_.at("records").get<bool>()); }
 
   /** The agents of the architecture, in declaration order. */
   std::vector<Agent> agents() const {

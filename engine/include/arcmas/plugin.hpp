@@ -50,7 +50,11 @@ class Host {
    *  next call. A failed reply always carries its reason as a code (see
    *  llm::reason_of): the host's, or, from a host that predates the codes,
    *  the reason its error text names. */
-  arcmas_llm_reply2 call_llm(const std::string& backend, const std::string& request_json) const {
+  /** Ask backend @p backend; @p flags are ARCMAS_LLM_CALL_* bits (e.g.
+   *  ARCMAS_LLM_CALL_HASH_UNREAD from a caller that never reads the
+   *  reply's request_hash). */
+  arcmas_llm_reply2 call_llm(const std::string& backend, const std::string& request_json,
+                             uint32_t flags = 0) const {
     arcmas_llm_reply2 reply{static_cast<uint32_t>(sizeof(arcmas_llm_reply2)),
                             ARCMAS_ERROR,
                             ARCMAS_LLM_REASON_TRANSPORT,
@@ -62,7 +66,8 @@ class Host {
                             nullptr,
                             0.0,
                             -1,
-                            -1};
+                            -1,
+                            flags};
     if (host_ && ARCMAS_HOST_HAS(host_, call_llm2)) {
       reply.reason = ARCMAS_LLM_REASON_NONE;
       host_->call_llm2(host_->ctx, backend.c_str(), request_json.c_str(), &reply);

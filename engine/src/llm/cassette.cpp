@@ -248,12 +248,15 @@ Cassette::Writer::Writer(const std::filesystem::path& path, ResumeGate* resume, 
 Cassette::Writer::~Writer() = default;
 
 void Cassette::Writer::write(std::string& line, const nlohmann::json& request, std::size_t request_at,
-                             std::size_t request_size, bool recorded) {
+                             std::size_t request_size, bool recorded, std::optional<std::size_t> hash_at) {
+  const BackgroundLineWriter::LineHash hash{hash_at.value_or(0), request_at, request_size};
   if (deduplicate_) {
+    // Compacting moves the request: the router hashes it itself then.
+    if (hash_at) throw std::logic_error("a deduplicated cassette's line must carry its request_hash");
     const nlohmann::json compacted = messages_.compact(request);
     if (!recorded) line.replace(request_at, request_size, compacted.dump());
   }
-  out_->line(line);
+  out_->line(line, hash_at ? &hash : nullptr);
 }
 
 void Cassette::Writer::hand_over(bool batch) { out_->hand_over(batch); }

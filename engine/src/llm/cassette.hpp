@@ -100,9 +100,12 @@ class Cassette {
      *  [@p request_at, +@p request_size). Deduplicating, the request is
      *  compacted in the order lines are written; a @p recorded line (the
      *  killed run's, already compacted) is written as it is but still
-     *  enters the table, so the table is the one a reader builds. */
+     *  enters the table, so the table is the one a reader builds. With
+     *  @p hash_at, the line's request_hash is 64 placeholder characters
+     *  there, to be the request's SHA-256: filled in on the writer's
+     *  thread (BackgroundLineWriter::LineHash); never when deduplicating. */
     void write(std::string& line, const nlohmann::json& request, std::size_t request_at, std::size_t request_size,
-               bool recorded);
+               bool recorded, std::optional<std::size_t> hash_at = std::nullopt);
     /** Pass the lines written so far on to the file's writer thread,
      *  without waiting for them to reach the file; with @p batch, only once
      *  they make a batch (BackgroundLineWriter::hand_over). */

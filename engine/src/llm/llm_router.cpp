@@ -30,6 +30,10 @@ const char* caller_key(LlmCallerKind kind) {
 
 /** How much of an over-size answer the cassette keeps. */
 constexpr std::size_t kTooLargeKeptBytes = 4096;
+// A request_hash the cassette's writer thread fills in: 64 characters, as
+// the hex digest that takes its place.
+constexpr std::string_view kHashPlaceholder = "0000000000000000000000000000000000000000000000000000000000000000";
+static_assert(kHashPlaceholder.size() == 64);
 
 /** At most @p n bytes of @p s, not cutting a UTF-8 sequence in two. */
 std::string utf8_prefix(const std::string& s, std::size_t n) {
@@ -149,7 +153,7 @@ void LlmRouter::begin_window(SimTime t) {
   window_start_ = std::chrono::steady_clock::now();
 }
 
-int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const std::string& request,
+int32_t LlmRouter::call(std::size_t caller, const std::string& backend, std::string_view request,
                         arcmas_llm_reply2* reply) {
   Slot& slot = slots_.at(caller);
   slot.text.clear();
@@ -204,7 +208,14 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     canonical.emplace(parsed);
   }
   RequestText& text = *canonical;
-  slot.hash = sha256_hex(text.canonical());  // the engine's, with the CPU's SHA instructions
+  // The engine's SHA-256, with the CPU's SHA instructions. A caller that
+  // does not read the reply's hash (ARCMAS_LLM_CALL_HASH_UNREAD) gets ""
+  // when nothing here needs the hash: the cassette's writer thread then
+  // takes it, and without a cassette nobody does.
+  const bool hash_unread = ARCMAS_LLM_REPLY2_HAS(reply->struct_size, call_flags) &&
+                           (reply->call_flags & ARCMAS_LLM_CALL_HASH_UNREAD) != 0;
+  const bool hash_later = hash_unread && !needs_tree;
+  if (!hash_later) slot.hash = sha256_hex(text.canonical());
 
   // Resuming: a call the killed run recorded is answered from its record,
   // and its cassette line is the recorded one.
@@ -226,7 +237,7 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
       std::lock_guard<std::mutex> lock(mutex_);
       calls_sent_ += reply->attempts;
       count_use(backend, 0.0, r->prompt_tokens, r->cached_tokens);
-      slot.cassette_lines.push_back(PendingLine{r->line, std::move(parsed), 0, 0, true});
+      slot.cassette_lines.push_back(PendingLine{r->line, std::move(parsed), 0, 0, true, std::nullopt});
       return finish(r->status);
     }
   }
@@ -291,14 +302,17 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
   const bool name_reason =
       status == ARCMAS_ERROR && coded && (too_large || sdk::llm::classify_error(slot.error) != *coded);
 
-  const std::string request_text = text.take_canonical();
+  const std::string_view request_text = text.canonical();
   JsonLine line;
+  line.reserve(request_text.size() + slot.text.size() + slot.error.size() + 512);
   line.number("t", to_seconds(window_t_))
       .string(caller_key(slot.kind), slot.name)
       .string("backend", backend)
       // Replaying, the plugin the document names: the one that answered then.
-      .string("plugin", it->second.instance ? it->second.instance->plugin_name() : it->second.plugin)
-      .string("request_hash", slot.hash)
+      .string("plugin", it->second.instance ? it->second.instance->plugin_name() : it->second.plugin);
+  // Where the hash's hex digits go when the writer thread fills them in.
+  const std::size_t hash_at = line.size() + std::string_view(",\"request_hash\":\"").size();
+  line.string("request_hash", hash_later ? std::string_view(kHashPlaceholder) : std::string_view(slot.hash))
       .raw("request", request_text)
       .string("response", slot.text)
       .string("status", status == ARCMAS_OK ? "ok" : (status == ARCMAS_FATAL ? "fatal" : "error"))
@@ -319,8 +333,9 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, const st
     calls_sent_ += attempts;
     count_use(backend, wall_s, prompt_tokens, cached_tokens);
     if (may_block(backend)) window_may_block_ = true;
-    PendingLine pending{line.str(), std::move(parsed), 0, request_text.size(), false};
+    PendingLine pending{std::move(line).take(), std::move(parsed), 0, request_text.size(), false, std::nullopt};
     pending.request_at = pending.line.find(",\"request\":") + 11;
+    if (hash_later) pending.hash_at = hash_at;
     slot.cassette_lines.push_back(std::move(pending));
   }
   return finish(status);
@@ -331,7 +346,8 @@ void LlmRouter::end_window() {
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& s : slots_) {
     if (cassette_)
-      for (auto& l : s.cassette_lines) cassette_->write(l.line, l.request, l.request_at, l.request_size, l.recorded);
+      for (auto& l : s.cassette_lines)
+        cassette_->write(l.line, l.request, l.request_at, l.request_size, l.recorded, l.hash_at);
     s.cassette_lines.clear();
   }
   // The window's lines go to the cassette's writer thread; the simulation

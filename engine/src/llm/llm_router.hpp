@@ -120,7 +120,7 @@ class LlmRouter {
   /** Answer @p caller's request through @p backend. Thread-safe across
    *  callers. The reply's strings stay valid until the caller's next call;
    *  a failed reply carries its reason as a code. */
-  int32_t call(std::size_t caller, const std::string& backend, const std::string& request,
+  int32_t call(std::size_t caller, const std::string& backend, std::string_view request,
                arcmas_llm_reply2* reply);
 
   /** Requests sent to servers, retries included. */
@@ -173,6 +173,7 @@ class LlmRouter {
     nlohmann::json request;
     std::size_t request_at{0}, request_size{0};  // where the request's text is in line
     bool recorded{false};                        // resuming: the killed run's line, already compacted
+    std::optional<std::size_t> hash_at;          // its request_hash is a placeholder there, to fill in
   };
 
   struct Slot {

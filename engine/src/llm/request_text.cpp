@@ -37,7 +37,8 @@ RequestText::RequestText(const nlohmann::json& request) {
 
 RequestText RequestText::of_canonical(std::string_view text, const std::vector<sdk::JsonMember>& members) {
   RequestText r;
-  r.text_.assign(text);
+  r.borrowed_text_ = text;
+  r.borrowed_ = true;
   // Before the first key that sorts after "timeout_s", else before the '}'.
   const auto after = std::find_if(members.begin(), members.end(),
                                   [](const sdk::JsonMember& m) { return m.key > std::string_view(kTimeoutKey); });
@@ -53,7 +54,7 @@ RequestText RequestText::of_canonical(std::string_view text, const std::vector<s
 std::string RequestText::with_timeout(double timeout_s) const {
   std::string number;
   sdk::append_dumped_number(number, timeout_s);
-  const std::string_view text(text_);
+  const std::string_view text = canonical();
   std::string out;
   out.reserve(text.size() + number.size() + 16);
   out += text.substr(0, insert_at_);

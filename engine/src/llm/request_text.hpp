@@ -22,18 +22,20 @@ class RequestText {
   /** @p request: a JSON object with no top-level "timeout_s". */
   explicit RequestText(const nlohmann::json& request);
   /** From a text that is canonical already (sdk::is_canonical_json) and an
-   *  object without "timeout_s", whose top-level @p members the check gave. */
+   *  object without "timeout_s", whose top-level @p members the check gave.
+   *  The text is not copied: it must outlive the RequestText. */
   static RequestText of_canonical(std::string_view text, const std::vector<sdk::JsonMember>& members);
 
   /** The canonical text: compact, keys sorted. */
-  const std::string& canonical() const { return text_; }
-  std::string take_canonical() { return std::move(text_); }
+  std::string_view canonical() const { return borrowed_ ? borrowed_text_ : std::string_view(text_); }
   /** The canonical text with "timeout_s": @p timeout_s added. */
   std::string with_timeout(double timeout_s) const;
 
  private:
   RequestText() = default;
-  std::string text_;
+  std::string text_;                 // the text written here, or
+  std::string_view borrowed_text_;   // the caller's canonical text
+  bool borrowed_{false};
   std::size_t insert_at_{1};   // where the "timeout_s" member goes
   bool before_member_{false};  // a member follows it (else it is the last)
 };

@@ -1,5 +1,7 @@
 #include "output/background_line_writer.hpp"
 
+#include <stdexcept>
+
 namespace arcmas {
 
 namespace {
@@ -36,10 +38,28 @@ BackgroundLineWriter::~BackgroundLineWriter() {
   thread_.join();
 }
 
-void BackgroundLineWriter::line(std::string_view text) {
+void BackgroundLineWriter::fill(std::string& text, const LineHash& hash) {
+  const std::string hex = sha256_hex(std::string_view(text).substr(hash.of, hash.size));
+  text.replace(hash.at, hex.size(), hex);
+}
+
+void BackgroundLineWriter::line(std::string_view text, const LineHash* hash) {
+  if (hash && (hash->at > text.size() || text.size() - hash->at < 64 || hash->of > text.size() ||
+               text.size() - hash->of < hash->size))
+    throw std::logic_error("BackgroundLineWriter: a line's hash lies outside it");
   if (!threaded()) {
-    file_.line(text);
+    if (!hash) {
+      file_.line(text);
+      return;
+    }
+    std::string filled(text);
+    fill(filled, *hash);
+    file_.line(filled);
     return;
+  }
+  if (hash) {
+    const std::size_t base = current_.text.size();
+    current_.hashes.push_back(LineHash{base + hash->at, base + hash->of, hash->size});
   }
   current_.text.append(text);
   current_.text.push_back('\n');
@@ -119,6 +139,7 @@ void BackgroundLineWriter::work() {
     if (!failed) {
       // After an error nothing more is written, so the file keeps no gap.
       try {
+        for (const LineHash& h : batch.hashes) fill(batch.text, h);
         const std::string_view text = batch.text;
         std::size_t begin = 0;
         if (file_.compressed()) {
@@ -140,6 +161,7 @@ void BackgroundLineWriter::work() {
     }
     batch.text.clear();
     batch.ends.clear();
+    batch.hashes.clear();
     lock.lock();
     spare_.push_back(std::move(batch));
     busy_ = false;

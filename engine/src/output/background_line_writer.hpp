@@ -14,11 +14,14 @@
 //
 // What is on disk trails the last hand-over by the buffers still queued
 // (the trajectory's writer trails by more), and the last window by the
-// batch being filled; flush() waits for them. A
-// buffers still queued (the trajectory's writer trails by more); flush()
-// waits for them. A
-// killed run therefore leaves whole lines up to some hand-over, and at
-// worst a torn last line, as LineWriter does. A write error of the thread
+// batch being filled; flush() waits for them. A killed run therefore leaves
+// whole lines up to some hand-over, and at worst a torn last line, as
+// LineWriter does.
+//
+// A line may leave a SHA-256 of part of itself to the thread (LineHash):
+// 64 placeholder characters the thread overwrites with the hex digest
+// before the line is hashed into the file or written, so what is on disk
+// is the line the caller would have written with the digest in place. A write error of the thread
 // is thrown, as it was thrown there, by the caller's next hand-over,
 // flush() or close().
 //
@@ -53,8 +56,16 @@ class BackgroundLineWriter {
   BackgroundLineWriter(const BackgroundLineWriter&) = delete;
   BackgroundLineWriter& operator=(const BackgroundLineWriter&) = delete;
 
-  /** Append @p line and a newline to the current buffer. */
-  void line(std::string_view line);
+  /** A SHA-256 a line leaves to the thread: the hex digest of its @c size
+   *  bytes from @c of goes over the 64 characters at @c at (offsets in the
+   *  line; the two spans do not overlap). */
+  struct LineHash {
+    std::size_t at{0}, of{0}, size{0};
+  };
+
+  /** Append @p line and a newline to the current buffer; with @p hash, the
+   *  digest is filled in before the line reaches the file. */
+  void line(std::string_view line, const LineHash* hash = nullptr);
   /** End a window: the current buffer goes to the thread, without waiting
    *  for the disk (inline: the file is flushed). With @p batch, only once it
    *  holds a batch: for lines a killed run loses nothing by, as resuming
@@ -73,7 +84,9 @@ class BackgroundLineWriter {
   struct Batch {
     std::string text;
     std::vector<std::size_t> ends;  // offsets in text; a compressed file is flushed at each
+    std::vector<LineHash> hashes;   // offsets in text: digests still to fill in
   };
+  static void fill(std::string& text, const LineHash& hash);
   void queue_current();
   void rethrow();  // the thread's first error, with mutex_ not held
   void work();

@@ -61,6 +61,15 @@ class JsonLine {
     first_ = false;
     return *this;
   }
+  /** The bytes written so far (the line is not closed). */
+  std::size_t size() const { return text_.size(); }
+  /** Room for a line of @p bytes, so that it grows without copies. */
+  void reserve(std::size_t bytes) { text_.reserve(bytes); }
+  /** The finished line, moved out (the JsonLine is done with). */
+  std::string take() && {
+    str();
+    return std::move(text_);
+  }
   /** The finished line. */
   const std::string& str() {
     if (!closed_) {

@@ -182,7 +182,7 @@ int32_t PluginInstance::host_call_llm2(void* ctx, const char* backend, const cha
       reply->error = "no LLM backends are configured";
       return ARCMAS_ERROR;
     }
-    return self->llm_(backend ? backend : "", request ? request : "", reply);
+    return self->llm_(backend ? backend : "", request ? std::string_view(request) : std::string_view(), reply);
   } catch (...) {
     reply->status = ARCMAS_ERROR;
     reply->reason = ARCMAS_LLM_REASON_TRANSPORT;
@@ -438,7 +438,7 @@ nlohmann::json SupervisorInstance::counters() const {
 
 arcmas_llm_reply2 LlmInstance::complete(const std::string& request) const {
   arcmas_llm_reply2 reply{sizeof(arcmas_llm_reply2), ARCMAS_ERROR, ARCMAS_LLM_REASON_NONE, "", "", 0.0, 0, nullptr,
-                          "", 0.0, -1, -1};
+                          "", 0.0, -1, -1, 0};
   if (vt_.complete2) {
     vt_.complete2(handle_, request.c_str(), &reply);
   } else {

@@ -26,7 +26,7 @@
 namespace arcmas {
 
 /** Answers a plugin's request to call an LLM backend by name. */
-using LlmCallFn = std::function<int32_t(const std::string& backend, const std::string& request,
+using LlmCallFn = std::function<int32_t(const std::string& backend, std::string_view request,
                                         arcmas_llm_reply2* reply)>;
 
 class PluginInstance {

@@ -419,6 +419,8 @@ void Assembly::build_agents(Document& doc, PluginLoader& loader) {
                               {"period_s", to_seconds(c.period)},
                               {"sample_period_s", to_seconds(config.sample_period)},
                               {"initial_u", initial_commands[a.mv]},
+                              // RunDirectory keeps agent records unless the level is metrics.
+                              {"records", config.outputs.level != OutputConfig::Level::metrics},
                               {"seed", config.seed},
                               {"prompts", prompts.context()},
                               {"dir", declaring_dir(doc, c.pointer)}};
@@ -651,7 +653,7 @@ void Assembly::build_metrics(Document& doc, bool scenario_only) {
 
 LlmCallFn Assembly::llm_caller(LlmCallerKind kind, const std::string& name) {
   const std::size_t caller = router->add_caller(kind, name);
-  return [this, caller](const std::string& backend, const std::string& request, arcmas_llm_reply2* reply) {
+  return [this, caller](const std::string& backend, std::string_view request, arcmas_llm_reply2* reply) {
     return router->call(caller, backend, request, reply);
   };
 }

@@ -1,6 +1,7 @@
 #include "emulated.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include "arcmas/toolkit/band_mode.hpp"
 #include "arcmas/toolkit/bounded_json.hpp"
 #include "arcmas/toolkit/canonical_json.hpp"
+#include "arcmas/toolkit/dumped_json.hpp"
 #include "emulated_schema.hpp"
 #include "arcmas/toolkit/request_hash.hpp"
 #include "monolith_answer.hpp"
@@ -45,24 +47,46 @@ double rate(const sdk::Params& p, const std::string& key) {
   return r;
 }
 
-nlohmann::ordered_json answer(const std::string& mode, int intensity, const std::string& why) {
-  nlohmann::ordered_json a;
-  a["mode"] = mode;
-  a["intensity"] = intensity;
-  a["rationale"] = std::string(kTag) + why;
-  return a;
+/** An operator answer, written as a model writes it: mode, intensity,
+ *  rationale and, for Lever C, u_target, in that order. */
+struct Answer {
+  std::string mode;
+  int intensity{0};
+  std::string rationale;
+  std::optional<double> u_target;
+
+  /** The answer as JSON text, byte for byte what nlohmann::ordered_json's
+   *  dump() writes for these members in this order. */
+  std::string text() const {
+    std::string out = "{\"mode\":";
+    sdk::append_quoted_json(out, mode);
+    out += ",\"intensity\":";
+    out += std::to_string(intensity);
+    out += ",\"rationale\":";
+    sdk::append_quoted_json(out, rationale);
+    if (u_target) {
+      out += ",\"u_target\":";
+      sdk::append_dumped_number(out, *u_target);
+    }
+    out += '}';
+    return out;
+  }
+};
+
+Answer answer(const std::string& mode, int intensity, const std::string& why) {
+  return Answer{mode, intensity, std::string(kTag) + why, std::nullopt};
 }
 
 /** Lever C: u_target at @p fraction of the way from u_idle to u_saturate,
  *  when the request asks for one and gives both ends. */
-void add_target(nlohmann::ordered_json& a, const EmulatedBackend::Reading& r, double fraction) {
+void add_target(Answer& a, const EmulatedBackend::Reading& r, double fraction) {
   if (!r.continuous_target || !r.u_idle || !r.u_saturate) return;
   const double f = std::min(std::max(fraction, 0.0), 1.0);
-  a["u_target"] = *r.u_idle + f * (*r.u_saturate - *r.u_idle);
+  a.u_target = *r.u_idle + f * (*r.u_saturate - *r.u_idle);
 }
 
-/** The fault-free answer as a JSON object. */
-nlohmann::ordered_json clean_answer(const EmulatedBackend::Reading& r) {
+/** The fault-free answer. */
+Answer clean_answer(const EmulatedBackend::Reading& r) {
   if (r.oscillating && *r.oscillating) {
     auto a = answer("ACTIVE", 50, "oscillating; hold a moderate action.");
     add_target(a, r, 0.5);
@@ -127,7 +151,7 @@ EmulatedBackend::Reading EmulatedBackend::read_context(const nlohmann::json& req
 }
 
 std::string EmulatedBackend::answer_text(const Reading& reading) {
-  return clean_answer(reading).dump();
+  return clean_answer(reading).text();
 }
 
 double EmulatedBackend::draw(const std::string& hash_hex) const {
@@ -152,34 +176,91 @@ namespace {
 /** The request as the answer reads it, and the hash of its context when
  *  that is known already. Every answer reads the request's context alone,
  *  so of a canonical request (the host sends one) with a context only that
- *  member is parsed, not the prompt of several kilobytes beside it, and its
- *  text is the canonical one its hash is taken of; any other request is
- *  parsed whole. */
+ *  member is scanned, not the prompt of several kilobytes beside it, and its
+ *  text is the canonical one its hash is taken of; an operator's context is
+ *  then read straight from its members' text (`reading`), without a tree.
+ *  Any other request is parsed (`request`). */
 struct Readable {
-  nlohmann::json request;
-  std::string context_hash;  // empty: not known yet
+  std::optional<EmulatedBackend::Reading> reading;  // read from a canonical operator context
+  nlohmann::json request;                           // otherwise: the request as parsed
+  std::string context_hash;                         // empty: not known yet
 };
+
+/** What a number member read as: not a number, a finite double, or a
+ *  number from_chars does not read to a finite double (out of range),
+ *  which only the tree's parse can judge. */
+struct NumberRead {
+  bool number{false};
+  std::optional<double> value;
+};
+
+/** @p value, the text of a JSON value from a canonical scan: as a double
+ *  when it is a number, the double nlohmann::json's parse and get<double>()
+ *  give (both round to nearest; the scan takes no integer "-0", which
+ *  parses to +0 as an integer). */
+NumberRead read_number(std::string_view value) {
+  if (value.empty() || !(value.front() == '-' || (value.front() >= '0' && value.front() <= '9'))) return {};
+  double v = 0;
+  const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+  if (ec != std::errc() || end != value.data() + value.size() || !std::isfinite(v)) return {true, std::nullopt};
+  return {true, v};
+}
+
+/** The values read_context() reads, straight from the members @p inner of
+ *  a context object that a canonical scan took: a canonical string is one
+ *  of the three modes only when its text is that mode in quotes (a
+ *  canonical string escapes no letter), a boolean is the word. Nothing
+ *  when a number is out of a double's range: the tree then decides. */
+std::optional<EmulatedBackend::Reading> read_members(const std::vector<sdk::JsonMember>& inner) {
+  EmulatedBackend::Reading r;
+  bool readable = true;
+  auto number = [&readable](std::string_view value) {
+    const NumberRead n = read_number(value);
+    if (n.number && !n.value) readable = false;
+    return n.value;
+  };
+  for (const auto& c : inner) {
+    if (c.key == "recommended_mode") {
+      for (std::string_view quoted : {"\"IDLE\"", "\"ACTIVE\"", "\"SATURATED\""})
+        if (c.value == quoted) r.mode = std::string(quoted.substr(1, quoted.size() - 2));
+    } else if (c.key == "alpha") {
+      r.alpha = number(c.value);
+    } else if (c.key == "oscillating") {
+      if (c.value == "true" || c.value == "false") r.oscillating = c.value == "true";
+    } else if (c.key == "continuous_target") {
+      r.continuous_target = c.value == "true";
+    } else if (c.key == "u_idle") {
+      r.u_idle = number(c.value);
+    } else if (c.key == "u_saturate") {
+      r.u_saturate = number(c.value);
+    }
+  }
+  if (!readable) return std::nullopt;
+  return r;
+}
 
 /** A request's context, @p text (its members @p inner when @p canonical),
  *  as the answer reads it: of an operator's only the members the answer
- *  reads are parsed (the mode, alpha and flag, and Lever C's target with
- *  the ends it lies between). A supervisor's or a monolith's ("kind") is
- *  parsed whole, as is one with a "timeout_s" of its own, which its hash
- *  leaves out. */
+ *  reads (the mode, alpha and flag, and Lever C's target with the ends it
+ *  lies between). A supervisor's or a monolith's ("kind") is parsed whole,
+ *  as is one with a "timeout_s" of its own, which its hash leaves out. */
 Readable readable_context(std::string_view text, const std::vector<sdk::JsonMember>& inner, bool canonical,
                           bool hash_context) {
-  nlohmann::json context = nlohmann::json::object();
   bool whole = !canonical || text.front() != '{';
-  for (const auto& c : inner) {
+  for (const auto& c : inner)
     if (c.key == "kind" || c.key == "timeout_s") whole = true;
-    if (c.key == "alpha" || c.key == "oscillating" || c.key == "recommended_mode" ||
-        c.key == "continuous_target" || c.key == "u_idle" || c.key == "u_saturate")
-      context[std::string(c.key)] = sdk::parse_bounded_json(c.value);
+  Readable r;
+  if (!whole) {
+    r.reading = read_members(inner);
+    whole = !r.reading;
   }
-  if (whole) context = sdk::parse_bounded_json(text);
-  Readable r{nlohmann::json{{"context", std::move(context)}}, {}};
-  const auto& c = r.request.at("context");
-  if (hash_context && (!c.is_object() || !c.contains("timeout_s"))) r.context_hash = llm_request::sha256_hex(text);
+  if (whole) {
+    r.request = nlohmann::json{{"context", sdk::parse_bounded_json(text)}};
+    const auto& c = r.request.at("context");
+    if (hash_context && (!c.is_object() || !c.contains("timeout_s"))) r.context_hash = llm_request::sha256_hex(text);
+  } else if (hash_context) {
+    r.context_hash = llm_request::sha256_hex(text);
+  }
   return r;
 }
 
@@ -190,7 +271,11 @@ Readable readable_request(const std::string& request_json, bool hash_context) {
   std::vector<sdk::JsonMember> inner;
   if (std::string_view(request_json).starts_with(kHead)) {
     const std::string_view rest = std::string_view(request_json).substr(kHead.size() - 1);
-    if (const std::size_t n = sdk::canonical_json_prefix(rest, &inner); n > 0)
+    // The digits of a real are checked only where the context is hashed:
+    // its values read the same whatever their form.
+    if (const std::size_t n = hash_context ? sdk::canonical_json_prefix(rest, &inner)
+                                           : sdk::canonical_json_prefix_any_reals(rest, &inner);
+        n > 0)
       return readable_context(rest.substr(0, n), inner, true, hash_context);
   }
   std::vector<sdk::JsonMember> members;
@@ -200,7 +285,7 @@ Readable readable_request(const std::string& request_json, bool hash_context) {
         const bool canonical = m.value.front() == '{' && sdk::is_canonical_json(m.value, &inner);
         return readable_context(m.value, inner, canonical, hash_context);
       }
-  return Readable{sdk::parse_bounded_json(request_json), {}};
+  return Readable{std::nullopt, sdk::parse_bounded_json(request_json), {}};
 }
 
 }  // namespace
@@ -212,31 +297,24 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
   const bool faults = timeout_ + malformed_ + schema_ + wrong_mode_ > 0;
   const Readable readable = readable_request(request_json, faults);
   const nlohmann::json& request = readable.request;
-  // A supervisor's request is answered by its own rules (supervisor_answer.hpp).
-  if (emulated::is_supervisor_request(request)) {
-    Reply r;
-    r.attempts = 1;
-    r.latency_s = latency_s_;
-    if (auto text = emulated::supervisor_answer(request, r.error)) {
-      r.ok = true;
-      r.text = *text;
-    } else {
-      r.reason = sdk::llm::kTransport;  // no answer could be made: counted as no exchange
+  // A supervisor's request is answered by its own rules (supervisor_answer.hpp),
+  // a monolithic controller's by its own (monolith_answer.hpp); a context
+  // read from its members has no "kind" and is an operator's.
+  if (!readable.reading) {
+    const bool supervisor = emulated::is_supervisor_request(request);
+    if (supervisor || emulated::is_monolith_request(request)) {
+      Reply r;
+      r.attempts = 1;
+      r.latency_s = latency_s_;
+      if (auto text = supervisor ? emulated::supervisor_answer(request, r.error)
+                                 : emulated::monolith_answer(request, r.error)) {
+        r.ok = true;
+        r.text = *text;
+      } else {
+        r.reason = sdk::llm::kTransport;  // no answer could be made: counted as no exchange
+      }
+      return r;
     }
-    return r;
-  }
-  // So is a monolithic controller's (monolith_answer.hpp).
-  if (emulated::is_monolith_request(request)) {
-    Reply r;
-    r.attempts = 1;
-    r.latency_s = latency_s_;
-    if (auto text = emulated::monolith_answer(request, r.error)) {
-      r.ok = true;
-      r.text = *text;
-    } else {
-      r.reason = sdk::llm::kTransport;  // no answer could be made: counted as no exchange
-    }
-    return r;
   }
   // The fault draw, like the answer, comes from the request's context only:
   // neither the wording of a template nor the host's timeout_s moves it.
@@ -244,7 +322,7 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
   const std::string hash = !faults                         ? std::string()
                            : !readable.context_hash.empty() ? readable.context_hash
                                                             : llm_request::request_hash_of(has_context ? request.at("context") : request);
-  const Reading reading = read_context(request);
+  const Reading reading = readable.reading ? *readable.reading : read_context(request);
   auto a = clean_answer(reading);
 
   Reply r;
@@ -253,7 +331,7 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
   r.latency_s = latency_s_;
   switch (faults ? fault_for(hash) : Fault::none) {
     case Fault::none:
-      r.text = a.dump();
+      r.text = a.text();
       break;
     case Fault::timeout:
       r.ok = false;
@@ -262,21 +340,16 @@ sdk::LlmBackend::Reply EmulatedBackend::complete(const std::string& request_json
       break;
     case Fault::malformed:
       // Cut off inside the mode string, as a truncated generation would be.
-      r.text = "{\"mode\": \"" + a["mode"].get<std::string>().substr(0, 3);
+      r.text = "{\"mode\": \"" + a.mode.substr(0, 3);
       break;
-    case Fault::schema: {
-      nlohmann::ordered_json bad;
-      bad["mode"] = "HIGH";
-      bad["intensity"] = 3;
-      bad["rationale"] = std::string(kTag) + "fault injected: schema violation.";
-      r.text = bad.dump();
+    case Fault::schema:
+      r.text = Answer{"HIGH", 3, std::string(kTag) + "fault injected: schema violation.", std::nullopt}.text();
       break;
-    }
     case Fault::wrong_mode: {
-      const std::string rule = a["mode"].get<std::string>();
-      a["mode"] = opposite_mode(rule);
-      a["rationale"] = std::string(kTag) + "fault injected: wrong mode (the rule says " + rule + ").";
-      r.text = a.dump();
+      const std::string rule = a.mode;
+      a.mode = opposite_mode(rule);
+      a.rationale = std::string(kTag) + "fault injected: wrong mode (the rule says " + rule + ").";
+      r.text = a.text();
       break;
     }
   }

@@ -77,6 +77,10 @@ LlmOperator::LlmOperator(const sdk::Params& params, const sdk::Context& context,
   guard_ = params.boolean("guard", true);
   hysteresis_ = rule::hysteresis_of(params, id_.law.pb);
   continuous_target_ = params.boolean("continuous_target", false);
+  // The reply's request_hash goes only into record(): without records the
+  // host need not hand it over (it hashes the request off the simulation
+  // thread for the cassette instead).
+  if (!context.records_kept()) call_flags_ = ARCMAS_LLM_CALL_HASH_UNREAD;
   // A placeholder without a spec prints a value as the plant formats its
   // signal (poll_context.hpp). u_idle is the previous request of an agent
   // that has not yet proposed (rule_law.hpp).
@@ -328,7 +332,7 @@ sdk::Proposal LlmOperator::propose(const sdk::Observation& obs) {
   r += schema_text_;
   r += ",\"schema_name\":\"operator_output\"}";
   ++llm_polls_;
-  const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_);
+  const arcmas_llm_reply2 reply = host_.call_llm(backend_, last_request_, call_flags_);
   // The reply's strings live only until the next call: copy them now.
   const std::string text = reply.text ? reply.text : "";
   const std::string error = reply.error ? reply.error : "";

@@ -129,6 +129,7 @@ class LlmOperator : public sdk::Operator {
   bool guard_{true};
   double hysteresis_{0.0};         // Lever C: margin of the mode transitions [CV units], 0 = off
   bool continuous_target_{false};  // Lever C: the answer's u_target is the request
+  uint32_t call_flags_{0};         // ARCMAS_LLM_CALL_HASH_UNREAD when no record is kept
   nlohmann::json schema_json_;
   bool custom_schema_{false};  // output_schema names a file: every answer is validated against it
   std::unique_ptr<valijson::Schema> schema_;

@@ -43,7 +43,10 @@ namespace detail {
 
 class CanonicalScan {
  public:
-  explicit CanonicalScan(std::string_view text) : p_(text.data()), end_(text.data() + text.size()) {}
+  /** With @p real_digits false, a real number is only checked to be a JSON
+   *  number, not to be the digits dump() writes for it. */
+  explicit CanonicalScan(std::string_view text, bool real_digits = true)
+      : p_(text.data()), end_(text.data() + text.size()), real_digits_(real_digits) {}
 
   bool document(std::vector<JsonMember>* members) {
     if (static_cast<std::size_t>(end_ - p_) > kMaxJsonBytes) return false;
@@ -204,16 +207,20 @@ class CanonicalScan {
     } else {
       while (p_ != end_ && *p_ >= '0' && *p_ <= '9') ++p_;
     }
+    const std::size_t whole_digits = static_cast<std::size_t>(p_ - digits);
     bool real = false;
+    bool point_zero = false;  // the fraction is ".0"
+    bool exponent = false;
     if (p_ != end_ && *p_ == '.') {
       real = true;
       ++p_;
       const char* f = p_;
       while (p_ != end_ && *p_ >= '0' && *p_ <= '9') ++p_;
       if (p_ == f) return false;
+      point_zero = p_ - f == 1 && *f == '0';
     }
     if (p_ != end_ && (*p_ == 'e' || *p_ == 'E')) {
-      real = true;
+      real = exponent = true;
       ++p_;
       if (p_ != end_ && (*p_ == '+' || *p_ == '-')) ++p_;
       const char* e = p_;
@@ -227,6 +234,10 @@ class CanonicalScan {
       const std::size_t n = static_cast<std::size_t>(p_ - digits);
       return n <= 18 && !(n == 1 && *digits == '0' && begin != digits);
     }
+    // A whole number of at most 15 digits and ".0" is how dump() writes
+    // that number (exact in a double; append_dumped_number's rule): no
+    // need to read it and write it back.
+    if (!real_digits_ || (point_zero && !exponent && whole_digits <= 15)) return true;
     double v = 0;
     const auto [end, ec] = std::from_chars(begin, p_, v);
     if (ec != std::errc() || end != p_) return false;
@@ -237,6 +248,7 @@ class CanonicalScan {
 
   const char* p_;
   const char* end_;
+  bool real_digits_{true};
   std::size_t values_{0};
   std::vector<JsonMember>* members_{nullptr};
 };
@@ -258,6 +270,17 @@ inline bool is_canonical_json(std::string_view text, std::vector<JsonMember>* me
 inline std::size_t canonical_json_prefix(std::string_view text, std::vector<JsonMember>* members = nullptr) {
   if (members) members->clear();
   return detail::CanonicalScan(text).prefix(members);
+}
+
+/** As canonical_json_prefix(), but the digits of a real number are not
+ *  checked against what dump() writes (only that it is a JSON number):
+ *  for a reader that wants the members and their values, which the digits
+ *  give whatever their form, and not the canonical text (to hash it, say).
+ *  Integers are held to the canonical rule still (no "-0", which reads as
+ *  a different double than it parses to). */
+inline std::size_t canonical_json_prefix_any_reals(std::string_view text, std::vector<JsonMember>* members = nullptr) {
+  if (members) members->clear();
+  return detail::CanonicalScan(text, false).prefix(members);
 }
 
 }  // namespace arcmas::sdk

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstddef>
 #include <string>
@@ -30,6 +31,20 @@ namespace arcmas::sdk {
 inline void append_dumped_number(std::string& out, double v) {
   if (!std::isfinite(v)) {
     out += "null";
+    return;
+  }
+  if (v == 0) {
+    out += std::signbit(v) ? "-0.0" : "0.0";
+    return;
+  }
+  // A whole number below 1e15 is exact in a double, and dump() writes it as
+  // its integer digits and ".0" (dump() turns to exponents at 16 digits):
+  // written so here without the shortest-digits search.
+  if (std::fabs(v) < 1e15 && v == std::trunc(v)) {
+    char buf[24];
+    const auto r = std::to_chars(buf, buf + sizeof buf, static_cast<long long>(v));
+    out.append(buf, static_cast<std::size_t>(r.ptr - buf));
+    out += ".0";
     return;
   }
   char buf[64];

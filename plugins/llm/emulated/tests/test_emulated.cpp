@@ -354,3 +354,85 @@ TEST_CASE("Lever C: asked for a continuous target, the answer gives u_target at 
   CHECK(r.u_idle == std::optional<double>(100.0));
   CHECK(r.u_saturate == std::optional<double>(0.0));
 }
+
+TEST_CASE("a canonical context read from its text answers as the parsed context does") {
+  // dump() gives the canonical request the host sends, whose context the
+  // stand-in reads member by member; dump(2) gives the same request with
+  // white space, which it parses whole. Every context here must get the
+  // same answer text both ways, faults and Lever C's target included.
+  std::vector<json> contexts;
+  for (const char* mode : {"IDLE", "ACTIVE", "SATURATED", "HIGH", "idle", ""})
+    for (const json& alpha : {json(0.0), json(0.5), json(0.123456789012345), json(1), json(0), json(-0.0),
+                              json(1e-300), json(123456789012345678), json("0.5"), json(nullptr), json(true)})
+      for (const json& osc : {json(false), json(true), json(1), json("true")}) {
+        json c = context(mode, 0.0, false);
+        c["alpha"] = alpha;
+        c["oscillating"] = osc;
+        contexts.push_back(c);
+      }
+  for (const json& end : {json(0.0), json(-0.0), json(100), json(87.6543210987654), json("100"), json(false)}) {
+    json c = context("ACTIVE", 0.3, false);
+    c["continuous_target"] = true;
+    c["u_idle"] = end;
+    c["u_saturate"] = 100.0;
+    contexts.push_back(c);
+    c["u_saturate"] = end;
+    c["u_idle"] = 100.0;
+    contexts.push_back(c);
+    c["continuous_target"] = 1;
+    contexts.push_back(c);
+  }
+  json escaped = context("ACTIVE", 0.3, false);
+  escaped["recommended_mode"] = "ACT\"IVE";
+  contexts.push_back(escaped);
+  escaped["recommended_mode"] = "IDLE\n";
+  contexts.push_back(escaped);
+  json nested = context("ACTIVE", 0.3, false);
+  nested["recommended_mode"] = json{{"mode", "ACTIVE"}};
+  nested["alpha"] = json::array({0.3});
+  contexts.push_back(nested);
+
+  for (const json& params : {json::object(), json{{"fault_malformed", 0.2}, {"fault_schema", 0.2}, {"fault_wrong_mode", 0.2}}}) {
+    auto b = make(params, 3);
+    for (const json& c : contexts) {
+      const json req = request(c);
+      const auto canonical = b.complete(req.dump());
+      const auto parsed = b.complete(req.dump(2));
+      CHECK(canonical.ok == parsed.ok);
+      CHECK(canonical.text == parsed.text);
+      // And what it reads is what read_context reads from the tree.
+      const auto r = EmulatedBackend::read_context(req);
+      if (params.empty()) CHECK(canonical.text == EmulatedBackend::answer_text(r));
+    }
+  }
+}
+
+TEST_CASE("a context's reals in any form read as the parse reads them, out of range ones included") {
+  // Hand-written requests: the context's reals in forms dump() does not
+  // write, read without the tree, against the same request with white
+  // space, which is parsed whole. An out-of-range real is the parse's to
+  // judge either way.
+  auto b = make();
+  auto outcome = [&b](const std::string& text) {
+    try {
+      const auto r = b.complete(text);
+      return (r.ok ? "ok " : "error ") + r.text + r.error;
+    } catch (const std::exception& e) {
+      return std::string("threw ") + e.what();
+    }
+  };
+  std::size_t answered = 0;
+  for (const char* alpha : {"0.50", "5e-1", "1E0", "0.1000000000000000055511151231257827", "1e400", "-1e400",
+                            "1e-400", "-0.0", "12", "0.25"}) {
+    const std::string compact = std::string(R"({"context":{"alpha":)") + alpha +
+                                R"(,"continuous_target":true,"oscillating":false,"recommended_mode":"ACTIVE","u_idle":)" +
+                                alpha + R"(,"u_saturate":100.0},"messages":[]})";
+    std::string spaced = compact;
+    spaced.insert(1, " ");
+    INFO(compact);
+    const std::string fast = outcome(compact);
+    CHECK(fast == outcome(spaced));
+    if (fast.rfind("ok ", 0) == 0) ++answered;
+  }
+  CHECK(answered >= 7);
+}
