@@ -124,3 +124,16 @@ TEST_CASE("without a plant (an architecture validated alone) any signal is accep
   doc["plant_unknown"] = false;
   CHECK_THROWS(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, doc, "pi"));
 }
+
+TEST_CASE("an operator is told whether its record is kept, and without the key it is") {
+  auto doc = operator_context();
+  CHECK(Context(doc).records_kept());  // not said: kept, and the reply's hash is read
+  for (const bool kept : {true, false}) {
+    doc["records"] = kept;
+    CHECK_NOTHROW(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, doc, "llm"));
+    CHECK(Context(doc).records_kept() == kept);
+  }
+  doc["records"] = 0;
+  CHECK_THROWS(arcmas::check_host_context(ARCMAS_KIND_OPERATOR, doc, "llm"));
+  CHECK_THROWS_WITH(Context(doc).records_kept(), Contains("'records'"));
+}

@@ -145,7 +145,10 @@ class Context {
    *  read after its polls): false for a run with metrics-only outputs. An
    *  agent that reads a reply's request_hash only for its record may then
    *  pass ARCMAS_LLM_CALL_HASH_UNREAD. True when the host does not say. */
-  bool records_kept() const { return !(doc_.is_object() && doc_.contains("records") && doc_.at("records").is_boolean() && !doc_.at("records").get<bool>()); }
+  bool records_kept() const {
+    if (!doc_.is_object() || !doc_.contains("records")) return true;
+    return get<bool>("records");  // mistyped: an error naming the key
+  }
 
   /** The agents of the architecture, in declaration order. */
   std::vector<Agent> agents() const {
