@@ -167,8 +167,9 @@ typedef struct arcmas_llm_reply2 {
 
 /** A call_flags bit: the caller will not read this reply's request_hash,
  *  so the host may leave it "" and take the hash off the simulation thread
- *  (the cassette records it as always). An agent whose per-poll record the
- *  host does not keep (sdk::Context::records_kept() false) sets it. */
+ *  (the cassette records it as always). An agent that reads the hash only
+ *  for its per-poll record may set it when the host does not keep that
+ *  record (sdk::Context::records_kept() false), as the llm agent does. */
 #define ARCMAS_LLM_CALL_HASH_UNREAD 1u
 
 /** The size of arcmas_llm_reply2's first layout (up to @c request_hash):

@@ -49,10 +49,9 @@ class Host {
   /** Call the LLM backend @p backend; the reply's strings live until the
    *  next call. A failed reply always carries its reason as a code (see
    *  llm::reason_of): the host's, or, from a host that predates the codes,
-   *  the reason its error text names. */
-  /** Ask backend @p backend; @p flags are ARCMAS_LLM_CALL_* bits (e.g.
-   *  ARCMAS_LLM_CALL_HASH_UNREAD from a caller that never reads the
-   *  reply's request_hash). */
+   *  the reason its error text names. @p flags are ARCMAS_LLM_CALL_* bits
+   *  (ARCMAS_LLM_CALL_HASH_UNREAD from a caller that never reads the
+   *  reply's request_hash); a host that predates them ignores them. */
   arcmas_llm_reply2 call_llm(const std::string& backend, const std::string& request_json,
                              uint32_t flags = 0) const {
     arcmas_llm_reply2 reply{static_cast<uint32_t>(sizeof(arcmas_llm_reply2)),

@@ -214,7 +214,10 @@ int32_t LlmRouter::call(std::size_t caller, const std::string& backend, std::str
   // takes it, and without a cassette nobody does.
   const bool hash_unread = ARCMAS_LLM_REPLY2_HAS(reply->struct_size, call_flags) &&
                            (reply->call_flags & ARCMAS_LLM_CALL_HASH_UNREAD) != 0;
-  const bool hash_later = hash_unread && !needs_tree;
+  // Here the hash is read to resume (the killed run's record), to answer
+  // from a cassette and to compact a deduplicated line before it is written.
+  const bool hash_needed_here = recorded_ || it->second.cassette || (cassette_ && cassette_->deduplicates());
+  const bool hash_later = hash_unread && !hash_needed_here;
   if (!hash_later) slot.hash = sha256_hex(text.canonical());
 
   // Resuming: a call the killed run recorded is answered from its record,

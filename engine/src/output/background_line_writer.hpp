@@ -16,14 +16,13 @@
 // (the trajectory's writer trails by more), and the last window by the
 // batch being filled; flush() waits for them. A killed run therefore leaves
 // whole lines up to some hand-over, and at worst a torn last line, as
-// LineWriter does.
+// LineWriter does. A write error of the thread is thrown, as it was thrown
+// there, by the caller's next hand-over, flush() or close().
 //
 // A line may leave a SHA-256 of part of itself to the thread (LineHash):
 // 64 placeholder characters the thread overwrites with the hex digest
 // before the line is hashed into the file or written, so what is on disk
-// is the line the caller would have written with the digest in place. A write error of the thread
-// is thrown, as it was thrown there, by the caller's next hand-over,
-// flush() or close().
+// is the line the caller would have written with the digest in place.
 //
 // Resuming a killed run, the writer writes inline: the resume gate then
 // refuses a difference at the hand-over that produced it, before anything more
@@ -58,7 +57,8 @@ class BackgroundLineWriter {
 
   /** A SHA-256 a line leaves to the thread: the hex digest of its @c size
    *  bytes from @c of goes over the 64 characters at @c at (offsets in the
-   *  line; the two spans do not overlap). */
+   *  line; the caller keeps the two spans apart, or the digest would be of
+   *  the placeholder). */
   struct LineHash {
     std::size_t at{0}, of{0}, size{0};
   };

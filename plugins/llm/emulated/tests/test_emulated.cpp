@@ -436,3 +436,45 @@ TEST_CASE("a context's reals in any form read as the parse reads them, out of ra
   }
   CHECK(answered >= 7);
 }
+
+TEST_CASE("the answer's text is what nlohmann's ordered dump writes for its members") {
+  // The answer is written by hand: its bytes must be those that an
+  // ordered_json of mode, intensity, rationale and u_target dumps (the
+  // form the stand-in's answers always had), for every kind of answer.
+  std::vector<EmulatedBackend::Reading> readings;
+  for (const char* mode : {"IDLE", "ACTIVE", "SATURATED"})
+    for (double alpha : {0.0, 0.123456, 0.5, 0.995, 1.2, -0.3})
+      for (bool osc : {false, true})
+        for (bool target : {false, true}) {
+          EmulatedBackend::Reading r;
+          r.mode = mode;
+          r.alpha = alpha;
+          r.oscillating = osc;
+          r.continuous_target = target;
+          r.u_idle = 100.0;
+          r.u_saturate = alpha > 1 ? 1e-7 : 12.345678901234567;
+          readings.push_back(r);
+        }
+  readings.push_back({});  // every value missing
+  EmulatedBackend::Reading no_alpha;
+  no_alpha.mode = "ACTIVE";
+  no_alpha.oscillating = false;
+  readings.push_back(no_alpha);
+  std::size_t with_target = 0;
+  for (const auto& r : readings) {
+    const std::string text = EmulatedBackend::answer_text(r);
+    INFO(text);
+    const json parsed = json::parse(text);
+    nlohmann::ordered_json expected;
+    expected["mode"] = parsed.at("mode");
+    expected["intensity"] = parsed.at("intensity");
+    expected["rationale"] = parsed.at("rationale");
+    if (parsed.contains("u_target")) {
+      expected["u_target"] = parsed.at("u_target");
+      ++with_target;
+    }
+    CHECK(parsed.size() == expected.size());
+    CHECK(text == expected.dump());
+  }
+  CHECK(with_target > 20);
+}

@@ -1018,3 +1018,40 @@ TEST_CASE("llm: an answer read on the plain path is one the schema takes, with t
   CHECK_FALSE(la::read_plain_answer(answers[4], false));   // past maxLength
   CHECK_FALSE(la::read_plain_answer(answers[16], false));  // u_target not offered
 }
+
+TEST_CASE("an agent whose record is not kept tells the host it does not read the request's hash") {
+  // A host of the current layout (call_llm2) that keeps the flags each call
+  // came with: ARCMAS_LLM_CALL_HASH_UNREAD only when the context says the
+  // agent's records are not kept, nothing when it says they are or is silent.
+  struct FlagHost {
+    std::vector<uint32_t> flags;
+    std::string text = json{{"mode", "IDLE"}, {"intensity", 0}, {"rationale", "test"}}.dump();
+    arcmas_host raw{};
+  } host;
+  host.raw.struct_size = sizeof(arcmas_host);
+  host.raw.ctx = &host;
+  host.raw.call_llm2 = [](void* ctx, const char*, const char*, arcmas_llm_reply2* reply) -> int32_t {
+    auto& self = *static_cast<FlagHost*>(ctx);
+    self.flags.push_back(ARCMAS_LLM_REPLY2_HAS(reply->struct_size, call_flags) ? reply->call_flags : 999u);
+    reply->status = ARCMAS_OK;
+    reply->reason = ARCMAS_LLM_REASON_NONE;
+    reply->text = self.text.c_str();
+    reply->error = "";
+    reply->latency_s = 0;
+    reply->attempts = 1;
+    reply->request_hash = "";
+    return ARCMAS_OK;
+  };
+  const json params = tc5();
+  for (const json& records : {json(), json(true), json(false)}) {
+    INFO("records " << records.dump());
+    json doc = context("tc_5", 60.0, 50.0).raw();
+    if (!records.is_null()) doc["records"] = records;
+    sdk::Host h(&host.raw);
+    LlmOperator op(sdk::Params(params), sdk::Context(doc), h);
+    std::vector<double> s{1000.0, 7.0, 5.0, 1000.0, 0.0, 50.0};
+    op.propose(sdk::Observation{0, s.data(), s.size()});
+    REQUIRE_FALSE(host.flags.empty());
+    CHECK(host.flags.back() == (records == json(false) ? ARCMAS_LLM_CALL_HASH_UNREAD : 0u));
+  }
+}
