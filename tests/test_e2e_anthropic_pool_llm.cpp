@@ -160,27 +160,8 @@ TEST_CASE("anthropic uncapped, with a budget of one and with a pool of two: the 
 
 TEST_CASE("anthropic: a pool endpoint stopped in the middle of a sweep loses no run", "[e2e][llm][broker]") {
   TempDir tmp("anthropic-pool-stop");
-  LlmTestServer reference, survivor;
-  std::optional<LlmTestServer> stopped;
-  stopped.emplace();
-  for (auto* s : {&reference, &survivor, &*stopped}) serve_faithfully(*s);
-  const std::string stopped_url = stopped->base_url();
-
-  REQUIRE(sweep(write_campaign(tmp.path() / "0", backend("base_url: '" + reference.base_url() + "'")),
-                tmp.path() / "reference")
-              .exit_code == 0);
-
-  const fs::path campaign = write_campaign(
-      tmp.path() / "1", backend(fmt::format("base_url: ['{}', '{}']", stopped_url, survivor.base_url())));
   // A quarter of the campaign's calls answered by the pool, then one of its endpoints goes.
-  const StoppedMidSweep stop =
-      sweep_stopping_one(campaign, tmp.path() / "pool", stopped, survivor, 60, tmp.path() / "sweep.log");
-  const std::size_t before = stop.answered;
-  INFO(stop.log);
-  REQUIRE(stop.exited);
-  CHECK(stop.exit_code == 0);
-  CHECK(before > 0);
-  CHECK(survivor.request_count() > 120);
+  const LostEndpointSweep lost = sweep_losing_an_endpoint(tmp.path(), "anthropic_pool", backend);
 
   // Every call has its answer, and the metrics are those of the run against
   // one server, but for llm_calls (the requests sent): those the stopped
@@ -190,21 +171,10 @@ TEST_CASE("anthropic: a pool endpoint stopped in the middle of a sweep loses no 
   for (const auto& run : calls)
     for (const auto& c : run) {
       CHECK(c.at("status") == "ok");
-      from_stopped += c.at("endpoint") == stopped_url;
+      from_stopped += c.at("endpoint") == lost.stopped_url;
     }
-  CHECK(from_stopped <= before);
-  const auto ids_ref = plan_run_ids(tmp.path() / "reference"), ids_pool = plan_run_ids(tmp.path() / "pool");
-  REQUIRE(ids_ref.size() == 4);
-  REQUIRE(ids_pool.size() == 4);
-  for (std::size_t i = 0; i < 4; ++i) {
-    auto a = read_metrics(tmp.path() / "reference" / "runs" / ids_ref[i]);
-    auto b = read_metrics(tmp.path() / "pool" / "runs" / ids_pool[i]);
-    CHECK(a.at("llm_calls") == 60);
-    CHECK(b.at("llm_calls") >= 60);
-    a.erase("llm_calls");
-    b.erase("llm_calls");
-    CHECK(a == b);
-  }
+  CHECK(from_stopped <= lost.answered);
+  check_pool_metrics_but_resent(tmp.path());
 }
 
 TEST_CASE("anthropic: bad pool settings are one located line and exit 2", "[e2e][llm]") {

@@ -132,48 +132,16 @@ TEST_CASE("uncapped, with a budget of one and with a pool of two: the same metri
 
 TEST_CASE("a pool server stopped in the middle of a sweep loses no run", "[e2e][llm][broker]") {
   TempDir tmp("request-pool-stop");
-  LlmTestServer reference, survivor;
-  std::optional<LlmTestServer> stopped;
-  stopped.emplace();
-  for (auto* s : {&reference, &survivor, &*stopped}) serve_faithfully(*s);
-  const std::string stopped_url = stopped->base_url();
-
-  REQUIRE(sweep(write_campaign(tmp.path() / "0", backend("base_url: '" + reference.base_url() + "'")),
-                tmp.path() / "reference")
-              .exit_code == 0);
-
-  const fs::path campaign = write_campaign(
-      tmp.path() / "1", backend(fmt::format("base_url: ['{}', '{}']", stopped_url, survivor.base_url())));
   // A quarter of the campaign's calls answered by the pool, then one of its servers goes.
-  const StoppedMidSweep stop =
-      sweep_stopping_one(campaign, tmp.path() / "pool", stopped, survivor, 60, tmp.path() / "sweep.log");
-  const std::size_t before = stop.answered;
-  INFO(stop.log);
-  REQUIRE(stop.exited);
-  CHECK(stop.exit_code == 0);
-  CHECK(before > 0);
-  CHECK(survivor.request_count() > 120);
+  const LostEndpointSweep lost = sweep_losing_an_endpoint(tmp.path(), "budget", backend);
 
   // No fall-through: every call has its answer, and the metrics are those
   // of the run against one server, but for llm_calls, the requests sent:
   // those the stopped server dropped were sent again.
   Answered pool = answered(tmp.path() / "pool");
   CHECK(pool.errors == 0);
-  CHECK(pool.by_endpoint[stopped_url] <= before);
-  const auto ids_ref = plan_run_ids(tmp.path() / "reference"), ids_pool = plan_run_ids(tmp.path() / "pool");
-  REQUIRE(ids_ref.size() == 4);
-  REQUIRE(ids_pool.size() == 4);
-  double resent = 0;
-  for (std::size_t i = 0; i < ids_ref.size(); ++i) {
-    auto a = read_metrics(tmp.path() / "reference" / "runs" / ids_ref[i]);
-    auto b = read_metrics(tmp.path() / "pool" / "runs" / ids_pool[i]);
-    CHECK(a.at("llm_calls") == 60);
-    CHECK(b.at("llm_calls") >= 60);
-    resent += b.at("llm_calls") - 60;
-    a.erase("llm_calls");
-    b.erase("llm_calls");
-    CHECK(a == b);
-  }
+  CHECK(pool.by_endpoint[lost.stopped_url] <= lost.answered);
+  const double resent = check_pool_metrics_but_resent(tmp.path());
   WARN(resent << " requests sent again after the pool server stopped");
 }
 

@@ -9,11 +9,14 @@
 #include <chrono>
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <thread>
 
 #include <fmt/format.h>
+
+#include <catch2/catch.hpp>
 
 #include "llm_answers.hpp"
 #include "llm_test_server.hpp"
@@ -73,6 +76,63 @@ inline StoppedMidSweep sweep_stopping_one(const std::filesystem::path& campaign,
   }
   r.log = read_file(log);
   return r;
+}
+
+/** What the stopped-endpoint sweep of a pool test left behind. */
+struct LostEndpointSweep {
+  std::string stopped_url;  // the endpoint that went
+  std::size_t answered{0};  // requests it had answered when it went
+};
+
+/** A pool test's stopped-endpoint sweep, for a backend whose YAML
+ *  @p backend makes from its endpoints' YAML: the campaign against one
+ *  faithful server (DIR/reference), then against a pool of two (DIR/pool),
+ *  one of which is stopped once the pool has answered a quarter of the
+ *  calls. Checks that the sweep ends on its own with exit 0 and that the
+ *  other endpoint took the rest. */
+inline LostEndpointSweep sweep_losing_an_endpoint(const std::filesystem::path& dir, const std::string& name,
+                                                  const std::function<std::string(const std::string&)>& backend) {
+  LlmTestServer reference, survivor;
+  std::optional<LlmTestServer> stopped;
+  stopped.emplace();
+  for (auto* s : {&reference, &survivor, &*stopped}) serve_faithfully(*s);
+  LostEndpointSweep lost;
+  lost.stopped_url = stopped->base_url();
+
+  const auto one = write_pool_campaign(dir / "0", name, backend("base_url: '" + reference.base_url() + "'"));
+  REQUIRE(sweep_two_jobs(one, dir / "reference").exit_code == 0);
+
+  const auto pool = write_pool_campaign(
+      dir / "1", name, backend(fmt::format("base_url: ['{}', '{}']", lost.stopped_url, survivor.base_url())));
+  const StoppedMidSweep stop = sweep_stopping_one(pool, dir / "pool", stopped, survivor, 60, dir / "sweep.log");
+  lost.answered = stop.answered;
+  INFO(stop.log);
+  REQUIRE(stop.exited);
+  CHECK(stop.exit_code == 0);
+  CHECK(lost.answered > 0);
+  CHECK(survivor.request_count() > 120);
+  return lost;
+}
+
+/** Checks that each run of DIR/pool has the metrics of its run in
+ *  DIR/reference (60 LLM calls each) but for llm_calls, the requests sent,
+ *  which may be more; returns how many more in all. */
+inline double check_pool_metrics_but_resent(const std::filesystem::path& dir) {
+  const auto ids_ref = plan_run_ids(dir / "reference"), ids_pool = plan_run_ids(dir / "pool");
+  REQUIRE(ids_ref.size() == 4);
+  REQUIRE(ids_pool.size() == 4);
+  double resent = 0;
+  for (std::size_t i = 0; i < ids_ref.size(); ++i) {
+    auto a = read_metrics(dir / "reference" / "runs" / ids_ref[i]);
+    auto b = read_metrics(dir / "pool" / "runs" / ids_pool[i]);
+    CHECK(a.at("llm_calls") == 60);
+    CHECK(b.at("llm_calls") >= 60);
+    resent += b.at("llm_calls") - 60;
+    a.erase("llm_calls");
+    b.erase("llm_calls");
+    CHECK(a == b);
+  }
+  return resent;
 }
 
 }  // namespace arcmas::test
